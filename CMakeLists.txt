@@ -1,0 +1,53 @@
+cmake_minimum_required(VERSION 3.20)
+project(bipedlqr VERSION 0.1.0 DESCRIPTION "Symbolic-to-codegen LQR toolchain for planar bipeds" LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(BIPEDLQR_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+option(BIPEDLQR_BUILD_TESTS "Build the doctest suites" ON)
+option(BIPEDLQR_BUILD_BENCH "Build the benchmarks in bench/" ON)
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+
+add_compile_options(-Wall -Wextra)
+if(BIPEDLQR_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=all)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(LAPACKE REQUIRED)
+find_package(NLopt REQUIRED)
+
+include(BipedlqrGenerate)
+
+add_subdirectory(generator)
+
+# Every link table in models/ is generated at build time and compiled into the runtime.
+set(BIPEDLQR_MODELS leines2010 leines2010-anatomical five-link-walker)
+foreach(model IN LISTS BIPEDLQR_MODELS)
+  string(REPLACE "-" "_" model_id "${model}")
+  bipedlqr_generate_kernels(bipedlqr_kernels_${model_id}
+    MODEL "${CMAKE_CURRENT_SOURCE_DIR}/models/${model}.toml"
+    OUTPUT_DIR "${CMAKE_CURRENT_BINARY_DIR}/generated/${model}")
+endforeach()
+
+add_subdirectory(runtime)
+add_subdirectory(cli)
+
+if(BIPEDLQR_BUILD_TESTS)
+  enable_testing()
+  find_package(doctest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(BIPEDLQR_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

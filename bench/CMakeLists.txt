@@ -1,0 +1,6 @@
+# Benchmarks: Release builds only; they print figures and ratios, they assert nothing.
+foreach(stage generator riccati gait)
+  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${stage}/CMakeLists.txt")
+    add_subdirectory(${stage})
+  endif()
+endforeach()

@@ -1,0 +1,101 @@
+// bipedlqr: the command line. Library errors are mapped to exit statuses here and only here:
+// 2 for a bad option, value or file; 3 for a numerical refusal.
+#include <cstdio>
+#include <iostream>
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "runtime/common/error.h"
+#include "runtime/model/model_registry.h"
+
+using namespace bipedlqr;
+using nlohmann::json;
+
+namespace {
+
+json variant_json(const Variant& v) {
+  json j{{"name", v.name}, {"phase", v.phase}, {"kind", kind_name(v.kind)}, {"num_q", v.num_q}, {"num_u", v.num_u},
+         {"num_p", v.num_p}};
+  j["coordinate_names"] = std::vector<std::string>(v.coordinate_names, v.coordinate_names + v.num_q);
+  j["input_names"] = std::vector<std::string>(v.input_names, v.input_names + v.num_u);
+  j["passive"] = std::vector<std::string>(v.passive_names, v.passive_names + v.num_passive);
+  j["param_names"] = std::vector<std::string>(v.param_names, v.param_names + v.num_p);
+  j["operation_counts"] = v.operation_counts;
+  return j;
+}
+
+void print_variants(const Model& m) {
+  std::printf("model %s (link table %s, FNV-1a 64 %s): %d variants\n", m.name, m.link_table, m.content_hash,
+              m.num_variants);
+  std::printf("%-34s %-10s %-7s %5s %5s %5s  %s\n", "variant", "phase", "kind", "num_q", "num_u", "num_p", "passive");
+  for (int i = 0; i < m.num_variants; ++i) {
+    const Variant& v = m.variants[i];
+    std::string passive;
+    for (int k = 0; k < v.num_passive; ++k) passive += (k ? "," : "") + std::string(v.passive_names[k]);
+    std::printf("%-34s %-10s %-7s %5d %5d %5d  %s\n", v.name, v.phase, kind_name(v.kind), v.num_q, v.num_u, v.num_p,
+                passive.empty() ? "-" : passive.c_str());
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"bipedlqr: LQR control of a planar biped that keeps walking when a joint actuator fails"};
+  app.require_subcommand(1);
+  std::string model_name = "leines2010";
+  bool as_json = false;
+
+  CLI::App* variants = app.add_subcommand("variants", "list the generated variants of a model");
+  variants->add_option("--model", model_name, "model name (a link table in models/)")->capture_default_str();
+  variants->add_flag("--json", as_json, "print JSON");
+
+  CLI::App* summary = app.add_subcommand("summary", "summary of every compiled model: variants, sizes, op counts");
+  summary->add_flag("--json", as_json, "print JSON");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "bipedlqr: " << e.what() << "\n";
+    return 2;
+  }
+
+  try {
+    if (*variants) {
+      const Model& m = find_model(model_name);
+      if (as_json) {
+        json j = json::array();
+        for (int i = 0; i < m.num_variants; ++i) j.push_back(variant_json(m.variants[i]));
+        std::cout << json{{"model", m.name}, {"variants", j}}.dump(2) << "\n";
+      } else {
+        print_variants(m);
+      }
+    } else if (*summary) {
+      json all = json::array();
+      for (const Model* m : models()) {
+        if (as_json) {
+          json j = json::array();
+          for (int i = 0; i < m->num_variants; ++i) j.push_back(variant_json(m->variants[i]));
+          all.push_back(json{{"model", m->name}, {"link_table", m->link_table}, {"variants", j}});
+          continue;
+        }
+        print_variants(*m);
+        std::printf("operation counts (add+mul+div+call) of %s/right_ssp: %s\n\n", m->name,
+                    find_variant(*m, "right_ssp").operation_counts);
+      }
+      if (as_json) std::cout << all.dump(2) << "\n";
+    }
+  } catch (const InvalidArgument& e) {
+    std::cerr << "bipedlqr: " << e.what() << "\n";
+    return 2;
+  } catch (const NoSolution& e) {
+    std::cerr << "bipedlqr: " << e.what() << "\n";
+    return 3;
+  }
+  return 0;
+}

@@ -1,0 +1,136 @@
+# bipedlqr_generate_kernels(<target> MODEL <link-table.toml> [OUTPUT_DIR <dir>] [SINGLE_JOINT_VARIANTS ON|OFF]
+#                           [PASSIVE <joint,joint,...> [LOCKED]] [SYMBOLIC_PARAMETERS])
+#
+# Runs bipedgen on a link table at build time and defines <target>, a static library of the emitted
+# kernels (one translation unit per variant); its users include "<dir>/<variant>.h" and
+# "<dir>/registry.h", <dir> being the last component of OUTPUT_DIR.
+# The variant names are derived at configure time from the table's foot and joint names, the same
+# rule bipedgen applies: <foot>_ssp, and with SINGLE_JOINT_VARIANTS (default ON)
+# <foot>_ssp_free_<joint> and <foot>_ssp_locked_<joint> for every joint of that support phase.
+# PASSIVE emits exactly one extra variant per phase for that passive set (free, or LOCKED).
+#
+# bipedgen is the in-tree target when this file is used from the bipedlqr build, otherwise the
+# executable named by BIPEDGEN_EXECUTABLE (cache variable).
+set(BIPEDLQR_GENERATE_DIR "${CMAKE_CURRENT_LIST_DIR}")
+
+function(_bipedlqr_read_table model out_feet out_joints)
+  file(STRINGS "${model}" lines)
+  set(section "")
+  set(feet "")
+  set(joints "")
+  foreach(line IN LISTS lines)
+    string(REGEX REPLACE "#.*$" "" line "${line}")
+    if(line MATCHES "^[ \t]*\\[\\[([a-z_]+)\\]\\]")
+      set(section "${CMAKE_MATCH_1}")
+    elseif(line MATCHES "^[ \t]*\\[([a-z_]+)\\]")
+      set(section "${CMAKE_MATCH_1}")
+    elseif(section STREQUAL "foot" AND line MATCHES "^[ \t]*name[ \t]*=[ \t]*\"([^\"]+)\"")
+      list(APPEND feet "${CMAKE_MATCH_1}")
+    elseif(section STREQUAL "foot" AND line MATCHES "^[ \t]*ankle[ \t]*=[ \t]*\"([^\"]+)\"")
+      list(APPEND ankles "${CMAKE_MATCH_1}")
+    elseif(section STREQUAL "link" AND line MATCHES "^[ \t]*joint[ \t]*=[ \t]*\"([^\"]+)\"")
+      list(APPEND joints "${CMAKE_MATCH_1}")
+    endif()
+  endforeach()
+  set(${out_feet} "${feet}" PARENT_SCOPE)
+  set(${out_joints} "${joints}" PARENT_SCOPE)
+  set(${out_feet}_ankles "${ankles}" PARENT_SCOPE)
+endfunction()
+
+function(bipedlqr_generate_kernels target)
+  cmake_parse_arguments(ARG "LOCKED;SYMBOLIC_PARAMETERS" "MODEL;OUTPUT_DIR;SINGLE_JOINT_VARIANTS;PASSIVE" "" ${ARGN})
+  if(NOT ARG_MODEL)
+    message(FATAL_ERROR "bipedlqr_generate_kernels(${target}): MODEL <link-table.toml> is required")
+  endif()
+  get_filename_component(model "${ARG_MODEL}" ABSOLUTE)
+  if(NOT EXISTS "${model}")
+    message(FATAL_ERROR "bipedlqr_generate_kernels(${target}): link table '${model}' does not exist")
+  endif()
+  if(NOT ARG_OUTPUT_DIR)
+    get_filename_component(stem "${model}" NAME_WE)
+    set(ARG_OUTPUT_DIR "${CMAKE_CURRENT_BINARY_DIR}/generated/${stem}")
+  endif()
+  if(NOT DEFINED ARG_SINGLE_JOINT_VARIANTS)
+    set(ARG_SINGLE_JOINT_VARIANTS ON)
+  endif()
+
+  if(TARGET bipedgen)
+    set(generator "$<TARGET_FILE:bipedgen>")
+    set(generator_dep bipedgen)
+  elseif(BIPEDGEN_EXECUTABLE)
+    set(generator "${BIPEDGEN_EXECUTABLE}")
+    set(generator_dep "${BIPEDGEN_EXECUTABLE}")
+  else()
+    message(FATAL_ERROR "bipedlqr_generate_kernels(${target}): set BIPEDGEN_EXECUTABLE to the bipedgen program")
+  endif()
+
+  _bipedlqr_read_table("${model}" feet joints)
+  list(LENGTH feet nfeet)
+  list(LENGTH feet_ankles nankles)
+  if(NOT nfeet EQUAL 2 OR NOT nankles EQUAL 2)
+    message(FATAL_ERROR "bipedlqr_generate_kernels(${target}): '${model}' must declare two [[foot]] tables with name and ankle")
+  endif()
+
+  set(variants "")
+  set(index 0)
+  foreach(foot IN LISTS feet)
+    list(GET feet_ankles ${index} ankle)
+    math(EXPR index "${index} + 1")
+    set(phase "${foot}_ssp")
+    list(APPEND variants "${phase}")
+    if(ARG_SINGLE_JOINT_VARIANTS)
+      foreach(kind free locked)
+        foreach(joint IN LISTS joints ankle)
+          list(APPEND variants "${phase}_${kind}_${joint}")
+        endforeach()
+      endforeach()
+    endif()
+    if(ARG_PASSIVE)
+      string(REPLACE "," "_" passive_id "${ARG_PASSIVE}")
+      if(ARG_LOCKED)
+        list(APPEND variants "${phase}_locked_${passive_id}")
+      else()
+        list(APPEND variants "${phase}_free_${passive_id}")
+      endif()
+    endif()
+  endforeach()
+  list(REMOVE_DUPLICATES variants)
+
+  set(outputs "${ARG_OUTPUT_DIR}/registry.h" "${ARG_OUTPUT_DIR}/registry.cpp" "${ARG_OUTPUT_DIR}/variant_registry.h")
+  set(sources "${ARG_OUTPUT_DIR}/registry.cpp")
+  foreach(v IN LISTS variants)
+    list(APPEND outputs "${ARG_OUTPUT_DIR}/${v}.h" "${ARG_OUTPUT_DIR}/${v}.cpp")
+    list(APPEND sources "${ARG_OUTPUT_DIR}/${v}.cpp")
+  endforeach()
+
+  list(JOIN variants "," expect_csv)
+  # bipedgen checks that it writes exactly the variants named here (configure-time names).
+  set(final_args --model "${model}" --out "${ARG_OUTPUT_DIR}" --expect "${expect_csv}")
+  if(NOT ARG_SINGLE_JOINT_VARIANTS)
+    list(APPEND final_args --no-single-joint-variants)
+  endif()
+  if(ARG_PASSIVE)
+    list(APPEND final_args --passive "${ARG_PASSIVE}")
+    if(ARG_LOCKED)
+      list(APPEND final_args --locked)
+    endif()
+  endif()
+  if(ARG_SYMBOLIC_PARAMETERS)
+    list(APPEND final_args --symbolic-parameters)
+  endif()
+
+  add_custom_command(
+    OUTPUT ${outputs}
+    COMMAND ${generator} ${final_args}
+    DEPENDS ${generator_dep} "${model}"
+    COMMENT "bipedgen: generating kernels for ${model}"
+    VERBATIM)
+  add_library(${target} STATIC ${sources})
+  # Consumers include "<output-dir-name>/<variant>.h" and "<output-dir-name>/registry.h".
+  get_filename_component(include_root "${ARG_OUTPUT_DIR}" DIRECTORY)
+  target_include_directories(${target} PUBLIC "${include_root}")
+  target_compile_features(${target} PUBLIC cxx_std_17)
+  set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  set_property(TARGET ${target} PROPERTY BIPEDLQR_OUTPUT_DIR "${ARG_OUTPUT_DIR}")
+  set_property(TARGET ${target} PROPERTY BIPEDLQR_VARIANTS "${variants}")
+endfunction()

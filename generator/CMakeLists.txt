@@ -1,0 +1,14 @@
+# bipedgen: the build-time host tool, and its core library (tested in tests/generator).
+add_library(bipedgen_core STATIC
+  model/link_table.cpp
+  symbolic/expr.cpp
+  symbolic/trig_poly.cpp
+  dynamics/support_phase.cpp
+  emit/cse_printer.cpp
+  emit/trig_table.cpp
+  emit/kernel_emitter.cpp)
+target_include_directories(bipedgen_core PUBLIC "${PROJECT_SOURCE_DIR}")
+target_link_libraries(bipedgen_core PUBLIC tomlplusplus::tomlplusplus)
+
+add_executable(bipedgen main.cpp)
+target_link_libraries(bipedgen PRIVATE bipedgen_core CLI11::CLI11)

@@ -1,0 +1,57 @@
+// Emits one variant of a support phase as a C++17 header + source: flat straight-line kernels
+// templated on the scalar type, depending on <cmath> only, with double and float instantiations.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "generator/dynamics/support_phase.h"
+#include "generator/emit/cse_printer.h"
+#include "generator/model/link_table.h"
+
+namespace bipedlqr::gen {
+
+inline constexpr const char* kGeneratorVersion = "0.1.0";
+
+enum class VariantKind { Full, Free, Locked };
+
+struct VariantSpec {
+  std::string name;                  ///< e.g. "right_ssp_free_left_knee"
+  int stance_foot = 0;
+  VariantKind kind = VariantKind::Full;
+  std::vector<std::string> passive;  ///< joint names (free: zero torque; locked: held at a run-time angle)
+};
+
+struct EmitOptions {
+  bool symbolic_parameters = false;  ///< link parameters as a run-time array instead of numbers
+  std::string link_table_label;      ///< how the banner names the link table (a path)
+};
+
+struct EmittedFunction {
+  std::string name;
+  OpCount ops;
+};
+
+struct EmittedVariant {
+  VariantSpec spec;
+  std::string header, source;            ///< file contents
+  std::vector<EmittedFunction> functions;
+  // Facts for the registry.
+  std::vector<std::string> coordinates, inputs, passive, points, links, params;
+  int num_q = 0, num_u = 0;
+  bool has_reduced = false;
+};
+
+/// Builds the variant's code. Throws std::invalid_argument on a bad passive set.
+EmittedVariant emit_variant(const LinkTable& table, const SupportPhase& phase, const VariantSpec& spec,
+                            const EmitOptions& options);
+
+/// The registry listing every emitted variant of a model (registry.h, registry.cpp) and the
+/// model-independent type it uses (variant_registry.h).
+struct EmittedRegistry {
+  std::string header, source, types_header;
+};
+EmittedRegistry emit_registry(const LinkTable& table, const std::vector<EmittedVariant>& variants,
+                              const EmitOptions& options);
+
+}  // namespace bipedlqr::gen

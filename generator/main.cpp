@@ -1,0 +1,155 @@
+// bipedgen: reads a link table, derives the Euler–Lagrange dynamics of each support phase
+// symbolically and writes flat C++ kernels for every requested variant, plus a registry.
+// Nothing is written unless every variant was generated; files are replaced atomically.
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <set>
+#include <sstream>
+
+#include <CLI/CLI.hpp>
+
+#include "generator/dynamics/support_phase.h"
+#include "generator/emit/kernel_emitter.h"
+#include "generator/model/link_table.h"
+
+namespace fs = std::filesystem;
+using namespace bipedlqr::gen;
+
+namespace {
+
+std::vector<std::string> split_csv(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) out.push_back(item);
+  return out;
+}
+
+void write_all(const fs::path& dir, const std::vector<std::pair<std::string, std::string>>& files) {
+  fs::create_directories(dir);
+  std::vector<fs::path> temps;
+  for (const auto& [name, content] : files) {
+    fs::path tmp = dir / (name + ".tmp");
+    std::ofstream out(tmp, std::ios::binary);
+    out << content;
+    out.close();
+    if (!out) throw std::runtime_error("cannot write " + tmp.string());
+    temps.push_back(tmp);
+  }
+  for (size_t i = 0; i < files.size(); ++i) fs::rename(temps[i], dir / files[i].first);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"bipedgen: symbolic Euler–Lagrange dynamics of a planar biped, emitted as flat C++ kernels"};
+  std::string model_path, out_dir, phase_sel = "all", passive_csv, expect_csv, label;
+  bool locked = false, no_single = false, symbolic = false, quiet = false;
+  app.add_option("--model", model_path, "link table (TOML)")->required();
+  app.add_option("--out", out_dir, "output directory")->required();
+  app.add_option("--phase", phase_sel, "support phase: a foot name (e.g. right, left) or all")->capture_default_str();
+  app.add_option("--passive", passive_csv, "comma-separated joints of an extra passive-joint variant (free unless --locked)");
+  app.add_flag("--locked", locked, "the --passive joints are locked at a run-time angle instead of swinging free");
+  app.add_flag("--no-single-joint-variants", no_single, "emit only the full model (plus --passive), not every single-joint free and locked variant");
+  app.add_flag("--symbolic-parameters", symbolic, "keep link parameters as a run-time array instead of numbers");
+  app.add_option("--expect", expect_csv, "comma-separated variant names that must be exactly the ones emitted (build check)");
+  app.add_option("--label", label, "how the banner names the link table (default: its file name)");
+  app.add_flag("--quiet", quiet, "print nothing on success");
+  CLI11_PARSE(app, argc, argv);
+
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    LinkTable table = read_link_table(model_path);
+    EmitOptions opt;
+    opt.symbolic_parameters = symbolic;
+    opt.link_table_label = label.empty() ? fs::path(model_path).filename().string() : label;
+
+    std::vector<int> feet;
+    for (int f = 0; f < 2; ++f)
+      if (phase_sel == "all" || phase_sel == table.feet[f].name) feet.push_back(f);
+    if (feet.empty()) {
+      std::cerr << "bipedgen: --phase: '" << phase_sel << "' is neither 'all' nor a foot of " << model_path << " ("
+                << table.feet[0].name << ", " << table.feet[1].name << ")\n";
+      return 2;
+    }
+    std::vector<std::string> passive = split_csv(passive_csv);
+    if (locked && passive.empty()) {
+      std::cerr << "bipedgen: --locked needs --passive\n";
+      return 2;
+    }
+
+    std::vector<EmittedVariant> variants;
+    std::vector<std::pair<std::string, long>> phase_ms;
+    for (int f : feet) {
+      const auto tp = std::chrono::steady_clock::now();
+      SupportPhase phase = derive_support_phase(table, f);
+      std::vector<VariantSpec> specs{{phase.name, f, VariantKind::Full, {}}};
+      if (!no_single)
+        for (VariantKind kind : {VariantKind::Free, VariantKind::Locked})
+          for (const std::string& j : phase.coordinates)
+            specs.push_back({phase.name + (kind == VariantKind::Free ? "_free_" : "_locked_") + j, f, kind, {j}});
+      if (!passive.empty()) {
+        std::string id;
+        for (const auto& j : passive) id += (id.empty() ? "" : "_") + j;
+        VariantSpec s{phase.name + (locked ? "_locked_" : "_free_") + id, f, locked ? VariantKind::Locked : VariantKind::Free, passive};
+        bool dup = false;
+        for (const auto& e : specs) dup |= e.name == s.name;
+        if (!dup) specs.push_back(s);
+      }
+      for (const VariantSpec& s : specs) {
+        try {
+          variants.push_back(emit_variant(table, phase, s, opt));
+        } catch (const std::invalid_argument& e) {
+          std::cerr << "bipedgen: --passive: " << e.what() << "\n";
+          return 2;
+        }
+      }
+      phase_ms.push_back({phase.name, static_cast<long>(std::chrono::duration_cast<std::chrono::milliseconds>(
+                                              std::chrono::steady_clock::now() - tp).count())});
+    }
+    if (!expect_csv.empty()) {
+      std::set<std::string> want, got;
+      for (const auto& v : split_csv(expect_csv)) want.insert(v);
+      for (const auto& v : variants) got.insert(v.spec.name);
+      if (want != got) {
+        std::cerr << "bipedgen: the variants to emit differ from the build's expectation (--expect):\n";
+        for (const auto& v : want) if (!got.count(v)) std::cerr << "  expected but not emitted: " << v << "\n";
+        for (const auto& v : got) if (!want.count(v)) std::cerr << "  emitted but not expected: " << v << "\n";
+        return 2;
+      }
+    }
+    EmittedRegistry reg = emit_registry(table, variants, opt);
+    std::vector<std::pair<std::string, std::string>> files;
+    for (const auto& v : variants) {
+      files.push_back({v.spec.name + ".h", v.header});
+      files.push_back({v.spec.name + ".cpp", v.source});
+    }
+    files.push_back({"registry.h", reg.header});
+    files.push_back({"registry.cpp", reg.source});
+    files.push_back({"variant_registry.h", reg.types_header});
+    write_all(out_dir, files);
+
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (!quiet) {
+      std::printf("bipedgen %s: model '%s' (%s), %zu variants in %.3f s -> %s\n", kGeneratorVersion, table.name.c_str(),
+                  model_path.c_str(), variants.size(), secs, out_dir.c_str());
+      for (const auto& [name, ms] : phase_ms) std::printf("  %-12s derived and emitted in %ld ms\n", name.c_str(), ms);
+      std::printf("  %-34s %5s %5s  %s\n", "variant", "num_q", "num_u", "operation counts (add+mul+div+call)");
+      for (const auto& v : variants) {
+        std::string ops;
+        for (const auto& f : v.functions) ops += f.name + "=" + std::to_string(f.ops.total()) + " ";
+        std::printf("  %-34s %5d %5d  %s\n", v.spec.name.c_str(), v.num_q, v.num_u, ops.c_str());
+      }
+    }
+  } catch (const LinkTableError& e) {
+    std::cerr << "bipedgen: " << e.what() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "bipedgen: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,281 @@
+#include "generator/model/link_table.h"
+
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include <toml++/toml.h>
+
+namespace bipedlqr::gen {
+
+LinkTableError::LinkTableError(const std::string& file, long line, const std::string& field,
+                               const std::string& problem)
+    : std::runtime_error(file + ":" + std::to_string(line) + ": " + field + ": " + problem),
+      file_(file), line_(line), field_(field) {}
+
+int LinkTable::link_index(const std::string& n) const {
+  for (size_t i = 0; i < links.size(); ++i)
+    if (links[i].name == n) return static_cast<int>(i);
+  return -1;
+}
+
+std::string cpp_identifier(const std::string& name) {
+  std::string id;
+  for (char c : name) id += (std::isalnum(static_cast<unsigned char>(c)) ? c : '_');
+  if (id.empty() || std::isdigit(static_cast<unsigned char>(id[0]))) id = "m_" + id;
+  return id;
+}
+
+namespace {
+
+std::string fnv1a_hex(const std::string& bytes) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : bytes) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+bool is_identifier(const std::string& s) {
+  if (s.empty() || !(std::isalpha(static_cast<unsigned char>(s[0])) || s[0] == '_')) return false;
+  for (char c : s)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_')) return false;
+  return true;
+}
+
+// Field access that reports file:line:field on every failure.
+class Reader {
+ public:
+  Reader(const std::string& file, const toml::table& t, std::string where, long line)
+      : file_(file), t_(t), where_(std::move(where)), line_(line) {}
+
+  long line_of(const std::string& key) const {
+    const toml::node* n = t_.get(key);
+    return n ? static_cast<long>(n->source().begin.line) : line_;
+  }
+  [[noreturn]] void fail(const std::string& key, const std::string& problem) const {
+    throw LinkTableError(file_, line_of(key), where_ + key, problem);
+  }
+  bool has(const std::string& key) const { return t_.contains(key); }
+
+  std::string str(const std::string& key, bool required) const {
+    const toml::node* n = t_.get(key);
+    if (!n) {
+      if (required) fail(key, "missing required field");
+      return {};
+    }
+    auto v = n->value<std::string>();
+    if (!n->is_string() || !v) fail(key, "must be a string");
+    if (!is_identifier(*v)) fail(key, "'" + *v + "' is not a name (letters, digits, '_')");
+    return *v;
+  }
+  std::string text(const std::string& key) const {
+    const toml::node* n = t_.get(key);
+    if (!n) return {};
+    if (!n->is_string()) fail(key, "must be a string");
+    return *n->value<std::string>();
+  }
+  std::optional<double> number(const std::string& key, bool required) const {
+    const toml::node* n = t_.get(key);
+    if (!n) {
+      if (required) fail(key, "missing required field");
+      return std::nullopt;
+    }
+    if (!n->is_number()) fail(key, "must be a number");
+    double v = *n->value<double>();
+    if (!std::isfinite(v)) fail(key, "must be finite");
+    return v;
+  }
+  double positive(const std::string& key) const {
+    double v = *number(key, true);
+    if (!(v > 0)) fail(key, "must be positive (got " + toml_repr(v) + ")");
+    return v;
+  }
+  std::vector<std::string> names(const std::string& key) const {
+    std::vector<std::string> out;
+    const toml::node* n = t_.get(key);
+    if (!n) return out;
+    const toml::array* a = n->as_array();
+    if (!a) fail(key, "must be an array of names");
+    for (const toml::node& e : *a) {
+      auto v = e.value<std::string>();
+      if (!e.is_string() || !v || !is_identifier(*v)) fail(key, "must be an array of names");
+      out.push_back(*v);
+    }
+    return out;
+  }
+  void reject_unknown(const std::set<std::string>& known) const {
+    for (const auto& [k, v] : t_) {
+      std::string key(k.str());
+      if (!known.count(key)) fail(key, "unknown field");
+    }
+  }
+  static std::string toml_repr(double v) {
+    std::ostringstream s;
+    s << v;
+    return s.str();
+  }
+
+ private:
+  const std::string& file_;
+  const toml::table& t_;
+  std::string where_;
+  long line_;
+};
+
+}  // namespace
+
+LinkTable parse_link_table(const std::string& text, const std::string& path) {
+  LinkTable lt;
+  lt.file = path;
+  lt.content_hash = fnv1a_hex(text);
+  toml::table root;
+  try {
+    root = toml::parse(text, path);
+  } catch (const toml::parse_error& e) {
+    throw LinkTableError(path, static_cast<long>(e.source().begin.line), "toml",
+                         std::string(e.description()));
+  }
+  Reader top(path, root, "", 1);
+  top.reject_unknown({"model", "link", "foot"});
+
+  const toml::table* model = root["model"].as_table();
+  if (!model) throw LinkTableError(path, 1, "model", "missing [model] table");
+  Reader m(path, *model, "model.", static_cast<long>(model->source().begin.line));
+  m.reject_unknown({"name", "description", "gravity"});
+  {
+    const toml::node* n = model->get("name");
+    if (!n || !n->is_string()) m.fail("name", n ? "must be a string" : "missing required field");
+    lt.name = *n->value<std::string>();
+    if (lt.name.empty()) m.fail("name", "must not be empty");
+    for (char c : lt.name)
+      if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-'))
+        m.fail("name", "'" + lt.name + "' may hold only letters, digits, '_' and '-'");
+  }
+  lt.description = m.text("description");
+  lt.gravity = *m.number("gravity", true);
+  if (!(lt.gravity >= 0)) m.fail("gravity", "must be non-negative (it acts along -y)");
+
+  const toml::array* links = root["link"].as_array();
+  if (!links || links->empty()) throw LinkTableError(path, 1, "link", "no [[link]] tables");
+  std::map<std::string, long> link_lines, joint_lines;
+  for (size_t i = 0; i < links->size(); ++i) {
+    const toml::table* t = (*links)[i].as_table();
+    long line = t ? static_cast<long>(t->source().begin.line) : 1;
+    if (!t) throw LinkTableError(path, line, "link", "must be an array of tables");
+    std::string where = "link[" + std::to_string(i) + "].";
+    Reader r(path, *t, where, line);
+    r.reject_unknown({"name", "parent", "joint", "length", "com", "mass", "inertia", "joint_at", "parent_at"});
+    Link L;
+    L.line = line;
+    L.name = r.str("name", true);
+    L.parent = r.str("parent", false);
+    L.joint = r.str("joint", false);
+    if (!L.parent.empty() && L.joint.empty()) r.fail("joint", "a link with a parent needs the joint's name");
+    if (L.parent.empty() && !L.joint.empty()) r.fail("parent", "a link with a joint needs a parent");
+    L.length = r.positive("length");
+    L.mass = r.positive("mass");
+    L.inertia = r.positive("inertia");
+    L.com = *r.number("com", true);
+    if (L.com < 0 || L.com > L.length)
+      r.fail("com", "centre of mass " + Reader::toml_repr(L.com) + " m lies outside the link [0, " +
+                        Reader::toml_repr(L.length) + "]");
+    L.joint_at = r.number("joint_at", false).value_or(0.0);
+    if (L.joint_at < 0 || L.joint_at > L.length) r.fail("joint_at", "lies outside the link");
+    L.parent_at = r.number("parent_at", false);
+    if (L.parent.empty() && (r.has("joint_at") || r.has("parent_at")))
+      r.fail(r.has("joint_at") ? "joint_at" : "parent_at", "the root link has no joint to a parent");
+    if (link_lines.count(L.name))
+      r.fail("name", "duplicate link '" + L.name + "' (first at line " + std::to_string(link_lines[L.name]) + ")");
+    link_lines[L.name] = line;
+    if (!L.joint.empty()) {
+      if (joint_lines.count(L.joint))
+        r.fail("joint", "duplicate joint '" + L.joint + "' (first at line " + std::to_string(joint_lines[L.joint]) + ")");
+      joint_lines[L.joint] = r.line_of("joint");
+    }
+    lt.links.push_back(L);
+  }
+
+  // Tree checks: known parents, exactly one root, no cycles.
+  int roots = 0;
+  for (size_t i = 0; i < lt.links.size(); ++i) {
+    const Link& L = lt.links[i];
+    std::string where = "link[" + std::to_string(i) + "].";
+    Reader r(path, *(*links)[i].as_table(), where, L.line);
+    if (L.parent.empty()) {
+      ++roots;
+      if (roots > 1) r.fail("parent", "a second root link '" + L.name + "': every link but one needs a parent");
+      continue;
+    }
+    int p = lt.link_index(L.parent);
+    if (p < 0) r.fail("parent", "unknown parent link '" + L.parent + "'");
+    if (L.parent_at && (*L.parent_at < 0 || *L.parent_at > lt.links[p].length))
+      r.fail("parent_at", "lies outside the parent link '" + L.parent + "'");
+    // Walk up: a cycle never reaches the root.
+    std::set<int> seen{static_cast<int>(i)};
+    int k = p;
+    while (k >= 0 && !lt.links[k].parent.empty()) {
+      if (!seen.insert(k).second) r.fail("parent", "the parent chain of '" + L.name + "' is a cycle");
+      k = lt.link_index(lt.links[k].parent);
+    }
+  }
+  if (roots == 0) throw LinkTableError(path, lt.links.front().line, "link", "no root link: the parent chains form a cycle");
+
+  const toml::array* feet = root["foot"].as_array();
+  if (!feet || feet->size() != 2)
+    throw LinkTableError(path, feet && !feet->empty() ? static_cast<long>(feet->source().begin.line) : 1, "foot",
+                         "exactly two [[foot]] tables are required");
+  for (size_t i = 0; i < feet->size(); ++i) {
+    const toml::table* t = (*feet)[i].as_table();
+    long line = t ? static_cast<long>(t->source().begin.line) : 1;
+    if (!t) throw LinkTableError(path, line, "foot", "must be an array of tables");
+    Reader r(path, *t, "foot[" + std::to_string(i) + "].", line);
+    r.reject_unknown({"name", "link", "ankle", "at", "coordinates"});
+    Foot f;
+    f.line = line;
+    f.name = r.str("name", true);
+    f.link = r.str("link", true);
+    f.ankle = r.str("ankle", true);
+    int li = lt.link_index(f.link);
+    if (li < 0) r.fail("link", "unknown link '" + f.link + "'");
+    f.at = r.number("at", false);
+    if (f.at && (*f.at < 0 || *f.at > lt.links[li].length)) r.fail("at", "lies outside the link '" + f.link + "'");
+    if (joint_lines.count(f.ankle)) r.fail("ankle", "'" + f.ankle + "' is already the name of a joint");
+    if (link_lines.count(f.ankle)) r.fail("ankle", "'" + f.ankle + "' is already the name of a link");
+    for (const Foot& g : lt.feet) {
+      if (g.name == f.name) r.fail("name", "duplicate foot '" + f.name + "'");
+      if (g.ankle == f.ankle) r.fail("ankle", "duplicate ankle '" + f.ankle + "'");
+      if (g.link == f.link) r.fail("link", "both feet on link '" + f.link + "'");
+    }
+    f.coordinates = r.names("coordinates");
+    if (!f.coordinates.empty()) {
+      std::set<std::string> want;
+      for (const Link& L : lt.links)
+        if (!L.joint.empty()) want.insert(L.joint);
+      want.insert(f.ankle);
+      std::set<std::string> got(f.coordinates.begin(), f.coordinates.end());
+      if (got.size() != f.coordinates.size()) r.fail("coordinates", "lists a joint twice");
+      if (got != want)
+        r.fail("coordinates", "must list exactly the table's joints and this foot's ankle '" + f.ankle + "'");
+    }
+    lt.feet.push_back(f);
+  }
+  return lt;
+}
+
+LinkTable read_link_table(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw LinkTableError(path, 0, "file", "cannot open");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_link_table(ss.str(), path);
+}
+
+}  // namespace bipedlqr::gen

@@ -1,0 +1,16 @@
+# bipedlqr_runtime: linearization, Riccati, gait, simulation, metrics, tuning.
+add_library(bipedlqr_common INTERFACE)
+target_include_directories(bipedlqr_common INTERFACE "${CMAKE_CURRENT_SOURCE_DIR}/..")
+target_link_libraries(bipedlqr_common INTERFACE Eigen3::Eigen)
+
+# The compiled-in models and their variants.
+add_library(bipedlqr_model STATIC model/model_registry.cpp)
+target_link_libraries(bipedlqr_model PUBLIC bipedlqr_common
+  bipedlqr_kernels_leines2010 bipedlqr_kernels_leines2010_anatomical bipedlqr_kernels_five_link_walker)
+
+# Each stage is its own subdirectory with its own library target.
+foreach(stage riccati gait)
+  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${stage}/CMakeLists.txt")
+    add_subdirectory(${stage})
+  endif()
+endforeach()

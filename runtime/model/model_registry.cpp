@@ -1,0 +1,42 @@
+#include "runtime/model/model_registry.h"
+
+#include "five-link-walker/registry.h"
+#include "leines2010-anatomical/registry.h"
+#include "leines2010/registry.h"
+#include "runtime/common/error.h"
+
+namespace bipedlqr {
+
+const std::vector<const Model*>& models() {
+  static const std::vector<const Model*> all{&generated::leines2010::model(),
+                                             &generated::leines2010_anatomical::model(),
+                                             &generated::five_link_walker::model()};
+  return all;
+}
+
+const Model& find_model(const std::string& name) {
+  std::string known;
+  for (const Model* m : models()) {
+    if (name == m->name) return *m;
+    known += std::string(known.empty() ? "" : ", ") + m->name;
+  }
+  throw InvalidArgument("unknown model '" + name + "' (known: " + known + ")");
+}
+
+const Variant& find_variant(const Model& model, const std::string& name) {
+  for (int i = 0; i < model.num_variants; ++i)
+    if (name == model.variants[i].name) return model.variants[i];
+  throw InvalidArgument("model " + std::string(model.name) + " has no variant '" + name +
+                        "' (see `bipedlqr variants --model " + model.name + "`)");
+}
+
+const char* kind_name(VariantKind kind) {
+  switch (kind) {
+    case VariantKind::full: return "full";
+    case VariantKind::free: return "free";
+    case VariantKind::locked: return "locked";
+  }
+  return "?";
+}
+
+}  // namespace bipedlqr

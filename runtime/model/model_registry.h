@@ -1,0 +1,24 @@
+// The models compiled into this build (every link table in models/), each with its generated
+// variants, seen through the one interface of generated/variant_registry.h.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "leines2010/variant_registry.h"
+
+namespace bipedlqr {
+
+using generated::Model;
+using generated::Variant;
+using generated::VariantKind;
+
+/// Every compiled model, the default (leines2010) first.
+const std::vector<const Model*>& models();
+/// The model of that name; throws InvalidArgument listing the known names.
+const Model& find_model(const std::string& name);
+/// The variant of that name; throws InvalidArgument listing the model's variants.
+const Variant& find_variant(const Model& model, const std::string& name);
+const char* kind_name(VariantKind kind);
+
+}  // namespace bipedlqr

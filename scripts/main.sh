@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# Installs what is missing, builds bipedlqr and runs its main job on the embedded default model.
+set -euo pipefail
+here="$(cd "$(dirname "$0")/.." && pwd)"
+"$here/scripts/setup-deps.sh"
+build="${BUILD_DIR:-$here/build}"
+launcher=()
+if command -v ccache >/dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
+cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=Release "${launcher[@]}" >/dev/null
+cmake --build "$build" -j2 --target bipedlqr
+# `bipedlqr reproduce` (the thesis study) is not built yet; until it is, the main job prints the
+# summary of the generated models: variants, sizes and operation counts.
+exec "$build/cli/bipedlqr" summary "$@"

@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# Installs the Debian packages bipedlqr builds with, if any are missing.
+# Runs apt-get as root, or through sudo; otherwise prints the exact command and fails.
+set -euo pipefail
+
+packages=(
+  build-essential cmake ccache pkg-config
+  libeigen3-dev liblapacke-dev libopenblas-dev
+  libsuitesparse-dev libnlopt-cxx-dev libsundials-dev
+  libtomlplusplus-dev libcli11-dev nlohmann-json3-dev doctest-dev
+  librsvg2-bin
+)
+# Benchmark peers only (bench/): SLICOT, SymPy and SciPy. Installed with --bench.
+bench_packages=(libslicot-dev python3-sympy python3-scipy)
+if [[ "${1:-}" == "--bench" ]]; then packages+=("${bench_packages[@]}"); fi
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+if [[ ${#missing[@]} -eq 0 ]]; then exit 0; fi
+
+echo "setup: installing missing packages: ${missing[*]}" >&2
+cmd=(apt-get install -y --no-install-recommends "${missing[@]}")
+if [[ $(id -u) -eq 0 ]]; then sudo_=(); elif command -v sudo >/dev/null && sudo -n true 2>/dev/null; then sudo_=(sudo); else
+  echo "setup: cannot install as this user; run:" >&2
+  echo "  sudo apt-get update && sudo ${cmd[*]}" >&2
+  exit 1
+fi
+export DEBIAN_FRONTEND=noninteractive
+"${sudo_[@]}" apt-get update -qq
+"${sudo_[@]}" "${cmd[@]}"

@@ -1,0 +1,23 @@
+# cmake -DEXPECTED=<dir> -DACTUAL=<dir> -P compare_dirs.cmake
+# Fails unless both directories hold the same file names with byte-identical contents.
+file(GLOB expected RELATIVE "${EXPECTED}" "${EXPECTED}/*")
+file(GLOB actual RELATIVE "${ACTUAL}" "${ACTUAL}/*")
+list(SORT expected)
+list(SORT actual)
+if(NOT expected STREQUAL actual)
+  message(FATAL_ERROR "file lists differ:\n  ${EXPECTED}: ${expected}\n  ${ACTUAL}: ${actual}")
+endif()
+set(bad "")
+foreach(f IN LISTS expected)
+  file(SHA256 "${EXPECTED}/${f}" a)
+  file(SHA256 "${ACTUAL}/${f}" b)
+  if(NOT a STREQUAL b)
+    list(APPEND bad "${f}")
+  endif()
+endforeach()
+if(bad)
+  message(FATAL_ERROR "files differ between ${EXPECTED} and ${ACTUAL}: ${bad}\n"
+                      "Regenerate the checked-in copy: cp ${ACTUAL}/* ${EXPECTED}/")
+endif()
+list(LENGTH expected n)
+message(STATUS "${n} files identical")
