@@ -38,6 +38,8 @@ foreach(model IN LISTS BIPEDLQR_MODELS)
   bipedlqr_generate_kernels(bipedlqr_kernels_${model_id}
     MODEL "${CMAKE_CURRENT_SOURCE_DIR}/models/${model}.toml"
     OUTPUT_DIR "${CMAKE_CURRENT_BINARY_DIR}/generated/${model}")
+  # Generated code is a product: any warning at -Wall -Wextra fails the build.
+  target_compile_options(bipedlqr_kernels_${model_id} PRIVATE -Werror)
 endforeach()
 
 add_subdirectory(runtime)

@@ -3,7 +3,8 @@
 #
 # Runs bipedgen on a link table at build time and defines <target>, a static library of the emitted
 # kernels (one translation unit per variant); its users include "<dir>/<variant>.h" and
-# "<dir>/registry.h", <dir> being the last component of OUTPUT_DIR.
+# "<dir>/registry.h", <dir> being the last component of OUTPUT_DIR (a relative OUTPUT_DIR is taken
+# relative to the current binary directory).
 # The variant names are derived at configure time from the table's foot and joint names, the same
 # rule bipedgen applies: <foot>_ssp, and with SINGLE_JOINT_VARIANTS (default ON)
 # <foot>_ssp_free_<joint> and <foot>_ssp_locked_<joint> for every joint of that support phase.
@@ -18,17 +19,19 @@ function(_bipedlqr_read_table model out_feet out_joints)
   set(section "")
   set(feet "")
   set(joints "")
+  set(ankles "")
   foreach(line IN LISTS lines)
     string(REGEX REPLACE "#.*$" "" line "${line}")
     if(line MATCHES "^[ \t]*\\[\\[([a-z_]+)\\]\\]")
       set(section "${CMAKE_MATCH_1}")
     elseif(line MATCHES "^[ \t]*\\[([a-z_]+)\\]")
       set(section "${CMAKE_MATCH_1}")
-    elseif(section STREQUAL "foot" AND line MATCHES "^[ \t]*name[ \t]*=[ \t]*\"([^\"]+)\"")
+    # Names are basic ("...") or literal ('...') TOML strings.
+    elseif(section STREQUAL "foot" AND line MATCHES "^[ \t]*name[ \t]*=[ \t]*[\"']([^\"']+)[\"']")
       list(APPEND feet "${CMAKE_MATCH_1}")
-    elseif(section STREQUAL "foot" AND line MATCHES "^[ \t]*ankle[ \t]*=[ \t]*\"([^\"]+)\"")
+    elseif(section STREQUAL "foot" AND line MATCHES "^[ \t]*ankle[ \t]*=[ \t]*[\"']([^\"']+)[\"']")
       list(APPEND ankles "${CMAKE_MATCH_1}")
-    elseif(section STREQUAL "link" AND line MATCHES "^[ \t]*joint[ \t]*=[ \t]*\"([^\"]+)\"")
+    elseif(section STREQUAL "link" AND line MATCHES "^[ \t]*joint[ \t]*=[ \t]*[\"']([^\"']+)[\"']")
       list(APPEND joints "${CMAKE_MATCH_1}")
     endif()
   endforeach()
@@ -50,6 +53,8 @@ function(bipedlqr_generate_kernels target)
     get_filename_component(stem "${model}" NAME_WE)
     set(ARG_OUTPUT_DIR "${CMAKE_CURRENT_BINARY_DIR}/generated/${stem}")
   endif()
+  # A relative OUTPUT_DIR is in the build tree (as the custom command's outputs would be).
+  get_filename_component(ARG_OUTPUT_DIR "${ARG_OUTPUT_DIR}" ABSOLUTE BASE_DIR "${CMAKE_CURRENT_BINARY_DIR}")
   if(NOT DEFINED ARG_SINGLE_JOINT_VARIANTS)
     set(ARG_SINGLE_JOINT_VARIANTS ON)
   endif()
@@ -65,6 +70,8 @@ function(bipedlqr_generate_kernels target)
   endif()
 
   _bipedlqr_read_table("${model}" feet joints)
+  # The variant names come from the table: re-configure when it changes.
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${model}")
   list(LENGTH feet nfeet)
   list(LENGTH feet_ankles nankles)
   if(NOT nfeet EQUAL 2 OR NOT nankles EQUAL 2)

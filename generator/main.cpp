@@ -1,6 +1,7 @@
 // bipedgen: reads a link table, derives the Euler–Lagrange dynamics of each support phase
 // symbolically and writes flat C++ kernels for every requested variant, plus a registry.
 // Nothing is written unless every variant was generated; files are replaced atomically.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -76,6 +77,10 @@ int main(int argc, char** argv) {
       return 2;
     }
     std::vector<std::string> passive = split_csv(passive_csv);
+    if (!passive_csv.empty() && (passive_csv.back() == ',' || std::count(passive.begin(), passive.end(), "") > 0)) {
+      std::cerr << "bipedgen: --passive: '" << passive_csv << "' holds an empty joint name\n";
+      return 2;
+    }
     if (locked && passive.empty()) {
       std::cerr << "bipedgen: --locked needs --passive\n";
       return 2;

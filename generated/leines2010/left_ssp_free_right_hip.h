@@ -20,6 +20,7 @@
 //   inverse_dynamics: 489 (247 add, 232 mul, 0 div, 10 call)
 //   forward_dynamics: 573 (262 add, 296 mul, 5 div, 10 call)
 //   dynamics_jacobian: 1893 (956 add, 922 mul, 5 div, 10 call)
+//   reduced_model: 1294 (690 add, 593 mul, 1 div, 10 call)
 //   kinetic_energy: 221 (75 add, 138 mul, 0 div, 8 call)
 //   potential_energy: 46 (13 add, 23 mul, 0 div, 10 call)
 //   joint_positions: 63 (25 add, 28 mul, 0 div, 10 call)
@@ -38,6 +39,7 @@ inline constexpr int num_links = 5;
 inline constexpr const char* coordinate_names[] = {"left_knee", "left_hip", "right_hip", "left_ankle", "right_knee"};
 inline constexpr const char* input_names[] = {"left_knee", "left_hip", "left_ankle", "right_knee"};
 inline constexpr int input_coordinates[] = {0, 1, 3, 4};  ///< the coordinate each input drives
+inline constexpr int passive_coordinates[] = {2};  ///< the free joints
 inline constexpr const char* param_names[] = {""};
 inline constexpr const char* point_names[] = {"left_knee", "left_hip", "right_hip", "left_ankle", "right_knee", "right_ankle"};
 inline constexpr const char* link_names[] = {"torso", "right_thigh", "right_shank", "left_thigh", "left_shank"};
@@ -73,6 +75,10 @@ void forward_dynamics(const S* q, const S* qd, const S* u, S* qdd);
 /// A = ∂f/∂x (num_x×num_x) and B = ∂f/∂u (num_x×num_u), row-major, of x' = f(x, u) = [q̇; q̈] at x = [q; q̇]: ∂q̈/∂q_k = −D⁻¹(∂D/∂q_k q̈ + ∂b/∂q_k), ∂q̈/∂q̇ = −D⁻¹ ∂b/∂q̇, ∂q̈/∂u = D⁻¹ B_u.
 template <typename S>
 void dynamics_jacobian(const S* q, const S* qd, const S* u, S* A, S* B);
+
+/// Reduced under-actuated model (thesis eq. 23–25) in the actuated coordinates input_coordinates, the passive ones (passive_coordinates) taken from q, q̇: Dbar (num_u×num_u), bbar (num_u), dDbar[k*num_u*num_u + i*num_u + j] = ∂Dbar_ij/∂q_a[k], dbbar_dq[i*num_u + k] = ∂bbar_i/∂q_a[k], dbbar_dqd[i*num_u + k] = ∂bbar_i/∂q̇_a[k]; τ_a = Dbar q̈_a + bbar when the passive torques are zero.
+template <typename S>
+void reduced_model(const S* q, const S* qd, S* Dbar, S* bbar, S* dDbar, S* dbbar_dq, S* dbbar_dqd);
 
 /// T(q, q̇): kinetic energy, J.
 template <typename S>

@@ -20,6 +20,7 @@
 //   inverse_dynamics: 489 (247 add, 232 mul, 0 div, 10 call)
 //   forward_dynamics: 573 (262 add, 296 mul, 5 div, 10 call)
 //   dynamics_jacobian: 1893 (956 add, 922 mul, 5 div, 10 call)
+//   reduced_model: 1285 (683 add, 591 mul, 1 div, 10 call)
 //   kinetic_energy: 221 (75 add, 138 mul, 0 div, 8 call)
 //   potential_energy: 46 (13 add, 23 mul, 0 div, 10 call)
 //   joint_positions: 63 (25 add, 28 mul, 0 div, 10 call)
@@ -888,6 +889,380 @@ void dynamics_jacobian(const S* q, const S* qd, const S* u, S* A, S* B) {
 }
 
 template <typename S>
+void reduced_model(const S* q, const S* qd, S* Dbar, S* bbar, S* dDbar, S* dbbar_dq, S* dbbar_dqd) {
+  using std::cos;
+  using std::sin;
+  const S c0 = cos(q[0]);
+  const S s0 = sin(q[0]);
+  const S c1 = cos(q[1]);
+  const S s1 = sin(q[1]);
+  const S c2 = cos(q[2]);
+  const S s2 = sin(q[2]);
+  const S c3 = cos(q[3]);
+  const S s3 = sin(q[3]);
+  const S c4 = cos(q[4]);
+  const S s4 = sin(q[4]);
+  const S c1p2 = c1*c2 - s1*s2;
+  const S s1p2 = s1*c2 + c1*s2;
+  const S c0p3 = c0*c3 - s0*s3;
+  const S s0p3 = s0*c3 + c0*s3;
+  const S c0p1 = c0*c1 - s0*s1;
+  const S s0p1 = s0*c1 + c0*s1;
+  const S c1p2p4 = c1p2*c4 - s1p2*s4;
+  const S s1p2p4 = s1p2*c4 + c1p2*s4;
+  const S c0p1p3 = c0p1*c3 - s0p1*s3;
+  const S s0p1p3 = s0p1*c3 + c0p1*s3;
+  const S c0p1p2 = c0p1*c2 - s0p1*s2;
+  const S s0p1p2 = s0p1*c2 + c0p1*s2;
+  const S c0p1p2p4 = c0p1p2*c4 - s0p1p2*s4;
+  const S s0p1p2p4 = s0p1p2*c4 + c0p1p2*s4;
+  const S c0p1p2p3 = c0p1p2*c3 - s0p1p2*s3;
+  const S s0p1p2p3 = s0p1p2*c3 + c0p1p2*s3;
+  const S c0p1p2p3p4 = c0p1p2p3*c4 - s0p1p2p3*s4;
+  const S s0p1p2p3p4 = s0p1p2p3*c4 + c0p1p2p3*s4;
+  constexpr int act[4] = {0, 1, 2, 3};  // actuated coordinates
+  constexpr int pas[1] = {4};  // passive coordinates
+  S D[25], b[5], dD[100], db[20], dbd[20];
+  const S t0 = S(0.7156543320000001)*c4;
+  const S t1 = S(33.154251392)*c1;
+  const S t2 = -S(3.1528595624)*c1p2;
+  const S t3 = -S(0.7156543320000001)*c1p2p4;
+  D[0] = S(57.672095091399996) + t0 + t1 + t2 + t3;
+  const S t4 = S(16.577125696)*c1;
+  const S t5 = -S(1.5764297812)*c1p2;
+  const S t6 = -S(0.35782716600000003)*c1p2p4;
+  const S t7 = S(45.82221957919999) + t0 + t4 + t5 + t6;
+  D[1] = t7;
+  const S t8 = S(1.5222935632) + t0 + t5 + t6;
+  D[2] = t8;
+  const S t9 = S(12.662440639800002)*c0;
+  const S t10 = S(17.287798304)*c0p1;
+  const S t11 = -S(1.6440123938000002)*c0p1p2;
+  const S t12 = -S(0.37316745900000003)*c0p1p2p4;
+  const S t13 = S(57.672095091399996) + t0 + t1 + t2 + t3 + t9 + t10 + t11 + t12;
+  D[3] = t13;
+  const S t14 = S(0.35782716600000003)*c4;
+  const S t15 = S(0.237897055) + t14 + t6;
+  D[4] = t15;
+  D[5] = t7;
+  D[6] = S(45.82221957919999) + t0;
+  const S t16 = S(1.5222935632) + t0;
+  D[7] = t16;
+  const S t17 = S(45.82221957919999) + t0 + t4 + t5 + t6 + t10 + t11 + t12;
+  D[8] = t17;
+  const S t18 = S(0.237897055) + t14;
+  D[9] = t18;
+  D[10] = t8;
+  D[11] = t16;
+  D[12] = t16;
+  const S t19 = S(1.5222935632) + t0 + t5 + t6 + t11 + t12;
+  D[13] = t19;
+  D[14] = t18;
+  D[15] = t13;
+  D[16] = t17;
+  D[17] = t19;
+  D[18] = S(72.08343759479999) + t0 + t1 + t2 + t3 + S(25.324881279600003)*c0 + S(34.575596608)*c0p1 - S(3.2880247876000004)*c0p1p2 - S(0.7463349180000001)*c0p1p2p4;
+  const S t20 = S(0.237897055) + t14 + t6 + t12;
+  D[19] = t20;
+  D[20] = t15;
+  D[21] = t18;
+  D[22] = t18;
+  D[23] = t20;
+  D[24] = S(0.237897055);
+  const S t21 = -S(282.12251346000005)*s0p3;
+  const S t22 = -S(385.17670079999994)*s0p1p3;
+  const S t23 = S(36.62902926)*s0p1p2p3;
+  const S t24 = S(8.314269300000001)*s0p1p2p3p4;
+  const S t25 = qd[4]*qd[4];
+  const S t26 = s4*(-S(0.35782716600000003)*t25 - S(0.7156543320000001)*qd[4]*qd[3] - S(0.7156543320000001)*qd[4]*qd[2] - S(0.7156543320000001)*qd[4]*qd[1] - S(0.7156543320000001)*qd[4]*qd[0]);
+  const S t27 = qd[1]*qd[1];
+  const S t28 = -S(33.154251392)*qd[3]*qd[1] - S(16.577125696)*t27 - S(33.154251392)*qd[1]*qd[0];
+  const S t29 = s1*t28;
+  const S t30 = qd[2]*qd[2];
+  const S t31 = S(3.1528595624)*qd[3]*qd[1] + S(1.5764297812)*t27 + S(3.1528595624)*qd[1]*qd[0] + S(3.1528595624)*qd[3]*qd[2] + S(1.5764297812)*t30 + S(3.1528595624)*qd[2]*qd[1] + S(3.1528595624)*qd[2]*qd[0];
+  const S t32 = s1p2*t31;
+  const S t33 = S(0.7156543320000001)*qd[3]*qd[1];
+  const S t34 = S(0.35782716600000003)*t27;
+  const S t35 = S(0.7156543320000001)*qd[1]*qd[0];
+  const S t36 = S(0.7156543320000001)*qd[3]*qd[2];
+  const S t37 = S(0.35782716600000003)*t30;
+  const S t38 = S(0.7156543320000001)*qd[2]*qd[1];
+  const S t39 = S(0.7156543320000001)*qd[2]*qd[0];
+  const S t40 = S(0.35782716600000003)*t25 + S(0.7156543320000001)*qd[4]*qd[3] + S(0.7156543320000001)*qd[4]*qd[2] + S(0.7156543320000001)*qd[4]*qd[1] + S(0.7156543320000001)*qd[4]*qd[0] + t33 + t34 + t35 + t36 + t37 + t38 + t39;
+  const S t41 = s1p2p4*t40;
+  const S t42 = qd[3]*qd[3];
+  const S t43 = -S(1.6440123938000002)*t42*s0p1p2;
+  const S t44 = -S(0.37316745900000003)*t42*s0p1p2p4;
+  b[0] = t21 + t22 + t23 + t24 + t26 + t29 + t32 + t41 + S(12.662440639800002)*t42*s0 + S(17.287798304)*t42*s0p1 + t43 + t44;
+  const S t45 = S(16.577125696)*s1;
+  const S t46 = -S(1.5764297812)*s1p2;
+  const S t47 = -S(0.35782716600000003)*s1p2p4;
+  const S t48 = S(33.154251392)*s1;
+  const S t49 = -S(3.1528595624)*s1p2;
+  const S t50 = -S(0.7156543320000001)*s1p2p4;
+  const S t51 = t48 + t49 + t50;
+  const S t52 = qd[0]*qd[0];
+  b[1] = t22 + t23 + t24 + t42*(t45 + t46 + t47 + S(17.287798304)*s0p1 - S(1.6440123938000002)*s0p1p2 - S(0.37316745900000003)*s0p1p2p4) + qd[3]*qd[0]*t51 + t52*(t45 + t46 + t47) - S(0.35782716600000003)*t25*s4 - S(0.7156543320000001)*qd[4]*s4*qd[3] - S(0.7156543320000001)*qd[4]*s4*qd[2] - S(0.7156543320000001)*qd[4]*s4*qd[1] - S(0.7156543320000001)*qd[4]*s4*qd[0];
+  const S t53 = -S(0.35782716600000003)*t42 - S(0.7156543320000001)*qd[3]*qd[0] - S(0.35782716600000003)*t52;
+  const S t54 = s1p2p4*t53;
+  b[2] = t23 + t24 + t26 + t43 + t44 + s1p2*(-S(1.5764297812)*t42 - S(3.1528595624)*qd[3]*qd[0] - S(1.5764297812)*t52) + t54;
+  const S t55 = -S(25.324881279600003)*qd[3]*qd[0] - S(12.662440639800002)*t52;
+  const S t56 = -S(34.575596608)*qd[3]*qd[1] - S(17.287798304)*t27 - S(34.575596608)*qd[1]*qd[0] - S(34.575596608)*qd[3]*qd[0] - S(17.287798304)*t52;
+  const S t57 = S(3.2880247876000004)*qd[3]*qd[1] + S(1.6440123938000002)*t27 + S(3.2880247876000004)*qd[1]*qd[0] + S(3.2880247876000004)*qd[3]*qd[2] + S(1.6440123938000002)*t30 + S(3.2880247876000004)*qd[2]*qd[1] + S(3.2880247876000004)*qd[2]*qd[0] + S(3.2880247876000004)*qd[3]*qd[0] + S(1.6440123938000002)*t52;
+  const S t58 = S(0.37316745900000003)*t25 + S(0.7463349180000001)*qd[4]*qd[3] + S(0.7463349180000001)*qd[4]*qd[2] + S(0.7463349180000001)*qd[4]*qd[1] + S(0.7463349180000001)*qd[4]*qd[0] + S(0.7463349180000001)*qd[3]*qd[1] + S(0.37316745900000003)*t27 + S(0.7463349180000001)*qd[1]*qd[0] + S(0.7463349180000001)*qd[3]*qd[2] + S(0.37316745900000003)*t30 + S(0.7463349180000001)*qd[2]*qd[1] + S(0.7463349180000001)*qd[2]*qd[0] + S(0.7463349180000001)*qd[3]*qd[0] + S(0.37316745900000003)*t52;
+  b[3] = t21 + t22 + t23 + t24 + t26 + t29 + t32 + t41 - S(324.10236798000005)*s3 + s0*t55 + s0p1*t56 + s0p1p2*t57 + s0p1p2p4*t58;
+  b[4] = t24 + t44 + t54 + s4*(t33 + t34 + t35 + t36 + t37 + t38 + t39 + S(0.35782716600000003)*t42 + S(0.7156543320000001)*qd[3]*qd[0] + S(0.35782716600000003)*t52);
+  dD[0] = S(0.0);
+  dD[1] = S(0.0);
+  dD[2] = S(0.0);
+  const S t59 = -S(17.287798304)*s0p1;
+  const S t60 = S(1.6440123938000002)*s0p1p2;
+  const S t61 = S(0.37316745900000003)*s0p1p2p4;
+  const S t62 = -S(12.662440639800002)*s0 + t59 + t60 + t61;
+  dD[3] = t62;
+  dD[4] = S(0.0);
+  dD[5] = S(0.0);
+  dD[6] = S(0.0);
+  dD[7] = S(0.0);
+  const S t63 = t59 + t60 + t61;
+  dD[8] = t63;
+  dD[9] = S(0.0);
+  dD[10] = S(0.0);
+  dD[11] = S(0.0);
+  dD[12] = S(0.0);
+  const S t64 = t60 + t61;
+  dD[13] = t64;
+  dD[14] = S(0.0);
+  dD[15] = t62;
+  dD[16] = t63;
+  dD[17] = t64;
+  const S t65 = -S(34.575596608)*s0p1;
+  const S t66 = S(3.2880247876000004)*s0p1p2;
+  const S t67 = S(0.7463349180000001)*s0p1p2p4;
+  const S t68 = -S(25.324881279600003)*s0 + t65 + t66 + t67;
+  dD[18] = t68;
+  dD[19] = t61;
+  dD[20] = S(0.0);
+  dD[21] = S(0.0);
+  dD[22] = S(0.0);
+  dD[23] = t61;
+  dD[24] = S(0.0);
+  const S t69 = -S(33.154251392)*s1;
+  const S t70 = S(3.1528595624)*s1p2;
+  const S t71 = S(0.7156543320000001)*s1p2p4;
+  const S t72 = t69 + t70 + t71;
+  dD[25] = t72;
+  const S t73 = -S(16.577125696)*s1;
+  const S t74 = S(1.5764297812)*s1p2;
+  const S t75 = S(0.35782716600000003)*s1p2p4;
+  const S t76 = t73 + t74 + t75;
+  dD[26] = t76;
+  const S t77 = t74 + t75;
+  dD[27] = t77;
+  const S t78 = t69 + t70 + t71 + t59 + t60 + t61;
+  dD[28] = t78;
+  dD[29] = t75;
+  dD[30] = t76;
+  dD[31] = S(0.0);
+  dD[32] = S(0.0);
+  const S t79 = t73 + t74 + t75 + t59 + t60 + t61;
+  dD[33] = t79;
+  dD[34] = S(0.0);
+  dD[35] = t77;
+  dD[36] = S(0.0);
+  dD[37] = S(0.0);
+  const S t80 = t74 + t75 + t60 + t61;
+  dD[38] = t80;
+  dD[39] = S(0.0);
+  dD[40] = t78;
+  dD[41] = t79;
+  dD[42] = t80;
+  const S t81 = t69 + t70 + t71 + t65 + t66 + t67;
+  dD[43] = t81;
+  const S t82 = t75 + t61;
+  dD[44] = t82;
+  dD[45] = t75;
+  dD[46] = S(0.0);
+  dD[47] = S(0.0);
+  dD[48] = t82;
+  dD[49] = S(0.0);
+  const S t83 = t70 + t71;
+  dD[50] = t83;
+  dD[51] = t77;
+  dD[52] = t77;
+  const S t84 = t70 + t71 + t60 + t61;
+  dD[53] = t84;
+  dD[54] = t75;
+  dD[55] = t77;
+  dD[56] = S(0.0);
+  dD[57] = S(0.0);
+  dD[58] = t80;
+  dD[59] = S(0.0);
+  dD[60] = t77;
+  dD[61] = S(0.0);
+  dD[62] = S(0.0);
+  dD[63] = t80;
+  dD[64] = S(0.0);
+  dD[65] = t84;
+  dD[66] = t80;
+  dD[67] = t80;
+  const S t85 = t70 + t71 + t66 + t67;
+  dD[68] = t85;
+  dD[69] = t82;
+  dD[70] = t75;
+  dD[71] = S(0.0);
+  dD[72] = S(0.0);
+  dD[73] = t82;
+  dD[74] = S(0.0);
+  dD[75] = S(0.0);
+  dD[76] = S(0.0);
+  dD[77] = S(0.0);
+  dD[78] = S(0.0);
+  dD[79] = S(0.0);
+  dD[80] = S(0.0);
+  dD[81] = S(0.0);
+  dD[82] = S(0.0);
+  dD[83] = S(0.0);
+  dD[84] = S(0.0);
+  dD[85] = S(0.0);
+  dD[86] = S(0.0);
+  dD[87] = S(0.0);
+  dD[88] = S(0.0);
+  dD[89] = S(0.0);
+  dD[90] = S(0.0);
+  dD[91] = S(0.0);
+  dD[92] = S(0.0);
+  dD[93] = S(0.0);
+  dD[94] = S(0.0);
+  dD[95] = S(0.0);
+  dD[96] = S(0.0);
+  dD[97] = S(0.0);
+  dD[98] = S(0.0);
+  dD[99] = S(0.0);
+  const S t86 = -S(282.12251346000005)*c0p3;
+  const S t87 = -S(385.17670079999994)*c0p1p3;
+  const S t88 = S(36.62902926)*c0p1p2p3;
+  const S t89 = S(8.314269300000001)*c0p1p2p3p4;
+  db[0] = t86 + t87 + t88 + t89 + t42*(t9 + t10 + t11 + t12);
+  const S t90 = -S(0.7156543320000001)*s4;
+  const S t91 = qd[4]*(t90 + t71);
+  const S t92 = qd[2]*t83;
+  const S t93 = qd[1]*t72;
+  dbd[0] = t91 + t92 + t93;
+  db[1] = t87 + t88 + t89 + t42*(t10 + t11 + t12);
+  const S t94 = qd[0]*t51;
+  const S t95 = -S(0.7156543320000001)*qd[4]*s4;
+  dbd[1] = qd[3]*t51 + t94 + t95;
+  db[2] = t88 + t89 + t42*(t11 + t12);
+  const S t96 = s1p2p4*(-S(0.7156543320000001)*qd[3] - S(0.7156543320000001)*qd[0]);
+  dbd[2] = t95 + s1p2*(-S(3.1528595624)*qd[3] - S(3.1528595624)*qd[0]) + t96;
+  const S t97 = c0p1*t56;
+  const S t98 = c0p1p2*t57;
+  const S t99 = c0p1p2p4*t58;
+  db[3] = t86 + t87 + t88 + t89 + c0*t55 + t97 + t98 + t99;
+  const S t100 = qd[4]*(t90 + t71 + t67);
+  const S t101 = qd[2]*t85;
+  const S t102 = qd[1]*t81;
+  const S t103 = qd[0]*t68;
+  dbd[3] = t100 + qd[3]*t68 + t101 + t102 + t103;
+  const S t104 = -S(0.37316745900000003)*c0p1p2p4*t42;
+  db[4] = t89 + t104;
+  const S t105 = S(0.7156543320000001)*qd[3];
+  const S t106 = S(0.7156543320000001)*qd[2];
+  const S t107 = S(0.7156543320000001)*qd[1];
+  const S t108 = S(0.7156543320000001)*qd[0];
+  const S t109 = s4*(t105 + t106 + t107 + t108);
+  dbd[4] = t96 + t109;
+  const S t110 = c1*t28;
+  const S t111 = c1p2*t31;
+  const S t112 = c1p2p4*t40;
+  const S t113 = -S(1.6440123938000002)*c0p1p2*t42;
+  db[5] = t87 + t88 + t89 + t104 + t110 + t111 + t112 + S(17.287798304)*c0p1*t42 + t113;
+  const S t114 = s1p2*(S(3.1528595624)*qd[3] + S(3.1528595624)*qd[2] + S(3.1528595624)*qd[1] + S(3.1528595624)*qd[0]);
+  const S t115 = s1p2p4*(S(0.7156543320000001)*qd[4] + t105 + t106 + t107 + t108);
+  dbd[5] = t95 + s1*(-S(33.154251392)*qd[3] - S(33.154251392)*qd[1] - S(33.154251392)*qd[0]) + t114 + t115;
+  db[6] = t87 + t88 + t89 + t42*(t4 + t5 + t6 + t10 + t11 + t12) + qd[3]*qd[0]*(t1 + t2 + t3) + t52*(t4 + t5 + t6);
+  dbd[6] = t95;
+  const S t116 = t88 + t89 + t42*(t5 + t6 + t11 + t12) + qd[3]*qd[0]*(t2 + t3) + t52*(t5 + t6);
+  db[7] = t116;
+  dbd[7] = t95;
+  db[8] = t87 + t88 + t89 + t97 + t98 + t99 + t110 + t111 + t112;
+  dbd[8] = t100 + t101 + t102 + qd[3]*t81 + qd[0]*t81;
+  const S t117 = t89 + t104 + c1p2p4*t53;
+  db[9] = t117;
+  dbd[9] = t109;
+  db[10] = t88 + t89 + t104 + t111 + t112 + t113;
+  dbd[10] = t95 + t114 + t115;
+  db[11] = t116;
+  dbd[11] = t95;
+  db[12] = t116;
+  dbd[12] = t95;
+  db[13] = t88 + t89 + t98 + t99 + t111 + t112;
+  dbd[13] = t95 + t114 + t115 + s0p1p2*(S(3.2880247876000004)*qd[3] + S(3.2880247876000004)*qd[2] + S(3.2880247876000004)*qd[1] + S(3.2880247876000004)*qd[0]) + s0p1p2p4*(S(0.7463349180000001)*qd[4] + S(0.7463349180000001)*qd[3] + S(0.7463349180000001)*qd[2] + S(0.7463349180000001)*qd[1] + S(0.7463349180000001)*qd[0]);
+  db[14] = t117;
+  dbd[14] = t109;
+  db[15] = t86 + t87 + t88 + t89;
+  const S t118 = S(34.575596608)*s0p1;
+  const S t119 = -S(3.2880247876000004)*s0p1p2;
+  const S t120 = -S(0.7463349180000001)*s0p1p2p4;
+  dbd[15] = t91 + t92 + t93 + qd[3]*(S(25.324881279600003)*s0 + t118 + t119 + t120);
+  db[16] = t87 + t88 + t89;
+  dbd[16] = t94 + t95 + qd[3]*(t48 + t49 + t50 + t118 + t119 + t120);
+  db[17] = t88 + t89;
+  dbd[17] = t95 + qd[3]*(t49 + t50 + t119 + t120) + qd[0]*(t49 + t50);
+  db[18] = t86 + t87 + t88 + t89 - S(324.10236798000005)*c3;
+  dbd[18] = t100 + t101 + t102 + t103;
+  db[19] = t89;
+  dbd[19] = t96 + t109 - S(0.7463349180000001)*qd[3]*s0p1p2p4;
+  S Duu[1 * 1];
+  for (int r = 0; r < 1; ++r)
+    for (int c = 0; c < 1; ++c) Duu[r * 1 + c] = D[pas[r] * 5 + pas[c]];
+  ldlt_factor<1>(Duu);
+  S X[4 * 1];  // column j: D_uu⁻¹ D_u,act[j]
+  S y[1];       // D_uu⁻¹ b_u
+  for (int j = 0; j < 4; ++j) {
+    for (int r = 0; r < 1; ++r) X[j * 1 + r] = D[pas[r] * 5 + act[j]];
+    ldlt_solve<1>(Duu, X + j * 1);
+  }
+  for (int r = 0; r < 1; ++r) y[r] = b[pas[r]];
+  ldlt_solve<1>(Duu, y);
+  for (int i = 0; i < 4; ++i) {
+    S bi = b[act[i]];
+    for (int r = 0; r < 1; ++r) bi -= D[act[i] * 5 + pas[r]] * y[r];
+    bbar[i] = bi;
+    for (int j = 0; j < 4; ++j) {
+      S dij = D[act[i] * 5 + act[j]];
+      for (int r = 0; r < 1; ++r) dij -= D[act[i] * 5 + pas[r]] * X[j * 1 + r];
+      Dbar[i * 4 + j] = dij;
+    }
+  }
+  for (int k = 0; k < 4; ++k) {
+    const S* dDk = dD + k * 5 * 5;
+    for (int i = 0; i < 4; ++i) {
+      // ∂b̄_i/∂q_k = ∂b_a − ∂D_au y − Xᵀ∂b_u + Xᵀ∂D_uu y
+      S g = db[k * 5 + act[i]];
+      S gd = dbd[k * 5 + act[i]];
+      for (int r = 0; r < 1; ++r) {
+        g -= dDk[act[i] * 5 + pas[r]] * y[r] + X[i * 1 + r] * db[k * 5 + pas[r]];
+        gd -= X[i * 1 + r] * dbd[k * 5 + pas[r]];
+        for (int s = 0; s < 1; ++s) g += X[i * 1 + r] * dDk[pas[r] * 5 + pas[s]] * y[s];
+      }
+      dbbar_dq[i * 4 + k] = g;
+      dbbar_dqd[i * 4 + k] = gd;
+      for (int j = 0; j < 4; ++j) {
+        // ∂D̄_ij/∂q_k = ∂D_aa − ∂D_au X − Xᵀ∂D_ua + Xᵀ∂D_uu X
+        S h = dDk[act[i] * 5 + act[j]];
+        for (int r = 0; r < 1; ++r) {
+          h -= dDk[act[i] * 5 + pas[r]] * X[j * 1 + r] + X[i * 1 + r] * dDk[pas[r] * 5 + act[j]];
+          for (int s = 0; s < 1; ++s) h += X[i * 1 + r] * dDk[pas[r] * 5 + pas[s]] * X[j * 1 + s];
+        }
+        dDbar[(k * 4 + i) * 4 + j] = h;
+      }
+    }
+  }
+}
+
+template <typename S>
 S kinetic_energy(const S* q, const S* qd) {
   using std::cos;
   using std::sin;
@@ -1085,6 +1460,7 @@ template void bias<double>(const double* q, const double* qd, double* b);
 template void inverse_dynamics<double>(const double* q, const double* qd, const double* qdd, double* tau);
 template void forward_dynamics<double>(const double* q, const double* qd, const double* u, double* qdd);
 template void dynamics_jacobian<double>(const double* q, const double* qd, const double* u, double* A, double* B);
+template void reduced_model<double>(const double* q, const double* qd, double* Dbar, double* bbar, double* dDbar, double* dbbar_dq, double* dbbar_dqd);
 template double kinetic_energy<double>(const double* q, const double* qd);
 template double potential_energy<double>(const double* q);
 template void joint_positions<double>(const double* q, double* P);
@@ -1098,6 +1474,7 @@ template void bias<float>(const float* q, const float* qd, float* b);
 template void inverse_dynamics<float>(const float* q, const float* qd, const float* qdd, float* tau);
 template void forward_dynamics<float>(const float* q, const float* qd, const float* u, float* qdd);
 template void dynamics_jacobian<float>(const float* q, const float* qd, const float* u, float* A, float* B);
+template void reduced_model<float>(const float* q, const float* qd, float* Dbar, float* bbar, float* dDbar, float* dbbar_dq, float* dbbar_dqd);
 template float kinetic_energy<float>(const float* q, const float* qd);
 template float potential_energy<float>(const float* q);
 template void joint_positions<float>(const float* q, float* P);

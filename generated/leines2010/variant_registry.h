@@ -37,6 +37,10 @@ struct Variant {
   void (*joint_positions)(const double* q, const double* p, double* P);
   void (*link_endpoints)(const double* q, const double* p, double* E);
   void (*center_of_mass)(const double* q, const double* p, double* com);
+  /// Free variants only (else null): the reduced under-actuated model in the actuated coordinates,
+  /// see the variant header's reduced_model.
+  void (*reduced_model)(const double* q, const double* qd, const double* p, double* Dbar, double* bbar,
+                        double* dDbar, double* dbbar_dq, double* dbbar_dqd);
 };
 
 /// A model's registry: its variants in a fixed order.

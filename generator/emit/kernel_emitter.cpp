@@ -157,7 +157,120 @@ struct Emitter {
   std::vector<std::string> instantiations;
 
   void emit_all();
+  void emit_reduced();
 };
+
+// The reduced under-actuated model of a free variant (thesis eq. 23–25): with a = actuated and
+// u = passive coordinates, X = D_uu⁻¹ D_ua and y = D_uu⁻¹ b_u (a flat LDLᵀ of D_uu, never a symbolic
+// inverse), D̄ = D_aa − D_au X and b̄ = b_a − D_au y, so that τ_a = D̄ q̈_a + b̄ when τ_u = 0. Their
+// Jacobians with respect to q_a and q̇_a follow by the product rule from the symbolic ∂D/∂q, ∂b/∂q
+// and ∂b/∂q̇: ∂D̄ = ∂D_aa − ∂D_au X − Xᵀ∂D_ua + Xᵀ∂D_uu X, ∂b̄ = ∂b_a − ∂D_au y − Xᵀ∂b_u + Xᵀ∂D_uu y,
+// ∂b̄/∂q̇ = ∂b_a/∂q̇ − Xᵀ ∂b_u/∂q̇.
+void Emitter::emit_reduced() {
+  const int n = km.n, na = km.m, nu = n - na;
+  std::vector<int> act = km.input_coord, pas;
+  for (int i = 0; i < n; ++i)
+    if (std::find(act.begin(), act.end(), i) == act.end()) pas.push_back(i);
+  auto list = [](const std::vector<int>& v) {
+    std::string s;
+    for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + std::to_string(v[i]);
+    return s;
+  };
+  const std::string N = std::to_string(n), NA = std::to_string(na), NU = std::to_string(nu);
+  const std::string P = km.num_lock > 0 || opt.symbolic_parameters ? ", const S* p" : "";
+  function("Reduced under-actuated model (thesis eq. 23–25) in the actuated coordinates input_coordinates, the "
+           "passive ones (passive_coordinates) taken from q, q̇: Dbar (num_u×num_u), bbar (num_u), "
+           "dDbar[k*num_u*num_u + i*num_u + j] = ∂Dbar_ij/∂q_a[k], dbbar_dq[i*num_u + k] = ∂bbar_i/∂q_a[k], "
+           "dbbar_dqd[i*num_u + k] = ∂bbar_i/∂q̇_a[k]; τ_a = Dbar q̈_a + bbar when the passive torques are zero.",
+           "void reduced_model(const S* q, const S* qd" + P + ", S* Dbar, S* bbar, S* dDbar, S* dbbar_dq, S* dbbar_dqd)",
+           "reduced_model", [&](FunctionBuilder& fb) {
+             std::vector<std::pair<std::string, Expr>> a;
+             for (int i = 0; i < n; ++i)
+               for (int j = 0; j < n; ++j) a.push_back({"D[" + std::to_string(i * n + j) + "]", fb.to_expr(Dp(i, j))});
+             for (int i = 0; i < n; ++i) a.push_back({"b[" + std::to_string(i) + "]", fb.to_expr(bp(i))});
+             for (int k = 0; k < na; ++k)
+               for (int i = 0; i < n; ++i)
+                 for (int j = 0; j < n; ++j)
+                   a.push_back({"dD[" + std::to_string((k * n + i) * n + j) + "]", fb.to_expr(dD[act[k]][i * n + j])});
+             for (int k = 0; k < na; ++k)
+               for (int i = 0; i < n; ++i) {
+                 a.push_back({"db[" + std::to_string(k * n + i) + "]", fb.to_expr(bp(i).diff_angle(km.coord[act[k]]))});
+                 a.push_back({"dbd[" + std::to_string(k * n + i) + "]",
+                              fb.to_expr(bp(i).diff_var(phase.vars.qd(km.coord[act[k]])))});
+               }
+             CsePrinter& pr = fb.begin();
+             pr.line("constexpr int act[" + NA + "] = {" + list(act) + "};  // actuated coordinates");
+             pr.line("constexpr int pas[" + NU + "] = {" + list(pas) + "};  // passive coordinates");
+             pr.line("S D[" + std::to_string(n * n) + "], b[" + N + "], dD[" + std::to_string(na * n * n) + "], db[" +
+                     std::to_string(na * n) + "], dbd[" + std::to_string(na * n) + "];");
+             pr.assign(a);
+             std::string txt = R"(S Duu[NU * NU];
+for (int r = 0; r < NU; ++r)
+  for (int c = 0; c < NU; ++c) Duu[r * NU + c] = D[pas[r] * N + pas[c]];
+ldlt_factor<NU>(Duu);
+S X[NA * NU];  // column j: D_uu⁻¹ D_u,act[j]
+S y[NU];       // D_uu⁻¹ b_u
+for (int j = 0; j < NA; ++j) {
+  for (int r = 0; r < NU; ++r) X[j * NU + r] = D[pas[r] * N + act[j]];
+  ldlt_solve<NU>(Duu, X + j * NU);
+}
+for (int r = 0; r < NU; ++r) y[r] = b[pas[r]];
+ldlt_solve<NU>(Duu, y);
+for (int i = 0; i < NA; ++i) {
+  S bi = b[act[i]];
+  for (int r = 0; r < NU; ++r) bi -= D[act[i] * N + pas[r]] * y[r];
+  bbar[i] = bi;
+  for (int j = 0; j < NA; ++j) {
+    S dij = D[act[i] * N + act[j]];
+    for (int r = 0; r < NU; ++r) dij -= D[act[i] * N + pas[r]] * X[j * NU + r];
+    Dbar[i * NA + j] = dij;
+  }
+}
+for (int k = 0; k < NA; ++k) {
+  const S* dDk = dD + k * N * N;
+  for (int i = 0; i < NA; ++i) {
+    // ∂b̄_i/∂q_k = ∂b_a − ∂D_au y − Xᵀ∂b_u + Xᵀ∂D_uu y
+    S g = db[k * N + act[i]];
+    S gd = dbd[k * N + act[i]];
+    for (int r = 0; r < NU; ++r) {
+      g -= dDk[act[i] * N + pas[r]] * y[r] + X[i * NU + r] * db[k * N + pas[r]];
+      gd -= X[i * NU + r] * dbd[k * N + pas[r]];
+      for (int s = 0; s < NU; ++s) g += X[i * NU + r] * dDk[pas[r] * N + pas[s]] * y[s];
+    }
+    dbbar_dq[i * NA + k] = g;
+    dbbar_dqd[i * NA + k] = gd;
+    for (int j = 0; j < NA; ++j) {
+      // ∂D̄_ij/∂q_k = ∂D_aa − ∂D_au X − Xᵀ∂D_ua + Xᵀ∂D_uu X
+      S h = dDk[act[i] * N + act[j]];
+      for (int r = 0; r < NU; ++r) {
+        h -= dDk[act[i] * N + pas[r]] * X[j * NU + r] + X[i * NU + r] * dDk[pas[r] * N + act[j]];
+        for (int s = 0; s < NU; ++s) h += X[i * NU + r] * dDk[pas[r] * N + pas[s]] * X[j * NU + s];
+      }
+      dDbar[(k * NA + i) * NA + j] = h;
+    }
+  }
+})";
+             auto replace_all = [](std::string str, const std::string& from, const std::string& to) {
+               size_t pos = 0;
+               while ((pos = str.find(from, pos)) != std::string::npos) {
+                 str.replace(pos, from.size(), to);
+                 pos += to.size();
+               }
+               return str;
+             };
+             txt = replace_all(replace_all(replace_all(txt, "NU", NU), "NA", NA), " N ", " " + N + " ");
+             txt = replace_all(txt, " N;", " " + N + ";");
+             txt = replace_all(txt, "* N]", "* " + N + "]");
+             std::stringstream ss(txt);
+             std::string line;
+             long ops = static_cast<long>(na) * na * na * (4 * nu + 4 * nu * nu) + na * na * 2 * nu;  // dominant loops
+             bool first = true;
+             while (std::getline(ss, line)) {
+               pr.line(line, first ? OpCount{ops / 2, ops / 2, nu, 0} : OpCount{});
+               first = false;
+             }
+           });
+}
 
 void Emitter::emit_all() {
   const int n = km.n, m = km.m, nx = 2 * n;
@@ -321,6 +434,8 @@ void Emitter::emit_all() {
                      std::to_string(2 * n) + " + c) * " + N + " + i];");
            });
 
+  if (spec.kind == VariantKind::Free) emit_reduced();
+
   function("T(q, q̇): kinetic energy, J.", "S kinetic_energy(const S* q, const S* qd" + P + ")", "kinetic_energy",
            [&](FunctionBuilder& fb) {
              Expr e = fb.to_expr(*phase.kinetic_energy);
@@ -429,6 +544,7 @@ EmittedVariant emit_variant(const LinkTable& table, const SupportPhase& phase, c
     for (const std::string& p : V.param_names) out.params.push_back(p);
   out.num_q = km.n;
   out.num_u = km.m;
+  out.has_reduced = spec.kind == VariantKind::Free;
 
   em.emit_all();
 
@@ -470,6 +586,14 @@ EmittedVariant emit_variant(const LinkTable& table, const SupportPhase& phase, c
   h << "inline constexpr int input_coordinates[] = {";
   for (int k = 0; k < km.m; ++k) h << (k ? ", " : "") << km.input_coord[k];
   h << "};  ///< the coordinate each input drives\n";
+  if (spec.kind == VariantKind::Free) {
+    h << "inline constexpr int passive_coordinates[] = {";
+    bool first = true;
+    for (int k = 0; k < km.n; ++k)
+      if (std::find(km.input_coord.begin(), km.input_coord.end(), k) == km.input_coord.end())
+        h << (first ? "" : ", ") << k, first = false;
+    h << "};  ///< the free joints\n";
+  }
   h << "inline constexpr const char* param_names[] = {" << quoted_list(out.params) << "};\n";
   h << "inline constexpr const char* point_names[] = {" << quoted_list(out.points) << "};\n";
   h << "inline constexpr const char* link_names[] = {" << quoted_list(out.links) << "};\n\n";
@@ -571,6 +695,10 @@ struct Variant {
   void (*joint_positions)(const double* q, const double* p, double* P);
   void (*link_endpoints)(const double* q, const double* p, double* E);
   void (*center_of_mass)(const double* q, const double* p, double* com);
+  /// Free variants only (else null): the reduced under-actuated model in the actuated coordinates,
+  /// see the variant header's reduced_model.
+  void (*reduced_model)(const double* q, const double* qd, const double* p, double* Dbar, double* bbar,
+                        double* dDbar, double* dbbar_dq, double* dbbar_dqd);
 };
 
 /// A model's registry: its variants in a fixed order.
@@ -632,7 +760,13 @@ struct Model {
     c << "     [](const double* q, " << P("p") << ") { return " << n << "::potential_energy(q" << pa << "); },\n";
     c << "     [](const double* q, " << P("p") << ", double* P) { " << n << "::joint_positions(q" << pa << ", P); },\n";
     c << "     [](const double* q, " << P("p") << ", double* E) { " << n << "::link_endpoints(q" << pa << ", E); },\n";
-    c << "     [](const double* q, " << P("p") << ", double* com) { " << n << "::center_of_mass(q" << pa << ", com); }},\n";
+    c << "     [](const double* q, " << P("p") << ", double* com) { " << n << "::center_of_mass(q" << pa << ", com); },\n";
+    if (v.has_reduced)
+      c << "     [](const double* q, const double* qd, " << P("p") << ", double* Dbar, double* bbar, double* dDbar, "
+        << "double* dbbar_dq, double* dbbar_dqd) { " << n << "::reduced_model(q, qd" << pa
+        << ", Dbar, bbar, dDbar, dbbar_dq, dbbar_dqd); }},\n";
+    else
+      c << "     nullptr},\n";
   }
   c << "};\n\n}  // namespace\n\nconst Model& model() {\n  static const Model m{\"" << table.name << "\", \"" << opt.link_table_label
     << "\", \"" << table.content_hash << "\", kVariants, " << variants.size() << "};\n  return m;\n}\n\n}  // namespace bipedlqr::generated::"

@@ -147,7 +147,9 @@ LinkTable parse_link_table(const std::string& text, const std::string& path) {
   top.reject_unknown({"model", "link", "foot"});
 
   const toml::table* model = root["model"].as_table();
-  if (!model) throw LinkTableError(path, 1, "model", "missing [model] table");
+  if (!model)
+    throw LinkTableError(path, top.line_of("model"), "model",
+                         top.has("model") ? "must be a table ([model])" : "missing [model] table");
   Reader m(path, *model, "model.", static_cast<long>(model->source().begin.line));
   m.reject_unknown({"name", "description", "gravity"});
   {
@@ -164,11 +166,11 @@ LinkTable parse_link_table(const std::string& text, const std::string& path) {
   if (!(lt.gravity >= 0)) m.fail("gravity", "must be non-negative (it acts along -y)");
 
   const toml::array* links = root["link"].as_array();
-  if (!links || links->empty()) throw LinkTableError(path, 1, "link", "no [[link]] tables");
+  if (!links || links->empty()) throw LinkTableError(path, top.line_of("link"), "link", "no [[link]] tables");
   std::map<std::string, long> link_lines, joint_lines;
   for (size_t i = 0; i < links->size(); ++i) {
     const toml::table* t = (*links)[i].as_table();
-    long line = t ? static_cast<long>(t->source().begin.line) : 1;
+    long line = static_cast<long>((*links)[i].source().begin.line);
     if (!t) throw LinkTableError(path, line, "link", "must be an array of tables");
     std::string where = "link[" + std::to_string(i) + "].";
     Reader r(path, *t, where, line);
@@ -230,11 +232,12 @@ LinkTable parse_link_table(const std::string& text, const std::string& path) {
 
   const toml::array* feet = root["foot"].as_array();
   if (!feet || feet->size() != 2)
-    throw LinkTableError(path, feet && !feet->empty() ? static_cast<long>(feet->source().begin.line) : 1, "foot",
-                         "exactly two [[foot]] tables are required");
+    throw LinkTableError(path,
+                         feet && !feet->empty() ? static_cast<long>(feet->source().begin.line) : top.line_of("foot"),
+                         "foot", "exactly two [[foot]] tables are required");
   for (size_t i = 0; i < feet->size(); ++i) {
     const toml::table* t = (*feet)[i].as_table();
-    long line = t ? static_cast<long>(t->source().begin.line) : 1;
+    long line = static_cast<long>((*feet)[i].source().begin.line);
     if (!t) throw LinkTableError(path, line, "foot", "must be an array of tables");
     Reader r(path, *t, "foot[" + std::to_string(i) + "].", line);
     r.reject_unknown({"name", "link", "ankle", "at", "coordinates"});
@@ -255,7 +258,7 @@ LinkTable parse_link_table(const std::string& text, const std::string& path) {
       if (g.link == f.link) r.fail("link", "both feet on link '" + f.link + "'");
     }
     f.coordinates = r.names("coordinates");
-    if (!f.coordinates.empty()) {
+    if (r.has("coordinates")) {  // given, even as [], it must list every coordinate
       std::set<std::string> want;
       for (const Link& L : lt.links)
         if (!L.joint.empty()) want.insert(L.joint);

@@ -1,4 +1,4 @@
-add_executable(test_generator_dynamics test_dynamics.cpp test_thesis.cpp)
+add_executable(test_generator_dynamics test_dynamics.cpp test_thesis.cpp test_variants.cpp)
 add_executable(test_generator_symbolic test_symbolic.cpp)
 target_link_libraries(test_generator_symbolic PRIVATE bipedlqr_doctest_main bipedgen_core)
 add_test(NAME generator.symbolic COMMAND test_generator_symbolic)
@@ -11,3 +11,70 @@ add_test(NAME generator.dynamics COMMAND test_generator_dynamics)
 add_test(NAME generator.checked_in_copy_matches_build
   COMMAND ${CMAKE_COMMAND} -DEXPECTED=${PROJECT_SOURCE_DIR}/generated/leines2010
           -DACTUAL=${PROJECT_BINARY_DIR}/generated/leines2010 -P ${CMAKE_CURRENT_SOURCE_DIR}/compare_dirs.cmake)
+
+# --symbolic-parameters, on a copy of the default model under another name.
+bipedlqr_generate_kernels(bipedlqr_kernels_test_symbolic
+  MODEL "${CMAKE_CURRENT_SOURCE_DIR}/data/leines2010-symbolic.toml"
+  OUTPUT_DIR "${CMAKE_CURRENT_BINARY_DIR}/generated/leines2010-symbolic"
+  SINGLE_JOINT_VARIANTS OFF SYMBOLIC_PARAMETERS)
+add_executable(test_generator_symbolic_parameters test_symbolic_parameters.cpp)
+target_link_libraries(test_generator_symbolic_parameters PRIVATE bipedlqr_doctest_main bipedgen_core
+  bipedlqr_kernels_test_symbolic bipedlqr_kernels_leines2010)
+target_compile_definitions(test_generator_symbolic_parameters PRIVATE MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
+add_test(NAME generator.symbolic_parameters COMMAND test_generator_symbolic_parameters)
+
+# Link-table validation: every bad table names file:line:field.
+add_executable(test_generator_link_table test_link_table.cpp)
+target_link_libraries(test_generator_link_table PRIVATE bipedlqr_doctest_main bipedgen_core)
+target_compile_definitions(test_generator_link_table PRIVATE MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
+add_test(NAME generator.link_table COMMAND test_generator_link_table)
+
+# The bipedgen command line on bad input (nothing written) and its determinism.
+add_executable(test_generator_bipedgen_cli test_bipedgen_cli.cpp)
+target_link_libraries(test_generator_bipedgen_cli PRIVATE bipedlqr_doctest_main)
+add_dependencies(test_generator_bipedgen_cli bipedgen)
+target_compile_definitions(test_generator_bipedgen_cli PRIVATE
+  BIPEDGEN_EXE="$<TARGET_FILE:bipedgen>"
+  MODELS_DIR="${PROJECT_SOURCE_DIR}/models"
+  CONSUMER_DIR="${PROJECT_SOURCE_DIR}/tests/consumer"
+  WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/bipedgen_cli")
+add_test(NAME generator.bipedgen_cli COMMAND test_generator_bipedgen_cli)
+
+# A downstream project (tests/consumer) generates and compiles the kernels of its own link table
+# with bipedlqr_generate_kernels and an out-of-tree bipedgen, at -Wall -Wextra -Werror -std=c++17.
+foreach(mode build reconfigure)
+  set(name generator.consumer)
+  if(mode STREQUAL "reconfigure")
+    set(name generator.consumer_reconfigure)
+  endif()
+  add_test(NAME ${name} COMMAND ${CMAKE_COMMAND}
+    -DSOURCE_DIR=${PROJECT_SOURCE_DIR}/tests/consumer
+    -DBINARY_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer-${mode}
+    -DBIPEDGEN_EXECUTABLE=$<TARGET_FILE:bipedgen>
+    -DBIPEDLQR_CMAKE_DIR=${PROJECT_SOURCE_DIR}/cmake
+    -DGENERATOR=${CMAKE_GENERATOR}
+    -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
+    -DCXX_COMPILER_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
+    -DMODE=${mode}
+    -P ${PROJECT_SOURCE_DIR}/tests/consumer/run_consumer.cmake)
+  set_tests_properties(${name} PROPERTIES TIMEOUT 600 LABELS consumer)
+endforeach()
+
+# Passive sets of more than one joint (bipedgen --passive left_knee,right_hip [--locked]).
+bipedlqr_generate_kernels(bipedlqr_kernels_test_multi_free
+  MODEL "${CMAKE_CURRENT_SOURCE_DIR}/data/leines2010-multi-free.toml"
+  OUTPUT_DIR "${CMAKE_CURRENT_BINARY_DIR}/generated/leines2010-multi-free"
+  SINGLE_JOINT_VARIANTS OFF PASSIVE left_knee,right_hip)
+bipedlqr_generate_kernels(bipedlqr_kernels_test_multi_locked
+  MODEL "${CMAKE_CURRENT_SOURCE_DIR}/data/leines2010-multi-locked.toml"
+  OUTPUT_DIR "${CMAKE_CURRENT_BINARY_DIR}/generated/leines2010-multi-locked"
+  SINGLE_JOINT_VARIANTS OFF PASSIVE left_knee,right_hip LOCKED)
+add_executable(test_generator_multi_passive test_multi_passive.cpp)
+target_link_libraries(test_generator_multi_passive PRIVATE bipedlqr_doctest_main Eigen3::Eigen
+  bipedlqr_kernels_test_multi_free bipedlqr_kernels_test_multi_locked)
+add_test(NAME generator.multi_passive COMMAND test_generator_multi_passive)
+
+# Generated code is compiled with -Werror in this build: every variant must be warning-free.
+foreach(t bipedlqr_kernels_test_symbolic bipedlqr_kernels_test_multi_free bipedlqr_kernels_test_multi_locked)
+  target_compile_options(${t} PRIVATE -Werror)
+endforeach()

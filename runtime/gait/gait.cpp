@@ -1,0 +1,199 @@
+#include "runtime/gait/gait.h"
+
+#include <cmath>
+#include <cstdio>
+#include <set>
+#include <string>
+#include <utility>
+
+#include "runtime/common/error.h"
+
+namespace bipedlqr::gait {
+
+namespace {
+
+std::string Num(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.9g", value);
+  return buffer;
+}
+
+void RequireSizeAndFinite(const Eigen::VectorXd& v, const char* name, std::size_t n,
+                          std::string_view caller) {
+  if (static_cast<std::size_t>(v.size()) != n) {
+    throw InvalidArgument(std::string(caller) + ": conditions." + name + " has " +
+                          std::to_string(v.size()) + " entries, expected " + std::to_string(n) +
+                          " (one per joint name)");
+  }
+  for (Eigen::Index j = 0; j < v.size(); ++j) {
+    if (!std::isfinite(v[j])) {
+      throw InvalidArgument(std::string(caller) + ": conditions." + name + "[" + std::to_string(j) +
+                            "] is not finite");
+    }
+  }
+}
+
+}  // namespace
+
+void ValidateGaitConditions(const GaitConditions& conditions, std::string_view caller) {
+  const std::size_t n = conditions.joint_names.size();
+  if (n == 0) {
+    throw InvalidArgument(std::string(caller) + ": conditions.joint_names is empty");
+  }
+  std::set<std::string_view> seen;
+  for (const std::string& name : conditions.joint_names) {
+    if (name.empty()) {
+      throw InvalidArgument(std::string(caller) + ": conditions.joint_names has an empty name");
+    }
+    if (!seen.insert(name).second) {
+      throw InvalidArgument(std::string(caller) + ": conditions.joint_names repeats '" + name +
+                            "'");
+    }
+  }
+  RequireSizeAndFinite(conditions.q0, "q0", n, caller);
+  RequireSizeAndFinite(conditions.qf, "qf", n, caller);
+  RequireSizeAndFinite(conditions.qd0, "qd0", n, caller);
+  RequireSizeAndFinite(conditions.qdf, "qdf", n, caller);
+}
+
+GaitConditions RightSspConditions() {
+  GaitConditions c;
+  c.joint_names = {"right_knee", "right_hip", "left_hip", "right_ankle", "left_knee"};
+  c.q0.resize(5);
+  c.qf.resize(5);
+  c.qd0.resize(5);
+  c.q0 << 0.6632, -0.6632, 0.0, 0.0, -0.6632;
+  c.qf << 0.6632, 0.0, 0.6632, -0.6632, -0.6632;
+  c.qd0 << 0.03, 0.03, 0.03, -0.03, -0.03;
+  c.qdf = c.qd0;
+  return c;
+}
+
+GaitConditions LeftSspConditions() { return Mirror(RightSspConditions()); }
+
+std::string MirrorJointName(std::string_view name) {
+  static constexpr std::string_view kRight = "right";
+  static constexpr std::string_view kLeft = "left";
+  std::string out;
+  out.reserve(name.size() + 1);
+  std::size_t i = 0;
+  while (i < name.size()) {
+    if (name.substr(i, kRight.size()) == kRight) {
+      out += kLeft;
+      i += kRight.size();
+    } else if (name.substr(i, kLeft.size()) == kLeft) {
+      out += kRight;
+      i += kLeft.size();
+    } else {
+      out += name[i];
+      ++i;
+    }
+  }
+  return out;
+}
+
+GaitConditions Mirror(const GaitConditions& conditions) {
+  ValidateGaitConditions(conditions, "Mirror");
+  GaitConditions mirrored = conditions;
+  for (std::string& name : mirrored.joint_names) name = MirrorJointName(name);
+  ValidateGaitConditions(mirrored, "Mirror (mirrored names)");
+  return mirrored;
+}
+
+GaitConditions Reorder(const GaitConditions& conditions,
+                       const std::vector<std::string>& joint_order) {
+  ValidateGaitConditions(conditions, "Reorder");
+  const std::size_t n = conditions.joint_names.size();
+  if (joint_order.size() != n) {
+    throw InvalidArgument("Reorder: joint_order has " + std::to_string(joint_order.size()) +
+                          " names, the conditions have " + std::to_string(n));
+  }
+  GaitConditions out;
+  out.joint_names = joint_order;
+  out.q0.resize(static_cast<Eigen::Index>(n));
+  out.qf.resizeLike(out.q0);
+  out.qd0.resizeLike(out.q0);
+  out.qdf.resizeLike(out.q0);
+  std::set<std::string_view> used;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::string& name = joint_order[i];
+    if (!used.insert(name).second) {
+      throw InvalidArgument("Reorder: joint_order repeats '" + name + "'");
+    }
+    std::size_t src = n;
+    for (std::size_t j = 0; j < n; ++j) {
+      if (conditions.joint_names[j] == name) src = j;
+    }
+    if (src == n) {
+      throw InvalidArgument("Reorder: joint_order names '" + name +
+                            "', which the conditions do not have");
+    }
+    const auto d = static_cast<Eigen::Index>(i);
+    const auto s = static_cast<Eigen::Index>(src);
+    out.q0[d] = conditions.q0[s];
+    out.qf[d] = conditions.qf[s];
+    out.qd0[d] = conditions.qd0[s];
+    out.qdf[d] = conditions.qdf[s];
+  }
+  return out;
+}
+
+Gait::Gait(GaitConditions conditions, double duration)
+    : conditions_(std::move(conditions)), duration_(duration) {
+  ValidateGaitConditions(conditions_, "Gait");
+  if (!std::isfinite(duration_) || duration_ <= 0.0) {
+    throw InvalidArgument("Gait: duration t_f = " + Num(duration_) + " s must be finite and > 0");
+  }
+  paths_.reserve(conditions_.joint_names.size());
+  for (Eigen::Index j = 0; j < conditions_.q0.size(); ++j) {
+    paths_.push_back(SolveCubicPath(conditions_.q0[j], conditions_.qf[j], conditions_.qd0[j],
+                                    conditions_.qdf[j], duration_));
+  }
+}
+
+int Gait::JointIndex(std::string_view name) const {
+  for (std::size_t j = 0; j < conditions_.joint_names.size(); ++j) {
+    if (conditions_.joint_names[j] == name) return static_cast<int>(j);
+  }
+  throw InvalidArgument("Gait::JointIndex: no joint named '" + std::string(name) + "'");
+}
+
+void Gait::Evaluate(double t, Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> qd,
+                    Eigen::Ref<Eigen::VectorXd> qdd) const {
+  if (!std::isfinite(t)) throw InvalidArgument("Gait::Evaluate: t is not finite");
+  const Eigen::Index n = num_joints();
+  if (q.size() != n || qd.size() != n || qdd.size() != n) {
+    throw InvalidArgument("Gait::Evaluate: q, qd, qdd must have " + std::to_string(n) +
+                          " entries, got " + std::to_string(q.size()) + ", " +
+                          std::to_string(qd.size()) + ", " + std::to_string(qdd.size()));
+  }
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const CubicPath& p = paths_[static_cast<std::size_t>(j)];
+    q[j] = p.Position(t);
+    qd[j] = p.Velocity(t);
+    qdd[j] = p.Acceleration(t);
+  }
+}
+
+Eigen::VectorXd Gait::Position(double t) const {
+  if (!std::isfinite(t)) throw InvalidArgument("Gait::Position: t is not finite");
+  Eigen::VectorXd q(num_joints());
+  for (int j = 0; j < num_joints(); ++j) q[j] = path(j).Position(t);
+  return q;
+}
+
+Eigen::VectorXd Gait::Velocity(double t) const {
+  if (!std::isfinite(t)) throw InvalidArgument("Gait::Velocity: t is not finite");
+  Eigen::VectorXd qd(num_joints());
+  for (int j = 0; j < num_joints(); ++j) qd[j] = path(j).Velocity(t);
+  return qd;
+}
+
+Eigen::VectorXd Gait::Acceleration(double t) const {
+  if (!std::isfinite(t)) throw InvalidArgument("Gait::Acceleration: t is not finite");
+  Eigen::VectorXd qdd(num_joints());
+  for (int j = 0; j < num_joints(); ++j) qdd[j] = path(j).Acceleration(t);
+  return qdd;
+}
+
+}  // namespace bipedlqr::gait

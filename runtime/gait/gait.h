@@ -1,0 +1,99 @@
+// The walking gait of one single-support phase (SSP): a cubic path polynomial per joint
+// (Leines 2010, section 2.1.4, eq. 2–4), the thesis' right-SSP conditions (Table 4) and the
+// mirrored left SSP (section 2.4: "the right and left SSPs trajectories are mirror images of one
+// another").
+//
+// Units: angles in rad, velocities in rad/s, accelerations in rad/s², times in s. Joint angles are
+// the relative joint angles of the gait tables (thesis eq. 1).
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "runtime/gait/path_polynomial.h"
+
+namespace bipedlqr::gait {
+
+/// The thesis' SSP duration t_f (section 2.4.1: 90 % of a 2 s gait cycle, rounded to 0.9 s).
+inline constexpr double kThesisSspDuration = 0.9;
+/// The thesis' step Δ between regulator samples t_k = kΔ (section 2.4.1 and chapter 4).
+inline constexpr double kThesisStep = 0.1;
+
+/// The boundary conditions of thesis eq. (2) for each joint, t₀ = 0. All four vectors have one
+/// entry per joint name, in the order of joint_names. Names are free strings, so a model with other
+/// joint names supplies its own conditions.
+struct GaitConditions {
+  std::vector<std::string> joint_names;
+  Eigen::VectorXd q0;   ///< initial angle q(0), rad
+  Eigen::VectorXd qf;   ///< final angle q(t_f), rad
+  Eigen::VectorXd qd0;  ///< initial velocity q̇(0), rad/s
+  Eigen::VectorXd qdf;  ///< final velocity q̇(t_f), rad/s
+};
+
+/// Throws InvalidArgument (message starts with `caller`) unless: at least one joint; names
+/// non-empty and unique; q0, qf, qd0, qdf all of size joint_names.size(); every value finite.
+void ValidateGaitConditions(const GaitConditions& conditions, std::string_view caller);
+
+/// Table 4: the right-SSP conditions, joints in the thesis' order θ1…θ5 =
+/// {right_knee, right_hip, left_hip, right_ankle, left_knee}:
+///   q0  = [0.6632, −0.6632, 0, 0, −0.6632] rad,  qf = [0.6632, 0, 0.6632, −0.6632, −0.6632] rad,
+///   qd0 = qdf = [0.03, 0.03, 0.03, −0.03, −0.03] rad/s.
+GaitConditions RightSspConditions();
+
+/// The left SSP: Mirror(RightSspConditions()), i.e. the same numbers with joints
+/// {left_knee, left_hip, right_hip, left_ankle, right_knee}.
+GaitConditions LeftSspConditions();
+
+/// Swaps every occurrence of "right" and "left" in a joint name ("right_knee" ↔ "left_knee");
+/// a name with neither is returned unchanged.
+std::string MirrorJointName(std::string_view name);
+
+/// The mirrored gait: the same numbers, each joint name passed through MirrorJointName. Throws
+/// InvalidArgument if the conditions are invalid (ValidateGaitConditions) or the mirrored names
+/// collide.
+GaitConditions Mirror(const GaitConditions& conditions);
+
+/// The same conditions with the joints in the order `joint_order` (e.g. a model's coordinate
+/// order). `joint_order` must be a permutation of conditions.joint_names; throws InvalidArgument
+/// otherwise, naming the missing or extra joint.
+GaitConditions Reorder(const GaitConditions& conditions,
+                       const std::vector<std::string>& joint_order);
+
+/// The gait of one SSP: a CubicPath per joint solved from the conditions and the duration t_f.
+/// Evaluation is allocation-free through the Ref overloads; the polynomials extrapolate outside
+/// [0, t_f] (Reference clamps; see reference.h).
+class Gait {
+ public:
+  /// Throws InvalidArgument if the conditions are invalid or duration (t_f, s) is ≤ 0 or not
+  /// finite.
+  Gait(GaitConditions conditions, double duration);
+
+  int num_joints() const { return static_cast<int>(paths_.size()); }
+  double duration() const { return duration_; }
+  const std::vector<std::string>& joint_names() const { return conditions_.joint_names; }
+  const GaitConditions& conditions() const { return conditions_; }
+  /// The cubic of joint j, 0 ≤ j < num_joints() (unchecked).
+  const CubicPath& path(int j) const { return paths_[static_cast<std::size_t>(j)]; }
+  /// Index of a joint by name; throws InvalidArgument if there is none.
+  int JointIndex(std::string_view name) const;
+
+  /// q(t), q̇(t), q̈(t) (analytic) into vectors of size num_joints(); throws InvalidArgument if t is
+  /// not finite or a vector has the wrong size.
+  void Evaluate(double t, Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> qd,
+                Eigen::Ref<Eigen::VectorXd> qdd) const;
+  Eigen::VectorXd Position(double t) const;
+  /// The analytic derivative of Position (not the thesis' tabulated backward differences).
+  Eigen::VectorXd Velocity(double t) const;
+  /// The analytic second derivative of Position.
+  Eigen::VectorXd Acceleration(double t) const;
+
+ private:
+  GaitConditions conditions_;
+  double duration_;
+  std::vector<CubicPath> paths_;
+};
+
+}  // namespace bipedlqr::gait

@@ -1,0 +1,73 @@
+#include "runtime/gait/gait_samples.h"
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "runtime/common/error.h"
+
+namespace bipedlqr::gait {
+
+namespace {
+
+std::string Num(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.9g", value);
+  return buffer;
+}
+
+}  // namespace
+
+StepGrid MakeStepGrid(double duration, double step, std::string_view caller) {
+  const std::string who(caller);
+  if (!std::isfinite(duration) || duration <= 0.0) {
+    throw InvalidArgument(who + ": duration t_f = " + Num(duration) + " s must be finite and > 0");
+  }
+  if (!std::isfinite(step) || step <= 0.0) {
+    throw InvalidArgument(who + ": step = " + Num(step) + " s must be finite and > 0");
+  }
+  const double ratio = std::round(duration / step);
+  if (ratio < 1.0 || ratio > 1e9 ||
+      std::abs(ratio * step - duration) > kStepDivisionTolerance * duration) {
+    throw InvalidArgument(who + ": step = " + Num(step) +
+                          " s does not divide duration t_f = " + Num(duration) + " s");
+  }
+  StepGrid grid;
+  grid.count = static_cast<int>(ratio);
+  grid.step = duration / ratio;
+  grid.duration = duration;
+  return grid;
+}
+
+GaitSamples SampleGait(const Gait& gait, double step) {
+  GaitSamples s;
+  s.grid = MakeStepGrid(gait.duration(), step, "SampleGait");
+  s.joint_names = gait.joint_names();
+  const Eigen::Index rows = s.grid.count + 1;
+  const Eigen::Index n = gait.num_joints();
+  s.times.resize(rows);
+  s.position.resize(rows, n);
+  s.analytic_velocity.resize(rows, n);
+  s.analytic_acceleration.resize(rows, n);
+  s.backward_velocity.setZero(rows, n);
+  s.backward_acceleration.setZero(rows, n);
+  for (Eigen::Index k = 0; k < rows; ++k) {
+    const double t = s.grid.Time(static_cast<int>(k));
+    s.times[k] = t;
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const CubicPath& p = gait.path(static_cast<int>(j));
+      s.position(k, j) = p.Position(t);
+      s.analytic_velocity(k, j) = p.Velocity(t);
+      s.analytic_acceleration(k, j) = p.Acceleration(t);
+    }
+  }
+  const double dt = s.grid.step;
+  for (Eigen::Index k = 1; k < rows; ++k) {
+    s.backward_velocity.row(k) = (s.position.row(k) - s.position.row(k - 1)) / dt;
+    s.backward_acceleration.row(k) =
+        (s.backward_velocity.row(k) - s.backward_velocity.row(k - 1)) / dt;
+  }
+  return s;
+}
+
+}  // namespace bipedlqr::gait

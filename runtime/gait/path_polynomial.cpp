@@ -1,0 +1,44 @@
+#include "runtime/gait/path_polynomial.h"
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "runtime/common/error.h"
+
+namespace bipedlqr::gait {
+
+namespace {
+
+std::string Num(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.9g", value);
+  return buffer;
+}
+
+void RequireFinite(double value, const char* name) {
+  if (!std::isfinite(value)) {
+    throw InvalidArgument(std::string("SolveCubicPath: ") + name + " is not finite");
+  }
+}
+
+}  // namespace
+
+CubicPath SolveCubicPath(double q0, double qf, double qd0, double qdf, double tf) {
+  RequireFinite(q0, "q0");
+  RequireFinite(qf, "qf");
+  RequireFinite(qd0, "qd0");
+  RequireFinite(qdf, "qdf");
+  RequireFinite(tf, "tf");
+  if (tf <= 0.0) {
+    throw InvalidArgument("SolveCubicPath: tf = " + Num(tf) + " s must be > 0");
+  }
+  CubicPath path;
+  path.a0 = q0;
+  path.a1 = qd0;
+  path.a2 = (3.0 * (qf - q0) - tf * (2.0 * qd0 + qdf)) / (tf * tf);
+  path.a3 = (2.0 * (q0 - qf) + tf * (qd0 + qdf)) / (tf * tf * tf);
+  return path;
+}
+
+}  // namespace bipedlqr::gait

@@ -1,0 +1,6 @@
+# bipedlqr_plot: SVG written by the runtime itself, no plotting dependency: line plots, stick figures.
+add_library(bipedlqr_plot STATIC
+  svg.cpp
+  line_plot.cpp
+  stick_figure.cpp)
+target_link_libraries(bipedlqr_plot PUBLIC bipedlqr_common)

@@ -1,0 +1,71 @@
+// Line plots of series over time as SVG: a grid of panels with axes, ticks, labels and legends —
+// for the per-joint position and velocity errors of a run (like Leines 2010, Fig. 23–25).
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace bipedlqr::plot {
+
+/// One curve. x and y have the same size; a point with a non-finite coordinate is not drawn and
+/// breaks the line there (a failed run's last samples).
+struct Series {
+  std::string label;  ///< legend text; empty: not in the legend
+  Eigen::VectorXd x;
+  Eigen::VectorXd y;
+  std::string color;  ///< SVG color; empty: SeriesColor(index in the panel)
+  bool dashed = false;
+};
+
+struct Panel {
+  std::string title;
+  std::string x_label;
+  std::string y_label;
+  std::vector<Series> series;
+  bool legend = true;  ///< drawn when at least one series has a label
+};
+
+struct FigureOptions {
+  std::string title;            ///< above the grid; empty: none
+  int columns = 2;              ///< panels per row, ≥ 1
+  double panel_width = 380.0;   ///< px, ≥ 120
+  double panel_height = 230.0;  ///< px, ≥ 100
+};
+
+/// The i-th color of a 10-color qualitative palette (Tableau 10), cycling.
+std::string SeriesColor(int i);
+
+/// A "nice" axis: lo and hi are multiples of step, step ∈ {1, 2, 5}·10^e nearest to
+/// (max − min)/target_ticks, and [lo, hi] ⊇ [min, max]. A degenerate range (min = max) is widened
+/// by ±1 (or ±10 % of |min|); a non-finite input or range gives [0, 1] with step 0.2.
+struct Axis {
+  double lo = 0.0;
+  double hi = 1.0;
+  double step = 0.2;
+};
+Axis NiceAxis(double min, double max, int target_ticks = 5);
+
+/// Renders the panels row by row. Throws InvalidArgument if panels is empty, a series has x and y
+/// of different sizes, or an option is out of range. The x axis spans the data tightly; the y axis
+/// is NiceAxis of the data.
+std::string RenderLinePlots(const std::vector<Panel>& panels, const FigureOptions& options = {});
+
+enum class JointErrorLayout {
+  kPanelPerJoint,  ///< one row per joint: position error (deg) left, velocity error (deg/s) right
+  kOverlay,        ///< two panels, all joints in each with a legend
+};
+
+/// The errors e = r − x of a run over time. time: T (s); position_error_deg and
+/// velocity_error_deg_per_s: T × n (metrics::PositionErrorDeg / VelocityErrorDegPerS); joint_names:
+/// n. Throws InvalidArgument on mismatched sizes or an empty input.
+std::string RenderJointErrors(const Eigen::VectorXd& time,
+                              const Eigen::MatrixXd& position_error_deg,
+                              const Eigen::MatrixXd& velocity_error_deg_per_s,
+                              const std::vector<std::string>& joint_names,
+                              JointErrorLayout layout = JointErrorLayout::kPanelPerJoint,
+                              std::string_view title = {});
+
+}  // namespace bipedlqr::plot

@@ -1,0 +1,233 @@
+#include "runtime/plot/stick_figure.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "runtime/common/error.h"
+#include "runtime/plot/line_plot.h"
+#include "runtime/plot/svg.h"
+
+namespace bipedlqr::plot {
+
+namespace {
+
+constexpr double kTitleHeight = 30.0;
+constexpr double kMargin = 24.0;
+
+std::string SegmentColor(int style) {
+  switch (style) {
+    case 0:
+      return "#222222";
+    case 1:
+      return "#1f77b4";
+    case 2:
+      return "#d62728";
+    case 3:
+      return "#2ca02c";
+    default:
+      return SeriesColor(style);
+  }
+}
+
+// Finite and within 1000 km: a diverged run's absurd coordinates would otherwise squash the
+// drawing.
+bool Finite(const Segment& s) {
+  constexpr double kFar = 1e6;
+  return s.from.allFinite() && s.to.allFinite() && s.from.cwiseAbs().maxCoeff() <= kFar &&
+         s.to.cwiseAbs().maxCoeff() <= kFar;
+}
+
+void Validate(const StickFigureOptions& o, const char* caller) {
+  const bool ok = std::isfinite(o.width) && std::isfinite(o.height) && o.width >= 100.0 &&
+                  o.height >= 100.0 && std::isfinite(o.ground_height) && o.min_opacity >= 0.0 &&
+                  o.max_opacity <= 1.0 && o.min_opacity <= o.max_opacity &&
+                  std::isfinite(o.line_width) && o.line_width > 0.0;
+  if (!ok) {
+    throw InvalidArgument(std::string(caller) +
+                          ": options out of range (width, height >= 100 px; ground_height finite; "
+                          "0 <= min_opacity <= max_opacity <= 1; line_width > 0)");
+  }
+}
+
+// The world box [xmin, xmax] × [ymin, ymax] (m) of the frames and the ground, padded.
+struct Box {
+  double xmin = std::numeric_limits<double>::infinity();
+  double xmax = -std::numeric_limits<double>::infinity();
+  double ymin = std::numeric_limits<double>::infinity();
+  double ymax = -std::numeric_limits<double>::infinity();
+  void Add(const Eigen::Vector2d& p) {
+    xmin = std::min(xmin, p.x());
+    xmax = std::max(xmax, p.x());
+    ymin = std::min(ymin, p.y());
+    ymax = std::max(ymax, p.y());
+  }
+};
+
+Box WorldBox(const std::vector<const StickFrame*>& frames, double ground) {
+  Box box;
+  for (const StickFrame* frame : frames) {
+    for (const Segment& s : *frame) {
+      if (!Finite(s)) continue;
+      box.Add(s.from);
+      box.Add(s.to);
+    }
+  }
+  if (!(box.xmin <= box.xmax)) {
+    box.xmin = -0.5;
+    box.xmax = 0.5;
+    box.ymin = ground;
+    box.ymax = ground + 1.0;
+  }
+  box.ymin = std::min(box.ymin, ground);
+  box.ymax = std::max(box.ymax, ground);
+  const double size = std::max({box.xmax - box.xmin, box.ymax - box.ymin, 1e-3});
+  const double pad = 0.08 * size;
+  box.xmin -= pad;
+  box.xmax += pad;
+  box.ymin -= pad;
+  box.ymax += pad;
+  return box;
+}
+
+// Maps world (m, y up) into a px rectangle with equal scale on both axes, centred.
+struct View {
+  double scale = 1.0;
+  double ox = 0.0;
+  double oy = 0.0;
+  Box box;
+  Eigen::Vector2d operator()(const Eigen::Vector2d& p) const {
+    return {ox + (p.x() - box.xmin) * scale, oy - (p.y() - box.ymin) * scale};
+  }
+};
+
+View MakeView(const Box& box, double x, double y, double w, double h) {
+  View v;
+  v.box = box;
+  v.scale = std::min(w / (box.xmax - box.xmin), h / (box.ymax - box.ymin));
+  v.ox = x + 0.5 * (w - (box.xmax - box.xmin) * v.scale);
+  v.oy = y + h - 0.5 * (h - (box.ymax - box.ymin) * v.scale);
+  return v;
+}
+
+void DrawGround(SvgWriter& svg, const View& view, double ground, double x0, double x1) {
+  const double gy = view(Eigen::Vector2d(0.0, ground)).y();
+  Style line;
+  line.stroke = "#555555";
+  line.stroke_width = 1.5;
+  svg.Line(x0, gy, x1, gy, line);
+  Style hatch;
+  hatch.stroke = "#999999";
+  for (double x = x0 + 4.0; x < x1; x += 12.0) svg.Line(x, gy, x - 7.0, gy + 7.0, hatch);
+}
+
+void DrawFrame(SvgWriter& svg, const View& view, const StickFrame& frame,
+               const StickFigureOptions& o, double opacity, bool ghost) {
+  svg.BeginGroup(std::clamp(opacity, 0.0, 1.0));
+  for (const Segment& s : frame) {
+    if (!Finite(s)) continue;
+    const Eigen::Vector2d a = view(s.from);
+    const Eigen::Vector2d b = view(s.to);
+    Style line;
+    line.stroke = ghost ? "#9a9a9a" : SegmentColor(s.style);
+    line.stroke_width = ghost ? 0.7 * o.line_width : o.line_width;
+    if (ghost) line.dasharray = "6 4";
+    svg.Polyline({a, b}, line);
+  }
+  if (o.mark_joints && !ghost) {
+    for (const Segment& s : frame) {
+      if (!Finite(s)) continue;
+      Style dot;
+      dot.fill = SegmentColor(s.style);
+      for (const Eigen::Vector2d& p : {view(s.from), view(s.to)}) {
+        svg.Circle(p.x(), p.y(), 0.9 * o.line_width, dot);
+      }
+    }
+  }
+  svg.EndGroup();
+}
+
+void DrawScaleBar(SvgWriter& svg, const View& view, double x, double y) {
+  const Axis axis = NiceAxis(0.0, 0.25 * (view.box.xmax - view.box.xmin), 1);
+  const double length = axis.step;
+  const double px = length * view.scale;
+  Style bar;
+  bar.stroke = "#333333";
+  bar.stroke_width = 1.5;
+  svg.Line(x, y, x + px, y, bar);
+  svg.Line(x, y - 4.0, x, y + 4.0, bar);
+  svg.Line(x + px, y - 4.0, x + px, y + 4.0, bar);
+  TextStyle text;
+  text.size = 10.0;
+  text.anchor = "middle";
+  const int decimals = std::clamp(static_cast<int>(-std::floor(std::log10(length) + 1e-9)), 0, 9);
+  svg.Text(x + px / 2.0, y - 6.0, FormatNumber(length, decimals) + " m", text);
+}
+
+double FrameOpacity(const StickFigureOptions& o, std::size_t f, std::size_t count) {
+  if (count <= 1) return o.max_opacity;
+  return o.min_opacity +
+         (o.max_opacity - o.min_opacity) * static_cast<double>(f) / static_cast<double>(count - 1);
+}
+
+void DrawTitle(SvgWriter& svg, double cx, std::string_view title) {
+  TextStyle text;
+  text.size = 14.0;
+  text.bold = true;
+  text.anchor = "middle";
+  svg.Text(cx, 21.0, title, text);
+}
+
+}  // namespace
+
+std::string RenderStickSequence(const std::vector<StickFrame>& frames,
+                                const StickFigureOptions& options) {
+  Validate(options, "RenderStickSequence");
+  if (frames.empty()) throw InvalidArgument("RenderStickSequence: frames is empty");
+  std::vector<const StickFrame*> all;
+  for (const StickFrame& f : frames) all.push_back(&f);
+  const double top = options.title.empty() ? 0.0 : kTitleHeight;
+  const View view = MakeView(WorldBox(all, options.ground_height), kMargin, top + kMargin,
+                             options.width - 2.0 * kMargin, options.height - top - 2.0 * kMargin);
+  SvgWriter svg(options.width, options.height);
+  if (!options.title.empty()) DrawTitle(svg, options.width / 2.0, options.title);
+  DrawGround(svg, view, options.ground_height, kMargin, options.width - kMargin);
+  for (std::size_t f = 0; f < frames.size(); ++f) {
+    DrawFrame(svg, view, frames[f], options, FrameOpacity(options, f, frames.size()), false);
+  }
+  if (options.scale_bar) DrawScaleBar(svg, view, kMargin + 8.0, options.height - 10.0);
+  return svg.Finish();
+}
+
+std::string RenderPoseComparison(const StickFrame& ideal, const StickFrame& actual,
+                                 std::string_view ideal_title, std::string_view actual_title,
+                                 const StickFigureOptions& options) {
+  Validate(options, "RenderPoseComparison");
+  const double top = (options.title.empty() ? 0.0 : kTitleHeight) + 26.0;
+  const double half = options.width / 2.0;
+  const Box box = WorldBox({&ideal, &actual}, options.ground_height);
+  SvgWriter svg(options.width, options.height);
+  if (!options.title.empty()) DrawTitle(svg, options.width / 2.0, options.title);
+  TextStyle subtitle;
+  subtitle.size = 12.0;
+  subtitle.anchor = "middle";
+  const double subtitle_y = top - 8.0;
+  for (int side = 0; side < 2; ++side) {
+    const double x = side * half;
+    const View view = MakeView(box, x + kMargin, top + kMargin, half - 2.0 * kMargin,
+                               options.height - top - 2.0 * kMargin);
+    svg.Text(x + half / 2.0, subtitle_y, side == 0 ? ideal_title : actual_title, subtitle);
+    DrawGround(svg, view, options.ground_height, x + kMargin, x + half - kMargin);
+    if (side == 1 && options.ghost_ideal) DrawFrame(svg, view, ideal, options, 1.0, true);
+    DrawFrame(svg, view, side == 0 ? ideal : actual, options, options.max_opacity, false);
+    if (side == 0 && options.scale_bar)
+      DrawScaleBar(svg, view, x + kMargin + 8.0, options.height - 10.0);
+  }
+  Style divider;
+  divider.stroke = "#dddddd";
+  svg.Line(half, top - 20.0, half, options.height - 8.0, divider);
+  return svg.Finish();
+}
+
+}  // namespace bipedlqr::plot

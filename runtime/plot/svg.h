@@ -1,0 +1,77 @@
+// A minimal SVG 1.1 writer: no plotting dependency, valid XML (text and attributes escaped) and
+// deterministic output (fixed-point numbers, locale-independent, no timestamps).
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace bipedlqr::plot {
+
+/// Escapes & < > " ' as XML entities, and drops the control characters XML 1.0 forbids
+/// (all below U+0020 except tab, newline and carriage return). UTF-8 passes through.
+std::string EscapeXml(std::string_view text);
+
+/// `value` in fixed notation with `decimals` digits (0…9) after the point, '.' as separator
+/// whatever the locale, and "-0.00" written "0.00". Throws InvalidArgument if value is not finite
+/// or decimals is out of range.
+std::string FormatNumber(double value, int decimals = 2);
+
+/// Presentation of a shape; colors are SVG color strings ("#1f77b4", "none").
+struct Style {
+  std::string stroke = "none";
+  double stroke_width = 1.0;
+  std::string fill = "none";
+  double opacity = 1.0;
+  std::string dasharray;  ///< e.g. "4 3"; empty: solid
+};
+
+/// A stroke-only style and a fill-only style.
+Style Stroke(std::string color, double width = 1.0);
+Style Fill(std::string color);
+
+struct TextStyle {
+  double size = 12.0;            ///< px
+  std::string anchor = "start";  ///< start | middle | end
+  std::string fill = "#222222";
+  double rotate = 0.0;  ///< degrees about (x, y)
+  bool bold = false;
+};
+
+/// Builds one SVG document in px, origin top-left, y down. Numbers are written with 2 decimals.
+class SvgWriter {
+ public:
+  /// Throws InvalidArgument unless width and height are finite and > 0.
+  SvgWriter(double width, double height);
+
+  double width() const { return width_; }
+  double height() const { return height_; }
+
+  void Rect(double x, double y, double w, double h, const Style& style);
+  void Line(double x1, double y1, double x2, double y2, const Style& style);
+  /// Draws nothing for fewer than 2 points.
+  void Polyline(const std::vector<Eigen::Vector2d>& points, const Style& style);
+  void Circle(double cx, double cy, double r, const Style& style);
+  void Text(double x, double y, std::string_view text, const TextStyle& style = {});
+
+  /// Defines a rectangular clip path and returns its id ("clip1", "clip2", … in call order).
+  std::string ClipRect(double x, double y, double w, double h);
+  /// Opens a <g>; `opacity` in [0, 1]; `clip_id` from ClipRect or empty.
+  void BeginGroup(double opacity = 1.0, std::string_view clip_id = {});
+  void EndGroup();
+
+  /// The complete document. Throws InvalidArgument if a group is still open.
+  std::string Finish() const;
+
+ private:
+  double width_;
+  double height_;
+  int open_groups_ = 0;
+  int clip_count_ = 0;
+  std::string defs_;
+  std::string body_;
+};
+
+}  // namespace bipedlqr::plot

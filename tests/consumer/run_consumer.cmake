@@ -1,0 +1,117 @@
+# Configures, builds and runs the downstream consumer project in this directory (ctest
+# generator.consumer and generator.consumer_reconfigure).
+#
+#   cmake -DSOURCE_DIR=<this dir> -DBINARY_DIR=<scratch dir> -DBIPEDGEN_EXECUTABLE=<bipedgen>
+#         -DBIPEDLQR_CMAKE_DIR=<bipedlqr>/cmake [-DGENERATOR=<cmake generator>]
+#         [-DCXX_COMPILER=<c++>] [-DCXX_COMPILER_LAUNCHER=<ccache>] [-DMODE=build|reconfigure]
+#         -P run_consumer.cmake
+#
+# MODE build (default): configure the project where it lies, build it (the generated kernels must
+# compile with -Wall -Wextra -Werror -std=c++17; checked in compile_commands.json), run both programs.
+# MODE reconfigure: configure a copy, then rename the hip joint in the copy's walker.toml (as a TOML
+# literal string) and build: the build must re-read the link table, so the variant names it expects
+# follow the edit.
+foreach(var SOURCE_DIR BINARY_DIR BIPEDGEN_EXECUTABLE BIPEDLQR_CMAKE_DIR)
+  if(NOT DEFINED ${var} OR "${${var}}" STREQUAL "")
+    message(FATAL_ERROR "run_consumer.cmake: -D${var}=... is required")
+  endif()
+endforeach()
+if(NOT DEFINED MODE)
+  set(MODE build)
+endif()
+if(NOT EXISTS "${BIPEDGEN_EXECUTABLE}")
+  message(FATAL_ERROR "run_consumer.cmake: bipedgen '${BIPEDGEN_EXECUTABLE}' does not exist (build the bipedgen target)")
+endif()
+
+function(run what)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  message("---- ${what}\n${out}${err}")
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "run_consumer.cmake: ${what} failed (${rc})")
+  endif()
+  set(run_output "${out}" PARENT_SCOPE)
+endfunction()
+
+file(REMOVE_RECURSE "${BINARY_DIR}")
+set(src "${SOURCE_DIR}")
+if(MODE STREQUAL "reconfigure")
+  file(MAKE_DIRECTORY "${BINARY_DIR}/src")
+  file(COPY "${SOURCE_DIR}/" DESTINATION "${BINARY_DIR}/src" PATTERN "run_consumer.cmake" EXCLUDE)
+  set(src "${BINARY_DIR}/src")
+endif()
+set(bin "${BINARY_DIR}/build")
+
+set(configure "${CMAKE_COMMAND}" -S "${src}" -B "${bin}" -DCMAKE_BUILD_TYPE=Release
+    "-DBIPEDGEN_EXECUTABLE=${BIPEDGEN_EXECUTABLE}" "-DBIPEDLQR_CMAKE_DIR=${BIPEDLQR_CMAKE_DIR}"
+    -DCMAKE_EXPORT_COMPILE_COMMANDS=ON)
+if(GENERATOR)
+  list(APPEND configure -G "${GENERATOR}")
+endif()
+if(CXX_COMPILER)
+  list(APPEND configure "-DCMAKE_CXX_COMPILER=${CXX_COMPILER}")
+endif()
+if(CXX_COMPILER_LAUNCHER)
+  list(APPEND configure "-DCMAKE_CXX_COMPILER_LAUNCHER=${CXX_COMPILER_LAUNCHER}")
+endif()
+run("configure" ${configure})
+
+if(MODE STREQUAL "reconfigure")
+  # Give the edit a later time stamp than everything the configure step wrote.
+  execute_process(COMMAND "${CMAKE_COMMAND}" -E sleep 1.1)
+  file(READ "${src}/walker.toml" table)
+  string(REPLACE "joint = \"hip\"" "joint = 'hip_joint'" edited "${table}")
+  if(edited STREQUAL table)
+    message(FATAL_ERROR "run_consumer.cmake: walker.toml has no 'joint = \"hip\"' to rename")
+  endif()
+  file(WRITE "${src}/walker.toml" "${edited}")
+endif()
+
+run("build" "${CMAKE_COMMAND}" --build "${bin}" --parallel 2)
+
+# Every translation unit, the generated ones included, was compiled with the strict flags.
+file(READ "${bin}/compile_commands.json" commands)
+string(JSON n LENGTH "${commands}")
+if(n LESS 5)
+  message(FATAL_ERROR "run_consumer.cmake: only ${n} entries in compile_commands.json")
+endif()
+math(EXPR last "${n} - 1")
+set(generated 0)
+foreach(i RANGE ${last})
+  string(JSON file GET "${commands}" ${i} file)
+  string(JSON command GET "${commands}" ${i} command)
+  foreach(flag -Wall -Wextra -Werror -std=c++17)
+    string(FIND " ${command} " " ${flag} " at)
+    if(at EQUAL -1)
+      message(FATAL_ERROR "run_consumer.cmake: ${file} was compiled without ${flag}: ${command}")
+    endif()
+  endforeach()
+  if(file MATCHES "/(generated|all)/walker/[a-z_]+\\.cpp$")
+    math(EXPR generated "${generated} + 1")
+  endif()
+endforeach()
+# kernels: registry + 2 full variants; kernels_all: registry + 10 variants.
+if(NOT generated EQUAL 14)
+  message(FATAL_ERROR "run_consumer.cmake: ${generated} generated translation units compiled, expected 14")
+endif()
+
+if(MODE STREQUAL "reconfigure")
+  foreach(f all/walker/right_ssp_free_hip_joint.h all/walker/left_ssp_locked_hip_joint.cpp)
+    if(NOT EXISTS "${bin}/${f}")
+      message(FATAL_ERROR "run_consumer.cmake: the renamed joint's variant ${f} was not generated")
+    endif()
+  endforeach()
+  run("walker_all_variants" "${bin}/walker_all_variants")
+  if(NOT run_output MATCHES "right_ssp_locked_hip_joint" OR NOT run_output MATCHES "walker_all_variants: OK")
+    message(FATAL_ERROR "run_consumer.cmake: the registry does not follow the renamed joint")
+  endif()
+  return()
+endif()
+
+run("walker_consumer" "${bin}/walker_consumer")
+if(NOT run_output MATCHES "walker_consumer: OK")
+  message(FATAL_ERROR "run_consumer.cmake: walker_consumer did not report OK")
+endif()
+run("walker_all_variants" "${bin}/walker_all_variants")
+if(NOT run_output MATCHES "walker_all_variants: OK")
+  message(FATAL_ERROR "run_consumer.cmake: walker_all_variants did not report OK")
+endif()

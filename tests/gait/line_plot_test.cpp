@@ -1,0 +1,153 @@
+#include "runtime/plot/line_plot.h"
+
+#include <cmath>
+#include <limits>
+
+#include <doctest/doctest.h>
+
+#include "runtime/common/error.h"
+#include "tests/gait/svg_render_check.h"
+
+namespace bipedlqr::plot {
+namespace {
+
+// Made-up decaying oscillations shaped like the thesis' Fig. 23–24 error traces.
+void MakeErrors(Eigen::VectorXd& time, Eigen::MatrixXd& ep, Eigen::MatrixXd& ev) {
+  const int rows = 181;
+  time = Eigen::VectorXd::LinSpaced(rows, 0.0, 0.9);
+  ep.resize(rows, 5);
+  ev.resize(rows, 5);
+  for (int i = 0; i < rows; ++i) {
+    for (int j = 0; j < 5; ++j) {
+      const double t = time[i];
+      const double w = 12.0 + 3.0 * j;
+      ep(i, j) = (j + 1) * 0.4 * std::exp(-3.0 * t) * std::sin(w * t);
+      ev(i, j) = (j + 1) * 0.4 * std::exp(-3.0 * t) * (w * std::cos(w * t) - 3.0 * std::sin(w * t));
+    }
+  }
+}
+
+const std::vector<std::string> kJoints = {"right_knee", "right_hip", "left_hip", "right_ankle",
+                                          "left_knee"};
+
+TEST_CASE("NiceAxis covers the data with 1-2-5 steps") {
+  Axis a = NiceAxis(0.0, 0.9);
+  CHECK(a.step == doctest::Approx(0.2));
+  CHECK(a.lo == 0.0);
+  CHECK(a.hi == doctest::Approx(1.0));
+  a = NiceAxis(-3.2, 47.0);
+  CHECK(a.step == doctest::Approx(10.0));
+  CHECK(a.lo == doctest::Approx(-10.0));
+  CHECK(a.hi == doctest::Approx(50.0));
+  a = NiceAxis(0.013, 0.0131);
+  CHECK(a.lo <= 0.013);
+  CHECK(a.hi >= 0.0131);
+  a = NiceAxis(2.0, 2.0);  // degenerate: widened
+  CHECK(a.lo < 2.0);
+  CHECK(a.hi > 2.0);
+  a = NiceAxis(0.0, 0.0);
+  CHECK(a.lo == doctest::Approx(-1.0));
+  CHECK(a.hi == doctest::Approx(1.0));
+  a = NiceAxis(std::numeric_limits<double>::quiet_NaN(), 1.0);
+  CHECK(a.lo == 0.0);
+  CHECK(a.hi == 1.0);
+}
+
+TEST_CASE("Per-joint error grid renders, is deterministic and names every joint") {
+  Eigen::VectorXd time;
+  Eigen::MatrixXd ep, ev;
+  MakeErrors(time, ep, ev);
+  const std::string svg = RenderJointErrors(time, ep, ev, kJoints, JointErrorLayout::kPanelPerJoint,
+                                            "Errors r - x, gamma = 1e-7 (illustrative data)");
+  CHECK(svg == RenderJointErrors(time, ep, ev, kJoints, JointErrorLayout::kPanelPerJoint,
+                                 "Errors r - x, gamma = 1e-7 (illustrative data)"));
+  for (const std::string& j : kJoints) {
+    CHECK(svg.find(j + ": position error") != std::string::npos);
+    CHECK(svg.find(j + ": velocity error") != std::string::npos);
+  }
+  CHECK(svg.find("error (deg/s)") != std::string::npos);
+  testing::CheckRenders(svg, "joint_errors_grid");
+}
+
+TEST_CASE("Overlay layout renders with a legend per panel") {
+  Eigen::VectorXd time;
+  Eigen::MatrixXd ep, ev;
+  MakeErrors(time, ep, ev);
+  const std::string svg =
+      RenderJointErrors(time, ep, ev, kJoints, JointErrorLayout::kOverlay, "Overlay");
+  for (const std::string& j : kJoints) CHECK(svg.find(">" + j + "</text>") != std::string::npos);
+  testing::CheckRenders(svg, "joint_errors_overlay");
+}
+
+TEST_CASE("Non-finite points break the line, hostile labels are escaped, a flat series renders") {
+  Panel p;
+  p.title = "A <panel> & \"its\" title";
+  p.x_label = "t (s)";
+  p.y_label = "y";
+  Series s;
+  s.label = "a<b";
+  s.x = Eigen::VectorXd::LinSpaced(6, 0.0, 0.5);
+  s.y.resize(6);
+  s.y << 0.0, 1.0, std::numeric_limits<double>::quiet_NaN(), 3.0, 2.0, 1.0;
+  p.series.push_back(s);
+  Series flat;
+  flat.label = "flat";
+  flat.x = s.x;
+  flat.y = Eigen::VectorXd::Zero(6);
+  flat.dashed = true;
+  Panel q;
+  q.series.push_back(flat);
+  const std::string svg = RenderLinePlots({p, q}, [] {
+    FigureOptions o;
+    o.title = "Two & more";
+    o.columns = 1;
+    return o;
+  }());
+  CHECK(svg.find("nan") == std::string::npos);
+  // Points 0–1 and 3–5 are two polylines of the first series.
+  std::size_t polylines = 0;
+  for (std::size_t at = svg.find("<polyline"); at != std::string::npos;
+       at = svg.find("<polyline", at + 1)) {
+    ++polylines;
+  }
+  CHECK(polylines == 3);
+  testing::CheckRenders(svg, "line_plot_edge_cases");
+}
+
+TEST_CASE("A diverged series with huge values still renders") {
+  Panel p;
+  Series s;
+  s.x = Eigen::VectorXd::LinSpaced(4, 0.0, 0.3);
+  s.y.resize(4);
+  s.y << 0.0, 1.0, 1e200, -1e308;
+  p.series.push_back(s);
+  testing::CheckRenders(RenderLinePlots({p}), "line_plot_diverged");
+  CHECK(NiceAxis(-1e308, 1e308).hi == 1.0);
+}
+
+TEST_CASE("RenderLinePlots and RenderJointErrors reject bad input") {
+  CHECK_THROWS_AS(RenderLinePlots({}), InvalidArgument);
+  Panel p;
+  Series s;
+  s.x = Eigen::VectorXd::Zero(3);
+  s.y = Eigen::VectorXd::Zero(2);
+  p.series.push_back(s);
+  CHECK_THROWS_WITH_AS(RenderLinePlots({p}), doctest::Contains("3 x values and 2 y values"),
+                       InvalidArgument);
+  CHECK_THROWS_AS(RenderLinePlots({Panel{}},
+                                  [] {
+                                    FigureOptions o;
+                                    o.columns = 0;
+                                    return o;
+                                  }()),
+                  InvalidArgument);
+  Eigen::VectorXd time;
+  Eigen::MatrixXd ep, ev;
+  MakeErrors(time, ep, ev);
+  CHECK_THROWS_AS(RenderJointErrors(time, ep, ev, {"a", "b"}), InvalidArgument);
+  CHECK_THROWS_AS(RenderJointErrors(time.head(10), ep, ev, kJoints), InvalidArgument);
+  CHECK_THROWS_AS(RenderJointErrors(time, ep, ev.leftCols(4), kJoints), InvalidArgument);
+}
+
+}  // namespace
+}  // namespace bipedlqr::plot

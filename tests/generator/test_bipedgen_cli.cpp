@@ -1,0 +1,286 @@
+// The bipedgen command line on bad input: a bad link table exits non-zero naming file:line:field,
+// a bad --passive set exits 2 with a clear message, and in both cases nothing is written. Good runs
+// are deterministic: two runs give byte-identical files.
+// Runs the built bipedgen (BIPEDGEN_EXE) with std::system in scratch directories under WORK_DIR.
+#include <doctest/doctest.h>
+
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path kWork = WORK_DIR;
+
+std::string slurp(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  REQUIRE_MESSAGE(in, "cannot open " << path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void spit(const fs::path& path, const std::string& text) {
+  fs::create_directories(path.parent_path());
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+  REQUIRE(out.good());
+}
+
+/// A shell word.
+std::string quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+/// `name` under the work directory, removed if it was there.
+fs::path fresh(const std::string& name) {
+  fs::path p = kWork / name;
+  fs::remove_all(p);
+  return p;
+}
+
+struct Run {
+  int code = -1;
+  std::string out, err;
+};
+
+/// Runs bipedgen with `args` (already shell-quoted), capturing stdout and stderr.
+Run bipedgen(const std::string& args) {
+  static int count = 0;
+  const fs::path logs = kWork / "logs";
+  if (count == 0) fs::remove_all(logs);
+  fs::create_directories(logs);
+  const fs::path out = logs / (std::to_string(++count) + ".stdout"), err = logs / (std::to_string(count) + ".stderr");
+  const std::string cmd = quote(BIPEDGEN_EXE) + " " + args + " >" + quote(out.string()) + " 2>" + quote(err.string());
+  const int status = std::system(cmd.c_str());
+  Run r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = slurp(out);
+  r.err = slurp(err);
+  return r;
+}
+
+/// Every regular file under `dir`, by relative path, with its bytes.
+std::map<std::string, std::string> snapshot(const fs::path& dir) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.is_regular_file()) files[fs::relative(e.path(), dir).string()] = slurp(e.path());
+  return files;
+}
+
+bool is_empty_dir(const fs::path& dir) { return fs::is_directory(dir) && fs::is_empty(dir); }
+
+const std::string kLeines = MODELS_DIR "/leines2010.toml";
+const std::string kWalker = CONSUMER_DIR "/walker.toml";
+
+/// leines2010.toml with the first `old` after `anchor` replaced by `repl`, written to tables/<name>.
+fs::path bad_table(const std::string& name, const std::string& anchor, const std::string& old, const std::string& repl) {
+  std::string text = slurp(kLeines);
+  size_t a = text.find(anchor);
+  REQUIRE(a != std::string::npos);
+  size_t pos = text.find(old, a);
+  REQUIRE(pos != std::string::npos);
+  text.replace(pos, old.size(), repl);
+  fs::path p = kWork / "tables" / name;
+  spit(p, text);
+  return p;
+}
+
+/// The run failed with `code` and wrote nothing: `out` does not exist (when `existed` is false) or
+/// is still empty.
+void expect_refused(const Run& r, int code, const fs::path& out, bool existed) {
+  INFO("stderr: " << r.err);
+  CHECK(r.code == code);
+  CHECK(r.out.empty());
+  CHECK(r.err.rfind("bipedgen: ", 0) == 0);
+  if (existed)
+    CHECK_MESSAGE(is_empty_dir(out), out << " is no longer empty");
+  else
+    CHECK_MESSAGE(!fs::exists(out), out << " was created");
+}
+
+}  // namespace
+
+TEST_CASE("bipedgen: a bad link table is refused, naming file:line:field, and nothing is written") {
+  struct Case {
+    std::string name, anchor, old, repl;
+    long line;
+    std::string field;
+  };
+  // Lines are those of models/leines2010.toml (checked against the file below).
+  const std::vector<Case> cases = {
+      {"negative-mass.toml", "name = \"right_shank\"", "mass = 4.38", "mass = -4.38", 37, "link[2].mass"},
+      {"nan-inertia.toml", "name = \"right_shank\"", "inertia = 0.0739", "inertia = nan", 38, "link[2].inertia"},
+      {"malformed.toml", "name = \"right_shank\"", "length = 0.4403", "length = = 0.4403", 35, "toml"},
+      {"unknown-parent.toml", "name = \"left_shank\"", "parent = \"left_thigh\"", "parent = \"left_thig\"", 51,
+       "link[4].parent"},
+      {"cycle.toml", "name = \"right_thigh\"", "parent = \"torso\"", "parent = \"right_shank\"", 24, "link[1].parent"},
+      {"unknown-field.toml", "name = \"torso\"", "inertia = 11.075", "inertia_ = 11.075", 20, "link[0].inertia_"},
+      {"com-outside.toml", "name = \"left_thigh\"", "com = 0.1729", "com = 0.5", 45, "link[3].com"},
+      {"foot-link.toml", "name = \"left\"", "link = \"left_shank\"", "link = \"left_foot\"", 69, "foot[1].link"},
+      {"coordinates.toml", "name = \"right\"", "\"left_knee\"]", "\"left_knee\", \"left_knee\"]", 65,
+       "foot[0].coordinates"},
+  };
+  const std::string base = slurp(kLeines);
+  for (const Case& c : cases) {
+    CAPTURE(c.name);
+    const fs::path table = bad_table(c.name, c.anchor, c.old, c.repl);
+    // The edited line is where the test expects the error.
+    REQUIRE(slurp(table) != base);
+    const std::string where = table.string() + ":" + std::to_string(c.line) + ": " + c.field + ": ";
+
+    const fs::path out = fresh("bad-table-out");
+    Run r = bipedgen("--model " + quote(table.string()) + " --out " + quote(out.string()));
+    CHECK(r.code != 0);
+    CHECK_MESSAGE(r.err.find(where) != std::string::npos, "stderr: " << r.err << "expected: " << where);
+    expect_refused(r, 1, out, false);
+
+    // An existing, empty --out directory stays empty.
+    fs::create_directories(out);
+    r = bipedgen("--model " + quote(table.string()) + " --out " + quote(out.string()) + " --quiet");
+    CHECK(r.err.find(where) != std::string::npos);
+    expect_refused(r, 1, out, true);
+  }
+}
+
+TEST_CASE("bipedgen: a bad link table leaves the output of an earlier good run as it was") {
+  const fs::path out = fresh("bad-table-earlier");
+  REQUIRE(bipedgen("--model " + quote(kLeines) + " --out " + quote(out.string()) + " --quiet").code == 0);
+  const auto before = snapshot(out);
+  REQUIRE(before.size() == 47);
+  const fs::path table = bad_table("later.toml", "name = \"right_shank\"", "mass = 4.38", "mass = 0");
+  Run r = bipedgen("--model " + quote(table.string()) + " --out " + quote(out.string()));
+  CHECK(r.code == 1);
+  CHECK(r.err.find(table.string() + ":37: link[2].mass: must be positive") != std::string::npos);
+  CHECK(snapshot(out) == before);
+}
+
+TEST_CASE("bipedgen: a link table that does not exist") {
+  const fs::path out = fresh("missing-table-out");
+  const std::string missing = (kWork / "tables" / "no-such-table.toml").string();
+  Run r = bipedgen("--model " + quote(missing) + " --out " + quote(out.string()));
+  CHECK(r.err.find(missing) != std::string::npos);
+  expect_refused(r, 1, out, false);
+}
+
+TEST_CASE("bipedgen: a bad --passive set exits 2 with a clear message and writes nothing") {
+  struct Case {
+    std::string model, args, message;
+  };
+  const std::vector<Case> cases = {
+      {kLeines, "--passive right_kne", "bipedgen: --passive: unknown joint 'right_kne'"},
+      {kLeines, "--passive right_kne --locked", "bipedgen: --passive: unknown joint 'right_kne'"},
+      {kLeines, "--passive right_knee,,left_knee", "bipedgen: --passive: 'right_knee,,left_knee' holds an empty joint name"},
+      {kLeines, "--passive ,right_knee", "holds an empty joint name"},
+      {kLeines, "--passive right_knee, --locked", "holds an empty joint name"},
+      // The swing foot's ankle is not a joint of the phase.
+      {kLeines, "--phase right --passive left_ankle",
+       "bipedgen: --passive: joint 'left_ankle' is not a joint of the right_ssp support phase"},
+      {kLeines, "--phase left --passive right_ankle --locked",
+       "bipedgen: --passive: joint 'right_ankle' is not a joint of the left_ssp support phase"},
+      // With --phase all the right phase succeeds, the left one is refused: still nothing is written.
+      {kLeines, "--passive right_ankle",
+       "bipedgen: --passive: joint 'right_ankle' is not a joint of the left_ssp support phase"},
+      // Every joint passive: nothing is actuated.
+      {kLeines, "--phase right --passive right_knee,right_hip,left_hip,right_ankle,left_knee", "holds every joint"},
+      {kLeines, "--phase left --passive left_knee,left_hip,right_hip,left_ankle,right_knee --locked --no-single-joint-variants",
+       "holds every joint"},
+      // Duplicates.
+      {kLeines, "--phase right --passive right_knee,right_knee", "joint 'right_knee' is listed twice"},
+      {kLeines, "--passive right_knee,left_hip,right_knee --locked", "joint 'right_knee' is listed twice"},
+      // The two-link compass walker: two coordinates per phase.
+      {kWalker, "--phase right --passive right_ankle,hip", "holds every joint"},
+      {kWalker, "--phase right --passive hip,right_ankle --locked", "holds every joint"},
+      {kWalker, "--phase left --passive hip,hip", "joint 'hip' is listed twice"},
+      {kWalker, "--phase left --passive right_ankle", "joint 'right_ankle' is not a joint of the left_ssp"},
+      {kWalker, "--passive knee", "unknown joint 'knee'"},
+      // Other usage errors exit 2 as well.
+      {kLeines, "--locked", "bipedgen: --locked needs --passive"},
+      {kLeines, "--phase middle --passive right_knee", "bipedgen: --phase: 'middle' is neither 'all' nor a foot"},
+  };
+  for (const Case& c : cases) {
+    CAPTURE(c.model);
+    CAPTURE(c.args);
+    const fs::path out = fresh("bad-passive-out");
+    Run r = bipedgen("--model " + quote(c.model) + " --out " + quote(out.string()) + " " + c.args);
+    CHECK_MESSAGE(r.err.find(c.message) != std::string::npos, "stderr: " << r.err);
+    expect_refused(r, 2, out, false);
+    fs::create_directories(out);
+    r = bipedgen("--model " + quote(c.model) + " --out " + quote(out.string()) + " " + c.args);
+    CHECK(r.err.find(c.message) != std::string::npos);
+    expect_refused(r, 2, out, true);
+  }
+}
+
+TEST_CASE("bipedgen: good --passive sets on the two-link walker") {
+  const fs::path out = fresh("walker-locked-hip");
+  Run r = bipedgen("--model " + quote(kWalker) + " --out " + quote(out.string()) +
+                   " --phase right --passive hip --locked --no-single-joint-variants --quiet");
+  INFO("stderr: " << r.err);
+  CHECK(r.code == 0);
+  CHECK(r.out.empty());  // --quiet
+  std::vector<std::string> names;
+  for (const auto& [name, text] : snapshot(out)) names.push_back(name);
+  CHECK(names == std::vector<std::string>{"registry.cpp", "registry.h", "right_ssp.cpp", "right_ssp.h",
+                                          "right_ssp_locked_hip.cpp", "right_ssp_locked_hip.h", "variant_registry.h"});
+  CHECK(slurp(out / "right_ssp_locked_hip.h").find("inline constexpr int num_q = 1;") != std::string::npos);
+
+  // Every single-joint variant of both phases: 2 × (1 + 2 free + 2 locked), 2 files each, + 3.
+  const fs::path all = fresh("walker-all");
+  r = bipedgen("--model " + quote(kWalker) + " --out " + quote(all.string()));
+  CHECK(r.code == 0);
+  CHECK(r.out.find("10 variants") != std::string::npos);
+  CHECK(snapshot(all).size() == 23);
+}
+
+TEST_CASE("bipedgen: two runs into two fresh directories give byte-identical files") {
+  struct Case {
+    std::string model, args;
+    size_t files;
+  };
+  const std::vector<Case> cases = {
+      {kLeines, "", 47},
+      {MODELS_DIR "/five-link-walker.toml", "--phase left --passive right_knee,left_hip --locked", 27},
+      {kWalker, "--passive hip --symbolic-parameters", 23},
+  };
+  for (const Case& c : cases) {
+    CAPTURE(c.model);
+    CAPTURE(c.args);
+    const fs::path a = fresh("determinism-a"), b = fresh("determinism-b");
+    Run ra = bipedgen("--model " + quote(c.model) + " --out " + quote(a.string()) + " " + c.args);
+    Run rb = bipedgen("--model " + quote(c.model) + " --out " + quote(b.string()) + " " + c.args + " --quiet");
+    REQUIRE_MESSAGE(ra.code == 0, ra.err);
+    REQUIRE_MESSAGE(rb.code == 0, rb.err);
+    CHECK(rb.out.empty());
+    const auto sa = snapshot(a), sb = snapshot(b);
+    CHECK(sa.size() == c.files);
+    CHECK(sa.size() == sb.size());
+    for (const auto& [name, text] : sa) {
+      CAPTURE(name);
+      CHECK(name.find(".tmp") == std::string::npos);
+      auto it = sb.find(name);
+      REQUIRE(it != sb.end());
+      CHECK_MESSAGE(it->second == text, name << " differs between the two runs");
+    }
+  }
+}
+
+TEST_CASE("bipedgen: an --out that is a file is refused and left alone") {
+  const fs::path out = fresh("out-is-a-file");
+  spit(out, "not a directory\n");
+  Run r = bipedgen("--model " + quote(kLeines) + " --out " + quote(out.string()));
+  CHECK(r.code == 1);
+  CHECK(r.err.rfind("bipedgen: ", 0) == 0);
+  CHECK(r.err.find(out.filename().string()) != std::string::npos);
+  CHECK(slurp(out) == "not a directory\n");
+}

@@ -1,0 +1,403 @@
+// Validation of link tables: every bad table is refused with a LinkTableError whose message names
+// the file, the line and the field ("bad.toml:<line>: <field>: <problem>"). Each bad table is the
+// text of models/leines2010.toml with exactly one edit, so the edit is what the parser must catch.
+#include <doctest/doctest.h>
+
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "generator/model/link_table.h"
+
+using bipedlqr::gen::LinkTable;
+using bipedlqr::gen::LinkTableError;
+using bipedlqr::gen::parse_link_table;
+using bipedlqr::gen::read_link_table;
+
+namespace {
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  REQUIRE_MESSAGE(in, "cannot open " << path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+const std::string& base() {
+  static const std::string text = slurp(MODELS_DIR "/leines2010.toml");
+  return text;
+}
+
+size_t count_of(const std::string& text, const std::string& needle) {
+  size_t n = 0;
+  for (size_t p = text.find(needle); p != std::string::npos; p = text.find(needle, p + 1)) ++n;
+  return n;
+}
+
+long line_at(const std::string& text, size_t pos) {
+  long line = 1;
+  for (size_t i = 0; i < pos && i < text.size(); ++i) line += text[i] == '\n';
+  return line;
+}
+
+/// The 1-based line of the only occurrence of `needle` in `text`.
+long line_of(const std::string& text, const std::string& needle) {
+  REQUIRE_MESSAGE(count_of(text, needle) == 1, "'" << needle << "' must occur exactly once");
+  return line_at(text, text.find(needle));
+}
+
+/// The line of the `[[...]]` header of the table holding the only occurrence of `anchor`.
+long header_line(const std::string& text, const std::string& anchor) {
+  REQUIRE(count_of(text, anchor) == 1);
+  size_t h = text.rfind("\n[[", text.find(anchor));
+  REQUIRE(h != std::string::npos);
+  return line_at(text, h + 1);
+}
+
+struct Bad {
+  std::string text;
+  long line;  ///< the line of the edit
+};
+
+/// `src` with the first `old` at or after `anchor` (which must occur exactly once) replaced by `repl`.
+Bad edit(const std::string& anchor, const std::string& old, const std::string& repl, const std::string& src = base()) {
+  REQUIRE_MESSAGE(count_of(src, anchor) == 1, "anchor '" << anchor << "' must occur exactly once");
+  size_t pos = src.find(old, src.find(anchor));
+  REQUIRE_MESSAGE(pos != std::string::npos, "'" << old << "' not found after '" << anchor << "'");
+  std::string text = src;
+  text.replace(pos, old.size(), repl);
+  REQUIRE(text != src);
+  return {text, line_at(text, pos)};
+}
+
+/// `src` with the line `added` inserted after the first `old` at or after `anchor`; the Bad's line is the new line's.
+Bad add_after(const std::string& anchor, const std::string& old, const std::string& added) {
+  Bad b = edit(anchor, old, old + "\n" + added);
+  b.line += static_cast<long>(count_of(old, "\n")) + 1;
+  return b;
+}
+
+// Anchors: the unique first line of each [[link]] / [[foot]] table of leines2010.toml.
+const std::string kTorso = "name = \"torso\"";
+const std::string kRightThigh = "name = \"right_thigh\"";
+const std::string kRightShank = "name = \"right_shank\"";  // link[2]
+const std::string kLeftThigh = "name = \"left_thigh\"";
+const std::string kLeftShank = "name = \"left_shank\"";    // link[4]
+const std::string kRightFoot = "name = \"right\"";         // foot[0]
+const std::string kLeftFoot = "name = \"left\"";           // foot[1]
+
+/// Parsing `text` as "bad.toml" throws a LinkTableError at `line` naming `field`; its problem
+/// text contains `problem`.
+void expect_error(const std::string& text, long line, const std::string& field, const std::string& problem) {
+  const std::string where = "bad.toml:" + std::to_string(line) + ": " + field + ": ";
+  INFO("expected: " << where << "..." << problem);
+  bool threw = false;
+  try {
+    parse_link_table(text, "bad.toml");
+  } catch (const LinkTableError& e) {
+    threw = true;
+    const std::string what = e.what();
+    INFO("what(): " << what);
+    CHECK(what.rfind(where, 0) == 0);  // begins with file:line: field:
+    CHECK(what.find(problem, where.size()) != std::string::npos);
+    CHECK(e.file() == "bad.toml");
+    CHECK(e.line() == line);
+    CHECK(e.field() == field);
+  } catch (const std::exception& e) {
+    FAIL("threw something other than LinkTableError: " << e.what());
+  }
+  CHECK_MESSAGE(threw, "the table was accepted");
+}
+
+void expect_error(const Bad& bad, const std::string& field, const std::string& problem) {
+  expect_error(bad.text, bad.line, field, problem);
+}
+
+}  // namespace
+
+TEST_CASE("link table: the shipped models parse") {
+  for (const char* name : {"leines2010", "leines2010-anatomical", "five-link-walker"}) {
+    CAPTURE(name);
+    const std::string path = std::string(MODELS_DIR) + "/" + name + ".toml";
+    LinkTable t = read_link_table(path);
+    CHECK(t.name == name);
+    CHECK(t.file == path);
+    CHECK(t.gravity == doctest::Approx(9.81));
+    REQUIRE(t.links.size() == 5);
+    REQUIRE(t.feet.size() == 2);
+    CHECK(t.links[0].parent.empty());
+    for (size_t i = 1; i < t.links.size(); ++i) {
+      CHECK(t.link_index(t.links[i].parent) >= 0);
+      CHECK(!t.links[i].joint.empty());
+    }
+    for (const auto& L : t.links) {
+      CHECK(L.mass > 0);
+      CHECK(L.length > 0);
+      CHECK(L.inertia > 0);
+      CHECK(L.com >= 0);
+      CHECK(L.com <= L.length);
+    }
+    CHECK(t.feet[0].name == "right");
+    CHECK(t.feet[1].name == "left");
+    CHECK(t.content_hash.size() == 16);
+    CHECK(t.content_hash == parse_link_table(slurp(path), "other.toml").content_hash);
+  }
+  LinkTable t = parse_link_table(base(), "leines2010.toml");
+  CHECK(t.links[2].name == "right_shank");
+  CHECK(t.links[2].line == header_line(base(), kRightShank));
+  CHECK(t.feet[0].coordinates ==
+        std::vector<std::string>{"right_knee", "right_hip", "left_hip", "right_ankle", "left_knee"});
+}
+
+TEST_CASE("link table: an unreadable file names the file") {
+  try {
+    read_link_table(MODELS_DIR "/no-such-model.toml");
+    FAIL("a missing file was accepted");
+  } catch (const LinkTableError& e) {
+    CHECK(std::string(e.what()).find(MODELS_DIR "/no-such-model.toml") == 0);
+    CHECK(e.field() == "file");
+  }
+}
+
+TEST_CASE("link table: the edits below are one change each from a valid table") {
+  // Edits that keep the table valid, so that each bad case fails only for its own edit.
+  CHECK_NOTHROW(parse_link_table(edit(kRightShank, "com = 0.1935", "com = 0.4403").text, "ok.toml"));  // at the end
+  CHECK_NOTHROW(parse_link_table(edit(kRightShank, "mass = 4.38", "mass = 4").text, "ok.toml"));        // an integer
+  CHECK_NOTHROW(parse_link_table(add_after(kRightShank, "inertia = 0.0739", "parent_at = 0.4222").text, "ok.toml"));
+  CHECK_NOTHROW(parse_link_table(edit(kRightFoot, "coordinates = [", "# coordinates = [").text, "ok.toml"));
+  CHECK_NOTHROW(parse_link_table(add_after(kRightFoot, "ankle = \"right_ankle\"", "at = 0.3").text, "ok.toml"));
+}
+
+TEST_CASE("link table: malformed TOML") {
+  expect_error(edit(kRightShank, "mass = 4.38", "mass = = 4.38"), "toml", "");
+  expect_error(edit(kRightShank, "name = \"right_shank\"", "name = \"right_shank"), "toml", "");
+  expect_error(add_after(kRightShank, "mass = 4.38", "mass = 4.38"), "toml", "");  // redefined key
+  expect_error(edit(kRightShank, "length = 0.4403", "length = 0.44.03"), "toml", "");
+  expect_error(edit(kLeftFoot, "coordinates = [\"left_knee\",", "coordinates = [\"left_knee\" "), "toml", "");
+  // An unclosed array: toml++ reports where the array became malformed, within the [[foot]] table.
+  const Bad unclosed = edit(kLeftFoot, "\"right_knee\"]", "\"right_knee\"");
+  try {
+    parse_link_table(unclosed.text, "bad.toml");
+    FAIL("accepted");
+  } catch (const LinkTableError& e) {
+    CHECK(std::string(e.what()).rfind("bad.toml:", 0) == 0);
+    CHECK(e.field() == "toml");
+    CHECK(e.line() >= unclosed.line);
+  }
+}
+
+TEST_CASE("link table: tree structure") {
+  SUBCASE("unknown parent") {
+    expect_error(edit(kRightShank, "parent = \"right_thigh\"", "parent = \"right_thig\""), "link[2].parent",
+                 "unknown parent link 'right_thig'");
+  }
+  SUBCASE("a cycle below the root") {
+    // right_thigh <-> right_shank; the torso stays the root.
+    expect_error(edit(kRightThigh, "parent = \"torso\"", "parent = \"right_shank\""), "link[1].parent", "cycle");
+  }
+  SUBCASE("a cycle through every would-be root") {
+    // torso -> left_shank -> left_thigh -> torso: no root left.
+    expect_error(edit(kTorso, "length = 0.8462", "parent = \"left_shank\"\njoint = \"waist\"\nlength = 0.8462"),
+                 "link[0].parent", "cycle");
+  }
+  SUBCASE("a link its own parent") {
+    expect_error(edit(kRightShank, "parent = \"right_thigh\"", "parent = \"right_shank\""), "link[2].parent", "cycle");
+  }
+  SUBCASE("two roots") {
+    Bad b = edit(kRightShank, "parent = \"right_thigh\"\njoint = \"right_knee\"\n", "");
+    expect_error(b.text, header_line(b.text, kRightShank), "link[2].parent", "second root");
+  }
+  SUBCASE("a parent without a joint, a joint without a parent") {
+    // The missing field is named, at its table's header.
+    Bad b = edit(kRightShank, "joint = \"right_knee\"\n", "");
+    expect_error(b.text, header_line(b.text, kRightShank), "link[2].joint", "needs the joint's name");
+    b = edit(kRightShank, "parent = \"right_thigh\"\n", "");
+    expect_error(b.text, header_line(b.text, kRightShank), "link[2].parent", "needs a parent");
+  }
+  SUBCASE("joint positions outside the links") {
+    expect_error(add_after(kRightShank, "inertia = 0.0739", "parent_at = 0.5"), "link[2].parent_at",
+                 "outside the parent link 'right_thigh'");
+    expect_error(add_after(kRightShank, "inertia = 0.0739", "parent_at = -0.1"), "link[2].parent_at",
+                 "outside");
+    expect_error(add_after(kRightShank, "inertia = 0.0739", "joint_at = 0.5"), "link[2].joint_at",
+                 "outside the link");
+    expect_error(add_after(kTorso, "inertia = 11.075", "joint_at = 0.1"), "link[0].joint_at",
+                 "root link has no joint");
+  }
+}
+
+TEST_CASE("link table: missing fields") {
+  for (const char* field : {"length", "com", "mass", "inertia"}) {
+    CAPTURE(field);
+    // Remove the field's whole line from link[2] (right_shank).
+    const std::string& src = base();
+    size_t anchor = src.find(kRightShank);
+    size_t start = src.find(std::string("\n") + field + " = ", anchor);
+    REQUIRE(start != std::string::npos);
+    size_t end = src.find('\n', start + 1);
+    std::string text = src.substr(0, start) + src.substr(end);
+    expect_error(text, header_line(text, kRightShank), std::string("link[2].") + field, "missing required field");
+  }
+  {
+    Bad b = edit(kRightShank, "name = \"right_shank\"\n", "");
+    // Without its name the table has no anchor; its header is the third [[link]].
+    size_t h = 0;
+    for (int i = 0; i < 3; ++i) h = b.text.find("[[link]]", h + 1);
+    expect_error(b.text, line_at(b.text, h), "link[2].name", "missing required field");
+  }
+  {
+    Bad b = edit(kRightFoot, "ankle = \"right_ankle\"\n", "");
+    expect_error(b.text, header_line(b.text, kRightFoot), "foot[0].ankle", "missing required field");
+  }
+  {
+    Bad b = edit(kLeftFoot, "link = \"left_shank\"\n", "");
+    expect_error(b.text, header_line(b.text, kLeftFoot), "foot[1].link", "missing required field");
+  }
+  {
+    Bad b = edit("[model]", "gravity = 9.81\n", "");
+    expect_error(b.text, line_of(b.text, "[model]"), "model.gravity", "missing required field");
+  }
+  {
+    Bad b = edit("[model]", "name = \"leines2010\"\n", "");
+    expect_error(b.text, line_of(b.text, "[model]"), "model.name", "missing required field");
+  }
+}
+
+TEST_CASE("link table: zero or negative mass, length, inertia") {
+  const std::vector<std::pair<std::string, std::string>> fields = {
+      {"mass", "mass = 4.38"}, {"length", "length = 0.4403"}, {"inertia", "inertia = 0.0739"}};
+  for (const auto& [field, line] : fields) {
+    for (const char* value : {"0.0", "0", "-0.0", "-1.5", "-3", "1e-400"}) {  // 1e-400 rounds to 0
+      CAPTURE(field);
+      CAPTURE(value);
+      expect_error(edit(kRightShank, line, field + " = " + value), "link[2]." + field, "must be positive");
+    }
+  }
+  expect_error(edit("[model]", "gravity = 9.81", "gravity = -9.81"), "model.gravity", "non-negative");
+}
+
+TEST_CASE("link table: centre of mass outside the link") {
+  expect_error(edit(kRightShank, "com = 0.1935", "com = 0.4404"), "link[2].com", "outside the link");
+  expect_error(edit(kRightShank, "com = 0.1935", "com = -0.01"), "link[2].com", "outside the link");
+  expect_error(edit(kTorso, "com = 0.0", "com = 1.0"), "link[0].com", "outside the link");
+}
+
+TEST_CASE("link table: non-finite numbers") {
+  const std::vector<std::pair<std::string, std::string>> fields = {
+      {"mass", "mass = 4.38"}, {"length", "length = 0.4403"}, {"inertia", "inertia = 0.0739"}, {"com", "com = 0.1935"}};
+  for (const auto& [field, line] : fields) {
+    for (const char* value : {"nan", "+nan", "-nan", "inf", "+inf", "-inf"}) {
+      CAPTURE(field);
+      CAPTURE(value);
+      expect_error(edit(kRightShank, line, field + " = " + value), "link[2]." + field, "must be finite");
+    }
+  }
+  expect_error(edit("[model]", "gravity = 9.81", "gravity = inf"), "model.gravity", "must be finite");
+  expect_error(edit("[model]", "gravity = 9.81", "gravity = nan"), "model.gravity", "must be finite");
+  expect_error(add_after(kRightShank, "inertia = 0.0739", "parent_at = nan"), "link[2].parent_at",
+               "must be finite");
+  expect_error(add_after(kRightShank, "inertia = 0.0739", "joint_at = -inf"), "link[2].joint_at",
+               "must be finite");
+  expect_error(add_after(kRightFoot, "ankle = \"right_ankle\"", "at = inf"), "foot[0].at",
+               "must be finite");
+}
+
+TEST_CASE("link table: wrong types") {
+  expect_error(edit(kRightShank, "mass = 4.38", "mass = \"4.38\""), "link[2].mass", "must be a number");
+  expect_error(edit(kRightShank, "mass = 4.38", "mass = true"), "link[2].mass", "must be a number");
+  expect_error(edit(kRightShank, "parent = \"right_thigh\"", "parent = 3"), "link[2].parent", "must be a string");
+  expect_error(edit(kRightShank, "joint = \"right_knee\"", "joint = \"right knee\""), "link[2].joint", "is not a name");
+  expect_error(edit("[model]", "name = \"leines2010\"", "name = \"leines 2010\""), "model.name", "may hold only");
+}
+
+TEST_CASE("link table: unknown fields") {
+  expect_error(edit(kRightShank, "mass = 4.38", "masss = 4.38"), "link[2].masss", "unknown field");
+  expect_error(add_after("[model]", "gravity = 9.81", "gravitation = 9.81"), "model.gravitation",
+               "unknown field");
+  expect_error(add_after(kLeftFoot, "ankle = \"left_ankle\"", "toe = 0.1"), "foot[1].toe",
+               "unknown field");
+  expect_error(edit("[model]", "[model]", "version = 2\n\n[model]"), "version", "unknown field");
+}
+
+TEST_CASE("link table: duplicate names") {
+  expect_error(edit(kLeftShank, kLeftShank, "name = \"right_shank\""), "link[4].name", "duplicate link 'right_shank'");
+  expect_error(edit(kLeftShank, "joint = \"left_knee\"", "joint = \"right_knee\""), "link[4].joint",
+               "duplicate joint 'right_knee'");
+  expect_error(edit(kLeftFoot, kLeftFoot, "name = \"right\""), "foot[1].name", "duplicate foot 'right'");
+  expect_error(edit(kLeftFoot, "ankle = \"left_ankle\"", "ankle = \"right_ankle\""), "foot[1].ankle",
+               "duplicate ankle 'right_ankle'");
+  expect_error(edit(kLeftFoot, "link = \"left_shank\"", "link = \"right_shank\""), "foot[1].link",
+               "both feet on link 'right_shank'");
+  expect_error(edit(kRightFoot, "ankle = \"right_ankle\"", "ankle = \"right_knee\""), "foot[0].ankle",
+               "already the name of a joint");
+  expect_error(edit(kRightFoot, "ankle = \"right_ankle\"", "ankle = \"torso\""), "foot[0].ankle",
+               "already the name of a link");
+}
+
+TEST_CASE("link table: wrong number of feet") {
+  const std::string& src = base();
+  const size_t second = src.find("[[foot]]", src.find("[[foot]]") + 1);
+  REQUIRE(second != std::string::npos);
+  const std::string one_foot = src.substr(0, second);
+  expect_error(one_foot, line_of(one_foot, "[[foot]]"), "foot", "exactly two [[foot]] tables");
+  const std::string three_feet = src + "\n[[foot]]\nname = \"third\"\nlink = \"torso\"\nankle = \"third_ankle\"\n";
+  expect_error(three_feet, line_at(three_feet, three_feet.find("[[foot]]")), "foot", "exactly two [[foot]] tables");
+  const std::string no_feet = src.substr(0, src.find("[[foot]]"));
+  expect_error(no_feet, 1, "foot", "exactly two [[foot]] tables");
+}
+
+TEST_CASE("link table: a foot on an unknown link") {
+  expect_error(edit(kRightFoot, "link = \"right_shank\"", "link = \"right_foot\""), "foot[0].link",
+               "unknown link 'right_foot'");
+  expect_error(add_after(kRightFoot, "ankle = \"right_ankle\"", "at = 0.5"), "foot[0].at",
+               "outside the link 'right_shank'");
+}
+
+TEST_CASE("link table: bad coordinates lists") {
+  const std::string old = "coordinates = [\"right_knee\", \"right_hip\", \"left_hip\", \"right_ankle\", \"left_knee\"]";
+  const auto bad = [&](const std::string& repl) { return edit(kRightFoot, old, repl); };
+  SUBCASE("a joint missing") {
+    expect_error(bad(R"(coordinates = ["right_knee", "right_hip", "left_hip", "right_ankle"])"), "foot[0].coordinates",
+                 "must list exactly");
+  }
+  SUBCASE("an unknown joint") {
+    expect_error(bad(R"(coordinates = ["right_knee", "right_hip", "left_hip", "right_ankle", "left_kne"])"),
+                 "foot[0].coordinates", "must list exactly");
+  }
+  SUBCASE("an extra joint") {
+    expect_error(bad(R"(coordinates = ["right_knee", "right_hip", "left_hip", "right_ankle", "left_knee", "waist"])"),
+                 "foot[0].coordinates", "must list exactly");
+  }
+  SUBCASE("the other foot's ankle instead of this one's") {
+    expect_error(bad(R"(coordinates = ["right_knee", "right_hip", "left_hip", "left_ankle", "left_knee"])"),
+                 "foot[0].coordinates", "must list exactly");
+  }
+  SUBCASE("a joint twice") {
+    expect_error(bad(R"(coordinates = ["right_knee", "right_hip", "left_hip", "right_ankle", "left_knee", "right_hip"])"),
+                 "foot[0].coordinates", "twice");
+  }
+  SUBCASE("an empty list") {
+    expect_error(bad("coordinates = []"), "foot[0].coordinates", "must list exactly");
+  }
+  SUBCASE("not an array of names") {
+    expect_error(bad("coordinates = \"right_knee\""), "foot[0].coordinates", "must be an array of names");
+    expect_error(bad(R"(coordinates = ["right_knee", "right_hip", "left_hip", "right_ankle", 5])"),
+                 "foot[0].coordinates", "must be an array of names");
+    expect_error(bad(R"(coordinates = ["right_knee", "right_hip", "left_hip", "right ankle", "left_knee"])"),
+                 "foot[0].coordinates", "must be an array of names");
+  }
+}
+
+TEST_CASE("link table: top-level tables of the wrong shape") {
+  // Small hand-written tables; the offending key sits on line 3 after a comment and a blank line.
+  const std::string model = "[model]\nname = \"m\"\ngravity = 9.81\n";
+  const std::string link = "[[link]]\nname = \"a\"\nlength = 1.0\ncom = 0.5\nmass = 1.0\ninertia = 0.1\n";
+  expect_error("# a table\n\nmodel = 5\n" + link, 3, "model", "must be a table");
+  expect_error("# a table\n\nlink = 5\n" + model, 3, "link", "no [[link]] tables");
+  expect_error("# a table\n\nlink = [1, 2]\n" + model, 3, "link", "must be an array of tables");
+  expect_error("# a table\n\nfoot = \"x\"\n" + model + link, 3, "foot", "exactly two [[foot]] tables");
+  expect_error("# a table\n\nfoot = [1, 2]\n" + model + link, 3, "foot", "must be an array of tables");
+  expect_error("# a table\n\n" + link, 1, "model", "missing [model] table");
+}
