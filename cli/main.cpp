@@ -7,11 +7,19 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "cli/cli_common.h"
 #include "runtime/common/error.h"
 #include "runtime/model/model_registry.h"
 
 using namespace bipedlqr;
 using nlohmann::json;
+
+namespace bipedlqr::cli {
+Command add_gait_command(CLI::App& root);
+Command add_linearize_command(CLI::App& root);
+Command add_lqr_command(CLI::App& root);
+Command add_care_command(CLI::App& root);
+}  // namespace bipedlqr::cli
 
 namespace {
 
@@ -54,6 +62,9 @@ int main(int argc, char** argv) {
   CLI::App* summary = app.add_subcommand("summary", "summary of every compiled model: variants, sizes, op counts");
   summary->add_flag("--json", as_json, "print JSON");
 
+  std::vector<cli::Command> commands{cli::add_gait_command(app), cli::add_linearize_command(app),
+                                     cli::add_lqr_command(app), cli::add_care_command(app)};
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -66,6 +77,11 @@ int main(int argc, char** argv) {
   }
 
   try {
+    for (const cli::Command& c : commands)
+      if (*c.app) {
+        c.run();
+        return 0;
+      }
     if (*variants) {
       const Model& m = find_model(model_name);
       if (as_json) {
@@ -96,6 +112,9 @@ int main(int argc, char** argv) {
   } catch (const NoSolution& e) {
     std::cerr << "bipedlqr: " << e.what() << "\n";
     return 3;
+  } catch (const std::exception& e) {
+    std::cerr << "bipedlqr: " << e.what() << "\n";
+    return 1;
   }
   return 0;
 }

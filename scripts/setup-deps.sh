@@ -11,7 +11,7 @@ packages=(
   librsvg2-bin
 )
 # Benchmark peers only (bench/): SLICOT, SymPy and SciPy. Installed with --bench.
-bench_packages=(libslicot-dev python3-sympy python3-scipy)
+bench_packages=(libslicot-dev libbenchmark-dev python3-sympy python3-scipy)
 if [[ "${1:-}" == "--bench" ]]; then packages+=("${bench_packages[@]}"); fi
 
 missing=()

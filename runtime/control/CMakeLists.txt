@@ -1,0 +1,2 @@
+add_library(bipedlqr_control STATIC lqr_design.cpp)
+target_link_libraries(bipedlqr_control PUBLIC bipedlqr_linearize bipedlqr_riccati bipedlqr_simulate)

@@ -1,0 +1,56 @@
+#include "runtime/control/lqr_design.h"
+#include <cmath>
+
+#include "runtime/common/error.h"
+#include "runtime/riccati/lqr.h"
+
+namespace bipedlqr {
+
+gait::Gait default_gait(const Model& model, const std::string& phase, double duration) {
+  const Variant& v = find_variant(model, phase);
+  gait::GaitConditions c = phase == "left_ssp" ? gait::LeftSspConditions() : gait::RightSspConditions();
+  if (phase != "left_ssp" && phase != "right_ssp")
+    throw InvalidArgument("no default gait for support phase '" + phase + "' (only right_ssp and left_ssp)");
+  std::vector<std::string> order(v.coordinate_names, v.coordinate_names + v.num_q);
+  try {
+    return gait::Gait(gait::Reorder(c, order), duration);
+  } catch (const InvalidArgument& e) {
+    throw InvalidArgument("model " + std::string(model.name) + ": the thesis gait (Table 4) does not fit its joints: " +
+                          e.what());
+  }
+}
+
+LqrDesign design_lqr(const Model& model, const std::string& variant, const gait::Gait& gait,
+                     const LqrDesignOptions& o) {
+  const Variant& v = find_variant(model, variant);
+  if (!(o.gamma > 0) || !std::isfinite(o.gamma))
+    throw InvalidArgument("design_lqr: gamma must be positive (got " + std::to_string(o.gamma) + ")");
+  LqrDesign d;
+  if (o.reduced) {
+    if (v.kind != VariantKind::free)
+      throw InvalidArgument("design_lqr: --reduced needs a free variant (e.g. right_ssp_free_left_knee), not " + variant);
+    d.linear = linearize_reduced_at(v, find_variant(model, v.phase), gait, o.at, o.linearization);
+  } else {
+    d.linear = linearize_at(v, gait, o.at, o.linearization);
+  }
+  const long nx = d.linear.A.rows(), m = d.linear.B.cols();
+  Eigen::MatrixXd Q = Eigen::MatrixXd::Identity(nx, nx), R = o.gamma * Eigen::MatrixXd::Identity(m, m);
+  if (o.q_diag) {
+    if (o.q_diag->size() != nx || (o.q_diag->array() < 0).any() || !o.q_diag->allFinite())
+      throw InvalidArgument("design_lqr: the Q diagonal needs " + std::to_string(nx) + " non-negative values (got " +
+                            std::to_string(o.q_diag->size()) + ")");
+    Q = o.q_diag->asDiagonal();
+  }
+  if (o.r_diag) {
+    if (o.r_diag->size() != m || (o.r_diag->array() <= 0).any() || !o.r_diag->allFinite())
+      throw InvalidArgument("design_lqr: the R diagonal needs " + std::to_string(m) + " positive values (got " +
+                            std::to_string(o.r_diag->size()) + ")");
+    R = o.r_diag->asDiagonal();
+  }
+  d.care = lqr(d.linear.A, d.linear.B, Q, R, o.care);
+  d.controller = ControllerDesign{d.care.K, d.linear.state_names, d.linear.input_names, d.linear.u_star,
+                                  std::string(variant) + (o.reduced ? " (reduced)" : "") + " @ t=" + std::to_string(o.at)};
+  return d;
+}
+
+}  // namespace bipedlqr

@@ -1,0 +1,44 @@
+// LQR controller design for a variant at a gait time: linearize (full-order, or the reduced
+// under-actuated model of a free variant), solve the CARE, and package the gain for simulate().
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "runtime/gait/gait.h"
+#include "runtime/linearize/linearize.h"
+#include "runtime/riccati/care.h"
+#include "runtime/simulate/simulate.h"
+
+namespace bipedlqr {
+
+struct LqrDesignOptions {
+  double gamma = 1e-7;                  ///< R = γ·I unless r_diag is given
+  std::optional<Eigen::VectorXd> q_diag;  ///< Q = diag(q_diag) (num_x), default I
+  std::optional<Eigen::VectorXd> r_diag;  ///< R = diag(r_diag) (num_u), default γ·I
+  double at = 0.0;                      ///< gait time of the linearization, s
+  bool reduced = false;                 ///< design on the reduced model of a free variant
+  LinearizationOptions linearization;
+  CareOptions care;
+};
+
+struct LqrDesign {
+  LinearModel linear;
+  CareResult care;
+  ControllerDesign controller;
+};
+
+/// Designs the controller. Throws InvalidArgument on bad options (γ ≤ 0, wrong diagonal sizes,
+/// non-positive weights, --reduced on a variant that is not free) and NoSolution when the CARE has
+/// no stabilizing solution (the message names the cause).
+LqrDesign design_lqr(const Model& model, const std::string& variant, const gait::Gait& gait,
+                     const LqrDesignOptions& options);
+
+/// The default gait of a support phase: Table 4 for the right SSP and its mirror for the left,
+/// over `duration` seconds, in the phase's joint names. Throws InvalidArgument when the model's
+/// joints are not those names.
+gait::Gait default_gait(const Model& model, const std::string& phase, double duration);
+
+}  // namespace bipedlqr

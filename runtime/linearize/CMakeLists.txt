@@ -1,0 +1,2 @@
+add_library(bipedlqr_linearize STATIC linearize.cpp)
+target_link_libraries(bipedlqr_linearize PUBLIC bipedlqr_model bipedlqr_gait)

@@ -1,0 +1,754 @@
+#include "runtime/riccati/care.h"
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <cstdarg>
+#include <cstdio>
+#include <limits>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
+
+#include "runtime/common/error.h"
+#include "runtime/riccati/blas_lapack.h"
+#include "runtime/riccati/care_residual.h"
+#include "runtime/riccati/lyapunov.h"
+
+namespace bipedlqr {
+
+using riccati_internal::ConstMatrixRef;
+using riccati_internal::gemm;
+using riccati_internal::MatrixRef;
+using riccati_internal::query_size;
+using riccati_internal::symmetrize;
+using riccati_internal::syrk_full;
+using riccati_internal::to_int;
+
+namespace {
+
+constexpr double kEps = std::numeric_limits<double>::epsilon();
+
+// Marks in `select` the half of the 2n eigenvalues re + i·im with the smallest real parts,
+// which for a Hamiltonian spectrum (symmetric about the imaginary axis) is the stable half, also
+// when rounding has moved eigenvalues near the axis to the wrong side. `order` is workspace
+// (2n). Returns false if the cut would split a complex-conjugate pair.
+template <typename Select>
+bool select_smallest_half(const Eigen::VectorXd& re, const Eigen::VectorXd& im,
+                          Eigen::VectorXi& order, Select& select) {
+  const Eigen::Index size = re.size(), half = size / 2;
+  for (Eigen::Index i = 0; i < size; ++i) order(i) = static_cast<int>(i);
+  std::sort(order.data(), order.data() + size, [&re](int a, int b) {
+    return re(a) < re(b) || (re(a) == re(b) && a < b);
+  });
+  for (Eigen::Index i = 0; i < size; ++i) select(order(i)) = i < half;
+  const int last = order(half - 1), next = order(half);
+  return !(im(last) != 0 && re(last) == re(next) && im(next) == -im(last));
+}
+
+double norm1(const ConstMatrixRef& X) {
+  double best = 0;
+  for (Eigen::Index j = 0; j < X.cols(); ++j) {
+    double s = 0;
+    for (Eigen::Index i = 0; i < X.rows(); ++i) s += std::abs(X(i, j));
+    best = std::max(best, s);
+  }
+  return best;
+}
+
+double max_abs(const ConstMatrixRef& X) {
+  double best = 0;
+  for (Eigen::Index j = 0; j < X.cols(); ++j) {
+    for (Eigen::Index i = 0; i < X.rows(); ++i) best = std::max(best, std::abs(X(i, j)));
+  }
+  return best;
+}
+
+// Power-of-2 exponent nearest to log2(x) / 2 (x > 0), so that 2^k ≈ √x.
+int half_log2(double x) { return static_cast<int>(std::lround(0.5 * std::log2(x))); }
+
+std::string size_string(const Eigen::Ref<const Eigen::MatrixXd>& X) {
+  return std::to_string(X.rows()) + "x" + std::to_string(X.cols());
+}
+
+void check_input(const char* name, const Eigen::Ref<const Eigen::MatrixXd>& X, Eigen::Index rows,
+                 Eigen::Index cols) {
+  if (X.rows() != rows || X.cols() != cols) {
+    throw InvalidArgument("CareSolver::compute: " + std::string(name) + " is " + size_string(X) +
+                          ", expected " + std::to_string(rows) + "x" + std::to_string(cols));
+  }
+  if (!X.allFinite()) {
+    throw InvalidArgument("CareSolver::compute: " + std::string(name) +
+                          " has a non-finite entry");
+  }
+}
+
+void check_symmetric(const char* name, const Eigen::Ref<const Eigen::MatrixXd>& X) {
+  double asym = 0;
+  for (Eigen::Index j = 0; j < X.cols(); ++j) {
+    for (Eigen::Index i = 0; i < j; ++i) asym = std::max(asym, std::abs(X(i, j) - X(j, i)));
+  }
+  if (asym > 1e-10 * max_abs(X)) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "CareSolver::compute: %s is not symmetric (max |%s - %sT| = %.3g)",
+                  name, name, name, asym);
+    throw InvalidArgument(buf);
+  }
+}
+
+}  // namespace
+
+const char* to_string(CareStatus status) {
+  switch (status) {
+    case CareStatus::Success: return "Success";
+    case CareStatus::RNotPositiveDefinite: return "RNotPositiveDefinite";
+    case CareStatus::QNotPositiveSemidefinite: return "QNotPositiveSemidefinite";
+    case CareStatus::NotStabilizable: return "NotStabilizable";
+    case CareStatus::ImaginaryAxisEigenvalues: return "ImaginaryAxisEigenvalues";
+    case CareStatus::SingularU11: return "SingularU11";
+    case CareStatus::SchurFailed: return "SchurFailed";
+    case CareStatus::NotStabilizing: return "NotStabilizing";
+  }
+  return "unknown";
+}
+
+const char* to_string(CareMethod method) {
+  switch (method) {
+    case CareMethod::Auto: return "Auto";
+    case CareMethod::Hamiltonian: return "Hamiltonian";
+    case CareMethod::Pencil: return "Pencil";
+  }
+  return "unknown";
+}
+
+struct CareSolver::Impl {
+  Impl(Eigen::Index n, Eigen::Index m, const CareOptions& options);
+
+  void compute(const Eigen::Ref<const Eigen::MatrixXd>& A,
+               const Eigen::Ref<const Eigen::MatrixXd>& B,
+               const Eigen::Ref<const Eigen::MatrixXd>& Q,
+               const Eigen::Ref<const Eigen::MatrixXd>& R,
+               const Eigen::Ref<const Eigen::MatrixXd>* N);
+
+  bool refuse(CareStatus status, const char* format, ...);
+  bool solve_hamiltonian();
+  bool solve_pencil(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                    const Eigen::Ref<const Eigen::MatrixXd>& B,
+                    const Eigen::Ref<const Eigen::MatrixXd>* N);
+  void balance_from(Eigen::Index size);
+  bool recover_p(const ConstMatrixRef& U, double rho);
+  bool check_axis_distance(const Eigen::VectorXd& re, const Eigen::VectorXd& im, double hnorm,
+                           const char* what);
+  void refine(const Eigen::Ref<const Eigen::MatrixXd>& A,
+              const Eigen::Ref<const Eigen::MatrixXd>& B,
+              const Eigen::Ref<const Eigen::MatrixXd>& Nr);
+  void diagnose(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                const Eigen::Ref<const Eigen::MatrixXd>& B);
+
+  Eigen::Index n, m;
+  CareOptions options;
+  CareResult result;
+
+  // Symmetrized weights, R's Cholesky factor, and the R⁻¹-free data of the Hamiltonian.
+  Eigen::MatrixXd Qs, Rs, L, Bh, Nh, Abar, Qbar, G, Nzero;
+  bool has_n = false;
+  // State scaling x = D x̃ (powers of 2) and the scaled data.
+  Eigen::VectorXd d;
+  bool scaled = false;
+  Eigen::MatrixXd At, Bt, Qt, Nt, Rt, Gt;
+  // Balancing and the Hamiltonian.
+  Eigen::MatrixXd Mbal, H, U;
+  Eigen::VectorXd bal_scale, wr, wi;
+  // Extended pencil, its QR compression and QZ.
+  Eigen::MatrixXd X2, Wq, Hc, Jc, Z;
+  Eigen::VectorXd tau, alphar, alphai, beta;
+  // P = U₂₁U₁₁⁻¹.
+  Eigen::MatrixXd LU, Xt;
+  Eigen::VectorXi ipiv, iwork;
+  Eigen::Matrix<lapack_logical, Eigen::Dynamic, 1> bwork, select;
+  Eigen::VectorXi order, iwork2;
+  Eigen::VectorXd lambda_re;
+  Eigen::VectorXd work, evals;
+  // Residual and refinement.
+  CareResidual residual;
+  LyapunovSolver lyapunov;
+  Eigen::MatrixXd Res, ResC, PC, KC, Ac, C, X;
+  char buffer[512];
+};
+
+CareSolver::Impl::Impl(Eigen::Index n_, Eigen::Index m_, const CareOptions& options_)
+    : n(n_), m(m_), options(options_), residual(std::max<Eigen::Index>(n_, 1), std::max<Eigen::Index>(m_, 1)),
+      lyapunov(std::max<Eigen::Index>(n_, 1)) {
+  const Eigen::Index n2 = 2 * n, np = 2 * n + m;
+  result.P.resize(n, n);
+  result.K.resize(m, n);
+  result.closed_loop_eigenvalues.resize(n);
+  result.message.reserve(sizeof buffer);
+  Qs.resize(n, n); Rs.resize(m, m); L.resize(m, m); Bh.resize(n, m); Nh.resize(n, m);
+  Abar.resize(n, n); Qbar.resize(n, n); G.resize(n, n);
+  d.resize(n);
+  At.resize(n, n); Bt.resize(n, m); Qt.resize(n, n); Nt.resize(n, m); Rt.resize(m, m);
+  Gt.resize(n, n);
+  Mbal.resize(np, np); bal_scale.resize(np);
+  H.resize(n2, n2); U.resize(n2, n2); wr.resize(n2); wi.resize(n2);
+  X2.resize(np, 2 * n2); Wq.resize(np, m); Hc.resize(n2, n2); Jc.resize(n2, n2); Z.resize(n2, n2);
+  tau.resize(m); alphar.resize(n2); alphai.resize(n2); beta.resize(n2);
+  LU.resize(n, n); Xt.resize(n, n);
+  ipiv.resize(n); iwork.resize(std::max(n, m)); bwork.resize(n2); evals.resize(n);
+  select.resize(n2); order.resize(n2); lambda_re.resize(n2);
+  Res.resize(n, n); ResC.resize(n, n); PC.resize(n, n); KC.resize(m, n);
+  Ac.resize(n, n); C.resize(n, n); X.resize(n, n);
+
+  // Workspace queries; one array serves every LAPACK call.
+  int lwork = std::max<int>({1, to_int(4 * n), to_int(3 * m)});
+  double q = 0;
+  int sdim = 0;
+  LAPACKE_dgees_work(LAPACK_COL_MAJOR, 'V', 'N', nullptr, to_int(n2), H.data(), to_int(n2), &sdim,
+                     wr.data(), wi.data(), U.data(), to_int(n2), &q, -1, bwork.data());
+  lwork = std::max(lwork, query_size(q));
+  LAPACKE_dgges_work(LAPACK_COL_MAJOR, 'N', 'V', 'N', nullptr, to_int(n2), Hc.data(), to_int(n2),
+                     Jc.data(), to_int(n2), &sdim, alphar.data(), alphai.data(), beta.data(),
+                     nullptr, 1, Z.data(), to_int(n2), &q, -1, bwork.data());
+  lwork = std::max(lwork, query_size(q));
+  // dtrsen (JOB = 'N') needs n2 doubles; dtgsen (IJOB = 0) 4n2 + 16.
+  lwork = std::max(lwork, to_int(4 * n2 + 16));
+  iwork2.resize(std::max<Eigen::Index>(1, n2 + 6));
+  LAPACKE_dgeqrf_work(LAPACK_COL_MAJOR, to_int(np), to_int(m), Wq.data(), to_int(np), tau.data(),
+                      &q, -1);
+  lwork = std::max(lwork, query_size(q));
+  LAPACKE_dormqr_work(LAPACK_COL_MAJOR, 'L', 'T', to_int(np), to_int(2 * n2), to_int(m),
+                      Wq.data(), to_int(np), tau.data(), X2.data(), to_int(np), &q, -1);
+  lwork = std::max(lwork, query_size(q));
+  LAPACKE_dsyev_work(LAPACK_COL_MAJOR, 'N', 'L', to_int(n), Qbar.data(), to_int(n), evals.data(),
+                     &q, -1);
+  lwork = std::max(lwork, query_size(q));
+  work.resize(lwork);
+}
+
+bool CareSolver::Impl::refuse(CareStatus status, const char* format, ...) {
+  va_list args;
+  va_start(args, format);
+  std::vsnprintf(buffer, sizeof buffer, format, args);
+  va_end(args);
+  result.status = status;
+  result.message.assign(buffer);
+  // A refusal leaves nothing that could be mistaken for a gain.
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  result.P.setConstant(nan);
+  result.K.setConstant(nan);
+  result.closed_loop_eigenvalues.setConstant({nan, nan});
+  result.nres = nan;
+  return false;
+}
+
+// Balancing of the magnitudes in Mbal (size×size, first 2n rows/columns = [x; λ]) by dgebal,
+// made symplectic: dᵢ = 2^round((log2 sₓ,ᵢ − log2 s_λ,ᵢ)/2), so that diag(D, D⁻¹) approximates
+// the balancing similarity.
+void CareSolver::Impl::balance_from(Eigen::Index size) {
+  for (Eigen::Index i = 0; i < size; ++i) Mbal(i, i) = 0;
+  int ilo = 0, ihi = 0;
+  LAPACKE_dgebal_work(LAPACK_COL_MAJOR, 'S', to_int(size), Mbal.data(), to_int(Mbal.rows()), &ilo,
+                      &ihi, bal_scale.data());
+  scaled = false;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const int k = std::ilogb(bal_scale(i)) - std::ilogb(bal_scale(n + i));
+    const int e = static_cast<int>(std::lround(0.5 * k));
+    d(i) = std::ldexp(1.0, e);
+    if (e != 0) scaled = true;
+  }
+}
+
+bool CareSolver::Impl::solve_hamiltonian() {
+  const Eigen::Index n2 = 2 * n;
+  syrk_full(1.0, Bh, 0.0, G);
+  d.setOnes();
+  scaled = false;
+  if (options.balance) {
+    Mbal.topLeftCorner(n, n) = Abar.cwiseAbs();
+    Mbal.block(0, n, n, n) = G.cwiseAbs();
+    Mbal.block(n, 0, n, n) = Qbar.cwiseAbs();
+    Mbal.block(n, n, n, n) = Abar.transpose().cwiseAbs();
+    balance_from(n2);
+  }
+  for (Eigen::Index j = 0; j < n; ++j) {
+    for (Eigen::Index i = 0; i < n; ++i) {
+      At(i, j) = Abar(i, j) * (d(j) / d(i));
+      Gt(i, j) = G(i, j) / (d(i) * d(j));
+      Qt(i, j) = Qbar(i, j) * (d(i) * d(j));
+    }
+  }
+  double rho = 1;
+  const double qn = norm1(Qt), gn = norm1(Gt);
+  if (options.scale && qn > 0 && gn > 0) {
+    rho = std::ldexp(1.0, half_log2(qn / gn));
+    Qt /= rho;
+    Gt *= rho;
+  }
+  H.topLeftCorner(n, n) = At;
+  H.topRightCorner(n, n) = -Gt;
+  H.bottomLeftCorner(n, n) = -Qt;
+  H.bottomRightCorner(n, n) = -At.transpose();
+  const double hnorm = H.norm();
+
+  int sdim = 0;
+  int info = LAPACKE_dgees_work(LAPACK_COL_MAJOR, 'V', 'N', nullptr, to_int(n2), H.data(),
+                                to_int(n2), &sdim, wr.data(), wi.data(), U.data(), to_int(n2),
+                                work.data(), to_int(work.size()), bwork.data());
+  if (info != 0) {
+    return refuse(CareStatus::SchurFailed,
+                  "the QR algorithm (dgees) did not converge on the Hamiltonian (info = %d)", info);
+  }
+  if (!select_smallest_half(wr, wi, order, select)) {
+    return refuse(CareStatus::ImaginaryAxisEigenvalues,
+                  "the Hamiltonian's spectrum cannot be split in halves: a complex pair sits at "
+                  "the middle (real part %.3g): eigenvalues on the imaginary axis",
+                  wr(order(n)));
+  }
+  int selected = 0;
+  double s_cond = 0, sep = 0;
+  info = LAPACKE_dtrsen_work(LAPACK_COL_MAJOR, 'N', 'V', select.data(), to_int(n2), H.data(),
+                             to_int(n2), U.data(), to_int(n2), wr.data(), wi.data(), &selected,
+                             &s_cond, &sep, work.data(), to_int(work.size()), iwork2.data(),
+                             to_int(iwork2.size()));
+  if (info != 0 || selected != n) {
+    return refuse(CareStatus::SchurFailed,
+                  "the Schur form of the Hamiltonian could not be reordered (dtrsen info = %d): "
+                  "eigenvalues too close to each other",
+                  info);
+  }
+  if (!check_axis_distance(wr, wi, hnorm, "Hamiltonian")) return false;
+  for (Eigen::Index i = 0; i < n; ++i) result.closed_loop_eigenvalues(i) = {wr(i), wi(i)};
+  return recover_p(U.leftCols(n), rho);
+}
+
+bool CareSolver::Impl::solve_pencil(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                    const Eigen::Ref<const Eigen::MatrixXd>& B,
+                                    const Eigen::Ref<const Eigen::MatrixXd>* N) {
+  const Eigen::Index n2 = 2 * n, np = 2 * n + m;
+  // The pencil is built from A, B, Q, N, R themselves: Ā and Q̄ would need R⁻¹.
+  d.setOnes();
+  scaled = false;
+  if (options.balance) {
+    Mbal.setZero();
+    Mbal.topLeftCorner(n, n) = A.cwiseAbs();
+    Mbal.block(0, n2, n, m) = B.cwiseAbs();
+    Mbal.block(n, 0, n, n) = Qs.cwiseAbs();
+    Mbal.block(n, n, n, n) = A.transpose().cwiseAbs();
+    Mbal.block(n2, n, m, n) = B.transpose().cwiseAbs();
+    Mbal.block(n2, n2, m, m) = Rs.cwiseAbs();
+    if (N != nullptr) {
+      Mbal.block(n, n2, n, m) = N->cwiseAbs();
+      Mbal.block(n2, 0, m, n) = N->transpose().cwiseAbs();
+    }
+    balance_from(np);
+  }
+  for (Eigen::Index j = 0; j < n; ++j) {
+    for (Eigen::Index i = 0; i < n; ++i) {
+      At(i, j) = A(i, j) * (d(j) / d(i));
+      Qt(i, j) = Qs(i, j) * (d(i) * d(j));
+    }
+  }
+  for (Eigen::Index j = 0; j < m; ++j) {
+    for (Eigen::Index i = 0; i < n; ++i) {
+      Bt(i, j) = B(i, j) / d(i);
+      Nt(i, j) = N != nullptr ? (*N)(i, j) * d(i) : 0.0;
+    }
+  }
+  Rt = Rs;
+  double rho = 1;
+  syrk_full(1.0, Bh, 0.0, G);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    for (Eigen::Index i = 0; i < n; ++i) Gt(i, j) = G(i, j) / (d(i) * d(j));
+  }
+  const double qn = norm1(Qt), gn = norm1(Gt);
+  // Only when ‖Q‖ > ‖G‖, as SLICOT SB02MD does: scaling up a tiny R (cheap control) made the
+  // compression lose accuracy in every γ-sweep we ran, while CAREX 2.6 (ε = 1e8, ‖Q‖ ≫ ‖G‖)
+  // needs it.
+  if (options.scale && qn > 0 && gn > 0 && qn > gn) {
+    rho = std::ldexp(1.0, half_log2(qn / gn));
+    Qt /= rho;
+    Nt /= rho;
+    Rt /= rho;
+  }
+
+  // Columns 0..2n-1: the pencil's first block columns; columns 2n..4n-1: those of diag(I, I, 0).
+  X2.setZero();
+  X2.topLeftCorner(n, n) = At;
+  X2.block(n, 0, n, n) = -Qt;
+  X2.block(n, n, n, n) = -At.transpose();
+  X2.block(n2, 0, m, n) = Nt.transpose();
+  X2.block(n2, n, m, n) = Bt.transpose();
+  X2.block(0, n2, n2, n2).setIdentity();
+  Wq.topRows(n) = Bt;
+  Wq.middleRows(n, n) = -Nt;
+  Wq.bottomRows(m) = Rt;
+  // [B; −N; R] = QR: the last 2n rows of Qᵀ·pencil are free of the input block column.
+  LAPACKE_dgeqrf_work(LAPACK_COL_MAJOR, to_int(np), to_int(m), Wq.data(), to_int(np), tau.data(),
+                      work.data(), to_int(work.size()));
+  LAPACKE_dormqr_work(LAPACK_COL_MAJOR, 'L', 'T', to_int(np), to_int(2 * n2), to_int(m),
+                      Wq.data(), to_int(np), tau.data(), X2.data(), to_int(np), work.data(),
+                      to_int(work.size()));
+  Hc = X2.block(m, 0, n2, n2);
+  Jc = X2.block(m, n2, n2, n2);
+  const double hnorm = Hc.norm();
+
+  int sdim = 0;
+  int info = LAPACKE_dgges_work(LAPACK_COL_MAJOR, 'N', 'V', 'N', nullptr, to_int(n2), Hc.data(),
+                                to_int(n2), Jc.data(), to_int(n2), &sdim, alphar.data(),
+                                alphai.data(), beta.data(), nullptr, 1, Z.data(), to_int(n2),
+                                work.data(), to_int(work.size()), bwork.data());
+  if (info != 0) {
+    return refuse(CareStatus::SchurFailed,
+                  "the QZ algorithm (dgges) did not converge on the pencil (info = %d)", info);
+  }
+  // Infinite eigenvalues (β = 0, R numerically singular) sort last and are never selected.
+  for (Eigen::Index i = 0; i < n2; ++i) {
+    lambda_re(i) = beta(i) != 0 ? alphar(i) / beta(i) : std::numeric_limits<double>::infinity();
+    wi(i) = beta(i) != 0 ? alphai(i) / beta(i) : 0.0;
+  }
+  if (!select_smallest_half(lambda_re, wi, order, select)) {
+    return refuse(CareStatus::ImaginaryAxisEigenvalues,
+                  "the pencil's spectrum cannot be split in halves: a complex pair sits at the "
+                  "middle (real part %.3g): eigenvalues on the imaginary axis",
+                  lambda_re(order(n)));
+  }
+  int selected = 0;
+  double pl = 0, pr = 0, dif[2] = {0, 0};
+  double dummy_q = 0;
+  info = LAPACKE_dtgsen_work(LAPACK_COL_MAJOR, 0, 0, 1, select.data(), to_int(n2), Hc.data(),
+                             to_int(n2), Jc.data(), to_int(n2), alphar.data(), alphai.data(),
+                             beta.data(), &dummy_q, 1, Z.data(), to_int(n2), &selected, &pl, &pr,
+                             dif, work.data(), to_int(work.size()), iwork2.data(),
+                             to_int(iwork2.size()));
+  if (info != 0 || selected != n) {
+    return refuse(CareStatus::SchurFailed,
+                  "the generalized Schur form of the pencil could not be reordered (dtgsen info "
+                  "= %d): eigenvalues too close to each other",
+                  info);
+  }
+  for (Eigen::Index i = 0; i < n2; ++i) {
+    lambda_re(i) = beta(i) != 0 ? alphar(i) / beta(i) : std::numeric_limits<double>::infinity();
+    wi(i) = beta(i) != 0 ? alphai(i) / beta(i) : 0.0;
+  }
+  if (!check_axis_distance(lambda_re, wi, hnorm, "pencil")) return false;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    result.closed_loop_eigenvalues(i) = {alphar(i) / beta(i), alphai(i) / beta(i)};
+  }
+  return recover_p(Z.leftCols(n), rho);
+}
+
+// After reordering, the first n eigenvalues are the selected half. Refuses if any eigenvalue
+// lies within imaginary_axis_tolerance·‖H‖ of the axis, or if a selected one is not stable.
+bool CareSolver::Impl::check_axis_distance(const Eigen::VectorXd& re, const Eigen::VectorXd& im,
+                                           double hnorm, const char* what) {
+  double closest = std::numeric_limits<double>::infinity();
+  Eigen::Index at = 0;
+  for (Eigen::Index i = 0; i < 2 * n; ++i) {
+    if (std::abs(re(i)) < closest) {
+      closest = std::abs(re(i));
+      at = i;
+    }
+  }
+  if (closest <= options.imaginary_axis_tolerance * hnorm) {
+    return refuse(CareStatus::ImaginaryAxisEigenvalues,
+                  "the %s has the eigenvalue %.6g%+.6gi within %.3g·‖H‖_F of the imaginary axis "
+                  "(‖H‖_F = %.3g)",
+                  what, re(at), im(at), options.imaginary_axis_tolerance, hnorm);
+  }
+  return true;
+}
+
+bool CareSolver::Impl::recover_p(const ConstMatrixRef& Ub, double rho) {
+  // Ub = [U₁₁; U₂₁] (2n×n). P̃ = U₂₁U₁₁⁻¹, i.e. U₁₁ᵀP̃ᵀ = U₂₁ᵀ.
+  LU = Ub.topRows(n);
+  const double anorm = norm1(LU);
+  int info = LAPACKE_dgetrf_work(LAPACK_COL_MAJOR, to_int(n), to_int(n), LU.data(), to_int(n),
+                                 ipiv.data());
+  if (info > 0) {
+    result.rcond_u11 = 0;
+    return refuse(CareStatus::SingularU11, "U11 is exactly singular (dgetrf info = %d)", info);
+  }
+  double rcond = 0;
+  LAPACKE_dgecon_work(LAPACK_COL_MAJOR, '1', to_int(n), LU.data(), to_int(n), anorm, &rcond,
+                      work.data(), iwork.data());
+  result.rcond_u11 = rcond;
+  if (!(rcond >= options.u11_rcond_tolerance)) {
+    return refuse(CareStatus::SingularU11,
+                  "U11 is singular to working precision (rcond = %.3g < %.3g)", rcond,
+                  options.u11_rcond_tolerance);
+  }
+  Xt = Ub.bottomRows(n).transpose();
+  LAPACKE_dgetrs_work(LAPACK_COL_MAJOR, 'T', to_int(n), to_int(n), LU.data(), to_int(n),
+                      ipiv.data(), Xt.data(), to_int(n));
+  // P = ρ D⁻¹ P̃ D⁻¹.
+  for (Eigen::Index j = 0; j < n; ++j) {
+    for (Eigen::Index i = 0; i < n; ++i) result.P(i, j) = rho * Xt(j, i) / (d(i) * d(j));
+  }
+  symmetrize(result.P);
+  return true;
+}
+
+void CareSolver::Impl::compute(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                               const Eigen::Ref<const Eigen::MatrixXd>& B,
+                               const Eigen::Ref<const Eigen::MatrixXd>& Q,
+                               const Eigen::Ref<const Eigen::MatrixXd>& R,
+                               const Eigen::Ref<const Eigen::MatrixXd>* N) {
+  check_input("A", A, n, n);
+  check_input("B", B, n, m);
+  check_input("Q", Q, n, n);
+  check_input("R", R, m, m);
+  if (N != nullptr) check_input("N", *N, n, m);
+  check_symmetric("Q", Q);
+  check_symmetric("R", R);
+  has_n = N != nullptr;
+
+  result.status = CareStatus::Success;
+  result.message.clear();
+  result.refinement_steps = 0;
+  result.nres = result.nres_direct = std::numeric_limits<double>::quiet_NaN();
+  result.rcond_u11 = result.rcond_r = 0;
+
+  for (Eigen::Index j = 0; j < n; ++j) {
+    for (Eigen::Index i = 0; i < n; ++i) Qs(i, j) = 0.5 * (Q(i, j) + Q(j, i));
+  }
+  for (Eigen::Index j = 0; j < m; ++j) {
+    for (Eigen::Index i = 0; i < m; ++i) Rs(i, j) = 0.5 * (R(i, j) + R(j, i));
+  }
+
+  // R = LLᵀ.
+  L = Rs;
+  const double rnorm = norm1(Rs);
+  int info = LAPACKE_dpotrf_work(LAPACK_COL_MAJOR, 'L', to_int(m), L.data(), to_int(m));
+  if (info > 0) {
+    refuse(CareStatus::RNotPositiveDefinite,
+           "R is not positive definite (its Cholesky factorization fails at pivot %d)", info);
+    return;
+  }
+  double rcond_r = 0;
+  LAPACKE_dpocon_work(LAPACK_COL_MAJOR, 'L', to_int(m), L.data(), to_int(m), rnorm, &rcond_r,
+                      work.data(), iwork.data());
+  result.rcond_r = rcond_r;
+  if (!(rcond_r >= kEps)) {
+    refuse(CareStatus::RNotPositiveDefinite,
+           "R is singular to working precision (rcond = %.3g)", rcond_r);
+    return;
+  }
+
+  // B̂ = BL⁻ᵀ, N̂ = NL⁻ᵀ; Ā = A − B̂N̂ᵀ, Q̄ = Q − N̂N̂ᵀ (= A, Q when N = 0).
+  Bh = B;
+  riccati_internal::right_solve_lower_transposed(L, Bh);
+  Abar = A;
+  Qbar = Qs;
+  if (has_n) {
+    Nh = *N;
+    riccati_internal::right_solve_lower_transposed(L, Nh);
+    gemm(false, true, -1.0, Bh, Nh, 1.0, Abar);
+    syrk_full(-1.0, Nh, 1.0, Qbar);
+  }
+
+  if (!options.allow_indefinite_q) {
+    C = Qbar;  // dsyev overwrites its input
+    LAPACKE_dsyev_work(LAPACK_COL_MAJOR, 'N', 'L', to_int(n), C.data(), to_int(n), evals.data(),
+                       work.data(), to_int(work.size()));
+    const double lmin = evals(0), lmax = std::max(std::abs(evals(0)), std::abs(evals(n - 1)));
+    if (lmin < -options.psd_tolerance * lmax) {
+      refuse(CareStatus::QNotPositiveSemidefinite,
+             has_n ? "Q - N R^-1 N^T is not positive semidefinite (eigenvalue %.6g, largest "
+                     "magnitude %.6g)"
+                   : "Q is not positive semidefinite (eigenvalue %.6g, largest magnitude %.6g)",
+             lmin, lmax);
+      return;
+    }
+  }
+
+  CareMethod method = options.method;
+  if (method == CareMethod::Auto) {
+    method = rcond_r < options.auto_pencil_rcond ? CareMethod::Pencil : CareMethod::Hamiltonian;
+  }
+  result.method = method;
+  const bool ok = method == CareMethod::Pencil ? solve_pencil(A, B, N) : solve_hamiltonian();
+  if (!ok) {
+    diagnose(A, B);
+    return;
+  }
+
+  const Eigen::Ref<const Eigen::MatrixXd>& Nr = has_n ? *N : Eigen::Ref<const Eigen::MatrixXd>(Nzero);
+  result.nres = result.nres_direct =
+      residual.evaluate(A, B, Qs, Rs, Nr, result.P, &Res, &result.K);
+  if (options.refine) refine(A, B, Nr);
+
+  double abscissa = -std::numeric_limits<double>::infinity();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    abscissa = std::max(abscissa, result.closed_loop_eigenvalues(i).real());
+  }
+  if (!(abscissa < 0)) {
+    refuse(CareStatus::NotStabilizing,
+           "the computed solution does not stabilize: max Re eig(A - BK) = %.3g", abscissa);
+    diagnose(A, B);
+  }
+}
+
+void CareSolver::Impl::refine(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                              const Eigen::Ref<const Eigen::MatrixXd>& B,
+                              const Eigen::Ref<const Eigen::MatrixXd>& Nr) {
+  // Newton–Kleinman: Res(P + X) = Res(P) + AcᵀX + XAc − XGX with Ac = A − BK, so
+  // AcᵀX + XAc = −Res(P) removes the first-order part. Res comes from the long-double
+  // evaluation, which is what lets the step improve on the direct solution's rounding errors.
+  // The Lyapunov equation is solved in the balanced coordinates x = Dx̃.
+  bool eigenvalues_current = true;
+  for (int step = 0; step < options.max_refinement_steps; ++step) {
+    if (!(result.nres > options.refinement_target)) break;
+    Ac = A;
+    gemm(false, false, -1.0, B, result.K, 1.0, Ac);
+    for (Eigen::Index j = 0; j < n; ++j) {
+      for (Eigen::Index i = 0; i < n; ++i) {
+        Ac(i, j) *= d(j) / d(i);
+        C(i, j) = Res(i, j) * (d(i) * d(j));
+      }
+    }
+    if (lyapunov.factor(Ac) != LyapunovSolver::Status::Success) break;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      result.closed_loop_eigenvalues(i) = {lyapunov.eigenvalues_real()(i),
+                                           lyapunov.eigenvalues_imag()(i)};
+    }
+    eigenvalues_current = true;
+    // From a non-stabilizing P the Newton iteration does not converge to the stabilizing root.
+    if (!(lyapunov.spectral_abscissa() < 0)) break;
+    if (lyapunov.solve(C, &X) != LyapunovSolver::Status::Success) break;
+    double step_norm2 = 0;
+    for (Eigen::Index j = 0; j < n; ++j) {
+      for (Eigen::Index i = 0; i < n; ++i) {
+        const double x = X(i, j) / (d(i) * d(j));
+        PC(i, j) = result.P(i, j) + x;
+        step_norm2 += x * x;
+      }
+    }
+    const double step_norm = std::sqrt(step_norm2);
+    symmetrize(PC);
+    const double nres = residual.evaluate(A, B, Qs, Rs, Nr, PC, &ResC, &KC);
+    if (!(nres < result.nres)) break;
+    result.P.swap(PC);
+    result.K.swap(KC);
+    Res.swap(ResC);
+    result.nres = nres;
+    ++result.refinement_steps;
+    eigenvalues_current = false;
+    // Newton converges quadratically: after a step at the rounding level of P the next one
+    // can only move P by rounding errors.
+    if (step_norm <= 4 * kEps * result.P.norm()) break;
+  }
+  if (!eigenvalues_current) {
+    Ac = A;
+    gemm(false, false, -1.0, B, result.K, 1.0, Ac);
+    for (Eigen::Index j = 0; j < n; ++j) {
+      for (Eigen::Index i = 0; i < n; ++i) Ac(i, j) *= d(j) / d(i);
+    }
+    if (lyapunov.factor(Ac) == LyapunovSolver::Status::Success) {
+      for (Eigen::Index i = 0; i < n; ++i) {
+        result.closed_loop_eigenvalues(i) = {lyapunov.eigenvalues_real()(i),
+                                             lyapunov.eigenvalues_imag()(i)};
+      }
+    }
+  }
+}
+
+// Runs after a refusal that a missing stabilizability can explain, and names it: the PBH test
+// rank [A − λI, B] < n for an eigenvalue λ of A with Re λ ≥ 0. Allocates (refusal path only).
+void CareSolver::Impl::diagnose(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                const Eigen::Ref<const Eigen::MatrixXd>& B) {
+  if (result.status != CareStatus::SingularU11 && result.status != CareStatus::NotStabilizing &&
+      result.status != CareStatus::ImaginaryAxisEigenvalues) {
+    return;
+  }
+  const double scale = std::max(A.norm() + B.norm(), std::numeric_limits<double>::min());
+  Eigen::EigenSolver<Eigen::MatrixXd> eig(A, false);
+  if (eig.info() != Eigen::Success) return;
+  Eigen::MatrixXcd M(n, n + m);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const std::complex<double> lambda = eig.eigenvalues()(k);
+    if (lambda.real() < -1e-8 * scale) continue;
+    M.leftCols(n) = A.cast<std::complex<double>>();
+    M.leftCols(n).diagonal().array() -= lambda;
+    M.rightCols(m) = B.cast<std::complex<double>>();
+    Eigen::JacobiSVD<Eigen::MatrixXcd> svd(M);
+    const double sigma = svd.singularValues()(n - 1);
+    if (sigma <= 1e-10 * scale) {
+      const std::string previous = result.message;
+      refuse(CareStatus::NotStabilizable,
+             "(A, B) is not stabilizable: the mode %.6g%+.6gi of A is uncontrollable "
+             "(PBH: sigma_min[A - lambda I, B] = %.3g relative to %.3g)",
+             lambda.real(), lambda.imag(), sigma / scale, 1e-10);
+      result.message += " [" + previous + "]";
+      return;
+    }
+  }
+}
+
+CareSolver::CareSolver(Eigen::Index n, Eigen::Index m, const CareOptions& options) {
+  if (n < 1 || m < 1) {
+    throw InvalidArgument("CareSolver: n and m must be positive, got n = " + std::to_string(n) +
+                          ", m = " + std::to_string(m));
+  }
+  impl_ = std::make_unique<Impl>(n, m, options);
+}
+
+CareSolver::~CareSolver() = default;
+CareSolver::CareSolver(CareSolver&&) noexcept = default;
+CareSolver& CareSolver::operator=(CareSolver&&) noexcept = default;
+
+CareSolver& CareSolver::compute(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                const Eigen::Ref<const Eigen::MatrixXd>& B,
+                                const Eigen::Ref<const Eigen::MatrixXd>& Q,
+                                const Eigen::Ref<const Eigen::MatrixXd>& R) {
+  impl_->compute(A, B, Q, R, nullptr);
+  return *this;
+}
+
+CareSolver& CareSolver::compute(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                const Eigen::Ref<const Eigen::MatrixXd>& B,
+                                const Eigen::Ref<const Eigen::MatrixXd>& Q,
+                                const Eigen::Ref<const Eigen::MatrixXd>& R,
+                                const Eigen::Ref<const Eigen::MatrixXd>& N) {
+  impl_->compute(A, B, Q, R, &N);
+  return *this;
+}
+
+CareStatus CareSolver::info() const { return impl_->result.status; }
+const CareResult& CareSolver::result() const { return impl_->result; }
+const CareOptions& CareSolver::options() const { return impl_->options; }
+void CareSolver::set_options(const CareOptions& options) { impl_->options = options; }
+Eigen::Index CareSolver::n() const { return impl_->n; }
+Eigen::Index CareSolver::m() const { return impl_->m; }
+
+CareResult solve_care(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                      const Eigen::Ref<const Eigen::MatrixXd>& B,
+                      const Eigen::Ref<const Eigen::MatrixXd>& Q,
+                      const Eigen::Ref<const Eigen::MatrixXd>& R, const CareOptions& options) {
+  if (A.rows() < 1 || B.cols() < 1) {
+    throw InvalidArgument("solve_care: A is " + size_string(A) + " and B is " + size_string(B) +
+                          "; both must be nonempty");
+  }
+  CareSolver solver(A.rows(), B.cols(), options);
+  if (solver.compute(A, B, Q, R).info() != CareStatus::Success) {
+    throw NoSolution("solve_care fails: " + solver.result().message);
+  }
+  return solver.result();
+}
+
+CareResult solve_care(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                      const Eigen::Ref<const Eigen::MatrixXd>& B,
+                      const Eigen::Ref<const Eigen::MatrixXd>& Q,
+                      const Eigen::Ref<const Eigen::MatrixXd>& R,
+                      const Eigen::Ref<const Eigen::MatrixXd>& N, const CareOptions& options) {
+  if (A.rows() < 1 || B.cols() < 1) {
+    throw InvalidArgument("solve_care: A is " + size_string(A) + " and B is " + size_string(B) +
+                          "; both must be nonempty");
+  }
+  CareSolver solver(A.rows(), B.cols(), options);
+  if (solver.compute(A, B, Q, R, N).info() != CareStatus::Success) {
+    throw NoSolution("solve_care fails: " + solver.result().message);
+  }
+  return solver.result();
+}
+
+}  // namespace bipedlqr

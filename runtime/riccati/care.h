@@ -1,0 +1,206 @@
+// Continuous-time algebraic Riccati equation (CARE) by Schur methods, with Newton–Kleinman
+// refinement.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include <Eigen/Core>
+
+namespace bipedlqr {
+
+/// Which direct method computes the stable invariant (deflating) subspace.
+enum class CareMethod {
+  /// Hamiltonian unless R is ill-conditioned for the Cholesky solves that form G = BR⁻¹Bᵀ:
+  /// the extended pencil is chosen when the estimated reciprocal condition number of R in the
+  /// 1-norm is below CareOptions::auto_pencil_rcond.
+  Auto,
+  /// Laub's method on the 2n×2n Hamiltonian (LAPACK dgees), like SLICOT SB02MD.
+  Hamiltonian,
+  /// Generalized Schur (QZ) method on the (2n+m) extended pencil compressed to 2n×2n
+  /// (LAPACK dgeqrf + dgges); never forms R⁻¹. Like SLICOT SB02OD and SciPy.
+  Pencil,
+};
+
+/// The outcome of CareSolver::compute(). Every value but Success is a refusal: there is no
+/// (numerically) stabilizing solution, and CareResult::message says why.
+enum class CareStatus {
+  Success,
+  /// R is not positive definite, or is singular to working precision (rcond₁(R) < ε).
+  RNotPositiveDefinite,
+  /// Q (or Q − N R⁻¹ Nᵀ when N ≠ 0) has an eigenvalue below −psd_tolerance·‖·‖₂.
+  QNotPositiveSemidefinite,
+  /// (A, B) has an uncontrollable mode with Re λ ≥ 0 (PBH test): no feedback stabilizes it.
+  NotStabilizable,
+  /// The Hamiltonian (pencil) has eigenvalues on or within imaginary_axis_tolerance of the
+  /// imaginary axis, or not exactly n stable ones: no stabilizing solution is computable.
+  ImaginaryAxisEigenvalues,
+  /// U₁₁ of the stable subspace basis [U₁₁; U₂₁] is singular to working precision
+  /// (rcond₁(U₁₁) < u11_rcond_tolerance): P = U₂₁U₁₁⁻¹ does not exist numerically.
+  SingularU11,
+  /// The QR (QZ) iteration did not converge, or the Schur form could not be reordered.
+  SchurFailed,
+  /// A solution was computed but A − BK is not Hurwitz (max Re λ ≥ 0).
+  NotStabilizing,
+};
+
+/// Human-readable names, e.g. "Success", "Hamiltonian".
+const char* to_string(CareStatus status);
+const char* to_string(CareMethod method);
+
+/// Options of CareSolver. Tolerances are relative and dimensionless.
+struct CareOptions {
+  CareMethod method = CareMethod::Auto;
+  /// CareMethod::Auto chooses the extended pencil when rcond₁(R) < this. At this threshold the
+  /// Cholesky solves with R that form G may lose up to half of the 16 significant digits; below
+  /// it the pencil, which never solves with R, is the accurate choice.
+  double auto_pencil_rcond = 1e-8;
+  /// Diagonal state scaling x = D x̃ (D a power-of-2 diagonal, so exact) chosen by balancing
+  /// |H| (Hamiltonian) or |pencil| (LAPACK dgebal, diagonal excluded) and made symplectic,
+  /// diag(D, D⁻¹) (Benner, "Symplectic balancing of Hamiltonian matrices", SIAM J. Sci. Comput.
+  /// 22(5), 2001; as SciPy's solve_continuous_are). Needed for badly scaled data (CAREX 4.4).
+  bool balance = true;
+  /// Scales P = ρP̃ (equivalently the cost Q, N, R by 1/ρ), after balancing, with
+  /// ρ = √(‖Q‖₁/‖G‖₁) rounded to a power of 2, so that the off-diagonal blocks of the
+  /// Hamiltonian have equal 1-norms. The pencil applies it only when ‖Q‖₁ > ‖G‖₁, the
+  /// condition SLICOT SB02MD uses (SB02MD's factor is ‖Q‖₁/‖G‖₁ itself).
+  bool scale = true;
+  /// Newton–Kleinman refinement of the direct solution: P ← P + X with
+  /// (A − BK)ᵀX + X(A − BK) = −Res(P), Res evaluated in long double (see CareResidual); a step is
+  /// accepted only if it lowers nres (Kleinman, IEEE TAC 13(1), 1968; Benner & Byers,
+  /// IEEE TAC 43(1), 1998, on Newton refinement of Schur-method solutions).
+  bool refine = true;
+  /// At most this many refinement steps (accepted or not).
+  int max_refinement_steps = 4;
+  /// Refinement stops once nres ≤ this.
+  double refinement_target = 2e-16;
+  /// Refuse if min |Re λ(H)| ≤ this · ‖H‖_F (H the scaled Hamiltonian, or the compressed pencil).
+  double imaginary_axis_tolerance = 100 * 2.220446049250313e-16;
+  /// Refuse if rcond₁(U₁₁) < this.
+  double u11_rcond_tolerance = 2.220446049250313e-16;
+  /// Q (Q − N R⁻¹ Nᵀ) counts as positive semidefinite if λ_min ≥ −psd_tolerance · max|λ|.
+  double psd_tolerance = 1e-10;
+  /// Skip the positive-semidefiniteness test of Q, for indefinite-Q equations (H∞ design,
+  /// CAREX 2.5). The solution is then not necessarily positive semidefinite.
+  bool allow_indefinite_q = false;
+};
+
+/// The solution of the CARE and its diagnostics.
+struct CareResult {
+  /// Stabilizing solution, n×n, symmetric.
+  Eigen::MatrixXd P;
+  /// Optimal gain K = R⁻¹(BᵀP + Nᵀ), m×n; u = −Kx (u = K(r − x) for a reference r).
+  Eigen::MatrixXd K;
+  /// Eigenvalues of A − BK (n). From the real Schur form of the final A − BK when a refinement
+  /// step was accepted; otherwise the stable eigenvalues of the Hamiltonian (pencil), which are
+  /// those of A − BK up to the error of P (as SLICOT SB02MD/SB02OD report them).
+  Eigen::VectorXcd closed_loop_eigenvalues;
+  /// Relative residual nres of P, computed in long double (definition in care_residual.h).
+  double nres = 0;
+  /// nres of the direct (unrefined) solution.
+  double nres_direct = 0;
+  /// Estimated reciprocal condition number (1-norm) of U₁₁, in scaled coordinates.
+  double rcond_u11 = 0;
+  /// Estimated reciprocal condition number (1-norm) of R.
+  double rcond_r = 0;
+  /// The direct method used (never Auto).
+  CareMethod method = CareMethod::Hamiltonian;
+  /// Accepted Newton–Kleinman steps.
+  int refinement_steps = 0;
+  CareStatus status = CareStatus::Success;
+  /// Empty on success; otherwise names the function and the cause, with numbers.
+  std::string message;
+};
+
+/// Solves the continuous-time algebraic Riccati equation
+///
+///     AᵀP + PA − (PB + N) R⁻¹ (BᵀP + Nᵀ) + Q = 0
+///
+/// for the stabilizing solution P = Pᵀ (A − BK Hurwitz, K = R⁻¹(BᵀP + Nᵀ)). Sizes: A n×n,
+/// B n×m, Q = Qᵀ n×n, R = Rᵀ m×m positive definite, N n×m; Q − N R⁻¹ Nᵀ positive semidefinite.
+/// The stabilizing solution exists iff (A, B) is stabilizable and the Hamiltonian has no
+/// eigenvalue on the imaginary axis.
+///
+/// Method (all in scaled coordinates, see CareOptions):
+///  * Hamiltonian (Laub, "A Schur method for solving algebraic Riccati equations", IEEE TAC
+///    24(6), 1979; SLICOT SB02MD): R = LLᵀ (dpotrf); B̂ = BL⁻ᵀ, N̂ = NL⁻ᵀ (triangular solves,
+///    R⁻¹ is never formed); Ā = A − B̂N̂ᵀ, Q̄ = Q − N̂N̂ᵀ, G = B̂B̂ᵀ;
+///    H = [Ā −G; −Q̄ −Āᵀ]; ordered real Schur form UᵀHU = [T₁₁ T₁₂; 0 T₂₂] with the n stable
+///    eigenvalues in T₁₁ (dgees with a select function); P = U₂₁U₁₁⁻¹ by an LU solve (dgetrf,
+///    dgetrs), symmetrized.
+///  * Pencil (Arnold & Laub, "Generalized eigenproblem algorithms and software for algebraic
+///    Riccati equations", Proc. IEEE 72(12), 1984; Van Dooren, SIAM J. Sci. Stat. Comput. 2(2),
+///    1981; SLICOT SB02OD): the pencil [A 0 B; −Q −Aᵀ −N; Nᵀ Bᵀ R] − λ diag(I, I, 0) is
+///    compressed to 2n×2n by the QR factorization of its last block column [B; −N; R] (dgeqrf,
+///    dormqr), then the ordered generalized Schur form (dgges) gives the deflating subspace.
+///  * Newton–Kleinman refinement (on by default), see CareOptions::refine.
+///
+/// Errors, in two tiers (as in Drake): wrong sizes, non-finite entries and non-symmetric Q or R
+/// (relative asymmetry > 1e-10) are caller errors and throw InvalidArgument from compute();
+/// every property of the data that leaves no stabilizing solution is reported by info() (and
+/// result().message), never thrown. solve_care() turns those into NoSolution.
+///
+/// Allocation: all workspace (both methods, refinement, the long-double residual) is sized in
+/// the constructor; a compute() that succeeds does not allocate (tested with a counting
+/// allocator). A refusal may allocate to build its message and to diagnose stabilizability.
+/// Inputs must be Eigen::MatrixXd (or blocks with unit inner stride) to avoid a copy by
+/// Eigen::Ref.
+///
+/// Cost: about 25(2n)³ flops for the Hamiltonian Schur form, roughly 2–3× that for the pencil's
+/// QZ; each refinement step adds a real Schur form of the n×n closed loop (about 1/8 of the
+/// Hamiltonian's) and O(n³) long-double work for the residual.
+class CareSolver {
+ public:
+  /// Sizes the workspace for n states and m inputs. Throws InvalidArgument if n < 1 or m < 1.
+  CareSolver(Eigen::Index n, Eigen::Index m, const CareOptions& options = CareOptions());
+  ~CareSolver();
+  CareSolver(CareSolver&&) noexcept;
+  CareSolver& operator=(CareSolver&&) noexcept;
+  CareSolver(const CareSolver&) = delete;
+  CareSolver& operator=(const CareSolver&) = delete;
+
+  /// Solves the CARE with N = 0.
+  CareSolver& compute(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                      const Eigen::Ref<const Eigen::MatrixXd>& B,
+                      const Eigen::Ref<const Eigen::MatrixXd>& Q,
+                      const Eigen::Ref<const Eigen::MatrixXd>& R);
+  /// Solves the CARE with cross term N (n×m).
+  CareSolver& compute(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                      const Eigen::Ref<const Eigen::MatrixXd>& B,
+                      const Eigen::Ref<const Eigen::MatrixXd>& Q,
+                      const Eigen::Ref<const Eigen::MatrixXd>& R,
+                      const Eigen::Ref<const Eigen::MatrixXd>& N);
+
+  /// Status of the last compute().
+  CareStatus info() const;
+  /// Result of the last compute(); P and K are meaningful only if info() == Success.
+  const CareResult& result() const;
+
+  const CareOptions& options() const;
+  void set_options(const CareOptions& options);
+  Eigen::Index n() const;
+  Eigen::Index m() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Convenience: solves the CARE with N = 0 and returns the result. Allocates. Throws
+/// NoSolution (message names the function and the cause) on any refusal, InvalidArgument on
+/// caller errors.
+CareResult solve_care(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                      const Eigen::Ref<const Eigen::MatrixXd>& B,
+                      const Eigen::Ref<const Eigen::MatrixXd>& Q,
+                      const Eigen::Ref<const Eigen::MatrixXd>& R,
+                      const CareOptions& options = CareOptions());
+
+/// Convenience with cross term N (n×m); see solve_care above.
+CareResult solve_care(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                      const Eigen::Ref<const Eigen::MatrixXd>& B,
+                      const Eigen::Ref<const Eigen::MatrixXd>& Q,
+                      const Eigen::Ref<const Eigen::MatrixXd>& R,
+                      const Eigen::Ref<const Eigen::MatrixXd>& N,
+                      const CareOptions& options = CareOptions());
+
+}  // namespace bipedlqr

@@ -1,0 +1,70 @@
+// The scale-free residual of a continuous-time algebraic Riccati equation, in extended precision.
+#pragma once
+
+#include <Eigen/Core>
+
+namespace bipedlqr {
+
+/// Evaluates, for a candidate solution P of the CARE
+///
+///     AᵀP + PA − (PB + N) R⁻¹ (BᵀP + Nᵀ) + Q = 0,
+///
+/// the relative residual
+///
+///     nres = ‖Res‖_F / (‖Q‖_F + ‖AᵀP + PA‖_F + ‖(PB + N) R⁻¹ (BᵀP + Nᵀ)‖_F),
+///     Res  = AᵀP + PA − (PB + N) R⁻¹ (BᵀP + Nᵀ) + Q,
+///
+/// every product and the solve with R computed in x87 long double (64-bit mantissa) from the
+/// double inputs. With N = 0 this is exactly the CAREX definition
+/// ‖AᵀP + PA − PGP + Q‖_F / (‖Q‖_F + ‖AᵀP + PA‖_F + ‖PGP‖_F), G = BR⁻¹Bᵀ, used by
+/// shared/reference/carex (SLICOT BB01AD / SB02OD); with N ≠ 0 the three terms of the
+/// denominator are the three terms of the equation as written. nres is 0 for an exact solution
+/// and near 1 for a meaningless one; it is not a forward error.
+///
+/// R⁻¹ is applied by Gaussian elimination with partial pivoting (so R need only be
+/// nonsingular). The workspace is sized in the constructor: evaluate() does not allocate.
+/// Cost: n³ + 2n²m + m²n + m³/3 long-double multiply-adds (n³ more if P is not exactly symmetric).
+///
+/// Sizes: A n×n, B n×m, Q n×n, R m×m, N n×m (or 0×0 for N = 0), P n×n.
+class CareResidual {
+ public:
+  /// Sizes the workspace for n states and m inputs. Throws InvalidArgument if n < 1 or m < 1.
+  CareResidual(Eigen::Index n, Eigen::Index m);
+
+  /// Returns nres of P. Optionally writes the residual matrix Res rounded to double (n×n,
+  /// symmetric when P is) and the gain K = R⁻¹(BᵀP + Nᵀ) rounded to double (m×n); both must
+  /// already have those sizes. Returns +inf if R is singular in the elimination and NaN if an
+  /// input is not finite. Throws InvalidArgument on mismatched sizes.
+  double evaluate(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                  const Eigen::Ref<const Eigen::MatrixXd>& B,
+                  const Eigen::Ref<const Eigen::MatrixXd>& Q,
+                  const Eigen::Ref<const Eigen::MatrixXd>& R,
+                  const Eigen::Ref<const Eigen::MatrixXd>& N,
+                  const Eigen::Ref<const Eigen::MatrixXd>& P,
+                  Eigen::MatrixXd* residual = nullptr, Eigen::MatrixXd* K = nullptr);
+
+  Eigen::Index n() const { return n_; }
+  Eigen::Index m() const { return m_; }
+
+ private:
+  using MatrixXld = Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>;
+  Eigen::Index n_, m_;
+  MatrixXld P_, W_, F_, R_, S_, M_;
+};
+
+/// nres of P for the CARE with N = 0 (see CareResidual). Allocates; for tests and benchmarks.
+double care_relative_residual(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                              const Eigen::Ref<const Eigen::MatrixXd>& B,
+                              const Eigen::Ref<const Eigen::MatrixXd>& Q,
+                              const Eigen::Ref<const Eigen::MatrixXd>& R,
+                              const Eigen::Ref<const Eigen::MatrixXd>& P);
+
+/// nres of P for the CARE with cross term N (see CareResidual). Allocates.
+double care_relative_residual(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                              const Eigen::Ref<const Eigen::MatrixXd>& B,
+                              const Eigen::Ref<const Eigen::MatrixXd>& Q,
+                              const Eigen::Ref<const Eigen::MatrixXd>& R,
+                              const Eigen::Ref<const Eigen::MatrixXd>& N,
+                              const Eigen::Ref<const Eigen::MatrixXd>& P);
+
+}  // namespace bipedlqr

@@ -1,0 +1,3 @@
+add_executable(test_linearize test_linearize.cpp)
+target_link_libraries(test_linearize PRIVATE bipedlqr_doctest_main bipedlqr_linearize)
+add_test(NAME linearize COMMAND test_linearize)

@@ -1,0 +1,82 @@
+// Tests of the long-double CARE residual nres (runtime/riccati/care_residual.h).
+#include "runtime/riccati/care_residual.h"
+
+#include <cmath>
+
+#include <doctest/doctest.h>
+#include <Eigen/Dense>
+
+#include "runtime/common/error.h"
+#include "tests/riccati/carex.h"
+
+namespace bipedlqr {
+namespace {
+
+using testing::load_carex;
+
+TEST_CASE("nres: an exact solution has zero residual (CAREX 1.1, integer X)") {
+  REQUIRE_MESSAGE(testing::carex_available(), "CAREX data missing at ", testing::carex_directory());
+  const auto c = load_carex("carex-1-1");
+  REQUIRE(c.X_exact.has_value());
+  CHECK(care_relative_residual(c.A, c.B, c.Q, c.R, *c.X_exact) == 0.0);
+  // One unit in the last place of one entry is visible.
+  Eigen::MatrixXd X = *c.X_exact;
+  X(0, 0) = std::nextafter(X(0, 0), 3.0);
+  const double nres = care_relative_residual(c.A, c.B, c.Q, c.R, X);
+  CHECK(nres > 0.0);
+  CHECK(nres < 1e-15);
+}
+
+// gen_carex.c evaluated nres of SB02OD's X with its own long-double code (Gaussian elimination for
+// R⁻¹Bᵀ, a different summation order): an independent implementation of the same definition.
+TEST_CASE("nres: agrees with the CAREX reference values computed by gen_carex.c") {
+  REQUIRE_MESSAGE(testing::carex_available(), "CAREX data missing at ", testing::carex_directory());
+  int compared = 0;
+  for (const auto& name : testing::carex_case_names()) {
+    if (name == "carex-4-4") continue;  // no valid SB02OD solution; 5 MB of JSON
+    const auto c = load_carex(name);
+    if (!c.sb02od_X) continue;
+    CAPTURE(name);
+    const double ours = care_relative_residual(c.A, c.B, c.Q, c.R, *c.sb02od_X);
+    CHECK(std::abs(ours - c.sb02od_nres) <= 1e-2 * c.sb02od_nres + 1e-19);
+    if (c.X_exact) {
+      CHECK(care_relative_residual(c.A, c.B, c.Q, c.R, *c.X_exact) <= 1e-14);
+    }
+    ++compared;
+  }
+  CHECK(compared == 32);
+}
+
+TEST_CASE("nres: with a cross term it is the residual of the equation as written") {
+  // AᵀP + PA − (PB + N)R⁻¹(BᵀP + Nᵀ) + Q equals ĀᵀP + PĀ − PBR⁻¹BᵀP + Q̄ with Ā = A − BR⁻¹Nᵀ,
+  // Q̄ = Q − NR⁻¹Nᵀ: the residual matrices agree, whatever P.
+  Eigen::MatrixXd A(3, 3), B(3, 2), Q(3, 3), R(2, 2), N(3, 2), P(3, 3);
+  A << 0.1, 1, 0, -2, -0.3, 0.5, 0.2, 0, -1;
+  B << 1, 0, 0.5, 1, 0, 2;
+  Q << 4, 1, 0, 1, 3, 0.5, 0, 0.5, 2;
+  R << 2, 0.5, 0.5, 1;
+  N << 0.3, 0, 0.1, 0.2, 0, 0.4;
+  P << 2, 0.3, 0.1, 0.3, 1.5, 0.2, 0.1, 0.2, 1;
+  const Eigen::MatrixXd Rinv_Nt = R.llt().solve(N.transpose());
+  const Eigen::MatrixXd Abar = A - B * Rinv_Nt, Qbar = Q - N * Rinv_Nt;
+  CareResidual residual(3, 2);
+  Eigen::MatrixXd with_n(3, 3), reduced(3, 3), K(2, 3);
+  residual.evaluate(A, B, Q, R, N, P, &with_n, &K);
+  residual.evaluate(Abar, B, Qbar, R, Eigen::MatrixXd(), P, &reduced);
+  CHECK((with_n - reduced).norm() <= 1e-13 * with_n.norm());
+  CHECK((K - R.llt().solve(B.transpose() * P + N.transpose())).norm() <= 1e-14 * K.norm());
+  CHECK(with_n == with_n.transpose());
+}
+
+TEST_CASE("nres: singular R, non-finite P and wrong sizes") {
+  Eigen::MatrixXd A = Eigen::MatrixXd::Identity(2, 2), B = Eigen::MatrixXd::Ones(2, 1);
+  Eigen::MatrixXd Q = Eigen::MatrixXd::Identity(2, 2), P = Eigen::MatrixXd::Identity(2, 2);
+  CHECK(std::isinf(care_relative_residual(A, B, Q, Eigen::MatrixXd::Zero(1, 1), P)));
+  P(0, 1) = std::nan("");
+  CHECK(std::isnan(care_relative_residual(A, B, Q, Eigen::MatrixXd::Ones(1, 1), P)));
+  CHECK_THROWS_AS(care_relative_residual(A, B, Q, Eigen::MatrixXd::Ones(2, 2), P), InvalidArgument);
+  CHECK_THROWS_AS(CareResidual(0, 1), InvalidArgument);
+}
+
+}  // namespace
+}  // namespace bipedlqr

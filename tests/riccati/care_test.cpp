@@ -1,0 +1,348 @@
+// Tests of the CARE solver (runtime/riccati/care.h): closed forms, Drake's cases through the
+// oracle, refusals, the cross term, method agreement, options and repeated calls.
+#include "runtime/riccati/care.h"
+
+#include <cmath>
+#include <string>
+
+#include <doctest/doctest.h>
+#include <Eigen/Dense>
+
+#include "runtime/common/error.h"
+#include "runtime/riccati/care_residual.h"
+#include "tests/riccati/care_oracle.h"
+#include "tests/riccati/test_systems.h"
+
+namespace bipedlqr {
+namespace {
+
+using Eigen::MatrixXd;
+using testing::OracleExpectations;
+using testing::solve_care_and_verify;
+
+MatrixXd scalar(double v) { return MatrixXd::Constant(1, 1, v); }
+
+bool contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
+TEST_CASE("CARE closed form: scalar system") {
+  // 2aP − b²P²/r + q = 0 → P = r(a + √(a² + b²q/r))/b², closed loop −√(a² + b²q/r).
+  for (const double a : {-2.0, 0.0, 0.5, 30.0}) {
+    for (const double r : {1.0, 1e-6, 1e3}) {
+      const double b = 1.5, q = 2.0;
+      CAPTURE(a);
+      CAPTURE(r);
+      const double root = std::sqrt(a * a + b * b * q / r);
+      // r(a + root)/b², written without cancellation for a < 0.
+      const double p = a > 0 ? r * (a + root) / (b * b) : q / (root - a);
+      OracleExpectations expect;
+      expect.positive_definite = true;
+      const CareResult res =
+          solve_care_and_verify(scalar(a), scalar(b), scalar(q), scalar(r), MatrixXd(), {}, expect);
+      CHECK(res.P(0, 0) == doctest::Approx(p).epsilon(1e-14));
+      CHECK(res.K(0, 0) == doctest::Approx(b * p / r).epsilon(1e-14));
+      CHECK(res.closed_loop_eigenvalues(0).real() == doctest::Approx(-root).epsilon(1e-12));
+      CHECK(res.closed_loop_eigenvalues(0).imag() == 0.0);
+    }
+  }
+}
+
+TEST_CASE("CARE closed form: double integrator") {
+  // ẍ = b u, Q = diag(q₁, q₂), R = r:  K = [√(q₁/r), √((q₂ + 2√(q₁r)/b)/r)] for b > 0.
+  struct Case {
+    double b, q1, q2, r;
+  };
+  for (const Case c : {Case{1, 1, 1, 1}, Case{2, 10, 0.5, 0.01}, Case{0.3, 1, 0, 1e-8},
+                       Case{5, 1e4, 1e2, 1}}) {
+    CAPTURE(c.b);
+    CAPTURE(c.r);
+    const auto sys = testing::double_integrator(c.b);
+    const MatrixXd Q = Eigen::Vector2d(c.q1, c.q2).asDiagonal();
+    OracleExpectations expect;
+    expect.positive_definite = true;
+    for (const CareMethod method : {CareMethod::Hamiltonian, CareMethod::Pencil}) {
+      CareOptions options;
+      options.method = method;
+      const CareResult res =
+          solve_care_and_verify(sys.A, sys.B, Q, scalar(c.r), MatrixXd(), options, expect);
+      CHECK(res.K(0, 0) == doctest::Approx(std::sqrt(c.q1 / c.r)).epsilon(1e-13));
+      CHECK(res.K(0, 1) ==
+            doctest::Approx(std::sqrt((c.q2 + 2 * std::sqrt(c.q1 * c.r) / c.b) / c.r))
+                .epsilon(1e-13));
+    }
+  }
+}
+
+// Drake's math/test/continuous_algebraic_riccati_equation_test.cc cases through the oracle.
+TEST_CASE("CARE oracle: Drake's test systems") {
+  OracleExpectations pd;
+  pd.positive_definite = true;
+  SUBCASE("TestCare") {
+    const MatrixXd A = (MatrixXd(2, 2) << -3, 2, 1, 1).finished();
+    solve_care_and_verify(A, (MatrixXd(2, 1) << 0, 1).finished(), 3 * MatrixXd::Identity(2, 2),
+                          scalar(3), MatrixXd(), {}, pd);
+  }
+  SUBCASE("inverted pendulum") {
+    const MatrixXd A = (MatrixXd(2, 2) << 0, 1, 10, 0).finished();
+    solve_care_and_verify(A, (MatrixXd(2, 1) << 0, 1).finished(), MatrixXd::Identity(2, 2),
+                          scalar(1), MatrixXd(), {}, pd);
+  }
+  SUBCASE("stabilizable, detectable, not observable: P only semidefinite") {
+    const MatrixXd A = (MatrixXd(3, 3) << 0, 1, 0, 0, 0, 1, -1, -1, -1).finished();
+    const MatrixXd Q = (MatrixXd(3, 3) << 1, 1, 0, 1, 1, 0, 0, 0, 0).finished();
+    solve_care_and_verify(A, (MatrixXd(3, 1) << 0, 0, 1).finished(), Q, scalar(1));
+  }
+  SUBCASE("stabilizable but not controllable") {
+    const MatrixXd A = (MatrixXd(2, 2) << -11, 30, -4, 11).finished();
+    solve_care_and_verify(A, (MatrixXd(2, 1) << 10, 4).finished(), MatrixXd::Identity(2, 2),
+                          scalar(1), MatrixXd(), {}, pd);
+  }
+  SUBCASE("(Q, A) not detectable: the stabilizing solution still exists (Drake refuses)") {
+    // The unobservable mode λ = 1 is unstable but controllable; the stabilizing P moves it to −1.
+    const MatrixXd A = (MatrixXd(2, 2) << 1, 2, 0, 2).finished();
+    const MatrixXd Q = (MatrixXd(2, 2) << 0, 0, 0, 1).finished();
+    const CareResult res =
+        solve_care_and_verify(A, (MatrixXd(2, 1) << 1, 1).finished(), Q, scalar(1));
+    CHECK(res.closed_loop_eigenvalues.real().maxCoeff() < -0.5);
+  }
+}
+
+TEST_CASE("CARE refusal: (A, B) not stabilizable") {
+  const MatrixXd Q = MatrixXd::Identity(2, 2);
+  SUBCASE("uncontrollable unstable mode λ = 1 (Drake's case)") {
+    const MatrixXd A = (MatrixXd(2, 2) << 1, -1, 0, 2).finished();
+    const MatrixXd B = (MatrixXd(2, 1) << 1, -1).finished();
+    for (const CareMethod method : {CareMethod::Hamiltonian, CareMethod::Pencil}) {
+      CareOptions options;
+      options.method = method;
+      CareSolver solver(2, 1, options);
+      CHECK(solver.compute(A, B, Q, scalar(1)).info() == CareStatus::NotStabilizable);
+      INFO(solver.result().message);
+      CHECK(contains(solver.result().message, "(A, B) is not stabilizable"));
+      CHECK(contains(solver.result().message, "mode 1"));
+      CHECK_FALSE(solver.result().P.allFinite());  // nothing that could pass for a gain
+      CHECK_FALSE(solver.result().K.allFinite());
+    }
+    CHECK_THROWS_WITH_AS(solve_care(A, B, Q, scalar(1)),
+                         doctest::Contains("solve_care fails: (A, B) is not stabilizable"),
+                         NoSolution);
+  }
+  SUBCASE("uncontrollable mode on the imaginary axis") {
+    const MatrixXd A = (MatrixXd(2, 2) << 0, 1, 0, 0).finished();
+    const MatrixXd B = (MatrixXd(2, 1) << 1, 0).finished();
+    CareSolver solver(2, 1);
+    CHECK(solver.compute(A, B, Q, scalar(1)).info() == CareStatus::NotStabilizable);
+    INFO(solver.result().message);
+    CHECK(contains(solver.result().message, "not stabilizable"));
+  }
+}
+
+TEST_CASE("CARE refusal: Hamiltonian eigenvalues on the imaginary axis") {
+  // ẋ = u with Q = 0: H = [0 −1; 0 0] has the double eigenvalue 0 although (A, B) is controllable.
+  CareSolver solver(1, 1);
+  CHECK(solver.compute(scalar(0), scalar(1), scalar(0), scalar(1)).info() ==
+        CareStatus::ImaginaryAxisEigenvalues);
+  INFO(solver.result().message);
+  CHECK(contains(solver.result().message, "imaginary axis"));
+  CHECK_THROWS_AS(solve_care(scalar(0), scalar(1), scalar(0), scalar(1)), NoSolution);
+}
+
+TEST_CASE("CARE refusal: R not positive definite or singular") {
+  const auto sys = testing::double_integrator(1);
+  const MatrixXd B2 = (MatrixXd(2, 2) << 0, 0, 1, 1).finished();
+  const MatrixXd Q = MatrixXd::Identity(2, 2);
+  CareSolver solver(2, 2);
+  SUBCASE("singular R") {
+    CHECK(solver.compute(sys.A, B2, Q, MatrixXd::Ones(2, 2)).info() ==
+          CareStatus::RNotPositiveDefinite);
+    CHECK(contains(solver.result().message, "R is not positive definite"));
+  }
+  SUBCASE("zero R") {
+    CHECK(solver.compute(sys.A, B2, Q, MatrixXd::Zero(2, 2)).info() ==
+          CareStatus::RNotPositiveDefinite);
+  }
+  SUBCASE("indefinite R") {
+    const MatrixXd R = Eigen::Vector2d(1, -1).asDiagonal();
+    CHECK(solver.compute(sys.A, B2, Q, R).info() == CareStatus::RNotPositiveDefinite);
+  }
+  SUBCASE("R positive definite in exact arithmetic, singular to working precision") {
+    const MatrixXd R = Eigen::Vector2d(1, 1e-17).asDiagonal();
+    CHECK(solver.compute(sys.A, B2, Q, R).info() == CareStatus::RNotPositiveDefinite);
+    CHECK(contains(solver.result().message, "singular to working precision"));
+  }
+  CHECK_THROWS_WITH_AS(solve_care(sys.A, B2, Q, MatrixXd::Ones(2, 2)),
+                       doctest::Contains("R is not positive definite"), NoSolution);
+}
+
+TEST_CASE("CARE refusal: Q indefinite") {
+  const auto sys = testing::double_integrator(1);
+  const MatrixXd Q = Eigen::Vector2d(1, -1).asDiagonal();
+  CareSolver solver(2, 1);
+  CHECK(solver.compute(sys.A, sys.B, Q, scalar(1)).info() == CareStatus::QNotPositiveSemidefinite);
+  CHECK(contains(solver.result().message, "Q is not positive semidefinite (eigenvalue -1"));
+  SUBCASE("with a cross term the test is on Q - N R^-1 N^T") {
+    const MatrixXd N = (MatrixXd(2, 1) << 2, 0).finished();
+    CHECK(solver.compute(sys.A, sys.B, MatrixXd::Identity(2, 2), scalar(1), N).info() ==
+          CareStatus::QNotPositiveSemidefinite);
+    CHECK(contains(solver.result().message, "Q - N R^-1 N^T is not positive semidefinite"));
+  }
+  CHECK_THROWS_WITH_AS(solve_care(sys.A, sys.B, Q, scalar(1)),
+                       doctest::Contains("Q is not positive semidefinite"), NoSolution);
+}
+
+TEST_CASE("CARE refusal: U11 singular to working precision") {
+  // Under the standard assumptions U11 is invertible; force the test with a tolerance above any
+  // rcond to exercise the refusal path.
+  const auto sys = testing::double_integrator(1);
+  CareOptions options;
+  options.u11_rcond_tolerance = 1.5;
+  CareSolver solver(2, 1, options);
+  CHECK(solver.compute(sys.A, sys.B, MatrixXd::Identity(2, 2), scalar(1)).info() ==
+        CareStatus::SingularU11);
+  CHECK(contains(solver.result().message, "U11 is singular to working precision (rcond = "));
+}
+
+TEST_CASE("CARE caller errors throw InvalidArgument") {
+  const auto sys = testing::double_integrator(1);
+  const MatrixXd Q = MatrixXd::Identity(2, 2), R = scalar(1);
+  CareSolver solver(2, 1);
+  CHECK_THROWS_WITH_AS(solver.compute(MatrixXd::Identity(3, 3), sys.B, Q, R),
+                       doctest::Contains("A is 3x3, expected 2x2"), InvalidArgument);
+  CHECK_THROWS_WITH_AS(solver.compute(sys.A, MatrixXd::Ones(2, 2), Q, R),
+                       doctest::Contains("B is 2x2, expected 2x1"), InvalidArgument);
+  CHECK_THROWS_WITH_AS(solver.compute(sys.A, sys.B, MatrixXd::Identity(3, 3), R),
+                       doctest::Contains("Q is 3x3"), InvalidArgument);
+  CHECK_THROWS_WITH_AS(solver.compute(sys.A, sys.B, Q, MatrixXd::Identity(2, 2)),
+                       doctest::Contains("R is 2x2"), InvalidArgument);
+  CHECK_THROWS_WITH_AS(solver.compute(sys.A, sys.B, Q, R, MatrixXd::Ones(1, 1)),
+                       doctest::Contains("N is 1x1"), InvalidArgument);
+  CHECK_THROWS_WITH_AS(solver.compute(sys.A, sys.B, (MatrixXd(2, 2) << 1, 1, 0, 1).finished(), R),
+                       doctest::Contains("Q is not symmetric"), InvalidArgument);
+  MatrixXd A = sys.A;
+  A(0, 0) = std::nan("");
+  CHECK_THROWS_WITH_AS(solver.compute(A, sys.B, Q, R), doctest::Contains("non-finite"),
+                       InvalidArgument);
+  CHECK_THROWS_AS(CareSolver(0, 1), InvalidArgument);
+  CHECK_THROWS_AS(solve_care(MatrixXd(0, 0), MatrixXd(0, 1), Q, R), InvalidArgument);
+}
+
+TEST_CASE("CARE cross term N: equals the N = 0 equation with A - BR^-1N^T, Q - NR^-1N^T") {
+  const auto sys = testing::biped_like_10x5();
+  const MatrixXd Q = MatrixXd::Identity(10, 10);
+  MatrixXd R = MatrixXd::Identity(5, 5);
+  R(0, 1) = R(1, 0) = 0.3;
+  MatrixXd N = MatrixXd::Zero(10, 5);
+  for (int i = 0; i < 5; ++i) N(i, i) = 0.2 * (i + 1);
+  OracleExpectations expect;
+  expect.positive_definite = true;
+  const CareResult with_n = solve_care_and_verify(sys.A, sys.B, Q, R, N, {}, expect);
+  const MatrixXd Rinv_Nt = R.llt().solve(N.transpose());
+  const CareResult reduced = solve_care_and_verify(sys.A - sys.B * Rinv_Nt, sys.B,
+                                                   Q - N * Rinv_Nt, R, MatrixXd(), {}, expect);
+  CHECK((with_n.P - reduced.P).norm() <= 1e-10 * reduced.P.norm());
+  CHECK((with_n.K - (reduced.K + Rinv_Nt)).norm() <= 1e-10 * with_n.K.norm());
+}
+
+TEST_CASE("CARE methods agree: Hamiltonian and extended pencil") {
+  const auto sys = testing::biped_like_10x5();
+  const MatrixXd Q = MatrixXd::Identity(10, 10);
+  for (const double gamma : {1.0, 1e-4, 1e-8}) {
+    CAPTURE(gamma);
+    const MatrixXd R = gamma * MatrixXd::Identity(5, 5);
+    for (const bool refine : {false, true}) {
+      CAPTURE(refine);
+      CareOptions h, p;
+      h.method = CareMethod::Hamiltonian;
+      p.method = CareMethod::Pencil;
+      h.refine = p.refine = refine;
+      OracleExpectations expect;
+      expect.max_nres = refine ? 1e-14 : 1e-9;
+      const CareResult rh = solve_care_and_verify(sys.A, sys.B, Q, R, MatrixXd(), h, expect);
+      const CareResult rp = solve_care_and_verify(sys.A, sys.B, Q, R, MatrixXd(), p, expect);
+      CHECK((rh.P - rp.P).norm() <= (refine ? 1e-12 : 1e-6) * rh.P.norm());
+    }
+  }
+}
+
+TEST_CASE("CARE options: refinement switch, cap and target") {
+  const auto sys = testing::biped_like_10x5();
+  const MatrixXd Q = MatrixXd::Identity(10, 10), R = 1e-10 * MatrixXd::Identity(5, 5);
+  CareOptions off;
+  off.refine = false;
+  const CareResult direct = solve_care(sys.A, sys.B, Q, R, off);
+  CHECK(direct.refinement_steps == 0);
+  CHECK(direct.nres == direct.nres_direct);
+  const CareResult refined = solve_care(sys.A, sys.B, Q, R);
+  CHECK(refined.refinement_steps >= 1);
+  CHECK(refined.refinement_steps <= CareOptions().max_refinement_steps);
+  CHECK(refined.nres_direct == direct.nres_direct);
+  CHECK(refined.nres < direct.nres);
+  CHECK(refined.nres <= 1e-14);
+  CareOptions capped;
+  capped.max_refinement_steps = 1;
+  CHECK(solve_care(sys.A, sys.B, Q, R, capped).refinement_steps <= 1);
+  CareOptions loose;
+  loose.refinement_target = 1.0;  // any direct solution is good enough: no step
+  CHECK(solve_care(sys.A, sys.B, Q, R, loose).refinement_steps == 0);
+}
+
+TEST_CASE("CARE Auto: chooses by the conditioning of R; an ill-conditioned R reaches 1e-10") {
+  const auto sys = testing::biped_like_10x5();
+  const MatrixXd Q = MatrixXd::Identity(10, 10);
+  // R = γI is perfectly conditioned however small γ is: the Hamiltonian.
+  CHECK(solve_care(sys.A, sys.B, Q, 1e-12 * MatrixXd::Identity(5, 5)).method ==
+        CareMethod::Hamiltonian);
+  // Weights spread over 12 decades: rcond(R) = 1e-12 < 1e-8, the pencil.
+  const MatrixXd R =
+      (Eigen::VectorXd(5) << 1, 1e-3, 1e-6, 1e-9, 1e-12).finished().asDiagonal();
+  OracleExpectations expect;
+  expect.max_nres = 1e-10;
+  const CareResult res = solve_care_and_verify(sys.A, sys.B, Q, R, MatrixXd(), {}, expect);
+  CHECK(res.method == CareMethod::Pencil);
+  CHECK(res.rcond_r == doctest::Approx(1e-12).epsilon(1e-6));
+  // Forcing the other method works too.
+  CareOptions h;
+  h.method = CareMethod::Hamiltonian;
+  solve_care_and_verify(sys.A, sys.B, Q, R, MatrixXd(), h, expect);
+}
+
+TEST_CASE("CARE without balancing or scaling still solves well-scaled problems") {
+  const auto sys = testing::biped_like_10x5();
+  const MatrixXd Q = MatrixXd::Identity(10, 10), R = MatrixXd::Identity(5, 5);
+  for (const CareMethod method : {CareMethod::Hamiltonian, CareMethod::Pencil}) {
+    CareOptions options;
+    options.method = method;
+    options.balance = false;
+    options.scale = false;
+    solve_care_and_verify(sys.A, sys.B, Q, R, MatrixXd(), options);
+  }
+}
+
+TEST_CASE("CARE solver reuse: a second call reproduces the first exactly") {
+  const auto sys = testing::biped_like_10x5();
+  const MatrixXd Q = MatrixXd::Identity(10, 10);
+  for (const CareMethod method : {CareMethod::Hamiltonian, CareMethod::Pencil}) {
+    CareOptions options;
+    options.method = method;
+    CareSolver solver(10, 5, options);
+    solver.compute(sys.A, sys.B, Q, 1e-3 * MatrixXd::Identity(5, 5));
+    REQUIRE(solver.info() == CareStatus::Success);
+    const CareResult first = solver.result();
+    // A different problem in between, including a refusal, leaves no trace.
+    solver.compute(sys.A, sys.B, -Q, MatrixXd::Identity(5, 5));
+    CHECK(solver.info() == CareStatus::QNotPositiveSemidefinite);
+    solver.compute(sys.A, sys.B, Q, MatrixXd::Identity(5, 5));
+    CHECK(solver.info() == CareStatus::Success);
+    solver.compute(sys.A, sys.B, Q, 1e-3 * MatrixXd::Identity(5, 5));
+    REQUIRE(solver.info() == CareStatus::Success);
+    CHECK(solver.result().P == first.P);
+    CHECK(solver.result().K == first.K);
+    CHECK(solver.result().nres == first.nres);
+    CHECK(solver.result().refinement_steps == first.refinement_steps);
+    CHECK(solver.result().message.empty());
+  }
+}
+
+}  // namespace
+}  // namespace bipedlqr

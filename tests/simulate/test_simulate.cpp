@@ -1,0 +1,144 @@
+// Closed-loop simulation of the default biped: collapse without control, tracking with the thesis'
+// LQR, agreement of the integrators, faults, and bad input.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include <Eigen/Dense>
+
+#include "runtime/common/error.h"
+#include "runtime/gait/gait.h"
+#include "runtime/linearize/linearize.h"
+#include "runtime/metrics/performance_index.h"
+#include "runtime/riccati/lqr.h"
+#include "runtime/simulate/simulate.h"
+
+using namespace bipedlqr;
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+namespace {
+
+const Model& leines() { return find_model("leines2010"); }
+gait::Gait right_gait() { return gait::Gait(gait::RightSspConditions(), 0.9); }
+
+ControllerDesign design(const LinearModel& lm, double gamma, const std::string& label) {
+  CareResult r = lqr_identity_weights(lm.A, lm.B, gamma);
+  return ControllerDesign{r.K, lm.state_names, lm.input_names, lm.u_star, label};
+}
+
+ControllerDesign thesis_controller(double gamma, double t = 0.0) {
+  LinearizationOptions o;
+  o.torque = OperatingTorque::thesis;
+  return design(linearize_at(find_variant(leines(), "right_ssp"), right_gait(), t, o), gamma, "full");
+}
+
+double max_peak_deg(const SimulationResult& r) {
+  metrics::MetricsOptions mo;
+  return metrics::ComputeMetrics(r.trajectory, mo).peak_position_error_deg.maxCoeff();
+}
+
+}  // namespace
+
+TEST_CASE("without a controller the stance knee buckles at once and the run fails") {
+  ControllerDesign none = thesis_controller(1e-7);
+  none.K.setZero();
+  SimulationOptions o;
+  o.integrator.kind = IntegratorKind::dopri5;
+  SimulationResult r = simulate(leines(), "right_ssp", right_gait(), {{0.0, none}}, {}, o);
+  CHECK_FALSE(r.completed);
+  CHECK(r.failed_at < 0.9);
+  // Some joint more than 10° off the gait within 0.1 s.
+  double worst = 0;
+  for (int i = 0; i < r.trajectory.num_samples() && r.trajectory.time[i] <= 0.1 + 1e-12; ++i)
+    for (int j = 0; j < 5; ++j)
+      worst = std::max(worst, std::abs(r.trajectory.reference(i, j) - r.trajectory.state(i, j)) * 180 / M_PI);
+  CHECK(worst > 10.0);
+  MESSAGE("uncontrolled: failed at " << r.failed_at << " s (" << r.failure << ")");
+}
+
+TEST_CASE("the thesis' gamma = 1e-7 LQR completes the right SSP with peak errors under 5 degrees") {
+  SimulationOptions o;
+  SimulationResult r = simulate(leines(), "right_ssp", right_gait(), {{0.0, thesis_controller(1e-7)}}, {}, o);
+  REQUIRE(r.completed);
+  CHECK(max_peak_deg(r) < 5.0);
+  MESSAGE("gamma 1e-7: peak " << max_peak_deg(r) << " deg, " << r.steps << " steps, " << r.wall_time_s * 1e3 << " ms");
+}
+
+TEST_CASE("RK4, Dormand-Prince and BDF agree on the final state at gamma = 1e-7; BDF at 1e-10") {
+  auto run = [&](double gamma, IntegratorOptions io) {
+    SimulationOptions o;
+    o.integrator = io;
+    SimulationResult r = simulate(leines(), "right_ssp", right_gait(), {{0.0, thesis_controller(gamma)}}, {}, o);
+    REQUIRE(r.completed);
+    return VectorXd(r.trajectory.state.bottomRows(1).transpose());
+  };
+  IntegratorOptions rk4;
+  rk4.kind = IntegratorKind::rk4;
+  rk4.step = 2e-5;
+  IntegratorOptions dp;
+  dp.kind = IntegratorKind::dopri5;
+  dp.rtol = 1e-11, dp.atol = 1e-12;
+  IntegratorOptions bdf;  // the default
+  bdf.rtol = 1e-10, bdf.atol = 1e-12;
+  VectorXd a = run(1e-7, rk4), b = run(1e-7, dp), c = run(1e-7, bdf);
+  CHECK((a - b).cwiseAbs().maxCoeff() <= 1e-6);
+  CHECK((b - c).cwiseAbs().maxCoeff() <= 1e-6);
+  // γ = 1e-10 (gains ~1e5): the default integrator against a fine Dormand–Prince reference.
+  VectorXd d = run(1e-10, IntegratorOptions{}), e = run(1e-10, dp);
+  CHECK((d - e).cwiseAbs().maxCoeff() <= 1e-5);
+}
+
+TEST_CASE("faults: a free left knee under the full and the reduced controller; a locked knee keeps its angle") {
+  const Variant& free_knee = find_variant(leines(), "right_ssp_free_left_knee");
+  const Variant& full = find_variant(leines(), "right_ssp");
+  LinearizationOptions th;
+  th.torque = OperatingTorque::thesis;
+  ControllerDesign reduced = design(linearize_reduced_at(free_knee, full, right_gait(), 0.0, th), 1e-7, "reduced");
+  REQUIRE(reduced.K.rows() == 4);
+  REQUIRE(reduced.K.cols() == 8);
+  SimulationOptions o;
+  std::vector<FaultEvent> fault{{0.0, FaultKind::free, "left_knee", {}}};
+  SimulationResult with_full = simulate(leines(), "right_ssp", right_gait(), {{0.0, thesis_controller(1e-7)}}, fault, o);
+  SimulationResult with_reduced = simulate(leines(), "right_ssp", right_gait(), {{0.0, reduced}}, fault, o);
+  REQUIRE(with_reduced.plant_variants.front() == "right_ssp_free_left_knee");
+  // The free knee's motor applies nothing.
+  CHECK(with_reduced.trajectory.torque.col(4).cwiseAbs().maxCoeff() == 0.0);
+  const VectorXd end_full = with_full.trajectory.state.bottomRows(1).transpose();
+  const VectorXd end_red = with_reduced.trajectory.state.bottomRows(1).transpose();
+  CHECK(((end_full - end_red).norm() > 1e-6 || with_full.completed != with_reduced.completed));
+  auto outcome = [](const SimulationResult& r) {
+    return r.completed ? std::string("completed") : "failed at " + std::to_string(r.failed_at) + " s: " + r.failure;
+  };
+  MESSAGE("free left knee: full controller " << outcome(with_full) << "; reduced controller " << outcome(with_reduced));
+  // Locked at its initial angle: the plant is the 4-DOF locked model; the angle never moves.
+  std::vector<FaultEvent> lock{{0.0, FaultKind::locked, "left_knee", {}}};
+  SimulationResult locked = simulate(leines(), "right_ssp", right_gait(), {{0.0, thesis_controller(1e-7)}}, lock, o);
+  REQUIRE(locked.plant_variants.front() == "right_ssp_locked_left_knee");
+  const double q0 = locked.trajectory.state(0, 4);
+  CHECK((locked.trajectory.state.col(4).array() - q0).abs().maxCoeff() == 0.0);
+  CHECK(locked.trajectory.state.col(9).cwiseAbs().maxCoeff() == 0.0);
+}
+
+TEST_CASE("bad input: step, duration, schedule order, gain size, fault joint") {
+  ControllerDesign c = thesis_controller(1e-7);
+  SimulationOptions o;
+  auto g = right_gait();
+  SimulationOptions bad = o;
+  bad.step = 0.0;
+  CHECK_THROWS_AS(simulate(leines(), "right_ssp", g, {{0.0, c}}, {}, bad), InvalidArgument);
+  bad = o;
+  bad.step = 0.2;  // does not divide 0.9
+  CHECK_THROWS_AS(simulate(leines(), "right_ssp", g, {{0.0, c}}, {}, bad), InvalidArgument);
+  bad = o;
+  bad.duration = -1;
+  CHECK_THROWS_AS(simulate(leines(), "right_ssp", g, {{0.0, c}}, {}, bad), InvalidArgument);
+  CHECK_THROWS_AS(simulate(leines(), "right_ssp", g, {{0.0, c}, {0.6, c}, {0.3, c}}, {}, o), InvalidArgument);
+  CHECK_THROWS_AS(simulate(leines(), "right_ssp", g, {}, {}, o), InvalidArgument);
+  ControllerDesign wrong = c;
+  wrong.K = MatrixXd::Zero(5, 9);
+  CHECK_THROWS_AS(simulate(leines(), "right_ssp", g, {{0.0, wrong}}, {}, o), InvalidArgument);
+  CHECK_THROWS_AS(simulate(leines(), "right_ssp", g, {{0.0, c}}, {{0.0, FaultKind::free, "nose", {}}}, o), InvalidArgument);
+  CHECK_THROWS_AS(simulate(leines(), "right_ssp_free_left_knee", g, {{0.0, c}}, {}, o), InvalidArgument);
+}
