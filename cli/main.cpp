@@ -19,6 +19,9 @@ Command add_gait_command(CLI::App& root);
 Command add_linearize_command(CLI::App& root);
 Command add_lqr_command(CLI::App& root);
 Command add_care_command(CLI::App& root);
+Command add_reproduce_command(CLI::App& root);
+Command add_simulate_command(CLI::App& root);
+Command add_sweep_command(CLI::App& root);
 }  // namespace bipedlqr::cli
 
 namespace {
@@ -63,7 +66,9 @@ int main(int argc, char** argv) {
   summary->add_flag("--json", as_json, "print JSON");
 
   std::vector<cli::Command> commands{cli::add_gait_command(app), cli::add_linearize_command(app),
-                                     cli::add_lqr_command(app), cli::add_care_command(app)};
+                                     cli::add_lqr_command(app), cli::add_care_command(app),
+                                     cli::add_simulate_command(app), cli::add_sweep_command(app),
+                                     cli::add_reproduce_command(app)};
 
   try {
     app.parse(argc, argv);

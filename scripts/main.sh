@@ -8,6 +8,5 @@ launcher=()
 if command -v ccache >/dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
 cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=Release "${launcher[@]}" >/dev/null
 cmake --build "$build" -j2 --target bipedlqr
-# `bipedlqr reproduce` (the thesis study) is not built yet; until it is, the main job prints the
-# summary of the generated models: variants, sizes and operation counts.
-exec "$build/cli/bipedlqr" summary "$@"
+# The main job: the thesis' experimental programme; the report goes to stdout and ./reproduce/.
+exec "$build/cli/bipedlqr" reproduce "$@"

@@ -1,0 +1,148 @@
+// The bipedlqr command line, run as a user runs it: documented JSON keys, exit statuses, files.
+#include <doctest/doctest.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Run {
+  int status;
+  std::string out;
+};
+
+Run run(const std::string& args) {
+  std::string cmd = std::string(BIPEDLQR_EXE) + " " + args + " 2>/dev/null";
+  FILE* p = popen(cmd.c_str(), "r");
+  REQUIRE(p);
+  std::string out;
+  std::array<char, 4096> buf{};
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
+  int st = pclose(p);
+  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
+}
+
+json run_json(const std::string& args) {
+  Run r = run(args);
+  REQUIRE_MESSAGE(r.status == 0, "bipedlqr " << args << " exited " << r.status);
+  return json::parse(r.out);
+}
+
+void has_keys(const json& j, std::initializer_list<const char*> keys) {
+  for (const char* k : keys) CHECK_MESSAGE(j.contains(k), "missing key " << k);
+}
+
+std::string write_temp(const std::string& name, const std::string& content) {
+  fs::path dir = fs::path(WORK_DIR);
+  fs::create_directories(dir);
+  fs::path p = dir / name;
+  std::ofstream(p) << content;
+  return p.string();
+}
+
+}  // namespace
+
+TEST_CASE("variants, gait and linearize print their documented JSON") {
+  json v = run_json("variants --json");
+  REQUIRE(v["variants"].size() == 22);
+  has_keys(v["variants"][0], {"name", "phase", "kind", "num_q", "num_u", "coordinate_names", "input_names", "passive"});
+  json g = run_json("gait --json");
+  has_keys(g, {"joint_names", "times", "position", "velocity_backward", "velocity_analytic"});
+  CHECK(g["position"].size() == 10);
+  CHECK(g["position"][0][0].get<double>() == doctest::Approx(0.6632));
+  json l = run_json("linearize --json --at 0.3");
+  has_keys(l, {"A", "B", "x_star", "u_star", "state_names", "input_names"});
+  CHECK(l["A"].size() == 10);
+  CHECK(l["B"][0].size() == 5);
+  CHECK(l["state_names"][0] == "q:right_knee");
+}
+
+TEST_CASE("lqr --json: position gains near 1/sqrt(gamma), Hurwitz closed loop; --reduced gives 4x8") {
+  json k = run_json("lqr --json --gamma 1e-7 --operating-torque thesis");
+  has_keys(k, {"K", "P", "state_names", "input_names", "closed_loop_eigenvalues", "residual", "method", "status"});
+  REQUIRE(k["K"].size() == 5);
+  REQUIRE(k["K"][0].size() == 10);
+  for (int i = 0; i < 5; ++i) {
+    const double kii = k["K"][i][i].get<double>();
+    CHECK(kii > 0.5 / std::sqrt(1e-7));
+    CHECK(kii < 2.0 / std::sqrt(1e-7));
+  }
+  for (const auto& e : k["closed_loop_eigenvalues"]) CHECK(e[0].get<double>() < 0);
+  CHECK(k["residual"].get<double>() < 1e-10);
+  json r = run_json("lqr --json --reduced --variant right_ssp_free_left_knee --operating-torque thesis");
+  CHECK(r["K"].size() == 4);
+  CHECK(r["K"][0].size() == 8);
+}
+
+TEST_CASE("care --input: the double integrator's closed form; an unstabilizable pair exits 3") {
+  // A = [0 1; 0 0], B = [0; 1], Q = diag(q1, q2), R = r: P12 = √(q1 r), P11 = √(q1 (q2 + 2√(q1 r))), k = [√(q1/r), √((q2 + 2√(q1 r))/r)].
+  const double q1 = 4, q2 = 2, r = 0.5;
+  std::string f = write_temp("di.json", R"({"A": [[0,1],[0,0]], "B": [[0],[1]], "Q": [[4,0],[0,2]], "R": [[0.5]]})");
+  json c = run_json("care --input " + f);
+  has_keys(c, {"P", "K", "nres", "closed_loop_eigenvalues", "method", "status", "rcond"});
+  CHECK(c["K"][0][0].get<double>() == doctest::Approx(std::sqrt(q1 / r)).epsilon(1e-12));
+  CHECK(c["K"][0][1].get<double>() == doctest::Approx(std::sqrt((q2 + 2 * std::sqrt(q1 * r)) / r)).epsilon(1e-12));
+  CHECK(c["P"][0][1].get<double>() == doctest::Approx(std::sqrt(q1 * r)).epsilon(1e-12));
+  std::string u = write_temp("unstab.json", R"({"A": [[1,0],[0,-1]], "B": [[0],[1]], "Q": [[1,0],[0,1]], "R": [[1]]})");
+  CHECK(run("care --input " + u).status == 3);
+  std::string bad = write_temp("bad.json", R"({"A": [[0,1],[0,0]], "B": [[0],[1]]})");
+  CHECK(run("care --input " + bad).status == 2);
+  CHECK(run("care --input /nonexistent.json").status == 2);
+}
+
+TEST_CASE("simulate --json has the documented keys; a failed run is a result, not an error") {
+  json s = run_json("simulate --json --gamma 1e-7");
+  has_keys(s, {"status", "failed_at", "pi_position", "pi_velocity", "pi_position_actuated", "pi_velocity_actuated",
+               "peak_position_error_deg", "end_position_error_deg", "peak_velocity_error_deg_s", "end_velocity_error_deg_s",
+               "peak_torque", "wall_time_s"});
+  CHECK(s["status"] == "completed");
+  CHECK(s["peak_position_error_deg"].contains("right_knee"));
+  json f = run_json("simulate --json --gamma 1e-5 --ssp 1.8");
+  CHECK(f["status"] == "failed");
+  CHECK(f["failed_at"].get<double>() > 0);
+  json sw = run_json("sweep --json --gammas 1e-6,1e-7");
+  CHECK(sw["rows"].size() == 2);
+}
+
+TEST_CASE("bad arguments exit with status 2") {
+  for (const char* args : {"", "frobnicate", "lqr --bogus", "lqr --variant right_ssp_free_nose", "lqr --gamma 0",
+                           "lqr --gamma -1", "simulate --fault free:nose@0", "simulate --schedule 0,x",
+                           "lqr --q-diag 1,2", "sweep --gammas 1e-7,,", "gait --phase middle", "lqr --model nope",
+                           "simulate --schedule 0.6,0.3", "lqr --reduced"}) {
+    CAPTURE(args);
+    CHECK(run(args).status == 2);
+  }
+}
+
+TEST_CASE("reproduce --quick writes every file it promises; SVGs parse") {
+  const fs::path out = fs::path(WORK_DIR) / "reproduce";
+  fs::remove_all(out);
+  Run r = run("reproduce --quick --out " + out.string());
+  REQUIRE(r.status == 0);
+  CHECK(r.out.find("# bipedlqr reproduce") != std::string::npos);
+  for (const char* f : {"report.md", "reproduce.json", "errors_full_gamma1e-07.svg", "errors_full_gamma1e-07.csv",
+                        "errors_free_left_knee_gamma1e-07.svg", "stick_full_gamma1e-07_sequence.svg",
+                        "stick_full_gamma1e-07_final_pose.svg", "pose_gamma1e-07_final_pose.svg"})
+    CHECK_MESSAGE(fs::exists(out / f), "missing " << f);
+  json j = json::parse(std::ifstream(out / "reproduce.json"));
+  has_keys(j, {"model", "gait", "gains", "gamma_sweep_full", "second_controller", "under_actuated", "locked_left_knee",
+               "physical", "single_joint_faults", "wall_time_s"});
+  int svgs = 0;
+  for (const auto& e : fs::directory_iterator(out)) {
+    if (e.path().extension() != ".svg") continue;
+    ++svgs;
+    std::string cmd = std::string(RSVG_CONVERT) + " " + e.path().string() + " -o " + (out / "check.png").string() + " 2>/dev/null";
+    CHECK_MESSAGE(std::system(cmd.c_str()) == 0, e.path() << " does not render");
+  }
+  CHECK(svgs >= 8);
+}
