@@ -13,7 +13,7 @@ namespace {
 
 struct SimArgs {
   std::string model = "leines2010", variant = "right_ssp", reference = "interpolated", torque = "thesis";
-  std::string controller = "full", schedule = "0", fault, integrator = "bdf", csv, svg, gammas;
+  std::string controller = "full", schedule = "0", fault, integrator = "rodas", csv, svg, gammas;
   double gamma = 1e-7, ssp = 0.9, step = 0.1, torque_limit = 0;
   bool feedforward = false, json_out = false;
 };
@@ -35,7 +35,7 @@ void add_options(CLI::App* c, SimArgs& a, bool sweep) {
   c->add_option("--fault", a.fault, "free:<joint>@<t> or locked:<joint>@<t>: the joint's actuator fails at t");
   c->add_flag("--feedforward", a.feedforward, "add the operating torque u* to K(r − x)");
   c->add_option("--torque-limit", a.torque_limit, "actuator saturation |u| ≤ limit, N·m (0: none)");
-  c->add_option("--integrator", a.integrator, "bdf | dopri5 | rk4")->capture_default_str();
+  c->add_option("--integrator", a.integrator, "rodas | bdf | dopri5 | rk4")->capture_default_str();
   if (!sweep) {
     c->add_option("--csv", a.csv, "write the trajectory as CSV");
     c->add_option("--svg", a.svg, "write error plots, the stick figure and the final pose into this directory");

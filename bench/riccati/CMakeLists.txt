@@ -23,7 +23,7 @@ endif()
 
 add_executable(bench_riccati bench_riccati.cpp)
 target_link_libraries(bench_riccati PRIVATE bipedlqr_riccati bipedlqr_riccati_fixtures
-                      LAPACKE::LAPACKE)
+                      LAPACKE::LAPACKE nlohmann_json::nlohmann_json)
 if(BIPEDLQR_SLICOT_LIBRARY AND BIPEDLQR_GFORTRAN_LIBRARY)
   message(STATUS "bench_riccati: SLICOT peers from ${BIPEDLQR_SLICOT_LIBRARY}")
   target_compile_definitions(bench_riccati PRIVATE BIPEDLQR_HAVE_SLICOT=1)

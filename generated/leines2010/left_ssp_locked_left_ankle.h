@@ -15,13 +15,13 @@
 // Operation counts (add+mul+div+call) per function:
 //   mass_matrix: 41 (21 add, 14 mul, 0 div, 6 call)
 //   mass_matrix_partials: 36 (16 add, 14 mul, 0 div, 6 call)
-//   coriolis_matrix: 85 (39 add, 40 mul, 0 div, 6 call)
+//   coriolis_matrix: 76 (39 add, 31 mul, 0 div, 6 call)
 //   gravity: 49 (17 add, 22 mul, 0 div, 10 call)
-//   bias: 160 (60 add, 90 mul, 0 div, 10 call)
-//   inverse_dynamics: 251 (106 add, 135 mul, 0 div, 10 call)
-//   forward_dynamics: 279 (119 add, 146 mul, 4 div, 10 call)
-//   dynamics_jacobian: 875 (410 add, 451 mul, 4 div, 10 call)
-//   kinetic_energy: 98 (32 add, 60 mul, 0 div, 6 call)
+//   bias: 82 (28 add, 44 mul, 0 div, 10 call)
+//   inverse_dynamics: 115 (42 add, 63 mul, 0 div, 10 call)
+//   forward_dynamics: 134 (49 add, 71 mul, 4 div, 10 call)
+//   dynamics_jacobian: 527 (238 add, 275 mul, 4 div, 10 call)
+//   kinetic_energy: 44 (13 add, 25 mul, 0 div, 6 call)
 //   potential_energy: 46 (13 add, 23 mul, 0 div, 10 call)
 //   joint_positions: 63 (25 add, 28 mul, 0 div, 10 call)
 //   link_endpoints: 75 (31 add, 34 mul, 0 div, 10 call)
@@ -67,11 +67,11 @@ void bias(const S* q, const S* qd, const S* p, S* b);
 template <typename S>
 void inverse_dynamics(const S* q, const S* qd, const S* qdd, const S* p, S* tau);
 
-/// q̈ = D(q)⁻¹ (B u − b(q, q̇)): forward dynamics, num_q, rad/s²; u has num_u motor torques (N·m) on input_coordinates. D is factored as LDLᵀ in place (D ≻ 0 for any q).
+/// q̈ = D(q)⁻¹ (B u − b(q, q̇)): forward dynamics, num_q, rad/s²; u has num_u motor torques (N·m) on input_coordinates. Solved in the body frame (absolute link angles): M = T⁻ᵀ D T⁻¹ ≻ 0 is factored as LDLᵀ.
 template <typename S>
 void forward_dynamics(const S* q, const S* qd, const S* u, const S* p, S* qdd);
 
-/// A = ∂f/∂x (num_x×num_x) and B = ∂f/∂u (num_x×num_u), row-major, of x' = f(x, u) = [q̇; q̈] at x = [q; q̇]: ∂q̈/∂q_k = −D⁻¹(∂D/∂q_k q̈ + ∂b/∂q_k), ∂q̈/∂q̇ = −D⁻¹ ∂b/∂q̇, ∂q̈/∂u = D⁻¹ B_u.
+/// A = ∂f/∂x (num_x×num_x) and B = ∂f/∂u (num_x×num_u), row-major, of x' = f(x, u) = [q̇; q̈] at x = [q; q̇]. In the body frame (M a = f as in forward_dynamics, φ = T q, ω = T q̇): ∂a/∂φ_h = −M⁻¹(∂M/∂φ_h a + ∂b_body/∂φ_h), ∂a/∂ω_h = −M⁻¹ ∂b_body/∂ω_h, ∂a/∂u = M⁻¹ T⁻ᵀ B; ∂q̈/∂q = T⁻¹ (∂a/∂φ) T, ∂q̈/∂q̇ = T⁻¹ (∂a/∂ω) T, ∂q̈/∂u = T⁻¹ ∂a/∂u.
 template <typename S>
 void dynamics_jacobian(const S* q, const S* qd, const S* u, const S* p, S* A, S* B);
 

@@ -15,13 +15,13 @@
 // Operation counts (add+mul+div+call) per function:
 //   mass_matrix: 92 (52 add, 32 mul, 0 div, 8 call)
 //   mass_matrix_partials: 95 (55 add, 32 mul, 0 div, 8 call)
-//   coriolis_matrix: 164 (84 add, 72 mul, 0 div, 8 call)
+//   coriolis_matrix: 151 (84 add, 59 mul, 0 div, 8 call)
 //   gravity: 53 (20 add, 23 mul, 0 div, 10 call)
-//   bias: 240 (109 add, 121 mul, 0 div, 10 call)
-//   inverse_dynamics: 354 (178 add, 166 mul, 0 div, 10 call)
-//   forward_dynamics: 396 (195 add, 187 mul, 4 div, 10 call)
-//   dynamics_jacobian: 1276 (648 add, 614 mul, 4 div, 10 call)
-//   kinetic_energy: 174 (59 add, 107 mul, 0 div, 8 call)
+//   bias: 106 (41 add, 55 mul, 0 div, 10 call)
+//   inverse_dynamics: 155 (61 add, 84 mul, 0 div, 10 call)
+//   forward_dynamics: 187 (74 add, 99 mul, 4 div, 10 call)
+//   dynamics_jacobian: 735 (342 add, 379 mul, 4 div, 10 call)
+//   kinetic_energy: 77 (22 add, 47 mul, 0 div, 8 call)
 //   potential_energy: 46 (13 add, 23 mul, 0 div, 10 call)
 //   joint_positions: 63 (25 add, 28 mul, 0 div, 10 call)
 //   link_endpoints: 75 (31 add, 34 mul, 0 div, 10 call)
@@ -31,39 +31,6 @@
 #include <cmath>
 
 namespace bipedlqr::generated::leines2010::left_ssp_locked_right_hip {
-
-namespace {
-
-// In-place LDLᵀ of a symmetric positive-definite N×N row-major matrix (lower triangle read):
-// L below the diagonal, 1/d on the diagonal.
-template <int N, typename S>
-inline void ldlt_factor(S* A) {
-  S d[N];
-  for (int j = 0; j < N; ++j) {
-    S dj = A[j * N + j];
-    for (int k = 0; k < j; ++k) dj -= A[j * N + k] * A[j * N + k] * d[k];
-    d[j] = dj;
-    const S inv_d = S(1) / dj;
-    A[j * N + j] = inv_d;
-    for (int i = j + 1; i < N; ++i) {
-      S s = A[i * N + j];
-      for (int k = 0; k < j; ++k) s -= A[i * N + k] * A[j * N + k] * d[k];
-      A[i * N + j] = s * inv_d;
-    }
-  }
-}
-
-// Solves (L D Lᵀ) x = b in place, with the factor from ldlt_factor.
-template <int N, typename S>
-inline void ldlt_solve(const S* A, S* x) {
-  for (int i = 0; i < N; ++i)
-    for (int k = 0; k < i; ++k) x[i] -= A[i * N + k] * x[k];
-  for (int i = 0; i < N; ++i) x[i] *= A[i * N + i];
-  for (int i = N - 1; i >= 0; --i)
-    for (int k = i + 1; k < N; ++k) x[i] -= A[k * N + i] * x[k];
-}
-
-}  // namespace
 
 template <typename S>
 void mass_matrix(const S* q, const S* p, S* D) {
@@ -234,53 +201,66 @@ void coriolis_matrix(const S* q, const S* qd, const S* p, S* C) {
   const S c0p1p2 = c0p1*c2 - s0p1*s2;
   const S s0p1p2 = s0p1*c2 + c0p1*s2;
   const S s0p1p2p4 = s0p1p2*c4 + c0p1p2*s4;
-  const S t0 = -S(0.35782716600000003)*s4;
-  const S t1 = S(0.35782716600000003)*s1p2p4;
-  const S t2 = qd[3]*(t0 + t1);
-  const S t3 = -S(16.577125696)*s1;
-  const S t4 = S(1.5764297812000003)*s1p2;
-  const S t5 = qd[1]*(t3 + t4 + t1);
-  C[0] = t2 + t5;
-  const S t6 = S(0.35782716600000003)*qd[1];
-  const S t7 = S(0.35782716600000003)*qd[2];
-  const S t8 = S(0.35782716600000003)*qd[0];
-  const S t9 = s1p2p4*(S(0.35782716600000003)*qd[3] + t6 + t7 + t8);
-  const S t10 = -S(0.35782716600000003)*qd[3]*s4;
-  C[1] = s1*(-S(16.577125696)*qd[1] - S(16.577125696)*qd[2] - S(16.577125696)*qd[0]) + s1p2*(S(1.5764297812000003)*qd[1] + S(1.5764297812000003)*qd[2] + S(1.5764297812000003)*qd[0]) + t9 + t10;
-  const S t11 = S(17.287798304)*s0p1;
-  const S t12 = -S(1.6440123938000002)*s0p1p2;
-  const S t13 = -S(0.37316745900000003)*s0p1p2p4;
-  C[2] = t2 + t5 + qd[2]*(S(12.662440639800002)*s0 + t11 + t12 + t13);
-  const S t14 = -S(0.35782716600000003)*qd[2];
-  const S t15 = -S(0.35782716600000003)*qd[0];
-  const S t16 = s4*(-S(0.35782716600000003)*qd[3] - S(0.35782716600000003)*qd[1] + t14 + t15);
-  C[3] = t9 + t16;
-  const S t17 = S(16.577125696)*s1;
-  const S t18 = -S(1.5764297812000003)*s1p2;
-  const S t19 = -S(0.35782716600000003)*s1p2p4;
-  const S t20 = t17 + t18 + t19;
-  const S t21 = qd[0]*t20;
-  C[4] = t10 + qd[2]*t20 + t21;
-  C[5] = t10;
-  C[6] = t10 + t21 + qd[2]*(t17 + t18 + t19 + t11 + t12 + t13);
-  C[7] = t16;
-  const S t22 = S(0.37316745900000003)*s0p1p2p4;
-  const S t23 = qd[3]*(t0 + t1 + t22);
-  const S t24 = -S(17.287798304)*s0p1;
-  const S t25 = S(1.6440123938000002)*s0p1p2;
-  const S t26 = t3 + t4 + t1 + t24 + t25 + t22;
-  const S t27 = qd[1]*t26;
-  const S t28 = -S(12.662440639800002)*s0 + t24 + t25 + t22;
-  const S t29 = qd[0]*t28;
-  C[8] = t23 + t27 + qd[2]*t28 + t29;
-  C[9] = t23 + t27 + qd[2]*t26 + qd[0]*t26;
-  C[10] = t23 + t27 + t29;
-  C[11] = t9 + t16 + s0p1p2p4*(S(0.37316745900000003)*qd[3] + S(0.37316745900000003)*qd[1] + S(0.37316745900000003)*qd[2] + S(0.37316745900000003)*qd[0]);
-  const S t30 = s4*(t6 + t7 + t8);
-  const S t31 = s1p2p4*(t14 + t15);
-  C[12] = t30 + t31;
-  C[13] = t30;
-  C[14] = t30 + t31 - S(0.37316745900000003)*qd[2]*s0p1p2p4;
+  const S t0 = S(0.35782716600000003)*s4;
+  const S t1 = -t0;
+  const S t2 = S(0.35782716600000003)*s1p2p4;
+  const S t3 = t2;
+  const S t4 = qd[3]*(t1 + t3);
+  const S t5 = S(16.577125696)*s1;
+  const S t6 = -t5;
+  const S t7 = S(1.5764297812000003)*s1p2;
+  const S t8 = t7;
+  const S t9 = qd[1]*(t6 + t8 + t3);
+  C[0] = t4 + t9;
+  const S t10 = S(0.35782716600000003)*qd[3];
+  const S t11 = S(0.35782716600000003)*qd[1];
+  const S t12 = t11;
+  const S t13 = S(0.35782716600000003)*qd[2];
+  const S t14 = t13;
+  const S t15 = S(0.35782716600000003)*qd[0];
+  const S t16 = t15;
+  const S t17 = s1p2p4*(t10 + t12 + t14 + t16);
+  const S t18 = -t10*s4;
+  C[1] = s1*(-S(16.577125696)*qd[1] - S(16.577125696)*qd[2] - S(16.577125696)*qd[0]) + s1p2*(S(1.5764297812000003)*qd[1] + S(1.5764297812000003)*qd[2] + S(1.5764297812000003)*qd[0]) + t17 + t18;
+  const S t19 = S(12.662440639800002)*s0;
+  const S t20 = S(17.287798304)*s0p1;
+  const S t21 = t20;
+  const S t22 = S(1.6440123938000002)*s0p1p2;
+  const S t23 = -t22;
+  const S t24 = S(0.37316745900000003)*s0p1p2p4;
+  const S t25 = -t24;
+  C[2] = t4 + t9 + qd[2]*(t19 + t21 + t23 + t25);
+  const S t26 = -t13;
+  const S t27 = -t15;
+  const S t28 = s4*(-t10 - t11 + t26 + t27);
+  C[3] = t17 + t28;
+  const S t29 = t5;
+  const S t30 = -t7;
+  const S t31 = -t2;
+  const S t32 = t29 + t30 + t31;
+  const S t33 = qd[0]*t32;
+  C[4] = t18 + qd[2]*t32 + t33;
+  C[5] = t18;
+  C[6] = t18 + t33 + qd[2]*(t29 + t30 + t31 + t21 + t23 + t25);
+  C[7] = t28;
+  const S t34 = t24;
+  const S t35 = qd[3]*(t1 + t3 + t34);
+  const S t36 = -t20;
+  const S t37 = t22;
+  const S t38 = t6 + t8 + t3 + t36 + t37 + t34;
+  const S t39 = qd[1]*t38;
+  const S t40 = -t19 + t36 + t37 + t34;
+  const S t41 = qd[0]*t40;
+  C[8] = t35 + t39 + qd[2]*t40 + t41;
+  C[9] = t35 + t39 + qd[2]*t38 + qd[0]*t38;
+  C[10] = t35 + t39 + t41;
+  const S t42 = S(0.37316745900000003)*qd[2];
+  C[11] = t17 + t28 + s0p1p2p4*(S(0.37316745900000003)*qd[3] + S(0.37316745900000003)*qd[1] + t42 + S(0.37316745900000003)*qd[0]);
+  const S t43 = s4*(t12 + t14 + t16);
+  const S t44 = s1p2p4*(t26 + t27);
+  C[12] = t43 + t44;
+  C[13] = t43;
+  C[14] = t43 + t44 - t24*qd[2];
   C[15] = S(0.0);
 }
 
@@ -344,42 +324,31 @@ void bias(const S* q, const S* qd, const S* p, S* b) {
   const S c0p1p2p3 = c0p1p2*c3 - s0p1p2*s3;
   const S s0p1p2p3 = s0p1p2*c3 + c0p1p2*s3;
   const S s0p1p2p3p4 = s0p1p2p3*c4 + c0p1p2p3*s4;
-  const S t0 = -S(282.12251346000005)*s0p3;
-  const S t1 = -S(385.17670079999994)*s0p1p3;
-  const S t2 = S(36.62902926)*s0p1p2p3;
-  const S t3 = S(8.314269300000001)*s0p1p2p3p4;
-  const S t4 = qd[3]*qd[3];
-  const S t5 = -S(0.35782716600000003)*s4;
-  const S t6 = S(0.35782716600000003)*s1p2p4;
-  const S t7 = -S(0.7156543320000001)*s4;
-  const S t8 = S(0.7156543320000001)*s1p2p4;
-  const S t9 = t7 + t8;
-  const S t10 = -S(33.154251392)*s1;
-  const S t11 = S(3.1528595624000006)*s1p2;
-  const S t12 = t10 + t11 + t8;
-  const S t13 = qd[1]*qd[1];
-  const S t14 = -S(16.577125696)*s1;
-  const S t15 = S(1.5764297812000003)*s1p2;
-  const S t16 = qd[2]*qd[2];
-  const S t17 = S(17.287798304)*s0p1;
-  const S t18 = -S(1.6440123938000002)*s0p1p2;
-  const S t19 = -S(0.37316745900000003)*s0p1p2p4;
-  b[0] = t0 + t1 + t2 + t3 + t4*(t5 + t6) + qd[3]*qd[2]*t9 + qd[3]*qd[1]*t9 + qd[3]*qd[0]*t9 + qd[2]*qd[1]*t12 + t13*(t14 + t15 + t6) + qd[1]*qd[0]*t12 + t16*(S(12.662440639800002)*s0 + t17 + t18 + t19);
-  const S t20 = S(16.577125696)*s1;
-  const S t21 = -S(1.5764297812000003)*s1p2;
-  const S t22 = -S(0.35782716600000003)*s1p2p4;
-  const S t23 = qd[0]*qd[0];
-  b[1] = t1 + t2 + t3 + t16*(t20 + t21 + t22 + t17 + t18 + t19) + qd[2]*qd[0]*(S(33.154251392)*s1 - S(3.1528595624000006)*s1p2 - S(0.7156543320000001)*s1p2p4) + t23*(t20 + t21 + t22) - S(0.35782716600000003)*t4*s4 - S(0.7156543320000001)*qd[3]*s4*qd[2] - S(0.7156543320000001)*qd[3]*s4*qd[1] - S(0.7156543320000001)*qd[3]*s4*qd[0];
-  const S t24 = S(0.37316745900000003)*s0p1p2p4;
-  const S t25 = S(0.7463349180000001)*s0p1p2p4;
-  const S t26 = t7 + t8 + t25;
-  const S t27 = -S(34.575596608)*s0p1;
-  const S t28 = S(3.2880247876000004)*s0p1p2;
-  const S t29 = t10 + t11 + t8 + t27 + t28 + t25;
-  const S t30 = -S(17.287798304)*s0p1;
-  const S t31 = S(1.6440123938000002)*s0p1p2;
-  b[2] = t0 + t1 + t2 + t3 - S(324.10236798000005)*s3 + t4*(t5 + t6 + t24) + qd[3]*qd[2]*t26 + qd[3]*qd[1]*t26 + qd[3]*qd[0]*t26 + qd[2]*qd[1]*t29 + t13*(t14 + t15 + t6 + t30 + t31 + t24) + qd[1]*qd[0]*t29 + qd[2]*qd[0]*(-S(25.324881279600003)*s0 + t27 + t28 + t25) + t23*(-S(12.662440639800002)*s0 + t30 + t31 + t24);
-  b[3] = t3 + s4*(S(0.7156543320000001)*qd[2]*qd[1] + S(0.35782716600000003)*t13 + S(0.7156543320000001)*qd[1]*qd[0] + S(0.35782716600000003)*t16 + S(0.7156543320000001)*qd[2]*qd[0] + S(0.35782716600000003)*t23) + s1p2p4*(-S(0.35782716600000003)*t16 - S(0.7156543320000001)*qd[2]*qd[0] - S(0.35782716600000003)*t23) - S(0.37316745900000003)*t16*s0p1p2p4;
+  const S w2 = qd[2];  // left_shank
+  const S w0 = w2 + qd[0];  // left_thigh
+  const S w1 = w0 + qd[1];  // torso, right_thigh
+  const S w3 = w1 + qd[3];  // right_shank
+  // Body frame (w: absolute angular velocities): b_body = T⁻ᵀ b, then b = Tᵀ b_body.
+  const S t0 = w1*w1;
+  const S t1 = S(16.577125696)*s1;
+  const S t2 = S(1.5764297812000003)*s1p2;
+  const S t3 = w3*w3;
+  const S t4 = S(0.35782716600000003)*s1p2p4;
+  const S t5 = w2*w2;
+  const S t6 = S(12.662440639800002)*s0;
+  const S b_body0 = -S(282.12251346000005)*s0p3 + t0*(-t1 + t2) + t4*t3 + t6*t5;
+  const S t7 = S(17.287798304)*s0p1;
+  const S t8 = S(1.6440123938000002)*s0p1p2;
+  const S t9 = w0*w0;
+  const S t10 = S(0.35782716600000003)*s4;
+  const S b_body1 = -S(385.17670079999994)*s0p1p3 + S(36.62902926)*s0p1p2p3 + t5*(t7 - t8) + t9*(t1 - t2) - t10*t3;
+  const S t11 = S(0.37316745900000003)*s0p1p2p4;
+  const S b_body2 = -S(324.10236798000005)*s3 + t0*(-t7 + t8) + t11*t3 - t6*t9;
+  const S b_body3 = S(8.314269300000001)*s0p1p2p3p4 - t4*t9 + t10*t0 - t11*t5;
+  b[3] = b_body3;
+  b[1] = b_body1 + b[3];
+  b[0] = b_body0 + b[1];
+  b[2] = b_body2 + b[0];
 }
 
 template <typename S>
@@ -411,56 +380,43 @@ void inverse_dynamics(const S* q, const S* qd, const S* qdd, const S* p, S* tau)
   const S c0p1p2p3 = c0p1p2*c3 - s0p1p2*s3;
   const S s0p1p2p3 = s0p1p2*c3 + c0p1p2*s3;
   const S s0p1p2p3p4 = s0p1p2p3*c4 + c0p1p2p3*s4;
-  const S t0 = -S(282.12251346000005)*s0p3;
-  const S t1 = -S(385.17670079999994)*s0p1p3;
-  const S t2 = S(36.62902926)*s0p1p2p3;
-  const S t3 = S(8.314269300000001)*s0p1p2p3p4;
-  const S t4 = S(0.35782716600000003)*c4;
-  const S t5 = -S(0.35782716600000003)*c1p2p4;
-  const S t6 = S(0.7156543320000001)*c4;
-  const S t7 = S(33.154251392)*c1;
-  const S t8 = -S(3.1528595624000006)*c1p2;
-  const S t9 = -S(0.7156543320000001)*c1p2p4;
-  const S t10 = S(17.287798304)*c0p1;
-  const S t11 = -S(1.6440123938000002)*c0p1p2;
-  const S t12 = -S(0.37316745900000003)*c0p1p2p4;
-  const S t13 = S(57.672095091399996) + t6 + t7 + t8 + t9 + S(12.662440639800002)*c0 + t10 + t11 + t12;
-  const S t14 = S(16.577125696)*c1;
-  const S t15 = -S(1.5764297812000003)*c1p2;
-  const S t16 = S(45.82221957919999) + t6 + t14 + t15 + t5;
-  const S t17 = qd[3]*qd[3];
-  const S t18 = -S(0.35782716600000003)*s4;
-  const S t19 = S(0.35782716600000003)*s1p2p4;
-  const S t20 = -S(0.7156543320000001)*s4;
-  const S t21 = S(0.7156543320000001)*s1p2p4;
-  const S t22 = t20 + t21;
-  const S t23 = -S(33.154251392)*s1;
-  const S t24 = S(3.1528595624000006)*s1p2;
-  const S t25 = t23 + t24 + t21;
-  const S t26 = qd[1]*qd[1];
-  const S t27 = -S(16.577125696)*s1;
-  const S t28 = S(1.5764297812000003)*s1p2;
-  const S t29 = qd[2]*qd[2];
-  const S t30 = S(17.287798304)*s0p1;
-  const S t31 = -S(1.6440123938000002)*s0p1p2;
-  const S t32 = -S(0.37316745900000003)*s0p1p2p4;
-  tau[0] = t0 + t1 + t2 + t3 + qdd[3]*(S(0.237897055) + t4 + t5) + qdd[2]*t13 + qdd[1]*t16 + qdd[0]*(S(57.672095091399996) + t6 + t7 + t8 + t9) + t17*(t18 + t19) + qd[3]*qd[2]*t22 + qd[3]*qd[1]*t22 + qd[3]*qd[0]*t22 + qd[2]*qd[1]*t25 + t26*(t27 + t28 + t19) + qd[1]*qd[0]*t25 + t29*(S(12.662440639800002)*s0 + t30 + t31 + t32);
-  const S t33 = S(45.82221957919999) + t6 + t14 + t15 + t5 + t10 + t11 + t12;
-  const S t34 = S(16.577125696)*s1;
-  const S t35 = -S(1.5764297812000003)*s1p2;
-  const S t36 = -S(0.35782716600000003)*s1p2p4;
-  const S t37 = qd[0]*qd[0];
-  tau[1] = t1 + t2 + t3 + qdd[3]*(S(0.237897055) + t4) + qdd[2]*t33 + qdd[1]*(S(45.82221957919999) + t6) + qdd[0]*t16 + t29*(t34 + t35 + t36 + t30 + t31 + t32) + qd[2]*qd[0]*(S(33.154251392)*s1 - S(3.1528595624000006)*s1p2 - S(0.7156543320000001)*s1p2p4) + t37*(t34 + t35 + t36) - S(0.35782716600000003)*t17*s4 - S(0.7156543320000001)*qd[3]*s4*qd[2] - S(0.7156543320000001)*qd[3]*s4*qd[1] - S(0.7156543320000001)*qd[3]*s4*qd[0];
-  const S t38 = S(0.37316745900000003)*s0p1p2p4;
-  const S t39 = S(0.7463349180000001)*s0p1p2p4;
-  const S t40 = t20 + t21 + t39;
-  const S t41 = -S(34.575596608)*s0p1;
-  const S t42 = S(3.2880247876000004)*s0p1p2;
-  const S t43 = t23 + t24 + t21 + t41 + t42 + t39;
-  const S t44 = -S(17.287798304)*s0p1;
-  const S t45 = S(1.6440123938000002)*s0p1p2;
-  tau[2] = t0 + t1 + t2 + t3 - S(324.10236798000005)*s3 + qdd[3]*(S(0.237897055) + t4 + t5 + t12) + qdd[2]*(S(72.08343759479999) + t6 + t7 + t8 + t9 + S(25.324881279600003)*c0 + S(34.575596608)*c0p1 - S(3.2880247876000004)*c0p1p2 - S(0.7463349180000001)*c0p1p2p4) + qdd[1]*t33 + qdd[0]*t13 + t17*(t18 + t19 + t38) + qd[3]*qd[2]*t40 + qd[3]*qd[1]*t40 + qd[3]*qd[0]*t40 + qd[2]*qd[1]*t43 + t26*(t27 + t28 + t19 + t44 + t45 + t38) + qd[1]*qd[0]*t43 + qd[2]*qd[0]*(-S(25.324881279600003)*s0 + t41 + t42 + t39) + t37*(-S(12.662440639800002)*s0 + t44 + t45 + t38);
-  tau[3] = S(0.237897055)*qdd[3] + S(0.237897055)*qdd[2] + S(0.237897055)*qdd[1] + S(0.237897055)*qdd[0] + t3 + c4*(S(0.35782716600000003)*qdd[2] + S(0.35782716600000003)*qdd[1] + S(0.35782716600000003)*qdd[0]) + c1p2p4*(-S(0.35782716600000003)*qdd[2] - S(0.35782716600000003)*qdd[0]) + s4*(S(0.7156543320000001)*qd[2]*qd[1] + S(0.35782716600000003)*t26 + S(0.7156543320000001)*qd[1]*qd[0] + S(0.35782716600000003)*t29 + S(0.7156543320000001)*qd[2]*qd[0] + S(0.35782716600000003)*t37) + s1p2p4*(-S(0.35782716600000003)*t29 - S(0.7156543320000001)*qd[2]*qd[0] - S(0.35782716600000003)*t37) - S(0.37316745900000003)*qdd[2]*c0p1p2p4 - S(0.37316745900000003)*t29*s0p1p2p4;
+  const S w2 = qd[2];  // left_shank
+  const S w0 = w2 + qd[0];  // left_thigh
+  const S w1 = w0 + qd[1];  // torso, right_thigh
+  const S w3 = w1 + qd[3];  // right_shank
+  const S a2 = qdd[2];  // left_shank
+  const S a0 = a2 + qdd[0];  // left_thigh
+  const S a1 = a0 + qdd[1];  // torso, right_thigh
+  const S a3 = a1 + qdd[3];  // right_shank
+  // Body frame (w, a: absolute angular velocities and accelerations): tau_body = T⁻ᵀ tau = M a + b_body,
+  // M = T⁻ᵀ D T⁻¹; then tau = Tᵀ tau_body.
+  const S t0 = S(16.577125696)*c1 - S(1.5764297812000003)*c1p2;
+  const S t1 = w1*w1;
+  const S t2 = S(16.577125696)*s1;
+  const S t3 = S(1.5764297812000003)*s1p2;
+  const S t4 = S(0.35782716600000003)*a3;
+  const S t5 = S(12.662440639800002)*c0;
+  const S t6 = w3*w3;
+  const S t7 = S(0.35782716600000003)*s1p2p4;
+  const S t8 = w2*w2;
+  const S t9 = S(12.662440639800002)*s0;
+  const S tau_body0 = S(11.8498755122)*a0 - S(282.12251346000005)*s0p3 + a1*t0 + t1*(-t2 + t3) - t4*c1p2p4 + t5*a2 + t7*t6 + t9*t8;
+  const S t10 = S(17.287798304)*c0p1 - S(1.6440123938000002)*c0p1p2;
+  const S t11 = S(17.287798304)*s0p1;
+  const S t12 = S(1.6440123938000002)*s0p1p2;
+  const S t13 = w0*w0;
+  const S t14 = S(0.35782716600000003)*s4;
+  const S tau_body1 = S(45.58432252419999)*a1 - S(385.17670079999994)*s0p1p3 + S(36.62902926)*s0p1p2p3 + a0*t0 + a2*t10 + t8*(t11 - t12) + t13*(t2 - t3) + t4*c4 - t14*t6;
+  const S t15 = S(0.37316745900000003)*c0p1p2p4;
+  const S t16 = S(0.37316745900000003)*s0p1p2p4;
+  const S tau_body2 = S(14.411342503400002)*a2 - S(324.10236798000005)*s3 + a1*t10 + t1*(-t11 + t12) + t5*a0 - t15*a3 + t16*t6 - t9*t13;
+  const S t17 = S(0.35782716600000003)*c1p2p4;
+  const S t18 = S(0.35782716600000003)*c4;
+  const S tau_body3 = S(0.237897055)*a3 + S(8.314269300000001)*s0p1p2p3p4 - t17*a0 - t7*t13 + t18*a1 + t14*t1 - t15*a2 - t16*t8;
+  tau[3] = tau_body3;
+  tau[1] = tau_body1 + tau[3];
+  tau[0] = tau_body0 + tau[1];
+  tau[2] = tau_body2 + tau[0];
 }
 
 template <typename S>
@@ -492,66 +448,67 @@ void forward_dynamics(const S* q, const S* qd, const S* u, const S* p, S* qdd) {
   const S c0p1p2p3 = c0p1p2*c3 - s0p1p2*s3;
   const S s0p1p2p3 = s0p1p2*c3 + c0p1p2*s3;
   const S s0p1p2p3p4 = s0p1p2p3*c4 + c0p1p2p3*s4;
-  S D[16];
-  const S t0 = S(0.7156543320000001)*c4;
-  const S t1 = S(33.154251392)*c1;
-  const S t2 = -S(3.1528595624000006)*c1p2;
-  const S t3 = -S(0.7156543320000001)*c1p2p4;
-  D[0] = S(57.672095091399996) + t0 + t1 + t2 + t3;
-  const S t4 = S(16.577125696)*c1;
-  const S t5 = -S(1.5764297812000003)*c1p2;
-  const S t6 = -S(0.35782716600000003)*c1p2p4;
-  D[4] = S(45.82221957919999) + t0 + t4 + t5 + t6;
-  D[5] = S(45.82221957919999) + t0;
-  const S t7 = S(17.287798304)*c0p1;
-  const S t8 = -S(1.6440123938000002)*c0p1p2;
-  const S t9 = -S(0.37316745900000003)*c0p1p2p4;
-  D[8] = S(57.672095091399996) + t0 + t1 + t2 + t3 + S(12.662440639800002)*c0 + t7 + t8 + t9;
-  D[9] = S(45.82221957919999) + t0 + t4 + t5 + t6 + t7 + t8 + t9;
-  D[10] = S(72.08343759479999) + t0 + t1 + t2 + t3 + S(25.324881279600003)*c0 + S(34.575596608)*c0p1 - S(3.2880247876000004)*c0p1p2 - S(0.7463349180000001)*c0p1p2p4;
-  const S t10 = S(0.35782716600000003)*c4;
-  D[12] = S(0.237897055) + t10 + t6;
-  D[13] = S(0.237897055) + t10;
-  D[14] = S(0.237897055) + t10 + t6 + t9;
-  D[15] = S(0.237897055);
-  const S t11 = -S(282.12251346000005)*s0p3;
-  const S t12 = -S(385.17670079999994)*s0p1p3;
-  const S t13 = S(36.62902926)*s0p1p2p3;
-  const S t14 = S(8.314269300000001)*s0p1p2p3p4;
-  const S t15 = qd[3]*qd[3];
-  const S t16 = -S(0.35782716600000003)*s4;
-  const S t17 = S(0.35782716600000003)*s1p2p4;
-  const S t18 = -S(0.7156543320000001)*s4;
-  const S t19 = S(0.7156543320000001)*s1p2p4;
-  const S t20 = t18 + t19;
-  const S t21 = -S(33.154251392)*s1;
-  const S t22 = S(3.1528595624000006)*s1p2;
-  const S t23 = t21 + t22 + t19;
-  const S t24 = qd[1]*qd[1];
-  const S t25 = -S(16.577125696)*s1;
-  const S t26 = S(1.5764297812000003)*s1p2;
-  const S t27 = qd[2]*qd[2];
-  const S t28 = S(17.287798304)*s0p1;
-  const S t29 = -S(1.6440123938000002)*s0p1p2;
-  const S t30 = -S(0.37316745900000003)*s0p1p2p4;
-  qdd[0] = -(t11 + t12 + t13 + t14 + t15*(t16 + t17) + qd[3]*qd[2]*t20 + qd[3]*qd[1]*t20 + qd[3]*qd[0]*t20 + qd[2]*qd[1]*t23 + t24*(t25 + t26 + t17) + qd[1]*qd[0]*t23 + t27*(S(12.662440639800002)*s0 + t28 + t29 + t30)) + u[0];
-  const S t31 = S(16.577125696)*s1;
-  const S t32 = -S(1.5764297812000003)*s1p2;
-  const S t33 = -S(0.35782716600000003)*s1p2p4;
-  const S t34 = qd[0]*qd[0];
-  qdd[1] = -(t12 + t13 + t14 + t27*(t31 + t32 + t33 + t28 + t29 + t30) + qd[2]*qd[0]*(S(33.154251392)*s1 - S(3.1528595624000006)*s1p2 - S(0.7156543320000001)*s1p2p4) + t34*(t31 + t32 + t33) - S(0.35782716600000003)*t15*s4 - S(0.7156543320000001)*qd[3]*s4*qd[2] - S(0.7156543320000001)*qd[3]*s4*qd[1] - S(0.7156543320000001)*qd[3]*s4*qd[0]) + u[1];
-  const S t35 = S(0.37316745900000003)*s0p1p2p4;
-  const S t36 = S(0.7463349180000001)*s0p1p2p4;
-  const S t37 = t18 + t19 + t36;
-  const S t38 = -S(34.575596608)*s0p1;
-  const S t39 = S(3.2880247876000004)*s0p1p2;
-  const S t40 = t21 + t22 + t19 + t38 + t39 + t36;
-  const S t41 = -S(17.287798304)*s0p1;
-  const S t42 = S(1.6440123938000002)*s0p1p2;
-  qdd[2] = -(t11 + t12 + t13 + t14 - S(324.10236798000005)*s3 + t15*(t16 + t17 + t35) + qd[3]*qd[2]*t37 + qd[3]*qd[1]*t37 + qd[3]*qd[0]*t37 + qd[2]*qd[1]*t40 + t24*(t25 + t26 + t17 + t41 + t42 + t35) + qd[1]*qd[0]*t40 + qd[2]*qd[0]*(-S(25.324881279600003)*s0 + t38 + t39 + t36) + t34*(-S(12.662440639800002)*s0 + t41 + t42 + t35)) + u[2];
-  qdd[3] = -(t14 + s4*(S(0.7156543320000001)*qd[2]*qd[1] + S(0.35782716600000003)*t24 + S(0.7156543320000001)*qd[1]*qd[0] + S(0.35782716600000003)*t27 + S(0.7156543320000001)*qd[2]*qd[0] + S(0.35782716600000003)*t34) + s1p2p4*(-S(0.35782716600000003)*t27 - S(0.7156543320000001)*qd[2]*qd[0] - S(0.35782716600000003)*t34) - S(0.37316745900000003)*t27*s0p1p2p4) + u[3];
-  ldlt_factor<4>(D);
-  ldlt_solve<4>(D, qdd);
+  const S w2 = qd[2];  // left_shank
+  const S w0 = w2 + qd[0];  // left_thigh
+  const S w1 = w0 + qd[1];  // torso, right_thigh
+  const S w3 = w1 + qd[3];  // right_shank
+  // Body frame (w: absolute angular velocities): M = T⁻ᵀ D T⁻¹ (lower triangle), f = T⁻ᵀ (B u − b),
+  // M a = f for the absolute angular accelerations a, q̈ = T⁻¹ a.
+  const S M00 = S(11.8498755122);
+  const S M10 = S(16.577125696)*c1 - S(1.5764297812000003)*c1p2;
+  const S M11 = S(45.58432252419999);
+  const S M20 = S(12.662440639800002)*c0;
+  const S M21 = S(17.287798304)*c0p1 - S(1.6440123938000002)*c0p1p2;
+  const S M22 = S(14.411342503400002);
+  const S M30 = -S(0.35782716600000003)*c1p2p4;
+  const S M31 = S(0.35782716600000003)*c4;
+  const S M32 = -S(0.37316745900000003)*c0p1p2p4;
+  const S M33 = S(0.237897055);
+  const S t0 = w1*w1;
+  const S t1 = S(16.577125696)*s1;
+  const S t2 = S(1.5764297812000003)*s1p2;
+  const S t3 = w3*w3;
+  const S t4 = S(0.35782716600000003)*s1p2p4;
+  const S t5 = w2*w2;
+  const S t6 = S(12.662440639800002)*s0;
+  const S f0 = S(282.12251346000005)*s0p3 + t0*(t1 - t2) - t4*t3 - t6*t5 + u[0] - u[1];
+  const S t7 = S(17.287798304)*s0p1;
+  const S t8 = S(1.6440123938000002)*s0p1p2;
+  const S t9 = w0*w0;
+  const S t10 = S(0.35782716600000003)*s4;
+  const S f1 = u[1] - u[3] + S(385.17670079999994)*s0p1p3 - S(36.62902926)*s0p1p2p3 + t5*(-t7 + t8) + t9*(-t1 + t2) + t10*t3;
+  const S t11 = S(0.37316745900000003)*s0p1p2p4;
+  const S f2 = -u[0] + u[2] + S(324.10236798000005)*s3 + t0*(t7 - t8) - t11*t3 + t6*t9;
+  const S f3 = u[3] - S(8.314269300000001)*s0p1p2p3p4 + t4*t9 - t10*t0 + t11*t5;
+  // P M Pᵀ = L diag(d) Lᵀ, straight-line; pivot order 0, 1, 2, 3.
+  const S d0 = M00;
+  const S inv_d0 = S(1)/d0;
+  const S L10 = M10*inv_d0;
+  const S L20 = M20*inv_d0;
+  const S L30 = M30*inv_d0;
+  const S d1 = M11 - L10*M10;
+  const S inv_d1 = S(1)/d1;
+  const S Ld21 = M21 - L20*M10;
+  const S L21 = Ld21*inv_d1;
+  const S Ld31 = M31 - L30*M10;
+  const S L31 = Ld31*inv_d1;
+  const S d2 = M22 - L20*M20 - L21*Ld21;
+  const S inv_d2 = S(1)/d2;
+  const S Ld32 = M32 - L30*M20 - L31*Ld21;
+  const S L32 = Ld32*inv_d2;
+  const S d3 = M33 - L30*M30 - L31*Ld31 - L32*Ld32;
+  const S inv_d3 = S(1)/d3;
+  const S y1 = f1 - L10*f0;
+  const S y2 = f2 - L20*f0 - L21*y1;
+  const S y3 = f3 - L30*f0 - L31*y1 - L32*y2;
+  const S a3 = y3*inv_d3;
+  const S a2 = y2*inv_d2 - L32*a3;
+  const S a1 = y1*inv_d1 - L21*a2 - L31*a3;
+  const S a0 = f0*inv_d0 - L10*a1 - L20*a2 - L30*a3;
+  qdd[0] = a0 - a2;
+  qdd[1] = a1 - a0;
+  qdd[2] = a2;
+  qdd[3] = a3 - a1;
 }
 
 template <typename S>
@@ -586,175 +543,160 @@ void dynamics_jacobian(const S* q, const S* qd, const S* u, const S* p, S* A, S*
   const S s0p1p2p3 = s0p1p2*c3 + c0p1p2*s3;
   const S c0p1p2p3p4 = c0p1p2p3*c4 - s0p1p2p3*s4;
   const S s0p1p2p3p4 = s0p1p2p3*c4 + c0p1p2p3*s4;
-  S D[16];
-  S qdd[4];
-  const S t0 = S(0.7156543320000001)*c4;
-  const S t1 = S(33.154251392)*c1;
-  const S t2 = -S(3.1528595624000006)*c1p2;
-  const S t3 = -S(0.7156543320000001)*c1p2p4;
-  D[0] = S(57.672095091399996) + t0 + t1 + t2 + t3;
-  const S t4 = S(16.577125696)*c1;
-  const S t5 = -S(1.5764297812000003)*c1p2;
-  const S t6 = -S(0.35782716600000003)*c1p2p4;
-  D[4] = S(45.82221957919999) + t0 + t4 + t5 + t6;
-  D[5] = S(45.82221957919999) + t0;
-  const S t7 = S(17.287798304)*c0p1;
-  const S t8 = -S(1.6440123938000002)*c0p1p2;
-  const S t9 = -S(0.37316745900000003)*c0p1p2p4;
-  D[8] = S(57.672095091399996) + t0 + t1 + t2 + t3 + S(12.662440639800002)*c0 + t7 + t8 + t9;
-  D[9] = S(45.82221957919999) + t0 + t4 + t5 + t6 + t7 + t8 + t9;
-  D[10] = S(72.08343759479999) + t0 + t1 + t2 + t3 + S(25.324881279600003)*c0 + S(34.575596608)*c0p1 - S(3.2880247876000004)*c0p1p2 - S(0.7463349180000001)*c0p1p2p4;
-  const S t10 = S(0.35782716600000003)*c4;
-  D[12] = S(0.237897055) + t10 + t6;
-  D[13] = S(0.237897055) + t10;
-  D[14] = S(0.237897055) + t10 + t6 + t9;
-  D[15] = S(0.237897055);
-  const S t11 = -S(282.12251346000005)*s0p3;
-  const S t12 = -S(385.17670079999994)*s0p1p3;
-  const S t13 = S(36.62902926)*s0p1p2p3;
-  const S t14 = S(8.314269300000001)*s0p1p2p3p4;
-  const S t15 = qd[3]*qd[3];
-  const S t16 = -S(0.35782716600000003)*s4;
-  const S t17 = S(0.35782716600000003)*s1p2p4;
-  const S t18 = -S(0.7156543320000001)*s4;
-  const S t19 = S(0.7156543320000001)*s1p2p4;
-  const S t20 = t18 + t19;
-  const S t21 = -S(33.154251392)*s1;
-  const S t22 = S(3.1528595624000006)*s1p2;
-  const S t23 = t21 + t22 + t19;
-  const S t24 = qd[1]*qd[1];
-  const S t25 = -S(16.577125696)*s1;
-  const S t26 = S(1.5764297812000003)*s1p2;
-  const S t27 = qd[2]*qd[2];
-  const S t28 = S(17.287798304)*s0p1;
-  const S t29 = -S(1.6440123938000002)*s0p1p2;
-  const S t30 = -S(0.37316745900000003)*s0p1p2p4;
-  qdd[0] = -(t11 + t12 + t13 + t14 + t15*(t16 + t17) + qd[3]*qd[2]*t20 + qd[3]*qd[1]*t20 + qd[3]*qd[0]*t20 + qd[2]*qd[1]*t23 + t24*(t25 + t26 + t17) + qd[1]*qd[0]*t23 + t27*(S(12.662440639800002)*s0 + t28 + t29 + t30)) + u[0];
-  const S t31 = S(16.577125696)*s1;
-  const S t32 = -S(1.5764297812000003)*s1p2;
-  const S t33 = -S(0.35782716600000003)*s1p2p4;
-  const S t34 = qd[0]*qd[0];
-  qdd[1] = -(t12 + t13 + t14 + t27*(t31 + t32 + t33 + t28 + t29 + t30) + qd[2]*qd[0]*(S(33.154251392)*s1 - S(3.1528595624000006)*s1p2 - S(0.7156543320000001)*s1p2p4) + t34*(t31 + t32 + t33) - S(0.35782716600000003)*t15*s4 - S(0.7156543320000001)*qd[3]*s4*qd[2] - S(0.7156543320000001)*qd[3]*s4*qd[1] - S(0.7156543320000001)*qd[3]*s4*qd[0]) + u[1];
-  const S t35 = S(0.37316745900000003)*s0p1p2p4;
-  const S t36 = S(0.7463349180000001)*s0p1p2p4;
-  const S t37 = t18 + t19 + t36;
-  const S t38 = -S(34.575596608)*s0p1;
-  const S t39 = S(3.2880247876000004)*s0p1p2;
-  const S t40 = t21 + t22 + t19 + t38 + t39 + t36;
-  const S t41 = -S(17.287798304)*s0p1;
-  const S t42 = S(1.6440123938000002)*s0p1p2;
-  qdd[2] = -(t11 + t12 + t13 + t14 - S(324.10236798000005)*s3 + t15*(t16 + t17 + t35) + qd[3]*qd[2]*t37 + qd[3]*qd[1]*t37 + qd[3]*qd[0]*t37 + qd[2]*qd[1]*t40 + t24*(t25 + t26 + t17 + t41 + t42 + t35) + qd[1]*qd[0]*t40 + qd[2]*qd[0]*(-S(25.324881279600003)*s0 + t38 + t39 + t36) + t34*(-S(12.662440639800002)*s0 + t41 + t42 + t35)) + u[2];
-  qdd[3] = -(t14 + s4*(S(0.7156543320000001)*qd[2]*qd[1] + S(0.35782716600000003)*t24 + S(0.7156543320000001)*qd[1]*qd[0] + S(0.35782716600000003)*t27 + S(0.7156543320000001)*qd[2]*qd[0] + S(0.35782716600000003)*t34) + s1p2p4*(-S(0.35782716600000003)*t27 - S(0.7156543320000001)*qd[2]*qd[0] - S(0.35782716600000003)*t34) - S(0.37316745900000003)*t27*s0p1p2p4) + u[3];
-  ldlt_factor<4>(D);
-  ldlt_solve<4>(D, qdd);
-  S J[48];  // columns of ∂q̈/∂q, ∂q̈/∂q̇, ∂q̈/∂u
-  const S t43 = -S(282.12251346000005)*c0p3;
-  const S t44 = -S(385.17670079999994)*c0p1p3;
-  const S t45 = S(36.62902926)*c0p1p2p3;
-  const S t46 = S(8.314269300000001)*c0p1p2p3p4;
-  J[0] = -(t43 + t44 + t45 + t46 + t27*(S(12.662440639800002)*c0 + t7 + t8 + t9) + (-S(12.662440639800002)*s0 + t41 + t42 + t35)*qdd[2]);
-  const S t47 = t27*(t7 + t8 + t9);
-  J[1] = -(t44 + t45 + t46 + t47 + qdd[2]*(t41 + t42 + t35));
-  const S t48 = c0p1p2p4*(S(0.37316745900000003)*t15 + S(0.7463349180000001)*qd[3]*qd[2] + S(0.7463349180000001)*qd[3]*qd[1] + S(0.7463349180000001)*qd[3]*qd[0] + S(0.7463349180000001)*qd[2]*qd[1] + S(0.37316745900000003)*t24 + S(0.7463349180000001)*qd[1]*qd[0] + S(0.7463349180000001)*qd[2]*qd[0] + S(0.37316745900000003)*t34);
-  const S t49 = s0p1p2p4*(S(0.7463349180000001)*qdd[2] + S(0.37316745900000003)*qdd[0] + S(0.37316745900000003)*qdd[1] + S(0.37316745900000003)*qdd[3]);
-  J[2] = -(t43 + t44 + t45 + t46 + c0*(-S(25.324881279600003)*qd[2]*qd[0] - S(12.662440639800002)*t34) + c0p1*(-S(34.575596608)*qd[2]*qd[1] - S(17.287798304)*t24 - S(34.575596608)*qd[1]*qd[0] - S(34.575596608)*qd[2]*qd[0] - S(17.287798304)*t34) + c0p1p2*(S(3.2880247876000004)*qd[2]*qd[1] + S(1.6440123938000002)*t24 + S(3.2880247876000004)*qd[1]*qd[0] + S(3.2880247876000004)*qd[2]*qd[0] + S(1.6440123938000002)*t34) + t48 + s0*(-S(25.324881279600003)*qdd[2] - S(12.662440639800002)*qdd[0]) + s0p1*(-S(34.575596608)*qdd[2] - S(17.287798304)*qdd[0] - S(17.287798304)*qdd[1]) + s0p1p2*(S(3.2880247876000004)*qdd[2] + S(1.6440123938000002)*qdd[0] + S(1.6440123938000002)*qdd[1]) + t49);
-  const S t50 = -S(0.37316745900000003)*c0p1p2p4*t27;
-  const S t51 = S(0.37316745900000003)*s0p1p2p4*qdd[2];
-  J[3] = -(t46 + t50 + t51);
-  const S t52 = -S(33.154251392)*c1;
-  const S t53 = S(3.1528595624000006)*c1p2;
-  const S t54 = S(0.7156543320000001)*c1p2p4;
-  const S t55 = t52 + t53 + t54;
-  const S t56 = -S(16.577125696)*c1;
-  const S t57 = S(1.5764297812000003)*c1p2;
-  const S t58 = S(0.35782716600000003)*c1p2p4;
-  const S t59 = t21 + t22 + t19 + t41 + t42 + t35;
-  const S t60 = t25 + t26 + t17;
-  J[4] = -(t44 + t45 + t46 + t47 + qd[2]*qd[1]*t55 + t24*(t56 + t57 + t58) + qd[1]*qd[0]*t55 + qdd[2]*t59 + t23*qdd[0] + t60*qdd[1] + S(0.35782716600000003)*c1p2p4*t15 + S(0.7156543320000001)*c1p2p4*qd[3]*qd[2] + S(0.7156543320000001)*c1p2p4*qd[3]*qd[1] + S(0.7156543320000001)*c1p2p4*qd[3]*qd[0] + S(0.35782716600000003)*s1p2p4*qdd[3]);
-  const S t61 = t25 + t26 + t17 + t41 + t42 + t35;
-  J[5] = -(t44 + t45 + t46 + t27*(t4 + t5 + t6 + t7 + t8 + t9) + qd[2]*qd[0]*(t1 + t2 + t3) + t34*(t4 + t5 + t6) + t61*qdd[2] + t60*qdd[0]);
-  const S t62 = S(0.37316745900000003)*c0p1p2p4;
-  const S t63 = S(0.7463349180000001)*c0p1p2p4;
-  const S t64 = t54 + t63;
-  const S t65 = -S(34.575596608)*c0p1;
-  const S t66 = S(3.2880247876000004)*c0p1p2;
-  const S t67 = t52 + t53 + t54 + t65 + t66 + t63;
-  const S t68 = -S(17.287798304)*c0p1;
-  const S t69 = S(1.6440123938000002)*c0p1p2;
-  J[6] = -(t44 + t45 + t46 + t15*(t58 + t62) + qd[3]*qd[2]*t64 + qd[3]*qd[1]*t64 + qd[3]*qd[0]*t64 + qd[2]*qd[1]*t67 + t24*(t56 + t57 + t58 + t68 + t69 + t62) + qd[1]*qd[0]*t67 + qd[2]*qd[0]*(t65 + t66 + t63) + t34*(t68 + t69 + t62) + t40*qdd[2] + qdd[0]*t59 + t61*qdd[1] + qdd[3]*(t17 + t35));
-  const S t70 = c1p2p4*(-S(0.35782716600000003)*t27 - S(0.7156543320000001)*qd[2]*qd[0] - S(0.35782716600000003)*t34);
-  const S t71 = s1p2p4*(S(0.35782716600000003)*qdd[2] + S(0.35782716600000003)*qdd[0]);
-  J[7] = -(t46 + t50 + t51 + t70 + t71);
-  J[8] = -(t43 + t44 + t45 + t46);
-  J[9] = -(t44 + t45 + t46);
-  J[10] = -(t43 + t44 + t45 + t46 - S(324.10236798000005)*c3);
-  J[11] = -S(8.314269300000001)*c0p1p2p3p4;
-  const S t72 = c4*(-S(0.35782716600000003)*t15 - S(0.7156543320000001)*qd[3]*qd[2] - S(0.7156543320000001)*qd[3]*qd[1] - S(0.7156543320000001)*qd[3]*qd[0]);
-  const S t73 = S(0.7156543320000001)*qd[2]*qd[1];
-  const S t74 = S(0.35782716600000003)*t24;
-  const S t75 = S(0.7156543320000001)*qd[1]*qd[0];
-  const S t76 = c1p2p4*(S(0.35782716600000003)*t15 + S(0.7156543320000001)*qd[3]*qd[2] + S(0.7156543320000001)*qd[3]*qd[1] + S(0.7156543320000001)*qd[3]*qd[0] + t73 + t74 + t75);
-  const S t77 = s4*(-S(0.7156543320000001)*qdd[2] - S(0.7156543320000001)*qdd[0] - S(0.7156543320000001)*qdd[1] - S(0.35782716600000003)*qdd[3]);
-  const S t78 = s1p2p4*(S(0.7156543320000001)*qdd[2] + S(0.7156543320000001)*qdd[0] + S(0.35782716600000003)*qdd[1] + S(0.35782716600000003)*qdd[3]);
-  J[12] = -(t46 + t50 + t51 + t72 + t76 + t77 + t78);
-  J[13] = -(t46 + t50 + t51 + t70 + t71 + t72 + t77);
-  J[14] = -(t46 + t48 + t49 + t72 + t76 + t77 + t78);
-  J[15] = -(t46 + t50 + t51 + t70 + t71 + c4*(t73 + t74 + t75 + S(0.35782716600000003)*t27 + S(0.7156543320000001)*qd[2]*qd[0] + S(0.35782716600000003)*t34) + s4*(-S(0.35782716600000003)*qdd[2] - S(0.35782716600000003)*qdd[0] - S(0.35782716600000003)*qdd[1]));
-  const S t79 = qd[3]*t20;
-  const S t80 = qd[1]*t23;
-  J[16] = -(t79 + t80);
-  const S t81 = S(33.154251392)*s1;
-  const S t82 = -S(3.1528595624000006)*s1p2;
-  const S t83 = -S(0.7156543320000001)*s1p2p4;
-  const S t84 = t81 + t82 + t83;
-  const S t85 = qd[0]*t84;
-  const S t86 = -S(0.7156543320000001)*qd[3]*s4;
-  J[17] = -(qd[2]*t84 + t85 + t86);
-  const S t87 = qd[3]*t37;
-  const S t88 = -S(25.324881279600003)*s0 + t38 + t39 + t36;
-  const S t89 = qd[1]*t40;
-  const S t90 = qd[0]*t88;
-  J[18] = -(t87 + qd[2]*t88 + t89 + t90);
-  const S t91 = S(0.7156543320000001)*qd[2];
-  const S t92 = S(0.7156543320000001)*qd[1];
-  const S t93 = S(0.7156543320000001)*qd[0];
-  const S t94 = t91 + t92 + t93;
-  const S t95 = s4*t94;
-  const S t96 = -S(0.7156543320000001)*qd[2];
-  const S t97 = -S(0.7156543320000001)*qd[0];
-  const S t98 = s1p2p4*(t96 + t97);
-  J[19] = -(t95 + t98);
-  const S t99 = s1p2p4*(S(0.7156543320000001)*qd[3] + t91 + t92 + t93);
-  J[20] = -(t86 + s1*(-S(33.154251392)*qd[2] - S(33.154251392)*qd[1] - S(33.154251392)*qd[0]) + s1p2*(S(3.1528595624000006)*qd[2] + S(3.1528595624000006)*qd[1] + S(3.1528595624000006)*qd[0]) + t99);
-  J[21] = S(0.7156543320000001)*qd[3]*s4;
-  J[22] = -(t87 + t89 + qd[2]*t40 + qd[0]*t40);
-  J[23] = -s4*t94;
-  const S t100 = S(34.575596608)*s0p1;
-  const S t101 = -S(3.2880247876000004)*s0p1p2;
-  const S t102 = -S(0.7463349180000001)*s0p1p2p4;
-  J[24] = -(t79 + t80 + qd[2]*(S(25.324881279600003)*s0 + t100 + t101 + t102));
-  J[25] = -(t85 + t86 + qd[2]*(t81 + t82 + t83 + t100 + t101 + t102));
-  J[26] = -(t87 + t89 + t90);
-  J[27] = -(t95 + t98 - S(0.7463349180000001)*qd[2]*s0p1p2p4);
-  const S t103 = -S(0.7156543320000001)*qd[3] + t96 - S(0.7156543320000001)*qd[1] + t97;
-  const S t104 = s4*t103;
-  J[28] = -(t99 + t104);
-  J[29] = -s4*t103;
-  J[30] = -(t99 + t104 + s0p1p2p4*(S(0.7463349180000001)*qd[3] + S(0.7463349180000001)*qd[2] + S(0.7463349180000001)*qd[1] + S(0.7463349180000001)*qd[0]));
+  const S w2 = qd[2];  // left_shank
+  const S w0 = w2 + qd[0];  // left_thigh
+  const S w1 = w0 + qd[1];  // torso, right_thigh
+  const S w3 = w1 + qd[3];  // right_shank
+  // Body frame (w: absolute angular velocities): M = T⁻ᵀ D T⁻¹ (lower triangle), f = T⁻ᵀ (B u − b),
+  // M a = f for the absolute angular accelerations a, q̈ = T⁻¹ a.
+  const S M00 = S(11.8498755122);
+  const S M10 = S(16.577125696)*c1 - S(1.5764297812000003)*c1p2;
+  const S M11 = S(45.58432252419999);
+  const S M20 = S(12.662440639800002)*c0;
+  const S M21 = S(17.287798304)*c0p1 - S(1.6440123938000002)*c0p1p2;
+  const S M22 = S(14.411342503400002);
+  const S M30 = -S(0.35782716600000003)*c1p2p4;
+  const S M31 = S(0.35782716600000003)*c4;
+  const S M32 = -S(0.37316745900000003)*c0p1p2p4;
+  const S M33 = S(0.237897055);
+  const S t0 = w1*w1;
+  const S t1 = S(16.577125696)*s1;
+  const S t2 = S(1.5764297812000003)*s1p2;
+  const S t3 = w3*w3;
+  const S t4 = S(0.35782716600000003)*s1p2p4;
+  const S t5 = w2*w2;
+  const S t6 = S(12.662440639800002)*s0;
+  const S f0 = S(282.12251346000005)*s0p3 + t0*(t1 - t2) - t4*t3 - t6*t5 + u[0] - u[1];
+  const S t7 = S(17.287798304)*s0p1;
+  const S t8 = S(1.6440123938000002)*s0p1p2;
+  const S t9 = w0*w0;
+  const S t10 = S(0.35782716600000003)*s4;
+  const S f1 = u[1] - u[3] + S(385.17670079999994)*s0p1p3 - S(36.62902926)*s0p1p2p3 + t5*(-t7 + t8) + t9*(-t1 + t2) + t10*t3;
+  const S t11 = S(0.37316745900000003)*s0p1p2p4;
+  const S f2 = -u[0] + u[2] + S(324.10236798000005)*s3 + t0*(t7 - t8) - t11*t3 + t6*t9;
+  const S f3 = u[3] - S(8.314269300000001)*s0p1p2p3p4 + t4*t9 - t10*t0 + t11*t5;
+  // P M Pᵀ = L diag(d) Lᵀ, straight-line; pivot order 0, 1, 2, 3.
+  const S d0 = M00;
+  const S inv_d0 = S(1)/d0;
+  const S L10 = M10*inv_d0;
+  const S L20 = M20*inv_d0;
+  const S L30 = M30*inv_d0;
+  const S d1 = M11 - L10*M10;
+  const S inv_d1 = S(1)/d1;
+  const S Ld21 = M21 - L20*M10;
+  const S L21 = Ld21*inv_d1;
+  const S Ld31 = M31 - L30*M10;
+  const S L31 = Ld31*inv_d1;
+  const S d2 = M22 - L20*M20 - L21*Ld21;
+  const S inv_d2 = S(1)/d2;
+  const S Ld32 = M32 - L30*M20 - L31*Ld21;
+  const S L32 = Ld32*inv_d2;
+  const S d3 = M33 - L30*M30 - L31*Ld31 - L32*Ld32;
+  const S inv_d3 = S(1)/d3;
+  const S y1 = f1 - L10*f0;
+  const S y2 = f2 - L20*f0 - L21*y1;
+  const S y3 = f3 - L30*f0 - L31*y1 - L32*y2;
+  const S a3 = y3*inv_d3;
+  const S a2 = y2*inv_d2 - L32*a3;
+  const S a1 = y1*inv_d1 - L21*a2 - L31*a3;
+  const S a0 = f0*inv_d0 - L10*a1 - L20*a2 - L30*a3;
+  S J[48];  // columns: ∂a/∂φ_h, ∂a/∂ω_h, ∂a/∂u_k (right-hand sides, then solved in place)
+  const S t12 = S(16.577125696)*c1;
+  const S t13 = S(1.5764297812000003)*c1p2;
+  const S t14 = -t12 + t13;
+  const S t15 = -t1 + t2;
+  const S t16 = S(0.35782716600000003)*c1p2p4;
+  const S t17 = S(12.662440639800002)*c0;
+  J[0] = S(282.12251346000005)*c0p3 + t0*t14 + t15*a1 + t16*t3 - t17*t5 + t4*a3 + t6*a2;
+  const S t18 = t12 - t13;
+  J[1] = t18*t9 + t15*a0;
+  J[2] = t17*t9 + t6*a0;
+  J[3] = -t16*t9 + t4*a0;
+  const S t19 = t1 - t2;
+  J[4] = t18*t0 + t19*a1;
+  const S t20 = S(17.287798304)*c0p1;
+  const S t21 = S(1.6440123938000002)*c0p1p2;
+  const S t22 = -t20 + t21;
+  const S t23 = t7 - t8;
+  const S t24 = S(0.35782716600000003)*c4;
+  J[5] = S(385.17670079999994)*c0p1p3 - S(36.62902926)*c0p1p2p3 + t5*t22 + t9*t14 + t23*a2 + t19*a0 - t24*t3 - t10*a3;
+  const S t25 = t20 - t21;
+  J[6] = t25*t0 + t23*a1;
+  J[7] = t24*t0 - t10*a1;
+  J[8] = t17*t5 - t6*a2;
+  const S t26 = -t7 + t8;
+  J[9] = t25*t5 + t26*a2;
+  const S t27 = S(0.37316745900000003)*c0p1p2p4;
+  J[10] = -t17*t9 - t6*a0 + S(324.10236798000005)*c3 + t0*t22 + t26*a1 + t27*t3 + t11*a3;
+  J[11] = -t27*t5 + t11*a2;
+  J[12] = -t16*t3 - t4*a3;
+  J[13] = t24*t3 + t10*a3;
+  J[14] = -t27*t3 - t11*a3;
+  J[15] = t16*t9 - t4*a0 - t24*t0 + t10*a1 + t27*t5 - t11*a2 - S(8.314269300000001)*c0p1p2p3p4;
+  J[16] = S(0.0);
+  const S t28 = S(33.154251392)*s1;
+  const S t29 = S(3.1528595624000006)*s1p2;
+  J[17] = w0*(-t28 + t29);
+  const S t30 = S(25.324881279600003)*s0;
+  J[18] = t30*w0;
+  const S t31 = S(0.7156543320000001)*s1p2p4;
+  J[19] = t31*w0;
+  J[20] = w1*(t28 - t29);
+  J[21] = S(0.0);
+  const S t32 = S(34.575596608)*s0p1;
+  const S t33 = S(3.2880247876000004)*s0p1p2;
+  J[22] = w1*(t32 - t33);
+  const S t34 = S(0.7156543320000001)*s4;
+  J[23] = -t34*w1;
+  J[24] = -t30*w2;
+  J[25] = w2*(-t32 + t33);
+  J[26] = S(0.0);
+  const S t35 = S(0.7463349180000001)*s0p1p2p4;
+  J[27] = t35*w2;
+  const S t36 = S(0.7156543320000001)*w3;
+  J[28] = -t36*s1p2p4;
+  J[29] = t36*s4;
+  J[30] = -t35*w3;
   J[31] = S(0.0);
-  for (int k = 0; k < 16; ++k) J[32 + k] = S(0);
+  for (int i = 32; i < 48; ++i) J[i] = S(0);  // T⁻ᵀ B
   J[32] = S(1);
+  J[34] = S(-1);
   J[37] = S(1);
+  J[36] = S(-1);
   J[42] = S(1);
   J[47] = S(1);
-  for (int c = 0; c < 12; ++c) ldlt_solve<4>(D, J + 4 * c);
+  J[45] = S(-1);
+  for (int c = 0; c < 12; ++c) {  // M⁻¹ each column
+    S* x = J + 4 * c;
+    const S y1 = x[1] - L10*x[0];
+    const S y2 = x[2] - L20*x[0] - L21*y1;
+    const S y3 = x[3] - L30*x[0] - L31*y1 - L32*y2;
+    x[3] = y3*inv_d3;
+    x[2] = y2*inv_d2 - L32*x[3];
+    x[1] = y1*inv_d1 - L21*x[2] - L31*x[3];
+    x[0] = x[0]*inv_d0 - L10*x[1] - L20*x[2] - L30*x[3];
+  }
+  // ∂/∂q_k = Σ_h T_hk ∂/∂φ_h and ∂/∂q̇_k = Σ_h T_hk ∂/∂ω_h: add each body's columns into its inner body's.
+  for (int i = 0; i < 4; ++i) J[4 + i] += J[12 + i], J[20 + i] += J[28 + i];
+  for (int i = 0; i < 4; ++i) J[0 + i] += J[4 + i], J[16 + i] += J[20 + i];
+  for (int i = 0; i < 4; ++i) J[8 + i] += J[0 + i], J[24 + i] += J[16 + i];
   for (int i = 0; i < 64; ++i) A[i] = S(0);
   for (int i = 0; i < 4; ++i) A[i * 8 + 4 + i] = S(1);
-  for (int c = 0; c < 8; ++c)
-    for (int i = 0; i < 4; ++i) A[(4 + i) * 8 + c] = J[c * 4 + i];
+  for (int c = 0; c < 8; ++c) {  // ∂q̈/∂x = T⁻¹ ∂a/∂x
+    const S* x = J + 4 * c;
+    A[32 + c] = x[0] - x[2];
+    A[40 + c] = x[1] - x[0];
+    A[48 + c] = x[2];
+    A[56 + c] = x[3] - x[1];
+  }
   for (int i = 0; i < 16; ++i) B[i] = S(0);  // ∂q̇/∂u = 0
-  for (int c = 0; c < 4; ++c)
-    for (int i = 0; i < 4; ++i) B[(4 + i) * 4 + c] = J[(8 + c) * 4 + i];
+  for (int c = 0; c < 4; ++c) {  // ∂q̈/∂u = T⁻¹ ∂a/∂u
+    const S* x = J + 4 * (8 + c);
+    B[16 + c] = x[0] - x[2];
+    B[20 + c] = x[1] - x[0];
+    B[24 + c] = x[2];
+    B[28 + c] = x[3] - x[1];
+  }
 }
 
 template <typename S>
@@ -777,10 +719,12 @@ S kinetic_energy(const S* q, const S* qd, const S* p) {
   const S c0p1p2 = c0p1*c2 - s0p1*s2;
   const S s0p1p2 = s0p1*c2 + c0p1*s2;
   const S c0p1p2p4 = c0p1p2*c4 - s0p1p2*s4;
-  const S t0 = qd[2]*qd[2];
-  const S t1 = qd[1]*qd[1];
-  const S t2 = qd[0]*qd[0];
-  const S T = S(0.1189485275)*qd[3]*qd[3] + S(0.237897055)*qd[3]*qd[2] + S(36.041718797399994)*t0 + S(0.237897055)*qd[3]*qd[1] + S(45.82221957919999)*qd[2]*qd[1] + S(22.911109789599994)*t1 + S(0.237897055)*qd[3]*qd[0] + S(57.672095091399996)*qd[2]*qd[0] + S(45.82221957919999)*qd[1]*qd[0] + S(28.836047545699998)*t2 + c4*(S(0.35782716600000003)*qd[3]*qd[2] + S(0.35782716600000003)*t0 + S(0.35782716600000003)*qd[3]*qd[1] + S(0.7156543320000001)*qd[2]*qd[1] + S(0.35782716600000003)*t1 + S(0.35782716600000003)*qd[3]*qd[0] + S(0.7156543320000001)*qd[2]*qd[0] + S(0.7156543320000001)*qd[1]*qd[0] + S(0.35782716600000003)*t2) + c1*(S(16.577125696)*t0 + S(16.577125696)*qd[2]*qd[1] + S(33.154251392)*qd[2]*qd[0] + S(16.577125696)*qd[1]*qd[0] + S(16.577125696)*t2) + c1p2*(-S(1.5764297812000003)*t0 - S(1.5764297812000003)*qd[2]*qd[1] - S(3.1528595624000006)*qd[2]*qd[0] - S(1.5764297812000003)*qd[1]*qd[0] - S(1.5764297812000003)*t2) + c1p2p4*(-S(0.35782716600000003)*qd[3]*qd[2] - S(0.35782716600000003)*t0 - S(0.35782716600000003)*qd[2]*qd[1] - S(0.35782716600000003)*qd[3]*qd[0] - S(0.7156543320000001)*qd[2]*qd[0] - S(0.35782716600000003)*qd[1]*qd[0] - S(0.35782716600000003)*t2) + c0*(S(12.662440639800002)*t0 + S(12.662440639800002)*qd[2]*qd[0]) + c0p1*(S(17.287798304)*t0 + S(17.287798304)*qd[2]*qd[1] + S(17.287798304)*qd[2]*qd[0]) + c0p1p2*(-S(1.6440123938000002)*t0 - S(1.6440123938000002)*qd[2]*qd[1] - S(1.6440123938000002)*qd[2]*qd[0]) + c0p1p2p4*(-S(0.37316745900000003)*qd[3]*qd[2] - S(0.37316745900000003)*t0 - S(0.37316745900000003)*qd[2]*qd[1] - S(0.37316745900000003)*qd[2]*qd[0]);
+  const S w2 = qd[2];  // left_shank
+  const S w0 = w2 + qd[0];  // left_thigh
+  const S w1 = w0 + qd[1];  // torso, right_thigh
+  const S w3 = w1 + qd[3];  // right_shank
+  const S t0 = S(0.35782716600000003)*w3;
+  const S T = S(0.1189485275)*w3*w3 + S(7.205671251700001)*w2*w2 + S(22.792161262099995)*w1*w1 + S(5.9249377561)*w0*w0 + t0*w1*c4 + S(16.577125696)*w1*w0*c1 - S(1.5764297812000003)*w1*w0*c1p2 - t0*w0*c1p2p4 + S(12.662440639800002)*w2*w0*c0 + S(17.287798304)*w2*w1*c0p1 - S(1.6440123938000002)*w2*w1*c0p1p2 - S(0.37316745900000003)*w3*w2*c0p1p2p4;
   return T;
 }
 

@@ -14,14 +14,14 @@
 // Operation counts (add+mul+div+call) per function:
 //   mass_matrix: 101 (61 add, 32 mul, 0 div, 8 call)
 //   mass_matrix_partials: 107 (67 add, 32 mul, 0 div, 8 call)
-//   coriolis_matrix: 213 (117 add, 88 mul, 0 div, 8 call)
+//   coriolis_matrix: 197 (117 add, 72 mul, 0 div, 8 call)
 //   gravity: 54 (21 add, 23 mul, 0 div, 10 call)
-//   bias: 339 (138 add, 191 mul, 0 div, 10 call)
-//   inverse_dynamics: 489 (247 add, 232 mul, 0 div, 10 call)
-//   forward_dynamics: 573 (262 add, 296 mul, 5 div, 10 call)
-//   dynamics_jacobian: 1893 (956 add, 922 mul, 5 div, 10 call)
-//   reduced_model: 1285 (683 add, 591 mul, 1 div, 10 call)
-//   kinetic_energy: 221 (75 add, 138 mul, 0 div, 8 call)
+//   bias: 110 (40 add, 60 mul, 0 div, 10 call)
+//   inverse_dynamics: 168 (64 add, 94 mul, 0 div, 10 call)
+//   forward_dynamics: 210 (81 add, 114 mul, 5 div, 10 call)
+//   dynamics_jacobian: 997 (466 add, 516 mul, 5 div, 10 call)
+//   reduced_model: 1026 (594 add, 421 mul, 1 div, 10 call)
+//   kinetic_energy: 81 (24 add, 49 mul, 0 div, 8 call)
 //   potential_energy: 46 (13 add, 23 mul, 0 div, 10 call)
 //   joint_positions: 63 (25 add, 28 mul, 0 div, 10 call)
 //   link_endpoints: 75 (31 add, 34 mul, 0 div, 10 call)
@@ -68,11 +68,11 @@ void bias(const S* q, const S* qd, S* b);
 template <typename S>
 void inverse_dynamics(const S* q, const S* qd, const S* qdd, S* tau);
 
-/// q̈ = D(q)⁻¹ (B u − b(q, q̇)): forward dynamics, num_q, rad/s²; u has num_u motor torques (N·m) on input_coordinates. D is factored as LDLᵀ in place (D ≻ 0 for any q).
+/// q̈ = D(q)⁻¹ (B u − b(q, q̇)): forward dynamics, num_q, rad/s²; u has num_u motor torques (N·m) on input_coordinates. Solved in the body frame (absolute link angles): M = T⁻ᵀ D T⁻¹ ≻ 0 is factored as LDLᵀ.
 template <typename S>
 void forward_dynamics(const S* q, const S* qd, const S* u, S* qdd);
 
-/// A = ∂f/∂x (num_x×num_x) and B = ∂f/∂u (num_x×num_u), row-major, of x' = f(x, u) = [q̇; q̈] at x = [q; q̇]: ∂q̈/∂q_k = −D⁻¹(∂D/∂q_k q̈ + ∂b/∂q_k), ∂q̈/∂q̇ = −D⁻¹ ∂b/∂q̇, ∂q̈/∂u = D⁻¹ B_u.
+/// A = ∂f/∂x (num_x×num_x) and B = ∂f/∂u (num_x×num_u), row-major, of x' = f(x, u) = [q̇; q̈] at x = [q; q̇]. In the body frame (M a = f as in forward_dynamics, φ = T q, ω = T q̇): ∂a/∂φ_h = −M⁻¹(∂M/∂φ_h a + ∂b_body/∂φ_h), ∂a/∂ω_h = −M⁻¹ ∂b_body/∂ω_h, ∂a/∂u = M⁻¹ T⁻ᵀ B; ∂q̈/∂q = T⁻¹ (∂a/∂φ) T, ∂q̈/∂q̇ = T⁻¹ (∂a/∂ω) T, ∂q̈/∂u = T⁻¹ ∂a/∂u.
 template <typename S>
 void dynamics_jacobian(const S* q, const S* qd, const S* u, S* A, S* B);
 

@@ -15,13 +15,13 @@
 // Operation counts (add+mul+div+call) per function:
 //   mass_matrix: 94 (55 add, 31 mul, 0 div, 8 call)
 //   mass_matrix_partials: 91 (53 add, 30 mul, 0 div, 8 call)
-//   coriolis_matrix: 165 (83 add, 74 mul, 0 div, 8 call)
+//   coriolis_matrix: 154 (83 add, 63 mul, 0 div, 8 call)
 //   gravity: 54 (21 add, 23 mul, 0 div, 10 call)
-//   bias: 210 (105 add, 95 mul, 0 div, 10 call)
-//   inverse_dynamics: 309 (170 add, 129 mul, 0 div, 10 call)
-//   forward_dynamics: 368 (194 add, 160 mul, 4 div, 10 call)
-//   dynamics_jacobian: 1247 (647 add, 586 mul, 4 div, 10 call)
-//   kinetic_energy: 185 (63 add, 114 mul, 0 div, 8 call)
+//   bias: 101 (39 add, 52 mul, 0 div, 10 call)
+//   inverse_dynamics: 148 (60 add, 78 mul, 0 div, 10 call)
+//   forward_dynamics: 172 (68 add, 90 mul, 4 div, 10 call)
+//   dynamics_jacobian: 650 (303 add, 333 mul, 4 div, 10 call)
+//   kinetic_energy: 77 (22 add, 47 mul, 0 div, 8 call)
 //   potential_energy: 46 (13 add, 23 mul, 0 div, 10 call)
 //   joint_positions: 63 (25 add, 28 mul, 0 div, 10 call)
 //   link_endpoints: 75 (31 add, 34 mul, 0 div, 10 call)
@@ -31,39 +31,6 @@
 #include <cmath>
 
 namespace bipedlqr::generated::leines2010::right_ssp_locked_left_knee {
-
-namespace {
-
-// In-place LDLᵀ of a symmetric positive-definite N×N row-major matrix (lower triangle read):
-// L below the diagonal, 1/d on the diagonal.
-template <int N, typename S>
-inline void ldlt_factor(S* A) {
-  S d[N];
-  for (int j = 0; j < N; ++j) {
-    S dj = A[j * N + j];
-    for (int k = 0; k < j; ++k) dj -= A[j * N + k] * A[j * N + k] * d[k];
-    d[j] = dj;
-    const S inv_d = S(1) / dj;
-    A[j * N + j] = inv_d;
-    for (int i = j + 1; i < N; ++i) {
-      S s = A[i * N + j];
-      for (int k = 0; k < j; ++k) s -= A[i * N + k] * A[j * N + k] * d[k];
-      A[i * N + j] = s * inv_d;
-    }
-  }
-}
-
-// Solves (L D Lᵀ) x = b in place, with the factor from ldlt_factor.
-template <int N, typename S>
-inline void ldlt_solve(const S* A, S* x) {
-  for (int i = 0; i < N; ++i)
-    for (int k = 0; k < i; ++k) x[i] -= A[i * N + k] * x[k];
-  for (int i = 0; i < N; ++i) x[i] *= A[i * N + i];
-  for (int i = N - 1; i >= 0; --i)
-    for (int k = i + 1; k < N; ++k) x[i] -= A[k * N + i] * x[k];
-}
-
-}  // namespace
 
 template <typename S>
 void mass_matrix(const S* q, const S* p, S* D) {
@@ -234,45 +201,56 @@ void coriolis_matrix(const S* q, const S* qd, const S* p, S* C) {
   const S c0p1p2 = c0p1*c2 - s0p1*s2;
   const S s0p1p2 = s0p1*c2 + c0p1*s2;
   const S s0p1p2p4 = s0p1p2*c4 + c0p1p2*s4;
-  const S t0 = -S(16.577125696)*s1;
-  const S t1 = S(1.5764297812)*s1p2;
-  const S t2 = S(0.35782716600000003)*s1p2p4;
-  const S t3 = qd[1]*(t0 + t1 + t2);
-  const S t4 = qd[2]*(t1 + t2);
-  C[0] = t3 + t4;
-  const S t5 = s1p2*(S(1.5764297812)*qd[1] + S(1.5764297812)*qd[2] + S(1.5764297812)*qd[3] + S(1.5764297812)*qd[0]);
-  const S t6 = s1p2p4*(S(0.35782716600000003)*qd[1] + S(0.35782716600000003)*qd[2] + S(0.35782716600000003)*qd[3] + S(0.35782716600000003)*qd[0]);
-  C[1] = s1*(-S(16.577125696)*qd[1] - S(16.577125696)*qd[3] - S(16.577125696)*qd[0]) + t5 + t6;
-  C[2] = t5 + t6;
-  const S t7 = S(17.287798304)*s0p1;
-  const S t8 = -S(1.6440123938000002)*s0p1p2;
-  const S t9 = -S(0.37316745900000003)*s0p1p2p4;
-  C[3] = t3 + t4 + qd[3]*(S(12.662440639800002)*s0 + t7 + t8 + t9);
-  const S t10 = S(16.577125696)*s1;
-  const S t11 = -S(1.5764297812)*s1p2;
-  const S t12 = -S(0.35782716600000003)*s1p2p4;
-  const S t13 = t10 + t11 + t12;
-  const S t14 = qd[0]*t13;
-  C[4] = qd[3]*t13 + t14;
+  const S t0 = S(16.577125696)*s1;
+  const S t1 = -t0;
+  const S t2 = S(1.5764297812)*s1p2;
+  const S t3 = t2;
+  const S t4 = S(0.35782716600000003)*s1p2p4;
+  const S t5 = t4;
+  const S t6 = qd[1]*(t1 + t3 + t5);
+  const S t7 = qd[2]*(t3 + t5);
+  C[0] = t6 + t7;
+  const S t8 = S(1.5764297812)*qd[3];
+  const S t9 = S(1.5764297812)*qd[0];
+  const S t10 = s1p2*(S(1.5764297812)*qd[1] + S(1.5764297812)*qd[2] + t8 + t9);
+  const S t11 = S(0.35782716600000003)*qd[3];
+  const S t12 = S(0.35782716600000003)*qd[0];
+  const S t13 = s1p2p4*(S(0.35782716600000003)*qd[1] + S(0.35782716600000003)*qd[2] + t11 + t12);
+  C[1] = s1*(-S(16.577125696)*qd[1] - S(16.577125696)*qd[3] - S(16.577125696)*qd[0]) + t10 + t13;
+  C[2] = t10 + t13;
+  const S t14 = S(12.662440639800002)*s0;
+  const S t15 = S(17.287798304)*s0p1;
+  const S t16 = t15;
+  const S t17 = S(1.6440123938000002)*s0p1p2;
+  const S t18 = -t17;
+  const S t19 = S(0.37316745900000003)*s0p1p2p4;
+  const S t20 = -t19;
+  C[3] = t6 + t7 + qd[3]*(t14 + t16 + t18 + t20);
+  const S t21 = t0;
+  const S t22 = -t2;
+  const S t23 = -t4;
+  const S t24 = t21 + t22 + t23;
+  const S t25 = qd[0]*t24;
+  C[4] = qd[3]*t24 + t25;
   C[5] = S(0.0);
   C[6] = S(0.0);
-  C[7] = t14 + qd[3]*(t10 + t11 + t12 + t7 + t8 + t9);
-  C[8] = s1p2*(-S(1.5764297812)*qd[3] - S(1.5764297812)*qd[0]) + s1p2p4*(-S(0.35782716600000003)*qd[3] - S(0.35782716600000003)*qd[0]);
+  C[7] = t25 + qd[3]*(t21 + t22 + t23 + t16 + t18 + t20);
+  C[8] = s1p2*(-t8 - t9) + s1p2p4*(-t11 - t12);
   C[9] = S(0.0);
   C[10] = S(0.0);
-  C[11] = qd[3]*(t11 + t12 + t8 + t9) + qd[0]*(t11 + t12);
-  const S t15 = -S(17.287798304)*s0p1;
-  const S t16 = S(1.6440123938000002)*s0p1p2;
-  const S t17 = S(0.37316745900000003)*s0p1p2p4;
-  const S t18 = t0 + t1 + t2 + t15 + t16 + t17;
-  const S t19 = qd[1]*t18;
-  const S t20 = qd[2]*(t1 + t2 + t16 + t17);
-  const S t21 = -S(12.662440639800002)*s0 + t15 + t16 + t17;
-  const S t22 = qd[0]*t21;
-  C[12] = t19 + t20 + qd[3]*t21 + t22;
-  C[13] = t19 + t20 + qd[3]*t18 + qd[0]*t18;
-  C[14] = t5 + t6 + s0p1p2*(S(1.6440123938000002)*qd[1] + S(1.6440123938000002)*qd[2] + S(1.6440123938000002)*qd[3] + S(1.6440123938000002)*qd[0]) + s0p1p2p4*(S(0.37316745900000003)*qd[1] + S(0.37316745900000003)*qd[2] + S(0.37316745900000003)*qd[3] + S(0.37316745900000003)*qd[0]);
-  C[15] = t19 + t20 + t22;
+  C[11] = qd[3]*(t22 + t23 + t18 + t20) + qd[0]*(t22 + t23);
+  const S t26 = -t15;
+  const S t27 = t17;
+  const S t28 = t19;
+  const S t29 = t1 + t3 + t5 + t26 + t27 + t28;
+  const S t30 = qd[1]*t29;
+  const S t31 = qd[2]*(t3 + t5 + t27 + t28);
+  const S t32 = -t14 + t26 + t27 + t28;
+  const S t33 = qd[0]*t32;
+  C[12] = t30 + t31 + qd[3]*t32 + t33;
+  C[13] = t30 + t31 + qd[3]*t29 + qd[0]*t29;
+  C[14] = t10 + t13 + s0p1p2*(S(1.6440123938000002)*qd[1] + S(1.6440123938000002)*qd[2] + S(1.6440123938000002)*qd[3] + S(1.6440123938000002)*qd[0]) + s0p1p2p4*(S(0.37316745900000003)*qd[1] + S(0.37316745900000003)*qd[2] + S(0.37316745900000003)*qd[3] + S(0.37316745900000003)*qd[0]);
+  C[15] = t30 + t31 + t33;
 }
 
 template <typename S>
@@ -335,42 +313,30 @@ void bias(const S* q, const S* qd, const S* p, S* b) {
   const S c0p1p2p3 = c0p1p2*c3 - s0p1p2*s3;
   const S s0p1p2p3 = s0p1p2*c3 + c0p1p2*s3;
   const S s0p1p2p3p4 = s0p1p2p3*c4 + c0p1p2p3*s4;
-  const S t0 = -S(282.12251346000005)*s0p3;
-  const S t1 = -S(385.17670079999994)*s0p1p3;
-  const S t2 = S(36.62902926)*s0p1p2p3;
-  const S t3 = S(8.314269300000001)*s0p1p2p3p4;
-  const S t4 = -S(33.154251392)*s1;
-  const S t5 = S(3.1528595624)*s1p2;
-  const S t6 = S(0.7156543320000001)*s1p2p4;
-  const S t7 = t4 + t5 + t6;
-  const S t8 = qd[1]*qd[1];
-  const S t9 = -S(16.577125696)*s1;
-  const S t10 = S(1.5764297812)*s1p2;
-  const S t11 = S(0.35782716600000003)*s1p2p4;
-  const S t12 = t5 + t6;
-  const S t13 = qd[2]*qd[2];
-  const S t14 = qd[3]*qd[3];
-  const S t15 = S(17.287798304)*s0p1;
-  const S t16 = -S(1.6440123938000002)*s0p1p2;
-  const S t17 = -S(0.37316745900000003)*s0p1p2p4;
-  b[0] = t0 + t1 + t2 + t3 + qd[1]*qd[3]*t7 + t8*(t9 + t10 + t11) + qd[1]*qd[0]*t7 + qd[3]*qd[2]*t12 + t13*(t10 + t11) + qd[1]*qd[2]*t12 + qd[0]*qd[2]*t12 + t14*(S(12.662440639800002)*s0 + t15 + t16 + t17);
-  const S t18 = S(16.577125696)*s1;
-  const S t19 = -S(1.5764297812)*s1p2;
-  const S t20 = -S(0.35782716600000003)*s1p2p4;
-  const S t21 = -S(3.1528595624)*s1p2;
-  const S t22 = -S(0.7156543320000001)*s1p2p4;
-  const S t23 = qd[0]*qd[0];
-  b[1] = t1 + t2 + t3 + t14*(t18 + t19 + t20 + t15 + t16 + t17) + qd[3]*qd[0]*(S(33.154251392)*s1 + t21 + t22) + t23*(t18 + t19 + t20);
-  b[2] = t2 + t3 + t14*(t19 + t20 + t16 + t17) + qd[3]*qd[0]*(t21 + t22) + t23*(t19 + t20);
-  const S t24 = -S(34.575596608)*s0p1;
-  const S t25 = S(3.2880247876000004)*s0p1p2;
-  const S t26 = S(0.7463349180000001)*s0p1p2p4;
-  const S t27 = t4 + t5 + t6 + t24 + t25 + t26;
-  const S t28 = -S(17.287798304)*s0p1;
-  const S t29 = S(1.6440123938000002)*s0p1p2;
-  const S t30 = S(0.37316745900000003)*s0p1p2p4;
-  const S t31 = t5 + t6 + t25 + t26;
-  b[3] = t0 + t1 + t2 + t3 - S(324.10236798000005)*s3 + qd[1]*qd[3]*t27 + t8*(t9 + t10 + t11 + t28 + t29 + t30) + qd[1]*qd[0]*t27 + qd[3]*qd[2]*t31 + t13*(t10 + t11 + t29 + t30) + qd[1]*qd[2]*t31 + qd[0]*qd[2]*t31 + qd[3]*qd[0]*(-S(25.324881279600003)*s0 + t24 + t25 + t26) + t23*(-S(12.662440639800002)*s0 + t28 + t29 + t30);
+  const S w3 = qd[3];  // right_shank
+  const S w0 = w3 + qd[0];  // right_thigh
+  const S w1 = w0 + qd[1];  // torso
+  const S w2 = w1 + qd[2];  // left_thigh, left_shank
+  // Body frame (w: absolute angular velocities): b_body = T⁻ᵀ b, then b = Tᵀ b_body.
+  const S t0 = w2*w2;
+  const S t1 = S(1.5764297812)*s1p2;
+  const S t2 = S(0.35782716600000003)*s1p2p4;
+  const S t3 = w1*w1;
+  const S t4 = S(16.577125696)*s1;
+  const S t5 = w3*w3;
+  const S t6 = S(12.662440639800002)*s0;
+  const S b_body0 = -S(282.12251346000005)*s0p3 + t0*(t1 + t2) - t4*t3 + t6*t5;
+  const S t7 = w0*w0;
+  const S t8 = S(17.287798304)*s0p1;
+  const S b_body1 = -S(385.17670079999994)*s0p1p3 + t4*t7 + t8*t5;
+  const S t9 = S(1.6440123938000002)*s0p1p2;
+  const S t10 = S(0.37316745900000003)*s0p1p2p4;
+  const S b_body2 = S(36.62902926)*s0p1p2p3 + S(8.314269300000001)*s0p1p2p3p4 + t5*(-t9 - t10) + t7*(-t1 - t2);
+  const S b_body3 = -S(324.10236798000005)*s3 + t0*(t9 + t10) - t8*t3 - t6*t7;
+  b[2] = b_body2;
+  b[1] = b_body1 + b[2];
+  b[0] = b_body0 + b[1];
+  b[3] = b_body3 + b[0];
 }
 
 template <typename S>
@@ -402,59 +368,40 @@ void inverse_dynamics(const S* q, const S* qd, const S* qdd, const S* p, S* tau)
   const S c0p1p2p3 = c0p1p2*c3 - s0p1p2*s3;
   const S s0p1p2p3 = s0p1p2*c3 + c0p1p2*s3;
   const S s0p1p2p3p4 = s0p1p2p3*c4 + c0p1p2p3*s4;
-  const S t0 = -S(282.12251346000005)*s0p3;
-  const S t1 = -S(385.17670079999994)*s0p1p3;
-  const S t2 = S(36.62902926)*s0p1p2p3;
-  const S t3 = S(8.314269300000001)*s0p1p2p3p4;
-  const S t4 = S(0.7156543320000001)*c4;
-  const S t5 = S(33.154251392)*c1;
-  const S t6 = -S(3.1528595624)*c1p2;
-  const S t7 = -S(0.7156543320000001)*c1p2p4;
-  const S t8 = S(17.287798304)*c0p1;
-  const S t9 = -S(1.6440123938000002)*c0p1p2;
-  const S t10 = -S(0.37316745900000003)*c0p1p2p4;
-  const S t11 = S(57.672095091399996) + t4 + t5 + t6 + t7 + S(12.662440639800002)*c0 + t8 + t9 + t10;
-  const S t12 = -S(1.5764297812)*c1p2;
-  const S t13 = -S(0.35782716600000003)*c1p2p4;
-  const S t14 = S(1.5222935632) + t4 + t12 + t13;
-  const S t15 = S(16.577125696)*c1;
-  const S t16 = S(45.82221957919999) + t4 + t15 + t12 + t13;
-  const S t17 = -S(33.154251392)*s1;
-  const S t18 = S(3.1528595624)*s1p2;
-  const S t19 = S(0.7156543320000001)*s1p2p4;
-  const S t20 = t17 + t18 + t19;
-  const S t21 = qd[1]*qd[1];
-  const S t22 = -S(16.577125696)*s1;
-  const S t23 = S(1.5764297812)*s1p2;
-  const S t24 = S(0.35782716600000003)*s1p2p4;
-  const S t25 = t18 + t19;
-  const S t26 = qd[2]*qd[2];
-  const S t27 = qd[3]*qd[3];
-  const S t28 = S(17.287798304)*s0p1;
-  const S t29 = -S(1.6440123938000002)*s0p1p2;
-  const S t30 = -S(0.37316745900000003)*s0p1p2p4;
-  tau[0] = t0 + t1 + t2 + t3 + qdd[3]*t11 + qdd[2]*t14 + qdd[1]*t16 + qdd[0]*(S(57.672095091399996) + t4 + t5 + t6 + t7) + qd[1]*qd[3]*t20 + t21*(t22 + t23 + t24) + qd[1]*qd[0]*t20 + qd[3]*qd[2]*t25 + t26*(t23 + t24) + qd[1]*qd[2]*t25 + qd[0]*qd[2]*t25 + t27*(S(12.662440639800002)*s0 + t28 + t29 + t30);
-  const S t31 = S(45.82221957919999) + t4 + t15 + t12 + t13 + t8 + t9 + t10;
-  const S t32 = S(1.5222935632) + t4;
-  const S t33 = qdd[2]*t32;
-  const S t34 = S(16.577125696)*s1;
-  const S t35 = -S(1.5764297812)*s1p2;
-  const S t36 = -S(0.35782716600000003)*s1p2p4;
-  const S t37 = -S(3.1528595624)*s1p2;
-  const S t38 = -S(0.7156543320000001)*s1p2p4;
-  const S t39 = qd[0]*qd[0];
-  tau[1] = t1 + t2 + t3 + qdd[3]*t31 + t33 + qdd[1]*(S(45.82221957919999) + t4) + qdd[0]*t16 + t27*(t34 + t35 + t36 + t28 + t29 + t30) + qd[3]*qd[0]*(S(33.154251392)*s1 + t37 + t38) + t39*(t34 + t35 + t36);
-  const S t40 = S(1.5222935632) + t4 + t12 + t13 + t9 + t10;
-  tau[2] = t2 + t3 + t33 + qdd[3]*t40 + qdd[1]*t32 + qdd[0]*t14 + t27*(t35 + t36 + t29 + t30) + qd[3]*qd[0]*(t37 + t38) + t39*(t35 + t36);
-  const S t41 = -S(34.575596608)*s0p1;
-  const S t42 = S(3.2880247876000004)*s0p1p2;
-  const S t43 = S(0.7463349180000001)*s0p1p2p4;
-  const S t44 = t17 + t18 + t19 + t41 + t42 + t43;
-  const S t45 = -S(17.287798304)*s0p1;
-  const S t46 = S(1.6440123938000002)*s0p1p2;
-  const S t47 = S(0.37316745900000003)*s0p1p2p4;
-  const S t48 = t18 + t19 + t42 + t43;
-  tau[3] = t0 + t1 + t2 + t3 - S(324.10236798000005)*s3 + qdd[3]*(S(72.08343759479999) + t4 + t5 + t6 + t7 + S(25.324881279600003)*c0 + S(34.575596608)*c0p1 - S(3.2880247876000004)*c0p1p2 - S(0.7463349180000001)*c0p1p2p4) + qdd[2]*t40 + qdd[1]*t31 + qdd[0]*t11 + qd[1]*qd[3]*t44 + t21*(t22 + t23 + t24 + t45 + t46 + t47) + qd[1]*qd[0]*t44 + qd[3]*qd[2]*t48 + t26*(t23 + t24 + t46 + t47) + qd[1]*qd[2]*t48 + qd[0]*qd[2]*t48 + qd[3]*qd[0]*(-S(25.324881279600003)*s0 + t41 + t42 + t43) + t39*(-S(12.662440639800002)*s0 + t45 + t46 + t47);
+  const S w3 = qd[3];  // right_shank
+  const S w0 = w3 + qd[0];  // right_thigh
+  const S w1 = w0 + qd[1];  // torso
+  const S w2 = w1 + qd[2];  // left_thigh, left_shank
+  const S a3 = qdd[3];  // right_shank
+  const S a0 = a3 + qdd[0];  // right_thigh
+  const S a1 = a0 + qdd[1];  // torso
+  const S a2 = a1 + qdd[2];  // left_thigh, left_shank
+  // Body frame (w, a: absolute angular velocities and accelerations): tau_body = T⁻ᵀ tau = M a + b_body,
+  // M = T⁻ᵀ D T⁻¹; then tau = Tᵀ tau_body.
+  const S t0 = -S(1.5764297812)*c1p2 - S(0.35782716600000003)*c1p2p4;
+  const S t1 = w2*w2;
+  const S t2 = S(1.5764297812)*s1p2;
+  const S t3 = S(0.35782716600000003)*s1p2p4;
+  const S t4 = S(16.577125696)*c1;
+  const S t5 = S(12.662440639800002)*c0;
+  const S t6 = w1*w1;
+  const S t7 = S(16.577125696)*s1;
+  const S t8 = w3*w3;
+  const S t9 = S(12.662440639800002)*s0;
+  const S tau_body0 = S(11.8498755122)*a0 - S(282.12251346000005)*s0p3 + a2*t0 + t1*(t2 + t3) + t4*a1 + t5*a3 - t7*t6 + t9*t8;
+  const S t10 = w0*w0;
+  const S t11 = S(17.287798304)*c0p1;
+  const S t12 = S(17.287798304)*s0p1;
+  const S tau_body1 = S(44.299926015999986)*a1 - S(385.17670079999994)*s0p1p3 + t4*a0 + t7*t10 + t11*a3 + t12*t8;
+  const S t13 = -S(1.6440123938000002)*c0p1p2 - S(0.37316745900000003)*c0p1p2p4;
+  const S t14 = S(1.6440123938000002)*s0p1p2;
+  const S t15 = S(0.37316745900000003)*s0p1p2p4;
+  const S tau_body2 = S(36.62902926)*s0p1p2p3 + S(8.314269300000001)*s0p1p2p3p4 + a0*t0 + a2*(S(1.5222935632) + S(0.7156543320000001)*c4) + a3*t13 + t8*(-t14 - t15) + t10*(-t2 - t3);
+  const S tau_body3 = S(14.411342503400002)*a3 - S(324.10236798000005)*s3 + a2*t13 + t1*(t14 + t15) + t5*a0 + t11*a1 - t12*t6 - t9*t10;
+  tau[2] = tau_body2;
+  tau[1] = tau_body1 + tau[2];
+  tau[0] = tau_body0 + tau[1];
+  tau[3] = tau_body3 + tau[0];
 }
 
 template <typename S>
@@ -486,66 +433,63 @@ void forward_dynamics(const S* q, const S* qd, const S* u, const S* p, S* qdd) {
   const S c0p1p2p3 = c0p1p2*c3 - s0p1p2*s3;
   const S s0p1p2p3 = s0p1p2*c3 + c0p1p2*s3;
   const S s0p1p2p3p4 = s0p1p2p3*c4 + c0p1p2p3*s4;
-  S D[16];
-  const S t0 = S(0.7156543320000001)*c4;
-  const S t1 = S(33.154251392)*c1;
-  const S t2 = -S(3.1528595624)*c1p2;
-  const S t3 = -S(0.7156543320000001)*c1p2p4;
-  D[0] = S(57.672095091399996) + t0 + t1 + t2 + t3;
-  const S t4 = S(16.577125696)*c1;
-  const S t5 = -S(1.5764297812)*c1p2;
-  const S t6 = -S(0.35782716600000003)*c1p2p4;
-  D[4] = S(45.82221957919999) + t0 + t4 + t5 + t6;
-  D[5] = S(45.82221957919999) + t0;
-  D[8] = S(1.5222935632) + t0 + t5 + t6;
-  const S t7 = S(1.5222935632) + t0;
-  D[9] = t7;
-  D[10] = t7;
-  const S t8 = S(17.287798304)*c0p1;
-  const S t9 = -S(1.6440123938000002)*c0p1p2;
-  const S t10 = -S(0.37316745900000003)*c0p1p2p4;
-  D[12] = S(57.672095091399996) + t0 + t1 + t2 + t3 + S(12.662440639800002)*c0 + t8 + t9 + t10;
-  D[13] = S(45.82221957919999) + t0 + t4 + t5 + t6 + t8 + t9 + t10;
-  D[14] = S(1.5222935632) + t0 + t5 + t6 + t9 + t10;
-  D[15] = S(72.08343759479999) + t0 + t1 + t2 + t3 + S(25.324881279600003)*c0 + S(34.575596608)*c0p1 - S(3.2880247876000004)*c0p1p2 - S(0.7463349180000001)*c0p1p2p4;
-  const S t11 = -S(282.12251346000005)*s0p3;
-  const S t12 = -S(385.17670079999994)*s0p1p3;
-  const S t13 = S(36.62902926)*s0p1p2p3;
-  const S t14 = S(8.314269300000001)*s0p1p2p3p4;
-  const S t15 = -S(33.154251392)*s1;
-  const S t16 = S(3.1528595624)*s1p2;
-  const S t17 = S(0.7156543320000001)*s1p2p4;
-  const S t18 = t15 + t16 + t17;
-  const S t19 = qd[1]*qd[1];
-  const S t20 = -S(16.577125696)*s1;
-  const S t21 = S(1.5764297812)*s1p2;
-  const S t22 = S(0.35782716600000003)*s1p2p4;
-  const S t23 = t16 + t17;
-  const S t24 = qd[2]*qd[2];
-  const S t25 = qd[3]*qd[3];
-  const S t26 = S(17.287798304)*s0p1;
-  const S t27 = -S(1.6440123938000002)*s0p1p2;
-  const S t28 = -S(0.37316745900000003)*s0p1p2p4;
-  qdd[0] = -(t11 + t12 + t13 + t14 + qd[1]*qd[3]*t18 + t19*(t20 + t21 + t22) + qd[1]*qd[0]*t18 + qd[3]*qd[2]*t23 + t24*(t21 + t22) + qd[1]*qd[2]*t23 + qd[0]*qd[2]*t23 + t25*(S(12.662440639800002)*s0 + t26 + t27 + t28)) + u[0];
-  const S t29 = S(16.577125696)*s1;
-  const S t30 = -S(1.5764297812)*s1p2;
-  const S t31 = -S(0.35782716600000003)*s1p2p4;
-  const S t32 = -S(3.1528595624)*s1p2;
-  const S t33 = -S(0.7156543320000001)*s1p2p4;
-  const S t34 = qd[0]*qd[0];
-  qdd[1] = -(t12 + t13 + t14 + t25*(t29 + t30 + t31 + t26 + t27 + t28) + qd[3]*qd[0]*(S(33.154251392)*s1 + t32 + t33) + t34*(t29 + t30 + t31)) + u[1];
-  qdd[2] = -(t13 + t14 + t25*(t30 + t31 + t27 + t28) + qd[3]*qd[0]*(t32 + t33) + t34*(t30 + t31)) + u[2];
-  const S t35 = -S(34.575596608)*s0p1;
-  const S t36 = S(3.2880247876000004)*s0p1p2;
-  const S t37 = S(0.7463349180000001)*s0p1p2p4;
-  const S t38 = t15 + t16 + t17 + t35 + t36 + t37;
-  const S t39 = -S(17.287798304)*s0p1;
-  const S t40 = S(1.6440123938000002)*s0p1p2;
-  const S t41 = S(0.37316745900000003)*s0p1p2p4;
-  const S t42 = t16 + t17 + t36 + t37;
-  qdd[3] = -(t11 + t12 + t13 + t14 - S(324.10236798000005)*s3 + qd[1]*qd[3]*t38 + t19*(t20 + t21 + t22 + t39 + t40 + t41) + qd[1]*qd[0]*t38 + qd[3]*qd[2]*t42 + t24*(t21 + t22 + t40 + t41) + qd[1]*qd[2]*t42 + qd[0]*qd[2]*t42 + qd[3]*qd[0]*(-S(25.324881279600003)*s0 + t35 + t36 + t37) + t34*(-S(12.662440639800002)*s0 + t39 + t40 + t41)) + u[3];
-  ldlt_factor<4>(D);
-  ldlt_solve<4>(D, qdd);
+  const S w3 = qd[3];  // right_shank
+  const S w0 = w3 + qd[0];  // right_thigh
+  const S w1 = w0 + qd[1];  // torso
+  const S w2 = w1 + qd[2];  // left_thigh, left_shank
+  // Body frame (w: absolute angular velocities): M = T⁻ᵀ D T⁻¹ (lower triangle), f = T⁻ᵀ (B u − b),
+  // M a = f for the absolute angular accelerations a, q̈ = T⁻¹ a.
+  const S M00 = S(11.8498755122);
+  const S M10 = S(16.577125696)*c1;
+  const S M11 = S(44.299926015999986);
+  const S M20 = -S(1.5764297812)*c1p2 - S(0.35782716600000003)*c1p2p4;
+  const S M22 = S(1.5222935632) + S(0.7156543320000001)*c4;
+  const S M30 = S(12.662440639800002)*c0;
+  const S M31 = S(17.287798304)*c0p1;
+  const S M32 = -S(1.6440123938000002)*c0p1p2 - S(0.37316745900000003)*c0p1p2p4;
+  const S M33 = S(14.411342503400002);
+  const S t0 = w2*w2;
+  const S t1 = S(1.5764297812)*s1p2;
+  const S t2 = S(0.35782716600000003)*s1p2p4;
+  const S t3 = w1*w1;
+  const S t4 = S(16.577125696)*s1;
+  const S t5 = w3*w3;
+  const S t6 = S(12.662440639800002)*s0;
+  const S f0 = S(282.12251346000005)*s0p3 + t0*(-t1 - t2) + t4*t3 - t6*t5 + u[0] - u[1];
+  const S t7 = w0*w0;
+  const S t8 = S(17.287798304)*s0p1;
+  const S f1 = u[1] - u[2] + S(385.17670079999994)*s0p1p3 - t4*t7 - t8*t5;
+  const S t9 = S(1.6440123938000002)*s0p1p2;
+  const S t10 = S(0.37316745900000003)*s0p1p2p4;
+  const S f2 = u[2] - S(36.62902926)*s0p1p2p3 - S(8.314269300000001)*s0p1p2p3p4 + t5*(t9 + t10) + t7*(t1 + t2);
+  const S f3 = -u[0] + u[3] + S(324.10236798000005)*s3 + t0*(-t9 - t10) + t8*t3 + t6*t7;
+  // P M Pᵀ = L diag(d) Lᵀ, straight-line; pivot order 1, 0, 2, 3.
+  const S d1 = M11;
+  const S inv_d1 = S(1)/d1;
+  const S L01 = M10*inv_d1;
+  const S L31 = M31*inv_d1;
+  const S d0 = M00 - L01*M10;
+  const S inv_d0 = S(1)/d0;
+  const S L20 = M20*inv_d0;
+  const S Ld30 = M30 - L31*M10;
+  const S L30 = Ld30*inv_d0;
+  const S d2 = M22 - L20*M20;
+  const S inv_d2 = S(1)/d2;
+  const S Ld32 = M32 - L30*M20;
+  const S L32 = Ld32*inv_d2;
+  const S d3 = M33 - L31*M31 - L30*Ld30 - L32*Ld32;
+  const S inv_d3 = S(1)/d3;
+  const S y0 = f0 - L01*f1;
+  const S y2 = f2 - L20*y0;
+  const S y3 = f3 - L31*f1 - L30*y0 - L32*y2;
+  const S a3 = y3*inv_d3;
+  const S a2 = y2*inv_d2 - L32*a3;
+  const S a0 = y0*inv_d0 - L20*a2 - L30*a3;
+  const S a1 = f1*inv_d1 - L01*a0 - L31*a3;
+  qdd[0] = a0 - a3;
+  qdd[1] = a1 - a0;
+  qdd[2] = a2 - a1;
+  qdd[3] = a3;
 }
 
 template <typename S>
@@ -580,162 +524,153 @@ void dynamics_jacobian(const S* q, const S* qd, const S* u, const S* p, S* A, S*
   const S s0p1p2p3 = s0p1p2*c3 + c0p1p2*s3;
   const S c0p1p2p3p4 = c0p1p2p3*c4 - s0p1p2p3*s4;
   const S s0p1p2p3p4 = s0p1p2p3*c4 + c0p1p2p3*s4;
-  S D[16];
-  S qdd[4];
-  const S t0 = S(0.7156543320000001)*c4;
-  const S t1 = S(33.154251392)*c1;
-  const S t2 = -S(3.1528595624)*c1p2;
-  const S t3 = -S(0.7156543320000001)*c1p2p4;
-  D[0] = S(57.672095091399996) + t0 + t1 + t2 + t3;
-  const S t4 = S(16.577125696)*c1;
-  const S t5 = -S(1.5764297812)*c1p2;
-  const S t6 = -S(0.35782716600000003)*c1p2p4;
-  D[4] = S(45.82221957919999) + t0 + t4 + t5 + t6;
-  D[5] = S(45.82221957919999) + t0;
-  D[8] = S(1.5222935632) + t0 + t5 + t6;
-  const S t7 = S(1.5222935632) + t0;
-  D[9] = t7;
-  D[10] = t7;
-  const S t8 = S(17.287798304)*c0p1;
-  const S t9 = -S(1.6440123938000002)*c0p1p2;
-  const S t10 = -S(0.37316745900000003)*c0p1p2p4;
-  D[12] = S(57.672095091399996) + t0 + t1 + t2 + t3 + S(12.662440639800002)*c0 + t8 + t9 + t10;
-  D[13] = S(45.82221957919999) + t0 + t4 + t5 + t6 + t8 + t9 + t10;
-  D[14] = S(1.5222935632) + t0 + t5 + t6 + t9 + t10;
-  D[15] = S(72.08343759479999) + t0 + t1 + t2 + t3 + S(25.324881279600003)*c0 + S(34.575596608)*c0p1 - S(3.2880247876000004)*c0p1p2 - S(0.7463349180000001)*c0p1p2p4;
-  const S t11 = -S(282.12251346000005)*s0p3;
-  const S t12 = -S(385.17670079999994)*s0p1p3;
-  const S t13 = S(36.62902926)*s0p1p2p3;
-  const S t14 = S(8.314269300000001)*s0p1p2p3p4;
-  const S t15 = -S(33.154251392)*s1;
-  const S t16 = S(3.1528595624)*s1p2;
-  const S t17 = S(0.7156543320000001)*s1p2p4;
-  const S t18 = t15 + t16 + t17;
-  const S t19 = qd[1]*qd[1];
-  const S t20 = -S(16.577125696)*s1;
-  const S t21 = S(1.5764297812)*s1p2;
-  const S t22 = S(0.35782716600000003)*s1p2p4;
-  const S t23 = t16 + t17;
-  const S t24 = qd[2]*qd[2];
-  const S t25 = qd[3]*qd[3];
-  const S t26 = S(17.287798304)*s0p1;
-  const S t27 = -S(1.6440123938000002)*s0p1p2;
-  const S t28 = -S(0.37316745900000003)*s0p1p2p4;
-  qdd[0] = -(t11 + t12 + t13 + t14 + qd[1]*qd[3]*t18 + t19*(t20 + t21 + t22) + qd[1]*qd[0]*t18 + qd[3]*qd[2]*t23 + t24*(t21 + t22) + qd[1]*qd[2]*t23 + qd[0]*qd[2]*t23 + t25*(S(12.662440639800002)*s0 + t26 + t27 + t28)) + u[0];
-  const S t29 = S(16.577125696)*s1;
-  const S t30 = -S(1.5764297812)*s1p2;
-  const S t31 = -S(0.35782716600000003)*s1p2p4;
-  const S t32 = -S(3.1528595624)*s1p2;
-  const S t33 = -S(0.7156543320000001)*s1p2p4;
-  const S t34 = qd[0]*qd[0];
-  qdd[1] = -(t12 + t13 + t14 + t25*(t29 + t30 + t31 + t26 + t27 + t28) + qd[3]*qd[0]*(S(33.154251392)*s1 + t32 + t33) + t34*(t29 + t30 + t31)) + u[1];
-  qdd[2] = -(t13 + t14 + t25*(t30 + t31 + t27 + t28) + qd[3]*qd[0]*(t32 + t33) + t34*(t30 + t31)) + u[2];
-  const S t35 = -S(34.575596608)*s0p1;
-  const S t36 = S(3.2880247876000004)*s0p1p2;
-  const S t37 = S(0.7463349180000001)*s0p1p2p4;
-  const S t38 = t15 + t16 + t17 + t35 + t36 + t37;
-  const S t39 = -S(17.287798304)*s0p1;
-  const S t40 = S(1.6440123938000002)*s0p1p2;
-  const S t41 = S(0.37316745900000003)*s0p1p2p4;
-  const S t42 = t16 + t17 + t36 + t37;
-  qdd[3] = -(t11 + t12 + t13 + t14 - S(324.10236798000005)*s3 + qd[1]*qd[3]*t38 + t19*(t20 + t21 + t22 + t39 + t40 + t41) + qd[1]*qd[0]*t38 + qd[3]*qd[2]*t42 + t24*(t21 + t22 + t40 + t41) + qd[1]*qd[2]*t42 + qd[0]*qd[2]*t42 + qd[3]*qd[0]*(-S(25.324881279600003)*s0 + t35 + t36 + t37) + t34*(-S(12.662440639800002)*s0 + t39 + t40 + t41)) + u[3];
-  ldlt_factor<4>(D);
-  ldlt_solve<4>(D, qdd);
-  S J[48];  // columns of ∂q̈/∂q, ∂q̈/∂q̇, ∂q̈/∂u
-  const S t43 = -S(282.12251346000005)*c0p3;
-  const S t44 = -S(385.17670079999994)*c0p1p3;
-  const S t45 = S(36.62902926)*c0p1p2p3;
-  const S t46 = S(8.314269300000001)*c0p1p2p3p4;
-  J[0] = -(t43 + t44 + t45 + t46 + t25*(S(12.662440639800002)*c0 + t8 + t9 + t10) + (-S(12.662440639800002)*s0 + t39 + t40 + t41)*qdd[3]);
-  const S t47 = t25*(t8 + t9 + t10);
-  J[1] = -(t44 + t45 + t46 + t47 + qdd[3]*(t39 + t40 + t41));
-  J[2] = -(t45 + t46 + t25*(t9 + t10) + qdd[3]*(t40 + t41));
-  const S t48 = c0p1p2*(S(3.2880247876000004)*qd[1]*qd[3] + S(1.6440123938000002)*t19 + S(3.2880247876000004)*qd[1]*qd[0] + S(3.2880247876000004)*qd[3]*qd[2] + S(1.6440123938000002)*t24 + S(3.2880247876000004)*qd[1]*qd[2] + S(3.2880247876000004)*qd[0]*qd[2] + S(3.2880247876000004)*qd[3]*qd[0] + S(1.6440123938000002)*t34);
-  const S t49 = c0p1p2p4*(S(0.7463349180000001)*qd[1]*qd[3] + S(0.37316745900000003)*t19 + S(0.7463349180000001)*qd[1]*qd[0] + S(0.7463349180000001)*qd[3]*qd[2] + S(0.37316745900000003)*t24 + S(0.7463349180000001)*qd[1]*qd[2] + S(0.7463349180000001)*qd[0]*qd[2] + S(0.7463349180000001)*qd[3]*qd[0] + S(0.37316745900000003)*t34);
-  const S t50 = s0p1p2*(S(3.2880247876000004)*qdd[3] + S(1.6440123938000002)*qdd[0] + S(1.6440123938000002)*qdd[1] + S(1.6440123938000002)*qdd[2]);
-  const S t51 = s0p1p2p4*(S(0.7463349180000001)*qdd[3] + S(0.37316745900000003)*qdd[0] + S(0.37316745900000003)*qdd[1] + S(0.37316745900000003)*qdd[2]);
-  J[3] = -(t43 + t44 + t45 + t46 + c0*(-S(25.324881279600003)*qd[3]*qd[0] - S(12.662440639800002)*t34) + c0p1*(-S(34.575596608)*qd[1]*qd[3] - S(17.287798304)*t19 - S(34.575596608)*qd[1]*qd[0] - S(34.575596608)*qd[3]*qd[0] - S(17.287798304)*t34) + t48 + t49 + s0*(-S(25.324881279600003)*qdd[3] - S(12.662440639800002)*qdd[0]) + s0p1*(-S(34.575596608)*qdd[3] - S(17.287798304)*qdd[0] - S(17.287798304)*qdd[1]) + t50 + t51);
-  const S t52 = -S(33.154251392)*c1;
-  const S t53 = S(3.1528595624)*c1p2;
-  const S t54 = S(0.7156543320000001)*c1p2p4;
-  const S t55 = t52 + t53 + t54;
-  const S t56 = -S(16.577125696)*c1;
-  const S t57 = S(1.5764297812)*c1p2;
-  const S t58 = S(0.35782716600000003)*c1p2p4;
-  const S t59 = t53 + t54;
-  const S t60 = t15 + t16 + t17 + t39 + t40 + t41;
-  const S t61 = t20 + t21 + t22;
-  const S t62 = t21 + t22;
-  J[4] = -(t44 + t45 + t46 + t47 + qd[1]*qd[3]*t55 + t19*(t56 + t57 + t58) + qd[1]*qd[0]*t55 + qd[3]*qd[2]*t59 + t24*(t57 + t58) + qd[1]*qd[2]*t59 + qd[0]*qd[2]*t59 + qdd[3]*t60 + t18*qdd[0] + t61*qdd[1] + t62*qdd[2]);
-  const S t63 = t20 + t21 + t22 + t39 + t40 + t41;
-  J[5] = -(t44 + t45 + t46 + t25*(t4 + t5 + t6 + t8 + t9 + t10) + qd[3]*qd[0]*(t1 + t2 + t3) + t34*(t4 + t5 + t6) + t63*qdd[3] + t61*qdd[0]);
-  const S t64 = t21 + t22 + t40 + t41;
-  const S t65 = -(t45 + t46 + t25*(t5 + t6 + t9 + t10) + qd[3]*qd[0]*(t2 + t3) + t34*(t5 + t6) + t64*qdd[3] + t62*qdd[0]);
-  J[6] = t65;
-  const S t66 = -S(34.575596608)*c0p1;
-  const S t67 = S(3.2880247876000004)*c0p1p2;
-  const S t68 = S(0.7463349180000001)*c0p1p2p4;
-  const S t69 = t52 + t53 + t54 + t66 + t67 + t68;
-  const S t70 = -S(17.287798304)*c0p1;
-  const S t71 = S(1.6440123938000002)*c0p1p2;
-  const S t72 = S(0.37316745900000003)*c0p1p2p4;
-  const S t73 = t53 + t54 + t67 + t68;
-  J[7] = -(t44 + t45 + t46 + qd[1]*qd[3]*t69 + t19*(t56 + t57 + t58 + t70 + t71 + t72) + qd[1]*qd[0]*t69 + qd[3]*qd[2]*t73 + t24*(t57 + t58 + t71 + t72) + qd[1]*qd[2]*t73 + qd[0]*qd[2]*t73 + qd[3]*qd[0]*(t66 + t67 + t68) + t34*(t70 + t71 + t72) + t38*qdd[3] + qdd[0]*t60 + t63*qdd[1] + t64*qdd[2]);
-  const S t74 = c1p2*(S(3.1528595624)*qd[1]*qd[3] + S(1.5764297812)*t19 + S(3.1528595624)*qd[1]*qd[0] + S(3.1528595624)*qd[3]*qd[2] + S(1.5764297812)*t24 + S(3.1528595624)*qd[1]*qd[2] + S(3.1528595624)*qd[0]*qd[2]);
-  const S t75 = c1p2p4*(S(0.7156543320000001)*qd[1]*qd[3] + S(0.35782716600000003)*t19 + S(0.7156543320000001)*qd[1]*qd[0] + S(0.7156543320000001)*qd[3]*qd[2] + S(0.35782716600000003)*t24 + S(0.7156543320000001)*qd[1]*qd[2] + S(0.7156543320000001)*qd[0]*qd[2]);
-  const S t76 = s1p2*(S(3.1528595624)*qdd[3] + S(3.1528595624)*qdd[0] + S(1.5764297812)*qdd[1] + S(1.5764297812)*qdd[2]);
-  const S t77 = s1p2p4*(S(0.7156543320000001)*qdd[3] + S(0.7156543320000001)*qdd[0] + S(0.35782716600000003)*qdd[1] + S(0.35782716600000003)*qdd[2]);
-  J[8] = -(t45 + t46 + t74 + t75 + t76 + t77 - S(1.6440123938000002)*c0p1p2*t25 - S(0.37316745900000003)*c0p1p2p4*t25 + S(1.6440123938000002)*s0p1p2*qdd[3] + S(0.37316745900000003)*s0p1p2p4*qdd[3]);
-  J[9] = t65;
-  J[10] = t65;
-  J[11] = -(t45 + t46 + t48 + t49 + t50 + t51 + t74 + t75 + t76 + t77);
-  J[12] = -(t43 + t44 + t45 + t46);
-  J[13] = -(t44 + t45 + t46);
-  J[14] = -(t45 + t46);
-  J[15] = -(t43 + t44 + t45 + t46 - S(324.10236798000005)*c3);
-  const S t78 = qd[1]*t18;
-  const S t79 = qd[2]*t23;
-  J[16] = -(t78 + t79);
-  const S t80 = S(33.154251392)*s1;
-  const S t81 = t80 + t32 + t33;
-  const S t82 = qd[0]*t81;
-  J[17] = -(qd[3]*t81 + t82);
-  J[18] = -(s1p2*(-S(3.1528595624)*qd[3] - S(3.1528595624)*qd[0]) + s1p2p4*(-S(0.7156543320000001)*qd[3] - S(0.7156543320000001)*qd[0]));
-  const S t83 = qd[1]*t38;
-  const S t84 = -S(25.324881279600003)*s0 + t35 + t36 + t37;
-  const S t85 = qd[0]*t84;
-  const S t86 = qd[2]*t42;
-  J[19] = -(t83 + qd[3]*t84 + t85 + t86);
-  const S t87 = s1p2*(S(3.1528595624)*qd[1] + S(3.1528595624)*qd[3] + S(3.1528595624)*qd[0] + S(3.1528595624)*qd[2]);
-  const S t88 = s1p2p4*(S(0.7156543320000001)*qd[1] + S(0.7156543320000001)*qd[3] + S(0.7156543320000001)*qd[0] + S(0.7156543320000001)*qd[2]);
-  J[20] = -(s1*(-S(33.154251392)*qd[1] - S(33.154251392)*qd[3] - S(33.154251392)*qd[0]) + t87 + t88);
+  const S w3 = qd[3];  // right_shank
+  const S w0 = w3 + qd[0];  // right_thigh
+  const S w1 = w0 + qd[1];  // torso
+  const S w2 = w1 + qd[2];  // left_thigh, left_shank
+  // Body frame (w: absolute angular velocities): M = T⁻ᵀ D T⁻¹ (lower triangle), f = T⁻ᵀ (B u − b),
+  // M a = f for the absolute angular accelerations a, q̈ = T⁻¹ a.
+  const S M00 = S(11.8498755122);
+  const S M10 = S(16.577125696)*c1;
+  const S M11 = S(44.299926015999986);
+  const S M20 = -S(1.5764297812)*c1p2 - S(0.35782716600000003)*c1p2p4;
+  const S M22 = S(1.5222935632) + S(0.7156543320000001)*c4;
+  const S M30 = S(12.662440639800002)*c0;
+  const S M31 = S(17.287798304)*c0p1;
+  const S M32 = -S(1.6440123938000002)*c0p1p2 - S(0.37316745900000003)*c0p1p2p4;
+  const S M33 = S(14.411342503400002);
+  const S t0 = w2*w2;
+  const S t1 = S(1.5764297812)*s1p2;
+  const S t2 = S(0.35782716600000003)*s1p2p4;
+  const S t3 = w1*w1;
+  const S t4 = S(16.577125696)*s1;
+  const S t5 = w3*w3;
+  const S t6 = S(12.662440639800002)*s0;
+  const S f0 = S(282.12251346000005)*s0p3 + t0*(-t1 - t2) + t4*t3 - t6*t5 + u[0] - u[1];
+  const S t7 = w0*w0;
+  const S t8 = S(17.287798304)*s0p1;
+  const S f1 = u[1] - u[2] + S(385.17670079999994)*s0p1p3 - t4*t7 - t8*t5;
+  const S t9 = S(1.6440123938000002)*s0p1p2;
+  const S t10 = S(0.37316745900000003)*s0p1p2p4;
+  const S f2 = u[2] - S(36.62902926)*s0p1p2p3 - S(8.314269300000001)*s0p1p2p3p4 + t5*(t9 + t10) + t7*(t1 + t2);
+  const S f3 = -u[0] + u[3] + S(324.10236798000005)*s3 + t0*(-t9 - t10) + t8*t3 + t6*t7;
+  // P M Pᵀ = L diag(d) Lᵀ, straight-line; pivot order 1, 0, 2, 3.
+  const S d1 = M11;
+  const S inv_d1 = S(1)/d1;
+  const S L01 = M10*inv_d1;
+  const S L31 = M31*inv_d1;
+  const S d0 = M00 - L01*M10;
+  const S inv_d0 = S(1)/d0;
+  const S L20 = M20*inv_d0;
+  const S Ld30 = M30 - L31*M10;
+  const S L30 = Ld30*inv_d0;
+  const S d2 = M22 - L20*M20;
+  const S inv_d2 = S(1)/d2;
+  const S Ld32 = M32 - L30*M20;
+  const S L32 = Ld32*inv_d2;
+  const S d3 = M33 - L31*M31 - L30*Ld30 - L32*Ld32;
+  const S inv_d3 = S(1)/d3;
+  const S y0 = f0 - L01*f1;
+  const S y2 = f2 - L20*y0;
+  const S y3 = f3 - L31*f1 - L30*y0 - L32*y2;
+  const S a3 = y3*inv_d3;
+  const S a2 = y2*inv_d2 - L32*a3;
+  const S a0 = y0*inv_d0 - L20*a2 - L30*a3;
+  const S a1 = f1*inv_d1 - L01*a0 - L31*a3;
+  S J[48];  // columns: ∂a/∂φ_h, ∂a/∂ω_h, ∂a/∂u_k (right-hand sides, then solved in place)
+  const S t11 = S(1.5764297812)*c1p2;
+  const S t12 = S(0.35782716600000003)*c1p2p4;
+  const S t13 = t11 + t12;
+  const S t14 = t1 + t2;
+  const S t15 = S(16.577125696)*c1;
+  const S t16 = S(12.662440639800002)*c0;
+  J[0] = S(282.12251346000005)*c0p3 + t0*t13 + t14*a2 - t15*t3 - t16*t5 - t4*a1 + t6*a3;
+  J[1] = t15*t7 - t4*a0;
+  const S t17 = -t11 - t12;
+  J[2] = t17*t7 + t14*a0;
+  J[3] = t16*t7 + t6*a0;
+  J[4] = t15*t3 + t4*a1;
+  const S t18 = S(17.287798304)*c0p1;
+  J[5] = -t15*t7 + t4*a0 + S(385.17670079999994)*c0p1p3 - t18*t5 + t8*a3;
+  J[6] = S(0.0);
+  J[7] = t18*t3 + t8*a1;
+  const S t19 = -t1 - t2;
+  J[8] = t17*t0 + t19*a2;
+  J[9] = S(0.0);
+  const S t20 = S(1.6440123938000002)*c0p1p2;
+  const S t21 = S(0.37316745900000003)*c0p1p2p4;
+  const S t22 = t20 + t21;
+  const S t23 = -t9 - t10;
+  J[10] = -S(36.62902926)*c0p1p2p3 - S(8.314269300000001)*c0p1p2p3p4 + t5*t22 + t7*t13 + t23*a3 + t19*a0;
+  const S t24 = -t20 - t21;
+  J[11] = t24*t0 + t23*a2;
+  J[12] = t16*t5 - t6*a3;
+  J[13] = t18*t5 - t8*a3;
+  const S t25 = t9 + t10;
+  J[14] = t24*t5 + t25*a3;
+  J[15] = -t16*t7 - t6*a0 - t18*t3 - t8*a1 + S(324.10236798000005)*c3 + t0*t22 + t25*a2;
+  J[16] = S(0.0);
+  const S t26 = S(33.154251392)*s1;
+  J[17] = -t26*w0;
+  const S t27 = S(3.1528595624)*s1p2;
+  const S t28 = S(0.7156543320000001)*s1p2p4;
+  J[18] = w0*(t27 + t28);
+  const S t29 = S(25.324881279600003)*s0;
+  J[19] = t29*w0;
+  J[20] = t26*w1;
   J[21] = S(0.0);
   J[22] = S(0.0);
-  J[23] = -(t83 + t86 + qd[3]*t38 + qd[0]*t38);
-  J[24] = -(t87 + t88);
+  const S t30 = S(34.575596608)*s0p1;
+  J[23] = t30*w1;
+  J[24] = w2*(-t27 - t28);
   J[25] = S(0.0);
   J[26] = S(0.0);
-  J[27] = -(t87 + t88 + s0p1p2*(S(3.2880247876000004)*qd[1] + S(3.2880247876000004)*qd[3] + S(3.2880247876000004)*qd[0] + S(3.2880247876000004)*qd[2]) + s0p1p2p4*(S(0.7463349180000001)*qd[1] + S(0.7463349180000001)*qd[3] + S(0.7463349180000001)*qd[0] + S(0.7463349180000001)*qd[2]));
-  const S t89 = S(34.575596608)*s0p1;
-  const S t90 = -S(3.2880247876000004)*s0p1p2;
-  const S t91 = -S(0.7463349180000001)*s0p1p2p4;
-  J[28] = -(t78 + t79 + qd[3]*(S(25.324881279600003)*s0 + t89 + t90 + t91));
-  J[29] = -(t82 + qd[3]*(t80 + t32 + t33 + t89 + t90 + t91));
-  J[30] = -(qd[3]*(t32 + t33 + t90 + t91) + qd[0]*(t32 + t33));
-  J[31] = -(t83 + t85 + t86);
-  for (int k = 0; k < 16; ++k) J[32 + k] = S(0);
+  const S t31 = S(3.2880247876000004)*s0p1p2;
+  const S t32 = S(0.7463349180000001)*s0p1p2p4;
+  J[27] = w2*(-t31 - t32);
+  J[28] = -t29*w3;
+  J[29] = -t30*w3;
+  J[30] = w3*(t31 + t32);
+  J[31] = S(0.0);
+  for (int i = 32; i < 48; ++i) J[i] = S(0);  // T⁻ᵀ B
   J[32] = S(1);
+  J[35] = S(-1);
   J[37] = S(1);
+  J[36] = S(-1);
   J[42] = S(1);
+  J[41] = S(-1);
   J[47] = S(1);
-  for (int c = 0; c < 12; ++c) ldlt_solve<4>(D, J + 4 * c);
+  for (int c = 0; c < 12; ++c) {  // M⁻¹ each column
+    S* x = J + 4 * c;
+    const S y0 = x[0] - L01*x[1];
+    const S y2 = x[2] - L20*y0;
+    const S y3 = x[3] - L31*x[1] - L30*y0 - L32*y2;
+    x[3] = y3*inv_d3;
+    x[2] = y2*inv_d2 - L32*x[3];
+    x[0] = y0*inv_d0 - L20*x[2] - L30*x[3];
+    x[1] = x[1]*inv_d1 - L01*x[0] - L31*x[3];
+  }
+  // ∂/∂q_k = Σ_h T_hk ∂/∂φ_h and ∂/∂q̇_k = Σ_h T_hk ∂/∂ω_h: add each body's columns into its inner body's.
+  for (int i = 0; i < 4; ++i) J[4 + i] += J[8 + i], J[20 + i] += J[24 + i];
+  for (int i = 0; i < 4; ++i) J[0 + i] += J[4 + i], J[16 + i] += J[20 + i];
+  for (int i = 0; i < 4; ++i) J[12 + i] += J[0 + i], J[28 + i] += J[16 + i];
   for (int i = 0; i < 64; ++i) A[i] = S(0);
   for (int i = 0; i < 4; ++i) A[i * 8 + 4 + i] = S(1);
-  for (int c = 0; c < 8; ++c)
-    for (int i = 0; i < 4; ++i) A[(4 + i) * 8 + c] = J[c * 4 + i];
+  for (int c = 0; c < 8; ++c) {  // ∂q̈/∂x = T⁻¹ ∂a/∂x
+    const S* x = J + 4 * c;
+    A[32 + c] = x[0] - x[3];
+    A[40 + c] = x[1] - x[0];
+    A[48 + c] = x[2] - x[1];
+    A[56 + c] = x[3];
+  }
   for (int i = 0; i < 16; ++i) B[i] = S(0);  // ∂q̇/∂u = 0
-  for (int c = 0; c < 4; ++c)
-    for (int i = 0; i < 4; ++i) B[(4 + i) * 4 + c] = J[(8 + c) * 4 + i];
+  for (int c = 0; c < 4; ++c) {  // ∂q̈/∂u = T⁻¹ ∂a/∂u
+    const S* x = J + 4 * (8 + c);
+    B[16 + c] = x[0] - x[3];
+    B[20 + c] = x[1] - x[0];
+    B[24 + c] = x[2] - x[1];
+    B[28 + c] = x[3];
+  }
 }
 
 template <typename S>
@@ -758,11 +693,12 @@ S kinetic_energy(const S* q, const S* qd, const S* p) {
   const S c0p1p2 = c0p1*c2 - s0p1*s2;
   const S s0p1p2 = s0p1*c2 + c0p1*s2;
   const S c0p1p2p4 = c0p1p2*c4 - s0p1p2*s4;
-  const S t0 = qd[3]*qd[3];
-  const S t1 = qd[2]*qd[2];
-  const S t2 = qd[1]*qd[1];
-  const S t3 = qd[0]*qd[0];
-  const S T = S(36.041718797399994)*t0 + S(1.5222935632)*qd[3]*qd[2] + S(0.7611467816)*t1 + S(45.82221957919999)*qd[3]*qd[1] + S(1.5222935632)*qd[2]*qd[1] + S(22.911109789599994)*t2 + S(57.672095091399996)*qd[3]*qd[0] + S(1.5222935632)*qd[2]*qd[0] + S(45.82221957919999)*qd[1]*qd[0] + S(28.836047545699998)*t3 + c4*(S(0.35782716600000003)*t0 + S(0.7156543320000001)*qd[3]*qd[2] + S(0.35782716600000003)*t1 + S(0.7156543320000001)*qd[3]*qd[1] + S(0.7156543320000001)*qd[2]*qd[1] + S(0.35782716600000003)*t2 + S(0.7156543320000001)*qd[3]*qd[0] + S(0.7156543320000001)*qd[2]*qd[0] + S(0.7156543320000001)*qd[1]*qd[0] + S(0.35782716600000003)*t3) + c1*(S(16.577125696)*t0 + S(16.577125696)*qd[3]*qd[1] + S(33.154251392)*qd[3]*qd[0] + S(16.577125696)*qd[1]*qd[0] + S(16.577125696)*t3) + c1p2*(-S(1.5764297812)*t0 - S(1.5764297812)*qd[3]*qd[2] - S(1.5764297812)*qd[3]*qd[1] - S(3.1528595624)*qd[3]*qd[0] - S(1.5764297812)*qd[2]*qd[0] - S(1.5764297812)*qd[1]*qd[0] - S(1.5764297812)*t3) + c1p2p4*(-S(0.35782716600000003)*t0 - S(0.35782716600000003)*qd[3]*qd[2] - S(0.35782716600000003)*qd[3]*qd[1] - S(0.7156543320000001)*qd[3]*qd[0] - S(0.35782716600000003)*qd[2]*qd[0] - S(0.35782716600000003)*qd[1]*qd[0] - S(0.35782716600000003)*t3) + c0*(S(12.662440639800002)*t0 + S(12.662440639800002)*qd[3]*qd[0]) + c0p1*(S(17.287798304)*t0 + S(17.287798304)*qd[3]*qd[1] + S(17.287798304)*qd[3]*qd[0]) + c0p1p2*(-S(1.6440123938000002)*t0 - S(1.6440123938000002)*qd[3]*qd[2] - S(1.6440123938000002)*qd[3]*qd[1] - S(1.6440123938000002)*qd[3]*qd[0]) + c0p1p2p4*(-S(0.37316745900000003)*t0 - S(0.37316745900000003)*qd[3]*qd[2] - S(0.37316745900000003)*qd[3]*qd[1] - S(0.37316745900000003)*qd[3]*qd[0]);
+  const S w3 = qd[3];  // right_shank
+  const S w0 = w3 + qd[0];  // right_thigh
+  const S w1 = w0 + qd[1];  // torso
+  const S w2 = w1 + qd[2];  // left_thigh, left_shank
+  const S t0 = w2*w2;
+  const S T = S(7.205671251700001)*w3*w3 + S(0.7611467816)*t0 + S(22.149963007999993)*w1*w1 + S(5.9249377561)*w0*w0 + S(0.35782716600000003)*t0*c4 + S(16.577125696)*w1*w0*c1 - S(1.5764297812)*w2*w0*c1p2 - S(0.35782716600000003)*w2*w0*c1p2p4 + S(12.662440639800002)*w3*w0*c0 + S(17.287798304)*w3*w1*c0p1 - S(1.6440123938000002)*w3*w2*c0p1p2 - S(0.37316745900000003)*w3*w2*c0p1p2p4;
   return T;
 }
 

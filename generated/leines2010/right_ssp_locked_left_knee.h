@@ -15,13 +15,13 @@
 // Operation counts (add+mul+div+call) per function:
 //   mass_matrix: 94 (55 add, 31 mul, 0 div, 8 call)
 //   mass_matrix_partials: 91 (53 add, 30 mul, 0 div, 8 call)
-//   coriolis_matrix: 165 (83 add, 74 mul, 0 div, 8 call)
+//   coriolis_matrix: 154 (83 add, 63 mul, 0 div, 8 call)
 //   gravity: 54 (21 add, 23 mul, 0 div, 10 call)
-//   bias: 210 (105 add, 95 mul, 0 div, 10 call)
-//   inverse_dynamics: 309 (170 add, 129 mul, 0 div, 10 call)
-//   forward_dynamics: 368 (194 add, 160 mul, 4 div, 10 call)
-//   dynamics_jacobian: 1247 (647 add, 586 mul, 4 div, 10 call)
-//   kinetic_energy: 185 (63 add, 114 mul, 0 div, 8 call)
+//   bias: 101 (39 add, 52 mul, 0 div, 10 call)
+//   inverse_dynamics: 148 (60 add, 78 mul, 0 div, 10 call)
+//   forward_dynamics: 172 (68 add, 90 mul, 4 div, 10 call)
+//   dynamics_jacobian: 650 (303 add, 333 mul, 4 div, 10 call)
+//   kinetic_energy: 77 (22 add, 47 mul, 0 div, 8 call)
 //   potential_energy: 46 (13 add, 23 mul, 0 div, 10 call)
 //   joint_positions: 63 (25 add, 28 mul, 0 div, 10 call)
 //   link_endpoints: 75 (31 add, 34 mul, 0 div, 10 call)
@@ -67,11 +67,11 @@ void bias(const S* q, const S* qd, const S* p, S* b);
 template <typename S>
 void inverse_dynamics(const S* q, const S* qd, const S* qdd, const S* p, S* tau);
 
-/// q̈ = D(q)⁻¹ (B u − b(q, q̇)): forward dynamics, num_q, rad/s²; u has num_u motor torques (N·m) on input_coordinates. D is factored as LDLᵀ in place (D ≻ 0 for any q).
+/// q̈ = D(q)⁻¹ (B u − b(q, q̇)): forward dynamics, num_q, rad/s²; u has num_u motor torques (N·m) on input_coordinates. Solved in the body frame (absolute link angles): M = T⁻ᵀ D T⁻¹ ≻ 0 is factored as LDLᵀ.
 template <typename S>
 void forward_dynamics(const S* q, const S* qd, const S* u, const S* p, S* qdd);
 
-/// A = ∂f/∂x (num_x×num_x) and B = ∂f/∂u (num_x×num_u), row-major, of x' = f(x, u) = [q̇; q̈] at x = [q; q̇]: ∂q̈/∂q_k = −D⁻¹(∂D/∂q_k q̈ + ∂b/∂q_k), ∂q̈/∂q̇ = −D⁻¹ ∂b/∂q̇, ∂q̈/∂u = D⁻¹ B_u.
+/// A = ∂f/∂x (num_x×num_x) and B = ∂f/∂u (num_x×num_u), row-major, of x' = f(x, u) = [q̇; q̈] at x = [q; q̇]. In the body frame (M a = f as in forward_dynamics, φ = T q, ω = T q̇): ∂a/∂φ_h = −M⁻¹(∂M/∂φ_h a + ∂b_body/∂φ_h), ∂a/∂ω_h = −M⁻¹ ∂b_body/∂ω_h, ∂a/∂u = M⁻¹ T⁻ᵀ B; ∂q̈/∂q = T⁻¹ (∂a/∂φ) T, ∂q̈/∂q̇ = T⁻¹ (∂a/∂ω) T, ∂q̈/∂u = T⁻¹ ∂a/∂u.
 template <typename S>
 void dynamics_jacobian(const S* q, const S* qd, const S* u, const S* p, S* A, S* B);
 

@@ -15,13 +15,13 @@
 // Operation counts (add+mul+div+call) per function:
 //   mass_matrix: 41 (21 add, 14 mul, 0 div, 6 call)
 //   mass_matrix_partials: 36 (16 add, 14 mul, 0 div, 6 call)
-//   coriolis_matrix: 85 (39 add, 40 mul, 0 div, 6 call)
+//   coriolis_matrix: 76 (39 add, 31 mul, 0 div, 6 call)
 //   gravity: 49 (17 add, 22 mul, 0 div, 10 call)
-//   bias: 160 (60 add, 90 mul, 0 div, 10 call)
-//   inverse_dynamics: 251 (106 add, 135 mul, 0 div, 10 call)
-//   forward_dynamics: 279 (119 add, 146 mul, 4 div, 10 call)
-//   dynamics_jacobian: 875 (410 add, 451 mul, 4 div, 10 call)
-//   kinetic_energy: 98 (32 add, 60 mul, 0 div, 6 call)
+//   bias: 82 (28 add, 44 mul, 0 div, 10 call)
+//   inverse_dynamics: 115 (42 add, 63 mul, 0 div, 10 call)
+//   forward_dynamics: 134 (49 add, 71 mul, 4 div, 10 call)
+//   dynamics_jacobian: 527 (238 add, 275 mul, 4 div, 10 call)
+//   kinetic_energy: 44 (13 add, 25 mul, 0 div, 6 call)
 //   potential_energy: 46 (13 add, 23 mul, 0 div, 10 call)
 //   joint_positions: 63 (25 add, 28 mul, 0 div, 10 call)
 //   link_endpoints: 75 (31 add, 34 mul, 0 div, 10 call)
@@ -31,39 +31,6 @@
 #include <cmath>
 
 namespace bipedlqr::generated::leines2010::right_ssp_locked_right_ankle {
-
-namespace {
-
-// In-place LDLᵀ of a symmetric positive-definite N×N row-major matrix (lower triangle read):
-// L below the diagonal, 1/d on the diagonal.
-template <int N, typename S>
-inline void ldlt_factor(S* A) {
-  S d[N];
-  for (int j = 0; j < N; ++j) {
-    S dj = A[j * N + j];
-    for (int k = 0; k < j; ++k) dj -= A[j * N + k] * A[j * N + k] * d[k];
-    d[j] = dj;
-    const S inv_d = S(1) / dj;
-    A[j * N + j] = inv_d;
-    for (int i = j + 1; i < N; ++i) {
-      S s = A[i * N + j];
-      for (int k = 0; k < j; ++k) s -= A[i * N + k] * A[j * N + k] * d[k];
-      A[i * N + j] = s * inv_d;
-    }
-  }
-}
-
-// Solves (L D Lᵀ) x = b in place, with the factor from ldlt_factor.
-template <int N, typename S>
-inline void ldlt_solve(const S* A, S* x) {
-  for (int i = 0; i < N; ++i)
-    for (int k = 0; k < i; ++k) x[i] -= A[i * N + k] * x[k];
-  for (int i = 0; i < N; ++i) x[i] *= A[i * N + i];
-  for (int i = N - 1; i >= 0; --i)
-    for (int k = i + 1; k < N; ++k) x[i] -= A[k * N + i] * x[k];
-}
-
-}  // namespace
 
 template <typename S>
 void mass_matrix(const S* q, const S* p, S* D) {
@@ -205,33 +172,41 @@ void coriolis_matrix(const S* q, const S* qd, const S* p, S* C) {
   const S c1p2 = c1*c2 - s1*s2;
   const S s1p2 = s1*c2 + c1*s2;
   const S s1p2p4 = s1p2*c4 + c1p2*s4;
-  const S t0 = S(0.35782716600000003)*s1p2p4;
-  const S t1 = S(1.5764297812)*s1p2;
-  C[0] = qd[3]*(-S(0.35782716600000003)*s4 + t0) + qd[1]*(-S(16.577125696)*s1 + t1 + t0) + qd[2]*(t1 + t0);
-  const S t2 = s1p2*(S(1.5764297812)*qd[1] + S(1.5764297812)*qd[2] + S(1.5764297812)*qd[0]);
-  const S t3 = S(0.35782716600000003)*qd[1];
-  const S t4 = S(0.35782716600000003)*qd[2];
-  const S t5 = S(0.35782716600000003)*qd[0];
-  const S t6 = s1p2p4*(S(0.35782716600000003)*qd[3] + t3 + t4 + t5);
-  const S t7 = -S(0.35782716600000003)*qd[3]*s4;
-  C[1] = s1*(-S(16.577125696)*qd[1] - S(16.577125696)*qd[0]) + t2 + t6 + t7;
-  C[2] = t2 + t6 + t7;
-  const S t8 = s4*(-S(0.35782716600000003)*qd[3] - S(0.35782716600000003)*qd[1] - S(0.35782716600000003)*qd[2] - S(0.35782716600000003)*qd[0]);
-  C[3] = t6 + t8;
-  const S t9 = -S(1.5764297812)*s1p2;
-  const S t10 = -S(0.35782716600000003)*s1p2p4;
-  C[4] = t7 + qd[0]*(S(16.577125696)*s1 + t9 + t10);
-  C[5] = t7;
-  C[6] = t7;
-  C[7] = t8;
-  C[8] = t7 + qd[0]*(t9 + t10);
-  C[9] = t7;
-  C[10] = t7;
-  C[11] = t8;
-  const S t11 = s4*(t3 + t4 + t5);
-  C[12] = t11 - S(0.35782716600000003)*s1p2p4*qd[0];
-  C[13] = t11;
-  C[14] = t11;
+  const S t0 = S(0.35782716600000003)*s4;
+  const S t1 = S(0.35782716600000003)*s1p2p4;
+  const S t2 = t1;
+  const S t3 = S(16.577125696)*s1;
+  const S t4 = S(1.5764297812)*s1p2;
+  const S t5 = t4;
+  C[0] = qd[3]*(-t0 + t2) + qd[1]*(-t3 + t5 + t2) + qd[2]*(t5 + t2);
+  const S t6 = s1p2*(S(1.5764297812)*qd[1] + S(1.5764297812)*qd[2] + S(1.5764297812)*qd[0]);
+  const S t7 = S(0.35782716600000003)*qd[3];
+  const S t8 = S(0.35782716600000003)*qd[1];
+  const S t9 = t8;
+  const S t10 = S(0.35782716600000003)*qd[2];
+  const S t11 = t10;
+  const S t12 = S(0.35782716600000003)*qd[0];
+  const S t13 = t12;
+  const S t14 = s1p2p4*(t7 + t9 + t11 + t13);
+  const S t15 = -t7*s4;
+  C[1] = s1*(-S(16.577125696)*qd[1] - S(16.577125696)*qd[0]) + t6 + t14 + t15;
+  C[2] = t6 + t14 + t15;
+  const S t16 = s4*(-t7 - t8 - t10 - t12);
+  C[3] = t14 + t16;
+  const S t17 = -t4;
+  const S t18 = -t1;
+  C[4] = t15 + qd[0]*(t3 + t17 + t18);
+  C[5] = t15;
+  C[6] = t15;
+  C[7] = t16;
+  C[8] = t15 + qd[0]*(t17 + t18);
+  C[9] = t15;
+  C[10] = t15;
+  C[11] = t16;
+  const S t19 = s4*(t9 + t11 + t13);
+  C[12] = t19 - t1*qd[0];
+  C[13] = t19;
+  C[14] = t19;
   C[15] = S(0.0);
 }
 
@@ -293,24 +268,26 @@ void bias(const S* q, const S* qd, const S* p, S* b) {
   const S c0p1p2p3 = c0p1p2*c3 - s0p1p2*s3;
   const S s0p1p2p3 = s0p1p2*c3 + c0p1p2*s3;
   const S s0p1p2p3p4 = s0p1p2p3*c4 + c0p1p2p3*s4;
-  const S t0 = -S(385.17670079999994)*s0p1p3;
-  const S t1 = S(36.62902926)*s0p1p2p3;
-  const S t2 = S(8.314269300000001)*s0p1p2p3p4;
-  const S t3 = qd[3]*qd[3];
-  const S t4 = s4*(-S(0.35782716600000003)*t3 - S(0.7156543320000001)*qd[3]*qd[2] - S(0.7156543320000001)*qd[3]*qd[1] - S(0.7156543320000001)*qd[3]*qd[0]);
-  const S t5 = qd[1]*qd[1];
-  const S t6 = qd[2]*qd[2];
-  const S t7 = S(0.35782716600000003)*t5;
-  const S t8 = S(0.7156543320000001)*qd[1]*qd[0];
-  const S t9 = S(0.35782716600000003)*t6;
-  const S t10 = S(0.7156543320000001)*qd[2]*qd[1];
-  const S t11 = S(0.7156543320000001)*qd[2]*qd[0];
-  b[0] = -S(282.12251346000005)*s0p3 + t0 + t1 + t2 + t4 + s1*(-S(16.577125696)*t5 - S(33.154251392)*qd[1]*qd[0]) + s1p2*(S(1.5764297812)*t5 + S(3.1528595624)*qd[1]*qd[0] + S(1.5764297812)*t6 + S(3.1528595624)*qd[2]*qd[1] + S(3.1528595624)*qd[2]*qd[0]) + s1p2p4*(S(0.35782716600000003)*t3 + S(0.7156543320000001)*qd[3]*qd[2] + S(0.7156543320000001)*qd[3]*qd[1] + S(0.7156543320000001)*qd[3]*qd[0] + t7 + t8 + t9 + t10 + t11);
-  const S t12 = qd[0]*qd[0];
-  b[1] = t0 + t1 + t2 + t12*(S(16.577125696)*s1 - S(1.5764297812)*s1p2 - S(0.35782716600000003)*s1p2p4) - S(0.35782716600000003)*t3*s4 - S(0.7156543320000001)*qd[3]*s4*qd[2] - S(0.7156543320000001)*qd[3]*s4*qd[1] - S(0.7156543320000001)*qd[3]*s4*qd[0];
-  const S t13 = -S(0.35782716600000003)*t12*s1p2p4;
-  b[2] = t1 + t2 + t4 - S(1.5764297812)*t12*s1p2 + t13;
-  b[3] = t2 + t13 + s4*(t7 + t8 + t9 + t10 + t11 + S(0.35782716600000003)*t12);
+  const S w0 = qd[0];  // right_thigh
+  const S w1 = w0 + qd[1];  // torso
+  const S w2 = w1 + qd[2];  // left_thigh
+  const S w3 = w2 + qd[3];  // left_shank
+  // Body frame (w: absolute angular velocities): b_body = T⁻ᵀ b, then b = Tᵀ b_body.
+  const S t0 = S(16.577125696)*s1;
+  const S t1 = w2*w2;
+  const S t2 = S(1.5764297812)*s1p2;
+  const S t3 = w3*w3;
+  const S t4 = S(0.35782716600000003)*s1p2p4;
+  const S b_body0 = -S(282.12251346000005)*s0p3 - t0*w1*w1 + t2*t1 + t4*t3;
+  const S t5 = w0*w0;
+  const S b_body1 = -S(385.17670079999994)*s0p1p3 + t0*t5;
+  const S t6 = S(0.35782716600000003)*s4;
+  const S b_body2 = S(36.62902926)*s0p1p2p3 - t2*t5 - t6*t3;
+  const S b_body3 = S(8.314269300000001)*s0p1p2p3p4 - t4*t5 + t6*t1;
+  b[3] = b_body3;
+  b[2] = b_body2 + b[3];
+  b[1] = b_body1 + b[2];
+  b[0] = b_body0 + b[1];
 }
 
 template <typename S>
@@ -340,29 +317,36 @@ void inverse_dynamics(const S* q, const S* qd, const S* qdd, const S* p, S* tau)
   const S c0p1p2p3 = c0p1p2*c3 - s0p1p2*s3;
   const S s0p1p2p3 = s0p1p2*c3 + c0p1p2*s3;
   const S s0p1p2p3p4 = s0p1p2p3*c4 + c0p1p2p3*s4;
-  const S t0 = S(0.237897055)*qdd[3];
-  const S t1 = S(1.5222935632)*qdd[2];
-  const S t2 = -S(385.17670079999994)*s0p1p3;
-  const S t3 = S(36.62902926)*s0p1p2p3;
-  const S t4 = S(8.314269300000001)*s0p1p2p3p4;
-  const S t5 = c4*(S(0.35782716600000003)*qdd[3] + S(0.7156543320000001)*qdd[2] + S(0.7156543320000001)*qdd[1] + S(0.7156543320000001)*qdd[0]);
-  const S t6 = qd[3]*qd[3];
-  const S t7 = s4*(-S(0.35782716600000003)*t6 - S(0.7156543320000001)*qd[3]*qd[2] - S(0.7156543320000001)*qd[3]*qd[1] - S(0.7156543320000001)*qd[3]*qd[0]);
-  const S t8 = qd[1]*qd[1];
-  const S t9 = qd[2]*qd[2];
-  const S t10 = S(0.35782716600000003)*t8;
-  const S t11 = S(0.7156543320000001)*qd[1]*qd[0];
-  const S t12 = S(0.35782716600000003)*t9;
-  const S t13 = S(0.7156543320000001)*qd[2]*qd[1];
-  const S t14 = S(0.7156543320000001)*qd[2]*qd[0];
-  tau[0] = t0 + t1 + S(45.82221957919999)*qdd[1] + S(57.672095091399996)*qdd[0] - S(282.12251346000005)*s0p3 + t2 + t3 + t4 + t5 + c1*(S(16.577125696)*qdd[1] + S(33.154251392)*qdd[0]) + c1p2*(-S(1.5764297812)*qdd[2] - S(1.5764297812)*qdd[1] - S(3.1528595624)*qdd[0]) + c1p2p4*(-S(0.35782716600000003)*qdd[3] - S(0.35782716600000003)*qdd[2] - S(0.35782716600000003)*qdd[1] - S(0.7156543320000001)*qdd[0]) + t7 + s1*(-S(16.577125696)*t8 - S(33.154251392)*qd[1]*qd[0]) + s1p2*(S(1.5764297812)*t8 + S(3.1528595624)*qd[1]*qd[0] + S(1.5764297812)*t9 + S(3.1528595624)*qd[2]*qd[1] + S(3.1528595624)*qd[2]*qd[0]) + s1p2p4*(S(0.35782716600000003)*t6 + S(0.7156543320000001)*qd[3]*qd[2] + S(0.7156543320000001)*qd[3]*qd[1] + S(0.7156543320000001)*qd[3]*qd[0] + t10 + t11 + t12 + t13 + t14);
-  const S t15 = S(0.7156543320000001)*c4;
-  const S t16 = qd[0]*qd[0];
-  tau[1] = t2 + t3 + t4 + qdd[3]*(S(0.237897055) + S(0.35782716600000003)*c4) + qdd[2]*(S(1.5222935632) + t15) + qdd[1]*(S(45.82221957919999) + t15) + qdd[0]*(S(45.82221957919999) + t15 + S(16.577125696)*c1 - S(1.5764297812)*c1p2 - S(0.35782716600000003)*c1p2p4) + t16*(S(16.577125696)*s1 - S(1.5764297812)*s1p2 - S(0.35782716600000003)*s1p2p4) - S(0.35782716600000003)*t6*s4 - S(0.7156543320000001)*qd[3]*s4*qd[2] - S(0.7156543320000001)*qd[3]*s4*qd[1] - S(0.7156543320000001)*qd[3]*s4*qd[0];
-  const S t17 = -S(0.35782716600000003)*qdd[0]*c1p2p4;
-  const S t18 = -S(0.35782716600000003)*t16*s1p2p4;
-  tau[2] = t0 + t1 + S(1.5222935632)*qdd[1] + S(1.5222935632)*qdd[0] + t3 + t4 + t5 + t7 - S(1.5764297812)*qdd[0]*c1p2 + t17 - S(1.5764297812)*t16*s1p2 + t18;
-  tau[3] = t0 + S(0.237897055)*qdd[2] + S(0.237897055)*qdd[1] + S(0.237897055)*qdd[0] + t4 + t17 + t18 + c4*(S(0.35782716600000003)*qdd[2] + S(0.35782716600000003)*qdd[1] + S(0.35782716600000003)*qdd[0]) + s4*(t10 + t11 + t12 + t13 + t14 + S(0.35782716600000003)*t16);
+  const S w0 = qd[0];  // right_thigh
+  const S w1 = w0 + qd[1];  // torso
+  const S w2 = w1 + qd[2];  // left_thigh
+  const S w3 = w2 + qd[3];  // left_shank
+  const S a0 = qdd[0];  // right_thigh
+  const S a1 = a0 + qdd[1];  // torso
+  const S a2 = a1 + qdd[2];  // left_thigh
+  const S a3 = a2 + qdd[3];  // left_shank
+  // Body frame (w, a: absolute angular velocities and accelerations): tau_body = T⁻ᵀ tau = M a + b_body,
+  // M = T⁻ᵀ D T⁻¹; then tau = Tᵀ tau_body.
+  const S t0 = S(16.577125696)*c1;
+  const S t1 = S(1.5764297812)*c1p2;
+  const S t2 = S(0.35782716600000003)*a3;
+  const S t3 = S(16.577125696)*s1;
+  const S t4 = w2*w2;
+  const S t5 = S(1.5764297812)*s1p2;
+  const S t6 = w3*w3;
+  const S t7 = S(0.35782716600000003)*s1p2p4;
+  const S tau_body0 = S(11.8498755122)*a0 - S(282.12251346000005)*s0p3 + t0*a1 - t1*a2 - t2*c1p2p4 - t3*w1*w1 + t5*t4 + t7*t6;
+  const S t8 = w0*w0;
+  const S tau_body1 = S(44.299926015999986)*a1 - S(385.17670079999994)*s0p1p3 + t0*a0 + t3*t8;
+  const S t9 = S(0.35782716600000003)*s4;
+  const S tau_body2 = S(1.2843965082000002)*a2 + S(36.62902926)*s0p1p2p3 - t1*a0 - t5*t8 + t2*c4 - t9*t6;
+  const S t10 = S(0.35782716600000003)*c1p2p4;
+  const S t11 = S(0.35782716600000003)*c4;
+  const S tau_body3 = S(0.237897055)*a3 + S(8.314269300000001)*s0p1p2p3p4 - t10*a0 - t7*t8 + t11*a2 + t9*t4;
+  tau[3] = tau_body3;
+  tau[2] = tau_body2 + tau[3];
+  tau[1] = tau_body1 + tau[2];
+  tau[0] = tau_body0 + tau[1];
 }
 
 template <typename S>
@@ -392,43 +376,56 @@ void forward_dynamics(const S* q, const S* qd, const S* u, const S* p, S* qdd) {
   const S c0p1p2p3 = c0p1p2*c3 - s0p1p2*s3;
   const S s0p1p2p3 = s0p1p2*c3 + c0p1p2*s3;
   const S s0p1p2p3p4 = s0p1p2p3*c4 + c0p1p2p3*s4;
-  S D[16];
-  const S t0 = S(0.7156543320000001)*c4;
-  D[0] = S(57.672095091399996) + t0 + S(33.154251392)*c1 - S(3.1528595624)*c1p2 - S(0.7156543320000001)*c1p2p4;
-  const S t1 = -S(1.5764297812)*c1p2;
-  const S t2 = -S(0.35782716600000003)*c1p2p4;
-  D[4] = S(45.82221957919999) + t0 + S(16.577125696)*c1 + t1 + t2;
-  D[5] = S(45.82221957919999) + t0;
-  D[8] = S(1.5222935632) + t0 + t1 + t2;
-  const S t3 = S(1.5222935632) + t0;
-  D[9] = t3;
-  D[10] = t3;
-  const S t4 = S(0.35782716600000003)*c4;
-  D[12] = S(0.237897055) + t4 + t2;
-  const S t5 = S(0.237897055) + t4;
-  D[13] = t5;
-  D[14] = t5;
-  D[15] = S(0.237897055);
-  const S t6 = -S(385.17670079999994)*s0p1p3;
-  const S t7 = S(36.62902926)*s0p1p2p3;
-  const S t8 = S(8.314269300000001)*s0p1p2p3p4;
-  const S t9 = qd[3]*qd[3];
-  const S t10 = s4*(-S(0.35782716600000003)*t9 - S(0.7156543320000001)*qd[3]*qd[2] - S(0.7156543320000001)*qd[3]*qd[1] - S(0.7156543320000001)*qd[3]*qd[0]);
-  const S t11 = qd[1]*qd[1];
-  const S t12 = qd[2]*qd[2];
-  const S t13 = S(0.35782716600000003)*t11;
-  const S t14 = S(0.7156543320000001)*qd[1]*qd[0];
-  const S t15 = S(0.35782716600000003)*t12;
-  const S t16 = S(0.7156543320000001)*qd[2]*qd[1];
-  const S t17 = S(0.7156543320000001)*qd[2]*qd[0];
-  qdd[0] = -(-S(282.12251346000005)*s0p3 + t6 + t7 + t8 + t10 + s1*(-S(16.577125696)*t11 - S(33.154251392)*qd[1]*qd[0]) + s1p2*(S(1.5764297812)*t11 + S(3.1528595624)*qd[1]*qd[0] + S(1.5764297812)*t12 + S(3.1528595624)*qd[2]*qd[1] + S(3.1528595624)*qd[2]*qd[0]) + s1p2p4*(S(0.35782716600000003)*t9 + S(0.7156543320000001)*qd[3]*qd[2] + S(0.7156543320000001)*qd[3]*qd[1] + S(0.7156543320000001)*qd[3]*qd[0] + t13 + t14 + t15 + t16 + t17)) + u[0];
-  const S t18 = qd[0]*qd[0];
-  qdd[1] = -(t6 + t7 + t8 + t18*(S(16.577125696)*s1 - S(1.5764297812)*s1p2 - S(0.35782716600000003)*s1p2p4) - S(0.35782716600000003)*t9*s4 - S(0.7156543320000001)*qd[3]*s4*qd[2] - S(0.7156543320000001)*qd[3]*s4*qd[1] - S(0.7156543320000001)*qd[3]*s4*qd[0]) + u[1];
-  const S t19 = -S(0.35782716600000003)*t18*s1p2p4;
-  qdd[2] = -(t7 + t8 + t10 - S(1.5764297812)*t18*s1p2 + t19) + u[2];
-  qdd[3] = -(t8 + t19 + s4*(t13 + t14 + t15 + t16 + t17 + S(0.35782716600000003)*t18)) + u[3];
-  ldlt_factor<4>(D);
-  ldlt_solve<4>(D, qdd);
+  const S w0 = qd[0];  // right_thigh
+  const S w1 = w0 + qd[1];  // torso
+  const S w2 = w1 + qd[2];  // left_thigh
+  const S w3 = w2 + qd[3];  // left_shank
+  // Body frame (w: absolute angular velocities): M = T⁻ᵀ D T⁻¹ (lower triangle), f = T⁻ᵀ (B u − b),
+  // M a = f for the absolute angular accelerations a, q̈ = T⁻¹ a.
+  const S M00 = S(11.8498755122);
+  const S M10 = S(16.577125696)*c1;
+  const S M11 = S(44.299926015999986);
+  const S M20 = -S(1.5764297812)*c1p2;
+  const S M22 = S(1.2843965082000002);
+  const S M30 = -S(0.35782716600000003)*c1p2p4;
+  const S M32 = S(0.35782716600000003)*c4;
+  const S M33 = S(0.237897055);
+  const S t0 = S(16.577125696)*s1;
+  const S t1 = w2*w2;
+  const S t2 = S(1.5764297812)*s1p2;
+  const S t3 = w3*w3;
+  const S t4 = S(0.35782716600000003)*s1p2p4;
+  const S f0 = S(282.12251346000005)*s0p3 + t0*w1*w1 - t2*t1 - t4*t3 + u[0] - u[1];
+  const S t5 = w0*w0;
+  const S f1 = u[1] - u[2] + S(385.17670079999994)*s0p1p3 - t0*t5;
+  const S t6 = S(0.35782716600000003)*s4;
+  const S f2 = u[2] - u[3] - S(36.62902926)*s0p1p2p3 + t2*t5 + t6*t3;
+  const S f3 = u[3] - S(8.314269300000001)*s0p1p2p3p4 + t4*t5 - t6*t1;
+  // P M Pᵀ = L diag(d) Lᵀ, straight-line; pivot order 1, 0, 2, 3.
+  const S d1 = M11;
+  const S inv_d1 = S(1)/d1;
+  const S L01 = M10*inv_d1;
+  const S d0 = M00 - L01*M10;
+  const S inv_d0 = S(1)/d0;
+  const S L20 = M20*inv_d0;
+  const S L30 = M30*inv_d0;
+  const S d2 = M22 - L20*M20;
+  const S inv_d2 = S(1)/d2;
+  const S Ld32 = M32 - L30*M20;
+  const S L32 = Ld32*inv_d2;
+  const S d3 = M33 - L30*M30 - L32*Ld32;
+  const S inv_d3 = S(1)/d3;
+  const S y0 = f0 - L01*f1;
+  const S y2 = f2 - L20*y0;
+  const S y3 = f3 - L30*y0 - L32*y2;
+  const S a3 = y3*inv_d3;
+  const S a2 = y2*inv_d2 - L32*a3;
+  const S a0 = y0*inv_d0 - L20*a2 - L30*a3;
+  const S a1 = f1*inv_d1 - L01*a0;
+  qdd[0] = a0;
+  qdd[1] = a1 - a0;
+  qdd[2] = a2 - a1;
+  qdd[3] = a3 - a2;
 }
 
 template <typename S>
@@ -461,121 +458,134 @@ void dynamics_jacobian(const S* q, const S* qd, const S* u, const S* p, S* A, S*
   const S s0p1p2p3 = s0p1p2*c3 + c0p1p2*s3;
   const S c0p1p2p3p4 = c0p1p2p3*c4 - s0p1p2p3*s4;
   const S s0p1p2p3p4 = s0p1p2p3*c4 + c0p1p2p3*s4;
-  S D[16];
-  S qdd[4];
-  const S t0 = S(0.7156543320000001)*c4;
-  D[0] = S(57.672095091399996) + t0 + S(33.154251392)*c1 - S(3.1528595624)*c1p2 - S(0.7156543320000001)*c1p2p4;
-  const S t1 = -S(1.5764297812)*c1p2;
-  const S t2 = -S(0.35782716600000003)*c1p2p4;
-  D[4] = S(45.82221957919999) + t0 + S(16.577125696)*c1 + t1 + t2;
-  D[5] = S(45.82221957919999) + t0;
-  D[8] = S(1.5222935632) + t0 + t1 + t2;
-  const S t3 = S(1.5222935632) + t0;
-  D[9] = t3;
-  D[10] = t3;
-  const S t4 = S(0.35782716600000003)*c4;
-  D[12] = S(0.237897055) + t4 + t2;
-  const S t5 = S(0.237897055) + t4;
-  D[13] = t5;
-  D[14] = t5;
-  D[15] = S(0.237897055);
-  const S t6 = -S(385.17670079999994)*s0p1p3;
-  const S t7 = S(36.62902926)*s0p1p2p3;
-  const S t8 = S(8.314269300000001)*s0p1p2p3p4;
-  const S t9 = qd[3]*qd[3];
-  const S t10 = s4*(-S(0.35782716600000003)*t9 - S(0.7156543320000001)*qd[3]*qd[2] - S(0.7156543320000001)*qd[3]*qd[1] - S(0.7156543320000001)*qd[3]*qd[0]);
-  const S t11 = qd[1]*qd[1];
-  const S t12 = qd[2]*qd[2];
-  const S t13 = S(0.35782716600000003)*t11;
-  const S t14 = S(0.7156543320000001)*qd[1]*qd[0];
-  const S t15 = S(0.35782716600000003)*t12;
-  const S t16 = S(0.7156543320000001)*qd[2]*qd[1];
-  const S t17 = S(0.7156543320000001)*qd[2]*qd[0];
-  qdd[0] = -(-S(282.12251346000005)*s0p3 + t6 + t7 + t8 + t10 + s1*(-S(16.577125696)*t11 - S(33.154251392)*qd[1]*qd[0]) + s1p2*(S(1.5764297812)*t11 + S(3.1528595624)*qd[1]*qd[0] + S(1.5764297812)*t12 + S(3.1528595624)*qd[2]*qd[1] + S(3.1528595624)*qd[2]*qd[0]) + s1p2p4*(S(0.35782716600000003)*t9 + S(0.7156543320000001)*qd[3]*qd[2] + S(0.7156543320000001)*qd[3]*qd[1] + S(0.7156543320000001)*qd[3]*qd[0] + t13 + t14 + t15 + t16 + t17)) + u[0];
-  const S t18 = qd[0]*qd[0];
-  qdd[1] = -(t6 + t7 + t8 + t18*(S(16.577125696)*s1 - S(1.5764297812)*s1p2 - S(0.35782716600000003)*s1p2p4) - S(0.35782716600000003)*t9*s4 - S(0.7156543320000001)*qd[3]*s4*qd[2] - S(0.7156543320000001)*qd[3]*s4*qd[1] - S(0.7156543320000001)*qd[3]*s4*qd[0]) + u[1];
-  const S t19 = -S(0.35782716600000003)*t18*s1p2p4;
-  qdd[2] = -(t7 + t8 + t10 - S(1.5764297812)*t18*s1p2 + t19) + u[2];
-  qdd[3] = -(t8 + t19 + s4*(t13 + t14 + t15 + t16 + t17 + S(0.35782716600000003)*t18)) + u[3];
-  ldlt_factor<4>(D);
-  ldlt_solve<4>(D, qdd);
-  S J[48];  // columns of ∂q̈/∂q, ∂q̈/∂q̇, ∂q̈/∂u
-  const S t20 = -S(385.17670079999994)*c0p1p3;
-  const S t21 = S(36.62902926)*c0p1p2p3;
-  const S t22 = S(8.314269300000001)*c0p1p2p3p4;
-  J[0] = -(-S(282.12251346000005)*c0p3 + t20 + t21 + t22);
-  J[1] = -(t20 + t21 + t22);
-  J[2] = -(t21 + t22);
-  J[3] = -S(8.314269300000001)*c0p1p2p3p4;
-  const S t23 = c1p2*(S(1.5764297812)*t11 + S(3.1528595624)*qd[1]*qd[0] + S(1.5764297812)*t12 + S(3.1528595624)*qd[2]*qd[1] + S(3.1528595624)*qd[2]*qd[0]);
-  const S t24 = c1p2p4*(S(0.35782716600000003)*t9 + S(0.7156543320000001)*qd[3]*qd[2] + S(0.7156543320000001)*qd[3]*qd[1] + S(0.7156543320000001)*qd[3]*qd[0] + t13 + t14 + t15 + t16 + t17);
-  const S t25 = s1p2*(S(1.5764297812)*qdd[1] + S(3.1528595624)*qdd[0] + S(1.5764297812)*qdd[2]);
-  const S t26 = s1p2p4*(S(0.35782716600000003)*qdd[1] + S(0.7156543320000001)*qdd[0] + S(0.35782716600000003)*qdd[2] + S(0.35782716600000003)*qdd[3]);
-  J[4] = -(t20 + t21 + t22 + c1*(-S(16.577125696)*t11 - S(33.154251392)*qd[1]*qd[0]) + t23 + t24 + s1*(-S(16.577125696)*qdd[1] - S(33.154251392)*qdd[0]) + t25 + t26);
-  const S t27 = S(1.5764297812)*s1p2;
-  const S t28 = S(0.35782716600000003)*s1p2p4;
-  J[5] = -(t20 + t21 + t22 + t18*(S(16.577125696)*c1 + t1 + t2) + qdd[0]*(-S(16.577125696)*s1 + t27 + t28));
-  const S t29 = -(t21 + t22 + t18*(t1 + t2) + qdd[0]*(t27 + t28));
-  J[6] = t29;
-  const S t30 = -S(0.35782716600000003)*c1p2p4*t18;
-  const S t31 = S(0.35782716600000003)*s1p2p4*qdd[0];
-  const S t32 = -(t22 + t30 + t31);
-  J[7] = t32;
-  J[8] = -(t21 + t22 + t23 + t24 + t25 + t26);
-  J[9] = t29;
-  J[10] = t29;
-  J[11] = t32;
-  const S t33 = c4*(-S(0.35782716600000003)*t9 - S(0.7156543320000001)*qd[3]*qd[2] - S(0.7156543320000001)*qd[3]*qd[1] - S(0.7156543320000001)*qd[3]*qd[0]);
-  const S t34 = s4*(-S(0.7156543320000001)*qdd[1] - S(0.7156543320000001)*qdd[0] - S(0.7156543320000001)*qdd[2] - S(0.35782716600000003)*qdd[3]);
-  J[12] = -(t22 + t24 + t26 + t33 + t34);
-  const S t35 = -(t22 + t30 + t31 + t33 + t34);
-  J[13] = t35;
-  J[14] = t35;
-  J[15] = -(t22 + t30 + t31 + c4*(t13 + t14 + t15 + t16 + t17 + S(0.35782716600000003)*t18) + s4*(-S(0.35782716600000003)*qdd[1] - S(0.35782716600000003)*qdd[0] - S(0.35782716600000003)*qdd[2]));
-  const S t36 = S(0.7156543320000001)*s1p2p4;
-  const S t37 = S(3.1528595624)*s1p2;
-  J[16] = -(qd[3]*(-S(0.7156543320000001)*s4 + t36) + qd[2]*(t37 + t36) + qd[1]*(-S(33.154251392)*s1 + t37 + t36));
-  const S t38 = -S(3.1528595624)*s1p2;
-  const S t39 = -S(0.7156543320000001)*s1p2p4;
-  const S t40 = -S(0.7156543320000001)*qd[3]*s4;
-  J[17] = -(qd[0]*(S(33.154251392)*s1 + t38 + t39) + t40);
-  J[18] = -(t40 + qd[0]*(t38 + t39));
-  const S t41 = S(0.7156543320000001)*qd[2];
-  const S t42 = S(0.7156543320000001)*qd[1];
-  const S t43 = S(0.7156543320000001)*qd[0];
-  const S t44 = t41 + t42 + t43;
-  J[19] = -(s4*t44 - S(0.7156543320000001)*qd[0]*s1p2p4);
-  const S t45 = s1p2*(S(3.1528595624)*qd[2] + S(3.1528595624)*qd[1] + S(3.1528595624)*qd[0]);
-  const S t46 = s1p2p4*(S(0.7156543320000001)*qd[3] + t41 + t42 + t43);
-  J[20] = -(t40 + s1*(-S(33.154251392)*qd[1] - S(33.154251392)*qd[0]) + t45 + t46);
-  const S t47 = S(0.7156543320000001)*qd[3]*s4;
-  J[21] = t47;
-  J[22] = t47;
-  const S t48 = -s4*t44;
-  J[23] = t48;
-  J[24] = -(t40 + t45 + t46);
-  J[25] = t47;
-  J[26] = t47;
-  J[27] = t48;
-  const S t49 = -S(0.7156543320000001)*qd[3] - S(0.7156543320000001)*qd[2] - S(0.7156543320000001)*qd[1] - S(0.7156543320000001)*qd[0];
-  J[28] = -(t46 + s4*t49);
-  const S t50 = -s4*t49;
-  J[29] = t50;
-  J[30] = t50;
+  const S w0 = qd[0];  // right_thigh
+  const S w1 = w0 + qd[1];  // torso
+  const S w2 = w1 + qd[2];  // left_thigh
+  const S w3 = w2 + qd[3];  // left_shank
+  // Body frame (w: absolute angular velocities): M = T⁻ᵀ D T⁻¹ (lower triangle), f = T⁻ᵀ (B u − b),
+  // M a = f for the absolute angular accelerations a, q̈ = T⁻¹ a.
+  const S M00 = S(11.8498755122);
+  const S M10 = S(16.577125696)*c1;
+  const S M11 = S(44.299926015999986);
+  const S M20 = -S(1.5764297812)*c1p2;
+  const S M22 = S(1.2843965082000002);
+  const S M30 = -S(0.35782716600000003)*c1p2p4;
+  const S M32 = S(0.35782716600000003)*c4;
+  const S M33 = S(0.237897055);
+  const S t0 = S(16.577125696)*s1;
+  const S t1 = w2*w2;
+  const S t2 = S(1.5764297812)*s1p2;
+  const S t3 = w3*w3;
+  const S t4 = S(0.35782716600000003)*s1p2p4;
+  const S f0 = S(282.12251346000005)*s0p3 + t0*w1*w1 - t2*t1 - t4*t3 + u[0] - u[1];
+  const S t5 = w0*w0;
+  const S f1 = u[1] - u[2] + S(385.17670079999994)*s0p1p3 - t0*t5;
+  const S t6 = S(0.35782716600000003)*s4;
+  const S f2 = u[2] - u[3] - S(36.62902926)*s0p1p2p3 + t2*t5 + t6*t3;
+  const S f3 = u[3] - S(8.314269300000001)*s0p1p2p3p4 + t4*t5 - t6*t1;
+  // P M Pᵀ = L diag(d) Lᵀ, straight-line; pivot order 1, 0, 2, 3.
+  const S d1 = M11;
+  const S inv_d1 = S(1)/d1;
+  const S L01 = M10*inv_d1;
+  const S d0 = M00 - L01*M10;
+  const S inv_d0 = S(1)/d0;
+  const S L20 = M20*inv_d0;
+  const S L30 = M30*inv_d0;
+  const S d2 = M22 - L20*M20;
+  const S inv_d2 = S(1)/d2;
+  const S Ld32 = M32 - L30*M20;
+  const S L32 = Ld32*inv_d2;
+  const S d3 = M33 - L30*M30 - L32*Ld32;
+  const S inv_d3 = S(1)/d3;
+  const S y0 = f0 - L01*f1;
+  const S y2 = f2 - L20*y0;
+  const S y3 = f3 - L30*y0 - L32*y2;
+  const S a3 = y3*inv_d3;
+  const S a2 = y2*inv_d2 - L32*a3;
+  const S a0 = y0*inv_d0 - L20*a2 - L30*a3;
+  const S a1 = f1*inv_d1 - L01*a0;
+  S J[48];  // columns: ∂a/∂φ_h, ∂a/∂ω_h, ∂a/∂u_k (right-hand sides, then solved in place)
+  const S t7 = w1*w1;
+  const S t8 = S(16.577125696)*c1;
+  const S t9 = S(1.5764297812)*c1p2;
+  const S t10 = S(0.35782716600000003)*c1p2p4;
+  J[0] = S(282.12251346000005)*c0p3 - t8*t7 + t9*t1 + t10*t3 - t0*a1 + t2*a2 + t4*a3;
+  J[1] = t8*t5 - t0*a0;
+  J[2] = -t9*t5 + t2*a0;
+  J[3] = -t10*t5 + t4*a0;
+  J[4] = t8*t7 + t0*a1;
+  J[5] = -t8*t5 + t0*a0 + S(385.17670079999994)*c0p1p3;
+  J[6] = S(0.0);
+  J[7] = S(0.0);
+  J[8] = -t9*t1 - t2*a2;
+  J[9] = S(0.0);
+  const S t11 = S(0.35782716600000003)*c4;
+  J[10] = t9*t5 - t2*a0 - S(36.62902926)*c0p1p2p3 - t11*t3 - t6*a3;
+  J[11] = t11*t1 - t6*a2;
+  J[12] = -t10*t3 - t4*a3;
+  J[13] = S(0.0);
+  J[14] = t11*t3 + t6*a3;
+  J[15] = t10*t5 - t4*a0 - t11*t1 + t6*a2 - S(8.314269300000001)*c0p1p2p3p4;
+  J[16] = S(0.0);
+  const S t12 = S(33.154251392)*s1;
+  J[17] = -t12*w0;
+  const S t13 = S(3.1528595624)*s1p2;
+  J[18] = t13*w0;
+  const S t14 = S(0.7156543320000001)*s1p2p4;
+  J[19] = t14*w0;
+  J[20] = t12*w1;
+  J[21] = S(0.0);
+  J[22] = S(0.0);
+  J[23] = S(0.0);
+  J[24] = -t13*w2;
+  J[25] = S(0.0);
+  J[26] = S(0.0);
+  const S t15 = S(0.7156543320000001)*s4;
+  J[27] = -t15*w2;
+  const S t16 = S(0.7156543320000001)*w3;
+  J[28] = -t16*s1p2p4;
+  J[29] = S(0.0);
+  J[30] = t16*s4;
   J[31] = S(0.0);
-  for (int k = 0; k < 16; ++k) J[32 + k] = S(0);
+  for (int i = 32; i < 48; ++i) J[i] = S(0);  // T⁻ᵀ B
   J[32] = S(1);
   J[37] = S(1);
+  J[36] = S(-1);
   J[42] = S(1);
+  J[41] = S(-1);
   J[47] = S(1);
-  for (int c = 0; c < 12; ++c) ldlt_solve<4>(D, J + 4 * c);
+  J[46] = S(-1);
+  for (int c = 0; c < 12; ++c) {  // M⁻¹ each column
+    S* x = J + 4 * c;
+    const S y0 = x[0] - L01*x[1];
+    const S y2 = x[2] - L20*y0;
+    const S y3 = x[3] - L30*y0 - L32*y2;
+    x[3] = y3*inv_d3;
+    x[2] = y2*inv_d2 - L32*x[3];
+    x[0] = y0*inv_d0 - L20*x[2] - L30*x[3];
+    x[1] = x[1]*inv_d1 - L01*x[0];
+  }
+  // ∂/∂q_k = Σ_h T_hk ∂/∂φ_h and ∂/∂q̇_k = Σ_h T_hk ∂/∂ω_h: add each body's columns into its inner body's.
+  for (int i = 0; i < 4; ++i) J[8 + i] += J[12 + i], J[24 + i] += J[28 + i];
+  for (int i = 0; i < 4; ++i) J[4 + i] += J[8 + i], J[20 + i] += J[24 + i];
+  for (int i = 0; i < 4; ++i) J[0 + i] += J[4 + i], J[16 + i] += J[20 + i];
   for (int i = 0; i < 64; ++i) A[i] = S(0);
   for (int i = 0; i < 4; ++i) A[i * 8 + 4 + i] = S(1);
-  for (int c = 0; c < 8; ++c)
-    for (int i = 0; i < 4; ++i) A[(4 + i) * 8 + c] = J[c * 4 + i];
+  for (int c = 0; c < 8; ++c) {  // ∂q̈/∂x = T⁻¹ ∂a/∂x
+    const S* x = J + 4 * c;
+    A[32 + c] = x[0];
+    A[40 + c] = x[1] - x[0];
+    A[48 + c] = x[2] - x[1];
+    A[56 + c] = x[3] - x[2];
+  }
   for (int i = 0; i < 16; ++i) B[i] = S(0);  // ∂q̇/∂u = 0
-  for (int c = 0; c < 4; ++c)
-    for (int i = 0; i < 4; ++i) B[(4 + i) * 4 + c] = J[(8 + c) * 4 + i];
+  for (int c = 0; c < 4; ++c) {  // ∂q̈/∂u = T⁻¹ ∂a/∂u
+    const S* x = J + 4 * (8 + c);
+    B[16 + c] = x[0];
+    B[20 + c] = x[1] - x[0];
+    B[24 + c] = x[2] - x[1];
+    B[28 + c] = x[3] - x[2];
+  }
 }
 
 template <typename S>
@@ -592,10 +602,12 @@ S kinetic_energy(const S* q, const S* qd, const S* p) {
   const S c1p2 = c1*c2 - s1*s2;
   const S s1p2 = s1*c2 + c1*s2;
   const S c1p2p4 = c1p2*c4 - s1p2*s4;
-  const S t0 = qd[2]*qd[2];
-  const S t1 = qd[1]*qd[1];
-  const S t2 = qd[0]*qd[0];
-  const S T = S(0.1189485275)*qd[3]*qd[3] + S(0.237897055)*qd[3]*qd[2] + S(0.7611467816)*t0 + S(0.237897055)*qd[3]*qd[1] + S(1.5222935632)*qd[2]*qd[1] + S(22.911109789599994)*t1 + S(0.237897055)*qd[3]*qd[0] + S(1.5222935632)*qd[2]*qd[0] + S(45.82221957919999)*qd[1]*qd[0] + S(28.836047545699998)*t2 + c4*(S(0.35782716600000003)*qd[3]*qd[2] + S(0.35782716600000003)*t0 + S(0.35782716600000003)*qd[3]*qd[1] + S(0.7156543320000001)*qd[2]*qd[1] + S(0.35782716600000003)*t1 + S(0.35782716600000003)*qd[3]*qd[0] + S(0.7156543320000001)*qd[2]*qd[0] + S(0.7156543320000001)*qd[1]*qd[0] + S(0.35782716600000003)*t2) + c1*(S(16.577125696)*qd[1]*qd[0] + S(16.577125696)*t2) + c1p2*(-S(1.5764297812)*qd[2]*qd[0] - S(1.5764297812)*qd[1]*qd[0] - S(1.5764297812)*t2) + c1p2p4*(-S(0.35782716600000003)*qd[3]*qd[0] - S(0.35782716600000003)*qd[2]*qd[0] - S(0.35782716600000003)*qd[1]*qd[0] - S(0.35782716600000003)*t2);
+  const S w0 = qd[0];  // right_thigh
+  const S w1 = w0 + qd[1];  // torso
+  const S w2 = w1 + qd[2];  // left_thigh
+  const S w3 = w2 + qd[3];  // left_shank
+  const S t0 = S(0.35782716600000003)*w3;
+  const S T = S(0.1189485275)*w3*w3 + S(0.6421982541000001)*w2*w2 + S(22.149963007999993)*w1*w1 + S(5.9249377561)*w0*w0 + t0*w2*c4 + S(16.577125696)*w1*w0*c1 - S(1.5764297812)*w2*w0*c1p2 - t0*w0*c1p2p4;
   return T;
 }
 

@@ -15,13 +15,13 @@
 // Operation counts (add+mul+div+call) per function:
 //   mass_matrix: 88 (49 add, 31 mul, 0 div, 8 call)
 //   mass_matrix_partials: 80 (42 add, 30 mul, 0 div, 8 call)
-//   coriolis_matrix: 150 (74 add, 68 mul, 0 div, 8 call)
+//   coriolis_matrix: 136 (74 add, 54 mul, 0 div, 8 call)
 //   gravity: 52 (19 add, 23 mul, 0 div, 10 call)
-//   bias: 214 (91 add, 113 mul, 0 div, 10 call)
-//   inverse_dynamics: 332 (161 add, 161 mul, 0 div, 10 call)
-//   forward_dynamics: 366 (174 add, 178 mul, 4 div, 10 call)
-//   dynamics_jacobian: 1144 (569 add, 561 mul, 4 div, 10 call)
-//   kinetic_energy: 165 (56 add, 101 mul, 0 div, 8 call)
+//   bias: 101 (37 add, 54 mul, 0 div, 10 call)
+//   inverse_dynamics: 152 (59 add, 83 mul, 0 div, 10 call)
+//   forward_dynamics: 185 (73 add, 98 mul, 4 div, 10 call)
+//   dynamics_jacobian: 726 (336 add, 376 mul, 4 div, 10 call)
+//   kinetic_energy: 76 (22 add, 46 mul, 0 div, 8 call)
 //   potential_energy: 46 (13 add, 23 mul, 0 div, 10 call)
 //   joint_positions: 63 (25 add, 28 mul, 0 div, 10 call)
 //   link_endpoints: 75 (31 add, 34 mul, 0 div, 10 call)
@@ -31,39 +31,6 @@
 #include <cmath>
 
 namespace bipedlqr::generated::leines2010::right_ssp_locked_right_hip {
-
-namespace {
-
-// In-place LDLᵀ of a symmetric positive-definite N×N row-major matrix (lower triangle read):
-// L below the diagonal, 1/d on the diagonal.
-template <int N, typename S>
-inline void ldlt_factor(S* A) {
-  S d[N];
-  for (int j = 0; j < N; ++j) {
-    S dj = A[j * N + j];
-    for (int k = 0; k < j; ++k) dj -= A[j * N + k] * A[j * N + k] * d[k];
-    d[j] = dj;
-    const S inv_d = S(1) / dj;
-    A[j * N + j] = inv_d;
-    for (int i = j + 1; i < N; ++i) {
-      S s = A[i * N + j];
-      for (int k = 0; k < j; ++k) s -= A[i * N + k] * A[j * N + k] * d[k];
-      A[i * N + j] = s * inv_d;
-    }
-  }
-}
-
-// Solves (L D Lᵀ) x = b in place, with the factor from ldlt_factor.
-template <int N, typename S>
-inline void ldlt_solve(const S* A, S* x) {
-  for (int i = 0; i < N; ++i)
-    for (int k = 0; k < i; ++k) x[i] -= A[i * N + k] * x[k];
-  for (int i = 0; i < N; ++i) x[i] *= A[i * N + i];
-  for (int i = N - 1; i >= 0; --i)
-    for (int k = i + 1; k < N; ++k) x[i] -= A[k * N + i] * x[k];
-}
-
-}  // namespace
 
 template <typename S>
 void mass_matrix(const S* q, const S* p, S* D) {
@@ -228,47 +195,61 @@ void coriolis_matrix(const S* q, const S* qd, const S* p, S* C) {
   const S c0p1p2 = c0p1*c2 - s0p1*s2;
   const S s0p1p2 = s0p1*c2 + c0p1*s2;
   const S s0p1p2p4 = s0p1p2*c4 + c0p1p2*s4;
-  const S t0 = -S(0.35782716600000003)*s4;
-  const S t1 = S(0.35782716600000003)*s1p2p4;
-  const S t2 = qd[3]*(t0 + t1);
-  const S t3 = S(1.5764297812)*s1p2;
-  const S t4 = qd[1]*(t3 + t1);
-  C[0] = t2 + t4;
-  const S t5 = S(0.35782716600000003)*qd[1];
-  const S t6 = S(0.35782716600000003)*qd[2];
-  const S t7 = S(0.35782716600000003)*qd[0];
-  const S t8 = s1p2p4*(S(0.35782716600000003)*qd[3] + t5 + t6 + t7);
-  const S t9 = -S(0.35782716600000003)*qd[3]*s4;
-  C[1] = s1p2*(S(1.5764297812)*qd[1] + S(1.5764297812)*qd[2] + S(1.5764297812)*qd[0]) + t8 + t9;
-  const S t10 = -S(1.6440123938000002)*s0p1p2;
-  const S t11 = -S(0.37316745900000003)*s0p1p2p4;
-  C[2] = t2 + t4 + qd[2]*(S(12.662440639800002)*s0 + S(17.287798304)*s0p1 + t10 + t11);
-  const S t12 = -S(0.35782716600000003)*qd[2];
-  const S t13 = -S(0.35782716600000003)*qd[0];
-  const S t14 = s4*(-S(0.35782716600000003)*qd[3] - S(0.35782716600000003)*qd[1] + t12 + t13);
-  C[3] = t8 + t14;
-  const S t15 = s1p2p4*(t12 + t13);
-  C[4] = t9 + s1p2*(-S(1.5764297812)*qd[2] - S(1.5764297812)*qd[0]) + t15;
-  C[5] = t9;
-  const S t16 = -S(1.5764297812)*s1p2;
-  const S t17 = -S(0.35782716600000003)*s1p2p4;
-  C[6] = t9 + qd[2]*(t16 + t17 + t10 + t11) + qd[0]*(t16 + t17);
-  C[7] = t14;
-  const S t18 = S(0.37316745900000003)*s0p1p2p4;
-  const S t19 = qd[3]*(t0 + t1 + t18);
-  const S t20 = S(1.6440123938000002)*s0p1p2;
-  const S t21 = t3 + t1 + t20 + t18;
-  const S t22 = qd[1]*t21;
-  const S t23 = -S(12.662440639800002)*s0 - S(17.287798304)*s0p1 + t20 + t18;
-  const S t24 = qd[0]*t23;
-  C[8] = t19 + t22 + qd[2]*t23 + t24;
-  C[9] = t19 + t22 + qd[2]*t21 + qd[0]*t21;
-  C[10] = t19 + t22 + t24;
-  C[11] = t8 + t14 + s0p1p2p4*(S(0.37316745900000003)*qd[3] + S(0.37316745900000003)*qd[1] + S(0.37316745900000003)*qd[2] + S(0.37316745900000003)*qd[0]);
-  const S t25 = s4*(t5 + t6 + t7);
-  C[12] = t15 + t25;
-  C[13] = t25;
-  C[14] = t15 + t25 - S(0.37316745900000003)*qd[2]*s0p1p2p4;
+  const S t0 = S(0.35782716600000003)*s4;
+  const S t1 = -t0;
+  const S t2 = S(0.35782716600000003)*s1p2p4;
+  const S t3 = t2;
+  const S t4 = qd[3]*(t1 + t3);
+  const S t5 = S(1.5764297812)*s1p2;
+  const S t6 = t5;
+  const S t7 = qd[1]*(t6 + t3);
+  C[0] = t4 + t7;
+  const S t8 = S(1.5764297812)*qd[2];
+  const S t9 = S(1.5764297812)*qd[0];
+  const S t10 = S(0.35782716600000003)*qd[3];
+  const S t11 = S(0.35782716600000003)*qd[1];
+  const S t12 = t11;
+  const S t13 = S(0.35782716600000003)*qd[2];
+  const S t14 = t13;
+  const S t15 = S(0.35782716600000003)*qd[0];
+  const S t16 = t15;
+  const S t17 = s1p2p4*(t10 + t12 + t14 + t16);
+  const S t18 = -t10*s4;
+  C[1] = s1p2*(S(1.5764297812)*qd[1] + t8 + t9) + t17 + t18;
+  const S t19 = S(12.662440639800002)*s0;
+  const S t20 = S(17.287798304)*s0p1;
+  const S t21 = S(1.6440123938000002)*s0p1p2;
+  const S t22 = -t21;
+  const S t23 = S(0.37316745900000003)*s0p1p2p4;
+  const S t24 = -t23;
+  C[2] = t4 + t7 + qd[2]*(t19 + t20 + t22 + t24);
+  const S t25 = -t13;
+  const S t26 = -t15;
+  const S t27 = s4*(-t10 - t11 + t25 + t26);
+  C[3] = t17 + t27;
+  const S t28 = s1p2p4*(t25 + t26);
+  C[4] = t18 + s1p2*(-t8 - t9) + t28;
+  C[5] = t18;
+  const S t29 = -t5;
+  const S t30 = -t2;
+  C[6] = t18 + qd[2]*(t29 + t30 + t22 + t24) + qd[0]*(t29 + t30);
+  C[7] = t27;
+  const S t31 = t23;
+  const S t32 = qd[3]*(t1 + t3 + t31);
+  const S t33 = t21;
+  const S t34 = t6 + t3 + t33 + t31;
+  const S t35 = qd[1]*t34;
+  const S t36 = -t19 - t20 + t33 + t31;
+  const S t37 = qd[0]*t36;
+  C[8] = t32 + t35 + qd[2]*t36 + t37;
+  C[9] = t32 + t35 + qd[2]*t34 + qd[0]*t34;
+  C[10] = t32 + t35 + t37;
+  const S t38 = S(0.37316745900000003)*qd[2];
+  C[11] = t17 + t27 + s0p1p2p4*(S(0.37316745900000003)*qd[3] + S(0.37316745900000003)*qd[1] + t38 + S(0.37316745900000003)*qd[0]);
+  const S t39 = s4*(t12 + t14 + t16);
+  C[12] = t28 + t39;
+  C[13] = t39;
+  C[14] = t28 + t39 - t23*qd[2];
   C[15] = S(0.0);
 }
 
@@ -332,34 +313,30 @@ void bias(const S* q, const S* qd, const S* p, S* b) {
   const S c0p1p2p3 = c0p1p2*c3 - s0p1p2*s3;
   const S s0p1p2p3 = s0p1p2*c3 + c0p1p2*s3;
   const S s0p1p2p3p4 = s0p1p2p3*c4 + c0p1p2p3*s4;
-  const S t0 = -S(282.12251346000005)*s0p3;
-  const S t1 = -S(385.17670079999994)*s0p1p3;
-  const S t2 = S(36.62902926)*s0p1p2p3;
-  const S t3 = S(8.314269300000001)*s0p1p2p3p4;
-  const S t4 = qd[3]*qd[3];
-  const S t5 = -S(0.35782716600000003)*s4;
+  const S w2 = qd[2];  // right_shank
+  const S w0 = w2 + qd[0];  // right_thigh, torso
+  const S w1 = w0 + qd[1];  // left_thigh
+  const S w3 = w1 + qd[3];  // left_shank
+  // Body frame (w: absolute angular velocities): b_body = T⁻ᵀ b, then b = Tᵀ b_body.
+  const S t0 = w2*w2;
+  const S t1 = S(12.662440639800002)*s0;
+  const S t2 = S(17.287798304)*s0p1;
+  const S t3 = w1*w1;
+  const S t4 = S(1.5764297812)*s1p2;
+  const S t5 = w3*w3;
   const S t6 = S(0.35782716600000003)*s1p2p4;
-  const S t7 = -S(0.7156543320000001)*s4;
-  const S t8 = S(0.7156543320000001)*s1p2p4;
-  const S t9 = t7 + t8;
-  const S t10 = S(3.1528595624)*s1p2;
-  const S t11 = t10 + t8;
-  const S t12 = qd[1]*qd[1];
-  const S t13 = S(1.5764297812)*s1p2;
-  const S t14 = qd[2]*qd[2];
-  b[0] = t0 + t1 + t2 + t3 + t4*(t5 + t6) + qd[3]*qd[2]*t9 + qd[3]*qd[1]*t9 + qd[3]*qd[0]*t9 + qd[2]*qd[1]*t11 + t12*(t13 + t6) + qd[1]*qd[0]*t11 + t14*(S(12.662440639800002)*s0 + S(17.287798304)*s0p1 - S(1.6440123938000002)*s0p1p2 - S(0.37316745900000003)*s0p1p2p4);
-  const S t15 = qd[0]*qd[0];
-  const S t16 = s1p2p4*(-S(0.35782716600000003)*t14 - S(0.7156543320000001)*qd[2]*qd[0] - S(0.35782716600000003)*t15);
-  const S t17 = -S(0.37316745900000003)*t14*s0p1p2p4;
-  b[1] = t2 + t3 + s4*(-S(0.35782716600000003)*t4 - S(0.7156543320000001)*qd[3]*qd[2] - S(0.7156543320000001)*qd[3]*qd[1] - S(0.7156543320000001)*qd[3]*qd[0]) + s1p2*(-S(1.5764297812)*t14 - S(3.1528595624)*qd[2]*qd[0] - S(1.5764297812)*t15) + t16 - S(1.6440123938000002)*t14*s0p1p2 + t17;
-  const S t18 = S(0.37316745900000003)*s0p1p2p4;
-  const S t19 = S(0.7463349180000001)*s0p1p2p4;
-  const S t20 = t7 + t8 + t19;
-  const S t21 = S(3.2880247876000004)*s0p1p2;
-  const S t22 = t10 + t8 + t21 + t19;
-  const S t23 = S(1.6440123938000002)*s0p1p2;
-  b[2] = t0 + t1 + t2 + t3 - S(324.10236798000005)*s3 + t4*(t5 + t6 + t18) + qd[3]*qd[2]*t20 + qd[3]*qd[1]*t20 + qd[3]*qd[0]*t20 + qd[2]*qd[1]*t22 + t12*(t13 + t6 + t23 + t18) + qd[1]*qd[0]*t22 + qd[2]*qd[0]*(-S(25.324881279600003)*s0 - S(34.575596608)*s0p1 + t21 + t19) + t15*(-S(12.662440639800002)*s0 - S(17.287798304)*s0p1 + t23 + t18);
-  b[3] = t3 + t16 + t17 + s4*(S(0.7156543320000001)*qd[2]*qd[1] + S(0.35782716600000003)*t12 + S(0.7156543320000001)*qd[1]*qd[0] + S(0.35782716600000003)*t14 + S(0.7156543320000001)*qd[2]*qd[0] + S(0.35782716600000003)*t15);
+  const S b_body0 = -S(282.12251346000005)*s0p3 - S(385.17670079999994)*s0p1p3 + t0*(t1 + t2) + t4*t3 + t6*t5;
+  const S t7 = w0*w0;
+  const S t8 = S(0.35782716600000003)*s4;
+  const S t9 = S(1.6440123938000002)*s0p1p2;
+  const S b_body1 = S(36.62902926)*s0p1p2p3 - t4*t7 - t8*t5 - t9*t0;
+  const S t10 = S(0.37316745900000003)*s0p1p2p4;
+  const S b_body2 = -S(324.10236798000005)*s3 + t7*(-t1 - t2) + t9*t3 + t10*t5;
+  const S b_body3 = S(8.314269300000001)*s0p1p2p3p4 - t6*t7 + t8*t3 - t10*t0;
+  b[3] = b_body3;
+  b[1] = b_body1 + b[3];
+  b[0] = b_body0 + b[1];
+  b[2] = b_body2 + b[0];
 }
 
 template <typename S>
@@ -391,48 +368,42 @@ void inverse_dynamics(const S* q, const S* qd, const S* qdd, const S* p, S* tau)
   const S c0p1p2p3 = c0p1p2*c3 - s0p1p2*s3;
   const S s0p1p2p3 = s0p1p2*c3 + c0p1p2*s3;
   const S s0p1p2p3p4 = s0p1p2p3*c4 + c0p1p2p3*s4;
-  const S t0 = -S(282.12251346000005)*s0p3;
-  const S t1 = -S(385.17670079999994)*s0p1p3;
-  const S t2 = S(36.62902926)*s0p1p2p3;
-  const S t3 = S(8.314269300000001)*s0p1p2p3p4;
-  const S t4 = S(0.35782716600000003)*c4;
-  const S t5 = -S(0.35782716600000003)*c1p2p4;
-  const S t6 = S(0.7156543320000001)*c4;
-  const S t7 = S(33.154251392)*c1;
-  const S t8 = -S(3.1528595624)*c1p2;
-  const S t9 = -S(0.7156543320000001)*c1p2p4;
-  const S t10 = -S(1.6440123938000002)*c0p1p2;
-  const S t11 = -S(0.37316745900000003)*c0p1p2p4;
-  const S t12 = S(57.672095091399996) + t6 + t7 + t8 + t9 + S(12.662440639800002)*c0 + S(17.287798304)*c0p1 + t10 + t11;
-  const S t13 = -S(1.5764297812)*c1p2;
-  const S t14 = S(1.5222935632) + t6 + t13 + t5;
-  const S t15 = qd[3]*qd[3];
-  const S t16 = -S(0.35782716600000003)*s4;
-  const S t17 = S(0.35782716600000003)*s1p2p4;
-  const S t18 = -S(0.7156543320000001)*s4;
-  const S t19 = S(0.7156543320000001)*s1p2p4;
-  const S t20 = t18 + t19;
-  const S t21 = S(3.1528595624)*s1p2;
-  const S t22 = t21 + t19;
-  const S t23 = qd[1]*qd[1];
-  const S t24 = S(1.5764297812)*s1p2;
-  const S t25 = qd[2]*qd[2];
-  const S t26 = -S(1.6440123938000002)*s0p1p2;
-  const S t27 = -S(0.37316745900000003)*s0p1p2p4;
-  tau[0] = t0 + t1 + t2 + t3 + qdd[3]*(S(0.237897055) + t4 + t5) + qdd[2]*t12 + qdd[1]*t14 + qdd[0]*(S(57.672095091399996) + t6 + t7 + t8 + t9) + t15*(t16 + t17) + qd[3]*qd[2]*t20 + qd[3]*qd[1]*t20 + qd[3]*qd[0]*t20 + qd[2]*qd[1]*t22 + t23*(t24 + t17) + qd[1]*qd[0]*t22 + t25*(S(12.662440639800002)*s0 + S(17.287798304)*s0p1 + t26 + t27);
-  const S t28 = S(1.5222935632) + t6 + t13 + t5 + t10 + t11;
-  const S t29 = -S(1.5764297812)*s1p2;
-  const S t30 = -S(0.35782716600000003)*s1p2p4;
-  const S t31 = qd[0]*qd[0];
-  tau[1] = t2 + t3 + qdd[3]*(S(0.237897055) + t4) + qdd[2]*t28 + qdd[1]*(S(1.5222935632) + t6) + qdd[0]*t14 + t25*(t29 + t30 + t26 + t27) + qd[2]*qd[0]*(-S(3.1528595624)*s1p2 - S(0.7156543320000001)*s1p2p4) + t31*(t29 + t30) - S(0.35782716600000003)*t15*s4 - S(0.7156543320000001)*qd[3]*s4*qd[2] - S(0.7156543320000001)*qd[3]*s4*qd[1] - S(0.7156543320000001)*qd[3]*s4*qd[0];
-  const S t32 = S(0.37316745900000003)*s0p1p2p4;
-  const S t33 = S(0.7463349180000001)*s0p1p2p4;
-  const S t34 = t18 + t19 + t33;
-  const S t35 = S(3.2880247876000004)*s0p1p2;
-  const S t36 = t21 + t19 + t35 + t33;
-  const S t37 = S(1.6440123938000002)*s0p1p2;
-  tau[2] = t0 + t1 + t2 + t3 - S(324.10236798000005)*s3 + qdd[3]*(S(0.237897055) + t4 + t5 + t11) + qdd[2]*(S(72.08343759479999) + t6 + t7 + t8 + t9 + S(25.324881279600003)*c0 + S(34.575596608)*c0p1 - S(3.2880247876000004)*c0p1p2 - S(0.7463349180000001)*c0p1p2p4) + qdd[1]*t28 + qdd[0]*t12 + t15*(t16 + t17 + t32) + qd[3]*qd[2]*t34 + qd[3]*qd[1]*t34 + qd[3]*qd[0]*t34 + qd[2]*qd[1]*t36 + t23*(t24 + t17 + t37 + t32) + qd[1]*qd[0]*t36 + qd[2]*qd[0]*(-S(25.324881279600003)*s0 - S(34.575596608)*s0p1 + t35 + t33) + t31*(-S(12.662440639800002)*s0 - S(17.287798304)*s0p1 + t37 + t32);
-  tau[3] = S(0.237897055)*qdd[3] + S(0.237897055)*qdd[2] + S(0.237897055)*qdd[1] + S(0.237897055)*qdd[0] + t3 + c4*(S(0.35782716600000003)*qdd[2] + S(0.35782716600000003)*qdd[1] + S(0.35782716600000003)*qdd[0]) + c1p2p4*(-S(0.35782716600000003)*qdd[2] - S(0.35782716600000003)*qdd[0]) + s4*(S(0.7156543320000001)*qd[2]*qd[1] + S(0.35782716600000003)*t23 + S(0.7156543320000001)*qd[1]*qd[0] + S(0.35782716600000003)*t25 + S(0.7156543320000001)*qd[2]*qd[0] + S(0.35782716600000003)*t31) + s1p2p4*(-S(0.35782716600000003)*t25 - S(0.7156543320000001)*qd[2]*qd[0] - S(0.35782716600000003)*t31) - S(0.37316745900000003)*qdd[2]*c0p1p2p4 - S(0.37316745900000003)*t25*s0p1p2p4;
+  const S w2 = qd[2];  // right_shank
+  const S w0 = w2 + qd[0];  // right_thigh, torso
+  const S w1 = w0 + qd[1];  // left_thigh
+  const S w3 = w1 + qd[3];  // left_shank
+  const S a2 = qdd[2];  // right_shank
+  const S a0 = a2 + qdd[0];  // right_thigh, torso
+  const S a1 = a0 + qdd[1];  // left_thigh
+  const S a3 = a1 + qdd[3];  // left_shank
+  // Body frame (w, a: absolute angular velocities and accelerations): tau_body = T⁻ᵀ tau = M a + b_body,
+  // M = T⁻ᵀ D T⁻¹; then tau = Tᵀ tau_body.
+  const S t0 = S(12.662440639800002)*c0 + S(17.287798304)*c0p1;
+  const S t1 = w2*w2;
+  const S t2 = S(12.662440639800002)*s0;
+  const S t3 = S(17.287798304)*s0p1;
+  const S t4 = S(1.5764297812)*c1p2;
+  const S t5 = S(0.35782716600000003)*a3;
+  const S t6 = w1*w1;
+  const S t7 = S(1.5764297812)*s1p2;
+  const S t8 = w3*w3;
+  const S t9 = S(0.35782716600000003)*s1p2p4;
+  const S tau_body0 = -S(282.12251346000005)*s0p3 - S(385.17670079999994)*s0p1p3 + a0*(S(56.14980152819999) + S(33.154251392)*c1) + a2*t0 + t1*(t2 + t3) - t4*a1 - t5*c1p2p4 + t7*t6 + t9*t8;
+  const S t10 = w0*w0;
+  const S t11 = S(1.6440123938000002)*c0p1p2;
+  const S t12 = S(0.35782716600000003)*s4;
+  const S t13 = S(1.6440123938000002)*s0p1p2;
+  const S tau_body1 = S(1.2843965082000002)*a1 + S(36.62902926)*s0p1p2p3 - t4*a0 - t7*t10 + t5*c4 - t11*a2 - t12*t8 - t13*t1;
+  const S t14 = S(0.37316745900000003)*c0p1p2p4;
+  const S t15 = S(0.37316745900000003)*s0p1p2p4;
+  const S tau_body2 = S(14.411342503400002)*a2 - S(324.10236798000005)*s3 + a0*t0 + t10*(-t2 - t3) - t11*a1 - t14*a3 + t13*t6 + t15*t8;
+  const S t16 = S(0.35782716600000003)*c1p2p4;
+  const S t17 = S(0.35782716600000003)*c4;
+  const S tau_body3 = S(0.237897055)*a3 + S(8.314269300000001)*s0p1p2p3p4 - t16*a0 - t9*t10 + t17*a1 + t12*t6 - t14*a2 - t15*t1;
+  tau[3] = tau_body3;
+  tau[1] = tau_body1 + tau[3];
+  tau[0] = tau_body0 + tau[1];
+  tau[2] = tau_body2 + tau[0];
 }
 
 template <typename S>
@@ -464,56 +435,66 @@ void forward_dynamics(const S* q, const S* qd, const S* u, const S* p, S* qdd) {
   const S c0p1p2p3 = c0p1p2*c3 - s0p1p2*s3;
   const S s0p1p2p3 = s0p1p2*c3 + c0p1p2*s3;
   const S s0p1p2p3p4 = s0p1p2p3*c4 + c0p1p2p3*s4;
-  S D[16];
-  const S t0 = S(0.7156543320000001)*c4;
-  const S t1 = S(33.154251392)*c1;
-  const S t2 = -S(3.1528595624)*c1p2;
-  const S t3 = -S(0.7156543320000001)*c1p2p4;
-  D[0] = S(57.672095091399996) + t0 + t1 + t2 + t3;
-  const S t4 = -S(1.5764297812)*c1p2;
-  const S t5 = -S(0.35782716600000003)*c1p2p4;
-  D[4] = S(1.5222935632) + t0 + t4 + t5;
-  D[5] = S(1.5222935632) + t0;
-  const S t6 = -S(1.6440123938000002)*c0p1p2;
-  const S t7 = -S(0.37316745900000003)*c0p1p2p4;
-  D[8] = S(57.672095091399996) + t0 + t1 + t2 + t3 + S(12.662440639800002)*c0 + S(17.287798304)*c0p1 + t6 + t7;
-  D[9] = S(1.5222935632) + t0 + t4 + t5 + t6 + t7;
-  D[10] = S(72.08343759479999) + t0 + t1 + t2 + t3 + S(25.324881279600003)*c0 + S(34.575596608)*c0p1 - S(3.2880247876000004)*c0p1p2 - S(0.7463349180000001)*c0p1p2p4;
-  const S t8 = S(0.35782716600000003)*c4;
-  D[12] = S(0.237897055) + t8 + t5;
-  D[13] = S(0.237897055) + t8;
-  D[14] = S(0.237897055) + t8 + t5 + t7;
-  D[15] = S(0.237897055);
-  const S t9 = -S(282.12251346000005)*s0p3;
-  const S t10 = -S(385.17670079999994)*s0p1p3;
-  const S t11 = S(36.62902926)*s0p1p2p3;
-  const S t12 = S(8.314269300000001)*s0p1p2p3p4;
-  const S t13 = qd[3]*qd[3];
-  const S t14 = -S(0.35782716600000003)*s4;
-  const S t15 = S(0.35782716600000003)*s1p2p4;
-  const S t16 = -S(0.7156543320000001)*s4;
-  const S t17 = S(0.7156543320000001)*s1p2p4;
-  const S t18 = t16 + t17;
-  const S t19 = S(3.1528595624)*s1p2;
-  const S t20 = t19 + t17;
-  const S t21 = qd[1]*qd[1];
-  const S t22 = S(1.5764297812)*s1p2;
-  const S t23 = qd[2]*qd[2];
-  qdd[0] = -(t9 + t10 + t11 + t12 + t13*(t14 + t15) + qd[3]*qd[2]*t18 + qd[3]*qd[1]*t18 + qd[3]*qd[0]*t18 + qd[2]*qd[1]*t20 + t21*(t22 + t15) + qd[1]*qd[0]*t20 + t23*(S(12.662440639800002)*s0 + S(17.287798304)*s0p1 - S(1.6440123938000002)*s0p1p2 - S(0.37316745900000003)*s0p1p2p4)) + u[0];
-  const S t24 = qd[0]*qd[0];
-  const S t25 = s1p2p4*(-S(0.35782716600000003)*t23 - S(0.7156543320000001)*qd[2]*qd[0] - S(0.35782716600000003)*t24);
-  const S t26 = -S(0.37316745900000003)*t23*s0p1p2p4;
-  qdd[1] = -(t11 + t12 + s4*(-S(0.35782716600000003)*t13 - S(0.7156543320000001)*qd[3]*qd[2] - S(0.7156543320000001)*qd[3]*qd[1] - S(0.7156543320000001)*qd[3]*qd[0]) + s1p2*(-S(1.5764297812)*t23 - S(3.1528595624)*qd[2]*qd[0] - S(1.5764297812)*t24) + t25 - S(1.6440123938000002)*t23*s0p1p2 + t26) + u[1];
-  const S t27 = S(0.37316745900000003)*s0p1p2p4;
-  const S t28 = S(0.7463349180000001)*s0p1p2p4;
-  const S t29 = t16 + t17 + t28;
-  const S t30 = S(3.2880247876000004)*s0p1p2;
-  const S t31 = t19 + t17 + t30 + t28;
-  const S t32 = S(1.6440123938000002)*s0p1p2;
-  qdd[2] = -(t9 + t10 + t11 + t12 - S(324.10236798000005)*s3 + t13*(t14 + t15 + t27) + qd[3]*qd[2]*t29 + qd[3]*qd[1]*t29 + qd[3]*qd[0]*t29 + qd[2]*qd[1]*t31 + t21*(t22 + t15 + t32 + t27) + qd[1]*qd[0]*t31 + qd[2]*qd[0]*(-S(25.324881279600003)*s0 - S(34.575596608)*s0p1 + t30 + t28) + t24*(-S(12.662440639800002)*s0 - S(17.287798304)*s0p1 + t32 + t27)) + u[2];
-  qdd[3] = -(t12 + t25 + t26 + s4*(S(0.7156543320000001)*qd[2]*qd[1] + S(0.35782716600000003)*t21 + S(0.7156543320000001)*qd[1]*qd[0] + S(0.35782716600000003)*t23 + S(0.7156543320000001)*qd[2]*qd[0] + S(0.35782716600000003)*t24)) + u[3];
-  ldlt_factor<4>(D);
-  ldlt_solve<4>(D, qdd);
+  const S w2 = qd[2];  // right_shank
+  const S w0 = w2 + qd[0];  // right_thigh, torso
+  const S w1 = w0 + qd[1];  // left_thigh
+  const S w3 = w1 + qd[3];  // left_shank
+  // Body frame (w: absolute angular velocities): M = T⁻ᵀ D T⁻¹ (lower triangle), f = T⁻ᵀ (B u − b),
+  // M a = f for the absolute angular accelerations a, q̈ = T⁻¹ a.
+  const S M00 = S(56.14980152819999) + S(33.154251392)*c1;
+  const S M10 = -S(1.5764297812)*c1p2;
+  const S M11 = S(1.2843965082000002);
+  const S M20 = S(12.662440639800002)*c0 + S(17.287798304)*c0p1;
+  const S M21 = -S(1.6440123938000002)*c0p1p2;
+  const S M22 = S(14.411342503400002);
+  const S M30 = -S(0.35782716600000003)*c1p2p4;
+  const S M31 = S(0.35782716600000003)*c4;
+  const S M32 = -S(0.37316745900000003)*c0p1p2p4;
+  const S M33 = S(0.237897055);
+  const S t0 = w2*w2;
+  const S t1 = S(12.662440639800002)*s0;
+  const S t2 = S(17.287798304)*s0p1;
+  const S t3 = w1*w1;
+  const S t4 = S(1.5764297812)*s1p2;
+  const S t5 = w3*w3;
+  const S t6 = S(0.35782716600000003)*s1p2p4;
+  const S f0 = S(282.12251346000005)*s0p3 + S(385.17670079999994)*s0p1p3 + t0*(-t1 - t2) - t4*t3 - t6*t5 + u[0] - u[1];
+  const S t7 = w0*w0;
+  const S t8 = S(0.35782716600000003)*s4;
+  const S t9 = S(1.6440123938000002)*s0p1p2;
+  const S f1 = u[1] - u[3] - S(36.62902926)*s0p1p2p3 + t4*t7 + t8*t5 + t9*t0;
+  const S t10 = S(0.37316745900000003)*s0p1p2p4;
+  const S f2 = -u[0] + u[2] + S(324.10236798000005)*s3 + t7*(t1 + t2) - t9*t3 - t10*t5;
+  const S f3 = u[3] - S(8.314269300000001)*s0p1p2p3p4 + t6*t7 - t8*t3 + t10*t0;
+  // P M Pᵀ = L diag(d) Lᵀ, straight-line; pivot order 0, 1, 2, 3.
+  const S d0 = M00;
+  const S inv_d0 = S(1)/d0;
+  const S L10 = M10*inv_d0;
+  const S L20 = M20*inv_d0;
+  const S L30 = M30*inv_d0;
+  const S d1 = M11 - L10*M10;
+  const S inv_d1 = S(1)/d1;
+  const S Ld21 = M21 - L20*M10;
+  const S L21 = Ld21*inv_d1;
+  const S Ld31 = M31 - L30*M10;
+  const S L31 = Ld31*inv_d1;
+  const S d2 = M22 - L20*M20 - L21*Ld21;
+  const S inv_d2 = S(1)/d2;
+  const S Ld32 = M32 - L30*M20 - L31*Ld21;
+  const S L32 = Ld32*inv_d2;
+  const S d3 = M33 - L30*M30 - L31*Ld31 - L32*Ld32;
+  const S inv_d3 = S(1)/d3;
+  const S y1 = f1 - L10*f0;
+  const S y2 = f2 - L20*f0 - L21*y1;
+  const S y3 = f3 - L30*f0 - L31*y1 - L32*y2;
+  const S a3 = y3*inv_d3;
+  const S a2 = y2*inv_d2 - L32*a3;
+  const S a1 = y1*inv_d1 - L21*a2 - L31*a3;
+  const S a0 = f0*inv_d0 - L10*a1 - L20*a2 - L30*a3;
+  qdd[0] = a0 - a2;
+  qdd[1] = a1 - a0;
+  qdd[2] = a2;
+  qdd[3] = a3 - a1;
 }
 
 template <typename S>
@@ -548,146 +529,153 @@ void dynamics_jacobian(const S* q, const S* qd, const S* u, const S* p, S* A, S*
   const S s0p1p2p3 = s0p1p2*c3 + c0p1p2*s3;
   const S c0p1p2p3p4 = c0p1p2p3*c4 - s0p1p2p3*s4;
   const S s0p1p2p3p4 = s0p1p2p3*c4 + c0p1p2p3*s4;
-  S D[16];
-  S qdd[4];
-  const S t0 = S(0.7156543320000001)*c4;
-  const S t1 = S(33.154251392)*c1;
-  const S t2 = -S(3.1528595624)*c1p2;
-  const S t3 = -S(0.7156543320000001)*c1p2p4;
-  D[0] = S(57.672095091399996) + t0 + t1 + t2 + t3;
-  const S t4 = -S(1.5764297812)*c1p2;
-  const S t5 = -S(0.35782716600000003)*c1p2p4;
-  D[4] = S(1.5222935632) + t0 + t4 + t5;
-  D[5] = S(1.5222935632) + t0;
-  const S t6 = -S(1.6440123938000002)*c0p1p2;
-  const S t7 = -S(0.37316745900000003)*c0p1p2p4;
-  D[8] = S(57.672095091399996) + t0 + t1 + t2 + t3 + S(12.662440639800002)*c0 + S(17.287798304)*c0p1 + t6 + t7;
-  D[9] = S(1.5222935632) + t0 + t4 + t5 + t6 + t7;
-  D[10] = S(72.08343759479999) + t0 + t1 + t2 + t3 + S(25.324881279600003)*c0 + S(34.575596608)*c0p1 - S(3.2880247876000004)*c0p1p2 - S(0.7463349180000001)*c0p1p2p4;
-  const S t8 = S(0.35782716600000003)*c4;
-  D[12] = S(0.237897055) + t8 + t5;
-  D[13] = S(0.237897055) + t8;
-  D[14] = S(0.237897055) + t8 + t5 + t7;
-  D[15] = S(0.237897055);
-  const S t9 = -S(282.12251346000005)*s0p3;
-  const S t10 = -S(385.17670079999994)*s0p1p3;
-  const S t11 = S(36.62902926)*s0p1p2p3;
-  const S t12 = S(8.314269300000001)*s0p1p2p3p4;
-  const S t13 = qd[3]*qd[3];
-  const S t14 = -S(0.35782716600000003)*s4;
-  const S t15 = S(0.35782716600000003)*s1p2p4;
-  const S t16 = -S(0.7156543320000001)*s4;
-  const S t17 = S(0.7156543320000001)*s1p2p4;
-  const S t18 = t16 + t17;
-  const S t19 = S(3.1528595624)*s1p2;
-  const S t20 = t19 + t17;
-  const S t21 = qd[1]*qd[1];
-  const S t22 = S(1.5764297812)*s1p2;
-  const S t23 = qd[2]*qd[2];
-  qdd[0] = -(t9 + t10 + t11 + t12 + t13*(t14 + t15) + qd[3]*qd[2]*t18 + qd[3]*qd[1]*t18 + qd[3]*qd[0]*t18 + qd[2]*qd[1]*t20 + t21*(t22 + t15) + qd[1]*qd[0]*t20 + t23*(S(12.662440639800002)*s0 + S(17.287798304)*s0p1 - S(1.6440123938000002)*s0p1p2 - S(0.37316745900000003)*s0p1p2p4)) + u[0];
-  const S t24 = qd[0]*qd[0];
-  const S t25 = s1p2p4*(-S(0.35782716600000003)*t23 - S(0.7156543320000001)*qd[2]*qd[0] - S(0.35782716600000003)*t24);
-  const S t26 = -S(0.37316745900000003)*t23*s0p1p2p4;
-  qdd[1] = -(t11 + t12 + s4*(-S(0.35782716600000003)*t13 - S(0.7156543320000001)*qd[3]*qd[2] - S(0.7156543320000001)*qd[3]*qd[1] - S(0.7156543320000001)*qd[3]*qd[0]) + s1p2*(-S(1.5764297812)*t23 - S(3.1528595624)*qd[2]*qd[0] - S(1.5764297812)*t24) + t25 - S(1.6440123938000002)*t23*s0p1p2 + t26) + u[1];
-  const S t27 = S(0.37316745900000003)*s0p1p2p4;
+  const S w2 = qd[2];  // right_shank
+  const S w0 = w2 + qd[0];  // right_thigh, torso
+  const S w1 = w0 + qd[1];  // left_thigh
+  const S w3 = w1 + qd[3];  // left_shank
+  // Body frame (w: absolute angular velocities): M = T⁻ᵀ D T⁻¹ (lower triangle), f = T⁻ᵀ (B u − b),
+  // M a = f for the absolute angular accelerations a, q̈ = T⁻¹ a.
+  const S M00 = S(56.14980152819999) + S(33.154251392)*c1;
+  const S M10 = -S(1.5764297812)*c1p2;
+  const S M11 = S(1.2843965082000002);
+  const S M20 = S(12.662440639800002)*c0 + S(17.287798304)*c0p1;
+  const S M21 = -S(1.6440123938000002)*c0p1p2;
+  const S M22 = S(14.411342503400002);
+  const S M30 = -S(0.35782716600000003)*c1p2p4;
+  const S M31 = S(0.35782716600000003)*c4;
+  const S M32 = -S(0.37316745900000003)*c0p1p2p4;
+  const S M33 = S(0.237897055);
+  const S t0 = w2*w2;
+  const S t1 = S(12.662440639800002)*s0;
+  const S t2 = S(17.287798304)*s0p1;
+  const S t3 = w1*w1;
+  const S t4 = S(1.5764297812)*s1p2;
+  const S t5 = w3*w3;
+  const S t6 = S(0.35782716600000003)*s1p2p4;
+  const S f0 = S(282.12251346000005)*s0p3 + S(385.17670079999994)*s0p1p3 + t0*(-t1 - t2) - t4*t3 - t6*t5 + u[0] - u[1];
+  const S t7 = w0*w0;
+  const S t8 = S(0.35782716600000003)*s4;
+  const S t9 = S(1.6440123938000002)*s0p1p2;
+  const S f1 = u[1] - u[3] - S(36.62902926)*s0p1p2p3 + t4*t7 + t8*t5 + t9*t0;
+  const S t10 = S(0.37316745900000003)*s0p1p2p4;
+  const S f2 = -u[0] + u[2] + S(324.10236798000005)*s3 + t7*(t1 + t2) - t9*t3 - t10*t5;
+  const S f3 = u[3] - S(8.314269300000001)*s0p1p2p3p4 + t6*t7 - t8*t3 + t10*t0;
+  // P M Pᵀ = L diag(d) Lᵀ, straight-line; pivot order 0, 1, 2, 3.
+  const S d0 = M00;
+  const S inv_d0 = S(1)/d0;
+  const S L10 = M10*inv_d0;
+  const S L20 = M20*inv_d0;
+  const S L30 = M30*inv_d0;
+  const S d1 = M11 - L10*M10;
+  const S inv_d1 = S(1)/d1;
+  const S Ld21 = M21 - L20*M10;
+  const S L21 = Ld21*inv_d1;
+  const S Ld31 = M31 - L30*M10;
+  const S L31 = Ld31*inv_d1;
+  const S d2 = M22 - L20*M20 - L21*Ld21;
+  const S inv_d2 = S(1)/d2;
+  const S Ld32 = M32 - L30*M20 - L31*Ld21;
+  const S L32 = Ld32*inv_d2;
+  const S d3 = M33 - L30*M30 - L31*Ld31 - L32*Ld32;
+  const S inv_d3 = S(1)/d3;
+  const S y1 = f1 - L10*f0;
+  const S y2 = f2 - L20*f0 - L21*y1;
+  const S y3 = f3 - L30*f0 - L31*y1 - L32*y2;
+  const S a3 = y3*inv_d3;
+  const S a2 = y2*inv_d2 - L32*a3;
+  const S a1 = y1*inv_d1 - L21*a2 - L31*a3;
+  const S a0 = f0*inv_d0 - L10*a1 - L20*a2 - L30*a3;
+  S J[48];  // columns: ∂a/∂φ_h, ∂a/∂ω_h, ∂a/∂u_k (right-hand sides, then solved in place)
+  const S t11 = S(12.662440639800002)*c0;
+  const S t12 = S(17.287798304)*c0p1;
+  const S t13 = -t11 - t12;
+  const S t14 = t1 + t2;
+  const S t15 = S(1.5764297812)*c1p2;
+  const S t16 = S(0.35782716600000003)*c1p2p4;
+  J[0] = S(282.12251346000005)*c0p3 + S(385.17670079999994)*c0p1p3 + t0*t13 + t14*a2 + t15*t3 + t16*t5 + t4*a1 + t6*a3;
+  J[1] = -t15*t7 + t4*a0;
+  const S t17 = t11 + t12;
+  J[2] = t17*t7 + t14*a0;
+  J[3] = -t16*t7 + t6*a0;
+  J[4] = -t15*t3 - t4*a1;
+  const S t18 = S(1.6440123938000002)*c0p1p2;
+  const S t19 = S(0.35782716600000003)*c4;
+  J[5] = t15*t7 - t4*a0 - S(36.62902926)*c0p1p2p3 + t18*t0 - t19*t5 - t8*a3 - t9*a2;
+  J[6] = -t18*t3 - t9*a1;
+  J[7] = t19*t3 - t8*a1;
+  const S t20 = -t1 - t2;
+  J[8] = t17*t0 + t20*a2;
+  J[9] = -t18*t0 + t9*a2;
+  const S t21 = S(0.37316745900000003)*c0p1p2p4;
+  J[10] = t18*t3 + t9*a1 + S(324.10236798000005)*c3 + t7*t13 + t20*a0 + t21*t5 + t10*a3;
+  J[11] = -t21*t0 + t10*a2;
+  J[12] = -t16*t5 - t6*a3;
+  J[13] = t19*t5 + t8*a3;
+  J[14] = -t21*t5 - t10*a3;
+  J[15] = t16*t7 - t6*a0 - t19*t3 + t8*a1 + t21*t0 - t10*a2 - S(8.314269300000001)*c0p1p2p3p4;
+  J[16] = S(0.0);
+  const S t22 = S(3.1528595624)*s1p2;
+  J[17] = t22*w0;
+  const S t23 = S(25.324881279600003)*s0;
+  const S t24 = S(34.575596608)*s0p1;
+  J[18] = w0*(t23 + t24);
+  const S t25 = S(0.7156543320000001)*s1p2p4;
+  J[19] = t25*w0;
+  J[20] = -t22*w1;
+  J[21] = S(0.0);
+  const S t26 = S(3.2880247876000004)*s0p1p2;
+  J[22] = -t26*w1;
+  const S t27 = S(0.7156543320000001)*s4;
+  J[23] = -t27*w1;
+  J[24] = w2*(-t23 - t24);
+  J[25] = t26*w2;
+  J[26] = S(0.0);
   const S t28 = S(0.7463349180000001)*s0p1p2p4;
-  const S t29 = t16 + t17 + t28;
-  const S t30 = S(3.2880247876000004)*s0p1p2;
-  const S t31 = t19 + t17 + t30 + t28;
-  const S t32 = S(1.6440123938000002)*s0p1p2;
-  qdd[2] = -(t9 + t10 + t11 + t12 - S(324.10236798000005)*s3 + t13*(t14 + t15 + t27) + qd[3]*qd[2]*t29 + qd[3]*qd[1]*t29 + qd[3]*qd[0]*t29 + qd[2]*qd[1]*t31 + t21*(t22 + t15 + t32 + t27) + qd[1]*qd[0]*t31 + qd[2]*qd[0]*(-S(25.324881279600003)*s0 - S(34.575596608)*s0p1 + t30 + t28) + t24*(-S(12.662440639800002)*s0 - S(17.287798304)*s0p1 + t32 + t27)) + u[2];
-  qdd[3] = -(t12 + t25 + t26 + s4*(S(0.7156543320000001)*qd[2]*qd[1] + S(0.35782716600000003)*t21 + S(0.7156543320000001)*qd[1]*qd[0] + S(0.35782716600000003)*t23 + S(0.7156543320000001)*qd[2]*qd[0] + S(0.35782716600000003)*t24)) + u[3];
-  ldlt_factor<4>(D);
-  ldlt_solve<4>(D, qdd);
-  S J[48];  // columns of ∂q̈/∂q, ∂q̈/∂q̇, ∂q̈/∂u
-  const S t33 = -S(282.12251346000005)*c0p3;
-  const S t34 = -S(385.17670079999994)*c0p1p3;
-  const S t35 = S(36.62902926)*c0p1p2p3;
-  const S t36 = S(8.314269300000001)*c0p1p2p3p4;
-  J[0] = -(t33 + t34 + t35 + t36 + t23*(S(12.662440639800002)*c0 + S(17.287798304)*c0p1 + t6 + t7) + (-S(12.662440639800002)*s0 - S(17.287798304)*s0p1 + t32 + t27)*qdd[2]);
-  J[1] = -(t35 + t36 + t23*(t6 + t7) + qdd[2]*(t32 + t27));
-  const S t37 = c0p1p2*(S(3.2880247876000004)*qd[2]*qd[1] + S(1.6440123938000002)*t21 + S(3.2880247876000004)*qd[1]*qd[0] + S(3.2880247876000004)*qd[2]*qd[0] + S(1.6440123938000002)*t24);
-  const S t38 = c0p1p2p4*(S(0.37316745900000003)*t13 + S(0.7463349180000001)*qd[3]*qd[2] + S(0.7463349180000001)*qd[3]*qd[1] + S(0.7463349180000001)*qd[3]*qd[0] + S(0.7463349180000001)*qd[2]*qd[1] + S(0.37316745900000003)*t21 + S(0.7463349180000001)*qd[1]*qd[0] + S(0.7463349180000001)*qd[2]*qd[0] + S(0.37316745900000003)*t24);
-  const S t39 = s0p1p2*(S(3.2880247876000004)*qdd[2] + S(1.6440123938000002)*qdd[0] + S(1.6440123938000002)*qdd[1]);
-  const S t40 = s0p1p2p4*(S(0.7463349180000001)*qdd[2] + S(0.37316745900000003)*qdd[0] + S(0.37316745900000003)*qdd[1] + S(0.37316745900000003)*qdd[3]);
-  J[2] = -(t33 + t34 + t35 + t36 + c0*(-S(25.324881279600003)*qd[2]*qd[0] - S(12.662440639800002)*t24) + c0p1*(-S(34.575596608)*qd[2]*qd[0] - S(17.287798304)*t24) + t37 + t38 + s0*(-S(25.324881279600003)*qdd[2] - S(12.662440639800002)*qdd[0]) + s0p1*(-S(34.575596608)*qdd[2] - S(17.287798304)*qdd[0]) + t39 + t40);
-  const S t41 = -S(0.37316745900000003)*c0p1p2p4*t23;
-  const S t42 = S(0.37316745900000003)*s0p1p2p4*qdd[2];
-  J[3] = -(t36 + t41 + t42);
-  const S t43 = c1p2*(S(3.1528595624)*qd[2]*qd[1] + S(1.5764297812)*t21 + S(3.1528595624)*qd[1]*qd[0]);
-  const S t44 = S(0.7156543320000001)*qd[2]*qd[1];
-  const S t45 = S(0.35782716600000003)*t21;
-  const S t46 = S(0.7156543320000001)*qd[1]*qd[0];
-  const S t47 = c1p2p4*(S(0.35782716600000003)*t13 + S(0.7156543320000001)*qd[3]*qd[2] + S(0.7156543320000001)*qd[3]*qd[1] + S(0.7156543320000001)*qd[3]*qd[0] + t44 + t45 + t46);
-  const S t48 = s1p2*(S(3.1528595624)*qdd[2] + S(3.1528595624)*qdd[0] + S(1.5764297812)*qdd[1]);
-  const S t49 = s1p2p4*(S(0.7156543320000001)*qdd[2] + S(0.7156543320000001)*qdd[0] + S(0.35782716600000003)*qdd[1] + S(0.35782716600000003)*qdd[3]);
-  J[4] = -(t35 + t36 + t41 + t42 + t43 + t47 + t48 + t49 - S(1.6440123938000002)*c0p1p2*t23 + S(1.6440123938000002)*s0p1p2*qdd[2]);
-  J[5] = -(t35 + t36 + t23*(t4 + t5 + t6 + t7) + qd[2]*qd[0]*(t2 + t3) + t24*(t4 + t5) + (t22 + t15 + t32 + t27)*qdd[2] + (t22 + t15)*qdd[0]);
-  J[6] = -(t35 + t36 + t37 + t38 + t39 + t40 + t43 + t47 + t48 + t49);
-  const S t50 = c1p2p4*(-S(0.35782716600000003)*t23 - S(0.7156543320000001)*qd[2]*qd[0] - S(0.35782716600000003)*t24);
-  const S t51 = s1p2p4*(S(0.35782716600000003)*qdd[2] + S(0.35782716600000003)*qdd[0]);
-  J[7] = -(t36 + t41 + t42 + t50 + t51);
-  J[8] = -(t33 + t34 + t35 + t36);
-  J[9] = -(t35 + t36);
-  J[10] = -(t33 + t34 + t35 + t36 - S(324.10236798000005)*c3);
-  J[11] = -S(8.314269300000001)*c0p1p2p3p4;
-  const S t52 = c4*(-S(0.35782716600000003)*t13 - S(0.7156543320000001)*qd[3]*qd[2] - S(0.7156543320000001)*qd[3]*qd[1] - S(0.7156543320000001)*qd[3]*qd[0]);
-  const S t53 = s4*(-S(0.7156543320000001)*qdd[2] - S(0.7156543320000001)*qdd[0] - S(0.7156543320000001)*qdd[1] - S(0.35782716600000003)*qdd[3]);
-  J[12] = -(t36 + t41 + t42 + t47 + t49 + t52 + t53);
-  J[13] = -(t36 + t41 + t42 + t50 + t51 + t52 + t53);
-  J[14] = -(t36 + t38 + t40 + t47 + t49 + t52 + t53);
-  J[15] = -(t36 + t41 + t42 + t50 + t51 + c4*(t44 + t45 + t46 + S(0.35782716600000003)*t23 + S(0.7156543320000001)*qd[2]*qd[0] + S(0.35782716600000003)*t24) + s4*(-S(0.35782716600000003)*qdd[2] - S(0.35782716600000003)*qdd[0] - S(0.35782716600000003)*qdd[1]));
-  const S t54 = qd[3]*t18;
-  const S t55 = qd[1]*t20;
-  J[16] = -(t54 + t55);
-  const S t56 = -S(0.7156543320000001)*qd[2];
-  const S t57 = -S(0.7156543320000001)*qd[0];
-  const S t58 = s1p2p4*(t56 + t57);
-  const S t59 = -S(0.7156543320000001)*qd[3]*s4;
-  J[17] = -(s1p2*(-S(3.1528595624)*qd[2] - S(3.1528595624)*qd[0]) + t58 + t59);
-  const S t60 = qd[3]*t29;
-  const S t61 = -S(25.324881279600003)*s0 - S(34.575596608)*s0p1 + t30 + t28;
-  const S t62 = qd[1]*t31;
-  const S t63 = qd[0]*t61;
-  J[18] = -(t60 + qd[2]*t61 + t62 + t63);
-  const S t64 = S(0.7156543320000001)*qd[2];
-  const S t65 = S(0.7156543320000001)*qd[1];
-  const S t66 = S(0.7156543320000001)*qd[0];
-  const S t67 = t64 + t65 + t66;
-  const S t68 = s4*t67;
-  J[19] = -(t58 + t68);
-  const S t69 = s1p2p4*(S(0.7156543320000001)*qd[3] + t64 + t65 + t66);
-  J[20] = -(t59 + s1p2*(S(3.1528595624)*qd[2] + S(3.1528595624)*qd[1] + S(3.1528595624)*qd[0]) + t69);
-  J[21] = S(0.7156543320000001)*qd[3]*s4;
-  J[22] = -(t60 + t62 + qd[2]*t31 + qd[0]*t31);
-  J[23] = -s4*t67;
-  const S t70 = -S(3.2880247876000004)*s0p1p2;
-  const S t71 = -S(0.7463349180000001)*s0p1p2p4;
-  J[24] = -(t54 + t55 + qd[2]*(S(25.324881279600003)*s0 + S(34.575596608)*s0p1 + t70 + t71));
-  const S t72 = -S(3.1528595624)*s1p2;
-  const S t73 = -S(0.7156543320000001)*s1p2p4;
-  J[25] = -(t59 + qd[2]*(t72 + t73 + t70 + t71) + qd[0]*(t72 + t73));
-  J[26] = -(t60 + t62 + t63);
-  J[27] = -(t58 + t68 - S(0.7463349180000001)*qd[2]*s0p1p2p4);
-  const S t74 = -S(0.7156543320000001)*qd[3] + t56 - S(0.7156543320000001)*qd[1] + t57;
-  const S t75 = s4*t74;
-  J[28] = -(t69 + t75);
-  J[29] = -s4*t74;
-  J[30] = -(t69 + t75 + s0p1p2p4*(S(0.7463349180000001)*qd[3] + S(0.7463349180000001)*qd[2] + S(0.7463349180000001)*qd[1] + S(0.7463349180000001)*qd[0]));
+  J[27] = t28*w2;
+  const S t29 = S(0.7156543320000001)*w3;
+  J[28] = -t29*s1p2p4;
+  J[29] = t29*s4;
+  J[30] = -t28*w3;
   J[31] = S(0.0);
-  for (int k = 0; k < 16; ++k) J[32 + k] = S(0);
+  for (int i = 32; i < 48; ++i) J[i] = S(0);  // T⁻ᵀ B
   J[32] = S(1);
+  J[34] = S(-1);
   J[37] = S(1);
+  J[36] = S(-1);
   J[42] = S(1);
   J[47] = S(1);
-  for (int c = 0; c < 12; ++c) ldlt_solve<4>(D, J + 4 * c);
+  J[45] = S(-1);
+  for (int c = 0; c < 12; ++c) {  // M⁻¹ each column
+    S* x = J + 4 * c;
+    const S y1 = x[1] - L10*x[0];
+    const S y2 = x[2] - L20*x[0] - L21*y1;
+    const S y3 = x[3] - L30*x[0] - L31*y1 - L32*y2;
+    x[3] = y3*inv_d3;
+    x[2] = y2*inv_d2 - L32*x[3];
+    x[1] = y1*inv_d1 - L21*x[2] - L31*x[3];
+    x[0] = x[0]*inv_d0 - L10*x[1] - L20*x[2] - L30*x[3];
+  }
+  // ∂/∂q_k = Σ_h T_hk ∂/∂φ_h and ∂/∂q̇_k = Σ_h T_hk ∂/∂ω_h: add each body's columns into its inner body's.
+  for (int i = 0; i < 4; ++i) J[4 + i] += J[12 + i], J[20 + i] += J[28 + i];
+  for (int i = 0; i < 4; ++i) J[0 + i] += J[4 + i], J[16 + i] += J[20 + i];
+  for (int i = 0; i < 4; ++i) J[8 + i] += J[0 + i], J[24 + i] += J[16 + i];
   for (int i = 0; i < 64; ++i) A[i] = S(0);
   for (int i = 0; i < 4; ++i) A[i * 8 + 4 + i] = S(1);
-  for (int c = 0; c < 8; ++c)
-    for (int i = 0; i < 4; ++i) A[(4 + i) * 8 + c] = J[c * 4 + i];
+  for (int c = 0; c < 8; ++c) {  // ∂q̈/∂x = T⁻¹ ∂a/∂x
+    const S* x = J + 4 * c;
+    A[32 + c] = x[0] - x[2];
+    A[40 + c] = x[1] - x[0];
+    A[48 + c] = x[2];
+    A[56 + c] = x[3] - x[1];
+  }
   for (int i = 0; i < 16; ++i) B[i] = S(0);  // ∂q̇/∂u = 0
-  for (int c = 0; c < 4; ++c)
-    for (int i = 0; i < 4; ++i) B[(4 + i) * 4 + c] = J[(8 + c) * 4 + i];
+  for (int c = 0; c < 4; ++c) {  // ∂q̈/∂u = T⁻¹ ∂a/∂u
+    const S* x = J + 4 * (8 + c);
+    B[16 + c] = x[0] - x[2];
+    B[20 + c] = x[1] - x[0];
+    B[24 + c] = x[2];
+    B[28 + c] = x[3] - x[1];
+  }
 }
 
 template <typename S>
@@ -710,10 +698,13 @@ S kinetic_energy(const S* q, const S* qd, const S* p) {
   const S c0p1p2 = c0p1*c2 - s0p1*s2;
   const S s0p1p2 = s0p1*c2 + c0p1*s2;
   const S c0p1p2p4 = c0p1p2*c4 - s0p1p2*s4;
-  const S t0 = qd[2]*qd[2];
-  const S t1 = qd[1]*qd[1];
-  const S t2 = qd[0]*qd[0];
-  const S T = S(0.1189485275)*qd[3]*qd[3] + S(0.237897055)*qd[3]*qd[2] + S(36.041718797399994)*t0 + S(0.237897055)*qd[3]*qd[1] + S(1.5222935632)*qd[2]*qd[1] + S(0.7611467816)*t1 + S(0.237897055)*qd[3]*qd[0] + S(57.672095091399996)*qd[2]*qd[0] + S(1.5222935632)*qd[1]*qd[0] + S(28.836047545699998)*t2 + c4*(S(0.35782716600000003)*qd[3]*qd[2] + S(0.35782716600000003)*t0 + S(0.35782716600000003)*qd[3]*qd[1] + S(0.7156543320000001)*qd[2]*qd[1] + S(0.35782716600000003)*t1 + S(0.35782716600000003)*qd[3]*qd[0] + S(0.7156543320000001)*qd[2]*qd[0] + S(0.7156543320000001)*qd[1]*qd[0] + S(0.35782716600000003)*t2) + c1*(S(16.577125696)*t0 + S(33.154251392)*qd[2]*qd[0] + S(16.577125696)*t2) + c1p2*(-S(1.5764297812)*t0 - S(1.5764297812)*qd[2]*qd[1] - S(3.1528595624)*qd[2]*qd[0] - S(1.5764297812)*qd[1]*qd[0] - S(1.5764297812)*t2) + c1p2p4*(-S(0.35782716600000003)*qd[3]*qd[2] - S(0.35782716600000003)*t0 - S(0.35782716600000003)*qd[2]*qd[1] - S(0.35782716600000003)*qd[3]*qd[0] - S(0.7156543320000001)*qd[2]*qd[0] - S(0.35782716600000003)*qd[1]*qd[0] - S(0.35782716600000003)*t2) + c0*(S(12.662440639800002)*t0 + S(12.662440639800002)*qd[2]*qd[0]) + c0p1*(S(17.287798304)*t0 + S(17.287798304)*qd[2]*qd[0]) + c0p1p2*(-S(1.6440123938000002)*t0 - S(1.6440123938000002)*qd[2]*qd[1] - S(1.6440123938000002)*qd[2]*qd[0]) + c0p1p2p4*(-S(0.37316745900000003)*qd[3]*qd[2] - S(0.37316745900000003)*t0 - S(0.37316745900000003)*qd[2]*qd[1] - S(0.37316745900000003)*qd[2]*qd[0]);
+  const S w2 = qd[2];  // right_shank
+  const S w0 = w2 + qd[0];  // right_thigh, torso
+  const S w1 = w0 + qd[1];  // left_thigh
+  const S w3 = w1 + qd[3];  // left_shank
+  const S t0 = w0*w0;
+  const S t1 = S(0.35782716600000003)*w3;
+  const S T = S(0.1189485275)*w3*w3 + S(7.205671251700001)*w2*w2 + S(0.6421982541000001)*w1*w1 + S(28.074900764099993)*t0 + t1*w1*c4 + S(16.577125696)*t0*c1 - S(1.5764297812)*w1*w0*c1p2 - t1*w0*c1p2p4 + S(12.662440639800002)*w2*w0*c0 + S(17.287798304)*w2*w0*c0p1 - S(1.6440123938000002)*w2*w1*c0p1p2 - S(0.37316745900000003)*w3*w2*c0p1p2p4;
   return T;
 }
 

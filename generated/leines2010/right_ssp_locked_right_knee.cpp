@@ -15,13 +15,13 @@
 // Operation counts (add+mul+div+call) per function:
 //   mass_matrix: 77 (38 add, 31 mul, 0 div, 8 call)
 //   mass_matrix_partials: 73 (35 add, 30 mul, 0 div, 8 call)
-//   coriolis_matrix: 126 (59 add, 59 mul, 0 div, 8 call)
+//   coriolis_matrix: 113 (59 add, 46 mul, 0 div, 8 call)
 //   gravity: 50 (17 add, 23 mul, 0 div, 10 call)
-//   bias: 195 (88 add, 97 mul, 0 div, 10 call)
-//   inverse_dynamics: 289 (141 add, 138 mul, 0 div, 10 call)
-//   forward_dynamics: 336 (160 add, 162 mul, 4 div, 10 call)
-//   dynamics_jacobian: 1081 (523 add, 544 mul, 4 div, 10 call)
-//   kinetic_energy: 147 (49 add, 90 mul, 0 div, 8 call)
+//   bias: 99 (39 add, 50 mul, 0 div, 10 call)
+//   inverse_dynamics: 145 (61 add, 74 mul, 0 div, 10 call)
+//   forward_dynamics: 163 (66 add, 83 mul, 4 div, 10 call)
+//   dynamics_jacobian: 584 (277 add, 293 mul, 4 div, 10 call)
+//   kinetic_energy: 72 (24 add, 40 mul, 0 div, 8 call)
 //   potential_energy: 46 (13 add, 23 mul, 0 div, 10 call)
 //   joint_positions: 63 (25 add, 28 mul, 0 div, 10 call)
 //   link_endpoints: 75 (31 add, 34 mul, 0 div, 10 call)
@@ -31,39 +31,6 @@
 #include <cmath>
 
 namespace bipedlqr::generated::leines2010::right_ssp_locked_right_knee {
-
-namespace {
-
-// In-place LDLᵀ of a symmetric positive-definite N×N row-major matrix (lower triangle read):
-// L below the diagonal, 1/d on the diagonal.
-template <int N, typename S>
-inline void ldlt_factor(S* A) {
-  S d[N];
-  for (int j = 0; j < N; ++j) {
-    S dj = A[j * N + j];
-    for (int k = 0; k < j; ++k) dj -= A[j * N + k] * A[j * N + k] * d[k];
-    d[j] = dj;
-    const S inv_d = S(1) / dj;
-    A[j * N + j] = inv_d;
-    for (int i = j + 1; i < N; ++i) {
-      S s = A[i * N + j];
-      for (int k = 0; k < j; ++k) s -= A[i * N + k] * A[j * N + k] * d[k];
-      A[i * N + j] = s * inv_d;
-    }
-  }
-}
-
-// Solves (L D Lᵀ) x = b in place, with the factor from ldlt_factor.
-template <int N, typename S>
-inline void ldlt_solve(const S* A, S* x) {
-  for (int i = 0; i < N; ++i)
-    for (int k = 0; k < i; ++k) x[i] -= A[i * N + k] * x[k];
-  for (int i = 0; i < N; ++i) x[i] *= A[i * N + i];
-  for (int i = N - 1; i >= 0; --i)
-    for (int k = i + 1; k < N; ++k) x[i] -= A[k * N + i] * x[k];
-}
-
-}  // namespace
 
 template <typename S>
 void mass_matrix(const S* q, const S* p, S* D) {
@@ -230,40 +197,52 @@ void coriolis_matrix(const S* q, const S* qd, const S* p, S* C) {
   const S c0p1p2 = c0p1*c2 - s0p1*s2;
   const S s0p1p2 = s0p1*c2 + c0p1*s2;
   const S s0p1p2p4 = s0p1p2*c4 + c0p1p2*s4;
-  const S t0 = -S(0.35782716600000003)*qd[3]*s4;
-  C[0] = t0;
-  C[1] = t0;
-  const S t1 = -S(1.5764297812)*s1p2;
-  const S t2 = -S(0.35782716600000003)*s1p2p4;
-  const S t3 = -S(1.6440123938000002)*s0p1p2;
-  const S t4 = -S(0.37316745900000003)*s0p1p2p4;
-  C[2] = t0 + qd[2]*(S(16.577125696)*s1 + t1 + t2 + S(17.287798304)*s0p1 + t3 + t4);
-  const S t5 = s4*(-S(0.35782716600000003)*qd[3] - S(0.35782716600000003)*qd[2] - S(0.35782716600000003)*qd[1] - S(0.35782716600000003)*qd[0]);
-  C[3] = t5;
-  C[4] = t0;
-  C[5] = t0;
-  C[6] = t0 + qd[2]*(t1 + t2 + t3 + t4);
-  C[7] = t5;
-  const S t6 = S(0.35782716600000003)*s1p2p4;
-  const S t7 = S(0.37316745900000003)*s0p1p2p4;
-  const S t8 = qd[3]*(-S(0.35782716600000003)*s4 + t6 + t7);
-  const S t9 = S(1.5764297812)*s1p2;
-  const S t10 = S(1.6440123938000002)*s0p1p2;
-  const S t11 = -S(16.577125696)*s1 + t9 + t6 - S(17.287798304)*s0p1 + t10 + t7;
-  const S t12 = t9 + t6 + t10 + t7;
-  const S t13 = qd[1]*t12;
-  const S t14 = qd[0]*t11;
-  C[8] = t8 + qd[2]*t11 + t13 + t14;
-  C[9] = t8 + t13 + qd[2]*t12 + qd[0]*t12;
-  C[10] = t8 + t13 + t14;
-  const S t15 = S(0.35782716600000003)*qd[2];
-  const S t16 = S(0.35782716600000003)*qd[1];
-  const S t17 = S(0.35782716600000003)*qd[0];
-  C[11] = t5 + s1p2p4*(S(0.35782716600000003)*qd[3] + t15 + t16 + t17) + s0p1p2p4*(S(0.37316745900000003)*qd[3] + S(0.37316745900000003)*qd[2] + S(0.37316745900000003)*qd[1] + S(0.37316745900000003)*qd[0]);
-  const S t18 = s4*(t15 + t16 + t17);
-  C[12] = t18;
-  C[13] = t18;
-  C[14] = t18 - S(0.35782716600000003)*qd[2]*s1p2p4 - S(0.37316745900000003)*qd[2]*s0p1p2p4;
+  const S t0 = S(0.35782716600000003)*qd[3];
+  const S t1 = -t0*s4;
+  C[0] = t1;
+  C[1] = t1;
+  const S t2 = S(16.577125696)*s1;
+  const S t3 = S(1.5764297812)*s1p2;
+  const S t4 = -t3;
+  const S t5 = S(0.35782716600000003)*s1p2p4;
+  const S t6 = -t5;
+  const S t7 = S(17.287798304)*s0p1;
+  const S t8 = S(1.6440123938000002)*s0p1p2;
+  const S t9 = -t8;
+  const S t10 = S(0.37316745900000003)*s0p1p2p4;
+  const S t11 = -t10;
+  C[2] = t1 + qd[2]*(t2 + t4 + t6 + t7 + t9 + t11);
+  const S t12 = S(0.35782716600000003)*qd[2];
+  const S t13 = S(0.35782716600000003)*qd[1];
+  const S t14 = S(0.35782716600000003)*qd[0];
+  const S t15 = s4*(-t0 - t12 - t13 - t14);
+  C[3] = t15;
+  C[4] = t1;
+  C[5] = t1;
+  C[6] = t1 + qd[2]*(t4 + t6 + t9 + t11);
+  C[7] = t15;
+  const S t16 = S(0.35782716600000003)*s4;
+  const S t17 = t5;
+  const S t18 = t10;
+  const S t19 = qd[3]*(-t16 + t17 + t18);
+  const S t20 = t3;
+  const S t21 = t8;
+  const S t22 = -t2 + t20 + t17 - t7 + t21 + t18;
+  const S t23 = t20 + t17 + t21 + t18;
+  const S t24 = qd[1]*t23;
+  const S t25 = qd[0]*t22;
+  C[8] = t19 + qd[2]*t22 + t24 + t25;
+  C[9] = t19 + t24 + qd[2]*t23 + qd[0]*t23;
+  C[10] = t19 + t24 + t25;
+  const S t26 = t12;
+  const S t27 = t13;
+  const S t28 = t14;
+  const S t29 = S(0.37316745900000003)*qd[2];
+  C[11] = t15 + s1p2p4*(t0 + t26 + t27 + t28) + s0p1p2p4*(S(0.37316745900000003)*qd[3] + t29 + S(0.37316745900000003)*qd[1] + S(0.37316745900000003)*qd[0]);
+  const S t30 = s4*(t26 + t27 + t28);
+  C[12] = t30;
+  C[13] = t30;
+  C[14] = t30 - t12*s1p2p4 - t10*qd[2];
   C[15] = S(0.0);
 }
 
@@ -326,35 +305,29 @@ void bias(const S* q, const S* qd, const S* p, S* b) {
   const S c0p1p2p3 = c0p1p2*c3 - s0p1p2*s3;
   const S s0p1p2p3 = s0p1p2*c3 + c0p1p2*s3;
   const S s0p1p2p3p4 = s0p1p2p3*c4 + c0p1p2p3*s4;
-  const S t0 = -S(385.17670079999994)*s0p1p3;
-  const S t1 = S(36.62902926)*s0p1p2p3;
-  const S t2 = S(8.314269300000001)*s0p1p2p3p4;
-  const S t3 = qd[2]*qd[2];
-  const S t4 = -S(1.5764297812)*s1p2;
-  const S t5 = -S(0.35782716600000003)*s1p2p4;
-  const S t6 = -S(1.6440123938000002)*s0p1p2;
-  const S t7 = -S(0.37316745900000003)*s0p1p2p4;
-  const S t8 = qd[3]*qd[3];
-  const S t9 = -S(0.35782716600000003)*t8*s4;
-  const S t10 = -S(0.7156543320000001)*qd[3]*s4*qd[2];
-  const S t11 = -S(0.7156543320000001)*qd[3]*s4*qd[1];
-  const S t12 = -S(0.7156543320000001)*qd[3]*s4*qd[0];
-  b[0] = t0 + t1 + t2 + t3*(S(16.577125696)*s1 + t4 + t5 + S(17.287798304)*s0p1 + t6 + t7) + t9 + t10 + t11 + t12;
-  b[1] = t1 + t2 + t9 + t10 + t11 + t12 + t3*(t4 + t5 + t6 + t7);
-  const S t13 = S(0.35782716600000003)*s1p2p4;
-  const S t14 = S(0.37316745900000003)*s0p1p2p4;
-  const S t15 = S(0.7156543320000001)*s1p2p4;
-  const S t16 = S(0.7463349180000001)*s0p1p2p4;
-  const S t17 = -S(0.7156543320000001)*s4 + t15 + t16;
-  const S t18 = S(3.1528595624)*s1p2;
-  const S t19 = S(3.2880247876000004)*s0p1p2;
-  const S t20 = qd[0]*qd[0];
-  const S t21 = S(1.5764297812)*s1p2;
-  const S t22 = S(1.6440123938000002)*s0p1p2;
-  const S t23 = t18 + t15 + t19 + t16;
-  const S t24 = qd[1]*qd[1];
-  b[2] = t0 + t1 + t2 - S(324.10236798000005)*s3 - S(282.12251346000005)*s0p3 + t8*(-S(0.35782716600000003)*s4 + t13 + t14) + qd[3]*qd[2]*t17 + qd[3]*qd[1]*t17 + qd[3]*qd[0]*t17 + qd[2]*qd[0]*(-S(33.154251392)*s1 + t18 + t15 - S(34.575596608)*s0p1 + t19 + t16) + t20*(-S(16.577125696)*s1 + t21 + t13 - S(17.287798304)*s0p1 + t22 + t14) + qd[2]*qd[1]*t23 + t24*(t21 + t13 + t22 + t14) + qd[1]*qd[0]*t23;
-  b[3] = t2 + s4*(S(0.35782716600000003)*t3 + S(0.7156543320000001)*qd[2]*qd[0] + S(0.35782716600000003)*t20 + S(0.7156543320000001)*qd[2]*qd[1] + S(0.35782716600000003)*t24 + S(0.7156543320000001)*qd[1]*qd[0]) - S(0.35782716600000003)*t3*s1p2p4 - S(0.37316745900000003)*t3*s0p1p2p4;
+  const S w2 = qd[2];  // right_shank, right_thigh
+  const S w0 = w2 + qd[0];  // torso
+  const S w1 = w0 + qd[1];  // left_thigh
+  const S w3 = w1 + qd[3];  // left_shank
+  // Body frame (w: absolute angular velocities): b_body = T⁻ᵀ b, then b = Tᵀ b_body.
+  const S t0 = w2*w2;
+  const S t1 = S(16.577125696)*s1;
+  const S t2 = S(17.287798304)*s0p1;
+  const S b_body0 = -S(385.17670079999994)*s0p1p3 + t0*(t1 + t2);
+  const S t3 = S(1.5764297812)*s1p2;
+  const S t4 = S(1.6440123938000002)*s0p1p2;
+  const S t5 = w3*w3;
+  const S t6 = S(0.35782716600000003)*s4;
+  const S b_body1 = S(36.62902926)*s0p1p2p3 + t0*(-t3 - t4) - t6*t5;
+  const S t7 = S(0.35782716600000003)*s1p2p4;
+  const S t8 = S(0.37316745900000003)*s0p1p2p4;
+  const S t9 = w1*w1;
+  const S b_body2 = -S(324.10236798000005)*s3 - S(282.12251346000005)*s0p3 + t5*(t7 + t8) + w0*w0*(-t1 - t2) + t9*(t3 + t4);
+  const S b_body3 = S(8.314269300000001)*s0p1p2p3p4 + t0*(-t7 - t8) + t6*t9;
+  b[3] = b_body3;
+  b[1] = b_body1 + b[3];
+  b[0] = b_body0 + b[1];
+  b[2] = b_body2 + b[0];
 }
 
 template <typename S>
@@ -386,46 +359,38 @@ void inverse_dynamics(const S* q, const S* qd, const S* qdd, const S* p, S* tau)
   const S c0p1p2p3 = c0p1p2*c3 - s0p1p2*s3;
   const S s0p1p2p3 = s0p1p2*c3 + c0p1p2*s3;
   const S s0p1p2p3p4 = s0p1p2p3*c4 + c0p1p2p3*s4;
-  const S t0 = -S(385.17670079999994)*s0p1p3;
-  const S t1 = S(36.62902926)*s0p1p2p3;
-  const S t2 = S(8.314269300000001)*s0p1p2p3p4;
-  const S t3 = S(0.35782716600000003)*c4;
-  const S t4 = qdd[3]*(S(0.237897055) + t3);
-  const S t5 = S(0.7156543320000001)*c4;
-  const S t6 = -S(1.5764297812)*c1p2;
-  const S t7 = -S(0.35782716600000003)*c1p2p4;
-  const S t8 = -S(1.6440123938000002)*c0p1p2;
-  const S t9 = -S(0.37316745900000003)*c0p1p2p4;
-  const S t10 = S(45.82221957919999) + t5 + S(16.577125696)*c1 + t6 + t7 + S(17.287798304)*c0p1 + t8 + t9;
-  const S t11 = S(1.5222935632) + t5;
-  const S t12 = qdd[1]*t11;
-  const S t13 = qd[2]*qd[2];
-  const S t14 = -S(1.5764297812)*s1p2;
-  const S t15 = -S(0.35782716600000003)*s1p2p4;
-  const S t16 = -S(1.6440123938000002)*s0p1p2;
-  const S t17 = -S(0.37316745900000003)*s0p1p2p4;
-  const S t18 = qd[3]*qd[3];
-  const S t19 = -S(0.35782716600000003)*t18*s4;
-  const S t20 = -S(0.7156543320000001)*qd[3]*s4*qd[2];
-  const S t21 = -S(0.7156543320000001)*qd[3]*s4*qd[1];
-  const S t22 = -S(0.7156543320000001)*qd[3]*s4*qd[0];
-  tau[0] = t0 + t1 + t2 + t4 + qdd[2]*t10 + t12 + qdd[0]*(S(45.82221957919999) + t5) + t13*(S(16.577125696)*s1 + t14 + t15 + S(17.287798304)*s0p1 + t16 + t17) + t19 + t20 + t21 + t22;
-  const S t23 = S(1.5222935632) + t5 + t6 + t7 + t8 + t9;
-  tau[1] = t1 + t2 + t4 + t12 + t19 + t20 + t21 + t22 + qdd[2]*t23 + qdd[0]*t11 + t13*(t14 + t15 + t16 + t17);
-  const S t24 = S(0.35782716600000003)*s1p2p4;
-  const S t25 = S(0.37316745900000003)*s0p1p2p4;
-  const S t26 = S(0.7156543320000001)*s1p2p4;
-  const S t27 = S(0.7463349180000001)*s0p1p2p4;
-  const S t28 = -S(0.7156543320000001)*s4 + t26 + t27;
-  const S t29 = S(3.1528595624)*s1p2;
-  const S t30 = S(3.2880247876000004)*s0p1p2;
-  const S t31 = qd[0]*qd[0];
-  const S t32 = S(1.5764297812)*s1p2;
-  const S t33 = S(1.6440123938000002)*s0p1p2;
-  const S t34 = t29 + t26 + t30 + t27;
-  const S t35 = qd[1]*qd[1];
-  tau[2] = t0 + t1 + t2 - S(324.10236798000005)*s3 - S(282.12251346000005)*s0p3 + qdd[3]*(S(0.237897055) + t3 + t7 + t9) + qdd[2]*(S(72.08343759479999) + t5 + S(33.154251392)*c1 - S(3.1528595624)*c1p2 - S(0.7156543320000001)*c1p2p4 + S(34.575596608)*c0p1 - S(3.2880247876000004)*c0p1p2 - S(0.7463349180000001)*c0p1p2p4 + S(25.324881279600003)*c0) + qdd[1]*t23 + qdd[0]*t10 + t18*(-S(0.35782716600000003)*s4 + t24 + t25) + qd[3]*qd[2]*t28 + qd[3]*qd[1]*t28 + qd[3]*qd[0]*t28 + qd[2]*qd[0]*(-S(33.154251392)*s1 + t29 + t26 - S(34.575596608)*s0p1 + t30 + t27) + t31*(-S(16.577125696)*s1 + t32 + t24 - S(17.287798304)*s0p1 + t33 + t25) + qd[2]*qd[1]*t34 + t35*(t32 + t24 + t33 + t25) + qd[1]*qd[0]*t34;
-  tau[3] = S(0.237897055)*qdd[3] + S(0.237897055)*qdd[2] + S(0.237897055)*qdd[1] + S(0.237897055)*qdd[0] + t2 + c4*(S(0.35782716600000003)*qdd[2] + S(0.35782716600000003)*qdd[1] + S(0.35782716600000003)*qdd[0]) + s4*(S(0.35782716600000003)*t13 + S(0.7156543320000001)*qd[2]*qd[0] + S(0.35782716600000003)*t31 + S(0.7156543320000001)*qd[2]*qd[1] + S(0.35782716600000003)*t35 + S(0.7156543320000001)*qd[1]*qd[0]) - S(0.35782716600000003)*qdd[2]*c1p2p4 - S(0.37316745900000003)*qdd[2]*c0p1p2p4 - S(0.35782716600000003)*t13*s1p2p4 - S(0.37316745900000003)*t13*s0p1p2p4;
+  const S w2 = qd[2];  // right_shank, right_thigh
+  const S w0 = w2 + qd[0];  // torso
+  const S w1 = w0 + qd[1];  // left_thigh
+  const S w3 = w1 + qd[3];  // left_shank
+  const S a2 = qdd[2];  // right_shank, right_thigh
+  const S a0 = a2 + qdd[0];  // torso
+  const S a1 = a0 + qdd[1];  // left_thigh
+  const S a3 = a1 + qdd[3];  // left_shank
+  // Body frame (w, a: absolute angular velocities and accelerations): tau_body = T⁻ᵀ tau = M a + b_body,
+  // M = T⁻ᵀ D T⁻¹; then tau = Tᵀ tau_body.
+  const S t0 = S(16.577125696)*c1 + S(17.287798304)*c0p1;
+  const S t1 = w2*w2;
+  const S t2 = S(16.577125696)*s1;
+  const S t3 = S(17.287798304)*s0p1;
+  const S tau_body0 = S(44.299926015999986)*a0 - S(385.17670079999994)*s0p1p3 + a2*t0 + t1*(t2 + t3);
+  const S t4 = -S(1.5764297812)*c1p2 - S(1.6440123938000002)*c0p1p2;
+  const S t5 = S(1.5764297812)*s1p2;
+  const S t6 = S(1.6440123938000002)*s0p1p2;
+  const S t7 = S(0.35782716600000003)*c4;
+  const S t8 = w3*w3;
+  const S t9 = S(0.35782716600000003)*s4;
+  const S tau_body1 = S(1.2843965082000002)*a1 + S(36.62902926)*s0p1p2p3 + a2*t4 + t1*(-t5 - t6) + t7*a3 - t9*t8;
+  const S t10 = -S(0.35782716600000003)*c1p2p4 - S(0.37316745900000003)*c0p1p2p4;
+  const S t11 = S(0.35782716600000003)*s1p2p4;
+  const S t12 = S(0.37316745900000003)*s0p1p2p4;
+  const S t13 = w1*w1;
+  const S tau_body2 = -S(324.10236798000005)*s3 - S(282.12251346000005)*s0p3 + a0*t0 + a2*(S(26.261218015600004) + S(25.324881279600003)*c0) + a1*t4 + a3*t10 + t8*(t11 + t12) + w0*w0*(-t2 - t3) + t13*(t5 + t6);
+  const S tau_body3 = S(0.237897055)*a3 + S(8.314269300000001)*s0p1p2p3p4 + a2*t10 + t1*(-t11 - t12) + t7*a1 + t9*t13;
+  tau[3] = tau_body3;
+  tau[1] = tau_body1 + tau[3];
+  tau[0] = tau_body0 + tau[1];
+  tau[2] = tau_body2 + tau[0];
 }
 
 template <typename S>
@@ -457,56 +422,58 @@ void forward_dynamics(const S* q, const S* qd, const S* u, const S* p, S* qdd) {
   const S c0p1p2p3 = c0p1p2*c3 - s0p1p2*s3;
   const S s0p1p2p3 = s0p1p2*c3 + c0p1p2*s3;
   const S s0p1p2p3p4 = s0p1p2p3*c4 + c0p1p2p3*s4;
-  S D[16];
-  const S t0 = S(0.7156543320000001)*c4;
-  D[0] = S(45.82221957919999) + t0;
-  const S t1 = S(1.5222935632) + t0;
-  D[4] = t1;
-  D[5] = t1;
-  const S t2 = -S(1.5764297812)*c1p2;
-  const S t3 = -S(0.35782716600000003)*c1p2p4;
-  const S t4 = -S(1.6440123938000002)*c0p1p2;
-  const S t5 = -S(0.37316745900000003)*c0p1p2p4;
-  D[8] = S(45.82221957919999) + t0 + S(16.577125696)*c1 + t2 + t3 + S(17.287798304)*c0p1 + t4 + t5;
-  D[9] = S(1.5222935632) + t0 + t2 + t3 + t4 + t5;
-  D[10] = S(72.08343759479999) + t0 + S(33.154251392)*c1 - S(3.1528595624)*c1p2 - S(0.7156543320000001)*c1p2p4 + S(34.575596608)*c0p1 - S(3.2880247876000004)*c0p1p2 - S(0.7463349180000001)*c0p1p2p4 + S(25.324881279600003)*c0;
-  const S t6 = S(0.35782716600000003)*c4;
-  const S t7 = S(0.237897055) + t6;
-  D[12] = t7;
-  D[13] = t7;
-  D[14] = S(0.237897055) + t6 + t3 + t5;
-  D[15] = S(0.237897055);
-  const S t8 = -S(385.17670079999994)*s0p1p3;
-  const S t9 = S(36.62902926)*s0p1p2p3;
-  const S t10 = S(8.314269300000001)*s0p1p2p3p4;
-  const S t11 = qd[2]*qd[2];
-  const S t12 = -S(1.5764297812)*s1p2;
-  const S t13 = -S(0.35782716600000003)*s1p2p4;
-  const S t14 = -S(1.6440123938000002)*s0p1p2;
-  const S t15 = -S(0.37316745900000003)*s0p1p2p4;
-  const S t16 = qd[3]*qd[3];
-  const S t17 = -S(0.35782716600000003)*t16*s4;
-  const S t18 = -S(0.7156543320000001)*qd[3]*s4*qd[2];
-  const S t19 = -S(0.7156543320000001)*qd[3]*s4*qd[1];
-  const S t20 = -S(0.7156543320000001)*qd[3]*s4*qd[0];
-  qdd[0] = -(t8 + t9 + t10 + t11*(S(16.577125696)*s1 + t12 + t13 + S(17.287798304)*s0p1 + t14 + t15) + t17 + t18 + t19 + t20) + u[0];
-  qdd[1] = -(t9 + t10 + t17 + t18 + t19 + t20 + t11*(t12 + t13 + t14 + t15)) + u[1];
-  const S t21 = S(0.35782716600000003)*s1p2p4;
-  const S t22 = S(0.37316745900000003)*s0p1p2p4;
-  const S t23 = S(0.7156543320000001)*s1p2p4;
-  const S t24 = S(0.7463349180000001)*s0p1p2p4;
-  const S t25 = -S(0.7156543320000001)*s4 + t23 + t24;
-  const S t26 = S(3.1528595624)*s1p2;
-  const S t27 = S(3.2880247876000004)*s0p1p2;
-  const S t28 = qd[0]*qd[0];
-  const S t29 = S(1.5764297812)*s1p2;
-  const S t30 = S(1.6440123938000002)*s0p1p2;
-  const S t31 = t26 + t23 + t27 + t24;
-  const S t32 = qd[1]*qd[1];
-  qdd[2] = -(t8 + t9 + t10 - S(324.10236798000005)*s3 - S(282.12251346000005)*s0p3 + t16*(-S(0.35782716600000003)*s4 + t21 + t22) + qd[3]*qd[2]*t25 + qd[3]*qd[1]*t25 + qd[3]*qd[0]*t25 + qd[2]*qd[0]*(-S(33.154251392)*s1 + t26 + t23 - S(34.575596608)*s0p1 + t27 + t24) + t28*(-S(16.577125696)*s1 + t29 + t21 - S(17.287798304)*s0p1 + t30 + t22) + qd[2]*qd[1]*t31 + t32*(t29 + t21 + t30 + t22) + qd[1]*qd[0]*t31) + u[2];
-  qdd[3] = -(t10 + s4*(S(0.35782716600000003)*t11 + S(0.7156543320000001)*qd[2]*qd[0] + S(0.35782716600000003)*t28 + S(0.7156543320000001)*qd[2]*qd[1] + S(0.35782716600000003)*t32 + S(0.7156543320000001)*qd[1]*qd[0]) - S(0.35782716600000003)*t11*s1p2p4 - S(0.37316745900000003)*t11*s0p1p2p4) + u[3];
-  ldlt_factor<4>(D);
-  ldlt_solve<4>(D, qdd);
+  const S w2 = qd[2];  // right_shank, right_thigh
+  const S w0 = w2 + qd[0];  // torso
+  const S w1 = w0 + qd[1];  // left_thigh
+  const S w3 = w1 + qd[3];  // left_shank
+  // Body frame (w: absolute angular velocities): M = T⁻ᵀ D T⁻¹ (lower triangle), f = T⁻ᵀ (B u − b),
+  // M a = f for the absolute angular accelerations a, q̈ = T⁻¹ a.
+  const S M00 = S(44.299926015999986);
+  const S M11 = S(1.2843965082000002);
+  const S M20 = S(16.577125696)*c1 + S(17.287798304)*c0p1;
+  const S M21 = -S(1.5764297812)*c1p2 - S(1.6440123938000002)*c0p1p2;
+  const S M22 = S(26.261218015600004) + S(25.324881279600003)*c0;
+  const S M31 = S(0.35782716600000003)*c4;
+  const S M32 = -S(0.35782716600000003)*c1p2p4 - S(0.37316745900000003)*c0p1p2p4;
+  const S M33 = S(0.237897055);
+  const S t0 = w2*w2;
+  const S t1 = S(16.577125696)*s1;
+  const S t2 = S(17.287798304)*s0p1;
+  const S f0 = S(385.17670079999994)*s0p1p3 + t0*(-t1 - t2) + u[0] - u[1];
+  const S t3 = S(1.5764297812)*s1p2;
+  const S t4 = S(1.6440123938000002)*s0p1p2;
+  const S t5 = w3*w3;
+  const S t6 = S(0.35782716600000003)*s4;
+  const S f1 = u[1] - u[3] - S(36.62902926)*s0p1p2p3 + t0*(t3 + t4) + t6*t5;
+  const S t7 = S(0.35782716600000003)*s1p2p4;
+  const S t8 = S(0.37316745900000003)*s0p1p2p4;
+  const S t9 = w1*w1;
+  const S f2 = -u[0] + u[2] + S(324.10236798000005)*s3 + S(282.12251346000005)*s0p3 + t5*(-t7 - t8) + w0*w0*(t1 + t2) + t9*(-t3 - t4);
+  const S f3 = u[3] - S(8.314269300000001)*s0p1p2p3p4 + t0*(t7 + t8) - t6*t9;
+  // P M Pᵀ = L diag(d) Lᵀ, straight-line; pivot order 0, 1, 2, 3.
+  const S d0 = M00;
+  const S inv_d0 = S(1)/d0;
+  const S L20 = M20*inv_d0;
+  const S d1 = M11;
+  const S inv_d1 = S(1)/d1;
+  const S L21 = M21*inv_d1;
+  const S L31 = M31*inv_d1;
+  const S d2 = M22 - L20*M20 - L21*M21;
+  const S inv_d2 = S(1)/d2;
+  const S Ld32 = M32 - L31*M21;
+  const S L32 = Ld32*inv_d2;
+  const S d3 = M33 - L31*M31 - L32*Ld32;
+  const S inv_d3 = S(1)/d3;
+  const S y2 = f2 - L20*f0 - L21*f1;
+  const S y3 = f3 - L31*f1 - L32*y2;
+  const S a3 = y3*inv_d3;
+  const S a2 = y2*inv_d2 - L32*a3;
+  const S a1 = f1*inv_d1 - L21*a2 - L31*a3;
+  const S a0 = f0*inv_d0 - L20*a2;
+  qdd[0] = a0 - a2;
+  qdd[1] = a1 - a0;
+  qdd[2] = a2;
+  qdd[3] = a3 - a1;
 }
 
 template <typename S>
@@ -541,154 +508,152 @@ void dynamics_jacobian(const S* q, const S* qd, const S* u, const S* p, S* A, S*
   const S s0p1p2p3 = s0p1p2*c3 + c0p1p2*s3;
   const S c0p1p2p3p4 = c0p1p2p3*c4 - s0p1p2p3*s4;
   const S s0p1p2p3p4 = s0p1p2p3*c4 + c0p1p2p3*s4;
-  S D[16];
-  S qdd[4];
-  const S t0 = S(0.7156543320000001)*c4;
-  D[0] = S(45.82221957919999) + t0;
-  const S t1 = S(1.5222935632) + t0;
-  D[4] = t1;
-  D[5] = t1;
-  const S t2 = -S(1.5764297812)*c1p2;
-  const S t3 = -S(0.35782716600000003)*c1p2p4;
-  const S t4 = -S(1.6440123938000002)*c0p1p2;
-  const S t5 = -S(0.37316745900000003)*c0p1p2p4;
-  D[8] = S(45.82221957919999) + t0 + S(16.577125696)*c1 + t2 + t3 + S(17.287798304)*c0p1 + t4 + t5;
-  D[9] = S(1.5222935632) + t0 + t2 + t3 + t4 + t5;
-  D[10] = S(72.08343759479999) + t0 + S(33.154251392)*c1 - S(3.1528595624)*c1p2 - S(0.7156543320000001)*c1p2p4 + S(34.575596608)*c0p1 - S(3.2880247876000004)*c0p1p2 - S(0.7463349180000001)*c0p1p2p4 + S(25.324881279600003)*c0;
-  const S t6 = S(0.35782716600000003)*c4;
-  const S t7 = S(0.237897055) + t6;
-  D[12] = t7;
-  D[13] = t7;
-  D[14] = S(0.237897055) + t6 + t3 + t5;
-  D[15] = S(0.237897055);
-  const S t8 = -S(385.17670079999994)*s0p1p3;
-  const S t9 = S(36.62902926)*s0p1p2p3;
-  const S t10 = S(8.314269300000001)*s0p1p2p3p4;
-  const S t11 = qd[2]*qd[2];
-  const S t12 = -S(1.5764297812)*s1p2;
-  const S t13 = -S(0.35782716600000003)*s1p2p4;
-  const S t14 = -S(1.6440123938000002)*s0p1p2;
-  const S t15 = -S(0.37316745900000003)*s0p1p2p4;
-  const S t16 = qd[3]*qd[3];
-  const S t17 = -S(0.35782716600000003)*t16*s4;
-  const S t18 = -S(0.7156543320000001)*qd[3]*s4*qd[2];
-  const S t19 = -S(0.7156543320000001)*qd[3]*s4*qd[1];
-  const S t20 = -S(0.7156543320000001)*qd[3]*s4*qd[0];
-  qdd[0] = -(t8 + t9 + t10 + t11*(S(16.577125696)*s1 + t12 + t13 + S(17.287798304)*s0p1 + t14 + t15) + t17 + t18 + t19 + t20) + u[0];
-  qdd[1] = -(t9 + t10 + t17 + t18 + t19 + t20 + t11*(t12 + t13 + t14 + t15)) + u[1];
-  const S t21 = S(0.35782716600000003)*s1p2p4;
-  const S t22 = S(0.37316745900000003)*s0p1p2p4;
-  const S t23 = S(0.7156543320000001)*s1p2p4;
-  const S t24 = S(0.7463349180000001)*s0p1p2p4;
-  const S t25 = -S(0.7156543320000001)*s4 + t23 + t24;
-  const S t26 = S(3.1528595624)*s1p2;
-  const S t27 = S(3.2880247876000004)*s0p1p2;
-  const S t28 = qd[0]*qd[0];
-  const S t29 = S(1.5764297812)*s1p2;
-  const S t30 = S(1.6440123938000002)*s0p1p2;
-  const S t31 = t26 + t23 + t27 + t24;
-  const S t32 = qd[1]*qd[1];
-  qdd[2] = -(t8 + t9 + t10 - S(324.10236798000005)*s3 - S(282.12251346000005)*s0p3 + t16*(-S(0.35782716600000003)*s4 + t21 + t22) + qd[3]*qd[2]*t25 + qd[3]*qd[1]*t25 + qd[3]*qd[0]*t25 + qd[2]*qd[0]*(-S(33.154251392)*s1 + t26 + t23 - S(34.575596608)*s0p1 + t27 + t24) + t28*(-S(16.577125696)*s1 + t29 + t21 - S(17.287798304)*s0p1 + t30 + t22) + qd[2]*qd[1]*t31 + t32*(t29 + t21 + t30 + t22) + qd[1]*qd[0]*t31) + u[2];
-  qdd[3] = -(t10 + s4*(S(0.35782716600000003)*t11 + S(0.7156543320000001)*qd[2]*qd[0] + S(0.35782716600000003)*t28 + S(0.7156543320000001)*qd[2]*qd[1] + S(0.35782716600000003)*t32 + S(0.7156543320000001)*qd[1]*qd[0]) - S(0.35782716600000003)*t11*s1p2p4 - S(0.37316745900000003)*t11*s0p1p2p4) + u[3];
-  ldlt_factor<4>(D);
-  ldlt_solve<4>(D, qdd);
-  S J[48];  // columns of ∂q̈/∂q, ∂q̈/∂q̇, ∂q̈/∂u
-  const S t33 = -S(385.17670079999994)*c0p1p3;
-  const S t34 = S(36.62902926)*c0p1p2p3;
-  const S t35 = S(8.314269300000001)*c0p1p2p3p4;
-  const S t36 = -S(16.577125696)*s1 + t29 + t21 - S(17.287798304)*s0p1 + t30 + t22;
-  J[0] = -(t33 + t34 + t35 + t11*(S(16.577125696)*c1 + t2 + t3 + S(17.287798304)*c0p1 + t4 + t5) + t36*qdd[2]);
-  const S t37 = t29 + t21 + t30 + t22;
-  const S t38 = -(t34 + t35 + t11*(t2 + t3 + t4 + t5) + t37*qdd[2]);
-  J[1] = t38;
-  const S t39 = S(0.35782716600000003)*c1p2p4;
-  const S t40 = S(0.37316745900000003)*c0p1p2p4;
-  const S t41 = S(0.7156543320000001)*c1p2p4;
-  const S t42 = S(0.7463349180000001)*c0p1p2p4;
-  const S t43 = t41 + t42;
-  const S t44 = S(3.1528595624)*c1p2;
-  const S t45 = S(3.2880247876000004)*c0p1p2;
-  const S t46 = S(1.5764297812)*c1p2;
-  const S t47 = S(1.6440123938000002)*c0p1p2;
-  const S t48 = t44 + t41 + t45 + t42;
-  const S t49 = -S(33.154251392)*s1 + t26 + t23 - S(34.575596608)*s0p1 + t27 + t24;
-  const S t50 = t21 + t22;
-  J[2] = -(t33 + t34 + t35 + t16*(t39 + t40) + qd[3]*qd[2]*t43 + qd[3]*qd[1]*t43 + qd[3]*qd[0]*t43 + qd[2]*qd[0]*(-S(33.154251392)*c1 + t44 + t41 - S(34.575596608)*c0p1 + t45 + t42) + t28*(-S(16.577125696)*c1 + t46 + t39 - S(17.287798304)*c0p1 + t47 + t40) + qd[2]*qd[1]*t48 + t32*(t46 + t39 + t47 + t40) + qd[1]*qd[0]*t48 + t49*qdd[2] + t36*qdd[0] + t37*qdd[1] + qdd[3]*t50);
-  const S t51 = -(t35 + t11*(t3 + t5) + qdd[2]*t50);
-  J[3] = t51;
-  J[4] = t38;
-  J[5] = t38;
-  const S t52 = S(0.7156543320000001)*qd[2]*qd[0];
-  const S t53 = S(0.35782716600000003)*t28;
-  const S t54 = S(0.7156543320000001)*qd[2]*qd[1];
-  const S t55 = S(0.35782716600000003)*t32;
-  const S t56 = S(0.7156543320000001)*qd[1]*qd[0];
-  const S t57 = c1p2p4*(S(0.35782716600000003)*t16 + S(0.7156543320000001)*qd[3]*qd[2] + S(0.7156543320000001)*qd[3]*qd[1] + S(0.7156543320000001)*qd[3]*qd[0] + t52 + t53 + t54 + t55 + t56);
-  const S t58 = c0p1p2p4*(S(0.37316745900000003)*t16 + S(0.7463349180000001)*qd[3]*qd[2] + S(0.7463349180000001)*qd[3]*qd[1] + S(0.7463349180000001)*qd[3]*qd[0] + S(0.7463349180000001)*qd[2]*qd[0] + S(0.37316745900000003)*t28 + S(0.7463349180000001)*qd[2]*qd[1] + S(0.37316745900000003)*t32 + S(0.7463349180000001)*qd[1]*qd[0]);
-  const S t59 = s1p2p4*(S(0.7156543320000001)*qdd[2] + S(0.35782716600000003)*qdd[0] + S(0.35782716600000003)*qdd[1] + S(0.35782716600000003)*qdd[3]);
-  const S t60 = s0p1p2p4*(S(0.7463349180000001)*qdd[2] + S(0.37316745900000003)*qdd[0] + S(0.37316745900000003)*qdd[1] + S(0.37316745900000003)*qdd[3]);
-  J[6] = -(t34 + t35 + c1p2*(S(3.1528595624)*qd[2]*qd[0] + S(1.5764297812)*t28 + S(3.1528595624)*qd[2]*qd[1] + S(1.5764297812)*t32 + S(3.1528595624)*qd[1]*qd[0]) + t57 + c0p1p2*(S(3.2880247876000004)*qd[2]*qd[0] + S(1.6440123938000002)*t28 + S(3.2880247876000004)*qd[2]*qd[1] + S(1.6440123938000002)*t32 + S(3.2880247876000004)*qd[1]*qd[0]) + t58 + s1p2*(S(3.1528595624)*qdd[2] + S(1.5764297812)*qdd[0] + S(1.5764297812)*qdd[1]) + t59 + s0p1p2*(S(3.2880247876000004)*qdd[2] + S(1.6440123938000002)*qdd[0] + S(1.6440123938000002)*qdd[1]) + t60);
-  J[7] = t51;
-  J[8] = -(t33 + t34 + t35);
-  J[9] = -(t34 + t35);
-  J[10] = -(t33 + t34 + t35 - S(324.10236798000005)*c3 - S(282.12251346000005)*c0p3);
-  J[11] = -S(8.314269300000001)*c0p1p2p3p4;
-  const S t61 = c4*(-S(0.35782716600000003)*t16 - S(0.7156543320000001)*qd[3]*qd[2] - S(0.7156543320000001)*qd[3]*qd[1] - S(0.7156543320000001)*qd[3]*qd[0]);
-  const S t62 = s4*(-S(0.7156543320000001)*qdd[2] - S(0.7156543320000001)*qdd[0] - S(0.7156543320000001)*qdd[1] - S(0.35782716600000003)*qdd[3]);
-  const S t63 = -S(0.35782716600000003)*c1p2p4*t11;
-  const S t64 = -S(0.37316745900000003)*c0p1p2p4*t11;
-  const S t65 = S(0.35782716600000003)*s1p2p4*qdd[2];
-  const S t66 = S(0.37316745900000003)*s0p1p2p4*qdd[2];
-  const S t67 = -(t35 + t61 + t62 + t63 + t64 + t65 + t66);
-  J[12] = t67;
-  J[13] = t67;
-  J[14] = -(t35 + t57 + t58 + t59 + t60 + t61 + t62);
-  J[15] = -(t35 + t63 + t64 + t65 + t66 + c4*(S(0.35782716600000003)*t11 + t52 + t53 + t54 + t55 + t56) + s4*(-S(0.35782716600000003)*qdd[2] - S(0.35782716600000003)*qdd[0] - S(0.35782716600000003)*qdd[1]));
-  const S t68 = S(0.7156543320000001)*qd[3]*s4;
-  J[16] = t68;
-  J[17] = t68;
-  const S t69 = qd[3]*t25;
-  const S t70 = qd[1]*t31;
-  const S t71 = qd[0]*t49;
-  J[18] = -(t69 + qd[2]*t49 + t70 + t71);
-  const S t72 = S(0.7156543320000001)*qd[2];
-  const S t73 = S(0.7156543320000001)*qd[1];
-  const S t74 = S(0.7156543320000001)*qd[0];
-  const S t75 = t72 + t73 + t74;
-  const S t76 = -s4*t75;
-  J[19] = t76;
-  J[20] = t68;
-  J[21] = t68;
-  J[22] = -(t69 + t70 + qd[2]*t31 + qd[0]*t31);
-  J[23] = t76;
-  const S t77 = -S(0.7156543320000001)*qd[3]*s4;
-  const S t78 = -S(3.1528595624)*s1p2;
-  const S t79 = -S(0.7156543320000001)*s1p2p4;
-  const S t80 = -S(3.2880247876000004)*s0p1p2;
-  const S t81 = -S(0.7463349180000001)*s0p1p2p4;
-  J[24] = -(t77 + qd[2]*(S(33.154251392)*s1 + t78 + t79 + S(34.575596608)*s0p1 + t80 + t81));
-  J[25] = -(t77 + qd[2]*(t78 + t79 + t80 + t81));
-  J[26] = -(t69 + t70 + t71);
-  J[27] = -(s4*t75 - S(0.7156543320000001)*qd[2]*s1p2p4 - S(0.7463349180000001)*qd[2]*s0p1p2p4);
-  const S t82 = -S(0.7156543320000001)*qd[3] - S(0.7156543320000001)*qd[2] - S(0.7156543320000001)*qd[1] - S(0.7156543320000001)*qd[0];
-  const S t83 = -s4*t82;
-  J[28] = t83;
-  J[29] = t83;
-  J[30] = -(s4*t82 + s1p2p4*(S(0.7156543320000001)*qd[3] + t72 + t73 + t74) + s0p1p2p4*(S(0.7463349180000001)*qd[3] + S(0.7463349180000001)*qd[2] + S(0.7463349180000001)*qd[1] + S(0.7463349180000001)*qd[0]));
+  const S w2 = qd[2];  // right_shank, right_thigh
+  const S w0 = w2 + qd[0];  // torso
+  const S w1 = w0 + qd[1];  // left_thigh
+  const S w3 = w1 + qd[3];  // left_shank
+  // Body frame (w: absolute angular velocities): M = T⁻ᵀ D T⁻¹ (lower triangle), f = T⁻ᵀ (B u − b),
+  // M a = f for the absolute angular accelerations a, q̈ = T⁻¹ a.
+  const S M00 = S(44.299926015999986);
+  const S M11 = S(1.2843965082000002);
+  const S M20 = S(16.577125696)*c1 + S(17.287798304)*c0p1;
+  const S M21 = -S(1.5764297812)*c1p2 - S(1.6440123938000002)*c0p1p2;
+  const S M22 = S(26.261218015600004) + S(25.324881279600003)*c0;
+  const S M31 = S(0.35782716600000003)*c4;
+  const S M32 = -S(0.35782716600000003)*c1p2p4 - S(0.37316745900000003)*c0p1p2p4;
+  const S M33 = S(0.237897055);
+  const S t0 = w2*w2;
+  const S t1 = S(16.577125696)*s1;
+  const S t2 = S(17.287798304)*s0p1;
+  const S f0 = S(385.17670079999994)*s0p1p3 + t0*(-t1 - t2) + u[0] - u[1];
+  const S t3 = S(1.5764297812)*s1p2;
+  const S t4 = S(1.6440123938000002)*s0p1p2;
+  const S t5 = w3*w3;
+  const S t6 = S(0.35782716600000003)*s4;
+  const S f1 = u[1] - u[3] - S(36.62902926)*s0p1p2p3 + t0*(t3 + t4) + t6*t5;
+  const S t7 = S(0.35782716600000003)*s1p2p4;
+  const S t8 = S(0.37316745900000003)*s0p1p2p4;
+  const S t9 = w1*w1;
+  const S f2 = -u[0] + u[2] + S(324.10236798000005)*s3 + S(282.12251346000005)*s0p3 + t5*(-t7 - t8) + w0*w0*(t1 + t2) + t9*(-t3 - t4);
+  const S f3 = u[3] - S(8.314269300000001)*s0p1p2p3p4 + t0*(t7 + t8) - t6*t9;
+  // P M Pᵀ = L diag(d) Lᵀ, straight-line; pivot order 0, 1, 2, 3.
+  const S d0 = M00;
+  const S inv_d0 = S(1)/d0;
+  const S L20 = M20*inv_d0;
+  const S d1 = M11;
+  const S inv_d1 = S(1)/d1;
+  const S L21 = M21*inv_d1;
+  const S L31 = M31*inv_d1;
+  const S d2 = M22 - L20*M20 - L21*M21;
+  const S inv_d2 = S(1)/d2;
+  const S Ld32 = M32 - L31*M21;
+  const S L32 = Ld32*inv_d2;
+  const S d3 = M33 - L31*M31 - L32*Ld32;
+  const S inv_d3 = S(1)/d3;
+  const S y2 = f2 - L20*f0 - L21*f1;
+  const S y3 = f3 - L31*f1 - L32*y2;
+  const S a3 = y3*inv_d3;
+  const S a2 = y2*inv_d2 - L32*a3;
+  const S a1 = f1*inv_d1 - L21*a2 - L31*a3;
+  const S a0 = f0*inv_d0 - L20*a2;
+  S J[48];  // columns: ∂a/∂φ_h, ∂a/∂ω_h, ∂a/∂u_k (right-hand sides, then solved in place)
+  const S t10 = S(16.577125696)*c1;
+  const S t11 = S(17.287798304)*c0p1;
+  const S t12 = -t10 - t11;
+  const S t13 = t1 + t2;
+  J[0] = S(385.17670079999994)*c0p1p3 + t0*t12 + t13*a2;
+  J[1] = S(0.0);
+  const S t14 = t10 + t11;
+  const S t15 = w0*w0;
+  J[2] = t14*t15 + t13*a0;
+  J[3] = S(0.0);
+  J[4] = S(0.0);
+  const S t16 = S(1.5764297812)*c1p2;
+  const S t17 = S(1.6440123938000002)*c0p1p2;
+  const S t18 = t16 + t17;
+  const S t19 = -t3 - t4;
+  const S t20 = S(0.35782716600000003)*c4;
+  J[5] = -S(36.62902926)*c0p1p2p3 + t0*t18 + t19*a2 - t20*t5 - t6*a3;
+  const S t21 = -t16 - t17;
+  J[6] = t21*t9 + t19*a1;
+  J[7] = t20*t9 - t6*a1;
+  const S t22 = -t1 - t2;
+  J[8] = t14*t0 + t22*a2;
+  const S t23 = t3 + t4;
+  J[9] = t21*t0 + t23*a2;
+  const S t24 = S(0.35782716600000003)*c1p2p4;
+  const S t25 = S(0.37316745900000003)*c0p1p2p4;
+  const S t26 = t24 + t25;
+  const S t27 = t7 + t8;
+  J[10] = S(324.10236798000005)*c3 + S(282.12251346000005)*c0p3 + t5*t26 + t15*t12 + t9*t18 + t22*a0 + t27*a3 + t23*a1;
+  const S t28 = -t24 - t25;
+  J[11] = t28*t0 + t27*a2;
+  J[12] = S(0.0);
+  J[13] = t20*t5 + t6*a3;
+  const S t29 = -t7 - t8;
+  J[14] = t28*t5 + t29*a3;
+  J[15] = -t20*t9 + t6*a1 - S(8.314269300000001)*c0p1p2p3p4 + t0*t26 + t29*a2;
+  J[16] = S(0.0);
+  J[17] = S(0.0);
+  const S t30 = S(33.154251392)*s1;
+  const S t31 = S(34.575596608)*s0p1;
+  J[18] = w0*(t30 + t31);
+  J[19] = S(0.0);
+  J[20] = S(0.0);
+  J[21] = S(0.0);
+  const S t32 = S(3.1528595624)*s1p2;
+  const S t33 = S(3.2880247876000004)*s0p1p2;
+  J[22] = w1*(-t32 - t33);
+  const S t34 = S(0.7156543320000001)*s4;
+  J[23] = -t34*w1;
+  J[24] = w2*(-t30 - t31);
+  J[25] = w2*(t32 + t33);
+  J[26] = S(0.0);
+  const S t35 = S(0.7156543320000001)*s1p2p4;
+  const S t36 = S(0.7463349180000001)*s0p1p2p4;
+  J[27] = w2*(t35 + t36);
+  J[28] = S(0.0);
+  J[29] = t34*w3;
+  J[30] = w3*(-t35 - t36);
   J[31] = S(0.0);
-  for (int k = 0; k < 16; ++k) J[32 + k] = S(0);
+  for (int i = 32; i < 48; ++i) J[i] = S(0);  // T⁻ᵀ B
   J[32] = S(1);
+  J[34] = S(-1);
   J[37] = S(1);
+  J[36] = S(-1);
   J[42] = S(1);
   J[47] = S(1);
-  for (int c = 0; c < 12; ++c) ldlt_solve<4>(D, J + 4 * c);
+  J[45] = S(-1);
+  for (int c = 0; c < 12; ++c) {  // M⁻¹ each column
+    S* x = J + 4 * c;
+    const S y2 = x[2] - L20*x[0] - L21*x[1];
+    const S y3 = x[3] - L31*x[1] - L32*y2;
+    x[3] = y3*inv_d3;
+    x[2] = y2*inv_d2 - L32*x[3];
+    x[1] = x[1]*inv_d1 - L21*x[2] - L31*x[3];
+    x[0] = x[0]*inv_d0 - L20*x[2];
+  }
+  // ∂/∂q_k = Σ_h T_hk ∂/∂φ_h and ∂/∂q̇_k = Σ_h T_hk ∂/∂ω_h: add each body's columns into its inner body's.
+  for (int i = 0; i < 4; ++i) J[4 + i] += J[12 + i], J[20 + i] += J[28 + i];
+  for (int i = 0; i < 4; ++i) J[0 + i] += J[4 + i], J[16 + i] += J[20 + i];
+  for (int i = 0; i < 4; ++i) J[8 + i] += J[0 + i], J[24 + i] += J[16 + i];
   for (int i = 0; i < 64; ++i) A[i] = S(0);
   for (int i = 0; i < 4; ++i) A[i * 8 + 4 + i] = S(1);
-  for (int c = 0; c < 8; ++c)
-    for (int i = 0; i < 4; ++i) A[(4 + i) * 8 + c] = J[c * 4 + i];
+  for (int c = 0; c < 8; ++c) {  // ∂q̈/∂x = T⁻¹ ∂a/∂x
+    const S* x = J + 4 * c;
+    A[32 + c] = x[0] - x[2];
+    A[40 + c] = x[1] - x[0];
+    A[48 + c] = x[2];
+    A[56 + c] = x[3] - x[1];
+  }
   for (int i = 0; i < 16; ++i) B[i] = S(0);  // ∂q̇/∂u = 0
-  for (int c = 0; c < 4; ++c)
-    for (int i = 0; i < 4; ++i) B[(4 + i) * 4 + c] = J[(8 + c) * 4 + i];
+  for (int c = 0; c < 4; ++c) {  // ∂q̈/∂u = T⁻¹ ∂a/∂u
+    const S* x = J + 4 * (8 + c);
+    B[16 + c] = x[0] - x[2];
+    B[20 + c] = x[1] - x[0];
+    B[24 + c] = x[2];
+    B[28 + c] = x[3] - x[1];
+  }
 }
 
 template <typename S>
@@ -711,10 +676,11 @@ S kinetic_energy(const S* q, const S* qd, const S* p) {
   const S c0p1p2 = c0p1*c2 - s0p1*s2;
   const S s0p1p2 = s0p1*c2 + c0p1*s2;
   const S c0p1p2p4 = c0p1p2*c4 - s0p1p2*s4;
-  const S t0 = qd[2]*qd[2];
-  const S t1 = qd[1]*qd[1];
-  const S t2 = qd[0]*qd[0];
-  const S T = S(0.1189485275)*qd[3]*qd[3] + S(0.237897055)*qd[3]*qd[2] + S(36.041718797399994)*t0 + S(0.237897055)*qd[3]*qd[1] + S(1.5222935632)*qd[2]*qd[1] + S(0.7611467816)*t1 + S(0.237897055)*qd[3]*qd[0] + S(45.82221957919999)*qd[2]*qd[0] + S(1.5222935632)*qd[1]*qd[0] + S(22.911109789599994)*t2 + c4*(S(0.35782716600000003)*qd[3]*qd[2] + S(0.35782716600000003)*t0 + S(0.35782716600000003)*qd[3]*qd[1] + S(0.7156543320000001)*qd[2]*qd[1] + S(0.35782716600000003)*t1 + S(0.35782716600000003)*qd[3]*qd[0] + S(0.7156543320000001)*qd[2]*qd[0] + S(0.7156543320000001)*qd[1]*qd[0] + S(0.35782716600000003)*t2) + c1*(S(16.577125696)*t0 + S(16.577125696)*qd[2]*qd[0]) + c1p2*(-S(1.5764297812)*t0 - S(1.5764297812)*qd[2]*qd[1] - S(1.5764297812)*qd[2]*qd[0]) + c1p2p4*(-S(0.35782716600000003)*qd[3]*qd[2] - S(0.35782716600000003)*t0 - S(0.35782716600000003)*qd[2]*qd[1] - S(0.35782716600000003)*qd[2]*qd[0]) + c0p1*(S(17.287798304)*t0 + S(17.287798304)*qd[2]*qd[0]) + c0p1p2*(-S(1.6440123938000002)*t0 - S(1.6440123938000002)*qd[2]*qd[1] - S(1.6440123938000002)*qd[2]*qd[0]) + c0p1p2p4*(-S(0.37316745900000003)*qd[3]*qd[2] - S(0.37316745900000003)*t0 - S(0.37316745900000003)*qd[2]*qd[1] - S(0.37316745900000003)*qd[2]*qd[0]) + S(12.662440639800002)*t0*c0;
+  const S w2 = qd[2];  // right_shank, right_thigh
+  const S w0 = w2 + qd[0];  // torso
+  const S w1 = w0 + qd[1];  // left_thigh
+  const S w3 = w1 + qd[3];  // left_shank
+  const S T = S(0.1189485275)*w3*w3 + S(0.6421982541000001)*w1*w1 + S(22.149963007999993)*w0*w0 + w2*w2*(S(13.130609007800002) + S(12.662440639800002)*c0) + w2*w0*(S(16.577125696)*c1 + S(17.287798304)*c0p1) + w2*w1*(-S(1.5764297812)*c1p2 - S(1.6440123938000002)*c0p1p2) + w3*w2*(-S(0.35782716600000003)*c1p2p4 - S(0.37316745900000003)*c0p1p2p4) + S(0.35782716600000003)*w3*w1*c4;
   return T;
 }
 

@@ -34,7 +34,7 @@ SupportPhase derive_support_phase(const LinkTable& table, int stance_foot) {
   const int nl = static_cast<int>(table.links.size());
   const int n = nl;  // a planar tree with one pinned foot has one coordinate per link
 
-  // Variables: 4 parameters per link and gravity, then q̇, q̈.
+  // Variables: 4 parameters per link and gravity, then q̇, q̈ (and the emitter's ω, α).
   ph.vars.n = n;
   for (const Link& L : table.links) {
     for (auto [prefix, value] : {std::pair<const char*, double>{"mass_", L.mass}, {"inertia_", L.inertia},
@@ -46,7 +46,7 @@ SupportPhase derive_support_phase(const LinkTable& table, int stance_foot) {
   ph.vars.param_names.push_back("gravity");
   ph.vars.param_values.push_back(table.gravity);
   ph.space = std::make_shared<sym::TrigSpace>();
-  ph.space->num_vars = ph.vars.num_params() + 2 * n;
+  ph.space->num_vars = ph.vars.num_vars();
   ph.space->num_angles = n;
   const sym::TrigSpace& S = *ph.space;
   auto param = [&](int link, int which) { return TrigPoly::variable(S, 4 * link + which); };

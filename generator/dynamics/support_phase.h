@@ -24,7 +24,10 @@ struct PhaseLink {
   std::vector<int> angle;  ///< absolute angle as an integer combination of the coordinates
 };
 
-/// Polynomial variables of a phase's TrigSpace: the link parameters, then q̇, then q̈.
+/// Polynomial variables of a phase's TrigSpace: the link parameters, then q̇, then q̈, then the
+/// body rates ω and accelerations α. The derivation uses only the first three; ω_i and α_i are the
+/// absolute angular velocity and acceleration of the body whose inner joint is coordinate i, which
+/// the emitter substitutes for q̇ and q̈ (q̇_i = ω_i − ω_inner) to print kernels in the body frame.
 struct PhaseVariables {
   std::vector<std::string> param_names;  ///< mass_<link>, inertia_<link>, length_<link>, com_<link>, gravity
   std::vector<double> param_values;
@@ -32,6 +35,9 @@ struct PhaseVariables {
   int n = 0;
   int qd(int i) const { return num_params() + i; }
   int qdd(int i) const { return num_params() + n + i; }
+  int omega(int i) const { return num_params() + 2 * n + i; }
+  int alpha(int i) const { return num_params() + 3 * n + i; }
+  int num_vars() const { return num_params() + 4 * n; }
 };
 
 struct SupportPhase {

@@ -58,10 +58,38 @@ void CsePrinter::assign(const std::vector<std::pair<std::string, Expr>>& assignm
   };
   for (const auto& [t, e] : assignments) walk(e);
 
+  // Constant × symbol pairs shared by several products of this call (|c| ≠ 1; each product takes
+  // its most shared pair, ties to the lower symbol id).
+  std::map<std::pair<double, std::size_t>, int> pair_uses;
+  std::vector<Expr> products;
+  std::unordered_set<std::size_t> seen;
+  std::function<void(Expr)> find_products = [&](Expr e) {
+    if (!seen.insert(e->id).second || temp_name_.count(e->id)) return;
+    for (Expr a : e->args) find_products(a);
+    if (e->op != Op::Mul || e->args.front()->op != Op::Const || std::abs(e->args.front()->value) == 1.0) return;
+    products.push_back(e);
+    for (size_t i = 1; i < e->args.size(); ++i)
+      if (e->args[i]->op == Op::Symbol) ++pair_uses[{std::abs(e->args.front()->value), e->args[i]->id}];
+  };
+  for (const auto& [t, e] : assignments) find_products(e);
+  for (Expr e : products) {
+    const double c = std::abs(e->args.front()->value);
+    Expr best = nullptr;
+    int best_uses = 1;
+    for (size_t i = 1; i < e->args.size(); ++i) {
+      Expr a = e->args[i];
+      if (a->op != Op::Symbol) continue;
+      const int n = pair_uses[{c, a->id}];
+      if (n > best_uses || (n == best_uses && best && a->id < best->id)) best = a, best_uses = n;
+    }
+    if (best) product_pair_[e->id] = {c, best};
+  }
+
   // Emit temporaries in post-order before the assignment that first needs them.
   std::function<void(Expr)> emit_temps = [&](Expr e) {
     if (e->op == Op::Const || e->op == Op::Symbol || temp_name_.count(e->id)) return;
     for (Expr a : e->args) emit_temps(a);
+    if (product_pair_.count(e->id)) pair_temp(e);
     if (pending_temp_.count(e->id)) {
       std::string name = "t" + std::to_string(next_temp_++);
       std::string text = print(e, true);
@@ -76,6 +104,44 @@ void CsePrinter::assign(const std::vector<std::pair<std::string, Expr>>& assignm
   }
 }
 
+// The temporary for the shared pair of product e (declared on first use).
+std::string CsePrinter::pair_temp(Expr e) {
+  const auto& [c, x] = product_pair_.at(e->id);
+  auto [it, fresh] = pair_name_.try_emplace({c, x->id}, "");
+  if (fresh) {
+    it->second = "t" + std::to_string(next_temp_++);
+    code_ += indent_ + "const S " + it->second + " = S(" + exact_literal(c) + ")*" + print(x, false) + ";\n";
+    ++ops_.mul;
+  }
+  return it->second;
+}
+
+// A product without its sign: c·x·y as S(|c|)*x*y, or t*y when the pair (|c|, x) is the temporary t.
+std::string CsePrinter::print_product(Expr e, bool& negative) {
+  negative = e->args.front()->op == Op::Const && e->args.front()->value < 0;
+  auto pair = product_pair_.find(e->id);
+  Expr skip = pair == product_pair_.end() ? nullptr : pair->second.second;
+  std::string s = pair == product_pair_.end() ? "" : pair_temp(e);
+  for (size_t i = 0; i < e->args.size(); ++i) {
+    Expr a = e->args[i];
+    if (a == skip) continue;
+    std::string p;
+    if (i == 0 && a->op == Op::Const) {
+      if (skip || std::abs(a->value) == 1.0) continue;
+      p = "S(" + exact_literal(std::abs(a->value)) + ")";
+    } else {
+      p = print(a, false);
+      if (a->op == Op::Add && !temp_name_.count(a->id)) p = "(" + p + ")";
+    }
+    if (!s.empty()) {
+      s += "*";
+      ++ops_.mul;
+    }
+    s += p;
+  }
+  return s;
+}
+
 std::string CsePrinter::print_term(Expr e, bool& negative) {
   negative = false;
   if (e->op == Op::Const && e->value < 0) {
@@ -83,22 +149,8 @@ std::string CsePrinter::print_term(Expr e, bool& negative) {
     return "S(" + exact_literal(-e->value) + ")";
   }
   if (e->op == Op::Mul && !temp_name_.count(e->id) && e->args.front()->op == Op::Const &&
-      e->args.front()->value < 0) {
-    negative = true;
-    double c = -e->args.front()->value;
-    std::string s = c == 1.0 ? "" : "S(" + exact_literal(c) + ")";
-    for (size_t i = 1; i < e->args.size(); ++i) {
-      Expr a = e->args[i];
-      std::string p = print(a, false);
-      if (a->op == Op::Add && !temp_name_.count(a->id)) p = "(" + p + ")";
-      if (!s.empty()) {
-        s += "*";
-        ++ops_.mul;
-      }
-      s += p;
-    }
-    return s;
-  }
+      e->args.front()->value < 0)
+    return print_product(e, negative);
   return print(e, false);
 }
 
@@ -131,24 +183,11 @@ std::string CsePrinter::print(Expr e, bool top) {
       return s;
     }
     case Op::Mul: {
-      if (e->args.front()->op == Op::Const && e->args.front()->value < 0) {
-        bool neg = false;
-        std::string t = print_term(e, neg);
-        ++ops_.add;
-        return "-" + t;
-      }
-      std::string s;
-      for (size_t i = 0; i < e->args.size(); ++i) {
-        Expr a = e->args[i];
-        std::string p = print(a, false);
-        if (a->op == Op::Add && !temp_name_.count(a->id)) p = "(" + p + ")";
-        if (i) {
-          s += "*";
-          ++ops_.mul;
-        }
-        s += p;
-      }
-      return s;
+      bool neg = false;
+      std::string t = print_product(e, neg);
+      if (!neg) return t;
+      ++ops_.add;
+      return "-" + t;
     }
     case Op::Pow: {
       std::string b = print(e->args[0], false);

@@ -1,6 +1,7 @@
 // Prints expressions of the hash-consed DAG as flat C++ statements. A node referenced more than
-// once becomes a `const S tN = ...;` temporary (common-subexpression elimination over the DAG);
-// everything else is printed inline. Counts the arithmetic operations it writes.
+// once becomes a `const S tN = ...;` temporary (common-subexpression elimination over the DAG), and
+// so does a constant × symbol pair that several products share (c·s1·x and −c·s1·y use one
+// t = c·s1); everything else is printed inline. Counts the arithmetic operations it writes.
 #pragma once
 
 #include <map>
@@ -48,6 +49,8 @@ class CsePrinter {
  private:
   std::string print(sym::Expr e, bool top);
   std::string print_term(sym::Expr e, bool& negative);
+  std::string print_product(sym::Expr e, bool& negative);
+  std::string pair_temp(sym::Expr e);
   bool atomic(sym::Expr e) const;
 
   const sym::Pool& pool_;
@@ -57,6 +60,9 @@ class CsePrinter {
   OpCount ops_;
   std::unordered_map<std::size_t, std::string> temp_name_;  // emitted temporaries
   std::unordered_set<std::size_t> pending_temp_;           // nodes to become temporaries in this call
+  // Products c·x·… whose factor pair (|c|, symbol x) recurs: the pair becomes a temporary.
+  std::unordered_map<std::size_t, std::pair<double, sym::Expr>> product_pair_;  // product → (|c|, x)
+  std::map<std::pair<double, std::size_t>, std::string> pair_name_;           // (|c|, x) → temporary
   int next_temp_ = 0;
 };
 

@@ -1,6 +1,8 @@
 #include "generator/emit/kernel_emitter.h"
 
 #include <algorithm>
+#include <cctype>
+#include <cmath>
 #include <functional>
 #include <map>
 #include <memory>
@@ -43,8 +45,18 @@ struct KernelModel {
   std::vector<std::string> angle_text;  // phase coordinate → C++ spelling
   std::vector<double> subst_value;   // substitution for polynomial variables
   std::vector<bool> subst;
+  std::vector<bool> locked_rate;     // the q̇, q̈ variables of locked joints (zero)
   bool symbolic_parameters = false;
   int num_lock = 0;
+  // The body frame. A body is a group of links joined by locked joints; body k is the one whose
+  // inner joint is kernel coordinate k, so its absolute angle is φ_k = Σ_j T_kj q_j plus the locked
+  // angles on its way (T_kj = 1 when coordinate j is on the path from the stance foot to body k,
+  // else 0; T is unimodular) and q̇_k = ω_k − ω_inner. body_parent[k] is the body inward of body k
+  // (−1: the ground).
+  std::vector<int> body_parent;
+  std::vector<std::vector<int>> body_children;
+  std::vector<int> body_order;            // parents before children
+  std::vector<std::string> body_links;    // the links of each body, for comments
 };
 
 class FunctionBuilder {
@@ -60,6 +72,17 @@ class FunctionBuilder {
   }
   Expr qd(int phase_i) { return symbol("qd:" + std::to_string(phase_i), "qd[" + std::to_string(km_.kernel_of[phase_i]) + "]"); }
   Expr qdd(int phase_i) { return symbol("qdd:" + std::to_string(phase_i), "qdd[" + std::to_string(km_.kernel_of[phase_i]) + "]"); }
+  /// ω_k and α_k of body k (see KernelModel): begin() defines w<k> from q̇ (ω_k = ω_inner + q̇_k),
+  /// and a<k> likewise from q̈ after define_alpha_from_qdd(), else the caller does (e.g. a solve).
+  Expr omega(int k) {
+    used_omega_.insert(k);
+    return symbol("w:" + std::to_string(k), "w" + std::to_string(k));
+  }
+  Expr alpha(int k) {
+    used_alpha_.insert(k);
+    return symbol("a:" + std::to_string(k), "a" + std::to_string(k));
+  }
+  void define_alpha_from_qdd() { alpha_from_qdd_ = true; }
 
   /// The TrigPoly as an expression, grouped by trig factor or by monomial, whichever has fewer groups.
   Expr to_expr(const TrigPoly& p0) {
@@ -67,8 +90,12 @@ class FunctionBuilder {
     const PhaseVariables& V = km_.phase->vars;
     auto var_expr = [&](int v) -> Expr {
       if (v < V.num_params()) return symbol("p:" + std::to_string(v), "p[" + std::to_string(km_.num_lock + v) + "]");
-      if (v < V.num_params() + V.n) return qd(v - V.num_params());
-      return qdd(v - V.num_params() - V.n);
+      if (v < V.qdd(0)) return qd(v - V.qd(0));
+      if (v < V.omega(0)) return qdd(v - V.qdd(0));
+      const bool is_omega = v < V.alpha(0);
+      const int k = km_.kernel_of[v - (is_omega ? V.omega(0) : V.alpha(0))];
+      if (k < 0) throw std::logic_error("to_expr: the rate of a locked body");
+      return is_omega ? omega(k) : alpha(k);
     };
     // Split each term into (trig factor, parameter monomial, motion monomial).
     struct Part {
@@ -104,17 +131,304 @@ class FunctionBuilder {
     trig_.declare(text);
     printer_ = std::make_unique<CsePrinter>(pool_, text, "  ");
     trig_.emit(*printer_);
+    emit_rates(used_omega_, "w", "qd");
+    if (alpha_from_qdd_) emit_rates(used_alpha_, "a", "qdd");
     return *printer_;
   }
   CsePrinter& printer() { return *printer_; }
 
  private:
+  // The body rates in use and their inner bodies': w<k> = w<inner> + qd[k] from the foot outward.
+  void emit_rates(std::set<int> used, const std::string& name, const std::string& input) {
+    for (int k : std::set<int>(used))
+      for (int b = km_.body_parent[k]; b >= 0; b = km_.body_parent[b]) used.insert(b);
+    for (int k : km_.body_order) {
+      if (!used.count(k)) continue;
+      const int b = km_.body_parent[k];
+      printer_->line("const S " + name + std::to_string(k) + " = " + (b >= 0 ? name + std::to_string(b) + " + " : "") +
+                         input + "[" + std::to_string(k) + "];  // " + km_.body_links[k],
+                     OpCount{b >= 0 ? 1 : 0, 0, 0, 0});
+    }
+  }
+
+  std::set<int> used_omega_, used_alpha_;
+  bool alpha_from_qdd_ = false;
   const KernelModel& km_;
   sym::Pool pool_;
   TrigTable trig_;
   std::map<int, std::string> text_;
   std::unique_ptr<CsePrinter> printer_;
 };
+
+// A sum of TrigPolys with signs. A term whose coefficient cancels to within the rounding of the
+// parts that met in it (|sum| <= 1e-12 · Σ|part|) is dropped, as an exact cancellation would drop
+// it; with the link parameters still symbols, coefficients are small dyadic numbers and cancel
+// exactly, so this only matters for link positions given as numbers.
+class TermSum {
+ public:
+  explicit TermSum(const sym::TrigSpace& s) : space_(&s) {}
+  void add(const TrigPoly& p, double sign) {
+    for (const auto& [k, c] : p.terms()) {
+      auto& e = acc_[k];
+      e.first += sign * c;
+      e.second += std::abs(c);
+    }
+  }
+  TrigPoly result() const {
+    TrigPoly r(*space_);
+    for (const auto& [k, e] : acc_)
+      if (std::abs(e.first) > 1e-12 * e.second) r.add_term(k, e.first);
+    return r;
+  }
+
+ private:
+  const sym::TrigSpace* space_;
+  std::map<sym::TermKey, std::pair<double, double>> acc_;  // key → (sum, Σ|part|)
+};
+
+// The kernel's model in the body frame (see KernelModel): with φ = T q, ω = T q̇, α = T q̈,
+//   M(q) = T⁻ᵀ D T⁻¹,  b_body(q, ω) = T⁻ᵀ b,  so that  T⁻ᵀ τ = M α + b_body.
+// For bodies of one link each off-diagonal entry of M is a single K·cos(φ_g − φ_h) (zero between
+// branches) and b_body_g = Σ_h K_gh sin(φ_g − φ_h) ω_h² + gravity, the form of thesis eq. 9–16,
+// where in q every entry is a sum over the links beyond a joint. All of it is exact TrigPoly
+// arithmetic on the derived model ((T⁻ᵀ f)_g = f_g − Σ_{c child of g} f_c; q̇_k = ω_k − ω_inner(k)).
+class BodyFrame {
+ public:
+  BodyFrame(const SupportPhase& phase, const KernelModel& km) : phase_(phase), km_(km), S_(*phase.space) {
+    const int n = km.n;
+    const PhaseVariables& V = phase.vars;
+    for (int k = 0; k < n; ++k) {
+      const int b = km.body_parent[k];
+      TrigPoly w = TrigPoly::variable(S_, V.omega(km.coord[k])), a = TrigPoly::variable(S_, V.alpha(km.coord[k]));
+      if (b >= 0) {
+        w -= TrigPoly::variable(S_, V.omega(km.coord[b]));
+        a -= TrigPoly::variable(S_, V.alpha(km.coord[b]));
+      }
+      rate_w_.push_back(w);
+      rate_a_.push_back(a);
+    }
+    const int pn = phase.n();
+    auto with_children = [&](int g) {
+      std::vector<std::pair<int, double>> v{{g, 1.0}};
+      for (int c : km.body_children[g]) v.push_back({c, -1.0});
+      return v;
+    };
+    for (int g = 0; g < n; ++g)
+      for (int h = 0; h < n; ++h) {
+        TermSum sum(S_);
+        for (auto [i, si] : with_children(g))
+          for (auto [j, sj] : with_children(h)) sum.add(phase.mass_matrix[km.coord[i] * pn + km.coord[j]], si * sj);
+        M.push_back(sum.result());
+      }
+    std::vector<TrigPoly> bk;
+    for (int i = 0; i < n; ++i) bk.push_back(kernel(phase.bias[km.coord[i]]));
+    for (int g = 0; g < n; ++g) b.push_back(rates(force(bk, g)));
+  }
+
+  /// Locked joints' rates set to zero.
+  TrigPoly kernel(const TrigPoly& p) const {
+    return p.substitute(std::vector<double>(S_.num_vars, 0.0), km_.locked_rate);
+  }
+  /// q̇, q̈ replaced by the body rates ω, α.
+  TrigPoly rates(const TrigPoly& p0) const {
+    const PhaseVariables& V = phase_.vars;
+    TermSum sum(S_);
+    const TrigPoly p = kernel(p0);
+    for (const auto& [key, c] : p.terms()) {
+      sym::TermKey base = key;
+      std::vector<std::pair<const TrigPoly*, int>> factors;
+      for (int k = 0; k < km_.n; ++k) {
+        const int pk = km_.coord[k];
+        for (auto [var, lin] : {std::pair<int, const TrigPoly*>{V.qd(pk), &rate_w_[k]}, {V.qdd(pk), &rate_a_[k]}})
+          if (base.exps[var]) {
+            factors.push_back({lin, base.exps[var]});
+            base.exps[var] = 0;
+          }
+      }
+      TrigPoly t(S_);
+      t.add_term(base, c);
+      for (auto [lin, e] : factors)
+        for (int r = 0; r < e; ++r) t = t * *lin;
+      sum.add(t, 1.0);
+    }
+    return sum.result();
+  }
+  /// (T⁻ᵀ f)_g for a vector f over the kernel coordinates.
+  TrigPoly force(const std::vector<TrigPoly>& f, int g) const {
+    TermSum sum(S_);
+    sum.add(f[g], 1.0);
+    for (int c : km_.body_children[g]) sum.add(f[c], -1.0);
+    return sum.result();
+  }
+  /// ∂p/∂φ_h = Σ_k (T⁻¹)_kh ∂p/∂q_k.
+  TrigPoly diff_angle(const TrigPoly& p, int h) const {
+    TermSum sum(S_);
+    sum.add(p.diff_angle(km_.coord[h]), 1.0);
+    for (int c : km_.body_children[h]) sum.add(p.diff_angle(km_.coord[c]), -1.0);
+    return sum.result();
+  }
+  TrigPoly alpha(int k) const { return TrigPoly::variable(S_, phase_.vars.alpha(km_.coord[k])); }
+  int omega_var(int k) const { return phase_.vars.omega(km_.coord[k]); }
+
+  std::vector<TrigPoly> M;  ///< n×n row-major
+  std::vector<TrigPoly> b;  ///< b_body, in ω
+
+ private:
+  const SupportPhase& phase_;
+  const KernelModel& km_;
+  const sym::TrigSpace& S_;
+  std::vector<TrigPoly> rate_w_, rate_a_;  // q̇_k, q̈_k in ω, α
+};
+
+// The name of entry (i, j) of an n×n matrix: M10, or M10_2 when n > 10.
+std::string matrix_entry_name(const std::string& prefix, int i, int j, int n) {
+  return prefix + std::to_string(i) + (n > 10 ? "_" : "") + std::to_string(j);
+}
+
+// Straight-line LDLᵀ of a symmetric positive-definite n×n matrix, P M Pᵀ = L diag(d) Lᵀ with L
+// unit lower triangular, written out for the size and the structural zeros known at generation
+// time: no loops, and nothing computed for an entry of L that is structurally zero. The pivot order
+// P is minimum degree (ties: the lower index), which keeps the zeros of a tree's branches; names
+// use the matrix's own indices: d<j>, inv_d<j>, L<ij> (row i, column j of M), and Ld<ij> = L<ij>·d<j>
+// where that is not simply the entry M<ij> itself.
+class UnrolledLdlt {
+ public:
+  /// entry(i, j) for i >= j spells M_ij; zero(i, j) says it is structurally zero.
+  UnrolledLdlt(int n, std::function<std::string(int, int)> entry, std::function<bool(int, int)> zero)
+      : n_(n), entry_(std::move(entry)), zero_(std::move(zero)), nz_(n, std::vector<bool>(n, false)), ld_(n, std::vector<std::string>(n)) {}
+
+  void factor(CsePrinter& pr) {
+    order_pivots();
+    std::string order;
+    for (int r = 0; r < n_; ++r) order += (r ? ", " : "") + std::to_string(order_[r]);
+    pr.line("// P M Pᵀ = L diag(d) Lᵀ, straight-line; pivot order " + order + ".");
+    for (int c = 0; c < n_; ++c) {
+      const int j = order_[c];
+      std::string dj = entry_(j, j);
+      OpCount ops;
+      for (int k = 0; k < c; ++k)
+        if (nz_[c][k]) {
+          dj += " - " + L(c, k) + "*" + ld_[c][k];
+          ++ops.add, ++ops.mul;
+        }
+      pr.line("const S d" + std::to_string(j) + " = " + dj + ";", ops);
+      pr.line("const S inv_d" + std::to_string(j) + " = S(1)/d" + std::to_string(j) + ";", OpCount{0, 0, 1, 0});
+      for (int r = c + 1; r < n_; ++r) {
+        const int i = order_[r];
+        std::string s = zero_at(r, c) ? "" : entry_(std::max(i, j), std::min(i, j));
+        OpCount o;
+        for (int k = 0; k < c; ++k)
+          if (nz_[r][k] && nz_[c][k]) {
+            s += (s.empty() ? "-" : " - ") + L(r, k) + "*" + ld_[c][k];
+            ++o.add, ++o.mul;
+          }
+        if (s.empty()) continue;  // stays a structural zero
+        nz_[r][c] = true;
+        if (o.add > 0) {
+          ld_[r][c] = name("Ld", i, j);
+          pr.line("const S " + ld_[r][c] + " = " + s + ";", o);
+        } else {
+          ld_[r][c] = s;
+        }
+        pr.line("const S " + L(r, c) + " = " + ld_[r][c] + "*inv_d" + std::to_string(j) + ";", OpCount{0, 1, 0, 0});
+      }
+    }
+  }
+
+  /// Lines solving M x = r with the factor: r[i] spells r_i ("" for a structural zero), x_i is
+  /// written as `target[i] = ...;` and read back as ref[i]; intermediates are const S <tmp><i>.
+  std::pair<std::vector<std::string>, OpCount> solve(const std::vector<std::string>& r, const std::vector<std::string>& target,
+                                                     const std::vector<std::string>& ref, const std::string& tmp) const {
+    std::vector<std::string> lines, y(n_), x(n_);  // by pivot position
+    OpCount ops;
+    for (int p = 0; p < n_; ++p) {  // L y = P r
+      const int i = order_[p];
+      std::string s = r[i];
+      int terms = 0;
+      for (int k = 0; k < p; ++k)
+        if (nz_[p][k] && !y[k].empty()) {
+          s += (s.empty() ? "-" : " - ") + L(p, k) + "*" + y[k];
+          ++ops.add, ++ops.mul, ++terms;
+        }
+      if (terms == 0) {
+        y[p] = s;
+        continue;
+      }
+      y[p] = tmp + std::to_string(i);
+      lines.push_back("const S " + y[p] + " = " + s + ";");
+    }
+    for (int p = n_ - 1; p >= 0; --p) {  // Lᵀ P x = diag(d)⁻¹ y
+      const int i = order_[p];
+      std::string s;
+      if (!y[p].empty()) {
+        s = y[p] + "*inv_d" + std::to_string(i);
+        ++ops.mul;
+      }
+      for (int k = p + 1; k < n_; ++k)
+        if (nz_[k][p] && !x[k].empty()) {
+          s += (s.empty() ? "-" : " - ") + L(k, p) + "*" + x[k];
+          ++ops.add, ++ops.mul;
+        }
+      lines.push_back(target[i] + " = " + (s.empty() ? "S(0)" : s) + ";");
+      if (!s.empty()) x[p] = ref[i];
+    }
+    return {lines, ops};
+  }
+
+ private:
+  std::string name(const std::string& prefix, int i, int j) const { return matrix_entry_name(prefix, i, j, n_); }
+  std::string L(int r, int c) const { return name("L", order_[r], order_[c]); }  // by pivot positions
+  bool zero_at(int r, int c) const {
+    const int i = order_[r], j = order_[c];
+    return zero_(std::max(i, j), std::min(i, j));
+  }
+  // Minimum degree on the graph of the non-zeros, with the fill-in of each elimination.
+  void order_pivots() {
+    std::vector<std::set<int>> adj(n_);
+    for (int i = 0; i < n_; ++i)
+      for (int j = 0; j < i; ++j)
+        if (!zero_(i, j)) adj[i].insert(j), adj[j].insert(i);
+    std::vector<bool> done(n_, false);
+    order_.clear();
+    for (int step = 0; step < n_; ++step) {
+      int best = -1;
+      for (int v = 0; v < n_; ++v)
+        if (!done[v] && (best < 0 || adj[v].size() < adj[best].size())) best = v;
+      for (int a : adj[best])
+        for (int b : adj[best])
+          if (a != b) adj[a].insert(b);
+      for (int a : adj[best]) adj[a].erase(best);
+      done[best] = true;
+      order_.push_back(best);
+    }
+  }
+
+  int n_;
+  std::function<std::string(int, int)> entry_;
+  std::function<bool(int, int)> zero_;
+  std::vector<int> order_;                    // pivot position → matrix index
+  std::vector<std::vector<bool>> nz_;         // by pivot positions: L non-zero (row > column)
+  std::vector<std::vector<std::string>> ld_;  // by pivot positions: spelling of L·d
+};
+
+// `(void)name;` for each `  const S name = ...;` at function scope whose name is not read again.
+std::string unused_locals(const std::string& code) {
+  const std::string text = "\n" + code;
+  auto ident = [](char ch) { return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_'; };
+  std::string out;
+  const std::string decl = "\n  const S ";
+  for (size_t pos = text.find(decl); pos != std::string::npos; pos = text.find(decl, pos + 1)) {
+    const size_t b = pos + decl.size();
+    size_t e = b;
+    while (e < text.size() && ident(text[e])) ++e;
+    const std::string name = text.substr(b, e - b);
+    bool read = false;
+    for (size_t at = text.find(name, e); at != std::string::npos && !read; at = text.find(name, at + 1))
+      read = !ident(text[at - 1]) && (at + name.size() >= text.size() || !ident(text[at + name.size()]));
+    if (!read) out += "  (void)" + name + ";\n";
+  }
+  return out;
+}
 
 struct Emitter {
   const LinkTable& table;
@@ -146,6 +460,8 @@ struct Emitter {
       if (signature.find(a + ",") == std::string::npos && signature.find(a + ")") == std::string::npos) continue;
       if (text.find(std::string(arg) + "[") == std::string::npos) guards += std::string("  (void)") + arg + ";\n";
     }
+    // Silence function-scope locals that nothing reads (e.g. a body acceleration no column uses).
+    text += unused_locals(text);
     h << "/// " << doc << "\n";
     h << "template <typename S>\n" << signature << ";\n\n";
     c << "template <typename S>\n" << signature << " {\n";
@@ -157,7 +473,7 @@ struct Emitter {
   std::vector<std::string> instantiations;
 
   void emit_all();
-  void emit_reduced();
+  void emit_reduced(const BodyFrame& bf);
 };
 
 // The reduced under-actuated model of a free variant (thesis eq. 23–25): with a = actuated and
@@ -166,7 +482,7 @@ struct Emitter {
 // Jacobians with respect to q_a and q̇_a follow by the product rule from the symbolic ∂D/∂q, ∂b/∂q
 // and ∂b/∂q̇: ∂D̄ = ∂D_aa − ∂D_au X − Xᵀ∂D_ua + Xᵀ∂D_uu X, ∂b̄ = ∂b_a − ∂D_au y − Xᵀ∂b_u + Xᵀ∂D_uu y,
 // ∂b̄/∂q̇ = ∂b_a/∂q̇ − Xᵀ ∂b_u/∂q̇.
-void Emitter::emit_reduced() {
+void Emitter::emit_reduced(const BodyFrame& bf) {
   const int n = km.n, na = km.m, nu = n - na;
   std::vector<int> act = km.input_coord, pas;
   for (int i = 0; i < n; ++i)
@@ -185,18 +501,25 @@ void Emitter::emit_reduced() {
            "void reduced_model(const S* q, const S* qd" + P + ", S* Dbar, S* bbar, S* dDbar, S* dbbar_dq, S* dbbar_dqd)",
            "reduced_model", [&](FunctionBuilder& fb) {
              std::vector<std::pair<std::string, Expr>> a;
+             std::vector<bool> zero_D(n * n);
              for (int i = 0; i < n; ++i)
-               for (int j = 0; j < n; ++j) a.push_back({"D[" + std::to_string(i * n + j) + "]", fb.to_expr(Dp(i, j))});
-             for (int i = 0; i < n; ++i) a.push_back({"b[" + std::to_string(i) + "]", fb.to_expr(bp(i))});
+               for (int j = 0; j < n; ++j) {
+                 Expr e = fb.to_expr(Dp(i, j));
+                 zero_D[i * n + j] = e == fb.pool().zero();
+                 a.push_back({"D[" + std::to_string(i * n + j) + "]", e});
+               }
+             // b and its derivatives in the body rates ω (exact rewrite of q̇, see BodyFrame).
+             for (int i = 0; i < n; ++i) a.push_back({"b[" + std::to_string(i) + "]", fb.to_expr(bf.rates(bp(i)))});
              for (int k = 0; k < na; ++k)
                for (int i = 0; i < n; ++i)
                  for (int j = 0; j < n; ++j)
                    a.push_back({"dD[" + std::to_string((k * n + i) * n + j) + "]", fb.to_expr(dD[act[k]][i * n + j])});
              for (int k = 0; k < na; ++k)
                for (int i = 0; i < n; ++i) {
-                 a.push_back({"db[" + std::to_string(k * n + i) + "]", fb.to_expr(bp(i).diff_angle(km.coord[act[k]]))});
+                 a.push_back({"db[" + std::to_string(k * n + i) + "]",
+                              fb.to_expr(bf.rates(bp(i).diff_angle(km.coord[act[k]])))});
                  a.push_back({"dbd[" + std::to_string(k * n + i) + "]",
-                              fb.to_expr(bp(i).diff_var(phase.vars.qd(km.coord[act[k]])))});
+                              fb.to_expr(bf.rates(bp(i).diff_var(phase.vars.qd(km.coord[act[k]]))))});
                }
              CsePrinter& pr = fb.begin();
              pr.line("constexpr int act[" + NA + "] = {" + list(act) + "};  // actuated coordinates");
@@ -204,19 +527,30 @@ void Emitter::emit_reduced() {
              pr.line("S D[" + std::to_string(n * n) + "], b[" + N + "], dD[" + std::to_string(na * n * n) + "], db[" +
                      std::to_string(na * n) + "], dbd[" + std::to_string(na * n) + "];");
              pr.assign(a);
-             std::string txt = R"(S Duu[NU * NU];
-for (int r = 0; r < NU; ++r)
-  for (int c = 0; c < NU; ++c) Duu[r * NU + c] = D[pas[r] * N + pas[c]];
-ldlt_factor<NU>(Duu);
-S X[NA * NU];  // column j: D_uu⁻¹ D_u,act[j]
-S y[NU];       // D_uu⁻¹ b_u
-for (int j = 0; j < NA; ++j) {
-  for (int r = 0; r < NU; ++r) X[j * NU + r] = D[pas[r] * N + act[j]];
-  ldlt_solve<NU>(Duu, X + j * NU);
-}
-for (int r = 0; r < NU; ++r) y[r] = b[pas[r]];
-ldlt_solve<NU>(Duu, y);
-for (int i = 0; i < NA; ++i) {
+             // D_uu (the passive rows and columns of D), factored straight-line; X = D_uu⁻¹ D_ua, y = D_uu⁻¹ b_u.
+             pr.line("// D_uu = D[pas][pas]:");
+             UnrolledLdlt ldlt(
+                 nu, [&](int i, int j) { return "D[" + std::to_string(pas[i] * n + pas[j]) + "]"; },
+                 [&](int i, int j) { return static_cast<bool>(zero_D[pas[i] * n + pas[j]]); });
+             ldlt.factor(pr);
+             std::vector<std::string> x;
+             for (int r = 0; r < nu; ++r) x.push_back("x[" + std::to_string(r) + "]");
+             auto [solve_lines, solve_ops] = ldlt.solve(x, x, x, "z");
+             OpCount all_solves;
+             for (int j = 0; j < na; ++j) all_solves += solve_ops;
+             pr.line("S X[" + std::to_string(na * nu) + "];  // column j: D_uu⁻¹ D_u,act[j]");
+             pr.line("for (int j = 0; j < " + NA + "; ++j) {", all_solves);
+             pr.line("  S* x = X + j * " + NU + ";");
+             pr.line("  for (int r = 0; r < " + NU + "; ++r) x[r] = D[pas[r] * " + N + " + act[j]];");
+             for (const std::string& l : solve_lines) pr.line("  " + l);
+             pr.line("}");
+             pr.line("S y[" + NU + "];  // D_uu⁻¹ b_u");
+             pr.line("{", solve_ops);
+             pr.line("  S* x = y;");
+             pr.line("  for (int r = 0; r < " + NU + "; ++r) x[r] = b[pas[r]];");
+             for (const std::string& l : solve_lines) pr.line("  " + l);
+             pr.line("}");
+             std::string txt = R"(for (int i = 0; i < NA; ++i) {
   S bi = b[act[i]];
   for (int r = 0; r < NU; ++r) bi -= D[act[i] * N + pas[r]] * y[r];
   bbar[i] = bi;
@@ -266,7 +600,7 @@ for (int k = 0; k < NA; ++k) {
              long ops = static_cast<long>(na) * na * na * (4 * nu + 4 * nu * nu) + na * na * 2 * nu;  // dominant loops
              bool first = true;
              while (std::getline(ss, line)) {
-               pr.line(line, first ? OpCount{ops / 2, ops / 2, nu, 0} : OpCount{});
+               pr.line(line, first ? OpCount{ops / 2, ops / 2, 0, 0} : OpCount{});
                first = false;
              }
            });
@@ -346,99 +680,191 @@ void Emitter::emit_all() {
              fb.begin().assign(a);
            });
 
+  // Bias, inverse and forward dynamics and the dynamics Jacobian are printed in the body frame.
+  const BodyFrame bf(phase, km);
+  auto idx = [](int i) { return std::to_string(i); };
+  // out_k = body_k + Σ_{c child of k} out_c from the outermost bodies inward, i.e. out = Tᵀ body.
+  auto subtree_sums = [&](CsePrinter& pr, const std::string& out, const std::string& body, const std::vector<bool>& zero) {
+    for (auto it = km.body_order.rbegin(); it != km.body_order.rend(); ++it) {
+      const int k = *it;
+      std::vector<std::string> t;
+      if (!zero[k]) t.push_back(body + idx(k));
+      for (int c : km.body_children[k]) t.push_back(out + "[" + idx(c) + "]");
+      pr.line(out + "[" + idx(k) + "] = " + (t.empty() ? std::string("S(0)") : join(t, " + ")) + ";",
+              OpCount{t.empty() ? 0 : static_cast<long>(t.size()) - 1, 0, 0, 0});
+    }
+  };
+  auto named_vector = [&](FunctionBuilder& fb, const std::string& name, const std::function<Expr(int)>& f,
+                          std::vector<std::pair<std::string, Expr>>& a, std::vector<bool>& zero) {
+    zero.assign(n, false);
+    for (int g = 0; g < n; ++g) {
+      Expr e = f(g);
+      zero[g] = e == fb.pool().zero();
+      if (!zero[g]) a.push_back({"const S " + name + idx(g), e});
+    }
+  };
+
   function("b(q, q̇) = C(q, q̇) q̇ + g(q): bias torques, num_q, N·m (thesis eq. 25).",
            "void bias(const S* q, const S* qd" + P + ", S* b)", "bias", [&](FunctionBuilder& fb) {
              std::vector<std::pair<std::string, Expr>> a;
-             for (int i = 0; i < n; ++i) a.push_back({"b[" + std::to_string(i) + "]", fb.to_expr(bp(i))});
-             fb.begin().assign(a);
+             std::vector<bool> zero;
+             named_vector(fb, "b_body", [&](int g) { return fb.to_expr(bf.b[g]); }, a, zero);
+             CsePrinter& pr = fb.begin();
+             pr.line("// Body frame (w: absolute angular velocities): b_body = T⁻ᵀ b, then b = Tᵀ b_body.");
+             pr.assign(a);
+             subtree_sums(pr, "b", "b_body", zero);
            });
 
   function("τ = D(q) q̈ + C(q, q̇) q̇ + g(q): generalized torques on every coordinate, num_q, N·m (eq. 8).",
            "void inverse_dynamics(const S* q, const S* qd, const S* qdd" + P + ", S* tau)", "inverse_dynamics",
            [&](FunctionBuilder& fb) {
+             fb.define_alpha_from_qdd();
              std::vector<std::pair<std::string, Expr>> a;
-             for (int i = 0; i < n; ++i) {
-               TrigPoly t = bp(i);
-               for (int j = 0; j < n; ++j)
-                 t += Dp(i, j) * TrigPoly::variable(*phase.space, phase.vars.qdd(km.coord[j]));
-               a.push_back({"tau[" + std::to_string(i) + "]", fb.to_expr(t)});
-             }
-             fb.begin().assign(a);
+             std::vector<bool> zero;
+             named_vector(fb, "tau_body", [&](int g) {
+               TrigPoly t = bf.b[g];
+               for (int h = 0; h < n; ++h) t += bf.M[g * n + h] * bf.alpha(h);
+               return fb.to_expr(t);
+             }, a, zero);
+             CsePrinter& pr = fb.begin();
+             pr.line("// Body frame (w, a: absolute angular velocities and accelerations): tau_body = T⁻ᵀ tau = M a + b_body,");
+             pr.line("// M = T⁻ᵀ D T⁻¹; then tau = Tᵀ tau_body.");
+             pr.assign(a);
+             subtree_sums(pr, "tau", "tau_body", zero);
            });
 
-  // Right-hand side τ(u) − b on kernel coordinate i.
-  auto rhs = [&](FunctionBuilder& fb, int i) {
-    Expr e = fb.pool().neg(fb.to_expr(bp(i)));
-    for (int k = 0; k < m; ++k)
-      if (km.input_coord[k] == i) e = fb.pool().add(fb.symbol("u:" + std::to_string(k), "u[" + std::to_string(k) + "]"), e);
-    return e;
+  // M (lower triangle) and f = T⁻ᵀ (B u − b) in the body frame, with its straight-line LDLᵀ.
+  struct BodySystem {
+    std::vector<std::pair<std::string, Expr>> assign;
+    std::vector<bool> zero_M, zero_f;
+    std::unique_ptr<UnrolledLdlt> ldlt;
+    std::vector<std::string> f, a_target, a_ref;
   };
-  auto mass_and_rhs = [&](FunctionBuilder& fb) {
-    std::vector<std::pair<std::string, Expr>> a;
-    for (int i = 0; i < n; ++i)
-      for (int j = 0; j <= i; ++j) a.push_back({"D[" + std::to_string(i * n + j) + "]", fb.to_expr(Dp(i, j))});
-    for (int i = 0; i < n; ++i) a.push_back({"qdd[" + std::to_string(i) + "]", rhs(fb, i)});
-    return a;
+  auto body_system = [&](FunctionBuilder& fb) {
+    auto s = std::make_unique<BodySystem>();
+    s->zero_M.assign(n * n, false);
+    const std::vector<bool>* zero_M = &s->zero_M;
+    s->ldlt = std::make_unique<UnrolledLdlt>(
+        n, [n](int i, int j) { return matrix_entry_name("M", i, j, n); },
+        [zero_M, n](int i, int j) { return (*zero_M)[i * n + j]; });
+    for (int g = 0; g < n; ++g)
+      for (int h = 0; h <= g; ++h) {
+        Expr e = fb.to_expr(bf.M[g * n + h]);
+        s->zero_M[g * n + h] = e == fb.pool().zero();
+        if (!s->zero_M[g * n + h]) s->assign.push_back({"const S " + matrix_entry_name("M", g, h, n), e});
+      }
+    named_vector(fb, "f", [&](int g) {
+      std::vector<Expr> t{fb.to_expr(-1.0 * bf.b[g])};
+      for (int k = 0; k < m; ++k) {
+        Expr u = fb.symbol("u:" + idx(k), "u[" + idx(k) + "]");
+        const int c = km.input_coord[k];
+        if (c == g) t.push_back(u);
+        if (km.body_parent[c] == g) t.push_back(fb.pool().neg(u));
+      }
+      return fb.pool().add(t);
+    }, s->assign, s->zero_f);
+    for (int g = 0; g < n; ++g) {
+      s->f.push_back(s->zero_f[g] ? "" : "f" + idx(g));
+      s->a_target.push_back("const S a" + idx(g));
+      s->a_ref.push_back("a" + idx(g));
+    }
+    return s;
   };
+  // Prints M, f, the factor and φ̈ = a = M⁻¹ f.
+  auto print_body_solve = [&](CsePrinter& pr, BodySystem& s) {
+    pr.line("// Body frame (w: absolute angular velocities): M = T⁻ᵀ D T⁻¹ (lower triangle), f = T⁻ᵀ (B u − b),");
+    pr.line("// M a = f for the absolute angular accelerations a, q̈ = T⁻¹ a.");
+    pr.assign(s.assign);
+    s.ldlt->factor(pr);
+    auto [lines, ops] = s.ldlt->solve(s.f, s.a_target, s.a_ref, "y");
+    for (size_t i = 0; i < lines.size(); ++i) pr.line(lines[i], i == 0 ? ops : OpCount{});
+  };
+  auto inner_minus = [&](const std::function<std::string(int)>& v, int i) {  // (T⁻¹ v)_i
+    const int b = km.body_parent[i];
+    return v(i) + (b >= 0 ? " - " + v(b) : std::string());
+  };
+  auto a_at = [&](int j) { return "a" + idx(j); };
+  auto x_at = [&](int j) { return "x[" + idx(j) + "]"; };
 
   function("q̈ = D(q)⁻¹ (B u − b(q, q̇)): forward dynamics, num_q, rad/s²; u has num_u motor torques (N·m) on "
-           "input_coordinates. D is factored as LDLᵀ in place (D ≻ 0 for any q).",
+           "input_coordinates. Solved in the body frame (absolute link angles): M = T⁻ᵀ D T⁻¹ ≻ 0 is factored as "
+           "LDLᵀ.",
            "void forward_dynamics(const S* q, const S* qd, const S* u" + P + ", S* qdd)", "forward_dynamics",
            [&](FunctionBuilder& fb) {
-             auto a = mass_and_rhs(fb);
+             auto s = body_system(fb);
              CsePrinter& pr = fb.begin();
-             pr.line("S D[" + std::to_string(n * n) + "];");
-             pr.assign(a);
-             pr.line("ldlt_factor<" + N + ">(D);", OpCount{n * (n - 1) * (n + 1) / 6 * 2, n * (n - 1) * (n + 1) / 2, n, 0});
-             pr.line("ldlt_solve<" + N + ">(D, qdd);", OpCount{n * (n - 1), n * n, 0, 0});
+             print_body_solve(pr, *s);
+             for (int i = 0; i < n; ++i)
+               pr.line("qdd[" + idx(i) + "] = " + inner_minus(a_at, i) + ";", OpCount{km.body_parent[i] >= 0 ? 1 : 0, 0, 0, 0});
            });
 
   function("A = ∂f/∂x (num_x×num_x) and B = ∂f/∂u (num_x×num_u), row-major, of x' = f(x, u) = [q̇; q̈] at "
-           "x = [q; q̇]: ∂q̈/∂q_k = −D⁻¹(∂D/∂q_k q̈ + ∂b/∂q_k), ∂q̈/∂q̇ = −D⁻¹ ∂b/∂q̇, ∂q̈/∂u = D⁻¹ B_u.",
+           "x = [q; q̇]. In the body frame (M a = f as in forward_dynamics, φ = T q, ω = T q̇): "
+           "∂a/∂φ_h = −M⁻¹(∂M/∂φ_h a + ∂b_body/∂φ_h), ∂a/∂ω_h = −M⁻¹ ∂b_body/∂ω_h, ∂a/∂u = M⁻¹ T⁻ᵀ B; "
+           "∂q̈/∂q = T⁻¹ (∂a/∂φ) T, ∂q̈/∂q̇ = T⁻¹ (∂a/∂ω) T, ∂q̈/∂u = T⁻¹ ∂a/∂u.",
            "void dynamics_jacobian(const S* q, const S* qd, const S* u" + P + ", S* A, S* B)", "dynamics_jacobian",
            [&](FunctionBuilder& fb) {
-             auto a = mass_and_rhs(fb);
-             // Columns: −(∂D/∂q_k q̈ + ∂b/∂q_k) for k < n, then −∂b/∂q̇_k.
+             auto s = body_system(fb);
+             // Right-hand sides, column-major: −(∂M/∂φ_h a + ∂b_body/∂φ_h), then −∂b_body/∂ω_h.
              std::vector<std::pair<std::string, Expr>> cols;
-             for (int k = 0; k < n; ++k)
-               for (int i = 0; i < n; ++i) {
-                 TrigPoly t = bp(i).diff_angle(km.coord[k]);
-                 for (int j = 0; j < n; ++j)
-                   t += dD[k][i * n + j] * TrigPoly::variable(*phase.space, phase.vars.qdd(km.coord[j]));
-                 cols.push_back({"J[" + std::to_string(k * n + i) + "]", fb.pool().neg(fb.to_expr(t))});
+             for (int h = 0; h < n; ++h)
+               for (int g = 0; g < n; ++g) {
+                 TrigPoly t = bf.diff_angle(bf.b[g], h);
+                 for (int j = 0; j < n; ++j) t += bf.diff_angle(bf.M[g * n + j], h) * bf.alpha(j);
+                 cols.push_back({"J[" + idx(h * n + g) + "]", fb.to_expr(-1.0 * t)});
                }
-             for (int k = 0; k < n; ++k)
-               for (int i = 0; i < n; ++i)
-                 cols.push_back({"J[" + std::to_string((n + k) * n + i) + "]",
-                                 fb.pool().neg(fb.to_expr(bp(i).diff_var(phase.vars.qd(km.coord[k]))))});
+             for (int h = 0; h < n; ++h)
+               for (int g = 0; g < n; ++g)
+                 cols.push_back({"J[" + idx((n + h) * n + g) + "]", fb.to_expr(-1.0 * bf.b[g].diff_var(bf.omega_var(h)))});
              CsePrinter& pr = fb.begin();
-             pr.line("S D[" + std::to_string(n * n) + "];");
-             pr.line("S qdd[" + N + "];");
-             pr.assign(a);
-             pr.line("ldlt_factor<" + N + ">(D);", OpCount{n * (n - 1) * (n + 1) / 6 * 2, n * (n - 1) * (n + 1) / 2, n, 0});
-             pr.line("ldlt_solve<" + N + ">(D, qdd);", OpCount{n * (n - 1), n * n, 0, 0});
-             pr.line("S J[" + std::to_string((2 * n + m) * n) + "];  // columns of ∂q̈/∂q, ∂q̈/∂q̇, ∂q̈/∂u");
+             print_body_solve(pr, *s);
+             const int nc = 2 * n + m;
+             pr.line("S J[" + idx(nc * n) + "];  // columns: ∂a/∂φ_h, ∂a/∂ω_h, ∂a/∂u_k (right-hand sides, then solved in place)");
              pr.assign(cols);
-             pr.line("for (int k = 0; k < " + std::to_string(m * n) + "; ++k) J[" + std::to_string(2 * n * n) + " + k] = S(0);");
-             for (int k = 0; k < m; ++k)
-               pr.line("J[" + std::to_string((2 * n + k) * n + km.input_coord[k]) + "] = S(1);");
-             pr.line("for (int c = 0; c < " + std::to_string(2 * n + m) + "; ++c) ldlt_solve<" + N + ">(D, J + " + N + " * c);",
-                     OpCount{(2 * n + m) * n * (n - 1), (2 * n + m) * n * n, 0, 0});
-             pr.line("for (int i = 0; i < " + std::to_string(nx * nx) + "; ++i) A[i] = S(0);");
-             pr.line("for (int i = 0; i < " + N + "; ++i) A[i * " + std::to_string(nx) + " + " + N + " + i] = S(1);");
-             pr.line("for (int c = 0; c < " + std::to_string(nx) + "; ++c)");
-             pr.line("  for (int i = 0; i < " + N + "; ++i) A[(" + N + " + i) * " + std::to_string(nx) + " + c] = J[c * " + N + " + i];");
-             pr.line("for (int i = 0; i < " + std::to_string(n * m) + "; ++i) B[i] = S(0);  // ∂q̇/∂u = 0");
-             pr.line("for (int c = 0; c < " + std::to_string(m) + "; ++c)");
-             pr.line("  for (int i = 0; i < " + N + "; ++i) B[(" + N + " + i) * " + std::to_string(m) + " + c] = J[(" +
-                     std::to_string(2 * n) + " + c) * " + N + " + i];");
+             pr.line("for (int i = " + idx(2 * n * n) + "; i < " + idx(nc * n) + "; ++i) J[i] = S(0);  // T⁻ᵀ B");
+             for (int k = 0; k < m; ++k) {
+               const int c = km.input_coord[k], b = km.body_parent[c];
+               pr.line("J[" + idx((2 * n + k) * n + c) + "] = S(1);");
+               if (b >= 0) pr.line("J[" + idx((2 * n + k) * n + b) + "] = S(-1);");
+             }
+             std::vector<std::string> x;
+             for (int i = 0; i < n; ++i) x.push_back("x[" + idx(i) + "]");
+             auto [lines, ops] = s->ldlt->solve(x, x, x, "y");
+             OpCount all;
+             for (int r = 0; r < nc; ++r) all += ops;
+             pr.line("for (int c = 0; c < " + idx(nc) + "; ++c) {  // M⁻¹ each column", all);
+             pr.line("  S* x = J + " + idx(n) + " * c;");
+             for (const std::string& l : lines) pr.line("  " + l);
+             pr.line("}");
+             pr.line("// ∂/∂q_k = Σ_h T_hk ∂/∂φ_h and ∂/∂q̇_k = Σ_h T_hk ∂/∂ω_h: add each body's columns into its inner body's.");
+             for (auto it = km.body_order.rbegin(); it != km.body_order.rend(); ++it)
+               for (int c : km.body_children[*it])
+                 pr.line("for (int i = 0; i < " + idx(n) + "; ++i) J[" + idx(*it * n) + " + i] += J[" + idx(c * n) + " + i], J[" +
+                             idx((n + *it) * n) + " + i] += J[" + idx((n + c) * n) + " + i];",
+                         OpCount{2 * n, 0, 0, 0});
+             pr.line("for (int i = 0; i < " + idx(nx * nx) + "; ++i) A[i] = S(0);");
+             pr.line("for (int i = 0; i < " + idx(n) + "; ++i) A[i * " + idx(nx) + " + " + idx(n) + " + i] = S(1);");
+             OpCount rows;
+             for (int i = 0; i < n; ++i) rows.add += km.body_parent[i] >= 0 ? 1 : 0;
+             OpCount rows_a, rows_b;
+             for (int r = 0; r < nx; ++r) rows_a += rows;
+             for (int r = 0; r < m; ++r) rows_b += rows;
+             pr.line("for (int c = 0; c < " + idx(nx) + "; ++c) {  // ∂q̈/∂x = T⁻¹ ∂a/∂x", rows_a);
+             pr.line("  const S* x = J + " + idx(n) + " * c;");
+             for (int i = 0; i < n; ++i) pr.line("  A[" + idx((n + i) * nx) + " + c] = " + inner_minus(x_at, i) + ";");
+             pr.line("}");
+             pr.line("for (int i = 0; i < " + idx(n * m) + "; ++i) B[i] = S(0);  // ∂q̇/∂u = 0");
+             pr.line("for (int c = 0; c < " + idx(m) + "; ++c) {  // ∂q̈/∂u = T⁻¹ ∂a/∂u", rows_b);
+             pr.line("  const S* x = J + " + idx(n) + " * (" + idx(2 * n) + " + c);");
+             for (int i = 0; i < n; ++i) pr.line("  B[" + idx((n + i) * m) + " + c] = " + inner_minus(x_at, i) + ";");
+             pr.line("}");
            });
 
-  if (spec.kind == VariantKind::Free) emit_reduced();
+  if (spec.kind == VariantKind::Free) emit_reduced(bf);
 
   function("T(q, q̇): kinetic energy, J.", "S kinetic_energy(const S* q, const S* qd" + P + ")", "kinetic_energy",
            [&](FunctionBuilder& fb) {
-             Expr e = fb.to_expr(*phase.kinetic_energy);
+             Expr e = fb.to_expr(bf.rates(*phase.kinetic_energy));  // ½ ωᵀ M ω
              CsePrinter& pr = fb.begin();
              pr.assign({{"const S T", e}});
              pr.line("return T;");
@@ -528,8 +954,34 @@ EmittedVariant emit_variant(const LinkTable& table, const SupportPhase& phase, c
   km.subst.assign(phase.space->num_vars, false);
   if (!opt.symbolic_parameters)
     for (int v = 0; v < V.num_params(); ++v) km.subst_value[v] = V.param_values[v], km.subst[v] = true;
+  km.locked_rate.assign(phase.space->num_vars, false);
   for (int i = 0; i < pn; ++i)
-    if (km.lock_of[i] >= 0) km.subst[V.qd(i)] = km.subst[V.qdd(i)] = true;  // a locked joint does not move
+    if (km.lock_of[i] >= 0)  // a locked joint does not move
+      km.subst[V.qd(i)] = km.subst[V.qdd(i)] = km.locked_rate[V.qd(i)] = km.locked_rate[V.qdd(i)] = true;
+
+  // Bodies: each link belongs to the body of the nearest unlocked joint on its way to the stance
+  // foot (the ground when the stance ankle is locked and no unlocked joint lies between).
+  {
+    const int nl = static_cast<int>(phase.links.size());
+    std::vector<int> body_of_link(nl, -1);
+    for (int l = 0; l < nl; ++l) {  // breadth-first: inner links first
+      const PhaseLink& pl = phase.links[l];
+      body_of_link[l] = km.lock_of[pl.joint] < 0 ? km.kernel_of[pl.joint] : pl.inner < 0 ? -1 : body_of_link[pl.inner];
+    }
+    km.body_parent.assign(km.n, -1);
+    km.body_children.assign(km.n, {});
+    km.body_links.assign(km.n, "");
+    for (int l = 0; l < nl; ++l) {
+      const PhaseLink& pl = phase.links[l];
+      const int b = body_of_link[l];
+      if (b >= 0) km.body_links[b] += (km.body_links[b].empty() ? "" : ", ") + table.links[pl.link].name;
+      if (km.lock_of[pl.joint] >= 0) continue;
+      const int k = km.kernel_of[pl.joint];
+      km.body_order.push_back(k);
+      km.body_parent[k] = pl.inner < 0 ? -1 : body_of_link[pl.inner];
+      if (km.body_parent[k] >= 0) km.body_children[km.body_parent[k]].push_back(k);
+    }
+  }
 
   EmittedVariant out;
   out.spec = spec;
@@ -602,31 +1054,6 @@ EmittedVariant emit_variant(const LinkTable& table, const SupportPhase& phase, c
 
   std::ostringstream c;
   c << banner.str() << "#include \"" << spec.name << ".h\"\n\n#include <cmath>\n\nnamespace " << ns << " {\n\n";
-  c << "namespace {\n\n"
-    << "// In-place LDLᵀ of a symmetric positive-definite N×N row-major matrix (lower triangle read):\n"
-    << "// L below the diagonal, 1/d on the diagonal.\n"
-    << "template <int N, typename S>\ninline void ldlt_factor(S* A) {\n"
-    << "  S d[N];\n"
-    << "  for (int j = 0; j < N; ++j) {\n"
-    << "    S dj = A[j * N + j];\n"
-    << "    for (int k = 0; k < j; ++k) dj -= A[j * N + k] * A[j * N + k] * d[k];\n"
-    << "    d[j] = dj;\n"
-    << "    const S inv_d = S(1) / dj;\n"
-    << "    A[j * N + j] = inv_d;\n"
-    << "    for (int i = j + 1; i < N; ++i) {\n"
-    << "      S s = A[i * N + j];\n"
-    << "      for (int k = 0; k < j; ++k) s -= A[i * N + k] * A[j * N + k] * d[k];\n"
-    << "      A[i * N + j] = s * inv_d;\n"
-    << "    }\n"
-    << "  }\n}\n\n"
-    << "// Solves (L D Lᵀ) x = b in place, with the factor from ldlt_factor.\n"
-    << "template <int N, typename S>\ninline void ldlt_solve(const S* A, S* x) {\n"
-    << "  for (int i = 0; i < N; ++i)\n"
-    << "    for (int k = 0; k < i; ++k) x[i] -= A[i * N + k] * x[k];\n"
-    << "  for (int i = 0; i < N; ++i) x[i] *= A[i * N + i];\n"
-    << "  for (int i = N - 1; i >= 0; --i)\n"
-    << "    for (int k = i + 1; k < N; ++k) x[i] -= A[k * N + i] * x[k];\n"
-    << "}\n\n}  // namespace\n\n";
   c << em.c.str();
   c << "// Instantiations for double and float.\n";
   for (const char* scalar : {"double", "float"}) {

@@ -13,8 +13,12 @@ namespace riccati_internal {
 using ConstMatrixRef = Eigen::Ref<const Eigen::MatrixXd, 0, Eigen::OuterStride<>>;
 using MatrixRef = Eigen::Ref<Eigen::MatrixXd, 0, Eigen::OuterStride<>>;
 
-inline int ld(const ConstMatrixRef& X) { return static_cast<int>(X.outerStride() > 0 ? X.outerStride() : 1); }
-inline int ld(const MatrixRef& X) { return static_cast<int>(X.outerStride() > 0 ? X.outerStride() : 1); }
+inline int ld(const ConstMatrixRef& X) {
+  return static_cast<int>(X.outerStride() > 0 ? X.outerStride() : 1);
+}
+inline int ld(const MatrixRef& X) {
+  return static_cast<int>(X.outerStride() > 0 ? X.outerStride() : 1);
+}
 inline int to_int(Eigen::Index i) { return static_cast<int>(i); }
 
 /// C = alpha op(A) op(B) + beta C.
@@ -30,8 +34,8 @@ inline void gemm(bool trans_a, bool trans_b, double alpha, const ConstMatrixRef&
 /// C = alpha A Aᵀ + beta C, both triangles of C written.
 inline void syrk_full(double alpha, const ConstMatrixRef& A, double beta, MatrixRef C) {
   const Eigen::Index n = C.rows();
-  cblas_dsyrk(CblasColMajor, CblasLower, CblasNoTrans, to_int(n), to_int(A.cols()), alpha,
-              A.data(), ld(A), beta, C.data(), ld(C));
+  cblas_dsyrk(CblasColMajor, CblasLower, CblasNoTrans, to_int(n), to_int(A.cols()), alpha, A.data(),
+              ld(A), beta, C.data(), ld(C));
   for (Eigen::Index j = 0; j < n; ++j) {
     for (Eigen::Index i = 0; i < j; ++i) C(i, j) = C(j, i);
   }

@@ -1,14 +1,13 @@
 #include "runtime/riccati/care.h"
 
+#include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 #include <complex>
 #include <cstdarg>
 #include <cstdio>
 #include <limits>
-
-#include <Eigen/Eigenvalues>
-#include <Eigen/SVD>
 
 #include "runtime/common/error.h"
 #include "runtime/riccati/blas_lapack.h"
@@ -28,6 +27,12 @@ using riccati_internal::to_int;
 namespace {
 
 constexpr double kEps = std::numeric_limits<double>::epsilon();
+// The reported closed-loop eigenvalues are exact for a matrix within this relative Frobenius
+// distance of the returned A − BK (see CareResult::closed_loop_eigenvalues).
+constexpr double kEigenvalueBackwardError = 1e-10;
+// Up to this size the 1-norm reciprocal condition numbers of R and U₁₁ are computed exactly from
+// the inverse, which at the biped's size costs less than LAPACK's estimators (dpocon, dgecon).
+constexpr Eigen::Index kExactRcondMax = 32;
 
 // Marks in `select` the half of the 2n eigenvalues re + i·im with the smallest real parts,
 // which for a Hamiltonian spectrum (symmetric about the imaginary axis) is the stable half, also
@@ -38,9 +43,8 @@ bool select_smallest_half(const Eigen::VectorXd& re, const Eigen::VectorXd& im,
                           Eigen::VectorXi& order, Select& select) {
   const Eigen::Index size = re.size(), half = size / 2;
   for (Eigen::Index i = 0; i < size; ++i) order(i) = static_cast<int>(i);
-  std::sort(order.data(), order.data() + size, [&re](int a, int b) {
-    return re(a) < re(b) || (re(a) == re(b) && a < b);
-  });
+  std::sort(order.data(), order.data() + size,
+            [&re](int a, int b) { return re(a) < re(b) || (re(a) == re(b) && a < b); });
   for (Eigen::Index i = 0; i < size; ++i) select(order(i)) = i < half;
   const int last = order(half - 1), next = order(half);
   return !(im(last) != 0 && re(last) == re(next) && im(next) == -im(last));
@@ -78,8 +82,7 @@ void check_input(const char* name, const Eigen::Ref<const Eigen::MatrixXd>& X, E
                           ", expected " + std::to_string(rows) + "x" + std::to_string(cols));
   }
   if (!X.allFinite()) {
-    throw InvalidArgument("CareSolver::compute: " + std::string(name) +
-                          " has a non-finite entry");
+    throw InvalidArgument("CareSolver::compute: " + std::string(name) + " has a non-finite entry");
   }
 }
 
@@ -90,8 +93,9 @@ void check_symmetric(const char* name, const Eigen::Ref<const Eigen::MatrixXd>& 
   }
   if (asym > 1e-10 * max_abs(X)) {
     char buf[160];
-    std::snprintf(buf, sizeof buf, "CareSolver::compute: %s is not symmetric (max |%s - %sT| = %.3g)",
-                  name, name, name, asym);
+    std::snprintf(buf, sizeof buf,
+                  "CareSolver::compute: %s is not symmetric (max |%s - %sT| = %.3g)", name, name,
+                  name, asym);
     throw InvalidArgument(buf);
   }
 }
@@ -100,23 +104,34 @@ void check_symmetric(const char* name, const Eigen::Ref<const Eigen::MatrixXd>& 
 
 const char* to_string(CareStatus status) {
   switch (status) {
-    case CareStatus::Success: return "Success";
-    case CareStatus::RNotPositiveDefinite: return "RNotPositiveDefinite";
-    case CareStatus::QNotPositiveSemidefinite: return "QNotPositiveSemidefinite";
-    case CareStatus::NotStabilizable: return "NotStabilizable";
-    case CareStatus::ImaginaryAxisEigenvalues: return "ImaginaryAxisEigenvalues";
-    case CareStatus::SingularU11: return "SingularU11";
-    case CareStatus::SchurFailed: return "SchurFailed";
-    case CareStatus::NotStabilizing: return "NotStabilizing";
+    case CareStatus::Success:
+      return "Success";
+    case CareStatus::RNotPositiveDefinite:
+      return "RNotPositiveDefinite";
+    case CareStatus::QNotPositiveSemidefinite:
+      return "QNotPositiveSemidefinite";
+    case CareStatus::NotStabilizable:
+      return "NotStabilizable";
+    case CareStatus::ImaginaryAxisEigenvalues:
+      return "ImaginaryAxisEigenvalues";
+    case CareStatus::SingularU11:
+      return "SingularU11";
+    case CareStatus::SchurFailed:
+      return "SchurFailed";
+    case CareStatus::NotStabilizing:
+      return "NotStabilizing";
   }
   return "unknown";
 }
 
 const char* to_string(CareMethod method) {
   switch (method) {
-    case CareMethod::Auto: return "Auto";
-    case CareMethod::Hamiltonian: return "Hamiltonian";
-    case CareMethod::Pencil: return "Pencil";
+    case CareMethod::Auto:
+      return "Auto";
+    case CareMethod::Hamiltonian:
+      return "Hamiltonian";
+    case CareMethod::Pencil:
+      return "Pencil";
   }
   return "unknown";
 }
@@ -144,6 +159,8 @@ struct CareSolver::Impl {
               const Eigen::Ref<const Eigen::MatrixXd>& Nr);
   void diagnose(const Eigen::Ref<const Eigen::MatrixXd>& A,
                 const Eigen::Ref<const Eigen::MatrixXd>& B);
+  void scale_similar(Eigen::MatrixXd& M) const;
+  void copy_lyapunov_eigenvalues();
 
   Eigen::Index n, m;
   CareOptions options;
@@ -152,18 +169,18 @@ struct CareSolver::Impl {
   // Symmetrized weights, R's Cholesky factor, and the R⁻¹-free data of the Hamiltonian.
   Eigen::MatrixXd Qs, Rs, L, Bh, Nh, Abar, Qbar, G, Nzero;
   bool has_n = false;
-  // State scaling x = D x̃ (powers of 2) and the scaled data.
-  Eigen::VectorXd d;
+  // State scaling x = D x̃ (powers of 2, so exact) and the scaled data.
+  Eigen::VectorXd d, dinv;
   bool scaled = false;
   Eigen::MatrixXd At, Bt, Qt, Nt, Rt, Gt;
   // Balancing and the Hamiltonian.
   Eigen::MatrixXd Mbal, H, U;
-  Eigen::VectorXd bal_scale, wr, wi;
+  Eigen::VectorXd bal_scale, row_sum, col_sum, wr, wi;
   // Extended pencil, its QR compression and QZ.
   Eigen::MatrixXd X2, Wq, Hc, Jc, Z;
   Eigen::VectorXd tau, alphar, alphai, beta;
   // P = U₂₁U₁₁⁻¹.
-  Eigen::MatrixXd LU, Xt;
+  Eigen::MatrixXd LU, Xt, Inv;
   Eigen::VectorXi ipiv, iwork;
   Eigen::Matrix<lapack_logical, Eigen::Dynamic, 1> bwork, select;
   Eigen::VectorXi order, iwork2;
@@ -177,27 +194,67 @@ struct CareSolver::Impl {
 };
 
 CareSolver::Impl::Impl(Eigen::Index n_, Eigen::Index m_, const CareOptions& options_)
-    : n(n_), m(m_), options(options_), residual(std::max<Eigen::Index>(n_, 1), std::max<Eigen::Index>(m_, 1)),
+    : n(n_),
+      m(m_),
+      options(options_),
+      residual(std::max<Eigen::Index>(n_, 1), std::max<Eigen::Index>(m_, 1)),
       lyapunov(std::max<Eigen::Index>(n_, 1)) {
   const Eigen::Index n2 = 2 * n, np = 2 * n + m;
   result.P.resize(n, n);
   result.K.resize(m, n);
   result.closed_loop_eigenvalues.resize(n);
   result.message.reserve(sizeof buffer);
-  Qs.resize(n, n); Rs.resize(m, m); L.resize(m, m); Bh.resize(n, m); Nh.resize(n, m);
-  Abar.resize(n, n); Qbar.resize(n, n); G.resize(n, n);
+  Qs.resize(n, n);
+  Rs.resize(m, m);
+  L.resize(m, m);
+  Bh.resize(n, m);
+  Nh.resize(n, m);
+  Abar.resize(n, n);
+  Qbar.resize(n, n);
+  G.resize(n, n);
   d.resize(n);
-  At.resize(n, n); Bt.resize(n, m); Qt.resize(n, n); Nt.resize(n, m); Rt.resize(m, m);
+  dinv.resize(n);
+  At.resize(n, n);
+  Bt.resize(n, m);
+  Qt.resize(n, n);
+  Nt.resize(n, m);
+  Rt.resize(m, m);
   Gt.resize(n, n);
-  Mbal.resize(np, np); bal_scale.resize(np);
-  H.resize(n2, n2); U.resize(n2, n2); wr.resize(n2); wi.resize(n2);
-  X2.resize(np, 2 * n2); Wq.resize(np, m); Hc.resize(n2, n2); Jc.resize(n2, n2); Z.resize(n2, n2);
-  tau.resize(m); alphar.resize(n2); alphai.resize(n2); beta.resize(n2);
-  LU.resize(n, n); Xt.resize(n, n);
-  ipiv.resize(n); iwork.resize(std::max(n, m)); bwork.resize(n2); evals.resize(n);
-  select.resize(n2); order.resize(n2); lambda_re.resize(n2);
-  Res.resize(n, n); ResC.resize(n, n); PC.resize(n, n); KC.resize(m, n);
-  Ac.resize(n, n); C.resize(n, n); X.resize(n, n);
+  Mbal.resize(np, np);
+  bal_scale.resize(np);
+  row_sum.resize(np);
+  col_sum.resize(np);
+  H.resize(n2, n2);
+  U.resize(n2, n2);
+  wr.resize(n2);
+  wi.resize(n2);
+  X2.resize(np, 2 * n2);
+  Wq.resize(np, m);
+  Hc.resize(n2, n2);
+  Jc.resize(n2, n2);
+  Z.resize(n2, n2);
+  tau.resize(m);
+  alphar.resize(n2);
+  alphai.resize(n2);
+  beta.resize(n2);
+  LU.resize(n, n);
+  Xt.resize(n, n);
+  const Eigen::Index inv_size = std::max(n <= kExactRcondMax ? n : 0, m <= kExactRcondMax ? m : 0);
+  Inv.resize(inv_size, inv_size);
+  ipiv.resize(n);
+  iwork.resize(std::max(n, m));
+  bwork.resize(n2);
+  evals.resize(n);
+  select.resize(n2);
+  order.resize(n2);
+  lambda_re.resize(n2);
+  Res.resize(n, n);
+  ResC.resize(n, n);
+  PC.resize(n, n);
+  KC.resize(m, n);
+  Ac.resize(n, n);
+  C.resize(n, n);
+  X.resize(n, n);
 
   // Workspace queries; one array serves every LAPACK call.
   int lwork = std::max<int>({1, to_int(4 * n), to_int(3 * m)});
@@ -216,8 +273,8 @@ CareSolver::Impl::Impl(Eigen::Index n_, Eigen::Index m_, const CareOptions& opti
   LAPACKE_dgeqrf_work(LAPACK_COL_MAJOR, to_int(np), to_int(m), Wq.data(), to_int(np), tau.data(),
                       &q, -1);
   lwork = std::max(lwork, query_size(q));
-  LAPACKE_dormqr_work(LAPACK_COL_MAJOR, 'L', 'T', to_int(np), to_int(2 * n2), to_int(m),
-                      Wq.data(), to_int(np), tau.data(), X2.data(), to_int(np), &q, -1);
+  LAPACKE_dormqr_work(LAPACK_COL_MAJOR, 'L', 'T', to_int(np), to_int(2 * n2), to_int(m), Wq.data(),
+                      to_int(np), tau.data(), X2.data(), to_int(np), &q, -1);
   lwork = std::max(lwork, query_size(q));
   LAPACKE_dsyev_work(LAPACK_COL_MAJOR, 'N', 'L', to_int(n), Qbar.data(), to_int(n), evals.data(),
                      &q, -1);
@@ -241,19 +298,62 @@ bool CareSolver::Impl::refuse(CareStatus status, const char* format, ...) {
   return false;
 }
 
-// Balancing of the magnitudes in Mbal (size×size, first 2n rows/columns = [x; λ]) by dgebal,
-// made symplectic: dᵢ = 2^round((log2 sₓ,ᵢ − log2 s_λ,ᵢ)/2), so that diag(D, D⁻¹) approximates
-// the balancing similarity.
+// Balancing of the magnitudes in Mbal (size×size, first 2n rows/columns = [x; λ]), made
+// symplectic: dᵢ = 2^round((log2 sₓ,ᵢ − log2 s_λ,ᵢ)/2), so that diag(D, D⁻¹) approximates the
+// balancing similarity. The balancing is LAPACK dgebal's ('S', radix 2, the 0.95 acceptance
+// test) with 1-norms of the off-diagonal parts, written out because dgebal's 2-norm sweeps cost
+// more than the rest of the setup at the biped's size.
 void CareSolver::Impl::balance_from(Eigen::Index size) {
-  for (Eigen::Index i = 0; i < size; ++i) Mbal(i, i) = 0;
-  int ilo = 0, ihi = 0;
-  LAPACKE_dgebal_work(LAPACK_COL_MAJOR, 'S', to_int(size), Mbal.data(), to_int(Mbal.rows()), &ilo,
-                      &ihi, bal_scale.data());
+  constexpr double kRadix = 2;
+  // Row and column sums are kept up to date as rows and columns are scaled, so a sweep costs
+  // O(size) plus O(size) per scaling.
+  auto rows = row_sum.head(size), cols = col_sum.head(size);
+  rows.setZero();
+  for (Eigen::Index j = 0; j < size; ++j) {
+    Mbal(j, j) = 0;
+    bal_scale(j) = 1;
+    cols(j) = Mbal.col(j).head(size).sum();
+    rows += Mbal.col(j).head(size);
+  }
+  bool converged = false;
+  for (int sweep = 0; sweep < 64 && !converged; ++sweep) {
+    converged = true;
+    for (Eigen::Index i = 0; i < size; ++i) {
+      double c = cols(i), r = rows(i);
+      if (c == 0 || r == 0) continue;
+      const double total = c + r;
+      double f = 1, g = r / kRadix;
+      while (c < g && f < 1e150) {
+        f *= kRadix;
+        c *= kRadix;
+        r /= kRadix;
+        g /= kRadix;
+      }
+      g = c / kRadix;
+      while (g >= r && f > 1e-150) {
+        f /= kRadix;
+        c /= kRadix;
+        g /= kRadix;
+        r *= kRadix;
+      }
+      if (c + r >= 0.95 * total) continue;
+      // Column i times f, row i divided by f (the diagonal entry is zero).
+      bal_scale(i) *= f;
+      rows += (f - 1) * Mbal.col(i).head(size);
+      cols += (1 / f - 1) * Mbal.row(i).head(size).transpose();
+      Mbal.col(i).head(size) *= f;
+      Mbal.row(i).head(size) /= f;
+      rows(i) = r;
+      cols(i) = c;
+      converged = false;
+    }
+  }
   scaled = false;
   for (Eigen::Index i = 0; i < n; ++i) {
     const int k = std::ilogb(bal_scale(i)) - std::ilogb(bal_scale(n + i));
     const int e = static_cast<int>(std::lround(0.5 * k));
     d(i) = std::ldexp(1.0, e);
+    dinv(i) = std::ldexp(1.0, -e);
     if (e != 0) scaled = true;
   }
 }
@@ -262,6 +362,7 @@ bool CareSolver::Impl::solve_hamiltonian() {
   const Eigen::Index n2 = 2 * n;
   syrk_full(1.0, Bh, 0.0, G);
   d.setOnes();
+  dinv.setOnes();
   scaled = false;
   if (options.balance) {
     Mbal.topLeftCorner(n, n) = Abar.cwiseAbs();
@@ -272,8 +373,8 @@ bool CareSolver::Impl::solve_hamiltonian() {
   }
   for (Eigen::Index j = 0; j < n; ++j) {
     for (Eigen::Index i = 0; i < n; ++i) {
-      At(i, j) = Abar(i, j) * (d(j) / d(i));
-      Gt(i, j) = G(i, j) / (d(i) * d(j));
+      At(i, j) = Abar(i, j) * (d(j) * dinv(i));
+      Gt(i, j) = G(i, j) * (dinv(i) * dinv(j));
       Qt(i, j) = Qbar(i, j) * (d(i) * d(j));
     }
   }
@@ -327,6 +428,7 @@ bool CareSolver::Impl::solve_pencil(const Eigen::Ref<const Eigen::MatrixXd>& A,
   const Eigen::Index n2 = 2 * n, np = 2 * n + m;
   // The pencil is built from A, B, Q, N, R themselves: Ā and Q̄ would need R⁻¹.
   d.setOnes();
+  dinv.setOnes();
   scaled = false;
   if (options.balance) {
     Mbal.setZero();
@@ -344,13 +446,13 @@ bool CareSolver::Impl::solve_pencil(const Eigen::Ref<const Eigen::MatrixXd>& A,
   }
   for (Eigen::Index j = 0; j < n; ++j) {
     for (Eigen::Index i = 0; i < n; ++i) {
-      At(i, j) = A(i, j) * (d(j) / d(i));
+      At(i, j) = A(i, j) * (d(j) * dinv(i));
       Qt(i, j) = Qs(i, j) * (d(i) * d(j));
     }
   }
   for (Eigen::Index j = 0; j < m; ++j) {
     for (Eigen::Index i = 0; i < n; ++i) {
-      Bt(i, j) = B(i, j) / d(i);
+      Bt(i, j) = B(i, j) * dinv(i);
       Nt(i, j) = N != nullptr ? (*N)(i, j) * d(i) : 0.0;
     }
   }
@@ -358,7 +460,7 @@ bool CareSolver::Impl::solve_pencil(const Eigen::Ref<const Eigen::MatrixXd>& A,
   double rho = 1;
   syrk_full(1.0, Bh, 0.0, G);
   for (Eigen::Index j = 0; j < n; ++j) {
-    for (Eigen::Index i = 0; i < n; ++i) Gt(i, j) = G(i, j) / (d(i) * d(j));
+    for (Eigen::Index i = 0; i < n; ++i) Gt(i, j) = G(i, j) * (dinv(i) * dinv(j));
   }
   const double qn = norm1(Qt), gn = norm1(Gt);
   // Only when ‖Q‖ > ‖G‖, as SLICOT SB02MD does: scaling up a tiny R (cheap control) made the
@@ -385,8 +487,8 @@ bool CareSolver::Impl::solve_pencil(const Eigen::Ref<const Eigen::MatrixXd>& A,
   // [B; −N; R] = QR: the last 2n rows of Qᵀ·pencil are free of the input block column.
   LAPACKE_dgeqrf_work(LAPACK_COL_MAJOR, to_int(np), to_int(m), Wq.data(), to_int(np), tau.data(),
                       work.data(), to_int(work.size()));
-  LAPACKE_dormqr_work(LAPACK_COL_MAJOR, 'L', 'T', to_int(np), to_int(2 * n2), to_int(m),
-                      Wq.data(), to_int(np), tau.data(), X2.data(), to_int(np), work.data(),
+  LAPACKE_dormqr_work(LAPACK_COL_MAJOR, 'L', 'T', to_int(np), to_int(2 * n2), to_int(m), Wq.data(),
+                      to_int(np), tau.data(), X2.data(), to_int(np), work.data(),
                       to_int(work.size()));
   Hc = X2.block(m, 0, n2, n2);
   Jc = X2.block(m, n2, n2, n2);
@@ -415,11 +517,11 @@ bool CareSolver::Impl::solve_pencil(const Eigen::Ref<const Eigen::MatrixXd>& A,
   int selected = 0;
   double pl = 0, pr = 0, dif[2] = {0, 0};
   double dummy_q = 0;
-  info = LAPACKE_dtgsen_work(LAPACK_COL_MAJOR, 0, 0, 1, select.data(), to_int(n2), Hc.data(),
-                             to_int(n2), Jc.data(), to_int(n2), alphar.data(), alphai.data(),
-                             beta.data(), &dummy_q, 1, Z.data(), to_int(n2), &selected, &pl, &pr,
-                             dif, work.data(), to_int(work.size()), iwork2.data(),
-                             to_int(iwork2.size()));
+  info =
+      LAPACKE_dtgsen_work(LAPACK_COL_MAJOR, 0, 0, 1, select.data(), to_int(n2), Hc.data(),
+                          to_int(n2), Jc.data(), to_int(n2), alphar.data(), alphai.data(),
+                          beta.data(), &dummy_q, 1, Z.data(), to_int(n2), &selected, &pl, &pr, dif,
+                          work.data(), to_int(work.size()), iwork2.data(), to_int(iwork2.size()));
   if (info != 0 || selected != n) {
     return refuse(CareStatus::SchurFailed,
                   "the generalized Schur form of the pencil could not be reordered (dtgsen info "
@@ -469,8 +571,15 @@ bool CareSolver::Impl::recover_p(const ConstMatrixRef& Ub, double rho) {
     return refuse(CareStatus::SingularU11, "U11 is exactly singular (dgetrf info = %d)", info);
   }
   double rcond = 0;
-  LAPACKE_dgecon_work(LAPACK_COL_MAJOR, '1', to_int(n), LU.data(), to_int(n), anorm, &rcond,
-                      work.data(), iwork.data());
+  if (n <= kExactRcondMax) {
+    Inv.topLeftCorner(n, n).setIdentity();
+    LAPACKE_dgetrs_work(LAPACK_COL_MAJOR, 'N', to_int(n), to_int(n), LU.data(), to_int(n),
+                        ipiv.data(), Inv.data(), to_int(Inv.rows()));
+    rcond = 1 / (anorm * norm1(Inv.topLeftCorner(n, n)));
+  } else {
+    LAPACKE_dgecon_work(LAPACK_COL_MAJOR, '1', to_int(n), LU.data(), to_int(n), anorm, &rcond,
+                        work.data(), iwork.data());
+  }
   result.rcond_u11 = rcond;
   if (!(rcond >= options.u11_rcond_tolerance)) {
     return refuse(CareStatus::SingularU11,
@@ -482,7 +591,7 @@ bool CareSolver::Impl::recover_p(const ConstMatrixRef& Ub, double rho) {
                       ipiv.data(), Xt.data(), to_int(n));
   // P = ρ D⁻¹ P̃ D⁻¹.
   for (Eigen::Index j = 0; j < n; ++j) {
-    for (Eigen::Index i = 0; i < n; ++i) result.P(i, j) = rho * Xt(j, i) / (d(i) * d(j));
+    for (Eigen::Index i = 0; i < n; ++i) result.P(i, j) = rho * Xt(j, i) * (dinv(i) * dinv(j));
   }
   symmetrize(result.P);
   return true;
@@ -525,12 +634,36 @@ void CareSolver::Impl::compute(const Eigen::Ref<const Eigen::MatrixXd>& A,
     return;
   }
   double rcond_r = 0;
-  LAPACKE_dpocon_work(LAPACK_COL_MAJOR, 'L', to_int(m), L.data(), to_int(m), rnorm, &rcond_r,
-                      work.data(), iwork.data());
+  if (m <= kExactRcondMax) {
+    // R⁻¹ = L⁻ᵀL⁻¹ with L⁻¹ by forward substitution (lower triangular, in Inv).
+    Inv.topLeftCorner(m, m).setZero();
+    for (Eigen::Index j = 0; j < m; ++j) {
+      Inv(j, j) = 1 / L(j, j);
+      for (Eigen::Index i = j + 1; i < m; ++i) {
+        double s = 0;
+        for (Eigen::Index k = j; k < i; ++k) s -= L(i, k) * Inv(k, j);
+        Inv(i, j) = s / L(i, i);
+      }
+    }
+    double inv_norm = 0;
+    for (Eigen::Index j = 0; j < m; ++j) {
+      double column = 0;
+      for (Eigen::Index i = 0; i < m; ++i) {
+        double s = 0;  // (L⁻ᵀL⁻¹)(i, j) = Σ_k L⁻¹(k, i) L⁻¹(k, j), k ≥ max(i, j)
+        for (Eigen::Index k = std::max(i, j); k < m; ++k) s += Inv(k, i) * Inv(k, j);
+        column += std::abs(s);
+      }
+      inv_norm = std::max(inv_norm, column);
+    }
+    rcond_r = 1 / (rnorm * inv_norm);
+  } else {
+    LAPACKE_dpocon_work(LAPACK_COL_MAJOR, 'L', to_int(m), L.data(), to_int(m), rnorm, &rcond_r,
+                        work.data(), iwork.data());
+  }
   result.rcond_r = rcond_r;
   if (!(rcond_r >= kEps)) {
-    refuse(CareStatus::RNotPositiveDefinite,
-           "R is singular to working precision (rcond = %.3g)", rcond_r);
+    refuse(CareStatus::RNotPositiveDefinite, "R is singular to working precision (rcond = %.3g)",
+           rcond_r);
     return;
   }
 
@@ -547,16 +680,20 @@ void CareSolver::Impl::compute(const Eigen::Ref<const Eigen::MatrixXd>& A,
   }
 
   if (!options.allow_indefinite_q) {
-    C = Qbar;  // dsyev overwrites its input
-    LAPACKE_dsyev_work(LAPACK_COL_MAJOR, 'N', 'L', to_int(n), C.data(), to_int(n), evals.data(),
-                       work.data(), to_int(work.size()));
-    const double lmin = evals(0), lmax = std::max(std::abs(evals(0)), std::abs(evals(n - 1)));
-    if (lmin < -options.psd_tolerance * lmax) {
+    // Q̄ ⪰ −δI with δ = psd_tolerance·‖Q̄‖₁ iff Q̄ + δI has a Cholesky factor (the factorization's
+    // backward error, about nε‖Q̄‖, is far below δ). Only a refusal pays for the eigenvalue.
+    const double qnorm = norm1(Qbar);
+    C = Qbar;
+    C.diagonal().array() += options.psd_tolerance * qnorm;
+    if (qnorm > 0 &&
+        LAPACKE_dpotrf_work(LAPACK_COL_MAJOR, 'L', to_int(n), C.data(), to_int(n)) != 0) {
+      C = Qbar;
+      LAPACKE_dsyev_work(LAPACK_COL_MAJOR, 'N', 'L', to_int(n), C.data(), to_int(n), evals.data(),
+                         work.data(), to_int(work.size()));
       refuse(CareStatus::QNotPositiveSemidefinite,
-             has_n ? "Q - N R^-1 N^T is not positive semidefinite (eigenvalue %.6g, largest "
-                     "magnitude %.6g)"
-                   : "Q is not positive semidefinite (eigenvalue %.6g, largest magnitude %.6g)",
-             lmin, lmax);
+             has_n ? "Q - N R^-1 N^T is not positive semidefinite (eigenvalue %.6g, 1-norm %.6g)"
+                   : "Q is not positive semidefinite (eigenvalue %.6g, 1-norm %.6g)",
+             evals(0), qnorm);
       return;
     }
   }
@@ -572,9 +709,9 @@ void CareSolver::Impl::compute(const Eigen::Ref<const Eigen::MatrixXd>& A,
     return;
   }
 
-  const Eigen::Ref<const Eigen::MatrixXd>& Nr = has_n ? *N : Eigen::Ref<const Eigen::MatrixXd>(Nzero);
-  result.nres = result.nres_direct =
-      residual.evaluate(A, B, Qs, Rs, Nr, result.P, &Res, &result.K);
+  const Eigen::Ref<const Eigen::MatrixXd>& Nr =
+      has_n ? *N : Eigen::Ref<const Eigen::MatrixXd>(Nzero);
+  result.nres = result.nres_direct = residual.evaluate(A, B, Qs, Rs, Nr, result.P, &Res, &result.K);
   if (options.refine) refine(A, B, Nr);
 
   double abscissa = -std::numeric_limits<double>::infinity();
@@ -595,60 +732,64 @@ void CareSolver::Impl::refine(const Eigen::Ref<const Eigen::MatrixXd>& A,
   // AcᵀX + XAc = −Res(P) removes the first-order part. Res comes from the long-double
   // evaluation, which is what lets the step improve on the direct solution's rounding errors.
   // The Lyapunov equation is solved in the balanced coordinates x = Dx̃.
-  bool eigenvalues_current = true;
+  bool stale = false;  // the reported eigenvalues are not yet those of the current A − BK
+  const double b_norm = B.norm();
   for (int step = 0; step < options.max_refinement_steps; ++step) {
     if (!(result.nres > options.refinement_target)) break;
     Ac = A;
     gemm(false, false, -1.0, B, result.K, 1.0, Ac);
+    const double ac_norm = Ac.norm();
+    scale_similar(Ac);
     for (Eigen::Index j = 0; j < n; ++j) {
-      for (Eigen::Index i = 0; i < n; ++i) {
-        Ac(i, j) *= d(j) / d(i);
-        C(i, j) = Res(i, j) * (d(i) * d(j));
-      }
+      for (Eigen::Index i = 0; i < n; ++i) C(i, j) = Res(i, j) * (d(i) * d(j));
     }
     if (lyapunov.factor(Ac) != LyapunovSolver::Status::Success) break;
-    for (Eigen::Index i = 0; i < n; ++i) {
-      result.closed_loop_eigenvalues(i) = {lyapunov.eigenvalues_real()(i),
-                                           lyapunov.eigenvalues_imag()(i)};
-    }
-    eigenvalues_current = true;
+    copy_lyapunov_eigenvalues();
+    stale = false;
     // From a non-stabilizing P the Newton iteration does not converge to the stabilizing root.
     if (!(lyapunov.spectral_abscissa() < 0)) break;
     if (lyapunov.solve(C, &X) != LyapunovSolver::Status::Success) break;
     double step_norm2 = 0;
     for (Eigen::Index j = 0; j < n; ++j) {
       for (Eigen::Index i = 0; i < n; ++i) {
-        const double x = X(i, j) / (d(i) * d(j));
+        const double x = X(i, j) * (dinv(i) * dinv(j));
         PC(i, j) = result.P(i, j) + x;
         step_norm2 += x * x;
       }
     }
-    const double step_norm = std::sqrt(step_norm2);
     symmetrize(PC);
     const double nres = residual.evaluate(A, B, Qs, Rs, Nr, PC, &ResC, &KC);
-    if (!(nres < result.nres)) break;
+    if (!(nres < result.nres)) break;  // rejected
+    // ‖B(K_new − K)‖_F bounds the distance from the factored closed loop to the new one.
+    stale = b_norm * (KC - result.K).norm() > kEigenvalueBackwardError * ac_norm;
     result.P.swap(PC);
     result.K.swap(KC);
     Res.swap(ResC);
     result.nres = nres;
     ++result.refinement_steps;
-    eigenvalues_current = false;
-    // Newton converges quadratically: after a step at the rounding level of P the next one
-    // can only move P by rounding errors.
-    if (step_norm <= 4 * kEps * result.P.norm()) break;
+    // Newton converges quadratically: after a step at the rounding level of P the next one can
+    // only move P by rounding errors.
+    if (std::sqrt(step_norm2) <= 4 * kEps * result.P.norm()) break;
   }
-  if (!eigenvalues_current) {
-    Ac = A;
-    gemm(false, false, -1.0, B, result.K, 1.0, Ac);
-    for (Eigen::Index j = 0; j < n; ++j) {
-      for (Eigen::Index i = 0; i < n; ++i) Ac(i, j) *= d(j) / d(i);
-    }
-    if (lyapunov.factor(Ac) == LyapunovSolver::Status::Success) {
-      for (Eigen::Index i = 0; i < n; ++i) {
-        result.closed_loop_eigenvalues(i) = {lyapunov.eigenvalues_real()(i),
-                                             lyapunov.eigenvalues_imag()(i)};
-      }
-    }
+  if (!stale) return;
+  Ac = A;
+  gemm(false, false, -1.0, B, result.K, 1.0, Ac);
+  scale_similar(Ac);
+  if (lyapunov.factor(Ac) == LyapunovSolver::Status::Success) copy_lyapunov_eigenvalues();
+}
+
+// X ← D⁻¹XD (the closed loop in the balanced coordinates x = Dx̃).
+void CareSolver::Impl::scale_similar(Eigen::MatrixXd& M) const {
+  if (!scaled) return;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    for (Eigen::Index i = 0; i < n; ++i) M(i, j) *= d(j) * dinv(i);
+  }
+}
+
+void CareSolver::Impl::copy_lyapunov_eigenvalues() {
+  for (Eigen::Index i = 0; i < n; ++i) {
+    result.closed_loop_eigenvalues(i) = {lyapunov.eigenvalues_real()(i),
+                                         lyapunov.eigenvalues_imag()(i)};
   }
 }
 

@@ -2,10 +2,9 @@
 // refinement.
 #pragma once
 
+#include <Eigen/Core>
 #include <memory>
 #include <string>
-
-#include <Eigen/Core>
 
 namespace bipedlqr {
 
@@ -72,13 +71,16 @@ struct CareOptions {
   bool refine = true;
   /// At most this many refinement steps (accepted or not).
   int max_refinement_steps = 4;
-  /// Refinement stops once nres ≤ this.
-  double refinement_target = 2e-16;
+  /// Refinement stops once nres ≤ this (about 50ε, where most problems' rounding floor is), or
+  /// when a step is rejected, or after a step at the rounding level of P (‖X‖_F ≤ 4ε‖P‖_F).
+  /// Lower it (e.g. to 0) to squeeze out the last digits at the cost of more steps.
+  double refinement_target = 1e-14;
   /// Refuse if min |Re λ(H)| ≤ this · ‖H‖_F (H the scaled Hamiltonian, or the compressed pencil).
   double imaginary_axis_tolerance = 100 * 2.220446049250313e-16;
   /// Refuse if rcond₁(U₁₁) < this.
   double u11_rcond_tolerance = 2.220446049250313e-16;
-  /// Q (Q − N R⁻¹ Nᵀ) counts as positive semidefinite if λ_min ≥ −psd_tolerance · max|λ|.
+  /// Q (Q − N R⁻¹ Nᵀ) counts as positive semidefinite if λ_min ≥ −psd_tolerance · ‖·‖₁ (tested
+  /// by a Cholesky factorization of the shifted matrix).
   double psd_tolerance = 1e-10;
   /// Skip the positive-semidefiniteness test of Q, for indefinite-Q equations (H∞ design,
   /// CAREX 2.5). The solution is then not necessarily positive semidefinite.
@@ -91,9 +93,11 @@ struct CareResult {
   Eigen::MatrixXd P;
   /// Optimal gain K = R⁻¹(BᵀP + Nᵀ), m×n; u = −Kx (u = K(r − x) for a reference r).
   Eigen::MatrixXd K;
-  /// Eigenvalues of A − BK (n). From the real Schur form of the final A − BK when a refinement
-  /// step was accepted; otherwise the stable eigenvalues of the Hamiltonian (pencil), which are
-  /// those of A − BK up to the error of P (as SLICOT SB02MD/SB02OD report them).
+  /// Eigenvalues of A − BK (n). When a refinement step was accepted: the exact eigenvalues of a
+  /// matrix within relative Frobenius distance 1e-10 of the returned A − BK (from the real Schur
+  /// form of the last factored closed loop). Otherwise: the stable eigenvalues of the
+  /// Hamiltonian (pencil), those of A − BK up to the error of P (as SLICOT SB02MD/SB02OD report
+  /// them).
   Eigen::VectorXcd closed_loop_eigenvalues;
   /// Relative residual nres of P, computed in long double (definition in care_residual.h).
   double nres = 0;

@@ -40,8 +40,8 @@ class CareResidual {
                   const Eigen::Ref<const Eigen::MatrixXd>& Q,
                   const Eigen::Ref<const Eigen::MatrixXd>& R,
                   const Eigen::Ref<const Eigen::MatrixXd>& N,
-                  const Eigen::Ref<const Eigen::MatrixXd>& P,
-                  Eigen::MatrixXd* residual = nullptr, Eigen::MatrixXd* K = nullptr);
+                  const Eigen::Ref<const Eigen::MatrixXd>& P, Eigen::MatrixXd* residual = nullptr,
+                  Eigen::MatrixXd* K = nullptr);
 
   Eigen::Index n() const { return n_; }
   Eigen::Index m() const { return m_; }
@@ -49,7 +49,9 @@ class CareResidual {
  private:
   using MatrixXld = Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>;
   Eigen::Index n_, m_;
-  MatrixXld P_, W_, F_, R_, S_, M_;
+  Eigen::MatrixXd P_;  // Pᵀ when P is not symmetric
+  MatrixXld W_, F_, R_, S_, M_;
+  Eigen::VectorXi a_lo_, a_hi_, b_lo_, b_hi_;  // nonzero spans of the columns of A and B
 };
 
 /// nres of P for the CARE with N = 0 (see CareResidual). Allocates; for tests and benchmarks.

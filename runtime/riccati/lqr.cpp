@@ -15,8 +15,8 @@ CareResult run(const char* name, const Eigen::Ref<const Eigen::MatrixXd>& A,
                const Eigen::Ref<const Eigen::MatrixXd>* N, const CareOptions& options) {
   if (A.rows() < 1 || B.cols() < 1) {
     throw InvalidArgument(std::string(name) + ": A is " + std::to_string(A.rows()) + "x" +
-                          std::to_string(A.cols()) + " and B is " + std::to_string(B.rows()) +
-                          "x" + std::to_string(B.cols()) + "; both must be nonempty");
+                          std::to_string(A.cols()) + " and B is " + std::to_string(B.rows()) + "x" +
+                          std::to_string(B.cols()) + "; both must be nonempty");
   }
   CareSolver solver(A.rows(), B.cols(), options);
   if (N != nullptr) {

@@ -31,10 +31,9 @@ LyapunovSolver::Status LyapunovSolver::factor(const Eigen::Ref<const Eigen::Matr
   factored_ = false;
   T_ = A;
   int sdim = 0;
-  const int info = LAPACKE_dgees_work(LAPACK_COL_MAJOR, 'V', 'N', nullptr, to_int(n_), T_.data(),
-                                      to_int(n_), &sdim, wr_.data(), wi_.data(), Z_.data(),
-                                      to_int(n_), work_.data(), to_int(work_.size()),
-                                      bwork_.data());
+  const int info = LAPACKE_dgees_work(
+      LAPACK_COL_MAJOR, 'V', 'N', nullptr, to_int(n_), T_.data(), to_int(n_), &sdim, wr_.data(),
+      wi_.data(), Z_.data(), to_int(n_), work_.data(), to_int(work_.size()), bwork_.data());
   if (info != 0) return Status::SchurFailed;
   factored_ = true;
   return Status::Success;
@@ -54,9 +53,9 @@ LyapunovSolver::Status LyapunovSolver::solve(const Eigen::Ref<const Eigen::Matri
   gemm(true, false, -1.0, Z_, Y_, 0.0, W_);
   gemm(false, false, 1.0, W_, Z_, 0.0, Y_);
   double scale = 1;
-  const int info = LAPACKE_dtrsyl_work(LAPACK_COL_MAJOR, 'T', 'N', 1, to_int(n_), to_int(n_),
-                                       T_.data(), to_int(n_), T_.data(), to_int(n_), Y_.data(),
-                                       to_int(n_), &scale);
+  const int info =
+      LAPACKE_dtrsyl_work(LAPACK_COL_MAJOR, 'T', 'N', 1, to_int(n_), to_int(n_), T_.data(),
+                          to_int(n_), T_.data(), to_int(n_), Y_.data(), to_int(n_), &scale);
   gemm(false, false, 1.0 / scale, Z_, Y_, 0.0, W_);
   gemm(false, true, 1.0, W_, Z_, 0.0, *X);
   riccati_internal::symmetrize(*X);

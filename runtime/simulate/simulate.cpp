@@ -42,6 +42,8 @@ Plant make_plant(const Model& model, const Variant& full, const std::string& nam
 
 struct Gain {
   const ControllerDesign* d = nullptr;
+  int rows = 0, cols = 0;
+  std::vector<double> K;   // d->K, row-major
   std::vector<int> state;  // K column → index into the phase state [q; q̇]
   std::vector<int> input;  // K row → phase coordinate
 };
@@ -87,6 +89,9 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
     if (!d.K.allFinite()) throw InvalidArgument(where + ": K is not finite");
     Gain g;
     g.d = &d;
+    g.rows = static_cast<int>(d.K.rows()), g.cols = static_cast<int>(d.K.cols());
+    for (int i = 0; i < g.rows; ++i)
+      for (int c = 0; c < g.cols; ++c) g.K.push_back(d.K(i, c));
     for (const std::string& sname : d.state_names) {
       bool vel = sname.rfind("qd:", 0) == 0;
       int c = coord_index(sname.substr(vel ? 3 : 2));
@@ -117,16 +122,6 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
   for (double c : cuts)
     if (b.empty() || c - b.back() > 1e-12) b.push_back(c);
     else b.back() = std::max(b.back(), c);
-  // The integrator restarts only where the right-hand side jumps: at a switch, at the fault and, with
-  // the held reference, at every step instant. Elsewhere a step instant is only a stop it lands on
-  // (the interpolated reference has a kink there, the polynomial one nothing).
-  auto near = [](double a, double c) { return std::abs(a - c) <= 1e-12; };
-  std::vector<char> restart(b.size(), o.reference == gait::ReferenceMode::kHeld);
-  restart.front() = restart.back() = 1;
-  for (size_t i = 0; i < b.size(); ++i) {
-    for (const auto& s : schedule) restart[i] |= near(b[i], s.start);
-    for (const auto& f : faults) restart[i] |= near(b[i], f.time);
-  }
 
   // Initial state.
   VectorXd xf(nx);
@@ -159,19 +154,56 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
   const Gain* gain = &gains.front();
   double stretch_start = 0;
 
+  // The interpolated reference, evaluated in place in the phase's order: the arithmetic of
+  // gait::Reference::Evaluate (same interval, same weights, so the same doubles) without its
+  // copies, as it runs in every right-hand side.
+  const gait::GaitSamples& samples = ref.samples();
+  std::vector<const double*> sample_col(nx);
+  for (int i = 0; i < n; ++i)
+    sample_col[i] = samples.position.col(gait_of[i]).data(),
+    sample_col[n + i] = samples.backward_velocity.col(gait_of[i]).data();
   auto reference_at = [&](double t) {
+    if (o.reference == gait::ReferenceMode::kInterpolated && std::isfinite(t)) {
+      const double tc = std::clamp(t, 0.0, gait.duration());
+      const int k = std::min(static_cast<int>(std::floor(tc / samples.grid.step)), grid.count - 1);
+      const double ta = samples.times[k];
+      const double s = std::clamp((tc - ta) / (samples.times[k + 1] - ta), 0.0, 1.0);
+      for (int p = 0; p < nx; ++p) r_phase[p] = (1.0 - s) * sample_col[p][k] + s * sample_col[p][k + 1];
+      return;
+    }
     const double te = o.reference == gait::ReferenceMode::kHeld ? stretch_start : t;
     ref.Evaluate(std::clamp(te, 0.0, o.duration), r_gait);
     for (int i = 0; i < n; ++i) r_phase[i] = r_gait[gait_of[i]], r_phase[n + i] = r_gait[gait.num_joints() + gait_of[i]];
   };
+  // ṙ(t) in the phase's order (for ∂f/∂t): the slope of the interpolated samples over the interval
+  // ahead of t, the polynomial's derivatives, zero for the held reference and outside [0, t_f].
+  std::vector<double> rdot(nx);
+  auto reference_rate = [&](double t) {
+    std::fill(rdot.begin(), rdot.end(), 0.0);
+    if (o.reference == gait::ReferenceMode::kHeld || t < 0.0 || t >= o.duration) return;
+    if (o.reference == gait::ReferenceMode::kPolynomial) {
+      for (int i = 0; i < n; ++i)
+        rdot[i] = gait.path(gait_of[i]).Velocity(t), rdot[n + i] = gait.path(gait_of[i]).Acceleration(t);
+      return;
+    }
+    const int k = std::min(static_cast<int>(std::floor(t / grid.step + gait::kInstantTolerance)), grid.count - 1);
+    const double dt = samples.times[k + 1] - samples.times[k];
+    for (int p = 0; p < nx; ++p) rdot[p] = (sample_col[p][k + 1] - sample_col[p][k]) / dt;
+  };
+  std::vector<char> saturated;  // per K row, set by control()
   auto control = [&](double t, const double* x) {
     reference_at(t);
     tau.setZero();
     const ControllerDesign& d = *gain->d;
-    for (long i = 0; i < d.K.rows(); ++i) {
-      double u = o.feedforward && d.u_star.size() ? d.u_star[i] : 0.0;
-      for (long c = 0; c < d.K.cols(); ++c) u += d.K(i, c) * (r_phase[gain->state[c]] - x[gain->state[c]]);
-      if (o.torque_limit) u = std::clamp(u, -*o.torque_limit, *o.torque_limit);
+    const bool ff = o.feedforward && d.u_star.size();
+    if (static_cast<int>(saturated.size()) != gain->rows || o.torque_limit) saturated.assign(gain->rows, 0);
+    const double* K = gain->K.data();
+    const int* st = gain->state.data();
+    for (int i = 0; i < gain->rows; ++i, K += gain->cols) {
+      double u = ff ? d.u_star[i] : 0.0;
+      for (int c = 0; c < gain->cols; ++c) u += K[c] * (r_phase[st[c]] - x[st[c]]);
+      if (o.torque_limit && std::abs(u) >= *o.torque_limit)
+        u = std::clamp(u, -*o.torque_limit, *o.torque_limit), saturated[i] = 1;
       tau[gain->input[i]] += u;
     }
   };
@@ -209,12 +241,8 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
   record(0.0, xf.data());
   std::vector<double> xp;
   bool stop = false;
-  for (size_t s = 0; s + 1 < b.size() && !stop;) {
-    size_t e = s + 1;
-    while (!restart[e]) ++e;
-    const double t0 = b[s], t1 = b[e];
-    const std::vector<double> stops(b.begin() + static_cast<long>(s) + 1, b.begin() + static_cast<long>(e));
-    s = e;
+  for (size_t s = 0; s + 1 < b.size() && !stop; ++s) {
+    const double t0 = b[s], t1 = b[s + 1];
     stretch_start = t0;
     // Switches at t0.
     for (size_t g = 0; g < schedule.size(); ++g)
@@ -264,29 +292,47 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
       plant.v->forward_dynamics(x, x + np, up.data(), params, qdd.data());
       for (int k = 0; k < np; ++k) dx[k] = x[np + k], dx[np + k] = qdd[k];
     };
-    std::vector<double> A(4 * np * np), B(2 * np * mp);
-    sys.jacobian = [&](double t, const double* x, double* J) {
+    // The gain on the plant's own states: row i of K → Kp row i over [q_p; q̇_p], driving plant input
+    // k_of[i] (−1: a joint without a motor in this plant). ∂u_i/∂x_p = −Kp_i unless u_i saturates.
+    const int nxp = 2 * np;
+    std::vector<int> k_of(gain->rows, -1);
+    std::vector<double> Kp(static_cast<size_t>(gain->rows) * nxp, 0.0);
+    for (int i = 0; i < gain->rows; ++i) {
+      for (int a = 0; a < mp; ++a)
+        if (plant.input[a] == gain->input[i]) k_of[i] = a;
+      for (int c = 0; c < gain->cols; ++c) {
+        const int fs = gain->state[c], fc = fs % n;  // phase state and coordinate
+        if (fc == plant.locked) continue;
+        const int pc = static_cast<int>(std::find(plant.coord.begin(), plant.coord.end(), fc) - plant.coord.begin());
+        Kp[static_cast<size_t>(i) * nxp + (fs >= n ? np : 0) + pc] += gain->K[static_cast<size_t>(i) * gain->cols + c];
+      }
+    }
+    std::vector<double> A(static_cast<size_t>(nxp) * nxp), B(static_cast<size_t>(nxp) * mp);
+    sys.jacobian = [&](double t, const double* x, double* J, double* dfdt) {
       expand(x);
       control(t, xfull.data());
       for (int k = 0; k < mp; ++k) up[k] = tau[plant.input[k]];
       plant.v->dynamics_jacobian(x, x + np, up.data(), params, A.data(), B.data());
       std::copy(A.begin(), A.end(), J);
-      // J += B ∂u_p/∂x_p with ∂u/∂x = −K on the plant's states (zero where saturated).
-      const ControllerDesign& d = *gain->d;
-      for (long i = 0; i < d.K.rows(); ++i) {
-        const int coord = gain->input[i];
-        int k = -1;
-        for (int a = 0; a < mp; ++a)
-          if (plant.input[a] == coord) k = a;
-        if (k < 0) continue;
-        if (o.torque_limit && std::abs(tau[coord]) >= *o.torque_limit) continue;
-        for (long c = 0; c < d.K.cols(); ++c) {
-          const int fs = gain->state[c];  // phase state index
-          const int fc = fs % n;
-          if (fc == plant.locked) continue;
-          const int pc = static_cast<int>(std::find(plant.coord.begin(), plant.coord.end(), fc) - plant.coord.begin());
-          const int ps = (fs >= n ? np : 0) + pc;
-          for (int row = 0; row < 2 * np; ++row) J[row * 2 * np + ps] -= B[row * mp + k] * d.K(i, c);
+      // J = A + B ∂u/∂x = A − Σ_i B[:, k_i] Kp_i; ∂f/∂t = Σ_i B[:, k_i] (K ṙ)_i (unsaturated rows only).
+      if (dfdt) {
+        reference_rate(t);
+        std::fill(dfdt, dfdt + nxp, 0.0);
+      }
+      for (int i = 0; i < gain->rows; ++i) {
+        const int k = k_of[i];
+        if (k < 0 || saturated[i]) continue;
+        const double* Ki = Kp.data() + static_cast<size_t>(i) * nxp;
+        double du_dt = 0.0;
+        if (dfdt) {
+          const double* Kr = gain->K.data() + static_cast<size_t>(i) * gain->cols;
+          for (int c = 0; c < gain->cols; ++c) du_dt += Kr[c] * rdot[gain->state[c]];
+        }
+        for (int row = np; row < nxp; ++row) {  // rows 0…np−1 of B are ∂q̇/∂u = 0
+          const double b = B[static_cast<size_t>(row) * mp + k];
+          double* Jr = J + static_cast<size_t>(row) * nxp;
+          for (int c = 0; c < nxp; ++c) Jr[c] -= b * Ki[c];
+          if (dfdt) dfdt[row] += b * du_dt;
         }
       }
     };
@@ -296,7 +342,7 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
       record(t, xfull.data());
       if (fallen(t, xfull.data())) return false;
       return true;
-    }, stops);
+    });
     res.steps += ir.steps;
     res.rhs_calls += ir.rhs_calls;
     if (!ir.ok && res.failure.empty()) res.failure = ir.message, res.failed_at = ir.t;

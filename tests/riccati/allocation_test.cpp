@@ -2,12 +2,12 @@
 // constructed. A separate executable: it replaces the C allocator (or, under AddressSanitizer,
 // hooks ASan's) to count every malloc-family call, including Eigen's, OpenBLAS's and operator
 // new's.
+#include <doctest/doctest.h>
+
+#include <Eigen/Dense>
 #include <atomic>
 #include <cstddef>
 #include <vector>
-
-#include <doctest/doctest.h>
-#include <Eigen/Dense>
 
 #include "runtime/riccati/care.h"
 #include "runtime/riccati/care_residual.h"
@@ -27,8 +27,9 @@ void note_allocation() {
 
 #if defined(__SANITIZE_ADDRESS__)
 // From <sanitizer/allocator_interface.h>, which GCC does not install.
-extern "C" int __sanitizer_install_malloc_and_free_hooks(
-    void (*malloc_hook)(const volatile void*, size_t), void (*free_hook)(const volatile void*));
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*,
+                                                                             size_t),
+                                                         void (*free_hook)(const volatile void*));
 
 namespace {
 void malloc_hook(const volatile void*, size_t) { note_allocation(); }

@@ -1,13 +1,12 @@
 #include "tests/riccati/care_oracle.h"
 
-#include <algorithm>
-#include <cmath>
-#include <complex>
-
 #include <doctest/doctest.h>
 #include <lapacke.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <complex>
 
 #include "runtime/riccati/care_residual.h"
 #include "runtime/riccati/lqr.h"
@@ -121,8 +120,7 @@ CareResult solve_care_and_verify(const Eigen::MatrixXd& A, const Eigen::MatrixXd
   // the conditioning of λ. Done on the Hessenberg form H = Zᵀ(A − BK)Z (σ_min is invariant), so
   // each solve is O(n²). Their sum is the trace (also well conditioned).
   const double cl_norm = closed_loop.norm();
-  const Eigen::MatrixXd H = Eigen::HessenbergDecomposition<Eigen::MatrixXd>(closed_loop)
-                                .matrixH();
+  const Eigen::MatrixXd H = Eigen::HessenbergDecomposition<Eigen::MatrixXd>(closed_loop).matrixH();
   // A fixed right-hand side with no structure (ones can be orthogonal to the singular vector).
   Eigen::VectorXcd b(n);
   for (Eigen::Index k = 0; k < n; ++k) {
@@ -137,11 +135,13 @@ CareResult solve_care_and_verify(const Eigen::MatrixXd& A, const Eigen::MatrixXd
   }
   const double tolerance = result.refinement_steps > 0 ? expect.eigenvalue_backward_error
                                                        : expect.direct_eigenvalue_backward_error;
-  CHECK_MESSAGE(worst <= tolerance, "a reported closed-loop eigenvalue is not one of A - BK: "
-                                    "relative backward error ", worst, " > ", tolerance);
+  CHECK_MESSAGE(worst <= tolerance,
+                "a reported closed-loop eigenvalue is not one of A - BK: "
+                "relative backward error ",
+                worst, " > ", tolerance);
   CHECK_MESSAGE(std::abs(sum - closed_loop.trace()) <= tolerance * n * cl_norm,
-                "reported closed-loop eigenvalues sum to ", sum, ", trace(A - BK) = ",
-                closed_loop.trace());
+                "reported closed-loop eigenvalues sum to ", sum,
+                ", trace(A - BK) = ", closed_loop.trace());
   return result;
 }
 

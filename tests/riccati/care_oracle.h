@@ -2,9 +2,8 @@
 // Riccati tests and for later tests on the linearized biped.
 #pragma once
 
-#include <vector>
-
 #include <Eigen/Core>
+#include <vector>
 
 #include "runtime/riccati/care.h"
 

@@ -2,11 +2,11 @@
 // oracle, refusals, the cross term, method agreement, options and repeated calls.
 #include "runtime/riccati/care.h"
 
+#include <doctest/doctest.h>
+
+#include <Eigen/Dense>
 #include <cmath>
 #include <string>
-
-#include <doctest/doctest.h>
-#include <Eigen/Dense>
 
 #include "runtime/common/error.h"
 #include "runtime/riccati/care_residual.h"
@@ -53,8 +53,8 @@ TEST_CASE("CARE closed form: double integrator") {
   struct Case {
     double b, q1, q2, r;
   };
-  for (const Case c : {Case{1, 1, 1, 1}, Case{2, 10, 0.5, 0.01}, Case{0.3, 1, 0, 1e-8},
-                       Case{5, 1e4, 1e2, 1}}) {
+  for (const Case c :
+       {Case{1, 1, 1, 1}, Case{2, 10, 0.5, 0.01}, Case{0.3, 1, 0, 1e-8}, Case{5, 1e4, 1e2, 1}}) {
     CAPTURE(c.b);
     CAPTURE(c.r);
     const auto sys = testing::double_integrator(c.b);
@@ -238,8 +238,8 @@ TEST_CASE("CARE cross term N: equals the N = 0 equation with A - BR^-1N^T, Q - N
   expect.positive_definite = true;
   const CareResult with_n = solve_care_and_verify(sys.A, sys.B, Q, R, N, {}, expect);
   const MatrixXd Rinv_Nt = R.llt().solve(N.transpose());
-  const CareResult reduced = solve_care_and_verify(sys.A - sys.B * Rinv_Nt, sys.B,
-                                                   Q - N * Rinv_Nt, R, MatrixXd(), {}, expect);
+  const CareResult reduced = solve_care_and_verify(sys.A - sys.B * Rinv_Nt, sys.B, Q - N * Rinv_Nt,
+                                                   R, MatrixXd(), {}, expect);
   CHECK((with_n.P - reduced.P).norm() <= 1e-10 * reduced.P.norm());
   CHECK((with_n.K - (reduced.K + Rinv_Nt)).norm() <= 1e-10 * with_n.K.norm());
 }
@@ -294,8 +294,7 @@ TEST_CASE("CARE Auto: chooses by the conditioning of R; an ill-conditioned R rea
   CHECK(solve_care(sys.A, sys.B, Q, 1e-12 * MatrixXd::Identity(5, 5)).method ==
         CareMethod::Hamiltonian);
   // Weights spread over 12 decades: rcond(R) = 1e-12 < 1e-8, the pencil.
-  const MatrixXd R =
-      (Eigen::VectorXd(5) << 1, 1e-3, 1e-6, 1e-9, 1e-12).finished().asDiagonal();
+  const MatrixXd R = (Eigen::VectorXd(5) << 1, 1e-3, 1e-6, 1e-9, 1e-12).finished().asDiagonal();
   OracleExpectations expect;
   expect.max_nres = 1e-10;
   const CareResult res = solve_care_and_verify(sys.A, sys.B, Q, R, MatrixXd(), {}, expect);

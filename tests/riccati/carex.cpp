@@ -2,9 +2,8 @@
 
 #include <fstream>
 #include <limits>
-#include <stdexcept>
-
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 
 namespace bipedlqr::testing {
 namespace {
@@ -47,7 +46,9 @@ double number_or_nan(const nlohmann::json& v) {
 
 std::string carex_directory() { return BIPEDLQR_CAREX_DIR; }
 
-bool carex_available() { return static_cast<bool>(std::ifstream(carex_directory() + "/index.json")); }
+bool carex_available() {
+  return static_cast<bool>(std::ifstream(carex_directory() + "/index.json"));
+}
 
 std::vector<std::string> carex_case_names() {
   const nlohmann::json index = read_json(carex_directory() + "/index.json");

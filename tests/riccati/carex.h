@@ -2,11 +2,10 @@
 // written by its gen_carex.c from BB01AD, with SB02OD's reference solution and residual).
 #pragma once
 
+#include <Eigen/Core>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace bipedlqr::testing {
 
@@ -15,11 +14,11 @@ struct CarexCase {
   std::string name;         ///< file stem, e.g. "carex-2-1-eps1e-08"
   std::string description;  ///< BB01AD's CHPAR
   Eigen::MatrixXd A, B, Q, R;
-  std::optional<Eigen::MatrixXd> X_exact;  ///< BB01AD's exact solution, when known
-  int sb02od_info = 0;                     ///< SLICOT SB02OD's INFO (0 = success)
-  double sb02od_nres = 0;                  ///< SB02OD's nres (NaN when it failed)
-  double sb02od_rcond = 0;                 ///< SB02OD's RCOND (NaN when it failed)
-  std::optional<Eigen::MatrixXd> sb02od_X; ///< SB02OD's solution, when it succeeded
+  std::optional<Eigen::MatrixXd> X_exact;   ///< BB01AD's exact solution, when known
+  int sb02od_info = 0;                      ///< SLICOT SB02OD's INFO (0 = success)
+  double sb02od_nres = 0;                   ///< SB02OD's nres (NaN when it failed)
+  double sb02od_rcond = 0;                  ///< SB02OD's RCOND (NaN when it failed)
+  std::optional<Eigen::MatrixXd> sb02od_X;  ///< SB02OD's solution, when it succeeded
 };
 
 /// The folder holding carex-*.json and index.json: the compile definition BIPEDLQR_CAREX_DIR.

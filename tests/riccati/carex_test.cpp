@@ -1,18 +1,19 @@
 // The CAREX benchmark collection (SLICOT BB01AD, 33 cases) against SLICOT SB02OD's solutions
 // recorded in shared/reference/carex.
+#include "tests/riccati/carex.h"
+
+#include <doctest/doctest.h>
+
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <random>
 #include <set>
 #include <string>
 
-#include <doctest/doctest.h>
-#include <Eigen/Dense>
-
 #include "runtime/riccati/care.h"
 #include "runtime/riccati/care_residual.h"
 #include "tests/riccati/care_oracle.h"
-#include "tests/riccati/carex.h"
 
 namespace bipedlqr {
 namespace {
@@ -24,8 +25,8 @@ using testing::load_carex;
 const std::set<std::string> kSpecial = {"carex-2-8-eps1e-08", "carex-4-4"};
 
 void require_data() {
-  REQUIRE_MESSAGE(testing::carex_available(),
-                  "CAREX data not found at ", testing::carex_directory(),
+  REQUIRE_MESSAGE(testing::carex_available(), "CAREX data not found at ",
+                  testing::carex_directory(),
                   ": shared/reference/carex must sit beside the repository (or configure "
                   "-DBIPEDLQR_CAREX_DIR=...)");
 }

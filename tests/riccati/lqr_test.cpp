@@ -1,10 +1,10 @@
 // Tests of the LQR API (runtime/riccati/lqr.h).
 #include "runtime/riccati/lqr.h"
 
-#include <cmath>
-
 #include <doctest/doctest.h>
+
 #include <Eigen/Dense>
+#include <cmath>
 
 #include "runtime/common/error.h"
 #include "tests/riccati/care_oracle.h"
@@ -31,8 +31,7 @@ TEST_CASE("lqr: u = K(r - x) drives a double integrator to the reference") {
   const auto sys = testing::double_integrator(2.0);
   const CareResult res = lqr(sys.A, sys.B, MatrixXd::Identity(2, 2), MatrixXd::Identity(1, 1));
   const Eigen::Vector2d r(0.7, 0.0);
-  const Eigen::Vector2d x_star =
-      (sys.A - sys.B * res.K).partialPivLu().solve(-sys.B * res.K * r);
+  const Eigen::Vector2d x_star = (sys.A - sys.B * res.K).partialPivLu().solve(-sys.B * res.K * r);
   CHECK((x_star - r).norm() <= 1e-14);
   // The gain is positive on the error: pushing forward when behind.
   CHECK(res.K(0, 0) > 0);

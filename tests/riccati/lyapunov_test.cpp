@@ -1,10 +1,10 @@
 // Tests of the Bartels–Stewart Lyapunov solver (runtime/riccati/lyapunov.h).
 #include "runtime/riccati/lyapunov.h"
 
-#include <random>
-
 #include <doctest/doctest.h>
+
 #include <Eigen/Dense>
+#include <random>
 
 #include "runtime/common/error.h"
 

@@ -1,9 +1,8 @@
 #include "tests/riccati/test_systems.h"
 
+#include <Eigen/Dense>
 #include <array>
 #include <cmath>
-
-#include <Eigen/Dense>
 
 namespace bipedlqr::testing {
 
@@ -16,10 +15,10 @@ LinearSystem biped_like_10x5() {
   };
   const std::array<Link, 5> links = {{
       {0.4403, 0.4403 - 0.1935, 4.38, 0.0739},  // stance shank, from the ankle up
-      {0.4222, 0.4222 - 0.1729, 10.9, 0.1778}, // stance thigh, from the knee up
-      {0.8462, 0.8462, 46.4, 11.075}, // torso, from the hip up (CoM at its top)
-      {0.4222, 0.1729, 10.9, 0.1778}, // swing thigh, hanging from the hip
-      {0.4403, 0.1935, 4.38, 0.0739}, // swing shank, hanging from the knee
+      {0.4222, 0.4222 - 0.1729, 10.9, 0.1778},  // stance thigh, from the knee up
+      {0.8462, 0.8462, 46.4, 11.075},           // torso, from the hip up (CoM at its top)
+      {0.4222, 0.1729, 10.9, 0.1778},           // swing thigh, hanging from the hip
+      {0.4403, 0.1935, 4.38, 0.0739},           // swing shank, hanging from the knee
   }};
   const double pi = std::acos(-1.0), g = 9.81;
   const std::array<double, 5> theta = {0.08, -0.06, 0.12, pi - 0.35, pi - 0.15};

@@ -4,6 +4,9 @@
 
 #include <cmath>
 #include <cstdio>
+#include <optional>
+#include <string>
+#include <vector>
 
 #include <Eigen/Dense>
 
@@ -80,7 +83,8 @@ TEST_CASE("RK4, Dormand-Prince and BDF agree on the final state at gamma = 1e-7;
   IntegratorOptions dp;
   dp.kind = IntegratorKind::dopri5;
   dp.rtol = 1e-11, dp.atol = 1e-12;
-  IntegratorOptions bdf;  // the default
+  IntegratorOptions bdf;
+  bdf.kind = IntegratorKind::bdf;
   bdf.rtol = 1e-10, bdf.atol = 1e-12;
   VectorXd a = run(1e-7, rk4), b = run(1e-7, dp), c = run(1e-7, bdf);
   CHECK((a - b).cwiseAbs().maxCoeff() <= 1e-6);
@@ -141,4 +145,87 @@ TEST_CASE("bad input: step, duration, schedule order, gain size, fault joint") {
   CHECK_THROWS_AS(simulate(leines(), "right_ssp", g, {{0.0, wrong}}, {}, o), InvalidArgument);
   CHECK_THROWS_AS(simulate(leines(), "right_ssp", g, {{0.0, c}}, {{0.0, FaultKind::free, "nose", {}}}, o), InvalidArgument);
   CHECK_THROWS_AS(simulate(leines(), "right_ssp_free_left_knee", g, {{0.0, c}}, {}, o), InvalidArgument);
+}
+
+TEST_CASE("RODAS on a scalar stiff non-autonomous problem: accurate with few steps (uses the analytic df/dt)") {
+  // y' = −λ (y − sin t) + cos t, y(0) = 1: y = sin t + e^{−λt}. λ = 1e6: explicit methods need ~1e6 steps.
+  const double lambda = 1e6;
+  OdeSystem sys;
+  sys.n = 1;
+  sys.rhs = [&](double t, const double* y, double* dy) { dy[0] = -lambda * (y[0] - std::sin(t)) + std::cos(t); };
+  sys.jacobian = [&](double t, const double*, double* J, double* dfdt) {
+    J[0] = -lambda;
+    if (dfdt) dfdt[0] = lambda * std::cos(t) - std::sin(t);
+  };
+  IntegratorOptions o;
+  o.kind = IntegratorKind::rodas;
+  o.rtol = 1e-8, o.atol = 1e-10;
+  double y = 1.0;
+  long observed = 0;
+  IntegrateResult r = integrate(sys, 0.0, 1.0, &y, o, [&](double, const double*) { return ++observed, true; });
+  REQUIRE(r.ok);
+  CHECK(r.t == 1.0);
+  CHECK(observed == r.steps);
+  CHECK(std::abs(y - std::sin(1.0)) < 1e-8);
+  CHECK(r.steps < 300);
+  MESSAGE("rodas, lambda 1e6: " << r.steps << " steps, error " << std::abs(y - std::sin(1.0)));
+  CHECK(parse_integrator("rodas") == IntegratorKind::rodas);
+  CHECK(std::string(integrator_name(IntegratorKind::rodas)) == "rodas");
+  sys.jacobian = nullptr;
+  y = 1.0;
+  CHECK_FALSE(integrate(sys, 0.0, 1.0, &y, o, [](double, const double*) { return true; }).ok);
+}
+
+TEST_CASE("RODAS agrees with tight BDF: gamma 1e-7 and 1e-10, held and polynomial references, faults, saturation") {
+  IntegratorOptions ro;
+  ro.kind = IntegratorKind::rodas;
+  ro.rtol = 1e-6, ro.atol = 1e-8;
+  IntegratorOptions tight;
+  tight.kind = IntegratorKind::bdf;
+  tight.rtol = 1e-10, tight.atol = 1e-12;
+  const Variant& free_knee = find_variant(leines(), "right_ssp_free_left_knee");
+  LinearizationOptions th;
+  th.torque = OperatingTorque::thesis;
+  const ControllerDesign reduced =
+      design(linearize_reduced_at(free_knee, find_variant(leines(), "right_ssp"), right_gait(), 0.0, th), 1e-7, "reduced");
+  struct Case {
+    std::string name;
+    double gamma;
+    std::vector<FaultEvent> faults;
+    gait::ReferenceMode reference = gait::ReferenceMode::kInterpolated;
+    std::optional<double> torque_limit;
+    bool reduced = false;
+  };
+  const auto interp = gait::ReferenceMode::kInterpolated;
+  const std::vector<Case> cases = {
+      {"gamma 1e-7", 1e-7, {}, interp, std::nullopt, false},
+      {"gamma 1e-10", 1e-10, {}, interp, std::nullopt, false},
+      {"held reference", 1e-7, {}, gait::ReferenceMode::kHeld, std::nullopt, false},
+      {"polynomial reference", 1e-7, {}, gait::ReferenceMode::kPolynomial, std::nullopt, false},
+      {"locked left knee (8 states)", 1e-7, {{0.0, FaultKind::locked, "left_knee", {}}}, interp, std::nullopt, false},
+      {"left knee freed at 0.3 s, reduced controller", 1e-7, {{0.3, FaultKind::free, "left_knee", {}}}, interp,
+       std::nullopt, true},
+      {"torque limit 300 N m", 1e-7, {}, interp, 300.0, false},
+  };
+  for (const Case& c : cases) {
+    CAPTURE(c.name);
+    SimulationOptions o;
+    o.reference = c.reference;
+    o.torque_limit = c.torque_limit;
+    std::vector<ScheduledController> schedule{{0.0, thesis_controller(c.gamma)}};
+    if (c.reduced) schedule.push_back({0.3, reduced});
+    o.integrator = ro;
+    const SimulationResult a = simulate(leines(), "right_ssp", right_gait(), schedule, c.faults, o);
+    o.integrator = tight;
+    const SimulationResult b = simulate(leines(), "right_ssp", right_gait(), schedule, c.faults, o);
+    REQUIRE(a.completed == b.completed);
+    if (!a.completed) {
+      CHECK(a.failed_at == doctest::Approx(b.failed_at).epsilon(1e-3));
+      continue;
+    }
+    const VectorXd xa = a.trajectory.state.bottomRows(1).transpose(), xb = b.trajectory.state.bottomRows(1).transpose();
+    CHECK((xa - xb).cwiseAbs().maxCoeff() <= 1e-6);
+    MESSAGE(c.name << ": rodas " << a.steps << " steps, tight bdf " << b.steps << ", final-state difference "
+                   << (xa - xb).cwiseAbs().maxCoeff());
+  }
 }

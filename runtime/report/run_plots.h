@@ -1,0 +1,53 @@
+// The SVG figures of a simulated run, drawn with runtime/plot (no plotting dependency): the joint
+// errors over time (like Leines 2010, Fig. 23–25), the whole SSP as overlaid stick figures (Fig. 8
+// and 36), and the final pose beside the ideal one (Fig. 20–22).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "runtime/gait/gait.h"
+#include "runtime/model/model_registry.h"
+#include "runtime/plot/stick_figure.h"
+#include "runtime/simulate/simulate.h"
+
+namespace bipedlqr::report {
+
+struct PlotOptions {
+  double duration = gait::kThesisSspDuration;  ///< the run's t_f (SimulationOptions::duration), s
+  double step = gait::kThesisStep;             ///< the run's Δ: the stick-figure frames are drawn every Δ, s
+  std::string title;      ///< prefixed to each figure's title; empty: the phase name
+};
+
+/// The biped at coordinates q (num_q of the phase's full variant) as segments from the variant's
+/// link_endpoints kernel: the torso style 0, the stance leg's links (their name contains the
+/// stance foot's name, e.g. "right" in right_ssp) style 1, the others style 2.
+plot::StickFrame stick_frame(const Variant& phase, const double* q);
+
+/// The trajectory rows at the step instants t_k = kΔ that the run reached (the last row within
+/// 1e-9 s of each, as the metrics take it), plus its last row when that is not a step instant (a
+/// failed run's final state). Throws InvalidArgument for a bad duration/step.
+std::vector<int> stick_frame_rows(const metrics::Trajectory& trajectory, const PlotOptions& options);
+
+/// The three documents. Each throws InvalidArgument if the phase is not a support phase of
+/// `model` or the trajectory does not fit it.
+std::string render_joint_errors(const SimulationResult& result, const PlotOptions& options = {});
+std::string render_stick_sequence(const Model& model, const std::string& phase, const SimulationResult& result,
+                                  const PlotOptions& options = {});
+/// Ideal = the reference pose at the last sample (r(t_f) for a completed run), actual = the state there.
+std::string render_final_pose(const Model& model, const std::string& phase, const SimulationResult& result,
+                              const PlotOptions& options = {});
+
+/// The paths written by write_plots.
+struct PlotFiles {
+  std::string joint_errors;    ///< <directory>/joint_errors.svg
+  std::string stick_sequence;  ///< <directory>/stick_sequence.svg
+  std::string final_pose;      ///< <directory>/final_pose.svg
+};
+
+/// Renders the three figures and writes each atomically into `directory` (created if missing).
+/// Throws InvalidArgument (bad input) or IoError (naming the path).
+PlotFiles write_plots(const std::string& directory, const Model& model, const std::string& phase,
+                      const SimulationResult& result, const PlotOptions& options = {});
+
+}  // namespace bipedlqr::report

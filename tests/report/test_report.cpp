@@ -1,0 +1,360 @@
+// The outputs of a simulated run: the trajectory CSV (header, rows, full precision, atomic write),
+// the JSON summary (every documented key; completed, failed and under-actuated runs) and the SVG
+// plots (rendered with rsvg-convert).
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+#include <nlohmann/json.hpp>
+
+#include "runtime/common/error.h"
+#include "runtime/gait/gait.h"
+#include "runtime/linearize/linearize.h"
+#include "runtime/metrics/performance_index.h"
+#include "runtime/report/atomic_file.h"
+#include "runtime/report/run_plots.h"
+#include "runtime/report/run_summary.h"
+#include "runtime/report/trajectory_csv.h"
+#include "runtime/riccati/lqr.h"
+#include "runtime/simulate/simulate.h"
+#include "tests/gait/svg_render_check.h"
+
+using namespace bipedlqr;
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+const Model& leines() { return find_model("leines2010"); }
+gait::Gait right_gait() { return gait::Gait(gait::RightSspConditions(), 0.9); }
+
+ControllerDesign design(const LinearModel& lm, double gamma) {
+  CareResult r = lqr_identity_weights(lm.A, lm.B, gamma);
+  return ControllerDesign{r.K, lm.state_names, lm.input_names, lm.u_star, "test"};
+}
+
+ControllerDesign thesis_controller(double gamma) {
+  LinearizationOptions o;
+  o.torque = OperatingTorque::thesis;
+  return design(linearize_at(find_variant(leines(), "right_ssp"), right_gait(), 0.0, o), gamma);
+}
+
+// The runs are computed once and shared by the test cases.
+const SimulationResult& completed_run() {
+  static const SimulationResult r =
+      simulate(leines(), "right_ssp", right_gait(), {{0.0, thesis_controller(1e-7)}}, {}, SimulationOptions{});
+  return r;
+}
+const SimulationResult& collapsed_run() {  // u = 0: the stance knee buckles, failing after t_1
+  static const SimulationResult r = [] {
+    ControllerDesign none = thesis_controller(1e-7);
+    none.K.setZero();
+    return simulate(leines(), "right_ssp", right_gait(), {{0.0, none}}, {}, SimulationOptions{});
+  }();
+  return r;
+}
+
+std::string out_dir() { return BIPEDLQR_TEST_OUTPUT_DIR; }
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  REQUIRE(in.good());
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::vector<std::string> split(const std::string& line, char sep) {
+  std::vector<std::string> out;
+  std::string item;
+  std::stringstream ss(line);
+  while (std::getline(ss, item, sep)) out.push_back(item);
+  return out;
+}
+
+bool temporaries_left(const std::string& dir) {
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().filename().string().find(".tmp.") != std::string::npos) return true;
+  return false;
+}
+
+const std::set<std::string> kSummaryKeys = {
+    "status", "failed_at", "failure", "pi_position", "pi_velocity", "pi_position_actuated", "pi_velocity_actuated",
+    "peak_position_error_deg", "end_position_error_deg", "peak_velocity_error_deg_s", "end_velocity_error_deg_s",
+    "peak_torque", "wall_time_s", "dense_peak_position_error_deg", "swing_foot_error_m", "steps", "plant_variants"};
+
+std::set<std::string> keys(const json& j) {
+  std::set<std::string> k;
+  for (auto it = j.begin(); it != j.end(); ++it) k.insert(it.key());
+  return k;
+}
+
+const std::vector<std::string> kJoints = {"right_knee", "right_hip", "left_hip", "right_ankle", "left_knee"};
+
+}  // namespace
+
+TEST_CASE("trajectory CSV: named columns, one row per sample, numbers that read back exactly") {
+  const SimulationResult& r = completed_run();
+  REQUIRE(r.completed);
+  const metrics::Trajectory& t = r.trajectory;
+  const std::string path = out_dir() + "/completed_trajectory.csv";
+  report::write_trajectory_csv(path, r);
+  report::write_trajectory_csv(path, r);  // overwriting an existing file
+  CHECK_FALSE(temporaries_left(out_dir()));
+
+  const std::vector<std::string> lines = split(slurp(path), '\n');
+  std::vector<std::string> expected{"time"};
+  for (const char* prefix : {"q:", "qd:", "r:", "rd:", "u:"})
+    for (const std::string& j : kJoints) expected.push_back(prefix + j);
+  REQUIRE(lines.size() == static_cast<size_t>(t.num_samples()) + 1);
+  CHECK(split(lines[0], ',') == expected);
+  CHECK(report::trajectory_csv_columns(t) == expected);
+  // Every value parses back to the double that was written.
+  long mismatches = 0;
+  for (int i = 0; i < t.num_samples(); ++i) {
+    const std::vector<std::string> f = split(lines[static_cast<size_t>(i) + 1], ',');
+    REQUIRE(f.size() == expected.size());
+    auto same = [&](const std::string& s, double v) { mismatches += std::strtod(s.c_str(), nullptr) != v; };
+    same(f[0], t.time[i]);
+    for (int c = 0; c < 10; ++c) same(f[1 + c], t.state(i, c)), same(f[11 + c], t.reference(i, c));
+    for (int c = 0; c < 5; ++c) same(f[21 + c], t.torque(i, c));
+  }
+  CHECK(mismatches == 0);
+}
+
+TEST_CASE("trajectory CSV: bad paths and bad trajectories are refused, naming the path") {
+  const SimulationResult& r = completed_run();
+  const std::string missing = out_dir() + "/no/such/dir/run.csv";
+  try {
+    report::write_trajectory_csv(missing, r);
+    FAIL("no IoError");
+  } catch (const IoError& e) {
+    CHECK(std::string(e.what()).find(missing) != std::string::npos);
+  }
+  CHECK_THROWS_AS(report::write_trajectory_csv("", r), InvalidArgument);
+  CHECK_THROWS_AS(report::write_trajectory_csv(out_dir(), r), InvalidArgument);  // a directory
+  SimulationResult bad = r;
+  bad.trajectory.state.conservativeResize(Eigen::NoChange, 9);
+  const std::string bad_path = out_dir() + "/bad_trajectory.csv";
+  std::remove(bad_path.c_str());
+  CHECK_THROWS_AS(report::write_trajectory_csv(bad_path, bad), InvalidArgument);
+  CHECK_FALSE(fs::exists(bad_path));  // nothing written
+  CHECK_FALSE(temporaries_left(out_dir()));
+}
+
+TEST_CASE("JSON summary of a completed run: every documented key, figures equal to ComputeMetrics") {
+  const SimulationResult& r = completed_run();
+  const report::RunScore s = report::score_run(leines(), "right_ssp", r);
+  const json j = report::summary_json(r, s);
+  CHECK(keys(j) == kSummaryKeys);
+  CHECK(j["status"] == "completed");
+  CHECK(j["failed_at"].is_null());
+  CHECK(j["failure"].is_null());
+  CHECK(s.scored_duration == 0.9);
+  CHECK(s.scored_instants == 10);
+
+  const metrics::TrajectoryMetrics m = metrics::ComputeMetrics(r.trajectory, metrics::MetricsOptions{});
+  CHECK(j["pi_position"].get<double>() == m.all.position);
+  CHECK(j["pi_velocity"].get<double>() == m.all.velocity);
+  // Fully actuated: the actuated PI is the whole PI.
+  CHECK(s.actuated == kJoints);
+  CHECK(j["pi_position_actuated"].get<double>() == doctest::Approx(m.all.position).epsilon(1e-13));
+  CHECK(j["pi_velocity_actuated"].get<double>() == doctest::Approx(m.all.velocity).epsilon(1e-13));
+  for (const char* key : {"peak_position_error_deg", "end_position_error_deg", "peak_velocity_error_deg_s",
+                          "end_velocity_error_deg_s", "dense_peak_position_error_deg", "peak_torque"}) {
+    CAPTURE(key);
+    REQUIRE(j[key].is_object());
+    CHECK(keys(j[key]) == std::set<std::string>(kJoints.begin(), kJoints.end()));
+  }
+  for (int c = 0; c < 5; ++c) {
+    CHECK(j["peak_position_error_deg"][kJoints[c]].get<double>() == m.peak_position_error_deg[c]);
+    CHECK(j["end_velocity_error_deg_s"][kJoints[c]].get<double>() == m.end_velocity_error_deg_per_s[c]);
+    CHECK(j["dense_peak_position_error_deg"][kJoints[c]].get<double>() == m.dense_peak_position_error_deg[c]);
+    CHECK(j["peak_torque"][kJoints[c]].get<double>() == m.peak_abs_torque[c]);
+    // The dense peak covers the step instants too.
+    CHECK(m.dense_peak_position_error_deg[c] >= m.peak_position_error_deg[c]);
+  }
+  CHECK(j["steps"].get<long>() == r.steps);
+  CHECK(j["plant_variants"] == json::array({"right_ssp"}));
+  CHECK(j["wall_time_s"].get<double>() > 0.0);
+
+  // The swing foot error, recomputed independently from link_endpoints: the left shank's lower end.
+  const Variant& v = find_variant(leines(), "right_ssp");
+  auto left_foot = [&](const Eigen::VectorXd& q) {
+    std::vector<double> E(4 * static_cast<size_t>(v.num_links));
+    v.link_endpoints(q.data(), nullptr, E.data());
+    const int l = 4;
+    REQUIRE(std::string(v.link_names[l]) == "left_shank");
+    return Eigen::Vector2d(E[4 * l + 2], E[4 * l + 3]);
+  };
+  const int last = r.trajectory.num_samples() - 1;
+  const Eigen::VectorXd q = r.trajectory.state.row(last).head(5).transpose();
+  const Eigen::VectorXd q_ideal = right_gait().Position(0.9);  // the gait's order is the phase's here
+  const double expected = (left_foot(q) - left_foot(q_ideal)).norm();
+  REQUIRE(j["swing_foot_error_m"].is_number());
+  CHECK(j["swing_foot_error_m"].get<double>() == doctest::Approx(expected).epsilon(1e-9));
+  CHECK(expected > 0.0);
+  CHECK(expected < 0.05);  // peak errors under 5°: the foot lands within centimetres
+  MESSAGE("completed run: PI " << m.all.position << " deg^2, swing foot " << expected * 1e3 << " mm off");
+  // The document round-trips through text.
+  CHECK(json::parse(j.dump()) == j);
+  std::ofstream(out_dir() + "/completed_summary.json") << j.dump(2) << "\n";
+}
+
+TEST_CASE("JSON summary of a failed run (zero gain): failed_at, scored over the step instants reached") {
+  const SimulationResult& r = collapsed_run();
+  REQUIRE_FALSE(r.completed);
+  const report::RunScore s = report::score_run(leines(), "right_ssp", r);
+  const json j = report::summary_json(r, s);
+  CHECK(keys(j) == kSummaryKeys);
+  CHECK(j["status"] == "failed");
+  REQUIRE(j["failed_at"].is_number());
+  CHECK(j["failed_at"].get<double>() == r.failed_at);
+  CHECK(j["failure"].get<std::string>() == r.failure);
+  CHECK_FALSE(r.failure.empty());
+  // Scored over t_0 … t_K, K = floor(failed_at / Δ).
+  const int K = static_cast<int>(std::floor(r.failed_at / 0.1 + 1e-9));
+  REQUIRE(K >= 1);
+  CHECK(s.scored_instants == K + 1);
+  CHECK(s.scored_duration == doctest::Approx(K * 0.1).epsilon(1e-12));
+  metrics::MetricsOptions mo;
+  mo.duration = K * 0.1;
+  const metrics::TrajectoryMetrics m = metrics::ComputeMetrics(r.trajectory, mo);
+  CHECK(j["pi_position"].get<double>() == m.all.position);
+  CHECK(j["pi_velocity"].get<double>() == m.all.velocity);
+  CHECK(j["peak_position_error_deg"].is_object());
+  // The end of the SSP was never reached.
+  CHECK(j["end_position_error_deg"].is_null());
+  CHECK(j["end_velocity_error_deg_s"].is_null());
+  CHECK(j["swing_foot_error_m"].is_null());
+  CHECK(j["dense_peak_position_error_deg"].is_object());
+  MESSAGE("zero gain: failed at " << r.failed_at << " s (" << r.failure << "), PI over " << K + 1 << " instants "
+                                  << m.all.position << " deg^2");
+  std::ofstream(out_dir() + "/failed_summary.json") << j.dump(2) << "\n";
+}
+
+TEST_CASE("a run that fails before the first step instant has no PI") {
+  SimulationOptions o;
+  o.min_hip_height = 10.0;  // "fallen" from the first step on
+  const SimulationResult r = simulate(leines(), "right_ssp", right_gait(), {{0.0, thesis_controller(1e-7)}}, {}, o);
+  REQUIRE_FALSE(r.completed);
+  REQUIRE(r.failed_at < 0.1);
+  const report::RunScore s = report::score_run(leines(), "right_ssp", r);
+  CHECK_FALSE(s.metrics.has_value());
+  CHECK(s.scored_duration == 0.0);
+  const json j = report::summary_json(r, s);
+  CHECK(keys(j) == kSummaryKeys);
+  for (const char* key : {"pi_position", "pi_velocity", "pi_position_actuated", "pi_velocity_actuated",
+                          "peak_position_error_deg", "peak_velocity_error_deg_s", "end_position_error_deg",
+                          "swing_foot_error_m"}) {
+    CAPTURE(key);
+    CHECK(j[key].is_null());
+  }
+  CHECK(j["dense_peak_position_error_deg"].is_object());
+  CHECK(j["peak_torque"].is_object());
+  // Its plots still render; the last stick frame is the state at the failure.
+  const std::vector<int> rows = report::stick_frame_rows(r.trajectory, {});
+  REQUIRE_FALSE(rows.empty());
+  CHECK(rows.back() == r.trajectory.num_samples() - 1);
+  CHECK_NOTHROW(report::write_plots(out_dir() + "/early_failure", leines(), "right_ssp", r));
+}
+
+TEST_CASE("under-actuated run (free left knee, reduced controller): the actuated PI leaves the free joint out") {
+  const Variant& free_knee = find_variant(leines(), "right_ssp_free_left_knee");
+  LinearizationOptions th;
+  th.torque = OperatingTorque::thesis;
+  ControllerDesign reduced =
+      design(linearize_reduced_at(free_knee, find_variant(leines(), "right_ssp"), right_gait(), 0.0, th), 1e-7);
+  const SimulationResult r = simulate(leines(), "right_ssp", right_gait(), {{0.0, reduced}},
+                                      {{0.0, FaultKind::free, "left_knee", {}}}, SimulationOptions{});
+  const report::RunScore s = report::score_run(leines(), "right_ssp", r);
+  CHECK(s.actuated == std::vector<std::string>{"right_knee", "right_hip", "left_hip", "right_ankle"});
+  REQUIRE(s.metrics.has_value());
+  // Recomputed by hand from the step-instant errors.
+  const Eigen::MatrixXd ep = metrics::PositionErrorDeg(r.trajectory);
+  double pi_actuated = 0, pi_all = 0;
+  for (int k = 0; k < s.scored_instants; ++k) {
+    const int row = s.metrics->step_rows[k];
+    for (int c = 0; c < 5; ++c) (c < 4 ? pi_actuated : pi_all) += ep(row, c) * ep(row, c);
+  }
+  pi_all += pi_actuated;
+  const json j = report::summary_json(r, s);
+  CHECK(j["pi_position_actuated"].get<double>() == doctest::Approx(pi_actuated).epsilon(1e-12));
+  CHECK(j["pi_position"].get<double>() == doctest::Approx(pi_all).epsilon(1e-12));
+  CHECK(j["pi_position_actuated"].get<double>() < j["pi_position"].get<double>());
+  CHECK(j["plant_variants"] == json::array({"right_ssp_free_left_knee"}));
+  CHECK(j["peak_torque"]["left_knee"].get<double>() == 0.0);
+  // An explicit subset overrides the default.
+  report::ScoreOptions so;
+  so.actuated = {"right_knee"};
+  CHECK(report::score_run(leines(), "right_ssp", r, so).actuated == std::vector<std::string>{"right_knee"});
+  so.actuated = {"nose"};
+  CHECK_THROWS_AS(report::score_run(leines(), "right_ssp", r, so), InvalidArgument);
+  MESSAGE("free left knee, reduced controller: " << j["status"] << ", PI actuated " << pi_actuated << " of " << pi_all);
+}
+
+TEST_CASE("score_run refuses a wrong phase, a passive variant and a bad step") {
+  const SimulationResult& r = completed_run();
+  CHECK_THROWS_AS(report::score_run(leines(), "no_ssp", r), InvalidArgument);
+  CHECK_THROWS_AS(report::score_run(leines(), "right_ssp_free_left_knee", r), InvalidArgument);
+  CHECK_THROWS_AS(report::score_run(leines(), "left_ssp", r), InvalidArgument);  // other coordinates
+  report::ScoreOptions o;
+  o.step = 0.2;  // does not divide 0.9
+  CHECK_THROWS_AS(report::score_run(leines(), "right_ssp", r, o), InvalidArgument);
+  o.step = 0.1;
+  o.duration = 1.8;  // longer than the run: it did not complete that
+  CHECK_THROWS_AS(report::score_run(leines(), "right_ssp", r, o), InvalidArgument);
+  SimulationResult other = r;
+  other.trajectory.torque_names.pop_back();
+  other.trajectory.torque.conservativeResize(Eigen::NoChange, 4);
+  CHECK_THROWS_AS(report::summary_json(other, report::score_run(leines(), "right_ssp", r)), InvalidArgument);
+}
+
+TEST_CASE("stick frames: the link_endpoints segments, every step instant of the run") {
+  const Variant& v = find_variant(leines(), "right_ssp");
+  const Eigen::VectorXd q0 = right_gait().Position(0.0);
+  const plot::StickFrame f = report::stick_frame(v, q0.data());
+  REQUIRE(f.size() == 5);
+  // The stance shank (style 1) ends at the stance foot, the origin; the torso is style 0.
+  CHECK(f[2].style == 1);
+  CHECK(f[2].to.norm() < 1e-12);
+  CHECK(f[0].style == 0);
+  CHECK(f[1].style == 1);
+  CHECK(f[3].style == 2);
+  CHECK(f[4].style == 2);
+  // Consecutive links meet: the right thigh's lower end is the right shank's upper end (the knee).
+  CHECK((f[1].to - f[2].from).norm() < 1e-12);
+  CHECK(report::stick_frame_rows(completed_run().trajectory, {}).size() == 10);
+  const SimulationResult& failed = collapsed_run();
+  const int K = static_cast<int>(std::floor(failed.failed_at / 0.1 + 1e-9));
+  CHECK(report::stick_frame_rows(failed.trajectory, {}).size() == static_cast<size_t>(K + 2));
+}
+
+TEST_CASE("SVG plots of a completed and a failed run are written atomically and render with rsvg-convert") {
+  for (const SimulationResult* r : {&completed_run(), &collapsed_run()}) {
+    const std::string name = r->completed ? "completed" : "failed";
+    const std::string dir = out_dir() + "/plots_" + name;
+    fs::remove_all(dir);
+    const report::PlotFiles files = report::write_plots(dir, leines(), "right_ssp", *r);
+    CHECK_FALSE(temporaries_left(dir));
+    for (const std::string& path : {files.joint_errors, files.stick_sequence, files.final_pose}) {
+      CAPTURE(path);
+      REQUIRE(fs::exists(path));
+      const std::string svg = slurp(path);
+      CHECK(svg.rfind("<?xml", 0) == 0);
+      plot::testing::CheckRenders(svg, name + "_" + fs::path(path).stem().string());
+    }
+  }
+  // Plots into a path that is a file: an IoError naming it.
+  const std::string file = out_dir() + "/completed_trajectory_file";
+  std::ofstream(file) << "x";
+  CHECK_THROWS_AS(report::write_plots(file, leines(), "right_ssp", completed_run()), IoError);
+}
