@@ -28,6 +28,8 @@
 #include <unistd.h>
 
 #include "leines2010/right_ssp.h"
+#include "leines2010/right_ssp_free_left_knee.h"
+#include "leines2010/right_ssp_locked_left_knee.h"
 
 #ifdef BIPEDLQR_BENCH_HAVE_SYMPY_PEER
 #include "sympy_peer.h"
@@ -88,6 +90,35 @@ void BM_forward_dynamics_float(benchmark::State& st) {
   unsigned i = 0;
   for (auto _ : st) {
     k::forward_dynamics(s.qf[i].data(), s.qdf[i].data(), s.uf[i].data(), qdd);
+    benchmark::DoNotOptimize(qdd);
+    benchmark::ClobberMemory();
+    i = (i + 1) & (kStates - 1);
+  }
+}
+
+// A free and a locked variant (issue: passive-joint variants): the free-knee plant takes 4 motor
+// torques; the locked-knee model has 4 coordinates and the lock angle as its run-time parameter.
+void BM_forward_dynamics_free_left_knee(benchmark::State& st) {
+  namespace fv = bipedlqr::generated::leines2010::right_ssp_free_left_knee;
+  const States& s = bench_states();
+  double qdd[fv::num_q];
+  unsigned i = 0;
+  for (auto _ : st) {
+    fv::forward_dynamics(s.q[i].data(), s.qd[i].data(), s.u[i].data(), qdd);
+    benchmark::DoNotOptimize(qdd);
+    benchmark::ClobberMemory();
+    i = (i + 1) & (kStates - 1);
+  }
+}
+
+void BM_forward_dynamics_locked_left_knee(benchmark::State& st) {
+  namespace lv = bipedlqr::generated::leines2010::right_ssp_locked_left_knee;
+  const States& s = bench_states();
+  double qdd[lv::num_q];
+  const double lock = -0.6632;
+  unsigned i = 0;
+  for (auto _ : st) {
+    lv::forward_dynamics(s.q[i].data(), s.qd[i].data(), s.u[i].data(), &lock, qdd);
     benchmark::DoNotOptimize(qdd);
     benchmark::ClobberMemory();
     i = (i + 1) & (kStates - 1);
@@ -253,6 +284,8 @@ void register_benchmarks() {
   reg(kMass, BM_mass_matrix_double);
   reg(kBias, BM_bias_double);
   reg(kMassBias, BM_mass_matrix_plus_bias_double);
+  reg("right_ssp_free_left_knee/forward_dynamics<double>", BM_forward_dynamics_free_left_knee);
+  reg("right_ssp_locked_left_knee/forward_dynamics<double>", BM_forward_dynamics_locked_left_knee);
 #ifdef BIPEDLQR_BENCH_HAVE_SYMPY_PEER
   reg(kPeerMF, BM_sympy_mass_forcing);
   reg(kPeerMFS, BM_sympy_mass_forcing_solve);
