@@ -2,11 +2,11 @@
 
 #include <cmath>
 
-#include <sstream>
 
 #include "runtime/common/error.h"
 #include "runtime/plot/line_plot.h"
 #include "runtime/plot/stick_figure.h"
+#include "runtime/report/trajectory_csv.h"
 
 namespace bipedlqr::cli {
 
@@ -81,26 +81,7 @@ std::vector<plot::Segment> pose_segments(const Variant& v, const Eigen::VectorXd
 }
 }  // namespace
 
-std::string trajectory_csv(const ExperimentResult& r) {
-  const auto& tr = r.sim.trajectory;
-  std::ostringstream s;
-  s.precision(17);
-  s << "time";
-  for (const char* pre : {"q:", "qd:"})
-    for (const auto& n : tr.joint_names) s << "," << pre << n;
-  for (const char* pre : {"r:", "rd:"})
-    for (const auto& n : tr.joint_names) s << "," << pre << n;
-  for (const auto& n : tr.torque_names) s << ",u:" << n;
-  s << "\n";
-  for (int i = 0; i < tr.num_samples(); ++i) {
-    s << tr.time[i];
-    for (long c = 0; c < tr.state.cols(); ++c) s << "," << tr.state(i, c);
-    for (long c = 0; c < tr.reference.cols(); ++c) s << "," << tr.reference(i, c);
-    for (long c = 0; c < tr.torque.cols(); ++c) s << "," << tr.torque(i, c);
-    s << "\n";
-  }
-  return s.str();
-}
+std::string trajectory_csv(const ExperimentResult& r) { return report::trajectory_csv(r.sim.trajectory); }
 
 std::string error_plot_svg(const ExperimentResult& r, const std::string& title) {
   const auto& tr = r.sim.trajectory;
