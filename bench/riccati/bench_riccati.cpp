@@ -17,9 +17,6 @@
 // is evaluated for every peer's X by the same long-double CareResidual. Ratios are against dgees in
 // this process ("direct/dgees": ours without refinement) and against SB02MD
 // ("refined/SB02MD": ours with refinement, the default).
-#include <lapacke.h>
-
-#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -27,9 +24,12 @@
 #include <ctime>
 #include <fstream>
 #include <functional>
-#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
+
+#include <Eigen/Dense>
+#include <lapacke.h>
+#include <nlohmann/json.hpp>
 
 #include "runtime/riccati/care.h"
 #include "runtime/riccati/care_residual.h"
@@ -318,7 +318,7 @@ int main(int argc, char** argv) {
       "per-solve time in us (median) and nres (long double) | ratios: direct/dgees, "
       "refined/SB02MD, SB02MD/dgees\n");
   std::printf(
-      "%-24s %3s %3s | %9s %8s | %9s %8s | %9s %8s | %9s %8s | %9s %8s %s | %9s %8s | %6s "
+      "%-34s %3s %3s | %9s %8s | %9s %8s | %9s %8s | %9s %8s | %9s %8s %s | %9s %8s | %6s "
       "%6s %6s\n",
       "problem", "n", "m", "dgees", "nres", "SB02MD", "nres", "SB02OD", "nres", "direct", "nres",
       "refined", "nres", "k", "pencil+r", "nres", "d/dgs", "r/MD", "MD/dgs");

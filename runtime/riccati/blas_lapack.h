@@ -2,10 +2,9 @@
 // storage. Not part of the public API of bipedlqr_riccati.
 #pragma once
 
+#include <Eigen/Core>
 #include <cblas.h>
 #include <lapacke.h>
-
-#include <Eigen/Core>
 
 namespace bipedlqr {
 namespace riccati_internal {

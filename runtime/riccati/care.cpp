@@ -1,13 +1,14 @@
 #include "runtime/riccati/care.h"
 
-#include <Eigen/Eigenvalues>
-#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 #include <complex>
 #include <cstdarg>
 #include <cstdio>
 #include <limits>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
 
 #include "runtime/common/error.h"
 #include "runtime/riccati/blas_lapack.h"
@@ -33,6 +34,9 @@ constexpr double kEigenvalueBackwardError = 1e-10;
 // Up to this size the 1-norm reciprocal condition numbers of R and U₁₁ are computed exactly from
 // the inverse, which at the biped's size costs less than LAPACK's estimators (dpocon, dgecon).
 constexpr Eigen::Index kExactRcondMax = 32;
+// Relative mismatch of Σλᵢ and trace(A − BK) above which the Hamiltonian's eigenvalues are not
+// trusted as the closed loop's (see check_closed_loop).
+constexpr double kTraceTolerance = 1e-6;
 
 // Marks in `select` the half of the 2n eigenvalues re + i·im with the smallest real parts,
 // which for a Hamiltonian spectrum (symmetric about the imaginary axis) is the stable half, also
@@ -159,6 +163,8 @@ struct CareSolver::Impl {
               const Eigen::Ref<const Eigen::MatrixXd>& Nr);
   void diagnose(const Eigen::Ref<const Eigen::MatrixXd>& A,
                 const Eigen::Ref<const Eigen::MatrixXd>& B);
+  void check_closed_loop(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                         const Eigen::Ref<const Eigen::MatrixXd>& B);
   void scale_similar(Eigen::MatrixXd& M) const;
   void copy_lyapunov_eigenvalues();
 
@@ -169,6 +175,8 @@ struct CareSolver::Impl {
   // Symmetrized weights, R's Cholesky factor, and the R⁻¹-free data of the Hamiltonian.
   Eigen::MatrixXd Qs, Rs, L, Bh, Nh, Abar, Qbar, G, Nzero;
   bool has_n = false;
+  // The reported eigenvalues come from a Schur form of the current A − BK (not the Hamiltonian).
+  bool closed_loop_current = false;
   // State scaling x = D x̃ (powers of 2, so exact) and the scaled data.
   Eigen::VectorXd d, dinv;
   bool scaled = false;
@@ -712,7 +720,9 @@ void CareSolver::Impl::compute(const Eigen::Ref<const Eigen::MatrixXd>& A,
   const Eigen::Ref<const Eigen::MatrixXd>& Nr =
       has_n ? *N : Eigen::Ref<const Eigen::MatrixXd>(Nzero);
   result.nres = result.nres_direct = residual.evaluate(A, B, Qs, Rs, Nr, result.P, &Res, &result.K);
+  closed_loop_current = false;
   if (options.refine) refine(A, B, Nr);
+  if (!closed_loop_current) check_closed_loop(A, B);
 
   double abscissa = -std::numeric_limits<double>::infinity();
   for (Eigen::Index i = 0; i < n; ++i) {
@@ -746,6 +756,7 @@ void CareSolver::Impl::refine(const Eigen::Ref<const Eigen::MatrixXd>& A,
     if (lyapunov.factor(Ac) != LyapunovSolver::Status::Success) break;
     copy_lyapunov_eigenvalues();
     stale = false;
+    closed_loop_current = true;
     // From a non-stabilizing P the Newton iteration does not converge to the stabilizing root.
     if (!(lyapunov.spectral_abscissa() < 0)) break;
     if (lyapunov.solve(C, &X) != LyapunovSolver::Status::Success) break;
@@ -762,6 +773,7 @@ void CareSolver::Impl::refine(const Eigen::Ref<const Eigen::MatrixXd>& A,
     if (!(nres < result.nres)) break;  // rejected
     // ‖B(K_new − K)‖_F bounds the distance from the factored closed loop to the new one.
     stale = b_norm * (KC - result.K).norm() > kEigenvalueBackwardError * ac_norm;
+    closed_loop_current = !stale;
     result.P.swap(PC);
     result.K.swap(KC);
     Res.swap(ResC);
@@ -775,7 +787,40 @@ void CareSolver::Impl::refine(const Eigen::Ref<const Eigen::MatrixXd>& A,
   Ac = A;
   gemm(false, false, -1.0, B, result.K, 1.0, Ac);
   scale_similar(Ac);
-  if (lyapunov.factor(Ac) == LyapunovSolver::Status::Success) copy_lyapunov_eigenvalues();
+  if (lyapunov.factor(Ac) == LyapunovSolver::Status::Success) {
+    copy_lyapunov_eigenvalues();
+    closed_loop_current = true;
+  }
+}
+
+// The Hamiltonian's stable eigenvalues are those of A − BK only if P = U₂₁U₁₁⁻¹ represents the
+// stable subspace. When it does not — (A, B) not stabilizable: U₁₁ is singular in exact
+// arithmetic, and a rounded U₁₁ yields a P whose closed loop keeps the uncontrollable unstable
+// mode — their sum misses trace(A − BK) by the size of that mode. The O(nm) trace test decides
+// whether to pay for the Schur form of A − BK, whose eigenvalues are then reported.
+void CareSolver::Impl::check_closed_loop(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                         const Eigen::Ref<const Eigen::MatrixXd>& B) {
+  double reported = 0, magnitude = 0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    reported += result.closed_loop_eigenvalues(i).real();
+    magnitude += std::abs(result.closed_loop_eigenvalues(i));
+  }
+  double trace = A.trace(), scale = magnitude + std::abs(trace);
+  for (Eigen::Index j = 0; j < m; ++j) {
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double bk = B(i, j) * result.K(j, i);
+      trace -= bk;
+      scale += std::abs(bk);
+    }
+  }
+  if (std::abs(reported - trace) <= kTraceTolerance * scale) return;
+  Ac = A;
+  gemm(false, false, -1.0, B, result.K, 1.0, Ac);
+  scale_similar(Ac);
+  if (lyapunov.factor(Ac) == LyapunovSolver::Status::Success) {
+    copy_lyapunov_eigenvalues();
+    closed_loop_current = true;
+  }
 }
 
 // X ← D⁻¹XD (the closed loop in the balanced coordinates x = Dx̃).

@@ -2,17 +2,20 @@
 // refinement.
 #pragma once
 
-#include <Eigen/Core>
 #include <memory>
 #include <string>
+
+#include <Eigen/Core>
 
 namespace bipedlqr {
 
 /// Which direct method computes the stable invariant (deflating) subspace.
 enum class CareMethod {
   /// Hamiltonian unless R is ill-conditioned for the Cholesky solves that form G = BR⁻¹Bᵀ:
-  /// the extended pencil is chosen when the estimated reciprocal condition number of R in the
-  /// 1-norm is below CareOptions::auto_pencil_rcond.
+  /// the extended pencil is chosen when the reciprocal condition number of R in the 1-norm is
+  /// below CareOptions::auto_pencil_rcond (1e-8). R = γI has condition 1 for every γ: a small γ
+  /// unbalances the Hamiltonian, which balancing and scaling repair (measured on the biped and
+  /// its stand-in down to γ = 1e-14: the balanced Hamiltonian is as accurate as the pencil).
   Auto,
   /// Laub's method on the 2n×2n Hamiltonian (LAPACK dgees), like SLICOT SB02MD.
   Hamiltonian,
@@ -27,12 +30,13 @@ enum class CareStatus {
   Success,
   /// R is not positive definite, or is singular to working precision (rcond₁(R) < ε).
   RNotPositiveDefinite,
-  /// Q (or Q − N R⁻¹ Nᵀ when N ≠ 0) has an eigenvalue below −psd_tolerance·‖·‖₂.
+  /// Q (or Q − N R⁻¹ Nᵀ when N ≠ 0) has an eigenvalue below −psd_tolerance·‖·‖₁.
   QNotPositiveSemidefinite,
   /// (A, B) has an uncontrollable mode with Re λ ≥ 0 (PBH test): no feedback stabilizes it.
   NotStabilizable,
-  /// The Hamiltonian (pencil) has eigenvalues on or within imaginary_axis_tolerance of the
-  /// imaginary axis, or not exactly n stable ones: no stabilizing solution is computable.
+  /// The Hamiltonian (pencil) has an eigenvalue within imaginary_axis_tolerance·‖H‖_F of the
+  /// imaginary axis, or its spectrum cannot be split into two halves: no stabilizing solution is
+  /// computable in double precision.
   ImaginaryAxisEigenvalues,
   /// U₁₁ of the stable subspace basis [U₁₁; U₂₁] is singular to working precision
   /// (rcond₁(U₁₁) < u11_rcond_tolerance): P = U₂₁U₁₁⁻¹ does not exist numerically.
@@ -55,9 +59,10 @@ struct CareOptions {
   /// it the pencil, which never solves with R, is the accurate choice.
   double auto_pencil_rcond = 1e-8;
   /// Diagonal state scaling x = D x̃ (D a power-of-2 diagonal, so exact) chosen by balancing
-  /// |H| (Hamiltonian) or |pencil| (LAPACK dgebal, diagonal excluded) and made symplectic,
-  /// diag(D, D⁻¹) (Benner, "Symplectic balancing of Hamiltonian matrices", SIAM J. Sci. Comput.
-  /// 22(5), 2001; as SciPy's solve_continuous_are). Needed for badly scaled data (CAREX 4.4).
+  /// |H| (Hamiltonian) or |pencil| with the diagonal excluded (LAPACK dgebal's algorithm, 1-norms)
+  /// and made symplectic, diag(D, D⁻¹) (Benner, "Symplectic balancing of Hamiltonian matrices",
+  /// SIAM J. Sci. Comput. 22(5), 2001; as SciPy's solve_continuous_are). Needed for badly scaled
+  /// data (CAREX 4.4) and for small γ in R = γI (the biped).
   bool balance = true;
   /// Scales P = ρP̃ (equivalently the cost Q, N, R by 1/ρ), after balancing, with
   /// ρ = √(‖Q‖₁/‖G‖₁) rounded to a power of 2, so that the off-diagonal blocks of the
@@ -76,6 +81,8 @@ struct CareOptions {
   /// Lower it (e.g. to 0) to squeeze out the last digits at the cost of more steps.
   double refinement_target = 1e-14;
   /// Refuse if min |Re λ(H)| ≤ this · ‖H‖_F (H the scaled Hamiltonian, or the compressed pencil).
+  /// A defective eigenvalue on the axis is split by rounding by about √ε‖H‖ and is not caught
+  /// (CAREX 2.5: the solution returned is then the limit of stabilizing ones).
   double imaginary_axis_tolerance = 100 * 2.220446049250313e-16;
   /// Refuse if rcond₁(U₁₁) < this.
   double u11_rcond_tolerance = 2.220446049250313e-16;
@@ -103,16 +110,18 @@ struct CareResult {
   double nres = 0;
   /// nres of the direct (unrefined) solution.
   double nres_direct = 0;
-  /// Estimated reciprocal condition number (1-norm) of U₁₁, in scaled coordinates.
+  /// Reciprocal condition number (1-norm) of U₁₁, in scaled coordinates: exact (from the
+  /// inverse) for n ≤ 32, LAPACK dgecon's estimate above.
   double rcond_u11 = 0;
-  /// Estimated reciprocal condition number (1-norm) of R.
+  /// Reciprocal condition number (1-norm) of R: exact for m ≤ 32, dpocon's estimate above.
   double rcond_r = 0;
   /// The direct method used (never Auto).
   CareMethod method = CareMethod::Hamiltonian;
   /// Accepted Newton–Kleinman steps.
   int refinement_steps = 0;
   CareStatus status = CareStatus::Success;
-  /// Empty on success; otherwise names the function and the cause, with numbers.
+  /// Empty on success; otherwise the cause, with numbers (solve_care and lqr prefix their own
+  /// name when they throw it).
   std::string message;
 };
 
@@ -130,19 +139,25 @@ struct CareResult {
 ///    24(6), 1979; SLICOT SB02MD): R = LLᵀ (dpotrf); B̂ = BL⁻ᵀ, N̂ = NL⁻ᵀ (triangular solves,
 ///    R⁻¹ is never formed); Ā = A − B̂N̂ᵀ, Q̄ = Q − N̂N̂ᵀ, G = B̂B̂ᵀ;
 ///    H = [Ā −G; −Q̄ −Āᵀ]; ordered real Schur form UᵀHU = [T₁₁ T₁₂; 0 T₂₂] with the n stable
-///    eigenvalues in T₁₁ (dgees with a select function); P = U₂₁U₁₁⁻¹ by an LU solve (dgetrf,
-///    dgetrs), symmetrized.
+///    eigenvalues in T₁₁ (dgees, then dtrsen with the selection — what dgees does with a select
+///    function, but choosing the n eigenvalues of smallest real part, the stable half of a
+///    spectrum symmetric about the axis even when rounding moves one near the axis across it);
+///    P = U₂₁U₁₁⁻¹ by an LU solve (dgetrf, dgetrs), symmetrized.
 ///  * Pencil (Arnold & Laub, "Generalized eigenproblem algorithms and software for algebraic
 ///    Riccati equations", Proc. IEEE 72(12), 1984; Van Dooren, SIAM J. Sci. Stat. Comput. 2(2),
 ///    1981; SLICOT SB02OD): the pencil [A 0 B; −Q −Aᵀ −N; Nᵀ Bᵀ R] − λ diag(I, I, 0) is
 ///    compressed to 2n×2n by the QR factorization of its last block column [B; −N; R] (dgeqrf,
-///    dormqr), then the ordered generalized Schur form (dgges) gives the deflating subspace.
+///    dormqr), then the ordered generalized Schur form (dgges, dtgsen) gives the deflating
+///    subspace, P = Z₂₁Z₁₁⁻¹.
 ///  * Newton–Kleinman refinement (on by default), see CareOptions::refine.
 ///
 /// Errors, in two tiers (as in Drake): wrong sizes, non-finite entries and non-symmetric Q or R
 /// (relative asymmetry > 1e-10) are caller errors and throw InvalidArgument from compute();
 /// every property of the data that leaves no stabilizing solution is reported by info() (and
-/// result().message), never thrown. solve_care() turns those into NoSolution.
+/// result().message), never thrown; P, K and the eigenvalues are then NaN. solve_care() turns
+/// those into NoSolution. A refusal that a missing stabilizability explains (singular U₁₁,
+/// eigenvalues on the axis, a non-stabilizing result) is diagnosed by the PBH test and reported
+/// as NotStabilizable, naming the uncontrollable mode.
 ///
 /// Allocation: all workspace (both methods, refinement, the long-double residual) is sized in
 /// the constructor; a compute() that succeeds does not allocate (tested with a counting
@@ -152,7 +167,9 @@ struct CareResult {
 ///
 /// Cost: about 25(2n)³ flops for the Hamiltonian Schur form, roughly 2–3× that for the pencil's
 /// QZ; each refinement step adds a real Schur form of the n×n closed loop (about 1/8 of the
-/// Hamiltonian's) and O(n³) long-double work for the residual.
+/// Hamiltonian's) and O(n³) long-double work for the residual. Measured on the 10-state biped
+/// (bench/riccati): the direct solution 1.07–1.2× bare dgees on the Hamiltonian, refined
+/// 1.35–1.45× SLICOT SB02MD.
 class CareSolver {
  public:
   /// Sizes the workspace for n states and m inputs. Throws InvalidArgument if n < 1 or m < 1.

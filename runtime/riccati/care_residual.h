@@ -23,7 +23,8 @@ namespace bipedlqr {
 ///
 /// R⁻¹ is applied by Gaussian elimination with partial pivoting (so R need only be
 /// nonsingular). The workspace is sized in the constructor: evaluate() does not allocate.
-/// Cost: n³ + 2n²m + m²n + m³/3 long-double multiply-adds (n³ more if P is not exactly symmetric).
+/// Cost: at most n³ + 3n²m/2 + m²n + m³/3 long-double multiply-adds (n³ more if P is not exactly
+/// symmetric); the products skip the zero leading and trailing rows of each column of A and B.
 ///
 /// Sizes: A n×n, B n×m, Q n×n, R m×m, N n×m (or 0×0 for N = 0), P n×n.
 class CareResidual {

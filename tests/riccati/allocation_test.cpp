@@ -2,12 +2,12 @@
 // constructed. A separate executable: it replaces the C allocator (or, under AddressSanitizer,
 // hooks ASan's) to count every malloc-family call, including Eigen's, OpenBLAS's and operator
 // new's.
-#include <doctest/doctest.h>
-
-#include <Eigen/Dense>
 #include <atomic>
 #include <cstddef>
 #include <vector>
+
+#include <Eigen/Dense>
+#include <doctest/doctest.h>
 
 #include "runtime/riccati/care.h"
 #include "runtime/riccati/care_residual.h"

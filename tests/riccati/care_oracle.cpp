@@ -1,12 +1,12 @@
 #include "tests/riccati/care_oracle.h"
 
-#include <doctest/doctest.h>
-#include <lapacke.h>
-
-#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <complex>
+
+#include <Eigen/Dense>
+#include <doctest/doctest.h>
+#include <lapacke.h>
 
 #include "runtime/riccati/care_residual.h"
 #include "runtime/riccati/lqr.h"

@@ -2,8 +2,9 @@
 // Riccati tests and for later tests on the linearized biped.
 #pragma once
 
-#include <Eigen/Core>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "runtime/riccati/care.h"
 

@@ -1,10 +1,10 @@
 // Tests of the long-double CARE residual nres (runtime/riccati/care_residual.h).
 #include "runtime/riccati/care_residual.h"
 
-#include <doctest/doctest.h>
+#include <cmath>
 
 #include <Eigen/Dense>
-#include <cmath>
+#include <doctest/doctest.h>
 
 #include "runtime/common/error.h"
 #include "tests/riccati/carex.h"

@@ -2,11 +2,11 @@
 // oracle, refusals, the cross term, method agreement, options and repeated calls.
 #include "runtime/riccati/care.h"
 
-#include <doctest/doctest.h>
-
-#include <Eigen/Dense>
 #include <cmath>
 #include <string>
+
+#include <Eigen/Dense>
+#include <doctest/doctest.h>
 
 #include "runtime/common/error.h"
 #include "runtime/riccati/care_residual.h"
@@ -113,16 +113,22 @@ TEST_CASE("CARE refusal: (A, B) not stabilizable") {
   SUBCASE("uncontrollable unstable mode λ = 1 (Drake's case)") {
     const MatrixXd A = (MatrixXd(2, 2) << 1, -1, 0, 2).finished();
     const MatrixXd B = (MatrixXd(2, 1) << 1, -1).finished();
+    // With and without refinement: without it, only the trace test of the reported closed loop
+    // against A − BK exposes the mode that the feedback cannot move.
     for (const CareMethod method : {CareMethod::Hamiltonian, CareMethod::Pencil}) {
-      CareOptions options;
-      options.method = method;
-      CareSolver solver(2, 1, options);
-      CHECK(solver.compute(A, B, Q, scalar(1)).info() == CareStatus::NotStabilizable);
-      INFO(solver.result().message);
-      CHECK(contains(solver.result().message, "(A, B) is not stabilizable"));
-      CHECK(contains(solver.result().message, "mode 1"));
-      CHECK_FALSE(solver.result().P.allFinite());  // nothing that could pass for a gain
-      CHECK_FALSE(solver.result().K.allFinite());
+      for (const bool refine : {true, false}) {
+        CAPTURE(refine);
+        CareOptions options;
+        options.method = method;
+        options.refine = refine;
+        CareSolver solver(2, 1, options);
+        CHECK(solver.compute(A, B, Q, scalar(1)).info() == CareStatus::NotStabilizable);
+        INFO(solver.result().message);
+        CHECK(contains(solver.result().message, "(A, B) is not stabilizable"));
+        CHECK(contains(solver.result().message, "mode 1"));
+        CHECK_FALSE(solver.result().P.allFinite());  // nothing that could pass for a gain
+        CHECK_FALSE(solver.result().K.allFinite());
+      }
     }
     CHECK_THROWS_WITH_AS(solve_care(A, B, Q, scalar(1)),
                          doctest::Contains("solve_care fails: (A, B) is not stabilizable"),
@@ -287,7 +293,7 @@ TEST_CASE("CARE options: refinement switch, cap and target") {
   CHECK(solve_care(sys.A, sys.B, Q, R, loose).refinement_steps == 0);
 }
 
-TEST_CASE("CARE Auto: chooses by the conditioning of R; an ill-conditioned R reaches 1e-10") {
+TEST_CASE("CARE Auto: chooses by the conditioning of R, and an ill-conditioned R reaches 1e-10") {
   const auto sys = testing::biped_like_10x5();
   const MatrixXd Q = MatrixXd::Identity(10, 10);
   // R = γI is perfectly conditioned however small γ is: the Hamiltonian.

@@ -2,10 +2,11 @@
 // written by its gen_carex.c from BB01AD, with SB02OD's reference solution and residual).
 #pragma once
 
-#include <Eigen/Core>
 #include <optional>
 #include <string>
 #include <vector>
+
+#include <Eigen/Core>
 
 namespace bipedlqr::testing {
 

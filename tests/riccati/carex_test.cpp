@@ -2,14 +2,14 @@
 // recorded in shared/reference/carex.
 #include "tests/riccati/carex.h"
 
-#include <doctest/doctest.h>
-
-#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <random>
 #include <set>
 #include <string>
+
+#include <Eigen/Dense>
+#include <doctest/doctest.h>
 
 #include "runtime/riccati/care.h"
 #include "runtime/riccati/care_residual.h"

@@ -1,10 +1,10 @@
 // Tests of the LQR API (runtime/riccati/lqr.h).
 #include "runtime/riccati/lqr.h"
 
-#include <doctest/doctest.h>
+#include <cmath>
 
 #include <Eigen/Dense>
-#include <cmath>
+#include <doctest/doctest.h>
 
 #include "runtime/common/error.h"
 #include "tests/riccati/care_oracle.h"

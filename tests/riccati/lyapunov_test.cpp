@@ -1,10 +1,10 @@
 // Tests of the Bartels–Stewart Lyapunov solver (runtime/riccati/lyapunov.h).
 #include "runtime/riccati/lyapunov.h"
 
-#include <doctest/doctest.h>
+#include <random>
 
 #include <Eigen/Dense>
-#include <random>
+#include <doctest/doctest.h>
 
 #include "runtime/common/error.h"
 

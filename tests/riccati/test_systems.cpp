@@ -1,8 +1,9 @@
 #include "tests/riccati/test_systems.h"
 
-#include <Eigen/Dense>
 #include <array>
 #include <cmath>
+
+#include <Eigen/Dense>
 
 namespace bipedlqr::testing {
 
