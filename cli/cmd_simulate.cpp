@@ -11,11 +11,9 @@ namespace bipedlqr::cli {
 
 namespace {
 
-struct SimArgs {
-  std::string model = "leines2010", variant = "right_ssp", reference = "interpolated", torque = "thesis";
-  std::string controller = "full", schedule = "0", fault, integrator = "rodas", csv, svg, gammas;
-  double gamma = 1e-7, ssp = 0.9, step = 0.1, torque_limit = 0;
-  bool feedforward = false, json_out = false;
+struct SimArgs : ExperimentArgs {
+  std::string csv, svg, gammas;
+  bool json_out = false;
 };
 
 void add_options(CLI::App* c, SimArgs& a, bool sweep) {
@@ -41,47 +39,6 @@ void add_options(CLI::App* c, SimArgs& a, bool sweep) {
     c->add_option("--svg", a.svg, "write error plots, the stick figure and the final pose into this directory");
   }
   c->add_flag("--json", a.json_out, "print JSON");
-}
-
-ExperimentSpec make_spec(const SimArgs& a) {
-  ExperimentSpec s;
-  s.model = a.model;
-  const Model& m = find_model(a.model);
-  const Variant& v = find_variant(m, a.variant);
-  s.phase = v.phase;
-  s.ssp = a.ssp, s.step = a.step, s.gamma = a.gamma;
-  s.torque = parse_operating_torque(a.torque);
-  s.reference = gait::ParseReferenceMode(a.reference);
-  s.integrator.kind = parse_integrator(a.integrator);
-  s.feedforward = a.feedforward;
-  if (a.torque_limit < 0) throw InvalidArgument("--torque-limit must be positive");
-  if (a.torque_limit > 0) s.torque_limit = a.torque_limit;
-  s.schedule = parse_list(a.schedule, "--schedule");
-  if (v.kind != VariantKind::full) {
-    const std::string joint = v.passive_names[0];
-    if (v.num_passive != 1) throw InvalidArgument("--variant: simulate supports single-joint passive variants");
-    s.faults.push_back({0.0, v.kind == VariantKind::free ? FaultKind::free : FaultKind::locked, joint, {}});
-    if (v.kind == VariantKind::locked) s.controller_variant = a.variant;  // a 4-DOF design for the locked plant
-  }
-  if (!a.fault.empty()) {
-    const auto colon = a.fault.find(':'), at = a.fault.find('@');
-    if (colon == std::string::npos || at == std::string::npos || at < colon)
-      throw InvalidArgument("--fault: '" + a.fault + "' is not free:<joint>@<t> or locked:<joint>@<t>");
-    const std::string kind = a.fault.substr(0, colon), joint = a.fault.substr(colon + 1, at - colon - 1);
-    if (kind != "free" && kind != "locked") throw InvalidArgument("--fault: kind '" + kind + "' is not free or locked");
-    const double t = parse_list(a.fault.substr(at + 1), "--fault")[0];
-    if (!s.faults.empty()) throw InvalidArgument("--fault: the variant already has a passive joint");
-    s.faults.push_back({t, kind == "free" ? FaultKind::free : FaultKind::locked, joint, {}});
-  }
-  if (a.controller == "reduced") {
-    if (s.faults.empty() || s.faults[0].kind != FaultKind::free)
-      throw InvalidArgument("--controller reduced needs a free joint (a free variant or --fault free:<joint>@<t>)");
-    s.controller_variant = s.phase + "_free_" + s.faults[0].joint;
-    s.reduced = true;
-  } else if (a.controller != "full") {
-    throw InvalidArgument("--controller: '" + a.controller + "' is not full or reduced");
-  }
-  return s;
 }
 
 void print_summary(const ExperimentResult& r) {

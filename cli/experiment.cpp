@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-
+#include "cli/cli_common.h"
 #include "runtime/common/error.h"
 #include "runtime/plot/line_plot.h"
 #include "runtime/plot/stick_figure.h"
@@ -10,64 +10,45 @@
 
 namespace bipedlqr::cli {
 
-ExperimentResult run_experiment(const ExperimentSpec& s) {
-  ExperimentResult out;
-  out.spec = s;
-  const Model& m = find_model(s.model);
-  gait::Gait g = default_gait(m, s.phase, s.ssp);
-  const std::string cv = s.controller_variant.empty() ? s.phase : s.controller_variant;
-  std::vector<ScheduledController> schedule;
-  for (double t : s.schedule) {
-    LqrDesignOptions o;
-    o.gamma = s.gamma;
-    o.at = t;
-    o.reduced = s.reduced;
-    o.linearization.torque = s.torque;
-    o.linearization.step = s.step;
-    o.linearization.lock_angle = s.lock_angle;
-    try {
-      out.designs.push_back(design_lqr(m, cv, g, o));
-    } catch (const NoSolution& e) {
-      throw NoSolution("designing the controller for " + cv + (s.reduced ? " (reduced)" : "") + " of " + s.model +
-                       " at t = " + std::to_string(t) + " s, gamma = " + std::to_string(s.gamma) + ": " + e.what());
-    }
-    schedule.push_back({t, out.designs.back().controller});
+ExperimentSpec make_spec(const ExperimentArgs& a) {
+  ExperimentSpec s;
+  s.model = a.model;
+  const Model& m = find_model(a.model);
+  const Variant& v = find_variant(m, a.variant);
+  s.phase = v.phase;
+  s.ssp = a.ssp, s.step = a.step, s.gamma = a.gamma;
+  s.torque = parse_operating_torque(a.torque);
+  s.reference = gait::ParseReferenceMode(a.reference);
+  s.integrator.kind = parse_integrator(a.integrator);
+  s.feedforward = a.feedforward;
+  if (a.torque_limit < 0) throw InvalidArgument("--torque-limit must be positive");
+  if (a.torque_limit > 0) s.torque_limit = a.torque_limit;
+  s.schedule = parse_list(a.schedule, "--schedule");
+  if (v.kind != VariantKind::full) {
+    const std::string joint = v.passive_names[0];
+    if (v.num_passive != 1) throw InvalidArgument("--variant: simulate supports single-joint passive variants");
+    s.faults.push_back({0.0, v.kind == VariantKind::free ? FaultKind::free : FaultKind::locked, joint, {}});
+    if (v.kind == VariantKind::locked) s.controller_variant = a.variant;  // a 4-DOF design for the locked plant
   }
-  SimulationOptions so;
-  so.duration = s.ssp;
-  so.step = s.step;
-  so.reference = s.reference;
-  so.feedforward = s.feedforward;
-  so.torque_limit = s.torque_limit;
-  so.integrator = s.integrator;
-  out.sim = simulate(m, s.phase, g, schedule, s.faults, so);
-
-  const Variant& full = find_variant(m, s.phase);
-  for (int i = 0; i < full.num_q; ++i) {
-    bool dead = false;
-    for (const FaultEvent& f : s.faults) dead |= f.joint == full.coordinate_names[i];
-    if (!dead) out.actuated.push_back(full.coordinate_names[i]);
+  if (!a.fault.empty()) {
+    const auto colon = a.fault.find(':'), at = a.fault.find('@');
+    if (colon == std::string::npos || at == std::string::npos || at < colon)
+      throw InvalidArgument("--fault: '" + a.fault + "' is not free:<joint>@<t> or locked:<joint>@<t>");
+    const std::string kind = a.fault.substr(0, colon), joint = a.fault.substr(colon + 1, at - colon - 1);
+    if (kind != "free" && kind != "locked") throw InvalidArgument("--fault: kind '" + kind + "' is not free or locked");
+    const double t = parse_list(a.fault.substr(at + 1), "--fault")[0];
+    if (!s.faults.empty()) throw InvalidArgument("--fault: the variant already has a passive joint");
+    s.faults.push_back({t, kind == "free" ? FaultKind::free : FaultKind::locked, joint, {}});
   }
-  // Score over the step instants reached.
-  const double reached = out.sim.completed ? s.ssp : out.sim.failed_at;
-  const int k = static_cast<int>(std::floor(reached / s.step + 1e-9));
-  if (k >= 1) {
-    metrics::MetricsOptions mo;
-    mo.duration = out.sim.completed ? s.ssp : k * s.step;
-    mo.step = s.step;
-    mo.subset = out.actuated;
-    out.metrics = metrics::ComputeMetrics(out.sim.trajectory, mo);
+  if (a.controller == "reduced") {
+    if (s.faults.empty() || s.faults[0].kind != FaultKind::free)
+      throw InvalidArgument("--controller reduced needs a free joint (a free variant or --fault free:<joint>@<t>)");
+    s.controller_variant = s.phase + "_free_" + s.faults[0].joint;
+    s.reduced = true;
+  } else if (a.controller != "full") {
+    throw InvalidArgument("--controller: '" + a.controller + "' is not full or reduced");
   }
-  // Swing foot at the end against the reference's final pose.
-  const auto& tr = out.sim.trajectory;
-  const int last = tr.num_samples() - 1;
-  std::vector<double> P(2 * full.num_points), Pr(2 * full.num_points);
-  Eigen::VectorXd q = tr.state.row(last).head(full.num_q).transpose(), qr = tr.reference.row(last).head(full.num_q).transpose();
-  full.joint_positions(q.data(), nullptr, P.data());
-  full.joint_positions(qr.data(), nullptr, Pr.data());
-  const int sw = full.num_points - 1;
-  out.swing_foot_error_m = std::hypot(P[2 * sw] - Pr[2 * sw], P[2 * sw + 1] - Pr[2 * sw + 1]);
-  return out;
+  return s;
 }
 
 

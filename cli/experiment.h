@@ -1,5 +1,4 @@
-// One closed-loop experiment of the thesis' programme: design, simulate, score. Shared by
-// `bipedlqr simulate`, `sweep` and `reproduce`.
+// The outputs of one experiment (runtime/experiment) as the commands print and write them.
 #pragma once
 
 #include <optional>
@@ -8,40 +7,22 @@
 
 #include <nlohmann/json.hpp>
 
-#include "runtime/control/lqr_design.h"
-#include "runtime/metrics/performance_index.h"
-#include "runtime/simulate/simulate.h"
+#include "runtime/experiment/experiment.h"
 
 namespace bipedlqr::cli {
 
-struct ExperimentSpec {
-  std::string model = "leines2010";
-  std::string phase = "right_ssp";
-  std::string controller_variant;     ///< variant the controller is designed on; default: the phase
-  bool reduced = false;               ///< reduced under-actuated design (free controller_variant)
-  double gamma = 1e-7;
-  double ssp = 0.9, step = 0.1;
-  OperatingTorque torque = OperatingTorque::thesis;
-  gait::ReferenceMode reference = gait::ReferenceMode::kInterpolated;
-  std::vector<double> schedule{0.0};  ///< linearization times; each controller acts from its time
-  std::vector<FaultEvent> faults;
+/// An experiment as the command line names it (`bipedlqr simulate`'s options, `tune --scenario` keys).
+struct ExperimentArgs {
+  std::string model = "leines2010", variant = "right_ssp", reference = "interpolated", torque = "thesis";
+  std::string controller = "full", schedule = "0", fault, integrator = "rodas";
+  double gamma = 1e-7, ssp = 0.9, step = 0.1, torque_limit = 0;
   bool feedforward = false;
-  std::optional<double> torque_limit;
-  IntegratorOptions integrator;
-  std::optional<double> lock_angle;   ///< for a locked controller_variant
 };
 
-struct ExperimentResult {
-  ExperimentSpec spec;
-  SimulationResult sim;
-  std::vector<LqrDesign> designs;
-  /// Scored over the step instants reached (all of them when completed).
-  std::optional<metrics::TrajectoryMetrics> metrics;
-  std::vector<std::string> actuated;  ///< joints with a working motor
-  double swing_foot_error_m = 0;      ///< end swing-foot position vs the reference's final pose
-};
+/// Resolves the arguments: a passive variant becomes a fault at t = 0, --controller reduced designs
+/// on the free variant. Throws InvalidArgument naming the option that is wrong.
+ExperimentSpec make_spec(const ExperimentArgs& args);
 
-ExperimentResult run_experiment(const ExperimentSpec& spec);
 
 /// The trajectory as CSV: time, q:<joint>…, qd:<joint>…, r:<joint>…, rd:<joint>…, u:<joint>….
 std::string trajectory_csv(const ExperimentResult& r);

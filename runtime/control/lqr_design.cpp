@@ -47,6 +47,26 @@ LqrDesign design_lqr(const Model& model, const std::string& variant, const gait:
                             std::to_string(o.r_diag->size()) + ")");
     R = o.r_diag->asDiagonal();
   }
+  if (!o.q_diag) {
+    for (long i = 0; i < nx; ++i) {
+      const auto w = o.q_by_state.find(d.linear.state_names[i]);
+      if (w == o.q_by_state.end()) continue;
+      if (!(w->second >= 0) || !std::isfinite(w->second))
+        throw InvalidArgument("design_lqr: the Q weight of " + w->first + " must be finite and non-negative (got " +
+                              std::to_string(w->second) + ")");
+      Q(i, i) = w->second;
+    }
+  }
+  if (!o.r_diag) {
+    for (long j = 0; j < m; ++j) {
+      const auto w = o.r_by_input.find(d.linear.input_names[j]);
+      if (w == o.r_by_input.end()) continue;
+      if (!(w->second > 0) || !std::isfinite(w->second))
+        throw InvalidArgument("design_lqr: the R weight of " + w->first + " must be finite and positive (got " +
+                              std::to_string(w->second) + ")");
+      R(j, j) = o.gamma * w->second;
+    }
+  }
   d.care = lqr(d.linear.A, d.linear.B, Q, R, o.care);
   d.controller = ControllerDesign{d.care.K, d.linear.state_names, d.linear.input_names, d.linear.u_star,
                                   std::string(variant) + (o.reduced ? " (reduced)" : "") + " @ t=" + std::to_string(o.at)};

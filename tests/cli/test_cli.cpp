@@ -20,8 +20,7 @@ struct Run {
   std::string out;
 };
 
-Run run(const std::string& args) {
-  std::string cmd = std::string(BIPEDLQR_EXE) + " " + args + " 2>/dev/null";
+Run run_shell(const std::string& cmd) {
   FILE* p = popen(cmd.c_str(), "r");
   REQUIRE(p);
   std::string out;
@@ -31,6 +30,8 @@ Run run(const std::string& args) {
   int st = pclose(p);
   return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
 }
+
+Run run(const std::string& args) { return run_shell(std::string(BIPEDLQR_EXE) + " " + args + " 2>/dev/null"); }
 
 json run_json(const std::string& args) {
   Run r = run(args);
@@ -145,4 +146,48 @@ TEST_CASE("reproduce --quick writes every file it promises; SVGs parse") {
     CHECK_MESSAGE(std::system(cmd.c_str()) == 0, e.path() << " does not render");
   }
   CHECK(svgs >= 8);
+}
+
+TEST_CASE("tune: documented JSON, the three output files, bad arguments exit 2") {
+  json t = run_json("tune --tune gamma --max-evals 10 --quiet --json");
+  has_keys(t, {"objective_start", "objective_best", "evaluations", "result", "weights", "K", "scenarios", "algorithm"});
+  has_keys(t["weights"], {"gamma", "q_diag", "r_diag"});
+  has_keys(t["scenarios"][0], {"pi_position", "pi_velocity", "peak_torque", "status"});
+  CHECK(t["algorithm"] == "LN_BOBYQA");
+  CHECK(t["objective_best"].get<double>() <= t["objective_start"].get<double>());
+
+  const fs::path out = fs::path(WORK_DIR) / "tune_out";
+  fs::remove_all(out);
+  json c = run_json("tune --tune gamma --max-evals 10 --torque-limit 300 --quiet --json --out " + out.string());
+  CHECK(c["algorithm"] == "LN_COBYLA");  // auto under a constraint
+  has_keys(c["constraints"], {"torque:right_ankle"});
+  for (const char* f : {"tune.json", "history.csv", "convergence.svg"}) CHECK_MESSAGE(fs::exists(out / f), f);
+  std::ifstream h(out / "history.csv");
+  std::string header;
+  std::getline(h, header);
+  CHECK(header.rfind("start,evaluation,log10_gamma,objective,torque:left_hip,", 0) == 0);
+
+  CHECK(run("tune --algorithm LN_NOSUCH").status == 2);
+  CHECK(run("tune --bounds gamma=1:0").status == 2);
+  CHECK(run("tune --start gamma=5").status == 2);
+  CHECK(run("tune --scenario variant=no_such_variant").status == 2);
+  CHECK(run("tune --scenario bogus=1").status == 2);
+  CHECK(run("tune --torque-limit -5").status == 2);
+  CHECK(run("tune --tune nothing").status == 2);
+  CHECK(run("tune --starts 0").status == 2);
+  const fs::path not_written = fs::path(WORK_DIR) / "tune_not_written";
+  fs::remove_all(not_written);
+  CHECK(run("tune --algorithm LD_LBFGS --out " + not_written.string()).status == 2);
+  CHECK_FALSE(fs::exists(not_written));
+}
+
+TEST_CASE("tune: Ctrl-C stops cleanly and reports the best point so far") {
+  // SIGINT after 2 s into an effectively unbounded run: exit 0 with the forced-stop result.
+  Run r = run_shell("timeout --preserve-status -s INT 2 " + std::string(BIPEDLQR_EXE) +
+                    " tune --max-evals 1000000 --xtol-rel 0 --ftol-rel 0 --quiet --json 2>/dev/null");
+  REQUIRE(r.status == 0);
+  json j = json::parse(r.out);
+  CHECK(j["result"] == "FORCED_STOP");
+  CHECK(j["stopped"] == true);
+  CHECK(j["objective_best"].get<double>() <= j["objective_start"].get<double>());
 }

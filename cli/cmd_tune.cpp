@@ -1,0 +1,300 @@
+// bipedlqr tune: NLopt search of the LQR weights (γ, Q, R) against the performance index over a
+// list of scenarios, under torque (and damping) constraints.
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+#include <map>
+#include <sstream>
+
+#include "cli/cli_common.h"
+#include "cli/experiment.h"
+#include "runtime/common/error.h"
+#include "runtime/report/atomic_file.h"
+#include "runtime/tune/tune_report.h"
+#include "runtime/tune/tuner.h"
+
+namespace bipedlqr::cli {
+
+namespace {
+
+std::atomic<bool> g_interrupted{false};
+
+extern "C" void on_sigint(int) {
+  g_interrupted.store(true);
+  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C ends the process
+}
+
+struct TuneArgs {
+  std::vector<std::string> scenarios, bounds, starts_at;
+  std::string algorithm = "auto", local_algorithm = "LN_BOBYQA", tune = "gamma,q", q_grouping = "per-joint";
+  std::string torque_limit, pi = "all", history, svg, out;
+  int max_evals = 500, starts = 1, threads = 0, progress_every = 25;
+  double max_time = 0, ftol_rel = 1e-6, xtol_rel = 1e-4, min_damping = 0, velocity_weight = 1, failure_penalty = 1e6;
+  unsigned long seed = 1;
+  bool json_out = false, quiet = false;
+};
+
+std::vector<std::string> split(const std::string& text, char sep) {
+  std::vector<std::string> parts;
+  std::string item;
+  std::istringstream in(text);
+  while (std::getline(in, item, sep)) parts.push_back(item);
+  return parts;
+}
+
+double parse_number(const std::string& text, const std::string& where) {
+  const std::vector<double> v = parse_list(text, where);
+  if (v.size() != 1) throw InvalidArgument(where + ": '" + text + "' is not one number");
+  return v[0];
+}
+
+// "variant=right_ssp_free_left_knee,controller=reduced,at=0/0.45,weight=2"
+tune::Scenario parse_scenario(const std::string& text, int index) {
+  const std::string where = "--scenario " + std::to_string(index + 1) + " ('" + text + "')";
+  ExperimentArgs a;
+  tune::Scenario s;
+  std::string label;
+  for (const std::string& item : split(text, ',')) {
+    if (item.empty()) continue;
+    const auto eq = item.find('=');
+    if (eq == std::string::npos) throw InvalidArgument(where + ": '" + item + "' is not key=value");
+    const std::string k = item.substr(0, eq), v = item.substr(eq + 1);
+    if (k == "model") a.model = v;
+    else if (k == "variant") a.variant = v;
+    else if (k == "ssp") a.ssp = parse_number(v, where + " ssp");
+    else if (k == "step") a.step = parse_number(v, where + " step");
+    else if (k == "controller") a.controller = v;
+    else if (k == "at") {
+      std::string list;
+      for (const std::string& t : split(v, '/')) list += (list.empty() ? "" : ",") + t;
+      a.schedule = list;
+    } else if (k == "fault") a.fault = v;
+    else if (k == "reference") a.reference = v;
+    else if (k == "operating-torque") a.torque = v;
+    else if (k == "integrator") a.integrator = v;
+    else if (k == "feedforward") {
+      if (v != "true" && v != "false") throw InvalidArgument(where + ": feedforward is true or false");
+      a.feedforward = v == "true";
+    } else if (k == "saturation") a.torque_limit = parse_number(v, where + " saturation");
+    else if (k == "weight") s.weight = parse_number(v, where + " weight");
+    else if (k == "label") label = v;
+    else
+      throw InvalidArgument(where + ": unknown key '" + k +
+                            "' (keys: model, variant, ssp, step, controller, at, fault, reference, operating-torque, "
+                            "integrator, feedforward, saturation, weight, label)");
+  }
+  try {
+    s.spec = make_spec(a);
+  } catch (const InvalidArgument& e) {
+    throw InvalidArgument(where + ": " + e.what());
+  }
+  s.label = label.empty() ? (text.empty() ? a.variant : text) : label;
+  return s;
+}
+
+// "300" (every joint), "right_ankle=250,right_knee=200", or both: "300,right_ankle=250".
+std::map<std::string, double> parse_torque_limits(const std::string& text, const std::vector<std::string>& joints) {
+  std::map<std::string, double> limits;
+  if (text.empty()) return limits;
+  std::map<std::string, double> specific;
+  for (const std::string& item : split(text, ',')) {
+    const auto eq = item.find('=');
+    if (eq == std::string::npos) {
+      const double l = parse_number(item, "--torque-limit");
+      for (const std::string& j : joints) limits[j] = l;
+    } else {
+      specific[item.substr(0, eq)] = parse_number(item.substr(eq + 1), "--torque-limit " + item.substr(0, eq));
+    }
+  }
+  for (const auto& [j, l] : specific) limits[j] = l;
+  return limits;
+}
+
+void print_outcomes(const char* title, const tune::Evaluation& e) {
+  std::printf("%s: objective %.6g\n", title, e.objective);
+  for (const tune::ScenarioOutcome& s : e.scenarios) {
+    std::string peaks;
+    for (const auto& [j, u] : s.peak_torque) {
+      char b[64];
+      std::snprintf(b, sizeof b, " %s %.4g", j.c_str(), u);
+      peaks += b;
+    }
+    std::printf("  %-28s %-11s PI position %10.5g  velocity %10.5g  peak |u| N·m:%s\n", s.label.c_str(),
+                s.status.c_str(), s.pi_position, s.pi_velocity, peaks.c_str());
+    if (!s.failure.empty()) std::printf("  %-28s %s\n", "", s.failure.c_str());
+  }
+}
+
+void print_result(const tune::TuneResult& r) {
+  std::printf("tune: %s over %zu parameters and %zu scenario(s): %ld evaluations in %.2f s\n", r.algorithm.c_str(),
+              r.parameter_names.size(), r.best.scenarios.size(), r.evaluations, r.wall_time_s);
+  std::printf("result: %s (%s)\n", r.result.c_str(), r.message.c_str());
+  if (!r.constraint_names.empty() && !r.feasible)
+    std::printf("no point satisfying the constraints was found; the least infeasible one is reported\n");
+  print_outcomes("start", r.start);
+  print_outcomes("best", r.best);
+  std::printf("best weights (log10):");
+  for (std::size_t i = 0; i < r.parameter_names.size(); ++i)
+    std::printf(" %s=%.4f", r.parameter_names[i].c_str(), r.x_best[i]);
+  std::printf("\ngamma = %.6g\n", r.weights_best.gamma);
+  for (std::size_t i = 0; i < r.constraint_names.size(); ++i)
+    std::printf("constraint %s = %.4g (≤ 0 when satisfied)\n", r.constraint_names[i].c_str(), r.best.constraints[i]);
+  if (!r.best.scenarios.empty() && r.best.scenarios[0].K.size()) {
+    const tune::ScenarioOutcome& s0 = r.best.scenarios[0];
+    print_matrix("K of " + s0.label + " (u = K (r − x))", s0.K, s0.input_names, s0.state_names);
+  }
+}
+
+}  // namespace
+
+Command add_tune_command(CLI::App& root) {
+  auto a = std::make_shared<TuneArgs>();
+  CLI::App* c = root.add_subcommand("tune", "NLopt search of the LQR weights against the performance index");
+  c->add_option("--scenario", a->scenarios,
+                "key=value,…: model, variant, ssp, step, controller (full|reduced), at (t1/t2/…), fault "
+                "(free:<joint>@<t>), reference, operating-torque, integrator, feedforward, saturation, weight, "
+                "label; repeatable (default: the right SSP of 0.9 s)");
+  c->add_option("--algorithm", a->algorithm, "NLopt algorithm (LN_BOBYQA, LN_SBPLX, LN_NELDERMEAD, LN_COBYLA, "
+                                             "GN_DIRECT_L, GN_CRS2_LM, GN_ISRES, G_MLSL_LDS, …); auto: LN_BOBYQA, "
+                                             "or LN_COBYLA under constraints")
+      ->capture_default_str();
+  c->add_option("--local-algorithm", a->local_algorithm, "the local algorithm of G_MLSL_LDS / AUGLAG")
+      ->capture_default_str();
+  c->add_option("--tune", a->tune, "what to tune, comma-separated: gamma, q, r")->capture_default_str();
+  c->add_option("--q-grouping", a->q_grouping, "per-joint (a position and a velocity weight per joint) | shared")
+      ->capture_default_str();
+  c->add_option("--bounds", a->bounds, "<parameter or group>=<lo>:<hi> in log10, e.g. gamma=-12:-3; repeatable");
+  c->add_option("--start", a->starts_at, "<parameter or group>=<log10 value>, e.g. gamma=-7; repeatable");
+  c->add_option("--max-evals", a->max_evals, "evaluations per start")->capture_default_str();
+  c->add_option("--max-time", a->max_time, "s for the whole run (0: none)")->capture_default_str();
+  c->add_option("--ftol-rel", a->ftol_rel, "relative objective tolerance (0: off)")->capture_default_str();
+  c->add_option("--xtol-rel", a->xtol_rel, "relative parameter tolerance (0: off)")->capture_default_str();
+  c->add_option("--torque-limit", a->torque_limit, "constraint peak |u| ≤ limit, N·m: 300, or joint=limit,…");
+  c->add_option("--min-damping", a->min_damping, "constraint: closed-loop damping ratio ≥ this (0: none)");
+  c->add_option("--velocity-weight", a->velocity_weight, "objective = PI position + w · PI velocity")
+      ->capture_default_str();
+  c->add_option("--failure-penalty", a->failure_penalty, "a fall at t scores penalty · (2 − t/t_f)")
+      ->capture_default_str();
+  c->add_option("--pi", a->pi, "joints of the PI: all | actuated")->capture_default_str();
+  c->add_option("--seed", a->seed, "seed of NLopt's random algorithms and of the extra starts")->capture_default_str();
+  c->add_option("--starts", a->starts, "starts (the first at --start, the others random in the bounds)")
+      ->capture_default_str();
+  c->add_option("--threads", a->threads, "threads for the starts (0: one per core)")->capture_default_str();
+  c->add_option("--progress-every", a->progress_every, "a progress line on stderr every N evaluations")
+      ->capture_default_str();
+  c->add_flag("--quiet", a->quiet, "no progress lines");
+  c->add_flag("--json", a->json_out, "print the result as JSON");
+  c->add_option("--history", a->history, "write every evaluation as CSV");
+  c->add_option("--svg", a->svg, "write the convergence plot");
+  c->add_option("--out", a->out, "write tune.json, history.csv and convergence.svg into this directory");
+  return {c, [a] {
+            std::vector<tune::Scenario> scenarios;
+            if (a->scenarios.empty()) scenarios.push_back(parse_scenario("", 0));
+            for (std::size_t i = 0; i < a->scenarios.size(); ++i)
+              scenarios.push_back(parse_scenario(a->scenarios[i], static_cast<int>(i)));
+            if (scenarios.empty()) throw InvalidArgument("tune: the scenario list is empty");
+
+            // The joints and actuators any scenario has, in order of appearance.
+            std::vector<std::string> joints, actuators;
+            auto add = [](std::vector<std::string>& list, const std::string& name) {
+              if (std::find(list.begin(), list.end(), name) == list.end()) list.push_back(name);
+            };
+            for (const tune::Scenario& s : scenarios) {
+              const Variant& v = find_variant(find_model(s.spec.model), s.spec.phase);
+              for (int i = 0; i < v.num_q; ++i) add(joints, v.coordinate_names[i]);
+              for (int i = 0; i < v.num_u; ++i) add(actuators, v.input_names[i]);
+            }
+
+            tune::WeightSpaceOptions wo;
+            wo.gamma = false, wo.q = tune::QGrouping::none, wo.r = false;
+            for (const std::string& g : split(a->tune, ',')) {
+              if (g == "gamma") wo.gamma = true;
+              else if (g == "q") wo.q = tune::QGrouping::per_joint;
+              else if (g == "r") wo.r = true;
+              else throw InvalidArgument("--tune: '" + g + "' is not gamma, q or r");
+            }
+            if (wo.q != tune::QGrouping::none) {
+              if (a->q_grouping == "shared") wo.q = tune::QGrouping::shared;
+              else if (a->q_grouping != "per-joint")
+                throw InvalidArgument("--q-grouping: '" + a->q_grouping + "' is not per-joint or shared");
+            }
+            tune::WeightSpace space(joints, actuators, wo);
+            for (const std::string& b : a->bounds) {
+              const auto eq = b.find('='), colon = b.find(':', eq == std::string::npos ? 0 : eq);
+              if (eq == std::string::npos || colon == std::string::npos)
+                throw InvalidArgument("--bounds: '" + b + "' is not <parameter>=<lo>:<hi>");
+              space.set_bounds(b.substr(0, eq), parse_number(b.substr(eq + 1, colon - eq - 1), "--bounds " + b),
+                               parse_number(b.substr(colon + 1), "--bounds " + b));
+            }
+            for (const std::string& s : a->starts_at) {
+              const auto eq = s.find('=');
+              if (eq == std::string::npos) throw InvalidArgument("--start: '" + s + "' is not <parameter>=<value>");
+              space.set_start(s.substr(0, eq), parse_number(s.substr(eq + 1), "--start " + s));
+            }
+
+            tune::ObjectiveOptions oo;
+            oo.velocity_weight = a->velocity_weight;
+            oo.failure_penalty = a->failure_penalty;
+            if (a->pi != "all" && a->pi != "actuated") throw InvalidArgument("--pi: '" + a->pi + "' is not all or actuated");
+            oo.actuated_only = a->pi == "actuated";
+            oo.torque_limits = parse_torque_limits(a->torque_limit, actuators);
+            if (a->min_damping < 0) throw InvalidArgument("--min-damping must not be negative");
+            if (a->min_damping > 0) oo.min_damping = a->min_damping;
+
+            tune::TuneOptions to;
+            const bool constrained = !oo.torque_limits.empty() || oo.min_damping.has_value();
+            to.algorithm = a->algorithm == "auto" ? (constrained ? "LN_COBYLA" : "LN_BOBYQA") : a->algorithm;
+            to.local_algorithm = a->local_algorithm;
+            to.max_evals = a->max_evals, to.max_time = a->max_time;
+            to.ftol_rel = a->ftol_rel, to.xtol_rel = a->xtol_rel;
+            to.seed = a->seed, to.starts = a->starts, to.threads = a->threads;
+            if (a->progress_every < 1) throw InvalidArgument("--progress-every must be at least 1");
+            const bool tty = isatty(STDERR_FILENO);
+            if (!a->quiet) {
+              const long every = a->progress_every;
+              to.progress = [every, tty](const tune::Progress& p) {
+                if (p.evaluations % every != 0 && p.evaluations != p.budget) return;
+                const int width = 20;
+                const int filled = p.budget > 0 ? static_cast<int>(width * std::min(1.0, double(p.evaluations) / p.budget)) : 0;
+                std::fprintf(stderr, "%stune: %5ld/%ld evaluations [%s%s] best %.6g%s, gamma %.3g, %.1f s%s",
+                             tty ? "\r" : "", p.evaluations, p.budget, std::string(filled, '#').c_str(),
+                             std::string(width - filled, '.').c_str(), p.best_objective,
+                             p.best_feasible ? "" : " (infeasible)", p.best_gamma, p.elapsed_s, tty ? "" : "\n");
+                std::fflush(stderr);
+              };
+            }
+            to.stop = &g_interrupted;
+            g_interrupted = false;
+            auto previous = std::signal(SIGINT, on_sigint);
+            tune::TuneResult r;
+            try {
+              r = tune::tune_weights(scenarios, space, oo, to);
+            } catch (...) {
+              std::signal(SIGINT, previous);
+              if (!a->quiet && tty) std::fprintf(stderr, "\n");
+              throw;
+            }
+            std::signal(SIGINT, previous);
+            if (!a->quiet && tty) std::fprintf(stderr, "\n");
+            if (r.stopped) std::fprintf(stderr, "tune: interrupted; reporting the best point so far\n");
+
+            const nlohmann::json doc = tune::result_json(r);
+            const std::string title = r.algorithm + ", " + std::to_string(r.evaluations) + " evaluations";
+            if (!a->out.empty()) {
+              report::ensure_directory(a->out);
+              report::write_file_atomic(a->out + "/tune.json", doc.dump(2) + "\n");
+              report::write_file_atomic(a->out + "/history.csv", tune::history_csv(r));
+              report::write_file_atomic(a->out + "/convergence.svg", tune::convergence_svg(r, title));
+            }
+            if (!a->history.empty()) report::write_file_atomic(a->history, tune::history_csv(r));
+            if (!a->svg.empty()) report::write_file_atomic(a->svg, tune::convergence_svg(r, title));
+            if (a->json_out) std::cout << doc.dump(2) << "\n";
+            else print_result(r);
+          }};
+}
+
+}  // namespace bipedlqr::cli

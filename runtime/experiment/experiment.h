@@ -1,0 +1,53 @@
+// One closed-loop experiment of the thesis' programme: design the LQR controller(s) of a schedule,
+// simulate the support phase (with an optional actuator fault), score it by the performance index
+// (thesis eq. 35). Shared by `bipedlqr simulate`, `sweep`, `reproduce` and the tuner.
+#pragma once
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "runtime/control/lqr_design.h"
+#include "runtime/metrics/performance_index.h"
+#include "runtime/simulate/simulate.h"
+
+namespace bipedlqr {
+
+struct ExperimentSpec {
+  std::string model = "leines2010";
+  std::string phase = "right_ssp";
+  std::string controller_variant;     ///< variant the controller is designed on; default: the phase
+  bool reduced = false;               ///< reduced under-actuated design (free controller_variant)
+  double gamma = 1e-7;                ///< R = γ·diag(r_by_input)
+  /// Q_ii by state name ("q:<joint>", "qd:<joint>") and R_jj/γ by input (joint) name; a name not
+  /// listed weighs 1 (the thesis' Q = I, R = γI).
+  std::map<std::string, double> q_by_state, r_by_input;
+  double ssp = 0.9, step = 0.1;       ///< t_f and Δ, s
+  OperatingTorque torque = OperatingTorque::thesis;
+  gait::ReferenceMode reference = gait::ReferenceMode::kInterpolated;
+  std::vector<double> schedule{0.0};  ///< linearization times; each controller acts from its time
+  std::vector<FaultEvent> faults;
+  bool feedforward = false;
+  std::optional<double> torque_limit;  ///< actuator saturation, N·m
+  IntegratorOptions integrator;
+  std::optional<double> lock_angle;   ///< for a locked controller_variant
+};
+
+struct ExperimentResult {
+  ExperimentSpec spec;
+  SimulationResult sim;
+  std::vector<LqrDesign> designs;  ///< one per schedule entry
+  /// Scored over the step instants reached (all of them when completed); empty when the run
+  /// failed before the first step instant Δ.
+  std::optional<metrics::TrajectoryMetrics> metrics;
+  std::vector<std::string> actuated;  ///< joints with a working motor
+  double swing_foot_error_m = 0;      ///< end swing-foot position vs the reference's final pose
+};
+
+/// Runs the experiment. Throws InvalidArgument for a bad spec (unknown model or variant, bad
+/// weights, sizes) and NoSolution when a controller has no stabilizing solution (the message names
+/// the design, its time and γ). A run that falls is a result (sim.completed = false), not an error.
+ExperimentResult run_experiment(const ExperimentSpec& spec);
+
+}  // namespace bipedlqr

@@ -1,0 +1,78 @@
+// The tuner's search space: log₁₀ of the LQR weights γ, the diagonal of Q and the diagonal of R
+// (R = γ·diag(r)), each with bounds and a start value.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+namespace bipedlqr::tune {
+
+enum class WeightKind { gamma, q, r };
+
+/// One coordinate of the search: x = log₁₀ of a weight.
+///   "gamma"                       γ
+///   "q:<joint>", "qd:<joint>"     the Q weight of that joint's angle or velocity state
+///   "q:*", "qd:*"                 one weight shared by every angle (velocity) state
+///   "r:<joint>"                   R_jj/γ of that actuator
+struct WeightParameter {
+  std::string name;
+  WeightKind kind = WeightKind::gamma;
+  double lower = 0, upper = 0, start = 0;  ///< log₁₀ bounds and start point
+};
+
+enum class QGrouping {
+  none,       ///< Q = I
+  shared,     ///< "q:*", "qd:*": one position and one velocity weight
+  per_joint,  ///< "q:<joint>", "qd:<joint>" for every joint
+};
+
+struct WeightSpaceOptions {
+  bool gamma = true;                     ///< tune γ (otherwise fixed at 10^gamma_start)
+  QGrouping q = QGrouping::per_joint;
+  bool r = false;                        ///< tune R_jj/γ per actuator (otherwise 1)
+  /// Defaults, log₁₀: γ ∈ [−12, 0] from −7 (the thesis' R = 10⁻⁷ I); Q and R/γ ∈ [−3, 3] from 0.
+  double gamma_lower = -12, gamma_upper = 0, gamma_start = -7;
+  double q_lower = -3, q_upper = 3, q_start = 0;
+  double r_lower = -3, r_upper = 3, r_start = 0;
+};
+
+/// The weights at a point: what design_lqr takes (LqrDesignOptions::gamma, q_by_state, r_by_input).
+struct Weights {
+  double gamma = 1e-7;
+  std::map<std::string, double> q_by_state;  ///< "q:<joint>" / "qd:<joint>" → Q_ii
+  std::map<std::string, double> r_by_input;  ///< joint → R_jj/γ
+};
+
+class WeightSpace {
+ public:
+  /// The parameters for these joints (the union of the scenarios' coordinates, in order) and
+  /// actuators. Throws InvalidArgument if a bound is non-finite, lower ≥ upper, a start lies
+  /// outside its bounds, no joints are given, or nothing is tuned.
+  WeightSpace(const std::vector<std::string>& joints, const std::vector<std::string>& actuators,
+              const WeightSpaceOptions& options = {});
+
+  /// Overrides bounds or start of one parameter ("q:right_knee") or of a whole group ("gamma", "q",
+  /// "qd", "r"). Throws InvalidArgument naming `key` when it matches nothing or the result is
+  /// invalid (lower ≥ upper, start outside the bounds).
+  void set_bounds(const std::string& key, double lower, double upper);
+  void set_start(const std::string& key, double start);
+
+  const std::vector<WeightParameter>& parameters() const { return parameters_; }
+  std::size_t size() const { return parameters_.size(); }
+  std::vector<double> lower() const;
+  std::vector<double> upper() const;
+  std::vector<double> start() const;
+  /// The weights at x (size() values, log₁₀). Fixed quantities take their defaults.
+  Weights weights_at(const std::vector<double>& x) const;
+
+ private:
+  std::vector<std::size_t> matching(const std::string& key) const;
+  void check(const WeightParameter& p) const;
+
+  std::vector<std::string> joints_;
+  double fixed_gamma_log10_ = -7;
+  std::vector<WeightParameter> parameters_;
+};
+
+}  // namespace bipedlqr::tune

@@ -1,0 +1,253 @@
+// The tuner: it improves on the thesis' weights, keeps torque limits, is reproducible by seed,
+// stops on request, and refuses bad input with a message.
+#include <doctest/doctest.h>
+
+#include <atomic>
+#include <cmath>
+#include <string>
+
+#include "runtime/common/error.h"
+#include "runtime/tune/tune_report.h"
+#include "runtime/tune/tuner.h"
+
+using namespace bipedlqr;
+using namespace bipedlqr::tune;
+
+namespace {
+
+std::vector<std::string> right_ssp_joints() {
+  const Variant& v = find_variant(find_model("leines2010"), "right_ssp");
+  return {v.coordinate_names, v.coordinate_names + v.num_q};
+}
+
+std::vector<Scenario> default_scenarios() {
+  Scenario s;
+  s.label = "right_ssp 0.9 s";
+  return {s};  // ExperimentSpec's defaults: leines2010, right SSP, t_f = 0.9 s, Δ = 0.1 s, thesis torque
+}
+
+bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+double peak_torque(const Evaluation& e, const std::string& joint) {
+  double peak = 0;
+  for (const ScenarioOutcome& s : e.scenarios) peak = std::max(peak, s.peak_torque.at(joint));
+  return peak;
+}
+
+}  // namespace
+
+TEST_CASE("WeightSpace: log10 parameters by name, groups, bounds and start") {
+  const std::vector<std::string> joints = right_ssp_joints();
+  WeightSpaceOptions o;
+  o.r = true;
+  WeightSpace space(joints, joints, o);
+  REQUIRE(space.size() == 1 + 2 * joints.size() + joints.size());
+  CHECK(space.parameters()[0].name == "gamma");
+  CHECK(space.start()[0] == -7);
+  std::vector<double> x = space.start();
+  x[0] = -5;
+  x[1] = 1;  // q:<first joint>
+  const Weights w = space.weights_at(x);
+  CHECK(w.gamma == doctest::Approx(1e-5));
+  CHECK(w.q_by_state.at("q:" + joints[0]) == doctest::Approx(10));
+  CHECK(w.q_by_state.at("qd:" + joints[0]) == doctest::Approx(1));
+  CHECK(w.r_by_input.at(joints[1]) == doctest::Approx(1));
+
+  space.set_bounds("qd", -1, 1);  // a whole group
+  for (const WeightParameter& p : space.parameters())
+    if (p.name.rfind("qd:", 0) == 0) CHECK(p.upper == 1);
+  CHECK_THROWS_WITH_AS(space.set_bounds("gamma", -3, -9), doctest::Contains("not below upper bound"), InvalidArgument);
+  CHECK_THROWS_WITH_AS(space.set_start("gamma", 3), doctest::Contains("outside"), InvalidArgument);
+  CHECK_THROWS_WITH_AS(space.set_start("q:no_such_joint", 0), doctest::Contains("names no tuned parameter"),
+                       InvalidArgument);
+
+  WeightSpaceOptions shared;
+  shared.q = QGrouping::shared;
+  WeightSpace s2(joints, joints, shared);
+  REQUIRE(s2.size() == 3);
+  const Weights w2 = s2.weights_at({-7, 1, 0});
+  for (const std::string& j : joints) CHECK(w2.q_by_state.at("q:" + j) == doctest::Approx(10));
+
+  WeightSpaceOptions nothing;
+  nothing.gamma = false, nothing.q = QGrouping::none;
+  CHECK_THROWS_WITH_AS(WeightSpace(joints, joints, nothing), doctest::Contains("nothing to tune"), InvalidArgument);
+  WeightSpaceOptions bad;
+  bad.gamma_lower = 1;  // above the upper bound 0
+  CHECK_THROWS_WITH_AS(WeightSpace(joints, joints, bad), doctest::Contains("gamma"), InvalidArgument);
+}
+
+TEST_CASE("objective: the thesis' weights score PI_position + w·PI_velocity, a fall scores by how early") {
+  const std::vector<Scenario> scenarios = default_scenarios();
+  ObjectiveOptions o;
+  o.velocity_weight = 0.5;
+  Weights thesis;  // γ = 1e-7, Q = I, R = γI
+  const Evaluation e = evaluate(scenarios, thesis, o);
+  REQUIRE(e.scenarios.size() == 1);
+  const ScenarioOutcome& s = e.scenarios[0];
+  CHECK(s.status == "completed");
+  CHECK(e.objective == doctest::Approx(s.pi_position + 0.5 * s.pi_velocity).epsilon(1e-15));
+  CHECK(s.K.rows() == 5);
+  CHECK(s.K.cols() == 10);
+  CHECK(s.r_diag[0] == doctest::Approx(1e-7));
+
+  // Larger γ falls, and the larger the earlier: the penalty must rank them.
+  Weights soft, softer;
+  soft.gamma = 1e-4, softer.gamma = 1e-1;
+  const Evaluation f1 = evaluate(scenarios, soft, o), f2 = evaluate(scenarios, softer, o);
+  REQUIRE(f1.scenarios[0].status == "failed");
+  REQUIRE(f2.scenarios[0].status == "failed");
+  CHECK(f1.scenarios[0].failed_at > f2.scenarios[0].failed_at);
+  CHECK(f1.objective == doctest::Approx(o.failure_penalty * (2 - f1.scenarios[0].failed_at / 0.9)));
+  CHECK(f2.objective > f1.objective);
+  CHECK(f1.objective > e.objective);
+}
+
+TEST_CASE("tune: BOBYQA from the thesis' start improves the objective, and the best re-evaluates to itself") {
+  const std::vector<Scenario> scenarios = default_scenarios();
+  WeightSpaceOptions wo;
+  wo.q = QGrouping::shared;  // γ, one position and one velocity weight
+  const WeightSpace space(right_ssp_joints(), right_ssp_joints(), wo);
+  TuneOptions to;
+  to.algorithm = "LN_BOBYQA";
+  to.max_evals = 30;
+  const TuneResult r = tune_weights(scenarios, space, ObjectiveOptions{}, to);
+  CHECK(r.x_start[0] == -7);
+  CHECK(r.objective_best < r.objective_start);
+  CHECK(r.algorithm == "LN_BOBYQA");
+  CHECK(r.history.size() <= 30);
+  CHECK(r.evaluations == static_cast<long>(r.history.size()) + 2);  // + the start and the re-evaluation
+  // The reported best is the history's best, and a fresh evaluation of its weights gives it again.
+  double best = r.objective_start;
+  for (const HistoryEntry& h : r.history) best = std::min(best, h.objective);
+  CHECK(r.objective_best == best);
+  const Evaluation again = evaluate(scenarios, space.weights_at(r.x_best), ObjectiveOptions{});
+  CHECK(again.objective == r.objective_best);
+  CHECK(r.best.scenarios[0].status == "completed");
+  CHECK(!r.result.empty());
+  CHECK(!r.message.empty());
+}
+
+TEST_CASE("tune: a torque limit below the start's peak is kept by the constrained result") {
+  const std::vector<Scenario> scenarios = default_scenarios();
+  const std::vector<std::string> joints = right_ssp_joints();
+  ObjectiveOptions oo;
+  for (const std::string& j : joints) oo.torque_limits[j] = 300;
+  WeightSpaceOptions wo;
+  wo.q = QGrouping::none;  // γ alone
+  const WeightSpace space(joints, joints, wo);
+  const Evaluation start = evaluate(scenarios, space.weights_at(space.start()), oo);
+  REQUIRE(peak_torque(start, "right_ankle") > 300);  // the thesis' γ = 1e-7 needs more
+  REQUIRE(start.max_violation() > 0);
+
+  for (const char* algorithm : {"LN_COBYLA", "LN_BOBYQA"}) {
+    CAPTURE(algorithm);
+    TuneOptions to;
+    to.algorithm = algorithm;
+    to.max_evals = 40;
+    const TuneResult r = tune_weights(scenarios, space, oo, to);
+    CHECK(r.algorithm == (std::string(algorithm) == "LN_COBYLA" ? "LN_COBYLA" : "AUGLAG(LN_BOBYQA)"));
+    // Re-simulated: the reported feasibility is what the weights do.
+    const Evaluation check = evaluate(scenarios, space.weights_at(r.x_best), oo);
+    bool within = true;
+    for (const std::string& j : joints) within &= peak_torque(check, j) <= 300 * (1 + to.constraint_tolerance);
+    CHECK(r.feasible == within);
+    if (std::string(algorithm) == "LN_COBYLA") {
+      CHECK(r.feasible);  // COBYLA takes the constraint itself and finds γ ≈ 7e-6 in a dozen steps
+      CHECK(check.scenarios[0].status == "completed");
+    }
+  }
+}
+
+TEST_CASE("tune: the same seed gives the same history, also with starts on threads") {
+  const std::vector<Scenario> scenarios = default_scenarios();
+  WeightSpaceOptions wo;
+  wo.q = QGrouping::shared;
+  const WeightSpace space(right_ssp_joints(), right_ssp_joints(), wo);
+  TuneOptions to;
+  to.algorithm = "GN_CRS2_LM";  // randomized
+  to.max_evals = 15;
+  to.starts = 2;
+  to.threads = 2;
+  to.seed = 42;
+  const std::string a = history_csv(tune_weights(scenarios, space, ObjectiveOptions{}, to));
+  const std::string b = history_csv(tune_weights(scenarios, space, ObjectiveOptions{}, to));
+  CHECK(a == b);
+  to.seed = 43;
+  const std::string c = history_csv(tune_weights(scenarios, space, ObjectiveOptions{}, to));
+  CHECK(a != c);
+  CHECK(contains(a, "start,evaluation,log10_gamma,log10_q:*,log10_qd:*,objective,feasible\n"));
+}
+
+TEST_CASE("tune: a stop request ends every start cleanly with the best point so far") {
+  const std::vector<Scenario> scenarios = default_scenarios();
+  WeightSpaceOptions wo;
+  wo.q = QGrouping::none;
+  const WeightSpace space(right_ssp_joints(), right_ssp_joints(), wo);
+  std::atomic<bool> stop{false};
+  TuneOptions to;
+  to.max_evals = 200;
+  to.xtol_rel = to.ftol_rel = 0;
+  to.stop = &stop;
+  to.progress = [&stop](const Progress& p) {
+    if (p.evaluations >= 6) stop = true;
+  };
+  const TuneResult r = tune_weights(scenarios, space, ObjectiveOptions{}, to);
+  CHECK(r.stopped);
+  CHECK(r.result == "FORCED_STOP");
+  CHECK(contains(r.message, "stopped on request"));
+  CHECK(r.history.size() == 5);  // the start's evaluation counts as the first
+  CHECK(r.objective_best <= r.objective_start);
+}
+
+TEST_CASE("tune: unknown or gradient algorithms, bad budgets and an empty scenario list are refused") {
+  const std::vector<Scenario> scenarios = default_scenarios();
+  const WeightSpace space(right_ssp_joints(), right_ssp_joints());
+  TuneOptions to;
+  to.algorithm = "LN_NOSUCH";
+  CHECK_THROWS_WITH_AS(tune_weights(scenarios, space, ObjectiveOptions{}, to),
+                       doctest::Contains("unknown algorithm 'LN_NOSUCH' (NLopt's names: "), InvalidArgument);
+  to.algorithm = "LD_LBFGS";
+  CHECK_THROWS_WITH_AS(tune_weights(scenarios, space, ObjectiveOptions{}, to), doctest::Contains("needs gradients"),
+                       InvalidArgument);
+  to.algorithm = "G_MLSL_LDS";
+  to.local_algorithm = "AUGLAG";
+  CHECK_THROWS_WITH_AS(tune_weights(scenarios, space, ObjectiveOptions{}, to), doctest::Contains("itself needs one"),
+                       InvalidArgument);
+  to = TuneOptions{};
+  to.max_evals = 0;
+  CHECK_THROWS_WITH_AS(tune_weights(scenarios, space, ObjectiveOptions{}, to), doctest::Contains("budget"), InvalidArgument);
+  CHECK_THROWS_WITH_AS(tune_weights({}, space, ObjectiveOptions{}, TuneOptions{}), doctest::Contains("scenario list is empty"),
+                       InvalidArgument);
+  ObjectiveOptions oo;
+  oo.torque_limits["no_such_joint"] = 100;
+  CHECK_THROWS_WITH_AS(tune_weights(scenarios, space, oo, TuneOptions{}), doctest::Contains("no_such_joint"), InvalidArgument);
+  oo = ObjectiveOptions{};
+  oo.torque_limits["right_knee"] = -1;
+  CHECK_THROWS_WITH_AS(tune_weights(scenarios, space, oo, TuneOptions{}), doctest::Contains("positive"), InvalidArgument);
+  std::vector<Scenario> bad = scenarios;
+  bad[0].weight = 0;
+  CHECK_THROWS_WITH_AS(tune_weights(bad, space, ObjectiveOptions{}, TuneOptions{}), doctest::Contains("weight"),
+                       InvalidArgument);
+}
+
+TEST_CASE("tune report: JSON keys, CSV rows per evaluation, an SVG") {
+  const std::vector<Scenario> scenarios = default_scenarios();
+  WeightSpaceOptions wo;
+  wo.q = QGrouping::none;
+  const WeightSpace space(right_ssp_joints(), right_ssp_joints(), wo);
+  TuneOptions to;
+  to.max_evals = 8;
+  const TuneResult r = tune_weights(scenarios, space, ObjectiveOptions{}, to);
+  const nlohmann::json j = result_json(r);
+  for (const char* k : {"objective_start", "objective_best", "evaluations", "result", "weights", "K", "scenarios"})
+    CHECK_MESSAGE(j.contains(k), k);
+  for (const char* k : {"gamma", "q_diag", "r_diag"}) CHECK_MESSAGE(j["weights"].contains(k), k);
+  for (const char* k : {"pi_position", "pi_velocity", "peak_torque", "status"}) CHECK_MESSAGE(j["scenarios"][0].contains(k), k);
+  CHECK(j["K"].size() == 5);
+  CHECK(j["weights"]["r_diag"][0].get<double>() == doctest::Approx(r.weights_best.gamma));
+  const std::string csv = history_csv(r);
+  CHECK(static_cast<std::size_t>(std::count(csv.begin(), csv.end(), '\n')) == r.history.size() + 1);
+  const std::string svg = convergence_svg(r, "test");
+  CHECK(contains(svg, "<svg"));
+  CHECK(contains(svg, "</svg>"));
+}
