@@ -218,7 +218,11 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
     rows.push_back(t);
     rows.insert(rows.end(), x, x + nx);
     rows.insert(rows.end(), r_phase.data(), r_phase.data() + nx);
-    rows.insert(rows.end(), tau.data(), tau.data() + n);
+    // The torque the plant receives: a failed (free or locked) joint's motor applies none, whatever
+    // the controller commands for it.
+    const std::size_t at = rows.size();
+    rows.insert(rows.end(), n, 0.0);
+    for (int k : plant.input) rows[at + k] = tau[k];
   };
   auto fallen = [&](double t, const double* x) -> bool {
     for (int i = 0; i < nx; ++i)

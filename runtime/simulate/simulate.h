@@ -65,7 +65,9 @@ struct SimulationResult {
   bool completed = false;
   double failed_at = 0;       ///< s, when !completed
   std::string failure;        ///< the cause, when !completed
-  metrics::Trajectory trajectory;  ///< every accepted step and every step instant; torques per joint
+  /// Every accepted step and every step instant; the torque per joint is what the plant receives
+  /// (zero on a joint whose actuator has failed, whatever the controller commands).
+  metrics::Trajectory trajectory;
   std::vector<std::string> plant_variants;  ///< the plant's variant in each stretch, in order
   long steps = 0, rhs_calls = 0;
   double wall_time_s = 0;

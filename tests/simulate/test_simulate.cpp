@@ -123,6 +123,21 @@ TEST_CASE("faults: a free left knee under the full and the reduced controller; a
   const double q0 = locked.trajectory.state(0, 4);
   CHECK((locked.trajectory.state.col(4).array() - q0).abs().maxCoeff() == 0.0);
   CHECK(locked.trajectory.state.col(9).cwiseAbs().maxCoeff() == 0.0);
+  CHECK(locked.trajectory.torque.col(4).cwiseAbs().maxCoeff() == 0.0);
+
+  // A motor that fails mid-run under the full controller (which still commands it): the recorded
+  // torque is what the plant receives, the command before the fault and nothing after it.
+  std::vector<FaultEvent> later{{0.3, FaultKind::free, "left_knee", {}}};
+  SimulationResult mid = simulate(leines(), "right_ssp", right_gait(), {{0.0, thesis_controller(1e-7)}}, later, o);
+  REQUIRE(mid.plant_variants.size() == 2);
+  double before = 0, after = 0;
+  for (Eigen::Index i = 0; i < mid.trajectory.torque.rows(); ++i) {
+    const double t = mid.trajectory.time[i], u = std::abs(mid.trajectory.torque(i, 4));
+    if (t < 0.3 - 1e-12) before = std::max(before, u);
+    if (t > 0.3 + 1e-12) after = std::max(after, u);  // t = 0.3 has a row before and one after
+  }
+  CHECK(before > 0.1);
+  CHECK(after == 0.0);
 }
 
 TEST_CASE("bad input: step, duration, schedule order, gain size, fault joint") {
