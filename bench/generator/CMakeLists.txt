@@ -1,5 +1,6 @@
 # bench_kernels: the default model's right-SSP kernels (bipedlqr_kernels_leines2010) against a
-# SymPy-generated peer (LagrangesMethod + codegen with cse, C at -O2, hand-written Cholesky solve),
+# SymPy-generated peer (LagrangesMethod + codegen with cse, C at -O2; a hand-written Cholesky solve, or
+# the straight-line LDLᵀ that sympy_peer.py emits for the same-solve comparison),
 # and bipedgen's own wall time and op counts. Release only; it prints figures and asserts nothing.
 #   cmake --build <build> --target bench_kernels && <build>/bench/generator/bench_kernels
 if(NOT CMAKE_BUILD_TYPE STREQUAL "Release")
@@ -37,7 +38,8 @@ if(sympy_rc EQUAL 0)
     DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/sympy_peer.py" "${bench_model}"
     COMMENT "SymPy: deriving the bench_kernels peer (LagrangesMethod + codegen)"
     VERBATIM)
-  # What a SymPy user compiles: the generated C and a hand-written solve, at -O2 (after Release's -O3).
+  # What a SymPy user compiles: the generated C and a hand-written solve, at -O2 (after Release's -O3;
+  # -O3 measured within 2 % of -O2 on this straight-line C).
   add_library(bench_sympy_peer STATIC "${peer_dir}/sympy_peer.c" sympy_peer_solve.c)
   target_include_directories(bench_sympy_peer PUBLIC "${peer_dir}")
   target_compile_options(bench_sympy_peer PRIVATE -O2)

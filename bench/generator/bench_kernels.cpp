@@ -1,8 +1,9 @@
 // bench_kernels: bipedgen's right-SSP kernels of the default model (leines2010) against the peer a
 // user would otherwise write — SymPy's LagrangesMethod + codegen with cse, compiled at -O2, plus a
-// hand-written 5×5 Cholesky solve (and, to compare the dynamics alone, plus a copy of bipedgen's own
-// LDLᵀ) — timed in the same binary; and bipedgen's own wall time and operation counts. Prints figures
-// beside the issue's targets; asserts nothing.
+// hand-written 5×5 Cholesky solve (and, for a like-for-like comparison, with the same kind of solve as
+// ours: a straight-line dense LDLᵀ that sympy_peer.py emits, in the same function) — timed in the same
+// binary; and bipedgen's own wall time and operation counts. Prints figures beside the issue's
+// targets; asserts nothing.
 //
 // Timing: Google Benchmark, one call per iteration, the state cycling through kStates precomputed
 // random states (so nothing can be hoisted out of the loop), outputs consumed by DoNotOptimize +
@@ -185,40 +186,12 @@ inline void peer_mass_forcing(const double* q, const double* qd, const double* u
                           u[3], u[4], M, F);
 }
 
-// The peer with the very solve bipedgen's forward_dynamics uses: a verbatim copy of the emitted
-// ldlt_factor / ldlt_solve (generated right_ssp.cpp), compiled with the kernels' flags.
-template <int N, typename S>
-inline void same_ldlt_factor(S* A) {
-  S d[N];
-  for (int j = 0; j < N; ++j) {
-    S dj = A[j * N + j];
-    for (int k = 0; k < j; ++k) dj -= A[j * N + k] * A[j * N + k] * d[k];
-    d[j] = dj;
-    const S inv_d = S(1) / dj;
-    A[j * N + j] = inv_d;
-    for (int i = j + 1; i < N; ++i) {
-      S s = A[i * N + j];
-      for (int k = 0; k < j; ++k) s -= A[i * N + k] * A[j * N + k] * d[k];
-      A[i * N + j] = s * inv_d;
-    }
-  }
-}
-
-template <int N, typename S>
-inline void same_ldlt_solve(const S* A, S* x) {
-  for (int i = 0; i < N; ++i)
-    for (int k = 0; k < i; ++k) x[i] -= A[i * N + k] * x[k];
-  for (int i = 0; i < N; ++i) x[i] *= A[i * N + i];
-  for (int i = N - 1; i >= 0; --i)
-    for (int k = i + 1; k < N; ++k) x[i] -= A[k * N + i] * x[k];
-}
-
-__attribute__((noinline)) void peer_forward_dynamics_same_solve(const double* q, const double* qd, const double* u,
-                                                                double* qdd) {
-  double M[n * n];
-  peer_mass_forcing(q, qd, u, M, qdd);
-  same_ldlt_factor<n>(M);
-  same_ldlt_solve<n>(M, qdd);
+// The peer with the same kind of solve as bipedgen's forward_dynamics (sympy_peer.py emits it): one
+// function, SymPy's cse'd M and F in locals, then a straight-line dense 5×5 LDLᵀ (natural order, since
+// M in relative coordinates has no zeros), at the peer's -O2.
+inline void peer_forward_dynamics(const double* q, const double* qd, const double* u, double* qdd) {
+  sympy_peer_forward_dynamics(q[0], q[1], q[2], q[3], q[4], qd[0], qd[1], qd[2], qd[3], qd[4], u[0], u[1], u[2],
+                              u[3], u[4], qdd);
 }
 
 void BM_sympy_mass_forcing(benchmark::State& st) {
@@ -246,12 +219,26 @@ void BM_sympy_mass_forcing_solve(benchmark::State& st) {
     i = (i + 1) & (kStates - 1);
   }
 }
-void BM_sympy_mass_forcing_same_solve(benchmark::State& st) {
+// The same straight-line LDLᵀ, but as a separate call on the M and F that sympy_peer_mass_forcing stored.
+void BM_sympy_mass_forcing_ldlt_call(benchmark::State& st) {
+  const States& s = bench_states();
+  double M[n * n], F[n], qdd[n];
+  unsigned i = 0;
+  for (auto _ : st) {
+    peer_mass_forcing(s.q[i].data(), s.qd[i].data(), s.u[i].data(), M, F);
+    sympy_peer_ldlt_solve5(M, F, qdd);
+    benchmark::DoNotOptimize(qdd);
+    benchmark::ClobberMemory();
+    i = (i + 1) & (kStates - 1);
+  }
+}
+
+void BM_sympy_forward_dynamics_same_solve(benchmark::State& st) {
   const States& s = bench_states();
   double qdd[n];
   unsigned i = 0;
   for (auto _ : st) {
-    peer_forward_dynamics_same_solve(s.q[i].data(), s.qd[i].data(), s.u[i].data(), qdd);
+    peer_forward_dynamics(s.q[i].data(), s.qd[i].data(), s.u[i].data(), qdd);
     benchmark::DoNotOptimize(qdd);
     benchmark::ClobberMemory();
     i = (i + 1) & (kStates - 1);
@@ -268,7 +255,8 @@ const char* const kBias = "right_ssp/bias<double>";
 const char* const kMassBias = "right_ssp/mass_matrix+bias<double>";
 const char* const kPeerMF = "sympy_peer/M+forcing";
 const char* const kPeerMFS = "sympy_peer/M+forcing+cholesky_solve";
-const char* const kPeerMFL = "sympy_peer/M+forcing+bipedgen_ldlt";
+const char* const kPeerMFL = "sympy_peer/M+forcing+ldlt_call";
+const char* const kPeerFd = "sympy_peer/forward_dynamics (same solve)";
 
 void register_benchmarks() {
   auto reg = [](const char* name, void (*fn)(benchmark::State&)) {
@@ -289,7 +277,8 @@ void register_benchmarks() {
 #ifdef BIPEDLQR_BENCH_HAVE_SYMPY_PEER
   reg(kPeerMF, BM_sympy_mass_forcing);
   reg(kPeerMFS, BM_sympy_mass_forcing_solve);
-  reg(kPeerMFL, BM_sympy_mass_forcing_same_solve);
+  reg(kPeerMFL, BM_sympy_mass_forcing_ldlt_call);
+  reg(kPeerFd, BM_sympy_forward_dynamics_same_solve);
 #endif
 }
 
@@ -328,7 +317,7 @@ bool validate_peer() {
   constexpr double tol = 1e-9;
   // Wider than the timing states: any angle, faster motion.
   const States s = make_states(7u, count, 3.141592653589793, 4.0, 100.0);
-  double worst_qdd0 = 0, worst_qdd_u = 0, worst_ldlt = 0, worst_M = 0, worst_F = 0;
+  double worst_qdd0 = 0, worst_qdd_u = 0, worst_ldlt = 0, worst_ldlt_call = 0, worst_M = 0, worst_F = 0;
   const double zero[n] = {0, 0, 0, 0, 0};
   for (int i = 0; i < count; ++i) {
     const double *q = s.q[i].data(), *qd = s.qd[i].data(), *u = s.u[i].data();
@@ -342,7 +331,9 @@ bool validate_peer() {
     peer_mass_forcing(q, qd, u, M, F);
     sympy_peer_cholesky_solve5(M, F, peer);
     worst_qdd_u = std::max(worst_qdd_u, rel_diff(peer, ours, n));
-    peer_forward_dynamics_same_solve(q, qd, u, peer);
+    sympy_peer_ldlt_solve5(M, F, peer);
+    worst_ldlt_call = std::max(worst_ldlt_call, rel_diff(peer, ours, n));
+    peer_forward_dynamics(q, qd, u, peer);
     worst_ldlt = std::max(worst_ldlt, rel_diff(peer, ours, n));
     // The pieces: M = D, F = u − b.
     k::mass_matrix(q, D);
@@ -351,7 +342,8 @@ bool validate_peer() {
     worst_M = std::max(worst_M, rel_diff(M, D, n * n));
     worst_F = std::max(worst_F, rel_diff(F, rhs, n));
   }
-  const bool ok = worst_qdd0 <= tol && worst_qdd_u <= tol && worst_ldlt <= tol && worst_M <= tol && worst_F <= tol;
+  const bool ok = worst_qdd0 <= tol && worst_qdd_u <= tol && worst_ldlt <= tol && worst_ldlt_call <= tol &&
+                  worst_M <= tol && worst_F <= tol;
   std::printf("Validation of the SymPy peer against bipedgen's right_ssp at %d random states "
               "(|q| <= pi, |qd| <= 4, |u| <= 100; max over states of |a-b|_inf / |b|_inf, tolerance %.0e):\n",
               count, tol);
@@ -360,7 +352,8 @@ bool validate_peer() {
   };
   line("qdd after the Cholesky solve, u = 0:", worst_qdd0);
   line("qdd after the Cholesky solve, random u:", worst_qdd_u);
-  line("qdd with bipedgen's LDLT solve, random u:", worst_ldlt);
+  line("qdd, straight-line LDLT as a call, random u:", worst_ldlt_call);
+  line("qdd, peer's forward_dynamics, random u:", worst_ldlt);
   line("M vs mass_matrix:", worst_M);
   line("forcing vs u - bias:", worst_F);
   std::printf("  => %s\n\n", ok ? "PASS: the peer computes the same dynamics"
@@ -462,8 +455,8 @@ int main(int argc, char** argv) {
               "vs a SymPy peer, and bipedgen's wall time.\n\n");
   bool peer_ok = false;
 #ifdef BIPEDLQR_BENCH_HAVE_SYMPY_PEER
-  std::printf("SymPy peer: SymPy %s, LagrangesMethod + codegen(cse=True), C at -O2, hand-written Cholesky "
-              "solve (%d sin/cos calls, count_ops %d).\n",
+  std::printf("SymPy peer: SymPy %s, LagrangesMethod + codegen(cse=True), C at -O2; hand-written loop Cholesky "
+              "solve, or straight-line LDLT (%d sin/cos calls, count_ops %d).\n",
               SYMPY_PEER_SYMPY_VERSION, SYMPY_PEER_TRIG_CALLS, SYMPY_PEER_COUNT_OPS);
   peer_ok = validate_peer();
 #else
@@ -513,7 +506,8 @@ int main(int argc, char** argv) {
   }
 
   const double fd = ns(kFd), fdf = ns(kFdF), jac = ns(kJac), mass = ns(kMass), bias = ns(kBias),
-               mass_bias = ns(kMassBias), peer_mf = ns(kPeerMF), peer_mfs = ns(kPeerMFS), peer_mfl = ns(kPeerMFL);
+               mass_bias = ns(kMassBias), peer_mf = ns(kPeerMF), peer_mfs = ns(kPeerMFS), peer_mfl = ns(kPeerMFL),
+               peer_fd = ns(kPeerFd);
   std::printf("\n================ Summary (median CPU time per call over %d interleaved repetitions of >= %.2f s; "
               "%d distinct random states cycled) ================\n",
               kRepetitions, kMinTime, kStates);
@@ -528,17 +522,20 @@ int main(int argc, char** argv) {
   std::printf("%-44s %10.1f   (issue, same machine: 81-87 ns)\n", kPeerMF, peer_mf);
   std::printf("%-44s %10.1f   (issue, same machine: 163 ns with a Cholesky solve)\n", kPeerMFS, peer_mfs);
   std::printf("%-44s %10.1f\n", kPeerMFL, peer_mfl);
-  std::printf("\nRatios (SymPy peer / bipedgen; > 1 means bipedgen is faster)%s:\n",
+  std::printf("%-44s %10.1f   (straight-line LDLT in the same function: like ours)\n", kPeerFd, peer_fd);
+  std::printf("\nRatios (SymPy peer / bipedgen, same run; > 1 means bipedgen is faster)%s:\n",
               peer_ok ? "" : "  [peer FAILED validation: not comparable]");
-  std::printf("  %-68s %6.2fx   >= 1.5x: %s\n", "M+forcing+bipedgen_ldlt (same solve) / forward_dynamics<double>",
-              peer_mfl / fd, verdict(peer_ok && peer_mfl / fd >= 1.5));
-  std::printf("  %-68s %6.2fx   >= 1.5x: %s\n", "M+forcing+cholesky_solve (user's solve) / forward_dynamics<double>",
-              peer_mfs / fd, verdict(peer_ok && peer_mfs / fd >= 1.5));
-  std::printf("  %-68s %6.2fx\n", "M+forcing / (mass_matrix + bias, two calls)", peer_mf / mass_bias);
-  std::printf("  %-68s %6.2fx\n", "M+forcing / forward_dynamics<double> (which also solves)", peer_mf / fd);
+  std::printf("  %-72s %6.2fx   >= 1.5x: %s\n", "SAME SOLVE: sympy_peer/forward_dynamics / forward_dynamics<double>",
+              peer_fd / fd, verdict(peer_ok && peer_fd / fd >= 1.5));
+  std::printf("  %-72s %6.2fx\n", "M+forcing+ldlt_call (same LDLT, separate call) / forward_dynamics<double>",
+              peer_mfl / fd);
+  std::printf("  %-72s %6.2fx\n", "M+forcing+cholesky_solve (user's loop solve) / forward_dynamics<double>",
+              peer_mfs / fd);
+  std::printf("  %-72s %6.2fx\n", "M+forcing / (mass_matrix + bias, two calls)", peer_mf / mass_bias);
+  std::printf("  %-72s %6.2fx\n", "M+forcing / forward_dynamics<double> (which also solves)", peer_mf / fd);
 #else
   std::printf("\nRatios: no SymPy peer in this build (python3-sympy missing at configure time).\n");
-  (void)peer_mf, (void)peer_mfs, (void)peer_mfl, (void)peer_ok;
+  (void)peer_mf, (void)peer_mfs, (void)peer_mfl, (void)peer_fd, (void)peer_ok;
 #endif
 
   std::printf("\nbipedgen wall time (%s, %s; median of %d runs, process start to exit; "

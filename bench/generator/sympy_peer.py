@@ -4,8 +4,11 @@
 Derives the same planar 5-link biped (models/leines2010.toml, right foot pinned at the origin,
 relative joint angles q = (right_knee, right_hip, left_hip, right_ankle, left_knee)) with
 sympy.physics.mechanics' LagrangesMethod, and emits the mass matrix M(q) and the forcing vector
-F(q, q̇, u) (so that M q̈ = F) as C with SymPy's own codegen + cse. The Cholesky solve that turns
-them into q̈ is written by hand in sympy_peer_solve.c, as a user would.
+F(q, q̇, u) (so that M q̈ = F) as C with SymPy's own codegen + cse. Two ways to turn them into q̈:
+- the Cholesky solve a user writes by hand next to them (loops, sympy_peer_solve.c);
+- the same kind of solve as bipedgen's forward_dynamics, for a like-for-like comparison: one function
+  (sympy_peer_forward_dynamics) holding SymPy's cse'd M and F in locals, followed by a straight-line
+  (fully unrolled) dense 5×5 LDLᵀ factorization and solve, emitted by this script.
 
 Usage: /usr/bin/python3 sympy_peer.py --model models/leines2010.toml --out DIR
 Writes DIR/sympy_peer.c and DIR/sympy_peer.h, and prints its own wall time (the header records it
@@ -19,6 +22,7 @@ left thigh+q4. Every link's CoM is `com` below its upper end (the torso's is at 
 """
 import argparse
 import os
+import re
 import sys
 import time
 
@@ -134,6 +138,71 @@ def derive(links, gravity):
     return Mq, Fq, qs, qds, u
 
 
+def ldlt_lines(n, m, f, out):
+    """C statements of a straight-line (fully unrolled) dense LDLᵀ solve of M out = f.
+
+    m(i, j) names the entry M_ij for j <= i (only the lower triangle is read), f(i) the right-hand
+    side, out(i) the destination of q̈_i. The algorithm and its form are bipedgen's (natural pivot
+    order, since M in relative coordinates is dense): d_j = M_jj − Σ_k L_jk Ld_jk with Ld_jk =
+    L_jk d_k, one reciprocal per pivot, then L y = f, x = D⁻¹ y − Lᵀ x from the last row up."""
+    lines = []
+    ld = {}  # (i, j) -> name of Ld_ij = L_ij d_j (for j = 0 that is M_i0 itself)
+    for j in range(n):
+        d = m(j, j) + "".join(f" - L{j}{k}*{ld[j, k]}" for k in range(j))
+        lines.append(f"const double d{j} = {d};")
+        lines.append(f"const double inv_d{j} = 1.0/d{j};")
+        for i in range(j + 1, n):
+            if j == 0:
+                ld[i, j] = m(i, j)
+            else:
+                ld[i, j] = f"Ld{i}{j}"
+                lines.append(f"const double Ld{i}{j} = {m(i, j)}"
+                             + "".join(f" - L{i}{k}*{ld[j, k]}" for k in range(j)) + ";")
+            lines.append(f"const double L{i}{j} = {ld[i, j]}*inv_d{j};")
+    for i in range(n):
+        lines.append(f"const double y{i} = {f(i)}" + "".join(f" - L{i}{k}*y{k}" for k in range(i)) + ";")
+    for i in reversed(range(n)):
+        lines.append(f"const double a{i} = y{i}*inv_d{i}" + "".join(f" - L{k}{i}*a{k}" for k in range(i + 1, n)) + ";")
+    lines += [f"{out(i)} = a{i};" for i in range(n)]
+    return lines
+
+
+def fused_forward_dynamics(c_code, n):
+    """sympy_peer_forward_dynamics: the body SymPy's codegen wrote for sympy_peer_mass_forcing, with
+    its outputs M[k], F[k] turned into locals (the lower triangle of M only), then the straight-line
+    LDLᵀ solve. The expressions are SymPy's, character for character."""
+    head = "void sympy_peer_mass_forcing("
+    start = c_code.index(head)
+    body_start = c_code.index("{", start) + 1
+    body_end = c_code.index("\n}", body_start)
+    out_re = re.compile(r"^\s*([MF])\[(\d+)\] = (.*);$")
+    lower, upper, body = {}, {}, []
+    for line in c_code[body_start:body_end].splitlines():
+        hit = out_re.match(line)
+        if not hit:
+            if line.strip():
+                body.append("   " + line.strip())
+            continue
+        which, k, rhs = hit.group(1), int(hit.group(2)), hit.group(3)
+        r, c = divmod(k, n)
+        if which == "F":
+            body.append(f"   const double F{k} = {rhs};")
+        elif c <= r:
+            lower[r, c] = rhs
+            body.append(f"   const double M{r}{c} = {rhs};")
+        else:
+            upper[c, r] = rhs
+    for rc, rhs in upper.items():
+        if lower.get(rc) != rhs:
+            sys.exit(f"sympy_peer.py: codegen's M above the diagonal is not the transpose of M below it at {rc};"
+                     " the fused peer reads the lower triangle only")
+    if len(lower) != n * (n + 1) // 2 or len(upper) != n * (n - 1) // 2:
+        sys.exit("sympy_peer.py: unexpected codegen output for M (the fused peer parses `M[k] = ...;` lines)")
+    args = c_code[start + len(head):c_code.index(")", start)].replace(", double *M, double *F", ", double *qdd")
+    body += ["   " + l for l in ldlt_lines(n, lambda i, j: f"M{i}{j}", lambda i: f"F{i}", lambda i: f"qdd[{i}]")]
+    return f"void sympy_peer_forward_dynamics({args}) {{\n" + "\n".join(body) + "\n}\n"
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--model", required=True)
@@ -185,8 +254,22 @@ def main():
         + "                             double *M, double *F);\n\n"
         + "/* The solve a user writes by hand (sympy_peer_solve.c): Cholesky of M, then M qdd = F. */\n"
         + "void sympy_peer_cholesky_solve5(const double *M, const double *F, double *qdd);\n\n"
+        + "/* The same kind of solve as bipedgen's forward_dynamics, emitted by sympy_peer.py: a straight-line\n"
+        + " * dense LDL^T of M (lower triangle) and the solve M qdd = F. */\n"
+        + "void sympy_peer_ldlt_solve5(const double *M, const double *F, double *qdd);\n\n"
+        + "/* qdd = M^-1 F in one function, like bipedgen's forward_dynamics: SymPy's cse'd M and F (the body\n"
+        + " * of sympy_peer_mass_forcing) in locals, then the straight-line LDL^T solve. */\n"
+        + "void sympy_peer_forward_dynamics(double q0, double q1, double q2, double q3, double q4,\n"
+        + "                                 double qd0, double qd1, double qd2, double qd3, double qd4,\n"
+        + "                                 double u0, double u1, double u2, double u3, double u4,\n"
+        + "                                 double *qdd);\n\n"
         + "#ifdef __cplusplus\n}\n#endif\n\n#endif\n")
     c_text = banner + '#include "sympy_peer.h"\n' + c_code.split("\n", 1)[1] if c_code.startswith("#include") else banner + c_code
+    n = Mq.shape[0]
+    c_text += ("\nvoid sympy_peer_ldlt_solve5(const double *M, const double *F, double *qdd) {\n"
+               + "".join(f"   {l}\n" for l in ldlt_lines(n, lambda i, j: f"M[{i * n + j}]", lambda i: f"F[{i}]",
+                                                          lambda i: f"qdd[{i}]"))
+               + "}\n\n" + fused_forward_dynamics(c_code, n))
     with open(os.path.join(args.out, "sympy_peer.h"), "w") as f:
         f.write(h_text)
     with open(os.path.join(args.out, "sympy_peer.c"), "w") as f:

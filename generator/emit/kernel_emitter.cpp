@@ -288,9 +288,9 @@ std::string matrix_entry_name(const std::string& prefix, int i, int j, int n) {
 // Straight-line LDLᵀ of a symmetric positive-definite n×n matrix, P M Pᵀ = L diag(d) Lᵀ with L
 // unit lower triangular, written out for the size and the structural zeros known at generation
 // time: no loops, and nothing computed for an entry of L that is structurally zero. The pivot order
-// P is minimum degree (ties: the lower index), which keeps the zeros of a tree's branches; names
-// use the matrix's own indices: d<j>, inv_d<j>, L<ij> (row i, column j of M), and Ld<ij> = L<ij>·d<j>
-// where that is not simply the entry M<ij> itself.
+// P is minimum degree (ties: a pivot whose diagonal is still M_jj, then the lower index), which keeps
+// the zeros of a tree's branches; names use the matrix's own indices: d<j>, inv_d<j>, L<ij> (row i,
+// column j of M), and Ld<ij> = L<ij>·d<j> where that is not simply the entry M<ij> itself.
 class UnrolledLdlt {
  public:
   /// entry(i, j) for i >= j spells M_ij; zero(i, j) says it is structurally zero.
@@ -382,22 +382,29 @@ class UnrolledLdlt {
     const int i = order_[r], j = order_[c];
     return zero_(std::max(i, j), std::min(i, j));
   }
-  // Minimum degree on the graph of the non-zeros, with the fill-in of each elimination.
+  // Minimum degree on the graph of the non-zeros, with the fill-in of each elimination. Among pivots
+  // of equal degree, one whose diagonal no earlier pivot has updated comes first: its d is M_jj
+  // itself, so it starts no chain of dependent divisions (and inv_d is a compile-time constant when
+  // M_jj is, as on the body-frame diagonal); then the lower index.
   void order_pivots() {
     std::vector<std::set<int>> adj(n_);
     for (int i = 0; i < n_; ++i)
       for (int j = 0; j < i; ++j)
         if (!zero_(i, j)) adj[i].insert(j), adj[j].insert(i);
-    std::vector<bool> done(n_, false);
+    std::vector<bool> done(n_, false), updated(n_, false);
     order_.clear();
     for (int step = 0; step < n_; ++step) {
       int best = -1;
-      for (int v = 0; v < n_; ++v)
-        if (!done[v] && (best < 0 || adj[v].size() < adj[best].size())) best = v;
+      for (int v = 0; v < n_; ++v) {
+        if (done[v]) continue;
+        if (best < 0 || adj[v].size() < adj[best].size() ||
+            (adj[v].size() == adj[best].size() && updated[best] && !updated[v]))
+          best = v;
+      }
       for (int a : adj[best])
         for (int b : adj[best])
           if (a != b) adj[a].insert(b);
-      for (int a : adj[best]) adj[a].erase(best);
+      for (int a : adj[best]) adj[a].erase(best), updated[a] = true;
       done[best] = true;
       order_.push_back(best);
     }
