@@ -278,7 +278,6 @@ Command add_tune_command(CLI::App& root) {
               if (!a->quiet && tty) std::fprintf(stderr, "\n");
               throw;
             }
-            std::signal(SIGINT, previous);
             if (!a->quiet && tty) std::fprintf(stderr, "\n");
             if (r.stopped) std::fprintf(stderr, "tune: interrupted; reporting the best point so far\n");
 
@@ -294,6 +293,9 @@ Command add_tune_command(CLI::App& root) {
             if (!a->svg.empty()) report::write_file_atomic(a->svg, tune::convergence_svg(r, title));
             if (a->json_out) std::cout << doc.dump(2) << "\n";
             else print_result(r);
+            std::cout.flush();
+            // Restored only now: a Ctrl-C while the results are written must not cut them short.
+            std::signal(SIGINT, previous);
           }};
 }
 

@@ -182,9 +182,11 @@ TEST_CASE("tune: documented JSON, the three output files, bad arguments exit 2")
 }
 
 TEST_CASE("tune: Ctrl-C stops cleanly and reports the best point so far") {
-  // SIGINT after 2 s into an effectively unbounded run: exit 0 with the forced-stop result.
+  // SIGINT after 2 s into a run that cannot end by itself within minutes: CRS2 with the tolerances
+  // off stops only at its budget (a local method would stop on roundoff); exit 0, forced stop.
   Run r = run_shell("timeout --preserve-status -s INT 2 " + std::string(BIPEDLQR_EXE) +
-                    " tune --max-evals 1000000 --xtol-rel 0 --ftol-rel 0 --quiet --json 2>/dev/null");
+                    " tune --algorithm GN_CRS2_LM --max-evals 1000000 --xtol-rel 0 --ftol-rel 0 --quiet --json "
+                    "2>/dev/null");
   REQUIRE(r.status == 0);
   json j = json::parse(r.out);
   CHECK(j["result"] == "FORCED_STOP");
