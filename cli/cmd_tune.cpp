@@ -96,9 +96,14 @@ tune::Scenario parse_scenario(const std::string& text, int index) {
   return s;
 }
 
-// "300" (every joint), "right_ankle=250,right_knee=200", or both: "300,right_ankle=250".
-std::map<std::string, double> parse_torque_limits(const std::string& text, const std::vector<std::string>& joints) {
+// The link tables' limits of these joints, then the command line's: "300" (every joint),
+// "right_ankle=250,right_knee=200", or both: "300,right_ankle=250".
+std::map<std::string, double> parse_torque_limits(const std::string& text, const std::vector<std::string>& joints,
+                                                  const std::vector<tune::Scenario>& scenarios) {
   std::map<std::string, double> limits;
+  for (const tune::Scenario& s : scenarios)
+    for (const auto& [joint, limit] : model_torque_limits(find_model(s.spec.model)))
+      if (std::find(joints.begin(), joints.end(), joint) != joints.end()) limits[joint] = limit;
   if (text.empty()) return limits;
   std::map<std::string, double> specific;
   for (const std::string& item : split(text, ',')) {
@@ -173,7 +178,7 @@ Command add_tune_command(CLI::App& root) {
   c->add_option("--max-time", a->max_time, "s for the whole run (0: none)")->capture_default_str();
   c->add_option("--ftol-rel", a->ftol_rel, "relative objective tolerance (0: off)")->capture_default_str();
   c->add_option("--xtol-rel", a->xtol_rel, "relative parameter tolerance (0: off)")->capture_default_str();
-  c->add_option("--torque-limit", a->torque_limit, "constraint peak |u| ≤ limit, N·m: 300, or joint=limit,…");
+  c->add_option("--torque-limit", a->torque_limit, "constraint peak |u| ≤ limit, N·m: 300, or joint=limit,… (default: the link table's limits)");
   c->add_option("--min-damping", a->min_damping, "constraint: closed-loop damping ratio ≥ this (0: none)");
   c->add_option("--velocity-weight", a->velocity_weight, "objective = PI position + w · PI velocity")
       ->capture_default_str();
@@ -241,7 +246,7 @@ Command add_tune_command(CLI::App& root) {
             oo.failure_penalty = a->failure_penalty;
             if (a->pi != "all" && a->pi != "actuated") throw InvalidArgument("--pi: '" + a->pi + "' is not all or actuated");
             oo.actuated_only = a->pi == "actuated";
-            oo.torque_limits = parse_torque_limits(a->torque_limit, actuators);
+            oo.torque_limits = parse_torque_limits(a->torque_limit, actuators, scenarios);
             if (a->min_damping < 0) throw InvalidArgument("--min-damping must not be negative");
             if (a->min_damping > 0) oo.min_damping = a->min_damping;
 

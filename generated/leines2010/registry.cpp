@@ -52,6 +52,9 @@ const char* const left_ssp_locked_right_hip_passive[] = {"right_hip"};
 const char* const left_ssp_locked_left_ankle_passive[] = {"left_ankle"};
 const char* const left_ssp_locked_right_knee_passive[] = {"right_knee"};
 
+const char* const kJointNames[] = {"right_hip", "right_knee", "left_hip", "left_knee", "right_ankle", "left_ankle"};
+const double kTorqueLimits[] = {0, 0, 0, 0, 0, 0};  // N·m, 0: none given
+
 const Variant kVariants[] = {
     {"right_ssp", "right_ssp", VariantKind::full, 5, 5, 0, 0, 6, 5,
      right_ssp::coordinate_names, right_ssp::input_names, right_ssp::input_coordinates, right_ssp_passive, right_ssp::param_names, right_ssp::point_names, right_ssp::link_names,
@@ -432,7 +435,8 @@ const Variant kVariants[] = {
 }  // namespace
 
 const Model& model() {
-  static const Model m{"leines2010", "leines2010.toml", "c397566af5dbcc80", kVariants, 22};
+  static const Model m{"leines2010", "leines2010.toml", "c397566af5dbcc80", kVariants, 22,
+                       6, kJointNames, kTorqueLimits};
   return m;
 }
 

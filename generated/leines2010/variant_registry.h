@@ -50,6 +50,11 @@ struct Model {
   const char* content_hash;  ///< FNV-1a 64 of the link table's bytes
   const Variant* variants;
   int num_variants;
+  /// Every joint of the table (the links' joints in table order, then the feet's ankles) and its
+  /// actuator torque limit in N·m from the link table, 0 where the table gives none.
+  int num_joints;
+  const char* const* joint_names;
+  const double* torque_limits;
 };
 
 }  // namespace bipedlqr::generated

@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -1142,6 +1144,11 @@ struct Model {
   const char* content_hash;  ///< FNV-1a 64 of the link table's bytes
   const Variant* variants;
   int num_variants;
+  /// Every joint of the table (the links' joints in table order, then the feet's ankles) and its
+  /// actuator torque limit in N·m from the link table, 0 where the table gives none.
+  int num_joints;
+  const char* const* joint_names;
+  const double* torque_limits;
 };
 
 }  // namespace bipedlqr::generated
@@ -1164,6 +1171,20 @@ struct Model {
     const std::string& n = v.spec.name;
     c << "const char* const " << n << "_passive[] = {" << quoted_list(v.passive) << "};\n";
   }
+  // The joints and their actuator limits (0: none given), %.17g so that the value round-trips.
+  std::vector<std::string> joints;
+  std::string limits;
+  auto add_joint = [&](const std::string& name, const std::optional<double>& limit) {
+    char b[40];
+    std::snprintf(b, sizeof b, "%.17g", limit.value_or(0.0));
+    joints.push_back(name);
+    limits += (limits.empty() ? "" : ", ") + std::string(b);
+  };
+  for (const Link& L : table.links)
+    if (!L.joint.empty()) add_joint(L.joint, L.torque_limit);
+  for (const Foot& f : table.feet) add_joint(f.ankle, f.ankle_torque_limit);
+  c << "\nconst char* const kJointNames[] = {" << quoted_list(joints) << "};\n";
+  c << "const double kTorqueLimits[] = {" << limits << "};  // N·m, 0: none given\n";
   c << "\nconst Variant kVariants[] = {\n";
   for (const auto& v : variants) {
     const std::string& n = v.spec.name;
@@ -1203,7 +1224,8 @@ struct Model {
       c << "     nullptr},\n";
   }
   c << "};\n\n}  // namespace\n\nconst Model& model() {\n  static const Model m{\"" << table.name << "\", \"" << opt.link_table_label
-    << "\", \"" << table.content_hash << "\", kVariants, " << variants.size() << "};\n  return m;\n}\n\n}  // namespace bipedlqr::generated::"
+    << "\", \"" << table.content_hash << "\", kVariants, " << variants.size() << ",\n                       "
+    << joints.size() << ", kJointNames, kTorqueLimits};\n  return m;\n}\n\n}  // namespace bipedlqr::generated::"
     << id << "\n";
   r.source = c.str();
   return r;

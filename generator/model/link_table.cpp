@@ -98,6 +98,11 @@ class Reader {
     if (!(v > 0)) fail(key, "must be positive (got " + toml_repr(v) + ")");
     return v;
   }
+  std::optional<double> optional_positive(const std::string& key) const {
+    std::optional<double> v = number(key, false);
+    if (v && !(*v > 0)) fail(key, "must be positive (got " + toml_repr(*v) + ")");
+    return v;
+  }
   std::vector<std::string> names(const std::string& key) const {
     std::vector<std::string> out;
     const toml::node* n = t_.get(key);
@@ -174,7 +179,8 @@ LinkTable parse_link_table(const std::string& text, const std::string& path) {
     if (!t) throw LinkTableError(path, line, "link", "must be an array of tables");
     std::string where = "link[" + std::to_string(i) + "].";
     Reader r(path, *t, where, line);
-    r.reject_unknown({"name", "parent", "joint", "length", "com", "mass", "inertia", "joint_at", "parent_at"});
+    r.reject_unknown({"name", "parent", "joint", "length", "com", "mass", "inertia", "joint_at", "parent_at",
+                      "torque_limit"});
     Link L;
     L.line = line;
     L.name = r.str("name", true);
@@ -192,6 +198,8 @@ LinkTable parse_link_table(const std::string& text, const std::string& path) {
     L.joint_at = r.number("joint_at", false).value_or(0.0);
     if (L.joint_at < 0 || L.joint_at > L.length) r.fail("joint_at", "lies outside the link");
     L.parent_at = r.number("parent_at", false);
+    L.torque_limit = r.optional_positive("torque_limit");
+    if (L.parent.empty() && L.torque_limit) r.fail("torque_limit", "the root link has no joint to a parent");
     if (L.parent.empty() && (r.has("joint_at") || r.has("parent_at")))
       r.fail(r.has("joint_at") ? "joint_at" : "parent_at", "the root link has no joint to a parent");
     if (link_lines.count(L.name))
@@ -240,7 +248,7 @@ LinkTable parse_link_table(const std::string& text, const std::string& path) {
     long line = static_cast<long>((*feet)[i].source().begin.line);
     if (!t) throw LinkTableError(path, line, "foot", "must be an array of tables");
     Reader r(path, *t, "foot[" + std::to_string(i) + "].", line);
-    r.reject_unknown({"name", "link", "ankle", "at", "coordinates"});
+    r.reject_unknown({"name", "link", "ankle", "at", "coordinates", "ankle_torque_limit"});
     Foot f;
     f.line = line;
     f.name = r.str("name", true);
@@ -258,6 +266,7 @@ LinkTable parse_link_table(const std::string& text, const std::string& path) {
       if (g.link == f.link) r.fail("link", "both feet on link '" + f.link + "'");
     }
     f.coordinates = r.names("coordinates");
+    f.ankle_torque_limit = r.optional_positive("ankle_torque_limit");
     if (r.has("coordinates")) {  // given, even as [], it must list every coordinate
       std::set<std::string> want;
       for (const Link& L : lt.links)

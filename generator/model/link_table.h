@@ -35,6 +35,7 @@ struct Link {
   double inertia = 0;      ///< kg·m² about the centre of mass, > 0
   double joint_at = 0;     ///< m from this link's upper end where the joint to the parent sits
   std::optional<double> parent_at;  ///< m from the parent's upper end; default: the parent's lower end
+  std::optional<double> torque_limit;  ///< N·m, > 0: the joint's actuator limit, if known
   long line = 0;           ///< source line of the [[link]] table, for messages
 };
 
@@ -44,6 +45,7 @@ struct Foot {
   std::string ankle;       ///< the foot-ground joint, a coordinate only while this foot is the stance
   std::optional<double> at;  ///< m from the link's upper end; default: its lower end
   std::vector<std::string> coordinates;  ///< optional order of this phase's coordinates
+  std::optional<double> ankle_torque_limit;  ///< N·m, > 0: the ankle actuator's limit, if known
   long line = 0;
 };
 

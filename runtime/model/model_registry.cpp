@@ -30,6 +30,13 @@ const Variant& find_variant(const Model& model, const std::string& name) {
                         "' (see `bipedlqr variants --model " + model.name + "`)");
 }
 
+std::map<std::string, double> model_torque_limits(const Model& model) {
+  std::map<std::string, double> limits;
+  for (int i = 0; i < model.num_joints; ++i)
+    if (model.torque_limits[i] > 0) limits[model.joint_names[i]] = model.torque_limits[i];
+  return limits;
+}
+
 const char* kind_name(VariantKind kind) {
   switch (kind) {
     case VariantKind::full: return "full";

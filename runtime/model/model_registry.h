@@ -2,6 +2,7 @@
 // variants, seen through the one interface of generated/variant_registry.h.
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -20,5 +21,8 @@ const Model& find_model(const std::string& name);
 /// The variant of that name; throws InvalidArgument listing the model's variants.
 const Variant& find_variant(const Model& model, const std::string& name);
 const char* kind_name(VariantKind kind);
+/// The actuator torque limits (N·m) the model's link table gives, by joint; joints without one are
+/// not listed.
+std::map<std::string, double> model_torque_limits(const Model& model);
 
 }  // namespace bipedlqr

@@ -167,6 +167,11 @@ TEST_CASE("tune: documented JSON, the three output files, bad arguments exit 2")
   std::getline(h, header);
   CHECK(header.rfind("start,evaluation,log10_gamma,objective,torque:left_hip,", 0) == 0);
 
+  // The link table's limits are the default constraints (five-link-walker.toml gives them).
+  json w = run_json("tune --scenario model=five-link-walker --tune gamma --max-evals 5 --quiet --json");
+  CHECK(w["algorithm"] == "LN_COBYLA");
+  has_keys(w["constraints"], {"torque:right_knee", "torque:right_ankle"});
+
   CHECK(run("tune --algorithm LN_NOSUCH").status == 2);
   CHECK(run("tune --bounds gamma=1:0").status == 2);
   CHECK(run("tune --start gamma=5").status == 2);

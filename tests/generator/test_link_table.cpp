@@ -278,6 +278,26 @@ TEST_CASE("link table: zero or negative mass, length, inertia") {
   expect_error(edit("[model]", "gravity = 9.81", "gravity = -9.81"), "model.gravity", "non-negative");
 }
 
+TEST_CASE("link table: optional actuator torque limits") {
+  LinkTable t = parse_link_table(add_after(kRightShank, "inertia = 0.0739", "torque_limit = 250.5").text, "ok.toml");
+  CHECK(t.links[2].torque_limit == 250.5);
+  CHECK_FALSE(t.links[1].torque_limit.has_value());
+  t = parse_link_table(add_after(kRightFoot, "ankle = \"right_ankle\"", "ankle_torque_limit = 400").text, "ok.toml");
+  CHECK(t.feet[0].ankle_torque_limit == 400.0);
+  CHECK_FALSE(t.feet[1].ankle_torque_limit.has_value());
+  for (const char* value : {"0", "-10", "1e-400"}) {
+    CAPTURE(value);
+    expect_error(add_after(kRightShank, "inertia = 0.0739", std::string("torque_limit = ") + value),
+                 "link[2].torque_limit", "must be positive");
+    expect_error(add_after(kRightFoot, "ankle = \"right_ankle\"", std::string("ankle_torque_limit = ") + value),
+                 "foot[0].ankle_torque_limit", "must be positive");
+  }
+  expect_error(add_after(kRightShank, "inertia = 0.0739", "torque_limit = \"lots\""), "link[2].torque_limit",
+               "must be a number");
+  expect_error(add_after(kTorso, "inertia = 11.075", "torque_limit = 100"), "link[0].torque_limit",
+               "root link has no joint");
+}
+
 TEST_CASE("link table: centre of mass outside the link") {
   expect_error(edit(kRightShank, "com = 0.1935", "com = 0.4404"), "link[2].com", "outside the link");
   expect_error(edit(kRightShank, "com = 0.1935", "com = -0.01"), "link[2].com", "outside the link");

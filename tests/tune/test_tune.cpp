@@ -3,6 +3,7 @@
 #include <doctest/doctest.h>
 
 #include <atomic>
+#include <map>
 #include <cmath>
 #include <string>
 
@@ -125,6 +126,14 @@ TEST_CASE("tune: BOBYQA from the thesis' start improves the objective, and the b
   CHECK(r.best.scenarios[0].status == "completed");
   CHECK(!r.result.empty());
   CHECK(!r.message.empty());
+}
+
+TEST_CASE("model torque limits: the link table's, by joint, and none for a table without them") {
+  const std::map<std::string, double> walker = model_torque_limits(find_model("five-link-walker"));
+  CHECK(walker.size() == 6);
+  CHECK(walker.at("right_knee") == 150.0);
+  CHECK(walker.at("left_ankle") == 200.0);
+  CHECK(model_torque_limits(find_model("leines2010")).empty());
 }
 
 TEST_CASE("tune: a torque limit below the start's peak is kept by the constrained result") {
