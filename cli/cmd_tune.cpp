@@ -142,6 +142,11 @@ void print_result(const tune::TuneResult& r) {
     std::printf("no point satisfying the constraints was found; the least infeasible one is reported\n");
   print_outcomes("start", r.start);
   print_outcomes("best", r.best);
+  for (const tune::ScenarioOutcome& s : r.best.scenarios)
+    if (s.status != "completed")
+      std::printf("warning: at the best point scenario %s does not complete (%s): raise --max-evals, try --starts or "
+                  "a global algorithm, or relax the constraints\n",
+                  s.label.c_str(), s.status.c_str());
   std::printf("best weights (log10):");
   for (std::size_t i = 0; i < r.parameter_names.size(); ++i)
     std::printf(" %s=%.4f", r.parameter_names[i].c_str(), r.x_best[i]);
