@@ -47,10 +47,16 @@ bool select_smallest_half(const Eigen::VectorXd& re, const Eigen::VectorXd& im,
                           Eigen::VectorXi& order, Select& select) {
   const Eigen::Index size = re.size(), half = size / 2;
   for (Eigen::Index i = 0; i < size; ++i) order(i) = static_cast<int>(i);
-  std::sort(order.data(), order.data() + size,
-            [&re](int a, int b) { return re(a) < re(b) || (re(a) == re(b) && a < b); });
+  // A total order (ties by index), so the partition is the sorted order's: its first half, and
+  // at position half the smallest of the rest. The largest of the first half is found by a scan.
+  const auto before = [&re](int a, int b) { return re(a) < re(b) || (re(a) == re(b) && a < b); };
+  std::nth_element(order.data(), order.data() + half, order.data() + size, before);
   for (Eigen::Index i = 0; i < size; ++i) select(order(i)) = i < half;
-  const int last = order(half - 1), next = order(half);
+  int last = order(0);
+  for (Eigen::Index i = 1; i < half; ++i) {
+    if (before(last, order(i))) last = order(i);
+  }
+  const int next = order(half);
   return !(im(last) != 0 && re(last) == re(next) && im(next) == -im(last));
 }
 
@@ -247,7 +253,7 @@ CareSolver::Impl::Impl(Eigen::Index n_, Eigen::Index m_, const CareOptions& opti
   beta.resize(n2);
   LU.resize(n, n);
   Xt.resize(n, n);
-  const Eigen::Index inv_size = std::max(n <= kExactRcondMax ? n : 0, m <= kExactRcondMax ? m : 0);
+  const Eigen::Index inv_size = m <= kExactRcondMax ? m : 0;
   Inv.resize(inv_size, inv_size);
   ipiv.resize(n);
   iwork.resize(std::max(n, m));
@@ -345,12 +351,20 @@ void CareSolver::Impl::balance_from(Eigen::Index size) {
         r *= kRadix;
       }
       if (c + r >= 0.95 * total) continue;
-      // Column i times f, row i divided by f (the diagonal entry is zero).
+      // Column i times f, row i divided by f (the diagonal entry is zero). f is a power of 2, so
+      // multiplying by 1/f is the same exact operation as dividing, at a fraction of the cost.
+      const double f_inv = 1 / f;
       bal_scale(i) *= f;
-      rows += (f - 1) * Mbal.col(i).head(size);
-      cols += (1 / f - 1) * Mbal.row(i).head(size).transpose();
-      Mbal.col(i).head(size) *= f;
-      Mbal.row(i).head(size) /= f;
+      double* const col_i = &Mbal(0, i);
+      for (Eigen::Index k = 0; k < size; ++k) {
+        rows(k) += (f - 1) * col_i[k];
+        col_i[k] *= f;
+      }
+      for (Eigen::Index k = 0; k < size; ++k) {
+        double& x = Mbal(i, k);
+        cols(k) += (f_inv - 1) * x;
+        x *= f_inv;
+      }
       rows(i) = r;
       cols(i) = c;
       converged = false;
@@ -379,24 +393,30 @@ bool CareSolver::Impl::solve_hamiltonian() {
     Mbal.block(n, n, n, n) = Abar.transpose().cwiseAbs();
     balance_from(n2);
   }
+  // ρ from the 1-norms of the balanced Q̄ and G (column sums, as norm1), then H written in one
+  // pass. D, D⁻¹ and ρ are powers of 2: every scaling below is exact (barring over/underflow).
+  double qn = 0, gn = 0;
   for (Eigen::Index j = 0; j < n; ++j) {
+    double q_col = 0, g_col = 0;
     for (Eigen::Index i = 0; i < n; ++i) {
-      At(i, j) = Abar(i, j) * (d(j) * dinv(i));
-      Gt(i, j) = G(i, j) * (dinv(i) * dinv(j));
-      Qt(i, j) = Qbar(i, j) * (d(i) * d(j));
+      q_col += std::abs(Qbar(i, j)) * (d(i) * d(j));
+      g_col += std::abs(G(i, j)) * (dinv(i) * dinv(j));
     }
+    qn = std::max(qn, q_col);
+    gn = std::max(gn, g_col);
   }
   double rho = 1;
-  const double qn = norm1(Qt), gn = norm1(Gt);
-  if (options.scale && qn > 0 && gn > 0) {
-    rho = std::ldexp(1.0, half_log2(qn / gn));
-    Qt /= rho;
-    Gt *= rho;
+  if (options.scale && qn > 0 && gn > 0) rho = std::ldexp(1.0, half_log2(qn / gn));
+  const double rho_inv = 1 / rho;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double a = Abar(i, j) * (d(j) * dinv(i));
+      H(i, j) = a;
+      H(n + j, n + i) = -a;
+      H(i, n + j) = -(G(i, j) * (dinv(i) * dinv(j))) * rho;
+      H(n + i, j) = -(Qbar(i, j) * (d(i) * d(j))) * rho_inv;
+    }
   }
-  H.topLeftCorner(n, n) = At;
-  H.topRightCorner(n, n) = -Gt;
-  H.bottomLeftCorner(n, n) = -Qt;
-  H.bottomRightCorner(n, n) = -At.transpose();
   const double hnorm = H.norm();
 
   int sdim = 0;
@@ -569,37 +589,125 @@ bool CareSolver::Impl::check_axis_distance(const Eigen::VectorXd& re, const Eige
 }
 
 bool CareSolver::Impl::recover_p(const ConstMatrixRef& Ub, double rho) {
-  // Ub = [U₁₁; U₂₁] (2n×n). P̃ = U₂₁U₁₁⁻¹, i.e. U₁₁ᵀP̃ᵀ = U₂₁ᵀ.
+  // Ub = [U₁₁; U₂₁] (2n×n). P̃ = U₂₁U₁₁⁻¹, i.e. P̃U₁₁ = U₂₁, from U₁₁ = ΠLU.
   LU = Ub.topRows(n);
   const double anorm = norm1(LU);
-  int info = LAPACKE_dgetrf_work(LAPACK_COL_MAJOR, to_int(n), to_int(n), LU.data(), to_int(n),
-                                 ipiv.data());
-  if (info > 0) {
-    result.rcond_u11 = 0;
-    return refuse(CareStatus::SingularU11, "U11 is exactly singular (dgetrf info = %d)", info);
-  }
-  double rcond = 0;
-  if (n <= kExactRcondMax) {
-    Inv.topLeftCorner(n, n).setIdentity();
-    LAPACKE_dgetrs_work(LAPACK_COL_MAJOR, 'N', to_int(n), to_int(n), LU.data(), to_int(n),
-                        ipiv.data(), Inv.data(), to_int(Inv.rows()));
-    rcond = 1 / (anorm * norm1(Inv.topLeftCorner(n, n)));
-  } else {
+  if (n > kExactRcondMax) {
+    int info = LAPACKE_dgetrf_work(LAPACK_COL_MAJOR, to_int(n), to_int(n), LU.data(), to_int(n),
+                                   ipiv.data());
+    if (info > 0) {
+      result.rcond_u11 = 0;
+      return refuse(CareStatus::SingularU11, "U11 is exactly singular (dgetrf info = %d)", info);
+    }
+    double rcond = 0;
     LAPACKE_dgecon_work(LAPACK_COL_MAJOR, '1', to_int(n), LU.data(), to_int(n), anorm, &rcond,
                         work.data(), iwork.data());
+    result.rcond_u11 = rcond;
+    if (!(rcond >= options.u11_rcond_tolerance)) {
+      return refuse(CareStatus::SingularU11,
+                    "U11 is singular to working precision (rcond = %.3g < %.3g)", rcond,
+                    options.u11_rcond_tolerance);
+    }
+    // U₁₁ᵀP̃ᵀ = U₂₁ᵀ.
+    Xt = Ub.bottomRows(n).transpose();
+    LAPACKE_dgetrs_work(LAPACK_COL_MAJOR, 'T', to_int(n), to_int(n), LU.data(), to_int(n),
+                        ipiv.data(), Xt.data(), to_int(n));
+    for (Eigen::Index j = 0; j < n; ++j) {
+      for (Eigen::Index i = 0; i < n; ++i) result.P(i, j) = rho * Xt(j, i) * (dinv(i) * dinv(j));
+    }
+    symmetrize(result.P);
+    return true;
   }
+
+  // Small U₁₁: the partial-pivoting LU and the solve of dgetrf and dgetrs, written out as column
+  // sweeps: at the biped's size each LAPACK call costs several times its arithmetic.
+  double* const lu = LU.data();
+  for (Eigen::Index k = 0; k < n; ++k) {
+    double* const col_k = lu + k * n;
+    Eigen::Index p = k;
+    for (Eigen::Index i = k + 1; i < n; ++i) {
+      if (std::abs(col_k[i]) > std::abs(col_k[p])) p = i;
+    }
+    ipiv(k) = static_cast<int>(p);  // 0-based, unlike dgetrf's
+    if (col_k[p] == 0) {
+      result.rcond_u11 = 0;
+      return refuse(CareStatus::SingularU11,
+                    "U11 is exactly singular (zero pivot %d in its LU factorization)",
+                    static_cast<int>(k + 1));
+    }
+    if (p != k) {
+      for (Eigen::Index j = 0; j < n; ++j) std::swap(lu[k + j * n], lu[p + j * n]);
+    }
+    if (std::abs(col_k[k]) >= std::numeric_limits<double>::min()) {  // as dgetf2
+      const double pivot_inv = 1 / col_k[k];
+      for (Eigen::Index i = k + 1; i < n; ++i) col_k[i] *= pivot_inv;
+    } else {
+      for (Eigen::Index i = k + 1; i < n; ++i) col_k[i] /= col_k[k];
+    }
+    for (Eigen::Index j = k + 1; j < n; ++j) {
+      double* const col_j = lu + j * n;
+      const double u = col_j[k];
+      for (Eigen::Index i = k + 1; i < n; ++i) col_j[i] -= col_k[i] * u;
+    }
+  }
+  // P̃ΠLU = U₂₁: Y U = U₂₁ (Y = P̃ΠL) by columns left to right, then Z L = Y (Z = P̃Π) right to
+  // left, then P̃ = ZΠᵀ by the column interchanges in reverse order; Xt holds Y, Z, P̃ in turn.
+  double* const y = Xt.data();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    double* const y_j = y + j * n;
+    const double* const u_j = lu + j * n;
+    for (Eigen::Index i = 0; i < n; ++i) y_j[i] = Ub(n + i, j);
+    for (Eigen::Index k = 0; k < j; ++k) {
+      const double u = u_j[k];
+      const double* const y_k = y + k * n;
+      for (Eigen::Index i = 0; i < n; ++i) y_j[i] -= y_k[i] * u;
+    }
+    const double u_inv = 1 / u_j[j];
+    for (Eigen::Index i = 0; i < n; ++i) y_j[i] *= u_inv;
+  }
+  for (Eigen::Index j = n - 1; j >= 0; --j) {
+    double* const z_j = y + j * n;
+    const double* const l_j = lu + j * n;
+    for (Eigen::Index k = j + 1; k < n; ++k) {
+      const double l = l_j[k];
+      const double* const z_k = y + k * n;
+      for (Eigen::Index i = 0; i < n; ++i) z_j[i] -= z_k[i] * l;
+    }
+  }
+  for (Eigen::Index k = n - 1; k >= 0; --k) {
+    if (ipiv(k) != k) Xt.col(k).swap(Xt.col(ipiv(k)));
+  }
+  // rcond₁ = 1/(‖U₁₁‖₁‖U₁₁⁻¹‖₁) with the exact inverse U₁₁⁻¹ = U₁₁ᵀ + U₂₁ᵀP̃: the columns of
+  // [U₁₁; U₂₁] are orthonormal, so U₂₁ᵀP̃ = U₂₁ᵀU₂₁U₁₁⁻¹ = (I − U₁₁ᵀU₁₁)U₁₁⁻¹. Independent dot
+  // products of contiguous columns, as accurate as an inverse from the LU factors (relative error
+  // O(ε·cond(U₁₁)), the error of P̃), at a fraction of the cost of its n triangular solves.
+  double inv_norm = 0;
+  for (Eigen::Index c = 0; c < n; ++c) {
+    const double* const p_c = &Xt(0, c);
+    double column = 0;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double* const u21_i = Ub.data() + i * Ub.outerStride() + n;
+      double s0 = Ub(c, i), s1 = 0;
+      Eigen::Index k = 0;
+      for (; k + 2 <= n; k += 2) {
+        s0 += u21_i[k] * p_c[k];
+        s1 += u21_i[k + 1] * p_c[k + 1];
+      }
+      if (k < n) s0 += u21_i[k] * p_c[k];
+      column += std::abs(s0 + s1);
+    }
+    if (!(column <= inv_norm)) inv_norm = column;  // a NaN propagates to rcond (refused)
+  }
+  const double rcond = 1 / (anorm * inv_norm);
   result.rcond_u11 = rcond;
   if (!(rcond >= options.u11_rcond_tolerance)) {
     return refuse(CareStatus::SingularU11,
                   "U11 is singular to working precision (rcond = %.3g < %.3g)", rcond,
                   options.u11_rcond_tolerance);
   }
-  Xt = Ub.bottomRows(n).transpose();
-  LAPACKE_dgetrs_work(LAPACK_COL_MAJOR, 'T', to_int(n), to_int(n), LU.data(), to_int(n),
-                      ipiv.data(), Xt.data(), to_int(n));
   // P = ρ D⁻¹ P̃ D⁻¹.
   for (Eigen::Index j = 0; j < n; ++j) {
-    for (Eigen::Index i = 0; i < n; ++i) result.P(i, j) = rho * Xt(j, i) * (dinv(i) * dinv(j));
+    for (Eigen::Index i = 0; i < n; ++i) result.P(i, j) = rho * Xt(i, j) * (dinv(i) * dinv(j));
   }
   symmetrize(result.P);
   return true;
@@ -635,7 +743,7 @@ void CareSolver::Impl::compute(const Eigen::Ref<const Eigen::MatrixXd>& A,
   // R = LLᵀ.
   L = Rs;
   const double rnorm = norm1(Rs);
-  int info = LAPACKE_dpotrf_work(LAPACK_COL_MAJOR, 'L', to_int(m), L.data(), to_int(m));
+  int info = riccati_internal::cholesky_lower(L);
   if (info > 0) {
     refuse(CareStatus::RNotPositiveDefinite,
            "R is not positive definite (its Cholesky factorization fails at pivot %d)", info);
@@ -693,8 +801,7 @@ void CareSolver::Impl::compute(const Eigen::Ref<const Eigen::MatrixXd>& A,
     const double qnorm = norm1(Qbar);
     C = Qbar;
     C.diagonal().array() += options.psd_tolerance * qnorm;
-    if (qnorm > 0 &&
-        LAPACKE_dpotrf_work(LAPACK_COL_MAJOR, 'L', to_int(n), C.data(), to_int(n)) != 0) {
+    if (qnorm > 0 && riccati_internal::cholesky_lower(C) != 0) {
       C = Qbar;
       LAPACKE_dsyev_work(LAPACK_COL_MAJOR, 'N', 'L', to_int(n), C.data(), to_int(n), evals.data(),
                          work.data(), to_int(work.size()));
@@ -719,7 +826,9 @@ void CareSolver::Impl::compute(const Eigen::Ref<const Eigen::MatrixXd>& A,
 
   const Eigen::Ref<const Eigen::MatrixXd>& Nr =
       has_n ? *N : Eigen::Ref<const Eigen::MatrixXd>(Nzero);
-  result.nres = result.nres_direct = residual.evaluate(A, B, Qs, Rs, Nr, result.P, &Res, &result.K);
+  // Res is the right-hand side of the first refinement step.
+  result.nres = result.nres_direct =
+      residual.evaluate(A, B, Qs, Rs, Nr, result.P, options.refine ? &Res : nullptr, &result.K);
   closed_loop_current = false;
   if (options.refine) refine(A, B, Nr);
   if (!closed_loop_current) check_closed_loop(A, B);
@@ -802,8 +911,10 @@ void CareSolver::Impl::check_closed_loop(const Eigen::Ref<const Eigen::MatrixXd>
                                          const Eigen::Ref<const Eigen::MatrixXd>& B) {
   double reported = 0, magnitude = 0;
   for (Eigen::Index i = 0; i < n; ++i) {
-    reported += result.closed_loop_eigenvalues(i).real();
-    magnitude += std::abs(result.closed_loop_eigenvalues(i));
+    const double re = result.closed_loop_eigenvalues(i).real();
+    const double im = result.closed_loop_eigenvalues(i).imag();
+    reported += re;
+    magnitude += std::sqrt(re * re + im * im);  // no hypot: only a scale for the tolerance
   }
   double trace = A.trace(), scale = magnitude + std::abs(trace);
   for (Eigen::Index j = 0; j < m; ++j) {

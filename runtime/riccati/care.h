@@ -110,8 +110,10 @@ struct CareResult {
   double nres = 0;
   /// nres of the direct (unrefined) solution.
   double nres_direct = 0;
-  /// Reciprocal condition number (1-norm) of U₁₁, in scaled coordinates: exact (from the
-  /// inverse) for n ≤ 32, LAPACK dgecon's estimate above.
+  /// Reciprocal condition number (1-norm) of U₁₁, in scaled coordinates: exact for n ≤ 32,
+  /// from the inverse U₁₁⁻¹ = U₁₁ᵀ + U₂₁ᵀP̃ that the orthonormal columns of [U₁₁; U₂₁] give
+  /// (P̃ = U₂₁U₁₁⁻¹ from the LU solve; as accurate as an inverse from the LU factors, relative
+  /// error O(ε·cond(U₁₁))); LAPACK dgecon's estimate above.
   double rcond_u11 = 0;
   /// Reciprocal condition number (1-norm) of R: exact for m ≤ 32, dpocon's estimate above.
   double rcond_r = 0;
@@ -142,7 +144,9 @@ struct CareResult {
 ///    eigenvalues in T₁₁ (dgees, then dtrsen with the selection — what dgees does with a select
 ///    function, but choosing the n eigenvalues of smallest real part, the stable half of a
 ///    spectrum symmetric about the axis even when rounding moves one near the axis across it);
-///    P = U₂₁U₁₁⁻¹ by an LU solve (dgetrf, dgetrs), symmetrized.
+///    P = U₂₁U₁₁⁻¹ by an LU solve with partial pivoting (dgetrf, dgetrs; for n ≤ 32 the same
+///    algorithm written out, as are the Cholesky factorization and the products with R's factor
+///    for m, n ≤ 32, where LAPACK's call overhead exceeds the arithmetic), symmetrized.
 ///  * Pencil (Arnold & Laub, "Generalized eigenproblem algorithms and software for algebraic
 ///    Riccati equations", Proc. IEEE 72(12), 1984; Van Dooren, SIAM J. Sci. Stat. Comput. 2(2),
 ///    1981; SLICOT SB02OD): the pencil [A 0 B; −Q −Aᵀ −N; Nᵀ Bᵀ R] − λ diag(I, I, 0) is
@@ -167,9 +171,10 @@ struct CareResult {
 ///
 /// Cost: about 25(2n)³ flops for the Hamiltonian Schur form, roughly 2–3× that for the pencil's
 /// QZ; each refinement step adds a real Schur form of the n×n closed loop (about 1/8 of the
-/// Hamiltonian's) and O(n³) long-double work for the residual. Measured on the 10-state biped
-/// (bench/riccati): the direct solution 1.07–1.2× bare dgees on the Hamiltonian, refined
-/// 1.35–1.45× SLICOT SB02MD.
+/// Hamiltonian's) and O(n³) long-double work for the residual. Measured on the linearized biped
+/// (bench/riccati --system; the 10/5 model and the reduced 8/4 model of a free variant, Q = I,
+/// R = γI, γ = 1, 1e-7, 1e-10): the direct solution 1.02–1.13× bare dgees on the Hamiltonian,
+/// refined 1.2–1.35× SLICOT SB02MD.
 class CareSolver {
  public:
   /// Sizes the workspace for n states and m inputs. Throws InvalidArgument if n < 1 or m < 1.

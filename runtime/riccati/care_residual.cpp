@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <utility>
 
 #include "runtime/common/error.h"
 
@@ -33,20 +34,35 @@ void nonzero_span(const double* x, Eigen::Index n, int* lo, int* hi) {
   *hi = static_cast<int>(first == n ? 0 : last);
 }
 
-// x·y over n entries accumulated in long double, with four independent accumulators to hide the
-// x87 add latency.
+// x·y over n entries accumulated in long double, with two independent accumulators: enough to
+// overlap the x87 adds (consecutive dot products overlap too), and few enough that the callers'
+// own accumulators stay in the eight x87 registers.
 template <typename T>
-ld dot(const T* x, const T* y, Eigen::Index n) {
-  ld s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+inline __attribute__((always_inline)) ld dot(const T* x, const T* y, Eigen::Index n) {
+  ld s0 = 0, s1 = 0;
   Eigen::Index k = 0;
-  for (; k + 4 <= n; k += 4) {
+  for (; k + 2 <= n; k += 2) {
     s0 += static_cast<ld>(x[k]) * y[k];
     s1 += static_cast<ld>(x[k + 1]) * y[k + 1];
-    s2 += static_cast<ld>(x[k + 2]) * y[k + 2];
-    s3 += static_cast<ld>(x[k + 3]) * y[k + 3];
   }
-  for (; k < n; ++k) s0 += static_cast<ld>(x[k]) * y[k];
-  return (s0 + s1) + (s2 + s3);
+  if (k < n) s0 += static_cast<ld>(x[k]) * y[k];
+  return s0 + s1;
+}
+
+// The same sum as dot() for x = xh + xl, y = yh + yl given as exact pairs of doubles.
+inline __attribute__((always_inline)) ld dot_pairs(const double* xh, const double* xl,
+                                                   const double* yh, const double* yl,
+                                                   Eigen::Index n) {
+  const auto x = [xh, xl](Eigen::Index k) { return static_cast<ld>(xh[k]) + xl[k]; };
+  const auto y = [yh, yl](Eigen::Index k) { return static_cast<ld>(yh[k]) + yl[k]; };
+  ld s0 = 0, s1 = 0;
+  Eigen::Index k = 0;
+  for (; k + 2 <= n; k += 2) {
+    s0 += x(k) * y(k);
+    s1 += x(k + 1) * y(k + 1);
+  }
+  if (k < n) s0 += x(k) * y(k);
+  return s0 + s1;
 }
 
 }  // namespace
@@ -55,15 +71,20 @@ CareResidual::CareResidual(Eigen::Index n, Eigen::Index m)
     : n_(n),
       m_(m),
       P_(n, n),
+      Wh_(m, n),
+      Wl_(m, n),
+      Fh_(m, n),
+      Fl_(m, n),
+      r_inv_(m, 2),
       W_(m, n),
       F_(m, n),
       R_(m, m),
-      S_(n, n),
       M_(n, n),
       a_lo_(n),
       a_hi_(n),
       b_lo_(m),
-      b_hi_(m) {
+      b_hi_(m),
+      pivot_(m) {
   if (n < 1 || m < 1) {
     throw InvalidArgument("CareResidual: n and m must be positive, got n = " + std::to_string(n) +
                           ", m = " + std::to_string(m));
@@ -113,114 +134,187 @@ double CareResidual::evaluate(const Eigen::Ref<const Eigen::MatrixXd>& A,
   for (Eigen::Index j = 0; j < n; ++j) nonzero_span(column(A, j), n, &a_lo_(j), &a_hi_(j));
   for (Eigen::Index j = 0; j < m; ++j) nonzero_span(column(B, j), n, &b_lo_(j), &b_hi_(j));
 
-  // M = AᵀP + PA, with (PA)(i, j) = Pᵀ(:, i)·A(:, j).
-  for (Eigen::Index j = 0; j < n; ++j) {
-    const Eigen::Index lo = a_lo_(j), len = a_hi_(j) - lo;
-    const double* a = column(A, j) + lo;
-    for (Eigen::Index i = 0; i < n; ++i) M_(i, j) = dot(column_of_pt(i) + lo, a, len);
+  // F = R⁻¹Wᵀ by Gaussian elimination with partial pivoting: R = ΠLU (multipliers in R_'s strict
+  // lower triangle, U⁻¹'s diagonal on its diagonal), then applied to each column of Wᵀ in the
+  // order the elimination would have applied it. Exact zeros of L and U are skipped (a diagonal
+  // R, the usual case, needs one multiplication per entry).
+  for (Eigen::Index j = 0; j < m; ++j) {
+    for (Eigen::Index i = 0; i < m; ++i) R_(i, j) = R(i, j);
   }
-  if (!symmetric) {
-    // (AᵀP)(i, j) = A(:, i)·P(:, j).
+  ld* const r = R_.data();
+  bool lower = false, upper = false;
+  for (Eigen::Index k = 0; k < m; ++k) {
+    Eigen::Index p = k;
+    for (Eigen::Index i = k + 1; i < m; ++i) {
+      if (std::fabs(r[i + k * m]) > std::fabs(r[p + k * m])) p = i;
+    }
+    if (r[p + k * m] == 0) return std::numeric_limits<double>::infinity();
+    pivot_(k) = static_cast<int>(p);
+    if (p != k) {  // the multipliers of earlier steps (columns < k) stay where they were used
+      lower = true;
+      for (Eigen::Index j = k; j < m; ++j) std::swap(r[k + j * m], r[p + j * m]);
+    }
+    for (Eigen::Index i = k + 1; i < m; ++i) {
+      const ld l = r[i + k * m] / r[k + k * m];
+      r[i + k * m] = l;
+      if (l == 0) continue;
+      lower = true;
+      for (Eigen::Index j = k + 1; j < m; ++j) r[i + j * m] -= l * r[k + j * m];
+    }
+  }
+  for (Eigen::Index j = 0; j < m; ++j) {
+    for (Eigen::Index i = 0; i < j; ++i) upper = upper || r[i + j * m] != 0;
+  }
+  for (Eigen::Index i = 0; i < m; ++i) r[i + i * m] = 1 / r[i + i * m];  // multiply, not divide
+
+  // Column i: Wᵀ(:, i) = (PB + N)ᵀ(:, i), (PB)(i, j) = Pᵀ(:, i)·B(:, j), and F(:, i). Both are
+  // kept as exact pairs hi + lo of doubles for the products W F below: loading an x87 80-bit value
+  // costs more than two double loads and an add. A pair is exact while the value lies in
+  // [2^-1000, DBL_MAX] (or is 0); otherwise the 80-bit copies W_, F_ serve. With a diagonal R
+  // (the usual case) F = diag(R)⁻¹Wᵀ needs no 80-bit copies unless a pair is inexact.
+  const auto store = [](ld x, double* hi, double* lo) {
+    const double h = static_cast<double>(x);
+    *hi = h;
+    *lo = static_cast<double>(x - h);
+  };
+  // Checked on the high parts after they are written, in one pass.
+  const auto exact = [](const Eigen::MatrixXd& X) {
+    bool ok = true;
+    for (Eigen::Index k = 0; k < X.size(); ++k) {
+      const double a = std::fabs(X.data()[k]);
+      ok &= a <= std::numeric_limits<double>::max() && (a >= 0x1p-1000 || a == 0);
+    }
+    return ok;
+  };
+  bool pairs_exact = true;
+  const auto w_entry = [&](const double* p, Eigen::Index i, Eigen::Index j) {
+    const Eigen::Index lo = b_lo_(j), len = b_hi_(j) - lo;
+    return dot(p + lo, column(B, j) + lo, len) + (has_n ? static_cast<ld>(N(i, j)) : 0);
+  };
+  const bool diagonal = !lower && !upper;
+  if (diagonal) {
+    for (Eigen::Index j = 0; j < m; ++j) store(r[j + j * m], &r_inv_(j, 0), &r_inv_(j, 1));
+    pairs_exact = exact(r_inv_);
+    for (Eigen::Index i = 0; i < n && pairs_exact; ++i) {
+      const double* p = column_of_pt(i);
+      for (Eigen::Index j = 0; j < m; ++j) {
+        const ld w = w_entry(p, i, j);
+        store(w, &Wh_(j, i), &Wl_(j, i));
+        store(w * (static_cast<ld>(r_inv_(j, 0)) + r_inv_(j, 1)), &Fh_(j, i), &Fl_(j, i));
+      }
+    }
+    pairs_exact = pairs_exact && exact(Wh_) && exact(Fh_);
+  }
+  if (!diagonal || !pairs_exact) {
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double* p = column_of_pt(i);
+      ld* const w = &W_(0, i);
+      ld* const f = &F_(0, i);
+      for (Eigen::Index j = 0; j < m; ++j) w[j] = w_entry(p, i, j);
+      for (Eigen::Index j = 0; j < m; ++j) f[j] = w[j];
+      for (Eigen::Index k = 0; lower && k < m; ++k) {
+        if (pivot_(k) != k) std::swap(f[k], f[pivot_(k)]);
+        const ld fk = f[k];
+        for (Eigen::Index j = k + 1; j < m; ++j) {
+          const ld l = r[j + k * m];
+          if (l != 0) f[j] -= l * fk;
+        }
+      }
+      for (Eigen::Index j = m - 1; j >= 0; --j) {
+        ld s = f[j];
+        for (Eigen::Index k = j + 1; upper && k < m; ++k) s -= r[j + k * m] * f[k];
+        f[j] = s * r[j + j * m];
+      }
+      if (diagonal) continue;  // the pairs from above are inexact: the 80-bit copies serve
+      for (Eigen::Index j = 0; j < m; ++j) {
+        store(w[j], &Wh_(j, i), &Wl_(j, i));
+        store(f[j], &Fh_(j, i), &Fl_(j, i));
+      }
+    }
+    if (!diagonal) pairs_exact = exact(Wh_) && exact(Fh_);
+  }
+  if (diagonal && !pairs_exact) {
+    // K below is F rounded to double, from the 80-bit copies.
+    for (Eigen::Index j = 0; j < n; ++j) {
+      for (Eigen::Index i = 0; i < m; ++i) Fh_(i, j) = static_cast<double>(F_(i, j));
+    }
+  }
+  // S(i, j) = Wᵀ(:, i)·F(:, j), the same long-double products from either copy.
+  const auto s_entry = [&](Eigen::Index i, Eigen::Index j) {
+    return pairs_exact ? dot_pairs(&Wh_(0, i), &Wl_(0, i), &Fh_(0, j), &Fl_(0, j), m)
+                       : dot(&W_(0, i), &F_(0, j), m);
+  };
+
+  // Res = M + Mᵀ − S + Q with M = PA and S = W F = (PB + N) R⁻¹ (BᵀP + Nᵀ),
+  // S(i, j) = Wᵀ(:, i)·F(:, j). With a symmetric P, M + Mᵀ and S are symmetric and one pass over
+  // the upper triangle gives both residual entries (i, j), (j, i), M(i, j) = P(:, i)·A(:, j)
+  // and M(j, i) computed where they are used.
+  ld res2 = 0, q2 = 0, m2 = 0, s2 = 0;
+  double* const res_out = residual != nullptr ? residual->data() : nullptr;
+  const Eigen::Index res_ld = residual != nullptr ? residual->rows() : 0;
+  if (symmetric) {
+    // ‖Q‖_F² in its own pass (same order): four 80-bit accumulators and the temporaries of the
+    // loop below would not fit the eight x87 registers, and spilling them costs more than the loop.
+    for (Eigen::Index j = 0; j < n; ++j) {
+      for (Eigen::Index i = 0; i < j; ++i) {
+        const ld qij = Q(i, j), qji = Q(j, i);
+        q2 += qij * qij + qji * qji;
+      }
+      const ld q = Q(j, j);
+      q2 += q * q;
+    }
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const Eigen::Index lo_j = a_lo_(j), len_j = a_hi_(j) - lo_j;
+      const double* a_j = column(A, j) + lo_j;
+      const double* p_j = column(P, j);
+      for (Eigen::Index i = 0; i < j; ++i) {
+        const Eigen::Index lo_i = a_lo_(i), len_i = a_hi_(i) - lo_i;
+        const ld t = dot(column(P, i) + lo_j, a_j, len_j) +
+                     dot(p_j + lo_i, column(A, i) + lo_i, len_i);
+        const ld sij = s_entry(i, j);
+        m2 += 2 * t * t;
+        s2 += 2 * sij * sij;
+        const ld d = t - sij;
+        const ld rij = d + Q(i, j), rji = d + Q(j, i);
+        res2 += rij * rij + rji * rji;
+        if (res_out != nullptr) {
+          res_out[i + j * res_ld] = static_cast<double>(rij);
+          res_out[j + i * res_ld] = static_cast<double>(rji);
+        }
+      }
+      const ld t = 2 * dot(p_j + lo_j, a_j, len_j), sjj = s_entry(j, j);
+      m2 += t * t;
+      s2 += sjj * sjj;
+      const ld r_jj = t - sjj + Q(j, j);
+      res2 += r_jj * r_jj;
+      if (res_out != nullptr) res_out[j + j * res_ld] = static_cast<double>(r_jj);
+    }
+  } else {
+    // M = PA, (PA)(i, j) = Pᵀ(:, i)·A(:, j), plus (AᵀP)(i, j) = A(:, i)·P(:, j).
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const Eigen::Index lo = a_lo_(j), len = a_hi_(j) - lo;
+      const double* a = column(A, j) + lo;
+      for (Eigen::Index i = 0; i < n; ++i) M_(i, j) = dot(column_of_pt(i) + lo, a, len);
+    }
     for (Eigen::Index j = 0; j < n; ++j) {
       for (Eigen::Index i = 0; i < n; ++i) {
         const Eigen::Index lo = a_lo_(i), len = a_hi_(i) - lo;
         M_(i, j) += dot(column(A, i) + lo, column(P, j) + lo, len);
       }
     }
-  }
-
-  // Wᵀ = (PB + N)ᵀ, (PB)(i, j) = Pᵀ(:, i)·B(:, j).
-  for (Eigen::Index i = 0; i < n; ++i) {
-    for (Eigen::Index j = 0; j < m; ++j) {
-      const Eigen::Index lo = b_lo_(j), len = b_hi_(j) - lo;
-      W_(j, i) = dot(column_of_pt(i) + lo, column(B, j) + lo, len) +
-                 (has_n ? static_cast<ld>(N(i, j)) : 0);
-    }
-  }
-
-  // F = R⁻¹Wᵀ by Gaussian elimination with partial pivoting.
-  for (Eigen::Index j = 0; j < m; ++j) {
-    for (Eigen::Index i = 0; i < m; ++i) R_(i, j) = R(i, j);
-  }
-  F_ = W_;
-  for (Eigen::Index k = 0; k < m; ++k) {
-    Eigen::Index p = k;
-    for (Eigen::Index i = k + 1; i < m; ++i) {
-      if (std::fabs(R_(i, k)) > std::fabs(R_(p, k))) p = i;
-    }
-    if (R_(p, k) == 0) return std::numeric_limits<double>::infinity();
-    if (p != k) {
-      R_.row(k).swap(R_.row(p));
-      F_.row(k).swap(F_.row(p));
-    }
-    for (Eigen::Index i = k + 1; i < m; ++i) {
-      const ld l = R_(i, k) / R_(k, k);
-      if (l == 0) continue;
-      for (Eigen::Index j = k + 1; j < m; ++j) R_(i, j) -= l * R_(k, j);
-      for (Eigen::Index j = 0; j < n; ++j) F_(i, j) -= l * F_(k, j);
-    }
-  }
-  for (Eigen::Index i = 0; i < m; ++i) R_(i, i) = 1 / R_(i, i);  // multiply, not divide, below
-  for (Eigen::Index j = 0; j < n; ++j) {
-    ld* f = &F_(0, j);
-    for (Eigen::Index i = m - 1; i >= 0; --i) {
-      ld s = f[i];
-      for (Eigen::Index k = i + 1; k < m; ++k) s -= R_(i, k) * f[k];
-      f[i] = s * R_(i, i);
-    }
-  }
-
-  // S = W F = (PB + N) R⁻¹ (BᵀP + Nᵀ), S(i, j) = Wᵀ(:, i)·F(:, j). With a symmetric P, M and S
-  // are symmetric and one pass over the upper triangle gives both residual entries (i, j), (j, i).
-  ld res2 = 0, q2 = 0, m2 = 0, s2 = 0;
-  const auto store = [residual](Eigen::Index i, Eigen::Index j, ld r) {
-    if (residual != nullptr) (*residual)(i, j) = static_cast<double>(r);
-  };
-  for (Eigen::Index j = 0; j < n; ++j) {
-    const Eigen::Index rows = symmetric ? j + 1 : n;
-    for (Eigen::Index i = 0; i < rows; ++i) S_(i, j) = dot(&W_(0, i), &F_(0, j), m);
-  }
-  if (symmetric) {
-    for (Eigen::Index j = 0; j < n; ++j) {
-      for (Eigen::Index i = 0; i <= j; ++i) {
-        const ld sij = S_(i, j);
-        if (i == j) {
-          const ld t = 2 * M_(j, j), q = Q(j, j), r = t - sij + q;
-          res2 += r * r;
-          q2 += q * q;
-          m2 += t * t;
-          s2 += sij * sij;
-          store(j, j, r);
-        } else {
-          const ld t = M_(i, j) + M_(j, i), qij = Q(i, j), qji = Q(j, i);
-          const ld rij = t - sij + qij, rji = t - sij + qji;
-          res2 += rij * rij + rji * rji;
-          q2 += qij * qij + qji * qji;
-          m2 += 2 * t * t;
-          s2 += 2 * sij * sij;
-          store(i, j, rij);
-          store(j, i, rji);
-        }
-      }
-    }
-  } else {
     for (Eigen::Index j = 0; j < n; ++j) {
       for (Eigen::Index i = 0; i < n; ++i) {
-        const ld sij = S_(i, j), q = Q(i, j);
-        const ld r = M_(i, j) - sij + q;
-        res2 += r * r;
+        const ld sij = s_entry(i, j), q = Q(i, j);
+        const ld r_ij = M_(i, j) - sij + q;
+        res2 += r_ij * r_ij;
         q2 += q * q;
         m2 += M_(i, j) * M_(i, j);
         s2 += sij * sij;
-        store(i, j, r);
+        if (res_out != nullptr) res_out[i + j * res_ld] = static_cast<double>(r_ij);
       }
     }
   }
-  if (K != nullptr) {
-    for (Eigen::Index j = 0; j < n; ++j) {
-      for (Eigen::Index i = 0; i < m; ++i) (*K)(i, j) = static_cast<double>(F_(i, j));
-    }
-  }
+  if (K != nullptr) *K = Fh_;  // F rounded to double
   const ld denominator = std::sqrt(q2) + std::sqrt(m2) + std::sqrt(s2);
   if (denominator == 0) return res2 == 0 ? 0.0 : std::numeric_limits<double>::infinity();
   return static_cast<double>(std::sqrt(res2) / denominator);

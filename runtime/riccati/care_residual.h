@@ -25,6 +25,10 @@ namespace bipedlqr {
 /// nonsingular). The workspace is sized in the constructor: evaluate() does not allocate.
 /// Cost: at most n³ + 3n²m/2 + m²n + m³/3 long-double multiply-adds (n³ more if P is not exactly
 /// symmetric); the products skip the zero leading and trailing rows of each column of A and B.
+/// The long-double intermediates (PB + N)ᵀ and R⁻¹(BᵀP + Nᵀ) are kept as exact pairs hi + lo of
+/// doubles, which load faster than 80-bit values; where an entry falls outside [2^-1000,
+/// DBL_MAX] (a pair would lose bits) they are kept as long doubles instead. Either way the
+/// products are the same long-double operations.
 ///
 /// Sizes: A n×n, B n×m, Q n×n, R m×m, N n×m (or 0×0 for N = 0), P n×n.
 class CareResidual {
@@ -50,9 +54,12 @@ class CareResidual {
  private:
   using MatrixXld = Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>;
   Eigen::Index n_, m_;
-  Eigen::MatrixXd P_;  // Pᵀ when P is not symmetric
-  MatrixXld W_, F_, R_, S_, M_;
+  Eigen::MatrixXd P_;                  // Pᵀ when P is not symmetric
+  Eigen::MatrixXd Wh_, Wl_, Fh_, Fl_;  // W = PB + N and F = R⁻¹Wᵀ as exact pairs hi + lo
+  Eigen::MatrixXd r_inv_;              // 1/R(j, j) as pairs, for a diagonal R
+  MatrixXld W_, F_, R_, M_;
   Eigen::VectorXi a_lo_, a_hi_, b_lo_, b_hi_;  // nonzero spans of the columns of A and B
+  Eigen::VectorXi pivot_;                      // row interchanges of the elimination of R
 };
 
 /// nres of P for the CARE with N = 0 (see CareResidual). Allocates; for tests and benchmarks.

@@ -68,6 +68,41 @@ TEST_CASE("nres: with a cross term it is the residual of the equation as written
   CHECK(with_n == with_n.transpose());
 }
 
+// W = PB + N and F = R⁻¹Wᵀ are stored as exact pairs hi + lo of doubles while every entry lies in
+// [2^-1000, DBL_MAX], as 80-bit values otherwise (below 2^-1011 the lo part would lose bits).
+// P, Q, R → 2^-1015·(P, Q, R) is exact here (every entry stays a normal double), scales Res, W
+// and the norms by 2^-1015 exactly in long double and leaves F and K unchanged: nres and K must
+// agree bit for bit, although the scaled W needs the 80-bit copies. Q makes P a solution up to
+// rounding, so that nres ≈ 1e-16 resolves the last bits of the long-double terms.
+TEST_CASE("nres: an exact power-of-2 scaling leaves nres and K unchanged (pairs and 80-bit path)") {
+  Eigen::MatrixXd A(4, 4), B(4, 2), P(4, 4);
+  A << 0, 0, 1, 0, 0, 0, 0, 1, 3.1, -1.7, 0, 0, -2.3, 5.9, 0, 0;
+  B << 0, 0, 0, 0, 1.3, 2.9, -1.1, 3.7;
+  P << 7.3, 2.1, 1.7, -1.3, 2.1, 9.7, 3.1, 2.3, 1.7, 3.1, 6.1, 1.9, -1.3, 2.3, 1.9, 8.3;
+  P /= 3;  // entries with full 53-bit mantissas
+  const double s = std::ldexp(1.0, -1015);
+  for (const bool diagonal_r : {true, false}) {
+    CAPTURE(diagonal_r);
+    Eigen::MatrixXd R(2, 2);
+    R << 3.3, diagonal_r ? 0 : 1.1, diagonal_r ? 0 : 1.1, 5.7;
+    const Eigen::MatrixXd G = B * R.llt().solve(B.transpose());
+    Eigen::MatrixXd Q = -(A.transpose() * P + P * A - P * G * P);
+    Q = (0.5 * (Q + Q.transpose())).eval();
+    REQUIRE(((s * Q) / s).cwiseEqual(Q).all());  // the scaling is exact
+    REQUIRE((s * P * B).cwiseAbs().maxCoeff() < std::ldexp(1.0, -1011));
+    CareResidual residual(4, 2);
+    Eigen::MatrixXd K(2, 4), K_scaled(2, 4);
+    const double nres = residual.evaluate(A, B, Q, R, Eigen::MatrixXd(), P, nullptr, &K);
+    const double nres_scaled =
+        residual.evaluate(A, B, s * Q, s * R, Eigen::MatrixXd(), s * P, nullptr, &K_scaled);
+    CHECK(nres > 0.0);
+    CHECK(nres < 1e-15);
+    CHECK(nres_scaled == nres);
+    CHECK(K_scaled == K);
+    CHECK((K - R.llt().solve(B.transpose() * P)).norm() <= 1e-15 * K.norm());
+  }
+}
+
 TEST_CASE("nres: singular R, non-finite P and wrong sizes") {
   Eigen::MatrixXd A = Eigen::MatrixXd::Identity(2, 2), B = Eigen::MatrixXd::Ones(2, 1);
   Eigen::MatrixXd Q = Eigen::MatrixXd::Identity(2, 2), P = Eigen::MatrixXd::Identity(2, 2);

@@ -209,6 +209,63 @@ TEST_CASE("CARE refusal: U11 singular to working precision") {
   CHECK(contains(solver.result().message, "U11 is singular to working precision (rcond = "));
 }
 
+TEST_CASE("CARE rcond_u11: closed form for decoupled modes in a rotated basis") {
+  // A = V diag(a) Vᵀ, Q = V diag(q) Vᵀ, B = R = I: P = V diag(p) Vᵀ, p = a + √(a² + q). The
+  // stable eigenvectors [vᵢ; pᵢvᵢ] are orthogonal, so (unbalanced, unscaled) the Schur basis is
+  // U₁₁ = V diag(1/√(1 + p²)) up to the order and signs of its columns, which leave the 1-norms
+  // of U₁₁ and U₁₁⁻¹ = diag(√(1 + p²)) Vᵀ unchanged.
+  const double c1 = std::cos(0.7), s1 = std::sin(0.7), c2 = std::cos(-1.3), s2 = std::sin(-1.3);
+  const MatrixXd V = (MatrixXd(3, 3) << c1, -s1, 0, s1, c1, 0, 0, 0, 1).finished() *
+                     (MatrixXd(3, 3) << 1, 0, 0, 0, c2, -s2, 0, s2, c2).finished();
+  const Eigen::Vector3d a(1, -2, 0.5), q(1, 3, 2);
+  const Eigen::Vector3d p = a.array() + (a.array().square() + q.array()).sqrt();
+  const MatrixXd A = V * a.asDiagonal() * V.transpose(), Q = V * q.asDiagonal() * V.transpose();
+  const Eigen::Vector3d d = (1 + p.array().square()).sqrt();
+  const double u11_norm = (V * d.cwiseInverse().asDiagonal()).cwiseAbs().colwise().sum().maxCoeff();
+  const double inv_norm = (d.asDiagonal() * V.transpose()).cwiseAbs().colwise().sum().maxCoeff();
+  for (const CareMethod method : {CareMethod::Hamiltonian, CareMethod::Pencil}) {
+    CAPTURE(static_cast<int>(method));
+    CareOptions options;
+    options.method = method;
+    options.balance = false;
+    options.scale = false;
+    CareSolver solver(3, 3, options);
+    REQUIRE(solver.compute(A, MatrixXd::Identity(3, 3), Q, MatrixXd::Identity(3, 3)).info() ==
+            CareStatus::Success);
+    CHECK((solver.result().P - V * p.asDiagonal() * V.transpose()).norm() <= 1e-13);
+    CHECK(solver.result().rcond_u11 == doctest::Approx(1 / (u11_norm * inv_norm)).epsilon(1e-12));
+  }
+}
+
+TEST_CASE("CARE rcond_u11 is 1/cond1(U11), within the norm equivalence of cond2(U11)") {
+  // Without balancing and scaling, [U11; U21] = [I; P]U11 has orthonormal columns, so
+  // U11 U11ᵀ = (I + P²)⁻¹ and cond2(U11) = sqrt((1 + λmax(P)²) / (1 + λmin(P)²)); cond1 lies
+  // within a factor n of cond2.
+  const auto sys = testing::biped_like_10x5();
+  for (const CareMethod method : {CareMethod::Hamiltonian, CareMethod::Pencil}) {
+    for (const double gamma : {1.0, 1e-4}) {
+      CAPTURE(static_cast<int>(method));
+      CAPTURE(gamma);
+      CareOptions options;
+      options.method = method;
+      options.balance = false;
+      options.scale = false;
+      options.refine = false;
+      CareSolver solver(10, 5, options);
+      REQUIRE(solver.compute(sys.A, sys.B, MatrixXd::Identity(10, 10),
+                             gamma * MatrixXd::Identity(5, 5))
+                  .info() == CareStatus::Success);
+      const Eigen::VectorXd lambda =
+          Eigen::SelfAdjointEigenSolver<MatrixXd>(solver.result().P).eigenvalues().cwiseAbs();
+      const double cond2 = std::sqrt((1 + lambda.maxCoeff() * lambda.maxCoeff()) /
+                                     (1 + lambda.minCoeff() * lambda.minCoeff()));
+      const double rcond = solver.result().rcond_u11;
+      CHECK(rcond >= 1 / (10 * cond2));
+      CHECK(rcond <= 10 / cond2);
+    }
+  }
+}
+
 TEST_CASE("CARE caller errors throw InvalidArgument") {
   const auto sys = testing::double_integrator(1);
   const MatrixXd Q = MatrixXd::Identity(2, 2), R = scalar(1);
