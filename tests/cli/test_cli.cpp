@@ -189,7 +189,9 @@ TEST_CASE("tune: documented JSON, the three output files, bad arguments exit 2")
 TEST_CASE("tune: Ctrl-C stops cleanly and reports the best point so far") {
   // SIGINT after 2 s into a run that cannot end by itself within minutes: CRS2 with the tolerances
   // off stops only at its budget (a local method would stop on roundoff); exit 0, forced stop.
-  Run r = run_shell("timeout --preserve-status -s INT 2 " + std::string(BIPEDLQR_EXE) +
+  // --foreground: one SIGINT, as a terminal's Ctrl-C sends (without it timeout signals the child and
+  // then its process group again, and the second SIGINT ends the process by design).
+  Run r = run_shell("timeout --foreground --preserve-status -s INT 2 " + std::string(BIPEDLQR_EXE) +
                     " tune --algorithm GN_CRS2_LM --max-evals 1000000 --xtol-rel 0 --ftol-rel 0 --quiet --json "
                     "2>/dev/null");
   REQUIRE(r.status == 0);
