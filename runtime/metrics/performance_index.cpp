@@ -33,6 +33,8 @@ Eigen::Index FindRow(const Eigen::VectorXd& time, int k, double t, double tol) {
                         Num(nearest) + " s, time_tolerance " + Num(tol) + " s)");
 }
 
+}  // namespace
+
 Eigen::VectorXd ColumnPeakAbs(const Eigen::MatrixXd& m) {
   Eigen::VectorXd peak(m.cols());
   for (Eigen::Index c = 0; c < m.cols(); ++c) {
@@ -40,8 +42,6 @@ Eigen::VectorXd ColumnPeakAbs(const Eigen::MatrixXd& m) {
   }
   return peak;
 }
-
-}  // namespace
 
 TrajectoryMetrics ComputeMetrics(const Trajectory& trajectory, const MetricsOptions& options) {
   ValidateTrajectory(trajectory, "ComputeMetrics");

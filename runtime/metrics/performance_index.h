@@ -68,4 +68,7 @@ struct TrajectoryMetrics {
 /// message gives k, t_k and the nearest sample time).
 TrajectoryMetrics ComputeMetrics(const Trajectory& trajectory, const MetricsOptions& options = {});
 
+/// Per column, max_i |m(i, c)|; NaN if the column holds a NaN. m must have at least one row.
+Eigen::VectorXd ColumnPeakAbs(const Eigen::MatrixXd& m);
+
 }  // namespace bipedlqr::metrics

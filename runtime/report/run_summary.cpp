@@ -29,12 +29,6 @@ void check_fits(const Variant& v, const metrics::Trajectory& t, const char* call
   if (!ok) throw InvalidArgument(std::string(caller) + ": the trajectory's joints are not the coordinates of " + v.name);
 }
 
-Eigen::VectorXd column_peak_abs(const Eigen::MatrixXd& m) {
-  Eigen::VectorXd peak(m.cols());
-  for (Eigen::Index c = 0; c < m.cols(); ++c) peak[c] = m.col(c).cwiseAbs().maxCoeff<Eigen::PropagateNaN>();
-  return peak;
-}
-
 json number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
 json per_joint(const std::vector<std::string>& names, const Eigen::VectorXd& values) {
@@ -88,8 +82,8 @@ RunScore score_run(const Model& model, const std::string& phase, const Simulatio
     s.scored_duration = mo.duration;
     s.scored_instants = K + 1;
   }
-  s.dense_peak_position_error_deg = column_peak_abs(metrics::PositionErrorDeg(traj));
-  s.peak_abs_torque = column_peak_abs(traj.torque);
+  s.dense_peak_position_error_deg = metrics::ColumnPeakAbs(metrics::PositionErrorDeg(traj));
+  s.peak_abs_torque = metrics::ColumnPeakAbs(traj.torque);
 
   if (result.completed) {
     const int last = traj.num_samples() - 1;

@@ -85,14 +85,8 @@ ScenarioOutcome run_scenario(const Scenario& s, const Weights& w, const Objectiv
   }
   // Peak torques over every sample (a trajectory column per driven joint; NaN poisons the max).
   const metrics::Trajectory& tr = r.sim.trajectory;
-  for (std::size_t j = 0; j < tr.torque_names.size(); ++j) {
-    double peak = 0;
-    for (Eigen::Index i = 0; i < tr.torque.rows(); ++i) {
-      const double u = std::abs(tr.torque(i, static_cast<Eigen::Index>(j)));
-      peak = std::isnan(u) || std::isnan(peak) ? nan : std::max(peak, u);
-    }
-    out.peak_torque[tr.torque_names[j]] = peak;
-  }
+  const Eigen::VectorXd peaks = metrics::ColumnPeakAbs(tr.torque);
+  for (std::size_t j = 0; j < tr.torque_names.size(); ++j) out.peak_torque[tr.torque_names[j]] = peaks[static_cast<Eigen::Index>(j)];
   if (r.metrics) {
     const metrics::PerformanceIndex& pi = o.actuated_only ? r.metrics->subset : r.metrics->all;
     out.pi_position = pi.position, out.pi_velocity = pi.velocity;
