@@ -1,5 +1,6 @@
 #include "runtime/control/lqr_design.h"
 #include <cmath>
+#include <utility>
 
 #include "runtime/common/error.h"
 #include "runtime/riccati/lqr.h"
@@ -68,6 +69,8 @@ LqrDesign design_lqr(const Model& model, const std::string& variant, const gait:
     }
   }
   d.care = lqr(d.linear.A, d.linear.B, Q, R, o.care);
+  d.Q = std::move(Q);
+  d.R = std::move(R);
   d.controller = ControllerDesign{d.care.K, d.linear.state_names, d.linear.input_names, d.linear.u_star,
                                   std::string(variant) + (o.reduced ? " (reduced)" : "") + " @ t=" + std::to_string(o.at)};
   return d;

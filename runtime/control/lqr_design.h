@@ -31,6 +31,7 @@ struct LqrDesignOptions {
 
 struct LqrDesign {
   LinearModel linear;
+  Eigen::MatrixXd Q, R;  ///< the weights the CARE was solved with (diagonal)
   CareResult care;
   ControllerDesign controller;
 };

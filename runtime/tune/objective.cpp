@@ -73,16 +73,8 @@ ScenarioOutcome run_scenario(const Scenario& s, const Weights& w, const Objectiv
   out.K = d0.care.K;
   out.state_names = d0.linear.state_names;
   out.input_names = d0.linear.input_names;
-  out.q_diag.resize(out.state_names.size());
-  for (std::size_t i = 0; i < out.state_names.size(); ++i) {
-    const auto it = w.q_by_state.find(out.state_names[i]);
-    out.q_diag[i] = it == w.q_by_state.end() ? 1.0 : it->second;
-  }
-  out.r_diag.resize(out.input_names.size());
-  for (std::size_t j = 0; j < out.input_names.size(); ++j) {
-    const auto it = w.r_by_input.find(out.input_names[j]);
-    out.r_diag[j] = w.gamma * (it == w.r_by_input.end() ? 1.0 : it->second);
-  }
+  out.q_diag = d0.Q.diagonal();
+  out.r_diag = d0.R.diagonal();
   // Peak torques over every sample (a trajectory column per driven joint; NaN poisons the max).
   const metrics::Trajectory& tr = r.sim.trajectory;
   const Eigen::VectorXd peaks = metrics::ColumnPeakAbs(tr.torque);
