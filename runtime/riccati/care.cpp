@@ -171,6 +171,8 @@ struct CareSolver::Impl {
                 const Eigen::Ref<const Eigen::MatrixXd>& B);
   void check_closed_loop(const Eigen::Ref<const Eigen::MatrixXd>& A,
                          const Eigen::Ref<const Eigen::MatrixXd>& B);
+  void factor_closed_loop(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                          const Eigen::Ref<const Eigen::MatrixXd>& B);
   void scale_similar(Eigen::MatrixXd& M) const;
   void copy_lyapunov_eigenvalues();
 
@@ -892,14 +894,7 @@ void CareSolver::Impl::refine(const Eigen::Ref<const Eigen::MatrixXd>& A,
     // only move P by rounding errors.
     if (std::sqrt(step_norm2) <= 4 * kEps * result.P.norm()) break;
   }
-  if (!stale) return;
-  Ac = A;
-  gemm(false, false, -1.0, B, result.K, 1.0, Ac);
-  scale_similar(Ac);
-  if (lyapunov.factor(Ac) == LyapunovSolver::Status::Success) {
-    copy_lyapunov_eigenvalues();
-    closed_loop_current = true;
-  }
+  if (stale) factor_closed_loop(A, B);
 }
 
 // The Hamiltonian's stable eigenvalues are those of A − BK only if P = U₂₁U₁₁⁻¹ represents the
@@ -924,7 +919,12 @@ void CareSolver::Impl::check_closed_loop(const Eigen::Ref<const Eigen::MatrixXd>
       scale += std::abs(bk);
     }
   }
-  if (std::abs(reported - trace) <= kTraceTolerance * scale) return;
+  if (!(std::abs(reported - trace) <= kTraceTolerance * scale)) factor_closed_loop(A, B);  // NaN too
+}
+
+// The Schur form of A − BK (balanced coordinates) for the reported closed-loop eigenvalues.
+void CareSolver::Impl::factor_closed_loop(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                          const Eigen::Ref<const Eigen::MatrixXd>& B) {
   Ac = A;
   gemm(false, false, -1.0, B, result.K, 1.0, Ac);
   scale_similar(Ac);
