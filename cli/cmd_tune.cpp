@@ -206,7 +206,6 @@ Command add_tune_command(CLI::App& root) {
             if (a->scenarios.empty()) scenarios.push_back(parse_scenario("", 0));
             for (std::size_t i = 0; i < a->scenarios.size(); ++i)
               scenarios.push_back(parse_scenario(a->scenarios[i], static_cast<int>(i)));
-            if (scenarios.empty()) throw InvalidArgument("tune: the scenario list is empty");
 
             // The joints and actuators any scenario has, in order of appearance.
             std::vector<std::string> joints, actuators;

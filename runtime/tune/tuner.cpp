@@ -209,24 +209,20 @@ Chain build_chain(unsigned n, unsigned m, const std::vector<double>& lb, const s
     nlopt_set_local_optimizer(main.get(), c.local.get());
     c.label += "(" + t.local_algorithm + ")";
   }
-  nlopt_set_lower_bounds(main.get(), lb.data());
-  nlopt_set_upper_bounds(main.get(), ub.data());
-  nlopt_set_min_objective(main.get(), objective_callback, run);
-  set_stopping(main.get(), t);
-  if (m == 0) {
-    c.outer = std::move(main);
-    return c;
-  }
-  if (nlopt_add_inequality_mconstraint(main.get(), m, constraint_callback, run, ctol.data()) == NLOPT_SUCCESS) {
+  auto configure = [&](nlopt_opt o) {
+    nlopt_set_lower_bounds(o, lb.data());
+    nlopt_set_upper_bounds(o, ub.data());
+    nlopt_set_min_objective(o, objective_callback, run);
+    set_stopping(o, t);
+  };
+  configure(main.get());
+  if (m == 0 || nlopt_add_inequality_mconstraint(main.get(), m, constraint_callback, run, ctol.data()) == NLOPT_SUCCESS) {
     c.outer = std::move(main);
     return c;
   }
   // The algorithm takes no constraints: an augmented Lagrangian around it.
   c.outer.reset(nlopt_create(NLOPT_AUGLAG, n));
-  nlopt_set_lower_bounds(c.outer.get(), lb.data());
-  nlopt_set_upper_bounds(c.outer.get(), ub.data());
-  nlopt_set_min_objective(c.outer.get(), objective_callback, run);
-  set_stopping(c.outer.get(), t);
+  configure(c.outer.get());
   if (nlopt_add_inequality_mconstraint(c.outer.get(), m, constraint_callback, run, ctol.data()) != NLOPT_SUCCESS)
     throw InvalidArgument("tune: NLopt's AUGLAG refused the constraints");
   nlopt_set_local_optimizer(c.outer.get(), main.get());
