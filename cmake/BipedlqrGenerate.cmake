@@ -1,5 +1,6 @@
 # bipedlqr_generate_kernels(<target> MODEL <link-table.toml> [OUTPUT_DIR <dir>] [SINGLE_JOINT_VARIANTS ON|OFF]
-#                           [PASSIVE <joint,joint,...> [LOCKED]] [SYMBOLIC_PARAMETERS])
+#                           [PASSIVE <joint,joint,...> [LOCKED]] [SYMBOLIC_PARAMETERS]
+#                           [NAMESPACE <identifier>] [LIBM_TRIG])
 #
 # Runs bipedgen on a link table at build time and defines <target>, a static library of the emitted
 # kernels (one translation unit per variant); its users include "<dir>/<variant>.h" and
@@ -9,6 +10,9 @@
 # rule bipedgen applies: <foot>_ssp, and with SINGLE_JOINT_VARIANTS (default ON)
 # <foot>_ssp_free_<joint> and <foot>_ssp_locked_<joint> for every joint of that support phase.
 # PASSIVE emits exactly one extra variant per phase for that passive set (free, or LOCKED).
+# NAMESPACE puts the code in bipedlqr::generated::<identifier> instead of the model's name (two
+# generations of one link table in one program); LIBM_TRIG makes sin_cos.h call std::sin / std::cos
+# for double instead of its inline evaluation (bipedgen --namespace, --libm-trig).
 #
 # bipedgen is the in-tree target when this file is used from the bipedlqr build, otherwise the
 # executable named by BIPEDGEN_EXECUTABLE (cache variable).
@@ -41,7 +45,8 @@ function(_bipedlqr_read_table model out_feet out_joints)
 endfunction()
 
 function(bipedlqr_generate_kernels target)
-  cmake_parse_arguments(ARG "LOCKED;SYMBOLIC_PARAMETERS" "MODEL;OUTPUT_DIR;SINGLE_JOINT_VARIANTS;PASSIVE" "" ${ARGN})
+  cmake_parse_arguments(ARG "LOCKED;SYMBOLIC_PARAMETERS;LIBM_TRIG" "MODEL;OUTPUT_DIR;SINGLE_JOINT_VARIANTS;PASSIVE;NAMESPACE" ""
+                        ${ARGN})
   if(NOT ARG_MODEL)
     message(FATAL_ERROR "bipedlqr_generate_kernels(${target}): MODEL <link-table.toml> is required")
   endif()
@@ -103,7 +108,8 @@ function(bipedlqr_generate_kernels target)
   endforeach()
   list(REMOVE_DUPLICATES variants)
 
-  set(outputs "${ARG_OUTPUT_DIR}/registry.h" "${ARG_OUTPUT_DIR}/registry.cpp" "${ARG_OUTPUT_DIR}/variant_registry.h")
+  set(outputs "${ARG_OUTPUT_DIR}/registry.h" "${ARG_OUTPUT_DIR}/registry.cpp" "${ARG_OUTPUT_DIR}/variant_registry.h"
+              "${ARG_OUTPUT_DIR}/sin_cos.h")
   set(sources "${ARG_OUTPUT_DIR}/registry.cpp")
   foreach(v IN LISTS variants)
     list(APPEND outputs "${ARG_OUTPUT_DIR}/${v}.h" "${ARG_OUTPUT_DIR}/${v}.cpp")
@@ -124,6 +130,12 @@ function(bipedlqr_generate_kernels target)
   endif()
   if(ARG_SYMBOLIC_PARAMETERS)
     list(APPEND final_args --symbolic-parameters)
+  endif()
+  if(ARG_NAMESPACE)
+    list(APPEND final_args --namespace "${ARG_NAMESPACE}")
+  endif()
+  if(ARG_LIBM_TRIG)
+    list(APPEND final_args --libm-trig)
   endif()
 
   add_custom_command(

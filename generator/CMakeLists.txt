@@ -6,6 +6,7 @@ add_library(bipedgen_core STATIC
   dynamics/support_phase.cpp
   emit/cse_printer.cpp
   emit/trig_table.cpp
+  emit/sin_cos_header.cpp
   emit/kernel_emitter.cpp)
 target_include_directories(bipedgen_core PUBLIC "${PROJECT_SOURCE_DIR}")
 target_link_libraries(bipedgen_core PUBLIC tomlplusplus::tomlplusplus)

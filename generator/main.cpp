@@ -2,6 +2,7 @@
 // symbolically and writes flat C++ kernels for every requested variant, plus a registry.
 // Nothing is written unless every variant was generated; files are replaced atomically.
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -47,8 +48,8 @@ void write_all(const fs::path& dir, const std::vector<std::pair<std::string, std
 
 int main(int argc, char** argv) {
   CLI::App app{"bipedgen: symbolic Euler–Lagrange dynamics of a planar biped, emitted as flat C++ kernels"};
-  std::string model_path, out_dir, phase_sel = "all", passive_csv, expect_csv, label;
-  bool locked = false, no_single = false, symbolic = false, quiet = false;
+  std::string model_path, out_dir, phase_sel = "all", passive_csv, expect_csv, label, namespace_id;
+  bool locked = false, no_single = false, symbolic = false, quiet = false, libm_trig = false;
   app.add_option("--model", model_path, "link table (TOML)")->required();
   app.add_option("--out", out_dir, "output directory")->required();
   app.add_option("--phase", phase_sel, "support phase: a foot name (e.g. right, left) or all")->capture_default_str();
@@ -58,6 +59,11 @@ int main(int argc, char** argv) {
   app.add_flag("--symbolic-parameters", symbolic, "keep link parameters as a run-time array instead of numbers");
   app.add_option("--expect", expect_csv, "comma-separated variant names that must be exactly the ones emitted (build check)");
   app.add_option("--label", label, "how the banner names the link table (default: its file name)");
+  app.add_option("--namespace", namespace_id,
+                 "the code's namespace is bipedlqr::generated::NAME (default: the model's name), e.g. to link two "
+                 "generations of one model into one program");
+  app.add_flag("--libm-trig", libm_trig,
+               "sin_cos.h calls std::sin / std::cos for double too, instead of its inline evaluation (<= 1.25 ulp)");
   app.add_flag("--quiet", quiet, "print nothing on success");
   CLI11_PARSE(app, argc, argv);
 
@@ -67,6 +73,16 @@ int main(int argc, char** argv) {
     EmitOptions opt;
     opt.symbolic_parameters = symbolic;
     opt.link_table_label = label.empty() ? fs::path(model_path).filename().string() : label;
+    opt.trig = libm_trig ? TrigImplementation::Libm : TrigImplementation::Inline;
+    if (!namespace_id.empty()) {
+      bool ok = std::isalpha(static_cast<unsigned char>(namespace_id[0])) || namespace_id[0] == '_';
+      for (char ch : namespace_id) ok = ok && (std::isalnum(static_cast<unsigned char>(ch)) || ch == '_');
+      if (!ok) {
+        std::cerr << "bipedgen: --namespace: '" << namespace_id << "' is not a C++ identifier (letters, digits, '_')\n";
+        return 2;
+      }
+      opt.model_namespace = namespace_id;
+    }
 
     std::vector<int> feet;
     for (int f = 0; f < 2; ++f)
@@ -135,6 +151,9 @@ int main(int argc, char** argv) {
     files.push_back({"registry.h", reg.header});
     files.push_back({"registry.cpp", reg.source});
     files.push_back({"variant_registry.h", reg.types_header});
+    files.push_back({"sin_cos.h", emit_sin_cos_header(model_namespace(table, opt),
+                                                      "model '" + table.name + "' (link table " + opt.link_table_label + ")",
+                                                      opt.trig)});
     write_all(out_dir, files);
 
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -1,7 +1,8 @@
 # bench_kernels: the default model's right-SSP kernels (bipedlqr_kernels_leines2010) against a
 # SymPy-generated peer (LagrangesMethod + codegen with cse, C at -O2; a hand-written Cholesky solve, or
 # the straight-line LDLᵀ that sympy_peer.py emits for the same-solve comparison),
-# and bipedgen's own wall time and op counts. Release only; it prints figures and asserts nothing.
+# the same kernels generated with --libm-trig, and bipedgen's own wall time and op counts. Release
+# only; it prints figures and asserts nothing.
 #   cmake --build <build> --target bench_kernels && <build>/bench/generator/bench_kernels
 if(NOT CMAKE_BUILD_TYPE STREQUAL "Release")
   message(STATUS "bench/generator: skipped (benchmarks are Release-only; CMAKE_BUILD_TYPE is '${CMAKE_BUILD_TYPE}')")
@@ -16,8 +17,16 @@ endif()
 get_filename_component(bench_repo "${CMAKE_CURRENT_SOURCE_DIR}/../.." ABSOLUTE)
 set(bench_model "${bench_repo}/models/leines2010.toml")
 
+# The same model with --libm-trig (sin_cos.h calls std::sin / std::cos), in its own namespace, so that
+# the bench measures what the inline sin_cos buys in the same run.
+bipedlqr_generate_kernels(bench_kernels_leines2010_libm_trig
+  MODEL "${bench_model}"
+  OUTPUT_DIR "${CMAKE_CURRENT_BINARY_DIR}/generated/leines2010_libm_trig"
+  SINGLE_JOINT_VARIANTS OFF NAMESPACE leines2010_libm_trig LIBM_TRIG)
+
 add_executable(bench_kernels bench_kernels.cpp)
-target_link_libraries(bench_kernels PRIVATE bipedlqr_kernels_leines2010 benchmark::benchmark)
+target_link_libraries(bench_kernels PRIVATE bipedlqr_kernels_leines2010 bench_kernels_leines2010_libm_trig
+  benchmark::benchmark)
 target_compile_definitions(bench_kernels PRIVATE
   BIPEDGEN_EXECUTABLE="$<TARGET_FILE:bipedgen>"
   BIPEDLQR_BENCH_MODEL="${bench_model}")

@@ -2,8 +2,9 @@
 // user would otherwise write — SymPy's LagrangesMethod + codegen with cse, compiled at -O2, plus a
 // hand-written 5×5 Cholesky solve (and, for a like-for-like comparison, with the same kind of solve as
 // ours: a straight-line dense LDLᵀ that sympy_peer.py emits, in the same function) — timed in the same
-// binary; and bipedgen's own wall time and operation counts. Prints figures beside the issue's
-// targets; asserts nothing.
+// binary; the same kernels generated with --libm-trig (what the inline sin_cos buys, and how far it
+// moves the results); and bipedgen's own wall time and operation counts. Prints figures beside the
+// issue's targets; asserts nothing.
 //
 // Timing: Google Benchmark, one call per iteration, the state cycling through kStates precomputed
 // random states (so nothing can be hoisted out of the loop), outputs consumed by DoNotOptimize +
@@ -31,6 +32,7 @@
 #include "leines2010/right_ssp.h"
 #include "leines2010/right_ssp_free_left_knee.h"
 #include "leines2010/right_ssp_locked_left_knee.h"
+#include "leines2010_libm_trig/right_ssp.h"
 
 #ifdef BIPEDLQR_BENCH_HAVE_SYMPY_PEER
 #include "sympy_peer.h"
@@ -39,6 +41,9 @@
 namespace {
 
 namespace k = bipedlqr::generated::leines2010::right_ssp;
+// The same kernels generated with --libm-trig: sin_cos calls std::sin / std::cos (what the inline
+// sin_cos buys, measured in the same run).
+namespace kl = bipedlqr::generated::leines2010_libm_trig::right_ssp;
 constexpr int n = k::num_q;
 static_assert(n == 5, "the SymPy peer is written for the 5-link model");
 
@@ -80,6 +85,30 @@ void BM_forward_dynamics_double(benchmark::State& st) {
   for (auto _ : st) {
     k::forward_dynamics(s.q[i].data(), s.qd[i].data(), s.u[i].data(), qdd);
     benchmark::DoNotOptimize(qdd);
+    benchmark::ClobberMemory();
+    i = (i + 1) & (kStates - 1);
+  }
+}
+
+void BM_forward_dynamics_libm_trig(benchmark::State& st) {
+  const States& s = bench_states();
+  double qdd[n];
+  unsigned i = 0;
+  for (auto _ : st) {
+    kl::forward_dynamics(s.q[i].data(), s.qd[i].data(), s.u[i].data(), qdd);
+    benchmark::DoNotOptimize(qdd);
+    benchmark::ClobberMemory();
+    i = (i + 1) & (kStates - 1);
+  }
+}
+
+void BM_mass_matrix_libm_trig(benchmark::State& st) {
+  const States& s = bench_states();
+  double D[n * n];
+  unsigned i = 0;
+  for (auto _ : st) {
+    kl::mass_matrix(s.q[i].data(), D);
+    benchmark::DoNotOptimize(D);
     benchmark::ClobberMemory();
     i = (i + 1) & (kStates - 1);
   }
@@ -253,6 +282,8 @@ const char* const kJac = "right_ssp/dynamics_jacobian<double>";
 const char* const kMass = "right_ssp/mass_matrix<double>";
 const char* const kBias = "right_ssp/bias<double>";
 const char* const kMassBias = "right_ssp/mass_matrix+bias<double>";
+const char* const kFdLibm = "right_ssp/forward_dynamics<double> --libm-trig";
+const char* const kMassLibm = "right_ssp/mass_matrix<double> --libm-trig";
 const char* const kPeerMF = "sympy_peer/M+forcing";
 const char* const kPeerMFS = "sympy_peer/M+forcing+cholesky_solve";
 const char* const kPeerMFL = "sympy_peer/M+forcing+ldlt_call";
@@ -272,6 +303,8 @@ void register_benchmarks() {
   reg(kMass, BM_mass_matrix_double);
   reg(kBias, BM_bias_double);
   reg(kMassBias, BM_mass_matrix_plus_bias_double);
+  reg(kFdLibm, BM_forward_dynamics_libm_trig);
+  reg(kMassLibm, BM_mass_matrix_libm_trig);
   reg("right_ssp_free_left_knee/forward_dynamics<double>", BM_forward_dynamics_free_left_knee);
   reg("right_ssp_locked_left_knee/forward_dynamics<double>", BM_forward_dynamics_locked_left_knee);
 #ifdef BIPEDLQR_BENCH_HAVE_SYMPY_PEER
@@ -298,7 +331,6 @@ class MedianReporter : public benchmark::ConsoleReporter {
 
 // ---- validation of the peer -----------------------------------------------------------------
 
-#ifdef BIPEDLQR_BENCH_HAVE_SYMPY_PEER
 double max_abs(const double* a, int m) {
   double r = 0;
   for (int i = 0; i < m; ++i) r = std::max(r, std::abs(a[i]));
@@ -311,6 +343,30 @@ double rel_diff(const double* a, const double* b, int m) {
   for (int i = 0; i < m; ++i) d = std::max(d, std::abs(a[i] - b[i]));
   return d / std::max(max_abs(b, m), 1e-300);
 }
+
+// How far the inline sin_cos moves the kernels' results from the --libm-trig ones.
+void compare_trig() {
+  constexpr int count = 10000;
+  const States s = make_states(11u, count, 3.141592653589793, 4.0, 100.0);
+  std::vector<double> d_fd, d_D;
+  for (int i = 0; i < count; ++i) {
+    const double *q = s.q[i].data(), *qd = s.qd[i].data(), *u = s.u[i].data();
+    double a[n], b[n], Da[n * n], Db[n * n];
+    k::forward_dynamics(q, qd, u, a);
+    kl::forward_dynamics(q, qd, u, b);
+    d_fd.push_back(rel_diff(a, b, n));
+    k::mass_matrix(q, Da);
+    kl::mass_matrix(q, Db);
+    d_D.push_back(rel_diff(Da, Db, n * n));
+  }
+  std::sort(d_fd.begin(), d_fd.end());
+  std::sort(d_D.begin(), d_D.end());
+  std::printf("Inline sin_cos vs --libm-trig at %d random states (|q| <= pi, |qd| <= 4, |u| <= 100; "
+              "|a-b|_inf / |b|_inf): forward_dynamics median %.2e, max %.2e; mass_matrix median %.2e, max %.2e\n\n",
+              count, d_fd[count / 2], d_fd.back(), d_D[count / 2], d_D.back());
+}
+
+#ifdef BIPEDLQR_BENCH_HAVE_SYMPY_PEER
 
 bool validate_peer() {
   constexpr int count = 50;
@@ -464,6 +520,7 @@ int main(int argc, char** argv) {
               "install python3-sympy and re-run cmake). Timing bipedgen's kernels only.\n\n");
 #endif
 
+  compare_trig();
   register_benchmarks();
   MedianReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
@@ -507,7 +564,7 @@ int main(int argc, char** argv) {
 
   const double fd = ns(kFd), fdf = ns(kFdF), jac = ns(kJac), mass = ns(kMass), bias = ns(kBias),
                mass_bias = ns(kMassBias), peer_mf = ns(kPeerMF), peer_mfs = ns(kPeerMFS), peer_mfl = ns(kPeerMFL),
-               peer_fd = ns(kPeerFd);
+               peer_fd = ns(kPeerFd), fd_libm = ns(kFdLibm), mass_libm = ns(kMassLibm);
   std::printf("\n================ Summary (median CPU time per call over %d interleaved repetitions of >= %.2f s; "
               "%d distinct random states cycled) ================\n",
               kRepetitions, kMinTime, kStates);
@@ -518,6 +575,8 @@ int main(int argc, char** argv) {
   std::printf("%-44s %10.1f\n", kMass, mass);
   std::printf("%-44s %10.1f\n", kBias, bias);
   std::printf("%-44s %10.1f\n", kMassBias, mass_bias);
+  std::printf("%-44s %10.1f   (inline sin_cos buys %.2fx)\n", kFdLibm, fd_libm, fd_libm / fd);
+  std::printf("%-44s %10.1f   (inline sin_cos buys %.2fx)\n", kMassLibm, mass_libm, mass_libm / mass);
 #ifdef BIPEDLQR_BENCH_HAVE_SYMPY_PEER
   std::printf("%-44s %10.1f   (issue, same machine: 81-87 ns)\n", kPeerMF, peer_mf);
   std::printf("%-44s %10.1f   (issue, same machine: 163 ns with a Cholesky solve)\n", kPeerMFS, peer_mfs);
@@ -527,6 +586,8 @@ int main(int argc, char** argv) {
               peer_ok ? "" : "  [peer FAILED validation: not comparable]");
   std::printf("  %-72s %6.2fx   >= 1.5x: %s\n", "SAME SOLVE: sympy_peer/forward_dynamics / forward_dynamics<double>",
               peer_fd / fd, verdict(peer_ok && peer_fd / fd >= 1.5));
+  std::printf("  %-72s %6.2fx\n", "same solve, --libm-trig: sympy_peer/forward_dynamics / forward_dynamics",
+              peer_fd / fd_libm);
   std::printf("  %-72s %6.2fx\n", "M+forcing+ldlt_call (same LDLT, separate call) / forward_dynamics<double>",
               peer_mfl / fd);
   std::printf("  %-72s %6.2fx\n", "M+forcing+cholesky_solve (user's loop solve) / forward_dynamics<double>",

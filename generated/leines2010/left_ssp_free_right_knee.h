@@ -12,20 +12,20 @@
 // Trigonometric temporaries: cI / sI = cos / sin(q[I] + …), e.g. c0p1m3 = cos(q0 + q1 − q3),
 // indices over the phase's coordinates (left_knee, left_hip, right_hip, left_ankle, right_knee).
 // Operation counts (add+mul+div+call) per function:
-//   mass_matrix: 101 (61 add, 32 mul, 0 div, 8 call)
-//   mass_matrix_partials: 107 (67 add, 32 mul, 0 div, 8 call)
-//   coriolis_matrix: 197 (117 add, 72 mul, 0 div, 8 call)
-//   gravity: 54 (21 add, 23 mul, 0 div, 10 call)
-//   bias: 110 (40 add, 60 mul, 0 div, 10 call)
-//   inverse_dynamics: 168 (64 add, 94 mul, 0 div, 10 call)
-//   forward_dynamics: 210 (81 add, 114 mul, 5 div, 10 call)
-//   dynamics_jacobian: 997 (466 add, 516 mul, 5 div, 10 call)
-//   reduced_model: 1026 (594 add, 421 mul, 1 div, 10 call)
-//   kinetic_energy: 81 (24 add, 49 mul, 0 div, 8 call)
-//   potential_energy: 46 (13 add, 23 mul, 0 div, 10 call)
-//   joint_positions: 63 (25 add, 28 mul, 0 div, 10 call)
-//   link_endpoints: 75 (31 add, 34 mul, 0 div, 10 call)
-//   center_of_mass: 67 (21 add, 36 mul, 0 div, 10 call)
+//   mass_matrix: 97 (61 add, 32 mul, 0 div, 4 call)
+//   mass_matrix_partials: 103 (67 add, 32 mul, 0 div, 4 call)
+//   coriolis_matrix: 193 (117 add, 72 mul, 0 div, 4 call)
+//   gravity: 49 (21 add, 23 mul, 0 div, 5 call)
+//   bias: 105 (40 add, 60 mul, 0 div, 5 call)
+//   inverse_dynamics: 163 (64 add, 94 mul, 0 div, 5 call)
+//   forward_dynamics: 205 (81 add, 114 mul, 5 div, 5 call)
+//   dynamics_jacobian: 992 (466 add, 516 mul, 5 div, 5 call)
+//   reduced_model: 1021 (594 add, 421 mul, 1 div, 5 call)
+//   kinetic_energy: 77 (24 add, 49 mul, 0 div, 4 call)
+//   potential_energy: 41 (13 add, 23 mul, 0 div, 5 call)
+//   joint_positions: 58 (25 add, 28 mul, 0 div, 5 call)
+//   link_endpoints: 70 (31 add, 34 mul, 0 div, 5 call)
+//   center_of_mass: 62 (21 add, 36 mul, 0 div, 5 call)
 #pragma once
 
 namespace bipedlqr::generated::leines2010::left_ssp_free_right_knee {

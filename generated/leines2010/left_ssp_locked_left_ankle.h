@@ -13,19 +13,19 @@
 // Trigonometric temporaries: cI / sI = cos / sin(q[I] + …), e.g. c0p1m3 = cos(q0 + q1 − q3),
 // indices over the phase's coordinates (left_knee, left_hip, right_hip, left_ankle, right_knee).
 // Operation counts (add+mul+div+call) per function:
-//   mass_matrix: 41 (21 add, 14 mul, 0 div, 6 call)
-//   mass_matrix_partials: 36 (16 add, 14 mul, 0 div, 6 call)
-//   coriolis_matrix: 76 (39 add, 31 mul, 0 div, 6 call)
-//   gravity: 49 (17 add, 22 mul, 0 div, 10 call)
-//   bias: 82 (28 add, 44 mul, 0 div, 10 call)
-//   inverse_dynamics: 115 (42 add, 63 mul, 0 div, 10 call)
-//   forward_dynamics: 134 (49 add, 71 mul, 4 div, 10 call)
-//   dynamics_jacobian: 527 (238 add, 275 mul, 4 div, 10 call)
-//   kinetic_energy: 44 (13 add, 25 mul, 0 div, 6 call)
-//   potential_energy: 46 (13 add, 23 mul, 0 div, 10 call)
-//   joint_positions: 63 (25 add, 28 mul, 0 div, 10 call)
-//   link_endpoints: 75 (31 add, 34 mul, 0 div, 10 call)
-//   center_of_mass: 67 (21 add, 36 mul, 0 div, 10 call)
+//   mass_matrix: 38 (21 add, 14 mul, 0 div, 3 call)
+//   mass_matrix_partials: 33 (16 add, 14 mul, 0 div, 3 call)
+//   coriolis_matrix: 73 (39 add, 31 mul, 0 div, 3 call)
+//   gravity: 44 (17 add, 22 mul, 0 div, 5 call)
+//   bias: 77 (28 add, 44 mul, 0 div, 5 call)
+//   inverse_dynamics: 110 (42 add, 63 mul, 0 div, 5 call)
+//   forward_dynamics: 129 (49 add, 71 mul, 4 div, 5 call)
+//   dynamics_jacobian: 522 (238 add, 275 mul, 4 div, 5 call)
+//   kinetic_energy: 41 (13 add, 25 mul, 0 div, 3 call)
+//   potential_energy: 41 (13 add, 23 mul, 0 div, 5 call)
+//   joint_positions: 58 (25 add, 28 mul, 0 div, 5 call)
+//   link_endpoints: 70 (31 add, 34 mul, 0 div, 5 call)
+//   center_of_mass: 62 (21 add, 36 mul, 0 div, 5 call)
 #pragma once
 
 namespace bipedlqr::generated::leines2010::left_ssp_locked_left_ankle {

@@ -13,19 +13,19 @@
 // Trigonometric temporaries: cI / sI = cos / sin(q[I] + …), e.g. c0p1m3 = cos(q0 + q1 − q3),
 // indices over the phase's coordinates (left_knee, left_hip, right_hip, left_ankle, right_knee).
 // Operation counts (add+mul+div+call) per function:
-//   mass_matrix: 77 (38 add, 31 mul, 0 div, 8 call)
-//   mass_matrix_partials: 73 (35 add, 30 mul, 0 div, 8 call)
-//   coriolis_matrix: 113 (59 add, 46 mul, 0 div, 8 call)
-//   gravity: 50 (17 add, 23 mul, 0 div, 10 call)
-//   bias: 99 (39 add, 50 mul, 0 div, 10 call)
-//   inverse_dynamics: 145 (61 add, 74 mul, 0 div, 10 call)
-//   forward_dynamics: 163 (66 add, 83 mul, 4 div, 10 call)
-//   dynamics_jacobian: 584 (277 add, 293 mul, 4 div, 10 call)
-//   kinetic_energy: 72 (24 add, 40 mul, 0 div, 8 call)
-//   potential_energy: 46 (13 add, 23 mul, 0 div, 10 call)
-//   joint_positions: 63 (25 add, 28 mul, 0 div, 10 call)
-//   link_endpoints: 75 (31 add, 34 mul, 0 div, 10 call)
-//   center_of_mass: 67 (21 add, 36 mul, 0 div, 10 call)
+//   mass_matrix: 73 (38 add, 31 mul, 0 div, 4 call)
+//   mass_matrix_partials: 69 (35 add, 30 mul, 0 div, 4 call)
+//   coriolis_matrix: 109 (59 add, 46 mul, 0 div, 4 call)
+//   gravity: 45 (17 add, 23 mul, 0 div, 5 call)
+//   bias: 94 (39 add, 50 mul, 0 div, 5 call)
+//   inverse_dynamics: 140 (61 add, 74 mul, 0 div, 5 call)
+//   forward_dynamics: 158 (66 add, 83 mul, 4 div, 5 call)
+//   dynamics_jacobian: 579 (277 add, 293 mul, 4 div, 5 call)
+//   kinetic_energy: 68 (24 add, 40 mul, 0 div, 4 call)
+//   potential_energy: 41 (13 add, 23 mul, 0 div, 5 call)
+//   joint_positions: 58 (25 add, 28 mul, 0 div, 5 call)
+//   link_endpoints: 70 (31 add, 34 mul, 0 div, 5 call)
+//   center_of_mass: 62 (21 add, 36 mul, 0 div, 5 call)
 #pragma once
 
 namespace bipedlqr::generated::leines2010::left_ssp_locked_left_knee {

@@ -13,37 +13,33 @@
 // Trigonometric temporaries: cI / sI = cos / sin(q[I] + …), e.g. c0p1m3 = cos(q0 + q1 − q3),
 // indices over the phase's coordinates (left_knee, left_hip, right_hip, left_ankle, right_knee).
 // Operation counts (add+mul+div+call) per function:
-//   mass_matrix: 92 (52 add, 32 mul, 0 div, 8 call)
-//   mass_matrix_partials: 95 (55 add, 32 mul, 0 div, 8 call)
-//   coriolis_matrix: 151 (84 add, 59 mul, 0 div, 8 call)
-//   gravity: 53 (20 add, 23 mul, 0 div, 10 call)
-//   bias: 106 (41 add, 55 mul, 0 div, 10 call)
-//   inverse_dynamics: 155 (61 add, 84 mul, 0 div, 10 call)
-//   forward_dynamics: 187 (74 add, 99 mul, 4 div, 10 call)
-//   dynamics_jacobian: 735 (342 add, 379 mul, 4 div, 10 call)
-//   kinetic_energy: 77 (22 add, 47 mul, 0 div, 8 call)
-//   potential_energy: 46 (13 add, 23 mul, 0 div, 10 call)
-//   joint_positions: 63 (25 add, 28 mul, 0 div, 10 call)
-//   link_endpoints: 75 (31 add, 34 mul, 0 div, 10 call)
-//   center_of_mass: 67 (21 add, 36 mul, 0 div, 10 call)
+//   mass_matrix: 88 (52 add, 32 mul, 0 div, 4 call)
+//   mass_matrix_partials: 91 (55 add, 32 mul, 0 div, 4 call)
+//   coriolis_matrix: 147 (84 add, 59 mul, 0 div, 4 call)
+//   gravity: 48 (20 add, 23 mul, 0 div, 5 call)
+//   bias: 101 (41 add, 55 mul, 0 div, 5 call)
+//   inverse_dynamics: 150 (61 add, 84 mul, 0 div, 5 call)
+//   forward_dynamics: 182 (74 add, 99 mul, 4 div, 5 call)
+//   dynamics_jacobian: 730 (342 add, 379 mul, 4 div, 5 call)
+//   kinetic_energy: 73 (22 add, 47 mul, 0 div, 4 call)
+//   potential_energy: 41 (13 add, 23 mul, 0 div, 5 call)
+//   joint_positions: 58 (25 add, 28 mul, 0 div, 5 call)
+//   link_endpoints: 70 (31 add, 34 mul, 0 div, 5 call)
+//   center_of_mass: 62 (21 add, 36 mul, 0 div, 5 call)
 #include "left_ssp_locked_right_hip.h"
 
 #include <cmath>
+
+#include "sin_cos.h"
 
 namespace bipedlqr::generated::leines2010::left_ssp_locked_right_hip {
 
 template <typename S>
 void mass_matrix(const S* q, const S* p, S* D) {
-  using std::cos;
-  using std::sin;
-  const S c0 = cos(q[0]);
-  const S s0 = sin(q[0]);
-  const S c1 = cos(q[1]);
-  const S s1 = sin(q[1]);
-  const S c2 = cos(p[0]);
-  const S s2 = sin(p[0]);
-  const S c4 = cos(q[3]);
-  const S s4 = sin(q[3]);
+  const auto [s0, c0] = sin_cos(q[0]);
+  const auto [s1, c1] = sin_cos(q[1]);
+  const auto [s2, c2] = sin_cos(p[0]);
+  const auto [s4, c4] = sin_cos(q[3]);
   const S c1p2 = c1*c2 - s1*s2;
   const S s1p2 = s1*c2 + c1*s2;
   const S c0p1 = c0*c1 - s0*s1;
@@ -83,16 +79,10 @@ void mass_matrix(const S* q, const S* p, S* D) {
 
 template <typename S>
 void mass_matrix_partials(const S* q, const S* p, S* dD) {
-  using std::cos;
-  using std::sin;
-  const S c0 = cos(q[0]);
-  const S s0 = sin(q[0]);
-  const S c1 = cos(q[1]);
-  const S s1 = sin(q[1]);
-  const S c2 = cos(p[0]);
-  const S s2 = sin(p[0]);
-  const S c4 = cos(q[3]);
-  const S s4 = sin(q[3]);
+  const auto [s0, c0] = sin_cos(q[0]);
+  const auto [s1, c1] = sin_cos(q[1]);
+  const auto [s2, c2] = sin_cos(p[0]);
+  const auto [s4, c4] = sin_cos(q[3]);
   const S c1p2 = c1*c2 - s1*s2;
   const S s1p2 = s1*c2 + c1*s2;
   const S c0p1 = c0*c1 - s0*s1;
@@ -183,16 +173,10 @@ void mass_matrix_partials(const S* q, const S* p, S* dD) {
 
 template <typename S>
 void coriolis_matrix(const S* q, const S* qd, const S* p, S* C) {
-  using std::cos;
-  using std::sin;
-  const S c0 = cos(q[0]);
-  const S s0 = sin(q[0]);
-  const S c1 = cos(q[1]);
-  const S s1 = sin(q[1]);
-  const S c2 = cos(p[0]);
-  const S s2 = sin(p[0]);
-  const S c4 = cos(q[3]);
-  const S s4 = sin(q[3]);
+  const auto [s0, c0] = sin_cos(q[0]);
+  const auto [s1, c1] = sin_cos(q[1]);
+  const auto [s2, c2] = sin_cos(p[0]);
+  const auto [s4, c4] = sin_cos(q[3]);
   const S c1p2 = c1*c2 - s1*s2;
   const S s1p2 = s1*c2 + c1*s2;
   const S c0p1 = c0*c1 - s0*s1;
@@ -266,18 +250,11 @@ void coriolis_matrix(const S* q, const S* qd, const S* p, S* C) {
 
 template <typename S>
 void gravity(const S* q, const S* p, S* g) {
-  using std::cos;
-  using std::sin;
-  const S c0 = cos(q[0]);
-  const S s0 = sin(q[0]);
-  const S c1 = cos(q[1]);
-  const S s1 = sin(q[1]);
-  const S c2 = cos(p[0]);
-  const S s2 = sin(p[0]);
-  const S c3 = cos(q[2]);
-  const S s3 = sin(q[2]);
-  const S c4 = cos(q[3]);
-  const S s4 = sin(q[3]);
+  const auto [s0, c0] = sin_cos(q[0]);
+  const auto [s1, c1] = sin_cos(q[1]);
+  const auto [s2, c2] = sin_cos(p[0]);
+  const auto [s3, c3] = sin_cos(q[2]);
+  const auto [s4, c4] = sin_cos(q[3]);
   const S s0p3 = s0*c3 + c0*s3;
   const S c0p1 = c0*c1 - s0*s1;
   const S s0p1 = s0*c1 + c0*s1;
@@ -299,18 +276,11 @@ void gravity(const S* q, const S* p, S* g) {
 
 template <typename S>
 void bias(const S* q, const S* qd, const S* p, S* b) {
-  using std::cos;
-  using std::sin;
-  const S c0 = cos(q[0]);
-  const S s0 = sin(q[0]);
-  const S c1 = cos(q[1]);
-  const S s1 = sin(q[1]);
-  const S c2 = cos(p[0]);
-  const S s2 = sin(p[0]);
-  const S c3 = cos(q[2]);
-  const S s3 = sin(q[2]);
-  const S c4 = cos(q[3]);
-  const S s4 = sin(q[3]);
+  const auto [s0, c0] = sin_cos(q[0]);
+  const auto [s1, c1] = sin_cos(q[1]);
+  const auto [s2, c2] = sin_cos(p[0]);
+  const auto [s3, c3] = sin_cos(q[2]);
+  const auto [s4, c4] = sin_cos(q[3]);
   const S c1p2 = c1*c2 - s1*s2;
   const S s1p2 = s1*c2 + c1*s2;
   const S s0p3 = s0*c3 + c0*s3;
@@ -353,18 +323,11 @@ void bias(const S* q, const S* qd, const S* p, S* b) {
 
 template <typename S>
 void inverse_dynamics(const S* q, const S* qd, const S* qdd, const S* p, S* tau) {
-  using std::cos;
-  using std::sin;
-  const S c0 = cos(q[0]);
-  const S s0 = sin(q[0]);
-  const S c1 = cos(q[1]);
-  const S s1 = sin(q[1]);
-  const S c2 = cos(p[0]);
-  const S s2 = sin(p[0]);
-  const S c3 = cos(q[2]);
-  const S s3 = sin(q[2]);
-  const S c4 = cos(q[3]);
-  const S s4 = sin(q[3]);
+  const auto [s0, c0] = sin_cos(q[0]);
+  const auto [s1, c1] = sin_cos(q[1]);
+  const auto [s2, c2] = sin_cos(p[0]);
+  const auto [s3, c3] = sin_cos(q[2]);
+  const auto [s4, c4] = sin_cos(q[3]);
   const S c1p2 = c1*c2 - s1*s2;
   const S s1p2 = s1*c2 + c1*s2;
   const S s0p3 = s0*c3 + c0*s3;
@@ -421,18 +384,11 @@ void inverse_dynamics(const S* q, const S* qd, const S* qdd, const S* p, S* tau)
 
 template <typename S>
 void forward_dynamics(const S* q, const S* qd, const S* u, const S* p, S* qdd) {
-  using std::cos;
-  using std::sin;
-  const S c0 = cos(q[0]);
-  const S s0 = sin(q[0]);
-  const S c1 = cos(q[1]);
-  const S s1 = sin(q[1]);
-  const S c2 = cos(p[0]);
-  const S s2 = sin(p[0]);
-  const S c3 = cos(q[2]);
-  const S s3 = sin(q[2]);
-  const S c4 = cos(q[3]);
-  const S s4 = sin(q[3]);
+  const auto [s0, c0] = sin_cos(q[0]);
+  const auto [s1, c1] = sin_cos(q[1]);
+  const auto [s2, c2] = sin_cos(p[0]);
+  const auto [s3, c3] = sin_cos(q[2]);
+  const auto [s4, c4] = sin_cos(q[3]);
   const S c1p2 = c1*c2 - s1*s2;
   const S s1p2 = s1*c2 + c1*s2;
   const S s0p3 = s0*c3 + c0*s3;
@@ -513,18 +469,11 @@ void forward_dynamics(const S* q, const S* qd, const S* u, const S* p, S* qdd) {
 
 template <typename S>
 void dynamics_jacobian(const S* q, const S* qd, const S* u, const S* p, S* A, S* B) {
-  using std::cos;
-  using std::sin;
-  const S c0 = cos(q[0]);
-  const S s0 = sin(q[0]);
-  const S c1 = cos(q[1]);
-  const S s1 = sin(q[1]);
-  const S c2 = cos(p[0]);
-  const S s2 = sin(p[0]);
-  const S c3 = cos(q[2]);
-  const S s3 = sin(q[2]);
-  const S c4 = cos(q[3]);
-  const S s4 = sin(q[3]);
+  const auto [s0, c0] = sin_cos(q[0]);
+  const auto [s1, c1] = sin_cos(q[1]);
+  const auto [s2, c2] = sin_cos(p[0]);
+  const auto [s3, c3] = sin_cos(q[2]);
+  const auto [s4, c4] = sin_cos(q[3]);
   const S c1p2 = c1*c2 - s1*s2;
   const S s1p2 = s1*c2 + c1*s2;
   const S c0p3 = c0*c3 - s0*s3;
@@ -701,16 +650,10 @@ void dynamics_jacobian(const S* q, const S* qd, const S* u, const S* p, S* A, S*
 
 template <typename S>
 S kinetic_energy(const S* q, const S* qd, const S* p) {
-  using std::cos;
-  using std::sin;
-  const S c0 = cos(q[0]);
-  const S s0 = sin(q[0]);
-  const S c1 = cos(q[1]);
-  const S s1 = sin(q[1]);
-  const S c2 = cos(p[0]);
-  const S s2 = sin(p[0]);
-  const S c4 = cos(q[3]);
-  const S s4 = sin(q[3]);
+  const auto [s0, c0] = sin_cos(q[0]);
+  const auto [s1, c1] = sin_cos(q[1]);
+  const auto [s2, c2] = sin_cos(p[0]);
+  const auto [s4, c4] = sin_cos(q[3]);
   const S c1p2 = c1*c2 - s1*s2;
   const S s1p2 = s1*c2 + c1*s2;
   const S c0p1 = c0*c1 - s0*s1;
@@ -730,18 +673,11 @@ S kinetic_energy(const S* q, const S* qd, const S* p) {
 
 template <typename S>
 S potential_energy(const S* q, const S* p) {
-  using std::cos;
-  using std::sin;
-  const S c0 = cos(q[0]);
-  const S s0 = sin(q[0]);
-  const S c1 = cos(q[1]);
-  const S s1 = sin(q[1]);
-  const S c2 = cos(p[0]);
-  const S s2 = sin(p[0]);
-  const S c3 = cos(q[2]);
-  const S s3 = sin(q[2]);
-  const S c4 = cos(q[3]);
-  const S s4 = sin(q[3]);
+  const auto [s0, c0] = sin_cos(q[0]);
+  const auto [s1, c1] = sin_cos(q[1]);
+  const auto [s2, c2] = sin_cos(p[0]);
+  const auto [s3, c3] = sin_cos(q[2]);
+  const auto [s4, c4] = sin_cos(q[3]);
   const S c0p3 = c0*c3 - s0*s3;
   const S c0p1 = c0*c1 - s0*s1;
   const S s0p1 = s0*c1 + c0*s1;
@@ -757,18 +693,11 @@ S potential_energy(const S* q, const S* p) {
 
 template <typename S>
 void joint_positions(const S* q, const S* p, S* P) {
-  using std::cos;
-  using std::sin;
-  const S c0 = cos(q[0]);
-  const S s0 = sin(q[0]);
-  const S c1 = cos(q[1]);
-  const S s1 = sin(q[1]);
-  const S c2 = cos(p[0]);
-  const S s2 = sin(p[0]);
-  const S c3 = cos(q[2]);
-  const S s3 = sin(q[2]);
-  const S c4 = cos(q[3]);
-  const S s4 = sin(q[3]);
+  const auto [s0, c0] = sin_cos(q[0]);
+  const auto [s1, c1] = sin_cos(q[1]);
+  const auto [s2, c2] = sin_cos(p[0]);
+  const auto [s3, c3] = sin_cos(q[2]);
+  const auto [s4, c4] = sin_cos(q[3]);
   const S c0p3 = c0*c3 - s0*s3;
   const S s0p3 = s0*c3 + c0*s3;
   const S c0p1 = c0*c1 - s0*s1;
@@ -803,18 +732,11 @@ void joint_positions(const S* q, const S* p, S* P) {
 
 template <typename S>
 void link_endpoints(const S* q, const S* p, S* E) {
-  using std::cos;
-  using std::sin;
-  const S c0 = cos(q[0]);
-  const S s0 = sin(q[0]);
-  const S c1 = cos(q[1]);
-  const S s1 = sin(q[1]);
-  const S c2 = cos(p[0]);
-  const S s2 = sin(p[0]);
-  const S c3 = cos(q[2]);
-  const S s3 = sin(q[2]);
-  const S c4 = cos(q[3]);
-  const S s4 = sin(q[3]);
+  const auto [s0, c0] = sin_cos(q[0]);
+  const auto [s1, c1] = sin_cos(q[1]);
+  const auto [s2, c2] = sin_cos(p[0]);
+  const auto [s3, c3] = sin_cos(q[2]);
+  const auto [s4, c4] = sin_cos(q[3]);
   const S c0p3 = c0*c3 - s0*s3;
   const S s0p3 = s0*c3 + c0*s3;
   const S c0p1 = c0*c1 - s0*s1;
@@ -861,18 +783,11 @@ void link_endpoints(const S* q, const S* p, S* E) {
 
 template <typename S>
 void center_of_mass(const S* q, const S* p, S* com) {
-  using std::cos;
-  using std::sin;
-  const S c0 = cos(q[0]);
-  const S s0 = sin(q[0]);
-  const S c1 = cos(q[1]);
-  const S s1 = sin(q[1]);
-  const S c2 = cos(p[0]);
-  const S s2 = sin(p[0]);
-  const S c3 = cos(q[2]);
-  const S s3 = sin(q[2]);
-  const S c4 = cos(q[3]);
-  const S s4 = sin(q[3]);
+  const auto [s0, c0] = sin_cos(q[0]);
+  const auto [s1, c1] = sin_cos(q[1]);
+  const auto [s2, c2] = sin_cos(p[0]);
+  const auto [s3, c3] = sin_cos(q[2]);
+  const auto [s4, c4] = sin_cos(q[3]);
   const S c0p3 = c0*c3 - s0*s3;
   const S s0p3 = s0*c3 + c0*s3;
   const S c0p1 = c0*c1 - s0*s1;

@@ -13,19 +13,19 @@
 // Trigonometric temporaries: cI / sI = cos / sin(q[I] + …), e.g. c0p1m3 = cos(q0 + q1 − q3),
 // indices over the phase's coordinates (left_knee, left_hip, right_hip, left_ankle, right_knee).
 // Operation counts (add+mul+div+call) per function:
-//   mass_matrix: 92 (52 add, 32 mul, 0 div, 8 call)
-//   mass_matrix_partials: 95 (55 add, 32 mul, 0 div, 8 call)
-//   coriolis_matrix: 151 (84 add, 59 mul, 0 div, 8 call)
-//   gravity: 53 (20 add, 23 mul, 0 div, 10 call)
-//   bias: 106 (41 add, 55 mul, 0 div, 10 call)
-//   inverse_dynamics: 155 (61 add, 84 mul, 0 div, 10 call)
-//   forward_dynamics: 187 (74 add, 99 mul, 4 div, 10 call)
-//   dynamics_jacobian: 735 (342 add, 379 mul, 4 div, 10 call)
-//   kinetic_energy: 77 (22 add, 47 mul, 0 div, 8 call)
-//   potential_energy: 46 (13 add, 23 mul, 0 div, 10 call)
-//   joint_positions: 63 (25 add, 28 mul, 0 div, 10 call)
-//   link_endpoints: 75 (31 add, 34 mul, 0 div, 10 call)
-//   center_of_mass: 67 (21 add, 36 mul, 0 div, 10 call)
+//   mass_matrix: 88 (52 add, 32 mul, 0 div, 4 call)
+//   mass_matrix_partials: 91 (55 add, 32 mul, 0 div, 4 call)
+//   coriolis_matrix: 147 (84 add, 59 mul, 0 div, 4 call)
+//   gravity: 48 (20 add, 23 mul, 0 div, 5 call)
+//   bias: 101 (41 add, 55 mul, 0 div, 5 call)
+//   inverse_dynamics: 150 (61 add, 84 mul, 0 div, 5 call)
+//   forward_dynamics: 182 (74 add, 99 mul, 4 div, 5 call)
+//   dynamics_jacobian: 730 (342 add, 379 mul, 4 div, 5 call)
+//   kinetic_energy: 73 (22 add, 47 mul, 0 div, 4 call)
+//   potential_energy: 41 (13 add, 23 mul, 0 div, 5 call)
+//   joint_positions: 58 (25 add, 28 mul, 0 div, 5 call)
+//   link_endpoints: 70 (31 add, 34 mul, 0 div, 5 call)
+//   center_of_mass: 62 (21 add, 36 mul, 0 div, 5 call)
 #pragma once
 
 namespace bipedlqr::generated::leines2010::left_ssp_locked_right_hip {

@@ -12,38 +12,34 @@
 // Trigonometric temporaries: cI / sI = cos / sin(q[I] + …), e.g. c0p1m3 = cos(q0 + q1 − q3),
 // indices over the phase's coordinates (right_knee, right_hip, left_hip, right_ankle, left_knee).
 // Operation counts (add+mul+div+call) per function:
-//   mass_matrix: 101 (61 add, 32 mul, 0 div, 8 call)
-//   mass_matrix_partials: 107 (67 add, 32 mul, 0 div, 8 call)
-//   coriolis_matrix: 197 (117 add, 72 mul, 0 div, 8 call)
-//   gravity: 54 (21 add, 23 mul, 0 div, 10 call)
-//   bias: 110 (40 add, 60 mul, 0 div, 10 call)
-//   inverse_dynamics: 168 (64 add, 94 mul, 0 div, 10 call)
-//   forward_dynamics: 210 (81 add, 114 mul, 5 div, 10 call)
-//   dynamics_jacobian: 997 (466 add, 516 mul, 5 div, 10 call)
-//   reduced_model: 1039 (597 add, 431 mul, 1 div, 10 call)
-//   kinetic_energy: 81 (24 add, 49 mul, 0 div, 8 call)
-//   potential_energy: 46 (13 add, 23 mul, 0 div, 10 call)
-//   joint_positions: 63 (25 add, 28 mul, 0 div, 10 call)
-//   link_endpoints: 75 (31 add, 34 mul, 0 div, 10 call)
-//   center_of_mass: 67 (21 add, 36 mul, 0 div, 10 call)
+//   mass_matrix: 97 (61 add, 32 mul, 0 div, 4 call)
+//   mass_matrix_partials: 103 (67 add, 32 mul, 0 div, 4 call)
+//   coriolis_matrix: 193 (117 add, 72 mul, 0 div, 4 call)
+//   gravity: 49 (21 add, 23 mul, 0 div, 5 call)
+//   bias: 105 (40 add, 60 mul, 0 div, 5 call)
+//   inverse_dynamics: 163 (64 add, 94 mul, 0 div, 5 call)
+//   forward_dynamics: 205 (81 add, 114 mul, 5 div, 5 call)
+//   dynamics_jacobian: 992 (466 add, 516 mul, 5 div, 5 call)
+//   reduced_model: 1034 (597 add, 431 mul, 1 div, 5 call)
+//   kinetic_energy: 77 (24 add, 49 mul, 0 div, 4 call)
+//   potential_energy: 41 (13 add, 23 mul, 0 div, 5 call)
+//   joint_positions: 58 (25 add, 28 mul, 0 div, 5 call)
+//   link_endpoints: 70 (31 add, 34 mul, 0 div, 5 call)
+//   center_of_mass: 62 (21 add, 36 mul, 0 div, 5 call)
 #include "right_ssp_free_left_hip.h"
 
 #include <cmath>
+
+#include "sin_cos.h"
 
 namespace bipedlqr::generated::leines2010::right_ssp_free_left_hip {
 
 template <typename S>
 void mass_matrix(const S* q, S* D) {
-  using std::cos;
-  using std::sin;
-  const S c0 = cos(q[0]);
-  const S s0 = sin(q[0]);
-  const S c1 = cos(q[1]);
-  const S s1 = sin(q[1]);
-  const S c2 = cos(q[2]);
-  const S s2 = sin(q[2]);
-  const S c4 = cos(q[4]);
-  const S s4 = sin(q[4]);
+  const auto [s0, c0] = sin_cos(q[0]);
+  const auto [s1, c1] = sin_cos(q[1]);
+  const auto [s2, c2] = sin_cos(q[2]);
+  const auto [s4, c4] = sin_cos(q[4]);
   const S c1p2 = c1*c2 - s1*s2;
   const S s1p2 = s1*c2 + c1*s2;
   const S c0p1 = c0*c1 - s0*s1;
@@ -94,16 +90,10 @@ void mass_matrix(const S* q, S* D) {
 
 template <typename S>
 void mass_matrix_partials(const S* q, S* dD) {
-  using std::cos;
-  using std::sin;
-  const S c0 = cos(q[0]);
-  const S s0 = sin(q[0]);
-  const S c1 = cos(q[1]);
-  const S s1 = sin(q[1]);
-  const S c2 = cos(q[2]);
-  const S s2 = sin(q[2]);
-  const S c4 = cos(q[4]);
-  const S s4 = sin(q[4]);
+  const auto [s0, c0] = sin_cos(q[0]);
+  const auto [s1, c1] = sin_cos(q[1]);
+  const auto [s2, c2] = sin_cos(q[2]);
+  const auto [s4, c4] = sin_cos(q[4]);
   const S c1p2 = c1*c2 - s1*s2;
   const S s1p2 = s1*c2 + c1*s2;
   const S c0p1 = c0*c1 - s0*s1;
@@ -260,16 +250,10 @@ void mass_matrix_partials(const S* q, S* dD) {
 
 template <typename S>
 void coriolis_matrix(const S* q, const S* qd, S* C) {
-  using std::cos;
-  using std::sin;
-  const S c0 = cos(q[0]);
-  const S s0 = sin(q[0]);
-  const S c1 = cos(q[1]);
-  const S s1 = sin(q[1]);
-  const S c2 = cos(q[2]);
-  const S s2 = sin(q[2]);
-  const S c4 = cos(q[4]);
-  const S s4 = sin(q[4]);
+  const auto [s0, c0] = sin_cos(q[0]);
+  const auto [s1, c1] = sin_cos(q[1]);
+  const auto [s2, c2] = sin_cos(q[2]);
+  const auto [s4, c4] = sin_cos(q[4]);
   const S c1p2 = c1*c2 - s1*s2;
   const S s1p2 = s1*c2 + c1*s2;
   const S c0p1 = c0*c1 - s0*s1;
@@ -360,18 +344,11 @@ void coriolis_matrix(const S* q, const S* qd, S* C) {
 
 template <typename S>
 void gravity(const S* q, S* g) {
-  using std::cos;
-  using std::sin;
-  const S c0 = cos(q[0]);
-  const S s0 = sin(q[0]);
-  const S c1 = cos(q[1]);
-  const S s1 = sin(q[1]);
-  const S c2 = cos(q[2]);
-  const S s2 = sin(q[2]);
-  const S c3 = cos(q[3]);
-  const S s3 = sin(q[3]);
-  const S c4 = cos(q[4]);
-  const S s4 = sin(q[4]);
+  const auto [s0, c0] = sin_cos(q[0]);
+  const auto [s1, c1] = sin_cos(q[1]);
+  const auto [s2, c2] = sin_cos(q[2]);
+  const auto [s3, c3] = sin_cos(q[3]);
+  const auto [s4, c4] = sin_cos(q[4]);
   const S s0p3 = s0*c3 + c0*s3;
   const S c0p1 = c0*c1 - s0*s1;
   const S s0p1 = s0*c1 + c0*s1;
@@ -394,18 +371,11 @@ void gravity(const S* q, S* g) {
 
 template <typename S>
 void bias(const S* q, const S* qd, S* b) {
-  using std::cos;
-  using std::sin;
-  const S c0 = cos(q[0]);
-  const S s0 = sin(q[0]);
-  const S c1 = cos(q[1]);
-  const S s1 = sin(q[1]);
-  const S c2 = cos(q[2]);
-  const S s2 = sin(q[2]);
-  const S c3 = cos(q[3]);
-  const S s3 = sin(q[3]);
-  const S c4 = cos(q[4]);
-  const S s4 = sin(q[4]);
+  const auto [s0, c0] = sin_cos(q[0]);
+  const auto [s1, c1] = sin_cos(q[1]);
+  const auto [s2, c2] = sin_cos(q[2]);
+  const auto [s3, c3] = sin_cos(q[3]);
+  const auto [s4, c4] = sin_cos(q[4]);
   const S c1p2 = c1*c2 - s1*s2;
   const S s1p2 = s1*c2 + c1*s2;
   const S s0p3 = s0*c3 + c0*s3;
@@ -452,18 +422,11 @@ void bias(const S* q, const S* qd, S* b) {
 
 template <typename S>
 void inverse_dynamics(const S* q, const S* qd, const S* qdd, S* tau) {
-  using std::cos;
-  using std::sin;
-  const S c0 = cos(q[0]);
-  const S s0 = sin(q[0]);
-  const S c1 = cos(q[1]);
-  const S s1 = sin(q[1]);
-  const S c2 = cos(q[2]);
-  const S s2 = sin(q[2]);
-  const S c3 = cos(q[3]);
-  const S s3 = sin(q[3]);
-  const S c4 = cos(q[4]);
-  const S s4 = sin(q[4]);
+  const auto [s0, c0] = sin_cos(q[0]);
+  const auto [s1, c1] = sin_cos(q[1]);
+  const auto [s2, c2] = sin_cos(q[2]);
+  const auto [s3, c3] = sin_cos(q[3]);
+  const auto [s4, c4] = sin_cos(q[4]);
   const S c1p2 = c1*c2 - s1*s2;
   const S s1p2 = s1*c2 + c1*s2;
   const S s0p3 = s0*c3 + c0*s3;
@@ -527,18 +490,11 @@ void inverse_dynamics(const S* q, const S* qd, const S* qdd, S* tau) {
 
 template <typename S>
 void forward_dynamics(const S* q, const S* qd, const S* u, S* qdd) {
-  using std::cos;
-  using std::sin;
-  const S c0 = cos(q[0]);
-  const S s0 = sin(q[0]);
-  const S c1 = cos(q[1]);
-  const S s1 = sin(q[1]);
-  const S c2 = cos(q[2]);
-  const S s2 = sin(q[2]);
-  const S c3 = cos(q[3]);
-  const S s3 = sin(q[3]);
-  const S c4 = cos(q[4]);
-  const S s4 = sin(q[4]);
+  const auto [s0, c0] = sin_cos(q[0]);
+  const auto [s1, c1] = sin_cos(q[1]);
+  const auto [s2, c2] = sin_cos(q[2]);
+  const auto [s3, c3] = sin_cos(q[3]);
+  const auto [s4, c4] = sin_cos(q[4]);
   const S c1p2 = c1*c2 - s1*s2;
   const S s1p2 = s1*c2 + c1*s2;
   const S s0p3 = s0*c3 + c0*s3;
@@ -631,18 +587,11 @@ void forward_dynamics(const S* q, const S* qd, const S* u, S* qdd) {
 
 template <typename S>
 void dynamics_jacobian(const S* q, const S* qd, const S* u, S* A, S* B) {
-  using std::cos;
-  using std::sin;
-  const S c0 = cos(q[0]);
-  const S s0 = sin(q[0]);
-  const S c1 = cos(q[1]);
-  const S s1 = sin(q[1]);
-  const S c2 = cos(q[2]);
-  const S s2 = sin(q[2]);
-  const S c3 = cos(q[3]);
-  const S s3 = sin(q[3]);
-  const S c4 = cos(q[4]);
-  const S s4 = sin(q[4]);
+  const auto [s0, c0] = sin_cos(q[0]);
+  const auto [s1, c1] = sin_cos(q[1]);
+  const auto [s2, c2] = sin_cos(q[2]);
+  const auto [s3, c3] = sin_cos(q[3]);
+  const auto [s4, c4] = sin_cos(q[4]);
   const S c1p2 = c1*c2 - s1*s2;
   const S s1p2 = s1*c2 + c1*s2;
   const S c0p3 = c0*c3 - s0*s3;
@@ -844,18 +793,11 @@ void dynamics_jacobian(const S* q, const S* qd, const S* u, S* A, S* B) {
 
 template <typename S>
 void reduced_model(const S* q, const S* qd, S* Dbar, S* bbar, S* dDbar, S* dbbar_dq, S* dbbar_dqd) {
-  using std::cos;
-  using std::sin;
-  const S c0 = cos(q[0]);
-  const S s0 = sin(q[0]);
-  const S c1 = cos(q[1]);
-  const S s1 = sin(q[1]);
-  const S c2 = cos(q[2]);
-  const S s2 = sin(q[2]);
-  const S c3 = cos(q[3]);
-  const S s3 = sin(q[3]);
-  const S c4 = cos(q[4]);
-  const S s4 = sin(q[4]);
+  const auto [s0, c0] = sin_cos(q[0]);
+  const auto [s1, c1] = sin_cos(q[1]);
+  const auto [s2, c2] = sin_cos(q[2]);
+  const auto [s3, c3] = sin_cos(q[3]);
+  const auto [s4, c4] = sin_cos(q[4]);
   const S c1p2 = c1*c2 - s1*s2;
   const S s1p2 = s1*c2 + c1*s2;
   const S c0p3 = c0*c3 - s0*s3;
@@ -1241,16 +1183,10 @@ void reduced_model(const S* q, const S* qd, S* Dbar, S* bbar, S* dDbar, S* dbbar
 
 template <typename S>
 S kinetic_energy(const S* q, const S* qd) {
-  using std::cos;
-  using std::sin;
-  const S c0 = cos(q[0]);
-  const S s0 = sin(q[0]);
-  const S c1 = cos(q[1]);
-  const S s1 = sin(q[1]);
-  const S c2 = cos(q[2]);
-  const S s2 = sin(q[2]);
-  const S c4 = cos(q[4]);
-  const S s4 = sin(q[4]);
+  const auto [s0, c0] = sin_cos(q[0]);
+  const auto [s1, c1] = sin_cos(q[1]);
+  const auto [s2, c2] = sin_cos(q[2]);
+  const auto [s4, c4] = sin_cos(q[4]);
   const S c1p2 = c1*c2 - s1*s2;
   const S s1p2 = s1*c2 + c1*s2;
   const S c0p1 = c0*c1 - s0*s1;
@@ -1271,18 +1207,11 @@ S kinetic_energy(const S* q, const S* qd) {
 
 template <typename S>
 S potential_energy(const S* q) {
-  using std::cos;
-  using std::sin;
-  const S c0 = cos(q[0]);
-  const S s0 = sin(q[0]);
-  const S c1 = cos(q[1]);
-  const S s1 = sin(q[1]);
-  const S c2 = cos(q[2]);
-  const S s2 = sin(q[2]);
-  const S c3 = cos(q[3]);
-  const S s3 = sin(q[3]);
-  const S c4 = cos(q[4]);
-  const S s4 = sin(q[4]);
+  const auto [s0, c0] = sin_cos(q[0]);
+  const auto [s1, c1] = sin_cos(q[1]);
+  const auto [s2, c2] = sin_cos(q[2]);
+  const auto [s3, c3] = sin_cos(q[3]);
+  const auto [s4, c4] = sin_cos(q[4]);
   const S c0p3 = c0*c3 - s0*s3;
   const S c0p1 = c0*c1 - s0*s1;
   const S s0p1 = s0*c1 + c0*s1;
@@ -1298,18 +1227,11 @@ S potential_energy(const S* q) {
 
 template <typename S>
 void joint_positions(const S* q, S* P) {
-  using std::cos;
-  using std::sin;
-  const S c0 = cos(q[0]);
-  const S s0 = sin(q[0]);
-  const S c1 = cos(q[1]);
-  const S s1 = sin(q[1]);
-  const S c2 = cos(q[2]);
-  const S s2 = sin(q[2]);
-  const S c3 = cos(q[3]);
-  const S s3 = sin(q[3]);
-  const S c4 = cos(q[4]);
-  const S s4 = sin(q[4]);
+  const auto [s0, c0] = sin_cos(q[0]);
+  const auto [s1, c1] = sin_cos(q[1]);
+  const auto [s2, c2] = sin_cos(q[2]);
+  const auto [s3, c3] = sin_cos(q[3]);
+  const auto [s4, c4] = sin_cos(q[4]);
   const S c0p3 = c0*c3 - s0*s3;
   const S s0p3 = s0*c3 + c0*s3;
   const S c0p1 = c0*c1 - s0*s1;
@@ -1344,18 +1266,11 @@ void joint_positions(const S* q, S* P) {
 
 template <typename S>
 void link_endpoints(const S* q, S* E) {
-  using std::cos;
-  using std::sin;
-  const S c0 = cos(q[0]);
-  const S s0 = sin(q[0]);
-  const S c1 = cos(q[1]);
-  const S s1 = sin(q[1]);
-  const S c2 = cos(q[2]);
-  const S s2 = sin(q[2]);
-  const S c3 = cos(q[3]);
-  const S s3 = sin(q[3]);
-  const S c4 = cos(q[4]);
-  const S s4 = sin(q[4]);
+  const auto [s0, c0] = sin_cos(q[0]);
+  const auto [s1, c1] = sin_cos(q[1]);
+  const auto [s2, c2] = sin_cos(q[2]);
+  const auto [s3, c3] = sin_cos(q[3]);
+  const auto [s4, c4] = sin_cos(q[4]);
   const S c0p3 = c0*c3 - s0*s3;
   const S s0p3 = s0*c3 + c0*s3;
   const S c0p1 = c0*c1 - s0*s1;
@@ -1402,18 +1317,11 @@ void link_endpoints(const S* q, S* E) {
 
 template <typename S>
 void center_of_mass(const S* q, S* com) {
-  using std::cos;
-  using std::sin;
-  const S c0 = cos(q[0]);
-  const S s0 = sin(q[0]);
-  const S c1 = cos(q[1]);
-  const S s1 = sin(q[1]);
-  const S c2 = cos(q[2]);
-  const S s2 = sin(q[2]);
-  const S c3 = cos(q[3]);
-  const S s3 = sin(q[3]);
-  const S c4 = cos(q[4]);
-  const S s4 = sin(q[4]);
+  const auto [s0, c0] = sin_cos(q[0]);
+  const auto [s1, c1] = sin_cos(q[1]);
+  const auto [s2, c2] = sin_cos(q[2]);
+  const auto [s3, c3] = sin_cos(q[3]);
+  const auto [s4, c4] = sin_cos(q[4]);
   const S c0p3 = c0*c3 - s0*s3;
   const S s0p3 = s0*c3 + c0*s3;
   const S c0p1 = c0*c1 - s0*s1;

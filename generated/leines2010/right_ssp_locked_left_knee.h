@@ -13,19 +13,19 @@
 // Trigonometric temporaries: cI / sI = cos / sin(q[I] + …), e.g. c0p1m3 = cos(q0 + q1 − q3),
 // indices over the phase's coordinates (right_knee, right_hip, left_hip, right_ankle, left_knee).
 // Operation counts (add+mul+div+call) per function:
-//   mass_matrix: 94 (55 add, 31 mul, 0 div, 8 call)
-//   mass_matrix_partials: 91 (53 add, 30 mul, 0 div, 8 call)
-//   coriolis_matrix: 154 (83 add, 63 mul, 0 div, 8 call)
-//   gravity: 54 (21 add, 23 mul, 0 div, 10 call)
-//   bias: 101 (39 add, 52 mul, 0 div, 10 call)
-//   inverse_dynamics: 148 (60 add, 78 mul, 0 div, 10 call)
-//   forward_dynamics: 172 (68 add, 90 mul, 4 div, 10 call)
-//   dynamics_jacobian: 650 (303 add, 333 mul, 4 div, 10 call)
-//   kinetic_energy: 77 (22 add, 47 mul, 0 div, 8 call)
-//   potential_energy: 46 (13 add, 23 mul, 0 div, 10 call)
-//   joint_positions: 63 (25 add, 28 mul, 0 div, 10 call)
-//   link_endpoints: 75 (31 add, 34 mul, 0 div, 10 call)
-//   center_of_mass: 67 (21 add, 36 mul, 0 div, 10 call)
+//   mass_matrix: 90 (55 add, 31 mul, 0 div, 4 call)
+//   mass_matrix_partials: 87 (53 add, 30 mul, 0 div, 4 call)
+//   coriolis_matrix: 150 (83 add, 63 mul, 0 div, 4 call)
+//   gravity: 49 (21 add, 23 mul, 0 div, 5 call)
+//   bias: 96 (39 add, 52 mul, 0 div, 5 call)
+//   inverse_dynamics: 143 (60 add, 78 mul, 0 div, 5 call)
+//   forward_dynamics: 167 (68 add, 90 mul, 4 div, 5 call)
+//   dynamics_jacobian: 645 (303 add, 333 mul, 4 div, 5 call)
+//   kinetic_energy: 73 (22 add, 47 mul, 0 div, 4 call)
+//   potential_energy: 41 (13 add, 23 mul, 0 div, 5 call)
+//   joint_positions: 58 (25 add, 28 mul, 0 div, 5 call)
+//   link_endpoints: 70 (31 add, 34 mul, 0 div, 5 call)
+//   center_of_mass: 62 (21 add, 36 mul, 0 div, 5 call)
 #pragma once
 
 namespace bipedlqr::generated::leines2010::right_ssp_locked_left_knee {

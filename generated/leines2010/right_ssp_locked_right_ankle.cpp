@@ -13,36 +13,33 @@
 // Trigonometric temporaries: cI / sI = cos / sin(q[I] + …), e.g. c0p1m3 = cos(q0 + q1 − q3),
 // indices over the phase's coordinates (right_knee, right_hip, left_hip, right_ankle, left_knee).
 // Operation counts (add+mul+div+call) per function:
-//   mass_matrix: 41 (21 add, 14 mul, 0 div, 6 call)
-//   mass_matrix_partials: 36 (16 add, 14 mul, 0 div, 6 call)
-//   coriolis_matrix: 76 (39 add, 31 mul, 0 div, 6 call)
-//   gravity: 49 (17 add, 22 mul, 0 div, 10 call)
-//   bias: 82 (28 add, 44 mul, 0 div, 10 call)
-//   inverse_dynamics: 115 (42 add, 63 mul, 0 div, 10 call)
-//   forward_dynamics: 134 (49 add, 71 mul, 4 div, 10 call)
-//   dynamics_jacobian: 527 (238 add, 275 mul, 4 div, 10 call)
-//   kinetic_energy: 44 (13 add, 25 mul, 0 div, 6 call)
-//   potential_energy: 46 (13 add, 23 mul, 0 div, 10 call)
-//   joint_positions: 63 (25 add, 28 mul, 0 div, 10 call)
-//   link_endpoints: 75 (31 add, 34 mul, 0 div, 10 call)
-//   center_of_mass: 67 (21 add, 36 mul, 0 div, 10 call)
+//   mass_matrix: 38 (21 add, 14 mul, 0 div, 3 call)
+//   mass_matrix_partials: 33 (16 add, 14 mul, 0 div, 3 call)
+//   coriolis_matrix: 73 (39 add, 31 mul, 0 div, 3 call)
+//   gravity: 44 (17 add, 22 mul, 0 div, 5 call)
+//   bias: 77 (28 add, 44 mul, 0 div, 5 call)
+//   inverse_dynamics: 110 (42 add, 63 mul, 0 div, 5 call)
+//   forward_dynamics: 129 (49 add, 71 mul, 4 div, 5 call)
+//   dynamics_jacobian: 522 (238 add, 275 mul, 4 div, 5 call)
+//   kinetic_energy: 41 (13 add, 25 mul, 0 div, 3 call)
+//   potential_energy: 41 (13 add, 23 mul, 0 div, 5 call)
+//   joint_positions: 58 (25 add, 28 mul, 0 div, 5 call)
+//   link_endpoints: 70 (31 add, 34 mul, 0 div, 5 call)
+//   center_of_mass: 62 (21 add, 36 mul, 0 div, 5 call)
 #include "right_ssp_locked_right_ankle.h"
 
 #include <cmath>
+
+#include "sin_cos.h"
 
 namespace bipedlqr::generated::leines2010::right_ssp_locked_right_ankle {
 
 template <typename S>
 void mass_matrix(const S* q, const S* p, S* D) {
-  using std::cos;
-  using std::sin;
   (void)p;
-  const S c1 = cos(q[1]);
-  const S s1 = sin(q[1]);
-  const S c2 = cos(q[2]);
-  const S s2 = sin(q[2]);
-  const S c4 = cos(q[3]);
-  const S s4 = sin(q[3]);
+  const auto [s1, c1] = sin_cos(q[1]);
+  const auto [s2, c2] = sin_cos(q[2]);
+  const auto [s4, c4] = sin_cos(q[3]);
   const S c1p2 = c1*c2 - s1*s2;
   const S s1p2 = s1*c2 + c1*s2;
   const S c1p2p4 = c1p2*c4 - s1p2*s4;
@@ -72,15 +69,10 @@ void mass_matrix(const S* q, const S* p, S* D) {
 
 template <typename S>
 void mass_matrix_partials(const S* q, const S* p, S* dD) {
-  using std::cos;
-  using std::sin;
   (void)p;
-  const S c1 = cos(q[1]);
-  const S s1 = sin(q[1]);
-  const S c2 = cos(q[2]);
-  const S s2 = sin(q[2]);
-  const S c4 = cos(q[3]);
-  const S s4 = sin(q[3]);
+  const auto [s1, c1] = sin_cos(q[1]);
+  const auto [s2, c2] = sin_cos(q[2]);
+  const auto [s4, c4] = sin_cos(q[3]);
   const S c1p2 = c1*c2 - s1*s2;
   const S s1p2 = s1*c2 + c1*s2;
   const S s1p2p4 = s1p2*c4 + c1p2*s4;
@@ -160,15 +152,10 @@ void mass_matrix_partials(const S* q, const S* p, S* dD) {
 
 template <typename S>
 void coriolis_matrix(const S* q, const S* qd, const S* p, S* C) {
-  using std::cos;
-  using std::sin;
   (void)p;
-  const S c1 = cos(q[1]);
-  const S s1 = sin(q[1]);
-  const S c2 = cos(q[2]);
-  const S s2 = sin(q[2]);
-  const S c4 = cos(q[3]);
-  const S s4 = sin(q[3]);
+  const auto [s1, c1] = sin_cos(q[1]);
+  const auto [s2, c2] = sin_cos(q[2]);
+  const auto [s4, c4] = sin_cos(q[3]);
   const S c1p2 = c1*c2 - s1*s2;
   const S s1p2 = s1*c2 + c1*s2;
   const S s1p2p4 = s1p2*c4 + c1p2*s4;
@@ -212,18 +199,11 @@ void coriolis_matrix(const S* q, const S* qd, const S* p, S* C) {
 
 template <typename S>
 void gravity(const S* q, const S* p, S* g) {
-  using std::cos;
-  using std::sin;
-  const S c0 = cos(q[0]);
-  const S s0 = sin(q[0]);
-  const S c1 = cos(q[1]);
-  const S s1 = sin(q[1]);
-  const S c2 = cos(q[2]);
-  const S s2 = sin(q[2]);
-  const S c3 = cos(p[0]);
-  const S s3 = sin(p[0]);
-  const S c4 = cos(q[3]);
-  const S s4 = sin(q[3]);
+  const auto [s0, c0] = sin_cos(q[0]);
+  const auto [s1, c1] = sin_cos(q[1]);
+  const auto [s2, c2] = sin_cos(q[2]);
+  const auto [s3, c3] = sin_cos(p[0]);
+  const auto [s4, c4] = sin_cos(q[3]);
   const S s0p3 = s0*c3 + c0*s3;
   const S c0p1 = c0*c1 - s0*s1;
   const S s0p1 = s0*c1 + c0*s1;
@@ -244,18 +224,11 @@ void gravity(const S* q, const S* p, S* g) {
 
 template <typename S>
 void bias(const S* q, const S* qd, const S* p, S* b) {
-  using std::cos;
-  using std::sin;
-  const S c0 = cos(q[0]);
-  const S s0 = sin(q[0]);
-  const S c1 = cos(q[1]);
-  const S s1 = sin(q[1]);
-  const S c2 = cos(q[2]);
-  const S s2 = sin(q[2]);
-  const S c3 = cos(p[0]);
-  const S s3 = sin(p[0]);
-  const S c4 = cos(q[3]);
-  const S s4 = sin(q[3]);
+  const auto [s0, c0] = sin_cos(q[0]);
+  const auto [s1, c1] = sin_cos(q[1]);
+  const auto [s2, c2] = sin_cos(q[2]);
+  const auto [s3, c3] = sin_cos(p[0]);
+  const auto [s4, c4] = sin_cos(q[3]);
   const S c1p2 = c1*c2 - s1*s2;
   const S s1p2 = s1*c2 + c1*s2;
   const S s0p3 = s0*c3 + c0*s3;
@@ -292,18 +265,11 @@ void bias(const S* q, const S* qd, const S* p, S* b) {
 
 template <typename S>
 void inverse_dynamics(const S* q, const S* qd, const S* qdd, const S* p, S* tau) {
-  using std::cos;
-  using std::sin;
-  const S c0 = cos(q[0]);
-  const S s0 = sin(q[0]);
-  const S c1 = cos(q[1]);
-  const S s1 = sin(q[1]);
-  const S c2 = cos(q[2]);
-  const S s2 = sin(q[2]);
-  const S c3 = cos(p[0]);
-  const S s3 = sin(p[0]);
-  const S c4 = cos(q[3]);
-  const S s4 = sin(q[3]);
+  const auto [s0, c0] = sin_cos(q[0]);
+  const auto [s1, c1] = sin_cos(q[1]);
+  const auto [s2, c2] = sin_cos(q[2]);
+  const auto [s3, c3] = sin_cos(p[0]);
+  const auto [s4, c4] = sin_cos(q[3]);
   const S c1p2 = c1*c2 - s1*s2;
   const S s1p2 = s1*c2 + c1*s2;
   const S s0p3 = s0*c3 + c0*s3;
@@ -351,18 +317,11 @@ void inverse_dynamics(const S* q, const S* qd, const S* qdd, const S* p, S* tau)
 
 template <typename S>
 void forward_dynamics(const S* q, const S* qd, const S* u, const S* p, S* qdd) {
-  using std::cos;
-  using std::sin;
-  const S c0 = cos(q[0]);
-  const S s0 = sin(q[0]);
-  const S c1 = cos(q[1]);
-  const S s1 = sin(q[1]);
-  const S c2 = cos(q[2]);
-  const S s2 = sin(q[2]);
-  const S c3 = cos(p[0]);
-  const S s3 = sin(p[0]);
-  const S c4 = cos(q[3]);
-  const S s4 = sin(q[3]);
+  const auto [s0, c0] = sin_cos(q[0]);
+  const auto [s1, c1] = sin_cos(q[1]);
+  const auto [s2, c2] = sin_cos(q[2]);
+  const auto [s3, c3] = sin_cos(p[0]);
+  const auto [s4, c4] = sin_cos(q[3]);
   const S c1p2 = c1*c2 - s1*s2;
   const S s1p2 = s1*c2 + c1*s2;
   const S s0p3 = s0*c3 + c0*s3;
@@ -429,18 +388,11 @@ void forward_dynamics(const S* q, const S* qd, const S* u, const S* p, S* qdd) {
 
 template <typename S>
 void dynamics_jacobian(const S* q, const S* qd, const S* u, const S* p, S* A, S* B) {
-  using std::cos;
-  using std::sin;
-  const S c0 = cos(q[0]);
-  const S s0 = sin(q[0]);
-  const S c1 = cos(q[1]);
-  const S s1 = sin(q[1]);
-  const S c2 = cos(q[2]);
-  const S s2 = sin(q[2]);
-  const S c3 = cos(p[0]);
-  const S s3 = sin(p[0]);
-  const S c4 = cos(q[3]);
-  const S s4 = sin(q[3]);
+  const auto [s0, c0] = sin_cos(q[0]);
+  const auto [s1, c1] = sin_cos(q[1]);
+  const auto [s2, c2] = sin_cos(q[2]);
+  const auto [s3, c3] = sin_cos(p[0]);
+  const auto [s4, c4] = sin_cos(q[3]);
   const S c1p2 = c1*c2 - s1*s2;
   const S s1p2 = s1*c2 + c1*s2;
   const S c0p3 = c0*c3 - s0*s3;
@@ -587,15 +539,10 @@ void dynamics_jacobian(const S* q, const S* qd, const S* u, const S* p, S* A, S*
 
 template <typename S>
 S kinetic_energy(const S* q, const S* qd, const S* p) {
-  using std::cos;
-  using std::sin;
   (void)p;
-  const S c1 = cos(q[1]);
-  const S s1 = sin(q[1]);
-  const S c2 = cos(q[2]);
-  const S s2 = sin(q[2]);
-  const S c4 = cos(q[3]);
-  const S s4 = sin(q[3]);
+  const auto [s1, c1] = sin_cos(q[1]);
+  const auto [s2, c2] = sin_cos(q[2]);
+  const auto [s4, c4] = sin_cos(q[3]);
   const S c1p2 = c1*c2 - s1*s2;
   const S s1p2 = s1*c2 + c1*s2;
   const S c1p2p4 = c1p2*c4 - s1p2*s4;
@@ -610,18 +557,11 @@ S kinetic_energy(const S* q, const S* qd, const S* p) {
 
 template <typename S>
 S potential_energy(const S* q, const S* p) {
-  using std::cos;
-  using std::sin;
-  const S c0 = cos(q[0]);
-  const S s0 = sin(q[0]);
-  const S c1 = cos(q[1]);
-  const S s1 = sin(q[1]);
-  const S c2 = cos(q[2]);
-  const S s2 = sin(q[2]);
-  const S c3 = cos(p[0]);
-  const S s3 = sin(p[0]);
-  const S c4 = cos(q[3]);
-  const S s4 = sin(q[3]);
+  const auto [s0, c0] = sin_cos(q[0]);
+  const auto [s1, c1] = sin_cos(q[1]);
+  const auto [s2, c2] = sin_cos(q[2]);
+  const auto [s3, c3] = sin_cos(p[0]);
+  const auto [s4, c4] = sin_cos(q[3]);
   const S c0p3 = c0*c3 - s0*s3;
   const S c0p1 = c0*c1 - s0*s1;
   const S s0p1 = s0*c1 + c0*s1;
@@ -637,18 +577,11 @@ S potential_energy(const S* q, const S* p) {
 
 template <typename S>
 void joint_positions(const S* q, const S* p, S* P) {
-  using std::cos;
-  using std::sin;
-  const S c0 = cos(q[0]);
-  const S s0 = sin(q[0]);
-  const S c1 = cos(q[1]);
-  const S s1 = sin(q[1]);
-  const S c2 = cos(q[2]);
-  const S s2 = sin(q[2]);
-  const S c3 = cos(p[0]);
-  const S s3 = sin(p[0]);
-  const S c4 = cos(q[3]);
-  const S s4 = sin(q[3]);
+  const auto [s0, c0] = sin_cos(q[0]);
+  const auto [s1, c1] = sin_cos(q[1]);
+  const auto [s2, c2] = sin_cos(q[2]);
+  const auto [s3, c3] = sin_cos(p[0]);
+  const auto [s4, c4] = sin_cos(q[3]);
   const S c0p3 = c0*c3 - s0*s3;
   const S s0p3 = s0*c3 + c0*s3;
   const S c0p1 = c0*c1 - s0*s1;
@@ -683,18 +616,11 @@ void joint_positions(const S* q, const S* p, S* P) {
 
 template <typename S>
 void link_endpoints(const S* q, const S* p, S* E) {
-  using std::cos;
-  using std::sin;
-  const S c0 = cos(q[0]);
-  const S s0 = sin(q[0]);
-  const S c1 = cos(q[1]);
-  const S s1 = sin(q[1]);
-  const S c2 = cos(q[2]);
-  const S s2 = sin(q[2]);
-  const S c3 = cos(p[0]);
-  const S s3 = sin(p[0]);
-  const S c4 = cos(q[3]);
-  const S s4 = sin(q[3]);
+  const auto [s0, c0] = sin_cos(q[0]);
+  const auto [s1, c1] = sin_cos(q[1]);
+  const auto [s2, c2] = sin_cos(q[2]);
+  const auto [s3, c3] = sin_cos(p[0]);
+  const auto [s4, c4] = sin_cos(q[3]);
   const S c0p3 = c0*c3 - s0*s3;
   const S s0p3 = s0*c3 + c0*s3;
   const S c0p1 = c0*c1 - s0*s1;
@@ -741,18 +667,11 @@ void link_endpoints(const S* q, const S* p, S* E) {
 
 template <typename S>
 void center_of_mass(const S* q, const S* p, S* com) {
-  using std::cos;
-  using std::sin;
-  const S c0 = cos(q[0]);
-  const S s0 = sin(q[0]);
-  const S c1 = cos(q[1]);
-  const S s1 = sin(q[1]);
-  const S c2 = cos(q[2]);
-  const S s2 = sin(q[2]);
-  const S c3 = cos(p[0]);
-  const S s3 = sin(p[0]);
-  const S c4 = cos(q[3]);
-  const S s4 = sin(q[3]);
+  const auto [s0, c0] = sin_cos(q[0]);
+  const auto [s1, c1] = sin_cos(q[1]);
+  const auto [s2, c2] = sin_cos(q[2]);
+  const auto [s3, c3] = sin_cos(p[0]);
+  const auto [s4, c4] = sin_cos(q[3]);
   const S c0p3 = c0*c3 - s0*s3;
   const S s0p3 = s0*c3 + c0*s3;
   const S c0p1 = c0*c1 - s0*s1;

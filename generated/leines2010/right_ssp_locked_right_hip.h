@@ -13,19 +13,19 @@
 // Trigonometric temporaries: cI / sI = cos / sin(q[I] + …), e.g. c0p1m3 = cos(q0 + q1 − q3),
 // indices over the phase's coordinates (right_knee, right_hip, left_hip, right_ankle, left_knee).
 // Operation counts (add+mul+div+call) per function:
-//   mass_matrix: 88 (49 add, 31 mul, 0 div, 8 call)
-//   mass_matrix_partials: 80 (42 add, 30 mul, 0 div, 8 call)
-//   coriolis_matrix: 136 (74 add, 54 mul, 0 div, 8 call)
-//   gravity: 52 (19 add, 23 mul, 0 div, 10 call)
-//   bias: 101 (37 add, 54 mul, 0 div, 10 call)
-//   inverse_dynamics: 152 (59 add, 83 mul, 0 div, 10 call)
-//   forward_dynamics: 185 (73 add, 98 mul, 4 div, 10 call)
-//   dynamics_jacobian: 726 (336 add, 376 mul, 4 div, 10 call)
-//   kinetic_energy: 76 (22 add, 46 mul, 0 div, 8 call)
-//   potential_energy: 46 (13 add, 23 mul, 0 div, 10 call)
-//   joint_positions: 63 (25 add, 28 mul, 0 div, 10 call)
-//   link_endpoints: 75 (31 add, 34 mul, 0 div, 10 call)
-//   center_of_mass: 67 (21 add, 36 mul, 0 div, 10 call)
+//   mass_matrix: 84 (49 add, 31 mul, 0 div, 4 call)
+//   mass_matrix_partials: 76 (42 add, 30 mul, 0 div, 4 call)
+//   coriolis_matrix: 132 (74 add, 54 mul, 0 div, 4 call)
+//   gravity: 47 (19 add, 23 mul, 0 div, 5 call)
+//   bias: 96 (37 add, 54 mul, 0 div, 5 call)
+//   inverse_dynamics: 147 (59 add, 83 mul, 0 div, 5 call)
+//   forward_dynamics: 180 (73 add, 98 mul, 4 div, 5 call)
+//   dynamics_jacobian: 721 (336 add, 376 mul, 4 div, 5 call)
+//   kinetic_energy: 72 (22 add, 46 mul, 0 div, 4 call)
+//   potential_energy: 41 (13 add, 23 mul, 0 div, 5 call)
+//   joint_positions: 58 (25 add, 28 mul, 0 div, 5 call)
+//   link_endpoints: 70 (31 add, 34 mul, 0 div, 5 call)
+//   center_of_mass: 62 (21 add, 36 mul, 0 div, 5 call)
 #pragma once
 
 namespace bipedlqr::generated::leines2010::right_ssp_locked_right_hip {

@@ -7,6 +7,7 @@
 
 #include "generator/dynamics/support_phase.h"
 #include "generator/emit/cse_printer.h"
+#include "generator/emit/sin_cos_header.h"
 #include "generator/model/link_table.h"
 
 namespace bipedlqr::gen {
@@ -25,7 +26,12 @@ struct VariantSpec {
 struct EmitOptions {
   bool symbolic_parameters = false;  ///< link parameters as a run-time array instead of numbers
   std::string link_table_label;      ///< how the banner names the link table (a path)
+  std::string model_namespace;       ///< bipedlqr::generated::<this>; empty: the model name as an identifier
+  TrigImplementation trig = TrigImplementation::Inline;  ///< what sin_cos.h does for double
 };
+
+/// The namespace component of the model's generated code (options.model_namespace or the model name).
+std::string model_namespace(const LinkTable& table, const EmitOptions& options);
 
 struct EmittedFunction {
   std::string name;

@@ -79,12 +79,16 @@ void TrigTable::emit(CsePrinter& out) const {
       joint_need[j].insert(Trig::Sin);
     }
   }
+  // One sin_cos call (sin_cos.h) per coordinate; a coordinate needing one kind only takes that member.
   for (const auto& [j, kinds] : joint_need) {
     Combo e(angle_text_.size(), 0);
     e[j] = 1;
-    for (Trig k : kinds)
-      out.line("const S " + name(k, e) + " = " + (k == Trig::Cos ? "cos(" : "sin(") + angle_text_[j] + ");",
-               OpCount{0, 0, 0, 1});
+    const std::string call = "sin_cos(" + angle_text_[j] + ")";
+    if (kinds.size() == 2)
+      out.line("const auto [" + name(Trig::Sin, e) + ", " + name(Trig::Cos, e) + "] = " + call + ";", OpCount{0, 0, 0, 1});
+    else
+      for (Trig k : kinds)
+        out.line("const S " + name(k, e) + " = " + call + (k == Trig::Cos ? ".cos;" : ".sin;"), OpCount{0, 0, 0, 1});
   }
   // Shorter combinations first (parents precede children), then lexicographic.
   std::vector<Combo> order;

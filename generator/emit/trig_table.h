@@ -1,7 +1,7 @@
 // cos and sin of the integer angle combinations a kernel needs, computed from one cos/sin pair per
 // coordinate by the angle-addition formulas along a prefix trie (combination c is reached from
-// its prefix c restricted to the first k coordinates), so a kernel calls sin and cos once per
-// coordinate however many combinations it uses.
+// its prefix c restricted to the first k coordinates), so a kernel calls sin_cos (sin_cos.h) once
+// per coordinate however many combinations it uses.
 #pragma once
 
 #include <map>

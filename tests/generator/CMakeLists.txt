@@ -23,6 +23,11 @@ target_link_libraries(test_generator_symbolic_parameters PRIVATE bipedlqr_doctes
 target_compile_definitions(test_generator_symbolic_parameters PRIVATE MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
 add_test(NAME generator.symbolic_parameters COMMAND test_generator_symbolic_parameters)
 
+# The inline sin/cos of the emitted kernels (sin_cos.h of the default model).
+add_executable(test_generator_sin_cos test_sin_cos.cpp)
+target_link_libraries(test_generator_sin_cos PRIVATE bipedlqr_doctest_main bipedlqr_kernels_leines2010)
+add_test(NAME generator.sin_cos COMMAND test_generator_sin_cos)
+
 # Link-table validation: every bad table names file:line:field.
 add_executable(test_generator_link_table test_link_table.cpp)
 target_link_libraries(test_generator_link_table PRIVATE bipedlqr_doctest_main bipedgen_core)

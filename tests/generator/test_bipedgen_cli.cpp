@@ -157,7 +157,7 @@ TEST_CASE("bipedgen: a bad link table leaves the output of an earlier good run a
   const fs::path out = fresh("bad-table-earlier");
   REQUIRE(bipedgen("--model " + quote(kLeines) + " --out " + quote(out.string()) + " --quiet").code == 0);
   const auto before = snapshot(out);
-  REQUIRE(before.size() == 47);
+  REQUIRE(before.size() == 48);
   const fs::path table = bad_table("later.toml", "name = \"right_shank\"", "mass = 4.38", "mass = 0");
   Run r = bipedgen("--model " + quote(table.string()) + " --out " + quote(out.string()));
   CHECK(r.code == 1);
@@ -207,6 +207,8 @@ TEST_CASE("bipedgen: a bad --passive set exits 2 with a clear message and writes
       // Other usage errors exit 2 as well.
       {kLeines, "--locked", "bipedgen: --locked needs --passive"},
       {kLeines, "--phase middle --passive right_knee", "bipedgen: --phase: 'middle' is neither 'all' nor a foot"},
+      {kLeines, "--namespace 2nd_model", "bipedgen: --namespace: '2nd_model' is not a C++ identifier"},
+      {kLeines, "--namespace leines2010::v2", "bipedgen: --namespace: 'leines2010::v2' is not a C++ identifier"},
   };
   for (const Case& c : cases) {
     CAPTURE(c.model);
@@ -232,15 +234,16 @@ TEST_CASE("bipedgen: good --passive sets on the two-link walker") {
   std::vector<std::string> names;
   for (const auto& [name, text] : snapshot(out)) names.push_back(name);
   CHECK(names == std::vector<std::string>{"registry.cpp", "registry.h", "right_ssp.cpp", "right_ssp.h",
-                                          "right_ssp_locked_hip.cpp", "right_ssp_locked_hip.h", "variant_registry.h"});
+                                          "right_ssp_locked_hip.cpp", "right_ssp_locked_hip.h", "sin_cos.h",
+                                          "variant_registry.h"});
   CHECK(slurp(out / "right_ssp_locked_hip.h").find("inline constexpr int num_q = 1;") != std::string::npos);
 
-  // Every single-joint variant of both phases: 2 × (1 + 2 free + 2 locked), 2 files each, + 3.
+  // Every single-joint variant of both phases: 2 × (1 + 2 free + 2 locked), 2 files each, + 4.
   const fs::path all = fresh("walker-all");
   r = bipedgen("--model " + quote(kWalker) + " --out " + quote(all.string()));
   CHECK(r.code == 0);
   CHECK(r.out.find("10 variants") != std::string::npos);
-  CHECK(snapshot(all).size() == 23);
+  CHECK(snapshot(all).size() == 24);
 }
 
 TEST_CASE("bipedgen: two runs into two fresh directories give byte-identical files") {
@@ -249,9 +252,9 @@ TEST_CASE("bipedgen: two runs into two fresh directories give byte-identical fil
     size_t files;
   };
   const std::vector<Case> cases = {
-      {kLeines, "", 47},
-      {MODELS_DIR "/five-link-walker.toml", "--phase left --passive right_knee,left_hip --locked", 27},
-      {kWalker, "--passive hip --symbolic-parameters", 23},
+      {kLeines, "", 48},
+      {MODELS_DIR "/five-link-walker.toml", "--phase left --passive right_knee,left_hip --locked", 28},
+      {kWalker, "--passive hip --symbolic-parameters", 24},
   };
   for (const Case& c : cases) {
     CAPTURE(c.model);
@@ -283,4 +286,38 @@ TEST_CASE("bipedgen: an --out that is a file is refused and left alone") {
   CHECK(r.err.rfind("bipedgen: ", 0) == 0);
   CHECK(r.err.find(out.filename().string()) != std::string::npos);
   CHECK(slurp(out) == "not a directory\n");
+}
+
+TEST_CASE("bipedgen: --libm-trig changes only sin_cos.h; --namespace only the namespace") {
+  const fs::path base = fresh("trig-inline"), libm = fresh("trig-libm"), renamed = fresh("trig-namespace");
+  const std::string args = " --phase right --no-single-joint-variants --quiet";
+  REQUIRE(bipedgen("--model " + quote(kLeines) + " --out " + quote(base.string()) + args).code == 0);
+  REQUIRE(bipedgen("--model " + quote(kLeines) + " --out " + quote(libm.string()) + args + " --libm-trig").code == 0);
+  REQUIRE(bipedgen("--model " + quote(kLeines) + " --out " + quote(renamed.string()) + args + " --namespace leines2010_v2")
+              .code == 0);
+  const auto a = snapshot(base), b = snapshot(libm), c = snapshot(renamed);
+  REQUIRE(a.size() == b.size());
+  for (const auto& [name, text] : a) {
+    CAPTURE(name);
+    if (name == "sin_cos.h") {
+      CHECK(text.find("sin_table") != std::string::npos);        // the inline evaluation for double
+      CHECK(b.at(name).find("sin_table") == std::string::npos);  // libm only
+      CHECK(b.at(name).find("--libm-trig") != std::string::npos);
+    } else {
+      CHECK(b.at(name) == text);
+    }
+    // The same text with the other namespace (and nothing else renamed).
+    std::string expect = text;
+    for (size_t at = expect.find("generated::leines2010"); at != std::string::npos;
+         at = expect.find("generated::leines2010", at + 1))
+      expect.replace(at, 21, "generated::leines2010_v2");
+    CHECK(c.at(name) == expect);
+  }
+  // Every kernel calls sin_cos, not sin or cos.
+  const std::string source = a.at("right_ssp.cpp");
+  const std::string kernels = source.substr(source.find("\nnamespace "));  // the code, not the banner
+  CHECK(source.find("#include \"sin_cos.h\"") != std::string::npos);
+  CHECK(kernels.find(" sin(") == std::string::npos);
+  CHECK(kernels.find("= cos(") == std::string::npos);
+  CHECK(kernels.find("= sin_cos(q[0])") != std::string::npos);
 }
