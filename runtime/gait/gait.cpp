@@ -1,22 +1,16 @@
 #include "runtime/gait/gait.h"
 
 #include <cmath>
-#include <cstdio>
 #include <set>
 #include <string>
 #include <utility>
 
 #include "runtime/common/error.h"
+#include "runtime/common/format.h"
 
 namespace bipedlqr::gait {
 
 namespace {
-
-std::string Num(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.9g", value);
-  return buffer;
-}
 
 void RequireSizeAndFinite(const Eigen::VectorXd& v, const char* name, std::size_t n,
                           std::string_view caller) {
@@ -142,7 +136,7 @@ Gait::Gait(GaitConditions conditions, double duration)
     : conditions_(std::move(conditions)), duration_(duration) {
   ValidateGaitConditions(conditions_, "Gait");
   if (!std::isfinite(duration_) || duration_ <= 0.0) {
-    throw InvalidArgument("Gait: duration t_f = " + Num(duration_) + " s must be finite and > 0");
+    throw InvalidArgument("Gait: duration t_f = " + format_number(duration_) + " s must be finite and > 0");
   }
   paths_.reserve(conditions_.joint_names.size());
   for (Eigen::Index j = 0; j < conditions_.q0.size(); ++j) {

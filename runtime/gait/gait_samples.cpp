@@ -1,36 +1,26 @@
 #include "runtime/gait/gait_samples.h"
 
 #include <cmath>
-#include <cstdio>
 #include <string>
 
 #include "runtime/common/error.h"
+#include "runtime/common/format.h"
 
 namespace bipedlqr::gait {
-
-namespace {
-
-std::string Num(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.9g", value);
-  return buffer;
-}
-
-}  // namespace
 
 StepGrid MakeStepGrid(double duration, double step, std::string_view caller) {
   const std::string who(caller);
   if (!std::isfinite(duration) || duration <= 0.0) {
-    throw InvalidArgument(who + ": duration t_f = " + Num(duration) + " s must be finite and > 0");
+    throw InvalidArgument(who + ": duration t_f = " + format_number(duration) + " s must be finite and > 0");
   }
   if (!std::isfinite(step) || step <= 0.0) {
-    throw InvalidArgument(who + ": step = " + Num(step) + " s must be finite and > 0");
+    throw InvalidArgument(who + ": step = " + format_number(step) + " s must be finite and > 0");
   }
   const double ratio = std::round(duration / step);
   if (ratio < 1.0 || ratio > 1e9 ||
       std::abs(ratio * step - duration) > kStepDivisionTolerance * duration) {
-    throw InvalidArgument(who + ": step = " + Num(step) +
-                          " s does not divide duration t_f = " + Num(duration) + " s");
+    throw InvalidArgument(who + ": step = " + format_number(step) +
+                          " s does not divide duration t_f = " + format_number(duration) + " s");
   }
   StepGrid grid;
   grid.count = static_cast<int>(ratio);

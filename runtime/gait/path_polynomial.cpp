@@ -1,20 +1,14 @@
 #include "runtime/gait/path_polynomial.h"
 
 #include <cmath>
-#include <cstdio>
 #include <string>
 
 #include "runtime/common/error.h"
+#include "runtime/common/format.h"
 
 namespace bipedlqr::gait {
 
 namespace {
-
-std::string Num(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.9g", value);
-  return buffer;
-}
 
 void RequireFinite(double value, const char* name) {
   if (!std::isfinite(value)) {
@@ -31,7 +25,7 @@ CubicPath SolveCubicPath(double q0, double qf, double qd0, double qdf, double tf
   RequireFinite(qdf, "qdf");
   RequireFinite(tf, "tf");
   if (tf <= 0.0) {
-    throw InvalidArgument("SolveCubicPath: tf = " + Num(tf) + " s must be > 0");
+    throw InvalidArgument("SolveCubicPath: tf = " + format_number(tf) + " s must be > 0");
   }
   CubicPath path;
   path.a0 = q0;

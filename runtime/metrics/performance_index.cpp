@@ -2,20 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <string>
 
 #include "runtime/common/error.h"
+#include "runtime/common/format.h"
 
 namespace bipedlqr::metrics {
 
 namespace {
-
-std::string Num(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.9g", value);
-  return buffer;
-}
 
 // The last row i with |time[i] − t| ≤ tol; throws if there is none.
 Eigen::Index FindRow(const Eigen::VectorXd& time, int k, double t, double tol) {
@@ -29,8 +23,8 @@ Eigen::Index FindRow(const Eigen::VectorXd& time, int k, double t, double tol) {
     nearest = *(after - 1);
   }
   throw InvalidArgument("ComputeMetrics: the trajectory has no sample at step instant t_" +
-                        std::to_string(k) + " = " + Num(t) + " s (nearest sample at " +
-                        Num(nearest) + " s, time_tolerance " + Num(tol) + " s)");
+                        std::to_string(k) + " = " + format_number(t) + " s (nearest sample at " +
+                        format_number(nearest) + " s, time_tolerance " + format_number(tol) + " s)");
 }
 
 }  // namespace
@@ -47,7 +41,7 @@ TrajectoryMetrics ComputeMetrics(const Trajectory& trajectory, const MetricsOpti
   ValidateTrajectory(trajectory, "ComputeMetrics");
   if (!std::isfinite(options.time_tolerance) || options.time_tolerance < 0.0) {
     throw InvalidArgument("ComputeMetrics: options.time_tolerance = " +
-                          Num(options.time_tolerance) + " s must be finite and >= 0");
+                          format_number(options.time_tolerance) + " s must be finite and >= 0");
   }
   TrajectoryMetrics out;
   out.grid = gait::MakeStepGrid(options.duration, options.step, "ComputeMetrics");

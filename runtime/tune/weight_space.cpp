@@ -1,29 +1,21 @@
 #include "runtime/tune/weight_space.h"
 
 #include <cmath>
-#include <cstdio>
 
 #include "runtime/common/error.h"
+#include "runtime/common/format.h"
 
 namespace bipedlqr::tune {
-
-namespace {
-std::string num(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%g", v);
-  return b;
-}
-}  // namespace
 
 void WeightSpace::check(const WeightParameter& p) const {
   if (!std::isfinite(p.lower) || !std::isfinite(p.upper) || !std::isfinite(p.start))
     throw InvalidArgument("tune: parameter " + p.name + ": bounds and start must be finite");
   if (!(p.lower < p.upper))
-    throw InvalidArgument("tune: parameter " + p.name + ": lower bound " + num(p.lower) + " is not below upper bound " +
-                          num(p.upper));
+    throw InvalidArgument("tune: parameter " + p.name + ": lower bound " + format_number(p.lower, 6) +
+                          " is not below upper bound " + format_number(p.upper, 6));
   if (p.start < p.lower || p.start > p.upper)
-    throw InvalidArgument("tune: parameter " + p.name + ": start " + num(p.start) + " lies outside [" + num(p.lower) +
-                          ", " + num(p.upper) + "]");
+    throw InvalidArgument("tune: parameter " + p.name + ": start " + format_number(p.start, 6) + " lies outside [" +
+                          format_number(p.lower, 6) + ", " + format_number(p.upper, 6) + "]");
 }
 
 WeightSpace::WeightSpace(const std::vector<std::string>& joints, const std::vector<std::string>& actuators,
