@@ -102,7 +102,11 @@ struct Shared {
   long evaluations = 0;
   long budget = 0;
   Best best;
+  Evaluation best_evaluation;  // the whole evaluation at best.x
   std::atomic<int> next_start{0};
+  // The start point's evaluation (made before the optimizers run): start 0's first evaluation.
+  const std::vector<double>* start_x = nullptr;
+  const Evaluation* start_evaluation = nullptr;
 };
 
 enum class StopCause { none, budget, time, user, error };
@@ -153,7 +157,10 @@ struct StartRun {
     if (best.improves(feasible, last.objective, viol)) best.take(feasible, last.objective, viol, last_x);
     std::lock_guard<std::mutex> lock(shared->mu);
     ++shared->evaluations;
-    if (shared->best.improves(feasible, last.objective, viol)) shared->best.take(feasible, last.objective, viol, last_x);
+    if (shared->best.improves(feasible, last.objective, viol)) {
+      shared->best.take(feasible, last.objective, viol, last_x);
+      shared->best_evaluation = last;
+    }
     if (o.progress) {
       Progress p;
       p.evaluations = shared->evaluations;
@@ -238,6 +245,18 @@ StartOutcome run_start(Shared& sh, int index, const std::vector<double>& x0, std
   StartRun run;
   run.shared = &sh;
   run.index = index;
+  if (index == 0 && sh.start_evaluation) {
+    // Start 0 begins at the start point, already evaluated: its first entry, not evaluated again
+    // when the optimizer asks for it.
+    run.last_x = *sh.start_x;
+    run.last = *sh.start_evaluation;
+    run.has_last = true;
+    run.evals = 1;
+    const double viol = run.last.max_violation();
+    const bool feasible = viol <= t.constraint_tolerance;
+    run.history.push_back({0, 1, run.last_x, run.last.objective, run.last.constraints, feasible});
+    run.best.take(feasible, run.last.objective, viol, run.last_x);
+  }
   const unsigned m = static_cast<unsigned>(sh.objective->torque_limits.size() + (sh.objective->min_damping ? 1 : 0));
   const std::vector<double> ctol(m, t.constraint_tolerance);
   Chain chain = build_chain(n, m, sh.space->lower(), sh.space->upper(), t, &run, ctol);
@@ -304,9 +323,12 @@ TuneResult tune_weights(const std::vector<Scenario>& scenarios, const WeightSpac
   sh.scenarios = &scenarios, sh.space = &space, sh.objective = &objective, sh.options = &t, sh.t0 = t0;
   sh.evaluations = 1;
   sh.budget = static_cast<long>(t.starts) * t.max_evals;
+  sh.start_x = &r.x_start;
+  sh.start_evaluation = &r.start;
   {
     const double viol = r.start.max_violation();
     sh.best.take(viol <= t.constraint_tolerance, r.start.objective, viol, r.x_start);
+    sh.best_evaluation = r.start;
   }
   std::vector<StartOutcome> outcomes(t.starts);
   std::vector<std::vector<HistoryEntry>> histories(t.starts);
@@ -350,9 +372,8 @@ TuneResult tune_weights(const std::vector<Scenario>& scenarios, const WeightSpac
   if (all_invalid) throw InvalidArgument("tune: " + r.algorithm + ": " + describe_nlopt_result(NLOPT_INVALID_ARGS));
 
   r.weights_best = space.weights_at(r.x_best);
-  r.best = evaluate(scenarios, r.weights_best, objective);
+  r.best = std::move(sh.best_evaluation);
   r.objective_best = r.best.objective;
-  r.evaluations += 1;
   r.feasible = r.best.max_violation() <= t.constraint_tolerance;
   r.wall_time_s = std::chrono::duration<double>(Clock::now() - t0).count();
   return r;

@@ -69,14 +69,14 @@ struct TuneResult {
   std::vector<std::string> parameter_names;
   std::vector<double> x_start, x_best;  ///< log₁₀
   Weights weights_start, weights_best;
-  Evaluation start, best;    ///< `best` is a fresh evaluation of x_best
+  Evaluation start, best;    ///< at x_start, x_best (deterministic: re-evaluating gives the same bits)
   double objective_start = 0, objective_best = 0;
   bool feasible = false;     ///< best satisfies every constraint
-  long evaluations = 0;      ///< every objective evaluation, the start's included
+  long evaluations = 0;      ///< every objective evaluation, the start's included (= history.size())
   std::string result, message;  ///< of the start that found the best point (see StartOutcome)
   std::string algorithm;     ///< what ran, e.g. "AUGLAG(LN_BOBYQA)"
   std::vector<StartOutcome> starts;
-  std::vector<HistoryEntry> history;  ///< by start, then evaluation
+  std::vector<HistoryEntry> history;  ///< by start, then evaluation; start 0's first entry is x_start
   std::vector<std::string> constraint_names;
   double wall_time_s = 0;
   bool stopped = false;      ///< stopped by TuneOptions::stop

@@ -116,7 +116,12 @@ TEST_CASE("tune: BOBYQA from the thesis' start improves the objective, and the b
   CHECK(r.objective_best < r.objective_start);
   CHECK(r.algorithm == "LN_BOBYQA");
   CHECK(r.history.size() <= 30);
-  CHECK(r.evaluations == static_cast<long>(r.history.size()) + 2);  // + the start and the re-evaluation
+  // The start point is evaluated once: start 0's first entry, not again when BOBYQA begins there.
+  CHECK(r.evaluations == static_cast<long>(r.history.size()));
+  REQUIRE(!r.history.empty());
+  CHECK(r.history[0].x == r.x_start);
+  CHECK(r.history[0].objective == r.objective_start);
+  for (size_t i = 1; i < r.history.size(); ++i) CHECK(r.history[i].x != r.x_start);
   // The reported best is the history's best, and a fresh evaluation of its weights gives it again.
   double best = r.objective_start;
   for (const HistoryEntry& h : r.history) best = std::min(best, h.objective);
@@ -204,7 +209,8 @@ TEST_CASE("tune: a stop request ends every start cleanly with the best point so 
   CHECK(r.stopped);
   CHECK(r.result == "FORCED_STOP");
   CHECK(contains(r.message, "stopped on request"));
-  CHECK(r.history.size() == 5);  // the start's evaluation counts as the first
+  CHECK(r.evaluations == 6);      // the start's evaluation counts as the first
+  CHECK(r.history.size() == 6);   // and is start 0's first entry
   CHECK(r.objective_best <= r.objective_start);
 }
 
