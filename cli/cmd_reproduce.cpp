@@ -49,30 +49,20 @@ std::string outcome(const ExperimentResult& r) {
   return r.sim.completed ? "completed" : "failed at " + fmt("%.3f", r.sim.failed_at) + " s";
 }
 std::string pi_cell(const ExperimentResult& r, bool position, bool actuated = false) {
-  if (!r.metrics) return "–";
-  const auto& pi = actuated ? r.metrics->subset : r.metrics->all;
+  if (!r.score.metrics) return "–";
+  const auto& pi = actuated ? r.score.metrics->subset : r.score.metrics->all;
   std::string v = sci(position ? pi.position : pi.velocity);
-  return r.sim.completed ? v : v + " (to " + fmt("%.1f", r.metrics->grid.duration) + " s)";
+  return r.sim.completed ? v : v + " (to " + fmt("%.1f", r.score.scored_duration) + " s)";
 }
+std::string swing_foot_cell(const ExperimentResult& r) {
+  return r.score.swing_foot_error_m ? fmt("%.4f", *r.score.swing_foot_error_m) : "–";
+}
+// A run's summary (the keys of `bipedlqr simulate --json`) with its γ, t_f and schedule.
 json result_json(const ExperimentResult& r) {
-  json o{{"status", r.sim.completed ? "completed" : "failed"},
-         {"failed_at", r.sim.completed ? json(nullptr) : json(r.sim.failed_at)},
-         {"gamma", r.spec.gamma},
-         {"ssp", r.spec.ssp},
-         {"schedule", r.spec.schedule},
-         {"wall_time_s", r.sim.wall_time_s},
-         {"swing_foot_error_m", r.swing_foot_error_m}};
-  if (!r.sim.completed) o["failure"] = r.sim.failure;
-  if (r.metrics) {
-    o["pi_position"] = r.metrics->all.position, o["pi_velocity"] = r.metrics->all.velocity;
-    o["pi_position_actuated"] = r.metrics->subset.position, o["pi_velocity_actuated"] = r.metrics->subset.velocity;
-    json pk, en;
-    for (size_t i = 0; i < r.metrics->joint_names.size(); ++i) {
-      pk[r.metrics->joint_names[i]] = r.metrics->peak_position_error_deg[i];
-      en[r.metrics->joint_names[i]] = r.metrics->end_position_error_deg[i];
-    }
-    o["peak_position_error_deg"] = pk, o["end_position_error_deg"] = en;
-  }
+  json o = report::summary_json(r.sim, r.score);
+  o["gamma"] = r.spec.gamma;
+  o["ssp"] = r.spec.ssp;
+  o["schedule"] = r.spec.schedule;
   return o;
 }
 
@@ -177,8 +167,8 @@ void run(Reproduction& R) {
         s.ssp = tf, s.gamma = gm;
         ExperimentResult r = run_experiment(s);
         R.md << "| " << tf << " | " << sci(gm) << " | " << outcome(r) << " | " << pi_cell(r, true) << " | " << pi_cell(r, false)
-             << " | " << (r.metrics ? fmt("%.3f", r.metrics->peak_position_error_deg.maxCoeff()) : "–") << " | "
-             << fmt("%.4f", r.swing_foot_error_m) << " |\n";
+             << " | " << (r.score.metrics ? fmt("%.3f", r.score.metrics->peak_position_error_deg.maxCoeff()) : "–")
+             << " | " << swing_foot_cell(r) << " |\n";
         arr.push_back(result_json(r));
         full_runs.emplace(std::make_pair(tf, gm), std::move(r));
       }
@@ -205,8 +195,8 @@ void run(Reproduction& R) {
         ExperimentResult r = run_experiment(s);
         std::string label = k == 0 ? "t = 0 only" : k == N ? "every step" : "0 and " + fmt("%.1f", k * 0.1) + " s";
         R.md << "| " << label << " | " << outcome(r) << " | " << pi_cell(r, true) << " | " << pi_cell(r, false) << " |\n";
-        if (k > 0 && k < N && r.sim.completed && r.metrics && r.metrics->all.position < best_pi)
-          best_pi = r.metrics->all.position, best = k * 0.1;
+        if (k > 0 && k < N && r.sim.completed && r.score.metrics && r.score.metrics->all.position < best_pi)
+          best_pi = r.score.metrics->all.position, best = k * 0.1;
         json o = result_json(r);
         o["label"] = label;
         arr.push_back(o);
@@ -252,10 +242,12 @@ void run(Reproduction& R) {
         const ExperimentResult* r = nullptr;
         if (which == 0 && full_runs.count({0.9, gm})) r = &full_runs.at({0.9, gm});
         if (which == 1 && red_runs.count(gm)) r = &red_runs.at(gm);
-        if (!r || !r->metrics) continue;
-        for (size_t i = 0; i < r->metrics->joint_names.size(); ++i)
-          R.md << "| " << (which == 0 ? "full" : "under-actuated") << ", γ = " << sci(gm) << " | " << r->metrics->joint_names[i]
-               << " | " << fmt("%.3f", r->metrics->peak_position_error_deg[i]) << " | " << fmt("%.3f", r->metrics->end_position_error_deg[i]) << " |\n";
+        if (!r || !r->score.metrics) continue;
+        const metrics::TrajectoryMetrics& m = *r->score.metrics;
+        for (size_t i = 0; i < m.joint_names.size(); ++i)
+          R.md << "| " << (which == 0 ? "full" : "under-actuated") << ", γ = " << sci(gm) << " | " << m.joint_names[i]
+               << " | " << fmt("%.3f", m.peak_position_error_deg[i]) << " | " << fmt("%.3f", m.end_position_error_deg[i])
+               << " |\n";
       }
     }
     R.md << "\n";
@@ -268,7 +260,7 @@ void run(Reproduction& R) {
     s.controller_variant = "right_ssp_locked_left_knee";
     ExperimentResult r = run_experiment(s);
     R.p("γ = 10⁻⁷: " + outcome(r) + ", PI position " + pi_cell(r, true) + ", velocity " + pi_cell(r, false) +
-        "; swing-foot error at the end " + fmt("%.4f", r.swing_foot_error_m) + " m.");
+        "; swing-foot error at the end " + swing_foot_cell(r) + " m.");
     R.j["locked_left_knee"] = result_json(r);
   });
 

@@ -45,8 +45,8 @@ void print_summary(const ExperimentResult& r) {
   std::printf("%s, gamma = %g, t_f = %g s: %s", r.spec.phase.c_str(), r.spec.gamma, r.spec.ssp,
               r.sim.completed ? "completed" : ("FAILED at " + std::to_string(r.sim.failed_at) + " s: " + r.sim.failure).c_str());
   std::printf(" (%ld steps, %.2f ms)\n", r.sim.steps, r.sim.wall_time_s * 1e3);
-  if (!r.metrics) return;
-  const auto& m = *r.metrics;
+  if (!r.score.metrics) return;
+  const auto& m = *r.score.metrics;
   std::printf("PI position %.5g, velocity %.5g; over the actuated joints %.5g, %.5g\n", m.all.position, m.all.velocity,
               m.subset.position, m.subset.velocity);
   std::printf("%-14s %12s %12s %14s %14s %12s\n", "joint", "peak e (deg)", "end e (deg)", "peak ė (deg/s)", "end ė (deg/s)", "peak |u|");
@@ -97,9 +97,10 @@ Command add_sweep_command(CLI::App& root) {
               rows.push_back(s);
               if (a->json_out) continue;
               std::string outc = r.sim.completed ? "completed" : "failed at " + std::to_string(r.sim.failed_at).substr(0, 5) + " s";
-              if (r.metrics)
-                std::printf("%-10.3g %-22s %12.5g %12.5g %12.5g %12.5g\n", g, outc.c_str(), r.metrics->all.position,
-                            r.metrics->all.velocity, r.metrics->subset.position, r.metrics->subset.velocity);
+              if (r.score.metrics)
+                std::printf("%-10.3g %-22s %12.5g %12.5g %12.5g %12.5g\n", g, outc.c_str(), r.score.metrics->all.position,
+                            r.score.metrics->all.velocity, r.score.metrics->subset.position,
+                            r.score.metrics->subset.velocity);
               else
                 std::printf("%-10.3g %-22s\n", g, outc.c_str());
             }

@@ -89,38 +89,6 @@ std::pair<std::string, std::string> stick_svgs(const ExperimentResult& r, const 
                                      "simulated", so)};
 }
 
-nlohmann::json summary_json(const ExperimentResult& r) {
-  using nlohmann::json;
-  json o{{"status", r.sim.completed ? "completed" : "failed"},
-         {"failed_at", r.sim.completed ? json(nullptr) : json(r.sim.failed_at)},
-         {"failure", r.sim.failure},
-         {"wall_time_s", r.sim.wall_time_s},
-         {"steps", r.sim.steps},
-         {"plant_variants", r.sim.plant_variants},
-         {"swing_foot_error_m", r.swing_foot_error_m},
-         {"scored_until_s", r.metrics ? json(r.metrics->grid.duration) : json(nullptr)}};
-  auto per_joint = [&](const Eigen::VectorXd& v, const std::vector<std::string>& names) {
-    json j = json::object();
-    for (size_t i = 0; i < names.size(); ++i) j[names[i]] = v[i];
-    return j;
-  };
-  if (r.metrics) {
-    const auto& m = *r.metrics;
-    o["pi_position"] = m.all.position, o["pi_velocity"] = m.all.velocity;
-    o["pi_position_actuated"] = m.subset.position, o["pi_velocity_actuated"] = m.subset.velocity;
-    o["peak_position_error_deg"] = per_joint(m.peak_position_error_deg, m.joint_names);
-    o["end_position_error_deg"] = per_joint(m.end_position_error_deg, m.joint_names);
-    o["peak_velocity_error_deg_s"] = per_joint(m.peak_velocity_error_deg_per_s, m.joint_names);
-    o["end_velocity_error_deg_s"] = per_joint(m.end_velocity_error_deg_per_s, m.joint_names);
-    o["dense_peak_position_error_deg"] = per_joint(m.dense_peak_position_error_deg, m.joint_names);
-    o["peak_torque"] = per_joint(m.peak_abs_torque, m.torque_names);
-  } else {
-    for (const char* k : {"pi_position", "pi_velocity", "pi_position_actuated", "pi_velocity_actuated", "peak_position_error_deg",
-                          "end_position_error_deg", "peak_velocity_error_deg_s", "end_velocity_error_deg_s",
-                          "dense_peak_position_error_deg", "peak_torque"})
-      o[k] = nullptr;
-  }
-  return o;
-}
+nlohmann::json summary_json(const ExperimentResult& r) { return report::summary_json(r.sim, r.score); }
 
 }  // namespace bipedlqr::cli

@@ -40,31 +40,18 @@ ExperimentResult run_experiment(const ExperimentSpec& s) {
   so.integrator = s.integrator;
   out.sim = simulate(m, s.phase, g, schedule, s.faults, so);
 
+  // Scored over the step instants reached; the actuated PI over the joints no fault touches (also
+  // when the run fell before a scheduled fault).
+  report::ScoreOptions score;
+  score.duration = s.ssp;
+  score.step = s.step;
   const Variant& full = find_variant(m, s.phase);
   for (int i = 0; i < full.num_q; ++i) {
     bool dead = false;
     for (const FaultEvent& f : s.faults) dead |= f.joint == full.coordinate_names[i];
-    if (!dead) out.actuated.push_back(full.coordinate_names[i]);
+    if (!dead) score.actuated.push_back(full.coordinate_names[i]);
   }
-  // Score over the step instants reached.
-  const double reached = out.sim.completed ? s.ssp : out.sim.failed_at;
-  const int k = static_cast<int>(std::floor(reached / s.step + 1e-9));
-  if (k >= 1) {
-    metrics::MetricsOptions mo;
-    mo.duration = out.sim.completed ? s.ssp : k * s.step;
-    mo.step = s.step;
-    mo.subset = out.actuated;
-    out.metrics = metrics::ComputeMetrics(out.sim.trajectory, mo);
-  }
-  // Swing foot at the end against the reference's final pose.
-  const auto& tr = out.sim.trajectory;
-  const int last = tr.num_samples() - 1;
-  std::vector<double> P(2 * full.num_points), Pr(2 * full.num_points);
-  Eigen::VectorXd q = tr.state.row(last).head(full.num_q).transpose(), qr = tr.reference.row(last).head(full.num_q).transpose();
-  full.joint_positions(q.data(), nullptr, P.data());
-  full.joint_positions(qr.data(), nullptr, Pr.data());
-  const int sw = full.num_points - 1;
-  out.swing_foot_error_m = std::hypot(P[2 * sw] - Pr[2 * sw], P[2 * sw + 1] - Pr[2 * sw + 1]);
+  out.score = report::score_run(m, s.phase, out.sim, score);
   return out;
 }
 

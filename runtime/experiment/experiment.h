@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "runtime/control/lqr_design.h"
-#include "runtime/metrics/performance_index.h"
+#include "runtime/report/run_summary.h"
 #include "runtime/simulate/simulate.h"
 
 namespace bipedlqr {
@@ -38,11 +38,10 @@ struct ExperimentResult {
   ExperimentSpec spec;
   SimulationResult sim;
   std::vector<LqrDesign> designs;  ///< one per schedule entry
-  /// Scored over the step instants reached (all of them when completed); empty when the run
-  /// failed before the first step instant Δ.
-  std::optional<metrics::TrajectoryMetrics> metrics;
-  std::vector<std::string> actuated;  ///< joints with a working motor
-  double swing_foot_error_m = 0;      ///< end swing-foot position vs the reference's final pose
+  /// report::score_run over the step instants reached (score.metrics is empty when the run failed
+  /// before Δ), the `*_actuated` PI over the joints no fault touches; report::summary_json(sim,
+  /// score) is the run's JSON summary.
+  report::RunScore score;
 };
 
 /// Runs the experiment. Throws InvalidArgument for a bad spec (unknown model or variant, bad

@@ -119,6 +119,7 @@ json summary_json(const SimulationResult& result, const RunScore& score) {
   j["dense_peak_position_error_deg"] = per_joint(t.joint_names, score.dense_peak_position_error_deg);
   j["peak_torque"] = per_joint(t.torque_names, score.peak_abs_torque);
   j["swing_foot_error_m"] = score.swing_foot_error_m ? number(*score.swing_foot_error_m) : json(nullptr);
+  j["scored_until_s"] = m ? number(score.scored_duration) : json(nullptr);
   j["wall_time_s"] = number(result.wall_time_s);
   j["steps"] = result.steps;
   j["plant_variants"] = result.plant_variants;

@@ -64,6 +64,7 @@ RunScore score_run(const Model& model, const std::string& phase, const Simulatio
 ///   dense_peak_position_error_deg                        {joint: max over every sample |e_j|}
 ///   peak_torque                 {joint: max |u_j|} over every sample, N·m
 ///   swing_foot_error_m          m, null unless completed
+///   scored_until_s              score.scored_duration (t_f when completed), null when nothing was scored
 ///   wall_time_s                 the simulation's wall time, s
 ///   steps                       accepted integrator steps
 ///   plant_variants              [variant name, …] in the order the plant used them

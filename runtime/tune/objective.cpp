@@ -77,10 +77,10 @@ ScenarioOutcome run_scenario(const Scenario& s, const Weights& w, const Objectiv
   out.r_diag = d0.R.diagonal();
   // Peak torques over every sample (a trajectory column per driven joint; NaN poisons the max).
   const metrics::Trajectory& tr = r.sim.trajectory;
-  const Eigen::VectorXd peaks = metrics::ColumnPeakAbs(tr.torque);
+  const Eigen::VectorXd& peaks = r.score.peak_abs_torque;
   for (std::size_t j = 0; j < tr.torque_names.size(); ++j) out.peak_torque[tr.torque_names[j]] = peaks[static_cast<Eigen::Index>(j)];
-  if (r.metrics) {
-    const metrics::PerformanceIndex& pi = o.actuated_only ? r.metrics->subset : r.metrics->all;
+  if (r.score.metrics) {
+    const metrics::PerformanceIndex& pi = o.actuated_only ? r.score.metrics->subset : r.score.metrics->all;
     out.pi_position = pi.position, out.pi_velocity = pi.velocity;
   } else {
     out.pi_position = out.pi_velocity = nan;

@@ -89,7 +89,7 @@ bool temporaries_left(const std::string& dir) {
 const std::set<std::string> kSummaryKeys = {
     "status", "failed_at", "failure", "pi_position", "pi_velocity", "pi_position_actuated", "pi_velocity_actuated",
     "peak_position_error_deg", "end_position_error_deg", "peak_velocity_error_deg_s", "end_velocity_error_deg_s",
-    "peak_torque", "wall_time_s", "dense_peak_position_error_deg", "swing_foot_error_m", "steps", "plant_variants"};
+    "peak_torque", "wall_time_s", "dense_peak_position_error_deg", "swing_foot_error_m", "scored_until_s", "steps", "plant_variants"};
 
 std::set<std::string> keys(const json& j) {
   std::set<std::string> k;
@@ -160,6 +160,7 @@ TEST_CASE("JSON summary of a completed run: every documented key, figures equal 
   CHECK(j["failure"].is_null());
   CHECK(s.scored_duration == 0.9);
   CHECK(s.scored_instants == 10);
+  CHECK(j["scored_until_s"].get<double>() == 0.9);
 
   const metrics::TrajectoryMetrics m = metrics::ComputeMetrics(r.trajectory, metrics::MetricsOptions{});
   CHECK(j["pi_position"].get<double>() == m.all.position);
@@ -225,6 +226,7 @@ TEST_CASE("JSON summary of a failed run (zero gain): failed_at, scored over the 
   REQUIRE(K >= 1);
   CHECK(s.scored_instants == K + 1);
   CHECK(s.scored_duration == doctest::Approx(K * 0.1).epsilon(1e-12));
+  CHECK(j["scored_until_s"].get<double>() == s.scored_duration);
   metrics::MetricsOptions mo;
   mo.duration = K * 0.1;
   const metrics::TrajectoryMetrics m = metrics::ComputeMetrics(r.trajectory, mo);
@@ -254,7 +256,7 @@ TEST_CASE("a run that fails before the first step instant has no PI") {
   CHECK(keys(j) == kSummaryKeys);
   for (const char* key : {"pi_position", "pi_velocity", "pi_position_actuated", "pi_velocity_actuated",
                           "peak_position_error_deg", "peak_velocity_error_deg_s", "end_position_error_deg",
-                          "swing_foot_error_m"}) {
+                          "swing_foot_error_m", "scored_until_s"}) {
     CAPTURE(key);
     CHECK(j[key].is_null());
   }
