@@ -596,12 +596,12 @@ void dynamics_jacobian(const S* q, const S* qd, const S* u, const S* p, S* A, S*
   J[45] = S(-1);
   for (int c = 0; c < 12; ++c) {  // M⁻¹ each column
     S* x = J + 4 * c;
-    const S y1 = x[1] - L10*x[0];
-    const S y2 = x[2] - L20*x[0] - L21*y1;
-    const S y3 = x[3] - L30*x[0] - L31*y1 - L32*y2;
-    x[3] = y3*inv_d3;
-    x[2] = y2*inv_d2 - L32*x[3];
-    x[1] = y1*inv_d1 - L21*x[2] - L31*x[3];
+    const S z1 = x[1] - L10*x[0];
+    const S z2 = x[2] - L20*x[0] - L21*z1;
+    const S z3 = x[3] - L30*x[0] - L31*z1 - L32*z2;
+    x[3] = z3*inv_d3;
+    x[2] = z2*inv_d2 - L32*x[3];
+    x[1] = z1*inv_d1 - L21*x[2] - L31*x[3];
     x[0] = x[0]*inv_d0 - L10*x[1] - L20*x[2] - L30*x[3];
   }
   // ∂/∂q_k = Σ_h T_hk ∂/∂φ_h and ∂/∂q̇_k = Σ_h T_hk ∂/∂ω_h: add each body's columns into its inner body's.

@@ -587,10 +587,10 @@ void dynamics_jacobian(const S* q, const S* qd, const S* u, const S* p, S* A, S*
   J[47] = S(1);
   for (int c = 0; c < 12; ++c) {  // M⁻¹ each column
     S* x = J + 4 * c;
-    const S y0 = x[0] - L01*x[1] - L02*x[2];
-    const S y3 = x[3] - L31*x[1] - L32*x[2] - L30*y0;
-    x[3] = y3*inv_d3;
-    x[0] = y0*inv_d0 - L30*x[3];
+    const S z0 = x[0] - L01*x[1] - L02*x[2];
+    const S z3 = x[3] - L31*x[1] - L32*x[2] - L30*z0;
+    x[3] = z3*inv_d3;
+    x[0] = z0*inv_d0 - L30*x[3];
     x[2] = x[2]*inv_d2 - L02*x[0] - L32*x[3];
     x[1] = x[1]*inv_d1 - L01*x[0] - L31*x[3];
   }

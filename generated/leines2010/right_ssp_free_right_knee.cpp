@@ -756,12 +756,12 @@ void dynamics_jacobian(const S* q, const S* qd, const S* u, S* A, S* B) {
   J[67] = S(-1);
   for (int c = 0; c < 14; ++c) {  // M⁻¹ each column
     S* x = J + 5 * c;
-    const S y0 = x[0] - L01*x[1] - L02*x[2];
-    const S y3 = x[3] - L31*x[1] - L32*x[2] - L30*y0;
-    const S y4 = x[4] - L42*x[2] - L40*y0 - L43*y3;
-    x[4] = y4*inv_d4;
-    x[3] = y3*inv_d3 - L43*x[4];
-    x[0] = y0*inv_d0 - L30*x[3] - L40*x[4];
+    const S z0 = x[0] - L01*x[1] - L02*x[2];
+    const S z3 = x[3] - L31*x[1] - L32*x[2] - L30*z0;
+    const S z4 = x[4] - L42*x[2] - L40*z0 - L43*z3;
+    x[4] = z4*inv_d4;
+    x[3] = z3*inv_d3 - L43*x[4];
+    x[0] = z0*inv_d0 - L30*x[3] - L40*x[4];
     x[2] = x[2]*inv_d2 - L02*x[0] - L32*x[3] - L42*x[4];
     x[1] = x[1]*inv_d1 - L01*x[0] - L31*x[3];
   }

@@ -854,7 +854,7 @@ void Emitter::emit_all() {
              }
              std::vector<std::string> x;
              for (int i = 0; i < n; ++i) x.push_back("x[" + idx(i) + "]");
-             auto [lines, ops] = s->ldlt->solve(x, x, x, "y");
+             auto [lines, ops] = s->ldlt->solve(x, x, x, "z");
              OpCount all;
              for (int r = 0; r < nc; ++r) all += ops;
              pr.line("for (int c = 0; c < " + idx(nc) + "; ++c) {  // M⁻¹ each column", all);

@@ -81,5 +81,5 @@ add_test(NAME generator.multi_passive COMMAND test_generator_multi_passive)
 
 # Generated code is compiled with -Werror in this build: every variant must be warning-free.
 foreach(t bipedlqr_kernels_test_symbolic bipedlqr_kernels_test_multi_free bipedlqr_kernels_test_multi_locked)
-  target_compile_options(${t} PRIVATE -Werror)
+  target_compile_options(${t} PRIVATE -Werror -Wshadow -Wconversion -Wpedantic)
 endforeach()
