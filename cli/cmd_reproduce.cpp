@@ -237,8 +237,6 @@ void run(Reproduction& R) {
     R.md << "| case | joint | peak |e| | end e |\n|---|---|---:|---:|\n";
     for (double gm : {1e-7, 1e-10}) {
       for (int which = 0; which < 2; ++which) {
-        auto& runs = which == 0 ? full_runs : full_runs;  // placeholder for the lookup below
-        (void)runs;
         const ExperimentResult* r = nullptr;
         if (which == 0 && full_runs.count({0.9, gm})) r = &full_runs.at({0.9, gm});
         if (which == 1 && red_runs.count(gm)) r = &red_runs.at(gm);
@@ -246,8 +244,8 @@ void run(Reproduction& R) {
         const metrics::TrajectoryMetrics& m = *r->score.metrics;
         for (size_t i = 0; i < m.joint_names.size(); ++i)
           R.md << "| " << (which == 0 ? "full" : "under-actuated") << ", γ = " << sci(gm) << " | " << m.joint_names[i]
-               << " | " << fmt("%.3f", m.peak_position_error_deg[i]) << " | " << fmt("%.3f", m.end_position_error_deg[i])
-               << " |\n";
+               << " | " << fmt("%.3f", m.peak_position_error_deg[i]) << " | "
+               << (r->sim.completed ? fmt("%.3f", m.end_position_error_deg[i]) : "– (failed)") << " |\n";
       }
     }
     R.md << "\n";
@@ -260,7 +258,7 @@ void run(Reproduction& R) {
     s.controller_variant = "right_ssp_locked_left_knee";
     ExperimentResult r = run_experiment(s);
     R.p("γ = 10⁻⁷: " + outcome(r) + ", PI position " + pi_cell(r, true) + ", velocity " + pi_cell(r, false) +
-        "; swing-foot error at the end " + swing_foot_cell(r) + " m.");
+        (r.score.swing_foot_error_m ? "; swing-foot error at the end " + swing_foot_cell(r) + " m." : "."));
     R.j["locked_left_knee"] = result_json(r);
   });
 

@@ -44,6 +44,28 @@ void write_all(const fs::path& dir, const std::vector<std::pair<std::string, std
   for (size_t i = 0; i < files.size(); ++i) fs::rename(temps[i], dir / files[i].first);
 }
 
+// Why `name` cannot be a namespace of generated code ("" if it can): a C++ identifier that is not a
+// keyword or an alternative token, and not reserved (a double underscore, or '_' and a capital).
+std::string namespace_problem(const std::string& name) {
+  bool ok = std::isalpha(static_cast<unsigned char>(name[0])) || name[0] == '_';
+  for (char ch : name) ok = ok && (std::isalnum(static_cast<unsigned char>(ch)) || ch == '_');
+  if (!ok) return "is not a C++ identifier (letters, digits, '_')";
+  static const std::set<std::string> keywords = {
+      "alignas", "alignof", "and", "and_eq", "asm", "auto", "bitand", "bitor", "bool", "break", "case", "catch",
+      "char", "char8_t", "char16_t", "char32_t", "class", "compl", "concept", "const", "consteval", "constexpr",
+      "constinit", "const_cast", "continue", "co_await", "co_return", "co_yield", "decltype", "default", "delete",
+      "do", "double", "dynamic_cast", "else", "enum", "explicit", "export", "extern", "false", "float", "for",
+      "friend", "goto", "if", "inline", "int", "long", "mutable", "namespace", "new", "noexcept", "not", "not_eq",
+      "nullptr", "operator", "or", "or_eq", "private", "protected", "public", "register", "reinterpret_cast",
+      "requires", "return", "short", "signed", "sizeof", "static", "static_assert", "static_cast", "struct",
+      "switch", "template", "this", "thread_local", "throw", "true", "try", "typedef", "typeid", "typename",
+      "union", "unsigned", "using", "virtual", "void", "volatile", "wchar_t", "while", "xor", "xor_eq"};
+  if (keywords.count(name)) return "is a C++ keyword";
+  if (name.find("__") != std::string::npos || (name.size() > 1 && name[0] == '_' && std::isupper(static_cast<unsigned char>(name[1]))))
+    return "is reserved in C++ (a double underscore, or '_' and a capital letter)";
+  return "";
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -75,10 +97,8 @@ int main(int argc, char** argv) {
     opt.link_table_label = label.empty() ? fs::path(model_path).filename().string() : label;
     opt.trig = libm_trig ? TrigImplementation::Libm : TrigImplementation::Inline;
     if (!namespace_id.empty()) {
-      bool ok = std::isalpha(static_cast<unsigned char>(namespace_id[0])) || namespace_id[0] == '_';
-      for (char ch : namespace_id) ok = ok && (std::isalnum(static_cast<unsigned char>(ch)) || ch == '_');
-      if (!ok) {
-        std::cerr << "bipedgen: --namespace: '" << namespace_id << "' is not a C++ identifier (letters, digits, '_')\n";
+      if (const std::string why = namespace_problem(namespace_id); !why.empty()) {
+        std::cerr << "bipedgen: --namespace: '" << namespace_id << "' " << why << "\n";
         return 2;
       }
       opt.model_namespace = namespace_id;

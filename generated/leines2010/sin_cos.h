@@ -3,14 +3,16 @@
 // sin_cos(x): sine and cosine of one angle x (rad), the only trigonometric call of this model's kernels
 // (every other angle is reached by the angle-addition formulas).
 // For double it is evaluated inline, without a libm call, for |x| < 2^15: x = k·π/64 + r with k the
-// nearest integer (Cody–Waite reduction with π/64 in three pieces of 33 significant bits, so that
-// k·h1, k·h2 and k·h3 are exact, and a fourth, so that results next to a zero of sin or cos keep
-// their relative accuracy), sin r − r and 1 − cos r by their Taylor series (|r| ≤ π/128; the first
-// omitted terms are below 0.03 ulp), and sin, cos of k·π/64 from a table of double-double values.
-// Error below 1.25 ulp (libm's is below 1 ulp); sin(−0) is +0. |x| ≥ 2^15, NaN and ±inf go to
-// std::sin / std::cos. Other scalar types (float, automatic-differentiation types) call sin and cos
-// found by `using std::` and argument-dependent lookup. `bipedgen --libm-trig` emits a sin_cos.h
-// that calls std::sin / std::cos for double too.
+// nearest integer (Cody–Waite reduction: π/64 in three pieces of at most 33 significant bits, so
+// that k·h1, k·h2 and k·h3 are exact, and a fourth, so that results next to a zero of sin or cos
+// keep their relative accuracy), sin r − r and 1 − cos r by their Taylor series (|r| ≤ π/128; the
+// first omitted terms are below 0.03 ulp), and sin, cos of k·π/64 from a table of double-double
+// values. Error below 1.25 ulp (libm's is below 1 ulp); sin(−0) is +0. |x| ≥ 2^15, NaN and ±inf
+// go to std::sin / std::cos, and so does every x when the compiler may reassociate floating-point
+// arithmetic (-ffast-math; GCC's -fassociative-math; MSVC's /fp:fast), which would fold the
+// reduction's error terms away. Other scalar types (float, automatic-differentiation types) call
+// sin and cos found by `using std::` and argument-dependent lookup. `bipedgen --libm-trig` emits a
+// sin_cos.h that calls std::sin / std::cos for double too.
 #pragma once
 
 #include <cmath>
@@ -168,6 +170,9 @@ inline constexpr double sin_table[128][2] = {
 }  // namespace sin_cos_detail
 
 inline SinCos<double> sin_cos(double x) {
+#if defined(__FAST_MATH__) || defined(__ASSOCIATIVE_MATH__) || defined(_M_FP_FAST)
+  return {std::sin(x), std::cos(x)};
+#else
   if (!(std::fabs(x) < 32768.0)) return {std::sin(x), std::cos(x)};  // also NaN and ±inf
   constexpr double inv_h = 20.371832715762604;  // 64/π
   constexpr double h1 = 0x1.921fb544p-5;         // h1 + h2 + h3 + h4 = π/64 to 2^-160
@@ -190,6 +195,7 @@ inline SinCos<double> sin_cos(double x) {
   // cos; the small terms first, so that the table's lo parts count.
   return {sin_kh[0] + (cos_kh[0] * r + (sin_kh[1] + (cos_kh[0] * sin_r_minus_r - sin_kh[0] * one_minus_cos_r))),
           cos_kh[0] - (sin_kh[0] * r - (cos_kh[1] - (sin_kh[0] * sin_r_minus_r + cos_kh[0] * one_minus_cos_r)))};
+#endif
 }
 
 }  // namespace bipedlqr::generated::leines2010

@@ -64,14 +64,16 @@ std::string emit_sin_cos_header(const std::string& model_namespace, const std::s
     << "// (every other angle is reached by the angle-addition formulas).\n";
   if (implementation == TrigImplementation::Inline) {
     o << "// For double it is evaluated inline, without a libm call, for |x| < 2^15: x = k·π/64 + r with k the\n"
-      << "// nearest integer (Cody–Waite reduction with π/64 in three pieces of 33 significant bits, so that\n"
-      << "// k·h1, k·h2 and k·h3 are exact, and a fourth, so that results next to a zero of sin or cos keep\n"
-      << "// their relative accuracy), sin r − r and 1 − cos r by their Taylor series (|r| ≤ π/128; the first\n"
-      << "// omitted terms are below 0.03 ulp), and sin, cos of k·π/64 from a table of double-double values.\n"
-      << "// Error below 1.25 ulp (libm's is below 1 ulp); sin(−0) is +0. |x| ≥ 2^15, NaN and ±inf go to\n"
-      << "// std::sin / std::cos. Other scalar types (float, automatic-differentiation types) call sin and cos\n"
-      << "// found by `using std::` and argument-dependent lookup. `bipedgen --libm-trig` emits a sin_cos.h\n"
-      << "// that calls std::sin / std::cos for double too.\n";
+      << "// nearest integer (Cody–Waite reduction: π/64 in three pieces of at most 33 significant bits, so\n"
+      << "// that k·h1, k·h2 and k·h3 are exact, and a fourth, so that results next to a zero of sin or cos\n"
+      << "// keep their relative accuracy), sin r − r and 1 − cos r by their Taylor series (|r| ≤ π/128; the\n"
+      << "// first omitted terms are below 0.03 ulp), and sin, cos of k·π/64 from a table of double-double\n"
+      << "// values. Error below 1.25 ulp (libm's is below 1 ulp); sin(−0) is +0. |x| ≥ 2^15, NaN and ±inf\n"
+      << "// go to std::sin / std::cos, and so does every x when the compiler may reassociate floating-point\n"
+      << "// arithmetic (-ffast-math; GCC's -fassociative-math; MSVC's /fp:fast), which would fold the\n"
+      << "// reduction's error terms away. Other scalar types (float, automatic-differentiation types) call\n"
+      << "// sin and cos found by `using std::` and argument-dependent lookup. `bipedgen --libm-trig` emits a\n"
+      << "// sin_cos.h that calls std::sin / std::cos for double too.\n";
   } else {
     o << "// Emitted with --libm-trig: every scalar type calls std::sin / std::cos (or overloads found by\n"
       << "// argument-dependent lookup).\n";
@@ -94,6 +96,9 @@ std::string emit_sin_cos_header(const std::string& model_namespace, const std::s
     }
     o << "};\n\n}  // namespace sin_cos_detail\n\n"
       << "inline SinCos<double> sin_cos(double x) {\n"
+      << "#if defined(__FAST_MATH__) || defined(__ASSOCIATIVE_MATH__) || defined(_M_FP_FAST)\n"
+      << "  return {std::sin(x), std::cos(x)};\n"
+      << "#else\n"
       << "  if (!(std::fabs(x) < 32768.0)) return {std::sin(x), std::cos(x)};  // also NaN and ±inf\n"
       << "  constexpr double inv_h = 20.371832715762604;  // 64/π\n"
       << "  constexpr double h1 = 0x1.921fb544p-5;         // h1 + h2 + h3 + h4 = π/64 to 2^-160\n"
@@ -116,6 +121,7 @@ std::string emit_sin_cos_header(const std::string& model_namespace, const std::s
       << "  // cos; the small terms first, so that the table's lo parts count.\n"
       << "  return {sin_kh[0] + (cos_kh[0] * r + (sin_kh[1] + (cos_kh[0] * sin_r_minus_r - sin_kh[0] * one_minus_cos_r))),\n"
       << "          cos_kh[0] - (sin_kh[0] * r - (cos_kh[1] - (sin_kh[0] * sin_r_minus_r + cos_kh[0] * one_minus_cos_r)))};\n"
+      << "#endif\n"
       << "}\n";
   }
   o << "\n}  // namespace " << ns << "\n";

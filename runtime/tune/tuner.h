@@ -76,7 +76,9 @@ struct TuneResult {
   std::string result, message;  ///< of the start that found the best point (see StartOutcome)
   std::string algorithm;     ///< what ran, e.g. "AUGLAG(LN_BOBYQA)"
   std::vector<StartOutcome> starts;
-  std::vector<HistoryEntry> history;  ///< by start, then evaluation; start 0's first entry is x_start
+  /// By start, then evaluation. Start 0's first entry is x_start, evaluated before the optimizers run
+  /// and counted in start 0's budget, whether or not its algorithm begins there (local ones do).
+  std::vector<HistoryEntry> history;
   std::vector<std::string> constraint_names;
   double wall_time_s = 0;
   bool stopped = false;      ///< stopped by TuneOptions::stop

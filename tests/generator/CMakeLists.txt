@@ -23,10 +23,21 @@ target_link_libraries(test_generator_symbolic_parameters PRIVATE bipedlqr_doctes
 target_compile_definitions(test_generator_symbolic_parameters PRIVATE MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
 add_test(NAME generator.symbolic_parameters COMMAND test_generator_symbolic_parameters)
 
-# The inline sin/cos of the emitted kernels (sin_cos.h of the default model).
+# The inline sin/cos of the emitted kernels (sin_cos.h of the default model), against the default
+# model generated with --libm-trig into another namespace and linked into the same test.
+bipedlqr_generate_kernels(bipedlqr_kernels_test_libm_trig
+  MODEL "${PROJECT_SOURCE_DIR}/models/leines2010.toml"
+  OUTPUT_DIR "${CMAKE_CURRENT_BINARY_DIR}/generated/leines2010_libm_trig"
+  SINGLE_JOINT_VARIANTS OFF NAMESPACE leines2010_libm_trig LIBM_TRIG)
 add_executable(test_generator_sin_cos test_sin_cos.cpp)
-target_link_libraries(test_generator_sin_cos PRIVATE bipedlqr_doctest_main bipedlqr_kernels_leines2010)
+target_link_libraries(test_generator_sin_cos PRIVATE bipedlqr_doctest_main bipedlqr_kernels_leines2010
+  bipedlqr_kernels_test_libm_trig)
 add_test(NAME generator.sin_cos COMMAND test_generator_sin_cos)
+# ... and compiled with -ffast-math, where it must fall back to std::sin / std::cos.
+add_executable(test_generator_sin_cos_fast_math test_sin_cos_fast_math.cpp)
+target_link_libraries(test_generator_sin_cos_fast_math PRIVATE bipedlqr_doctest_main bipedlqr_kernels_leines2010)
+target_compile_options(test_generator_sin_cos_fast_math PRIVATE -ffast-math)
+add_test(NAME generator.sin_cos_fast_math COMMAND test_generator_sin_cos_fast_math)
 
 # Link-table validation: every bad table names file:line:field.
 add_executable(test_generator_link_table test_link_table.cpp)
@@ -80,6 +91,7 @@ target_link_libraries(test_generator_multi_passive PRIVATE bipedlqr_doctest_main
 add_test(NAME generator.multi_passive COMMAND test_generator_multi_passive)
 
 # Generated code is compiled with -Werror in this build: every variant must be warning-free.
-foreach(t bipedlqr_kernels_test_symbolic bipedlqr_kernels_test_multi_free bipedlqr_kernels_test_multi_locked)
+foreach(t bipedlqr_kernels_test_symbolic bipedlqr_kernels_test_multi_free bipedlqr_kernels_test_multi_locked
+          bipedlqr_kernels_test_libm_trig)
   target_compile_options(${t} PRIVATE -Werror -Wshadow -Wconversion -Wpedantic)
 endforeach()

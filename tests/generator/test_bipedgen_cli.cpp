@@ -6,6 +6,7 @@
 
 #include <sys/wait.h>
 
+#include <cctype>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -209,6 +210,10 @@ TEST_CASE("bipedgen: a bad --passive set exits 2 with a clear message and writes
       {kLeines, "--phase middle --passive right_knee", "bipedgen: --phase: 'middle' is neither 'all' nor a foot"},
       {kLeines, "--namespace 2nd_model", "bipedgen: --namespace: '2nd_model' is not a C++ identifier"},
       {kLeines, "--namespace leines2010::v2", "bipedgen: --namespace: 'leines2010::v2' is not a C++ identifier"},
+      {kLeines, "--namespace int", "bipedgen: --namespace: 'int' is a C++ keyword"},
+      {kLeines, "--namespace and_eq", "is a C++ keyword"},
+      {kLeines, "--namespace model__v2", "bipedgen: --namespace: 'model__v2' is reserved in C++"},
+      {kLeines, "--namespace _Model", "is reserved in C++"},
   };
   for (const Case& c : cases) {
     CAPTURE(c.model);
@@ -317,7 +322,11 @@ TEST_CASE("bipedgen: --libm-trig changes only sin_cos.h; --namespace only the na
   const std::string source = a.at("right_ssp.cpp");
   const std::string kernels = source.substr(source.find("\nnamespace "));  // the code, not the banner
   CHECK(source.find("#include \"sin_cos.h\"") != std::string::npos);
-  CHECK(kernels.find(" sin(") == std::string::npos);
-  CHECK(kernels.find("= cos(") == std::string::npos);
+  // No sin( or cos( call of its own: each is preceded by a letter, digit or '_' (sin_cos(), inv_cos…).
+  for (const char* f : {"sin(", "cos("})
+    for (size_t at = kernels.find(f); at != std::string::npos; at = kernels.find(f, at + 1)) {
+      CAPTURE(kernels.substr(at > 20 ? at - 20 : 0, 40));
+      CHECK((std::isalnum(static_cast<unsigned char>(kernels[at - 1])) || kernels[at - 1] == '_'));
+    }
   CHECK(kernels.find("= sin_cos(q[0])") != std::string::npos);
 }

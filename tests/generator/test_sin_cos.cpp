@@ -1,6 +1,7 @@
 // sin_cos.h as emitted for the default model: the inline double evaluation against long double
 // sinl/cosl (error below 1.25 ulp of the result, the bound sin_cos.h states), its table, its
-// fallback to std::sin / std::cos outside |x| < 2^15, and the std path for float.
+// fallback to std::sin / std::cos outside |x| < 2^15, and the std path for float; and the kernels
+// against the same model generated with --libm-trig into another namespace (both linked here).
 #include <doctest/doctest.h>
 
 #include <cmath>
@@ -8,7 +9,9 @@
 #include <limits>
 #include <random>
 
+#include "leines2010/right_ssp.h"
 #include "leines2010/sin_cos.h"
+#include "leines2010_libm_trig/right_ssp.h"
 
 namespace {
 
@@ -42,6 +45,8 @@ struct Worst {
 }  // namespace
 
 TEST_CASE("sin_cos: below 1.25 ulp of long double sinl/cosl") {
+  // The reference must be more precise than double (x87 or quad long double).
+  REQUIRE(std::numeric_limits<long double>::digits >= 64);
   std::mt19937_64 rng(20261214);
   // Within one table step (no reduction), joint-angle range, many turns, up to the fast path's bound.
   for (double range : {0.0245, 3.5, 100.0, 32767.0}) {
@@ -137,4 +142,28 @@ TEST_CASE("sin_cos: float goes to std::sin / std::cos") {
     CHECK(sc.sin == std::sin(v));
     CHECK(sc.cos == std::cos(v));
   }
+}
+
+TEST_CASE("sin_cos: the double kernels use the inline sin_cos; --libm-trig kernels agree to rounding") {
+  namespace inl = bipedlqr::generated::leines2010::right_ssp;
+  namespace lib = bipedlqr::generated::leines2010_libm_trig::right_ssp;
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> angle(-3.2, 3.2), rate(-4, 4), torque(-100, 100);
+  int differ = 0;
+  double worst = 0;
+  for (int i = 0; i < 2000; ++i) {
+    double q[inl::num_q], qd[inl::num_q], u[inl::num_u], a[inl::num_q], b[inl::num_q];
+    for (double& v : q) v = angle(rng);
+    for (double& v : qd) v = rate(rng);
+    for (double& v : u) v = torque(rng);
+    inl::forward_dynamics(q, qd, u, a);
+    lib::forward_dynamics(q, qd, u, b);
+    double diff = 0, scale = 0;
+    for (int j = 0; j < inl::num_q; ++j) diff = std::max(diff, std::fabs(a[j] - b[j])), scale = std::max(scale, std::fabs(b[j]));
+    worst = std::max(worst, diff / scale);
+    differ += diff != 0;
+  }
+  MESSAGE("forward_dynamics inline vs --libm-trig: " << differ << " of 2000 states differ, max " << worst << " relative");
+  CHECK(differ > 0);         // the inline overload is the one the double kernels call
+  CHECK(worst < 1e-13);      // and it changes nothing but rounding
 }

@@ -183,9 +183,18 @@ TEST_CASE("tune: the same seed gives the same history, also with starts on threa
   to.starts = 2;
   to.threads = 2;
   to.seed = 42;
-  const std::string a = history_csv(tune_weights(scenarios, space, ObjectiveOptions{}, to));
+  const TuneResult ra = tune_weights(scenarios, space, ObjectiveOptions{}, to);
+  const std::string a = history_csv(ra);
   const std::string b = history_csv(tune_weights(scenarios, space, ObjectiveOptions{}, to));
   CHECK(a == b);
+  // Every evaluation is counted once: in its start, in the total and in the history (start 0's
+  // first entry is the start point, evaluated before the optimizers run); each start keeps its budget.
+  REQUIRE(ra.starts.size() == 2);
+  CHECK(ra.starts[0].evaluations + ra.starts[1].evaluations == ra.evaluations);
+  CHECK(ra.evaluations == static_cast<long>(ra.history.size()));
+  for (const StartOutcome& st : ra.starts) CHECK(st.evaluations <= to.max_evals);
+  CHECK(ra.history.front().start == 0);
+  CHECK(ra.history.front().x == ra.x_start);
   to.seed = 43;
   const std::string c = history_csv(tune_weights(scenarios, space, ObjectiveOptions{}, to));
   CHECK(a != c);
