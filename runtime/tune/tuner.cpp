@@ -11,6 +11,7 @@
 #include <mutex>
 #include <random>
 #include <thread>
+#include <utility>
 
 #include "runtime/common/error.h"
 
@@ -107,6 +108,13 @@ struct Shared {
   // The start point's evaluation (made before the optimizers run): start 0's first evaluation.
   const std::vector<double>* start_x = nullptr;
   const Evaluation* start_evaluation = nullptr;
+
+  // Keeps e (at x) if it beats the best over every start; the caller holds mu when starts run.
+  void offer(bool feasible, double violation, const std::vector<double>& x, const Evaluation& e) {
+    if (!best.improves(feasible, e.objective, violation)) return;
+    best.take(feasible, e.objective, violation, x);
+    best_evaluation = e;
+  }
 };
 
 enum class StopCause { none, budget, time, user, error };
@@ -150,17 +158,10 @@ struct StartRun {
       nlopt_force_stop(handle);
       return nullptr;
     }
-    ++evals;
-    const double viol = last.max_violation();
-    const bool feasible = viol <= o.constraint_tolerance;
-    history.push_back({index, evals, last_x, last.objective, last.constraints, feasible});
-    if (best.improves(feasible, last.objective, viol)) best.take(feasible, last.objective, viol, last_x);
+    const auto [feasible, viol] = record_last();
     std::lock_guard<std::mutex> lock(shared->mu);
     ++shared->evaluations;
-    if (shared->best.improves(feasible, last.objective, viol)) {
-      shared->best.take(feasible, last.objective, viol, last_x);
-      shared->best_evaluation = last;
-    }
+    shared->offer(feasible, viol, last_x, last);
     if (o.progress) {
       Progress p;
       p.evaluations = shared->evaluations;
@@ -172,6 +173,16 @@ struct StartRun {
       o.progress(p);
     }
     return &last;
+  }
+
+  // Counts the evaluation held in last / last_x: this start's history and best.
+  std::pair<bool, double> record_last() {
+    ++evals;
+    const double viol = last.max_violation();
+    const bool feasible = viol <= shared->options->constraint_tolerance;
+    history.push_back({index, evals, last_x, last.objective, last.constraints, feasible});
+    if (best.improves(feasible, last.objective, viol)) best.take(feasible, last.objective, viol, last_x);
+    return {feasible, viol};
   }
 };
 
@@ -251,11 +262,7 @@ StartOutcome run_start(Shared& sh, int index, const std::vector<double>& x0, std
     run.last_x = *sh.start_x;
     run.last = *sh.start_evaluation;
     run.has_last = true;
-    run.evals = 1;
-    const double viol = run.last.max_violation();
-    const bool feasible = viol <= t.constraint_tolerance;
-    run.history.push_back({0, 1, run.last_x, run.last.objective, run.last.constraints, feasible});
-    run.best.take(feasible, run.last.objective, viol, run.last_x);
+    run.record_last();
   }
   const unsigned m = static_cast<unsigned>(sh.objective->torque_limits.size() + (sh.objective->min_damping ? 1 : 0));
   const std::vector<double> ctol(m, t.constraint_tolerance);
@@ -327,8 +334,7 @@ TuneResult tune_weights(const std::vector<Scenario>& scenarios, const WeightSpac
   sh.start_evaluation = &r.start;
   {
     const double viol = r.start.max_violation();
-    sh.best.take(viol <= t.constraint_tolerance, r.start.objective, viol, r.x_start);
-    sh.best_evaluation = r.start;
+    sh.offer(viol <= t.constraint_tolerance, viol, r.x_start, r.start);
   }
   std::vector<StartOutcome> outcomes(t.starts);
   std::vector<std::vector<HistoryEntry>> histories(t.starts);
