@@ -59,7 +59,7 @@ std::string swing_foot_cell(const ExperimentResult& r) {
 }
 // A run's summary (the keys of `bipedlqr simulate --json`) with its γ, t_f and schedule.
 json result_json(const ExperimentResult& r) {
-  json o = report::summary_json(r.sim, r.score);
+  json o = summary_json(r);
   o["gamma"] = r.spec.gamma;
   o["ssp"] = r.spec.ssp;
   o["schedule"] = r.spec.schedule;

@@ -1,11 +1,8 @@
 #include "cli/experiment.h"
 
-#include <cmath>
-
 #include "cli/cli_common.h"
 #include "runtime/common/error.h"
-#include "runtime/plot/line_plot.h"
-#include "runtime/plot/stick_figure.h"
+#include "runtime/report/run_plots.h"
 #include "runtime/report/trajectory_csv.h"
 
 namespace bipedlqr::cli {
@@ -51,42 +48,26 @@ ExperimentSpec make_spec(const ExperimentArgs& a) {
   return s;
 }
 
-
 namespace {
-std::vector<plot::Segment> pose_segments(const Variant& v, const Eigen::VectorXd& q) {
-  std::vector<double> E(4 * v.num_links);
-  v.link_endpoints(q.data(), nullptr, E.data());
-  std::vector<plot::Segment> s;
-  for (int l = 0; l < v.num_links; ++l) s.push_back(plot::Segment{{E[4 * l], E[4 * l + 1]}, {E[4 * l + 2], E[4 * l + 3]}, {}});
-  return s;
+report::PlotOptions plot_options(const ExperimentResult& r, const std::string& title) {
+  report::PlotOptions o;
+  o.duration = r.spec.ssp;
+  o.step = r.spec.step;
+  o.title = title;
+  return o;
 }
 }  // namespace
 
 std::string trajectory_csv(const ExperimentResult& r) { return report::trajectory_csv(r.sim.trajectory); }
 
 std::string error_plot_svg(const ExperimentResult& r, const std::string& title) {
-  const auto& tr = r.sim.trajectory;
-  Eigen::MatrixXd ep = metrics::PositionErrorDeg(tr), ev = metrics::VelocityErrorDegPerS(tr);
-  return plot::RenderJointErrors(tr.time, ep, ev, tr.joint_names, plot::JointErrorLayout::kPanelPerJoint, title);
+  return report::render_joint_errors(r.sim, plot_options(r, title));
 }
 
 std::pair<std::string, std::string> stick_svgs(const ExperimentResult& r, const std::string& title) {
-  const Variant& v = find_variant(find_model(r.spec.model), r.spec.phase);
-  const auto& tr = r.sim.trajectory;
-  std::vector<plot::StickFrame> frames;
-  double next = 0;
-  for (int i = 0; i < tr.num_samples(); ++i)
-    if (tr.time[i] >= next - 1e-9) {
-      frames.push_back(pose_segments(v, tr.state.row(i).head(v.num_q).transpose()));
-      next += r.spec.step;
-    }
-  plot::StickFigureOptions so;
-  so.title = title;
-  const int last = tr.num_samples() - 1;
-  return {plot::RenderStickSequence(frames, so),
-          plot::RenderPoseComparison(pose_segments(v, tr.reference.row(last).head(v.num_q).transpose()),
-                                     pose_segments(v, tr.state.row(last).head(v.num_q).transpose()), "ideal (regulator)",
-                                     "simulated", so)};
+  const Model& m = find_model(r.spec.model);
+  const report::PlotOptions o = plot_options(r, title);
+  return {report::render_stick_sequence(m, r.spec.phase, r.sim, o), report::render_final_pose(m, r.spec.phase, r.sim, o)};
 }
 
 nlohmann::json summary_json(const ExperimentResult& r) { return report::summary_json(r.sim, r.score); }

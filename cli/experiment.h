@@ -23,13 +23,12 @@ struct ExperimentArgs {
 /// on the free variant. Throws InvalidArgument naming the option that is wrong.
 ExperimentSpec make_spec(const ExperimentArgs& args);
 
-
 /// The trajectory as CSV: time, q:<joint>…, qd:<joint>…, r:<joint>…, rd:<joint>…, u:<joint>….
 std::string trajectory_csv(const ExperimentResult& r);
-/// Per-joint position and velocity errors over time (thesis Fig. 23–25).
+/// Per-joint position and velocity errors over time (thesis Fig. 23–25): report::render_joint_errors.
 std::string error_plot_svg(const ExperimentResult& r, const std::string& title);
 /// The stick figure of the SSP as overlaid frames every Δ (Fig. 8, 36), and the final pose beside
-/// the ideal one (Fig. 20–22).
+/// the ideal one (Fig. 20–22): report::render_stick_sequence and render_final_pose.
 std::pair<std::string, std::string> stick_svgs(const ExperimentResult& r, const std::string& title);
 /// The documented JSON summary of a run (README, "bipedlqr simulate").
 nlohmann::json summary_json(const ExperimentResult& r);
