@@ -110,7 +110,9 @@ Evaluation evaluate(const std::vector<Scenario>& scenarios, const Weights& weigh
     double peak = 0;
     for (const ScenarioOutcome& so : e.scenarios) {
       const auto it = so.peak_torque.find(joint);
-      if (it != so.peak_torque.end()) peak = std::isnan(it->second) || std::isnan(peak) ? it->second : std::max(peak, it->second);
+      // NaN (a run that went non-finite) poisons the peak, whatever the other scenarios reached.
+      if (it != so.peak_torque.end() && !std::isnan(peak))
+        peak = std::isnan(it->second) ? it->second : std::max(peak, it->second);
     }
     e.constraints.push_back(peak / limit - 1);
     e.constraint_names.push_back("torque:" + joint);
