@@ -7,24 +7,13 @@
 #include <sstream>
 
 #include "runtime/common/error.h"
+#include "runtime/report/json_values.h"
 
 namespace bipedlqr::cli {
 
-json to_json(const Eigen::MatrixXd& M) {
-  json j = json::array();
-  for (long i = 0; i < M.rows(); ++i) {
-    json row = json::array();
-    for (long k = 0; k < M.cols(); ++k) row.push_back(M(i, k));
-    j.push_back(row);
-  }
-  return j;
-}
+json to_json(const Eigen::MatrixXd& M) { return report::json_matrix(M); }
 
-json to_json(const Eigen::VectorXd& v) {
-  json j = json::array();
-  for (long i = 0; i < v.size(); ++i) j.push_back(v[i]);
-  return j;
-}
+json to_json(const Eigen::VectorXd& v) { return report::json_vector(v); }
 
 json to_json(const Eigen::VectorXcd& v) {
   json j = json::array();

@@ -21,8 +21,8 @@ struct Command {
   std::function<void()> run;
 };
 
-json to_json(const Eigen::MatrixXd& M);   ///< nested row-major lists
-json to_json(const Eigen::VectorXd& v);   ///< a list
+json to_json(const Eigen::MatrixXd& M);   ///< nested row-major lists (report::json_matrix; non-finite: null)
+json to_json(const Eigen::VectorXd& v);   ///< a list (report::json_vector)
 json to_json(const Eigen::VectorXcd& v);  ///< a list of [re, im] pairs
 Eigen::MatrixXd matrix_from_json(const json& j, const std::string& key);  ///< throws InvalidArgument
 

@@ -5,6 +5,7 @@
 
 #include "runtime/common/error.h"
 #include "runtime/gait/gait_samples.h"
+#include "runtime/report/json_values.h"
 
 namespace bipedlqr::report {
 
@@ -29,11 +30,9 @@ void check_fits(const Variant& v, const metrics::Trajectory& t, const char* call
   if (!ok) throw InvalidArgument(std::string(caller) + ": the trajectory's joints are not the coordinates of " + v.name);
 }
 
-json number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
-
 json per_joint(const std::vector<std::string>& names, const Eigen::VectorXd& values) {
   json o = json::object();
-  for (size_t j = 0; j < names.size(); ++j) o[names[j]] = number(values[static_cast<Eigen::Index>(j)]);
+  for (size_t j = 0; j < names.size(); ++j) o[names[j]] = json_number(values[static_cast<Eigen::Index>(j)]);
   return o;
 }
 
@@ -104,13 +103,13 @@ json summary_json(const SimulationResult& result, const RunScore& score) {
     throw InvalidArgument("summary_json: the score was not computed from this result (score_run)");
   json j = json::object();
   j["status"] = result.completed ? "completed" : "failed";
-  j["failed_at"] = result.completed ? json(nullptr) : number(result.failed_at);
+  j["failed_at"] = result.completed ? json(nullptr) : json_number(result.failed_at);
   j["failure"] = result.completed ? json(nullptr) : json(result.failure);
   const std::optional<metrics::TrajectoryMetrics>& m = score.metrics;
-  j["pi_position"] = m ? number(m->all.position) : json(nullptr);
-  j["pi_velocity"] = m ? number(m->all.velocity) : json(nullptr);
-  j["pi_position_actuated"] = m ? number(m->subset.position) : json(nullptr);
-  j["pi_velocity_actuated"] = m ? number(m->subset.velocity) : json(nullptr);
+  j["pi_position"] = m ? json_number(m->all.position) : json(nullptr);
+  j["pi_velocity"] = m ? json_number(m->all.velocity) : json(nullptr);
+  j["pi_position_actuated"] = m ? json_number(m->subset.position) : json(nullptr);
+  j["pi_velocity_actuated"] = m ? json_number(m->subset.velocity) : json(nullptr);
   j["peak_position_error_deg"] = m ? per_joint(m->joint_names, m->peak_position_error_deg) : json(nullptr);
   j["peak_velocity_error_deg_s"] = m ? per_joint(m->joint_names, m->peak_velocity_error_deg_per_s) : json(nullptr);
   const bool end = m && result.completed;
@@ -118,9 +117,9 @@ json summary_json(const SimulationResult& result, const RunScore& score) {
   j["end_velocity_error_deg_s"] = end ? per_joint(m->joint_names, m->end_velocity_error_deg_per_s) : json(nullptr);
   j["dense_peak_position_error_deg"] = per_joint(t.joint_names, score.dense_peak_position_error_deg);
   j["peak_torque"] = per_joint(t.torque_names, score.peak_abs_torque);
-  j["swing_foot_error_m"] = score.swing_foot_error_m ? number(*score.swing_foot_error_m) : json(nullptr);
-  j["scored_until_s"] = m ? number(score.scored_duration) : json(nullptr);
-  j["wall_time_s"] = number(result.wall_time_s);
+  j["swing_foot_error_m"] = score.swing_foot_error_m ? json_number(*score.swing_foot_error_m) : json(nullptr);
+  j["scored_until_s"] = m ? json_number(score.scored_duration) : json(nullptr);
+  j["wall_time_s"] = json_number(result.wall_time_s);
   j["steps"] = result.steps;
   j["plant_variants"] = result.plant_variants;
   return j;

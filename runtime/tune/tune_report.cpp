@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "runtime/plot/line_plot.h"
+#include "runtime/report/json_values.h"
 
 namespace bipedlqr::tune {
 
@@ -12,38 +13,20 @@ namespace {
 
 using nlohmann::json;
 
-json number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
-
-json matrix(const Eigen::MatrixXd& M) {
-  json rows = json::array();
-  for (Eigen::Index i = 0; i < M.rows(); ++i) {
-    json row = json::array();
-    for (Eigen::Index j = 0; j < M.cols(); ++j) row.push_back(number(M(i, j)));
-    rows.push_back(row);
-  }
-  return rows;
-}
-
-json vector(const Eigen::VectorXd& v) {
-  json a = json::array();
-  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(number(v[i]));
-  return a;
-}
-
 json scenarios_json(const Evaluation& e) {
   json list = json::array();
   for (const ScenarioOutcome& s : e.scenarios) {
     json peaks = json::object();
-    for (const auto& [joint, u] : s.peak_torque) peaks[joint] = number(u);
+    for (const auto& [joint, u] : s.peak_torque) peaks[joint] = report::json_number(u);
     list.push_back({{"label", s.label},
                     {"status", s.status},
                     {"failure", s.failure.empty() ? json(nullptr) : json(s.failure)},
                     {"failed_at", s.status == "failed" ? json(s.failed_at) : json(nullptr)},
-                    {"pi_position", number(s.pi_position)},
-                    {"pi_velocity", number(s.pi_velocity)},
+                    {"pi_position", report::json_number(s.pi_position)},
+                    {"pi_velocity", report::json_number(s.pi_velocity)},
                     {"peak_torque", peaks},
-                    {"min_damping", number(s.min_damping)},
-                    {"term", number(s.term)}});
+                    {"min_damping", report::json_number(s.min_damping)},
+                    {"term", report::json_number(s.term)}});
   }
   return list;
 }
@@ -59,31 +42,32 @@ std::string fmt(double v) {
 
 json result_json(const TuneResult& r) {
   json params = json::object();
-  for (std::size_t i = 0; i < r.parameter_names.size(); ++i) params[r.parameter_names[i]] = number(r.x_best[i]);
-  json weights{{"gamma", number(r.weights_best.gamma)}};
+  for (std::size_t i = 0; i < r.parameter_names.size(); ++i)
+    params[r.parameter_names[i]] = report::json_number(r.x_best[i]);
+  json weights{{"gamma", report::json_number(r.weights_best.gamma)}};
   json K = nullptr;
   if (!r.best.scenarios.empty()) {
     const ScenarioOutcome& s0 = r.best.scenarios.front();
-    weights["q_diag"] = vector(s0.q_diag);
-    weights["r_diag"] = vector(s0.r_diag);
+    weights["q_diag"] = report::json_vector(s0.q_diag);
+    weights["r_diag"] = report::json_vector(s0.r_diag);
     weights["state_names"] = s0.state_names;
     weights["input_names"] = s0.input_names;
-    if (s0.K.size()) K = matrix(s0.K);
+    if (s0.K.size()) K = report::json_matrix(s0.K);
   }
   json constraints = json::object();
   for (std::size_t i = 0; i < r.constraint_names.size(); ++i)
-    constraints[r.constraint_names[i]] = number(r.best.constraints[i]);
+    constraints[r.constraint_names[i]] = report::json_number(r.best.constraints[i]);
   json starts = json::array();
   for (const StartOutcome& s : r.starts)
     starts.push_back({{"x_start", s.x_start},
                       {"x_best", s.x_best},
-                      {"objective_best", number(s.objective_best)},
+                      {"objective_best", report::json_number(s.objective_best)},
                       {"feasible", s.feasible},
                       {"evaluations", s.evaluations},
                       {"result", s.result},
                       {"message", s.message}});
-  return {{"objective_start", number(r.objective_start)},
-          {"objective_best", number(r.objective_best)},
+  return {{"objective_start", report::json_number(r.objective_start)},
+          {"objective_best", report::json_number(r.objective_best)},
           {"evaluations", r.evaluations},
           {"result", r.result},
           {"message", r.message},
