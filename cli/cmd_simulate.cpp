@@ -6,6 +6,7 @@
 #include "cli/cli_common.h"
 #include "cli/experiment.h"
 #include "runtime/common/error.h"
+#include "runtime/common/format.h"
 
 namespace bipedlqr::cli {
 
@@ -67,7 +68,7 @@ Command add_simulate_command(CLI::App& root) {
             if (!a->csv.empty()) write_file(a->csv, trajectory_csv(r));
             if (!a->svg.empty()) {
               std::filesystem::create_directories(a->svg);
-              write_file(a->svg + "/errors.svg", error_plot_svg(r, a->variant + ", gamma " + std::to_string(a->gamma)));
+              write_file(a->svg + "/errors.svg", error_plot_svg(r, a->variant + ", gamma " + format_number(a->gamma, 6)));
               auto [seq, pose] = stick_svgs(r, a->variant);
               write_file(a->svg + "/stick_sequence.svg", seq);
               write_file(a->svg + "/final_pose.svg", pose);
@@ -84,7 +85,7 @@ Command add_sweep_command(CLI::App& root) {
   return {c, [a] {
             std::vector<double> gammas = parse_list(a->gammas, "--gammas");
             for (double g : gammas)
-              if (!(g > 0)) throw InvalidArgument("--gammas: γ must be positive (got " + std::to_string(g) + ")");
+              if (!(g > 0)) throw InvalidArgument("--gammas: γ must be positive (got " + format_number(g, 6) + ")");
             json rows = json::array();
             if (!a->json_out)
               std::printf("%-10s %-22s %12s %12s %12s %12s\n", "gamma", "outcome", "PI pos", "PI vel", "PI pos act", "PI vel act");
