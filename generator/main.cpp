@@ -47,9 +47,7 @@ void write_all(const fs::path& dir, const std::vector<std::pair<std::string, std
 // Why `name` cannot be a namespace of generated code ("" if it can): a C++ identifier that is not a
 // keyword or an alternative token, and not reserved (a double underscore, or '_' and a capital).
 std::string namespace_problem(const std::string& name) {
-  bool ok = std::isalpha(static_cast<unsigned char>(name[0])) || name[0] == '_';
-  for (char ch : name) ok = ok && (std::isalnum(static_cast<unsigned char>(ch)) || ch == '_');
-  if (!ok) return "is not a C++ identifier (letters, digits, '_')";
+  if (!is_identifier(name)) return "is not a C++ identifier (letters, digits, '_')";
   static const std::set<std::string> keywords = {
       "alignas", "alignof", "and", "and_eq", "asm", "auto", "bitand", "bitor", "bool", "break", "case", "catch",
       "char", "char8_t", "char16_t", "char32_t", "class", "compl", "concept", "const", "consteval", "constexpr",

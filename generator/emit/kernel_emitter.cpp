@@ -428,28 +428,30 @@ class UnrolledLdlt {
   std::vector<std::vector<std::string>> ld_;  // by pivot positions: spelling of L·d
 };
 
+bool identifier_char(char ch) { return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_'; }
+
 // Whether code calls sin( or cos( itself (not through sin_cos), and so needs `using std::sin/cos`.
 bool calls_plain_trig(const std::string& code) {
   for (const char* f : {"sin(", "cos("})
     for (size_t at = code.find(f); at != std::string::npos; at = code.find(f, at + 1))
-      if (at == 0 || !(std::isalnum(static_cast<unsigned char>(code[at - 1])) || code[at - 1] == '_')) return true;
+      if (at == 0 || !identifier_char(code[at - 1])) return true;
   return false;
 }
 
 // `(void)name;` for each `  const S name = ...;` at function scope whose name is not read again.
 std::string unused_locals(const std::string& code) {
   const std::string text = "\n" + code;
-  auto ident = [](char ch) { return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_'; };
   std::string out;
   const std::string decl = "\n  const S ";
   for (size_t pos = text.find(decl); pos != std::string::npos; pos = text.find(decl, pos + 1)) {
     const size_t b = pos + decl.size();
     size_t e = b;
-    while (e < text.size() && ident(text[e])) ++e;
+    while (e < text.size() && identifier_char(text[e])) ++e;
     const std::string name = text.substr(b, e - b);
     bool read = false;
     for (size_t at = text.find(name, e); at != std::string::npos && !read; at = text.find(name, at + 1))
-      read = !ident(text[at - 1]) && (at + name.size() >= text.size() || !ident(text[at + name.size()]));
+      read = !identifier_char(text[at - 1]) &&
+             (at + name.size() >= text.size() || !identifier_char(text[at + name.size()]));
     if (!read) out += "  (void)" + name + ";\n";
   }
   return out;

@@ -68,5 +68,8 @@ LinkTable parse_link_table(const std::string& text, const std::string& path);
 
 /// A C++ identifier from a model name ("leines2010-anatomical" → "leines2010_anatomical").
 std::string cpp_identifier(const std::string& name);
+/// Whether s is a name of the link table's and the generated code's kind: letters, digits, '_',
+/// not starting with a digit.
+bool is_identifier(const std::string& s);
 
 }  // namespace bipedlqr::gen
