@@ -594,6 +594,22 @@ bool CareSolver::Impl::recover_p(const ConstMatrixRef& Ub, double rho) {
   // Ub = [U₁₁; U₂₁] (2n×n). P̃ = U₂₁U₁₁⁻¹, i.e. P̃U₁₁ = U₂₁, from U₁₁ = ΠLU.
   LU = Ub.topRows(n);
   const double anorm = norm1(LU);
+  // rcond₁(U₁₁) against the tolerance: false (refused) below it.
+  const auto accept_rcond = [&](double rcond) {
+    result.rcond_u11 = rcond;
+    if (rcond >= options.u11_rcond_tolerance) return true;
+    return refuse(CareStatus::SingularU11, "U11 is singular to working precision (rcond = %.3g < %.3g)", rcond,
+                  options.u11_rcond_tolerance);
+  };
+  // P = ρ D⁻¹ P̃ D⁻¹ from Xt, which holds P̃ (or P̃ᵀ), symmetrized.
+  const auto store_p = [&](bool transposed) {
+    for (Eigen::Index j = 0; j < n; ++j) {
+      for (Eigen::Index i = 0; i < n; ++i)
+        result.P(i, j) = rho * (transposed ? Xt(j, i) : Xt(i, j)) * (dinv(i) * dinv(j));
+    }
+    symmetrize(result.P);
+    return true;
+  };
   if (n > kExactRcondMax) {
     int info = LAPACKE_dgetrf_work(LAPACK_COL_MAJOR, to_int(n), to_int(n), LU.data(), to_int(n),
                                    ipiv.data());
@@ -604,21 +620,12 @@ bool CareSolver::Impl::recover_p(const ConstMatrixRef& Ub, double rho) {
     double rcond = 0;
     LAPACKE_dgecon_work(LAPACK_COL_MAJOR, '1', to_int(n), LU.data(), to_int(n), anorm, &rcond,
                         work.data(), iwork.data());
-    result.rcond_u11 = rcond;
-    if (!(rcond >= options.u11_rcond_tolerance)) {
-      return refuse(CareStatus::SingularU11,
-                    "U11 is singular to working precision (rcond = %.3g < %.3g)", rcond,
-                    options.u11_rcond_tolerance);
-    }
+    if (!accept_rcond(rcond)) return false;
     // U₁₁ᵀP̃ᵀ = U₂₁ᵀ.
     Xt = Ub.bottomRows(n).transpose();
     LAPACKE_dgetrs_work(LAPACK_COL_MAJOR, 'T', to_int(n), to_int(n), LU.data(), to_int(n),
                         ipiv.data(), Xt.data(), to_int(n));
-    for (Eigen::Index j = 0; j < n; ++j) {
-      for (Eigen::Index i = 0; i < n; ++i) result.P(i, j) = rho * Xt(j, i) * (dinv(i) * dinv(j));
-    }
-    symmetrize(result.P);
-    return true;
+    return store_p(true);
   }
 
   // Small U₁₁: the partial-pivoting LU and the solve of dgetrf and dgetrs, written out as column
@@ -700,19 +707,8 @@ bool CareSolver::Impl::recover_p(const ConstMatrixRef& Ub, double rho) {
     }
     if (!(column <= inv_norm)) inv_norm = column;  // a NaN propagates to rcond (refused)
   }
-  const double rcond = 1 / (anorm * inv_norm);
-  result.rcond_u11 = rcond;
-  if (!(rcond >= options.u11_rcond_tolerance)) {
-    return refuse(CareStatus::SingularU11,
-                  "U11 is singular to working precision (rcond = %.3g < %.3g)", rcond,
-                  options.u11_rcond_tolerance);
-  }
-  // P = ρ D⁻¹ P̃ D⁻¹.
-  for (Eigen::Index j = 0; j < n; ++j) {
-    for (Eigen::Index i = 0; i < n; ++i) result.P(i, j) = rho * Xt(i, j) * (dinv(i) * dinv(j));
-  }
-  symmetrize(result.P);
-  return true;
+  if (!accept_rcond(1 / (anorm * inv_norm))) return false;
+  return store_p(false);
 }
 
 void CareSolver::Impl::compute(const Eigen::Ref<const Eigen::MatrixXd>& A,
