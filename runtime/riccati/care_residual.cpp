@@ -34,27 +34,11 @@ void nonzero_span(const double* x, Eigen::Index n, int* lo, int* hi) {
   *hi = static_cast<int>(first == n ? 0 : last);
 }
 
-// x·y over n entries accumulated in long double, with two independent accumulators: enough to
-// overlap the x87 adds (consecutive dot products overlap too), and few enough that the callers'
+// Σ x(k)·y(k) over n entries accumulated in long double, with two independent accumulators: enough
+// to overlap the x87 adds (consecutive dot products overlap too), and few enough that the callers'
 // own accumulators stay in the eight x87 registers.
-template <typename T>
-inline __attribute__((always_inline)) ld dot(const T* x, const T* y, Eigen::Index n) {
-  ld s0 = 0, s1 = 0;
-  Eigen::Index k = 0;
-  for (; k + 2 <= n; k += 2) {
-    s0 += static_cast<ld>(x[k]) * y[k];
-    s1 += static_cast<ld>(x[k + 1]) * y[k + 1];
-  }
-  if (k < n) s0 += static_cast<ld>(x[k]) * y[k];
-  return s0 + s1;
-}
-
-// The same sum as dot() for x = xh + xl, y = yh + yl given as exact pairs of doubles.
-inline __attribute__((always_inline)) ld dot_pairs(const double* xh, const double* xl,
-                                                   const double* yh, const double* yl,
-                                                   Eigen::Index n) {
-  const auto x = [xh, xl](Eigen::Index k) { return static_cast<ld>(xh[k]) + xl[k]; };
-  const auto y = [yh, yl](Eigen::Index k) { return static_cast<ld>(yh[k]) + yl[k]; };
+template <typename X, typename Y>
+inline __attribute__((always_inline)) ld dot_by(X x, Y y, Eigen::Index n) {
   ld s0 = 0, s1 = 0;
   Eigen::Index k = 0;
   for (; k + 2 <= n; k += 2) {
@@ -63,6 +47,20 @@ inline __attribute__((always_inline)) ld dot_pairs(const double* xh, const doubl
   }
   if (k < n) s0 += x(k) * y(k);
   return s0 + s1;
+}
+
+// x·y over n entries.
+template <typename T>
+inline __attribute__((always_inline)) ld dot(const T* x, const T* y, Eigen::Index n) {
+  return dot_by([x](Eigen::Index k) { return static_cast<ld>(x[k]); }, [y](Eigen::Index k) { return y[k]; }, n);
+}
+
+// The same sum for x = xh + xl, y = yh + yl given as exact pairs of doubles.
+inline __attribute__((always_inline)) ld dot_pairs(const double* xh, const double* xl,
+                                                   const double* yh, const double* yl,
+                                                   Eigen::Index n) {
+  return dot_by([xh, xl](Eigen::Index k) { return static_cast<ld>(xh[k]) + xl[k]; },
+                [yh, yl](Eigen::Index k) { return static_cast<ld>(yh[k]) + yl[k]; }, n);
 }
 
 }  // namespace
