@@ -3,6 +3,7 @@
 #include <utility>
 
 #include "runtime/common/error.h"
+#include "runtime/common/format.h"
 #include "runtime/riccati/lqr.h"
 
 namespace bipedlqr {
@@ -25,7 +26,7 @@ LqrDesign design_lqr(const Model& model, const std::string& variant, const gait:
                      const LqrDesignOptions& o) {
   const Variant& v = find_variant(model, variant);
   if (!(o.gamma > 0) || !std::isfinite(o.gamma))
-    throw InvalidArgument("design_lqr: gamma must be positive (got " + std::to_string(o.gamma) + ")");
+    throw InvalidArgument("design_lqr: gamma must be positive (got " + format_number(o.gamma) + ")");
   LqrDesign d;
   if (o.reduced) {
     if (v.kind != VariantKind::free)
@@ -54,7 +55,7 @@ LqrDesign design_lqr(const Model& model, const std::string& variant, const gait:
       if (w == o.q_by_state.end()) continue;
       if (!(w->second >= 0) || !std::isfinite(w->second))
         throw InvalidArgument("design_lqr: the Q weight of " + w->first + " must be finite and non-negative (got " +
-                              std::to_string(w->second) + ")");
+                              format_number(w->second) + ")");
       Q(i, i) = w->second;
     }
   }
@@ -64,7 +65,7 @@ LqrDesign design_lqr(const Model& model, const std::string& variant, const gait:
       if (w == o.r_by_input.end()) continue;
       if (!(w->second > 0) || !std::isfinite(w->second))
         throw InvalidArgument("design_lqr: the R weight of " + w->first + " must be finite and positive (got " +
-                              std::to_string(w->second) + ")");
+                              format_number(w->second) + ")");
       R(j, j) = o.gamma * w->second;
     }
   }

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "runtime/common/error.h"
+#include "runtime/common/format.h"
 
 namespace bipedlqr {
 
@@ -27,7 +28,7 @@ ExperimentResult run_experiment(const ExperimentSpec& s) {
       out.designs.push_back(design_lqr(m, cv, g, o));
     } catch (const NoSolution& e) {
       throw NoSolution("designing the controller for " + cv + (s.reduced ? " (reduced)" : "") + " of " + s.model +
-                       " at t = " + std::to_string(t) + " s, gamma = " + std::to_string(s.gamma) + ": " + e.what());
+                       " at t = " + format_number(t) + " s, gamma = " + format_number(s.gamma) + ": " + e.what());
     }
     schedule.push_back({t, out.designs.back().controller});
   }
