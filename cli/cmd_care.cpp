@@ -35,7 +35,7 @@ Command add_care_command(CLI::App& root) {
             o.method = parse_care_method(*method);
             o.refine = !*no_refine;
             CareResult r = solve_care(A, B, Q, R, N, o);
-            if (r.status != CareStatus::Success) throw NoSolution("care: " + r.message);
+            if (r.status != CareStatus::success) throw NoSolution("care: " + r.message);
             std::cout << json{{"P", to_json(r.P)},
                               {"K", to_json(r.K)},
                               {"nres", r.nres},

@@ -27,9 +27,9 @@ void add_model_options(CLI::App* c, DesignArgs& a) {
 }
 
 CareMethod parse_method(const std::string& m) {
-  if (m == "auto") return CareMethod::Auto;
-  if (m == "hamiltonian") return CareMethod::Hamiltonian;
-  if (m == "pencil") return CareMethod::Pencil;
+  if (m == "auto") return CareMethod::automatic;
+  if (m == "hamiltonian") return CareMethod::hamiltonian;
+  if (m == "pencil") return CareMethod::pencil;
   throw InvalidArgument("--method: '" + m + "' is not one of auto, hamiltonian, pencil");
 }
 
@@ -52,7 +52,7 @@ Command add_gait_command(CLI::App& root) {
             if (*phase != "right" && *phase != "left") throw InvalidArgument("--phase: '" + *phase + "' is not right or left");
             const Model& m = find_model(a->model);
             gait::Gait g = default_gait(m, *phase + "_ssp", a->ssp);
-            gait::GaitSamples s = gait::SampleGait(g, *step);
+            gait::GaitSamples s = gait::sample_gait(g, *step);
             if (a->json_out) {
               std::cout << json{{"phase", *phase + "_ssp"}, {"joint_names", s.joint_names}, {"times", to_json(s.times)},
                                 {"position", to_json(s.position)}, {"velocity_backward", to_json(s.backward_velocity)},

@@ -121,7 +121,7 @@ void run(Reproduction& R) {
 
   R.stage("1. gait table (Table 6)", [&] {
     R.h2("1. The right-SSP gait (Table 6), t_f = 0.9 s, Δ = 0.1 s");
-    gait::GaitSamples s = gait::SampleGait(default_gait(model, "right_ssp", 0.9), 0.1);
+    gait::GaitSamples s = gait::sample_gait(default_gait(model, "right_ssp", 0.9), 0.1);
     R.p("Positions (rad) and velocities (rad/s) as backward differences of the positions, zero at t = 0, as the thesis "
         "tabulates them.");
     R.md << "| t (s) |";

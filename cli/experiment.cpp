@@ -15,7 +15,7 @@ ExperimentSpec make_spec(const ExperimentArgs& a) {
   s.phase = v.phase;
   s.ssp = a.ssp, s.step = a.step, s.gamma = a.gamma;
   s.torque = parse_operating_torque(a.torque);
-  s.reference = gait::ParseReferenceMode(a.reference);
+  s.reference = gait::parse_reference_mode(a.reference);
   s.integrator.kind = parse_integrator(a.integrator);
   s.feedforward = a.feedforward;
   if (a.torque_limit < 0) throw InvalidArgument("--torque-limit must be positive");

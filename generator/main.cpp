@@ -93,7 +93,7 @@ int main(int argc, char** argv) {
     EmitOptions opt;
     opt.symbolic_parameters = symbolic;
     opt.link_table_label = label.empty() ? fs::path(model_path).filename().string() : label;
-    opt.trig = libm_trig ? TrigImplementation::Libm : TrigImplementation::Inline;
+    opt.trig = libm_trig ? TrigImplementation::libm : TrigImplementation::inline_table;
     if (!namespace_id.empty()) {
       if (const std::string why = namespace_problem(namespace_id); !why.empty()) {
         std::cerr << "bipedgen: --namespace: '" << namespace_id << "' " << why << "\n";
@@ -125,15 +125,15 @@ int main(int argc, char** argv) {
     for (int f : feet) {
       const auto tp = std::chrono::steady_clock::now();
       SupportPhase phase = derive_support_phase(table, f);
-      std::vector<VariantSpec> specs{{phase.name, f, VariantKind::Full, {}}};
+      std::vector<VariantSpec> specs{{phase.name, f, VariantKind::full, {}}};
       if (!no_single)
-        for (VariantKind kind : {VariantKind::Free, VariantKind::Locked})
+        for (VariantKind kind : {VariantKind::free, VariantKind::locked})
           for (const std::string& j : phase.coordinates)
-            specs.push_back({phase.name + (kind == VariantKind::Free ? "_free_" : "_locked_") + j, f, kind, {j}});
+            specs.push_back({phase.name + (kind == VariantKind::free ? "_free_" : "_locked_") + j, f, kind, {j}});
       if (!passive.empty()) {
         std::string id;
         for (const auto& j : passive) id += (id.empty() ? "" : "_") + j;
-        VariantSpec s{phase.name + (locked ? "_locked_" : "_free_") + id, f, locked ? VariantKind::Locked : VariantKind::Free, passive};
+        VariantSpec s{phase.name + (locked ? "_locked_" : "_free_") + id, f, locked ? VariantKind::locked : VariantKind::free, passive};
         bool dup = false;
         for (const auto& e : specs) dup |= e.name == s.name;
         if (!dup) specs.push_back(s);

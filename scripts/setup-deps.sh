@@ -12,7 +12,12 @@ packages=(
 )
 # Benchmark peers only (bench/): SLICOT, SymPy and SciPy. Installed with --bench.
 bench_packages=(libslicot-dev libbenchmark-dev python3-sympy python3-scipy)
-if [[ "${1:-}" == "--bench" ]]; then packages+=("${bench_packages[@]}"); fi
+# The naming check (scripts/check-naming.sh) only: clang-tidy. Installed with --lint.
+lint_packages=(clang-tidy)
+case "${1:-}" in
+  --bench) packages+=("${bench_packages[@]}") ;;
+  --lint) packages+=("${lint_packages[@]}") ;;
+esac
 
 missing=()
 for p in "${packages[@]}"; do

@@ -78,7 +78,7 @@ const States& bench_states() {
 
 // ---- our kernels ----------------------------------------------------------------------------
 
-void BM_forward_dynamics_double(benchmark::State& st) {
+void bm_forward_dynamics_double(benchmark::State& st) {
   const States& s = bench_states();
   double qdd[n];
   unsigned i = 0;
@@ -90,7 +90,7 @@ void BM_forward_dynamics_double(benchmark::State& st) {
   }
 }
 
-void BM_forward_dynamics_libm_trig(benchmark::State& st) {
+void bm_forward_dynamics_libm_trig(benchmark::State& st) {
   const States& s = bench_states();
   double qdd[n];
   unsigned i = 0;
@@ -102,7 +102,7 @@ void BM_forward_dynamics_libm_trig(benchmark::State& st) {
   }
 }
 
-void BM_mass_matrix_libm_trig(benchmark::State& st) {
+void bm_mass_matrix_libm_trig(benchmark::State& st) {
   const States& s = bench_states();
   double D[n * n];
   unsigned i = 0;
@@ -114,7 +114,7 @@ void BM_mass_matrix_libm_trig(benchmark::State& st) {
   }
 }
 
-void BM_forward_dynamics_float(benchmark::State& st) {
+void bm_forward_dynamics_float(benchmark::State& st) {
   const States& s = bench_states();
   float qdd[n];
   unsigned i = 0;
@@ -128,7 +128,7 @@ void BM_forward_dynamics_float(benchmark::State& st) {
 
 // A free and a locked variant (issue: passive-joint variants): the free-knee plant takes 4 motor
 // torques; the locked-knee model has 4 coordinates and the lock angle as its run-time parameter.
-void BM_forward_dynamics_free_left_knee(benchmark::State& st) {
+void bm_forward_dynamics_free_left_knee(benchmark::State& st) {
   namespace fv = bipedlqr::generated::leines2010::right_ssp_free_left_knee;
   const States& s = bench_states();
   double qdd[fv::num_q];
@@ -141,7 +141,7 @@ void BM_forward_dynamics_free_left_knee(benchmark::State& st) {
   }
 }
 
-void BM_forward_dynamics_locked_left_knee(benchmark::State& st) {
+void bm_forward_dynamics_locked_left_knee(benchmark::State& st) {
   namespace lv = bipedlqr::generated::leines2010::right_ssp_locked_left_knee;
   const States& s = bench_states();
   double qdd[lv::num_q];
@@ -155,7 +155,7 @@ void BM_forward_dynamics_locked_left_knee(benchmark::State& st) {
   }
 }
 
-void BM_dynamics_jacobian_double(benchmark::State& st) {
+void bm_dynamics_jacobian_double(benchmark::State& st) {
   const States& s = bench_states();
   double A[2 * n * 2 * n], B[2 * n * k::num_u];
   unsigned i = 0;
@@ -168,7 +168,7 @@ void BM_dynamics_jacobian_double(benchmark::State& st) {
   }
 }
 
-void BM_mass_matrix_double(benchmark::State& st) {
+void bm_mass_matrix_double(benchmark::State& st) {
   const States& s = bench_states();
   double D[n * n];
   unsigned i = 0;
@@ -180,7 +180,7 @@ void BM_mass_matrix_double(benchmark::State& st) {
   }
 }
 
-void BM_bias_double(benchmark::State& st) {
+void bm_bias_double(benchmark::State& st) {
   const States& s = bench_states();
   double b[n];
   unsigned i = 0;
@@ -193,7 +193,7 @@ void BM_bias_double(benchmark::State& st) {
 }
 
 // The same work as the peer's "M + forcing": two calls, D and b.
-void BM_mass_matrix_plus_bias_double(benchmark::State& st) {
+void bm_mass_matrix_plus_bias_double(benchmark::State& st) {
   const States& s = bench_states();
   double D[n * n], b[n];
   unsigned i = 0;
@@ -297,16 +297,16 @@ void register_benchmarks() {
         ->Repetitions(kRepetitions)
         ->ReportAggregatesOnly(true);
   };
-  reg(kFd, BM_forward_dynamics_double);
-  reg(kFdF, BM_forward_dynamics_float);
-  reg(kJac, BM_dynamics_jacobian_double);
-  reg(kMass, BM_mass_matrix_double);
-  reg(kBias, BM_bias_double);
-  reg(kMassBias, BM_mass_matrix_plus_bias_double);
-  reg(kFdLibm, BM_forward_dynamics_libm_trig);
-  reg(kMassLibm, BM_mass_matrix_libm_trig);
-  reg("right_ssp_free_left_knee/forward_dynamics<double>", BM_forward_dynamics_free_left_knee);
-  reg("right_ssp_locked_left_knee/forward_dynamics<double>", BM_forward_dynamics_locked_left_knee);
+  reg(kFd, bm_forward_dynamics_double);
+  reg(kFdF, bm_forward_dynamics_float);
+  reg(kJac, bm_dynamics_jacobian_double);
+  reg(kMass, bm_mass_matrix_double);
+  reg(kBias, bm_bias_double);
+  reg(kMassBias, bm_mass_matrix_plus_bias_double);
+  reg(kFdLibm, bm_forward_dynamics_libm_trig);
+  reg(kMassLibm, bm_mass_matrix_libm_trig);
+  reg("right_ssp_free_left_knee/forward_dynamics<double>", bm_forward_dynamics_free_left_knee);
+  reg("right_ssp_locked_left_knee/forward_dynamics<double>", bm_forward_dynamics_locked_left_knee);
 #ifdef BIPEDLQR_BENCH_HAVE_SYMPY_PEER
   reg(kPeerMF, BM_sympy_mass_forcing);
   reg(kPeerMFS, BM_sympy_mass_forcing_solve);

@@ -155,8 +155,8 @@ def ldlt_lines(n, m, f, out):
             if j == 0:
                 ld[i, j] = m(i, j)
             else:
-                ld[i, j] = f"Ld{i}{j}"
-                lines.append(f"const double Ld{i}{j} = {m(i, j)}"
+                ld[i, j] = f"LongDouble{i}{j}"
+                lines.append(f"const double LongDouble{i}{j} = {m(i, j)}"
                              + "".join(f" - L{i}{k}*{ld[j, k]}" for k in range(j)) + ";")
             lines.append(f"const double L{i}{j} = {ld[i, j]}*inv_d{j};")
     for i in range(n):

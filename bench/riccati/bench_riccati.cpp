@@ -213,7 +213,7 @@ void bench_problem(const std::string& name, const MatrixXd& A, const MatrixXd& B
   direct_options.allow_indefinite_q = refined_options.allow_indefinite_q = true;
   pencil_options.allow_indefinite_q = true;
   direct_options.refine = false;
-  pencil_options.method = CareMethod::Pencil;
+  pencil_options.method = CareMethod::pencil;
   CareSolver direct_solver(n, m, direct_options), refined_solver(n, m, refined_options),
       pencil_solver(n, m, pencil_options);
   Timed direct_t, refined_t, pencil_t;
@@ -238,7 +238,7 @@ void bench_problem(const std::string& name, const MatrixXd& A, const MatrixXd& B
 #endif
   const auto ours = [](const CareSolver& solver) {
     Row row;
-    row.ok = solver.info() == CareStatus::Success;
+    row.ok = solver.info() == CareStatus::success;
     row.nres = solver.result().nres;
     row.steps = solver.result().refinement_steps;
     return row;

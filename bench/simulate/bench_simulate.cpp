@@ -58,7 +58,7 @@ constexpr double kAccuracy = 1e-6;  // the issue's agreement bar on the final st
 
 const Model& model() { return find_model("leines2010"); }
 const Variant& phase() { return find_variant(model(), "right_ssp"); }
-gait::Gait right_gait() { return gait::Gait(gait::RightSspConditions(), kDuration); }
+gait::Gait right_gait() { return gait::Gait(gait::right_ssp_conditions(), kDuration); }
 
 struct Setup {
   double gamma = 0;
@@ -162,7 +162,7 @@ json peer_data(const std::vector<Setup>& setups, const std::vector<Eigen::Vector
   j["step"] = kStep;
   j["coordinates"] = std::vector<std::string>(v.coordinate_names, v.coordinate_names + n);
   j["input_coordinates"] = std::vector<int>(v.input_coordinates, v.input_coordinates + v.num_u);
-  const gait::GaitSamples g = gait::SampleGait(right_gait(), kStep);  // the gait's order is the phase's
+  const gait::GaitSamples g = gait::sample_gait(right_gait(), kStep);  // the gait's order is the phase's
   for (int i = 0; i < n; ++i)
     if (g.joint_names[i] != v.coordinate_names[i]) {
       std::fprintf(stderr, "bench_simulate: the gait's joints are not in the phase's order\n");

@@ -50,7 +50,7 @@ SupportPhase derive_support_phase(const LinkTable& table, int stance_foot) {
   ph.space->num_angles = n;
   const sym::TrigSpace& S = *ph.space;
   auto param = [&](int link, int which) { return TrigPoly::variable(S, 4 * link + which); };
-  enum { kMass = 0, kInertia = 1, kLength = 2, kCom = 3 };
+  enum { mass = 0, inertia = 1, length = 2, com = 3 };
   const TrigPoly gravity = TrigPoly::variable(S, 4 * nl);
 
   // Undirected adjacency of the table's tree.
@@ -60,7 +60,7 @@ SupportPhase derive_support_phase(const LinkTable& table, int stance_foot) {
     if (L.parent.empty()) continue;
     int p = table.link_index(L.parent);
     TrigPoly on_child = TrigPoly::constant(S, L.joint_at);
-    TrigPoly on_parent = L.parent_at ? TrigPoly::constant(S, *L.parent_at) : param(p, kLength);
+    TrigPoly on_parent = L.parent_at ? TrigPoly::constant(S, *L.parent_at) : param(p, length);
     adj[c].push_back(Edge{p, L.joint, on_child, on_parent});
     adj[p].push_back(Edge{c, L.joint, on_parent, on_child});
   }
@@ -76,7 +76,7 @@ SupportPhase derive_support_phase(const LinkTable& table, int stance_foot) {
     std::deque<int> queue{root};
     phase_of[root] = 0;
     ph.links.push_back(PhaseLink{root, -1, -1, {}});
-    s_in.push_back(foot.at ? TrigPoly::constant(S, *foot.at) : param(root, kLength));
+    s_in.push_back(foot.at ? TrigPoly::constant(S, *foot.at) : param(root, length));
     s_on_inner.push_back(TrigPoly::constant(S, 0.0));
     joint_of.push_back(foot.ankle);
     while (!queue.empty()) {
@@ -109,8 +109,8 @@ SupportPhase derive_support_phase(const LinkTable& table, int stance_foot) {
   auto point = [&](size_t k, const TrigPoly& s, TrigPoly& x, TrigPoly& y) {
     const PhaseLink& pl = ph.links[k];
     TrigPoly arm = s - s_in[k];
-    x = in_x[k] + arm * TrigPoly::trig(S, Trig::Sin, pl.angle);
-    y = in_y[k] - arm * TrigPoly::trig(S, Trig::Cos, pl.angle);
+    x = in_x[k] + arm * TrigPoly::trig(S, Trig::sin, pl.angle);
+    y = in_y[k] - arm * TrigPoly::trig(S, Trig::cos, pl.angle);
   };
   for (size_t k = 0; k < ph.links.size(); ++k) {
     const PhaseLink& pl = ph.links[k];
@@ -131,16 +131,16 @@ SupportPhase derive_support_phase(const LinkTable& table, int stance_foot) {
     const PhaseLink& pl = ph.links[k];
     const int l = pl.link;
     TrigPoly cx(S), cy(S);
-    point(k, param(l, kCom), cx, cy);
+    point(k, param(l, com), cx, cy);
     TrigPoly vx = time_derivative(cx), vy = time_derivative(cy);
     TrigPoly omega(S);
     for (int i = 0; i < n; ++i)
       if (pl.angle[i]) omega += TrigPoly::variable(S, ph.vars.qd(i), pl.angle[i]);
-    T += 0.5 * (param(l, kMass) * (vx * vx + vy * vy) + param(l, kInertia) * (omega * omega));
-    V += param(l, kMass) * gravity * cy;
-    Mx += param(l, kMass) * cx;
-    My += param(l, kMass) * cy;
-    M += param(l, kMass);
+    T += 0.5 * (param(l, mass) * (vx * vx + vy * vy) + param(l, inertia) * (omega * omega));
+    V += param(l, mass) * gravity * cy;
+    Mx += param(l, mass) * cx;
+    My += param(l, mass) * cy;
+    M += param(l, mass);
   }
 
   // D(q) = ∂²T/∂q̇², Christoffel C, g = ∂V/∂q (thesis eq. 8).
@@ -195,7 +195,7 @@ SupportPhase derive_support_phase(const LinkTable& table, int stance_foot) {
     const Foot& swing = table.feet.at(ph.swing_foot);
     int sl = phase_of[table.link_index(swing.link)];
     TrigPoly x(S), y(S);
-    point(sl, swing.at ? TrigPoly::constant(S, *swing.at) : param(ph.links[sl].link, kLength), x, y);
+    point(sl, swing.at ? TrigPoly::constant(S, *swing.at) : param(ph.links[sl].link, length), x, y);
     ph.point_names.push_back(swing.ankle);
     ph.point_x.push_back(x);
     ph.point_y.push_back(y);
@@ -205,7 +205,7 @@ SupportPhase derive_support_phase(const LinkTable& table, int stance_foot) {
   for (size_t k = 0; k < ph.links.size(); ++k) {
     int l = ph.links[k].link;
     point(k, TrigPoly::constant(S, 0.0), ph.link_top_x[l], ph.link_top_y[l]);
-    point(k, param(l, kLength), ph.link_bottom_x[l], ph.link_bottom_y[l]);
+    point(k, param(l, length), ph.link_bottom_x[l], ph.link_bottom_y[l]);
   }
   return ph;
 }

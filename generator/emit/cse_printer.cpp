@@ -27,7 +27,7 @@ void CsePrinter::line(const std::string& text, OpCount ops) {
 }
 
 bool CsePrinter::atomic(Expr e) const {
-  return e->op == Op::Const || e->op == Op::Symbol || temp_name_.count(e->id);
+  return e->op == Op::constant || e->op == Op::symbol || temp_name_.count(e->id);
 }
 
 void CsePrinter::assign(const std::vector<std::pair<std::string, Expr>>& assignments) {
@@ -53,7 +53,7 @@ void CsePrinter::assign(const std::vector<std::pair<std::string, Expr>>& assignm
   std::function<void(Expr)> walk = [&](Expr e) {
     if (!marked.insert(e->id).second || temp_name_.count(e->id)) return;
     for (Expr a : e->args) walk(a);
-    if (e->op == Op::Pow && !(e->args[0]->op == Op::Symbol || e->args[0]->op == Op::Const))
+    if (e->op == Op::pow && !(e->args[0]->op == Op::symbol || e->args[0]->op == Op::constant))
       pending_temp_.insert(e->args[0]->id);
   };
   for (const auto& [t, e] : assignments) walk(e);
@@ -66,10 +66,10 @@ void CsePrinter::assign(const std::vector<std::pair<std::string, Expr>>& assignm
   std::function<void(Expr)> find_products = [&](Expr e) {
     if (!seen.insert(e->id).second || temp_name_.count(e->id)) return;
     for (Expr a : e->args) find_products(a);
-    if (e->op != Op::Mul || e->args.front()->op != Op::Const || std::abs(e->args.front()->value) == 1.0) return;
+    if (e->op != Op::mul || e->args.front()->op != Op::constant || std::abs(e->args.front()->value) == 1.0) return;
     products.push_back(e);
     for (size_t i = 1; i < e->args.size(); ++i)
-      if (e->args[i]->op == Op::Symbol) ++pair_uses[{std::abs(e->args.front()->value), e->args[i]->id}];
+      if (e->args[i]->op == Op::symbol) ++pair_uses[{std::abs(e->args.front()->value), e->args[i]->id}];
   };
   for (const auto& [t, e] : assignments) find_products(e);
   for (Expr e : products) {
@@ -78,7 +78,7 @@ void CsePrinter::assign(const std::vector<std::pair<std::string, Expr>>& assignm
     int best_uses = 1;
     for (size_t i = 1; i < e->args.size(); ++i) {
       Expr a = e->args[i];
-      if (a->op != Op::Symbol) continue;
+      if (a->op != Op::symbol) continue;
       const int n = pair_uses[{c, a->id}];
       if (n > best_uses || (n == best_uses && best && a->id < best->id)) best = a, best_uses = n;
     }
@@ -87,7 +87,7 @@ void CsePrinter::assign(const std::vector<std::pair<std::string, Expr>>& assignm
 
   // Emit temporaries in post-order before the assignment that first needs them.
   std::function<void(Expr)> emit_temps = [&](Expr e) {
-    if (e->op == Op::Const || e->op == Op::Symbol || temp_name_.count(e->id)) return;
+    if (e->op == Op::constant || e->op == Op::symbol || temp_name_.count(e->id)) return;
     for (Expr a : e->args) emit_temps(a);
     if (product_pair_.count(e->id)) pair_temp(e);
     if (pending_temp_.count(e->id)) {
@@ -118,7 +118,7 @@ std::string CsePrinter::pair_temp(Expr e) {
 
 // A product without its sign: c·x·y as S(|c|)*x*y, or t*y when the pair (|c|, x) is the temporary t.
 std::string CsePrinter::print_product(Expr e, bool& negative) {
-  negative = e->args.front()->op == Op::Const && e->args.front()->value < 0;
+  negative = e->args.front()->op == Op::constant && e->args.front()->value < 0;
   auto pair = product_pair_.find(e->id);
   Expr skip = pair == product_pair_.end() ? nullptr : pair->second.second;
   std::string s = pair == product_pair_.end() ? "" : pair_temp(e);
@@ -126,12 +126,12 @@ std::string CsePrinter::print_product(Expr e, bool& negative) {
     Expr a = e->args[i];
     if (a == skip) continue;
     std::string p;
-    if (i == 0 && a->op == Op::Const) {
+    if (i == 0 && a->op == Op::constant) {
       if (skip || std::abs(a->value) == 1.0) continue;
       p = "S(" + exact_literal(std::abs(a->value)) + ")";
     } else {
       p = print(a, false);
-      if (a->op == Op::Add && !temp_name_.count(a->id)) p = "(" + p + ")";
+      if (a->op == Op::add && !temp_name_.count(a->id)) p = "(" + p + ")";
     }
     if (!s.empty()) {
       s += "*";
@@ -144,11 +144,11 @@ std::string CsePrinter::print_product(Expr e, bool& negative) {
 
 std::string CsePrinter::print_term(Expr e, bool& negative) {
   negative = false;
-  if (e->op == Op::Const && e->value < 0) {
+  if (e->op == Op::constant && e->value < 0) {
     negative = true;
     return "S(" + exact_literal(-e->value) + ")";
   }
-  if (e->op == Op::Mul && !temp_name_.count(e->id) && e->args.front()->op == Op::Const &&
+  if (e->op == Op::mul && !temp_name_.count(e->id) && e->args.front()->op == Op::constant &&
       e->args.front()->value < 0)
     return print_product(e, negative);
   return print(e, false);
@@ -160,14 +160,14 @@ std::string CsePrinter::print(Expr e, bool top) {
     if (it != temp_name_.end()) return it->second;
   }
   switch (e->op) {
-    case Op::Const:
+    case Op::constant:
       return e->value < 0 ? "(-S(" + exact_literal(-e->value) + "))" : "S(" + exact_literal(e->value) + ")";
-    case Op::Symbol: {
+    case Op::symbol: {
       auto it = symbol_text_.find(e->symbol);
       if (it == symbol_text_.end()) throw std::logic_error("CsePrinter: no spelling for symbol " + pool_.symbol_name(e->symbol));
       return it->second;
     }
-    case Op::Add: {
+    case Op::add: {
       std::string s;
       for (size_t i = 0; i < e->args.size(); ++i) {
         bool neg = false;
@@ -182,14 +182,14 @@ std::string CsePrinter::print(Expr e, bool top) {
       }
       return s;
     }
-    case Op::Mul: {
+    case Op::mul: {
       bool neg = false;
       std::string t = print_product(e, neg);
       if (!neg) return t;
       ++ops_.add;
       return "-" + t;
     }
-    case Op::Pow: {
+    case Op::pow: {
       std::string b = print(e->args[0], false);
       int n = std::abs(e->exponent);
       std::string s = b;
@@ -203,10 +203,10 @@ std::string CsePrinter::print(Expr e, bool top) {
       }
       return s;
     }
-    case Op::Sin:
+    case Op::sin:
       ++ops_.call;
       return "sin(" + print(e->args[0], true) + ")";
-    case Op::Cos:
+    case Op::cos:
       ++ops_.call;
       return "cos(" + print(e->args[0], true) + ")";
   }

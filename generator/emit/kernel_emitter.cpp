@@ -116,7 +116,7 @@ class FunctionBuilder {
       std::vector<Expr> params{pool_.constant(c)}, motion;
       for (int v = 0; v < static_cast<int>(k.exps.size()); ++v)
         if (k.exps[v]) (v < V.num_params() ? params : motion).push_back(pool_.pow(var_expr(v), k.exps[v]));
-      Expr t = k.trig == Trig::One ? pool_.one() : trig_.value(k.trig, k.combo);
+      Expr t = k.trig == Trig::one ? pool_.one() : trig_.value(k.trig, k.combo);
       parts.push_back({t, pool_.mul(motion), pool_.mul(params)});
     }
     std::map<std::size_t, std::vector<const Part*>> by_trig, by_motion;
@@ -318,7 +318,7 @@ class UnrolledLdlt {
       OpCount ops;
       for (int k = 0; k < c; ++k)
         if (nz_[c][k]) {
-          dj += " - " + L(c, k) + "*" + ld_[c][k];
+          dj += " - " + l_name(c, k) + "*" + ld_[c][k];
           ++ops.add, ++ops.mul;
         }
       pr.line("const S d" + std::to_string(j) + " = " + dj + ";", ops);
@@ -329,7 +329,7 @@ class UnrolledLdlt {
         OpCount o;
         for (int k = 0; k < c; ++k)
           if (nz_[r][k] && nz_[c][k]) {
-            s += (s.empty() ? "-" : " - ") + L(r, k) + "*" + ld_[c][k];
+            s += (s.empty() ? "-" : " - ") + l_name(r, k) + "*" + ld_[c][k];
             ++o.add, ++o.mul;
           }
         if (s.empty()) continue;  // stays a structural zero
@@ -340,7 +340,7 @@ class UnrolledLdlt {
         } else {
           ld_[r][c] = s;
         }
-        pr.line("const S " + L(r, c) + " = " + ld_[r][c] + "*inv_d" + std::to_string(j) + ";", OpCount{0, 1, 0, 0});
+        pr.line("const S " + l_name(r, c) + " = " + ld_[r][c] + "*inv_d" + std::to_string(j) + ";", OpCount{0, 1, 0, 0});
       }
     }
   }
@@ -357,7 +357,7 @@ class UnrolledLdlt {
       int terms = 0;
       for (int k = 0; k < p; ++k)
         if (nz_[p][k] && !y[k].empty()) {
-          s += (s.empty() ? "-" : " - ") + L(p, k) + "*" + y[k];
+          s += (s.empty() ? "-" : " - ") + l_name(p, k) + "*" + y[k];
           ++ops.add, ++ops.mul, ++terms;
         }
       if (terms == 0) {
@@ -376,7 +376,7 @@ class UnrolledLdlt {
       }
       for (int k = p + 1; k < n_; ++k)
         if (nz_[k][p] && !x[k].empty()) {
-          s += (s.empty() ? "-" : " - ") + L(k, p) + "*" + x[k];
+          s += (s.empty() ? "-" : " - ") + l_name(k, p) + "*" + x[k];
           ++ops.add, ++ops.mul;
         }
       lines.push_back(target[i] + " = " + (s.empty() ? "S(0)" : s) + ";");
@@ -387,7 +387,7 @@ class UnrolledLdlt {
 
  private:
   std::string name(const std::string& prefix, int i, int j) const { return matrix_entry_name(prefix, i, j, n_); }
-  std::string L(int r, int c) const { return name("L", order_[r], order_[c]); }  // by pivot positions
+  std::string l_name(int r, int c) const { return name("L", order_[r], order_[c]); }  // by pivot positions
   bool zero_at(int r, int c) const {
     const int i = order_[r], j = order_[c];
     return zero_(std::max(i, j), std::min(i, j));
@@ -471,8 +471,8 @@ struct Emitter {
   std::vector<std::vector<TrigPoly>> dD;  // dD[k][i*n+j], kernel indices
   std::string qsig, psig;                  // "const S* q" and ", const S* p" (or "")
 
-  const TrigPoly& Dp(int i, int j) const { return phase.mass_matrix[km.coord[i] * phase.n() + km.coord[j]]; }
-  const TrigPoly& bp(int i) const { return phase.bias[km.coord[i]]; }
+  const TrigPoly& mass_poly(int i, int j) const { return phase.mass_matrix[km.coord[i] * phase.n() + km.coord[j]]; }
+  const TrigPoly& bias_poly(int i) const { return phase.bias[km.coord[i]]; }
 
   void function(const std::string& doc, const std::string& signature, const std::string& name,
                 const std::function<void(FunctionBuilder&)>& body) {
@@ -531,12 +531,12 @@ void Emitter::emit_reduced(const BodyFrame& bf) {
              std::vector<bool> zero_D(n * n);
              for (int i = 0; i < n; ++i)
                for (int j = 0; j < n; ++j) {
-                 Expr e = fb.to_expr(Dp(i, j));
+                 Expr e = fb.to_expr(mass_poly(i, j));
                  zero_D[i * n + j] = e == fb.pool().zero();
                  a.push_back({"D[" + std::to_string(i * n + j) + "]", e});
                }
              // b and its derivatives in the body rates ω (exact rewrite of q̇, see BodyFrame).
-             for (int i = 0; i < n; ++i) a.push_back({"b[" + std::to_string(i) + "]", fb.to_expr(bf.rates(bp(i)))});
+             for (int i = 0; i < n; ++i) a.push_back({"b[" + std::to_string(i) + "]", fb.to_expr(bf.rates(bias_poly(i)))});
              for (int k = 0; k < na; ++k)
                for (int i = 0; i < n; ++i)
                  for (int j = 0; j < n; ++j)
@@ -544,9 +544,9 @@ void Emitter::emit_reduced(const BodyFrame& bf) {
              for (int k = 0; k < na; ++k)
                for (int i = 0; i < n; ++i) {
                  a.push_back({"db[" + std::to_string(k * n + i) + "]",
-                              fb.to_expr(bf.rates(bp(i).diff_angle(km.coord[act[k]])))});
+                              fb.to_expr(bf.rates(bias_poly(i).diff_angle(km.coord[act[k]])))});
                  a.push_back({"dbd[" + std::to_string(k * n + i) + "]",
-                              fb.to_expr(bf.rates(bp(i).diff_var(phase.vars.qd(km.coord[act[k]]))))});
+                              fb.to_expr(bf.rates(bias_poly(i).diff_var(phase.vars.qd(km.coord[act[k]]))))});
                }
              CsePrinter& pr = fb.begin();
              pr.line("constexpr int act[" + NA + "] = {" + list(act) + "};  // actuated coordinates");
@@ -642,7 +642,7 @@ void Emitter::emit_all() {
   dD.assign(n, {});
   for (int k = 0; k < n; ++k)
     for (int i = 0; i < n; ++i)
-      for (int j = 0; j < n; ++j) dD[k].push_back(Dp(i, j).diff_angle(km.coord[k]));
+      for (int j = 0; j < n; ++j) dD[k].push_back(mass_poly(i, j).diff_angle(km.coord[k]));
 
   auto assign_matrix_lower = [&](FunctionBuilder&, const std::string& target, const std::function<Expr(int, int)>& f,
                                  bool mirror) {
@@ -660,7 +660,7 @@ void Emitter::emit_all() {
 
   function("D(q): mass matrix, num_q×num_q row-major, kg·m² (thesis eq. 9).",
            "void mass_matrix(const S* q" + P + ", S* D)", "mass_matrix", [&](FunctionBuilder& fb) {
-             auto w = assign_matrix_lower(fb, "D", [&](int i, int j) { return fb.to_expr(Dp(i, j)); }, true);
+             auto w = assign_matrix_lower(fb, "D", [&](int i, int j) { return fb.to_expr(mass_poly(i, j)); }, true);
              w(fb.begin());
            });
 
@@ -887,7 +887,7 @@ void Emitter::emit_all() {
              pr.line("}");
            });
 
-  if (spec.kind == VariantKind::Free) emit_reduced(bf);
+  if (spec.kind == VariantKind::free) emit_reduced(bf);
 
   function("T(q, q̇): kinetic energy, J.", "S kinetic_energy(const S* q, const S* qd" + P + ")", "kinetic_energy",
            [&](FunctionBuilder& fb) {
@@ -949,7 +949,7 @@ EmittedVariant emit_variant(const LinkTable& table, const SupportPhase& phase, c
     }
     if (!seen.insert(j).second) throw std::invalid_argument("joint '" + j + "' is listed twice in the passive set");
   }
-  if (spec.kind != VariantKind::Full && spec.passive.empty())
+  if (spec.kind != VariantKind::full && spec.passive.empty())
     throw std::invalid_argument("variant " + spec.name + ": a free or locked variant needs a passive joint");
   if (static_cast<int>(spec.passive.size()) >= pn)
     throw std::invalid_argument("variant " + spec.name + ": the passive set holds every joint; nothing is actuated");
@@ -963,7 +963,7 @@ EmittedVariant emit_variant(const LinkTable& table, const SupportPhase& phase, c
   std::vector<bool> passive(pn, false);
   for (const std::string& j : spec.passive) passive[phase.coordinate_index(j)] = true;
   for (int i = 0; i < pn; ++i) {
-    if (spec.kind == VariantKind::Locked && passive[i]) {
+    if (spec.kind == VariantKind::locked && passive[i]) {
       km.lock_of[i] = km.num_lock++;
       continue;
     }
@@ -971,7 +971,7 @@ EmittedVariant emit_variant(const LinkTable& table, const SupportPhase& phase, c
     km.coord.push_back(i);
   }
   for (int k = 0; k < km.n; ++k)
-    if (!(spec.kind == VariantKind::Free && passive[km.coord[k]])) km.input_coord.push_back(k);
+    if (!(spec.kind == VariantKind::free && passive[km.coord[k]])) km.input_coord.push_back(k);
   km.m = static_cast<int>(km.input_coord.size());
   for (int i = 0; i < pn; ++i)
     km.angle_text.push_back(km.lock_of[i] >= 0 ? "p[" + std::to_string(km.lock_of[i]) + "]"
@@ -1023,12 +1023,12 @@ EmittedVariant emit_variant(const LinkTable& table, const SupportPhase& phase, c
     for (const std::string& p : V.param_names) out.params.push_back(p);
   out.num_q = km.n;
   out.num_u = km.m;
-  out.has_reduced = spec.kind == VariantKind::Free;
+  out.has_reduced = spec.kind == VariantKind::free;
 
   em.emit_all();
 
   const std::string ns = "bipedlqr::generated::" + model_namespace(table, opt) + "::" + spec.name;
-  std::string kind = spec.kind == VariantKind::Full ? "full" : spec.kind == VariantKind::Free ? "free" : "locked";
+  std::string kind = spec.kind == VariantKind::full ? "full" : spec.kind == VariantKind::free ? "free" : "locked";
   std::ostringstream banner;
   banner << "// Generated by bipedgen " << kGeneratorVersion << " from the link table " << opt.link_table_label
          << "\n// (model '" << table.name << "', FNV-1a 64 " << table.content_hash << "). Do not edit.\n"
@@ -1065,7 +1065,7 @@ EmittedVariant emit_variant(const LinkTable& table, const SupportPhase& phase, c
   h << "inline constexpr int input_coordinates[] = {";
   for (int k = 0; k < km.m; ++k) h << (k ? ", " : "") << km.input_coord[k];
   h << "};  ///< the coordinate each input drives\n";
-  if (spec.kind == VariantKind::Free) {
+  if (spec.kind == VariantKind::free) {
     h << "inline constexpr int passive_coordinates[] = {";
     bool first = true;
     for (int k = 0; k < km.n; ++k)
@@ -1210,7 +1210,7 @@ struct Model {
     const bool hp = !v.params.empty();
     auto P = [&](const char* name) { return hp ? std::string("const double* ") + name : std::string("const double*"); };
     std::string pa = hp ? ", p" : "";
-    const char* kind = v.spec.kind == VariantKind::Full ? "full" : v.spec.kind == VariantKind::Free ? "free" : "locked";
+    const char* kind = v.spec.kind == VariantKind::full ? "full" : v.spec.kind == VariantKind::free ? "free" : "locked";
     std::string phase = n.substr(0, n.find("_ssp") + 4);
     c << "    {\"" << n << "\", \"" << phase << "\", VariantKind::" << kind << ", " << v.num_q << ", " << v.num_u << ", "
       << v.params.size() << ", " << v.passive.size() << ", " << v.points.size() << ", " << v.links.size() << ",\n";

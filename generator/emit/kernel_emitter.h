@@ -14,12 +14,12 @@ namespace bipedlqr::gen {
 
 inline constexpr const char* kGeneratorVersion = "0.1.0";
 
-enum class VariantKind { Full, Free, Locked };
+enum class VariantKind { full, free, locked };
 
 struct VariantSpec {
   std::string name;                  ///< e.g. "right_ssp_free_left_knee"
   int stance_foot = 0;
-  VariantKind kind = VariantKind::Full;
+  VariantKind kind = VariantKind::full;
   std::vector<std::string> passive;  ///< joint names (free: zero torque; locked: held at a run-time angle)
 };
 
@@ -27,7 +27,7 @@ struct EmitOptions {
   bool symbolic_parameters = false;  ///< link parameters as a run-time array instead of numbers
   std::string link_table_label;      ///< how the banner names the link table (a path)
   std::string model_namespace;       ///< bipedlqr::generated::<this>; empty: the model name as an identifier
-  TrigImplementation trig = TrigImplementation::Inline;  ///< what sin_cos.h does for double
+  TrigImplementation trig = TrigImplementation::inline_table;  ///< what sin_cos.h does for double
 };
 
 /// The namespace component of the model's generated code (options.model_namespace or the model name).

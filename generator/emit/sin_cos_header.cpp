@@ -62,7 +62,7 @@ std::string emit_sin_cos_header(const std::string& model_namespace, const std::s
     << "//\n"
     << "// sin_cos(x): sine and cosine of one angle x (rad), the only trigonometric call of this model's kernels\n"
     << "// (every other angle is reached by the angle-addition formulas).\n";
-  if (implementation == TrigImplementation::Inline) {
+  if (implementation == TrigImplementation::inline_table) {
     o << "// For double it is evaluated inline, without a libm call, for |x| < 2^15: x = k·π/64 + r with k the\n"
       << "// nearest integer (Cody–Waite reduction: π/64 in three pieces of at most 33 significant bits, so\n"
       << "// that k·h1, k·h2 and k·h3 are exact, and a fourth, so that results next to a zero of sin or cos\n"
@@ -82,7 +82,7 @@ std::string emit_sin_cos_header(const std::string& model_namespace, const std::s
     << "template <typename S>\nstruct SinCos {\n  S sin;\n  S cos;\n};\n\n"
     << "template <typename S>\ninline SinCos<S> sin_cos(const S& x) {\n  using std::cos;\n  using std::sin;\n"
     << "  return {sin(x), cos(x)};\n}\n";
-  if (implementation == TrigImplementation::Inline) {
+  if (implementation == TrigImplementation::inline_table) {
     o << "\nnamespace sin_cos_detail {\n\n"
       << "// sin(k·π/64) for k = 0…127 as hi + lo (hi: the double nearest to it; lo: the double nearest to the\n"
       << "// rest); cos(k·π/64) = sin((k + 32)·π/64).\n"

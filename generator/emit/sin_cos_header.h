@@ -8,8 +8,8 @@
 namespace bipedlqr::gen {
 
 enum class TrigImplementation {
-  Inline,  ///< double: inline table-based sin/cos (≤ 1.25 ulp); other scalars: std::sin / std::cos
-  Libm,    ///< every scalar: std::sin / std::cos
+  inline_table,  ///< double: inline table-based sin/cos (≤ 1.25 ulp); other scalars: std::sin / std::cos
+  libm,    ///< every scalar: std::sin / std::cos
 };
 
 /// The text of sin_cos.h for the namespace bipedlqr::generated::<model_namespace>; `source` names

@@ -10,7 +10,7 @@ TrigTable::TrigTable(sym::Pool& pool, std::vector<std::string> angle_text)
     : pool_(pool), angle_text_(std::move(angle_text)) {}
 
 std::string TrigTable::name(Trig kind, const std::vector<std::int8_t>& combo) {
-  std::string s = kind == Trig::Cos ? "c" : "s";
+  std::string s = kind == Trig::cos ? "c" : "s";
   bool first = true;
   for (size_t i = 0; i < combo.size(); ++i) {
     for (int r = 0; r < std::abs(combo[i]); ++r) {
@@ -57,8 +57,8 @@ void TrigTable::emit(CsePrinter& out) const {
         cur[i] = static_cast<std::int8_t>(cur[i] + (combo[i] > 0 ? 1 : -1));
         if (started) {
           parent[cur] = {prev, combo[i] > 0 ? static_cast<int>(i) + 1 : -(static_cast<int>(i) + 1)};
-          need[prev].insert(Trig::Cos);
-          need[prev].insert(Trig::Sin);
+          need[prev].insert(Trig::cos);
+          need[prev].insert(Trig::sin);
         }
         started = true;
         prev = cur;
@@ -75,8 +75,8 @@ void TrigTable::emit(CsePrinter& out) const {
       for (Trig k : kinds) joint_need[j].insert(k);
     } else {
       int j = std::abs(pit->second.second) - 1;
-      joint_need[j].insert(Trig::Cos);
-      joint_need[j].insert(Trig::Sin);
+      joint_need[j].insert(Trig::cos);
+      joint_need[j].insert(Trig::sin);
     }
   }
   // One sin_cos call (sin_cos.h) per coordinate; a coordinate needing one kind only takes that member.
@@ -85,10 +85,10 @@ void TrigTable::emit(CsePrinter& out) const {
     e[j] = 1;
     const std::string call = "sin_cos(" + angle_text_[j] + ")";
     if (kinds.size() == 2)
-      out.line("const auto [" + name(Trig::Sin, e) + ", " + name(Trig::Cos, e) + "] = " + call + ";", OpCount{0, 0, 0, 1});
+      out.line("const auto [" + name(Trig::sin, e) + ", " + name(Trig::cos, e) + "] = " + call + ";", OpCount{0, 0, 0, 1});
     else
       for (Trig k : kinds)
-        out.line("const S " + name(k, e) + " = " + call + (k == Trig::Cos ? ".cos;" : ".sin;"), OpCount{0, 0, 0, 1});
+        out.line("const S " + name(k, e) + " = " + call + (k == Trig::cos ? ".cos;" : ".sin;"), OpCount{0, 0, 0, 1});
   }
   // Shorter combinations first (parents precede children), then lexicographic.
   std::vector<Combo> order;
@@ -106,9 +106,9 @@ void TrigTable::emit(CsePrinter& out) const {
     bool plus = step > 0;
     Combo e(angle_text_.size(), 0);
     e[j] = 1;
-    std::string cp = name(Trig::Cos, p), sp = name(Trig::Sin, p), cj = name(Trig::Cos, e), sj = name(Trig::Sin, e);
+    std::string cp = name(Trig::cos, p), sp = name(Trig::sin, p), cj = name(Trig::cos, e), sj = name(Trig::sin, e);
     for (Trig k : need.at(node)) {
-      std::string rhs = k == Trig::Cos ? cp + "*" + cj + (plus ? " - " : " + ") + sp + "*" + sj
+      std::string rhs = k == Trig::cos ? cp + "*" + cj + (plus ? " - " : " + ") + sp + "*" + sj
                                        : sp + "*" + cj + (plus ? " + " : " - ") + cp + "*" + sj;
       out.line("const S " + name(k, node) + " = " + rhs + ";", OpCount{1, 2, 0, 0});
     }

@@ -47,7 +47,7 @@ Expr Pool::intern(Node n) {
 
 Expr Pool::constant(double v) {
   if (!std::isfinite(v)) throw std::domain_error("sym::Pool::constant: non-finite constant");
-  Node n{Op::Const, 0, -1, 0, {}};
+  Node n{Op::constant, 0, -1, 0, {}};
   n.value = (v == 0.0) ? 0.0 : v;
   return intern(std::move(n));
 }
@@ -55,7 +55,7 @@ Expr Pool::constant(double v) {
 Expr Pool::symbol(const std::string& name) {
   auto it = symbols_.find(name);
   if (it != symbols_.end()) return it->second;
-  Node n{Op::Symbol, 0, -1, 0, {}};
+  Node n{Op::symbol, 0, -1, 0, {}};
   n.symbol = static_cast<int>(symbol_names_.size());
   symbol_names_.push_back(name);
   Expr e = intern(std::move(n));
@@ -68,7 +68,7 @@ Expr Pool::add(std::vector<Expr> terms) {
   std::vector<Expr> flat;
   flat.reserve(terms.size());
   for (Expr t : terms) {
-    if (t->op == Op::Add)
+    if (t->op == Op::add)
       flat.insert(flat.end(), t->args.begin(), t->args.end());
     else
       flat.push_back(t);
@@ -77,16 +77,16 @@ Expr Pool::add(std::vector<Expr> terms) {
   double constant_sum = 0;
   std::map<std::size_t, std::pair<Expr, double>> like;
   for (Expr t : flat) {
-    if (t->op == Op::Const) {
+    if (t->op == Op::constant) {
       constant_sum += t->value;
       continue;
     }
     double c = 1.0;
     Expr rest = t;
-    if (t->op == Op::Mul && t->args.front()->op == Op::Const) {
+    if (t->op == Op::mul && t->args.front()->op == Op::constant) {
       c = t->args.front()->value;
       std::vector<Expr> others(t->args.begin() + 1, t->args.end());
-      rest = others.size() == 1 ? others.front() : intern(Node{Op::Mul, 0, -1, 0, std::move(others)});
+      rest = others.size() == 1 ? others.front() : intern(Node{Op::mul, 0, -1, 0, std::move(others)});
     }
     auto [it, fresh] = like.try_emplace(rest->id, rest, 0.0);
     it->second.second += c;
@@ -94,8 +94,8 @@ Expr Pool::add(std::vector<Expr> terms) {
   // sin²x + cos²x → 1 where both appear with the same coefficient.
   for (auto& [id, rc] : like) {
     Expr r = rc.first;
-    if (rc.second == 0.0 || r->op != Op::Pow || r->exponent != 2 || r->args[0]->op != Op::Sin) continue;
-    Expr partner = intern(Node{Op::Pow, 0, -1, 2, {intern(Node{Op::Cos, 0, -1, 0, {r->args[0]->args[0]}})}});
+    if (rc.second == 0.0 || r->op != Op::pow || r->exponent != 2 || r->args[0]->op != Op::sin) continue;
+    Expr partner = intern(Node{Op::pow, 0, -1, 2, {intern(Node{Op::cos, 0, -1, 0, {r->args[0]->args[0]}})}});
     auto jt = like.find(partner->id);
     if (jt == like.end() || jt->second.second != rc.second) continue;
     constant_sum += rc.second;
@@ -110,14 +110,14 @@ Expr Pool::add(std::vector<Expr> terms) {
   if (constant_sum != 0.0) out.insert(out.begin(), constant(constant_sum));
   if (out.empty()) return zero_;
   if (out.size() == 1) return out.front();
-  return intern(Node{Op::Add, 0, -1, 0, std::move(out)});
+  return intern(Node{Op::add, 0, -1, 0, std::move(out)});
 }
 
 Expr Pool::mul(std::vector<Expr> factors) {
   std::vector<Expr> flat;
   flat.reserve(factors.size());
   for (Expr f : factors) {
-    if (f->op == Op::Mul)
+    if (f->op == Op::mul)
       flat.insert(flat.end(), f->args.begin(), f->args.end());
     else
       flat.push_back(f);
@@ -125,13 +125,13 @@ Expr Pool::mul(std::vector<Expr> factors) {
   double c = 1.0;
   std::map<std::size_t, std::pair<Expr, int>> powers;  // base → exponent
   for (Expr f : flat) {
-    if (f->op == Op::Const) {
+    if (f->op == Op::constant) {
       c *= f->value;
       continue;
     }
     Expr base = f;
     int e = 1;
-    if (f->op == Op::Pow) base = f->args[0], e = f->exponent;
+    if (f->op == Op::pow) base = f->args[0], e = f->exponent;
     auto [it, fresh] = powers.try_emplace(base->id, base, 0);
     it->second.second += e;
   }
@@ -144,48 +144,48 @@ Expr Pool::mul(std::vector<Expr> factors) {
   if (out.empty()) return constant(c);
   if (c != 1.0) out.insert(out.begin(), constant(c));
   if (out.size() == 1) return out.front();
-  return intern(Node{Op::Mul, 0, -1, 0, std::move(out)});
+  return intern(Node{Op::mul, 0, -1, 0, std::move(out)});
 }
 
 Expr Pool::pow(Expr base, int exponent) {
   if (exponent == 0) return one_;
   if (exponent == 1) return base;
-  if (base->op == Op::Const) return constant(std::pow(base->value, exponent));
-  if (base->op == Op::Pow) return pow(base->args[0], base->exponent * exponent);
-  if (base->op == Op::Mul) {  // (c·x·y)^n = c^n·x^n·y^n keeps products flat
+  if (base->op == Op::constant) return constant(std::pow(base->value, exponent));
+  if (base->op == Op::pow) return pow(base->args[0], base->exponent * exponent);
+  if (base->op == Op::mul) {  // (c·x·y)^n = c^n·x^n·y^n keeps products flat
     std::vector<Expr> f;
     for (Expr a : base->args) f.push_back(pow(a, exponent));
     return mul(std::move(f));
   }
-  return intern(Node{Op::Pow, 0, -1, exponent, {base}});
+  return intern(Node{Op::pow, 0, -1, exponent, {base}});
 }
 
 Expr Pool::sin(Expr a) {
-  if (a->op == Op::Const) return constant(std::sin(a->value));
-  return intern(Node{Op::Sin, 0, -1, 0, {a}});
+  if (a->op == Op::constant) return constant(std::sin(a->value));
+  return intern(Node{Op::sin, 0, -1, 0, {a}});
 }
 
 Expr Pool::cos(Expr a) {
-  if (a->op == Op::Const) return constant(std::cos(a->value));
-  return intern(Node{Op::Cos, 0, -1, 0, {a}});
+  if (a->op == Op::constant) return constant(std::cos(a->value));
+  return intern(Node{Op::cos, 0, -1, 0, {a}});
 }
 
 Expr Pool::diff(Expr e, Expr s) {
-  if (s->op != Op::Symbol) throw std::invalid_argument("sym::Pool::diff: not a symbol");
+  if (s->op != Op::symbol) throw std::invalid_argument("sym::Pool::diff: not a symbol");
   auto key = std::make_pair(e->id, s->id);
   auto it = diff_cache_.find(key);
   if (it != diff_cache_.end()) return it->second;
   Expr d = zero_;
   switch (e->op) {
-    case Op::Const: break;
-    case Op::Symbol: d = (e == s) ? one_ : zero_; break;
-    case Op::Add: {
+    case Op::constant: break;
+    case Op::symbol: d = (e == s) ? one_ : zero_; break;
+    case Op::add: {
       std::vector<Expr> t;
       for (Expr a : e->args) t.push_back(diff(a, s));
       d = add(std::move(t));
       break;
     }
-    case Op::Mul: {
+    case Op::mul: {
       std::vector<Expr> t;
       for (size_t i = 0; i < e->args.size(); ++i) {
         Expr di = diff(e->args[i], s);
@@ -197,11 +197,11 @@ Expr Pool::diff(Expr e, Expr s) {
       d = add(std::move(t));
       break;
     }
-    case Op::Pow:
+    case Op::pow:
       d = mul({constant(e->exponent), pow(e->args[0], e->exponent - 1), diff(e->args[0], s)});
       break;
-    case Op::Sin: d = mul(cos(e->args[0]), diff(e->args[0], s)); break;
-    case Op::Cos: d = mul({constant(-1.0), sin(e->args[0]), diff(e->args[0], s)}); break;
+    case Op::sin: d = mul(cos(e->args[0]), diff(e->args[0], s)); break;
+    case Op::cos: d = mul({constant(-1.0), sin(e->args[0]), diff(e->args[0], s)}); break;
   }
   diff_cache_.emplace(key, d);
   return d;
@@ -214,13 +214,13 @@ double Pool::evaluate(Expr e, const std::vector<double>& sv) const {
     if (it != memo.end()) return it->second;
     double v = 0;
     switch (x->op) {
-      case Op::Const: v = x->value; break;
-      case Op::Symbol: v = sv.at(x->symbol); break;
-      case Op::Add: for (Expr a : x->args) v += ev(a); break;
-      case Op::Mul: v = 1; for (Expr a : x->args) v *= ev(a); break;
-      case Op::Pow: v = std::pow(ev(x->args[0]), x->exponent); break;
-      case Op::Sin: v = std::sin(ev(x->args[0])); break;
-      case Op::Cos: v = std::cos(ev(x->args[0])); break;
+      case Op::constant: v = x->value; break;
+      case Op::symbol: v = sv.at(x->symbol); break;
+      case Op::add: for (Expr a : x->args) v += ev(a); break;
+      case Op::mul: v = 1; for (Expr a : x->args) v *= ev(a); break;
+      case Op::pow: v = std::pow(ev(x->args[0]), x->exponent); break;
+      case Op::sin: v = std::sin(ev(x->args[0])); break;
+      case Op::cos: v = std::cos(ev(x->args[0])); break;
     }
     memo.emplace(x->id, v);
     return v;

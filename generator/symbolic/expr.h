@@ -15,11 +15,11 @@
 
 namespace bipedlqr::gen::sym {
 
-enum class Op : std::uint8_t { Const, Symbol, Add, Mul, Pow, Sin, Cos };
+enum class Op : std::uint8_t { constant, symbol, add, mul, pow, sin, cos };
 
 struct Node {
   Op op;
-  double value = 0;   ///< Const
+  double value = 0;   ///< constant
   int symbol = -1;    ///< Symbol: index into Pool::symbol_name
   int exponent = 0;   ///< Pow
   std::vector<const Node*> args;

@@ -32,12 +32,12 @@ std::vector<std::int8_t> combine(const std::vector<std::int8_t>& a, const std::v
 
 void TrigPoly::add_term(TermKey key, double c) {
   if (c == 0.0) return;
-  if (key.trig != Trig::One) {
+  if (key.trig != Trig::one) {
     int s = canonicalize(key.combo);
     if (s == 0) {  // cos(0) = 1, sin(0) = 0
-      if (key.trig == Trig::Sin) return;
-      key.trig = Trig::One;
-    } else if (s < 0 && key.trig == Trig::Sin) {
+      if (key.trig == Trig::sin) return;
+      key.trig = Trig::one;
+    } else if (s < 0 && key.trig == Trig::sin) {
       c = -c;
     }
   }
@@ -52,13 +52,13 @@ void TrigPoly::add_term(TermKey key, double c) {
 
 TrigPoly TrigPoly::constant(const TrigSpace& s, double c) {
   TrigPoly p(s);
-  p.add_term(TermKey{std::vector<std::int8_t>(s.num_vars, 0), Trig::One, std::vector<std::int8_t>(s.num_angles, 0)}, c);
+  p.add_term(TermKey{std::vector<std::int8_t>(s.num_vars, 0), Trig::one, std::vector<std::int8_t>(s.num_angles, 0)}, c);
   return p;
 }
 
 TrigPoly TrigPoly::variable(const TrigSpace& s, int var, double c) {
   TrigPoly p(s);
-  TermKey k{std::vector<std::int8_t>(s.num_vars, 0), Trig::One, std::vector<std::int8_t>(s.num_angles, 0)};
+  TermKey k{std::vector<std::int8_t>(s.num_vars, 0), Trig::one, std::vector<std::int8_t>(s.num_angles, 0)};
   k.exps.at(var) = 1;
   p.add_term(std::move(k), c);
   return p;
@@ -68,7 +68,7 @@ TrigPoly TrigPoly::trig(const TrigSpace& s, Trig kind, const std::vector<int>& c
   TrigPoly p(s);
   TermKey k{std::vector<std::int8_t>(s.num_vars, 0), kind, std::vector<std::int8_t>(s.num_angles, 0)};
   for (size_t i = 0; i < combo.size(); ++i) k.combo.at(i) = static_cast<std::int8_t>(combo[i]);
-  if (kind == Trig::One) k.combo.assign(s.num_angles, 0);
+  if (kind == Trig::one) k.combo.assign(s.num_angles, 0);
   p.add_term(std::move(k), c);
   return p;
 }
@@ -101,28 +101,28 @@ TrigPoly operator*(const TrigPoly& a, const TrigPoly& b) {
       for (size_t i = 0; i < k.exps.size(); ++i) k.exps[i] = static_cast<std::int8_t>(ka.exps[i] + kb.exps[i]);
       double c = ca * cb;
       const Trig ta = ka.trig, tb = kb.trig;
-      if (ta == Trig::One || tb == Trig::One) {
-        k.trig = ta == Trig::One ? tb : ta;
-        k.combo = ta == Trig::One ? kb.combo : ka.combo;
+      if (ta == Trig::one || tb == Trig::one) {
+        k.trig = ta == Trig::one ? tb : ta;
+        k.combo = ta == Trig::one ? kb.combo : ka.combo;
         r.add_term(std::move(k), c);
         continue;
       }
       auto sum = combine(ka.combo, kb.combo, +1), diff = combine(ka.combo, kb.combo, -1);
       TermKey k2 = k;
-      if (ta == Trig::Cos && tb == Trig::Cos) {  // cos a cos b = ½[cos(a−b) + cos(a+b)]
-        k.trig = Trig::Cos, k.combo = diff, k2.trig = Trig::Cos, k2.combo = sum;
+      if (ta == Trig::cos && tb == Trig::cos) {  // cos a cos b = ½[cos(a−b) + cos(a+b)]
+        k.trig = Trig::cos, k.combo = diff, k2.trig = Trig::cos, k2.combo = sum;
         r.add_term(std::move(k), 0.5 * c);
         r.add_term(std::move(k2), 0.5 * c);
-      } else if (ta == Trig::Sin && tb == Trig::Sin) {  // sin a sin b = ½[cos(a−b) − cos(a+b)]
-        k.trig = Trig::Cos, k.combo = diff, k2.trig = Trig::Cos, k2.combo = sum;
+      } else if (ta == Trig::sin && tb == Trig::sin) {  // sin a sin b = ½[cos(a−b) − cos(a+b)]
+        k.trig = Trig::cos, k.combo = diff, k2.trig = Trig::cos, k2.combo = sum;
         r.add_term(std::move(k), 0.5 * c);
         r.add_term(std::move(k2), -0.5 * c);
-      } else if (ta == Trig::Sin) {  // sin a cos b = ½[sin(a+b) + sin(a−b)]
-        k.trig = Trig::Sin, k.combo = sum, k2.trig = Trig::Sin, k2.combo = diff;
+      } else if (ta == Trig::sin) {  // sin a cos b = ½[sin(a+b) + sin(a−b)]
+        k.trig = Trig::sin, k.combo = sum, k2.trig = Trig::sin, k2.combo = diff;
         r.add_term(std::move(k), 0.5 * c);
         r.add_term(std::move(k2), 0.5 * c);
       } else {  // cos a sin b = ½[sin(a+b) − sin(a−b)]
-        k.trig = Trig::Sin, k.combo = sum, k2.trig = Trig::Sin, k2.combo = diff;
+        k.trig = Trig::sin, k.combo = sum, k2.trig = Trig::sin, k2.combo = diff;
         r.add_term(std::move(k), 0.5 * c);
         r.add_term(std::move(k2), -0.5 * c);
       }
@@ -146,14 +146,14 @@ TrigPoly TrigPoly::diff_var(int v) const {
 TrigPoly TrigPoly::diff_angle(int a) const {
   TrigPoly r(*space_);
   for (const auto& [k, c] : terms_) {
-    if (k.trig == Trig::One || k.combo[a] == 0) continue;
+    if (k.trig == Trig::one || k.combo[a] == 0) continue;
     TermKey d = k;
     double f = k.combo[a];
-    if (k.trig == Trig::Cos) {  // d cos(u) = −sin(u) du
-      d.trig = Trig::Sin;
+    if (k.trig == Trig::cos) {  // d cos(u) = −sin(u) du
+      d.trig = Trig::sin;
       r.add_term(std::move(d), -c * f);
     } else {
-      d.trig = Trig::Cos;
+      d.trig = Trig::cos;
       r.add_term(std::move(d), c * f);
     }
   }
@@ -189,10 +189,10 @@ double TrigPoly::evaluate(const std::vector<double>& vars, const std::vector<dou
     double t = c;
     for (int v = 0; v < space_->num_vars; ++v)
       for (int e = 0; e < k.exps[v]; ++e) t *= vars[v];
-    if (k.trig != Trig::One) {
+    if (k.trig != Trig::one) {
       double arg = 0;
       for (int a = 0; a < space_->num_angles; ++a) arg += k.combo[a] * angles[a];
-      t *= (k.trig == Trig::Cos) ? std::cos(arg) : std::sin(arg);
+      t *= (k.trig == Trig::cos) ? std::cos(arg) : std::sin(arg);
     }
     sum += t;
   }

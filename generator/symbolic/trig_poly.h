@@ -15,7 +15,7 @@
 
 namespace bipedlqr::gen::sym {
 
-enum class Trig : std::int8_t { One = 0, Cos = 1, Sin = 2 };
+enum class Trig : std::int8_t { one = 0, cos = 1, sin = 2 };
 
 /// Sizes shared by every TrigPoly of one derivation.
 struct TrigSpace {
@@ -26,7 +26,7 @@ struct TrigSpace {
 /// One term's identity: exponents of the polynomial variables, the trig kind, the angle combination.
 struct TermKey {
   std::vector<std::int8_t> exps;   ///< size num_vars
-  Trig trig = Trig::One;
+  Trig trig = Trig::one;
   std::vector<std::int8_t> combo;  ///< size num_angles; all zero iff trig == One
   bool operator<(const TermKey& o) const {
     if (trig != o.trig) return trig < o.trig;

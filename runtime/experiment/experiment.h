@@ -25,7 +25,7 @@ struct ExperimentSpec {
   std::map<std::string, double> q_by_state, r_by_input;
   double ssp = 0.9, step = 0.1;       ///< t_f and Δ, s
   OperatingTorque torque = OperatingTorque::thesis;
-  gait::ReferenceMode reference = gait::ReferenceMode::kInterpolated;
+  gait::ReferenceMode reference = gait::ReferenceMode::interpolated;
   std::vector<double> schedule{0.0};  ///< linearization times; each controller acts from its time
   std::vector<FaultEvent> faults;
   bool feedforward = false;

@@ -12,7 +12,7 @@ namespace bipedlqr::gait {
 
 namespace {
 
-void RequireSizeAndFinite(const Eigen::VectorXd& v, const char* name, std::size_t n,
+void require_size_and_finite(const Eigen::VectorXd& v, const char* name, std::size_t n,
                           std::string_view caller) {
   if (static_cast<std::size_t>(v.size()) != n) {
     throw InvalidArgument(std::string(caller) + ": conditions." + name + " has " +
@@ -29,7 +29,7 @@ void RequireSizeAndFinite(const Eigen::VectorXd& v, const char* name, std::size_
 
 }  // namespace
 
-void ValidateGaitConditions(const GaitConditions& conditions, std::string_view caller) {
+void validate_gait_conditions(const GaitConditions& conditions, std::string_view caller) {
   const std::size_t n = conditions.joint_names.size();
   if (n == 0) {
     throw InvalidArgument(std::string(caller) + ": conditions.joint_names is empty");
@@ -44,13 +44,13 @@ void ValidateGaitConditions(const GaitConditions& conditions, std::string_view c
                             "'");
     }
   }
-  RequireSizeAndFinite(conditions.q0, "q0", n, caller);
-  RequireSizeAndFinite(conditions.qf, "qf", n, caller);
-  RequireSizeAndFinite(conditions.qd0, "qd0", n, caller);
-  RequireSizeAndFinite(conditions.qdf, "qdf", n, caller);
+  require_size_and_finite(conditions.q0, "q0", n, caller);
+  require_size_and_finite(conditions.qf, "qf", n, caller);
+  require_size_and_finite(conditions.qd0, "qd0", n, caller);
+  require_size_and_finite(conditions.qdf, "qdf", n, caller);
 }
 
-GaitConditions RightSspConditions() {
+GaitConditions right_ssp_conditions() {
   GaitConditions c;
   c.joint_names = {"right_knee", "right_hip", "left_hip", "right_ankle", "left_knee"};
   c.q0.resize(5);
@@ -63,9 +63,9 @@ GaitConditions RightSspConditions() {
   return c;
 }
 
-GaitConditions LeftSspConditions() { return Mirror(RightSspConditions()); }
+GaitConditions left_ssp_conditions() { return mirror(right_ssp_conditions()); }
 
-std::string MirrorJointName(std::string_view name) {
+std::string mirror_joint_name(std::string_view name) {
   static constexpr std::string_view kRight = "right";
   static constexpr std::string_view kLeft = "left";
   std::string out;
@@ -86,20 +86,20 @@ std::string MirrorJointName(std::string_view name) {
   return out;
 }
 
-GaitConditions Mirror(const GaitConditions& conditions) {
-  ValidateGaitConditions(conditions, "Mirror");
+GaitConditions mirror(const GaitConditions& conditions) {
+  validate_gait_conditions(conditions, "mirror");
   GaitConditions mirrored = conditions;
-  for (std::string& name : mirrored.joint_names) name = MirrorJointName(name);
-  ValidateGaitConditions(mirrored, "Mirror (mirrored names)");
+  for (std::string& name : mirrored.joint_names) name = mirror_joint_name(name);
+  validate_gait_conditions(mirrored, "mirror (mirrored names)");
   return mirrored;
 }
 
-GaitConditions Reorder(const GaitConditions& conditions,
+GaitConditions reorder(const GaitConditions& conditions,
                        const std::vector<std::string>& joint_order) {
-  ValidateGaitConditions(conditions, "Reorder");
+  validate_gait_conditions(conditions, "reorder");
   const std::size_t n = conditions.joint_names.size();
   if (joint_order.size() != n) {
-    throw InvalidArgument("Reorder: joint_order has " + std::to_string(joint_order.size()) +
+    throw InvalidArgument("reorder: joint_order has " + std::to_string(joint_order.size()) +
                           " names, the conditions have " + std::to_string(n));
   }
   GaitConditions out;
@@ -112,14 +112,14 @@ GaitConditions Reorder(const GaitConditions& conditions,
   for (std::size_t i = 0; i < n; ++i) {
     const std::string& name = joint_order[i];
     if (!used.insert(name).second) {
-      throw InvalidArgument("Reorder: joint_order repeats '" + name + "'");
+      throw InvalidArgument("reorder: joint_order repeats '" + name + "'");
     }
     std::size_t src = n;
     for (std::size_t j = 0; j < n; ++j) {
       if (conditions.joint_names[j] == name) src = j;
     }
     if (src == n) {
-      throw InvalidArgument("Reorder: joint_order names '" + name +
+      throw InvalidArgument("reorder: joint_order names '" + name +
                             "', which the conditions do not have");
     }
     const auto d = static_cast<Eigen::Index>(i);
@@ -134,59 +134,59 @@ GaitConditions Reorder(const GaitConditions& conditions,
 
 Gait::Gait(GaitConditions conditions, double duration)
     : conditions_(std::move(conditions)), duration_(duration) {
-  ValidateGaitConditions(conditions_, "Gait");
+  validate_gait_conditions(conditions_, "Gait");
   if (!std::isfinite(duration_) || duration_ <= 0.0) {
     throw InvalidArgument("Gait: duration t_f = " + format_number(duration_) + " s must be finite and > 0");
   }
   paths_.reserve(conditions_.joint_names.size());
   for (Eigen::Index j = 0; j < conditions_.q0.size(); ++j) {
-    paths_.push_back(SolveCubicPath(conditions_.q0[j], conditions_.qf[j], conditions_.qd0[j],
+    paths_.push_back(solve_cubic_path(conditions_.q0[j], conditions_.qf[j], conditions_.qd0[j],
                                     conditions_.qdf[j], duration_));
   }
 }
 
-int Gait::JointIndex(std::string_view name) const {
+int Gait::joint_index(std::string_view name) const {
   for (std::size_t j = 0; j < conditions_.joint_names.size(); ++j) {
     if (conditions_.joint_names[j] == name) return static_cast<int>(j);
   }
-  throw InvalidArgument("Gait::JointIndex: no joint named '" + std::string(name) + "'");
+  throw InvalidArgument("Gait::joint_index: no joint named '" + std::string(name) + "'");
 }
 
-void Gait::Evaluate(double t, Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> qd,
+void Gait::evaluate(double t, Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> qd,
                     Eigen::Ref<Eigen::VectorXd> qdd) const {
-  if (!std::isfinite(t)) throw InvalidArgument("Gait::Evaluate: t is not finite");
+  if (!std::isfinite(t)) throw InvalidArgument("Gait::evaluate: t is not finite");
   const Eigen::Index n = num_joints();
   if (q.size() != n || qd.size() != n || qdd.size() != n) {
-    throw InvalidArgument("Gait::Evaluate: q, qd, qdd must have " + std::to_string(n) +
+    throw InvalidArgument("Gait::evaluate: q, qd, qdd must have " + std::to_string(n) +
                           " entries, got " + std::to_string(q.size()) + ", " +
                           std::to_string(qd.size()) + ", " + std::to_string(qdd.size()));
   }
   for (Eigen::Index j = 0; j < n; ++j) {
     const CubicPath& p = paths_[static_cast<std::size_t>(j)];
-    q[j] = p.Position(t);
-    qd[j] = p.Velocity(t);
-    qdd[j] = p.Acceleration(t);
+    q[j] = p.position(t);
+    qd[j] = p.velocity(t);
+    qdd[j] = p.acceleration(t);
   }
 }
 
-Eigen::VectorXd Gait::Position(double t) const {
-  if (!std::isfinite(t)) throw InvalidArgument("Gait::Position: t is not finite");
+Eigen::VectorXd Gait::position(double t) const {
+  if (!std::isfinite(t)) throw InvalidArgument("Gait::position: t is not finite");
   Eigen::VectorXd q(num_joints());
-  for (int j = 0; j < num_joints(); ++j) q[j] = path(j).Position(t);
+  for (int j = 0; j < num_joints(); ++j) q[j] = path(j).position(t);
   return q;
 }
 
-Eigen::VectorXd Gait::Velocity(double t) const {
-  if (!std::isfinite(t)) throw InvalidArgument("Gait::Velocity: t is not finite");
+Eigen::VectorXd Gait::velocity(double t) const {
+  if (!std::isfinite(t)) throw InvalidArgument("Gait::velocity: t is not finite");
   Eigen::VectorXd qd(num_joints());
-  for (int j = 0; j < num_joints(); ++j) qd[j] = path(j).Velocity(t);
+  for (int j = 0; j < num_joints(); ++j) qd[j] = path(j).velocity(t);
   return qd;
 }
 
-Eigen::VectorXd Gait::Acceleration(double t) const {
-  if (!std::isfinite(t)) throw InvalidArgument("Gait::Acceleration: t is not finite");
+Eigen::VectorXd Gait::acceleration(double t) const {
+  if (!std::isfinite(t)) throw InvalidArgument("Gait::acceleration: t is not finite");
   Eigen::VectorXd qdd(num_joints());
-  for (int j = 0; j < num_joints(); ++j) qdd[j] = path(j).Acceleration(t);
+  for (int j = 0; j < num_joints(); ++j) qdd[j] = path(j).acceleration(t);
   return qdd;
 }
 

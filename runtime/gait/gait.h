@@ -35,31 +35,31 @@ struct GaitConditions {
 
 /// Throws InvalidArgument (message starts with `caller`) unless: at least one joint; names
 /// non-empty and unique; q0, qf, qd0, qdf all of size joint_names.size(); every value finite.
-void ValidateGaitConditions(const GaitConditions& conditions, std::string_view caller);
+void validate_gait_conditions(const GaitConditions& conditions, std::string_view caller);
 
 /// Table 4: the right-SSP conditions, joints in the thesis' order θ1…θ5 =
 /// {right_knee, right_hip, left_hip, right_ankle, left_knee}:
 ///   q0  = [0.6632, −0.6632, 0, 0, −0.6632] rad,  qf = [0.6632, 0, 0.6632, −0.6632, −0.6632] rad,
 ///   qd0 = qdf = [0.03, 0.03, 0.03, −0.03, −0.03] rad/s.
-GaitConditions RightSspConditions();
+GaitConditions right_ssp_conditions();
 
-/// The left SSP: Mirror(RightSspConditions()), i.e. the same numbers with joints
+/// The left SSP: mirror(right_ssp_conditions()), i.e. the same numbers with joints
 /// {left_knee, left_hip, right_hip, left_ankle, right_knee}.
-GaitConditions LeftSspConditions();
+GaitConditions left_ssp_conditions();
 
 /// Swaps every occurrence of "right" and "left" in a joint name ("right_knee" ↔ "left_knee");
 /// a name with neither is returned unchanged.
-std::string MirrorJointName(std::string_view name);
+std::string mirror_joint_name(std::string_view name);
 
-/// The mirrored gait: the same numbers, each joint name passed through MirrorJointName. Throws
-/// InvalidArgument if the conditions are invalid (ValidateGaitConditions) or the mirrored names
+/// The mirrored gait: the same numbers, each joint name passed through mirror_joint_name. Throws
+/// InvalidArgument if the conditions are invalid (validate_gait_conditions) or the mirrored names
 /// collide.
-GaitConditions Mirror(const GaitConditions& conditions);
+GaitConditions mirror(const GaitConditions& conditions);
 
 /// The same conditions with the joints in the order `joint_order` (e.g. a model's coordinate
 /// order). `joint_order` must be a permutation of conditions.joint_names; throws InvalidArgument
 /// otherwise, naming the missing or extra joint.
-GaitConditions Reorder(const GaitConditions& conditions,
+GaitConditions reorder(const GaitConditions& conditions,
                        const std::vector<std::string>& joint_order);
 
 /// The gait of one SSP: a CubicPath per joint solved from the conditions and the duration t_f.
@@ -78,17 +78,17 @@ class Gait {
   /// The cubic of joint j, 0 ≤ j < num_joints() (unchecked).
   const CubicPath& path(int j) const { return paths_[static_cast<std::size_t>(j)]; }
   /// Index of a joint by name; throws InvalidArgument if there is none.
-  int JointIndex(std::string_view name) const;
+  int joint_index(std::string_view name) const;
 
   /// q(t), q̇(t), q̈(t) (analytic) into vectors of size num_joints(); throws InvalidArgument if t is
   /// not finite or a vector has the wrong size.
-  void Evaluate(double t, Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> qd,
+  void evaluate(double t, Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> qd,
                 Eigen::Ref<Eigen::VectorXd> qdd) const;
-  Eigen::VectorXd Position(double t) const;
-  /// The analytic derivative of Position (not the thesis' tabulated backward differences).
-  Eigen::VectorXd Velocity(double t) const;
-  /// The analytic second derivative of Position.
-  Eigen::VectorXd Acceleration(double t) const;
+  Eigen::VectorXd position(double t) const;
+  /// The analytic derivative of position() (not the thesis' tabulated backward differences).
+  Eigen::VectorXd velocity(double t) const;
+  /// The analytic second derivative of position().
+  Eigen::VectorXd acceleration(double t) const;
 
  private:
   GaitConditions conditions_;

@@ -8,7 +8,7 @@
 
 namespace bipedlqr::gait {
 
-StepGrid MakeStepGrid(double duration, double step, std::string_view caller) {
+StepGrid make_step_grid(double duration, double step, std::string_view caller) {
   const std::string who(caller);
   if (!std::isfinite(duration) || duration <= 0.0) {
     throw InvalidArgument(who + ": duration t_f = " + format_number(duration) + " s must be finite and > 0");
@@ -29,9 +29,9 @@ StepGrid MakeStepGrid(double duration, double step, std::string_view caller) {
   return grid;
 }
 
-GaitSamples SampleGait(const Gait& gait, double step) {
+GaitSamples sample_gait(const Gait& gait, double step) {
   GaitSamples s;
-  s.grid = MakeStepGrid(gait.duration(), step, "SampleGait");
+  s.grid = make_step_grid(gait.duration(), step, "sample_gait");
   s.joint_names = gait.joint_names();
   const Eigen::Index rows = s.grid.count + 1;
   const Eigen::Index n = gait.num_joints();
@@ -42,13 +42,13 @@ GaitSamples SampleGait(const Gait& gait, double step) {
   s.backward_velocity.setZero(rows, n);
   s.backward_acceleration.setZero(rows, n);
   for (Eigen::Index k = 0; k < rows; ++k) {
-    const double t = s.grid.Time(static_cast<int>(k));
+    const double t = s.grid.time(static_cast<int>(k));
     s.times[k] = t;
     for (Eigen::Index j = 0; j < n; ++j) {
       const CubicPath& p = gait.path(static_cast<int>(j));
-      s.position(k, j) = p.Position(t);
-      s.analytic_velocity(k, j) = p.Velocity(t);
-      s.analytic_acceleration(k, j) = p.Acceleration(t);
+      s.position(k, j) = p.position(t);
+      s.analytic_velocity(k, j) = p.velocity(t);
+      s.analytic_acceleration(k, j) = p.acceleration(t);
     }
   }
   const double dt = s.grid.step;

@@ -23,12 +23,12 @@ struct StepGrid {
   double step = 0.0;      ///< Δ, s
   double duration = 0.0;  ///< t_f, s
 
-  double Time(int k) const { return k == count ? duration : k * step; }
+  double time(int k) const { return k == count ? duration : k * step; }
 };
 
 /// Throws InvalidArgument (message starts with `caller`) if duration or step is not finite or ≤ 0,
 /// or step does not divide duration within kStepDivisionTolerance.
-StepGrid MakeStepGrid(double duration, double step, std::string_view caller);
+StepGrid make_step_grid(double duration, double step, std::string_view caller);
 
 /// The gait at the step instants, (N + 1) rows × n joint columns, rows k = 0…N at t_k = kΔ.
 ///
@@ -56,7 +56,7 @@ struct GaitSamples {
 };
 
 /// Samples `gait` at t_k = kΔ over [0, gait.duration()]. Throws InvalidArgument if step Δ is not
-/// finite, is ≤ 0 or does not divide the gait's duration (see MakeStepGrid).
-GaitSamples SampleGait(const Gait& gait, double step = kThesisStep);
+/// finite, is ≤ 0 or does not divide the gait's duration (see make_step_grid).
+GaitSamples sample_gait(const Gait& gait, double step = kThesisStep);
 
 }  // namespace bipedlqr::gait

@@ -10,22 +10,22 @@ namespace bipedlqr::gait {
 
 namespace {
 
-void RequireFinite(double value, const char* name) {
+void require_finite(double value, const char* name) {
   if (!std::isfinite(value)) {
-    throw InvalidArgument(std::string("SolveCubicPath: ") + name + " is not finite");
+    throw InvalidArgument(std::string("solve_cubic_path: ") + name + " is not finite");
   }
 }
 
 }  // namespace
 
-CubicPath SolveCubicPath(double q0, double qf, double qd0, double qdf, double tf) {
-  RequireFinite(q0, "q0");
-  RequireFinite(qf, "qf");
-  RequireFinite(qd0, "qd0");
-  RequireFinite(qdf, "qdf");
-  RequireFinite(tf, "tf");
+CubicPath solve_cubic_path(double q0, double qf, double qd0, double qdf, double tf) {
+  require_finite(q0, "q0");
+  require_finite(qf, "qf");
+  require_finite(qd0, "qd0");
+  require_finite(qdf, "qdf");
+  require_finite(tf, "tf");
   if (tf <= 0.0) {
-    throw InvalidArgument("SolveCubicPath: tf = " + format_number(tf) + " s must be > 0");
+    throw InvalidArgument("solve_cubic_path: tf = " + format_number(tf) + " s must be > 0");
   }
   CubicPath path;
   path.a0 = q0;

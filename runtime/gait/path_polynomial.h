@@ -12,11 +12,11 @@ struct CubicPath {
   double a2 = 0.0;
   double a3 = 0.0;
 
-  double Position(double t) const { return a0 + t * (a1 + t * (a2 + t * a3)); }
+  double position(double t) const { return a0 + t * (a1 + t * (a2 + t * a3)); }
   /// The analytic derivative dq/dt (rad/s).
-  double Velocity(double t) const { return a1 + t * (2.0 * a2 + t * 3.0 * a3); }
+  double velocity(double t) const { return a1 + t * (2.0 * a2 + t * 3.0 * a3); }
   /// The analytic second derivative d²q/dt² (rad/s²).
-  double Acceleration(double t) const { return 2.0 * a2 + 6.0 * a3 * t; }
+  double acceleration(double t) const { return 2.0 * a2 + 6.0 * a3 * t; }
 };
 
 /// Solves eq. (3) with t₀ = 0 for the cubic through q(0) = q0, q̇(0) = qd0, q(tf) = qf, q̇(tf) = qdf:
@@ -25,6 +25,6 @@ struct CubicPath {
 /// Eq. (4) as printed has −tf(q̇f + q̇0) in a3, a sign error: the + sign is the one that satisfies
 /// the boundary conditions and reproduces the thesis' Table 6. Units: rad, rad/s, s. Throws
 /// InvalidArgument if tf ≤ 0 or any argument is not finite.
-CubicPath SolveCubicPath(double q0, double qf, double qd0, double qdf, double tf);
+CubicPath solve_cubic_path(double q0, double qf, double qd0, double qdf, double tf);
 
 }  // namespace bipedlqr::gait

@@ -16,17 +16,17 @@ enum class ReferenceMode {
   /// Linear interpolation between the samples (t_k, q(t_k)) and (t_k, backward_velocity(t_k)):
   /// positions AND velocities are both interpolated from the sampled table, as Simulink's From
   /// Workspace block does. What the thesis' results were computed with; the default.
-  kInterpolated,
+  interpolated,
   /// Sample k (position and backward-difference velocity) held over [t_k, t_k + Δ).
-  kHeld,
+  held,
   /// The smooth polynomial q(t) and its analytic derivative q̇(t).
-  kPolynomial,
+  polynomial,
 };
 
 /// "interpolated", "held", "polynomial".
-std::string_view ToString(ReferenceMode mode);
-/// The inverse of ToString; throws InvalidArgument naming the unknown mode.
-ReferenceMode ParseReferenceMode(std::string_view name);
+std::string_view to_string(ReferenceMode mode);
+/// The inverse of to_string; throws InvalidArgument naming the unknown mode.
+ReferenceMode parse_reference_mode(std::string_view name);
 
 /// Times within kInstantTolerance·Δ below a step instant t_k count as t_k in the held mode, so that
 /// t = 3·0.1 (= 0.30000000000000004) and t = 0.3 both select sample 3.
@@ -36,19 +36,19 @@ inline constexpr double kInstantTolerance = 1e-9;
 /// time), so an integrator stage slightly past t_f is harmless.
 class Reference {
  public:
-  /// Samples the gait at step Δ (SampleGait). Throws InvalidArgument if Δ is not finite, ≤ 0 or
+  /// Samples the gait at step Δ (sample_gait). Throws InvalidArgument if Δ is not finite, ≤ 0 or
   /// does not divide gait.duration().
   explicit Reference(Gait gait, double step = kThesisStep,
-                     ReferenceMode mode = ReferenceMode::kInterpolated);
+                     ReferenceMode mode = ReferenceMode::interpolated);
 
   /// Writes r(t) = [q_ref; q̇_ref] (rad, rad/s) into r, of size 2·num_joints(). Does not allocate.
   /// Throws InvalidArgument if t is not finite or r has the wrong size.
-  void Evaluate(double t, Eigen::Ref<Eigen::VectorXd> r) const;
-  Eigen::VectorXd Evaluate(double t) const;
+  void evaluate(double t, Eigen::Ref<Eigen::VectorXd> r) const;
+  Eigen::VectorXd evaluate(double t) const;
 
   /// The step instant index k that the held mode presents at t: floor(t/Δ + kInstantTolerance)
   /// clamped to [0, N]. Throws InvalidArgument if t is not finite.
-  int HeldIndex(double t) const;
+  int held_index(double t) const;
 
   ReferenceMode mode() const { return mode_; }
   int num_joints() const { return gait_.num_joints(); }

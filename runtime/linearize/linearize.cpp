@@ -60,7 +60,7 @@ OperatingPoint operating_point(const Variant& v, const gait::Gait& g, double t, 
                           std::to_string(g.duration()) + "]");
   VectorXd q(g.num_joints()), qd(g.num_joints()), qdd(g.num_joints());
   if (opt.torque == OperatingTorque::thesis) {
-    gait::GaitSamples s = gait::SampleGait(g, opt.step);
+    gait::GaitSamples s = gait::sample_gait(g, opt.step);
     const double k_real = t / s.grid.step;
     const int k = static_cast<int>(std::lround(k_real));
     if (std::abs(k_real - k) > 1e-9 * std::max(1.0, k_real))
@@ -70,7 +70,7 @@ OperatingPoint operating_point(const Variant& v, const gait::Gait& g, double t, 
     qd = s.backward_velocity.row(k).transpose();
     qdd = s.backward_acceleration.row(k).transpose();
   } else {
-    g.Evaluate(t, q, qd, qdd);
+    g.evaluate(t, q, qd, qdd);
   }
   OperatingPoint op;
   op.q.resize(v.num_q), op.qd.resize(v.num_q), op.qdd.resize(v.num_q);

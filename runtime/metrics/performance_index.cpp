@@ -12,7 +12,7 @@ namespace bipedlqr::metrics {
 namespace {
 
 // The last row i with |time[i] − t| ≤ tol; throws if there is none.
-Eigen::Index FindRow(const Eigen::VectorXd& time, int k, double t, double tol) {
+Eigen::Index find_row(const Eigen::VectorXd& time, int k, double t, double tol) {
   const double* begin = time.data();
   const double* end = begin + time.size();
   const double* after = std::upper_bound(begin, end, t + tol);
@@ -22,14 +22,14 @@ Eigen::Index FindRow(const Eigen::VectorXd& time, int k, double t, double tol) {
   if (after != begin && (after == end || std::abs(*(after - 1) - t) < std::abs(*after - t))) {
     nearest = *(after - 1);
   }
-  throw InvalidArgument("ComputeMetrics: the trajectory has no sample at step instant t_" +
+  throw InvalidArgument("compute_metrics: the trajectory has no sample at step instant t_" +
                         std::to_string(k) + " = " + format_number(t) + " s (nearest sample at " +
                         format_number(nearest) + " s, time_tolerance " + format_number(tol) + " s)");
 }
 
 }  // namespace
 
-Eigen::VectorXd ColumnPeakAbs(const Eigen::MatrixXd& m) {
+Eigen::VectorXd column_peak_abs(const Eigen::MatrixXd& m) {
   Eigen::VectorXd peak(m.cols());
   for (Eigen::Index c = 0; c < m.cols(); ++c) {
     peak[c] = m.col(c).cwiseAbs().maxCoeff<Eigen::PropagateNaN>();
@@ -37,14 +37,14 @@ Eigen::VectorXd ColumnPeakAbs(const Eigen::MatrixXd& m) {
   return peak;
 }
 
-TrajectoryMetrics ComputeMetrics(const Trajectory& trajectory, const MetricsOptions& options) {
-  ValidateTrajectory(trajectory, "ComputeMetrics");
+TrajectoryMetrics compute_metrics(const Trajectory& trajectory, const MetricsOptions& options) {
+  validate_trajectory(trajectory, "compute_metrics");
   if (!std::isfinite(options.time_tolerance) || options.time_tolerance < 0.0) {
-    throw InvalidArgument("ComputeMetrics: options.time_tolerance = " +
+    throw InvalidArgument("compute_metrics: options.time_tolerance = " +
                           format_number(options.time_tolerance) + " s must be finite and >= 0");
   }
   TrajectoryMetrics out;
-  out.grid = gait::MakeStepGrid(options.duration, options.step, "ComputeMetrics");
+  out.grid = gait::make_step_grid(options.duration, options.step, "compute_metrics");
   out.joint_names = trajectory.joint_names;
   out.torque_names = trajectory.torque_names;
   out.subset_names = options.subset.empty() ? trajectory.torque_names : options.subset;
@@ -54,18 +54,18 @@ TrajectoryMetrics ComputeMetrics(const Trajectory& trajectory, const MetricsOpti
   for (const std::string& name : out.subset_names) {
     const auto it = std::find(out.joint_names.begin(), out.joint_names.end(), name);
     if (it == out.joint_names.end()) {
-      throw InvalidArgument("ComputeMetrics: subset joint '" + name +
+      throw InvalidArgument("compute_metrics: subset joint '" + name +
                             "' is not a joint of the trajectory");
     }
     const Eigen::Index column = it - out.joint_names.begin();
     if (std::find(subset_columns.begin(), subset_columns.end(), column) != subset_columns.end()) {
-      throw InvalidArgument("ComputeMetrics: subset repeats '" + name + "'");
+      throw InvalidArgument("compute_metrics: subset repeats '" + name + "'");
     }
     subset_columns.push_back(column);
   }
 
-  const Eigen::MatrixXd ep = PositionErrorDeg(trajectory);
-  const Eigen::MatrixXd ev = VelocityErrorDegPerS(trajectory);
+  const Eigen::MatrixXd ep = position_error_deg(trajectory);
+  const Eigen::MatrixXd ev = velocity_error_deg_per_s(trajectory);
 
   const Eigen::Index instants = out.grid.count + 1;
   out.step_rows.resize(instants);
@@ -74,7 +74,7 @@ TrajectoryMetrics ComputeMetrics(const Trajectory& trajectory, const MetricsOpti
   for (Eigen::Index k = 0; k < instants; ++k) {
     const int kk = static_cast<int>(k);
     const Eigen::Index row =
-        FindRow(trajectory.time, kk, out.grid.Time(kk), options.time_tolerance);
+        find_row(trajectory.time, kk, out.grid.time(kk), options.time_tolerance);
     out.step_rows[k] = static_cast<int>(row);
     step_ep.row(k) = ep.row(row);
     step_ev.row(k) = ev.row(row);
@@ -89,13 +89,13 @@ TrajectoryMetrics ComputeMetrics(const Trajectory& trajectory, const MetricsOpti
     out.subset.velocity += step_ev.col(column).squaredNorm();
   }
 
-  out.peak_position_error_deg = ColumnPeakAbs(step_ep);
-  out.peak_velocity_error_deg_per_s = ColumnPeakAbs(step_ev);
+  out.peak_position_error_deg = column_peak_abs(step_ep);
+  out.peak_velocity_error_deg_per_s = column_peak_abs(step_ev);
   out.end_position_error_deg = step_ep.row(instants - 1).transpose();
   out.end_velocity_error_deg_per_s = step_ev.row(instants - 1).transpose();
-  out.dense_peak_position_error_deg = ColumnPeakAbs(ep);
-  out.dense_peak_velocity_error_deg_per_s = ColumnPeakAbs(ev);
-  out.peak_abs_torque = ColumnPeakAbs(trajectory.torque);
+  out.dense_peak_position_error_deg = column_peak_abs(ep);
+  out.dense_peak_velocity_error_deg_per_s = column_peak_abs(ev);
+  out.peak_abs_torque = column_peak_abs(trajectory.torque);
   return out;
 }
 

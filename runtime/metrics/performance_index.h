@@ -14,7 +14,7 @@
 namespace bipedlqr::metrics {
 
 struct MetricsOptions {
-  /// t_f and Δ: the step instants are t_k = kΔ, k = 0…N, N = t_f/Δ (gait::MakeStepGrid). A failed
+  /// t_f and Δ: the step instants are t_k = kΔ, k = 0…N, N = t_f/Δ (gait::make_step_grid). A failed
   /// run may be scored over a shorter duration that Δ divides.
   double duration = gait::kThesisSspDuration;
   double step = gait::kThesisStep;
@@ -62,13 +62,13 @@ struct TrajectoryMetrics {
 };
 
 /// Scores a trajectory. A non-finite error or torque propagates into the figures it enters (NaN).
-/// Throws InvalidArgument if the trajectory is invalid (ValidateTrajectory); if duration/step are
-/// invalid (gait::MakeStepGrid); if time_tolerance is negative or not finite; if a subset name is
+/// Throws InvalidArgument if the trajectory is invalid (validate_trajectory); if duration/step are
+/// invalid (gait::make_step_grid); if time_tolerance is negative or not finite; if a subset name is
 /// not a joint of the trajectory; or if some t_k has no trajectory row within time_tolerance (the
 /// message gives k, t_k and the nearest sample time).
-TrajectoryMetrics ComputeMetrics(const Trajectory& trajectory, const MetricsOptions& options = {});
+TrajectoryMetrics compute_metrics(const Trajectory& trajectory, const MetricsOptions& options = {});
 
 /// Per column, max_i |m(i, c)|; NaN if the column holds a NaN. m must have at least one row.
-Eigen::VectorXd ColumnPeakAbs(const Eigen::MatrixXd& m);
+Eigen::VectorXd column_peak_abs(const Eigen::MatrixXd& m);
 
 }  // namespace bipedlqr::metrics

@@ -13,11 +13,11 @@ namespace {
 
 constexpr double kDegPerRad = 180.0 / 3.14159265358979323846;
 
-std::string Shape(const Eigen::MatrixXd& m) {
+std::string shape(const Eigen::MatrixXd& m) {
   return std::to_string(m.rows()) + " x " + std::to_string(m.cols());
 }
 
-void RequireNames(const std::vector<std::string>& names, const char* what,
+void require_names(const std::vector<std::string>& names, const char* what,
                   std::string_view caller) {
   std::set<std::string_view> seen;
   for (const std::string& name : names) {
@@ -33,10 +33,10 @@ void RequireNames(const std::vector<std::string>& names, const char* what,
 
 }  // namespace
 
-Trajectory Trajectory::Zeros(std::vector<std::string> joint_names,
+Trajectory Trajectory::zeros(std::vector<std::string> joint_names,
                              std::vector<std::string> torque_names, int num_samples) {
   if (num_samples < 0) {
-    throw InvalidArgument("Trajectory::Zeros: num_samples = " + std::to_string(num_samples) +
+    throw InvalidArgument("Trajectory::zeros: num_samples = " + std::to_string(num_samples) +
                           " must be >= 0");
   }
   Trajectory t;
@@ -51,33 +51,33 @@ Trajectory Trajectory::Zeros(std::vector<std::string> joint_names,
   return t;
 }
 
-int Trajectory::JointIndex(std::string_view name) const {
+int Trajectory::joint_index(std::string_view name) const {
   for (std::size_t j = 0; j < joint_names.size(); ++j) {
     if (joint_names[j] == name) return static_cast<int>(j);
   }
-  throw InvalidArgument("Trajectory::JointIndex: no joint named '" + std::string(name) + "'");
+  throw InvalidArgument("Trajectory::joint_index: no joint named '" + std::string(name) + "'");
 }
 
-void ValidateTrajectory(const Trajectory& trajectory, std::string_view caller) {
+void validate_trajectory(const Trajectory& trajectory, std::string_view caller) {
   const std::string who(caller);
   const Eigen::Index n = trajectory.num_joints();
   const Eigen::Index m = static_cast<Eigen::Index>(trajectory.torque_names.size());
   const Eigen::Index rows = trajectory.time.size();
   if (n == 0) throw InvalidArgument(who + ": trajectory.joint_names is empty");
-  RequireNames(trajectory.joint_names, "joint_names", caller);
-  RequireNames(trajectory.torque_names, "torque_names", caller);
+  require_names(trajectory.joint_names, "joint_names", caller);
+  require_names(trajectory.torque_names, "torque_names", caller);
   if (rows == 0) throw InvalidArgument(who + ": trajectory has no samples");
   if (trajectory.state.rows() != rows || trajectory.state.cols() != 2 * n) {
-    throw InvalidArgument(who + ": trajectory.state is " + Shape(trajectory.state) + ", expected " +
+    throw InvalidArgument(who + ": trajectory.state is " + shape(trajectory.state) + ", expected " +
                           std::to_string(rows) + " x " + std::to_string(2 * n) + " (T x 2n)");
   }
   if (trajectory.reference.rows() != rows || trajectory.reference.cols() != 2 * n) {
-    throw InvalidArgument(who + ": trajectory.reference is " + Shape(trajectory.reference) +
+    throw InvalidArgument(who + ": trajectory.reference is " + shape(trajectory.reference) +
                           ", expected " + std::to_string(rows) + " x " + std::to_string(2 * n) +
                           " (T x 2n)");
   }
   if (trajectory.torque.rows() != rows || trajectory.torque.cols() != m) {
-    throw InvalidArgument(who + ": trajectory.torque is " + Shape(trajectory.torque) +
+    throw InvalidArgument(who + ": trajectory.torque is " + shape(trajectory.torque) +
                           ", expected " + std::to_string(rows) + " x " + std::to_string(m) +
                           " (T x torque_names.size())");
   }
@@ -91,14 +91,14 @@ void ValidateTrajectory(const Trajectory& trajectory, std::string_view caller) {
   }
 }
 
-Eigen::MatrixXd PositionErrorDeg(const Trajectory& trajectory) {
-  ValidateTrajectory(trajectory, "PositionErrorDeg");
+Eigen::MatrixXd position_error_deg(const Trajectory& trajectory) {
+  validate_trajectory(trajectory, "position_error_deg");
   const Eigen::Index n = trajectory.num_joints();
   return kDegPerRad * (trajectory.reference.leftCols(n) - trajectory.state.leftCols(n));
 }
 
-Eigen::MatrixXd VelocityErrorDegPerS(const Trajectory& trajectory) {
-  ValidateTrajectory(trajectory, "VelocityErrorDegPerS");
+Eigen::MatrixXd velocity_error_deg_per_s(const Trajectory& trajectory) {
+  validate_trajectory(trajectory, "velocity_error_deg_per_s");
   const Eigen::Index n = trajectory.num_joints();
   return kDegPerRad * (trajectory.reference.rightCols(n) - trajectory.state.rightCols(n));
 }

@@ -26,23 +26,23 @@ struct Trajectory {
   Eigen::MatrixXd torque;                 ///< T × m, row i = u(t_i)ᵀ
 
   /// A zero-filled trajectory of `num_samples` rows with the given column names.
-  static Trajectory Zeros(std::vector<std::string> joint_names,
+  static Trajectory zeros(std::vector<std::string> joint_names,
                           std::vector<std::string> torque_names, int num_samples);
 
   int num_samples() const { return static_cast<int>(time.size()); }
   int num_joints() const { return static_cast<int>(joint_names.size()); }
   /// Index j of a joint in joint_names; throws InvalidArgument if absent.
-  int JointIndex(std::string_view name) const;
+  int joint_index(std::string_view name) const;
 };
 
 /// Throws InvalidArgument (message starts with `caller`) unless: n ≥ 1; joint and torque names
 /// non-empty and unique within each list; T ≥ 1; state and reference are T × 2n; torque is T × m;
 /// times finite and non-decreasing.
-void ValidateTrajectory(const Trajectory& trajectory, std::string_view caller);
+void validate_trajectory(const Trajectory& trajectory, std::string_view caller);
 
 /// The error e = r − x of every sample converted to degrees (thesis eq. 34–35): T × n position
-/// errors in deg and T × n velocity errors in deg/s. Throws as ValidateTrajectory.
-Eigen::MatrixXd PositionErrorDeg(const Trajectory& trajectory);
-Eigen::MatrixXd VelocityErrorDegPerS(const Trajectory& trajectory);
+/// errors in deg and T × n velocity errors in deg/s. Throws as validate_trajectory.
+Eigen::MatrixXd position_error_deg(const Trajectory& trajectory);
+Eigen::MatrixXd velocity_error_deg_per_s(const Trajectory& trajectory);
 
 }  // namespace bipedlqr::metrics

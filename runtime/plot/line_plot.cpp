@@ -22,10 +22,10 @@ constexpr double kFarPx = 1e6;
 
 // A tick label: fixed with just enough decimals for the step; scientific ("1.5e+08") for axes
 // beyond 10⁶ or with steps below 10⁻⁶, which fixed notation would make unreadable.
-std::string TickLabel(double v, const Axis& axis) {
+std::string tick_label(double v, const Axis& axis) {
   const double magnitude = std::max(std::abs(axis.lo), std::abs(axis.hi));
   if (magnitude < 1e6 && axis.step >= 1e-6) {
-    return FormatNumber(
+    return format_fixed(
         v, std::clamp(static_cast<int>(-std::floor(std::log10(axis.step) + 1e-9)), 0, 9));
   }
   char buffer[64];
@@ -34,7 +34,7 @@ std::string TickLabel(double v, const Axis& axis) {
 }
 
 // Ticks at the multiples of axis.step within [lo, hi] (with a little slack for rounding).
-std::vector<double> Ticks(const Axis& axis, double lo, double hi) {
+std::vector<double> ticks(const Axis& axis, double lo, double hi) {
   std::vector<double> ticks;
   const double slack = 1e-9 * axis.step;
   const double first = std::ceil((lo - slack) / axis.step);
@@ -49,26 +49,26 @@ std::vector<double> Ticks(const Axis& axis, double lo, double hi) {
 struct Range {
   double min = std::numeric_limits<double>::infinity();
   double max = -std::numeric_limits<double>::infinity();
-  void Add(double v) {
+  void add(double v) {
     min = std::min(min, v);
     max = std::max(max, v);
   }
   bool empty() const { return !(min <= max); }
 };
 
-void DrawPanel(SvgWriter& svg, const Panel& panel, double ox, double oy, double w, double h) {
+void draw_panel(SvgWriter& svg, const Panel& panel, double ox, double oy, double w, double h) {
   Range xr;
   Range yr;
   for (const Series& s : panel.series) {
     for (Eigen::Index i = 0; i < s.x.size(); ++i) {
       if (std::isfinite(s.x[i]) && std::isfinite(s.y[i])) {
-        xr.Add(s.x[i]);
-        yr.Add(s.y[i]);
+        xr.add(s.x[i]);
+        yr.add(s.y[i]);
       }
     }
   }
-  const Axis xa = xr.empty() ? NiceAxis(0.0, 1.0) : NiceAxis(xr.min, xr.max);
-  const Axis ya = yr.empty() ? NiceAxis(0.0, 1.0) : NiceAxis(yr.min, yr.max);
+  const Axis xa = xr.empty() ? nice_axis(0.0, 1.0) : nice_axis(xr.min, xr.max);
+  const Axis ya = yr.empty() ? nice_axis(0.0, 1.0) : nice_axis(yr.min, yr.max);
   // Time axes span the data exactly (0 … t_f); a degenerate x range falls back to the nice one.
   const bool tight = !xr.empty() && xr.max > xr.min;
   const double xlo = tight ? xr.min : xa.lo;
@@ -91,29 +91,29 @@ void DrawPanel(SvgWriter& svg, const Panel& panel, double ox, double oy, double 
   tick_text.fill = "#444444";
 
   tick_text.anchor = "end";
-  for (double v : Ticks(ya, ya.lo, ya.hi)) {
-    svg.Line(x0, Y(v), x0 + pw, Y(v), grid);
-    svg.Line(x0 - 4.0, Y(v), x0, Y(v), Stroke("#666666"));
-    svg.Text(x0 - 6.0, Y(v) + 3.5, TickLabel(v, ya), tick_text);
+  for (double v : ticks(ya, ya.lo, ya.hi)) {
+    svg.line(x0, Y(v), x0 + pw, Y(v), grid);
+    svg.line(x0 - 4.0, Y(v), x0, Y(v), stroke_style("#666666"));
+    svg.text(x0 - 6.0, Y(v) + 3.5, tick_label(v, ya), tick_text);
   }
   tick_text.anchor = "middle";
-  for (double v : Ticks(xa, xlo, xhi)) {
-    svg.Line(X(v), y0, X(v), y0 + ph, grid);
-    svg.Line(X(v), y0 + ph, X(v), y0 + ph + 4.0, Stroke("#666666"));
-    svg.Text(X(v), y0 + ph + 15.0, TickLabel(v, xa), tick_text);
+  for (double v : ticks(xa, xlo, xhi)) {
+    svg.line(X(v), y0, X(v), y0 + ph, grid);
+    svg.line(X(v), y0 + ph, X(v), y0 + ph + 4.0, stroke_style("#666666"));
+    svg.text(X(v), y0 + ph + 15.0, tick_label(v, xa), tick_text);
   }
   if (ya.lo < 0.0 && ya.hi > 0.0) {
     Style zero;
     zero.stroke = "#9a9a9a";
-    svg.Line(x0, Y(0.0), x0 + pw, Y(0.0), zero);
+    svg.line(x0, Y(0.0), x0 + pw, Y(0.0), zero);
   }
 
-  const std::string clip = svg.ClipRect(x0, y0, pw, ph);
-  svg.BeginGroup(1.0, clip);
+  const std::string clip = svg.clip_rect(x0, y0, pw, ph);
+  svg.begin_group(1.0, clip);
   for (std::size_t si = 0; si < panel.series.size(); ++si) {
     const Series& s = panel.series[si];
     Style line;
-    line.stroke = s.color.empty() ? SeriesColor(static_cast<int>(si)) : s.color;
+    line.stroke = s.color.empty() ? series_color(static_cast<int>(si)) : s.color;
     line.stroke_width = 1.6;
     if (s.dashed) line.dasharray = "5 3";
     std::vector<Eigen::Vector2d> run;
@@ -122,30 +122,30 @@ void DrawPanel(SvgWriter& svg, const Panel& panel, double ox, double oy, double 
       if (ok) {
         run.emplace_back(X(s.x[i]), Y(s.y[i]));
       } else {
-        if (run.size() == 1) svg.Circle(run[0].x(), run[0].y(), 1.5, Fill(line.stroke));
-        svg.Polyline(run, line);
+        if (run.size() == 1) svg.circle(run[0].x(), run[0].y(), 1.5, fill_style(line.stroke));
+        svg.polyline(run, line);
         run.clear();
       }
     }
   }
-  svg.EndGroup();
+  svg.end_group();
 
   Style frame;
   frame.stroke = "#888888";
-  svg.Rect(x0, y0, pw, ph, frame);
+  svg.rect(x0, y0, pw, ph, frame);
 
   TextStyle title_text;
   title_text.size = 12.0;
   title_text.bold = true;
   title_text.anchor = "middle";
-  if (!panel.title.empty()) svg.Text(x0 + pw / 2.0, oy + 18.0, panel.title, title_text);
+  if (!panel.title.empty()) svg.text(x0 + pw / 2.0, oy + 18.0, panel.title, title_text);
   TextStyle label_text;
   label_text.size = 11.0;
   label_text.anchor = "middle";
-  if (!panel.x_label.empty()) svg.Text(x0 + pw / 2.0, oy + h - 9.0, panel.x_label, label_text);
+  if (!panel.x_label.empty()) svg.text(x0 + pw / 2.0, oy + h - 9.0, panel.x_label, label_text);
   if (!panel.y_label.empty()) {
     label_text.rotate = -90.0;
-    svg.Text(ox + 15.0, y0 + ph / 2.0, panel.y_label, label_text);
+    svg.text(ox + 15.0, y0 + ph / 2.0, panel.y_label, label_text);
   }
 
   if (!panel.legend) return;
@@ -166,31 +166,31 @@ void DrawPanel(SvgWriter& svg, const Panel& panel, double ox, double oy, double 
   box.stroke = "#cccccc";
   box.fill = "#ffffff";
   box.opacity = 0.9;
-  svg.Rect(lx, ly, lw, lh, box);
+  svg.rect(lx, ly, lw, lh, box);
   TextStyle entry_text;
   entry_text.size = 10.0;
   for (std::size_t e = 0; e < entries.size(); ++e) {
     const Series& s = panel.series[entries[e]];
     const double cy = ly + 3.0 + row * (static_cast<double>(e) + 0.5);
     Style sample;
-    sample.stroke = s.color.empty() ? SeriesColor(static_cast<int>(entries[e])) : s.color;
+    sample.stroke = s.color.empty() ? series_color(static_cast<int>(entries[e])) : s.color;
     sample.stroke_width = 2.0;
     if (s.dashed) sample.dasharray = "5 3";
-    svg.Line(lx + 6.0, cy, lx + 24.0, cy, sample);
-    svg.Text(lx + 29.0, cy + 3.5, s.label, entry_text);
+    svg.line(lx + 6.0, cy, lx + 24.0, cy, sample);
+    svg.text(lx + 29.0, cy + 3.5, s.label, entry_text);
   }
 }
 
 }  // namespace
 
-std::string SeriesColor(int i) {
+std::string series_color(int i) {
   static const char* const kPalette[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
                                          "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
   const int n = 10;
   return kPalette[((i % n) + n) % n];
 }
 
-Axis NiceAxis(double min, double max, int target_ticks) {
+Axis nice_axis(double min, double max, int target_ticks) {
   if (!std::isfinite(min) || !std::isfinite(max) || !std::isfinite(max - min)) return Axis{};
   if (min > max) std::swap(min, max);
   const double scale = std::max({1.0, std::abs(min), std::abs(max)});
@@ -212,19 +212,19 @@ Axis NiceAxis(double min, double max, int target_ticks) {
   return axis;
 }
 
-std::string RenderLinePlots(const std::vector<Panel>& panels, const FigureOptions& options) {
-  if (panels.empty()) throw InvalidArgument("RenderLinePlots: panels is empty");
-  if (options.columns < 1) throw InvalidArgument("RenderLinePlots: options.columns must be >= 1");
+std::string render_line_plots(const std::vector<Panel>& panels, const FigureOptions& options) {
+  if (panels.empty()) throw InvalidArgument("render_line_plots: panels is empty");
+  if (options.columns < 1) throw InvalidArgument("render_line_plots: options.columns must be >= 1");
   if (!(options.panel_width >= 120.0) || !(options.panel_height >= 100.0) ||
       !std::isfinite(options.panel_width) || !std::isfinite(options.panel_height)) {
     throw InvalidArgument(
-        "RenderLinePlots: options.panel_width must be >= 120 px and panel_height >= 100 px");
+        "render_line_plots: options.panel_width must be >= 120 px and panel_height >= 100 px");
   }
   for (std::size_t p = 0; p < panels.size(); ++p) {
     for (std::size_t s = 0; s < panels[p].series.size(); ++s) {
       const Series& series = panels[p].series[s];
       if (series.x.size() != series.y.size()) {
-        throw InvalidArgument("RenderLinePlots: panels[" + std::to_string(p) + "].series[" +
+        throw InvalidArgument("render_line_plots: panels[" + std::to_string(p) + "].series[" +
                               std::to_string(s) + "] has " + std::to_string(series.x.size()) +
                               " x values and " + std::to_string(series.y.size()) + " y values");
       }
@@ -240,29 +240,29 @@ std::string RenderLinePlots(const std::vector<Panel>& panels, const FigureOption
     title.size = 15.0;
     title.bold = true;
     title.anchor = "middle";
-    svg.Text(svg.width() / 2.0, 22.0, options.title, title);
+    svg.text(svg.width() / 2.0, 22.0, options.title, title);
   }
   for (int p = 0; p < count; ++p) {
-    DrawPanel(svg, panels[static_cast<std::size_t>(p)], (p % columns) * options.panel_width,
+    draw_panel(svg, panels[static_cast<std::size_t>(p)], (p % columns) * options.panel_width,
               top + (p / columns) * options.panel_height, options.panel_width,
               options.panel_height);
   }
-  return svg.Finish();
+  return svg.finish();
 }
 
-std::string RenderJointErrors(const Eigen::VectorXd& time,
+std::string render_joint_errors(const Eigen::VectorXd& time,
                               const Eigen::MatrixXd& position_error_deg,
                               const Eigen::MatrixXd& velocity_error_deg_per_s,
                               const std::vector<std::string>& joint_names, JointErrorLayout layout,
                               std::string_view title) {
   const Eigen::Index n = static_cast<Eigen::Index>(joint_names.size());
   if (n == 0 || time.size() == 0) {
-    throw InvalidArgument("RenderJointErrors: no joints or no samples");
+    throw InvalidArgument("render_joint_errors: no joints or no samples");
   }
   if (position_error_deg.rows() != time.size() || position_error_deg.cols() != n ||
       velocity_error_deg_per_s.rows() != time.size() || velocity_error_deg_per_s.cols() != n) {
     throw InvalidArgument(
-        "RenderJointErrors: position_error_deg and velocity_error_deg_per_s must "
+        "render_joint_errors: position_error_deg and velocity_error_deg_per_s must "
         "be " +
         std::to_string(time.size()) + " x " + std::to_string(n) + " (time samples x joints), got " +
         std::to_string(position_error_deg.rows()) + " x " +
@@ -279,10 +279,10 @@ std::string RenderJointErrors(const Eigen::VectorXd& time,
     s.label = std::move(label);
     s.x = time;
     s.y = m.col(j);
-    s.color = SeriesColor(static_cast<int>(j));
+    s.color = series_color(static_cast<int>(j));
     return s;
   };
-  if (layout == JointErrorLayout::kPanelPerJoint) {
+  if (layout == JointErrorLayout::panel_per_joint) {
     options.panel_width = 380.0;
     options.panel_height = 190.0;
     for (Eigen::Index j = 0; j < n; ++j) {
@@ -319,7 +319,7 @@ std::string RenderJointErrors(const Eigen::VectorXd& time,
     panels.push_back(std::move(pos));
     panels.push_back(std::move(vel));
   }
-  return RenderLinePlots(panels, options);
+  return render_line_plots(panels, options);
 }
 
 }  // namespace bipedlqr::plot

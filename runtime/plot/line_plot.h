@@ -16,7 +16,7 @@ struct Series {
   std::string label;  ///< legend text; empty: not in the legend
   Eigen::VectorXd x;
   Eigen::VectorXd y;
-  std::string color;  ///< SVG color; empty: SeriesColor(index in the panel)
+  std::string color;  ///< SVG color; empty: series_color(index in the panel)
   bool dashed = false;
 };
 
@@ -36,7 +36,7 @@ struct FigureOptions {
 };
 
 /// The i-th color of a 10-color qualitative palette (Tableau 10), cycling.
-std::string SeriesColor(int i);
+std::string series_color(int i);
 
 /// A "nice" axis: lo and hi are multiples of step, step ∈ {1, 2, 5}·10^e nearest to
 /// (max − min)/target_ticks, and [lo, hi] ⊇ [min, max]. A degenerate range (min = max) is widened
@@ -46,26 +46,26 @@ struct Axis {
   double hi = 1.0;
   double step = 0.2;
 };
-Axis NiceAxis(double min, double max, int target_ticks = 5);
+Axis nice_axis(double min, double max, int target_ticks = 5);
 
 /// Renders the panels row by row. Throws InvalidArgument if panels is empty, a series has x and y
 /// of different sizes, or an option is out of range. The x axis spans the data tightly; the y axis
-/// is NiceAxis of the data.
-std::string RenderLinePlots(const std::vector<Panel>& panels, const FigureOptions& options = {});
+/// is nice_axis of the data.
+std::string render_line_plots(const std::vector<Panel>& panels, const FigureOptions& options = {});
 
 enum class JointErrorLayout {
-  kPanelPerJoint,  ///< one row per joint: position error (deg) left, velocity error (deg/s) right
-  kOverlay,        ///< two panels, all joints in each with a legend
+  panel_per_joint,  ///< one row per joint: position error (deg) left, velocity error (deg/s) right
+  overlay,        ///< two panels, all joints in each with a legend
 };
 
 /// The errors e = r − x of a run over time. time: T (s); position_error_deg and
-/// velocity_error_deg_per_s: T × n (metrics::PositionErrorDeg / VelocityErrorDegPerS); joint_names:
+/// velocity_error_deg_per_s: T × n (metrics::position_error_deg / velocity_error_deg_per_s); joint_names:
 /// n. Throws InvalidArgument on mismatched sizes or an empty input.
-std::string RenderJointErrors(const Eigen::VectorXd& time,
+std::string render_joint_errors(const Eigen::VectorXd& time,
                               const Eigen::MatrixXd& position_error_deg,
                               const Eigen::MatrixXd& velocity_error_deg_per_s,
                               const std::vector<std::string>& joint_names,
-                              JointErrorLayout layout = JointErrorLayout::kPanelPerJoint,
+                              JointErrorLayout layout = JointErrorLayout::panel_per_joint,
                               std::string_view title = {});
 
 }  // namespace bipedlqr::plot

@@ -16,7 +16,7 @@ namespace {
 constexpr double kTitleHeight = 30.0;
 constexpr double kMargin = 24.0;
 
-std::string SegmentColor(int style) {
+std::string segment_color(int style) {
   switch (style) {
     case 0:
       return "#222222";
@@ -27,19 +27,19 @@ std::string SegmentColor(int style) {
     case 3:
       return "#2ca02c";
     default:
-      return SeriesColor(style);
+      return series_color(style);
   }
 }
 
 // Finite and within 1000 km: a diverged run's absurd coordinates would otherwise squash the
 // drawing.
-bool Finite(const Segment& s) {
+bool finite(const Segment& s) {
   constexpr double kFar = 1e6;
   return s.from.allFinite() && s.to.allFinite() && s.from.cwiseAbs().maxCoeff() <= kFar &&
          s.to.cwiseAbs().maxCoeff() <= kFar;
 }
 
-void Validate(const StickFigureOptions& o, const char* caller) {
+void validate(const StickFigureOptions& o, const char* caller) {
   const bool ok = std::isfinite(o.width) && std::isfinite(o.height) && o.width >= 100.0 &&
                   o.height >= 100.0 && std::isfinite(o.ground_height) && o.min_opacity >= 0.0 &&
                   o.max_opacity <= 1.0 && o.min_opacity <= o.max_opacity &&
@@ -57,7 +57,7 @@ struct Box {
   double xmax = -std::numeric_limits<double>::infinity();
   double ymin = std::numeric_limits<double>::infinity();
   double ymax = -std::numeric_limits<double>::infinity();
-  void Add(const Eigen::Vector2d& p) {
+  void add(const Eigen::Vector2d& p) {
     xmin = std::min(xmin, p.x());
     xmax = std::max(xmax, p.x());
     ymin = std::min(ymin, p.y());
@@ -65,13 +65,13 @@ struct Box {
   }
 };
 
-Box WorldBox(const std::vector<const StickFrame*>& frames, double ground) {
+Box world_box(const std::vector<const StickFrame*>& frames, double ground) {
   Box box;
   for (const StickFrame* frame : frames) {
     for (const Segment& s : *frame) {
-      if (!Finite(s)) continue;
-      box.Add(s.from);
-      box.Add(s.to);
+      if (!finite(s)) continue;
+      box.add(s.from);
+      box.add(s.to);
     }
   }
   if (!(box.xmin <= box.xmax)) {
@@ -102,7 +102,7 @@ struct View {
   }
 };
 
-View MakeView(const Box& box, double x, double y, double w, double h) {
+View make_view(const Box& box, double x, double y, double w, double h) {
   View v;
   v.box = box;
   v.scale = std::min(w / (box.xmax - box.xmin), h / (box.ymax - box.ymin));
@@ -111,123 +111,123 @@ View MakeView(const Box& box, double x, double y, double w, double h) {
   return v;
 }
 
-void DrawGround(SvgWriter& svg, const View& view, double ground, double x0, double x1) {
+void draw_ground(SvgWriter& svg, const View& view, double ground, double x0, double x1) {
   const double gy = view(Eigen::Vector2d(0.0, ground)).y();
   Style line;
   line.stroke = "#555555";
   line.stroke_width = 1.5;
-  svg.Line(x0, gy, x1, gy, line);
+  svg.line(x0, gy, x1, gy, line);
   Style hatch;
   hatch.stroke = "#999999";
-  for (double x = x0 + 4.0; x < x1; x += 12.0) svg.Line(x, gy, x - 7.0, gy + 7.0, hatch);
+  for (double x = x0 + 4.0; x < x1; x += 12.0) svg.line(x, gy, x - 7.0, gy + 7.0, hatch);
 }
 
-void DrawFrame(SvgWriter& svg, const View& view, const StickFrame& frame,
+void draw_frame(SvgWriter& svg, const View& view, const StickFrame& frame,
                const StickFigureOptions& o, double opacity, bool ghost) {
-  svg.BeginGroup(std::clamp(opacity, 0.0, 1.0));
+  svg.begin_group(std::clamp(opacity, 0.0, 1.0));
   for (const Segment& s : frame) {
-    if (!Finite(s)) continue;
+    if (!finite(s)) continue;
     const Eigen::Vector2d a = view(s.from);
     const Eigen::Vector2d b = view(s.to);
     Style line;
-    line.stroke = ghost ? "#9a9a9a" : SegmentColor(s.style);
+    line.stroke = ghost ? "#9a9a9a" : segment_color(s.style);
     line.stroke_width = ghost ? 0.7 * o.line_width : o.line_width;
     if (ghost) line.dasharray = "6 4";
-    svg.Polyline({a, b}, line);
+    svg.polyline({a, b}, line);
   }
   if (o.mark_joints && !ghost) {
     for (const Segment& s : frame) {
-      if (!Finite(s)) continue;
+      if (!finite(s)) continue;
       Style dot;
-      dot.fill = SegmentColor(s.style);
+      dot.fill = segment_color(s.style);
       for (const Eigen::Vector2d& p : {view(s.from), view(s.to)}) {
-        svg.Circle(p.x(), p.y(), 0.9 * o.line_width, dot);
+        svg.circle(p.x(), p.y(), 0.9 * o.line_width, dot);
       }
     }
   }
-  svg.EndGroup();
+  svg.end_group();
 }
 
-void DrawScaleBar(SvgWriter& svg, const View& view, double x, double y) {
-  const Axis axis = NiceAxis(0.0, 0.25 * (view.box.xmax - view.box.xmin), 1);
+void draw_scale_bar(SvgWriter& svg, const View& view, double x, double y) {
+  const Axis axis = nice_axis(0.0, 0.25 * (view.box.xmax - view.box.xmin), 1);
   const double length = axis.step;
   const double px = length * view.scale;
   Style bar;
   bar.stroke = "#333333";
   bar.stroke_width = 1.5;
-  svg.Line(x, y, x + px, y, bar);
-  svg.Line(x, y - 4.0, x, y + 4.0, bar);
-  svg.Line(x + px, y - 4.0, x + px, y + 4.0, bar);
+  svg.line(x, y, x + px, y, bar);
+  svg.line(x, y - 4.0, x, y + 4.0, bar);
+  svg.line(x + px, y - 4.0, x + px, y + 4.0, bar);
   TextStyle text;
   text.size = 10.0;
   text.anchor = "middle";
   const int decimals = std::clamp(static_cast<int>(-std::floor(std::log10(length) + 1e-9)), 0, 9);
-  svg.Text(x + px / 2.0, y - 6.0, FormatNumber(length, decimals) + " m", text);
+  svg.text(x + px / 2.0, y - 6.0, format_fixed(length, decimals) + " m", text);
 }
 
-double FrameOpacity(const StickFigureOptions& o, std::size_t f, std::size_t count) {
+double frame_opacity(const StickFigureOptions& o, std::size_t f, std::size_t count) {
   if (count <= 1) return o.max_opacity;
   return o.min_opacity +
          (o.max_opacity - o.min_opacity) * static_cast<double>(f) / static_cast<double>(count - 1);
 }
 
-void DrawTitle(SvgWriter& svg, double cx, std::string_view title) {
+void draw_title(SvgWriter& svg, double cx, std::string_view title) {
   TextStyle text;
   text.size = 14.0;
   text.bold = true;
   text.anchor = "middle";
-  svg.Text(cx, 21.0, title, text);
+  svg.text(cx, 21.0, title, text);
 }
 
 }  // namespace
 
-std::string RenderStickSequence(const std::vector<StickFrame>& frames,
+std::string render_stick_sequence(const std::vector<StickFrame>& frames,
                                 const StickFigureOptions& options) {
-  Validate(options, "RenderStickSequence");
-  if (frames.empty()) throw InvalidArgument("RenderStickSequence: frames is empty");
+  validate(options, "render_stick_sequence");
+  if (frames.empty()) throw InvalidArgument("render_stick_sequence: frames is empty");
   std::vector<const StickFrame*> all;
   for (const StickFrame& f : frames) all.push_back(&f);
   const double top = options.title.empty() ? 0.0 : kTitleHeight;
-  const View view = MakeView(WorldBox(all, options.ground_height), kMargin, top + kMargin,
+  const View view = make_view(world_box(all, options.ground_height), kMargin, top + kMargin,
                              options.width - 2.0 * kMargin, options.height - top - 2.0 * kMargin);
   SvgWriter svg(options.width, options.height);
-  if (!options.title.empty()) DrawTitle(svg, options.width / 2.0, options.title);
-  DrawGround(svg, view, options.ground_height, kMargin, options.width - kMargin);
+  if (!options.title.empty()) draw_title(svg, options.width / 2.0, options.title);
+  draw_ground(svg, view, options.ground_height, kMargin, options.width - kMargin);
   for (std::size_t f = 0; f < frames.size(); ++f) {
-    DrawFrame(svg, view, frames[f], options, FrameOpacity(options, f, frames.size()), false);
+    draw_frame(svg, view, frames[f], options, frame_opacity(options, f, frames.size()), false);
   }
-  if (options.scale_bar) DrawScaleBar(svg, view, kMargin + 8.0, options.height - 10.0);
-  return svg.Finish();
+  if (options.scale_bar) draw_scale_bar(svg, view, kMargin + 8.0, options.height - 10.0);
+  return svg.finish();
 }
 
-std::string RenderPoseComparison(const StickFrame& ideal, const StickFrame& actual,
+std::string render_pose_comparison(const StickFrame& ideal, const StickFrame& actual,
                                  std::string_view ideal_title, std::string_view actual_title,
                                  const StickFigureOptions& options) {
-  Validate(options, "RenderPoseComparison");
+  validate(options, "render_pose_comparison");
   const double top = (options.title.empty() ? 0.0 : kTitleHeight) + 26.0;
   const double half = options.width / 2.0;
-  const Box box = WorldBox({&ideal, &actual}, options.ground_height);
+  const Box box = world_box({&ideal, &actual}, options.ground_height);
   SvgWriter svg(options.width, options.height);
-  if (!options.title.empty()) DrawTitle(svg, options.width / 2.0, options.title);
+  if (!options.title.empty()) draw_title(svg, options.width / 2.0, options.title);
   TextStyle subtitle;
   subtitle.size = 12.0;
   subtitle.anchor = "middle";
   const double subtitle_y = top - 8.0;
   for (int side = 0; side < 2; ++side) {
     const double x = side * half;
-    const View view = MakeView(box, x + kMargin, top + kMargin, half - 2.0 * kMargin,
+    const View view = make_view(box, x + kMargin, top + kMargin, half - 2.0 * kMargin,
                                options.height - top - 2.0 * kMargin);
-    svg.Text(x + half / 2.0, subtitle_y, side == 0 ? ideal_title : actual_title, subtitle);
-    DrawGround(svg, view, options.ground_height, x + kMargin, x + half - kMargin);
-    if (side == 1 && options.ghost_ideal) DrawFrame(svg, view, ideal, options, 1.0, true);
-    DrawFrame(svg, view, side == 0 ? ideal : actual, options, options.max_opacity, false);
+    svg.text(x + half / 2.0, subtitle_y, side == 0 ? ideal_title : actual_title, subtitle);
+    draw_ground(svg, view, options.ground_height, x + kMargin, x + half - kMargin);
+    if (side == 1 && options.ghost_ideal) draw_frame(svg, view, ideal, options, 1.0, true);
+    draw_frame(svg, view, side == 0 ? ideal : actual, options, options.max_opacity, false);
     if (side == 0 && options.scale_bar)
-      DrawScaleBar(svg, view, x + kMargin + 8.0, options.height - 10.0);
+      draw_scale_bar(svg, view, x + kMargin + 8.0, options.height - 10.0);
   }
   Style divider;
   divider.stroke = "#dddddd";
-  svg.Line(half, top - 20.0, half, options.height - 8.0, divider);
-  return svg.Finish();
+  svg.line(half, top - 20.0, half, options.height - 8.0, divider);
+  return svg.finish();
 }
 
 }  // namespace bipedlqr::plot

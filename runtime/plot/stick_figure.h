@@ -12,7 +12,7 @@ namespace bipedlqr::plot {
 
 /// One link drawn as a straight segment between two points of the sagittal plane, in m: x forward,
 /// y up (the ground is y = ground_height). `style` picks the color: 0 → near-black, 1 → blue,
-/// 2 → red, 3 → green, then the SeriesColor palette (e.g. torso 0, stance leg 1, swing leg 2).
+/// 2 → red, 3 → green, then the series_color palette (e.g. torso 0, stance leg 1, swing leg 2).
 /// A segment with a non-finite coordinate, or one beyond 10⁶ m, is skipped (a failed run's last
 /// frame).
 struct Segment {
@@ -32,19 +32,19 @@ struct StickFigureOptions {
   double line_width = 3.0;     ///< px, > 0
   bool mark_joints = true;     ///< dots at the segment ends
   bool scale_bar = true;       ///< a length scale in m, bottom left
-  /// RenderPoseComparison only: also draw the ideal pose, dashed and light, under the actual one.
+  /// render_pose_comparison only: also draw the ideal pose, dashed and light, under the actual one.
   bool ghost_ideal = true;
 };
 
 /// The frames overlaid on one drawing with equal x/y scale, frame f of F drawn with opacity
 /// min + (max − min)·f/(F − 1) (a single frame with max_opacity), and the ground line. Throws
 /// InvalidArgument if frames is empty or an option is out of range.
-std::string RenderStickSequence(const std::vector<StickFrame>& frames,
+std::string render_stick_sequence(const std::vector<StickFrame>& frames,
                                 const StickFigureOptions& options = {});
 
 /// Two panels side by side at the same scale: `ideal` (left, titled ideal_title) and `actual`
-/// (right, titled actual_title), each with the ground line. Throws as RenderStickSequence.
-std::string RenderPoseComparison(const StickFrame& ideal, const StickFrame& actual,
+/// (right, titled actual_title), each with the ground line. Throws as render_stick_sequence.
+std::string render_pose_comparison(const StickFrame& ideal, const StickFrame& actual,
                                  std::string_view ideal_title = "Ideal pose",
                                  std::string_view actual_title = "Final pose",
                                  const StickFigureOptions& options = {});

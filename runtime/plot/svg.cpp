@@ -11,25 +11,25 @@ namespace bipedlqr::plot {
 
 namespace {
 
-std::string Attr(const char* name, std::string_view value) {
-  return std::string(" ") + name + "=\"" + EscapeXml(value) + "\"";
+std::string attr(const char* name, std::string_view value) {
+  return std::string(" ") + name + "=\"" + escape_xml(value) + "\"";
 }
 
-std::string Attr(const char* name, double value) {
-  return std::string(" ") + name + "=\"" + FormatNumber(value) + "\"";
+std::string attr(const char* name, double value) {
+  return std::string(" ") + name + "=\"" + format_fixed(value) + "\"";
 }
 
-std::string StyleAttrs(const Style& style) {
-  std::string s = Attr("stroke", style.stroke) + Attr("fill", style.fill);
-  if (style.stroke != "none") s += Attr("stroke-width", style.stroke_width);
-  if (style.opacity != 1.0) s += " opacity=\"" + FormatNumber(style.opacity, 3) + "\"";
-  if (!style.dasharray.empty()) s += Attr("stroke-dasharray", style.dasharray);
+std::string style_attrs(const Style& style) {
+  std::string s = attr("stroke", style.stroke) + attr("fill", style.fill);
+  if (style.stroke != "none") s += attr("stroke-width", style.stroke_width);
+  if (style.opacity != 1.0) s += " opacity=\"" + format_fixed(style.opacity, 3) + "\"";
+  if (!style.dasharray.empty()) s += attr("stroke-dasharray", style.dasharray);
   return s;
 }
 
 }  // namespace
 
-std::string EscapeXml(std::string_view text) {
+std::string escape_xml(std::string_view text) {
   std::string out;
   out.reserve(text.size());
   for (char c : text) {
@@ -58,10 +58,10 @@ std::string EscapeXml(std::string_view text) {
   return out;
 }
 
-std::string FormatNumber(double value, int decimals) {
-  if (!std::isfinite(value)) throw InvalidArgument("FormatNumber: value is not finite");
+std::string format_fixed(double value, int decimals) {
+  if (!std::isfinite(value)) throw InvalidArgument("format_fixed: value is not finite");
   if (decimals < 0 || decimals > 9) {
-    throw InvalidArgument("FormatNumber: decimals = " + std::to_string(decimals) +
+    throw InvalidArgument("format_fixed: decimals = " + std::to_string(decimals) +
                           " must be in 0..9");
   }
   char buffer[400];
@@ -72,14 +72,14 @@ std::string FormatNumber(double value, int decimals) {
   return s;
 }
 
-Style Stroke(std::string color, double width) {
+Style stroke_style(std::string color, double width) {
   Style style;
   style.stroke = std::move(color);
   style.stroke_width = width;
   return style;
 }
 
-Style Fill(std::string color) {
+Style fill_style(std::string color) {
   Style style;
   style.fill = std::move(color);
   return style;
@@ -91,80 +91,80 @@ SvgWriter::SvgWriter(double width, double height) : width_(width), height_(heigh
   }
 }
 
-void SvgWriter::Rect(double x, double y, double w, double h, const Style& style) {
-  body_ += "<rect" + Attr("x", x) + Attr("y", y) + Attr("width", w) + Attr("height", h) +
-           StyleAttrs(style) + "/>\n";
+void SvgWriter::rect(double x, double y, double w, double h, const Style& style) {
+  body_ += "<rect" + attr("x", x) + attr("y", y) + attr("width", w) + attr("height", h) +
+           style_attrs(style) + "/>\n";
 }
 
-void SvgWriter::Line(double x1, double y1, double x2, double y2, const Style& style) {
-  body_ += "<line" + Attr("x1", x1) + Attr("y1", y1) + Attr("x2", x2) + Attr("y2", y2) +
-           StyleAttrs(style) + "/>\n";
+void SvgWriter::line(double x1, double y1, double x2, double y2, const Style& style) {
+  body_ += "<line" + attr("x1", x1) + attr("y1", y1) + attr("x2", x2) + attr("y2", y2) +
+           style_attrs(style) + "/>\n";
 }
 
-void SvgWriter::Polyline(const std::vector<Eigen::Vector2d>& points, const Style& style) {
+void SvgWriter::polyline(const std::vector<Eigen::Vector2d>& points, const Style& style) {
   if (points.size() < 2) return;
   std::string list;
   list.reserve(points.size() * 16);
   for (std::size_t i = 0; i < points.size(); ++i) {
     if (i > 0) list += ' ';
-    list += FormatNumber(points[i].x());
+    list += format_fixed(points[i].x());
     list += ',';
-    list += FormatNumber(points[i].y());
+    list += format_fixed(points[i].y());
   }
-  body_ += "<polyline points=\"" + list + "\"" + StyleAttrs(style) +
+  body_ += "<polyline points=\"" + list + "\"" + style_attrs(style) +
            " stroke-linejoin=\"round\" stroke-linecap=\"round\"/>\n";
 }
 
-void SvgWriter::Circle(double cx, double cy, double r, const Style& style) {
-  body_ += "<circle" + Attr("cx", cx) + Attr("cy", cy) + Attr("r", r) + StyleAttrs(style) + "/>\n";
+void SvgWriter::circle(double cx, double cy, double r, const Style& style) {
+  body_ += "<circle" + attr("cx", cx) + attr("cy", cy) + attr("r", r) + style_attrs(style) + "/>\n";
 }
 
-void SvgWriter::Text(double x, double y, std::string_view text, const TextStyle& style) {
-  body_ += "<text" + Attr("x", x) + Attr("y", y) + Attr("font-size", style.size) +
-           Attr("text-anchor", style.anchor) + Attr("fill", style.fill);
+void SvgWriter::text(double x, double y, std::string_view text, const TextStyle& style) {
+  body_ += "<text" + attr("x", x) + attr("y", y) + attr("font-size", style.size) +
+           attr("text-anchor", style.anchor) + attr("fill", style.fill);
   if (style.bold) body_ += " font-weight=\"bold\"";
   if (style.rotate != 0.0) {
-    body_ += " transform=\"rotate(" + FormatNumber(style.rotate) + " " + FormatNumber(x) + " " +
-             FormatNumber(y) + ")\"";
+    body_ += " transform=\"rotate(" + format_fixed(style.rotate) + " " + format_fixed(x) + " " +
+             format_fixed(y) + ")\"";
   }
-  body_ += ">" + EscapeXml(text) + "</text>\n";
+  body_ += ">" + escape_xml(text) + "</text>\n";
 }
 
-std::string SvgWriter::ClipRect(double x, double y, double w, double h) {
+std::string SvgWriter::clip_rect(double x, double y, double w, double h) {
   const std::string id = "clip" + std::to_string(++clip_count_);
-  defs_ += "<clipPath id=\"" + id + "\"><rect" + Attr("x", x) + Attr("y", y) + Attr("width", w) +
-           Attr("height", h) + "/></clipPath>\n";
+  defs_ += "<clipPath id=\"" + id + "\"><rect" + attr("x", x) + attr("y", y) + attr("width", w) +
+           attr("height", h) + "/></clipPath>\n";
   return id;
 }
 
-void SvgWriter::BeginGroup(double opacity, std::string_view clip_id) {
+void SvgWriter::begin_group(double opacity, std::string_view clip_id) {
   if (!std::isfinite(opacity) || opacity < 0.0 || opacity > 1.0) {
-    throw InvalidArgument("SvgWriter::BeginGroup: opacity must be in [0, 1]");
+    throw InvalidArgument("SvgWriter::begin_group: opacity must be in [0, 1]");
   }
   body_ += "<g";
-  if (opacity != 1.0) body_ += " opacity=\"" + FormatNumber(opacity, 3) + "\"";
-  if (!clip_id.empty()) body_ += " clip-path=\"url(#" + EscapeXml(clip_id) + ")\"";
+  if (opacity != 1.0) body_ += " opacity=\"" + format_fixed(opacity, 3) + "\"";
+  if (!clip_id.empty()) body_ += " clip-path=\"url(#" + escape_xml(clip_id) + ")\"";
   body_ += ">\n";
   ++open_groups_;
 }
 
-void SvgWriter::EndGroup() {
-  if (open_groups_ == 0) throw InvalidArgument("SvgWriter::EndGroup: no open group");
+void SvgWriter::end_group() {
+  if (open_groups_ == 0) throw InvalidArgument("SvgWriter::end_group: no open group");
   body_ += "</g>\n";
   --open_groups_;
 }
 
-std::string SvgWriter::Finish() const {
+std::string SvgWriter::finish() const {
   if (open_groups_ != 0) {
-    throw InvalidArgument("SvgWriter::Finish: " + std::to_string(open_groups_) +
+    throw InvalidArgument("SvgWriter::finish: " + std::to_string(open_groups_) +
                           " group(s) still open");
   }
   std::string doc = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
-  doc += "<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\"" + Attr("width", width_) +
-         Attr("height", height_) + " viewBox=\"0 0 " + FormatNumber(width_) + " " +
-         FormatNumber(height_) + "\" font-family=\"DejaVu Sans, Helvetica, Arial, sans-serif\">\n";
+  doc += "<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\"" + attr("width", width_) +
+         attr("height", height_) + " viewBox=\"0 0 " + format_fixed(width_) + " " +
+         format_fixed(height_) + "\" font-family=\"DejaVu Sans, Helvetica, Arial, sans-serif\">\n";
   if (!defs_.empty()) doc += "<defs>\n" + defs_ + "</defs>\n";
-  doc += "<rect x=\"0\" y=\"0\"" + Attr("width", width_) + Attr("height", height_) +
+  doc += "<rect x=\"0\" y=\"0\"" + attr("width", width_) + attr("height", height_) +
          " fill=\"#ffffff\"/>\n";
   doc += body_;
   doc += "</svg>\n";

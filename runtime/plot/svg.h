@@ -12,12 +12,12 @@ namespace bipedlqr::plot {
 
 /// Escapes & < > " ' as XML entities, and drops the control characters XML 1.0 forbids
 /// (all below U+0020 except tab, newline and carriage return). UTF-8 passes through.
-std::string EscapeXml(std::string_view text);
+std::string escape_xml(std::string_view text);
 
 /// `value` in fixed notation with `decimals` digits (0…9) after the point, '.' as separator
 /// whatever the locale, and "-0.00" written "0.00". Throws InvalidArgument if value is not finite
 /// or decimals is out of range.
-std::string FormatNumber(double value, int decimals = 2);
+std::string format_fixed(double value, int decimals = 2);
 
 /// Presentation of a shape; colors are SVG color strings ("#1f77b4", "none").
 struct Style {
@@ -29,8 +29,8 @@ struct Style {
 };
 
 /// A stroke-only style and a fill-only style.
-Style Stroke(std::string color, double width = 1.0);
-Style Fill(std::string color);
+Style stroke_style(std::string color, double width = 1.0);
+Style fill_style(std::string color);
 
 struct TextStyle {
   double size = 12.0;            ///< px
@@ -49,21 +49,21 @@ class SvgWriter {
   double width() const { return width_; }
   double height() const { return height_; }
 
-  void Rect(double x, double y, double w, double h, const Style& style);
-  void Line(double x1, double y1, double x2, double y2, const Style& style);
+  void rect(double x, double y, double w, double h, const Style& style);
+  void line(double x1, double y1, double x2, double y2, const Style& style);
   /// Draws nothing for fewer than 2 points.
-  void Polyline(const std::vector<Eigen::Vector2d>& points, const Style& style);
-  void Circle(double cx, double cy, double r, const Style& style);
-  void Text(double x, double y, std::string_view text, const TextStyle& style = {});
+  void polyline(const std::vector<Eigen::Vector2d>& points, const Style& style);
+  void circle(double cx, double cy, double r, const Style& style);
+  void text(double x, double y, std::string_view text, const TextStyle& style = {});
 
   /// Defines a rectangular clip path and returns its id ("clip1", "clip2", … in call order).
-  std::string ClipRect(double x, double y, double w, double h);
-  /// Opens a <g>; `opacity` in [0, 1]; `clip_id` from ClipRect or empty.
-  void BeginGroup(double opacity = 1.0, std::string_view clip_id = {});
-  void EndGroup();
+  std::string clip_rect(double x, double y, double w, double h);
+  /// Opens a <g>; `opacity` in [0, 1]; `clip_id` from clip_rect or empty.
+  void begin_group(double opacity = 1.0, std::string_view clip_id = {});
+  void end_group();
 
   /// The complete document. Throws InvalidArgument if a group is still open.
-  std::string Finish() const;
+  std::string finish() const;
 
  private:
   double width_;

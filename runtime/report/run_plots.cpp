@@ -20,7 +20,7 @@ const Variant& phase_variant(const Model& model, const std::string& phase, const
     throw InvalidArgument(std::string(caller) + ": '" + phase + "' is a passive-joint variant, not a support phase");
   if (v.num_p != 0)
     throw InvalidArgument(std::string(caller) + ": the kernels of '" + phase + "' need run-time parameters");
-  metrics::ValidateTrajectory(t, caller);
+  metrics::validate_trajectory(t, caller);
   bool ok = t.num_joints() == v.num_q;
   for (int i = 0; ok && i < v.num_q; ++i) ok = t.joint_names[i] == v.coordinate_names[i];
   if (!ok) throw InvalidArgument(std::string(caller) + ": the trajectory's joints are not the coordinates of " + phase);
@@ -60,14 +60,14 @@ plot::StickFrame stick_frame(const Variant& phase, const double* q) {
 }
 
 std::vector<int> stick_frame_rows(const metrics::Trajectory& t, const PlotOptions& o) {
-  const gait::StepGrid grid = gait::MakeStepGrid(o.duration, o.step, "stick_frame_rows");
+  const gait::StepGrid grid = gait::make_step_grid(o.duration, o.step, "stick_frame_rows");
   std::vector<int> rows;
   const int T = t.num_samples();
   if (T == 0) return rows;
   const double tol = 1e-9;
   const double* begin = t.time.data();
   for (int k = 0; k <= grid.count; ++k) {
-    const double tk = grid.Time(k);
+    const double tk = grid.time(k);
     const double* after = std::upper_bound(begin, begin + T, tk + tol);
     if (after == begin || *(after - 1) < tk - tol) break;  // not reached
     rows.push_back(static_cast<int>(after - 1 - begin));
@@ -78,9 +78,9 @@ std::vector<int> stick_frame_rows(const metrics::Trajectory& t, const PlotOption
 
 std::string render_joint_errors(const SimulationResult& r, const PlotOptions& o) {
   const metrics::Trajectory& t = r.trajectory;
-  metrics::ValidateTrajectory(t, "render_joint_errors");
-  return plot::RenderJointErrors(t.time, metrics::PositionErrorDeg(t), metrics::VelocityErrorDegPerS(t), t.joint_names,
-                                 plot::JointErrorLayout::kPanelPerJoint,
+  metrics::validate_trajectory(t, "render_joint_errors");
+  return plot::render_joint_errors(t.time, metrics::position_error_deg(t), metrics::velocity_error_deg_per_s(t), t.joint_names,
+                                 plot::JointErrorLayout::panel_per_joint,
                                  title_of(r, o, r.plant_variants.empty() ? std::string("run") : r.plant_variants.front(),
                                           "joint errors e = r − x"));
 }
@@ -95,7 +95,7 @@ std::string render_stick_sequence(const Model& model, const std::string& phase, 
   char every[64];
   std::snprintf(every, sizeof every, "the SSP every %.4g s", o.step);
   so.title = title_of(r, o, phase, every);
-  return plot::RenderStickSequence(frames, so);
+  return plot::render_stick_sequence(frames, so);
 }
 
 std::string render_final_pose(const Model& model, const std::string& phase, const SimulationResult& r,
@@ -107,7 +107,7 @@ std::string render_final_pose(const Model& model, const std::string& phase, cons
   std::snprintf(when, sizeof when, "t = %.4g s", t.time[last]);
   plot::StickFigureOptions so;
   so.title = title_of(r, o, phase, "final pose against the ideal");
-  return plot::RenderPoseComparison(stick_frame(v, row_q(t.reference, last, v.num_q).data()),
+  return plot::render_pose_comparison(stick_frame(v, row_q(t.reference, last, v.num_q).data()),
                                     stick_frame(v, row_q(t.state, last, v.num_q).data()),
                                     std::string("Ideal: reference at ") + when,
                                     std::string(r.completed ? "Final pose at " : "State at failure, ") + when, so);

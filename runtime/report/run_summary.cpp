@@ -24,7 +24,7 @@ const Variant& phase_variant(const Model& model, const std::string& phase, const
 }
 
 void check_fits(const Variant& v, const metrics::Trajectory& t, const char* caller) {
-  metrics::ValidateTrajectory(t, caller);
+  metrics::validate_trajectory(t, caller);
   bool ok = t.num_joints() == v.num_q;
   for (int i = 0; ok && i < v.num_q; ++i) ok = t.joint_names[i] == v.coordinate_names[i];
   if (!ok) throw InvalidArgument(std::string(caller) + ": the trajectory's joints are not the coordinates of " + v.name);
@@ -43,12 +43,12 @@ RunScore score_run(const Model& model, const std::string& phase, const Simulatio
   const Variant& full = phase_variant(model, phase, "score_run");
   const metrics::Trajectory& traj = result.trajectory;
   check_fits(full, traj, "score_run");
-  const gait::StepGrid grid = gait::MakeStepGrid(options.duration, options.step, "score_run");
+  const gait::StepGrid grid = gait::make_step_grid(options.duration, options.step, "score_run");
   const int n = full.num_q;
 
   RunScore s;
   if (!options.actuated.empty()) {
-    for (const std::string& j : options.actuated) traj.JointIndex(j);  // throws for an unknown joint
+    for (const std::string& j : options.actuated) traj.joint_index(j);  // throws for an unknown joint
     s.actuated = options.actuated;
   } else {
     // The joints that are an input of every plant variant of the run.
@@ -67,7 +67,7 @@ RunScore score_run(const Model& model, const std::string& phase, const Simulatio
   // The step instants reached: all of them for a completed run, else those up to the last sample.
   const double t_end = traj.time[traj.num_samples() - 1];
   int K = 0;
-  while (K < grid.count && grid.Time(K + 1) <= t_end + 1e-9 * grid.step) ++K;
+  while (K < grid.count && grid.time(K + 1) <= t_end + 1e-9 * grid.step) ++K;
   if (result.completed && K != grid.count)
     throw InvalidArgument("score_run: the run is marked completed but its trajectory ends at " + std::to_string(t_end) +
                           " s, before t_f = " + std::to_string(grid.duration) + " s");
@@ -76,13 +76,13 @@ RunScore score_run(const Model& model, const std::string& phase, const Simulatio
     mo.duration = K == grid.count ? grid.duration : K * grid.step;
     mo.step = grid.step;
     mo.subset = s.actuated;
-    s.metrics = metrics::ComputeMetrics(traj, mo);
+    s.metrics = metrics::compute_metrics(traj, mo);
     if (s.actuated.empty()) s.metrics->subset = {}, s.metrics->subset_names.clear();  // not the default subset
     s.scored_duration = mo.duration;
     s.scored_instants = K + 1;
   }
-  s.dense_peak_position_error_deg = metrics::ColumnPeakAbs(metrics::PositionErrorDeg(traj));
-  s.peak_abs_torque = metrics::ColumnPeakAbs(traj.torque);
+  s.dense_peak_position_error_deg = metrics::column_peak_abs(metrics::position_error_deg(traj));
+  s.peak_abs_torque = metrics::column_peak_abs(traj.torque);
 
   if (result.completed) {
     const int last = traj.num_samples() - 1;

@@ -1,5 +1,5 @@
 // The scores of a simulated run (thesis eq. 35 and the columns of Table 13, via
-// metrics::ComputeMetrics, plus the swing foot's touchdown error) and its JSON summary — the
+// metrics::compute_metrics, plus the swing foot's touchdown error) and its JSON summary — the
 // document `bipedlqr` prints and writes for a run.
 #pragma once
 
@@ -31,7 +31,7 @@ struct RunScore {
   /// step instant t_K = KΔ the run reached; 0 when it failed before t_1 = Δ.
   double scored_duration = 0;
   int scored_instants = 0;  ///< K + 1 (0 when scored_duration is 0)
-  /// ComputeMetrics over t_0 … t_K (MetricsOptions: duration = scored_duration, step = Δ, subset =
+  /// compute_metrics over t_0 … t_K (MetricsOptions: duration = scored_duration, step = Δ, subset =
   /// actuated). Empty when scored_duration is 0. Its dense peaks and peak torques span every sample.
   std::optional<metrics::TrajectoryMetrics> metrics;
   std::vector<std::string> actuated;
@@ -49,7 +49,7 @@ struct RunScore {
 /// Scores `result`, a run of support phase `phase` of `model` (the phase's full variant: the
 /// trajectory is in its coordinates whatever the plant). Throws InvalidArgument if the phase is
 /// unknown or not a support phase, its kernels need run-time parameters, the trajectory does not
-/// fit it, an actuated name is not a joint, or duration/step are invalid (gait::MakeStepGrid).
+/// fit it, an actuated name is not a joint, or duration/step are invalid (gait::make_step_grid).
 RunScore score_run(const Model& model, const std::string& phase, const SimulationResult& result,
                    const ScoreOptions& options = {});
 

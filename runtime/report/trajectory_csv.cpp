@@ -35,7 +35,7 @@ std::vector<std::string> trajectory_csv_columns(const metrics::Trajectory& t) {
 }
 
 std::string trajectory_csv(const metrics::Trajectory& t) {
-  metrics::ValidateTrajectory(t, "trajectory_csv");
+  metrics::validate_trajectory(t, "trajectory_csv");
   const std::vector<std::string> columns = trajectory_csv_columns(t);
   std::string out;
   out.reserve(static_cast<size_t>(t.num_samples() + 1) * columns.size() * 20);

@@ -18,7 +18,7 @@ std::vector<std::string> trajectory_csv_columns(const metrics::Trajectory& traje
 /// The CSV text: the header line, then one line per sample, ',' separated, '\n' terminated. Numbers
 /// are the shortest decimal form that reads back to the same double (std::to_chars), '.' as decimal
 /// separator whatever the locale; a non-finite value (a failed run's last sample) is written `nan`,
-/// `inf` or `-inf`. Throws InvalidArgument if the trajectory is invalid (ValidateTrajectory).
+/// `inf` or `-inf`. Throws InvalidArgument if the trajectory is invalid (validate_trajectory).
 std::string trajectory_csv(const metrics::Trajectory& trajectory);
 
 /// Writes trajectory_csv(result.trajectory) to `path` atomically (write_file_atomic). Throws

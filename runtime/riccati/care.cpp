@@ -114,33 +114,33 @@ void check_symmetric(const char* name, const Eigen::Ref<const Eigen::MatrixXd>& 
 
 const char* to_string(CareStatus status) {
   switch (status) {
-    case CareStatus::Success:
+    case CareStatus::success:
       return "Success";
-    case CareStatus::RNotPositiveDefinite:
-      return "RNotPositiveDefinite";
-    case CareStatus::QNotPositiveSemidefinite:
-      return "QNotPositiveSemidefinite";
-    case CareStatus::NotStabilizable:
-      return "NotStabilizable";
-    case CareStatus::ImaginaryAxisEigenvalues:
-      return "ImaginaryAxisEigenvalues";
-    case CareStatus::SingularU11:
-      return "SingularU11";
-    case CareStatus::SchurFailed:
-      return "SchurFailed";
-    case CareStatus::NotStabilizing:
-      return "NotStabilizing";
+    case CareStatus::r_not_positive_definite:
+      return "r_not_positive_definite";
+    case CareStatus::q_not_positive_semidefinite:
+      return "q_not_positive_semidefinite";
+    case CareStatus::not_stabilizable:
+      return "not_stabilizable";
+    case CareStatus::imaginary_axis_eigenvalues:
+      return "imaginary_axis_eigenvalues";
+    case CareStatus::singular_u11:
+      return "singular_u11";
+    case CareStatus::schur_failed:
+      return "schur_failed";
+    case CareStatus::not_stabilizing:
+      return "not_stabilizing";
   }
   return "unknown";
 }
 
 const char* to_string(CareMethod method) {
   switch (method) {
-    case CareMethod::Auto:
+    case CareMethod::automatic:
       return "Auto";
-    case CareMethod::Hamiltonian:
+    case CareMethod::hamiltonian:
       return "Hamiltonian";
-    case CareMethod::Pencil:
+    case CareMethod::pencil:
       return "Pencil";
   }
   return "unknown";
@@ -426,11 +426,11 @@ bool CareSolver::Impl::solve_hamiltonian() {
                                 to_int(n2), &sdim, wr.data(), wi.data(), U.data(), to_int(n2),
                                 work.data(), to_int(work.size()), bwork.data());
   if (info != 0) {
-    return refuse(CareStatus::SchurFailed,
+    return refuse(CareStatus::schur_failed,
                   "the QR algorithm (dgees) did not converge on the Hamiltonian (info = %d)", info);
   }
   if (!select_smallest_half(wr, wi, order, select)) {
-    return refuse(CareStatus::ImaginaryAxisEigenvalues,
+    return refuse(CareStatus::imaginary_axis_eigenvalues,
                   "the Hamiltonian's spectrum cannot be split in halves: a complex pair sits at "
                   "the middle (real part %.3g): eigenvalues on the imaginary axis",
                   wr(order(n)));
@@ -442,7 +442,7 @@ bool CareSolver::Impl::solve_hamiltonian() {
                              &s_cond, &sep, work.data(), to_int(work.size()), iwork2.data(),
                              to_int(iwork2.size()));
   if (info != 0 || selected != n) {
-    return refuse(CareStatus::SchurFailed,
+    return refuse(CareStatus::schur_failed,
                   "the Schur form of the Hamiltonian could not be reordered (dtrsen info = %d): "
                   "eigenvalues too close to each other",
                   info);
@@ -530,7 +530,7 @@ bool CareSolver::Impl::solve_pencil(const Eigen::Ref<const Eigen::MatrixXd>& A,
                                 alphai.data(), beta.data(), nullptr, 1, Z.data(), to_int(n2),
                                 work.data(), to_int(work.size()), bwork.data());
   if (info != 0) {
-    return refuse(CareStatus::SchurFailed,
+    return refuse(CareStatus::schur_failed,
                   "the QZ algorithm (dgges) did not converge on the pencil (info = %d)", info);
   }
   // Infinite eigenvalues (β = 0, R numerically singular) sort last and are never selected.
@@ -539,7 +539,7 @@ bool CareSolver::Impl::solve_pencil(const Eigen::Ref<const Eigen::MatrixXd>& A,
     wi(i) = beta(i) != 0 ? alphai(i) / beta(i) : 0.0;
   }
   if (!select_smallest_half(lambda_re, wi, order, select)) {
-    return refuse(CareStatus::ImaginaryAxisEigenvalues,
+    return refuse(CareStatus::imaginary_axis_eigenvalues,
                   "the pencil's spectrum cannot be split in halves: a complex pair sits at the "
                   "middle (real part %.3g): eigenvalues on the imaginary axis",
                   lambda_re(order(n)));
@@ -553,7 +553,7 @@ bool CareSolver::Impl::solve_pencil(const Eigen::Ref<const Eigen::MatrixXd>& A,
                           beta.data(), &dummy_q, 1, Z.data(), to_int(n2), &selected, &pl, &pr, dif,
                           work.data(), to_int(work.size()), iwork2.data(), to_int(iwork2.size()));
   if (info != 0 || selected != n) {
-    return refuse(CareStatus::SchurFailed,
+    return refuse(CareStatus::schur_failed,
                   "the generalized Schur form of the pencil could not be reordered (dtgsen info "
                   "= %d): eigenvalues too close to each other",
                   info);
@@ -582,7 +582,7 @@ bool CareSolver::Impl::check_axis_distance(const Eigen::VectorXd& re, const Eige
     }
   }
   if (closest <= options.imaginary_axis_tolerance * hnorm) {
-    return refuse(CareStatus::ImaginaryAxisEigenvalues,
+    return refuse(CareStatus::imaginary_axis_eigenvalues,
                   "the %s has the eigenvalue %.6g%+.6gi within %.3g·‖H‖_F of the imaginary axis "
                   "(‖H‖_F = %.3g)",
                   what, re(at), im(at), options.imaginary_axis_tolerance, hnorm);
@@ -598,7 +598,7 @@ bool CareSolver::Impl::recover_p(const ConstMatrixRef& Ub, double rho) {
   const auto accept_rcond = [&](double rcond) {
     result.rcond_u11 = rcond;
     if (rcond >= options.u11_rcond_tolerance) return true;
-    return refuse(CareStatus::SingularU11, "U11 is singular to working precision (rcond = %.3g < %.3g)", rcond,
+    return refuse(CareStatus::singular_u11, "U11 is singular to working precision (rcond = %.3g < %.3g)", rcond,
                   options.u11_rcond_tolerance);
   };
   // P = ρ D⁻¹ P̃ D⁻¹ from Xt, which holds P̃ (or P̃ᵀ), symmetrized.
@@ -615,7 +615,7 @@ bool CareSolver::Impl::recover_p(const ConstMatrixRef& Ub, double rho) {
                                    ipiv.data());
     if (info > 0) {
       result.rcond_u11 = 0;
-      return refuse(CareStatus::SingularU11, "U11 is exactly singular (dgetrf info = %d)", info);
+      return refuse(CareStatus::singular_u11, "U11 is exactly singular (dgetrf info = %d)", info);
     }
     double rcond = 0;
     LAPACKE_dgecon_work(LAPACK_COL_MAJOR, '1', to_int(n), LU.data(), to_int(n), anorm, &rcond,
@@ -640,7 +640,7 @@ bool CareSolver::Impl::recover_p(const ConstMatrixRef& Ub, double rho) {
     ipiv(k) = static_cast<int>(p);  // 0-based, unlike dgetrf's
     if (col_k[p] == 0) {
       result.rcond_u11 = 0;
-      return refuse(CareStatus::SingularU11,
+      return refuse(CareStatus::singular_u11,
                     "U11 is exactly singular (zero pivot %d in its LU factorization)",
                     static_cast<int>(k + 1));
     }
@@ -725,7 +725,7 @@ void CareSolver::Impl::compute(const Eigen::Ref<const Eigen::MatrixXd>& A,
   check_symmetric("R", R);
   has_n = N != nullptr;
 
-  result.status = CareStatus::Success;
+  result.status = CareStatus::success;
   result.message.clear();
   result.refinement_steps = 0;
   result.nres = result.nres_direct = std::numeric_limits<double>::quiet_NaN();
@@ -743,7 +743,7 @@ void CareSolver::Impl::compute(const Eigen::Ref<const Eigen::MatrixXd>& A,
   const double rnorm = norm1(Rs);
   int info = riccati_internal::cholesky_lower(L);
   if (info > 0) {
-    refuse(CareStatus::RNotPositiveDefinite,
+    refuse(CareStatus::r_not_positive_definite,
            "R is not positive definite (its Cholesky factorization fails at pivot %d)", info);
     return;
   }
@@ -776,7 +776,7 @@ void CareSolver::Impl::compute(const Eigen::Ref<const Eigen::MatrixXd>& A,
   }
   result.rcond_r = rcond_r;
   if (!(rcond_r >= kEps)) {
-    refuse(CareStatus::RNotPositiveDefinite, "R is singular to working precision (rcond = %.3g)",
+    refuse(CareStatus::r_not_positive_definite, "R is singular to working precision (rcond = %.3g)",
            rcond_r);
     return;
   }
@@ -803,7 +803,7 @@ void CareSolver::Impl::compute(const Eigen::Ref<const Eigen::MatrixXd>& A,
       C = Qbar;
       LAPACKE_dsyev_work(LAPACK_COL_MAJOR, 'N', 'L', to_int(n), C.data(), to_int(n), evals.data(),
                          work.data(), to_int(work.size()));
-      refuse(CareStatus::QNotPositiveSemidefinite,
+      refuse(CareStatus::q_not_positive_semidefinite,
              has_n ? "Q - N R^-1 N^T is not positive semidefinite (eigenvalue %.6g, 1-norm %.6g)"
                    : "Q is not positive semidefinite (eigenvalue %.6g, 1-norm %.6g)",
              evals(0), qnorm);
@@ -812,11 +812,11 @@ void CareSolver::Impl::compute(const Eigen::Ref<const Eigen::MatrixXd>& A,
   }
 
   CareMethod method = options.method;
-  if (method == CareMethod::Auto) {
-    method = rcond_r < options.auto_pencil_rcond ? CareMethod::Pencil : CareMethod::Hamiltonian;
+  if (method == CareMethod::automatic) {
+    method = rcond_r < options.auto_pencil_rcond ? CareMethod::pencil : CareMethod::hamiltonian;
   }
   result.method = method;
-  const bool ok = method == CareMethod::Pencil ? solve_pencil(A, B, N) : solve_hamiltonian();
+  const bool ok = method == CareMethod::pencil ? solve_pencil(A, B, N) : solve_hamiltonian();
   if (!ok) {
     diagnose(A, B);
     return;
@@ -836,7 +836,7 @@ void CareSolver::Impl::compute(const Eigen::Ref<const Eigen::MatrixXd>& A,
     abscissa = std::max(abscissa, result.closed_loop_eigenvalues(i).real());
   }
   if (!(abscissa < 0)) {
-    refuse(CareStatus::NotStabilizing,
+    refuse(CareStatus::not_stabilizing,
            "the computed solution does not stabilize: max Re eig(A - BK) = %.3g", abscissa);
     diagnose(A, B);
   }
@@ -860,13 +860,13 @@ void CareSolver::Impl::refine(const Eigen::Ref<const Eigen::MatrixXd>& A,
     for (Eigen::Index j = 0; j < n; ++j) {
       for (Eigen::Index i = 0; i < n; ++i) C(i, j) = Res(i, j) * (d(i) * d(j));
     }
-    if (lyapunov.factor(Ac) != LyapunovSolver::Status::Success) break;
+    if (lyapunov.factor(Ac) != LyapunovSolver::Status::success) break;
     copy_lyapunov_eigenvalues();
     stale = false;
     closed_loop_current = true;
     // From a non-stabilizing P the Newton iteration does not converge to the stabilizing root.
     if (!(lyapunov.spectral_abscissa() < 0)) break;
-    if (lyapunov.solve(C, &X) != LyapunovSolver::Status::Success) break;
+    if (lyapunov.solve(C, &X) != LyapunovSolver::Status::success) break;
     double step_norm2 = 0;
     for (Eigen::Index j = 0; j < n; ++j) {
       for (Eigen::Index i = 0; i < n; ++i) {
@@ -924,7 +924,7 @@ void CareSolver::Impl::factor_closed_loop(const Eigen::Ref<const Eigen::MatrixXd
   Ac = A;
   gemm(false, false, -1.0, B, result.K, 1.0, Ac);
   scale_similar(Ac);
-  if (lyapunov.factor(Ac) == LyapunovSolver::Status::Success) {
+  if (lyapunov.factor(Ac) == LyapunovSolver::Status::success) {
     copy_lyapunov_eigenvalues();
     closed_loop_current = true;
   }
@@ -949,8 +949,8 @@ void CareSolver::Impl::copy_lyapunov_eigenvalues() {
 // rank [A − λI, B] < n for an eigenvalue λ of A with Re λ ≥ 0. Allocates (refusal path only).
 void CareSolver::Impl::diagnose(const Eigen::Ref<const Eigen::MatrixXd>& A,
                                 const Eigen::Ref<const Eigen::MatrixXd>& B) {
-  if (result.status != CareStatus::SingularU11 && result.status != CareStatus::NotStabilizing &&
-      result.status != CareStatus::ImaginaryAxisEigenvalues) {
+  if (result.status != CareStatus::singular_u11 && result.status != CareStatus::not_stabilizing &&
+      result.status != CareStatus::imaginary_axis_eigenvalues) {
     return;
   }
   const double scale = std::max(A.norm() + B.norm(), std::numeric_limits<double>::min());
@@ -967,7 +967,7 @@ void CareSolver::Impl::diagnose(const Eigen::Ref<const Eigen::MatrixXd>& A,
     const double sigma = svd.singularValues()(n - 1);
     if (sigma <= 1e-10 * scale) {
       const std::string previous = result.message;
-      refuse(CareStatus::NotStabilizable,
+      refuse(CareStatus::not_stabilizable,
              "(A, B) is not stabilizable: the mode %.6g%+.6gi of A is uncontrollable "
              "(PBH: sigma_min[A - lambda I, B] = %.3g relative to %.3g)",
              lambda.real(), lambda.imag(), sigma / scale, 1e-10);
@@ -1022,7 +1022,7 @@ CareResult solve_care(const Eigen::Ref<const Eigen::MatrixXd>& A,
                           "; both must be nonempty");
   }
   CareSolver solver(A.rows(), B.cols(), options);
-  if (solver.compute(A, B, Q, R).info() != CareStatus::Success) {
+  if (solver.compute(A, B, Q, R).info() != CareStatus::success) {
     throw NoSolution("solve_care fails: " + solver.result().message);
   }
   return solver.result();
@@ -1038,7 +1038,7 @@ CareResult solve_care(const Eigen::Ref<const Eigen::MatrixXd>& A,
                           "; both must be nonempty");
   }
   CareSolver solver(A.rows(), B.cols(), options);
-  if (solver.compute(A, B, Q, R, N).info() != CareStatus::Success) {
+  if (solver.compute(A, B, Q, R, N).info() != CareStatus::success) {
     throw NoSolution("solve_care fails: " + solver.result().message);
   }
   return solver.result();

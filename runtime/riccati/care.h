@@ -16,35 +16,35 @@ enum class CareMethod {
   /// below CareOptions::auto_pencil_rcond (1e-8). R = γI has condition 1 for every γ: a small γ
   /// unbalances the Hamiltonian, which balancing and scaling repair (measured on the biped and
   /// its stand-in down to γ = 1e-14: the balanced Hamiltonian is as accurate as the pencil).
-  Auto,
+  automatic,
   /// Laub's method on the 2n×2n Hamiltonian (LAPACK dgees), like SLICOT SB02MD.
-  Hamiltonian,
+  hamiltonian,
   /// Generalized Schur (QZ) method on the (2n+m) extended pencil compressed to 2n×2n
   /// (LAPACK dgeqrf + dgges); never forms R⁻¹. Like SLICOT SB02OD and SciPy.
-  Pencil,
+  pencil,
 };
 
 /// The outcome of CareSolver::compute(). Every value but Success is a refusal: there is no
 /// (numerically) stabilizing solution, and CareResult::message says why.
 enum class CareStatus {
-  Success,
+  success,
   /// R is not positive definite, or is singular to working precision (rcond₁(R) < ε).
-  RNotPositiveDefinite,
+  r_not_positive_definite,
   /// Q (or Q − N R⁻¹ Nᵀ when N ≠ 0) has an eigenvalue below −psd_tolerance·‖·‖₁.
-  QNotPositiveSemidefinite,
+  q_not_positive_semidefinite,
   /// (A, B) has an uncontrollable mode with Re λ ≥ 0 (PBH test): no feedback stabilizes it.
-  NotStabilizable,
+  not_stabilizable,
   /// The Hamiltonian (pencil) has an eigenvalue within imaginary_axis_tolerance·‖H‖_F of the
   /// imaginary axis, or its spectrum cannot be split into two halves: no stabilizing solution is
   /// computable in double precision.
-  ImaginaryAxisEigenvalues,
+  imaginary_axis_eigenvalues,
   /// U₁₁ of the stable subspace basis [U₁₁; U₂₁] is singular to working precision
   /// (rcond₁(U₁₁) < u11_rcond_tolerance): P = U₂₁U₁₁⁻¹ does not exist numerically.
-  SingularU11,
+  singular_u11,
   /// The QR (QZ) iteration did not converge, or the Schur form could not be reordered.
-  SchurFailed,
+  schur_failed,
   /// A solution was computed but A − BK is not Hurwitz (max Re λ ≥ 0).
-  NotStabilizing,
+  not_stabilizing,
 };
 
 /// Human-readable names, e.g. "Success", "Hamiltonian".
@@ -53,8 +53,8 @@ const char* to_string(CareMethod method);
 
 /// Options of CareSolver. Tolerances are relative and dimensionless.
 struct CareOptions {
-  CareMethod method = CareMethod::Auto;
-  /// CareMethod::Auto chooses the extended pencil when rcond₁(R) < this. At this threshold the
+  CareMethod method = CareMethod::automatic;
+  /// CareMethod::automatic chooses the extended pencil when rcond₁(R) < this. At this threshold the
   /// Cholesky solves with R that form G may lose up to half of the 16 significant digits; below
   /// it the pencil, which never solves with R, is the accurate choice.
   double auto_pencil_rcond = 1e-8;
@@ -117,11 +117,11 @@ struct CareResult {
   double rcond_u11 = 0;
   /// Reciprocal condition number (1-norm) of R: exact for m ≤ 32, dpocon's estimate above.
   double rcond_r = 0;
-  /// The direct method used (never Auto).
-  CareMethod method = CareMethod::Hamiltonian;
+  /// The direct method used (never automatic).
+  CareMethod method = CareMethod::hamiltonian;
   /// Accepted Newton–Kleinman steps.
   int refinement_steps = 0;
-  CareStatus status = CareStatus::Success;
+  CareStatus status = CareStatus::success;
   /// Empty on success; otherwise the cause, with numbers (solve_care and lqr prefix their own
   /// name when they throw it).
   std::string message;
@@ -161,7 +161,7 @@ struct CareResult {
 /// result().message), never thrown; P, K and the eigenvalues are then NaN. solve_care() turns
 /// those into NoSolution. A refusal that a missing stabilizability explains (singular U₁₁,
 /// eigenvalues on the axis, a non-stabilizing result) is diagnosed by the PBH test and reported
-/// as NotStabilizable, naming the uncontrollable mode.
+/// as not_stabilizable, naming the uncontrollable mode.
 ///
 /// Allocation: all workspace (both methods, refinement, the long-double residual) is sized in
 /// the constructor; a compute() that succeeds does not allocate (tested with a counting

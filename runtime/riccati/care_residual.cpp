@@ -10,7 +10,7 @@
 namespace bipedlqr {
 namespace {
 
-using ld = long double;
+using LongDouble = long double;
 
 void check_size(const char* name, const Eigen::Ref<const Eigen::MatrixXd>& X, Eigen::Index rows,
                 Eigen::Index cols) {
@@ -38,8 +38,8 @@ void nonzero_span(const double* x, Eigen::Index n, int* lo, int* hi) {
 // to overlap the x87 adds (consecutive dot products overlap too), and few enough that the callers'
 // own accumulators stay in the eight x87 registers.
 template <typename X, typename Y>
-inline __attribute__((always_inline)) ld dot_by(X x, Y y, Eigen::Index n) {
-  ld s0 = 0, s1 = 0;
+inline __attribute__((always_inline)) LongDouble dot_by(X x, Y y, Eigen::Index n) {
+  LongDouble s0 = 0, s1 = 0;
   Eigen::Index k = 0;
   for (; k + 2 <= n; k += 2) {
     s0 += x(k) * y(k);
@@ -51,16 +51,16 @@ inline __attribute__((always_inline)) ld dot_by(X x, Y y, Eigen::Index n) {
 
 // x·y over n entries.
 template <typename T>
-inline __attribute__((always_inline)) ld dot(const T* x, const T* y, Eigen::Index n) {
-  return dot_by([x](Eigen::Index k) { return static_cast<ld>(x[k]); }, [y](Eigen::Index k) { return y[k]; }, n);
+inline __attribute__((always_inline)) LongDouble dot(const T* x, const T* y, Eigen::Index n) {
+  return dot_by([x](Eigen::Index k) { return static_cast<LongDouble>(x[k]); }, [y](Eigen::Index k) { return y[k]; }, n);
 }
 
 // The same sum for x = xh + xl, y = yh + yl given as exact pairs of doubles.
-inline __attribute__((always_inline)) ld dot_pairs(const double* xh, const double* xl,
+inline __attribute__((always_inline)) LongDouble dot_pairs(const double* xh, const double* xl,
                                                    const double* yh, const double* yl,
                                                    Eigen::Index n) {
-  return dot_by([xh, xl](Eigen::Index k) { return static_cast<ld>(xh[k]) + xl[k]; },
-                [yh, yl](Eigen::Index k) { return static_cast<ld>(yh[k]) + yl[k]; }, n);
+  return dot_by([xh, xl](Eigen::Index k) { return static_cast<LongDouble>(xh[k]) + xl[k]; },
+                [yh, yl](Eigen::Index k) { return static_cast<LongDouble>(yh[k]) + yl[k]; }, n);
 }
 
 }  // namespace
@@ -139,7 +139,7 @@ double CareResidual::evaluate(const Eigen::Ref<const Eigen::MatrixXd>& A,
   for (Eigen::Index j = 0; j < m; ++j) {
     for (Eigen::Index i = 0; i < m; ++i) R_(i, j) = R(i, j);
   }
-  ld* const r = R_.data();
+  LongDouble* const r = R_.data();
   bool lower = false, upper = false;
   for (Eigen::Index k = 0; k < m; ++k) {
     Eigen::Index p = k;
@@ -153,7 +153,7 @@ double CareResidual::evaluate(const Eigen::Ref<const Eigen::MatrixXd>& A,
       for (Eigen::Index j = k; j < m; ++j) std::swap(r[k + j * m], r[p + j * m]);
     }
     for (Eigen::Index i = k + 1; i < m; ++i) {
-      const ld l = r[i + k * m] / r[k + k * m];
+      const LongDouble l = r[i + k * m] / r[k + k * m];
       r[i + k * m] = l;
       if (l == 0) continue;
       lower = true;
@@ -170,7 +170,7 @@ double CareResidual::evaluate(const Eigen::Ref<const Eigen::MatrixXd>& A,
   // costs more than two double loads and an add. A pair is exact while the value lies in
   // [2^-1000, DBL_MAX] (or is 0); otherwise the 80-bit copies W_, F_ serve. With a diagonal R
   // (the usual case) F = diag(R)⁻¹Wᵀ needs no 80-bit copies unless a pair is inexact.
-  const auto store = [](ld x, double* hi, double* lo) {
+  const auto store = [](LongDouble x, double* hi, double* lo) {
     const double h = static_cast<double>(x);
     *hi = h;
     *lo = static_cast<double>(x - h);
@@ -187,7 +187,7 @@ double CareResidual::evaluate(const Eigen::Ref<const Eigen::MatrixXd>& A,
   bool pairs_exact = true;
   const auto w_entry = [&](const double* p, Eigen::Index i, Eigen::Index j) {
     const Eigen::Index lo = b_lo_(j), len = b_hi_(j) - lo;
-    return dot(p + lo, column(B, j) + lo, len) + (has_n ? static_cast<ld>(N(i, j)) : 0);
+    return dot(p + lo, column(B, j) + lo, len) + (has_n ? static_cast<LongDouble>(N(i, j)) : 0);
   };
   const bool diagonal = !lower && !upper;
   if (diagonal) {
@@ -196,9 +196,9 @@ double CareResidual::evaluate(const Eigen::Ref<const Eigen::MatrixXd>& A,
     for (Eigen::Index i = 0; i < n && pairs_exact; ++i) {
       const double* p = column_of_pt(i);
       for (Eigen::Index j = 0; j < m; ++j) {
-        const ld w = w_entry(p, i, j);
+        const LongDouble w = w_entry(p, i, j);
         store(w, &Wh_(j, i), &Wl_(j, i));
-        store(w * (static_cast<ld>(r_inv_(j, 0)) + r_inv_(j, 1)), &Fh_(j, i), &Fl_(j, i));
+        store(w * (static_cast<LongDouble>(r_inv_(j, 0)) + r_inv_(j, 1)), &Fh_(j, i), &Fl_(j, i));
       }
     }
     pairs_exact = pairs_exact && exact(Wh_) && exact(Fh_);
@@ -206,20 +206,20 @@ double CareResidual::evaluate(const Eigen::Ref<const Eigen::MatrixXd>& A,
   if (!diagonal || !pairs_exact) {
     for (Eigen::Index i = 0; i < n; ++i) {
       const double* p = column_of_pt(i);
-      ld* const w = &W_(0, i);
-      ld* const f = &F_(0, i);
+      LongDouble* const w = &W_(0, i);
+      LongDouble* const f = &F_(0, i);
       for (Eigen::Index j = 0; j < m; ++j) w[j] = w_entry(p, i, j);
       for (Eigen::Index j = 0; j < m; ++j) f[j] = w[j];
       for (Eigen::Index k = 0; lower && k < m; ++k) {
         if (pivot_(k) != k) std::swap(f[k], f[pivot_(k)]);
-        const ld fk = f[k];
+        const LongDouble fk = f[k];
         for (Eigen::Index j = k + 1; j < m; ++j) {
-          const ld l = r[j + k * m];
+          const LongDouble l = r[j + k * m];
           if (l != 0) f[j] -= l * fk;
         }
       }
       for (Eigen::Index j = m - 1; j >= 0; --j) {
-        ld s = f[j];
+        LongDouble s = f[j];
         for (Eigen::Index k = j + 1; upper && k < m; ++k) s -= r[j + k * m] * f[k];
         f[j] = s * r[j + j * m];
       }
@@ -247,7 +247,7 @@ double CareResidual::evaluate(const Eigen::Ref<const Eigen::MatrixXd>& A,
   // S(i, j) = Wᵀ(:, i)·F(:, j). With a symmetric P, M + Mᵀ and S are symmetric and one pass over
   // the upper triangle gives both residual entries (i, j), (j, i), M(i, j) = P(:, i)·A(:, j)
   // and M(j, i) computed where they are used.
-  ld res2 = 0, q2 = 0, m2 = 0, s2 = 0;
+  LongDouble res2 = 0, q2 = 0, m2 = 0, s2 = 0;
   double* const res_out = residual != nullptr ? residual->data() : nullptr;
   const Eigen::Index res_ld = residual != nullptr ? residual->rows() : 0;
   if (symmetric) {
@@ -255,10 +255,10 @@ double CareResidual::evaluate(const Eigen::Ref<const Eigen::MatrixXd>& A,
     // loop below would not fit the eight x87 registers, and spilling them costs more than the loop.
     for (Eigen::Index j = 0; j < n; ++j) {
       for (Eigen::Index i = 0; i < j; ++i) {
-        const ld qij = Q(i, j), qji = Q(j, i);
+        const LongDouble qij = Q(i, j), qji = Q(j, i);
         q2 += qij * qij + qji * qji;
       }
-      const ld q = Q(j, j);
+      const LongDouble q = Q(j, j);
       q2 += q * q;
     }
     for (Eigen::Index j = 0; j < n; ++j) {
@@ -267,23 +267,23 @@ double CareResidual::evaluate(const Eigen::Ref<const Eigen::MatrixXd>& A,
       const double* p_j = column(P, j);
       for (Eigen::Index i = 0; i < j; ++i) {
         const Eigen::Index lo_i = a_lo_(i), len_i = a_hi_(i) - lo_i;
-        const ld t = dot(column(P, i) + lo_j, a_j, len_j) +
+        const LongDouble t = dot(column(P, i) + lo_j, a_j, len_j) +
                      dot(p_j + lo_i, column(A, i) + lo_i, len_i);
-        const ld sij = s_entry(i, j);
+        const LongDouble sij = s_entry(i, j);
         m2 += 2 * t * t;
         s2 += 2 * sij * sij;
-        const ld d = t - sij;
-        const ld rij = d + Q(i, j), rji = d + Q(j, i);
+        const LongDouble d = t - sij;
+        const LongDouble rij = d + Q(i, j), rji = d + Q(j, i);
         res2 += rij * rij + rji * rji;
         if (res_out != nullptr) {
           res_out[i + j * res_ld] = static_cast<double>(rij);
           res_out[j + i * res_ld] = static_cast<double>(rji);
         }
       }
-      const ld t = 2 * dot(p_j + lo_j, a_j, len_j), sjj = s_entry(j, j);
+      const LongDouble t = 2 * dot(p_j + lo_j, a_j, len_j), sjj = s_entry(j, j);
       m2 += t * t;
       s2 += sjj * sjj;
-      const ld r_jj = t - sjj + Q(j, j);
+      const LongDouble r_jj = t - sjj + Q(j, j);
       res2 += r_jj * r_jj;
       if (res_out != nullptr) res_out[j + j * res_ld] = static_cast<double>(r_jj);
     }
@@ -302,8 +302,8 @@ double CareResidual::evaluate(const Eigen::Ref<const Eigen::MatrixXd>& A,
     }
     for (Eigen::Index j = 0; j < n; ++j) {
       for (Eigen::Index i = 0; i < n; ++i) {
-        const ld sij = s_entry(i, j), q = Q(i, j);
-        const ld r_ij = M_(i, j) - sij + q;
+        const LongDouble sij = s_entry(i, j), q = Q(i, j);
+        const LongDouble r_ij = M_(i, j) - sij + q;
         res2 += r_ij * r_ij;
         q2 += q * q;
         m2 += M_(i, j) * M_(i, j);
@@ -313,7 +313,7 @@ double CareResidual::evaluate(const Eigen::Ref<const Eigen::MatrixXd>& A,
     }
   }
   if (K != nullptr) *K = Fh_;  // F rounded to double
-  const ld denominator = std::sqrt(q2) + std::sqrt(m2) + std::sqrt(s2);
+  const LongDouble denominator = std::sqrt(q2) + std::sqrt(m2) + std::sqrt(s2);
   if (denominator == 0) return res2 == 0 ? 0.0 : std::numeric_limits<double>::infinity();
   return static_cast<double>(std::sqrt(res2) / denominator);
 }

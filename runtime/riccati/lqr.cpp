@@ -24,7 +24,7 @@ CareResult run(const char* name, const Eigen::Ref<const Eigen::MatrixXd>& A,
   } else {
     solver.compute(A, B, Q, R);
   }
-  if (solver.info() != CareStatus::Success) {
+  if (solver.info() != CareStatus::success) {
     throw NoSolution(std::string(name) + " fails: " + solver.result().message);
   }
   return solver.result();

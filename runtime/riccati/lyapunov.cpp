@@ -34,9 +34,9 @@ LyapunovSolver::Status LyapunovSolver::factor(const Eigen::Ref<const Eigen::Matr
   const int info = LAPACKE_dgees_work(
       LAPACK_COL_MAJOR, 'V', 'N', nullptr, to_int(n_), T_.data(), to_int(n_), &sdim, wr_.data(),
       wi_.data(), Z_.data(), to_int(n_), work_.data(), to_int(work_.size()), bwork_.data());
-  if (info != 0) return Status::SchurFailed;
+  if (info != 0) return Status::schur_failed;
   factored_ = true;
-  return Status::Success;
+  return Status::success;
 }
 
 LyapunovSolver::Status LyapunovSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& C,
@@ -45,7 +45,7 @@ LyapunovSolver::Status LyapunovSolver::solve(const Eigen::Ref<const Eigen::Matri
     throw InvalidArgument("LyapunovSolver::solve: C and X must be " + std::to_string(n_) + "x" +
                           std::to_string(n_));
   }
-  if (!factored_) return Status::NotFactored;
+  if (!factored_) return Status::not_factored;
   // Y = −Zᵀ C Z, from the symmetric part of C.
   for (Eigen::Index j = 0; j < n_; ++j) {
     for (Eigen::Index i = 0; i < n_; ++i) Y_(i, j) = 0.5 * (C(i, j) + C(j, i));
@@ -59,7 +59,7 @@ LyapunovSolver::Status LyapunovSolver::solve(const Eigen::Ref<const Eigen::Matri
   gemm(false, false, 1.0 / scale, Z_, Y_, 0.0, W_);
   gemm(false, true, 1.0, W_, Z_, 0.0, *X);
   riccati_internal::symmetrize(*X);
-  return info == 0 ? Status::Success : Status::NearlySingular;
+  return info == 0 ? Status::success : Status::nearly_singular;
 }
 
 double LyapunovSolver::spectral_abscissa() const {
@@ -72,11 +72,11 @@ Eigen::MatrixXd solve_lyapunov(const Eigen::Ref<const Eigen::MatrixXd>& A,
     throw InvalidArgument("solve_lyapunov: A must be square and nonempty and C of its size");
   }
   LyapunovSolver solver(A.rows());
-  if (solver.factor(A) != LyapunovSolver::Status::Success) {
+  if (solver.factor(A) != LyapunovSolver::Status::success) {
     throw NoSolution("solve_lyapunov: the real Schur form of A did not converge");
   }
   Eigen::MatrixXd X(A.rows(), A.cols());
-  if (solver.solve(C, &X) != LyapunovSolver::Status::Success) {
+  if (solver.solve(C, &X) != LyapunovSolver::Status::success) {
     throw NoSolution(
         "solve_lyapunov: the equation is nearly singular (λi(A) + λj(A) ≈ 0 for some i, j)");
   }

@@ -21,13 +21,13 @@ namespace bipedlqr {
 class LyapunovSolver {
  public:
   enum class Status {
-    Success,
+    success,
     /// dgees did not converge (factor()).
-    SchurFailed,
+    schur_failed,
     /// λᵢ + λⱼ ≈ 0 for some pair: dtrsyl perturbed the problem to solve it; X is unreliable.
-    NearlySingular,
+    nearly_singular,
     /// factor() has not succeeded before solve().
-    NotFactored,
+    not_factored,
   };
 
   /// Sizes the workspace for n×n problems. Throws InvalidArgument if n < 1.

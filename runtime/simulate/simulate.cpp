@@ -57,12 +57,12 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
   const Variant& full = find_variant(model, phase);
   if (full.kind != VariantKind::full) throw InvalidArgument("simulate: '" + phase + "' is not a support phase");
   const int n = full.num_q, nx = 2 * n;
-  const gait::StepGrid grid = gait::MakeStepGrid(o.duration, o.step, "simulate");
+  const gait::StepGrid grid = gait::make_step_grid(o.duration, o.step, "simulate");
   if (std::abs(gait.duration() - o.duration) > 1e-12 * o.duration)
     throw InvalidArgument("simulate: the gait lasts " + std::to_string(gait.duration()) + " s but the run " +
                           std::to_string(o.duration) + " s");
   std::vector<int> gait_of(n);
-  for (int i = 0; i < n; ++i) gait_of[i] = gait.JointIndex(full.coordinate_names[i]);
+  for (int i = 0; i < n; ++i) gait_of[i] = gait.joint_index(full.coordinate_names[i]);
   const gait::Reference ref(gait, o.step, o.reference);
 
   auto coord_index = [&](const std::string& joint) {
@@ -114,7 +114,7 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
 
   // Stretch boundaries: every step instant, every switch, the fault.
   std::vector<double> cuts;
-  for (int k = 0; k <= grid.count; ++k) cuts.push_back(grid.Time(k));
+  for (int k = 0; k <= grid.count; ++k) cuts.push_back(grid.time(k));
   for (const auto& s : schedule) cuts.push_back(s.start);
   for (const auto& f : faults) cuts.push_back(f.time);
   std::sort(cuts.begin(), cuts.end());
@@ -129,7 +129,7 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
     if (o.x0->size() != nx || !o.x0->allFinite()) throw InvalidArgument("simulate: x0 needs " + std::to_string(nx) + " finite values");
     xf = *o.x0;
   } else {
-    VectorXd r0 = ref.Evaluate(0.0);
+    VectorXd r0 = ref.evaluate(0.0);
     for (int i = 0; i < n; ++i) xf[i] = r0[gait_of[i]], xf[n + i] = 0.0;
   }
 
@@ -155,7 +155,7 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
   double stretch_start = 0;
 
   // The interpolated reference, evaluated in place in the phase's order: the arithmetic of
-  // gait::Reference::Evaluate (same interval, same weights, so the same doubles) without its
+  // gait::Reference::evaluate (same interval, same weights, so the same doubles) without its
   // copies, as it runs in every right-hand side.
   const gait::GaitSamples& samples = ref.samples();
   std::vector<const double*> sample_col(nx);
@@ -163,7 +163,7 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
     sample_col[i] = samples.position.col(gait_of[i]).data(),
     sample_col[n + i] = samples.backward_velocity.col(gait_of[i]).data();
   auto reference_at = [&](double t) {
-    if (o.reference == gait::ReferenceMode::kInterpolated && std::isfinite(t)) {
+    if (o.reference == gait::ReferenceMode::interpolated && std::isfinite(t)) {
       const double tc = std::clamp(t, 0.0, gait.duration());
       const int k = std::min(static_cast<int>(std::floor(tc / samples.grid.step)), grid.count - 1);
       const double ta = samples.times[k];
@@ -171,8 +171,8 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
       for (int p = 0; p < nx; ++p) r_phase[p] = (1.0 - s) * sample_col[p][k] + s * sample_col[p][k + 1];
       return;
     }
-    const double te = o.reference == gait::ReferenceMode::kHeld ? stretch_start : t;
-    ref.Evaluate(std::clamp(te, 0.0, o.duration), r_gait);
+    const double te = o.reference == gait::ReferenceMode::held ? stretch_start : t;
+    ref.evaluate(std::clamp(te, 0.0, o.duration), r_gait);
     for (int i = 0; i < n; ++i) r_phase[i] = r_gait[gait_of[i]], r_phase[n + i] = r_gait[gait.num_joints() + gait_of[i]];
   };
   // ṙ(t) in the phase's order (for ∂f/∂t): the slope of the interpolated samples over the interval
@@ -180,10 +180,10 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
   std::vector<double> rdot(nx);
   auto reference_rate = [&](double t) {
     std::fill(rdot.begin(), rdot.end(), 0.0);
-    if (o.reference == gait::ReferenceMode::kHeld || t < 0.0 || t >= o.duration) return;
-    if (o.reference == gait::ReferenceMode::kPolynomial) {
+    if (o.reference == gait::ReferenceMode::held || t < 0.0 || t >= o.duration) return;
+    if (o.reference == gait::ReferenceMode::polynomial) {
       for (int i = 0; i < n; ++i)
-        rdot[i] = gait.path(gait_of[i]).Velocity(t), rdot[n + i] = gait.path(gait_of[i]).Acceleration(t);
+        rdot[i] = gait.path(gait_of[i]).velocity(t), rdot[n + i] = gait.path(gait_of[i]).acceleration(t);
       return;
     }
     const int k = std::min(static_cast<int>(std::floor(t / grid.step + gait::kInstantTolerance)), grid.count - 1);
@@ -359,7 +359,7 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
   // The trajectory.
   const int T = static_cast<int>(rows.size() / row_len);
   std::vector<std::string> names(full.coordinate_names, full.coordinate_names + n);
-  res.trajectory = metrics::Trajectory::Zeros(names, names, T);
+  res.trajectory = metrics::Trajectory::zeros(names, names, T);
   for (int r = 0; r < T; ++r) {
     const double* row = rows.data() + static_cast<size_t>(r) * row_len;
     res.trajectory.time[r] = row[0];

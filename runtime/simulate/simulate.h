@@ -51,7 +51,7 @@ struct FaultEvent {
 struct SimulationOptions {
   double duration = gait::kThesisSspDuration;  ///< t_f, s
   double step = gait::kThesisStep;             ///< Δ: reference samples and metric instants, s
-  gait::ReferenceMode reference = gait::ReferenceMode::kInterpolated;
+  gait::ReferenceMode reference = gait::ReferenceMode::interpolated;
   bool feedforward = false;                    ///< add the active controller's u*
   std::optional<double> torque_limit;          ///< symmetric actuator saturation, N·m
   IntegratorOptions integrator;

@@ -126,7 +126,7 @@ std::string convergence_svg(const TuneResult& r, const std::string& title) {
   plot::FigureOptions o;
   o.title = title;
   o.columns = 2;
-  return plot::RenderLinePlots({best, each}, o);
+  return plot::render_line_plots({best, each}, o);
 }
 
 }  // namespace bipedlqr::tune

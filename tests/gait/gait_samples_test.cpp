@@ -12,10 +12,10 @@ namespace {
 
 using testing::kTable6;
 using testing::kTable6Columns;
-using testing::MatchesTo4Decimals;
+using testing::matches_to_4_decimals;
 
 TEST_CASE("Table 6: the right SSP sampled at 0.1 s, positions to 4 decimals") {
-  const GaitSamples s = SampleGait(Gait(RightSspConditions(), 0.9), 0.1);
+  const GaitSamples s = sample_gait(Gait(right_ssp_conditions(), 0.9), 0.1);
   REQUIRE(s.num_steps() == 9);
   REQUIRE(s.position.rows() == 10);
   REQUIRE(s.position.cols() == 5);
@@ -26,20 +26,20 @@ TEST_CASE("Table 6: the right SSP sampled at 0.1 s, positions to 4 decimals") {
       CAPTURE(c);
       const double x = s.position(k, kTable6Columns[c]);
       CAPTURE(x);
-      CHECK(MatchesTo4Decimals(x, kTable6[k][1 + c]));
+      CHECK(matches_to_4_decimals(x, kTable6[k][1 + c]));
     }
   }
 }
 
 TEST_CASE("Table 6: the tabulated velocities are backward differences, zero at t = 0") {
-  const GaitSamples s = SampleGait(Gait(RightSspConditions(), 0.9), 0.1);
+  const GaitSamples s = sample_gait(Gait(right_ssp_conditions(), 0.9), 0.1);
   for (int k = 0; k < 10; ++k) {
     for (int c = 0; c < 5; ++c) {
       CAPTURE(k);
       CAPTURE(c);
       const double v = s.backward_velocity(k, kTable6Columns[c]);
       CAPTURE(v);
-      CHECK(MatchesTo4Decimals(v, kTable6[k][6 + c]));
+      CHECK(matches_to_4_decimals(v, kTable6[k][6 + c]));
     }
   }
   // And they are not the analytic derivative: at t = 0 that is q̇0 of Table 4, and at t = 0.5 the
@@ -50,8 +50,8 @@ TEST_CASE("Table 6: the tabulated velocities are backward differences, zero at t
 }
 
 TEST_CASE("The samples' derivatives are what the header says") {
-  const Gait gait(RightSspConditions(), 0.9);
-  const GaitSamples s = SampleGait(gait, 0.1);
+  const Gait gait(right_ssp_conditions(), 0.9);
+  const GaitSamples s = sample_gait(gait, 0.1);
   CHECK(s.backward_acceleration.row(0).norm() == 0.0);
   for (int k = 1; k <= 9; ++k) {
     CAPTURE(k);
@@ -61,10 +61,10 @@ TEST_CASE("The samples' derivatives are what the header says") {
         (s.backward_velocity.row(k) - s.backward_velocity.row(k - 1)) / 0.1;
     CHECK((s.backward_acceleration.row(k) - a).cwiseAbs().maxCoeff() < 1e-10);
     const double t = 0.1 * k;
-    CHECK((s.analytic_velocity.row(k).transpose() - gait.Velocity(t)).cwiseAbs().maxCoeff() <
+    CHECK((s.analytic_velocity.row(k).transpose() - gait.velocity(t)).cwiseAbs().maxCoeff() <
           1e-14);
     CHECK(
-        (s.analytic_acceleration.row(k).transpose() - gait.Acceleration(t)).cwiseAbs().maxCoeff() <
+        (s.analytic_acceleration.row(k).transpose() - gait.acceleration(t)).cwiseAbs().maxCoeff() <
         1e-13);
   }
   // Row 1 of the acceleration is the first velocity sample over Δ (row 0 of the velocities is 0).
@@ -72,45 +72,45 @@ TEST_CASE("The samples' derivatives are what the header says") {
 }
 
 TEST_CASE("The 1.8 s SSP at 0.1 s has 19 instants ending on the final conditions") {
-  const GaitSamples s = SampleGait(Gait(RightSspConditions(), 1.8), 0.1);
+  const GaitSamples s = sample_gait(Gait(right_ssp_conditions(), 1.8), 0.1);
   CHECK(s.num_steps() == 18);
   CHECK(s.times.size() == 19);
   CHECK(s.times[18] == 1.8);
-  CHECK((s.position.row(18).transpose() - RightSspConditions().qf).cwiseAbs().maxCoeff() < 1e-13);
+  CHECK((s.position.row(18).transpose() - right_ssp_conditions().qf).cwiseAbs().maxCoeff() < 1e-13);
   // A finer step: Δ = 0.05 s.
-  CHECK(SampleGait(Gait(RightSspConditions(), 0.9), 0.05).num_steps() == 18);
+  CHECK(sample_gait(Gait(right_ssp_conditions(), 0.9), 0.05).num_steps() == 18);
 }
 
-TEST_CASE("MakeStepGrid accepts steps that divide t_f within the tolerance, rejects the rest") {
-  const StepGrid g = MakeStepGrid(0.9, 0.1, "test");
+TEST_CASE("make_step_grid accepts steps that divide t_f within the tolerance, rejects the rest") {
+  const StepGrid g = make_step_grid(0.9, 0.1, "test");
   CHECK(g.count == 9);
-  CHECK(g.Time(0) == 0.0);
-  CHECK(g.Time(9) == 0.9);
-  CHECK(g.Time(3) == doctest::Approx(0.3).epsilon(1e-15));
-  CHECK(MakeStepGrid(0.9, 0.3, "test").count == 3);
-  CHECK(MakeStepGrid(0.9, 0.9, "test").count == 1);
-  CHECK(MakeStepGrid(0.9, 0.1 * (1 + 1e-11), "test").count == 9);
+  CHECK(g.time(0) == 0.0);
+  CHECK(g.time(9) == 0.9);
+  CHECK(g.time(3) == doctest::Approx(0.3).epsilon(1e-15));
+  CHECK(make_step_grid(0.9, 0.3, "test").count == 3);
+  CHECK(make_step_grid(0.9, 0.9, "test").count == 1);
+  CHECK(make_step_grid(0.9, 0.1 * (1 + 1e-11), "test").count == 9);
 
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  CHECK_THROWS_WITH_AS(MakeStepGrid(0.9, 0.2, "Caller"),
+  CHECK_THROWS_WITH_AS(make_step_grid(0.9, 0.2, "Caller"),
                        doctest::Contains("Caller: step = 0.2 s does not divide"), InvalidArgument);
-  CHECK_THROWS_AS(MakeStepGrid(0.9, 0.1 * (1 + 1e-6), "test"), InvalidArgument);
-  CHECK_THROWS_AS(MakeStepGrid(0.9, 1.0, "test"), InvalidArgument);
-  CHECK_THROWS_AS(MakeStepGrid(0.9, 0.0, "test"), InvalidArgument);
-  CHECK_THROWS_AS(MakeStepGrid(0.9, -0.1, "test"), InvalidArgument);
-  CHECK_THROWS_AS(MakeStepGrid(0.9, nan, "test"), InvalidArgument);
-  CHECK_THROWS_AS(MakeStepGrid(0.0, 0.1, "test"), InvalidArgument);
-  CHECK_THROWS_AS(MakeStepGrid(-0.9, 0.1, "test"), InvalidArgument);
-  CHECK_THROWS_AS(MakeStepGrid(std::numeric_limits<double>::infinity(), 0.1, "test"),
+  CHECK_THROWS_AS(make_step_grid(0.9, 0.1 * (1 + 1e-6), "test"), InvalidArgument);
+  CHECK_THROWS_AS(make_step_grid(0.9, 1.0, "test"), InvalidArgument);
+  CHECK_THROWS_AS(make_step_grid(0.9, 0.0, "test"), InvalidArgument);
+  CHECK_THROWS_AS(make_step_grid(0.9, -0.1, "test"), InvalidArgument);
+  CHECK_THROWS_AS(make_step_grid(0.9, nan, "test"), InvalidArgument);
+  CHECK_THROWS_AS(make_step_grid(0.0, 0.1, "test"), InvalidArgument);
+  CHECK_THROWS_AS(make_step_grid(-0.9, 0.1, "test"), InvalidArgument);
+  CHECK_THROWS_AS(make_step_grid(std::numeric_limits<double>::infinity(), 0.1, "test"),
                   InvalidArgument);
 }
 
-TEST_CASE("SampleGait rejects a bad step with InvalidArgument naming SampleGait") {
-  const Gait gait(RightSspConditions(), 0.9);
-  CHECK_THROWS_WITH_AS(SampleGait(gait, 0.0), doctest::Contains("SampleGait: step"),
+TEST_CASE("sample_gait rejects a bad step with InvalidArgument naming sample_gait") {
+  const Gait gait(right_ssp_conditions(), 0.9);
+  CHECK_THROWS_WITH_AS(sample_gait(gait, 0.0), doctest::Contains("sample_gait: step"),
                        InvalidArgument);
-  CHECK_THROWS_AS(SampleGait(gait, -0.1), InvalidArgument);
-  CHECK_THROWS_AS(SampleGait(gait, 0.25), InvalidArgument);
+  CHECK_THROWS_AS(sample_gait(gait, -0.1), InvalidArgument);
+  CHECK_THROWS_AS(sample_gait(gait, 0.25), InvalidArgument);
 }
 
 }  // namespace

@@ -12,7 +12,7 @@ namespace bipedlqr::plot {
 namespace {
 
 // Made-up decaying oscillations shaped like the thesis' Fig. 23–24 error traces.
-void MakeErrors(Eigen::VectorXd& time, Eigen::MatrixXd& ep, Eigen::MatrixXd& ev) {
+void make_errors(Eigen::VectorXd& time, Eigen::MatrixXd& ep, Eigen::MatrixXd& ev) {
   const int rows = 181;
   time = Eigen::VectorXd::LinSpaced(rows, 0.0, 0.9);
   ep.resize(rows, 5);
@@ -30,25 +30,25 @@ void MakeErrors(Eigen::VectorXd& time, Eigen::MatrixXd& ep, Eigen::MatrixXd& ev)
 const std::vector<std::string> kJoints = {"right_knee", "right_hip", "left_hip", "right_ankle",
                                           "left_knee"};
 
-TEST_CASE("NiceAxis covers the data with 1-2-5 steps") {
-  Axis a = NiceAxis(0.0, 0.9);
+TEST_CASE("nice_axis covers the data with 1-2-5 steps") {
+  Axis a = nice_axis(0.0, 0.9);
   CHECK(a.step == doctest::Approx(0.2));
   CHECK(a.lo == 0.0);
   CHECK(a.hi == doctest::Approx(1.0));
-  a = NiceAxis(-3.2, 47.0);
+  a = nice_axis(-3.2, 47.0);
   CHECK(a.step == doctest::Approx(10.0));
   CHECK(a.lo == doctest::Approx(-10.0));
   CHECK(a.hi == doctest::Approx(50.0));
-  a = NiceAxis(0.013, 0.0131);
+  a = nice_axis(0.013, 0.0131);
   CHECK(a.lo <= 0.013);
   CHECK(a.hi >= 0.0131);
-  a = NiceAxis(2.0, 2.0);  // degenerate: widened
+  a = nice_axis(2.0, 2.0);  // degenerate: widened
   CHECK(a.lo < 2.0);
   CHECK(a.hi > 2.0);
-  a = NiceAxis(0.0, 0.0);
+  a = nice_axis(0.0, 0.0);
   CHECK(a.lo == doctest::Approx(-1.0));
   CHECK(a.hi == doctest::Approx(1.0));
-  a = NiceAxis(std::numeric_limits<double>::quiet_NaN(), 1.0);
+  a = nice_axis(std::numeric_limits<double>::quiet_NaN(), 1.0);
   CHECK(a.lo == 0.0);
   CHECK(a.hi == 1.0);
 }
@@ -56,27 +56,27 @@ TEST_CASE("NiceAxis covers the data with 1-2-5 steps") {
 TEST_CASE("Per-joint error grid renders, is deterministic and names every joint") {
   Eigen::VectorXd time;
   Eigen::MatrixXd ep, ev;
-  MakeErrors(time, ep, ev);
-  const std::string svg = RenderJointErrors(time, ep, ev, kJoints, JointErrorLayout::kPanelPerJoint,
+  make_errors(time, ep, ev);
+  const std::string svg = render_joint_errors(time, ep, ev, kJoints, JointErrorLayout::panel_per_joint,
                                             "Errors r - x, gamma = 1e-7 (illustrative data)");
-  CHECK(svg == RenderJointErrors(time, ep, ev, kJoints, JointErrorLayout::kPanelPerJoint,
+  CHECK(svg == render_joint_errors(time, ep, ev, kJoints, JointErrorLayout::panel_per_joint,
                                  "Errors r - x, gamma = 1e-7 (illustrative data)"));
   for (const std::string& j : kJoints) {
     CHECK(svg.find(j + ": position error") != std::string::npos);
     CHECK(svg.find(j + ": velocity error") != std::string::npos);
   }
   CHECK(svg.find("error (deg/s)") != std::string::npos);
-  testing::CheckRenders(svg, "joint_errors_grid");
+  testing::check_renders(svg, "joint_errors_grid");
 }
 
 TEST_CASE("Overlay layout renders with a legend per panel") {
   Eigen::VectorXd time;
   Eigen::MatrixXd ep, ev;
-  MakeErrors(time, ep, ev);
+  make_errors(time, ep, ev);
   const std::string svg =
-      RenderJointErrors(time, ep, ev, kJoints, JointErrorLayout::kOverlay, "Overlay");
+      render_joint_errors(time, ep, ev, kJoints, JointErrorLayout::overlay, "Overlay");
   for (const std::string& j : kJoints) CHECK(svg.find(">" + j + "</text>") != std::string::npos);
-  testing::CheckRenders(svg, "joint_errors_overlay");
+  testing::check_renders(svg, "joint_errors_overlay");
 }
 
 TEST_CASE("Non-finite points break the line, hostile labels are escaped, a flat series renders") {
@@ -97,7 +97,7 @@ TEST_CASE("Non-finite points break the line, hostile labels are escaped, a flat 
   flat.dashed = true;
   Panel q;
   q.series.push_back(flat);
-  const std::string svg = RenderLinePlots({p, q}, [] {
+  const std::string svg = render_line_plots({p, q}, [] {
     FigureOptions o;
     o.title = "Two & more";
     o.columns = 1;
@@ -111,7 +111,7 @@ TEST_CASE("Non-finite points break the line, hostile labels are escaped, a flat 
     ++polylines;
   }
   CHECK(polylines == 3);
-  testing::CheckRenders(svg, "line_plot_edge_cases");
+  testing::check_renders(svg, "line_plot_edge_cases");
 }
 
 TEST_CASE("A diverged series with huge values still renders") {
@@ -121,20 +121,20 @@ TEST_CASE("A diverged series with huge values still renders") {
   s.y.resize(4);
   s.y << 0.0, 1.0, 1e200, -1e308;
   p.series.push_back(s);
-  testing::CheckRenders(RenderLinePlots({p}), "line_plot_diverged");
-  CHECK(NiceAxis(-1e308, 1e308).hi == 1.0);
+  testing::check_renders(render_line_plots({p}), "line_plot_diverged");
+  CHECK(nice_axis(-1e308, 1e308).hi == 1.0);
 }
 
-TEST_CASE("RenderLinePlots and RenderJointErrors reject bad input") {
-  CHECK_THROWS_AS(RenderLinePlots({}), InvalidArgument);
+TEST_CASE("render_line_plots and render_joint_errors reject bad input") {
+  CHECK_THROWS_AS(render_line_plots({}), InvalidArgument);
   Panel p;
   Series s;
   s.x = Eigen::VectorXd::Zero(3);
   s.y = Eigen::VectorXd::Zero(2);
   p.series.push_back(s);
-  CHECK_THROWS_WITH_AS(RenderLinePlots({p}), doctest::Contains("3 x values and 2 y values"),
+  CHECK_THROWS_WITH_AS(render_line_plots({p}), doctest::Contains("3 x values and 2 y values"),
                        InvalidArgument);
-  CHECK_THROWS_AS(RenderLinePlots({Panel{}},
+  CHECK_THROWS_AS(render_line_plots({Panel{}},
                                   [] {
                                     FigureOptions o;
                                     o.columns = 0;
@@ -143,10 +143,10 @@ TEST_CASE("RenderLinePlots and RenderJointErrors reject bad input") {
                   InvalidArgument);
   Eigen::VectorXd time;
   Eigen::MatrixXd ep, ev;
-  MakeErrors(time, ep, ev);
-  CHECK_THROWS_AS(RenderJointErrors(time, ep, ev, {"a", "b"}), InvalidArgument);
-  CHECK_THROWS_AS(RenderJointErrors(time.head(10), ep, ev, kJoints), InvalidArgument);
-  CHECK_THROWS_AS(RenderJointErrors(time, ep, ev.leftCols(4), kJoints), InvalidArgument);
+  make_errors(time, ep, ev);
+  CHECK_THROWS_AS(render_joint_errors(time, ep, ev, {"a", "b"}), InvalidArgument);
+  CHECK_THROWS_AS(render_joint_errors(time.head(10), ep, ev, kJoints), InvalidArgument);
+  CHECK_THROWS_AS(render_joint_errors(time, ep, ev.leftCols(4), kJoints), InvalidArgument);
 }
 
 }  // namespace

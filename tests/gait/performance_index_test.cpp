@@ -21,10 +21,10 @@ struct HandMade {
   MetricsOptions options;
 };
 
-HandMade MakeHandMade() {
+HandMade make_hand_made() {
   HandMade h;
   Trajectory& t = h.trajectory;
-  t = Trajectory::Zeros({"a", "b", "c"}, {"a", "c"}, 5);
+  t = Trajectory::zeros({"a", "b", "c"}, {"a", "c"}, 5);
   t.time << 0.0, 0.05, 0.1, 0.15, 0.2;
   Eigen::MatrixXd ep(5, 3), ev(5, 3);
   ep << 1, 2, 0,  //
@@ -50,8 +50,8 @@ HandMade MakeHandMade() {
 }
 
 TEST_CASE("PI of eq. (35) on a hand-made trajectory: all joints and the actuated subset") {
-  const HandMade h = MakeHandMade();
-  const TrajectoryMetrics m = ComputeMetrics(h.trajectory, h.options);
+  const HandMade h = make_hand_made();
+  const TrajectoryMetrics m = compute_metrics(h.trajectory, h.options);
   REQUIRE(m.step_rows.size() == 3);
   CHECK(m.step_rows[0] == 0);
   CHECK(m.step_rows[1] == 2);
@@ -72,8 +72,8 @@ TEST_CASE("PI of eq. (35) on a hand-made trajectory: all joints and the actuated
 }
 
 TEST_CASE("Peak and end errors per joint, at the instants and over every sample, and peak torque") {
-  const HandMade h = MakeHandMade();
-  const TrajectoryMetrics m = ComputeMetrics(h.trajectory, h.options);
+  const HandMade h = make_hand_made();
+  const TrajectoryMetrics m = compute_metrics(h.trajectory, h.options);
   const auto approx = [](const Eigen::VectorXd& v, std::initializer_list<double> e) {
     REQUIRE(v.size() == static_cast<Eigen::Index>(e.size()));
     int i = 0;
@@ -93,60 +93,60 @@ TEST_CASE("Peak and end errors per joint, at the instants and over every sample,
 }
 
 TEST_CASE("An explicit subset, and the step instants found within the time tolerance") {
-  HandMade h = MakeHandMade();
+  HandMade h = make_hand_made();
   h.options.subset = {"b"};
   h.trajectory.time[2] = 0.1 + 1e-12;
   h.trajectory.time[4] = 0.2 - 1e-12;
-  const TrajectoryMetrics m = ComputeMetrics(h.trajectory, h.options);
+  const TrajectoryMetrics m = compute_metrics(h.trajectory, h.options);
   CHECK(m.subset.position == doctest::Approx(4.0 + 9.0));
   CHECK(m.subset.velocity == doctest::Approx(16.0));
   CHECK(m.all.position == doctest::Approx(23.0));
 
   h.options.subset = {"z"};
-  CHECK_THROWS_WITH_AS(ComputeMetrics(h.trajectory, h.options),
+  CHECK_THROWS_WITH_AS(compute_metrics(h.trajectory, h.options),
                        doctest::Contains("subset joint 'z'"), InvalidArgument);
 }
 
 TEST_CASE("With two samples at one instant the later one (after the event) is scored") {
-  Trajectory t = Trajectory::Zeros({"a"}, {"a"}, 4);
+  Trajectory t = Trajectory::zeros({"a"}, {"a"}, 4);
   t.time << 0.0, 0.1, 0.1, 0.2;
   t.reference.col(0) << 0.0, 1.0, 2.0, 0.0;  // a reference held over [t_k, t_k + Δ) jumps at 0.1
   MetricsOptions o;
   o.duration = 0.2;
   o.step = 0.1;
-  const TrajectoryMetrics m = ComputeMetrics(t, o);
+  const TrajectoryMetrics m = compute_metrics(t, o);
   CHECK(m.step_rows[1] == 2);
   CHECK(m.all.position == doctest::Approx(std::pow(2.0 / kRadPerDeg, 2)));
 }
 
 TEST_CASE("A missing step instant, bad options and a bad trajectory throw InvalidArgument") {
-  HandMade h = MakeHandMade();
+  HandMade h = make_hand_made();
   h.trajectory.time[2] = 0.1 + 1e-6;
-  CHECK_THROWS_WITH_AS(ComputeMetrics(h.trajectory, h.options),
+  CHECK_THROWS_WITH_AS(compute_metrics(h.trajectory, h.options),
                        doctest::Contains("no sample at step instant t_1 = 0.1 s"), InvalidArgument);
-  h = MakeHandMade();
+  h = make_hand_made();
   h.options.duration = 0.4;  // the run ends at 0.2 s: t_3, t_4 are missing
-  CHECK_THROWS_WITH_AS(ComputeMetrics(h.trajectory, h.options), doctest::Contains("t_3"),
+  CHECK_THROWS_WITH_AS(compute_metrics(h.trajectory, h.options), doctest::Contains("t_3"),
                        InvalidArgument);
-  h = MakeHandMade();
+  h = make_hand_made();
   h.options.step = 0.0;
-  CHECK_THROWS_AS(ComputeMetrics(h.trajectory, h.options), InvalidArgument);
+  CHECK_THROWS_AS(compute_metrics(h.trajectory, h.options), InvalidArgument);
   h.options.step = 0.15;
-  CHECK_THROWS_WITH_AS(ComputeMetrics(h.trajectory, h.options),
+  CHECK_THROWS_WITH_AS(compute_metrics(h.trajectory, h.options),
                        doctest::Contains("does not divide"), InvalidArgument);
-  h = MakeHandMade();
+  h = make_hand_made();
   h.options.time_tolerance = -1.0;
-  CHECK_THROWS_AS(ComputeMetrics(h.trajectory, h.options), InvalidArgument);
-  h = MakeHandMade();
+  CHECK_THROWS_AS(compute_metrics(h.trajectory, h.options), InvalidArgument);
+  h = make_hand_made();
   h.trajectory.torque.resize(5, 1);
-  CHECK_THROWS_WITH_AS(ComputeMetrics(h.trajectory, h.options),
-                       doctest::Contains("ComputeMetrics: trajectory.torque"), InvalidArgument);
+  CHECK_THROWS_WITH_AS(compute_metrics(h.trajectory, h.options),
+                       doctest::Contains("compute_metrics: trajectory.torque"), InvalidArgument);
 }
 
 TEST_CASE("A non-finite sample propagates into the figures it enters") {
-  HandMade h = MakeHandMade();
+  HandMade h = make_hand_made();
   h.trajectory.state(4, 1) = std::numeric_limits<double>::quiet_NaN();
-  const TrajectoryMetrics m = ComputeMetrics(h.trajectory, h.options);
+  const TrajectoryMetrics m = compute_metrics(h.trajectory, h.options);
   CHECK(std::isnan(m.all.position));
   CHECK(std::isnan(m.peak_position_error_deg[1]));
   CHECK(m.subset.position == doctest::Approx(10.0));  // b is not in the subset
@@ -156,17 +156,17 @@ TEST_CASE("A non-finite sample propagates into the figures it enters") {
 TEST_CASE("Cross-check with the gait: the interpolated reference against the polynomial") {
   // A plant that follows the polynomial exactly, against the thesis' (interpolated) reference:
   // at t_k the position errors vanish and the velocity errors are backward difference − analytic.
-  const gait::Reference ref(gait::Gait(gait::RightSspConditions(), 0.9), 0.1);
+  const gait::Reference ref(gait::Gait(gait::right_ssp_conditions(), 0.9), 0.1);
   const gait::GaitSamples& s = ref.samples();
   const int rows = 91;
-  Trajectory t = Trajectory::Zeros(s.joint_names, s.joint_names, rows);
+  Trajectory t = Trajectory::zeros(s.joint_names, s.joint_names, rows);
   for (int i = 0; i < rows; ++i) {
     t.time[i] = 0.01 * i;
-    t.reference.row(i) = ref.Evaluate(t.time[i]).transpose();
-    t.state.row(i) << ref.gait().Position(t.time[i]).transpose(),
-        ref.gait().Velocity(t.time[i]).transpose();
+    t.reference.row(i) = ref.evaluate(t.time[i]).transpose();
+    t.state.row(i) << ref.gait().position(t.time[i]).transpose(),
+        ref.gait().velocity(t.time[i]).transpose();
   }
-  const TrajectoryMetrics m = ComputeMetrics(t, {});
+  const TrajectoryMetrics m = compute_metrics(t, {});
   CHECK(m.all.position < 1e-20);
   const double expected = ((s.backward_velocity - s.analytic_velocity) / kRadPerDeg).squaredNorm();
   CHECK(m.all.velocity == doctest::Approx(expected).epsilon(1e-12));

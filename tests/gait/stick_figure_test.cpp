@@ -16,7 +16,7 @@ namespace {
 // generator): Table 2 link lengths, the right foot at the origin, absolute link angles from the
 // vertical accumulated along the chain ankle → knee → hip → (torso, left hip → left knee), joint
 // order θ1…θ5 = right_knee, right_hip, left_hip, right_ankle, left_knee.
-StickFrame Pose(const Eigen::VectorXd& q) {
+StickFrame pose(const Eigen::VectorXd& q) {
   const double shank = 0.4403, thigh = 0.4222, torso = 0.8462;
   auto up = [](double a) { return Eigen::Vector2d(-std::sin(a), std::cos(a)); };
   const double a_rshank = q[3];
@@ -34,63 +34,63 @@ StickFrame Pose(const Eigen::VectorXd& q) {
 }
 
 TEST_CASE("The SSP as overlaid frames renders with increasing opacity") {
-  const gait::Gait gait(gait::RightSspConditions(), 0.9);
+  const gait::Gait gait(gait::right_ssp_conditions(), 0.9);
   std::vector<StickFrame> frames;
-  for (int k = 0; k <= 9; ++k) frames.push_back(Pose(gait.Position(0.1 * k)));
+  for (int k = 0; k <= 9; ++k) frames.push_back(pose(gait.position(0.1 * k)));
   StickFigureOptions o;
   o.title = "Right SSP, t = 0 ... 0.9 s every 0.1 s";
-  const std::string svg = RenderStickSequence(frames, o);
-  CHECK(svg == RenderStickSequence(frames, o));
+  const std::string svg = render_stick_sequence(frames, o);
+  CHECK(svg == render_stick_sequence(frames, o));
   CHECK(svg.find("<g opacity=\"0.150\">") != std::string::npos);
   CHECK(svg.find("<g opacity=\"0.528\">") != std::string::npos);  // frame 4 of 10
   CHECK(svg.find(" m</text>") != std::string::npos);              // the scale bar
-  testing::CheckRenders(svg, "stick_sequence");
+  testing::check_renders(svg, "stick_sequence");
 }
 
 TEST_CASE("The final pose beside the ideal one renders, titled") {
-  const gait::Gait gait(gait::RightSspConditions(), 0.9);
-  const StickFrame ideal = Pose(gait.Position(0.9));
-  Eigen::VectorXd off = gait.Position(0.9);
+  const gait::Gait gait(gait::right_ssp_conditions(), 0.9);
+  const StickFrame ideal = pose(gait.position(0.9));
+  Eigen::VectorXd off = gait.position(0.9);
   off[0] += 0.25;  // a bent knee, as a visibly wrong final pose
   off[2] -= 0.2;
-  const StickFrame actual = Pose(off);
+  const StickFrame actual = pose(off);
   StickFigureOptions o;
   o.title = "Final pose, gamma = 1e-5 (illustrative)";
-  const std::string svg = RenderPoseComparison(ideal, actual, "Ideal (regulator)", "Simulated", o);
+  const std::string svg = render_pose_comparison(ideal, actual, "Ideal (regulator)", "Simulated", o);
   CHECK(svg.find(">Ideal (regulator)</text>") != std::string::npos);
   CHECK(svg.find(">Simulated</text>") != std::string::npos);
   CHECK(svg.find("stroke-dasharray") != std::string::npos);  // the ghost of the ideal pose
-  testing::CheckRenders(svg, "pose_comparison");
+  testing::check_renders(svg, "pose_comparison");
 }
 
 TEST_CASE("A non-finite segment is skipped and a single frame is drawn at full opacity") {
   StickFrame frame = {
       {Eigen::Vector2d(0, 0), Eigen::Vector2d(0, 1), 0},
       {Eigen::Vector2d(0, 1), Eigen::Vector2d(std::numeric_limits<double>::quiet_NaN(), 0.5), 7}};
-  const std::string svg = RenderStickSequence({frame});
+  const std::string svg = render_stick_sequence({frame});
   CHECK(svg.find("nan") == std::string::npos);
   CHECK(svg.find("<g opacity") == std::string::npos);
-  testing::CheckRenders(svg, "stick_single");
+  testing::check_renders(svg, "stick_single");
   frame.push_back({Eigen::Vector2d(0, 1), Eigen::Vector2d(1e300, -1e300), 1});
-  testing::CheckRenders(RenderStickSequence({frame}), "stick_diverged");
+  testing::check_renders(render_stick_sequence({frame}), "stick_diverged");
   // Nothing finite at all still gives a drawing with a ground line.
   const StickFrame empty;
-  testing::CheckRenders(RenderPoseComparison(empty, frame), "pose_degenerate");
+  testing::check_renders(render_pose_comparison(empty, frame), "pose_degenerate");
 }
 
 TEST_CASE("Stick figures reject empty input and out-of-range options") {
-  CHECK_THROWS_AS(RenderStickSequence({}), InvalidArgument);
+  CHECK_THROWS_AS(render_stick_sequence({}), InvalidArgument);
   StickFigureOptions o;
   o.min_opacity = 0.8;
   o.max_opacity = 0.5;
-  CHECK_THROWS_WITH_AS(RenderStickSequence({StickFrame{}}, o),
-                       doctest::Contains("RenderStickSequence: options"), InvalidArgument);
+  CHECK_THROWS_WITH_AS(render_stick_sequence({StickFrame{}}, o),
+                       doctest::Contains("render_stick_sequence: options"), InvalidArgument);
   o = StickFigureOptions{};
   o.width = 10;
-  CHECK_THROWS_AS(RenderPoseComparison({}, {}, "a", "b", o), InvalidArgument);
+  CHECK_THROWS_AS(render_pose_comparison({}, {}, "a", "b", o), InvalidArgument);
   o = StickFigureOptions{};
   o.line_width = 0;
-  CHECK_THROWS_AS(RenderStickSequence({StickFrame{}}, o), InvalidArgument);
+  CHECK_THROWS_AS(render_stick_sequence({StickFrame{}}, o), InvalidArgument);
 }
 
 }  // namespace

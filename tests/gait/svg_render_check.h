@@ -30,7 +30,7 @@ struct RenderResult {
   std::string png_path;
 };
 
-inline std::string Quote(const std::string& s) {
+inline std::string quote(const std::string& s) {
   std::string q = "'";
   for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return q + "'";
@@ -38,7 +38,7 @@ inline std::string Quote(const std::string& s) {
 
 /// Writes `svg` to <output dir>/<name>.svg and renders <name>.png. Fails the test (REQUIRE) if
 /// rsvg-convert was not found at configure time.
-inline RenderResult RenderWithRsvg(const std::string& svg, const std::string& name) {
+inline RenderResult render_with_rsvg(const std::string& svg, const std::string& name) {
   const std::string program = BIPEDLQR_RSVG_CONVERT;
   INFO(
       "rsvg-convert was not found when the tests were configured: install librsvg2-bin "
@@ -54,8 +54,8 @@ inline RenderResult RenderWithRsvg(const std::string& svg, const std::string& na
     out << svg;
   }
   std::remove(result.png_path.c_str());
-  const std::string command = Quote(program) + " --format=png -o " + Quote(result.png_path) + " " +
-                              Quote(svg_path) + " 2>" + Quote(dir + "/" + name + ".stderr");
+  const std::string command = quote(program) + " --format=png -o " + quote(result.png_path) + " " +
+                              quote(svg_path) + " 2>" + quote(dir + "/" + name + ".stderr");
   const int status = std::system(command.c_str());
   result.exit_status = (status != -1 && WIFEXITED(status)) ? WEXITSTATUS(status) : -1;
   std::ifstream png(result.png_path, std::ios::binary);
@@ -65,8 +65,8 @@ inline RenderResult RenderWithRsvg(const std::string& svg, const std::string& na
   return result;
 }
 
-inline void CheckRenders(const std::string& svg, const std::string& name) {
-  const RenderResult r = RenderWithRsvg(svg, name);
+inline void check_renders(const std::string& svg, const std::string& name) {
+  const RenderResult r = render_with_rsvg(svg, name);
   CAPTURE(name);
   CHECK(r.exit_status == 0);
   CHECK(r.png_bytes > 0);

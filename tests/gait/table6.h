@@ -6,7 +6,7 @@
 
 namespace bipedlqr::gait::testing {
 
-// Printed column c is joint kTable6Columns[c] of RightSspConditions().
+// Printed column c is joint kTable6Columns[c] of right_ssp_conditions().
 inline constexpr int kTable6Columns[5] = {4, 2, 1, 0, 3};
 
 // Rows: time, θ5, θ3, θ2, θ1, θ4, θ̇5, θ̇3, θ̇2, θ̇1, θ̇4.
@@ -24,7 +24,7 @@ inline constexpr double kTable6[10][11] = {
 };
 
 // A value printed to 4 decimals equals x rounded: |x − printed| ≤ half a unit in the 4th decimal.
-inline bool MatchesTo4Decimals(double x, double printed) {
+inline bool matches_to_4_decimals(double x, double printed) {
   return (x - printed) <= 0.5e-4 + 1e-12 && (printed - x) <= 0.5e-4 + 1e-12;
 }
 

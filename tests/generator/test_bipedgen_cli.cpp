@@ -273,7 +273,9 @@ TEST_CASE("bipedgen: two runs into two fresh directories give byte-identical fil
     const auto sa = snapshot(a), sb = snapshot(b);
     CHECK(sa.size() == c.files);
     CHECK(sa.size() == sb.size());
-    for (const auto& [name, text] : sa) {
+    for (const auto& entry : sa) {
+      const auto& name = entry.first;
+      const auto& text = entry.second;  // not bound: CAPTURE cannot capture a binding in C++17
       CAPTURE(name);
       CHECK(name.find(".tmp") == std::string::npos);
       auto it = sb.find(name);
@@ -302,7 +304,9 @@ TEST_CASE("bipedgen: --libm-trig changes only sin_cos.h; --namespace only the na
               .code == 0);
   const auto a = snapshot(base), b = snapshot(libm), c = snapshot(renamed);
   REQUIRE(a.size() == b.size());
-  for (const auto& [name, text] : a) {
+  for (const auto& entry : a) {
+    const auto& name = entry.first;
+    const auto& text = entry.second;  // not bound: CAPTURE cannot capture a binding in C++17
     CAPTURE(name);
     if (name == "sin_cos.h") {
       CHECK(text.find("sin_table") != std::string::npos);        // the inline evaluation for double

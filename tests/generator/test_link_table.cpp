@@ -268,7 +268,9 @@ TEST_CASE("link table: missing fields") {
 TEST_CASE("link table: zero or negative mass, length, inertia") {
   const std::vector<std::pair<std::string, std::string>> fields = {
       {"mass", "mass = 4.38"}, {"length", "length = 0.4403"}, {"inertia", "inertia = 0.0739"}};
-  for (const auto& [field, line] : fields) {
+  for (const auto& entry : fields) {
+    const auto& field = entry.first;
+    const auto& line = entry.second;  // not bound: CAPTURE cannot capture a binding in C++17
     for (const char* value : {"0.0", "0", "-0.0", "-1.5", "-3", "1e-400"}) {  // 1e-400 rounds to 0
       CAPTURE(field);
       CAPTURE(value);
@@ -307,7 +309,9 @@ TEST_CASE("link table: centre of mass outside the link") {
 TEST_CASE("link table: non-finite numbers") {
   const std::vector<std::pair<std::string, std::string>> fields = {
       {"mass", "mass = 4.38"}, {"length", "length = 0.4403"}, {"inertia", "inertia = 0.0739"}, {"com", "com = 0.1935"}};
-  for (const auto& [field, line] : fields) {
+  for (const auto& entry : fields) {
+    const auto& field = entry.first;
+    const auto& line = entry.second;  // not bound: CAPTURE cannot capture a binding in C++17
     for (const char* value : {"nan", "+nan", "-nan", "inf", "+inf", "-inf"}) {
       CAPTURE(field);
       CAPTURE(value);

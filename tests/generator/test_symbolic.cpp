@@ -59,21 +59,21 @@ TEST_CASE("differentiation matches finite differences") {
 
 TEST_CASE("TrigPoly: products become sums, so simplification is exact") {
   TrigSpace s{1, 2};
-  auto cos_a = TrigPoly::trig(s, Trig::Cos, {1, 0}), sin_a = TrigPoly::trig(s, Trig::Sin, {1, 0});
-  auto cos_b = TrigPoly::trig(s, Trig::Cos, {0, 1}), sin_b = TrigPoly::trig(s, Trig::Sin, {0, 1});
+  auto cos_a = TrigPoly::trig(s, Trig::cos, {1, 0}), sin_a = TrigPoly::trig(s, Trig::sin, {1, 0});
+  auto cos_b = TrigPoly::trig(s, Trig::cos, {0, 1}), sin_b = TrigPoly::trig(s, Trig::sin, {0, 1});
   // sin a sin b + cos a cos b = cos(a − b), one term.
   TrigPoly r = sin_a * sin_b + cos_a * cos_b;
   REQUIRE(r.size() == 1);
-  CHECK(r.terms().begin()->first.trig == Trig::Cos);
+  CHECK(r.terms().begin()->first.trig == Trig::cos);
   CHECK(r.terms().begin()->first.combo == std::vector<std::int8_t>{1, -1});
   CHECK(r.terms().begin()->second == 1.0);
   // sin² + cos² = 1.
   TrigPoly one = sin_a * sin_a + cos_a * cos_a;
   REQUIRE(one.size() == 1);
-  CHECK(one.terms().begin()->first.trig == Trig::One);
+  CHECK(one.terms().begin()->first.trig == Trig::one);
   CHECK(one.terms().begin()->second == 1.0);
   // cos(−x) = cos x, sin(−x) = −sin x: canonical arguments.
-  auto neg = TrigPoly::trig(s, Trig::Sin, {-1, 1});
+  auto neg = TrigPoly::trig(s, Trig::sin, {-1, 1});
   CHECK(neg.terms().begin()->first.combo == std::vector<std::int8_t>{1, -1});
   CHECK(neg.terms().begin()->second == -1.0);
   // Derivatives and evaluation agree with the closed forms.

@@ -40,7 +40,7 @@ Mat absolute_map() {
 }
 
 // Eq. (9) with the α of eq. (15).
-Mat thesis_D(const Vec& th) {
+Mat thesis_mass_matrix(const Vec& th) {
   double a[5][5] = {};
   a[0][0] = B + 2 * G * l1 + A * l1 * l1, a[0][1] = H * l1, a[0][2] = I * l1, a[0][3] = G * l4 + L + A * l1 * l4 - J * l1,
   a[0][4] = -K * l1;
@@ -59,7 +59,7 @@ Mat thesis_D(const Vec& th) {
 
 // Eq. (11) and the centripetal part of eq. (14): (C θ̇)_i = Σ_j α_ij sin(θ_i − θ_j) θ̇_j².
 Vec thesis_bias(const Vec& th, const Vec& thd) {
-  Mat Dm = thesis_D(th);
+  Mat Dm = thesis_mass_matrix(th);
   Vec b;
   const double beta[5] = {O - N * l1, -P, Q, R - N * l4, S};
   for (int i = 0; i < 5; ++i) {
@@ -91,7 +91,7 @@ TEST_CASE("the right SSP in absolute link angles is the thesis' closed form, eq.
     Mat Dabs = Tinv.transpose() * Drel * Tinv;
     Vec babs = Tinv.transpose() * brel;
     Vec th = T * q, thd = T * qd;
-    CHECK((Dabs - thesis_D(th)).norm() <= 1e-10 * Dabs.norm());
+    CHECK((Dabs - thesis_mass_matrix(th)).norm() <= 1e-10 * Dabs.norm());
     CHECK((babs - thesis_bias(th, thd)).norm() <= 1e-10 * std::max(1.0, babs.norm()));
   }
 }

@@ -28,8 +28,8 @@ TEST_CASE("biped CARE, gamma = 1 ... 1e-12: nres <= 1e-10 with refinement; both 
       CAPTURE(gamma);
       Eigen::MatrixXd Q = Eigen::MatrixXd::Identity(n, n), R = gamma * Eigen::MatrixXd::Identity(k, k);
       CareOptions h, p;
-      h.method = CareMethod::Hamiltonian;
-      p.method = CareMethod::Pencil;
+      h.method = CareMethod::hamiltonian;
+      p.method = CareMethod::pencil;
       CareResult rh = solve_care(lm.A, lm.B, Q, R, h), rp = solve_care(lm.A, lm.B, Q, R, p), ra = solve_care(lm.A, lm.B, Q, R);
       CHECK(ra.nres <= 1e-10);
       CHECK(rh.nres <= 1e-10);

@@ -18,7 +18,7 @@ namespace {
 
 const Model& leines() { return find_model("leines2010"); }
 
-gait::Gait right_gait(double tf = 0.9) { return gait::Gait(gait::RightSspConditions(), tf); }
+gait::Gait right_gait(double tf = 0.9) { return gait::Gait(gait::right_ssp_conditions(), tf); }
 
 VectorXd forward(const Variant& v, const VectorXd& x, const VectorXd& u, const std::vector<double>& p) {
   VectorXd f(2 * v.num_q);
@@ -153,6 +153,6 @@ TEST_CASE("bad input: wrong sizes, the thesis torque off the step grid, unknown 
   CHECK(parse_operating_torque("thesis") == OperatingTorque::thesis);
   // A left-SSP variant needs a gait that names its joints.
   CHECK_THROWS_AS(linearize_at(find_variant(leines(), "left_ssp"), g, 0.0), InvalidArgument);
-  CHECK_NOTHROW(linearize_at(find_variant(leines(), "left_ssp"), gait::Gait(gait::LeftSspConditions(), 0.9), 0.0));
+  CHECK_NOTHROW(linearize_at(find_variant(leines(), "left_ssp"), gait::Gait(gait::left_ssp_conditions(), 0.9), 0.0));
   CHECK_THROWS_AS(find_variant(leines(), "right_ssp_free_nose"), InvalidArgument);
 }

@@ -34,7 +34,7 @@ namespace fs = std::filesystem;
 namespace {
 
 const Model& leines() { return find_model("leines2010"); }
-gait::Gait right_gait() { return gait::Gait(gait::RightSspConditions(), 0.9); }
+gait::Gait right_gait() { return gait::Gait(gait::right_ssp_conditions(), 0.9); }
 
 ControllerDesign design(const LinearModel& lm, double gamma) {
   CareResult r = lqr_identity_weights(lm.A, lm.B, gamma);
@@ -150,7 +150,7 @@ TEST_CASE("trajectory CSV: bad paths and bad trajectories are refused, naming th
   CHECK_FALSE(temporaries_left(out_dir()));
 }
 
-TEST_CASE("JSON summary of a completed run: every documented key, figures equal to ComputeMetrics") {
+TEST_CASE("JSON summary of a completed run: every documented key, figures equal to compute_metrics") {
   const SimulationResult& r = completed_run();
   const report::RunScore s = report::score_run(leines(), "right_ssp", r);
   const json j = report::summary_json(r, s);
@@ -162,7 +162,7 @@ TEST_CASE("JSON summary of a completed run: every documented key, figures equal 
   CHECK(s.scored_instants == 10);
   CHECK(j["scored_until_s"].get<double>() == 0.9);
 
-  const metrics::TrajectoryMetrics m = metrics::ComputeMetrics(r.trajectory, metrics::MetricsOptions{});
+  const metrics::TrajectoryMetrics m = metrics::compute_metrics(r.trajectory, metrics::MetricsOptions{});
   CHECK(j["pi_position"].get<double>() == m.all.position);
   CHECK(j["pi_velocity"].get<double>() == m.all.velocity);
   // Fully actuated: the actuated PI is the whole PI.
@@ -198,7 +198,7 @@ TEST_CASE("JSON summary of a completed run: every documented key, figures equal 
   };
   const int last = r.trajectory.num_samples() - 1;
   const Eigen::VectorXd q = r.trajectory.state.row(last).head(5).transpose();
-  const Eigen::VectorXd q_ideal = right_gait().Position(0.9);  // the gait's order is the phase's here
+  const Eigen::VectorXd q_ideal = right_gait().position(0.9);  // the gait's order is the phase's here
   const double expected = (left_foot(q) - left_foot(q_ideal)).norm();
   REQUIRE(j["swing_foot_error_m"].is_number());
   CHECK(j["swing_foot_error_m"].get<double>() == doctest::Approx(expected).epsilon(1e-9));
@@ -229,7 +229,7 @@ TEST_CASE("JSON summary of a failed run (zero gain): failed_at, scored over the 
   CHECK(j["scored_until_s"].get<double>() == s.scored_duration);
   metrics::MetricsOptions mo;
   mo.duration = K * 0.1;
-  const metrics::TrajectoryMetrics m = metrics::ComputeMetrics(r.trajectory, mo);
+  const metrics::TrajectoryMetrics m = metrics::compute_metrics(r.trajectory, mo);
   CHECK(j["pi_position"].get<double>() == m.all.position);
   CHECK(j["pi_velocity"].get<double>() == m.all.velocity);
   CHECK(j["peak_position_error_deg"].is_object());
@@ -281,7 +281,7 @@ TEST_CASE("under-actuated run (free left knee, reduced controller): the actuated
   CHECK(s.actuated == std::vector<std::string>{"right_knee", "right_hip", "left_hip", "right_ankle"});
   REQUIRE(s.metrics.has_value());
   // Recomputed by hand from the step-instant errors.
-  const Eigen::MatrixXd ep = metrics::PositionErrorDeg(r.trajectory);
+  const Eigen::MatrixXd ep = metrics::position_error_deg(r.trajectory);
   double pi_actuated = 0, pi_all = 0;
   for (int k = 0; k < s.scored_instants; ++k) {
     const int row = s.metrics->step_rows[k];
@@ -322,7 +322,7 @@ TEST_CASE("score_run refuses a wrong phase, a passive variant and a bad step") {
 
 TEST_CASE("stick frames: the link_endpoints segments, every step instant of the run") {
   const Variant& v = find_variant(leines(), "right_ssp");
-  const Eigen::VectorXd q0 = right_gait().Position(0.0);
+  const Eigen::VectorXd q0 = right_gait().position(0.0);
   const plot::StickFrame f = report::stick_frame(v, q0.data());
   REQUIRE(f.size() == 5);
   // The stance shank (style 1) ends at the stance foot, the origin; the torso is style 0.
@@ -352,7 +352,7 @@ TEST_CASE("SVG plots of a completed and a failed run are written atomically and 
       REQUIRE(fs::exists(path));
       const std::string svg = slurp(path);
       CHECK(svg.rfind("<?xml", 0) == 0);
-      plot::testing::CheckRenders(svg, name + "_" + fs::path(path).stem().string());
+      plot::testing::check_renders(svg, name + "_" + fs::path(path).stem().string());
     }
   }
   // Plots into a path that is a file: an IoError naming it.

@@ -106,7 +106,7 @@ TEST_CASE("CareSolver::compute does not allocate") {
   const MatrixXd R1 = MatrixXd::Identity(5, 5), R2 = 1e-10 * MatrixXd::Identity(5, 5);
   const MatrixXd R3 = (Eigen::VectorXd(5) << 1, 1e-3, 1e-6, 1e-9, 1e-12).finished().asDiagonal();
   const MatrixXd N = 0.01 * MatrixXd::Ones(10, 5);
-  for (const CareMethod method : {CareMethod::Auto, CareMethod::Hamiltonian, CareMethod::Pencil}) {
+  for (const CareMethod method : {CareMethod::automatic, CareMethod::hamiltonian, CareMethod::pencil}) {
     for (const bool refine : {false, true}) {
       CAPTURE(static_cast<int>(method));
       CAPTURE(refine);
@@ -124,7 +124,7 @@ TEST_CASE("CareSolver::compute does not allocate") {
         solver.compute(sys.A, sys.B, Q, R1, N);
         count = counter.count();
       }
-      CHECK(solver.info() == CareStatus::Success);
+      CHECK(solver.info() == CareStatus::success);
       CHECK(count == 0);
     }
   }

@@ -80,7 +80,7 @@ CareResult solve_care_and_verify(const Eigen::MatrixXd& A, const Eigen::MatrixXd
   const CareResult result = solver.result();
   INFO("method ", to_string(result.method), ", status ", to_string(result.status), ": ",
        result.message);
-  REQUIRE(result.status == CareStatus::Success);
+  REQUIRE(result.status == CareStatus::success);
   CHECK(result.message.empty());
   const Eigen::MatrixXd& P = result.P;
   REQUIRE(P.rows() == n);
@@ -162,12 +162,12 @@ void verify_identity_weight_sweep(const Eigen::MatrixXd& A, const Eigen::MatrixX
     CHECK(convenience.K == automatic.K);
 
     CareOptions hamiltonian, pencil;
-    hamiltonian.method = CareMethod::Hamiltonian;
-    pencil.method = CareMethod::Pencil;
+    hamiltonian.method = CareMethod::hamiltonian;
+    pencil.method = CareMethod::pencil;
     const CareResult h = solve_care_and_verify(A, B, Q, R, Eigen::MatrixXd(), hamiltonian, expect);
     const CareResult p = solve_care_and_verify(A, B, Q, R, Eigen::MatrixXd(), pencil, expect);
-    CHECK(h.method == CareMethod::Hamiltonian);
-    CHECK(p.method == CareMethod::Pencil);
+    CHECK(h.method == CareMethod::hamiltonian);
+    CHECK(p.method == CareMethod::pencil);
     const double difference = (h.P - p.P).norm() / h.P.norm();
     CHECK_MESSAGE(difference <= agreement, "Hamiltonian and pencil differ by ", difference);
   }

@@ -61,7 +61,7 @@ TEST_CASE("CARE closed form: double integrator") {
     const MatrixXd Q = Eigen::Vector2d(c.q1, c.q2).asDiagonal();
     OracleExpectations expect;
     expect.positive_definite = true;
-    for (const CareMethod method : {CareMethod::Hamiltonian, CareMethod::Pencil}) {
+    for (const CareMethod method : {CareMethod::hamiltonian, CareMethod::pencil}) {
       CareOptions options;
       options.method = method;
       const CareResult res =
@@ -115,14 +115,14 @@ TEST_CASE("CARE refusal: (A, B) not stabilizable") {
     const MatrixXd B = (MatrixXd(2, 1) << 1, -1).finished();
     // With and without refinement: without it, only the trace test of the reported closed loop
     // against A − BK exposes the mode that the feedback cannot move.
-    for (const CareMethod method : {CareMethod::Hamiltonian, CareMethod::Pencil}) {
+    for (const CareMethod method : {CareMethod::hamiltonian, CareMethod::pencil}) {
       for (const bool refine : {true, false}) {
         CAPTURE(refine);
         CareOptions options;
         options.method = method;
         options.refine = refine;
         CareSolver solver(2, 1, options);
-        CHECK(solver.compute(A, B, Q, scalar(1)).info() == CareStatus::NotStabilizable);
+        CHECK(solver.compute(A, B, Q, scalar(1)).info() == CareStatus::not_stabilizable);
         INFO(solver.result().message);
         CHECK(contains(solver.result().message, "(A, B) is not stabilizable"));
         CHECK(contains(solver.result().message, "mode 1"));
@@ -138,7 +138,7 @@ TEST_CASE("CARE refusal: (A, B) not stabilizable") {
     const MatrixXd A = (MatrixXd(2, 2) << 0, 1, 0, 0).finished();
     const MatrixXd B = (MatrixXd(2, 1) << 1, 0).finished();
     CareSolver solver(2, 1);
-    CHECK(solver.compute(A, B, Q, scalar(1)).info() == CareStatus::NotStabilizable);
+    CHECK(solver.compute(A, B, Q, scalar(1)).info() == CareStatus::not_stabilizable);
     INFO(solver.result().message);
     CHECK(contains(solver.result().message, "not stabilizable"));
   }
@@ -148,7 +148,7 @@ TEST_CASE("CARE refusal: Hamiltonian eigenvalues on the imaginary axis") {
   // ẋ = u with Q = 0: H = [0 −1; 0 0] has the double eigenvalue 0 although (A, B) is controllable.
   CareSolver solver(1, 1);
   CHECK(solver.compute(scalar(0), scalar(1), scalar(0), scalar(1)).info() ==
-        CareStatus::ImaginaryAxisEigenvalues);
+        CareStatus::imaginary_axis_eigenvalues);
   INFO(solver.result().message);
   CHECK(contains(solver.result().message, "imaginary axis"));
   CHECK_THROWS_AS(solve_care(scalar(0), scalar(1), scalar(0), scalar(1)), NoSolution);
@@ -161,20 +161,20 @@ TEST_CASE("CARE refusal: R not positive definite or singular") {
   CareSolver solver(2, 2);
   SUBCASE("singular R") {
     CHECK(solver.compute(sys.A, B2, Q, MatrixXd::Ones(2, 2)).info() ==
-          CareStatus::RNotPositiveDefinite);
+          CareStatus::r_not_positive_definite);
     CHECK(contains(solver.result().message, "R is not positive definite"));
   }
   SUBCASE("zero R") {
     CHECK(solver.compute(sys.A, B2, Q, MatrixXd::Zero(2, 2)).info() ==
-          CareStatus::RNotPositiveDefinite);
+          CareStatus::r_not_positive_definite);
   }
   SUBCASE("indefinite R") {
     const MatrixXd R = Eigen::Vector2d(1, -1).asDiagonal();
-    CHECK(solver.compute(sys.A, B2, Q, R).info() == CareStatus::RNotPositiveDefinite);
+    CHECK(solver.compute(sys.A, B2, Q, R).info() == CareStatus::r_not_positive_definite);
   }
   SUBCASE("R positive definite in exact arithmetic, singular to working precision") {
     const MatrixXd R = Eigen::Vector2d(1, 1e-17).asDiagonal();
-    CHECK(solver.compute(sys.A, B2, Q, R).info() == CareStatus::RNotPositiveDefinite);
+    CHECK(solver.compute(sys.A, B2, Q, R).info() == CareStatus::r_not_positive_definite);
     CHECK(contains(solver.result().message, "singular to working precision"));
   }
   CHECK_THROWS_WITH_AS(solve_care(sys.A, B2, Q, MatrixXd::Ones(2, 2)),
@@ -185,12 +185,12 @@ TEST_CASE("CARE refusal: Q indefinite") {
   const auto sys = testing::double_integrator(1);
   const MatrixXd Q = Eigen::Vector2d(1, -1).asDiagonal();
   CareSolver solver(2, 1);
-  CHECK(solver.compute(sys.A, sys.B, Q, scalar(1)).info() == CareStatus::QNotPositiveSemidefinite);
+  CHECK(solver.compute(sys.A, sys.B, Q, scalar(1)).info() == CareStatus::q_not_positive_semidefinite);
   CHECK(contains(solver.result().message, "Q is not positive semidefinite (eigenvalue -1"));
   SUBCASE("with a cross term the test is on Q - N R^-1 N^T") {
     const MatrixXd N = (MatrixXd(2, 1) << 2, 0).finished();
     CHECK(solver.compute(sys.A, sys.B, MatrixXd::Identity(2, 2), scalar(1), N).info() ==
-          CareStatus::QNotPositiveSemidefinite);
+          CareStatus::q_not_positive_semidefinite);
     CHECK(contains(solver.result().message, "Q - N R^-1 N^T is not positive semidefinite"));
   }
   CHECK_THROWS_WITH_AS(solve_care(sys.A, sys.B, Q, scalar(1)),
@@ -205,7 +205,7 @@ TEST_CASE("CARE refusal: U11 singular to working precision") {
   options.u11_rcond_tolerance = 1.5;
   CareSolver solver(2, 1, options);
   CHECK(solver.compute(sys.A, sys.B, MatrixXd::Identity(2, 2), scalar(1)).info() ==
-        CareStatus::SingularU11);
+        CareStatus::singular_u11);
   CHECK(contains(solver.result().message, "U11 is singular to working precision (rcond = "));
 }
 
@@ -223,7 +223,7 @@ TEST_CASE("CARE rcond_u11: closed form for decoupled modes in a rotated basis") 
   const Eigen::Vector3d d = (1 + p.array().square()).sqrt();
   const double u11_norm = (V * d.cwiseInverse().asDiagonal()).cwiseAbs().colwise().sum().maxCoeff();
   const double inv_norm = (d.asDiagonal() * V.transpose()).cwiseAbs().colwise().sum().maxCoeff();
-  for (const CareMethod method : {CareMethod::Hamiltonian, CareMethod::Pencil}) {
+  for (const CareMethod method : {CareMethod::hamiltonian, CareMethod::pencil}) {
     CAPTURE(static_cast<int>(method));
     CareOptions options;
     options.method = method;
@@ -231,7 +231,7 @@ TEST_CASE("CARE rcond_u11: closed form for decoupled modes in a rotated basis") 
     options.scale = false;
     CareSolver solver(3, 3, options);
     REQUIRE(solver.compute(A, MatrixXd::Identity(3, 3), Q, MatrixXd::Identity(3, 3)).info() ==
-            CareStatus::Success);
+            CareStatus::success);
     CHECK((solver.result().P - V * p.asDiagonal() * V.transpose()).norm() <= 1e-13);
     CHECK(solver.result().rcond_u11 == doctest::Approx(1 / (u11_norm * inv_norm)).epsilon(1e-12));
   }
@@ -242,7 +242,7 @@ TEST_CASE("CARE rcond_u11 is 1/cond1(U11), within the norm equivalence of cond2(
   // U11 U11ᵀ = (I + P²)⁻¹ and cond2(U11) = sqrt((1 + λmax(P)²) / (1 + λmin(P)²)); cond1 lies
   // within a factor n of cond2.
   const auto sys = testing::biped_like_10x5();
-  for (const CareMethod method : {CareMethod::Hamiltonian, CareMethod::Pencil}) {
+  for (const CareMethod method : {CareMethod::hamiltonian, CareMethod::pencil}) {
     for (const double gamma : {1.0, 1e-4}) {
       CAPTURE(static_cast<int>(method));
       CAPTURE(gamma);
@@ -254,7 +254,7 @@ TEST_CASE("CARE rcond_u11 is 1/cond1(U11), within the norm equivalence of cond2(
       CareSolver solver(10, 5, options);
       REQUIRE(solver.compute(sys.A, sys.B, MatrixXd::Identity(10, 10),
                              gamma * MatrixXd::Identity(5, 5))
-                  .info() == CareStatus::Success);
+                  .info() == CareStatus::success);
       const Eigen::VectorXd lambda =
           Eigen::SelfAdjointEigenSolver<MatrixXd>(solver.result().P).eigenvalues().cwiseAbs();
       const double cond2 = std::sqrt((1 + lambda.maxCoeff() * lambda.maxCoeff()) /
@@ -316,8 +316,8 @@ TEST_CASE("CARE methods agree: Hamiltonian and extended pencil") {
     for (const bool refine : {false, true}) {
       CAPTURE(refine);
       CareOptions h, p;
-      h.method = CareMethod::Hamiltonian;
-      p.method = CareMethod::Pencil;
+      h.method = CareMethod::hamiltonian;
+      p.method = CareMethod::pencil;
       h.refine = p.refine = refine;
       OracleExpectations expect;
       expect.max_nres = refine ? 1e-14 : 1e-9;
@@ -350,29 +350,29 @@ TEST_CASE("CARE options: refinement switch, cap and target") {
   CHECK(solve_care(sys.A, sys.B, Q, R, loose).refinement_steps == 0);
 }
 
-TEST_CASE("CARE Auto: chooses by the conditioning of R, and an ill-conditioned R reaches 1e-10") {
+TEST_CASE("CARE automatic: chooses by the conditioning of R, and an ill-conditioned R reaches 1e-10") {
   const auto sys = testing::biped_like_10x5();
   const MatrixXd Q = MatrixXd::Identity(10, 10);
   // R = γI is perfectly conditioned however small γ is: the Hamiltonian.
   CHECK(solve_care(sys.A, sys.B, Q, 1e-12 * MatrixXd::Identity(5, 5)).method ==
-        CareMethod::Hamiltonian);
+        CareMethod::hamiltonian);
   // Weights spread over 12 decades: rcond(R) = 1e-12 < 1e-8, the pencil.
   const MatrixXd R = (Eigen::VectorXd(5) << 1, 1e-3, 1e-6, 1e-9, 1e-12).finished().asDiagonal();
   OracleExpectations expect;
   expect.max_nres = 1e-10;
   const CareResult res = solve_care_and_verify(sys.A, sys.B, Q, R, MatrixXd(), {}, expect);
-  CHECK(res.method == CareMethod::Pencil);
+  CHECK(res.method == CareMethod::pencil);
   CHECK(res.rcond_r == doctest::Approx(1e-12).epsilon(1e-6));
   // Forcing the other method works too.
   CareOptions h;
-  h.method = CareMethod::Hamiltonian;
+  h.method = CareMethod::hamiltonian;
   solve_care_and_verify(sys.A, sys.B, Q, R, MatrixXd(), h, expect);
 }
 
 TEST_CASE("CARE without balancing or scaling still solves well-scaled problems") {
   const auto sys = testing::biped_like_10x5();
   const MatrixXd Q = MatrixXd::Identity(10, 10), R = MatrixXd::Identity(5, 5);
-  for (const CareMethod method : {CareMethod::Hamiltonian, CareMethod::Pencil}) {
+  for (const CareMethod method : {CareMethod::hamiltonian, CareMethod::pencil}) {
     CareOptions options;
     options.method = method;
     options.balance = false;
@@ -384,20 +384,20 @@ TEST_CASE("CARE without balancing or scaling still solves well-scaled problems")
 TEST_CASE("CARE solver reuse: a second call reproduces the first exactly") {
   const auto sys = testing::biped_like_10x5();
   const MatrixXd Q = MatrixXd::Identity(10, 10);
-  for (const CareMethod method : {CareMethod::Hamiltonian, CareMethod::Pencil}) {
+  for (const CareMethod method : {CareMethod::hamiltonian, CareMethod::pencil}) {
     CareOptions options;
     options.method = method;
     CareSolver solver(10, 5, options);
     solver.compute(sys.A, sys.B, Q, 1e-3 * MatrixXd::Identity(5, 5));
-    REQUIRE(solver.info() == CareStatus::Success);
+    REQUIRE(solver.info() == CareStatus::success);
     const CareResult first = solver.result();
     // A different problem in between, including a refusal, leaves no trace.
     solver.compute(sys.A, sys.B, -Q, MatrixXd::Identity(5, 5));
-    CHECK(solver.info() == CareStatus::QNotPositiveSemidefinite);
+    CHECK(solver.info() == CareStatus::q_not_positive_semidefinite);
     solver.compute(sys.A, sys.B, Q, MatrixXd::Identity(5, 5));
-    CHECK(solver.info() == CareStatus::Success);
+    CHECK(solver.info() == CareStatus::success);
     solver.compute(sys.A, sys.B, Q, 1e-3 * MatrixXd::Identity(5, 5));
-    REQUIRE(solver.info() == CareStatus::Success);
+    REQUIRE(solver.info() == CareStatus::success);
     CHECK(solver.result().P == first.P);
     CHECK(solver.result().K == first.K);
     CHECK(solver.result().nres == first.nres);

@@ -59,7 +59,7 @@ TEST_CASE("CAREX: every case at least as accurate as SLICOT SB02OD") {
     if (q_min < -1e-10 * q_eig.cwiseAbs().maxCoeff()) {
       CAPTURE(q_min);
       CareSolver solver(c.A.rows(), c.B.cols());
-      CHECK(solver.compute(c.A, c.B, c.Q, c.R).info() == CareStatus::QNotPositiveSemidefinite);
+      CHECK(solver.compute(c.A, c.B, c.Q, c.R).info() == CareStatus::q_not_positive_semidefinite);
       options.allow_indefinite_q = true;
       expect.positive_semidefinite = false;
       ++indefinite;
@@ -96,7 +96,7 @@ TEST_CASE("CAREX 2.5: indefinite Q is refused by default and solved on request")
   require_data();
   const CarexCase c = load_carex("carex-2-5");
   CareSolver solver(c.A.rows(), c.B.cols());
-  CHECK(solver.compute(c.A, c.B, c.Q, c.R).info() == CareStatus::QNotPositiveSemidefinite);
+  CHECK(solver.compute(c.A, c.B, c.Q, c.R).info() == CareStatus::q_not_positive_semidefinite);
   CHECK(solver.result().message.find("Q is not positive semidefinite") != std::string::npos);
   CareOptions options;
   options.allow_indefinite_q = true;
@@ -116,11 +116,11 @@ TEST_CASE("CAREX 2.8 with eps = 1e-8: refused, the closed loop is numerically on
   // only to within rounding; our solver refuses with the reason.
   require_data();
   const CarexCase c = load_carex("carex-2-8-eps1e-08");
-  for (const CareMethod method : {CareMethod::Hamiltonian, CareMethod::Pencil}) {
+  for (const CareMethod method : {CareMethod::hamiltonian, CareMethod::pencil}) {
     CareOptions options;
     options.method = method;
     CareSolver solver(c.A.rows(), c.B.cols(), options);
-    CHECK(solver.compute(c.A, c.B, c.Q, c.R).info() == CareStatus::ImaginaryAxisEigenvalues);
+    CHECK(solver.compute(c.A, c.B, c.Q, c.R).info() == CareStatus::imaginary_axis_eigenvalues);
     INFO(solver.result().message);
     CHECK(solver.result().message.find("of the imaginary axis") != std::string::npos);
   }
@@ -140,7 +140,7 @@ TEST_CASE("CAREX 4.4: solved to the rounding floor of its residual") {
   CareSolver solver(c.A.rows(), c.B.cols());
   solver.compute(c.A, c.B, c.Q, c.R);
   INFO(solver.result().message);
-  REQUIRE(solver.info() == CareStatus::Success);
+  REQUIRE(solver.info() == CareStatus::success);
   const CareResult& res = solver.result();
   CHECK(res.P == res.P.transpose());
   CHECK(res.closed_loop_eigenvalues.real().maxCoeff() < 0);

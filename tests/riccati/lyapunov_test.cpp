@@ -36,10 +36,10 @@ TEST_CASE("Lyapunov: residual, symmetry and definiteness on a random stable A") 
   const Eigen::MatrixXd F = random_matrix(3, n, 8);
   const Eigen::MatrixXd C = F.transpose() * F;
   LyapunovSolver solver(n);
-  REQUIRE(solver.factor(A) == LyapunovSolver::Status::Success);
+  REQUIRE(solver.factor(A) == LyapunovSolver::Status::success);
   CHECK(solver.spectral_abscissa() == doctest::Approx(-0.5).epsilon(1e-10));
   Eigen::MatrixXd X(n, n);
-  REQUIRE(solver.solve(C, &X) == LyapunovSolver::Status::Success);
+  REQUIRE(solver.solve(C, &X) == LyapunovSolver::Status::success);
   CHECK(X == X.transpose());
   const double residual = (A.transpose() * X + X * A + C).norm();
   CHECK(residual <= 1e-12 * (2 * A.norm() * X.norm() + C.norm()));
@@ -48,7 +48,7 @@ TEST_CASE("Lyapunov: residual, symmetry and definiteness on a random stable A") 
         -1e-12 * X.norm());
   // A second solve with the same factorization reproduces the first (Pinocchio's double call).
   Eigen::MatrixXd X2(n, n);
-  REQUIRE(solver.solve(C, &X2) == LyapunovSolver::Status::Success);
+  REQUIRE(solver.solve(C, &X2) == LyapunovSolver::Status::success);
   CHECK(X2 == X);
 }
 
@@ -57,9 +57,9 @@ TEST_CASE("Lyapunov: singular equation and misuse are reported") {
   const Eigen::MatrixXd A = (Eigen::MatrixXd(2, 2) << 1, 0, 0, -1).finished();
   LyapunovSolver solver(2);
   Eigen::MatrixXd X(2, 2);
-  CHECK(solver.solve(Eigen::MatrixXd::Identity(2, 2), &X) == LyapunovSolver::Status::NotFactored);
-  REQUIRE(solver.factor(A) == LyapunovSolver::Status::Success);
-  CHECK(solver.solve(Eigen::MatrixXd::Ones(2, 2), &X) == LyapunovSolver::Status::NearlySingular);
+  CHECK(solver.solve(Eigen::MatrixXd::Identity(2, 2), &X) == LyapunovSolver::Status::not_factored);
+  REQUIRE(solver.factor(A) == LyapunovSolver::Status::success);
+  CHECK(solver.solve(Eigen::MatrixXd::Ones(2, 2), &X) == LyapunovSolver::Status::nearly_singular);
   CHECK_THROWS_AS(solve_lyapunov(A, Eigen::MatrixXd::Ones(2, 2)), NoSolution);
   CHECK_THROWS_AS(solver.factor(Eigen::MatrixXd::Zero(3, 3)), InvalidArgument);
   CHECK_THROWS_AS(LyapunovSolver(0), InvalidArgument);

@@ -24,7 +24,7 @@ using Eigen::VectorXd;
 namespace {
 
 const Model& leines() { return find_model("leines2010"); }
-gait::Gait right_gait() { return gait::Gait(gait::RightSspConditions(), 0.9); }
+gait::Gait right_gait() { return gait::Gait(gait::right_ssp_conditions(), 0.9); }
 
 ControllerDesign design(const LinearModel& lm, double gamma, const std::string& label) {
   CareResult r = lqr_identity_weights(lm.A, lm.B, gamma);
@@ -39,7 +39,7 @@ ControllerDesign thesis_controller(double gamma, double t = 0.0) {
 
 double max_peak_deg(const SimulationResult& r) {
   metrics::MetricsOptions mo;
-  return metrics::ComputeMetrics(r.trajectory, mo).peak_position_error_deg.maxCoeff();
+  return metrics::compute_metrics(r.trajectory, mo).peak_position_error_deg.maxCoeff();
 }
 
 }  // namespace
@@ -207,16 +207,16 @@ TEST_CASE("RODAS agrees with tight BDF: gamma 1e-7 and 1e-10, held and polynomia
     std::string name;
     double gamma;
     std::vector<FaultEvent> faults;
-    gait::ReferenceMode reference = gait::ReferenceMode::kInterpolated;
+    gait::ReferenceMode reference = gait::ReferenceMode::interpolated;
     std::optional<double> torque_limit;
     bool reduced = false;
   };
-  const auto interp = gait::ReferenceMode::kInterpolated;
+  const auto interp = gait::ReferenceMode::interpolated;
   const std::vector<Case> cases = {
       {"gamma 1e-7", 1e-7, {}, interp, std::nullopt, false},
       {"gamma 1e-10", 1e-10, {}, interp, std::nullopt, false},
-      {"held reference", 1e-7, {}, gait::ReferenceMode::kHeld, std::nullopt, false},
-      {"polynomial reference", 1e-7, {}, gait::ReferenceMode::kPolynomial, std::nullopt, false},
+      {"held reference", 1e-7, {}, gait::ReferenceMode::held, std::nullopt, false},
+      {"polynomial reference", 1e-7, {}, gait::ReferenceMode::polynomial, std::nullopt, false},
       {"locked left knee (8 states)", 1e-7, {{0.0, FaultKind::locked, "left_knee", {}}}, interp, std::nullopt, false},
       {"left knee freed at 0.3 s, reduced controller", 1e-7, {{0.3, FaultKind::free, "left_knee", {}}}, interp,
        std::nullopt, true},
