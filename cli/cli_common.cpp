@@ -29,9 +29,11 @@ Eigen::MatrixXd matrix_from_json(const json& j, const std::string& key) {
   Eigen::MatrixXd M(m.size(), cols);
   for (size_t i = 0; i < m.size(); ++i) {
     if (!m[i].is_array() || m[i].size() != cols)
-      throw InvalidArgument("'" + key + "' row " + std::to_string(i) + " must be a list of " + std::to_string(cols) + " numbers");
+      throw InvalidArgument("'" + key + "' row " + std::to_string(i) + " must be a list of " + std::to_string(cols) +
+                            " numbers");
     for (size_t k = 0; k < cols; ++k) {
-      if (!m[i][k].is_number()) throw InvalidArgument("'" + key + "'[" + std::to_string(i) + "][" + std::to_string(k) + "] is not a number");
+      if (!m[i][k].is_number())
+        throw InvalidArgument("'" + key + "'[" + std::to_string(i) + "][" + std::to_string(k) + "] is not a number");
       M(i, k) = m[i][k].get<double>();
     }
   }

@@ -13,7 +13,8 @@ Command add_care_command(CLI::App& root) {
   auto input = std::make_shared<std::string>();
   auto method = std::make_shared<std::string>("auto");
   auto no_refine = std::make_shared<bool>(false);
-  CLI::App* c = root.add_subcommand("care", "solve AᵀP + PA − (PB + N)R⁻¹(BᵀP + Nᵀ) + Q = 0 for the stabilizing P (JSON in and out)");
+  CLI::App* c = root.add_subcommand(
+      "care", "solve AᵀP + PA − (PB + N)R⁻¹(BᵀP + Nᵀ) + Q = 0 for the stabilizing P (JSON in and out)");
   c->add_option("--input", *input, "JSON with A, B, Q, R and optional N (nested row-major lists)")->required();
   c->add_option("--method", *method, "auto | hamiltonian | pencil")->capture_default_str();
   c->add_flag("--no-refine", *no_refine, "skip the Newton–Kleinman refinement");
@@ -26,7 +27,8 @@ Command add_care_command(CLI::App& root) {
             }
             Eigen::MatrixXd A, B, Q, R, N;
             try {
-              A = matrix_from_json(j, "A"), B = matrix_from_json(j, "B"), Q = matrix_from_json(j, "Q"), R = matrix_from_json(j, "R");
+              A = matrix_from_json(j, "A"), B = matrix_from_json(j, "B"), Q = matrix_from_json(j, "Q"),
+              R = matrix_from_json(j, "R");
               N = j.contains("N") ? matrix_from_json(j, "N") : Eigen::MatrixXd::Zero(A.rows(), B.cols());
             } catch (const InvalidArgument& e) {
               throw InvalidArgument("--input " + *input + ": " + e.what());

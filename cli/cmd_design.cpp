@@ -42,28 +42,34 @@ Command add_gait_command(CLI::App& root) {
   auto a = std::make_shared<DesignArgs>();
   auto phase = std::make_shared<std::string>("right");
   auto step = std::make_shared<double>(0.1);
-  CLI::App* c = root.add_subcommand("gait", "the sampled gait (thesis Table 6): positions and backward-difference velocities");
+  CLI::App* c =
+      root.add_subcommand("gait", "the sampled gait (thesis Table 6): positions and backward-difference velocities");
   c->add_option("--model", a->model, "model name")->capture_default_str();
   c->add_option("--ssp", a->ssp, "SSP duration t_f, s")->capture_default_str();
   c->add_option("--step", *step, "sampling step Δ, s")->capture_default_str();
   c->add_option("--phase", *phase, "right | left")->capture_default_str();
   c->add_flag("--json", a->json_out, "print JSON");
   return {c, [a, phase, step] {
-            if (*phase != "right" && *phase != "left") throw InvalidArgument("--phase: '" + *phase + "' is not right or left");
+            if (*phase != "right" && *phase != "left")
+              throw InvalidArgument("--phase: '" + *phase + "' is not right or left");
             const Model& m = find_model(a->model);
             gait::Gait g = default_gait(m, *phase + "_ssp", a->ssp);
             gait::GaitSamples s = gait::sample_gait(g, *step);
             if (a->json_out) {
-              std::cout << json{{"phase", *phase + "_ssp"}, {"joint_names", s.joint_names}, {"times", to_json(s.times)},
-                                {"position", to_json(s.position)}, {"velocity_backward", to_json(s.backward_velocity)},
+              std::cout << json{{"phase", *phase + "_ssp"},
+                                {"joint_names", s.joint_names},
+                                {"times", to_json(s.times)},
+                                {"position", to_json(s.position)},
+                                {"velocity_backward", to_json(s.backward_velocity)},
                                 {"velocity_analytic", to_json(s.analytic_velocity)}}
                                .dump(2)
                         << "\n";
               return;
             }
-            std::printf("%s gait, t_f = %g s, Δ = %g s. Positions (rad), then velocities (rad/s) as backward "
-                        "differences of the positions (zero at t = 0, as the thesis tabulates them).\n",
-                        phase->c_str(), a->ssp, *step);
+            std::printf(
+                "%s gait, t_f = %g s, Δ = %g s. Positions (rad), then velocities (rad/s) as backward "
+                "differences of the positions (zero at t = 0, as the thesis tabulates them).\n",
+                phase->c_str(), a->ssp, *step);
             std::vector<std::string> cols = s.joint_names;
             for (const auto& j : s.joint_names) cols.push_back("d " + j);
             Eigen::MatrixXd T(s.times.size(), 2 * s.num_joints());
@@ -88,14 +94,18 @@ Command add_linearize_command(CLI::App& root) {
             LinearModel lm = a->reduced ? linearize_reduced_at(v, find_variant(m, v.phase), g, a->at, lo)
                                         : linearize_at(v, g, a->at, lo);
             if (a->json_out) {
-              std::cout << json{{"A", to_json(lm.A)}, {"B", to_json(lm.B)}, {"x_star", to_json(lm.x_star)},
-                                {"u_star", to_json(lm.u_star)}, {"state_names", lm.state_names},
+              std::cout << json{{"A", to_json(lm.A)},
+                                {"B", to_json(lm.B)},
+                                {"x_star", to_json(lm.x_star)},
+                                {"u_star", to_json(lm.u_star)},
+                                {"state_names", lm.state_names},
                                 {"input_names", lm.input_names}}
                                .dump(2)
                         << "\n";
               return;
             }
-            std::printf("%s of %s at t = %g s, operating torque %s\n", a->variant.c_str(), m.name, a->at, a->torque.c_str());
+            std::printf("%s of %s at t = %g s, operating torque %s\n", a->variant.c_str(), m.name, a->at,
+                        a->torque.c_str());
             print_matrix("x*", lm.x_star.transpose(), {""}, lm.state_names);
             print_matrix("u*", lm.u_star.transpose(), {""}, lm.input_names);
             print_matrix("A", lm.A, lm.state_names, lm.state_names);
@@ -149,7 +159,8 @@ Command add_lqr_command(CLI::App& root) {
             print_matrix("K (rows: inputs, columns: states)", d.care.K, d.linear.input_names, d.linear.state_names);
             std::printf("closed-loop eigenvalues:");
             for (long i = 0; i < d.care.closed_loop_eigenvalues.size(); ++i)
-              std::printf(" %.4g%+.4gi", d.care.closed_loop_eigenvalues[i].real(), d.care.closed_loop_eigenvalues[i].imag());
+              std::printf(" %.4g%+.4gi", d.care.closed_loop_eigenvalues[i].real(),
+                          d.care.closed_loop_eigenvalues[i].imag());
             std::printf("\n");
           }};
 }

@@ -39,7 +39,8 @@ struct Reproduction {
   void stage(const std::string& name, const std::function<void()>& body) {
     auto t = Clock::now();
     body();
-    std::fprintf(stderr, "reproduce: %-58s %7.3f s\n", name.c_str(), std::chrono::duration<double>(Clock::now() - t).count());
+    std::fprintf(stderr, "reproduce: %-58s %7.3f s\n", name.c_str(),
+                 std::chrono::duration<double>(Clock::now() - t).count());
   }
   void h2(const std::string& s) { md << "\n## " << s << "\n\n"; }
   void p(const std::string& s) { md << s << "\n\n"; }
@@ -92,7 +93,8 @@ void thesis_layout(Reproduction& R, const LqrDesign& d) {
   R.md << "nres " << sci(d.care.nres) << ", method " << to_string(d.care.method) << "; closed-loop eigenvalues:";
   for (long i = 0; i < d.care.closed_loop_eigenvalues.size(); ++i)
     R.md << " " << fmt("%.4g", d.care.closed_loop_eigenvalues[i].real())
-         << (d.care.closed_loop_eigenvalues[i].imag() != 0 ? fmt("%+.3gi", d.care.closed_loop_eigenvalues[i].imag()) : "");
+         << (d.care.closed_loop_eigenvalues[i].imag() != 0 ? fmt("%+.3gi", d.care.closed_loop_eigenvalues[i].imag())
+                                                           : "");
   R.md << "\n\n";
 }
 
@@ -103,7 +105,8 @@ void add_sticks(Reproduction& R, const ExperimentResult& r, const std::string& s
 }
 
 void run(Reproduction& R) {
-  const std::vector<double> gammas = R.quick ? std::vector<double>{1e-6, 1e-7} : std::vector<double>{1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10};
+  const std::vector<double> gammas =
+      R.quick ? std::vector<double>{1e-6, 1e-7} : std::vector<double>{1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10};
   const std::vector<double> ssps = R.quick ? std::vector<double>{0.9} : std::vector<double>{0.9, 1.8};
   const Model& model = find_model("leines2010");
   R.md << "# bipedlqr reproduce — Leines (2010), chapter 4\n\n";
@@ -112,8 +115,10 @@ void run(Reproduction& R) {
           "with the `thesis` operating torque (u* = −(D q̈* + C q̇* + g) on the sampled gait), the Table 6 samples every "
           "0.1 s presented by linear interpolation, no feed-forward, x(0) = x*(0) (first sample, at rest), integrator "
        << integrator_name(IntegratorOptions{}.kind) << " (rtol " << sci(IntegratorOptions{}.rtol) << ", atol "
-       << sci(IntegratorOptions{}.atol) << "). PI = Σ_k Σ_j e_j(t_k)² in degrees (eq. 35) at t_k = kΔ. A run fails when "
-          "the state is non-finite, the torso tilts beyond 1 rad or the hip drops below 0.4 m; its PI is then given over "
+       << sci(IntegratorOptions{}.atol)
+       << "). PI = Σ_k Σ_j e_j(t_k)² in degrees (eq. 35) at t_k = kΔ. A run fails when "
+          "the state is non-finite, the torso tilts beyond 1 rad or the hip drops below 0.4 m; its PI is then given "
+          "over "
           "the instants reached."
        << (R.quick ? " **Quick mode: a reduced set of stages.**" : "") << "\n";
   R.j["model"] = model.name;
@@ -136,7 +141,9 @@ void run(Reproduction& R) {
       for (int c = 0; c < s.num_joints(); ++c) R.md << " " << fmt("%.4f", s.backward_velocity(k, c)) << " |";
       R.md << "\n";
     }
-    R.j["gait"] = {{"joint_names", s.joint_names}, {"position", to_json(s.position)}, {"velocity_backward", to_json(s.backward_velocity)}};
+    R.j["gait"] = {{"joint_names", s.joint_names},
+                   {"position", to_json(s.position)},
+                   {"velocity_backward", to_json(s.backward_velocity)}};
   });
 
   ExperimentSpec base;
@@ -152,23 +159,33 @@ void run(Reproduction& R) {
     LqrDesign red = design_lqr(model, "right_ssp_free_left_knee", g, o);
     R.p("Under-actuated, left knee free, reduced model (eq. 23–25), K 4×8:");
     thesis_layout(R, red);
-    R.j["gains"] = {{"full", {{"K", to_json(full.care.K)}, {"state_names", full.linear.state_names}, {"input_names", full.linear.input_names}, {"nres", full.care.nres}}},
-                    {"reduced_left_knee", {{"K", to_json(red.care.K)}, {"state_names", red.linear.state_names}, {"input_names", red.linear.input_names}, {"nres", red.care.nres}}}};
+    R.j["gains"] = {{"full",
+                     {{"K", to_json(full.care.K)},
+                      {"state_names", full.linear.state_names},
+                      {"input_names", full.linear.input_names},
+                      {"nres", full.care.nres}}},
+                    {"reduced_left_knee",
+                     {{"K", to_json(red.care.K)},
+                      {"state_names", red.linear.state_names},
+                      {"input_names", red.linear.input_names},
+                      {"nres", red.care.nres}}}};
   });
 
   std::map<std::pair<double, double>, ExperimentResult> full_runs;  // (ssp, γ)
   R.stage("3. gamma sweep, fully actuated (Fig. 19, 27)", [&] {
     R.h2("3. Effect of γ, fully actuated (thesis Fig. 19 / Table 8 for 0.9 s, Fig. 27 / Table 10 for 1.8 s)");
-    R.md << "| t_f (s) | γ | outcome | PI position | PI velocity | peak |e| (deg) | swing foot error (m) |\n|---|---|---|---:|---:|---:|---:|\n";
+    R.md << "| t_f (s) | γ | outcome | PI position | PI velocity | peak |e| (deg) | swing foot error (m) "
+            "|\n|---|---|---|---:|---:|---:|---:|\n";
     json arr = json::array();
     for (double tf : ssps)
       for (double gm : gammas) {
         ExperimentSpec s = base;
         s.ssp = tf, s.gamma = gm;
         ExperimentResult r = run_experiment(s);
-        R.md << "| " << tf << " | " << sci(gm) << " | " << outcome(r) << " | " << pi_cell(r, true) << " | " << pi_cell(r, false)
-             << " | " << (r.score.metrics ? fmt("%.3f", r.score.metrics->peak_position_error_deg.maxCoeff()) : "–")
-             << " | " << swing_foot_cell(r) << " |\n";
+        R.md << "| " << tf << " | " << sci(gm) << " | " << outcome(r) << " | " << pi_cell(r, true) << " | "
+             << pi_cell(r, false) << " | "
+             << (r.score.metrics ? fmt("%.3f", r.score.metrics->peak_position_error_deg.maxCoeff()) : "–") << " | "
+             << swing_foot_cell(r) << " |\n";
         arr.push_back(result_json(r));
         full_runs.emplace(std::make_pair(tf, gm), std::move(r));
       }
@@ -177,7 +194,9 @@ void run(Reproduction& R) {
   });
 
   R.stage("4. second controller and a controller every step (Fig. 26, 30)", [&] {
-    R.h2("4. A second controller at time t, and a new controller at every step (Fig. 26 / Table 9, Fig. 30 / Table 11), γ = 10⁻⁷");
+    R.h2(
+        "4. A second controller at time t, and a new controller at every step (Fig. 26 / Table 9, Fig. 30 / Table 11), "
+        "γ = 10⁻⁷");
     json arr = json::array();
     for (double tf : ssps) {
       R.md << "t_f = " << tf << " s:\n\n| schedule | outcome | PI position | PI velocity |\n|---|---|---:|---:|\n";
@@ -194,15 +213,17 @@ void run(Reproduction& R) {
         if (R.quick && k > 1 && k < N) continue;
         ExperimentResult r = run_experiment(s);
         std::string label = k == 0 ? "t = 0 only" : k == N ? "every step" : "0 and " + fmt("%.1f", k * 0.1) + " s";
-        R.md << "| " << label << " | " << outcome(r) << " | " << pi_cell(r, true) << " | " << pi_cell(r, false) << " |\n";
+        R.md << "| " << label << " | " << outcome(r) << " | " << pi_cell(r, true) << " | " << pi_cell(r, false)
+             << " |\n";
         if (k > 0 && k < N && r.sim.completed && r.score.metrics && r.score.metrics->all.position < best_pi)
           best_pi = r.score.metrics->all.position, best = k * 0.1;
         json o = result_json(r);
         o["label"] = label;
         arr.push_back(o);
       }
-      R.md << "\nBest second-controller time for t_f = " << tf << " s: " << (std::isnan(best) ? std::string("none completed") : fmt("%.1f s", best))
-           << " (position PI " << sci(best_pi) << ").\n\n";
+      R.md << "\nBest second-controller time for t_f = " << tf
+           << " s: " << (std::isnan(best) ? std::string("none completed") : fmt("%.1f s", best)) << " (position PI "
+           << sci(best_pi) << ").\n\n";
     }
     R.j["second_controller"] = arr;
   });
@@ -215,7 +236,8 @@ void run(Reproduction& R) {
     ExperimentResult fullctl = run_experiment(s);
     R.p("The fully actuated γ = 10⁻⁷ controller on the free-knee plant: " + outcome(fullctl) + ", PI position " +
         pi_cell(fullctl, true) + ", over the actuated joints " + pi_cell(fullctl, true, true) + ".");
-    R.md << "The reduced-model controller (left knee free, K 4×8):\n\n| γ | outcome | PI position | PI velocity | PI position (actuated) | PI velocity (actuated) |\n|---|---|---:|---:|---:|---:|\n";
+    R.md << "The reduced-model controller (left knee free, K 4×8):\n\n| γ | outcome | PI position | PI velocity | PI "
+            "position (actuated) | PI velocity (actuated) |\n|---|---|---:|---:|---:|---:|\n";
     json arr = json::array();
     for (double gm : gammas) {
       ExperimentSpec r = s;
@@ -265,7 +287,8 @@ void run(Reproduction& R) {
   R.stage("8. physically consistent choices", [&] {
     R.h2("8. The thesis' two slips: operating torque sign and torso reading");
     R.p("Position PI (completed runs) for γ = 10⁻⁵ … 10⁻¹⁰, t_f = 0.9 s: the thesis' settings beside the physical "
-        "`inverse-dynamics` operating torque, on the thesis' model and on `leines2010-anatomical` (torso CoM 0.4114 m above the hip).");
+        "`inverse-dynamics` operating torque, on the thesis' model and on `leines2010-anatomical` (torso CoM 0.4114 m "
+        "above the hip).");
     R.md << "| model | operating torque |";
     for (double gm : gammas) R.md << " γ = " << sci(gm) << " |";
     R.md << "\n|---|---|";
@@ -292,8 +315,10 @@ void run(Reproduction& R) {
 
   R.stage("9. every single-joint fault, both phases", [&] {
     R.h2("9. Beyond the thesis: every single-joint fault on both phases (γ = 10⁻⁷)");
-    R.p("Free: the reduced-model controller of that free variant; locked: a controller designed for that locked model.");
-    R.md << "| phase | joint | free: outcome | free: PI position | locked: outcome | locked: PI position |\n|---|---|---|---:|---|---:|\n";
+    R.p("Free: the reduced-model controller of that free variant; locked: a controller designed for that locked "
+        "model.");
+    R.md << "| phase | joint | free: outcome | free: PI position | locked: outcome | locked: PI position "
+            "|\n|---|---|---|---:|---|---:|\n";
     json arr = json::array();
     for (const char* ph : {"right_ssp", "left_ssp"}) {
       const Variant& full = find_variant(model, ph);
@@ -310,18 +335,20 @@ void run(Reproduction& R) {
         l.faults = {{0.0, FaultKind::locked, jn, {}}};
         l.controller_variant = std::string(ph) + "_locked_" + jn;
         ExperimentResult rf = run_experiment(f), rl = run_experiment(l);
-        R.md << "| " << ph << " | " << jn << " | " << outcome(rf) << " | " << pi_cell(rf, true) << " | " << outcome(rl) << " | "
-             << pi_cell(rl, true) << " |\n";
+        R.md << "| " << ph << " | " << jn << " | " << outcome(rf) << " | " << pi_cell(rf, true) << " | " << outcome(rl)
+             << " | " << pi_cell(rl, true) << " |\n";
         json o{{"phase", ph}, {"joint", jn}, {"free", result_json(rf)}, {"locked", result_json(rl)}};
         arr.push_back(o);
       }
     }
-    R.md << "\nLeft SSP, fully actuated, γ sweep (the counterpart of section 3):\n\n| γ | outcome | PI position | PI velocity |\n|---|---|---:|---:|\n";
+    R.md << "\nLeft SSP, fully actuated, γ sweep (the counterpart of section 3):\n\n| γ | outcome | PI position | PI "
+            "velocity |\n|---|---|---:|---:|\n";
     for (double gm : gammas) {
       ExperimentSpec s = base;
       s.phase = "left_ssp", s.gamma = gm;
       ExperimentResult r = run_experiment(s);
-      R.md << "| " << sci(gm) << " | " << outcome(r) << " | " << pi_cell(r, true) << " | " << pi_cell(r, false) << " |\n";
+      R.md << "| " << sci(gm) << " | " << outcome(r) << " | " << pi_cell(r, true) << " | " << pi_cell(r, false)
+           << " |\n";
     }
     R.md << "\n";
     R.j["single_joint_faults"] = arr;
@@ -331,7 +358,8 @@ void run(Reproduction& R) {
     R.h2("10. Plots");
     std::vector<std::pair<std::string, const ExperimentResult*>> plots;
     for (double gm : {1e-7, 1e-10})
-      if (full_runs.count({0.9, gm})) plots.push_back({"errors_full_gamma" + fmt("%.0e", gm), &full_runs.at({0.9, gm})});
+      if (full_runs.count({0.9, gm}))
+        plots.push_back({"errors_full_gamma" + fmt("%.0e", gm), &full_runs.at({0.9, gm})});
     for (double gm : {1e-7, 1e-10})
       if (red_runs.count(gm)) plots.push_back({"errors_free_left_knee_gamma" + fmt("%.0e", gm), &red_runs.at(gm)});
     for (auto& [stem, r] : plots) {
@@ -339,10 +367,13 @@ void run(Reproduction& R) {
       R.files.push_back({stem + ".csv", trajectory_csv(*r)});
       R.md << "- `" << stem << ".svg`, `" << stem << ".csv`\n";
     }
-    if (full_runs.count({0.9, 1e-7})) add_sticks(R, full_runs.at({0.9, 1e-7}), "stick_full_gamma1e-07", "fully actuated, γ = 1e-7");
-    if (red_runs.count(1e-7)) add_sticks(R, red_runs.at(1e-7), "stick_free_left_knee_gamma1e-07", "left knee free, γ = 1e-7");
+    if (full_runs.count({0.9, 1e-7}))
+      add_sticks(R, full_runs.at({0.9, 1e-7}), "stick_full_gamma1e-07", "fully actuated, γ = 1e-7");
+    if (red_runs.count(1e-7))
+      add_sticks(R, red_runs.at(1e-7), "stick_free_left_knee_gamma1e-07", "left knee free, γ = 1e-7");
     for (double gm : {1e-5, 1e-6, 1e-7})
-      if (full_runs.count({0.9, gm})) add_sticks(R, full_runs.at({0.9, gm}), "pose_gamma" + fmt("%.0e", gm), "γ = " + sci(gm));
+      if (full_runs.count({0.9, gm}))
+        add_sticks(R, full_runs.at({0.9, gm}), "pose_gamma" + fmt("%.0e", gm), "γ = " + sci(gm));
     R.md << "- stick figures and final poses: `stick_*_sequence.svg`, `*_final_pose.svg`\n";
   });
 
@@ -357,7 +388,8 @@ Command add_reproduce_command(CLI::App& root) {
   auto out = std::make_shared<std::string>("reproduce");
   auto as_json = std::make_shared<bool>(false);
   auto quick = std::make_shared<bool>(false);
-  CLI::App* c = root.add_subcommand("reproduce", "the thesis' whole experimental programme (chapter 4) on the default model");
+  CLI::App* c =
+      root.add_subcommand("reproduce", "the thesis' whole experimental programme (chapter 4) on the default model");
   c->add_option("--out", *out, "output directory (report.md, reproduce.json, CSV, SVG)")->capture_default_str();
   c->add_flag("--json", *as_json, "print the JSON summary instead of the Markdown report");
   c->add_flag("--quick", *quick, "a reduced set of stages (for tests)");
@@ -369,8 +401,10 @@ Command add_reproduce_command(CLI::App& root) {
             for (const auto& [name, content] : R.files) write_file(*out + "/" + name, content);
             write_file(*out + "/reproduce.json", R.j.dump(2) + "\n");
             write_file(*out + "/report.md", R.md.str());
-            if (*as_json) std::cout << R.j.dump(2) << "\n";
-            else std::cout << R.md.str();
+            if (*as_json)
+              std::cout << R.j.dump(2) << "\n";
+            else
+              std::cout << R.md.str();
           }};
 }
 

@@ -63,25 +63,37 @@ tune::Scenario parse_scenario(const std::string& text, int index) {
     const auto eq = item.find('=');
     if (eq == std::string::npos) throw InvalidArgument(where + ": '" + item + "' is not key=value");
     const std::string k = item.substr(0, eq), v = item.substr(eq + 1);
-    if (k == "model") a.model = v;
-    else if (k == "variant") a.variant = v;
-    else if (k == "ssp") a.ssp = parse_number(v, where + " ssp");
-    else if (k == "step") a.step = parse_number(v, where + " step");
-    else if (k == "controller") a.controller = v;
+    if (k == "model")
+      a.model = v;
+    else if (k == "variant")
+      a.variant = v;
+    else if (k == "ssp")
+      a.ssp = parse_number(v, where + " ssp");
+    else if (k == "step")
+      a.step = parse_number(v, where + " step");
+    else if (k == "controller")
+      a.controller = v;
     else if (k == "at") {
       std::string list;
       for (const std::string& t : split(v, '/')) list += (list.empty() ? "" : ",") + t;
       a.schedule = list;
-    } else if (k == "fault") a.fault = v;
-    else if (k == "reference") a.reference = v;
-    else if (k == "operating-torque") a.torque = v;
-    else if (k == "integrator") a.integrator = v;
+    } else if (k == "fault")
+      a.fault = v;
+    else if (k == "reference")
+      a.reference = v;
+    else if (k == "operating-torque")
+      a.torque = v;
+    else if (k == "integrator")
+      a.integrator = v;
     else if (k == "feedforward") {
       if (v != "true" && v != "false") throw InvalidArgument(where + ": feedforward is true or false");
       a.feedforward = v == "true";
-    } else if (k == "saturation") a.torque_limit = parse_number(v, where + " saturation");
-    else if (k == "weight") s.weight = parse_number(v, where + " weight");
-    else if (k == "label") label = v;
+    } else if (k == "saturation")
+      a.torque_limit = parse_number(v, where + " saturation");
+    else if (k == "weight")
+      s.weight = parse_number(v, where + " weight");
+    else if (k == "label")
+      label = v;
     else
       throw InvalidArgument(where + ": unknown key '" + k +
                             "' (keys: model, variant, ssp, step, controller, at, fault, reference, operating-torque, "
@@ -144,9 +156,10 @@ void print_result(const tune::TuneResult& r) {
   print_outcomes("best", r.best);
   for (const tune::ScenarioOutcome& s : r.best.scenarios)
     if (s.status != "completed")
-      std::printf("warning: at the best point scenario %s does not complete (%s): raise --max-evals, try --starts or "
-                  "a global algorithm, or relax the constraints\n",
-                  s.label.c_str(), s.status.c_str());
+      std::printf(
+          "warning: at the best point scenario %s does not complete (%s): raise --max-evals, try --starts or "
+          "a global algorithm, or relax the constraints\n",
+          s.label.c_str(), s.status.c_str());
   std::printf("best weights (log10):");
   for (std::size_t i = 0; i < r.parameter_names.size(); ++i)
     std::printf(" %s=%.4f", r.parameter_names[i].c_str(), r.x_best[i]);
@@ -168,9 +181,10 @@ Command add_tune_command(CLI::App& root) {
                 "key=value,…: model, variant, ssp, step, controller (full|reduced), at (t1/t2/…), fault "
                 "(free:<joint>@<t>), reference, operating-torque, integrator, feedforward, saturation, weight, "
                 "label; repeatable (default: the right SSP of 0.9 s)");
-  c->add_option("--algorithm", a->algorithm, "NLopt algorithm (LN_BOBYQA, LN_SBPLX, LN_NELDERMEAD, LN_COBYLA, "
-                                             "GN_DIRECT_L, GN_CRS2_LM, GN_ISRES, G_MLSL_LDS, …); auto: LN_BOBYQA, "
-                                             "or LN_COBYLA under constraints")
+  c->add_option("--algorithm", a->algorithm,
+                "NLopt algorithm (LN_BOBYQA, LN_SBPLX, LN_NELDERMEAD, LN_COBYLA, "
+                "GN_DIRECT_L, GN_CRS2_LM, GN_ISRES, G_MLSL_LDS, …); auto: LN_BOBYQA, "
+                "or LN_COBYLA under constraints")
       ->capture_default_str();
   c->add_option("--local-algorithm", a->local_algorithm, "the local algorithm of G_MLSL_LDS / AUGLAG")
       ->capture_default_str();
@@ -183,7 +197,8 @@ Command add_tune_command(CLI::App& root) {
   c->add_option("--max-time", a->max_time, "s for the whole run (0: none)")->capture_default_str();
   c->add_option("--ftol-rel", a->ftol_rel, "relative objective tolerance (0: off)")->capture_default_str();
   c->add_option("--xtol-rel", a->xtol_rel, "relative parameter tolerance (0: off)")->capture_default_str();
-  c->add_option("--torque-limit", a->torque_limit, "constraint peak |u| ≤ limit, N·m: 300, or joint=limit,… (default: the link table's limits)");
+  c->add_option("--torque-limit", a->torque_limit,
+                "constraint peak |u| ≤ limit, N·m: 300, or joint=limit,… (default: the link table's limits)");
   c->add_option("--min-damping", a->min_damping, "constraint: closed-loop damping ratio ≥ this (0: none)");
   c->add_option("--velocity-weight", a->velocity_weight, "objective = PI position + w · PI velocity")
       ->capture_default_str();
@@ -221,13 +236,18 @@ Command add_tune_command(CLI::App& root) {
             tune::WeightSpaceOptions wo;
             wo.gamma = false, wo.q = tune::QGrouping::none, wo.r = false;
             for (const std::string& g : split(a->tune, ',')) {
-              if (g == "gamma") wo.gamma = true;
-              else if (g == "q") wo.q = tune::QGrouping::per_joint;
-              else if (g == "r") wo.r = true;
-              else throw InvalidArgument("--tune: '" + g + "' is not gamma, q or r");
+              if (g == "gamma")
+                wo.gamma = true;
+              else if (g == "q")
+                wo.q = tune::QGrouping::per_joint;
+              else if (g == "r")
+                wo.r = true;
+              else
+                throw InvalidArgument("--tune: '" + g + "' is not gamma, q or r");
             }
             if (wo.q != tune::QGrouping::none) {
-              if (a->q_grouping == "shared") wo.q = tune::QGrouping::shared;
+              if (a->q_grouping == "shared")
+                wo.q = tune::QGrouping::shared;
               else if (a->q_grouping != "per-joint")
                 throw InvalidArgument("--q-grouping: '" + a->q_grouping + "' is not per-joint or shared");
             }
@@ -248,7 +268,8 @@ Command add_tune_command(CLI::App& root) {
             tune::ObjectiveOptions oo;
             oo.velocity_weight = a->velocity_weight;
             oo.failure_penalty = a->failure_penalty;
-            if (a->pi != "all" && a->pi != "actuated") throw InvalidArgument("--pi: '" + a->pi + "' is not all or actuated");
+            if (a->pi != "all" && a->pi != "actuated")
+              throw InvalidArgument("--pi: '" + a->pi + "' is not all or actuated");
             oo.actuated_only = a->pi == "actuated";
             oo.torque_limits = parse_torque_limits(a->torque_limit, actuators, scenarios);
             if (a->min_damping < 0) throw InvalidArgument("--min-damping must not be negative");
@@ -268,7 +289,8 @@ Command add_tune_command(CLI::App& root) {
               to.progress = [every, tty](const tune::Progress& p) {
                 if (p.evaluations % every != 0 && p.evaluations != p.budget) return;
                 const int width = 20;
-                const int filled = p.budget > 0 ? static_cast<int>(width * std::min(1.0, double(p.evaluations) / p.budget)) : 0;
+                const int filled =
+                    p.budget > 0 ? static_cast<int>(width * std::min(1.0, double(p.evaluations) / p.budget)) : 0;
                 std::fprintf(stderr, "%stune: %5ld/%ld evaluations [%s%s] best %.6g%s, gamma %.3g, %.1f s%s",
                              tty ? "\r" : "", p.evaluations, p.budget, std::string(filled, '#').c_str(),
                              std::string(width - filled, '.').c_str(), p.best_objective,
@@ -300,8 +322,10 @@ Command add_tune_command(CLI::App& root) {
             }
             if (!a->history.empty()) report::write_file_atomic(a->history, tune::history_csv(r));
             if (!a->svg.empty()) report::write_file_atomic(a->svg, tune::convergence_svg(r, title));
-            if (a->json_out) std::cout << doc.dump(2) << "\n";
-            else print_result(r);
+            if (a->json_out)
+              std::cout << doc.dump(2) << "\n";
+            else
+              print_result(r);
             std::cout.flush();
             // Restored only now: a Ctrl-C while the results are written must not cut them short.
             std::signal(SIGINT, previous);

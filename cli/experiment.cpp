@@ -67,7 +67,8 @@ std::string error_plot_svg(const ExperimentResult& r, const std::string& title) 
 std::pair<std::string, std::string> stick_svgs(const ExperimentResult& r, const std::string& title) {
   const Model& m = find_model(r.spec.model);
   const report::PlotOptions o = plot_options(r, title);
-  return {report::render_stick_sequence(m, r.spec.phase, r.sim, o), report::render_final_pose(m, r.spec.phase, r.sim, o)};
+  return {report::render_stick_sequence(m, r.spec.phase, r.sim, o),
+          report::render_final_pose(m, r.spec.phase, r.sim, o)};
 }
 
 nlohmann::json summary_json(const ExperimentResult& r) { return report::summary_json(r.sim, r.score); }

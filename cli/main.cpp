@@ -28,8 +28,8 @@ Command add_tune_command(CLI::App& root);
 namespace {
 
 json variant_json(const Variant& v) {
-  json j{{"name", v.name}, {"phase", v.phase}, {"kind", kind_name(v.kind)}, {"num_q", v.num_q}, {"num_u", v.num_u},
-         {"num_p", v.num_p}};
+  json j{{"name", v.name},   {"phase", v.phase}, {"kind", kind_name(v.kind)},
+         {"num_q", v.num_q}, {"num_u", v.num_u}, {"num_p", v.num_p}};
   j["coordinate_names"] = std::vector<std::string>(v.coordinate_names, v.coordinate_names + v.num_q);
   j["input_names"] = std::vector<std::string>(v.input_names, v.input_names + v.num_u);
   j["passive"] = std::vector<std::string>(v.passive_names, v.passive_names + v.num_passive);
@@ -66,9 +66,9 @@ int main(int argc, char** argv) {
   CLI::App* summary = app.add_subcommand("summary", "summary of every compiled model: variants, sizes, op counts");
   summary->add_flag("--json", as_json, "print JSON");
 
-  std::vector<cli::Command> commands{cli::add_gait_command(app), cli::add_linearize_command(app),
-                                     cli::add_lqr_command(app), cli::add_care_command(app),
-                                     cli::add_simulate_command(app), cli::add_sweep_command(app),
+  std::vector<cli::Command> commands{cli::add_gait_command(app),      cli::add_linearize_command(app),
+                                     cli::add_lqr_command(app),       cli::add_care_command(app),
+                                     cli::add_simulate_command(app),  cli::add_sweep_command(app),
                                      cli::add_reproduce_command(app), cli::add_tune_command(app)};
 
   try {

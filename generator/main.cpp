@@ -49,17 +49,23 @@ void write_all(const fs::path& dir, const std::vector<std::pair<std::string, std
 std::string namespace_problem(const std::string& name) {
   if (!is_identifier(name)) return "is not a C++ identifier (letters, digits, '_')";
   static const std::set<std::string> keywords = {
-      "alignas", "alignof", "and", "and_eq", "asm", "auto", "bitand", "bitor", "bool", "break", "case", "catch",
-      "char", "char8_t", "char16_t", "char32_t", "class", "compl", "concept", "const", "consteval", "constexpr",
-      "constinit", "const_cast", "continue", "co_await", "co_return", "co_yield", "decltype", "default", "delete",
-      "do", "double", "dynamic_cast", "else", "enum", "explicit", "export", "extern", "false", "float", "for",
-      "friend", "goto", "if", "inline", "int", "long", "mutable", "namespace", "new", "noexcept", "not", "not_eq",
-      "nullptr", "operator", "or", "or_eq", "private", "protected", "public", "register", "reinterpret_cast",
-      "requires", "return", "short", "signed", "sizeof", "static", "static_assert", "static_cast", "struct",
-      "switch", "template", "this", "thread_local", "throw", "true", "try", "typedef", "typeid", "typename",
-      "union", "unsigned", "using", "virtual", "void", "volatile", "wchar_t", "while", "xor", "xor_eq"};
+      "alignas",     "alignof",   "and",        "and_eq",    "asm",      "auto",         "bitand",
+      "bitor",       "bool",      "break",      "case",      "catch",    "char",         "char8_t",
+      "char16_t",    "char32_t",  "class",      "compl",     "concept",  "const",        "consteval",
+      "constexpr",   "constinit", "const_cast", "continue",  "co_await", "co_return",    "co_yield",
+      "decltype",    "default",   "delete",     "do",        "double",   "dynamic_cast", "else",
+      "enum",        "explicit",  "export",     "extern",    "false",    "float",        "for",
+      "friend",      "goto",      "if",         "inline",    "int",      "long",         "mutable",
+      "namespace",   "new",       "noexcept",   "not",       "not_eq",   "nullptr",      "operator",
+      "or",          "or_eq",     "private",    "protected", "public",   "register",     "reinterpret_cast",
+      "requires",    "return",    "short",      "signed",    "sizeof",   "static",       "static_assert",
+      "static_cast", "struct",    "switch",     "template",  "this",     "thread_local", "throw",
+      "true",        "try",       "typedef",    "typeid",    "typename", "union",        "unsigned",
+      "using",       "virtual",   "void",       "volatile",  "wchar_t",  "while",        "xor",
+      "xor_eq"};
   if (keywords.count(name)) return "is a C++ keyword";
-  if (name.find("__") != std::string::npos || (name.size() > 1 && name[0] == '_' && std::isupper(static_cast<unsigned char>(name[1]))))
+  if (name.find("__") != std::string::npos ||
+      (name.size() > 1 && name[0] == '_' && std::isupper(static_cast<unsigned char>(name[1]))))
     return "is reserved in C++ (a double underscore, or '_' and a capital letter)";
   return "";
 }
@@ -73,11 +79,14 @@ int main(int argc, char** argv) {
   app.add_option("--model", model_path, "link table (TOML)")->required();
   app.add_option("--out", out_dir, "output directory")->required();
   app.add_option("--phase", phase_sel, "support phase: a foot name (e.g. right, left) or all")->capture_default_str();
-  app.add_option("--passive", passive_csv, "comma-separated joints of an extra passive-joint variant (free unless --locked)");
+  app.add_option("--passive", passive_csv,
+                 "comma-separated joints of an extra passive-joint variant (free unless --locked)");
   app.add_flag("--locked", locked, "the --passive joints are locked at a run-time angle instead of swinging free");
-  app.add_flag("--no-single-joint-variants", no_single, "emit only the full model (plus --passive), not every single-joint free and locked variant");
+  app.add_flag("--no-single-joint-variants", no_single,
+               "emit only the full model (plus --passive), not every single-joint free and locked variant");
   app.add_flag("--symbolic-parameters", symbolic, "keep link parameters as a run-time array instead of numbers");
-  app.add_option("--expect", expect_csv, "comma-separated variant names that must be exactly the ones emitted (build check)");
+  app.add_option("--expect", expect_csv,
+                 "comma-separated variant names that must be exactly the ones emitted (build check)");
   app.add_option("--label", label, "how the banner names the link table (default: its file name)");
   app.add_option("--namespace", namespace_id,
                  "the code's namespace is bipedlqr::generated::NAME (default: the model's name), e.g. to link two "
@@ -133,7 +142,8 @@ int main(int argc, char** argv) {
       if (!passive.empty()) {
         std::string id;
         for (const auto& j : passive) id += (id.empty() ? "" : "_") + j;
-        VariantSpec s{phase.name + (locked ? "_locked_" : "_free_") + id, f, locked ? VariantKind::locked : VariantKind::free, passive};
+        VariantSpec s{phase.name + (locked ? "_locked_" : "_free_") + id, f,
+                      locked ? VariantKind::locked : VariantKind::free, passive};
         bool dup = false;
         for (const auto& e : specs) dup |= e.name == s.name;
         if (!dup) specs.push_back(s);
@@ -146,8 +156,10 @@ int main(int argc, char** argv) {
           return 2;
         }
       }
-      phase_ms.push_back({phase.name, static_cast<long>(std::chrono::duration_cast<std::chrono::milliseconds>(
-                                              std::chrono::steady_clock::now() - tp).count())});
+      phase_ms.push_back(
+          {phase.name,
+           static_cast<long>(
+               std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - tp).count())});
     }
     if (!expect_csv.empty()) {
       std::set<std::string> want, got;
@@ -155,8 +167,10 @@ int main(int argc, char** argv) {
       for (const auto& v : variants) got.insert(v.spec.name);
       if (want != got) {
         std::cerr << "bipedgen: the variants to emit differ from the build's expectation (--expect):\n";
-        for (const auto& v : want) if (!got.count(v)) std::cerr << "  expected but not emitted: " << v << "\n";
-        for (const auto& v : got) if (!want.count(v)) std::cerr << "  emitted but not expected: " << v << "\n";
+        for (const auto& v : want)
+          if (!got.count(v)) std::cerr << "  expected but not emitted: " << v << "\n";
+        for (const auto& v : got)
+          if (!want.count(v)) std::cerr << "  emitted but not expected: " << v << "\n";
         return 2;
       }
     }
@@ -169,9 +183,10 @@ int main(int argc, char** argv) {
     files.push_back({"registry.h", reg.header});
     files.push_back({"registry.cpp", reg.source});
     files.push_back({"variant_registry.h", reg.types_header});
-    files.push_back({"sin_cos.h", emit_sin_cos_header(model_namespace(table, opt),
-                                                      "model '" + table.name + "' (link table " + opt.link_table_label + ")",
-                                                      opt.trig)});
+    files.push_back(
+        {"sin_cos.h",
+         emit_sin_cos_header(model_namespace(table, opt),
+                             "model '" + table.name + "' (link table " + opt.link_table_label + ")", opt.trig)});
     write_all(out_dir, files);
 
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

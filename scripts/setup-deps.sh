@@ -12,8 +12,8 @@ packages=(
 )
 # Benchmark peers only (bench/): SLICOT, SymPy and SciPy. Installed with --bench.
 bench_packages=(libslicot-dev libbenchmark-dev python3-sympy python3-scipy)
-# The naming check (scripts/check-naming.sh) only: clang-tidy. Installed with --lint.
-lint_packages=(clang-tidy)
+# The style check (scripts/check-style.sh) only: clang-format and clang-tidy. Installed with --lint.
+lint_packages=(clang-format clang-tidy)
 case "${1:-}" in
   --bench) packages+=("${bench_packages[@]}") ;;
   --lint) packages+=("${lint_packages[@]}") ;;

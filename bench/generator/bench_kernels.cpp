@@ -211,16 +211,16 @@ void bm_mass_matrix_plus_bias_double(benchmark::State& st) {
 
 #ifdef BIPEDLQR_BENCH_HAVE_SYMPY_PEER
 inline void peer_mass_forcing(const double* q, const double* qd, const double* u, double* M, double* F) {
-  sympy_peer_mass_forcing(q[0], q[1], q[2], q[3], q[4], qd[0], qd[1], qd[2], qd[3], qd[4], u[0], u[1], u[2],
-                          u[3], u[4], M, F);
+  sympy_peer_mass_forcing(q[0], q[1], q[2], q[3], q[4], qd[0], qd[1], qd[2], qd[3], qd[4], u[0], u[1], u[2], u[3], u[4],
+                          M, F);
 }
 
 // The peer with the same kind of solve as bipedgen's forward_dynamics (sympy_peer.py emits it): one
 // function, SymPy's cse'd M and F in locals, then a straight-line dense 5×5 LDLᵀ (natural order, since
 // M in relative coordinates has no zeros), at the peer's -O2.
 inline void peer_forward_dynamics(const double* q, const double* qd, const double* u, double* qdd) {
-  sympy_peer_forward_dynamics(q[0], q[1], q[2], q[3], q[4], qd[0], qd[1], qd[2], qd[3], qd[4], u[0], u[1], u[2],
-                              u[3], u[4], qdd);
+  sympy_peer_forward_dynamics(q[0], q[1], q[2], q[3], q[4], qd[0], qd[1], qd[2], qd[3], qd[4], u[0], u[1], u[2], u[3],
+                              u[4], qdd);
 }
 
 void BM_sympy_mass_forcing(benchmark::State& st) {
@@ -361,9 +361,10 @@ void compare_trig() {
   }
   std::sort(d_fd.begin(), d_fd.end());
   std::sort(d_D.begin(), d_D.end());
-  std::printf("Inline sin_cos vs --libm-trig at %d random states (|q| <= pi, |qd| <= 4, |u| <= 100; "
-              "|a-b|_inf / |b|_inf): forward_dynamics median %.2e, max %.2e; mass_matrix median %.2e, max %.2e\n\n",
-              count, d_fd[count / 2], d_fd.back(), d_D[count / 2], d_D.back());
+  std::printf(
+      "Inline sin_cos vs --libm-trig at %d random states (|q| <= pi, |qd| <= 4, |u| <= 100; "
+      "|a-b|_inf / |b|_inf): forward_dynamics median %.2e, max %.2e; mass_matrix median %.2e, max %.2e\n\n",
+      count, d_fd[count / 2], d_fd.back(), d_D[count / 2], d_D.back());
 }
 
 #ifdef BIPEDLQR_BENCH_HAVE_SYMPY_PEER
@@ -400,9 +401,10 @@ bool validate_peer() {
   }
   const bool ok = worst_qdd0 <= tol && worst_qdd_u <= tol && worst_ldlt <= tol && worst_ldlt_call <= tol &&
                   worst_M <= tol && worst_F <= tol;
-  std::printf("Validation of the SymPy peer against bipedgen's right_ssp at %d random states "
-              "(|q| <= pi, |qd| <= 4, |u| <= 100; max over states of |a-b|_inf / |b|_inf, tolerance %.0e):\n",
-              count, tol);
+  std::printf(
+      "Validation of the SymPy peer against bipedgen's right_ssp at %d random states "
+      "(|q| <= pi, |qd| <= 4, |u| <= 100; max over states of |a-b|_inf / |b|_inf, tolerance %.0e):\n",
+      count, tol);
   auto line = [&](const char* what, double e) {
     std::printf("  %-44s %9.2e  %s\n", what, e, e <= tol ? "agree" : "DISAGREE");
   };
@@ -413,7 +415,7 @@ bool validate_peer() {
   line("M vs mass_matrix:", worst_M);
   line("forcing vs u - bias:", worst_F);
   std::printf("  => %s\n\n", ok ? "PASS: the peer computes the same dynamics"
-                                 : "FAIL: the SymPy model differs from bipedgen's; its timings are not comparable");
+                                : "FAIL: the SymPy model differs from bipedgen's; its timings are not comparable");
   return ok;
 }
 #endif
@@ -421,8 +423,8 @@ bool validate_peer() {
 // ---- bipedgen's wall time and op counts -----------------------------------------------------
 
 struct GenRun {
-  double wall_s = 0;       // fork/exec to exit, measured here
-  double self_s = -1;      // what bipedgen reports ("N variants in X s")
+  double wall_s = 0;   // fork/exec to exit, measured here
+  double self_s = -1;  // what bipedgen reports ("N variants in X s")
   int status = -1;
   std::string output;
 };
@@ -507,17 +509,20 @@ int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
 
-  std::printf("bench_kernels: bipedgen kernels of leines2010/right_ssp (double; float for forward_dynamics) "
-              "vs a SymPy peer, and bipedgen's wall time.\n\n");
+  std::printf(
+      "bench_kernels: bipedgen kernels of leines2010/right_ssp (double; float for forward_dynamics) "
+      "vs a SymPy peer, and bipedgen's wall time.\n\n");
   bool peer_ok = false;
 #ifdef BIPEDLQR_BENCH_HAVE_SYMPY_PEER
-  std::printf("SymPy peer: SymPy %s, LagrangesMethod + codegen(cse=True), C at -O2; hand-written loop Cholesky "
-              "solve, or straight-line LDLT (%d sin/cos calls, count_ops %d).\n",
-              SYMPY_PEER_SYMPY_VERSION, SYMPY_PEER_TRIG_CALLS, SYMPY_PEER_COUNT_OPS);
+  std::printf(
+      "SymPy peer: SymPy %s, LagrangesMethod + codegen(cse=True), C at -O2; hand-written loop Cholesky "
+      "solve, or straight-line LDLT (%d sin/cos calls, count_ops %d).\n",
+      SYMPY_PEER_SYMPY_VERSION, SYMPY_PEER_TRIG_CALLS, SYMPY_PEER_COUNT_OPS);
   peer_ok = validate_peer();
 #else
-  std::printf("SymPy peer: NOT BUILT (at configure time `/usr/bin/python3 -c \"import sympy\"` failed; "
-              "install python3-sympy and re-run cmake). Timing bipedgen's kernels only.\n\n");
+  std::printf(
+      "SymPy peer: NOT BUILT (at configure time `/usr/bin/python3 -c \"import sympy\"` failed; "
+      "install python3-sympy and re-run cmake). Timing bipedgen's kernels only.\n\n");
 #endif
 
   compare_trig();
@@ -565,9 +570,10 @@ int main(int argc, char** argv) {
   const double fd = ns(kFd), fdf = ns(kFdF), jac = ns(kJac), mass = ns(kMass), bias = ns(kBias),
                mass_bias = ns(kMassBias), peer_mf = ns(kPeerMF), peer_mfs = ns(kPeerMFS), peer_mfl = ns(kPeerMFL),
                peer_fd = ns(kPeerFd), fd_libm = ns(kFdLibm), mass_libm = ns(kMassLibm);
-  std::printf("\n================ Summary (median CPU time per call over %d interleaved repetitions of >= %.2f s; "
-              "%d distinct random states cycled) ================\n",
-              kRepetitions, kMinTime, kStates);
+  std::printf(
+      "\n================ Summary (median CPU time per call over %d interleaved repetitions of >= %.2f s; "
+      "%d distinct random states cycled) ================\n",
+      kRepetitions, kMinTime, kStates);
   std::printf("%-44s %10s   %s\n", "kernel", "ns/call", "target");
   std::printf("%-44s %10.1f   <= 100 ns: %s\n", kFd, fd, verdict(fd > 0 && fd <= 100));
   std::printf("%-44s %10.1f\n", kFdF, fdf);
@@ -599,9 +605,10 @@ int main(int argc, char** argv) {
   (void)peer_mf, (void)peer_mfs, (void)peer_mfl, (void)peer_fd, (void)peer_ok;
 #endif
 
-  std::printf("\nbipedgen wall time (%s, %s; median of %d runs, process start to exit; "
-              "bipedgen's self-reported time in brackets):\n",
-              BIPEDGEN_EXECUTABLE, BIPEDLQR_BENCH_MODEL, gen_runs);
+  std::printf(
+      "\nbipedgen wall time (%s, %s; median of %d runs, process start to exit; "
+      "bipedgen's self-reported time in brackets):\n",
+      BIPEDGEN_EXECUTABLE, BIPEDLQR_BENCH_MODEL, gen_runs);
   for (const GenSummary& g : gens) {
     std::printf("  %-46s %7.3f s (min %.3f) [%.3f s]%s", g.label, g.wall_med, g.wall_min, g.self_med,
                 g.ok ? "" : "  bipedgen FAILED");

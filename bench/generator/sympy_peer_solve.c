@@ -4,7 +4,7 @@
 
 #include "sympy_peer.h"
 
-void sympy_peer_cholesky_solve5(const double *M, const double *F, double *qdd) {
+void sympy_peer_cholesky_solve5(const double* M, const double* F, double* qdd) {
   double L[5][5];
   for (int i = 0; i < 5; ++i) {
     for (int j = 0; j <= i; ++j) {

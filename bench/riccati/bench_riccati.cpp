@@ -27,8 +27,8 @@
 #include <string>
 #include <vector>
 
-#include <Eigen/Dense>
 #include <lapacke.h>
+#include <Eigen/Dense>
 #include <nlohmann/json.hpp>
 
 #include "runtime/riccati/care.h"
@@ -42,19 +42,16 @@ extern "C" void openblas_set_num_threads(int) __attribute__((weak));
 extern "C" {
 // SLICOT 5.0 (Debian libslicot), gfortran ABI: every argument by reference, 4-byte INTEGER and
 // LOGICAL, hidden character lengths appended.
-void sb02md_(const char* dico, const char* hinv, const char* uplo, const char* scal,
-             const char* sort, const int* n, double* a, const int* lda, double* g, const int* ldg,
-             double* q, const int* ldq, double* rcond, double* wr, double* wi, double* s,
-             const int* lds, double* u, const int* ldu, int* iwork, double* dwork,
+void sb02md_(const char* dico, const char* hinv, const char* uplo, const char* scal, const char* sort, const int* n,
+             double* a, const int* lda, double* g, const int* ldg, double* q, const int* ldq, double* rcond, double* wr,
+             double* wi, double* s, const int* lds, double* u, const int* ldu, int* iwork, double* dwork,
              const int* ldwork, int* bwork, int* info, size_t, size_t, size_t, size_t, size_t);
-void sb02od_(const char* dico, const char* jobb, const char* fact, const char* uplo,
-             const char* jobl, const char* sort, const int* n, const int* m, const int* p,
-             double* a, const int* lda, double* b, const int* ldb, double* q, const int* ldq,
-             double* r, const int* ldr, double* l, const int* ldl, double* rcond, double* x,
-             const int* ldx, double* alfar, double* alfai, double* beta, double* s, const int* lds,
-             double* t, const int* ldt, double* u, const int* ldu, const double* tol, int* iwork,
-             double* dwork, const int* ldwork, int* bwork, int* info, size_t, size_t, size_t,
-             size_t, size_t, size_t);
+void sb02od_(const char* dico, const char* jobb, const char* fact, const char* uplo, const char* jobl, const char* sort,
+             const int* n, const int* m, const int* p, double* a, const int* lda, double* b, const int* ldb, double* q,
+             const int* ldq, double* r, const int* ldr, double* l, const int* ldl, double* rcond, double* x,
+             const int* ldx, double* alfar, double* alfai, double* beta, double* s, const int* lds, double* t,
+             const int* ldt, double* u, const int* ldu, const double* tol, int* iwork, double* dwork, const int* ldwork,
+             int* bwork, int* info, size_t, size_t, size_t, size_t, size_t, size_t);
 }
 #endif
 
@@ -158,14 +155,14 @@ void bench_problem(const std::string& name, const MatrixXd& A, const MatrixXd& B
   Eigen::Matrix<lapack_logical, Eigen::Dynamic, 1> bwork(n2);
   int sdim = 0, gees_info = 0;
   double query = 0;
-  LAPACKE_dgees_work(LAPACK_COL_MAJOR, 'V', 'S', select_stable, n2, S.data(), n2, &sdim, wr.data(),
-                     wi.data(), U.data(), n2, &query, -1, bwork.data());
+  LAPACKE_dgees_work(LAPACK_COL_MAJOR, 'V', 'S', select_stable, n2, S.data(), n2, &sdim, wr.data(), wi.data(), U.data(),
+                     n2, &query, -1, bwork.data());
   std::vector<double> gees_work(static_cast<size_t>(query) + 1);
   floor_t.run = [&] {
     S = H;
-    gees_info = LAPACKE_dgees_work(LAPACK_COL_MAJOR, 'V', 'S', select_stable, n2, S.data(), n2,
-                                   &sdim, wr.data(), wi.data(), U.data(), n2, gees_work.data(),
-                                   static_cast<int>(gees_work.size()), bwork.data());
+    gees_info =
+        LAPACKE_dgees_work(LAPACK_COL_MAJOR, 'V', 'S', select_stable, n2, S.data(), n2, &sdim, wr.data(), wi.data(),
+                           U.data(), n2, gees_work.data(), static_cast<int>(gees_work.size()), bwork.data());
   };
 
   Timed md_t, od_t;
@@ -182,9 +179,9 @@ void bench_problem(const std::string& name, const MatrixXd& A, const MatrixXd& B
   md_t.run = [&] {
     md_G = form_g(B, R);
     md_X = Q;
-    sb02md_("C", "D", "U", "G", "S", &n, md_A.data(), &n, md_G.data(), &n, md_X.data(), &n,
-            &md_rcond, md_wr.data(), md_wi.data(), md_S.data(), &n2, md_U.data(), &n2,
-            md_iwork.data(), md_dwork.data(), &md_ldwork, md_bwork.data(), &md_info, 1, 1, 1, 1, 1);
+    sb02md_("C", "D", "U", "G", "S", &n, md_A.data(), &n, md_G.data(), &n, md_X.data(), &n, &md_rcond, md_wr.data(),
+            md_wi.data(), md_S.data(), &n2, md_U.data(), &n2, md_iwork.data(), md_dwork.data(), &md_ldwork,
+            md_bwork.data(), &md_info, 1, 1, 1, 1, 1);
   };
   // SB02OD on the extended pencil with B and R (JOBB = 'B'), L = 0, TOL = 0.
   MatrixXd od_A = A, od_B = B, od_Q = Q, od_R = R, od_L = MatrixXd::Zero(n, m), od_X(n, n);
@@ -198,11 +195,10 @@ void bench_problem(const std::string& name, const MatrixXd& A, const MatrixXd& B
   double od_rcond = 0;
   int od_info = 0;
   od_t.run = [&] {
-    sb02od_("C", "B", "N", "U", "Z", "S", &n, &m, &p, od_A.data(), &n, od_B.data(), &n, od_Q.data(),
-            &n, od_R.data(), &m, od_L.data(), &n, &od_rcond, od_X.data(), &n, alfar.data(),
-            alfai.data(), beta.data(), od_S.data(), &np, od_T.data(), &np, od_U.data(), &n2, &tol,
-            od_iwork.data(), od_dwork.data(), &od_ldwork, od_bwork.data(), &od_info, 1, 1, 1, 1, 1,
-            1);
+    sb02od_("C", "B", "N", "U", "Z", "S", &n, &m, &p, od_A.data(), &n, od_B.data(), &n, od_Q.data(), &n, od_R.data(),
+            &m, od_L.data(), &n, &od_rcond, od_X.data(), &n, alfar.data(), alfai.data(), beta.data(), od_S.data(), &np,
+            od_T.data(), &np, od_U.data(), &n2, &tol, od_iwork.data(), od_dwork.data(), &od_ldwork, od_bwork.data(),
+            &od_info, 1, 1, 1, 1, 1, 1);
   };
 #endif
 
@@ -226,8 +222,7 @@ void bench_problem(const std::string& name, const MatrixXd& A, const MatrixXd& B
 
   floor.ok = gees_info == 0 && sdim == n;
   if (floor.ok) {
-    const MatrixXd X =
-        U.bottomLeftCorner(n, n) * U.topLeftCorner(n, n).partialPivLu().inverse();  // for nres only
+    const MatrixXd X = U.bottomLeftCorner(n, n) * U.topLeftCorner(n, n).partialPivLu().inverse();  // for nres only
     floor.nres = residual.evaluate(A, B, Q, R, none, 0.5 * (X + X.transpose()));
   }
 #ifdef BIPEDLQR_HAVE_SLICOT
@@ -320,11 +315,9 @@ int main(int argc, char** argv) {
   std::printf(
       "%-34s %3s %3s | %9s %8s | %9s %8s | %9s %8s | %9s %8s | %9s %8s %s | %9s %8s | %6s "
       "%6s %6s\n",
-      "problem", "n", "m", "dgees", "nres", "SB02MD", "nres", "SB02OD", "nres", "direct", "nres",
-      "refined", "nres", "k", "pencil+r", "nres", "d/dgs", "r/MD", "MD/dgs");
-  const auto want = [&](const std::string& name) {
-    return filter.empty() || name.find(filter) != std::string::npos;
-  };
+      "problem", "n", "m", "dgees", "nres", "SB02MD", "nres", "SB02OD", "nres", "direct", "nres", "refined", "nres",
+      "k", "pencil+r", "nres", "d/dgs", "r/MD", "MD/dgs");
+  const auto want = [&](const std::string& name) { return filter.empty() || name.find(filter) != std::string::npos; };
 
   for (const auto& [system_name, file] : systems) {
     MatrixXd A, B;
@@ -348,8 +341,7 @@ int main(int argc, char** argv) {
     char name[64];
     std::snprintf(name, sizeof name, "biped10x5 g=%.0e", gamma);
     if (want(name)) {
-      bench_problem(name, biped.A, biped.B, MatrixXd::Identity(10, 10),
-                    gamma * MatrixXd::Identity(5, 5));
+      bench_problem(name, biped.A, biped.B, MatrixXd::Identity(10, 10), gamma * MatrixXd::Identity(5, 5));
     }
   }
   // The reduced 8/4 stand-in: the first four links' angles and rates, the first four torques.
@@ -370,8 +362,7 @@ int main(int argc, char** argv) {
   }
 
   if (!bipedlqr::testing::carex_available()) {
-    std::printf("CAREX data not found at %s: CAREX rows skipped\n",
-                bipedlqr::testing::carex_directory().c_str());
+    std::printf("CAREX data not found at %s: CAREX rows skipped\n", bipedlqr::testing::carex_directory().c_str());
     return 0;
   }
   for (const auto& name : bipedlqr::testing::carex_case_names()) {

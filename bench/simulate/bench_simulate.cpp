@@ -225,20 +225,24 @@ int main(int argc, char** argv) {
       (std::filesystem::temp_directory_path() / ("bench_simulate_" + std::to_string(::getpid()) + ".json")).string();
   for (int a = 1; a < argc; ++a) {
     const std::string arg = argv[a];
-    if (arg == "--quick") quick = true;
-    else if (arg == "--no-python") python = false;
-    else if (arg == "--data" && a + 1 < argc) data_path = argv[++a];
+    if (arg == "--quick")
+      quick = true;
+    else if (arg == "--no-python")
+      python = false;
+    else if (arg == "--data" && a + 1 < argc)
+      data_path = argv[++a];
     else {
       std::fprintf(stderr, "usage: bench_simulate [--quick] [--no-python] [--data FILE]\n");
       return 2;
     }
   }
-  std::printf("bench_simulate: one %.1f s right SSP of leines2010, thesis controller (linearized at t = 0, thesis\n"
-              "operating torque, interpolated reference, Δ = %.1f s), Q = I, R = γI. Error: max |x(t_f) − x_ref(t_f)|\n"
-              "over q (rad) and q̇ (rad/s) against Dormand–Prince at rtol 1e-12, atol 1e-14. Times: simulate() end\n"
-              "to end, median and min wall time over the runs and min CPU time of the thread (other load on the\n"
-              "machine inflates the median; the min is the figure compared with the targets and with Python).\n\n",
-              kDuration, kStep);
+  std::printf(
+      "bench_simulate: one %.1f s right SSP of leines2010, thesis controller (linearized at t = 0, thesis\n"
+      "operating torque, interpolated reference, Δ = %.1f s), Q = I, R = γI. Error: max |x(t_f) − x_ref(t_f)|\n"
+      "over q (rad) and q̇ (rad/s) against Dormand–Prince at rtol 1e-12, atol 1e-14. Times: simulate() end\n"
+      "to end, median and min wall time over the runs and min CPU time of the thread (other load on the\n"
+      "machine inflates the median; the min is the figure compared with the targets and with Python).\n\n",
+      kDuration, kStep);
 
   const std::vector<double> gammas = {1e-7, 1e-10};
   const std::vector<double> targets = {1e-3, 10e-3};

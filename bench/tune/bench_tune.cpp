@@ -20,8 +20,8 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 }
 
 // A fixed-budget run (tolerances off) so that every start spends exactly `evals` evaluations.
-double run_evals(const std::vector<Scenario>& scenarios, const WeightSpace& space, int evals, int starts,
-                 int threads, long* done) {
+double run_evals(const std::vector<Scenario>& scenarios, const WeightSpace& space, int evals, int starts, int threads,
+                 long* done) {
   TuneOptions o;
   o.algorithm = "GN_CRS2_LM";  // keeps evaluating until the budget: no convergence stop
   o.max_evals = evals;
@@ -69,8 +69,10 @@ double repeat_evaluate(const std::vector<Scenario>& scenarios, const Weights& w,
 int main(int argc, char** argv) {
   int evals = 1000, tune_evals = 500;
   for (int i = 1; i + 1 < argc; ++i) {
-    if (!std::strcmp(argv[i], "--evals")) evals = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--tune-evals")) tune_evals = std::atoi(argv[++i]);
+    if (!std::strcmp(argv[i], "--evals"))
+      evals = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--tune-evals"))
+      tune_evals = std::atoi(argv[++i]);
   }
   Scenario s;
   s.label = "right_ssp 0.9 s";
@@ -83,7 +85,8 @@ int main(int argc, char** argv) {
   std::printf("objective evaluations (design + 0.9 s closed-loop simulation + PI), %d cores\n", cores);
   {
     const Weights thesis = space.weights_at(space.start());
-    const double t1 = repeat_evaluate(scenarios, thesis, evals, 1), tc = repeat_evaluate(scenarios, thesis, evals, cores);
+    const double t1 = repeat_evaluate(scenarios, thesis, evals, 1),
+                 tc = repeat_evaluate(scenarios, thesis, evals, cores);
     std::printf("at the thesis' weights (γ = 1e-7, Q = I):\n");
     std::printf("  1 thread : %d evaluations in %.3f s = %.0f evals/s\n", evals, t1, evals / t1);
     std::printf("  %d threads: %d evaluations in %.3f s = %.0f evals/s (%.2fx one thread)\n", cores, cores * evals, tc,

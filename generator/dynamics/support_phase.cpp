@@ -37,8 +37,10 @@ SupportPhase derive_support_phase(const LinkTable& table, int stance_foot) {
   // Variables: 4 parameters per link and gravity, then q̇, q̈ (and the emitter's ω, α).
   ph.vars.n = n;
   for (const Link& L : table.links) {
-    for (auto [prefix, value] : {std::pair<const char*, double>{"mass_", L.mass}, {"inertia_", L.inertia},
-                                 {"length_", L.length}, {"com_", L.com}}) {
+    for (auto [prefix, value] : {std::pair<const char*, double>{"mass_", L.mass},
+                                 {"inertia_", L.inertia},
+                                 {"length_", L.length},
+                                 {"com_", L.com}}) {
       ph.vars.param_names.push_back(prefix + L.name);
       ph.vars.param_values.push_back(value);
     }
@@ -69,9 +71,9 @@ SupportPhase derive_support_phase(const LinkTable& table, int stance_foot) {
   const int root = table.link_index(foot.link);
   std::vector<std::string> bfs_joints{foot.ankle};
   std::vector<int> phase_of(nl, -1);
-  std::vector<TrigPoly> s_in;          // inner joint position on each phase link
-  std::vector<TrigPoly> s_on_inner;    // that joint's position on the inner link
-  std::vector<std::string> joint_of;   // joint name to the inner link
+  std::vector<TrigPoly> s_in;         // inner joint position on each phase link
+  std::vector<TrigPoly> s_on_inner;   // that joint's position on the inner link
+  std::vector<std::string> joint_of;  // joint name to the inner link
   {
     std::deque<int> queue{root};
     phase_of[root] = 0;

@@ -18,9 +18,9 @@
 namespace bipedlqr::gen {
 
 struct PhaseLink {
-  int link = -1;         ///< index into LinkTable::links
-  int inner = -1;        ///< index into SupportPhase::links of the link toward the stance foot
-  int joint = -1;        ///< coordinate index of the joint to `inner` (the ankle for the stance link)
+  int link = -1;           ///< index into LinkTable::links
+  int inner = -1;          ///< index into SupportPhase::links of the link toward the stance foot
+  int joint = -1;          ///< coordinate index of the joint to `inner` (the ankle for the stance link)
   std::vector<int> angle;  ///< absolute angle as an integer combination of the coordinates
 };
 
@@ -41,10 +41,10 @@ struct PhaseVariables {
 };
 
 struct SupportPhase {
-  std::string name;                      ///< "<foot>_ssp"
-  int stance_foot = -1, swing_foot = -1; ///< indices into LinkTable::feet
-  std::vector<std::string> coordinates;  ///< joint names, in coordinate order
-  std::vector<PhaseLink> links;          ///< breadth-first from the stance link
+  std::string name;                       ///< "<foot>_ssp"
+  int stance_foot = -1, swing_foot = -1;  ///< indices into LinkTable::feet
+  std::vector<std::string> coordinates;   ///< joint names, in coordinate order
+  std::vector<PhaseLink> links;           ///< breadth-first from the stance link
 
   std::shared_ptr<sym::TrigSpace> space;
   PhaseVariables vars;
@@ -53,14 +53,14 @@ struct SupportPhase {
   std::vector<sym::TrigPoly> mass_matrix;
   std::vector<sym::TrigPoly> coriolis_matrix;
   std::vector<sym::TrigPoly> gravity;
-  std::vector<sym::TrigPoly> bias;       ///< C(q, q̇) q̇ + g(q)
+  std::vector<sym::TrigPoly> bias;  ///< C(q, q̇) q̇ + g(q)
   std::unique_ptr<sym::TrigPoly> kinetic_energy, potential_energy;
 
   // Kinematics: (x, y) of each named point; link end points; whole-body mass moment.
   std::vector<std::string> point_names;  ///< the coordinates' joints, then the swing ankle (swing foot)
   std::vector<sym::TrigPoly> point_x, point_y;
   std::vector<sym::TrigPoly> link_top_x, link_top_y, link_bottom_x, link_bottom_y;  ///< table link order
-  std::unique_ptr<sym::TrigPoly> mass_moment_x, mass_moment_y, total_mass;  ///< CoM = Σ m p / Σ m
+  std::unique_ptr<sym::TrigPoly> mass_moment_x, mass_moment_y, total_mass;          ///< CoM = Σ m p / Σ m
 
   int n() const { return static_cast<int>(coordinates.size()); }
   int coordinate_index(const std::string& joint) const;  ///< −1 if not a coordinate of this phase

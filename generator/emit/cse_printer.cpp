@@ -148,8 +148,7 @@ std::string CsePrinter::print_term(Expr e, bool& negative) {
     negative = true;
     return "S(" + exact_literal(-e->value) + ")";
   }
-  if (e->op == Op::mul && !temp_name_.count(e->id) && e->args.front()->op == Op::constant &&
-      e->args.front()->value < 0)
+  if (e->op == Op::mul && !temp_name_.count(e->id) && e->args.front()->op == Op::constant && e->args.front()->value < 0)
     return print_product(e, negative);
   return print(e, false);
 }
@@ -164,7 +163,8 @@ std::string CsePrinter::print(Expr e, bool top) {
       return e->value < 0 ? "(-S(" + exact_literal(-e->value) + "))" : "S(" + exact_literal(e->value) + ")";
     case Op::symbol: {
       auto it = symbol_text_.find(e->symbol);
-      if (it == symbol_text_.end()) throw std::logic_error("CsePrinter: no spelling for symbol " + pool_.symbol_name(e->symbol));
+      if (it == symbol_text_.end())
+        throw std::logic_error("CsePrinter: no spelling for symbol " + pool_.symbol_name(e->symbol));
       return it->second;
     }
     case Op::add: {

@@ -59,10 +59,10 @@ class CsePrinter {
   std::string code_;
   OpCount ops_;
   std::unordered_map<std::size_t, std::string> temp_name_;  // emitted temporaries
-  std::unordered_set<std::size_t> pending_temp_;           // nodes to become temporaries in this call
+  std::unordered_set<std::size_t> pending_temp_;            // nodes to become temporaries in this call
   // Products c·x·… whose factor pair (|c|, symbol x) recurs: the pair becomes a temporary.
   std::unordered_map<std::size_t, std::pair<double, sym::Expr>> product_pair_;  // product → (|c|, x)
-  std::map<std::pair<double, std::size_t>, std::string> pair_name_;           // (|c|, x) → temporary
+  std::map<std::pair<double, std::size_t>, std::string> pair_name_;             // (|c|, x) → temporary
   int next_temp_ = 0;
 };
 

@@ -47,15 +47,15 @@ namespace {
 // angles with zero velocity; free joints stay coordinates without a motor.
 struct KernelModel {
   const SupportPhase* phase = nullptr;
-  int n = 0, m = 0;                  // kernel coordinates, inputs
-  std::vector<int> coord;            // kernel coordinate → phase coordinate
-  std::vector<int> kernel_of;        // phase coordinate → kernel coordinate or −1
-  std::vector<int> lock_of;          // phase coordinate → lock-angle index or −1
-  std::vector<int> input_coord;      // input k → kernel coordinate it drives
+  int n = 0, m = 0;                     // kernel coordinates, inputs
+  std::vector<int> coord;               // kernel coordinate → phase coordinate
+  std::vector<int> kernel_of;           // phase coordinate → kernel coordinate or −1
+  std::vector<int> lock_of;             // phase coordinate → lock-angle index or −1
+  std::vector<int> input_coord;         // input k → kernel coordinate it drives
   std::vector<std::string> angle_text;  // phase coordinate → C++ spelling
-  std::vector<double> subst_value;   // substitution for polynomial variables
+  std::vector<double> subst_value;      // substitution for polynomial variables
   std::vector<bool> subst;
-  std::vector<bool> locked_rate;     // the q̇, q̈ variables of locked joints (zero)
+  std::vector<bool> locked_rate;  // the q̇, q̈ variables of locked joints (zero)
   bool symbolic_parameters = false;
   int num_lock = 0;
   // The body frame. A body is a group of links joined by locked joints; body k is the one whose
@@ -65,8 +65,8 @@ struct KernelModel {
   // (−1: the ground).
   std::vector<int> body_parent;
   std::vector<std::vector<int>> body_children;
-  std::vector<int> body_order;            // parents before children
-  std::vector<std::string> body_links;    // the links of each body, for comments
+  std::vector<int> body_order;          // parents before children
+  std::vector<std::string> body_links;  // the links of each body, for comments
 };
 
 class FunctionBuilder {
@@ -80,8 +80,12 @@ class FunctionBuilder {
     text_[e->symbol] = text;
     return e;
   }
-  Expr qd(int phase_i) { return symbol("qd:" + std::to_string(phase_i), "qd[" + std::to_string(km_.kernel_of[phase_i]) + "]"); }
-  Expr qdd(int phase_i) { return symbol("qdd:" + std::to_string(phase_i), "qdd[" + std::to_string(km_.kernel_of[phase_i]) + "]"); }
+  Expr qd(int phase_i) {
+    return symbol("qd:" + std::to_string(phase_i), "qd[" + std::to_string(km_.kernel_of[phase_i]) + "]");
+  }
+  Expr qdd(int phase_i) {
+    return symbol("qdd:" + std::to_string(phase_i), "qdd[" + std::to_string(km_.kernel_of[phase_i]) + "]");
+  }
   /// ω_k and α_k of body k (see KernelModel): begin() defines w<k> from q̇ (ω_k = ω_inner + q̇_k),
   /// and a<k> likewise from q̈ after define_alpha_from_qdd(), else the caller does (e.g. a solve).
   Expr omega(int k) {
@@ -305,7 +309,11 @@ class UnrolledLdlt {
  public:
   /// entry(i, j) for i >= j spells M_ij; zero(i, j) says it is structurally zero.
   UnrolledLdlt(int n, std::function<std::string(int, int)> entry, std::function<bool(int, int)> zero)
-      : n_(n), entry_(std::move(entry)), zero_(std::move(zero)), nz_(n, std::vector<bool>(n, false)), ld_(n, std::vector<std::string>(n)) {}
+      : n_(n),
+        entry_(std::move(entry)),
+        zero_(std::move(zero)),
+        nz_(n, std::vector<bool>(n, false)),
+        ld_(n, std::vector<std::string>(n)) {}
 
   void factor(CsePrinter& pr) {
     order_pivots();
@@ -340,15 +348,18 @@ class UnrolledLdlt {
         } else {
           ld_[r][c] = s;
         }
-        pr.line("const S " + l_name(r, c) + " = " + ld_[r][c] + "*inv_d" + std::to_string(j) + ";", OpCount{0, 1, 0, 0});
+        pr.line("const S " + l_name(r, c) + " = " + ld_[r][c] + "*inv_d" + std::to_string(j) + ";",
+                OpCount{0, 1, 0, 0});
       }
     }
   }
 
   /// Lines solving M x = r with the factor: r[i] spells r_i ("" for a structural zero), x_i is
   /// written as `target[i] = ...;` and read back as ref[i]; intermediates are const S <tmp><i>.
-  std::pair<std::vector<std::string>, OpCount> solve(const std::vector<std::string>& r, const std::vector<std::string>& target,
-                                                     const std::vector<std::string>& ref, const std::string& tmp) const {
+  std::pair<std::vector<std::string>, OpCount> solve(const std::vector<std::string>& r,
+                                                     const std::vector<std::string>& target,
+                                                     const std::vector<std::string>& ref,
+                                                     const std::string& tmp) const {
     std::vector<std::string> lines, y(n_), x(n_);  // by pivot position
     OpCount ops;
     for (int p = 0; p < n_; ++p) {  // L y = P r
@@ -469,7 +480,7 @@ struct Emitter {
 
   // Phase-level derived polynomials restricted to the kernel.
   std::vector<std::vector<TrigPoly>> dD;  // dD[k][i*n+j], kernel indices
-  std::string qsig, psig;                  // "const S* q" and ", const S* p" (or "")
+  std::string qsig, psig;                 // "const S* q" and ", const S* p" (or "")
 
   const TrigPoly& mass_poly(int i, int j) const { return phase.mass_matrix[km.coord[i] * phase.n() + km.coord[j]]; }
   const TrigPoly& bias_poly(int i) const { return phase.bias[km.coord[i]]; }
@@ -521,63 +532,64 @@ void Emitter::emit_reduced(const BodyFrame& bf) {
   };
   const std::string N = std::to_string(n), NA = std::to_string(na), NU = std::to_string(nu);
   const std::string P = km.num_lock > 0 || opt.symbolic_parameters ? ", const S* p" : "";
-  function("Reduced under-actuated model (thesis eq. 23–25) in the actuated coordinates input_coordinates, the "
-           "passive ones (passive_coordinates) taken from q, q̇: Dbar (num_u×num_u), bbar (num_u), "
-           "dDbar[k*num_u*num_u + i*num_u + j] = ∂Dbar_ij/∂q_a[k], dbbar_dq[i*num_u + k] = ∂bbar_i/∂q_a[k], "
-           "dbbar_dqd[i*num_u + k] = ∂bbar_i/∂q̇_a[k]; τ_a = Dbar q̈_a + bbar when the passive torques are zero.",
-           "void reduced_model(const S* q, const S* qd" + P + ", S* Dbar, S* bbar, S* dDbar, S* dbbar_dq, S* dbbar_dqd)",
-           "reduced_model", [&](FunctionBuilder& fb) {
-             std::vector<std::pair<std::string, Expr>> a;
-             std::vector<bool> zero_D(n * n);
-             for (int i = 0; i < n; ++i)
-               for (int j = 0; j < n; ++j) {
-                 Expr e = fb.to_expr(mass_poly(i, j));
-                 zero_D[i * n + j] = e == fb.pool().zero();
-                 a.push_back({"D[" + std::to_string(i * n + j) + "]", e});
-               }
-             // b and its derivatives in the body rates ω (exact rewrite of q̇, see BodyFrame).
-             for (int i = 0; i < n; ++i) a.push_back({"b[" + std::to_string(i) + "]", fb.to_expr(bf.rates(bias_poly(i)))});
-             for (int k = 0; k < na; ++k)
-               for (int i = 0; i < n; ++i)
-                 for (int j = 0; j < n; ++j)
-                   a.push_back({"dD[" + std::to_string((k * n + i) * n + j) + "]", fb.to_expr(dD[act[k]][i * n + j])});
-             for (int k = 0; k < na; ++k)
-               for (int i = 0; i < n; ++i) {
-                 a.push_back({"db[" + std::to_string(k * n + i) + "]",
-                              fb.to_expr(bf.rates(bias_poly(i).diff_angle(km.coord[act[k]])))});
-                 a.push_back({"dbd[" + std::to_string(k * n + i) + "]",
-                              fb.to_expr(bf.rates(bias_poly(i).diff_var(phase.vars.qd(km.coord[act[k]]))))});
-               }
-             CsePrinter& pr = fb.begin();
-             pr.line("constexpr int act[" + NA + "] = {" + list(act) + "};  // actuated coordinates");
-             pr.line("constexpr int pas[" + NU + "] = {" + list(pas) + "};  // passive coordinates");
-             pr.line("S D[" + std::to_string(n * n) + "], b[" + N + "], dD[" + std::to_string(na * n * n) + "], db[" +
-                     std::to_string(na * n) + "], dbd[" + std::to_string(na * n) + "];");
-             pr.assign(a);
-             // D_uu (the passive rows and columns of D), factored straight-line; X = D_uu⁻¹ D_ua, y = D_uu⁻¹ b_u.
-             pr.line("// D_uu = D[pas][pas]:");
-             UnrolledLdlt ldlt(
-                 nu, [&](int i, int j) { return "D[" + std::to_string(pas[i] * n + pas[j]) + "]"; },
-                 [&](int i, int j) { return static_cast<bool>(zero_D[pas[i] * n + pas[j]]); });
-             ldlt.factor(pr);
-             std::vector<std::string> x;
-             for (int r = 0; r < nu; ++r) x.push_back("x[" + std::to_string(r) + "]");
-             auto [solve_lines, solve_ops] = ldlt.solve(x, x, x, "z");
-             OpCount all_solves;
-             for (int j = 0; j < na; ++j) all_solves += solve_ops;
-             pr.line("S X[" + std::to_string(na * nu) + "];  // column j: D_uu⁻¹ D_u,act[j]");
-             pr.line("for (int j = 0; j < " + NA + "; ++j) {", all_solves);
-             pr.line("  S* x = X + j * " + NU + ";");
-             pr.line("  for (int r = 0; r < " + NU + "; ++r) x[r] = D[pas[r] * " + N + " + act[j]];");
-             for (const std::string& l : solve_lines) pr.line("  " + l);
-             pr.line("}");
-             pr.line("S y[" + NU + "];  // D_uu⁻¹ b_u");
-             pr.line("{", solve_ops);
-             pr.line("  S* x = y;");
-             pr.line("  for (int r = 0; r < " + NU + "; ++r) x[r] = b[pas[r]];");
-             for (const std::string& l : solve_lines) pr.line("  " + l);
-             pr.line("}");
-             std::string txt = R"(for (int i = 0; i < NA; ++i) {
+  function(
+      "Reduced under-actuated model (thesis eq. 23–25) in the actuated coordinates input_coordinates, the "
+      "passive ones (passive_coordinates) taken from q, q̇: Dbar (num_u×num_u), bbar (num_u), "
+      "dDbar[k*num_u*num_u + i*num_u + j] = ∂Dbar_ij/∂q_a[k], dbbar_dq[i*num_u + k] = ∂bbar_i/∂q_a[k], "
+      "dbbar_dqd[i*num_u + k] = ∂bbar_i/∂q̇_a[k]; τ_a = Dbar q̈_a + bbar when the passive torques are zero.",
+      "void reduced_model(const S* q, const S* qd" + P + ", S* Dbar, S* bbar, S* dDbar, S* dbbar_dq, S* dbbar_dqd)",
+      "reduced_model", [&](FunctionBuilder& fb) {
+        std::vector<std::pair<std::string, Expr>> a;
+        std::vector<bool> zero_D(n * n);
+        for (int i = 0; i < n; ++i)
+          for (int j = 0; j < n; ++j) {
+            Expr e = fb.to_expr(mass_poly(i, j));
+            zero_D[i * n + j] = e == fb.pool().zero();
+            a.push_back({"D[" + std::to_string(i * n + j) + "]", e});
+          }
+        // b and its derivatives in the body rates ω (exact rewrite of q̇, see BodyFrame).
+        for (int i = 0; i < n; ++i) a.push_back({"b[" + std::to_string(i) + "]", fb.to_expr(bf.rates(bias_poly(i)))});
+        for (int k = 0; k < na; ++k)
+          for (int i = 0; i < n; ++i)
+            for (int j = 0; j < n; ++j)
+              a.push_back({"dD[" + std::to_string((k * n + i) * n + j) + "]", fb.to_expr(dD[act[k]][i * n + j])});
+        for (int k = 0; k < na; ++k)
+          for (int i = 0; i < n; ++i) {
+            a.push_back({"db[" + std::to_string(k * n + i) + "]",
+                         fb.to_expr(bf.rates(bias_poly(i).diff_angle(km.coord[act[k]])))});
+            a.push_back({"dbd[" + std::to_string(k * n + i) + "]",
+                         fb.to_expr(bf.rates(bias_poly(i).diff_var(phase.vars.qd(km.coord[act[k]]))))});
+          }
+        CsePrinter& pr = fb.begin();
+        pr.line("constexpr int act[" + NA + "] = {" + list(act) + "};  // actuated coordinates");
+        pr.line("constexpr int pas[" + NU + "] = {" + list(pas) + "};  // passive coordinates");
+        pr.line("S D[" + std::to_string(n * n) + "], b[" + N + "], dD[" + std::to_string(na * n * n) + "], db[" +
+                std::to_string(na * n) + "], dbd[" + std::to_string(na * n) + "];");
+        pr.assign(a);
+        // D_uu (the passive rows and columns of D), factored straight-line; X = D_uu⁻¹ D_ua, y = D_uu⁻¹ b_u.
+        pr.line("// D_uu = D[pas][pas]:");
+        UnrolledLdlt ldlt(
+            nu, [&](int i, int j) { return "D[" + std::to_string(pas[i] * n + pas[j]) + "]"; },
+            [&](int i, int j) { return static_cast<bool>(zero_D[pas[i] * n + pas[j]]); });
+        ldlt.factor(pr);
+        std::vector<std::string> x;
+        for (int r = 0; r < nu; ++r) x.push_back("x[" + std::to_string(r) + "]");
+        auto [solve_lines, solve_ops] = ldlt.solve(x, x, x, "z");
+        OpCount all_solves;
+        for (int j = 0; j < na; ++j) all_solves += solve_ops;
+        pr.line("S X[" + std::to_string(na * nu) + "];  // column j: D_uu⁻¹ D_u,act[j]");
+        pr.line("for (int j = 0; j < " + NA + "; ++j) {", all_solves);
+        pr.line("  S* x = X + j * " + NU + ";");
+        pr.line("  for (int r = 0; r < " + NU + "; ++r) x[r] = D[pas[r] * " + N + " + act[j]];");
+        for (const std::string& l : solve_lines) pr.line("  " + l);
+        pr.line("}");
+        pr.line("S y[" + NU + "];  // D_uu⁻¹ b_u");
+        pr.line("{", solve_ops);
+        pr.line("  S* x = y;");
+        pr.line("  for (int r = 0; r < " + NU + "; ++r) x[r] = b[pas[r]];");
+        for (const std::string& l : solve_lines) pr.line("  " + l);
+        pr.line("}");
+        std::string txt = R"(for (int i = 0; i < NA; ++i) {
   S bi = b[act[i]];
   for (int r = 0; r < NU; ++r) bi -= D[act[i] * N + pas[r]] * y[r];
   bbar[i] = bi;
@@ -611,26 +623,26 @@ for (int k = 0; k < NA; ++k) {
     }
   }
 })";
-             auto replace_all = [](std::string str, const std::string& from, const std::string& to) {
-               size_t pos = 0;
-               while ((pos = str.find(from, pos)) != std::string::npos) {
-                 str.replace(pos, from.size(), to);
-                 pos += to.size();
-               }
-               return str;
-             };
-             txt = replace_all(replace_all(replace_all(txt, "NU", NU), "NA", NA), " N ", " " + N + " ");
-             txt = replace_all(txt, " N;", " " + N + ";");
-             txt = replace_all(txt, "* N]", "* " + N + "]");
-             std::stringstream ss(txt);
-             std::string line;
-             long ops = static_cast<long>(na) * na * na * (4 * nu + 4 * nu * nu) + na * na * 2 * nu;  // dominant loops
-             bool first = true;
-             while (std::getline(ss, line)) {
-               pr.line(line, first ? OpCount{ops / 2, ops / 2, 0, 0} : OpCount{});
-               first = false;
-             }
-           });
+        auto replace_all = [](std::string str, const std::string& from, const std::string& to) {
+          size_t pos = 0;
+          while ((pos = str.find(from, pos)) != std::string::npos) {
+            str.replace(pos, from.size(), to);
+            pos += to.size();
+          }
+          return str;
+        };
+        txt = replace_all(replace_all(replace_all(txt, "NU", NU), "NA", NA), " N ", " " + N + " ");
+        txt = replace_all(txt, " N;", " " + N + ";");
+        txt = replace_all(txt, "* N]", "* " + N + "]");
+        std::stringstream ss(txt);
+        std::string line;
+        long ops = static_cast<long>(na) * na * na * (4 * nu + 4 * nu * nu) + na * na * 2 * nu;  // dominant loops
+        bool first = true;
+        while (std::getline(ss, line)) {
+          pr.line(line, first ? OpCount{ops / 2, ops / 2, 0, 0} : OpCount{});
+          first = false;
+        }
+      });
 }
 
 void Emitter::emit_all() {
@@ -660,7 +672,8 @@ void Emitter::emit_all() {
 
   function("D(q): mass matrix, num_q×num_q row-major, kg·m² (thesis eq. 9).",
            "void mass_matrix(const S* q" + P + ", S* D)", "mass_matrix", [&](FunctionBuilder& fb) {
-             auto w = assign_matrix_lower(fb, "D", [&](int i, int j) { return fb.to_expr(mass_poly(i, j)); }, true);
+             auto w = assign_matrix_lower(
+                 fb, "D", [&](int i, int j) { return fb.to_expr(mass_poly(i, j)); }, true);
              w(fb.begin());
            });
 
@@ -676,34 +689,37 @@ void Emitter::emit_all() {
              for (int k = 0; k < n; ++k)
                for (int i = 0; i < n; ++i)
                  for (int j = i + 1; j < n; ++j)
-                   pr.line("dD[" + std::to_string(k * n * n + i * n + j) + "] = dD[" + std::to_string(k * n * n + j * n + i) + "];");
+                   pr.line("dD[" + std::to_string(k * n * n + i * n + j) + "] = dD[" +
+                           std::to_string(k * n * n + j * n + i) + "];");
            });
 
-  function("C(q, q̇): Coriolis and centripetal matrix from the Christoffel symbols, num_q×num_q row-major "
-           "(so that Ḋ − 2C is skew-symmetric).",
-           "void coriolis_matrix(const S* q, const S* qd" + P + ", S* C)", "coriolis_matrix", [&](FunctionBuilder& fb) {
-             std::vector<std::pair<std::string, Expr>> a;
-             for (int i = 0; i < n; ++i)
-               for (int j = 0; j < n; ++j) {
-                 // Restrict the phase's Christoffel sum to the kernel's velocities.
-                 TrigPoly cij(*phase.space);
-                 for (int k = 0; k < n; ++k) {
-                   int pi = km.coord[i], pj = km.coord[j], pk = km.coord[k];
-                   const int pn = phase.n();
-                   TrigPoly chr = 0.5 * (phase.mass_matrix[pi * pn + pj].diff_angle(pk) +
-                                         phase.mass_matrix[pi * pn + pk].diff_angle(pj) -
-                                         phase.mass_matrix[pj * pn + pk].diff_angle(pi));
-                   cij += chr * TrigPoly::variable(*phase.space, phase.vars.qd(pk));
-                 }
-                 a.push_back({"C[" + std::to_string(i * n + j) + "]", fb.to_expr(cij)});
-               }
-             fb.begin().assign(a);
-           });
+  function(
+      "C(q, q̇): Coriolis and centripetal matrix from the Christoffel symbols, num_q×num_q row-major "
+      "(so that Ḋ − 2C is skew-symmetric).",
+      "void coriolis_matrix(const S* q, const S* qd" + P + ", S* C)", "coriolis_matrix", [&](FunctionBuilder& fb) {
+        std::vector<std::pair<std::string, Expr>> a;
+        for (int i = 0; i < n; ++i)
+          for (int j = 0; j < n; ++j) {
+            // Restrict the phase's Christoffel sum to the kernel's velocities.
+            TrigPoly cij(*phase.space);
+            for (int k = 0; k < n; ++k) {
+              int pi = km.coord[i], pj = km.coord[j], pk = km.coord[k];
+              const int pn = phase.n();
+              TrigPoly chr = 0.5 * (phase.mass_matrix[pi * pn + pj].diff_angle(pk) +
+                                    phase.mass_matrix[pi * pn + pk].diff_angle(pj) -
+                                    phase.mass_matrix[pj * pn + pk].diff_angle(pi));
+              cij += chr * TrigPoly::variable(*phase.space, phase.vars.qd(pk));
+            }
+            a.push_back({"C[" + std::to_string(i * n + j) + "]", fb.to_expr(cij)});
+          }
+        fb.begin().assign(a);
+      });
 
   function("g(q) = ∂V/∂q: gravity torques, num_q, N·m (thesis eq. 11).", "void gravity(const S* q" + P + ", S* g)",
            "gravity", [&](FunctionBuilder& fb) {
              std::vector<std::pair<std::string, Expr>> a;
-             for (int i = 0; i < n; ++i) a.push_back({"g[" + std::to_string(i) + "]", fb.to_expr(phase.gravity[km.coord[i]])});
+             for (int i = 0; i < n; ++i)
+               a.push_back({"g[" + std::to_string(i) + "]", fb.to_expr(phase.gravity[km.coord[i]])});
              fb.begin().assign(a);
            });
 
@@ -711,7 +727,8 @@ void Emitter::emit_all() {
   const BodyFrame bf(phase, km);
   auto idx = [](int i) { return std::to_string(i); };
   // out_k = body_k + Σ_{c child of k} out_c from the outermost bodies inward, i.e. out = Tᵀ body.
-  auto subtree_sums = [&](CsePrinter& pr, const std::string& out, const std::string& body, const std::vector<bool>& zero) {
+  auto subtree_sums = [&](CsePrinter& pr, const std::string& out, const std::string& body,
+                          const std::vector<bool>& zero) {
     for (auto it = km.body_order.rbegin(); it != km.body_order.rend(); ++it) {
       const int k = *it;
       std::vector<std::string> t;
@@ -735,30 +752,36 @@ void Emitter::emit_all() {
            "void bias(const S* q, const S* qd" + P + ", S* b)", "bias", [&](FunctionBuilder& fb) {
              std::vector<std::pair<std::string, Expr>> a;
              std::vector<bool> zero;
-             named_vector(fb, "b_body", [&](int g) { return fb.to_expr(bf.b[g]); }, a, zero);
+             named_vector(
+                 fb, "b_body", [&](int g) { return fb.to_expr(bf.b[g]); }, a, zero);
              CsePrinter& pr = fb.begin();
              pr.line("// Body frame (w: absolute angular velocities): b_body = T⁻ᵀ b, then b = Tᵀ b_body.");
              pr.assign(a);
              subtree_sums(pr, "b", "b_body", zero);
            });
 
-  function("τ = D(q) q̈ + C(q, q̇) q̇ + g(q): generalized torques on every coordinate, num_q, N·m (eq. 8).",
-           "void inverse_dynamics(const S* q, const S* qd, const S* qdd" + P + ", S* tau)", "inverse_dynamics",
-           [&](FunctionBuilder& fb) {
-             fb.define_alpha_from_qdd();
-             std::vector<std::pair<std::string, Expr>> a;
-             std::vector<bool> zero;
-             named_vector(fb, "tau_body", [&](int g) {
-               TrigPoly t = bf.b[g];
-               for (int h = 0; h < n; ++h) t += bf.M[g * n + h] * bf.alpha(h);
-               return fb.to_expr(t);
-             }, a, zero);
-             CsePrinter& pr = fb.begin();
-             pr.line("// Body frame (w, a: absolute angular velocities and accelerations): tau_body = T⁻ᵀ tau = M a + b_body,");
-             pr.line("// M = T⁻ᵀ D T⁻¹; then tau = Tᵀ tau_body.");
-             pr.assign(a);
-             subtree_sums(pr, "tau", "tau_body", zero);
-           });
+  function(
+      "τ = D(q) q̈ + C(q, q̇) q̇ + g(q): generalized torques on every coordinate, num_q, N·m (eq. 8).",
+      "void inverse_dynamics(const S* q, const S* qd, const S* qdd" + P + ", S* tau)", "inverse_dynamics",
+      [&](FunctionBuilder& fb) {
+        fb.define_alpha_from_qdd();
+        std::vector<std::pair<std::string, Expr>> a;
+        std::vector<bool> zero;
+        named_vector(
+            fb, "tau_body",
+            [&](int g) {
+              TrigPoly t = bf.b[g];
+              for (int h = 0; h < n; ++h) t += bf.M[g * n + h] * bf.alpha(h);
+              return fb.to_expr(t);
+            },
+            a, zero);
+        CsePrinter& pr = fb.begin();
+        pr.line(
+            "// Body frame (w, a: absolute angular velocities and accelerations): tau_body = T⁻ᵀ tau = M a + b_body,");
+        pr.line("// M = T⁻ᵀ D T⁻¹; then tau = Tᵀ tau_body.");
+        pr.assign(a);
+        subtree_sums(pr, "tau", "tau_body", zero);
+      });
 
   // M (lower triangle) and f = T⁻ᵀ (B u − b) in the body frame, with its straight-line LDLᵀ.
   struct BodySystem {
@@ -780,16 +803,19 @@ void Emitter::emit_all() {
         s->zero_M[g * n + h] = e == fb.pool().zero();
         if (!s->zero_M[g * n + h]) s->assign.push_back({"const S " + matrix_entry_name("M", g, h, n), e});
       }
-    named_vector(fb, "f", [&](int g) {
-      std::vector<Expr> t{fb.to_expr(-1.0 * bf.b[g])};
-      for (int k = 0; k < m; ++k) {
-        Expr u = fb.symbol("u:" + idx(k), "u[" + idx(k) + "]");
-        const int c = km.input_coord[k];
-        if (c == g) t.push_back(u);
-        if (km.body_parent[c] == g) t.push_back(fb.pool().neg(u));
-      }
-      return fb.pool().add(t);
-    }, s->assign, s->zero_f);
+    named_vector(
+        fb, "f",
+        [&](int g) {
+          std::vector<Expr> t{fb.to_expr(-1.0 * bf.b[g])};
+          for (int k = 0; k < m; ++k) {
+            Expr u = fb.symbol("u:" + idx(k), "u[" + idx(k) + "]");
+            const int c = km.input_coord[k];
+            if (c == g) t.push_back(u);
+            if (km.body_parent[c] == g) t.push_back(fb.pool().neg(u));
+          }
+          return fb.pool().add(t);
+        },
+        s->assign, s->zero_f);
     for (int g = 0; g < n; ++g) {
       s->f.push_back(s->zero_f[g] ? "" : "f" + idx(g));
       s->a_target.push_back("const S a" + idx(g));
@@ -813,79 +839,84 @@ void Emitter::emit_all() {
   auto a_at = [&](int j) { return "a" + idx(j); };
   auto x_at = [&](int j) { return "x[" + idx(j) + "]"; };
 
-  function("q̈ = D(q)⁻¹ (B u − b(q, q̇)): forward dynamics, num_q, rad/s²; u has num_u motor torques (N·m) on "
-           "input_coordinates. Solved in the body frame (absolute link angles): M = T⁻ᵀ D T⁻¹ ≻ 0 is factored as "
-           "LDLᵀ.",
-           "void forward_dynamics(const S* q, const S* qd, const S* u" + P + ", S* qdd)", "forward_dynamics",
-           [&](FunctionBuilder& fb) {
-             auto s = body_system(fb);
-             CsePrinter& pr = fb.begin();
-             print_body_solve(pr, *s);
-             for (int i = 0; i < n; ++i)
-               pr.line("qdd[" + idx(i) + "] = " + inner_minus(a_at, i) + ";", OpCount{km.body_parent[i] >= 0 ? 1 : 0, 0, 0, 0});
-           });
+  function(
+      "q̈ = D(q)⁻¹ (B u − b(q, q̇)): forward dynamics, num_q, rad/s²; u has num_u motor torques (N·m) on "
+      "input_coordinates. Solved in the body frame (absolute link angles): M = T⁻ᵀ D T⁻¹ ≻ 0 is factored as "
+      "LDLᵀ.",
+      "void forward_dynamics(const S* q, const S* qd, const S* u" + P + ", S* qdd)", "forward_dynamics",
+      [&](FunctionBuilder& fb) {
+        auto s = body_system(fb);
+        CsePrinter& pr = fb.begin();
+        print_body_solve(pr, *s);
+        for (int i = 0; i < n; ++i)
+          pr.line("qdd[" + idx(i) + "] = " + inner_minus(a_at, i) + ";",
+                  OpCount{km.body_parent[i] >= 0 ? 1 : 0, 0, 0, 0});
+      });
 
-  function("A = ∂f/∂x (num_x×num_x) and B = ∂f/∂u (num_x×num_u), row-major, of x' = f(x, u) = [q̇; q̈] at "
-           "x = [q; q̇]. In the body frame (M a = f as in forward_dynamics, φ = T q, ω = T q̇): "
-           "∂a/∂φ_h = −M⁻¹(∂M/∂φ_h a + ∂b_body/∂φ_h), ∂a/∂ω_h = −M⁻¹ ∂b_body/∂ω_h, ∂a/∂u = M⁻¹ T⁻ᵀ B; "
-           "∂q̈/∂q = T⁻¹ (∂a/∂φ) T, ∂q̈/∂q̇ = T⁻¹ (∂a/∂ω) T, ∂q̈/∂u = T⁻¹ ∂a/∂u.",
-           "void dynamics_jacobian(const S* q, const S* qd, const S* u" + P + ", S* A, S* B)", "dynamics_jacobian",
-           [&](FunctionBuilder& fb) {
-             auto s = body_system(fb);
-             // Right-hand sides, column-major: −(∂M/∂φ_h a + ∂b_body/∂φ_h), then −∂b_body/∂ω_h.
-             std::vector<std::pair<std::string, Expr>> cols;
-             for (int h = 0; h < n; ++h)
-               for (int g = 0; g < n; ++g) {
-                 TrigPoly t = bf.diff_angle(bf.b[g], h);
-                 for (int j = 0; j < n; ++j) t += bf.diff_angle(bf.M[g * n + j], h) * bf.alpha(j);
-                 cols.push_back({"J[" + idx(h * n + g) + "]", fb.to_expr(-1.0 * t)});
-               }
-             for (int h = 0; h < n; ++h)
-               for (int g = 0; g < n; ++g)
-                 cols.push_back({"J[" + idx((n + h) * n + g) + "]", fb.to_expr(-1.0 * bf.b[g].diff_var(bf.omega_var(h)))});
-             CsePrinter& pr = fb.begin();
-             print_body_solve(pr, *s);
-             const int nc = 2 * n + m;
-             pr.line("S J[" + idx(nc * n) + "];  // columns: ∂a/∂φ_h, ∂a/∂ω_h, ∂a/∂u_k (right-hand sides, then solved in place)");
-             pr.assign(cols);
-             pr.line("for (int i = " + idx(2 * n * n) + "; i < " + idx(nc * n) + "; ++i) J[i] = S(0);  // T⁻ᵀ B");
-             for (int k = 0; k < m; ++k) {
-               const int c = km.input_coord[k], b = km.body_parent[c];
-               pr.line("J[" + idx((2 * n + k) * n + c) + "] = S(1);");
-               if (b >= 0) pr.line("J[" + idx((2 * n + k) * n + b) + "] = S(-1);");
-             }
-             std::vector<std::string> x;
-             for (int i = 0; i < n; ++i) x.push_back("x[" + idx(i) + "]");
-             auto [lines, ops] = s->ldlt->solve(x, x, x, "z");
-             OpCount all;
-             for (int r = 0; r < nc; ++r) all += ops;
-             pr.line("for (int c = 0; c < " + idx(nc) + "; ++c) {  // M⁻¹ each column", all);
-             pr.line("  S* x = J + " + idx(n) + " * c;");
-             for (const std::string& l : lines) pr.line("  " + l);
-             pr.line("}");
-             pr.line("// ∂/∂q_k = Σ_h T_hk ∂/∂φ_h and ∂/∂q̇_k = Σ_h T_hk ∂/∂ω_h: add each body's columns into its inner body's.");
-             for (auto it = km.body_order.rbegin(); it != km.body_order.rend(); ++it)
-               for (int c : km.body_children[*it])
-                 pr.line("for (int i = 0; i < " + idx(n) + "; ++i) J[" + idx(*it * n) + " + i] += J[" + idx(c * n) + " + i], J[" +
-                             idx((n + *it) * n) + " + i] += J[" + idx((n + c) * n) + " + i];",
-                         OpCount{2 * n, 0, 0, 0});
-             pr.line("for (int i = 0; i < " + idx(nx * nx) + "; ++i) A[i] = S(0);");
-             pr.line("for (int i = 0; i < " + idx(n) + "; ++i) A[i * " + idx(nx) + " + " + idx(n) + " + i] = S(1);");
-             OpCount rows;
-             for (int i = 0; i < n; ++i) rows.add += km.body_parent[i] >= 0 ? 1 : 0;
-             OpCount rows_a, rows_b;
-             for (int r = 0; r < nx; ++r) rows_a += rows;
-             for (int r = 0; r < m; ++r) rows_b += rows;
-             pr.line("for (int c = 0; c < " + idx(nx) + "; ++c) {  // ∂q̈/∂x = T⁻¹ ∂a/∂x", rows_a);
-             pr.line("  const S* x = J + " + idx(n) + " * c;");
-             for (int i = 0; i < n; ++i) pr.line("  A[" + idx((n + i) * nx) + " + c] = " + inner_minus(x_at, i) + ";");
-             pr.line("}");
-             pr.line("for (int i = 0; i < " + idx(n * m) + "; ++i) B[i] = S(0);  // ∂q̇/∂u = 0");
-             pr.line("for (int c = 0; c < " + idx(m) + "; ++c) {  // ∂q̈/∂u = T⁻¹ ∂a/∂u", rows_b);
-             pr.line("  const S* x = J + " + idx(n) + " * (" + idx(2 * n) + " + c);");
-             for (int i = 0; i < n; ++i) pr.line("  B[" + idx((n + i) * m) + " + c] = " + inner_minus(x_at, i) + ";");
-             pr.line("}");
-           });
+  function(
+      "A = ∂f/∂x (num_x×num_x) and B = ∂f/∂u (num_x×num_u), row-major, of x' = f(x, u) = [q̇; q̈] at "
+      "x = [q; q̇]. In the body frame (M a = f as in forward_dynamics, φ = T q, ω = T q̇): "
+      "∂a/∂φ_h = −M⁻¹(∂M/∂φ_h a + ∂b_body/∂φ_h), ∂a/∂ω_h = −M⁻¹ ∂b_body/∂ω_h, ∂a/∂u = M⁻¹ T⁻ᵀ B; "
+      "∂q̈/∂q = T⁻¹ (∂a/∂φ) T, ∂q̈/∂q̇ = T⁻¹ (∂a/∂ω) T, ∂q̈/∂u = T⁻¹ ∂a/∂u.",
+      "void dynamics_jacobian(const S* q, const S* qd, const S* u" + P + ", S* A, S* B)", "dynamics_jacobian",
+      [&](FunctionBuilder& fb) {
+        auto s = body_system(fb);
+        // Right-hand sides, column-major: −(∂M/∂φ_h a + ∂b_body/∂φ_h), then −∂b_body/∂ω_h.
+        std::vector<std::pair<std::string, Expr>> cols;
+        for (int h = 0; h < n; ++h)
+          for (int g = 0; g < n; ++g) {
+            TrigPoly t = bf.diff_angle(bf.b[g], h);
+            for (int j = 0; j < n; ++j) t += bf.diff_angle(bf.M[g * n + j], h) * bf.alpha(j);
+            cols.push_back({"J[" + idx(h * n + g) + "]", fb.to_expr(-1.0 * t)});
+          }
+        for (int h = 0; h < n; ++h)
+          for (int g = 0; g < n; ++g)
+            cols.push_back({"J[" + idx((n + h) * n + g) + "]", fb.to_expr(-1.0 * bf.b[g].diff_var(bf.omega_var(h)))});
+        CsePrinter& pr = fb.begin();
+        print_body_solve(pr, *s);
+        const int nc = 2 * n + m;
+        pr.line("S J[" + idx(nc * n) +
+                "];  // columns: ∂a/∂φ_h, ∂a/∂ω_h, ∂a/∂u_k (right-hand sides, then solved in place)");
+        pr.assign(cols);
+        pr.line("for (int i = " + idx(2 * n * n) + "; i < " + idx(nc * n) + "; ++i) J[i] = S(0);  // T⁻ᵀ B");
+        for (int k = 0; k < m; ++k) {
+          const int c = km.input_coord[k], b = km.body_parent[c];
+          pr.line("J[" + idx((2 * n + k) * n + c) + "] = S(1);");
+          if (b >= 0) pr.line("J[" + idx((2 * n + k) * n + b) + "] = S(-1);");
+        }
+        std::vector<std::string> x;
+        for (int i = 0; i < n; ++i) x.push_back("x[" + idx(i) + "]");
+        auto [lines, ops] = s->ldlt->solve(x, x, x, "z");
+        OpCount all;
+        for (int r = 0; r < nc; ++r) all += ops;
+        pr.line("for (int c = 0; c < " + idx(nc) + "; ++c) {  // M⁻¹ each column", all);
+        pr.line("  S* x = J + " + idx(n) + " * c;");
+        for (const std::string& l : lines) pr.line("  " + l);
+        pr.line("}");
+        pr.line(
+            "// ∂/∂q_k = Σ_h T_hk ∂/∂φ_h and ∂/∂q̇_k = Σ_h T_hk ∂/∂ω_h: add each body's columns into its inner body's.");
+        for (auto it = km.body_order.rbegin(); it != km.body_order.rend(); ++it)
+          for (int c : km.body_children[*it])
+            pr.line("for (int i = 0; i < " + idx(n) + "; ++i) J[" + idx(*it * n) + " + i] += J[" + idx(c * n) +
+                        " + i], J[" + idx((n + *it) * n) + " + i] += J[" + idx((n + c) * n) + " + i];",
+                    OpCount{2 * n, 0, 0, 0});
+        pr.line("for (int i = 0; i < " + idx(nx * nx) + "; ++i) A[i] = S(0);");
+        pr.line("for (int i = 0; i < " + idx(n) + "; ++i) A[i * " + idx(nx) + " + " + idx(n) + " + i] = S(1);");
+        OpCount rows;
+        for (int i = 0; i < n; ++i) rows.add += km.body_parent[i] >= 0 ? 1 : 0;
+        OpCount rows_a, rows_b;
+        for (int r = 0; r < nx; ++r) rows_a += rows;
+        for (int r = 0; r < m; ++r) rows_b += rows;
+        pr.line("for (int c = 0; c < " + idx(nx) + "; ++c) {  // ∂q̈/∂x = T⁻¹ ∂a/∂x", rows_a);
+        pr.line("  const S* x = J + " + idx(n) + " * c;");
+        for (int i = 0; i < n; ++i) pr.line("  A[" + idx((n + i) * nx) + " + c] = " + inner_minus(x_at, i) + ";");
+        pr.line("}");
+        pr.line("for (int i = 0; i < " + idx(n * m) + "; ++i) B[i] = S(0);  // ∂q̇/∂u = 0");
+        pr.line("for (int c = 0; c < " + idx(m) + "; ++c) {  // ∂q̈/∂u = T⁻¹ ∂a/∂u", rows_b);
+        pr.line("  const S* x = J + " + idx(n) + " * (" + idx(2 * n) + " + c);");
+        for (int i = 0; i < n; ++i) pr.line("  B[" + idx((n + i) * m) + " + c] = " + inner_minus(x_at, i) + ";");
+        pr.line("}");
+      });
 
   if (spec.kind == VariantKind::free) emit_reduced(bf);
 
@@ -912,17 +943,18 @@ void Emitter::emit_all() {
              }
              fb.begin().assign(a);
            });
-  function("Upper and lower end of each link in link_names order (m): E[4*l..4*l+3] = x_top, y_top, x_bottom, y_bottom.",
-           "void link_endpoints(const S* q" + P + ", S* E)", "link_endpoints", [&](FunctionBuilder& fb) {
-             std::vector<std::pair<std::string, Expr>> a;
-             for (size_t l = 0; l < table.links.size(); ++l) {
-               a.push_back({"E[" + std::to_string(4 * l) + "]", fb.to_expr(phase.link_top_x[l])});
-               a.push_back({"E[" + std::to_string(4 * l + 1) + "]", fb.to_expr(phase.link_top_y[l])});
-               a.push_back({"E[" + std::to_string(4 * l + 2) + "]", fb.to_expr(phase.link_bottom_x[l])});
-               a.push_back({"E[" + std::to_string(4 * l + 3) + "]", fb.to_expr(phase.link_bottom_y[l])});
-             }
-             fb.begin().assign(a);
-           });
+  function(
+      "Upper and lower end of each link in link_names order (m): E[4*l..4*l+3] = x_top, y_top, x_bottom, y_bottom.",
+      "void link_endpoints(const S* q" + P + ", S* E)", "link_endpoints", [&](FunctionBuilder& fb) {
+        std::vector<std::pair<std::string, Expr>> a;
+        for (size_t l = 0; l < table.links.size(); ++l) {
+          a.push_back({"E[" + std::to_string(4 * l) + "]", fb.to_expr(phase.link_top_x[l])});
+          a.push_back({"E[" + std::to_string(4 * l + 1) + "]", fb.to_expr(phase.link_top_y[l])});
+          a.push_back({"E[" + std::to_string(4 * l + 2) + "]", fb.to_expr(phase.link_bottom_x[l])});
+          a.push_back({"E[" + std::to_string(4 * l + 3) + "]", fb.to_expr(phase.link_bottom_y[l])});
+        }
+        fb.begin().assign(a);
+      });
   function("Whole-body centre of mass (x, y), m.", "void center_of_mass(const S* q" + P + ", S* com)", "center_of_mass",
            [&](FunctionBuilder& fb) {
              Expr mx = fb.to_expr(*phase.mass_moment_x), my = fb.to_expr(*phase.mass_moment_y);
@@ -1049,8 +1081,9 @@ EmittedVariant emit_variant(const LinkTable& table, const SupportPhase& phase, c
          << "// Trigonometric temporaries: cI / sI = cos / sin(q[I] + …), e.g. c0p1m3 = cos(q0 + q1 − q3),\n"
          << "// indices over the phase's coordinates (" << join(phase.coordinates, ", ") << ").\n"
          << "// Operation counts (add+mul+div+call) per function:\n";
-  for (const auto& f : em.functions) banner << "//   " << f.name << ": " << f.ops.total() << " (" << f.ops.add << " add, "
-                                            << f.ops.mul << " mul, " << f.ops.div << " div, " << f.ops.call << " call)\n";
+  for (const auto& f : em.functions)
+    banner << "//   " << f.name << ": " << f.ops.total() << " (" << f.ops.add << " add, " << f.ops.mul << " mul, "
+           << f.ops.div << " div, " << f.ops.call << " call)\n";
 
   std::ostringstream h;
   h << banner.str() << "#pragma once\n\nnamespace " << ns << " {\n\n";
@@ -1080,8 +1113,8 @@ EmittedVariant emit_variant(const LinkTable& table, const SupportPhase& phase, c
   h << "}  // namespace " << ns << "\n";
 
   std::ostringstream c;
-  c << banner.str() << "#include \"" << spec.name << ".h\"\n\n#include <cmath>\n\n#include \"sin_cos.h\"\n\nnamespace " << ns
-    << " {\n\n";
+  c << banner.str() << "#include \"" << spec.name << ".h\"\n\n#include <cmath>\n\n#include \"sin_cos.h\"\n\nnamespace "
+    << ns << " {\n\n";
   c << em.c.str();
   c << "// Instantiations for double and float.\n";
   for (const char* scalar : {"double", "float"}) {
@@ -1090,9 +1123,13 @@ EmittedVariant emit_variant(const LinkTable& table, const SupportPhase& phase, c
       // Replace the scalar template parameter S by the concrete type.
       std::string r;
       for (size_t i = 0; i < s.size(); ++i) {
-        bool word_s = s[i] == 'S' && (i == 0 || !(std::isalnum(static_cast<unsigned char>(s[i - 1])) || s[i - 1] == '_')) &&
+        bool word_s = s[i] == 'S' &&
+                      (i == 0 || !(std::isalnum(static_cast<unsigned char>(s[i - 1])) || s[i - 1] == '_')) &&
                       (i + 1 == s.size() || !(std::isalnum(static_cast<unsigned char>(s[i + 1])) || s[i + 1] == '_'));
-        if (word_s) r += scalar; else r += s[i];
+        if (word_s)
+          r += scalar;
+        else
+          r += s[i];
       }
       auto paren = r.find('(');
       auto space = r.rfind(' ', paren);
@@ -1175,10 +1212,12 @@ struct Model {
 #endif  // BIPEDLQR_GENERATED_VARIANT_REGISTRY_H
 )";
   const std::string id = model_namespace(table, opt);
-  r.header = "// Generated by bipedgen " + std::string(kGeneratorVersion) + " from the link table " + opt.link_table_label +
-             "\n// (model '" + table.name + "', FNV-1a 64 " + table.content_hash + "). Do not edit.\n#pragma once\n\n" +
+  r.header = "// Generated by bipedgen " + std::string(kGeneratorVersion) + " from the link table " +
+             opt.link_table_label + "\n// (model '" + table.name + "', FNV-1a 64 " + table.content_hash +
+             "). Do not edit.\n#pragma once\n\n" +
              "#include \"variant_registry.h\"\n\nnamespace bipedlqr::generated::" + id +
-             " {\n\n/// Every variant emitted for this model.\nconst Model& model();\n\n}  // namespace bipedlqr::generated::" +
+             " {\n\n/// Every variant emitted for this model.\nconst Model& model();\n\n}  // namespace "
+             "bipedlqr::generated::" +
              id + "\n";
   std::ostringstream c;
   c << "// Generated by bipedgen " << kGeneratorVersion << " from the link table " << opt.link_table_label
@@ -1212,29 +1251,35 @@ struct Model {
     std::string pa = hp ? ", p" : "";
     const char* kind = v.spec.kind == VariantKind::full ? "full" : v.spec.kind == VariantKind::free ? "free" : "locked";
     std::string phase = n.substr(0, n.find("_ssp") + 4);
-    c << "    {\"" << n << "\", \"" << phase << "\", VariantKind::" << kind << ", " << v.num_q << ", " << v.num_u << ", "
-      << v.params.size() << ", " << v.passive.size() << ", " << v.points.size() << ", " << v.links.size() << ",\n";
-    c << "     " << n << "::coordinate_names, " << n << "::input_names, " << n << "::input_coordinates, " << n << "_passive, "
-      << n << "::param_names, " << n << "::point_names, " << n << "::link_names,\n";
+    c << "    {\"" << n << "\", \"" << phase << "\", VariantKind::" << kind << ", " << v.num_q << ", " << v.num_u
+      << ", " << v.params.size() << ", " << v.passive.size() << ", " << v.points.size() << ", " << v.links.size()
+      << ",\n";
+    c << "     " << n << "::coordinate_names, " << n << "::input_names, " << n << "::input_coordinates, " << n
+      << "_passive, " << n << "::param_names, " << n << "::point_names, " << n << "::link_names,\n";
     std::string ops;
     for (const auto& f : v.functions) ops += (ops.empty() ? "" : " ") + f.name + "=" + std::to_string(f.ops.total());
     c << "     \"" << ops << "\",\n";
     c << "     [](const double* q, " << P("p") << ", double* D) { " << n << "::mass_matrix(q" << pa << ", D); },\n";
-    c << "     [](const double* q, " << P("p") << ", double* dD) { " << n << "::mass_matrix_partials(q" << pa << ", dD); },\n";
-    c << "     [](const double* q, const double* qd, " << P("p") << ", double* C) { " << n << "::coriolis_matrix(q, qd" << pa << ", C); },\n";
+    c << "     [](const double* q, " << P("p") << ", double* dD) { " << n << "::mass_matrix_partials(q" << pa
+      << ", dD); },\n";
+    c << "     [](const double* q, const double* qd, " << P("p") << ", double* C) { " << n << "::coriolis_matrix(q, qd"
+      << pa << ", C); },\n";
     c << "     [](const double* q, " << P("p") << ", double* g) { " << n << "::gravity(q" << pa << ", g); },\n";
-    c << "     [](const double* q, const double* qd, " << P("p") << ", double* b) { " << n << "::bias(q, qd" << pa << ", b); },\n";
+    c << "     [](const double* q, const double* qd, " << P("p") << ", double* b) { " << n << "::bias(q, qd" << pa
+      << ", b); },\n";
     c << "     [](const double* q, const double* qd, const double* qdd, " << P("p") << ", double* tau) { " << n
       << "::inverse_dynamics(q, qd, qdd" << pa << ", tau); },\n";
     c << "     [](const double* q, const double* qd, const double* u, " << P("p") << ", double* qdd) { " << n
       << "::forward_dynamics(q, qd, u" << pa << ", qdd); },\n";
     c << "     [](const double* q, const double* qd, const double* u, " << P("p") << ", double* A, double* B) { " << n
       << "::dynamics_jacobian(q, qd, u" << pa << ", A, B); },\n";
-    c << "     [](const double* q, const double* qd, " << P("p") << ") { return " << n << "::kinetic_energy(q, qd" << pa << "); },\n";
+    c << "     [](const double* q, const double* qd, " << P("p") << ") { return " << n << "::kinetic_energy(q, qd" << pa
+      << "); },\n";
     c << "     [](const double* q, " << P("p") << ") { return " << n << "::potential_energy(q" << pa << "); },\n";
     c << "     [](const double* q, " << P("p") << ", double* P) { " << n << "::joint_positions(q" << pa << ", P); },\n";
     c << "     [](const double* q, " << P("p") << ", double* E) { " << n << "::link_endpoints(q" << pa << ", E); },\n";
-    c << "     [](const double* q, " << P("p") << ", double* com) { " << n << "::center_of_mass(q" << pa << ", com); },\n";
+    c << "     [](const double* q, " << P("p") << ", double* com) { " << n << "::center_of_mass(q" << pa
+      << ", com); },\n";
     if (v.has_reduced)
       c << "     [](const double* q, const double* qd, " << P("p") << ", double* Dbar, double* bbar, double* dDbar, "
         << "double* dbbar_dq, double* dbbar_dqd) { " << n << "::reduced_model(q, qd" << pa
@@ -1242,10 +1287,10 @@ struct Model {
     else
       c << "     nullptr},\n";
   }
-  c << "};\n\n}  // namespace\n\nconst Model& model() {\n  static const Model m{\"" << table.name << "\", \"" << opt.link_table_label
-    << "\", \"" << table.content_hash << "\", kVariants, " << variants.size() << ",\n                       "
-    << joints.size() << ", kJointNames, kTorqueLimits};\n  return m;\n}\n\n}  // namespace bipedlqr::generated::"
-    << id << "\n";
+  c << "};\n\n}  // namespace\n\nconst Model& model() {\n  static const Model m{\"" << table.name << "\", \""
+    << opt.link_table_label << "\", \"" << table.content_hash << "\", kVariants, " << variants.size()
+    << ",\n                       " << joints.size()
+    << ", kJointNames, kTorqueLimits};\n  return m;\n}\n\n}  // namespace bipedlqr::generated::" << id << "\n";
   r.source = c.str();
   return r;
 }

@@ -17,7 +17,7 @@ inline constexpr const char* kGeneratorVersion = "0.1.0";
 enum class VariantKind { full, free, locked };
 
 struct VariantSpec {
-  std::string name;                  ///< e.g. "right_ssp_free_left_knee"
+  std::string name;  ///< e.g. "right_ssp_free_left_knee"
   int stance_foot = 0;
   VariantKind kind = VariantKind::full;
   std::vector<std::string> passive;  ///< joint names (free: zero torque; locked: held at a run-time angle)
@@ -40,7 +40,7 @@ struct EmittedFunction {
 
 struct EmittedVariant {
   VariantSpec spec;
-  std::string header, source;            ///< file contents
+  std::string header, source;  ///< file contents
   std::vector<EmittedFunction> functions;
   // Facts for the registry.
   std::vector<std::string> coordinates, inputs, passive, points, links, params;

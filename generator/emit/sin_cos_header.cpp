@@ -119,8 +119,10 @@ std::string emit_sin_cos_header(const std::string& model_namespace, const std::s
       << "  const double* cos_kh = sin_cos_detail::sin_table[(ku + 32u) & 127u];\n"
       << "  // sin(kh + r) = sin kh + cos kh·r + (cos kh·(sin r − r) − sin kh·(1 − cos r)), and the like for\n"
       << "  // cos; the small terms first, so that the table's lo parts count.\n"
-      << "  return {sin_kh[0] + (cos_kh[0] * r + (sin_kh[1] + (cos_kh[0] * sin_r_minus_r - sin_kh[0] * one_minus_cos_r))),\n"
-      << "          cos_kh[0] - (sin_kh[0] * r - (cos_kh[1] - (sin_kh[0] * sin_r_minus_r + cos_kh[0] * one_minus_cos_r)))};\n"
+      << "  return {sin_kh[0] + (cos_kh[0] * r + (sin_kh[1] + (cos_kh[0] * sin_r_minus_r - sin_kh[0] * "
+         "one_minus_cos_r))),\n"
+      << "          cos_kh[0] - (sin_kh[0] * r - (cos_kh[1] - (sin_kh[0] * sin_r_minus_r + cos_kh[0] * "
+         "one_minus_cos_r)))};\n"
       << "#endif\n"
       << "}\n";
   }

@@ -9,7 +9,7 @@ namespace bipedlqr::gen {
 
 enum class TrigImplementation {
   inline_table,  ///< double: inline table-based sin/cos (≤ 1.25 ulp); other scalars: std::sin / std::cos
-  libm,    ///< every scalar: std::sin / std::cos
+  libm,          ///< every scalar: std::sin / std::cos
 };
 
 /// The text of sin_cos.h for the namespace bipedlqr::generated::<model_namespace>; `source` names

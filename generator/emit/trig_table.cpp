@@ -44,7 +44,7 @@ void TrigTable::emit(CsePrinter& out) const {
   // Every prefix along each needed combination's path, with the kinds each must provide.
   // A node needs both cos and sin if it has a child; otherwise only the kinds asked for.
   using Combo = std::vector<std::int8_t>;
-  std::map<Combo, std::set<Trig>> need;      // kinds required at each trie node
+  std::map<Combo, std::set<Trig>> need;           // kinds required at each trie node
   std::map<Combo, std::pair<Combo, int>> parent;  // node → (parent, signed step coordinate)
   for (const auto& [combo, kind] : needed_) {
     need[combo].insert(kind);
@@ -85,7 +85,8 @@ void TrigTable::emit(CsePrinter& out) const {
     e[j] = 1;
     const std::string call = "sin_cos(" + angle_text_[j] + ")";
     if (kinds.size() == 2)
-      out.line("const auto [" + name(Trig::sin, e) + ", " + name(Trig::cos, e) + "] = " + call + ";", OpCount{0, 0, 0, 1});
+      out.line("const auto [" + name(Trig::sin, e) + ", " + name(Trig::cos, e) + "] = " + call + ";",
+               OpCount{0, 0, 0, 1});
     else
       for (Trig k : kinds)
         out.line("const S " + name(k, e) + " = " + call + (k == Trig::cos ? ".cos;" : ".sin;"), OpCount{0, 0, 0, 1});

@@ -12,10 +12,11 @@
 
 namespace bipedlqr::gen {
 
-LinkTableError::LinkTableError(const std::string& file, long line, const std::string& field,
-                               const std::string& problem)
+LinkTableError::LinkTableError(const std::string& file, long line, const std::string& field, const std::string& problem)
     : std::runtime_error(file + ":" + std::to_string(line) + ": " + field + ": " + problem),
-      file_(file), line_(line), field_(field) {}
+      file_(file),
+      line_(line),
+      field_(field) {}
 
 int LinkTable::link_index(const std::string& n) const {
   for (size_t i = 0; i < links.size(); ++i)
@@ -145,8 +146,7 @@ LinkTable parse_link_table(const std::string& text, const std::string& path) {
   try {
     root = toml::parse(text, path);
   } catch (const toml::parse_error& e) {
-    throw LinkTableError(path, static_cast<long>(e.source().begin.line), "toml",
-                         std::string(e.description()));
+    throw LinkTableError(path, static_cast<long>(e.source().begin.line), "toml", std::string(e.description()));
   }
   Reader top(path, root, "", 1);
   top.reject_unknown({"model", "link", "foot"});
@@ -179,8 +179,8 @@ LinkTable parse_link_table(const std::string& text, const std::string& path) {
     if (!t) throw LinkTableError(path, line, "link", "must be an array of tables");
     std::string where = "link[" + std::to_string(i) + "].";
     Reader r(path, *t, where, line);
-    r.reject_unknown({"name", "parent", "joint", "length", "com", "mass", "inertia", "joint_at", "parent_at",
-                      "torque_limit"});
+    r.reject_unknown(
+        {"name", "parent", "joint", "length", "com", "mass", "inertia", "joint_at", "parent_at", "torque_limit"});
     Link L;
     L.line = line;
     L.name = r.str("name", true);
@@ -207,7 +207,8 @@ LinkTable parse_link_table(const std::string& text, const std::string& path) {
     link_lines[L.name] = line;
     if (!L.joint.empty()) {
       if (joint_lines.count(L.joint))
-        r.fail("joint", "duplicate joint '" + L.joint + "' (first at line " + std::to_string(joint_lines[L.joint]) + ")");
+        r.fail("joint",
+               "duplicate joint '" + L.joint + "' (first at line " + std::to_string(joint_lines[L.joint]) + ")");
       joint_lines[L.joint] = r.line_of("joint");
     }
     lt.links.push_back(L);
@@ -236,7 +237,8 @@ LinkTable parse_link_table(const std::string& text, const std::string& path) {
       k = lt.link_index(lt.links[k].parent);
     }
   }
-  if (roots == 0) throw LinkTableError(path, lt.links.front().line, "link", "no root link: the parent chains form a cycle");
+  if (roots == 0)
+    throw LinkTableError(path, lt.links.front().line, "link", "no root link: the parent chains form a cycle");
 
   const toml::array* feet = root["foot"].as_array();
   if (!feet || feet->size() != 2)

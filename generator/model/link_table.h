@@ -27,36 +27,36 @@ class LinkTableError : public std::runtime_error {
 
 struct Link {
   std::string name;
-  std::string parent;      ///< empty for the table's root link
-  std::string joint;       ///< the revolute joint to the parent (empty for the root)
-  double length = 0;       ///< m, upper end to lower end
-  double com = 0;          ///< m, centre of mass measured from the upper end, in [0, length]
-  double mass = 0;         ///< kg, > 0
-  double inertia = 0;      ///< kg·m² about the centre of mass, > 0
-  double joint_at = 0;     ///< m from this link's upper end where the joint to the parent sits
-  std::optional<double> parent_at;  ///< m from the parent's upper end; default: the parent's lower end
+  std::string parent;                  ///< empty for the table's root link
+  std::string joint;                   ///< the revolute joint to the parent (empty for the root)
+  double length = 0;                   ///< m, upper end to lower end
+  double com = 0;                      ///< m, centre of mass measured from the upper end, in [0, length]
+  double mass = 0;                     ///< kg, > 0
+  double inertia = 0;                  ///< kg·m² about the centre of mass, > 0
+  double joint_at = 0;                 ///< m from this link's upper end where the joint to the parent sits
+  std::optional<double> parent_at;     ///< m from the parent's upper end; default: the parent's lower end
   std::optional<double> torque_limit;  ///< N·m, > 0: the joint's actuator limit, if known
-  long line = 0;           ///< source line of the [[link]] table, for messages
+  long line = 0;                       ///< source line of the [[link]] table, for messages
 };
 
 struct Foot {
-  std::string name;        ///< names the support phase "<name>_ssp"
-  std::string link;        ///< the link whose end touches the ground
-  std::string ankle;       ///< the foot-ground joint, a coordinate only while this foot is the stance
-  std::optional<double> at;  ///< m from the link's upper end; default: its lower end
-  std::vector<std::string> coordinates;  ///< optional order of this phase's coordinates
+  std::string name;                          ///< names the support phase "<name>_ssp"
+  std::string link;                          ///< the link whose end touches the ground
+  std::string ankle;                         ///< the foot-ground joint, a coordinate only while this foot is the stance
+  std::optional<double> at;                  ///< m from the link's upper end; default: its lower end
+  std::vector<std::string> coordinates;      ///< optional order of this phase's coordinates
   std::optional<double> ankle_torque_limit;  ///< N·m, > 0: the ankle actuator's limit, if known
   long line = 0;
 };
 
 struct LinkTable {
-  std::string file;         ///< path as given
-  std::string name;         ///< model name (C++ namespace after '-' → '_')
+  std::string file;  ///< path as given
+  std::string name;  ///< model name (C++ namespace after '-' → '_')
   std::string description;
-  std::string content_hash; ///< FNV-1a 64 of the file's bytes, hex
-  double gravity = 9.81;    ///< m/s², acting along −y
-  std::vector<Link> links;  ///< in file order
-  std::vector<Foot> feet;   ///< exactly two
+  std::string content_hash;  ///< FNV-1a 64 of the file's bytes, hex
+  double gravity = 9.81;     ///< m/s², acting along −y
+  std::vector<Link> links;   ///< in file order
+  std::vector<Foot> feet;    ///< exactly two
 
   int link_index(const std::string& name) const;  ///< −1 if absent
 };

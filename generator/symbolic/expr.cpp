@@ -177,8 +177,11 @@ Expr Pool::diff(Expr e, Expr s) {
   if (it != diff_cache_.end()) return it->second;
   Expr d = zero_;
   switch (e->op) {
-    case Op::constant: break;
-    case Op::symbol: d = (e == s) ? one_ : zero_; break;
+    case Op::constant:
+      break;
+    case Op::symbol:
+      d = (e == s) ? one_ : zero_;
+      break;
     case Op::add: {
       std::vector<Expr> t;
       for (Expr a : e->args) t.push_back(diff(a, s));
@@ -200,8 +203,12 @@ Expr Pool::diff(Expr e, Expr s) {
     case Op::pow:
       d = mul({constant(e->exponent), pow(e->args[0], e->exponent - 1), diff(e->args[0], s)});
       break;
-    case Op::sin: d = mul(cos(e->args[0]), diff(e->args[0], s)); break;
-    case Op::cos: d = mul({constant(-1.0), sin(e->args[0]), diff(e->args[0], s)}); break;
+    case Op::sin:
+      d = mul(cos(e->args[0]), diff(e->args[0], s));
+      break;
+    case Op::cos:
+      d = mul({constant(-1.0), sin(e->args[0]), diff(e->args[0], s)});
+      break;
   }
   diff_cache_.emplace(key, d);
   return d;
@@ -214,13 +221,28 @@ double Pool::evaluate(Expr e, const std::vector<double>& sv) const {
     if (it != memo.end()) return it->second;
     double v = 0;
     switch (x->op) {
-      case Op::constant: v = x->value; break;
-      case Op::symbol: v = sv.at(x->symbol); break;
-      case Op::add: for (Expr a : x->args) v += ev(a); break;
-      case Op::mul: v = 1; for (Expr a : x->args) v *= ev(a); break;
-      case Op::pow: v = std::pow(ev(x->args[0]), x->exponent); break;
-      case Op::sin: v = std::sin(ev(x->args[0])); break;
-      case Op::cos: v = std::cos(ev(x->args[0])); break;
+      case Op::constant:
+        v = x->value;
+        break;
+      case Op::symbol:
+        v = sv.at(x->symbol);
+        break;
+      case Op::add:
+        for (Expr a : x->args) v += ev(a);
+        break;
+      case Op::mul:
+        v = 1;
+        for (Expr a : x->args) v *= ev(a);
+        break;
+      case Op::pow:
+        v = std::pow(ev(x->args[0]), x->exponent);
+        break;
+      case Op::sin:
+        v = std::sin(ev(x->args[0]));
+        break;
+      case Op::cos:
+        v = std::cos(ev(x->args[0]));
+        break;
     }
     memo.emplace(x->id, v);
     return v;

@@ -19,9 +19,9 @@ enum class Op : std::uint8_t { constant, symbol, add, mul, pow, sin, cos };
 
 struct Node {
   Op op;
-  double value = 0;   ///< constant
-  int symbol = -1;    ///< Symbol: index into Pool::symbol_name
-  int exponent = 0;   ///< Pow
+  double value = 0;  ///< constant
+  int symbol = -1;   ///< Symbol: index into Pool::symbol_name
+  int exponent = 0;  ///< Pow
   std::vector<const Node*> args;
   std::size_t id = 0;
 };

@@ -25,7 +25,7 @@ struct TrigSpace {
 
 /// One term's identity: exponents of the polynomial variables, the trig kind, the angle combination.
 struct TermKey {
-  std::vector<std::int8_t> exps;   ///< size num_vars
+  std::vector<std::int8_t> exps;  ///< size num_vars
   Trig trig = Trig::one;
   std::vector<std::int8_t> combo;  ///< size num_angles; all zero iff trig == One
   bool operator<(const TermKey& o) const {

@@ -17,8 +17,8 @@ gait::Gait default_gait(const Model& model, const std::string& phase, double dur
   try {
     return gait::Gait(gait::reorder(c, order), duration);
   } catch (const InvalidArgument& e) {
-    throw InvalidArgument("model " + std::string(model.name) + ": the thesis gait (Table 4) does not fit its joints: " +
-                          e.what());
+    throw InvalidArgument("model " + std::string(model.name) +
+                          ": the thesis gait (Table 4) does not fit its joints: " + e.what());
   }
 }
 
@@ -30,7 +30,8 @@ LqrDesign design_lqr(const Model& model, const std::string& variant, const gait:
   LqrDesign d;
   if (o.reduced) {
     if (v.kind != VariantKind::free)
-      throw InvalidArgument("design_lqr: --reduced needs a free variant (e.g. right_ssp_free_left_knee), not " + variant);
+      throw InvalidArgument("design_lqr: --reduced needs a free variant (e.g. right_ssp_free_left_knee), not " +
+                            variant);
     d.linear = linearize_reduced_at(v, find_variant(model, v.phase), gait, o.at, o.linearization);
   } else {
     d.linear = linearize_at(v, gait, o.at, o.linearization);
@@ -72,8 +73,9 @@ LqrDesign design_lqr(const Model& model, const std::string& variant, const gait:
   d.care = lqr(d.linear.A, d.linear.B, Q, R, o.care);
   d.Q = std::move(Q);
   d.R = std::move(R);
-  d.controller = ControllerDesign{d.care.K, d.linear.state_names, d.linear.input_names, d.linear.u_star,
-                                  std::string(variant) + (o.reduced ? " (reduced)" : "") + " @ t=" + std::to_string(o.at)};
+  d.controller =
+      ControllerDesign{d.care.K, d.linear.state_names, d.linear.input_names, d.linear.u_star,
+                       std::string(variant) + (o.reduced ? " (reduced)" : "") + " @ t=" + std::to_string(o.at)};
   return d;
 }
 

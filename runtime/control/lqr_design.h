@@ -16,15 +16,15 @@
 namespace bipedlqr {
 
 struct LqrDesignOptions {
-  double gamma = 1e-7;                  ///< R = γ·I unless r_diag is given
+  double gamma = 1e-7;                    ///< R = γ·I unless r_diag is given
   std::optional<Eigen::VectorXd> q_diag;  ///< Q = diag(q_diag) (num_x), default I
   std::optional<Eigen::VectorXd> r_diag;  ///< R = diag(r_diag) (num_u), default γ·I
   /// Without q_diag: Q_ii = q_by_state[state name] ("q:<joint>", "qd:<joint>"), 1 if not listed.
   /// Without r_diag: R_jj = γ·r_by_input[input joint name], γ if not listed. Names a design does
   /// not have are ignored, so one set of weights serves full, reduced and locked designs.
   std::map<std::string, double> q_by_state, r_by_input;
-  double at = 0.0;                      ///< gait time of the linearization, s
-  bool reduced = false;                 ///< design on the reduced model of a free variant
+  double at = 0.0;       ///< gait time of the linearization, s
+  bool reduced = false;  ///< design on the reduced model of a free variant
   LinearizationOptions linearization;
   CareOptions care;
 };

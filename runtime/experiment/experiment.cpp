@@ -56,5 +56,4 @@ ExperimentResult run_experiment(const ExperimentSpec& s) {
   return out;
 }
 
-
 }  // namespace bipedlqr

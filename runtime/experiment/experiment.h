@@ -17,13 +17,13 @@ namespace bipedlqr {
 struct ExperimentSpec {
   std::string model = "leines2010";
   std::string phase = "right_ssp";
-  std::string controller_variant;     ///< variant the controller is designed on; default: the phase
-  bool reduced = false;               ///< reduced under-actuated design (free controller_variant)
-  double gamma = 1e-7;                ///< R = γ·diag(r_by_input)
+  std::string controller_variant;  ///< variant the controller is designed on; default: the phase
+  bool reduced = false;            ///< reduced under-actuated design (free controller_variant)
+  double gamma = 1e-7;             ///< R = γ·diag(r_by_input)
   /// Q_ii by state name ("q:<joint>", "qd:<joint>") and R_jj/γ by input (joint) name; a name not
   /// listed weighs 1 (the thesis' Q = I, R = γI).
   std::map<std::string, double> q_by_state, r_by_input;
-  double ssp = 0.9, step = 0.1;       ///< t_f and Δ, s
+  double ssp = 0.9, step = 0.1;  ///< t_f and Δ, s
   OperatingTorque torque = OperatingTorque::thesis;
   gait::ReferenceMode reference = gait::ReferenceMode::interpolated;
   std::vector<double> schedule{0.0};  ///< linearization times; each controller acts from its time
@@ -31,7 +31,7 @@ struct ExperimentSpec {
   bool feedforward = false;
   std::optional<double> torque_limit;  ///< actuator saturation, N·m
   IntegratorOptions integrator;
-  std::optional<double> lock_angle;   ///< for a locked controller_variant
+  std::optional<double> lock_angle;  ///< for a locked controller_variant
 };
 
 struct ExperimentResult {

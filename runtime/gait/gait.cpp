@@ -12,17 +12,14 @@ namespace bipedlqr::gait {
 
 namespace {
 
-void require_size_and_finite(const Eigen::VectorXd& v, const char* name, std::size_t n,
-                          std::string_view caller) {
+void require_size_and_finite(const Eigen::VectorXd& v, const char* name, std::size_t n, std::string_view caller) {
   if (static_cast<std::size_t>(v.size()) != n) {
-    throw InvalidArgument(std::string(caller) + ": conditions." + name + " has " +
-                          std::to_string(v.size()) + " entries, expected " + std::to_string(n) +
-                          " (one per joint name)");
+    throw InvalidArgument(std::string(caller) + ": conditions." + name + " has " + std::to_string(v.size()) +
+                          " entries, expected " + std::to_string(n) + " (one per joint name)");
   }
   for (Eigen::Index j = 0; j < v.size(); ++j) {
     if (!std::isfinite(v[j])) {
-      throw InvalidArgument(std::string(caller) + ": conditions." + name + "[" + std::to_string(j) +
-                            "] is not finite");
+      throw InvalidArgument(std::string(caller) + ": conditions." + name + "[" + std::to_string(j) + "] is not finite");
     }
   }
 }
@@ -40,8 +37,7 @@ void validate_gait_conditions(const GaitConditions& conditions, std::string_view
       throw InvalidArgument(std::string(caller) + ": conditions.joint_names has an empty name");
     }
     if (!seen.insert(name).second) {
-      throw InvalidArgument(std::string(caller) + ": conditions.joint_names repeats '" + name +
-                            "'");
+      throw InvalidArgument(std::string(caller) + ": conditions.joint_names repeats '" + name + "'");
     }
   }
   require_size_and_finite(conditions.q0, "q0", n, caller);
@@ -94,8 +90,7 @@ GaitConditions mirror(const GaitConditions& conditions) {
   return mirrored;
 }
 
-GaitConditions reorder(const GaitConditions& conditions,
-                       const std::vector<std::string>& joint_order) {
+GaitConditions reorder(const GaitConditions& conditions, const std::vector<std::string>& joint_order) {
   validate_gait_conditions(conditions, "reorder");
   const std::size_t n = conditions.joint_names.size();
   if (joint_order.size() != n) {
@@ -119,8 +114,7 @@ GaitConditions reorder(const GaitConditions& conditions,
       if (conditions.joint_names[j] == name) src = j;
     }
     if (src == n) {
-      throw InvalidArgument("reorder: joint_order names '" + name +
-                            "', which the conditions do not have");
+      throw InvalidArgument("reorder: joint_order names '" + name + "', which the conditions do not have");
     }
     const auto d = static_cast<Eigen::Index>(i);
     const auto s = static_cast<Eigen::Index>(src);
@@ -132,16 +126,15 @@ GaitConditions reorder(const GaitConditions& conditions,
   return out;
 }
 
-Gait::Gait(GaitConditions conditions, double duration)
-    : conditions_(std::move(conditions)), duration_(duration) {
+Gait::Gait(GaitConditions conditions, double duration) : conditions_(std::move(conditions)), duration_(duration) {
   validate_gait_conditions(conditions_, "Gait");
   if (!std::isfinite(duration_) || duration_ <= 0.0) {
     throw InvalidArgument("Gait: duration t_f = " + format_number(duration_) + " s must be finite and > 0");
   }
   paths_.reserve(conditions_.joint_names.size());
   for (Eigen::Index j = 0; j < conditions_.q0.size(); ++j) {
-    paths_.push_back(solve_cubic_path(conditions_.q0[j], conditions_.qf[j], conditions_.qd0[j],
-                                    conditions_.qdf[j], duration_));
+    paths_.push_back(
+        solve_cubic_path(conditions_.q0[j], conditions_.qf[j], conditions_.qd0[j], conditions_.qdf[j], duration_));
   }
 }
 
@@ -157,9 +150,9 @@ void Gait::evaluate(double t, Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::V
   if (!std::isfinite(t)) throw InvalidArgument("Gait::evaluate: t is not finite");
   const Eigen::Index n = num_joints();
   if (q.size() != n || qd.size() != n || qdd.size() != n) {
-    throw InvalidArgument("Gait::evaluate: q, qd, qdd must have " + std::to_string(n) +
-                          " entries, got " + std::to_string(q.size()) + ", " +
-                          std::to_string(qd.size()) + ", " + std::to_string(qdd.size()));
+    throw InvalidArgument("Gait::evaluate: q, qd, qdd must have " + std::to_string(n) + " entries, got " +
+                          std::to_string(q.size()) + ", " + std::to_string(qd.size()) + ", " +
+                          std::to_string(qdd.size()));
   }
   for (Eigen::Index j = 0; j < n; ++j) {
     const CubicPath& p = paths_[static_cast<std::size_t>(j)];

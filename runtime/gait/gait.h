@@ -59,8 +59,7 @@ GaitConditions mirror(const GaitConditions& conditions);
 /// The same conditions with the joints in the order `joint_order` (e.g. a model's coordinate
 /// order). `joint_order` must be a permutation of conditions.joint_names; throws InvalidArgument
 /// otherwise, naming the missing or extra joint.
-GaitConditions reorder(const GaitConditions& conditions,
-                       const std::vector<std::string>& joint_order);
+GaitConditions reorder(const GaitConditions& conditions, const std::vector<std::string>& joint_order);
 
 /// The gait of one SSP: a CubicPath per joint solved from the conditions and the duration t_f.
 /// Evaluation is allocation-free through the Ref overloads; the polynomials extrapolate outside

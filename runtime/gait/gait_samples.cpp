@@ -17,8 +17,7 @@ StepGrid make_step_grid(double duration, double step, std::string_view caller) {
     throw InvalidArgument(who + ": step = " + format_number(step) + " s must be finite and > 0");
   }
   const double ratio = std::round(duration / step);
-  if (ratio < 1.0 || ratio > 1e9 ||
-      std::abs(ratio * step - duration) > kStepDivisionTolerance * duration) {
+  if (ratio < 1.0 || ratio > 1e9 || std::abs(ratio * step - duration) > kStepDivisionTolerance * duration) {
     throw InvalidArgument(who + ": step = " + format_number(step) +
                           " s does not divide duration t_f = " + format_number(duration) + " s");
   }
@@ -54,8 +53,7 @@ GaitSamples sample_gait(const Gait& gait, double step) {
   const double dt = s.grid.step;
   for (Eigen::Index k = 1; k < rows; ++k) {
     s.backward_velocity.row(k) = (s.position.row(k) - s.position.row(k - 1)) / dt;
-    s.backward_acceleration.row(k) =
-        (s.backward_velocity.row(k) - s.backward_velocity.row(k - 1)) / dt;
+    s.backward_acceleration.row(k) = (s.backward_velocity.row(k) - s.backward_velocity.row(k - 1)) / dt;
   }
   return s;
 }

@@ -22,8 +22,7 @@ std::string_view to_string(ReferenceMode mode) {
 }
 
 ReferenceMode parse_reference_mode(std::string_view name) {
-  for (ReferenceMode mode :
-       {ReferenceMode::interpolated, ReferenceMode::held, ReferenceMode::polynomial}) {
+  for (ReferenceMode mode : {ReferenceMode::interpolated, ReferenceMode::held, ReferenceMode::polynomial}) {
     if (name == to_string(mode)) return mode;
   }
   throw InvalidArgument("parse_reference_mode: unknown mode '" + std::string(name) +
@@ -66,11 +65,9 @@ void Reference::evaluate(double t, Eigen::Ref<Eigen::VectorXd> r) const {
       const int k = std::min(static_cast<int>(std::floor(tc / samples_.grid.step)), count - 1);
       const double t0 = samples_.times[k];
       const double s = std::clamp((tc - t0) / (samples_.times[k + 1] - t0), 0.0, 1.0);
-      r.head(n) =
-          ((1.0 - s) * samples_.position.row(k) + s * samples_.position.row(k + 1)).transpose();
-      r.tail(n) = ((1.0 - s) * samples_.backward_velocity.row(k) +
-                   s * samples_.backward_velocity.row(k + 1))
-                      .transpose();
+      r.head(n) = ((1.0 - s) * samples_.position.row(k) + s * samples_.position.row(k + 1)).transpose();
+      r.tail(n) =
+          ((1.0 - s) * samples_.backward_velocity.row(k) + s * samples_.backward_velocity.row(k + 1)).transpose();
       return;
     }
   }

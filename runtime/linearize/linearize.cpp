@@ -16,17 +16,21 @@ using RowMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowM
 
 const char* operating_torque_name(OperatingTorque t) {
   switch (t) {
-    case OperatingTorque::inverse_dynamics: return "inverse-dynamics";
-    case OperatingTorque::gravity: return "gravity";
-    case OperatingTorque::zero: return "zero";
-    case OperatingTorque::thesis: return "thesis";
+    case OperatingTorque::inverse_dynamics:
+      return "inverse-dynamics";
+    case OperatingTorque::gravity:
+      return "gravity";
+    case OperatingTorque::zero:
+      return "zero";
+    case OperatingTorque::thesis:
+      return "thesis";
   }
   return "?";
 }
 
 OperatingTorque parse_operating_torque(const std::string& name) {
-  for (auto t : {OperatingTorque::inverse_dynamics, OperatingTorque::gravity, OperatingTorque::zero,
-                 OperatingTorque::thesis})
+  for (auto t :
+       {OperatingTorque::inverse_dynamics, OperatingTorque::gravity, OperatingTorque::zero, OperatingTorque::thesis})
     if (name == operating_torque_name(t)) return t;
   throw InvalidArgument("operating torque '" + name + "' is not one of inverse-dynamics, gravity, zero, thesis");
 }
@@ -91,8 +95,11 @@ OperatingPoint operating_point(const Variant& v, const gait::Gait& g, double t, 
     case OperatingTorque::inverse_dynamics:
       v.inverse_dynamics(op.q.data(), op.qd.data(), op.qdd.data(), p, op.tau.data());
       break;
-    case OperatingTorque::gravity: v.gravity(op.q.data(), p, op.tau.data()); break;
-    case OperatingTorque::zero: break;
+    case OperatingTorque::gravity:
+      v.gravity(op.q.data(), p, op.tau.data());
+      break;
+    case OperatingTorque::zero:
+      break;
     case OperatingTorque::thesis:
       v.inverse_dynamics(op.q.data(), op.qd.data(), op.qdd.data(), p, op.tau.data());
       op.tau = -op.tau;
@@ -107,7 +114,8 @@ LinearModel linearize(const Variant& v, const VectorXd& x, const VectorXd& u, co
     throw InvalidArgument("linearize(" + std::string(v.name) + "): x needs " + std::to_string(nx) + " entries (got " +
                           std::to_string(x.size()) + "), u " + std::to_string(m) + " (got " + std::to_string(u.size()) +
                           "), params " + std::to_string(v.num_p) + " (got " + std::to_string(params.size()) + ")");
-  if (!x.allFinite() || !u.allFinite()) throw InvalidArgument("linearize(" + std::string(v.name) + "): non-finite x or u");
+  if (!x.allFinite() || !u.allFinite())
+    throw InvalidArgument("linearize(" + std::string(v.name) + "): non-finite x or u");
   RowMat A(nx, nx), B(nx, m);
   v.dynamics_jacobian(x.data(), x.data() + n, u.data(), params.empty() ? nullptr : params.data(), A.data(), B.data());
   LinearModel lm;
@@ -157,7 +165,8 @@ LinearModel linearize_reduced_at(const Variant& fv, const Variant& full, const g
     lm.state_names.push_back(std::string("q:") + fv.coordinate_names[c]);
     lm.input_names.push_back(fv.coordinate_names[c]);
   }
-  for (int k = 0; k < na; ++k) lm.state_names.push_back(std::string("qd:") + fv.coordinate_names[fv.input_coordinates[k]]);
+  for (int k = 0; k < na; ++k)
+    lm.state_names.push_back(std::string("qd:") + fv.coordinate_names[fv.input_coordinates[k]]);
   lm.tau_star = op.tau;
   lm.A = MatrixXd::Zero(2 * na, 2 * na);
   lm.B = MatrixXd::Zero(2 * na, na);
@@ -166,7 +175,8 @@ LinearModel linearize_reduced_at(const Variant& fv, const Variant& full, const g
     // τ_u = 0: q̈_a = D̄⁻¹(τ_a − b̄), so ∂q̈_a/∂q_k = −D̄⁻¹(∂D̄/∂q_k q̈_a + ∂b̄/∂q_k), ∂q̈_a/∂q̇_k = −D̄⁻¹ ∂b̄/∂q̇_k.
     lm.tau_star = op.tau;
     for (int i = 0; i < n; ++i)
-      if (std::find(fv.input_coordinates, fv.input_coordinates + na, i) == fv.input_coordinates + na) lm.tau_star[i] = 0;
+      if (std::find(fv.input_coordinates, fv.input_coordinates + na, i) == fv.input_coordinates + na)
+        lm.tau_star[i] = 0;
     RowMat Db(na, na), dbq(na, na), dbqd(na, na);
     VectorXd bb(na);
     std::vector<double> dD(static_cast<size_t>(na) * na * na);

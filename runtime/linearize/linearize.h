@@ -30,28 +30,28 @@ OperatingTorque parse_operating_torque(const std::string& name);
 
 struct LinearizationOptions {
   OperatingTorque torque = OperatingTorque::inverse_dynamics;
-  double step = gait::kThesisStep;      ///< Δ of the sampled gait (thesis operating torque only), s
-  std::optional<double> lock_angle;     ///< locked variants: the lock angle; default q*_j(t), rad
+  double step = gait::kThesisStep;   ///< Δ of the sampled gait (thesis operating torque only), s
+  std::optional<double> lock_angle;  ///< locked variants: the lock angle; default q*_j(t), rad
 };
 
 /// A linear model about (x*, u*). A is num_x×num_x, B num_x×num_u.
 struct LinearModel {
   Eigen::MatrixXd A, B;
   Eigen::VectorXd x_star, u_star;
-  Eigen::VectorXd tau_star;          ///< operating torque on every coordinate of the variant, N·m
+  Eigen::VectorXd tau_star;              ///< operating torque on every coordinate of the variant, N·m
   std::vector<std::string> state_names;  ///< "q:<joint>" then "qd:<joint>"
   std::vector<std::string> input_names;  ///< joint names
   std::vector<double> params;            ///< run-time parameters passed to the kernels (lock angles)
-  bool reduced = false;              ///< the reduced under-actuated model of a free variant
+  bool reduced = false;                  ///< the reduced under-actuated model of a free variant
 };
 
 /// x*(t) and the torque on every coordinate of `variant` at gait time t. The gait must name every
 /// joint of the variant's support phase (its coordinates and any locked joints). For the thesis
 /// torque, t must be a step instant kΔ. Throws InvalidArgument otherwise.
 struct OperatingPoint {
-  Eigen::VectorXd q, qd, qdd;   ///< the variant's coordinates
-  Eigen::VectorXd tau;          ///< torque on each coordinate (u* is its input_coordinates part)
-  std::vector<double> params;   ///< lock angles
+  Eigen::VectorXd q, qd, qdd;  ///< the variant's coordinates
+  Eigen::VectorXd tau;         ///< torque on each coordinate (u* is its input_coordinates part)
+  std::vector<double> params;  ///< lock angles
 };
 OperatingPoint operating_point(const Variant& variant, const gait::Gait& gait, double t,
                                const LinearizationOptions& options = {});

@@ -22,9 +22,9 @@ Eigen::Index find_row(const Eigen::VectorXd& time, int k, double t, double tol) 
   if (after != begin && (after == end || std::abs(*(after - 1) - t) < std::abs(*after - t))) {
     nearest = *(after - 1);
   }
-  throw InvalidArgument("compute_metrics: the trajectory has no sample at step instant t_" +
-                        std::to_string(k) + " = " + format_number(t) + " s (nearest sample at " +
-                        format_number(nearest) + " s, time_tolerance " + format_number(tol) + " s)");
+  throw InvalidArgument("compute_metrics: the trajectory has no sample at step instant t_" + std::to_string(k) + " = " +
+                        format_number(t) + " s (nearest sample at " + format_number(nearest) + " s, time_tolerance " +
+                        format_number(tol) + " s)");
 }
 
 }  // namespace
@@ -40,8 +40,8 @@ Eigen::VectorXd column_peak_abs(const Eigen::MatrixXd& m) {
 TrajectoryMetrics compute_metrics(const Trajectory& trajectory, const MetricsOptions& options) {
   validate_trajectory(trajectory, "compute_metrics");
   if (!std::isfinite(options.time_tolerance) || options.time_tolerance < 0.0) {
-    throw InvalidArgument("compute_metrics: options.time_tolerance = " +
-                          format_number(options.time_tolerance) + " s must be finite and >= 0");
+    throw InvalidArgument("compute_metrics: options.time_tolerance = " + format_number(options.time_tolerance) +
+                          " s must be finite and >= 0");
   }
   TrajectoryMetrics out;
   out.grid = gait::make_step_grid(options.duration, options.step, "compute_metrics");
@@ -54,8 +54,7 @@ TrajectoryMetrics compute_metrics(const Trajectory& trajectory, const MetricsOpt
   for (const std::string& name : out.subset_names) {
     const auto it = std::find(out.joint_names.begin(), out.joint_names.end(), name);
     if (it == out.joint_names.end()) {
-      throw InvalidArgument("compute_metrics: subset joint '" + name +
-                            "' is not a joint of the trajectory");
+      throw InvalidArgument("compute_metrics: subset joint '" + name + "' is not a joint of the trajectory");
     }
     const Eigen::Index column = it - out.joint_names.begin();
     if (std::find(subset_columns.begin(), subset_columns.end(), column) != subset_columns.end()) {
@@ -73,8 +72,7 @@ TrajectoryMetrics compute_metrics(const Trajectory& trajectory, const MetricsOpt
   Eigen::MatrixXd step_ev(instants, n);
   for (Eigen::Index k = 0; k < instants; ++k) {
     const int kk = static_cast<int>(k);
-    const Eigen::Index row =
-        find_row(trajectory.time, kk, out.grid.time(kk), options.time_tolerance);
+    const Eigen::Index row = find_row(trajectory.time, kk, out.grid.time(kk), options.time_tolerance);
     out.step_rows[k] = static_cast<int>(row);
     step_ep.row(k) = ep.row(row);
     step_ev.row(k) = ev.row(row);

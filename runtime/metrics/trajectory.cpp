@@ -13,31 +13,26 @@ namespace {
 
 constexpr double kDegPerRad = 180.0 / 3.14159265358979323846;
 
-std::string shape(const Eigen::MatrixXd& m) {
-  return std::to_string(m.rows()) + " x " + std::to_string(m.cols());
-}
+std::string shape(const Eigen::MatrixXd& m) { return std::to_string(m.rows()) + " x " + std::to_string(m.cols()); }
 
-void require_names(const std::vector<std::string>& names, const char* what,
-                  std::string_view caller) {
+void require_names(const std::vector<std::string>& names, const char* what, std::string_view caller) {
   std::set<std::string_view> seen;
   for (const std::string& name : names) {
     if (name.empty()) {
       throw InvalidArgument(std::string(caller) + ": trajectory." + what + " has an empty name");
     }
     if (!seen.insert(name).second) {
-      throw InvalidArgument(std::string(caller) + ": trajectory." + what + " repeats '" + name +
-                            "'");
+      throw InvalidArgument(std::string(caller) + ": trajectory." + what + " repeats '" + name + "'");
     }
   }
 }
 
 }  // namespace
 
-Trajectory Trajectory::zeros(std::vector<std::string> joint_names,
-                             std::vector<std::string> torque_names, int num_samples) {
+Trajectory Trajectory::zeros(std::vector<std::string> joint_names, std::vector<std::string> torque_names,
+                             int num_samples) {
   if (num_samples < 0) {
-    throw InvalidArgument("Trajectory::zeros: num_samples = " + std::to_string(num_samples) +
-                          " must be >= 0");
+    throw InvalidArgument("Trajectory::zeros: num_samples = " + std::to_string(num_samples) + " must be >= 0");
   }
   Trajectory t;
   t.joint_names = std::move(joint_names);
@@ -72,14 +67,12 @@ void validate_trajectory(const Trajectory& trajectory, std::string_view caller) 
                           std::to_string(rows) + " x " + std::to_string(2 * n) + " (T x 2n)");
   }
   if (trajectory.reference.rows() != rows || trajectory.reference.cols() != 2 * n) {
-    throw InvalidArgument(who + ": trajectory.reference is " + shape(trajectory.reference) +
-                          ", expected " + std::to_string(rows) + " x " + std::to_string(2 * n) +
-                          " (T x 2n)");
+    throw InvalidArgument(who + ": trajectory.reference is " + shape(trajectory.reference) + ", expected " +
+                          std::to_string(rows) + " x " + std::to_string(2 * n) + " (T x 2n)");
   }
   if (trajectory.torque.rows() != rows || trajectory.torque.cols() != m) {
-    throw InvalidArgument(who + ": trajectory.torque is " + shape(trajectory.torque) +
-                          ", expected " + std::to_string(rows) + " x " + std::to_string(m) +
-                          " (T x torque_names.size())");
+    throw InvalidArgument(who + ": trajectory.torque is " + shape(trajectory.torque) + ", expected " +
+                          std::to_string(rows) + " x " + std::to_string(m) + " (T x torque_names.size())");
   }
   for (Eigen::Index i = 0; i < rows; ++i) {
     if (!std::isfinite(trajectory.time[i])) {

@@ -26,8 +26,7 @@ struct Trajectory {
   Eigen::MatrixXd torque;                 ///< T × m, row i = u(t_i)ᵀ
 
   /// A zero-filled trajectory of `num_samples` rows with the given column names.
-  static Trajectory zeros(std::vector<std::string> joint_names,
-                          std::vector<std::string> torque_names, int num_samples);
+  static Trajectory zeros(std::vector<std::string> joint_names, std::vector<std::string> torque_names, int num_samples);
 
   int num_samples() const { return static_cast<int>(time.size()); }
   int num_joints() const { return static_cast<int>(joint_names.size()); }

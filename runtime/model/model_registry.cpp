@@ -39,9 +39,12 @@ std::map<std::string, double> model_torque_limits(const Model& model) {
 
 const char* kind_name(VariantKind kind) {
   switch (kind) {
-    case VariantKind::full: return "full";
-    case VariantKind::free: return "free";
-    case VariantKind::locked: return "locked";
+    case VariantKind::full:
+      return "full";
+    case VariantKind::free:
+      return "free";
+    case VariantKind::locked:
+      return "locked";
   }
   return "?";
 }

@@ -25,8 +25,7 @@ constexpr double kFarPx = 1e6;
 std::string tick_label(double v, const Axis& axis) {
   const double magnitude = std::max(std::abs(axis.lo), std::abs(axis.hi));
   if (magnitude < 1e6 && axis.step >= 1e-6) {
-    return format_fixed(
-        v, std::clamp(static_cast<int>(-std::floor(std::log10(axis.step) + 1e-9)), 0, 9));
+    return format_fixed(v, std::clamp(static_cast<int>(-std::floor(std::log10(axis.step) + 1e-9)), 0, 9));
   }
   char buffer[64];
   const auto r = std::to_chars(buffer, buffer + sizeof buffer, v, std::chars_format::scientific, 1);
@@ -80,9 +79,7 @@ void draw_panel(SvgWriter& svg, const Panel& panel, double ox, double oy, double
   const double ph = h - kTop - kBottom;
   // Clamped far outside the clip rectangle, so that a diverged run's huge values stay finite in px.
   auto X = [&](double v) { return std::clamp(x0 + (v - xlo) / (xhi - xlo) * pw, -kFarPx, kFarPx); };
-  auto Y = [&](double v) {
-    return std::clamp(y0 + ph - (v - ya.lo) / (ya.hi - ya.lo) * ph, -kFarPx, kFarPx);
-  };
+  auto Y = [&](double v) { return std::clamp(y0 + ph - (v - ya.lo) / (ya.hi - ya.lo) * ph, -kFarPx, kFarPx); };
 
   Style grid;
   grid.stroke = "#e8e8e8";
@@ -215,18 +212,17 @@ Axis nice_axis(double min, double max, int target_ticks) {
 std::string render_line_plots(const std::vector<Panel>& panels, const FigureOptions& options) {
   if (panels.empty()) throw InvalidArgument("render_line_plots: panels is empty");
   if (options.columns < 1) throw InvalidArgument("render_line_plots: options.columns must be >= 1");
-  if (!(options.panel_width >= 120.0) || !(options.panel_height >= 100.0) ||
-      !std::isfinite(options.panel_width) || !std::isfinite(options.panel_height)) {
-    throw InvalidArgument(
-        "render_line_plots: options.panel_width must be >= 120 px and panel_height >= 100 px");
+  if (!(options.panel_width >= 120.0) || !(options.panel_height >= 100.0) || !std::isfinite(options.panel_width) ||
+      !std::isfinite(options.panel_height)) {
+    throw InvalidArgument("render_line_plots: options.panel_width must be >= 120 px and panel_height >= 100 px");
   }
   for (std::size_t p = 0; p < panels.size(); ++p) {
     for (std::size_t s = 0; s < panels[p].series.size(); ++s) {
       const Series& series = panels[p].series[s];
       if (series.x.size() != series.y.size()) {
-        throw InvalidArgument("render_line_plots: panels[" + std::to_string(p) + "].series[" +
-                              std::to_string(s) + "] has " + std::to_string(series.x.size()) +
-                              " x values and " + std::to_string(series.y.size()) + " y values");
+        throw InvalidArgument("render_line_plots: panels[" + std::to_string(p) + "].series[" + std::to_string(s) +
+                              "] has " + std::to_string(series.x.size()) + " x values and " +
+                              std::to_string(series.y.size()) + " y values");
       }
     }
   }
@@ -244,17 +240,15 @@ std::string render_line_plots(const std::vector<Panel>& panels, const FigureOpti
   }
   for (int p = 0; p < count; ++p) {
     draw_panel(svg, panels[static_cast<std::size_t>(p)], (p % columns) * options.panel_width,
-              top + (p / columns) * options.panel_height, options.panel_width,
-              options.panel_height);
+               top + (p / columns) * options.panel_height, options.panel_width, options.panel_height);
   }
   return svg.finish();
 }
 
-std::string render_joint_errors(const Eigen::VectorXd& time,
-                              const Eigen::MatrixXd& position_error_deg,
-                              const Eigen::MatrixXd& velocity_error_deg_per_s,
-                              const std::vector<std::string>& joint_names, JointErrorLayout layout,
-                              std::string_view title) {
+std::string render_joint_errors(const Eigen::VectorXd& time, const Eigen::MatrixXd& position_error_deg,
+                                const Eigen::MatrixXd& velocity_error_deg_per_s,
+                                const std::vector<std::string>& joint_names, JointErrorLayout layout,
+                                std::string_view title) {
   const Eigen::Index n = static_cast<Eigen::Index>(joint_names.size());
   if (n == 0 || time.size() == 0) {
     throw InvalidArgument("render_joint_errors: no joints or no samples");
@@ -265,10 +259,8 @@ std::string render_joint_errors(const Eigen::VectorXd& time,
         "render_joint_errors: position_error_deg and velocity_error_deg_per_s must "
         "be " +
         std::to_string(time.size()) + " x " + std::to_string(n) + " (time samples x joints), got " +
-        std::to_string(position_error_deg.rows()) + " x " +
-        std::to_string(position_error_deg.cols()) + " and " +
-        std::to_string(velocity_error_deg_per_s.rows()) + " x " +
-        std::to_string(velocity_error_deg_per_s.cols()));
+        std::to_string(position_error_deg.rows()) + " x " + std::to_string(position_error_deg.cols()) + " and " +
+        std::to_string(velocity_error_deg_per_s.rows()) + " x " + std::to_string(velocity_error_deg_per_s.cols()));
   }
   std::vector<Panel> panels;
   FigureOptions options;

@@ -55,17 +55,16 @@ std::string render_line_plots(const std::vector<Panel>& panels, const FigureOpti
 
 enum class JointErrorLayout {
   panel_per_joint,  ///< one row per joint: position error (deg) left, velocity error (deg/s) right
-  overlay,        ///< two panels, all joints in each with a legend
+  overlay,          ///< two panels, all joints in each with a legend
 };
 
 /// The errors e = r − x of a run over time. time: T (s); position_error_deg and
 /// velocity_error_deg_per_s: T × n (metrics::position_error_deg / velocity_error_deg_per_s); joint_names:
 /// n. Throws InvalidArgument on mismatched sizes or an empty input.
-std::string render_joint_errors(const Eigen::VectorXd& time,
-                              const Eigen::MatrixXd& position_error_deg,
-                              const Eigen::MatrixXd& velocity_error_deg_per_s,
-                              const std::vector<std::string>& joint_names,
-                              JointErrorLayout layout = JointErrorLayout::panel_per_joint,
-                              std::string_view title = {});
+std::string render_joint_errors(const Eigen::VectorXd& time, const Eigen::MatrixXd& position_error_deg,
+                                const Eigen::MatrixXd& velocity_error_deg_per_s,
+                                const std::vector<std::string>& joint_names,
+                                JointErrorLayout layout = JointErrorLayout::panel_per_joint,
+                                std::string_view title = {});
 
 }  // namespace bipedlqr::plot

@@ -40,10 +40,9 @@ bool finite(const Segment& s) {
 }
 
 void validate(const StickFigureOptions& o, const char* caller) {
-  const bool ok = std::isfinite(o.width) && std::isfinite(o.height) && o.width >= 100.0 &&
-                  o.height >= 100.0 && std::isfinite(o.ground_height) && o.min_opacity >= 0.0 &&
-                  o.max_opacity <= 1.0 && o.min_opacity <= o.max_opacity &&
-                  std::isfinite(o.line_width) && o.line_width > 0.0;
+  const bool ok = std::isfinite(o.width) && std::isfinite(o.height) && o.width >= 100.0 && o.height >= 100.0 &&
+                  std::isfinite(o.ground_height) && o.min_opacity >= 0.0 && o.max_opacity <= 1.0 &&
+                  o.min_opacity <= o.max_opacity && std::isfinite(o.line_width) && o.line_width > 0.0;
   if (!ok) {
     throw InvalidArgument(std::string(caller) +
                           ": options out of range (width, height >= 100 px; ground_height finite; "
@@ -122,8 +121,8 @@ void draw_ground(SvgWriter& svg, const View& view, double ground, double x0, dou
   for (double x = x0 + 4.0; x < x1; x += 12.0) svg.line(x, gy, x - 7.0, gy + 7.0, hatch);
 }
 
-void draw_frame(SvgWriter& svg, const View& view, const StickFrame& frame,
-               const StickFigureOptions& o, double opacity, bool ghost) {
+void draw_frame(SvgWriter& svg, const View& view, const StickFrame& frame, const StickFigureOptions& o, double opacity,
+                bool ghost) {
   svg.begin_group(std::clamp(opacity, 0.0, 1.0));
   for (const Segment& s : frame) {
     if (!finite(s)) continue;
@@ -167,8 +166,7 @@ void draw_scale_bar(SvgWriter& svg, const View& view, double x, double y) {
 
 double frame_opacity(const StickFigureOptions& o, std::size_t f, std::size_t count) {
   if (count <= 1) return o.max_opacity;
-  return o.min_opacity +
-         (o.max_opacity - o.min_opacity) * static_cast<double>(f) / static_cast<double>(count - 1);
+  return o.min_opacity + (o.max_opacity - o.min_opacity) * static_cast<double>(f) / static_cast<double>(count - 1);
 }
 
 void draw_title(SvgWriter& svg, double cx, std::string_view title) {
@@ -181,15 +179,14 @@ void draw_title(SvgWriter& svg, double cx, std::string_view title) {
 
 }  // namespace
 
-std::string render_stick_sequence(const std::vector<StickFrame>& frames,
-                                const StickFigureOptions& options) {
+std::string render_stick_sequence(const std::vector<StickFrame>& frames, const StickFigureOptions& options) {
   validate(options, "render_stick_sequence");
   if (frames.empty()) throw InvalidArgument("render_stick_sequence: frames is empty");
   std::vector<const StickFrame*> all;
   for (const StickFrame& f : frames) all.push_back(&f);
   const double top = options.title.empty() ? 0.0 : kTitleHeight;
   const View view = make_view(world_box(all, options.ground_height), kMargin, top + kMargin,
-                             options.width - 2.0 * kMargin, options.height - top - 2.0 * kMargin);
+                              options.width - 2.0 * kMargin, options.height - top - 2.0 * kMargin);
   SvgWriter svg(options.width, options.height);
   if (!options.title.empty()) draw_title(svg, options.width / 2.0, options.title);
   draw_ground(svg, view, options.ground_height, kMargin, options.width - kMargin);
@@ -200,9 +197,8 @@ std::string render_stick_sequence(const std::vector<StickFrame>& frames,
   return svg.finish();
 }
 
-std::string render_pose_comparison(const StickFrame& ideal, const StickFrame& actual,
-                                 std::string_view ideal_title, std::string_view actual_title,
-                                 const StickFigureOptions& options) {
+std::string render_pose_comparison(const StickFrame& ideal, const StickFrame& actual, std::string_view ideal_title,
+                                   std::string_view actual_title, const StickFigureOptions& options) {
   validate(options, "render_pose_comparison");
   const double top = (options.title.empty() ? 0.0 : kTitleHeight) + 26.0;
   const double half = options.width / 2.0;
@@ -215,14 +211,13 @@ std::string render_pose_comparison(const StickFrame& ideal, const StickFrame& ac
   const double subtitle_y = top - 8.0;
   for (int side = 0; side < 2; ++side) {
     const double x = side * half;
-    const View view = make_view(box, x + kMargin, top + kMargin, half - 2.0 * kMargin,
-                               options.height - top - 2.0 * kMargin);
+    const View view =
+        make_view(box, x + kMargin, top + kMargin, half - 2.0 * kMargin, options.height - top - 2.0 * kMargin);
     svg.text(x + half / 2.0, subtitle_y, side == 0 ? ideal_title : actual_title, subtitle);
     draw_ground(svg, view, options.ground_height, x + kMargin, x + half - kMargin);
     if (side == 1 && options.ghost_ideal) draw_frame(svg, view, ideal, options, 1.0, true);
     draw_frame(svg, view, side == 0 ? ideal : actual, options, options.max_opacity, false);
-    if (side == 0 && options.scale_bar)
-      draw_scale_bar(svg, view, x + kMargin + 8.0, options.height - 10.0);
+    if (side == 0 && options.scale_bar) draw_scale_bar(svg, view, x + kMargin + 8.0, options.height - 10.0);
   }
   Style divider;
   divider.stroke = "#dddddd";

@@ -39,14 +39,13 @@ struct StickFigureOptions {
 /// The frames overlaid on one drawing with equal x/y scale, frame f of F drawn with opacity
 /// min + (max − min)·f/(F − 1) (a single frame with max_opacity), and the ground line. Throws
 /// InvalidArgument if frames is empty or an option is out of range.
-std::string render_stick_sequence(const std::vector<StickFrame>& frames,
-                                const StickFigureOptions& options = {});
+std::string render_stick_sequence(const std::vector<StickFrame>& frames, const StickFigureOptions& options = {});
 
 /// Two panels side by side at the same scale: `ideal` (left, titled ideal_title) and `actual`
 /// (right, titled actual_title), each with the ground line. Throws as render_stick_sequence.
 std::string render_pose_comparison(const StickFrame& ideal, const StickFrame& actual,
-                                 std::string_view ideal_title = "Ideal pose",
-                                 std::string_view actual_title = "Final pose",
-                                 const StickFigureOptions& options = {});
+                                   std::string_view ideal_title = "Ideal pose",
+                                   std::string_view actual_title = "Final pose",
+                                   const StickFigureOptions& options = {});
 
 }  // namespace bipedlqr::plot

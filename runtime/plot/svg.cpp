@@ -61,12 +61,10 @@ std::string escape_xml(std::string_view text) {
 std::string format_fixed(double value, int decimals) {
   if (!std::isfinite(value)) throw InvalidArgument("format_fixed: value is not finite");
   if (decimals < 0 || decimals > 9) {
-    throw InvalidArgument("format_fixed: decimals = " + std::to_string(decimals) +
-                          " must be in 0..9");
+    throw InvalidArgument("format_fixed: decimals = " + std::to_string(decimals) + " must be in 0..9");
   }
   char buffer[400];
-  const auto result =
-      std::to_chars(buffer, buffer + sizeof buffer, value, std::chars_format::fixed, decimals);
+  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value, std::chars_format::fixed, decimals);
   std::string s(buffer, result.ptr);
   if (s[0] == '-' && s.find_first_not_of("-0.") == std::string::npos) s.erase(0, 1);
   return s;
@@ -92,13 +90,11 @@ SvgWriter::SvgWriter(double width, double height) : width_(width), height_(heigh
 }
 
 void SvgWriter::rect(double x, double y, double w, double h, const Style& style) {
-  body_ += "<rect" + attr("x", x) + attr("y", y) + attr("width", w) + attr("height", h) +
-           style_attrs(style) + "/>\n";
+  body_ += "<rect" + attr("x", x) + attr("y", y) + attr("width", w) + attr("height", h) + style_attrs(style) + "/>\n";
 }
 
 void SvgWriter::line(double x1, double y1, double x2, double y2, const Style& style) {
-  body_ += "<line" + attr("x1", x1) + attr("y1", y1) + attr("x2", x2) + attr("y2", y2) +
-           style_attrs(style) + "/>\n";
+  body_ += "<line" + attr("x1", x1) + attr("y1", y1) + attr("x2", x2) + attr("y2", y2) + style_attrs(style) + "/>\n";
 }
 
 void SvgWriter::polyline(const std::vector<Eigen::Vector2d>& points, const Style& style) {
@@ -120,20 +116,20 @@ void SvgWriter::circle(double cx, double cy, double r, const Style& style) {
 }
 
 void SvgWriter::text(double x, double y, std::string_view text, const TextStyle& style) {
-  body_ += "<text" + attr("x", x) + attr("y", y) + attr("font-size", style.size) +
-           attr("text-anchor", style.anchor) + attr("fill", style.fill);
+  body_ += "<text" + attr("x", x) + attr("y", y) + attr("font-size", style.size) + attr("text-anchor", style.anchor) +
+           attr("fill", style.fill);
   if (style.bold) body_ += " font-weight=\"bold\"";
   if (style.rotate != 0.0) {
-    body_ += " transform=\"rotate(" + format_fixed(style.rotate) + " " + format_fixed(x) + " " +
-             format_fixed(y) + ")\"";
+    body_ +=
+        " transform=\"rotate(" + format_fixed(style.rotate) + " " + format_fixed(x) + " " + format_fixed(y) + ")\"";
   }
   body_ += ">" + escape_xml(text) + "</text>\n";
 }
 
 std::string SvgWriter::clip_rect(double x, double y, double w, double h) {
   const std::string id = "clip" + std::to_string(++clip_count_);
-  defs_ += "<clipPath id=\"" + id + "\"><rect" + attr("x", x) + attr("y", y) + attr("width", w) +
-           attr("height", h) + "/></clipPath>\n";
+  defs_ += "<clipPath id=\"" + id + "\"><rect" + attr("x", x) + attr("y", y) + attr("width", w) + attr("height", h) +
+           "/></clipPath>\n";
   return id;
 }
 
@@ -156,16 +152,14 @@ void SvgWriter::end_group() {
 
 std::string SvgWriter::finish() const {
   if (open_groups_ != 0) {
-    throw InvalidArgument("SvgWriter::finish: " + std::to_string(open_groups_) +
-                          " group(s) still open");
+    throw InvalidArgument("SvgWriter::finish: " + std::to_string(open_groups_) + " group(s) still open");
   }
   std::string doc = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
-  doc += "<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\"" + attr("width", width_) +
-         attr("height", height_) + " viewBox=\"0 0 " + format_fixed(width_) + " " +
-         format_fixed(height_) + "\" font-family=\"DejaVu Sans, Helvetica, Arial, sans-serif\">\n";
+  doc += "<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\"" + attr("width", width_) + attr("height", height_) +
+         " viewBox=\"0 0 " + format_fixed(width_) + " " + format_fixed(height_) +
+         "\" font-family=\"DejaVu Sans, Helvetica, Arial, sans-serif\">\n";
   if (!defs_.empty()) doc += "<defs>\n" + defs_ + "</defs>\n";
-  doc += "<rect x=\"0\" y=\"0\"" + attr("width", width_) + attr("height", height_) +
-         " fill=\"#ffffff\"/>\n";
+  doc += "<rect x=\"0\" y=\"0\"" + attr("width", width_) + attr("height", height_) + " fill=\"#ffffff\"/>\n";
   doc += body_;
   doc += "</svg>\n";
   return doc;

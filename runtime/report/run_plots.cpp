@@ -79,10 +79,11 @@ std::vector<int> stick_frame_rows(const metrics::Trajectory& t, const PlotOption
 std::string render_joint_errors(const SimulationResult& r, const PlotOptions& o) {
   const metrics::Trajectory& t = r.trajectory;
   metrics::validate_trajectory(t, "render_joint_errors");
-  return plot::render_joint_errors(t.time, metrics::position_error_deg(t), metrics::velocity_error_deg_per_s(t), t.joint_names,
-                                 plot::JointErrorLayout::panel_per_joint,
-                                 title_of(r, o, r.plant_variants.empty() ? std::string("run") : r.plant_variants.front(),
-                                          "joint errors e = r − x"));
+  return plot::render_joint_errors(
+      t.time, metrics::position_error_deg(t), metrics::velocity_error_deg_per_s(t), t.joint_names,
+      plot::JointErrorLayout::panel_per_joint,
+      title_of(r, o, r.plant_variants.empty() ? std::string("run") : r.plant_variants.front(),
+               "joint errors e = r − x"));
 }
 
 std::string render_stick_sequence(const Model& model, const std::string& phase, const SimulationResult& r,
@@ -108,9 +109,9 @@ std::string render_final_pose(const Model& model, const std::string& phase, cons
   plot::StickFigureOptions so;
   so.title = title_of(r, o, phase, "final pose against the ideal");
   return plot::render_pose_comparison(stick_frame(v, row_q(t.reference, last, v.num_q).data()),
-                                    stick_frame(v, row_q(t.state, last, v.num_q).data()),
-                                    std::string("Ideal: reference at ") + when,
-                                    std::string(r.completed ? "Final pose at " : "State at failure, ") + when, so);
+                                      stick_frame(v, row_q(t.state, last, v.num_q).data()),
+                                      std::string("Ideal: reference at ") + when,
+                                      std::string(r.completed ? "Final pose at " : "State at failure, ") + when, so);
 }
 
 PlotFiles write_plots(const std::string& directory, const Model& model, const std::string& phase,

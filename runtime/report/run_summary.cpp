@@ -27,7 +27,8 @@ void check_fits(const Variant& v, const metrics::Trajectory& t, const char* call
   metrics::validate_trajectory(t, caller);
   bool ok = t.num_joints() == v.num_q;
   for (int i = 0; ok && i < v.num_q; ++i) ok = t.joint_names[i] == v.coordinate_names[i];
-  if (!ok) throw InvalidArgument(std::string(caller) + ": the trajectory's joints are not the coordinates of " + v.name);
+  if (!ok)
+    throw InvalidArgument(std::string(caller) + ": the trajectory's joints are not the coordinates of " + v.name);
 }
 
 json per_joint(const std::vector<std::string>& names, const Eigen::VectorXd& values) {
@@ -57,8 +58,8 @@ RunScore score_run(const Model& model, const std::string& phase, const Simulatio
       bool driven = true;
       for (const std::string& name : result.plant_variants) {
         const Variant& pv = find_variant(model, name);
-        driven = driven && std::any_of(pv.input_names, pv.input_names + pv.num_u,
-                                       [&](const char* in) { return joint == in; });
+        driven = driven &&
+                 std::any_of(pv.input_names, pv.input_names + pv.num_u, [&](const char* in) { return joint == in; });
       }
       if (driven) s.actuated.push_back(joint);
     }
@@ -86,7 +87,8 @@ RunScore score_run(const Model& model, const std::string& phase, const Simulatio
 
   if (result.completed) {
     const int last = traj.num_samples() - 1;
-    Eigen::VectorXd q = traj.state.row(last).head(n).transpose(), q_ideal = traj.reference.row(last).head(n).transpose();
+    Eigen::VectorXd q = traj.state.row(last).head(n).transpose(),
+                    q_ideal = traj.reference.row(last).head(n).transpose();
     std::vector<double> P(2 * static_cast<size_t>(full.num_points)), P_ideal(P.size());
     full.joint_positions(q.data(), nullptr, P.data());
     full.joint_positions(q_ideal.data(), nullptr, P_ideal.data());

@@ -4,9 +4,9 @@
 
 #include <cmath>
 
-#include <Eigen/Core>
 #include <cblas.h>
 #include <lapacke.h>
+#include <Eigen/Core>
 
 namespace bipedlqr {
 namespace riccati_internal {
@@ -14,22 +14,17 @@ namespace riccati_internal {
 using ConstMatrixRef = Eigen::Ref<const Eigen::MatrixXd, 0, Eigen::OuterStride<>>;
 using MatrixRef = Eigen::Ref<Eigen::MatrixXd, 0, Eigen::OuterStride<>>;
 
-inline int ld(const ConstMatrixRef& X) {
-  return static_cast<int>(X.outerStride() > 0 ? X.outerStride() : 1);
-}
-inline int ld(const MatrixRef& X) {
-  return static_cast<int>(X.outerStride() > 0 ? X.outerStride() : 1);
-}
+inline int ld(const ConstMatrixRef& X) { return static_cast<int>(X.outerStride() > 0 ? X.outerStride() : 1); }
+inline int ld(const MatrixRef& X) { return static_cast<int>(X.outerStride() > 0 ? X.outerStride() : 1); }
 inline int to_int(Eigen::Index i) { return static_cast<int>(i); }
 
 /// C = alpha op(A) op(B) + beta C.
-inline void gemm(bool trans_a, bool trans_b, double alpha, const ConstMatrixRef& A,
-                 const ConstMatrixRef& B, double beta, MatrixRef C) {
+inline void gemm(bool trans_a, bool trans_b, double alpha, const ConstMatrixRef& A, const ConstMatrixRef& B,
+                 double beta, MatrixRef C) {
   const Eigen::Index k = trans_a ? A.rows() : A.cols();
   if (C.rows() == 0 || C.cols() == 0) return;
-  cblas_dgemm(CblasColMajor, trans_a ? CblasTrans : CblasNoTrans,
-              trans_b ? CblasTrans : CblasNoTrans, to_int(C.rows()), to_int(C.cols()), to_int(k),
-              alpha, A.data(), ld(A), B.data(), ld(B), beta, C.data(), ld(C));
+  cblas_dgemm(CblasColMajor, trans_a ? CblasTrans : CblasNoTrans, trans_b ? CblasTrans : CblasNoTrans, to_int(C.rows()),
+              to_int(C.cols()), to_int(k), alpha, A.data(), ld(A), B.data(), ld(B), beta, C.data(), ld(C));
 }
 
 /// Up to this size in every dimension the helpers below run plain loops (the reference BLAS /
@@ -54,8 +49,8 @@ inline void syrk_full(double alpha, const ConstMatrixRef& A, double beta, Matrix
       }
     }
   } else {
-    cblas_dsyrk(CblasColMajor, CblasLower, CblasNoTrans, to_int(n), to_int(k), alpha, A.data(),
-                ld(A), beta, C.data(), ld(C));
+    cblas_dsyrk(CblasColMajor, CblasLower, CblasNoTrans, to_int(n), to_int(k), alpha, A.data(), ld(A), beta, C.data(),
+                ld(C));
   }
   for (Eigen::Index j = 0; j < n; ++j) {
     for (Eigen::Index i = 0; i < j; ++i) C(i, j) = C(j, i);
@@ -79,8 +74,8 @@ inline void right_solve_lower_transposed(const ConstMatrixRef& L, MatrixRef X) {
     }
     return;
   }
-  cblas_dtrsm(CblasColMajor, CblasRight, CblasLower, CblasTrans, CblasNonUnit, to_int(m),
-              to_int(n), 1.0, L.data(), ld(L), X.data(), ld(X));
+  cblas_dtrsm(CblasColMajor, CblasRight, CblasLower, CblasTrans, CblasNonUnit, to_int(m), to_int(n), 1.0, L.data(),
+              ld(L), X.data(), ld(X));
 }
 
 /// A = LLᵀ in the lower triangle of A (the strict upper triangle is not referenced). Returns

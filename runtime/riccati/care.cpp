@@ -43,8 +43,8 @@ constexpr double kTraceTolerance = 1e-6;
 // when rounding has moved eigenvalues near the axis to the wrong side. `order` is workspace
 // (2n). Returns false if the cut would split a complex-conjugate pair.
 template <typename Select>
-bool select_smallest_half(const Eigen::VectorXd& re, const Eigen::VectorXd& im,
-                          Eigen::VectorXi& order, Select& select) {
+bool select_smallest_half(const Eigen::VectorXd& re, const Eigen::VectorXd& im, Eigen::VectorXi& order,
+                          Select& select) {
   const Eigen::Index size = re.size(), half = size / 2;
   for (Eigen::Index i = 0; i < size; ++i) order(i) = static_cast<int>(i);
   // A total order (ties by index), so the partition is the sorted order's: its first half, and
@@ -85,11 +85,10 @@ std::string size_string(const Eigen::Ref<const Eigen::MatrixXd>& X) {
   return std::to_string(X.rows()) + "x" + std::to_string(X.cols());
 }
 
-void check_input(const char* name, const Eigen::Ref<const Eigen::MatrixXd>& X, Eigen::Index rows,
-                 Eigen::Index cols) {
+void check_input(const char* name, const Eigen::Ref<const Eigen::MatrixXd>& X, Eigen::Index rows, Eigen::Index cols) {
   if (X.rows() != rows || X.cols() != cols) {
-    throw InvalidArgument("CareSolver::compute: " + std::string(name) + " is " + size_string(X) +
-                          ", expected " + std::to_string(rows) + "x" + std::to_string(cols));
+    throw InvalidArgument("CareSolver::compute: " + std::string(name) + " is " + size_string(X) + ", expected " +
+                          std::to_string(rows) + "x" + std::to_string(cols));
   }
   if (!X.allFinite()) {
     throw InvalidArgument("CareSolver::compute: " + std::string(name) + " has a non-finite entry");
@@ -103,9 +102,8 @@ void check_symmetric(const char* name, const Eigen::Ref<const Eigen::MatrixXd>& 
   }
   if (asym > 1e-10 * max_abs(X)) {
     char buf[160];
-    std::snprintf(buf, sizeof buf,
-                  "CareSolver::compute: %s is not symmetric (max |%s - %sT| = %.3g)", name, name,
-                  name, asym);
+    std::snprintf(buf, sizeof buf, "CareSolver::compute: %s is not symmetric (max |%s - %sT| = %.3g)", name, name, name,
+                  asym);
     throw InvalidArgument(buf);
   }
 }
@@ -149,30 +147,22 @@ const char* to_string(CareMethod method) {
 struct CareSolver::Impl {
   Impl(Eigen::Index n, Eigen::Index m, const CareOptions& options);
 
-  void compute(const Eigen::Ref<const Eigen::MatrixXd>& A,
-               const Eigen::Ref<const Eigen::MatrixXd>& B,
-               const Eigen::Ref<const Eigen::MatrixXd>& Q,
-               const Eigen::Ref<const Eigen::MatrixXd>& R,
+  void compute(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B,
+               const Eigen::Ref<const Eigen::MatrixXd>& Q, const Eigen::Ref<const Eigen::MatrixXd>& R,
                const Eigen::Ref<const Eigen::MatrixXd>* N);
 
   bool refuse(CareStatus status, const char* format, ...);
   bool solve_hamiltonian();
-  bool solve_pencil(const Eigen::Ref<const Eigen::MatrixXd>& A,
-                    const Eigen::Ref<const Eigen::MatrixXd>& B,
+  bool solve_pencil(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B,
                     const Eigen::Ref<const Eigen::MatrixXd>* N);
   void balance_from(Eigen::Index size);
   bool recover_p(const ConstMatrixRef& U, double rho);
-  bool check_axis_distance(const Eigen::VectorXd& re, const Eigen::VectorXd& im, double hnorm,
-                           const char* what);
-  void refine(const Eigen::Ref<const Eigen::MatrixXd>& A,
-              const Eigen::Ref<const Eigen::MatrixXd>& B,
+  bool check_axis_distance(const Eigen::VectorXd& re, const Eigen::VectorXd& im, double hnorm, const char* what);
+  void refine(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B,
               const Eigen::Ref<const Eigen::MatrixXd>& Nr);
-  void diagnose(const Eigen::Ref<const Eigen::MatrixXd>& A,
-                const Eigen::Ref<const Eigen::MatrixXd>& B);
-  void check_closed_loop(const Eigen::Ref<const Eigen::MatrixXd>& A,
-                         const Eigen::Ref<const Eigen::MatrixXd>& B);
-  void factor_closed_loop(const Eigen::Ref<const Eigen::MatrixXd>& A,
-                          const Eigen::Ref<const Eigen::MatrixXd>& B);
+  void diagnose(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B);
+  void check_closed_loop(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B);
+  void factor_closed_loop(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B);
   void scale_similar(Eigen::MatrixXd& M) const;
   void copy_lyapunov_eigenvalues();
 
@@ -276,24 +266,22 @@ CareSolver::Impl::Impl(Eigen::Index n_, Eigen::Index m_, const CareOptions& opti
   int lwork = std::max<int>({1, to_int(4 * n), to_int(3 * m)});
   double q = 0;
   int sdim = 0;
-  LAPACKE_dgees_work(LAPACK_COL_MAJOR, 'V', 'N', nullptr, to_int(n2), H.data(), to_int(n2), &sdim,
-                     wr.data(), wi.data(), U.data(), to_int(n2), &q, -1, bwork.data());
+  LAPACKE_dgees_work(LAPACK_COL_MAJOR, 'V', 'N', nullptr, to_int(n2), H.data(), to_int(n2), &sdim, wr.data(), wi.data(),
+                     U.data(), to_int(n2), &q, -1, bwork.data());
   lwork = std::max(lwork, query_size(q));
-  LAPACKE_dgges_work(LAPACK_COL_MAJOR, 'N', 'V', 'N', nullptr, to_int(n2), Hc.data(), to_int(n2),
-                     Jc.data(), to_int(n2), &sdim, alphar.data(), alphai.data(), beta.data(),
-                     nullptr, 1, Z.data(), to_int(n2), &q, -1, bwork.data());
+  LAPACKE_dgges_work(LAPACK_COL_MAJOR, 'N', 'V', 'N', nullptr, to_int(n2), Hc.data(), to_int(n2), Jc.data(), to_int(n2),
+                     &sdim, alphar.data(), alphai.data(), beta.data(), nullptr, 1, Z.data(), to_int(n2), &q, -1,
+                     bwork.data());
   lwork = std::max(lwork, query_size(q));
   // dtrsen (JOB = 'N') needs n2 doubles; dtgsen (IJOB = 0) 4n2 + 16.
   lwork = std::max(lwork, to_int(4 * n2 + 16));
   iwork2.resize(std::max<Eigen::Index>(1, n2 + 6));
-  LAPACKE_dgeqrf_work(LAPACK_COL_MAJOR, to_int(np), to_int(m), Wq.data(), to_int(np), tau.data(),
-                      &q, -1);
+  LAPACKE_dgeqrf_work(LAPACK_COL_MAJOR, to_int(np), to_int(m), Wq.data(), to_int(np), tau.data(), &q, -1);
   lwork = std::max(lwork, query_size(q));
-  LAPACKE_dormqr_work(LAPACK_COL_MAJOR, 'L', 'T', to_int(np), to_int(2 * n2), to_int(m), Wq.data(),
-                      to_int(np), tau.data(), X2.data(), to_int(np), &q, -1);
+  LAPACKE_dormqr_work(LAPACK_COL_MAJOR, 'L', 'T', to_int(np), to_int(2 * n2), to_int(m), Wq.data(), to_int(np),
+                      tau.data(), X2.data(), to_int(np), &q, -1);
   lwork = std::max(lwork, query_size(q));
-  LAPACKE_dsyev_work(LAPACK_COL_MAJOR, 'N', 'L', to_int(n), Qbar.data(), to_int(n), evals.data(),
-                     &q, -1);
+  LAPACKE_dsyev_work(LAPACK_COL_MAJOR, 'N', 'L', to_int(n), Qbar.data(), to_int(n), evals.data(), &q, -1);
   lwork = std::max(lwork, query_size(q));
   work.resize(lwork);
 }
@@ -422,12 +410,11 @@ bool CareSolver::Impl::solve_hamiltonian() {
   const double hnorm = H.norm();
 
   int sdim = 0;
-  int info = LAPACKE_dgees_work(LAPACK_COL_MAJOR, 'V', 'N', nullptr, to_int(n2), H.data(),
-                                to_int(n2), &sdim, wr.data(), wi.data(), U.data(), to_int(n2),
-                                work.data(), to_int(work.size()), bwork.data());
+  int info = LAPACKE_dgees_work(LAPACK_COL_MAJOR, 'V', 'N', nullptr, to_int(n2), H.data(), to_int(n2), &sdim, wr.data(),
+                                wi.data(), U.data(), to_int(n2), work.data(), to_int(work.size()), bwork.data());
   if (info != 0) {
-    return refuse(CareStatus::schur_failed,
-                  "the QR algorithm (dgees) did not converge on the Hamiltonian (info = %d)", info);
+    return refuse(CareStatus::schur_failed, "the QR algorithm (dgees) did not converge on the Hamiltonian (info = %d)",
+                  info);
   }
   if (!select_smallest_half(wr, wi, order, select)) {
     return refuse(CareStatus::imaginary_axis_eigenvalues,
@@ -437,10 +424,9 @@ bool CareSolver::Impl::solve_hamiltonian() {
   }
   int selected = 0;
   double s_cond = 0, sep = 0;
-  info = LAPACKE_dtrsen_work(LAPACK_COL_MAJOR, 'N', 'V', select.data(), to_int(n2), H.data(),
-                             to_int(n2), U.data(), to_int(n2), wr.data(), wi.data(), &selected,
-                             &s_cond, &sep, work.data(), to_int(work.size()), iwork2.data(),
-                             to_int(iwork2.size()));
+  info = LAPACKE_dtrsen_work(LAPACK_COL_MAJOR, 'N', 'V', select.data(), to_int(n2), H.data(), to_int(n2), U.data(),
+                             to_int(n2), wr.data(), wi.data(), &selected, &s_cond, &sep, work.data(),
+                             to_int(work.size()), iwork2.data(), to_int(iwork2.size()));
   if (info != 0 || selected != n) {
     return refuse(CareStatus::schur_failed,
                   "the Schur form of the Hamiltonian could not be reordered (dtrsen info = %d): "
@@ -515,23 +501,21 @@ bool CareSolver::Impl::solve_pencil(const Eigen::Ref<const Eigen::MatrixXd>& A,
   Wq.middleRows(n, n) = -Nt;
   Wq.bottomRows(m) = Rt;
   // [B; −N; R] = QR: the last 2n rows of Qᵀ·pencil are free of the input block column.
-  LAPACKE_dgeqrf_work(LAPACK_COL_MAJOR, to_int(np), to_int(m), Wq.data(), to_int(np), tau.data(),
-                      work.data(), to_int(work.size()));
-  LAPACKE_dormqr_work(LAPACK_COL_MAJOR, 'L', 'T', to_int(np), to_int(2 * n2), to_int(m), Wq.data(),
-                      to_int(np), tau.data(), X2.data(), to_int(np), work.data(),
+  LAPACKE_dgeqrf_work(LAPACK_COL_MAJOR, to_int(np), to_int(m), Wq.data(), to_int(np), tau.data(), work.data(),
                       to_int(work.size()));
+  LAPACKE_dormqr_work(LAPACK_COL_MAJOR, 'L', 'T', to_int(np), to_int(2 * n2), to_int(m), Wq.data(), to_int(np),
+                      tau.data(), X2.data(), to_int(np), work.data(), to_int(work.size()));
   Hc = X2.block(m, 0, n2, n2);
   Jc = X2.block(m, n2, n2, n2);
   const double hnorm = Hc.norm();
 
   int sdim = 0;
-  int info = LAPACKE_dgges_work(LAPACK_COL_MAJOR, 'N', 'V', 'N', nullptr, to_int(n2), Hc.data(),
-                                to_int(n2), Jc.data(), to_int(n2), &sdim, alphar.data(),
-                                alphai.data(), beta.data(), nullptr, 1, Z.data(), to_int(n2),
-                                work.data(), to_int(work.size()), bwork.data());
+  int info = LAPACKE_dgges_work(LAPACK_COL_MAJOR, 'N', 'V', 'N', nullptr, to_int(n2), Hc.data(), to_int(n2), Jc.data(),
+                                to_int(n2), &sdim, alphar.data(), alphai.data(), beta.data(), nullptr, 1, Z.data(),
+                                to_int(n2), work.data(), to_int(work.size()), bwork.data());
   if (info != 0) {
-    return refuse(CareStatus::schur_failed,
-                  "the QZ algorithm (dgges) did not converge on the pencil (info = %d)", info);
+    return refuse(CareStatus::schur_failed, "the QZ algorithm (dgges) did not converge on the pencil (info = %d)",
+                  info);
   }
   // Infinite eigenvalues (β = 0, R numerically singular) sort last and are never selected.
   for (Eigen::Index i = 0; i < n2; ++i) {
@@ -547,11 +531,10 @@ bool CareSolver::Impl::solve_pencil(const Eigen::Ref<const Eigen::MatrixXd>& A,
   int selected = 0;
   double pl = 0, pr = 0, dif[2] = {0, 0};
   double dummy_q = 0;
-  info =
-      LAPACKE_dtgsen_work(LAPACK_COL_MAJOR, 0, 0, 1, select.data(), to_int(n2), Hc.data(),
-                          to_int(n2), Jc.data(), to_int(n2), alphar.data(), alphai.data(),
-                          beta.data(), &dummy_q, 1, Z.data(), to_int(n2), &selected, &pl, &pr, dif,
-                          work.data(), to_int(work.size()), iwork2.data(), to_int(iwork2.size()));
+  info = LAPACKE_dtgsen_work(LAPACK_COL_MAJOR, 0, 0, 1, select.data(), to_int(n2), Hc.data(), to_int(n2), Jc.data(),
+                             to_int(n2), alphar.data(), alphai.data(), beta.data(), &dummy_q, 1, Z.data(), to_int(n2),
+                             &selected, &pl, &pr, dif, work.data(), to_int(work.size()), iwork2.data(),
+                             to_int(iwork2.size()));
   if (info != 0 || selected != n) {
     return refuse(CareStatus::schur_failed,
                   "the generalized Schur form of the pencil could not be reordered (dtgsen info "
@@ -571,8 +554,8 @@ bool CareSolver::Impl::solve_pencil(const Eigen::Ref<const Eigen::MatrixXd>& A,
 
 // After reordering, the first n eigenvalues are the selected half. Refuses if any eigenvalue
 // lies within imaginary_axis_tolerance·‖H‖ of the axis, or if a selected one is not stable.
-bool CareSolver::Impl::check_axis_distance(const Eigen::VectorXd& re, const Eigen::VectorXd& im,
-                                           double hnorm, const char* what) {
+bool CareSolver::Impl::check_axis_distance(const Eigen::VectorXd& re, const Eigen::VectorXd& im, double hnorm,
+                                           const char* what) {
   double closest = std::numeric_limits<double>::infinity();
   Eigen::Index at = 0;
   for (Eigen::Index i = 0; i < 2 * n; ++i) {
@@ -611,20 +594,19 @@ bool CareSolver::Impl::recover_p(const ConstMatrixRef& Ub, double rho) {
     return true;
   };
   if (n > kExactRcondMax) {
-    int info = LAPACKE_dgetrf_work(LAPACK_COL_MAJOR, to_int(n), to_int(n), LU.data(), to_int(n),
-                                   ipiv.data());
+    int info = LAPACKE_dgetrf_work(LAPACK_COL_MAJOR, to_int(n), to_int(n), LU.data(), to_int(n), ipiv.data());
     if (info > 0) {
       result.rcond_u11 = 0;
       return refuse(CareStatus::singular_u11, "U11 is exactly singular (dgetrf info = %d)", info);
     }
     double rcond = 0;
-    LAPACKE_dgecon_work(LAPACK_COL_MAJOR, '1', to_int(n), LU.data(), to_int(n), anorm, &rcond,
-                        work.data(), iwork.data());
+    LAPACKE_dgecon_work(LAPACK_COL_MAJOR, '1', to_int(n), LU.data(), to_int(n), anorm, &rcond, work.data(),
+                        iwork.data());
     if (!accept_rcond(rcond)) return false;
     // U₁₁ᵀP̃ᵀ = U₂₁ᵀ.
     Xt = Ub.bottomRows(n).transpose();
-    LAPACKE_dgetrs_work(LAPACK_COL_MAJOR, 'T', to_int(n), to_int(n), LU.data(), to_int(n),
-                        ipiv.data(), Xt.data(), to_int(n));
+    LAPACKE_dgetrs_work(LAPACK_COL_MAJOR, 'T', to_int(n), to_int(n), LU.data(), to_int(n), ipiv.data(), Xt.data(),
+                        to_int(n));
     return store_p(true);
   }
 
@@ -640,8 +622,7 @@ bool CareSolver::Impl::recover_p(const ConstMatrixRef& Ub, double rho) {
     ipiv(k) = static_cast<int>(p);  // 0-based, unlike dgetrf's
     if (col_k[p] == 0) {
       result.rcond_u11 = 0;
-      return refuse(CareStatus::singular_u11,
-                    "U11 is exactly singular (zero pivot %d in its LU factorization)",
+      return refuse(CareStatus::singular_u11, "U11 is exactly singular (zero pivot %d in its LU factorization)",
                     static_cast<int>(k + 1));
     }
     if (p != k) {
@@ -711,10 +692,8 @@ bool CareSolver::Impl::recover_p(const ConstMatrixRef& Ub, double rho) {
   return store_p(false);
 }
 
-void CareSolver::Impl::compute(const Eigen::Ref<const Eigen::MatrixXd>& A,
-                               const Eigen::Ref<const Eigen::MatrixXd>& B,
-                               const Eigen::Ref<const Eigen::MatrixXd>& Q,
-                               const Eigen::Ref<const Eigen::MatrixXd>& R,
+void CareSolver::Impl::compute(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B,
+                               const Eigen::Ref<const Eigen::MatrixXd>& Q, const Eigen::Ref<const Eigen::MatrixXd>& R,
                                const Eigen::Ref<const Eigen::MatrixXd>* N) {
   check_input("A", A, n, n);
   check_input("B", B, n, m);
@@ -771,13 +750,12 @@ void CareSolver::Impl::compute(const Eigen::Ref<const Eigen::MatrixXd>& A,
     }
     rcond_r = 1 / (rnorm * inv_norm);
   } else {
-    LAPACKE_dpocon_work(LAPACK_COL_MAJOR, 'L', to_int(m), L.data(), to_int(m), rnorm, &rcond_r,
-                        work.data(), iwork.data());
+    LAPACKE_dpocon_work(LAPACK_COL_MAJOR, 'L', to_int(m), L.data(), to_int(m), rnorm, &rcond_r, work.data(),
+                        iwork.data());
   }
   result.rcond_r = rcond_r;
   if (!(rcond_r >= kEps)) {
-    refuse(CareStatus::r_not_positive_definite, "R is singular to working precision (rcond = %.3g)",
-           rcond_r);
+    refuse(CareStatus::r_not_positive_definite, "R is singular to working precision (rcond = %.3g)", rcond_r);
     return;
   }
 
@@ -801,8 +779,8 @@ void CareSolver::Impl::compute(const Eigen::Ref<const Eigen::MatrixXd>& A,
     C.diagonal().array() += options.psd_tolerance * qnorm;
     if (qnorm > 0 && riccati_internal::cholesky_lower(C) != 0) {
       C = Qbar;
-      LAPACKE_dsyev_work(LAPACK_COL_MAJOR, 'N', 'L', to_int(n), C.data(), to_int(n), evals.data(),
-                         work.data(), to_int(work.size()));
+      LAPACKE_dsyev_work(LAPACK_COL_MAJOR, 'N', 'L', to_int(n), C.data(), to_int(n), evals.data(), work.data(),
+                         to_int(work.size()));
       refuse(CareStatus::q_not_positive_semidefinite,
              has_n ? "Q - N R^-1 N^T is not positive semidefinite (eigenvalue %.6g, 1-norm %.6g)"
                    : "Q is not positive semidefinite (eigenvalue %.6g, 1-norm %.6g)",
@@ -822,8 +800,7 @@ void CareSolver::Impl::compute(const Eigen::Ref<const Eigen::MatrixXd>& A,
     return;
   }
 
-  const Eigen::Ref<const Eigen::MatrixXd>& Nr =
-      has_n ? *N : Eigen::Ref<const Eigen::MatrixXd>(Nzero);
+  const Eigen::Ref<const Eigen::MatrixXd>& Nr = has_n ? *N : Eigen::Ref<const Eigen::MatrixXd>(Nzero);
   // Res is the right-hand side of the first refinement step.
   result.nres = result.nres_direct =
       residual.evaluate(A, B, Qs, Rs, Nr, result.P, options.refine ? &Res : nullptr, &result.K);
@@ -836,14 +813,13 @@ void CareSolver::Impl::compute(const Eigen::Ref<const Eigen::MatrixXd>& A,
     abscissa = std::max(abscissa, result.closed_loop_eigenvalues(i).real());
   }
   if (!(abscissa < 0)) {
-    refuse(CareStatus::not_stabilizing,
-           "the computed solution does not stabilize: max Re eig(A - BK) = %.3g", abscissa);
+    refuse(CareStatus::not_stabilizing, "the computed solution does not stabilize: max Re eig(A - BK) = %.3g",
+           abscissa);
     diagnose(A, B);
   }
 }
 
-void CareSolver::Impl::refine(const Eigen::Ref<const Eigen::MatrixXd>& A,
-                              const Eigen::Ref<const Eigen::MatrixXd>& B,
+void CareSolver::Impl::refine(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B,
                               const Eigen::Ref<const Eigen::MatrixXd>& Nr) {
   // Newton–Kleinman: Res(P + X) = Res(P) + AcᵀX + XAc − XGX with Ac = A − BK, so
   // AcᵀX + XAc = −Res(P) removes the first-order part. Res comes from the long-double
@@ -940,8 +916,7 @@ void CareSolver::Impl::scale_similar(Eigen::MatrixXd& M) const {
 
 void CareSolver::Impl::copy_lyapunov_eigenvalues() {
   for (Eigen::Index i = 0; i < n; ++i) {
-    result.closed_loop_eigenvalues(i) = {lyapunov.eigenvalues_real()(i),
-                                         lyapunov.eigenvalues_imag()(i)};
+    result.closed_loop_eigenvalues(i) = {lyapunov.eigenvalues_real()(i), lyapunov.eigenvalues_imag()(i)};
   }
 }
 
@@ -989,18 +964,15 @@ CareSolver::~CareSolver() = default;
 CareSolver::CareSolver(CareSolver&&) noexcept = default;
 CareSolver& CareSolver::operator=(CareSolver&&) noexcept = default;
 
-CareSolver& CareSolver::compute(const Eigen::Ref<const Eigen::MatrixXd>& A,
-                                const Eigen::Ref<const Eigen::MatrixXd>& B,
+CareSolver& CareSolver::compute(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B,
                                 const Eigen::Ref<const Eigen::MatrixXd>& Q,
                                 const Eigen::Ref<const Eigen::MatrixXd>& R) {
   impl_->compute(A, B, Q, R, nullptr);
   return *this;
 }
 
-CareSolver& CareSolver::compute(const Eigen::Ref<const Eigen::MatrixXd>& A,
-                                const Eigen::Ref<const Eigen::MatrixXd>& B,
-                                const Eigen::Ref<const Eigen::MatrixXd>& Q,
-                                const Eigen::Ref<const Eigen::MatrixXd>& R,
+CareSolver& CareSolver::compute(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B,
+                                const Eigen::Ref<const Eigen::MatrixXd>& Q, const Eigen::Ref<const Eigen::MatrixXd>& R,
                                 const Eigen::Ref<const Eigen::MatrixXd>& N) {
   impl_->compute(A, B, Q, R, &N);
   return *this;
@@ -1013,10 +985,9 @@ void CareSolver::set_options(const CareOptions& options) { impl_->options = opti
 Eigen::Index CareSolver::n() const { return impl_->n; }
 Eigen::Index CareSolver::m() const { return impl_->m; }
 
-CareResult solve_care(const Eigen::Ref<const Eigen::MatrixXd>& A,
-                      const Eigen::Ref<const Eigen::MatrixXd>& B,
-                      const Eigen::Ref<const Eigen::MatrixXd>& Q,
-                      const Eigen::Ref<const Eigen::MatrixXd>& R, const CareOptions& options) {
+CareResult solve_care(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B,
+                      const Eigen::Ref<const Eigen::MatrixXd>& Q, const Eigen::Ref<const Eigen::MatrixXd>& R,
+                      const CareOptions& options) {
   if (A.rows() < 1 || B.cols() < 1) {
     throw InvalidArgument("solve_care: A is " + size_string(A) + " and B is " + size_string(B) +
                           "; both must be nonempty");
@@ -1028,10 +999,8 @@ CareResult solve_care(const Eigen::Ref<const Eigen::MatrixXd>& A,
   return solver.result();
 }
 
-CareResult solve_care(const Eigen::Ref<const Eigen::MatrixXd>& A,
-                      const Eigen::Ref<const Eigen::MatrixXd>& B,
-                      const Eigen::Ref<const Eigen::MatrixXd>& Q,
-                      const Eigen::Ref<const Eigen::MatrixXd>& R,
+CareResult solve_care(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B,
+                      const Eigen::Ref<const Eigen::MatrixXd>& Q, const Eigen::Ref<const Eigen::MatrixXd>& R,
                       const Eigen::Ref<const Eigen::MatrixXd>& N, const CareOptions& options) {
   if (A.rows() < 1 || B.cols() < 1) {
     throw InvalidArgument("solve_care: A is " + size_string(A) + " and B is " + size_string(B) +

@@ -186,15 +186,11 @@ class CareSolver {
   CareSolver& operator=(const CareSolver&) = delete;
 
   /// Solves the CARE with N = 0.
-  CareSolver& compute(const Eigen::Ref<const Eigen::MatrixXd>& A,
-                      const Eigen::Ref<const Eigen::MatrixXd>& B,
-                      const Eigen::Ref<const Eigen::MatrixXd>& Q,
-                      const Eigen::Ref<const Eigen::MatrixXd>& R);
+  CareSolver& compute(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B,
+                      const Eigen::Ref<const Eigen::MatrixXd>& Q, const Eigen::Ref<const Eigen::MatrixXd>& R);
   /// Solves the CARE with cross term N (n×m).
-  CareSolver& compute(const Eigen::Ref<const Eigen::MatrixXd>& A,
-                      const Eigen::Ref<const Eigen::MatrixXd>& B,
-                      const Eigen::Ref<const Eigen::MatrixXd>& Q,
-                      const Eigen::Ref<const Eigen::MatrixXd>& R,
+  CareSolver& compute(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B,
+                      const Eigen::Ref<const Eigen::MatrixXd>& Q, const Eigen::Ref<const Eigen::MatrixXd>& R,
                       const Eigen::Ref<const Eigen::MatrixXd>& N);
 
   /// Status of the last compute().
@@ -215,18 +211,13 @@ class CareSolver {
 /// Convenience: solves the CARE with N = 0 and returns the result. Allocates. Throws
 /// NoSolution (message names the function and the cause) on any refusal, InvalidArgument on
 /// caller errors.
-CareResult solve_care(const Eigen::Ref<const Eigen::MatrixXd>& A,
-                      const Eigen::Ref<const Eigen::MatrixXd>& B,
-                      const Eigen::Ref<const Eigen::MatrixXd>& Q,
-                      const Eigen::Ref<const Eigen::MatrixXd>& R,
+CareResult solve_care(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B,
+                      const Eigen::Ref<const Eigen::MatrixXd>& Q, const Eigen::Ref<const Eigen::MatrixXd>& R,
                       const CareOptions& options = CareOptions());
 
 /// Convenience with cross term N (n×m); see solve_care above.
-CareResult solve_care(const Eigen::Ref<const Eigen::MatrixXd>& A,
-                      const Eigen::Ref<const Eigen::MatrixXd>& B,
-                      const Eigen::Ref<const Eigen::MatrixXd>& Q,
-                      const Eigen::Ref<const Eigen::MatrixXd>& R,
-                      const Eigen::Ref<const Eigen::MatrixXd>& N,
-                      const CareOptions& options = CareOptions());
+CareResult solve_care(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B,
+                      const Eigen::Ref<const Eigen::MatrixXd>& Q, const Eigen::Ref<const Eigen::MatrixXd>& R,
+                      const Eigen::Ref<const Eigen::MatrixXd>& N, const CareOptions& options = CareOptions());
 
 }  // namespace bipedlqr

@@ -12,12 +12,10 @@ namespace {
 
 using LongDouble = long double;
 
-void check_size(const char* name, const Eigen::Ref<const Eigen::MatrixXd>& X, Eigen::Index rows,
-                Eigen::Index cols) {
+void check_size(const char* name, const Eigen::Ref<const Eigen::MatrixXd>& X, Eigen::Index rows, Eigen::Index cols) {
   if (X.rows() != rows || X.cols() != cols) {
-    throw InvalidArgument("CareResidual::evaluate: " + std::string(name) + " is " +
-                          std::to_string(X.rows()) + "x" + std::to_string(X.cols()) +
-                          ", expected " + std::to_string(rows) + "x" + std::to_string(cols));
+    throw InvalidArgument("CareResidual::evaluate: " + std::string(name) + " is " + std::to_string(X.rows()) + "x" +
+                          std::to_string(X.cols()) + ", expected " + std::to_string(rows) + "x" + std::to_string(cols));
   }
 }
 
@@ -56,9 +54,8 @@ inline __attribute__((always_inline)) LongDouble dot(const T* x, const T* y, Eig
 }
 
 // The same sum for x = xh + xl, y = yh + yl given as exact pairs of doubles.
-inline __attribute__((always_inline)) LongDouble dot_pairs(const double* xh, const double* xl,
-                                                   const double* yh, const double* yl,
-                                                   Eigen::Index n) {
+inline __attribute__((always_inline)) LongDouble dot_pairs(const double* xh, const double* xl, const double* yh,
+                                                           const double* yl, Eigen::Index n) {
   return dot_by([xh, xl](Eigen::Index k) { return static_cast<LongDouble>(xh[k]) + xl[k]; },
                 [yh, yl](Eigen::Index k) { return static_cast<LongDouble>(yh[k]) + yl[k]; }, n);
 }
@@ -89,13 +86,10 @@ CareResidual::CareResidual(Eigen::Index n, Eigen::Index m)
   }
 }
 
-double CareResidual::evaluate(const Eigen::Ref<const Eigen::MatrixXd>& A,
-                              const Eigen::Ref<const Eigen::MatrixXd>& B,
-                              const Eigen::Ref<const Eigen::MatrixXd>& Q,
-                              const Eigen::Ref<const Eigen::MatrixXd>& R,
-                              const Eigen::Ref<const Eigen::MatrixXd>& N,
-                              const Eigen::Ref<const Eigen::MatrixXd>& P, Eigen::MatrixXd* residual,
-                              Eigen::MatrixXd* K) {
+double CareResidual::evaluate(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B,
+                              const Eigen::Ref<const Eigen::MatrixXd>& Q, const Eigen::Ref<const Eigen::MatrixXd>& R,
+                              const Eigen::Ref<const Eigen::MatrixXd>& N, const Eigen::Ref<const Eigen::MatrixXd>& P,
+                              Eigen::MatrixXd* residual, Eigen::MatrixXd* K) {
   const Eigen::Index n = n_, m = m_;
   check_size("A", A, n, n);
   check_size("B", B, n, m);
@@ -239,8 +233,7 @@ double CareResidual::evaluate(const Eigen::Ref<const Eigen::MatrixXd>& A,
   }
   // S(i, j) = Wᵀ(:, i)·F(:, j), the same long-double products from either copy.
   const auto s_entry = [&](Eigen::Index i, Eigen::Index j) {
-    return pairs_exact ? dot_pairs(&Wh_(0, i), &Wl_(0, i), &Fh_(0, j), &Fl_(0, j), m)
-                       : dot(&W_(0, i), &F_(0, j), m);
+    return pairs_exact ? dot_pairs(&Wh_(0, i), &Wl_(0, i), &Fh_(0, j), &Fl_(0, j), m) : dot(&W_(0, i), &F_(0, j), m);
   };
 
   // Res = M + Mᵀ − S + Q with M = PA and S = W F = (PB + N) R⁻¹ (BᵀP + Nᵀ),
@@ -267,8 +260,7 @@ double CareResidual::evaluate(const Eigen::Ref<const Eigen::MatrixXd>& A,
       const double* p_j = column(P, j);
       for (Eigen::Index i = 0; i < j; ++i) {
         const Eigen::Index lo_i = a_lo_(i), len_i = a_hi_(i) - lo_i;
-        const LongDouble t = dot(column(P, i) + lo_j, a_j, len_j) +
-                     dot(p_j + lo_i, column(A, i) + lo_i, len_i);
+        const LongDouble t = dot(column(P, i) + lo_j, a_j, len_j) + dot(p_j + lo_i, column(A, i) + lo_i, len_i);
         const LongDouble sij = s_entry(i, j);
         m2 += 2 * t * t;
         s2 += 2 * sij * sij;
@@ -318,20 +310,15 @@ double CareResidual::evaluate(const Eigen::Ref<const Eigen::MatrixXd>& A,
   return static_cast<double>(std::sqrt(res2) / denominator);
 }
 
-double care_relative_residual(const Eigen::Ref<const Eigen::MatrixXd>& A,
-                              const Eigen::Ref<const Eigen::MatrixXd>& B,
-                              const Eigen::Ref<const Eigen::MatrixXd>& Q,
-                              const Eigen::Ref<const Eigen::MatrixXd>& R,
+double care_relative_residual(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B,
+                              const Eigen::Ref<const Eigen::MatrixXd>& Q, const Eigen::Ref<const Eigen::MatrixXd>& R,
                               const Eigen::Ref<const Eigen::MatrixXd>& P) {
   return care_relative_residual(A, B, Q, R, Eigen::MatrixXd(), P);
 }
 
-double care_relative_residual(const Eigen::Ref<const Eigen::MatrixXd>& A,
-                              const Eigen::Ref<const Eigen::MatrixXd>& B,
-                              const Eigen::Ref<const Eigen::MatrixXd>& Q,
-                              const Eigen::Ref<const Eigen::MatrixXd>& R,
-                              const Eigen::Ref<const Eigen::MatrixXd>& N,
-                              const Eigen::Ref<const Eigen::MatrixXd>& P) {
+double care_relative_residual(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B,
+                              const Eigen::Ref<const Eigen::MatrixXd>& Q, const Eigen::Ref<const Eigen::MatrixXd>& R,
+                              const Eigen::Ref<const Eigen::MatrixXd>& N, const Eigen::Ref<const Eigen::MatrixXd>& P) {
   CareResidual residual(A.rows(), B.cols());
   return residual.evaluate(A, B, Q, R, N, P);
 }

@@ -40,13 +40,10 @@ class CareResidual {
   /// symmetric when P is) and the gain K = R⁻¹(BᵀP + Nᵀ) rounded to double (m×n); both must
   /// already have those sizes. Returns +inf if R is singular in the elimination and NaN if an
   /// input is not finite. Throws InvalidArgument on mismatched sizes.
-  double evaluate(const Eigen::Ref<const Eigen::MatrixXd>& A,
-                  const Eigen::Ref<const Eigen::MatrixXd>& B,
-                  const Eigen::Ref<const Eigen::MatrixXd>& Q,
-                  const Eigen::Ref<const Eigen::MatrixXd>& R,
-                  const Eigen::Ref<const Eigen::MatrixXd>& N,
-                  const Eigen::Ref<const Eigen::MatrixXd>& P, Eigen::MatrixXd* residual = nullptr,
-                  Eigen::MatrixXd* K = nullptr);
+  double evaluate(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B,
+                  const Eigen::Ref<const Eigen::MatrixXd>& Q, const Eigen::Ref<const Eigen::MatrixXd>& R,
+                  const Eigen::Ref<const Eigen::MatrixXd>& N, const Eigen::Ref<const Eigen::MatrixXd>& P,
+                  Eigen::MatrixXd* residual = nullptr, Eigen::MatrixXd* K = nullptr);
 
   Eigen::Index n() const { return n_; }
   Eigen::Index m() const { return m_; }
@@ -63,18 +60,13 @@ class CareResidual {
 };
 
 /// nres of P for the CARE with N = 0 (see CareResidual). Allocates; for tests and benchmarks.
-double care_relative_residual(const Eigen::Ref<const Eigen::MatrixXd>& A,
-                              const Eigen::Ref<const Eigen::MatrixXd>& B,
-                              const Eigen::Ref<const Eigen::MatrixXd>& Q,
-                              const Eigen::Ref<const Eigen::MatrixXd>& R,
+double care_relative_residual(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B,
+                              const Eigen::Ref<const Eigen::MatrixXd>& Q, const Eigen::Ref<const Eigen::MatrixXd>& R,
                               const Eigen::Ref<const Eigen::MatrixXd>& P);
 
 /// nres of P for the CARE with cross term N (see CareResidual). Allocates.
-double care_relative_residual(const Eigen::Ref<const Eigen::MatrixXd>& A,
-                              const Eigen::Ref<const Eigen::MatrixXd>& B,
-                              const Eigen::Ref<const Eigen::MatrixXd>& Q,
-                              const Eigen::Ref<const Eigen::MatrixXd>& R,
-                              const Eigen::Ref<const Eigen::MatrixXd>& N,
-                              const Eigen::Ref<const Eigen::MatrixXd>& P);
+double care_relative_residual(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B,
+                              const Eigen::Ref<const Eigen::MatrixXd>& Q, const Eigen::Ref<const Eigen::MatrixXd>& R,
+                              const Eigen::Ref<const Eigen::MatrixXd>& N, const Eigen::Ref<const Eigen::MatrixXd>& P);
 
 }  // namespace bipedlqr

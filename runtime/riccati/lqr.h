@@ -14,24 +14,18 @@ namespace bipedlqr {
 /// r = 0, and the closed loop is ẋ = (A − BK)x + BKr. Sizes: A n×n, B n×m, Q n×n, R m×m,
 /// N n×m. Throws InvalidArgument on caller errors (sizes, asymmetry, non-finite entries) and
 /// NoSolution naming "lqr" and the cause when there is no stabilizing solution.
-CareResult lqr(const Eigen::Ref<const Eigen::MatrixXd>& A,
-               const Eigen::Ref<const Eigen::MatrixXd>& B,
-               const Eigen::Ref<const Eigen::MatrixXd>& Q,
-               const Eigen::Ref<const Eigen::MatrixXd>& R,
-               const Eigen::Ref<const Eigen::MatrixXd>& N,
-               const CareOptions& options = CareOptions());
+CareResult lqr(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B,
+               const Eigen::Ref<const Eigen::MatrixXd>& Q, const Eigen::Ref<const Eigen::MatrixXd>& R,
+               const Eigen::Ref<const Eigen::MatrixXd>& N, const CareOptions& options = CareOptions());
 
 /// LQR with N = 0.
-CareResult lqr(const Eigen::Ref<const Eigen::MatrixXd>& A,
-               const Eigen::Ref<const Eigen::MatrixXd>& B,
-               const Eigen::Ref<const Eigen::MatrixXd>& Q,
-               const Eigen::Ref<const Eigen::MatrixXd>& R,
+CareResult lqr(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B,
+               const Eigen::Ref<const Eigen::MatrixXd>& Q, const Eigen::Ref<const Eigen::MatrixXd>& R,
                const CareOptions& options = CareOptions());
 
 /// LQR with the thesis' weights Q = I (n×n), R = γI (m×m), N = 0. γ > 0 (dimensionless ratio of
 /// the input to the state weight); throws InvalidArgument otherwise.
-CareResult lqr_identity_weights(const Eigen::Ref<const Eigen::MatrixXd>& A,
-                                const Eigen::Ref<const Eigen::MatrixXd>& B, double gamma,
-                                const CareOptions& options = CareOptions());
+CareResult lqr_identity_weights(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B,
+                                double gamma, const CareOptions& options = CareOptions());
 
 }  // namespace bipedlqr

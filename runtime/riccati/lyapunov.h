@@ -59,7 +59,6 @@ class LyapunovSolver {
 
 /// Convenience: solves AᵀX + XA + C = 0 and returns X. Allocates. Throws NoSolution if the
 /// equation is (nearly) singular or the Schur form fails, InvalidArgument on wrong sizes.
-Eigen::MatrixXd solve_lyapunov(const Eigen::Ref<const Eigen::MatrixXd>& A,
-                               const Eigen::Ref<const Eigen::MatrixXd>& C);
+Eigen::MatrixXd solve_lyapunov(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& C);
 
 }  // namespace bipedlqr

@@ -17,10 +17,14 @@ namespace bipedlqr {
 
 const char* integrator_name(IntegratorKind k) {
   switch (k) {
-    case IntegratorKind::rk4: return "rk4";
-    case IntegratorKind::dopri5: return "dopri5";
-    case IntegratorKind::bdf: return "bdf";
-    case IntegratorKind::rodas: return "rodas";
+    case IntegratorKind::rk4:
+      return "rk4";
+    case IntegratorKind::dopri5:
+      return "dopri5";
+    case IntegratorKind::bdf:
+      return "bdf";
+    case IntegratorKind::rodas:
+      return "rodas";
   }
   return "?";
 }
@@ -83,8 +87,8 @@ IntegrateResult dopri5(const OdeSystem& s, double t0, double t1, double* x, cons
                           a61 = 9017. / 3168, a62 = -355. / 33, a63 = 46732. / 5247, a64 = 49. / 176,
                           a65 = -5103. / 18656, a71 = 35. / 384, a73 = 500. / 1113, a74 = 125. / 192,
                           a75 = -2187. / 6784, a76 = 11. / 84;
-  static constexpr double e1 = 71. / 57600, e3 = -71. / 16695, e4 = 71. / 1920, e5 = -17253. / 339200,
-                          e6 = 22. / 525, e7 = -1. / 40;
+  static constexpr double e1 = 71. / 57600, e3 = -71. / 16695, e4 = 71. / 1920, e5 = -17253. / 339200, e6 = 22. / 525,
+                          e7 = -1. / 40;
   IntegrateResult r;
   const int n = s.n;
   std::vector<double> k1(n), k2(n), k3(n), k4(n), k5(n), k6(n), k7(n), y(n), xn(n);
@@ -120,7 +124,8 @@ IntegrateResult dopri5(const OdeSystem& s, double t0, double t1, double* x, cons
     s.rhs(t + c5 * h, y.data(), k5.data());
     for (int i = 0; i < n; ++i) y[i] = x[i] + h * (a61 * k1[i] + a62 * k2[i] + a63 * k3[i] + a64 * k4[i] + a65 * k5[i]);
     s.rhs(t + h, y.data(), k6.data());
-    for (int i = 0; i < n; ++i) xn[i] = x[i] + h * (a71 * k1[i] + a73 * k3[i] + a74 * k4[i] + a75 * k5[i] + a76 * k6[i]);
+    for (int i = 0; i < n; ++i)
+      xn[i] = x[i] + h * (a71 * k1[i] + a73 * k3[i] + a74 * k4[i] + a75 * k5[i] + a76 * k6[i]);
     s.rhs(t + h, xn.data(), k7.data());
     r.rhs_calls += 6;
     double err = 0;
@@ -215,7 +220,9 @@ IntegrateResult bdf(const OdeSystem& s, double t0, double t1, double* x, const I
   if (flag == 0) flag = CVodeSetJacFn(mem, cvode_jac);
   if (flag == 0) flag = CVodeSetMaxNumSteps(mem, o.max_steps);
   if (flag == 0) flag = CVodeSetStopTime(mem, t1);
-  if (flag == 0) flag = CVodeSetErrHandlerFn(mem, [](int, const char*, const char*, char*, void*) {}, nullptr);
+  if (flag == 0)
+    flag = CVodeSetErrHandlerFn(
+        mem, [](int, const char*, const char*, char*, void*) {}, nullptr);
   if (flag != 0) {
     cleanup();
     r.ok = false, r.message = "bdf: CVODE setup failed (flag " + std::to_string(flag) + ")";
@@ -324,25 +331,46 @@ IntegrateResult rodas_impl(const OdeSystem& s, double t0, double t1, double* x, 
   static constexpr double gamma = 0.25;
   static constexpr double alpha[6] = {0.0, 0.386, 0.21, 0.63, 1.0, 1.0};
   static constexpr double gam[6] = {0.25, -0.1043, 0.1035, -0.3620000000000023e-01, 0.0, 0.0};
-  static constexpr double a[15] = {0.1544e+01,           0.9466785280815826e+00, 0.2557011698983284e+00,
-                                   0.3314825187068521e+01, 0.2896124015972201e+01, 0.9986419139977817e+00,
-                                   0.1221224509226641e+01, 0.6019134481288629e+01, 0.1253708332932087e+02,
-                                   -0.6878860361058950e+00, 0.1221224509226641e+01, 0.6019134481288629e+01,
-                                   0.1253708332932087e+02, -0.6878860361058950e+00, 1.0};
-  static constexpr double c[15] = {-0.56688e+01,           -0.2430093356833875e+01, -0.2063599157091915e+00,
-                                   -0.1073529058151375e+00, -0.9594562251023355e+01, -0.2047028614809616e+02,
-                                   0.7496443313967647e+01,  -0.1024680431464352e+02, -0.3399990352819905e+02,
-                                   0.1170890893206160e+02,  0.8083246795921522e+01,  -0.7981132988064893e+01,
-                                   -0.3152159432874371e+02, 0.1631930543123136e+02,  -0.6058818238834054e+01};
-  static constexpr double m[6] = {0.1221224509226641e+01, 0.6019134481288629e+01, 0.1253708332932087e+02,
-                                  -0.6878860361058950e+00, 1.0, 1.0};
+  static constexpr double a[15] = {0.1544e+01,
+                                   0.9466785280815826e+00,
+                                   0.2557011698983284e+00,
+                                   0.3314825187068521e+01,
+                                   0.2896124015972201e+01,
+                                   0.9986419139977817e+00,
+                                   0.1221224509226641e+01,
+                                   0.6019134481288629e+01,
+                                   0.1253708332932087e+02,
+                                   -0.6878860361058950e+00,
+                                   0.1221224509226641e+01,
+                                   0.6019134481288629e+01,
+                                   0.1253708332932087e+02,
+                                   -0.6878860361058950e+00,
+                                   1.0};
+  static constexpr double c[15] = {-0.56688e+01,
+                                   -0.2430093356833875e+01,
+                                   -0.2063599157091915e+00,
+                                   -0.1073529058151375e+00,
+                                   -0.9594562251023355e+01,
+                                   -0.2047028614809616e+02,
+                                   0.7496443313967647e+01,
+                                   -0.1024680431464352e+02,
+                                   -0.3399990352819905e+02,
+                                   0.1170890893206160e+02,
+                                   0.8083246795921522e+01,
+                                   -0.7981132988064893e+01,
+                                   -0.3152159432874371e+02,
+                                   0.1631930543123136e+02,
+                                   -0.6058818238834054e+01};
+  static constexpr double m[6] = {
+      0.1221224509226641e+01, 0.6019134481288629e+01, 0.1253708332932087e+02, -0.6878860361058950e+00, 1.0, 1.0};
   IntegrateResult r;
   if (!s.jacobian) {
     r.ok = false, r.message = "rodas: the system has no Jacobian";
     return r;
   }
   const int n = N > 0 ? N : s.n;
-  std::vector<double> J(static_cast<size_t>(n) * n), G(J.size()), f0(n), ft(n), fs(n), ys(n), yn(n), K(6 * static_cast<size_t>(n));
+  std::vector<double> J(static_cast<size_t>(n) * n), G(J.size()), f0(n), ft(n), fs(n), ys(n), yn(n),
+      K(6 * static_cast<size_t>(n));
   std::vector<int> piv(n);
   std::vector<double> dinv(n);
   double t = t0;
@@ -451,9 +479,12 @@ IntegrateResult rodas_impl(const OdeSystem& s, double t0, double t1, double* x, 
 IntegrateResult rodas(const OdeSystem& s, double t0, double t1, double* x, const IntegratorOptions& o,
                       const std::function<bool(double, const double*)>& obs) {
   switch (s.n) {
-    case 10: return rodas_impl<10>(s, t0, t1, x, o, obs);
-    case 8: return rodas_impl<8>(s, t0, t1, x, o, obs);
-    default: return rodas_impl<0>(s, t0, t1, x, o, obs);
+    case 10:
+      return rodas_impl<10>(s, t0, t1, x, o, obs);
+    case 8:
+      return rodas_impl<8>(s, t0, t1, x, o, obs);
+    default:
+      return rodas_impl<0>(s, t0, t1, x, o, obs);
   }
 }
 
@@ -467,10 +498,14 @@ IntegrateResult integrate(const OdeSystem& sys, double t0, double t1, double* x,
     return r;
   }
   switch (o.kind) {
-    case IntegratorKind::rk4: return rk4(sys, t0, t1, x, o, obs);
-    case IntegratorKind::dopri5: return dopri5(sys, t0, t1, x, o, obs);
-    case IntegratorKind::bdf: return bdf(sys, t0, t1, x, o, obs);
-    case IntegratorKind::rodas: return rodas(sys, t0, t1, x, o, obs);
+    case IntegratorKind::rk4:
+      return rk4(sys, t0, t1, x, o, obs);
+    case IntegratorKind::dopri5:
+      return dopri5(sys, t0, t1, x, o, obs);
+    case IntegratorKind::bdf:
+      return bdf(sys, t0, t1, x, o, obs);
+    case IntegratorKind::rodas:
+      return rodas(sys, t0, t1, x, o, obs);
   }
   return {};
 }

@@ -29,19 +29,19 @@ struct OdeSystem {
 
 struct IntegratorOptions {
   IntegratorKind kind = IntegratorKind::rodas;  // see README, "Runtime notes"
-  double rtol = 1e-6;          ///< dopri5, bdf, rodas: relative tolerance
-  double atol = 1e-8;          ///< dopri5, bdf, rodas: absolute tolerance (rad, rad/s)
-  double step = 1e-4;          ///< rk4: step (the last step of a stretch is shortened), s
-  double initial_step = 0;     ///< dopri5, rodas: first step; 0 chooses one
-  long max_steps = 2'000'000;  ///< per stretch
+  double rtol = 1e-6;                           ///< dopri5, bdf, rodas: relative tolerance
+  double atol = 1e-8;                           ///< dopri5, bdf, rodas: absolute tolerance (rad, rad/s)
+  double step = 1e-4;                           ///< rk4: step (the last step of a stretch is shortened), s
+  double initial_step = 0;                      ///< dopri5, rodas: first step; 0 chooses one
+  long max_steps = 2'000'000;                   ///< per stretch
 };
 
 struct IntegrateResult {
   bool ok = true;
-  double t = 0;          ///< time reached
-  long steps = 0;        ///< accepted steps
+  double t = 0;    ///< time reached
+  long steps = 0;  ///< accepted steps
   long rhs_calls = 0;
-  std::string message;   ///< why it stopped early
+  std::string message;  ///< why it stopped early
 };
 
 /// Integrates x from t0 to t1 in place. observer(t, x) is called after every accepted step (the last

@@ -19,9 +19,9 @@ namespace {
 // The plant of one stretch: a generated variant and how its coordinates sit in the phase's.
 struct Plant {
   const Variant* v = nullptr;
-  std::vector<int> coord;   // plant coordinate → phase coordinate
-  std::vector<int> input;   // plant input → phase coordinate
-  int locked = -1;          // phase coordinate held, or −1
+  std::vector<int> coord;  // plant coordinate → phase coordinate
+  std::vector<int> input;  // plant input → phase coordinate
+  int locked = -1;         // phase coordinate held, or −1
   double lock_angle = 0;
 };
 
@@ -83,9 +83,11 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
     if (schedule[s].start < 0 || schedule[s].start > o.duration)
       throw InvalidArgument(where + ": start " + std::to_string(schedule[s].start) + " s outside the SSP");
     if (d.K.rows() != static_cast<long>(d.input_names.size()) || d.K.cols() != static_cast<long>(d.state_names.size()))
-      throw InvalidArgument(where + ": K is " + std::to_string(d.K.rows()) + "×" + std::to_string(d.K.cols()) + " but it names " +
-                            std::to_string(d.input_names.size()) + " inputs and " + std::to_string(d.state_names.size()) + " states");
-    if (d.u_star.size() != 0 && d.u_star.size() != d.K.rows()) throw InvalidArgument(where + ": u_star has the wrong size");
+      throw InvalidArgument(where + ": K is " + std::to_string(d.K.rows()) + "×" + std::to_string(d.K.cols()) +
+                            " but it names " + std::to_string(d.input_names.size()) + " inputs and " +
+                            std::to_string(d.state_names.size()) + " states");
+    if (d.u_star.size() != 0 && d.u_star.size() != d.K.rows())
+      throw InvalidArgument(where + ": u_star has the wrong size");
     if (!d.K.allFinite()) throw InvalidArgument(where + ": K is not finite");
     Gain g;
     g.d = &d;
@@ -95,7 +97,8 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
     for (const std::string& sname : d.state_names) {
       bool vel = sname.rfind("qd:", 0) == 0;
       int c = coord_index(sname.substr(vel ? 3 : 2));
-      if (c < 0 || !(vel || sname.rfind("q:", 0) == 0)) throw InvalidArgument(where + ": unknown state '" + sname + "'");
+      if (c < 0 || !(vel || sname.rfind("q:", 0) == 0))
+        throw InvalidArgument(where + ": unknown state '" + sname + "'");
       g.state.push_back(vel ? n + c : c);
     }
     for (const std::string& j : d.input_names) {
@@ -120,13 +123,16 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
   std::sort(cuts.begin(), cuts.end());
   std::vector<double> b;
   for (double c : cuts)
-    if (b.empty() || c - b.back() > 1e-12) b.push_back(c);
-    else b.back() = std::max(b.back(), c);
+    if (b.empty() || c - b.back() > 1e-12)
+      b.push_back(c);
+    else
+      b.back() = std::max(b.back(), c);
 
   // Initial state.
   VectorXd xf(nx);
   if (o.x0) {
-    if (o.x0->size() != nx || !o.x0->allFinite()) throw InvalidArgument("simulate: x0 needs " + std::to_string(nx) + " finite values");
+    if (o.x0->size() != nx || !o.x0->allFinite())
+      throw InvalidArgument("simulate: x0 needs " + std::to_string(nx) + " finite values");
     xf = *o.x0;
   } else {
     VectorXd r0 = ref.evaluate(0.0);
@@ -173,7 +179,8 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
     }
     const double te = o.reference == gait::ReferenceMode::held ? stretch_start : t;
     ref.evaluate(std::clamp(te, 0.0, o.duration), r_gait);
-    for (int i = 0; i < n; ++i) r_phase[i] = r_gait[gait_of[i]], r_phase[n + i] = r_gait[gait.num_joints() + gait_of[i]];
+    for (int i = 0; i < n; ++i)
+      r_phase[i] = r_gait[gait_of[i]], r_phase[n + i] = r_gait[gait.num_joints() + gait_of[i]];
   };
   // ṙ(t) in the phase's order (for ∂f/∂t): the slope of the interpolated samples over the interval
   // ahead of t, the polynomial's derivatives, zero for the held reference and outside [0, t_f].
@@ -236,7 +243,8 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
     if (hip >= 0) {
       full.joint_positions(x, nullptr, P.data());
       if (P[2 * hip + 1] < o.min_hip_height)
-        return res.failure = "hip height " + std::to_string(P[2 * hip + 1]) + " m below the limit", res.failed_at = t, true;
+        return res.failure = "hip height " + std::to_string(P[2 * hip + 1]) + " m below the limit", res.failed_at = t,
+               true;
     }
     return false;
   };
@@ -279,7 +287,8 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
         plant = make_plant(model, full, phase + "_locked_" + f.joint, j, xf[j]);
       }
     }
-    if (res.plant_variants.empty() || res.plant_variants.back() != plant.v->name) res.plant_variants.push_back(plant.v->name);
+    if (res.plant_variants.empty() || res.plant_variants.back() != plant.v->name)
+      res.plant_variants.push_back(plant.v->name);
     const int np = plant.v->num_q, mp = plant.v->num_u;
     xp.assign(2 * np, 0.0);
     for (int k = 0; k < np; ++k) xp[k] = xf[plant.coord[k]], xp[np + k] = xf[n + plant.coord[k]];
@@ -363,7 +372,8 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
   for (int r = 0; r < T; ++r) {
     const double* row = rows.data() + static_cast<size_t>(r) * row_len;
     res.trajectory.time[r] = row[0];
-    for (int c = 0; c < nx; ++c) res.trajectory.state(r, c) = row[1 + c], res.trajectory.reference(r, c) = row[1 + nx + c];
+    for (int c = 0; c < nx; ++c)
+      res.trajectory.state(r, c) = row[1 + c], res.trajectory.reference(r, c) = row[1 + nx + c];
     for (int c = 0; c < n; ++c) res.trajectory.torque(r, c) = row[1 + 2 * nx + c];
   }
   res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

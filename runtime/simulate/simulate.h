@@ -52,19 +52,19 @@ struct SimulationOptions {
   double duration = gait::kThesisSspDuration;  ///< t_f, s
   double step = gait::kThesisStep;             ///< Δ: reference samples and metric instants, s
   gait::ReferenceMode reference = gait::ReferenceMode::interpolated;
-  bool feedforward = false;                    ///< add the active controller's u*
-  std::optional<double> torque_limit;          ///< symmetric actuator saturation, N·m
+  bool feedforward = false;            ///< add the active controller's u*
+  std::optional<double> torque_limit;  ///< symmetric actuator saturation, N·m
   IntegratorOptions integrator;
-  double max_torso_tilt = 1.0;                 ///< rad from vertical (the link named "torso")
-  double min_hip_height = 0.4;                 ///< m (the first point whose name contains "hip")
+  double max_torso_tilt = 1.0;  ///< rad from vertical (the link named "torso")
+  double min_hip_height = 0.4;  ///< m (the first point whose name contains "hip")
   /// Initial state in the phase's coordinates; default x*(0): the gait's first sample at rest.
   std::optional<Eigen::VectorXd> x0;
 };
 
 struct SimulationResult {
   bool completed = false;
-  double failed_at = 0;       ///< s, when !completed
-  std::string failure;        ///< the cause, when !completed
+  double failed_at = 0;  ///< s, when !completed
+  std::string failure;   ///< the cause, when !completed
   /// Every accepted step and every step instant; the torque per joint is what the plant receives
   /// (zero on a joint whose actuator has failed, whatever the controller commands).
   metrics::Trajectory trajectory;

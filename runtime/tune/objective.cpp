@@ -68,7 +68,8 @@ ScenarioOutcome run_scenario(const Scenario& s, const Weights& w, const Objectiv
     return out;
   }
   out.min_damping = 1;
-  for (const LqrDesign& d : r.designs) out.min_damping = std::min(out.min_damping, damping_of(d.care.closed_loop_eigenvalues));
+  for (const LqrDesign& d : r.designs)
+    out.min_damping = std::min(out.min_damping, damping_of(d.care.closed_loop_eigenvalues));
   const LqrDesign& d0 = r.designs.front();
   out.K = d0.care.K;
   out.state_names = d0.linear.state_names;
@@ -78,7 +79,8 @@ ScenarioOutcome run_scenario(const Scenario& s, const Weights& w, const Objectiv
   // Peak torques over every sample (a trajectory column per driven joint; NaN poisons the max).
   const metrics::Trajectory& tr = r.sim.trajectory;
   const Eigen::VectorXd& peaks = r.score.peak_abs_torque;
-  for (std::size_t j = 0; j < tr.torque_names.size(); ++j) out.peak_torque[tr.torque_names[j]] = peaks[static_cast<Eigen::Index>(j)];
+  for (std::size_t j = 0; j < tr.torque_names.size(); ++j)
+    out.peak_torque[tr.torque_names[j]] = peaks[static_cast<Eigen::Index>(j)];
   if (r.score.metrics) {
     const metrics::PerformanceIndex& pi = o.actuated_only ? r.score.metrics->subset : r.score.metrics->all;
     out.pi_position = pi.position, out.pi_velocity = pi.velocity;

@@ -48,18 +48,18 @@ struct ScenarioOutcome {
   /// "completed" | "failed" (the run fell; failure says why) | "no_solution" (the CARE refused).
   std::string status;
   std::string failure;
-  double failed_at = 0;               ///< s; 0 when completed or no_solution
-  double pi_position = 0, pi_velocity = 0;  ///< over the step instants reached; NaN if none
-  double term = 0;                    ///< this scenario's (unweighted) contribution
+  double failed_at = 0;                       ///< s; 0 when completed or no_solution
+  double pi_position = 0, pi_velocity = 0;    ///< over the step instants reached; NaN if none
+  double term = 0;                            ///< this scenario's (unweighted) contribution
   std::map<std::string, double> peak_torque;  ///< max |u_j| over the run, N·m
-  double min_damping = 0;             ///< of its designs' closed loops
-  Eigen::MatrixXd K;                  ///< the first design's gain (inputs × states)
+  double min_damping = 0;                     ///< of its designs' closed loops
+  Eigen::MatrixXd K;                          ///< the first design's gain (inputs × states)
   std::vector<std::string> state_names, input_names;
-  Eigen::VectorXd q_diag, r_diag;     ///< the first design's Q and R diagonals (R not divided by γ)
+  Eigen::VectorXd q_diag, r_diag;  ///< the first design's Q and R diagonals (R not divided by γ)
 };
 
 struct Evaluation {
-  double objective = 0;                  ///< Σ weight · term
+  double objective = 0;  ///< Σ weight · term
   /// ≤ 0 when satisfied: peak_j/limit_j − 1 per limited joint (in the map's order), then
   /// min_damping − achieved if required.
   std::vector<double> constraints;

@@ -116,11 +116,17 @@ std::string convergence_svg(const TuneResult& r, const std::string& title) {
     if (x.empty()) continue;
     const std::string label = "start " + std::to_string(s);
     const Eigen::VectorXd vx = Eigen::Map<Eigen::VectorXd>(x.data(), static_cast<Eigen::Index>(x.size()));
-    best.series.push_back({label, vx, Eigen::Map<Eigen::VectorXd>(yb.data(), static_cast<Eigen::Index>(yb.size())), {}, false});
-    each.series.push_back({label, vx, Eigen::Map<Eigen::VectorXd>(ye.data(), static_cast<Eigen::Index>(ye.size())), {}, true});
+    best.series.push_back(
+        {label, vx, Eigen::Map<Eigen::VectorXd>(yb.data(), static_cast<Eigen::Index>(yb.size())), {}, false});
+    each.series.push_back(
+        {label, vx, Eigen::Map<Eigen::VectorXd>(ye.data(), static_cast<Eigen::Index>(ye.size())), {}, true});
   }
   if (best.series.empty()) {
-    best.series.push_back({"", Eigen::VectorXd::Zero(1), Eigen::VectorXd::Constant(1, std::log10(std::max(r.objective_start, 1e-300))), {}, false});
+    best.series.push_back({"",
+                           Eigen::VectorXd::Zero(1),
+                           Eigen::VectorXd::Constant(1, std::log10(std::max(r.objective_start, 1e-300))),
+                           {},
+                           false});
     each.series = best.series;
   }
   plot::FigureOptions o;

@@ -19,25 +19,33 @@ namespace bipedlqr::tune {
 
 std::string describe_nlopt_result(int code) {
   switch (code) {
-    case NLOPT_SUCCESS: return "converged";
-    case NLOPT_STOPVAL_REACHED: return "converged: the objective reached the stop value";
-    case NLOPT_FTOL_REACHED: return "converged: the objective changed by less than the relative tolerance (ftol_rel)";
-    case NLOPT_XTOL_REACHED: return "converged: the weights changed by less than the relative tolerance (xtol_rel)";
+    case NLOPT_SUCCESS:
+      return "converged";
+    case NLOPT_STOPVAL_REACHED:
+      return "converged: the objective reached the stop value";
+    case NLOPT_FTOL_REACHED:
+      return "converged: the objective changed by less than the relative tolerance (ftol_rel)";
+    case NLOPT_XTOL_REACHED:
+      return "converged: the weights changed by less than the relative tolerance (xtol_rel)";
     case NLOPT_MAXEVAL_REACHED:
       return "stopped at the evaluation budget (max evaluations); the best point so far is reported, a larger budget "
              "may improve it";
     case NLOPT_MAXTIME_REACHED:
       return "stopped at the time limit (max time); the best point so far is reported";
-    case NLOPT_FAILURE: return "NLopt failed (generic failure); the best point so far is reported";
+    case NLOPT_FAILURE:
+      return "NLopt failed (generic failure); the best point so far is reported";
     case NLOPT_INVALID_ARGS:
       return "NLopt rejected the problem (invalid arguments: bounds, start point or an option the algorithm does not "
              "support)";
-    case NLOPT_OUT_OF_MEMORY: return "NLopt ran out of memory";
+    case NLOPT_OUT_OF_MEMORY:
+      return "NLopt ran out of memory";
     case NLOPT_ROUNDOFF_LIMITED:
       return "stopped because roundoff limited progress: the algorithm cannot tell nearby points apart any more, "
              "usually close to a local optimum; the best point is reported";
-    case NLOPT_FORCED_STOP: return "stopped on request (Ctrl-C); the best point so far is reported";
-    default: return "NLopt returned an unknown result code " + std::to_string(code);
+    case NLOPT_FORCED_STOP:
+      return "stopped on request (Ctrl-C); the best point so far is reported";
+    default:
+      return "NLopt returned an unknown result code " + std::to_string(code);
   }
 }
 
@@ -58,7 +66,8 @@ std::string known_algorithms() {
   std::string s;
   for (int a = 0; a < NLOPT_NUM_ALGORITHMS; ++a) {
     const char* n = nlopt_algorithm_to_string(static_cast<nlopt_algorithm>(a));
-    if (n && (n[1] == 'N' || needs_local(static_cast<nlopt_algorithm>(a)))) s += (s.empty() ? "" : ", ") + std::string(n);
+    if (n && (n[1] == 'N' || needs_local(static_cast<nlopt_algorithm>(a))))
+      s += (s.empty() ? "" : ", ") + std::string(n);
   }
   return s;
 }
@@ -67,8 +76,8 @@ std::string known_algorithms() {
 nlopt_algorithm parse_algorithm(const std::string& name, const char* what) {
   const int a = nlopt_algorithm_from_string(name.c_str());
   if (a < 0 || a >= NLOPT_NUM_ALGORITHMS)
-    throw InvalidArgument(std::string("tune: unknown ") + what + " '" + name + "' (NLopt's names: " + known_algorithms() +
-                          ")");
+    throw InvalidArgument(std::string("tune: unknown ") + what + " '" + name +
+                          "' (NLopt's names: " + known_algorithms() + ")");
   const std::string n = nlopt_algorithm_to_string(static_cast<nlopt_algorithm>(a));
   if (n.size() > 1 && n[1] == 'D')
     throw InvalidArgument(std::string("tune: ") + what + " '" + name +
@@ -139,9 +148,12 @@ struct StartRun {
     const TuneOptions& o = *shared->options;
     const double elapsed = std::chrono::duration<double>(Clock::now() - shared->t0).count();
     StopCause cause = StopCause::none;
-    if (o.stop && o.stop->load()) cause = StopCause::user;
-    else if (evals >= o.max_evals) cause = StopCause::budget;
-    else if (o.max_time > 0 && elapsed >= o.max_time) cause = StopCause::time;
+    if (o.stop && o.stop->load())
+      cause = StopCause::user;
+    else if (evals >= o.max_evals)
+      cause = StopCause::budget;
+    else if (o.max_time > 0 && elapsed >= o.max_time)
+      cause = StopCause::time;
     if (cause != StopCause::none) {
       stop = cause;
       nlopt_force_stop(handle);
@@ -220,7 +232,8 @@ Chain build_chain(unsigned n, unsigned m, const std::vector<double>& lb, const s
   c.label = t.algorithm;
   if (needs_local(a)) {
     const nlopt_algorithm la = parse_algorithm(t.local_algorithm, "local algorithm");
-    if (needs_local(la)) throw InvalidArgument("tune: the local algorithm '" + t.local_algorithm + "' itself needs one");
+    if (needs_local(la))
+      throw InvalidArgument("tune: the local algorithm '" + t.local_algorithm + "' itself needs one");
     c.local.reset(nlopt_create(la, n));
     if (t.ftol_rel > 0) nlopt_set_ftol_rel(c.local.get(), t.ftol_rel);
     nlopt_set_xtol_rel(c.local.get(), t.xtol_rel > 0 ? t.xtol_rel : 1e-4);
@@ -234,7 +247,8 @@ Chain build_chain(unsigned n, unsigned m, const std::vector<double>& lb, const s
     set_stopping(o, t);
   };
   configure(main.get());
-  if (m == 0 || nlopt_add_inequality_mconstraint(main.get(), m, constraint_callback, run, ctol.data()) == NLOPT_SUCCESS) {
+  if (m == 0 ||
+      nlopt_add_inequality_mconstraint(main.get(), m, constraint_callback, run, ctol.data()) == NLOPT_SUCCESS) {
     c.outer = std::move(main);
     return c;
   }
@@ -274,10 +288,17 @@ StartOutcome run_start(Shared& sh, int index, const std::vector<double>& x0, std
   double f = 0;
   int code = nlopt_optimize(chain.outer.get(), x.data(), &f);
   switch (run.stop) {
-    case StopCause::budget: code = NLOPT_MAXEVAL_REACHED; break;
-    case StopCause::time: code = NLOPT_MAXTIME_REACHED; break;
-    case StopCause::user: code = NLOPT_FORCED_STOP; break;
-    default: break;
+    case StopCause::budget:
+      code = NLOPT_MAXEVAL_REACHED;
+      break;
+    case StopCause::time:
+      code = NLOPT_MAXTIME_REACHED;
+      break;
+    case StopCause::user:
+      code = NLOPT_FORCED_STOP;
+      break;
+    default:
+      break;
   }
   if (run.error) error = run.error;
   StartOutcome out;
@@ -296,8 +317,8 @@ StartOutcome run_start(Shared& sh, int index, const std::vector<double>& x0, std
 
 }  // namespace
 
-TuneResult tune_weights(const std::vector<Scenario>& scenarios, const WeightSpace& space, const ObjectiveOptions& objective,
-                const TuneOptions& t) {
+TuneResult tune_weights(const std::vector<Scenario>& scenarios, const WeightSpace& space,
+                        const ObjectiveOptions& objective, const TuneOptions& t) {
   check_objective(scenarios, objective);
   if (t.max_evals <= 0) throw InvalidArgument("tune: the evaluation budget must be positive");
   if (t.starts < 1) throw InvalidArgument("tune: at least one start is needed");
@@ -369,7 +390,10 @@ TuneResult tune_weights(const std::vector<Scenario>& scenarios, const WeightSpac
   // The start that holds the best point names the result; the start point itself counts as start 0.
   int best_start = 0;
   for (int s = 0; s < t.starts; ++s)
-    if (outcomes[s].x_best == r.x_best) { best_start = s; break; }
+    if (outcomes[s].x_best == r.x_best) {
+      best_start = s;
+      break;
+    }
   r.result = outcomes[best_start].result;
   r.message = outcomes[best_start].message;
   r.stopped = t.stop && t.stop->load();

@@ -39,7 +39,7 @@ struct TuneOptions {
 
 struct Progress {
   long evaluations = 0;
-  long budget = 0;  ///< starts · max_evals
+  long budget = 0;            ///< starts · max_evals
   double best_objective = 0;  ///< of the best feasible point so far (or the least infeasible)
   double best_gamma = 0;
   bool best_feasible = false;
@@ -48,7 +48,7 @@ struct Progress {
 
 struct HistoryEntry {
   int start = 0;
-  long evaluation = 0;  ///< 1-based within its start
+  long evaluation = 0;    ///< 1-based within its start
   std::vector<double> x;  ///< log₁₀ parameters
   double objective = 0;
   std::vector<double> constraints;
@@ -60,8 +60,8 @@ struct StartOutcome {
   double objective_best = 0;
   bool feasible = false;
   long evaluations = 0;
-  int nlopt_code = 0;  ///< nlopt_result
-  std::string result;  ///< NLopt's name of it: "MAXEVAL_REACHED", "ROUNDOFF_LIMITED", …
+  int nlopt_code = 0;   ///< nlopt_result
+  std::string result;   ///< NLopt's name of it: "MAXEVAL_REACHED", "ROUNDOFF_LIMITED", …
   std::string message;  ///< what it means for this run
 };
 
@@ -69,27 +69,27 @@ struct TuneResult {
   std::vector<std::string> parameter_names;
   std::vector<double> x_start, x_best;  ///< log₁₀
   Weights weights_start, weights_best;
-  Evaluation start, best;    ///< at x_start, x_best (deterministic: re-evaluating gives the same bits)
+  Evaluation start, best;  ///< at x_start, x_best (deterministic: re-evaluating gives the same bits)
   double objective_start = 0, objective_best = 0;
-  bool feasible = false;     ///< best satisfies every constraint
-  long evaluations = 0;      ///< every objective evaluation, the start's included (= history.size())
+  bool feasible = false;        ///< best satisfies every constraint
+  long evaluations = 0;         ///< every objective evaluation, the start's included (= history.size())
   std::string result, message;  ///< of the start that found the best point (see StartOutcome)
-  std::string algorithm;     ///< what ran, e.g. "AUGLAG(LN_BOBYQA)"
+  std::string algorithm;        ///< what ran, e.g. "AUGLAG(LN_BOBYQA)"
   std::vector<StartOutcome> starts;
   /// By start, then evaluation. Start 0's first entry is x_start, evaluated before the optimizers run
   /// and counted in start 0's budget, whether or not its algorithm begins there (local ones do).
   std::vector<HistoryEntry> history;
   std::vector<std::string> constraint_names;
   double wall_time_s = 0;
-  bool stopped = false;      ///< stopped by TuneOptions::stop
+  bool stopped = false;  ///< stopped by TuneOptions::stop
 };
 
 /// Runs the tuning. Throws InvalidArgument for an unknown algorithm (the message lists NLopt's
 /// names), a local algorithm where one is needed that is not derivative-free, bad options
 /// (max_evals ≤ 0, starts < 1, negative tolerances or time), bad scenarios or objective options
 /// (check_objective), or a scenario that cannot run at the start point. Never prints.
-TuneResult tune_weights(const std::vector<Scenario>& scenarios, const WeightSpace& space, const ObjectiveOptions& objective,
-                const TuneOptions& options);
+TuneResult tune_weights(const std::vector<Scenario>& scenarios, const WeightSpace& space,
+                        const ObjectiveOptions& objective, const TuneOptions& options);
 
 /// What an nlopt_result means for a tuning run, one sentence.
 std::string describe_nlopt_result(int code);

@@ -27,11 +27,14 @@ WeightSpace::WeightSpace(const std::vector<std::string>& joints, const std::vect
     parameters_.push_back({"q:*", WeightKind::q, o.q_lower, o.q_upper, o.q_start});
     parameters_.push_back({"qd:*", WeightKind::q, o.q_lower, o.q_upper, o.q_start});
   } else if (o.q == QGrouping::per_joint) {
-    for (const std::string& j : joints) parameters_.push_back({"q:" + j, WeightKind::q, o.q_lower, o.q_upper, o.q_start});
-    for (const std::string& j : joints) parameters_.push_back({"qd:" + j, WeightKind::q, o.q_lower, o.q_upper, o.q_start});
+    for (const std::string& j : joints)
+      parameters_.push_back({"q:" + j, WeightKind::q, o.q_lower, o.q_upper, o.q_start});
+    for (const std::string& j : joints)
+      parameters_.push_back({"qd:" + j, WeightKind::q, o.q_lower, o.q_upper, o.q_start});
   }
   if (o.r)
-    for (const std::string& j : actuators) parameters_.push_back({"r:" + j, WeightKind::r, o.r_lower, o.r_upper, o.r_start});
+    for (const std::string& j : actuators)
+      parameters_.push_back({"r:" + j, WeightKind::r, o.r_lower, o.r_upper, o.r_start});
   if (parameters_.empty()) throw InvalidArgument("tune: nothing to tune (γ, Q and R all fixed)");
   if (!std::isfinite(fixed_gamma_log10_)) throw InvalidArgument("tune: the start of gamma must be finite");
   for (const WeightParameter& p : parameters_) check(p);

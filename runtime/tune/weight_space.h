@@ -28,9 +28,9 @@ enum class QGrouping {
 };
 
 struct WeightSpaceOptions {
-  bool gamma = true;                     ///< tune γ (otherwise fixed at 10^gamma_start)
+  bool gamma = true;  ///< tune γ (otherwise fixed at 10^gamma_start)
   QGrouping q = QGrouping::per_joint;
-  bool r = false;                        ///< tune R_jj/γ per actuator (otherwise 1)
+  bool r = false;  ///< tune R_jj/γ per actuator (otherwise 1)
   /// Defaults, log₁₀: γ ∈ [−12, 0] from −7 (the thesis' R = 10⁻⁷ I); Q and R/γ ∈ [−3, 3] from 0.
   double gamma_lower = -12, gamma_upper = 0, gamma_start = -7;
   double q_lower = -3, q_upper = 3, q_start = 0;

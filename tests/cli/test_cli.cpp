@@ -86,7 +86,8 @@ TEST_CASE("lqr --json: position gains near 1/sqrt(gamma), Hurwitz closed loop; -
 }
 
 TEST_CASE("care --input: the double integrator's closed form; an unstabilizable pair exits 3") {
-  // A = [0 1; 0 0], B = [0; 1], Q = diag(q1, q2), R = r: P12 = √(q1 r), P11 = √(q1 (q2 + 2√(q1 r))), k = [√(q1/r), √((q2 + 2√(q1 r))/r)].
+  // A = [0 1; 0 0], B = [0; 1], Q = diag(q1, q2), R = r: P12 = √(q1 r), P11 = √(q1 (q2 + 2√(q1 r))), k = [√(q1/r),
+  // √((q2 + 2√(q1 r))/r)].
   const double q1 = 4, q2 = 2, r = 0.5;
   std::string f = write_temp("di.json", R"({"A": [[0,1],[0,0]], "B": [[0],[1]], "Q": [[4,0],[0,2]], "R": [[0.5]]})");
   json c = run_json("care --input " + f);
@@ -104,8 +105,8 @@ TEST_CASE("care --input: the double integrator's closed form; an unstabilizable 
 TEST_CASE("simulate --json has the documented keys; a failed run is a result, not an error") {
   json s = run_json("simulate --json --gamma 1e-7");
   has_keys(s, {"status", "failed_at", "pi_position", "pi_velocity", "pi_position_actuated", "pi_velocity_actuated",
-               "peak_position_error_deg", "end_position_error_deg", "peak_velocity_error_deg_s", "end_velocity_error_deg_s",
-               "peak_torque", "wall_time_s"});
+               "peak_position_error_deg", "end_position_error_deg", "peak_velocity_error_deg_s",
+               "end_velocity_error_deg_s", "peak_torque", "wall_time_s"});
   CHECK(s["status"] == "completed");
   CHECK(s["peak_position_error_deg"].contains("right_knee"));
   json f = run_json("simulate --json --gamma 1e-5 --ssp 1.8");
@@ -116,10 +117,10 @@ TEST_CASE("simulate --json has the documented keys; a failed run is a result, no
 }
 
 TEST_CASE("bad arguments exit with status 2") {
-  for (const char* args : {"", "frobnicate", "lqr --bogus", "lqr --variant right_ssp_free_nose", "lqr --gamma 0",
-                           "lqr --gamma -1", "simulate --fault free:nose@0", "simulate --schedule 0,x",
-                           "lqr --q-diag 1,2", "sweep --gammas 1e-7,,", "gait --phase middle", "lqr --model nope",
-                           "simulate --schedule 0.6,0.3", "lqr --reduced"}) {
+  for (const char* args :
+       {"", "frobnicate", "lqr --bogus", "lqr --variant right_ssp_free_nose", "lqr --gamma 0", "lqr --gamma -1",
+        "simulate --fault free:nose@0", "simulate --schedule 0,x", "lqr --q-diag 1,2", "sweep --gammas 1e-7,,",
+        "gait --phase middle", "lqr --model nope", "simulate --schedule 0.6,0.3", "lqr --reduced"}) {
     CAPTURE(args);
     CHECK(run(args).status == 2);
   }
@@ -142,7 +143,8 @@ TEST_CASE("reproduce --quick writes every file it promises; SVGs parse") {
   for (const auto& e : fs::directory_iterator(out)) {
     if (e.path().extension() != ".svg") continue;
     ++svgs;
-    std::string cmd = std::string(RSVG_CONVERT) + " " + e.path().string() + " -o " + (out / "check.png").string() + " 2>/dev/null";
+    std::string cmd =
+        std::string(RSVG_CONVERT) + " " + e.path().string() + " -o " + (out / "check.png").string() + " 2>/dev/null";
     CHECK_MESSAGE(std::system(cmd.c_str()) == 0, e.path() << " does not render");
   }
   CHECK(svgs >= 8);

@@ -28,9 +28,15 @@ int main() {
     const Variant& v = model.variants[i];
     ++kinds[static_cast<int>(v.kind)];
     switch (v.kind) {
-      case VariantKind::full: check(v.num_q == 2 && v.num_u == 2 && v.num_p == 0, v, "full: 2 q, 2 u"); break;
-      case VariantKind::free: check(v.num_q == 2 && v.num_u == 1 && v.num_p == 0, v, "free: 2 q, 1 u"); break;
-      case VariantKind::locked: check(v.num_q == 1 && v.num_u == 1 && v.num_p == 1, v, "locked: 1 q, 1 u, 1 p"); break;
+      case VariantKind::full:
+        check(v.num_q == 2 && v.num_u == 2 && v.num_p == 0, v, "full: 2 q, 2 u");
+        break;
+      case VariantKind::free:
+        check(v.num_q == 2 && v.num_u == 1 && v.num_p == 0, v, "free: 2 q, 1 u");
+        break;
+      case VariantKind::locked:
+        check(v.num_q == 1 && v.num_u == 1 && v.num_p == 1, v, "locked: 1 q, 1 u, 1 p");
+        break;
     }
     const double q[2] = {0.1, -0.2}, qd[2] = {0.2, 0.1}, u[2] = {0.5, -0.5}, p[1] = {0.3};
     double qdd[2] = {NAN, NAN}, tau[2];
@@ -40,7 +46,8 @@ int main() {
     // where an input drives it, zero on a free joint.
     double want[2] = {0.0, 0.0};
     for (int k = 0; k < v.num_u; ++k) want[v.input_coordinates[k]] = u[k];
-    for (int k = 0; k < v.num_q; ++k) check(std::isfinite(qdd[k]) && std::fabs(tau[k] - want[k]) < 1e-9, v, "round trip");
+    for (int k = 0; k < v.num_q; ++k)
+      check(std::isfinite(qdd[k]) && std::fabs(tau[k] - want[k]) < 1e-9, v, "round trip");
     std::printf("%-28s num_q %d num_u %d num_p %d  q:", v.name, v.num_q, v.num_u, v.num_p);
     for (int k = 0; k < v.num_q; ++k) std::printf(" %s", v.coordinate_names[k]);
     std::printf("\n");

@@ -78,8 +78,9 @@ int main() {
   check(model.num_joints == 3, "three joints: hip, right_ankle, left_ankle");
   check(model.num_joints == 3 && std::strcmp(model.joint_names[0], "hip") == 0 && model.torque_limits[0] == 40.0,
         "the hip's torque limit from the table");
-  check(model.num_joints == 3 && std::strcmp(model.joint_names[1], "right_ankle") == 0 && model.torque_limits[1] == 25.0,
-        "the right ankle's torque limit from the table");
+  check(
+      model.num_joints == 3 && std::strcmp(model.joint_names[1], "right_ankle") == 0 && model.torque_limits[1] == 25.0,
+      "the right ankle's torque limit from the table");
   check(model.num_joints == 3 && model.torque_limits[2] == 0.0, "no limit given: 0");
   check(model.num_variants == 2, "SINGLE_JOINT_VARIANTS OFF: the two full models only");
   const bipedlqr::generated::Variant* right = nullptr;

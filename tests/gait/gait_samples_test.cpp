@@ -57,15 +57,11 @@ TEST_CASE("The samples' derivatives are what the header says") {
     CAPTURE(k);
     const Eigen::RowVectorXd v = (s.position.row(k) - s.position.row(k - 1)) / 0.1;
     CHECK((s.backward_velocity.row(k) - v).cwiseAbs().maxCoeff() < 1e-12);
-    const Eigen::RowVectorXd a =
-        (s.backward_velocity.row(k) - s.backward_velocity.row(k - 1)) / 0.1;
+    const Eigen::RowVectorXd a = (s.backward_velocity.row(k) - s.backward_velocity.row(k - 1)) / 0.1;
     CHECK((s.backward_acceleration.row(k) - a).cwiseAbs().maxCoeff() < 1e-10);
     const double t = 0.1 * k;
-    CHECK((s.analytic_velocity.row(k).transpose() - gait.velocity(t)).cwiseAbs().maxCoeff() <
-          1e-14);
-    CHECK(
-        (s.analytic_acceleration.row(k).transpose() - gait.acceleration(t)).cwiseAbs().maxCoeff() <
-        1e-13);
+    CHECK((s.analytic_velocity.row(k).transpose() - gait.velocity(t)).cwiseAbs().maxCoeff() < 1e-14);
+    CHECK((s.analytic_acceleration.row(k).transpose() - gait.acceleration(t)).cwiseAbs().maxCoeff() < 1e-13);
   }
   // Row 1 of the acceleration is the first velocity sample over Δ (row 0 of the velocities is 0).
   CHECK(s.backward_acceleration(1, 2) == doctest::Approx(s.backward_velocity(1, 2) / 0.1));
@@ -92,8 +88,8 @@ TEST_CASE("make_step_grid accepts steps that divide t_f within the tolerance, re
   CHECK(make_step_grid(0.9, 0.1 * (1 + 1e-11), "test").count == 9);
 
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  CHECK_THROWS_WITH_AS(make_step_grid(0.9, 0.2, "Caller"),
-                       doctest::Contains("Caller: step = 0.2 s does not divide"), InvalidArgument);
+  CHECK_THROWS_WITH_AS(make_step_grid(0.9, 0.2, "Caller"), doctest::Contains("Caller: step = 0.2 s does not divide"),
+                       InvalidArgument);
   CHECK_THROWS_AS(make_step_grid(0.9, 0.1 * (1 + 1e-6), "test"), InvalidArgument);
   CHECK_THROWS_AS(make_step_grid(0.9, 1.0, "test"), InvalidArgument);
   CHECK_THROWS_AS(make_step_grid(0.9, 0.0, "test"), InvalidArgument);
@@ -101,14 +97,12 @@ TEST_CASE("make_step_grid accepts steps that divide t_f within the tolerance, re
   CHECK_THROWS_AS(make_step_grid(0.9, nan, "test"), InvalidArgument);
   CHECK_THROWS_AS(make_step_grid(0.0, 0.1, "test"), InvalidArgument);
   CHECK_THROWS_AS(make_step_grid(-0.9, 0.1, "test"), InvalidArgument);
-  CHECK_THROWS_AS(make_step_grid(std::numeric_limits<double>::infinity(), 0.1, "test"),
-                  InvalidArgument);
+  CHECK_THROWS_AS(make_step_grid(std::numeric_limits<double>::infinity(), 0.1, "test"), InvalidArgument);
 }
 
 TEST_CASE("sample_gait rejects a bad step with InvalidArgument naming sample_gait") {
   const Gait gait(right_ssp_conditions(), 0.9);
-  CHECK_THROWS_WITH_AS(sample_gait(gait, 0.0), doctest::Contains("sample_gait: step"),
-                       InvalidArgument);
+  CHECK_THROWS_WITH_AS(sample_gait(gait, 0.0), doctest::Contains("sample_gait: step"), InvalidArgument);
   CHECK_THROWS_AS(sample_gait(gait, -0.1), InvalidArgument);
   CHECK_THROWS_AS(sample_gait(gait, 0.25), InvalidArgument);
 }

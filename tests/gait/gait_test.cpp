@@ -14,10 +14,8 @@ namespace {
 
 constexpr double kDegPerRad = 180.0 / 3.14159265358979323846;
 
-const std::vector<std::string> kRightOrder = {"right_knee", "right_hip", "left_hip", "right_ankle",
-                                              "left_knee"};
-const std::vector<std::string> kLeftOrder = {"left_knee", "left_hip", "right_hip", "left_ankle",
-                                             "right_knee"};
+const std::vector<std::string> kRightOrder = {"right_knee", "right_hip", "left_hip", "right_ankle", "left_knee"};
+const std::vector<std::string> kLeftOrder = {"left_knee", "left_hip", "right_hip", "left_ankle", "right_knee"};
 
 TEST_CASE("right_ssp_conditions is Table 4 in the order theta1..theta5") {
   const GaitConditions c = right_ssp_conditions();
@@ -68,8 +66,7 @@ TEST_CASE("The left SSP is the mirror: same numbers, right and left swapped in t
   const Gait gl(left, 0.9);
   for (double t : {0.0, 0.25, 0.5, 0.9}) {
     for (const std::string& name : kRightOrder) {
-      CHECK(gl.position(t)[gl.joint_index(mirror_joint_name(name))] ==
-            gr.position(t)[gr.joint_index(name)]);
+      CHECK(gl.position(t)[gl.joint_index(mirror_joint_name(name))] == gr.position(t)[gr.joint_index(name)]);
     }
   }
   // Mirroring twice is the identity.
@@ -82,8 +79,7 @@ TEST_CASE("The left SSP is the mirror: same numbers, right and left swapped in t
 
 TEST_CASE("Reorder permutes the joints into a model's coordinate order") {
   const GaitConditions right = right_ssp_conditions();
-  const std::vector<std::string> order = {"left_knee", "right_ankle", "right_knee", "right_hip",
-                                          "left_hip"};
+  const std::vector<std::string> order = {"left_knee", "right_ankle", "right_knee", "right_hip", "left_hip"};
   const GaitConditions r = reorder(right, order);
   CHECK(r.joint_names == order);
   const Gait a(right, 0.9);
@@ -92,13 +88,10 @@ TEST_CASE("Reorder permutes the joints into a model's coordinate order") {
     CHECK(b.position(0.3)[b.joint_index(name)] == a.position(0.3)[a.joint_index(name)]);
     CHECK(b.conditions().qd0[b.joint_index(name)] == right.qd0[a.joint_index(name)]);
   }
-  CHECK_THROWS_AS(reorder(right, {"left_knee", "right_ankle", "right_knee", "right_hip"}),
-                  InvalidArgument);
-  CHECK_THROWS_WITH_AS(
-      reorder(right, {"left_knee", "right_ankle", "right_knee", "right_hip", "neck"}),
-      doctest::Contains("'neck'"), InvalidArgument);
-  CHECK_THROWS_AS(reorder(right, {"left_knee", "left_knee", "right_knee", "right_hip", "left_hip"}),
-                  InvalidArgument);
+  CHECK_THROWS_AS(reorder(right, {"left_knee", "right_ankle", "right_knee", "right_hip"}), InvalidArgument);
+  CHECK_THROWS_WITH_AS(reorder(right, {"left_knee", "right_ankle", "right_knee", "right_hip", "neck"}),
+                       doctest::Contains("'neck'"), InvalidArgument);
+  CHECK_THROWS_AS(reorder(right, {"left_knee", "left_knee", "right_knee", "right_hip", "left_hip"}), InvalidArgument);
 }
 
 TEST_CASE("A model with other joint names supplies its own conditions") {
@@ -117,19 +110,16 @@ TEST_CASE("A model with other joint names supplies its own conditions") {
 
 TEST_CASE("Gait rejects bad conditions and durations with InvalidArgument naming the cause") {
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  CHECK_THROWS_WITH_AS(Gait(right_ssp_conditions(), 0.0), doctest::Contains("Gait: duration"),
-                       InvalidArgument);
+  CHECK_THROWS_WITH_AS(Gait(right_ssp_conditions(), 0.0), doctest::Contains("Gait: duration"), InvalidArgument);
   CHECK_THROWS_AS(Gait(right_ssp_conditions(), -0.9), InvalidArgument);
   CHECK_THROWS_AS(Gait(right_ssp_conditions(), nan), InvalidArgument);
 
   GaitConditions c = right_ssp_conditions();
   c.qf.resize(4);
-  CHECK_THROWS_WITH_AS(Gait(c, 0.9), doctest::Contains("conditions.qf has 4 entries, expected 5"),
-                       InvalidArgument);
+  CHECK_THROWS_WITH_AS(Gait(c, 0.9), doctest::Contains("conditions.qf has 4 entries, expected 5"), InvalidArgument);
   c = right_ssp_conditions();
   c.qd0[2] = nan;
-  CHECK_THROWS_WITH_AS(Gait(c, 0.9), doctest::Contains("conditions.qd0[2] is not finite"),
-                       InvalidArgument);
+  CHECK_THROWS_WITH_AS(Gait(c, 0.9), doctest::Contains("conditions.qd0[2] is not finite"), InvalidArgument);
   c = right_ssp_conditions();
   c.qdf[4] = std::numeric_limits<double>::infinity();
   CHECK_THROWS_AS(Gait(c, 0.9), InvalidArgument);

@@ -27,8 +27,7 @@ void make_errors(Eigen::VectorXd& time, Eigen::MatrixXd& ep, Eigen::MatrixXd& ev
   }
 }
 
-const std::vector<std::string> kJoints = {"right_knee", "right_hip", "left_hip", "right_ankle",
-                                          "left_knee"};
+const std::vector<std::string> kJoints = {"right_knee", "right_hip", "left_hip", "right_ankle", "left_knee"};
 
 TEST_CASE("nice_axis covers the data with 1-2-5 steps") {
   Axis a = nice_axis(0.0, 0.9);
@@ -58,9 +57,9 @@ TEST_CASE("Per-joint error grid renders, is deterministic and names every joint"
   Eigen::MatrixXd ep, ev;
   make_errors(time, ep, ev);
   const std::string svg = render_joint_errors(time, ep, ev, kJoints, JointErrorLayout::panel_per_joint,
-                                            "Errors r - x, gamma = 1e-7 (illustrative data)");
+                                              "Errors r - x, gamma = 1e-7 (illustrative data)");
   CHECK(svg == render_joint_errors(time, ep, ev, kJoints, JointErrorLayout::panel_per_joint,
-                                 "Errors r - x, gamma = 1e-7 (illustrative data)"));
+                                   "Errors r - x, gamma = 1e-7 (illustrative data)"));
   for (const std::string& j : kJoints) {
     CHECK(svg.find(j + ": position error") != std::string::npos);
     CHECK(svg.find(j + ": velocity error") != std::string::npos);
@@ -73,8 +72,7 @@ TEST_CASE("Overlay layout renders with a legend per panel") {
   Eigen::VectorXd time;
   Eigen::MatrixXd ep, ev;
   make_errors(time, ep, ev);
-  const std::string svg =
-      render_joint_errors(time, ep, ev, kJoints, JointErrorLayout::overlay, "Overlay");
+  const std::string svg = render_joint_errors(time, ep, ev, kJoints, JointErrorLayout::overlay, "Overlay");
   for (const std::string& j : kJoints) CHECK(svg.find(">" + j + "</text>") != std::string::npos);
   testing::check_renders(svg, "joint_errors_overlay");
 }
@@ -106,8 +104,7 @@ TEST_CASE("Non-finite points break the line, hostile labels are escaped, a flat 
   CHECK(svg.find("nan") == std::string::npos);
   // Points 0–1 and 3–5 are two polylines of the first series.
   std::size_t polylines = 0;
-  for (std::size_t at = svg.find("<polyline"); at != std::string::npos;
-       at = svg.find("<polyline", at + 1)) {
+  for (std::size_t at = svg.find("<polyline"); at != std::string::npos; at = svg.find("<polyline", at + 1)) {
     ++polylines;
   }
   CHECK(polylines == 3);
@@ -132,14 +129,13 @@ TEST_CASE("render_line_plots and render_joint_errors reject bad input") {
   s.x = Eigen::VectorXd::Zero(3);
   s.y = Eigen::VectorXd::Zero(2);
   p.series.push_back(s);
-  CHECK_THROWS_WITH_AS(render_line_plots({p}), doctest::Contains("3 x values and 2 y values"),
-                       InvalidArgument);
+  CHECK_THROWS_WITH_AS(render_line_plots({p}), doctest::Contains("3 x values and 2 y values"), InvalidArgument);
   CHECK_THROWS_AS(render_line_plots({Panel{}},
-                                  [] {
-                                    FigureOptions o;
-                                    o.columns = 0;
-                                    return o;
-                                  }()),
+                                    [] {
+                                      FigureOptions o;
+                                      o.columns = 0;
+                                      return o;
+                                    }()),
                   InvalidArgument);
   Eigen::VectorXd time;
   Eigen::MatrixXd ep, ev;

@@ -36,15 +36,12 @@ TEST_CASE("The derivatives are those of the position (central differences)") {
   const double h = 1e-5;
   for (double t : {0.0, 0.13, 0.35, 0.7, 1.1}) {
     CAPTURE(t);
-    CHECK(p.velocity(t) ==
-          doctest::Approx((p.position(t + h) - p.position(t - h)) / (2 * h)).epsilon(1e-8));
-    CHECK(p.acceleration(t) ==
-          doctest::Approx((p.velocity(t + h) - p.velocity(t - h)) / (2 * h)).epsilon(1e-8));
+    CHECK(p.velocity(t) == doctest::Approx((p.position(t + h) - p.position(t - h)) / (2 * h)).epsilon(1e-8));
+    CHECK(p.acceleration(t) == doctest::Approx((p.velocity(t + h) - p.velocity(t - h)) / (2 * h)).epsilon(1e-8));
   }
 }
 
-TEST_CASE(
-    "Eq. (4) as printed (a3 with -tf(qdf + qd0)) misses q(tf) but the corrected a3 meets it") {
+TEST_CASE("Eq. (4) as printed (a3 with -tf(qdf + qd0)) misses q(tf) but the corrected a3 meets it") {
   // Regression pin for the thesis' sign error: the printed a3 differs from the corrected one by
   // 2(qd0 + qdf)/tf², so its q(tf) misses qf by 2·tf·(qd0 + qdf) = 0.108 rad here.
   const double q0 = -0.6632, qf = 0.0, qd0 = 0.03, qdf = 0.03, tf = 0.9;
@@ -65,8 +62,7 @@ TEST_CASE("solve_cubic_path rejects tf <= 0 and non-finite arguments") {
   CHECK_THROWS_AS(solve_cubic_path(0, inf, 0, 0, 0.9), InvalidArgument);
   CHECK_THROWS_AS(solve_cubic_path(0, 1, nan, 0, 0.9), InvalidArgument);
   CHECK_THROWS_AS(solve_cubic_path(0, 1, 0, nan, 0.9), InvalidArgument);
-  CHECK_THROWS_WITH_AS(solve_cubic_path(0, 1, 0, 0, -1.0), doctest::Contains("solve_cubic_path: tf"),
-                       InvalidArgument);
+  CHECK_THROWS_WITH_AS(solve_cubic_path(0, 1, 0, 0, -1.0), doctest::Contains("solve_cubic_path: tf"), InvalidArgument);
 }
 
 }  // namespace

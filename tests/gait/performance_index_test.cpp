@@ -103,8 +103,8 @@ TEST_CASE("An explicit subset, and the step instants found within the time toler
   CHECK(m.all.position == doctest::Approx(23.0));
 
   h.options.subset = {"z"};
-  CHECK_THROWS_WITH_AS(compute_metrics(h.trajectory, h.options),
-                       doctest::Contains("subset joint 'z'"), InvalidArgument);
+  CHECK_THROWS_WITH_AS(compute_metrics(h.trajectory, h.options), doctest::Contains("subset joint 'z'"),
+                       InvalidArgument);
 }
 
 TEST_CASE("With two samples at one instant the later one (after the event) is scored") {
@@ -126,14 +126,12 @@ TEST_CASE("A missing step instant, bad options and a bad trajectory throw Invali
                        doctest::Contains("no sample at step instant t_1 = 0.1 s"), InvalidArgument);
   h = make_hand_made();
   h.options.duration = 0.4;  // the run ends at 0.2 s: t_3, t_4 are missing
-  CHECK_THROWS_WITH_AS(compute_metrics(h.trajectory, h.options), doctest::Contains("t_3"),
-                       InvalidArgument);
+  CHECK_THROWS_WITH_AS(compute_metrics(h.trajectory, h.options), doctest::Contains("t_3"), InvalidArgument);
   h = make_hand_made();
   h.options.step = 0.0;
   CHECK_THROWS_AS(compute_metrics(h.trajectory, h.options), InvalidArgument);
   h.options.step = 0.15;
-  CHECK_THROWS_WITH_AS(compute_metrics(h.trajectory, h.options),
-                       doctest::Contains("does not divide"), InvalidArgument);
+  CHECK_THROWS_WITH_AS(compute_metrics(h.trajectory, h.options), doctest::Contains("does not divide"), InvalidArgument);
   h = make_hand_made();
   h.options.time_tolerance = -1.0;
   CHECK_THROWS_AS(compute_metrics(h.trajectory, h.options), InvalidArgument);
@@ -163,8 +161,7 @@ TEST_CASE("Cross-check with the gait: the interpolated reference against the pol
   for (int i = 0; i < rows; ++i) {
     t.time[i] = 0.01 * i;
     t.reference.row(i) = ref.evaluate(t.time[i]).transpose();
-    t.state.row(i) << ref.gait().position(t.time[i]).transpose(),
-        ref.gait().velocity(t.time[i]).transpose();
+    t.state.row(i) << ref.gait().position(t.time[i]).transpose(), ref.gait().velocity(t.time[i]).transpose();
   }
   const TrajectoryMetrics m = compute_metrics(t, {});
   CHECK(m.all.position < 1e-20);

@@ -9,9 +9,7 @@
 namespace bipedlqr::gait {
 namespace {
 
-Reference make_reference(ReferenceMode mode) {
-  return Reference(Gait(right_ssp_conditions(), 0.9), 0.1, mode);
-}
+Reference make_reference(ReferenceMode mode) { return Reference(Gait(right_ssp_conditions(), 0.9), 0.1, mode); }
 
 // Row k of the samples as r = [q; q̇_backward].
 Eigen::VectorXd sample_row(const GaitSamples& s, int k) {
@@ -20,17 +18,14 @@ Eigen::VectorXd sample_row(const GaitSamples& s, int k) {
   return r;
 }
 
-double max_diff(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
-  return (a - b).cwiseAbs().maxCoeff();
-}
+double max_diff(const Eigen::VectorXd& a, const Eigen::VectorXd& b) { return (a - b).cwiseAbs().maxCoeff(); }
 
 TEST_CASE("Reference modes parse and print") {
   CHECK(parse_reference_mode("interpolated") == ReferenceMode::interpolated);
   CHECK(parse_reference_mode("held") == ReferenceMode::held);
   CHECK(parse_reference_mode("polynomial") == ReferenceMode::polynomial);
   CHECK(to_string(ReferenceMode::held) == "held");
-  CHECK_THROWS_WITH_AS(parse_reference_mode("spline"), doctest::Contains("'spline'"),
-                       InvalidArgument);
+  CHECK_THROWS_WITH_AS(parse_reference_mode("spline"), doctest::Contains("'spline'"), InvalidArgument);
   CHECK(make_reference(ReferenceMode::interpolated).mode() == ReferenceMode::interpolated);
   CHECK(Reference(Gait(right_ssp_conditions(), 0.9)).mode() == ReferenceMode::interpolated);
 }
@@ -100,8 +95,7 @@ TEST_CASE("The three modes agree on positions at the step instants and differ be
 }
 
 TEST_CASE("Outside 0..t_f every mode presents its end value") {
-  for (ReferenceMode mode :
-       {ReferenceMode::interpolated, ReferenceMode::held, ReferenceMode::polynomial}) {
+  for (ReferenceMode mode : {ReferenceMode::interpolated, ReferenceMode::held, ReferenceMode::polynomial}) {
     CAPTURE(to_string(mode));
     const Reference ref = make_reference(mode);
     CHECK(max_diff(ref.evaluate(-0.1), ref.evaluate(0.0)) == 0.0);
@@ -117,8 +111,7 @@ TEST_CASE("Reference rejects a bad step, a non-finite time and a wrong-size outp
   CHECK_THROWS_WITH_AS(Reference(gait, 0.4), doctest::Contains("does not divide"), InvalidArgument);
   const Reference ref(gait, 0.1);
   Eigen::VectorXd r(9);
-  CHECK_THROWS_WITH_AS(ref.evaluate(0.1, r), doctest::Contains("expected 2n = 10"),
-                       InvalidArgument);
+  CHECK_THROWS_WITH_AS(ref.evaluate(0.1, r), doctest::Contains("expected 2n = 10"), InvalidArgument);
   CHECK_THROWS_AS(ref.evaluate(std::numeric_limits<double>::quiet_NaN()), InvalidArgument);
   CHECK_THROWS_AS(ref.held_index(std::numeric_limits<double>::infinity()), InvalidArgument);
 }

@@ -64,9 +64,8 @@ TEST_CASE("The final pose beside the ideal one renders, titled") {
 }
 
 TEST_CASE("A non-finite segment is skipped and a single frame is drawn at full opacity") {
-  StickFrame frame = {
-      {Eigen::Vector2d(0, 0), Eigen::Vector2d(0, 1), 0},
-      {Eigen::Vector2d(0, 1), Eigen::Vector2d(std::numeric_limits<double>::quiet_NaN(), 0.5), 7}};
+  StickFrame frame = {{Eigen::Vector2d(0, 0), Eigen::Vector2d(0, 1), 0},
+                      {Eigen::Vector2d(0, 1), Eigen::Vector2d(std::numeric_limits<double>::quiet_NaN(), 0.5), 7}};
   const std::string svg = render_stick_sequence({frame});
   CHECK(svg.find("nan") == std::string::npos);
   CHECK(svg.find("<g opacity") == std::string::npos);
@@ -83,8 +82,8 @@ TEST_CASE("Stick figures reject empty input and out-of-range options") {
   StickFigureOptions o;
   o.min_opacity = 0.8;
   o.max_opacity = 0.5;
-  CHECK_THROWS_WITH_AS(render_stick_sequence({StickFrame{}}, o),
-                       doctest::Contains("render_stick_sequence: options"), InvalidArgument);
+  CHECK_THROWS_WITH_AS(render_stick_sequence({StickFrame{}}, o), doctest::Contains("render_stick_sequence: options"),
+                       InvalidArgument);
   o = StickFigureOptions{};
   o.width = 10;
   CHECK_THROWS_AS(render_pose_comparison({}, {}, "a", "b", o), InvalidArgument);

@@ -54,8 +54,8 @@ inline RenderResult render_with_rsvg(const std::string& svg, const std::string& 
     out << svg;
   }
   std::remove(result.png_path.c_str());
-  const std::string command = quote(program) + " --format=png -o " + quote(result.png_path) + " " +
-                              quote(svg_path) + " 2>" + quote(dir + "/" + name + ".stderr");
+  const std::string command = quote(program) + " --format=png -o " + quote(result.png_path) + " " + quote(svg_path) +
+                              " 2>" + quote(dir + "/" + name + ".stderr");
   const int status = std::system(command.c_str());
   result.exit_status = (status != -1 && WIFEXITED(status)) ? WEXITSTATUS(status) : -1;
   std::ifstream png(result.png_path, std::ios::binary);

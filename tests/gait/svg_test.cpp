@@ -39,8 +39,7 @@ TEST_CASE("SvgWriter writes a document that renders and groups must balance") {
     return s;
   }());
   svg.line(0, 0, 200, 100, stroke_style("#0000ff", 2.0));
-  svg.polyline({Eigen::Vector2d(0, 0), Eigen::Vector2d(50, 20), Eigen::Vector2d(100, 90)},
-               stroke_style("#00aa00"));
+  svg.polyline({Eigen::Vector2d(0, 0), Eigen::Vector2d(50, 20), Eigen::Vector2d(100, 90)}, stroke_style("#00aa00"));
   svg.circle(100, 50, 5, fill_style("#333333"));
   svg.end_group();
   TextStyle rotated;

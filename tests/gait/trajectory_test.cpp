@@ -45,27 +45,22 @@ TEST_CASE("validate_trajectory names what is wrong") {
   Trajectory t = good;
   t.state.resize(3, 3);
   CHECK_THROWS_WITH_AS(validate_trajectory(t, "Caller"),
-                       doctest::Contains("Caller: trajectory.state is 3 x 3, expected 3 x 4"),
-                       InvalidArgument);
+                       doctest::Contains("Caller: trajectory.state is 3 x 3, expected 3 x 4"), InvalidArgument);
   t = good;
   t.reference.resize(2, 4);
-  CHECK_THROWS_WITH_AS(validate_trajectory(t, "C"), doctest::Contains("trajectory.reference"),
-                       InvalidArgument);
+  CHECK_THROWS_WITH_AS(validate_trajectory(t, "C"), doctest::Contains("trajectory.reference"), InvalidArgument);
   t = good;
   t.torque.resize(3, 2);
-  CHECK_THROWS_WITH_AS(validate_trajectory(t, "C"), doctest::Contains("trajectory.torque"),
-                       InvalidArgument);
+  CHECK_THROWS_WITH_AS(validate_trajectory(t, "C"), doctest::Contains("trajectory.torque"), InvalidArgument);
   t = good;
   t.time << 0.0, 0.2, 0.1;
-  CHECK_THROWS_WITH_AS(validate_trajectory(t, "C"), doctest::Contains("decreases at sample 2"),
-                       InvalidArgument);
+  CHECK_THROWS_WITH_AS(validate_trajectory(t, "C"), doctest::Contains("decreases at sample 2"), InvalidArgument);
   t = good;
   t.time[1] = std::numeric_limits<double>::quiet_NaN();
   CHECK_THROWS_AS(validate_trajectory(t, "C"), InvalidArgument);
   t = good;
   t.joint_names[1] = "a";
-  CHECK_THROWS_WITH_AS(validate_trajectory(t, "C"), doctest::Contains("repeats 'a'"),
-                       InvalidArgument);
+  CHECK_THROWS_WITH_AS(validate_trajectory(t, "C"), doctest::Contains("repeats 'a'"), InvalidArgument);
   CHECK_THROWS_AS(validate_trajectory(Trajectory::zeros({"a"}, {}, 0), "C"), InvalidArgument);
   CHECK_THROWS_AS(validate_trajectory(Trajectory::zeros({}, {}, 2), "C"), InvalidArgument);
   // A repeated time (event sample) and a non-finite state (a failed run) are allowed.

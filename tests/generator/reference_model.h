@@ -33,7 +33,11 @@ class PlanarTree {
     const auto& foot = t.feet[stance_foot];
     n_ = static_cast<int>(t.links.size());
     // Neighbours: (link, joint name, position on this link, position on the neighbour).
-    struct Nb { int other; std::string joint; double here, there; };
+    struct Nb {
+      int other;
+      std::string joint;
+      double here, there;
+    };
     std::vector<std::vector<Nb>> nb(n_);
     for (int c = 0; c < n_; ++c) {
       const auto& L = t.links[c];
@@ -124,8 +128,7 @@ class PlanarTree {
         if (on[l][k]) J[k] = {-(c.y - jp[k].y), c.x - jp[k].x};  // e_z × (c − p_k)
       for (int i = 0; i < n_; ++i)
         for (int j = 0; j < n_; ++j)
-          D[i * n_ + j] += L.mass * (J[i].x * J[j].x + J[i].y * J[j].y) +
-                           (on[l][i] && on[l][j] ? T(L.inertia) : T(0));
+          D[i * n_ + j] += L.mass * (J[i].x * J[j].x + J[i].y * J[j].y) + (on[l][i] && on[l][j] ? T(L.inertia) : T(0));
     }
     return D;
   }

@@ -85,7 +85,8 @@ const std::string kLeines = MODELS_DIR "/leines2010.toml";
 const std::string kWalker = CONSUMER_DIR "/walker.toml";
 
 /// leines2010.toml with the first `old` after `anchor` replaced by `repl`, written to tables/<name>.
-fs::path bad_table(const std::string& name, const std::string& anchor, const std::string& old, const std::string& repl) {
+fs::path bad_table(const std::string& name, const std::string& anchor, const std::string& old,
+                   const std::string& repl) {
   std::string text = slurp(kLeines);
   size_t a = text.find(anchor);
   REQUIRE(a != std::string::npos);
@@ -181,7 +182,8 @@ TEST_CASE("bipedgen: a bad --passive set exits 2 with a clear message and writes
   const std::vector<Case> cases = {
       {kLeines, "--passive right_kne", "bipedgen: --passive: unknown joint 'right_kne'"},
       {kLeines, "--passive right_kne --locked", "bipedgen: --passive: unknown joint 'right_kne'"},
-      {kLeines, "--passive right_knee,,left_knee", "bipedgen: --passive: 'right_knee,,left_knee' holds an empty joint name"},
+      {kLeines, "--passive right_knee,,left_knee",
+       "bipedgen: --passive: 'right_knee,,left_knee' holds an empty joint name"},
       {kLeines, "--passive ,right_knee", "holds an empty joint name"},
       {kLeines, "--passive right_knee, --locked", "holds an empty joint name"},
       // The swing foot's ankle is not a joint of the phase.
@@ -194,7 +196,8 @@ TEST_CASE("bipedgen: a bad --passive set exits 2 with a clear message and writes
        "bipedgen: --passive: joint 'right_ankle' is not a joint of the left_ssp support phase"},
       // Every joint passive: nothing is actuated.
       {kLeines, "--phase right --passive right_knee,right_hip,left_hip,right_ankle,left_knee", "holds every joint"},
-      {kLeines, "--phase left --passive left_knee,left_hip,right_hip,left_ankle,right_knee --locked --no-single-joint-variants",
+      {kLeines,
+       "--phase left --passive left_knee,left_hip,right_hip,left_ankle,right_knee --locked --no-single-joint-variants",
        "holds every joint"},
       // Duplicates.
       {kLeines, "--phase right --passive right_knee,right_knee", "joint 'right_knee' is listed twice"},
@@ -300,8 +303,9 @@ TEST_CASE("bipedgen: --libm-trig changes only sin_cos.h; --namespace only the na
   const std::string args = " --phase right --no-single-joint-variants --quiet";
   REQUIRE(bipedgen("--model " + quote(kLeines) + " --out " + quote(base.string()) + args).code == 0);
   REQUIRE(bipedgen("--model " + quote(kLeines) + " --out " + quote(libm.string()) + args + " --libm-trig").code == 0);
-  REQUIRE(bipedgen("--model " + quote(kLeines) + " --out " + quote(renamed.string()) + args + " --namespace leines2010_v2")
-              .code == 0);
+  REQUIRE(
+      bipedgen("--model " + quote(kLeines) + " --out " + quote(renamed.string()) + args + " --namespace leines2010_v2")
+          .code == 0);
   const auto a = snapshot(base), b = snapshot(libm), c = snapshot(renamed);
   REQUIRE(a.size() == b.size());
   for (const auto& entry : a) {

@@ -183,7 +183,10 @@ TEST_CASE("dynamics_jacobian agrees with central finite differences of forward_d
         const double h = 1e-6;
         for (int k = 0; k < nx; ++k) {
           Vec qp = q, qm = q, qdp = qd, qdm = qd;
-          if (k < n) qp[k] += h, qm[k] -= h; else qdp[k - n] += h, qdm[k - n] -= h;
+          if (k < n)
+            qp[k] += h, qm[k] -= h;
+          else
+            qdp[k - n] += h, qdm[k - n] -= h;
           Vec dqdd = (fd(*v, qp, qdp, u) - fd(*v, qm, qdm, u)) / (2 * h);
           Afd.block(n, k, n, 1) = dqdd;
         }

@@ -84,9 +84,9 @@ const std::string kTorso = "name = \"torso\"";
 const std::string kRightThigh = "name = \"right_thigh\"";
 const std::string kRightShank = "name = \"right_shank\"";  // link[2]
 const std::string kLeftThigh = "name = \"left_thigh\"";
-const std::string kLeftShank = "name = \"left_shank\"";    // link[4]
-const std::string kRightFoot = "name = \"right\"";         // foot[0]
-const std::string kLeftFoot = "name = \"left\"";           // foot[1]
+const std::string kLeftShank = "name = \"left_shank\"";  // link[4]
+const std::string kRightFoot = "name = \"right\"";       // foot[0]
+const std::string kLeftFoot = "name = \"left\"";         // foot[1]
 
 /// Parsing `text` as "bad.toml" throws a LinkTableError at `line` naming `field`; its problem
 /// text contains `problem`.
@@ -164,7 +164,7 @@ TEST_CASE("link table: an unreadable file names the file") {
 TEST_CASE("link table: the edits below are one change each from a valid table") {
   // Edits that keep the table valid, so that each bad case fails only for its own edit.
   CHECK_NOTHROW(parse_link_table(edit(kRightShank, "com = 0.1935", "com = 0.4403").text, "ok.toml"));  // at the end
-  CHECK_NOTHROW(parse_link_table(edit(kRightShank, "mass = 4.38", "mass = 4").text, "ok.toml"));        // an integer
+  CHECK_NOTHROW(parse_link_table(edit(kRightShank, "mass = 4.38", "mass = 4").text, "ok.toml"));       // an integer
   CHECK_NOTHROW(parse_link_table(add_after(kRightShank, "inertia = 0.0739", "parent_at = 0.4222").text, "ok.toml"));
   CHECK_NOTHROW(parse_link_table(edit(kRightFoot, "coordinates = [", "# coordinates = [").text, "ok.toml"));
   CHECK_NOTHROW(parse_link_table(add_after(kRightFoot, "ankle = \"right_ankle\"", "at = 0.3").text, "ok.toml"));
@@ -219,12 +219,9 @@ TEST_CASE("link table: tree structure") {
   SUBCASE("joint positions outside the links") {
     expect_error(add_after(kRightShank, "inertia = 0.0739", "parent_at = 0.5"), "link[2].parent_at",
                  "outside the parent link 'right_thigh'");
-    expect_error(add_after(kRightShank, "inertia = 0.0739", "parent_at = -0.1"), "link[2].parent_at",
-                 "outside");
-    expect_error(add_after(kRightShank, "inertia = 0.0739", "joint_at = 0.5"), "link[2].joint_at",
-                 "outside the link");
-    expect_error(add_after(kTorso, "inertia = 11.075", "joint_at = 0.1"), "link[0].joint_at",
-                 "root link has no joint");
+    expect_error(add_after(kRightShank, "inertia = 0.0739", "parent_at = -0.1"), "link[2].parent_at", "outside");
+    expect_error(add_after(kRightShank, "inertia = 0.0739", "joint_at = 0.5"), "link[2].joint_at", "outside the link");
+    expect_error(add_after(kTorso, "inertia = 11.075", "joint_at = 0.1"), "link[0].joint_at", "root link has no joint");
   }
 }
 
@@ -320,12 +317,9 @@ TEST_CASE("link table: non-finite numbers") {
   }
   expect_error(edit("[model]", "gravity = 9.81", "gravity = inf"), "model.gravity", "must be finite");
   expect_error(edit("[model]", "gravity = 9.81", "gravity = nan"), "model.gravity", "must be finite");
-  expect_error(add_after(kRightShank, "inertia = 0.0739", "parent_at = nan"), "link[2].parent_at",
-               "must be finite");
-  expect_error(add_after(kRightShank, "inertia = 0.0739", "joint_at = -inf"), "link[2].joint_at",
-               "must be finite");
-  expect_error(add_after(kRightFoot, "ankle = \"right_ankle\"", "at = inf"), "foot[0].at",
-               "must be finite");
+  expect_error(add_after(kRightShank, "inertia = 0.0739", "parent_at = nan"), "link[2].parent_at", "must be finite");
+  expect_error(add_after(kRightShank, "inertia = 0.0739", "joint_at = -inf"), "link[2].joint_at", "must be finite");
+  expect_error(add_after(kRightFoot, "ankle = \"right_ankle\"", "at = inf"), "foot[0].at", "must be finite");
 }
 
 TEST_CASE("link table: wrong types") {
@@ -338,10 +332,8 @@ TEST_CASE("link table: wrong types") {
 
 TEST_CASE("link table: unknown fields") {
   expect_error(edit(kRightShank, "mass = 4.38", "masss = 4.38"), "link[2].masss", "unknown field");
-  expect_error(add_after("[model]", "gravity = 9.81", "gravitation = 9.81"), "model.gravitation",
-               "unknown field");
-  expect_error(add_after(kLeftFoot, "ankle = \"left_ankle\"", "toe = 0.1"), "foot[1].toe",
-               "unknown field");
+  expect_error(add_after("[model]", "gravity = 9.81", "gravitation = 9.81"), "model.gravitation", "unknown field");
+  expect_error(add_after(kLeftFoot, "ankle = \"left_ankle\"", "toe = 0.1"), "foot[1].toe", "unknown field");
   expect_error(edit("[model]", "[model]", "version = 2\n\n[model]"), "version", "unknown field");
 }
 
@@ -399,12 +391,11 @@ TEST_CASE("link table: bad coordinates lists") {
                  "foot[0].coordinates", "must list exactly");
   }
   SUBCASE("a joint twice") {
-    expect_error(bad(R"(coordinates = ["right_knee", "right_hip", "left_hip", "right_ankle", "left_knee", "right_hip"])"),
-                 "foot[0].coordinates", "twice");
+    expect_error(
+        bad(R"(coordinates = ["right_knee", "right_hip", "left_hip", "right_ankle", "left_knee", "right_hip"])"),
+        "foot[0].coordinates", "twice");
   }
-  SUBCASE("an empty list") {
-    expect_error(bad("coordinates = []"), "foot[0].coordinates", "must list exactly");
-  }
+  SUBCASE("an empty list") { expect_error(bad("coordinates = []"), "foot[0].coordinates", "must list exactly"); }
   SUBCASE("not an array of names") {
     expect_error(bad("coordinates = \"right_knee\""), "foot[0].coordinates", "must be an array of names");
     expect_error(bad(R"(coordinates = ["right_knee", "right_hip", "left_hip", "right_ankle", 5])"),

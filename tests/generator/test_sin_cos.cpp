@@ -159,11 +159,13 @@ TEST_CASE("sin_cos: the double kernels use the inline sin_cos; --libm-trig kerne
     inl::forward_dynamics(q, qd, u, a);
     lib::forward_dynamics(q, qd, u, b);
     double diff = 0, scale = 0;
-    for (int j = 0; j < inl::num_q; ++j) diff = std::max(diff, std::fabs(a[j] - b[j])), scale = std::max(scale, std::fabs(b[j]));
+    for (int j = 0; j < inl::num_q; ++j)
+      diff = std::max(diff, std::fabs(a[j] - b[j])), scale = std::max(scale, std::fabs(b[j]));
     worst = std::max(worst, diff / scale);
     differ += diff != 0;
   }
-  MESSAGE("forward_dynamics inline vs --libm-trig: " << differ << " of 2000 states differ, max " << worst << " relative");
-  CHECK(differ > 0);         // the inline overload is the one the double kernels call
-  CHECK(worst < 1e-13);      // and it changes nothing but rounding
+  MESSAGE("forward_dynamics inline vs --libm-trig: " << differ << " of 2000 states differ, max " << worst
+                                                     << " relative");
+  CHECK(differ > 0);     // the inline overload is the one the double kernels call
+  CHECK(worst < 1e-13);  // and it changes nothing but rounding
 }

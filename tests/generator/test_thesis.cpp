@@ -42,8 +42,8 @@ Mat absolute_map() {
 // Eq. (9) with the α of eq. (15).
 Mat thesis_mass_matrix(const Vec& th) {
   double a[5][5] = {};
-  a[0][0] = B + 2 * G * l1 + A * l1 * l1, a[0][1] = H * l1, a[0][2] = I * l1, a[0][3] = G * l4 + L + A * l1 * l4 - J * l1,
-  a[0][4] = -K * l1;
+  a[0][0] = B + 2 * G * l1 + A * l1 * l1, a[0][1] = H * l1, a[0][2] = I * l1,
+  a[0][3] = G * l4 + L + A * l1 * l4 - J * l1, a[0][4] = -K * l1;
   a[1][1] = C, a[1][3] = H * l4;
   a[2][2] = D, a[2][3] = I * l4, a[2][4] = M;
   a[3][3] = E - 2 * J * l4 + A * l4 * l4, a[3][4] = -K * l4;
@@ -129,7 +129,7 @@ TEST_CASE("gravity torques at the Table 4 start pose equal a hand computation") 
   rs::center_of_mass(q0, com);
   // Hand computation: positions from the geometry of Table 3 (right foot at the origin).
   const double c = std::cos(0.6632), s = std::sin(0.6632);
-  const double knee_x = 0, knee_y = l4;                      // right shank vertical
+  const double knee_x = 0, knee_y = l4;                           // right shank vertical
   const double hip_x = knee_x - l1 * s, hip_y = knee_y + l1 * c;  // right thigh tilted by +0.6632
   const double x_rshank = 0, x_rthigh = knee_x - (l1 - l1a) * s, x_torso = hip_x;
   const double x_lthigh = hip_x, lknee_x = hip_x, x_lshank = lknee_x + l5a * std::sin(-0.6632);

@@ -73,7 +73,8 @@ TEST_CASE("the default build has 22 variants with consistent registry entries") 
       CHECK(v.num_p == 1);
       CHECK(index_in(v, v.passive_names[0]) < 0);
     }
-    for (int k = 0; k < v.num_u; ++k) CHECK(std::string(v.input_names[k]) == v.coordinate_names[v.input_coordinates[k]]);
+    for (int k = 0; k < v.num_u; ++k)
+      CHECK(std::string(v.input_names[k]) == v.coordinate_names[v.input_coordinates[k]]);
   }
   CHECK(full == 2);
   CHECK(free == 10);
@@ -107,7 +108,10 @@ TEST_CASE("reduced model: D̄⁻¹(τ_a − b̄) equals the full model's q̈_a w
           int c = v.input_coordinates[k];
           for (int which = 0; which < 2; ++which) {
             Vec qp = q, qm = q, qdp = qd, qdm = qd;
-            if (which == 0) qp[c] += h, qm[c] -= h; else qdp[c] += h, qdm[c] -= h;
+            if (which == 0)
+              qp[c] += h, qm[c] -= h;
+            else
+              qdp[c] += h, qdm[c] -= h;
             RowMat Dp(na, na), Dm(na, na);
             Vec bp(na), bm(na);
             std::vector<double> s1(na * na * na), s2(na * na), s3(na * na);
@@ -188,7 +192,10 @@ TEST_CASE("dynamics_jacobian of every variant agrees with central finite differe
       const double h = 1e-6;
       for (int k = 0; k < nx; ++k) {
         Vec qp = q, qm = q, qdp = qd, qdm = qd;
-        if (k < n) qp[k] += h, qm[k] -= h; else qdp[k - n] += h, qdm[k - n] -= h;
+        if (k < n)
+          qp[k] += h, qm[k] -= h;
+        else
+          qdp[k - n] += h, qdm[k - n] -= h;
         Afd.block(n, k, n, 1) = (forward(v, qp, qdp, u, p) - forward(v, qm, qdm, u, p)) / (2 * h);
       }
       for (int k = 0; k < m; ++k) {
@@ -212,7 +219,9 @@ TEST_CASE("zero torque conserves energy: a free and a locked variant of each pha
     const double* p = v.num_p ? &lock : nullptr;
     Vec q(n), qd(n), u = Vec::Zero(v.num_u);
     for (int i = 0; i < n; ++i) q[i] = 0.1 * (i + 1) * (i % 2 ? -1 : 1), qd[i] = 0.2 * (i % 3 - 1);
-    auto E = [&](const Vec& a, const Vec& ad) { return v.kinetic_energy(a.data(), ad.data(), p) + v.potential_energy(a.data(), p); };
+    auto E = [&](const Vec& a, const Vec& ad) {
+      return v.kinetic_energy(a.data(), ad.data(), p) + v.potential_energy(a.data(), p);
+    };
     const double E0 = E(q, qd), dt = 1e-4;
     for (int s = 0; s < 10000; ++s) {
       auto f = [&](const Vec& a, const Vec& ad) { return forward(v, a, ad, u, p); };

@@ -30,7 +30,8 @@ TEST_CASE("biped CARE, gamma = 1 ... 1e-12: nres <= 1e-10 with refinement; both 
       CareOptions h, p;
       h.method = CareMethod::hamiltonian;
       p.method = CareMethod::pencil;
-      CareResult rh = solve_care(lm.A, lm.B, Q, R, h), rp = solve_care(lm.A, lm.B, Q, R, p), ra = solve_care(lm.A, lm.B, Q, R);
+      CareResult rh = solve_care(lm.A, lm.B, Q, R, h), rp = solve_care(lm.A, lm.B, Q, R, p),
+                 ra = solve_care(lm.A, lm.B, Q, R);
       CHECK(ra.nres <= 1e-10);
       CHECK(rh.nres <= 1e-10);
       CHECK(rp.nres <= 1e-10);

@@ -86,10 +86,24 @@ bool temporaries_left(const std::string& dir) {
   return false;
 }
 
-const std::set<std::string> kSummaryKeys = {
-    "status", "failed_at", "failure", "pi_position", "pi_velocity", "pi_position_actuated", "pi_velocity_actuated",
-    "peak_position_error_deg", "end_position_error_deg", "peak_velocity_error_deg_s", "end_velocity_error_deg_s",
-    "peak_torque", "wall_time_s", "dense_peak_position_error_deg", "swing_foot_error_m", "scored_until_s", "steps", "plant_variants"};
+const std::set<std::string> kSummaryKeys = {"status",
+                                            "failed_at",
+                                            "failure",
+                                            "pi_position",
+                                            "pi_velocity",
+                                            "pi_position_actuated",
+                                            "pi_velocity_actuated",
+                                            "peak_position_error_deg",
+                                            "end_position_error_deg",
+                                            "peak_velocity_error_deg_s",
+                                            "end_velocity_error_deg_s",
+                                            "peak_torque",
+                                            "wall_time_s",
+                                            "dense_peak_position_error_deg",
+                                            "swing_foot_error_m",
+                                            "scored_until_s",
+                                            "steps",
+                                            "plant_variants"};
 
 std::set<std::string> keys(const json& j) {
   std::set<std::string> k;
@@ -254,9 +268,9 @@ TEST_CASE("a run that fails before the first step instant has no PI") {
   CHECK(s.scored_duration == 0.0);
   const json j = report::summary_json(r, s);
   CHECK(keys(j) == kSummaryKeys);
-  for (const char* key : {"pi_position", "pi_velocity", "pi_position_actuated", "pi_velocity_actuated",
-                          "peak_position_error_deg", "peak_velocity_error_deg_s", "end_position_error_deg",
-                          "swing_foot_error_m", "scored_until_s"}) {
+  for (const char* key :
+       {"pi_position", "pi_velocity", "pi_position_actuated", "pi_velocity_actuated", "peak_position_error_deg",
+        "peak_velocity_error_deg_s", "end_position_error_deg", "swing_foot_error_m", "scored_until_s"}) {
     CAPTURE(key);
     CHECK(j[key].is_null());
   }

@@ -6,8 +6,8 @@
 #include <cstddef>
 #include <vector>
 
-#include <Eigen/Dense>
 #include <doctest/doctest.h>
+#include <Eigen/Dense>
 
 #include "runtime/riccati/care.h"
 #include "runtime/riccati/care_residual.h"
@@ -27,8 +27,7 @@ void note_allocation() {
 
 #if defined(__SANITIZE_ADDRESS__)
 // From <sanitizer/allocator_interface.h>, which GCC does not install.
-extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*,
-                                                                             size_t),
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*, size_t),
                                                          void (*free_hook)(const volatile void*));
 
 namespace {

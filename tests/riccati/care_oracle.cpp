@@ -4,9 +4,9 @@
 #include <cmath>
 #include <complex>
 
-#include <Eigen/Dense>
 #include <doctest/doctest.h>
 #include <lapacke.h>
+#include <Eigen/Dense>
 
 #include "runtime/riccati/care_residual.h"
 #include "runtime/riccati/lqr.h"
@@ -16,8 +16,7 @@ namespace {
 
 // ‖b‖/‖(H − λI)⁻¹b‖ ≥ σ_min(H − λI) for upper Hessenberg H, by Gaussian elimination with
 // partial pivoting between adjacent rows; 0 if H − λI is exactly singular.
-double sigma_min_bound(const Eigen::MatrixXd& H, std::complex<double> lambda,
-                       const Eigen::VectorXcd& b) {
+double sigma_min_bound(const Eigen::MatrixXd& H, std::complex<double> lambda, const Eigen::VectorXcd& b) {
   const Eigen::Index n = H.rows();
   Eigen::MatrixXcd M = H.cast<std::complex<double>>();
   M.diagonal().array() -= lambda;
@@ -47,8 +46,8 @@ double sigma_min_bound(const Eigen::MatrixXd& H, std::complex<double> lambda,
 Eigen::VectorXcd eigenvalues(Eigen::MatrixXd M) {
   const Eigen::Index n = M.rows();
   Eigen::VectorXd wr(n), wi(n);
-  const int info = LAPACKE_dgeev(LAPACK_COL_MAJOR, 'N', 'N', static_cast<int>(n), M.data(),
-                                 static_cast<int>(n), wr.data(), wi.data(), nullptr, 1, nullptr, 1);
+  const int info = LAPACKE_dgeev(LAPACK_COL_MAJOR, 'N', 'N', static_cast<int>(n), M.data(), static_cast<int>(n),
+                                 wr.data(), wi.data(), nullptr, 1, nullptr, 1);
   REQUIRE(info == 0);
   Eigen::VectorXcd w(n);
   for (Eigen::Index i = 0; i < n; ++i) w(i) = {wr(i), wi(i)};
@@ -58,17 +57,16 @@ Eigen::VectorXcd eigenvalues(Eigen::MatrixXd M) {
 Eigen::VectorXd symmetric_eigenvalues(Eigen::MatrixXd M) {
   const Eigen::Index n = M.rows();
   Eigen::VectorXd w(n);
-  const int info = LAPACKE_dsyev(LAPACK_COL_MAJOR, 'N', 'L', static_cast<int>(n), M.data(),
-                                 static_cast<int>(n), w.data());
+  const int info =
+      LAPACKE_dsyev(LAPACK_COL_MAJOR, 'N', 'L', static_cast<int>(n), M.data(), static_cast<int>(n), w.data());
   REQUIRE(info == 0);
   return w;  // ascending
 }
 
 }  // namespace
 
-CareResult solve_care_and_verify(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
-                                 const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R,
-                                 const Eigen::MatrixXd& N, const CareOptions& options,
+CareResult solve_care_and_verify(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q,
+                                 const Eigen::MatrixXd& R, const Eigen::MatrixXd& N, const CareOptions& options,
                                  const OracleExpectations& expect) {
   const Eigen::Index n = A.rows(), m = B.cols();
   CareSolver solver(n, m, options);
@@ -78,8 +76,7 @@ CareResult solve_care_and_verify(const Eigen::MatrixXd& A, const Eigen::MatrixXd
     solver.compute(A, B, Q, R, N);
   }
   const CareResult result = solver.result();
-  INFO("method ", to_string(result.method), ", status ", to_string(result.status), ": ",
-       result.message);
+  INFO("method ", to_string(result.method), ", status ", to_string(result.status), ": ", result.message);
   REQUIRE(result.status == CareStatus::success);
   CHECK(result.message.empty());
   const Eigen::MatrixXd& P = result.P;
@@ -91,12 +88,11 @@ CareResult solve_care_and_verify(const Eigen::MatrixXd& A, const Eigen::MatrixXd
 
   if (expect.positive_semidefinite) {
     const Eigen::VectorXd eig_p = symmetric_eigenvalues(P);
-    CHECK_MESSAGE(eig_p(0) >= -1e-10 * eig_p.cwiseAbs().maxCoeff(),
-                  "P is not positive semidefinite: eigenvalue ", eig_p(0));
+    CHECK_MESSAGE(eig_p(0) >= -1e-10 * eig_p.cwiseAbs().maxCoeff(), "P is not positive semidefinite: eigenvalue ",
+                  eig_p(0));
   }
   if (expect.positive_definite) {
-    CHECK_MESSAGE(Eigen::LLT<Eigen::MatrixXd>(P).info() == Eigen::Success,
-                  "P is not positive definite");
+    CHECK_MESSAGE(Eigen::LLT<Eigen::MatrixXd>(P).info() == Eigen::Success, "P is not positive definite");
   }
 
   const double nres = care_relative_residual(A, B, Q, R, N, P);
@@ -124,8 +120,7 @@ CareResult solve_care_and_verify(const Eigen::MatrixXd& A, const Eigen::MatrixXd
   // A fixed right-hand side with no structure (ones can be orthogonal to the singular vector).
   Eigen::VectorXcd b(n);
   for (Eigen::Index k = 0; k < n; ++k) {
-    b(k) = {0.5 + std::cos(1.7 * static_cast<double>(k + 1)),
-            std::sin(2.3 * static_cast<double>(k + 1))};
+    b(k) = {0.5 + std::cos(1.7 * static_cast<double>(k + 1)), std::sin(2.3 * static_cast<double>(k + 1))};
   }
   double worst = 0;
   std::complex<double> sum = 0;
@@ -133,21 +128,19 @@ CareResult solve_care_and_verify(const Eigen::MatrixXd& A, const Eigen::MatrixXd
     sum += lambda;
     worst = std::max(worst, sigma_min_bound(H, lambda, b) / cl_norm);
   }
-  const double tolerance = result.refinement_steps > 0 ? expect.eigenvalue_backward_error
-                                                       : expect.direct_eigenvalue_backward_error;
+  const double tolerance =
+      result.refinement_steps > 0 ? expect.eigenvalue_backward_error : expect.direct_eigenvalue_backward_error;
   CHECK_MESSAGE(worst <= tolerance,
                 "a reported closed-loop eigenvalue is not one of A - BK: "
                 "relative backward error ",
                 worst, " > ", tolerance);
   CHECK_MESSAGE(std::abs(sum - closed_loop.trace()) <= tolerance * n * cl_norm,
-                "reported closed-loop eigenvalues sum to ", sum,
-                ", trace(A - BK) = ", closed_loop.trace());
+                "reported closed-loop eigenvalues sum to ", sum, ", trace(A - BK) = ", closed_loop.trace());
   return result;
 }
 
-void verify_identity_weight_sweep(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
-                                  const std::vector<double>& gammas, double max_nres,
-                                  double agreement) {
+void verify_identity_weight_sweep(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const std::vector<double>& gammas,
+                                  double max_nres, double agreement) {
   const Eigen::Index n = A.rows(), m = B.cols();
   const Eigen::MatrixXd Q = Eigen::MatrixXd::Identity(n, n);
   for (double gamma : gammas) {

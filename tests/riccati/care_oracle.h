@@ -34,9 +34,8 @@ struct OracleExpectations {
 /// of result.closed_loop_eigenvalues an eigenvalue of A − BK to the relative backward error in
 /// `expect` (inverse iteration), and their sum its trace.
 /// Returns the result for further checks. N may be an empty (0×0) matrix for N = 0.
-CareResult solve_care_and_verify(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
-                                 const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R,
-                                 const Eigen::MatrixXd& N = Eigen::MatrixXd(),
+CareResult solve_care_and_verify(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q,
+                                 const Eigen::MatrixXd& R, const Eigen::MatrixXd& N = Eigen::MatrixXd(),
                                  const CareOptions& options = CareOptions(),
                                  const OracleExpectations& expect = OracleExpectations());
 
@@ -44,9 +43,8 @@ CareResult solve_care_and_verify(const Eigen::MatrixXd& A, const Eigen::MatrixXd
 /// every γ, the LQR with Q = I, R = γI solved with refinement (default options) passes the
 /// oracle with nres ≤ max_nres; the Hamiltonian and the extended-pencil methods (both refined)
 /// agree on P to `agreement` relative (Frobenius norm).
-void verify_identity_weight_sweep(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
-                                  const std::vector<double>& gammas, double max_nres = 1e-10,
-                                  double agreement = 1e-8);
+void verify_identity_weight_sweep(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const std::vector<double>& gammas,
+                                  double max_nres = 1e-10, double agreement = 1e-8);
 
 /// The γ values of issue 4's biped test: 1, 1e-1, …, 1e-12.
 std::vector<double> issue4_gammas();

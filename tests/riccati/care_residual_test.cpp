@@ -3,8 +3,8 @@
 
 #include <cmath>
 
-#include <Eigen/Dense>
 #include <doctest/doctest.h>
+#include <Eigen/Dense>
 
 #include "runtime/common/error.h"
 #include "tests/riccati/carex.h"
@@ -93,8 +93,7 @@ TEST_CASE("nres: an exact power-of-2 scaling leaves nres and K unchanged (pairs 
     CareResidual residual(4, 2);
     Eigen::MatrixXd K(2, 4), K_scaled(2, 4);
     const double nres = residual.evaluate(A, B, Q, R, Eigen::MatrixXd(), P, nullptr, &K);
-    const double nres_scaled =
-        residual.evaluate(A, B, s * Q, s * R, Eigen::MatrixXd(), s * P, nullptr, &K_scaled);
+    const double nres_scaled = residual.evaluate(A, B, s * Q, s * R, Eigen::MatrixXd(), s * P, nullptr, &K_scaled);
     CHECK(nres > 0.0);
     CHECK(nres < 1e-15);
     CHECK(nres_scaled == nres);

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <string>
 
-#include <Eigen/Dense>
 #include <doctest/doctest.h>
+#include <Eigen/Dense>
 
 #include "runtime/common/error.h"
 #include "runtime/riccati/care_residual.h"
@@ -22,9 +22,7 @@ using testing::solve_care_and_verify;
 
 MatrixXd scalar(double v) { return MatrixXd::Constant(1, 1, v); }
 
-bool contains(const std::string& text, const std::string& part) {
-  return text.find(part) != std::string::npos;
-}
+bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
 TEST_CASE("CARE closed form: scalar system") {
   // 2aP − b²P²/r + q = 0 → P = r(a + √(a² + b²q/r))/b², closed loop −√(a² + b²q/r).
@@ -38,8 +36,7 @@ TEST_CASE("CARE closed form: scalar system") {
       const double p = a > 0 ? r * (a + root) / (b * b) : q / (root - a);
       OracleExpectations expect;
       expect.positive_definite = true;
-      const CareResult res =
-          solve_care_and_verify(scalar(a), scalar(b), scalar(q), scalar(r), MatrixXd(), {}, expect);
+      const CareResult res = solve_care_and_verify(scalar(a), scalar(b), scalar(q), scalar(r), MatrixXd(), {}, expect);
       CHECK(res.P(0, 0) == doctest::Approx(p).epsilon(1e-14));
       CHECK(res.K(0, 0) == doctest::Approx(b * p / r).epsilon(1e-14));
       CHECK(res.closed_loop_eigenvalues(0).real() == doctest::Approx(-root).epsilon(1e-12));
@@ -53,8 +50,7 @@ TEST_CASE("CARE closed form: double integrator") {
   struct Case {
     double b, q1, q2, r;
   };
-  for (const Case c :
-       {Case{1, 1, 1, 1}, Case{2, 10, 0.5, 0.01}, Case{0.3, 1, 0, 1e-8}, Case{5, 1e4, 1e2, 1}}) {
+  for (const Case c : {Case{1, 1, 1, 1}, Case{2, 10, 0.5, 0.01}, Case{0.3, 1, 0, 1e-8}, Case{5, 1e4, 1e2, 1}}) {
     CAPTURE(c.b);
     CAPTURE(c.r);
     const auto sys = testing::double_integrator(c.b);
@@ -64,12 +60,9 @@ TEST_CASE("CARE closed form: double integrator") {
     for (const CareMethod method : {CareMethod::hamiltonian, CareMethod::pencil}) {
       CareOptions options;
       options.method = method;
-      const CareResult res =
-          solve_care_and_verify(sys.A, sys.B, Q, scalar(c.r), MatrixXd(), options, expect);
+      const CareResult res = solve_care_and_verify(sys.A, sys.B, Q, scalar(c.r), MatrixXd(), options, expect);
       CHECK(res.K(0, 0) == doctest::Approx(std::sqrt(c.q1 / c.r)).epsilon(1e-13));
-      CHECK(res.K(0, 1) ==
-            doctest::Approx(std::sqrt((c.q2 + 2 * std::sqrt(c.q1 * c.r) / c.b) / c.r))
-                .epsilon(1e-13));
+      CHECK(res.K(0, 1) == doctest::Approx(std::sqrt((c.q2 + 2 * std::sqrt(c.q1 * c.r) / c.b) / c.r)).epsilon(1e-13));
     }
   }
 }
@@ -80,13 +73,13 @@ TEST_CASE("CARE oracle: Drake's test systems") {
   pd.positive_definite = true;
   SUBCASE("TestCare") {
     const MatrixXd A = (MatrixXd(2, 2) << -3, 2, 1, 1).finished();
-    solve_care_and_verify(A, (MatrixXd(2, 1) << 0, 1).finished(), 3 * MatrixXd::Identity(2, 2),
-                          scalar(3), MatrixXd(), {}, pd);
+    solve_care_and_verify(A, (MatrixXd(2, 1) << 0, 1).finished(), 3 * MatrixXd::Identity(2, 2), scalar(3), MatrixXd(),
+                          {}, pd);
   }
   SUBCASE("inverted pendulum") {
     const MatrixXd A = (MatrixXd(2, 2) << 0, 1, 10, 0).finished();
-    solve_care_and_verify(A, (MatrixXd(2, 1) << 0, 1).finished(), MatrixXd::Identity(2, 2),
-                          scalar(1), MatrixXd(), {}, pd);
+    solve_care_and_verify(A, (MatrixXd(2, 1) << 0, 1).finished(), MatrixXd::Identity(2, 2), scalar(1), MatrixXd(), {},
+                          pd);
   }
   SUBCASE("stabilizable, detectable, not observable: P only semidefinite") {
     const MatrixXd A = (MatrixXd(3, 3) << 0, 1, 0, 0, 0, 1, -1, -1, -1).finished();
@@ -95,15 +88,14 @@ TEST_CASE("CARE oracle: Drake's test systems") {
   }
   SUBCASE("stabilizable but not controllable") {
     const MatrixXd A = (MatrixXd(2, 2) << -11, 30, -4, 11).finished();
-    solve_care_and_verify(A, (MatrixXd(2, 1) << 10, 4).finished(), MatrixXd::Identity(2, 2),
-                          scalar(1), MatrixXd(), {}, pd);
+    solve_care_and_verify(A, (MatrixXd(2, 1) << 10, 4).finished(), MatrixXd::Identity(2, 2), scalar(1), MatrixXd(), {},
+                          pd);
   }
   SUBCASE("(Q, A) not detectable: the stabilizing solution still exists (Drake refuses)") {
     // The unobservable mode λ = 1 is unstable but controllable; the stabilizing P moves it to −1.
     const MatrixXd A = (MatrixXd(2, 2) << 1, 2, 0, 2).finished();
     const MatrixXd Q = (MatrixXd(2, 2) << 0, 0, 0, 1).finished();
-    const CareResult res =
-        solve_care_and_verify(A, (MatrixXd(2, 1) << 1, 1).finished(), Q, scalar(1));
+    const CareResult res = solve_care_and_verify(A, (MatrixXd(2, 1) << 1, 1).finished(), Q, scalar(1));
     CHECK(res.closed_loop_eigenvalues.real().maxCoeff() < -0.5);
   }
 }
@@ -131,8 +123,7 @@ TEST_CASE("CARE refusal: (A, B) not stabilizable") {
       }
     }
     CHECK_THROWS_WITH_AS(solve_care(A, B, Q, scalar(1)),
-                         doctest::Contains("solve_care fails: (A, B) is not stabilizable"),
-                         NoSolution);
+                         doctest::Contains("solve_care fails: (A, B) is not stabilizable"), NoSolution);
   }
   SUBCASE("uncontrollable mode on the imaginary axis") {
     const MatrixXd A = (MatrixXd(2, 2) << 0, 1, 0, 0).finished();
@@ -147,8 +138,7 @@ TEST_CASE("CARE refusal: (A, B) not stabilizable") {
 TEST_CASE("CARE refusal: Hamiltonian eigenvalues on the imaginary axis") {
   // ẋ = u with Q = 0: H = [0 −1; 0 0] has the double eigenvalue 0 although (A, B) is controllable.
   CareSolver solver(1, 1);
-  CHECK(solver.compute(scalar(0), scalar(1), scalar(0), scalar(1)).info() ==
-        CareStatus::imaginary_axis_eigenvalues);
+  CHECK(solver.compute(scalar(0), scalar(1), scalar(0), scalar(1)).info() == CareStatus::imaginary_axis_eigenvalues);
   INFO(solver.result().message);
   CHECK(contains(solver.result().message, "imaginary axis"));
   CHECK_THROWS_AS(solve_care(scalar(0), scalar(1), scalar(0), scalar(1)), NoSolution);
@@ -160,13 +150,11 @@ TEST_CASE("CARE refusal: R not positive definite or singular") {
   const MatrixXd Q = MatrixXd::Identity(2, 2);
   CareSolver solver(2, 2);
   SUBCASE("singular R") {
-    CHECK(solver.compute(sys.A, B2, Q, MatrixXd::Ones(2, 2)).info() ==
-          CareStatus::r_not_positive_definite);
+    CHECK(solver.compute(sys.A, B2, Q, MatrixXd::Ones(2, 2)).info() == CareStatus::r_not_positive_definite);
     CHECK(contains(solver.result().message, "R is not positive definite"));
   }
   SUBCASE("zero R") {
-    CHECK(solver.compute(sys.A, B2, Q, MatrixXd::Zero(2, 2)).info() ==
-          CareStatus::r_not_positive_definite);
+    CHECK(solver.compute(sys.A, B2, Q, MatrixXd::Zero(2, 2)).info() == CareStatus::r_not_positive_definite);
   }
   SUBCASE("indefinite R") {
     const MatrixXd R = Eigen::Vector2d(1, -1).asDiagonal();
@@ -177,8 +165,8 @@ TEST_CASE("CARE refusal: R not positive definite or singular") {
     CHECK(solver.compute(sys.A, B2, Q, R).info() == CareStatus::r_not_positive_definite);
     CHECK(contains(solver.result().message, "singular to working precision"));
   }
-  CHECK_THROWS_WITH_AS(solve_care(sys.A, B2, Q, MatrixXd::Ones(2, 2)),
-                       doctest::Contains("R is not positive definite"), NoSolution);
+  CHECK_THROWS_WITH_AS(solve_care(sys.A, B2, Q, MatrixXd::Ones(2, 2)), doctest::Contains("R is not positive definite"),
+                       NoSolution);
 }
 
 TEST_CASE("CARE refusal: Q indefinite") {
@@ -193,8 +181,8 @@ TEST_CASE("CARE refusal: Q indefinite") {
           CareStatus::q_not_positive_semidefinite);
     CHECK(contains(solver.result().message, "Q - N R^-1 N^T is not positive semidefinite"));
   }
-  CHECK_THROWS_WITH_AS(solve_care(sys.A, sys.B, Q, scalar(1)),
-                       doctest::Contains("Q is not positive semidefinite"), NoSolution);
+  CHECK_THROWS_WITH_AS(solve_care(sys.A, sys.B, Q, scalar(1)), doctest::Contains("Q is not positive semidefinite"),
+                       NoSolution);
 }
 
 TEST_CASE("CARE refusal: U11 singular to working precision") {
@@ -204,8 +192,7 @@ TEST_CASE("CARE refusal: U11 singular to working precision") {
   CareOptions options;
   options.u11_rcond_tolerance = 1.5;
   CareSolver solver(2, 1, options);
-  CHECK(solver.compute(sys.A, sys.B, MatrixXd::Identity(2, 2), scalar(1)).info() ==
-        CareStatus::singular_u11);
+  CHECK(solver.compute(sys.A, sys.B, MatrixXd::Identity(2, 2), scalar(1)).info() == CareStatus::singular_u11);
   CHECK(contains(solver.result().message, "U11 is singular to working precision (rcond = "));
 }
 
@@ -230,8 +217,7 @@ TEST_CASE("CARE rcond_u11: closed form for decoupled modes in a rotated basis") 
     options.balance = false;
     options.scale = false;
     CareSolver solver(3, 3, options);
-    REQUIRE(solver.compute(A, MatrixXd::Identity(3, 3), Q, MatrixXd::Identity(3, 3)).info() ==
-            CareStatus::success);
+    REQUIRE(solver.compute(A, MatrixXd::Identity(3, 3), Q, MatrixXd::Identity(3, 3)).info() == CareStatus::success);
     CHECK((solver.result().P - V * p.asDiagonal() * V.transpose()).norm() <= 1e-13);
     CHECK(solver.result().rcond_u11 == doctest::Approx(1 / (u11_norm * inv_norm)).epsilon(1e-12));
   }
@@ -252,13 +238,12 @@ TEST_CASE("CARE rcond_u11 is 1/cond1(U11), within the norm equivalence of cond2(
       options.scale = false;
       options.refine = false;
       CareSolver solver(10, 5, options);
-      REQUIRE(solver.compute(sys.A, sys.B, MatrixXd::Identity(10, 10),
-                             gamma * MatrixXd::Identity(5, 5))
-                  .info() == CareStatus::success);
+      REQUIRE(solver.compute(sys.A, sys.B, MatrixXd::Identity(10, 10), gamma * MatrixXd::Identity(5, 5)).info() ==
+              CareStatus::success);
       const Eigen::VectorXd lambda =
           Eigen::SelfAdjointEigenSolver<MatrixXd>(solver.result().P).eigenvalues().cwiseAbs();
-      const double cond2 = std::sqrt((1 + lambda.maxCoeff() * lambda.maxCoeff()) /
-                                     (1 + lambda.minCoeff() * lambda.minCoeff()));
+      const double cond2 =
+          std::sqrt((1 + lambda.maxCoeff() * lambda.maxCoeff()) / (1 + lambda.minCoeff() * lambda.minCoeff()));
       const double rcond = solver.result().rcond_u11;
       CHECK(rcond >= 1 / (10 * cond2));
       CHECK(rcond <= 10 / cond2);
@@ -272,20 +257,19 @@ TEST_CASE("CARE caller errors throw InvalidArgument") {
   CareSolver solver(2, 1);
   CHECK_THROWS_WITH_AS(solver.compute(MatrixXd::Identity(3, 3), sys.B, Q, R),
                        doctest::Contains("A is 3x3, expected 2x2"), InvalidArgument);
-  CHECK_THROWS_WITH_AS(solver.compute(sys.A, MatrixXd::Ones(2, 2), Q, R),
-                       doctest::Contains("B is 2x2, expected 2x1"), InvalidArgument);
-  CHECK_THROWS_WITH_AS(solver.compute(sys.A, sys.B, MatrixXd::Identity(3, 3), R),
-                       doctest::Contains("Q is 3x3"), InvalidArgument);
-  CHECK_THROWS_WITH_AS(solver.compute(sys.A, sys.B, Q, MatrixXd::Identity(2, 2)),
-                       doctest::Contains("R is 2x2"), InvalidArgument);
-  CHECK_THROWS_WITH_AS(solver.compute(sys.A, sys.B, Q, R, MatrixXd::Ones(1, 1)),
-                       doctest::Contains("N is 1x1"), InvalidArgument);
+  CHECK_THROWS_WITH_AS(solver.compute(sys.A, MatrixXd::Ones(2, 2), Q, R), doctest::Contains("B is 2x2, expected 2x1"),
+                       InvalidArgument);
+  CHECK_THROWS_WITH_AS(solver.compute(sys.A, sys.B, MatrixXd::Identity(3, 3), R), doctest::Contains("Q is 3x3"),
+                       InvalidArgument);
+  CHECK_THROWS_WITH_AS(solver.compute(sys.A, sys.B, Q, MatrixXd::Identity(2, 2)), doctest::Contains("R is 2x2"),
+                       InvalidArgument);
+  CHECK_THROWS_WITH_AS(solver.compute(sys.A, sys.B, Q, R, MatrixXd::Ones(1, 1)), doctest::Contains("N is 1x1"),
+                       InvalidArgument);
   CHECK_THROWS_WITH_AS(solver.compute(sys.A, sys.B, (MatrixXd(2, 2) << 1, 1, 0, 1).finished(), R),
                        doctest::Contains("Q is not symmetric"), InvalidArgument);
   MatrixXd A = sys.A;
   A(0, 0) = std::nan("");
-  CHECK_THROWS_WITH_AS(solver.compute(A, sys.B, Q, R), doctest::Contains("non-finite"),
-                       InvalidArgument);
+  CHECK_THROWS_WITH_AS(solver.compute(A, sys.B, Q, R), doctest::Contains("non-finite"), InvalidArgument);
   CHECK_THROWS_AS(CareSolver(0, 1), InvalidArgument);
   CHECK_THROWS_AS(solve_care(MatrixXd(0, 0), MatrixXd(0, 1), Q, R), InvalidArgument);
 }
@@ -301,8 +285,8 @@ TEST_CASE("CARE cross term N: equals the N = 0 equation with A - BR^-1N^T, Q - N
   expect.positive_definite = true;
   const CareResult with_n = solve_care_and_verify(sys.A, sys.B, Q, R, N, {}, expect);
   const MatrixXd Rinv_Nt = R.llt().solve(N.transpose());
-  const CareResult reduced = solve_care_and_verify(sys.A - sys.B * Rinv_Nt, sys.B, Q - N * Rinv_Nt,
-                                                   R, MatrixXd(), {}, expect);
+  const CareResult reduced =
+      solve_care_and_verify(sys.A - sys.B * Rinv_Nt, sys.B, Q - N * Rinv_Nt, R, MatrixXd(), {}, expect);
   CHECK((with_n.P - reduced.P).norm() <= 1e-10 * reduced.P.norm());
   CHECK((with_n.K - (reduced.K + Rinv_Nt)).norm() <= 1e-10 * with_n.K.norm());
 }
@@ -354,8 +338,7 @@ TEST_CASE("CARE automatic: chooses by the conditioning of R, and an ill-conditio
   const auto sys = testing::biped_like_10x5();
   const MatrixXd Q = MatrixXd::Identity(10, 10);
   // R = γI is perfectly conditioned however small γ is: the Hamiltonian.
-  CHECK(solve_care(sys.A, sys.B, Q, 1e-12 * MatrixXd::Identity(5, 5)).method ==
-        CareMethod::hamiltonian);
+  CHECK(solve_care(sys.A, sys.B, Q, 1e-12 * MatrixXd::Identity(5, 5)).method == CareMethod::hamiltonian);
   // Weights spread over 12 decades: rcond(R) = 1e-12 < 1e-8, the pencil.
   const MatrixXd R = (Eigen::VectorXd(5) << 1, 1e-3, 1e-6, 1e-9, 1e-12).finished().asDiagonal();
   OracleExpectations expect;

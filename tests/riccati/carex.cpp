@@ -19,8 +19,7 @@ nlohmann::json read_json(const std::string& path) {
   return nlohmann::json::parse(in);
 }
 
-Eigen::MatrixXd matrix(const nlohmann::json& rows, Eigen::Index r, Eigen::Index c,
-                       const std::string& what) {
+Eigen::MatrixXd matrix(const nlohmann::json& rows, Eigen::Index r, Eigen::Index c, const std::string& what) {
   if (!rows.is_array() || static_cast<Eigen::Index>(rows.size()) != r) {
     throw std::runtime_error("CAREX: " + what + " does not have " + std::to_string(r) + " rows");
   }
@@ -28,8 +27,8 @@ Eigen::MatrixXd matrix(const nlohmann::json& rows, Eigen::Index r, Eigen::Index 
   for (Eigen::Index i = 0; i < r; ++i) {
     const auto& row = rows[static_cast<size_t>(i)];
     if (!row.is_array() || static_cast<Eigen::Index>(row.size()) != c) {
-      throw std::runtime_error("CAREX: " + what + " row " + std::to_string(i) + " does not have " +
-                               std::to_string(c) + " entries");
+      throw std::runtime_error("CAREX: " + what + " row " + std::to_string(i) + " does not have " + std::to_string(c) +
+                               " entries");
     }
     for (Eigen::Index j = 0; j < c; ++j) {
       const auto& v = row[static_cast<size_t>(j)];
@@ -47,9 +46,7 @@ double number_or_nan(const nlohmann::json& v) {
 
 std::string carex_directory() { return BIPEDLQR_CAREX_DIR; }
 
-bool carex_available() {
-  return static_cast<bool>(std::ifstream(carex_directory() + "/index.json"));
-}
+bool carex_available() { return static_cast<bool>(std::ifstream(carex_directory() + "/index.json")); }
 
 std::vector<std::string> carex_case_names() {
   const nlohmann::json index = read_json(carex_directory() + "/index.json");

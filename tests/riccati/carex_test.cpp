@@ -8,8 +8,8 @@
 #include <set>
 #include <string>
 
-#include <Eigen/Dense>
 #include <doctest/doctest.h>
+#include <Eigen/Dense>
 
 #include "runtime/riccati/care.h"
 #include "runtime/riccati/care_residual.h"
@@ -25,8 +25,7 @@ using testing::load_carex;
 const std::set<std::string> kSpecial = {"carex-2-8-eps1e-08", "carex-4-4"};
 
 void require_data() {
-  REQUIRE_MESSAGE(testing::carex_available(), "CAREX data not found at ",
-                  testing::carex_directory(),
+  REQUIRE_MESSAGE(testing::carex_available(), "CAREX data not found at ", testing::carex_directory(),
                   ": shared/reference/carex must sit beside the repository (or configure "
                   "-DBIPEDLQR_CAREX_DIR=...)");
 }
@@ -64,8 +63,7 @@ TEST_CASE("CAREX: every case at least as accurate as SLICOT SB02OD") {
       expect.positive_semidefinite = false;
       ++indefinite;
     }
-    const CareResult res =
-        testing::solve_care_and_verify(c.A, c.B, c.Q, c.R, Eigen::MatrixXd(), options, expect);
+    const CareResult res = testing::solve_care_and_verify(c.A, c.B, c.Q, c.R, Eigen::MatrixXd(), options, expect);
     if (c.X_exact && c.sb02od_X) {
       const double ours = (res.P - *c.X_exact).norm() / c.X_exact->norm();
       const double theirs = (*c.sb02od_X - *c.X_exact).norm() / c.X_exact->norm();
@@ -102,8 +100,7 @@ TEST_CASE("CAREX 2.5: indefinite Q is refused by default and solved on request")
   options.allow_indefinite_q = true;
   testing::OracleExpectations expect;
   expect.max_nres = std::max(c.sb02od_nres, 1e-12);
-  const CareResult res =
-      testing::solve_care_and_verify(c.A, c.B, c.Q, c.R, Eigen::MatrixXd(), options, expect);
+  const CareResult res = testing::solve_care_and_verify(c.A, c.B, c.Q, c.R, Eigen::MatrixXd(), options, expect);
   REQUIRE(c.X_exact);
   const double relerr = (res.P - *c.X_exact).norm() / c.X_exact->norm();
   CHECK(relerr <= 1e-7);  // √ε-sensitive: SB02OD's is 3.2e-8

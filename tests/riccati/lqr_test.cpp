@@ -3,8 +3,8 @@
 
 #include <cmath>
 
-#include <Eigen/Dense>
 #include <doctest/doctest.h>
+#include <Eigen/Dense>
 
 #include "runtime/common/error.h"
 #include "tests/riccati/care_oracle.h"
@@ -40,8 +40,7 @@ TEST_CASE("lqr: u = K(r - x) drives a double integrator to the reference") {
 TEST_CASE("lqr_identity_weights: Q = I, R = gamma I") {
   const auto sys = testing::biped_like_10x5();
   const CareResult a = lqr_identity_weights(sys.A, sys.B, 1e-7);
-  const CareResult b =
-      lqr(sys.A, sys.B, MatrixXd::Identity(10, 10), 1e-7 * MatrixXd::Identity(5, 5));
+  const CareResult b = lqr(sys.A, sys.B, MatrixXd::Identity(10, 10), 1e-7 * MatrixXd::Identity(5, 5));
   CHECK(a.K == b.K);
   CHECK_THROWS_AS(lqr_identity_weights(sys.A, sys.B, 0.0), InvalidArgument);
   CHECK_THROWS_AS(lqr_identity_weights(sys.A, sys.B, -1.0), InvalidArgument);
@@ -54,8 +53,7 @@ TEST_CASE("lqr: refusals name lqr and the cause") {
   CHECK_THROWS_WITH_AS(lqr(A, B, MatrixXd::Identity(2, 2), MatrixXd::Identity(1, 1)),
                        doctest::Contains("lqr fails: (A, B) is not stabilizable"), NoSolution);
   CHECK_THROWS_WITH_AS(lqr_identity_weights(A, B, 1.0),
-                       doctest::Contains("lqr_identity_weights fails: (A, B) is not stabilizable"),
-                       NoSolution);
+                       doctest::Contains("lqr_identity_weights fails: (A, B) is not stabilizable"), NoSolution);
   CHECK_THROWS_AS(lqr(A, B, MatrixXd::Identity(3, 3), MatrixXd::Identity(1, 1)), InvalidArgument);
 }
 

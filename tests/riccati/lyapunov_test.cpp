@@ -3,8 +3,8 @@
 
 #include <random>
 
-#include <Eigen/Dense>
 #include <doctest/doctest.h>
+#include <Eigen/Dense>
 
 #include "runtime/common/error.h"
 
@@ -44,8 +44,7 @@ TEST_CASE("Lyapunov: residual, symmetry and definiteness on a random stable A") 
   const double residual = (A.transpose() * X + X * A + C).norm();
   CHECK(residual <= 1e-12 * (2 * A.norm() * X.norm() + C.norm()));
   // A Hurwitz and C ⪰ 0: X = ∫ exp(Aᵀt) C exp(At) dt ⪰ 0.
-  CHECK(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(X).eigenvalues().minCoeff() >=
-        -1e-12 * X.norm());
+  CHECK(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(X).eigenvalues().minCoeff() >= -1e-12 * X.norm());
   // A second solve with the same factorization reproduces the first (Pinocchio's double call).
   Eigen::MatrixXd X2(n, n);
   REQUIRE(solver.solve(C, &X2) == LyapunovSolver::Status::success);

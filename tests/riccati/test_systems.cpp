@@ -43,8 +43,7 @@ LinearSystem biped_like_10x5() {
       J.col(a) << links[a].length * std::cos(theta[a]), -links[a].length * std::sin(theta[a]);
       hessian(a, a) += -g * links[k].mass * links[a].length * std::cos(theta[a]);
     }
-    J.col(k) << links[k].com_from_proximal * std::cos(theta[k]),
-        -links[k].com_from_proximal * std::sin(theta[k]);
+    J.col(k) << links[k].com_from_proximal * std::cos(theta[k]), -links[k].com_from_proximal * std::sin(theta[k]);
     hessian(k, k) += -g * links[k].mass * links[k].com_from_proximal * std::cos(theta[k]);
     M += links[k].mass * J.transpose() * J;
     M(k, k) += links[k].inertia;

@@ -104,7 +104,8 @@ TEST_CASE("faults: a free left knee under the full and the reduced controller; a
   REQUIRE(reduced.K.cols() == 8);
   SimulationOptions o;
   std::vector<FaultEvent> fault{{0.0, FaultKind::free, "left_knee", {}}};
-  SimulationResult with_full = simulate(leines(), "right_ssp", right_gait(), {{0.0, thesis_controller(1e-7)}}, fault, o);
+  SimulationResult with_full =
+      simulate(leines(), "right_ssp", right_gait(), {{0.0, thesis_controller(1e-7)}}, fault, o);
   SimulationResult with_reduced = simulate(leines(), "right_ssp", right_gait(), {{0.0, reduced}}, fault, o);
   REQUIRE(with_reduced.plant_variants.front() == "right_ssp_free_left_knee");
   // The free knee's motor applies nothing.
@@ -158,7 +159,8 @@ TEST_CASE("bad input: step, duration, schedule order, gain size, fault joint") {
   ControllerDesign wrong = c;
   wrong.K = MatrixXd::Zero(5, 9);
   CHECK_THROWS_AS(simulate(leines(), "right_ssp", g, {{0.0, wrong}}, {}, o), InvalidArgument);
-  CHECK_THROWS_AS(simulate(leines(), "right_ssp", g, {{0.0, c}}, {{0.0, FaultKind::free, "nose", {}}}, o), InvalidArgument);
+  CHECK_THROWS_AS(simulate(leines(), "right_ssp", g, {{0.0, c}}, {{0.0, FaultKind::free, "nose", {}}}, o),
+                  InvalidArgument);
   CHECK_THROWS_AS(simulate(leines(), "right_ssp_free_left_knee", g, {{0.0, c}}, {}, o), InvalidArgument);
 }
 
@@ -201,8 +203,8 @@ TEST_CASE("RODAS agrees with tight BDF: gamma 1e-7 and 1e-10, held and polynomia
   const Variant& free_knee = find_variant(leines(), "right_ssp_free_left_knee");
   LinearizationOptions th;
   th.torque = OperatingTorque::thesis;
-  const ControllerDesign reduced =
-      design(linearize_reduced_at(free_knee, find_variant(leines(), "right_ssp"), right_gait(), 0.0, th), 1e-7, "reduced");
+  const ControllerDesign reduced = design(
+      linearize_reduced_at(free_knee, find_variant(leines(), "right_ssp"), right_gait(), 0.0, th), 1e-7, "reduced");
   struct Case {
     std::string name;
     double gamma;
@@ -218,8 +220,12 @@ TEST_CASE("RODAS agrees with tight BDF: gamma 1e-7 and 1e-10, held and polynomia
       {"held reference", 1e-7, {}, gait::ReferenceMode::held, std::nullopt, false},
       {"polynomial reference", 1e-7, {}, gait::ReferenceMode::polynomial, std::nullopt, false},
       {"locked left knee (8 states)", 1e-7, {{0.0, FaultKind::locked, "left_knee", {}}}, interp, std::nullopt, false},
-      {"left knee freed at 0.3 s, reduced controller", 1e-7, {{0.3, FaultKind::free, "left_knee", {}}}, interp,
-       std::nullopt, true},
+      {"left knee freed at 0.3 s, reduced controller",
+       1e-7,
+       {{0.3, FaultKind::free, "left_knee", {}}},
+       interp,
+       std::nullopt,
+       true},
       {"torque limit 300 N m", 1e-7, {}, interp, 300.0, false},
   };
   for (const Case& c : cases) {

@@ -3,8 +3,8 @@
 #include <doctest/doctest.h>
 
 #include <atomic>
-#include <map>
 #include <cmath>
+#include <map>
 #include <string>
 
 #include "runtime/common/error.h"
@@ -218,8 +218,8 @@ TEST_CASE("tune: a stop request ends every start cleanly with the best point so 
   CHECK(r.stopped);
   CHECK(r.result == "FORCED_STOP");
   CHECK(contains(r.message, "stopped on request"));
-  CHECK(r.evaluations == 6);      // the start's evaluation counts as the first
-  CHECK(r.history.size() == 6);   // and is start 0's first entry
+  CHECK(r.evaluations == 6);     // the start's evaluation counts as the first
+  CHECK(r.history.size() == 6);  // and is start 0's first entry
   CHECK(r.objective_best <= r.objective_start);
 }
 
@@ -239,15 +239,18 @@ TEST_CASE("tune: unknown or gradient algorithms, bad budgets and an empty scenar
                        InvalidArgument);
   to = TuneOptions{};
   to.max_evals = 0;
-  CHECK_THROWS_WITH_AS(tune_weights(scenarios, space, ObjectiveOptions{}, to), doctest::Contains("budget"), InvalidArgument);
-  CHECK_THROWS_WITH_AS(tune_weights({}, space, ObjectiveOptions{}, TuneOptions{}), doctest::Contains("scenario list is empty"),
+  CHECK_THROWS_WITH_AS(tune_weights(scenarios, space, ObjectiveOptions{}, to), doctest::Contains("budget"),
                        InvalidArgument);
+  CHECK_THROWS_WITH_AS(tune_weights({}, space, ObjectiveOptions{}, TuneOptions{}),
+                       doctest::Contains("scenario list is empty"), InvalidArgument);
   ObjectiveOptions oo;
   oo.torque_limits["no_such_joint"] = 100;
-  CHECK_THROWS_WITH_AS(tune_weights(scenarios, space, oo, TuneOptions{}), doctest::Contains("no_such_joint"), InvalidArgument);
+  CHECK_THROWS_WITH_AS(tune_weights(scenarios, space, oo, TuneOptions{}), doctest::Contains("no_such_joint"),
+                       InvalidArgument);
   oo = ObjectiveOptions{};
   oo.torque_limits["right_knee"] = -1;
-  CHECK_THROWS_WITH_AS(tune_weights(scenarios, space, oo, TuneOptions{}), doctest::Contains("positive"), InvalidArgument);
+  CHECK_THROWS_WITH_AS(tune_weights(scenarios, space, oo, TuneOptions{}), doctest::Contains("positive"),
+                       InvalidArgument);
   std::vector<Scenario> bad = scenarios;
   bad[0].weight = 0;
   CHECK_THROWS_WITH_AS(tune_weights(bad, space, ObjectiveOptions{}, TuneOptions{}), doctest::Contains("weight"),
@@ -266,7 +269,8 @@ TEST_CASE("tune report: JSON keys, CSV rows per evaluation, an SVG") {
   for (const char* k : {"objective_start", "objective_best", "evaluations", "result", "weights", "K", "scenarios"})
     CHECK_MESSAGE(j.contains(k), k);
   for (const char* k : {"gamma", "q_diag", "r_diag"}) CHECK_MESSAGE(j["weights"].contains(k), k);
-  for (const char* k : {"pi_position", "pi_velocity", "peak_torque", "status"}) CHECK_MESSAGE(j["scenarios"][0].contains(k), k);
+  for (const char* k : {"pi_position", "pi_velocity", "peak_torque", "status"})
+    CHECK_MESSAGE(j["scenarios"][0].contains(k), k);
   CHECK(j["K"].size() == 5);
   CHECK(j["weights"]["r_diag"][0].get<double>() == doctest::Approx(r.weights_best.gamma));
   const std::string csv = history_csv(r);
