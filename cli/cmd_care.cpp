@@ -7,8 +7,6 @@
 
 namespace bipedlqr::cli {
 
-CareMethod parse_care_method(const std::string& m);
-
 Command add_care_command(CLI::App& root) {
   auto input = std::make_shared<std::string>();
   auto method = std::make_shared<std::string>("auto");
@@ -34,7 +32,7 @@ Command add_care_command(CLI::App& root) {
               throw InvalidArgument("--input " + *input + ": " + e.what());
             }
             CareOptions o;
-            o.method = parse_care_method(*method);
+            o.method = parse_care_method(*method, "--method");
             o.refine = !*no_refine;
             CareResult r = solve_care(A, B, Q, R, N, o);
             if (r.status != CareStatus::success) throw NoSolution("care: " + r.message);

@@ -26,17 +26,8 @@ void add_model_options(CLI::App* c, DesignArgs& a) {
   c->add_flag("--json", a.json_out, "print JSON");
 }
 
-CareMethod parse_method(const std::string& m) {
-  if (m == "auto") return CareMethod::automatic;
-  if (m == "hamiltonian") return CareMethod::hamiltonian;
-  if (m == "pencil") return CareMethod::pencil;
-  throw InvalidArgument("--method: '" + m + "' is not one of auto, hamiltonian, pencil");
-}
-
 std::string phase_of(const Model& m, const std::string& variant) { return find_variant(m, variant).phase; }
 }  // namespace
-
-CareMethod parse_care_method(const std::string& m) { return parse_method(m); }
 
 Command add_gait_command(CLI::App& root) {
   auto a = std::make_shared<DesignArgs>();
@@ -89,7 +80,7 @@ Command add_linearize_command(CLI::App& root) {
             const Model& m = find_model(a->model);
             gait::Gait g = default_gait(m, phase_of(m, a->variant), a->ssp);
             LinearizationOptions lo;
-            lo.torque = parse_operating_torque(a->torque);
+            lo.torque = parse_operating_torque(a->torque, "--operating-torque");
             const Variant& v = find_variant(m, a->variant);
             LinearModel lm = a->reduced ? linearize_reduced_at(v, find_variant(m, v.phase), g, a->at, lo)
                                         : linearize_at(v, g, a->at, lo);
@@ -129,8 +120,8 @@ Command add_lqr_command(CLI::App& root) {
             o.gamma = a->gamma;
             o.at = a->at;
             o.reduced = a->reduced;
-            o.linearization.torque = parse_operating_torque(a->torque);
-            o.care.method = parse_method(a->method);
+            o.linearization.torque = parse_operating_torque(a->torque, "--operating-torque");
+            o.care.method = parse_care_method(a->method, "--method");
             if (!a->q_diag.empty()) {
               auto v = parse_list(a->q_diag, "--q-diag");
               o.q_diag = Eigen::Map<Eigen::VectorXd>(v.data(), v.size());

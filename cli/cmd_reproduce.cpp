@@ -114,7 +114,7 @@ void run(Reproduction& R) {
        << "`). Thesis settings unless a section says otherwise: Q = I, R = γI, one controller linearized at t = 0 "
           "with the `thesis` operating torque (u* = −(D q̈* + C q̇* + g) on the sampled gait), the Table 6 samples every "
           "0.1 s presented by linear interpolation, no feed-forward, x(0) = x*(0) (first sample, at rest), integrator "
-       << integrator_name(IntegratorOptions{}.kind) << " (rtol " << sci(IntegratorOptions{}.rtol) << ", atol "
+       << to_string(IntegratorOptions{}.kind) << " (rtol " << sci(IntegratorOptions{}.rtol) << ", atol "
        << sci(IntegratorOptions{}.atol)
        << "). PI = Σ_k Σ_j e_j(t_k)² in degrees (eq. 35) at t_k = kΔ. A run fails when "
           "the state is non-finite, the torso tilts beyond 1 rad or the hip drops below 0.4 m; its PI is then given "
@@ -297,14 +297,14 @@ void run(Reproduction& R) {
     json arr = json::array();
     for (const char* mdl : {"leines2010", "leines2010-anatomical"})
       for (OperatingTorque t : {OperatingTorque::thesis, OperatingTorque::inverse_dynamics}) {
-        R.md << "| " << mdl << " | " << operating_torque_name(t) << " |";
+        R.md << "| " << mdl << " | " << to_string(t) << " |";
         for (double gm : gammas) {
           ExperimentSpec s = base;
           s.model = mdl, s.torque = t, s.gamma = gm;
           ExperimentResult r = run_experiment(s);
           R.md << " " << (r.sim.completed ? pi_cell(r, true) : outcome(r)) << " |";
           json o = result_json(r);
-          o["model"] = mdl, o["operating_torque"] = operating_torque_name(t);
+          o["model"] = mdl, o["operating_torque"] = to_string(t);
           arr.push_back(o);
         }
         R.md << "\n";

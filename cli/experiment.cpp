@@ -14,9 +14,9 @@ ExperimentSpec make_spec(const ExperimentArgs& a) {
   const Variant& v = find_variant(m, a.variant);
   s.phase = v.phase;
   s.ssp = a.ssp, s.step = a.step, s.gamma = a.gamma;
-  s.torque = parse_operating_torque(a.torque);
-  s.reference = gait::parse_reference_mode(a.reference);
-  s.integrator.kind = parse_integrator(a.integrator);
+  s.torque = parse_operating_torque(a.torque, "--operating-torque");
+  s.reference = gait::parse_reference_mode(a.reference, "--reference");
+  s.integrator.kind = parse_integrator(a.integrator, "--integrator");
   s.feedforward = a.feedforward;
   if (a.torque_limit < 0) throw InvalidArgument("--torque-limit must be positive");
   if (a.torque_limit > 0) s.torque_limit = a.torque_limit;

@@ -28,7 +28,7 @@ Command add_tune_command(CLI::App& root);
 namespace {
 
 json variant_json(const Variant& v) {
-  json j{{"name", v.name},   {"phase", v.phase}, {"kind", kind_name(v.kind)},
+  json j{{"name", v.name},   {"phase", v.phase}, {"kind", to_string(v.kind)},
          {"num_q", v.num_q}, {"num_u", v.num_u}, {"num_p", v.num_p}};
   j["coordinate_names"] = std::vector<std::string>(v.coordinate_names, v.coordinate_names + v.num_q);
   j["input_names"] = std::vector<std::string>(v.input_names, v.input_names + v.num_u);
@@ -46,7 +46,7 @@ void print_variants(const Model& m) {
     const Variant& v = m.variants[i];
     std::string passive;
     for (int k = 0; k < v.num_passive; ++k) passive += (k ? "," : "") + std::string(v.passive_names[k]);
-    std::printf("%-34s %-10s %-7s %5d %5d %5d  %s\n", v.name, v.phase, kind_name(v.kind), v.num_q, v.num_u, v.num_p,
+    std::printf("%-34s %-10s %-7s %5d %5d %5d  %s\n", v.name, v.phase, to_string(v.kind), v.num_q, v.num_u, v.num_p,
                 passive.empty() ? "-" : passive.c_str());
   }
 }

@@ -134,7 +134,7 @@ std::string describe(const IntegratorOptions& io) {
   if (io.kind == IntegratorKind::rk4)
     std::snprintf(b, sizeof b, "rk4    step %.0e", io.step);
   else
-    std::snprintf(b, sizeof b, "%-6s rtol %.0e atol %.0e", integrator_name(io.kind), io.rtol, io.atol);
+    std::snprintf(b, sizeof b, "%-6s rtol %.0e atol %.0e", to_string(io.kind), io.rtol, io.atol);
   return b;
 }
 

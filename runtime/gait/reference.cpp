@@ -5,28 +5,21 @@
 #include <string>
 #include <utility>
 
+#include "runtime/common/enum_names.h"
 #include "runtime/common/error.h"
 
 namespace bipedlqr::gait {
 
-std::string_view to_string(ReferenceMode mode) {
-  switch (mode) {
-    case ReferenceMode::interpolated:
-      return "interpolated";
-    case ReferenceMode::held:
-      return "held";
-    case ReferenceMode::polynomial:
-      return "polynomial";
-  }
-  return "unknown";
-}
+namespace {
+constexpr EnumName<ReferenceMode> kReferenceModeNames[] = {{ReferenceMode::interpolated, "interpolated"},
+                                                           {ReferenceMode::held, "held"},
+                                                           {ReferenceMode::polynomial, "polynomial"}};
+}  // namespace
 
-ReferenceMode parse_reference_mode(std::string_view name) {
-  for (ReferenceMode mode : {ReferenceMode::interpolated, ReferenceMode::held, ReferenceMode::polynomial}) {
-    if (name == to_string(mode)) return mode;
-  }
-  throw InvalidArgument("parse_reference_mode: unknown mode '" + std::string(name) +
-                        "' (expected interpolated, held or polynomial)");
+const char* to_string(ReferenceMode mode) { return enum_to_string(kReferenceModeNames, mode); }
+
+ReferenceMode parse_reference_mode(std::string_view name, std::string_view what) {
+  return parse_enum(kReferenceModeNames, name, what);
 }
 
 Reference::Reference(Gait gait, double step, ReferenceMode mode)

@@ -24,9 +24,9 @@ enum class ReferenceMode {
 };
 
 /// "interpolated", "held", "polynomial".
-std::string_view to_string(ReferenceMode mode);
-/// The inverse of to_string; throws InvalidArgument naming the unknown mode.
-ReferenceMode parse_reference_mode(std::string_view name);
+const char* to_string(ReferenceMode mode);
+/// The inverse of to_string; throws InvalidArgument naming `what` (e.g. the option) and the mode.
+ReferenceMode parse_reference_mode(std::string_view name, std::string_view what = "reference mode");
 
 /// Times within kInstantTolerance·Δ below a step instant t_k count as t_k in the held mode, so that
 /// t = 3·0.1 (= 0.30000000000000004) and t = 0.3 both select sample 3.

@@ -5,6 +5,7 @@
 
 #include <Eigen/Dense>
 
+#include "runtime/common/enum_names.h"
 #include "runtime/common/error.h"
 #include "runtime/gait/gait_samples.h"
 
@@ -14,25 +15,17 @@ using Eigen::MatrixXd;
 using Eigen::VectorXd;
 using RowMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
-const char* operating_torque_name(OperatingTorque t) {
-  switch (t) {
-    case OperatingTorque::inverse_dynamics:
-      return "inverse-dynamics";
-    case OperatingTorque::gravity:
-      return "gravity";
-    case OperatingTorque::zero:
-      return "zero";
-    case OperatingTorque::thesis:
-      return "thesis";
-  }
-  return "?";
-}
+namespace {
+constexpr EnumName<OperatingTorque> kOperatingTorqueNames[] = {{OperatingTorque::inverse_dynamics, "inverse-dynamics"},
+                                                               {OperatingTorque::gravity, "gravity"},
+                                                               {OperatingTorque::zero, "zero"},
+                                                               {OperatingTorque::thesis, "thesis"}};
+}  // namespace
 
-OperatingTorque parse_operating_torque(const std::string& name) {
-  for (auto t :
-       {OperatingTorque::inverse_dynamics, OperatingTorque::gravity, OperatingTorque::zero, OperatingTorque::thesis})
-    if (name == operating_torque_name(t)) return t;
-  throw InvalidArgument("operating torque '" + name + "' is not one of inverse-dynamics, gravity, zero, thesis");
+const char* to_string(OperatingTorque torque) { return enum_to_string(kOperatingTorqueNames, torque); }
+
+OperatingTorque parse_operating_torque(std::string_view name, std::string_view what) {
+  return parse_enum(kOperatingTorqueNames, name, what);
 }
 
 std::vector<std::string> state_names(const Variant& v) {

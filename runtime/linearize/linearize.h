@@ -6,6 +6,7 @@
 
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
@@ -24,9 +25,10 @@ enum class OperatingTorque {
                      ///< difference velocities and accelerations, zero at t = 0): the sign-flipped
                      ///< torque that every gain and index the thesis publishes corresponds to
 };
-const char* operating_torque_name(OperatingTorque t);
-/// "inverse-dynamics", "gravity", "zero" or "thesis"; throws InvalidArgument otherwise.
-OperatingTorque parse_operating_torque(const std::string& name);
+/// "inverse-dynamics", "gravity", "zero", "thesis".
+const char* to_string(OperatingTorque torque);
+/// The inverse of to_string; throws InvalidArgument naming `what` (e.g. the option) otherwise.
+OperatingTorque parse_operating_torque(std::string_view name, std::string_view what = "operating torque");
 
 struct LinearizationOptions {
   OperatingTorque torque = OperatingTorque::inverse_dynamics;

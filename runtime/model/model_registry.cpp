@@ -3,6 +3,7 @@
 #include "five-link-walker/registry.h"
 #include "leines2010-anatomical/registry.h"
 #include "leines2010/registry.h"
+#include "runtime/common/enum_names.h"
 #include "runtime/common/error.h"
 
 namespace bipedlqr {
@@ -37,16 +38,11 @@ std::map<std::string, double> model_torque_limits(const Model& model) {
   return limits;
 }
 
-const char* kind_name(VariantKind kind) {
-  switch (kind) {
-    case VariantKind::full:
-      return "full";
-    case VariantKind::free:
-      return "free";
-    case VariantKind::locked:
-      return "locked";
-  }
-  return "?";
-}
+namespace {
+constexpr EnumName<VariantKind> kVariantKindNames[] = {
+    {VariantKind::full, "full"}, {VariantKind::free, "free"}, {VariantKind::locked, "locked"}};
+}  // namespace
+
+const char* to_string(VariantKind kind) { return enum_to_string(kVariantKindNames, kind); }
 
 }  // namespace bipedlqr

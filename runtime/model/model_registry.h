@@ -20,7 +20,8 @@ const std::vector<const Model*>& models();
 const Model& find_model(const std::string& name);
 /// The variant of that name; throws InvalidArgument listing the model's variants.
 const Variant& find_variant(const Model& model, const std::string& name);
-const char* kind_name(VariantKind kind);
+/// "full", "free", "locked".
+const char* to_string(VariantKind kind);
 /// The actuator torque limits (N·m) the model's link table gives, by joint; joints without one are
 /// not listed.
 std::map<std::string, double> model_torque_limits(const Model& model);

@@ -10,6 +10,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 
+#include "runtime/common/enum_names.h"
 #include "runtime/common/error.h"
 #include "runtime/riccati/blas_lapack.h"
 #include "runtime/riccati/care_residual.h"
@@ -110,38 +111,24 @@ void check_symmetric(const char* name, const Eigen::Ref<const Eigen::MatrixXd>& 
 
 }  // namespace
 
-const char* to_string(CareStatus status) {
-  switch (status) {
-    case CareStatus::success:
-      return "Success";
-    case CareStatus::r_not_positive_definite:
-      return "r_not_positive_definite";
-    case CareStatus::q_not_positive_semidefinite:
-      return "q_not_positive_semidefinite";
-    case CareStatus::not_stabilizable:
-      return "not_stabilizable";
-    case CareStatus::imaginary_axis_eigenvalues:
-      return "imaginary_axis_eigenvalues";
-    case CareStatus::singular_u11:
-      return "singular_u11";
-    case CareStatus::schur_failed:
-      return "schur_failed";
-    case CareStatus::not_stabilizing:
-      return "not_stabilizing";
-  }
-  return "unknown";
-}
+namespace {
+constexpr EnumName<CareStatus> kCareStatusNames[] = {
+    {CareStatus::success, "success"},
+    {CareStatus::r_not_positive_definite, "r_not_positive_definite"},
+    {CareStatus::q_not_positive_semidefinite, "q_not_positive_semidefinite"},
+    {CareStatus::not_stabilizable, "not_stabilizable"},
+    {CareStatus::imaginary_axis_eigenvalues, "imaginary_axis_eigenvalues"},
+    {CareStatus::singular_u11, "singular_u11"},
+    {CareStatus::schur_failed, "schur_failed"},
+    {CareStatus::not_stabilizing, "not_stabilizing"}};
+constexpr EnumName<CareMethod> kCareMethodNames[] = {
+    {CareMethod::automatic, "auto"}, {CareMethod::hamiltonian, "hamiltonian"}, {CareMethod::pencil, "pencil"}};
+}  // namespace
 
-const char* to_string(CareMethod method) {
-  switch (method) {
-    case CareMethod::automatic:
-      return "Auto";
-    case CareMethod::hamiltonian:
-      return "Hamiltonian";
-    case CareMethod::pencil:
-      return "Pencil";
-  }
-  return "unknown";
+const char* to_string(CareStatus status) { return enum_to_string(kCareStatusNames, status); }
+const char* to_string(CareMethod method) { return enum_to_string(kCareMethodNames, method); }
+CareMethod parse_care_method(std::string_view name, std::string_view what) {
+  return parse_enum(kCareMethodNames, name, what);
 }
 
 struct CareSolver::Impl {

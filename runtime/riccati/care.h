@@ -4,6 +4,7 @@
 
 #include <memory>
 #include <string>
+#include <string_view>
 
 #include <Eigen/Core>
 
@@ -47,9 +48,12 @@ enum class CareStatus {
   not_stabilizing,
 };
 
-/// Human-readable names, e.g. "Success", "Hamiltonian".
+/// The lower-case names the CLI and JSON use: "success", "not_stabilizable", …; "auto",
+/// "hamiltonian", "pencil".
 const char* to_string(CareStatus status);
 const char* to_string(CareMethod method);
+/// "auto", "hamiltonian" or "pencil"; throws InvalidArgument naming `what` (e.g. the option).
+CareMethod parse_care_method(std::string_view name, std::string_view what = "CARE method");
 
 /// Options of CareSolver. Tolerances are relative and dimensionless.
 struct CareOptions {

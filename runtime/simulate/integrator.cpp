@@ -11,28 +11,22 @@
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include "runtime/common/enum_names.h"
 #include "runtime/common/error.h"
 
 namespace bipedlqr {
 
-const char* integrator_name(IntegratorKind k) {
-  switch (k) {
-    case IntegratorKind::rk4:
-      return "rk4";
-    case IntegratorKind::dopri5:
-      return "dopri5";
-    case IntegratorKind::bdf:
-      return "bdf";
-    case IntegratorKind::rodas:
-      return "rodas";
-  }
-  return "?";
-}
+namespace {
+constexpr EnumName<IntegratorKind> kIntegratorNames[] = {{IntegratorKind::rk4, "rk4"},
+                                                         {IntegratorKind::dopri5, "dopri5"},
+                                                         {IntegratorKind::bdf, "bdf"},
+                                                         {IntegratorKind::rodas, "rodas"}};
+}  // namespace
 
-IntegratorKind parse_integrator(const std::string& name) {
-  for (auto k : {IntegratorKind::rk4, IntegratorKind::dopri5, IntegratorKind::bdf, IntegratorKind::rodas})
-    if (name == integrator_name(k)) return k;
-  throw InvalidArgument("integrator '" + name + "' is not one of rk4, dopri5, bdf, rodas");
+const char* to_string(IntegratorKind kind) { return enum_to_string(kIntegratorNames, kind); }
+
+IntegratorKind parse_integrator(std::string_view name, std::string_view what) {
+  return parse_enum(kIntegratorNames, name, what);
 }
 
 namespace {

@@ -10,13 +10,15 @@
 
 #include <functional>
 #include <string>
+#include <string_view>
 
 namespace bipedlqr {
 
 enum class IntegratorKind { rk4, dopri5, bdf, rodas };
-const char* integrator_name(IntegratorKind k);
-/// "rk4", "dopri5", "bdf" or "rodas"; throws InvalidArgument otherwise.
-IntegratorKind parse_integrator(const std::string& name);
+/// "rk4", "dopri5", "bdf", "rodas".
+const char* to_string(IntegratorKind kind);
+/// The inverse of to_string; throws InvalidArgument naming `what` (e.g. the option) otherwise.
+IntegratorKind parse_integrator(std::string_view name, std::string_view what = "integrator");
 
 struct OdeSystem {
   int n = 0;

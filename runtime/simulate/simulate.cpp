@@ -6,10 +6,20 @@
 
 #include <Eigen/Dense>
 
+#include "runtime/common/enum_names.h"
 #include "runtime/common/error.h"
 #include "runtime/gait/gait_samples.h"
 
 namespace bipedlqr {
+
+namespace {
+constexpr EnumName<FaultKind> kFaultKindNames[] = {{FaultKind::free, "free"}, {FaultKind::locked, "locked"}};
+}  // namespace
+
+const char* to_string(FaultKind kind) { return enum_to_string(kFaultKindNames, kind); }
+FaultKind parse_fault_kind(std::string_view name, std::string_view what) {
+  return parse_enum(kFaultKindNames, name, what);
+}
 
 using Eigen::MatrixXd;
 using Eigen::VectorXd;

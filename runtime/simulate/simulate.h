@@ -10,6 +10,7 @@
 
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
@@ -37,6 +38,10 @@ struct ScheduledController {
 };
 
 enum class FaultKind { free, locked };
+/// "free", "locked".
+const char* to_string(FaultKind kind);
+/// The inverse of to_string; throws InvalidArgument naming `what` (e.g. the option) otherwise.
+FaultKind parse_fault_kind(std::string_view name, std::string_view what = "fault kind");
 
 /// At `time` the actuator of `joint` fails: it swings free (type II) or locks (type I, at
 /// `lock_angle`, default its angle at that time; the lock is an impulse on that joint alone, so the

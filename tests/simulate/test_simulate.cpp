@@ -187,7 +187,7 @@ TEST_CASE("RODAS on a scalar stiff non-autonomous problem: accurate with few ste
   CHECK(r.steps < 300);
   MESSAGE("rodas, lambda 1e6: " << r.steps << " steps, error " << std::abs(y - std::sin(1.0)));
   CHECK(parse_integrator("rodas") == IntegratorKind::rodas);
-  CHECK(std::string(integrator_name(IntegratorKind::rodas)) == "rodas");
+  CHECK(std::string(to_string(IntegratorKind::rodas)) == "rodas");
   sys.jacobian = nullptr;
   y = 1.0;
   CHECK_FALSE(integrate(sys, 0.0, 1.0, &y, o, [](double, const double*) { return true; }).ok);

@@ -1,0 +1,3 @@
+add_executable(test_common enum_names_test.cpp)
+target_link_libraries(test_common PRIVATE bipedlqr_doctest_main bipedlqr_simulate bipedlqr_linearize bipedlqr_riccati)
+add_test(NAME common COMMAND test_common)
