@@ -6,14 +6,15 @@
 #include "runtime/common/error.h"
 #include "runtime/control/lqr_design.h"
 #include "runtime/gait/gait_samples.h"
+#include "runtime/preset/thesis.h"
 
 namespace bipedlqr::cli {
 
 namespace {
 struct DesignArgs {
-  std::string model = "leines2010", variant = "right_ssp", torque = "inverse-dynamics", method = "auto";
+  std::string model = thesis::kModel, variant = "right_ssp", torque = "inverse-dynamics", method = "auto";
   std::string q_diag, r_diag;
-  double at = 0, ssp = 0.9, gamma = 1e-7;
+  double at = 0, ssp = thesis::kSspDuration, step = thesis::kStep, gamma = thesis::kGamma;
   bool reduced = false, json_out = false, no_refine = false;
 };
 
@@ -22,6 +23,8 @@ void add_model_options(CLI::App* c, DesignArgs& a) {
   c->add_option("--variant", a.variant, "generated variant (see `bipedlqr variants`)")->capture_default_str();
   c->add_option("--ssp", a.ssp, "SSP duration t_f, s")->capture_default_str();
   c->add_option("--at", a.at, "gait time of the operating point, s")->capture_default_str();
+  c->add_option("--step", a.step, "sampling step Δ of the gait, s (the thesis operating torque's samples)")
+      ->capture_default_str();
   c->add_option("--operating-torque", a.torque, "inverse-dynamics | gravity | zero | thesis")->capture_default_str();
   c->add_flag("--json", a.json_out, "print JSON");
 }
@@ -44,7 +47,7 @@ Command add_gait_command(CLI::App& root) {
             if (*phase != "right" && *phase != "left")
               throw InvalidArgument("--phase: '" + *phase + "' is not right or left");
             const Model& m = find_model(a->model);
-            gait::Gait g = default_gait(m, *phase + "_ssp", a->ssp);
+            gait::Gait g = thesis::gait(m, *phase + "_ssp", a->ssp);
             gait::GaitSamples s = gait::sample_gait(g, *step);
             if (a->json_out) {
               std::cout << json{{"phase", *phase + "_ssp"},
@@ -78,9 +81,10 @@ Command add_linearize_command(CLI::App& root) {
   c->add_flag("--reduced", a->reduced, "the reduced under-actuated model of a free variant");
   return {c, [a] {
             const Model& m = find_model(a->model);
-            gait::Gait g = default_gait(m, phase_of(m, a->variant), a->ssp);
+            gait::Gait g = thesis::gait(m, phase_of(m, a->variant), a->ssp);
             LinearizationOptions lo;
             lo.torque = parse_operating_torque(a->torque, "--operating-torque");
+            lo.step = a->step;
             const Variant& v = find_variant(m, a->variant);
             LinearModel lm = a->reduced ? linearize_reduced_at(v, find_variant(m, v.phase), g, a->at, lo)
                                         : linearize_at(v, g, a->at, lo);
@@ -115,12 +119,13 @@ Command add_lqr_command(CLI::App& root) {
   c->add_option("--method", a->method, "auto | hamiltonian | pencil")->capture_default_str();
   return {c, [a] {
             const Model& m = find_model(a->model);
-            gait::Gait g = default_gait(m, phase_of(m, a->variant), a->ssp);
+            gait::Gait g = thesis::gait(m, phase_of(m, a->variant), a->ssp);
             LqrDesignOptions o;
             o.gamma = a->gamma;
             o.at = a->at;
             o.reduced = a->reduced;
             o.linearization.torque = parse_operating_torque(a->torque, "--operating-torque");
+            o.linearization.step = a->step;
             o.care.method = parse_care_method(a->method, "--method");
             if (!a->q_diag.empty()) {
               auto v = parse_list(a->q_diag, "--q-diag");

@@ -14,6 +14,7 @@
 #include "runtime/gait/gait_samples.h"
 #include "runtime/plot/line_plot.h"
 #include "runtime/plot/stick_figure.h"
+#include "runtime/preset/thesis.h"
 
 namespace bipedlqr::cli {
 
@@ -126,7 +127,7 @@ void run(Reproduction& R) {
 
   R.stage("1. gait table (Table 6)", [&] {
     R.h2("1. The right-SSP gait (Table 6), t_f = 0.9 s, Δ = 0.1 s");
-    gait::GaitSamples s = gait::sample_gait(default_gait(model, "right_ssp", 0.9), 0.1);
+    gait::GaitSamples s = gait::sample_gait(thesis::gait(model, "right_ssp", 0.9), 0.1);
     R.p("Positions (rad) and velocities (rad/s) as backward differences of the positions, zero at t = 0, as the thesis "
         "tabulates them.");
     R.md << "| t (s) |";
@@ -146,12 +147,14 @@ void run(Reproduction& R) {
                    {"velocity_backward", to_json(s.backward_velocity)}};
   });
 
-  ExperimentSpec base;
+  const ExperimentSpec base = thesis::experiment();
   R.stage("2. gains at t = 0, gamma = 1e-7 (Fig. 31, 42)", [&] {
     R.h2("2. Gains at t = 0, γ = 10⁻⁷ (thesis Fig. 31 and Fig. 42), thesis layout");
-    gait::Gait g = default_gait(model, "right_ssp", 0.9);
+    gait::Gait g = thesis::gait(model, "right_ssp", 0.9);
     LqrDesignOptions o;
-    o.linearization.torque = OperatingTorque::thesis;
+    o.gamma = thesis::kGamma;
+    o.linearization.torque = thesis::kOperatingTorque;
+    o.linearization.step = thesis::kStep;
     LqrDesign full = design_lqr(model, "right_ssp", g, o);
     R.p("Fully actuated, K 5×10:");
     thesis_layout(R, full);
@@ -299,8 +302,8 @@ void run(Reproduction& R) {
       for (OperatingTorque t : {OperatingTorque::thesis, OperatingTorque::inverse_dynamics}) {
         R.md << "| " << mdl << " | " << to_string(t) << " |";
         for (double gm : gammas) {
-          ExperimentSpec s = base;
-          s.model = mdl, s.torque = t, s.gamma = gm;
+          ExperimentSpec s = thesis::experiment(mdl);
+          s.torque = t, s.gamma = gm;
           ExperimentResult r = run_experiment(s);
           R.md << " " << (r.sim.completed ? pi_cell(r, true) : outcome(r)) << " |";
           json o = result_json(r);
@@ -325,13 +328,11 @@ void run(Reproduction& R) {
       for (int i = 0; i < full.num_q; ++i) {
         const std::string jn = full.coordinate_names[i];
         if (R.quick && jn != "left_knee" && jn != "right_knee") continue;
-        ExperimentSpec f = base;
-        f.phase = ph;
+        ExperimentSpec f = thesis::experiment(model.name, ph);
         f.faults = {{0.0, FaultKind::free, jn, {}}};
         f.controller_variant = std::string(ph) + "_free_" + jn;
         f.reduced = true;
-        ExperimentSpec l = base;
-        l.phase = ph;
+        ExperimentSpec l = thesis::experiment(model.name, ph);
         l.faults = {{0.0, FaultKind::locked, jn, {}}};
         l.controller_variant = std::string(ph) + "_locked_" + jn;
         ExperimentResult rf = run_experiment(f), rl = run_experiment(l);
@@ -344,8 +345,8 @@ void run(Reproduction& R) {
     R.md << "\nLeft SSP, fully actuated, γ sweep (the counterpart of section 3):\n\n| γ | outcome | PI position | PI "
             "velocity |\n|---|---|---:|---:|\n";
     for (double gm : gammas) {
-      ExperimentSpec s = base;
-      s.phase = "left_ssp", s.gamma = gm;
+      ExperimentSpec s = thesis::experiment(model.name, "left_ssp");
+      s.gamma = gm;
       ExperimentResult r = run_experiment(s);
       R.md << "| " << sci(gm) << " | " << outcome(r) << " | " << pi_cell(r, true) << " | " << pi_cell(r, false)
            << " |\n";

@@ -13,6 +13,7 @@ ExperimentSpec make_spec(const ExperimentArgs& a) {
   const Model& m = find_model(a.model);
   const Variant& v = find_variant(m, a.variant);
   s.phase = v.phase;
+  s.gait = thesis::gait_conditions(m, s.phase);
   s.ssp = a.ssp, s.step = a.step, s.gamma = a.gamma;
   s.torque = parse_operating_torque(a.torque, "--operating-torque");
   s.reference = gait::parse_reference_mode(a.reference, "--reference");

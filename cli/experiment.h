@@ -8,14 +8,15 @@
 #include <nlohmann/json.hpp>
 
 #include "runtime/experiment/experiment.h"
+#include "runtime/preset/thesis.h"
 
 namespace bipedlqr::cli {
 
 /// An experiment as the command line names it (`bipedlqr simulate`'s options, `tune --scenario` keys).
 struct ExperimentArgs {
-  std::string model = "leines2010", variant = "right_ssp", reference = "interpolated", torque = "thesis";
+  std::string model = thesis::kModel, variant = "right_ssp", reference = "interpolated", torque = "inverse-dynamics";
   std::string controller = "full", schedule = "0", fault, integrator = "rodas";
-  double gamma = 1e-7, ssp = 0.9, step = 0.1, torque_limit = 0;
+  double gamma = thesis::kGamma, ssp = thesis::kSspDuration, step = thesis::kStep, torque_limit = 0;
   bool feedforward = false;
 };
 

@@ -9,7 +9,7 @@ target_link_libraries(bipedlqr_model PUBLIC bipedlqr_common
   bipedlqr_kernels_leines2010 bipedlqr_kernels_leines2010_anatomical bipedlqr_kernels_five_link_walker)
 
 # Each stage is its own subdirectory with its own library target.
-foreach(stage riccati gait metrics plot linearize simulate report control experiment tune)
+foreach(stage riccati gait metrics plot linearize simulate report control experiment preset tune)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${stage}/CMakeLists.txt")
     add_subdirectory(${stage})
   endif()

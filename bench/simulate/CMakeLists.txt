@@ -17,7 +17,7 @@ set(BIPEDLQR_SCIPY_PYTHON "/usr/bin/python3" CACHE FILEPATH "Python with NumPy a
 get_filename_component(bench_repo "${CMAKE_CURRENT_SOURCE_DIR}/../.." ABSOLUTE)
 
 add_executable(bench_simulate bench_simulate.cpp)
-target_link_libraries(bench_simulate PRIVATE bipedlqr_simulate bipedlqr_linearize bipedlqr_riccati nlohmann_json::nlohmann_json)
+target_link_libraries(bench_simulate PRIVATE bipedlqr_preset bipedlqr_simulate bipedlqr_linearize bipedlqr_riccati nlohmann_json::nlohmann_json)
 target_compile_definitions(bench_simulate PRIVATE
   BIPEDLQR_SCIPY_PYTHON="${BIPEDLQR_SCIPY_PYTHON}"
   BIPEDLQR_SCIPY_PEER="${CMAKE_CURRENT_SOURCE_DIR}/scipy_peer.py"

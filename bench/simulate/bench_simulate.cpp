@@ -35,6 +35,7 @@
 #include "runtime/gait/gait.h"
 #include "runtime/gait/gait_samples.h"
 #include "runtime/linearize/linearize.h"
+#include "runtime/preset/thesis.h"
 #include "runtime/riccati/lqr.h"
 #include "runtime/simulate/simulate.h"
 
@@ -58,7 +59,7 @@ constexpr double kAccuracy = 1e-6;  // the issue's agreement bar on the final st
 
 const Model& model() { return find_model("leines2010"); }
 const Variant& phase() { return find_variant(model(), "right_ssp"); }
-gait::Gait right_gait() { return gait::Gait(gait::right_ssp_conditions(), kDuration); }
+gait::Gait right_gait() { return gait::Gait(thesis::right_ssp_conditions(), kDuration); }
 
 struct Setup {
   double gamma = 0;
@@ -67,8 +68,7 @@ struct Setup {
 };
 
 Setup make_setup(double gamma) {
-  LinearizationOptions lo;
-  lo.torque = OperatingTorque::thesis;
+  LinearizationOptions lo = thesis::linearization_options();
   const LinearModel lm = linearize_at(phase(), right_gait(), 0.0, lo);
   const CareResult c = lqr_identity_weights(lm.A, lm.B, gamma);
   Setup s;
@@ -79,7 +79,7 @@ Setup make_setup(double gamma) {
 }
 
 SimulationResult run(const Setup& s, const IntegratorOptions& io) {
-  SimulationOptions o;
+  SimulationOptions o = thesis::simulation_options();
   o.integrator = io;
   return simulate(model(), "right_ssp", right_gait(), {{0.0, s.design}}, {}, o);
 }

@@ -8,20 +8,6 @@
 
 namespace bipedlqr {
 
-gait::Gait default_gait(const Model& model, const std::string& phase, double duration) {
-  const Variant& v = find_variant(model, phase);
-  gait::GaitConditions c = phase == "left_ssp" ? gait::left_ssp_conditions() : gait::right_ssp_conditions();
-  if (phase != "left_ssp" && phase != "right_ssp")
-    throw InvalidArgument("no default gait for support phase '" + phase + "' (only right_ssp and left_ssp)");
-  std::vector<std::string> order(v.coordinate_names, v.coordinate_names + v.num_q);
-  try {
-    return gait::Gait(gait::reorder(c, order), duration);
-  } catch (const InvalidArgument& e) {
-    throw InvalidArgument("model " + std::string(model.name) +
-                          ": the thesis gait (Table 4) does not fit its joints: " + e.what());
-  }
-}
-
 LqrDesign design_lqr(const Model& model, const std::string& variant, const gait::Gait& gait,
                      const LqrDesignOptions& o) {
   const Variant& v = find_variant(model, variant);

@@ -16,7 +16,7 @@
 namespace bipedlqr {
 
 struct LqrDesignOptions {
-  double gamma = 1e-7;                    ///< R = γ·I unless r_diag is given
+  double gamma = 1;                       ///< R = γ·I unless r_diag is given
   std::optional<Eigen::VectorXd> q_diag;  ///< Q = diag(q_diag) (num_x), default I
   std::optional<Eigen::VectorXd> r_diag;  ///< R = diag(r_diag) (num_u), default γ·I
   /// Without q_diag: Q_ii = q_by_state[state name] ("q:<joint>", "qd:<joint>"), 1 if not listed.
@@ -41,10 +41,5 @@ struct LqrDesign {
 /// no stabilizing solution (the message names the cause).
 LqrDesign design_lqr(const Model& model, const std::string& variant, const gait::Gait& gait,
                      const LqrDesignOptions& options);
-
-/// The default gait of a support phase: Table 4 for the right SSP and its mirror for the left,
-/// over `duration` seconds, in the phase's joint names. Throws InvalidArgument when the model's
-/// joints are not those names.
-gait::Gait default_gait(const Model& model, const std::string& phase, double duration);
 
 }  // namespace bipedlqr

@@ -1,5 +1,6 @@
 #include "runtime/experiment/experiment.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "runtime/common/error.h"
@@ -11,7 +12,7 @@ ExperimentResult run_experiment(const ExperimentSpec& s) {
   ExperimentResult out;
   out.spec = s;
   const Model& m = find_model(s.model);
-  gait::Gait g = default_gait(m, s.phase, s.ssp);
+  gait::Gait g(s.gait, s.ssp);
   const std::string cv = s.controller_variant.empty() ? s.phase : s.controller_variant;
   std::vector<ScheduledController> schedule;
   for (double t : s.schedule) {
@@ -39,7 +40,20 @@ ExperimentResult run_experiment(const ExperimentSpec& s) {
   so.feedforward = s.feedforward;
   so.torque_limit = s.torque_limit;
   so.integrator = s.integrator;
+  so.min_hip_height = s.min_hip_height;
+  so.on_failure = s.on_failure;
   out.sim = simulate(m, s.phase, g, schedule, s.faults, so);
+  if (out.sim.failure_kind == FailureKind::integrator && s.integrator.kind == IntegratorKind::rk4) {
+    // RK4's stability region reaches 2.785 along the negative real axis.
+    double fastest = 0;
+    for (const LqrDesign& d : out.designs)
+      fastest = std::max(fastest, d.care.closed_loop_eigenvalues.cwiseAbs().maxCoeff());
+    if (fastest > 0)
+      out.sim.failure += "; rk4 at dt = " + format_number(s.integrator.step, 3) +
+                         " s, while the fastest closed-loop eigenvalue, |λ| = " + format_number(fastest, 3) +
+                         " 1/s, needs dt below about " + format_number(2.785 / fastest, 2) +
+                         " s (or an implicit integrator: rodas, bdf)";
+  }
 
   // Scored over the step instants reached; the actuated PI over the joints no fault touches (also
   // when the run fell before a scheduled fault).

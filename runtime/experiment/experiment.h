@@ -14,24 +14,30 @@
 
 namespace bipedlqr {
 
+/// Everything a run depends on; nothing defaults to the thesis (runtime/preset/thesis.h has its
+/// settings: thesis::experiment()).
 struct ExperimentSpec {
-  std::string model = "leines2010";
+  std::string model;  ///< a compiled model's name (required)
   std::string phase = "right_ssp";
+  /// The phase's gait: conditions naming every coordinate of the phase (required).
+  gait::GaitConditions gait;
   std::string controller_variant;  ///< variant the controller is designed on; default: the phase
   bool reduced = false;            ///< reduced under-actuated design (free controller_variant)
-  double gamma = 1e-7;             ///< R = γ·diag(r_by_input)
+  double gamma = 1;                ///< R = γ·diag(r_by_input)
   /// Q_ii by state name ("q:<joint>", "qd:<joint>") and R_jj/γ by input (joint) name; a name not
   /// listed weighs 1 (the thesis' Q = I, R = γI).
   std::map<std::string, double> q_by_state, r_by_input;
-  double ssp = 0.9, step = 0.1;  ///< t_f and Δ, s
-  OperatingTorque torque = OperatingTorque::thesis;
+  double ssp = 0, step = 0;  ///< t_f and Δ, s (> 0, Δ dividing t_f; required)
+  OperatingTorque torque = OperatingTorque::inverse_dynamics;
   gait::ReferenceMode reference = gait::ReferenceMode::interpolated;
   std::vector<double> schedule{0.0};  ///< linearization times; each controller acts from its time
   std::vector<FaultEvent> faults;
   bool feedforward = false;
   std::optional<double> torque_limit;  ///< actuator saturation, N·m
   IntegratorOptions integrator;
-  std::optional<double> lock_angle;  ///< for a locked controller_variant
+  std::optional<double> lock_angle;      ///< for a locked controller_variant
+  std::optional<double> min_hip_height;  ///< the fall criterion (SimulationOptions), m
+  OnFailure on_failure = OnFailure::stop;
 };
 
 struct ExperimentResult {
@@ -44,9 +50,11 @@ struct ExperimentResult {
   report::RunScore score;
 };
 
-/// Runs the experiment. Throws InvalidArgument for a bad spec (unknown model or variant, bad
-/// weights, sizes) and NoSolution when a controller has no stabilizing solution (the message names
-/// the design, its time and γ). A run that falls is a result (sim.completed = false), not an error.
+/// Runs the experiment. Throws InvalidArgument for a bad spec (unknown model or variant, a gait
+/// that does not fit the phase, bad weights, sizes, t_f or Δ) and NoSolution when a controller has no stabilizing
+/// solution (the message names the design, its time and γ). A run that falls is a result (sim.completed = false), not
+/// an error; a numerical failure of a fixed-step integrator says which step would be stable for the fastest closed-loop
+/// eigenvalue of the designs.
 ExperimentResult run_experiment(const ExperimentSpec& spec);
 
 }  // namespace bipedlqr

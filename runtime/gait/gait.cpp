@@ -46,21 +46,6 @@ void validate_gait_conditions(const GaitConditions& conditions, std::string_view
   require_size_and_finite(conditions.qdf, "qdf", n, caller);
 }
 
-GaitConditions right_ssp_conditions() {
-  GaitConditions c;
-  c.joint_names = {"right_knee", "right_hip", "left_hip", "right_ankle", "left_knee"};
-  c.q0.resize(5);
-  c.qf.resize(5);
-  c.qd0.resize(5);
-  c.q0 << 0.6632, -0.6632, 0.0, 0.0, -0.6632;
-  c.qf << 0.6632, 0.0, 0.6632, -0.6632, -0.6632;
-  c.qd0 << 0.03, 0.03, 0.03, -0.03, -0.03;
-  c.qdf = c.qd0;
-  return c;
-}
-
-GaitConditions left_ssp_conditions() { return mirror(right_ssp_conditions()); }
-
 std::string mirror_joint_name(std::string_view name) {
   static constexpr std::string_view kRight = "right";
   static constexpr std::string_view kLeft = "left";

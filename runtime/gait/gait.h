@@ -1,7 +1,7 @@
-// The walking gait of one single-support phase (SSP): a cubic path polynomial per joint
-// (Leines 2010, section 2.1.4, eq. 2–4), the thesis' right-SSP conditions (Table 4) and the
-// mirrored left SSP (section 2.4: "the right and left SSPs trajectories are mirror images of one
-// another").
+// The walking gait of one single-support phase (SSP): a cubic path polynomial per joint between
+// boundary conditions (Leines 2010, section 2.1.4, eq. 2–4), and the mirror of a gait onto the
+// other leg (section 2.4: "the right and left SSPs trajectories are mirror images of one
+// another"). The thesis' own conditions (Table 4) are in runtime/preset/thesis.h.
 //
 // Units: angles in rad, velocities in rad/s, accelerations in rad/s², times in s. Joint angles are
 // the relative joint angles of the gait tables (thesis eq. 1).
@@ -17,11 +17,6 @@
 
 namespace bipedlqr::gait {
 
-/// The thesis' SSP duration t_f (section 2.4.1: 90 % of a 2 s gait cycle, rounded to 0.9 s).
-inline constexpr double kThesisSspDuration = 0.9;
-/// The thesis' step Δ between regulator samples t_k = kΔ (section 2.4.1 and chapter 4).
-inline constexpr double kThesisStep = 0.1;
-
 /// The boundary conditions of thesis eq. (2) for each joint, t₀ = 0. All four vectors have one
 /// entry per joint name, in the order of joint_names. Names are free strings, so a model with other
 /// joint names supplies its own conditions.
@@ -36,16 +31,6 @@ struct GaitConditions {
 /// Throws InvalidArgument (message starts with `caller`) unless: at least one joint; names
 /// non-empty and unique; q0, qf, qd0, qdf all of size joint_names.size(); every value finite.
 void validate_gait_conditions(const GaitConditions& conditions, std::string_view caller);
-
-/// Table 4: the right-SSP conditions, joints in the thesis' order θ1…θ5 =
-/// {right_knee, right_hip, left_hip, right_ankle, left_knee}:
-///   q0  = [0.6632, −0.6632, 0, 0, −0.6632] rad,  qf = [0.6632, 0, 0.6632, −0.6632, −0.6632] rad,
-///   qd0 = qdf = [0.03, 0.03, 0.03, −0.03, −0.03] rad/s.
-GaitConditions right_ssp_conditions();
-
-/// The left SSP: mirror(right_ssp_conditions()), i.e. the same numbers with joints
-/// {left_knee, left_hip, right_hip, left_ankle, right_knee}.
-GaitConditions left_ssp_conditions();
 
 /// Swaps every occurrence of "right" and "left" in a joint name ("right_knee" ↔ "left_knee");
 /// a name with neither is returned unchanged.

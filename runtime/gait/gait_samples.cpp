@@ -1,6 +1,8 @@
 #include "runtime/gait/gait_samples.h"
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <string>
 
 #include "runtime/common/error.h"
@@ -26,6 +28,16 @@ StepGrid make_step_grid(double duration, double step, std::string_view caller) {
   grid.step = duration / ratio;
   grid.duration = duration;
   return grid;
+}
+
+double StepGrid::time(int k) const {
+  if (k == count) return duration;
+  const double t = k * step;
+  char text[32];
+  std::snprintf(text, sizeof text, "%.15g", t);
+  const double decimal = std::strtod(text, nullptr);
+  const double ulp = std::nextafter(std::abs(t), INFINITY) - std::abs(t);
+  return std::abs(decimal - t) <= 2 * ulp ? decimal : t;
 }
 
 GaitSamples sample_gait(const Gait& gait, double step) {

@@ -23,7 +23,10 @@ struct StepGrid {
   double step = 0.0;      ///< Δ, s
   double duration = 0.0;  ///< t_f, s
 
-  double time(int k) const { return k == count ? duration : k * step; }
+  /// t_k: k·step, or the 15-significant-digit decimal within 2 ulps of it (6·0.1 is 0.6, not
+  /// 0.6000000000000001: the instant the user means, and what every report prints); t_count is
+  /// duration exactly.
+  double time(int k) const;
 };
 
 /// Throws InvalidArgument (message starts with `caller`) if duration or step is not finite or ≤ 0,
@@ -57,6 +60,6 @@ struct GaitSamples {
 
 /// Samples `gait` at t_k = kΔ over [0, gait.duration()]. Throws InvalidArgument if step Δ is not
 /// finite, is ≤ 0 or does not divide the gait's duration (see make_step_grid).
-GaitSamples sample_gait(const Gait& gait, double step = kThesisStep);
+GaitSamples sample_gait(const Gait& gait, double step);
 
 }  // namespace bipedlqr::gait

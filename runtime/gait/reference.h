@@ -38,7 +38,7 @@ class Reference {
  public:
   /// Samples the gait at step Δ (sample_gait). Throws InvalidArgument if Δ is not finite, ≤ 0 or
   /// does not divide gait.duration().
-  explicit Reference(Gait gait, double step = kThesisStep, ReferenceMode mode = ReferenceMode::interpolated);
+  Reference(Gait gait, double step, ReferenceMode mode = ReferenceMode::interpolated);
 
   /// Writes r(t) = [q_ref; q̇_ref] (rad, rad/s) into r, of size 2·num_joints(). Does not allocate.
   /// Throws InvalidArgument if t is not finite or r has the wrong size.

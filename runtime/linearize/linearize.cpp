@@ -7,6 +7,7 @@
 
 #include "runtime/common/enum_names.h"
 #include "runtime/common/error.h"
+#include "runtime/common/format.h"
 #include "runtime/gait/gait_samples.h"
 
 namespace bipedlqr {
@@ -53,16 +54,19 @@ int gait_index(const gait::Gait& g, const std::string& joint, const char* caller
 OperatingPoint operating_point(const Variant& v, const gait::Gait& g, double t, const LinearizationOptions& opt) {
   const char* fn = "operating_point";
   if (!std::isfinite(t) || t < 0 || t > g.duration() * (1 + 1e-12))
-    throw InvalidArgument(std::string(fn) + ": time " + std::to_string(t) + " s lies outside the gait [0, " +
-                          std::to_string(g.duration()) + "]");
+    throw InvalidArgument(std::string(fn) + ": time " + format_number(t) + " s lies outside the gait [0, " +
+                          format_number(g.duration()) + "] s");
   VectorXd q(g.num_joints()), qd(g.num_joints()), qdd(g.num_joints());
   if (opt.torque == OperatingTorque::thesis) {
+    if (!(opt.step > 0) || !std::isfinite(opt.step))
+      throw InvalidArgument(std::string(fn) + ": the thesis operating torque needs the sampling step Δ > 0 (got " +
+                            format_number(opt.step) + ")");
     gait::GaitSamples s = gait::sample_gait(g, opt.step);
     const double k_real = t / s.grid.step;
     const int k = static_cast<int>(std::lround(k_real));
     if (std::abs(k_real - k) > 1e-9 * std::max(1.0, k_real))
       throw InvalidArgument(std::string(fn) + ": the thesis operating torque needs a step instant kΔ (Δ = " +
-                            std::to_string(s.grid.step) + " s); got t = " + std::to_string(t));
+                            format_number(s.grid.step) + " s); got t = " + format_number(t) + " s");
     q = s.position.row(k).transpose();
     qd = s.backward_velocity.row(k).transpose();
     qdd = s.backward_acceleration.row(k).transpose();

@@ -31,8 +31,8 @@ const char* to_string(OperatingTorque torque);
 OperatingTorque parse_operating_torque(std::string_view name, std::string_view what = "operating torque");
 
 struct LinearizationOptions {
-  OperatingTorque torque = OperatingTorque::inverse_dynamics;
-  double step = gait::kThesisStep;   ///< Δ of the sampled gait (thesis operating torque only), s
+  OperatingTorque torque = OperatingTorque::inverse_dynamics;  ///< the physical default
+  double step = 0;  ///< Δ of the sampled gait, s: required by the thesis operating torque, unused otherwise
   std::optional<double> lock_angle;  ///< locked variants: the lock angle; default q*_j(t), rad
 };
 

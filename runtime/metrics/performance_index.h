@@ -16,8 +16,8 @@ namespace bipedlqr::metrics {
 struct MetricsOptions {
   /// t_f and Δ: the step instants are t_k = kΔ, k = 0…N, N = t_f/Δ (gait::make_step_grid). A failed
   /// run may be scored over a shorter duration that Δ divides.
-  double duration = gait::kThesisSspDuration;
-  double step = gait::kThesisStep;
+  double duration = 0;  ///< s, > 0 (required)
+  double step = 0;      ///< s, > 0 and dividing duration (required)
   /// Joints of the subset PI (e.g. the actuated joints, thesis Fig. 37 / Table 12). Empty: the
   /// trajectory's torque_names, i.e. the joints that have an actuator.
   std::vector<std::string> subset;

@@ -14,9 +14,9 @@
 namespace bipedlqr::report {
 
 struct PlotOptions {
-  double duration = gait::kThesisSspDuration;  ///< the run's t_f (SimulationOptions::duration), s
-  double step = gait::kThesisStep;             ///< the run's Δ: the stick-figure frames are drawn every Δ, s
-  std::string title;                           ///< prefixed to each figure's title; empty: the phase name
+  double duration = 0;  ///< the run's t_f (SimulationOptions::duration), s; required
+  double step = 0;      ///< the run's Δ: the stick-figure frames are drawn every Δ, s; required
+  std::string title;    ///< prefixed to each figure's title; empty: the phase name
 };
 
 /// The biped at coordinates q (num_q of the phase's full variant) as segments from the variant's

@@ -85,7 +85,8 @@ RunScore score_run(const Model& model, const std::string& phase, const Simulatio
   s.dense_peak_position_error_deg = metrics::column_peak_abs(metrics::position_error_deg(traj));
   s.peak_abs_torque = metrics::column_peak_abs(traj.torque);
 
-  if (result.completed) {
+  s.reached_end = K == grid.count;
+  if (s.reached_end) {
     const int last = traj.num_samples() - 1;
     Eigen::VectorXd q = traj.state.row(last).head(n).transpose(),
                     q_ideal = traj.reference.row(last).head(n).transpose();
@@ -107,6 +108,7 @@ json summary_json(const SimulationResult& result, const RunScore& score) {
   j["status"] = result.completed ? "completed" : "failed";
   j["failed_at"] = result.completed ? json(nullptr) : json_number(result.failed_at);
   j["failure"] = result.completed ? json(nullptr) : json(result.failure);
+  j["failure_kind"] = result.completed ? json(nullptr) : json(to_string(result.failure_kind));
   const std::optional<metrics::TrajectoryMetrics>& m = score.metrics;
   j["pi_position"] = m ? json_number(m->all.position) : json(nullptr);
   j["pi_velocity"] = m ? json_number(m->all.velocity) : json(nullptr);
@@ -114,7 +116,7 @@ json summary_json(const SimulationResult& result, const RunScore& score) {
   j["pi_velocity_actuated"] = m ? json_number(m->subset.velocity) : json(nullptr);
   j["peak_position_error_deg"] = m ? per_joint(m->joint_names, m->peak_position_error_deg) : json(nullptr);
   j["peak_velocity_error_deg_s"] = m ? per_joint(m->joint_names, m->peak_velocity_error_deg_per_s) : json(nullptr);
-  const bool end = m && result.completed;
+  const bool end = m && score.reached_end;
   j["end_position_error_deg"] = end ? per_joint(m->joint_names, m->end_position_error_deg) : json(nullptr);
   j["end_velocity_error_deg_s"] = end ? per_joint(m->joint_names, m->end_velocity_error_deg_per_s) : json(nullptr);
   j["dense_peak_position_error_deg"] = per_joint(t.joint_names, score.dense_peak_position_error_deg);

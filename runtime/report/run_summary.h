@@ -18,8 +18,8 @@
 namespace bipedlqr::report {
 
 struct ScoreOptions {
-  double duration = gait::kThesisSspDuration;  ///< the run's t_f (SimulationOptions::duration), s
-  double step = gait::kThesisStep;             ///< the run's Δ (SimulationOptions::step), s
+  double duration = 0;  ///< the run's t_f (SimulationOptions::duration), s; required
+  double step = 0;      ///< the run's Δ (SimulationOptions::step), s; required
   /// The joints of the `*_actuated` PI. Empty: the joints that have a working motor throughout the
   /// run, i.e. an input of every plant variant in result.plant_variants (a freed or locked joint
   /// drops out; with no fault, every joint).
@@ -39,7 +39,9 @@ struct RunScore {
   /// max |r − x| in deg, and max |u| in N·m per torque column. NaN if a sample is non-finite.
   Eigen::VectorXd dense_peak_position_error_deg;
   Eigen::VectorXd peak_abs_torque;
-  /// Completed runs only: the distance (m) of the swing foot at t_f from its ideal touchdown point,
+  /// The run reached t_f: it completed, or it fell and continued (OnFailure::continue_to_end).
+  bool reached_end = false;
+  /// Runs that reached t_f only: the distance (m) of the swing foot at t_f from its ideal touchdown point,
   /// the swing foot of the reference's final pose r(t_f). The swing foot is the last point of the
   /// support phase's joint_positions kernel (the generator emits the coordinates' joints, then the
   /// swing ankle).
@@ -56,20 +58,23 @@ RunScore score_run(const Model& model, const std::string& phase, const Simulatio
 /// The JSON summary of a run. Exactly these keys (part of the CLI's interface):
 ///   status                      "completed" | "failed"
 ///   failed_at                   s, null when completed
-///   failure                     the cause (string), null when completed
+///   failure                     the first failure's cause (string), null when completed
+///   failure_kind                "fall" (the biped fell) | "integrator" (a numerical failure: a
+///                               non-finite or exploding state, the step budget), null when completed
 ///   pi_position, pi_velocity    eq. (35) over all joints, deg² and (deg/s)²
 ///   pi_position_actuated, pi_velocity_actuated   eq. (35) over score.actuated only
 ///   peak_position_error_deg, peak_velocity_error_deg_s   {joint: max_k |e_j(t_k)|}
-///   end_position_error_deg, end_velocity_error_deg_s     {joint: e_j(t_f)} signed; null unless completed
+///   end_position_error_deg, end_velocity_error_deg_s     {joint: e_j(t_f)} signed; null unless t_f was reached
 ///   dense_peak_position_error_deg                        {joint: max over every sample |e_j|}
 ///   peak_torque                 {joint: max |u_j|} over every sample, N·m
-///   swing_foot_error_m          m, null unless completed
-///   scored_until_s              score.scored_duration (t_f when completed), null when nothing was scored
+///   swing_foot_error_m          m, null unless t_f was reached
+///   scored_until_s              score.scored_duration (t_f when t_f was reached), null when nothing was scored
 ///   wall_time_s                 the simulation's wall time, s
 ///   steps                       accepted integrator steps
 ///   plant_variants              [variant name, …] in the order the plant used them
-/// For a failed run the PI and peak figures cover t_0 … t_K (score.scored_duration) and are null
-/// when that is empty (failure before Δ). Any non-finite number is written as null.
+/// For a failed run the PI and peak figures cover t_0 … t_K (score.scored_duration): the instants
+/// up to the fall, or the whole SSP when the run continued after it; they are null when that is
+/// empty (failure before Δ). Any non-finite number is written as null.
 nlohmann::json summary_json(const SimulationResult& result, const RunScore& score);
 
 }  // namespace bipedlqr::report

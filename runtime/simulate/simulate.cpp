@@ -8,18 +8,28 @@
 
 #include "runtime/common/enum_names.h"
 #include "runtime/common/error.h"
+#include "runtime/common/format.h"
 #include "runtime/gait/gait_samples.h"
 
 namespace bipedlqr {
 
 namespace {
 constexpr EnumName<FaultKind> kFaultKindNames[] = {{FaultKind::free, "free"}, {FaultKind::locked, "locked"}};
+
+constexpr EnumName<OnFailure> kOnFailureNames[] = {{OnFailure::stop, "stop"}, {OnFailure::continue_to_end, "continue"}};
+constexpr EnumName<FailureKind> kFailureKindNames[] = {
+    {FailureKind::none, "none"}, {FailureKind::fall, "fall"}, {FailureKind::integrator, "integrator"}};
 }  // namespace
 
 const char* to_string(FaultKind kind) { return enum_to_string(kFaultKindNames, kind); }
 FaultKind parse_fault_kind(std::string_view name, std::string_view what) {
   return parse_enum(kFaultKindNames, name, what);
 }
+const char* to_string(OnFailure action) { return enum_to_string(kOnFailureNames, action); }
+OnFailure parse_on_failure(std::string_view name, std::string_view what) {
+  return parse_enum(kOnFailureNames, name, what);
+}
+const char* to_string(FailureKind kind) { return enum_to_string(kFailureKindNames, kind); }
 
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
@@ -69,8 +79,8 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
   const int n = full.num_q, nx = 2 * n;
   const gait::StepGrid grid = gait::make_step_grid(o.duration, o.step, "simulate");
   if (std::abs(gait.duration() - o.duration) > 1e-12 * o.duration)
-    throw InvalidArgument("simulate: the gait lasts " + std::to_string(gait.duration()) + " s but the run " +
-                          std::to_string(o.duration) + " s");
+    throw InvalidArgument("simulate: the gait lasts " + format_number(gait.duration()) + " s but the run " +
+                          format_number(o.duration) + " s");
   std::vector<int> gait_of(n);
   for (int i = 0; i < n; ++i) gait_of[i] = gait.joint_index(full.coordinate_names[i]);
   const gait::Reference ref(gait, o.step, o.reference);
@@ -159,12 +169,22 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
       if (std::string(full.point_names[p]).find("hip") != std::string::npos) return p;
     return -1;
   }();
+  std::vector<double> E(4 * full.num_links), P(2 * full.num_points);
+  double min_hip_height = 0;
+  if (o.min_hip_height) {
+    if (!std::isfinite(*o.min_hip_height))
+      throw InvalidArgument("simulate: min_hip_height must be finite (got " + format_number(*o.min_hip_height) + ")");
+    min_hip_height = *o.min_hip_height;
+  } else if (hip >= 0) {
+    const std::vector<double> home(static_cast<std::size_t>(nx), 0.0);
+    full.joint_positions(home.data(), nullptr, P.data());
+    min_hip_height = 0.5 * P[2 * hip + 1];
+  }
 
   SimulationResult res;
   std::vector<double> rows;  // time, x (2n), r (2n), τ (n)
   const int row_len = 1 + 2 * nx + n;
   VectorXd r_phase(nx), r_gait(2 * gait.num_joints()), tau(n);
-  std::vector<double> E(4 * full.num_links), P(2 * full.num_points);
 
   Plant plant = make_plant(model, full, phase, -1, 0);
   const Gain* gain = &gains.front();
@@ -241,20 +261,40 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
     rows.insert(rows.end(), n, 0.0);
     for (int k : plant.input) rows[at + k] = tau[k];
   };
-  auto fallen = [&](double t, const double* x) -> bool {
+  // The first failure is the one reported; a later one only ends a continued run.
+  auto fail = [&](double t, FailureKind kind, const std::string& why) {
+    if (res.failure_kind != FailureKind::none) return;
+    res.failure_kind = kind, res.failure = why, res.failed_at = t;
+  };
+  // Whether the run must end at (t, x): a numerical failure always ends it, a fall unless the run
+  // continues to t_f.
+  auto must_stop = [&](double t, const double* x) -> bool {
     for (int i = 0; i < nx; ++i)
-      if (!std::isfinite(x[i])) return res.failure = "the state became non-finite", res.failed_at = t, true;
+      if (!std::isfinite(x[i])) return fail(t, FailureKind::integrator, "the state became non-finite"), true;
+    for (int i = 0; i < n; ++i)
+      if (std::abs(x[i]) > kExplodingAngle || std::abs(x[n + i]) > kExplodingRate)
+        return fail(t, FailureKind::integrator,
+                    "the state is exploding (" + std::string(full.coordinate_names[i]) +
+                        ": q = " + format_number(x[i], 3) + " rad, q̇ = " + format_number(x[n + i], 3) +
+                        " rad/s): a numerical instability of the integrator, not a fall"),
+               true;
+    if (res.failure_kind == FailureKind::fall) return false;  // continuing after the fall
     if (torso >= 0) {
       full.link_endpoints(x, nullptr, E.data());
       double tilt = std::atan2(E[4 * torso] - E[4 * torso + 2], E[4 * torso + 1] - E[4 * torso + 3]);
       if (std::abs(tilt) > o.max_torso_tilt)
-        return res.failure = "torso tilt " + std::to_string(tilt) + " rad beyond the limit", res.failed_at = t, true;
+        return fail(t, FailureKind::fall,
+                    "torso tilt " + format_number(tilt, 6) + " rad beyond the limit " +
+                        format_number(o.max_torso_tilt, 6)),
+               o.on_failure == OnFailure::stop;
     }
     if (hip >= 0) {
       full.joint_positions(x, nullptr, P.data());
-      if (P[2 * hip + 1] < o.min_hip_height)
-        return res.failure = "hip height " + std::to_string(P[2 * hip + 1]) + " m below the limit", res.failed_at = t,
-               true;
+      if (P[2 * hip + 1] < min_hip_height)
+        return fail(t, FailureKind::fall,
+                    "hip height " + format_number(P[2 * hip + 1], 6) + " m below the limit " +
+                        format_number(min_hip_height, 6) + " m"),
+               o.on_failure == OnFailure::stop;
     }
     return false;
   };
@@ -262,7 +302,7 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
   control(0.0, xf.data());
   record(0.0, xf.data());
   std::vector<double> xp;
-  bool stop = false;
+  bool stop = false, halted = false;
   for (size_t s = 0; s + 1 < b.size() && !stop; ++s) {
     const double t0 = b[s], t1 = b[s + 1];
     stretch_start = t0;
@@ -363,17 +403,17 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
       expand(x);
       control(t, xfull.data());
       record(t, xfull.data());
-      if (fallen(t, xfull.data())) return false;
-      return true;
+      halted = must_stop(t, xfull.data());
+      return !halted;
     });
     res.steps += ir.steps;
     res.rhs_calls += ir.rhs_calls;
-    if (!ir.ok && res.failure.empty()) res.failure = ir.message, res.failed_at = ir.t;
-    if (!res.failure.empty()) stop = true;
+    if (!ir.ok) fail(ir.t, FailureKind::integrator, ir.message);
+    if (!ir.ok || halted) stop = true;
     expand(xp.data());
     for (int i = 0; i < nx; ++i) xf[i] = xfull[i];
   }
-  res.completed = res.failure.empty();
+  res.completed = res.failure_kind == FailureKind::none;
 
   // The trajectory.
   const int T = static_cast<int>(rows.size() / row_len);

@@ -53,23 +53,53 @@ struct FaultEvent {
   std::optional<double> lock_angle;
 };
 
+/// What a run does when the biped falls.
+enum class OnFailure {
+  stop,             ///< end the run there (default)
+  continue_to_end,  ///< "continue": integrate on to t_f, as the thesis' permeable ground plane did
+};
+/// "stop", "continue".
+const char* to_string(OnFailure action);
+/// The inverse of to_string; throws InvalidArgument naming `what` (e.g. the option) otherwise.
+OnFailure parse_on_failure(std::string_view name, std::string_view what = "on-failure action");
+
+/// Why a run failed.
+enum class FailureKind {
+  none,        ///< it did not
+  fall,        ///< the biped fell: the torso tilted or the hip dropped past its limit
+  integrator,  ///< a numerical failure: a non-finite or exploding state, the step budget, CVODE
+};
+/// "none", "fall", "integrator".
+const char* to_string(FailureKind kind);
+
+/// A state the integrator produced rather than the biped: beyond these it is a numerical failure
+/// (an unstable fixed step, say), not a fall. No motion of a biped comes near them.
+inline constexpr double kExplodingAngle = 1e3;  ///< |q_j|, rad
+inline constexpr double kExplodingRate = 1e3;   ///< |q̇_j|, rad/s
+
 struct SimulationOptions {
-  double duration = gait::kThesisSspDuration;  ///< t_f, s
-  double step = gait::kThesisStep;             ///< Δ: reference samples and metric instants, s
+  double duration = 0;  ///< t_f, s (> 0; required)
+  double step = 0;      ///< Δ: reference samples and metric instants, s (> 0, dividing t_f; required)
   gait::ReferenceMode reference = gait::ReferenceMode::interpolated;
   bool feedforward = false;            ///< add the active controller's u*
   std::optional<double> torque_limit;  ///< symmetric actuator saturation, N·m
   IntegratorOptions integrator;
   double max_torso_tilt = 1.0;  ///< rad from vertical (the link named "torso")
-  double min_hip_height = 0.4;  ///< m (the first point whose name contains "hip")
+  /// The fall criterion on the first point whose name contains "hip", m; default: half that point's
+  /// height in the home pose (every link vertical), i.e. of the model's own standing hip height.
+  std::optional<double> min_hip_height;
+  OnFailure on_failure = OnFailure::stop;
   /// Initial state in the phase's coordinates; default x*(0): the gait's first sample at rest.
   std::optional<Eigen::VectorXd> x0;
 };
 
 struct SimulationResult {
   bool completed = false;
-  double failed_at = 0;  ///< s, when !completed
-  std::string failure;   ///< the cause, when !completed
+  /// The first failure: its time (s), its cause and kind. With OnFailure::continue_to_end a fall
+  /// does not end the run, and the trajectory goes on to t_f (or to a later numerical failure).
+  double failed_at = 0;
+  std::string failure;
+  FailureKind failure_kind = FailureKind::none;
   /// Every accepted step and every step instant; the torque per joint is what the plant receives
   /// (zero on a joint whose actuator has failed, whatever the controller commands).
   metrics::Trajectory trajectory;
@@ -79,9 +109,9 @@ struct SimulationResult {
 };
 
 /// Runs one support phase of `model`. The gait must name the phase's joints. Throws
-/// InvalidArgument for bad input: Δ or t_f ≤ 0, Δ not dividing t_f, an empty or out-of-order
-/// schedule (the first entry must start at 0), a gain whose size or names do not fit, an unknown
-/// fault joint, more than one fault, a bad x0.
+/// InvalidArgument for bad input: Δ or t_f ≤ 0 or not finite, Δ not dividing t_f, a bad fall criterion, an empty or
+/// out-of-order schedule (the first entry must start at 0), a gain whose size or names do not fit, an unknown fault
+/// joint, more than one fault, a bad x0.
 SimulationResult simulate(const Model& model, const std::string& phase, const gait::Gait& gait,
                           const std::vector<ScheduledController>& schedule, const std::vector<FaultEvent>& faults,
                           const SimulationOptions& options);

@@ -109,7 +109,7 @@ TEST_CASE("simulate --json has the documented keys; a failed run is a result, no
                "end_velocity_error_deg_s", "peak_torque", "wall_time_s"});
   CHECK(s["status"] == "completed");
   CHECK(s["peak_position_error_deg"].contains("right_knee"));
-  json f = run_json("simulate --json --gamma 1e-5 --ssp 1.8");
+  json f = run_json("simulate --json --gamma 1e-5 --ssp 1.8 --operating-torque thesis");
   CHECK(f["status"] == "failed");
   CHECK(f["failed_at"].get<double>() > 0);
   json sw = run_json("sweep --json --gammas 1e-6,1e-7");

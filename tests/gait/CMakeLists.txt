@@ -4,7 +4,7 @@ add_executable(test_gait
   gait_test.cpp
   gait_samples_test.cpp
   reference_test.cpp)
-target_link_libraries(test_gait PRIVATE bipedlqr_gait bipedlqr_doctest_main)
+target_link_libraries(test_gait PRIVATE bipedlqr_gait bipedlqr_preset bipedlqr_doctest_main)
 doctest_discover_tests(test_gait)
 
 # test_metrics and test_plot need their libraries, which runtime/CMakeLists.txt adds when its stage
@@ -13,7 +13,7 @@ if(TARGET bipedlqr_metrics)
   add_executable(test_metrics
     trajectory_test.cpp
     performance_index_test.cpp)
-  target_link_libraries(test_metrics PRIVATE bipedlqr_metrics bipedlqr_gait bipedlqr_doctest_main)
+  target_link_libraries(test_metrics PRIVATE bipedlqr_metrics bipedlqr_preset bipedlqr_gait bipedlqr_doctest_main)
   doctest_discover_tests(test_metrics)
 endif()
 
@@ -30,7 +30,7 @@ if(TARGET bipedlqr_plot)
     svg_test.cpp
     line_plot_test.cpp
     stick_figure_test.cpp)
-  target_link_libraries(test_plot PRIVATE bipedlqr_plot bipedlqr_gait bipedlqr_doctest_main)
+  target_link_libraries(test_plot PRIVATE bipedlqr_plot bipedlqr_preset bipedlqr_gait bipedlqr_doctest_main)
   # The SVGs and PNGs are kept here for inspection.
   set(plot_output_dir "${CMAKE_CURRENT_BINARY_DIR}/plot_output")
   file(MAKE_DIRECTORY "${plot_output_dir}")

@@ -1,4 +1,5 @@
 #include "runtime/gait/gait_samples.h"
+#include "runtime/preset/thesis.h"
 
 #include <limits>
 
@@ -15,7 +16,7 @@ using testing::kTable6Columns;
 using testing::matches_to_4_decimals;
 
 TEST_CASE("Table 6: the right SSP sampled at 0.1 s, positions to 4 decimals") {
-  const GaitSamples s = sample_gait(Gait(right_ssp_conditions(), 0.9), 0.1);
+  const GaitSamples s = sample_gait(Gait(thesis::right_ssp_conditions(), 0.9), 0.1);
   REQUIRE(s.num_steps() == 9);
   REQUIRE(s.position.rows() == 10);
   REQUIRE(s.position.cols() == 5);
@@ -32,7 +33,7 @@ TEST_CASE("Table 6: the right SSP sampled at 0.1 s, positions to 4 decimals") {
 }
 
 TEST_CASE("Table 6: the tabulated velocities are backward differences, zero at t = 0") {
-  const GaitSamples s = sample_gait(Gait(right_ssp_conditions(), 0.9), 0.1);
+  const GaitSamples s = sample_gait(Gait(thesis::right_ssp_conditions(), 0.9), 0.1);
   for (int k = 0; k < 10; ++k) {
     for (int c = 0; c < 5; ++c) {
       CAPTURE(k);
@@ -50,7 +51,7 @@ TEST_CASE("Table 6: the tabulated velocities are backward differences, zero at t
 }
 
 TEST_CASE("The samples' derivatives are what the header says") {
-  const Gait gait(right_ssp_conditions(), 0.9);
+  const Gait gait(thesis::right_ssp_conditions(), 0.9);
   const GaitSamples s = sample_gait(gait, 0.1);
   CHECK(s.backward_acceleration.row(0).norm() == 0.0);
   for (int k = 1; k <= 9; ++k) {
@@ -68,13 +69,13 @@ TEST_CASE("The samples' derivatives are what the header says") {
 }
 
 TEST_CASE("The 1.8 s SSP at 0.1 s has 19 instants ending on the final conditions") {
-  const GaitSamples s = sample_gait(Gait(right_ssp_conditions(), 1.8), 0.1);
+  const GaitSamples s = sample_gait(Gait(thesis::right_ssp_conditions(), 1.8), 0.1);
   CHECK(s.num_steps() == 18);
   CHECK(s.times.size() == 19);
   CHECK(s.times[18] == 1.8);
-  CHECK((s.position.row(18).transpose() - right_ssp_conditions().qf).cwiseAbs().maxCoeff() < 1e-13);
+  CHECK((s.position.row(18).transpose() - thesis::right_ssp_conditions().qf).cwiseAbs().maxCoeff() < 1e-13);
   // A finer step: Δ = 0.05 s.
-  CHECK(sample_gait(Gait(right_ssp_conditions(), 0.9), 0.05).num_steps() == 18);
+  CHECK(sample_gait(Gait(thesis::right_ssp_conditions(), 0.9), 0.05).num_steps() == 18);
 }
 
 TEST_CASE("make_step_grid accepts steps that divide t_f within the tolerance, rejects the rest") {
@@ -101,7 +102,7 @@ TEST_CASE("make_step_grid accepts steps that divide t_f within the tolerance, re
 }
 
 TEST_CASE("sample_gait rejects a bad step with InvalidArgument naming sample_gait") {
-  const Gait gait(right_ssp_conditions(), 0.9);
+  const Gait gait(thesis::right_ssp_conditions(), 0.9);
   CHECK_THROWS_WITH_AS(sample_gait(gait, 0.0), doctest::Contains("sample_gait: step"), InvalidArgument);
   CHECK_THROWS_AS(sample_gait(gait, -0.1), InvalidArgument);
   CHECK_THROWS_AS(sample_gait(gait, 0.25), InvalidArgument);

@@ -1,4 +1,5 @@
 #include "runtime/gait/gait.h"
+#include "runtime/preset/thesis.h"
 
 #include <cmath>
 #include <limits>
@@ -18,7 +19,7 @@ const std::vector<std::string> kRightOrder = {"right_knee", "right_hip", "left_h
 const std::vector<std::string> kLeftOrder = {"left_knee", "left_hip", "right_hip", "left_ankle", "right_knee"};
 
 TEST_CASE("right_ssp_conditions is Table 4 in the order theta1..theta5") {
-  const GaitConditions c = right_ssp_conditions();
+  const GaitConditions c = thesis::right_ssp_conditions();
   CHECK(c.joint_names == kRightOrder);
   const double q0[] = {0.6632, -0.6632, 0, 0, -0.6632};
   const double qf[] = {0.6632, 0, 0.6632, -0.6632, -0.6632};
@@ -38,7 +39,7 @@ TEST_CASE("right_ssp_conditions is Table 4 in the order theta1..theta5") {
 TEST_CASE("Gait meets the boundary conditions for the thesis' durations 0.9 s and 1.8 s") {
   for (double tf : {0.9, 1.8}) {
     CAPTURE(tf);
-    const Gait gait(right_ssp_conditions(), tf);
+    const Gait gait(thesis::right_ssp_conditions(), tf);
     const GaitConditions& c = gait.conditions();
     CHECK(gait.duration() == tf);
     CHECK(gait.num_joints() == 5);
@@ -55,8 +56,8 @@ TEST_CASE("Gait meets the boundary conditions for the thesis' durations 0.9 s an
 }
 
 TEST_CASE("The left SSP is the mirror: same numbers, right and left swapped in the names") {
-  const GaitConditions right = right_ssp_conditions();
-  const GaitConditions left = left_ssp_conditions();
+  const GaitConditions right = thesis::right_ssp_conditions();
+  const GaitConditions left = thesis::left_ssp_conditions();
   CHECK(left.joint_names == kLeftOrder);
   CHECK(left.q0 == right.q0);
   CHECK(left.qf == right.qf);
@@ -78,7 +79,7 @@ TEST_CASE("The left SSP is the mirror: same numbers, right and left swapped in t
 }
 
 TEST_CASE("Reorder permutes the joints into a model's coordinate order") {
-  const GaitConditions right = right_ssp_conditions();
+  const GaitConditions right = thesis::right_ssp_conditions();
   const std::vector<std::string> order = {"left_knee", "right_ankle", "right_knee", "right_hip", "left_hip"};
   const GaitConditions r = reorder(right, order);
   CHECK(r.joint_names == order);
@@ -110,28 +111,28 @@ TEST_CASE("A model with other joint names supplies its own conditions") {
 
 TEST_CASE("Gait rejects bad conditions and durations with InvalidArgument naming the cause") {
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  CHECK_THROWS_WITH_AS(Gait(right_ssp_conditions(), 0.0), doctest::Contains("Gait: duration"), InvalidArgument);
-  CHECK_THROWS_AS(Gait(right_ssp_conditions(), -0.9), InvalidArgument);
-  CHECK_THROWS_AS(Gait(right_ssp_conditions(), nan), InvalidArgument);
+  CHECK_THROWS_WITH_AS(Gait(thesis::right_ssp_conditions(), 0.0), doctest::Contains("Gait: duration"), InvalidArgument);
+  CHECK_THROWS_AS(Gait(thesis::right_ssp_conditions(), -0.9), InvalidArgument);
+  CHECK_THROWS_AS(Gait(thesis::right_ssp_conditions(), nan), InvalidArgument);
 
-  GaitConditions c = right_ssp_conditions();
+  GaitConditions c = thesis::right_ssp_conditions();
   c.qf.resize(4);
   CHECK_THROWS_WITH_AS(Gait(c, 0.9), doctest::Contains("conditions.qf has 4 entries, expected 5"), InvalidArgument);
-  c = right_ssp_conditions();
+  c = thesis::right_ssp_conditions();
   c.qd0[2] = nan;
   CHECK_THROWS_WITH_AS(Gait(c, 0.9), doctest::Contains("conditions.qd0[2] is not finite"), InvalidArgument);
-  c = right_ssp_conditions();
+  c = thesis::right_ssp_conditions();
   c.qdf[4] = std::numeric_limits<double>::infinity();
   CHECK_THROWS_AS(Gait(c, 0.9), InvalidArgument);
-  c = right_ssp_conditions();
+  c = thesis::right_ssp_conditions();
   c.joint_names[4] = "right_knee";
   CHECK_THROWS_WITH_AS(Gait(c, 0.9), doctest::Contains("repeats 'right_knee'"), InvalidArgument);
-  c = right_ssp_conditions();
+  c = thesis::right_ssp_conditions();
   c.joint_names[0].clear();
   CHECK_THROWS_AS(Gait(c, 0.9), InvalidArgument);
   CHECK_THROWS_AS(Gait(GaitConditions{}, 0.9), InvalidArgument);
 
-  const Gait gait(right_ssp_conditions(), 0.9);
+  const Gait gait(thesis::right_ssp_conditions(), 0.9);
   Eigen::VectorXd q(5), qd(4), qdd(5);
   CHECK_THROWS_AS(gait.evaluate(0.1, q, qd, qdd), InvalidArgument);
   qd.resize(5);

@@ -1,4 +1,5 @@
 #include "runtime/metrics/performance_index.h"
+#include "runtime/preset/thesis.h"
 
 #include <cmath>
 #include <limits>
@@ -154,7 +155,7 @@ TEST_CASE("A non-finite sample propagates into the figures it enters") {
 TEST_CASE("Cross-check with the gait: the interpolated reference against the polynomial") {
   // A plant that follows the polynomial exactly, against the thesis' (interpolated) reference:
   // at t_k the position errors vanish and the velocity errors are backward difference − analytic.
-  const gait::Reference ref(gait::Gait(gait::right_ssp_conditions(), 0.9), 0.1);
+  const gait::Reference ref(gait::Gait(thesis::right_ssp_conditions(), 0.9), 0.1);
   const gait::GaitSamples& s = ref.samples();
   const int rows = 91;
   Trajectory t = Trajectory::zeros(s.joint_names, s.joint_names, rows);
@@ -163,7 +164,10 @@ TEST_CASE("Cross-check with the gait: the interpolated reference against the pol
     t.reference.row(i) = ref.evaluate(t.time[i]).transpose();
     t.state.row(i) << ref.gait().position(t.time[i]).transpose(), ref.gait().velocity(t.time[i]).transpose();
   }
-  const TrajectoryMetrics m = compute_metrics(t, {});
+  MetricsOptions o;
+  o.duration = thesis::kSspDuration;
+  o.step = thesis::kStep;
+  const TrajectoryMetrics m = compute_metrics(t, o);
   CHECK(m.all.position < 1e-20);
   const double expected = ((s.backward_velocity - s.analytic_velocity) / kRadPerDeg).squaredNorm();
   CHECK(m.all.velocity == doctest::Approx(expected).epsilon(1e-12));

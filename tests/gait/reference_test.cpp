@@ -1,4 +1,5 @@
 #include "runtime/gait/reference.h"
+#include "runtime/preset/thesis.h"
 
 #include <limits>
 
@@ -9,7 +10,7 @@
 namespace bipedlqr::gait {
 namespace {
 
-Reference make_reference(ReferenceMode mode) { return Reference(Gait(right_ssp_conditions(), 0.9), 0.1, mode); }
+Reference make_reference(ReferenceMode mode) { return Reference(Gait(thesis::right_ssp_conditions(), 0.9), 0.1, mode); }
 
 // Row k of the samples as r = [q; q̇_backward].
 Eigen::VectorXd sample_row(const GaitSamples& s, int k) {
@@ -27,7 +28,7 @@ TEST_CASE("Reference modes parse and print") {
   CHECK(to_string(ReferenceMode::held) == "held");
   CHECK_THROWS_WITH_AS(parse_reference_mode("spline"), doctest::Contains("'spline'"), InvalidArgument);
   CHECK(make_reference(ReferenceMode::interpolated).mode() == ReferenceMode::interpolated);
-  CHECK(Reference(Gait(right_ssp_conditions(), 0.9)).mode() == ReferenceMode::interpolated);
+  CHECK(Reference(Gait(thesis::right_ssp_conditions(), 0.9), 0.1).mode() == ReferenceMode::interpolated);
 }
 
 TEST_CASE("interpolated: the samples at t_k, straight lines between them") {
@@ -105,7 +106,7 @@ TEST_CASE("Outside 0..t_f every mode presents its end value") {
 }
 
 TEST_CASE("Reference rejects a bad step, a non-finite time and a wrong-size output") {
-  const Gait gait(right_ssp_conditions(), 0.9);
+  const Gait gait(thesis::right_ssp_conditions(), 0.9);
   CHECK_THROWS_AS(Reference(gait, 0.0), InvalidArgument);
   CHECK_THROWS_AS(Reference(gait, -0.1), InvalidArgument);
   CHECK_THROWS_WITH_AS(Reference(gait, 0.4), doctest::Contains("does not divide"), InvalidArgument);

@@ -1,4 +1,5 @@
 #include "runtime/plot/stick_figure.h"
+#include "runtime/preset/thesis.h"
 
 #include <cmath>
 #include <limits>
@@ -34,7 +35,7 @@ StickFrame pose(const Eigen::VectorXd& q) {
 }
 
 TEST_CASE("The SSP as overlaid frames renders with increasing opacity") {
-  const gait::Gait gait(gait::right_ssp_conditions(), 0.9);
+  const gait::Gait gait(thesis::right_ssp_conditions(), 0.9);
   std::vector<StickFrame> frames;
   for (int k = 0; k <= 9; ++k) frames.push_back(pose(gait.position(0.1 * k)));
   StickFigureOptions o;
@@ -48,7 +49,7 @@ TEST_CASE("The SSP as overlaid frames renders with increasing opacity") {
 }
 
 TEST_CASE("The final pose beside the ideal one renders, titled") {
-  const gait::Gait gait(gait::right_ssp_conditions(), 0.9);
+  const gait::Gait gait(thesis::right_ssp_conditions(), 0.9);
   const StickFrame ideal = pose(gait.position(0.9));
   Eigen::VectorXd off = gait.position(0.9);
   off[0] += 0.25;  // a bent knee, as a visibly wrong final pose

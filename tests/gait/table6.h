@@ -6,7 +6,7 @@
 
 namespace bipedlqr::gait::testing {
 
-// Printed column c is joint kTable6Columns[c] of right_ssp_conditions().
+// Printed column c is joint kTable6Columns[c] of thesis::right_ssp_conditions().
 inline constexpr int kTable6Columns[5] = {4, 2, 1, 0, 3};
 
 // Rows: time, θ5, θ3, θ2, θ1, θ4, θ̇5, θ̇3, θ̇2, θ̇1, θ̇4.

@@ -1,7 +1,7 @@
 add_executable(test_linearize test_linearize.cpp)
-target_link_libraries(test_linearize PRIVATE bipedlqr_doctest_main bipedlqr_linearize)
+target_link_libraries(test_linearize PRIVATE bipedlqr_doctest_main bipedlqr_linearize bipedlqr_preset)
 add_test(NAME linearize COMMAND test_linearize)
 
 add_executable(test_biped_care test_biped_care.cpp)
-target_link_libraries(test_biped_care PRIVATE bipedlqr_doctest_main bipedlqr_control)
+target_link_libraries(test_biped_care PRIVATE bipedlqr_doctest_main bipedlqr_control bipedlqr_preset)
 add_test(NAME riccati.biped COMMAND test_biped_care)

@@ -8,15 +8,15 @@
 #include <Eigen/Dense>
 
 #include "runtime/control/lqr_design.h"
+#include "runtime/preset/thesis.h"
 #include "runtime/riccati/care.h"
 
 using namespace bipedlqr;
 
 TEST_CASE("biped CARE, gamma = 1 ... 1e-12: nres <= 1e-10 with refinement; both methods agree") {
   const Model& m = find_model("leines2010");
-  gait::Gait g = default_gait(m, "right_ssp", 0.9);
-  LinearizationOptions lo;
-  lo.torque = OperatingTorque::thesis;
+  gait::Gait g = thesis::gait(m, "right_ssp", 0.9);
+  LinearizationOptions lo = thesis::linearization_options();
   for (const char* variant : {"right_ssp", "right_ssp_free_left_knee"}) {
     const bool reduced = std::string(variant) != "right_ssp";
     LinearModel lm = reduced ? linearize_reduced_at(find_variant(m, variant), find_variant(m, "right_ssp"), g, 0.0, lo)

@@ -9,6 +9,7 @@
 #include "runtime/common/error.h"
 #include "runtime/gait/gait.h"
 #include "runtime/linearize/linearize.h"
+#include "runtime/preset/thesis.h"
 
 using namespace bipedlqr;
 using Eigen::MatrixXd;
@@ -18,7 +19,7 @@ namespace {
 
 const Model& leines() { return find_model("leines2010"); }
 
-gait::Gait right_gait(double tf = 0.9) { return gait::Gait(gait::right_ssp_conditions(), tf); }
+gait::Gait right_gait(double tf = 0.9) { return gait::Gait(thesis::right_ssp_conditions(), tf); }
 
 VectorXd forward(const Variant& v, const VectorXd& x, const VectorXd& u, const std::vector<double>& p) {
   VectorXd f(2 * v.num_q);
@@ -57,7 +58,7 @@ TEST_CASE("A, B equal central finite differences at several gait times: full, fr
       for (auto torque : {OperatingTorque::inverse_dynamics, OperatingTorque::thesis}) {
         CAPTURE(name);
         CAPTURE(t);
-        LinearizationOptions o;
+        LinearizationOptions o = thesis::linearization_options();
         o.torque = torque;
         LinearModel lm = linearize_at(v, g, t, o);
         REQUIRE(lm.A.rows() == 2 * v.num_q);
@@ -70,8 +71,7 @@ TEST_CASE("A, B equal central finite differences at several gait times: full, fr
 TEST_CASE("operating torques: the thesis choice at t = 0 is -g(q0) on the sampled state") {
   const Variant& v = find_variant(leines(), "right_ssp");
   auto g = right_gait();
-  LinearizationOptions th;
-  th.torque = OperatingTorque::thesis;
+  LinearizationOptions th = thesis::linearization_options();
   LinearModel lm = linearize_at(v, g, 0.0, th);
   VectorXd q0(5), gq(5);
   q0 << 0.6632, -0.6632, 0, 0, -0.6632;
@@ -120,8 +120,7 @@ TEST_CASE("reduced model: with zero passive torque A, B are the actuated block o
       CHECK((red.A - Ablk).norm() <= 1e-9 * Ablk.norm());
       CHECK((red.B - Bblk).norm() <= 1e-9 * Bblk.norm());
       // The thesis torque keeps u* = −g on the passive joint too: the design point differs.
-      LinearizationOptions th;
-      th.torque = OperatingTorque::thesis;
+      LinearizationOptions th = thesis::linearization_options();
       LinearModel red_th = linearize_reduced_at(fv, full, g, 0.0, th);
       VectorXd q0(5), g0(5);
       q0 << 0.6632, -0.6632, 0, 0, -0.6632;
@@ -145,14 +144,13 @@ TEST_CASE("bad input: wrong sizes, the thesis torque off the step grid, unknown 
   auto g = right_gait();
   CHECK_THROWS_AS(linearize(v, VectorXd::Zero(9), VectorXd::Zero(5)), InvalidArgument);
   CHECK_THROWS_AS(linearize(v, VectorXd::Zero(10), VectorXd::Zero(4)), InvalidArgument);
-  LinearizationOptions th;
-  th.torque = OperatingTorque::thesis;
+  LinearizationOptions th = thesis::linearization_options();
   CHECK_THROWS_AS(linearize_at(v, g, 0.05, th), InvalidArgument);
   CHECK_THROWS_AS(linearize_at(v, g, 1.5), InvalidArgument);
   CHECK_THROWS_AS(parse_operating_torque("sideways"), InvalidArgument);
   CHECK(parse_operating_torque("thesis") == OperatingTorque::thesis);
   // A left-SSP variant needs a gait that names its joints.
   CHECK_THROWS_AS(linearize_at(find_variant(leines(), "left_ssp"), g, 0.0), InvalidArgument);
-  CHECK_NOTHROW(linearize_at(find_variant(leines(), "left_ssp"), gait::Gait(gait::left_ssp_conditions(), 0.9), 0.0));
+  CHECK_NOTHROW(linearize_at(find_variant(leines(), "left_ssp"), gait::Gait(thesis::left_ssp_conditions(), 0.9), 0.0));
   CHECK_THROWS_AS(find_variant(leines(), "right_ssp_free_nose"), InvalidArgument);
 }

@@ -8,7 +8,7 @@ if(NOT BIPEDLQR_RSVG_CONVERT)
   set(report_rsvg_convert "")
 endif()
 add_executable(test_report test_report.cpp)
-target_link_libraries(test_report PRIVATE bipedlqr_doctest_main bipedlqr_report bipedlqr_linearize bipedlqr_riccati)
+target_link_libraries(test_report PRIVATE bipedlqr_doctest_main bipedlqr_preset bipedlqr_report bipedlqr_linearize bipedlqr_riccati)
 # The CSV, JSON, SVG and PNG files are kept here for inspection.
 set(report_output_dir "${CMAKE_CURRENT_BINARY_DIR}/report_output")
 file(MAKE_DIRECTORY "${report_output_dir}")

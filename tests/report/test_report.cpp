@@ -19,6 +19,7 @@
 #include "runtime/gait/gait.h"
 #include "runtime/linearize/linearize.h"
 #include "runtime/metrics/performance_index.h"
+#include "runtime/preset/thesis.h"
 #include "runtime/report/atomic_file.h"
 #include "runtime/report/run_plots.h"
 #include "runtime/report/run_summary.h"
@@ -34,7 +35,7 @@ namespace fs = std::filesystem;
 namespace {
 
 const Model& leines() { return find_model("leines2010"); }
-gait::Gait right_gait() { return gait::Gait(gait::right_ssp_conditions(), 0.9); }
+gait::Gait right_gait() { return gait::Gait(thesis::right_ssp_conditions(), 0.9); }
 
 ControllerDesign design(const LinearModel& lm, double gamma) {
   CareResult r = lqr_identity_weights(lm.A, lm.B, gamma);
@@ -42,27 +43,46 @@ ControllerDesign design(const LinearModel& lm, double gamma) {
 }
 
 ControllerDesign thesis_controller(double gamma) {
-  LinearizationOptions o;
-  o.torque = OperatingTorque::thesis;
+  LinearizationOptions o = thesis::linearization_options();
   return design(linearize_at(find_variant(leines(), "right_ssp"), right_gait(), 0.0, o), gamma);
 }
 
 // The runs are computed once and shared by the test cases.
 const SimulationResult& completed_run() {
   static const SimulationResult r =
-      simulate(leines(), "right_ssp", right_gait(), {{0.0, thesis_controller(1e-7)}}, {}, SimulationOptions{});
+      simulate(leines(), "right_ssp", right_gait(), {{0.0, thesis_controller(1e-7)}}, {}, thesis::simulation_options());
   return r;
 }
 const SimulationResult& collapsed_run() {  // u = 0: the stance knee buckles, failing after t_1
   static const SimulationResult r = [] {
     ControllerDesign none = thesis_controller(1e-7);
     none.K.setZero();
-    return simulate(leines(), "right_ssp", right_gait(), {{0.0, none}}, {}, SimulationOptions{});
+    return simulate(leines(), "right_ssp", right_gait(), {{0.0, none}}, {}, thesis::simulation_options());
   }();
   return r;
 }
 
 std::string out_dir() { return BIPEDLQR_TEST_OUTPUT_DIR; }
+
+// The thesis' t_f and Δ, which every run here uses.
+report::ScoreOptions score_options() {
+  report::ScoreOptions o;
+  o.duration = thesis::kSspDuration;
+  o.step = thesis::kStep;
+  return o;
+}
+metrics::MetricsOptions metrics_options() {
+  metrics::MetricsOptions o;
+  o.duration = thesis::kSspDuration;
+  o.step = thesis::kStep;
+  return o;
+}
+report::PlotOptions plot_options() {
+  report::PlotOptions o;
+  o.duration = thesis::kSspDuration;
+  o.step = thesis::kStep;
+  return o;
+}
 
 std::string slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -87,6 +107,7 @@ bool temporaries_left(const std::string& dir) {
 }
 
 const std::set<std::string> kSummaryKeys = {"status",
+                                            "failure_kind",
                                             "failed_at",
                                             "failure",
                                             "pi_position",
@@ -166,7 +187,7 @@ TEST_CASE("trajectory CSV: bad paths and bad trajectories are refused, naming th
 
 TEST_CASE("JSON summary of a completed run: every documented key, figures equal to compute_metrics") {
   const SimulationResult& r = completed_run();
-  const report::RunScore s = report::score_run(leines(), "right_ssp", r);
+  const report::RunScore s = report::score_run(leines(), "right_ssp", r, score_options());
   const json j = report::summary_json(r, s);
   CHECK(keys(j) == kSummaryKeys);
   CHECK(j["status"] == "completed");
@@ -176,7 +197,7 @@ TEST_CASE("JSON summary of a completed run: every documented key, figures equal 
   CHECK(s.scored_instants == 10);
   CHECK(j["scored_until_s"].get<double>() == 0.9);
 
-  const metrics::TrajectoryMetrics m = metrics::compute_metrics(r.trajectory, metrics::MetricsOptions{});
+  const metrics::TrajectoryMetrics m = metrics::compute_metrics(r.trajectory, metrics_options());
   CHECK(j["pi_position"].get<double>() == m.all.position);
   CHECK(j["pi_velocity"].get<double>() == m.all.velocity);
   // Fully actuated: the actuated PI is the whole PI.
@@ -227,7 +248,7 @@ TEST_CASE("JSON summary of a completed run: every documented key, figures equal 
 TEST_CASE("JSON summary of a failed run (zero gain): failed_at, scored over the step instants reached") {
   const SimulationResult& r = collapsed_run();
   REQUIRE_FALSE(r.completed);
-  const report::RunScore s = report::score_run(leines(), "right_ssp", r);
+  const report::RunScore s = report::score_run(leines(), "right_ssp", r, score_options());
   const json j = report::summary_json(r, s);
   CHECK(keys(j) == kSummaryKeys);
   CHECK(j["status"] == "failed");
@@ -241,7 +262,7 @@ TEST_CASE("JSON summary of a failed run (zero gain): failed_at, scored over the 
   CHECK(s.scored_instants == K + 1);
   CHECK(s.scored_duration == doctest::Approx(K * 0.1).epsilon(1e-12));
   CHECK(j["scored_until_s"].get<double>() == s.scored_duration);
-  metrics::MetricsOptions mo;
+  metrics::MetricsOptions mo = metrics_options();
   mo.duration = K * 0.1;
   const metrics::TrajectoryMetrics m = metrics::compute_metrics(r.trajectory, mo);
   CHECK(j["pi_position"].get<double>() == m.all.position);
@@ -258,12 +279,12 @@ TEST_CASE("JSON summary of a failed run (zero gain): failed_at, scored over the 
 }
 
 TEST_CASE("a run that fails before the first step instant has no PI") {
-  SimulationOptions o;
+  SimulationOptions o = thesis::simulation_options();
   o.min_hip_height = 10.0;  // "fallen" from the first step on
   const SimulationResult r = simulate(leines(), "right_ssp", right_gait(), {{0.0, thesis_controller(1e-7)}}, {}, o);
   REQUIRE_FALSE(r.completed);
   REQUIRE(r.failed_at < 0.1);
-  const report::RunScore s = report::score_run(leines(), "right_ssp", r);
+  const report::RunScore s = report::score_run(leines(), "right_ssp", r, score_options());
   CHECK_FALSE(s.metrics.has_value());
   CHECK(s.scored_duration == 0.0);
   const json j = report::summary_json(r, s);
@@ -277,21 +298,20 @@ TEST_CASE("a run that fails before the first step instant has no PI") {
   CHECK(j["dense_peak_position_error_deg"].is_object());
   CHECK(j["peak_torque"].is_object());
   // Its plots still render; the last stick frame is the state at the failure.
-  const std::vector<int> rows = report::stick_frame_rows(r.trajectory, {});
+  const std::vector<int> rows = report::stick_frame_rows(r.trajectory, plot_options());
   REQUIRE_FALSE(rows.empty());
   CHECK(rows.back() == r.trajectory.num_samples() - 1);
-  CHECK_NOTHROW(report::write_plots(out_dir() + "/early_failure", leines(), "right_ssp", r));
+  CHECK_NOTHROW(report::write_plots(out_dir() + "/early_failure", leines(), "right_ssp", r, plot_options()));
 }
 
 TEST_CASE("under-actuated run (free left knee, reduced controller): the actuated PI leaves the free joint out") {
   const Variant& free_knee = find_variant(leines(), "right_ssp_free_left_knee");
-  LinearizationOptions th;
-  th.torque = OperatingTorque::thesis;
+  LinearizationOptions th = thesis::linearization_options();
   ControllerDesign reduced =
       design(linearize_reduced_at(free_knee, find_variant(leines(), "right_ssp"), right_gait(), 0.0, th), 1e-7);
   const SimulationResult r = simulate(leines(), "right_ssp", right_gait(), {{0.0, reduced}},
-                                      {{0.0, FaultKind::free, "left_knee", {}}}, SimulationOptions{});
-  const report::RunScore s = report::score_run(leines(), "right_ssp", r);
+                                      {{0.0, FaultKind::free, "left_knee", {}}}, thesis::simulation_options());
+  const report::RunScore s = report::score_run(leines(), "right_ssp", r, score_options());
   CHECK(s.actuated == std::vector<std::string>{"right_knee", "right_hip", "left_hip", "right_ankle"});
   REQUIRE(s.metrics.has_value());
   // Recomputed by hand from the step-instant errors.
@@ -309,7 +329,7 @@ TEST_CASE("under-actuated run (free left knee, reduced controller): the actuated
   CHECK(j["plant_variants"] == json::array({"right_ssp_free_left_knee"}));
   CHECK(j["peak_torque"]["left_knee"].get<double>() == 0.0);
   // An explicit subset overrides the default.
-  report::ScoreOptions so;
+  report::ScoreOptions so = score_options();
   so.actuated = {"right_knee"};
   CHECK(report::score_run(leines(), "right_ssp", r, so).actuated == std::vector<std::string>{"right_knee"});
   so.actuated = {"nose"};
@@ -319,10 +339,10 @@ TEST_CASE("under-actuated run (free left knee, reduced controller): the actuated
 
 TEST_CASE("score_run refuses a wrong phase, a passive variant and a bad step") {
   const SimulationResult& r = completed_run();
-  CHECK_THROWS_AS(report::score_run(leines(), "no_ssp", r), InvalidArgument);
-  CHECK_THROWS_AS(report::score_run(leines(), "right_ssp_free_left_knee", r), InvalidArgument);
-  CHECK_THROWS_AS(report::score_run(leines(), "left_ssp", r), InvalidArgument);  // other coordinates
-  report::ScoreOptions o;
+  CHECK_THROWS_AS(report::score_run(leines(), "no_ssp", r, score_options()), InvalidArgument);
+  CHECK_THROWS_AS(report::score_run(leines(), "right_ssp_free_left_knee", r, score_options()), InvalidArgument);
+  CHECK_THROWS_AS(report::score_run(leines(), "left_ssp", r, score_options()), InvalidArgument);  // other coordinates
+  report::ScoreOptions o = score_options();
   o.step = 0.2;  // does not divide 0.9
   CHECK_THROWS_AS(report::score_run(leines(), "right_ssp", r, o), InvalidArgument);
   o.step = 0.1;
@@ -331,7 +351,8 @@ TEST_CASE("score_run refuses a wrong phase, a passive variant and a bad step") {
   SimulationResult other = r;
   other.trajectory.torque_names.pop_back();
   other.trajectory.torque.conservativeResize(Eigen::NoChange, 4);
-  CHECK_THROWS_AS(report::summary_json(other, report::score_run(leines(), "right_ssp", r)), InvalidArgument);
+  CHECK_THROWS_AS(report::summary_json(other, report::score_run(leines(), "right_ssp", r, score_options())),
+                  InvalidArgument);
 }
 
 TEST_CASE("stick frames: the link_endpoints segments, every step instant of the run") {
@@ -348,10 +369,10 @@ TEST_CASE("stick frames: the link_endpoints segments, every step instant of the 
   CHECK(f[4].style == 2);
   // Consecutive links meet: the right thigh's lower end is the right shank's upper end (the knee).
   CHECK((f[1].to - f[2].from).norm() < 1e-12);
-  CHECK(report::stick_frame_rows(completed_run().trajectory, {}).size() == 10);
+  CHECK(report::stick_frame_rows(completed_run().trajectory, plot_options()).size() == 10);
   const SimulationResult& failed = collapsed_run();
   const int K = static_cast<int>(std::floor(failed.failed_at / 0.1 + 1e-9));
-  CHECK(report::stick_frame_rows(failed.trajectory, {}).size() == static_cast<size_t>(K + 2));
+  CHECK(report::stick_frame_rows(failed.trajectory, plot_options()).size() == static_cast<size_t>(K + 2));
 }
 
 TEST_CASE("SVG plots of a completed and a failed run are written atomically and render with rsvg-convert") {
@@ -359,7 +380,7 @@ TEST_CASE("SVG plots of a completed and a failed run are written atomically and 
     const std::string name = r->completed ? "completed" : "failed";
     const std::string dir = out_dir() + "/plots_" + name;
     fs::remove_all(dir);
-    const report::PlotFiles files = report::write_plots(dir, leines(), "right_ssp", *r);
+    const report::PlotFiles files = report::write_plots(dir, leines(), "right_ssp", *r, plot_options());
     CHECK_FALSE(temporaries_left(dir));
     for (const std::string& path : {files.joint_errors, files.stick_sequence, files.final_pose}) {
       CAPTURE(path);
@@ -372,5 +393,5 @@ TEST_CASE("SVG plots of a completed and a failed run are written atomically and 
   // Plots into a path that is a file: an IoError naming it.
   const std::string file = out_dir() + "/completed_trajectory_file";
   std::ofstream(file) << "x";
-  CHECK_THROWS_AS(report::write_plots(file, leines(), "right_ssp", completed_run()), IoError);
+  CHECK_THROWS_AS(report::write_plots(file, leines(), "right_ssp", completed_run(), plot_options()), IoError);
 }

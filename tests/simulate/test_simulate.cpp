@@ -14,6 +14,7 @@
 #include "runtime/gait/gait.h"
 #include "runtime/linearize/linearize.h"
 #include "runtime/metrics/performance_index.h"
+#include "runtime/preset/thesis.h"
 #include "runtime/riccati/lqr.h"
 #include "runtime/simulate/simulate.h"
 
@@ -24,7 +25,7 @@ using Eigen::VectorXd;
 namespace {
 
 const Model& leines() { return find_model("leines2010"); }
-gait::Gait right_gait() { return gait::Gait(gait::right_ssp_conditions(), 0.9); }
+gait::Gait right_gait() { return gait::Gait(thesis::right_ssp_conditions(), 0.9); }
 
 ControllerDesign design(const LinearModel& lm, double gamma, const std::string& label) {
   CareResult r = lqr_identity_weights(lm.A, lm.B, gamma);
@@ -32,13 +33,14 @@ ControllerDesign design(const LinearModel& lm, double gamma, const std::string& 
 }
 
 ControllerDesign thesis_controller(double gamma, double t = 0.0) {
-  LinearizationOptions o;
-  o.torque = OperatingTorque::thesis;
+  LinearizationOptions o = thesis::linearization_options();
   return design(linearize_at(find_variant(leines(), "right_ssp"), right_gait(), t, o), gamma, "full");
 }
 
 double max_peak_deg(const SimulationResult& r) {
   metrics::MetricsOptions mo;
+  mo.duration = thesis::kSspDuration;
+  mo.step = thesis::kStep;
   return metrics::compute_metrics(r.trajectory, mo).peak_position_error_deg.maxCoeff();
 }
 
@@ -47,7 +49,7 @@ double max_peak_deg(const SimulationResult& r) {
 TEST_CASE("without a controller the stance knee buckles at once and the run fails") {
   ControllerDesign none = thesis_controller(1e-7);
   none.K.setZero();
-  SimulationOptions o;
+  SimulationOptions o = thesis::simulation_options();
   o.integrator.kind = IntegratorKind::dopri5;
   SimulationResult r = simulate(leines(), "right_ssp", right_gait(), {{0.0, none}}, {}, o);
   CHECK_FALSE(r.completed);
@@ -62,7 +64,7 @@ TEST_CASE("without a controller the stance knee buckles at once and the run fail
 }
 
 TEST_CASE("the thesis' gamma = 1e-7 LQR completes the right SSP with peak errors under 5 degrees") {
-  SimulationOptions o;
+  SimulationOptions o = thesis::simulation_options();
   SimulationResult r = simulate(leines(), "right_ssp", right_gait(), {{0.0, thesis_controller(1e-7)}}, {}, o);
   REQUIRE(r.completed);
   CHECK(max_peak_deg(r) < 5.0);
@@ -71,7 +73,7 @@ TEST_CASE("the thesis' gamma = 1e-7 LQR completes the right SSP with peak errors
 
 TEST_CASE("RK4, Dormand-Prince and BDF agree on the final state at gamma = 1e-7; BDF at 1e-10") {
   auto run = [&](double gamma, IntegratorOptions io) {
-    SimulationOptions o;
+    SimulationOptions o = thesis::simulation_options();
     o.integrator = io;
     SimulationResult r = simulate(leines(), "right_ssp", right_gait(), {{0.0, thesis_controller(gamma)}}, {}, o);
     REQUIRE(r.completed);
@@ -97,12 +99,11 @@ TEST_CASE("RK4, Dormand-Prince and BDF agree on the final state at gamma = 1e-7;
 TEST_CASE("faults: a free left knee under the full and the reduced controller; a locked knee keeps its angle") {
   const Variant& free_knee = find_variant(leines(), "right_ssp_free_left_knee");
   const Variant& full = find_variant(leines(), "right_ssp");
-  LinearizationOptions th;
-  th.torque = OperatingTorque::thesis;
+  LinearizationOptions th = thesis::linearization_options();
   ControllerDesign reduced = design(linearize_reduced_at(free_knee, full, right_gait(), 0.0, th), 1e-7, "reduced");
   REQUIRE(reduced.K.rows() == 4);
   REQUIRE(reduced.K.cols() == 8);
-  SimulationOptions o;
+  SimulationOptions o = thesis::simulation_options();
   std::vector<FaultEvent> fault{{0.0, FaultKind::free, "left_knee", {}}};
   SimulationResult with_full =
       simulate(leines(), "right_ssp", right_gait(), {{0.0, thesis_controller(1e-7)}}, fault, o);
@@ -141,9 +142,60 @@ TEST_CASE("faults: a free left knee under the full and the reduced controller; a
   CHECK(after == 0.0);
 }
 
+TEST_CASE("a fall is a fall: its kind, the default criterion from the model, and a run continued to t_f") {
+  ControllerDesign none = thesis_controller(1e-7);
+  none.K.setZero();
+  SimulationOptions o = thesis::simulation_options();
+  const SimulationResult stopped = simulate(leines(), "right_ssp", right_gait(), {{0.0, none}}, {}, o);
+  REQUIRE_FALSE(stopped.completed);
+  CHECK(stopped.failure_kind == FailureKind::fall);
+  CHECK(stopped.trajectory.time[stopped.trajectory.num_samples() - 1] == doctest::Approx(stopped.failed_at));
+
+  // Continued: the same first failure, and the trajectory goes on to t_f.
+  o.on_failure = OnFailure::continue_to_end;
+  const SimulationResult continued = simulate(leines(), "right_ssp", right_gait(), {{0.0, none}}, {}, o);
+  CHECK_FALSE(continued.completed);
+  CHECK(continued.failure_kind == FailureKind::fall);
+  CHECK(continued.failed_at == stopped.failed_at);
+  CHECK(continued.failure == stopped.failure);
+  CHECK(continued.trajectory.time[continued.trajectory.num_samples() - 1] == doctest::Approx(0.9).epsilon(1e-12));
+  CHECK(continued.trajectory.num_samples() > stopped.trajectory.num_samples());
+
+  // Without a criterion the hip may sink to half its height in the home pose: for this model
+  // (shank 0.4403 m + thigh 0.4222 m) that is 0.43125 m, above the thesis' 0.4 m, so the fall
+  // comes earlier.
+  o = thesis::simulation_options();
+  o.min_hip_height.reset();
+  const SimulationResult own = simulate(leines(), "right_ssp", right_gait(), {{0.0, none}}, {}, o);
+  REQUIRE(own.failure_kind == FailureKind::fall);
+  CHECK(own.failure.find("0.43125 m") != std::string::npos);
+  CHECK(own.failed_at < stopped.failed_at);
+  o.min_hip_height = std::nan("");
+  CHECK_THROWS_AS(simulate(leines(), "right_ssp", right_gait(), {{0.0, none}}, {}, o), InvalidArgument);
+}
+
+TEST_CASE("an unstable fixed step is the integrator's failure, not the biped's") {
+  // At gamma = 1e-7 the closed loop has an eigenvalue near -3.5e4 1/s: RK4 at 1e-4 s is outside
+  // its stability region (|h lambda| <= 2.785) and blows up within a few steps.
+  const ControllerDesign c = thesis_controller(1e-7);
+  SimulationOptions o = thesis::simulation_options();
+  o.integrator.kind = IntegratorKind::rk4;
+  o.integrator.step = 1e-4;
+  const SimulationResult blown = simulate(leines(), "right_ssp", right_gait(), {{0.0, c}}, {}, o);
+  REQUIRE_FALSE(blown.completed);
+  CHECK(blown.failure_kind == FailureKind::integrator);
+  CHECK(blown.failed_at < 0.01);
+  CHECK(blown.failure.find("numerical instability") != std::string::npos);
+  // A stable step completes.
+  o.integrator.step = 2e-5;
+  const SimulationResult fine = simulate(leines(), "right_ssp", right_gait(), {{0.0, c}}, {}, o);
+  CHECK(fine.completed);
+  CHECK(fine.failure_kind == FailureKind::none);
+}
+
 TEST_CASE("bad input: step, duration, schedule order, gain size, fault joint") {
   ControllerDesign c = thesis_controller(1e-7);
-  SimulationOptions o;
+  SimulationOptions o = thesis::simulation_options();
   auto g = right_gait();
   SimulationOptions bad = o;
   bad.step = 0.0;
@@ -201,8 +253,7 @@ TEST_CASE("RODAS agrees with tight BDF: gamma 1e-7 and 1e-10, held and polynomia
   tight.kind = IntegratorKind::bdf;
   tight.rtol = 1e-10, tight.atol = 1e-12;
   const Variant& free_knee = find_variant(leines(), "right_ssp_free_left_knee");
-  LinearizationOptions th;
-  th.torque = OperatingTorque::thesis;
+  LinearizationOptions th = thesis::linearization_options();
   const ControllerDesign reduced = design(
       linearize_reduced_at(free_knee, find_variant(leines(), "right_ssp"), right_gait(), 0.0, th), 1e-7, "reduced");
   struct Case {
@@ -230,7 +281,7 @@ TEST_CASE("RODAS agrees with tight BDF: gamma 1e-7 and 1e-10, held and polynomia
   };
   for (const Case& c : cases) {
     CAPTURE(c.name);
-    SimulationOptions o;
+    SimulationOptions o = thesis::simulation_options();
     o.reference = c.reference;
     o.torque_limit = c.torque_limit;
     std::vector<ScheduledController> schedule{{0.0, thesis_controller(c.gamma)}};

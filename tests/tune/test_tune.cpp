@@ -8,6 +8,7 @@
 #include <string>
 
 #include "runtime/common/error.h"
+#include "runtime/preset/thesis.h"
 #include "runtime/tune/tune_report.h"
 #include "runtime/tune/tuner.h"
 
@@ -24,7 +25,8 @@ std::vector<std::string> right_ssp_joints() {
 std::vector<Scenario> default_scenarios() {
   Scenario s;
   s.label = "right_ssp 0.9 s";
-  return {s};  // ExperimentSpec's defaults: leines2010, right SSP, t_f = 0.9 s, Δ = 0.1 s, thesis torque
+  s.spec = thesis::experiment();  // leines2010, right SSP, t_f = 0.9 s, Δ = 0.1 s, thesis torque
+  return {s};
 }
 
 bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }

@@ -1,0 +1,2 @@
+add_library(bipedlqr_preset STATIC thesis.cpp)
+target_link_libraries(bipedlqr_preset PUBLIC bipedlqr_experiment)
