@@ -1,15 +1,21 @@
 #include "cli/cli_common.h"
 
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 
 #include "runtime/common/error.h"
+#include "runtime/report/atomic_file.h"
 #include "runtime/report/json_values.h"
 
 namespace bipedlqr::cli {
+
+namespace fs = std::filesystem;
 
 json to_json(const Eigen::MatrixXd& M) { return report::json_matrix(M); }
 
@@ -17,7 +23,7 @@ json to_json(const Eigen::VectorXd& v) { return report::json_vector(v); }
 
 json to_json(const Eigen::VectorXcd& v) {
   json j = json::array();
-  for (long i = 0; i < v.size(); ++i) j.push_back({v[i].real(), v[i].imag()});
+  for (long i = 0; i < v.size(); ++i) j.push_back({report::json_number(v[i].real()), report::json_number(v[i].imag())});
   return j;
 }
 
@@ -40,25 +46,61 @@ Eigen::MatrixXd matrix_from_json(const json& j, const std::string& key) {
   return M;
 }
 
-std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InvalidArgument("cannot read '" + path + "'");
+std::string read_input(const std::string& path, const std::string& option) {
   std::stringstream ss;
+  if (path == "-") {
+    ss << std::cin.rdbuf();
+    if (std::cin.bad()) throw InvalidArgument(option + ": cannot read standard input");
+    return ss.str();
+  }
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw InvalidArgument(option + ": '" + path + "' is a directory");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InvalidArgument(option + ": cannot read '" + path + "'");
   ss << in.rdbuf();
   return ss.str();
 }
 
-void write_file(const std::string& path, const std::string& content) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << content;
-    if (!out) throw InvalidArgument("cannot write '" + path + "'");
-  }
+namespace {
+bool writable_directory(const fs::path& dir) {
   std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw InvalidArgument("cannot write '" + path + "': " + ec.message());
+  return fs::is_directory(dir, ec) && ::access(dir.c_str(), W_OK | X_OK) == 0;
 }
+}  // namespace
+
+void check_output_file(const std::string& path, const std::string& option) {
+  if (path.empty()) throw InvalidArgument(option + ": the path is empty");
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw InvalidArgument(option + ": '" + path + "' is a directory, not a file");
+  fs::path parent = fs::path(path).parent_path();
+  if (parent.empty()) parent = ".";
+  if (!fs::exists(parent, ec))
+    throw InvalidArgument(option + ": cannot write '" + path + "': the directory '" + parent.string() +
+                          "' does not exist");
+  if (!writable_directory(parent))
+    throw InvalidArgument(option + ": cannot write '" + path + "': '" + parent.string() +
+                          "' is not a writable directory");
+}
+
+void check_output_directory(const std::string& directory, const std::string& option) {
+  if (directory.empty()) throw InvalidArgument(option + ": the directory is empty");
+  std::error_code ec;
+  fs::path p = fs::absolute(directory, ec);
+  if (fs::exists(p, ec)) {
+    if (!fs::is_directory(p, ec)) throw InvalidArgument(option + ": '" + directory + "' exists and is not a directory");
+    if (!writable_directory(p)) throw InvalidArgument(option + ": the directory '" + directory + "' is not writable");
+    return;
+  }
+  // It will be created: its nearest existing ancestor must be a directory we can write into.
+  fs::path ancestor = p.parent_path();
+  while (!ancestor.empty() && !fs::exists(ancestor, ec) && ancestor != ancestor.parent_path())
+    ancestor = ancestor.parent_path();
+  if (!writable_directory(ancestor))
+    throw InvalidArgument(option + ": cannot create '" + directory + "': '" + ancestor.string() +
+                          "' is not a writable directory");
+}
+
+void write_file(const std::string& path, const std::string& content) { report::write_file_atomic(path, content); }
 
 void print_matrix(const std::string& title, const Eigen::MatrixXd& M, const std::vector<std::string>& rows,
                   const std::vector<std::string>& cols, int precision) {
@@ -72,21 +114,37 @@ void print_matrix(const std::string& title, const Eigen::MatrixXd& M, const std:
   }
 }
 
+std::vector<std::string> split(const std::string& text, char separator) {
+  std::vector<std::string> parts;
+  std::string::size_type start = 0;
+  while (true) {
+    const auto at = text.find(separator, start);
+    parts.push_back(text.substr(start, at == std::string::npos ? std::string::npos : at - start));
+    if (at == std::string::npos) return parts;
+    start = at + 1;
+  }
+}
+
+double parse_number(const std::string& text, const std::string& option) {
+  try {
+    size_t used = 0;
+    const double x = std::stod(text, &used);
+    if (used == text.size() && std::isfinite(x)) return x;
+  } catch (const std::exception&) {}
+  throw InvalidArgument(option + ": '" + text + "' is not a finite number");
+}
+
 std::vector<double> parse_list(const std::string& text, const std::string& option) {
+  if (text.empty()) throw InvalidArgument(option + ": empty list");
   std::vector<double> v;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
+  for (const std::string& item : split(text, ',')) {
+    if (item.empty()) throw InvalidArgument(option + ": an empty item in the list '" + text + "'");
     try {
-      size_t used = 0;
-      double x = std::stod(item, &used);
-      if (used != item.size() || !std::isfinite(x)) throw std::invalid_argument(item);
-      v.push_back(x);
-    } catch (const std::exception&) {
-      throw InvalidArgument(option + ": '" + item + "' is not a number in the list '" + text + "'");
+      v.push_back(parse_number(item, option));
+    } catch (const InvalidArgument&) {
+      throw InvalidArgument(option + ": '" + item + "' is not a finite number in the list '" + text + "'");
     }
   }
-  if (v.empty()) throw InvalidArgument(option + ": empty list");
   return v;
 }
 

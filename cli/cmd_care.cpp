@@ -19,7 +19,7 @@ Command add_care_command(CLI::App& root) {
   return {c, [input, method, no_refine] {
             json j;
             try {
-              j = json::parse(read_file(*input));
+              j = json::parse(read_input(*input, "--input"));
             } catch (const json::parse_error& e) {
               throw InvalidArgument("--input " + *input + ": not JSON: " + e.what());
             }
@@ -34,7 +34,7 @@ Command add_care_command(CLI::App& root) {
             CareOptions o;
             o.method = parse_care_method(*method, "--method");
             o.refine = !*no_refine;
-            CareResult r = solve_care(A, B, Q, R, N, o);
+            const CareResult r = solve_care(A, B, Q, R, N, o);
             if (r.status != CareStatus::success) throw NoSolution("care: " + r.message);
             std::cout << json{{"P", to_json(r.P)},
                               {"K", to_json(r.K)},
@@ -45,6 +45,7 @@ Command add_care_command(CLI::App& root) {
                               {"rcond", r.rcond_u11}}
                              .dump(2)
                       << "\n";
+            return 0;
           }};
 }
 

@@ -13,6 +13,7 @@
 #include "cli/cli_common.h"
 #include "cli/experiment.h"
 #include "runtime/common/error.h"
+#include "runtime/experiment/experiment_json.h"
 #include "runtime/report/atomic_file.h"
 #include "runtime/tune/tune_report.h"
 #include "runtime/tune/tuner.h"
@@ -38,69 +39,54 @@ struct TuneArgs {
   bool json_out = false, quiet = false;
 };
 
-std::vector<std::string> split(const std::string& text, char sep) {
-  std::vector<std::string> parts;
-  std::string item;
-  std::istringstream in(text);
-  while (std::getline(in, item, sep)) parts.push_back(item);
-  return parts;
-}
-
-double parse_number(const std::string& text, const std::string& where) {
-  const std::vector<double> v = parse_list(text, where);
-  if (v.size() != 1) throw InvalidArgument(where + ": '" + text + "' is not one number");
-  return v[0];
-}
-
-// "variant=right_ssp_free_left_knee,controller=reduced,at=0/0.45,weight=2"
+// "variant=right_ssp_free_left_knee,controller=reduced,at=0/0.45,weight=2": the options of
+// `simulate` as keys (the same names without the dashes' prefix), plus weight and label.
 tune::Scenario parse_scenario(const std::string& text, int index) {
   const std::string where = "--scenario " + std::to_string(index + 1) + " ('" + text + "')";
   ExperimentArgs a;
   tune::Scenario s;
   std::string label;
+  const std::map<std::string, std::string*> keys = {{"model", &a.model},
+                                                    {"variant", &a.variant},
+                                                    {"gamma", &a.gamma},
+                                                    {"ssp", &a.ssp},
+                                                    {"step", &a.step},
+                                                    {"controller", &a.controller},
+                                                    {"fault", &a.fault},
+                                                    {"reference", &a.reference},
+                                                    {"operating-torque", &a.torque},
+                                                    {"integrator", &a.integrator},
+                                                    {"dt", &a.dt},
+                                                    {"on-failure", &a.on_failure},
+                                                    {"saturation", &a.torque_limit},
+                                                    {"min-hip-height", &a.min_hip_height},
+                                                    {"label", &label}};
+  std::string weight;
   for (const std::string& item : split(text, ',')) {
     if (item.empty()) continue;
     const auto eq = item.find('=');
     if (eq == std::string::npos) throw InvalidArgument(where + ": '" + item + "' is not key=value");
     const std::string k = item.substr(0, eq), v = item.substr(eq + 1);
-    if (k == "model")
-      a.model = v;
-    else if (k == "variant")
-      a.variant = v;
-    else if (k == "ssp")
-      a.ssp = parse_number(v, where + " ssp");
-    else if (k == "step")
-      a.step = parse_number(v, where + " step");
-    else if (k == "controller")
-      a.controller = v;
-    else if (k == "at") {
+    if (k == "at") {
       std::string list;
       for (const std::string& t : split(v, '/')) list += (list.empty() ? "" : ",") + t;
       a.schedule = list;
-    } else if (k == "fault")
-      a.fault = v;
-    else if (k == "reference")
-      a.reference = v;
-    else if (k == "operating-torque")
-      a.torque = v;
-    else if (k == "integrator")
-      a.integrator = v;
-    else if (k == "feedforward") {
+    } else if (k == "feedforward") {
       if (v != "true" && v != "false") throw InvalidArgument(where + ": feedforward is true or false");
       a.feedforward = v == "true";
-    } else if (k == "saturation")
-      a.torque_limit = parse_number(v, where + " saturation");
-    else if (k == "weight")
-      s.weight = parse_number(v, where + " weight");
-    else if (k == "label")
-      label = v;
-    else
-      throw InvalidArgument(where + ": unknown key '" + k +
-                            "' (keys: model, variant, ssp, step, controller, at, fault, reference, operating-torque, "
-                            "integrator, feedforward, saturation, weight, label)");
+    } else if (k == "weight") {
+      weight = v;
+    } else if (keys.count(k)) {
+      *keys.at(k) = v;
+    } else {
+      std::string known = "at, feedforward, weight";
+      for (const auto& entry : keys) known += ", " + entry.first;
+      throw InvalidArgument(where + ": unknown key '" + k + "' (keys: " + known + ")");
+    }
   }
   try {
     s.spec = make_spec(a);
+    if (!weight.empty()) s.weight = parse_number(weight, "weight");
   } catch (const InvalidArgument& e) {
     throw InvalidArgument(where + ": " + e.what());
   }
@@ -172,6 +158,38 @@ void print_result(const tune::TuneResult& r) {
   }
 }
 
+// The inputs the result came from: what was asked and what it resolved to.
+nlohmann::json inputs_json(const TuneArgs& a, const tune::WeightSpace& space, const tune::ObjectiveOptions& oo,
+                           const tune::TuneOptions& to, const std::vector<tune::Scenario>& scenarios) {
+  nlohmann::json bounds = nlohmann::json::object();
+  for (const tune::WeightParameter& p : space.parameters())
+    bounds[p.name] = {{"lower", p.lower}, {"upper", p.upper}, {"start", p.start}};
+  nlohmann::json limits = nlohmann::json::object();
+  for (const auto& [joint, limit] : oo.torque_limits) limits[joint] = limit;
+  nlohmann::json scenario_list = nlohmann::json::array();
+  for (const tune::Scenario& s : scenarios)
+    scenario_list.push_back({{"label", s.label}, {"weight", s.weight}, {"spec", spec_json(s.spec)}});
+  return {{"algorithm_requested", a.algorithm},
+          {"algorithm", to.algorithm},
+          {"local_algorithm", to.local_algorithm},
+          {"tune", a.tune},
+          {"q_grouping", a.q_grouping},
+          {"parameters_log10", bounds},
+          {"max_evals", to.max_evals},
+          {"max_time_s", to.max_time},
+          {"ftol_rel", to.ftol_rel},
+          {"xtol_rel", to.xtol_rel},
+          {"seed", to.seed},
+          {"starts", to.starts},
+          {"threads", to.threads},
+          {"velocity_weight", oo.velocity_weight},
+          {"failure_penalty", oo.failure_penalty},
+          {"pi", oo.actuated_only ? "actuated" : "all"},
+          {"torque_limits_nm", limits},
+          {"min_damping", oo.min_damping ? nlohmann::json(*oo.min_damping) : nlohmann::json(nullptr)},
+          {"scenarios", scenario_list}};
+}
+
 }  // namespace
 
 Command add_tune_command(CLI::App& root) {
@@ -179,8 +197,9 @@ Command add_tune_command(CLI::App& root) {
   CLI::App* c = root.add_subcommand("tune", "NLopt search of the LQR weights against the performance index");
   c->add_option("--scenario", a->scenarios,
                 "key=value,…: model, variant, ssp, step, controller (full|reduced), at (t1/t2/…), fault "
-                "(free:<joint>@<t>), reference, operating-torque, integrator, feedforward, saturation, weight, "
-                "label; repeatable (default: the right SSP of 0.9 s)");
+                "(free:<joint>@<t>), reference, operating-torque (default inverse-dynamics), integrator, dt, "
+                "on-failure, min-hip-height, feedforward, saturation (N·m), weight, label; repeatable (default: the "
+                "right SSP of 0.9 s)");
   c->add_option("--algorithm", a->algorithm,
                 "NLopt algorithm (LN_BOBYQA, LN_SBPLX, LN_NELDERMEAD, LN_COBYLA, "
                 "GN_DIRECT_L, GN_CRS2_LM, GN_ISRES, G_MLSL_LDS, …); auto: LN_BOBYQA, "
@@ -198,7 +217,8 @@ Command add_tune_command(CLI::App& root) {
   c->add_option("--ftol-rel", a->ftol_rel, "relative objective tolerance (0: off)")->capture_default_str();
   c->add_option("--xtol-rel", a->xtol_rel, "relative parameter tolerance (0: off)")->capture_default_str();
   c->add_option("--torque-limit", a->torque_limit,
-                "constraint peak |u| ≤ limit, N·m: 300, or joint=limit,… (default: the link table's limits)");
+                "constraint peak |u| ≤ limit, N·m: 300, or joint=limit,… (default: the limits the link table gives, "
+                "if any; the default model gives none)");
   c->add_option("--min-damping", a->min_damping, "constraint: closed-loop damping ratio ≥ this (0: none)");
   c->add_option("--velocity-weight", a->velocity_weight, "objective = PI position + w · PI velocity")
       ->capture_default_str();
@@ -217,6 +237,9 @@ Command add_tune_command(CLI::App& root) {
   c->add_option("--svg", a->svg, "write the convergence plot");
   c->add_option("--out", a->out, "write tune.json, history.csv and convergence.svg into this directory");
   return {c, [a] {
+            if (!a->out.empty()) check_output_directory(a->out, "--out");
+            if (!a->history.empty()) check_output_file(a->history, "--history");
+            if (!a->svg.empty()) check_output_file(a->svg, "--svg");
             std::vector<tune::Scenario> scenarios;
             if (a->scenarios.empty()) scenarios.push_back(parse_scenario("", 0));
             for (std::size_t i = 0; i < a->scenarios.size(); ++i)
@@ -312,16 +335,18 @@ Command add_tune_command(CLI::App& root) {
             if (!a->quiet && tty) std::fprintf(stderr, "\n");
             if (r.stopped) std::fprintf(stderr, "tune: interrupted; reporting the best point so far\n");
 
-            const nlohmann::json doc = tune::result_json(r);
+            nlohmann::json doc = tune::result_json(r);
+            doc["inputs"] = inputs_json(*a, space, oo, to, scenarios);
             const std::string title = r.algorithm + ", " + std::to_string(r.evaluations) + " evaluations";
+            const std::string history = tune::history_csv(r), convergence = tune::convergence_svg(r, title);
             if (!a->out.empty()) {
               report::ensure_directory(a->out);
-              report::write_file_atomic(a->out + "/tune.json", doc.dump(2) + "\n");
-              report::write_file_atomic(a->out + "/history.csv", tune::history_csv(r));
-              report::write_file_atomic(a->out + "/convergence.svg", tune::convergence_svg(r, title));
+              write_file(a->out + "/tune.json", doc.dump(2) + "\n");
+              write_file(a->out + "/history.csv", history);
+              write_file(a->out + "/convergence.svg", convergence);
             }
-            if (!a->history.empty()) report::write_file_atomic(a->history, tune::history_csv(r));
-            if (!a->svg.empty()) report::write_file_atomic(a->svg, tune::convergence_svg(r, title));
+            if (!a->history.empty()) write_file(a->history, history);
+            if (!a->svg.empty()) write_file(a->svg, convergence);
             if (a->json_out)
               std::cout << doc.dump(2) << "\n";
             else
@@ -329,6 +354,7 @@ Command add_tune_command(CLI::App& root) {
             std::cout.flush();
             // Restored only now: a Ctrl-C while the results are written must not cut them short.
             std::signal(SIGINT, previous);
+            return r.stopped ? kExitInterrupted : 0;
           }};
 }
 

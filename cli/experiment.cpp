@@ -2,10 +2,67 @@
 
 #include "cli/cli_common.h"
 #include "runtime/common/error.h"
+#include "runtime/experiment/experiment_json.h"
+#include "runtime/report/atomic_file.h"
 #include "runtime/report/run_plots.h"
 #include "runtime/report/trajectory_csv.h"
 
 namespace bipedlqr::cli {
+
+void add_experiment_options(CLI::App* c, ExperimentArgs& a, bool with_gamma) {
+  c->add_option("--model", a.model, "model name (see `bipedlqr summary`)")->capture_default_str();
+  c->add_option("--variant", a.variant,
+                "plant variant: a phase (right_ssp), or <phase>_free_<joint> / <phase>_locked_<joint> "
+                "for a joint that is passive from t = 0")
+      ->capture_default_str();
+  if (with_gamma) c->add_option("--gamma", a.gamma, "R = γ I (Q = I)")->capture_default_str();
+  c->add_option("--ssp", a.ssp, "SSP duration t_f, s")->capture_default_str();
+  c->add_option("--step", a.step, "regulator step Δ, s (divides t_f)")->capture_default_str();
+  c->add_option("--reference", a.reference, "interpolated | held | polynomial")->capture_default_str();
+  c->add_option("--operating-torque", a.torque,
+                "inverse-dynamics (physical) | gravity | zero | thesis (the thesis' sign-flipped torque its "
+                "published gains use)")
+      ->capture_default_str();
+  c->add_option("--controller", a.controller, "full (designed on the full-order model) | reduced (free variants)")
+      ->capture_default_str();
+  c->add_option("--schedule", a.schedule, "comma-separated linearization times, s; each controller acts from its time")
+      ->capture_default_str();
+  c->add_option("--fault", a.fault, "free:<joint>@<t> or locked:<joint>@<t>: the joint's actuator fails at t s");
+  c->add_flag("--feedforward", a.feedforward, "add the operating torque u* to K(r − x)");
+  c->add_option("--torque-limit", a.torque_limit, "actuator saturation |u| ≤ limit, N·m (default: none)");
+  c->add_option("--integrator", a.integrator, "rodas | bdf | dopri5 | rk4")->capture_default_str();
+  c->add_option("--dt", a.dt, "rk4's fixed step, s (default 1e-4)");
+  c->add_option("--on-failure", a.on_failure,
+                "stop | continue: after a fall, end the run or integrate on to t_f (the PI then covers the whole "
+                "SSP; the first failure is still reported)")
+      ->capture_default_str();
+  c->add_option("--min-hip-height", a.min_hip_height,
+                "fall criterion: the hip height below which the biped has fallen, m (default: half the model's "
+                "standing hip height)");
+}
+
+namespace {
+
+double positive(const std::string& text, const std::string& option) {
+  const double v = parse_number(text, option);
+  if (!(v > 0)) throw InvalidArgument(option + ": must be positive (got " + text + ")");
+  return v;
+}
+
+FaultEvent parse_fault(const std::string& text) {
+  const auto colon = text.find(':'), at = text.find('@');
+  if (colon == std::string::npos || at == std::string::npos || at < colon)
+    throw InvalidArgument("--fault: '" + text + "' is not free:<joint>@<t> or locked:<joint>@<t>");
+  FaultEvent f;
+  f.kind = parse_fault_kind(text.substr(0, colon), "--fault");
+  f.joint = text.substr(colon + 1, at - colon - 1);
+  if (f.joint.empty()) throw InvalidArgument("--fault: '" + text + "' names no joint");
+  f.time = parse_number(text.substr(at + 1), "--fault (time)");
+  if (f.time < 0) throw InvalidArgument("--fault: the time must not be negative (got " + text.substr(at + 1) + ")");
+  return f;
+}
+
+}  // namespace
 
 ExperimentSpec make_spec(const ExperimentArgs& a) {
   ExperimentSpec s;
@@ -14,13 +71,21 @@ ExperimentSpec make_spec(const ExperimentArgs& a) {
   const Variant& v = find_variant(m, a.variant);
   s.phase = v.phase;
   s.gait = thesis::gait_conditions(m, s.phase);
-  s.ssp = a.ssp, s.step = a.step, s.gamma = a.gamma;
+  s.ssp = positive(a.ssp, "--ssp");
+  s.step = positive(a.step, "--step");
+  s.gamma = positive(a.gamma, "--gamma");
   s.torque = parse_operating_torque(a.torque, "--operating-torque");
   s.reference = gait::parse_reference_mode(a.reference, "--reference");
   s.integrator.kind = parse_integrator(a.integrator, "--integrator");
+  if (!a.dt.empty()) {
+    if (s.integrator.kind != IntegratorKind::rk4)
+      throw InvalidArgument("--dt: the fixed step applies to --integrator rk4 only (the others adapt their step)");
+    s.integrator.step = positive(a.dt, "--dt");
+  }
+  s.on_failure = parse_on_failure(a.on_failure, "--on-failure");
+  if (!a.min_hip_height.empty()) s.min_hip_height = parse_number(a.min_hip_height, "--min-hip-height");
   s.feedforward = a.feedforward;
-  if (a.torque_limit < 0) throw InvalidArgument("--torque-limit must be positive");
-  if (a.torque_limit > 0) s.torque_limit = a.torque_limit;
+  if (!a.torque_limit.empty()) s.torque_limit = positive(a.torque_limit, "--torque-limit");
   s.schedule = parse_list(a.schedule, "--schedule");
   if (v.kind != VariantKind::full) {
     const std::string joint = v.passive_names[0];
@@ -29,14 +94,8 @@ ExperimentSpec make_spec(const ExperimentArgs& a) {
     if (v.kind == VariantKind::locked) s.controller_variant = a.variant;  // a 4-DOF design for the locked plant
   }
   if (!a.fault.empty()) {
-    const auto colon = a.fault.find(':'), at = a.fault.find('@');
-    if (colon == std::string::npos || at == std::string::npos || at < colon)
-      throw InvalidArgument("--fault: '" + a.fault + "' is not free:<joint>@<t> or locked:<joint>@<t>");
-    const std::string kind = a.fault.substr(0, colon), joint = a.fault.substr(colon + 1, at - colon - 1);
-    if (kind != "free" && kind != "locked") throw InvalidArgument("--fault: kind '" + kind + "' is not free or locked");
-    const double t = parse_list(a.fault.substr(at + 1), "--fault")[0];
     if (!s.faults.empty()) throw InvalidArgument("--fault: the variant already has a passive joint");
-    s.faults.push_back({t, kind == "free" ? FaultKind::free : FaultKind::locked, joint, {}});
+    s.faults.push_back(parse_fault(a.fault));
   }
   if (a.controller == "reduced") {
     if (s.faults.empty() || s.faults[0].kind != FaultKind::free)
@@ -44,7 +103,7 @@ ExperimentSpec make_spec(const ExperimentArgs& a) {
     s.controller_variant = s.phase + "_free_" + s.faults[0].joint;
     s.reduced = true;
   } else if (a.controller != "full") {
-    throw InvalidArgument("--controller: '" + a.controller + "' is not full or reduced");
+    throw InvalidArgument("--controller: '" + a.controller + "' is not one of full, reduced");
   }
   return s;
 }
@@ -72,6 +131,14 @@ std::pair<std::string, std::string> stick_svgs(const ExperimentResult& r, const 
           report::render_final_pose(m, r.spec.phase, r.sim, o)};
 }
 
-nlohmann::json summary_json(const ExperimentResult& r) { return report::summary_json(r.sim, r.score); }
+void write_run_svgs(const ExperimentResult& r, const std::string& directory, const std::string& title) {
+  report::ensure_directory(directory);
+  write_file(directory + "/errors.svg", error_plot_svg(r, title));
+  auto [sequence, pose] = stick_svgs(r, title);
+  write_file(directory + "/stick_sequence.svg", sequence);
+  write_file(directory + "/final_pose.svg", pose);
+}
+
+nlohmann::json summary_json(const ExperimentResult& r) { return experiment_json(r); }
 
 }  // namespace bipedlqr::cli

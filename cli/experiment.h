@@ -1,27 +1,37 @@
-// The outputs of one experiment (runtime/experiment) as the commands print and write them.
+// One experiment (runtime/experiment) as the command line names it — the options of `simulate`
+// and `sweep`, the keys of `tune --scenario` — and its outputs as the commands print and write them.
 #pragma once
 
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include "runtime/experiment/experiment.h"
+#include "runtime/gait/gait_samples.h"
 #include "runtime/preset/thesis.h"
 
 namespace bipedlqr::cli {
 
-/// An experiment as the command line names it (`bipedlqr simulate`'s options, `tune --scenario` keys).
+/// An experiment's options as text, before validation. The defaults are the thesis' t_f, Δ and γ
+/// (runtime/preset/thesis.h) with the physical operating torque.
 struct ExperimentArgs {
   std::string model = thesis::kModel, variant = "right_ssp", reference = "interpolated", torque = "inverse-dynamics";
-  std::string controller = "full", schedule = "0", fault, integrator = "rodas";
-  double gamma = thesis::kGamma, ssp = thesis::kSspDuration, step = thesis::kStep, torque_limit = 0;
+  std::string controller = "full", schedule = "0", fault, integrator = "rodas", on_failure = "stop";
+  std::string gamma = "1e-7", ssp = "0.9", step = "0.1", torque_limit, dt, min_hip_height;
   bool feedforward = false;
 };
 
+/// Adds the experiment's options to a command (`--gamma` unless `with_gamma` is false: sweep takes
+/// --gammas instead).
+void add_experiment_options(CLI::App* command, ExperimentArgs& args, bool with_gamma = true);
+
 /// Resolves the arguments: a passive variant becomes a fault at t = 0, --controller reduced designs
-/// on the free variant. Throws InvalidArgument naming the option that is wrong.
+/// on the free variant, the gait is the thesis' (Table 4, mirrored for the left SSP) on the phase's
+/// coordinates. Throws InvalidArgument naming the option that is wrong.
 ExperimentSpec make_spec(const ExperimentArgs& args);
 
 /// The trajectory as CSV: time, q:<joint>…, qd:<joint>…, r:<joint>…, rd:<joint>…, u:<joint>….
@@ -31,7 +41,12 @@ std::string error_plot_svg(const ExperimentResult& r, const std::string& title);
 /// The stick figure of the SSP as overlaid frames every Δ (Fig. 8, 36), and the final pose beside
 /// the ideal one (Fig. 20–22): report::render_stick_sequence and render_final_pose.
 std::pair<std::string, std::string> stick_svgs(const ExperimentResult& r, const std::string& title);
-/// The documented JSON summary of a run (README, "bipedlqr simulate").
+/// The three figures of a run written into `directory` (created): errors.svg, stick_sequence.svg,
+/// final_pose.svg. Throws IoError naming the path.
+void write_run_svgs(const ExperimentResult& r, const std::string& directory, const std::string& title);
+/// The documented JSON of a run (README, "bipedlqr simulate"): experiment_json.
 nlohmann::json summary_json(const ExperimentResult& r);
+/// The sampled gait as `bipedlqr gait --json` prints it (and `reproduce` embeds it).
+nlohmann::json gait_json(const std::string& model, const std::string& phase, const gait::GaitSamples& samples);
 
 }  // namespace bipedlqr::cli

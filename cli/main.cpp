@@ -1,5 +1,6 @@
-// bipedlqr: the command line. Library errors are mapped to exit statuses here and only here:
-// 2 for a bad option, value or file; 3 for a numerical refusal.
+// bipedlqr: the command line. Library errors are mapped to exit statuses here and only here
+// (cli/cli_common.h): 2 for a bad option, value, input file or output path; 3 for a numerical
+// refusal; 130 when Ctrl-C interrupted a run that wrote what it had; 1 for anything else.
 #include <cstdio>
 #include <iostream>
 #include <string>
@@ -56,6 +57,7 @@ void print_variants(const Model& m) {
 int main(int argc, char** argv) {
   CLI::App app{"bipedlqr: LQR control of a planar biped that keeps walking when a joint actuator fails"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("bipedlqr ") + BIPEDLQR_VERSION);
   std::string model_name = "leines2010";
   bool as_json = false;
 
@@ -77,6 +79,8 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
     return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
   } catch (const CLI::ParseError& e) {
     std::cerr << "bipedlqr: " << e.what() << "\n";
     return 2;
@@ -84,10 +88,7 @@ int main(int argc, char** argv) {
 
   try {
     for (const cli::Command& c : commands)
-      if (*c.app) {
-        c.run();
-        return 0;
-      }
+      if (*c.app) return c.run();
     if (*variants) {
       const Model& m = find_model(model_name);
       if (as_json) {
@@ -113,6 +114,9 @@ int main(int argc, char** argv) {
       if (as_json) std::cout << all.dump(2) << "\n";
     }
   } catch (const InvalidArgument& e) {
+    std::cerr << "bipedlqr: " << e.what() << "\n";
+    return 2;
+  } catch (const IoError& e) {
     std::cerr << "bipedlqr: " << e.what() << "\n";
     return 2;
   } catch (const NoSolution& e) {

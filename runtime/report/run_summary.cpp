@@ -106,7 +106,7 @@ json summary_json(const SimulationResult& result, const RunScore& score) {
     throw InvalidArgument("summary_json: the score was not computed from this result (score_run)");
   json j = json::object();
   j["status"] = result.completed ? "completed" : "failed";
-  j["failed_at"] = result.completed ? json(nullptr) : json_number(result.failed_at);
+  j["failed_at_s"] = result.completed ? json(nullptr) : json_number(result.failed_at);
   j["failure"] = result.completed ? json(nullptr) : json(result.failure);
   j["failure_kind"] = result.completed ? json(nullptr) : json(to_string(result.failure_kind));
   const std::optional<metrics::TrajectoryMetrics>& m = score.metrics;
@@ -120,7 +120,7 @@ json summary_json(const SimulationResult& result, const RunScore& score) {
   j["end_position_error_deg"] = end ? per_joint(m->joint_names, m->end_position_error_deg) : json(nullptr);
   j["end_velocity_error_deg_s"] = end ? per_joint(m->joint_names, m->end_velocity_error_deg_per_s) : json(nullptr);
   j["dense_peak_position_error_deg"] = per_joint(t.joint_names, score.dense_peak_position_error_deg);
-  j["peak_torque"] = per_joint(t.torque_names, score.peak_abs_torque);
+  j["peak_torque_nm"] = per_joint(t.torque_names, score.peak_abs_torque);
   j["swing_foot_error_m"] = score.swing_foot_error_m ? json_number(*score.swing_foot_error_m) : json(nullptr);
   j["scored_until_s"] = m ? json_number(score.scored_duration) : json(nullptr);
   j["wall_time_s"] = json_number(result.wall_time_s);

@@ -57,7 +57,7 @@ RunScore score_run(const Model& model, const std::string& phase, const Simulatio
 
 /// The JSON summary of a run. Exactly these keys (part of the CLI's interface):
 ///   status                      "completed" | "failed"
-///   failed_at                   s, null when completed
+///   failed_at_s                 s, null when completed
 ///   failure                     the first failure's cause (string), null when completed
 ///   failure_kind                "fall" (the biped fell) | "integrator" (a numerical failure: a
 ///                               non-finite or exploding state, the step budget), null when completed
@@ -66,7 +66,7 @@ RunScore score_run(const Model& model, const std::string& phase, const Simulatio
 ///   peak_position_error_deg, peak_velocity_error_deg_s   {joint: max_k |e_j(t_k)|}
 ///   end_position_error_deg, end_velocity_error_deg_s     {joint: e_j(t_f)} signed; null unless t_f was reached
 ///   dense_peak_position_error_deg                        {joint: max over every sample |e_j|}
-///   peak_torque                 {joint: max |u_j|} over every sample, N·m
+///   peak_torque_nm              {joint: max |u_j|} over every sample, N·m
 ///   swing_foot_error_m          m, null unless t_f was reached
 ///   scored_until_s              score.scored_duration (t_f when t_f was reached), null when nothing was scored
 ///   wall_time_s                 the simulation's wall time, s

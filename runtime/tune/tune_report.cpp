@@ -21,10 +21,10 @@ json scenarios_json(const Evaluation& e) {
     list.push_back({{"label", s.label},
                     {"status", s.status},
                     {"failure", s.failure.empty() ? json(nullptr) : json(s.failure)},
-                    {"failed_at", s.status == "failed" ? json(s.failed_at) : json(nullptr)},
+                    {"failed_at_s", s.status == "failed" ? json(s.failed_at) : json(nullptr)},
                     {"pi_position", report::json_number(s.pi_position)},
                     {"pi_velocity", report::json_number(s.pi_velocity)},
-                    {"peak_torque", peaks},
+                    {"peak_torque_nm", peaks},
                     {"min_damping", report::json_number(s.min_damping)},
                     {"term", report::json_number(s.term)}});
   }

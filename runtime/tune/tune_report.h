@@ -21,8 +21,8 @@ namespace bipedlqr::tune {
 ///                                      R = diag(r_diag) (γ included) of the first scenario's design
 ///   K                                  that design's gain, inputs × states
 ///   constraints                        {name: value at the best point, ≤ 0 when satisfied}
-///   scenarios                          [{label, status, failure, failed_at, pi_position, pi_velocity,
-///                                       peak_torque {joint: N·m}, min_damping, term}] at the best point
+///   scenarios                          [{label, status, failure, failed_at_s, pi_position, pi_velocity,
+///                                       peak_torque_nm {joint: N·m}, min_damping, term}] at the best point
 ///   scenarios_start                    the same at the start point
 ///   starts                             [{x_start, x_best, objective_best, feasible, evaluations, result, message}]
 ///   wall_time_s, stopped

@@ -32,6 +32,8 @@ Run run_shell(const std::string& cmd) {
 }
 
 Run run(const std::string& args) { return run_shell(std::string(BIPEDLQR_EXE) + " " + args + " 2>/dev/null"); }
+// stdout and stderr together.
+Run run_all(const std::string& args) { return run_shell(std::string(BIPEDLQR_EXE) + " " + args + " 2>&1"); }
 
 json run_json(const std::string& args) {
   Run r = run(args);
@@ -58,11 +60,14 @@ TEST_CASE("variants, gait and linearize print their documented JSON") {
   REQUIRE(v["variants"].size() == 22);
   has_keys(v["variants"][0], {"name", "phase", "kind", "num_q", "num_u", "coordinate_names", "input_names", "passive"});
   json g = run_json("gait --json");
-  has_keys(g, {"joint_names", "times", "position", "velocity_backward", "velocity_analytic"});
-  CHECK(g["position"].size() == 10);
-  CHECK(g["position"][0][0].get<double>() == doctest::Approx(0.6632));
+  has_keys(g, {"model", "phase", "ssp_s", "step_s", "joint_names", "times_s", "position_rad", "velocity_backward_rad_s",
+               "velocity_analytic_rad_s"});
+  CHECK(g["position_rad"].size() == 10);
+  CHECK(g["position_rad"][0][0].get<double>() == doctest::Approx(0.6632));
+  // The step instants are the decimals they are: 6 · 0.1 prints as 0.6, not 0.6000000000000001.
+  for (int k = 0; k < 10; ++k) CHECK(g["times_s"][k].dump() == json(k / 10.0).dump());
   json l = run_json("linearize --json --at 0.3");
-  has_keys(l, {"A", "B", "x_star", "u_star", "state_names", "input_names"});
+  has_keys(l, {"A", "B", "x_star", "u_star_nm", "state_names", "input_names"});
   CHECK(l["A"].size() == 10);
   CHECK(l["B"][0].size() == 5);
   CHECK(l["state_names"][0] == "q:right_knee");
@@ -70,7 +75,7 @@ TEST_CASE("variants, gait and linearize print their documented JSON") {
 
 TEST_CASE("lqr --json: position gains near 1/sqrt(gamma), Hurwitz closed loop; --reduced gives 4x8") {
   json k = run_json("lqr --json --gamma 1e-7 --operating-torque thesis");
-  has_keys(k, {"K", "P", "state_names", "input_names", "closed_loop_eigenvalues", "residual", "method", "status"});
+  has_keys(k, {"K", "P", "state_names", "input_names", "closed_loop_eigenvalues", "nres", "method", "status"});
   REQUIRE(k["K"].size() == 5);
   REQUIRE(k["K"][0].size() == 10);
   for (int i = 0; i < 5; ++i) {
@@ -79,7 +84,9 @@ TEST_CASE("lqr --json: position gains near 1/sqrt(gamma), Hurwitz closed loop; -
     CHECK(kii < 2.0 / std::sqrt(1e-7));
   }
   for (const auto& e : k["closed_loop_eigenvalues"]) CHECK(e[0].get<double>() < 0);
-  CHECK(k["residual"].get<double>() < 1e-10);
+  CHECK(k["nres"].get<double>() < 1e-10);
+  CHECK(k["status"] == "success");
+  CHECK(k["method"] == "hamiltonian");
   json r = run_json("lqr --json --reduced --variant right_ssp_free_left_knee --operating-torque thesis");
   CHECK(r["K"].size() == 4);
   CHECK(r["K"][0].size() == 8);
@@ -104,23 +111,39 @@ TEST_CASE("care --input: the double integrator's closed form; an unstabilizable 
 
 TEST_CASE("simulate --json has the documented keys; a failed run is a result, not an error") {
   json s = run_json("simulate --json --gamma 1e-7");
-  has_keys(s, {"status", "failed_at", "pi_position", "pi_velocity", "pi_position_actuated", "pi_velocity_actuated",
+  has_keys(s, {"status", "failed_at_s", "pi_position", "pi_velocity", "pi_position_actuated", "pi_velocity_actuated",
                "peak_position_error_deg", "end_position_error_deg", "peak_velocity_error_deg_s",
-               "end_velocity_error_deg_s", "peak_torque", "wall_time_s"});
+               "end_velocity_error_deg_s", "peak_torque_nm", "wall_time_s"});
   CHECK(s["status"] == "completed");
   CHECK(s["peak_position_error_deg"].contains("right_knee"));
   json f = run_json("simulate --json --gamma 1e-5 --ssp 1.8 --operating-torque thesis");
   CHECK(f["status"] == "failed");
-  CHECK(f["failed_at"].get<double>() > 0);
+  CHECK(f["failed_at_s"].get<double>() > 0);
   json sw = run_json("sweep --json --gammas 1e-6,1e-7");
   CHECK(sw["rows"].size() == 2);
 }
 
 TEST_CASE("bad arguments exit with status 2") {
-  for (const char* args :
-       {"", "frobnicate", "lqr --bogus", "lqr --variant right_ssp_free_nose", "lqr --gamma 0", "lqr --gamma -1",
-        "simulate --fault free:nose@0", "simulate --schedule 0,x", "lqr --q-diag 1,2", "sweep --gammas 1e-7,,",
-        "gait --phase middle", "lqr --model nope", "simulate --schedule 0.6,0.3", "lqr --reduced"}) {
+  for (const char* args : {"",
+                           "frobnicate",
+                           "lqr --bogus",
+                           "lqr --variant right_ssp_free_nose",
+                           "lqr --gamma 0",
+                           "lqr --gamma -1",
+                           "simulate --fault free:nose@0",
+                           "simulate --schedule 0,x",
+                           "lqr --q-diag 1,2",
+                           "sweep --gammas 1e-7,,",
+                           "gait --phase middle",
+                           "lqr --model nope",
+                           "simulate --schedule 0.6,0.3",
+                           "lqr --reduced",
+                           "simulate --integrator rodas --dt 1e-4",
+                           "simulate --on-failure maybe",
+                           "simulate --ssp nan",
+                           "simulate --fault free:left_knee@0.3,0.5",
+                           "lqr --at 1e308",
+                           "simulate --operating-torque Thesis"}) {
     CAPTURE(args);
     CHECK(run(args).status == 2);
   }
@@ -137,8 +160,14 @@ TEST_CASE("reproduce --quick writes every file it promises; SVGs parse") {
                         "stick_full_gamma1e-07_final_pose.svg", "pose_gamma1e-07_final_pose.svg"})
     CHECK_MESSAGE(fs::exists(out / f), "missing " << f);
   json j = json::parse(std::ifstream(out / "reproduce.json"));
-  has_keys(j, {"model", "gait", "gains", "gamma_sweep_full", "second_controller", "under_actuated", "locked_left_knee",
-               "physical", "single_joint_faults", "wall_time_s"});
+  has_keys(j, {"model", "quick", "gait", "gains", "gamma_sweep_full", "second_controller", "under_actuated",
+               "locked_left_knee", "physical", "single_joint_faults", "left_sweep", "wall_time_s"});
+  // The gait is `gait --json`'s document; each run is `simulate --json`'s with its inputs.
+  CHECK(j["gait"] == run_json("gait --json"));
+  const json& run0 = j["gamma_sweep_full"][0];
+  has_keys(run0, {"status", "failure_kind", "inputs", "continued"});
+  CHECK(run0["inputs"]["operating_torque"] == "thesis");
+  CHECK(run0["inputs"]["gamma"].get<double>() == 1e-6);
   int svgs = 0;
   for (const auto& e : fs::directory_iterator(out)) {
     if (e.path().extension() != ".svg") continue;
@@ -154,7 +183,7 @@ TEST_CASE("tune: documented JSON, the three output files, bad arguments exit 2")
   json t = run_json("tune --tune gamma --max-evals 10 --quiet --json");
   has_keys(t, {"objective_start", "objective_best", "evaluations", "result", "weights", "K", "scenarios", "algorithm"});
   has_keys(t["weights"], {"gamma", "q_diag", "r_diag"});
-  has_keys(t["scenarios"][0], {"pi_position", "pi_velocity", "peak_torque", "status"});
+  has_keys(t["scenarios"][0], {"pi_position", "pi_velocity", "peak_torque_nm", "status"});
   CHECK(t["algorithm"] == "LN_BOBYQA");
   CHECK(t["objective_best"].get<double>() <= t["objective_start"].get<double>());
 
@@ -190,15 +219,118 @@ TEST_CASE("tune: documented JSON, the three output files, bad arguments exit 2")
 
 TEST_CASE("tune: Ctrl-C stops cleanly and reports the best point so far") {
   // SIGINT after 2 s into a run that cannot end by itself within minutes: CRS2 with the tolerances
-  // off stops only at its budget (a local method would stop on roundoff); exit 0, forced stop.
+  // off stops only at its budget (a local method would stop on roundoff): a forced stop.
   // --foreground: one SIGINT, as a terminal's Ctrl-C sends (without it timeout signals the child and
-  // then its process group again, and the second SIGINT ends the process by design).
+  // then its process group again, and the second SIGINT ends the process by design). Exit 130, the
+  // convention for an interrupted program, with the results written.
   Run r = run_shell("timeout --foreground --preserve-status -s INT 2 " + std::string(BIPEDLQR_EXE) +
                     " tune --algorithm GN_CRS2_LM --max-evals 1000000 --xtol-rel 0 --ftol-rel 0 --quiet --json "
                     "2>/dev/null");
-  REQUIRE(r.status == 0);
+  REQUIRE(r.status == 130);  // interrupted, after the results were written
   json j = json::parse(r.out);
   CHECK(j["result"] == "FORCED_STOP");
   CHECK(j["stopped"] == true);
   CHECK(j["objective_best"].get<double>() <= j["objective_start"].get<double>());
+}
+
+TEST_CASE("--version names the program and its version") {
+  const Run r = run("--version");
+  CHECK(r.status == 0);
+  CHECK(r.out.rfind("bipedlqr 0.", 0) == 0);
+}
+
+TEST_CASE("every result echoes the inputs that made it, in one vocabulary") {
+  json l = run_json("linearize --json --at 0.3 --variant right_ssp_free_left_knee --reduced");
+  CHECK(l["model"] == "leines2010");
+  CHECK(l["variant"] == "right_ssp_free_left_knee");
+  CHECK(l["reduced"] == true);
+  CHECK(l["at_s"].get<double>() == 0.3);
+  CHECK(l["operating_torque"] == "inverse-dynamics");
+  json k = run_json("lqr --json --gamma 1e-6 --method pencil");
+  CHECK(k["gamma"].get<double>() == 1e-6);
+  CHECK(k["method_requested"] == "pencil");
+  CHECK(k["method"] == "pencil");
+  CHECK(k["r_diag"][0].get<double>() == 1e-6);
+  CHECK(k["q_diag"].size() == 10);
+  json s = run_json("simulate --json --gamma 1e-6 --fault free:left_knee@0.3 --ssp 0.9");
+  const json& in = s["inputs"];
+  CHECK(in["model"] == "leines2010");
+  CHECK(in["gamma"].get<double>() == 1e-6);
+  CHECK(in["ssp_s"].get<double>() == 0.9);
+  CHECK(in["operating_torque"] == "inverse-dynamics");
+  CHECK(in["faults"][0]["kind"] == "free");
+  CHECK(in["faults"][0]["joint"] == "left_knee");
+  CHECK(in["faults"][0]["time_s"].get<double>() == 0.3);
+  CHECK(in["integrator"]["kind"] == "rodas");
+}
+
+TEST_CASE("one operating-torque default: lqr prints the gain simulate uses") {
+  json a = run_json("lqr --json");
+  json b = run_json("lqr --json --operating-torque inverse-dynamics");
+  CHECK(a["operating_torque"] == "inverse-dynamics");
+  CHECK(a["K"] == b["K"]);
+  CHECK(run_json("simulate --json")["inputs"]["operating_torque"] == "inverse-dynamics");
+  CHECK(run_json(
+            "tune --tune gamma --max-evals 3 --quiet --json")["inputs"]["scenarios"][0]["spec"]["operating_torque"] ==
+        "inverse-dynamics");
+}
+
+TEST_CASE("an output path that cannot be written exits 2 before any work, and writes nothing") {
+  const fs::path dir = fs::path(WORK_DIR) / "unwritable";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string file = write_temp("unwritable/a_file", "x");
+  const std::string under_file = file + "/sub";
+  for (const std::string& args :
+       {"simulate --svg " + under_file, "simulate --csv " + under_file + "/run.csv", "simulate --csv " + dir.string(),
+        "sweep --gammas 1e-7 --svg " + under_file, "tune --max-evals 3 --quiet --out " + under_file,
+        "tune --max-evals 3 --quiet --history " + dir.string(), "reproduce --out " + under_file,
+        "reproduce --out " + file}) {
+    CAPTURE(args);
+    const Run r = run_all(args);
+    CHECK(r.status == 2);
+    CHECK(r.out.find("reproduce: 1.") == std::string::npos);  // refused before the first section
+    CHECK(r.out.find("tune: ") == std::string::npos);
+  }
+  size_t entries = 0;
+  for (const auto& e : fs::directory_iterator(dir)) entries += e.path().filename() != "a_file";
+  CHECK(entries == 0);
+}
+
+TEST_CASE("sweep takes simulate's options, with a CSV and the figures per run") {
+  const fs::path out = fs::path(WORK_DIR) / "sweep_out";
+  fs::remove_all(out);
+  json sw = run_json("sweep --json --gammas 1e-6,1e-7 --fault free:left_knee@0.3 --controller reduced --csv " +
+                     (out / "csv").string() + " --svg " + (out / "svg").string());
+  REQUIRE(sw["rows"].size() == 2);
+  CHECK(sw["rows"][1]["inputs"]["gamma"].get<double>() == 1e-7);
+  CHECK(sw["rows"][1]["inputs"]["controller"] == "reduced");
+  for (const char* f : {"csv/gamma-1e-06.csv", "csv/gamma-1e-07.csv", "svg/gamma-1e-07/errors.svg",
+                        "svg/gamma-1e-07/stick_sequence.svg", "svg/gamma-1e-06/final_pose.svg"})
+    CHECK_MESSAGE(fs::exists(out / f), "missing " << f);
+}
+
+TEST_CASE("an unstable fixed step is the integrator's failure, and --dt fixes it") {
+  json blown = run_json("simulate --json --integrator rk4");
+  CHECK(blown["status"] == "failed");
+  CHECK(blown["failure_kind"] == "integrator");
+  CHECK(blown["failure"].get<std::string>().find("needs dt below") != std::string::npos);
+  json fine = run_json("simulate --json --integrator rk4 --dt 2e-5");
+  CHECK(fine["status"] == "completed");
+  CHECK(fine["inputs"]["integrator"]["dt_s"].get<double>() == 2e-5);
+}
+
+TEST_CASE("--on-failure continue: a run that falls is scored over the whole SSP") {
+  const std::string args = "simulate --json --gamma 1e-5 --ssp 1.8 --operating-torque thesis";
+  json stopped = run_json(args);
+  json continued = run_json(args + " --on-failure continue");
+  REQUIRE(stopped["status"] == "failed");
+  CHECK(stopped["failure_kind"] == "fall");
+  CHECK(continued["status"] == "failed");
+  CHECK(continued["failed_at_s"] == stopped["failed_at_s"]);
+  CHECK(continued["failure"] == stopped["failure"]);
+  CHECK(stopped["scored_until_s"].get<double>() < 1.8);
+  CHECK(continued["scored_until_s"].get<double>() == 1.8);
+  CHECK(continued["pi_position"].get<double>() > stopped["pi_position"].get<double>());
+  CHECK(continued["inputs"]["on_failure"] == "continue");
 }

@@ -108,7 +108,7 @@ bool temporaries_left(const std::string& dir) {
 
 const std::set<std::string> kSummaryKeys = {"status",
                                             "failure_kind",
-                                            "failed_at",
+                                            "failed_at_s",
                                             "failure",
                                             "pi_position",
                                             "pi_velocity",
@@ -118,7 +118,7 @@ const std::set<std::string> kSummaryKeys = {"status",
                                             "end_position_error_deg",
                                             "peak_velocity_error_deg_s",
                                             "end_velocity_error_deg_s",
-                                            "peak_torque",
+                                            "peak_torque_nm",
                                             "wall_time_s",
                                             "dense_peak_position_error_deg",
                                             "swing_foot_error_m",
@@ -191,7 +191,7 @@ TEST_CASE("JSON summary of a completed run: every documented key, figures equal 
   const json j = report::summary_json(r, s);
   CHECK(keys(j) == kSummaryKeys);
   CHECK(j["status"] == "completed");
-  CHECK(j["failed_at"].is_null());
+  CHECK(j["failed_at_s"].is_null());
   CHECK(j["failure"].is_null());
   CHECK(s.scored_duration == 0.9);
   CHECK(s.scored_instants == 10);
@@ -205,7 +205,7 @@ TEST_CASE("JSON summary of a completed run: every documented key, figures equal 
   CHECK(j["pi_position_actuated"].get<double>() == doctest::Approx(m.all.position).epsilon(1e-13));
   CHECK(j["pi_velocity_actuated"].get<double>() == doctest::Approx(m.all.velocity).epsilon(1e-13));
   for (const char* key : {"peak_position_error_deg", "end_position_error_deg", "peak_velocity_error_deg_s",
-                          "end_velocity_error_deg_s", "dense_peak_position_error_deg", "peak_torque"}) {
+                          "end_velocity_error_deg_s", "dense_peak_position_error_deg", "peak_torque_nm"}) {
     CAPTURE(key);
     REQUIRE(j[key].is_object());
     CHECK(keys(j[key]) == std::set<std::string>(kJoints.begin(), kJoints.end()));
@@ -214,7 +214,7 @@ TEST_CASE("JSON summary of a completed run: every documented key, figures equal 
     CHECK(j["peak_position_error_deg"][kJoints[c]].get<double>() == m.peak_position_error_deg[c]);
     CHECK(j["end_velocity_error_deg_s"][kJoints[c]].get<double>() == m.end_velocity_error_deg_per_s[c]);
     CHECK(j["dense_peak_position_error_deg"][kJoints[c]].get<double>() == m.dense_peak_position_error_deg[c]);
-    CHECK(j["peak_torque"][kJoints[c]].get<double>() == m.peak_abs_torque[c]);
+    CHECK(j["peak_torque_nm"][kJoints[c]].get<double>() == m.peak_abs_torque[c]);
     // The dense peak covers the step instants too.
     CHECK(m.dense_peak_position_error_deg[c] >= m.peak_position_error_deg[c]);
   }
@@ -252,8 +252,8 @@ TEST_CASE("JSON summary of a failed run (zero gain): failed_at, scored over the 
   const json j = report::summary_json(r, s);
   CHECK(keys(j) == kSummaryKeys);
   CHECK(j["status"] == "failed");
-  REQUIRE(j["failed_at"].is_number());
-  CHECK(j["failed_at"].get<double>() == r.failed_at);
+  REQUIRE(j["failed_at_s"].is_number());
+  CHECK(j["failed_at_s"].get<double>() == r.failed_at);
   CHECK(j["failure"].get<std::string>() == r.failure);
   CHECK_FALSE(r.failure.empty());
   // Scored over t_0 … t_K, K = floor(failed_at / Δ).
@@ -296,7 +296,7 @@ TEST_CASE("a run that fails before the first step instant has no PI") {
     CHECK(j[key].is_null());
   }
   CHECK(j["dense_peak_position_error_deg"].is_object());
-  CHECK(j["peak_torque"].is_object());
+  CHECK(j["peak_torque_nm"].is_object());
   // Its plots still render; the last stick frame is the state at the failure.
   const std::vector<int> rows = report::stick_frame_rows(r.trajectory, plot_options());
   REQUIRE_FALSE(rows.empty());
@@ -327,7 +327,7 @@ TEST_CASE("under-actuated run (free left knee, reduced controller): the actuated
   CHECK(j["pi_position"].get<double>() == doctest::Approx(pi_all).epsilon(1e-12));
   CHECK(j["pi_position_actuated"].get<double>() < j["pi_position"].get<double>());
   CHECK(j["plant_variants"] == json::array({"right_ssp_free_left_knee"}));
-  CHECK(j["peak_torque"]["left_knee"].get<double>() == 0.0);
+  CHECK(j["peak_torque_nm"]["left_knee"].get<double>() == 0.0);
   // An explicit subset overrides the default.
   report::ScoreOptions so = score_options();
   so.actuated = {"right_knee"};

@@ -271,7 +271,7 @@ TEST_CASE("tune report: JSON keys, CSV rows per evaluation, an SVG") {
   for (const char* k : {"objective_start", "objective_best", "evaluations", "result", "weights", "K", "scenarios"})
     CHECK_MESSAGE(j.contains(k), k);
   for (const char* k : {"gamma", "q_diag", "r_diag"}) CHECK_MESSAGE(j["weights"].contains(k), k);
-  for (const char* k : {"pi_position", "pi_velocity", "peak_torque", "status"})
+  for (const char* k : {"pi_position", "pi_velocity", "peak_torque_nm", "status"})
     CHECK_MESSAGE(j["scenarios"][0].contains(k), k);
   CHECK(j["K"].size() == 5);
   CHECK(j["weights"]["r_diag"][0].get<double>() == doctest::Approx(r.weights_best.gamma));

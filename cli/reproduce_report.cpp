@@ -1,0 +1,316 @@
+#include "cli/reproduce_report.h"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "cli/cli_common.h"
+#include "cli/experiment.h"
+#include "runtime/preset/thesis.h"
+
+namespace bipedlqr::cli {
+
+namespace {
+
+using thesis::StudyRun;
+using thesis::ThesisStudy;
+
+std::string fmt(const char* f, double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+std::string sci(double v) { return std::isfinite(v) ? fmt("%.4g", v) : "–"; }
+
+std::string outcome(const ExperimentResult& r) {
+  if (r.sim.completed) return "completed";
+  return std::string(r.sim.failure_kind == FailureKind::fall ? "fell" : "failed numerically") + " at " +
+         fmt("%.3f", r.sim.failed_at) + " s";
+}
+std::string outcome(const StudyRun& r) { return outcome(r.run); }
+
+// A PI figure: for a run that fell, over the instants it reached ("to K s") and, continued through
+// the ground plane as the thesis' runs were, over the whole SSP.
+std::string pi_cell(const StudyRun& r, bool position, bool actuated = false) {
+  auto value = [&](const ExperimentResult& x) {
+    const auto& pi = actuated ? x.score.metrics->subset : x.score.metrics->all;
+    return sci(position ? pi.position : pi.velocity);
+  };
+  if (!r.run.score.metrics) return "–";
+  if (r.run.sim.completed) return value(r.run);
+  std::string cell = value(r.run) + " (to " + fmt("%.1f", r.run.score.scored_duration) + " s)";
+  if (r.continued && r.continued->score.metrics)
+    cell += "; " + value(*r.continued) + " continued to " + fmt("%.1f", r.continued->score.scored_duration) + " s";
+  return cell;
+}
+std::string swing_foot_cell(const ExperimentResult& r) {
+  return r.score.swing_foot_error_m ? fmt("%.4f", *r.score.swing_foot_error_m) : "–";
+}
+
+json run_json(const StudyRun& r) {
+  json o = summary_json(r.run);
+  if (!r.label.empty()) o["label"] = r.label;
+  o["continued"] = r.continued ? summary_json(*r.continued) : json(nullptr);
+  return o;
+}
+json runs_json(const std::vector<StudyRun>& runs) {
+  json a = json::array();
+  for (const StudyRun& r : runs) a.push_back(run_json(r));
+  return a;
+}
+
+json gain_json(const LqrDesign& d) {
+  return {{"K", to_json(d.care.K)},
+          {"state_names", d.linear.state_names},
+          {"input_names", d.linear.input_names},
+          {"nres", d.care.nres},
+          {"method", to_string(d.care.method)},
+          {"closed_loop_eigenvalues", to_json(d.care.closed_loop_eigenvalues)}};
+}
+
+class Markdown {
+ public:
+  void h2(const std::string& s) { md_ << "\n## " << s << "\n\n"; }
+  void p(const std::string& s) { md_ << s << "\n\n"; }
+  std::ostringstream& out() { return md_; }
+  std::string str() const { return md_.str(); }
+
+  // A gain in the thesis' layout: states θ5, θ3, θ2, θ1, θ4 (left knee, left hip, right hip, right
+  // knee, right ankle) then their rates, rows in the same joint order.
+  void gain(const LqrDesign& d) {
+    const std::vector<std::string> order{"left_knee", "left_hip", "right_hip", "right_knee", "right_ankle"};
+    std::vector<int> rows, cols;
+    for (const auto& jn : order)
+      for (size_t i = 0; i < d.linear.input_names.size(); ++i)
+        if (d.linear.input_names[i] == jn) rows.push_back(static_cast<int>(i));
+    for (const char* pre : {"q:", "qd:"})
+      for (const auto& jn : order)
+        for (size_t c = 0; c < d.linear.state_names.size(); ++c)
+          if (d.linear.state_names[c] == pre + jn) cols.push_back(static_cast<int>(c));
+    md_ << "| |";
+    for (int c : cols) md_ << " " << d.linear.state_names[c] << " |";
+    md_ << "\n|---|";
+    for (size_t c = 0; c < cols.size(); ++c) md_ << "---:|";
+    md_ << "\n";
+    for (int r : rows) {
+      md_ << "| " << d.linear.input_names[r] << " |";
+      for (int c : cols) md_ << " " << fmt("%.4g", d.care.K(r, c)) << " |";
+      md_ << "\n";
+    }
+    md_ << "\nnres " << sci(d.care.nres) << ", method " << to_string(d.care.method) << "; closed-loop eigenvalues:";
+    for (long i = 0; i < d.care.closed_loop_eigenvalues.size(); ++i)
+      md_ << " " << fmt("%.4g", d.care.closed_loop_eigenvalues[i].real())
+          << (d.care.closed_loop_eigenvalues[i].imag() != 0 ? fmt("%+.3gi", d.care.closed_loop_eigenvalues[i].imag())
+                                                            : "");
+    md_ << "\n\n";
+  }
+
+ private:
+  std::ostringstream md_;
+};
+
+// The run of a γ sweep at (t_f, γ), or null.
+const StudyRun* sweep_run(const ThesisStudy& st, double ssp, double gamma) {
+  for (const StudyRun& r : st.gamma_sweep)
+    if (r.run.spec.ssp == ssp && r.run.spec.gamma == gamma) return &r;
+  return nullptr;
+}
+const StudyRun* reduced_run(const ThesisStudy& st, double gamma) {
+  for (const StudyRun& r : st.free_reduced)
+    if (r.run.spec.gamma == gamma) return &r;
+  return nullptr;
+}
+
+}  // namespace
+
+ReproduceReport render_reproduce(const ThesisStudy& st) {
+  ReproduceReport out;
+  Markdown M;
+  json& J = out.json;
+  const Model& model = find_model(st.model);
+  const IntegratorOptions integrator;
+
+  M.out() << "# bipedlqr reproduce — Leines (2010), chapter 4\n\n";
+  M.out() << "Model `" << model.name << "` (link table `" << model.link_table << "`, FNV-1a 64 `" << model.content_hash
+          << "`). Thesis settings unless a section says otherwise (runtime/preset/thesis.h): Q = I, R = γI, one "
+             "controller linearized at t = 0 with the `thesis` operating torque (u* = −(D q̈* + C q̇* + g) on the "
+             "sampled gait), the Table 6 samples every "
+          << thesis::kStep
+          << " s presented by linear interpolation, no feed-forward, x(0) = x*(0) (first sample, at rest), "
+             "integrator "
+          << to_string(integrator.kind) << " (rtol " << sci(integrator.rtol) << ", atol " << sci(integrator.atol)
+          << "). PI = Σ_k Σ_j e_j(t_k)² in degrees (eq. 35) at t_k = kΔ. A run fails when the state is non-finite or "
+             "exploding (a numerical failure), the torso tilts beyond 1 rad or the hip drops below "
+          << thesis::kMinHipHeight
+          << " m (a fall). For a run that fell the PI is given over the instants it reached and, continued to t_f "
+             "through the ground plane as the thesis' runs were (its tables score such runs over the whole SSP), over "
+             "the whole SSP."
+          << (st.quick ? " **Quick mode: a reduced set of stages.**" : "") << "\n";
+  J["model"] = st.model;
+  J["quick"] = st.quick;
+
+  M.h2("1. The right-SSP gait (Table 6), t_f = 0.9 s, Δ = 0.1 s");
+  {
+    const gait::GaitSamples& s = st.gait;
+    M.p("Positions (rad) and velocities (rad/s) as backward differences of the positions, zero at t = 0, as the "
+        "thesis tabulates them.");
+    M.out() << "| t (s) |";
+    for (const auto& n : s.joint_names) M.out() << " " << n << " |";
+    for (const auto& n : s.joint_names) M.out() << " d " << n << " |";
+    M.out() << "\n|---|";
+    for (int c = 0; c < 2 * s.num_joints(); ++c) M.out() << "---:|";
+    M.out() << "\n";
+    for (long k = 0; k < s.times.size(); ++k) {
+      M.out() << "| " << fmt("%.1f", s.times[k]) << " |";
+      for (int c = 0; c < s.num_joints(); ++c) M.out() << " " << fmt("%.4f", s.position(k, c)) << " |";
+      for (int c = 0; c < s.num_joints(); ++c) M.out() << " " << fmt("%.4f", s.backward_velocity(k, c)) << " |";
+      M.out() << "\n";
+    }
+    J["gait"] = gait_json(st.model, "right_ssp", s);
+  }
+
+  M.h2("2. Gains at t = 0, γ = 10⁻⁷ (thesis Fig. 31 and Fig. 42), thesis layout");
+  M.p("Fully actuated, K 5×10:");
+  M.gain(st.gain_full);
+  M.p("Under-actuated, left knee free, reduced model (eq. 23–25), K 4×8:");
+  M.gain(st.gain_reduced);
+  J["gains"] = {{"full", gain_json(st.gain_full)}, {"reduced_left_knee", gain_json(st.gain_reduced)}};
+
+  M.h2("3. Effect of γ, fully actuated (thesis Fig. 19 / Table 8 for 0.9 s, Fig. 27 / Table 10 for 1.8 s)");
+  M.out() << "| t_f (s) | γ | outcome | PI position | PI velocity | peak |e| (deg) | swing foot error (m) "
+             "|\n|---|---|---|---:|---:|---:|---:|\n";
+  for (const StudyRun& r : st.gamma_sweep) {
+    const ExperimentResult& x = r.run;
+    M.out() << "| " << x.spec.ssp << " | " << sci(x.spec.gamma) << " | " << outcome(r) << " | " << pi_cell(r, true)
+            << " | " << pi_cell(r, false) << " | "
+            << (x.score.metrics ? fmt("%.3f", x.score.metrics->peak_position_error_deg.maxCoeff()) : "–") << " | "
+            << swing_foot_cell(x) << " |\n";
+  }
+  M.out() << "\n";
+  J["gamma_sweep_full"] = runs_json(st.gamma_sweep);
+
+  M.h2(
+      "4. A second controller at time t, and a new controller at every step (Fig. 26 / Table 9, Fig. 30 / Table 11), "
+      "γ = 10⁻⁷");
+  J["second_controller"] = json::array();
+  for (const ThesisStudy::SecondController& sc : st.second_controller) {
+    M.out() << "t_f = " << sc.ssp << " s:\n\n| schedule | outcome | PI position | PI velocity |\n|---|---|---:|---:|\n";
+    for (const StudyRun& r : sc.runs) {
+      M.out() << "| " << r.label << " | " << outcome(r) << " | " << pi_cell(r, true) << " | " << pi_cell(r, false)
+              << " |\n";
+      J["second_controller"].push_back(run_json(r));
+    }
+    M.out() << "\nBest second-controller time for t_f = " << sc.ssp
+            << " s: " << (sc.best_time ? fmt("%.1f s", *sc.best_time) : std::string("none completed"))
+            << " (position PI " << sci(sc.best_pi) << ").\n\n";
+  }
+
+  M.h2("5. Under-actuated: the left knee swings free from t = 0 (Fig. 33 / 37, Table 12)");
+  M.p("The fully actuated γ = 10⁻⁷ controller on the free-knee plant: " + outcome(st.free_full_controller) +
+      ", PI position " + pi_cell(st.free_full_controller, true) + ", over the actuated joints " +
+      pi_cell(st.free_full_controller, true, true) + ".");
+  M.out() << "The reduced-model controller (left knee free, K 4×8):\n\n| γ | outcome | PI position | PI velocity | PI "
+             "position (actuated) | PI velocity (actuated) |\n|---|---|---:|---:|---:|---:|\n";
+  for (const StudyRun& r : st.free_reduced)
+    M.out() << "| " << sci(r.run.spec.gamma) << " | " << outcome(r) << " | " << pi_cell(r, true) << " | "
+            << pi_cell(r, false) << " | " << pi_cell(r, true, true) << " | " << pi_cell(r, false, true) << " |\n";
+  M.out() << "\n";
+  J["under_actuated"] = {{"full_controller", run_json(st.free_full_controller)},
+                         {"reduced", runs_json(st.free_reduced)}};
+
+  M.h2("6. Peak and end position errors (deg), fully vs under-actuated (Table 13's layout)");
+  M.out() << "| case | joint | peak |e| | end e |\n|---|---|---:|---:|\n";
+  for (double gm : {1e-7, 1e-10}) {
+    for (int which = 0; which < 2; ++which) {
+      const StudyRun* r = which == 0 ? sweep_run(st, thesis::kSspDuration, gm) : reduced_run(st, gm);
+      if (!r || !r->run.score.metrics) continue;
+      const metrics::TrajectoryMetrics& m = *r->run.score.metrics;
+      for (size_t i = 0; i < m.joint_names.size(); ++i)
+        M.out() << "| " << (which == 0 ? "full" : "under-actuated") << ", γ = " << sci(gm) << " | " << m.joint_names[i]
+                << " | " << fmt("%.3f", m.peak_position_error_deg[i]) << " | "
+                << (r->run.sim.completed ? fmt("%.3f", m.end_position_error_deg[i]) : "– (failed)") << " |\n";
+    }
+  }
+  M.out() << "\n";
+
+  M.h2("7. Type I fault: the left knee locked at its initial angle, controller designed for the 4-DOF locked model");
+  {
+    const StudyRun& r = st.locked_left_knee;
+    M.p("γ = 10⁻⁷: " + outcome(r) + ", PI position " + pi_cell(r, true) + ", velocity " + pi_cell(r, false) +
+        (r.run.score.swing_foot_error_m ? "; swing-foot error at the end " + swing_foot_cell(r.run) + " m." : "."));
+    J["locked_left_knee"] = run_json(r);
+  }
+
+  M.h2("8. The thesis' two slips: operating torque sign and torso reading");
+  M.p("Position PI (completed runs) for γ = 10⁻⁵ … 10⁻¹⁰, t_f = 0.9 s: the thesis' settings beside the physical "
+      "`inverse-dynamics` operating torque, on the thesis' model and on `leines2010-anatomical` (torso CoM 0.4114 m "
+      "above the hip).");
+  M.out() << "| model | operating torque |";
+  for (double gm : st.gammas) M.out() << " γ = " << sci(gm) << " |";
+  M.out() << "\n|---|---|";
+  for (size_t i = 0; i < st.gammas.size(); ++i) M.out() << "---:|";
+  M.out() << "\n";
+  J["physical"] = json::array();
+  for (const ThesisStudy::PhysicalRow& row : st.physical) {
+    M.out() << "| " << row.model << " | " << to_string(row.torque) << " |";
+    for (const StudyRun& r : row.runs) {
+      M.out() << " " << (r.run.sim.completed ? pi_cell(r, true) : outcome(r)) << " |";
+      J["physical"].push_back(run_json(r));
+    }
+    M.out() << "\n";
+  }
+  M.out() << "\n";
+
+  M.h2("9. Beyond the thesis: every single-joint fault on both phases (γ = 10⁻⁷)");
+  M.p("Free: the reduced-model controller of that free variant; locked: a controller designed for that locked model.");
+  M.out() << "| phase | joint | free: outcome | free: PI position | locked: outcome | locked: PI position "
+             "|\n|---|---|---|---:|---|---:|\n";
+  J["single_joint_faults"] = json::array();
+  for (const ThesisStudy::FaultRow& f : st.single_joint_faults) {
+    M.out() << "| " << f.phase << " | " << f.joint << " | " << outcome(f.free) << " | " << pi_cell(f.free, true)
+            << " | " << outcome(f.locked) << " | " << pi_cell(f.locked, true) << " |\n";
+    J["single_joint_faults"].push_back(
+        {{"phase", f.phase}, {"joint", f.joint}, {"free", run_json(f.free)}, {"locked", run_json(f.locked)}});
+  }
+  M.out() << "\nLeft SSP, fully actuated, γ sweep (the counterpart of section 3):\n\n| γ | outcome | PI position | PI "
+             "velocity |\n|---|---|---:|---:|\n";
+  for (const StudyRun& r : st.left_sweep)
+    M.out() << "| " << sci(r.run.spec.gamma) << " | " << outcome(r) << " | " << pi_cell(r, true) << " | "
+            << pi_cell(r, false) << " |\n";
+  M.out() << "\n";
+  J["left_sweep"] = runs_json(st.left_sweep);
+
+  M.h2("10. Plots");
+  auto add_sticks = [&](const ExperimentResult& r, const std::string& stem, const std::string& title) {
+    auto [sequence, pose] = stick_svgs(r, title);
+    out.files.push_back({stem + "_sequence.svg", sequence});
+    out.files.push_back({stem + "_final_pose.svg", pose});
+  };
+  std::vector<std::pair<std::string, const ExperimentResult*>> plots;
+  for (double gm : {1e-7, 1e-10})
+    if (const StudyRun* r = sweep_run(st, thesis::kSspDuration, gm))
+      plots.push_back({"errors_full_gamma" + fmt("%.0e", gm), &r->run});
+  for (double gm : {1e-7, 1e-10})
+    if (const StudyRun* r = reduced_run(st, gm))
+      plots.push_back({"errors_free_left_knee_gamma" + fmt("%.0e", gm), &r->run});
+  for (auto& [stem, r] : plots) {
+    out.files.push_back({stem + ".svg", error_plot_svg(*r, stem)});
+    out.files.push_back({stem + ".csv", trajectory_csv(*r)});
+    M.out() << "- `" << stem << ".svg`, `" << stem << ".csv`\n";
+  }
+  if (const StudyRun* r = sweep_run(st, thesis::kSspDuration, 1e-7))
+    add_sticks(r->run, "stick_full_gamma1e-07", "fully actuated, γ = 1e-7");
+  if (const StudyRun* r = reduced_run(st, 1e-7))
+    add_sticks(r->run, "stick_free_left_knee_gamma1e-07", "left knee free, γ = 1e-7");
+  for (double gm : {1e-5, 1e-6, 1e-7})
+    if (const StudyRun* r = sweep_run(st, thesis::kSspDuration, gm))
+      add_sticks(r->run, "pose_gamma" + fmt("%.0e", gm), "γ = " + sci(gm));
+  M.out() << "- stick figures and final poses: `stick_*_sequence.svg`, `*_final_pose.svg`\n";
+
+  M.out() << "\nTotal wall time: " << fmt("%.2f", st.wall_time_s) << " s.\n";
+  J["wall_time_s"] = st.wall_time_s;
+  out.markdown = M.str();
+  return out;
+}
+
+}  // namespace bipedlqr::cli

@@ -1,0 +1,65 @@
+#include "runtime/experiment/experiment_json.h"
+
+#include "runtime/report/json_values.h"
+#include "runtime/report/run_summary.h"
+
+namespace bipedlqr {
+
+using nlohmann::json;
+using report::json_number;
+using report::json_vector;
+
+namespace {
+json optional_number(const std::optional<double>& v) { return v ? json_number(*v) : json(nullptr); }
+}  // namespace
+
+json spec_json(const ExperimentSpec& s) {
+  json j = json::object();
+  j["model"] = s.model;
+  j["phase"] = s.phase;
+  j["controller"] = s.reduced ? "reduced" : "full";
+  j["controller_variant"] = s.controller_variant.empty() ? s.phase : s.controller_variant;
+  j["gamma"] = json_number(s.gamma);
+  json q = json::object(), r = json::object();
+  for (const auto& [name, w] : s.q_by_state) q[name] = json_number(w);
+  for (const auto& [name, w] : s.r_by_input) r[name] = json_number(w);
+  j["q_by_state"] = q;
+  j["r_by_input"] = r;
+  j["ssp_s"] = json_number(s.ssp);
+  j["step_s"] = json_number(s.step);
+  j["operating_torque"] = to_string(s.torque);
+  j["reference"] = gait::to_string(s.reference);
+  json schedule = json::array();
+  for (double t : s.schedule) schedule.push_back(json_number(t));
+  j["schedule_s"] = schedule;
+  json faults = json::array();
+  for (const FaultEvent& f : s.faults)
+    faults.push_back(json{{"kind", to_string(f.kind)},
+                          {"joint", f.joint},
+                          {"time_s", json_number(f.time)},
+                          {"lock_angle_rad", optional_number(f.lock_angle)}});
+  j["faults"] = faults;
+  j["feedforward"] = s.feedforward;
+  j["torque_limit_nm"] = optional_number(s.torque_limit);
+  j["integrator"] = json{{"kind", to_string(s.integrator.kind)},
+                         {"rtol", json_number(s.integrator.rtol)},
+                         {"atol", json_number(s.integrator.atol)},
+                         {"dt_s", json_number(s.integrator.step)}};
+  j["lock_angle_rad"] = optional_number(s.lock_angle);
+  j["min_hip_height_m"] = optional_number(s.min_hip_height);
+  j["on_failure"] = to_string(s.on_failure);
+  j["gait"] = json{{"joint_names", s.gait.joint_names},
+                   {"q0_rad", json_vector(s.gait.q0)},
+                   {"qf_rad", json_vector(s.gait.qf)},
+                   {"qd0_rad_s", json_vector(s.gait.qd0)},
+                   {"qdf_rad_s", json_vector(s.gait.qdf)}};
+  return j;
+}
+
+json experiment_json(const ExperimentResult& r) {
+  json j = report::summary_json(r.sim, r.score);
+  j["inputs"] = spec_json(r.spec);
+  return j;
+}
+
+}  // namespace bipedlqr

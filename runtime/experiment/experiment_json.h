@@ -1,0 +1,24 @@
+// An experiment as JSON: the inputs that made it and the documented summary of its run — the
+// document `bipedlqr simulate --json` prints, a row of `sweep`, a run of `reproduce`.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include "runtime/experiment/experiment.h"
+
+namespace bipedlqr {
+
+/// The spec, every field with its unit in the key (lower-case enum values; non-finite → null):
+///   model, phase, controller ("full" | "reduced"), controller_variant (the variant designed on),
+///   gamma, q_by_state, r_by_input (weights by name; absent names weigh 1), ssp_s, step_s,
+///   operating_torque, reference, schedule_s [linearization times], faults [{kind, joint, time_s,
+///   lock_angle_rad (null: its angle then)}], feedforward, torque_limit_nm (null: none),
+///   integrator {kind, rtol, atol, dt_s (rk4's step)}, lock_angle_rad, min_hip_height_m (null: the
+///   model's own default), on_failure ("stop" | "continue"), gait {joint_names, q0_rad, qf_rad,
+///   qd0_rad_s, qdf_rad_s}.
+nlohmann::json spec_json(const ExperimentSpec& spec);
+
+/// report::summary_json of the run (README, "bipedlqr simulate") with "inputs": spec_json(spec).
+nlohmann::json experiment_json(const ExperimentResult& result);
+
+}  // namespace bipedlqr

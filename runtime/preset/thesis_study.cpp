@@ -1,0 +1,153 @@
+#include "runtime/preset/thesis_study.h"
+
+#include <chrono>
+#include <cmath>
+
+#include "runtime/common/format.h"
+#include "runtime/preset/thesis.h"
+
+namespace bipedlqr::thesis {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+StudyRun study_run(const ExperimentSpec& spec, std::string label = {}) {
+  StudyRun r{std::move(label), run_experiment(spec), std::nullopt};
+  if (r.run.sim.failure_kind == FailureKind::fall) {
+    ExperimentSpec on = spec;
+    on.on_failure = OnFailure::continue_to_end;
+    r.continued = run_experiment(on);
+  }
+  return r;
+}
+
+void section(const StudyOptions& o, const std::string& name, const std::function<void()>& body) {
+  const auto t = Clock::now();
+  body();
+  if (o.on_section) o.on_section(name, std::chrono::duration<double>(Clock::now() - t).count());
+}
+
+}  // namespace
+
+ThesisStudy run_thesis_study(const StudyOptions& o) {
+  const auto t0 = Clock::now();
+  ThesisStudy st;
+  st.model = kModel;
+  st.quick = o.quick;
+  st.gammas = o.quick ? std::vector<double>{1e-6, 1e-7} : std::vector<double>{1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10};
+  st.ssps = o.quick ? std::vector<double>{kSspDuration} : std::vector<double>{kSspDuration, 2 * kSspDuration};
+  const Model& model = find_model(st.model);
+  const ExperimentSpec base = experiment(st.model);
+
+  section(o, "1. gait table (Table 6)",
+          [&] { st.gait = gait::sample_gait(gait(model, "right_ssp", kSspDuration), kStep); });
+
+  section(o, "2. gains at t = 0, gamma = 1e-7 (Fig. 31, 42)", [&] {
+    const gait::Gait g = gait(model, "right_ssp", kSspDuration);
+    LqrDesignOptions d;
+    d.gamma = kGamma;
+    d.linearization = linearization_options();
+    st.gain_full = design_lqr(model, "right_ssp", g, d);
+    d.reduced = true;
+    st.gain_reduced = design_lqr(model, "right_ssp_free_left_knee", g, d);
+  });
+
+  section(o, "3. gamma sweep, fully actuated (Fig. 19, 27)", [&] {
+    for (double tf : st.ssps)
+      for (double gm : st.gammas) {
+        ExperimentSpec s = base;
+        s.ssp = tf, s.gamma = gm;
+        st.gamma_sweep.push_back(study_run(s));
+      }
+  });
+
+  section(o, "4. second controller and a controller every step (Fig. 26, 30)", [&] {
+    for (double tf : st.ssps) {
+      ThesisStudy::SecondController sc;
+      sc.ssp = tf;
+      sc.best_pi = INFINITY;
+      const int N = static_cast<int>(std::lround(tf / kStep));
+      for (int k = 0; k <= N; ++k) {
+        if (o.quick && k > 1 && k < N) continue;
+        ExperimentSpec s = base;
+        s.ssp = tf;
+        if (k > 0 && k < N) s.schedule = {0.0, k * kStep};
+        if (k == N) {
+          s.schedule.clear();
+          for (int i = 0; i < N; ++i) s.schedule.push_back(i * kStep);
+        }
+        const std::string label = k == 0   ? "t = 0 only"
+                                  : k == N ? "every step"
+                                           : "0 and " + format_number(k * kStep, 6) + " s";
+        StudyRun r = study_run(s, label);
+        const ExperimentResult& x = r.run;
+        if (k > 0 && k < N && x.sim.completed && x.score.metrics && x.score.metrics->all.position < sc.best_pi)
+          sc.best_pi = x.score.metrics->all.position, sc.best_time = k * kStep;
+        sc.runs.push_back(std::move(r));
+      }
+      st.second_controller.push_back(std::move(sc));
+    }
+  });
+
+  section(o, "5. under-actuated, left knee free (Fig. 33, 37)", [&] {
+    ExperimentSpec s = base;
+    s.faults = {{0.0, FaultKind::free, "left_knee", {}}};
+    st.free_full_controller = study_run(s, "full controller");
+    for (double gm : st.gammas) {
+      ExperimentSpec r = s;
+      r.gamma = gm;
+      r.controller_variant = "right_ssp_free_left_knee";
+      r.reduced = true;
+      st.free_reduced.push_back(study_run(r, "reduced controller"));
+    }
+  });
+
+  section(o, "7. type I: left knee locked", [&] {
+    ExperimentSpec s = base;
+    s.faults = {{0.0, FaultKind::locked, "left_knee", {}}};
+    s.controller_variant = "right_ssp_locked_left_knee";
+    st.locked_left_knee = study_run(s, "locked left knee");
+  });
+
+  section(o, "8. physically consistent choices", [&] {
+    for (const char* mdl : {kModel, "leines2010-anatomical"})
+      for (OperatingTorque t : {OperatingTorque::thesis, OperatingTorque::inverse_dynamics}) {
+        ThesisStudy::PhysicalRow row{mdl, t, {}};
+        for (double gm : st.gammas) {
+          ExperimentSpec s = experiment(mdl);
+          s.torque = t, s.gamma = gm;
+          row.runs.push_back(study_run(s));
+        }
+        st.physical.push_back(std::move(row));
+      }
+  });
+
+  section(o, "9. every single-joint fault, both phases", [&] {
+    for (const char* ph : {"right_ssp", "left_ssp"}) {
+      const Variant& full = find_variant(model, ph);
+      for (int i = 0; i < full.num_q; ++i) {
+        const std::string jn = full.coordinate_names[i];
+        if (o.quick && jn != "left_knee" && jn != "right_knee") continue;
+        ExperimentSpec f = experiment(st.model, ph);
+        f.faults = {{0.0, FaultKind::free, jn, {}}};
+        f.controller_variant = std::string(ph) + "_free_" + jn;
+        f.reduced = true;
+        ExperimentSpec l = experiment(st.model, ph);
+        l.faults = {{0.0, FaultKind::locked, jn, {}}};
+        l.controller_variant = std::string(ph) + "_locked_" + jn;
+        st.single_joint_faults.push_back({ph, jn, study_run(f, "free"), study_run(l, "locked")});
+      }
+    }
+    for (double gm : st.gammas) {
+      ExperimentSpec s = experiment(st.model, "left_ssp");
+      s.gamma = gm;
+      st.left_sweep.push_back(study_run(s));
+    }
+  });
+
+  st.wall_time_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  return st;
+}
+
+}  // namespace bipedlqr::thesis

@@ -1,0 +1,72 @@
+// The thesis' experimental programme (Leines 2010, chapter 4) on the default model with the thesis'
+// settings, and the same study with the physically consistent choices and every single-joint fault:
+// the definition of `bipedlqr reproduce`. Its Markdown and JSON renderings live in the command line
+// (cli/reproduce_report.h); this is what runs.
+#pragma once
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "runtime/control/lqr_design.h"
+#include "runtime/experiment/experiment.h"
+#include "runtime/gait/gait_samples.h"
+
+namespace bipedlqr::thesis {
+
+/// One run of the study. A run that falls is also continued to t_f (OnFailure::continue_to_end), as
+/// the thesis' permeable ground plane let its runs go on, and its tables scored them over the whole
+/// SSP: `continued` holds that run (empty for a run that completed or failed numerically).
+struct StudyRun {
+  std::string label;
+  ExperimentResult run;
+  std::optional<ExperimentResult> continued;
+};
+
+struct ThesisStudy {
+  std::string model;
+  bool quick = false;
+  std::vector<double> gammas;  ///< the γ of every sweep
+  std::vector<double> ssps;    ///< the t_f of sections 3 and 4, s
+
+  gait::GaitSamples gait;             ///< 1. Table 6: the right SSP at t_f = 0.9 s, Δ = 0.1 s
+  LqrDesign gain_full, gain_reduced;  ///< 2. K at t = 0, γ = 1e-7 (Fig. 31), left knee free (Fig. 42)
+  std::vector<StudyRun> gamma_sweep;  ///< 3. fully actuated, for each t_f then each γ (Fig. 19, 27)
+  struct SecondController {
+    double ssp = 0;
+    std::vector<StudyRun> runs;       ///< "t = 0 only", "0 and <t> s" …, "every step"
+    std::optional<double> best_time;  ///< the completed second-controller time of least position PI
+    double best_pi = 0;
+  };
+  std::vector<SecondController> second_controller;  ///< 4. Fig. 26 / 30
+  StudyRun free_full_controller;                    ///< 5. the full γ = 1e-7 controller, left knee free (Fig. 33)
+  std::vector<StudyRun> free_reduced;               ///< 5. the reduced controller per γ (Fig. 37, Table 12)
+  StudyRun locked_left_knee;                        ///< 7. the knee locked, a 4-DOF design
+  struct PhysicalRow {
+    std::string model;
+    OperatingTorque torque = OperatingTorque::thesis;
+    std::vector<StudyRun> runs;  ///< per γ
+  };
+  std::vector<PhysicalRow> physical;  ///< 8. thesis vs physical operating torque, two torso readings
+  struct FaultRow {
+    std::string phase, joint;
+    StudyRun free, locked;
+  };
+  std::vector<FaultRow> single_joint_faults;  ///< 9. every joint free and locked on both phases
+  std::vector<StudyRun> left_sweep;           ///< 9. the left SSP, fully actuated, per γ
+  double wall_time_s = 0;
+};
+
+struct StudyOptions {
+  /// A reduced set (two γ, one t_f, two joints) for tests.
+  bool quick = false;
+  /// Called after each section with its name and wall time, s (progress on stderr in the CLI).
+  std::function<void(const std::string& section, double seconds)> on_section;
+};
+
+/// Runs the study on thesis::kModel. Throws NoSolution if a design of the thesis' has no
+/// stabilizing solution (none has).
+ThesisStudy run_thesis_study(const StudyOptions& options = {});
+
+}  // namespace bipedlqr::thesis
