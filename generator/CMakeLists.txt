@@ -7,7 +7,12 @@ add_library(bipedgen_core STATIC
   emit/cse_printer.cpp
   emit/trig_table.cpp
   emit/sin_cos_header.cpp
-  emit/kernel_emitter.cpp)
+  emit/kernel_model.cpp
+  emit/body_frame.cpp
+  emit/unrolled_ldlt.cpp
+  emit/function_catalogue.cpp
+  emit/kernel_emitter.cpp
+  emit/registry_emitter.cpp)
 target_include_directories(bipedgen_core PUBLIC "${PROJECT_SOURCE_DIR}")
 target_link_libraries(bipedgen_core PUBLIC tomlplusplus::tomlplusplus)
 

@@ -15,6 +15,7 @@
 
 #include "generator/dynamics/support_phase.h"
 #include "generator/emit/kernel_emitter.h"
+#include "generator/emit/registry_emitter.h"
 #include "generator/model/link_table.h"
 
 namespace fs = std::filesystem;

@@ -1,5 +1,7 @@
 // Emits one variant of a support phase as a C++17 header + source: flat straight-line kernels
 // templated on the scalar type, depending on <cmath> only, with double and float instantiations.
+// The kernels themselves are function_catalogue.h's; the registry of a model's variants is
+// registry_emitter.h's.
 #pragma once
 
 #include <string>
@@ -51,13 +53,5 @@ struct EmittedVariant {
 /// Builds the variant's code. Throws std::invalid_argument on a bad passive set.
 EmittedVariant emit_variant(const LinkTable& table, const SupportPhase& phase, const VariantSpec& spec,
                             const EmitOptions& options);
-
-/// The registry listing every emitted variant of a model (registry.h, registry.cpp) and the
-/// model-independent type it uses (variant_registry.h).
-struct EmittedRegistry {
-  std::string header, source, types_header;
-};
-EmittedRegistry emit_registry(const LinkTable& table, const std::vector<EmittedVariant>& variants,
-                              const EmitOptions& options);
 
 }  // namespace bipedlqr::gen

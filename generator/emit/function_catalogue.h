@@ -1,0 +1,33 @@
+// The kernel functions of one variant (internal to generator/emit): mass_matrix,
+// mass_matrix_partials, coriolis_matrix, gravity, bias, inverse_dynamics, forward_dynamics,
+// dynamics_jacobian, reduced_model (free variants only), kinetic_energy, potential_energy,
+// joint_positions, link_endpoints and center_of_mass, in that order. Each is a function template on
+// the scalar type S whose doc comment states its sizes and units; its body is printed from the
+// derived polynomials with common-subexpression temporaries (cse_printer.h) and one sin_cos call per
+// coordinate (trig_table.h). The dynamics are printed in the body frame (body_frame.h), where they
+// are far shorter, and solve with M by an unrolled LDLᵀ (unrolled_ldlt.h) rather than a symbolic
+// inverse.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "generator/dynamics/support_phase.h"
+#include "generator/emit/kernel_emitter.h"
+#include "generator/emit/kernel_model.h"
+#include "generator/model/link_table.h"
+
+namespace bipedlqr::gen {
+
+struct KernelFunctions {
+  std::string declarations;                ///< for the header: each function's doc comment and declaration
+  std::string definitions;                 ///< for the source: the template definitions
+  std::vector<EmittedFunction> functions;  ///< name and operation count, in emission order
+  std::vector<std::string> signatures;     ///< each function's signature in S, for the instantiations
+};
+
+/// The kernel functions of `spec` on `phase`, km its kernel model (make_kernel_model).
+KernelFunctions emit_kernel_functions(const LinkTable& table, const SupportPhase& phase, const VariantSpec& spec,
+                                      const EmitOptions& options, const KernelModel& km);
+
+}  // namespace bipedlqr::gen
