@@ -41,6 +41,9 @@ class UnrolledLdlt {
                                                      const std::vector<std::string>& target,
                                                      const std::vector<std::string>& ref, const std::string& tmp) const;
 
+  /// Pivot position → matrix index (P), once factor() has chosen it.
+  const std::vector<int>& pivot_order() const { return order_; }
+
  private:
   std::string name(const std::string& prefix, int i, int j) const;
   std::string l_name(int r, int c) const;  // by pivot positions

@@ -39,6 +39,11 @@ target_link_libraries(test_generator_sin_cos_fast_math PRIVATE bipedlqr_doctest_
 target_compile_options(test_generator_sin_cos_fast_math PRIVATE -ffast-math)
 add_test(NAME generator.sin_cos_fast_math COMMAND test_generator_sin_cos_fast_math)
 
+# The unrolled LDLᵀ emitter on its own: its printed code, interpreted, on SPD patterns with structural zeros.
+add_executable(test_generator_unrolled_ldlt test_unrolled_ldlt.cpp)
+target_link_libraries(test_generator_unrolled_ldlt PRIVATE bipedlqr_doctest_main bipedgen_core)
+add_test(NAME generator.unrolled_ldlt COMMAND test_generator_unrolled_ldlt)
+
 # Link-table validation: every bad table names file:line:field.
 add_executable(test_generator_link_table test_link_table.cpp)
 target_link_libraries(test_generator_link_table PRIVATE bipedlqr_doctest_main bipedgen_core)
