@@ -111,13 +111,20 @@ TEST_CASE("faults: a free left knee under the full and the reduced controller; a
   REQUIRE(with_reduced.plant_variants.front() == "right_ssp_free_left_knee");
   // The free knee's motor applies nothing.
   CHECK(with_reduced.trajectory.torque.col(4).cwiseAbs().maxCoeff() == 0.0);
-  const VectorXd end_full = with_full.trajectory.state.bottomRows(1).transpose();
-  const VectorXd end_red = with_reduced.trajectory.state.bottomRows(1).transpose();
-  CHECK(((end_full - end_red).norm() > 1e-6 || with_full.completed != with_reduced.completed));
-  auto outcome = [](const SimulationResult& r) {
-    return r.completed ? std::string("completed") : "failed at " + std::to_string(r.failed_at) + " s: " + r.failure;
-  };
-  MESSAGE("free left knee: full controller " << outcome(with_full) << "; reduced controller " << outcome(with_reduced));
+  // Both controllers carry the biped through the SSP with the knee swinging free, and the error is
+  // the free knee's: the actuated joints track to within a few percent of the whole PI (Fig. 33, 37).
+  CHECK(with_full.completed);
+  CHECK(with_reduced.completed);
+  for (const SimulationResult* r : {&with_full, &with_reduced}) {
+    metrics::MetricsOptions mo;
+    mo.duration = thesis::kSspDuration;
+    mo.step = thesis::kStep;
+    mo.subset = {"right_knee", "right_hip", "left_hip", "right_ankle"};
+    const metrics::TrajectoryMetrics m = metrics::compute_metrics(r->trajectory, mo);
+    CHECK(m.subset.position < 0.05 * m.all.position);
+    CHECK(m.peak_position_error_deg.head(4).maxCoeff() < 5.0);  // the actuated joints, in the phase's order
+    CHECK(m.peak_position_error_deg[4] > 20.0);                 // the free left knee drifts
+  }
   // Locked at its initial angle: the plant is the 4-DOF locked model; the angle never moves.
   std::vector<FaultEvent> lock{{0.0, FaultKind::locked, "left_knee", {}}};
   SimulationResult locked = simulate(leines(), "right_ssp", right_gait(), {{0.0, thesis_controller(1e-7)}}, lock, o);

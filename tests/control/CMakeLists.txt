@@ -1,0 +1,3 @@
+add_executable(test_control test_lqr_design.cpp)
+target_link_libraries(test_control PRIVATE bipedlqr_doctest_main bipedlqr_control bipedlqr_preset)
+add_test(NAME control COMMAND test_control)

@@ -1,0 +1,3 @@
+add_executable(test_experiment test_experiment.cpp)
+target_link_libraries(test_experiment PRIVATE bipedlqr_doctest_main bipedlqr_experiment bipedlqr_preset)
+add_test(NAME experiment COMMAND test_experiment)
