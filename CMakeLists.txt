@@ -33,8 +33,20 @@ include(BipedlqrGenerate)
 
 add_subdirectory(generator)
 
-# Every link table in models/ is generated at build time and compiled into the runtime.
-set(BIPEDLQR_MODELS leines2010 leines2010-anatomical five-link-walker)
+# Every link table in models/ is generated at build time and compiled into the runtime, the default
+# model (leines2010) first. This list is the one source of the compiled models: the runtime's
+# registry (runtime/model/model_registry.cpp) reads the header written from it below.
+file(GLOB _model_tables CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/models/*.toml")
+set(BIPEDLQR_MODELS leines2010)
+foreach(table IN LISTS _model_tables)
+  get_filename_component(model "${table}" NAME_WE)
+  if(NOT model STREQUAL "leines2010")
+    list(APPEND BIPEDLQR_MODELS "${model}")
+  endif()
+endforeach()
+set(BIPEDLQR_MODEL_TARGETS "")
+set(_model_includes "")
+set(_model_entries "")
 foreach(model IN LISTS BIPEDLQR_MODELS)
   string(REPLACE "-" "_" model_id "${model}")
   bipedlqr_generate_kernels(bipedlqr_kernels_${model_id}
@@ -43,7 +55,17 @@ foreach(model IN LISTS BIPEDLQR_MODELS)
   # Generated code is a product: any warning at -Wall -Wextra fails the build, and so do the stricter
   # ones embedders often build with (-Wshadow, -Wconversion, -Wpedantic).
   target_compile_options(bipedlqr_kernels_${model_id} PRIVATE -Werror -Wshadow -Wconversion -Wpedantic)
+  list(APPEND BIPEDLQR_MODEL_TARGETS bipedlqr_kernels_${model_id})
+  string(APPEND _model_includes "#include \"${model}/registry.h\"\n")
+  string(APPEND _model_entries "  &bipedlqr::generated::${model_id}::model(), \\\n")
 endforeach()
+file(CONFIGURE OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/generated/compiled_models.h" CONTENT
+"// Written by CMake from the link tables in models/ (the default model first). Do not edit.
+#pragma once
+${_model_includes}
+#define BIPEDLQR_COMPILED_MODELS \\
+${_model_entries}
+")
 
 add_subdirectory(runtime)
 add_subdirectory(cli)

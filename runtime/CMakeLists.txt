@@ -5,8 +5,9 @@ target_link_libraries(bipedlqr_common INTERFACE Eigen3::Eigen)
 
 # The compiled-in models and their variants.
 add_library(bipedlqr_model STATIC model/model_registry.cpp)
-target_link_libraries(bipedlqr_model PUBLIC bipedlqr_common
-  bipedlqr_kernels_leines2010 bipedlqr_kernels_leines2010_anatomical bipedlqr_kernels_five_link_walker)
+# The compiled models: every link table in models/ (the top CMakeLists.txt lists them).
+target_link_libraries(bipedlqr_model PUBLIC bipedlqr_common ${BIPEDLQR_MODEL_TARGETS})
+target_include_directories(bipedlqr_model PRIVATE "${CMAKE_BINARY_DIR}/generated")
 
 # Each stage is its own subdirectory with its own library target.
 foreach(stage riccati gait metrics plot linearize simulate report control experiment preset tune)

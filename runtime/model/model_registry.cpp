@@ -1,17 +1,13 @@
 #include "runtime/model/model_registry.h"
 
-#include "five-link-walker/registry.h"
-#include "leines2010-anatomical/registry.h"
-#include "leines2010/registry.h"
+#include "compiled_models.h"  // written by CMake from models/: BIPEDLQR_COMPILED_MODELS
 #include "runtime/common/enum_names.h"
 #include "runtime/common/error.h"
 
 namespace bipedlqr {
 
 const std::vector<const Model*>& models() {
-  static const std::vector<const Model*> all{&generated::leines2010::model(),
-                                             &generated::leines2010_anatomical::model(),
-                                             &generated::five_link_walker::model()};
+  static const std::vector<const Model*> all{BIPEDLQR_COMPILED_MODELS};
   return all;
 }
 
