@@ -95,6 +95,7 @@ int main(int argc, char** argv) {
   app.add_flag("--libm-trig", libm_trig,
                "sin_cos.h calls std::sin / std::cos for double too, instead of its inline evaluation (<= 1.25 ulp)");
   app.add_flag("--quiet", quiet, "print nothing on success");
+  app.set_version_flag("--version", std::string("bipedgen ") + kGeneratorVersion);
   CLI11_PARSE(app, argc, argv);
 
   const auto t0 = std::chrono::steady_clock::now();

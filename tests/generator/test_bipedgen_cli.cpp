@@ -167,6 +167,12 @@ TEST_CASE("bipedgen: a bad link table leaves the output of an earlier good run a
   CHECK(snapshot(out) == before);
 }
 
+TEST_CASE("bipedgen --version names the generator and its version") {
+  const Run r = bipedgen("--version");
+  CHECK(r.code == 0);
+  CHECK(r.out.rfind("bipedgen 0.", 0) == 0);
+}
+
 TEST_CASE("bipedgen: a link table that does not exist") {
   const fs::path out = fresh("missing-table-out");
   const std::string missing = (kWork / "tables" / "no-such-table.toml").string();
