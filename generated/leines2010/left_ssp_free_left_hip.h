@@ -12,15 +12,15 @@
 // Trigonometric temporaries: cI / sI = cos / sin(q[I] + …), e.g. c0p1m3 = cos(q0 + q1 − q3),
 // indices over the phase's coordinates (left_knee, left_hip, right_hip, left_ankle, right_knee).
 // Operation counts (add+mul+div+call) per function:
-//   mass_matrix: 97 (61 add, 32 mul, 0 div, 4 call)
-//   mass_matrix_partials: 103 (67 add, 32 mul, 0 div, 4 call)
-//   coriolis_matrix: 193 (117 add, 72 mul, 0 div, 4 call)
-//   gravity: 49 (21 add, 23 mul, 0 div, 5 call)
+//   mass_matrix: 70 (42 add, 24 mul, 0 div, 4 call)
+//   mass_matrix_partials: 81 (52 add, 25 mul, 0 div, 4 call)
+//   coriolis_matrix: 91 (46 add, 41 mul, 0 div, 4 call)
+//   gravity: 44 (16 add, 23 mul, 0 div, 5 call)
 //   bias: 105 (40 add, 60 mul, 0 div, 5 call)
 //   inverse_dynamics: 163 (64 add, 94 mul, 0 div, 5 call)
 //   forward_dynamics: 205 (81 add, 114 mul, 5 div, 5 call)
 //   dynamics_jacobian: 992 (466 add, 516 mul, 5 div, 5 call)
-//   reduced_model: 1004 (570 add, 428 mul, 1 div, 5 call)
+//   reduced_model: 870 (465 add, 399 mul, 1 div, 5 call)
 //   kinetic_energy: 77 (24 add, 49 mul, 0 div, 4 call)
 //   potential_energy: 41 (13 add, 23 mul, 0 div, 5 call)
 //   joint_positions: 58 (25 add, 28 mul, 0 div, 5 call)
@@ -44,7 +44,7 @@ inline constexpr const char* param_names[] = {""};
 inline constexpr const char* point_names[] = {"left_knee", "left_hip", "right_hip", "left_ankle", "right_knee", "right_ankle"};
 inline constexpr const char* link_names[] = {"torso", "right_thigh", "right_shank", "left_thigh", "left_shank"};
 
-/// D(q): mass matrix, num_q×num_q row-major, kg·m² (thesis eq. 9).
+/// D(q): mass matrix, num_q×num_q row-major, kg·m² (thesis eq. 9). D = Tᵀ M T from the body frame.
 template <typename S>
 void mass_matrix(const S* q, S* D);
 
@@ -52,7 +52,7 @@ void mass_matrix(const S* q, S* D);
 template <typename S>
 void mass_matrix_partials(const S* q, S* dD);
 
-/// C(q, q̇): Coriolis and centripetal matrix from the Christoffel symbols, num_q×num_q row-major (so that Ḋ − 2C is skew-symmetric).
+/// C(q, q̇): Coriolis and centripetal matrix from the Christoffel symbols, num_q×num_q row-major (so that Ḋ − 2C is skew-symmetric). C = Tᵀ C_body T from the body frame.
 template <typename S>
 void coriolis_matrix(const S* q, const S* qd, S* C);
 

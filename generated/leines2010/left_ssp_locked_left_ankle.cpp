@@ -13,10 +13,10 @@
 // Trigonometric temporaries: cI / sI = cos / sin(q[I] + …), e.g. c0p1m3 = cos(q0 + q1 − q3),
 // indices over the phase's coordinates (left_knee, left_hip, right_hip, left_ankle, right_knee).
 // Operation counts (add+mul+div+call) per function:
-//   mass_matrix: 38 (21 add, 14 mul, 0 div, 3 call)
-//   mass_matrix_partials: 33 (16 add, 14 mul, 0 div, 3 call)
-//   coriolis_matrix: 73 (39 add, 31 mul, 0 div, 3 call)
-//   gravity: 44 (17 add, 22 mul, 0 div, 5 call)
+//   mass_matrix: 31 (18 add, 10 mul, 0 div, 3 call)
+//   mass_matrix_partials: 28 (14 add, 11 mul, 0 div, 3 call)
+//   coriolis_matrix: 43 (21 add, 19 mul, 0 div, 3 call)
+//   gravity: 41 (14 add, 22 mul, 0 div, 5 call)
 //   bias: 77 (28 add, 44 mul, 0 div, 5 call)
 //   inverse_dynamics: 110 (42 add, 63 mul, 0 div, 5 call)
 //   forward_dynamics: 129 (49 add, 71 mul, 4 div, 5 call)
@@ -43,21 +43,34 @@ void mass_matrix(const S* q, const S* p, S* D) {
   const S c1p2 = c1*c2 - s1*s2;
   const S s1p2 = s1*c2 + c1*s2;
   const S c1p2p4 = c1p2*c4 - s1p2*s4;
-  const S t0 = S(0.7156543320000001)*c4;
-  D[0] = S(57.672095091399996) + t0 + S(33.154251392)*c1 - S(3.1528595624000006)*c1p2 - S(0.7156543320000001)*c1p2p4;
-  const S t1 = -S(1.5764297812000003)*c1p2;
-  const S t2 = -S(0.35782716600000003)*c1p2p4;
-  D[4] = S(45.82221957919999) + t0 + S(16.577125696)*c1 + t1 + t2;
-  D[5] = S(45.82221957919999) + t0;
-  D[8] = S(1.5222935632) + t0 + t1 + t2;
-  const S t3 = S(1.5222935632) + t0;
-  D[9] = t3;
-  D[10] = t3;
-  const S t4 = S(0.35782716600000003)*c4;
-  D[12] = S(0.237897055) + t4 + t2;
-  const S t5 = S(0.237897055) + t4;
-  D[13] = t5;
-  D[14] = t5;
+  const S t0 = -S(1.5764297812000003)*c1p2;
+  const S t1 = -S(0.35782716600000003)*c1p2p4;
+  const S X_0_2 = t0 + t1;
+  const S t2 = S(16.577125696)*c1;
+  const S X_0_1 = t2 + X_0_2;
+  const S X_0_0 = S(11.8498755122) + X_0_1;
+  const S X_1_0 = S(44.299926015999986) + t2;
+  const S t3 = S(0.35782716600000003)*c4;
+  const S X_2_2 = S(1.2843965082000002) + t3;
+  const S X_2_0 = t0 + X_2_2;
+  const S X_3_2 = S(0.237897055) + t3;
+  const S X_3_0 = t1 + X_3_2;
+  const S Y_2_0 = X_2_0 + X_3_0;
+  const S Y_1_0 = X_1_0 + Y_2_0;
+  const S Y_0_0 = X_0_0 + Y_1_0;
+  D[0] = Y_0_0;
+  D[4] = Y_1_0;
+  const S t4 = X_2_2 + X_3_2;
+  const S Y_2_1 = t4;
+  const S Y_1_1 = S(44.299926015999986) + Y_2_1;
+  D[5] = Y_1_1;
+  D[8] = Y_2_0;
+  D[9] = Y_2_1;
+  const S Y_2_2 = t4;
+  D[10] = Y_2_2;
+  D[12] = X_3_0;
+  D[13] = X_3_2;
+  D[14] = X_3_2;
   D[15] = S(0.237897055);
   D[1] = D[4];
   D[2] = D[8];
@@ -86,43 +99,53 @@ void mass_matrix_partials(const S* q, const S* p, S* dD) {
   dD[13] = S(0.0);
   dD[14] = S(0.0);
   dD[15] = S(0.0);
-  const S t0 = S(3.1528595624000006)*s1p2;
-  const S t1 = S(0.7156543320000001)*s1p2p4;
-  dD[16] = -S(33.154251392)*s1 + t0 + t1;
-  const S t2 = S(1.5764297812000003)*s1p2;
-  const S t3 = S(0.35782716600000003)*s1p2p4;
-  dD[20] = -S(16.577125696)*s1 + t2 + t3;
+  const S t0 = S(0.35782716600000003)*s1p2p4;
+  const S t1 = S(1.5764297812000003)*s1p2 + t0;
+  const S X1_0_2 = t1;
+  const S t2 = -S(16.577125696)*s1;
+  const S X1_0_1 = t2 + X1_0_2;
+  const S Y1_2_0 = t1;
+  const S Y1_1_0 = t2 + Y1_2_0;
+  const S Y1_0_0 = X1_0_1 + Y1_1_0;
+  dD[16] = Y1_0_0;
+  dD[20] = Y1_1_0;
   dD[21] = S(0.0);
-  const S t4 = t2 + t3;
-  dD[24] = t4;
+  dD[24] = Y1_2_0;
   dD[25] = S(0.0);
   dD[26] = S(0.0);
-  dD[28] = t3;
+  dD[28] = t0;
   dD[29] = S(0.0);
   dD[30] = S(0.0);
   dD[31] = S(0.0);
-  dD[32] = t0 + t1;
-  dD[36] = t4;
+  const S X2_0_2 = t1;
+  const S Y2_2_0 = t1;
+  const S Y2_0_0 = X2_0_2 + Y2_2_0;
+  dD[32] = Y2_0_0;
+  dD[36] = Y2_2_0;
   dD[37] = S(0.0);
-  dD[40] = t4;
+  dD[40] = Y2_2_0;
   dD[41] = S(0.0);
   dD[42] = S(0.0);
-  dD[44] = t3;
+  dD[44] = t0;
   dD[45] = S(0.0);
   dD[46] = S(0.0);
   dD[47] = S(0.0);
-  const S t5 = -S(0.7156543320000001)*s4;
-  dD[48] = t1 + t5;
-  const S t6 = t3 + t5;
-  dD[52] = t6;
-  dD[53] = t5;
-  dD[56] = t6;
-  dD[57] = t5;
-  dD[58] = t5;
-  const S t7 = -S(0.35782716600000003)*s4;
-  dD[60] = t3 + t7;
-  dD[61] = t7;
-  dD[62] = t7;
+  const S t3 = -S(0.35782716600000003)*s4;
+  const S X3_3_0 = t0 + t3;
+  const S Y3_2_0 = t3 + X3_3_0;
+  const S Y3_0_0 = t0 + Y3_2_0;
+  dD[48] = Y3_0_0;
+  dD[52] = Y3_2_0;
+  const S t4 = -S(0.7156543320000001)*s4;
+  const S Y3_2_1 = t4;
+  dD[53] = Y3_2_1;
+  dD[56] = Y3_2_0;
+  dD[57] = Y3_2_1;
+  const S Y3_2_2 = t4;
+  dD[58] = Y3_2_2;
+  dD[60] = X3_3_0;
+  dD[61] = t3;
+  dD[62] = t3;
   dD[63] = S(0.0);
   dD[1] = dD[4];
   dD[2] = dD[8];
@@ -159,41 +182,46 @@ void coriolis_matrix(const S* q, const S* qd, const S* p, S* C) {
   const S c1p2 = c1*c2 - s1*s2;
   const S s1p2 = s1*c2 + c1*s2;
   const S s1p2p4 = s1p2*c4 + c1p2*s4;
-  const S t0 = S(0.35782716600000003)*s4;
-  const S t1 = S(0.35782716600000003)*s1p2p4;
-  const S t2 = t1;
+  const S w0 = qd[0];  // left_thigh
+  const S w1 = w0 + qd[1];  // torso
+  const S w2 = w1 + qd[2];  // right_thigh
+  const S w3 = w2 + qd[3];  // right_shank
+  const S t0 = S(1.5764297812000003)*s1p2;
+  const S t1 = S(0.35782716600000003)*w3;
+  const S t2 = t1*s1p2p4;
+  const S X_0_2 = t0*w2 + t2;
   const S t3 = S(16.577125696)*s1;
-  const S t4 = S(1.5764297812000003)*s1p2;
-  const S t5 = t4;
-  C[0] = qd[3]*(-t0 + t2) + qd[1]*(-t3 + t5 + t2) + qd[2]*(t5 + t2);
-  const S t6 = s1p2*(S(1.5764297812000003)*qd[1] + S(1.5764297812000003)*qd[2] + S(1.5764297812000003)*qd[0]);
-  const S t7 = S(0.35782716600000003)*qd[3];
-  const S t8 = S(0.35782716600000003)*qd[1];
-  const S t9 = t8;
-  const S t10 = S(0.35782716600000003)*qd[2];
-  const S t11 = t10;
-  const S t12 = S(0.35782716600000003)*qd[0];
-  const S t13 = t12;
-  const S t14 = s1p2p4*(t7 + t9 + t11 + t13);
-  const S t15 = -t7*s4;
-  C[1] = s1*(-S(16.577125696)*qd[1] - S(16.577125696)*qd[0]) + t6 + t14 + t15;
-  C[2] = t6 + t14 + t15;
-  const S t16 = s4*(-t7 - t8 - t10 - t12);
-  C[3] = t14 + t16;
-  const S t17 = -t4;
-  const S t18 = -t1;
-  C[4] = t15 + qd[0]*(t3 + t17 + t18);
-  C[5] = t15;
-  C[6] = t15;
-  C[7] = t16;
-  C[8] = t15 + qd[0]*(t17 + t18);
-  C[9] = t15;
-  C[10] = t15;
-  C[11] = t16;
-  const S t19 = s4*(t9 + t11 + t13);
-  C[12] = t19 - t1*qd[0];
-  C[13] = t19;
-  C[14] = t19;
+  const S X_0_1 = -t3*w1 + X_0_2;
+  const S t4 = -t1*s4;
+  const S X_2_0 = -t0*w0 + t4;
+  const S t5 = S(0.35782716600000003)*s1p2p4;
+  const S t6 = S(0.35782716600000003)*s4;
+  const S t7 = t6*w2;
+  const S X_3_0 = -t5*w0 + t7;
+  const S Y_2_0 = X_2_0 + X_3_0;
+  const S Y_1_0 = t3*w0 + Y_2_0;
+  const S Y_0_0 = X_0_1 + Y_1_0;
+  C[0] = Y_0_0;
+  const S t8 = t4 + t7;
+  const S Y_2_1 = t8;
+  const S Y_0_1 = X_0_1 + Y_2_1;
+  C[1] = Y_0_1;
+  const S Y_2_2 = t8;
+  const S Y_0_2 = X_0_2 + Y_2_2;
+  C[2] = Y_0_2;
+  const S Y_0_3 = t2 + t4;
+  C[3] = Y_0_3;
+  C[4] = Y_1_0;
+  C[5] = Y_2_1;
+  C[6] = Y_2_2;
+  C[7] = t4;
+  C[8] = Y_2_0;
+  C[9] = Y_2_1;
+  C[10] = Y_2_2;
+  C[11] = t4;
+  C[12] = X_3_0;
+  C[13] = t7;
+  C[14] = t7;
   C[15] = S(0.0);
 }
 
@@ -213,13 +241,15 @@ void gravity(const S* q, const S* p, S* g) {
   const S c0p1p2p3 = c0p1p2*c3 - s0p1p2*s3;
   const S s0p1p2p3 = s0p1p2*c3 + c0p1p2*s3;
   const S s0p1p2p3p4 = s0p1p2p3*c4 + c0p1p2p3*s4;
-  const S t0 = -S(385.17670079999994)*s0p1p3;
-  const S t1 = S(36.62902926)*s0p1p2p3;
-  const S t2 = S(8.314269300000001)*s0p1p2p3p4;
-  g[0] = -S(282.12251346000005)*s0p3 + t0 + t1 + t2;
-  g[1] = t0 + t1 + t2;
-  g[2] = t1 + t2;
-  g[3] = t2;
+  // Body frame: g_body = T⁻ᵀ g, then g = Tᵀ g_body.
+  const S g_body0 = -S(282.12251346000005)*s0p3;
+  const S g_body1 = -S(385.17670079999994)*s0p1p3;
+  const S g_body2 = S(36.62902926)*s0p1p2p3;
+  const S g_body3 = S(8.314269300000001)*s0p1p2p3p4;
+  g[3] = g_body3;
+  g[2] = g_body2 + g[3];
+  g[1] = g_body1 + g[2];
+  g[0] = g_body0 + g[1];
 }
 
 template <typename S>

@@ -13,10 +13,10 @@
 // Trigonometric temporaries: cI / sI = cos / sin(q[I] + …), e.g. c0p1m3 = cos(q0 + q1 − q3),
 // indices over the phase's coordinates (left_knee, left_hip, right_hip, left_ankle, right_knee).
 // Operation counts (add+mul+div+call) per function:
-//   mass_matrix: 73 (38 add, 31 mul, 0 div, 4 call)
-//   mass_matrix_partials: 69 (35 add, 30 mul, 0 div, 4 call)
-//   coriolis_matrix: 109 (59 add, 46 mul, 0 div, 4 call)
-//   gravity: 45 (17 add, 23 mul, 0 div, 5 call)
+//   mass_matrix: 62 (34 add, 24 mul, 0 div, 4 call)
+//   mass_matrix_partials: 59 (31 add, 24 mul, 0 div, 4 call)
+//   coriolis_matrix: 67 (32 add, 31 mul, 0 div, 4 call)
+//   gravity: 43 (15 add, 23 mul, 0 div, 5 call)
 //   bias: 94 (39 add, 50 mul, 0 div, 5 call)
 //   inverse_dynamics: 140 (61 add, 74 mul, 0 div, 5 call)
 //   forward_dynamics: 158 (66 add, 83 mul, 4 div, 5 call)
@@ -48,23 +48,39 @@ void mass_matrix(const S* q, const S* p, S* D) {
   const S c0p1p2 = c0p1*c2 - s0p1*s2;
   const S s0p1p2 = s0p1*c2 + c0p1*s2;
   const S c0p1p2p4 = c0p1p2*c4 - s0p1p2*s4;
-  const S t0 = S(0.7156543320000001)*c4;
-  D[0] = S(45.82221957919999) + t0;
-  const S t1 = S(1.5222935632) + t0;
-  D[4] = t1;
-  D[5] = t1;
+  const S t0 = S(0.35782716600000003)*c4;
+  const S X_1_1 = S(1.2843965082000002) + t0;
+  const S X_3_1 = S(0.237897055) + t0;
+  const S t1 = X_1_1 + X_3_1;
+  const S Y_1_0 = t1;
+  const S Y_0_0 = S(44.299926015999986) + Y_1_0;
+  D[0] = Y_0_0;
+  D[4] = Y_1_0;
+  const S Y_1_1 = t1;
+  D[5] = Y_1_1;
   const S t2 = -S(1.5764297812000003)*c1p2;
-  const S t3 = -S(0.35782716600000003)*c1p2p4;
-  const S t4 = -S(1.6440123938000002)*c0p1p2;
+  const S t3 = -S(1.6440123938000002)*c0p1p2;
+  const S t4 = -S(0.35782716600000003)*c1p2p4;
   const S t5 = -S(0.37316745900000003)*c0p1p2p4;
-  D[8] = S(45.82221957919999) + t0 + S(16.577125696)*c1 + t2 + t3 + S(17.287798304)*c0p1 + t4 + t5;
-  D[9] = S(1.5222935632) + t0 + t2 + t3 + t4 + t5;
-  D[10] = S(72.08343759479999) + t0 + S(33.154251392)*c1 - S(3.1528595624000006)*c1p2 - S(0.7156543320000001)*c1p2p4 + S(34.575596608)*c0p1 - S(3.2880247876000004)*c0p1p2 - S(0.7463349180000001)*c0p1p2p4 + S(25.324881279600003)*c0;
-  const S t6 = S(0.35782716600000003)*c4;
-  const S t7 = S(0.237897055) + t6;
-  D[12] = t7;
-  D[13] = t7;
-  D[14] = S(0.237897055) + t6 + t3 + t5;
+  const S X_2_1 = t2 + t3 + t4 + t5;
+  const S t6 = S(16.577125696)*c1;
+  const S t7 = S(17.287798304)*c0p1;
+  const S X_2_0 = t6 + t7 + X_2_1;
+  const S Y_2_0 = Y_0_0 + X_2_0;
+  D[8] = Y_2_0;
+  const S Y_2_1 = Y_1_1 + X_2_1;
+  D[9] = Y_2_1;
+  const S X_2_2 = S(26.2612180156) + S(25.324881279600003)*c0 + X_2_0;
+  const S X_0_2 = S(44.299926015999986) + t6 + t7;
+  const S X_1_2 = t2 + t3 + X_1_1;
+  const S X_3_2 = t4 + t5 + X_3_1;
+  const S Y_1_2 = X_1_2 + X_3_2;
+  const S Y_0_2 = X_0_2 + Y_1_2;
+  const S Y_2_2 = X_2_2 + Y_0_2;
+  D[10] = Y_2_2;
+  D[12] = X_3_1;
+  D[13] = X_3_1;
+  D[14] = X_3_2;
   D[15] = S(0.237897055);
   D[1] = D[4];
   D[2] = D[8];
@@ -91,32 +107,36 @@ void mass_matrix_partials(const S* q, const S* p, S* dD) {
   dD[0] = S(0.0);
   dD[4] = S(0.0);
   dD[5] = S(0.0);
-  const S t0 = S(1.5764297812000003)*s1p2;
-  const S t1 = S(0.35782716600000003)*s1p2p4;
-  const S t2 = S(1.6440123938000002)*s0p1p2;
-  const S t3 = S(0.37316745900000003)*s0p1p2p4;
-  dD[8] = -S(16.577125696)*s1 + t0 + t1 - S(17.287798304)*s0p1 + t2 + t3;
-  const S t4 = t0 + t1 + t2 + t3;
-  dD[9] = t4;
-  const S t5 = S(3.1528595624000006)*s1p2;
-  const S t6 = S(0.7156543320000001)*s1p2p4;
-  const S t7 = S(3.2880247876000004)*s0p1p2;
-  const S t8 = S(0.7463349180000001)*s0p1p2p4;
-  dD[10] = -S(33.154251392)*s1 + t5 + t6 - S(34.575596608)*s0p1 + t7 + t8;
+  const S t0 = S(0.35782716600000003)*s1p2p4;
+  const S t1 = S(0.37316745900000003)*s0p1p2p4;
+  const S t2 = S(1.5764297812000003)*s1p2 + S(1.6440123938000002)*s0p1p2 + t0 + t1;
+  const S X0_2_1 = t2;
+  const S t3 = -S(16.577125696)*s1;
+  const S t4 = -S(17.287798304)*s0p1;
+  const S X0_2_0 = t3 + t4 + X0_2_1;
+  dD[8] = X0_2_0;
+  dD[9] = X0_2_1;
+  const S Y0_1_2 = t2;
+  const S Y0_0_2 = t3 + t4 + Y0_1_2;
+  const S Y0_2_2 = X0_2_0 + Y0_0_2;
+  dD[10] = Y0_2_2;
   dD[12] = S(0.0);
   dD[13] = S(0.0);
-  const S t9 = t1 + t3;
-  dD[14] = t9;
+  const S t5 = t0 + t1;
+  dD[14] = t5;
   dD[15] = S(0.0);
   dD[16] = S(0.0);
   dD[20] = S(0.0);
   dD[21] = S(0.0);
-  dD[24] = t4;
-  dD[25] = t4;
-  dD[26] = t5 + t6 + t7 + t8;
+  const S X1_2_1 = t2;
+  dD[24] = X1_2_1;
+  dD[25] = X1_2_1;
+  const S Y1_1_2 = t2;
+  const S Y1_2_2 = X1_2_1 + Y1_1_2;
+  dD[26] = Y1_2_2;
   dD[28] = S(0.0);
   dD[29] = S(0.0);
-  dD[30] = t9;
+  dD[30] = t5;
   dD[31] = S(0.0);
   dD[32] = S(0.0);
   dD[36] = S(0.0);
@@ -128,18 +148,24 @@ void mass_matrix_partials(const S* q, const S* p, S* dD) {
   dD[45] = S(0.0);
   dD[46] = S(0.0);
   dD[47] = S(0.0);
-  const S t10 = -S(0.7156543320000001)*s4;
-  dD[48] = t10;
-  dD[52] = t10;
-  dD[53] = t10;
-  const S t11 = t1 + t3 + t10;
-  dD[56] = t11;
-  dD[57] = t11;
-  dD[58] = t6 + t8 + t10;
-  const S t12 = -S(0.35782716600000003)*s4;
-  dD[60] = t12;
-  dD[61] = t12;
-  dD[62] = t1 + t3 + t12;
+  const S t6 = -S(0.7156543320000001)*s4;
+  const S Y3_1_0 = t6;
+  dD[48] = Y3_1_0;
+  dD[52] = Y3_1_0;
+  const S Y3_1_1 = t6;
+  dD[53] = Y3_1_1;
+  const S Y3_2_0 = t0 + t1 + Y3_1_0;
+  dD[56] = Y3_2_0;
+  const S Y3_2_1 = t0 + t1 + Y3_1_1;
+  dD[57] = Y3_2_1;
+  const S t7 = -S(0.35782716600000003)*s4;
+  const S X3_3_2 = t0 + t1 + t7;
+  const S Y3_1_2 = t7 + X3_3_2;
+  const S Y3_2_2 = t0 + t1 + Y3_1_2;
+  dD[58] = Y3_2_2;
+  dD[60] = t7;
+  dD[61] = t7;
+  dD[62] = X3_3_2;
   dD[63] = S(0.0);
   dD[1] = dD[4];
   dD[2] = dD[8];
@@ -181,52 +207,48 @@ void coriolis_matrix(const S* q, const S* qd, const S* p, S* C) {
   const S c0p1p2 = c0p1*c2 - s0p1*s2;
   const S s0p1p2 = s0p1*c2 + c0p1*s2;
   const S s0p1p2p4 = s0p1p2*c4 + c0p1p2*s4;
-  const S t0 = S(0.35782716600000003)*qd[3];
-  const S t1 = -t0*s4;
-  C[0] = t1;
-  C[1] = t1;
-  const S t2 = S(16.577125696)*s1;
-  const S t3 = S(1.5764297812000003)*s1p2;
-  const S t4 = -t3;
-  const S t5 = S(0.35782716600000003)*s1p2p4;
-  const S t6 = -t5;
-  const S t7 = S(17.287798304)*s0p1;
-  const S t8 = S(1.6440123938000002)*s0p1p2;
-  const S t9 = -t8;
-  const S t10 = S(0.37316745900000003)*s0p1p2p4;
-  const S t11 = -t10;
-  C[2] = t1 + qd[2]*(t2 + t4 + t6 + t7 + t9 + t11);
-  const S t12 = S(0.35782716600000003)*qd[2];
-  const S t13 = S(0.35782716600000003)*qd[1];
-  const S t14 = S(0.35782716600000003)*qd[0];
-  const S t15 = s4*(-t0 - t12 - t13 - t14);
-  C[3] = t15;
-  C[4] = t1;
-  C[5] = t1;
-  C[6] = t1 + qd[2]*(t4 + t6 + t9 + t11);
-  C[7] = t15;
-  const S t16 = S(0.35782716600000003)*s4;
-  const S t17 = t5;
-  const S t18 = t10;
-  const S t19 = qd[3]*(-t16 + t17 + t18);
-  const S t20 = t3;
-  const S t21 = t8;
-  const S t22 = -t2 + t20 + t17 - t7 + t21 + t18;
-  const S t23 = t20 + t17 + t21 + t18;
-  const S t24 = qd[1]*t23;
-  const S t25 = qd[0]*t22;
-  C[8] = t19 + qd[2]*t22 + t24 + t25;
-  C[9] = t19 + t24 + qd[2]*t23 + qd[0]*t23;
-  C[10] = t19 + t24 + t25;
-  const S t26 = t12;
-  const S t27 = t13;
-  const S t28 = t14;
-  const S t29 = S(0.37316745900000003)*qd[2];
-  C[11] = t15 + s1p2p4*(t0 + t26 + t27 + t28) + s0p1p2p4*(S(0.37316745900000003)*qd[3] + t29 + S(0.37316745900000003)*qd[1] + S(0.37316745900000003)*qd[0]);
-  const S t30 = s4*(t26 + t27 + t28);
-  C[12] = t30;
-  C[13] = t30;
-  C[14] = t30 - t12*s1p2p4 - t10*qd[2];
+  const S w2 = qd[2];  // left_shank, left_thigh
+  const S w0 = w2 + qd[0];  // torso
+  const S w1 = w0 + qd[1];  // right_thigh
+  const S w3 = w1 + qd[3];  // right_shank
+  const S t0 = S(0.35782716600000003)*s4;
+  const S t1 = -t0*w3;
+  const S t2 = t0*w1;
+  const S t3 = t1 + t2;
+  const S Y_1_0 = t3;
+  C[0] = Y_1_0;
+  const S Y_1_1 = t3;
+  C[1] = Y_1_1;
+  const S t4 = S(1.5764297812000003)*s1p2;
+  const S t5 = S(1.6440123938000002)*s0p1p2;
+  const S X_1_2 = w2*(-t4 - t5) + t1;
+  const S t6 = S(0.35782716600000003)*s1p2p4;
+  const S t7 = S(0.37316745900000003)*s0p1p2p4;
+  const S X_3_2 = t2 + w2*(-t6 - t7);
+  const S Y_1_2 = X_1_2 + X_3_2;
+  const S t8 = S(16.577125696)*s1;
+  const S t9 = S(17.287798304)*s0p1;
+  const S Y_0_2 = w2*(t8 + t9) + Y_1_2;
+  C[2] = Y_0_2;
+  C[3] = t1;
+  C[4] = Y_1_0;
+  C[5] = Y_1_1;
+  C[6] = Y_1_2;
+  C[7] = t1;
+  const S t10 = w3*(t6 + t7);
+  const S X_2_1 = w1*(t4 + t5) + t10;
+  const S X_2_0 = w0*(-t8 - t9) + X_2_1;
+  const S Y_2_0 = Y_1_0 + X_2_0;
+  C[8] = Y_2_0;
+  const S Y_2_1 = Y_1_1 + X_2_1;
+  C[9] = Y_2_1;
+  const S Y_2_2 = Y_0_2 + X_2_0;
+  C[10] = Y_2_2;
+  const S Y_2_3 = t1 + t10;
+  C[11] = Y_2_3;
+  C[12] = t2;
+  C[13] = t2;
+  C[14] = X_3_2;
   C[15] = S(0.0);
 }
 
@@ -246,13 +268,15 @@ void gravity(const S* q, const S* p, S* g) {
   const S c0p1p2p3 = c0p1p2*c3 - s0p1p2*s3;
   const S s0p1p2p3 = s0p1p2*c3 + c0p1p2*s3;
   const S s0p1p2p3p4 = s0p1p2p3*c4 + c0p1p2p3*s4;
-  const S t0 = -S(385.17670079999994)*s0p1p3;
-  const S t1 = S(36.62902926)*s0p1p2p3;
-  const S t2 = S(8.314269300000001)*s0p1p2p3p4;
-  g[0] = t0 + t1 + t2;
-  g[1] = t1 + t2;
-  g[2] = t0 + t1 + t2 - S(324.10236798000005)*s3 - S(282.12251346000005)*s0p3;
-  g[3] = t2;
+  // Body frame: g_body = T⁻ᵀ g, then g = Tᵀ g_body.
+  const S g_body0 = -S(385.17670079999994)*s0p1p3;
+  const S g_body1 = S(36.62902926)*s0p1p2p3;
+  const S g_body2 = -S(324.10236798000005)*s3 - S(282.12251346000005)*s0p3;
+  const S g_body3 = S(8.314269300000001)*s0p1p2p3p4;
+  g[3] = g_body3;
+  g[1] = g_body1 + g[3];
+  g[0] = g_body0 + g[1];
+  g[2] = g_body2 + g[0];
 }
 
 template <typename S>
@@ -348,7 +372,7 @@ void inverse_dynamics(const S* q, const S* qd, const S* qdd, const S* p, S* tau)
   const S t11 = S(0.35782716600000003)*s1p2p4;
   const S t12 = S(0.37316745900000003)*s0p1p2p4;
   const S t13 = w1*w1;
-  const S tau_body2 = -S(324.10236798000005)*s3 - S(282.12251346000005)*s0p3 + a0*t0 + a2*(S(26.261218015600004) + S(25.324881279600003)*c0) + a1*t4 + a3*t10 + t8*(t11 + t12) + w0*w0*(-t2 - t3) + t13*(t5 + t6);
+  const S tau_body2 = -S(324.10236798000005)*s3 - S(282.12251346000005)*s0p3 + a0*t0 + a2*(S(26.2612180156) + S(25.324881279600003)*c0) + a1*t4 + a3*t10 + t8*(t11 + t12) + w0*w0*(-t2 - t3) + t13*(t5 + t6);
   const S tau_body3 = S(0.237897055)*a3 + S(8.314269300000001)*s0p1p2p3p4 + a2*t10 + t1*(-t11 - t12) + t7*a1 + t9*t13;
   tau[3] = tau_body3;
   tau[1] = tau_body1 + tau[3];
@@ -388,7 +412,7 @@ void forward_dynamics(const S* q, const S* qd, const S* u, const S* p, S* qdd) {
   const S M11 = S(1.2843965082000002);
   const S M20 = S(16.577125696)*c1 + S(17.287798304)*c0p1;
   const S M21 = -S(1.5764297812000003)*c1p2 - S(1.6440123938000002)*c0p1p2;
-  const S M22 = S(26.261218015600004) + S(25.324881279600003)*c0;
+  const S M22 = S(26.2612180156) + S(25.324881279600003)*c0;
   const S M31 = S(0.35782716600000003)*c4;
   const S M32 = -S(0.35782716600000003)*c1p2p4 - S(0.37316745900000003)*c0p1p2p4;
   const S M33 = S(0.237897055);
@@ -467,7 +491,7 @@ void dynamics_jacobian(const S* q, const S* qd, const S* u, const S* p, S* A, S*
   const S M11 = S(1.2843965082000002);
   const S M20 = S(16.577125696)*c1 + S(17.287798304)*c0p1;
   const S M21 = -S(1.5764297812000003)*c1p2 - S(1.6440123938000002)*c0p1p2;
-  const S M22 = S(26.261218015600004) + S(25.324881279600003)*c0;
+  const S M22 = S(26.2612180156) + S(25.324881279600003)*c0;
   const S M31 = S(0.35782716600000003)*c4;
   const S M32 = -S(0.35782716600000003)*c1p2p4 - S(0.37316745900000003)*c0p1p2p4;
   const S M33 = S(0.237897055);
@@ -623,7 +647,7 @@ S kinetic_energy(const S* q, const S* qd, const S* p) {
   const S w0 = w2 + qd[0];  // torso
   const S w1 = w0 + qd[1];  // right_thigh
   const S w3 = w1 + qd[3];  // right_shank
-  const S T = S(0.1189485275)*w3*w3 + S(0.6421982541000001)*w1*w1 + S(22.149963007999993)*w0*w0 + w2*w2*(S(13.130609007800002) + S(12.662440639800002)*c0) + w2*w0*(S(16.577125696)*c1 + S(17.287798304)*c0p1) + w2*w1*(-S(1.5764297812000003)*c1p2 - S(1.6440123938000002)*c0p1p2) + w3*w2*(-S(0.35782716600000003)*c1p2p4 - S(0.37316745900000003)*c0p1p2p4) + S(0.35782716600000003)*w3*w1*c4;
+  const S T = S(0.1189485275)*w3*w3 + S(0.6421982541000001)*w1*w1 + S(22.149963007999993)*w0*w0 + w2*w2*(S(13.1306090078) + S(12.662440639800002)*c0) + w2*w0*(S(16.577125696)*c1 + S(17.287798304)*c0p1) + w2*w1*(-S(1.5764297812000003)*c1p2 - S(1.6440123938000002)*c0p1p2) + w3*w2*(-S(0.35782716600000003)*c1p2p4 - S(0.37316745900000003)*c0p1p2p4) + S(0.35782716600000003)*w3*w1*c4;
   return T;
 }
 

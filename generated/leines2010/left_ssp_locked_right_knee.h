@@ -13,10 +13,10 @@
 // Trigonometric temporaries: cI / sI = cos / sin(q[I] + …), e.g. c0p1m3 = cos(q0 + q1 − q3),
 // indices over the phase's coordinates (left_knee, left_hip, right_hip, left_ankle, right_knee).
 // Operation counts (add+mul+div+call) per function:
-//   mass_matrix: 90 (55 add, 31 mul, 0 div, 4 call)
-//   mass_matrix_partials: 87 (53 add, 30 mul, 0 div, 4 call)
-//   coriolis_matrix: 150 (83 add, 63 mul, 0 div, 4 call)
-//   gravity: 49 (21 add, 23 mul, 0 div, 5 call)
+//   mass_matrix: 67 (39 add, 24 mul, 0 div, 4 call)
+//   mass_matrix_partials: 66 (37 add, 25 mul, 0 div, 4 call)
+//   coriolis_matrix: 71 (34 add, 33 mul, 0 div, 4 call)
+//   gravity: 44 (16 add, 23 mul, 0 div, 5 call)
 //   bias: 96 (39 add, 52 mul, 0 div, 5 call)
 //   inverse_dynamics: 143 (60 add, 78 mul, 0 div, 5 call)
 //   forward_dynamics: 167 (68 add, 90 mul, 4 div, 5 call)
@@ -43,7 +43,7 @@ inline constexpr const char* param_names[] = {"lock:right_knee"};
 inline constexpr const char* point_names[] = {"left_knee", "left_hip", "right_hip", "left_ankle", "right_knee", "right_ankle"};
 inline constexpr const char* link_names[] = {"torso", "right_thigh", "right_shank", "left_thigh", "left_shank"};
 
-/// D(q): mass matrix, num_q×num_q row-major, kg·m² (thesis eq. 9).
+/// D(q): mass matrix, num_q×num_q row-major, kg·m² (thesis eq. 9). D = Tᵀ M T from the body frame.
 template <typename S>
 void mass_matrix(const S* q, const S* p, S* D);
 
@@ -51,7 +51,7 @@ void mass_matrix(const S* q, const S* p, S* D);
 template <typename S>
 void mass_matrix_partials(const S* q, const S* p, S* dD);
 
-/// C(q, q̇): Coriolis and centripetal matrix from the Christoffel symbols, num_q×num_q row-major (so that Ḋ − 2C is skew-symmetric).
+/// C(q, q̇): Coriolis and centripetal matrix from the Christoffel symbols, num_q×num_q row-major (so that Ḋ − 2C is skew-symmetric). C = Tᵀ C_body T from the body frame.
 template <typename S>
 void coriolis_matrix(const S* q, const S* qd, const S* p, S* C);
 

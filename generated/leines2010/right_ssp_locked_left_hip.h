@@ -13,10 +13,10 @@
 // Trigonometric temporaries: cI / sI = cos / sin(q[I] + …), e.g. c0p1m3 = cos(q0 + q1 − q3),
 // indices over the phase's coordinates (right_knee, right_hip, left_hip, right_ankle, left_knee).
 // Operation counts (add+mul+div+call) per function:
-//   mass_matrix: 88 (52 add, 32 mul, 0 div, 4 call)
-//   mass_matrix_partials: 91 (55 add, 32 mul, 0 div, 4 call)
-//   coriolis_matrix: 147 (84 add, 59 mul, 0 div, 4 call)
-//   gravity: 48 (20 add, 23 mul, 0 div, 5 call)
+//   mass_matrix: 65 (37 add, 24 mul, 0 div, 4 call)
+//   mass_matrix_partials: 69 (40 add, 25 mul, 0 div, 4 call)
+//   coriolis_matrix: 81 (40 add, 37 mul, 0 div, 4 call)
+//   gravity: 44 (16 add, 23 mul, 0 div, 5 call)
 //   bias: 101 (41 add, 55 mul, 0 div, 5 call)
 //   inverse_dynamics: 150 (61 add, 84 mul, 0 div, 5 call)
 //   forward_dynamics: 182 (74 add, 99 mul, 4 div, 5 call)
@@ -43,7 +43,7 @@ inline constexpr const char* param_names[] = {"lock:left_hip"};
 inline constexpr const char* point_names[] = {"right_knee", "right_hip", "left_hip", "right_ankle", "left_knee", "left_ankle"};
 inline constexpr const char* link_names[] = {"torso", "right_thigh", "right_shank", "left_thigh", "left_shank"};
 
-/// D(q): mass matrix, num_q×num_q row-major, kg·m² (thesis eq. 9).
+/// D(q): mass matrix, num_q×num_q row-major, kg·m² (thesis eq. 9). D = Tᵀ M T from the body frame.
 template <typename S>
 void mass_matrix(const S* q, const S* p, S* D);
 
@@ -51,7 +51,7 @@ void mass_matrix(const S* q, const S* p, S* D);
 template <typename S>
 void mass_matrix_partials(const S* q, const S* p, S* dD);
 
-/// C(q, q̇): Coriolis and centripetal matrix from the Christoffel symbols, num_q×num_q row-major (so that Ḋ − 2C is skew-symmetric).
+/// C(q, q̇): Coriolis and centripetal matrix from the Christoffel symbols, num_q×num_q row-major (so that Ḋ − 2C is skew-symmetric). C = Tᵀ C_body T from the body frame.
 template <typename S>
 void coriolis_matrix(const S* q, const S* qd, const S* p, S* C);
 

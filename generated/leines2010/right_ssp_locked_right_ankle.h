@@ -13,10 +13,10 @@
 // Trigonometric temporaries: cI / sI = cos / sin(q[I] + …), e.g. c0p1m3 = cos(q0 + q1 − q3),
 // indices over the phase's coordinates (right_knee, right_hip, left_hip, right_ankle, left_knee).
 // Operation counts (add+mul+div+call) per function:
-//   mass_matrix: 38 (21 add, 14 mul, 0 div, 3 call)
-//   mass_matrix_partials: 33 (16 add, 14 mul, 0 div, 3 call)
-//   coriolis_matrix: 73 (39 add, 31 mul, 0 div, 3 call)
-//   gravity: 44 (17 add, 22 mul, 0 div, 5 call)
+//   mass_matrix: 31 (18 add, 10 mul, 0 div, 3 call)
+//   mass_matrix_partials: 28 (14 add, 11 mul, 0 div, 3 call)
+//   coriolis_matrix: 43 (21 add, 19 mul, 0 div, 3 call)
+//   gravity: 41 (14 add, 22 mul, 0 div, 5 call)
 //   bias: 77 (28 add, 44 mul, 0 div, 5 call)
 //   inverse_dynamics: 110 (42 add, 63 mul, 0 div, 5 call)
 //   forward_dynamics: 129 (49 add, 71 mul, 4 div, 5 call)
@@ -43,7 +43,7 @@ inline constexpr const char* param_names[] = {"lock:right_ankle"};
 inline constexpr const char* point_names[] = {"right_knee", "right_hip", "left_hip", "right_ankle", "left_knee", "left_ankle"};
 inline constexpr const char* link_names[] = {"torso", "right_thigh", "right_shank", "left_thigh", "left_shank"};
 
-/// D(q): mass matrix, num_q×num_q row-major, kg·m² (thesis eq. 9).
+/// D(q): mass matrix, num_q×num_q row-major, kg·m² (thesis eq. 9). D = Tᵀ M T from the body frame.
 template <typename S>
 void mass_matrix(const S* q, const S* p, S* D);
 
@@ -51,7 +51,7 @@ void mass_matrix(const S* q, const S* p, S* D);
 template <typename S>
 void mass_matrix_partials(const S* q, const S* p, S* dD);
 
-/// C(q, q̇): Coriolis and centripetal matrix from the Christoffel symbols, num_q×num_q row-major (so that Ḋ − 2C is skew-symmetric).
+/// C(q, q̇): Coriolis and centripetal matrix from the Christoffel symbols, num_q×num_q row-major (so that Ḋ − 2C is skew-symmetric). C = Tᵀ C_body T from the body frame.
 template <typename S>
 void coriolis_matrix(const S* q, const S* qd, const S* p, S* C);
 

@@ -13,10 +13,10 @@
 // Trigonometric temporaries: cI / sI = cos / sin(q[I] + …), e.g. c0p1m3 = cos(q0 + q1 − q3),
 // indices over the phase's coordinates (right_knee, right_hip, left_hip, right_ankle, left_knee).
 // Operation counts (add+mul+div+call) per function:
-//   mass_matrix: 73 (38 add, 31 mul, 0 div, 4 call)
-//   mass_matrix_partials: 69 (35 add, 30 mul, 0 div, 4 call)
-//   coriolis_matrix: 109 (59 add, 46 mul, 0 div, 4 call)
-//   gravity: 45 (17 add, 23 mul, 0 div, 5 call)
+//   mass_matrix: 62 (34 add, 24 mul, 0 div, 4 call)
+//   mass_matrix_partials: 59 (31 add, 24 mul, 0 div, 4 call)
+//   coriolis_matrix: 67 (32 add, 31 mul, 0 div, 4 call)
+//   gravity: 43 (15 add, 23 mul, 0 div, 5 call)
 //   bias: 94 (39 add, 50 mul, 0 div, 5 call)
 //   inverse_dynamics: 140 (61 add, 74 mul, 0 div, 5 call)
 //   forward_dynamics: 158 (66 add, 83 mul, 4 div, 5 call)
@@ -43,7 +43,7 @@ inline constexpr const char* param_names[] = {"lock:right_knee"};
 inline constexpr const char* point_names[] = {"right_knee", "right_hip", "left_hip", "right_ankle", "left_knee", "left_ankle"};
 inline constexpr const char* link_names[] = {"torso", "right_thigh", "right_shank", "left_thigh", "left_shank"};
 
-/// D(q): mass matrix, num_q×num_q row-major, kg·m² (thesis eq. 9).
+/// D(q): mass matrix, num_q×num_q row-major, kg·m² (thesis eq. 9). D = Tᵀ M T from the body frame.
 template <typename S>
 void mass_matrix(const S* q, const S* p, S* D);
 
@@ -51,7 +51,7 @@ void mass_matrix(const S* q, const S* p, S* D);
 template <typename S>
 void mass_matrix_partials(const S* q, const S* p, S* dD);
 
-/// C(q, q̇): Coriolis and centripetal matrix from the Christoffel symbols, num_q×num_q row-major (so that Ḋ − 2C is skew-symmetric).
+/// C(q, q̇): Coriolis and centripetal matrix from the Christoffel symbols, num_q×num_q row-major (so that Ḋ − 2C is skew-symmetric). C = Tᵀ C_body T from the body frame.
 template <typename S>
 void coriolis_matrix(const S* q, const S* qd, const S* p, S* C);
 

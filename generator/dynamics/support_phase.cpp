@@ -122,55 +122,57 @@ SupportPhase derive_support_phase(const LinkTable& table, int stance_foot) {
     in_y.push_back(y);
   }
 
-  auto time_derivative = [&](const TrigPoly& p) {
-    TrigPoly d(S);
-    for (int i = 0; i < n; ++i) d += p.diff_angle(i) * TrigPoly::variable(S, ph.vars.qd(i));
-    return d;
-  };
-
-  TrigPoly T(S), V(S), Mx(S), My(S), M(S);
+  // Levers on each link from its inner joint: to its centre of mass, and to each child's joint.
+  std::vector<std::vector<int>> children(nl);
+  for (size_t k = 1; k < ph.links.size(); ++k) children[ph.links[k].inner].push_back(static_cast<int>(k));
+  std::vector<TrigPoly> to_com, to_joint;  // to_joint[c]: on c's inner link, to c's joint
   for (size_t k = 0; k < ph.links.size(); ++k) {
-    const PhaseLink& pl = ph.links[k];
-    const int l = pl.link;
-    TrigPoly cx(S), cy(S);
-    point(k, param(l, com), cx, cy);
-    TrigPoly vx = time_derivative(cx), vy = time_derivative(cy);
-    TrigPoly omega(S);
-    for (int i = 0; i < n; ++i)
-      if (pl.angle[i]) omega += TrigPoly::variable(S, ph.vars.qd(i), pl.angle[i]);
-    T += 0.5 * (param(l, mass) * (vx * vx + vy * vy) + param(l, inertia) * (omega * omega));
-    V += param(l, mass) * gravity * cy;
-    Mx += param(l, mass) * cx;
-    My += param(l, mass) * cy;
-    M += param(l, mass);
+    to_com.push_back(param(ph.links[k].link, com) - s_in[k]);
+    to_joint.push_back(ph.links[k].inner < 0 ? TrigPoly(S) : s_on_inner[k] - s_in[ph.links[k].inner]);
   }
-
-  // D(q) = ∂²T/∂q̇², Christoffel C, g = ∂V/∂q (thesis eq. 8).
-  ph.mass_matrix.assign(n * n, TrigPoly(S));
-  for (int i = 0; i < n; ++i) {
-    TrigPoly dTi = T.diff_var(ph.vars.qd(i));
-    for (int j = 0; j <= i; ++j) {
-      ph.mass_matrix[i * n + j] = dTi.diff_var(ph.vars.qd(j));
-      ph.mass_matrix[j * n + i] = ph.mass_matrix[i * n + j];
+  ph.lever_com = to_com;
+  ph.lever_joint = to_joint;
+  for (const PhaseLink& pl : ph.links) {
+    ph.link_mass.push_back(param(pl.link, mass));
+    ph.link_inertia.push_back(param(pl.link, inertia));
+  }
+  ph.gravity_constant = std::make_unique<TrigPoly>(gravity);
+  // Subtree masses and first moments, outermost links first (breadth-first order reversed).
+  std::vector<TrigPoly> subtree_mass(nl, TrigPoly(S)), moment(nl, TrigPoly(S));
+  ph.coupling.assign(nl, std::vector<TrigPoly>(nl, TrigPoly(S)));
+  for (int k = nl - 1; k >= 0; --k) {
+    const int l = ph.links[k].link;
+    TrigPoly m = param(l, mass), s1 = param(l, mass) * to_com[k];
+    TrigPoly kk = param(l, inertia) + param(l, mass) * (to_com[k] * to_com[k]);
+    for (int c : children[k]) {
+      m += subtree_mass[c];
+      s1 += to_joint[c] * subtree_mass[c];
+      kk += (to_joint[c] * to_joint[c]) * subtree_mass[c];
+    }
+    subtree_mass[k] = m;
+    moment[k] = s1;
+    ph.coupling[k][k] = kk;
+  }
+  // K_gh = e_g,j S_h for every ancestor g of h (j: the child of g toward h), walking up from h.
+  ph.related.assign(nl, std::vector<bool>(nl, false));
+  for (int h = 0; h < nl; ++h) {
+    ph.related[h][h] = true;
+    for (int j = h, g = ph.links[h].inner; g >= 0; j = g, g = ph.links[g].inner) {
+      ph.coupling[g][h] = ph.coupling[h][g] = to_joint[j] * moment[h];
+      ph.related[g][h] = ph.related[h][g] = true;
     }
   }
-  std::vector<std::vector<TrigPoly>> dD(n);  // dD[k][i*n+j] = ∂D_ij/∂q_k
-  for (int k = 0; k < n; ++k)
-    for (int e = 0; e < n * n; ++e) dD[k].push_back(ph.mass_matrix[e].diff_angle(k));
-  ph.coriolis_matrix.assign(n * n, TrigPoly(S));
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j)
-      for (int k = 0; k < n; ++k) {
-        TrigPoly c = 0.5 * (dD[k][i * n + j] + dD[j][i * n + k] - dD[i][j * n + k]);
-        ph.coriolis_matrix[i * n + j] += c * TrigPoly::variable(S, ph.vars.qd(k));
-      }
-  for (int i = 0; i < n; ++i) {
-    ph.gravity.push_back(V.diff_angle(i));
-    TrigPoly b = ph.gravity[i];
-    for (int j = 0; j < n; ++j) b += ph.coriolis_matrix[i * n + j] * TrigPoly::variable(S, ph.vars.qd(j));
-    ph.bias.push_back(b);
+  TrigPoly V(S), Mx(S), My(S), M(S);
+  for (size_t k = 0; k < ph.links.size(); ++k) {
+    const PhaseLink& pl = ph.links[k];
+    ph.gravity_moment.push_back(gravity * moment[k]);
+    V -= ph.gravity_moment.back() * TrigPoly::trig(S, Trig::cos, pl.angle);
+    TrigPoly cx(S), cy(S);
+    point(k, param(pl.link, com), cx, cy);
+    Mx += param(pl.link, mass) * cx;
+    My += param(pl.link, mass) * cy;
+    M += param(pl.link, mass);
   }
-  ph.kinetic_energy = std::make_unique<TrigPoly>(T);
   ph.potential_energy = std::make_unique<TrigPoly>(V);
   ph.mass_moment_x = std::make_unique<TrigPoly>(Mx);
   ph.mass_moment_y = std::make_unique<TrigPoly>(My);

@@ -1,6 +1,7 @@
 // A support phase: the link table's tree re-rooted at one foot, with its generalized coordinates
 // (relative joint angles, measured outward from the stance foot, all in one rotational sense) and
-// the Euler–Lagrange model derived from it in the TrigPoly canonical form.
+// its model in the TrigPoly canonical form: the body-frame inertia couplings and gravity moments of
+// the links (from which the emitter prints every dynamics kernel) and the kinematics.
 //
 // Geometry: in the home pose every link is vertical, its upper end above its lower end. A point at
 // distance s from a link's upper end sits at p(s) = p(s_in) + (s − s_in)·(sin φ, −cos φ), where
@@ -49,12 +50,25 @@ struct SupportPhase {
   std::shared_ptr<sym::TrigSpace> space;
   PhaseVariables vars;
 
-  // The model, as exact TrigPolys in the parameters, q̇ and q (row-major n×n where a matrix).
-  std::vector<sym::TrigPoly> mass_matrix;
-  std::vector<sym::TrigPoly> coriolis_matrix;
-  std::vector<sym::TrigPoly> gravity;
-  std::vector<sym::TrigPoly> bias;  ///< C(q, q̇) q̇ + g(q)
-  std::unique_ptr<sym::TrigPoly> kinetic_energy, potential_energy;
+  // The model in the body frame, built from the tree directly (no Lagrangian is expanded): with φ_k
+  // the absolute angle of phase link k (links[k].angle) and, on each link, the levers from its inner
+  // joint to its centre of mass and to its children's joints,
+  //   kinetic energy  T = ½ Σ_{g,h} K_gh cos(φ_g − φ_h) φ̇_g φ̇_h,   potential energy  V = −Σ_k G_k cos φ_k,
+  // so that the link-frame mass matrix is K_gh cos(φ_g − φ_h) and the link-frame bias is
+  // Σ_h K_gh sin(φ_g − φ_h) φ̇_h² + G_g sin φ_g (thesis eq. 9–16). Every K_gh and G_k is a polynomial
+  // in the link parameters alone; K_gh = 0 unless one of g, h is an ancestor of the other (or g = h).
+  //   K_kk = I_k + m_k c_k² + Σ_{child j} e_kj² M_j,   K_gh = e_g,j S_h  (g an ancestor of h, j its child toward h),
+  //   S_k = m_k c_k + Σ_{child j} e_kj M_j,   M_k = m_k + Σ_{child j} M_j,   G_k = gravity · S_k,
+  // with c_k the lever to the centre of mass and e_kj the lever to child j's joint (m along the link
+  // from the inner joint, in its home-pose direction), M_k the subtree's mass and S_k its first moment.
+  std::vector<std::vector<sym::TrigPoly>> coupling;  ///< K, links × links (phase link order)
+  /// Per phase link, polynomials in the parameters: c_k (to the centre of mass), e (from the inner
+  /// link's inner joint to this link's joint, zero for the stance link), mass and inertia.
+  std::vector<sym::TrigPoly> lever_com, lever_joint, link_mass, link_inertia;
+  std::unique_ptr<sym::TrigPoly> gravity_constant;  ///< the gravity parameter, m/s²
+  std::vector<sym::TrigPoly> gravity_moment;        ///< G, per phase link
+  std::vector<std::vector<bool>> related;           ///< g is h, or an ancestor or descendant of h
+  std::unique_ptr<sym::TrigPoly> potential_energy;
 
   // Kinematics: (x, y) of each named point; link end points; whole-body mass moment.
   std::vector<std::string> point_names;  ///< the coordinates' joints, then the swing ankle (swing foot)
@@ -66,7 +80,8 @@ struct SupportPhase {
   int coordinate_index(const std::string& joint) const;  ///< −1 if not a coordinate of this phase
 };
 
-/// Re-roots the table at feet[stance_foot] and derives D, C, g, b, T, V and the kinematics.
+/// Re-roots the table at feet[stance_foot] and derives the couplings, gravity moments, V and the
+/// kinematics. The work and the size of the result grow as links² (the couplings of related links).
 SupportPhase derive_support_phase(const LinkTable& table, int stance_foot);
 
 }  // namespace bipedlqr::gen

@@ -1,114 +1,91 @@
 #include "generator/emit/body_frame.h"
 
-#include <cmath>
-#include <map>
-#include <utility>
-
 namespace bipedlqr::gen {
 
+using sym::Trig;
 using sym::TrigPoly;
 
 namespace {
 
-// A sum of TrigPolys with signs. A term whose coefficient cancels to within the rounding of the
-// parts that met in it (|sum| <= 1e-12 · Σ|part|) is dropped, as an exact cancellation would drop
-// it; with the link parameters still symbols, coefficients are small dyadic numbers and cancel
-// exactly, so this only matters for link positions given as numbers.
-class TermSum {
- public:
-  explicit TermSum(const sym::TrigSpace& s) : space_(&s) {}
-  void add(const TrigPoly& p, double sign) {
-    for (const auto& [k, c] : p.terms()) {
-      auto& e = acc_[k];
-      e.first += sign * c;
-      e.second += std::abs(c);
-    }
-  }
-  TrigPoly result() const {
-    TrigPoly r(*space_);
-    for (const auto& [k, e] : acc_)
-      if (std::abs(e.first) > 1e-12 * e.second) r.add_term(k, e.first);
-    return r;
-  }
-
- private:
-  const sym::TrigSpace* space_;
-  std::map<sym::TermKey, std::pair<double, double>> acc_;  // key → (sum, Σ|part|)
-};
+std::vector<int> difference(const std::vector<int>& a, const std::vector<int>& b) {
+  std::vector<int> d(a.size());
+  for (size_t i = 0; i < a.size(); ++i) d[i] = a[i] - b[i];
+  return d;
+}
 
 }  // namespace
 
-BodyFrame::BodyFrame(const SupportPhase& phase, const KernelModel& km) : phase_(phase), km_(km), S_(*phase.space) {
-  const int n = km.n;
-  const PhaseVariables& V = phase.vars;
-  for (int k = 0; k < n; ++k) {
-    const int b = km.body_parent[k];
-    TrigPoly w = TrigPoly::variable(S_, V.omega(km.coord[k])), a = TrigPoly::variable(S_, V.alpha(km.coord[k]));
-    if (b >= 0) {
-      w -= TrigPoly::variable(S_, V.omega(km.coord[b]));
-      a -= TrigPoly::variable(S_, V.alpha(km.coord[b]));
+BodyFrame::BodyFrame(const SupportPhase& phase, const KernelModel& km)
+    : kinetic_energy(*phase.space), phase_(phase), km_(km), S_(*phase.space) {
+  const int n = km.n, nl = static_cast<int>(phase.links.size());
+  beyond_.assign(n * n, false);
+  for (int G = 0; G < n; ++G)
+    for (int k = G; k >= 0; k = km.body_parent[k]) beyond_[G * n + k] = true;
+  M.assign(n * n, TrigPoly(S_));
+  b.assign(n, TrigPoly(S_));
+  g.assign(n, TrigPoly(S_));
+  // The couplings with the link parameters folded into numbers once here (unless they stay
+  // symbols), rather than in every polynomial the kernels are printed from.
+  auto fold = [&](const TrigPoly& p) { return p.substitute(km.subst_value, km.subst); };
+  // The links of the ground body (body −1: locked to the stance foot) do not move and carry no
+  // coordinate; every other link adds its couplings to its body's row. M is filled for H ≤ G and
+  // mirrored, so that it is exactly symmetric.
+  for (int l = 0; l < nl; ++l) {
+    const int G = km.body_of_link[l];
+    if (G < 0) continue;
+    const std::vector<int>& angle_l = phase.links[l].angle;
+    g[G] += fold(phase.gravity_moment[l]) * TrigPoly::trig(S_, Trig::sin, angle_l);
+    for (int h = 0; h < nl; ++h) {
+      const int H = km.body_of_link[h];
+      if (H < 0 || !phase.related[l][h]) continue;
+      const TrigPoly K = fold(phase.coupling[l][h]);
+      const std::vector<int> rel = difference(angle_l, phase.links[h].angle);
+      if (H <= G) M[G * n + H] += K * TrigPoly::trig(S_, Trig::cos, rel);
+      if (H != G) {  // within a body the terms cancel in pairs (sin is odd, K symmetric)
+        const TrigPoly w = TrigPoly::variable(S_, omega_var(H));
+        b[G] += (K * TrigPoly::trig(S_, Trig::sin, rel)) * (w * w);
+      }
     }
-    rate_w_.push_back(w);
-    rate_a_.push_back(a);
   }
-  const int pn = phase.n();
-  auto with_children = [&](int g) {
-    std::vector<std::pair<int, double>> v{{g, 1.0}};
-    for (int c : km.body_children[g]) v.push_back({c, -1.0});
-    return v;
-  };
-  for (int g = 0; g < n; ++g)
-    for (int h = 0; h < n; ++h) {
-      TermSum sum(S_);
-      for (auto [i, si] : with_children(g))
-        for (auto [j, sj] : with_children(h)) sum.add(phase.mass_matrix[km.coord[i] * pn + km.coord[j]], si * sj);
-      M.push_back(sum.result());
+  for (int G = 0; G < n; ++G)
+    for (int H = G + 1; H < n; ++H) M[G * n + H] = M[H * n + G];
+  for (int G = 0; G < n; ++G) b[G] += g[G];
+  // Christoffel symbols of M, Γ_GHK = ½(∂M_GH/∂φ_K + ∂M_GK/∂φ_H − ∂M_HK/∂φ_G): M_GH depends on φ_G
+  // and φ_H only, so Γ_GHK vanishes unless K is G or H, and C_GH vanishes where M_GH does.
+  C.assign(n * n, TrigPoly(S_));
+  for (int G = 0; G < n; ++G)
+    for (int H = 0; H < n; ++H) {
+      if (M[G * n + H].is_zero()) continue;
+      const std::vector<int> ks = G == H ? std::vector<int>{G} : std::vector<int>{G, H};
+      for (int K : ks) {
+        const TrigPoly chr =
+            0.5 * (diff_angle(M[G * n + H], K) + diff_angle(M[G * n + K], H) - diff_angle(M[H * n + K], G));
+        C[G * n + H] += chr * TrigPoly::variable(S_, omega_var(K));
+      }
     }
-  std::vector<TrigPoly> bk;
-  for (int i = 0; i < n; ++i) bk.push_back(kernel(phase.bias[km.coord[i]]));
-  for (int g = 0; g < n; ++g) b.push_back(rates(force(bk, g)));
-}
-
-TrigPoly BodyFrame::kernel(const TrigPoly& p) const {
-  return p.substitute(std::vector<double>(S_.num_vars, 0.0), km_.locked_rate);
-}
-
-TrigPoly BodyFrame::rates(const TrigPoly& p0) const {
-  const PhaseVariables& V = phase_.vars;
-  TermSum sum(S_);
-  const TrigPoly p = kernel(p0);
-  for (const auto& [key, c] : p.terms()) {
-    sym::TermKey base = key;
-    std::vector<std::pair<const TrigPoly*, int>> factors;
-    for (int k = 0; k < km_.n; ++k) {
-      const int pk = km_.coord[k];
-      for (auto [var, lin] : {std::pair<int, const TrigPoly*>{V.qd(pk), &rate_w_[k]}, {V.qdd(pk), &rate_a_[k]}})
-        if (base.exps[var]) {
-          factors.push_back({lin, base.exps[var]});
-          base.exps[var] = 0;
-        }
-    }
-    TrigPoly t(S_);
-    t.add_term(base, c);
-    for (auto [lin, e] : factors)
-      for (int r = 0; r < e; ++r) t = t * *lin;
-    sum.add(t, 1.0);
-  }
-  return sum.result();
-}
-
-TrigPoly BodyFrame::force(const std::vector<TrigPoly>& f, int g) const {
-  TermSum sum(S_);
-  sum.add(f[g], 1.0);
-  for (int c : km_.body_children[g]) sum.add(f[c], -1.0);
-  return sum.result();
+  for (int G = 0; G < n; ++G)
+    for (int H = 0; H < n; ++H)
+      if (!M[G * n + H].is_zero())
+        kinetic_energy +=
+            0.5 * ((M[G * n + H] * TrigPoly::variable(S_, omega_var(G))) * TrigPoly::variable(S_, omega_var(H)));
 }
 
 TrigPoly BodyFrame::diff_angle(const TrigPoly& p, int h) const {
-  TermSum sum(S_);
-  sum.add(p.diff_angle(km_.coord[h]), 1.0);
-  for (int c : km_.body_children[h]) sum.add(p.diff_angle(km_.coord[c]), -1.0);
-  return sum.result();
+  TrigPoly d = p.diff_angle(km_.coord[h]);
+  for (int c : km_.body_children[h]) d -= p.diff_angle(km_.coord[c]);
+  return d;
+}
+
+TrigPoly BodyFrame::diff_coordinate(const TrigPoly& p, int k) const { return p.diff_angle(km_.coord[k]); }
+
+std::vector<TrigPoly> BodyFrame::mass_partial(int k) const {
+  const int n = km_.n;
+  std::vector<TrigPoly> d(n * n, TrigPoly(S_));
+  for (int G = 0; G < n; ++G)
+    for (int H = 0; H < G; ++H)
+      if (beyond(G, k) != beyond(H, k) && !M[G * n + H].is_zero())
+        d[G * n + H] = d[H * n + G] = diff_coordinate(M[G * n + H], k);
+  return d;
 }
 
 TrigPoly BodyFrame::alpha(int k) const { return TrigPoly::variable(S_, phase_.vars.alpha(km_.coord[k])); }

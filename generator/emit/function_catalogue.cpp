@@ -52,6 +52,11 @@ class FunctionBuilder {
     return symbol("a:" + std::to_string(k), "a" + std::to_string(k));
   }
   void define_alpha_from_qdd() { alpha_from_qdd_ = true; }
+  /// cos or sin of an integer combination of the phase's coordinates (the trig table's symbol).
+  Expr trig(Trig kind, const std::vector<int>& combo) {
+    std::vector<std::int8_t> c(combo.begin(), combo.end());
+    return trig_.value(kind, c);
+  }
 
   /// The TrigPoly as an expression, grouped by trig factor or by monomial, whichever has fewer groups.
   Expr to_expr(const TrigPoly& p0) {
@@ -166,19 +171,173 @@ struct Emitter {
   const KernelModel& km;
   std::ostringstream h, c;
   std::vector<EmittedFunction> functions;
-  std::vector<std::string> param_names;
 
-  // Phase-level derived polynomials restricted to the kernel.
-  std::vector<std::vector<TrigPoly>> dD;  // dD[k][i*n+j], kernel indices
-  std::string qsig, psig;                 // "const S* q" and ", const S* p" (or "")
+  // Tᵀ E T over the kernel's body tree (E in the body frame, n×n row-major): (E T)_Gj = E_Gj + Σ_{c
+  // child of j} (E T)_Gc, then (Tᵀ E T)_ij = (E T)_ij + Σ_{c child of i} (Tᵀ E T)_cj. Each partial sum of
+  // two or more terms becomes a named temporary, appended to `temps` as it is first needed, so that no
+  // expression is flattened into the sum over a whole subtree.
+  class Congruence {
+   public:
+    Congruence(FunctionBuilder& fb, const KernelModel& km, std::vector<Expr> body, std::string tag,
+               std::vector<std::pair<std::string, Expr>>& temps)
+        : fb_(fb), km_(km), E_(std::move(body)), tag_(std::move(tag)), temps_(temps), n_(km.n) {}
+    /// (E T)_Gj.
+    Expr right(int G, int j) {
+      return memo(right_, G, j, "X", [&] {
+        std::vector<Expr> t{E_[G * n_ + j]};
+        for (int c : km_.body_children[j]) t.push_back(right(G, c));
+        return t;
+      });
+    }
+    /// (Tᵀ E T)_ij.
+    Expr both(int i, int j) {
+      return memo(both_, i, j, "Y", [&] {
+        std::vector<Expr> t{right(i, j)};
+        for (int c : km_.body_children[i]) t.push_back(both(c, j));
+        return t;
+      });
+    }
 
-  const TrigPoly& mass_poly(int i, int j) const { return phase.mass_matrix[km.coord[i] * phase.n() + km.coord[j]]; }
-  const TrigPoly& bias_poly(int i) const { return phase.bias[km.coord[i]]; }
+   private:
+    Expr memo(std::map<std::pair<int, int>, Expr>& cache, int a, int b, const char* kind,
+              const std::function<std::vector<Expr>()>& terms) {
+      const auto it = cache.find({a, b});
+      if (it != cache.end()) return it->second;
+      std::vector<Expr> t;
+      for (Expr e : terms())
+        if (e != fb_.pool().zero()) t.push_back(e);
+      Expr e = fb_.pool().zero();
+      if (t.size() == 1) e = t[0];
+      if (t.size() > 1) {
+        const std::string name = kind + tag_ + "_" + std::to_string(a) + "_" + std::to_string(b);
+        temps_.push_back({"const S " + name, fb_.pool().add(t)});
+        e = fb_.symbol("tmp:" + name, name);
+      }
+      return cache[{a, b}] = e;
+    }
+    FunctionBuilder& fb_;
+    const KernelModel& km_;
+    std::vector<Expr> E_;
+    std::string tag_;
+    std::vector<std::pair<std::string, Expr>>& temps_;
+    int n_;
+    std::map<std::pair<int, int>, Expr> right_, both_;
+  };
+  // The body-frame entries of a matrix of TrigPolys as expressions.
+  std::vector<Expr> body_exprs(FunctionBuilder& fb, const std::vector<TrigPoly>& m) {
+    std::vector<Expr> e;
+    for (const TrigPoly& p : m) e.push_back(fb.to_expr(p));
+    return e;
+  }
+  // (Tᵀ v)_i = v_i + Σ_{c child of i} (Tᵀ v)_c as expressions, with named temporaries as above.
+  std::vector<Expr> subtree_exprs(FunctionBuilder& fb, const std::vector<Expr>& v, const std::string& tag,
+                                  std::vector<std::pair<std::string, Expr>>& temps) {
+    const int n = km.n;
+    std::vector<Expr> out(n, nullptr);
+    std::function<Expr(int)> at = [&](int i) -> Expr {
+      if (out[i]) return out[i];
+      std::vector<Expr> t;
+      if (v[i] != fb.pool().zero()) t.push_back(v[i]);
+      for (int c : km.body_children[i])
+        if (Expr e = at(c); e != fb.pool().zero()) t.push_back(e);
+      Expr e = fb.pool().zero();
+      if (t.size() == 1) e = t[0];
+      if (t.size() > 1) {
+        const std::string name = tag + "_" + std::to_string(i);
+        temps.push_back({"const S " + name, fb.pool().add(t)});
+        e = fb.symbol("tmp:" + name, name);
+      }
+      return out[i] = e;
+    };
+    for (int i = 0; i < n; ++i) at(i);
+    return out;
+  }
 
+  // The recursive Newton–Euler algorithm over the phase's links in the plane (Featherstone, Rigid
+  // Body Dynamics Algorithms, 2008, ch. 5; Luh, Walker & Paul 1980): outward, the acceleration of each
+  // link's inner joint, a_in(child) = a_in(l) + e·A_l with A_l = α_l u'_l − ω_l² u_l, u = (sin φ, −cos φ),
+  // u' = (cos φ, sin φ), starting from a_in = (0, g) at the stance foot (gravity as an upward
+  // acceleration of the ground); inward, the force each joint transmits, F_l = m_l a_c + Σ F_child,
+  // and its moment about the joint, N_l = I_l α_l + c_l m_l u_l × a_c + Σ (N_child + e u_l × F_child),
+  // which is the joint's generalized force. Locked joints are rigid (their rate is zero), the links of
+  // the ground body do not move. O(links) operations; α = 0 gives the bias b = C q̇ + g.
+  std::vector<Expr> newton_euler(FunctionBuilder& fb, bool with_acceleration,
+                                 std::vector<std::pair<std::string, Expr>>& temps) {
+    sym::Pool& P = fb.pool();
+    const int nl = static_cast<int>(phase.links.size());
+    auto named = [&](const std::string& name, Expr e) {
+      if (e->op == sym::Op::constant || e->op == sym::Op::symbol) return e;
+      temps.push_back({"const S " + name, e});
+      return fb.symbol("tmp:" + name, name);
+    };
+    auto cross = [&](Expr s, Expr c, Expr x, Expr y) { return P.add(P.mul(s, y), P.mul(c, x)); };  // u × (x, y)
+    std::vector<Expr> ax(nl), ay(nl), Ax(nl), Ay(nl), s(nl), c(nl), alpha(nl);
+    std::vector<std::vector<int>> children(nl);
+    for (int l = 1; l < nl; ++l) children[phase.links[l].inner].push_back(l);
+    for (int l = 0; l < nl; ++l) {
+      const PhaseLink& pl = phase.links[l];
+      const int B = km.body_of_link[l];
+      s[l] = fb.trig(Trig::sin, pl.angle);
+      c[l] = fb.trig(Trig::cos, pl.angle);
+      const Expr w = B < 0 ? P.zero() : fb.omega(B);
+      alpha[l] = B < 0 || !with_acceleration ? P.zero() : fb.alpha(B);
+      const Expr w2 = P.mul(w, w);
+      Ax[l] = P.sub(P.mul(alpha[l], c[l]), P.mul(w2, s[l]));
+      Ay[l] = P.add(P.mul(alpha[l], s[l]), P.mul(w2, c[l]));
+      if (B >= 0) Ax[l] = named("Ax" + std::to_string(l), Ax[l]), Ay[l] = named("Ay" + std::to_string(l), Ay[l]);
+      if (pl.inner < 0) {
+        ax[l] = P.zero(), ay[l] = fb.to_expr(*phase.gravity_constant);
+      } else {
+        const Expr e = fb.to_expr(phase.lever_joint[l]);
+        ax[l] = named("ax" + std::to_string(l), P.add(ax[pl.inner], P.mul(e, Ax[pl.inner])));
+        ay[l] = named("ay" + std::to_string(l), P.add(ay[pl.inner], P.mul(e, Ay[pl.inner])));
+      }
+    }
+    std::vector<Expr> Fx(nl), Fy(nl), N(nl);
+    for (int l = nl - 1; l >= 0; --l) {
+      const Expr m = fb.to_expr(phase.link_mass[l]), lc = fb.to_expr(phase.lever_com[l]);
+      const Expr acx = P.add(ax[l], P.mul(lc, Ax[l])), acy = P.add(ay[l], P.mul(lc, Ay[l]));
+      std::vector<Expr> fx{P.mul(m, acx)}, fy{P.mul(m, acy)};
+      std::vector<Expr> moment{P.mul(fb.to_expr(phase.link_inertia[l]), alpha[l]),
+                               P.mul({lc, m, cross(s[l], c[l], acx, acy)})};
+      for (int ch : children[l]) {
+        fx.push_back(Fx[ch]);
+        fy.push_back(Fy[ch]);
+        moment.push_back(N[ch]);
+        moment.push_back(P.mul(fb.to_expr(phase.lever_joint[ch]), cross(s[l], c[l], Fx[ch], Fy[ch])));
+      }
+      Fx[l] = named("Fx" + std::to_string(l), P.add(fx));
+      Fy[l] = named("Fy" + std::to_string(l), P.add(fy));
+      N[l] = named("N" + std::to_string(l), P.add(moment));
+    }
+    std::vector<Expr> tau(km.n, P.zero());
+    for (int l = 0; l < nl; ++l)
+      if (km.kernel_of[phase.links[l].joint] >= 0) tau[km.kernel_of[phase.links[l].joint]] = N[l];
+    return tau;
+  }
+
+  // Emits the alternative that prints the fewest operations (the first on a tie).
+  // Returns the index of the alternative emitted.
+  std::size_t function(const std::string& doc, const std::string& signature, const std::string& name,
+                       const std::vector<std::function<void(FunctionBuilder&)>>& bodies) {
+    std::unique_ptr<FunctionBuilder> best;
+    std::size_t chosen = 0;
+    for (std::size_t i = 0; i < bodies.size(); ++i) {
+      auto fb = std::make_unique<FunctionBuilder>(km);
+      bodies[i](*fb);
+      if (!best || fb->printer().ops().total() < best->printer().ops().total()) best = std::move(fb), chosen = i;
+    }
+    finish_function(doc, signature, name, *best);
+    return chosen;
+  }
   void function(const std::string& doc, const std::string& signature, const std::string& name,
                 const std::function<void(FunctionBuilder&)>& body) {
     FunctionBuilder fb(km);
     body(fb);
+    finish_function(doc, signature, name, fb);
+  }
+  void finish_function(const std::string& doc, const std::string& signature, const std::string& name,
+                       FunctionBuilder& fb) {
     const std::string& code = fb.printer().code();
     std::string text = code;
     // Silence unused inputs (e.g. q of a kernel that happens not to depend on it).
@@ -229,27 +388,38 @@ void Emitter::emit_reduced(const BodyFrame& bf) {
       "dbbar_dqd[i*num_u + k] = ∂bbar_i/∂q̇_a[k]; τ_a = Dbar q̈_a + bbar when the passive torques are zero.",
       "void reduced_model(const S* q, const S* qd" + P + ", S* Dbar, S* bbar, S* dDbar, S* dbbar_dq, S* dbbar_dqd)",
       "reduced_model", [&](FunctionBuilder& fb) {
+        // D, b and their derivatives in joint space, from the body frame through T (see Congruence).
         std::vector<std::pair<std::string, Expr>> a;
         std::vector<bool> zero_D(n * n);
+        auto idx = [](int i) { return std::to_string(i); };
+        Congruence D(fb, km, body_exprs(fb, bf.M), "", a);
         for (int i = 0; i < n; ++i)
           for (int j = 0; j < n; ++j) {
-            Expr e = fb.to_expr(mass_poly(i, j));
+            Expr e = D.both(i, j);
             zero_D[i * n + j] = e == fb.pool().zero();
-            a.push_back({"D[" + std::to_string(i * n + j) + "]", e});
+            a.push_back({"D[" + idx(i * n + j) + "]", e});
           }
-        // b and its derivatives in the body rates ω (exact rewrite of q̇, see BodyFrame).
-        for (int i = 0; i < n; ++i) a.push_back({"b[" + std::to_string(i) + "]", fb.to_expr(bf.rates(bias_poly(i)))});
-        for (int k = 0; k < na; ++k)
+        const std::vector<Expr> b = subtree_exprs(fb, body_exprs(fb, bf.b), "bq", a);
+        for (int i = 0; i < n; ++i) a.push_back({"b[" + idx(i) + "]", b[i]});
+        for (int k = 0; k < na; ++k) {
+          Congruence dD(fb, km, body_exprs(fb, bf.mass_partial(act[k])), "d" + idx(k), a);
           for (int i = 0; i < n; ++i)
-            for (int j = 0; j < n; ++j)
-              a.push_back({"dD[" + std::to_string((k * n + i) * n + j) + "]", fb.to_expr(dD[act[k]][i * n + j])});
-        for (int k = 0; k < na; ++k)
+            for (int j = 0; j < n; ++j) a.push_back({"dD[" + idx((k * n + i) * n + j) + "]", dD.both(i, j)});
+        }
+        // ∂b/∂q_k = Tᵀ ∂b_body/∂q_k (ω = T q̇ does not depend on q); ∂b/∂q̇ = Tᵀ (∂b_body/∂ω) T.
+        std::vector<TrigPoly> dw;
+        for (int G = 0; G < n; ++G)
+          for (int H = 0; H < n; ++H) dw.push_back(bf.b[G].diff_var(bf.omega_var(H)));
+        Congruence dbd(fb, km, body_exprs(fb, dw), "w", a);
+        for (int k = 0; k < na; ++k) {
+          std::vector<TrigPoly> dq;
+          for (const TrigPoly& e : bf.b) dq.push_back(bf.diff_coordinate(e, act[k]));
+          const std::vector<Expr> db = subtree_exprs(fb, body_exprs(fb, dq), "bq" + idx(k), a);
           for (int i = 0; i < n; ++i) {
-            a.push_back({"db[" + std::to_string(k * n + i) + "]",
-                         fb.to_expr(bf.rates(bias_poly(i).diff_angle(km.coord[act[k]])))});
-            a.push_back({"dbd[" + std::to_string(k * n + i) + "]",
-                         fb.to_expr(bf.rates(bias_poly(i).diff_var(phase.vars.qd(km.coord[act[k]]))))});
+            a.push_back({"db[" + idx(k * n + i) + "]", db[i]});
+            a.push_back({"dbd[" + idx(k * n + i) + "]", dbd.both(i, act[k])});
           }
+        }
         CsePrinter& pr = fb.begin();
         pr.line("constexpr int act[" + NA + "] = {" + list(act) + "};  // actuated coordinates");
         pr.line("constexpr int pas[" + NU + "] = {" + list(pas) + "};  // passive coordinates");
@@ -339,83 +509,59 @@ void Emitter::emit_all() {
   const int n = km.n, m = km.m, nx = 2 * n;
   const std::string N = std::to_string(n);
   const std::string P = km.num_lock > 0 || opt.symbolic_parameters ? ", const S* p" : "";
+  auto idx = [](int i) { return std::to_string(i); };
 
-  // ∂D/∂q_k for kernel coordinates.
-  dD.assign(n, {});
-  for (int k = 0; k < n; ++k)
-    for (int i = 0; i < n; ++i)
-      for (int j = 0; j < n; ++j) dD[k].push_back(mass_poly(i, j).diff_angle(km.coord[k]));
+  // Every kernel is printed from the body frame; the joint-space ones map it back through T.
+  const BodyFrame bf(phase, km);
 
-  auto assign_matrix_lower = [&](FunctionBuilder&, const std::string& target, const std::function<Expr(int, int)>& f,
-                                 bool mirror) {
-    std::vector<std::pair<std::string, Expr>> a;
-    for (int i = 0; i < n; ++i)
-      for (int j = 0; j <= i; ++j) a.push_back({target + "[" + std::to_string(i * n + j) + "]", f(i, j)});
-    return [a, target, n, mirror](CsePrinter& pr) {
-      pr.assign(a);
-      if (!mirror) return;
-      for (int i = 0; i < n; ++i)
-        for (int j = i + 1; j < n; ++j)
-          pr.line(target + "[" + std::to_string(i * n + j) + "] = " + target + "[" + std::to_string(j * n + i) + "];");
-    };
-  };
+  // A symmetric joint-space matrix Tᵀ E T: its lower triangle assigned, the upper mirrored.
+  auto symmetric_congruence =
+      [&](FunctionBuilder& fb, const std::vector<TrigPoly>& body, const std::string& tag, const std::string& target,
+          int offset, std::vector<std::pair<std::string, Expr>>& assignments, std::vector<std::string>& mirror_lines) {
+        Congruence t(fb, km, body_exprs(fb, body), tag, assignments);
+        for (int i = 0; i < n; ++i)
+          for (int j = 0; j <= i; ++j)
+            assignments.push_back({target + "[" + idx(offset + i * n + j) + "]", t.both(i, j)});
+        for (int i = 0; i < n; ++i)
+          for (int j = i + 1; j < n; ++j)
+            mirror_lines.push_back(target + "[" + idx(offset + i * n + j) + "] = " + target + "[" +
+                                   idx(offset + j * n + i) + "];");
+      };
 
-  function("D(q): mass matrix, num_q×num_q row-major, kg·m² (thesis eq. 9).",
+  function("D(q): mass matrix, num_q×num_q row-major, kg·m² (thesis eq. 9). D = Tᵀ M T from the body frame.",
            "void mass_matrix(const S* q" + P + ", S* D)", "mass_matrix", [&](FunctionBuilder& fb) {
-             auto w = assign_matrix_lower(
-                 fb, "D", [&](int i, int j) { return fb.to_expr(mass_poly(i, j)); }, true);
-             w(fb.begin());
+             std::vector<std::pair<std::string, Expr>> a;
+             std::vector<std::string> mirror;
+             symmetric_congruence(fb, bf.M, "", "D", 0, a, mirror);
+             CsePrinter& pr = fb.begin();
+             pr.assign(a);
+             for (const std::string& l : mirror) pr.line(l);
            });
 
   function("∂D/∂q_k: num_q matrices of num_q×num_q, dD[k*num_q*num_q + i*num_q + j] = ∂D_ij/∂q_k.",
            "void mass_matrix_partials(const S* q" + P + ", S* dD)", "mass_matrix_partials", [&](FunctionBuilder& fb) {
              std::vector<std::pair<std::string, Expr>> a;
-             for (int k = 0; k < n; ++k)
-               for (int i = 0; i < n; ++i)
-                 for (int j = 0; j <= i; ++j)
-                   a.push_back({"dD[" + std::to_string(k * n * n + i * n + j) + "]", fb.to_expr(dD[k][i * n + j])});
+             std::vector<std::string> mirror;
+             for (int k = 0; k < n; ++k) {
+               symmetric_congruence(fb, bf.mass_partial(k), idx(k), "dD", k * n * n, a, mirror);
+             }
              CsePrinter& pr = fb.begin();
              pr.assign(a);
-             for (int k = 0; k < n; ++k)
-               for (int i = 0; i < n; ++i)
-                 for (int j = i + 1; j < n; ++j)
-                   pr.line("dD[" + std::to_string(k * n * n + i * n + j) + "] = dD[" +
-                           std::to_string(k * n * n + j * n + i) + "];");
+             for (const std::string& l : mirror) pr.line(l);
            });
 
   function(
       "C(q, q̇): Coriolis and centripetal matrix from the Christoffel symbols, num_q×num_q row-major "
-      "(so that Ḋ − 2C is skew-symmetric).",
+      "(so that Ḋ − 2C is skew-symmetric). C = Tᵀ C_body T from the body frame.",
       "void coriolis_matrix(const S* q, const S* qd" + P + ", S* C)", "coriolis_matrix", [&](FunctionBuilder& fb) {
         std::vector<std::pair<std::string, Expr>> a;
+        Congruence t(fb, km, body_exprs(fb, bf.C), "", a);
         for (int i = 0; i < n; ++i)
-          for (int j = 0; j < n; ++j) {
-            // Restrict the phase's Christoffel sum to the kernel's velocities.
-            TrigPoly cij(*phase.space);
-            for (int k = 0; k < n; ++k) {
-              int pi = km.coord[i], pj = km.coord[j], pk = km.coord[k];
-              const int pn = phase.n();
-              TrigPoly chr = 0.5 * (phase.mass_matrix[pi * pn + pj].diff_angle(pk) +
-                                    phase.mass_matrix[pi * pn + pk].diff_angle(pj) -
-                                    phase.mass_matrix[pj * pn + pk].diff_angle(pi));
-              cij += chr * TrigPoly::variable(*phase.space, phase.vars.qd(pk));
-            }
-            a.push_back({"C[" + std::to_string(i * n + j) + "]", fb.to_expr(cij)});
-          }
+          for (int j = 0; j < n; ++j) a.push_back({"C[" + idx(i * n + j) + "]", t.both(i, j)});
         fb.begin().assign(a);
       });
 
-  function("g(q) = ∂V/∂q: gravity torques, num_q, N·m (thesis eq. 11).", "void gravity(const S* q" + P + ", S* g)",
-           "gravity", [&](FunctionBuilder& fb) {
-             std::vector<std::pair<std::string, Expr>> a;
-             for (int i = 0; i < n; ++i)
-               a.push_back({"g[" + std::to_string(i) + "]", fb.to_expr(phase.gravity[km.coord[i]])});
-             fb.begin().assign(a);
-           });
-
   // Bias, inverse and forward dynamics and the dynamics Jacobian are printed in the body frame.
-  const BodyFrame bf(phase, km);
-  auto idx = [](int i) { return std::to_string(i); };
   // out_k = body_k + Σ_{c child of k} out_c from the outermost bodies inward, i.e. out = Tᵀ body.
   auto subtree_sums = [&](CsePrinter& pr, const std::string& out, const std::string& body,
                           const std::vector<bool>& zero) {
@@ -438,40 +584,69 @@ void Emitter::emit_all() {
     }
   };
 
-  function("b(q, q̇) = C(q, q̇) q̇ + g(q): bias torques, num_q, N·m (thesis eq. 25).",
-           "void bias(const S* q, const S* qd" + P + ", S* b)", "bias", [&](FunctionBuilder& fb) {
+  function("g(q) = ∂V/∂q: gravity torques, num_q, N·m (thesis eq. 11).", "void gravity(const S* q" + P + ", S* g)",
+           "gravity", [&](FunctionBuilder& fb) {
              std::vector<std::pair<std::string, Expr>> a;
              std::vector<bool> zero;
              named_vector(
-                 fb, "b_body", [&](int g) { return fb.to_expr(bf.b[g]); }, a, zero);
+                 fb, "g_body", [&](int G) { return fb.to_expr(bf.g[G]); }, a, zero);
              CsePrinter& pr = fb.begin();
-             pr.line("// Body frame (w: absolute angular velocities): b_body = T⁻ᵀ b, then b = Tᵀ b_body.");
+             pr.line("// Body frame: g_body = T⁻ᵀ g, then g = Tᵀ g_body.");
              pr.assign(a);
-             subtree_sums(pr, "b", "b_body", zero);
+             subtree_sums(pr, "g", "g_body", zero);
            });
+
+  // The recursive Newton–Euler form of a joint-space vector, printed into `target`.
+  auto newton_euler_body = [&](const std::string& target, bool with_acceleration) {
+    return [&, target, with_acceleration](FunctionBuilder& fb) {
+      if (with_acceleration) fb.define_alpha_from_qdd();
+      std::vector<std::pair<std::string, Expr>> a;
+      const std::vector<Expr> tau = newton_euler(fb, with_acceleration, a);
+      for (int i = 0; i < n; ++i) a.push_back({target + "[" + idx(i) + "]", tau[i]});
+      CsePrinter& pr = fb.begin();
+      pr.line("// Recursive Newton–Euler over the links (w, a: absolute angular velocities and accelerations;");
+      pr.line("// ax, ay: acceleration of a link's inner joint, gravity included; Fx, Fy, N: force and moment there).");
+      pr.assign(a);
+    };
+  };
+
+  function("b(q, q̇) = C(q, q̇) q̇ + g(q): bias torques, num_q, N·m (thesis eq. 25).",
+           "void bias(const S* q, const S* qd" + P + ", S* b)", "bias",
+           {[&](FunctionBuilder& fb) {
+              std::vector<std::pair<std::string, Expr>> a;
+              std::vector<bool> zero;
+              named_vector(
+                  fb, "b_body", [&](int g) { return fb.to_expr(bf.b[g]); }, a, zero);
+              CsePrinter& pr = fb.begin();
+              pr.line("// Body frame (w: absolute angular velocities): b_body = T⁻ᵀ b, then b = Tᵀ b_body.");
+              pr.assign(a);
+              subtree_sums(pr, "b", "b_body", zero);
+            },
+            newton_euler_body("b", false)});
 
   function(
       "τ = D(q) q̈ + C(q, q̇) q̇ + g(q): generalized torques on every coordinate, num_q, N·m (eq. 8).",
       "void inverse_dynamics(const S* q, const S* qd, const S* qdd" + P + ", S* tau)", "inverse_dynamics",
-      [&](FunctionBuilder& fb) {
-        fb.define_alpha_from_qdd();
-        std::vector<std::pair<std::string, Expr>> a;
-        std::vector<bool> zero;
-        named_vector(
-            fb, "tau_body",
-            [&](int g) {
-              TrigPoly t = bf.b[g];
-              for (int h = 0; h < n; ++h) t += bf.M[g * n + h] * bf.alpha(h);
-              return fb.to_expr(t);
-            },
-            a, zero);
-        CsePrinter& pr = fb.begin();
-        pr.line(
-            "// Body frame (w, a: absolute angular velocities and accelerations): tau_body = T⁻ᵀ tau = M a + b_body,");
-        pr.line("// M = T⁻ᵀ D T⁻¹; then tau = Tᵀ tau_body.");
-        pr.assign(a);
-        subtree_sums(pr, "tau", "tau_body", zero);
-      });
+      {[&](FunctionBuilder& fb) {
+         fb.define_alpha_from_qdd();
+         std::vector<std::pair<std::string, Expr>> a;
+         std::vector<bool> zero;
+         named_vector(
+             fb, "tau_body",
+             [&](int g) {
+               TrigPoly t = bf.b[g];
+               for (int h = 0; h < n; ++h) t += bf.M[g * n + h] * bf.alpha(h);
+               return fb.to_expr(t);
+             },
+             a, zero);
+         CsePrinter& pr = fb.begin();
+         pr.line(
+             "// Body frame (w, a: absolute angular velocities and accelerations): tau_body = T⁻ᵀ tau = M a + b_body,");
+         pr.line("// M = T⁻ᵀ D T⁻¹; then tau = Tᵀ tau_body.");
+         pr.assign(a);
+         subtree_sums(pr, "tau", "tau_body", zero);
+       },
+       newton_euler_body("tau", true)});
 
   // M (lower triangle) and f = T⁻ᵀ (B u − b) in the body frame, with its straight-line LDLᵀ.
   struct BodySystem {
@@ -480,8 +655,19 @@ void Emitter::emit_all() {
     std::unique_ptr<UnrolledLdlt> ldlt;
     std::vector<std::string> f, a_target, a_ref;
   };
-  auto body_system = [&](FunctionBuilder& fb) {
+  // b_body from the body-frame sums, or (newton_euler_bias) from the recursive Newton–Euler bias
+  // mapped into the body frame, b_body = T⁻ᵀ b: (T⁻ᵀ b)_G = b_G − Σ_{c child of G} b_c.
+  auto body_system = [&](FunctionBuilder& fb, bool newton_euler_bias) {
     auto s = std::make_unique<BodySystem>();
+    std::vector<Expr> minus_b_body(n);  // −b_body
+    if (newton_euler_bias) {
+      const std::vector<Expr> b = newton_euler(fb, false, s->assign);
+      for (int g = 0; g < n; ++g) {
+        std::vector<Expr> t{fb.pool().neg(b[g])};
+        for (int c : km.body_children[g]) t.push_back(b[c]);
+        minus_b_body[g] = fb.pool().add(t);
+      }
+    }
     s->zero_M.assign(n * n, false);
     const std::vector<bool>* zero_M = &s->zero_M;
     s->ldlt = std::make_unique<UnrolledLdlt>(
@@ -496,7 +682,7 @@ void Emitter::emit_all() {
     named_vector(
         fb, "f",
         [&](int g) {
-          std::vector<Expr> t{fb.to_expr(-1.0 * bf.b[g])};
+          std::vector<Expr> t{newton_euler_bias ? minus_b_body[g] : fb.to_expr(-1.0 * bf.b[g])};
           for (int k = 0; k < m; ++k) {
             Expr u = fb.symbol("u:" + idx(k), "u[" + idx(k) + "]");
             const int c = km.input_coord[k];
@@ -529,19 +715,25 @@ void Emitter::emit_all() {
   auto a_at = [&](int j) { return "a" + idx(j); };
   auto x_at = [&](int j) { return "x[" + idx(j) + "]"; };
 
-  function(
-      "q̈ = D(q)⁻¹ (B u − b(q, q̇)): forward dynamics, num_q, rad/s²; u has num_u motor torques (N·m) on "
-      "input_coordinates. Solved in the body frame (absolute link angles): M = T⁻ᵀ D T⁻¹ ≻ 0 is factored as "
-      "LDLᵀ.",
-      "void forward_dynamics(const S* q, const S* qd, const S* u" + P + ", S* qdd)", "forward_dynamics",
-      [&](FunctionBuilder& fb) {
-        auto s = body_system(fb);
-        CsePrinter& pr = fb.begin();
-        print_body_solve(pr, *s);
-        for (int i = 0; i < n; ++i)
-          pr.line("qdd[" + idx(i) + "] = " + inner_minus(a_at, i) + ";",
-                  OpCount{km.body_parent[i] >= 0 ? 1 : 0, 0, 0, 0});
-      });
+  // The bias of the body system from the body-frame sums or from Newton–Euler, whichever is shorter.
+  bool newton_euler_bias = false;
+  auto forward_body = [&](bool with_newton_euler) {
+    return [&, with_newton_euler](FunctionBuilder& fb) {
+      auto s = body_system(fb, with_newton_euler);
+      CsePrinter& pr = fb.begin();
+      print_body_solve(pr, *s);
+      for (int i = 0; i < n; ++i)
+        pr.line("qdd[" + idx(i) + "] = " + inner_minus(a_at, i) + ";",
+                OpCount{km.body_parent[i] >= 0 ? 1 : 0, 0, 0, 0});
+    };
+  };
+  newton_euler_bias =
+      function(
+          "q̈ = D(q)⁻¹ (B u − b(q, q̇)): forward dynamics, num_q, rad/s²; u has num_u motor torques (N·m) on "
+          "input_coordinates. Solved in the body frame (absolute link angles): M = T⁻ᵀ D T⁻¹ ≻ 0 is factored as "
+          "LDLᵀ.",
+          "void forward_dynamics(const S* q, const S* qd, const S* u" + P + ", S* qdd)", "forward_dynamics",
+          {forward_body(false), forward_body(true)}) == 1;
 
   function(
       "A = ∂f/∂x (num_x×num_x) and B = ∂f/∂u (num_x×num_u), row-major, of x' = f(x, u) = [q̇; q̈] at "
@@ -550,13 +742,14 @@ void Emitter::emit_all() {
       "∂q̈/∂q = T⁻¹ (∂a/∂φ) T, ∂q̈/∂q̇ = T⁻¹ (∂a/∂ω) T, ∂q̈/∂u = T⁻¹ ∂a/∂u.",
       "void dynamics_jacobian(const S* q, const S* qd, const S* u" + P + ", S* A, S* B)", "dynamics_jacobian",
       [&](FunctionBuilder& fb) {
-        auto s = body_system(fb);
+        auto s = body_system(fb, newton_euler_bias);
         // Right-hand sides, column-major: −(∂M/∂φ_h a + ∂b_body/∂φ_h), then −∂b_body/∂ω_h.
         std::vector<std::pair<std::string, Expr>> cols;
         for (int h = 0; h < n; ++h)
           for (int g = 0; g < n; ++g) {
             TrigPoly t = bf.diff_angle(bf.b[g], h);
-            for (int j = 0; j < n; ++j) t += bf.diff_angle(bf.M[g * n + j], h) * bf.alpha(j);
+            for (int j = 0; j < n; ++j)  // M_gj depends on φ_g and φ_j alone
+              if (h == g || j == h) t += bf.diff_angle(bf.M[g * n + j], h) * bf.alpha(j);
             cols.push_back({"J[" + idx(h * n + g) + "]", fb.to_expr(-1.0 * t)});
           }
         for (int h = 0; h < n; ++h)
@@ -612,7 +805,7 @@ void Emitter::emit_all() {
 
   function("T(q, q̇): kinetic energy, J.", "S kinetic_energy(const S* q, const S* qd" + P + ")", "kinetic_energy",
            [&](FunctionBuilder& fb) {
-             Expr e = fb.to_expr(bf.rates(*phase.kinetic_energy));  // ½ ωᵀ M ω
+             Expr e = fb.to_expr(bf.kinetic_energy);  // ½ ωᵀ M ω
              CsePrinter& pr = fb.begin();
              pr.assign({{"const S T", e}});
              pr.line("return T;");
@@ -657,7 +850,7 @@ void Emitter::emit_all() {
 
 KernelFunctions emit_kernel_functions(const LinkTable& table, const SupportPhase& phase, const VariantSpec& spec,
                                       const EmitOptions& opt, const KernelModel& km) {
-  Emitter em{table, phase, spec, opt, km, {}, {}, {}, {}, {}, "", "", {}};
+  Emitter em{table, phase, spec, opt, km, {}, {}, {}, {}};
   em.emit_all();
   return {em.h.str(), em.c.str(), em.functions, em.instantiations};
 }

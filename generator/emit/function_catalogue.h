@@ -3,10 +3,11 @@
 // dynamics_jacobian, reduced_model (free variants only), kinetic_energy, potential_energy,
 // joint_positions, link_endpoints and center_of_mass, in that order. Each is a function template on
 // the scalar type S whose doc comment states its sizes and units; its body is printed from the
-// derived polynomials with common-subexpression temporaries (cse_printer.h) and one sin_cos call per
-// coordinate (trig_table.h). The dynamics are printed in the body frame (body_frame.h), where they
-// are far shorter, and solve with M by an unrolled LDLᵀ (unrolled_ldlt.h) rather than a symbolic
-// inverse.
+// body-frame model (body_frame.h) with common-subexpression temporaries (cse_printer.h) and one
+// sin_cos call per coordinate (trig_table.h). The joint-space kernels map the body frame back through
+// T by subtree sums, the bias and inverse dynamics are printed both as body-frame sums and as the
+// recursive Newton–Euler algorithm and the shorter is kept, and solves with M use an unrolled LDLᵀ
+// (unrolled_ldlt.h) rather than a symbolic inverse.
 #pragma once
 
 #include <string>

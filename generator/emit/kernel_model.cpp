@@ -61,7 +61,8 @@ KernelModel make_kernel_model(const LinkTable& table, const SupportPhase& phase,
   // foot (the ground when the stance ankle is locked and no unlocked joint lies between).
   {
     const int nl = static_cast<int>(phase.links.size());
-    std::vector<int> body_of_link(nl, -1);
+    std::vector<int>& body_of_link = km.body_of_link;
+    body_of_link.assign(nl, -1);
     for (int l = 0; l < nl; ++l) {  // breadth-first: inner links first
       const PhaseLink& pl = phase.links[l];
       body_of_link[l] = km.lock_of[pl.joint] < 0 ? km.kernel_of[pl.joint] : pl.inner < 0 ? -1 : body_of_link[pl.inner];

@@ -35,6 +35,7 @@ struct KernelModel {
   std::vector<int> body_parent;
   std::vector<std::vector<int>> body_children;
   std::vector<int> body_order;          // parents before children
+  std::vector<int> body_of_link;        // phase link → its body, −1 for the ground (locked to the stance foot)
   std::vector<std::string> body_links;  // the links of each body, for comments
 };
 
