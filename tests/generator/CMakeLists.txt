@@ -1,10 +1,22 @@
+# A ten-link tree (data/tree10.toml) with one free and one locked variant per phase, in two
+# namespaces: large and branched enough for the Newton–Euler form and the subtree sums through T.
+bipedlqr_generate_kernels(bipedlqr_kernels_test_tree10_free
+  MODEL "${CMAKE_CURRENT_SOURCE_DIR}/data/tree10.toml"
+  OUTPUT_DIR "${CMAKE_CURRENT_BINARY_DIR}/generated/tree10-free"
+  SINGLE_JOINT_VARIANTS OFF PASSIVE left_knee NAMESPACE tree10_free)
+bipedlqr_generate_kernels(bipedlqr_kernels_test_tree10_locked
+  MODEL "${CMAKE_CURRENT_SOURCE_DIR}/data/tree10.toml"
+  OUTPUT_DIR "${CMAKE_CURRENT_BINARY_DIR}/generated/tree10-locked"
+  SINGLE_JOINT_VARIANTS OFF PASSIVE right_shoulder LOCKED NAMESPACE tree10_locked)
 add_executable(test_generator_dynamics test_dynamics.cpp test_thesis.cpp test_variants.cpp)
 add_executable(test_generator_symbolic test_symbolic.cpp)
 target_link_libraries(test_generator_symbolic PRIVATE bipedlqr_doctest_main bipedgen_core)
 add_test(NAME generator.symbolic COMMAND test_generator_symbolic)
 target_link_libraries(test_generator_dynamics PRIVATE bipedlqr_doctest_main bipedgen_core Eigen3::Eigen
-  bipedlqr_kernels_leines2010 bipedlqr_kernels_leines2010_anatomical bipedlqr_kernels_five_link_walker)
-target_compile_definitions(test_generator_dynamics PRIVATE MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
+  bipedlqr_kernels_leines2010 bipedlqr_kernels_leines2010_anatomical bipedlqr_kernels_five_link_walker
+  bipedlqr_kernels_test_tree10_free bipedlqr_kernels_test_tree10_locked)
+target_compile_definitions(test_generator_dynamics PRIVATE MODELS_DIR="${PROJECT_SOURCE_DIR}/models"
+  DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 add_test(NAME generator.dynamics COMMAND test_generator_dynamics)
 
 # The checked-in generated/ copy of the default model must be exactly what the build emits.
@@ -97,6 +109,6 @@ add_test(NAME generator.multi_passive COMMAND test_generator_multi_passive)
 
 # Generated code is compiled with -Werror in this build: every variant must be warning-free.
 foreach(t bipedlqr_kernels_test_symbolic bipedlqr_kernels_test_multi_free bipedlqr_kernels_test_multi_locked
-          bipedlqr_kernels_test_libm_trig)
+          bipedlqr_kernels_test_libm_trig bipedlqr_kernels_test_tree10_free bipedlqr_kernels_test_tree10_locked)
   target_compile_options(${t} PRIVATE -Werror -Wshadow -Wconversion -Wpedantic)
 endforeach()

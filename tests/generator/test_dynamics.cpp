@@ -14,6 +14,7 @@
 #include "leines2010-anatomical/registry.h"
 #include "leines2010/registry.h"
 #include "reference_model.h"
+#include "tree10-free/registry.h"
 
 using bipedlqr::generated::Model;
 using bipedlqr::generated::Variant;
@@ -25,12 +26,14 @@ namespace {
 struct Case {
   const Model* model;
   std::string toml;
+  bool mirrored = true;  ///< left and right are mirror images (the walkers; not tree10)
 };
 
 std::vector<Case> cases() {
   return {{&bipedlqr::generated::leines2010::model(), MODELS_DIR "/leines2010.toml"},
           {&bipedlqr::generated::leines2010_anatomical::model(), MODELS_DIR "/leines2010-anatomical.toml"},
-          {&bipedlqr::generated::five_link_walker::model(), MODELS_DIR "/five-link-walker.toml"}};
+          {&bipedlqr::generated::five_link_walker::model(), MODELS_DIR "/five-link-walker.toml"},
+          {&bipedlqr::generated::tree10_free::model(), DATA_DIR "/tree10.toml", false}};
 }
 
 const Variant& find(const Model& m, const std::string& name) {
@@ -95,12 +98,13 @@ TEST_CASE("every model has a full variant per support phase with consistent size
   for (const Case& c : cases()) {
     auto fv = full_variants(*c.model);
     REQUIRE(fv.size() == 2);
+    const int links = static_cast<int>(bipedlqr::gen::read_link_table(c.toml).links.size());
     for (const Variant* v : fv) {
-      CHECK(v->num_q == 5);
-      CHECK(v->num_u == 5);
+      CHECK(v->num_q == links);
+      CHECK(v->num_u == links);
       CHECK(v->num_p == 0);
-      CHECK(v->num_points == 6);
-      CHECK(v->num_links == 5);
+      CHECK(v->num_points == links + 1);  // the coordinates' joints and the swing ankle
+      CHECK(v->num_links == links);
     }
   }
 }
@@ -239,6 +243,7 @@ TEST_CASE("the left support phase mirrors the right one under the right/left rel
     return s;
   };
   for (const Case& c : cases()) {
+    if (!c.mirrored) continue;
     const Variant& R = find(*c.model, "right_ssp");
     const Variant& L = find(*c.model, "left_ssp");
     const int n = R.num_q;
