@@ -114,6 +114,11 @@ report::PlotOptions plot_options(const ExperimentResult& r, const std::string& t
   o.duration = r.spec.ssp;
   o.step = r.spec.step;
   o.title = title;
+  o.faults = r.spec.faults;
+  o.controller = report::controller_label(r.spec.reduced,
+                                          r.spec.controller_variant.empty() ? r.spec.phase : r.spec.controller_variant,
+                                          r.spec.gamma, r.spec.schedule);
+  if (!r.spec.q_by_state.empty() || !r.spec.r_by_input.empty()) o.controller += ", weighted Q/R";
   return o;
 }
 }  // namespace

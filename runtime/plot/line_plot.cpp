@@ -18,6 +18,7 @@ constexpr double kRight = 14.0;
 constexpr double kTop = 28.0;
 constexpr double kBottom = 44.0;
 constexpr double kFigureTitleHeight = 34.0;
+constexpr double kSubtitleHeight = 20.0;
 constexpr double kFarPx = 1e6;
 
 // A tick label: fixed with just enough decimals for the step; scientific ("1.5e+08") for axes
@@ -55,6 +56,36 @@ struct Range {
   bool empty() const { return !(min <= max); }
 };
 
+// Markers between the series and the frame: lines clipped to the plot area by the x test, labels
+// stacked from the bottom up, each on a light box so that it reads over the curves.
+template <typename ToPx>
+void draw_markers(SvgWriter& svg, const std::vector<Marker>& markers, double xlo, double xhi, double x0, double y0,
+                  double pw, double ph, const ToPx& X) {
+  const double slack = 1e-9 * std::max(1.0, std::abs(xhi - xlo));
+  constexpr double kSize = 9.5;
+  int row = 0;
+  for (const Marker& m : markers) {
+    if (!std::isfinite(m.x) || m.x < xlo - slack || m.x > xhi + slack) continue;
+    const double mx = X(m.x);
+    Style line = stroke_style(m.color, 1.3);
+    if (m.dashed) line.dasharray = "4 3";
+    svg.line(mx, y0, mx, y0 + ph, line);
+    if (m.label.empty()) continue;
+    const bool left = mx > x0 + 2.0 * pw / 3.0;
+    const double width = estimate_text_width(m.label, kSize);
+    const double baseline = y0 + ph - 5.0 - 13.0 * row++;
+    const double tx = left ? mx - 4.0 : mx + 4.0;
+    Style box = fill_style("#ffffff");
+    box.opacity = 0.75;
+    svg.rect(left ? tx - width - 2.0 : tx - 2.0, baseline - kSize, width + 4.0, kSize + 3.5, box);
+    TextStyle text;
+    text.size = kSize;
+    text.fill = m.color;
+    text.anchor = left ? "end" : "start";
+    svg.text(tx, baseline, m.label, text);
+  }
+}
+
 void draw_panel(SvgWriter& svg, const Panel& panel, double ox, double oy, double w, double h) {
   Range xr;
   Range yr;
@@ -70,8 +101,11 @@ void draw_panel(SvgWriter& svg, const Panel& panel, double ox, double oy, double
   const Axis ya = yr.empty() ? nice_axis(0.0, 1.0) : nice_axis(yr.min, yr.max);
   // Time axes span the data exactly (0 … t_f); a degenerate x range falls back to the nice one.
   const bool tight = !xr.empty() && xr.max > xr.min;
-  const double xlo = tight ? xr.min : xa.lo;
-  const double xhi = tight ? xr.max : xa.hi;
+  const bool given = panel.x_min && panel.x_max && std::isfinite(*panel.x_min) && std::isfinite(*panel.x_max) &&
+                     *panel.x_min < *panel.x_max;
+  const double xlo = given ? *panel.x_min : tight ? xr.min : xa.lo;
+  const double xhi = given ? *panel.x_max : tight ? xr.max : xa.hi;
+  const Axis x_ticks = given ? nice_axis(xlo, xhi) : xa;
 
   const double x0 = ox + kLeft;
   const double y0 = oy + kTop;
@@ -94,10 +128,10 @@ void draw_panel(SvgWriter& svg, const Panel& panel, double ox, double oy, double
     svg.text(x0 - 6.0, Y(v) + 3.5, tick_label(v, ya), tick_text);
   }
   tick_text.anchor = "middle";
-  for (double v : ticks(xa, xlo, xhi)) {
+  for (double v : ticks(x_ticks, xlo, xhi)) {
     svg.line(X(v), y0, X(v), y0 + ph, grid);
     svg.line(X(v), y0 + ph, X(v), y0 + ph + 4.0, stroke_style("#666666"));
-    svg.text(X(v), y0 + ph + 15.0, tick_label(v, xa), tick_text);
+    svg.text(X(v), y0 + ph + 15.0, tick_label(v, x_ticks), tick_text);
   }
   if (ya.lo < 0.0 && ya.hi > 0.0) {
     Style zero;
@@ -126,6 +160,7 @@ void draw_panel(SvgWriter& svg, const Panel& panel, double ox, double oy, double
     }
   }
   svg.end_group();
+  draw_markers(svg, panel.markers, xlo, xhi, x0, y0, pw, ph, X);
 
   Style frame;
   frame.stroke = "#888888";
@@ -147,15 +182,15 @@ void draw_panel(SvgWriter& svg, const Panel& panel, double ox, double oy, double
 
   if (!panel.legend) return;
   std::vector<std::size_t> entries;
-  std::size_t longest = 0;
+  double longest = 0.0;
   for (std::size_t si = 0; si < panel.series.size(); ++si) {
     if (panel.series[si].label.empty()) continue;
     entries.push_back(si);
-    longest = std::max(longest, panel.series[si].label.size());
+    longest = std::max(longest, estimate_text_width(panel.series[si].label, 10.0));
   }
   if (entries.empty()) return;
   const double row = 14.0;
-  const double lw = 34.0 + 6.0 * static_cast<double>(longest);
+  const double lw = 34.0 + longest;
   const double lh = 6.0 + row * static_cast<double>(entries.size());
   const double lx = x0 + pw - lw - 6.0;
   const double ly = y0 + 6.0;
@@ -229,7 +264,8 @@ std::string render_line_plots(const std::vector<Panel>& panels, const FigureOpti
   const int count = static_cast<int>(panels.size());
   const int columns = std::min(options.columns, count);
   const int rows = (count + columns - 1) / columns;
-  const double top = options.title.empty() ? 0.0 : kFigureTitleHeight;
+  const double top =
+      (options.title.empty() ? 0.0 : kFigureTitleHeight) + (options.subtitle.empty() ? 0.0 : kSubtitleHeight);
   SvgWriter svg(columns * options.panel_width, top + rows * options.panel_height);
   if (!options.title.empty()) {
     TextStyle title;
@@ -237,6 +273,13 @@ std::string render_line_plots(const std::vector<Panel>& panels, const FigureOpti
     title.bold = true;
     title.anchor = "middle";
     svg.text(svg.width() / 2.0, 22.0, options.title, title);
+  }
+  if (!options.subtitle.empty()) {
+    TextStyle subtitle;
+    subtitle.size = 12.5;
+    subtitle.anchor = "middle";
+    subtitle.fill = "#333333";
+    svg.text(svg.width() / 2.0, top - 8.0, options.subtitle, subtitle);
   }
   for (int p = 0; p < count; ++p) {
     draw_panel(svg, panels[static_cast<std::size_t>(p)], (p % columns) * options.panel_width,

@@ -2,6 +2,7 @@
 // for the per-joint position and velocity errors of a run (like Leines 2010, Fig. 23–25).
 #pragma once
 
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -20,16 +21,32 @@ struct Series {
   bool dashed = false;
 };
 
+/// An event at x (a fault, a failure): a vertical line across the panel, its label at the bottom
+/// of the plot area on a light background, beside the line (right of it, or left of it in the
+/// panel's right third). Successive labels of a panel stack upwards so that close events stay legible.
+struct Marker {
+  double x = 0;
+  std::string label;              ///< empty: the line only
+  std::string color = "#444444";  ///< SVG color of the line and its label
+  bool dashed = true;
+};
+
 struct Panel {
   std::string title;
   std::string x_label;
   std::string y_label;
   std::vector<Series> series;
   bool legend = true;  ///< drawn when at least one series has a label
+  /// Drawn over the series. They do not widen the x axis: a marker outside it is not drawn.
+  std::vector<Marker> markers;
+  /// The x axis' ends (e.g. 0 … t_f for a run that stopped early); default: the data's. Taken
+  /// together when both are finite and x_min < x_max.
+  std::optional<double> x_min, x_max;
 };
 
 struct FigureOptions {
   std::string title;            ///< above the grid; empty: none
+  std::string subtitle;         ///< a second heading line under the title (regular weight); empty: none
   int columns = 2;              ///< panels per row, ≥ 1
   double panel_width = 380.0;   ///< px, ≥ 120
   double panel_height = 230.0;  ///< px, ≥ 100
@@ -49,8 +66,8 @@ struct Axis {
 Axis nice_axis(double min, double max, int target_ticks = 5);
 
 /// Renders the panels row by row. Throws InvalidArgument if panels is empty, a series has x and y
-/// of different sizes, or an option is out of range. The x axis spans the data tightly; the y axis
-/// is nice_axis of the data.
+/// of different sizes, or an option is out of range. The x axis spans the data tightly (or
+/// Panel::x_min … x_max); the y axis is nice_axis of the data.
 std::string render_line_plots(const std::vector<Panel>& panels, const FigureOptions& options = {});
 
 enum class JointErrorLayout {

@@ -70,6 +70,12 @@ std::string format_fixed(double value, int decimals) {
   return s;
 }
 
+double estimate_text_width(std::string_view text, double size) {
+  std::size_t code_points = 0;
+  for (char c : text) code_points += (static_cast<unsigned char>(c) & 0xC0) != 0x80;  // not a continuation byte
+  return 0.6 * size * static_cast<double>(code_points);
+}
+
 Style stroke_style(std::string color, double width) {
   Style style;
   style.stroke = std::move(color);

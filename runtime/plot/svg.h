@@ -19,6 +19,11 @@ std::string escape_xml(std::string_view text);
 /// or decimals is out of range.
 std::string format_fixed(double value, int decimals = 2);
 
+/// The advance width in px of `text` at font size `size` px, estimated at 0.6 em per code point
+/// (DejaVu Sans averages a little less): for sizing legend boxes and label backgrounds without a
+/// font engine.
+double estimate_text_width(std::string_view text, double size);
+
 /// Presentation of a shape; colors are SVG color strings ("#1f77b4", "none").
 struct Style {
   std::string stroke = "none";

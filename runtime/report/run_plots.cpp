@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "runtime/common/error.h"
+#include "runtime/common/format.h"
 #include "runtime/gait/gait_samples.h"
 #include "runtime/metrics/trajectory.h"
 #include "runtime/plot/line_plot.h"
@@ -27,14 +28,40 @@ const Variant& phase_variant(const Model& model, const std::string& phase, const
   return v;
 }
 
+std::string printf_string(const char* format, double value) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, format, value);
+  return buffer;
+}
+
+constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+const char* const kFaultColor = "#b5179e";  // apart from the joints' palette colors
+const char* const kFailureColor = "#111111";
+
+// "fell at 0.495 s" for the failure marker; empty for a completed run.
+std::string failure_label(const SimulationResult& r) {
+  if (r.completed) return {};
+  const char* what = r.failure_kind == FailureKind::fall         ? "fell at "
+                     : r.failure_kind == FailureKind::integrator ? "integration failed at "
+                                                                 : "failed at ";
+  return what + printf_string("%.3f s", r.failed_at);
+}
+
+// The faults and the failure as vertical markers, for every panel over time.
+std::vector<plot::Marker> event_markers(const SimulationResult& r, const PlotOptions& o) {
+  std::vector<plot::Marker> markers;
+  const metrics::Trajectory& t = r.trajectory;
+  for (const FaultEvent& f : o.faults) {
+    if (f.time <= t.time[t.num_samples() - 1]) markers.push_back({f.time, fault_label(f), kFaultColor, true});
+  }
+  if (!r.completed) markers.push_back({r.failed_at, failure_label(r), kFailureColor, false});
+  return markers;
+}
+
 std::string title_of(const SimulationResult& r, const PlotOptions& o, const std::string& fallback,
                      const std::string& what) {
   std::string t = (o.title.empty() ? fallback : o.title) + ": " + what;
-  if (!r.completed) {
-    char buffer[64];
-    std::snprintf(buffer, sizeof buffer, " (failed at %.4g s)", r.failed_at);
-    t += buffer;
-  }
+  if (!r.completed) t += " (" + failure_label(r) + ")";
   return t;
 }
 
@@ -76,14 +103,84 @@ std::vector<int> stick_frame_rows(const metrics::Trajectory& t, const PlotOption
   return rows;
 }
 
+std::string fault_label(const FaultEvent& f) {
+  std::string label = f.joint + " " + to_string(f.kind) + " at " + printf_string("%.2f s", f.time);
+  if (f.lock_angle) label += ", at " + printf_string("%.1f°", *f.lock_angle * kRadToDeg);
+  return label;
+}
+
+std::string controller_label(bool reduced, const std::string& design_variant, double gamma,
+                             const std::vector<double>& schedule) {
+  std::string label =
+      std::string(reduced ? "reduced" : "full") + " (" + design_variant + "), γ = " + format_number(gamma, 4);
+  if (schedule.size() > 1) {
+    label += ", " + std::to_string(schedule.size()) + " gains scheduled from " + format_number(schedule.front(), 4) +
+             " to " + format_number(schedule.back(), 4) + " s";
+  }
+  return label;
+}
+
+std::string run_description(const SimulationResult& r, const PlotOptions& o) {
+  std::vector<std::string> parts;
+  const double last = r.trajectory.time.size() ? r.trajectory.time[r.trajectory.time.size() - 1] : 0.0;
+  for (const FaultEvent& f : o.faults) parts.push_back(fault_label(f) + (f.time > last ? " (not reached)" : ""));
+  if (!o.controller.empty()) {
+    if (o.faults.empty()) parts.push_back("no fault");
+    parts.push_back("controller: " + o.controller);
+  }
+  if (!r.completed) parts.push_back(failure_label(r) + (r.failure.empty() ? "" : ": " + r.failure));
+  std::string line;
+  for (const std::string& p : parts) line += (line.empty() ? "" : " — ") + p;
+  return line;
+}
+
 std::string render_joint_errors(const SimulationResult& r, const PlotOptions& o) {
   const metrics::Trajectory& t = r.trajectory;
   metrics::validate_trajectory(t, "render_joint_errors");
-  return plot::render_joint_errors(
-      t.time, metrics::position_error_deg(t), metrics::velocity_error_deg_per_s(t), t.joint_names,
-      plot::JointErrorLayout::panel_per_joint,
-      title_of(r, o, r.plant_variants.empty() ? std::string("run") : r.plant_variants.front(),
-               "joint errors e = r − x"));
+  const Eigen::MatrixXd ep = metrics::position_error_deg(t);
+  const Eigen::MatrixXd ev = metrics::velocity_error_deg_per_s(t);
+  const std::vector<plot::Marker> markers = event_markers(r, o);
+  const int n = t.num_joints();
+  auto panel = [&](std::string title, std::string y_label) {
+    plot::Panel p;
+    p.title = std::move(title);
+    p.x_label = "t (s)";
+    p.y_label = std::move(y_label);
+    p.markers = markers;
+    // 0 … t_f, so that a run that ended early shows where it stopped.
+    if (o.duration > 0 && t.time[t.num_samples() - 1] <= o.duration) p.x_min = 0.0, p.x_max = o.duration;
+    return p;
+  };
+  auto series = [&](std::string label, Eigen::VectorXd y, std::string color, bool dashed) {
+    return plot::Series{std::move(label), t.time, std::move(y), std::move(color), dashed};
+  };
+  std::vector<plot::Panel> panels;
+  for (int j = 0; j < n; ++j) {
+    const std::string& name = t.joint_names[static_cast<std::size_t>(j)];
+    const std::string color = plot::series_color(j);
+    plot::Panel tracking = panel(name + ": reference r (dashed), state x", "angle (deg)");
+    tracking.legend = j == 0;  // the same two styles in every row
+    tracking.series.push_back(series("r", t.reference.col(j) * kRadToDeg, "#555555", true));
+    tracking.series.push_back(series("x", t.state.col(j) * kRadToDeg, color, false));
+    plot::Panel position = panel(name + ": position error r − x", "error (deg)");
+    position.series.push_back(series({}, ep.col(j), color, false));
+    plot::Panel velocity = panel(name + ": velocity error", "error (deg/s)");
+    velocity.series.push_back(series({}, ev.col(j), color, false));
+    const auto it = std::find(t.torque_names.begin(), t.torque_names.end(), name);
+    plot::Panel torque =
+        panel(name + (it == t.torque_names.end() ? ": torque (not recorded)" : ": torque u"), "u (N·m)");
+    if (it != t.torque_names.end())
+      torque.series.push_back(series({}, t.torque.col(it - t.torque_names.begin()), color, false));
+    for (plot::Panel* p : {&tracking, &position, &velocity, &torque}) panels.push_back(std::move(*p));
+  }
+  plot::FigureOptions fo;
+  fo.title = title_of(r, o, r.plant_variants.empty() ? std::string("run") : r.plant_variants.front(),
+                      "reference, errors e = r − x and torques by joint");
+  fo.subtitle = run_description(r, o);
+  fo.columns = 4;
+  fo.panel_width = 330.0;
+  fo.panel_height = 190.0;
+  return plot::render_line_plots(panels, fo);
 }
 
 std::string render_stick_sequence(const Model& model, const std::string& phase, const SimulationResult& r,

@@ -13,11 +13,32 @@
 
 namespace bipedlqr::report {
 
+/// What the figures say about the run besides its trajectory. The failure (time, cause) comes from
+/// the SimulationResult itself.
 struct PlotOptions {
   double duration = 0;  ///< the run's t_f (SimulationOptions::duration), s; required
   double step = 0;      ///< the run's Δ: the stick-figure frames are drawn every Δ, s; required
   std::string title;    ///< prefixed to each figure's title; empty: the phase name
+  /// The run's actuator faults (the ones given to simulate()): each is named in the figures'
+  /// subtitle ("left_knee free at 0.30 s") and marked at its time in every panel over time.
+  std::vector<FaultEvent> faults;
+  /// The controller, as the subtitle names it (e.g. "reduced (right_ssp_free_left_knee), γ = 1e-07");
+  /// empty: not named.
+  std::string controller;
 };
+
+/// The run described in one line, for the figures' subtitle: the faults ("no fault" when a
+/// controller is named but no fault), "controller: <controller>", and "fell at 0.495 s" (or
+/// "integration failed at …") for a failed run, joined by " — "; empty when there is nothing to say.
+std::string run_description(const SimulationResult& result, const PlotOptions& options);
+
+/// A PlotOptions::controller text: "reduced (right_ssp_free_left_knee), γ = 1e-07", plus
+/// ", 9 gains scheduled from 0 to 0.8 s" for a schedule of more than one linearization time.
+std::string controller_label(bool reduced, const std::string& design_variant, double gamma,
+                             const std::vector<double>& schedule);
+
+/// "left_knee free at 0.30 s", "left_knee locked at 0.30 s" (", at 12.0°" with a lock angle).
+std::string fault_label(const FaultEvent& fault);
 
 /// The biped at coordinates q (num_q of the phase's full variant) as segments from the variant's
 /// link_endpoints kernel: the torso style 0, the stance leg's links (their name contains the
@@ -29,8 +50,13 @@ plot::StickFrame stick_frame(const Variant& phase, const double* q);
 /// failed run's final state). Throws InvalidArgument for a bad duration/step.
 std::vector<int> stick_frame_rows(const metrics::Trajectory& trajectory, const PlotOptions& options);
 
-/// The three documents. Each throws InvalidArgument if the phase is not a support phase of
-/// `model` or the trajectory does not fit it.
+/// The three documents, titled "<title>: <what>" with run_description as the subtitle. Each throws
+/// InvalidArgument if the phase is not a support phase of `model` or the trajectory does not fit it.
+///
+/// render_joint_errors: one row per joint of four panels over time — the reference r and the state x
+/// (position, deg), the position error r − x (deg), the velocity error (deg/s), and the torque the
+/// plant receives (N·m; zero on a failed joint). Every panel marks each fault at its time and, for a
+/// failed run, the failure.
 std::string render_joint_errors(const SimulationResult& result, const PlotOptions& options = {});
 std::string render_stick_sequence(const Model& model, const std::string& phase, const SimulationResult& result,
                                   const PlotOptions& options = {});

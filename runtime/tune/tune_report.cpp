@@ -101,8 +101,11 @@ std::string history_csv(const TuneResult& r) {
 }
 
 std::string convergence_svg(const TuneResult& r, const std::string& title) {
-  plot::Panel best{"best feasible objective so far", "evaluation", "log10 objective", {}, true};
-  plot::Panel each{"every evaluation", "evaluation", "log10 objective", {}, true};
+  plot::Panel best;
+  best.title = "best feasible objective so far";
+  plot::Panel each;
+  each.title = "every evaluation";
+  for (plot::Panel* p : {&best, &each}) p->x_label = "evaluation", p->y_label = "log10 objective";
   for (std::size_t s = 0; s < r.starts.size(); ++s) {
     std::vector<double> x, yb, ye;
     double so_far = std::numeric_limits<double>::infinity();

@@ -122,6 +122,61 @@ TEST_CASE("A diverged series with huge values still renders") {
   CHECK(nice_axis(-1e308, 1e308).hi == 1.0);
 }
 
+// How often `part` occurs in `s`.
+std::size_t count(const std::string& s, const std::string& part) {
+  std::size_t n = 0;
+  for (std::size_t at = s.find(part); at != std::string::npos; at = s.find(part, at + 1)) ++n;
+  return n;
+}
+
+TEST_CASE("Markers: a labelled vertical line in their panel within the x axis, none outside it") {
+  Panel p;
+  Series s;
+  s.x = Eigen::VectorXd::LinSpaced(10, 0.0, 0.9);
+  s.y = s.x.array().square();
+  p.series.push_back(s);
+  p.markers.push_back({0.3, "left_knee free at 0.30 s", "#b5179e", true});
+  p.markers.push_back({0.85, "fell at 0.850 s", "#111111", false});
+  p.markers.push_back({1.5, "beyond the axis", "#111111", false});
+  Panel bare;
+  bare.series.push_back(s);
+  FigureOptions o;
+  o.title = "Markers";
+  o.subtitle = "a fault — a failure";
+  const std::string svg = render_line_plots({p, bare}, o);
+  CHECK(svg == render_line_plots({p, bare}, o));
+  CHECK(count(svg, ">left_knee free at 0.30 s</text>") == 1);
+  CHECK(count(svg, ">fell at 0.850 s</text>") == 1);
+  CHECK(count(svg, "beyond the axis") == 0);
+  // Two vertical marker lines in their colors, the fault's dashed: x1 = x2 from y0 to y0 + ph.
+  CHECK(count(svg, "stroke=\"#b5179e\" fill=\"none\" stroke-width=\"1.30\" stroke-dasharray=\"4 3\"") == 1);
+  CHECK(count(svg, "stroke=\"#111111\" fill=\"none\" stroke-width=\"1.30\"/>") == 1);
+  // The failure at the right edge is labelled to the left of its line, the fault to the right.
+  CHECK(svg.find("text-anchor=\"end\" fill=\"#111111\">fell at") != std::string::npos);
+  CHECK(svg.find("text-anchor=\"start\" fill=\"#b5179e\">left_knee free") != std::string::npos);
+  CHECK(svg.find(">a fault — a failure</text>") != std::string::npos);
+  testing::check_renders(svg, "line_plot_markers");
+  // Without markers nothing of them is drawn.
+  const std::string plain = render_line_plots({bare}, FigureOptions{});
+  CHECK(count(plain, "stroke-width=\"1.30\"") == 0);
+}
+
+TEST_CASE("Panel::x_min / x_max set the x axis beyond the data (a run that ended early)") {
+  Panel p;
+  Series s;
+  s.x = Eigen::VectorXd::LinSpaced(5, 0.0, 0.4);
+  s.y = Eigen::VectorXd::Ones(5);
+  p.series.push_back(s);
+  const std::string tight = render_line_plots({p});
+  CHECK(tight.find(">0.8</text>") == std::string::npos);
+  p.x_min = 0.0;
+  p.x_max = 0.9;
+  const std::string wide = render_line_plots({p});
+  CHECK(wide.find(">0.8</text>") != std::string::npos);
+  p.x_max = -1.0;  // not above x_min: ignored
+  CHECK(render_line_plots({p}) == tight);
+}
+
 TEST_CASE("render_line_plots and render_joint_errors reject bad input") {
   CHECK_THROWS_AS(render_line_plots({}), InvalidArgument);
   Panel p;

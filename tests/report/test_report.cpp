@@ -62,7 +62,19 @@ const SimulationResult& collapsed_run() {  // u = 0: the stance knee buckles, fa
   return r;
 }
 
+const SimulationResult& faulted_run() {  // the left knee swings free from 0.3 s, full controller
+  static const SimulationResult r = simulate(leines(), "right_ssp", right_gait(), {{0.0, thesis_controller(1e-7)}},
+                                             {{0.3, FaultKind::free, "left_knee", {}}}, thesis::simulation_options());
+  return r;
+}
+
 std::string out_dir() { return BIPEDLQR_TEST_OUTPUT_DIR; }
+
+std::size_t count(const std::string& s, const std::string& part) {
+  std::size_t n = 0;
+  for (std::size_t at = s.find(part); at != std::string::npos; at = s.find(part, at + 1)) ++n;
+  return n;
+}
 
 // The thesis' t_f and Δ, which every run here uses.
 report::ScoreOptions score_options() {
@@ -394,4 +406,68 @@ TEST_CASE("SVG plots of a completed and a failed run are written atomically and 
   const std::string file = out_dir() + "/completed_trajectory_file";
   std::ofstream(file) << "x";
   CHECK_THROWS_AS(report::write_plots(file, leines(), "right_ssp", completed_run(), plot_options()), IoError);
+}
+
+TEST_CASE("error plots: reference, state and torque beside the errors; faults marked in every panel") {
+  constexpr std::size_t kPanels = 4 * 5;  // four panels per joint
+  report::PlotOptions o = plot_options();
+  o.title = "right_ssp";
+  o.faults = {{0.3, FaultKind::free, "left_knee", {}}};
+  o.controller = report::controller_label(false, "right_ssp", 1e-7, {0.0});
+  CHECK(o.controller == "full (right_ssp), γ = 1e-07");
+  const SimulationResult& faulted = faulted_run();
+  REQUIRE(faulted.completed);
+  const std::string svg = report::render_joint_errors(faulted, o);
+  CHECK(svg == report::render_joint_errors(faulted, o));
+  for (const std::string& j : kJoints) {
+    CAPTURE(j);
+    CHECK(count(svg, ">" + j + ": reference r (dashed), state x</text>") == 1);
+    CHECK(count(svg, ">" + j + ": position error r − x</text>") == 1);
+    CHECK(count(svg, ">" + j + ": velocity error</text>") == 1);
+    CHECK(count(svg, ">" + j + ": torque u</text>") == 1);
+  }
+  CHECK(count(svg, ">u (N·m)</text>") == kPanels / 4);
+  // The fault: a label in every panel, and the subtitle names it with the controller.
+  CHECK(count(svg, ">left_knee free at 0.30 s</text>") == kPanels);
+  CHECK(count(svg, ">left_knee free at 0.30 s — controller: full (right_ssp), γ = 1e-07</text>") == 1);
+  CHECK(count(svg, "fell at") == 0);
+  plot::testing::check_renders(svg, "errors_faulted");
+
+  // The same figure of a clean run has no fault marker and says so.
+  o.faults.clear();
+  const std::string clean = report::render_joint_errors(completed_run(), o);
+  CHECK(count(clean, "free at") == 0);
+  CHECK(count(clean, "stroke-dasharray=\"4 3\"") == 0);
+  CHECK(count(clean, ">no fault — controller: full (right_ssp), γ = 1e-07</text>") == 1);
+  // Without a controller or fault to name, no subtitle at all.
+  CHECK(count(report::render_joint_errors(completed_run(), plot_options()), "no fault") == 0);
+
+  // A reduced design on the free variant is named as such.
+  CHECK(report::controller_label(true, "right_ssp_free_left_knee", 1e-7, {0.0, 0.1, 0.8}) ==
+        "reduced (right_ssp_free_left_knee), γ = 1e-07, 3 gains scheduled from 0 to 0.8 s");
+  report::PlotOptions locked = plot_options();
+  locked.faults = {{0.25, FaultKind::locked, "left_knee", 0.5}};
+  CHECK(report::run_description(faulted, locked) == "left_knee locked at 0.25 s, at 28.6°");
+}
+
+TEST_CASE("error plots of a failed run mark the failure in every panel, over 0 … t_f") {
+  const SimulationResult& failed = collapsed_run();
+  REQUIRE_FALSE(failed.completed);
+  char at[32];
+  std::snprintf(at, sizeof at, "%.3f s", failed.failed_at);
+  const std::string label =
+      std::string(failed.failure_kind == FailureKind::fall ? "fell at " : "integration failed at ") + at;
+  const std::string svg = report::render_joint_errors(failed, plot_options());
+  CHECK(count(svg, ">" + label + "</text>") == 4 * 5);
+  CHECK(count(svg, "(" + label + ")</text>") == 1);                         // the title
+  CHECK(count(svg, ">" + label + ": " + failed.failure + "</text>") == 1);  // the subtitle, with the cause
+  CHECK(svg.find(">0.8</text>") != std::string::npos);                      // the time axis runs on to t_f = 0.9 s
+  plot::testing::check_renders(svg, "errors_failed");
+  // A fault the run did not live to see is named but not drawn.
+  report::PlotOptions o = plot_options();
+  o.faults = {{0.85, FaultKind::free, "left_knee", {}}};
+  REQUIRE(failed.failed_at < 0.85);
+  const std::string late = report::render_joint_errors(failed, o);
+  CHECK(count(late, ">left_knee free at 0.85 s</text>") == 0);
+  CHECK(count(late, "left_knee free at 0.85 s (not reached)") == 1);
 }
