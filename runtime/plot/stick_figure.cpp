@@ -169,12 +169,127 @@ double frame_opacity(const StickFigureOptions& o, std::size_t f, std::size_t cou
   return o.min_opacity + (o.max_opacity - o.min_opacity) * static_cast<double>(f) / static_cast<double>(count - 1);
 }
 
-void draw_title(SvgWriter& svg, double cx, std::string_view title) {
+constexpr double kSubtitleHeight = 18.0;
+constexpr double kLegendHeight = 22.0;
+constexpr double kKeyHeight = 30.0;
+
+double heading_height(const StickFigureOptions& o) {
+  return (o.title.empty() ? 0.0 : kTitleHeight) + (o.subtitle.empty() ? 0.0 : kSubtitleHeight) +
+         (o.legend.empty() ? 0.0 : kLegendHeight);
+}
+
+// The legend as one centred row: a short segment in each entry's style, then its text.
+void draw_legend(SvgWriter& svg, const StickFigureOptions& o, double cx, double cy) {
+  constexpr double kSample = 20.0, kGap = 5.0, kSpacing = 14.0, kSize = 11.0;
+  double total = 0.0;
+  for (const StickLegendEntry& e : o.legend) total += kSample + kGap + estimate_text_width(e.label, kSize) + kSpacing;
+  double x = cx - (total - kSpacing) / 2.0;
   TextStyle text;
-  text.size = 14.0;
-  text.bold = true;
+  text.size = kSize;
+  for (const StickLegendEntry& e : o.legend) {
+    Style line;
+    line.stroke = e.ghost ? "#9a9a9a" : segment_color(e.style);
+    line.stroke_width = e.ghost ? 0.7 * o.line_width : o.line_width;
+    if (e.ghost) line.dasharray = "6 4";
+    svg.line(x, cy, x + kSample, cy, line);
+    svg.text(x + kSample + kGap, cy + 4.0, e.label, text);
+    x += kSample + kGap + estimate_text_width(e.label, kSize) + kSpacing;
+  }
+}
+
+// Title, subtitle and legend, stacked from the top.
+void draw_heading(SvgWriter& svg, const StickFigureOptions& o) {
+  const double cx = o.width / 2.0;
+  double y = 0.0;
+  if (!o.title.empty()) {
+    TextStyle text;
+    text.size = 14.0;
+    text.bold = true;
+    text.anchor = "middle";
+    svg.text(cx, 21.0, o.title, text);
+    y += kTitleHeight;
+  }
+  if (!o.subtitle.empty()) {
+    TextStyle text;
+    text.size = 11.5;
+    text.anchor = "middle";
+    text.fill = "#333333";
+    svg.text(cx, y + 11.0, o.subtitle, text);
+    y += kSubtitleHeight;
+  }
+  if (!o.legend.empty()) draw_legend(svg, o, cx, y + kLegendHeight / 2.0);
+}
+
+// The highest finite point of a frame, if any.
+bool top_of(const StickFrame& frame, Eigen::Vector2d& top) {
+  bool found = false;
+  for (const Segment& s : frame) {
+    if (!finite(s)) continue;
+    for (const Eigen::Vector2d& p : {s.from, s.to}) {
+      if (!found || p.y() > top.y()) top = p;
+      found = true;
+    }
+  }
+  return found;
+}
+
+// The first and the last frame's labels above their highest points; the first's is left out where
+// the two would overlap (frames that barely moved), the key still giving every time.
+void label_end_frames(SvgWriter& svg, const View& view, const std::vector<StickFrame>& frames,
+                      const std::vector<std::string>& labels) {
+  constexpr double kSize = 10.0;
+  TextStyle text;
+  text.size = kSize;
   text.anchor = "middle";
-  svg.text(cx, 21.0, title, text);
+  text.fill = "#333333";
+  // On a light box: other frames' links may pass behind the label.
+  auto label = [&](const Eigen::Vector2d& px, const std::string& l) {
+    const double w = estimate_text_width(l, kSize);
+    Style box = fill_style("#ffffff");
+    box.opacity = 0.8;
+    svg.rect(px.x() - w / 2.0 - 2.0, px.y() - 8.0 - kSize, w + 4.0, kSize + 3.5, box);
+    svg.text(px.x(), px.y() - 8.0, l, text);
+  };
+  Eigen::Vector2d last_top;
+  const bool has_last = top_of(frames.back(), last_top);
+  const Eigen::Vector2d last_px = has_last ? view(last_top) : Eigen::Vector2d::Zero();
+  if (has_last) label(last_px, labels.back());
+  Eigen::Vector2d first_top;
+  if (frames.size() < 2 || !top_of(frames.front(), first_top)) return;
+  const Eigen::Vector2d first_px = view(first_top);
+  const double apart =
+      (estimate_text_width(labels.front(), kSize) + estimate_text_width(labels.back(), kSize)) / 2.0 + 6.0;
+  if (has_last && std::abs(first_px.x() - last_px.x()) < apart && std::abs(first_px.y() - last_px.y()) < 14.0) return;
+  label(first_px, labels.front());
+}
+
+// The time key, right-aligned at x_end: a bar at each frame's opacity above its label, labels
+// thinned to every k-th (and the last) so that they do not overlap.
+void draw_frame_key(SvgWriter& svg, const StickFigureOptions& o, double x_end, double y_bottom, double max_width) {
+  constexpr double kSize = 9.0;
+  const std::size_t count = o.frame_labels.size();
+  double widest = 0.0;
+  for (const std::string& l : o.frame_labels) widest = std::max(widest, estimate_text_width(l, kSize));
+  const double cell = std::clamp(max_width / static_cast<double>(count), 8.0, std::max(widest + 8.0, 22.0));
+  const std::size_t every = std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil((widest + 4.0) / cell)));
+  const double x0 = x_end - cell * static_cast<double>(count);
+  TextStyle caption;
+  caption.size = 10.0;
+  caption.anchor = "end";
+  if (!o.frame_key_caption.empty()) svg.text(x0 - 6.0, y_bottom - 14.0, o.frame_key_caption, caption);
+  TextStyle label;
+  label.size = kSize;
+  label.anchor = "middle";
+  label.fill = "#444444";
+  for (std::size_t f = 0; f < count; ++f) {
+    const double cx = x0 + cell * (static_cast<double>(f) + 0.5);
+    svg.begin_group(std::clamp(frame_opacity(o, f, count), 0.0, 1.0));
+    Style bar = stroke_style(segment_color(0), std::min(o.line_width, 0.5 * cell));
+    svg.line(cx, y_bottom - 26.0, cx, y_bottom - 12.0, bar);
+    svg.end_group();
+    const bool shown = f + 1 == count || (f % every == 0 && count - 1 - f >= every);
+    if (shown) svg.text(cx, y_bottom - 1.0, o.frame_labels[f], label);
+  }
 }
 
 }  // namespace
@@ -182,16 +297,27 @@ void draw_title(SvgWriter& svg, double cx, std::string_view title) {
 std::string render_stick_sequence(const std::vector<StickFrame>& frames, const StickFigureOptions& options) {
   validate(options, "render_stick_sequence");
   if (frames.empty()) throw InvalidArgument("render_stick_sequence: frames is empty");
+  const bool key = !options.frame_labels.empty();
+  if (key && options.frame_labels.size() != frames.size()) {
+    throw InvalidArgument("render_stick_sequence: " + std::to_string(options.frame_labels.size()) +
+                          " frame labels for " + std::to_string(frames.size()) + " frames");
+  }
   std::vector<const StickFrame*> all;
   for (const StickFrame& f : frames) all.push_back(&f);
-  const double top = options.title.empty() ? 0.0 : kTitleHeight;
+  const double top = heading_height(options);
+  const double bottom = key ? kKeyHeight : 0.0;
   const View view = make_view(world_box(all, options.ground_height), kMargin, top + kMargin,
-                              options.width - 2.0 * kMargin, options.height - top - 2.0 * kMargin);
+                              options.width - 2.0 * kMargin, options.height - top - bottom - 2.0 * kMargin);
   SvgWriter svg(options.width, options.height);
-  if (!options.title.empty()) draw_title(svg, options.width / 2.0, options.title);
+  draw_heading(svg, options);
   draw_ground(svg, view, options.ground_height, kMargin, options.width - kMargin);
   for (std::size_t f = 0; f < frames.size(); ++f) {
     draw_frame(svg, view, frames[f], options, frame_opacity(options, f, frames.size()), false);
+  }
+  if (key) {
+    label_end_frames(svg, view, frames, options.frame_labels);
+    // Right of the scale bar, which takes at most a quarter of the drawing plus its label.
+    draw_frame_key(svg, options, options.width - kMargin, options.height - 6.0, 0.55 * options.width);
   }
   if (options.scale_bar) draw_scale_bar(svg, view, kMargin + 8.0, options.height - 10.0);
   return svg.finish();
@@ -200,11 +326,11 @@ std::string render_stick_sequence(const std::vector<StickFrame>& frames, const S
 std::string render_pose_comparison(const StickFrame& ideal, const StickFrame& actual, std::string_view ideal_title,
                                    std::string_view actual_title, const StickFigureOptions& options) {
   validate(options, "render_pose_comparison");
-  const double top = (options.title.empty() ? 0.0 : kTitleHeight) + 26.0;
+  const double top = heading_height(options) + 26.0;
   const double half = options.width / 2.0;
   const Box box = world_box({&ideal, &actual}, options.ground_height);
   SvgWriter svg(options.width, options.height);
-  if (!options.title.empty()) draw_title(svg, options.width / 2.0, options.title);
+  draw_heading(svg, options);
   TextStyle subtitle;
   subtitle.size = 12.0;
   subtitle.anchor = "middle";

@@ -22,23 +22,39 @@ struct Segment {
 };
 using StickFrame = std::vector<Segment>;
 
+/// A legend entry: a sample of segment style `style` (or of the dashed ideal pose, `ghost`) and its text.
+struct StickLegendEntry {
+  int style = 0;
+  std::string label;
+  bool ghost = false;  ///< the light dashed style of render_pose_comparison's ideal pose
+};
+
 struct StickFigureOptions {
-  double width = 720.0;        ///< px, ≥ 100
-  double height = 420.0;       ///< px, ≥ 100
-  std::string title;           ///< empty: none
-  double ground_height = 0.0;  ///< m
-  double min_opacity = 0.15;   ///< of the first frame, in [0, 1]
-  double max_opacity = 1.0;    ///< of the last frame, in [min_opacity, 1]
-  double line_width = 3.0;     ///< px, > 0
-  bool mark_joints = true;     ///< dots at the segment ends
-  bool scale_bar = true;       ///< a length scale in m, bottom left
+  double width = 720.0;   ///< px, ≥ 100
+  double height = 420.0;  ///< px, ≥ 100
+  std::string title;      ///< empty: none
+  std::string subtitle;   ///< a second heading line, regular weight; empty: none
+  /// One row of samples under the heading (e.g. stance leg, swing leg, torso); empty: none.
+  std::vector<StickLegendEntry> legend;
+  /// render_stick_sequence only: one label per frame (e.g. "0.3 s"), empty: none. They make a key
+  /// at the bottom right — a sample at each frame's opacity above its label, labels thinned out to
+  /// stay apart — and label the first and the last frame above their highest point.
+  std::vector<std::string> frame_labels;
+  std::string frame_key_caption = "frames at";  ///< left of the key; empty: none
+  double ground_height = 0.0;                   ///< m
+  double min_opacity = 0.15;                    ///< of the first frame, in [0, 1]
+  double max_opacity = 1.0;                     ///< of the last frame, in [min_opacity, 1]
+  double line_width = 3.0;                      ///< px, > 0
+  bool mark_joints = true;                      ///< dots at the segment ends
+  bool scale_bar = true;                        ///< a length scale in m, bottom left
   /// render_pose_comparison only: also draw the ideal pose, dashed and light, under the actual one.
   bool ghost_ideal = true;
 };
 
 /// The frames overlaid on one drawing with equal x/y scale, frame f of F drawn with opacity
 /// min + (max − min)·f/(F − 1) (a single frame with max_opacity), and the ground line. Throws
-/// InvalidArgument if frames is empty or an option is out of range.
+/// InvalidArgument if frames is empty, frame_labels is neither empty nor one per frame, or an
+/// option is out of range.
 std::string render_stick_sequence(const std::vector<StickFrame>& frames, const StickFigureOptions& options = {});
 
 /// Two panels side by side at the same scale: `ideal` (left, titled ideal_title) and `actual`

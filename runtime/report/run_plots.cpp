@@ -28,6 +28,13 @@ const Variant& phase_variant(const Model& model, const std::string& phase, const
   return v;
 }
 
+// "right" for right_ssp: the part of the phase's name that the stance leg's link names contain.
+std::string stance_foot(const Variant& phase) {
+  std::string foot = phase.phase;
+  if (foot.size() > 4 && foot.compare(foot.size() - 4, 4, "_ssp") == 0) foot.resize(foot.size() - 4);
+  return foot;
+}
+
 std::string printf_string(const char* format, double value) {
   char buffer[64];
   std::snprintf(buffer, sizeof buffer, format, value);
@@ -65,13 +72,21 @@ std::string title_of(const SimulationResult& r, const PlotOptions& o, const std:
   return t;
 }
 
+// The stick figures' shared options: the run's subtitle and the legend of stick_frame's styles.
+plot::StickFigureOptions stick_options(const Variant& v, const SimulationResult& r, const PlotOptions& o) {
+  plot::StickFigureOptions so;
+  so.height = 480.0;
+  so.subtitle = run_description(r, o);
+  so.legend = {{1, "stance leg (" + stance_foot(v) + ")", false}, {2, "swing leg", false}, {0, "torso", false}};
+  return so;
+}
+
 Eigen::VectorXd row_q(const Eigen::MatrixXd& m, int row, int n) { return m.row(row).head(n).transpose(); }
 
 }  // namespace
 
 plot::StickFrame stick_frame(const Variant& phase, const double* q) {
-  std::string foot = phase.phase;
-  if (foot.size() > 4 && foot.compare(foot.size() - 4, 4, "_ssp") == 0) foot.resize(foot.size() - 4);
+  const std::string foot = stance_foot(phase);
   std::vector<double> E(4 * static_cast<size_t>(phase.num_links));
   phase.link_endpoints(q, nullptr, E.data());
   plot::StickFrame frame;
@@ -187,12 +202,13 @@ std::string render_stick_sequence(const Model& model, const std::string& phase, 
                                   const PlotOptions& o) {
   const metrics::Trajectory& t = r.trajectory;
   const Variant& v = phase_variant(model, phase, t, "render_stick_sequence");
+  plot::StickFigureOptions so = stick_options(v, r, o);
   std::vector<plot::StickFrame> frames;
-  for (int row : stick_frame_rows(t, o)) frames.push_back(stick_frame(v, row_q(t.state, row, v.num_q).data()));
-  plot::StickFigureOptions so;
-  char every[64];
-  std::snprintf(every, sizeof every, "the SSP every %.4g s", o.step);
-  so.title = title_of(r, o, phase, every);
+  for (int row : stick_frame_rows(t, o)) {
+    frames.push_back(stick_frame(v, row_q(t.state, row, v.num_q).data()));
+    so.frame_labels.push_back(format_number(t.time[row], 3) + " s");
+  }
+  so.title = title_of(r, o, phase, "the SSP every " + format_number(o.step, 4) + " s");
   return plot::render_stick_sequence(frames, so);
 }
 

@@ -48,6 +48,65 @@ TEST_CASE("The SSP as overlaid frames renders with increasing opacity") {
   testing::check_renders(svg, "stick_sequence");
 }
 
+std::size_t count(const std::string& s, const std::string& part) {
+  std::size_t n = 0;
+  for (std::size_t at = s.find(part); at != std::string::npos; at = s.find(part, at + 1)) ++n;
+  return n;
+}
+
+TEST_CASE("A stick sequence with a legend of the segment styles and a time key of its frames") {
+  const gait::Gait gait(thesis::right_ssp_conditions(), 0.9);
+  std::vector<StickFrame> frames;
+  StickFigureOptions o;
+  o.title = "Right SSP every 0.1 s";
+  o.subtitle = "no fault";
+  o.legend = {{1, "stance leg (right)", false}, {2, "swing leg", false}, {0, "torso", false}};
+  for (int k = 0; k <= 9; ++k) {
+    frames.push_back(pose(gait.position(0.1 * k)));
+    o.frame_labels.push_back(std::to_string(k) + " s");
+  }
+  const std::string svg = render_stick_sequence(frames, o);
+  CHECK(svg == render_stick_sequence(frames, o));
+  // Each legend entry: a sample segment in its style's color, then its text.
+  CHECK(count(svg, ">stance leg (right)</text>") == 1);
+  CHECK(count(svg, ">swing leg</text>") == 1);
+  CHECK(count(svg, ">torso</text>") == 1);
+  CHECK(svg.find("<line x1=\"") != std::string::npos);
+  for (const char* color : {"#1f77b4", "#d62728", "#222222"}) {
+    CAPTURE(color);
+    CHECK(svg.find("stroke=\"" + std::string(color) + "\" fill=\"none\" stroke-width=\"3.00\"/>\n<text") !=
+          std::string::npos);
+  }
+  CHECK(count(svg, ">no fault</text>") == 1);
+  // The key: every frame's label once, at its opacity, and the first and last frame labelled again
+  // above the figure.
+  CHECK(count(svg, ">frames at</text>") == 1);
+  for (int k = 1; k <= 8; ++k) CHECK(count(svg, ">" + std::to_string(k) + " s</text>") == 1);
+  CHECK(count(svg, ">0 s</text>") == 2);
+  CHECK(count(svg, ">9 s</text>") == 2);
+  CHECK(count(svg, "<g opacity=\"0.528\">") == 2);  // frame 4 of 10 and its key sample
+  testing::check_renders(svg, "stick_sequence_key");
+
+  // Twenty frames in the same width: labels are thinned out, the last one kept.
+  o.frame_labels.clear();
+  frames.clear();
+  for (int k = 0; k <= 19; ++k) {
+    frames.push_back(pose(gait.position(0.045 * k)));
+    o.frame_labels.push_back("0." + std::to_string(100 + k).substr(1) + " s");
+  }
+  const std::string dense = render_stick_sequence(frames, o);
+  CHECK(count(dense, ">0.19 s</text>") == 2);
+  CHECK(count(dense, ">0.18 s</text>") == 0);
+  testing::check_renders(dense, "stick_sequence_dense_key");
+
+  // No labels: no key; a label count that does not match the frames is refused.
+  o.frame_labels.clear();
+  CHECK(count(render_stick_sequence(frames, o), "frames at") == 0);
+  o.frame_labels = {"0 s"};
+  CHECK_THROWS_WITH_AS(render_stick_sequence(frames, o), doctest::Contains("1 frame labels for 20 frames"),
+                       InvalidArgument);
+}
+
 TEST_CASE("The final pose beside the ideal one renders, titled") {
   const gait::Gait gait(thesis::right_ssp_conditions(), 0.9);
   const StickFrame ideal = pose(gait.position(0.9));

@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "runtime/common/error.h"
+#include "runtime/common/format.h"
 #include "runtime/gait/gait.h"
 #include "runtime/linearize/linearize.h"
 #include "runtime/metrics/performance_index.h"
@@ -470,4 +471,23 @@ TEST_CASE("error plots of a failed run mark the failure in every panel, over 0 �
   const std::string late = report::render_joint_errors(failed, o);
   CHECK(count(late, ">left_knee free at 0.85 s</text>") == 0);
   CHECK(count(late, "left_knee free at 0.85 s (not reached)") == 1);
+}
+
+TEST_CASE("stick sequence of a run: legend of stick_frame's styles, a time per frame, the run's subtitle") {
+  report::PlotOptions o = plot_options();
+  o.faults = {{0.3, FaultKind::free, "left_knee", {}}};
+  o.controller = "full (right_ssp), γ = 1e-07";
+  const std::string svg = report::render_stick_sequence(leines(), "right_ssp", faulted_run(), o);
+  for (const char* entry : {">stance leg (right)</text>", ">swing leg</text>", ">torso</text>"})
+    CHECK_MESSAGE(count(svg, entry) == 1, entry);
+  // The key names the ten step instants; the first and last frames are labelled on the figure too.
+  for (const char* t : {">0.1 s</text>", ">0.5 s</text>", ">0.8 s</text>"}) CHECK_MESSAGE(count(svg, t) == 1, t);
+  CHECK(count(svg, ">0 s</text>") == 2);
+  CHECK(count(svg, ">0.9 s</text>") == 2);
+  CHECK(count(svg, ">left_knee free at 0.30 s — controller: full (right_ssp), γ = 1e-07</text>") == 1);
+  plot::testing::check_renders(svg, "stick_sequence_faulted");
+  // A failed run's last frame is the state at the failure, labelled with its time.
+  const SimulationResult& failed = collapsed_run();
+  const std::string at = format_number(failed.failed_at, 3) + " s";
+  CHECK(count(report::render_stick_sequence(leines(), "right_ssp", failed, plot_options()), ">" + at + "</text>") == 2);
 }
