@@ -217,14 +217,16 @@ std::string render_final_pose(const Model& model, const std::string& phase, cons
   const metrics::Trajectory& t = r.trajectory;
   const Variant& v = phase_variant(model, phase, t, "render_final_pose");
   const int last = t.num_samples() - 1;
-  char when[64];
-  std::snprintf(when, sizeof when, "t = %.4g s", t.time[last]);
-  plot::StickFigureOptions so;
-  so.title = title_of(r, o, phase, "final pose against the ideal");
-  return plot::render_pose_comparison(stick_frame(v, row_q(t.reference, last, v.num_q).data()),
-                                      stick_frame(v, row_q(t.state, last, v.num_q).data()),
-                                      std::string("Ideal: reference at ") + when,
-                                      std::string(r.completed ? "Final pose at " : "State at failure, ") + when, so);
+  // A completed run ends at t_f; a failed one at the failure, which the titles say instead.
+  const std::string at = r.completed ? "t_f" : "t";
+  const std::string when = r.completed ? ", t_f = " + format_number(t.time[last], 3) + " s"
+                                       : " at the failure, t = " + format_number(t.time[last], 3) + " s";
+  plot::StickFigureOptions so = stick_options(v, r, o);
+  so.title = title_of(r, o, phase, "final pose x(" + at + ") against the reference r(" + at + ")");
+  so.legend.push_back({0, "the reference pose r(" + at + ")", true});
+  return plot::render_pose_comparison(
+      stick_frame(v, row_q(t.reference, last, v.num_q).data()), stick_frame(v, row_q(t.state, last, v.num_q).data()),
+      "Reference pose r(" + at + ")" + when, "Simulated pose x(" + at + "), with r(" + at + ") dashed", so);
 }
 
 PlotFiles write_plots(const std::string& directory, const Model& model, const std::string& phase,

@@ -53,6 +53,9 @@ std::vector<int> stick_frame_rows(const metrics::Trajectory& trajectory, const P
 /// The three documents, titled "<title>: <what>" with run_description as the subtitle. Each throws
 /// InvalidArgument if the phase is not a support phase of `model` or the trajectory does not fit it.
 ///
+/// render_stick_sequence: the state every Δ, with a legend of stick_frame's styles and each frame's
+/// time.
+///
 /// render_joint_errors: one row per joint of four panels over time — the reference r and the state x
 /// (position, deg), the position error r − x (deg), the velocity error (deg/s), and the torque the
 /// plant receives (N·m; zero on a failed joint). Every panel marks each fault at its time and, for a
@@ -60,7 +63,8 @@ std::vector<int> stick_frame_rows(const metrics::Trajectory& trajectory, const P
 std::string render_joint_errors(const SimulationResult& result, const PlotOptions& options = {});
 std::string render_stick_sequence(const Model& model, const std::string& phase, const SimulationResult& result,
                                   const PlotOptions& options = {});
-/// Ideal = the reference pose at the last sample (r(t_f) for a completed run), actual = the state there.
+/// Left the reference pose r at the last sample (t_f for a completed run, the failure's time for a
+/// failed one), right the simulated pose x there over r dashed; the panel titles and the legend say so.
 std::string render_final_pose(const Model& model, const std::string& phase, const SimulationResult& result,
                               const PlotOptions& options = {});
 

@@ -123,6 +123,25 @@ TEST_CASE("The final pose beside the ideal one renders, titled") {
   testing::check_renders(svg, "pose_comparison");
 }
 
+TEST_CASE("The final pose's legend explains the dashed ghost of the ideal pose") {
+  const gait::Gait gait(thesis::right_ssp_conditions(), 0.9);
+  const StickFrame ideal = pose(gait.position(0.9));
+  Eigen::VectorXd off = gait.position(0.9);
+  off[0] += 0.25;
+  const StickFrame actual = pose(off);
+  StickFigureOptions o;
+  o.legend = {{1, "stance leg", false}, {0, "the reference pose r(t_f)", true}};
+  const std::string svg = render_pose_comparison(ideal, actual, "Reference pose r(t_f)", "Simulated pose x(t_f)", o);
+  CHECK(count(svg, ">the reference pose r(t_f)</text>") == 1);
+  // The entry's sample is drawn like the ghost: light grey, dashed, right before its text.
+  CHECK(svg.find("stroke=\"#9a9a9a\" fill=\"none\" stroke-width=\"2.10\" stroke-dasharray=\"6 4\"/>\n<text") !=
+        std::string::npos);
+  CHECK(count(svg, ">Reference pose r(t_f)</text>") == 1);
+  CHECK(count(svg, ">Simulated pose x(t_f)</text>") == 1);
+  testing::check_renders(svg, "pose_comparison_legend");
+  CHECK(count(render_pose_comparison(ideal, actual), "6 4\"/>\n<text") == 0);  // no legend: no sample
+}
+
 TEST_CASE("A non-finite segment is skipped and a single frame is drawn at full opacity") {
   StickFrame frame = {{Eigen::Vector2d(0, 0), Eigen::Vector2d(0, 1), 0},
                       {Eigen::Vector2d(0, 1), Eigen::Vector2d(std::numeric_limits<double>::quiet_NaN(), 0.5), 7}};

@@ -491,3 +491,21 @@ TEST_CASE("stick sequence of a run: legend of stick_frame's styles, a time per f
   const std::string at = format_number(failed.failed_at, 3) + " s";
   CHECK(count(report::render_stick_sequence(leines(), "right_ssp", failed, plot_options()), ">" + at + "</text>") == 2);
 }
+
+TEST_CASE("final pose of a run: the panels say which is the reference and which the simulated pose") {
+  const std::string svg = report::render_final_pose(leines(), "right_ssp", completed_run(), plot_options());
+  CHECK(count(svg, ">Reference pose r(t_f), t_f = 0.9 s</text>") == 1);
+  CHECK(count(svg, ">Simulated pose x(t_f), with r(t_f) dashed</text>") == 1);
+  CHECK(count(svg, ">the reference pose r(t_f)</text>") == 1);  // the dashed ghost's legend entry
+  for (const char* entry : {">stance leg (right)</text>", ">swing leg</text>", ">torso</text>"})
+    CHECK_MESSAGE(count(svg, entry) == 1, entry);
+  plot::testing::check_renders(svg, "final_pose_completed");
+  // A failed run shows both poses at the failure and says so.
+  const SimulationResult& failed = collapsed_run();
+  const std::string at = format_number(failed.trajectory.time[failed.trajectory.num_samples() - 1], 3);
+  const std::string f = report::render_final_pose(leines(), "right_ssp", failed, plot_options());
+  CHECK(count(f, ">Reference pose r(t) at the failure, t = " + at + " s</text>") == 1);
+  CHECK(count(f, ">Simulated pose x(t), with r(t) dashed</text>") == 1);
+  CHECK(count(f, ">the reference pose r(t)</text>") == 1);
+  CHECK(count(f, "t_f") == 0);
+}
