@@ -19,6 +19,7 @@ constexpr double kTop = 28.0;
 constexpr double kBottom = 44.0;
 constexpr double kFigureTitleHeight = 34.0;
 constexpr double kSubtitleHeight = 20.0;
+constexpr double kBand = 18.0;  // the off-scale band of a panel, px
 constexpr double kFarPx = 1e6;
 
 // A tick label: fixed with just enough decimals for the step; scientific ("1.5e+08") for axes
@@ -86,17 +87,42 @@ void draw_markers(SvgWriter& svg, const std::vector<Marker>& markers, double xlo
   }
 }
 
+// A point glyph centred at (x, y) in `color`.
+void draw_point(SvgWriter& svg, PointMarker marker, double x, double y, const std::string& color) {
+  switch (marker) {
+    case PointMarker::none:
+      return;
+    case PointMarker::dot:
+      svg.circle(x, y, 2.2, fill_style(color));
+      return;
+    case PointMarker::cross: {
+      const Style stroke = stroke_style(color, 1.6);
+      svg.line(x - 3.2, y - 3.2, x + 3.2, y + 3.2, stroke);
+      svg.line(x - 3.2, y + 3.2, x + 3.2, y - 3.2, stroke);
+      return;
+    }
+    case PointMarker::square:
+      svg.rect(x - 4.0, y - 4.0, 8.0, 8.0, stroke_style(color, 1.8));
+      return;
+  }
+}
+
 void draw_panel(SvgWriter& svg, const Panel& panel, double ox, double oy, double w, double h) {
+  // The y range comes from the series that set it, or from every series if those have no point.
   Range xr;
   Range yr;
+  Range all_y;
   for (const Series& s : panel.series) {
     for (Eigen::Index i = 0; i < s.x.size(); ++i) {
       if (std::isfinite(s.x[i]) && std::isfinite(s.y[i])) {
         xr.add(s.x[i]);
-        yr.add(s.y[i]);
+        all_y.add(s.y[i]);
+        if (s.sets_range) yr.add(s.y[i]);
       }
     }
   }
+  const bool any_sets_range = !yr.empty();
+  if (!any_sets_range) yr = all_y;
   const Axis xa = xr.empty() ? nice_axis(0.0, 1.0) : nice_axis(xr.min, xr.max);
   const Axis ya = yr.empty() ? nice_axis(0.0, 1.0) : nice_axis(yr.min, yr.max);
   // Time axes span the data exactly (0 … t_f); a degenerate x range falls back to the nice one.
@@ -106,14 +132,27 @@ void draw_panel(SvgWriter& svg, const Panel& panel, double ox, double oy, double
   const double xlo = given ? *panel.x_min : tight ? xr.min : xa.lo;
   const double xhi = given ? *panel.x_max : tight ? xr.max : xa.hi;
   const Axis x_ticks = given ? nice_axis(xlo, xhi) : xa;
+  // Bands above and below the y axis for the off-scale points of the series that do not set it.
+  bool above = false, below = false;
+  for (const Series& s : panel.series) {
+    if (s.sets_range || !any_sets_range) continue;
+    for (Eigen::Index i = 0; i < s.x.size(); ++i) {
+      if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
+      above = above || s.y[i] > ya.hi;
+      below = below || s.y[i] < ya.lo;
+    }
+  }
 
   const double x0 = ox + kLeft;
   const double y0 = oy + kTop;
   const double pw = w - kLeft - kRight;
   const double ph = h - kTop - kBottom;
+  const double ay0 = y0 + (above ? kBand : 0.0);                          // the y axis' top …
+  const double aph = ph - (above ? kBand : 0.0) - (below ? kBand : 0.0);  // … and height
   // Clamped far outside the clip rectangle, so that a diverged run's huge values stay finite in px.
   auto X = [&](double v) { return std::clamp(x0 + (v - xlo) / (xhi - xlo) * pw, -kFarPx, kFarPx); };
-  auto Y = [&](double v) { return std::clamp(y0 + ph - (v - ya.lo) / (ya.hi - ya.lo) * ph, -kFarPx, kFarPx); };
+  auto Y = [&](double v) { return std::clamp(ay0 + aph - (v - ya.lo) / (ya.hi - ya.lo) * aph, -kFarPx, kFarPx); };
+  auto pinned_y = [&](double v) { return v > ya.hi ? y0 + kBand / 2.0 : v < ya.lo ? ay0 + aph + kBand / 2.0 : Y(v); };
 
   Style grid;
   grid.stroke = "#e8e8e8";
@@ -127,9 +166,21 @@ void draw_panel(SvgWriter& svg, const Panel& panel, double ox, double oy, double
     svg.line(x0 - 4.0, Y(v), x0, Y(v), stroke_style("#666666"));
     svg.text(x0 - 6.0, Y(v) + 3.5, tick_label(v, ya), tick_text);
   }
+  Style band = fill_style("#f3f3f3");
+  Style band_edge = stroke_style("#b0b0b0");
+  band_edge.dasharray = "3 2";
+  for (const auto& [on, top] : {std::pair<bool, double>{above, y0}, std::pair<bool, double>{below, ay0 + aph}}) {
+    if (!on) continue;
+    svg.rect(x0, top, pw, kBand, band);
+    const double edge = top == y0 ? ay0 : ay0 + aph;
+    svg.line(x0, edge, x0 + pw, edge, band_edge);
+    TextStyle band_text = tick_text;
+    band_text.size = 9.0;
+    svg.text(x0 - 6.0, top + kBand / 2.0 + 3.0, panel.off_scale_label, band_text);
+  }
   tick_text.anchor = "middle";
   for (double v : ticks(x_ticks, xlo, xhi)) {
-    svg.line(X(v), y0, X(v), y0 + ph, grid);
+    svg.line(X(v), ay0, X(v), ay0 + aph, grid);
     svg.line(X(v), y0 + ph, X(v), y0 + ph + 4.0, stroke_style("#666666"));
     svg.text(X(v), y0 + ph + 15.0, tick_label(v, x_ticks), tick_text);
   }
@@ -141,25 +192,55 @@ void draw_panel(SvgWriter& svg, const Panel& panel, double ox, double oy, double
 
   const std::string clip = svg.clip_rect(x0, y0, pw, ph);
   svg.begin_group(1.0, clip);
+  std::vector<Eigen::Vector2d> drawn;  // px of what the series drew, for the legend's best fit
+  struct Glyph {
+    Eigen::Vector2d at;
+    PointMarker marker;
+    std::string color;
+  };
+  std::vector<Glyph> glyphs;
   for (std::size_t si = 0; si < panel.series.size(); ++si) {
     const Series& s = panel.series[si];
+    const bool pinned = !s.sets_range && any_sets_range;
     Style line;
     line.stroke = s.color.empty() ? series_color(static_cast<int>(si)) : s.color;
     line.stroke_width = 1.6;
     if (s.dashed) line.dasharray = "5 3";
+    std::vector<Eigen::Vector2d> points;  // every finite point, for the glyphs over the line
     std::vector<Eigen::Vector2d> run;
     for (Eigen::Index i = 0; i <= s.x.size(); ++i) {
       const bool ok = i < s.x.size() && std::isfinite(s.x[i]) && std::isfinite(s.y[i]);
       if (ok) {
-        run.emplace_back(X(s.x[i]), Y(s.y[i]));
-      } else {
-        if (run.size() == 1) svg.circle(run[0].x(), run[0].y(), 1.5, fill_style(line.stroke));
-        svg.polyline(run, line);
-        run.clear();
+        run.emplace_back(X(s.x[i]), pinned ? pinned_y(s.y[i]) : Y(s.y[i]));
+        points.push_back(run.back());
+        drawn.push_back(run.back());
+        continue;
       }
+      if (s.line) {
+        if (run.size() == 1 && s.marker == PointMarker::none) {
+          svg.circle(run[0].x(), run[0].y(), 1.5, fill_style(line.stroke));
+        }
+        svg.polyline(run, line);
+        // The legend should avoid the lines too, not only their vertices.
+        for (std::size_t k = 1; k < run.size(); ++k) {
+          const int steps = static_cast<int>(std::min(200.0, (run[k] - run[k - 1]).norm() / 4.0));
+          for (int q = 1; q < steps; ++q) drawn.push_back(run[k - 1] + (run[k] - run[k - 1]) * (q / double(steps)));
+        }
+      }
+      run.clear();
+    }
+    if (s.marker != PointMarker::none) {
+      for (const Eigen::Vector2d& p : points) glyphs.push_back({p, s.marker, line.stroke});
     }
   }
   svg.end_group();
+  // Outside the clip, so that a glyph on the frame (the last evaluation, say) is drawn whole.
+  const double edge = 1e-6;
+  for (const Glyph& g : glyphs) {
+    const Eigen::Vector2d& p = g.at;
+    if (p.x() >= x0 - edge && p.x() <= x0 + pw + edge && p.y() >= y0 - edge && p.y() <= y0 + ph + edge)
+      draw_point(svg, g.marker, p.x(), p.y(), g.color);
+  }
   draw_markers(svg, panel.markers, xlo, xhi, x0, y0, pw, ph, X);
 
   Style frame;
@@ -177,7 +258,7 @@ void draw_panel(SvgWriter& svg, const Panel& panel, double ox, double oy, double
   if (!panel.x_label.empty()) svg.text(x0 + pw / 2.0, oy + h - 9.0, panel.x_label, label_text);
   if (!panel.y_label.empty()) {
     label_text.rotate = -90.0;
-    svg.text(ox + 15.0, y0 + ph / 2.0, panel.y_label, label_text);
+    svg.text(ox + 15.0, ay0 + aph / 2.0, panel.y_label, label_text);
   }
 
   if (!panel.legend) return;
@@ -192,8 +273,27 @@ void draw_panel(SvgWriter& svg, const Panel& panel, double ox, double oy, double
   const double row = 14.0;
   const double lw = 34.0 + longest;
   const double lh = 6.0 + row * static_cast<double>(entries.size());
-  const double lx = x0 + pw - lw - 6.0;
-  const double ly = y0 + 6.0;
+  // Inside the axis, clear of the bands.
+  auto corner_at = [&](LegendCorner c) {
+    const bool left = c == LegendCorner::top_left || c == LegendCorner::bottom_left;
+    const bool bottom = c == LegendCorner::bottom_left || c == LegendCorner::bottom_right;
+    return Eigen::Vector2d(left ? x0 + 6.0 : x0 + pw - lw - 6.0, bottom ? ay0 + aph - lh - 6.0 : ay0 + 6.0);
+  };
+  LegendCorner corner = panel.legend_at;
+  if (corner == LegendCorner::best_fit) {
+    std::size_t fewest = std::numeric_limits<std::size_t>::max();
+    for (LegendCorner c :
+         {LegendCorner::top_right, LegendCorner::top_left, LegendCorner::bottom_right, LegendCorner::bottom_left}) {
+      const Eigen::Vector2d at = corner_at(c);
+      const std::size_t under = static_cast<std::size_t>(std::count_if(drawn.begin(), drawn.end(), [&](const auto& p) {
+        return p.x() >= at.x() - 3.0 && p.x() <= at.x() + lw + 3.0 && p.y() >= at.y() - 3.0 &&
+               p.y() <= at.y() + lh + 3.0;
+      }));
+      if (under < fewest) fewest = under, corner = c;
+    }
+  }
+  const double lx = corner_at(corner).x();
+  const double ly = corner_at(corner).y();
   Style box;
   box.stroke = "#cccccc";
   box.fill = "#ffffff";
@@ -208,7 +308,8 @@ void draw_panel(SvgWriter& svg, const Panel& panel, double ox, double oy, double
     sample.stroke = s.color.empty() ? series_color(static_cast<int>(entries[e])) : s.color;
     sample.stroke_width = 2.0;
     if (s.dashed) sample.dasharray = "5 3";
-    svg.line(lx + 6.0, cy, lx + 24.0, cy, sample);
+    if (s.line) svg.line(lx + 6.0, cy, lx + 24.0, cy, sample);
+    draw_point(svg, s.marker, lx + 15.0, cy, sample.stroke);
     svg.text(lx + 29.0, cy + 3.5, s.label, entry_text);
   }
 }

@@ -11,6 +11,9 @@
 
 namespace bipedlqr::plot {
 
+/// A glyph drawn at every point of a series.
+enum class PointMarker { none, dot, cross, square };
+
 /// One curve. x and y have the same size; a point with a non-finite coordinate is not drawn and
 /// breaks the line there (a failed run's last samples).
 struct Series {
@@ -19,7 +22,17 @@ struct Series {
   Eigen::VectorXd y;
   std::string color;  ///< SVG color; empty: series_color(index in the panel)
   bool dashed = false;
+  bool line = true;                        ///< join the points (false: the markers only)
+  PointMarker marker = PointMarker::none;  ///< at every finite point
+  /// false: the y axis is made from the other series (outliers that would flatten them, e.g. a
+  /// penalty), and this one's points beyond it are drawn in a band above (or below) the axis,
+  /// labelled Panel::off_scale_label. When the series that set the range have no finite point, all do.
+  bool sets_range = true;
 };
+
+/// Where a panel's legend goes; best_fit: the corner (in this order on a tie) over the fewest
+/// drawn points and line pixels.
+enum class LegendCorner { top_right, top_left, bottom_right, bottom_left, best_fit };
 
 /// An event at x (a fault, a failure): a vertical line across the panel, its label at the bottom
 /// of the plot area on a light background, beside the line (right of it, or left of it in the
@@ -37,6 +50,8 @@ struct Panel {
   std::string y_label;
   std::vector<Series> series;
   bool legend = true;  ///< drawn when at least one series has a label
+  LegendCorner legend_at = LegendCorner::top_right;
+  std::string off_scale_label = "off scale";  ///< beside the band of off-scale points (Series::sets_range)
   /// Drawn over the series. They do not widen the x axis: a marker outside it is not drawn.
   std::vector<Marker> markers;
   /// The x axis' ends (e.g. 0 … t_f for a run that stopped early); default: the data's. Taken

@@ -175,6 +175,7 @@ std::string render_joint_errors(const SimulationResult& r, const PlotOptions& o)
     const std::string color = plot::series_color(j);
     plot::Panel tracking = panel(name + ": reference r (dashed), state x", "angle (deg)");
     tracking.legend = j == 0;  // the same two styles in every row
+    tracking.legend_at = plot::LegendCorner::best_fit;
     tracking.series.push_back(series("r", t.reference.col(j) * kRadToDeg, "#555555", true));
     tracking.series.push_back(series("x", t.state.col(j) * kRadToDeg, color, false));
     plot::Panel position = panel(name + ": position error r − x", "error (deg)");

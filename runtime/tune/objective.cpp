@@ -15,6 +15,10 @@ double Evaluation::max_violation() const {
   return v;
 }
 
+bool Evaluation::penalized() const {
+  return std::any_of(scenarios.begin(), scenarios.end(), [](const ScenarioOutcome& s) { return s.penalized; });
+}
+
 void check_objective(const std::vector<Scenario>& scenarios, const ObjectiveOptions& o) {
   if (scenarios.empty()) throw InvalidArgument("tune: the scenario list is empty");
   std::set<std::string> joints;
@@ -65,6 +69,7 @@ ScenarioOutcome run_scenario(const Scenario& s, const Weights& w, const Objectiv
     out.pi_position = out.pi_velocity = nan;
     out.min_damping = nan;
     out.term = 2 * o.failure_penalty;
+    out.penalized = true;
     return out;
   }
   out.min_damping = 1;
@@ -90,12 +95,13 @@ ScenarioOutcome run_scenario(const Scenario& s, const Weights& w, const Objectiv
   if (r.sim.completed) {
     out.status = "completed";
     out.term = out.pi_position + o.velocity_weight * out.pi_velocity;
-    if (!std::isfinite(out.term)) out.term = 2 * o.failure_penalty;
+    if (!std::isfinite(out.term)) out.term = 2 * o.failure_penalty, out.penalized = true;
   } else {
     out.status = "failed";
     out.failure = r.sim.failure;
     out.failed_at = r.sim.failed_at;
     out.term = o.failure_penalty * (2 - std::clamp(r.sim.failed_at / spec.ssp, 0.0, 1.0));
+    out.penalized = true;
   }
   return out;
 }

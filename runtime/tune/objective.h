@@ -56,6 +56,8 @@ struct ScenarioOutcome {
   Eigen::MatrixXd K;                          ///< the first design's gain (inputs × states)
   std::vector<std::string> state_names, input_names;
   Eigen::VectorXd q_diag, r_diag;  ///< the first design's Q and R diagonals (R not divided by γ)
+  /// term is the failure penalty, not a PI: the run fell, the CARE refused, or the PI was not finite.
+  bool penalized = false;
 };
 
 struct Evaluation {
@@ -67,6 +69,8 @@ struct Evaluation {
   std::vector<ScenarioOutcome> scenarios;
   /// max(0, constraints…); 0 when feasible.
   double max_violation() const;
+  /// Some scenario scored the failure penalty (ScenarioOutcome::penalized).
+  bool penalized() const;
 };
 
 /// Evaluates the weights. Deterministic: the same weights give bit-identical results. Throws

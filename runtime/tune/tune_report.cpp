@@ -89,51 +89,99 @@ std::string history_csv(const TuneResult& r) {
   for (const std::string& n : r.parameter_names) out += ",log10_" + n;
   out += ",objective";
   for (const std::string& n : r.constraint_names) out += "," + n;
-  out += ",feasible\n";
+  out += ",feasible,penalized\n";
   for (const HistoryEntry& h : r.history) {
     out += std::to_string(h.start) + "," + std::to_string(h.evaluation);
     for (double v : h.x) out += "," + fmt(v);
     out += "," + fmt(h.objective);
     for (double c : h.constraints) out += "," + fmt(c);
-    out += h.feasible ? ",1\n" : ",0\n";
+    out += h.feasible ? ",1" : ",0";
+    out += h.penalized ? ",1\n" : ",0\n";
   }
   return out;
 }
 
 std::string convergence_svg(const TuneResult& r, const std::string& title) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  auto log_of = [nan](double v) { return v > 0 && std::isfinite(v) ? std::log10(v) : nan; };
+  auto vec = [](const std::vector<double>& v) {
+    return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size())));
+  };
+  auto series = [](std::string label, Eigen::VectorXd x, Eigen::VectorXd y, std::string color) {
+    plot::Series s;
+    s.label = std::move(label);
+    s.x = std::move(x);
+    s.y = std::move(y);
+    s.color = std::move(color);
+    return s;
+  };
   plot::Panel best;
   best.title = "best feasible objective so far";
   plot::Panel each;
   each.title = "every evaluation";
-  for (plot::Panel* p : {&best, &each}) p->x_label = "evaluation", p->y_label = "log10 objective";
+  for (plot::Panel* p : {&best, &each}) {
+    p->x_label = "evaluation", p->y_label = "log10 objective";
+    p->off_scale_label = "penalty";
+    p->legend_at = plot::LegendCorner::best_fit;
+  }
+  // The penalty evaluations of every start, and each start's last evaluation when stopped.
+  std::vector<double> penalty_x, penalty_y, stop_x, stop_best, stop_each;
   for (std::size_t s = 0; s < r.starts.size(); ++s) {
-    std::vector<double> x, yb, ye;
-    double so_far = std::numeric_limits<double>::infinity();
+    // The best feasible objective so far among the evaluations that scored a PI; a start that has
+    // none shows its best penalty instead (how long its runs survived).
+    double scored_best = std::numeric_limits<double>::infinity(), penalty_best = scored_best;
+    std::vector<double> x, best_y, penalty_best_y, scored_x, scored_y;
+    double last = nan;
     for (const HistoryEntry& h : r.history) {
       if (h.start != static_cast<int>(s)) continue;
+      double& so_far = h.penalized ? penalty_best : scored_best;
       if (h.feasible) so_far = std::min(so_far, h.objective);
-      x.push_back(static_cast<double>(h.evaluation));
-      yb.push_back(std::isfinite(so_far) && so_far > 0 ? std::log10(so_far) : std::numeric_limits<double>::quiet_NaN());
-      ye.push_back(h.objective > 0 ? std::log10(h.objective) : std::numeric_limits<double>::quiet_NaN());
+      const double e = static_cast<double>(h.evaluation);
+      x.push_back(e);
+      best_y.push_back(log_of(scored_best));
+      penalty_best_y.push_back(log_of(penalty_best));
+      (h.penalized ? penalty_x : scored_x).push_back(e);
+      (h.penalized ? penalty_y : scored_y).push_back(log_of(h.objective));
+      last = log_of(h.objective);
     }
     if (x.empty()) continue;
+    const std::vector<double>& best_line = std::isfinite(scored_best) ? best_y : penalty_best_y;
     const std::string label = "start " + std::to_string(s);
-    const Eigen::VectorXd vx = Eigen::Map<Eigen::VectorXd>(x.data(), static_cast<Eigen::Index>(x.size()));
-    best.series.push_back(
-        {label, vx, Eigen::Map<Eigen::VectorXd>(yb.data(), static_cast<Eigen::Index>(yb.size())), {}, false});
-    each.series.push_back(
-        {label, vx, Eigen::Map<Eigen::VectorXd>(ye.data(), static_cast<Eigen::Index>(ye.size())), {}, true});
+    const std::string color = plot::series_color(static_cast<int>(s));
+    best.series.push_back(series(label, vec(x), vec(best_line), color));
+    best.series.back().sets_range = std::isfinite(scored_best);  // a penalty line would flatten the others
+    plot::Series dots = series(label, vec(scored_x), vec(scored_y), color);
+    dots.line = false;
+    dots.marker = plot::PointMarker::dot;
+    each.series.push_back(dots);
+    stop_x.push_back(x.back());
+    stop_best.push_back(best_line.back());
+    stop_each.push_back(last);
+  }
+  if (!penalty_x.empty()) {
+    plot::Series crosses = series("fell or no CARE solution (penalty)", vec(penalty_x), vec(penalty_y), "#d62728");
+    crosses.line = false;
+    crosses.marker = plot::PointMarker::cross;
+    crosses.sets_range = false;
+    each.series.push_back(crosses);
+  }
+  if (r.stopped && !stop_x.empty()) {
+    plot::Series stop = series("interrupted here", vec(stop_x), vec(stop_best), "#111111");
+    stop.line = false;
+    stop.marker = plot::PointMarker::square;
+    stop.sets_range = false;
+    best.series.push_back(stop);
+    stop.y = vec(stop_each);
+    each.series.push_back(stop);
   }
   if (best.series.empty()) {
-    best.series.push_back({"",
-                           Eigen::VectorXd::Zero(1),
-                           Eigen::VectorXd::Constant(1, std::log10(std::max(r.objective_start, 1e-300))),
-                           {},
-                           false});
+    best.series.push_back(series({}, Eigen::VectorXd::Zero(1),
+                                 Eigen::VectorXd::Constant(1, std::log10(std::max(r.objective_start, 1e-300))), {}));
     each.series = best.series;
   }
   plot::FigureOptions o;
   o.title = title;
+  if (r.stopped) o.title += title.empty() ? "interrupted" : " (interrupted)";
   o.columns = 2;
   return plot::render_line_plots({best, each}, o);
 }

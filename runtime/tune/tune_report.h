@@ -29,10 +29,16 @@ namespace bipedlqr::tune {
 nlohmann::json result_json(const TuneResult& result);
 
 /// One row per evaluation: start, evaluation, the log₁₀ parameters by name, objective, the
-/// constraint values by name, feasible (0/1). Deterministic for a deterministic run (no times).
+/// constraint values by name, feasible (0/1), penalized (0/1: the objective is the failure penalty
+/// of a scenario that fell or had no CARE solution). Deterministic for a deterministic run (no times).
 std::string history_csv(const TuneResult& result);
 
-/// The best objective so far over the evaluations of each start (log₁₀), and every evaluation's.
+/// Two panels over the evaluations of each start (log₁₀ objective): the best feasible objective so
+/// far, and every evaluation as a dot. The y axes are set by the evaluations that scored a PI; the
+/// ones that scored the failure penalty are red crosses in a band above the axis, labelled
+/// "penalty" (and the best so far starts at the first feasible evaluation without one, unless
+/// there is none). A stopped run (TuneResult::stopped) says "interrupted after N evaluations" in
+/// the title and squares each start's last evaluation.
 std::string convergence_svg(const TuneResult& result, const std::string& title);
 
 }  // namespace bipedlqr::tune

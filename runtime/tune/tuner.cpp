@@ -192,7 +192,7 @@ struct StartRun {
     ++evals;
     const double viol = last.max_violation();
     const bool feasible = viol <= shared->options->constraint_tolerance;
-    history.push_back({index, evals, last_x, last.objective, last.constraints, feasible});
+    history.push_back({index, evals, last_x, last.objective, last.constraints, feasible, last.penalized()});
     if (best.improves(feasible, last.objective, viol)) best.take(feasible, last.objective, viol, last_x);
     return {feasible, viol};
   }

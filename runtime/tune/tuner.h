@@ -53,6 +53,7 @@ struct HistoryEntry {
   double objective = 0;
   std::vector<double> constraints;
   bool feasible = true;
+  bool penalized = false;  ///< some scenario scored the failure penalty (Evaluation::penalized)
 };
 
 struct StartOutcome {

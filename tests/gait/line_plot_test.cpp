@@ -1,6 +1,7 @@
 #include "runtime/plot/line_plot.h"
 
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 
 #include <doctest/doctest.h>
@@ -175,6 +176,41 @@ TEST_CASE("Panel::x_min / x_max set the x axis beyond the data (a run that ended
   CHECK(wide.find(">0.8</text>") != std::string::npos);
   p.x_max = -1.0;  // not above x_min: ignored
   CHECK(render_line_plots({p}) == tight);
+}
+
+TEST_CASE("A series that does not set the y range: its outliers go in an off-scale band, as glyphs") {
+  Panel p;
+  Series curve;
+  curve.label = "curve";
+  curve.x = Eigen::VectorXd::LinSpaced(10, 1.0, 10.0);
+  curve.y = Eigen::VectorXd::LinSpaced(10, 2.0, 3.0);  // rises from bottom left to top right
+  p.series.push_back(curve);
+  Series outliers;
+  outliers.label = "outliers";
+  outliers.x = Eigen::VectorXd::LinSpaced(2, 4.0, 7.0);
+  outliers.y = Eigen::VectorXd::Constant(2, 6.3);
+  outliers.line = false;
+  outliers.marker = PointMarker::cross;
+  outliers.color = "#d62728";
+  outliers.sets_range = false;
+  p.series.push_back(outliers);
+  p.off_scale_label = "penalty";
+  p.legend_at = LegendCorner::best_fit;
+  const std::string svg = render_line_plots({p});
+  CHECK(count(svg, ">penalty</text>") == 1);
+  CHECK(count(svg, ">3.0</text>") == 1);  // the axis is the curve's, 2 … 3
+  CHECK(count(svg, ">6.0</text>") == 0);
+  CHECK(count(svg, "<polyline") == 1);                                                   // the outliers are not joined
+  CHECK(count(svg, "stroke=\"#d62728\" fill=\"none\" stroke-width=\"1.60\"") == 3 * 2);  // 2 crosses + legend
+  // The curve runs through the bottom left and top right corners: the legend goes top left.
+  const std::size_t legend_box = svg.find("fill=\"#ffffff\" stroke-width=\"1.00\" opacity=\"0.900\"");
+  REQUIRE(legend_box != std::string::npos);
+  const std::size_t x_at = svg.rfind("<rect x=\"", legend_box);
+  CHECK(std::strtod(svg.c_str() + x_at + 9, nullptr) < 100.0);
+  testing::check_renders(svg, "line_plot_off_scale");
+  // When nothing sets the range, every series does: no band.
+  p.series.erase(p.series.begin());
+  CHECK(count(render_line_plots({p}), ">penalty</text>") == 0);
 }
 
 TEST_CASE("render_line_plots and render_joint_errors reject bad input") {

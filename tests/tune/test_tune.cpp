@@ -4,6 +4,8 @@
 
 #include <atomic>
 #include <cmath>
+#include <cstdlib>
+#include <limits>
 #include <map>
 #include <string>
 
@@ -11,6 +13,7 @@
 #include "runtime/preset/thesis.h"
 #include "runtime/tune/tune_report.h"
 #include "runtime/tune/tuner.h"
+#include "tests/gait/svg_render_check.h"
 
 using namespace bipedlqr;
 using namespace bipedlqr::tune;
@@ -200,7 +203,7 @@ TEST_CASE("tune: the same seed gives the same history, also with starts on threa
   to.seed = 43;
   const std::string c = history_csv(tune_weights(scenarios, space, ObjectiveOptions{}, to));
   CHECK(a != c);
-  CHECK(contains(a, "start,evaluation,log10_gamma,log10_q:*,log10_qd:*,objective,feasible\n"));
+  CHECK(contains(a, "start,evaluation,log10_gamma,log10_q:*,log10_qd:*,objective,feasible,penalized\n"));
 }
 
 TEST_CASE("tune: a stop request ends every start cleanly with the best point so far") {
@@ -280,4 +283,105 @@ TEST_CASE("tune report: JSON keys, CSV rows per evaluation, an SVG") {
   const std::string svg = convergence_svg(r, "test");
   CHECK(contains(svg, "<svg"));
   CHECK(contains(svg, "</svg>"));
+  plot::testing::check_renders(svg, "convergence");
+}
+
+namespace {
+
+std::size_t count(const std::string& s, const std::string& part) {
+  std::size_t n = 0;
+  for (std::size_t at = s.find(part); at != std::string::npos; at = s.find(part, at + 1)) ++n;
+  return n;
+}
+
+// The largest y tick label of the document's panels (right-aligned numbers left of the axes).
+double top_y_tick(const std::string& svg) {
+  const std::string key = "text-anchor=\"end\" fill=\"#444444\">";
+  double top = -std::numeric_limits<double>::infinity();
+  for (std::size_t at = svg.find(key); at != std::string::npos; at = svg.find(key, at + 1)) {
+    const char* text = svg.c_str() + at + key.size();
+    char* end = nullptr;
+    const double v = std::strtod(text, &end);
+    if (end != text && *end == '<') top = std::max(top, v);
+  }
+  return top;
+}
+
+// A made-up history of one start: objectives in the hundreds, two evaluations that fell (scored
+// failure_penalty · (2 − t/t_f) with the default 10⁶).
+TuneResult made_up_history(bool penalized_flags, bool stopped) {
+  TuneResult r;
+  r.parameter_names = {"gamma"};
+  r.starts.resize(1);
+  const std::vector<double> objective = {500, 300, 1.5e6, 250, 1.9e6, 200, 180};
+  for (std::size_t i = 0; i < objective.size(); ++i) {
+    HistoryEntry h;
+    h.evaluation = static_cast<long>(i) + 1;
+    h.x = {-7.0 + 0.1 * static_cast<double>(i)};
+    h.objective = objective[i];
+    h.penalized = penalized_flags && objective[i] >= 1e6;
+    r.history.push_back(h);
+  }
+  r.evaluations = static_cast<long>(r.history.size());
+  r.objective_start = objective.front();
+  r.stopped = stopped;
+  return r;
+}
+
+}  // namespace
+
+TEST_CASE("tune: an evaluation whose run falls is flagged penalized, in the history and its CSV") {
+  const std::vector<Scenario> scenarios = default_scenarios();
+  WeightSpaceOptions wo;
+  wo.q = QGrouping::none;
+  const WeightSpace space(right_ssp_joints(), right_ssp_joints(), wo);
+  Weights falls;
+  falls.gamma = 1e-1;  // the right SSP falls at about 0.32 s
+  const Evaluation fell = evaluate(scenarios, falls, ObjectiveOptions{});
+  REQUIRE(fell.scenarios[0].status == "failed");
+  CHECK(fell.scenarios[0].penalized);
+  CHECK(fell.penalized());
+  Weights thesis_weights;
+  thesis_weights.gamma = 1e-7;
+  const Evaluation walked = evaluate(scenarios, thesis_weights, ObjectiveOptions{});
+  REQUIRE(walked.scenarios[0].status == "completed");
+  CHECK_FALSE(walked.penalized());
+
+  WeightSpace from_falling = space;
+  from_falling.set_start("gamma", -1);
+  TuneOptions to;
+  to.max_evals = 3;
+  const TuneResult r = tune_weights(scenarios, from_falling, ObjectiveOptions{}, to);
+  REQUIRE_FALSE(r.history.empty());
+  CHECK(r.history.front().penalized);  // the start point falls
+  const std::string csv = history_csv(r);
+  const std::string first_row = csv.substr(csv.find('\n') + 1, csv.find('\n', csv.find('\n') + 1) - csv.find('\n') - 1);
+  CHECK(first_row.substr(first_row.size() - 2) == ",1");
+}
+
+TEST_CASE("convergence plot: penalty evaluations are marked crosses off the scale the other evaluations set") {
+  const std::string svg = convergence_svg(made_up_history(true, false), "made-up run");
+  CHECK(svg == convergence_svg(made_up_history(true, false), "made-up run"));
+  // Two crosses (two strokes each) and the legend's sample, in the penalty color.
+  CHECK(count(svg, "stroke=\"#d62728\" fill=\"none\" stroke-width=\"1.60\"") == 3 * 2);
+  CHECK(count(svg, ">fell or no CARE solution (penalty)</text>") == 1);
+  CHECK(count(svg, ">penalty</text>") == 1);  // the band above the axis
+  // The y axes are those of log10 180 … 500 (2.26 … 2.70), not stretched to the penalty's 6.2.
+  CHECK(top_y_tick(svg) == doctest::Approx(2.7));
+  CHECK(count(svg, "interrupted") == 0);
+  plot::testing::check_renders(svg, "convergence_penalty");
+  // The same evaluations unflagged are ordinary points that stretch the axis to the penalty.
+  const std::string flat = convergence_svg(made_up_history(false, false), "made-up run");
+  CHECK(count(flat, "fell or no CARE solution") == 0);
+  CHECK(top_y_tick(flat) >= 6.2);
+}
+
+TEST_CASE("convergence plot: an interrupted run says so and squares the last evaluation") {
+  const std::string svg = convergence_svg(made_up_history(true, true), "made-up run");
+  CHECK(count(svg, ">made-up run (interrupted)</text>") == 1);
+  CHECK(count(svg, ">interrupted here</text>") == 2);  // one legend entry per panel
+  // The squares: at the last evaluation in each panel and in each legend.
+  CHECK(count(svg, "stroke=\"#111111\" fill=\"none\" stroke-width=\"1.80\"") == 4);
+  plot::testing::check_renders(svg, "convergence_interrupted");
+  CHECK(count(convergence_svg(made_up_history(true, false), "made-up run"), "stroke-width=\"1.80\"") == 0);
 }
