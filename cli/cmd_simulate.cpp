@@ -65,7 +65,8 @@ Command add_simulate_command(CLI::App& root) {
             if (!a->svg.empty()) check_output_directory(a->svg, "--svg");
             const ExperimentResult r = run_experiment(spec);
             if (!a->csv.empty()) write_file(a->csv, trajectory_csv(r));
-            if (!a->svg.empty()) write_run_svgs(r, a->svg, a->variant + ", gamma " + format_number(spec.gamma, 6));
+            if (!a->svg.empty())
+              write_run_svgs(r, a->svg, a->variant);  // the subtitle names γ, the fault and the controller
             if (a->json_out)
               std::cout << summary_json(r).dump(2) << "\n";
             else
@@ -105,8 +106,7 @@ Command add_sweep_command(CLI::App& root) {
                 report::ensure_directory(a->csv);
                 write_file(a->csv + "/" + stem + ".csv", trajectory_csv(r));
               }
-              if (!a->svg.empty())
-                write_run_svgs(r, a->svg + "/" + stem, a->variant + ", gamma " + format_number(spec.gamma, 6));
+              if (!a->svg.empty()) write_run_svgs(r, a->svg + "/" + stem, a->variant);
               rows.push_back(summary_json(r));
               if (a->json_out) continue;
               if (r.score.metrics)
