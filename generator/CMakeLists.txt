@@ -14,7 +14,8 @@ add_library(bipedgen_core STATIC
   emit/kernel_emitter.cpp
   emit/registry_emitter.cpp)
 target_include_directories(bipedgen_core PUBLIC "${PROJECT_SOURCE_DIR}")
-target_link_libraries(bipedgen_core PUBLIC tomlplusplus::tomlplusplus)
+find_package(Threads REQUIRED)
+target_link_libraries(bipedgen_core PUBLIC tomlplusplus::tomlplusplus Threads::Threads)
 
 add_executable(bipedgen main.cpp)
 target_link_libraries(bipedgen PRIVATE bipedgen_core CLI11::CLI11)

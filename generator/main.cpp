@@ -77,6 +77,7 @@ int main(int argc, char** argv) {
   CLI::App app{"bipedgen: symbolic Euler–Lagrange dynamics of a planar biped, emitted as flat C++ kernels"};
   std::string model_path, out_dir, phase_sel = "all", passive_csv, expect_csv, label, namespace_id;
   bool locked = false, no_single = false, symbolic = false, quiet = false, libm_trig = false;
+  int jobs = 0;
   app.add_option("--model", model_path, "link table (TOML)")->required();
   app.add_option("--out", out_dir, "output directory")->required();
   app.add_option("--phase", phase_sel, "support phase: a foot name (e.g. right, left) or all")->capture_default_str();
@@ -95,6 +96,9 @@ int main(int argc, char** argv) {
   app.add_flag("--libm-trig", libm_trig,
                "sin_cos.h calls std::sin / std::cos for double too, instead of its inline evaluation (<= 1.25 ulp)");
   app.add_flag("--quiet", quiet, "print nothing on success");
+  app.add_option("--jobs", jobs, "threads to emit the variants on (0: one per hardware thread); the output is the same")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   app.set_version_flag("--version", std::string("bipedgen ") + kGeneratorVersion);
   CLI11_PARSE(app, argc, argv);
 
@@ -150,13 +154,11 @@ int main(int argc, char** argv) {
         for (const auto& e : specs) dup |= e.name == s.name;
         if (!dup) specs.push_back(s);
       }
-      for (const VariantSpec& s : specs) {
-        try {
-          variants.push_back(emit_variant(table, phase, s, opt));
-        } catch (const std::invalid_argument& e) {
-          std::cerr << "bipedgen: --passive: " << e.what() << "\n";
-          return 2;
-        }
+      try {
+        for (EmittedVariant& v : emit_variants(table, phase, specs, opt, jobs)) variants.push_back(std::move(v));
+      } catch (const std::invalid_argument& e) {
+        std::cerr << "bipedgen: --passive: " << e.what() << "\n";
+        return 2;
       }
       phase_ms.push_back(
           {phase.name,

@@ -8,6 +8,8 @@
 #include <set>
 #include <sstream>
 #include <stdexcept>
+#include <string_view>
+#include <unordered_map>
 
 #include "generator/emit/body_frame.h"
 #include "generator/emit/cse_printer.h"
@@ -145,22 +147,36 @@ bool calls_plain_trig(const std::string& code) {
 }
 
 // `(void)name;` for each `  const S name = ...;` at function scope whose name is not read again.
+// One pass counts every identifier of the code, so it is linear in the code's length.
 std::string unused_locals(const std::string& code) {
-  const std::string text = "\n" + code;
+  std::unordered_map<std::string_view, int> uses;
+  const std::string_view text(code);
+  for (size_t i = 0; i < text.size();) {
+    if (!identifier_char(text[i])) {
+      ++i;
+      continue;
+    }
+    size_t e = i;
+    while (e < text.size() && identifier_char(text[e])) ++e;
+    ++uses[text.substr(i, e - i)];
+    i = e;
+  }
   std::string out;
   const std::string decl = "\n  const S ";
-  for (size_t pos = text.find(decl); pos != std::string::npos; pos = text.find(decl, pos + 1)) {
+  const std::string framed = "\n" + code;
+  for (size_t pos = framed.find(decl); pos != std::string::npos; pos = framed.find(decl, pos + 1)) {
     const size_t b = pos + decl.size();
     size_t e = b;
-    while (e < text.size() && identifier_char(text[e])) ++e;
-    const std::string name = text.substr(b, e - b);
-    bool read = false;
-    for (size_t at = text.find(name, e); at != std::string::npos && !read; at = text.find(name, at + 1))
-      read = !identifier_char(text[at - 1]) &&
-             (at + name.size() >= text.size() || !identifier_char(text[at + name.size()]));
-    if (!read) out += "  (void)" + name + ";\n";
+    while (e < framed.size() && identifier_char(framed[e])) ++e;
+    const std::string name = framed.substr(b, e - b);
+    if (uses[name] <= 1) out += "  (void)" + name + ";\n";
   }
   return out;
+}
+
+// The kernels that do not depend on which joints have a motor (see SharedKernels).
+bool input_independent(const std::string& name) {
+  return name != "forward_dynamics" && name != "dynamics_jacobian" && name != "reduced_model";
 }
 
 struct Emitter {
@@ -169,8 +185,25 @@ struct Emitter {
   const VariantSpec& spec;
   const EmitOptions& opt;
   const KernelModel& km;
+  const SharedKernels* reuse;
+  SharedKernels* record;
   std::ostringstream h, c;
   std::vector<EmittedFunction> functions;
+
+  // A shared kernel's text, if `reuse` has it: appended as printed, and true.
+  bool reused(const std::string& name) {
+    if (!reuse || !input_independent(name)) return false;
+    const auto it = reuse->functions.find(name);
+    if (it == reuse->functions.end()) return false;
+    append(name, it->second);
+    return true;
+  }
+  void append(const std::string& name, const PrintedFunction& f) {
+    h << f.declaration;
+    c << f.definition;
+    functions.push_back({name, f.ops});
+    instantiations.push_back(f.signature);
+  }
 
   // Tᵀ E T over the kernel's body tree (E in the body frame, n×n row-major): (E T)_Gj = E_Gj + Σ_{c
   // child of j} (E T)_Gc, then (Tᵀ E T)_ij = (E T)_ij + Σ_{c child of i} (Tᵀ E T)_cj. Each partial sum of
@@ -320,6 +353,7 @@ struct Emitter {
   // Returns the index of the alternative emitted.
   std::size_t function(const std::string& doc, const std::string& signature, const std::string& name,
                        const std::vector<std::function<void(FunctionBuilder&)>>& bodies) {
+    if (reused(name)) return 0;
     std::unique_ptr<FunctionBuilder> best;
     std::size_t chosen = 0;
     for (std::size_t i = 0; i < bodies.size(); ++i) {
@@ -332,6 +366,7 @@ struct Emitter {
   }
   void function(const std::string& doc, const std::string& signature, const std::string& name,
                 const std::function<void(FunctionBuilder&)>& body) {
+    if (reused(name)) return;
     FunctionBuilder fb(km);
     body(fb);
     finish_function(doc, signature, name, fb);
@@ -349,13 +384,14 @@ struct Emitter {
     }
     // Silence function-scope locals that nothing reads (e.g. a body acceleration no column uses).
     text += unused_locals(text);
-    h << "/// " << doc << "\n";
-    h << "template <typename S>\n" << signature << ";\n\n";
-    c << "template <typename S>\n" << signature << " {\n";
-    if (calls_plain_trig(text)) c << "  using std::cos;\n  using std::sin;\n";
-    c << guards << text << "}\n\n";
-    functions.push_back({name, fb.printer().ops()});
-    instantiations.push_back(signature);
+    PrintedFunction f;
+    f.declaration = "/// " + doc + "\ntemplate <typename S>\n" + signature + ";\n\n";
+    f.definition = "template <typename S>\n" + signature + " {\n" +
+                   (calls_plain_trig(text) ? "  using std::cos;\n  using std::sin;\n" : "") + guards + text + "}\n\n";
+    f.signature = signature;
+    f.ops = fb.printer().ops();
+    append(name, f);
+    if (record && input_independent(name)) record->functions[name] = std::move(f);
   }
   std::vector<std::string> instantiations;
 
@@ -511,8 +547,22 @@ void Emitter::emit_all() {
   const std::string P = km.num_lock > 0 || opt.symbolic_parameters ? ", const S* p" : "";
   auto idx = [](int i) { return std::to_string(i); };
 
-  // Every kernel is printed from the body frame; the joint-space ones map it back through T.
-  const BodyFrame bf(phase, km);
+  // Every kernel is printed from the body frame; the joint-space ones map it back through T. A free
+  // variant takes its full variant's (the same bodies); the full variant keeps its frame, with its
+  // own copy of the kernel model the frame refers to, for them.
+  std::unique_ptr<BodyFrame> own_frame;
+  const BodyFrame* frame = nullptr;
+  if (reuse && reuse->frame) {
+    frame = reuse->frame.get();
+  } else if (record) {
+    record->model = std::make_unique<KernelModel>(km);
+    record->frame = std::make_unique<BodyFrame>(phase, *record->model);
+    frame = record->frame.get();
+  } else {
+    own_frame = std::make_unique<BodyFrame>(phase, km);
+    frame = own_frame.get();
+  }
+  const BodyFrame& bf = *frame;
 
   // A symmetric joint-space matrix Tᵀ E T: its lower triangle assigned, the upper mirrored.
   auto symmetric_congruence =
@@ -849,8 +899,9 @@ void Emitter::emit_all() {
 }  // namespace
 
 KernelFunctions emit_kernel_functions(const LinkTable& table, const SupportPhase& phase, const VariantSpec& spec,
-                                      const EmitOptions& opt, const KernelModel& km) {
-  Emitter em{table, phase, spec, opt, km, {}, {}, {}, {}};
+                                      const EmitOptions& opt, const KernelModel& km, const SharedKernels* reuse,
+                                      SharedKernels* record) {
+  Emitter em{table, phase, spec, opt, km, reuse, record, {}, {}, {}, {}};
   em.emit_all();
   return {em.h.str(), em.c.str(), em.functions, em.instantiations};
 }

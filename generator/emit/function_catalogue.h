@@ -10,15 +10,35 @@
 // (unrolled_ldlt.h) rather than a symbolic inverse.
 #pragma once
 
+#include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "generator/dynamics/support_phase.h"
+#include "generator/emit/body_frame.h"
+#include "generator/emit/cse_printer.h"
 #include "generator/emit/kernel_emitter.h"
 #include "generator/emit/kernel_model.h"
 #include "generator/model/link_table.h"
 
 namespace bipedlqr::gen {
+
+/// One printed kernel function.
+struct PrintedFunction {
+  std::string declaration, definition, signature;
+  OpCount ops;
+};
+
+/// What a free variant shares with the full variant of its phase: the same bodies, so the same body
+/// frame, and the same text for every kernel that does not depend on which joints have a motor (all
+/// but forward_dynamics, dynamics_jacobian and reduced_model). The full variant records it; its free
+/// variants reuse it (read-only, so from several threads at once).
+struct SharedKernels {
+  std::unique_ptr<KernelModel> model;  ///< the full variant's kernel model, which `frame` refers to
+  std::unique_ptr<BodyFrame> frame;
+  std::map<std::string, PrintedFunction> functions;  ///< by function name
+};
 
 struct KernelFunctions {
   std::string declarations;                ///< for the header: each function's doc comment and declaration
@@ -27,8 +47,11 @@ struct KernelFunctions {
   std::vector<std::string> signatures;     ///< each function's signature in S, for the instantiations
 };
 
-/// The kernel functions of `spec` on `phase`, km its kernel model (make_kernel_model).
+/// The kernel functions of `spec` on `phase`, km its kernel model (make_kernel_model). With `record`
+/// (a full variant) the shared kernels are stored there; with `reuse` (a free variant of the same
+/// phase, whose full variant recorded it) they are taken from there instead of printed again.
 KernelFunctions emit_kernel_functions(const LinkTable& table, const SupportPhase& phase, const VariantSpec& spec,
-                                      const EmitOptions& options, const KernelModel& km);
+                                      const EmitOptions& options, const KernelModel& km,
+                                      const SharedKernels* reuse = nullptr, SharedKernels* record = nullptr);
 
 }  // namespace bipedlqr::gen

@@ -1,8 +1,11 @@
 #include "generator/emit/kernel_emitter.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cctype>
+#include <exception>
 #include <sstream>
+#include <thread>
 
 #include "generator/emit/emit_util.h"
 #include "generator/emit/function_catalogue.h"
@@ -14,8 +17,10 @@ std::string model_namespace(const LinkTable& table, const EmitOptions& opt) {
   return opt.model_namespace.empty() ? cpp_identifier(table.name) : opt.model_namespace;
 }
 
-EmittedVariant emit_variant(const LinkTable& table, const SupportPhase& phase, const VariantSpec& spec,
-                            const EmitOptions& opt) {
+namespace {
+
+EmittedVariant emit_one(const LinkTable& table, const SupportPhase& phase, const VariantSpec& spec,
+                        const EmitOptions& opt, const SharedKernels* reuse, SharedKernels* record) {
   const int pn = phase.n();
   const KernelModel km = make_kernel_model(table, phase, spec, opt);
   const PhaseVariables& V = phase.vars;
@@ -35,7 +40,7 @@ EmittedVariant emit_variant(const LinkTable& table, const SupportPhase& phase, c
   out.num_u = km.m;
   out.has_reduced = spec.kind == VariantKind::free;
 
-  const KernelFunctions kernels = emit_kernel_functions(table, phase, spec, opt, km);
+  const KernelFunctions kernels = emit_kernel_functions(table, phase, spec, opt, km, reuse, record);
 
   const std::string ns = "bipedlqr::generated::" + model_namespace(table, opt) + "::" + spec.name;
   std::string kind = spec.kind == VariantKind::full ? "full" : spec.kind == VariantKind::free ? "free" : "locked";
@@ -120,6 +125,52 @@ EmittedVariant emit_variant(const LinkTable& table, const SupportPhase& phase, c
   out.header = h.str();
   out.source = c.str();
   out.functions = kernels.functions;
+  return out;
+}
+
+}  // namespace
+
+EmittedVariant emit_variant(const LinkTable& table, const SupportPhase& phase, const VariantSpec& spec,
+                            const EmitOptions& opt) {
+  return emit_one(table, phase, spec, opt, nullptr, nullptr);
+}
+
+std::vector<EmittedVariant> emit_variants(const LinkTable& table, const SupportPhase& phase,
+                                          const std::vector<VariantSpec>& specs, const EmitOptions& opt, int threads) {
+  std::vector<EmittedVariant> out(specs.size());
+  std::vector<std::exception_ptr> error(specs.size());
+  SharedKernels shared;
+  std::size_t full = specs.size();
+  for (std::size_t i = 0; i < specs.size() && full == specs.size(); ++i)
+    if (specs[i].kind == VariantKind::full && specs[i].passive.empty()) full = i;
+  if (full < specs.size()) {
+    try {
+      out[full] = emit_one(table, phase, specs[full], opt, nullptr, &shared);
+    } catch (...) {
+      error[full] = std::current_exception();
+    }
+  }
+  const bool have_shared = full < specs.size() && !error[full];
+  std::atomic<std::size_t> next{0};
+  auto work = [&] {
+    for (std::size_t i = next++; i < specs.size(); i = next++) {
+      if (i == full) continue;
+      try {
+        const SharedKernels* reuse = have_shared && specs[i].kind == VariantKind::free ? &shared : nullptr;
+        out[i] = emit_one(table, phase, specs[i], opt, reuse, nullptr);
+      } catch (...) {
+        error[i] = std::current_exception();
+      }
+    }
+  };
+  const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
+  const std::size_t count = std::min<std::size_t>(threads > 0 ? static_cast<std::size_t>(threads) : hw, specs.size());
+  std::vector<std::thread> pool;
+  for (std::size_t t = 1; t < count; ++t) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+  for (const std::exception_ptr& e : error)
+    if (e) std::rethrow_exception(e);
   return out;
 }
 

@@ -54,4 +54,13 @@ struct EmittedVariant {
 EmittedVariant emit_variant(const LinkTable& table, const SupportPhase& phase, const VariantSpec& spec,
                             const EmitOptions& options);
 
+/// Every variant of `specs` (all of one phase), in the order of specs, on up to `threads` threads
+/// (0: one per hardware thread). The output does not depend on the number of threads. The phase's
+/// full variant is printed first, and each free variant reuses its body frame and the kernels that do
+/// not depend on the motors (the same text). Throws what emit_variant throws, for the first failing
+/// spec in order.
+std::vector<EmittedVariant> emit_variants(const LinkTable& table, const SupportPhase& phase,
+                                          const std::vector<VariantSpec>& specs, const EmitOptions& options,
+                                          int threads = 0);
+
 }  // namespace bipedlqr::gen
