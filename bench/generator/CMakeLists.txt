@@ -8,6 +8,12 @@ if(NOT CMAKE_BUILD_TYPE STREQUAL "Release")
   message(STATUS "bench/generator: skipped (benchmarks are Release-only; CMAKE_BUILD_TYPE is '${CMAKE_BUILD_TYPE}')")
   return()
 endif()
+# bench_generate: bipedgen's time, memory, output size and operation counts for trees of 5 to 20
+# links, in one run (needs no peer).
+add_executable(bench_generate bench_generate.cpp)
+target_compile_definitions(bench_generate PRIVATE BIPEDGEN_EXECUTABLE="$<TARGET_FILE:bipedgen>")
+add_dependencies(bench_generate bipedgen)
+
 find_package(benchmark QUIET)
 if(NOT benchmark_FOUND)
   message(STATUS "bench/generator: skipped (Google Benchmark not found; apt-get install libbenchmark-dev)")
