@@ -9,8 +9,10 @@ mark_as_advanced(BIPEDLQR_SLICOT_LIBRARY BIPEDLQR_GFORTRAN_LIBRARY)
 # The CAREX loader and the test systems come from tests/riccati; build them here when the tests
 # are not configured.
 if(NOT TARGET bipedlqr_riccati_fixtures)
-  set(BIPEDLQR_CAREX_DIR "${CMAKE_SOURCE_DIR}/../shared/reference/carex" CACHE PATH
+  set(BIPEDLQR_CAREX_DIR "${PROJECT_SOURCE_DIR}/tests/data/carex" CACHE PATH
       "Folder with the CAREX cases (carex-*.json, index.json)")
+  include("${PROJECT_SOURCE_DIR}/tests/data/carex/carex_data.cmake")
+  bipedlqr_check_carex_data("${BIPEDLQR_CAREX_DIR}")
   add_library(bipedlqr_riccati_fixtures STATIC
     ${CMAKE_CURRENT_SOURCE_DIR}/../../tests/riccati/carex.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/../../tests/riccati/test_systems.cpp)

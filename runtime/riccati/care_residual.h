@@ -17,7 +17,7 @@ namespace bipedlqr {
 /// every product and the solve with R computed in x87 long double (64-bit mantissa) from the
 /// double inputs. With N = 0 this is exactly the CAREX definition
 /// ‖AᵀP + PA − PGP + Q‖_F / (‖Q‖_F + ‖AᵀP + PA‖_F + ‖PGP‖_F), G = BR⁻¹Bᵀ, used by
-/// shared/reference/carex (SLICOT BB01AD / SB02OD); with N ≠ 0 the three terms of the
+/// tests/data/carex (SLICOT BB01AD / SB02OD); with N ≠ 0 the three terms of the
 /// denominator are the three terms of the equation as written. nres is 0 for an exact solution
 /// and near 1 for a meaningless one; it is not a forward error.
 ///

@@ -13,7 +13,7 @@ nlohmann::json read_json(const std::string& path) {
   std::ifstream in(path);
   if (!in) {
     throw std::runtime_error("CAREX data not found: cannot open " + path +
-                             " (expected shared/reference/carex beside the repository; "
+                             " (the repository ships the data in tests/data/carex; "
                              "configure with -DBIPEDLQR_CAREX_DIR=<folder> to point elsewhere)");
   }
   return nlohmann::json::parse(in);

@@ -1,4 +1,4 @@
-// Loader for SLICOT's CAREX benchmark collection as stored in shared/reference/carex (JSON
+// Loader for SLICOT's CAREX benchmark collection as stored in tests/data/carex (JSON
 // written by its gen_carex.c from BB01AD, with SB02OD's reference solution and residual).
 #pragma once
 

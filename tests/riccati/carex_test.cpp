@@ -1,5 +1,5 @@
 // The CAREX benchmark collection (SLICOT BB01AD, 33 cases) against SLICOT SB02OD's solutions
-// recorded in shared/reference/carex.
+// recorded in tests/data/carex.
 #include "tests/riccati/carex.h"
 
 #include <algorithm>
@@ -26,7 +26,7 @@ const std::set<std::string> kSpecial = {"carex-2-8-eps1e-08", "carex-4-4"};
 
 void require_data() {
   REQUIRE_MESSAGE(testing::carex_available(), "CAREX data not found at ", testing::carex_directory(),
-                  ": shared/reference/carex must sit beside the repository (or configure "
+                  ": the repository ships it in tests/data/carex (or configure "
                   "-DBIPEDLQR_CAREX_DIR=...)");
 }
 
