@@ -1,7 +1,14 @@
 # bipedlqr_riccati: CARE by Schur methods (Hamiltonian, extended pencil), Newton–Kleinman
 # refinement, Lyapunov solver, long-double residual, and the LQR API.
+# The CARE solver is one file per mechanism (runtime/riccati/care_solver_impl.h lists them).
 add_library(bipedlqr_riccati STATIC
   care.cpp
+  care_balance.cpp
+  care_hamiltonian.cpp
+  care_lu_rcond.cpp
+  care_pencil.cpp
+  care_refine.cpp
+  care_spectrum.cpp
   care_residual.cpp
   lqr.cpp
   lyapunov.cpp)
