@@ -178,6 +178,8 @@ bool CareSolver::Impl::refuse(CareStatus status, const char* format, ...) {
   result.K.setConstant(nan);
   result.closed_loop_eigenvalues.setConstant({nan, nan});
   result.nres = nan;
+  result.nres_floor = nan;
+  result.accurate = false;
   return false;
 }
 
@@ -196,7 +198,8 @@ void CareSolver::Impl::compute(const Eigen::Ref<const Eigen::MatrixXd>& A, const
   result.status = CareStatus::success;
   result.message.clear();
   result.refinement_steps = 0;
-  result.nres = result.nres_direct = std::numeric_limits<double>::quiet_NaN();
+  result.nres = result.nres_direct = result.nres_floor = std::numeric_limits<double>::quiet_NaN();
+  result.accurate = false;
   result.rcond_u11 = result.rcond_r = 0;
 
   for (Eigen::Index j = 0; j < n; ++j) {
@@ -267,6 +270,7 @@ void CareSolver::Impl::compute(const Eigen::Ref<const Eigen::MatrixXd>& A, const
   // Res is the right-hand side of the first refinement step.
   result.nres = result.nres_direct =
       residual.evaluate(A, B, Qs, Rs, Nr, result.P, options.refine ? &Res : nullptr, &result.K);
+  nres_denominator = residual.denominator();
   closed_loop_current = false;
   if (options.refine) refine(A, B, Nr);
   if (!closed_loop_current) check_closed_loop(A, B);
@@ -279,7 +283,9 @@ void CareSolver::Impl::compute(const Eigen::Ref<const Eigen::MatrixXd>& A, const
     refuse(CareStatus::not_stabilizing, "the computed solution does not stabilize: max Re eig(A - BK) = %.3g",
            abscissa);
     diagnose(A, B);
+    return;
   }
+  assess_accuracy(A, B);
 }
 
 CareSolver::CareSolver(Eigen::Index n, Eigen::Index m, const CareOptions& options) {

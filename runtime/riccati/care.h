@@ -25,8 +25,11 @@ enum class CareMethod {
   pencil,
 };
 
-/// The outcome of CareSolver::compute(). Every value but Success is a refusal: there is no
-/// (numerically) stabilizing solution, and CareResult::message says why.
+/// The outcome of CareSolver::compute(). Every value but success is a refusal: there is no
+/// (numerically) stabilizing solution, and CareResult::message says why. How accurate a returned
+/// solution is, is not a status but CareResult::accurate (nres against CareOptions::nres_tolerance)
+/// with CareResult::nres_floor beside it: an inaccurate solution is still the stabilizing solution
+/// the method found, and callers that test status == success keep receiving it.
 enum class CareStatus {
   success,
   /// R is not positive definite, or is singular to working precision (rcond₁(R) < ε).
@@ -96,6 +99,10 @@ struct CareOptions {
   /// Skip the positive-semidefiniteness test of Q, for indefinite-Q equations (H∞ design,
   /// CAREX 2.5). The solution is then not necessarily positive semidefinite.
   bool allow_indefinite_q = false;
+  /// A returned solution with nres above this is flagged CareResult::accurate = false (it is still
+  /// returned, with status success). Compare CareResult::nres_floor to see whether a smaller nres
+  /// is to be had in double precision.
+  double nres_tolerance = 1e-8;
 };
 
 /// The solution of the CARE and its diagnostics.
@@ -114,6 +121,15 @@ struct CareResult {
   double nres = 0;
   /// nres of the direct (unrefined) solution.
   double nres_direct = 0;
+  /// The rounding floor of nres at P: the root-mean-square nres that rounding the exact solution to
+  /// double alone would give (first order, each entry rounded by an error uniform within half an
+  /// ulp; definition and cost in care_residual.h, care_nres_floor). nres near it: no more digits
+  /// are to be had in double precision; nres far above it: a better P exists. About 1e-17–1e-15 on
+  /// well-scaled problems (the biped: 2e-15), 1.6e-5 on CAREX 4.4. NaN on a refusal.
+  double nres_floor = 0;
+  /// status == success and nres ≤ CareOptions::nres_tolerance. A solution with accurate = false is
+  /// returned all the same (status success): nres and nres_floor say how far to trust it.
+  bool accurate = false;
   /// Reciprocal condition number (1-norm) of U₁₁, in scaled coordinates: exact for n ≤ 32,
   /// from the inverse U₁₁⁻¹ = U₁₁ᵀ + U₂₁ᵀP̃ that the orthonormal columns of [U₁₁; U₂₁] give
   /// (P̃ = U₂₁U₁₁⁻¹ from the LU solve; as accurate as an inverse from the LU factors, relative
@@ -199,7 +215,7 @@ class CareSolver {
 
   /// Status of the last compute().
   CareStatus info() const;
-  /// Result of the last compute(); P and K are meaningful only if info() == Success.
+  /// Result of the last compute(); P and K are meaningful only if info() == success.
   const CareResult& result() const;
 
   const CareOptions& options() const;

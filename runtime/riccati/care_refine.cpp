@@ -58,6 +58,7 @@ void CareSolver::Impl::refine(const Eigen::Ref<const Eigen::MatrixXd>& A, const 
     result.K.swap(KC);
     Res.swap(ResC);
     result.nres = nres;
+    nres_denominator = residual.denominator();
     ++result.refinement_steps;
     // Newton converges quadratically: after a step at the rounding level of P the next one can
     // only move P by rounding errors.
@@ -107,6 +108,15 @@ void CareSolver::Impl::copy_lyapunov_eigenvalues() {
   for (Eigen::Index i = 0; i < n; ++i) {
     result.closed_loop_eigenvalues(i) = {lyapunov.eigenvalues_real()(i), lyapunov.eigenvalues_imag()(i)};
   }
+}
+
+// nres_floor of the returned P (its closed loop A − BK in Ac) and the accurate flag.
+void CareSolver::Impl::assess_accuracy(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                       const Eigen::Ref<const Eigen::MatrixXd>& B) {
+  Ac = A;
+  gemm(false, false, -1.0, B, result.K, 1.0, Ac);
+  result.nres_floor = care_nres_floor(Ac, result.P, nres_denominator);
+  result.accurate = result.nres <= options.nres_tolerance;
 }
 
 // Runs after a refusal that a missing stabilizability can explain, and names it: the PBH test

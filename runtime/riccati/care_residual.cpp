@@ -1,5 +1,6 @@
 #include "runtime/riccati/care_residual.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -65,6 +66,7 @@ inline __attribute__((always_inline)) LongDouble dot_pairs(const double* xh, con
 CareResidual::CareResidual(Eigen::Index n, Eigen::Index m)
     : n_(n),
       m_(m),
+      denominator_(std::numeric_limits<double>::quiet_NaN()),
       P_(n, n),
       Wh_(m, n),
       Wl_(m, n),
@@ -104,6 +106,7 @@ double CareResidual::evaluate(const Eigen::Ref<const Eigen::MatrixXd>& A, const 
   if (K != nullptr && (K->rows() != m || K->cols() != n)) {
     throw InvalidArgument("CareResidual::evaluate: K output must be m x n");
   }
+  denominator_ = std::numeric_limits<double>::quiet_NaN();
   if (!P.allFinite()) return std::numeric_limits<double>::quiet_NaN();
 
   // Every product is a dot product of two contiguous columns accumulated in long double, so the
@@ -306,8 +309,47 @@ double CareResidual::evaluate(const Eigen::Ref<const Eigen::MatrixXd>& A, const 
   }
   if (K != nullptr) *K = Fh_;  // F rounded to double
   const LongDouble denominator = std::sqrt(q2) + std::sqrt(m2) + std::sqrt(s2);
+  denominator_ = static_cast<double>(denominator);
   if (denominator == 0) return res2 == 0 ? 0.0 : std::numeric_limits<double>::infinity();
   return static_cast<double>(std::sqrt(res2) / denominator);
+}
+
+double care_nres_floor(const Eigen::Ref<const Eigen::MatrixXd>& Ac, const Eigen::Ref<const Eigen::MatrixXd>& P,
+                       double denominator) {
+  const Eigen::Index n = P.rows();
+  if (Ac.rows() != n || Ac.cols() != n || P.cols() != n) {
+    throw InvalidArgument("care_nres_floor: Ac is " + std::to_string(Ac.rows()) + "x" + std::to_string(Ac.cols()) +
+                          " and P " + std::to_string(P.rows()) + "x" + std::to_string(P.cols()) +
+                          "; both must be n x n");
+  }
+  // var δP(i, j) = ulp(P(i, j))²/12 (an ulp is exact as a power of 2).
+  const auto variance = [&P](Eigen::Index i, Eigen::Index j) {
+    const double x = P(i, j);
+    if (x == 0 || !std::isfinite(x)) return x == 0 ? 0.0 : std::numeric_limits<double>::quiet_NaN();
+    const double ulp = std::ldexp(1.0, std::ilogb(x) - (std::numeric_limits<double>::digits - 1));
+    return ulp * ulp / 12;
+  };
+  // E‖AcᵀδP + δPAc‖_F² with independent δP(i, j), i ≤ j. Entry (i, j), i ≠ j, is
+  // Σ_k Ac(k, i)δP(k, j) + Σ_k δP(i, k)Ac(k, j), in which δP(i, j) appears twice (k = i, k = j):
+  // variance Σ_k Ac(k, i)² v(k, j) + Σ_k Ac(k, j)² v(i, k) + 2Ac(i, i)Ac(j, j)v(i, j). The diagonal
+  // entry 2Σ_k Ac(k, i)δP(k, i) has variance 4Σ_k Ac(k, i)² v(k, i). Summed:
+  //   2Σ_k ‖Ac(k, :)‖² Σ_j v(k, j) + 2Σ_{k,i} Ac(k, i)² v(k, i) + 2Σ_{i≠j} Ac(i, i)Ac(j, j)v(i, j).
+  long double rows = 0, diagonal = 0, cross = 0;
+  for (Eigen::Index k = 0; k < n; ++k) {
+    long double ac_row = 0, v_row = 0;
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const long double a = Ac(k, j), v = variance(k, j);
+      ac_row += a * a;
+      v_row += v;
+      // Σ_{k,i} Ac(k, i)² v(k, i), with (k, i) = (k, j).
+      diagonal += a * a * v;
+      if (j != k) cross += static_cast<long double>(Ac(k, k)) * Ac(j, j) * v;
+    }
+    rows += ac_row * v_row;
+  }
+  const long double total = 2 * (rows + diagonal + cross);
+  if (!(denominator > 0)) return denominator == 0 ? std::numeric_limits<double>::infinity() : denominator;
+  return static_cast<double>(std::sqrt(std::max<long double>(total, 0)) / denominator);
 }
 
 double care_relative_residual(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B,

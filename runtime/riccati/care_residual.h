@@ -45,12 +45,17 @@ class CareResidual {
                   const Eigen::Ref<const Eigen::MatrixXd>& N, const Eigen::Ref<const Eigen::MatrixXd>& P,
                   Eigen::MatrixXd* residual = nullptr, Eigen::MatrixXd* K = nullptr);
 
+  /// The denominator ‖Q‖_F + ‖AᵀP + PA‖_F + ‖(PB + N) R⁻¹ (BᵀP + Nᵀ)‖_F of the last evaluate()
+  /// (NaN before the first, or when P was not finite; 0 or +inf where that evaluate() returned so).
+  double denominator() const { return denominator_; }
+
   Eigen::Index n() const { return n_; }
   Eigen::Index m() const { return m_; }
 
  private:
   using MatrixXld = Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>;
   Eigen::Index n_, m_;
+  double denominator_;
   Eigen::MatrixXd P_;                  // Pᵀ when P is not symmetric
   Eigen::MatrixXd Wh_, Wl_, Fh_, Fl_;  // W = PB + N and F = R⁻¹Wᵀ as exact pairs hi + lo
   Eigen::MatrixXd r_inv_;              // 1/R(j, j) as pairs, for a diagonal R
@@ -58,6 +63,24 @@ class CareResidual {
   Eigen::VectorXi a_lo_, a_hi_, b_lo_, b_hi_;  // nonzero spans of the columns of A and B
   Eigen::VectorXi pivot_;                      // row interchanges of the elimination of R
 };
+
+/// The rounding floor of nres at a solution P: the root-mean-square nres that rounding the exact
+/// solution to double alone would give, to first order. Rounding moves each entry P(i, j), i ≤ j,
+/// of the symmetric P by an independent error δP(i, j) = δP(j, i) uniform within half an ulp of it
+/// (variance ulp²/12; exact zeros stay exact). To first order the residual moves by
+/// AcᵀδP + δPAc, Ac = A − BK the closed loop, so
+///
+///     nres_floor = √(E‖AcᵀδP + δPAc‖_F²) / denominator,
+///
+/// with `denominator` that of nres at P (CareResidual::denominator()). The expectation is exact
+/// under that model and costs O(n²): Σ_k ‖Ac(k, :)‖² Σ_j var δP(k, j) and two diagonal
+/// corrections. An nres near nres_floor has no more digits to give in double precision; one far
+/// above it may be improved (more refinement, another method). It is large where the products
+/// AᵀP, PA and PGP cancel to a residual far smaller than their entries (CAREX 4.4: 1.6e-5), and
+/// near ε otherwise. Sizes: Ac, P n×n, P symmetric. Does not allocate. Returns NaN for a
+/// non-finite input, +inf for denominator 0.
+double care_nres_floor(const Eigen::Ref<const Eigen::MatrixXd>& Ac, const Eigen::Ref<const Eigen::MatrixXd>& P,
+                       double denominator);
 
 /// nres of P for the CARE with N = 0 (see CareResidual). Allocates; for tests and benchmarks.
 double care_relative_residual(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B,

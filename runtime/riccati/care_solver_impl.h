@@ -82,6 +82,7 @@ struct CareSolver::Impl {
   bool check_axis_distance(const Eigen::VectorXd& re, const Eigen::VectorXd& im, double hnorm, const char* what);
   void refine(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B,
               const Eigen::Ref<const Eigen::MatrixXd>& Nr);
+  void assess_accuracy(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B);
   void diagnose(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B);
   void check_closed_loop(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B);
   void factor_closed_loop(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B);
@@ -118,6 +119,8 @@ struct CareSolver::Impl {
   CareResidual residual;
   LyapunovSolver lyapunov;
   Eigen::MatrixXd Res, ResC, PC, KC, Ac, C, X;
+  // The denominator of nres at result.P, for nres_floor.
+  double nres_denominator = 0;
   char buffer[512];
 };
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <random>
 
 #include <doctest/doctest.h>
 #include <lapacke.h>
@@ -164,6 +165,29 @@ void verify_identity_weight_sweep(const Eigen::MatrixXd& A, const Eigen::MatrixX
     const double difference = (h.P - p.P).norm() / h.P.norm();
     CHECK_MESSAGE(difference <= agreement, "Hamiltonian and pencil differ by ", difference);
   }
+}
+
+double measured_nres_floor(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q,
+                           const Eigen::MatrixXd& R, const Eigen::MatrixXd& P, int trials, unsigned seed) {
+  const Eigen::Index n = A.rows();
+  CareResidual residual(n, B.cols());
+  Eigen::MatrixXd res0(n, n), res1(n, n), moved = P;
+  residual.evaluate(A, B, Q, R, Eigen::MatrixXd(), P, &res0);
+  const double denominator = residual.denominator();
+  std::mt19937 generator(seed);
+  std::bernoulli_distribution up(0.5);
+  double sum = 0;
+  for (int t = 0; t < trials; ++t) {
+    for (Eigen::Index j = 0; j < n; ++j) {
+      for (Eigen::Index i = 0; i <= j; ++i) {
+        const double x = P(i, j);
+        moved(i, j) = moved(j, i) = x == 0 ? 0.0 : std::nextafter(x, up(generator) ? HUGE_VAL : -HUGE_VAL);
+      }
+    }
+    residual.evaluate(A, B, Q, R, Eigen::MatrixXd(), moved, &res1);
+    sum += (res1 - res0).squaredNorm();
+  }
+  return std::sqrt(sum / trials / 12) / denominator;
 }
 
 std::vector<double> issue4_gammas() {

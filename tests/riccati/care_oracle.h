@@ -46,6 +46,14 @@ CareResult solve_care_and_verify(const Eigen::MatrixXd& A, const Eigen::MatrixXd
 void verify_identity_weight_sweep(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const std::vector<double>& gammas,
                                   double max_nres = 1e-10, double agreement = 1e-8);
 
+/// The rounding floor of nres at P measured, the check of care_nres_floor's model: `trials` times,
+/// every entry P(i, j) = P(j, i) ≠ 0 moved by one ulp up or down (random signs from `seed`),
+/// Res(P + δP) − Res(P) evaluated by CareResidual; returns √(mean ‖Res(P + δP) − Res(P)‖_F²) /
+/// (12^½ · denominator), the rms change for errors of variance ulp²/12 (rounding) where the
+/// residual is linear in δP, as it is at one ulp. N = 0. Allocates.
+double measured_nres_floor(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q,
+                           const Eigen::MatrixXd& R, const Eigen::MatrixXd& P, int trials = 4, unsigned seed = 1);
+
 /// The γ values of issue 4's biped test: 1, 1e-1, …, 1e-12.
 std::vector<double> issue4_gammas();
 

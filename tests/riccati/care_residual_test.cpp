@@ -2,12 +2,17 @@
 #include "runtime/riccati/care_residual.h"
 
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include <doctest/doctest.h>
 #include <Eigen/Dense>
 
 #include "runtime/common/error.h"
+#include "runtime/riccati/care.h"
+#include "tests/riccati/care_oracle.h"
 #include "tests/riccati/carex.h"
+#include "tests/riccati/test_systems.h"
 
 namespace bipedlqr {
 namespace {
@@ -110,6 +115,57 @@ TEST_CASE("nres: singular R, non-finite P and wrong sizes") {
   CHECK(std::isnan(care_relative_residual(A, B, Q, Eigen::MatrixXd::Ones(1, 1), P)));
   CHECK_THROWS_AS(care_relative_residual(A, B, Q, Eigen::MatrixXd::Ones(2, 2), P), InvalidArgument);
   CHECK_THROWS_AS(CareResidual(0, 1), InvalidArgument);
+}
+
+// care_nres_floor's model checked against a measurement (one-ulp moves of every entry of P,
+// scaled to rounding's variance; testing::measured_nres_floor): within a factor 1.5 on the biped
+// stand-in and on CAREX cases of very different scales. On CAREX 4.4 (carex_test.cpp) both are
+// 1.6e-5.
+TEST_CASE("nres_floor: the rounding floor's estimate agrees with the measured floor") {
+  const auto sys = testing::biped_like_10x5();
+  struct Case {
+    std::string name;
+    Eigen::MatrixXd A, B, Q, R;
+  };
+  std::vector<Case> cases;
+  for (const double gamma : {1.0, 1e-10}) {
+    cases.push_back({"biped gamma " + std::to_string(gamma), sys.A, sys.B, Eigen::MatrixXd::Identity(10, 10),
+                     gamma * Eigen::MatrixXd::Identity(5, 5)});
+  }
+  for (const char* name : {"carex-1-2", "carex-2-2", "carex-2-9", "carex-4-2", "carex-4-3"}) {
+    const auto c = load_carex(name);
+    cases.push_back({name, c.A, c.B, c.Q, c.R});
+  }
+  for (const Case& c : cases) {
+    CAPTURE(c.name);
+    const CareResult r = solve_care(c.A, c.B, c.Q, c.R);
+    const double measured = testing::measured_nres_floor(c.A, c.B, c.Q, c.R, r.P);
+    CAPTURE(r.nres_floor);
+    CAPTURE(measured);
+    CHECK(r.nres_floor > 0);
+    CHECK(r.nres_floor <= 1.5 * measured);
+    CHECK(r.nres_floor >= measured / 1.5);
+    // The definition, recomputed from the public function.
+    CareResidual residual(c.A.rows(), c.B.cols());
+    residual.evaluate(c.A, c.B, c.Q, c.R, Eigen::MatrixXd(), r.P);
+    CHECK(r.nres_floor == care_nres_floor(c.A - c.B * r.K, r.P, residual.denominator()));
+  }
+}
+
+TEST_CASE("nres_floor: closed form of the model on a 1x1 equation; zeros, NaN and sizes") {
+  // n = 1: Res moves by 2·ac·δp, var δp = ulp(p)²/12, so the floor is 2|ac|·ulp(p)/√12 / denominator.
+  const double p = 3.0, ac = -1.5, denominator = 7.0;
+  const double ulp = std::ldexp(1.0, -51);  // 3 = 1.5·2¹
+  const double floor =
+      care_nres_floor(Eigen::MatrixXd::Constant(1, 1, ac), Eigen::MatrixXd::Constant(1, 1, p), denominator);
+  CHECK(floor == doctest::Approx(2 * 1.5 * ulp / std::sqrt(12.0) / denominator).epsilon(1e-15));
+  CHECK(care_nres_floor(Eigen::MatrixXd::Ones(2, 2), Eigen::MatrixXd::Zero(2, 2), 1.0) == 0.0);
+  CHECK(std::isinf(care_nres_floor(Eigen::MatrixXd::Ones(2, 2), Eigen::MatrixXd::Ones(2, 2), 0.0)));
+  Eigen::MatrixXd bad = Eigen::MatrixXd::Ones(2, 2);
+  bad(1, 0) = std::nan("");
+  CHECK(std::isnan(care_nres_floor(bad, Eigen::MatrixXd::Ones(2, 2), 1.0)));
+  CHECK(std::isnan(care_nres_floor(Eigen::MatrixXd::Ones(2, 2), bad, 1.0)));
+  CHECK_THROWS_AS(care_nres_floor(Eigen::MatrixXd::Ones(2, 3), Eigen::MatrixXd::Ones(2, 2), 1.0), InvalidArgument);
 }
 
 }  // namespace

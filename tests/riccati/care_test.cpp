@@ -334,6 +334,32 @@ TEST_CASE("CARE options: refinement switch, cap and target") {
   CHECK(solve_care(sys.A, sys.B, Q, R, loose).refinement_steps == 0);
 }
 
+// accurate is nres against nres_tolerance, not a status: an inaccurate solution is still returned
+// (solve_care does not throw) and refusals leave it false with a NaN floor.
+TEST_CASE("CARE accuracy: accurate flag from nres_tolerance, nres_floor beside it") {
+  const auto sys = testing::biped_like_10x5();
+  const MatrixXd Q = MatrixXd::Identity(10, 10), R = 1e-7 * MatrixXd::Identity(5, 5);
+  const CareResult r = solve_care(sys.A, sys.B, Q, R);
+  CHECK(r.accurate);
+  CHECK(r.nres_floor > 0);
+  CHECK(r.nres_floor < 1e-14);
+  CHECK(r.nres <= 4 * r.nres_floor);  // refined to its rounding floor
+  CareOptions strict;
+  strict.nres_tolerance = r.nres / 2;
+  const CareResult s = solve_care(sys.A, sys.B, Q, R, strict);
+  CHECK(s.status == CareStatus::success);
+  CHECK_FALSE(s.accurate);
+  CHECK(s.P == r.P);
+  CHECK(s.nres_floor == r.nres_floor);
+  CareSolver refusing(2, 1);
+  MatrixXd A(2, 2), B(2, 1);
+  A << 1, 0, 0, -1;
+  B << 0, 1;
+  CHECK(refusing.compute(A, B, MatrixXd::Identity(2, 2), scalar(1)).info() == CareStatus::not_stabilizable);
+  CHECK_FALSE(refusing.result().accurate);
+  CHECK(std::isnan(refusing.result().nres_floor));
+}
+
 TEST_CASE("CARE automatic: chooses by the conditioning of R, and an ill-conditioned R reaches 1e-10") {
   const auto sys = testing::biped_like_10x5();
   const MatrixXd Q = MatrixXd::Identity(10, 10);

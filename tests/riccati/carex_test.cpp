@@ -129,7 +129,8 @@ TEST_CASE("CAREX 2.8 with eps = 1e-8: refused, the closed loop is numerically on
 // 4.4 (rotating axle, n = 421, m = 211): ‖A‖_F ≈ 6e11, entries from 1.5e-4 to 3.3e11. SB02OD
 // fails (INFO = 4) and its Hamiltonian fallback returns nres ≈ 1. Balancing plus one Newton step
 // reaches the floor of double precision for this metric: |A|ᵀ|P| + |P||A| exceeds AᵀP + PA by
-// 1e12, so rounding P itself to double already costs nres ≈ 1e-5.
+// 1e12, so rounding P itself to double already costs nres ≈ 1e-5. The result says so: not
+// accurate at the default nres_tolerance 1e-8, with nres_floor ≈ nres (both 1.6e-5).
 TEST_CASE("CAREX 4.4: solved to the rounding floor of its residual") {
   require_data();
   const CarexCase c = load_carex("carex-4-4");
@@ -156,6 +157,16 @@ TEST_CASE("CAREX 4.4: solved to the rounding floor of its residual") {
   const double floor = care_relative_residual(c.A, c.B, c.Q, c.R, P);
   CAPTURE(floor);
   CHECK(res.nres <= floor);
+  // The reported floor: the measured one (one-ulp moves scaled to rounding) to a factor 1.5, and
+  // the nres reached within a factor 2 of it.
+  CHECK_FALSE(res.accurate);
+  const double measured = testing::measured_nres_floor(c.A, c.B, c.Q, c.R, res.P, 2);
+  CAPTURE(res.nres_floor);
+  CAPTURE(measured);
+  CHECK(res.nres_floor <= 1.5 * measured);
+  CHECK(res.nres_floor >= measured / 1.5);
+  CHECK(res.nres <= 2 * res.nres_floor);
+  CHECK(res.nres_floor > 1e-6);
 }
 
 }  // namespace
