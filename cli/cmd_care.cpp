@@ -1,52 +1,118 @@
 // bipedlqr care --input FILE.json: the Riccati solver on any system, as MATLAB's care/lqr are used.
+// Input errors (options, file, JSON) exit 2 naming what and where; a refusal of the solver exits 3
+// with its reason.
+#include <cmath>
+#include <cstdio>
 #include <iostream>
+#include <string>
+#include <vector>
 
 #include "cli/cli_common.h"
 #include "runtime/common/error.h"
 #include "runtime/riccati/care.h"
 
 namespace bipedlqr::cli {
+namespace {
+
+struct CareArgs {
+  std::string input;
+  std::string method = "auto";
+  bool no_refine = false;
+  bool json_out = false;
+};
+
+std::vector<std::string> labels(const char* stem, Eigen::Index count) {
+  std::vector<std::string> names;
+  for (Eigen::Index i = 0; i < count; ++i) names.push_back(stem + std::to_string(i + 1));
+  return names;
+}
+
+int run_care(const CareArgs& a) {
+  CareOptions o;
+  o.method = parse_care_method(a.method, "--method");
+  o.refine = !a.no_refine;
+
+  const std::string where = "--input " + a.input;
+  json j;
+  try {
+    j = json::parse(read_input(a.input, "--input"));
+  } catch (const json::parse_error& e) {
+    throw InvalidArgument(where + ": not JSON: " + e.what());
+  }
+  const bool has_n = j.contains("N");
+  Eigen::MatrixXd A, B, Q, R, N;
+  try {
+    A = matrix_from_json(j, "A"), B = matrix_from_json(j, "B"), Q = matrix_from_json(j, "Q"),
+    R = matrix_from_json(j, "R");
+    if (has_n) N = matrix_from_json(j, "N");
+  } catch (const InvalidArgument& e) {
+    throw InvalidArgument(where + ": " + e.what());
+  }
+
+  CareSolver solver(A.rows(), B.cols(), o);
+  try {
+    if (has_n) {
+      solver.compute(A, B, Q, R, N);
+    } else {
+      solver.compute(A, B, Q, R);
+    }
+  } catch (const InvalidArgument& e) {  // sizes, symmetry, non-finite entries
+    throw InvalidArgument(where + ": " + e.what());
+  }
+  const CareResult& r = solver.result();
+  if (r.status != CareStatus::success) throw NoSolution("care: " + r.message);
+  const char* status = to_string(r.status);
+
+  if (a.json_out) {
+    std::cout << json{{"status", status},
+                      {"method", to_string(r.method)},
+                      {"P", to_json(r.P)},
+                      {"K", to_json(r.K)},
+                      {"nres", r.nres},
+                      {"nres_direct", r.nres_direct},
+                      {"refinement_steps", r.refinement_steps},
+                      {"closed_loop_eigenvalues", to_json(r.closed_loop_eigenvalues)},
+                      {"rcond", r.rcond_u11},
+                      {"rcond_r", r.rcond_r},
+                      {"input", a.input},
+                      {"n", A.rows()},
+                      {"m", B.cols()},
+                      {"cross_term", has_n},
+                      {"method_requested", to_string(o.method)},
+                      {"refine", o.refine},
+                      {"allow_indefinite_q", o.allow_indefinite_q},
+                      {"axis_tolerance", o.imaginary_axis_tolerance}}
+                     .dump(2)
+              << "\n";
+    return 0;
+  }
+  std::printf("care %s: %s, method %s (requested %s), %d refinement step%s; n = %ld, m = %ld\n", a.input.c_str(),
+              status, to_string(r.method), to_string(o.method), r.refinement_steps, r.refinement_steps == 1 ? "" : "s",
+              static_cast<long>(A.rows()), static_cast<long>(B.cols()));
+  std::printf("nres %.3g (direct %.3g), rcond(U11) %.3g, rcond(R) %.3g\n", r.nres, r.nres_direct, r.rcond_u11,
+              r.rcond_r);
+  std::printf("closed-loop eigenvalues:");
+  for (Eigen::Index i = 0; i < r.closed_loop_eigenvalues.size(); ++i) {
+    std::printf(" %.6g%+.6gi", r.closed_loop_eigenvalues[i].real(), r.closed_loop_eigenvalues[i].imag());
+  }
+  std::printf("\n");
+  const std::vector<std::string> states = labels("x", A.rows()), inputs = labels("u", B.cols());
+  print_matrix("P", r.P, states, states, 6);
+  print_matrix("K (rows: inputs, columns: states)", r.K, inputs, states, 6);
+  return 0;
+}
+
+}  // namespace
 
 Command add_care_command(CLI::App& root) {
-  auto input = std::make_shared<std::string>();
-  auto method = std::make_shared<std::string>("auto");
-  auto no_refine = std::make_shared<bool>(false);
+  auto a = std::make_shared<CareArgs>();
   CLI::App* c = root.add_subcommand(
-      "care", "solve AᵀP + PA − (PB + N)R⁻¹(BᵀP + Nᵀ) + Q = 0 for the stabilizing P (JSON in and out)");
-  c->add_option("--input", *input, "JSON with A, B, Q, R and optional N (nested row-major lists)")->required();
-  c->add_option("--method", *method, "auto | hamiltonian | pencil")->capture_default_str();
-  c->add_flag("--no-refine", *no_refine, "skip the Newton–Kleinman refinement");
-  return {c, [input, method, no_refine] {
-            json j;
-            try {
-              j = json::parse(read_input(*input, "--input"));
-            } catch (const json::parse_error& e) {
-              throw InvalidArgument("--input " + *input + ": not JSON: " + e.what());
-            }
-            Eigen::MatrixXd A, B, Q, R, N;
-            try {
-              A = matrix_from_json(j, "A"), B = matrix_from_json(j, "B"), Q = matrix_from_json(j, "Q"),
-              R = matrix_from_json(j, "R");
-              N = j.contains("N") ? matrix_from_json(j, "N") : Eigen::MatrixXd::Zero(A.rows(), B.cols());
-            } catch (const InvalidArgument& e) {
-              throw InvalidArgument("--input " + *input + ": " + e.what());
-            }
-            CareOptions o;
-            o.method = parse_care_method(*method, "--method");
-            o.refine = !*no_refine;
-            const CareResult r = solve_care(A, B, Q, R, N, o);
-            if (r.status != CareStatus::success) throw NoSolution("care: " + r.message);
-            std::cout << json{{"P", to_json(r.P)},
-                              {"K", to_json(r.K)},
-                              {"nres", r.nres},
-                              {"closed_loop_eigenvalues", to_json(r.closed_loop_eigenvalues)},
-                              {"method", to_string(r.method)},
-                              {"status", to_string(r.status)},
-                              {"rcond", r.rcond_u11}}
-                             .dump(2)
-                      << "\n";
-            return 0;
-          }};
+      "care", "solve AᵀP + PA − (PB + N)R⁻¹(BᵀP + Nᵀ) + Q = 0 for the stabilizing P (JSON in; table or JSON out)");
+  c->add_option("--input", a->input, "JSON object with A, B, Q, R and optional N (nested row-major lists)")->required();
+  c->add_option("--method", a->method, "auto | hamiltonian | pencil")->capture_default_str();
+  c->add_flag("--no-refine", a->no_refine, "skip the Newton–Kleinman refinement");
+  c->add_flag("--json", a->json_out, "print JSON (default: a table)");
+  return {c, [a] { return run_care(*a); }};
 }
 
 }  // namespace bipedlqr::cli

@@ -1,11 +1,13 @@
 // The bipedlqr command line, run as a user runs it: documented JSON keys, exit statuses, files.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -53,6 +55,8 @@ std::string write_temp(const std::string& name, const std::string& content) {
   return p.string();
 }
 
+const char* const kDoubleIntegrator = R"({"A": [[0,1],[0,0]], "B": [[0],[1]], "Q": [[4,0],[0,2]], "R": [[0.5]]})";
+
 }  // namespace
 
 TEST_CASE("variants, gait and linearize print their documented JSON") {
@@ -92,13 +96,28 @@ TEST_CASE("lqr --json: position gains near 1/sqrt(gamma), Hurwitz closed loop; -
   CHECK(r["K"][0].size() == 8);
 }
 
-TEST_CASE("care --input: the double integrator's closed form; an unstabilizable pair exits 3") {
+TEST_CASE("care --json: the double integrator's closed form; an unstabilizable pair exits 3") {
   // A = [0 1; 0 0], B = [0; 1], Q = diag(q1, q2), R = r: P12 = √(q1 r), P11 = √(q1 (q2 + 2√(q1 r))), k = [√(q1/r),
   // √((q2 + 2√(q1 r))/r)].
   const double q1 = 4, q2 = 2, r = 0.5;
-  std::string f = write_temp("di.json", R"({"A": [[0,1],[0,0]], "B": [[0],[1]], "Q": [[4,0],[0,2]], "R": [[0.5]]})");
-  json c = run_json("care --input " + f);
-  has_keys(c, {"P", "K", "nres", "closed_loop_eigenvalues", "method", "status", "rcond"});
+  std::string f = write_temp("di.json", kDoubleIntegrator);
+  json c = run_json("care --json --input " + f);
+  // The result, then the inputs that made it.
+  has_keys(c, {"status", "method", "P", "K", "nres", "nres_direct", "refinement_steps"});
+  has_keys(c, {"closed_loop_eigenvalues", "rcond", "rcond_r"});
+  has_keys(c, {"input", "n", "m", "cross_term", "method_requested", "refine", "allow_indefinite_q"});
+  has_keys(c, {"axis_tolerance"});
+  CHECK(c["status"] == "success");
+  CHECK(c["method"] == "hamiltonian");
+  CHECK(c["method_requested"] == "auto");
+  CHECK(c["input"] == f);
+  CHECK(c["n"] == 2);
+  CHECK(c["m"] == 1);
+  CHECK(c["cross_term"] == false);
+  CHECK(c["refine"] == true);
+  CHECK(c["allow_indefinite_q"] == false);
+  CHECK(c["nres"].get<double>() < 1e-15);
+  CHECK(c["closed_loop_eigenvalues"][0].size() == 2);
   CHECK(c["K"][0][0].get<double>() == doctest::Approx(std::sqrt(q1 / r)).epsilon(1e-12));
   CHECK(c["K"][0][1].get<double>() == doctest::Approx(std::sqrt((q2 + 2 * std::sqrt(q1 * r)) / r)).epsilon(1e-12));
   CHECK(c["P"][0][1].get<double>() == doctest::Approx(std::sqrt(q1 * r)).epsilon(1e-12));
@@ -107,6 +126,17 @@ TEST_CASE("care --input: the double integrator's closed form; an unstabilizable 
   std::string bad = write_temp("bad.json", R"({"A": [[0,1],[0,0]], "B": [[0],[1]]})");
   CHECK(run("care --input " + bad).status == 2);
   CHECK(run("care --input /nonexistent.json").status == 2);
+}
+
+TEST_CASE("care without --json prints a summary and labelled P and K") {
+  const std::string f = write_temp("di_table.json", kDoubleIntegrator);
+  const Run table = run("care --input " + f);
+  REQUIRE(table.status == 0);
+  CHECK_THROWS(json::parse(table.out));
+  for (const char* part : {"success", "method hamiltonian", "nres", "rcond", "closed-loop eigenvalues", "\nP\n",
+                           "K (rows: inputs, columns: states)", "x1", "x2", "u1", "2.82843"}) {
+    CHECK_MESSAGE(table.out.find(part) != std::string::npos, "missing '" << part << "' in:\n" << table.out);
+  }
 }
 
 TEST_CASE("simulate --json has the documented keys; a failed run is a result, not an error") {
