@@ -1,9 +1,10 @@
-// bipedlqr care --input FILE.json: the Riccati solver on any system, as MATLAB's care/lqr are used.
+// bipedlqr care --input FILE.json|-: the Riccati solver on any system, as MATLAB's care/lqr are used.
 // Input errors (options, file, JSON) exit 2 naming what and where; a refusal of the solver exits 3
 // with its reason.
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -14,12 +15,79 @@
 namespace bipedlqr::cli {
 namespace {
 
+// The top-level keys of the input, in the order the messages list them.
+const char* const kAcceptedKeys[] = {"A", "B", "Q", "R", "N"};
+
+std::string accepted_keys() {
+  std::string list;
+  for (const char* k : kAcceptedKeys) list += std::string(list.empty() ? "" : ", ") + k;
+  return list;
+}
+
 struct CareArgs {
   std::string input;
   std::string method = "auto";
   bool no_refine = false;
   bool json_out = false;
 };
+
+// nlohmann's message without its "[json.exception.…] " prefix.
+std::string json_reason(const std::exception& e) {
+  const std::string what = e.what();
+  const size_t end = what.find("] ");
+  return end == std::string::npos ? what : what.substr(end + 2);
+}
+
+// Parses the input. nlohmann::json keeps the last of duplicate keys silently and reports a number
+// beyond double's range without its place, so a parser callback refuses duplicates (in any object)
+// and remembers the top-level key being read, which the overflow message then names.
+json parse_input(const std::string& text, const std::string& where) {
+  std::vector<std::set<std::string>> open_objects;
+  std::string top_key;
+  const json::parser_callback_t check = [&](int depth, json::parse_event_t event, json& parsed) {
+    if (event == json::parse_event_t::object_start) {
+      open_objects.emplace_back();
+    } else if (event == json::parse_event_t::object_end) {
+      open_objects.pop_back();
+    } else if (event == json::parse_event_t::key) {
+      const std::string key = parsed.get<std::string>();
+      if (depth == 1) top_key = key;
+      if (!open_objects.back().insert(key).second) {
+        throw InvalidArgument(where + ": duplicate key '" + key + "'" +
+                              (depth > 1 ? " inside '" + top_key + "'" : std::string()));
+      }
+    }
+    return true;
+  };
+  try {
+    return json::parse(text, check);
+  } catch (const json::parse_error& e) {
+    throw InvalidArgument(where + ": not JSON: " + json_reason(e));
+  } catch (const json::out_of_range& e) {  // 406: a number beyond the range of double
+    throw InvalidArgument(where + (top_key.empty() ? std::string() : ": '" + top_key + "'") + ": " + json_reason(e) +
+                          " (beyond the range of double)");
+  }
+}
+
+void check_keys(const json& j, const std::string& where) {
+  if (!j.is_object()) {
+    throw InvalidArgument(where + ": expected a JSON object with the keys " + accepted_keys() + " (N optional)");
+  }
+  for (const auto& item : j.items()) {
+    const std::string& key = item.key();
+    // A descriptor system E ẋ = Ax + Bu needs E in every step of the solver (pencil, residual,
+    // refinement); ignoring E would return the solution of another equation.
+    if (key == "E") {
+      throw InvalidArgument(where +
+                            ": 'E' (a descriptor system E x' = Ax + Bu) is not supported: care solves the "
+                            "standard CARE (E = I); for a well-conditioned E pass E^-1 A and E^-1 B (the gain K "
+                            "is the same, P = E^-T X E^-1)");
+    }
+    bool known = false;
+    for (const char* k : kAcceptedKeys) known = known || key == k;
+    if (!known) throw InvalidArgument(where + ": unknown key '" + key + "' (accepted: " + accepted_keys() + ")");
+  }
+}
 
 std::vector<std::string> labels(const char* stem, Eigen::Index count) {
   std::vector<std::string> names;
@@ -32,13 +100,11 @@ int run_care(const CareArgs& a) {
   o.method = parse_care_method(a.method, "--method");
   o.refine = !a.no_refine;
 
-  const std::string where = "--input " + a.input;
-  json j;
-  try {
-    j = json::parse(read_input(a.input, "--input"));
-  } catch (const json::parse_error& e) {
-    throw InvalidArgument(where + ": not JSON: " + e.what());
-  }
+  const bool from_stdin = a.input == "-";
+  const std::string where = "--input " + (from_stdin ? std::string("- (standard input)") : a.input);
+  const std::string text = read_input(a.input, "--input");  // "-": standard input
+  const json j = parse_input(text, where);
+  check_keys(j, where);
   const bool has_n = j.contains("N");
   Eigen::MatrixXd A, B, Q, R, N;
   try {
@@ -74,7 +140,7 @@ int run_care(const CareArgs& a) {
                       {"closed_loop_eigenvalues", to_json(r.closed_loop_eigenvalues)},
                       {"rcond", r.rcond_u11},
                       {"rcond_r", r.rcond_r},
-                      {"input", a.input},
+                      {"input", from_stdin ? std::string("-") : a.input},
                       {"n", A.rows()},
                       {"m", B.cols()},
                       {"cross_term", has_n},
@@ -86,9 +152,9 @@ int run_care(const CareArgs& a) {
               << "\n";
     return 0;
   }
-  std::printf("care %s: %s, method %s (requested %s), %d refinement step%s; n = %ld, m = %ld\n", a.input.c_str(),
-              status, to_string(r.method), to_string(o.method), r.refinement_steps, r.refinement_steps == 1 ? "" : "s",
-              static_cast<long>(A.rows()), static_cast<long>(B.cols()));
+  std::printf("care %s: %s, method %s (requested %s), %d refinement step%s; n = %ld, m = %ld\n",
+              from_stdin ? "-" : a.input.c_str(), status, to_string(r.method), to_string(o.method), r.refinement_steps,
+              r.refinement_steps == 1 ? "" : "s", static_cast<long>(A.rows()), static_cast<long>(B.cols()));
   std::printf("nres %.3g (direct %.3g), rcond(U11) %.3g, rcond(R) %.3g\n", r.nres, r.nres_direct, r.rcond_u11,
               r.rcond_r);
   std::printf("closed-loop eigenvalues:");
@@ -108,7 +174,8 @@ Command add_care_command(CLI::App& root) {
   auto a = std::make_shared<CareArgs>();
   CLI::App* c = root.add_subcommand(
       "care", "solve AᵀP + PA − (PB + N)R⁻¹(BᵀP + Nᵀ) + Q = 0 for the stabilizing P (JSON in; table or JSON out)");
-  c->add_option("--input", a->input, "JSON object with A, B, Q, R and optional N (nested row-major lists)")->required();
+  c->add_option("--input", a->input, "JSON object with A, B, Q, R and optional N (nested row-major lists); - for stdin")
+      ->required();
   c->add_option("--method", a->method, "auto | hamiltonian | pencil")->capture_default_str();
   c->add_flag("--no-refine", a->no_refine, "skip the Newton–Kleinman refinement");
   c->add_flag("--json", a->json_out, "print JSON (default: a table)");

@@ -128,7 +128,7 @@ TEST_CASE("care --json: the double integrator's closed form; an unstabilizable p
   CHECK(run("care --input /nonexistent.json").status == 2);
 }
 
-TEST_CASE("care without --json prints a summary and labelled P and K") {
+TEST_CASE("care without --json prints a summary and labelled P and K; --input - reads standard input") {
   const std::string f = write_temp("di_table.json", kDoubleIntegrator);
   const Run table = run("care --input " + f);
   REQUIRE(table.status == 0);
@@ -136,6 +136,47 @@ TEST_CASE("care without --json prints a summary and labelled P and K") {
   for (const char* part : {"success", "method hamiltonian", "nres", "rcond", "closed-loop eigenvalues", "\nP\n",
                            "K (rows: inputs, columns: states)", "x1", "x2", "u1", "2.82843"}) {
     CHECK_MESSAGE(table.out.find(part) != std::string::npos, "missing '" << part << "' in:\n" << table.out);
+  }
+  const Run piped = run_shell("cat " + f + " | " + BIPEDLQR_EXE + " care --json --input - 2>/dev/null");
+  REQUIRE(piped.status == 0);
+  const json j = json::parse(piped.out);
+  CHECK(j["input"] == "-");
+  CHECK(j["K"][0][0].get<double>() == doctest::Approx(std::sqrt(8.0)).epsilon(1e-12));
+  CHECK(json::parse(run("care --json --input " + f).out)["P"] == j["P"]);
+}
+
+TEST_CASE("care: bad input exits 2 with one line naming the key, the option or the place") {
+  const std::string base = R"("A": [[0,1],[0,0]], "B": [[0],[1]], "Q": [[4,0],[0,2]], "R": [[0.5]])";
+  struct Bad {
+    const char* name;
+    std::string content;
+    const char* says;
+  };
+  const Bad cases[] = {
+      {"unknown.json", "{" + base + R"(, "S": [[1]]})", "unknown key 'S' (accepted: A, B, Q, R, N)"},
+      {"descriptor.json", "{" + base + R"(, "E": [[1,0],[0,1]]})", "'E' (a descriptor system"},
+      {"duplicate.json", "{" + base + R"(, "Q": [[1,0],[0,1]]})", "duplicate key 'Q'"},
+      {"overflow.json", R"({"A": [[0,1],[0,0]], "B": [[0],[1e400]], "Q": [[4,0],[0,2]], "R": [[0.5]]})",
+       "'B': number overflow parsing '1e400'"},
+      {"syntax.json", "{" + base, "not JSON: parse error at line 1"},
+      {"array.json", "[1, 2]", "expected a JSON object"},
+      {"sizes.json", R"({"A": [[0,1],[0,0]], "B": [[0],[1],[2]], "Q": [[4,0],[0,2]], "R": [[0.5]]})",
+       "B is 3x1, expected 2x1"},
+  };
+  for (const Bad& b : cases) {
+    CAPTURE(b.name);
+    const std::string f = write_temp(b.name, b.content);
+    const Run r = run_shell(std::string(BIPEDLQR_EXE) + " care --input " + f + " 2>&1 >/dev/null");
+    CHECK(r.status == 2);
+    CHECK_MESSAGE(r.out.find(b.says) != std::string::npos, r.out);
+    CHECK_MESSAGE(r.out.find(f) != std::string::npos, r.out);  // names the input
+    CHECK(std::count(r.out.begin(), r.out.end(), '\n') == 1);
+  }
+  const std::string f = write_temp("di_options.json", kDoubleIntegrator);
+  for (const char* args : {"--method qz", "--no-such-option"}) {
+    CAPTURE(args);
+    const Run r = run_shell(std::string(BIPEDLQR_EXE) + " care --input " + f + " " + args + " 2>&1 >/dev/null");
+    CHECK(r.status == 2);
   }
 }
 
