@@ -10,6 +10,7 @@
 
 #include "cli/cli_common.h"
 #include "runtime/common/error.h"
+#include "runtime/common/format.h"
 #include "runtime/riccati/care.h"
 
 namespace bipedlqr::cli {
@@ -29,6 +30,8 @@ struct CareArgs {
   std::string method = "auto";
   bool no_refine = false;
   bool json_out = false;
+  bool allow_indefinite_q = false;
+  double axis_tolerance = CareOptions().imaginary_axis_tolerance;
 };
 
 // nlohmann's message without its "[json.exception.…] " prefix.
@@ -89,16 +92,37 @@ void check_keys(const json& j, const std::string& where) {
   }
 }
 
+void check_tolerance(double value, const char* option) {
+  if (!(value >= 0) || !std::isfinite(value)) {
+    throw InvalidArgument(std::string(option) + ": must be a finite number >= 0, got " + format_number(value));
+  }
+}
+
 std::vector<std::string> labels(const char* stem, Eigen::Index count) {
   std::vector<std::string> names;
   for (Eigen::Index i = 0; i < count; ++i) names.push_back(stem + std::to_string(i + 1));
   return names;
 }
 
+// Why a refusal happened is the library's; what to try next is the command's.
+std::string hint(CareStatus status) {
+  switch (status) {
+    case CareStatus::q_not_positive_semidefinite:
+      return " (--allow-indefinite-q solves it anyway)";
+    case CareStatus::imaginary_axis_eigenvalues:
+      return " (a smaller --axis-tolerance accepts eigenvalues closer to the axis)";
+    default:
+      return "";
+  }
+}
+
 int run_care(const CareArgs& a) {
+  check_tolerance(a.axis_tolerance, "--axis-tolerance");
   CareOptions o;
   o.method = parse_care_method(a.method, "--method");
   o.refine = !a.no_refine;
+  o.allow_indefinite_q = a.allow_indefinite_q;
+  o.imaginary_axis_tolerance = a.axis_tolerance;
 
   const bool from_stdin = a.input == "-";
   const std::string where = "--input " + (from_stdin ? std::string("- (standard input)") : a.input);
@@ -126,7 +150,7 @@ int run_care(const CareArgs& a) {
     throw InvalidArgument(where + ": " + e.what());
   }
   const CareResult& r = solver.result();
-  if (r.status != CareStatus::success) throw NoSolution("care: " + r.message);
+  if (r.status != CareStatus::success) throw NoSolution("care: " + r.message + hint(r.status));
   const char* status = to_string(r.status);
 
   if (a.json_out) {
@@ -179,6 +203,11 @@ Command add_care_command(CLI::App& root) {
   c->add_option("--method", a->method, "auto | hamiltonian | pencil")->capture_default_str();
   c->add_flag("--no-refine", a->no_refine, "skip the Newton–Kleinman refinement");
   c->add_flag("--json", a->json_out, "print JSON (default: a table)");
+  c->add_flag("--allow-indefinite-q", a->allow_indefinite_q,
+              "skip the test that Q (Q − NR⁻¹Nᵀ) is positive semidefinite (H∞-type equations)");
+  c->add_option("--axis-tolerance", a->axis_tolerance,
+                "refuse Hamiltonian eigenvalues within TOL·‖H‖_F of the imaginary axis")
+      ->capture_default_str();
   return {c, [a] { return run_care(*a); }};
 }
 

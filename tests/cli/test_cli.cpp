@@ -57,6 +57,12 @@ std::string write_temp(const std::string& name, const std::string& content) {
 
 const char* const kDoubleIntegrator = R"({"A": [[0,1],[0,0]], "B": [[0],[1]], "Q": [[4,0],[0,2]], "R": [[0.5]]})";
 
+// The A, B, Q, R of a CAREX case (tests/data/carex) as a care input file.
+std::string carex_input(const std::string& name) {
+  const json c = json::parse(std::ifstream(std::string(BIPEDLQR_CAREX_DIR) + "/" + name + ".json"));
+  return write_temp(name + ".json", json{{"A", c["A"]}, {"B", c["B"]}, {"Q", c["Q"]}, {"R", c["R"]}}.dump());
+}
+
 }  // namespace
 
 TEST_CASE("variants, gait and linearize print their documented JSON") {
@@ -173,11 +179,40 @@ TEST_CASE("care: bad input exits 2 with one line naming the key, the option or t
     CHECK(std::count(r.out.begin(), r.out.end(), '\n') == 1);
   }
   const std::string f = write_temp("di_options.json", kDoubleIntegrator);
-  for (const char* args : {"--method qz", "--no-such-option"}) {
+  for (const char* args : {"--axis-tolerance -1", "--axis-tolerance nan", "--method qz"}) {
     CAPTURE(args);
     const Run r = run_shell(std::string(BIPEDLQR_EXE) + " care --input " + f + " " + args + " 2>&1 >/dev/null");
     CHECK(r.status == 2);
   }
+}
+
+TEST_CASE("care --allow-indefinite-q: CAREX 1.3 (indefinite Q) is refused without it and solved with it") {
+  const std::string f = carex_input("carex-1-3");
+  const Run refused = run_shell(std::string(BIPEDLQR_EXE) + " care --json --input " + f + " 2>&1");
+  CHECK(refused.status == 3);
+  CHECK(refused.out.find("Q is not positive semidefinite") != std::string::npos);
+  CHECK(refused.out.find("--allow-indefinite-q") != std::string::npos);
+  const json j = run_json("care --json --allow-indefinite-q --input " + f);
+  CHECK(j["status"] == "success");
+  CHECK(j["allow_indefinite_q"] == true);
+  CHECK(j["nres"].get<double>() <= 1e-12);  // SB02OD: 1.1e-15
+}
+
+TEST_CASE("care --axis-tolerance: CAREX 2.8 with eps = 1e-8 is solved only with a smaller tolerance") {
+  // The closed loop's weakly damped pair sits at -eps^2/2 ± i = -5e-17 ± i: within the default 100 eps·‖H‖_F of the
+  // axis. The pencil's deflating subspace yields a stabilizing P once the tolerance admits it (SB02OD, also a pencil
+  // method: nres 2.1e-15); the Hamiltonian's rounding puts that pair at +2.7e-17 ± i and refuses at any tolerance.
+  const std::string f = carex_input("carex-2-8-eps1e-08");
+  const Run refused = run_shell(std::string(BIPEDLQR_EXE) + " care --json --method pencil --input " + f + " 2>&1");
+  CHECK(refused.status == 3);
+  CHECK(refused.out.find("of the imaginary axis") != std::string::npos);
+  CHECK(refused.out.find("--axis-tolerance") != std::string::npos);
+  const json j = run_json("care --json --method pencil --axis-tolerance 1e-17 --input " + f);
+  CHECK(j["status"] == "success");
+  CHECK(j["axis_tolerance"].get<double>() == 1e-17);
+  CHECK(j["nres"].get<double>() <= 1e-14);
+  for (const auto& e : j["closed_loop_eigenvalues"]) CHECK(e[0].get<double>() < 0);
+  CHECK(run("care --json --axis-tolerance 1e-17 --input " + f).status == 3);  // auto: the Hamiltonian
 }
 
 TEST_CASE("simulate --json has the documented keys; a failed run is a result, not an error") {
