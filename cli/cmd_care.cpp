@@ -1,6 +1,7 @@
 // bipedlqr care --input FILE.json|-: the Riccati solver on any system, as MATLAB's care/lqr are used.
 // Input errors (options, file, JSON) exit 2 naming what and where; a refusal of the solver exits 3
-// with its reason.
+// with its reason; an inaccurate solution (nres above --nres-tolerance) is printed with status
+// "inaccurate", exit 0 and a warning on stderr.
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -32,6 +33,7 @@ struct CareArgs {
   bool json_out = false;
   bool allow_indefinite_q = false;
   double axis_tolerance = CareOptions().imaginary_axis_tolerance;
+  double nres_tolerance = CareOptions().nres_tolerance;
 };
 
 // nlohmann's message without its "[json.exception.…] " prefix.
@@ -118,11 +120,13 @@ std::string hint(CareStatus status) {
 
 int run_care(const CareArgs& a) {
   check_tolerance(a.axis_tolerance, "--axis-tolerance");
+  check_tolerance(a.nres_tolerance, "--nres-tolerance");
   CareOptions o;
   o.method = parse_care_method(a.method, "--method");
   o.refine = !a.no_refine;
   o.allow_indefinite_q = a.allow_indefinite_q;
   o.imaginary_axis_tolerance = a.axis_tolerance;
+  o.nres_tolerance = a.nres_tolerance;
 
   const bool from_stdin = a.input == "-";
   const std::string where = "--input " + (from_stdin ? std::string("- (standard input)") : a.input);
@@ -151,7 +155,13 @@ int run_care(const CareArgs& a) {
   }
   const CareResult& r = solver.result();
   if (r.status != CareStatus::success) throw NoSolution("care: " + r.message + hint(r.status));
-  const char* status = to_string(r.status);
+  const char* status = r.accurate ? "success" : "inaccurate";
+  if (!r.accurate) {
+    std::fprintf(stderr,
+                 "bipedlqr: warning: care: nres %.3g exceeds --nres-tolerance %.3g; its rounding floor is %.3g "
+                 "(the nres of the exact solution rounded to double)\n",
+                 r.nres, a.nres_tolerance, r.nres_floor);
+  }
 
   if (a.json_out) {
     std::cout << json{{"status", status},
@@ -159,6 +169,7 @@ int run_care(const CareArgs& a) {
                       {"P", to_json(r.P)},
                       {"K", to_json(r.K)},
                       {"nres", r.nres},
+                      {"nres_floor", r.nres_floor},
                       {"nres_direct", r.nres_direct},
                       {"refinement_steps", r.refinement_steps},
                       {"closed_loop_eigenvalues", to_json(r.closed_loop_eigenvalues)},
@@ -171,7 +182,8 @@ int run_care(const CareArgs& a) {
                       {"method_requested", to_string(o.method)},
                       {"refine", o.refine},
                       {"allow_indefinite_q", o.allow_indefinite_q},
-                      {"axis_tolerance", o.imaginary_axis_tolerance}}
+                      {"axis_tolerance", o.imaginary_axis_tolerance},
+                      {"nres_tolerance", o.nres_tolerance}}
                      .dump(2)
               << "\n";
     return 0;
@@ -179,8 +191,8 @@ int run_care(const CareArgs& a) {
   std::printf("care %s: %s, method %s (requested %s), %d refinement step%s; n = %ld, m = %ld\n",
               from_stdin ? "-" : a.input.c_str(), status, to_string(r.method), to_string(o.method), r.refinement_steps,
               r.refinement_steps == 1 ? "" : "s", static_cast<long>(A.rows()), static_cast<long>(B.cols()));
-  std::printf("nres %.3g (direct %.3g), rcond(U11) %.3g, rcond(R) %.3g\n", r.nres, r.nres_direct, r.rcond_u11,
-              r.rcond_r);
+  std::printf("nres %.3g (rounding floor %.3g, tolerance %.3g; direct %.3g), rcond(U11) %.3g, rcond(R) %.3g\n", r.nres,
+              r.nres_floor, a.nres_tolerance, r.nres_direct, r.rcond_u11, r.rcond_r);
   std::printf("closed-loop eigenvalues:");
   for (Eigen::Index i = 0; i < r.closed_loop_eigenvalues.size(); ++i) {
     std::printf(" %.6g%+.6gi", r.closed_loop_eigenvalues[i].real(), r.closed_loop_eigenvalues[i].imag());
@@ -207,6 +219,8 @@ Command add_care_command(CLI::App& root) {
               "skip the test that Q (Q − NR⁻¹Nᵀ) is positive semidefinite (H∞-type equations)");
   c->add_option("--axis-tolerance", a->axis_tolerance,
                 "refuse Hamiltonian eigenvalues within TOL·‖H‖_F of the imaginary axis")
+      ->capture_default_str();
+  c->add_option("--nres-tolerance", a->nres_tolerance, "a solution with nres above this has status inaccurate")
       ->capture_default_str();
   return {c, [a] { return run_care(*a); }};
 }

@@ -109,10 +109,10 @@ TEST_CASE("care --json: the double integrator's closed form; an unstabilizable p
   std::string f = write_temp("di.json", kDoubleIntegrator);
   json c = run_json("care --json --input " + f);
   // The result, then the inputs that made it.
-  has_keys(c, {"status", "method", "P", "K", "nres", "nres_direct", "refinement_steps"});
+  has_keys(c, {"status", "method", "P", "K", "nres", "nres_floor", "nres_direct", "refinement_steps"});
   has_keys(c, {"closed_loop_eigenvalues", "rcond", "rcond_r"});
   has_keys(c, {"input", "n", "m", "cross_term", "method_requested", "refine", "allow_indefinite_q"});
-  has_keys(c, {"axis_tolerance"});
+  has_keys(c, {"axis_tolerance", "nres_tolerance"});
   CHECK(c["status"] == "success");
   CHECK(c["method"] == "hamiltonian");
   CHECK(c["method_requested"] == "auto");
@@ -122,7 +122,10 @@ TEST_CASE("care --json: the double integrator's closed form; an unstabilizable p
   CHECK(c["cross_term"] == false);
   CHECK(c["refine"] == true);
   CHECK(c["allow_indefinite_q"] == false);
+  CHECK(c["nres_tolerance"].get<double>() == 1e-8);
   CHECK(c["nres"].get<double>() < 1e-15);
+  CHECK(c["nres_floor"].get<double>() > 0);
+  CHECK(c["nres_floor"].get<double>() < 1e-15);
   CHECK(c["closed_loop_eigenvalues"][0].size() == 2);
   CHECK(c["K"][0][0].get<double>() == doctest::Approx(std::sqrt(q1 / r)).epsilon(1e-12));
   CHECK(c["K"][0][1].get<double>() == doctest::Approx(std::sqrt((q2 + 2 * std::sqrt(q1 * r)) / r)).epsilon(1e-12));
@@ -139,8 +142,9 @@ TEST_CASE("care without --json prints a summary and labelled P and K; --input - 
   const Run table = run("care --input " + f);
   REQUIRE(table.status == 0);
   CHECK_THROWS(json::parse(table.out));
-  for (const char* part : {"success", "method hamiltonian", "nres", "rcond", "closed-loop eigenvalues", "\nP\n",
-                           "K (rows: inputs, columns: states)", "x1", "x2", "u1", "2.82843"}) {
+  for (const char* part :
+       {"success", "method hamiltonian", "nres", "rounding floor", "rcond", "closed-loop eigenvalues", "\nP\n",
+        "K (rows: inputs, columns: states)", "x1", "x2", "u1", "2.82843"}) {
     CHECK_MESSAGE(table.out.find(part) != std::string::npos, "missing '" << part << "' in:\n" << table.out);
   }
   const Run piped = run_shell("cat " + f + " | " + BIPEDLQR_EXE + " care --json --input - 2>/dev/null");
@@ -179,7 +183,8 @@ TEST_CASE("care: bad input exits 2 with one line naming the key, the option or t
     CHECK(std::count(r.out.begin(), r.out.end(), '\n') == 1);
   }
   const std::string f = write_temp("di_options.json", kDoubleIntegrator);
-  for (const char* args : {"--axis-tolerance -1", "--axis-tolerance nan", "--method qz"}) {
+  for (const char* args : {"--axis-tolerance -1", "--axis-tolerance nan", "--nres-tolerance -1e-8",
+                           "--nres-tolerance inf", "--method qz"}) {
     CAPTURE(args);
     const Run r = run_shell(std::string(BIPEDLQR_EXE) + " care --input " + f + " " + args + " 2>&1 >/dev/null");
     CHECK(r.status == 2);
@@ -213,6 +218,26 @@ TEST_CASE("care --axis-tolerance: CAREX 2.8 with eps = 1e-8 is solved only with 
   CHECK(j["nres"].get<double>() <= 1e-14);
   for (const auto& e : j["closed_loop_eigenvalues"]) CHECK(e[0].get<double>() < 0);
   CHECK(run("care --json --axis-tolerance 1e-17 --input " + f).status == 3);  // auto: the Hamiltonian
+}
+
+TEST_CASE("care: CAREX 4.4 is returned as inaccurate, with its rounding floor and a warning") {
+  const std::string f = carex_input("carex-4-4");
+  const Run r = run_shell(std::string(BIPEDLQR_EXE) + " care --json --input " + f + " 2>" + f + ".err");
+  REQUIRE(r.status == 0);
+  const json j = json::parse(r.out);
+  CHECK(j["status"] == "inaccurate");
+  const double nres = j["nres"].get<double>(), floor = j["nres_floor"].get<double>();
+  CAPTURE(nres);
+  CAPTURE(floor);
+  CHECK(nres > 1e-8);
+  CHECK(floor > 1e-6);       // rounding P to double alone costs ~1.6e-5 ...
+  CHECK(nres <= 2 * floor);  // ... and that is what the solution reached
+  std::ifstream err(f + ".err");
+  const std::string warning((std::istreambuf_iterator<char>(err)), std::istreambuf_iterator<char>());
+  CHECK(warning.find("warning: care: nres") != std::string::npos);
+  CHECK(warning.find("rounding floor") != std::string::npos);
+  // A looser tolerance makes the same solution a success.
+  CHECK(json::parse(run("care --json --nres-tolerance 1e-4 --input " + f).out)["status"] == "success");
 }
 
 TEST_CASE("simulate --json has the documented keys; a failed run is a result, not an error") {
