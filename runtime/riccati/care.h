@@ -124,8 +124,10 @@ struct CareResult {
   /// The rounding floor of nres at P: the root-mean-square nres that rounding the exact solution to
   /// double alone would give (first order, each entry rounded by an error uniform within half an
   /// ulp; definition and cost in care_residual.h, care_nres_floor). nres near it: no more digits
-  /// are to be had in double precision; nres far above it: a better P exists. About 1e-17–1e-15 on
-  /// well-scaled problems (the biped: 2e-15), 1.6e-5 on CAREX 4.4. NaN on a refusal.
+  /// are to be had in double precision; nres far above it: the exact solution rounded would do
+  /// better. It is not a lower bound (refinement can land below it: CAREX 2.2 with ε = 1e-12, nres
+  /// 2e-12 at a floor of 2e-11). Measured: 4e-18 to 3e-15 on most CAREX cases and the biped
+  /// (2e-15), 2e-14 on 4.2, 1.6e-5 on 4.4. NaN on a refusal.
   double nres_floor = 0;
   /// status == success and nres ≤ CareOptions::nres_tolerance. A solution with accurate = false is
   /// returned all the same (status success): nres and nres_floor say how far to trust it.

@@ -75,10 +75,12 @@ class CareResidual {
 /// with `denominator` that of nres at P (CareResidual::denominator()). The expectation is exact
 /// under that model and costs O(n²): Σ_k ‖Ac(k, :)‖² Σ_j var δP(k, j) and two diagonal
 /// corrections. An nres near nres_floor has no more digits to give in double precision; one far
-/// above it may be improved (more refinement, another method). It is large where the products
-/// AᵀP, PA and PGP cancel to a residual far smaller than their entries (CAREX 4.4: 1.6e-5), and
-/// near ε otherwise. Sizes: Ac, P n×n, P symmetric. Does not allocate. Returns NaN for a
-/// non-finite input, +inf for denominator 0.
+/// above it may be improved (more refinement, another method). It is an expectation, not a lower
+/// bound: a P chosen by refinement can sit below it. It is large where the products AᵀP, PA and
+/// PGP cancel to a residual far smaller than their entries (CAREX 4.4: 1.6e-5), or where G is
+/// huge (CAREX 2.2 with ε = 1e-12, R nearly singular: 2e-11); 4e-18 to 2e-14 on the other CAREX cases.
+/// Sizes: Ac, P n×n, P symmetric. Does not allocate. Returns NaN for a non-finite input, +inf for
+/// denominator 0.
 double care_nres_floor(const Eigen::Ref<const Eigen::MatrixXd>& Ac, const Eigen::Ref<const Eigen::MatrixXd>& P,
                        double denominator);
 
