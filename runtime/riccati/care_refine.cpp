@@ -113,8 +113,21 @@ void CareSolver::Impl::copy_lyapunov_eigenvalues() {
 // nres_floor of the returned P (its closed loop A − BK in Ac) and the accurate flag.
 void CareSolver::Impl::assess_accuracy(const Eigen::Ref<const Eigen::MatrixXd>& A,
                                        const Eigen::Ref<const Eigen::MatrixXd>& B) {
-  Ac = A;
-  gemm(false, false, -1.0, B, result.K, 1.0, Ac);
+  if (n <= riccati_internal::kSmallSize && m <= riccati_internal::kSmallSize) {
+    // Ac = A − BK by columns: at the biped's size a BLAS call costs more than this product.
+    for (Eigen::Index j = 0; j < n; ++j) {
+      double* const ac_j = &Ac(0, j);
+      for (Eigen::Index i = 0; i < n; ++i) ac_j[i] = A(i, j);
+      for (Eigen::Index l = 0; l < m; ++l) {
+        const double k = result.K(l, j);
+        const double* const b_l = B.data() + l * B.outerStride();
+        for (Eigen::Index i = 0; i < n; ++i) ac_j[i] -= b_l[i] * k;
+      }
+    }
+  } else {
+    Ac = A;
+    gemm(false, false, -1.0, B, result.K, 1.0, Ac);
+  }
   result.nres_floor = care_nres_floor(Ac, result.P, nres_denominator);
   result.accurate = result.nres <= options.nres_tolerance;
 }

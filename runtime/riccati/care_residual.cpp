@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <string>
 #include <utility>
@@ -322,12 +324,20 @@ double care_nres_floor(const Eigen::Ref<const Eigen::MatrixXd>& Ac, const Eigen:
                           " and P " + std::to_string(P.rows()) + "x" + std::to_string(P.cols()) +
                           "; both must be n x n");
   }
-  // var δP(i, j) = ulp(P(i, j))²/12 (an ulp is exact as a power of 2).
-  const auto variance = [&P](Eigen::Index i, Eigen::Index j) {
+  // var δP(i, j) = ulp(P(i, j))²/12 with ulp(x) = 2^(e − 52) for 2^e ≤ |x| < 2^(e+1): 2^e is x with
+  // its sign and mantissa bits cleared (no libm call: this runs after every solve), squared in long
+  // double, where even ulp(DBL_MIN)² is normal. A subnormal x counts as 0; inf and NaN give NaN.
+  constexpr long double kUlpScale = 0x1p-104L / 12;  // (2^-52)²/12
+  const auto variance = [&P](Eigen::Index i, Eigen::Index j) -> long double {
     const double x = P(i, j);
-    if (x == 0 || !std::isfinite(x)) return x == 0 ? 0.0 : std::numeric_limits<double>::quiet_NaN();
-    const double ulp = std::ldexp(1.0, std::ilogb(x) - (std::numeric_limits<double>::digits - 1));
-    return ulp * ulp / 12;
+    std::uint64_t bits;
+    std::memcpy(&bits, &x, sizeof bits);
+    bits &= 0x7ff0000000000000ULL;
+    if (bits == 0x7ff0000000000000ULL) return std::numeric_limits<long double>::quiet_NaN();
+    double power;
+    std::memcpy(&power, &bits, sizeof power);
+    const long double p = power;
+    return p * p * kUlpScale;
   };
   // E‖AcᵀδP + δPAc‖_F² with independent δP(i, j), i ≤ j. Entry (i, j), i ≠ j, is
   // Σ_k Ac(k, i)δP(k, j) + Σ_k δP(i, k)Ac(k, j), in which δP(i, j) appears twice (k = i, k = j):
