@@ -191,8 +191,9 @@ Command add_lqr_command(CLI::App& root) {
               j["r_diag"] = to_json(Eigen::VectorXd(r.R.diagonal()));
               j["method_requested"] = to_string(o.care.method);
               j["method"] = to_string(r.care.method);
-              j["status"] = to_string(r.care.status);
+              j["status"] = r.care.accurate ? "success" : "inaccurate";  // as `care` says it
               j["nres"] = r.care.nres;
+              j["nres_floor"] = r.care.nres_floor;
               j["K"] = to_json(r.care.K);
               j["P"] = to_json(r.care.P);
               j["state_names"] = r.linear.state_names;
@@ -201,10 +202,12 @@ Command add_lqr_command(CLI::App& root) {
               std::cout << j.dump(2) << "\n";
               return 0;
             }
-            std::printf("LQR for %s%s of %s at t = %s s (operating torque %s), gamma = %s: nres %.3g, method %s\n",
-                        d.variant->name, a->reduced ? " (reduced)" : "", d.model->name, format_number(d.at).c_str(),
-                        to_string(d.linearization.torque), format_number(o.gamma, 6).c_str(), r.care.nres,
-                        to_string(r.care.method));
+            std::printf(
+                "LQR for %s%s of %s at t = %s s (operating torque %s), gamma = %s: nres %.3g (rounding floor %.2g)%s, "
+                "method %s\n",
+                d.variant->name, a->reduced ? " (reduced)" : "", d.model->name, format_number(d.at).c_str(),
+                to_string(d.linearization.torque), format_number(o.gamma, 6).c_str(), r.care.nres, r.care.nres_floor,
+                r.care.accurate ? "" : " INACCURATE", to_string(r.care.method));
             print_matrix("K (rows: inputs, columns: states)", r.care.K, r.linear.input_names, r.linear.state_names);
             std::printf("closed-loop eigenvalues:");
             for (long i = 0; i < r.care.closed_loop_eigenvalues.size(); ++i)
