@@ -25,7 +25,7 @@ TEST_CASE("Reference modes parse and print") {
   CHECK(parse_reference_mode("interpolated") == ReferenceMode::interpolated);
   CHECK(parse_reference_mode("held") == ReferenceMode::held);
   CHECK(parse_reference_mode("polynomial") == ReferenceMode::polynomial);
-  CHECK(to_string(ReferenceMode::held) == "held");
+  CHECK(std::string(to_string(ReferenceMode::held)) == "held");
   CHECK_THROWS_WITH_AS(parse_reference_mode("spline"), doctest::Contains("'spline'"), InvalidArgument);
   CHECK(make_reference(ReferenceMode::interpolated).mode() == ReferenceMode::interpolated);
   CHECK(Reference(Gait(thesis::right_ssp_conditions(), 0.9), 0.1).mode() == ReferenceMode::interpolated);
