@@ -3,12 +3,15 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
 
 #include <toml++/toml.h>
+
+#include "generator/model/limits.h"
 
 namespace bipedlqr::gen {
 
@@ -39,6 +42,96 @@ bool is_identifier(const std::string& s) {
 }
 
 namespace {
+
+// Refuses text whose shape could make the TOML parser crash or crawl, before it parses: too many
+// bytes, a line too long, a key of too many parts, arrays or inline tables nested too deep. A
+// light lexer (strings and comments skipped, so that their dots and brackets do not count) makes
+// one pass; a run of dots between separators is a dotted key (a value holds at most one dot: 1.5,
+// a time's fraction), and '[' / '{' nest.
+void prescan(const std::string& text, const std::string& path) {
+  if (text.size() > kMaxTableBytes)
+    throw LinkTableError(path, 0, "file",
+                         "is " + std::to_string(text.size()) + " bytes; a link table may have at most " +
+                             std::to_string(kMaxTableBytes) + " (8 MiB)");
+  enum class In { code, comment, basic, literal, multi_basic, multi_literal };
+  In in = In::code;
+  long line = 1;
+  size_t line_start = 0;
+  int dots = 0, depth = 0;
+  const size_t n = text.size();
+  auto fail = [&](const std::string& problem) { throw LinkTableError(path, line, "toml", problem); };
+  auto starts = [&](size_t i, const char* three) {
+    return i + 2 < n && text[i] == three[0] && text[i + 1] == three[1] && text[i + 2] == three[2];
+  };
+  for (size_t i = 0; i < n; ++i) {
+    const char c = text[i];
+    if (c == '\n') {
+      if (i - line_start > kMaxLineBytes)
+        fail("a line of " + std::to_string(i - line_start) + " bytes; at most " + std::to_string(kMaxLineBytes) +
+             " are accepted");
+      ++line;
+      line_start = i + 1;
+      dots = 0;
+      if (in == In::comment || in == In::basic || in == In::literal) in = In::code;  // unterminated: toml++ says so
+      continue;
+    }
+    switch (in) {
+      case In::comment:
+        break;
+      case In::basic:
+        if (c == '\\' && i + 1 < n && text[i + 1] != '\n')
+          ++i;
+        else if (c == '"')
+          in = In::code;
+        break;
+      case In::literal:
+        if (c == '\'') in = In::code;
+        break;
+      case In::multi_basic:
+      case In::multi_literal: {
+        const char q = in == In::multi_basic ? '"' : '\'';
+        if (in == In::multi_basic && c == '\\' && i + 1 < n && text[i + 1] != '\n') {
+          ++i;
+        } else if (c == q && starts(i, q == '"' ? "\"\"\"" : "'''")) {
+          // Up to two more quotes before the closing three belong to the string.
+          size_t e = i + 3;
+          while (e < n && e < i + 5 && text[e] == q) ++e;
+          i = e - 1;
+          in = In::code;
+        }
+        break;
+      }
+      case In::code:
+        if (c == '#') {
+          in = In::comment;
+        } else if (c == '"' || c == '\'') {
+          if (starts(i, c == '"' ? "\"\"\"" : "'''")) {
+            in = c == '"' ? In::multi_basic : In::multi_literal;
+            i += 2;
+          } else {
+            in = c == '"' ? In::basic : In::literal;
+          }
+        } else if (c == '.') {
+          if (++dots + 1 > kMaxKeyParts)
+            fail("a key of more than " + std::to_string(kMaxKeyParts) +
+                 " dotted parts (a.b.c has 3; a link table's keys have one)");
+        } else if (c == '[' || c == '{') {
+          dots = 0;
+          if (++depth > kMaxNesting)
+            fail("arrays or inline tables nested more than " + std::to_string(kMaxNesting) + " deep");
+        } else if (c == ']' || c == '}') {
+          dots = 0;
+          depth = depth > 0 ? depth - 1 : 0;
+        } else if (c == '=' || c == ',') {
+          dots = 0;
+        }
+        break;
+    }
+  }
+  if (n - line_start > kMaxLineBytes)
+    fail("a line of " + std::to_string(n - line_start) + " bytes; at most " + std::to_string(kMaxLineBytes) +
+         " are accepted");
+}
 
 std::string fnv1a_hex(const std::string& bytes) {
   std::uint64_t h = 1469598103934665603ull;
@@ -142,6 +235,7 @@ LinkTable parse_link_table(const std::string& text, const std::string& path) {
   LinkTable lt;
   lt.file = path;
   lt.content_hash = fnv1a_hex(text);
+  prescan(text, path);
   toml::table root;
   try {
     root = toml::parse(text, path);
@@ -285,11 +379,22 @@ LinkTable parse_link_table(const std::string& text, const std::string& path) {
 }
 
 LinkTable read_link_table(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw LinkTableError(path, 0, "file", "is a directory, not a link table");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw LinkTableError(path, 0, "file", "cannot open");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_link_table(ss.str(), path);
+  // Read at most one byte more than a table may have: a device or pipe that never ends is refused too.
+  std::string text;
+  char buf[1 << 16];
+  while (text.size() <= kMaxTableBytes && in.read(buf, sizeof buf).gcount() > 0)
+    text.append(buf, static_cast<size_t>(in.gcount()));
+  if (in.bad()) throw LinkTableError(path, 0, "file", "cannot read");
+  if (text.size() > kMaxTableBytes)
+    throw LinkTableError(
+        path, 0, "file",
+        "is larger than the " + std::to_string(kMaxTableBytes) + " bytes (8 MiB) a link table may have");
+  return parse_link_table(text, path);
 }
 
 }  // namespace bipedlqr::gen

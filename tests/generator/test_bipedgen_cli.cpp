@@ -344,3 +344,23 @@ TEST_CASE("bipedgen: --libm-trig changes only sin_cos.h; --namespace only the na
     }
   CHECK(kernels.find("= sin_cos(q[0])") != std::string::npos);
 }
+
+TEST_CASE("bipedgen: hostile shapes of input end in a message and exit 1, not a crash") {
+  // Regression: a dotted key of 60 000 parts crashed bipedgen (SIGSEGV, exit 139) inside toml++.
+  std::string deep = "a";
+  for (int i = 1; i < 60000; ++i) deep += ".a";
+  const fs::path table = kWork / "tables" / "deep-key.toml";
+  spit(table, deep + " = 1\n");
+  const fs::path out = fresh("hostile-out");
+  Run r = bipedgen("--model " + quote(table.string()) + " --out " + quote(out.string()));
+  CHECK(r.err.find(table.string() + ":1: toml: a key of more than 64 dotted parts") != std::string::npos);
+  expect_refused(r, 1, out, false);
+
+  // A directory, and a device that never ends.
+  r = bipedgen("--model " + quote(MODELS_DIR) + " --out " + quote(out.string()));
+  CHECK(r.err == "bipedgen: " MODELS_DIR ":0: file: is a directory, not a link table\n");
+  expect_refused(r, 1, out, false);
+  r = bipedgen("--model /dev/zero --out " + quote(out.string()));
+  CHECK(r.err.find("/dev/zero:0: file: is larger than") != std::string::npos);
+  expect_refused(r, 1, out, false);
+}

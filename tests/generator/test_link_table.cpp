@@ -416,3 +416,40 @@ TEST_CASE("link table: top-level tables of the wrong shape") {
   expect_error("# a table\n\nfoot = [1, 2]\n" + model + link, 3, "foot", "must be an array of tables");
   expect_error("# a table\n\n" + link, 1, "model", "missing [model] table");
 }
+
+TEST_CASE("link table: what reaches the TOML parser is bounded first") {
+  // Regression: a dotted key of 60 000 parts (120 KB) overflowed the stack inside toml++ (SIGSEGV).
+  std::string deep = "a";
+  for (int i = 1; i < 60000; ++i) deep += ".a";
+  expect_error(deep + " = 1\n", 1, "toml", "more than 64 dotted parts");
+  expect_error("[model]\nname = \"m\"\n[" + deep + "]\n", 3, "toml", "more than 64 dotted parts");
+  expect_error("x = " + std::string(100000, '[') + std::string(100000, ']') + "\n", 1, "toml", "nested more than 64");
+  std::string lines = "x = ";
+  for (int i = 0; i < 100; ++i) lines += "[\n";
+  expect_error(lines, 65, "toml", "nested more than 64");  // the 65th '[' opens on line 65
+  expect_error("x = " + std::string(100000, '{'), 1, "toml", "nested more than 64");
+  expect_error("# a comment\nx = \"" + std::string(70000, 'a') + "\"\n", 2, "toml", "a line of 70006 bytes");
+  std::string big;
+  while (big.size() <= (8u << 20)) big += "# a comment line of a huge file\n";
+  expect_error(big, 0, "file", "at most 8388608");
+
+  // At the limits the text reaches the parser (which then finds an unknown field, not a bad shape).
+  std::string key = "a";
+  for (int i = 1; i < 64; ++i) key += " . a";  // 64 parts, with the blanks TOML allows
+  expect_error(key + " = 1\n", 1, "a", "unknown field");
+  expect_error("x = " + std::string(64, '[') + std::string(64, ']') + "\n", 1, "x", "unknown field");
+  // Dots and brackets inside strings and comments, and in values, do not count.
+  const std::string dots(200, '.'), brackets(200, '[');
+  expect_error("x = \"" + dots + brackets + "\" # " + dots + brackets + "\ny = '" + dots + "'\nz = \"\"\"" + dots +
+                   "\n" + brackets + "\"\"\"\"\nw = '''" + dots + "'''''\nv = [1.5, 2.5, 1979-05-27T07:32:00.999]\n",
+               6, "v", "unknown field");
+}
+
+TEST_CASE("link table: a directory is not a link table") {
+  try {
+    read_link_table(MODELS_DIR);
+    FAIL("a directory was accepted");
+  } catch (const LinkTableError& e) {
+    CHECK(std::string(e.what()) == MODELS_DIR ":0: file: is a directory, not a link table");
+  }
+}
