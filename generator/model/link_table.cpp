@@ -1,5 +1,6 @@
 #include "generator/model/link_table.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -266,7 +267,9 @@ LinkTable parse_link_table(const std::string& text, const std::string& path) {
 
   const toml::array* links = root["link"].as_array();
   if (!links || links->empty()) throw LinkTableError(path, top.line_of("link"), "link", "no [[link]] tables");
-  std::map<std::string, long> link_lines, joint_lines;
+  // Every lookup by name goes through these maps, so that validation is O(n log n) in the links.
+  std::map<std::string, int> link_of;  // link name → index
+  std::map<std::string, long> joint_lines;
   for (size_t i = 0; i < links->size(); ++i) {
     const toml::table* t = (*links)[i].as_table();
     long line = static_cast<long>((*links)[i].source().begin.line);
@@ -296,9 +299,9 @@ LinkTable parse_link_table(const std::string& text, const std::string& path) {
     if (L.parent.empty() && L.torque_limit) r.fail("torque_limit", "the root link has no joint to a parent");
     if (L.parent.empty() && (r.has("joint_at") || r.has("parent_at")))
       r.fail(r.has("joint_at") ? "joint_at" : "parent_at", "the root link has no joint to a parent");
-    if (link_lines.count(L.name))
-      r.fail("name", "duplicate link '" + L.name + "' (first at line " + std::to_string(link_lines[L.name]) + ")");
-    link_lines[L.name] = line;
+    if (const auto [at, added] = link_of.emplace(L.name, static_cast<int>(i)); !added)
+      r.fail("name",
+             "duplicate link '" + L.name + "' (first at line " + std::to_string(lt.links[at->second].line) + ")");
     if (!L.joint.empty()) {
       if (joint_lines.count(L.joint))
         r.fail("joint",
@@ -309,27 +312,49 @@ LinkTable parse_link_table(const std::string& text, const std::string& path) {
   }
 
   // Tree checks: known parents, exactly one root, no cycles.
+  auto link_reader = [&](size_t i) {
+    return Reader(path, *(*links)[i].as_table(), "link[" + std::to_string(i) + "].", lt.links[i].line);
+  };
+  const int n = static_cast<int>(lt.links.size());
+  std::vector<int> parent(n, -1);
   int roots = 0;
-  for (size_t i = 0; i < lt.links.size(); ++i) {
+  for (int i = 0; i < n; ++i) {
     const Link& L = lt.links[i];
-    std::string where = "link[" + std::to_string(i) + "].";
-    Reader r(path, *(*links)[i].as_table(), where, L.line);
     if (L.parent.empty()) {
-      ++roots;
-      if (roots > 1) r.fail("parent", "a second root link '" + L.name + "': every link but one needs a parent");
+      if (++roots > 1)
+        link_reader(i).fail("parent", "a second root link '" + L.name + "': every link but one needs a parent");
       continue;
     }
-    int p = lt.link_index(L.parent);
-    if (p < 0) r.fail("parent", "unknown parent link '" + L.parent + "'");
-    if (L.parent_at && (*L.parent_at < 0 || *L.parent_at > lt.links[p].length))
-      r.fail("parent_at", "lies outside the parent link '" + L.parent + "'");
-    // Walk up: a cycle never reaches the root.
-    std::set<int> seen{static_cast<int>(i)};
-    int k = p;
-    while (k >= 0 && !lt.links[k].parent.empty()) {
-      if (!seen.insert(k).second) r.fail("parent", "the parent chain of '" + L.name + "' is a cycle");
-      k = lt.link_index(lt.links[k].parent);
+    const auto p = link_of.find(L.parent);
+    if (p == link_of.end()) link_reader(i).fail("parent", "unknown parent link '" + L.parent + "'");
+    parent[i] = p->second;
+    if (L.parent_at && (*L.parent_at < 0 || *L.parent_at > lt.links[p->second].length))
+      link_reader(i).fail("parent_at", "lies outside the parent link '" + L.parent + "'");
+  }
+  // Walk up from each link in file order until the root or a link already known to reach it; a
+  // walk that meets its own path is a cycle. Each link is walked over once: O(n) in all.
+  enum class Mark : char { unknown, on_path, reaches_root };
+  std::vector<Mark> mark(n, Mark::unknown);
+  std::vector<int> path_links;
+  for (int i = 0; i < n; ++i) {
+    path_links.clear();
+    int k = i;
+    while (k >= 0 && mark[k] == Mark::unknown) {
+      mark[k] = Mark::on_path;
+      path_links.push_back(k);
+      k = parent[k];
     }
+    if (k >= 0 && mark[k] == Mark::on_path) {
+      // The cycle is the part of the path from k on; name a few of its links.
+      std::string cycle;
+      const auto from = std::find(path_links.begin(), path_links.end(), k);
+      int shown = 0;
+      for (auto it = from; it != path_links.end() && shown < 6; ++it, ++shown) cycle += lt.links[*it].name + " -> ";
+      cycle += path_links.end() - from > shown ? "..." : lt.links[k].name;
+      link_reader(i).fail("parent", "the parent chain of '" + lt.links[i].name +
+                                        (k == i ? "' is a cycle (" : "' runs into a cycle (") + cycle + ")");
+    }
+    for (int j : path_links) mark[j] = Mark::reaches_root;
   }
   if (roots == 0)
     throw LinkTableError(path, lt.links.front().line, "link", "no root link: the parent chains form a cycle");
@@ -350,12 +375,13 @@ LinkTable parse_link_table(const std::string& text, const std::string& path) {
     f.name = r.str("name", true);
     f.link = r.str("link", true);
     f.ankle = r.str("ankle", true);
-    int li = lt.link_index(f.link);
-    if (li < 0) r.fail("link", "unknown link '" + f.link + "'");
+    const auto found = link_of.find(f.link);
+    if (found == link_of.end()) r.fail("link", "unknown link '" + f.link + "'");
+    const int li = found->second;
     f.at = r.number("at", false);
     if (f.at && (*f.at < 0 || *f.at > lt.links[li].length)) r.fail("at", "lies outside the link '" + f.link + "'");
     if (joint_lines.count(f.ankle)) r.fail("ankle", "'" + f.ankle + "' is already the name of a joint");
-    if (link_lines.count(f.ankle)) r.fail("ankle", "'" + f.ankle + "' is already the name of a link");
+    if (link_of.count(f.ankle)) r.fail("ankle", "'" + f.ankle + "' is already the name of a link");
     for (const Foot& g : lt.feet) {
       if (g.name == f.name) r.fail("name", "duplicate foot '" + f.name + "'");
       if (g.ankle == f.ankle) r.fail("ankle", "duplicate ankle '" + f.ankle + "'");

@@ -60,7 +60,10 @@ add_test(NAME generator.unrolled_ldlt COMMAND test_generator_unrolled_ldlt)
 add_executable(test_generator_link_table test_link_table.cpp)
 target_link_libraries(test_generator_link_table PRIVATE bipedlqr_doctest_main bipedgen_core)
 target_compile_definitions(test_generator_link_table PRIVATE MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
-add_test(NAME generator.link_table COMMAND test_generator_link_table)
+add_test(NAME generator.link_table COMMAND test_generator_link_table "--test-case-exclude=link table: large*")
+# Validation of a large table is linear: 10 001 links take well under a second (they took 423 s).
+add_test(NAME generator.link_table_large COMMAND test_generator_link_table "--test-case=link table: large*")
+set_tests_properties(generator.link_table_large PROPERTIES TIMEOUT 60)
 
 # The bipedgen command line on bad input (nothing written) and its determinism.
 add_executable(test_generator_bipedgen_cli test_bipedgen_cli.cpp)

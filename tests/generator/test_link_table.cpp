@@ -4,6 +4,7 @@
 #include <doctest/doctest.h>
 
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -452,4 +453,63 @@ TEST_CASE("link table: a directory is not a link table") {
   } catch (const LinkTableError& e) {
     CHECK(std::string(e.what()) == MODELS_DIR ":0: file: is a directory, not a link table");
   }
+}
+
+namespace {
+
+/// A chain of `n` links l0 (the root) … l<n−1>, joints j1 … j<n−1>, a foot at each end. Each link's
+/// `extra` text, if any, follows its fields.
+std::string chain_table(int n, const std::function<std::string(int)>& extra = {}) {
+  std::string t = "[model]\nname = \"chain\"\ngravity = 9.81\n";
+  for (int i = 0; i < n; ++i) {
+    t += "\n[[link]]\nname = \"l" + std::to_string(i) + "\"\n";
+    if (i > 0) t += "parent = \"l" + std::to_string(i - 1) + "\"\njoint = \"j" + std::to_string(i) + "\"\n";
+    t += "length = 0.5\ncom = 0.25\nmass = 1.0\ninertia = 0.02\n";
+    if (extra) t += extra(i);
+  }
+  t += "\n[[foot]]\nname = \"right\"\nlink = \"l" + std::to_string(n - 1) + "\"\nankle = \"right_ankle\"\n";
+  t += "\n[[foot]]\nname = \"left\"\nlink = \"l0\"\nankle = \"left_ankle\"\nat = 0.0\n";
+  return t;
+}
+
+}  // namespace
+
+// Regression: validating a table of 10 001 links took 423 s (every parent looked up by a linear
+// search, once per link of every link's parent chain: n³). It is linear now; ctest runs this case
+// alone, under a TIMEOUT, as generator.link_table_large.
+TEST_CASE("link table: large: 10 001 links in a chain are validated") {
+  const int n = 10001;
+  const LinkTable t = parse_link_table(chain_table(n), "chain.toml");
+  REQUIRE(t.links.size() == static_cast<size_t>(n));
+  CHECK(t.links.back().parent == "l9999");
+  CHECK(t.feet[0].link == "l10000");
+
+  // The checks that walk the tree still find what they must, at the far end of the chain.
+  std::string text = chain_table(n);
+  const std::string last_parent = "parent = \"l9999\"";
+  text.replace(text.find(last_parent), last_parent.size(), "parent = \"l99999\"");
+  CHECK_THROWS_WITH_AS(parse_link_table(text, "chain.toml"), doctest::Contains("unknown parent link 'l99999'"),
+                       LinkTableError);
+  // The root's parent is the last link: one cycle through every link, found at link[0].
+  text = chain_table(n);
+  text.replace(text.find("name = \"l0\"\n"), 11, "name = \"l0\"\nparent = \"l10000\"\njoint = \"j0\"");
+  try {
+    parse_link_table(text, "chain.toml");
+    FAIL("a cycle was accepted");
+  } catch (const LinkTableError& e) {
+    CHECK(e.field() == "link[0].parent");
+    CHECK(std::string(e.what()).find("is a cycle (l0 -> l10000 -> l9999 -> l9998 -> l9997 -> l9996 -> ...)") !=
+          std::string::npos);
+  }
+}
+
+TEST_CASE("link table: a chain that runs into a cycle names the cycle") {
+  // l2 ↔ l3 is a cycle, and the link 'hang' hangs from it; as link[0] it is the first one walked.
+  std::string text = chain_table(5);
+  text.replace(text.find("name = \"l2\"\nparent = \"l1\""), 25, "name = \"l2\"\nparent = \"l3\"");
+  text =
+      "[[link]]\nname = \"hang\"\nparent = \"l3\"\njoint = \"jh\"\nlength = 0.5\ncom = 0.25\nmass = 1.0\n"
+      "inertia = 0.02\n\n" +
+      text;
+  expect_error(text, 3, "link[0].parent", "the parent chain of 'hang' runs into a cycle (l3 -> l2 -> l3)");
 }
