@@ -23,4 +23,18 @@ inline constexpr int kMaxKeyParts = 64;
 /// also recurses here (it stops at 256 itself).
 inline constexpr int kMaxNesting = 64;
 
+// --- Numbers. ---
+
+/// The magnitudes a non-zero number of a link table may have: every input is a normal double in
+/// [1e-100, 1e100], so that the products the kernels' constants are made of (mass × length²,
+/// mass × gravity × length, sums of these over the links) stay finite and normal; those are checked
+/// as well, against kMinConstant and kMaxConstant.
+inline constexpr double kMinMagnitude = 1e-100;
+inline constexpr double kMaxMagnitude = 1e100;
+/// The magnitudes a constant derived for the kernels may have: 2^±1000, a margin of 2^22 from the
+/// smallest normal double and of 2^24 from the largest, for the rational factors (1/2, 2, sums of a
+/// few like terms) the derivation applies to the bounded products.
+inline constexpr double kMinConstant = 0x1p-1000;
+inline constexpr double kMaxConstant = 0x1p1000;
+
 }  // namespace bipedlqr::gen

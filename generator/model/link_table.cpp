@@ -177,7 +177,8 @@ class Reader {
     if (!n->is_string()) fail(key, "must be a string");
     return *n->value<std::string>();
   }
-  std::optional<double> number(const std::string& key, bool required) const {
+  /// The number at `key`, finite and 0 or of a magnitude in [kMinMagnitude, kMaxMagnitude].
+  std::optional<double> number(const std::string& key, bool required, bool positive = false) const {
     const toml::node* n = t_.get(key);
     if (!n) {
       if (required) fail(key, "missing required field");
@@ -186,15 +187,19 @@ class Reader {
     if (!n->is_number()) fail(key, "must be a number");
     double v = *n->value<double>();
     if (!std::isfinite(v)) fail(key, "must be finite");
+    if (v != 0 && !(std::fabs(v) >= kMinMagnitude && std::fabs(v) <= kMaxMagnitude))
+      fail(key, std::string(positive ? "must be within [1e-100, 1e100]"
+                                     : "must be 0 or within [1e-100, 1e100] in magnitude") +
+                    " (got " + toml_repr(v) + ")");
     return v;
   }
   double positive(const std::string& key) const {
-    double v = *number(key, true);
+    double v = *number(key, true, true);
     if (!(v > 0)) fail(key, "must be positive (got " + toml_repr(v) + ")");
     return v;
   }
   std::optional<double> optional_positive(const std::string& key) const {
-    std::optional<double> v = number(key, false);
+    std::optional<double> v = number(key, false, true);
     if (v && !(*v > 0)) fail(key, "must be positive (got " + toml_repr(*v) + ")");
     return v;
   }
@@ -229,6 +234,101 @@ class Reader {
   std::string where_;
   long line_;
 };
+
+// A number of the table and the field it came from, for messages.
+struct Sourced {
+  double value = 0;
+  std::string field;  // e.g. "link[2].com"
+  long line = 0;
+};
+
+// The kernels' constants are the inputs' products: the mass matrix's m·d_a·d_b and I (d a distance
+// between two points of a link: its ends, centre of mass, joints and foot), gravity's m·g·d,
+// the centre of mass' m·d and 1/Σm, summed over links with small rational factors. Each input is
+// already bounded; this bounds the products conservatively, the smallest mass with the shortest
+// distance and the total mass with the longest, so that every constant is finite and normal.
+void check_kernel_constants(const LinkTable& lt, const toml::array& links, const toml::array& feet, long gravity_line) {
+  const std::string& path = lt.file;
+  auto field_of = [&](const toml::array& a, const std::string& kind, size_t i, const std::string& key) {
+    const toml::table& t = *a[i].as_table();
+    const toml::node* n = t.get(key);
+    return Sourced{0, kind + "[" + std::to_string(i) + "]." + key,
+                   static_cast<long>((n ? n->source() : t.source()).begin.line)};
+  };
+  // The points of each link, with their sources; the ends are always points.
+  std::map<std::string, int> index;
+  for (size_t i = 0; i < lt.links.size(); ++i) index[lt.links[i].name] = static_cast<int>(i);
+  std::vector<std::vector<Sourced>> points(lt.links.size());
+  auto add = [&](int link, double value, Sourced s) {
+    s.value = value;
+    points[link].push_back(std::move(s));
+  };
+  for (size_t i = 0; i < lt.links.size(); ++i) {
+    const Link& L = lt.links[i];
+    Sourced upper = field_of(links, "link", i, "length");
+    upper.field = "the upper end of link[" + std::to_string(i) + "]";
+    add(static_cast<int>(i), 0.0, upper);
+    add(static_cast<int>(i), L.length, field_of(links, "link", i, "length"));
+    add(static_cast<int>(i), L.com, field_of(links, "link", i, "com"));
+    if (L.joint_at != 0) add(static_cast<int>(i), L.joint_at, field_of(links, "link", i, "joint_at"));
+    if (L.parent_at) add(index.at(L.parent), *L.parent_at, field_of(links, "link", i, "parent_at"));
+  }
+  for (size_t f = 0; f < lt.feet.size(); ++f)
+    if (lt.feet[f].at) add(index.at(lt.feet[f].link), *lt.feet[f].at, field_of(feet, "foot", f, "at"));
+
+  // The shortest non-zero distance between two points of a link, the longest (a link's length),
+  // the lightest link and the total mass.
+  Sourced shortest, shortest_from, longest, lightest;
+  double total_mass = 0;
+  for (size_t i = 0; i < lt.links.size(); ++i) {
+    std::vector<Sourced>& p = points[i];
+    std::sort(p.begin(), p.end(), [](const Sourced& a, const Sourced& b) { return a.value < b.value; });
+    for (size_t k = 1; k < p.size(); ++k) {
+      const double d = p[k].value - p[k - 1].value;
+      if (d > 0 && (shortest.field.empty() || d < shortest.value)) {
+        shortest = p[k];
+        shortest.value = d;
+        shortest_from = p[k - 1];
+      }
+    }
+    const Link& L = lt.links[i];
+    if (longest.field.empty() || L.length > longest.value) {
+      longest = field_of(links, "link", i, "length");
+      longest.value = L.length;
+    }
+    if (lightest.field.empty() || L.mass < lightest.value) {
+      lightest = field_of(links, "link", i, "mass");
+      lightest.value = L.mass;
+    }
+    total_mass += L.mass;
+  }
+  auto repr = [](double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.6g", v);
+    return std::string(b);
+  };
+  auto too_small = [](double v) { return !(v >= kMinConstant); };
+  auto too_large = [](double v) { return !(v <= kMaxConstant); };
+  const double g = lt.gravity, d = shortest.value, m = lightest.value, l = longest.value;
+  const std::string normal = "; the kernels' constants must be normal doubles";
+  if (!shortest.field.empty() && too_small(m * d * d))
+    throw LinkTableError(path, shortest.line, shortest.field,
+                         "lies only " + repr(d) + " m from " + shortest_from.field + ": with " + lightest.field +
+                             " = " + repr(m) + " the kernels would hold mass × distance² = " + repr(m * d * d) +
+                             ", below 2^-1000" + normal);
+  if (too_large(total_mass * l * l))
+    throw LinkTableError(path, longest.line, longest.field,
+                         "with the links' total mass " + repr(total_mass) +
+                             " the kernels would hold total mass × length² = " + repr(total_mass * l * l) +
+                             ", above 2^1000" + normal);
+  // (mass × gravity × distance cannot fall below 2^-1000 while mass × distance² does not: that
+  // would take gravity below the distance and a mass below 1e-101, outside the inputs' range.)
+  if (too_large(total_mass * g * l))
+    throw LinkTableError(path, gravity_line, "model.gravity",
+                         "with the links' total mass " + repr(total_mass) + " and " + longest.field + " = " + repr(l) +
+                             " the kernels would hold total mass × gravity × length = " + repr(total_mass * g * l) +
+                             ", above 2^1000" + normal);
+}
 
 }  // namespace
 
@@ -401,6 +501,7 @@ LinkTable parse_link_table(const std::string& text, const std::string& path) {
     }
     lt.feet.push_back(f);
   }
+  check_kernel_constants(lt, *links, *feet, m.line_of("gravity"));
   return lt;
 }
 

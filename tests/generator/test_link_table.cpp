@@ -513,3 +513,54 @@ TEST_CASE("link table: a chain that runs into a cycle names the cycle") {
       text;
   expect_error(text, 3, "link[0].parent", "the parent chain of 'hang' runs into a cycle (l3 -> l2 -> l3)");
 }
+
+TEST_CASE("link table: numbers a kernel cannot hold") {
+  // Regression: mass, length or gravity = 1e308 failed later, in the symbolic stage, naming no file,
+  // line or field; inertia = 1e308 and denormals (5e-324) were accepted and emitted.
+  const std::vector<std::pair<std::string, std::string>> positive = {
+      {"mass", "mass = 4.38"}, {"length", "length = 0.4403"}, {"inertia", "inertia = 0.0739"}};
+  for (const auto& entry : positive) {
+    const auto& field = entry.first;
+    const auto& line = entry.second;  // not bound: CAPTURE cannot capture a binding in C++17
+    for (const char* value : {"1e308", "1.5e100", "5e-324", "2.2e-308", "9e-101"}) {
+      CAPTURE(field);
+      CAPTURE(value);
+      expect_error(edit(kRightShank, line, field + " = " + value), "link[2]." + field,
+                   "must be within [1e-100, 1e100]");
+    }
+  }
+  expect_error(edit(kRightShank, "com = 0.1935", "com = 5e-324"), "link[2].com", "must be 0 or within [1e-100, 1e100]");
+  expect_error(edit("[model]", "gravity = 9.81", "gravity = 1e308"), "model.gravity", "must be 0 or within");
+  expect_error(edit("[model]", "gravity = 9.81", "gravity = 1e-120"), "model.gravity", "must be 0 or within");
+  expect_error(add_after(kRightShank, "inertia = 0.0739", "joint_at = 5e-324"), "link[2].joint_at", "must be 0 or");
+  expect_error(add_after(kRightShank, "inertia = 0.0739", "parent_at = 1e-300"), "link[2].parent_at", "must be 0 or");
+  expect_error(add_after(kRightFoot, "ankle = \"right_ankle\"", "at = 5e-324"), "foot[0].at", "must be 0 or");
+  expect_error(add_after(kRightShank, "inertia = 0.0739", "torque_limit = 1e300"), "link[2].torque_limit",
+               "must be within");
+  expect_error(add_after(kRightFoot, "ankle = \"right_ankle\"", "ankle_torque_limit = 5e-324"),
+               "foot[0].ankle_torque_limit", "must be within");
+
+  // The ends of the range are accepted, and so are zeros.
+  CHECK_NOTHROW(parse_link_table(edit(kRightShank, "mass = 4.38", "mass = 1e-100").text, "ok.toml"));
+  CHECK_NOTHROW(parse_link_table(edit(kRightShank, "inertia = 0.0739", "inertia = 1e100").text, "ok.toml"));
+  CHECK_NOTHROW(parse_link_table(edit("[model]", "gravity = 9.81", "gravity = 0").text, "ok.toml"));
+
+  // Products of bounded inputs. Two points of a link 2.5e-116 m apart with a mass of 1e-100 would
+  // make mass × distance² subnormal.
+  Bad tiny = edit(kRightShank, "length = 0.4403", "length = 1.0000000000000002e-100");
+  tiny.text = edit(kRightShank, "com = 0.1935", "com = 1e-100", tiny.text).text;
+  tiny.text = edit(kRightShank, "mass = 4.38", "mass = 1e-100", tiny.text).text;
+  expect_error(tiny, "link[2].length", "from link[2].com: with link[2].mass = 1e-100 the kernels would hold mass");
+  // 30 links of 1e100 kg and 1e100 m: Σm × l² = 3e301 overflows the constants' range.
+  auto every = [](std::string text, const std::string& old, const std::string& repl) {
+    for (size_t at = text.find(old); at != std::string::npos; at = text.find(old, at + repl.size()))
+      text.replace(at, old.size(), repl);
+    return text;
+  };
+  const std::string heavy = every(chain_table(30), "mass = 1.0", "mass = 1e100");
+  expect_error(every(heavy, "length = 0.5", "length = 1e100"), header_line(chain_table(30), "name = \"l0\"") + 2,
+               "link[0].length", "total mass × length² = 3e+301, above 2^1000");
+  // ... and with 5e99 m links Σm × l² is fine but Σm × g × l = 1.5e301 is not.
+  const std::string tall = every(every(heavy, "length = 0.5", "length = 5e99"), "gravity = 9.81", "gravity = 1e100");
+  expect_error(tall, 3, "model.gravity", "total mass × gravity × length = 1.5e+301, above 2^1000");
+}
