@@ -1,6 +1,7 @@
 # bipedgen: the build-time host tool, and its core library (tested in tests/generator).
 add_library(bipedgen_core STATIC
   model/link_table.cpp
+  model/output_names.cpp
   symbolic/expr.cpp
   symbolic/trig_poly.cpp
   dynamics/support_phase.cpp

@@ -2,7 +2,6 @@
 // symbolically and writes flat C++ kernels for every requested variant, plus a registry.
 // Nothing is written unless every variant was generated; files are replaced atomically.
 #include <algorithm>
-#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -14,6 +13,7 @@
 #include <CLI/CLI.hpp>
 
 #include "generator/dynamics/support_phase.h"
+#include "generator/emit/emit_util.h"
 #include "generator/emit/kernel_emitter.h"
 #include "generator/emit/registry_emitter.h"
 #include "generator/model/link_table.h"
@@ -43,32 +43,6 @@ void write_all(const fs::path& dir, const std::vector<std::pair<std::string, std
     temps.push_back(tmp);
   }
   for (size_t i = 0; i < files.size(); ++i) fs::rename(temps[i], dir / files[i].first);
-}
-
-// Why `name` cannot be a namespace of generated code ("" if it can): a C++ identifier that is not a
-// keyword or an alternative token, and not reserved (a double underscore, or '_' and a capital).
-std::string namespace_problem(const std::string& name) {
-  if (!is_identifier(name)) return "is not a C++ identifier (letters, digits, '_')";
-  static const std::set<std::string> keywords = {
-      "alignas",     "alignof",   "and",        "and_eq",    "asm",      "auto",         "bitand",
-      "bitor",       "bool",      "break",      "case",      "catch",    "char",         "char8_t",
-      "char16_t",    "char32_t",  "class",      "compl",     "concept",  "const",        "consteval",
-      "constexpr",   "constinit", "const_cast", "continue",  "co_await", "co_return",    "co_yield",
-      "decltype",    "default",   "delete",     "do",        "double",   "dynamic_cast", "else",
-      "enum",        "explicit",  "export",     "extern",    "false",    "float",        "for",
-      "friend",      "goto",      "if",         "inline",    "int",      "long",         "mutable",
-      "namespace",   "new",       "noexcept",   "not",       "not_eq",   "nullptr",      "operator",
-      "or",          "or_eq",     "private",    "protected", "public",   "register",     "reinterpret_cast",
-      "requires",    "return",    "short",      "signed",    "sizeof",   "static",       "static_assert",
-      "static_cast", "struct",    "switch",     "template",  "this",     "thread_local", "throw",
-      "true",        "try",       "typedef",    "typeid",    "typename", "union",        "unsigned",
-      "using",       "virtual",   "void",       "volatile",  "wchar_t",  "while",        "xor",
-      "xor_eq"};
-  if (keywords.count(name)) return "is a C++ keyword";
-  if (name.find("__") != std::string::npos ||
-      (name.size() > 1 && name[0] == '_' && std::isupper(static_cast<unsigned char>(name[1]))))
-    return "is reserved in C++ (a double underscore, or '_' and a capital letter)";
-  return "";
 }
 
 }  // namespace
@@ -110,7 +84,7 @@ int main(int argc, char** argv) {
     opt.link_table_label = label.empty() ? fs::path(model_path).filename().string() : label;
     opt.trig = libm_trig ? TrigImplementation::libm : TrigImplementation::inline_table;
     if (!namespace_id.empty()) {
-      if (const std::string why = namespace_problem(namespace_id); !why.empty()) {
+      if (const std::string why = identifier_problem(namespace_id); !why.empty()) {
         std::cerr << "bipedgen: --namespace: '" << namespace_id << "' " << why << "\n";
         return 2;
       }
@@ -187,10 +161,10 @@ int main(int argc, char** argv) {
     files.push_back({"registry.h", reg.header});
     files.push_back({"registry.cpp", reg.source});
     files.push_back({"variant_registry.h", reg.types_header});
-    files.push_back(
-        {"sin_cos.h",
-         emit_sin_cos_header(model_namespace(table, opt),
-                             "model '" + table.name + "' (link table " + opt.link_table_label + ")", opt.trig)});
+    files.push_back({"sin_cos.h", emit_sin_cos_header(model_namespace(table, opt),
+                                                      comment_text("model '" + table.name + "' (link table " +
+                                                                   opt.link_table_label + ")"),
+                                                      opt.trig)});
     write_all(out_dir, files);
 
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -23,6 +23,13 @@ inline constexpr int kMaxKeyParts = 64;
 /// also recurses here (it stops at 256 itself).
 inline constexpr int kMaxNesting = 64;
 
+// --- Names. ---
+
+/// Bytes of a model, link, joint or foot name. The longest file name bipedgen derives from names
+/// of this length, <foot>_ssp_locked_<joint>.cpp, has 64 + 12 + 64 + 4 = 144 bytes, within the
+/// 255 that common file systems allow.
+inline constexpr std::size_t kMaxNameBytes = 64;
+
 // --- Numbers. ---
 
 /// The magnitudes a non-zero number of a link table may have: every input is a normal double in

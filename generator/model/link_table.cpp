@@ -1,6 +1,7 @@
 #include "generator/model/link_table.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -26,20 +27,6 @@ int LinkTable::link_index(const std::string& n) const {
   for (size_t i = 0; i < links.size(); ++i)
     if (links[i].name == n) return static_cast<int>(i);
   return -1;
-}
-
-std::string cpp_identifier(const std::string& name) {
-  std::string id;
-  for (char c : name) id += (std::isalnum(static_cast<unsigned char>(c)) ? c : '_');
-  if (id.empty() || std::isdigit(static_cast<unsigned char>(id[0]))) id = "m_" + id;
-  return id;
-}
-
-bool is_identifier(const std::string& s) {
-  if (s.empty() || !(std::isalpha(static_cast<unsigned char>(s[0])) || s[0] == '_')) return false;
-  for (char c : s)
-    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_')) return false;
-  return true;
 }
 
 namespace {
@@ -169,6 +156,7 @@ class Reader {
     auto v = n->value<std::string>();
     if (!n->is_string() || !v) fail(key, "must be a string");
     if (!is_identifier(*v)) fail(key, "'" + *v + "' is not a name (letters, digits, '_')");
+    if (v->size() > kMaxNameBytes) fail(key, too_long(*v));
     return *v;
   }
   std::string text(const std::string& key) const {
@@ -221,6 +209,10 @@ class Reader {
       std::string key(k.str());
       if (!known.count(key)) fail(key, "unknown field");
     }
+  }
+  static std::string too_long(const std::string& name) {
+    return "'" + name.substr(0, 16) + "…' has " + std::to_string(name.size()) + " bytes; a name may have at most " +
+           std::to_string(kMaxNameBytes);
   }
   static std::string toml_repr(double v) {
     std::ostringstream s;
@@ -360,6 +352,10 @@ LinkTable parse_link_table(const std::string& text, const std::string& path) {
     for (char c : lt.name)
       if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-'))
         m.fail("name", "'" + lt.name + "' may hold only letters, digits, '_' and '-'");
+    if (lt.name.size() > kMaxNameBytes) m.fail("name", Reader::too_long(lt.name));
+    const std::string id = cpp_identifier(lt.name);
+    if (const std::string why = identifier_problem(id); !why.empty())
+      m.fail("name", "'" + lt.name + "' would be the C++ namespace '" + id + "' of the generated code, which " + why);
   }
   lt.description = m.text("description");
   lt.gravity = *m.number("gravity", true);
@@ -473,8 +469,16 @@ LinkTable parse_link_table(const std::string& text, const std::string& path) {
     Foot f;
     f.line = line;
     f.name = r.str("name", true);
+    if (f.name == "all") r.fail("name", "'all' is not a foot name: bipedgen --phase all means both feet");
+    if (const std::string why = identifier_problem(phase_name(f.name)); !why.empty())
+      r.fail("name", "'" + f.name + "' would name the support phase '" + phase_name(f.name) +
+                         "', a namespace of the generated code, which " + why);
     f.link = r.str("link", true);
     f.ankle = r.str("ankle", true);
+    // Joint names become parts of variant names (namespaces and file names): <phase>_free_<joint>.
+    if (const std::string v = passive_variant_name(phase_name(f.name), false, {f.ankle});
+        !identifier_problem(v).empty())
+      r.fail("ankle", "'" + f.ankle + "' would make the variant name '" + v + "', which " + identifier_problem(v));
     const auto found = link_of.find(f.link);
     if (found == link_of.end()) r.fail("link", "unknown link '" + f.link + "'");
     const int li = found->second;
@@ -501,6 +505,13 @@ LinkTable parse_link_table(const std::string& text, const std::string& path) {
     }
     lt.feet.push_back(f);
   }
+  for (size_t i = 0; i < lt.links.size(); ++i)  // as the ankles above
+    if (!lt.links[i].joint.empty()) {
+      const std::string v = passive_variant_name(phase_name(lt.feet[0].name), false, {lt.links[i].joint});
+      if (const std::string why = identifier_problem(v); !why.empty())
+        link_reader(i).fail("joint",
+                            "'" + lt.links[i].joint + "' would make the variant name '" + v + "', which " + why);
+    }
   check_kernel_constants(lt, *links, *feet, m.line_of("gravity"));
   return lt;
 }

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "generator/model/output_names.h"
+
 namespace bipedlqr::gen {
 
 /// A malformed or non-physical link table. what() reads "<file>:<line>: <field>: <problem>".
@@ -65,11 +67,5 @@ struct LinkTable {
 LinkTable read_link_table(const std::string& path);
 /// Same, from a string (path is used in messages only).
 LinkTable parse_link_table(const std::string& text, const std::string& path);
-
-/// A C++ identifier from a model name ("leines2010-anatomical" → "leines2010_anatomical").
-std::string cpp_identifier(const std::string& name);
-/// Whether s is a name of the link table's and the generated code's kind: letters, digits, '_',
-/// not starting with a digit.
-bool is_identifier(const std::string& s);
 
 }  // namespace bipedlqr::gen

@@ -76,6 +76,18 @@ target_compile_definitions(test_generator_bipedgen_cli PRIVATE
   WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/bipedgen_cli")
 add_test(NAME generator.bipedgen_cli COMMAND test_generator_bipedgen_cli)
 
+# Hostile input that bipedgen accepts gives code that compiles (with the compiler of this build).
+add_executable(test_generator_generated_output test_generated_output.cpp)
+target_link_libraries(test_generator_generated_output PRIVATE bipedlqr_doctest_main)
+add_dependencies(test_generator_generated_output bipedgen)
+target_compile_definitions(test_generator_generated_output PRIVATE
+  BIPEDGEN_EXE="$<TARGET_FILE:bipedgen>"
+  CXX_COMPILER="${CMAKE_CXX_COMPILER}"
+  CONSUMER_DIR="${PROJECT_SOURCE_DIR}/tests/consumer"
+  WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/generated_output")
+add_test(NAME generator.generated_output COMMAND test_generator_generated_output)
+set_tests_properties(generator.generated_output PROPERTIES TIMEOUT 600)
+
 # A downstream project (tests/consumer) generates and compiles the kernels of its own link table
 # with bipedlqr_generate_kernels and an out-of-tree bipedgen, at -Wall -Wextra -Werror -std=c++17.
 foreach(mode build reconfigure)

@@ -4,82 +4,18 @@
 // Runs the built bipedgen (BIPEDGEN_EXE) with std::system in scratch directories under WORK_DIR.
 #include <doctest/doctest.h>
 
-#include <sys/wait.h>
-
 #include <cctype>
-#include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <map>
-#include <sstream>
 #include <string>
 #include <vector>
 
+#include "bipedgen_run.h"
+
 namespace fs = std::filesystem;
+using namespace bipedgen_run;
 
 namespace {
-
-const fs::path kWork = WORK_DIR;
-
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  REQUIRE_MESSAGE(in, "cannot open " << path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-void spit(const fs::path& path, const std::string& text) {
-  fs::create_directories(path.parent_path());
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-  REQUIRE(out.good());
-}
-
-/// A shell word.
-std::string quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-/// `name` under the work directory, removed if it was there.
-fs::path fresh(const std::string& name) {
-  fs::path p = kWork / name;
-  fs::remove_all(p);
-  return p;
-}
-
-struct Run {
-  int code = -1;
-  std::string out, err;
-};
-
-/// Runs bipedgen with `args` (already shell-quoted), capturing stdout and stderr.
-Run bipedgen(const std::string& args) {
-  static int count = 0;
-  const fs::path logs = kWork / "logs";
-  if (count == 0) fs::remove_all(logs);
-  fs::create_directories(logs);
-  const fs::path out = logs / (std::to_string(++count) + ".stdout"), err = logs / (std::to_string(count) + ".stderr");
-  const std::string cmd = quote(BIPEDGEN_EXE) + " " + args + " >" + quote(out.string()) + " 2>" + quote(err.string());
-  const int status = std::system(cmd.c_str());
-  Run r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
-}
-
-/// Every regular file under `dir`, by relative path, with its bytes.
-std::map<std::string, std::string> snapshot(const fs::path& dir) {
-  std::map<std::string, std::string> files;
-  for (const auto& e : fs::recursive_directory_iterator(dir))
-    if (e.is_regular_file()) files[fs::relative(e.path(), dir).string()] = slurp(e.path());
-  return files;
-}
-
-bool is_empty_dir(const fs::path& dir) { return fs::is_directory(dir) && fs::is_empty(dir); }
 
 const std::string kLeines = MODELS_DIR "/leines2010.toml";
 const std::string kWalker = CONSUMER_DIR "/walker.toml";
@@ -223,6 +159,8 @@ TEST_CASE("bipedgen: a bad --passive set exits 2 with a clear message and writes
       {kLeines, "--namespace and_eq", "is a C++ keyword"},
       {kLeines, "--namespace model__v2", "bipedgen: --namespace: 'model__v2' is reserved in C++"},
       {kLeines, "--namespace _Model", "is reserved in C++"},
+      {kLeines, "--namespace std", "bipedgen: --namespace: 'std' is a name the generated code refers to"},
+      {kLeines, "--namespace linux", "bipedgen: --namespace: 'linux' is a macro"},
   };
   for (const Case& c : cases) {
     CAPTURE(c.model);

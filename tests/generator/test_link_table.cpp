@@ -11,9 +11,11 @@
 
 #include "generator/model/link_table.h"
 
+using bipedlqr::gen::cpp_identifier;
 using bipedlqr::gen::LinkTable;
 using bipedlqr::gen::LinkTableError;
 using bipedlqr::gen::parse_link_table;
+using bipedlqr::gen::phase_name;
 using bipedlqr::gen::read_link_table;
 
 namespace {
@@ -563,4 +565,49 @@ TEST_CASE("link table: numbers a kernel cannot hold") {
   // ... and with 5e99 m links Σm × l² is fine but Σm × g × l = 1.5e301 is not.
   const std::string tall = every(every(heavy, "length = 0.5", "length = 5e99"), "gravity = 9.81", "gravity = 1e100");
   expect_error(tall, 3, "model.gravity", "total mass × gravity × length = 1.5e+301, above 2^1000");
+}
+
+TEST_CASE("link table: names that cannot become the generated code's identifiers") {
+  // Regression: model name 'int' was accepted and made registry.h fail to compile.
+  const std::string model = "name = \"leines2010\"";
+  expect_error(edit("[model]", model, "name = \"int\""), "model.name",
+               "'int' would be the C++ namespace 'int' of the generated code, which is a C++ keyword");
+  expect_error(edit("[model]", model, "name = \"and_eq\""), "model.name", "is a C++ keyword");
+  expect_error(edit("[model]", model, "name = \"a--b\""), "model.name", "namespace 'a__b'");
+  expect_error(edit("[model]", model, "name = \"_Model\""), "model.name", "is reserved in C++");
+  expect_error(edit("[model]", model, "name = \"std\""), "model.name", "a name the generated code refers to");
+  expect_error(edit("[model]", model, "name = \"Model\""), "model.name", "a name the generated code refers to");
+  expect_error(edit("[model]", model, "name = \"linux\""), "model.name", "a macro");
+  expect_error(edit("[model]", model, "name = \"NAN\""), "model.name", "a macro");
+  expect_error(edit("[model]", model, "name = \"M_PI\""), "model.name", "a macro");
+  // Feet name support phases, <foot>_ssp; joints and ankles variants, <phase>_free_<joint>.
+  expect_error(edit(kRightFoot, kRightFoot, "name = \"right_\""), "foot[0].name",
+               "'right_' would name the support phase 'right__ssp', a namespace of the generated code, which is "
+               "reserved in C++");
+  expect_error(edit(kLeftFoot, kLeftFoot, "name = \"_Left\""), "foot[1].name", "'_Left_ssp'");
+  expect_error(edit(kLeftFoot, kLeftFoot, "name = \"all\""), "foot[1].name", "bipedgen --phase all means both feet");
+  std::string joint = base();  // the joint renamed everywhere, the feet's coordinates too
+  for (size_t at = joint.find("\"right_knee\""); at != std::string::npos; at = joint.find("\"right_knee\"", at + 3))
+    joint.insert(at + 1, "_");
+  expect_error(joint, line_of(joint, "joint = \"_right_knee\""), "link[2].joint",
+               "would make the variant name 'right_ssp_free__right_knee'");
+  expect_error(edit(kLeftFoot, "ankle = \"left_ankle\"", "ankle = \"left__ankle\""), "foot[1].ankle",
+               "'left__ankle' would make the variant name 'left_ssp_free_left__ankle', which is reserved");
+  // Names are at most 64 bytes (the file names made of them stay within 255).
+  const std::string long_name(65, 'k');
+  expect_error(edit(kRightShank, "joint = \"right_knee\"", "joint = \"" + long_name + "\""), "link[2].joint",
+               "has 65 bytes; a name may have at most 64");
+  expect_error(edit("[model]", model, "name = \"" + long_name + "\""), "model.name", "has 65 bytes");
+
+  // Names that only look dangerous are fine: keywords as link names (strings in the code) and as
+  // parts of longer identifiers, a model name that starts with a digit (the namespace gets "m_").
+  std::string link = base();
+  for (size_t at = link.find("\"left_shank\""); at != std::string::npos; at = link.find("\"left_shank\""))
+    link.replace(at, 12, "\"int\"");
+  LinkTable t = parse_link_table(link, "ok.toml");
+  CHECK(t.links[4].name == "int");
+  t = parse_link_table(edit("[model]", model, "name = \"2010-leines\"").text, "ok.toml");
+  CHECK(cpp_identifier(t.name) == "m_2010_leines");
+  t = parse_link_table(edit(kLeftFoot, kLeftFoot, "name = \"int\"").text, "ok.toml");
+  CHECK(phase_name(t.feet[1].name) == "int_ssp");
 }
