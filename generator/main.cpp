@@ -9,6 +9,7 @@
 #include <iostream>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 
 #include <CLI/CLI.hpp>
 
@@ -29,6 +30,66 @@ std::vector<std::string> split_csv(const std::string& s) {
   std::string item;
   while (std::getline(ss, item, ',')) out.push_back(item);
   return out;
+}
+
+// One variant to emit, and how messages name the source of its name.
+struct Planned {
+  VariantSpec spec;
+  std::string origin;
+};
+
+// What the options ask for besides the table.
+struct Request {
+  bool single_joint_variants = true;
+  std::vector<std::string> passive;  // an extra passive set (empty: none)
+  bool locked = false;
+  std::string passive_option;  // as given, for messages
+};
+
+// The variants of the support phase standing on feet[foot], in emission order: its full model,
+// every single-joint free then locked variant over `coordinates` (in that order), then the
+// --passive set's unless it is one of those. Names are made by generator/model/output_names.h only.
+std::vector<Planned> plan_phase(const LinkTable& table, int foot, const std::vector<std::string>& coordinates,
+                                const Request& request) {
+  const std::string phase = phase_name(table.feet[foot].name);
+  std::vector<Planned> plan{{{phase, foot, VariantKind::full, {}},
+                             "the full model of foot '" + table.feet[foot].name + "' (" + table.file + ":" +
+                                 std::to_string(table.feet[foot].line) + ")"}};
+  if (request.single_joint_variants)
+    for (bool locked : {false, true})
+      for (const std::string& j : coordinates)
+        plan.push_back(
+            {{passive_variant_name(phase, locked, {j}), foot, locked ? VariantKind::locked : VariantKind::free, {j}},
+             std::string("the ") + (locked ? "locked" : "free") + " variant of joint '" + j + "' in the " + phase +
+                 " support phase"});
+  if (!request.passive.empty()) {
+    const VariantKind kind = request.locked ? VariantKind::locked : VariantKind::free;
+    const bool again = std::any_of(plan.begin(), plan.end(), [&](const Planned& p) {
+      return p.spec.kind == kind && p.spec.passive == request.passive;
+    });
+    if (!again)
+      plan.push_back({{passive_variant_name(phase, request.locked, request.passive), foot, kind, request.passive},
+                      "--passive " + request.passive_option + (request.locked ? " --locked" : "") + " in the " + phase +
+                          " support phase"});
+  }
+  return plan;
+}
+
+// The coordinates of the phase standing on feet[foot] as a set, in table order (the derivation
+// orders them): every link's joint and that foot's ankle.
+std::vector<std::string> phase_joints(const LinkTable& table, int foot) {
+  std::vector<std::string> joints;
+  for (const Link& L : table.links)
+    if (!L.joint.empty()) joints.push_back(L.joint);
+  joints.push_back(table.feet[foot].ankle);
+  return joints;
+}
+
+std::vector<std::string> names_of(const std::vector<Planned>& plan) {
+  std::vector<std::string> names;
+  for (const Planned& p : plan) names.push_back(p.spec.name);
+  std::sort(names.begin(), names.end());
+  return names;
 }
 
 void write_all(const fs::path& dir, const std::vector<std::pair<std::string, std::string>>& files) {
@@ -109,25 +170,30 @@ int main(int argc, char** argv) {
       return 2;
     }
 
+    // Every output name first, so that a clash or an ambiguity is refused before any work. The
+    // table's own names were checked when it was read (the default variants cannot clash), so a
+    // clash here involves --passive.
+    const Request request{!no_single, passive, locked, passive_csv};
+    OutputNames names;
+    for (int f : feet)
+      for (const Planned& p : plan_phase(table, f, phase_joints(table, f), request))
+        if (const std::string why = names.add_variant(p.spec.name, p.origin); !why.empty()) {
+          std::cerr << "bipedgen: --passive: " << why << "\n";
+          return 2;
+        }
+
     std::vector<EmittedVariant> variants;
     std::vector<std::pair<std::string, long>> phase_ms;
     for (int f : feet) {
       const auto tp = std::chrono::steady_clock::now();
       SupportPhase phase = derive_support_phase(table, f);
-      std::vector<VariantSpec> specs{{phase.name, f, VariantKind::full, {}}};
-      if (!no_single)
-        for (VariantKind kind : {VariantKind::free, VariantKind::locked})
-          for (const std::string& j : phase.coordinates)
-            specs.push_back({phase.name + (kind == VariantKind::free ? "_free_" : "_locked_") + j, f, kind, {j}});
-      if (!passive.empty()) {
-        std::string id;
-        for (const auto& j : passive) id += (id.empty() ? "" : "_") + j;
-        VariantSpec s{phase.name + (locked ? "_locked_" : "_free_") + id, f,
-                      locked ? VariantKind::locked : VariantKind::free, passive};
-        bool dup = false;
-        for (const auto& e : specs) dup |= e.name == s.name;
-        if (!dup) specs.push_back(s);
-      }
+      // The same names as planned, in the order of the phase's coordinates.
+      const std::vector<Planned> plan = plan_phase(table, f, phase.coordinates, request);
+      if (phase.name != phase_name(table.feet[f].name) ||
+          names_of(plan) != names_of(plan_phase(table, f, phase_joints(table, f), request)))
+        throw std::logic_error("the derived " + phase.name + " support phase differs from the planned one");
+      std::vector<VariantSpec> specs;
+      for (const Planned& p : plan) specs.push_back(p.spec);
       try {
         for (EmittedVariant& v : emit_variants(table, phase, specs, opt, jobs)) variants.push_back(std::move(v));
       } catch (const std::invalid_argument& e) {

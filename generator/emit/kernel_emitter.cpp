@@ -27,6 +27,7 @@ EmittedVariant emit_one(const LinkTable& table, const SupportPhase& phase, const
 
   EmittedVariant out;
   out.spec = spec;
+  out.phase = phase.name;
   for (int k = 0; k < km.n; ++k) out.coordinates.push_back(phase.coordinates[km.coord[k]]);
   for (int k = 0; k < km.m; ++k) out.inputs.push_back(out.coordinates[km.input_coord[k]]);
   out.passive = spec.passive;

@@ -42,6 +42,7 @@ struct EmittedFunction {
 
 struct EmittedVariant {
   VariantSpec spec;
+  std::string phase;           ///< the support phase's name (SupportPhase::name), e.g. "right_ssp"
   std::string header, source;  ///< file contents
   std::vector<EmittedFunction> functions;
   // Facts for the registry.

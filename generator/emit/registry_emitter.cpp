@@ -111,8 +111,7 @@ struct Model {
     auto P = [&](const char* name) { return hp ? std::string("const double* ") + name : std::string("const double*"); };
     std::string pa = hp ? ", p" : "";
     const char* kind = v.spec.kind == VariantKind::full ? "full" : v.spec.kind == VariantKind::free ? "free" : "locked";
-    std::string phase = n.substr(0, n.find("_ssp") + 4);
-    c << "    {" << string_literal(n) << ", " << string_literal(phase) << ", VariantKind::" << kind << ", " << v.num_q
+    c << "    {" << string_literal(n) << ", " << string_literal(v.phase) << ", VariantKind::" << kind << ", " << v.num_q
       << ", " << v.num_u << ", " << v.params.size() << ", " << v.passive.size() << ", " << v.points.size() << ", "
       << v.links.size() << ",\n";
     c << "     " << n << "::coordinate_names, " << n << "::input_names, " << n << "::input_coordinates, " << n

@@ -470,15 +470,8 @@ LinkTable parse_link_table(const std::string& text, const std::string& path) {
     f.line = line;
     f.name = r.str("name", true);
     if (f.name == "all") r.fail("name", "'all' is not a foot name: bipedgen --phase all means both feet");
-    if (const std::string why = identifier_problem(phase_name(f.name)); !why.empty())
-      r.fail("name", "'" + f.name + "' would name the support phase '" + phase_name(f.name) +
-                         "', a namespace of the generated code, which " + why);
     f.link = r.str("link", true);
     f.ankle = r.str("ankle", true);
-    // Joint names become parts of variant names (namespaces and file names): <phase>_free_<joint>.
-    if (const std::string v = passive_variant_name(phase_name(f.name), false, {f.ankle});
-        !identifier_problem(v).empty())
-      r.fail("ankle", "'" + f.ankle + "' would make the variant name '" + v + "', which " + identifier_problem(v));
     const auto found = link_of.find(f.link);
     if (found == link_of.end()) r.fail("link", "unknown link '" + f.link + "'");
     const int li = found->second;
@@ -505,13 +498,31 @@ LinkTable parse_link_table(const std::string& text, const std::string& path) {
     }
     lt.feet.push_back(f);
   }
-  for (size_t i = 0; i < lt.links.size(); ++i)  // as the ankles above
-    if (!lt.links[i].joint.empty()) {
-      const std::string v = passive_variant_name(phase_name(lt.feet[0].name), false, {lt.links[i].joint});
-      if (const std::string why = identifier_problem(v); !why.empty())
-        link_reader(i).fail("joint",
-                            "'" + lt.links[i].joint + "' would make the variant name '" + v + "', which " + why);
-    }
+  // Names become identifiers and files of the generated code: the variants bipedgen emits by default
+  // (each support phase's full model, and each of its joints free and locked) must each have names
+  // that are identifiers and that no other variant has.
+  OutputNames names;
+  for (size_t f = 0; f < lt.feet.size(); ++f) {
+    const Foot& foot = lt.feet[f];
+    const Reader fr(path, *(*feet)[f].as_table(), "foot[" + std::to_string(f) + "].", foot.line);
+    const std::string phase = phase_name(foot.name);
+    if (const std::string why = names.add_variant(
+            phase, "the full model of foot '" + foot.name + "' (line " + std::to_string(fr.line_of("name")) + ")");
+        !why.empty())
+      fr.fail("name", why);
+    auto add_joint = [&](const std::string& joint, const Reader& r, const std::string& key) {
+      for (bool locked : {false, true}) {
+        const std::string origin = std::string("the ") + (locked ? "locked" : "free") + " variant of joint '" + joint +
+                                   "' (line " + std::to_string(r.line_of(key)) + ") in the " + phase + " support phase";
+        if (const std::string why = names.add_variant(passive_variant_name(phase, locked, {joint}), origin);
+            !why.empty())
+          r.fail(key, why);
+      }
+    };
+    for (size_t i = 0; i < lt.links.size(); ++i)
+      if (!lt.links[i].joint.empty()) add_joint(lt.links[i].joint, link_reader(i), "joint");
+    add_joint(foot.ankle, fr, "ankle");
+  }
   check_kernel_constants(lt, *links, *feet, m.line_of("gravity"));
   return lt;
 }

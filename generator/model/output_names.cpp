@@ -63,4 +63,42 @@ std::string passive_variant_name(const std::string& phase, bool locked, const st
   return name;
 }
 
+namespace {
+
+std::string lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+}  // namespace
+
+OutputNames::OutputNames() {
+  // registry.cpp's and sin_cos.h's names in the model's namespace, and the files beside the variants'.
+  for (const char* id : {"model", "kVariants", "kJointNames", "kTorqueLimits", "SinCos", "sin_cos", "sin_cos_detail"})
+    identifiers_[id] = {id, "a name of bipedgen's own in the model's namespace"};
+  for (const char* file : {"registry.h", "registry.cpp", "variant_registry.h", "sin_cos.h"})
+    files_[file] = {file, "a file of bipedgen's own"};
+}
+
+std::string OutputNames::add_variant(const std::string& name, const std::string& origin) {
+  const std::string array = name + "_passive";
+  for (const std::string& id : {name, array})
+    if (const std::string why = identifier_problem(id); !why.empty())
+      return "the name '" + id + "' of " + origin + " " + why;
+  if (name.size() + 4 > 255) return "the file name '" + name + ".cpp' of " + origin + " is longer than 255 bytes";
+  const std::pair<std::string, std::string> ids[] = {{name, "the variant name"}, {array, "the registry's array"}};
+  for (const auto& [id, what] : ids)
+    if (const auto it = identifiers_.find(id); it != identifiers_.end())
+      return what + " '" + id + "' of " + origin + " is also " + it->second.what;
+  const std::string files[] = {name + ".h", name + ".cpp"};
+  for (const std::string& file : files)
+    if (const auto it = files_.find(lower(file)); it != files_.end())
+      return "the file '" + file + "' of " + origin + " and '" + it->second.name + "', " + it->second.what +
+             ", differ only in case (one file where case is ignored)";
+  identifiers_[name] = {name, "the variant name of " + origin};
+  identifiers_[array] = {array, "the name of the registry's array of the passive joints of " + origin};
+  for (const std::string& file : files) files_[lower(file)] = {file, "the file of " + origin};
+  return "";
+}
+
 }  // namespace bipedlqr::gen

@@ -5,6 +5,7 @@
 // options are both checked with identifier_problem.
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -31,5 +32,27 @@ std::string phase_name(const std::string& foot);
 /// The variant of `phase` with the joints `passive` free (swinging, zero torque) or locked:
 /// "<phase>_free_<j1>_<j2>…" or "<phase>_locked_<j1>_<j2>…".
 std::string passive_variant_name(const std::string& phase, bool locked, const std::vector<std::string>& passive);
+
+/// The names one generation defines, gathered before anything is written so that two sources can
+/// never make one name: each variant's namespace and the registry's array of its passive joints,
+/// <variant>_passive (identifiers in the model's namespace, beside the registry's and sin_cos.h's
+/// own), and its files <variant>.h and <variant>.cpp (beside registry.h/.cpp, variant_registry.h
+/// and sin_cos.h), compared ignoring case, as some file systems do.
+class OutputNames {
+ public:
+  OutputNames();
+  /// Adds the names of variant `name`, which `origin` describes for messages (e.g. "the full model
+  /// of foot 'right' (line 20)"). Returns "" or why they cannot be added: an identifier that
+  /// identifier_problem refuses, a file name longer than 255 bytes, or a clash, naming both sources.
+  std::string add_variant(const std::string& name, const std::string& origin);
+
+ private:
+  struct Taken {
+    std::string name;  ///< as added
+    std::string what;  ///< e.g. "the variant name of the full model of foot 'right' (line 20)"
+  };
+  std::map<std::string, Taken> identifiers_;  ///< by identifier
+  std::map<std::string, Taken> files_;        ///< by file name in lower case
+};
 
 }  // namespace bipedlqr::gen

@@ -302,3 +302,59 @@ TEST_CASE("bipedgen: hostile shapes of input end in a message and exit 1, not a 
   CHECK(r.err.find("/dev/zero:0: file: is larger than") != std::string::npos);
   expect_refused(r, 1, out, false);
 }
+
+TEST_CASE("bipedgen: names that would clash are refused before anything is written") {
+  // Regression: feet 'r' and 'r_ssp_free_k' with a joint 'k_ssp' gave two variants of one name;
+  // bipedgen exited 1 after writing 22 files and 24 temporaries.
+  const std::string two_links =
+      "[model]\nname = \"clash\"\ngravity = 9.81\n\n"
+      "[[link]]\nname = \"a\"\nlength = 1.0\ncom = 0.5\nmass = 1.0\ninertia = 0.1\n\n"
+      "[[link]]\nname = \"b\"\nparent = \"a\"\njoint = \"k_ssp\"\nlength = 1.0\ncom = 0.5\nmass = 1.0\ninertia = "
+      "0.1\n\n"
+      "[[foot]]\nname = \"r\"\nlink = \"b\"\nankle = \"ra\"\n\n"
+      "[[foot]]\nname = \"r_ssp_free_k\"\nlink = \"a\"\nankle = \"la\"\n";
+  const fs::path table = kWork / "tables" / "clash.toml";
+  spit(table, two_links);
+  fs::path out = fresh("clash-out");
+  Run r = bipedgen("--model " + quote(table.string()) + " --out " + quote(out.string()));
+  CHECK(r.err.find(table.string() +
+                   ":27: foot[1].name: the variant name 'r_ssp_free_k_ssp' of the full model of foot 'r_ssp_free_k' "
+                   "(line 27) is also the variant name of the free variant of joint 'k_ssp' (line 15)") !=
+        std::string::npos);
+  expect_refused(r, 1, out, false);
+
+  // Regression: a joint named right_hip_left_hip with --passive right_hip,left_hip exited 0 without
+  // the requested variant (its name was taken by the single-joint variant of that joint).
+  std::string text = slurp(kLeines);
+  for (size_t at = text.find("\"right_knee\""); at != std::string::npos; at = text.find("\"right_knee\"", at + 1))
+    text.replace(at, 12, "\"right_hip_left_hip\"");
+  const fs::path ambiguous = kWork / "tables" / "ambiguous.toml";
+  spit(ambiguous, text);
+  out = fresh("ambiguous-out");
+  r = bipedgen("--model " + quote(ambiguous.string()) + " --out " + quote(out.string()) +
+               " --passive right_hip,left_hip");
+  CHECK(r.err ==
+        "bipedgen: --passive: the variant name 'right_ssp_free_right_hip_left_hip' of --passive right_hip,left_hip in "
+        "the right_ssp support phase is also the variant name of the free variant of joint 'right_hip_left_hip' in the "
+        "right_ssp support phase\n");
+  expect_refused(r, 2, out, false);
+  // ... while asking again for a variant that is emitted anyway is no clash.
+  r = bipedgen("--model " + quote(kLeines) + " --out " + quote(out.string()) + " --quiet --passive right_knee");
+  CHECK(r.code == 0);
+  CHECK(snapshot(out).size() == 48);
+}
+
+TEST_CASE("bipedgen: the registry records each variant's phase as derived, not parsed from its name") {
+  // Regression: a foot named left_sspx was recorded as phase left_ssp (the name cut at "_ssp").
+  std::string text = slurp(kWalker);
+  text.replace(text.find("name = \"left\""), 13, "name = \"left_sspx\"");
+  const fs::path table = kWork / "tables" / "sspx.toml";
+  spit(table, text);
+  const fs::path out = fresh("sspx-out");
+  const Run r = bipedgen("--model " + quote(table.string()) + " --out " + quote(out.string()) + " --quiet");
+  REQUIRE_MESSAGE(r.code == 0, r.err);
+  const std::string registry = slurp(out / "registry.cpp");
+  CHECK(registry.find("{\"left_sspx_ssp\", \"left_sspx_ssp\", VariantKind::full") != std::string::npos);
+  CHECK(registry.find("{\"left_sspx_ssp_free_hip\", \"left_sspx_ssp\", VariantKind::free") != std::string::npos);
+  CHECK(registry.find("\"left_ssp\"") == std::string::npos);
+}

@@ -94,6 +94,8 @@ TEST_CASE("generated output: every accepted hostile table and option compiles") 
        walker({{"joint = \"hip\"", "joint = \"" + std::string(64, 'h') + "\""},
                {"name = \"right\"", "name = \"" + std::string(64, 'r') + "\""}}),
        " --phase " + std::string(64, 'r')},
+      {"a foot named like a phase", "walker.toml", walker({{"name = \"left\"", "name = \"left_sspx\""}}),
+       " --phase left_sspx --no-single-joint-variants --passive hip"},
       // Numbers at the ends of their range.
       {"inertia 1e100 and mass 1e-100", "walker.toml",
        walker({{"inertia = 0.4               # about the CoM", "inertia = 1e100"}, {"mass = 6.0", "mass = 1e-100"}}),

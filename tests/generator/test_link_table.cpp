@@ -582,17 +582,19 @@ TEST_CASE("link table: names that cannot become the generated code's identifiers
   expect_error(edit("[model]", model, "name = \"M_PI\""), "model.name", "a macro");
   // Feet name support phases, <foot>_ssp; joints and ankles variants, <phase>_free_<joint>.
   expect_error(edit(kRightFoot, kRightFoot, "name = \"right_\""), "foot[0].name",
-               "'right_' would name the support phase 'right__ssp', a namespace of the generated code, which is "
-               "reserved in C++");
+               "the name 'right__ssp' of the full model of foot 'right_' (line 62) is reserved in C++");
   expect_error(edit(kLeftFoot, kLeftFoot, "name = \"_Left\""), "foot[1].name", "'_Left_ssp'");
   expect_error(edit(kLeftFoot, kLeftFoot, "name = \"all\""), "foot[1].name", "bipedgen --phase all means both feet");
   std::string joint = base();  // the joint renamed everywhere, the feet's coordinates too
   for (size_t at = joint.find("\"right_knee\""); at != std::string::npos; at = joint.find("\"right_knee\"", at + 3))
     joint.insert(at + 1, "_");
   expect_error(joint, line_of(joint, "joint = \"_right_knee\""), "link[2].joint",
-               "would make the variant name 'right_ssp_free__right_knee'");
-  expect_error(edit(kLeftFoot, "ankle = \"left_ankle\"", "ankle = \"left__ankle\""), "foot[1].ankle",
-               "'left__ankle' would make the variant name 'left_ssp_free_left__ankle', which is reserved");
+               "the name 'right_ssp_free__right_knee' of the free variant of joint '_right_knee' (line 34) in the "
+               "right_ssp support phase is reserved");
+  const Bad ankle = edit(kLeftFoot, "ankle = \"left_ankle\"", "ankle = \"left__ankle\"");
+  expect_error(edit(kLeftFoot, "coordinates = [", "# coordinates = [", ankle.text).text, ankle.line, "foot[1].ankle",
+               "the name 'left_ssp_free_left__ankle' of the free variant of joint 'left__ankle' (line 70) in the "
+               "left_ssp support phase is reserved");
   // Names are at most 64 bytes (the file names made of them stay within 255).
   const std::string long_name(65, 'k');
   expect_error(edit(kRightShank, "joint = \"right_knee\"", "joint = \"" + long_name + "\""), "link[2].joint",
@@ -610,4 +612,33 @@ TEST_CASE("link table: names that cannot become the generated code's identifiers
   CHECK(cpp_identifier(t.name) == "m_2010_leines");
   t = parse_link_table(edit(kLeftFoot, kLeftFoot, "name = \"int\"").text, "ok.toml");
   CHECK(phase_name(t.feet[1].name) == "int_ssp");
+}
+
+TEST_CASE("link table: names of the default variants that clash") {
+  // Regression: feet 'r' and 'r_ssp_free_k' with a joint 'k_ssp' made two variants
+  // 'r_ssp_free_k_ssp', and bipedgen failed after writing 22 files and 24 temporaries.
+  const std::string two_links =
+      "[model]\nname = \"clash\"\ngravity = 9.81\n\n"
+      "[[link]]\nname = \"a\"\nlength = 1.0\ncom = 0.5\nmass = 1.0\ninertia = 0.1\n\n"
+      "[[link]]\nname = \"b\"\nparent = \"a\"\njoint = \"k\"\nlength = 1.0\ncom = 0.5\nmass = 1.0\ninertia = 0.1\n\n"
+      "[[foot]]\nname = \"r\"\nlink = \"b\"\nankle = \"ra\"\n\n"
+      "[[foot]]\nname = \"l\"\nlink = \"a\"\nankle = \"la\"\n";
+  CHECK_NOTHROW(parse_link_table(two_links, "ok.toml"));
+  Bad b = edit("joint = \"k\"", "joint = \"k\"", "joint = \"k_ssp\"", two_links);
+  b = edit("name = \"l\"", "name = \"l\"", "name = \"r_ssp_free_k\"", b.text);
+  expect_error(b, "foot[1].name",
+               "the variant name 'r_ssp_free_k_ssp' of the full model of foot 'r_ssp_free_k' (line 27) is also the "
+               "variant name of the free variant of joint 'k_ssp' (line 15) in the r_ssp support phase");
+  // A joint whose name ends like another variant's: 'k' and 'k_passive' (the registry's array of
+  // r_ssp_free_k's passive joints is r_ssp_free_k_passive).
+  b = edit("ankle = \"ra\"", "ankle = \"ra\"", "ankle = \"k_passive\"", two_links);
+  expect_error(b, "foot[0].ankle",
+               "the variant name 'r_ssp_free_k_passive' of the free variant of joint 'k_passive' (line 24) in the "
+               "r_ssp support phase is also the name of the registry's array of the passive joints of the free "
+               "variant of joint 'k' (line 15) in the r_ssp support phase");
+  // Feet whose names differ in case only give files that differ in case only.
+  b = edit("name = \"l\"", "name = \"l\"", "name = \"R\"", two_links);
+  expect_error(b, "foot[1].name",
+               "the file 'R_ssp.h' of the full model of foot 'R' (line 27) and 'r_ssp.h', the file "
+               "of the full model of foot 'r' (line 22), differ only in case");
 }
