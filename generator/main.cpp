@@ -1,11 +1,12 @@
 // bipedgen: reads a link table, derives the Euler–Lagrange dynamics of each support phase
 // symbolically and writes flat C++ kernels for every requested variant, plus a registry.
-// Nothing is written unless every variant was generated; files are replaced atomically.
+// Nothing is written unless every variant was generated; the output directory is replaced as a
+// whole (generator/output_dir.h).
 #include <algorithm>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <set>
 #include <sstream>
@@ -18,6 +19,7 @@
 #include "generator/emit/kernel_emitter.h"
 #include "generator/emit/registry_emitter.h"
 #include "generator/model/link_table.h"
+#include "generator/output_dir.h"
 
 namespace fs = std::filesystem;
 using namespace bipedlqr::gen;
@@ -92,20 +94,6 @@ std::vector<std::string> names_of(const std::vector<Planned>& plan) {
   return names;
 }
 
-void write_all(const fs::path& dir, const std::vector<std::pair<std::string, std::string>>& files) {
-  fs::create_directories(dir);
-  std::vector<fs::path> temps;
-  for (const auto& [name, content] : files) {
-    fs::path tmp = dir / (name + ".tmp");
-    std::ofstream out(tmp, std::ios::binary);
-    out << content;
-    out.close();
-    if (!out) throw std::runtime_error("cannot write " + tmp.string());
-    temps.push_back(tmp);
-  }
-  for (size_t i = 0; i < files.size(); ++i) fs::rename(temps[i], dir / files[i].first);
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -137,9 +125,13 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("bipedgen ") + kGeneratorVersion);
   CLI11_PARSE(app, argc, argv);
 
+  // A file-size limit (ulimit -f) is then a write that fails, which bipedgen cleans up after,
+  // instead of a signal that ends it mid-write.
+  std::signal(SIGXFSZ, SIG_IGN);
   const auto t0 = std::chrono::steady_clock::now();
   try {
     LinkTable table = read_link_table(model_path);
+    const OutputDir output(out_dir);  // checked before any work
     EmitOptions opt;
     opt.symbolic_parameters = symbolic;
     opt.link_table_label = label.empty() ? fs::path(model_path).filename().string() : label;
@@ -231,7 +223,7 @@ int main(int argc, char** argv) {
                                                       comment_text("model '" + table.name + "' (link table " +
                                                                    opt.link_table_label + ")"),
                                                       opt.trig)});
-    write_all(out_dir, files);
+    output.replace_with(files);
 
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (!quiet) {

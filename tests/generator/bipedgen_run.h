@@ -53,14 +53,16 @@ struct Run {
   std::string out, err;
 };
 
-/// Runs bipedgen with `args` (already shell-quoted), capturing stdout and stderr.
-inline Run bipedgen(const std::string& args) {
+/// Runs bipedgen with `args` (already shell-quoted), capturing stdout and stderr; `shell` comes
+/// first on the command line (e.g. "ulimit -f 50; ").
+inline Run bipedgen(const std::string& args, const std::string& shell = "") {
   static int count = 0;
   const fs::path logs = kWork / "logs";
   if (count == 0) fs::remove_all(logs);
   fs::create_directories(logs);
   const fs::path out = logs / (std::to_string(++count) + ".stdout"), err = logs / (std::to_string(count) + ".stderr");
-  const std::string cmd = quote(BIPEDGEN_EXE) + " " + args + " >" + quote(out.string()) + " 2>" + quote(err.string());
+  const std::string cmd =
+      shell + quote(BIPEDGEN_EXE) + " " + args + " >" + quote(out.string()) + " 2>" + quote(err.string());
   const int status = std::system(cmd.c_str());
   Run r;
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
