@@ -18,5 +18,6 @@ target_include_directories(bipedgen_core PUBLIC "${PROJECT_SOURCE_DIR}")
 find_package(Threads REQUIRED)
 target_link_libraries(bipedgen_core PUBLIC tomlplusplus::tomlplusplus Threads::Threads)
 
-add_executable(bipedgen main.cpp output_dir.cpp)
-target_link_libraries(bipedgen PRIVATE bipedgen_core CLI11::CLI11)
+add_executable(bipedgen main.cpp output_dir.cpp run_monitor.cpp)
+find_package(Threads REQUIRED)
+target_link_libraries(bipedgen PRIVATE bipedgen_core CLI11::CLI11 Threads::Threads)

@@ -20,6 +20,7 @@
 #include "generator/emit/registry_emitter.h"
 #include "generator/model/link_table.h"
 #include "generator/output_dir.h"
+#include "generator/run_monitor.h"
 
 namespace fs = std::filesystem;
 using namespace bipedlqr::gen;
@@ -101,6 +102,7 @@ int main(int argc, char** argv) {
   std::string model_path, out_dir, phase_sel = "all", passive_csv, expect_csv, label, namespace_id;
   bool locked = false, no_single = false, symbolic = false, quiet = false, libm_trig = false;
   int jobs = 0;
+  RunMonitor::Options watch;
   app.add_option("--model", model_path, "link table (TOML)")->required();
   app.add_option("--out", out_dir, "output directory")->required();
   app.add_option("--phase", phase_sel, "support phase: a foot name (e.g. right, left) or all")->capture_default_str();
@@ -118,10 +120,19 @@ int main(int argc, char** argv) {
                  "generations of one model into one program");
   app.add_flag("--libm-trig", libm_trig,
                "sin_cos.h calls std::sin / std::cos for double too, instead of its inline evaluation (<= 1.25 ulp)");
-  app.add_flag("--quiet", quiet, "print nothing on success");
+  app.add_flag("--quiet", quiet, "print nothing on success, and no progress");
   app.add_option("--jobs", jobs, "threads to emit the variants on (0: one per hardware thread); the output is the same")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--max-seconds", watch.max_seconds,
+                 "stop, writing nothing, when generation has taken this long (checked between phases and variants; "
+                 "a step that outlasts it ends the run)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--progress-after", watch.progress_after,
+                 "report each phase and variant on stderr once generation has taken this long")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   app.set_version_flag("--version", std::string("bipedgen ") + kGeneratorVersion);
   CLI11_PARSE(app, argc, argv);
 
@@ -129,8 +140,16 @@ int main(int argc, char** argv) {
   // instead of a signal that ends it mid-write.
   std::signal(SIGXFSZ, SIG_IGN);
   const auto t0 = std::chrono::steady_clock::now();
+  watch.quiet = quiet;
+  RunMonitor monitor(watch);
+  auto stopped = [&] {
+    std::cerr << "bipedgen: " << monitor.stop_message() << "\n";
+    return 1;
+  };
   try {
+    if (!monitor.step("reading the link table " + model_path)) return stopped();
     LinkTable table = read_link_table(model_path);
+    check_model_size(table);          // before any derivation work
     const OutputDir output(out_dir);  // checked before any work
     EmitOptions opt;
     opt.symbolic_parameters = symbolic;
@@ -167,17 +186,24 @@ int main(int argc, char** argv) {
     // clash here involves --passive.
     const Request request{!no_single, passive, locked, passive_csv};
     OutputNames names;
+    size_t total = 0;
     for (int f : feet)
-      for (const Planned& p : plan_phase(table, f, phase_joints(table, f), request))
+      for (const Planned& p : plan_phase(table, f, phase_joints(table, f), request)) {
         if (const std::string why = names.add_variant(p.spec.name, p.origin); !why.empty()) {
           std::cerr << "bipedgen: --passive: " << why << "\n";
           return 2;
         }
+        ++total;
+      }
 
     std::vector<EmittedVariant> variants;
+    size_t started = 0;
     std::vector<std::pair<std::string, long>> phase_ms;
     for (int f : feet) {
       const auto tp = std::chrono::steady_clock::now();
+      if (!monitor.step("deriving the " + phase_name(table.feet[f].name) + " support phase (phase " +
+                        std::to_string(phase_ms.size() + 1) + " of " + std::to_string(feet.size()) + ")"))
+        return stopped();
       SupportPhase phase = derive_support_phase(table, f);
       // The same names as planned, in the order of the phase's coordinates.
       const std::vector<Planned> plan = plan_phase(table, f, phase.coordinates, request);
@@ -186,8 +212,15 @@ int main(int argc, char** argv) {
         throw std::logic_error("the derived " + phase.name + " support phase differs from the planned one");
       std::vector<VariantSpec> specs;
       for (const Planned& p : plan) specs.push_back(p.spec);
+      // Numbered in the order the variants start (on --jobs threads, not the order of the plan).
+      const auto starting = [&](const VariantSpec& spec) {
+        return monitor.step("emitting " + spec.name + " (variant " + std::to_string(++started) + " of " +
+                            std::to_string(total) + ")");
+      };
       try {
-        for (EmittedVariant& v : emit_variants(table, phase, specs, opt, jobs)) variants.push_back(std::move(v));
+        std::optional<std::vector<EmittedVariant>> emitted = emit_variants(table, phase, specs, opt, jobs, starting);
+        if (!emitted) return stopped();
+        for (EmittedVariant& v : *emitted) variants.push_back(std::move(v));
       } catch (const std::invalid_argument& e) {
         std::cerr << "bipedgen: --passive: " << e.what() << "\n";
         return 2;
@@ -210,6 +243,7 @@ int main(int argc, char** argv) {
         return 2;
       }
     }
+    if (!monitor.step("emitting the registry")) return stopped();
     EmittedRegistry reg = emit_registry(table, variants, opt);
     std::vector<std::pair<std::string, std::string>> files;
     for (const auto& v : variants) {
@@ -223,6 +257,7 @@ int main(int argc, char** argv) {
                                                       comment_text("model '" + table.name + "' (link table " +
                                                                    opt.link_table_label + ")"),
                                                       opt.trig)});
+    monitor.finish();
     output.replace_with(files);
 
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

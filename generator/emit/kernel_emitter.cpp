@@ -5,6 +5,7 @@
 #include <cctype>
 #include <exception>
 #include <sstream>
+#include <mutex>
 #include <thread>
 
 #include "generator/emit/emit_util.h"
@@ -137,15 +138,26 @@ EmittedVariant emit_variant(const LinkTable& table, const SupportPhase& phase, c
   return emit_one(table, phase, spec, opt, nullptr, nullptr);
 }
 
-std::vector<EmittedVariant> emit_variants(const LinkTable& table, const SupportPhase& phase,
-                                          const std::vector<VariantSpec>& specs, const EmitOptions& opt, int threads) {
+std::optional<std::vector<EmittedVariant>> emit_variants(const LinkTable& table, const SupportPhase& phase,
+                                                         const std::vector<VariantSpec>& specs,
+                                                         const EmitOptions& opt, int threads,
+                                                         const VariantStarting& starting) {
   std::vector<EmittedVariant> out(specs.size());
   std::vector<std::exception_ptr> error(specs.size());
+  std::mutex starting_mutex;
+  std::atomic<bool> stopped{false};
+  auto start = [&](const VariantSpec& spec) {
+    if (!starting) return true;
+    const std::lock_guard<std::mutex> lock(starting_mutex);
+    if (!stopped && !starting(spec)) stopped = true;
+    return !stopped;
+  };
   SharedKernels shared;
   std::size_t full = specs.size();
   for (std::size_t i = 0; i < specs.size() && full == specs.size(); ++i)
     if (specs[i].kind == VariantKind::full && specs[i].passive.empty()) full = i;
   if (full < specs.size()) {
+    if (!start(specs[full])) return std::nullopt;
     try {
       out[full] = emit_one(table, phase, specs[full], opt, nullptr, &shared);
     } catch (...) {
@@ -157,6 +169,7 @@ std::vector<EmittedVariant> emit_variants(const LinkTable& table, const SupportP
   auto work = [&] {
     for (std::size_t i = next++; i < specs.size(); i = next++) {
       if (i == full) continue;
+      if (!start(specs[i])) return;
       try {
         const SharedKernels* reuse = have_shared && specs[i].kind == VariantKind::free ? &shared : nullptr;
         out[i] = emit_one(table, phase, specs[i], opt, reuse, nullptr);
@@ -171,6 +184,7 @@ std::vector<EmittedVariant> emit_variants(const LinkTable& table, const SupportP
   for (std::size_t t = 1; t < count; ++t) pool.emplace_back(work);
   work();
   for (std::thread& t : pool) t.join();
+  if (stopped) return std::nullopt;
   for (const std::exception_ptr& e : error)
     if (e) std::rethrow_exception(e);
   return out;

@@ -4,6 +4,8 @@
 // registry_emitter.h's.
 #pragma once
 
+#include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -55,13 +57,18 @@ struct EmittedVariant {
 EmittedVariant emit_variant(const LinkTable& table, const SupportPhase& phase, const VariantSpec& spec,
                             const EmitOptions& options);
 
+/// Called as each variant starts (from the emitting threads, one call at a time); false stops the
+/// emission: no further variant starts.
+using VariantStarting = std::function<bool(const VariantSpec&)>;
+
 /// Every variant of `specs` (all of one phase), in the order of specs, on up to `threads` threads
 /// (0: one per hardware thread). The output does not depend on the number of threads. The phase's
 /// full variant is printed first, and each free variant reuses its body frame and the kernels that do
-/// not depend on the motors (the same text). Throws what emit_variant throws, for the first failing
-/// spec in order.
-std::vector<EmittedVariant> emit_variants(const LinkTable& table, const SupportPhase& phase,
-                                          const std::vector<VariantSpec>& specs, const EmitOptions& options,
-                                          int threads = 0);
+/// not depend on the motors (the same text). nullopt when `starting` stopped it. Throws what
+/// emit_variant throws, for the first failing spec in order.
+std::optional<std::vector<EmittedVariant>> emit_variants(const LinkTable& table, const SupportPhase& phase,
+                                                         const std::vector<VariantSpec>& specs,
+                                                         const EmitOptions& options, int threads = 0,
+                                                         const VariantStarting& starting = {});
 
 }  // namespace bipedlqr::gen

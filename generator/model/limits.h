@@ -44,4 +44,11 @@ inline constexpr double kMaxMagnitude = 1e100;
 inline constexpr double kMinConstant = 0x1p-1000;
 inline constexpr double kMaxConstant = 0x1p1000;
 
+// --- The symbolic stage. ---
+
+/// Links of a model that bipedgen derives. The derivation's cost grows steeply with the number of
+/// links (a 12-link chain takes seconds, and each further link multiplies the work), so a larger
+/// table is refused before any derivation work, with this limit and the table's size in the message.
+inline constexpr int kMaxLinks = 64;
+
 }  // namespace bipedlqr::gen

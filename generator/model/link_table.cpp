@@ -527,6 +527,14 @@ LinkTable parse_link_table(const std::string& text, const std::string& path) {
   return lt;
 }
 
+void check_model_size(const LinkTable& table) {
+  if (table.links.size() > static_cast<size_t>(kMaxLinks))
+    throw LinkTableError(table.file, table.links[kMaxLinks].line, "link",
+                         "the table has " + std::to_string(table.links.size()) +
+                             " links; bipedgen derives models of at most " + std::to_string(kMaxLinks) +
+                             " (kMaxLinks, generator/model/limits.h)");
+}
+
 LinkTable read_link_table(const std::string& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec))

@@ -68,4 +68,9 @@ LinkTable read_link_table(const std::string& path);
 /// Same, from a string (path is used in messages only).
 LinkTable parse_link_table(const std::string& text, const std::string& path);
 
+/// Throws LinkTableError, naming the limit and the table's size, when the table has more links
+/// than the symbolic stage derives (kMaxLinks, generator/model/limits.h). Validation accepts any
+/// size; bipedgen calls this before any derivation work.
+void check_model_size(const LinkTable& table);
+
 }  // namespace bipedlqr::gen

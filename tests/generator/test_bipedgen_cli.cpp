@@ -4,6 +4,7 @@
 // Runs the built bipedgen (BIPEDGEN_EXE) with std::system in scratch directories under WORK_DIR.
 #include <doctest/doctest.h>
 
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -299,7 +300,8 @@ TEST_CASE("bipedgen: hostile shapes of input end in a message and exit 1, not a 
   expect_refused(r, 1, out, false);
 
   // A directory, and a device that never ends.
-  r = bipedgen("--model " + quote(MODELS_DIR) + " --out " + quote(out.string()));
+  // (--quiet where stderr is compared whole: on a loaded machine progress may start before the refusal.)
+  r = bipedgen("--model " + quote(MODELS_DIR) + " --out " + quote(out.string()) + " --quiet");
   CHECK(r.err == "bipedgen: " MODELS_DIR ":0: file: is a directory, not a link table\n");
   expect_refused(r, 1, out, false);
   r = bipedgen("--model /dev/zero --out " + quote(out.string()));
@@ -336,7 +338,7 @@ TEST_CASE("bipedgen: names that would clash are refused before anything is writt
   spit(ambiguous, text);
   out = fresh("ambiguous-out");
   r = bipedgen("--model " + quote(ambiguous.string()) + " --out " + quote(out.string()) +
-               " --passive right_hip,left_hip");
+               " --passive right_hip,left_hip --quiet");
   CHECK(r.err ==
         "bipedgen: --passive: the variant name 'right_ssp_free_right_hip_left_hip' of --passive right_hip,left_hip in "
         "the right_ssp support phase is also the variant name of the free variant of joint 'right_hip_left_hip' in the "
@@ -440,7 +442,7 @@ TEST_CASE("bipedgen: temporaries of runs that are gone are removed, a live run's
 TEST_CASE("bipedgen: an --out that holds other files, or the working directory, is refused and left alone") {
   const fs::path out = fresh("foreign");
   spit(out / "notes.txt", "mine\n");
-  Run r = bipedgen("--model " + quote(kWalker) + " --out " + quote(out.string()));
+  Run r = bipedgen("--model " + quote(kWalker) + " --out " + quote(out.string()) + " --quiet");
   CHECK(r.err == "bipedgen: --out " + out.string() +
                      ": holds 'notes.txt', which bipedgen did not write; bipedgen replaces the directory as a whole, "
                      "so it must be empty or hold an earlier generation\n");
@@ -455,4 +457,68 @@ TEST_CASE("bipedgen: an --out that holds other files, or the working directory, 
   r = bipedgen("--model " + quote(kWalker) + " --out " + quote(out.string()) + " --quiet");
   CHECK(r.code == 0);
   CHECK(!fs::exists(out / "right_ssp.h.tmp"));
+}
+
+TEST_CASE("bipedgen: a model larger than the symbolic stage takes is refused before any derivation") {
+  // 10 001 links in a chain: validated in a fraction of a second (it took 423 s), then refused with
+  // the limit and the table's size. 65 links: the first size past the limit.
+  for (int n : {10001, 65}) {
+    CAPTURE(n);
+    std::string text = "[model]\nname = \"chain\"\ngravity = 9.81\n";
+    for (int i = 0; i < n; ++i) {
+      text += "\n[[link]]\nname = \"l" + std::to_string(i) + "\"\n";
+      if (i > 0) text += "parent = \"l" + std::to_string(i - 1) + "\"\njoint = \"j" + std::to_string(i) + "\"\n";
+      text += "length = 0.5\ncom = 0.25\nmass = 1.0\ninertia = 0.02\n";
+    }
+    text += "\n[[foot]]\nname = \"right\"\nlink = \"l" + std::to_string(n - 1) + "\"\nankle = \"right_ankle\"\n";
+    text += "\n[[foot]]\nname = \"left\"\nlink = \"l0\"\nankle = \"left_ankle\"\nat = 0.0\n";
+    const fs::path table = kWork / "tables" / "chain.toml", out = fresh("chain-out");
+    spit(table, text);
+    const Run r = bipedgen("--model " + quote(table.string()) + " --out " + quote(out.string()) + " --quiet");
+    // The 65th link's [[link]] header: the root's is on line 5, each further link takes 9 lines.
+    CHECK(r.err == "bipedgen: " + table.string() + ":579: link: the table has " + std::to_string(n) +
+                       " links; bipedgen derives models of at most 64 (kMaxLinks, generator/model/limits.h)\n");
+    expect_refused(r, 1, out, false);
+  }
+}
+
+TEST_CASE("bipedgen --max-seconds: generation stops at the limit and writes nothing") {
+  const fs::path out = fresh("max-seconds-out");
+  // Checked between steps: 1 ms is over before the first variant is emitted.
+  Run r = bipedgen("--model " + quote(kWalker) + " --out " + quote(out.string()) + " --max-seconds 0.001");
+  CHECK(r.err.rfind("bipedgen: stopped after ", 0) == 0);
+  CHECK(r.err.find("at the time limit (--max-seconds 0.001), while ") != std::string::npos);
+  CHECK(r.err.find("; nothing was written\n") != std::string::npos);
+  expect_refused(r, 1, out, false);
+  // A step that never ends (reading a FIFO nobody writes to) is stopped by the watcher.
+  const fs::path fifo = fresh("never-written.fifo");
+  REQUIRE(mkfifo(fifo.c_str(), 0600) == 0);
+  r = bipedgen("--model " + quote(fifo.string()) + " --out " + quote(out.string()) + " --max-seconds 0.3");
+  CHECK(r.err.find("at the time limit (--max-seconds 0.3), while reading the link table " + fifo.string() +
+                   "; nothing was written\n") != std::string::npos);
+  expect_refused(r, 1, out, false);
+}
+
+TEST_CASE("bipedgen: progress on stderr, a line per phase and variant once generation takes a while") {
+  const fs::path out = fresh("progress-out");
+  const std::string args = "--model " + quote(kWalker) + " --out " + quote(out.string()) + " --phase right";
+  Run r = bipedgen(args + " --progress-after 0");
+  CHECK(r.code == 0);
+  std::vector<std::string> steps;
+  std::istringstream lines(r.err);
+  for (std::string line; std::getline(lines, line);) {
+    REQUIRE(line.rfind("bipedgen: ", 0) == 0);
+    steps.push_back(line.substr(line.find(" s: ") + 4));
+  }
+  CHECK(steps == std::vector<std::string>{
+                     "reading the link table " + kWalker, "deriving the right_ssp support phase (phase 1 of 1)",
+                     "emitting right_ssp (variant 1 of 5)", "emitting right_ssp_free_right_ankle (variant 2 of 5)",
+                     "emitting right_ssp_free_hip (variant 3 of 5)",
+                     "emitting right_ssp_locked_right_ankle (variant 4 of 5)",
+                     "emitting right_ssp_locked_hip (variant 5 of 5)", "emitting the registry"});
+  CHECK(r.out.find("5 variants") != std::string::npos);
+  r = bipedgen(args + " --progress-after 0 --quiet");
+  CHECK(r.code == 0);
+  CHECK(r.err.empty());
+  CHECK(r.out.empty());
 }
