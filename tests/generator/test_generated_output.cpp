@@ -23,7 +23,9 @@ const std::string kFlags = " -fsyntax-only -Wall -Wextra -Wshadow -Wconversion -
 /// The walker's table with every `old` replaced by `repl`, in order.
 std::string walker(const std::vector<std::pair<std::string, std::string>>& edits = {}) {
   std::string text = slurp(kWalker);
-  for (const auto& [old, repl] : edits) {
+  for (const auto& edit : edits) {
+    const std::string& old = edit.first;  // not bound: REQUIRE_MESSAGE cannot capture a binding in C++17
+    const std::string& repl = edit.second;
     size_t at = text.find(old);
     REQUIRE_MESSAGE(at != std::string::npos, "'" << old << "' is not in walker.toml");
     for (; at != std::string::npos; at = text.find(old, at + repl.size())) text.replace(at, old.size(), repl);
