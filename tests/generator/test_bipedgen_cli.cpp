@@ -392,7 +392,7 @@ TEST_CASE("bipedgen: a write that fails leaves the previous set, and no temporar
   // Regression: a write failure (ulimit -f 50) left 46 .tmp files, one cut short, in --out.
   const fs::path parent = fresh("write-failure");
   const fs::path out = parent / "gen";
-  const std::string args = "--model " + quote(kLeines) + " --out " + quote(out.string());
+  const std::string args = "--model " + quote(kLeines) + " --out " + quote(out.string()) + " --quiet";
   Run r = bipedgen(args, "ulimit -f 50; ");
   CHECK(r.code == 1);
   CHECK(r.err.find("bipedgen: cannot write " + out.string() + "/") == 0);
@@ -401,7 +401,7 @@ TEST_CASE("bipedgen: a write that fails leaves the previous set, and no temporar
   CHECK(entries(parent, "").empty());
 
   // Over an earlier generation: it stays as it was, byte for byte.
-  REQUIRE(bipedgen(args + " --quiet").code == 0);
+  REQUIRE(bipedgen(args).code == 0);
   const auto before = snapshot(out);
   REQUIRE(before.size() == 48);
   r = bipedgen(args, "ulimit -f 50; ");
@@ -410,7 +410,7 @@ TEST_CASE("bipedgen: a write that fails leaves the previous set, and no temporar
   CHECK(entries(parent, "") == std::vector<std::string>{"gen"});
 
   // A successful run replaces the whole set: a variant no longer asked for goes with it.
-  REQUIRE(bipedgen(args + " --quiet --phase right --no-single-joint-variants").code == 0);
+  REQUIRE(bipedgen(args + " --phase right --no-single-joint-variants").code == 0);
   CHECK(snapshot(out).size() == 6);
   CHECK(entries(parent, "") == std::vector<std::string>{"gen"});
 }
