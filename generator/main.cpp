@@ -143,7 +143,8 @@ int main(int argc, char** argv) {
   watch.quiet = quiet;
   RunMonitor monitor(watch);
   auto stopped = [&] {
-    std::cerr << "bipedgen: " << monitor.stop_message() << "\n";
+    const std::string why = monitor.stop_message();
+    std::cerr << "bipedgen: " << why << "\n";
     return 1;
   };
   try {

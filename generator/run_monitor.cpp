@@ -29,7 +29,10 @@ bool RunMonitor::step(const std::string& what) {
   std::lock_guard<std::mutex> lock(mutex_);
   step_ = what;
   step_printed_ = false;
-  if (elapsed() >= options_.max_seconds) return false;
+  if (elapsed() >= options_.max_seconds) {
+    stopped_ = true;  // the caller reports it; the watcher leaves the process alone
+    return false;
+  }
   if (!options_.quiet && elapsed() >= options_.progress_after) print_step_locked();
   changed_.notify_all();
   return true;
@@ -51,7 +54,7 @@ std::string RunMonitor::stop_message_locked() const {
   char b[160];
   std::snprintf(b, sizeof b, "stopped after %.2f s, at the time limit (--max-seconds %g), while ", elapsed(),
                 options_.max_seconds);
-  return b + step_ + "; nothing was written";
+  return b + (step_.empty() ? std::string("starting") : step_) + "; nothing was written";
 }
 
 void RunMonitor::print_step_locked() {
@@ -75,7 +78,7 @@ void RunMonitor::watch() {
   std::unique_lock<std::mutex> lock(mutex_);
   while (!ending_) {
     const double now = elapsed();
-    if (!finished_ && now >= options_.max_seconds) {
+    if (!finished_ && !stopped_ && now >= options_.max_seconds) {
       // A step outlasted the limit: nothing has been written yet, so the process may end here.
       clear_status_locked();
       std::fprintf(stderr, "bipedgen: %s\n", stop_message_locked().c_str());

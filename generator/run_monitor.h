@@ -50,8 +50,8 @@ class RunMonitor {
   bool terminal_;  ///< stderr is a terminal: one status line rewritten with '\r'
   mutable std::mutex mutex_;
   std::condition_variable changed_;
-  std::string step_;
-  bool step_printed_ = false, status_shown_ = false, finished_ = false, ending_ = false;
+  std::string step_;  ///< "" before the first step
+  bool step_printed_ = false, status_shown_ = false, finished_ = false, stopped_ = false, ending_ = false;
   std::thread watcher_;
 };
 
