@@ -1,6 +1,6 @@
 // The bipedgen command line on bad input: a bad link table exits non-zero naming file:line:field,
 // a bad --passive set exits 2 with a clear message, and in both cases nothing is written. Good runs
-// are deterministic: two runs give byte-identical files.
+// are deterministic: two runs, on any number of threads, give byte-identical files.
 // Runs the built bipedgen (BIPEDGEN_EXE) with std::system in scratch directories under WORK_DIR.
 #include <doctest/doctest.h>
 
@@ -203,7 +203,7 @@ TEST_CASE("bipedgen: good --passive sets on the two-link walker") {
   CHECK(snapshot(all).size() == 24);
 }
 
-TEST_CASE("bipedgen: two runs into two fresh directories give byte-identical files") {
+TEST_CASE("bipedgen: two runs into two fresh directories, on 1 and on 3 threads, give byte-identical files") {
   struct Case {
     std::string model, args;
     size_t files;
@@ -217,8 +217,8 @@ TEST_CASE("bipedgen: two runs into two fresh directories give byte-identical fil
     CAPTURE(c.model);
     CAPTURE(c.args);
     const fs::path a = fresh("determinism-a"), b = fresh("determinism-b");
-    Run ra = bipedgen("--model " + quote(c.model) + " --out " + quote(a.string()) + " " + c.args);
-    Run rb = bipedgen("--model " + quote(c.model) + " --out " + quote(b.string()) + " " + c.args + " --quiet");
+    Run ra = bipedgen("--model " + quote(c.model) + " --out " + quote(a.string()) + " " + c.args + " --jobs 1");
+    Run rb = bipedgen("--model " + quote(c.model) + " --out " + quote(b.string()) + " " + c.args + " --jobs 3 --quiet");
     REQUIRE_MESSAGE(ra.code == 0, ra.err);
     REQUIRE_MESSAGE(rb.code == 0, rb.err);
     CHECK(rb.out.empty());
