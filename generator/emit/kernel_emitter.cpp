@@ -4,8 +4,8 @@
 #include <atomic>
 #include <cctype>
 #include <exception>
-#include <sstream>
 #include <mutex>
+#include <sstream>
 #include <thread>
 
 #include "generator/emit/emit_util.h"
@@ -139,9 +139,8 @@ EmittedVariant emit_variant(const LinkTable& table, const SupportPhase& phase, c
 }
 
 std::optional<std::vector<EmittedVariant>> emit_variants(const LinkTable& table, const SupportPhase& phase,
-                                                         const std::vector<VariantSpec>& specs,
-                                                         const EmitOptions& opt, int threads,
-                                                         const VariantStarting& starting) {
+                                                         const std::vector<VariantSpec>& specs, const EmitOptions& opt,
+                                                         int threads, const VariantStarting& starting) {
   std::vector<EmittedVariant> out(specs.size());
   std::vector<std::exception_ptr> error(specs.size());
   std::mutex starting_mutex;
