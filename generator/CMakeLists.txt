@@ -11,7 +11,10 @@ add_library(bipedgen_core STATIC
   emit/kernel_model.cpp
   emit/body_frame.cpp
   emit/unrolled_ldlt.cpp
+  emit/function_builder.cpp
   emit/function_catalogue.cpp
+  emit/newton_euler.cpp
+  emit/tree_sums.cpp
   emit/kernel_emitter.cpp
   emit/registry_emitter.cpp)
 target_include_directories(bipedgen_core PUBLIC "${PROJECT_SOURCE_DIR}")

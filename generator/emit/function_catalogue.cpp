@@ -1,178 +1,25 @@
 #include "generator/emit/function_catalogue.h"
 
 #include <algorithm>
-#include <cctype>
 #include <functional>
 #include <map>
 #include <memory>
 #include <set>
 #include <sstream>
 #include <stdexcept>
-#include <string_view>
-#include <unordered_map>
 
 #include "generator/emit/body_frame.h"
 #include "generator/emit/cse_printer.h"
 #include "generator/emit/emit_util.h"
-#include "generator/emit/trig_table.h"
+#include "generator/emit/function_builder.h"
+#include "generator/emit/newton_euler.h"
+#include "generator/emit/tree_sums.h"
 #include "generator/emit/unrolled_ldlt.h"
 #include "generator/symbolic/expr.h"
 
 namespace bipedlqr::gen {
 
-using sym::Expr;
-using sym::Trig;
-using sym::TrigPoly;
-
 namespace {
-
-class FunctionBuilder {
- public:
-  FunctionBuilder(const KernelModel& km) : km_(km), trig_(pool_, km.angle_text) {}
-
-  sym::Pool& pool() { return pool_; }
-
-  Expr symbol(const std::string& name, const std::string& text) {
-    Expr e = pool_.symbol(name);
-    text_[e->symbol] = text;
-    return e;
-  }
-  Expr qd(int phase_i) {
-    return symbol("qd:" + std::to_string(phase_i), "qd[" + std::to_string(km_.kernel_of[phase_i]) + "]");
-  }
-  Expr qdd(int phase_i) {
-    return symbol("qdd:" + std::to_string(phase_i), "qdd[" + std::to_string(km_.kernel_of[phase_i]) + "]");
-  }
-  /// ω_k and α_k of body k (see KernelModel): begin() defines w<k> from q̇ (ω_k = ω_inner + q̇_k),
-  /// and a<k> likewise from q̈ after define_alpha_from_qdd(), else the caller does (e.g. a solve).
-  Expr omega(int k) {
-    used_omega_.insert(k);
-    return symbol("w:" + std::to_string(k), "w" + std::to_string(k));
-  }
-  Expr alpha(int k) {
-    used_alpha_.insert(k);
-    return symbol("a:" + std::to_string(k), "a" + std::to_string(k));
-  }
-  void define_alpha_from_qdd() { alpha_from_qdd_ = true; }
-  /// cos or sin of an integer combination of the phase's coordinates (the trig table's symbol).
-  Expr trig(Trig kind, const std::vector<int>& combo) {
-    std::vector<std::int8_t> c(combo.begin(), combo.end());
-    return trig_.value(kind, c);
-  }
-
-  /// The TrigPoly as an expression, grouped by trig factor or by monomial, whichever has fewer groups.
-  Expr to_expr(const TrigPoly& p0) {
-    TrigPoly p = p0.substitute(km_.subst_value, km_.subst);
-    const PhaseVariables& V = km_.phase->vars;
-    auto var_expr = [&](int v) -> Expr {
-      if (v < V.num_params()) return symbol("p:" + std::to_string(v), "p[" + std::to_string(km_.num_lock + v) + "]");
-      if (v < V.qdd(0)) return qd(v - V.qd(0));
-      if (v < V.omega(0)) return qdd(v - V.qdd(0));
-      const bool is_omega = v < V.alpha(0);
-      const int k = km_.kernel_of[v - (is_omega ? V.omega(0) : V.alpha(0))];
-      if (k < 0) throw std::logic_error("to_expr: the rate of a locked body");
-      return is_omega ? omega(k) : alpha(k);
-    };
-    // Split each term into (trig factor, parameter monomial, motion monomial).
-    struct Part {
-      Expr trig, motion, coef;
-    };
-    std::vector<Part> parts;
-    for (const auto& [k, c] : p.terms()) {
-      std::vector<Expr> params{pool_.constant(c)}, motion;
-      for (int v = 0; v < static_cast<int>(k.exps.size()); ++v)
-        if (k.exps[v]) (v < V.num_params() ? params : motion).push_back(pool_.pow(var_expr(v), k.exps[v]));
-      Expr t = k.trig == Trig::one ? pool_.one() : trig_.value(k.trig, k.combo);
-      parts.push_back({t, pool_.mul(motion), pool_.mul(params)});
-    }
-    std::map<std::size_t, std::vector<const Part*>> by_trig, by_motion;
-    for (const Part& pt : parts) {
-      by_trig[pt.trig->id].push_back(&pt);
-      by_motion[pt.motion->id].push_back(&pt);
-    }
-    const bool trig_first = by_trig.size() <= by_motion.size();
-    std::vector<Expr> sum;
-    for (const auto& [id, group] : trig_first ? by_trig : by_motion) {
-      std::vector<Expr> inner;
-      for (const Part* pt : group) inner.push_back(pool_.mul(pt->coef, trig_first ? pt->motion : pt->trig));
-      Expr common = trig_first ? group.front()->trig : group.front()->motion;
-      sum.push_back(pool_.mul(common, pool_.add(inner)));
-    }
-    return pool_.add(sum);
-  }
-
-  /// Starts the body: the trig table for everything registered so far, then the assignments.
-  CsePrinter& begin() {
-    std::map<int, std::string> text = text_;
-    trig_.declare(text);
-    printer_ = std::make_unique<CsePrinter>(pool_, text, "  ");
-    trig_.emit(*printer_);
-    emit_rates(used_omega_, "w", "qd");
-    if (alpha_from_qdd_) emit_rates(used_alpha_, "a", "qdd");
-    return *printer_;
-  }
-  CsePrinter& printer() { return *printer_; }
-
- private:
-  // The body rates in use and their inner bodies': w<k> = w<inner> + qd[k] from the foot outward.
-  void emit_rates(std::set<int> used, const std::string& name, const std::string& input) {
-    for (int k : std::set<int>(used))
-      for (int b = km_.body_parent[k]; b >= 0; b = km_.body_parent[b]) used.insert(b);
-    for (int k : km_.body_order) {
-      if (!used.count(k)) continue;
-      const int b = km_.body_parent[k];
-      printer_->line("const S " + name + std::to_string(k) + " = " + (b >= 0 ? name + std::to_string(b) + " + " : "") +
-                         input + "[" + std::to_string(k) + "];  // " + km_.body_links[k],
-                     OpCount{b >= 0 ? 1 : 0, 0, 0, 0});
-    }
-  }
-
-  std::set<int> used_omega_, used_alpha_;
-  bool alpha_from_qdd_ = false;
-  const KernelModel& km_;
-  sym::Pool pool_;
-  TrigTable trig_;
-  std::map<int, std::string> text_;
-  std::unique_ptr<CsePrinter> printer_;
-};
-
-bool identifier_char(char ch) { return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_'; }
-
-// Whether code calls sin( or cos( itself (not through sin_cos), and so needs `using std::sin/cos`.
-bool calls_plain_trig(const std::string& code) {
-  for (const char* f : {"sin(", "cos("})
-    for (size_t at = code.find(f); at != std::string::npos; at = code.find(f, at + 1))
-      if (at == 0 || !identifier_char(code[at - 1])) return true;
-  return false;
-}
-
-// `(void)name;` for each `  const S name = ...;` at function scope whose name is not read again.
-// One pass counts every identifier of the code, so it is linear in the code's length.
-std::string unused_locals(const std::string& code) {
-  std::unordered_map<std::string_view, int> uses;
-  const std::string_view text(code);
-  for (size_t i = 0; i < text.size();) {
-    if (!identifier_char(text[i])) {
-      ++i;
-      continue;
-    }
-    size_t e = i;
-    while (e < text.size() && identifier_char(text[e])) ++e;
-    ++uses[text.substr(i, e - i)];
-    i = e;
-  }
-  std::string out;
-  const std::string decl = "\n  const S ";
-  const std::string framed = "\n" + code;
-  for (size_t pos = framed.find(decl); pos != std::string::npos; pos = framed.find(decl, pos + 1)) {
-    const size_t b = pos + decl.size();
-    size_t e = b;
-    while (e < framed.size() && identifier_char(framed[e])) ++e;
-    const std::string name = framed.substr(b, e - b);
-    if (uses[name] <= 1) out += "  (void)" + name + ";\n";
-  }
-  return out;
-}
 
 // The kernels that do not depend on which joints have a motor (see SharedKernels).
 bool input_independent(const std::string& name) {
@@ -203,150 +50,6 @@ struct Emitter {
     c << f.definition;
     functions.push_back({name, f.ops});
     instantiations.push_back(f.signature);
-  }
-
-  // Tᵀ E T over the kernel's body tree (E in the body frame, n×n row-major): (E T)_Gj = E_Gj + Σ_{c
-  // child of j} (E T)_Gc, then (Tᵀ E T)_ij = (E T)_ij + Σ_{c child of i} (Tᵀ E T)_cj. Each partial sum of
-  // two or more terms becomes a named temporary, appended to `temps` as it is first needed, so that no
-  // expression is flattened into the sum over a whole subtree.
-  class Congruence {
-   public:
-    Congruence(FunctionBuilder& fb, const KernelModel& km, std::vector<Expr> body, std::string tag,
-               std::vector<std::pair<std::string, Expr>>& temps)
-        : fb_(fb), km_(km), E_(std::move(body)), tag_(std::move(tag)), temps_(temps), n_(km.n) {}
-    /// (E T)_Gj.
-    Expr right(int G, int j) {
-      return memo(right_, G, j, "X", [&] {
-        std::vector<Expr> t{E_[G * n_ + j]};
-        for (int c : km_.body_children[j]) t.push_back(right(G, c));
-        return t;
-      });
-    }
-    /// (Tᵀ E T)_ij.
-    Expr both(int i, int j) {
-      return memo(both_, i, j, "Y", [&] {
-        std::vector<Expr> t{right(i, j)};
-        for (int c : km_.body_children[i]) t.push_back(both(c, j));
-        return t;
-      });
-    }
-
-   private:
-    Expr memo(std::map<std::pair<int, int>, Expr>& cache, int a, int b, const char* kind,
-              const std::function<std::vector<Expr>()>& terms) {
-      const auto it = cache.find({a, b});
-      if (it != cache.end()) return it->second;
-      std::vector<Expr> t;
-      for (Expr e : terms())
-        if (e != fb_.pool().zero()) t.push_back(e);
-      Expr e = fb_.pool().zero();
-      if (t.size() == 1) e = t[0];
-      if (t.size() > 1) {
-        const std::string name = kind + tag_ + "_" + std::to_string(a) + "_" + std::to_string(b);
-        temps_.push_back({"const S " + name, fb_.pool().add(t)});
-        e = fb_.symbol("tmp:" + name, name);
-      }
-      return cache[{a, b}] = e;
-    }
-    FunctionBuilder& fb_;
-    const KernelModel& km_;
-    std::vector<Expr> E_;
-    std::string tag_;
-    std::vector<std::pair<std::string, Expr>>& temps_;
-    int n_;
-    std::map<std::pair<int, int>, Expr> right_, both_;
-  };
-  // The body-frame entries of a matrix of TrigPolys as expressions.
-  std::vector<Expr> body_exprs(FunctionBuilder& fb, const std::vector<TrigPoly>& m) {
-    std::vector<Expr> e;
-    for (const TrigPoly& p : m) e.push_back(fb.to_expr(p));
-    return e;
-  }
-  // (Tᵀ v)_i = v_i + Σ_{c child of i} (Tᵀ v)_c as expressions, with named temporaries as above.
-  std::vector<Expr> subtree_exprs(FunctionBuilder& fb, const std::vector<Expr>& v, const std::string& tag,
-                                  std::vector<std::pair<std::string, Expr>>& temps) {
-    const int n = km.n;
-    std::vector<Expr> out(n, nullptr);
-    std::function<Expr(int)> at = [&](int i) -> Expr {
-      if (out[i]) return out[i];
-      std::vector<Expr> t;
-      if (v[i] != fb.pool().zero()) t.push_back(v[i]);
-      for (int c : km.body_children[i])
-        if (Expr e = at(c); e != fb.pool().zero()) t.push_back(e);
-      Expr e = fb.pool().zero();
-      if (t.size() == 1) e = t[0];
-      if (t.size() > 1) {
-        const std::string name = tag + "_" + std::to_string(i);
-        temps.push_back({"const S " + name, fb.pool().add(t)});
-        e = fb.symbol("tmp:" + name, name);
-      }
-      return out[i] = e;
-    };
-    for (int i = 0; i < n; ++i) at(i);
-    return out;
-  }
-
-  // The recursive Newton–Euler algorithm over the phase's links in the plane (Featherstone, Rigid
-  // Body Dynamics Algorithms, 2008, ch. 5; Luh, Walker & Paul 1980): outward, the acceleration of each
-  // link's inner joint, a_in(child) = a_in(l) + e·A_l with A_l = α_l u'_l − ω_l² u_l, u = (sin φ, −cos φ),
-  // u' = (cos φ, sin φ), starting from a_in = (0, g) at the stance foot (gravity as an upward
-  // acceleration of the ground); inward, the force each joint transmits, F_l = m_l a_c + Σ F_child,
-  // and its moment about the joint, N_l = I_l α_l + c_l m_l u_l × a_c + Σ (N_child + e u_l × F_child),
-  // which is the joint's generalized force. Locked joints are rigid (their rate is zero), the links of
-  // the ground body do not move. O(links) operations; α = 0 gives the bias b = C q̇ + g.
-  std::vector<Expr> newton_euler(FunctionBuilder& fb, bool with_acceleration,
-                                 std::vector<std::pair<std::string, Expr>>& temps) {
-    sym::Pool& P = fb.pool();
-    const int nl = static_cast<int>(phase.links.size());
-    auto named = [&](const std::string& name, Expr e) {
-      if (e->op == sym::Op::constant || e->op == sym::Op::symbol) return e;
-      temps.push_back({"const S " + name, e});
-      return fb.symbol("tmp:" + name, name);
-    };
-    auto cross = [&](Expr s, Expr c, Expr x, Expr y) { return P.add(P.mul(s, y), P.mul(c, x)); };  // u × (x, y)
-    std::vector<Expr> ax(nl), ay(nl), Ax(nl), Ay(nl), s(nl), c(nl), alpha(nl);
-    std::vector<std::vector<int>> children(nl);
-    for (int l = 1; l < nl; ++l) children[phase.links[l].inner].push_back(l);
-    for (int l = 0; l < nl; ++l) {
-      const PhaseLink& pl = phase.links[l];
-      const int B = km.body_of_link[l];
-      s[l] = fb.trig(Trig::sin, pl.angle);
-      c[l] = fb.trig(Trig::cos, pl.angle);
-      const Expr w = B < 0 ? P.zero() : fb.omega(B);
-      alpha[l] = B < 0 || !with_acceleration ? P.zero() : fb.alpha(B);
-      const Expr w2 = P.mul(w, w);
-      Ax[l] = P.sub(P.mul(alpha[l], c[l]), P.mul(w2, s[l]));
-      Ay[l] = P.add(P.mul(alpha[l], s[l]), P.mul(w2, c[l]));
-      if (B >= 0) Ax[l] = named("Ax" + std::to_string(l), Ax[l]), Ay[l] = named("Ay" + std::to_string(l), Ay[l]);
-      if (pl.inner < 0) {
-        ax[l] = P.zero(), ay[l] = fb.to_expr(*phase.gravity_constant);
-      } else {
-        const Expr e = fb.to_expr(phase.lever_joint[l]);
-        ax[l] = named("ax" + std::to_string(l), P.add(ax[pl.inner], P.mul(e, Ax[pl.inner])));
-        ay[l] = named("ay" + std::to_string(l), P.add(ay[pl.inner], P.mul(e, Ay[pl.inner])));
-      }
-    }
-    std::vector<Expr> Fx(nl), Fy(nl), N(nl);
-    for (int l = nl - 1; l >= 0; --l) {
-      const Expr m = fb.to_expr(phase.link_mass[l]), lc = fb.to_expr(phase.lever_com[l]);
-      const Expr acx = P.add(ax[l], P.mul(lc, Ax[l])), acy = P.add(ay[l], P.mul(lc, Ay[l]));
-      std::vector<Expr> fx{P.mul(m, acx)}, fy{P.mul(m, acy)};
-      std::vector<Expr> moment{P.mul(fb.to_expr(phase.link_inertia[l]), alpha[l]),
-                               P.mul({lc, m, cross(s[l], c[l], acx, acy)})};
-      for (int ch : children[l]) {
-        fx.push_back(Fx[ch]);
-        fy.push_back(Fy[ch]);
-        moment.push_back(N[ch]);
-        moment.push_back(P.mul(fb.to_expr(phase.lever_joint[ch]), cross(s[l], c[l], Fx[ch], Fy[ch])));
-      }
-      Fx[l] = named("Fx" + std::to_string(l), P.add(fx));
-      Fy[l] = named("Fy" + std::to_string(l), P.add(fy));
-      N[l] = named("N" + std::to_string(l), P.add(moment));
-    }
-    std::vector<Expr> tau(km.n, P.zero());
-    for (int l = 0; l < nl; ++l)
-      if (km.kernel_of[phase.links[l].joint] >= 0) tau[km.kernel_of[phase.links[l].joint]] = N[l];
-    return tau;
   }
 
   // Emits the alternative that prints the fewest operations (the first on a tie).
@@ -435,7 +138,7 @@ void Emitter::emit_reduced(const BodyFrame& bf) {
             zero_D[i * n + j] = e == fb.pool().zero();
             a.push_back({"D[" + idx(i * n + j) + "]", e});
           }
-        const std::vector<Expr> b = subtree_exprs(fb, body_exprs(fb, bf.b), "bq", a);
+        const std::vector<Expr> b = subtree_exprs(fb, km, body_exprs(fb, bf.b), "bq", a);
         for (int i = 0; i < n; ++i) a.push_back({"b[" + idx(i) + "]", b[i]});
         for (int k = 0; k < na; ++k) {
           Congruence dD(fb, km, body_exprs(fb, bf.mass_partial(act[k])), "d" + idx(k), a);
@@ -450,7 +153,7 @@ void Emitter::emit_reduced(const BodyFrame& bf) {
         for (int k = 0; k < na; ++k) {
           std::vector<TrigPoly> dq;
           for (const TrigPoly& e : bf.b) dq.push_back(bf.diff_coordinate(e, act[k]));
-          const std::vector<Expr> db = subtree_exprs(fb, body_exprs(fb, dq), "bq" + idx(k), a);
+          const std::vector<Expr> db = subtree_exprs(fb, km, body_exprs(fb, dq), "bq" + idx(k), a);
           for (int i = 0; i < n; ++i) {
             a.push_back({"db[" + idx(k * n + i) + "]", db[i]});
             a.push_back({"dbd[" + idx(k * n + i) + "]", dbd.both(i, act[k])});
@@ -651,7 +354,7 @@ void Emitter::emit_all() {
     return [&, target, with_acceleration](FunctionBuilder& fb) {
       if (with_acceleration) fb.define_alpha_from_qdd();
       std::vector<std::pair<std::string, Expr>> a;
-      const std::vector<Expr> tau = newton_euler(fb, with_acceleration, a);
+      const std::vector<Expr> tau = newton_euler(fb, km, phase, with_acceleration, a);
       for (int i = 0; i < n; ++i) a.push_back({target + "[" + idx(i) + "]", tau[i]});
       CsePrinter& pr = fb.begin();
       pr.line("// Recursive Newton–Euler over the links (w, a: absolute angular velocities and accelerations;");
@@ -711,7 +414,7 @@ void Emitter::emit_all() {
     auto s = std::make_unique<BodySystem>();
     std::vector<Expr> minus_b_body(n);  // −b_body
     if (newton_euler_bias) {
-      const std::vector<Expr> b = newton_euler(fb, false, s->assign);
+      const std::vector<Expr> b = newton_euler(fb, km, phase, false, s->assign);
       for (int g = 0; g < n; ++g) {
         std::vector<Expr> t{fb.pool().neg(b[g])};
         for (int c : km.body_children[g]) t.push_back(b[c]);
