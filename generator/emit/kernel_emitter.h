@@ -19,6 +19,8 @@ namespace bipedlqr::gen {
 inline constexpr const char* kGeneratorVersion = "0.1.0";
 
 enum class VariantKind { full, free, locked };
+/// "full", "free" or "locked", as the banners and the registry spell it.
+const char* to_string(VariantKind kind);
 
 struct VariantSpec {
   std::string name;  ///< e.g. "right_ssp_free_left_knee"

@@ -28,7 +28,6 @@ KernelModel make_kernel_model(const LinkTable& table, const SupportPhase& phase,
 
   KernelModel km;
   km.phase = &phase;
-  km.symbolic_parameters = opt.symbolic_parameters;
   km.kernel_of.assign(pn, -1);
   km.lock_of.assign(pn, -1);
   std::vector<bool> passive(pn, false);

@@ -25,7 +25,6 @@ struct KernelModel {
   std::vector<double> subst_value;      // substitution for polynomial variables
   std::vector<bool> subst;
   std::vector<bool> locked_rate;  // the q̇, q̈ variables of locked joints (zero)
-  bool symbolic_parameters = false;
   int num_lock = 0;
   // The body frame. A body is a group of links joined by locked joints; body k is the one whose
   // inner joint is kernel coordinate k, so its absolute angle is φ_k = Σ_j T_kj q_j plus the locked

@@ -110,7 +110,7 @@ struct Model {
     const bool hp = !v.params.empty();
     auto P = [&](const char* name) { return hp ? std::string("const double* ") + name : std::string("const double*"); };
     std::string pa = hp ? ", p" : "";
-    const char* kind = v.spec.kind == VariantKind::full ? "full" : v.spec.kind == VariantKind::free ? "free" : "locked";
+    const char* kind = to_string(v.spec.kind);
     c << "    {" << string_literal(n) << ", " << string_literal(v.phase) << ", VariantKind::" << kind << ", " << v.num_q
       << ", " << v.num_u << ", " << v.params.size() << ", " << v.passive.size() << ", " << v.points.size() << ", "
       << v.links.size() << ",\n";
