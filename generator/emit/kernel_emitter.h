@@ -16,7 +16,7 @@
 
 namespace bipedlqr::gen {
 
-inline constexpr const char* kGeneratorVersion = "0.1.0";
+inline constexpr const char* kGeneratorVersion = "0.2.0";
 
 enum class VariantKind { full, free, locked };
 /// "full", "free" or "locked", as the banners and the registry spell it.
