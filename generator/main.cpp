@@ -4,6 +4,7 @@
 // whole (generator/output_dir.h).
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -95,6 +96,25 @@ std::vector<std::string> names_of(const std::vector<Planned>& plan) {
   return names;
 }
 
+// A limit option's value: one finite number, positive (or non-negative). CLI11's own range checks
+// let nan through and print their bound with 300 digits.
+CLI::Validator finite_number(bool positive) {
+  return CLI::Validator(
+      [positive](std::string& text) -> std::string {
+        double x = 0;
+        std::size_t used = 0;
+        try {
+          x = std::stod(text, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used == 0 || used != text.size() || !std::isfinite(x) || (positive ? !(x > 0) : x < 0))
+          return "'" + text + "' is not a finite " + (positive ? "positive" : "non-negative") + " number";
+        return "";
+      },
+      positive ? "POSITIVE" : "NON-NEGATIVE");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -123,18 +143,32 @@ int main(int argc, char** argv) {
   app.add_flag("--quiet", quiet, "print nothing on success, and no progress");
   app.add_option("--jobs", jobs, "threads to emit the variants on (0: one per hardware thread); the output is the same")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(CLI::Range(0, 1024));
   app.add_option("--max-seconds", watch.max_seconds,
                  "stop, writing nothing, when generation has taken this long (checked between phases and variants; "
                  "a step that outlasts it ends the run)")
-      ->check(CLI::PositiveNumber)
+      ->check(finite_number(true))
+      ->capture_default_str();
+  app.add_option("--max-memory-mb", watch.max_memory_mb,
+                 "stop, writing nothing, when bipedgen's resident memory passes this many MiB (sampled 4 times a "
+                 "second)")
+      ->check(finite_number(true))
       ->capture_default_str();
   app.add_option("--progress-after", watch.progress_after,
                  "report each phase and variant on stderr once generation has taken this long")
-      ->check(CLI::NonNegativeNumber)
+      ->check(finite_number(false))
       ->capture_default_str();
   app.set_version_flag("--version", std::string("bipedgen ") + kGeneratorVersion);
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "bipedgen: " << e.what() << "\n";
+    return 2;
+  }
 
   // A file-size limit (ulimit -f) is then a write that fails, which bipedgen cleans up after,
   // instead of a signal that ends it mid-write.
@@ -145,7 +179,7 @@ int main(int argc, char** argv) {
   auto stopped = [&] {
     const std::string why = monitor.stop_message();
     std::cerr << "bipedgen: " << why << "\n";
-    return 1;
+    return 3;
   };
   try {
     if (!monitor.step("reading the link table " + model_path)) return stopped();
@@ -275,7 +309,10 @@ int main(int argc, char** argv) {
     }
   } catch (const LinkTableError& e) {
     std::cerr << "bipedgen: " << e.what() << "\n";
-    return 1;
+    return 2;
+  } catch (const OutputDirError& e) {
+    std::cerr << "bipedgen: " << e.what() << "\n";
+    return 2;
   } catch (const std::exception& e) {
     std::cerr << "bipedgen: " << e.what() << "\n";
     return 1;

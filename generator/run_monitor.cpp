@@ -5,8 +5,21 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 
 namespace bipedlqr::gen {
+
+namespace {
+
+// The process's resident memory, MiB, from /proc/self/statm (0 where it cannot be read).
+double resident_mb() {
+  std::ifstream statm("/proc/self/statm");
+  long size = 0, resident = 0;
+  if (!(statm >> size >> resident)) return 0;
+  return static_cast<double>(resident) * static_cast<double>(::sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
+}
+
+}  // namespace
 
 RunMonitor::RunMonitor(const Options& options)
     : options_(options), start_(Clock::now()), terminal_(::isatty(STDERR_FILENO) == 1) {
@@ -57,6 +70,14 @@ std::string RunMonitor::stop_message_locked() const {
   return b + (step_.empty() ? std::string("starting") : step_) + "; nothing was written";
 }
 
+std::string RunMonitor::memory_message_locked(double resident) const {
+  char b[200];
+  std::snprintf(b, sizeof b,
+                "stopped after %.2f s: its resident memory, %.0f MiB, passed the limit (--max-memory-mb %g), while ",
+                elapsed(), resident, options_.max_memory_mb);
+  return b + (step_.empty() ? std::string("starting") : step_) + "; nothing was written";
+}
+
 void RunMonitor::print_step_locked() {
   if (terminal_)
     std::fprintf(stderr, "\rbipedgen: %.1f s: %s\033[K", elapsed(), step_.c_str());
@@ -83,13 +104,21 @@ void RunMonitor::watch() {
       clear_status_locked();
       std::fprintf(stderr, "bipedgen: %s\n", stop_message_locked().c_str());
       std::fflush(stderr);
-      std::_Exit(1);
+      std::_Exit(3);
+    }
+    if (!finished_ && !stopped_) {
+      if (const double mb = resident_mb(); mb > options_.max_memory_mb) {
+        clear_status_locked();
+        std::fprintf(stderr, "bipedgen: %s\n", memory_message_locked(mb).c_str());
+        std::fflush(stderr);
+        std::_Exit(3);
+      }
     }
     // Progress for a step that has lasted past the threshold; on a terminal, its clock each second.
     if (!finished_ && !options_.quiet && now >= options_.progress_after && !step_.empty() &&
         (!step_printed_ || terminal_))
       print_step_locked();
-    double next = finished_ ? 3600 : options_.max_seconds;
+    double next = finished_ ? 3600 : std::min(options_.max_seconds, now + 0.25);  // the memory's next sample
     if (!finished_ && !options_.quiet) {
       if (now < options_.progress_after)
         next = std::min(next, options_.progress_after);

@@ -1,9 +1,11 @@
 // Watches one bipedgen run from a second thread: progress on stderr once the run has taken a while,
-// and a time limit. The run announces each step (reading the table, deriving a phase, emitting a
+// a time limit and a memory limit. The run announces each step (reading the table, deriving a phase, emitting a
 // variant); step() reports when the limit has passed, so that the run stops between steps and
 // writes nothing. A single step that outlasts the limit (a derivation that does not end) is stopped
-// by the watcher: it prints the same message and ends the process with status 1 — safe, because
-// nothing is written before finish(), after which the watcher no longer intervenes.
+// by the watcher: it prints the same message and ends the process with status 3 — safe, because
+// nothing is written before finish(), after which the watcher no longer intervenes. The watcher
+// samples the resident memory four times a second and stops the run the same way once it passes
+// the memory limit (a model whose derivation swells stops before the machine swaps).
 #pragma once
 
 #include <chrono>
@@ -19,6 +21,7 @@ class RunMonitor {
   struct Options {
     double max_seconds = 600;   ///< the time limit (--max-seconds)
     double progress_after = 1;  ///< no progress before this many seconds (--progress-after)
+    double max_memory_mb = 8192;  ///< the resident-memory limit, MiB (--max-memory-mb)
     bool quiet = false;         ///< no progress at all (--quiet)
   };
 
@@ -41,6 +44,7 @@ class RunMonitor {
   using Clock = std::chrono::steady_clock;
   double elapsed() const;
   std::string stop_message_locked() const;
+  std::string memory_message_locked(double resident_mb) const;
   void print_step_locked();  // the current step as progress, with mutex_ held
   void clear_status_locked();
   void watch();

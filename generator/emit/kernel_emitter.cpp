@@ -1,7 +1,6 @@
 #include "generator/emit/kernel_emitter.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cctype>
 #include <exception>
 #include <mutex>
@@ -152,20 +151,12 @@ std::optional<std::vector<EmittedVariant>> emit_variants(const LinkTable& table,
                                                          int threads, const VariantStarting& starting) {
   std::vector<EmittedVariant> out(specs.size());
   std::vector<std::exception_ptr> error(specs.size());
-  std::mutex starting_mutex;
-  std::atomic<bool> stopped{false};
-  auto start = [&](const VariantSpec& spec) {
-    if (!starting) return true;
-    const std::lock_guard<std::mutex> lock(starting_mutex);
-    if (!stopped && !starting(spec)) stopped = true;
-    return !stopped;
-  };
   SharedKernels shared;
   std::size_t full = specs.size();
   for (std::size_t i = 0; i < specs.size() && full == specs.size(); ++i)
     if (specs[i].kind == VariantKind::full && specs[i].passive.empty()) full = i;
   if (full < specs.size()) {
-    if (!start(specs[full])) return std::nullopt;
+    if (starting && !starting(specs[full])) return std::nullopt;
     try {
       out[full] = emit_one(table, phase, specs[full], opt, nullptr, &shared);
     } catch (...) {
@@ -173,11 +164,23 @@ std::optional<std::vector<EmittedVariant>> emit_variants(const LinkTable& table,
     }
   }
   const bool have_shared = full < specs.size() && !error[full];
-  std::atomic<std::size_t> next{0};
+  // The next spec and its `starting` call under one lock, so that the variants start in the order
+  // of specs (the progress reads the same for any number of threads).
+  std::mutex next_mutex;
+  std::size_t next = 0;
+  bool stopped = false;
+  auto take = [&]() -> std::size_t {
+    const std::lock_guard<std::mutex> lock(next_mutex);
+    if (next == full) ++next;
+    if (stopped || next >= specs.size()) return specs.size();
+    if (starting && !starting(specs[next])) {
+      stopped = true;
+      return specs.size();
+    }
+    return next++;
+  };
   auto work = [&] {
-    for (std::size_t i = next++; i < specs.size(); i = next++) {
-      if (i == full) continue;
-      if (!start(specs[i])) return;
+    for (std::size_t i = take(); i < specs.size(); i = take()) {
       try {
         const SharedKernels* reuse = have_shared && specs[i].kind == VariantKind::free ? &shared : nullptr;
         out[i] = emit_one(table, phase, specs[i], opt, reuse, nullptr);

@@ -86,13 +86,13 @@ TEST_CASE("bipedgen: a bad link table is refused, naming file:line:field, and no
     Run r = bipedgen("--model " + quote(table.string()) + " --out " + quote(out.string()));
     CHECK(r.code != 0);
     CHECK_MESSAGE(r.err.find(where) != std::string::npos, "stderr: " << r.err << "expected: " << where);
-    expect_refused(r, 1, out, false);
+    expect_refused(r, 2, out, false);
 
     // An existing, empty --out directory stays empty.
     fs::create_directories(out);
     r = bipedgen("--model " + quote(table.string()) + " --out " + quote(out.string()) + " --quiet");
     CHECK(r.err.find(where) != std::string::npos);
-    expect_refused(r, 1, out, true);
+    expect_refused(r, 2, out, true);
   }
 }
 
@@ -103,7 +103,7 @@ TEST_CASE("bipedgen: a bad link table leaves the output of an earlier good run a
   REQUIRE(before.size() == 48);
   const fs::path table = bad_table("later.toml", "name = \"right_shank\"", "mass = 4.38", "mass = 0");
   Run r = bipedgen("--model " + quote(table.string()) + " --out " + quote(out.string()));
-  CHECK(r.code == 1);
+  CHECK(r.code == 2);
   CHECK(r.err.find(table.string() + ":37: link[2].mass: must be positive") != std::string::npos);
   CHECK(snapshot(out) == before);
 }
@@ -119,7 +119,7 @@ TEST_CASE("bipedgen: a link table that does not exist") {
   const std::string missing = (kWork / "tables" / "no-such-table.toml").string();
   Run r = bipedgen("--model " + quote(missing) + " --out " + quote(out.string()));
   CHECK(r.err.find(missing) != std::string::npos);
-  expect_refused(r, 1, out, false);
+  expect_refused(r, 2, out, false);
 }
 
 TEST_CASE("bipedgen: a bad --passive set exits 2 with a clear message and writes nothing") {
@@ -241,7 +241,7 @@ TEST_CASE("bipedgen: an --out that is a file is refused and left alone") {
   const fs::path out = fresh("out-is-a-file");
   spit(out, "not a directory\n");
   Run r = bipedgen("--model " + quote(kLeines) + " --out " + quote(out.string()));
-  CHECK(r.code == 1);
+  CHECK(r.code == 2);
   CHECK(r.err.rfind("bipedgen: ", 0) == 0);
   CHECK(r.err.find(out.filename().string()) != std::string::npos);
   CHECK(slurp(out) == "not a directory\n");
@@ -297,16 +297,16 @@ TEST_CASE("bipedgen: hostile shapes of input end in a message and exit 1, not a 
   const fs::path out = fresh("hostile-out");
   Run r = bipedgen("--model " + quote(table.string()) + " --out " + quote(out.string()));
   CHECK(r.err.find(table.string() + ":1: toml: a key of more than 64 dotted parts") != std::string::npos);
-  expect_refused(r, 1, out, false);
+  expect_refused(r, 2, out, false);
 
   // A directory, and a device that never ends.
   // (--quiet where stderr is compared whole: on a loaded machine progress may start before the refusal.)
   r = bipedgen("--model " + quote(MODELS_DIR) + " --out " + quote(out.string()) + " --quiet");
   CHECK(r.err == "bipedgen: " MODELS_DIR ":0: file: is a directory, not a link table\n");
-  expect_refused(r, 1, out, false);
+  expect_refused(r, 2, out, false);
   r = bipedgen("--model /dev/zero --out " + quote(out.string()));
   CHECK(r.err.find("/dev/zero:0: file: is larger than") != std::string::npos);
-  expect_refused(r, 1, out, false);
+  expect_refused(r, 2, out, false);
 }
 
 TEST_CASE("bipedgen: names that would clash are refused before anything is written") {
@@ -327,7 +327,7 @@ TEST_CASE("bipedgen: names that would clash are refused before anything is writt
                    ":27: foot[1].name: the variant name 'r_ssp_free_k_ssp' of the full model of foot 'r_ssp_free_k' "
                    "(line 27) is also the variant name of the free variant of joint 'k_ssp' (line 15)") !=
         std::string::npos);
-  expect_refused(r, 1, out, false);
+  expect_refused(r, 2, out, false);
 
   // Regression: a joint named right_hip_left_hip with --passive right_hip,left_hip exited 0 without
   // the requested variant (its name was taken by the single-joint variant of that joint).
@@ -394,7 +394,7 @@ TEST_CASE("bipedgen: a write that fails leaves the previous set, and no temporar
   const fs::path out = parent / "gen";
   const std::string args = "--model " + quote(kLeines) + " --out " + quote(out.string()) + " --quiet";
   Run r = bipedgen(args, "ulimit -f 50; ");
-  CHECK(r.code == 1);
+  CHECK(r.code == 2);
   CHECK(r.err.find("bipedgen: cannot write " + out.string() + "/") == 0);
   CHECK(r.err.find(": File too large") != std::string::npos);
   CHECK(!fs::exists(out));
@@ -405,7 +405,7 @@ TEST_CASE("bipedgen: a write that fails leaves the previous set, and no temporar
   const auto before = snapshot(out);
   REQUIRE(before.size() == 48);
   r = bipedgen(args, "ulimit -f 50; ");
-  CHECK(r.code == 1);
+  CHECK(r.code == 2);
   CHECK(snapshot(out) == before);
   CHECK(entries(parent, "") == std::vector<std::string>{"gen"});
 
@@ -434,7 +434,7 @@ TEST_CASE("bipedgen: temporaries of runs that are gone are removed, a live run's
   const auto before = snapshot(out);
   fs::rename(out, parent / (".gen.bipedgen-old-" + dead));
   const Run r = bipedgen(args, "ulimit -f 1; ");
-  CHECK(r.code == 1);
+  CHECK(r.code == 2);
   CHECK(snapshot(out) == before);
   CHECK(entries(parent, ".gen.") == std::vector<std::string>{".gen.bipedgen-tmp-" + live});
 }
@@ -446,10 +446,10 @@ TEST_CASE("bipedgen: an --out that holds other files, or the working directory, 
   CHECK(r.err == "bipedgen: --out " + out.string() +
                      ": holds 'notes.txt', which bipedgen did not write; bipedgen replaces the directory as a whole, "
                      "so it must be empty or hold an earlier generation\n");
-  CHECK(r.code == 1);
+  CHECK(r.code == 2);
   CHECK(snapshot(out) == std::map<std::string, std::string>{{"notes.txt", "mine\n"}});
   r = bipedgen("--model " + quote(kWalker) + " --out .", "cd " + quote(out.string()) + " && ");
-  CHECK(r.code == 1);
+  CHECK(r.code == 2);
   CHECK(r.err.find("is the working directory or holds it") != std::string::npos);
   // The .tmp files an earlier bipedgen left are its own: they go with the rest.
   fs::remove(out / "notes.txt");
@@ -478,7 +478,7 @@ TEST_CASE("bipedgen: a model larger than the symbolic stage takes is refused bef
     // The 65th link's [[link]] header: the root's is on line 5, each further link takes 9 lines.
     CHECK(r.err == "bipedgen: " + table.string() + ":579: link: the table has " + std::to_string(n) +
                        " links; bipedgen derives models of at most 64 (kMaxLinks, generator/model/limits.h)\n");
-    expect_refused(r, 1, out, false);
+    expect_refused(r, 2, out, false);
   }
 }
 
@@ -489,14 +489,41 @@ TEST_CASE("bipedgen --max-seconds: generation stops at the limit and writes noth
   CHECK(r.err.rfind("bipedgen: stopped after ", 0) == 0);
   CHECK(r.err.find("at the time limit (--max-seconds 0.001), while ") != std::string::npos);
   CHECK(r.err.find("; nothing was written\n") != std::string::npos);
-  expect_refused(r, 1, out, false);
+  expect_refused(r, 3, out, false);
   // A step that never ends (reading a FIFO nobody writes to) is stopped by the watcher.
   const fs::path fifo = fresh("never-written.fifo");
   REQUIRE(mkfifo(fifo.c_str(), 0600) == 0);
   r = bipedgen("--model " + quote(fifo.string()) + " --out " + quote(out.string()) + " --max-seconds 0.3");
   CHECK(r.err.find("at the time limit (--max-seconds 0.3), while reading the link table " + fifo.string() +
                    "; nothing was written\n") != std::string::npos);
-  expect_refused(r, 1, out, false);
+  expect_refused(r, 3, out, false);
+}
+
+TEST_CASE("bipedgen --max-memory-mb: generation stops when its resident memory passes the limit") {
+  const fs::path out = fresh("max-memory-out");
+  // Every process holds more than 1 MiB: the watcher's first sample stops the run.
+  Run r = bipedgen("--model " + quote(kWalker) + " --out " + quote(out.string()) + " --max-memory-mb 1");
+  CHECK(r.err.rfind("bipedgen: stopped after ", 0) == 0);
+  CHECK(r.err.find("MiB, passed the limit (--max-memory-mb 1), while ") != std::string::npos);
+  CHECK(r.err.find("; nothing was written\n") != std::string::npos);
+  expect_refused(r, 3, out, false);
+}
+
+TEST_CASE("bipedgen: a limit that is not one finite number of its range is refused, exit 2") {
+  const fs::path out = fresh("bad-limit-out");
+  // nan passed CLI11's own range checks: --max-seconds nan never stopped and its watcher spun.
+  for (const std::string& bad :
+       {"--max-seconds nan", "--max-seconds inf", "--max-seconds 0", "--max-seconds ''", "--max-memory-mb nan",
+        "--max-memory-mb -1", "--max-memory-mb 1e999", "--progress-after nan", "--progress-after -1",
+        "--max-seconds 5x", "--jobs -1", "--jobs x"}) {
+    CAPTURE(bad);
+    Run r = bipedgen("--model " + quote(kWalker) + " --out " + quote(out.string()) + " " + bad);
+    expect_refused(r, 2, out, false);
+    CHECK(r.err.find(bad.substr(0, bad.find(' '))) != std::string::npos);
+    CHECK(r.err.find("179769") == std::string::npos);  // no bound printed with 300 digits
+  }
+  Run r = bipedgen("--model " + quote(kWalker) + " --out " + quote(out.string()) + " --no-such-option");
+  expect_refused(r, 2, out, false);
 }
 
 TEST_CASE("bipedgen: progress on stderr, a line per phase and variant once generation takes a while") {
