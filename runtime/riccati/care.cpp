@@ -67,6 +67,7 @@ constexpr EnumName<CareStatus> kCareStatusNames[] = {
     {CareStatus::imaginary_axis_eigenvalues, "imaginary_axis_eigenvalues"},
     {CareStatus::singular_u11, "singular_u11"},
     {CareStatus::schur_failed, "schur_failed"},
+    {CareStatus::badly_scaled, "badly_scaled"},
     {CareStatus::not_stabilizing, "not_stabilizing"}};
 constexpr EnumName<CareMethod> kCareMethodNames[] = {
     {CareMethod::automatic, "auto"}, {CareMethod::hamiltonian, "hamiltonian"}, {CareMethod::pencil, "pencil"}};
@@ -237,6 +238,8 @@ void CareSolver::Impl::compute(const Eigen::Ref<const Eigen::MatrixXd>& A, const
     syrk_full(-1.0, Nh, 1.0, Qbar);
   }
 
+  if (!measure_scales(A, B)) return;
+
   if (!options.allow_indefinite_q) {
     // Q̄ ⪰ −δI with δ = psd_tolerance·‖Q̄‖₁ iff Q̄ + δI has a Cholesky factor (the factorization's
     // backward error, about nε‖Q̄‖, is far below δ). Only a refusal pays for the eigenvalue.
@@ -263,6 +266,7 @@ void CareSolver::Impl::compute(const Eigen::Ref<const Eigen::MatrixXd>& A, const
   const bool ok = method == CareMethod::pencil ? solve_pencil(A, B, N) : solve_hamiltonian();
   if (!ok) {
     diagnose(A, B);
+    blame_scaling();
     return;
   }
 
@@ -283,9 +287,76 @@ void CareSolver::Impl::compute(const Eigen::Ref<const Eigen::MatrixXd>& A, const
     refuse(CareStatus::not_stabilizing, "the computed solution does not stabilize: max Re eig(A - BK) = %.3g",
            abscissa);
     diagnose(A, B);
+    blame_scaling();
     return;
   }
   assess_accuracy(A, B);
+  // Inaccurate on data this badly scaled: the digits lost are the scales' doing (CAREX 4.4, the
+  // badly scaled CAREX case, lies within the limit and is returned as inaccurate).
+  if (!result.accurate && scales_apart) {
+    std::snprintf(buffer, sizeof buffer, "the solution's nres %.3g exceeds the tolerance %.3g", result.nres,
+                  options.nres_tolerance);
+    result.message.assign(buffer);
+    blame_scaling();
+  }
+}
+
+// The magnitudes the Hamiltonian is made of: A, Q̄ and G = B̂B̂ᵀ, whose trace ‖B̂‖_F² (within a factor
+// n of ‖G‖₁) costs O(nm). G is formed in double by the Hamiltonian method, so a trace beyond the
+// range of double is refused here, before any inf reaches LAPACK. After the cost scaling ρ the
+// off-diagonal blocks have the size √(‖Q̄‖‖G‖), which sets the fastest closed-loop modes; rounding
+// at that size swamps the modes of A when the two are more than 1e12 apart (of the 16 digits, 4
+// are left for a backward error of 100ε), so a refusal of the method is then blamed on the scales.
+bool CareSolver::Impl::measure_scales(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                      const Eigen::Ref<const Eigen::MatrixXd>& B) {
+  a_norm = norm1(A);
+  q_norm = norm1(Qbar);
+  double big = 0;
+  for (Eigen::Index j = 0; j < m; ++j) {
+    for (Eigen::Index i = 0; i < n; ++i) big = std::max(big, std::abs(Bh(i, j)));
+  }
+  double sum = 0;  // Σ (B̂ᵢⱼ/big)², so that the squares cannot overflow before the final product
+  if (big > 0 && std::isfinite(big)) {
+    for (Eigen::Index j = 0; j < m; ++j) {
+      for (Eigen::Index i = 0; i < n; ++i) sum += (Bh(i, j) / big) * (Bh(i, j) / big);
+    }
+  }
+  g_trace = big * big * sum;
+  if (!std::isfinite(q_norm)) {
+    return refuse(CareStatus::badly_scaled, "the data are beyond the range of double: ||Q - N R^-1 N^T||_1 overflows");
+  }
+  if (!std::isfinite(g_trace)) {
+    double r_min = L(0, 0) * L(0, 0);  // R's smallest pivot squared, a bound on its smallest eigenvalue
+    for (Eigen::Index j = 1; j < m; ++j) r_min = std::min(r_min, L(j, j) * L(j, j));
+    return refuse(CareStatus::badly_scaled,
+                  "the data are beyond the range of double: B R^-1 B^T overflows (max |B| = %.3g, the smallest "
+                  "pivot of R's Cholesky factorization = %.3g)",
+                  max_abs(B), r_min);
+  }
+  if (big > 0 && g_trace < std::numeric_limits<double>::min()) {
+    // G would be formed as zeros or denormals: the Hamiltonian would lose B.
+    return refuse(CareStatus::badly_scaled,
+                  "the data are beyond the range of double: B R^-1 B^T underflows (max |B| = %.3g, trace %.3g)",
+                  max_abs(B), g_trace);
+  }
+  scales_apart = false;
+  if (a_norm > 0 && q_norm > 0 && g_trace > 0) {
+    const double spread = 0.5 * (std::log10(q_norm) + std::log10(g_trace)) - std::log10(a_norm);
+    scales_apart = std::abs(spread) > 12;
+  }
+  return true;
+}
+
+// After a refusal of the method: when the scales lie too far apart, they are the cause, and the
+// method's refusal is its symptom (kept in brackets).
+void CareSolver::Impl::blame_scaling() {
+  if (!scales_apart) return;
+  const std::string symptom = result.message;
+  refuse(CareStatus::badly_scaled,
+         "the data are too badly scaled for double precision: sqrt(||Q||_1 trace(B R^-1 B^T)) = %.3g against "
+         "||A||_1 = %.3g (||Q||_1 = %.3g, trace(B R^-1 B^T) = %.3g; at most 1e12 apart)",
+         std::sqrt(q_norm) * std::sqrt(g_trace), a_norm, q_norm, g_trace);
+  result.message += " [" + symptom + "]";
 }
 
 CareSolver::CareSolver(Eigen::Index n, Eigen::Index m, const CareOptions& options) {

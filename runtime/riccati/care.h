@@ -47,6 +47,12 @@ enum class CareStatus {
   singular_u11,
   /// The QR (QZ) iteration did not converge, or the Schur form could not be reordered.
   schur_failed,
+  /// The data's magnitudes are beyond what double precision solves: BR⁻¹Bᵀ overflows, or a
+  /// method refused (any of the refusals above but R's and Q's) where the scales of A, BR⁻¹Bᵀ
+  /// and Q lie so far apart (√(‖Q‖₁‖BR⁻¹Bᵀ‖₁)/‖A‖₁ outside [1e-12, 1e12]) that rounding at the
+  /// largest swamps the smallest (R = 1e-300 on a double integrator: closed-loop eigenvalues
+  /// −1 and −1e150). The message gives the three norms and the method's own refusal.
+  badly_scaled,
   /// A solution was computed but A − BK is not Hurwitz (max Re λ ≥ 0).
   not_stabilizing,
 };

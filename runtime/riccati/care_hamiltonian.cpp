@@ -46,7 +46,11 @@ bool CareSolver::Impl::solve_hamiltonian() {
       H(n + i, j) = -(Qbar(i, j) * (d(i) * d(j))) * rho_inv;
     }
   }
-  const double hnorm = H.norm();
+  const double hnorm = H.stableNorm();  // entries beyond 1e154 would overflow norm()
+  if (!std::isfinite(hnorm)) {
+    return refuse(CareStatus::badly_scaled,
+                  "the balanced and scaled Hamiltonian has entries beyond the range of double");
+  }
 
   int sdim = 0;
   int info = LAPACKE_dgees_work(LAPACK_COL_MAJOR, 'V', 'N', nullptr, to_int(n2), H.data(), to_int(n2), &sdim, wr.data(),

@@ -16,6 +16,8 @@ bool CareSolver::Impl::recover_p(const ConstMatrixRef& Ub, double rho) {
   const double anorm = norm1(LU);
   // rcond₁(U₁₁) against the tolerance: false (refused) below it.
   const auto accept_rcond = [&](double rcond) {
+    // NaN: the inverse overflowed (inf · 0), U₁₁ is as singular as it gets; report 0, not NaN.
+    if (std::isnan(rcond)) rcond = 0;
     result.rcond_u11 = rcond;
     if (rcond >= options.u11_rcond_tolerance) return true;
     return refuse(CareStatus::singular_u11, "U11 is singular to working precision (rcond = %.3g < %.3g)", rcond,

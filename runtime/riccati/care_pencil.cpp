@@ -80,7 +80,11 @@ bool CareSolver::Impl::solve_pencil(const Eigen::Ref<const Eigen::MatrixXd>& A,
                       tau.data(), X2.data(), to_int(np), work.data(), to_int(work.size()));
   Hc = X2.block(m, 0, n2, n2);
   Jc = X2.block(m, n2, n2, n2);
-  const double hnorm = Hc.norm();
+  const double hnorm = Hc.stableNorm();  // entries beyond 1e154 would overflow norm()
+  if (!std::isfinite(hnorm)) {
+    return refuse(CareStatus::badly_scaled,
+                  "the balanced and scaled compressed pencil has entries beyond the range of double");
+  }
 
   int sdim = 0;
   int info = LAPACKE_dgges_work(LAPACK_COL_MAJOR, 'N', 'V', 'N', nullptr, to_int(n2), Hc.data(), to_int(n2), Jc.data(),

@@ -87,6 +87,8 @@ struct CareSolver::Impl {
   void check_closed_loop(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B);
   void factor_closed_loop(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B);
   void scale_similar(Eigen::MatrixXd& M) const;
+  bool measure_scales(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B);
+  void blame_scaling();
   void copy_lyapunov_eigenvalues();
 
   Eigen::Index n, m;
@@ -119,6 +121,10 @@ struct CareSolver::Impl {
   CareResidual residual;
   LyapunovSolver lyapunov;
   Eigen::MatrixXd Res, ResC, PC, KC, Ac, C, X;
+  // ‖A‖₁, ‖Q̄‖₁ and trace(G) = ‖B̂‖_F² of the last compute(), and whether they lie too far apart
+  // for double precision (see CareStatus::badly_scaled).
+  double a_norm = 0, q_norm = 0, g_trace = 0;
+  bool scales_apart = false;
   // The denominator of nres at result.P, for nres_floor.
   double nres_denominator = 0;
   char buffer[512];

@@ -240,6 +240,39 @@ TEST_CASE("care: CAREX 4.4 is returned as inaccurate, with its rounding floor an
   CHECK(json::parse(run("care --json --nres-tolerance 1e-4 --input " + f).out)["status"] == "success");
 }
 
+TEST_CASE("care: data too badly scaled for double precision exit 3 naming the scales, never NaN or a crash") {
+  // Each a double integrator (or a variant) with one quantity at an extreme of double's range.
+  const std::pair<const char*, const char*> cases[] = {
+      {"r1e-300", R"({"A": [[0,1],[0,0]], "B": [[0],[1]], "Q": [[1,0],[0,1]], "R": [[1e-300]]})"},
+      {"r1e-300b", R"({"A": [[1,2],[3,-4]], "B": [[1],[1]], "Q": [[1,0],[0,1]], "R": [[1e-300]]})"},
+      {"r1e-200", R"({"A": [[0,1],[0,0]], "B": [[0],[1]], "Q": [[1,0],[0,1]], "R": [[1e-200]]})"},
+      {"r1e200", R"({"A": [[0,1],[0,0]], "B": [[0],[1]], "Q": [[1,0],[0,1]], "R": [[1e200]]})"},
+      {"q1e300", R"({"A": [[0,1],[0,0]], "B": [[0],[1]], "Q": [[1e300,0],[0,1e300]], "R": [[1]]})"},
+      {"a1e300", R"({"A": [[1e300,1e300],[0,1e300]], "B": [[0],[1]], "Q": [[1,0],[0,1]], "R": [[1]]})"},
+  };
+  for (const auto& c : cases) {
+    const std::string name = c.first, text = c.second;  // CAPTURE cannot name a structured binding
+    for (const char* method : {"auto", "hamiltonian", "pencil"}) {
+      const std::string f = write_temp("care-scaled-" + name + ".json", text);
+      const Run r = run_all(std::string("care --json --method ") + method + " --input " + f);
+      CAPTURE(name);
+      CAPTURE(method);
+      CAPTURE(r.out);
+      CHECK(r.status == 3);
+      CHECK(r.out.find("too badly scaled for double precision") != std::string::npos);
+      CHECK(r.out.find("nan") == std::string::npos);
+      CHECK(r.out.find("inf") == std::string::npos);
+    }
+  }
+  // An R that is singular to working precision (not merely small) is named as such.
+  const std::string f =
+      write_temp("care-r-singular.json",
+                 R"({"A": [[0,1],[0,0]], "B": [[0,1],[1,0]], "Q": [[1,0],[0,1]], "R": [[1,0],[0,1e-300]]})");
+  const Run r = run_all("care --input " + f);
+  CHECK(r.status == 3);
+  CHECK(r.out.find("R is singular to working precision (rcond = 1e-300)") != std::string::npos);
+}
+
 TEST_CASE("simulate --json has the documented keys; a failed run is a result, not an error") {
   json s = run_json("simulate --json --gamma 1e-7");
   has_keys(s, {"status", "failed_at_s", "pi_position", "pi_velocity", "pi_position_actuated", "pi_velocity_actuated",

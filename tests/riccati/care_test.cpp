@@ -169,6 +169,60 @@ TEST_CASE("CARE refusal: R not positive definite or singular") {
                        NoSolution);
 }
 
+TEST_CASE("CARE refusal: data too badly scaled for double precision, named with its norms, never a NaN") {
+  // The double integrator with Q = I and R = r has the closed-loop eigenvalues near -1 and
+  // -r^(-1/2): for r = 1e-300 they are 150 orders of magnitude apart.
+  const auto sys = testing::double_integrator(1);
+  const MatrixXd I = MatrixXd::Identity(2, 2);
+  const MatrixXd A300 = (MatrixXd(2, 2) << 1e300, 1e300, 0, 1e300).finished();
+  const MatrixXd B200 = (MatrixXd(2, 1) << 0, 1e200).finished();
+  const MatrixXd Bm200 = (MatrixXd(2, 1) << 0, 1e-200).finished();
+  const MatrixXd Ab = (MatrixXd(2, 2) << 1, 2, 3, -4).finished();
+  const MatrixXd Bb = (MatrixXd(2, 1) << 1, 1).finished();
+  struct Case {
+    const char* name;
+    MatrixXd A, B, Q, R;
+    const char* says;
+  };
+  const Case cases[] = {
+      {"R = 1e-300", sys.A, sys.B, I, scalar(1e-300), "too badly scaled"},
+      {"R = 1e-300, another A", Ab, Bb, I, scalar(1e-300), "too badly scaled"},
+      {"R = 1e-200", sys.A, sys.B, I, scalar(1e-200), "too badly scaled"},
+      {"R = 1e200", sys.A, sys.B, I, scalar(1e200), "too badly scaled"},
+      {"R = 1e300", sys.A, sys.B, I, scalar(1e300), "too badly scaled"},
+      {"Q = 1e300 I", sys.A, sys.B, 1e300 * I, scalar(1), "too badly scaled"},
+      {"Q = 1e-300 I", sys.A, sys.B, 1e-300 * I, scalar(1), "too badly scaled"},
+      {"A with 1e300 entries", A300, sys.B, I, scalar(1), "too badly scaled"},
+      {"B = 1e200", sys.A, B200, I, scalar(1), "B R^-1 B^T overflows"},
+      {"B = 1e-200", sys.A, Bm200, I, scalar(1), "B R^-1 B^T underflows"},
+  };
+  for (const CareMethod method : {CareMethod::automatic, CareMethod::pencil}) {
+    CareOptions options;
+    options.method = method;
+    CareSolver solver(2, 1, options);
+    for (const Case& c : cases) {
+      CAPTURE(c.name);
+      CAPTURE(to_string(method));
+      CHECK(solver.compute(c.A, c.B, c.Q, c.R).info() == CareStatus::badly_scaled);
+      const std::string& message = solver.result().message;
+      CAPTURE(message);
+      CHECK(contains(message, c.says));
+      CHECK_FALSE(contains(message, "nan"));
+      CHECK_FALSE(contains(message, "inf"));
+      CHECK(std::isnan(solver.result().P(0, 0)));
+    }
+  }
+  CHECK(std::string(to_string(CareStatus::badly_scaled)) == "badly_scaled");
+  SUBCASE("within the limit the answer is accurate: R = 1e-16 puts the eigenvalues 1e8 apart") {
+    CareSolver solver(2, 1);
+    REQUIRE(solver.compute(sys.A, sys.B, I, scalar(1e-16)).info() == CareStatus::success);
+    CHECK(solver.result().accurate);
+    CHECK(solver.result().nres < 1e-14);
+    // P12 = sqrt(r) exactly (the (1, 1) entry of the equation: q1 - P12^2 / r = 0).
+    CHECK(solver.result().P(0, 1) == doctest::Approx(1e-8).epsilon(1e-10));
+  }
+}
+
 TEST_CASE("CARE refusal: Q indefinite") {
   const auto sys = testing::double_integrator(1);
   const MatrixXd Q = Eigen::Vector2d(1, -1).asDiagonal();
