@@ -10,8 +10,9 @@
 //
 // Problems: the systems given with --system; the 10-state/5-input biped stand-in
 // (tests/riccati/test_systems.h) and its 8-state/4-input sub-system with Q = I, R = γI at
-// γ = 1, 1e-7, 1e-10; all CAREX cases. From code, bench_problem("name", A, B, Q, R) benchmarks
-// any CARE.
+// γ = 1, 1e-7, 1e-10; random stabilizable systems of 100, 200 and 500 states with 20 inputs, where
+// only the direct and the refined solve are timed (the refinement's cost); all CAREX cases. From code,
+// bench_problem("name", A, B, Q, R) benchmarks any CARE.
 //
 // Times are per solve in microseconds of thread CPU time: the median over interleaved rounds. nres
 // is evaluated for every peer's X by the same long-double CareResidual. Ratios are against dgees in
@@ -20,6 +21,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <ctime>
 #include <fstream>
@@ -268,6 +270,43 @@ void bench_problem(const std::string& name, const MatrixXd& A, const MatrixXd& B
   std::fflush(stdout);
 }
 
+// The cost of the refinement against the direct solve, on a random stabilizable system of n states
+// and m inputs (Q = I, R = I): A with entries N(0, 1/n), so its eigenvalues fill the unit disc and
+// about half are unstable, B with N(0, 1) entries (controllable with probability 1). Only ours is
+// timed: at these sizes the peers would take minutes. Prints the per-solve CPU times, their ratio
+// (median of the per-round ratios), nres direct and refined, the floor and the steps.
+void bench_refinement_cost(int n, int m, unsigned seed) {
+  std::srand(seed);
+  const auto normal = [] {  // Box–Muller: reproducible without <random>'s distribution details
+    const double u1 = (std::rand() + 1.0) / (RAND_MAX + 2.0), u2 = (std::rand() + 1.0) / (RAND_MAX + 2.0);
+    return std::sqrt(-2 * std::log(u1)) * std::cos(2 * M_PI * u2);
+  };
+  MatrixXd A(n, n), B(n, m);
+  for (int j = 0; j < n; ++j) {
+    for (int i = 0; i < n; ++i) A(i, j) = normal() / std::sqrt(static_cast<double>(n));
+  }
+  for (int j = 0; j < m; ++j) {
+    for (int i = 0; i < n; ++i) B(i, j) = normal();
+  }
+  const MatrixXd Q = MatrixXd::Identity(n, n), R = MatrixXd::Identity(m, m);
+  CareOptions direct_options, refined_options;
+  direct_options.refine = false;
+  CareSolver direct_solver(n, m, direct_options), refined_solver(n, m, refined_options);
+  Timed direct_t, refined_t;
+  direct_t.run = [&] { direct_solver.compute(A, B, Q, R); };
+  refined_t.run = [&] { refined_solver.compute(A, B, Q, R); };
+  std::vector<Timed*> peers = {&direct_t, &refined_t};
+  time_interleaved(peers);
+  const auto& d = direct_solver.result();
+  const auto& r = refined_solver.result();
+  char name[64];
+  std::snprintf(name, sizeof name, "random n=%d m=%d", n, m);
+  std::printf("%-24s %4d %3d | %10.1f %10.1f %6.2f | %8.1e %8.1e %8.1e %d %s\n", name, n, m, median(direct_t.us) / 1e3,
+              median(refined_t.us) / 1e3, paired_ratio(refined_t, direct_t), d.nres, r.nres, r.nres_floor,
+              r.refinement_steps, to_string(r.status));
+  std::fflush(stdout);
+}
+
 // A (n×n) and B (n×m) from a JSON object {"A": [[...], ...], "B": [[...], ...]}.
 bool load_system(const std::string& path, MatrixXd* A, MatrixXd* B) {
   std::ifstream in(path);
@@ -359,6 +398,18 @@ int main(int argc, char** argv) {
         bench_problem(name, A8, B8, MatrixXd::Identity(8, 8), gamma * MatrixXd::Identity(4, 4));
       }
     }
+  }
+
+  // The refinement's cost against the direct solve at larger sizes (m = 20).
+  const auto random_name = [](int size) { return "random n=" + std::to_string(size) + " m=20"; };
+  const bool any_large = want(random_name(100)) || want(random_name(200)) || want(random_name(500));
+  if (any_large) {
+    std::printf("\nrefinement cost: per-solve CPU time in ms (median), refined/direct (median of paired ratios)\n");
+    std::printf("%-24s %4s %3s | %10s %10s %6s | %8s %8s %8s %s %s\n", "problem", "n", "m", "direct", "refined", "r/d",
+                "nres_d", "nres_r", "floor", "k", "status");
+  }
+  for (const int size : {100, 200, 500}) {
+    if (want(random_name(size))) bench_refinement_cost(size, 20, 1234u + static_cast<unsigned>(size));
   }
 
   if (!bipedlqr::testing::carex_available()) {

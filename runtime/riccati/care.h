@@ -93,6 +93,14 @@ struct CareOptions {
   /// when a step is rejected, or after a step at the rounding level of P (‖X‖_F ≤ 4ε‖P‖_F).
   /// Lower it (e.g. to 0) to squeeze out the last digits at the cost of more steps.
   double refinement_target = 1e-14;
+  /// Refinement stops (or does not start) once nres ≤ this · nres_floor at the current P: the
+  /// digits left are those rounding to double costs.
+  double refinement_floor_factor = 2;
+  /// Refinement stops after an accepted step that lowered nres by less than this factor: Newton's
+  /// quadratic convergence is over and further steps gain only rounding noise. With the cap
+  /// max_refinement_steps this bounds its cost to a few direct solves (bench_riccati, refinement
+  /// cost rows).
+  double refinement_min_gain = 0.5;
   /// Refuse if min |Re λ(H)| ≤ this · ‖H‖_F (H the scaled Hamiltonian, or the compressed pencil).
   /// A defective eigenvalue on the axis is split by rounding by about √ε‖H‖ and is not caught
   /// (CAREX 2.5: the solution returned is then the limit of stabilizing ones).

@@ -22,12 +22,19 @@ void CareSolver::Impl::refine(const Eigen::Ref<const Eigen::MatrixXd>& A, const 
   // AcᵀX + XAc = −Res(P) removes the first-order part. Res comes from the long-double
   // evaluation, which is what lets the step improve on the direct solution's rounding errors.
   // The Lyapunov equation is solved in the balanced coordinates x = Dx̃.
+  // Each step costs a Schur form of A − BK and an O(n³) long-double residual, together about as
+  // much as the direct solve at n = 500; so the steps stop as soon as they cannot pay: at the
+  // rounding floor of P (nothing left to gain in double precision), or when the last step gained
+  // less than a factor refinement_min_gain (Newton's quadratic convergence is over: the rest is
+  // rounding), and after max_refinement_steps in any case.
   bool stale = false;  // the reported eigenvalues are not yet those of the current A − BK
   const double b_norm = B.norm();
   for (int step = 0; step < options.max_refinement_steps; ++step) {
     if (!(result.nres > options.refinement_target)) break;
     Ac = A;
     gemm(false, false, -1.0, B, result.K, 1.0, Ac);
+    // O(n²) against the step's O(n³).
+    if (result.nres <= options.refinement_floor_factor * care_nres_floor(Ac, result.P, nres_denominator)) break;
     const double ac_norm = Ac.norm();
     scale_similar(Ac);
     for (Eigen::Index j = 0; j < n; ++j) {
@@ -51,6 +58,7 @@ void CareSolver::Impl::refine(const Eigen::Ref<const Eigen::MatrixXd>& A, const 
     symmetrize(PC);
     const double nres = residual.evaluate(A, B, Qs, Rs, Nr, PC, &ResC, &KC);
     if (!(nres < result.nres)) break;  // rejected
+    const bool stalled = !(nres <= options.refinement_min_gain * result.nres);
     // ‖B(K_new − K)‖_F bounds the distance from the factored closed loop to the new one.
     stale = b_norm * (KC - result.K).norm() > kEigenvalueBackwardError * ac_norm;
     closed_loop_current = !stale;
@@ -62,7 +70,7 @@ void CareSolver::Impl::refine(const Eigen::Ref<const Eigen::MatrixXd>& A, const 
     ++result.refinement_steps;
     // Newton converges quadratically: after a step at the rounding level of P the next one can
     // only move P by rounding errors.
-    if (std::sqrt(step_norm2) <= 4 * kEps * result.P.norm()) break;
+    if (std::sqrt(step_norm2) <= 4 * kEps * result.P.norm() || stalled) break;
   }
   if (stale) factor_closed_loop(A, B);
 }

@@ -3,6 +3,7 @@
 #include "runtime/riccati/care.h"
 
 #include <cmath>
+#include <cstdint>
 #include <string>
 
 #include <doctest/doctest.h>
@@ -467,6 +468,44 @@ TEST_CASE("CARE solver reuse: a second call reproduces the first exactly") {
     CHECK(solver.result().refinement_steps == first.refinement_steps);
     CHECK(solver.result().message.empty());
   }
+}
+
+TEST_CASE("CARE refinement stops at the rounding floor, where more steps buy no digit") {
+  // A random 200-state, 20-input system (uniform entries, A scaled so that its eigenvalues fill
+  // the unit disc): the direct nres is far above the floor, and one Newton step reaches it.
+  const int n = 200, m = 20;
+  std::uint64_t state = 12345;
+  const auto uniform = [&state] {  // a fixed LCG: the same matrices on every platform
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<double>(state >> 11) / 9007199254740992.0 * 2 - 1;
+  };
+  MatrixXd A(n, n), B(n, m);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    for (Eigen::Index i = 0; i < n; ++i) A(i, j) = uniform() * std::sqrt(3.0 / n);
+  }
+  for (Eigen::Index j = 0; j < m; ++j) {
+    for (Eigen::Index i = 0; i < n; ++i) B(i, j) = uniform();
+  }
+  const MatrixXd Q = MatrixXd::Identity(n, n), R = MatrixXd::Identity(m, m);
+  CareOptions unbounded;  // only the step cap and the 1e-14 target stop it
+  unbounded.refinement_floor_factor = 0;
+  unbounded.refinement_min_gain = 1;
+  CareSolver bounded_solver(n, m), unbounded_solver(n, m, unbounded);
+  REQUIRE(bounded_solver.compute(A, B, Q, R).info() == CareStatus::success);
+  REQUIRE(unbounded_solver.compute(A, B, Q, R).info() == CareStatus::success);
+  const CareResult& b = bounded_solver.result();
+  const CareResult& u = unbounded_solver.result();
+  CAPTURE(b.nres_direct);
+  CAPTURE(b.nres);
+  CAPTURE(b.nres_floor);
+  CAPTURE(u.nres);
+  CAPTURE(u.refinement_steps);
+  CHECK(b.nres_direct > 100 * b.nres_floor);
+  CHECK(b.refinement_steps == 1);
+  CHECK(b.refinement_steps <= u.refinement_steps);
+  CHECK(b.nres <= CareOptions().refinement_floor_factor * b.nres_floor);
+  // The steps it skips buy no digit: the unbounded result is no better than half the bounded nres.
+  CHECK(u.nres >= 0.5 * b.nres);
 }
 
 }  // namespace
