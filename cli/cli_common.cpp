@@ -27,25 +27,6 @@ json to_json(const Eigen::VectorXcd& v) {
   return j;
 }
 
-Eigen::MatrixXd matrix_from_json(const json& j, const std::string& key) {
-  if (!j.contains(key)) throw InvalidArgument("missing key '" + key + "'");
-  const json& m = j.at(key);
-  if (!m.is_array() || m.empty()) throw InvalidArgument("'" + key + "' must be a non-empty list of rows");
-  const size_t cols = m.at(0).is_array() ? m.at(0).size() : 0;
-  Eigen::MatrixXd M(m.size(), cols);
-  for (size_t i = 0; i < m.size(); ++i) {
-    if (!m[i].is_array() || m[i].size() != cols)
-      throw InvalidArgument("'" + key + "' row " + std::to_string(i) + " must be a list of " + std::to_string(cols) +
-                            " numbers");
-    for (size_t k = 0; k < cols; ++k) {
-      if (!m[i][k].is_number())
-        throw InvalidArgument("'" + key + "'[" + std::to_string(i) + "][" + std::to_string(k) + "] is not a number");
-      M(i, k) = m[i][k].get<double>();
-    }
-  }
-  return M;
-}
-
 std::string read_input(const std::string& path, const std::string& option) {
   std::stringstream ss;
   if (path == "-") {

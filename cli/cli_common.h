@@ -33,7 +33,6 @@ struct Command {
 json to_json(const Eigen::MatrixXd& M);   ///< nested row-major lists (report::json_matrix; non-finite: null)
 json to_json(const Eigen::VectorXd& v);   ///< a list (report::json_vector)
 json to_json(const Eigen::VectorXcd& v);  ///< a list of [re, im] pairs
-Eigen::MatrixXd matrix_from_json(const json& j, const std::string& key);  ///< throws InvalidArgument
 
 /// A whole input file, or standard input for "-". Throws InvalidArgument naming `option` and the path.
 std::string read_input(const std::string& path, const std::string& option);

@@ -5,10 +5,10 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
-#include <set>
 #include <string>
 #include <vector>
 
+#include "cli/care_input.h"
 #include "cli/cli_common.h"
 #include "runtime/common/error.h"
 #include "runtime/common/format.h"
@@ -16,15 +16,6 @@
 
 namespace bipedlqr::cli {
 namespace {
-
-// The top-level keys of the input, in the order the messages list them.
-const char* const kAcceptedKeys[] = {"A", "B", "Q", "R", "N"};
-
-std::string accepted_keys() {
-  std::string list;
-  for (const char* k : kAcceptedKeys) list += std::string(list.empty() ? "" : ", ") + k;
-  return list;
-}
 
 struct CareArgs {
   std::string input;
@@ -35,64 +26,6 @@ struct CareArgs {
   double axis_tolerance = CareOptions().imaginary_axis_tolerance;
   double nres_tolerance = CareOptions().nres_tolerance;
 };
-
-// nlohmann's message without its "[json.exception.…] " prefix.
-std::string json_reason(const std::exception& e) {
-  const std::string what = e.what();
-  const size_t end = what.find("] ");
-  return end == std::string::npos ? what : what.substr(end + 2);
-}
-
-// Parses the input. nlohmann::json keeps the last of duplicate keys silently and reports a number
-// beyond double's range without its place, so a parser callback refuses duplicates (in any object)
-// and remembers the top-level key being read, which the overflow message then names.
-json parse_input(const std::string& text, const std::string& where) {
-  std::vector<std::set<std::string>> open_objects;
-  std::string top_key;
-  const json::parser_callback_t check = [&](int depth, json::parse_event_t event, json& parsed) {
-    if (event == json::parse_event_t::object_start) {
-      open_objects.emplace_back();
-    } else if (event == json::parse_event_t::object_end) {
-      open_objects.pop_back();
-    } else if (event == json::parse_event_t::key) {
-      const std::string key = parsed.get<std::string>();
-      if (depth == 1) top_key = key;
-      if (!open_objects.back().insert(key).second) {
-        throw InvalidArgument(where + ": duplicate key '" + key + "'" +
-                              (depth > 1 ? " inside '" + top_key + "'" : std::string()));
-      }
-    }
-    return true;
-  };
-  try {
-    return json::parse(text, check);
-  } catch (const json::parse_error& e) {
-    throw InvalidArgument(where + ": not JSON: " + json_reason(e));
-  } catch (const json::out_of_range& e) {  // 406: a number beyond the range of double
-    throw InvalidArgument(where + (top_key.empty() ? std::string() : ": '" + top_key + "'") + ": " + json_reason(e) +
-                          " (beyond the range of double)");
-  }
-}
-
-void check_keys(const json& j, const std::string& where) {
-  if (!j.is_object()) {
-    throw InvalidArgument(where + ": expected a JSON object with the keys " + accepted_keys() + " (N optional)");
-  }
-  for (const auto& item : j.items()) {
-    const std::string& key = item.key();
-    // A descriptor system E ẋ = Ax + Bu needs E in every step of the solver (pencil, residual,
-    // refinement); ignoring E would return the solution of another equation.
-    if (key == "E") {
-      throw InvalidArgument(where +
-                            ": 'E' (a descriptor system E x' = Ax + Bu) is not supported: care solves the "
-                            "standard CARE (E = I); for a well-conditioned E pass E^-1 A and E^-1 B (the gain K "
-                            "is the same, P = E^-T X E^-1)");
-    }
-    bool known = false;
-    for (const char* k : kAcceptedKeys) known = known || key == k;
-    if (!known) throw InvalidArgument(where + ": unknown key '" + key + "' (accepted: " + accepted_keys() + ")");
-  }
-}
 
 void check_tolerance(double value, const char* option) {
   if (!(value >= 0) || !std::isfinite(value)) {
@@ -131,17 +64,9 @@ int run_care(const CareArgs& a) {
   const bool from_stdin = a.input == "-";
   const std::string where = "--input " + (from_stdin ? std::string("- (standard input)") : a.input);
   const std::string text = read_input(a.input, "--input");  // "-": standard input
-  const json j = parse_input(text, where);
-  check_keys(j, where);
-  const bool has_n = j.contains("N");
-  Eigen::MatrixXd A, B, Q, R, N;
-  try {
-    A = matrix_from_json(j, "A"), B = matrix_from_json(j, "B"), Q = matrix_from_json(j, "Q"),
-    R = matrix_from_json(j, "R");
-    if (has_n) N = matrix_from_json(j, "N");
-  } catch (const InvalidArgument& e) {
-    throw InvalidArgument(where + ": " + e.what());
-  }
+  const CareInput in = parse_care_input(text, where);
+  const bool has_n = in.has_n;
+  const Eigen::MatrixXd &A = in.A, &B = in.B, &Q = in.Q, &R = in.R, &N = in.N;
 
   CareSolver solver(A.rows(), B.cols(), o);
   try {
