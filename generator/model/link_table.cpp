@@ -35,7 +35,9 @@ namespace {
 // bytes, a line too long, a key of too many parts, arrays or inline tables nested too deep. A
 // light lexer (strings and comments skipped, so that their dots and brackets do not count) makes
 // one pass; a run of dots between separators is a dotted key (a value holds at most one dot: 1.5,
-// a time's fraction), and '[' / '{' nest.
+// a time's fraction), and '[' / '{' nest. It also refuses a non-ASCII byte outside strings and
+// comments (TOML allows none there): for some of them (U+00A1…U+0499, e.g. '²') toml++ 3.3's
+// whitespace test reaches __builtin_unreachable, undefined behaviour (README.md, "Known issues").
 void prescan(const std::string& text, const std::string& path) {
   if (text.size() > kMaxTableBytes)
     throw LinkTableError(path, 0, "file",
@@ -51,7 +53,8 @@ void prescan(const std::string& text, const std::string& path) {
   auto starts = [&](size_t i, const char* three) {
     return i + 2 < n && text[i] == three[0] && text[i + 1] == three[1] && text[i + 2] == three[2];
   };
-  for (size_t i = 0; i < n; ++i) {
+  const size_t bom = text.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0;  // a UTF-8 byte order mark
+  for (size_t i = bom; i < n; ++i) {
     const char c = text[i];
     if (c == '\n') {
       if (i - line_start > kMaxLineBytes)
@@ -112,6 +115,11 @@ void prescan(const std::string& text, const std::string& path) {
           depth = depth > 0 ? depth - 1 : 0;
         } else if (c == '=' || c == ',') {
           dots = 0;
+        } else if (static_cast<unsigned char>(c) >= 0x80) {
+          char byte[8];
+          std::snprintf(byte, sizeof byte, "0x%02X", static_cast<unsigned char>(c));
+          fail(std::string("a non-ASCII byte (") + byte +
+               ") outside a string or comment; TOML allows them only inside strings and comments");
         }
         break;
     }

@@ -435,6 +435,11 @@ TEST_CASE("link table: what reaches the TOML parser is bounded first") {
   std::string big;
   while (big.size() <= (8u << 20)) big += "# a comment line of a huge file\n";
   expect_error(big, 0, "file", "at most 8388608");
+  // Regression (fuzz/corpus/link_table/regress-superscript-two*.toml): a non-ASCII character outside
+  // strings and comments made toml++ reach __builtin_unreachable ('²' is U+00B2); TOML allows none.
+  expect_error("\xC2\xB2", 1, "toml", "a non-ASCII byte (0xC2) outside a string or comment");
+  expect_error("[model]\ngravity = 9.81 m/s\xC2\xB2\n", 2, "toml", "a non-ASCII byte (0xC2)");
+  expect_error("[model]\nname = \"m\"\n\xE2\x80\x83x = 1\n", 3, "toml", "a non-ASCII byte (0xE2)");  // em space
 
   // At the limits the text reaches the parser (which then finds an unknown field, not a bad shape).
   std::string key = "a";
@@ -446,6 +451,8 @@ TEST_CASE("link table: what reaches the TOML parser is bounded first") {
   expect_error("x = \"" + dots + brackets + "\" # " + dots + brackets + "\ny = '" + dots + "'\nz = \"\"\"" + dots +
                    "\n" + brackets + "\"\"\"\"\nw = '''" + dots + "'''''\nv = [1.5, 2.5, 1979-05-27T07:32:00.999]\n",
                6, "v", "unknown field");
+  // Non-ASCII text inside strings and comments, and a leading byte order mark, is TOML.
+  expect_error("\xEF\xBB\xBFx = \"m/s\xC2\xB2\" # m/s\xC2\xB2\ny = '\xC2\xB2'\n", 1, "x", "unknown field");
 }
 
 TEST_CASE("link table: a directory is not a link table") {
