@@ -13,10 +13,25 @@ endif()
 option(BIPEDLQR_SANITIZE "Build with -fsanitize=address,undefined" OFF)
 option(BIPEDLQR_BUILD_TESTS "Build the doctest suites" ON)
 option(BIPEDLQR_BUILD_BENCH "Build the benchmarks in bench/" ON)
+option(BIPEDLQR_FUZZ "Build only the libFuzzer harnesses of fuzz/ (clang; scripts/fuzz.sh, build-fuzz/)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 
 add_compile_options(-Wall -Wextra)
+
+# The fuzz build is its own tree with nothing but the harnesses and the few libraries they link, so
+# that CI builds it in seconds.
+if(BIPEDLQR_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "BIPEDLQR_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+  find_package(tomlplusplus REQUIRED)
+  find_package(nlohmann_json 3.10 REQUIRED)
+  add_subdirectory(fuzz)
+  return()
+endif()
+
 if(BIPEDLQR_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=all)
@@ -74,6 +89,7 @@ if(BIPEDLQR_BUILD_TESTS)
   enable_testing()
   find_package(doctest REQUIRED)
   add_subdirectory(tests)
+  add_subdirectory(fuzz)  # the seed corpus replayed through the fuzz harnesses
 endif()
 if(BIPEDLQR_BUILD_BENCH)
   add_subdirectory(bench)
