@@ -18,8 +18,13 @@ StepGrid make_step_grid(double duration, double step, std::string_view caller) {
   if (!std::isfinite(step) || step <= 0.0) {
     throw InvalidArgument(who + ": step = " + format_number(step) + " s must be finite and > 0");
   }
-  const double ratio = std::round(duration / step);
-  if (ratio < 1.0 || ratio > 1e9 || std::abs(ratio * step - duration) > kStepDivisionTolerance * duration) {
+  const double ratio = std::round(duration / step);  // may be +inf: it is compared, never cast, before the cap
+  if (ratio > kMaxStepCount) {
+    const std::string count = ratio < 1e18 ? std::to_string(static_cast<long long>(ratio)) : format_number(ratio);
+    throw InvalidArgument(who + ": t_f/Δ = " + format_number(duration) + " s / " + format_number(step) +
+                          " s = " + count + " steps, more than the " + std::to_string(kMaxStepCount) + " allowed");
+  }
+  if (ratio < 1.0 || std::abs(ratio * step - duration) > kStepDivisionTolerance * duration) {
     throw InvalidArgument(who + ": step = " + format_number(step) +
                           " s does not divide duration t_f = " + format_number(duration) + " s");
   }

@@ -16,6 +16,12 @@ namespace bipedlqr::gait {
 /// with N = round(t_f/Δ) ≥ 1 (so 0.9/0.1, whose floating-point quotient is 8.999…, is accepted).
 inline constexpr double kStepDivisionTolerance = 1e-9;
 
+/// The most steps N = t_f/Δ an SSP may have. Each step instant is an integration stretch (the
+/// integrator restarts there), a row of reference samples, a term of the PI and a frame of the stick
+/// sequence. 10⁴ instants (a thousand times the thesis' 9 and 18) simulate in a fraction of a second
+/// but already draw a 16 MB stick sequence; 10⁶ would draw 1.6 GB, and 10⁹ exhausted memory.
+inline constexpr int kMaxStepCount = 10'000;
+
 /// The step instants of an SSP: t_k = k·step for 0 ≤ k < count and t_count = duration exactly,
 /// where step = duration/count (equal to the requested Δ within kStepDivisionTolerance).
 struct StepGrid {
@@ -30,7 +36,8 @@ struct StepGrid {
 };
 
 /// Throws InvalidArgument (message starts with `caller`) if duration or step is not finite or ≤ 0,
-/// or step does not divide duration within kStepDivisionTolerance.
+/// step does not divide duration within kStepDivisionTolerance, or t_f/Δ exceeds kMaxStepCount (the
+/// message gives the count).
 StepGrid make_step_grid(double duration, double step, std::string_view caller);
 
 /// The gait at the step instants, (N + 1) rows × n joint columns, rows k = 0…N at t_k = kΔ.

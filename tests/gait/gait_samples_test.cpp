@@ -101,6 +101,18 @@ TEST_CASE("make_step_grid accepts steps that divide t_f within the tolerance, re
   CHECK_THROWS_AS(make_step_grid(std::numeric_limits<double>::infinity(), 0.1, "test"), InvalidArgument);
 }
 
+TEST_CASE("make_step_grid caps the step count at kMaxStepCount, naming the count") {
+  // Regression: Δ = 1e-9 s over 0.9 s asked for 9·10⁸ instants and ended in std::bad_alloc.
+  CHECK(make_step_grid(1.0, 1.0 / kMaxStepCount, "test").count == kMaxStepCount);
+  CHECK_THROWS_WITH_AS(make_step_grid(1.0, 1.0 / (kMaxStepCount + 1), "test"),
+                       doctest::Contains("10001 steps, more than the 10000 allowed"), InvalidArgument);
+  CHECK_THROWS_WITH_AS(make_step_grid(0.9, 1e-9, "--step"), doctest::Contains("--step: t_f/Δ = 0.9 s / 1e-09 s"),
+                       InvalidArgument);
+  CHECK_THROWS_WITH_AS(make_step_grid(0.9, 1e-9, "--step"), doctest::Contains("900000000 steps"), InvalidArgument);
+  // A quotient that overflows is refused too, not cast to int.
+  CHECK_THROWS_AS(make_step_grid(1e300, 1e-300, "test"), InvalidArgument);
+}
+
 TEST_CASE("sample_gait rejects a bad step with InvalidArgument naming sample_gait") {
   const Gait gait(thesis::right_ssp_conditions(), 0.9);
   CHECK_THROWS_WITH_AS(sample_gait(gait, 0.0), doctest::Contains("sample_gait: step"), InvalidArgument);
