@@ -13,6 +13,7 @@
 
 #include "runtime/common/enum_names.h"
 #include "runtime/common/error.h"
+#include "runtime/common/format.h"
 
 namespace bipedlqr {
 
@@ -43,11 +44,15 @@ IntegrateResult rk4(const OdeSystem& s, double t0, double t1, double* x, const I
   const int n = s.n;
   std::vector<double> k1(n), k2(n), k3(n), k4(n), y(n);
   double t = t0;
-  const long nsteps = std::max(1L, static_cast<long>(std::ceil((t1 - t0) / o.step - 1e-9)));
-  if (nsteps > o.max_steps) {
-    r.ok = false, r.t = t0, r.message = "rk4: " + std::to_string(nsteps) + " steps exceed max_steps";
+  // Compared as a double before the cast: a tiny step's count need not fit a long.
+  const double needed = std::max(1.0, std::ceil((t1 - t0) / o.step - 1e-9));
+  if (!(needed <= static_cast<double>(o.max_steps))) {
+    r.ok = false, r.t = t0, r.out_of_steps = true;
+    r.message = "rk4: " + format_number(needed) + " steps of " + format_number(o.step) +
+                " s to t = " + format_number(t1) + " s exceed max_steps = " + std::to_string(o.max_steps);
     return r;
   }
+  const long nsteps = static_cast<long>(needed);
   const double h = (t1 - t0) / static_cast<double>(nsteps);
   for (long k = 0; k < nsteps; ++k) {
     s.rhs(t, x, k1.data());
@@ -104,7 +109,7 @@ IntegrateResult dopri5(const OdeSystem& s, double t0, double t1, double* x, cons
   double err_prev = 1e-4;
   while (t < t1) {
     if (r.steps + 1 > o.max_steps) {
-      r.ok = false, r.t = t, r.message = "dopri5: more than max_steps steps";
+      r.ok = false, r.t = t, r.out_of_steps = true, r.message = "dopri5: more than max_steps steps";
       return r;
     }
     if (t + h > t1 || t + 1.01 * h >= t1) h = t1 - t;
@@ -223,7 +228,13 @@ IntegrateResult bdf(const OdeSystem& s, double t0, double t1, double* x, const I
     return r;
   }
   double t = t0;
+  r.t = t0;
   while (t < t1) {
+    // CVodeSetMaxNumSteps bounds the steps of one CVode call, and each call here takes one step.
+    if (r.steps + 1 > o.max_steps) {
+      r.ok = false, r.out_of_steps = true, r.message = "bdf: more than max_steps steps";
+      break;
+    }
     flag = CVode(mem, t1, y, &t, CV_ONE_STEP);
     if (flag < 0) {
       r.ok = false;
@@ -384,7 +395,7 @@ IntegrateResult rodas_impl(const OdeSystem& s, double t0, double t1, double* x, 
   bool rejected = false;
   while (t < t1) {
     if (r.steps + 1 > o.max_steps) {
-      r.ok = false, r.t = t, r.message = "rodas: more than max_steps steps";
+      r.ok = false, r.t = t, r.out_of_steps = true, r.message = "rodas: more than max_steps steps";
       return r;
     }
     if (t + h > t1 || t + 1.01 * h >= t1) h = t1 - t;

@@ -35,7 +35,7 @@ struct IntegratorOptions {
   double atol = 1e-8;                           ///< dopri5, bdf, rodas: absolute tolerance (rad, rad/s)
   double step = 1e-4;                           ///< rk4: step (the last step of a stretch is shortened), s
   double initial_step = 0;                      ///< dopri5, rodas: first step; 0 chooses one
-  long max_steps = 2'000'000;                   ///< per stretch
+  long max_steps = 2'000'000;                   ///< accepted steps per call of integrate() (rk4: refused up front)
 };
 
 struct IntegrateResult {
@@ -43,7 +43,8 @@ struct IntegrateResult {
   double t = 0;    ///< time reached
   long steps = 0;  ///< accepted steps
   long rhs_calls = 0;
-  std::string message;  ///< why it stopped early
+  std::string message;        ///< why it stopped early
+  bool out_of_steps = false;  ///< it stopped because it would need more than max_steps steps
 };
 
 /// Integrates x from t0 to t1 in place. observer(t, x) is called after every accepted step (the last

@@ -78,6 +78,8 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
   if (full.kind != VariantKind::full) throw InvalidArgument("simulate: '" + phase + "' is not a support phase");
   const int n = full.num_q, nx = 2 * n;
   const gait::StepGrid grid = gait::make_step_grid(o.duration, o.step, "simulate");
+  if (o.max_run_steps < 1)
+    throw InvalidArgument("simulate: max_run_steps must be at least 1 (got " + std::to_string(o.max_run_steps) + ")");
   if (std::abs(gait.duration() - o.duration) > 1e-12 * o.duration)
     throw InvalidArgument("simulate: the gait lasts " + format_number(gait.duration()) + " s but the run " +
                           format_number(o.duration) + " s");
@@ -399,7 +401,12 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
         }
       }
     };
-    IntegrateResult ir = integrate(sys, t0, t1, xp.data(), o.integrator, [&](double t, const double* x) {
+    // The whole run's budget: this stretch may take what the earlier ones left.
+    IntegratorOptions stretch = o.integrator;
+    const long left = o.max_run_steps - res.steps;
+    const bool budget_binds = left < stretch.max_steps;
+    if (budget_binds) stretch.max_steps = left;
+    IntegrateResult ir = integrate(sys, t0, t1, xp.data(), stretch, [&](double t, const double* x) {
       expand(x);
       control(t, xfull.data());
       record(t, xfull.data());
@@ -408,7 +415,12 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
     });
     res.steps += ir.steps;
     res.rhs_calls += ir.rhs_calls;
-    if (!ir.ok) fail(ir.t, FailureKind::integrator, ir.message);
+    if (!ir.ok && budget_binds && ir.out_of_steps)
+      fail(ir.t, FailureKind::integrator,
+           "the run's budget of " + std::to_string(o.max_run_steps) + " integrator steps is spent at t = " +
+               format_number(ir.t, 6) + " s of t_f = " + format_number(o.duration) + " s (" + ir.message + ")");
+    else if (!ir.ok)
+      fail(ir.t, FailureKind::integrator, ir.message);
     if (!ir.ok || halted) stop = true;
     expand(xp.data());
     for (int i = 0; i < nx; ++i) xf[i] = xfull[i];

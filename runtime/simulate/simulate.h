@@ -77,6 +77,12 @@ const char* to_string(FailureKind kind);
 inline constexpr double kExplodingAngle = 1e3;  ///< |q_j|, rad
 inline constexpr double kExplodingRate = 1e3;   ///< |q̇_j|, rad/s
 
+/// The default budget of accepted integrator steps for a whole run (SimulationOptions::max_run_steps).
+/// The thesis' runs take a few hundred RODAS steps and RK4 at its default step 10⁻⁴ s needs 10⁵ over
+/// a 10 s SSP; 5·10⁵ RK4 steps take about 3 s here and a trajectory of about 100 MB (every accepted
+/// step is recorded), so no run can take minutes or exhaust memory.
+inline constexpr long kMaxRunSteps = 500'000;
+
 struct SimulationOptions {
   double duration = 0;  ///< t_f, s (> 0; required)
   double step = 0;      ///< Δ: reference samples and metric instants, s (> 0, dividing t_f; required)
@@ -84,6 +90,9 @@ struct SimulationOptions {
   bool feedforward = false;            ///< add the active controller's u*
   std::optional<double> torque_limit;  ///< symmetric actuator saturation, N·m
   IntegratorOptions integrator;
+  /// Accepted integrator steps over the whole run (integrator.max_steps bounds one stretch); a run
+  /// that needs more stops where the budget is spent, a FailureKind::integrator failure. ≥ 1.
+  long max_run_steps = kMaxRunSteps;
   double max_torso_tilt = 1.0;  ///< rad from vertical (the link named "torso")
   /// The fall criterion on the first point whose name contains "hip", m; default: half that point's
   /// height in the home pose (every link vertical), i.e. of the model's own standing hip height.
@@ -111,7 +120,7 @@ struct SimulationResult {
 /// Runs one support phase of `model`. The gait must name the phase's joints. Throws
 /// InvalidArgument for bad input: Δ or t_f ≤ 0 or not finite, Δ not dividing t_f, a bad fall criterion, an empty or
 /// out-of-order schedule (the first entry must start at 0), a gain whose size or names do not fit, an unknown fault
-/// joint, more than one fault, a bad x0.
+/// joint, more than one fault, a bad x0, max_run_steps < 1.
 SimulationResult simulate(const Model& model, const std::string& phase, const gait::Gait& gait,
                           const std::vector<ScheduledController>& schedule, const std::vector<FaultEvent>& faults,
                           const SimulationOptions& options);

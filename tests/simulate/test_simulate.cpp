@@ -200,6 +200,75 @@ TEST_CASE("an unstable fixed step is the integrator's failure, not the biped's")
   CHECK(fine.failure_kind == FailureKind::none);
 }
 
+TEST_CASE("every integrator honours max_steps, and a tiny rk4 step is refused up front") {
+  // Regression: in one-step mode CVODE's own step limit never bound (each call takes one step), so
+  // bdf ran on whatever max_steps said; and rk4 cast a step count of 1e308 to long.
+  OdeSystem sys;
+  sys.n = 1;
+  sys.rhs = [](double, const double* y, double* dy) { dy[0] = -y[0]; };
+  sys.jacobian = [](double, const double*, double* J, double* dfdt) {
+    J[0] = -1.0;
+    if (dfdt) dfdt[0] = 0.0;
+  };
+  for (IntegratorKind kind :
+       {IntegratorKind::rk4, IntegratorKind::dopri5, IntegratorKind::bdf, IntegratorKind::rodas}) {
+    CAPTURE(to_string(kind));
+    IntegratorOptions o;
+    o.kind = kind;
+    o.rtol = 1e-12, o.atol = 1e-14;  // many steps for the adaptive methods
+    o.step = 1e-3;                   // 1000 steps for rk4
+    o.max_steps = 5;
+    double y = 1.0;
+    long observed = 0;
+    const IntegrateResult r = integrate(sys, 0.0, 1.0, &y, o, [&](double, const double*) { return ++observed, true; });
+    CHECK_FALSE(r.ok);
+    CHECK(r.out_of_steps);
+    CHECK(r.steps <= 5);
+    CHECK(observed <= 5);
+    CHECK(r.t < 1.0);
+  }
+  IntegratorOptions o;
+  o.kind = IntegratorKind::rk4;
+  o.step = 1e-300;
+  double y = 1.0;
+  const IntegrateResult r = integrate(sys, 0.0, 1.0, &y, o, [](double, const double*) { return true; });
+  CHECK_FALSE(r.ok);
+  CHECK(r.out_of_steps);
+  CHECK(r.steps == 0);
+  CHECK(y == 1.0);
+}
+
+TEST_CASE("a run's integrator work is bounded as a whole: past max_run_steps it is an integrator failure") {
+  // Every stretch (0.1 s) fits max_steps, but the run as a whole does not fit its budget: before the
+  // budget a fine rk4 step ran for minutes.
+  const ControllerDesign c = thesis_controller(1e-7);
+  SimulationOptions o = thesis::simulation_options();
+  CHECK(o.max_run_steps == kMaxRunSteps);
+  o.integrator.kind = IntegratorKind::rk4;
+  o.integrator.step = 2e-5;  // stable, 5000 steps a stretch, 45000 in all
+  o.max_run_steps = 12'000;
+  const SimulationResult r = simulate(leines(), "right_ssp", right_gait(), {{0.0, c}}, {}, o);
+  REQUIRE_FALSE(r.completed);
+  CHECK(r.failure_kind == FailureKind::integrator);
+  CHECK(r.failure.find("the run's budget of 12000 integrator steps is spent at t = 0.2 s") != std::string::npos);
+  CHECK(r.failed_at == doctest::Approx(0.2));
+  CHECK(r.steps == 10'000);  // two stretches; the third needs 5000 steps and 2000 are left
+  // The adaptive methods stop at the step that would exceed it.
+  o.integrator.kind = IntegratorKind::rodas;
+  o.max_run_steps = 100;
+  const SimulationResult rodas = simulate(leines(), "right_ssp", right_gait(), {{0.0, c}}, {}, o);
+  REQUIRE_FALSE(rodas.completed);
+  CHECK(rodas.failure_kind == FailureKind::integrator);
+  CHECK(rodas.steps == 100);
+  CHECK(rodas.failure.find("budget of 100 integrator steps") != std::string::npos);
+  CHECK(rodas.trajectory.time[rodas.trajectory.time.size() - 1] < 0.9);
+  // The default budget leaves the thesis' runs alone.
+  o.max_run_steps = kMaxRunSteps;
+  CHECK(simulate(leines(), "right_ssp", right_gait(), {{0.0, c}}, {}, o).completed);
+  o.max_run_steps = 0;
+  CHECK_THROWS_AS(simulate(leines(), "right_ssp", right_gait(), {{0.0, c}}, {}, o), InvalidArgument);
+}
+
 TEST_CASE("bad input: step, duration, schedule order, gain size, fault joint") {
   ControllerDesign c = thesis_controller(1e-7);
   SimulationOptions o = thesis::simulation_options();
