@@ -10,6 +10,10 @@ namespace bipedlqr::tune {
 void WeightSpace::check(const WeightParameter& p) const {
   if (!std::isfinite(p.lower) || !std::isfinite(p.upper) || !std::isfinite(p.start))
     throw InvalidArgument("tune: parameter " + p.name + ": bounds and start must be finite");
+  if (p.lower < -kMaxLog10Weight || p.upper > kMaxLog10Weight)
+    throw InvalidArgument("tune: parameter " + p.name + ": bounds [" + format_number(p.lower, 6) + ", " +
+                          format_number(p.upper, 6) + "] leave the log10 range [" + format_number(-kMaxLog10Weight) +
+                          ", " + format_number(kMaxLog10Weight) + "] of every weight");
   if (!(p.lower < p.upper))
     throw InvalidArgument("tune: parameter " + p.name + ": lower bound " + format_number(p.lower, 6) +
                           " is not below upper bound " + format_number(p.upper, 6));
@@ -36,7 +40,9 @@ WeightSpace::WeightSpace(const std::vector<std::string>& joints, const std::vect
     for (const std::string& j : actuators)
       parameters_.push_back({"r:" + j, WeightKind::r, o.r_lower, o.r_upper, o.r_start});
   if (parameters_.empty()) throw InvalidArgument("tune: nothing to tune (γ, Q and R all fixed)");
-  if (!std::isfinite(fixed_gamma_log10_)) throw InvalidArgument("tune: the start of gamma must be finite");
+  if (!(std::abs(fixed_gamma_log10_) <= kMaxLog10Weight))
+    throw InvalidArgument("tune: the fixed log10 gamma " + format_number(fixed_gamma_log10_, 6) +
+                          " must be finite and within ±" + format_number(kMaxLog10Weight));
   for (const WeightParameter& p : parameters_) check(p);
 }
 

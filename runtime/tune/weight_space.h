@@ -10,6 +10,13 @@ namespace bipedlqr::tune {
 
 enum class WeightKind { gamma, q, r };
 
+/// Every log₁₀ bound (and so every start, and a fixed γ) lies in [−kMaxLog10Weight, kMaxLog10Weight].
+/// The thesis' γ spans 10⁻¹⁰…10⁻⁵ and the defaults are [−12, 0] for γ and [−3, 3] for Q and R/γ.
+/// Within the range every weight, R = γ·(R/γ) included, is a finite positive double, so that each
+/// evaluation designs a controller or scores the failure penalty (no_solution, as at γ = 10^±20 with
+/// Q = 10^±20) and none aborts the run (10^308 was inf, refused by the design mid-run).
+inline constexpr double kMaxLog10Weight = 20;
+
 /// One coordinate of the search: x = log₁₀ of a weight.
 ///   "gamma"                       γ
 ///   "q:<joint>", "qd:<joint>"     the Q weight of that joint's angle or velocity state
@@ -47,14 +54,14 @@ struct Weights {
 class WeightSpace {
  public:
   /// The parameters for these joints (the union of the scenarios' coordinates, in order) and
-  /// actuators. Throws InvalidArgument if a bound is non-finite, lower ≥ upper, a start lies
-  /// outside its bounds, no joints are given, or nothing is tuned.
+  /// actuators. Throws InvalidArgument if a bound is non-finite or outside ±kMaxLog10Weight, lower ≥
+  /// upper, a start lies outside its bounds, no joints are given, or nothing is tuned.
   WeightSpace(const std::vector<std::string>& joints, const std::vector<std::string>& actuators,
               const WeightSpaceOptions& options = {});
 
   /// Overrides bounds or start of one parameter ("q:right_knee") or of a whole group ("gamma", "q",
   /// "qd", "r"). Throws InvalidArgument naming `key` when it matches nothing or the result is
-  /// invalid (lower ≥ upper, start outside the bounds).
+  /// invalid (lower ≥ upper, a bound outside ±kMaxLog10Weight, start outside the bounds).
   void set_bounds(const std::string& key, double lower, double upper);
   void set_start(const std::string& key, double start);
 

@@ -82,6 +82,45 @@ TEST_CASE("WeightSpace: log10 parameters by name, groups, bounds and start") {
   CHECK_THROWS_WITH_AS(WeightSpace(joints, joints, bad), doctest::Contains("gamma"), InvalidArgument);
 }
 
+TEST_CASE("WeightSpace: log10 bounds stay within ±kMaxLog10Weight, where every evaluation scores") {
+  // Regression: gamma=-1e308:1e308 was accepted, and the first evaluation at 10^308 = inf aborted the run.
+  const std::vector<std::string> joints = right_ssp_joints();
+  WeightSpaceOptions o;
+  o.r = true;
+  WeightSpace space(joints, joints, o);
+  CHECK_THROWS_WITH_AS(space.set_bounds("gamma", -1e308, 1e308),
+                       doctest::Contains("parameter gamma: bounds [-1e+308, 1e+308] leave the log10 range [-20, 20]"),
+                       InvalidArgument);
+  CHECK_THROWS_WITH_AS(space.set_bounds("q", -3, 21), doctest::Contains("parameter q:"), InvalidArgument);
+  CHECK_THROWS_AS(space.set_bounds("r", -20.5, 0), InvalidArgument);
+  WeightSpaceOptions fixed;
+  fixed.gamma = false, fixed.gamma_start = -400;
+  CHECK_THROWS_WITH_AS(WeightSpace(joints, joints, fixed), doctest::Contains("fixed log10 gamma"), InvalidArgument);
+  // The range's corners: each evaluation designs or scores the failure penalty, none throws.
+  space.set_bounds("gamma", -kMaxLog10Weight, kMaxLog10Weight);
+  space.set_bounds("q", -kMaxLog10Weight, kMaxLog10Weight);
+  space.set_bounds("qd", -kMaxLog10Weight, kMaxLog10Weight);
+  space.set_bounds("r", -kMaxLog10Weight, kMaxLog10Weight);
+  const std::vector<Scenario> scenarios = default_scenarios();
+  for (double g : {-kMaxLog10Weight, kMaxLog10Weight})
+    for (double q : {-kMaxLog10Weight, kMaxLog10Weight})
+      for (double r : {-kMaxLog10Weight, kMaxLog10Weight}) {
+        CAPTURE(g);
+        CAPTURE(q);
+        CAPTURE(r);
+        std::vector<double> x(space.size(), q);
+        for (std::size_t i = 0; i < space.size(); ++i)
+          if (space.parameters()[i].kind == WeightKind::gamma)
+            x[i] = g;
+          else if (space.parameters()[i].kind == WeightKind::r)
+            x[i] = r;
+        double objective = NAN;
+        auto score = [&] { objective = evaluate(scenarios, space.weights_at(x), ObjectiveOptions{}).objective; };
+        CHECK_NOTHROW(score());
+        CHECK(std::isfinite(objective));
+      }
+}
+
 TEST_CASE("objective: the thesis' weights score PI_position + w·PI_velocity, a fall scores by how early") {
   const std::vector<Scenario> scenarios = default_scenarios();
   ObjectiveOptions o;
