@@ -4,12 +4,15 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
+#include <stdexcept>
 
 #include "runtime/common/error.h"
+#include "runtime/common/format.h"
 #include "runtime/report/atomic_file.h"
 #include "runtime/report/json_values.h"
 
@@ -106,27 +109,123 @@ std::vector<std::string> split(const std::string& text, char separator) {
   }
 }
 
-double parse_number(const std::string& text, const std::string& option) {
+namespace {
+// The shortest text that reads back as x: a limit in a message as it was written (1e-20, 2147483647).
+std::string shortest(double x) {
+  for (int digits = 1; digits < 17; ++digits) {
+    const std::string text = format_number(x, digits);
+    if (std::stod(text) == x) return text;
+  }
+  return format_number(x, 17);
+}
+}  // namespace
+
+std::string number_error(const std::string& text, const NumberRange& range) {
+  double x = NAN;
   try {
     size_t used = 0;
-    const double x = std::stod(text, &used);
-    if (used == text.size() && std::isfinite(x)) return x;
-  } catch (const std::exception&) {}
-  throw InvalidArgument(option + ": '" + text + "' is not a finite number");
+    x = std::stod(text, &used);
+    if (used != text.size()) x = NAN;
+  } catch (const std::out_of_range&) {
+    // std::stod refuses with out_of_range what strtod reads with ERANGE: beyond ±1.8e308, or so
+    // small that it is subnormal or 0 (1e-320, 1e-400).
+    const double y = std::strtod(text.c_str(), nullptr);
+    if (std::isfinite(y))
+      return "'" + text + "' is too small for a double (below 2.2e-308 in magnitude; use 0 for zero)";
+    return "'" + text + "' is beyond double's range (±1.8e308)";
+  } catch (const std::exception&) {
+    // std::stod refuses "" and "x" with invalid_argument.
+  }
+  if (!std::isfinite(x)) return "'" + text + "' is not a finite number";
+  if (range.integer && (x != std::floor(x) || std::abs(x) > 9007199254740992.0))
+    return "must be an integer of at most 2^53 (got " + text + ")";
+  if (range.above_min && !(x > range.min))
+    return range.min == 0 ? "must be positive (got " + text + ")"
+                          : "must be above " + shortest(range.min) + " (got " + text + ")";
+  if (x < range.min) return "must be at least " + shortest(range.min) + " (got " + text + ")";
+  if (x > range.max) return "must be at most " + shortest(range.max) + " (got " + text + ")";
+  return "";
 }
 
-std::vector<double> parse_list(const std::string& text, const std::string& option) {
+double parse_number(const std::string& text, const std::string& option, const NumberRange& range) {
+  const std::string why = number_error(text, range);
+  if (!why.empty()) throw InvalidArgument(option + ": " + why);
+  return std::stod(text);
+}
+
+std::vector<double> parse_list(const std::string& text, const std::string& option, const NumberRange& range) {
   if (text.empty()) throw InvalidArgument(option + ": empty list");
   std::vector<double> v;
   for (const std::string& item : split(text, ',')) {
     if (item.empty()) throw InvalidArgument(option + ": an empty item in the list '" + text + "'");
-    try {
-      v.push_back(parse_number(item, option));
-    } catch (const InvalidArgument&) {
-      throw InvalidArgument(option + ": '" + item + "' is not a finite number in the list '" + text + "'");
-    }
+    const std::string why = number_error(item, range);
+    if (!why.empty()) throw InvalidArgument(option + ": " + why + " in the list '" + text + "'");
+    v.push_back(std::stod(item));
   }
   return v;
+}
+
+namespace {
+// A check that only refuses: CLI11 prefixes its message with the option's name (exit 2).
+CLI::Validator refusing(std::function<std::string(const std::string&)> why) {
+  return CLI::Validator([why](std::string& text) { return why(text); }, "");
+}
+}  // namespace
+
+CLI::Option* add_number_option(CLI::App* command, const std::string& name, std::string& text, const std::string& help) {
+  return command->add_option(name, text, help)
+      ->check(refusing([](const std::string& t) { return number_error(t); }))
+      ->type_name("NUMBER");
+}
+
+CLI::Option* add_list_option(CLI::App* command, const std::string& name, std::string& text, const std::string& help) {
+  return command->add_option(name, text, help)
+      ->check(refusing([](const std::string& t) {
+        try {
+          parse_list(t, "");
+          return std::string();
+        } catch (const InvalidArgument& e) {
+          return std::string(e.what()).substr(2);  // without the empty option's ": "
+        }
+      }))
+      ->type_name("LIST");
+}
+
+CLI::Validator number_check(const NumberRange& range) {
+  return CLI::Validator(
+      [range](std::string& text) {
+        std::string why = number_error(text, range);
+        // The text CLI11 converts next: parse_number's value, written so that it reads back exactly.
+        if (why.empty()) text = format_number(std::stod(text), 17);
+        return why;
+      },
+      "");
+}
+
+void refuse_empty_values(CLI::App& app) {
+  for (CLI::Option* o : app.get_options())
+    if (o->get_type_size_min() > 0)
+      o->check(refusing([](const std::string& t) { return t.empty() ? std::string("the value is empty") : ""; }));
+  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) refuse_empty_values(*sub);
+}
+
+gait::StepGrid parse_ssp_and_step(const std::string& ssp, const std::string& step) {
+  const double tf = parse_number(ssp, "--ssp", kPositive);
+  if (tf < kMinSsp || tf > kMaxSsp)
+    throw InvalidArgument("--ssp: t_f = " + ssp + " s lies outside [" + format_number(kMinSsp) + ", " +
+                          format_number(kMaxSsp) + "] s, the SSPs the command line takes");
+  const double dt = parse_number(step, "--step", kPositive);
+  if (dt < kMinStep)
+    throw InvalidArgument("--step: Δ = " + step + " s is below " + format_number(kMinStep) +
+                          " s, the shortest regulator step the command line takes");
+  return gait::make_step_grid(tf, dt, "--step");
+}
+
+double parse_gait_time(const std::string& text, const std::string& option, const gait::StepGrid& grid) {
+  const double t = parse_number(text, option);
+  if (t < 0 || t > grid.duration)
+    throw InvalidArgument(option + ": " + text + " s lies outside the SSP [0, " + format_number(grid.duration) + "] s");
+  return t;
 }
 
 }  // namespace bipedlqr::cli

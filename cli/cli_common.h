@@ -9,13 +9,16 @@
 
 #include <complex>
 #include <functional>
+#include <limits>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include <CLI/CLI.hpp>
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include "runtime/gait/gait_samples.h"
 #include "runtime/model/model_registry.h"
 
 namespace bipedlqr::cli {
@@ -50,11 +53,76 @@ void write_file(const std::string& path, const std::string& content);
 void print_matrix(const std::string& title, const Eigen::MatrixXd& M, const std::vector<std::string>& rows,
                   const std::vector<std::string>& cols, int precision = 4);
 
-/// "1,2,3" → {1, 2, 3}: finite numbers, no empty items. Throws InvalidArgument naming the option.
-std::vector<double> parse_list(const std::string& text, const std::string& option);
-/// One finite number. Throws InvalidArgument naming the option.
-double parse_number(const std::string& text, const std::string& option);
+/// What a numeric value accepts beyond being one finite number: [min, max] (min excluded with
+/// above_min), and a whole number if `integer` (|x| ≤ 2⁵³, where doubles hold every integer).
+struct NumberRange {
+  double min = -std::numeric_limits<double>::infinity();
+  double max = std::numeric_limits<double>::infinity();
+  bool above_min = false;
+  bool integer = false;
+};
+inline constexpr NumberRange kAnyNumber{};
+inline constexpr NumberRange kPositive{0, std::numeric_limits<double>::infinity(), true};
+inline constexpr NumberRange kNonNegative{0, std::numeric_limits<double>::infinity()};
+/// A weight of R (γ, --gammas, --r-diag): within 10^±20, the range tune searches
+/// (tune::kMaxLog10Weight). Beyond it the CARE of Q = I is not solved in double (γ = 1e-30: the
+/// Hamiltonian's eigenvalues are not resolved off the imaginary axis; 1e20: U11 is singular to
+/// working precision; 1e308: R's condition is nan), so the refusal names the option instead.
+inline constexpr NumberRange kWeight{1e-20, 1e20};
+
+/// The one check of every number the command line reads: why `text` is not one finite number (the
+/// whole text, as std::stod reads it; "", "nan", "inf", "1x" are not) within `range`, or "" when it
+/// is. E.g. "'' is not a finite number", "must be positive (got 0)".
+std::string number_error(const std::string& text, const NumberRange& range = kAnyNumber);
+/// One finite number within `range`. Throws InvalidArgument "<option>: <number_error>".
+double parse_number(const std::string& text, const std::string& option, const NumberRange& range = kAnyNumber);
+/// "1,2,3" → {1, 2, 3}: finite numbers within `range`, no empty items. Throws InvalidArgument naming
+/// the option and the item.
+std::vector<double> parse_list(const std::string& text, const std::string& option,
+                               const NumberRange& range = kAnyNumber);
 /// Splits at `separator`, keeping empty items.
 std::vector<std::string> split(const std::string& text, char separator);
+
+/// A numeric option kept as text (parsed later with parse_number or parse_list, whose range checks
+/// name the option): at parse time CLI11 refuses, naming the option, a value that is not one finite
+/// number (add_number_option) or a comma-separated list of them (add_list_option). Its type in
+/// --help is NUMBER or LIST.
+CLI::Option* add_number_option(CLI::App* command, const std::string& name, std::string& text, const std::string& help);
+CLI::Option* add_list_option(CLI::App* command, const std::string& name, std::string& text, const std::string& help);
+/// A numeric option read into a number: its text must pass number_error(text, range) at parse time,
+/// and is then converted exactly as parse_number reads it (so "1e3" is 1000 for an int). Its type in
+/// --help is NUMBER or INTEGER; an option of CLI11's own INT, UINT or FLOAT type would skip the check
+/// (tests/cli refuses any).
+CLI::Validator number_check(const NumberRange& range);
+template <class T>
+CLI::Option* add_number_option(CLI::App* command, const std::string& name, T& value, const std::string& help,
+                               NumberRange range) {
+  static_assert(std::is_arithmetic_v<T>, "a numeric option");
+  if (std::is_integral_v<T>) {
+    range.integer = true;
+    range.min = std::max(range.min, static_cast<double>(std::numeric_limits<T>::lowest()));
+    // Bounded by 2⁵³ anyway; a 64-bit limit as a double would round above the type's maximum.
+    if (sizeof(T) < 8) range.max = std::min(range.max, static_cast<double>(std::numeric_limits<T>::max()));
+  }
+  return command->add_option(name, value, help)
+      ->transform(number_check(range))
+      ->type_name(std::is_integral_v<T> ? "INTEGER" : "NUMBER");
+}
+/// Refuses an empty value ('') for every option of `app` and its subcommands that takes one: an
+/// empty text is never a value (it used to read as "no limit", "no fault" or 0).
+void refuse_empty_values(CLI::App& app);
+
+/// The command line's range of t_f (--ssp) and Δ (--step), s. t_f: the thesis' SSPs are 0.9 and
+/// 1.8 s; the gait's accelerations grow as 1/t_f², passing 10⁴ rad/s² below 10 ms (and overflowing at
+/// 10⁻³⁰⁰ s), and RK4 at its default step 10⁻⁴ s needs 10⁵ steps over 10 s, well within a run's
+/// budget (kMaxRunSteps). Δ: a regulator step of 10⁻⁴ s is a 10 kHz sample rate, faster than any
+/// servo loop and equal to RK4's default step. At most gait::kMaxStepCount steps either way.
+inline constexpr double kMinSsp = 0.01, kMaxSsp = 10, kMinStep = 1e-4;
+/// --ssp and --step checked: t_f within [kMinSsp, kMaxSsp], Δ ≥ kMinStep dividing t_f into at most
+/// gait::kMaxStepCount steps. Throws InvalidArgument naming the option and the values.
+gait::StepGrid parse_ssp_and_step(const std::string& ssp, const std::string& step);
+/// A time of the gait (--at, a --schedule entry, a --fault time) within [0, t_f]. Throws
+/// InvalidArgument naming the option.
+double parse_gait_time(const std::string& text, const std::string& option, const gait::StepGrid& grid);
 
 }  // namespace bipedlqr::cli

@@ -27,12 +27,6 @@ struct CareArgs {
   double nres_tolerance = CareOptions().nres_tolerance;
 };
 
-void check_tolerance(double value, const char* option) {
-  if (!(value >= 0) || !std::isfinite(value)) {
-    throw InvalidArgument(std::string(option) + ": must be a finite number >= 0, got " + format_number(value));
-  }
-}
-
 std::vector<std::string> labels(const char* stem, Eigen::Index count) {
   std::vector<std::string> names;
   for (Eigen::Index i = 0; i < count; ++i) names.push_back(stem + std::to_string(i + 1));
@@ -52,8 +46,6 @@ std::string hint(CareStatus status) {
 }
 
 int run_care(const CareArgs& a) {
-  check_tolerance(a.axis_tolerance, "--axis-tolerance");
-  check_tolerance(a.nres_tolerance, "--nres-tolerance");
   CareOptions o;
   o.method = parse_care_method(a.method, "--method");
   o.refine = !a.no_refine;
@@ -142,10 +134,11 @@ Command add_care_command(CLI::App& root) {
   c->add_flag("--json", a->json_out, "print JSON (default: a table)");
   c->add_flag("--allow-indefinite-q", a->allow_indefinite_q,
               "skip the test that Q (Q − NR⁻¹Nᵀ) is positive semidefinite (H∞-type equations)");
-  c->add_option("--axis-tolerance", a->axis_tolerance,
-                "refuse Hamiltonian eigenvalues within TOL·‖H‖_F of the imaginary axis")
+  add_number_option(c, "--axis-tolerance", a->axis_tolerance,
+                    "refuse Hamiltonian eigenvalues within TOL·‖H‖_F of the imaginary axis (≥ 0)", kNonNegative)
       ->capture_default_str();
-  c->add_option("--nres-tolerance", a->nres_tolerance, "a solution with nres above this has status inaccurate")
+  add_number_option(c, "--nres-tolerance", a->nres_tolerance,
+                    "a solution with nres above this has status inaccurate (≥ 0)", kNonNegative)
       ->capture_default_str();
   return {c, [a] { return run_care(*a); }};
 }

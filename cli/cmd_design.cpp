@@ -32,9 +32,10 @@ struct DesignInputs {
 void add_design_options(CLI::App* c, DesignArgs& a) {
   c->add_option("--model", a.model, "model name (see `bipedlqr summary`)")->capture_default_str();
   c->add_option("--variant", a.variant, "generated variant (see `bipedlqr variants`)")->capture_default_str();
-  c->add_option("--ssp", a.ssp, "SSP duration t_f, s")->capture_default_str();
-  c->add_option("--at", a.at, "gait time of the operating point, s")->capture_default_str();
-  c->add_option("--step", a.step, "sampling step Δ of the gait, s (the thesis operating torque's samples)")
+  add_number_option(c, "--ssp", a.ssp, "SSP duration t_f, s (0.01 … 10)")->capture_default_str();
+  add_number_option(c, "--at", a.at, "gait time of the operating point, s (0 … t_f)")->capture_default_str();
+  add_number_option(c, "--step", a.step,
+                    "sampling step Δ of the gait, s (the thesis operating torque's samples; ≥ 1e-4, divides t_f)")
       ->capture_default_str();
   c->add_option("--operating-torque", a.torque,
                 "inverse-dynamics (physical) | gravity | zero | thesis (the thesis' sign-flipped torque its "
@@ -44,20 +45,14 @@ void add_design_options(CLI::App* c, DesignArgs& a) {
   c->add_flag("--json", a.json_out, "print JSON");
 }
 
-double positive(const std::string& text, const std::string& option) {
-  const double v = parse_number(text, option);
-  if (!(v > 0)) throw InvalidArgument(option + ": must be positive (got " + text + ")");
-  return v;
-}
-
 DesignInputs resolve(const DesignArgs& a) {
   DesignInputs d;
   d.model = &find_model(a.model);
   d.variant = &find_variant(*d.model, a.variant);
-  d.ssp = positive(a.ssp, "--ssp");
-  d.step = positive(a.step, "--step");
-  d.at = parse_number(a.at, "--at");
-  if (d.at < 0 || d.at > d.ssp) throw InvalidArgument("--at: " + a.at + " s lies outside the SSP [0, " + a.ssp + "] s");
+  const gait::StepGrid grid = parse_ssp_and_step(a.ssp, a.step);
+  d.ssp = grid.duration;
+  d.step = parse_number(a.step, "--step");
+  d.at = parse_gait_time(a.at, "--at", grid);
   d.linearization.torque = parse_operating_torque(a.torque, "--operating-torque");
   d.linearization.step = d.step;
   if (a.reduced && d.variant->kind != VariantKind::free)
@@ -77,10 +72,32 @@ json design_inputs_json(const DesignArgs& a, const DesignInputs& d) {
               {"operating_torque", to_string(d.linearization.torque)}};
 }
 
-std::optional<Eigen::VectorXd> diagonal(const std::string& text, const std::string& option) {
+// --q-diag / --r-diag: one weight per name, Q's in {0} ∪ [1e-20, 1e20] and R's in [1e-20, 1e20]
+// (kWeight), checked here so that the message names the entry and the state or input it weighs.
+std::optional<Eigen::VectorXd> diagonal(const std::string& text, const std::string& option,
+                                        const std::vector<std::string>& names, bool is_r) {
   if (text.empty()) return std::nullopt;
   const std::vector<double> v = parse_list(text, option);
+  if (v.size() != names.size()) {
+    std::string list;
+    for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
+    throw InvalidArgument(option + ": " + std::to_string(v.size()) + " values, but the design needs " +
+                          std::to_string(names.size()) + " (" + list + ")");
+  }
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const std::string entry = option + ": entry " + std::to_string(i + 1) + " (" + names[i] + ") is " +
+                              format_number(v[i]) + ", but " + (is_r ? "R" : "Q") + "'s diagonal ";
+    if (is_r ? !(v[i] > 0) : v[i] < 0) throw InvalidArgument(entry + "must be " + (is_r ? "positive" : "non-negative"));
+    if ((v[i] != 0 || is_r) && (v[i] < kWeight.min || v[i] > kWeight.max))
+      throw InvalidArgument(entry + "must lie within [1e-20, 1e20]" + (is_r ? "" : " or is 0"));
+  }
   return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+}
+
+LinearModel linearize(const DesignArgs& a, const DesignInputs& d, const gait::Gait& g) {
+  return a.reduced
+             ? linearize_reduced_at(*d.variant, find_variant(*d.model, d.variant->phase), g, d.at, d.linearization)
+             : linearize_at(*d.variant, g, d.at, d.linearization);
 }
 
 }  // namespace
@@ -103,16 +120,18 @@ Command add_gait_command(CLI::App& root) {
   CLI::App* c =
       root.add_subcommand("gait", "the sampled gait (thesis Table 6): positions and backward-difference velocities");
   c->add_option("--model", a->model, "model name")->capture_default_str();
-  c->add_option("--ssp", a->ssp, "SSP duration t_f, s")->capture_default_str();
-  c->add_option("--step", a->step, "sampling step Δ, s")->capture_default_str();
+  add_number_option(c, "--ssp", a->ssp, "SSP duration t_f, s (0.01 … 10)")->capture_default_str();
+  add_number_option(c, "--step", a->step, "sampling step Δ, s (≥ 1e-4, divides t_f into at most 10⁴ steps)")
+      ->capture_default_str();
   c->add_option("--phase", *phase, "right | left")->capture_default_str();
   c->add_flag("--json", a->json_out, "print JSON");
   return {c, [a, phase] {
             if (*phase != "right" && *phase != "left")
               throw InvalidArgument("--phase: '" + *phase + "' is not one of right, left");
             const Model& m = find_model(a->model);
-            const gait::Gait g = thesis::gait(m, *phase + "_ssp", positive(a->ssp, "--ssp"));
-            const gait::GaitSamples s = gait::sample_gait(g, positive(a->step, "--step"));
+            const gait::StepGrid grid = parse_ssp_and_step(a->ssp, a->step);
+            const gait::Gait g = thesis::gait(m, *phase + "_ssp", grid.duration);
+            const gait::GaitSamples s = gait::sample_gait(g, parse_number(a->step, "--step"));
             if (a->json_out) {
               std::cout << gait_json(m.name, *phase + "_ssp", s).dump(2) << "\n";
               return 0;
@@ -136,53 +155,56 @@ Command add_linearize_command(CLI::App& root) {
   auto a = std::make_shared<DesignArgs>();
   CLI::App* c = root.add_subcommand("linearize", "A = ∂f/∂x, B = ∂f/∂u of a variant about the gait at time --at");
   add_design_options(c, *a);
-  return {
-      c, [a] {
-        const DesignInputs d = resolve(*a);
-        const gait::Gait g = thesis::gait(*d.model, d.variant->phase, d.ssp);
-        const LinearModel lm = a->reduced ? linearize_reduced_at(*d.variant, find_variant(*d.model, d.variant->phase),
-                                                                 g, d.at, d.linearization)
-                                          : linearize_at(*d.variant, g, d.at, d.linearization);
-        if (a->json_out) {
-          json j = design_inputs_json(*a, d);
-          j["A"] = to_json(lm.A);
-          j["B"] = to_json(lm.B);
-          j["x_star"] = to_json(lm.x_star);
-          j["u_star_nm"] = to_json(lm.u_star);
-          j["state_names"] = lm.state_names;
-          j["input_names"] = lm.input_names;
-          std::cout << j.dump(2) << "\n";
-          return 0;
-        }
-        std::printf("%s%s of %s at t = %s s, operating torque %s\n", d.variant->name, a->reduced ? " (reduced)" : "",
-                    d.model->name, format_number(d.at).c_str(), to_string(d.linearization.torque));
-        print_matrix("x*", lm.x_star.transpose(), {""}, lm.state_names);
-        print_matrix("u* (N·m)", lm.u_star.transpose(), {""}, lm.input_names);
-        print_matrix("A", lm.A, lm.state_names, lm.state_names);
-        print_matrix("B", lm.B, lm.state_names, lm.input_names);
-        return 0;
-      }};
+  return {c, [a] {
+            const DesignInputs d = resolve(*a);
+            const gait::Gait g = thesis::gait(*d.model, d.variant->phase, d.ssp);
+            const LinearModel lm = linearize(*a, d, g);
+            if (a->json_out) {
+              json j = design_inputs_json(*a, d);
+              j["A"] = to_json(lm.A);
+              j["B"] = to_json(lm.B);
+              j["x_star"] = to_json(lm.x_star);
+              j["u_star_nm"] = to_json(lm.u_star);
+              j["state_names"] = lm.state_names;
+              j["input_names"] = lm.input_names;
+              std::cout << j.dump(2) << "\n";
+              return 0;
+            }
+            std::printf("%s%s of %s at t = %s s, operating torque %s\n", d.variant->name,
+                        a->reduced ? " (reduced)" : "", d.model->name, format_number(d.at).c_str(),
+                        to_string(d.linearization.torque));
+            print_matrix("x*", lm.x_star.transpose(), {""}, lm.state_names);
+            print_matrix("u* (N·m)", lm.u_star.transpose(), {""}, lm.input_names);
+            print_matrix("A", lm.A, lm.state_names, lm.state_names);
+            print_matrix("B", lm.B, lm.state_names, lm.input_names);
+            return 0;
+          }};
 }
 
 Command add_lqr_command(CLI::App& root) {
   auto a = std::make_shared<DesignArgs>();
   CLI::App* c = root.add_subcommand("lqr", "the LQR gain K (u = K(r − x)) for Q = I, R = γI or given diagonals");
   add_design_options(c, *a);
-  c->add_option("--gamma", a->gamma, "R = γ I")->capture_default_str();
-  c->add_option("--q-diag", a->q_diag, "diagonal of Q, comma-separated (num_x values; default: I)");
-  c->add_option("--r-diag", a->r_diag, "diagonal of R, comma-separated (num_u values; default: γ I)");
+  add_number_option(c, "--gamma", a->gamma, "R = γ I (1e-20 … 1e20)")->capture_default_str();
+  add_list_option(c, "--q-diag", a->q_diag,
+                  "diagonal of Q, comma-separated (num_x values: 0 or 1e-20 … 1e20; default: I)");
+  add_list_option(c, "--r-diag", a->r_diag,
+                  "diagonal of R, comma-separated (num_u values, 1e-20 … 1e20; default: γ I)");
   c->add_option("--method", a->method, "auto | hamiltonian | pencil")->capture_default_str();
   return {c, [a] {
             const DesignInputs d = resolve(*a);
             const gait::Gait g = thesis::gait(*d.model, d.variant->phase, d.ssp);
             LqrDesignOptions o;
-            o.gamma = positive(a->gamma, "--gamma");
+            o.gamma = parse_number(a->gamma, "--gamma", kWeight);
             o.at = d.at;
             o.reduced = a->reduced;
             o.linearization = d.linearization;
             o.care.method = parse_care_method(a->method, "--method");
-            o.q_diag = diagonal(a->q_diag, "--q-diag");
-            o.r_diag = diagonal(a->r_diag, "--r-diag");
+            if (!a->q_diag.empty() || !a->r_diag.empty()) {
+              const LinearModel lm = linearize(*a, d, g);  // the names of the states and inputs weighed
+              o.q_diag = diagonal(a->q_diag, "--q-diag", lm.state_names, false);
+              o.r_diag = diagonal(a->r_diag, "--r-diag", lm.input_names, true);
+            }
             const LqrDesign r = design_lqr(*d.model, d.variant->name, g, o);
             if (a->json_out) {
               json j = design_inputs_json(*a, d);

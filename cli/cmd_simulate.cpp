@@ -79,16 +79,15 @@ Command add_sweep_command(CLI::App& root) {
   auto a = std::make_shared<SimArgs>();
   CLI::App* c =
       root.add_subcommand("sweep", "one closed-loop run per γ, with every option of simulate (thesis Fig. 19, 27)");
-  c->add_option("--gammas", a->gammas, "comma-separated γ values (R = γ I)")->required();
+  add_list_option(c, "--gammas", a->gammas, "comma-separated γ values (R = γ I), each 1e-20 … 1e20")->required();
   add_experiment_options(c, *a, false);
   c->add_option("--csv", a->csv, "write each run's trajectory into this directory, as gamma-<γ>.csv");
   c->add_option("--svg", a->svg, "write each run's figures into this directory, under gamma-<γ>/");
   c->add_flag("--json", a->json_out, "print JSON");
   return {c, [a] {
-            const std::vector<double> gammas = parse_list(a->gammas, "--gammas");
+            const std::vector<double> gammas = parse_list(a->gammas, "--gammas", kWeight);
             std::vector<ExperimentSpec> specs;
             for (double g : gammas) {
-              if (!(g > 0)) throw InvalidArgument("--gammas: γ must be positive (got " + format_number(g, 6) + ")");
               SimArgs b = *a;
               b.gamma = format_number(g, 17);
               specs.push_back(make_spec(b));

@@ -67,6 +67,7 @@ tune::Scenario parse_scenario(const std::string& text, int index) {
     const auto eq = item.find('=');
     if (eq == std::string::npos) throw InvalidArgument(where + ": '" + item + "' is not key=value");
     const std::string k = item.substr(0, eq), v = item.substr(eq + 1);
+    if (v.empty()) throw InvalidArgument(where + ": the key '" + k + "' has no value");
     if (k == "at") {
       std::string list;
       for (const std::string& t : split(v, '/')) list += (list.empty() ? "" : ",") + t;
@@ -86,7 +87,7 @@ tune::Scenario parse_scenario(const std::string& text, int index) {
   }
   try {
     s.spec = make_spec(a);
-    if (!weight.empty()) s.weight = parse_number(weight, "weight");
+    if (!weight.empty()) s.weight = parse_number(weight, "weight", kPositive);
   } catch (const InvalidArgument& e) {
     throw InvalidArgument(where + ": " + e.what());
   }
@@ -107,11 +108,18 @@ std::map<std::string, double> parse_torque_limits(const std::string& text, const
   for (const std::string& item : split(text, ',')) {
     const auto eq = item.find('=');
     if (eq == std::string::npos) {
-      const double l = parse_number(item, "--torque-limit");
+      const double l = parse_number(item, "--torque-limit", kPositive);
       for (const std::string& j : joints) limits[j] = l;
-    } else {
-      specific[item.substr(0, eq)] = parse_number(item.substr(eq + 1), "--torque-limit " + item.substr(0, eq));
+      continue;
     }
+    const std::string joint = item.substr(0, eq);
+    if (std::find(joints.begin(), joints.end(), joint) == joints.end()) {
+      std::string known;
+      for (const std::string& j : joints) known += (known.empty() ? "" : ", ") + j;
+      throw InvalidArgument("--torque-limit: '" + joint + "' is not an actuated joint of the scenarios (" + known +
+                            ")");
+    }
+    specific[joint] = parse_number(item.substr(eq + 1), "--torque-limit " + joint, kPositive);
   }
   for (const auto& [j, l] : specific) limits[j] = l;
   return limits;
@@ -212,24 +220,30 @@ Command add_tune_command(CLI::App& root) {
       ->capture_default_str();
   c->add_option("--bounds", a->bounds, "<parameter or group>=<lo>:<hi> in log10, e.g. gamma=-12:-3; repeatable");
   c->add_option("--start", a->starts_at, "<parameter or group>=<log10 value>, e.g. gamma=-7; repeatable");
-  c->add_option("--max-evals", a->max_evals, "evaluations per start")->capture_default_str();
-  c->add_option("--max-time", a->max_time, "s for the whole run (0: none)")->capture_default_str();
-  c->add_option("--ftol-rel", a->ftol_rel, "relative objective tolerance (0: off)")->capture_default_str();
-  c->add_option("--xtol-rel", a->xtol_rel, "relative parameter tolerance (0: off)")->capture_default_str();
+  add_number_option(c, "--max-evals", a->max_evals, "evaluations per start", {1})->capture_default_str();
+  add_number_option(c, "--max-time", a->max_time, "s for the whole run (0: none)", kNonNegative)->capture_default_str();
+  add_number_option(c, "--ftol-rel", a->ftol_rel, "relative objective tolerance (0: off)", kNonNegative)
+      ->capture_default_str();
+  add_number_option(c, "--xtol-rel", a->xtol_rel, "relative parameter tolerance (0: off)", kNonNegative)
+      ->capture_default_str();
   c->add_option("--torque-limit", a->torque_limit,
                 "constraint peak |u| ≤ limit, N·m: 300, or joint=limit,… (default: the limits the link table gives, "
                 "if any; the default model gives none)");
-  c->add_option("--min-damping", a->min_damping, "constraint: closed-loop damping ratio ≥ this (0: none)");
-  c->add_option("--velocity-weight", a->velocity_weight, "objective = PI position + w · PI velocity")
+  add_number_option(c, "--min-damping", a->min_damping, "constraint: closed-loop damping ratio ≥ this, 0 … 1 (0: none)",
+                    {0, 1});
+  add_number_option(c, "--velocity-weight", a->velocity_weight, "objective = PI position + w · PI velocity",
+                    kNonNegative)
       ->capture_default_str();
-  c->add_option("--failure-penalty", a->failure_penalty, "a fall at t scores penalty · (2 − t/t_f)")
+  add_number_option(c, "--failure-penalty", a->failure_penalty, "a fall at t scores penalty · (2 − t/t_f)", kPositive)
       ->capture_default_str();
   c->add_option("--pi", a->pi, "joints of the PI: all | actuated")->capture_default_str();
-  c->add_option("--seed", a->seed, "seed of NLopt's random algorithms and of the extra starts")->capture_default_str();
-  c->add_option("--starts", a->starts, "starts (the first at --start, the others random in the bounds)")
+  add_number_option(c, "--seed", a->seed, "seed of NLopt's random algorithms and of the extra starts", kNonNegative)
       ->capture_default_str();
-  c->add_option("--threads", a->threads, "threads for the starts (0: one per core)")->capture_default_str();
-  c->add_option("--progress-every", a->progress_every, "a progress line on stderr every N evaluations")
+  add_number_option(c, "--starts", a->starts, "starts (the first at --start, the others random in the bounds)", {1})
+      ->capture_default_str();
+  add_number_option(c, "--threads", a->threads, "threads for the starts (0: one per core)", kNonNegative)
+      ->capture_default_str();
+  add_number_option(c, "--progress-every", a->progress_every, "a progress line on stderr every N evaluations", {1})
       ->capture_default_str();
   c->add_flag("--quiet", a->quiet, "no progress lines");
   c->add_flag("--json", a->json_out, "print the result as JSON");
@@ -279,13 +293,23 @@ Command add_tune_command(CLI::App& root) {
               const auto eq = b.find('='), colon = b.find(':', eq == std::string::npos ? 0 : eq);
               if (eq == std::string::npos || colon == std::string::npos)
                 throw InvalidArgument("--bounds: '" + b + "' is not <parameter>=<lo>:<hi>");
-              space.set_bounds(b.substr(0, eq), parse_number(b.substr(eq + 1, colon - eq - 1), "--bounds " + b),
-                               parse_number(b.substr(colon + 1), "--bounds " + b));
+              const double lower = parse_number(b.substr(eq + 1, colon - eq - 1), "--bounds " + b);
+              const double upper = parse_number(b.substr(colon + 1), "--bounds " + b);
+              try {
+                space.set_bounds(b.substr(0, eq), lower, upper);
+              } catch (const InvalidArgument& e) {
+                throw InvalidArgument("--bounds " + b + ": " + e.what());
+              }
             }
             for (const std::string& s : a->starts_at) {
               const auto eq = s.find('=');
               if (eq == std::string::npos) throw InvalidArgument("--start: '" + s + "' is not <parameter>=<value>");
-              space.set_start(s.substr(0, eq), parse_number(s.substr(eq + 1), "--start " + s));
+              const double start = parse_number(s.substr(eq + 1), "--start " + s);
+              try {
+                space.set_start(s.substr(0, eq), start);
+              } catch (const InvalidArgument& e) {
+                throw InvalidArgument("--start " + s + ": " + e.what());
+              }
             }
 
             tune::ObjectiveOptions oo;
@@ -295,7 +319,6 @@ Command add_tune_command(CLI::App& root) {
               throw InvalidArgument("--pi: '" + a->pi + "' is not all or actuated");
             oo.actuated_only = a->pi == "actuated";
             oo.torque_limits = parse_torque_limits(a->torque_limit, actuators, scenarios);
-            if (a->min_damping < 0) throw InvalidArgument("--min-damping must not be negative");
             if (a->min_damping > 0) oo.min_damping = a->min_damping;
 
             tune::TuneOptions to;
@@ -305,7 +328,6 @@ Command add_tune_command(CLI::App& root) {
             to.max_evals = a->max_evals, to.max_time = a->max_time;
             to.ftol_rel = a->ftol_rel, to.xtol_rel = a->xtol_rel;
             to.seed = a->seed, to.starts = a->starts, to.threads = a->threads;
-            if (a->progress_every < 1) throw InvalidArgument("--progress-every must be at least 1");
             const bool tty = isatty(STDERR_FILENO);
             if (!a->quiet) {
               const long every = a->progress_every;

@@ -1,7 +1,10 @@
 #include "cli/experiment.h"
 
+#include <cmath>
+
 #include "cli/cli_common.h"
 #include "runtime/common/error.h"
+#include "runtime/common/format.h"
 #include "runtime/experiment/experiment_json.h"
 #include "runtime/report/atomic_file.h"
 #include "runtime/report/run_plots.h"
@@ -15,9 +18,10 @@ void add_experiment_options(CLI::App* c, ExperimentArgs& a, bool with_gamma) {
                 "plant variant: a phase (right_ssp), or <phase>_free_<joint> / <phase>_locked_<joint> "
                 "for a joint that is passive from t = 0")
       ->capture_default_str();
-  if (with_gamma) c->add_option("--gamma", a.gamma, "R = γ I (Q = I)")->capture_default_str();
-  c->add_option("--ssp", a.ssp, "SSP duration t_f, s")->capture_default_str();
-  c->add_option("--step", a.step, "regulator step Δ, s (divides t_f)")->capture_default_str();
+  if (with_gamma) add_number_option(c, "--gamma", a.gamma, "R = γ I (Q = I; 1e-20 … 1e20)")->capture_default_str();
+  add_number_option(c, "--ssp", a.ssp, "SSP duration t_f, s (0.01 … 10)")->capture_default_str();
+  add_number_option(c, "--step", a.step, "regulator step Δ, s (≥ 1e-4, divides t_f into at most 10⁴ steps)")
+      ->capture_default_str();
   c->add_option("--reference", a.reference, "interpolated | held | polynomial")->capture_default_str();
   c->add_option("--operating-torque", a.torque,
                 "inverse-dynamics (physical) | gravity | zero | thesis (the thesis' sign-flipped torque its "
@@ -25,31 +29,26 @@ void add_experiment_options(CLI::App* c, ExperimentArgs& a, bool with_gamma) {
       ->capture_default_str();
   c->add_option("--controller", a.controller, "full (designed on the full-order model) | reduced (free variants)")
       ->capture_default_str();
-  c->add_option("--schedule", a.schedule, "comma-separated linearization times, s; each controller acts from its time")
+  add_list_option(c, "--schedule", a.schedule,
+                  "comma-separated linearization times, s, from 0, increasing; each controller acts from its time")
       ->capture_default_str();
   c->add_option("--fault", a.fault, "free:<joint>@<t> or locked:<joint>@<t>: the joint's actuator fails at t s");
   c->add_flag("--feedforward", a.feedforward, "add the operating torque u* to K(r − x)");
-  c->add_option("--torque-limit", a.torque_limit, "actuator saturation |u| ≤ limit, N·m (default: none)");
+  add_number_option(c, "--torque-limit", a.torque_limit, "actuator saturation |u| ≤ limit, N·m (default: none)");
   c->add_option("--integrator", a.integrator, "rodas | bdf | dopri5 | rk4")->capture_default_str();
-  c->add_option("--dt", a.dt, "rk4's fixed step, s (default 1e-4)");
+  add_number_option(c, "--dt", a.dt, "rk4's fixed step, s (default 1e-4; at most 5·10⁵ steps a run)");
   c->add_option("--on-failure", a.on_failure,
                 "stop | continue: after a fall, end the run or integrate on to t_f (the PI then covers the whole "
                 "SSP; the first failure is still reported)")
       ->capture_default_str();
-  c->add_option("--min-hip-height", a.min_hip_height,
-                "fall criterion: the hip height below which the biped has fallen, m (default: half the model's "
-                "standing hip height)");
+  add_number_option(c, "--min-hip-height", a.min_hip_height,
+                    "fall criterion: the hip height below which the biped has fallen, m (default: half the model's "
+                    "standing hip height)");
 }
 
 namespace {
 
-double positive(const std::string& text, const std::string& option) {
-  const double v = parse_number(text, option);
-  if (!(v > 0)) throw InvalidArgument(option + ": must be positive (got " + text + ")");
-  return v;
-}
-
-FaultEvent parse_fault(const std::string& text) {
+FaultEvent parse_fault(const std::string& text, const gait::StepGrid& grid) {
   const auto colon = text.find(':'), at = text.find('@');
   if (colon == std::string::npos || at == std::string::npos || at < colon)
     throw InvalidArgument("--fault: '" + text + "' is not free:<joint>@<t> or locked:<joint>@<t>");
@@ -57,8 +56,7 @@ FaultEvent parse_fault(const std::string& text) {
   f.kind = parse_fault_kind(text.substr(0, colon), "--fault");
   f.joint = text.substr(colon + 1, at - colon - 1);
   if (f.joint.empty()) throw InvalidArgument("--fault: '" + text + "' names no joint");
-  f.time = parse_number(text.substr(at + 1), "--fault (time)");
-  if (f.time < 0) throw InvalidArgument("--fault: the time must not be negative (got " + text.substr(at + 1) + ")");
+  f.time = parse_gait_time(text.substr(at + 1), "--fault (time)", grid);
   return f;
 }
 
@@ -71,22 +69,27 @@ ExperimentSpec make_spec(const ExperimentArgs& a) {
   const Variant& v = find_variant(m, a.variant);
   s.phase = v.phase;
   s.gait = thesis::gait_conditions(m, s.phase);
-  s.ssp = positive(a.ssp, "--ssp");
-  s.step = positive(a.step, "--step");
-  s.gamma = positive(a.gamma, "--gamma");
+  const gait::StepGrid grid = parse_ssp_and_step(a.ssp, a.step);
+  s.ssp = grid.duration;
+  s.step = parse_number(a.step, "--step");
+  s.gamma = parse_number(a.gamma, "--gamma", kWeight);
   s.torque = parse_operating_torque(a.torque, "--operating-torque");
   s.reference = gait::parse_reference_mode(a.reference, "--reference");
   s.integrator.kind = parse_integrator(a.integrator, "--integrator");
-  if (!a.dt.empty()) {
-    if (s.integrator.kind != IntegratorKind::rk4)
-      throw InvalidArgument("--dt: the fixed step applies to --integrator rk4 only (the others adapt their step)");
-    s.integrator.step = positive(a.dt, "--dt");
-  }
   s.on_failure = parse_on_failure(a.on_failure, "--on-failure");
   if (!a.min_hip_height.empty()) s.min_hip_height = parse_number(a.min_hip_height, "--min-hip-height");
   s.feedforward = a.feedforward;
-  if (!a.torque_limit.empty()) s.torque_limit = positive(a.torque_limit, "--torque-limit");
-  s.schedule = parse_list(a.schedule, "--schedule");
+  if (!a.torque_limit.empty()) s.torque_limit = parse_number(a.torque_limit, "--torque-limit", kPositive);
+  s.schedule.clear();
+  for (const std::string& item : split(a.schedule, ',')) {
+    const double t = parse_gait_time(item, "--schedule", grid);
+    if (s.schedule.empty() && t != 0)
+      throw InvalidArgument("--schedule: the first time must be 0 (got " + item + "): a controller acts from t = 0");
+    if (!s.schedule.empty() && !(t > s.schedule.back()))
+      throw InvalidArgument("--schedule: the times must increase (" + item + " s after " +
+                            format_number(s.schedule.back()) + " s)");
+    s.schedule.push_back(t);
+  }
   if (v.kind != VariantKind::full) {
     const std::string joint = v.passive_names[0];
     if (v.num_passive != 1) throw InvalidArgument("--variant: simulate supports single-joint passive variants");
@@ -95,7 +98,20 @@ ExperimentSpec make_spec(const ExperimentArgs& a) {
   }
   if (!a.fault.empty()) {
     if (!s.faults.empty()) throw InvalidArgument("--fault: the variant already has a passive joint");
-    s.faults.push_back(parse_fault(a.fault));
+    s.faults.push_back(parse_fault(a.fault, grid));
+  }
+  if (!a.dt.empty()) {
+    if (s.integrator.kind != IntegratorKind::rk4)
+      throw InvalidArgument("--dt: the fixed step applies to --integrator rk4 only (the others adapt their step)");
+    s.integrator.step = parse_number(a.dt, "--dt", kPositive);
+    // Each step instant, switch and fault cuts the run into a stretch that rk4 covers in
+    // ceil(length/dt) steps; a cut adds at most one, so this bounds the run's steps from above.
+    const double steps = grid.count * std::ceil(grid.step / s.integrator.step - 1e-9) +
+                         static_cast<double>(s.schedule.size() + s.faults.size());
+    if (steps > kMaxRunSteps)
+      throw InvalidArgument("--dt: " + a.dt + " s needs about " + format_number(steps, 3) +
+                            " rk4 steps over t_f = " + format_number(grid.duration) +
+                            " s, more than a run's budget of " + std::to_string(kMaxRunSteps) + " steps");
   }
   if (a.controller == "reduced") {
     if (s.faults.empty() || s.faults[0].kind != FaultKind::free)

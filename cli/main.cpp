@@ -73,6 +73,7 @@ int main(int argc, char** argv) {
                                      cli::add_simulate_command(app),  cli::add_sweep_command(app),
                                      cli::add_reproduce_command(app), cli::add_tune_command(app)};
 
+  cli::refuse_empty_values(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

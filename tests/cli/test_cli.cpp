@@ -8,7 +8,9 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <regex>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -311,6 +313,103 @@ TEST_CASE("bad arguments exit with status 2") {
     CAPTURE(args);
     CHECK(run(args).status == 2);
   }
+}
+
+TEST_CASE("every numeric option of every command refuses '' and nan at once, naming the option") {
+  // Regression: '' read as 0 (CLI11's typed options) or as "no limit" (--torque-limit), and
+  // --min-damping nan was accepted and ignored. Every numeric option is NUMBER, INTEGER or LIST in
+  // --help (cli_common.h's add_number_option / add_list_option, which check it); CLI11's own INT,
+  // UINT and FLOAT would skip the check.
+  const std::regex option_type(R"(\s(--[a-z][a-z-]*) (NUMBER|INTEGER|LIST|INT|UINT|FLOAT|TEXT)\b)");
+  int checked = 0;
+  for (const std::string command :
+       {"gait", "linearize", "lqr", "care", "simulate", "sweep", "tune", "reproduce", "variants", "summary"}) {
+    const Run help = run(command + " --help");
+    REQUIRE(help.status == 0);
+    for (auto m = std::sregex_iterator(help.out.begin(), help.out.end(), option_type); m != std::sregex_iterator();
+         ++m) {
+      const std::string option = (*m)[1], type = (*m)[2];
+      CAPTURE(command);
+      CAPTURE(option);
+      CHECK_MESSAGE((type != "INT" && type != "UINT" && type != "FLOAT"), "an unchecked numeric option");
+      // An empty value is refused for every option that takes one.
+      const std::string required = command == "sweep" && option != "--gammas" ? " --gammas 1e-7" : "";
+      const Run empty = run_all(command + required + " " + option + " ''");
+      CHECK(empty.status == 2);
+      CHECK(empty.out.find(option + ": ") != std::string::npos);
+      if (type == "TEXT") continue;
+      for (const char* bad : {"nan", "inf", "1x", "0x"}) {
+        const Run r = run_all(command + required + " " + option + " " + bad);
+        CAPTURE(bad);
+        CHECK(r.status == 2);
+        CHECK(r.out.find("bipedlqr: " + option + ": ") == 0);
+        CHECK(r.out.find('\n') == r.out.size() - 1);  // one line
+      }
+      ++checked;
+    }
+  }
+  CHECK(checked >= 30);  // gait 2, linearize 3, lqr 6, simulate 8, sweep 8, tune 11
+}
+
+TEST_CASE("nonsense values are refused with one line naming the option and the value") {
+  struct Case {
+    const char* args;
+    const char* message;
+  };
+  for (const Case& c : std::vector<Case>{
+           {"simulate --step 1e-9", "--step: Δ = 1e-9 s is below 0.0001 s"},
+           {"gait --step 1e-7", "--step: Δ = 1e-7 s is below 0.0001 s"},
+           {"simulate --ssp 10 --step 1e-4", "--step: t_f/Δ = 10 s / 0.0001 s = 100000 steps, more than the 10000"},
+           {"simulate --ssp 1e-100 --step 1e-100", "--ssp: t_f = 1e-100 s lies outside [0.01, 10] s"},
+           {"simulate --ssp 1e-300", "--ssp: t_f = 1e-300 s lies outside [0.01, 10] s"},
+           {"gait --ssp 11", "--ssp: t_f = 11 s lies outside"},
+           {"linearize --step 0.2", "--step: step = 0.2 s does not divide duration t_f = 0.9 s"},
+           {"lqr --q-diag -1,1,1,1,1,1,1,1,1,1", "--q-diag: entry 1 (q:right_knee) is -1, but Q's diagonal must be"},
+           {"lqr --q-diag 1,2", "--q-diag: 2 values, but the design needs 10 (q:right_knee,"},
+           {"lqr --r-diag 1,1,1,1,0", "--r-diag: entry 5 (left_knee) is 0, but R's diagonal must be positive"},
+           {"lqr --at 1e308", "--at: 1e308 s lies outside the SSP [0, 0.9] s"},
+           {"simulate --fault free:left_knee@0.3,0.5", "--fault (time): '0.3,0.5' is not a finite number"},
+           {"simulate --fault free:left_knee@5", "--fault (time): 5 s lies outside the SSP [0, 0.9] s"},
+           {"simulate --schedule 0,5", "--schedule: 5 s lies outside the SSP"},
+           {"simulate --schedule 0.3", "--schedule: the first time must be 0"},
+           {"simulate --torque-limit nan", "--torque-limit: 'nan' is not a finite number"},
+           {"simulate --torque-limit ''", "--torque-limit: '' is not a finite number"},
+           {"simulate --torque-limit 0", "--torque-limit: must be positive (got 0)"},
+           {"simulate --integrator rk4 --dt 1e-7", "--dt: 1e-7 s needs about 9e+06 rk4 steps over t_f = 0.9 s, more"},
+           {"sweep --gammas 1e-7,nan", "--gammas: 'nan' is not a finite number in the list '1e-7,nan'"},
+           {"tune --min-damping nan", "--min-damping: 'nan' is not a finite number"},
+           {"tune --min-damping 2", "--min-damping: must be at most 1 (got 2)"},
+           {"tune --seed -1", "--seed: must be at least 0 (got -1)"},
+           {"tune --max-evals 1.5", "--max-evals: must be an integer"},
+           {"tune --torque-limit ''", "--torque-limit: the value is empty"},
+           {"tune --torque-limit nan", "--torque-limit: 'nan' is not a finite number"},
+           {"tune --torque-limit right_knee=", "--torque-limit right_knee: '' is not a finite number"},
+           {"tune --torque-limit nose=5", "--torque-limit: 'nose' is not an actuated joint"},
+           {"tune --bounds gamma=-1e308:1e308", "--bounds gamma=-1e308:1e308: tune: parameter gamma: bounds"},
+           {"tune --bounds gamma=nan:0", "--bounds gamma=nan:0: 'nan' is not a finite number"},
+           {"tune --start gamma=", "--start gamma=: '' is not a finite number"},
+           {"tune --scenario saturation=", "--scenario 1 ('saturation='): the key 'saturation' has no value"},
+           {"tune --scenario ssp=nan", "--scenario 1 ('ssp=nan'): --ssp: 'nan' is not a finite number"},
+           {"tune --scenario dt=1e-3", "--scenario 1 ('dt=1e-3'): --dt: the fixed step applies to --integrator rk4"},
+           {"tune --scenario weight=0", "--scenario 1 ('weight=0'): weight: must be positive (got 0)"},
+           {"simulate --fault ''", "--fault: the value is empty"},
+           {"lqr --gamma 1e308", "--gamma: must be at most 1e+20 (got 1e308)"},
+           {"simulate --gamma 1e-30", "--gamma: must be at least 1e-20 (got 1e-30)"},
+           {"sweep --gammas 1e-7,1e-300", "--gammas: must be at least 1e-20 (got 1e-300) in the list"},
+           {"lqr --gamma 1e-320", "--gamma: '1e-320' is too small for a double"},
+           {"lqr --gamma 1e999", "--gamma: '1e999' is beyond double's range"},
+           {"lqr --r-diag 1,1,1,1,1e30", "--r-diag: entry 5 (left_knee) is 1e+30, but R's diagonal must lie within"},
+           {"lqr --q-diag 1e-30,1,1,1,1,1,1,1,1,1",
+            "--q-diag: entry 1 (q:right_knee) is 1e-30, but Q's diagonal must"}}) {
+    CAPTURE(c.args);
+    const Run r = run_all(c.args);
+    CHECK(r.status == 2);
+    CHECK_MESSAGE(r.out.find(c.message) != std::string::npos, r.out);
+    CHECK(r.out.rfind("bipedlqr: ", 0) == 0);
+    CHECK(r.out.find('\n') == r.out.size() - 1);
+  }
+  // A number the check accepts is read as parse_number reads it: 1e1 evaluations are 10.
+  CHECK(run_json("tune --tune gamma --max-evals 1e1 --quiet --json")["inputs"]["max_evals"] == 10);
 }
 
 TEST_CASE("reproduce --quick writes every file it promises; SVGs parse") {
