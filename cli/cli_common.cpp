@@ -15,6 +15,7 @@
 #include "runtime/common/format.h"
 #include "runtime/report/atomic_file.h"
 #include "runtime/report/json_values.h"
+#include "runtime/report/output_set.h"
 
 namespace bipedlqr::cli {
 
@@ -69,10 +70,16 @@ void check_output_file(const std::string& path, const std::string& option) {
 void check_output_directory(const std::string& directory, const std::string& option) {
   if (directory.empty()) throw InvalidArgument(option + ": the directory is empty");
   std::error_code ec;
-  fs::path p = fs::absolute(directory, ec);
+  fs::path p = fs::absolute(directory, ec).lexically_normal();
+  if (p.filename().empty()) p = p.parent_path();  // "out/": the directory out
   if (fs::exists(p, ec)) {
     if (!fs::is_directory(p, ec)) throw InvalidArgument(option + ": '" + directory + "' exists and is not a directory");
-    if (!writable_directory(p)) throw InvalidArgument(option + ": the directory '" + directory + "' is not writable");
+    const std::string why = report::output_set_refusal(directory);
+    if (!why.empty()) throw InvalidArgument(option + ": " + why);
+    // The set replaces it by a rename in its parent.
+    if (!writable_directory(p.parent_path()))
+      throw InvalidArgument(option + ": cannot replace '" + directory + "': '" + p.parent_path().string() +
+                            "' is not a writable directory");
     return;
   }
   // It will be created: its nearest existing ancestor must be a directory we can write into.

@@ -43,8 +43,10 @@ std::string read_input(const std::string& path, const std::string& option);
 /// Refuses, before any work, an output file that cannot be written: an empty path, a directory, a
 /// parent directory that is missing or not writable. Throws InvalidArgument naming `option`.
 void check_output_file(const std::string& path, const std::string& option);
-/// Refuses, before any work, an output directory that cannot be made or written: a path that is a
-/// file, or whose nearest existing ancestor is not a writable directory. Creates nothing.
+/// Refuses, before any work, an output directory that cannot be made or replaced as a whole
+/// (report::OutputSet): a path that is a file, a directory holding files of no earlier set
+/// (report::output_set_refusal), one whose parent, or nearest existing ancestor, is not a writable
+/// directory. Creates nothing.
 void check_output_directory(const std::string& directory, const std::string& option);
 /// Writes atomically (report::write_file_atomic); throws IoError naming the path.
 void write_file(const std::string& path, const std::string& content);

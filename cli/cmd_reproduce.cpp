@@ -5,7 +5,7 @@
 
 #include "cli/cli_common.h"
 #include "cli/reproduce_report.h"
-#include "runtime/report/atomic_file.h"
+#include "runtime/report/output_set.h"
 
 namespace bipedlqr::cli {
 
@@ -26,10 +26,11 @@ Command add_reproduce_command(CLI::App& root) {
               std::fprintf(stderr, "reproduce: %-64s %7.3f s\n", name.c_str(), seconds);
             };
             const ReproduceReport report = render_reproduce(thesis::run_thesis_study(o));
-            report::ensure_directory(*out);
-            for (const auto& [name, content] : report.files) write_file(*out + "/" + name, content);
-            write_file(*out + "/reproduce.json", report.json.dump(2) + "\n");
-            write_file(*out + "/report.md", report.markdown);
+            report::OutputSet files(*out);
+            for (const auto& [name, content] : report.files) files.write(name, content);
+            files.write("reproduce.json", report.json.dump(2) + "\n");
+            files.write("report.md", report.markdown);
+            files.commit();
             if (*as_json)
               std::cout << report.json.dump(2) << "\n";
             else

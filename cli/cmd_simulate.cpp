@@ -1,12 +1,13 @@
 // bipedlqr simulate | sweep: one closed-loop run of a variant, or one run per γ with the same options.
 #include <cstdio>
 #include <iostream>
+#include <optional>
 
 #include "cli/cli_common.h"
 #include "cli/experiment.h"
 #include "runtime/common/error.h"
 #include "runtime/common/format.h"
-#include "runtime/report/atomic_file.h"
+#include "runtime/report/output_set.h"
 
 namespace bipedlqr::cli {
 
@@ -65,8 +66,11 @@ Command add_simulate_command(CLI::App& root) {
             if (!a->svg.empty()) check_output_directory(a->svg, "--svg");
             const ExperimentResult r = run_experiment(spec);
             if (!a->csv.empty()) write_file(a->csv, trajectory_csv(r));
-            if (!a->svg.empty())
-              write_run_svgs(r, a->svg, a->variant);  // the subtitle names γ, the fault and the controller
+            if (!a->svg.empty()) {
+              report::OutputSet svgs(a->svg);
+              write_run_svgs(r, svgs, "", a->variant);  // the subtitle names γ, the fault and the controller
+              svgs.commit();
+            }
             if (a->json_out)
               std::cout << summary_json(r).dump(2) << "\n";
             else
@@ -94,6 +98,10 @@ Command add_sweep_command(CLI::App& root) {
             }
             if (!a->csv.empty()) check_output_directory(a->csv, "--csv");
             if (!a->svg.empty()) check_output_directory(a->svg, "--svg");
+            // Each directory is one set, put in place once every run has written its files into it.
+            std::optional<report::OutputSet> csvs, svgs;
+            if (!a->csv.empty()) csvs.emplace(a->csv);
+            if (!a->svg.empty()) svgs.emplace(a->svg);
             json rows = json::array();
             if (!a->json_out)
               std::printf("%-10s %-32s %12s %12s %12s %12s\n", "gamma", "outcome", "PI pos", "PI vel", "PI pos act",
@@ -101,11 +109,8 @@ Command add_sweep_command(CLI::App& root) {
             for (const ExperimentSpec& spec : specs) {
               const ExperimentResult r = run_experiment(spec);
               const std::string stem = gamma_stem(spec.gamma);
-              if (!a->csv.empty()) {
-                report::ensure_directory(a->csv);
-                write_file(a->csv + "/" + stem + ".csv", trajectory_csv(r));
-              }
-              if (!a->svg.empty()) write_run_svgs(r, a->svg + "/" + stem, a->variant);
+              if (csvs) csvs->write(stem + ".csv", trajectory_csv(r));
+              if (svgs) write_run_svgs(r, *svgs, stem + "/", a->variant);
               rows.push_back(summary_json(r));
               if (a->json_out) continue;
               if (r.score.metrics)
@@ -115,6 +120,8 @@ Command add_sweep_command(CLI::App& root) {
               else
                 std::printf("%-10.3g %-32s\n", spec.gamma, outcome(r).c_str());
             }
+            if (csvs) csvs->commit();
+            if (svgs) svgs->commit();
             if (a->json_out) std::cout << json{{"rows", rows}}.dump(2) << "\n";
             return 0;
           }};

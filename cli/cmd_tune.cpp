@@ -14,7 +14,7 @@
 #include "cli/experiment.h"
 #include "runtime/common/error.h"
 #include "runtime/experiment/experiment_json.h"
-#include "runtime/report/atomic_file.h"
+#include "runtime/report/output_set.h"
 #include "runtime/tune/tune_report.h"
 #include "runtime/tune/tuner.h"
 
@@ -362,10 +362,11 @@ Command add_tune_command(CLI::App& root) {
             const std::string title = r.algorithm + ", " + std::to_string(r.evaluations) + " evaluations";
             const std::string history = tune::history_csv(r), convergence = tune::convergence_svg(r, title);
             if (!a->out.empty()) {
-              report::ensure_directory(a->out);
-              write_file(a->out + "/tune.json", doc.dump(2) + "\n");
-              write_file(a->out + "/history.csv", history);
-              write_file(a->out + "/convergence.svg", convergence);
+              report::OutputSet files(a->out);
+              files.write("tune.json", doc.dump(2) + "\n");
+              files.write("history.csv", history);
+              files.write("convergence.svg", convergence);
+              files.commit();
             }
             if (!a->history.empty()) write_file(a->history, history);
             if (!a->svg.empty()) write_file(a->svg, convergence);

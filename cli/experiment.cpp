@@ -6,7 +6,6 @@
 #include "runtime/common/error.h"
 #include "runtime/common/format.h"
 #include "runtime/experiment/experiment_json.h"
-#include "runtime/report/atomic_file.h"
 #include "runtime/report/run_plots.h"
 #include "runtime/report/trajectory_csv.h"
 
@@ -152,12 +151,12 @@ std::pair<std::string, std::string> stick_svgs(const ExperimentResult& r, const 
           report::render_final_pose(m, r.spec.phase, r.sim, o)};
 }
 
-void write_run_svgs(const ExperimentResult& r, const std::string& directory, const std::string& title) {
-  report::ensure_directory(directory);
-  write_file(directory + "/errors.svg", error_plot_svg(r, title));
+void write_run_svgs(const ExperimentResult& r, report::OutputSet& set, const std::string& prefix,
+                    const std::string& title) {
+  set.write(prefix + "errors.svg", error_plot_svg(r, title));
   auto [sequence, pose] = stick_svgs(r, title);
-  write_file(directory + "/stick_sequence.svg", sequence);
-  write_file(directory + "/final_pose.svg", pose);
+  set.write(prefix + "stick_sequence.svg", sequence);
+  set.write(prefix + "final_pose.svg", pose);
 }
 
 nlohmann::json summary_json(const ExperimentResult& r) { return experiment_json(r); }

@@ -1,7 +1,9 @@
 # bipedlqr_report: a simulated run's outputs — the trajectory CSV, the JSON summary with the
-# performance index and the swing-foot error, and the SVG plots — each file written atomically.
+# performance index and the swing-foot error, and the SVG plots — each file written atomically, a set of files
+# (output_set.h) renamed into place as a whole.
 add_library(bipedlqr_report STATIC
   atomic_file.cpp
+  output_set.cpp
   trajectory_csv.cpp
   run_summary.cpp
   run_plots.cpp)

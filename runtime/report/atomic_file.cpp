@@ -1,5 +1,6 @@
 #include "runtime/report/atomic_file.h"
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -7,7 +8,9 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 #include <system_error>
+#include <vector>
 
 #include "runtime/common/error.h"
 
@@ -24,9 +27,8 @@ void write_file_atomic(const std::string& path, std::string_view contents) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec))
     throw InvalidArgument("write_file_atomic: '" + path + "' is a directory");
-  // Unique per process and call, so concurrent writers of the same path never share a temporary.
-  static std::atomic<unsigned long> counter{0};
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
+  remove_stale_temporaries(path);
+  const std::string tmp = temporary_path(path);
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
   if (!f) throw IoError("write_file_atomic: cannot create '" + tmp + "' for '" + path + "': " + os_error(errno));
   bool ok = std::fwrite(contents.data(), 1, contents.size(), f) == contents.size();
@@ -42,6 +44,57 @@ void write_file_atomic(const std::string& path, std::string_view contents) {
     std::remove(tmp.c_str());
     throw IoError("write_file_atomic: cannot rename the temporary to '" + path + "': " + os_error(err));
   }
+}
+
+std::string temporary_path(const std::string& path) {
+  static std::atomic<unsigned long> counter{0};
+  return path + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
+}
+
+namespace {
+
+// The pid of `name` if it is `<base>.tmp.<pid>.<n>`, else 0.
+pid_t temporary_pid(const std::string& name, const std::string& base) {
+  const std::string prefix = base + ".tmp.";
+  if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) return 0;
+  const std::string rest = name.substr(prefix.size());
+  const auto dot = rest.find('.');
+  const auto digits = [](const std::string& t) {
+    return !t.empty() && t.size() <= 18 && t.find_first_not_of("0123456789") == std::string::npos;
+  };
+  if (dot == std::string::npos || !digits(rest.substr(0, dot)) || !digits(rest.substr(dot + 1))) return 0;
+  const long long pid = std::stoll(rest.substr(0, dot));
+  return pid > 0 && pid <= std::numeric_limits<pid_t>::max() ? static_cast<pid_t>(pid) : 0;
+}
+
+}  // namespace
+
+int remove_stale_temporaries(const std::string& path) {
+  namespace fs = std::filesystem;
+  const fs::path p = fs::path(path).lexically_normal();
+  std::string base = p.filename().string();
+  fs::path parent = p.parent_path();
+  if (base.empty()) {  // "dir/": the directory's own name
+    base = parent.filename().string();
+    parent = parent.parent_path();
+  }
+  if (base.empty() || base == "." || base == "..") return 0;
+  if (parent.empty()) parent = ".";
+  std::error_code ec;
+  std::vector<fs::path> stale;  // collected first: removing entries while reading the directory may skip some
+  for (fs::directory_iterator it(parent, ec), end; !ec && it != end; it.increment(ec)) {
+    const pid_t pid = temporary_pid(it->path().filename().string(), base);
+    if (pid == 0 || pid == ::getpid()) continue;
+    if (::kill(pid, 0) == 0 || errno != ESRCH) continue;  // alive, or not ours to judge (EPERM)
+    stale.push_back(it->path());
+  }
+  int removed = 0;
+  for (const fs::path& t : stale) {
+    std::error_code remove_ec;
+    fs::remove_all(t, remove_ec);
+    removed += !remove_ec;
+  }
+  return removed;
 }
 
 void ensure_directory(const std::string& directory) {

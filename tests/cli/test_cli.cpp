@@ -1,4 +1,7 @@
 // The bipedlqr command line, run as a user runs it: documented JSON keys, exit statuses, files.
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <doctest/doctest.h>
 
 #include <algorithm>
@@ -9,6 +12,7 @@
 #include <fstream>
 #include <iterator>
 #include <regex>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -558,6 +562,65 @@ TEST_CASE("an output path that cannot be written exits 2 before any work, and wr
   size_t entries = 0;
   for (const auto& e : fs::directory_iterator(dir)) entries += e.path().filename() != "a_file";
   CHECK(entries == 0);
+}
+
+namespace {
+// Every entry under `d`, relative ("csv/gamma-1e-07.csv").
+std::set<std::string> tree(const fs::path& d) {
+  std::set<std::string> names;
+  for (const auto& e : fs::recursive_directory_iterator(d)) names.insert(fs::relative(e.path(), d).string());
+  return names;
+}
+}  // namespace
+
+TEST_CASE("output directories are sets: a failed or killed run leaves the previous set and no debris") {
+  const fs::path dir = fs::path(WORK_DIR) / "output_sets";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string csv = (dir / "csv").string(), svg = (dir / "svg").string();
+  REQUIRE(run("sweep --gammas 1e-7 --csv " + csv + " --svg " + svg).status == 0);
+  const std::set<std::string> before = tree(dir);
+  CHECK(before.count("csv/gamma-1e-07.csv") == 1);
+  CHECK(before.count("svg/gamma-1e-07/errors.svg") == 1);
+  // Regression: the first run's files were written in place before the second run failed (γ = 1e20:
+  // no stabilizing solution, exit 3), a mixture of two sweeps.
+  const Run failed = run_all("sweep --gammas 1e-6,1e20 --csv " + csv + " --svg " + svg);
+  CHECK(failed.status == 3);
+  CHECK(tree(dir) == before);
+
+  // Regression: killed runs left <file>.tmp.<pid>.<n> behind, and they piled up. Those of a dead
+  // process are removed by the next run that writes the same output.
+  const pid_t dead = ::fork();
+  REQUIRE(dead >= 0);
+  if (dead == 0) ::_exit(0);
+  REQUIRE(::waitpid(dead, nullptr, 0) == dead);
+  const std::string tag = ".tmp." + std::to_string(dead) + ".0";
+  fs::create_directories(dir / ("tune" + tag));
+  std::ofstream(dir / ("tune" + tag) / "tune.json") << "{";
+  std::ofstream(dir / ("history.csv" + tag)) << "start,";
+  std::ofstream(dir / ("run.csv" + tag)) << "t,";
+  REQUIRE(run("tune --tune gamma --max-evals 3 --quiet --out " + (dir / "tune").string() + " --history " +
+              (dir / "history.csv").string())
+              .status == 0);
+  REQUIRE(run("simulate --csv " + (dir / "run.csv").string()).status == 0);
+  std::set<std::string> expected = before;
+  for (const char* f : {"tune", "tune/.bipedlqr-output", "tune/tune.json", "tune/history.csv", "tune/convergence.svg",
+                        "history.csv", "run.csv"})
+    expected.insert(f);
+  CHECK(tree(dir) == expected);
+
+  // A directory of other files is not replaced: refused before the work, untouched.
+  fs::create_directories(dir / "mine");
+  std::ofstream(dir / "mine" / "notes.txt") << "keep";
+  const Run mine = run_all("simulate --svg " + (dir / "mine").string());
+  CHECK(mine.status == 2);
+  CHECK(mine.out.find("--svg: '" + (dir / "mine").string() + "' holds files that bipedlqr did not write") !=
+        std::string::npos);
+  CHECK(tree(dir / "mine") == std::set<std::string>{"notes.txt"});
+  // A file path naming a directory is refused, and leaves no DIR.tmp beside it.
+  CHECK(run("simulate --csv " + (dir / "mine").string()).status == 2);
+  fs::remove_all(dir / "mine");
+  CHECK(tree(dir) == expected);
 }
 
 TEST_CASE("sweep takes simulate's options, with a CSV and the figures per run") {

@@ -16,3 +16,9 @@ target_compile_definitions(test_report PRIVATE
   BIPEDLQR_RSVG_CONVERT="${report_rsvg_convert}"
   BIPEDLQR_TEST_OUTPUT_DIR="${report_output_dir}")
 add_test(NAME report COMMAND test_report)
+
+# test_output_set: sets of output files put in place as a whole, failures and killed writers.
+add_executable(test_output_set test_output_set.cpp)
+target_link_libraries(test_output_set PRIVATE bipedlqr_doctest_main bipedlqr_report)
+target_compile_definitions(test_output_set PRIVATE BIPEDLQR_TEST_OUTPUT_DIR="${report_output_dir}")
+add_test(NAME output_set COMMAND test_output_set)
