@@ -136,9 +136,11 @@ int main(int argc, char** argv) {
     std::vector<double> wall, cpu, cpu1, peak;
     Run last;
     for (int r = 0; r < repeats; ++r) {
-      last = run_bipedgen({"--model", table.string(), "--out", out.string()});
+      last = run_bipedgen({"--model", table.string(), "--out", out.string(), "--progress-after", "1e6"});
       wall.push_back(last.wall_s), cpu.push_back(last.cpu_s), peak.push_back(last.peak_mb);
-      cpu1.push_back(run_bipedgen({"--model", table.string(), "--out", out.string(), "--jobs", "1"}).cpu_s);
+      cpu1.push_back(
+          run_bipedgen({"--model", table.string(), "--out", out.string(), "--jobs", "1", "--progress-after", "1e6"})
+              .cpu_s);
     }
     std::uintmax_t bytes = 0;
     int files = 0;
