@@ -20,6 +20,7 @@ mkdir -p "$out"
 # limits, not the input's length, decide what reaches the parsers.
 max_len=16384
 
+"$here/scripts/setup-deps.sh" --fuzz
 if ! command -v clang++ >/dev/null; then
   echo "fuzz: clang++ is missing (apt-get install clang libclang-rt-dev)" >&2
   exit 2

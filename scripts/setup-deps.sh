@@ -14,9 +14,12 @@ packages=(
 bench_packages=(libslicot-dev libbenchmark-dev python3-sympy python3-scipy)
 # The style check (scripts/check-style.sh) only: clang-format and clang-tidy. Installed with --lint.
 lint_packages=(clang-format clang-tidy)
+# The fuzz harnesses (scripts/fuzz.sh) only: clang and its libFuzzer runtime. Installed with --fuzz.
+fuzz_packages=(clang libclang-rt-dev)
 case "${1:-}" in
   --bench) packages+=("${bench_packages[@]}") ;;
   --lint) packages+=("${lint_packages[@]}") ;;
+  --fuzz) packages+=("${fuzz_packages[@]}") ;;
 esac
 
 missing=()
