@@ -84,6 +84,7 @@ ${_model_entries}
 
 add_subdirectory(runtime)
 add_subdirectory(cli)
+include(BipedlqrInstall)
 
 if(BIPEDLQR_BUILD_TESTS)
   enable_testing()

@@ -15,7 +15,8 @@
 # for double instead of its inline evaluation (bipedgen --namespace, --libm-trig).
 #
 # bipedgen is the in-tree target when this file is used from the bipedlqr build, otherwise the
-# executable named by BIPEDGEN_EXECUTABLE (cache variable).
+# executable named by BIPEDGEN_EXECUTABLE (cache variable), otherwise the installed package's
+# bipedlqr::bipedgen (find_package(bipedlqr), which includes this file).
 set(BIPEDLQR_GENERATE_DIR "${CMAKE_CURRENT_LIST_DIR}")
 
 function(_bipedlqr_read_table model out_feet out_joints)
@@ -70,8 +71,13 @@ function(bipedlqr_generate_kernels target)
   elseif(BIPEDGEN_EXECUTABLE)
     set(generator "${BIPEDGEN_EXECUTABLE}")
     set(generator_dep "${BIPEDGEN_EXECUTABLE}")
+  elseif(TARGET bipedlqr::bipedgen)
+    # The installed package (find_package(bipedlqr)).
+    set(generator "$<TARGET_FILE:bipedlqr::bipedgen>")
+    set(generator_dep bipedlqr::bipedgen)
   else()
-    message(FATAL_ERROR "bipedlqr_generate_kernels(${target}): set BIPEDGEN_EXECUTABLE to the bipedgen program")
+    message(FATAL_ERROR "bipedlqr_generate_kernels(${target}): find_package(bipedlqr), or set BIPEDGEN_EXECUTABLE "
+                        "to the bipedgen program")
   endif()
 
   _bipedlqr_read_table("${model}" feet joints)

@@ -11,14 +11,21 @@
 # MODE reconfigure: configure a copy, then rename the hip joint in the copy's walker.toml (as a TOML
 # literal string) and build: the build must re-read the link table, so the variant names it expects
 # follow the edit.
-foreach(var SOURCE_DIR BINARY_DIR BIPEDGEN_EXECUTABLE BIPEDLQR_CMAKE_DIR)
+# MODE installed (-DBIPEDLQR_BUILD_DIR=<bipedlqr build>): cmake --install that build into a fresh
+# prefix, then configure the project with nothing but -DCMAKE_PREFIX_PATH=<prefix>, so that
+# find_package(bipedlqr 0.2) and the installed bipedgen do the work; then as MODE build.
+if(NOT DEFINED MODE)
+  set(MODE build)
+endif()
+set(required SOURCE_DIR BINARY_DIR BIPEDGEN_EXECUTABLE BIPEDLQR_CMAKE_DIR)
+if(MODE STREQUAL "installed")
+  set(required SOURCE_DIR BINARY_DIR BIPEDGEN_EXECUTABLE BIPEDLQR_BUILD_DIR)
+endif()
+foreach(var IN LISTS required)
   if(NOT DEFINED ${var} OR "${${var}}" STREQUAL "")
     message(FATAL_ERROR "run_consumer.cmake: -D${var}=... is required")
   endif()
 endforeach()
-if(NOT DEFINED MODE)
-  set(MODE build)
-endif()
 if(NOT EXISTS "${BIPEDGEN_EXECUTABLE}")
   message(FATAL_ERROR "run_consumer.cmake: bipedgen '${BIPEDGEN_EXECUTABLE}' does not exist (build the bipedgen target)")
 endif()
@@ -41,9 +48,25 @@ if(MODE STREQUAL "reconfigure")
 endif()
 set(bin "${BINARY_DIR}/build")
 
-set(configure "${CMAKE_COMMAND}" -S "${src}" -B "${bin}" -DCMAKE_BUILD_TYPE=Release
-    "-DBIPEDGEN_EXECUTABLE=${BIPEDGEN_EXECUTABLE}" "-DBIPEDLQR_CMAKE_DIR=${BIPEDLQR_CMAKE_DIR}"
-    -DCMAKE_EXPORT_COMPILE_COMMANDS=ON)
+set(configure "${CMAKE_COMMAND}" -S "${src}" -B "${bin}" -DCMAKE_BUILD_TYPE=Release -DCMAKE_EXPORT_COMPILE_COMMANDS=ON)
+if(MODE STREQUAL "installed")
+  set(prefix "${BINARY_DIR}/prefix")
+  run("install" "${CMAKE_COMMAND}" --install "${BIPEDLQR_BUILD_DIR}" --prefix "${prefix}")
+  foreach(f bin/bipedgen bin/bipedlqr lib/cmake/bipedlqr/bipedlqrConfig.cmake
+            lib/cmake/bipedlqr/bipedlqrConfigVersion.cmake lib/cmake/bipedlqr/BipedlqrGenerate.cmake
+            share/doc/bipedlqr/LICENSE)
+    if(NOT EXISTS "${prefix}/${f}")
+      message(FATAL_ERROR "run_consumer.cmake: the install has no ${f}")
+    endif()
+  endforeach()
+  run("installed bipedlqr --version" "${prefix}/bin/bipedlqr" --version)
+  if(NOT run_output MATCHES "^bipedlqr [0-9]+\\.[0-9]+\\.[0-9]+")
+    message(FATAL_ERROR "run_consumer.cmake: the installed bipedlqr --version printed '${run_output}'")
+  endif()
+  list(APPEND configure "-DCMAKE_PREFIX_PATH=${prefix}")
+else()
+  list(APPEND configure "-DBIPEDGEN_EXECUTABLE=${BIPEDGEN_EXECUTABLE}" "-DBIPEDLQR_CMAKE_DIR=${BIPEDLQR_CMAKE_DIR}")
+endif()
 if(GENERATOR)
   list(APPEND configure -G "${GENERATOR}")
 endif()
@@ -54,6 +77,17 @@ if(CXX_COMPILER_LAUNCHER)
   list(APPEND configure "-DCMAKE_CXX_COMPILER_LAUNCHER=${CXX_COMPILER_LAUNCHER}")
 endif()
 run("configure" ${configure})
+if(MODE STREQUAL "installed")
+  # The package found is the one just installed, and its bipedgen runs (not the build tree's).
+  file(STRINGS "${bin}/CMakeCache.txt" found REGEX "^bipedlqr_DIR:")
+  if(NOT found MATCHES "${prefix}/lib/cmake/bipedlqr")
+    message(FATAL_ERROR "run_consumer.cmake: find_package(bipedlqr) found '${found}', not ${prefix}")
+  endif()
+  file(READ "${bin}/CMakeCache.txt" cache)
+  if(cache MATCHES "BIPEDGEN_EXECUTABLE:")
+    message(FATAL_ERROR "run_consumer.cmake: the installed-package configure set BIPEDGEN_EXECUTABLE")
+  endif()
+endif()
 
 if(MODE STREQUAL "reconfigure")
   # Give the edit a later time stamp than everything the configure step wrote.

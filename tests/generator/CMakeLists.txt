@@ -90,16 +90,18 @@ set_tests_properties(generator.generated_output PROPERTIES TIMEOUT 600)
 
 # A downstream project (tests/consumer) generates and compiles the kernels of its own link table
 # with bipedlqr_generate_kernels and an out-of-tree bipedgen, at -Wall -Wextra -Werror -std=c++17.
-foreach(mode build reconfigure)
+# MODE installed: the same project against `cmake --install` of this build, via find_package.
+foreach(mode build reconfigure installed)
   set(name generator.consumer)
-  if(mode STREQUAL "reconfigure")
-    set(name generator.consumer_reconfigure)
+  if(NOT mode STREQUAL "build")
+    set(name generator.consumer_${mode})
   endif()
   add_test(NAME ${name} COMMAND ${CMAKE_COMMAND}
     -DSOURCE_DIR=${PROJECT_SOURCE_DIR}/tests/consumer
     -DBINARY_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer-${mode}
     -DBIPEDGEN_EXECUTABLE=$<TARGET_FILE:bipedgen>
     -DBIPEDLQR_CMAKE_DIR=${PROJECT_SOURCE_DIR}/cmake
+    -DBIPEDLQR_BUILD_DIR=${PROJECT_BINARY_DIR}
     -DGENERATOR=${CMAKE_GENERATOR}
     -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
     -DCXX_COMPILER_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
