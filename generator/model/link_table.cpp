@@ -13,6 +13,8 @@
 
 #include <toml++/toml.h>
 
+#include "runtime/common/toml_prescan.h"
+
 #include "generator/model/limits.h"
 
 namespace bipedlqr::gen {
@@ -31,102 +33,12 @@ int LinkTable::link_index(const std::string& n) const {
 
 namespace {
 
-// Refuses text whose shape could make the TOML parser crash or crawl, before it parses: too many
-// bytes, a line too long, a key of too many parts, arrays or inline tables nested too deep. A
-// light lexer (strings and comments skipped, so that their dots and brackets do not count) makes
-// one pass; a run of dots between separators is a dotted key (a value holds at most one dot: 1.5,
-// a time's fraction), and '[' / '{' nest. It also refuses a non-ASCII byte outside strings and
-// comments (TOML allows none there): for some of them (U+00A1…U+0499, e.g. '²') toml++ 3.3's
-// whitespace test reaches __builtin_unreachable, undefined behaviour (README.md, "Known issues").
+// Refuses text whose shape could make the TOML parser crash or crawl, before it parses
+// (runtime/common/toml_prescan.h).
 void prescan(const std::string& text, const std::string& path) {
-  if (text.size() > kMaxTableBytes)
-    throw LinkTableError(path, 0, "file",
-                         "is " + std::to_string(text.size()) + " bytes; a link table may have at most " +
-                             std::to_string(kMaxTableBytes) + " (8 MiB)");
-  enum class In { code, comment, basic, literal, multi_basic, multi_literal };
-  In in = In::code;
-  long line = 1;
-  size_t line_start = 0;
-  int dots = 0, depth = 0;
-  const size_t n = text.size();
-  auto fail = [&](const std::string& problem) { throw LinkTableError(path, line, "toml", problem); };
-  auto starts = [&](size_t i, const char* three) {
-    return i + 2 < n && text[i] == three[0] && text[i + 1] == three[1] && text[i + 2] == three[2];
-  };
-  const size_t bom = text.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0;  // a UTF-8 byte order mark
-  for (size_t i = bom; i < n; ++i) {
-    const char c = text[i];
-    if (c == '\n') {
-      if (i - line_start > kMaxLineBytes)
-        fail("a line of " + std::to_string(i - line_start) + " bytes; at most " + std::to_string(kMaxLineBytes) +
-             " are accepted");
-      ++line;
-      line_start = i + 1;
-      dots = 0;
-      if (in == In::comment || in == In::basic || in == In::literal) in = In::code;  // unterminated: toml++ says so
-      continue;
-    }
-    switch (in) {
-      case In::comment:
-        break;
-      case In::basic:
-        if (c == '\\' && i + 1 < n && text[i + 1] != '\n')
-          ++i;
-        else if (c == '"')
-          in = In::code;
-        break;
-      case In::literal:
-        if (c == '\'') in = In::code;
-        break;
-      case In::multi_basic:
-      case In::multi_literal: {
-        const char q = in == In::multi_basic ? '"' : '\'';
-        if (in == In::multi_basic && c == '\\' && i + 1 < n && text[i + 1] != '\n') {
-          ++i;
-        } else if (c == q && starts(i, q == '"' ? "\"\"\"" : "'''")) {
-          // Up to two more quotes before the closing three belong to the string.
-          size_t e = i + 3;
-          while (e < n && e < i + 5 && text[e] == q) ++e;
-          i = e - 1;
-          in = In::code;
-        }
-        break;
-      }
-      case In::code:
-        if (c == '#') {
-          in = In::comment;
-        } else if (c == '"' || c == '\'') {
-          if (starts(i, c == '"' ? "\"\"\"" : "'''")) {
-            in = c == '"' ? In::multi_basic : In::multi_literal;
-            i += 2;
-          } else {
-            in = c == '"' ? In::basic : In::literal;
-          }
-        } else if (c == '.') {
-          if (++dots + 1 > kMaxKeyParts)
-            fail("a key of more than " + std::to_string(kMaxKeyParts) +
-                 " dotted parts (a.b.c has 3; a link table's keys have one)");
-        } else if (c == '[' || c == '{') {
-          dots = 0;
-          if (++depth > kMaxNesting)
-            fail("arrays or inline tables nested more than " + std::to_string(kMaxNesting) + " deep");
-        } else if (c == ']' || c == '}') {
-          dots = 0;
-          depth = depth > 0 ? depth - 1 : 0;
-        } else if (c == '=' || c == ',') {
-          dots = 0;
-        } else if (static_cast<unsigned char>(c) >= 0x80) {
-          char byte[8];
-          std::snprintf(byte, sizeof byte, "0x%02X", static_cast<unsigned char>(c));
-          fail(std::string("a non-ASCII byte (") + byte +
-               ") outside a string or comment; TOML allows them only inside strings and comments");
-        }
-        break;
-    }
-  }
-  if (n - line_start > kMaxLineBytes)
-    fail("a line of " + std::to_string(n - line_start) + " bytes; at most " + std::to_string(kMaxLineBytes) +
-         " are accepted");
+  const TomlLimits limits{kMaxTableBytes, kMaxLineBytes, kMaxKeyParts, kMaxNesting};
+  if (const auto p = toml_shape_problem(text, limits, "a link table"))
+    throw LinkTableError(path, p->line, p->field, p->problem);
 }
 
 std::string fnv1a_hex(const std::string& bytes) {
