@@ -19,10 +19,10 @@ namespace bipedlqr::gen {
 class RunMonitor {
  public:
   struct Options {
-    double max_seconds = 600;   ///< the time limit (--max-seconds)
-    double progress_after = 1;  ///< no progress before this many seconds (--progress-after)
+    double max_seconds = 600;     ///< the time limit (--max-seconds)
+    double progress_after = 1;    ///< no progress before this many seconds (--progress-after)
     double max_memory_mb = 8192;  ///< the resident-memory limit, MiB (--max-memory-mb)
-    bool quiet = false;         ///< no progress at all (--quiet)
+    bool quiet = false;           ///< no progress at all (--quiet)
   };
 
   /// Starts the clock and the watcher.
