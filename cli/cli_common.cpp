@@ -13,6 +13,8 @@
 
 #include "runtime/common/error.h"
 #include "runtime/common/format.h"
+#include "runtime/gait/gait_file.h"
+#include "runtime/preset/thesis.h"
 #include "runtime/report/atomic_file.h"
 #include "runtime/report/json_values.h"
 #include "runtime/report/output_set.h"
@@ -233,6 +235,24 @@ double parse_gait_time(const std::string& text, const std::string& option, const
   if (t < 0 || t > grid.duration)
     throw InvalidArgument(option + ": " + text + " s lies outside the SSP [0, " + format_number(grid.duration) + "] s");
   return t;
+}
+
+gait::GaitConditions gait_conditions_for(const Model& model, const std::string& phase, const std::string& gait_file) {
+  const Variant& v = find_variant(model, phase);
+  const std::vector<std::string> coordinates(v.coordinate_names, v.coordinate_names + v.num_q);
+  if (!gait_file.empty()) {
+    try {
+      return gait::gait_for_phase(gait::read_gait_file(gait_file), phase, coordinates);
+    } catch (const InvalidArgument& e) {
+      throw InvalidArgument(std::string("--gait: ") + e.what());
+    }
+  }
+  try {
+    return thesis::gait_conditions(model, phase);
+  } catch (const InvalidArgument& e) {
+    throw InvalidArgument(std::string(e.what()) + "; give the model's gait with --gait FILE (bipedlqr gait --model " +
+                          model.name + " --write-template FILE writes one to start from)");
+  }
 }
 
 }  // namespace bipedlqr::cli

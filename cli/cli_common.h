@@ -127,4 +127,10 @@ gait::StepGrid parse_ssp_and_step(const std::string& ssp, const std::string& ste
 /// InvalidArgument naming the option.
 double parse_gait_time(const std::string& text, const std::string& option, const gait::StepGrid& grid);
 
+/// The gait conditions of `phase` on the model's coordinates: from the gait file `gait_file`
+/// (--gait; runtime/gait/gait_file.h) when given, else the thesis' Table 4, which fits the thesis'
+/// joint names only (a model with others is told to give --gait). Throws InvalidArgument naming
+/// --gait and the file, or IoError when the file cannot be read.
+gait::GaitConditions gait_conditions_for(const Model& model, const std::string& phase, const std::string& gait_file);
+
 }  // namespace bipedlqr::cli

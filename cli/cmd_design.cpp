@@ -7,6 +7,7 @@
 #include "runtime/common/error.h"
 #include "runtime/common/format.h"
 #include "runtime/control/lqr_design.h"
+#include "runtime/gait/gait_file.h"
 #include "runtime/gait/gait_samples.h"
 #include "runtime/preset/thesis.h"
 
@@ -18,6 +19,7 @@ namespace {
 struct DesignArgs {
   std::string model = thesis::kModel, variant = "right_ssp", torque = "inverse-dynamics", method = "auto";
   std::string q_diag, r_diag, at = "0", ssp = "0.9", step = "0.1", gamma = "1e-7";
+  std::string gait_file;  ///< --gait; empty: the thesis' Table 4
   bool reduced = false, json_out = false;
 };
 
@@ -33,6 +35,8 @@ void add_design_options(CLI::App* c, DesignArgs& a) {
   c->add_option("--model", a.model, "model name (see `bipedlqr summary`)")->capture_default_str();
   c->add_option("--variant", a.variant, "generated variant (see `bipedlqr variants`)")->capture_default_str();
   add_number_option(c, "--ssp", a.ssp, "SSP duration t_f, s (0.01 … 10)")->capture_default_str();
+  c->add_option("--gait", a.gait_file,
+                "gait file (TOML; `bipedlqr gait --write-template`); default: the thesis' Table 4");
   add_number_option(c, "--at", a.at, "gait time of the operating point, s (0 … t_f)")->capture_default_str();
   add_number_option(c, "--step", a.step,
                     "sampling step Δ of the gait, s (the thesis operating torque's samples; ≥ 1e-4, divides t_f)")
@@ -124,13 +128,24 @@ Command add_gait_command(CLI::App& root) {
   add_number_option(c, "--step", a->step, "sampling step Δ, s (≥ 1e-4, divides t_f into at most 10⁴ steps)")
       ->capture_default_str();
   c->add_option("--phase", *phase, "right | left")->capture_default_str();
+  c->add_option("--gait", a->gait_file, "gait file (TOML); default: the thesis' Table 4");
+  auto template_path = std::make_shared<std::string>();
+  c->add_option("--write-template", *template_path,
+                "write a gait file for the model's --phase, its joint names and every value 0, to edit, and stop");
   c->add_flag("--json", a->json_out, "print JSON");
-  return {c, [a, phase] {
+  return {c, [a, phase, template_path] {
             if (*phase != "right" && *phase != "left")
               throw InvalidArgument("--phase: '" + *phase + "' is not one of right, left");
             const Model& m = find_model(a->model);
+            if (!template_path->empty()) {
+              check_output_file(*template_path, "--write-template");
+              const Variant& v = find_variant(m, *phase + "_ssp");
+              write_file(*template_path,
+                         gait::gait_file_template(m.name, v.phase, {v.coordinate_names, v.coordinate_names + v.num_q}));
+              return 0;
+            }
             const gait::StepGrid grid = parse_ssp_and_step(a->ssp, a->step);
-            const gait::Gait g = thesis::gait(m, *phase + "_ssp", grid.duration);
+            const gait::Gait g(gait_conditions_for(m, *phase + "_ssp", a->gait_file), grid.duration);
             const gait::GaitSamples s = gait::sample_gait(g, parse_number(a->step, "--step"));
             if (a->json_out) {
               std::cout << gait_json(m.name, *phase + "_ssp", s).dump(2) << "\n";
@@ -157,7 +172,7 @@ Command add_linearize_command(CLI::App& root) {
   add_design_options(c, *a);
   return {c, [a] {
             const DesignInputs d = resolve(*a);
-            const gait::Gait g = thesis::gait(*d.model, d.variant->phase, d.ssp);
+            const gait::Gait g(gait_conditions_for(*d.model, d.variant->phase, a->gait_file), d.ssp);
             const LinearModel lm = linearize(*a, d, g);
             if (a->json_out) {
               json j = design_inputs_json(*a, d);
@@ -193,7 +208,7 @@ Command add_lqr_command(CLI::App& root) {
   c->add_option("--method", a->method, "auto | hamiltonian | pencil")->capture_default_str();
   return {c, [a] {
             const DesignInputs d = resolve(*a);
-            const gait::Gait g = thesis::gait(*d.model, d.variant->phase, d.ssp);
+            const gait::Gait g(gait_conditions_for(*d.model, d.variant->phase, a->gait_file), d.ssp);
             LqrDesignOptions o;
             o.gamma = parse_number(a->gamma, "--gamma", kWeight);
             o.at = d.at;

@@ -50,6 +50,7 @@ tune::Scenario parse_scenario(const std::string& text, int index) {
                                                     {"variant", &a.variant},
                                                     {"gamma", &a.gamma},
                                                     {"ssp", &a.ssp},
+                                                    {"gait", &a.gait_file},
                                                     {"step", &a.step},
                                                     {"controller", &a.controller},
                                                     {"fault", &a.fault},

@@ -19,6 +19,9 @@ void add_experiment_options(CLI::App* c, ExperimentArgs& a, bool with_gamma) {
       ->capture_default_str();
   if (with_gamma) add_number_option(c, "--gamma", a.gamma, "R = γ I (Q = I; 1e-20 … 1e20)")->capture_default_str();
   add_number_option(c, "--ssp", a.ssp, "SSP duration t_f, s (0.01 … 10)")->capture_default_str();
+  c->add_option("--gait", a.gait_file,
+                "gait file (TOML: the phase's boundary conditions; `bipedlqr gait --write-template`); default: the "
+                "thesis' Table 4, for models with its joint names");
   add_number_option(c, "--step", a.step, "regulator step Δ, s (≥ 1e-4, divides t_f into at most 10⁴ steps)")
       ->capture_default_str();
   c->add_option("--reference", a.reference, "interpolated | held | polynomial")->capture_default_str();
@@ -67,7 +70,7 @@ ExperimentSpec make_spec(const ExperimentArgs& a) {
   const Model& m = find_model(a.model);
   const Variant& v = find_variant(m, a.variant);
   s.phase = v.phase;
-  s.gait = thesis::gait_conditions(m, s.phase);
+  s.gait = gait_conditions_for(m, s.phase, a.gait_file);
   const gait::StepGrid grid = parse_ssp_and_step(a.ssp, a.step);
   s.ssp = grid.duration;
   s.step = parse_number(a.step, "--step");

@@ -4,5 +4,6 @@ add_library(bipedlqr_gait STATIC
   path_polynomial.cpp
   gait.cpp
   gait_samples.cpp
-  reference.cpp)
-target_link_libraries(bipedlqr_gait PUBLIC bipedlqr_common)
+  reference.cpp
+  gait_file.cpp)
+target_link_libraries(bipedlqr_gait PUBLIC bipedlqr_common PRIVATE tomlplusplus::tomlplusplus)

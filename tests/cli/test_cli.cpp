@@ -660,3 +660,55 @@ TEST_CASE("--on-failure continue: a run that falls is scored over the whole SSP"
   CHECK(continued["pi_position"].get<double>() > stopped["pi_position"].get<double>());
   CHECK(continued["inputs"]["on_failure"] == "continue");
 }
+
+TEST_CASE("--gait FILE: Table 4 as a file gives the thesis gait's results; the file's joints must be the model's") {
+  const std::string table4 = GAIT_DATA_DIR "/table4.toml";
+  for (const std::string variant : {"right_ssp", "left_ssp_free_left_knee"}) {
+    CAPTURE(variant);
+    const std::string args = "simulate --model five-link-walker --variant " + variant + " --json";
+    json preset = run_json(args), file = run_json(args + " --gait " + table4);
+    preset.erase("wall_time_s"), file.erase("wall_time_s");  // the one figure that is not a result
+    CHECK(file == preset);
+  }
+  CHECK(run_json("lqr --json --gait " + table4)["K"] == run_json("lqr --json")["K"]);
+  CHECK(run_json("gait --json --phase left --gait " + table4) == run_json("gait --json --phase left"));
+
+  std::string text;
+  {
+    std::ifstream in(table4);
+    text.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  const std::string misspelled =
+      write_temp("misspelled-gait.toml", std::regex_replace(text, std::regex("\"right_knee\""), "\"right_kne\""));
+  Run r = run_all("simulate --gait " + misspelled);
+  CHECK(r.status == 2);
+  CHECK(r.out.find("--gait: " + misspelled +
+                   ": the gait's joints do not match right_ssp's coordinates; missing: right_knee; not coordinates of "
+                   "right_ssp: right_kne") != std::string::npos);
+  r = run_all("linearize --gait " + write_temp("bad-gait.toml", "phase = \"right_ssp\"\n[[joint]]\nname = 3\n"));
+  CHECK(r.status == 2);
+  CHECK(r.out.find("bad-gait.toml:3: joint[0].name: a non-empty string") != std::string::npos);
+  r = run_all("tune --scenario gait=/nonexistent/gait.toml --max-evals 1");
+  CHECK(r.status == 2);
+  CHECK(r.out.find("/nonexistent/gait.toml") != std::string::npos);
+}
+
+TEST_CASE("gait --write-template writes a gait file with the model's joint names that --gait reads") {
+  const fs::path out = fs::path(WORK_DIR) / "template-gait.toml";
+  fs::remove(out);
+  Run r = run_all("gait --model five-link-walker --phase left --write-template " + out.string());
+  REQUIRE_MESSAGE(r.status == 0, r.out);
+  std::string text;
+  {
+    std::ifstream in(out);
+    text.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  CHECK(text.find("phase = \"left_ssp\"") != std::string::npos);
+  for (const char* joint : {"left_knee", "left_hip", "right_hip", "left_ankle", "right_knee"})
+    CHECK_MESSAGE(text.find(std::string("name = \"") + joint + "\"") != std::string::npos, joint);
+  // A gait that stands still at the home pose is a gait: the right SSP walks its mirror.
+  const json g = run_json("gait --json --model five-link-walker --gait " + out.string());
+  CHECK(g["position_rad"][0][0] == 0.0);
+  r = run_all("gait --write-template /nonexistent/dir/g.toml");
+  CHECK(r.status == 2);
+}

@@ -3,8 +3,10 @@ add_executable(test_gait
   path_polynomial_test.cpp
   gait_test.cpp
   gait_samples_test.cpp
-  reference_test.cpp)
+  reference_test.cpp
+  gait_file_test.cpp)
 target_link_libraries(test_gait PRIVATE bipedlqr_gait bipedlqr_preset bipedlqr_doctest_main)
+target_compile_definitions(test_gait PRIVATE GAIT_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 doctest_discover_tests(test_gait)
 
 # test_metrics and test_plot need their libraries, which runtime/CMakeLists.txt adds when its stage

@@ -1,0 +1,49 @@
+// A gait file: the boundary conditions of one single-support phase for any model, in TOML, so that
+// a model other than the thesis' walks a gait of its own (the thesis' Table 4 stays in
+// runtime/preset/thesis.h). The conditions are those of thesis eq. (2), one cubic per joint between
+// them; the other support phase walks their mirror (right ↔ left in every name, gait::mirror). The
+// SSP's duration t_f is not part of the file: the same conditions hold for any t_f (--ssp).
+//
+//   # bipedlqr gait
+//   phase = "right_ssp"      # the support phase these conditions describe
+//   [[joint]]
+//   name = "right_knee"      # a coordinate of the model's phase
+//   q0_rad = 0.2443          # q(0)
+//   qf_rad = 0.0             # q(t_f)
+//   qd0_rad_s = 0.0          # q̇(0), optional (default 0)
+//   qdf_rad_s = 0.0          # q̇(t_f), optional (default 0)
+//
+// Every key is checked: unknown keys, missing or non-numeric values, non-finite numbers, duplicate
+// joints and angles beyond ±2π are refused naming file, line and key.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "runtime/gait/gait.h"
+
+namespace bipedlqr::gait {
+
+struct GaitFile {
+  std::string source;  ///< the file's path (or a label), for messages
+  std::string phase;   ///< the support phase the conditions describe, e.g. "right_ssp"
+  GaitConditions conditions;
+};
+
+/// Reads a gait file's text. Throws InvalidArgument "<source>:<line>: <key>: <problem>".
+GaitFile parse_gait_file(const std::string& text, const std::string& source);
+/// Reads the file at `path`. Throws IoError when it cannot be read, InvalidArgument as parse_gait_file.
+GaitFile read_gait_file(const std::string& path);
+
+/// The conditions for `phase` in the order `coordinates` (the phase's coordinate names): the
+/// file's own when `phase` is the file's, their mirror when it is the mirrored phase (left_ssp for
+/// right_ssp). Throws InvalidArgument naming the file when the phase is neither, or when the joints
+/// are not exactly the coordinates (the missing and the extra names).
+GaitConditions gait_for_phase(const GaitFile& file, const std::string& phase,
+                              const std::vector<std::string>& coordinates);
+
+/// A gait file to start from: the given phase and joints, every angle and velocity 0, with comments.
+std::string gait_file_template(const std::string& model, const std::string& phase,
+                               const std::vector<std::string>& coordinates);
+
+}  // namespace bipedlqr::gait
