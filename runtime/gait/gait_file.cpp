@@ -111,7 +111,7 @@ GaitConditions gait_for_phase(const GaitFile& file, const std::string& phase,
   GaitConditions c;
   if (phase == file.phase) {
     c = file.conditions;
-  } else if (mirror_joint_name(file.phase) == phase && phase != file.phase) {
+  } else if (mirror_joint_name(file.phase) == phase) {
     c = mirror(file.conditions);
   } else {
     throw InvalidArgument(file.source + ": the gait describes " + file.phase + ", which is neither " + phase +
