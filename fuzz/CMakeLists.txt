@@ -8,6 +8,10 @@ set(_link_table_sources
   "${PROJECT_SOURCE_DIR}/generator/model/link_table.cpp"
   "${PROJECT_SOURCE_DIR}/generator/model/output_names.cpp")
 set(_care_input_sources "${PROJECT_SOURCE_DIR}/cli/care_input.cpp")
+set(_gait_file_sources
+  "${PROJECT_SOURCE_DIR}/runtime/gait/gait_file.cpp"
+  "${PROJECT_SOURCE_DIR}/runtime/gait/gait.cpp"
+  "${PROJECT_SOURCE_DIR}/runtime/gait/path_polynomial.cpp")
 
 function(bipedlqr_fuzz_harness name)
   cmake_parse_arguments(H "" "" "SOURCES;LIBRARIES" ${ARGN})
@@ -28,3 +32,4 @@ endfunction()
 
 bipedlqr_fuzz_harness(link_table SOURCES ${_link_table_sources} LIBRARIES tomlplusplus::tomlplusplus)
 bipedlqr_fuzz_harness(care_input SOURCES ${_care_input_sources} LIBRARIES Eigen3::Eigen nlohmann_json::nlohmann_json)
+bipedlqr_fuzz_harness(gait_file SOURCES ${_gait_file_sources} LIBRARIES Eigen3::Eigen tomlplusplus::tomlplusplus)

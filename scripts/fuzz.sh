@@ -6,14 +6,14 @@
 # corpus size of libFuzzer's final status, and the crashes. Exits 1 if any harness found a crash, a
 # leak, a timeout or an out-of-memory, 2 if it could not build or run them.
 #   FUZZ_SECONDS  seconds per harness (default 60)
-#   FUZZ_HARNESSES  which ones (default: "link_table care_input")
+#   FUZZ_HARNESSES  which ones (default: "link_table care_input gait_file")
 #   FUZZ_OUT      the scratch directory (default: a new one under $TMPDIR or /tmp)
 #   BUILD_DIR     the fuzz build tree (default build-fuzz)
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
 build="${BUILD_DIR:-$here/build-fuzz}"
 seconds="${FUZZ_SECONDS:-60}"
-harnesses=(${FUZZ_HARNESSES:-link_table care_input})
+harnesses=(${FUZZ_HARNESSES:-link_table care_input gait_file})
 out="${FUZZ_OUT:-$(mktemp -d "${TMPDIR:-/tmp}/bipedlqr-fuzz.XXXXXX")}"
 mkdir -p "$out"
 # Far above the seeds (the shipped link tables have ~2 KB) yet small enough that the pre-scan
