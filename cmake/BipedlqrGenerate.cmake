@@ -17,7 +17,6 @@
 # bipedgen is the in-tree target when this file is used from the bipedlqr build, otherwise the
 # executable named by BIPEDGEN_EXECUTABLE (cache variable), otherwise the installed package's
 # bipedlqr::bipedgen (find_package(bipedlqr), which includes this file).
-set(BIPEDLQR_GENERATE_DIR "${CMAKE_CURRENT_LIST_DIR}")
 
 function(_bipedlqr_read_table model out_feet out_joints)
   file(STRINGS "${model}" lines)

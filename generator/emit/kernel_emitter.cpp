@@ -141,11 +141,6 @@ const char* to_string(VariantKind kind) {
   return "?";
 }
 
-EmittedVariant emit_variant(const LinkTable& table, const SupportPhase& phase, const VariantSpec& spec,
-                            const EmitOptions& opt) {
-  return emit_one(table, phase, spec, opt, nullptr, nullptr);
-}
-
 std::optional<std::vector<EmittedVariant>> emit_variants(const LinkTable& table, const SupportPhase& phase,
                                                          const std::vector<VariantSpec>& specs, const EmitOptions& opt,
                                                          int threads, const VariantStarting& starting) {

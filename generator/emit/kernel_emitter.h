@@ -55,10 +55,6 @@ struct EmittedVariant {
   bool has_reduced = false;
 };
 
-/// Builds the variant's code. Throws std::invalid_argument on a bad passive set.
-EmittedVariant emit_variant(const LinkTable& table, const SupportPhase& phase, const VariantSpec& spec,
-                            const EmitOptions& options);
-
 /// Called as each variant starts (from the emitting threads, one call at a time); false stops the
 /// emission: no further variant starts.
 using VariantStarting = std::function<bool(const VariantSpec&)>;
@@ -66,8 +62,8 @@ using VariantStarting = std::function<bool(const VariantSpec&)>;
 /// Every variant of `specs` (all of one phase), in the order of specs, on up to `threads` threads
 /// (0: one per hardware thread). The output does not depend on the number of threads. The phase's
 /// full variant is printed first, and each free variant reuses its body frame and the kernels that do
-/// not depend on the motors (the same text). nullopt when `starting` stopped it. Throws what
-/// emit_variant throws, for the first failing spec in order.
+/// not depend on the motors (the same text). nullopt when `starting` stopped it. Throws
+/// std::invalid_argument on a bad passive set, for the first failing spec in order.
 std::optional<std::vector<EmittedVariant>> emit_variants(const LinkTable& table, const SupportPhase& phase,
                                                          const std::vector<VariantSpec>& specs,
                                                          const EmitOptions& options, int threads = 0,
