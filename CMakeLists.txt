@@ -66,7 +66,7 @@ foreach(model IN LISTS BIPEDLQR_MODELS)
   string(REPLACE "-" "_" model_id "${model}")
   bipedlqr_generate_kernels(bipedlqr_kernels_${model_id}
     MODEL "${CMAKE_CURRENT_SOURCE_DIR}/models/${model}.toml"
-    OUTPUT_DIR "${CMAKE_CURRENT_BINARY_DIR}/generated/${model}")
+    OUTPUT_DIR "${CMAKE_CURRENT_BINARY_DIR}/generated/${model}" LIBRARY_ENTRY)
   # Generated code is a product: any warning at -Wall -Wextra fails the build, and so do the stricter
   # ones embedders often build with (-Wshadow, -Wconversion, -Wpedantic).
   target_compile_options(bipedlqr_kernels_${model_id} PRIVATE -Werror -Wshadow -Wconversion -Wpedantic)

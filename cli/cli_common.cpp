@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -14,6 +15,8 @@
 #include "runtime/common/error.h"
 #include "runtime/common/format.h"
 #include "runtime/gait/gait_file.h"
+#include "runtime/model/model_cache.h"
+#include "runtime/model/model_library.h"
 #include "runtime/preset/thesis.h"
 #include "runtime/report/atomic_file.h"
 #include "runtime/report/json_values.h"
@@ -237,6 +240,36 @@ double parse_gait_time(const std::string& text, const std::string& option, const
   return t;
 }
 
+void add_model_options(CLI::App* c, std::string& model, std::string& model_file, std::string& model_lib) {
+  CLI::Option* name = c->add_option("--model", model, "compiled model (see `bipedlqr summary`)")->capture_default_str();
+  CLI::Option* file = c->add_option("--model-file", model_file,
+                                    "link table (TOML) of your own model: generated and compiled into a cached model "
+                                    "library on first use (README, \"Your own model\")");
+  CLI::Option* lib =
+      c->add_option("--model-lib", model_lib, "model library built by bipedlqr_add_model_library (a shared object)");
+  file->excludes(name)->excludes(lib);
+  lib->excludes(name);
+}
+
+void resolve_model_source(std::string& model, const std::string& model_file, const std::string& model_lib) {
+  if (!model_file.empty()) {
+    ModelBuildOptions o;
+    o.progress = [](const std::string& line) { std::cerr << "bipedlqr: " << line << "\n"; };
+    try {
+      const ModelLibraryBuild b = build_model_library(model_file, o);
+      model = load_model_library(b.library).name;
+    } catch (const InvalidArgument& e) {
+      throw InvalidArgument("--model-file: " + std::string(e.what()));
+    }
+  } else if (!model_lib.empty()) {
+    try {
+      model = load_model_library(model_lib).name;
+    } catch (const InvalidArgument& e) {
+      throw InvalidArgument("--model-lib: " + std::string(e.what()));
+    }
+  }
+}
+
 gait::GaitConditions gait_conditions_for(const Model& model, const std::string& phase, const std::string& gait_file) {
   const Variant& v = find_variant(model, phase);
   const std::vector<std::string> coordinates(v.coordinate_names, v.coordinate_names + v.num_q);
@@ -250,8 +283,10 @@ gait::GaitConditions gait_conditions_for(const Model& model, const std::string& 
   try {
     return thesis::gait_conditions(model, phase);
   } catch (const InvalidArgument& e) {
-    throw InvalidArgument(std::string(e.what()) + "; give the model's gait with --gait FILE (bipedlqr gait --model " +
-                          model.name + " --write-template FILE writes one to start from)");
+    const bool compiled = std::any_of(models().begin(), models().end(), [&](const Model* m) { return m == &model; });
+    throw InvalidArgument(std::string(e.what()) + "; give the model's gait with --gait FILE (bipedlqr gait " +
+                          (compiled ? "--model " + std::string(model.name) : std::string("--model-file TABLE")) +
+                          " --write-template FILE writes one to start from)");
   }
 }
 

@@ -127,6 +127,15 @@ gait::StepGrid parse_ssp_and_step(const std::string& ssp, const std::string& ste
 /// InvalidArgument naming the option.
 double parse_gait_time(const std::string& text, const std::string& option, const gait::StepGrid& grid);
 
+/// Adds --model NAME (a compiled model; `model` holds the default), --model-file TABLE (a link table,
+/// built into a cached model library on first use) and --model-lib LIB (a model library from
+/// bipedlqr_add_model_library): at most one of them.
+void add_model_options(CLI::App* command, std::string& model, std::string& model_file, std::string& model_lib);
+/// Loads the model --model-file or --model-lib names (runtime/model/model_cache.h, model_library.h;
+/// the build's progress on stderr) and sets `model` to its name; does nothing when neither is
+/// given. Throws InvalidArgument naming the option and the cause.
+void resolve_model_source(std::string& model, const std::string& model_file, const std::string& model_lib);
+
 /// The gait conditions of `phase` on the model's coordinates: from the gait file `gait_file`
 /// (--gait; runtime/gait/gait_file.h) when given, else the thesis' Table 4, which fits the thesis'
 /// joint names only (a model with others is told to give --gait). Throws InvalidArgument naming

@@ -20,6 +20,7 @@ struct DesignArgs {
   std::string model = thesis::kModel, variant = "right_ssp", torque = "inverse-dynamics", method = "auto";
   std::string q_diag, r_diag, at = "0", ssp = "0.9", step = "0.1", gamma = "1e-7";
   std::string gait_file;  ///< --gait; empty: the thesis' Table 4
+  std::string model_file, model_lib;
   bool reduced = false, json_out = false;
 };
 
@@ -32,7 +33,7 @@ struct DesignInputs {
 };
 
 void add_design_options(CLI::App* c, DesignArgs& a) {
-  c->add_option("--model", a.model, "model name (see `bipedlqr summary`)")->capture_default_str();
+  add_model_options(c, a.model, a.model_file, a.model_lib);
   c->add_option("--variant", a.variant, "generated variant (see `bipedlqr variants`)")->capture_default_str();
   add_number_option(c, "--ssp", a.ssp, "SSP duration t_f, s (0.01 … 10)")->capture_default_str();
   c->add_option("--gait", a.gait_file,
@@ -123,7 +124,7 @@ Command add_gait_command(CLI::App& root) {
   auto phase = std::make_shared<std::string>("right");
   CLI::App* c =
       root.add_subcommand("gait", "the sampled gait (thesis Table 6): positions and backward-difference velocities");
-  c->add_option("--model", a->model, "model name")->capture_default_str();
+  add_model_options(c, a->model, a->model_file, a->model_lib);
   add_number_option(c, "--ssp", a->ssp, "SSP duration t_f, s (0.01 … 10)")->capture_default_str();
   add_number_option(c, "--step", a->step, "sampling step Δ, s (≥ 1e-4, divides t_f into at most 10⁴ steps)")
       ->capture_default_str();
@@ -136,9 +137,10 @@ Command add_gait_command(CLI::App& root) {
   return {c, [a, phase, template_path] {
             if (*phase != "right" && *phase != "left")
               throw InvalidArgument("--phase: '" + *phase + "' is not one of right, left");
+            if (!template_path->empty()) check_output_file(*template_path, "--write-template");
+            resolve_model_source(a->model, a->model_file, a->model_lib);
             const Model& m = find_model(a->model);
             if (!template_path->empty()) {
-              check_output_file(*template_path, "--write-template");
               const Variant& v = find_variant(m, *phase + "_ssp");
               write_file(*template_path,
                          gait::gait_file_template(m.name, v.phase, {v.coordinate_names, v.coordinate_names + v.num_q}));
@@ -171,6 +173,7 @@ Command add_linearize_command(CLI::App& root) {
   CLI::App* c = root.add_subcommand("linearize", "A = ∂f/∂x, B = ∂f/∂u of a variant about the gait at time --at");
   add_design_options(c, *a);
   return {c, [a] {
+            resolve_model_source(a->model, a->model_file, a->model_lib);
             const DesignInputs d = resolve(*a);
             const gait::Gait g(gait_conditions_for(*d.model, d.variant->phase, a->gait_file), d.ssp);
             const LinearModel lm = linearize(*a, d, g);
@@ -207,6 +210,7 @@ Command add_lqr_command(CLI::App& root) {
                   "diagonal of R, comma-separated (num_u values, 1e-20 … 1e20; default: γ I)");
   c->add_option("--method", a->method, "auto | hamiltonian | pencil")->capture_default_str();
   return {c, [a] {
+            resolve_model_source(a->model, a->model_file, a->model_lib);
             const DesignInputs d = resolve(*a);
             const gait::Gait g(gait_conditions_for(*d.model, d.variant->phase, a->gait_file), d.ssp);
             LqrDesignOptions o;

@@ -61,9 +61,10 @@ Command add_simulate_command(CLI::App& root) {
   c->add_option("--svg", a->svg, "write the error plots, the stick figure and the final pose into this directory");
   c->add_flag("--json", a->json_out, "print JSON");
   return {c, [a] {
-            const ExperimentSpec spec = make_spec(*a);
             if (!a->csv.empty()) check_output_file(a->csv, "--csv");
             if (!a->svg.empty()) check_output_directory(a->svg, "--svg");
+            resolve_model_source(a->model, a->model_file, a->model_lib);
+            const ExperimentSpec spec = make_spec(*a);
             const ExperimentResult r = run_experiment(spec);
             if (!a->csv.empty()) write_file(a->csv, trajectory_csv(r));
             if (!a->svg.empty()) {
@@ -90,14 +91,15 @@ Command add_sweep_command(CLI::App& root) {
   c->add_flag("--json", a->json_out, "print JSON");
   return {c, [a] {
             const std::vector<double> gammas = parse_list(a->gammas, "--gammas", kWeight);
+            if (!a->csv.empty()) check_output_directory(a->csv, "--csv");
+            if (!a->svg.empty()) check_output_directory(a->svg, "--svg");
+            resolve_model_source(a->model, a->model_file, a->model_lib);
             std::vector<ExperimentSpec> specs;
             for (double g : gammas) {
               SimArgs b = *a;
               b.gamma = format_number(g, 17);
               specs.push_back(make_spec(b));
             }
-            if (!a->csv.empty()) check_output_directory(a->csv, "--csv");
-            if (!a->svg.empty()) check_output_directory(a->svg, "--svg");
             // Each directory is one set, put in place once every run has written its files into it.
             std::optional<report::OutputSet> csvs, svgs;
             if (!a->csv.empty()) csvs.emplace(a->csv);

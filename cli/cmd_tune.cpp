@@ -37,13 +37,15 @@ struct TuneArgs {
   double max_time = 0, ftol_rel = 1e-6, xtol_rel = 1e-4, min_damping = 0, velocity_weight = 1, failure_penalty = 1e6;
   unsigned long seed = 1;
   bool json_out = false, quiet = false;
+  std::string model = thesis::kModel, model_file, model_lib;  ///< the scenarios' default model
 };
 
 // "variant=right_ssp_free_left_knee,controller=reduced,at=0/0.45,weight=2": the options of
 // `simulate` as keys (the same names without the dashes' prefix), plus weight and label.
-tune::Scenario parse_scenario(const std::string& text, int index) {
+tune::Scenario parse_scenario(const std::string& text, int index, const std::string& default_model) {
   const std::string where = "--scenario " + std::to_string(index + 1) + " ('" + text + "')";
   ExperimentArgs a;
+  a.model = default_model;
   tune::Scenario s;
   std::string label;
   const std::map<std::string, std::string*> keys = {{"model", &a.model},
@@ -61,6 +63,7 @@ tune::Scenario parse_scenario(const std::string& text, int index) {
                                                     {"on-failure", &a.on_failure},
                                                     {"saturation", &a.torque_limit},
                                                     {"min-hip-height", &a.min_hip_height},
+                                                    {"fall-detection", &a.fall_detection},
                                                     {"label", &label}};
   std::string weight;
   for (const std::string& item : split(text, ',')) {
@@ -209,6 +212,7 @@ Command add_tune_command(CLI::App& root) {
                 "(free:<joint>@<t>), reference, operating-torque (default inverse-dynamics), integrator, dt, "
                 "on-failure, min-hip-height, feedforward, saturation (N·m), weight, label; repeatable (default: the "
                 "right SSP of 0.9 s)");
+  add_model_options(c, a->model, a->model_file, a->model_lib);
   c->add_option("--algorithm", a->algorithm,
                 "NLopt algorithm (LN_BOBYQA, LN_SBPLX, LN_NELDERMEAD, LN_COBYLA, "
                 "GN_DIRECT_L, GN_CRS2_LM, GN_ISRES, G_MLSL_LDS, …); auto: LN_BOBYQA, "
@@ -256,9 +260,10 @@ Command add_tune_command(CLI::App& root) {
             if (!a->history.empty()) check_output_file(a->history, "--history");
             if (!a->svg.empty()) check_output_file(a->svg, "--svg");
             std::vector<tune::Scenario> scenarios;
-            if (a->scenarios.empty()) scenarios.push_back(parse_scenario("", 0));
+            resolve_model_source(a->model, a->model_file, a->model_lib);
+            if (a->scenarios.empty()) scenarios.push_back(parse_scenario("", 0, a->model));
             for (std::size_t i = 0; i < a->scenarios.size(); ++i)
-              scenarios.push_back(parse_scenario(a->scenarios[i], static_cast<int>(i)));
+              scenarios.push_back(parse_scenario(a->scenarios[i], static_cast<int>(i), a->model));
 
             // The joints and actuators any scenario has, in order of appearance.
             std::vector<std::string> joints, actuators;

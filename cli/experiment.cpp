@@ -12,7 +12,7 @@
 namespace bipedlqr::cli {
 
 void add_experiment_options(CLI::App* c, ExperimentArgs& a, bool with_gamma) {
-  c->add_option("--model", a.model, "model name (see `bipedlqr summary`)")->capture_default_str();
+  add_model_options(c, a.model, a.model_file, a.model_lib);
   c->add_option("--variant", a.variant,
                 "plant variant: a phase (right_ssp), or <phase>_free_<joint> / <phase>_locked_<joint> "
                 "for a joint that is passive from t = 0")
@@ -42,6 +42,10 @@ void add_experiment_options(CLI::App* c, ExperimentArgs& a, bool with_gamma) {
   c->add_option("--on-failure", a.on_failure,
                 "stop | continue: after a fall, end the run or integrate on to t_f (the PI then covers the whole "
                 "SSP; the first failure is still reported)")
+      ->capture_default_str();
+  c->add_option("--fall-detection", a.fall_detection,
+                "on | off: end the run (or mark it failed) when the model's trunk tilts past 1 rad or its lower end, "
+                "the hip, drops below --min-hip-height")
       ->capture_default_str();
   add_number_option(c, "--min-hip-height", a.min_hip_height,
                     "fall criterion: the hip height below which the biped has fallen, m (default: half the model's "
@@ -79,6 +83,9 @@ ExperimentSpec make_spec(const ExperimentArgs& a) {
   s.reference = gait::parse_reference_mode(a.reference, "--reference");
   s.integrator.kind = parse_integrator(a.integrator, "--integrator");
   s.on_failure = parse_on_failure(a.on_failure, "--on-failure");
+  if (a.fall_detection != "on" && a.fall_detection != "off")
+    throw InvalidArgument("--fall-detection: '" + a.fall_detection + "' is not one of on, off");
+  s.detect_falls = a.fall_detection == "on";
   if (!a.min_hip_height.empty()) s.min_hip_height = parse_number(a.min_hip_height, "--min-hip-height");
   s.feedforward = a.feedforward;
   if (!a.torque_limit.empty()) s.torque_limit = parse_number(a.torque_limit, "--torque-limit", kPositive);

@@ -23,7 +23,9 @@ struct ExperimentArgs {
   std::string model = thesis::kModel, variant = "right_ssp", reference = "interpolated", torque = "inverse-dynamics";
   std::string controller = "full", schedule = "0", fault, integrator = "rodas", on_failure = "stop";
   std::string gamma = "1e-7", ssp = "0.9", step = "0.1", torque_limit, dt, min_hip_height;
-  std::string gait_file;  ///< --gait; empty: the thesis' Table 4
+  std::string fall_detection = "on";
+  std::string model_file, model_lib;  ///< --model-file, --model-lib (resolve_model_source)
+  std::string gait_file;              ///< --gait; empty: the thesis' Table 4
   bool feedforward = false;
 };
 

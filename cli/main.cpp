@@ -58,11 +58,11 @@ int main(int argc, char** argv) {
   CLI::App app{"bipedlqr: LQR control of a planar biped that keeps walking when a joint actuator fails"};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("bipedlqr ") + BIPEDLQR_VERSION);
-  std::string model_name = "leines2010";
+  std::string model_name = "leines2010", model_file, model_lib;
   bool as_json = false;
 
   CLI::App* variants = app.add_subcommand("variants", "list the generated variants of a model");
-  variants->add_option("--model", model_name, "model name (a link table in models/)")->capture_default_str();
+  cli::add_model_options(variants, model_name, model_file, model_lib);
   variants->add_flag("--json", as_json, "print JSON");
 
   CLI::App* summary = app.add_subcommand("summary", "summary of every compiled model: variants, sizes, op counts");
@@ -91,6 +91,7 @@ int main(int argc, char** argv) {
     for (const cli::Command& c : commands)
       if (*c.app) return c.run();
     if (*variants) {
+      cli::resolve_model_source(model_name, model_file, model_lib);
       const Model& m = find_model(model_name);
       if (as_json) {
         json j = json::array();

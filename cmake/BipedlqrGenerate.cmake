@@ -1,6 +1,8 @@
 # bipedlqr_generate_kernels(<target> MODEL <link-table.toml> [OUTPUT_DIR <dir>] [SINGLE_JOINT_VARIANTS ON|OFF]
 #                           [PASSIVE <joint,joint,...> [LOCKED]] [SYMBOLIC_PARAMETERS]
-#                           [NAMESPACE <identifier>] [LIBM_TRIG])
+#                           [NAMESPACE <identifier>] [LIBM_TRIG] [LIBRARY_ENTRY])
+# bipedlqr_add_model_library(<target> KERNELS <kernels-target>)
+# bipedlqr_add_model_library(<target> MODEL <link-table.toml> [any option of bipedlqr_generate_kernels])
 #
 # Runs bipedgen on a link table at build time and defines <target>, a static library of the emitted
 # kernels (one translation unit per variant); its users include "<dir>/<variant>.h" and
@@ -12,7 +14,16 @@
 # PASSIVE emits exactly one extra variant per phase for that passive set (free, or LOCKED).
 # NAMESPACE puts the code in bipedlqr::generated::<identifier> instead of the model's name (two
 # generations of one link table in one program); LIBM_TRIG makes sin_cos.h call std::sin / std::cos
-# for double instead of its inline evaluation (bipedgen --namespace, --libm-trig).
+# for double instead of its inline evaluation (bipedgen --namespace, --libm-trig). LIBRARY_ENTRY also
+# writes library_entry.cpp (bipedgen --library-entry), which bipedlqr_add_model_library compiles;
+# it is not part of the static library.
+#
+# bipedlqr_add_model_library defines <target>, a model library: a shared object (a CMake MODULE)
+# of a model's kernels with the C entry points that `bipedlqr <command> --model-lib <file>` and
+# runtime/model/model_library.h load at run time. KERNELS wraps a target of bipedlqr_generate_kernels
+# made with LIBRARY_ENTRY; MODEL generates <target>_kernels first. Only the two entry points are
+# exported (the kernels are linked -Bsymbolic, so a program that has a model of the same name
+# compiled in keeps its own).
 #
 # bipedgen is the in-tree target when this file is used from the bipedlqr build, otherwise the
 # executable named by BIPEDGEN_EXECUTABLE (cache variable), otherwise the installed package's
@@ -45,7 +56,7 @@ function(_bipedlqr_read_table model out_feet out_joints)
 endfunction()
 
 function(bipedlqr_generate_kernels target)
-  cmake_parse_arguments(ARG "LOCKED;SYMBOLIC_PARAMETERS;LIBM_TRIG" "MODEL;OUTPUT_DIR;SINGLE_JOINT_VARIANTS;PASSIVE;NAMESPACE" ""
+  cmake_parse_arguments(ARG "LOCKED;SYMBOLIC_PARAMETERS;LIBM_TRIG;LIBRARY_ENTRY" "MODEL;OUTPUT_DIR;SINGLE_JOINT_VARIANTS;PASSIVE;NAMESPACE" ""
                         ${ARGN})
   if(NOT ARG_MODEL)
     message(FATAL_ERROR "bipedlqr_generate_kernels(${target}): MODEL <link-table.toml> is required")
@@ -142,6 +153,10 @@ function(bipedlqr_generate_kernels target)
   if(ARG_LIBM_TRIG)
     list(APPEND final_args --libm-trig)
   endif()
+  if(ARG_LIBRARY_ENTRY)
+    list(APPEND final_args --library-entry)
+    list(APPEND outputs "${ARG_OUTPUT_DIR}/library_entry.cpp")
+  endif()
 
   add_custom_command(
     OUTPUT ${outputs}
@@ -157,4 +172,35 @@ function(bipedlqr_generate_kernels target)
   set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON)
   set_property(TARGET ${target} PROPERTY BIPEDLQR_OUTPUT_DIR "${ARG_OUTPUT_DIR}")
   set_property(TARGET ${target} PROPERTY BIPEDLQR_VARIANTS "${variants}")
+  if(ARG_LIBRARY_ENTRY)
+    set_property(TARGET ${target} PROPERTY BIPEDLQR_LIBRARY_ENTRY "${ARG_OUTPUT_DIR}/library_entry.cpp")
+  endif()
+endfunction()
+
+function(bipedlqr_add_model_library target)
+  cmake_parse_arguments(ARG "" "KERNELS;MODEL" "" ${ARGN})
+  if(ARG_KERNELS AND ARG_MODEL)
+    message(FATAL_ERROR "bipedlqr_add_model_library(${target}): give KERNELS or MODEL, not both")
+  endif()
+  if(ARG_MODEL)
+    bipedlqr_generate_kernels(${target}_kernels MODEL "${ARG_MODEL}" ${ARG_UNPARSED_ARGUMENTS} LIBRARY_ENTRY)
+    set(ARG_KERNELS ${target}_kernels)
+  elseif(NOT ARG_KERNELS)
+    message(FATAL_ERROR "bipedlqr_add_model_library(${target}): KERNELS <target> or MODEL <link-table.toml> is required")
+  elseif(ARG_UNPARSED_ARGUMENTS)
+    message(FATAL_ERROR "bipedlqr_add_model_library(${target}): unexpected arguments with KERNELS: ${ARG_UNPARSED_ARGUMENTS}")
+  endif()
+  if(NOT TARGET ${ARG_KERNELS})
+    message(FATAL_ERROR "bipedlqr_add_model_library(${target}): KERNELS ${ARG_KERNELS} is not a target")
+  endif()
+  get_target_property(entry ${ARG_KERNELS} BIPEDLQR_LIBRARY_ENTRY)
+  if(NOT entry)
+    message(FATAL_ERROR "bipedlqr_add_model_library(${target}): ${ARG_KERNELS} was generated without LIBRARY_ENTRY")
+  endif()
+  add_library(${target} MODULE "${entry}")
+  target_link_libraries(${target} PRIVATE ${ARG_KERNELS})
+  set_target_properties(${target} PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+  if(CMAKE_SYSTEM_NAME STREQUAL "Linux")
+    target_link_options(${target} PRIVATE "LINKER:-Bsymbolic")
+  endif()
 endfunction()

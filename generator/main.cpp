@@ -120,7 +120,7 @@ CLI::Validator finite_number(bool positive) {
 int main(int argc, char** argv) {
   CLI::App app{"bipedgen: symbolic Euler–Lagrange dynamics of a planar biped, emitted as flat C++ kernels"};
   std::string model_path, out_dir, phase_sel = "all", passive_csv, expect_csv, label, namespace_id;
-  bool locked = false, no_single = false, symbolic = false, quiet = false, libm_trig = false;
+  bool locked = false, no_single = false, symbolic = false, quiet = false, libm_trig = false, library_entry = false;
   int jobs = 0;
   RunMonitor::Options watch;
   app.add_option("--model", model_path, "link table (TOML)")->required();
@@ -140,6 +140,9 @@ int main(int argc, char** argv) {
                  "generations of one model into one program");
   app.add_flag("--libm-trig", libm_trig,
                "sin_cos.h calls std::sin / std::cos for double too, instead of its inline evaluation (<= 1.25 ulp)");
+  app.add_flag("--library-entry", library_entry,
+               "also write library_entry.cpp, the extern \"C\" entry points of a shared-object model library "
+               "(bipedlqr --model-lib)");
   app.add_flag("--quiet", quiet, "print nothing on success, and no progress");
   app.add_option("--jobs", jobs, "threads to emit the variants on (0: one per hardware thread); the output is the same")
       ->capture_default_str()
@@ -292,6 +295,7 @@ int main(int argc, char** argv) {
                                                       comment_text("model '" + table.name + "' (link table " +
                                                                    opt.link_table_label + ")"),
                                                       opt.trig)});
+    if (library_entry) files.push_back({"library_entry.cpp", emit_library_entry(table, opt)});
     monitor.finish();
     output.replace_with(files);
 

@@ -9,6 +9,19 @@ add_library(bipedlqr_model STATIC model/model_registry.cpp)
 target_link_libraries(bipedlqr_model PUBLIC bipedlqr_common ${BIPEDLQR_MODEL_TARGETS})
 target_include_directories(bipedlqr_model PRIVATE "${CMAKE_BINARY_DIR}/generated")
 
+# Models loaded at run time: model libraries (dlopen) and link tables built into cached ones with
+# this build's bipedgen, compiler, launcher and flags (runtime/model/model_cache.h).
+add_library(bipedlqr_model_loader STATIC model/model_library.cpp model/model_cache.cpp model/child_process.cpp)
+target_link_libraries(bipedlqr_model_loader PUBLIC bipedlqr_model PRIVATE ${CMAKE_DL_LIBS})
+string(TOUPPER "${CMAKE_BUILD_TYPE}" _build_type)
+target_compile_definitions(bipedlqr_model_loader PRIVATE
+  BIPEDLQR_VERSION="${PROJECT_VERSION}"
+  BIPEDLQR_BUILD_BIPEDGEN="$<TARGET_FILE:bipedgen>"
+  BIPEDLQR_MODEL_CXX="${CMAKE_CXX_COMPILER}"
+  BIPEDLQR_MODEL_CXX_ID="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}"
+  BIPEDLQR_MODEL_CXX_LAUNCHER="${CMAKE_CXX_COMPILER_LAUNCHER}"
+  BIPEDLQR_MODEL_CXX_FLAGS="${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_build_type}}")
+
 # Each stage is its own subdirectory with its own library target.
 foreach(stage riccati gait metrics plot linearize simulate report control experiment preset tune)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${stage}/CMakeLists.txt")

@@ -436,7 +436,7 @@ const Variant kVariants[] = {
 
 const Model& model() {
   static const Model m{"leines2010", "leines2010.toml", "c397566af5dbcc80", kVariants, 22,
-                       6, kJointNames, kTorqueLimits};
+                       6, kJointNames, kTorqueLimits, "torso"};
   return m;
 }
 

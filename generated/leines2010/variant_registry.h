@@ -55,7 +55,14 @@ struct Model {
   int num_joints;
   const char* const* joint_names;
   const double* torque_limits;
+  /// The link whose tilt and lower end's height tell a fall: the link table's [model] trunk, else
+  /// its root link when the two legs branch from it; "" when the table gives no trunk.
+  const char* trunk_link;
 };
+
+/// The layout of Variant and Model. A registry loaded at run time (a model library, whose C entry
+/// points bipedgen --library-entry writes) is refused unless its version is the program's.
+inline constexpr int kRegistryAbiVersion = 2;
 
 }  // namespace bipedlqr::generated
 

@@ -22,4 +22,8 @@ struct EmittedRegistry {
 EmittedRegistry emit_registry(const LinkTable& table, const std::vector<EmittedVariant>& variants,
                               const EmitOptions& options);
 
+/// library_entry.cpp (bipedgen --library-entry): extern "C" bipedlqr_model_abi_version() and
+/// bipedlqr_model_registry(), the entry points of a shared-object model library.
+std::string emit_library_entry(const LinkTable& table, const EmitOptions& options);
+
 }  // namespace bipedlqr::gen

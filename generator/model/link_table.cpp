@@ -263,7 +263,7 @@ LinkTable parse_link_table(const std::string& text, const std::string& path) {
     throw LinkTableError(path, top.line_of("model"), "model",
                          top.has("model") ? "must be a table ([model])" : "missing [model] table");
   Reader m(path, *model, "model.", static_cast<long>(model->source().begin.line));
-  m.reject_unknown({"name", "description", "gravity"});
+  m.reject_unknown({"name", "description", "gravity", "trunk"});
   {
     const toml::node* n = model->get("name");
     if (!n || !n->is_string()) m.fail("name", n ? "must be a string" : "missing required field");
@@ -442,6 +442,20 @@ LinkTable parse_link_table(const std::string& text, const std::string& path) {
     for (size_t i = 0; i < lt.links.size(); ++i)
       if (!lt.links[i].joint.empty()) add_joint(lt.links[i].joint, link_reader(i), "joint");
     add_joint(foot.ankle, fr, "ankle");
+  }
+  lt.trunk = m.str("trunk", false);
+  if (m.has("trunk")) {
+    if (!link_of.count(lt.trunk)) m.fail("trunk", "unknown link '" + lt.trunk + "'");
+  } else {
+    // The root link is the trunk when the feet's links descend from it through different
+    // children, i.e. the two legs meet there; a table rooted elsewhere (at a leg, say) names it.
+    const int root = static_cast<int>(std::find(parent.begin(), parent.end(), -1) - parent.begin());
+    auto leg_of = [&](int link) {
+      while (link >= 0 && parent[link] != root && link != root) link = parent[link];
+      return link;
+    };
+    const int a = leg_of(link_of.at(lt.feet[0].link)), b = leg_of(link_of.at(lt.feet[1].link));
+    if (a != root && b != root && a != b) lt.trunk = lt.links[root].name;
   }
   check_kernel_constants(lt, *links, *feet, m.line_of("gravity"));
   return lt;

@@ -59,6 +59,10 @@ struct LinkTable {
   double gravity = 9.81;     ///< m/s², acting along −y
   std::vector<Link> links;   ///< in file order
   std::vector<Foot> feet;    ///< exactly two
+  /// The link whose tilt and lower end's height tell a fall (the simulator's fall detection):
+  /// [model] trunk, else the root link when the two feet hang from different links attached to it
+  /// (the legs branch from it); empty when the table names none and none can be derived.
+  std::string trunk;
 
   int link_index(const std::string& name) const;  ///< −1 if absent
 };

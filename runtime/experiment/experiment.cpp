@@ -40,6 +40,7 @@ ExperimentResult run_experiment(const ExperimentSpec& s) {
   so.feedforward = s.feedforward;
   so.torque_limit = s.torque_limit;
   so.integrator = s.integrator;
+  so.detect_falls = s.detect_falls;
   so.min_hip_height = s.min_hip_height;
   so.on_failure = s.on_failure;
   out.sim = simulate(m, s.phase, g, schedule, s.faults, so);

@@ -36,6 +36,7 @@ struct ExperimentSpec {
   std::optional<double> torque_limit;  ///< actuator saturation, N·m
   IntegratorOptions integrator;
   std::optional<double> lock_angle;      ///< for a locked controller_variant
+  bool detect_falls = true;              ///< fall detection on the model's trunk (SimulationOptions)
   std::optional<double> min_hip_height;  ///< the fall criterion (SimulationOptions), m
   OnFailure on_failure = OnFailure::stop;
 };

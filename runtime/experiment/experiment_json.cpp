@@ -46,6 +46,7 @@ json spec_json(const ExperimentSpec& s) {
                          {"atol", json_number(s.integrator.atol)},
                          {"dt_s", json_number(s.integrator.step)}};
   j["lock_angle_rad"] = optional_number(s.lock_angle);
+  j["fall_detection"] = s.detect_falls;
   j["min_hip_height_m"] = optional_number(s.min_hip_height);
   j["on_failure"] = to_string(s.on_failure);
   j["gait"] = json{{"joint_names", s.gait.joint_names},

@@ -13,7 +13,7 @@ namespace bipedlqr {
 ///   gamma, q_by_state, r_by_input (weights by name; absent names weigh 1), ssp_s, step_s,
 ///   operating_torque, reference, schedule_s [linearization times], faults [{kind, joint, time_s,
 ///   lock_angle_rad (null: its angle then)}], feedforward, torque_limit_nm (null: none),
-///   integrator {kind, rtol, atol, dt_s (rk4's step)}, lock_angle_rad, min_hip_height_m (null: the
+///   integrator {kind, rtol, atol, dt_s (rk4's step)}, lock_angle_rad, fall_detection, min_hip_height_m (null: the
 ///   model's own default), on_failure ("stop" | "continue"), gait {joint_names, q0_rad, qf_rad,
 ///   qd0_rad_s, qdf_rad_s}.
 nlohmann::json spec_json(const ExperimentSpec& spec);

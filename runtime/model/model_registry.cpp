@@ -1,5 +1,7 @@
 #include "runtime/model/model_registry.h"
 
+#include <mutex>
+
 #include "compiled_models.h"  // written by CMake from models/: BIPEDLQR_COMPILED_MODELS
 #include "runtime/common/enum_names.h"
 #include "runtime/common/error.h"
@@ -11,8 +13,34 @@ const std::vector<const Model*>& models() {
   return all;
 }
 
+namespace {
+std::mutex registered_mutex;
+std::vector<const Model*>& registered() {
+  static std::vector<const Model*> loaded;
+  return loaded;
+}
+}  // namespace
+
+void register_model(const Model& model) {
+  const std::lock_guard<std::mutex> lock(registered_mutex);
+  auto& loaded = registered();
+  for (const Model*& m : loaded)
+    if (std::string(m->name) == model.name) {
+      m = &model;
+      return;
+    }
+  loaded.push_back(&model);
+}
+
 const Model& find_model(const std::string& name) {
   std::string known;
+  {
+    const std::lock_guard<std::mutex> lock(registered_mutex);
+    for (const Model* m : registered()) {
+      if (name == m->name) return *m;
+      known += std::string(known.empty() ? "" : ", ") + m->name;
+    }
+  }
   for (const Model* m : models()) {
     if (name == m->name) return *m;
     known += std::string(known.empty() ? "" : ", ") + m->name;

@@ -1,5 +1,6 @@
-// The models compiled into this build (every link table in models/), each with its generated
-// variants, seen through the one interface of generated/variant_registry.h.
+// The models compiled into this build (every link table in models/) and the ones a program loads
+// at run time (runtime/model/model_library.h), each with its generated variants, seen through the
+// one interface of generated/variant_registry.h.
 #pragma once
 
 #include <map>
@@ -16,7 +17,11 @@ using generated::VariantKind;
 
 /// Every compiled model, the default (leines2010) first.
 const std::vector<const Model*>& models();
-/// The model of that name; throws InvalidArgument listing the known names.
+/// Makes `model` (which must outlive every use, e.g. a loaded library's) known to find_model, ahead
+/// of a compiled model of the same name: a table loaded from a file is the one the user asked for.
+/// A second model of the same name replaces the first. Thread-safe.
+void register_model(const Model& model);
+/// The model of that name, registered or compiled; throws InvalidArgument listing the known names.
 const Model& find_model(const std::string& name);
 /// The variant of that name; throws InvalidArgument listing the model's variants.
 const Variant& find_variant(const Model& model, const std::string& name);

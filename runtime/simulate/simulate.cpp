@@ -161,26 +161,33 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
     for (int i = 0; i < n; ++i) xf[i] = r0[gait_of[i]], xf[n + i] = 0.0;
   }
 
-  const int torso = [&] {
-    for (int l = 0; l < full.num_links; ++l)
-      if (std::string(full.link_names[l]) == "torso") return l;
-    return -1;
-  }();
-  const int hip = [&] {
-    for (int p = 0; p < full.num_points; ++p)
-      if (std::string(full.point_names[p]).find("hip") != std::string::npos) return p;
-    return -1;
-  }();
-  std::vector<double> E(4 * full.num_links), P(2 * full.num_points);
+  // Fall detection watches the model's trunk: its tilt from vertical and the height of its lower
+  // end, the hip of a walker whose legs meet there.
+  int trunk = -1;
+  std::vector<double> E(4 * full.num_links);
   double min_hip_height = 0;
-  if (o.min_hip_height) {
-    if (!std::isfinite(*o.min_hip_height))
-      throw InvalidArgument("simulate: min_hip_height must be finite (got " + format_number(*o.min_hip_height) + ")");
-    min_hip_height = *o.min_hip_height;
-  } else if (hip >= 0) {
-    const std::vector<double> home(static_cast<std::size_t>(nx), 0.0);
-    full.joint_positions(home.data(), nullptr, P.data());
-    min_hip_height = 0.5 * P[2 * hip + 1];
+  if (o.detect_falls) {
+    const std::string trunk_link = model.trunk_link ? model.trunk_link : "";
+    for (int l = 0; l < full.num_links; ++l)
+      if (trunk_link == full.link_names[l]) trunk = l;
+    if (trunk < 0)
+      throw InvalidArgument("simulate: model '" + std::string(model.name) + "' has no trunk for fall detection: " +
+                            (trunk_link.empty() ? std::string("its link table's root link is not where the legs meet")
+                                                : "its trunk '" + trunk_link + "' is not a link of " + full.name) +
+                            "; name the trunk with trunk = \"<link>\" in the table's [model], or turn fall detection "
+                            "off (SimulationOptions::detect_falls, --fall-detection off)");
+    if (!(o.max_trunk_tilt > 0) || !std::isfinite(o.max_trunk_tilt))
+      throw InvalidArgument("simulate: max_trunk_tilt must be a finite positive angle (got " +
+                            format_number(o.max_trunk_tilt) + ")");
+    if (o.min_hip_height) {
+      if (!std::isfinite(*o.min_hip_height))
+        throw InvalidArgument("simulate: min_hip_height must be finite (got " + format_number(*o.min_hip_height) + ")");
+      min_hip_height = *o.min_hip_height;
+    } else {
+      const std::vector<double> home(static_cast<std::size_t>(nx), 0.0);
+      full.link_endpoints(home.data(), nullptr, E.data());
+      min_hip_height = 0.5 * E[4 * trunk + 3];
+    }
   }
 
   SimulationResult res;
@@ -281,20 +288,17 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
                         " rad/s): a numerical instability of the integrator, not a fall"),
                true;
     if (res.failure_kind == FailureKind::fall) return false;  // continuing after the fall
-    if (torso >= 0) {
+    if (trunk >= 0) {
       full.link_endpoints(x, nullptr, E.data());
-      double tilt = std::atan2(E[4 * torso] - E[4 * torso + 2], E[4 * torso + 1] - E[4 * torso + 3]);
-      if (std::abs(tilt) > o.max_torso_tilt)
+      const double tilt = std::atan2(E[4 * trunk] - E[4 * trunk + 2], E[4 * trunk + 1] - E[4 * trunk + 3]);
+      if (std::abs(tilt) > o.max_trunk_tilt)
         return fail(t, FailureKind::fall,
-                    "torso tilt " + format_number(tilt, 6) + " rad beyond the limit " +
-                        format_number(o.max_torso_tilt, 6)),
+                    std::string(full.link_names[trunk]) + " tilt " + format_number(tilt, 6) + " rad beyond the limit " +
+                        format_number(o.max_trunk_tilt, 6)),
                o.on_failure == OnFailure::stop;
-    }
-    if (hip >= 0) {
-      full.joint_positions(x, nullptr, P.data());
-      if (P[2 * hip + 1] < min_hip_height)
+      if (E[4 * trunk + 3] < min_hip_height)
         return fail(t, FailureKind::fall,
-                    "hip height " + format_number(P[2 * hip + 1], 6) + " m below the limit " +
+                    "hip height " + format_number(E[4 * trunk + 3], 6) + " m below the limit " +
                         format_number(min_hip_height, 6) + " m"),
                o.on_failure == OnFailure::stop;
     }

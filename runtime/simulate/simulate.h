@@ -4,7 +4,7 @@
 // fault event turns a joint free or locked (switching the plant to that generated variant with a
 // consistent state). The plant is always a generated variant's nonlinear model.
 //
-// A run that falls (non-finite state, torso tilt past a limit, hip below a height) ends there and
+// A run that falls (non-finite state, trunk tilt past a limit, hip below a height) ends there and
 // is reported `failed` with the time and the cause; simulate() does not throw for it.
 #pragma once
 
@@ -66,7 +66,7 @@ OnFailure parse_on_failure(std::string_view name, std::string_view what = "on-fa
 /// Why a run failed.
 enum class FailureKind {
   none,        ///< it did not
-  fall,        ///< the biped fell: the torso tilted or the hip dropped past its limit
+  fall,        ///< the biped fell: its trunk tilted or the hip dropped past its limit
   integrator,  ///< a numerical failure: a non-finite or exploding state, the step budget, CVODE
 };
 /// "none", "fall", "integrator".
@@ -93,9 +93,14 @@ struct SimulationOptions {
   /// Accepted integrator steps over the whole run (integrator.max_steps bounds one stretch); a run
   /// that needs more stops where the budget is spent, a FailureKind::integrator failure. ≥ 1.
   long max_run_steps = kMaxRunSteps;
-  double max_torso_tilt = 1.0;  ///< rad from vertical (the link named "torso")
-  /// The fall criterion on the first point whose name contains "hip", m; default: half that point's
-  /// height in the home pose (every link vertical), i.e. of the model's own standing hip height.
+  /// Fall detection: the run fails (FailureKind::fall) when the model's trunk (Model::trunk_link: the
+  /// link table's [model] trunk, or its root link where the legs meet) tilts more than max_trunk_tilt
+  /// from vertical or its lower end, the hip, drops below min_hip_height. A model without a trunk is
+  /// refused unless detect_falls is false.
+  bool detect_falls = true;
+  double max_trunk_tilt = 1.0;  ///< rad from vertical, > 0
+  /// m; default: half the trunk's lower end's height in the home pose (every link vertical), i.e.
+  /// of the model's own standing hip height.
   std::optional<double> min_hip_height;
   OnFailure on_failure = OnFailure::stop;
   /// Initial state in the phase's coordinates; default x*(0): the gait's first sample at rest.

@@ -9,3 +9,17 @@ target_compile_definitions(test_cli PRIVATE BIPEDLQR_EXE="$<TARGET_FILE:bipedlqr
   RSVG_CONVERT="${RSVG_CONVERT}" BIPEDLQR_CAREX_DIR="${BIPEDLQR_CAREX_DIR}"
   GAIT_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/gait/data")
 add_test(NAME cli COMMAND test_cli)
+
+# --model-file and --model-lib: link tables built into cached model libraries at run time, and a
+# model library built by bipedlqr_add_model_library from the compiled-in five-link walker's kernels.
+bipedlqr_add_model_library(five_link_walker_library KERNELS bipedlqr_kernels_five_link_walker)
+add_executable(test_model_file test_model_file.cpp)
+target_link_libraries(test_model_file PRIVATE bipedlqr_doctest_main nlohmann_json::nlohmann_json)
+add_dependencies(test_model_file bipedlqr bipedgen five_link_walker_library)
+target_compile_definitions(test_model_file PRIVATE BIPEDLQR_EXE="$<TARGET_FILE:bipedlqr>"
+  WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/work-model-file" MODELS_DIR="${PROJECT_SOURCE_DIR}/models"
+  GAIT_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/gait/data"
+  WALKER_LIBRARY="$<TARGET_FILE:five_link_walker_library>")
+add_test(NAME cli.model_file COMMAND test_model_file)
+# Compiles two models (tens of seconds): started early so that the rest of the suite runs beside it.
+set_tests_properties(cli.model_file PROPERTIES COST 1000 TIMEOUT 900)

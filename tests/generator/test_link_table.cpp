@@ -649,3 +649,18 @@ TEST_CASE("link table: names of the default variants that clash") {
                "the file 'R_ssp.h' of the full model of foot 'R' (line 27) and 'r_ssp.h', the file "
                "of the full model of foot 'r' (line 22), differ only in case");
 }
+
+TEST_CASE("link table: the trunk fall detection watches") {
+  // Every shipped table is rooted at the torso, where the legs meet.
+  for (const char* model : {"leines2010", "leines2010-anatomical", "five-link-walker"})
+    CHECK(read_link_table(std::string(MODELS_DIR) + "/" + model + ".toml").trunk == "torso");
+  // The left leg hung from the right thigh: both feet below one child of the root, so the root is
+  // not where the legs meet and no trunk is derived.
+  const Bad one_leg = edit(kLeftThigh, "parent = \"torso\"", "parent = \"right_thigh\"");
+  CHECK(parse_link_table(one_leg.text, "t.toml").trunk.empty());
+  // Named in [model], any link is the trunk; an unknown one is refused where it is named.
+  const std::string named = edit("gravity = ", "gravity = ", "trunk = \"right_thigh\"\ngravity = ", one_leg.text).text;
+  CHECK(parse_link_table(named, "t.toml").trunk == "right_thigh");
+  const Bad unknown = edit("gravity = ", "gravity = ", "trunk = \"pelvis\"\ngravity = ");
+  expect_error(unknown, "model.trunk", "unknown link 'pelvis'");
+}
