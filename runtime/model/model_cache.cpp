@@ -100,7 +100,8 @@ std::vector<std::string> compiler_command(const ModelBuildOptions& o) {
   if (!o.compiler.empty()) return {o.compiler};
   if (std::string e = env("BIPEDLQR_CXX"); !e.empty()) return {e};
   std::vector<std::string> cmd;
-  if (const std::string launcher = BIPEDLQR_MODEL_CXX_LAUNCHER; !launcher.empty() && runnable(launcher))
+  if (const std::string launcher = BIPEDLQR_MODEL_CXX_LAUNCHER;
+      o.use_launcher && !launcher.empty() && runnable(launcher))
     cmd.push_back(launcher);
   cmd.push_back(BIPEDLQR_MODEL_CXX);
   return cmd;

@@ -26,7 +26,8 @@ struct ModelBuildOptions {
   /// The C++ compiler; default: $BIPEDLQR_CXX, else the compiler this program was built with (run
   /// through the build's compiler launcher, e.g. ccache, when that is installed).
   std::string compiler;
-  int jobs = 0;  ///< compiles at a time; 0: one per hardware thread
+  bool use_launcher = true;  ///< false: the compiler alone, never the build's launcher (a cold build)
+  int jobs = 0;              ///< compiles at a time; 0: one per hardware thread
   /// Called with a line of progress (generating, each unit compiled, waiting for another process);
   /// empty: silent.
   std::function<void(const std::string&)> progress;
