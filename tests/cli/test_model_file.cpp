@@ -78,9 +78,11 @@ void same_scores(const json& a, const json& b) {
     CHECK(std::abs(a[k].get<double>() - b[k].get<double>()) <= 1e-12 * std::max(1.0, std::abs(a[k].get<double>())));
   }
   for (const char* k : {"peak_position_error_deg", "peak_torque_nm"})
-    for (const auto& [joint, v] : a[k].items()) {
+    for (auto it = a[k].begin(); it != a[k].end(); ++it) {
+      const std::string joint = it.key();
+      const double v = it.value().get<double>();
       INFO(k << " " << joint);
-      CHECK(std::abs(v.get<double>() - b[k][joint].get<double>()) <= 1e-12 * std::max(1.0, std::abs(v.get<double>())));
+      CHECK(std::abs(v - b[k][joint].get<double>()) <= 1e-12 * std::max(1.0, std::abs(v)));
     }
   CHECK(a["status"] == b["status"]);
   CHECK(a["plant_variants"] == b["plant_variants"]);
