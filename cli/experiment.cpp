@@ -136,8 +136,6 @@ ExperimentSpec make_spec(const ExperimentArgs& a) {
 namespace {
 report::PlotOptions plot_options(const ExperimentResult& r, const std::string& title) {
   report::PlotOptions o;
-  o.duration = r.spec.ssp;
-  o.step = r.spec.step;
   o.title = title;
   o.faults = r.spec.faults;
   o.controller = report::controller_label(r.spec.reduced,

@@ -59,8 +59,6 @@ ExperimentResult run_experiment(const ExperimentSpec& s) {
   // Scored over the step instants reached; the actuated PI over the joints no fault touches (also
   // when the run fell before a scheduled fault).
   report::ScoreOptions score;
-  score.duration = s.ssp;
-  score.step = s.step;
   const Variant& full = find_variant(m, s.phase);
   for (int i = 0; i < full.num_q; ++i) {
     bool dead = false;

@@ -101,8 +101,9 @@ plot::StickFrame stick_frame(const Variant& phase, const double* q) {
   return frame;
 }
 
-std::vector<int> stick_frame_rows(const metrics::Trajectory& t, const PlotOptions& o) {
-  const gait::StepGrid grid = gait::make_step_grid(o.duration, o.step, "stick_frame_rows");
+std::vector<int> stick_frame_rows(const SimulationResult& r) {
+  const metrics::Trajectory& t = r.trajectory;
+  const gait::StepGrid grid = run_step_grid(r, "stick_frame_rows");
   std::vector<int> rows;
   const int T = t.num_samples();
   if (T == 0) return rows;
@@ -152,6 +153,7 @@ std::string run_description(const SimulationResult& r, const PlotOptions& o) {
 std::string render_joint_errors(const SimulationResult& r, const PlotOptions& o) {
   const metrics::Trajectory& t = r.trajectory;
   metrics::validate_trajectory(t, "render_joint_errors");
+  const double t_f = run_step_grid(r, "render_joint_errors").duration;
   const Eigen::MatrixXd ep = metrics::position_error_deg(t);
   const Eigen::MatrixXd ev = metrics::velocity_error_deg_per_s(t);
   const std::vector<plot::Marker> markers = event_markers(r, o);
@@ -163,7 +165,7 @@ std::string render_joint_errors(const SimulationResult& r, const PlotOptions& o)
     p.y_label = std::move(y_label);
     p.markers = markers;
     // 0 … t_f, so that a run that ended early shows where it stopped.
-    if (o.duration > 0 && t.time[t.num_samples() - 1] <= o.duration) p.x_min = 0.0, p.x_max = o.duration;
+    if (t.time[t.num_samples() - 1] <= t_f) p.x_min = 0.0, p.x_max = t_f;
     return p;
   };
   auto series = [&](std::string label, Eigen::VectorXd y, std::string color, bool dashed) {
@@ -203,13 +205,14 @@ std::string render_stick_sequence(const Model& model, const std::string& phase, 
                                   const PlotOptions& o) {
   const metrics::Trajectory& t = r.trajectory;
   const Variant& v = phase_variant(model, phase, t, "render_stick_sequence");
+  run_step_grid(r, "render_stick_sequence");  // refused here, under this name, rather than in stick_frame_rows
   plot::StickFigureOptions so = stick_options(v, r, o);
   std::vector<plot::StickFrame> frames;
-  for (int row : stick_frame_rows(t, o)) {
+  for (int row : stick_frame_rows(r)) {
     frames.push_back(stick_frame(v, row_q(t.state, row, v.num_q).data()));
     so.frame_labels.push_back(format_number(t.time[row], 3) + " s");
   }
-  so.title = title_of(r, o, phase, "the SSP every " + format_number(o.step, 4) + " s");
+  so.title = title_of(r, o, phase, "the SSP every " + format_number(r.step, 4) + " s");
   return plot::render_stick_sequence(frames, so);
 }
 

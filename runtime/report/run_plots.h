@@ -13,12 +13,11 @@
 
 namespace bipedlqr::report {
 
-/// What the figures say about the run besides its trajectory. The failure (time, cause) comes from
-/// the SimulationResult itself.
+/// What the figures say about the run besides its trajectory. The failure (time, cause) and the
+/// timing (t_f, the time axes' end; Δ, the stick frames' interval) come from the SimulationResult
+/// itself.
 struct PlotOptions {
-  double duration = 0;  ///< the run's t_f (SimulationOptions::duration), s; required
-  double step = 0;      ///< the run's Δ: the stick-figure frames are drawn every Δ, s; required
-  std::string title;    ///< prefixed to each figure's title; empty: the phase name
+  std::string title;  ///< prefixed to each figure's title; empty: the phase name
   /// The run's actuator faults (the ones given to simulate()): each is named in the figures'
   /// subtitle ("left_knee free at 0.30 s") and marked at its time in every panel over time.
   std::vector<FaultEvent> faults;
@@ -45,13 +44,14 @@ std::string fault_label(const FaultEvent& fault);
 /// stance foot's name, e.g. "right" in right_ssp) style 1, the others style 2.
 plot::StickFrame stick_frame(const Variant& phase, const double* q);
 
-/// The trajectory rows at the step instants t_k = kΔ that the run reached (the last row within
-/// 1e-9 s of each, as the metrics take it), plus its last row when that is not a step instant (a
-/// failed run's final state). Throws InvalidArgument for a bad duration/step.
-std::vector<int> stick_frame_rows(const metrics::Trajectory& trajectory, const PlotOptions& options);
+/// The rows of result.trajectory at the step instants t_k = kΔ that the run reached (the last row
+/// within 1e-9 s of each, as the metrics take it), plus its last row when that is not a step instant
+/// (a failed run's final state). Throws InvalidArgument for a bad result.duration/step (run_step_grid).
+std::vector<int> stick_frame_rows(const SimulationResult& result);
 
 /// The three documents, titled "<title>: <what>" with run_description as the subtitle. Each throws
-/// InvalidArgument if the phase is not a support phase of `model` or the trajectory does not fit it.
+/// InvalidArgument if the phase is not a support phase of `model` or the trajectory does not fit it,
+/// and the first two if result.duration/step are invalid (run_step_grid).
 ///
 /// render_stick_sequence: the state every Δ, with a legend of stick_frame's styles and each frame's
 /// time.

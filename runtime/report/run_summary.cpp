@@ -44,7 +44,7 @@ RunScore score_run(const Model& model, const std::string& phase, const Simulatio
   const Variant& full = phase_variant(model, phase, "score_run");
   const metrics::Trajectory& traj = result.trajectory;
   check_fits(full, traj, "score_run");
-  const gait::StepGrid grid = gait::make_step_grid(options.duration, options.step, "score_run");
+  const gait::StepGrid grid = run_step_grid(result, "score_run");
   const int n = full.num_q;
 
   RunScore s;

@@ -17,9 +17,8 @@
 
 namespace bipedlqr::report {
 
+/// How to score a run; its t_f and Δ are the result's own (SimulationResult::duration, step).
 struct ScoreOptions {
-  double duration = 0;  ///< the run's t_f (SimulationOptions::duration), s; required
-  double step = 0;      ///< the run's Δ (SimulationOptions::step), s; required
   /// The joints of the `*_actuated` PI. Empty: the joints that have a working motor throughout the
   /// run, i.e. an input of every plant variant in result.plant_variants (a freed or locked joint
   /// drops out; with no fault, every joint).
@@ -51,7 +50,7 @@ struct RunScore {
 /// Scores `result`, a run of support phase `phase` of `model` (the phase's full variant: the
 /// trajectory is in its coordinates whatever the plant). Throws InvalidArgument if the phase is
 /// unknown or not a support phase, its kernels need run-time parameters, the trajectory does not
-/// fit it, an actuated name is not a joint, or duration/step are invalid (gait::make_step_grid).
+/// fit it, an actuated name is not a joint, or the result's duration/step are invalid (run_step_grid).
 RunScore score_run(const Model& model, const std::string& phase, const SimulationResult& result,
                    const ScoreOptions& options = {});
 

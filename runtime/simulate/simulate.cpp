@@ -70,6 +70,14 @@ struct Gain {
 
 }  // namespace
 
+gait::StepGrid run_step_grid(const SimulationResult& r, std::string_view caller) {
+  const std::string who(caller);
+  if (!(std::isfinite(r.duration) && r.duration > 0) || !(std::isfinite(r.step) && r.step > 0))
+    throw InvalidArgument(who + ": the run's duration t_f = " + format_number(r.duration) + " s and step Δ = " +
+                          format_number(r.step) + " s must be finite and > 0 (simulate() sets them)");
+  return gait::make_step_grid(r.duration, r.step, who + ": the run's timing");
+}
+
 SimulationResult simulate(const Model& model, const std::string& phase, const gait::Gait& gait,
                           const std::vector<ScheduledController>& schedule, const std::vector<FaultEvent>& faults,
                           const SimulationOptions& o) {
@@ -191,6 +199,7 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
   }
 
   SimulationResult res;
+  res.duration = o.duration, res.step = o.step;
   std::vector<double> rows;  // time, x (2n), r (2n), τ (n)
   const int row_len = 1 + 2 * nx + n;
   VectorXd r_phase(nx), r_gait(2 * gait.num_joints()), tau(n);

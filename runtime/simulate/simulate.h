@@ -15,6 +15,7 @@
 
 #include <Eigen/Core>
 
+#include "runtime/gait/gait_samples.h"
 #include "runtime/gait/reference.h"
 #include "runtime/metrics/trajectory.h"
 #include "runtime/model/model_registry.h"
@@ -108,6 +109,9 @@ struct SimulationOptions {
 };
 
 struct SimulationResult {
+  /// The run's t_f and Δ, s: copied from SimulationOptions by simulate(). What the reports of a
+  /// run (report::score_run, the plots) read, so that they score the instants the run had.
+  double duration = 0, step = 0;
   bool completed = false;
   /// The first failure: its time (s), its cause and kind. With OnFailure::continue_to_end a fall
   /// does not end the run, and the trajectory goes on to t_f (or to a later numerical failure).
@@ -129,5 +133,10 @@ struct SimulationResult {
 SimulationResult simulate(const Model& model, const std::string& phase, const gait::Gait& gait,
                           const std::vector<ScheduledController>& schedule, const std::vector<FaultEvent>& faults,
                           const SimulationOptions& options);
+
+/// The step instants of `result`'s run, from its own duration and step: what a report of a run
+/// reads. Throws InvalidArgument (the message starts with `caller`) if either is not finite or ≤ 0
+/// (a result that simulate() did not fill) or the step does not divide the duration.
+gait::StepGrid run_step_grid(const SimulationResult& result, std::string_view caller);
 
 }  // namespace bipedlqr

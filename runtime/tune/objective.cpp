@@ -100,7 +100,7 @@ ScenarioOutcome run_scenario(const Scenario& s, const Weights& w, const Objectiv
     out.status = "failed";
     out.failure = r.sim.failure;
     out.failed_at = r.sim.failed_at;
-    out.term = o.failure_penalty * (2 - std::clamp(r.sim.failed_at / spec.ssp, 0.0, 1.0));
+    out.term = o.failure_penalty * (2 - std::clamp(r.sim.failed_at / r.sim.duration, 0.0, 1.0));
     out.penalized = true;
   }
   return out;

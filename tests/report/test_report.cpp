@@ -7,9 +7,11 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <set>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -77,21 +79,9 @@ std::size_t count(const std::string& s, const std::string& part) {
   return n;
 }
 
-// The thesis' t_f and Δ, which every run here uses.
-report::ScoreOptions score_options() {
-  report::ScoreOptions o;
-  o.duration = thesis::kSspDuration;
-  o.step = thesis::kStep;
-  return o;
-}
+// The thesis' t_f and Δ, which every run here uses (the reports read them from the result).
 metrics::MetricsOptions metrics_options() {
   metrics::MetricsOptions o;
-  o.duration = thesis::kSspDuration;
-  o.step = thesis::kStep;
-  return o;
-}
-report::PlotOptions plot_options() {
-  report::PlotOptions o;
   o.duration = thesis::kSspDuration;
   o.step = thesis::kStep;
   return o;
@@ -200,7 +190,7 @@ TEST_CASE("trajectory CSV: bad paths and bad trajectories are refused, naming th
 
 TEST_CASE("JSON summary of a completed run: every documented key, figures equal to compute_metrics") {
   const SimulationResult& r = completed_run();
-  const report::RunScore s = report::score_run(leines(), "right_ssp", r, score_options());
+  const report::RunScore s = report::score_run(leines(), "right_ssp", r);
   const json j = report::summary_json(r, s);
   CHECK(keys(j) == kSummaryKeys);
   CHECK(j["status"] == "completed");
@@ -261,7 +251,7 @@ TEST_CASE("JSON summary of a completed run: every documented key, figures equal 
 TEST_CASE("JSON summary of a failed run (zero gain): failed_at, scored over the step instants reached") {
   const SimulationResult& r = collapsed_run();
   REQUIRE_FALSE(r.completed);
-  const report::RunScore s = report::score_run(leines(), "right_ssp", r, score_options());
+  const report::RunScore s = report::score_run(leines(), "right_ssp", r);
   const json j = report::summary_json(r, s);
   CHECK(keys(j) == kSummaryKeys);
   CHECK(j["status"] == "failed");
@@ -297,7 +287,7 @@ TEST_CASE("a run that fails before the first step instant has no PI") {
   const SimulationResult r = simulate(leines(), "right_ssp", right_gait(), {{0.0, thesis_controller(1e-7)}}, {}, o);
   REQUIRE_FALSE(r.completed);
   REQUIRE(r.failed_at < 0.1);
-  const report::RunScore s = report::score_run(leines(), "right_ssp", r, score_options());
+  const report::RunScore s = report::score_run(leines(), "right_ssp", r);
   CHECK_FALSE(s.metrics.has_value());
   CHECK(s.scored_duration == 0.0);
   const json j = report::summary_json(r, s);
@@ -311,10 +301,10 @@ TEST_CASE("a run that fails before the first step instant has no PI") {
   CHECK(j["dense_peak_position_error_deg"].is_object());
   CHECK(j["peak_torque_nm"].is_object());
   // Its plots still render; the last stick frame is the state at the failure.
-  const std::vector<int> rows = report::stick_frame_rows(r.trajectory, plot_options());
+  const std::vector<int> rows = report::stick_frame_rows(r);
   REQUIRE_FALSE(rows.empty());
   CHECK(rows.back() == r.trajectory.num_samples() - 1);
-  CHECK_NOTHROW(report::write_plots(out_dir() + "/early_failure", leines(), "right_ssp", r, plot_options()));
+  CHECK_NOTHROW(report::write_plots(out_dir() + "/early_failure", leines(), "right_ssp", r));
 }
 
 TEST_CASE("under-actuated run (free left knee, reduced controller): the actuated PI leaves the free joint out") {
@@ -324,7 +314,7 @@ TEST_CASE("under-actuated run (free left knee, reduced controller): the actuated
       design(linearize_reduced_at(free_knee, find_variant(leines(), "right_ssp"), right_gait(), 0.0, th), 1e-7);
   const SimulationResult r = simulate(leines(), "right_ssp", right_gait(), {{0.0, reduced}},
                                       {{0.0, FaultKind::free, "left_knee", {}}}, thesis::simulation_options());
-  const report::RunScore s = report::score_run(leines(), "right_ssp", r, score_options());
+  const report::RunScore s = report::score_run(leines(), "right_ssp", r);
   CHECK(s.actuated == std::vector<std::string>{"right_knee", "right_hip", "left_hip", "right_ankle"});
   REQUIRE(s.metrics.has_value());
   // Recomputed by hand from the step-instant errors.
@@ -342,7 +332,7 @@ TEST_CASE("under-actuated run (free left knee, reduced controller): the actuated
   CHECK(j["plant_variants"] == json::array({"right_ssp_free_left_knee"}));
   CHECK(j["peak_torque_nm"]["left_knee"].get<double>() == 0.0);
   // An explicit subset overrides the default.
-  report::ScoreOptions so = score_options();
+  report::ScoreOptions so;
   so.actuated = {"right_knee"};
   CHECK(report::score_run(leines(), "right_ssp", r, so).actuated == std::vector<std::string>{"right_knee"});
   so.actuated = {"nose"};
@@ -350,22 +340,90 @@ TEST_CASE("under-actuated run (free left knee, reduced controller): the actuated
   MESSAGE("free left knee, reduced controller: " << j["status"] << ", PI actuated " << pi_actuated << " of " << pi_all);
 }
 
-TEST_CASE("score_run refuses a wrong phase, a passive variant and a bad step") {
+TEST_CASE("score_run refuses a wrong phase, a passive variant and a result with bad timing") {
   const SimulationResult& r = completed_run();
-  CHECK_THROWS_AS(report::score_run(leines(), "no_ssp", r, score_options()), InvalidArgument);
-  CHECK_THROWS_AS(report::score_run(leines(), "right_ssp_free_left_knee", r, score_options()), InvalidArgument);
-  CHECK_THROWS_AS(report::score_run(leines(), "left_ssp", r, score_options()), InvalidArgument);  // other coordinates
-  report::ScoreOptions o = score_options();
-  o.step = 0.2;  // does not divide 0.9
-  CHECK_THROWS_AS(report::score_run(leines(), "right_ssp", r, o), InvalidArgument);
-  o.step = 0.1;
-  o.duration = 1.8;  // longer than the run: it did not complete that
-  CHECK_THROWS_AS(report::score_run(leines(), "right_ssp", r, o), InvalidArgument);
+  CHECK_THROWS_AS(report::score_run(leines(), "no_ssp", r), InvalidArgument);
+  CHECK_THROWS_AS(report::score_run(leines(), "right_ssp_free_left_knee", r), InvalidArgument);
+  CHECK_THROWS_AS(report::score_run(leines(), "left_ssp", r), InvalidArgument);  // other coordinates
+  SimulationResult coarse = r;
+  coarse.step = 0.2;  // does not divide 0.9
+  CHECK_THROWS_WITH_AS(
+      report::score_run(leines(), "right_ssp", coarse),
+      doctest::Contains("score_run: the run's timing: step = 0.2 s does not divide duration t_f = 0.9 s"),
+      InvalidArgument);
+  SimulationResult longer = r;
+  longer.duration = 1.8;  // longer than its trajectory: the run did not complete that
+  CHECK_THROWS_WITH_AS(report::score_run(leines(), "right_ssp", longer), doctest::Contains("before t_f = 1.8"),
+                       InvalidArgument);
   SimulationResult other = r;
   other.trajectory.torque_names.pop_back();
   other.trajectory.torque.conservativeResize(Eigen::NoChange, 4);
-  CHECK_THROWS_AS(report::summary_json(other, report::score_run(leines(), "right_ssp", r, score_options())),
-                  InvalidArgument);
+  CHECK_THROWS_AS(report::summary_json(other, report::score_run(leines(), "right_ssp", r)), InvalidArgument);
+}
+
+TEST_CASE("a result that simulate() did not time (step or t_f 0, negative, not finite) is refused by every report") {
+  const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
+  for (const auto& [duration, step] : std::vector<std::pair<double, double>>{
+           {0.9, 0.0}, {0.0, 0.1}, {0.0, 0.0}, {0.9, -0.1}, {-0.9, 0.1}, {0.9, nan}, {inf, 0.1}, {0.9, inf}}) {
+    CAPTURE(duration);
+    CAPTURE(step);
+    SimulationResult r = completed_run();
+    r.duration = duration, r.step = step;
+    const std::string why = "the run's duration t_f = " + format_number(duration) +
+                            " s and step Δ = " + format_number(step) + " s must be finite and > 0";
+    CHECK_THROWS_WITH_AS(report::score_run(leines(), "right_ssp", r), doctest::Contains(("score_run: " + why).c_str()),
+                         InvalidArgument);
+    CHECK_THROWS_WITH_AS(report::stick_frame_rows(r), doctest::Contains(("stick_frame_rows: " + why).c_str()),
+                         InvalidArgument);
+    CHECK_THROWS_WITH_AS(report::render_joint_errors(r), doctest::Contains(("render_joint_errors: " + why).c_str()),
+                         InvalidArgument);
+    CHECK_THROWS_WITH_AS(report::render_stick_sequence(leines(), "right_ssp", r),
+                         doctest::Contains(("render_stick_sequence: " + why).c_str()), InvalidArgument);
+    const std::string dir = out_dir() + "/untimed_plots";
+    fs::remove_all(dir);
+    CHECK_THROWS_AS(report::write_plots(dir, leines(), "right_ssp", r), InvalidArgument);
+    CHECK_FALSE(fs::exists(dir));  // nothing written
+  }
+}
+
+TEST_CASE("the reports read the run's own t_f and Δ, not the thesis' or a caller's") {
+  // simulate() copies them into the result.
+  SimulationOptions o = thesis::simulation_options();
+  o.step = 0.3;
+  const SimulationResult coarse =
+      simulate(leines(), "right_ssp", right_gait(), {{0.0, thesis_controller(1e-7)}}, {}, o);
+  CHECK(coarse.duration == thesis::kSspDuration);
+  CHECK(coarse.step == 0.3);
+  // Scored, and drawn, at its own four instants 0, 0.3, 0.6, 0.9 s, where a caller passing the thesis'
+  // Δ = 0.1 s would have taken ten.
+  const report::RunScore s = report::score_run(leines(), "right_ssp", coarse);
+  REQUIRE(s.metrics.has_value());
+  CHECK(s.scored_instants == 4);
+  CHECK(s.metrics->grid.step == doctest::Approx(0.3));
+  metrics::MetricsOptions mo = metrics_options();
+  mo.step = 0.3;
+  mo.subset = s.actuated;
+  CHECK(s.metrics->all.position == metrics::compute_metrics(coarse.trajectory, mo).all.position);
+  CHECK(report::stick_frame_rows(coarse).size() == 4);
+  const std::string sequence = report::render_stick_sequence(leines(), "right_ssp", coarse);
+  CHECK(count(sequence, "the SSP every 0.3 s") == 1);
+  CHECK(count(sequence, ">0.1 s</text>") == 0);
+
+  // The same trajectory read with another Δ that divides t_f: the result's step is what counts.
+  SimulationResult relabelled = completed_run();
+  relabelled.step = 0.3;
+  CHECK(report::score_run(leines(), "right_ssp", relabelled).scored_instants == 4);
+  CHECK(report::score_run(leines(), "right_ssp", completed_run()).scored_instants == 10);
+  CHECK(report::stick_frame_rows(relabelled).size() == 4);
+
+  // A failed run's error plots span the result's t_f: the time axis of each of the 20 panels runs
+  // on to 1.5 s when it says 1.8 s, and stops at 0.8 s for its own 0.9 s.
+  SimulationResult longer = collapsed_run();
+  longer.duration = 1.8;
+  const std::string wide = report::render_joint_errors(longer), own = report::render_joint_errors(collapsed_run());
+  CHECK(count(wide, ">1.5</text>") >= 20);
+  CHECK(count(own, ">1.5</text>") < 20);
+  CHECK(count(own, ">0.8</text>") >= 20);
 }
 
 TEST_CASE("stick frames: the link_endpoints segments, every step instant of the run") {
@@ -382,10 +440,10 @@ TEST_CASE("stick frames: the link_endpoints segments, every step instant of the 
   CHECK(f[4].style == 2);
   // Consecutive links meet: the right thigh's lower end is the right shank's upper end (the knee).
   CHECK((f[1].to - f[2].from).norm() < 1e-12);
-  CHECK(report::stick_frame_rows(completed_run().trajectory, plot_options()).size() == 10);
+  CHECK(report::stick_frame_rows(completed_run()).size() == 10);
   const SimulationResult& failed = collapsed_run();
   const int K = static_cast<int>(std::floor(failed.failed_at / 0.1 + 1e-9));
-  CHECK(report::stick_frame_rows(failed.trajectory, plot_options()).size() == static_cast<size_t>(K + 2));
+  CHECK(report::stick_frame_rows(failed).size() == static_cast<size_t>(K + 2));
 }
 
 TEST_CASE("SVG plots of a completed and a failed run are written atomically and render with rsvg-convert") {
@@ -393,7 +451,7 @@ TEST_CASE("SVG plots of a completed and a failed run are written atomically and 
     const std::string name = r->completed ? "completed" : "failed";
     const std::string dir = out_dir() + "/plots_" + name;
     fs::remove_all(dir);
-    const report::PlotFiles files = report::write_plots(dir, leines(), "right_ssp", *r, plot_options());
+    const report::PlotFiles files = report::write_plots(dir, leines(), "right_ssp", *r);
     CHECK_FALSE(temporaries_left(dir));
     for (const std::string& path : {files.joint_errors, files.stick_sequence, files.final_pose}) {
       CAPTURE(path);
@@ -406,12 +464,12 @@ TEST_CASE("SVG plots of a completed and a failed run are written atomically and 
   // Plots into a path that is a file: an IoError naming it.
   const std::string file = out_dir() + "/completed_trajectory_file";
   std::ofstream(file) << "x";
-  CHECK_THROWS_AS(report::write_plots(file, leines(), "right_ssp", completed_run(), plot_options()), IoError);
+  CHECK_THROWS_AS(report::write_plots(file, leines(), "right_ssp", completed_run()), IoError);
 }
 
 TEST_CASE("error plots: reference, state and torque beside the errors; faults marked in every panel") {
   constexpr std::size_t kPanels = 4 * 5;  // four panels per joint
-  report::PlotOptions o = plot_options();
+  report::PlotOptions o;
   o.title = "right_ssp";
   o.faults = {{0.3, FaultKind::free, "left_knee", {}}};
   o.controller = report::controller_label(false, "right_ssp", 1e-7, {0.0});
@@ -441,12 +499,12 @@ TEST_CASE("error plots: reference, state and torque beside the errors; faults ma
   CHECK(count(clean, "stroke-dasharray=\"4 3\"") == 0);
   CHECK(count(clean, ">no fault — controller: full (right_ssp), γ = 1e-07</text>") == 1);
   // Without a controller or fault to name, no subtitle at all.
-  CHECK(count(report::render_joint_errors(completed_run(), plot_options()), "no fault") == 0);
+  CHECK(count(report::render_joint_errors(completed_run()), "no fault") == 0);
 
   // A reduced design on the free variant is named as such.
   CHECK(report::controller_label(true, "right_ssp_free_left_knee", 1e-7, {0.0, 0.1, 0.8}) ==
         "reduced (right_ssp_free_left_knee), γ = 1e-07, 3 gains scheduled from 0 to 0.8 s");
-  report::PlotOptions locked = plot_options();
+  report::PlotOptions locked;
   locked.faults = {{0.25, FaultKind::locked, "left_knee", 0.5}};
   CHECK(report::run_description(faulted, locked) == "left_knee locked at 0.25 s, at 28.6°");
 }
@@ -458,14 +516,14 @@ TEST_CASE("error plots of a failed run mark the failure in every panel, over 0 �
   std::snprintf(at, sizeof at, "%.3f s", failed.failed_at);
   const std::string label =
       std::string(failed.failure_kind == FailureKind::fall ? "fell at " : "integration failed at ") + at;
-  const std::string svg = report::render_joint_errors(failed, plot_options());
+  const std::string svg = report::render_joint_errors(failed);
   CHECK(count(svg, ">" + label + "</text>") == 4 * 5);
   CHECK(count(svg, "(" + label + ")</text>") == 1);                         // the title
   CHECK(count(svg, ">" + label + ": " + failed.failure + "</text>") == 1);  // the subtitle, with the cause
   CHECK(svg.find(">0.8</text>") != std::string::npos);                      // the time axis runs on to t_f = 0.9 s
   plot::testing::check_renders(svg, "errors_failed");
   // A fault the run did not live to see is named but not drawn.
-  report::PlotOptions o = plot_options();
+  report::PlotOptions o;
   o.faults = {{0.85, FaultKind::free, "left_knee", {}}};
   REQUIRE(failed.failed_at < 0.85);
   const std::string late = report::render_joint_errors(failed, o);
@@ -474,7 +532,7 @@ TEST_CASE("error plots of a failed run mark the failure in every panel, over 0 �
 }
 
 TEST_CASE("stick sequence of a run: legend of stick_frame's styles, a time per frame, the run's subtitle") {
-  report::PlotOptions o = plot_options();
+  report::PlotOptions o;
   o.faults = {{0.3, FaultKind::free, "left_knee", {}}};
   o.controller = "full (right_ssp), γ = 1e-07";
   const std::string svg = report::render_stick_sequence(leines(), "right_ssp", faulted_run(), o);
@@ -489,11 +547,11 @@ TEST_CASE("stick sequence of a run: legend of stick_frame's styles, a time per f
   // A failed run's last frame is the state at the failure, labelled with its time.
   const SimulationResult& failed = collapsed_run();
   const std::string at = format_number(failed.failed_at, 3) + " s";
-  CHECK(count(report::render_stick_sequence(leines(), "right_ssp", failed, plot_options()), ">" + at + "</text>") == 2);
+  CHECK(count(report::render_stick_sequence(leines(), "right_ssp", failed), ">" + at + "</text>") == 2);
 }
 
 TEST_CASE("final pose of a run: the panels say which is the reference and which the simulated pose") {
-  const std::string svg = report::render_final_pose(leines(), "right_ssp", completed_run(), plot_options());
+  const std::string svg = report::render_final_pose(leines(), "right_ssp", completed_run());
   CHECK(count(svg, ">Reference pose r(t_f), t_f = 0.9 s</text>") == 1);
   CHECK(count(svg, ">Simulated pose x(t_f), with r(t_f) dashed</text>") == 1);
   CHECK(count(svg, ">the reference pose r(t_f)</text>") == 1);  // the dashed ghost's legend entry
@@ -503,7 +561,7 @@ TEST_CASE("final pose of a run: the panels say which is the reference and which 
   // A failed run shows both poses at the failure and says so.
   const SimulationResult& failed = collapsed_run();
   const std::string at = format_number(failed.trajectory.time[failed.trajectory.num_samples() - 1], 3);
-  const std::string f = report::render_final_pose(leines(), "right_ssp", failed, plot_options());
+  const std::string f = report::render_final_pose(leines(), "right_ssp", failed);
   CHECK(count(f, ">Reference pose r(t) at the failure, t = " + at + " s</text>") == 1);
   CHECK(count(f, ">Simulated pose x(t), with r(t) dashed</text>") == 1);
   CHECK(count(f, ">the reference pose r(t)</text>") == 1);

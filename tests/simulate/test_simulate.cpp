@@ -63,6 +63,23 @@ TEST_CASE("without a controller the stance knee buckles at once and the run fail
   MESSAGE("uncontrolled: failed at " << r.failed_at << " s (" << r.failure << ")");
 }
 
+TEST_CASE("a result carries the t_f and Δ it ran with, also when it failed early; run_step_grid reads them") {
+  ControllerDesign none = thesis_controller(1e-7);
+  none.K.setZero();
+  SimulationOptions o = thesis::simulation_options();
+  o.step = 0.15;
+  const SimulationResult r = simulate(leines(), "right_ssp", right_gait(), {{0.0, none}}, {}, o);
+  REQUIRE_FALSE(r.completed);
+  CHECK(r.duration == 0.9);  // the run's t_f, not where it stopped
+  CHECK(r.step == 0.15);
+  CHECK(run_step_grid(r, "test").count == 6);
+  const SimulationResult untimed;
+  CHECK_THROWS_WITH_AS(
+      run_step_grid(untimed, "caller"),
+      doctest::Contains("caller: the run's duration t_f = 0 s and step Δ = 0 s must be finite and > 0"),
+      InvalidArgument);
+}
+
 TEST_CASE("the thesis' gamma = 1e-7 LQR completes the right SSP with peak errors under 5 degrees") {
   SimulationOptions o = thesis::simulation_options();
   SimulationResult r = simulate(leines(), "right_ssp", right_gait(), {{0.0, thesis_controller(1e-7)}}, {}, o);
