@@ -132,6 +132,16 @@ std::string shortest(double x) {
 }
 }  // namespace
 
+std::string default_text(double x) {
+  // shortest() is %g, which signs and pads the exponent ("1e-07", "1e+20"); a default reads as typed.
+  const std::string text = shortest(x);
+  const auto e = text.find('e');
+  if (e == std::string::npos) return text;
+  const bool negative = text[e + 1] == '-';
+  const auto digits = text.find_first_not_of("+-0", e + 1);
+  return text.substr(0, e + 1) + (negative ? "-" : "") + (digits == std::string::npos ? "0" : text.substr(digits));
+}
+
 std::string number_error(const std::string& text, const NumberRange& range) {
   double x = NAN;
   try {

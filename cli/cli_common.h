@@ -76,6 +76,9 @@ inline constexpr NumberRange kWeight{1e-20, 1e20};
 /// whole text, as std::stod reads it; "", "nan", "inf", "1x" are not) within `range`, or "" when it
 /// is. E.g. "'' is not a finite number", "must be positive (got 0)".
 std::string number_error(const std::string& text, const NumberRange& range = kAnyNumber);
+/// A number as a numeric option's default text (what --help prints): the shortest text that reads
+/// back as x, its exponent unsigned when positive and unpadded (0.9, 1e-7, 1e20).
+std::string default_text(double x);
 /// One finite number within `range`. Throws InvalidArgument "<option>: <number_error>".
 double parse_number(const std::string& text, const std::string& option, const NumberRange& range = kAnyNumber);
 /// "1,2,3" → {1, 2, 3}: finite numbers within `range`, no empty items. Throws InvalidArgument naming

@@ -18,7 +18,9 @@ namespace {
 // The defaults are the thesis' t_f, Δ and γ with the physical operating torque, as for simulate.
 struct DesignArgs {
   std::string model = thesis::kModel, variant = "right_ssp", torque = "inverse-dynamics", method = "auto";
-  std::string q_diag, r_diag, at = "0", ssp = "0.9", step = "0.1", gamma = "1e-7";
+  std::string q_diag, r_diag, at = "0";
+  std::string ssp = default_text(thesis::kSspDuration), step = default_text(thesis::kStep),
+              gamma = default_text(thesis::kGamma);
   std::string gait_file;  ///< --gait; empty: the thesis' Table 4
   std::string model_file, model_lib;
   bool reduced = false, json_out = false;

@@ -10,6 +10,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "cli/cli_common.h"
 #include "runtime/experiment/experiment.h"
 #include "runtime/gait/gait_samples.h"
 #include "runtime/preset/thesis.h"
@@ -22,7 +23,9 @@ namespace bipedlqr::cli {
 struct ExperimentArgs {
   std::string model = thesis::kModel, variant = "right_ssp", reference = "interpolated", torque = "inverse-dynamics";
   std::string controller = "full", schedule = "0", fault, integrator = "rodas", on_failure = "stop";
-  std::string gamma = "1e-7", ssp = "0.9", step = "0.1", torque_limit, dt, min_hip_height;
+  std::string gamma = default_text(thesis::kGamma), ssp = default_text(thesis::kSspDuration),
+              step = default_text(thesis::kStep);
+  std::string torque_limit, dt, min_hip_height;
   std::string fall_detection = "on";
   std::string model_file, model_lib;  ///< --model-file, --model-lib (resolve_model_source)
   std::string gait_file;              ///< --gait; empty: the thesis' Table 4

@@ -11,6 +11,7 @@
 #include "cli/cli_common.h"
 #include "runtime/common/error.h"
 #include "runtime/model/model_registry.h"
+#include "runtime/preset/thesis.h"
 
 using namespace bipedlqr;
 using nlohmann::json;
@@ -58,7 +59,7 @@ int main(int argc, char** argv) {
   CLI::App app{"bipedlqr: LQR control of a planar biped that keeps walking when a joint actuator fails"};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("bipedlqr ") + BIPEDLQR_VERSION);
-  std::string model_name = "leines2010", model_file, model_lib;
+  std::string model_name = thesis::kModel, model_file, model_lib;
   bool as_json = false;
 
   CLI::App* variants = app.add_subcommand("variants", "list the generated variants of a model");

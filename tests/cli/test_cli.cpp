@@ -18,6 +18,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "runtime/preset/thesis.h"
+
 using nlohmann::json;
 namespace fs = std::filesystem;
 
@@ -529,6 +531,30 @@ TEST_CASE("every result echoes the inputs that made it, in one vocabulary") {
   CHECK(in["faults"][0]["joint"] == "left_knee");
   CHECK(in["faults"][0]["time_s"].get<double>() == 0.3);
   CHECK(in["integrator"]["kind"] == "rodas");
+}
+
+TEST_CASE("the defaults of t_f, Δ and γ are the preset's, and --help prints them as the thesis writes them") {
+  using namespace bipedlqr;
+  for (const char* command : {"simulate", "sweep", "gait", "linearize", "lqr"}) {
+    CAPTURE(command);
+    const std::string help = run(std::string(command) + " --help").out;
+    CHECK(help.find("--ssp NUMBER=0.9 ") != std::string::npos);
+    CHECK(help.find("--step NUMBER=0.1 ") != std::string::npos);
+    if (std::string(command) == "simulate" || std::string(command) == "lqr")
+      CHECK(help.find("--gamma NUMBER=1e-7 ") != std::string::npos);
+  }
+  const json k = run_json("lqr --json");
+  CHECK(k["gamma"].get<double>() == thesis::kGamma);
+  CHECK(k["ssp_s"].get<double>() == thesis::kSspDuration);
+  CHECK(k["step_s"].get<double>() == thesis::kStep);
+  const json s = run_json("simulate --json")["inputs"];
+  CHECK(s["model"] == thesis::kModel);
+  CHECK(s["gamma"].get<double>() == thesis::kGamma);
+  CHECK(s["ssp_s"].get<double>() == thesis::kSspDuration);
+  CHECK(s["step_s"].get<double>() == thesis::kStep);
+  const json t = run_json("tune --tune gamma --max-evals 1 --quiet --json")["inputs"];
+  CHECK(t["scenarios"][0]["spec"]["ssp_s"].get<double>() == thesis::kSspDuration);
+  CHECK(t["scenarios"][0]["spec"]["step_s"].get<double>() == thesis::kStep);
 }
 
 TEST_CASE("one operating-torque default: lqr prints the gain simulate uses") {
