@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
@@ -14,6 +15,7 @@
 #include "cli/experiment.h"
 #include "runtime/common/error.h"
 #include "runtime/experiment/experiment_json.h"
+#include "runtime/preset/thesis.h"
 #include "runtime/report/output_set.h"
 #include "runtime/tune/tune_report.h"
 #include "runtime/tune/tuner.h"
@@ -277,6 +279,7 @@ Command add_tune_command(CLI::App& root) {
             }
 
             tune::WeightSpaceOptions wo;
+            wo.gamma_start = std::log10(thesis::kGamma);  // from the thesis' weights (−7 exactly)
             wo.gamma = false, wo.q = tune::QGrouping::none, wo.r = false;
             for (const std::string& g : split(a->tune, ',')) {
               if (g == "gamma")

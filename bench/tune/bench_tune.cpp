@@ -2,12 +2,14 @@
 // one thread and on every core, the wall time of 1000 evaluations, and what a tuning run finds
 // against the thesis' γ = 1e-7 (Q = I, R = γI), unconstrained and under a 300 N·m torque limit.
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <string>
 #include <thread>
 
+#include "runtime/preset/thesis.h"
 #include "runtime/tune/tuner.h"
 
 using namespace bipedlqr;
@@ -76,10 +78,13 @@ int main(int argc, char** argv) {
   }
   Scenario s;
   s.label = "right_ssp 0.9 s";
+  s.spec = thesis::experiment();  // ExperimentSpec has no defaults of its own: the thesis' right SSP
   const std::vector<Scenario> scenarios{s};
   const Variant& v = find_variant(find_model("leines2010"), "right_ssp");
   const std::vector<std::string> joints(v.coordinate_names, v.coordinate_names + v.num_q);
-  const WeightSpace space(joints, joints);  // γ and a position and velocity weight per joint
+  WeightSpaceOptions from_thesis;  // γ (from the thesis' 1e-7) and a position and velocity weight per joint
+  from_thesis.gamma_start = std::log10(thesis::kGamma);
+  const WeightSpace space(joints, joints, from_thesis);
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 
   std::printf("objective evaluations (design + 0.9 s closed-loop simulation + PI), %d cores\n", cores);

@@ -25,6 +25,9 @@ void WeightSpace::check(const WeightParameter& p) const {
 WeightSpace::WeightSpace(const std::vector<std::string>& joints, const std::vector<std::string>& actuators,
                          const WeightSpaceOptions& o)
     : joints_(joints), fixed_gamma_log10_(o.gamma_start) {
+  if (!std::isfinite(o.gamma_start))
+    throw InvalidArgument("tune: gamma_start, the log10 gamma to start from (or to fix), must be given (got " +
+                          format_number(o.gamma_start) + ")");
   if (joints.empty()) throw InvalidArgument("tune: no joints to weigh (empty scenario list?)");
   if (o.gamma) parameters_.push_back({"gamma", WeightKind::gamma, o.gamma_lower, o.gamma_upper, o.gamma_start});
   if (o.q == QGrouping::shared) {

@@ -2,6 +2,7 @@
 // (R = γ·diag(r)), each with bounds and a start value.
 #pragma once
 
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -38,15 +39,18 @@ struct WeightSpaceOptions {
   bool gamma = true;  ///< tune γ (otherwise fixed at 10^gamma_start)
   QGrouping q = QGrouping::per_joint;
   bool r = false;  ///< tune R_jj/γ per actuator (otherwise 1)
-  /// Defaults, log₁₀: γ ∈ [−12, 0] from −7 (the thesis' R = 10⁻⁷ I); Q and R/γ ∈ [−3, 3] from 0.
-  double gamma_lower = -12, gamma_upper = 0, gamma_start = -7;
+  /// log₁₀ of the γ to start from, or of the fixed γ: required (there is no generic γ; the command
+  /// line starts from the thesis', log₁₀ thesis::kGamma = −7).
+  double gamma_start = std::numeric_limits<double>::quiet_NaN();
+  /// Defaults, log₁₀: γ ∈ [−12, 0]; Q and R/γ ∈ [−3, 3] from 0.
+  double gamma_lower = -12, gamma_upper = 0;
   double q_lower = -3, q_upper = 3, q_start = 0;
   double r_lower = -3, r_upper = 3, r_start = 0;
 };
 
 /// The weights at a point: what design_lqr takes (LqrDesignOptions::gamma, q_by_state, r_by_input).
 struct Weights {
-  double gamma = 1e-7;
+  double gamma = 0;                          ///< γ, > 0 (required; weights_at sets it)
   std::map<std::string, double> q_by_state;  ///< "q:<joint>" / "qd:<joint>" → Q_ii
   std::map<std::string, double> r_by_input;  ///< joint → R_jj/γ
 };
@@ -54,10 +58,11 @@ struct Weights {
 class WeightSpace {
  public:
   /// The parameters for these joints (the union of the scenarios' coordinates, in order) and
-  /// actuators. Throws InvalidArgument if a bound is non-finite or outside ±kMaxLog10Weight, lower ≥
-  /// upper, a start lies outside its bounds, no joints are given, or nothing is tuned.
+  /// actuators. Throws InvalidArgument if gamma_start is not given (not finite), a bound is non-finite
+  /// or outside ±kMaxLog10Weight, lower ≥ upper, a start lies outside its bounds, no joints are
+  /// given, or nothing is tuned.
   WeightSpace(const std::vector<std::string>& joints, const std::vector<std::string>& actuators,
-              const WeightSpaceOptions& options = {});
+              const WeightSpaceOptions& options);
 
   /// Overrides bounds or start of one parameter ("q:right_knee") or of a whole group ("gamma", "q",
   /// "qd", "r"). Throws InvalidArgument naming `key` when it matches nothing or the result is
@@ -78,7 +83,7 @@ class WeightSpace {
   void check(const WeightParameter& p) const;
 
   std::vector<std::string> joints_;
-  double fixed_gamma_log10_ = -7;
+  double fixed_gamma_log10_ = 0;  // set by the constructor
   std::vector<WeightParameter> parameters_;
 };
 

@@ -32,6 +32,14 @@ std::vector<Scenario> default_scenarios() {
   return {s};
 }
 
+// The library has no default γ: the tests start from the thesis' (log₁₀ 10⁻⁷ = −7), the rest at
+// the search space's defaults.
+WeightSpaceOptions from_thesis() {
+  WeightSpaceOptions o;
+  o.gamma_start = std::log10(thesis::kGamma);
+  return o;
+}
+
 bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
 double peak_torque(const Evaluation& e, const std::string& joint) {
@@ -44,7 +52,7 @@ double peak_torque(const Evaluation& e, const std::string& joint) {
 
 TEST_CASE("WeightSpace: log10 parameters by name, groups, bounds and start") {
   const std::vector<std::string> joints = right_ssp_joints();
-  WeightSpaceOptions o;
+  WeightSpaceOptions o = from_thesis();
   o.r = true;
   WeightSpace space(joints, joints, o);
   REQUIRE(space.size() == 1 + 2 * joints.size() + joints.size());
@@ -67,25 +75,41 @@ TEST_CASE("WeightSpace: log10 parameters by name, groups, bounds and start") {
   CHECK_THROWS_WITH_AS(space.set_start("q:no_such_joint", 0), doctest::Contains("names no tuned parameter"),
                        InvalidArgument);
 
-  WeightSpaceOptions shared;
+  WeightSpaceOptions shared = from_thesis();
   shared.q = QGrouping::shared;
   WeightSpace s2(joints, joints, shared);
   REQUIRE(s2.size() == 3);
   const Weights w2 = s2.weights_at({-7, 1, 0});
   for (const std::string& j : joints) CHECK(w2.q_by_state.at("q:" + j) == doctest::Approx(10));
 
-  WeightSpaceOptions nothing;
+  WeightSpaceOptions nothing = from_thesis();
   nothing.gamma = false, nothing.q = QGrouping::none;
   CHECK_THROWS_WITH_AS(WeightSpace(joints, joints, nothing), doctest::Contains("nothing to tune"), InvalidArgument);
-  WeightSpaceOptions bad;
+  WeightSpaceOptions bad = from_thesis();
   bad.gamma_lower = 1;  // above the upper bound 0
   CHECK_THROWS_WITH_AS(WeightSpace(joints, joints, bad), doctest::Contains("gamma"), InvalidArgument);
+}
+
+TEST_CASE("WeightSpace and Weights have no default γ: a space without gamma_start, weights without γ, are refused") {
+  const std::vector<std::string> joints = right_ssp_joints();
+  for (bool tuned : {true, false}) {
+    CAPTURE(tuned);
+    WeightSpaceOptions o;  // gamma_start not given
+    o.gamma = tuned;
+    CHECK_THROWS_WITH_AS(WeightSpace(joints, joints, o), doctest::Contains("tune: gamma_start, the log10 gamma"),
+                         InvalidArgument);
+  }
+  const WeightSpace space(joints, joints, from_thesis());
+  CHECK(space.start()[0] == -7);  // log10 of the thesis' 1e-7, exactly
+  CHECK(space.weights_at(space.start()).gamma == thesis::kGamma);
+  CHECK_THROWS_WITH_AS(evaluate(default_scenarios(), Weights{}, ObjectiveOptions{}),
+                       doctest::Contains("gamma must be positive (got 0)"), InvalidArgument);
 }
 
 TEST_CASE("WeightSpace: log10 bounds stay within ±kMaxLog10Weight, where every evaluation scores") {
   // Regression: gamma=-1e308:1e308 was accepted, and the first evaluation at 10^308 = inf aborted the run.
   const std::vector<std::string> joints = right_ssp_joints();
-  WeightSpaceOptions o;
+  WeightSpaceOptions o = from_thesis();
   o.r = true;
   WeightSpace space(joints, joints, o);
   CHECK_THROWS_WITH_AS(space.set_bounds("gamma", -1e308, 1e308),
@@ -93,7 +117,7 @@ TEST_CASE("WeightSpace: log10 bounds stay within ±kMaxLog10Weight, where every 
                        InvalidArgument);
   CHECK_THROWS_WITH_AS(space.set_bounds("q", -3, 21), doctest::Contains("parameter q:"), InvalidArgument);
   CHECK_THROWS_AS(space.set_bounds("r", -20.5, 0), InvalidArgument);
-  WeightSpaceOptions fixed;
+  WeightSpaceOptions fixed = from_thesis();
   fixed.gamma = false, fixed.gamma_start = -400;
   CHECK_THROWS_WITH_AS(WeightSpace(joints, joints, fixed), doctest::Contains("fixed log10 gamma"), InvalidArgument);
   // The range's corners: each evaluation designs or scores the failure penalty, none throws.
@@ -125,8 +149,9 @@ TEST_CASE("objective: the thesis' weights score PI_position + w·PI_velocity, a 
   const std::vector<Scenario> scenarios = default_scenarios();
   ObjectiveOptions o;
   o.velocity_weight = 0.5;
-  Weights thesis;  // γ = 1e-7, Q = I, R = γI
-  const Evaluation e = evaluate(scenarios, thesis, o);
+  Weights thesis_weights;  // Q = I, R = γI
+  thesis_weights.gamma = thesis::kGamma;
+  const Evaluation e = evaluate(scenarios, thesis_weights, o);
   REQUIRE(e.scenarios.size() == 1);
   const ScenarioOutcome& s = e.scenarios[0];
   CHECK(s.status == "completed");
@@ -149,7 +174,7 @@ TEST_CASE("objective: the thesis' weights score PI_position + w·PI_velocity, a 
 
 TEST_CASE("tune: BOBYQA from the thesis' start improves the objective, and the best re-evaluates to itself") {
   const std::vector<Scenario> scenarios = default_scenarios();
-  WeightSpaceOptions wo;
+  WeightSpaceOptions wo = from_thesis();
   wo.q = QGrouping::shared;  // γ, one position and one velocity weight
   const WeightSpace space(right_ssp_joints(), right_ssp_joints(), wo);
   TuneOptions to;
@@ -190,7 +215,7 @@ TEST_CASE("tune: a torque limit below the start's peak is kept by the constraine
   const std::vector<std::string> joints = right_ssp_joints();
   ObjectiveOptions oo;
   for (const std::string& j : joints) oo.torque_limits[j] = 300;
-  WeightSpaceOptions wo;
+  WeightSpaceOptions wo = from_thesis();
   wo.q = QGrouping::none;  // γ alone
   const WeightSpace space(joints, joints, wo);
   const Evaluation start = evaluate(scenarios, space.weights_at(space.start()), oo);
@@ -218,7 +243,7 @@ TEST_CASE("tune: a torque limit below the start's peak is kept by the constraine
 
 TEST_CASE("tune: the same seed gives the same history, also with starts on threads") {
   const std::vector<Scenario> scenarios = default_scenarios();
-  WeightSpaceOptions wo;
+  WeightSpaceOptions wo = from_thesis();
   wo.q = QGrouping::shared;
   const WeightSpace space(right_ssp_joints(), right_ssp_joints(), wo);
   TuneOptions to;
@@ -247,7 +272,7 @@ TEST_CASE("tune: the same seed gives the same history, also with starts on threa
 
 TEST_CASE("tune: a stop request ends every start cleanly with the best point so far") {
   const std::vector<Scenario> scenarios = default_scenarios();
-  WeightSpaceOptions wo;
+  WeightSpaceOptions wo = from_thesis();
   wo.q = QGrouping::none;
   const WeightSpace space(right_ssp_joints(), right_ssp_joints(), wo);
   std::atomic<bool> stop{false};
@@ -269,7 +294,7 @@ TEST_CASE("tune: a stop request ends every start cleanly with the best point so 
 
 TEST_CASE("tune: unknown or gradient algorithms, bad budgets and an empty scenario list are refused") {
   const std::vector<Scenario> scenarios = default_scenarios();
-  const WeightSpace space(right_ssp_joints(), right_ssp_joints());
+  const WeightSpace space(right_ssp_joints(), right_ssp_joints(), from_thesis());
   TuneOptions to;
   to.algorithm = "LN_NOSUCH";
   CHECK_THROWS_WITH_AS(tune_weights(scenarios, space, ObjectiveOptions{}, to),
@@ -303,7 +328,7 @@ TEST_CASE("tune: unknown or gradient algorithms, bad budgets and an empty scenar
 
 TEST_CASE("tune report: JSON keys, CSV rows per evaluation, an SVG") {
   const std::vector<Scenario> scenarios = default_scenarios();
-  WeightSpaceOptions wo;
+  WeightSpaceOptions wo = from_thesis();
   wo.q = QGrouping::none;
   const WeightSpace space(right_ssp_joints(), right_ssp_joints(), wo);
   TuneOptions to;
@@ -371,7 +396,7 @@ TuneResult made_up_history(bool penalized_flags, bool stopped) {
 
 TEST_CASE("tune: an evaluation whose run falls is flagged penalized, in the history and its CSV") {
   const std::vector<Scenario> scenarios = default_scenarios();
-  WeightSpaceOptions wo;
+  WeightSpaceOptions wo = from_thesis();
   wo.q = QGrouping::none;
   const WeightSpace space(right_ssp_joints(), right_ssp_joints(), wo);
   Weights falls;
@@ -381,7 +406,7 @@ TEST_CASE("tune: an evaluation whose run falls is flagged penalized, in the hist
   CHECK(fell.scenarios[0].penalized);
   CHECK(fell.penalized());
   Weights thesis_weights;
-  thesis_weights.gamma = 1e-7;
+  thesis_weights.gamma = thesis::kGamma;
   const Evaluation walked = evaluate(scenarios, thesis_weights, ObjectiveOptions{});
   REQUIRE(walked.scenarios[0].status == "completed");
   CHECK_FALSE(walked.penalized());
