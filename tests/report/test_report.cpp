@@ -363,8 +363,9 @@ TEST_CASE("score_run refuses a wrong phase, a passive variant and a result with 
 
 TEST_CASE("a result that simulate() did not time (step or t_f 0, negative, not finite) is refused by every report") {
   const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
-  for (const auto& [duration, step] : std::vector<std::pair<double, double>>{
+  for (const std::pair<double, double>& timing : std::vector<std::pair<double, double>>{
            {0.9, 0.0}, {0.0, 0.1}, {0.0, 0.0}, {0.9, -0.1}, {-0.9, 0.1}, {0.9, nan}, {inf, 0.1}, {0.9, inf}}) {
+    const double duration = timing.first, step = timing.second;  // C++17: CAPTURE's lambda cannot take a binding
     CAPTURE(duration);
     CAPTURE(step);
     SimulationResult r = completed_run();
