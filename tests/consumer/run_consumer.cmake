@@ -13,7 +13,11 @@
 # follow the edit.
 # MODE installed (-DBIPEDLQR_BUILD_DIR=<bipedlqr build>): cmake --install that build into a fresh
 # prefix, then configure the project with nothing but -DCMAKE_PREFIX_PATH=<prefix>, so that
-# find_package(bipedlqr 0.2) and the installed bipedgen do the work; then as MODE build.
+# find_package(bipedlqr 0.2) and the installed bipedgen do the work; then as MODE build. As on a
+# machine without the runtime's dependencies, every find_package of them is disabled
+# (CMAKE_DISABLE_FIND_PACKAGE_<name>): the kernels need none.
+# MODE build and installed: the programs' link lines (CMake's file API) hold none of the runtime's
+# dependencies (NLopt, SUNDIALS, LAPACK, ...; link_line.cmake).
 if(NOT DEFINED MODE)
   set(MODE build)
 endif()
@@ -29,6 +33,8 @@ endforeach()
 if(NOT EXISTS "${BIPEDGEN_EXECUTABLE}")
   message(FATAL_ERROR "run_consumer.cmake: bipedgen '${BIPEDGEN_EXECUTABLE}' does not exist (build the bipedgen target)")
 endif()
+
+include("${CMAKE_CURRENT_LIST_DIR}/link_line.cmake")
 
 function(run what)
   execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
@@ -64,6 +70,9 @@ if(MODE STREQUAL "installed")
     message(FATAL_ERROR "run_consumer.cmake: the installed bipedlqr --version printed '${run_output}'")
   endif()
   list(APPEND configure "-DCMAKE_PREFIX_PATH=${prefix}")
+  foreach(package Eigen3 LAPACKE LAPACK BLAS NLopt SUNDIALS tomlplusplus nlohmann_json Threads)
+    list(APPEND configure "-DCMAKE_DISABLE_FIND_PACKAGE_${package}=ON")
+  endforeach()
 else()
   list(APPEND configure "-DBIPEDGEN_EXECUTABLE=${BIPEDGEN_EXECUTABLE}" "-DBIPEDLQR_CMAKE_DIR=${BIPEDLQR_CMAKE_DIR}")
 endif()
@@ -76,6 +85,7 @@ endif()
 if(CXX_COMPILER_LAUNCHER)
   list(APPEND configure "-DCMAKE_CXX_COMPILER_LAUNCHER=${CXX_COMPILER_LAUNCHER}")
 endif()
+bipedlqr_request_codemodel("${bin}")
 run("configure" ${configure})
 if(MODE STREQUAL "installed")
   # The package found is the one just installed, and its bipedgen runs (not the build tree's).
@@ -140,6 +150,25 @@ if(MODE STREQUAL "reconfigure")
   endif()
   return()
 endif()
+
+# The kernels alone: each program links its kernel library and none of the runtime's dependencies
+# (run_consumer_runtime.cmake checks that the same patterns match a runtime program's link line).
+foreach(program kernels:walker_consumer kernels_all:walker_all_variants)
+  string(REPLACE ":" ";" program "${program}")
+  list(GET program 0 kernels)
+  list(GET program 1 program)
+  bipedlqr_link_libraries("${bin}" ${program} libraries)
+  message("---- ${program} links\n${libraries}")
+  if(NOT libraries MATCHES "lib${kernels}\\.a")
+    message(FATAL_ERROR "run_consumer.cmake: ${program}'s link line has no lib${kernels}.a: ${libraries}")
+  endif()
+  string(TOLOWER "${libraries}" libraries)
+  foreach(dependency IN LISTS BIPEDLQR_RUNTIME_DEPENDENCIES)
+    if(libraries MATCHES "${dependency}")
+      message(FATAL_ERROR "run_consumer.cmake: ${program} links ${dependency}: ${libraries}")
+    endif()
+  endforeach()
+endforeach()
 
 run("walker_consumer" "${bin}/walker_consumer")
 if(NOT run_output MATCHES "walker_consumer: OK")
