@@ -45,6 +45,9 @@ find_package(LAPACKE REQUIRED)
 find_package(NLopt REQUIRED)
 
 include(BipedlqrGenerate)
+# The install layout (cmake/BipedlqrInstall.cmake); the runtime's headers go to include/bipedlqr.
+include(GNUInstallDirs)
+set(BIPEDLQR_INSTALL_INCLUDEDIR "${CMAKE_INSTALL_INCLUDEDIR}/bipedlqr")
 
 add_subdirectory(generator)
 

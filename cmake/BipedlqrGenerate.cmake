@@ -165,9 +165,11 @@ function(bipedlqr_generate_kernels target)
     COMMENT "bipedgen: generating kernels for ${model}"
     VERBATIM)
   add_library(${target} STATIC ${sources})
-  # Consumers include "<output-dir-name>/<variant>.h" and "<output-dir-name>/registry.h".
+  # Consumers include "<output-dir-name>/<variant>.h" and "<output-dir-name>/registry.h". The build
+  # tree's directory only, so that the target can be installed and exported (add an
+  # $<INSTALL_INTERFACE:...> directory for the installed headers then, as bipedlqr does for its models).
   get_filename_component(include_root "${ARG_OUTPUT_DIR}" DIRECTORY)
-  target_include_directories(${target} PUBLIC "${include_root}")
+  target_include_directories(${target} PUBLIC "$<BUILD_INTERFACE:${include_root}>")
   target_compile_features(${target} PUBLIC cxx_std_17)
   set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON)
   set_property(TARGET ${target} PROPERTY BIPEDLQR_OUTPUT_DIR "${ARG_OUTPUT_DIR}")

@@ -1,6 +1,9 @@
 # bipedlqr_runtime: linearization, Riccati, gait, simulation, metrics, tuning.
+# Headers are included as "runtime/<stage>/<file>.h": from the source tree here, from
+# <prefix>/include/bipedlqr once installed (cmake/BipedlqrInstall.cmake).
 add_library(bipedlqr_common INTERFACE)
-target_include_directories(bipedlqr_common INTERFACE "${CMAKE_CURRENT_SOURCE_DIR}/..")
+target_include_directories(bipedlqr_common INTERFACE "$<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>"
+  "$<INSTALL_INTERFACE:${BIPEDLQR_INSTALL_INCLUDEDIR}>")
 target_link_libraries(bipedlqr_common INTERFACE Eigen3::Eigen)
 
 # The compiled-in models and their variants.
@@ -28,3 +31,9 @@ foreach(stage riccati gait metrics plot linearize simulate report control experi
     add_subdirectory(${stage})
   endif()
 endforeach()
+
+# Every stage in one target (installed as bipedlqr::runtime).
+add_library(bipedlqr_runtime INTERFACE)
+target_link_libraries(bipedlqr_runtime INTERFACE bipedlqr_riccati bipedlqr_gait bipedlqr_metrics bipedlqr_plot
+  bipedlqr_linearize bipedlqr_simulate bipedlqr_report bipedlqr_control bipedlqr_experiment bipedlqr_preset
+  bipedlqr_tune)
