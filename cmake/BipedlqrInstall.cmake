@@ -25,7 +25,11 @@ foreach(target IN LISTS _runtime_targets)
   set_target_properties(${target} PROPERTIES EXPORT_NAME ${name})
 endforeach()
 if(BIPEDLQR_SANITIZE)
-  # Instrumented libraries need the sanitizers' run-time libraries in whatever links them.
+  # Instrumented libraries need the sanitizers' run-time libraries in whatever links them, and the
+  # same flags in whatever includes their headers: Eigen allocates by its own aligned malloc under
+  # AddressSanitizer (__SANITIZE_ADDRESS__) and by plain malloc otherwise, so a matrix made in an
+  # instrumented library and freed in uninstrumented code is a bad free.
+  target_compile_options(bipedlqr_common INTERFACE "$<INSTALL_INTERFACE:-fsanitize=address,undefined>")
   target_link_options(bipedlqr_common INTERFACE "$<INSTALL_INTERFACE:-fsanitize=address,undefined>")
 endif()
 foreach(target IN LISTS BIPEDLQR_MODEL_TARGETS)
