@@ -36,4 +36,4 @@ endforeach()
 add_library(bipedlqr_runtime INTERFACE)
 target_link_libraries(bipedlqr_runtime INTERFACE bipedlqr_riccati bipedlqr_gait bipedlqr_metrics bipedlqr_plot
   bipedlqr_linearize bipedlqr_simulate bipedlqr_report bipedlqr_control bipedlqr_experiment bipedlqr_preset
-  bipedlqr_tune)
+  bipedlqr_tune bipedlqr_model_loader)

@@ -92,7 +92,8 @@ std::string default_bipedgen() {
     const fs::path beside = self.parent_path() / "bipedgen";
     if (access(beside.c_str(), X_OK) == 0) return beside.string();
   }
-  return BIPEDLQR_BUILD_BIPEDGEN;
+  if (access(BIPEDLQR_BUILD_BIPEDGEN, X_OK) == 0) return BIPEDLQR_BUILD_BIPEDGEN;
+  return "bipedgen";  // from PATH: an installed runtime linked into a program of its own
 }
 
 // The compile command's first words: the launcher (when installed) and the compiler.

@@ -21,7 +21,8 @@ namespace bipedlqr {
 struct ModelBuildOptions {
   std::string cache_dir;  ///< default: default_model_cache_dir()
   /// The generator; default: $BIPEDLQR_BIPEDGEN, else bipedgen beside the running program (an
-  /// installed bipedlqr), else this build's bipedgen. It must be this program's version.
+  /// installed bipedlqr), else this build's bipedgen, else bipedgen from PATH. It must be this
+  /// program's version.
   std::string bipedgen;
   /// The C++ compiler; default: $BIPEDLQR_CXX, else the compiler this program was built with (run
   /// through the build's compiler launcher, e.g. ccache, when that is installed).

@@ -73,11 +73,13 @@ std::string title_of(const SimulationResult& r, const PlotOptions& o, const std:
 }
 
 // The stick figures' shared options: the run's subtitle and the legend of stick_frame's styles.
-plot::StickFigureOptions stick_options(const Variant& v, const SimulationResult& r, const PlotOptions& o) {
+plot::StickFigureOptions stick_options(const Model& m, const Variant& v, const SimulationResult& r,
+                                       const PlotOptions& o) {
   plot::StickFigureOptions so;
   so.height = 480.0;
   so.subtitle = run_description(r, o);
-  so.legend = {{1, "stance leg (" + stance_foot(v) + ")", false}, {2, "swing leg", false}, {0, "torso", false}};
+  so.legend = {{1, "stance leg (" + stance_foot(v) + ")", false}, {2, "swing leg", false}};
+  if (*m.trunk_link) so.legend.push_back({0, m.trunk_link, false});
   return so;
 }
 
@@ -85,7 +87,7 @@ Eigen::VectorXd row_q(const Eigen::MatrixXd& m, int row, int n) { return m.row(r
 
 }  // namespace
 
-plot::StickFrame stick_frame(const Variant& phase, const double* q) {
+plot::StickFrame stick_frame(const Variant& phase, const double* q, const std::string& trunk_link) {
   const std::string foot = stance_foot(phase);
   std::vector<double> E(4 * static_cast<size_t>(phase.num_links));
   phase.link_endpoints(q, nullptr, E.data());
@@ -95,7 +97,7 @@ plot::StickFrame stick_frame(const Variant& phase, const double* q) {
     plot::Segment s;
     s.from = {E[4 * l], E[4 * l + 1]};
     s.to = {E[4 * l + 2], E[4 * l + 3]};
-    s.style = name == "torso" ? 0 : name.find(foot) != std::string::npos ? 1 : 2;
+    s.style = name == trunk_link ? 0 : name.find(foot) != std::string::npos ? 1 : 2;
     frame.push_back(s);
   }
   return frame;
@@ -206,10 +208,10 @@ std::string render_stick_sequence(const Model& model, const std::string& phase, 
   const metrics::Trajectory& t = r.trajectory;
   const Variant& v = phase_variant(model, phase, t, "render_stick_sequence");
   run_step_grid(r, "render_stick_sequence");  // refused here, under this name, rather than in stick_frame_rows
-  plot::StickFigureOptions so = stick_options(v, r, o);
+  plot::StickFigureOptions so = stick_options(model, v, r, o);
   std::vector<plot::StickFrame> frames;
   for (int row : stick_frame_rows(r)) {
-    frames.push_back(stick_frame(v, row_q(t.state, row, v.num_q).data()));
+    frames.push_back(stick_frame(v, row_q(t.state, row, v.num_q).data(), model.trunk_link));
     so.frame_labels.push_back(format_number(t.time[row], 3) + " s");
   }
   so.title = title_of(r, o, phase, "the SSP every " + format_number(r.step, 4) + " s");
@@ -225,12 +227,13 @@ std::string render_final_pose(const Model& model, const std::string& phase, cons
   const std::string at = r.completed ? "t_f" : "t";
   const std::string when = r.completed ? ", t_f = " + format_number(t.time[last], 3) + " s"
                                        : " at the failure, t = " + format_number(t.time[last], 3) + " s";
-  plot::StickFigureOptions so = stick_options(v, r, o);
+  plot::StickFigureOptions so = stick_options(model, v, r, o);
   so.title = title_of(r, o, phase, "final pose x(" + at + ") against the reference r(" + at + ")");
   so.legend.push_back({0, "the reference pose r(" + at + ")", true});
-  return plot::render_pose_comparison(
-      stick_frame(v, row_q(t.reference, last, v.num_q).data()), stick_frame(v, row_q(t.state, last, v.num_q).data()),
-      "Reference pose r(" + at + ")" + when, "Simulated pose x(" + at + "), with r(" + at + ") dashed", so);
+  return plot::render_pose_comparison(stick_frame(v, row_q(t.reference, last, v.num_q).data(), model.trunk_link),
+                                      stick_frame(v, row_q(t.state, last, v.num_q).data(), model.trunk_link),
+                                      "Reference pose r(" + at + ")" + when,
+                                      "Simulated pose x(" + at + "), with r(" + at + ") dashed", so);
 }
 
 PlotFiles write_plots(const std::string& directory, const Model& model, const std::string& phase,

@@ -40,9 +40,9 @@ std::string controller_label(bool reduced, const std::string& design_variant, do
 std::string fault_label(const FaultEvent& fault);
 
 /// The biped at coordinates q (num_q of the phase's full variant) as segments from the variant's
-/// link_endpoints kernel: the torso style 0, the stance leg's links (their name contains the
+/// link_endpoints kernel: the trunk (Model::trunk_link) style 0, the stance leg's links (their name contains the
 /// stance foot's name, e.g. "right" in right_ssp) style 1, the others style 2.
-plot::StickFrame stick_frame(const Variant& phase, const double* q);
+plot::StickFrame stick_frame(const Variant& phase, const double* q, const std::string& trunk_link);
 
 /// The rows of result.trajectory at the step instants t_k = kΔ that the run reached (the last row
 /// within 1e-9 s of each, as the metrics take it), plus its last row when that is not a step instant

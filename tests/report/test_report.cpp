@@ -430,7 +430,7 @@ TEST_CASE("the reports read the run's own t_f and Δ, not the thesis' or a calle
 TEST_CASE("stick frames: the link_endpoints segments, every step instant of the run") {
   const Variant& v = find_variant(leines(), "right_ssp");
   const Eigen::VectorXd q0 = right_gait().position(0.0);
-  const plot::StickFrame f = report::stick_frame(v, q0.data());
+  const plot::StickFrame f = report::stick_frame(v, q0.data(), leines().trunk_link);
   REQUIRE(f.size() == 5);
   // The stance shank (style 1) ends at the stance foot, the origin; the torso is style 0.
   CHECK(f[2].style == 1);
