@@ -69,6 +69,19 @@ if(MODE STREQUAL "installed")
   if(NOT run_output MATCHES "^bipedlqr [0-9]+\\.[0-9]+\\.[0-9]+")
     message(FATAL_ERROR "run_consumer.cmake: the installed bipedlqr --version printed '${run_output}'")
   endif()
+  # The installed bipedlqr --model-file runs the installed bipedgen (the one beside it), which
+  # refuses a table with a negative mass before anything is compiled: exit 2 with its message.
+  file(READ "${SOURCE_DIR}/walker.toml" table)
+  string(REGEX REPLACE "mass = [0-9.]+" "mass = -1.0" table "${table}")
+  file(WRITE "${BINARY_DIR}/negative-mass.toml" "${table}")
+  execute_process(COMMAND "${CMAKE_COMMAND}" -E env --unset=BIPEDLQR_BIPEDGEN "BIPEDLQR_CACHE_DIR=${BINARY_DIR}/cache"
+                          "${prefix}/bin/bipedlqr" variants --model-file "${BINARY_DIR}/negative-mass.toml"
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  message("---- installed bipedlqr variants --model-file negative-mass.toml (exit ${rc})\n${out}${err}")
+  if(NOT rc EQUAL 2 OR NOT err MATCHES "\\(${prefix}/bin/bipedgen\\)" OR NOT err MATCHES "negative-mass\\.toml:[0-9]+: link\\[0\\]\\.mass")
+    message(FATAL_ERROR "run_consumer.cmake: the installed bipedlqr --model-file did not refuse the table through "
+                        "the installed bipedgen with its message")
+  endif()
   list(APPEND configure "-DCMAKE_PREFIX_PATH=${prefix}")
   foreach(package Eigen3 LAPACKE LAPACK BLAS NLopt SUNDIALS tomlplusplus nlohmann_json Threads)
     list(APPEND configure "-DCMAKE_DISABLE_FIND_PACKAGE_${package}=ON")
