@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -47,6 +48,30 @@ std::string hex(std::uint64_t h) {
   char b[17];
   std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(h));
   return b;
+}
+
+// The library's check hash: FNV-1a over 64-bit words (then the tail's bytes), eight times fewer
+// multiplications than bytewise for the megabytes of a model library, which every use checks.
+std::string library_hash(const std::string& bytes) {
+  std::uint64_t h = kFnvBasis;
+  const std::size_t words = bytes.size() / 8;
+  for (std::size_t i = 0; i < words; ++i) {
+    std::uint64_t w = 0;
+    std::memcpy(&w, bytes.data() + 8 * i, 8);
+    h = (h ^ w) * 1099511628211ull;
+  }
+  return hex(fnv1a(h, bytes.substr(8 * words)));
+}
+
+// A whole file, read at once (its size known).
+std::string read_library(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in) throw InvalidArgument("library " + path.string() + " cannot be read");
+  std::string bytes(static_cast<std::size_t>(in.tellg()), '\0');
+  in.seekg(0);
+  in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  if (!in) throw InvalidArgument("library " + path.string() + " cannot be read");
+  return bytes;
 }
 
 std::string read_file(const std::string& path, const std::string& what) {
@@ -122,8 +147,8 @@ struct Manifest {
 };
 
 std::string manifest_text(const Manifest& m) {
-  return "bipedlqr model cache entry\nkey " + m.key + "\nlibrary model.so\nsize " + std::to_string(m.size) +
-         "\nfnv1a64 " + m.hash + "\n";
+  return "bipedlqr model cache entry\nkey " + m.key + "\nlibrary model.so\nsize " + std::to_string(m.size) + "\nhash " +
+         m.hash + "\n";
 }
 
 // Whether `entry` holds the complete build of `key`; `why` says what is wrong otherwise.
@@ -148,12 +173,12 @@ bool entry_valid(const fs::path& entry, const std::string& key, std::string& why
   } else {
     std::string bytes;
     try {
-      bytes = read_file(lib.string(), "library");
+      bytes = read_library(lib);
     } catch (const InvalidArgument&) {
       why = "its library cannot be read";
       return false;
     }
-    if (hex(fnv1a(kFnvBasis, bytes)) != fields["fnv1a64"]) {
+    if (library_hash(bytes) != fields["hash"]) {
       why = "its library's bytes changed since it was built";
     } else {
       return true;
@@ -289,8 +314,8 @@ void build_into(const fs::path& work, const std::string& table, const std::strin
   }
   result.link_seconds = seconds_since(t0);
   fs::remove_all(obj);
-  const std::string bytes = read_file((work / "model.so").string(), "library");
-  Manifest m{key, bytes.size(), hex(fnv1a(kFnvBasis, bytes))};
+  const std::string bytes = read_library(work / "model.so");
+  Manifest m{key, bytes.size(), library_hash(bytes)};
   std::ofstream out(work / "manifest", std::ios::binary);
   out << manifest_text(m);
   out.close();
