@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -250,6 +251,13 @@ double parse_gait_time(const std::string& text, const std::string& option, const
   return t;
 }
 
+void check_input_file(const std::string& path, const std::string& option) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw InvalidArgument(option + ": " + path + " does not exist");
+  if (fs::is_directory(path, ec)) throw InvalidArgument(option + ": " + path + " is a directory, not a file");
+  if (!std::ifstream(path)) throw InvalidArgument(option + ": " + path + " cannot be opened: " + std::strerror(errno));
+}
+
 void add_model_options(CLI::App* c, std::string& model, std::string& model_file, std::string& model_lib) {
   CLI::Option* name = c->add_option("--model", model, "compiled model (see `bipedlqr summary`)")->capture_default_str();
   CLI::Option* file = c->add_option("--model-file", model_file,
@@ -267,7 +275,18 @@ void resolve_model_source(std::string& model, const std::string& model_file, con
     o.progress = [](const std::string& line) { std::cerr << "bipedlqr: " << line << "\n"; };
     try {
       const ModelLibraryBuild b = build_model_library(model_file, o);
-      model = load_model_library(b.library).name;
+      try {
+        model = load_model_library(b.library).name;
+      } catch (const InvalidArgument& e) {
+        if (b.built) throw;
+        // A cached library that passes its check but does not load (left by another version, say)
+        // is rebuilt once.
+        o.progress(std::string("the cached library does not load (") + e.what() + ")");
+        o.rebuild = true;
+        std::error_code ec;
+        o.rebuild_since = std::filesystem::last_write_time(b.entry + "/manifest", ec);
+        model = load_model_library(build_model_library(model_file, o).library).name;
+      }
     } catch (const InvalidArgument& e) {
       throw InvalidArgument("--model-file: " + std::string(e.what()));
     }
@@ -294,7 +313,9 @@ gait::GaitConditions gait_conditions_for(const Model& model, const std::string& 
     return thesis::gait_conditions(model, phase);
   } catch (const InvalidArgument& e) {
     const bool compiled = std::any_of(models().begin(), models().end(), [&](const Model* m) { return m == &model; });
-    throw InvalidArgument(std::string(e.what()) + "; give the model's gait with --gait FILE (bipedlqr gait " +
+    throw InvalidArgument(std::string(e.what()) +
+                          "; give the model's gait with --gait FILE (in a tune scenario: "
+                          "gait=FILE; bipedlqr gait " +
                           (compiled ? "--model " + std::string(model.name) : std::string("--model-file TABLE")) +
                           " --write-template FILE writes one to start from)");
   }

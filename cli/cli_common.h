@@ -43,6 +43,9 @@ std::string read_input(const std::string& path, const std::string& option);
 /// Refuses, before any work, an output file that cannot be written: an empty path, a directory, a
 /// parent directory that is missing or not writable. Throws InvalidArgument naming `option`.
 void check_output_file(const std::string& path, const std::string& option);
+/// Refuses, before any work (a --model-file build), an input file that does not exist, is a
+/// directory or cannot be opened. Throws InvalidArgument naming the option and the reason.
+void check_input_file(const std::string& path, const std::string& option);
 /// Refuses, before any work, an output directory that cannot be made or replaced as a whole
 /// (report::OutputSet): a path that is a file, a directory holding files of no earlier set
 /// (report::output_set_refusal), one whose parent, or nearest existing ancestor, is not a writable

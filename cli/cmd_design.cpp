@@ -140,6 +140,7 @@ Command add_gait_command(CLI::App& root) {
             if (*phase != "right" && *phase != "left")
               throw InvalidArgument("--phase: '" + *phase + "' is not one of right, left");
             if (!template_path->empty()) check_output_file(*template_path, "--write-template");
+            if (!a->gait_file.empty()) check_input_file(a->gait_file, "--gait");  // before a model build
             resolve_model_source(a->model, a->model_file, a->model_lib);
             const Model& m = find_model(a->model);
             if (!template_path->empty()) {
@@ -175,6 +176,7 @@ Command add_linearize_command(CLI::App& root) {
   CLI::App* c = root.add_subcommand("linearize", "A = ∂f/∂x, B = ∂f/∂u of a variant about the gait at time --at");
   add_design_options(c, *a);
   return {c, [a] {
+            if (!a->gait_file.empty()) check_input_file(a->gait_file, "--gait");  // before a model build
             resolve_model_source(a->model, a->model_file, a->model_lib);
             const DesignInputs d = resolve(*a);
             const gait::Gait g(gait_conditions_for(*d.model, d.variant->phase, a->gait_file), d.ssp);
@@ -212,6 +214,7 @@ Command add_lqr_command(CLI::App& root) {
                   "diagonal of R, comma-separated (num_u values, 1e-20 … 1e20; default: γ I)");
   c->add_option("--method", a->method, "auto | hamiltonian | pencil")->capture_default_str();
   return {c, [a] {
+            if (!a->gait_file.empty()) check_input_file(a->gait_file, "--gait");  // before a model build
             resolve_model_source(a->model, a->model_file, a->model_lib);
             const DesignInputs d = resolve(*a);
             const gait::Gait g(gait_conditions_for(*d.model, d.variant->phase, a->gait_file), d.ssp);

@@ -63,6 +63,7 @@ Command add_simulate_command(CLI::App& root) {
   return {c, [a] {
             if (!a->csv.empty()) check_output_file(a->csv, "--csv");
             if (!a->svg.empty()) check_output_directory(a->svg, "--svg");
+            if (!a->gait_file.empty()) check_input_file(a->gait_file, "--gait");  // before a model build
             resolve_model_source(a->model, a->model_file, a->model_lib);
             const ExperimentSpec spec = make_spec(*a);
             const ExperimentResult r = run_experiment(spec);
@@ -93,6 +94,7 @@ Command add_sweep_command(CLI::App& root) {
             const std::vector<double> gammas = parse_list(a->gammas, "--gammas", kWeight);
             if (!a->csv.empty()) check_output_directory(a->csv, "--csv");
             if (!a->svg.empty()) check_output_directory(a->svg, "--svg");
+            if (!a->gait_file.empty()) check_input_file(a->gait_file, "--gait");  // before a model build
             resolve_model_source(a->model, a->model_file, a->model_lib);
             std::vector<ExperimentSpec> specs;
             for (double g : gammas) {

@@ -211,8 +211,9 @@ Command add_tune_command(CLI::App& root) {
   CLI::App* c = root.add_subcommand("tune", "NLopt search of the LQR weights against the performance index");
   c->add_option("--scenario", a->scenarios,
                 "key=value,…: model, variant, ssp, step, controller (full|reduced), at (t1/t2/…), fault "
-                "(free:<joint>@<t>), reference, operating-torque (default inverse-dynamics), integrator, dt, "
-                "on-failure, min-hip-height, feedforward, saturation (N·m), weight, label; repeatable (default: the "
+                "(free:<joint>@<t>), gait (a gait file), reference, operating-torque (default inverse-dynamics), "
+                "integrator, dt, on-failure, fall-detection (on|off), min-hip-height, feedforward, saturation (N·m), "
+                "weight, label; repeatable (default: the "
                 "right SSP of 0.9 s)");
   add_model_options(c, a->model, a->model_file, a->model_lib);
   c->add_option("--algorithm", a->algorithm,

@@ -19,9 +19,11 @@
 #include <sstream>
 #include <thread>
 
+#include "generator/model/limits.h"  // kMaxTableBytes: bipedgen's own bound, checked before hashing
 #include "runtime/common/error.h"
 #include "runtime/common/format.h"
 #include "runtime/model/child_process.h"
+#include "runtime/model/model_library.h"
 
 // Written by runtime/CMakeLists.txt: this build's version, bipedgen, compiler, launcher and flags.
 #ifndef BIPEDLQR_VERSION
@@ -74,14 +76,41 @@ std::string read_library(const fs::path& path) {
   return bytes;
 }
 
-std::string read_file(const std::string& path, const std::string& what) {
+// The link table's bytes: a regular file of at most bipedgen's kMaxTableBytes, so that a device, a
+// pipe or a huge file is refused before it is read (bipedgen is then given exactly these bytes).
+std::string read_table(const std::string& path) {
   std::error_code ec;
-  if (fs::is_directory(path, ec)) throw InvalidArgument(what + " " + path + " is a directory, not a file");
+  const fs::file_status st = fs::status(path, ec);
+  if (ec || !fs::exists(st))
+    throw InvalidArgument("link table " + path + " cannot be read: " + (ec ? ec.message() : "no such file"));
+  if (fs::is_directory(st)) throw InvalidArgument("link table " + path + " is a directory, not a file");
+  if (!fs::is_regular_file(st)) throw InvalidArgument("link table " + path + " is not a regular file");
+  const std::uintmax_t size = fs::file_size(path, ec);
+  if (!ec && size > gen::kMaxTableBytes)
+    throw InvalidArgument("link table " + path + " is larger than the " + std::to_string(gen::kMaxTableBytes) +
+                          " bytes (8 MiB) a link table may have");
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InvalidArgument(what + " " + path + " cannot be read");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+  if (!in) throw InvalidArgument("link table " + path + " cannot be read: " + std::strerror(errno));
+  std::string text;
+  char buf[1 << 16];
+  while (text.size() <= gen::kMaxTableBytes && in.read(buf, sizeof buf).gcount() > 0)
+    text.append(buf, static_cast<std::size_t>(in.gcount()));
+  if (in.bad()) throw InvalidArgument("link table " + path + " cannot be read");
+  if (text.size() > gen::kMaxTableBytes)
+    throw InvalidArgument("link table " + path + " is larger than the " + std::to_string(gen::kMaxTableBytes) +
+                          " bytes (8 MiB) a link table may have");
+  return text;
+}
+
+// How a child ended, for a message: "exit status N" or "stopped by signal N".
+std::string ending(int status) {
+  return status > 128 ? "stopped by signal " + std::to_string(status - 128) : "exit status " + std::to_string(status);
+}
+
+std::string replace_all(std::string s, const std::string& from, const std::string& to) {
+  if (from.empty()) return s;
+  for (auto p = s.find(from); p != std::string::npos; p = s.find(from, p + to.size())) s.replace(p, from.size(), to);
+  return s;
 }
 
 std::string env(const char* name) {
@@ -192,7 +221,8 @@ class FileLock {
  public:
   FileLock(const fs::path& path, const std::function<void(const std::string&)>& progress) {
     fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (fd_ < 0) throw IoError("model cache: cannot create the lock file " + path.string());
+    if (fd_ < 0)
+      throw IoError("model cache: cannot create the lock file " + path.string() + ": " + std::strerror(errno));
     if (flock(fd_, LOCK_EX | LOCK_NB) == 0) return;
     if (progress) progress("waiting for another process building this model (lock " + path.string() + ")");
     while (flock(fd_, LOCK_EX) != 0)
@@ -220,14 +250,24 @@ std::string log_excerpt(const fs::path& log) {
 }
 
 // Builds the entry in `work` (empty); `result` gets the timings.
-void build_into(const fs::path& work, const std::string& table, const std::string& label, const std::string& key,
-                const ModelBuildOptions& o, ModelLibraryBuild& result) {
+void build_into(const fs::path& work, const std::string& table, const std::string& table_bytes,
+                const std::string& label, const std::string& key, const ModelBuildOptions& o,
+                ModelLibraryBuild& result) {
   auto say = [&](const std::string& line) {
     if (o.progress) o.progress(line);
   };
-  const fs::path src = work / "src", obj = work / "obj", logs = work / "logs";
+  const fs::path src = work / "src", obj = work / "obj", logs = work / "logs", copy = work / "table" / label;
   fs::create_directories(obj);
   fs::create_directories(logs);
+  fs::create_directories(copy.parent_path());
+  // bipedgen reads the bytes the key was made of, not the file again (which may change meanwhile);
+  // its messages name the user's file.
+  {
+    std::ofstream t(copy, std::ios::binary);
+    t << table_bytes;
+    t.close();
+    if (!t) throw IoError("model cache: cannot write " + copy.string());
+  }
 
   const std::string bipedgen = o.bipedgen.empty() ? default_bipedgen() : o.bipedgen;
   say("generating the kernels of " + table + " (" + bipedgen + ")");
@@ -235,13 +275,12 @@ void build_into(const fs::path& work, const std::string& table, const std::strin
   {
     const fs::path log = logs / "bipedgen.log";
     ChildProcess gen(
-        {bipedgen, "--model", table, "--out", src.string(), "--library-entry", "--label", label, "--quiet"},
+        {bipedgen, "--model", copy.string(), "--out", src.string(), "--library-entry", "--label", label, "--quiet"},
         log.string());
     if (const int status = gen.wait(); status != 0) {
-      const std::string out = log_excerpt(log);
+      const std::string out = replace_all(log_excerpt(log), copy.string(), table);
       if (status == 2 || status == 3) throw InvalidArgument(trimmed(out));
-      throw InvalidArgument("bipedgen (" + bipedgen + ") failed on " + table + " (exit status " +
-                            std::to_string(status) + "): " + out);
+      throw InvalidArgument("bipedgen (" + bipedgen + ") failed on " + table + " (" + ending(status) + "): " + out);
     }
   }
   result.generate_seconds = seconds_since(t0);
@@ -289,8 +328,8 @@ void build_into(const fs::path& work, const std::string& table, const std::strin
     const int status = running[i].process->wait();
     const double secs = seconds_since(running[i].start);
     if (status != 0 && failure.empty())
-      failure = "compiling " + running[i].unit + " of " + table + " failed (" + cxx.back() + ", exit status " +
-                std::to_string(status) + "):\n" + log_excerpt(logs / (running[i].unit + ".log"));
+      failure = "compiling " + running[i].unit + " of " + table + " failed (" + cxx.back() + ", " + ending(status) +
+                "):\n" + log_excerpt(logs / (running[i].unit + ".log"));
     if (status == 0) {
       result.unit_seconds.push_back({running[i].unit, secs});
       say("compiled " + std::to_string(++done) + "/" + std::to_string(units.size()) + " " + running[i].unit + " in " +
@@ -309,8 +348,15 @@ void build_into(const fs::path& work, const std::string& table, const std::strin
     const fs::path log = logs / "link.log";
     ChildProcess link(argv, log.string());
     if (const int status = link.wait(); status != 0)
-      throw InvalidArgument("linking the model library of " + table + " failed (" + cxx.back() + ", exit status " +
-                            std::to_string(status) + "):\n" + log_excerpt(log));
+      throw InvalidArgument("linking the model library of " + table + " failed (" + cxx.back() + ", " + ending(status) +
+                            "):\n" + log_excerpt(log));
+  }
+  // What the compiler made must load as a model library before it becomes an entry.
+  try {
+    load_model_library((work / "model.so").string());
+  } catch (const InvalidArgument& e) {
+    throw InvalidArgument("the library compiled from " + table + " (" + cxx.back() +
+                          ") is not a model library: " + e.what());
   }
   result.link_seconds = seconds_since(t0);
   fs::remove_all(obj);
@@ -333,7 +379,7 @@ std::string default_model_cache_dir() {
 
 ModelLibraryBuild build_model_library(const std::string& link_table, const ModelBuildOptions& o) {
   const auto t0 = Clock::now();
-  const std::string table_bytes = read_file(link_table, "link table");
+  const std::string table_bytes = read_table(link_table);
   const std::string cache = o.cache_dir.empty() ? default_model_cache_dir() : o.cache_dir;
   if (cache.empty())
     throw InvalidArgument("model cache: no cache directory (set BIPEDLQR_CACHE_DIR, XDG_CACHE_HOME or HOME)");
@@ -358,16 +404,17 @@ ModelLibraryBuild build_model_library(const std::string& link_table, const Model
   result.entry = entry.string();
   result.library = (entry / "model.so").string();
   std::string why;
-  if (entry_valid(entry, key, why)) {
+  if (!o.rebuild && entry_valid(entry, key, why)) {
     result.total_seconds = seconds_since(t0);
     return result;
   }
+  if (o.rebuild) why = "its library does not load";
   std::error_code ec;
   fs::create_directories(models, ec);
   if (ec) throw IoError("model cache: cannot create " + models.string() + ": " + ec.message());
   const FileLock lock(models / (stem + "-" + key + ".lock"), o.progress);
   // Another process may have built it while this one waited.
-  if (entry_valid(entry, key, why)) {
+  if (entry_valid(entry, key, why) && (!o.rebuild || fs::last_write_time(entry / "manifest", ec) > o.rebuild_since)) {
     result.total_seconds = seconds_since(t0);
     return result;
   }
@@ -380,7 +427,7 @@ ModelLibraryBuild build_model_library(const std::string& link_table, const Model
   fs::create_directories(work, ec);
   if (ec) throw IoError("model cache: cannot create " + work.string() + ": " + ec.message());
   try {
-    build_into(work, link_table, label, key, o, result);
+    build_into(work, link_table, table_bytes, label, key, o, result);
     fs::remove_all(entry);
     fs::rename(work, entry);
   } catch (const fs::filesystem_error& e) {

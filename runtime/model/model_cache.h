@@ -11,6 +11,7 @@
 // Deleting the directory (or any entry) is always safe: it is rebuilt when next needed.
 #pragma once
 
+#include <filesystem>
 #include <functional>
 #include <string>
 #include <utility>
@@ -29,6 +30,10 @@ struct ModelBuildOptions {
   std::string compiler;
   bool use_launcher = true;  ///< false: the compiler alone, never the build's launcher (a cold build)
   int jobs = 0;              ///< compiles at a time; 0: one per hardware thread
+  /// Build even though the entry passes its check (its library failed to load), unless another
+  /// process has rebuilt it since rebuild_since (its manifest is newer).
+  bool rebuild = false;
+  std::filesystem::file_time_type rebuild_since{};
   /// Called with a line of progress (generating, each unit compiled, waiting for another process);
   /// empty: silent.
   std::function<void(const std::string&)> progress;

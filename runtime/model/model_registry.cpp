@@ -1,5 +1,6 @@
 #include "runtime/model/model_registry.h"
 
+#include <algorithm>
 #include <mutex>
 
 #include "compiled_models.h"  // written by CMake from models/: BIPEDLQR_COMPILED_MODELS
@@ -51,8 +52,11 @@ const Model& find_model(const std::string& name) {
 const Variant& find_variant(const Model& model, const std::string& name) {
   for (int i = 0; i < model.num_variants; ++i)
     if (name == model.variants[i].name) return model.variants[i];
-  throw InvalidArgument("model " + std::string(model.name) + " has no variant '" + name +
-                        "' (see `bipedlqr variants --model " + model.name + "`)");
+  const auto& compiled = models();
+  const bool loaded = std::find(compiled.begin(), compiled.end(), &model) == compiled.end();
+  throw InvalidArgument("model " + std::string(model.name) + " has no variant '" + name + "' (see `bipedlqr variants " +
+                        (loaded ? std::string("--model-file <its table>") : "--model " + std::string(model.name)) +
+                        "`)");
 }
 
 std::map<std::string, double> model_torque_limits(const Model& model) {

@@ -183,7 +183,8 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
                             (trunk_link.empty() ? std::string("its link table's root link is not where the legs meet")
                                                 : "its trunk '" + trunk_link + "' is not a link of " + full.name) +
                             "; name the trunk with trunk = \"<link>\" in the table's [model], or turn fall detection "
-                            "off (SimulationOptions::detect_falls, --fall-detection off)");
+                            "off (SimulationOptions::detect_falls; on the command line --fall-detection off, in a "
+                            "tune scenario fall-detection=off)");
     if (!(o.max_trunk_tilt > 0) || !std::isfinite(o.max_trunk_tilt))
       throw InvalidArgument("simulate: max_trunk_tilt must be a finite positive angle (got " +
                             format_number(o.max_trunk_tilt) + ")");

@@ -232,6 +232,46 @@ TEST_CASE("--model-file: bad tables, compile failures and gaits that do not fit 
   CHECK(r.err.find("failed") != std::string::npos);
   CHECK(entries(cache).empty());
 
+  // Not a regular file: refused before it is read (a device would never end).
+  r = run(env, "variants --model-file /dev/zero", "device");
+  CHECK(r.status == 2);
+  CHECK(r.err.find("/dev/zero is not a regular file") != std::string::npos);
+
+  // A missing gait file is refused before the model is built.
+  r = run(env, "simulate --model-file " + walker_copy().string() + " --gait " + (work() / "nosuch.toml").string(),
+          "missing-gait");
+  CHECK(r.status == 2);
+  CHECK(r.err.find("--gait: ") != std::string::npos);
+  CHECK(r.err.find("building") == std::string::npos);
+
+  // A compiler that exits 0 but writes no shared object: the result does not load, so it is no entry.
+  const fs::path liar = work() / "liar-cxx.sh";
+  std::ofstream(liar) << "#!/bin/sh\nout=\nwhile [ $# -gt 0 ]; do [ \"$1\" = -o ] && out=$2; shift; done\n"
+                         "echo garbage > \"$out\"\n";
+  fs::permissions(liar, fs::perms::owner_all);
+  r = run(env + " BIPEDLQR_CXX=" + liar.string(), "variants --model-file " + walker_copy().string(), "liar-cxx");
+  INFO(r.err);
+  CHECK(r.status == 2);
+  CHECK(r.err.find("is not a model library") != std::string::npos);
+  CHECK(entries(cache).empty());
+
+  // bipedgen reads the bytes the cache key was made of, not the user's file again: a wrapper that
+  // edits the table before the real bipedgen runs records what bipedgen was given, then stops.
+  {
+    const fs::path table = work() / "tables" / "edited-during-build.toml";
+    const std::string original = slurp(fs::path(MODELS_DIR) / "five-link-walker.toml");
+    std::ofstream(table) << original;
+    const fs::path seen = work() / "bipedgen-saw.toml", wrapper = work() / "editing-bipedgen.sh";
+    std::ofstream(wrapper) << "#!/bin/sh\nwhile [ $# -gt 0 ]; do [ \"$1\" = --model ] && cp \"$2\" " << seen.string()
+                           << "; shift; done\necho '# edited' >> " << table.string() << "\nexit 3\n";
+    fs::permissions(wrapper, fs::perms::owner_all);
+    r = run(env + " BIPEDLQR_BIPEDGEN=" + wrapper.string(), "variants --model-file " + table.string(), "editing");
+    CHECK(r.status == 2);
+    CHECK(slurp(seen) == original);
+    CHECK(slurp(table) != original);
+    CHECK(entries(cache).empty());
+  }
+
   // A gait with a misspelled joint names it.
   std::string gait = slurp(gait_file());
   gait.replace(gait.find("\"right_knee\""), 12, "\"right_kne\"");
