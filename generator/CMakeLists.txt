@@ -5,6 +5,7 @@ add_library(bipedgen_core STATIC
   symbolic/expr.cpp
   symbolic/trig_poly.cpp
   dynamics/support_phase.cpp
+  dynamics/relabelling.cpp
   emit/cse_printer.cpp
   emit/trig_table.cpp
   emit/sin_cos_header.cpp

@@ -15,6 +15,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "generator/dynamics/relabelling.h"
 #include "generator/dynamics/support_phase.h"
 #include "generator/emit/emit_util.h"
 #include "generator/emit/kernel_emitter.h"
@@ -258,7 +259,13 @@ int main(int argc, char** argv) {
       try {
         std::optional<std::vector<EmittedVariant>> emitted = emit_variants(table, phase, specs, opt, jobs, starting);
         if (!emitted) return stopped();
-        for (EmittedVariant& v : *emitted) variants.push_back(std::move(v));
+        // The touchdown relabelling into the other phase, which need not be emitted in this run.
+        const std::vector<int> relabel = relabelling(phase, phase_tree(table, 1 - f));
+        for (EmittedVariant& v : *emitted) {
+          v.touchdown_phase = phase_name(table.feet[1 - f].name);
+          if (v.spec.kind != VariantKind::locked) v.touchdown_relabel = relabel;
+          variants.push_back(std::move(v));
+        }
       } catch (const std::invalid_argument& e) {
         std::cerr << "bipedgen: --passive: " << e.what() << "\n";
         return 2;

@@ -26,6 +26,9 @@
 //   joint_positions: 58 (25 add, 28 mul, 0 div, 5 call)
 //   link_endpoints: 70 (31 add, 34 mul, 0 div, 5 call)
 //   center_of_mass: 62 (21 add, 36 mul, 0 div, 5 call)
+//   swing_foot_jacobian: 57 (24 add, 28 mul, 0 div, 5 call)
+//   com_jacobian: 83 (36 add, 42 mul, 0 div, 5 call)
+//   total_mass: 0 (0 add, 0 mul, 0 div, 0 call)
 #include "left_ssp_locked_right_knee.h"
 
 #include <cmath>
@@ -810,6 +813,85 @@ void center_of_mass(const S* q, const S* p, S* com) {
   com[1] = S(0.012993762993762993)*(S(33.037958)*c3 + S(28.758666)*c0p3 + S(39.263679999999994)*c0p1p3 - S(3.733846)*c0p1p2p3 - S(0.84753)*c0p1p2p3p4);
 }
 
+template <typename S>
+void swing_foot_jacobian(const S* q, const S* p, S* J) {
+  const auto [s0, c0] = sin_cos(q[0]);
+  const auto [s1, c1] = sin_cos(q[1]);
+  const auto [s2, c2] = sin_cos(q[2]);
+  const auto [s3, c3] = sin_cos(q[3]);
+  const auto [s4, c4] = sin_cos(p[0]);
+  const S c0p3 = c0*c3 - s0*s3;
+  const S s0p3 = s0*c3 + c0*s3;
+  const S c0p1 = c0*c1 - s0*s1;
+  const S s0p1 = s0*c1 + c0*s1;
+  const S c0p1p2 = c0p1*c2 - s0p1*s2;
+  const S s0p1p2 = s0p1*c2 + c0p1*s2;
+  const S c0p1p2p3 = c0p1p2*c3 - s0p1p2*s3;
+  const S s0p1p2p3 = s0p1p2*c3 + c0p1p2*s3;
+  const S c0p1p2p3p4 = c0p1p2p3*c4 - s0p1p2p3*s4;
+  const S s0p1p2p3p4 = s0p1p2p3*c4 + c0p1p2p3*s4;
+  const S t0 = -S(0.4222)*c0p3;
+  const S t1 = S(0.4222)*c0p1p2p3;
+  const S t2 = S(0.4403)*c0p1p2p3p4;
+  J[0] = t0 + t1 + t2;
+  const S t3 = t1 + t2;
+  J[1] = t3;
+  J[2] = t3;
+  J[3] = t0 + t1 + t2 - S(0.4403)*c3;
+  const S t4 = -S(0.4222)*s0p3;
+  const S t5 = S(0.4222)*s0p1p2p3;
+  const S t6 = S(0.4403)*s0p1p2p3p4;
+  J[4] = t4 + t5 + t6;
+  const S t7 = t5 + t6;
+  J[5] = t7;
+  J[6] = t7;
+  J[7] = t4 + t5 + t6 - S(0.4403)*s3;
+}
+
+template <typename S>
+void com_jacobian(const S* q, const S* p, S* J) {
+  const auto [s0, c0] = sin_cos(q[0]);
+  const auto [s1, c1] = sin_cos(q[1]);
+  const auto [s2, c2] = sin_cos(q[2]);
+  const auto [s3, c3] = sin_cos(q[3]);
+  const auto [s4, c4] = sin_cos(p[0]);
+  const S c0p3 = c0*c3 - s0*s3;
+  const S s0p3 = s0*c3 + c0*s3;
+  const S c0p1 = c0*c1 - s0*s1;
+  const S s0p1 = s0*c1 + c0*s1;
+  const S c0p1p3 = c0p1*c3 - s0p1*s3;
+  const S s0p1p3 = s0p1*c3 + c0p1*s3;
+  const S c0p1p2 = c0p1*c2 - s0p1*s2;
+  const S s0p1p2 = s0p1*c2 + c0p1*s2;
+  const S c0p1p2p3 = c0p1p2*c3 - s0p1p2*s3;
+  const S s0p1p2p3 = s0p1p2*c3 + c0p1p2*s3;
+  const S c0p1p2p3p4 = c0p1p2p3*c4 - s0p1p2p3*s4;
+  const S s0p1p2p3p4 = s0p1p2p3*c4 + c0p1p2p3*s4;
+  const S t0 = -S(28.758666)*c0p3;
+  const S t1 = -S(39.263679999999994)*c0p1p3;
+  const S t2 = S(3.733846)*c0p1p2p3;
+  const S t3 = S(0.84753)*c0p1p2p3p4;
+  J[0] = S(0.012993762993762993)*(t0 + t1 + t2 + t3);
+  J[1] = S(0.012993762993762993)*(t1 + t2 + t3);
+  J[2] = S(0.012993762993762993)*(t2 + t3);
+  J[3] = S(0.012993762993762993)*(t0 + t1 + t2 + t3 - S(33.037958)*c3);
+  const S t4 = -S(28.758666)*s0p3;
+  const S t5 = -S(39.263679999999994)*s0p1p3;
+  const S t6 = S(3.733846)*s0p1p2p3;
+  const S t7 = S(0.84753)*s0p1p2p3p4;
+  J[4] = S(0.012993762993762993)*(t4 + t5 + t6 + t7);
+  J[5] = S(0.012993762993762993)*(t5 + t6 + t7);
+  J[6] = S(0.012993762993762993)*(t6 + t7);
+  J[7] = S(0.012993762993762993)*(t4 + t5 + t6 + t7 - S(33.037958)*s3);
+}
+
+template <typename S>
+S total_mass(const S* p) {
+  (void)p;
+  const S m = S(76.96000000000001);
+  return m;
+}
+
 // Instantiations for double and float.
 template void mass_matrix<double>(const double* q, const double* p, double* D);
 template void mass_matrix_partials<double>(const double* q, const double* p, double* dD);
@@ -824,6 +906,9 @@ template double potential_energy<double>(const double* q, const double* p);
 template void joint_positions<double>(const double* q, const double* p, double* P);
 template void link_endpoints<double>(const double* q, const double* p, double* E);
 template void center_of_mass<double>(const double* q, const double* p, double* com);
+template void swing_foot_jacobian<double>(const double* q, const double* p, double* J);
+template void com_jacobian<double>(const double* q, const double* p, double* J);
+template double total_mass<double>(const double* p);
 template void mass_matrix<float>(const float* q, const float* p, float* D);
 template void mass_matrix_partials<float>(const float* q, const float* p, float* dD);
 template void coriolis_matrix<float>(const float* q, const float* qd, const float* p, float* C);
@@ -837,5 +922,8 @@ template float potential_energy<float>(const float* q, const float* p);
 template void joint_positions<float>(const float* q, const float* p, float* P);
 template void link_endpoints<float>(const float* q, const float* p, float* E);
 template void center_of_mass<float>(const float* q, const float* p, float* com);
+template void swing_foot_jacobian<float>(const float* q, const float* p, float* J);
+template void com_jacobian<float>(const float* q, const float* p, float* J);
+template float total_mass<float>(const float* p);
 
 }  // namespace bipedlqr::generated::leines2010::left_ssp_locked_right_knee

@@ -25,6 +25,9 @@
 //   joint_positions: 58 (25 add, 28 mul, 0 div, 5 call)
 //   link_endpoints: 70 (31 add, 34 mul, 0 div, 5 call)
 //   center_of_mass: 62 (21 add, 36 mul, 0 div, 5 call)
+//   swing_foot_jacobian: 57 (24 add, 28 mul, 0 div, 5 call)
+//   com_jacobian: 85 (36 add, 44 mul, 0 div, 5 call)
+//   total_mass: 0 (0 add, 0 mul, 0 div, 0 call)
 #pragma once
 
 namespace bipedlqr::generated::leines2010::right_ssp {
@@ -93,5 +96,17 @@ void link_endpoints(const S* q, S* E);
 /// Whole-body centre of mass (x, y), m.
 template <typename S>
 void center_of_mass(const S* q, S* com);
+
+/// J_s = ∂p_swing/∂q (2×num_q, row-major: row 0 x, row 1 y; m/rad): the Jacobian of the swing foot's position, the last point of joint_positions, with the stance foot pinned.
+template <typename S>
+void swing_foot_jacobian(const S* q, S* J);
+
+/// J_c = ∂com/∂q (2×num_q, row-major: row 0 x, row 1 y; m/rad): the Jacobian of center_of_mass, the stance foot pinned.
+template <typename S>
+void com_jacobian(const S* q, S* J);
+
+/// Total mass of the biped, kg.
+template <typename S>
+S total_mass();
 
 }  // namespace bipedlqr::generated::leines2010::right_ssp

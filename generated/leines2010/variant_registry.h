@@ -41,6 +41,18 @@ struct Variant {
   /// see the variant header's reduced_model.
   void (*reduced_model)(const double* q, const double* qd, const double* p, double* Dbar, double* bbar,
                         double* dDbar, double* dbbar_dq, double* dbbar_dqd);
+  /// The step-to-step transition. J_s = ∂p_swing/∂q and J_c = ∂com/∂q (2×num_q, row-major) with the
+  /// stance foot pinned, and the total mass m (kg): the extended model on q_e = (q, x, y), (x, y) the
+  /// stance foot's position, has D_e = [[D, m J_cᵀ], [m J_c, m I₂]] and the swing foot's Jacobian
+  /// E = ∂p_swing/∂q_e = [J_s, I₂].
+  void (*swing_foot_jacobian)(const double* q, const double* p, double* J);
+  void (*com_jacobian)(const double* q, const double* p, double* J);
+  double (*total_mass)(const double* p);
+  /// The support phase after touchdown (the swing foot's), and the relabelling into its coordinates:
+  /// q_to = R q and q̇_to = R q̇, R num_q×num_q row-major integers (every link's absolute angle is kept).
+  /// Full and free variants only (their coordinates are their phase's); null for a locked variant.
+  const char* touchdown_phase;
+  const int* touchdown_relabel;
 };
 
 /// A model's registry: its variants in a fixed order.
@@ -62,7 +74,7 @@ struct Model {
 
 /// The layout of Variant and Model. A registry loaded at run time (a model library, whose C entry
 /// points bipedgen --library-entry writes) is refused unless its version is the program's.
-inline constexpr int kRegistryAbiVersion = 2;
+inline constexpr int kRegistryAbiVersion = 3;
 
 }  // namespace bipedlqr::generated
 

@@ -597,6 +597,42 @@ void Emitter::emit_all() {
              Expr inv = fb.pool().pow(fb.to_expr(*phase.total_mass), -1);
              fb.begin().assign({{"com[0]", fb.pool().mul(mx, inv)}, {"com[1]", fb.pool().mul(my, inv)}});
            });
+
+  // What a step-to-step transition needs: the swing foot's and the centre of mass's Jacobians in this
+  // variant's coordinates (∂/∂ of the same TrigPolys joint_positions and center_of_mass print), and the
+  // total mass. With them the extended model on q_e = (q, x, y), (x, y) the stance foot's position, is
+  // D_e = [[D, m J_cᵀ], [m J_c, m I₂]] and the swing foot's Jacobian E = [J_s, I₂].
+  auto jacobian_rows = [&](FunctionBuilder& fb, const TrigPoly& x, const TrigPoly& y, const Expr* scale) {
+    std::vector<std::pair<std::string, Expr>> a;
+    for (int row = 0; row < 2; ++row)
+      for (int k = 0; k < n; ++k) {
+        Expr e = fb.to_expr((row == 0 ? x : y).diff_angle(km.coord[k]));
+        a.push_back({"J[" + idx(row * n + k) + "]", scale ? fb.pool().mul(e, *scale) : e});
+      }
+    return a;
+  };
+  function(
+      "J_s = ∂p_swing/∂q (2×num_q, row-major: row 0 x, row 1 y; m/rad): the Jacobian of the swing foot's "
+      "position, the last point of joint_positions, with the stance foot pinned.",
+      "void swing_foot_jacobian(const S* q" + P + ", S* J)", "swing_foot_jacobian", [&](FunctionBuilder& fb) {
+        auto a = jacobian_rows(fb, phase.point_x.back(), phase.point_y.back(), nullptr);
+        fb.begin().assign(a);
+      });
+  function(
+      "J_c = ∂com/∂q (2×num_q, row-major: row 0 x, row 1 y; m/rad): the Jacobian of center_of_mass, the stance "
+      "foot pinned.",
+      "void com_jacobian(const S* q" + P + ", S* J)", "com_jacobian", [&](FunctionBuilder& fb) {
+        Expr inv = fb.pool().pow(fb.to_expr(*phase.total_mass), -1);
+        auto a = jacobian_rows(fb, *phase.mass_moment_x, *phase.mass_moment_y, &inv);
+        fb.begin().assign(a);
+      });
+  function("Total mass of the biped, kg.", "S total_mass(" + std::string(P.empty() ? "" : "const S* p") + ")",
+           "total_mass", [&](FunctionBuilder& fb) {
+             Expr e = fb.to_expr(*phase.total_mass);
+             CsePrinter& pr = fb.begin();
+             pr.assign({{"const S m", e}});
+             pr.line("return m;");
+           });
 }
 
 }  // namespace

@@ -1,8 +1,9 @@
 // The kernel functions of one variant (internal to generator/emit): mass_matrix,
 // mass_matrix_partials, coriolis_matrix, gravity, bias, inverse_dynamics, forward_dynamics,
 // dynamics_jacobian, reduced_model (free variants only), kinetic_energy, potential_energy,
-// joint_positions, link_endpoints and center_of_mass, in that order. Each is a function template on
-// the scalar type S whose doc comment states its sizes and units; its body is printed from the
+// joint_positions, link_endpoints, center_of_mass, swing_foot_jacobian, com_jacobian and
+// total_mass, in that order. Each is a function template on the scalar type S whose doc comment
+// states its sizes and units; its body is printed from the
 // body-frame model (body_frame.h) with common-subexpression temporaries (cse_printer.h) and one
 // sin_cos call per coordinate (trig_table.h). The joint-space kernels map the body frame back through
 // T by subtree sums, the bias and inverse dynamics are printed both as body-frame sums and as the

@@ -53,6 +53,11 @@ struct EmittedVariant {
   std::vector<std::string> coordinates, inputs, passive, points, links, params;
   int num_q = 0, num_u = 0;
   bool has_reduced = false;
+  /// The phase the biped stands in after this phase's touchdown (the swing foot's), and the
+  /// relabelling R into its coordinates, q_to = R q (num_q×num_q row-major, relabelling.h); empty for a
+  /// locked variant, whose coordinates are not the phase's. Set by the caller, which knows both phases.
+  std::string touchdown_phase;
+  std::vector<int> touchdown_relabel;
 };
 
 /// Called as each variant starts (from the emitting threads, one call at a time); false stops the

@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <optional>
+#include <set>
 #include <sstream>
 
 #include "generator/emit/emit_util.h"
@@ -54,6 +55,18 @@ struct Variant {
   /// see the variant header's reduced_model.
   void (*reduced_model)(const double* q, const double* qd, const double* p, double* Dbar, double* bbar,
                         double* dDbar, double* dbbar_dq, double* dbbar_dqd);
+  /// The step-to-step transition. J_s = ∂p_swing/∂q and J_c = ∂com/∂q (2×num_q, row-major) with the
+  /// stance foot pinned, and the total mass m (kg): the extended model on q_e = (q, x, y), (x, y) the
+  /// stance foot's position, has D_e = [[D, m J_cᵀ], [m J_c, m I₂]] and the swing foot's Jacobian
+  /// E = ∂p_swing/∂q_e = [J_s, I₂].
+  void (*swing_foot_jacobian)(const double* q, const double* p, double* J);
+  void (*com_jacobian)(const double* q, const double* p, double* J);
+  double (*total_mass)(const double* p);
+  /// The support phase after touchdown (the swing foot's), and the relabelling into its coordinates:
+  /// q_to = R q and q̇_to = R q̇, R num_q×num_q row-major integers (every link's absolute angle is kept).
+  /// Full and free variants only (their coordinates are their phase's); null for a locked variant.
+  const char* touchdown_phase;
+  const int* touchdown_relabel;
 };
 
 /// A model's registry: its variants in a fixed order.
@@ -75,7 +88,7 @@ struct Model {
 
 /// The layout of Variant and Model. A registry loaded at run time (a model library, whose C entry
 /// points bipedgen --library-entry writes) is refused unless its version is the program's.
-inline constexpr int kRegistryAbiVersion = 2;
+inline constexpr int kRegistryAbiVersion = 3;
 
 }  // namespace bipedlqr::generated
 
@@ -96,6 +109,16 @@ inline constexpr int kRegistryAbiVersion = 2;
   for (const auto& v : variants) {
     const std::string& n = v.spec.name;
     c << "const char* const " << n << "_passive[] = {" << quoted_list(v.passive) << "};\n";
+  }
+  // The touchdown relabelling of each phase (the same for its full and free variants).
+  std::set<std::string> relabelled;
+  for (const auto& v : variants) {
+    if (v.touchdown_relabel.empty() || !relabelled.insert(v.phase).second) continue;
+    std::string r;
+    for (int x : v.touchdown_relabel) r += (r.empty() ? "" : ", ") + std::to_string(x);
+    c << "// " << v.phase << " → " << v.touchdown_phase << " at touchdown: q_" << v.touchdown_phase << " = R q_"
+      << v.phase << ", R " << v.num_q << "×" << v.num_q << " row-major.\n";
+    c << "const int " << v.phase << "_touchdown_relabel[] = {" << r << "};\n";
   }
   // The joints and their actuator limits (0: none given), %.17g so that the value round-trips.
   std::vector<std::string> joints;
@@ -150,9 +173,15 @@ inline constexpr int kRegistryAbiVersion = 2;
     if (v.has_reduced)
       c << "     [](const double* q, const double* qd, " << P("p") << ", double* Dbar, double* bbar, double* dDbar, "
         << "double* dbbar_dq, double* dbbar_dqd) { " << n << "::reduced_model(q, qd" << pa
-        << ", Dbar, bbar, dDbar, dbbar_dq, dbbar_dqd); }},\n";
+        << ", Dbar, bbar, dDbar, dbbar_dq, dbbar_dqd); },\n";
     else
-      c << "     nullptr},\n";
+      c << "     nullptr,\n";
+    c << "     [](const double* q, " << P("p") << ", double* J) { " << n << "::swing_foot_jacobian(q" << pa
+      << ", J); },\n";
+    c << "     [](const double* q, " << P("p") << ", double* J) { " << n << "::com_jacobian(q" << pa << ", J); },\n";
+    c << "     [](" << P("p") << ") { return " << n << "::total_mass<double>(" << (hp ? "p" : "") << "); },\n";
+    c << "     " << (v.touchdown_phase.empty() ? "nullptr" : string_literal(v.touchdown_phase)) << ", "
+      << (v.touchdown_relabel.empty() ? std::string("nullptr") : v.phase + "_touchdown_relabel") << "},\n";
   }
   c << "};\n\n}  // namespace\n\nconst Model& model() {\n  static const Model m{" << string_literal(table.name) << ", "
     << string_literal(opt.link_table_label) << ", " << string_literal(table.content_hash) << ", kVariants, "

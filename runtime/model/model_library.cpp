@@ -24,7 +24,8 @@ std::string registry_problem(const Model& m) {
       return std::string("variant ") + v.name + " with impossible sizes";
     if (!v.mass_matrix || !v.mass_matrix_partials || !v.coriolis_matrix || !v.gravity || !v.bias ||
         !v.inverse_dynamics || !v.forward_dynamics || !v.dynamics_jacobian || !v.kinetic_energy ||
-        !v.potential_energy || !v.joint_positions || !v.link_endpoints || !v.center_of_mass)
+        !v.potential_energy || !v.joint_positions || !v.link_endpoints || !v.center_of_mass || !v.swing_foot_jacobian ||
+        !v.com_jacobian || !v.total_mass || !v.touchdown_phase)
       return std::string("variant ") + v.name + " with a null kernel";
     if (!v.coordinate_names || !v.input_names || !v.input_coordinates || !v.link_names ||
         (v.num_points > 0 && !v.point_names))

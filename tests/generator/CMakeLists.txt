@@ -8,7 +8,8 @@ bipedlqr_generate_kernels(bipedlqr_kernels_test_tree10_locked
   MODEL "${CMAKE_CURRENT_SOURCE_DIR}/data/tree10.toml"
   OUTPUT_DIR "${CMAKE_CURRENT_BINARY_DIR}/generated/tree10-locked"
   SINGLE_JOINT_VARIANTS OFF PASSIVE right_shoulder LOCKED NAMESPACE tree10_locked)
-add_executable(test_generator_dynamics test_dynamics.cpp test_thesis.cpp test_variants.cpp)
+add_executable(test_generator_dynamics test_dynamics.cpp test_thesis.cpp test_variants.cpp
+  test_transition_kernels.cpp)
 add_executable(test_generator_symbolic test_symbolic.cpp)
 target_link_libraries(test_generator_symbolic PRIVATE bipedlqr_doctest_main bipedgen_core)
 add_test(NAME generator.symbolic COMMAND test_generator_symbolic)
