@@ -59,7 +59,8 @@ RunScore score_run(const Model& model, const std::string& phase, const Simulatio
 ///   failed_at_s                 s, null when completed
 ///   failure                     the first failure's cause (string), null when completed
 ///   failure_kind                "fall" (the biped fell) | "integrator" (a numerical failure: a
-///                               non-finite or exploding state, the step budget), null when completed
+///                               non-finite or exploding state, the step budget) | "no-touchdown" (a
+///                               run ended by touchdown saw none), null when completed
 ///   pi_position, pi_velocity    eq. (35) over all joints, deg² and (deg/s)²
 ///   pi_position_actuated, pi_velocity_actuated   eq. (35) over score.actuated only
 ///   peak_position_error_deg, peak_velocity_error_deg_s   {joint: max_k |e_j(t_k)|}

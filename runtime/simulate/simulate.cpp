@@ -17,8 +17,10 @@ namespace {
 constexpr EnumName<FaultKind> kFaultKindNames[] = {{FaultKind::free, "free"}, {FaultKind::locked, "locked"}};
 
 constexpr EnumName<OnFailure> kOnFailureNames[] = {{OnFailure::stop, "stop"}, {OnFailure::continue_to_end, "continue"}};
-constexpr EnumName<FailureKind> kFailureKindNames[] = {
-    {FailureKind::none, "none"}, {FailureKind::fall, "fall"}, {FailureKind::integrator, "integrator"}};
+constexpr EnumName<FailureKind> kFailureKindNames[] = {{FailureKind::none, "none"},
+                                                       {FailureKind::fall, "fall"},
+                                                       {FailureKind::integrator, "integrator"},
+                                                       {FailureKind::no_touchdown, "no-touchdown"}};
 }  // namespace
 
 const char* to_string(FaultKind kind) { return enum_to_string(kFaultKindNames, kind); }
@@ -145,9 +147,30 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
     if (!(f.time >= 0 && f.time <= o.duration)) throw InvalidArgument("simulate: fault time outside the SSP");
   }
 
-  // Stretch boundaries: every step instant, every switch, the fault.
+  // A run that ends at touchdown watches the swing foot from t_min on, and may go on past t_f.
+  const bool watch_touchdown = o.touchdown.has_value();
+  double t_min = 0, t_end = o.duration;
+  if (watch_touchdown) {
+    const TouchdownEvent& ev = *o.touchdown;
+    if (!(ev.min_fraction > 0 && ev.min_fraction < 1))
+      throw InvalidArgument("simulate: the touchdown's minimum step fraction must lie in (0, 1) (got " +
+                            format_number(ev.min_fraction) + ")");
+    if (!(ev.max_overrun >= 0) || !std::isfinite(ev.max_overrun))
+      throw InvalidArgument("simulate: the touchdown's max_overrun must be finite and ≥ 0 (got " +
+                            format_number(ev.max_overrun) + ")");
+    t_min = ev.min_fraction * o.duration;
+    t_end = o.duration * (1 + ev.max_overrun);
+  }
+
+  // Stretch boundaries: every step instant, every switch, the fault, and for a touchdown run the
+  // start of its watch and the instants on past t_f.
   std::vector<double> cuts;
   for (int k = 0; k <= grid.count; ++k) cuts.push_back(grid.time(k));
+  if (watch_touchdown) {
+    cuts.push_back(t_min);
+    for (int k = grid.count + 1; k * o.step < t_end; ++k) cuts.push_back(k * o.step);
+    cuts.push_back(t_end);
+  }
   for (const auto& s : schedule) cuts.push_back(s.start);
   for (const auto& f : faults) cuts.push_back(f.time);
   std::sort(cuts.begin(), cuts.end());
@@ -315,10 +338,29 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
     return false;
   };
 
+  // The swing foot's height (m) in the phase state held in xfull, and its rate.
+  std::vector<double> points(2 * static_cast<std::size_t>(full.num_points)), Js(2 * static_cast<std::size_t>(n));
+  const std::size_t foot_y = 2 * static_cast<std::size_t>(full.num_points - 1) + 1;
+  auto swing_height = [&] {
+    full.joint_positions(xfull.data(), nullptr, points.data());
+    return points[foot_y];
+  };
+  auto swing_height_rate = [&] {
+    full.swing_foot_jacobian(xfull.data(), nullptr, Js.data());
+    double r = 0;
+    for (int i = 0; i < n; ++i) r += Js[static_cast<std::size_t>(n + i)] * xfull[static_cast<std::size_t>(n + i)];
+    return r;
+  };
+  if (watch_touchdown && !full.swing_foot_jacobian)
+    throw InvalidArgument("simulate: variant " + phase + " has no swing-foot Jacobian for the touchdown event");
+  // The last accepted step while watching for touchdown: the bracket's left end.
+  double prev_t = 0, prev_h = 0;
+  std::vector<double> prev_x;
+
   control(0.0, xf.data());
   record(0.0, xf.data());
   std::vector<double> xp;
-  bool stop = false, halted = false;
+  bool stop = false, halted = false, touched = false;
   for (size_t s = 0; s + 1 < b.size() && !stop; ++s) {
     const double t0 = b[s], t1 = b[s + 1];
     stretch_start = t0;
@@ -420,8 +462,17 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
     const long left = o.max_run_steps - res.steps;
     const bool budget_binds = left < stretch.max_steps;
     if (budget_binds) stretch.max_steps = left;
+    if (watch_touchdown) {
+      expand(xp.data());
+      prev_t = t0, prev_h = swing_height(), prev_x = xp;
+    }
     IntegrateResult ir = integrate(sys, t0, t1, xp.data(), stretch, [&](double t, const double* x) {
       expand(x);
+      if (watch_touchdown) {
+        const double h = swing_height();
+        if (prev_t >= t_min - 1e-12 && prev_h > 0 && h <= 0) return touched = true, false;
+        prev_t = t, prev_h = h, prev_x.assign(x, x + 2 * np);
+      }
       control(t, xfull.data());
       record(t, xfull.data());
       halted = must_stop(t, xfull.data());
@@ -429,6 +480,69 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
     });
     res.steps += ir.steps;
     res.rhs_calls += ir.rhs_calls;
+    if (touched) {
+      // The crossing lies in (prev_t, ir.t]: its root on the step's cubic Hermite interpolant, then
+      // Newton on the event time with the integrator's own state at each trial time.
+      const double ta = prev_t, tb = ir.t, hstep = tb - ta;
+      std::vector<double> fa(2 * np), fb(2 * np), xi(2 * np);
+      sys.rhs(ta, prev_x.data(), fa.data());
+      sys.rhs(tb, xp.data(), fb.data());
+      res.rhs_calls += 2;
+      auto height_at = [&](double theta) {
+        const double t2 = theta * theta, t3 = t2 * theta;
+        const double h00 = 2 * t3 - 3 * t2 + 1, h10 = t3 - 2 * t2 + theta, h01 = -2 * t3 + 3 * t2, h11 = t3 - t2;
+        for (int k = 0; k < 2 * np; ++k)
+          xi[k] = h00 * prev_x[k] + h10 * hstep * fa[k] + h01 * xp[k] + h11 * hstep * fb[k];
+        expand(xi.data());
+        return swing_height();
+      };
+      // Illinois regula falsi on θ ∈ [0, 1]: h(0) > 0 ≥ h(1).
+      double a = 0, b = 1, ha = prev_h, hb = height_at(1.0);
+      int side = 0;
+      for (int it = 0; it < 100 && b - a > 1e-15; ++it) {
+        const double c = (a * hb - b * ha) / (hb - ha), hc = height_at(c);
+        if (hc == 0) {
+          a = b = c;
+          break;
+        }
+        if (hc > 0) {
+          a = c, ha = hc;
+          if (side == 1) hb *= 0.5;
+          side = 1;
+        } else {
+          b = c, hb = hc;
+          if (side == -1) ha *= 0.5;
+          side = -1;
+        }
+      }
+      double t_star = ta + 0.5 * (a + b) * hstep, h_star = 0;
+      std::vector<double> xs;
+      for (int it = 0; it < 8; ++it) {
+        xs = prev_x;
+        if (t_star > ta) {
+          IntegrateResult pr =
+              integrate(sys, ta, t_star, xs.data(), stretch, [](double, const double*) { return true; });
+          res.steps += pr.steps;
+          res.rhs_calls += pr.rhs_calls;
+          if (!pr.ok) break;
+        }
+        expand(xs.data());
+        h_star = swing_height();
+        const double rate = swing_height_rate();
+        if (std::abs(h_star) <= 1e-13 || !(rate < 0)) break;
+        t_star = std::clamp(t_star - h_star / rate, ta, tb);
+      }
+      xp = xs;
+      expand(xp.data());
+      control(t_star, xfull.data());
+      record(t_star, xfull.data());
+      TouchdownState tdown;
+      tdown.time = t_star, tdown.height = h_star;
+      tdown.x = Eigen::Map<const VectorXd>(xfull.data(), nx);
+      res.touchdown = std::move(tdown);
+      halted = must_stop(t_star, xfull.data());
+      stop = true;
+    }
     if (!ir.ok && budget_binds && ir.out_of_steps)
       fail(ir.t, FailureKind::integrator,
            "the run's budget of " + std::to_string(o.max_run_steps) + " integrator steps is spent at t = " +
@@ -439,6 +553,10 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
     expand(xp.data());
     for (int i = 0; i < nx; ++i) xf[i] = xfull[i];
   }
+  if (watch_touchdown && !res.touchdown && res.failure_kind == FailureKind::none)
+    fail(t_end, FailureKind::no_touchdown,
+         "the swing foot did not touch down between " + format_number(t_min, 6) + " s and " + format_number(t_end, 6) +
+             " s (t_f = " + format_number(o.duration) + " s)");
   res.completed = res.failure_kind == FailureKind::none;
 
   // The trajectory.

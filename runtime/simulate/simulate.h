@@ -66,11 +66,12 @@ OnFailure parse_on_failure(std::string_view name, std::string_view what = "on-fa
 
 /// Why a run failed.
 enum class FailureKind {
-  none,        ///< it did not
-  fall,        ///< the biped fell: its trunk tilted or the hip dropped past its limit
-  integrator,  ///< a numerical failure: a non-finite or exploding state, the step budget, CVODE
+  none,          ///< it did not
+  fall,          ///< the biped fell: its trunk tilted or the hip dropped past its limit
+  integrator,    ///< a numerical failure: a non-finite or exploding state, the step budget, CVODE
+  no_touchdown,  ///< a run that ends at touchdown (SimulationOptions::touchdown) saw none in its window
 };
-/// "none", "fall", "integrator".
+/// "none", "fall", "integrator", "no-touchdown".
 const char* to_string(FailureKind kind);
 
 /// A state the integrator produced rather than the biped: beyond these it is a numerical failure
@@ -83,6 +84,28 @@ inline constexpr double kExplodingRate = 1e3;   ///< |q̇_j|, rad/s
 /// a 10 s SSP; 5·10⁵ RK4 steps take about 3 s here and a trajectory of about 100 MB (every accepted
 /// step is recorded), so no run can take minutes or exhaust memory.
 inline constexpr long kMaxRunSteps = 500'000;
+
+/// Touchdown as an event: the swing foot's height above the ground line (the stance foot's, y = 0;
+/// the swing foot is the last point of the phase's joint_positions kernel) crossing zero downwards.
+/// Only crossings that start at or after min_fraction · t_f count, so that a foot scuffing the
+/// ground at lift-off does not end the step. The step may outlast the gait: past t_f the reference
+/// holds its last sample, up to t_f · (1 + max_overrun); a run that sees no touchdown by then fails
+/// (FailureKind::no_touchdown). The crossing is bracketed between two accepted steps, located on
+/// their cubic Hermite interpolant and then polished by Newton steps on the event time, each
+/// integrating afresh from the bracket's start, so that the reported state is the integrator's own
+/// and the foot's height there is zero to about 1e-12 m.
+struct TouchdownEvent {
+  double min_fraction = 0.5;  ///< in (0, 1)
+  double max_overrun = 0.5;   ///< ≥ 0
+};
+
+/// Where a run ended by touchdown: the time, the phase state [q; q̇] (the phase's full variant's
+/// coordinates) and the swing foot's height there (m, the event function's residual).
+struct TouchdownState {
+  double time = 0;
+  Eigen::VectorXd x;
+  double height = 0;
+};
 
 struct SimulationOptions {
   double duration = 0;  ///< t_f, s (> 0; required)
@@ -106,6 +129,8 @@ struct SimulationOptions {
   OnFailure on_failure = OnFailure::stop;
   /// Initial state in the phase's coordinates; default x*(0): the gait's first sample at rest.
   std::optional<Eigen::VectorXd> x0;
+  /// When set, the run ends at touchdown instead of t_f (see TouchdownEvent).
+  std::optional<TouchdownEvent> touchdown;
 };
 
 struct SimulationResult {
@@ -122,6 +147,9 @@ struct SimulationResult {
   /// (zero on a joint whose actuator has failed, whatever the controller commands).
   metrics::Trajectory trajectory;
   std::vector<std::string> plant_variants;  ///< the plant's variant in each stretch, in order
+  /// Set when SimulationOptions::touchdown ended the run (completed is then true). The trajectory's
+  /// last sample is the touchdown; it may lie before or after t_f.
+  std::optional<TouchdownState> touchdown;
   long steps = 0, rhs_calls = 0;
   double wall_time_s = 0;
 };
@@ -129,7 +157,8 @@ struct SimulationResult {
 /// Runs one support phase of `model`. The gait must name the phase's joints. Throws
 /// InvalidArgument for bad input: Δ or t_f ≤ 0 or not finite, Δ not dividing t_f, a bad fall criterion, an empty or
 /// out-of-order schedule (the first entry must start at 0), a gain whose size or names do not fit, an unknown fault
-/// joint, more than one fault, a bad x0, max_run_steps < 1.
+/// joint, more than one fault, a bad x0, max_run_steps < 1, a touchdown min_fraction outside (0, 1) or a
+/// max_overrun < 0 or not finite.
 SimulationResult simulate(const Model& model, const std::string& phase, const gait::Gait& gait,
                           const std::vector<ScheduledController>& schedule, const std::vector<FaultEvent>& faults,
                           const SimulationOptions& options);
