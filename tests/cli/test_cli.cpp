@@ -19,49 +19,20 @@
 #include <nlohmann/json.hpp>
 
 #include "runtime/preset/thesis.h"
+#include "tests/cli/cli_run.h"
 
 using nlohmann::json;
 namespace fs = std::filesystem;
 
 namespace {
 
-struct Run {
-  int status;
-  std::string out;
-};
-
-Run run_shell(const std::string& cmd) {
-  FILE* p = popen(cmd.c_str(), "r");
-  REQUIRE(p);
-  std::string out;
-  std::array<char, 4096> buf{};
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
-  int st = pclose(p);
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
-}
-
-Run run(const std::string& args) { return run_shell(std::string(BIPEDLQR_EXE) + " " + args + " 2>/dev/null"); }
-// stdout and stderr together.
-Run run_all(const std::string& args) { return run_shell(std::string(BIPEDLQR_EXE) + " " + args + " 2>&1"); }
-
-json run_json(const std::string& args) {
-  Run r = run(args);
-  REQUIRE_MESSAGE(r.status == 0, "bipedlqr " << args << " exited " << r.status);
-  return json::parse(r.out);
-}
-
-void has_keys(const json& j, std::initializer_list<const char*> keys) {
-  for (const char* k : keys) CHECK_MESSAGE(j.contains(k), "missing key " << k);
-}
-
-std::string write_temp(const std::string& name, const std::string& content) {
-  fs::path dir = fs::path(WORK_DIR);
-  fs::create_directories(dir);
-  fs::path p = dir / name;
-  std::ofstream(p) << content;
-  return p.string();
-}
+using cli_test::has_keys;
+using cli_test::Run;
+using cli_test::run;
+using cli_test::run_all;
+using cli_test::run_json;
+using cli_test::run_shell;
+using cli_test::write_temp;
 
 const char* const kDoubleIntegrator = R"({"A": [[0,1],[0,0]], "B": [[0],[1]], "Q": [[4,0],[0,2]], "R": [[0.5]]})";
 

@@ -1,0 +1,58 @@
+// Running the bipedlqr executable as a user does, for the command-line tests: its exit status and
+// output, its JSON, files in the test's work directory. BIPEDLQR_EXE and WORK_DIR come from CMake.
+#pragma once
+
+#include <sys/wait.h>
+
+#include <doctest/doctest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <initializer_list>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace cli_test {
+
+struct Run {
+  int status;
+  std::string out;
+};
+
+inline Run run_shell(const std::string& cmd) {
+  FILE* p = popen(cmd.c_str(), "r");
+  REQUIRE(p);
+  std::string out;
+  std::array<char, 4096> buf{};
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
+  int st = pclose(p);
+  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
+}
+
+inline Run run(const std::string& args) { return run_shell(std::string(BIPEDLQR_EXE) + " " + args + " 2>/dev/null"); }
+/// stdout and stderr together.
+inline Run run_all(const std::string& args) { return run_shell(std::string(BIPEDLQR_EXE) + " " + args + " 2>&1"); }
+
+inline nlohmann::json run_json(const std::string& args) {
+  Run r = run(args);
+  REQUIRE_MESSAGE(r.status == 0, "bipedlqr " << args << " exited " << r.status);
+  return nlohmann::json::parse(r.out);
+}
+
+inline void has_keys(const nlohmann::json& j, std::initializer_list<const char*> keys) {
+  for (const char* k : keys) CHECK_MESSAGE(j.contains(k), "missing key " << k);
+}
+
+inline std::string write_temp(const std::string& name, const std::string& content) {
+  std::filesystem::path dir = std::filesystem::path(WORK_DIR);
+  std::filesystem::create_directories(dir);
+  std::filesystem::path p = dir / name;
+  std::ofstream(p) << content;
+  return p.string();
+}
+
+}  // namespace cli_test
