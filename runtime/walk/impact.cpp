@@ -3,13 +3,16 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Dense>
 
+#include <vector>
+
 #include "runtime/common/error.h"
 
 namespace bipedlqr {
 
 namespace {
 
-using RowMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+// Models of at most this many coordinates take the allocation-free path.
+constexpr int kSmallCapacity = 10;
 
 void check_pose(const char* fn, const Variant& v, const Eigen::VectorXd& q, const double* p) {
   if (q.size() != v.num_q)
@@ -25,29 +28,95 @@ void check_pose(const char* fn, const Variant& v, const Eigen::VectorXd& q, cons
 
 }  // namespace
 
+namespace {
+
+// D_e and E into matrices of type M (a fixed-capacity type for small models: no allocation).
+template <class M>
+void fill_extended(const Variant& v, const double* q, const double* p, M& De, M& E) {
+  const int n = v.num_q;
+  De.setZero(n + 2, n + 2);
+  E.resize(2, n + 2);
+  // The kernels write row-major blocks; D is symmetric, J_c and J_s are read row by row.
+  double D[kSmallCapacity * kSmallCapacity], Jc[2 * kSmallCapacity], Js[2 * kSmallCapacity];
+  std::vector<double> big;
+  double *Dp = D, *Jcp = Jc, *Jsp = Js;
+  if (n > kSmallCapacity) {
+    big.resize(static_cast<std::size_t>(n) * static_cast<std::size_t>(n + 4));
+    Dp = big.data(), Jcp = Dp + n * n, Jsp = Jcp + 2 * n;
+  }
+  v.mass_matrix(q, p, Dp);
+  v.com_jacobian(q, p, Jcp);
+  v.swing_foot_jacobian(q, p, Jsp);
+  const double m = v.total_mass(p);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) De(i, j) = Dp[i * n + j];
+  for (int r = 0; r < 2; ++r)
+    for (int j = 0; j < n; ++j) {
+      De(n + r, j) = De(j, n + r) = m * Jcp[r * n + j];
+      E(r, j) = Jsp[r * n + j];
+    }
+  De(n, n) = De(n + 1, n + 1) = m;
+  E(0, n) = E(1, n + 1) = 1, E(0, n + 1) = E(1, n) = 0;
+}
+
+template <class M, class V>
+ImpactResult solve_impact(const Variant& v, const Eigen::VectorXd& q, const Eigen::VectorXd& qd, const double* p) {
+  const char* fn = "impact_map";
+  const int n = v.num_q;
+  M De, E;
+  fill_extended(v, q.data(), p, De, E);
+  V qde_minus = V::Zero(n + 2);
+  qde_minus.head(n) = qd;
+  // Block elimination of the KKT system with D_e ≻ 0: q̇_e⁺ = q̇_e⁻ + D_e⁻¹ Eᵀ F and E q̇_e⁺ = 0, so
+  // (E D_e⁻¹ Eᵀ) F = −E q̇_e⁻; E has full row rank (its I₂ block), so the 2×2 system is SPD.
+  const Eigen::LLT<M> llt(De);
+  if (llt.info() != Eigen::Success)
+    throw NoSolution(std::string(fn) + ": the extended mass matrix of " + v.name + " is not positive definite");
+  const M DinvEt = llt.solve(E.transpose());
+  const Eigen::Matrix2d Lambda = E * DinvEt;
+  const Eigen::LLT<Eigen::Matrix2d> llt2(Lambda);
+  if (llt2.info() != Eigen::Success)
+    throw NoSolution(std::string(fn) + ": E D_e⁻¹ Eᵀ of " + v.name + " is not positive definite");
+
+  ImpactResult r;
+  r.phase = v.touchdown_phase;
+  const Eigen::Vector2d Eq = E * qde_minus;
+  r.impulse = llt2.solve(-Eq);
+  const V qde_plus = qde_minus + DinvEt * r.impulse;
+  r.qd_e_plus = qde_plus;
+  r.kinetic_energy_before = 0.5 * qde_minus.dot(De * qde_minus);
+  r.kinetic_energy_after = 0.5 * qde_plus.dot(De * qde_plus);
+  // R is a signed permutation-like integer matrix: apply it entry by entry.
+  const int* R = v.touchdown_relabel;
+  r.q_plus.resize(n), r.qd_plus.resize(n);
+  for (int i = 0; i < n; ++i) {
+    double a = 0, b = 0;
+    for (int j = 0; j < n; ++j)
+      if (const int c = R[i * n + j]) a += c * q[j], b += c * qde_plus[j];
+    r.q_plus[i] = a, r.qd_plus[i] = b;
+  }
+  double P[2 * (kSmallCapacity + 2)];
+  std::vector<double> big;
+  double* Pp = P;
+  if (v.num_points > kSmallCapacity + 2) big.resize(2 * static_cast<std::size_t>(v.num_points)), Pp = big.data();
+  v.joint_positions(q.data(), p, Pp);
+  r.touchdown_point = {Pp[2 * (v.num_points - 1)], Pp[2 * (v.num_points - 1) + 1]};
+  return r;
+}
+
+}  // namespace
+
 Eigen::MatrixXd extended_mass_matrix(const Variant& v, const Eigen::VectorXd& q, const double* p) {
   check_pose("extended_mass_matrix", v, q, p);
-  const int n = v.num_q;
-  RowMat D(n, n), Jc(2, n);
-  v.mass_matrix(q.data(), p, D.data());
-  v.com_jacobian(q.data(), p, Jc.data());
-  const double m = v.total_mass(p);
-  Eigen::MatrixXd De = Eigen::MatrixXd::Zero(n + 2, n + 2);
-  De.topLeftCorner(n, n) = D;
-  De.topRightCorner(n, 2) = m * Jc.transpose();
-  De.bottomLeftCorner(2, n) = m * Jc;
-  De.bottomRightCorner(2, 2) = m * Eigen::Matrix2d::Identity();
+  Eigen::MatrixXd De, E;
+  fill_extended(v, q.data(), p, De, E);
   return De;
 }
 
 Eigen::MatrixXd swing_foot_extended_jacobian(const Variant& v, const Eigen::VectorXd& q, const double* p) {
   check_pose("swing_foot_extended_jacobian", v, q, p);
-  const int n = v.num_q;
-  RowMat Js(2, n);
-  v.swing_foot_jacobian(q.data(), p, Js.data());
-  Eigen::MatrixXd E(2, n + 2);
-  E.leftCols(n) = Js;
-  E.rightCols(2) = Eigen::Matrix2d::Identity();
+  Eigen::MatrixXd De, E;
+  fill_extended(v, q.data(), p, De, E);
   return E;
 }
 
@@ -62,37 +131,12 @@ ImpactResult impact_map(const Variant& v, const Eigen::VectorXd& q, const Eigen:
   if (!v.touchdown_relabel || !v.touchdown_phase)
     throw InvalidArgument(std::string(fn) + ": variant " + v.name +
                           " has no touchdown relabelling (a locked variant's coordinates are not its phase's)");
-
-  const Eigen::MatrixXd De = extended_mass_matrix(v, q, p);
-  const Eigen::MatrixXd E = swing_foot_extended_jacobian(v, q, p);
-  Eigen::VectorXd qde_minus = Eigen::VectorXd::Zero(n + 2);
-  qde_minus.head(n) = qd;
-  // Block elimination of the KKT system with D_e ≻ 0: q̇_e⁺ = q̇_e⁻ + D_e⁻¹ Eᵀ F and E q̇_e⁺ = 0, so
-  // (E D_e⁻¹ Eᵀ) F = −E q̇_e⁻; E has full row rank (its I₂ block), so the 2×2 system is SPD.
-  const Eigen::LLT<Eigen::MatrixXd> llt(De);
-  if (llt.info() != Eigen::Success)
-    throw NoSolution(std::string(fn) + ": the extended mass matrix of " + v.name + " is not positive definite");
-  const Eigen::MatrixXd DinvEt = llt.solve(E.transpose());
-  const Eigen::Matrix2d Lambda = E * DinvEt;
-  const Eigen::LLT<Eigen::Matrix2d> llt2(Lambda);
-  if (llt2.info() != Eigen::Success)
-    throw NoSolution(std::string(fn) + ": E D_e⁻¹ Eᵀ of " + v.name + " is not positive definite");
-
-  ImpactResult r;
-  r.phase = v.touchdown_phase;
-  r.impulse = llt2.solve(-(E * qde_minus));
-  r.qd_e_plus = qde_minus + DinvEt * r.impulse;
-  r.kinetic_energy_before = 0.5 * qde_minus.dot(De * qde_minus);
-  r.kinetic_energy_after = 0.5 * r.qd_e_plus.dot(De * r.qd_e_plus);
-  const Eigen::Map<const Eigen::Matrix<int, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> R(v.touchdown_relabel, n,
-                                                                                                n);
-  const Eigen::MatrixXd Rd = R.cast<double>();
-  r.q_plus = Rd * q;
-  r.qd_plus = Rd * r.qd_e_plus.head(n);
-  Eigen::VectorXd P(2 * v.num_points);
-  v.joint_positions(q.data(), p, P.data());
-  r.touchdown_point = P.tail<2>();
-  return r;
+  // Small models (every walker so far) on fixed-capacity matrices, without allocation.
+  using SmallMatrix =
+      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kSmallCapacity + 2, kSmallCapacity + 2>;
+  using SmallVector = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kSmallCapacity + 2, 1>;
+  if (n <= kSmallCapacity) return solve_impact<SmallMatrix, SmallVector>(v, q, qd, p);
+  return solve_impact<Eigen::MatrixXd, Eigen::VectorXd>(v, q, qd, p);
 }
 
 }  // namespace bipedlqr

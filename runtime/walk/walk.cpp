@@ -1,0 +1,309 @@
+#include "runtime/walk/walk.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "runtime/common/enum_names.h"
+#include "runtime/common/error.h"
+#include "runtime/common/format.h"
+#include "runtime/control/lqr_design.h"
+#include "runtime/walk/impact.h"
+
+namespace bipedlqr {
+
+namespace {
+constexpr EnumName<TouchdownMode> kTouchdownNames[] = {{TouchdownMode::event, "event"}, {TouchdownMode::time, "time"}};
+constexpr EnumName<DoubleSupportMode> kDspNames[] = {{DoubleSupportMode::impact, "impact"},
+                                                     {DoubleSupportMode::reset, "reset"}};
+constexpr EnumName<WalkFailure> kWalkFailureNames[] = {{WalkFailure::none, "none"},
+                                                       {WalkFailure::fall, "fall"},
+                                                       {WalkFailure::integrator, "integrator"},
+                                                       {WalkFailure::no_touchdown, "no-touchdown"},
+                                                       {WalkFailure::foot_lift, "foot-lift"},
+                                                       {WalkFailure::foot_slip, "foot-slip"}};
+}  // namespace
+
+const char* to_string(TouchdownMode mode) { return enum_to_string(kTouchdownNames, mode); }
+TouchdownMode parse_touchdown_mode(std::string_view name, std::string_view what) {
+  return parse_enum(kTouchdownNames, name, what);
+}
+const char* to_string(DoubleSupportMode mode) { return enum_to_string(kDspNames, mode); }
+DoubleSupportMode parse_double_support_mode(std::string_view name, std::string_view what) {
+  return parse_enum(kDspNames, name, what);
+}
+const char* to_string(WalkFailure failure) { return enum_to_string(kWalkFailureNames, failure); }
+
+using Eigen::VectorXd;
+
+namespace {
+
+// The variant of `variant` (a phase, or <phase>_free_<joint>) in the phase `to`.
+std::string variant_in_phase(const std::string& variant, const std::string& from, const std::string& to) {
+  if (variant.rfind(from, 0) != 0) return variant;
+  return to + variant.substr(from.size());
+}
+
+}  // namespace
+
+Walker::Walker(WalkSpec spec) : spec_(std::move(spec)) {
+  const ExperimentSpec& s = spec_.step;
+  if (spec_.steps < 1)
+    throw InvalidArgument("walk: the number of steps must be at least 1 (got " + std::to_string(spec_.steps) + ")");
+  if (spec_.fault_step < 0 || spec_.fault_step >= spec_.steps)
+    throw InvalidArgument("walk: the fault's step " + std::to_string(spec_.fault_step + 1) + " is not one of the " +
+                          std::to_string(spec_.steps) + " steps");
+  if (!(spec_.min_step_fraction > 0 && spec_.min_step_fraction < 1))
+    throw InvalidArgument("walk: the minimum step fraction must lie in (0, 1) (got " +
+                          format_number(spec_.min_step_fraction) + ")");
+  if (!(spec_.max_overrun >= 0) || !std::isfinite(spec_.max_overrun))
+    throw InvalidArgument("walk: the step's overrun must be finite and ≥ 0 (got " + format_number(spec_.max_overrun) +
+                          ")");
+  if (spec_.friction && (!(*spec_.friction > 0) || !std::isfinite(*spec_.friction)))
+    throw InvalidArgument("walk: the friction coefficient must be finite and > 0 (got " +
+                          format_number(*spec_.friction) + ")");
+  for (const FaultEvent& f : s.faults)
+    if (f.kind == FaultKind::locked)
+      throw InvalidArgument("walk: a locked joint (" + f.joint +
+                            ") is not supported in a walk yet: the impact map of a locked variant is not built");
+  const Model& m = find_model(s.model);
+  const Variant& first = find_variant(m, s.phase);
+  if (first.kind != VariantKind::full) throw InvalidArgument("walk: '" + s.phase + "' is not a support phase");
+  if (!first.touchdown_phase)
+    throw InvalidArgument("walk: support phase " + s.phase + " of " + s.model + " has no touchdown phase");
+  phases_ = {s.phase, first.touchdown_phase};
+  const Variant& second = find_variant(m, phases_[1]);
+  if (!second.touchdown_phase || phases_[0] != second.touchdown_phase)
+    throw InvalidArgument("walk: the touchdown of " + phases_[1] + " does not lead back to " + phases_[0]);
+  gaits_.emplace_back(s.gait, s.ssp);
+  gaits_.emplace_back(gait::mirror(s.gait), s.ssp);
+  for (int p = 0; p < 2; ++p) {
+    const Variant& v = find_variant(m, phases_[static_cast<std::size_t>(p)]);
+    for (int i = 0; i < v.num_q; ++i)
+      if (std::find(gaits_[static_cast<std::size_t>(p)].joint_names().begin(),
+                    gaits_[static_cast<std::size_t>(p)].joint_names().end(),
+                    v.coordinate_names[i]) == gaits_[static_cast<std::size_t>(p)].joint_names().end())
+        throw InvalidArgument("walk: the " + std::string(p == 0 ? "" : "mirrored ") + "gait of " + v.name +
+                              " has no joint '" + v.coordinate_names[i] + "'");
+    const std::string cv = s.controller_variant.empty() ? s.phase : s.controller_variant;
+    controller_variant_.push_back(variant_in_phase(cv, phases_[0], phases_[static_cast<std::size_t>(p)]));
+    find_variant(m, controller_variant_.back());  // throws naming the model's variants
+  }
+  controllers_.resize(2);
+}
+
+const std::vector<ScheduledController>& Walker::controllers(int k) {
+  auto& cached = controllers_[static_cast<std::size_t>(k % 2)];
+  if (!cached.empty()) return cached;
+  const ExperimentSpec& s = spec_.step;
+  const Model& m = find_model(s.model);
+  const std::string& cv = controller_variant_[static_cast<std::size_t>(k % 2)];
+  for (double t : s.schedule) {
+    LqrDesignOptions o;
+    o.gamma = s.gamma;
+    o.at = t;
+    o.reduced = s.reduced;
+    o.linearization.torque = s.torque;
+    o.linearization.step = s.step;
+    o.linearization.lock_angle = s.lock_angle;
+    o.q_by_state = s.q_by_state;
+    o.r_by_input = s.r_by_input;
+    try {
+      cached.push_back({t, design_lqr(m, cv, gaits_[static_cast<std::size_t>(k % 2)], o).controller});
+    } catch (const NoSolution& e) {
+      throw NoSolution("walk: designing the controller for " + cv + (s.reduced ? " (reduced)" : "") +
+                       " at t = " + format_number(t) + " s, gamma = " + format_number(s.gamma) + ": " + e.what());
+    }
+    ++designs_;
+  }
+  return cached;
+}
+
+VectorXd Walker::reference_start(int k) const {
+  const Variant& v = find_variant(find_model(spec_.step.model), phase(k));
+  const gait::Gait& g = gaits_[static_cast<std::size_t>(k % 2)];
+  const VectorXd q0 = g.position(0.0);
+  VectorXd x = VectorXd::Zero(2 * v.num_q);
+  for (int i = 0; i < v.num_q; ++i) x[i] = q0[g.joint_index(v.coordinate_names[i])];
+  return x;
+}
+
+WalkStep Walker::run_step(int k, const std::optional<VectorXd>& x0, double start_time) {
+  const ExperimentSpec& s = spec_.step;
+  const Model& m = find_model(s.model);
+  const std::string& ph = phase(k);
+  const Variant& full = find_variant(m, ph);
+  const int n = full.num_q;
+  const gait::Gait& g = gaits_[static_cast<std::size_t>(k % 2)];
+
+  std::vector<FaultEvent> faults;
+  if (k >= spec_.fault_step)
+    for (FaultEvent f : s.faults) {
+      if (k > spec_.fault_step) f.time = 0;
+      faults.push_back(f);
+    }
+  SimulationOptions so;
+  so.duration = s.ssp;
+  so.step = s.step;
+  so.reference = s.reference;
+  so.feedforward = s.feedforward;
+  so.torque_limit = s.torque_limit;
+  so.integrator = s.integrator;
+  so.detect_falls = s.detect_falls;
+  so.min_hip_height = s.min_hip_height;
+  so.x0 = x0;
+  if (spec_.touchdown == TouchdownMode::event)
+    so.touchdown = TouchdownEvent{spec_.min_step_fraction, spec_.max_overrun};
+
+  WalkStep st;
+  st.phase = ph;
+  st.start_time = start_time;
+  st.run = simulate(m, ph, g, controllers(k), faults, so);
+  const metrics::Trajectory& tr = st.run.trajectory;
+  const int last = tr.num_samples() - 1;
+  st.duration = tr.time[last];
+  st.touched_down = st.run.completed;
+
+  // The swing foot at the end against the gait's landing point.
+  std::vector<double> P(2 * static_cast<std::size_t>(full.num_points)), P_ideal(P.size());
+  const VectorXd q_end = tr.state.row(last).head(n).transpose();
+  VectorXd q_land(n);
+  const VectorXd qf = g.position(s.ssp);
+  for (int i = 0; i < n; ++i) q_land[i] = qf[g.joint_index(full.coordinate_names[i])];
+  full.joint_positions(q_end.data(), nullptr, P.data());
+  full.joint_positions(q_land.data(), nullptr, P_ideal.data());
+  const std::size_t foot = 2 * static_cast<std::size_t>(full.num_points - 1);
+  st.touchdown_point = {P[foot], P[foot + 1]};
+  st.step_length = P[foot];
+  st.touchdown_error = std::hypot(P[foot] - P_ideal[foot], P[foot + 1] - P_ideal[foot + 1]);
+
+  // Eq. (35) over the step instants the step reached, up to t_f.
+  const int K = std::min(static_cast<int>(std::floor(std::min(st.duration, s.ssp) / s.step + 1e-9)),
+                         static_cast<int>(std::lround(s.ssp / s.step)));
+  if (K >= 1) {
+    metrics::MetricsOptions mo;
+    mo.duration = K * s.step;
+    mo.step = s.step;
+    st.pi = metrics::compute_metrics(tr, mo).all;
+  }
+  st.joint_names.assign(full.coordinate_names, full.coordinate_names + n);
+  st.peak_torque = tr.torque.cwiseAbs().colwise().maxCoeff().transpose();
+
+  // The ground reaction and the swing side's depth at every sample; q̈ from the full model with
+  // the torques the plant received (zero on a failed joint: a free variant's dynamics).
+  std::vector<double> u(static_cast<std::size_t>(full.num_u)), qdd(static_cast<std::size_t>(n));
+  const double gravity = gravity_acceleration(full);
+  st.min_normal_force = std::numeric_limits<double>::infinity();
+  st.max_friction_ratio = 0;
+  for (int r = 0; r <= last; ++r) {
+    const VectorXd x = tr.state.row(r).transpose();
+    for (int a = 0; a < full.num_u; ++a) u[static_cast<std::size_t>(a)] = tr.torque(r, full.input_coordinates[a]);
+    full.forward_dynamics(x.data(), x.data() + n, u.data(), nullptr, qdd.data());
+    const StanceReaction f = stance_reaction(full, x.data(), x.data() + n, qdd.data(), nullptr, gravity);
+    st.min_normal_force = std::min(st.min_normal_force, f.force.y());
+    st.max_friction_ratio = std::max(st.max_friction_ratio, f.friction_ratio);
+    if (!st.foot_lift_time && f.force.y() < 0) st.foot_lift_time = tr.time[r];
+    if (!st.foot_slip_time && spec_.friction && f.friction_ratio > *spec_.friction) st.foot_slip_time = tr.time[r];
+    const GroundPenetration pen = ground_penetration(full, x.data(), nullptr);
+    if (pen.depth > 0 && (!st.deepest_penetration || pen.depth > st.deepest_penetration->depth))
+      st.deepest_penetration = pen, st.deepest_penetration_time = tr.time[r];
+  }
+
+  // The hip's (or the centre of mass's) forward travel.
+  const std::string trunk = m.trunk_link ? m.trunk_link : "";
+  int trunk_index = -1;
+  for (int l = 0; l < full.num_links; ++l)
+    if (trunk == full.link_names[l]) trunk_index = l;
+  auto hip_x = [&](int r) {
+    const VectorXd x = tr.state.row(r).transpose();
+    if (trunk_index < 0) {
+      double c[2];
+      full.center_of_mass(x.data(), nullptr, c);
+      return c[0];
+    }
+    std::vector<double> E(4 * static_cast<std::size_t>(full.num_links));
+    full.link_endpoints(x.data(), nullptr, E.data());
+    return E[4 * static_cast<std::size_t>(trunk_index) + 2];
+  };
+  st.hip_progress = hip_x(last) - hip_x(0);
+  return st;
+}
+
+VectorXd Walker::transition(int k, const VectorXd& x, WalkStep* figures) const {
+  const Model& m = find_model(spec_.step.model);
+  const Variant& full = find_variant(m, phase(k));
+  const int n = full.num_q;
+  if (x.size() != 2 * n || !x.allFinite())
+    throw InvalidArgument("walk: the end state of step " + std::to_string(k + 1) + " needs " + std::to_string(2 * n) +
+                          " finite values");
+  WalkStep unused;
+  WalkStep& st = figures ? *figures : unused;
+  if (spec_.dsp == DoubleSupportMode::reset) {
+    const VectorXd next = reference_start(k + 1);
+    const Variant& nv = find_variant(m, phase(k + 1));
+    st.kinetic_energy_before = full.kinetic_energy(x.data(), x.data() + n, nullptr);
+    st.kinetic_energy_after = nv.kinetic_energy(next.data(), next.data() + nv.num_q, nullptr);
+    st.impulse.setZero();
+    return next;
+  }
+  // A free joint takes part in the impact as in the full model: the free variant has the full
+  // model's coordinates and mass matrix.
+  const ImpactResult ir = impact_map(full, x.head(n), x.tail(n));
+  st.kinetic_energy_before = ir.kinetic_energy_before;
+  st.kinetic_energy_after = ir.kinetic_energy_after;
+  st.impulse = ir.impulse;
+  VectorXd next(2 * n);
+  next << ir.q_plus, ir.qd_plus;
+  return next;
+}
+
+WalkResult Walker::walk() {
+  const auto wall0 = std::chrono::steady_clock::now();
+  WalkResult res;
+  res.spec = spec_;
+  std::optional<VectorXd> x0;
+  double t = 0;
+  Eigen::Vector2d foot = Eigen::Vector2d::Zero();
+  for (int k = 0; k < spec_.steps; ++k) {
+    WalkStep st = run_step(k, x0, t);
+    st.stance_foot = foot;
+    auto fail = [&](WalkFailure kind, const std::string& why) {
+      res.failure_kind = kind, res.failure = "step " + std::to_string(k + 1) + " (" + st.phase + "): " + why;
+      res.failed_step = k;
+    };
+    if (!st.run.completed) {
+      const FailureKind fk = st.run.failure_kind;
+      fail(fk == FailureKind::fall           ? WalkFailure::fall
+           : fk == FailureKind::no_touchdown ? WalkFailure::no_touchdown
+                                             : WalkFailure::integrator,
+           st.run.failure + " at " + format_number(st.run.failed_at, 6) + " s");
+    } else if (st.foot_lift_time) {
+      fail(WalkFailure::foot_lift, "the stance foot's normal force is below zero from " +
+                                       format_number(*st.foot_lift_time, 6) + " s (down to " +
+                                       format_number(st.min_normal_force, 4) + " N): the foot would lift");
+    } else if (st.foot_slip_time) {
+      fail(WalkFailure::foot_slip, "the stance foot's friction ratio exceeds the coefficient " +
+                                       format_number(*spec_.friction) + " from " +
+                                       format_number(*st.foot_slip_time, 6) + " s (up to " +
+                                       format_number(st.max_friction_ratio, 4) + "): the foot would slip");
+    }
+    if (res.failure_kind != WalkFailure::none) {
+      res.steps.push_back(std::move(st));
+      break;
+    }
+    // The next step starts from the transition; its stance foot is this step's landing point.
+    x0 = transition(k, st.run.trajectory.state.row(st.run.trajectory.num_samples() - 1).transpose(), &st);
+    t += st.duration;
+    foot += st.touchdown_point;
+    foot.y() = 0;  // the ground stays flat: a foot landing off it (touchdown by time) is put on it
+    res.steps.push_back(std::move(st));
+    ++res.steps_completed;
+  }
+  res.completed = res.failure_kind == WalkFailure::none;
+  res.designs = designs_;
+  res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return res;
+}
+
+}  // namespace bipedlqr

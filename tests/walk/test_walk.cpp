@@ -1,0 +1,215 @@
+// Walking many steps: a walk with the thesis' reset repeats one step mirrored; with the impact map
+// every transition is the impact of the step's end state; the stance foot's checks end a walk; the
+// Poincaré map's fixed point is one and its multipliers are the rate at which a walk settles.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "runtime/common/error.h"
+#include "runtime/preset/thesis.h"
+#include "runtime/walk/impact.h"
+#include "runtime/walk/poincare.h"
+#include "runtime/walk/walk.h"
+#include "runtime/walk/walk_json.h"
+
+using namespace bipedlqr;
+using Eigen::VectorXd;
+
+namespace {
+
+WalkSpec thesis_walk(int steps, DoubleSupportMode dsp) {
+  WalkSpec w;
+  w.step = thesis::experiment();
+  w.step.torque = OperatingTorque::inverse_dynamics;  // physics first
+  w.steps = steps;
+  w.dsp = dsp;
+  return w;
+}
+
+VectorXd end_state(const WalkStep& s) {
+  const metrics::Trajectory& tr = s.run.trajectory;
+  return tr.state.row(tr.num_samples() - 1).transpose();
+}
+
+}  // namespace
+
+TEST_CASE("with --dsp reset a fault-free walk repeats one step, mirrored") {
+  const WalkResult w = Walker(thesis_walk(6, DoubleSupportMode::reset)).walk();
+  INFO(w.failure);
+  REQUIRE(w.completed);
+  REQUIRE(w.steps.size() == 6);
+  CHECK(w.designs == 2);  // one design per phase, cached for every later step
+  const WalkStep& first = w.steps.front();
+  for (std::size_t k = 1; k < w.steps.size(); ++k) {
+    const WalkStep& s = w.steps[k];
+    CHECK(s.phase == (k % 2 ? "left_ssp" : "right_ssp"));
+    CHECK(std::abs(s.duration - first.duration) < 1e-9);
+    CHECK(std::abs(s.step_length - first.step_length) < 1e-9);
+    // The phases' coordinates mirror each other (left_knee for right_knee, …): the states are the
+    // same numbers at every step instant kΔ (rows both runs have, whatever their error control's
+    // steps in between) and at touchdown.
+    auto row_at = [](const metrics::Trajectory& tr, double t) {
+      for (int r = tr.num_samples() - 1; r >= 0; --r)
+        if (std::abs(tr.time[r] - t) < 1e-12) return r;
+      return -1;
+    };
+    double state_gap = 0, torque_gap = 0;
+    for (int i = 0; i * thesis::kStep < s.duration; ++i) {
+      const int a = row_at(first.run.trajectory, i * thesis::kStep), b = row_at(s.run.trajectory, i * thesis::kStep);
+      REQUIRE((a >= 0 && b >= 0));
+      state_gap = std::max(state_gap,
+                           (first.run.trajectory.state.row(a) - s.run.trajectory.state.row(b)).cwiseAbs().maxCoeff());
+      torque_gap = std::max(
+          torque_gap, (first.run.trajectory.torque.row(a) - s.run.trajectory.torque.row(b)).cwiseAbs().maxCoeff());
+    }
+    state_gap = std::max(state_gap, (end_state(first) - end_state(s)).cwiseAbs().maxCoeff());
+    MESSAGE("step " << k + 1 << ": mirror gap " << state_gap << " (state), " << torque_gap << " N·m");
+    CHECK(state_gap < 1e-9);
+    // u = K (r − x) with gains of about 1/√γ ≈ 3·10³: the torques agree to the state's gap times that.
+    CHECK(torque_gap < 1e-9 * 1e4);
+    // Each stance foot is the last one's landing point.
+    CHECK(std::abs(s.stance_foot.x() - w.steps[k - 1].stance_foot.x() - w.steps[k - 1].step_length) < 1e-12);
+    CHECK(std::abs(s.start_time - w.steps[k - 1].start_time - w.steps[k - 1].duration) < 1e-12);
+  }
+}
+
+TEST_CASE("with --dsp impact each step starts from the impact of the last one's end") {
+  const WalkSpec spec = thesis_walk(6, DoubleSupportMode::impact);
+  const WalkResult w = Walker(spec).walk();
+  MESSAGE("impact walk: " << (w.completed ? "completed" : w.failure) << ", " << w.steps_completed << " steps");
+  // Reported honestly either way: a failure names its step and cause.
+  if (!w.completed) {
+    CHECK(w.failed_step == w.steps_completed);
+    CHECK(w.failure.find("step " + std::to_string(w.failed_step + 1)) == 0);
+    CHECK(w.failure_kind != WalkFailure::none);
+  } else {
+    CHECK(w.steps_completed == 6);
+  }
+  const Model& m = find_model(spec.step.model);
+  for (int k = 0; k + 1 < static_cast<int>(w.steps.size()); ++k) {
+    const WalkStep& s = w.steps[static_cast<std::size_t>(k)];
+    const Variant& v = find_variant(m, s.phase);
+    const VectorXd x = end_state(s);
+    const ImpactResult ir = impact_map(v, x.head(v.num_q), x.tail(v.num_q));
+    const VectorXd next = w.steps[static_cast<std::size_t>(k) + 1].run.trajectory.state.row(0).transpose();
+    CHECK((next.head(v.num_q) - ir.q_plus).cwiseAbs().maxCoeff() < 1e-14);
+    CHECK((next.tail(v.num_q) - ir.qd_plus).cwiseAbs().maxCoeff() < 1e-14);
+    CHECK(s.kinetic_energy_after <= s.kinetic_energy_before);
+    CHECK(s.kinetic_energy_before == doctest::Approx(ir.kinetic_energy_before).epsilon(1e-14));
+    // Every step of the event walk ends with the swing foot on the ground.
+    CHECK(std::abs(s.touchdown_point.y()) < 1e-9);
+  }
+}
+
+TEST_CASE("a friction coefficient below the walk's friction ratio ends it with a slip") {
+  WalkSpec spec = thesis_walk(3, DoubleSupportMode::impact);
+  const WalkResult free_walk = Walker(spec).walk();
+  REQUIRE(free_walk.steps.size() >= 2);
+  const double ratio0 = free_walk.steps[0].max_friction_ratio;
+  REQUIRE(ratio0 > 0);
+  spec.friction = 0.5 * ratio0;
+  const WalkResult w = Walker(spec).walk();
+  CHECK_FALSE(w.completed);
+  CHECK(w.failure_kind == WalkFailure::foot_slip);
+  CHECK(w.failed_step == 0);
+  CHECK(w.steps_completed == 0);
+  REQUIRE(w.steps.front().foot_slip_time.has_value());
+  CHECK(w.failure.find("slip") != std::string::npos);
+  // Above every step's ratio nothing slips.
+  double worst = 0;
+  for (const WalkStep& s : free_walk.steps) worst = std::max(worst, s.max_friction_ratio);
+  spec.friction = 1.01 * worst;
+  const WalkResult held = Walker(spec).walk();
+  CHECK(held.failure_kind != WalkFailure::foot_slip);
+}
+
+TEST_CASE("touchdown by time ends every step at t_f") {
+  WalkSpec spec = thesis_walk(3, DoubleSupportMode::reset);
+  spec.touchdown = TouchdownMode::time;
+  const WalkResult w = Walker(spec).walk();
+  INFO(w.failure);
+  REQUIRE(w.completed);
+  for (const WalkStep& s : w.steps) CHECK(s.duration == doctest::Approx(thesis::kSspDuration).epsilon(1e-12));
+}
+
+TEST_CASE("the Poincaré map's fixed point is one, and its multipliers are the rate a walk settles at") {
+  const WalkSpec spec = thesis_walk(14, DoubleSupportMode::impact);
+  const WalkResult w = Walker(spec).walk();
+  REQUIRE(w.completed);
+  const PoincareResult p = analyze_poincare(spec, end_state(w.steps.front()));
+  MESSAGE("fixed point found: " << p.fixed_point_found << " in " << p.iterations << " iterations, spectral radius "
+                                << p.spectral_radius);
+  REQUIRE(p.fixed_point_found);
+  CHECK(p.map_steps == 1);
+  REQUIRE(p.multipliers.size() == 10);
+  // P(x*) = x*: a step from the fixed point's impact ends at the fixed point again.
+  PoincareOptions tight;
+  WalkSpec check = spec;
+  check.step.integrator.rtol = tight.rtol, check.step.integrator.atol = tight.atol;
+  Walker walker(check);
+  const VectorXd start = walker.transition(2, p.fixed_point);
+  const WalkStep s = walker.run_step(3, start);
+  REQUIRE(s.touched_down);
+  CHECK((end_state(s) - p.fixed_point).cwiseAbs().maxCoeff() < 1e-7);
+  // The walk settles onto the fixed point at the rate of the largest multiplier: the distance of
+  // late step ends from x* shrinks by about ρ per step (an independent estimate: the walk's own
+  // steps at the walk's tolerances, against the map's finite differences).
+  std::vector<double> distance;
+  for (const WalkStep& st : w.steps) distance.push_back((end_state(st) - p.fixed_point).norm());
+  const std::size_t late = distance.size() - 4;
+  const double rate = std::pow(distance[late + 3] / distance[late], 1.0 / 3);
+  MESSAGE("observed contraction per step " << rate << ", spectral radius " << p.spectral_radius);
+  CHECK(rate == doctest::Approx(p.spectral_radius).epsilon(0.1));
+  CHECK(p.stable == (p.spectral_radius < 1));
+  // One multiplier is zero by construction (the map's image lies on the touchdown surface).
+  CHECK(std::abs(p.multipliers.back()) < 1e-6);
+  const nlohmann::json j = poincare_json(p);
+  CHECK(j["floquet_multipliers"].size() == 10);
+  CHECK(j["floquet_multipliers"][0].size() == 2);
+}
+
+TEST_CASE("with --dsp reset the Poincaré map is constant") {
+  const WalkSpec spec = thesis_walk(1, DoubleSupportMode::reset);
+  const WalkResult w = Walker(spec).walk();
+  REQUIRE(w.completed);
+  const PoincareResult p = analyze_poincare(spec, end_state(w.steps.front()));
+  CHECK(p.fixed_point_found);
+  CHECK(p.spectral_radius < 1e-9);
+  CHECK(p.message.find("constant") != std::string::npos);
+}
+
+TEST_CASE("a walk's JSON has the documented keys") {
+  const WalkResult w = Walker(thesis_walk(2, DoubleSupportMode::impact)).walk();
+  const nlohmann::json j = walk_json(w);
+  for (const char* k : {"status", "steps_completed", "failure", "failure_kind", "steps", "designs", "touchdown", "dsp"})
+    CHECK_MESSAGE(j.contains(k), k);
+  REQUIRE(j["steps"].size() == w.steps.size());
+  for (const char* k : {"phase", "duration_s", "step_length_m", "touchdown_error_m", "impact_energy_loss_j",
+                        "pi_position", "pi_velocity", "min_normal_force_n", "max_friction_ratio", "hip_progress_m",
+                        "peak_torque_nm", "deepest_penetration"})
+    CHECK_MESSAGE(j["steps"][0].contains(k), k);
+  CHECK(j["steps"][0]["impact_energy_loss_j"].get<double>() ==
+        doctest::Approx(w.steps[0].kinetic_energy_before - w.steps[0].kinetic_energy_after));
+}
+
+TEST_CASE("bad walk specs are refused") {
+  auto refused = [](WalkSpec s) { CHECK_THROWS_AS(Walker{s}, InvalidArgument); };
+  WalkSpec s = thesis_walk(2, DoubleSupportMode::impact);
+  s.steps = 0, refused(s);
+  s = thesis_walk(2, DoubleSupportMode::impact), s.fault_step = 2, refused(s);
+  for (double f : {0.0, 1.0, -1.0, std::nan("")})
+    s = thesis_walk(2, DoubleSupportMode::impact), s.min_step_fraction = f, refused(s);
+  for (double mu : {0.0, -0.3, std::nan(""), HUGE_VAL})
+    s = thesis_walk(2, DoubleSupportMode::impact), s.friction = mu, refused(s);
+  s = thesis_walk(2, DoubleSupportMode::impact), s.max_overrun = -0.1, refused(s);
+  s = thesis_walk(2, DoubleSupportMode::impact);
+  s.step.faults.push_back({0.3, FaultKind::locked, "left_knee", {}});
+  refused(s);
+  s = thesis_walk(2, DoubleSupportMode::impact);
+  s.step.phase = "right_ssp_free_left_knee";
+  CHECK_THROWS(Walker{s});
+}
