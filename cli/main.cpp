@@ -25,6 +25,7 @@ Command add_reproduce_command(CLI::App& root);
 Command add_simulate_command(CLI::App& root);
 Command add_sweep_command(CLI::App& root);
 Command add_tune_command(CLI::App& root);
+Command add_walk_command(CLI::App& root);
 }  // namespace bipedlqr::cli
 
 namespace {
@@ -72,7 +73,8 @@ int main(int argc, char** argv) {
   std::vector<cli::Command> commands{cli::add_gait_command(app),      cli::add_linearize_command(app),
                                      cli::add_lqr_command(app),       cli::add_care_command(app),
                                      cli::add_simulate_command(app),  cli::add_sweep_command(app),
-                                     cli::add_reproduce_command(app), cli::add_tune_command(app)};
+                                     cli::add_reproduce_command(app), cli::add_tune_command(app),
+                                     cli::add_walk_command(app)};
 
   cli::refuse_empty_values(app);
   try {

@@ -7,6 +7,8 @@
 #include "cli/cli_common.h"
 #include "cli/experiment.h"
 #include "runtime/preset/thesis.h"
+#include "runtime/walk/walk_figures.h"
+#include "runtime/walk/walk_json.h"
 
 namespace bipedlqr::cli {
 
@@ -280,7 +282,61 @@ ReproduceReport render_reproduce(const ThesisStudy& st) {
   M.out() << "\n";
   J["left_sweep"] = runs_json(st.left_sweep);
 
-  M.h2("10. Plots");
+  if (st.walking) {
+    const ThesisStudy::Walking& w = *st.walking;
+    M.h2("10. Beyond the thesis: walking");
+    M.p("The thesis' gait and its γ = 10⁻⁷ controller, with the physical operating torque, over " +
+        std::to_string(w.impact.spec.steps) +
+        " steps, right and left SSPs alternating (the left walks the mirrored gait and design), touchdown when the "
+        "swing foot's height crosses zero downwards after half the step (`bipedlqr walk`). `reset`: the thesis' "
+        "assumption, each step starts exactly on its reference; `impact`: the rigid plastic impact map, each step "
+        "starts where the last one's impact left it.");
+    J["walking"] = json::object();
+    for (const WalkResult* walk : {&w.reset, &w.impact}) {
+      const std::string dsp = to_string(walk->spec.dsp);
+      M.out() << "**--dsp " << dsp << "**: "
+              << (walk->completed
+                      ? "completed"
+                      : "failed after " + std::to_string(walk->steps_completed) + " steps: " + walk->failure)
+              << ".\n\n| step | phase | duration (s) | step length (m) | touchdown error (m) | ΔE transition (J) | PI "
+                 "position | PI velocity | min F_n (N) | max F_t/F_n | hip progress (m) | deepest below ground (mm) "
+                 "|\n|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+      for (std::size_t k = 0; k < walk->steps.size(); ++k) {
+        const WalkStep& s = walk->steps[k];
+        const bool transitioned = static_cast<int>(k) < walk->steps_completed;
+        M.out() << "| " << k + 1 << " | " << s.phase << " | " << fmt("%.4f", s.duration) << " | "
+                << fmt("%.4f", s.step_length) << " | " << sci(s.touchdown_error) << " | "
+                << (transitioned ? sci(s.kinetic_energy_before - s.kinetic_energy_after) : "–") << " | "
+                << (s.pi ? sci(s.pi->position) : "–") << " | " << (s.pi ? sci(s.pi->velocity) : "–") << " | "
+                << fmt("%.1f", s.min_normal_force) << " | " << fmt("%.3f", s.max_friction_ratio) << " | "
+                << fmt("%.4f", s.hip_progress) << " | "
+                << (s.deepest_penetration
+                        ? fmt("%.2f", s.deepest_penetration->depth * 1e3) + " (" + s.deepest_penetration->point + ")"
+                        : "–")
+                << " |\n";
+      }
+      M.out() << "\n";
+      J["walking"][dsp] = walk_json(*walk);
+      out.files.push_back({"walk_" + dsp + ".csv", walk_csv(find_model(st.model), *walk)});
+    }
+    if (w.poincare) {
+      const PoincareResult& p = *w.poincare;
+      std::string text = "Poincaré map of the impact walk (one step, the phases mirror each other): ";
+      if (p.fixed_point_found)
+        text += "fixed point found in " + std::to_string(p.iterations) + " Newton iterations; Floquet multipliers";
+      else
+        text += "no fixed point (" + p.message + "); the multipliers at the last iterate";
+      for (const auto& l : p.multipliers)
+        text += " " + sci(l.real()) + (l.imag() < 0 ? "−" : "+") + sci(std::abs(l.imag())) + "i";
+      text += "; spectral radius " + sci(p.spectral_radius) + ": " +
+              (p.stable ? "the periodic walk is locally exponentially stable."
+                        : (p.fixed_point_found ? "the periodic walk is not stable." : "no periodic walk."));
+      M.p(text + " One multiplier is zero by construction (runtime/walk/poincare.h).");
+      J["walking"]["poincare"] = poincare_json(p);
+    }
+  }
+
+  M.h2("11. Plots");
   auto add_sticks = [&](const ExperimentResult& r, const std::string& stem, const std::string& title) {
     auto [sequence, pose] = stick_svgs(r, title);
     out.files.push_back({stem + "_sequence.svg", sequence});

@@ -146,6 +146,23 @@ ThesisStudy run_thesis_study(const StudyOptions& o) {
     }
   });
 
+  section(o, "10. beyond the thesis: walking", [&] {
+    WalkSpec w;
+    w.step = experiment(st.model);
+    w.step.torque = OperatingTorque::inverse_dynamics;
+    w.steps = o.quick ? 3 : kWalkSteps;
+    ThesisStudy::Walking walking;
+    w.dsp = DoubleSupportMode::reset;
+    walking.reset = Walker(w).walk();
+    w.dsp = DoubleSupportMode::impact;
+    walking.impact = Walker(w).walk();
+    if (!o.quick && !walking.impact.steps.empty() && walking.impact.steps.front().touched_down) {
+      const metrics::Trajectory& tr = walking.impact.steps.front().run.trajectory;
+      walking.poincare = analyze_poincare(w, tr.state.row(tr.num_samples() - 1).transpose());
+    }
+    st.walking = std::move(walking);
+  });
+
   st.wall_time_s = std::chrono::duration<double>(Clock::now() - t0).count();
   return st;
 }

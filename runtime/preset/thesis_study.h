@@ -12,6 +12,8 @@
 #include "runtime/control/lqr_design.h"
 #include "runtime/experiment/experiment.h"
 #include "runtime/gait/gait_samples.h"
+#include "runtime/walk/poincare.h"
+#include "runtime/walk/walk.h"
 
 namespace bipedlqr::thesis {
 
@@ -55,8 +57,19 @@ struct ThesisStudy {
   };
   std::vector<FaultRow> single_joint_faults;  ///< 9. every joint free and locked on both phases
   std::vector<StudyRun> left_sweep;           ///< 9. the left SSP, fully actuated, per γ
+  /// 10. Beyond the thesis: walking. The thesis' gait and γ = 1e-7 controller (with the physical
+  /// operating torque) over kWalkSteps steps, touchdown by event, with the thesis' reset and with
+  /// the impact map; the Poincaré analysis of the impact walk (not in quick mode).
+  struct Walking {
+    WalkResult reset, impact;
+    std::optional<PoincareResult> poincare;
+  };
+  std::optional<Walking> walking;
   double wall_time_s = 0;
 };
+
+/// The steps of section 10's walks.
+inline constexpr int kWalkSteps = 10;
 
 struct StudyOptions {
   /// A reduced set (two γ, one t_f, two joints) for tests.

@@ -23,3 +23,11 @@ target_compile_definitions(test_model_file PRIVATE BIPEDLQR_EXE="$<TARGET_FILE:b
 add_test(NAME cli.model_file COMMAND test_model_file)
 # Compiles two models (tens of seconds): started early so that the rest of the suite runs beside it.
 set_tests_properties(cli.model_file PROPERTIES COST 1000 TIMEOUT 900)
+
+# bipedlqr walk.
+add_executable(test_walk_cli test_walk_cli.cpp)
+target_link_libraries(test_walk_cli PRIVATE bipedlqr_doctest_main bipedlqr_common nlohmann_json::nlohmann_json)
+add_dependencies(test_walk_cli bipedlqr)
+target_compile_definitions(test_walk_cli PRIVATE BIPEDLQR_EXE="$<TARGET_FILE:bipedlqr>"
+  WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/work-walk")
+add_test(NAME cli.walk COMMAND test_walk_cli)

@@ -1,0 +1,82 @@
+// bipedlqr walk as a user runs it: its documented JSON, its files, and bad input (exit 2).
+#include <doctest/doctest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "tests/cli/cli_run.h"
+
+using cli_test::run;
+using cli_test::run_all;
+using cli_test::run_json;
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+TEST_CASE("walk --json: the documented keys, one object per step, the Poincaré analysis") {
+  const json j = run_json("walk --steps 4 --json --poincare");
+  cli_test::has_keys(j, {"status", "steps_completed", "failure", "failure_kind", "steps", "fixed_point_found",
+                         "floquet_multipliers", "poincare", "touchdown", "dsp", "designs"});
+  CHECK(j["touchdown"] == "event");
+  CHECK(j["dsp"] == "impact");
+  const int done = j["steps_completed"];
+  CHECK(j["steps"].size() == static_cast<std::size_t>(j["status"] == "completed" ? 4 : done + 1));
+  CHECK((j["status"] == "completed") == j["failure"].is_null());
+  for (const json& s : j["steps"])
+    cli_test::has_keys(s, {"phase", "duration_s", "step_length_m", "touchdown_error_m", "impact_energy_loss_j",
+                           "pi_position", "pi_velocity", "min_normal_force_n", "max_friction_ratio"});
+  CHECK(j["steps"][0]["phase"] == "right_ssp");
+  CHECK(j["steps"][1]["phase"] == "left_ssp");
+  CHECK(j["designs"] == 2);
+  for (const json& l : j["floquet_multipliers"]) {
+    REQUIRE(l.size() == 2);
+    CHECK(l[0].is_number());
+  }
+}
+
+TEST_CASE("walk --dsp reset --touchdown time: the thesis' assumptions, said as such") {
+  const json j = run_json("walk --steps 3 --dsp reset --touchdown time --json");
+  CHECK(j["dsp"] == "reset");
+  CHECK(j["touchdown"] == "time");
+  REQUIRE(j["status"] == "completed");
+  for (const json& s : j["steps"]) CHECK(s["duration_s"].get<double>() == doctest::Approx(0.9));
+  const cli_test::Run text = run("walk --steps 2 --dsp reset");
+  CHECK(text.status == 0);
+  CHECK(text.out.find("dsp reset") != std::string::npos);
+}
+
+TEST_CASE("walk --csv and --svg write the trajectory and the figures") {
+  const fs::path dir = fs::path(WORK_DIR) / "walk-out";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string csv = (dir / "walk.csv").string(), svg = (dir / "figures").string();
+  const cli_test::Run r = run("walk --steps 2 --csv " + csv + " --svg " + svg);
+  REQUIRE(r.status == 0);
+  std::ifstream in(csv);
+  std::string header;
+  std::getline(in, header);
+  CHECK(header.rfind("time_s,step,phase,stance_foot_x_m,q1:right_knee|left_knee", 0) == 0);
+  std::string line, last;
+  int lines = 0;
+  while (std::getline(in, line)) ++lines, last = line;
+  CHECK(lines > 20);
+  CHECK(last.find(",2,left_ssp,") != std::string::npos);
+  CHECK(fs::exists(fs::path(svg) / "step-01-errors.svg"));
+  CHECK(fs::exists(fs::path(svg) / "step-02-errors.svg"));
+}
+
+TEST_CASE("walk: bad input exits 2 naming the option") {
+  for (const char* args :
+       {"--steps 0", "--steps -3", "--steps 1.5", "--friction 0", "--friction -1", "--min-step-fraction 0",
+        "--min-step-fraction 1", "--min-step-fraction 1.2", "--max-overrun -0.1", "--touchdown sometimes",
+        "--dsp bounce", "--gait no-such-gait.toml", "--fault locked:left_knee@0.3",
+        "--fault free:left_knee@0.3 --fault-step 5 --steps 2", "--on-failure continue"}) {
+    const cli_test::Run r = run_all(std::string("walk ") + args);
+    INFO(args, ": ", r.out);
+    CHECK(r.status == 2);
+    CHECK(r.out.find("Error") == std::string::npos);  // not a CLI11 or an uncaught exception's banner
+  }
+}
