@@ -70,11 +70,10 @@ int main(int argc, char** argv) {
   CLI::App* summary = app.add_subcommand("summary", "summary of every compiled model: variants, sizes, op counts");
   summary->add_flag("--json", as_json, "print JSON");
 
-  std::vector<cli::Command> commands{cli::add_gait_command(app),      cli::add_linearize_command(app),
-                                     cli::add_lqr_command(app),       cli::add_care_command(app),
-                                     cli::add_simulate_command(app),  cli::add_sweep_command(app),
-                                     cli::add_reproduce_command(app), cli::add_tune_command(app),
-                                     cli::add_walk_command(app)};
+  std::vector<cli::Command> commands{
+      cli::add_gait_command(app),      cli::add_linearize_command(app), cli::add_lqr_command(app),
+      cli::add_care_command(app),      cli::add_simulate_command(app),  cli::add_sweep_command(app),
+      cli::add_reproduce_command(app), cli::add_tune_command(app),      cli::add_walk_command(app)};
 
   cli::refuse_empty_values(app);
   try {
