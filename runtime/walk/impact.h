@@ -17,6 +17,7 @@
 // the ground with q̇_e⁺[n..n+2).
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include <Eigen/Core>
@@ -26,7 +27,13 @@
 namespace bipedlqr {
 
 struct ImpactResult {
-  std::string phase;                 ///< the support phase after touchdown (Variant::touchdown_phase)
+  std::string phase;  ///< the support phase after touchdown (Variant::touchdown_phase)
+  /// The variant after touchdown: the new phase's full variant for a full or free variant, its
+  /// variant with the same joint locked for a locked one (impact_map with a Model).
+  std::string variant;
+  /// A locked variant's joint after touchdown: its angle in the new phase's coordinates (rad; the
+  /// new variant's run-time parameter), unset otherwise.
+  std::optional<double> lock_angle;
   Eigen::VectorXd q_plus;            ///< R q, rad, in that phase's coordinates
   Eigen::VectorXd qd_plus;           ///< R q̇⁺, rad/s, in that phase's coordinates
   Eigen::VectorXd qd_e_plus;         ///< q̇_e⁺ (num_q + 2) in the old phase's extended coordinates
@@ -48,6 +55,17 @@ Eigen::MatrixXd swing_foot_extended_jacobian(const Variant& variant, const Eigen
 /// Throws InvalidArgument on wrong sizes, a non-finite value, a missing p, or a variant without a
 /// touchdown relabelling (locked variants); NoSolution if D_e is not positive definite.
 ImpactResult impact_map(const Variant& variant, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
+                        const double* p = nullptr);
+
+/// The same for any variant of `model`, locked ones included: a locked joint stays locked through
+/// the impact (the locked variant's own D_e and E, on its num_q coordinates; p[0] its lock angle),
+/// and the relabelling is its phase's (the full variant's R with the lock angle put back), so that
+/// q⁺, q̇⁺ are in the coordinates of the new phase's variant with the same joint locked, at the
+/// angle lock_angle (its rate stays zero: the joint lies between the feet, R maps it to ± itself).
+/// Throws InvalidArgument as above, and for a locked joint that is not a coordinate of the new phase
+/// (the old stance ankle) or whose relabelled rate is not zero, or a new phase without that locked
+/// variant.
+ImpactResult impact_map(const Model& model, const Variant& variant, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
                         const double* p = nullptr);
 
 }  // namespace bipedlqr

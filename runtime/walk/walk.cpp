@@ -63,10 +63,6 @@ Walker::Walker(WalkSpec spec) : spec_(std::move(spec)) {
   if (spec_.friction && (!(*spec_.friction > 0) || !std::isfinite(*spec_.friction)))
     throw InvalidArgument("walk: the friction coefficient must be finite and > 0 (got " +
                           format_number(*spec_.friction) + ")");
-  for (const FaultEvent& f : s.faults)
-    if (f.kind == FaultKind::locked)
-      throw InvalidArgument("walk: a locked joint (" + f.joint +
-                            ") is not supported in a walk yet: the impact map of a locked variant is not built");
   const Model& m = find_model(s.model);
   const Variant& first = find_variant(m, s.phase);
   if (first.kind != VariantKind::full) throw InvalidArgument("walk: '" + s.phase + "' is not a support phase");
@@ -76,6 +72,16 @@ Walker::Walker(WalkSpec spec) : spec_(std::move(spec)) {
   const Variant& second = find_variant(m, phases_[1]);
   if (!second.touchdown_phase || phases_[0] != second.touchdown_phase)
     throw InvalidArgument("walk: the touchdown of " + phases_[1] + " does not lead back to " + phases_[0]);
+  // A failed joint stays failed in every later step: it must be a joint of both phases (a point
+  // foot's ankle is a coordinate only while that foot stands).
+  for (const FaultEvent& f : s.faults)
+    for (const std::string& ph : phases_) {
+      const Variant& v = find_variant(m, ph);
+      if (std::none_of(v.coordinate_names, v.coordinate_names + v.num_q, [&](const char* c) { return f.joint == c; }))
+        throw InvalidArgument("walk: the failed joint " + f.joint + " is not a joint of " + ph +
+                              " (a point foot's ankle is a coordinate only while that foot stands), so it cannot "
+                              "stay failed through the walk");
+    }
   gaits_.emplace_back(s.gait, s.ssp);
   gaits_.emplace_back(gait::mirror(s.gait), s.ssp);
   for (int p = 0; p < 2; ++p) {
@@ -140,7 +146,14 @@ WalkStep Walker::run_step(int k, const std::optional<VectorXd>& x0, double start
   std::vector<FaultEvent> faults;
   if (k >= spec_.fault_step)
     for (FaultEvent f : s.faults) {
-      if (k > spec_.fault_step) f.time = 0;
+      if (k > spec_.fault_step) {
+        // The joint failed in an earlier step: failed from the start, a locked one at the angle the
+        // transition left it at.
+        f.time = 0;
+        if (f.kind == FaultKind::locked && x0)
+          for (int i = 0; i < n; ++i)
+            if (f.joint == full.coordinate_names[i]) f.lock_angle = (*x0)[i];
+      }
       faults.push_back(f);
     }
   SimulationOptions so;
@@ -191,15 +204,44 @@ WalkStep Walker::run_step(int k, const std::optional<VectorXd>& x0, double start
   st.peak_torque = tr.torque.cwiseAbs().colwise().maxCoeff().transpose();
 
   // The ground reaction and the swing side's depth at every sample; q̈ from the full model with
-  // the torques the plant received (zero on a failed joint: a free variant's dynamics).
+  // the torques the plant received (zero on a failed joint: a free variant's dynamics), or once a
+  // joint is locked from the locked variant's (that joint's q̈ = 0: the lock's torque is internal).
   std::vector<double> u(static_cast<std::size_t>(full.num_u)), qdd(static_cast<std::size_t>(n));
   const double gravity = gravity_acceleration(full);
+  const Variant* locked = nullptr;
+  double locked_from = 0;
+  int locked_joint = -1;
+  for (const FaultEvent& f : faults)
+    if (f.kind == FaultKind::locked) {
+      locked = &find_variant(m, ph + "_locked_" + f.joint), locked_from = f.time;
+      for (int i = 0; i < n; ++i)
+        if (f.joint == full.coordinate_names[i]) locked_joint = i;
+    }
+  // The locked variant's coordinates in the phase's.
+  std::vector<int> locked_coord;
+  if (locked)
+    for (int c = 0; c < locked->num_q; ++c)
+      for (int i = 0; i < n; ++i)
+        if (std::string(locked->coordinate_names[c]) == full.coordinate_names[i]) locked_coord.push_back(i);
+  std::vector<double> ql, qdl, ul, qddl;
   st.min_normal_force = std::numeric_limits<double>::infinity();
   st.max_friction_ratio = 0;
   for (int r = 0; r <= last; ++r) {
     const VectorXd x = tr.state.row(r).transpose();
-    for (int a = 0; a < full.num_u; ++a) u[static_cast<std::size_t>(a)] = tr.torque(r, full.input_coordinates[a]);
-    full.forward_dynamics(x.data(), x.data() + n, u.data(), nullptr, qdd.data());
+    if (locked && tr.time[r] >= locked_from - 1e-12 && std::abs(x[n + locked_joint]) == 0.0) {
+      ql.clear(), qdl.clear(), ul.clear();
+      for (int i : locked_coord) ql.push_back(x[i]), qdl.push_back(x[n + i]);
+      for (int a = 0; a < locked->num_u; ++a)
+        ul.push_back(tr.torque(r, locked_coord[static_cast<std::size_t>(locked->input_coordinates[a])]));
+      qddl.assign(static_cast<std::size_t>(locked->num_q), 0.0);
+      const double lock = x[locked_joint];
+      locked->forward_dynamics(ql.data(), qdl.data(), ul.data(), &lock, qddl.data());
+      std::fill(qdd.begin(), qdd.end(), 0.0);
+      for (std::size_t c = 0; c < locked_coord.size(); ++c) qdd[static_cast<std::size_t>(locked_coord[c])] = qddl[c];
+    } else {
+      for (int a = 0; a < full.num_u; ++a) u[static_cast<std::size_t>(a)] = tr.torque(r, full.input_coordinates[a]);
+      full.forward_dynamics(x.data(), x.data() + n, u.data(), nullptr, qdd.data());
+    }
     const StanceReaction f = stance_reaction(full, x.data(), x.data() + n, qdd.data(), nullptr, gravity);
     st.min_normal_force = std::min(st.min_normal_force, f.force.y());
     st.max_friction_ratio = std::max(st.max_friction_ratio, f.friction_ratio);
@@ -247,14 +289,51 @@ VectorXd Walker::transition(int k, const VectorXd& x, WalkStep* figures) const {
     st.impulse.setZero();
     return next;
   }
-  // A free joint takes part in the impact as in the full model: the free variant has the full
-  // model's coordinates and mass matrix.
-  const ImpactResult ir = impact_map(full, x.head(n), x.tail(n));
+  // The plant at the step's end: a free joint takes part in the impact as in the full model (the
+  // free variant has the full model's coordinates and mass matrix); a locked one stays locked.
+  std::string plant = phase(k);
+  if (figures && !figures->run.plant_variants.empty())
+    plant = figures->run.plant_variants.back();
+  else if (!spec_.step.faults.empty() && k > spec_.fault_step)
+    plant = phase(k) + (spec_.step.faults[0].kind == FaultKind::locked ? "_locked_" : "_free_") +
+            spec_.step.faults[0].joint;
+  const Variant& pv = find_variant(m, plant);
+  if (pv.kind != VariantKind::locked) {
+    const ImpactResult ir = impact_map(full, x.head(n), x.tail(n));
+    st.kinetic_energy_before = ir.kinetic_energy_before;
+    st.kinetic_energy_after = ir.kinetic_energy_after;
+    st.impulse = ir.impulse;
+    VectorXd next(2 * n);
+    next << ir.q_plus, ir.qd_plus;
+    return next;
+  }
+  // Locked: the locked model's impact, in its coordinates (the phase's without the joint).
+  const std::string joint = pv.passive_names[0];
+  VectorXd ql(pv.num_q), qdl(pv.num_q);
+  double lock = 0;
+  for (int i = 0, c = 0; i < n; ++i) {
+    if (joint == full.coordinate_names[i]) {
+      lock = x[i];
+      continue;
+    }
+    ql[c] = x[i], qdl[c] = x[n + i], ++c;
+  }
+  const ImpactResult ir = impact_map(m, pv, ql, qdl, &lock);
   st.kinetic_energy_before = ir.kinetic_energy_before;
   st.kinetic_energy_after = ir.kinetic_energy_after;
   st.impulse = ir.impulse;
-  VectorXd next(2 * n);
-  next << ir.q_plus, ir.qd_plus;
+  const Variant& nf = find_variant(m, ir.phase);
+  const Variant& nl = find_variant(m, ir.variant);
+  VectorXd next = VectorXd::Zero(2 * nf.num_q);
+  for (int i = 0; i < nf.num_q; ++i) {
+    if (joint == nf.coordinate_names[i]) {
+      next[i] = *ir.lock_angle;
+      continue;
+    }
+    for (int c = 0; c < nl.num_q; ++c)
+      if (std::string(nl.coordinate_names[c]) == nf.coordinate_names[i])
+        next[i] = ir.q_plus[c], next[nf.num_q + i] = ir.qd_plus[c];
+  }
   return next;
 }
 

@@ -63,7 +63,9 @@ struct WalkSpec {
   /// controller's design (variant, γ, weights, schedule, operating torque), t_f and Δ, the
   /// reference, faults, feed-forward, torque limit, integrator and fall criterion. Its faults
   /// happen in step fault_step at their time in that step; later steps start with them (the
-  /// joint stays failed). A free joint takes part in the impact; locked faults are refused.
+  /// joint stays failed; a locked one at the angle the relabelling gives it). A free joint takes
+  /// part in the impact, a locked one stays locked through it. A failed joint must be a coordinate
+  /// of both phases (not a stance ankle).
   ExperimentSpec step;
   int steps = 1;       ///< ≥ 1
   int fault_step = 0;  ///< 0-based, < steps
@@ -130,8 +132,9 @@ struct WalkResult {
 class Walker {
  public:
   /// Validates the spec. Throws InvalidArgument for bad input (steps < 1, fault_step outside the
-  /// walk, min_step_fraction outside (0, 1), max_overrun < 0, friction ≤ 0 or not finite, a locked
-  /// variant or fault, a phase without a touchdown phase, a gait that does not fit the phases) and
+  /// walk, min_step_fraction outside (0, 1), max_overrun < 0, friction ≤ 0 or not finite, a failed
+  /// joint that is not a joint of both phases, a phase without a touchdown phase, a gait that does
+  /// not fit the phases) and
   /// whatever run_experiment's checks throw for the step spec.
   explicit Walker(WalkSpec spec);
 
@@ -147,7 +150,9 @@ class Walker {
   WalkStep run_step(int k, const std::optional<Eigen::VectorXd>& x0, double start_time = 0);
   /// The start state of step k + 1 from the end state x_end of step k (its phase's coordinates):
   /// the impact map, relabelled, or with DoubleSupportMode::reset the next step's reference start.
-  /// Fills the transition's figures (energies, impulse) into `figures` unless it is null.
+  /// The plant at the step's end is figures->run's last variant when given, else the spec's faulted
+  /// variant for a step after the fault step, else the phase. Fills the transition's figures
+  /// (energies, impulse) into `figures` unless it is null.
   Eigen::VectorXd transition(int k, const Eigen::VectorXd& x_end, WalkStep* figures = nullptr) const;
   /// The state at the start of step k's reference: x*(0) of its phase (q of the gait's first
   /// sample, q̇ = 0).

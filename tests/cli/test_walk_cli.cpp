@@ -72,7 +72,7 @@ TEST_CASE("walk: bad input exits 2 naming the option") {
   for (const char* args :
        {"--steps 0", "--steps -3", "--steps 1.5", "--friction 0", "--friction -1", "--min-step-fraction 0",
         "--min-step-fraction 1", "--min-step-fraction 1.2", "--max-overrun -0.1", "--touchdown sometimes",
-        "--dsp bounce", "--gait no-such-gait.toml", "--fault locked:left_knee@0.3",
+        "--dsp bounce", "--gait no-such-gait.toml", "--fault free:right_ankle@0.3",
         "--fault free:left_knee@0.3 --fault-step 5 --steps 2", "--on-failure continue"}) {
     const cli_test::Run r = run_all(std::string("walk ") + args);
     INFO(args, ": ", r.out);

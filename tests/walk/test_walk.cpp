@@ -196,6 +196,33 @@ TEST_CASE("a walk's JSON has the documented keys") {
         doctest::Approx(w.steps[0].kinetic_energy_before - w.steps[0].kinetic_energy_after));
 }
 
+TEST_CASE("a locked joint stays locked through the walk's impacts, at the relabelled angle") {
+  WalkSpec spec = thesis_walk(4, DoubleSupportMode::impact);
+  spec.step.faults.push_back({0.3, FaultKind::locked, "left_knee", {}});
+  const WalkResult w = Walker(spec).walk();
+  MESSAGE("locked left knee walk: " << (w.completed ? "completed" : w.failure));
+  REQUIRE(w.steps.size() >= 2);
+  const Model& m = find_model(spec.step.model);
+  for (std::size_t k = 0; k + 1 < w.steps.size(); ++k) {
+    const WalkStep& s = w.steps[k];
+    const WalkStep& next = w.steps[k + 1];
+    CHECK(s.run.plant_variants.back() == s.phase + "_locked_left_knee");
+    CHECK(next.run.plant_variants.back() == next.phase + "_locked_left_knee");
+    const Variant& a = find_variant(m, s.phase);
+    const Variant& b = find_variant(m, next.phase);
+    int ja = -1, jb = -1;
+    for (int i = 0; i < a.num_q; ++i) {
+      if (std::string(a.coordinate_names[i]) == "left_knee") ja = i;
+      if (std::string(b.coordinate_names[i]) == "left_knee") jb = i;
+    }
+    // The knee lies between the feet: the relabelling flips its sign and it stays at rest.
+    const VectorXd x_end = end_state(s), x_next = next.run.trajectory.state.row(0).transpose();
+    CHECK(x_next[jb] == doctest::Approx(-x_end[ja]).epsilon(1e-14));
+    CHECK(x_next[b.num_q + jb] == 0.0);
+    CHECK(s.kinetic_energy_after <= s.kinetic_energy_before);
+  }
+}
+
 TEST_CASE("bad walk specs are refused") {
   auto refused = [](WalkSpec s) { CHECK_THROWS_AS(Walker{s}, InvalidArgument); };
   WalkSpec s = thesis_walk(2, DoubleSupportMode::impact);
@@ -207,7 +234,7 @@ TEST_CASE("bad walk specs are refused") {
     s = thesis_walk(2, DoubleSupportMode::impact), s.friction = mu, refused(s);
   s = thesis_walk(2, DoubleSupportMode::impact), s.max_overrun = -0.1, refused(s);
   s = thesis_walk(2, DoubleSupportMode::impact);
-  s.step.faults.push_back({0.3, FaultKind::locked, "left_knee", {}});
+  s.step.faults.push_back({0.3, FaultKind::free, "right_ankle", {}});  // a stance ankle: not a joint of left_ssp
   refused(s);
   s = thesis_walk(2, DoubleSupportMode::impact);
   s.step.phase = "right_ssp_free_left_knee";
