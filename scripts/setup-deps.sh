@@ -8,8 +8,10 @@ packages=(
   libeigen3-dev liblapacke-dev libopenblas-dev
   libsuitesparse-dev libnlopt-cxx-dev libsundials-dev
   libtomlplusplus-dev libcli11-dev nlohmann-json3-dev doctest-dev
-  librsvg2-bin
 )
+# The test suite's tools (scripts/test.sh installs them): rsvg-convert renders every SVG the plot
+# tests write; headless Chromium plays the walk animation (SMIL). Installed with --test.
+test_packages=(librsvg2-bin chromium)
 # Benchmark peers only (bench/): SLICOT, SymPy and SciPy. Installed with --bench.
 bench_packages=(libslicot-dev libbenchmark-dev python3-sympy python3-scipy)
 # The style check (scripts/check-style.sh) only: clang-format and clang-tidy. Installed with --lint.
@@ -17,6 +19,7 @@ lint_packages=(clang-format clang-tidy)
 # The fuzz harnesses (scripts/fuzz.sh) only: clang and its libFuzzer runtime. Installed with --fuzz.
 fuzz_packages=(clang libclang-rt-dev)
 case "${1:-}" in
+  --test) packages+=("${test_packages[@]}") ;;
   --bench) packages+=("${bench_packages[@]}") ;;
   --lint) packages+=("${lint_packages[@]}") ;;
   --fuzz) packages+=("${fuzz_packages[@]}") ;;

@@ -15,16 +15,49 @@ std::string attr(const char* name, std::string_view value) {
   return std::string(" ") + name + "=\"" + escape_xml(value) + "\"";
 }
 
-std::string attr(const char* name, double value) {
-  return std::string(" ") + name + "=\"" + format_fixed(value) + "\"";
+std::string attr(const char* name, double value, int decimals) {
+  return std::string(" ") + name + "=\"" + format_fixed(value, decimals) + "\"";
 }
 
-std::string style_attrs(const Style& style) {
+std::string style_attrs(const Style& style, int decimals) {
   std::string s = attr("stroke", style.stroke) + attr("fill", style.fill);
-  if (style.stroke != "none") s += attr("stroke-width", style.stroke_width);
+  if (style.stroke != "none") s += attr("stroke-width", style.stroke_width, decimals);
   if (style.opacity != 1.0) s += " opacity=\"" + format_fixed(style.opacity, 3) + "\"";
   if (!style.dasharray.empty()) s += attr("stroke-dasharray", style.dasharray);
   return s;
+}
+
+std::size_t count_items(std::string_view list) {
+  if (list.empty()) return 0;
+  std::size_t n = 1;
+  for (char c : list) n += c == ';';
+  return n;
+}
+
+// The <animate> children of an element, checked.
+std::string animation_elements(const std::vector<Animation>& animations, const char* caller) {
+  std::string out;
+  for (std::size_t i = 0; i < animations.size(); ++i) {
+    const Animation& a = animations[i];
+    const std::string where = std::string(caller) + ": animation " + std::to_string(i) + " (" + a.attribute + ")";
+    if (a.attribute.empty()) throw InvalidArgument(where + ": attribute is empty");
+    if (!std::isfinite(a.duration) || a.duration <= 0.0) {
+      throw InvalidArgument(where + ": duration must be finite and > 0 s");
+    }
+    const std::string_view times = a.key_times;
+    const std::size_t last = times.rfind(';');
+    if (last == std::string_view::npos || times.substr(0, times.find(';')) != "0" || times.substr(last + 1) != "1") {
+      throw InvalidArgument(where + ": key_times must start at 0 and end at 1");
+    }
+    if (count_items(a.values) != count_items(a.key_times)) {
+      throw InvalidArgument(where + ": " + std::to_string(count_items(a.values)) + " values for " +
+                            std::to_string(count_items(a.key_times)) + " key times");
+    }
+    out += "<animate" + attr("attributeName", a.attribute) + attr("values", a.values) + attr("keyTimes", a.key_times) +
+           " dur=\"" + format_fixed(a.duration, 3) + "s\" repeatCount=\"indefinite\"" +
+           attr("calcMode", a.discrete ? "discrete" : "linear") + "/>\n";
+  }
+  return out;
 }
 
 }  // namespace
@@ -96,11 +129,23 @@ SvgWriter::SvgWriter(double width, double height) : width_(width), height_(heigh
 }
 
 void SvgWriter::rect(double x, double y, double w, double h, const Style& style) {
-  body_ += "<rect" + attr("x", x) + attr("y", y) + attr("width", w) + attr("height", h) + style_attrs(style) + "/>\n";
+  const int d = decimals_;
+  body_ += "<rect" + attr("x", x, d) + attr("y", y, d) + attr("width", w, d) + attr("height", h, d) +
+           style_attrs(style, d) + "/>\n";
 }
 
 void SvgWriter::line(double x1, double y1, double x2, double y2, const Style& style) {
-  body_ += "<line" + attr("x1", x1) + attr("y1", y1) + attr("x2", x2) + attr("y2", y2) + style_attrs(style) + "/>\n";
+  const int d = decimals_;
+  body_ += "<line" + attr("x1", x1, d) + attr("y1", y1, d) + attr("x2", x2, d) + attr("y2", y2, d) +
+           style_attrs(style, d) + "/>\n";
+}
+
+void SvgWriter::line(double x1, double y1, double x2, double y2, const Style& style,
+                     const std::vector<Animation>& animations) {
+  const int d = decimals_;
+  const std::string children = animation_elements(animations, "SvgWriter::line");
+  body_ += "<line" + attr("x1", x1, d) + attr("y1", y1, d) + attr("x2", x2, d) + attr("y2", y2, d) +
+           style_attrs(style, d) + " stroke-linecap=\"round\">\n" + children + "</line>\n";
 }
 
 void SvgWriter::polyline(const std::vector<Eigen::Vector2d>& points, const Style& style) {
@@ -109,33 +154,50 @@ void SvgWriter::polyline(const std::vector<Eigen::Vector2d>& points, const Style
   list.reserve(points.size() * 16);
   for (std::size_t i = 0; i < points.size(); ++i) {
     if (i > 0) list += ' ';
-    list += format_fixed(points[i].x());
+    list += format_fixed(points[i].x(), decimals_);
     list += ',';
-    list += format_fixed(points[i].y());
+    list += format_fixed(points[i].y(), decimals_);
   }
-  body_ += "<polyline points=\"" + list + "\"" + style_attrs(style) +
+  body_ += "<polyline points=\"" + list + "\"" + style_attrs(style, decimals_) +
            " stroke-linejoin=\"round\" stroke-linecap=\"round\"/>\n";
 }
 
 void SvgWriter::circle(double cx, double cy, double r, const Style& style) {
-  body_ += "<circle" + attr("cx", cx) + attr("cy", cy) + attr("r", r) + style_attrs(style) + "/>\n";
+  const int d = decimals_;
+  body_ += "<circle" + attr("cx", cx, d) + attr("cy", cy, d) + attr("r", r, d) + style_attrs(style, d) + "/>\n";
 }
 
-void SvgWriter::text(double x, double y, std::string_view text, const TextStyle& style) {
-  body_ += "<text" + attr("x", x) + attr("y", y) + attr("font-size", style.size) + attr("text-anchor", style.anchor) +
-           attr("fill", style.fill);
-  if (style.bold) body_ += " font-weight=\"bold\"";
+namespace {
+
+std::string text_open(double x, double y, const TextStyle& style, int d) {
+  std::string s = "<text" + attr("x", x, d) + attr("y", y, d) + attr("font-size", style.size, d) +
+                  attr("text-anchor", style.anchor) + attr("fill", style.fill);
+  if (style.bold) s += " font-weight=\"bold\"";
+  if (style.hidden) s += " visibility=\"hidden\"";
   if (style.rotate != 0.0) {
-    body_ +=
-        " transform=\"rotate(" + format_fixed(style.rotate) + " " + format_fixed(x) + " " + format_fixed(y) + ")\"";
+    s += " transform=\"rotate(" + format_fixed(style.rotate, d) + " " + format_fixed(x, d) + " " + format_fixed(y, d) +
+         ")\"";
   }
-  body_ += ">" + escape_xml(text) + "</text>\n";
+  return s + ">";
+}
+
+}  // namespace
+
+void SvgWriter::text(double x, double y, std::string_view text, const TextStyle& style) {
+  body_ += text_open(x, y, style, decimals_) + escape_xml(text) + "</text>\n";
+}
+
+void SvgWriter::text(double x, double y, std::string_view text, const TextStyle& style,
+                     const std::vector<Animation>& animations) {
+  const std::string children = animation_elements(animations, "SvgWriter::text");
+  body_ += text_open(x, y, style, decimals_) + escape_xml(text) + children + "</text>\n";
 }
 
 std::string SvgWriter::clip_rect(double x, double y, double w, double h) {
   const std::string id = "clip" + std::to_string(++clip_count_);
-  defs_ += "<clipPath id=\"" + id + "\"><rect" + attr("x", x) + attr("y", y) + attr("width", w) + attr("height", h) +
-           "/></clipPath>\n";
+  const int d = decimals_;
+  defs_ += "<clipPath id=\"" + id + "\"><rect" + attr("x", x, d) + attr("y", y, d) + attr("width", w, d) +
+           attr("height", h, d) + "/></clipPath>\n";
   return id;
 }
 
@@ -150,6 +212,28 @@ void SvgWriter::begin_group(double opacity, std::string_view clip_id) {
   ++open_groups_;
 }
 
+void SvgWriter::begin_transform(double a, double b, double c, double d, double e, double f) {
+  for (double v : {a, b, c, d, e, f}) {
+    if (!std::isfinite(v)) throw InvalidArgument("SvgWriter::begin_transform: the matrix must be finite");
+  }
+  body_ += "<g transform=\"matrix(";
+  bool first = true;
+  for (double v : {a, b, c, d, e, f}) {
+    if (!first) body_ += ' ';
+    body_ += format_fixed(v, 6);
+    first = false;
+  }
+  body_ += ")\">\n";
+  ++open_groups_;
+}
+
+void SvgWriter::set_decimals(int decimals) {
+  if (decimals < 0 || decimals > 9) {
+    throw InvalidArgument("SvgWriter::set_decimals: decimals = " + std::to_string(decimals) + " must be in 0..9");
+  }
+  decimals_ = decimals;
+}
+
 void SvgWriter::end_group() {
   if (open_groups_ == 0) throw InvalidArgument("SvgWriter::end_group: no open group");
   body_ += "</g>\n";
@@ -161,11 +245,11 @@ std::string SvgWriter::finish() const {
     throw InvalidArgument("SvgWriter::finish: " + std::to_string(open_groups_) + " group(s) still open");
   }
   std::string doc = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
-  doc += "<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\"" + attr("width", width_) + attr("height", height_) +
-         " viewBox=\"0 0 " + format_fixed(width_) + " " + format_fixed(height_) +
+  doc += "<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\"" + attr("width", width_, 2) +
+         attr("height", height_, 2) + " viewBox=\"0 0 " + format_fixed(width_) + " " + format_fixed(height_) +
          "\" font-family=\"DejaVu Sans, Helvetica, Arial, sans-serif\">\n";
   if (!defs_.empty()) doc += "<defs>\n" + defs_ + "</defs>\n";
-  doc += "<rect x=\"0\" y=\"0\"" + attr("width", width_) + attr("height", height_) + " fill=\"#ffffff\"/>\n";
+  doc += "<rect x=\"0\" y=\"0\"" + attr("width", width_, 2) + attr("height", height_, 2) + " fill=\"#ffffff\"/>\n";
   doc += body_;
   doc += "</svg>\n";
   return doc;

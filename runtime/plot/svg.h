@@ -43,9 +43,22 @@ struct TextStyle {
   std::string fill = "#222222";
   double rotate = 0.0;  ///< degrees about (x, y)
   bool bold = false;
+  bool hidden = false;  ///< visibility="hidden" (e.g. shown at times by an Animation of "visibility")
 };
 
-/// Builds one SVG document in px, origin top-left, y down. Numbers are written with 2 decimals.
+/// A SMIL <animate> of one attribute of the element it is attached to (SvgWriter::line, text):
+/// `values` at the fractions `key_times` of `duration`, repeated indefinitely. Plays in browsers
+/// with no script; renderers without SMIL (rsvg-convert) draw the element's static attributes.
+struct Animation {
+  std::string attribute;  ///< e.g. "x1", "visibility"
+  std::string values;     ///< "v0;v1;…", as many as key_times, written escaped
+  std::string key_times;  ///< "0;…;1", increasing fractions of duration
+  double duration = 1.0;  ///< s, finite and > 0
+  bool discrete = false;  ///< calcMode="discrete" (each value held until the next key time), else linear
+};
+
+/// Builds one SVG document in px, origin top-left, y down. Numbers are written with 2 decimals
+/// (set_decimals changes that for the shapes that follow, e.g. inside a begin_transform group in m).
 class SvgWriter {
  public:
   /// Throws InvalidArgument unless width and height are finite and > 0.
@@ -60,12 +73,27 @@ class SvgWriter {
   void polyline(const std::vector<Eigen::Vector2d>& points, const Style& style);
   void circle(double cx, double cy, double r, const Style& style);
   void text(double x, double y, std::string_view text, const TextStyle& style = {});
+  /// A line or text with SMIL animations as children (in order), and round line caps for the line.
+  /// Throws InvalidArgument if an animation has no attribute, a duration that is not finite and
+  /// > 0, key times that do not start at 0 and end at 1, or not one value per key time.
+  void line(double x1, double y1, double x2, double y2, const Style& style, const std::vector<Animation>& animations);
+  void text(double x, double y, std::string_view text, const TextStyle& style,
+            const std::vector<Animation>& animations);
 
   /// Defines a rectangular clip path and returns its id ("clip1", "clip2", … in call order).
   std::string clip_rect(double x, double y, double w, double h);
   /// Opens a <g>; `opacity` in [0, 1]; `clip_id` from clip_rect or empty.
   void begin_group(double opacity = 1.0, std::string_view clip_id = {});
+  /// Opens a <g transform="matrix(a b c d e f)">: a point (x, y) inside is drawn at
+  /// (a x + c y + e, b x + d y + f) px, e.g. a world frame in m with y up. Closed by end_group.
+  /// Throws InvalidArgument unless all six are finite. Written with 6 decimals.
+  void begin_transform(double a, double b, double c, double d, double e, double f);
   void end_group();
+
+  /// The digits after the point (0…9) of the coordinates, sizes and stroke widths of the shapes
+  /// that follow; 2 by default. Throws InvalidArgument out of range.
+  void set_decimals(int decimals);
+  int decimals() const { return decimals_; }
 
   /// The complete document. Throws InvalidArgument if a group is still open.
   std::string finish() const;
@@ -75,6 +103,7 @@ class SvgWriter {
   double height_;
   int open_groups_ = 0;
   int clip_count_ = 0;
+  int decimals_ = 2;
   std::string defs_;
   std::string body_;
 };

@@ -31,7 +31,8 @@ if(TARGET bipedlqr_plot)
   add_executable(test_plot
     svg_test.cpp
     line_plot_test.cpp
-    stick_figure_test.cpp)
+    stick_figure_test.cpp
+    walk_figure_test.cpp)
   target_link_libraries(test_plot PRIVATE bipedlqr_plot bipedlqr_preset bipedlqr_gait bipedlqr_doctest_main)
   # The SVGs and PNGs are kept here for inspection.
   set(plot_output_dir "${CMAKE_CURRENT_BINARY_DIR}/plot_output")
@@ -40,4 +41,20 @@ if(TARGET bipedlqr_plot)
     BIPEDLQR_RSVG_CONVERT="${rsvg_convert}"
     BIPEDLQR_TEST_OUTPUT_DIR="${plot_output_dir}")
   doctest_discover_tests(test_plot)
+
+  # The walk animation played by headless Chromium (Debian chromium, a test dependency:
+  # scripts/setup-deps.sh --test). If it is missing the test still builds, and fails saying so.
+  find_program(BIPEDLQR_CHROMIUM NAMES chromium chromium-browser)
+  set(chromium "${BIPEDLQR_CHROMIUM}")
+  if(NOT BIPEDLQR_CHROMIUM)
+    message(WARNING "chromium not found: plot.walk_animation_in_chromium will fail (run scripts/setup-deps.sh --test)")
+    set(chromium "")
+  endif()
+  add_executable(test_plot_browser walk_animation_browser_test.cpp)
+  target_link_libraries(test_plot_browser PRIVATE bipedlqr_plot bipedlqr_doctest_main)
+  target_compile_definitions(test_plot_browser PRIVATE
+    BIPEDLQR_CHROMIUM="${chromium}"
+    BIPEDLQR_TEST_OUTPUT_DIR="${plot_output_dir}")
+  add_test(NAME plot.walk_animation_in_chromium COMMAND test_plot_browser)
+  set_tests_properties(plot.walk_animation_in_chromium PROPERTIES TIMEOUT 60 LABELS browser)
 endif()
