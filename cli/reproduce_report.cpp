@@ -317,7 +317,13 @@ ReproduceReport render_reproduce(const ThesisStudy& st) {
       }
       M.out() << "\n";
       J["walking"][dsp] = walk_json(*walk);
-      out.files.push_back({"walk_" + dsp + ".csv", walk_csv(find_model(st.model), *walk)});
+      const Model& model = find_model(st.model);
+      out.files.push_back({"walk_" + dsp + ".csv", walk_csv(model, *walk)});
+      const std::string title = std::to_string(walk->steps.size()) + " steps, --dsp " + dsp;
+      out.files.push_back({"walk_" + dsp + "_strip.svg", walk_strip(model, *walk, title)});
+      out.files.push_back({"walk_" + dsp + "_animation.svg", walk_animation(model, *walk, title)});
+      M.out() << "Figures: `walk_" << dsp << "_strip.svg` (the stick-figure strip), `walk_" << dsp
+              << "_animation.svg` (the walk animated, SMIL: open it in a browser), `walk_" << dsp << ".csv`.\n\n";
     }
     if (w.poincare) {
       const PoincareResult& p = *w.poincare;

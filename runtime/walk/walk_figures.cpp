@@ -1,5 +1,6 @@
 #include "runtime/walk/walk_figures.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cstdio>
 
@@ -46,7 +47,62 @@ std::string walk_csv(const Model& model, const WalkResult& w) {
   return out;
 }
 
-void write_walk_figures(const Model& /*model*/, const WalkResult& w, report::OutputSet& set) {
+plot::WalkFigureInput walk_figure_input(const Model& model, const WalkResult& w, const std::string& title) {
+  plot::WalkFigureInput in;
+  in.title = title;
+  if (w.steps.empty()) return in;
+  const Variant& first = find_variant(model, w.steps.front().phase);
+  in.link_names.assign(first.link_names, first.link_names + first.num_links);
+  const std::string trunk = model.trunk_link ? model.trunk_link : "";
+  for (int l = 0; l < first.num_links; ++l)
+    if (trunk == first.link_names[l]) in.trunk = l;
+  std::vector<double> E;
+  for (const WalkStep& st : w.steps) {
+    const Variant& v = find_variant(model, st.phase);
+    E.resize(4 * static_cast<std::size_t>(v.num_links));
+    const metrics::Trajectory& tr = st.run.trajectory;
+    in.step_starts.push_back(st.start_time);
+    in.step_feet.push_back({st.stance_foot.x(), st.stance_foot.y()});
+    for (int r = 0; r < tr.num_samples(); ++r) {
+      const double t = st.start_time + tr.time[r];
+      const Eigen::VectorXd q = tr.state.row(r).head(v.num_q).transpose();
+      if (!q.allFinite()) break;
+      v.link_endpoints(q.data(), nullptr, E.data());
+      plot::WalkFrame f;
+      f.time = t;
+      for (int l = 0; l < v.num_links; ++l) {
+        const std::size_t b = 4 * static_cast<std::size_t>(l);
+        f.links.push_back({E[b] + st.stance_foot.x(), E[b + 1] + st.stance_foot.y(), E[b + 2] + st.stance_foot.x(),
+                           E[b + 3] + st.stance_foot.y()});
+      }
+      if (!in.frames.empty() && !(t > in.frames.back().time)) in.frames.pop_back();
+      in.frames.push_back(std::move(f));
+    }
+  }
+  // A step start the frames do not reach (a step that failed at once) is dropped with its foot.
+  while (!in.step_starts.empty() && in.step_starts.back() > in.frames.back().time)
+    in.step_starts.pop_back(), in.step_feet.pop_back();
+  return in;
+}
+
+std::string walk_strip(const Model& model, const WalkResult& w, const std::string& title) {
+  plot::WalkStripOptions o;
+  o.poses = std::max(12, 4 * static_cast<int>(w.steps.size()));
+  return plot::walk_strip_svg(walk_figure_input(model, w, title), o);
+}
+
+std::string walk_animation(const Model& model, const WalkResult& w, const std::string& title) {
+  return plot::walk_animation_svg(walk_figure_input(model, w, title));
+}
+
+void write_walk_figures(const Model& model, const WalkResult& w, report::OutputSet& set) {
+  const std::string title = std::string(model.name) + ": " + std::to_string(w.steps.size()) + " steps, dsp " +
+                            to_string(w.spec.dsp) + ", touchdown " + to_string(w.spec.touchdown) +
+                            (w.completed ? "" : " (failed: " + std::string(to_string(w.failure_kind)) + ")");
+  if (!w.steps.empty() && w.steps.front().run.trajectory.num_samples() > 1) {
+    set.write("walk_strip.svg", walk_strip(model, w, title));
+    set.write("walk_animation.svg", walk_animation(model, w, title));
+  }
   for (std::size_t k = 0; k < w.steps.size(); ++k) {
     const WalkStep& st = w.steps[k];
     report::PlotOptions o;

@@ -66,6 +66,14 @@ TEST_CASE("walk --csv and --svg write the trajectory and the figures") {
   CHECK(last.find(",2,left_ssp,") != std::string::npos);
   CHECK(fs::exists(fs::path(svg) / "step-01-errors.svg"));
   CHECK(fs::exists(fs::path(svg) / "step-02-errors.svg"));
+  for (const char* name : {"walk_strip.svg", "walk_animation.svg"}) {
+    std::ifstream f(fs::path(svg) / name);
+    const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    CHECK_MESSAGE(text.find("</svg>") != std::string::npos, name);
+  }
+  std::ifstream anim(fs::path(svg) / "walk_animation.svg");
+  const std::string a((std::istreambuf_iterator<char>(anim)), std::istreambuf_iterator<char>());
+  CHECK(a.find("<animate") != std::string::npos);
 }
 
 TEST_CASE("walk: bad input exits 2 naming the option") {
