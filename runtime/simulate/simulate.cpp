@@ -155,9 +155,9 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
     if (!(ev.min_fraction > 0 && ev.min_fraction < 1))
       throw InvalidArgument("simulate: the touchdown's minimum step fraction must lie in (0, 1) (got " +
                             format_number(ev.min_fraction) + ")");
-    if (!(ev.max_overrun >= 0) || !std::isfinite(ev.max_overrun))
-      throw InvalidArgument("simulate: the touchdown's max_overrun must be finite and ≥ 0 (got " +
-                            format_number(ev.max_overrun) + ")");
+    if (!(ev.max_overrun >= 0 && ev.max_overrun <= kMaxTouchdownOverrun))
+      throw InvalidArgument("simulate: the touchdown's max_overrun must lie in [0, " +
+                            format_number(kMaxTouchdownOverrun) + "] (got " + format_number(ev.max_overrun) + ")");
     t_min = ev.min_fraction * o.duration;
     t_end = o.duration * (1 + ev.max_overrun);
   }

@@ -96,8 +96,11 @@ inline constexpr long kMaxRunSteps = 500'000;
 /// and the foot's height there is zero to about 1e-12 m.
 struct TouchdownEvent {
   double min_fraction = 0.5;  ///< in (0, 1)
-  double max_overrun = 0.5;   ///< ≥ 0
+  double max_overrun = 0.5;   ///< in [0, kMaxTouchdownOverrun]
 };
+/// The longest a step may wait for its touchdown: t_f · (1 + 10). A run's cuts (every Δ) are laid
+/// out up to its end, so the bound also bounds their memory.
+inline constexpr double kMaxTouchdownOverrun = 10;
 
 /// Where a run ended by touchdown: the time, the phase state [q; q̇] (the phase's full variant's
 /// coordinates) and the swing foot's height there (m, the event function's residual).
@@ -158,7 +161,7 @@ struct SimulationResult {
 /// InvalidArgument for bad input: Δ or t_f ≤ 0 or not finite, Δ not dividing t_f, a bad fall criterion, an empty or
 /// out-of-order schedule (the first entry must start at 0), a gain whose size or names do not fit, an unknown fault
 /// joint, more than one fault, a bad x0, max_run_steps < 1, a touchdown min_fraction outside (0, 1) or a
-/// max_overrun < 0 or not finite.
+/// max_overrun outside [0, kMaxTouchdownOverrun].
 SimulationResult simulate(const Model& model, const std::string& phase, const gait::Gait& gait,
                           const std::vector<ScheduledController>& schedule, const std::vector<FaultEvent>& faults,
                           const SimulationOptions& options);

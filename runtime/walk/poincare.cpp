@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include <Eigen/Dense>
 #include <Eigen/Eigenvalues>
@@ -62,8 +63,8 @@ PoincareResult analyze_poincare(const WalkSpec& spec, const VectorXd& x_start, c
     for (int s = 0; s < res.map_steps; ++s) {
       const VectorXd start = walker.transition(k0 + s, end);
       const WalkStep st = walker.run_step(k0 + s + 1, start);
-      if (!st.touched_down)
-        throw MapUndefined{"step " + std::to_string(s + 1) + " of the map (" + st.phase + ") " + st.run.failure};
+      if (!st.touched_down || st.failure_kind != WalkFailure::none)
+        throw MapUndefined{"step " + std::to_string(s + 1) + " of the map (" + st.phase + "): " + st.failure};
       const metrics::Trajectory& tr = st.run.trajectory;
       end = tr.state.row(tr.num_samples() - 1).transpose();
     }
@@ -83,6 +84,7 @@ PoincareResult analyze_poincare(const WalkSpec& spec, const VectorXd& x_start, c
   };
 
   VectorXd x = x_start;
+  res.residual = std::numeric_limits<double>::quiet_NaN();
   try {
     VectorXd F = P(x) - x;
     res.residual = F.lpNorm<Eigen::Infinity>();

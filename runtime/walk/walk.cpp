@@ -22,7 +22,8 @@ constexpr EnumName<WalkFailure> kWalkFailureNames[] = {{WalkFailure::none, "none
                                                        {WalkFailure::integrator, "integrator"},
                                                        {WalkFailure::no_touchdown, "no-touchdown"},
                                                        {WalkFailure::foot_lift, "foot-lift"},
-                                                       {WalkFailure::foot_slip, "foot-slip"}};
+                                                       {WalkFailure::foot_slip, "foot-slip"},
+                                                       {WalkFailure::backward_step, "backward-step"}};
 }  // namespace
 
 const char* to_string(TouchdownMode mode) { return enum_to_string(kTouchdownNames, mode); }
@@ -57,9 +58,9 @@ Walker::Walker(WalkSpec spec) : spec_(std::move(spec)) {
   if (!(spec_.min_step_fraction > 0 && spec_.min_step_fraction < 1))
     throw InvalidArgument("walk: the minimum step fraction must lie in (0, 1) (got " +
                           format_number(spec_.min_step_fraction) + ")");
-  if (!(spec_.max_overrun >= 0) || !std::isfinite(spec_.max_overrun))
-    throw InvalidArgument("walk: the step's overrun must be finite and ≥ 0 (got " + format_number(spec_.max_overrun) +
-                          ")");
+  if (!(spec_.max_overrun >= 0 && spec_.max_overrun <= kMaxTouchdownOverrun))
+    throw InvalidArgument("walk: the step's overrun must lie in [0, " + format_number(kMaxTouchdownOverrun) +
+                          "] (got " + format_number(spec_.max_overrun) + ")");
   if (spec_.friction && (!(*spec_.friction > 0) || !std::isfinite(*spec_.friction)))
     throw InvalidArgument("walk: the friction coefficient must be finite and > 0 (got " +
                           format_number(*spec_.friction) + ")");
@@ -74,6 +75,14 @@ Walker::Walker(WalkSpec spec) : spec_(std::move(spec)) {
     throw InvalidArgument("walk: the touchdown of " + phases_[1] + " does not lead back to " + phases_[0]);
   // A failed joint stays failed in every later step: it must be a joint of both phases (a point
   // foot's ankle is a coordinate only while that foot stands).
+  for (const FaultEvent& f : s.faults)
+    if (std::none_of(first.coordinate_names, first.coordinate_names + first.num_q,
+                     [&](const char* c) { return f.joint == c; })) {
+      std::string joints;
+      for (int i = 0; i < first.num_q; ++i) joints += std::string(i ? ", " : "") + first.coordinate_names[i];
+      throw InvalidArgument("walk: the fault's joint '" + f.joint + "' is not a joint of " + s.phase + " (" + joints +
+                            ")");
+    }
   for (const FaultEvent& f : s.faults)
     for (const std::string& ph : phases_) {
       const Variant& v = find_variant(m, ph);
@@ -173,36 +182,6 @@ WalkStep Walker::run_step(int k, const std::optional<VectorXd>& x0, double start
   st.phase = ph;
   st.start_time = start_time;
   st.run = simulate(m, ph, g, controllers(k), faults, so);
-  const metrics::Trajectory& tr = st.run.trajectory;
-  const int last = tr.num_samples() - 1;
-  st.duration = tr.time[last];
-  st.touched_down = st.run.completed;
-
-  // The swing foot at the end against the gait's landing point.
-  std::vector<double> P(2 * static_cast<std::size_t>(full.num_points)), P_ideal(P.size());
-  const VectorXd q_end = tr.state.row(last).head(n).transpose();
-  VectorXd q_land(n);
-  const VectorXd qf = g.position(s.ssp);
-  for (int i = 0; i < n; ++i) q_land[i] = qf[g.joint_index(full.coordinate_names[i])];
-  full.joint_positions(q_end.data(), nullptr, P.data());
-  full.joint_positions(q_land.data(), nullptr, P_ideal.data());
-  const std::size_t foot = 2 * static_cast<std::size_t>(full.num_points - 1);
-  st.touchdown_point = {P[foot], P[foot + 1]};
-  st.step_length = P[foot];
-  st.touchdown_error = std::hypot(P[foot] - P_ideal[foot], P[foot + 1] - P_ideal[foot + 1]);
-
-  // Eq. (35) over the step instants the step reached, up to t_f.
-  const int K = std::min(static_cast<int>(std::floor(std::min(st.duration, s.ssp) / s.step + 1e-9)),
-                         static_cast<int>(std::lround(s.ssp / s.step)));
-  if (K >= 1) {
-    metrics::MetricsOptions mo;
-    mo.duration = K * s.step;
-    mo.step = s.step;
-    st.pi = metrics::compute_metrics(tr, mo).all;
-  }
-  st.joint_names.assign(full.coordinate_names, full.coordinate_names + n);
-  st.peak_torque = tr.torque.cwiseAbs().colwise().maxCoeff().transpose();
-
   // The ground reaction and the swing side's depth at every sample; q̈ from the full model with
   // the torques the plant received (zero on a failed joint: a free variant's dynamics), or once a
   // joint is locked from the locked variant's (that joint's q̈ = 0: the lock's torque is internal).
@@ -226,8 +205,12 @@ WalkStep Walker::run_step(int k, const std::optional<VectorXd>& x0, double start
   std::vector<double> ql, qdl, ul, qddl;
   st.min_normal_force = std::numeric_limits<double>::infinity();
   st.max_friction_ratio = 0;
-  for (int r = 0; r <= last; ++r) {
+  metrics::Trajectory& trj = st.run.trajectory;
+  int cut = -1;  // the sample where the stance foot lets go: the step ends there
+  for (int r = 0; r < trj.num_samples() && cut < 0; ++r) {
+    const metrics::Trajectory& tr = trj;
     const VectorXd x = tr.state.row(r).transpose();
+    if (!x.allFinite()) break;
     if (locked && tr.time[r] >= locked_from - 1e-12 && std::abs(x[n + locked_joint]) == 0.0) {
       ql.clear(), qdl.clear(), ul.clear();
       for (int i : locked_coord) ql.push_back(x[i]), qdl.push_back(x[n + i]);
@@ -245,12 +228,78 @@ WalkStep Walker::run_step(int k, const std::optional<VectorXd>& x0, double start
     const StanceReaction f = stance_reaction(full, x.data(), x.data() + n, qdd.data(), nullptr, gravity);
     st.min_normal_force = std::min(st.min_normal_force, f.force.y());
     st.max_friction_ratio = std::max(st.max_friction_ratio, f.friction_ratio);
-    if (!st.foot_lift_time && f.force.y() < 0) st.foot_lift_time = tr.time[r];
-    if (!st.foot_slip_time && spec_.friction && f.friction_ratio > *spec_.friction) st.foot_slip_time = tr.time[r];
+    if (f.force.y() < 0) st.foot_lift_time = tr.time[r], cut = r;
+    if (spec_.friction && f.friction_ratio > *spec_.friction) st.foot_slip_time = tr.time[r], cut = r;
     const GroundPenetration pen = ground_penetration(full, x.data(), nullptr);
     if (pen.depth > 0 && (!st.deepest_penetration || pen.depth > st.deepest_penetration->depth))
       st.deepest_penetration = pen, st.deepest_penetration_time = tr.time[r];
   }
+
+  // A foot that lifts or slips ends the step there, before whatever the pinned model did next.
+  if (cut >= 0 && cut < trj.num_samples() - 1) {
+    trj.time.conservativeResize(cut + 1);
+    trj.state.conservativeResize(cut + 1, Eigen::NoChange);
+    trj.reference.conservativeResize(cut + 1, Eigen::NoChange);
+    trj.torque.conservativeResize(cut + 1, Eigen::NoChange);
+  }
+  if (cut >= 0) {
+    const double t = trj.time[cut];
+    st.run.completed = false, st.run.touchdown.reset();
+    st.run.failed_at = t;
+    if (st.foot_lift_time) {
+      st.failure_kind = WalkFailure::foot_lift;
+      st.failure = "the stance foot's normal force is " + format_number(st.min_normal_force, 4) + " N at " +
+                   format_number(t, 6) + " s: the foot would lift";
+    } else {
+      st.failure_kind = WalkFailure::foot_slip;
+      st.failure = "the stance foot's friction ratio is " + format_number(st.max_friction_ratio, 4) + " at " +
+                   format_number(t, 6) + " s, above the friction coefficient " + format_number(*spec_.friction) +
+                   ": the foot would slip";
+    }
+    st.run.failure = st.failure;
+  }
+
+  const metrics::Trajectory& tr = st.run.trajectory;
+  const int last = tr.num_samples() - 1;
+  st.duration = tr.time[last];
+  st.touched_down = st.run.completed;
+  if (!st.run.completed && st.failure_kind == WalkFailure::none) {
+    const FailureKind fk = st.run.failure_kind;
+    st.failure_kind = fk == FailureKind::fall           ? WalkFailure::fall
+                      : fk == FailureKind::no_touchdown ? WalkFailure::no_touchdown
+                                                        : WalkFailure::integrator;
+    st.failure = st.run.failure + " at " + format_number(st.run.failed_at, 6) + " s";
+  }
+
+  // The swing foot at the end against the gait's landing point.
+  std::vector<double> P(2 * static_cast<std::size_t>(full.num_points)), P_ideal(P.size());
+  const VectorXd q_end = tr.state.row(last).head(n).transpose();
+  VectorXd q_land(n);
+  const VectorXd qf = g.position(s.ssp);
+  for (int i = 0; i < n; ++i) q_land[i] = qf[g.joint_index(full.coordinate_names[i])];
+  full.joint_positions(q_end.data(), nullptr, P.data());
+  full.joint_positions(q_land.data(), nullptr, P_ideal.data());
+  const std::size_t foot = 2 * static_cast<std::size_t>(full.num_points - 1);
+  st.touchdown_point = {P[foot], P[foot + 1]};
+  st.step_length = P[foot];
+  st.touchdown_error = std::hypot(P[foot] - P_ideal[foot], P[foot + 1] - P_ideal[foot + 1]);
+  if (st.touched_down && !(st.step_length > 0)) {
+    st.failure_kind = WalkFailure::backward_step;
+    st.failure = "the swing foot touched down " + format_number(-st.step_length, 4) + " m behind the stance foot at " +
+                 format_number(st.duration, 6) + " s";
+  }
+
+  // Eq. (35) over the step instants the step reached, up to t_f.
+  const int K = std::min(static_cast<int>(std::floor(std::min(st.duration, s.ssp) / s.step + 1e-9)),
+                         static_cast<int>(std::lround(s.ssp / s.step)));
+  if (K >= 1) {
+    metrics::MetricsOptions mo;
+    mo.duration = K * s.step;
+    mo.step = s.step;
+    st.pi = metrics::compute_metrics(tr, mo).all;
+  }
+  st.joint_names.assign(full.coordinate_names, full.coordinate_names + n);
+  st.peak_torque = tr.torque.cwiseAbs().colwise().maxCoeff().transpose();
 
   // The hip's (or the centre of mass's) forward travel.
   const std::string trunk = m.trunk_link ? m.trunk_link : "";
@@ -347,25 +396,10 @@ WalkResult Walker::walk() {
   for (int k = 0; k < spec_.steps; ++k) {
     WalkStep st = run_step(k, x0, t);
     st.stance_foot = foot;
-    auto fail = [&](WalkFailure kind, const std::string& why) {
-      res.failure_kind = kind, res.failure = "step " + std::to_string(k + 1) + " (" + st.phase + "): " + why;
+    if (st.failure_kind != WalkFailure::none) {
+      res.failure_kind = st.failure_kind;
+      res.failure = "step " + std::to_string(k + 1) + " (" + st.phase + "): " + st.failure;
       res.failed_step = k;
-    };
-    if (!st.run.completed) {
-      const FailureKind fk = st.run.failure_kind;
-      fail(fk == FailureKind::fall           ? WalkFailure::fall
-           : fk == FailureKind::no_touchdown ? WalkFailure::no_touchdown
-                                             : WalkFailure::integrator,
-           st.run.failure + " at " + format_number(st.run.failed_at, 6) + " s");
-    } else if (st.foot_lift_time) {
-      fail(WalkFailure::foot_lift, "the stance foot's normal force is below zero from " +
-                                       format_number(*st.foot_lift_time, 6) + " s (down to " +
-                                       format_number(st.min_normal_force, 4) + " N): the foot would lift");
-    } else if (st.foot_slip_time) {
-      fail(WalkFailure::foot_slip, "the stance foot's friction ratio exceeds the coefficient " +
-                                       format_number(*spec_.friction) + " from " +
-                                       format_number(*st.foot_slip_time, 6) + " s (up to " +
-                                       format_number(st.max_friction_ratio, 4) + "): the foot would slip");
     }
     if (res.failure_kind != WalkFailure::none) {
       res.steps.push_back(std::move(st));

@@ -49,13 +49,14 @@ DoubleSupportMode parse_double_support_mode(std::string_view name, std::string_v
 /// Why a walk ended before its last step.
 enum class WalkFailure {
   none,
-  fall,          ///< the trunk tilted or the hip dropped past the fall criterion
-  integrator,    ///< a non-finite or exploding state, the integrator's budget
-  no_touchdown,  ///< the swing foot did not land in the step's window
-  foot_lift,     ///< the stance foot's normal force went below zero
-  foot_slip,     ///< the stance foot's friction ratio exceeded the coefficient
+  fall,           ///< the trunk tilted or the hip dropped past the fall criterion
+  integrator,     ///< a non-finite or exploding state, the integrator's budget
+  no_touchdown,   ///< the swing foot did not land in the step's window
+  foot_lift,      ///< the stance foot's normal force went below zero
+  foot_slip,      ///< the stance foot's friction ratio exceeded the coefficient
+  backward_step,  ///< the swing foot touched down at or behind the stance foot
 };
-/// "none", "fall", "integrator", "no-touchdown", "foot-lift", "foot-slip".
+/// "none", "fall", "integrator", "no-touchdown", "foot-lift", "foot-slip", "backward-step".
 const char* to_string(WalkFailure failure);
 
 struct WalkSpec {
@@ -72,7 +73,8 @@ struct WalkSpec {
   TouchdownMode touchdown = TouchdownMode::event;
   DoubleSupportMode dsp = DoubleSupportMode::impact;
   double min_step_fraction = 0.5;  ///< touchdown counts from this fraction of t_f on, in (0, 1)
-  double max_overrun = 0.5;        ///< a step may last up to t_f · (1 + max_overrun) (event mode), ≥ 0
+  /// A step may last up to t_f · (1 + max_overrun) (event mode), in [0, kMaxTouchdownOverrun].
+  double max_overrun = 0.5;
   /// The friction coefficient μ of the stance foot: a step whose |F_t| / F_n exceeds it slips. > 0;
   /// unset: no slip check (the ratio is still reported).
   std::optional<double> friction;
@@ -85,6 +87,11 @@ struct WalkStep {
   double duration = 0;            ///< s, from its start to its touchdown (or failure)
   Eigen::Vector2d stance_foot{};  ///< m, the stance foot in the walk's world frame
   bool touched_down = false;      ///< the step ended by touchdown (event) or at t_f (time)
+  /// Why the step ends the walk: its run failed (fall, numerical failure, no touchdown), the
+  /// stance foot lifted or slipped (the step, its run's trajectory included, then ends at that
+  /// sample), or it touched down at or behind the stance foot; none otherwise.
+  WalkFailure failure_kind = WalkFailure::none;
+  std::string failure;
   /// At the step's end, in its phase's frame: the swing foot's position (m; its height is zero
   /// after an event touchdown, not after a switch at t_f, where the world frame's next stance foot
   /// is still put on the ground line) and its distance from the gait's landing point (the swing
@@ -132,7 +139,8 @@ struct WalkResult {
 class Walker {
  public:
   /// Validates the spec. Throws InvalidArgument for bad input (steps < 1, fault_step outside the
-  /// walk, min_step_fraction outside (0, 1), max_overrun < 0, friction ≤ 0 or not finite, a failed
+  /// walk, min_step_fraction outside (0, 1), max_overrun outside [0, 10], friction ≤ 0 or not
+  /// finite, a fault on a joint the phase does not have, a failed
   /// joint that is not a joint of both phases, a phase without a touchdown phase, a gait that does
   /// not fit the phases) and
   /// whatever run_experiment's checks throw for the step spec.

@@ -87,7 +87,7 @@ plot::WalkFigureInput walk_figure_input(const Model& model, const WalkResult& w,
 
 std::string walk_strip(const Model& model, const WalkResult& w, const std::string& title) {
   plot::WalkStripOptions o;
-  o.poses = std::max(12, 4 * static_cast<int>(w.steps.size()));
+  o.poses = std::clamp(4 * static_cast<int>(w.steps.size()), 12, 400);  // a long walk: fewer poses per step
   return plot::walk_strip_svg(walk_figure_input(model, w, title), o);
 }
 
@@ -96,9 +96,11 @@ std::string walk_animation(const Model& model, const WalkResult& w, const std::s
 }
 
 void write_walk_figures(const Model& model, const WalkResult& w, report::OutputSet& set) {
-  const std::string title = std::string(model.name) + ": " + std::to_string(w.steps.size()) + " steps, dsp " +
-                            to_string(w.spec.dsp) + ", touchdown " + to_string(w.spec.touchdown) +
-                            (w.completed ? "" : " (failed: " + std::string(to_string(w.failure_kind)) + ")");
+  const std::string title =
+      std::string(model.name) + ": " + std::to_string(w.steps_completed) + " of " + std::to_string(w.spec.steps) +
+      " steps, dsp " + to_string(w.spec.dsp) + ", touchdown " + to_string(w.spec.touchdown) +
+      (w.completed ? ""
+                   : " (failed in step " + std::to_string(w.failed_step + 1) + ": " + to_string(w.failure_kind) + ")");
   if (!w.steps.empty() && w.steps.front().run.trajectory.num_samples() > 1) {
     set.write("walk_strip.svg", walk_strip(model, w, title));
     set.write("walk_animation.svg", walk_animation(model, w, title));

@@ -18,9 +18,9 @@ json walk_step_json(const WalkStep& s, bool transitioned) {
   j["duration_s"] = json_number(s.duration);
   j["stance_foot_x_m"] = json_number(s.stance_foot.x());
   j["touched_down"] = s.touched_down;
-  j["step_length_m"] = json_number(s.step_length);
-  j["touchdown_error_m"] = json_number(s.touchdown_error);
-  j["touchdown_height_m"] = json_number(s.touchdown_point.y());
+  j["step_length_m"] = s.touched_down ? json_number(s.step_length) : json(nullptr);
+  j["touchdown_error_m"] = s.touched_down ? json_number(s.touchdown_error) : json(nullptr);
+  j["touchdown_height_m"] = s.touched_down ? json_number(s.touchdown_point.y()) : json(nullptr);
   j["kinetic_energy_before_j"] = transitioned ? json_number(s.kinetic_energy_before) : json(nullptr);
   j["kinetic_energy_after_j"] = transitioned ? json_number(s.kinetic_energy_after) : json(nullptr);
   j["impact_energy_loss_j"] =
@@ -44,7 +44,8 @@ json walk_step_json(const WalkStep& s, bool transitioned) {
                                                    : json(nullptr);
   j["plant_variants"] = s.run.plant_variants;
   j["integrator_steps"] = s.run.steps;
-  j["failure"] = s.run.completed ? json(nullptr) : json(s.run.failure);
+  j["failure"] = s.failure.empty() ? json(nullptr) : json(s.failure);
+  j["failure_kind"] = s.failure_kind == WalkFailure::none ? json(nullptr) : json(to_string(s.failure_kind));
   return j;
 }
 
@@ -88,16 +89,16 @@ json poincare_json(const PoincareResult& p) {
   j["fixed_point_found"] = p.fixed_point_found;
   j["iterations"] = p.iterations;
   j["map_evaluations"] = p.map_evaluations;
-  j["residual"] = json_number(p.residual);
+  j["residual"] = p.map_evaluations > 0 ? json_number(p.residual) : json(nullptr);
   json x = json::object();
   for (std::size_t i = 0; i < p.state_names.size() && static_cast<Eigen::Index>(i) < p.fixed_point.size(); ++i)
     x[p.state_names[i]] = json_number(p.fixed_point[static_cast<Eigen::Index>(i)]);
-  j["fixed_point"] = x;
+  j["fixed_point"] = p.fixed_point_found ? x : json(nullptr);
   json mult = json::array();
   for (const auto& l : p.multipliers) mult.push_back(json::array({json_number(l.real()), json_number(l.imag())}));
   j["floquet_multipliers"] = mult;
   j["spectral_radius"] = p.multipliers.empty() ? json(nullptr) : json_number(p.spectral_radius);
-  j["stable"] = p.stable;
+  j["stable"] = p.fixed_point_found ? json(p.stable) : json(nullptr);
   j["message"] = p.message.empty() ? json(nullptr) : json(p.message);
   j["wall_time_s"] = json_number(p.wall_time_s);
   return j;

@@ -76,11 +76,21 @@ TEST_CASE("walk --csv and --svg write the trajectory and the figures") {
   CHECK(a.find("<animate") != std::string::npos);
 }
 
+TEST_CASE("walk --poincare after a first step that fails: the walk is reported, the analysis says why not") {
+  const json j = run_json("walk --steps 2 --min-step-fraction 0.99 --max-overrun 0 --poincare --json");
+  CHECK(j["status"] == "failed");
+  CHECK(j["fixed_point_found"] == false);
+  CHECK(j["poincare"]["message"].get<std::string>().find("not run") != std::string::npos);
+  CHECK(j["poincare"]["stable"].is_null());
+  CHECK(j["steps"][0]["step_length_m"].is_null());
+}
+
 TEST_CASE("walk: bad input exits 2 naming the option") {
   for (const char* args :
        {"--steps 0", "--steps -3", "--steps 1.5", "--friction 0", "--friction -1", "--min-step-fraction 0",
-        "--min-step-fraction 1", "--min-step-fraction 1.2", "--max-overrun -0.1", "--touchdown sometimes",
-        "--dsp bounce", "--gait no-such-gait.toml", "--fault free:right_ankle@0.3",
+        "--min-step-fraction 1", "--min-step-fraction 1.2", "--max-overrun -0.1", "--max-overrun 11", "--fault-step 2",
+        "--fault free:no_joint@0.3", "--controller reduced --fault free:left_knee@0.3 --fault-step 2 --steps 3",
+        "--touchdown sometimes", "--dsp bounce", "--gait no-such-gait.toml", "--fault free:right_ankle@0.3",
         "--fault free:left_knee@0.3 --fault-step 5 --steps 2", "--on-failure continue"}) {
     const cli_test::Run r = run_all(std::string("walk ") + args);
     INFO(args, ": ", r.out);

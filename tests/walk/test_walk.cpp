@@ -119,6 +119,14 @@ TEST_CASE("a friction coefficient below the walk's friction ratio ends it with a
   CHECK(w.steps_completed == 0);
   REQUIRE(w.steps.front().foot_slip_time.has_value());
   CHECK(w.failure.find("slip") != std::string::npos);
+  // The step ends where the foot lets go: its trajectory, its duration and its own failure.
+  const WalkStep& slipped = w.steps.front();
+  const metrics::Trajectory& tr = slipped.run.trajectory;
+  CHECK(tr.time[tr.num_samples() - 1] == *slipped.foot_slip_time);
+  CHECK(slipped.duration == *slipped.foot_slip_time);
+  CHECK_FALSE(slipped.touched_down);
+  CHECK(slipped.failure_kind == WalkFailure::foot_slip);
+  CHECK(slipped.max_friction_ratio > *spec.friction);
   // Above every step's ratio nothing slips.
   double worst = 0;
   for (const WalkStep& s : free_walk.steps) worst = std::max(worst, s.max_friction_ratio);
@@ -223,6 +231,18 @@ TEST_CASE("a locked joint stays locked through the walk's impacts, at the relabe
   }
 }
 
+TEST_CASE("a touchdown behind the stance foot ends the walk") {
+  // From 5 % of the step on, the trailing swing foot touching the ground again counts: it lands
+  // behind the stance foot, which is no step.
+  WalkSpec spec = thesis_walk(3, DoubleSupportMode::impact);
+  spec.min_step_fraction = 0.05;
+  const WalkResult w = Walker(spec).walk();
+  REQUIRE(w.steps.size() == 1);
+  CHECK(w.failure_kind == WalkFailure::backward_step);
+  CHECK(w.steps.front().step_length <= 0);
+  CHECK(w.steps.front().duration < 0.5 * thesis::kSspDuration);
+}
+
 TEST_CASE("bad walk specs are refused") {
   auto refused = [](WalkSpec s) { CHECK_THROWS_AS(Walker{s}, InvalidArgument); };
   WalkSpec s = thesis_walk(2, DoubleSupportMode::impact);
@@ -233,6 +253,10 @@ TEST_CASE("bad walk specs are refused") {
   for (double mu : {0.0, -0.3, std::nan(""), HUGE_VAL})
     s = thesis_walk(2, DoubleSupportMode::impact), s.friction = mu, refused(s);
   s = thesis_walk(2, DoubleSupportMode::impact), s.max_overrun = -0.1, refused(s);
+  s = thesis_walk(2, DoubleSupportMode::impact), s.max_overrun = kMaxTouchdownOverrun * 1.01, refused(s);
+  s = thesis_walk(2, DoubleSupportMode::impact);
+  s.step.faults.push_back({0.3, FaultKind::free, "no_such_joint", {}});
+  refused(s);
   s = thesis_walk(2, DoubleSupportMode::impact);
   s.step.faults.push_back({0.3, FaultKind::free, "right_ankle", {}});  // a stance ankle: not a joint of left_ssp
   refused(s);
