@@ -43,6 +43,7 @@ ExperimentResult run_experiment(const ExperimentSpec& s) {
   so.detect_falls = s.detect_falls;
   so.min_hip_height = s.min_hip_height;
   so.on_failure = s.on_failure;
+  so.ground = s.ground;
   out.sim = simulate(m, s.phase, g, schedule, s.faults, so);
   if (out.sim.failure_kind == FailureKind::integrator && s.integrator.kind == IntegratorKind::rk4) {
     // RK4's stability region reaches 2.785 along the negative real axis.

@@ -39,6 +39,9 @@ struct ExperimentSpec {
   bool detect_falls = true;              ///< fall detection on the model's trunk (SimulationOptions)
   std::optional<double> min_hip_height;  ///< the fall criterion (SimulationOptions), m
   OnFailure on_failure = OnFailure::stop;
+  /// The ground under the points but the stance foot (SimulationOptions::ground): unset rigid (they
+  /// pass through it), set compliant.
+  std::optional<CompliantGround> ground;
 };
 
 struct ExperimentResult {

@@ -161,6 +161,10 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
     t_min = ev.min_fraction * o.duration;
     t_end = o.duration * (1 + ev.max_overrun);
   }
+  // The compliant ground's contact, on the phase's points; each plant adds its accelerations.
+  if (o.ground) check_compliant_ground(*o.ground, "simulate");
+  std::optional<CompliantContact> contact;
+  if (o.ground) contact.emplace(full, *o.ground);
 
   // Stretch boundaries: every step instant, every switch, the fault, and for a touchdown run the
   // start of its watch and the instants on past t_f.
@@ -403,6 +407,9 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
     up.assign(mp, 0.0);
     qdd.assign(np, 0.0);
     const double* params = plant.locked >= 0 ? &plant.lock_angle : nullptr;
+    std::optional<ContactDynamics> ground;
+    std::vector<double> ac;
+    if (contact) ground.emplace(*contact, *plant.v, plant.lock_angle), ac.assign(np, 0.0);
 
     OdeSystem sys;
     sys.n = 2 * np;
@@ -411,6 +418,8 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
       control(t, xfull.data());
       for (int k = 0; k < mp; ++k) up[k] = tau[plant.input[k]];
       plant.v->forward_dynamics(x, x + np, up.data(), params, qdd.data());
+      if (ground && ground->acceleration(x, ac.data()).points_in_contact > 0)
+        for (int k = 0; k < np; ++k) qdd[k] += ac[k];
       for (int k = 0; k < np; ++k) dx[k] = x[np + k], dx[np + k] = qdd[k];
     };
     // The gain on the plant's own states: row i of K → Kp row i over [q_p; q̇_p], driving plant input
@@ -456,6 +465,8 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
           if (dfdt) dfdt[row] += b * du_dt;
         }
       }
+      // The contact's ∂(D⁻¹ τ_c)/∂x (it does not depend on t).
+      if (ground) ground->add_jacobian(x, J);
     };
     // The whole run's budget: this stretch may take what the earlier ones left.
     IntegratorOptions stretch = o.integrator;

@@ -19,6 +19,7 @@
 #include "runtime/gait/reference.h"
 #include "runtime/metrics/trajectory.h"
 #include "runtime/model/model_registry.h"
+#include "runtime/simulate/ground_model.h"
 #include "runtime/simulate/integrator.h"
 
 namespace bipedlqr {
@@ -94,6 +95,13 @@ inline constexpr long kMaxRunSteps = 500'000;
 /// their cubic Hermite interpolant and then polished by Newton steps on the event time, each
 /// integrating afresh from the bracket's start, so that the reported state is the integrator's own
 /// and the foot's height there is zero to about 1e-12 m.
+/// On a compliant ground (SimulationOptions::ground) the swing foot takes part in the contact all
+/// along the step (the scuffing of a gait that drags it is resisted), and the event is the same: the
+/// foot arriving at the ground's undeformed surface y = 0 from above, at or after min_fraction · t_f,
+/// whether or not other points touch. A foot that is in the ground at min_fraction · t_f (the ground
+/// holding it a little below y = 0) must leave it and come down again to touch down. At the event
+/// the foot's spring is unstretched: the step ends before the contact acts on the landing foot (in a
+/// walk the rigid impact map takes over).
 struct TouchdownEvent {
   double min_fraction = 0.5;  ///< in (0, 1)
   double max_overrun = 0.5;   ///< in [0, kMaxTouchdownOverrun]
@@ -134,6 +142,13 @@ struct SimulationOptions {
   std::optional<Eigen::VectorXd> x0;
   /// When set, the run ends at touchdown instead of t_f (see TouchdownEvent).
   std::optional<TouchdownEvent> touchdown;
+  /// The ground under every point but the stance foot. Unset: rigid at the stance foot only, the
+  /// other points pass through it (the thesis' permeable ground plane). Set: the spring–damper–
+  /// friction contact of runtime/simulate/ground_model.h acts on every point of the phase's variant
+  /// below y = 0, the plant's q̈ = D⁻¹ (B u − b + τ_c) with τ_c = Σ J_pᵀ F_p, and the implicit
+  /// integrators' Jacobian includes the contact's. rk4 and dopri5 work too, but a point pressed hard
+  /// into the ground makes the contact stiff for them (see ground_model.h: steps of 1e-4 s or less).
+  std::optional<CompliantGround> ground;
 };
 
 struct SimulationResult {
@@ -161,7 +176,7 @@ struct SimulationResult {
 /// InvalidArgument for bad input: Δ or t_f ≤ 0 or not finite, Δ not dividing t_f, a bad fall criterion, an empty or
 /// out-of-order schedule (the first entry must start at 0), a gain whose size or names do not fit, an unknown fault
 /// joint, more than one fault, a bad x0, max_run_steps < 1, a touchdown min_fraction outside (0, 1) or a
-/// max_overrun outside [0, kMaxTouchdownOverrun].
+/// max_overrun outside [0, kMaxTouchdownOverrun], a compliant ground whose parameters are not all finite and > 0.
 SimulationResult simulate(const Model& model, const std::string& phase, const gait::Gait& gait,
                           const std::vector<ScheduledController>& schedule, const std::vector<FaultEvent>& faults,
                           const SimulationOptions& options);
