@@ -24,9 +24,9 @@ std::string outcome(const ExperimentResult& r) {
 }
 
 void print_summary(const ExperimentResult& r) {
-  std::printf("%s of %s, gamma = %s, t_f = %s s, operating torque %s: %s", r.spec.phase.c_str(), r.spec.model.c_str(),
+  std::printf("%s of %s, gamma = %s, t_f = %s s, operating torque %s%s: %s", r.spec.phase.c_str(), r.spec.model.c_str(),
               format_number(r.spec.gamma, 6).c_str(), format_number(r.spec.ssp).c_str(), to_string(r.spec.torque),
-              outcome(r).c_str());
+              r.spec.ground ? ", compliant ground" : "", outcome(r).c_str());
   std::printf(" (%ld steps, %.2f ms)\n", r.sim.steps, r.sim.wall_time_s * 1e3);
   if (!r.sim.completed) std::printf("failure: %s\n", r.sim.failure.c_str());
   if (!r.score.metrics) return;

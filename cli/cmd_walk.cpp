@@ -62,9 +62,9 @@ std::string count(int n, const std::string& noun) { return std::to_string(n) + "
 
 void print_walk(const WalkResult& w, const std::optional<PoincareResult>& p) {
   const WalkSpec& s = w.spec;
-  std::printf("walk of %s from %s, %d steps, gamma = %s, t_f = %s s, touchdown %s, dsp %s: ", s.step.model.c_str(),
+  std::printf("walk of %s from %s, %d steps, gamma = %s, t_f = %s s, touchdown %s, dsp %s%s: ", s.step.model.c_str(),
               s.step.phase.c_str(), s.steps, format_number(s.step.gamma, 6).c_str(), format_number(s.step.ssp).c_str(),
-              to_string(s.touchdown), to_string(s.dsp));
+              to_string(s.touchdown), to_string(s.dsp), s.step.ground ? ", compliant ground" : "");
   if (w.completed)
     std::printf("completed");
   else

@@ -50,6 +50,17 @@ void add_experiment_options(CLI::App* c, ExperimentArgs& a, bool with_gamma) {
   add_number_option(c, "--min-hip-height", a.min_hip_height,
                     "fall criterion: the hip height below which the biped has fallen, m (default: half the model's "
                     "standing hip height)");
+  c->add_option("--ground", a.ground,
+                "rigid | compliant: the ground under every point but the stance foot; rigid lets them pass "
+                "through it (reported only), compliant holds them up with a spring, a damper and friction")
+      ->capture_default_str();
+  const CompliantGround g;
+  add_number_option(c, "--ground-stiffness", a.ground_stiffness,
+                    "the compliant ground's stiffness k, N/m (default " + format_number(g.stiffness) + ")");
+  add_number_option(c, "--ground-damping", a.ground_damping,
+                    "the compliant ground's damping c, N·s/m (default " + format_number(g.damping) + ")");
+  add_number_option(c, "--ground-friction", a.ground_friction,
+                    "the compliant ground's friction coefficient μ (default " + format_number(g.friction) + ")");
 }
 
 namespace {
@@ -88,6 +99,22 @@ ExperimentSpec make_spec(const ExperimentArgs& a) {
   s.detect_falls = a.fall_detection == "on";
   if (!a.min_hip_height.empty()) s.min_hip_height = parse_number(a.min_hip_height, "--min-hip-height");
   s.feedforward = a.feedforward;
+  const GroundKind ground = parse_ground_kind(a.ground, "--ground");
+  if (ground == GroundKind::compliant) {
+    CompliantGround g;
+    if (!a.ground_stiffness.empty()) g.stiffness = parse_number(a.ground_stiffness, "--ground-stiffness", kPositive);
+    if (!a.ground_damping.empty()) g.damping = parse_number(a.ground_damping, "--ground-damping", kPositive);
+    if (!a.ground_friction.empty()) g.friction = parse_number(a.ground_friction, "--ground-friction", kPositive);
+    check_compliant_ground(g, "--ground compliant");
+    s.ground = g;
+  } else {
+    for (const auto& [option, text] :
+         {std::pair<const char*, const std::string&>{"--ground-stiffness", a.ground_stiffness},
+          {"--ground-damping", a.ground_damping},
+          {"--ground-friction", a.ground_friction}})
+      if (!text.empty())
+        throw InvalidArgument(std::string(option) + ": applies to --ground compliant (the ground is " + a.ground + ")");
+  }
   if (!a.torque_limit.empty()) s.torque_limit = parse_number(a.torque_limit, "--torque-limit", kPositive);
   s.schedule.clear();
   for (const std::string& item : split(a.schedule, ',')) {

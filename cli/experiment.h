@@ -27,6 +27,7 @@ struct ExperimentArgs {
               step = default_text(thesis::kStep);
   std::string torque_limit, dt, min_hip_height;
   std::string fall_detection = "on";
+  std::string ground = "rigid", ground_stiffness, ground_damping, ground_friction;
   std::string model_file, model_lib;  ///< --model-file, --model-lib (resolve_model_source)
   std::string gait_file;              ///< --gait; empty: the thesis' Table 4
   bool feedforward = false;

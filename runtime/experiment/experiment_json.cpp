@@ -49,12 +49,22 @@ json spec_json(const ExperimentSpec& s) {
   j["fall_detection"] = s.detect_falls;
   j["min_hip_height_m"] = optional_number(s.min_hip_height);
   j["on_failure"] = to_string(s.on_failure);
+  j["ground"] = ground_json(s.ground);
   j["gait"] = json{{"joint_names", s.gait.joint_names},
                    {"q0_rad", json_vector(s.gait.q0)},
                    {"qf_rad", json_vector(s.gait.qf)},
                    {"qd0_rad_s", json_vector(s.gait.qd0)},
                    {"qdf_rad_s", json_vector(s.gait.qdf)}};
   return j;
+}
+
+json ground_json(const std::optional<CompliantGround>& g) {
+  if (!g) return json{{"kind", to_string(GroundKind::rigid)}};
+  return json{{"kind", to_string(GroundKind::compliant)},
+              {"stiffness_n_m", json_number(g->stiffness)},
+              {"damping_n_s_m", json_number(g->damping)},
+              {"friction", json_number(g->friction)},
+              {"slip_velocity_m_s", json_number(g->slip_velocity)}};
 }
 
 json experiment_json(const ExperimentResult& r) {

@@ -14,9 +14,13 @@ namespace bipedlqr {
 ///   operating_torque, reference, schedule_s [linearization times], faults [{kind, joint, time_s,
 ///   lock_angle_rad (null: its angle then)}], feedforward, torque_limit_nm (null: none),
 ///   integrator {kind, rtol, atol, dt_s (rk4's step)}, lock_angle_rad, fall_detection, min_hip_height_m (null: the
-///   model's own default), on_failure ("stop" | "continue"), gait {joint_names, q0_rad, qf_rad,
-///   qd0_rad_s, qdf_rad_s}.
+///   model's own default), on_failure ("stop" | "continue"), ground (ground_json), gait {joint_names,
+///   q0_rad, qf_rad, qd0_rad_s, qdf_rad_s}.
 nlohmann::json spec_json(const ExperimentSpec& spec);
+
+/// The ground of a run: {kind: "rigid"} (unset), or {kind: "compliant", stiffness_n_m,
+/// damping_n_s_m, friction, slip_velocity_m_s}.
+nlohmann::json ground_json(const std::optional<CompliantGround>& ground);
 
 /// report::summary_json of the run (README, "bipedlqr simulate") with "inputs": spec_json(spec).
 nlohmann::json experiment_json(const ExperimentResult& result);

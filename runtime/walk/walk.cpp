@@ -9,6 +9,7 @@
 #include "runtime/common/error.h"
 #include "runtime/common/format.h"
 #include "runtime/control/lqr_design.h"
+#include "runtime/simulate/ground_model.h"
 #include "runtime/walk/impact.h"
 
 namespace bipedlqr {
@@ -64,6 +65,7 @@ Walker::Walker(WalkSpec spec) : spec_(std::move(spec)) {
   if (spec_.friction && (!(*spec_.friction > 0) || !std::isfinite(*spec_.friction)))
     throw InvalidArgument("walk: the friction coefficient must be finite and > 0 (got " +
                           format_number(*spec_.friction) + ")");
+  if (s.ground) check_compliant_ground(*s.ground, "walk");
   const Model& m = find_model(s.model);
   const Variant& first = find_variant(m, s.phase);
   if (first.kind != VariantKind::full) throw InvalidArgument("walk: '" + s.phase + "' is not a support phase");
@@ -175,6 +177,7 @@ WalkStep Walker::run_step(int k, const std::optional<VectorXd>& x0, double start
   so.detect_falls = s.detect_falls;
   so.min_hip_height = s.min_hip_height;
   so.x0 = x0;
+  so.ground = s.ground;
   if (spec_.touchdown == TouchdownMode::event)
     so.touchdown = TouchdownEvent{spec_.min_step_fraction, spec_.max_overrun};
 
@@ -202,7 +205,12 @@ WalkStep Walker::run_step(int k, const std::optional<VectorXd>& x0, double start
     for (int c = 0; c < locked->num_q; ++c)
       for (int i = 0; i < n; ++i)
         if (std::string(locked->coordinate_names[c]) == full.coordinate_names[i]) locked_coord.push_back(i);
-  std::vector<double> ql, qdl, ul, qddl;
+  std::vector<double> ql, qdl, ul, qddl, xl, ac(static_cast<std::size_t>(n));
+  // On a compliant ground q̈ includes its contact's accelerations, and the force it puts on the
+  // other points is the stance foot's less: F = m (J_c q̈ + J̇_c q̇) + m g ŷ − Σ F_p.
+  std::optional<CompliantContact> contact;
+  std::optional<ContactDynamics> contact_full;
+  if (s.ground) contact.emplace(full, *s.ground), contact_full.emplace(*contact, full);
   st.min_normal_force = std::numeric_limits<double>::infinity();
   st.max_friction_ratio = 0;
   metrics::Trajectory& trj = st.run.trajectory;
@@ -211,6 +219,7 @@ WalkStep Walker::run_step(int k, const std::optional<VectorXd>& x0, double start
     const metrics::Trajectory& tr = trj;
     const VectorXd x = tr.state.row(r).transpose();
     if (!x.allFinite()) break;
+    Eigen::Vector2d others = Eigen::Vector2d::Zero();  // the ground's force on the other points
     if (locked && tr.time[r] >= locked_from - 1e-12 && std::abs(x[n + locked_joint]) == 0.0) {
       ql.clear(), qdl.clear(), ul.clear();
       for (int i : locked_coord) ql.push_back(x[i]), qdl.push_back(x[n + i]);
@@ -219,13 +228,29 @@ WalkStep Walker::run_step(int k, const std::optional<VectorXd>& x0, double start
       qddl.assign(static_cast<std::size_t>(locked->num_q), 0.0);
       const double lock = x[locked_joint];
       locked->forward_dynamics(ql.data(), qdl.data(), ul.data(), &lock, qddl.data());
+      if (contact) {
+        ContactDynamics locked_contact(*contact, *locked, lock);
+        xl = ql, xl.insert(xl.end(), qdl.begin(), qdl.end());
+        std::vector<double> acl(qddl.size());
+        others = locked_contact.acceleration(xl.data(), acl.data()).force;
+        for (std::size_t c = 0; c < qddl.size(); ++c) qddl[c] += acl[c];
+      }
       std::fill(qdd.begin(), qdd.end(), 0.0);
       for (std::size_t c = 0; c < locked_coord.size(); ++c) qdd[static_cast<std::size_t>(locked_coord[c])] = qddl[c];
     } else {
       for (int a = 0; a < full.num_u; ++a) u[static_cast<std::size_t>(a)] = tr.torque(r, full.input_coordinates[a]);
       full.forward_dynamics(x.data(), x.data() + n, u.data(), nullptr, qdd.data());
+      if (contact_full) {
+        others = contact_full->acceleration(x.data(), ac.data()).force;
+        for (int i = 0; i < n; ++i) qdd[static_cast<std::size_t>(i)] += ac[static_cast<std::size_t>(i)];
+      }
     }
-    const StanceReaction f = stance_reaction(full, x.data(), x.data() + n, qdd.data(), nullptr, gravity);
+    StanceReaction f = stance_reaction(full, x.data(), x.data() + n, qdd.data(), nullptr, gravity);
+    if (contact) {
+      f.force -= others;
+      f.lifts = !(f.force.y() > 0);
+      f.friction_ratio = f.lifts ? std::numeric_limits<double>::infinity() : std::abs(f.force.x()) / f.force.y();
+    }
     st.min_normal_force = std::min(st.min_normal_force, f.force.y());
     st.max_friction_ratio = std::max(st.max_friction_ratio, f.friction_ratio);
     if (f.force.y() < 0) st.foot_lift_time = tr.time[r], cut = r;

@@ -10,8 +10,10 @@
 // Assumptions: a rigid, flat ground at the stance foot's height; a stance foot that is a point
 // (a pin joint) and neither lifts nor slips while the checks hold; the impact is rigid, plastic and
 // instantaneous (runtime/walk/impact.h); points of the swing leg that pass below the ground are
-// reported, not stopped. The walk's coordinates of step k are its phase's, with the stance foot at
-// the origin; WalkStep::stance_foot places it in the walk's world frame.
+// reported, not stopped — unless the step spec's ground is compliant (ExperimentSpec::ground, given
+// to every step: runtime/simulate/ground_model.h), which holds them up with a spring, a damper and
+// friction, and whose force on them the stance foot's reaction accounts for. The walk's coordinates of step k are its
+// phase's, with the stance foot at the origin; WalkStep::stance_foot places it in the walk's world frame.
 #pragma once
 
 #include <optional>
@@ -62,7 +64,8 @@ const char* to_string(WalkFailure failure);
 struct WalkSpec {
   /// The first step as one experiment: the model, the first stance phase and its gait, the
   /// controller's design (variant, γ, weights, schedule, operating torque), t_f and Δ, the
-  /// reference, faults, feed-forward, torque limit, integrator and fall criterion. Its faults
+  /// reference, faults, feed-forward, torque limit, integrator, fall criterion and ground (rigid,
+  /// or compliant under the swing side: every step's). Its faults
   /// happen in step fault_step at their time in that step; later steps start with them (the
   /// joint stays failed; a locked one at the angle the relabelling gives it). A free joint takes
   /// part in the impact, a locked one stays locked through it. A failed joint must be a coordinate
@@ -140,9 +143,9 @@ class Walker {
  public:
   /// Validates the spec. Throws InvalidArgument for bad input (steps < 1, fault_step outside the
   /// walk, min_step_fraction outside (0, 1), max_overrun outside [0, 10], friction ≤ 0 or not
-  /// finite, a fault on a joint the phase does not have, a failed
-  /// joint that is not a joint of both phases, a phase without a touchdown phase, a gait that does
-  /// not fit the phases) and
+  /// finite, a compliant ground's parameter ≤ 0 or not finite, a fault on a joint the phase does
+  /// not have, a failed joint that is not a joint of both phases, a phase without a touchdown
+  /// phase, a gait that does not fit the phases) and
   /// whatever run_experiment's checks throw for the step spec.
   explicit Walker(WalkSpec spec);
 

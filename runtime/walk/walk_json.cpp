@@ -1,5 +1,6 @@
 #include "runtime/walk/walk_json.h"
 
+#include "runtime/experiment/experiment_json.h"
 #include "runtime/report/json_values.h"
 
 namespace bipedlqr {
@@ -64,6 +65,7 @@ json walk_json(const WalkResult& w) {
   j["max_overrun"] = json_number(s.max_overrun);
   j["friction"] = optional_number(s.friction);
   j["fault_step"] = s.step.faults.empty() ? json(nullptr) : json(s.fault_step + 1);
+  j["ground"] = ground_json(s.step.ground);
   j["status"] = w.completed ? "completed" : "failed";
   j["steps_completed"] = w.steps_completed;
   j["failure"] = w.completed ? json(nullptr) : json(w.failure);

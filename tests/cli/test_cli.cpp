@@ -370,6 +370,11 @@ TEST_CASE("nonsense values are refused with one line naming the option and the v
            {"tune --scenario dt=1e-3", "--scenario 1 ('dt=1e-3'): --dt: the fixed step applies to --integrator rk4"},
            {"tune --scenario weight=0", "--scenario 1 ('weight=0'): weight: must be positive (got 0)"},
            {"simulate --fault ''", "--fault: the value is empty"},
+           {"simulate --ground bouncy", "--ground: 'bouncy' is not one of rigid, compliant"},
+           {"simulate --ground compliant --ground-stiffness 0", "--ground-stiffness: must be positive (got 0)"},
+           {"simulate --ground compliant --ground-damping -1", "--ground-damping: must be positive (got -1)"},
+           {"sweep --gammas 1e-7 --ground compliant --ground-friction 0", "--ground-friction: must be positive"},
+           {"simulate --ground-stiffness 1e6", "--ground-stiffness: applies to --ground compliant (the ground is"},
            {"lqr --gamma 1e308", "--gamma: must be at most 1e+20 (got 1e308)"},
            {"simulate --gamma 1e-30", "--gamma: must be at least 1e-20 (got 1e-30)"},
            {"sweep --gammas 1e-7,1e-300", "--gammas: must be at least 1e-20 (got 1e-300) in the list"},
@@ -502,6 +507,15 @@ TEST_CASE("every result echoes the inputs that made it, in one vocabulary") {
   CHECK(in["faults"][0]["joint"] == "left_knee");
   CHECK(in["faults"][0]["time_s"].get<double>() == 0.3);
   CHECK(in["integrator"]["kind"] == "rodas");
+  CHECK(in["ground"] == json{{"kind", "rigid"}});
+  // The compliant ground, echoed with its parameters; the free shank rests on it.
+  json c = run_json("simulate --json --variant right_ssp_free_left_knee --ground compliant --ground-stiffness 2e5");
+  CHECK(c["status"] == "completed");
+  CHECK(c["inputs"]["ground"]["kind"] == "compliant");
+  CHECK(c["inputs"]["ground"]["stiffness_n_m"].get<double>() == 2e5);
+  CHECK(c["inputs"]["ground"]["damping_n_s_m"].get<double>() == 1e3);
+  CHECK(c["inputs"]["ground"]["friction"].get<double>() == 0.6);
+  CHECK(c["inputs"]["ground"]["slip_velocity_m_s"].get<double>() == 0.01);
 }
 
 TEST_CASE("the defaults of t_f, Δ and γ are the preset's, and --help prints them as the thesis writes them") {

@@ -37,6 +37,16 @@ TEST_CASE("walk --json: the documented keys, one object per step, the Poincaré 
   }
 }
 
+TEST_CASE("walk --ground compliant: said as such, echoed in the JSON") {
+  const json j = run_json("walk --steps 2 --ground compliant --json");
+  CHECK(j["ground"]["kind"] == "compliant");
+  CHECK(j["ground"]["stiffness_n_m"].get<double>() == 1e5);
+  CHECK(run_json("walk --steps 1 --json")["ground"]["kind"] == "rigid");
+  const cli_test::Run text = run("walk --steps 1 --ground compliant");
+  CHECK(text.status == 0);
+  CHECK(text.out.find("compliant ground") != std::string::npos);
+}
+
 TEST_CASE("walk --dsp reset --touchdown time: the thesis' assumptions, said as such") {
   const json j = run_json("walk --steps 3 --dsp reset --touchdown time --json");
   CHECK(j["dsp"] == "reset");
@@ -86,12 +96,28 @@ TEST_CASE("walk --poincare after a first step that fails: the walk is reported, 
 }
 
 TEST_CASE("walk: bad input exits 2 naming the option") {
-  for (const char* args :
-       {"--steps 0", "--steps -3", "--steps 1.5", "--friction 0", "--friction -1", "--min-step-fraction 0",
-        "--min-step-fraction 1", "--min-step-fraction 1.2", "--max-overrun -0.1", "--max-overrun 11", "--fault-step 2",
-        "--fault free:no_joint@0.3", "--controller reduced --fault free:left_knee@0.3 --fault-step 2 --steps 3",
-        "--touchdown sometimes", "--dsp bounce", "--gait no-such-gait.toml", "--fault free:right_ankle@0.3",
-        "--fault free:left_knee@0.3 --fault-step 5 --steps 2", "--on-failure continue"}) {
+  for (const char* args : {"--steps 0",
+                           "--steps -3",
+                           "--steps 1.5",
+                           "--friction 0",
+                           "--friction -1",
+                           "--min-step-fraction 0",
+                           "--min-step-fraction 1",
+                           "--min-step-fraction 1.2",
+                           "--max-overrun -0.1",
+                           "--max-overrun 11",
+                           "--fault-step 2",
+                           "--fault free:no_joint@0.3",
+                           "--controller reduced --fault free:left_knee@0.3 --fault-step 2 --steps 3",
+                           "--touchdown sometimes",
+                           "--dsp bounce",
+                           "--gait no-such-gait.toml",
+                           "--fault free:right_ankle@0.3",
+                           "--fault free:left_knee@0.3 --fault-step 5 --steps 2",
+                           "--on-failure continue",
+                           "--ground bouncy",
+                           "--ground compliant --ground-stiffness -1",
+                           "--ground-friction 0.8"}) {
     const cli_test::Run r = run_all(std::string("walk ") + args);
     INFO(args, ": ", r.out);
     CHECK(r.status == 2);

@@ -96,6 +96,7 @@ TEST_CASE("experiment_json: the summary and every input") {
         "faults",     "feedforward", "torque_limit_nm", "integrator",         "lock_angle_rad", "min_hip_height_m",
         "on_failure", "gait"})
     CHECK_MESSAGE(in.contains(key), "missing " << key);
+  CHECK(in["ground"] == nlohmann::json{{"kind", "rigid"}});
   CHECK(in["torque_limit_nm"].get<double>() == 400);
   CHECK(in["faults"][0]["time_s"].get<double>() == 0.3);
   CHECK(in["operating_torque"] == "thesis");

@@ -243,6 +243,55 @@ TEST_CASE("a touchdown behind the stance foot ends the walk") {
   CHECK(w.steps.front().duration < 0.5 * thesis::kSspDuration);
 }
 
+TEST_CASE("on a compliant ground the swing foot scuffs on it, and its force is not the stance foot's") {
+  WalkSpec rigid = thesis_walk(2, DoubleSupportMode::impact), soft = rigid;
+  soft.step.ground = CompliantGround{};
+  const WalkResult r = Walker(rigid).walk(), c = Walker(soft).walk();
+  REQUIRE(r.completed);
+  INFO(c.failure);
+  REQUIRE(c.completed);
+  // The dragged foot: 12.8 mm below the permeable ground in step 1; the compliant one holds it to
+  // less than the depth the whole weight would press a point, W / k = 7.5 mm.
+  const Variant& v = find_variant(find_model("leines2010"), "right_ssp");
+  const double weight = v.total_mass(nullptr) * 9.81;
+  REQUIRE(r.steps[0].deepest_penetration.has_value());
+  CHECK(r.steps[0].deepest_penetration->depth > 0.012);
+  for (const WalkStep& st : c.steps)
+    if (st.deepest_penetration) CHECK(st.deepest_penetration->depth < weight / soft.step.ground->stiffness);
+  // The stance foot's normal force at every sample is the whole body's less the ground's force on
+  // the other points (with q̈ from the plant's dynamics including the contact).
+  const WalkStep& st = c.steps[0];
+  const metrics::Trajectory& tr = st.run.trajectory;
+  CompliantContact contact(v, *soft.step.ground);
+  ContactDynamics dyn(contact, v);
+  const double g = gravity_acceleration(v);
+  double min_fn = HUGE_VAL, max_contact = 0, max_ratio = 0, max_ratio0 = 0;
+  std::vector<double> u(5), qdd(5), ac(5);
+  for (int k = 0; k < tr.num_samples(); ++k) {
+    const VectorXd x = tr.state.row(k).transpose();
+    for (int a = 0; a < 5; ++a) u[static_cast<std::size_t>(a)] = tr.torque(k, v.input_coordinates[a]);
+    v.forward_dynamics(x.data(), x.data() + 5, u.data(), nullptr, qdd.data());
+    const Eigen::Vector2d others = dyn.acceleration(x.data(), ac.data()).force;
+    for (int i = 0; i < 5; ++i) qdd[static_cast<std::size_t>(i)] += ac[static_cast<std::size_t>(i)];
+    const Eigen::Vector2d f0 = stance_reaction(v, x.data(), x.data() + 5, qdd.data(), nullptr, g).force;
+    const Eigen::Vector2d f = f0 - others;
+    min_fn = std::min(min_fn, f.y());
+    max_ratio = std::max(max_ratio, std::abs(f.x()) / f.y());
+    max_ratio0 = std::max(max_ratio0, std::abs(f0.x()) / f0.y());
+    max_contact = std::max(max_contact, others.y());
+  }
+  CHECK(max_contact > 100);  // the swing foot carries a good part of the weight while it drags
+  CHECK(st.min_normal_force == doctest::Approx(min_fn).epsilon(1e-12));
+  CHECK(st.max_friction_ratio == doctest::Approx(max_ratio).epsilon(1e-12));
+  // It matters: the dragging foot's friction is carried by the stance foot (a ratio of 1.2 against
+  // 0.35 were the ground's force on it the stance foot's own).
+  CHECK(std::abs(max_ratio - max_ratio0) > 0.5 * max_ratio0);
+  const nlohmann::json j = walk_json(c);
+  CHECK(j["ground"]["kind"] == "compliant");
+  CHECK(j["ground"]["stiffness_n_m"].get<double>() == soft.step.ground->stiffness);
+  CHECK(walk_json(r)["ground"]["kind"] == "rigid");
+}
+
 TEST_CASE("bad walk specs are refused") {
   auto refused = [](WalkSpec s) { CHECK_THROWS_AS(Walker{s}, InvalidArgument); };
   WalkSpec s = thesis_walk(2, DoubleSupportMode::impact);
@@ -254,6 +303,7 @@ TEST_CASE("bad walk specs are refused") {
     s = thesis_walk(2, DoubleSupportMode::impact), s.friction = mu, refused(s);
   s = thesis_walk(2, DoubleSupportMode::impact), s.max_overrun = -0.1, refused(s);
   s = thesis_walk(2, DoubleSupportMode::impact), s.max_overrun = kMaxTouchdownOverrun * 1.01, refused(s);
+  s = thesis_walk(2, DoubleSupportMode::impact), s.step.ground = CompliantGround{0.0}, refused(s);
   s = thesis_walk(2, DoubleSupportMode::impact);
   s.step.faults.push_back({0.3, FaultKind::free, "no_such_joint", {}});
   refused(s);
