@@ -7,3 +7,8 @@ if(NOT CMAKE_BUILD_TYPE STREQUAL "Release")
 endif()
 add_executable(bench_walk bench_walk.cpp)
 target_link_libraries(bench_walk PRIVATE bipedlqr_walk bipedlqr_preset)
+# bench_ground: one SSP rigid and on the compliant ground for every integrator (wall time, steps,
+# right-hand sides, the deepest point), and a 10-step walk both ways.
+#   cmake --build <build> --target bench_ground && <build>/bench/walk/bench_ground
+add_executable(bench_ground bench_ground.cpp)
+target_link_libraries(bench_ground PRIVATE bipedlqr_walk bipedlqr_preset)
