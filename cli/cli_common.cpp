@@ -1,8 +1,10 @@
 #include "cli/cli_common.h"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -55,7 +57,17 @@ std::string read_input(const std::string& path, const std::string& option) {
 namespace {
 bool writable_directory(const fs::path& dir) {
   std::error_code ec;
-  return fs::is_directory(dir, ec) && ::access(dir.c_str(), W_OK | X_OK) == 0;
+  if (!fs::is_directory(dir, ec) || ::access(dir.c_str(), W_OK | X_OK) != 0) return false;
+  // access() grants root everything, and some directories take no files whatever the mode (/proc,
+  // a read-only mount): create a file there, and remove it.
+  static int probes = 0;
+  const std::string probe =
+      (dir / (".bipedlqr-probe-" + std::to_string(::getpid()) + "-" + std::to_string(++probes))).string();
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0600);
+  if (fd < 0) return errno == EEXIST;
+  ::close(fd);
+  ::unlink(probe.c_str());
+  return true;
 }
 }  // namespace
 

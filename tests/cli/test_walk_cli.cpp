@@ -95,6 +95,19 @@ TEST_CASE("walk --poincare after a first step that fails: the walk is reported, 
   CHECK(j["steps"][0]["step_length_m"].is_null());
 }
 
+TEST_CASE("walk and simulate: an output place that takes no files is refused before the work, naming the option") {
+  // /proc takes no new files, whatever access() says to root.
+  for (const char* args : {"walk --steps 2 --csv /proc/bipedlqr-walk.csv", "walk --steps 2 --svg /proc/bipedlqr-walk",
+                           "simulate --csv /proc/bipedlqr-run.csv"}) {
+    const cli_test::Run r = run_all(args);
+    INFO(args, ": ", r.out);
+    CHECK(r.status == 2);
+    const std::string option = std::string(args).find("--csv") != std::string::npos ? "--csv" : "--svg";
+    CHECK(r.out.find(option + ":") != std::string::npos);
+    CHECK(r.out.find("walk of") == std::string::npos);  // nothing was run
+  }
+}
+
 TEST_CASE("walk: bad input exits 2 naming the option") {
   for (const char* args : {"--steps 0",
                            "--steps -3",
