@@ -8,31 +8,20 @@
 
 namespace bipedlqr {
 
-ExperimentResult run_experiment(const ExperimentSpec& s) {
-  ExperimentResult out;
-  out.spec = s;
-  const Model& m = find_model(s.model);
-  gait::Gait g(s.gait, s.ssp);
-  const std::string cv = s.controller_variant.empty() ? s.phase : s.controller_variant;
-  std::vector<ScheduledController> schedule;
-  for (double t : s.schedule) {
-    LqrDesignOptions o;
-    o.gamma = s.gamma;
-    o.at = t;
-    o.reduced = s.reduced;
-    o.linearization.torque = s.torque;
-    o.linearization.step = s.step;
-    o.linearization.lock_angle = s.lock_angle;
-    o.q_by_state = s.q_by_state;
-    o.r_by_input = s.r_by_input;
-    try {
-      out.designs.push_back(design_lqr(m, cv, g, o));
-    } catch (const NoSolution& e) {
-      throw NoSolution("designing the controller for " + cv + (s.reduced ? " (reduced)" : "") + " of " + s.model +
-                       " at t = " + format_number(t) + " s, gamma = " + format_number(s.gamma) + ": " + e.what());
-    }
-    schedule.push_back({t, out.designs.back().controller});
-  }
+LqrDesignOptions design_options(const ExperimentSpec& s, double at) {
+  LqrDesignOptions o;
+  o.gamma = s.gamma;
+  o.at = at;
+  o.reduced = s.reduced;
+  o.linearization.torque = s.torque;
+  o.linearization.step = s.step;
+  o.linearization.lock_angle = s.lock_angle;
+  o.q_by_state = s.q_by_state;
+  o.r_by_input = s.r_by_input;
+  return o;
+}
+
+SimulationOptions simulation_options(const ExperimentSpec& s) {
   SimulationOptions so;
   so.duration = s.ssp;
   so.step = s.step;
@@ -44,7 +33,27 @@ ExperimentResult run_experiment(const ExperimentSpec& s) {
   so.min_hip_height = s.min_hip_height;
   so.on_failure = s.on_failure;
   so.ground = s.ground;
-  out.sim = simulate(m, s.phase, g, schedule, s.faults, so);
+  return so;
+}
+
+ExperimentResult run_experiment(const ExperimentSpec& s) {
+  ExperimentResult out;
+  out.spec = s;
+  const Model& m = find_model(s.model);
+  gait::Gait g(s.gait, s.ssp);
+  const std::string cv = s.controller_variant.empty() ? s.phase : s.controller_variant;
+  std::vector<ScheduledController> schedule;
+  for (double t : s.schedule) {
+    const LqrDesignOptions o = design_options(s, t);
+    try {
+      out.designs.push_back(design_lqr(m, cv, g, o));
+    } catch (const NoSolution& e) {
+      throw NoSolution("designing the controller for " + cv + (s.reduced ? " (reduced)" : "") + " of " + s.model +
+                       " at t = " + format_number(t) + " s, gamma = " + format_number(s.gamma) + ": " + e.what());
+    }
+    schedule.push_back({t, out.designs.back().controller});
+  }
+  out.sim = simulate(m, s.phase, g, schedule, s.faults, simulation_options(s));
   if (out.sim.failure_kind == FailureKind::integrator && s.integrator.kind == IntegratorKind::rk4) {
     // RK4's stability region reaches 2.785 along the negative real axis.
     double fastest = 0;

@@ -54,6 +54,13 @@ struct ExperimentResult {
   report::RunScore score;
 };
 
+/// The design options of the spec's controller linearized at gait time `at` (s): γ, the weights,
+/// the reduced design, the operating torque, Δ and the lock angle of the spec.
+LqrDesignOptions design_options(const ExperimentSpec& spec, double at);
+/// The simulation options of the spec's run: t_f, Δ, the reference, feed-forward, torque limit,
+/// integrator, fall criterion, on-failure action and ground (x0, touchdown: unset).
+SimulationOptions simulation_options(const ExperimentSpec& spec);
+
 /// Runs the experiment. Throws InvalidArgument for a bad spec (unknown model or variant, a gait
 /// that does not fit the phase, bad weights, sizes, t_f or Δ) and NoSolution when a controller has no stabilizing
 /// solution (the message names the design, its time and γ). A run that falls is a result (sim.completed = false), not

@@ -117,15 +117,7 @@ const std::vector<ScheduledController>& Walker::controllers(int k) {
   const Model& m = find_model(s.model);
   const std::string& cv = controller_variant_[static_cast<std::size_t>(k % 2)];
   for (double t : s.schedule) {
-    LqrDesignOptions o;
-    o.gamma = s.gamma;
-    o.at = t;
-    o.reduced = s.reduced;
-    o.linearization.torque = s.torque;
-    o.linearization.step = s.step;
-    o.linearization.lock_angle = s.lock_angle;
-    o.q_by_state = s.q_by_state;
-    o.r_by_input = s.r_by_input;
+    const LqrDesignOptions o = design_options(s, t);
     try {
       cached.push_back({t, design_lqr(m, cv, gaits_[static_cast<std::size_t>(k % 2)], o).controller});
     } catch (const NoSolution& e) {
@@ -167,17 +159,9 @@ WalkStep Walker::run_step(int k, const std::optional<VectorXd>& x0, double start
       }
       faults.push_back(f);
     }
-  SimulationOptions so;
-  so.duration = s.ssp;
-  so.step = s.step;
-  so.reference = s.reference;
-  so.feedforward = s.feedforward;
-  so.torque_limit = s.torque_limit;
-  so.integrator = s.integrator;
-  so.detect_falls = s.detect_falls;
-  so.min_hip_height = s.min_hip_height;
+  SimulationOptions so = simulation_options(s);
+  so.on_failure = OnFailure::stop;  // a step that fails ends the walk
   so.x0 = x0;
-  so.ground = s.ground;
   if (spec_.touchdown == TouchdownMode::event)
     so.touchdown = TouchdownEvent{spec_.min_step_fraction, spec_.max_overrun};
 
