@@ -333,4 +333,15 @@ gait::GaitConditions gait_conditions_for(const Model& model, const std::string& 
   }
 }
 
+std::string ssp_for_gait(const gait::GaitConditions& gait, const std::string& ssp, bool ssp_given) {
+  if (!gait.is_bezier()) return ssp;
+  if (!ssp_given) return format_number(gait.duration, 17);
+  const double t = parse_number(ssp, "--ssp");
+  if (std::abs(t - gait.duration) > 1e-12 * gait.duration)
+    throw InvalidArgument("--ssp: " + ssp + " s, but the --gait file's gait was designed for t_f = " +
+                          format_number(gait.duration) + " s (its duration_s): leave --ssp out, or design a gait for " +
+                          ssp + " s with `bipedlqr gait design --duration " + ssp + "`");
+  return ssp;
+}
+
 }  // namespace bipedlqr::cli

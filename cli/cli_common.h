@@ -147,5 +147,9 @@ void resolve_model_source(std::string& model, const std::string& model_file, con
 /// joint names only (a model with others is told to give --gait). Throws InvalidArgument naming
 /// --gait and the file, or IoError when the file cannot be read.
 gait::GaitConditions gait_conditions_for(const Model& model, const std::string& phase, const std::string& gait_file);
+/// The --ssp text for a gait: a designed (Bézier) gait fixes t_f, so the duration it was designed
+/// for is the default and another --ssp given on the command line is refused; a cubic gait takes
+/// `ssp` as it is. Throws InvalidArgument naming --ssp.
+std::string ssp_for_gait(const gait::GaitConditions& gait, const std::string& ssp, bool ssp_given);
 
 }  // namespace bipedlqr::cli

@@ -24,6 +24,7 @@ struct DesignArgs {
   std::string gait_file;  ///< --gait; empty: the thesis' Table 4
   std::string model_file, model_lib;
   bool reduced = false, json_out = false;
+  bool ssp_given = false;  ///< --ssp on the command line (a designed gait fixes t_f)
 };
 
 // What linearize and lqr share, parsed and checked.
@@ -31,15 +32,19 @@ struct DesignInputs {
   const Model* model = nullptr;
   const Variant* variant = nullptr;
   double at = 0, ssp = 0, step = 0;
+  gait::GaitConditions gait;  ///< the variant's phase's
   LinearizationOptions linearization;
 };
 
 void add_design_options(CLI::App* c, DesignArgs& a) {
   add_model_options(c, a.model, a.model_file, a.model_lib);
   c->add_option("--variant", a.variant, "generated variant (see `bipedlqr variants`)")->capture_default_str();
-  add_number_option(c, "--ssp", a.ssp, "SSP duration t_f, s (0.01 … 10)")->capture_default_str();
+  add_number_option(c, "--ssp", a.ssp, "SSP duration t_f, s (0.01 … 10; a designed gait's own by default)")
+      ->capture_default_str()
+      ->each([&a](const std::string&) { a.ssp_given = true; });
   c->add_option("--gait", a.gait_file,
-                "gait file (TOML; `bipedlqr gait --write-template`); default: the thesis' Table 4");
+                "gait file (TOML; `bipedlqr gait --write-template`, `bipedlqr gait design`); default: the thesis' "
+                "Table 4");
   add_number_option(c, "--at", a.at, "gait time of the operating point, s (0 … t_f)")->capture_default_str();
   add_number_option(c, "--step", a.step,
                     "sampling step Δ of the gait, s (the thesis operating torque's samples; ≥ 1e-4, divides t_f)")
@@ -56,7 +61,8 @@ DesignInputs resolve(const DesignArgs& a) {
   DesignInputs d;
   d.model = &find_model(a.model);
   d.variant = &find_variant(*d.model, a.variant);
-  const gait::StepGrid grid = parse_ssp_and_step(a.ssp, a.step);
+  d.gait = gait_conditions_for(*d.model, d.variant->phase, a.gait_file);
+  const gait::StepGrid grid = parse_ssp_and_step(ssp_for_gait(d.gait, a.ssp, a.ssp_given), a.step);
   d.ssp = grid.duration;
   d.step = parse_number(a.step, "--step");
   d.at = parse_gait_time(a.at, "--at", grid);
@@ -127,7 +133,9 @@ Command add_gait_command(CLI::App& root) {
   CLI::App* c =
       root.add_subcommand("gait", "the sampled gait (thesis Table 6): positions and backward-difference velocities");
   add_model_options(c, a->model, a->model_file, a->model_lib);
-  add_number_option(c, "--ssp", a->ssp, "SSP duration t_f, s (0.01 … 10)")->capture_default_str();
+  add_number_option(c, "--ssp", a->ssp, "SSP duration t_f, s (0.01 … 10; a designed gait's own by default)")
+      ->capture_default_str()
+      ->each([a](const std::string&) { a->ssp_given = true; });
   add_number_option(c, "--step", a->step, "sampling step Δ, s (≥ 1e-4, divides t_f into at most 10⁴ steps)")
       ->capture_default_str();
   c->add_option("--phase", *phase, "right | left")->capture_default_str();
@@ -149,8 +157,9 @@ Command add_gait_command(CLI::App& root) {
                          gait::gait_file_template(m.name, v.phase, {v.coordinate_names, v.coordinate_names + v.num_q}));
               return 0;
             }
-            const gait::StepGrid grid = parse_ssp_and_step(a->ssp, a->step);
-            const gait::Gait g(gait_conditions_for(m, *phase + "_ssp", a->gait_file), grid.duration);
+            const gait::GaitConditions conditions = gait_conditions_for(m, *phase + "_ssp", a->gait_file);
+            const gait::StepGrid grid = parse_ssp_and_step(ssp_for_gait(conditions, a->ssp, a->ssp_given), a->step);
+            const gait::Gait g(conditions, grid.duration);
             const gait::GaitSamples s = gait::sample_gait(g, parse_number(a->step, "--step"));
             if (a->json_out) {
               std::cout << gait_json(m.name, *phase + "_ssp", s).dump(2) << "\n";
@@ -179,7 +188,7 @@ Command add_linearize_command(CLI::App& root) {
             if (!a->gait_file.empty()) check_input_file(a->gait_file, "--gait");  // before a model build
             resolve_model_source(a->model, a->model_file, a->model_lib);
             const DesignInputs d = resolve(*a);
-            const gait::Gait g(gait_conditions_for(*d.model, d.variant->phase, a->gait_file), d.ssp);
+            const gait::Gait g(d.gait, d.ssp);
             const LinearModel lm = linearize(*a, d, g);
             if (a->json_out) {
               json j = design_inputs_json(*a, d);
@@ -217,7 +226,7 @@ Command add_lqr_command(CLI::App& root) {
             if (!a->gait_file.empty()) check_input_file(a->gait_file, "--gait");  // before a model build
             resolve_model_source(a->model, a->model_file, a->model_lib);
             const DesignInputs d = resolve(*a);
-            const gait::Gait g(gait_conditions_for(*d.model, d.variant->phase, a->gait_file), d.ssp);
+            const gait::Gait g(d.gait, d.ssp);
             LqrDesignOptions o;
             o.gamma = parse_number(a->gamma, "--gamma", kWeight);
             o.at = d.at;

@@ -18,13 +18,17 @@ void add_experiment_options(CLI::App* c, ExperimentArgs& a, bool with_gamma) {
                 "for a joint that is passive from t = 0")
       ->capture_default_str();
   if (with_gamma) add_number_option(c, "--gamma", a.gamma, "R = γ I (Q = I; 1e-20 … 1e20)")->capture_default_str();
-  add_number_option(c, "--ssp", a.ssp, "SSP duration t_f, s (0.01 … 10)")->capture_default_str();
+  add_number_option(c, "--ssp", a.ssp, "SSP duration t_f, s (0.01 … 10; a designed gait's own by default)")
+      ->capture_default_str()
+      ->each([&a](const std::string&) { a.ssp_given = true; });
   c->add_option("--gait", a.gait_file,
-                "gait file (TOML: the phase's boundary conditions; `bipedlqr gait --write-template`); default: the "
-                "thesis' Table 4, for models with its joint names");
+                "gait file (TOML: the phase's boundary conditions, or a designed gait from `bipedlqr gait design`; "
+                "`bipedlqr gait --write-template`); default: the thesis' Table 4, for models with its joint names");
   add_number_option(c, "--step", a.step, "regulator step Δ, s (≥ 1e-4, divides t_f into at most 10⁴ steps)")
       ->capture_default_str();
-  c->add_option("--reference", a.reference, "interpolated | held | polynomial")->capture_default_str();
+  c->add_option("--reference", a.reference, "interpolated | held | polynomial (a designed gait's default)")
+      ->capture_default_str()
+      ->each([&a](const std::string&) { a.reference_given = true; });
   c->add_option("--operating-torque", a.torque,
                 "inverse-dynamics (physical) | gravity | zero | thesis (the thesis' sign-flipped torque its "
                 "published gains use)")
@@ -86,12 +90,13 @@ ExperimentSpec make_spec(const ExperimentArgs& a) {
   const Variant& v = find_variant(m, a.variant);
   s.phase = v.phase;
   s.gait = gait_conditions_for(m, s.phase, a.gait_file);
-  const gait::StepGrid grid = parse_ssp_and_step(a.ssp, a.step);
+  const gait::StepGrid grid = parse_ssp_and_step(ssp_for_gait(s.gait, a.ssp, a.ssp_given), a.step);
   s.ssp = grid.duration;
   s.step = parse_number(a.step, "--step");
   s.gamma = parse_number(a.gamma, "--gamma", kWeight);
   s.torque = parse_operating_torque(a.torque, "--operating-torque");
   s.reference = gait::parse_reference_mode(a.reference, "--reference");
+  if (s.gait.is_bezier() && !a.reference_given) s.reference = gait::ReferenceMode::polynomial;
   s.integrator.kind = parse_integrator(a.integrator, "--integrator");
   s.on_failure = parse_on_failure(a.on_failure, "--on-failure");
   if (a.fall_detection != "on" && a.fall_detection != "off")

@@ -31,6 +31,7 @@ struct ExperimentArgs {
   std::string model_file, model_lib;  ///< --model-file, --model-lib (resolve_model_source)
   std::string gait_file;              ///< --gait; empty: the thesis' Table 4
   bool feedforward = false;
+  bool ssp_given = false, reference_given = false;  ///< given on the command line (a designed gait's defaults)
 };
 
 /// Adds the experiment's options to a command (`--gamma` unless `with_gamma` is false: sweep takes
@@ -39,7 +40,9 @@ void add_experiment_options(CLI::App* command, ExperimentArgs& args, bool with_g
 
 /// Resolves the arguments: a passive variant becomes a fault at t = 0, --controller reduced designs
 /// on the free variant, the gait is the thesis' (Table 4, mirrored for the left SSP) on the phase's
-/// coordinates. Throws InvalidArgument naming the option that is wrong.
+/// coordinates; a designed (Bézier) gait file sets t_f (ssp_for_gait) and, unless --reference is
+/// given, the polynomial reference (its velocities are not zero at t = 0, which the tabulated
+/// backward differences are). Throws InvalidArgument naming the option that is wrong.
 ExperimentSpec make_spec(const ExperimentArgs& args);
 
 /// The trajectory as CSV: time, q:<joint>…, qd:<joint>…, r:<joint>…, rd:<joint>…, u:<joint>….

@@ -55,6 +55,11 @@ json spec_json(const ExperimentSpec& s) {
                    {"qf_rad", json_vector(s.gait.qf)},
                    {"qd0_rad_s", json_vector(s.gait.qd0)},
                    {"qdf_rad_s", json_vector(s.gait.qdf)}};
+  j["gait"]["kind"] = s.gait.is_bezier() ? "bezier" : "cubic";
+  if (s.gait.is_bezier()) {
+    j["gait"]["bezier_rad"] = report::json_matrix(s.gait.bezier);
+    j["gait"]["duration_s"] = json_number(s.gait.duration);
+  }
   return j;
 }
 

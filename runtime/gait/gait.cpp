@@ -44,6 +44,35 @@ void validate_gait_conditions(const GaitConditions& conditions, std::string_view
   require_size_and_finite(conditions.qf, "qf", n, caller);
   require_size_and_finite(conditions.qd0, "qd0", n, caller);
   require_size_and_finite(conditions.qdf, "qdf", n, caller);
+  if (!conditions.is_bezier()) return;
+  const std::string where = std::string(caller) + ": conditions.bezier";
+  if (static_cast<std::size_t>(conditions.bezier.rows()) != n)
+    throw InvalidArgument(where + " has " + std::to_string(conditions.bezier.rows()) + " rows, expected " +
+                          std::to_string(n) + " (one per joint name)");
+  const Eigen::Index degree = conditions.bezier.cols() - 1;
+  if (degree < 1 || degree > kMaxBezierDegree)
+    throw InvalidArgument(where + " has degree " + std::to_string(degree) + ", outside [1, " +
+                          std::to_string(kMaxBezierDegree) + "]");
+  if (!conditions.bezier.allFinite()) throw InvalidArgument(where + " has a value that is not finite");
+  if (!std::isfinite(conditions.duration) || conditions.duration <= 0.0)
+    throw InvalidArgument(std::string(caller) + ": conditions.duration " + format_number(conditions.duration) +
+                          " s of a Bezier gait must be finite and > 0");
+}
+
+GaitConditions bezier_conditions(std::vector<std::string> joint_names, Eigen::MatrixXd bezier, double duration) {
+  GaitConditions c;
+  c.joint_names = std::move(joint_names);
+  c.bezier = std::move(bezier);
+  c.duration = duration;
+  const Eigen::Index m = c.bezier.cols() - 1;
+  if (m >= 1 && duration > 0) {
+    c.q0 = c.bezier.col(0);
+    c.qf = c.bezier.col(m);
+    c.qd0 = static_cast<double>(m) * (c.bezier.col(1) - c.bezier.col(0)) / duration;
+    c.qdf = static_cast<double>(m) * (c.bezier.col(m) - c.bezier.col(m - 1)) / duration;
+  }
+  validate_gait_conditions(c, "bezier_conditions");
+  return c;
 }
 
 std::string mirror_joint_name(std::string_view name) {
@@ -84,6 +113,8 @@ GaitConditions reorder(const GaitConditions& conditions, const std::vector<std::
   }
   GaitConditions out;
   out.joint_names = joint_order;
+  out.duration = conditions.duration;
+  if (conditions.is_bezier()) out.bezier.resize(conditions.bezier.rows(), conditions.bezier.cols());
   out.q0.resize(static_cast<Eigen::Index>(n));
   out.qf.resizeLike(out.q0);
   out.qd0.resizeLike(out.q0);
@@ -107,6 +138,7 @@ GaitConditions reorder(const GaitConditions& conditions, const std::vector<std::
     out.qf[d] = conditions.qf[s];
     out.qd0[d] = conditions.qd0[s];
     out.qdf[d] = conditions.qdf[s];
+    if (conditions.is_bezier()) out.bezier.row(d) = conditions.bezier.row(s);
   }
   return out;
 }
@@ -118,8 +150,13 @@ Gait::Gait(GaitConditions conditions, double duration) : conditions_(std::move(c
   }
   paths_.reserve(conditions_.joint_names.size());
   for (Eigen::Index j = 0; j < conditions_.q0.size(); ++j) {
-    paths_.push_back(
-        solve_cubic_path(conditions_.q0[j], conditions_.qf[j], conditions_.qd0[j], conditions_.qdf[j], duration_));
+    if (conditions_.is_bezier()) {
+      const Eigen::VectorXd alpha = conditions_.bezier.row(j).transpose();
+      paths_.emplace_back(make_bezier_path(alpha.data(), static_cast<int>(alpha.size()), duration_));
+    } else {
+      paths_.emplace_back(
+          solve_cubic_path(conditions_.q0[j], conditions_.qf[j], conditions_.qd0[j], conditions_.qdf[j], duration_));
+    }
   }
 }
 
@@ -140,7 +177,7 @@ void Gait::evaluate(double t, Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::V
                           std::to_string(qdd.size()));
   }
   for (Eigen::Index j = 0; j < n; ++j) {
-    const CubicPath& p = paths_[static_cast<std::size_t>(j)];
+    const JointPath& p = paths_[static_cast<std::size_t>(j)];
     q[j] = p.position(t);
     qd[j] = p.velocity(t);
     qdd[j] = p.acceleration(t);

@@ -43,6 +43,52 @@ double number(const std::string& source, const toml::table& t, long table_line, 
   return *v;
 }
 
+const char* const kDesignNumbers[] = {"cost",
+                                      "thesis_gait_cost",
+                                      "step_length_m",
+                                      "duration_s",
+                                      "speed_m_s",
+                                      "degree",
+                                      "clearance_m",
+                                      "min_clearance_m",
+                                      "min_normal_force_n",
+                                      "normal_force_margin_n",
+                                      "max_friction_ratio",
+                                      "friction",
+                                      "max_torque_ratio",
+                                      "periodicity_error",
+                                      "landing_velocity_m_s",
+                                      "seed",
+                                      "starts",
+                                      "evaluations",
+                                      "max_violation"};
+
+GaitDesignRecord parse_design(const std::string& source, const toml::node& node) {
+  if (!node.is_table()) fail(source, line_of(node), "design", "must be a table");
+  GaitDesignRecord r;
+  for (const auto& [k, v] : *node.as_table()) {
+    const std::string key(k.str()), where = "design." + key;
+    if (key == "model" || key == "objective") {
+      if (!v.is_string()) fail(source, line_of(v), where, "must be a string");
+      (key == "model" ? r.model : r.objective) = v.as_string()->get();
+    } else if (key == "feasible") {
+      if (!v.is_boolean()) fail(source, line_of(v), where, "must be true or false");
+      r.feasible = v.as_boolean()->get();
+    } else if (std::find_if(std::begin(kDesignNumbers), std::end(kDesignNumbers),
+                            [&](const char* n) { return key == n; }) != std::end(kDesignNumbers)) {
+      const std::optional<double> x = v.value<double>();
+      if (!v.is_number() || !x) fail(source, line_of(v), where, "must be a number");
+      if (!std::isfinite(*x)) fail(source, line_of(v), where, "must be finite");
+      r.figures.emplace_back(key, *x);
+    } else {
+      fail(source, line_of(v), where, "unknown key (model, objective, feasible, cost, step_length_m, …)");
+    }
+  }
+  return r;
+}
+
+std::string exact(double v) { return format_number(v, 17); }
+
 }  // namespace
 
 GaitFile parse_gait_file(const std::string& text, const std::string& source) {
@@ -56,8 +102,9 @@ GaitFile parse_gait_file(const std::string& text, const std::string& source) {
   GaitFile f;
   f.source = source;
   for (const auto& [k, v] : root)
-    if (k.str() != "phase" && k.str() != "joint")
-      fail(source, line_of(v), std::string(k.str()), "unknown key (a gait file has phase and [[joint]] tables)");
+    if (k.str() != "phase" && k.str() != "joint" && k.str() != "duration_s" && k.str() != "design")
+      fail(source, line_of(v), std::string(k.str()),
+           "unknown key (a gait file has phase, duration_s, [[joint]] tables and a [design] table)");
   const toml::node* phase = root.get("phase");
   if (!phase) fail(source, 1, "phase", "missing (the support phase the conditions describe, e.g. \"right_ssp\")");
   if (!phase->is_string() || phase->as_string()->get().empty())
@@ -74,14 +121,26 @@ GaitFile parse_gait_file(const std::string& text, const std::string& source) {
   c.qd0.resize(count);
   c.qdf.resize(count);
   std::set<std::string> seen;
+  // A Bézier gait: every joint has bezier_rad, of one length, and the file a duration_s.
+  const toml::node* first_bezier = list[0].is_table() ? list[0].as_table()->get("bezier_rad") : nullptr;
+  const bool bezier = first_bezier != nullptr;
+  std::vector<std::vector<double>> alphas;
   for (Eigen::Index i = 0; i < count; ++i) {
     const toml::table& t = *list[static_cast<std::size_t>(i)].as_table();
     const long line = line_of(t);
     const std::string where = "joint[" + std::to_string(i) + "]";
     for (const auto& [k, v] : t) {
       const std::string key(k.str());
-      if (key != "name" && key != "q0_rad" && key != "qf_rad" && key != "qd0_rad_s" && key != "qdf_rad_s")
-        fail(source, line_of(v), where + "." + key, "unknown key (name, q0_rad, qf_rad, qd0_rad_s, qdf_rad_s)");
+      if (key != "name" && key != "q0_rad" && key != "qf_rad" && key != "qd0_rad_s" && key != "qdf_rad_s" &&
+          key != "bezier_rad")
+        fail(source, line_of(v), where + "." + key,
+             "unknown key (name, q0_rad, qf_rad, qd0_rad_s, qdf_rad_s; or name, bezier_rad)");
+      if (bezier && key != "name" && key != "bezier_rad")
+        fail(source, line_of(v), where + "." + key,
+             "a Bezier gait gives bezier_rad only (joint[0] has bezier_rad): not both kinds");
+      if (!bezier && key == "bezier_rad")
+        fail(source, line_of(v), where + "." + key,
+             "joint[0] gives boundary conditions: every joint gives the same kind (bezier_rad in all or none)");
     }
     const toml::node* name = t.get("name");
     if (!name || !name->is_string() || name->as_string()->get().empty())
@@ -89,11 +148,57 @@ GaitFile parse_gait_file(const std::string& text, const std::string& source) {
     const std::string joint = name->as_string()->get();
     if (!seen.insert(joint).second) fail(source, line_of(*name), where + ".name", "'" + joint + "' appears twice");
     c.joint_names.push_back(joint);
+    if (bezier) {
+      const toml::node* b = t.get("bezier_rad");
+      if (!b) fail(source, line, where + ".bezier_rad", "missing (joint[0] gives bezier_rad: every joint does)");
+      const toml::array* a = b->as_array();
+      if (!a) fail(source, line_of(*b), where + ".bezier_rad", "must be an array of numbers");
+      const int m = static_cast<int>(a->size()) - 1;
+      if (m < 1 || m > kMaxBezierDegree)
+        fail(source, line_of(*b), where + ".bezier_rad",
+             std::to_string(a->size()) + " coefficients: a Bezier degree from 1 to " +
+                 std::to_string(kMaxBezierDegree) + " has 2 to " + std::to_string(kMaxBezierDegree + 1));
+      if (!alphas.empty() && alphas.front().size() != a->size())
+        fail(source, line_of(*b), where + ".bezier_rad",
+             std::to_string(a->size()) + " coefficients where joint[0] has " + std::to_string(alphas.front().size()) +
+                 " (one degree for every joint)");
+      std::vector<double> alpha;
+      for (const toml::node& e : *a) {
+        const std::optional<double> v = e.value<double>();
+        const std::string at = where + ".bezier_rad[" + std::to_string(alpha.size()) + "]";
+        if (!e.is_number() || !v) fail(source, line_of(e), at, "must be a number");
+        if (!std::isfinite(*v)) fail(source, line_of(e), at, "must be finite");
+        if (std::abs(*v) > kMaxAngle)
+          fail(source, line_of(e), at,
+               format_number(*v) + " rad lies beyond ±2π (angles are in radians, relative as in the link table)");
+        alpha.push_back(*v);
+      }
+      alphas.push_back(std::move(alpha));
+      continue;
+    }
     c.q0[i] = number(source, t, line, where, "q0_rad", true);
     c.qf[i] = number(source, t, line, where, "qf_rad", true);
     c.qd0[i] = number(source, t, line, where, "qd0_rad_s", false);
     c.qdf[i] = number(source, t, line, where, "qdf_rad_s", false);
   }
+  const toml::node* duration = root.get("duration_s");
+  if (bezier) {
+    if (!duration)
+      fail(source, line_of(*first_bezier), "duration_s",
+           "missing: a Bezier gait gives the SSP duration t_f it was designed for");
+    const std::optional<double> T = duration->value<double>();
+    if (!duration->is_number() || !T) fail(source, line_of(*duration), "duration_s", "must be a number");
+    if (!std::isfinite(*T) || *T <= 0) fail(source, line_of(*duration), "duration_s", "must be finite and > 0");
+    Eigen::MatrixXd b(count, static_cast<Eigen::Index>(alphas.front().size()));
+    for (Eigen::Index i = 0; i < count; ++i)
+      for (Eigen::Index k = 0; k < b.cols(); ++k)
+        b(i, k) = alphas[static_cast<std::size_t>(i)][static_cast<std::size_t>(k)];
+    f.conditions = bezier_conditions(c.joint_names, std::move(b), *T);
+  } else if (duration) {
+    fail(source, line_of(*duration), "duration_s",
+         "applies to a Bezier gait (bezier_rad); boundary conditions fit any t_f (--ssp)");
+  }
+  if (const toml::node* d = root.get("design")) f.design = parse_design(source, *d);
   return f;
 }
 
@@ -129,6 +234,38 @@ GaitConditions gait_for_phase(const GaitFile& file, const std::string& phase,
                           (missing.empty() ? "" : "; missing: " + missing) +
                           (extra.empty() ? "" : "; not coordinates of " + phase + ": " + extra));
   return reorder(c, coordinates);
+}
+
+std::string gait_file_text(const GaitFile& file, const std::string& header) {
+  const GaitConditions& c = file.conditions;
+  validate_gait_conditions(c, "gait_file_text");
+  std::ostringstream o;
+  std::istringstream lines(header);
+  for (std::string line; std::getline(lines, line);) o << "# " << line << "\n";
+  o << "phase = \"" << file.phase << "\"\n";
+  if (c.is_bezier()) o << "duration_s = " << exact(c.duration) << "\n";
+  for (std::size_t j = 0; j < c.joint_names.size(); ++j) {
+    const auto i = static_cast<Eigen::Index>(j);
+    o << "\n[[joint]]\nname = \"" << c.joint_names[j] << "\"\n";
+    if (c.is_bezier()) {
+      o << "bezier_rad = [";
+      for (Eigen::Index k = 0; k < c.bezier.cols(); ++k) o << (k ? ", " : "") << exact(c.bezier(i, k));
+      o << "]\n";
+    } else {
+      o << "q0_rad = " << exact(c.q0[i]) << "\nqf_rad = " << exact(c.qf[i]) << "\nqd0_rad_s = " << exact(c.qd0[i])
+        << "\nqdf_rad_s = " << exact(c.qdf[i]) << "\n";
+    }
+  }
+  if (file.design) {
+    const GaitDesignRecord& d = *file.design;
+    o << "\n[design]\nmodel = \"" << d.model << "\"\nobjective = \"" << d.objective
+      << "\"\nfeasible = " << (d.feasible ? "true" : "false") << "\n";
+    for (const auto& [key, value] : d.figures) {
+      if (!std::isfinite(value)) throw InvalidArgument("gait_file_text: design." + key + " is not finite");
+      o << key << " = " << exact(value) << "\n";
+    }
+  }
+  return o.str();
 }
 
 std::string gait_file_template(const std::string& model, const std::string& phase,

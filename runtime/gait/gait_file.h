@@ -13,21 +13,47 @@
 //   qd0_rad_s = 0.0          # q̇(0), optional (default 0)
 //   qdf_rad_s = 0.0          # q̇(t_f), optional (default 0)
 //
+// A designed gait (`bipedlqr gait design`, runtime/gait_design/) gives each joint's Bézier
+// coefficients in the phase s = t/t_f instead of the boundary conditions, the SSP duration it was
+// designed for, and a [design] table with what the design achieved (informative: read back and
+// reported, never used to evaluate the gait):
+//
+//   phase = "right_ssp"
+//   duration_s = 0.8         # the t_f the gait was designed for (the default --ssp of a command)
+//   [[joint]]
+//   name = "right_knee"
+//   bezier_rad = [0.31, 0.35, 0.12, -0.02, 0.05, 0.1]   # α_0 … α_M, the same M for every joint
+//   [design]
+//   objective = "torque"     # and model, feasible, cost, step_length_m, min_clearance_m, …
+//
 // Every key is checked: unknown keys, missing or non-numeric values, non-finite numbers, duplicate
-// joints and angles beyond ±2π are refused naming file, line and key.
+// joints, a joint with both kinds, degrees that differ and angles beyond ±2π are refused naming
+// file, line and key.
 #pragma once
 
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "runtime/gait/gait.h"
 
 namespace bipedlqr::gait {
 
+/// What a gait design achieved, as its file records it: the model, the objective, whether every
+/// constraint held, and named figures (cost, margins, settings; units in the names).
+struct GaitDesignRecord {
+  std::string model;
+  std::string objective;
+  bool feasible = false;
+  std::vector<std::pair<std::string, double>> figures;  ///< in the file's order
+};
+
 struct GaitFile {
   std::string source;  ///< the file's path (or a label), for messages
   std::string phase;   ///< the support phase the conditions describe, e.g. "right_ssp"
   GaitConditions conditions;
+  std::optional<GaitDesignRecord> design;  ///< a designed gait's [design] table
 };
 
 /// Reads a gait file's text. Throws InvalidArgument "<source>:<line>: <key>: <problem>".
@@ -41,6 +67,13 @@ GaitFile read_gait_file(const std::string& path);
 /// are not exactly the coordinates (the missing and the extra names).
 GaitConditions gait_for_phase(const GaitFile& file, const std::string& phase,
                               const std::vector<std::string>& coordinates);
+
+/// The text of a gait file that parse_gait_file reads back to the same numbers, bit for bit
+/// (17 significant digits): boundary conditions, or the Bézier coefficients with duration_s, and
+/// the [design] table when there is one. `header` is written first, each line as a comment.
+/// (report::write_file_atomic writes it to a file.) Throws InvalidArgument if the conditions are
+/// invalid or a design figure is not finite.
+std::string gait_file_text(const GaitFile& file, const std::string& header = "");
 
 /// A gait file to start from: the given phase and joints, every angle and velocity 0, with comments.
 std::string gait_file_template(const std::string& model, const std::string& phase,

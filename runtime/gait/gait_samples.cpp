@@ -61,7 +61,7 @@ GaitSamples sample_gait(const Gait& gait, double step) {
     const double t = s.grid.time(static_cast<int>(k));
     s.times[k] = t;
     for (Eigen::Index j = 0; j < n; ++j) {
-      const CubicPath& p = gait.path(static_cast<int>(j));
+      const JointPath& p = gait.path(static_cast<int>(j));
       s.position(k, j) = p.position(t);
       s.analytic_velocity(k, j) = p.velocity(t);
       s.analytic_acceleration(k, j) = p.acceleration(t);

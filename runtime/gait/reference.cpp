@@ -42,7 +42,7 @@ void Reference::evaluate(double t, Eigen::Ref<Eigen::VectorXd> r) const {
   switch (mode_) {
     case ReferenceMode::polynomial:
       for (Eigen::Index j = 0; j < n; ++j) {
-        const CubicPath& p = gait_.path(static_cast<int>(j));
+        const JointPath& p = gait_.path(static_cast<int>(j));
         r[j] = p.position(tc);
         r[n + j] = p.velocity(tc);
       }

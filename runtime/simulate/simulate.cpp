@@ -193,7 +193,7 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
     xf = *o.x0;
   } else {
     VectorXd r0 = ref.evaluate(0.0);
-    for (int i = 0; i < n; ++i) xf[i] = r0[gait_of[i]], xf[n + i] = 0.0;
+    for (int i = 0; i < n; ++i) xf[i] = r0[gait_of[i]], xf[n + i] = r0[n + gait_of[i]];
   }
 
   // Fall detection watches the model's trunk: its tilt from vertical and the height of its lower

@@ -138,7 +138,9 @@ struct SimulationOptions {
   /// of the model's own standing hip height.
   std::optional<double> min_hip_height;
   OnFailure on_failure = OnFailure::stop;
-  /// Initial state in the phase's coordinates; default x*(0): the gait's first sample at rest.
+  /// Initial state in the phase's coordinates; default x*(0), the reference at t = 0: the gait's
+  /// first sample, at rest for the tabulated references (their backward differences start at zero)
+  /// and at the gait's own velocity for the polynomial one.
   std::optional<Eigen::VectorXd> x0;
   /// When set, the run ends at touchdown instead of t_f (see TouchdownEvent).
   std::optional<TouchdownEvent> touchdown;

@@ -132,9 +132,14 @@ const std::vector<ScheduledController>& Walker::controllers(int k) {
 VectorXd Walker::reference_start(int k) const {
   const Variant& v = find_variant(find_model(spec_.step.model), phase(k));
   const gait::Gait& g = gaits_[static_cast<std::size_t>(k % 2)];
-  const VectorXd q0 = g.position(0.0);
+  const VectorXd q0 = g.position(0.0), qd0 = g.velocity(0.0);
+  const bool moving = spec_.step.reference == gait::ReferenceMode::polynomial;
   VectorXd x = VectorXd::Zero(2 * v.num_q);
-  for (int i = 0; i < v.num_q; ++i) x[i] = q0[g.joint_index(v.coordinate_names[i])];
+  for (int i = 0; i < v.num_q; ++i) {
+    const int j = g.joint_index(v.coordinate_names[i]);
+    x[i] = q0[j];
+    if (moving) x[v.num_q + i] = qd0[j];
+  }
   return x;
 }
 

@@ -166,7 +166,8 @@ class Walker {
   /// (energies, impulse) into `figures` unless it is null.
   Eigen::VectorXd transition(int k, const Eigen::VectorXd& x_end, WalkStep* figures = nullptr) const;
   /// The state at the start of step k's reference: x*(0) of its phase (q of the gait's first
-  /// sample, q̇ = 0).
+  /// sample; q̇ = 0, the tabulated backward differences' first value, or with the polynomial
+  /// reference the gait's own velocity — a designed gait starts moving).
   Eigen::VectorXd reference_start(int k) const;
   int designs() const { return designs_; }
 

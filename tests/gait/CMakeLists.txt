@@ -4,7 +4,8 @@ add_executable(test_gait
   gait_test.cpp
   gait_samples_test.cpp
   reference_test.cpp
-  gait_file_test.cpp)
+  gait_file_test.cpp
+  bezier_gait_test.cpp)
 target_link_libraries(test_gait PRIVATE bipedlqr_gait bipedlqr_preset bipedlqr_doctest_main)
 target_compile_definitions(test_gait PRIVATE GAIT_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 doctest_discover_tests(test_gait)
