@@ -3,6 +3,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <utility>
 #include <vector>
 
 #include "runtime/common/error.h"
@@ -115,19 +116,24 @@ StanceReaction stance_reaction(const Variant& v, const double* q_in, const doubl
   Vec qs(buf.data() + 6 * n, n);
   v.com_jacobian(q.data(), p, J.data());
   Eigen::Vector2d acc = J * qdd;  // the centre of mass's acceleration, m/s²
-  // J̇_c q̇ = s² (∂J_c/∂e) e with s = |q̇|, e = q̇/s: a central difference of J_c along the unit
-  // direction e with the step h = 1e-5 rad, near the optimum (3ε)^⅓ ≈ 9e-6 of a central difference.
-  // Truncation h²/6 |∂³J_c/∂e³| ≈ 1.7e-11 L k³ (L the model's size, k ≤ √num_q the rate of an angle
-  // sum along e) and rounding ε |J_c| / h ≈ 2e-11 L, so J̇_c q̇ is accurate to ~1e-10 of s² L, the
-  // scale of the centripetal accelerations (tests/walk: ≤ 1.4e-10 of the force scale).
+  // J̇_c q̇ = s² (∂J_c/∂e) e with s = |q̇|, e = q̇/s: a fourth-order central difference of J_c along
+  // the unit direction e, [8(J(h) − J(−h)) − (J(2h) − J(−2h))] / (12 h) with h = 1e-3 rad.
+  // Truncation h⁴/30 |∂⁵J_c/∂e⁵| ≈ 3e-14 L k⁵ (L the model's size, k ≤ √num_q the rate of an angle
+  // sum along e) and rounding 1.5 ε |J_c| / h ≈ 3e-13 L, so J̇_c q̇ is accurate to ~1e-12 of s² L, the
+  // scale of the centripetal accelerations: smooth enough in q and q̇ to be differenced again (the gait
+  // design's gradients, runtime/gait_design).
   const double s = qd.norm();
   if (s > 0) {
-    constexpr double kStep = 1e-5;
-    qs = q + (kStep / s) * qd;
-    v.com_jacobian(qs.data(), p, Jp.data());
-    qs = q - (kStep / s) * qd;
-    v.com_jacobian(qs.data(), p, Jm.data());
-    acc += (s / (2 * kStep)) * ((Jp - Jm) * qd);
+    constexpr double kStep = 1e-3;
+    Eigen::Vector2d d = Eigen::Vector2d::Zero();
+    for (const auto& [multiple, weight] : {std::pair{1.0, 8.0}, std::pair{2.0, -1.0}}) {
+      qs = q + (multiple * kStep / s) * qd;
+      v.com_jacobian(qs.data(), p, Jp.data());
+      qs = q - (multiple * kStep / s) * qd;
+      v.com_jacobian(qs.data(), p, Jm.data());
+      d += weight * ((Jp - Jm) * qd);
+    }
+    acc += (s / (12 * kStep)) * d;
   }
   StanceReaction r;
   r.force = m * acc + Eigen::Vector2d(0, m * gravity);
@@ -156,10 +162,12 @@ GroundPenetration ground_penetration(const Variant& v, const double* q, const do
   double* E = P + 2 * v.num_points;
   v.joint_positions(q, p, P);
   v.link_endpoints(q, p, E);
-  // The deepest strictly below y = 0, skipping the stance foot (the kernels put it exactly at the
-  // origin). A link end within 1e-12 m of a joint position is that point (the two kernels may round
+  // The deepest more than kOnGround below y = 0 (a foot put on the ground by the impact's
+  // relabelling sits there up to rounding, ~1e-13 m), skipping the stance foot (the kernels put it
+  // exactly at the origin). A link end within 1e-12 m of a joint position is that point (the two kernels may round
   // it differently), so it is not considered again under the link's name.
-  double lowest = 0;
+  constexpr double kOnGround = 1e-9;  // m
+  double lowest = -kOnGround;
   const char* name = nullptr;
   const char* end = "";
   auto consider = [&](const double* xy, const char* point, const char* which) {

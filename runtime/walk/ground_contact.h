@@ -46,7 +46,7 @@ struct StanceReaction {
 /// accelerations q̈ (num_q values each, finite; q̈ e.g. from the variant's forward_dynamics), p the
 /// variant's num_p run-time parameters (may be null when num_p == 0), `gravity` the gravitational
 /// acceleration (m/s², finite; gravity_acceleration(variant, p)). J̇_c q̇ is a central difference of
-/// com_jacobian along q̇ (relative error ~1e-10, see ground_contact.cpp).
+/// com_jacobian along q̇ (fourth order; relative error ~1e-12, see ground_contact.cpp).
 /// Throws InvalidArgument on a null or non-finite argument, a missing p, or a variant without a
 /// centre-of-mass Jacobian.
 StanceReaction stance_reaction(const Variant& variant, const double* q, const double* qd, const double* qdd,
@@ -66,9 +66,9 @@ struct GroundPenetration {
 /// The deepest point of the biped below the ground in the pose q (num_q values, finite), among the
 /// variant's joint_positions and the ends of its links (link_endpoints; a link is a straight
 /// segment, so its lowest point is an end); the stance foot, exactly at the origin, is excluded.
-/// A point exactly on the ground (y = 0) is not below it. A link end within 1e-12 m of a joint
-/// position is reported under the joint position's name. p: the variant's num_p run-time parameters (may be null when
-/// num_p == 0). Throws InvalidArgument on a null or non-finite q, a missing p.
+/// A point on the ground to within 1e-9 m (rounding: a foot the impact put there) is not below it. A link end within
+/// 1e-12 m of a joint position is reported under the joint position's name. p: the variant's num_p run-time parameters
+/// (may be null when num_p == 0). Throws InvalidArgument on a null or non-finite q, a missing p.
 GroundPenetration ground_penetration(const Variant& variant, const double* q, const double* p = nullptr);
 
 }  // namespace bipedlqr

@@ -195,7 +195,7 @@ TEST_CASE("ground contact: in motion the reaction is m times the centre of mass'
   // per halving), h on the motion's time scale 1/√|q̈|∞:
   //  - the central difference of the CoM's velocity J_c(q(t)) q̇(t) over t ± h, h = min(5e-4 s,
   //    0.003/√|q̈|∞): rounding ε |v| / h is negligible, so F must match m a + m g ŷ to 1e-9 of
-  //    max(m g, m |a|) (measured ≤ 1.4e-10, which is F's own J̇_c q̇ difference error, ~1e-10 of s² L);
+  //    max(m g, m |a|) (F's own J̇_c q̇ difference, fourth order, is good to ~1e-12 of s² L);
   //  - independent of com_jacobian, the second difference of center_of_mass over t ± h, h = min(1e-3 s,
   //    0.01/√|q̈|∞): rounding ~8 ε |c| / h² dominates (5e-9 of the weight at h = 1e-3), so 3e-8
   //    (measured ≤ 7e-9).
