@@ -1,0 +1,73 @@
+// bench_gait_design: how long designing a gait takes on the default model (leines2010), one core:
+//   - the default design from scratch (4 starts, degree 5, 40 samples) and a single start;
+//   - one evaluation of the objective with every constraint (41 samples of inverse dynamics, the
+//     stance reaction and the swing foot, and the impact map), and its evaluations per second;
+//   - the central-difference gradients (2 × variables evaluations) beside one evaluation: the ratio
+//     an analytic gradient would have to beat (the problem has no analytic one, see gait_problem.h).
+// Median wall time of repeated runs; prints figures and ratios, asserts nothing.
+//
+//   bench_gait_design [--quick]
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <functional>
+#include <vector>
+
+#include "runtime/gait_design/gait_design.h"
+
+namespace {
+
+using namespace bipedlqr;
+using namespace bipedlqr::gait_design;
+using Clock = std::chrono::steady_clock;
+
+double median_time(const std::function<void()>& f, int repeats) {
+  std::vector<double> t;
+  for (int i = 0; i < repeats; ++i) {
+    const auto a = Clock::now();
+    f();
+    t.push_back(std::chrono::duration<double>(Clock::now() - a).count());
+  }
+  std::sort(t.begin(), t.end());
+  return t[t.size() / 2];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
+  const int repeats = quick ? 3 : 7;
+  GaitDesignOptions o;
+  o.model = "leines2010";
+  GaitDesignResult r;
+  const double design = median_time([&] { r = design_gait(o); }, repeats);
+  std::printf("default design (%d starts): %.3f s, %d evaluations, %s, cost %.6g (target ≤ 10 s)\n", o.starts, design,
+              r.evaluations, r.feasible ? "feasible" : "INFEASIBLE", r.margins.cost);
+  GaitDesignOptions one = o;
+  one.starts = 1;
+  GaitDesignResult r1;
+  const double single = median_time([&] { r1 = design_gait(one); }, repeats);
+  std::printf("one start: %.3f s, %d evaluations, %s\n", single, r1.evaluations,
+              r1.feasible ? "feasible" : "INFEASIBLE");
+
+  const GaitProblem problem(o);
+  const Eigen::VectorXd x = problem.initial_guess();
+  const int evals = quick ? 200 : 2000;
+  const double eval = median_time(
+                          [&] {
+                            for (int i = 0; i < evals; ++i) (void)problem.evaluate(x);
+                          },
+                          repeats) /
+                      evals;
+  Eigen::VectorXd g;
+  Eigen::MatrixXd Ji, Je;
+  const double grad = median_time([&] { problem.gradients(x, g, Ji, Je); }, repeats);
+  std::printf("one evaluation (objective + %d inequalities + %d equalities, %d variables): %.1f µs, %.0f /s\n",
+              problem.num_inequalities(), problem.num_equalities(), problem.num_variables(), 1e6 * eval, 1.0 / eval);
+  std::printf("finite-difference gradients: %.3f ms, %.1f× one evaluation (2 × %d evaluations)\n", 1e3 * grad,
+              grad / eval, problem.num_variables());
+  std::printf("design time per evaluation with gradients: %.3f ms (%d evaluations)\n", 1e3 * design / r.evaluations,
+              r.evaluations);
+  return 0;
+}

@@ -1,0 +1,45 @@
+// Designing a gait: the problem of gait_problem.h solved by NLopt's SLSQP (sequential quadratic
+// programming, Kraft 1988) from several seeded starts, the best feasible result kept.
+//
+// SLSQP takes the equality and inequality constraints as they are, with their Jacobians (here
+// central differences, gait_problem.h), and converges superlinearly near a solution: the problem is
+// small (tens of variables) and smooth, the case it is made for. Start 0 is the deterministic guess
+// (GaitProblem::initial_guess); start k > 0 perturbs it with Gaussian noise of 0.05·k rad from a
+// generator seeded with the seed, so a design is reproducible bit for bit.
+#pragma once
+
+#include <string>
+
+#include "runtime/gait/gait.h"
+#include "runtime/gait_design/gait_problem.h"
+
+namespace bipedlqr::gait_design {
+
+struct GaitDesignStart {
+  int start = 0;
+  int evaluations = 0;  ///< objective + constraint evaluations with their gradients
+  double cost = 0;      ///< the objective at its end (physical units)
+  double max_violation = 0;
+  bool feasible = false;
+  std::string status;  ///< NLopt's result, e.g. "ftol reached"
+};
+
+struct GaitDesignResult {
+  GaitDesignOptions options;
+  /// Every constraint holds within options.constraint_tolerance at the returned gait. When no start
+  /// reached feasibility the gait is the start of least violation.
+  bool feasible = false;
+  gait::GaitConditions conditions;  ///< the phase's Bézier gait (duration options.duration)
+  GaitMargins margins;              ///< on the problem's grid
+  double max_violation = 0;         ///< scaled (gait_problem.h)
+  int best_start = 0;
+  std::vector<GaitDesignStart> starts;
+  int evaluations = 0;  ///< over every start
+  double wall_time_s = 0;
+};
+
+/// Designs the gait of `options`. Throws InvalidArgument for bad options (validate). An infeasible
+/// request is a result (feasible = false with the least violation), not an error.
+GaitDesignResult design_gait(const GaitDesignOptions& options);
+
+}  // namespace bipedlqr::gait_design

@@ -1,0 +1,30 @@
+// Checking a designed gait by re-simulation, independently of the optimizer's own report: the
+// gait's feed-forward torques (inverse dynamics along it) drive the nonlinear model open loop over
+// one step from the gait's start, integrated with tight tolerances; along that run the swing foot's
+// clearance, the stance foot's reaction and the torques are measured on a fine grid, and the
+// impact map at the run's end, mirrored, is compared with the gait's start. The closed-loop check
+// (a walk of many steps with LQR, its Poincaré multipliers) is runtime/walk's, on the gait.
+#pragma once
+
+#include "runtime/gait/gait.h"
+#include "runtime/gait_design/gait_problem.h"
+
+namespace bipedlqr::gait_design {
+
+struct OpenLoopCheck {
+  bool completed = false;  ///< the integration reached T
+  std::string message;     ///< why not
+  /// max over the fine grid of ‖x(t) − x*(t)‖∞ (rad, rad/s): the run against the gait.
+  double max_deviation = 0;
+  GaitMargins margins;  ///< measured along the run (torques: the feed-forward ones), `cost` unset
+  int samples = 0;      ///< the fine grid's instants
+};
+
+/// Re-simulates `conditions` (a gait of options.phase in its coordinates, duration options.duration)
+/// open loop on a grid of `samples` + 1 instants (≥ 4), dopri5 at rtol 1e-11, atol 1e-13 between
+/// them. The clearance profile, the limits and L are the options'. Throws InvalidArgument for bad
+/// options, conditions that do not fit the phase or samples < 4.
+OpenLoopCheck replay_open_loop(const GaitDesignOptions& options, const gait::GaitConditions& conditions,
+                               int samples = 400);
+
+}  // namespace bipedlqr::gait_design
