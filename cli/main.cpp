@@ -26,6 +26,7 @@ Command add_simulate_command(CLI::App& root);
 Command add_sweep_command(CLI::App& root);
 Command add_tune_command(CLI::App& root);
 Command add_walk_command(CLI::App& root);
+Command add_gait_design_command(CLI::App& gait);
 }  // namespace bipedlqr::cli
 
 namespace {
@@ -74,6 +75,9 @@ int main(int argc, char** argv) {
       cli::add_gait_command(app),      cli::add_linearize_command(app), cli::add_lqr_command(app),
       cli::add_care_command(app),      cli::add_simulate_command(app),  cli::add_sweep_command(app),
       cli::add_reproduce_command(app), cli::add_tune_command(app),      cli::add_walk_command(app)};
+
+  // `gait design` before `gait`: the parent command counts as given with its subcommand.
+  commands.insert(commands.begin(), cli::add_gait_design_command(*commands.front().app));
 
   cli::refuse_empty_values(app);
   try {

@@ -31,3 +31,11 @@ add_dependencies(test_walk_cli bipedlqr)
 target_compile_definitions(test_walk_cli PRIVATE BIPEDLQR_EXE="$<TARGET_FILE:bipedlqr>"
   WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/work-walk")
 add_test(NAME cli.walk COMMAND test_walk_cli)
+
+# bipedlqr gait design.
+add_executable(test_gait_design_cli test_gait_design_cli.cpp)
+target_link_libraries(test_gait_design_cli PRIVATE bipedlqr_doctest_main bipedlqr_common nlohmann_json::nlohmann_json)
+add_dependencies(test_gait_design_cli bipedlqr)
+target_compile_definitions(test_gait_design_cli PRIVATE BIPEDLQR_EXE="$<TARGET_FILE:bipedlqr>"
+  WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/work-gait-design")
+add_test(NAME cli.gait_design COMMAND test_gait_design_cli)
