@@ -209,7 +209,8 @@ Command add_gait_design_command(CLI::App& gait) {
             if (!walk->steps.empty() && walk->steps.front().touched_down &&
                 walk->steps.front().failure_kind == WalkFailure::none) {
               const metrics::Trajectory& tr = walk->steps.front().run.trajectory;
-              poincare = analyze_poincare(w, tr.state.row(tr.num_samples() - 1).transpose());
+              poincare = analyze_poincare(w, tr.state.row(tr.num_samples() - 1).transpose(),
+                                          gait_design::verification_poincare_options());
             }
           }
         }

@@ -342,7 +342,68 @@ ReproduceReport render_reproduce(const ThesisStudy& st) {
     }
   }
 
-  M.h2("11. Plots");
+  if (st.designed_gait) {
+    const ThesisStudy::DesignedGait& dg = *st.designed_gait;
+    const gait_design::GaitDesignResult& d = dg.design;
+    M.h2("11. Beyond the thesis: a designed gait");
+    M.p("`bipedlqr gait design` with its defaults: L = " + fmt("%.3g", d.options.step_length) +
+        " m in T = " + fmt("%.3g", d.options.duration) + " s, Bézier degree " + std::to_string(d.options.degree) +
+        ", objective ∫ uᵀu dt, periodic through the impact by construction, μ = " + fmt("%.2g", d.options.friction) +
+        ", clearance profile peak " + fmt("%.3g", d.options.clearance) +
+        " m: " + (d.feasible ? "feasible" : "INFEASIBLE (least violation " + sci(d.max_violation) + ")") + " after " +
+        std::to_string(d.evaluations) + " evaluations in " + fmt("%.2f", d.wall_time_s) +
+        " s. Both gaits measured by inverse dynamics along them (41 instants), run for one SSP and walked " +
+        std::to_string(dg.thesis.walk.spec.steps) +
+        " steps (event touchdown, the impact map; the friction ratio is reported, not enforced) under the same LQR "
+        "recipe: γ = 10⁻⁷, the physical operating torque with feed-forward, a new controller every Δ = 0.1 s; the "
+        "thesis' gait on its interpolated samples, the designed one on its polynomial.");
+    M.out() << "| gait | ∫ uᵀu dt (N²m²s) | peak torque (N·m) | lowest swing foot (mm) | max F_t/F_n (gait) | SSP "
+               "outcome | PI position | PI velocity | walk | max F_t/F_n (walk) | spectral radius |\n"
+               "|---|---:|---:|---:|---:|---|---:|---:|---|---:|---:|\n";
+    json rows = json::array();
+    for (const ThesisStudy::GaitRow* r : {&dg.thesis, &dg.designed}) {
+      if (r->label.empty()) continue;
+      double walk_ratio = 0;
+      for (const WalkStep& s : r->walk.steps) walk_ratio = std::max(walk_ratio, s.max_friction_ratio);
+      const int done = r->walk.steps_completed;
+      const std::string walk = std::to_string(done) + (done == 1 ? " step" : " steps") +
+                               (r->walk.completed ? "" : ", then " + std::string(to_string(r->walk.failure_kind)));
+      M.out() << "| " << r->label << " | " << sci(r->margins.cost) << " | " << fmt("%.1f", r->margins.peak_torque_nm)
+              << " | " << fmt("%.1f", 1e3 * r->margins.min_swing_height_m) << " | "
+              << fmt("%.3f", r->margins.max_friction_ratio) << " | " << outcome(r->ssp) << " | "
+              << pi_cell(r->ssp, true) << " | " << pi_cell(r->ssp, false) << " | " << walk << " | " << sci(walk_ratio)
+              << " | "
+              << (!r->poincare                     ? "–"
+                  : r->poincare->fixed_point_found ? sci(r->poincare->spectral_radius)
+                                                   : "no fixed point")
+              << " |\n";
+      json j{{"label", r->label},
+             {"cost", r->margins.cost},
+             {"peak_torque_nm", r->margins.peak_torque_nm},
+             {"min_swing_height_m", r->margins.min_swing_height_m},
+             {"max_friction_ratio", r->margins.max_friction_ratio},
+             {"ssp", run_json(r->ssp)},
+             {"walk", walk_json(r->walk)},
+             {"poincare", r->poincare ? poincare_json(*r->poincare) : json(nullptr)}};
+      rows.push_back(j);
+      const Model& model = find_model(st.model);
+      const std::string stem = r == &dg.thesis ? "walk_gait_thesis" : "walk_gait_designed";
+      const std::string title = r->label + ", " + std::to_string(r->walk.steps.size()) + " steps";
+      out.files.push_back({stem + "_strip.svg", walk_strip(model, r->walk, title)});
+    }
+    M.out() << "\nFigures: `walk_gait_thesis_strip.svg` and `walk_gait_designed_strip.svg`, the two walks side by "
+               "side.\n\n";
+    J["designed_gait"] = json{{"feasible", d.feasible},
+                              {"cost", d.margins.cost},
+                              {"max_violation", d.max_violation},
+                              {"evaluations", d.evaluations},
+                              {"wall_time_s", d.wall_time_s},
+                              {"joint_names", d.conditions.joint_names},
+                              {"bezier_rad", to_json(d.conditions.bezier)},
+                              {"gaits", rows}};
+  }
+
+  M.h2("12. Plots");
   auto add_sticks = [&](const ExperimentResult& r, const std::string& stem, const std::string& title) {
     auto [sequence, pose] = stick_svgs(r, title);
     out.files.push_back({stem + "_sequence.svg", sequence});

@@ -194,13 +194,18 @@ gait::GaitConditions GaitProblem::conditions(const VectorXd& x) const {
 }
 
 void GaitProblem::evaluate_point(const MatrixXd& alpha, double t, Point& p) const {
-  const Variant& v = *variant_;
-  p.q.resize(n_), p.qd.resize(n_), p.qdd.resize(n_), p.u.resize(n_);
+  p.q.resize(n_), p.qd.resize(n_), p.qdd.resize(n_);
   for (int j = 0; j < n_; ++j) {
     const VectorXd a = alpha.row(j).transpose();
     const gait::BezierPath path = gait::make_bezier_path(a.data(), static_cast<int>(a.size()), options_.duration);
     p.q[j] = path.position(t), p.qd[j] = path.velocity(t), p.qdd[j] = path.acceleration(t);
   }
+  complete_point(p);
+}
+
+void GaitProblem::complete_point(Point& p) const {
+  const Variant& v = *variant_;
+  p.u.resize(n_);
   v.inverse_dynamics(p.q.data(), p.qd.data(), p.qdd.data(), nullptr, p.u.data());
   std::vector<double> points(2 * static_cast<std::size_t>(v.num_points)), J(2 * static_cast<std::size_t>(n_));
   v.joint_positions(p.q.data(), nullptr, points.data());
@@ -225,6 +230,7 @@ GaitProblem::Evaluation GaitProblem::evaluate(const VectorXd& x) const {
   GaitMargins& g = e.margins;
   g.min_clearance_m = std::numeric_limits<double>::infinity();
   g.min_normal_force_n = std::numeric_limits<double>::infinity();
+  g.min_swing_height_m = std::numeric_limits<double>::infinity();
   int c = 0;
   double integral = 0;
   std::vector<Point> points(static_cast<std::size_t>(N + 1));
@@ -249,6 +255,7 @@ GaitProblem::Evaluation GaitProblem::evaluate(const VectorXd& x) const {
     const double s = static_cast<double>(k) / N;
     const double above = points[static_cast<std::size_t>(k)].foot.y() - 4.0 * options_.clearance * s * (1.0 - s);
     g.min_clearance_m = std::min(g.min_clearance_m, above);
+    g.min_swing_height_m = std::min(g.min_swing_height_m, points[static_cast<std::size_t>(k)].foot.y());
     e.inequalities[c++] = -above / kCentimetre;
   }
   // The stance foot holds; the torques stay within the limits.
@@ -316,36 +323,54 @@ void GaitProblem::gradients(const VectorXd& x, VectorXd& objective_gradient, Mat
   }
 }
 
-double GaitProblem::cost_of(const gait::Gait& gait) const {
+GaitMargins GaitProblem::measure(const gait::Gait& gait) const {
   const Variant& v = *variant_;
   std::vector<int> index(static_cast<std::size_t>(n_));
   for (int i = 0; i < n_; ++i) index[static_cast<std::size_t>(i)] = gait.joint_index(v.coordinate_names[i]);
+  if (gait.num_joints() != n_)
+    throw InvalidArgument("GaitProblem::measure: the gait has " + std::to_string(gait.num_joints()) +
+                          " joints, the phase " + std::to_string(n_) + " coordinates");
   const int N = options_.samples;
   const double T = gait.duration(), h = T / N;
-  VectorXd q(n_), qd(n_), qdd(n_), u(n_);
+  GaitMargins g;
+  g.min_clearance_m = g.min_normal_force_n = g.min_swing_height_m = std::numeric_limits<double>::infinity();
   double integral = 0;
+  Point p;
+  p.q.resize(n_), p.qd.resize(n_), p.qdd.resize(n_);
   for (int k = 0; k <= N; ++k) {
     const double t = k * h;
     for (int i = 0; i < n_; ++i) {
       const gait::JointPath& path = gait.path(index[static_cast<std::size_t>(i)]);
-      q[i] = path.position(t), qd[i] = path.velocity(t), qdd[i] = path.acceleration(t);
+      p.q[i] = path.position(t), p.qd[i] = path.velocity(t), p.qdd[i] = path.acceleration(t);
     }
-    v.inverse_dynamics(q.data(), qd.data(), qdd.data(), nullptr, u.data());
+    complete_point(p);
     double integrand = 0;
-    for (int j = 0; j < n_; ++j)
-      integrand += options_.objective == GaitObjective::torque ? u[j] * u[j] : smooth_positive(u[j] * qd[j]);
+    for (int j = 0; j < n_; ++j) {
+      integrand += options_.objective == GaitObjective::torque ? p.u[j] * p.u[j] : smooth_positive(p.u[j] * p.qd[j]);
+      g.peak_torque_nm = std::max(g.peak_torque_nm, std::abs(p.u[j]));
+      const double lim = limits_[static_cast<std::size_t>(j)];
+      if (lim > 0) g.max_torque_ratio = std::max(g.max_torque_ratio, std::abs(p.u[j]) / lim);
+    }
     const double simpson = (k == 0 || k == N) ? 1.0 : (k % 2 == 1 ? 4.0 : 2.0);
     integral += simpson * integrand * h / 3.0;
+    g.min_normal_force_n = std::min(g.min_normal_force_n, p.reaction.force.y());
+    g.max_friction_ratio = std::max(g.max_friction_ratio, p.reaction.friction_ratio);
+    if (k > 0 && k < N) {
+      const double s = static_cast<double>(k) / N;
+      g.min_clearance_m = std::min(g.min_clearance_m, p.foot.y() - 4.0 * options_.clearance * s * (1.0 - s));
+      g.min_swing_height_m = std::min(g.min_swing_height_m, p.foot.y());
+    }
+    if (k == N) {
+      g.landing_velocity_m_s = p.foot_velocity.y();
+      g.touchdown_error_m = (p.foot - Eigen::Vector2d(options_.step_length, 0.0)).norm();
+      // The cost of transport of a gait that lands elsewhere counts its own step.
+      const double step = std::abs(p.foot.x());
+      g.cost = options_.objective != GaitObjective::cot
+                   ? integral
+                   : (step > 0 ? integral / (weight() * step) : std::numeric_limits<double>::infinity());
+    }
   }
-  // The cost of transport of a gait that lands elsewhere counts its own step.
-  if (options_.objective != GaitObjective::cot) return integral;
-  std::vector<double> points(2 * static_cast<std::size_t>(v.num_points));
-  const VectorXd q_end = gait.position(T);
-  VectorXd qe(n_);
-  for (int i = 0; i < n_; ++i) qe[i] = q_end[index[static_cast<std::size_t>(i)]];
-  v.joint_positions(qe.data(), nullptr, points.data());
-  const double step = std::abs(points[points.size() - 2]);
-  return step > 0 ? integral / (weight() * step) : std::numeric_limits<double>::infinity();
+  return g;
 }
 
 VectorXd GaitProblem::solve_pose(const Eigen::Vector2d& foot, const VectorXd& from) const {

@@ -104,6 +104,7 @@ struct GaitMargins {
   double touchdown_error_m = 0;                       ///< |p_swing(T) − (L, 0)|
   Eigen::Vector2d impulse = Eigen::Vector2d::Zero();  ///< the impact's impulse on the landing foot, N·s
   double liftoff_velocity_m_s = 0;                    ///< the old stance foot's vertical velocity after the impact
+  double min_swing_height_m = 0;                      ///< the swing foot's least height at the interior samples, m
   double cost = 0;                                    ///< the objective
 };
 
@@ -146,10 +147,15 @@ class GaitProblem {
 
   /// The objective's physical value is objective · cost_scale().
   double cost_scale() const { return cost_scale_; }
-  /// The objective (physical units) of any gait of this phase over [0, T], sampled as the problem
-  /// samples (e.g. the thesis' gait, to compare): the cost only, no constraint. The gait's joints
-  /// must be the phase's coordinates.
-  double cost_of(const gait::Gait& gait) const;
+  /// What any gait of this phase achieves over its own duration, sampled as the problem samples
+  /// (e.g. the thesis' gait, to compare): the cost, the clearance above this problem's profile, the
+  /// swing foot's least height, the stance foot's reaction and the torques; not the impact or the
+  /// periodicity (a gait not designed here need not land where this problem asks). The cost of
+  /// transport counts the gait's own step length. Throws InvalidArgument unless the gait's joints
+  /// are the phase's coordinates.
+  GaitMargins measure(const gait::Gait& gait) const;
+  /// measure(gait).cost.
+  double cost_of(const gait::Gait& gait) const { return measure(gait).cost; }
 
   /// The first start: end pose with the swing foot at (L, 0) (damped least squares from the home
   /// pose), a mid pose with the swing foot lifted at mid-step, and the end velocity of a straight
@@ -161,6 +167,7 @@ class GaitProblem {
  private:
   struct Point;
   void evaluate_point(const Eigen::MatrixXd& alpha, double t, Point& out) const;
+  void complete_point(Point& p) const;  // u, the swing foot and the reaction from p.q, p.qd, p.qdd
   Eigen::VectorXd solve_pose(const Eigen::Vector2d& foot, const Eigen::VectorXd& from) const;
 
   GaitDesignOptions options_;

@@ -8,6 +8,7 @@
 
 #include "runtime/gait/gait.h"
 #include "runtime/gait_design/gait_problem.h"
+#include "runtime/walk/poincare.h"
 
 namespace bipedlqr::gait_design {
 
@@ -26,5 +27,16 @@ struct OpenLoopCheck {
 /// options, conditions that do not fit the phase or samples < 4.
 OpenLoopCheck replay_open_loop(const GaitDesignOptions& options, const gait::GaitConditions& conditions,
                                int samples = 400);
+
+/// The Poincaré analysis options of a designed gait's closed-loop check: integrator tolerances
+/// rtol 1e-8, atol 1e-10 and a finite-difference step of 1e-4 (rounding ~1e-8/1e-4 in the
+/// Jacobian). A designed gait's walk switches controllers every Δ and tracks a moving polynomial
+/// reference, which the map's default tolerances (1e-10) make ~5× slower for multipliers that agree
+/// to about four digits.
+inline PoincareOptions verification_poincare_options() {
+  PoincareOptions o;
+  o.rtol = 1e-8, o.atol = 1e-10, o.fd_step = 1e-4;
+  return o;
+}
 
 }  // namespace bipedlqr::gait_design

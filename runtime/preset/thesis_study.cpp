@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "runtime/common/format.h"
+#include "runtime/gait_design/gait_verification.h"
 #include "runtime/preset/thesis.h"
 
 namespace bipedlqr::thesis {
@@ -161,6 +162,45 @@ ThesisStudy run_thesis_study(const StudyOptions& o) {
       walking.poincare = analyze_poincare(w, tr.state.row(tr.num_samples() - 1).transpose());
     }
     st.walking = std::move(walking);
+  });
+
+  section(o, "11. beyond the thesis: a designed gait", [&] {
+    gait_design::GaitDesignOptions d;
+    d.model = st.model;
+    if (o.quick) d.starts = 1;
+    ThesisStudy::DesignedGait dg;
+    dg.design = gait_design::design_gait(d);
+    const gait_design::GaitProblem problem(d);
+    auto row = [&](const std::string& label, const gait::GaitConditions& conditions, double ssp,
+                   gait::ReferenceMode reference) {
+      ThesisStudy::GaitRow r;
+      r.label = label;
+      r.margins = problem.measure(gait::Gait(conditions, ssp));
+      ExperimentSpec s = experiment(st.model);
+      s.gait = conditions;
+      s.ssp = ssp;
+      s.torque = OperatingTorque::inverse_dynamics;
+      s.feedforward = true;
+      s.reference = reference;
+      s.schedule.clear();
+      for (int k = 0; k * s.step < ssp - 1e-9; ++k) s.schedule.push_back(k * s.step);
+      r.ssp = study_run(s, label);
+      WalkSpec w;
+      w.step = s;
+      w.steps = o.quick ? 3 : kWalkSteps;
+      r.walk = Walker(w).walk();
+      if (!o.quick && !r.walk.steps.empty() && r.walk.steps.front().touched_down &&
+          r.walk.steps.front().failure_kind == WalkFailure::none) {
+        const metrics::Trajectory& tr = r.walk.steps.front().run.trajectory;
+        r.poincare = analyze_poincare(w, tr.state.row(tr.num_samples() - 1).transpose(),
+                                      gait_design::verification_poincare_options());
+      }
+      return r;
+    };
+    dg.thesis = row("thesis gait", right_ssp_conditions(), kSspDuration, gait::ReferenceMode::interpolated);
+    if (dg.design.feasible)
+      dg.designed = row("designed gait", dg.design.conditions, d.duration, gait::ReferenceMode::polynomial);
+    st.designed_gait = std::move(dg);
   });
 
   st.wall_time_s = std::chrono::duration<double>(Clock::now() - t0).count();

@@ -12,6 +12,7 @@
 #include "runtime/control/lqr_design.h"
 #include "runtime/experiment/experiment.h"
 #include "runtime/gait/gait_samples.h"
+#include "runtime/gait_design/gait_design.h"
 #include "runtime/walk/poincare.h"
 #include "runtime/walk/walk.h"
 
@@ -65,6 +66,25 @@ struct ThesisStudy {
     std::optional<PoincareResult> poincare;
   };
   std::optional<Walking> walking;
+  /// 11. Beyond the thesis: a designed gait. The gait `bipedlqr gait design` designs with its
+  /// defaults beside the thesis' gait: each measured by inverse dynamics along it (the same
+  /// objective, peak torque, swing-foot height, friction ratio), run for one SSP and walked
+  /// kWalkSteps steps (event touchdown, the impact map, no friction check: the ratio is reported)
+  /// under the same LQR recipe — γ = 1e-7, the physical operating torque with feed-forward, a new
+  /// controller every Δ — each on its own reference (the thesis' interpolated samples; the designed
+  /// gait's polynomial); the Poincaré analysis of both walks (not in quick mode).
+  struct GaitRow {
+    std::string label;
+    gait_design::GaitMargins margins;
+    StudyRun ssp;
+    WalkResult walk;
+    std::optional<PoincareResult> poincare;
+  };
+  struct DesignedGait {
+    gait_design::GaitDesignResult design;
+    GaitRow thesis, designed;
+  };
+  std::optional<DesignedGait> designed_gait;
   double wall_time_s = 0;
 };
 

@@ -402,11 +402,22 @@ TEST_CASE("reproduce --quick writes every file it promises; SVGs parse") {
   CHECK(r.out.find("# bipedlqr reproduce") != std::string::npos);
   for (const char* f : {"report.md", "reproduce.json", "errors_full_gamma1e-07.svg", "errors_full_gamma1e-07.csv",
                         "errors_free_left_knee_gamma1e-07.svg", "stick_full_gamma1e-07_sequence.svg",
-                        "stick_full_gamma1e-07_final_pose.svg", "pose_gamma1e-07_final_pose.svg"})
+                        "stick_full_gamma1e-07_final_pose.svg", "pose_gamma1e-07_final_pose.svg",
+                        "walk_gait_thesis_strip.svg", "walk_gait_designed_strip.svg"})
     CHECK_MESSAGE(fs::exists(out / f), "missing " << f);
   json j = json::parse(std::ifstream(out / "reproduce.json"));
   has_keys(j, {"model", "quick", "gait", "gains", "gamma_sweep_full", "second_controller", "under_actuated",
-               "locked_left_knee", "physical", "single_joint_faults", "left_sweep", "wall_time_s"});
+               "locked_left_knee", "physical", "single_joint_faults", "left_sweep", "walking", "designed_gait",
+               "wall_time_s"});
+  // Section 11: the designed gait beside the thesis', measured the same way; it costs less and walks on.
+  const json& dg = j["designed_gait"];
+  REQUIRE(dg["feasible"] == true);
+  REQUIRE(dg["gaits"].size() == 2);
+  CHECK(dg["gaits"][0]["label"] == "thesis gait");
+  CHECK(dg["gaits"][1]["cost"].get<double>() < dg["gaits"][0]["cost"].get<double>());
+  CHECK(dg["gaits"][0]["min_swing_height_m"].get<double>() < 0);
+  CHECK(dg["gaits"][1]["min_swing_height_m"].get<double>() > 0);
+  CHECK(dg["gaits"][1]["walk"]["status"] == "completed");
   // The gait is `gait --json`'s document; each run is `simulate --json`'s with its inputs.
   CHECK(j["gait"] == run_json("gait --json"));
   const json& run0 = j["gamma_sweep_full"][0];

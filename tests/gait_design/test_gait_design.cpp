@@ -90,6 +90,18 @@ TEST_CASE("gait_design: the designed gait costs less than the thesis' gait under
   MESSAGE("∫uᵀu dt: designed " << designed_cost << ", thesis " << thesis_cost);
   CHECK(designed_cost == doctest::Approx(r.margins.cost).epsilon(1e-12));
   CHECK(designed_cost < thesis_cost);
+  // measure() on the gait agrees with the design's own evaluation on the same grid.
+  const GaitMargins d = problem.measure(gait::Gait(r.conditions, r.options.duration));
+  CHECK(d.min_clearance_m == doctest::Approx(r.margins.min_clearance_m).epsilon(1e-9));
+  CHECK(d.min_normal_force_n == doctest::Approx(r.margins.min_normal_force_n).epsilon(1e-9));
+  CHECK(d.max_friction_ratio == doctest::Approx(r.margins.max_friction_ratio).epsilon(1e-9));
+  CHECK(d.peak_torque_nm == doctest::Approx(r.margins.peak_torque_nm).epsilon(1e-9));
+  // The thesis' gait drags its swing foot below the ground.
+  const GaitMargins t = problem.measure(gait::Gait(thesis::gait_conditions(m, r.options.phase), thesis::kSspDuration));
+  CHECK(t.min_swing_height_m < 0);
+  MESSAGE("the thesis' gait by inverse dynamics: swing foot down to " << t.min_swing_height_m << " m, friction ratio "
+                                                                      << t.max_friction_ratio << ", peak torque "
+                                                                      << t.peak_torque_nm << " N·m");
 }
 
 TEST_CASE("gait_design: a design is reproducible bit for bit from its seed") {
