@@ -85,6 +85,9 @@ tune::Scenario parse_scenario(const std::string& text, int index, const std::str
       weight = v;
     } else if (keys.count(k)) {
       *keys.at(k) = v;
+      // A designed gait's duration and reference are the defaults of ssp and reference.
+      if (k == "ssp") a.ssp_given = true;
+      if (k == "reference") a.reference_given = true;
     } else {
       std::string known = "at, feedforward, weight";
       for (const auto& entry : keys) known += ", " + entry.first;

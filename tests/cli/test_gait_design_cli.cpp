@@ -53,6 +53,9 @@ TEST_CASE("gait design --json --out: the documented keys, a gait file the other 
   CHECK(walk["steps"].size() >= 1);
   CHECK(run_json("gait --json --gait " + out)["ssp_s"].get<double>() == doctest::Approx(0.8));
   CHECK(run_json("lqr --json --gait " + out).contains("K"));
+  CHECK(run_json("tune --scenario gait=" + out + ",feedforward=true --tune gamma --max-evals 3 --quiet --json")
+            .contains("objective_best"));
+  CHECK(run("tune --scenario gait=" + out + ",ssp=0.9 --tune gamma --max-evals 3 --quiet").status == 2);
   // A designed gait fixes t_f: another --ssp is refused, naming it.
   const cli_test::Run bad = run_all("simulate --gait " + out + " --ssp 0.9");
   CHECK(bad.status == 2);
