@@ -316,7 +316,13 @@ gait::GaitConditions gait_conditions_for(const Model& model, const std::string& 
   const std::vector<std::string> coordinates(v.coordinate_names, v.coordinate_names + v.num_q);
   if (!gait_file.empty()) {
     try {
-      return gait::gait_for_phase(gait::read_gait_file(gait_file), phase, coordinates);
+      const gait::GaitFile f = gait::read_gait_file(gait_file);
+      // A designed gait's periodicity and margins hold for the model it was designed on only.
+      if (f.design && !f.design->model.empty() && f.design->model != model.name)
+        throw InvalidArgument(gait_file + ": the gait was designed for model " + f.design->model +
+                              " ([design] model), not " + model.name +
+                              "; design one for it with `bipedlqr gait design --model " + model.name + "`");
+      return gait::gait_for_phase(f, phase, coordinates);
     } catch (const InvalidArgument& e) {
       throw InvalidArgument(std::string("--gait: ") + e.what());
     }

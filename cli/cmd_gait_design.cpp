@@ -31,7 +31,7 @@ struct GaitDesignArgs {
   std::string step_length = "0.4", duration, speed, degree = "5", objective = "torque";
   std::string torque_limit, friction = "0.6", min_normal_force, clearance = "0.02", landing_speed = "0.05";
   std::string samples = "40", starts = "4", seed = "1", max_evaluations = "600";
-  std::string out, gamma = default_text(thesis::kGamma), verify_steps = "10";
+  std::string out, gamma = default_text(thesis::kGamma), verify_steps = "10", max_trunk_tilt = "1";
   bool json_out = false;
 };
 
@@ -57,6 +57,7 @@ GaitDesignOptions make_options(const GaitDesignArgs& a) {
     o.min_normal_force = parse_number(a.min_normal_force, "--min-normal-force", kNonNegative);
   o.clearance = parse_number(a.clearance, "--clearance", kNonNegative);
   o.landing_speed = parse_number(a.landing_speed, "--landing-speed", kNonNegative);
+  o.max_trunk_tilt = parse_number(a.max_trunk_tilt, "--max-trunk-tilt", kPositive);
   o.samples = static_cast<int>(parse_number(a.samples, "--samples", {4, 2000, false, true}));
   o.starts = static_cast<int>(parse_number(a.starts, "--starts", {1, 1000, false, true}));
   o.seed = static_cast<unsigned long long>(parse_number(a.seed, "--seed", {0, 1e15, false, true}));
@@ -125,9 +126,15 @@ gait::GaitFile gait_file_of(const GaitDesignResult& r, std::optional<double> the
                {"periodicity_error", m.periodicity_error},
                {"landing_velocity_m_s", m.landing_velocity_m_s},
                {"max_violation", r.max_violation},
+               {"landing_speed_m_s", o.landing_speed},
+               {"max_trunk_tilt_rad", o.max_trunk_tilt},
+               {"samples", o.samples},
+               {"max_evaluations", o.max_evaluations},
                {"seed", static_cast<double>(o.seed)},
                {"starts", o.starts},
                {"evaluations", r.evaluations}};
+  if (o.torque_limit) d.figures.emplace_back("torque_limit_nm", *o.torque_limit);
+  if (o.min_normal_force) d.figures.emplace_back("normal_force_margin_n", *o.min_normal_force);
   if (thesis_cost) d.figures.emplace_back("thesis_gait_cost", *thesis_cost);
   f.design = d;
   return f;
@@ -169,6 +176,9 @@ Command add_gait_design_command(CLI::App& gait) {
       ->capture_default_str();
   add_number_option(c, "--landing-speed", a->landing_speed, "the swing foot's least downward speed at touchdown, m/s")
       ->capture_default_str();
+  add_number_option(c, "--max-trunk-tilt", a->max_trunk_tilt,
+                    "the trunk's largest tilt from vertical, rad (0 … π/2; the walk's fall criterion is 1)")
+      ->capture_default_str();
   add_number_option(c, "--samples", a->samples, "N: constraint and quadrature instants per step, even (4 … 2000)")
       ->capture_default_str();
   add_number_option(c, "--starts", a->starts, "multi-start points (1 … 1000)")->capture_default_str();
@@ -199,25 +209,37 @@ Command add_gait_design_command(CLI::App& gait) {
               problem.cost_of(gait::Gait(thesis::gait_conditions(find_model(o.model), o.phase), thesis::kSspDuration));
         } catch (const InvalidArgument&) {}
         std::optional<gait_design::OpenLoopCheck> replay;
+        if (r.constraints_hold) replay = r.verification;
         std::optional<WalkResult> walk;
         std::optional<PoincareResult> poincare;
-        if (r.feasible) {
-          replay = gait_design::replay_open_loop(o, r.conditions);
-          if (verify_steps > 0) {
-            const WalkSpec w = verification_walk(r, gamma, verify_steps);
-            walk = Walker(w).walk();
-            if (!walk->steps.empty() && walk->steps.front().touched_down &&
-                walk->steps.front().failure_kind == WalkFailure::none) {
-              const metrics::Trajectory& tr = walk->steps.front().run.trajectory;
-              poincare = analyze_poincare(w, tr.state.row(tr.num_samples() - 1).transpose(),
-                                          gait_design::verification_poincare_options());
-            }
+        std::string closed_loop_problem;  // why the closed-loop check did not walk every step
+        if (r.feasible && verify_steps > 0) {
+          const WalkSpec w = verification_walk(r, gamma, verify_steps);
+          walk = Walker(w).walk();
+          if (!walk->completed) closed_loop_problem = walk->failure;
+          if (!walk->steps.empty() && walk->steps.front().touched_down &&
+              walk->steps.front().failure_kind == WalkFailure::none) {
+            const metrics::Trajectory& tr = walk->steps.front().run.trajectory;
+            poincare = analyze_poincare(w, tr.state.row(tr.num_samples() - 1).transpose(),
+                                        gait_design::verification_poincare_options());
+            if (!poincare->stable)
+              closed_loop_problem += std::string(closed_loop_problem.empty() ? "" : "; ") +
+                                     (poincare->fixed_point_found ? "the periodic walk is not stable"
+                                                                  : "no periodic walk: " + poincare->message);
           }
         }
         if (r.feasible && !a->out.empty())
           write_file(a->out, gait::gait_file_text(gait_file_of(r, thesis_cost),
                                                   "bipedlqr gait design: a gait periodic through the impact\n"
                                                   "(runtime/gait_design/); every command reads it with --gait FILE"));
+        const std::string infeasible_why =
+            r.feasible ? ""
+            : !r.constraints_hold
+                ? "the best start still violates a constraint by " + format_number(r.max_violation, 4) +
+                      " (scaled: cm, weights, limits)"
+                : "the optimizer's gait holds its constraints at the " + std::to_string(o.samples + 1) +
+                      " instants, but its re-simulation breaks them between them: " + r.verification_failures +
+                      " (more --samples)";
         if (a->json_out) {
           json j{{"model", o.model},
                  {"phase", o.phase},
@@ -227,7 +249,20 @@ Command add_gait_design_command(CLI::App& gait) {
                  {"degree", o.degree},
                  {"friction", o.friction},
                  {"clearance_m", o.clearance},
+                 {"torque_limit_nm", o.torque_limit ? json(*o.torque_limit) : json()},
+                 {"min_normal_force_n_margin", o.min_normal_force ? *o.min_normal_force : 0.1 * problem.weight()},
+                 {"landing_speed_m_s", o.landing_speed},
+                 {"max_trunk_tilt_rad", o.max_trunk_tilt},
+                 {"samples", o.samples},
+                 {"starts", o.starts},
+                 {"seed", o.seed},
+                 {"max_evaluations", o.max_evaluations},
+                 {"gamma", gamma},
+                 {"verify_steps", verify_steps},
                  {"feasible", r.feasible},
+                 {"constraints_hold", r.constraints_hold},
+                 {"infeasible_reason", r.feasible ? json() : json(infeasible_why)},
+                 {"closed_loop_ok", walk ? json(closed_loop_problem.empty()) : json()},
                  {"cost", r.margins.cost},
                  {"thesis_gait_cost", thesis_cost ? json(*thesis_cost) : json()},
                  {"max_violation", r.max_violation},
@@ -238,37 +273,36 @@ Command add_gait_design_command(CLI::App& gait) {
                  {"joint_names", r.conditions.joint_names},
                  {"bezier_rad", to_json(r.conditions.bezier)}};
           j.update(margins_json(r.margins));
-          json starts = json::array();
+          json start_list = json::array();
           for (const auto& s : r.starts)
-            starts.push_back({{"start", s.start},
-                              {"evaluations", s.evaluations},
-                              {"cost", std::isfinite(s.cost) ? json(s.cost) : json()},
-                              {"max_violation", std::isfinite(s.max_violation) ? json(s.max_violation) : json()},
-                              {"feasible", s.feasible},
-                              {"status", s.status}});
-          j["starts"] = starts;
+            start_list.push_back({{"start", s.start},
+                                  {"evaluations", s.evaluations},
+                                  {"cost", std::isfinite(s.cost) ? json(s.cost) : json()},
+                                  {"max_violation", std::isfinite(s.max_violation) ? json(s.max_violation) : json()},
+                                  {"feasible", s.feasible},
+                                  {"status", s.status}});
+          j["starts_run"] = start_list;
+          j["open_loop"] = nullptr;
           if (replay) {
             j["open_loop"] = margins_json(replay->margins);
             j["open_loop"]["completed"] = replay->completed;
             j["open_loop"]["max_deviation"] = replay->max_deviation;
             j["open_loop"]["samples"] = replay->samples;
+            j["open_loop"]["failures"] = r.verification_failures;
           }
-          if (walk) j["walk"] = walk_json(*walk);
-          if (poincare)
-            j["poincare"] = poincare_json(*poincare), j["floquet_multipliers"] = j["poincare"]["floquet_multipliers"];
+          j["walk"] = walk ? walk_json(*walk) : json();
+          j["poincare"] = poincare ? poincare_json(*poincare) : json();
+          j["floquet_multipliers"] = poincare ? j["poincare"]["floquet_multipliers"] : json();
           std::cout << j.dump(2) << "\n";
         } else {
           std::printf("gait design on %s/%s: L = %s m in T = %s s (%s m/s), Bézier degree %d, objective %s\n",
                       o.model.c_str(), o.phase.c_str(), format_number(o.step_length).c_str(),
                       format_number(o.duration).c_str(), format_number(o.step_length / o.duration, 4).c_str(), o.degree,
                       gait_design::to_string(o.objective));
-          std::printf("%s after %d evaluations over %d starts (best: start %d) in %s s: cost %s%s\n",
-                      r.feasible ? "feasible" : "INFEASIBLE", r.evaluations, o.starts, r.best_start,
-                      format_number(r.wall_time_s, 3).c_str(), format_number(r.margins.cost, 6).c_str(),
+          std::printf("%s after %d evaluations over %d start%s (best: start %d) in %s s: cost %s%s\n",
+                      r.feasible ? "feasible" : "INFEASIBLE", r.evaluations, o.starts, o.starts == 1 ? "" : "s",
+                      r.best_start, format_number(r.wall_time_s, 3).c_str(), format_number(r.margins.cost, 6).c_str(),
                       thesis_cost ? (" (the thesis' gait: " + format_number(*thesis_cost, 6) + ")").c_str() : "");
-          if (!r.feasible)
-            std::printf("the best start still violates a constraint by %s (scaled: cm, weights, limits)\n",
-                        format_number(r.max_violation, 4).c_str());
           print_margins("design", r.margins, limited);
           if (replay) {
             std::printf("open-loop re-simulation with the feed-forward torques: %s, deviation from the gait ≤ %s\n",
@@ -282,13 +316,21 @@ Command add_gait_design_command(CLI::App& gait) {
                         walk->steps_completed, verify_steps, walk->completed ? "" : ", then ",
                         walk->completed ? "" : walk->failure.c_str());
           if (poincare) {
-            std::printf("Poincaré: %s, spectral radius %s%s\n",
-                        poincare->fixed_point_found ? "fixed point found" : poincare->message.c_str(),
-                        format_number(poincare->spectral_radius, 4).c_str(),
-                        poincare->stable ? " (locally exponentially stable)" : "");
+            if (poincare->fixed_point_found)
+              std::printf("Poincaré: fixed point found, spectral radius %s%s\n",
+                          format_number(poincare->spectral_radius, 4).c_str(),
+                          poincare->stable ? " (locally exponentially stable)" : " (not stable)");
+            else
+              std::printf("Poincaré: %s\n", poincare->message.c_str());
           }
           if (r.feasible && !a->out.empty()) std::printf("wrote %s\n", a->out.c_str());
         }
+        if (!r.feasible) std::fprintf(stderr, "bipedlqr: gait design: infeasible: %s\n", infeasible_why.c_str());
+        if (!closed_loop_problem.empty())
+          std::fprintf(stderr,
+                       "bipedlqr: gait design: warning: the closed-loop check with LQR (γ = %s) did not walk the gait: "
+                       "%s\n",
+                       format_number(gamma).c_str(), closed_loop_problem.c_str());
         return r.feasible ? 0 : 3;
       }};
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -44,6 +45,11 @@ double number(const std::string& source, const toml::table& t, long table_line, 
 }
 
 const char* const kDesignNumbers[] = {"cost",
+                                      "torque_limit_nm",
+                                      "landing_speed_m_s",
+                                      "max_trunk_tilt_rad",
+                                      "samples",
+                                      "max_evaluations",
                                       "thesis_gait_cost",
                                       "step_length_m",
                                       "duration_s",
@@ -188,7 +194,8 @@ GaitFile parse_gait_file(const std::string& text, const std::string& source) {
            "missing: a Bezier gait gives the SSP duration t_f it was designed for");
     const std::optional<double> T = duration->value<double>();
     if (!duration->is_number() || !T) fail(source, line_of(*duration), "duration_s", "must be a number");
-    if (!std::isfinite(*T) || *T <= 0) fail(source, line_of(*duration), "duration_s", "must be finite and > 0");
+    if (!std::isfinite(*T) || *T < 1e-3 || *T > 100)
+      fail(source, line_of(*duration), "duration_s", format_number(*T) + " s must lie in [0.001, 100] s");
     Eigen::MatrixXd b(count, static_cast<Eigen::Index>(alphas.front().size()));
     for (Eigen::Index i = 0; i < count; ++i)
       for (Eigen::Index k = 0; k < b.cols(); ++k)
@@ -203,12 +210,19 @@ GaitFile parse_gait_file(const std::string& text, const std::string& source) {
 }
 
 GaitFile read_gait_file(const std::string& path) {
+  // A device or a pipe (/dev/zero, a FIFO) would never end: only a regular file is read, and no
+  // more of it than the pre-scan's limit takes.
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw IoError(path + ": " + (std::filesystem::exists(path, ec) ? "not a regular file" : "no such file") +
+                  " (a gait file is a TOML file)");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError(path + ": cannot open the gait file");
-  std::ostringstream text;
-  text << in.rdbuf();
+  std::string text(kGaitLimits.max_bytes + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
   if (in.bad()) throw IoError(path + ": cannot read the gait file");
-  return parse_gait_file(text.str(), path);
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  return parse_gait_file(text, path);
 }
 
 GaitConditions gait_for_phase(const GaitFile& file, const std::string& phase,

@@ -1,5 +1,6 @@
 #include "runtime/gait/gait_samples.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -25,8 +26,10 @@ StepGrid make_step_grid(double duration, double step, std::string_view caller) {
                           " s = " + count + " steps, more than the " + std::to_string(kMaxStepCount) + " allowed");
   }
   if (ratio < 1.0 || std::abs(ratio * step - duration) > kStepDivisionTolerance * duration) {
+    const double n = std::max(1.0, std::round(duration / step));
     throw InvalidArgument(who + ": step = " + format_number(step) +
-                          " s does not divide duration t_f = " + format_number(duration) + " s");
+                          " s does not divide duration t_f = " + format_number(duration) + " s (t_f/" +
+                          format_number(n) + " = " + format_number(duration / n, 17) + " s does)");
   }
   StepGrid grid;
   grid.count = static_cast<int>(ratio);

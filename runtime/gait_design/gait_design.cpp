@@ -1,5 +1,6 @@
 #include "runtime/gait_design/gait_design.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -189,7 +190,12 @@ GaitDesignResult design_gait(const GaitDesignOptions& options) {
   result.conditions = problem.conditions(best_x);
   result.margins = e.margins;
   result.max_violation = e.max_violation();
-  result.feasible = result.max_violation <= options.constraint_tolerance;
+  result.constraints_hold = result.max_violation <= options.constraint_tolerance;
+  if (result.constraints_hold) {
+    result.verification = replay_open_loop(options, result.conditions, std::max(400, 10 * options.samples));
+    result.verification_failures = check_failures(options, problem, result.verification);
+  }
+  result.feasible = result.constraints_hold && result.verification_failures.empty();
   result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;
 }

@@ -5,13 +5,16 @@
 // central differences, gait_problem.h), and converges superlinearly near a solution: the problem is
 // small (tens of variables) and smooth, the case it is made for. Start 0 is the deterministic guess
 // (GaitProblem::initial_guess); start k > 0 perturbs it with Gaussian noise of 0.05·k rad from a
-// generator seeded with the seed, so a design is reproducible bit for bit.
+// generator seeded with the seed, so a design is reproducible bit for bit. The gait kept is then
+// re-simulated open loop on a grid ten times finer (gait_verification.h): a design is feasible only
+// when the re-simulation keeps every constraint too.
 #pragma once
 
 #include <string>
 
 #include "runtime/gait/gait.h"
 #include "runtime/gait_design/gait_problem.h"
+#include "runtime/gait_design/gait_verification.h"
 
 namespace bipedlqr::gait_design {
 
@@ -26,12 +29,17 @@ struct GaitDesignStart {
 
 struct GaitDesignResult {
   GaitDesignOptions options;
-  /// Every constraint holds within options.constraint_tolerance at the returned gait. When no start
-  /// reached feasibility the gait is the start of least violation.
+  /// Every constraint holds within options.constraint_tolerance at the returned gait's instants
+  /// (constraints_hold), and its open-loop re-simulation keeps them between the instants too
+  /// (verification_failures empty). When no start reached feasibility the gait is the start of
+  /// least violation.
   bool feasible = false;
-  gait::GaitConditions conditions;  ///< the phase's Bézier gait (duration options.duration)
-  GaitMargins margins;              ///< on the problem's grid
-  double max_violation = 0;         ///< scaled (gait_problem.h)
+  bool constraints_hold = false;
+  OpenLoopCheck verification;         ///< run when constraints_hold
+  std::string verification_failures;  ///< check_failures of it; "" when it passed or was not run
+  gait::GaitConditions conditions;    ///< the phase's Bézier gait (duration options.duration)
+  GaitMargins margins;                ///< on the problem's grid
+  double max_violation = 0;           ///< scaled (gait_problem.h)
   int best_start = 0;
   std::vector<GaitDesignStart> starts;
   int evaluations = 0;  ///< over every start

@@ -68,12 +68,14 @@ void validate(const GaitDesignOptions& o) {
           std::to_string(o.degree) + " must lie in [3, " + std::to_string(gait::kMaxBezierDegree) + "]");
   if (o.torque_limit)
     require(finite_in(*o.torque_limit, 1e-300, 1e9), "--torque-limit",
-            format_number(*o.torque_limit) + " N·m must be finite and > 0");
-  require(finite_in(o.friction, 1e-300, 1e6), "--friction", format_number(o.friction) + " must be finite and > 0");
+            format_number(*o.torque_limit) + " N·m must lie in (0, 1e9]");
+  require(finite_in(o.friction, 1e-300, 1e6), "--friction", format_number(o.friction) + " must lie in (0, 1e6]");
   if (o.min_normal_force)
     require(finite_in(*o.min_normal_force, 0, 1e9), "--min-normal-force",
             format_number(*o.min_normal_force) + " N must be finite and ≥ 0");
   require(finite_in(o.clearance, 0, 10), "--clearance", format_number(o.clearance) + " m must lie in [0, 10]");
+  require(finite_in(o.max_trunk_tilt, 1e-6, 1.5707963267948966), "--max-trunk-tilt",
+          format_number(o.max_trunk_tilt) + " rad must lie in (0, π/2]");
   require(finite_in(o.landing_speed, 0, 100), "--landing-speed",
           format_number(o.landing_speed) + " m/s must lie in [0, 100]");
   require(o.samples >= 4 && o.samples <= 2000 && o.samples % 2 == 0, "--samples",
@@ -109,6 +111,7 @@ struct GaitProblem::Point {
   VectorXd q, qd, qdd, u;
   Eigen::Vector2d foot, foot_velocity;
   StanceReaction reaction;
+  std::vector<double> ends;  // link_endpoints: 4 per link
 };
 
 GaitProblem::GaitProblem(GaitDesignOptions options) : options_(std::move(options)) {
@@ -149,8 +152,34 @@ GaitProblem::GaitProblem(GaitDesignOptions options) : options_(std::move(options
       break;
   }
   const int limited = static_cast<int>(std::count_if(limits_.begin(), limits_.end(), [](double l) { return l > 0; }));
+  // The link ends to keep above the ground: all but the feet (the stance foot at the origin, the
+  // swing foot under its profile), one per position, told apart at a generic pose.
+  {
+    VectorXd q(n_);
+    for (int i = 0; i < n_; ++i) q[i] = 0.1 + 0.07 * i;
+    std::vector<double> E(4 * static_cast<std::size_t>(v.num_links)), P(2 * static_cast<std::size_t>(v.num_points));
+    v.link_endpoints(q.data(), nullptr, E.data());
+    v.joint_positions(q.data(), nullptr, P.data());
+    std::vector<Eigen::Vector2d> seen{Eigen::Vector2d::Zero(), {P[P.size() - 2], P[P.size() - 1]}};
+    for (int e = 0; e < 2 * v.num_links; ++e) {
+      const Eigen::Vector2d at(E[2 * static_cast<std::size_t>(e)], E[2 * static_cast<std::size_t>(e) + 1]);
+      if (std::none_of(seen.begin(), seen.end(), [&](const Eigen::Vector2d& s) { return (s - at).norm() < 1e-9; })) {
+        body_ends_.push_back(e);
+        seen.push_back(at);
+      }
+    }
+    const std::string trunk = m.trunk_link ? m.trunk_link : "";
+    for (int l = 0; l < v.num_links; ++l)
+      if (trunk == v.link_names[l]) trunk_ = l;
+    if (trunk_ >= 0) {
+      const VectorXd home = VectorXd::Zero(n_);
+      v.link_endpoints(home.data(), nullptr, E.data());
+      min_hip_ = 0.5 * E[4 * static_cast<std::size_t>(trunk_) + 3];
+    }
+  }
   const int samples = options_.samples + 1;
-  num_inequalities_ = (options_.samples - 1) + 3 * samples + 2 * limited * samples + 1 + 3 + 1;
+  const int body = static_cast<int>(body_ends_.size()) + (trunk_ >= 0 ? 3 : 0);
+  num_inequalities_ = (options_.samples - 1) + 3 * samples + 2 * limited * samples + body * samples + 1 + 3 + 1;
 }
 
 MatrixXd GaitProblem::coefficients(const VectorXd& x) const {
@@ -217,6 +246,17 @@ void GaitProblem::complete_point(Point& p) const {
     p.foot_velocity.y() += J[static_cast<std::size_t>(n_ + i)] * p.qd[i];
   }
   p.reaction = stance_reaction(v, p.q.data(), p.qd.data(), p.qdd.data(), nullptr, gravity_);
+  p.ends.resize(4 * static_cast<std::size_t>(v.num_links));
+  v.link_endpoints(p.q.data(), nullptr, p.ends.data());
+}
+
+void GaitProblem::measure_body(const Point& p, GaitMargins& g) const {
+  for (int e : body_ends_)
+    g.min_body_height_m = std::min(g.min_body_height_m, p.ends[2 * static_cast<std::size_t>(e) + 1]);
+  if (trunk_ < 0) return;
+  const double* E = p.ends.data() + 4 * trunk_;
+  g.min_hip_height_m = std::min(g.min_hip_height_m, E[3]);
+  g.max_trunk_tilt_rad = std::max(g.max_trunk_tilt_rad, std::abs(std::atan2(E[0] - E[2], E[1] - E[3])));
 }
 
 GaitProblem::Evaluation GaitProblem::evaluate(const VectorXd& x) const {
@@ -231,6 +271,7 @@ GaitProblem::Evaluation GaitProblem::evaluate(const VectorXd& x) const {
   g.min_clearance_m = std::numeric_limits<double>::infinity();
   g.min_normal_force_n = std::numeric_limits<double>::infinity();
   g.min_swing_height_m = std::numeric_limits<double>::infinity();
+  g.min_body_height_m = g.min_hip_height_m = std::numeric_limits<double>::infinity();
   int c = 0;
   double integral = 0;
   std::vector<Point> points(static_cast<std::size_t>(N + 1));
@@ -274,6 +315,16 @@ GaitProblem::Evaluation GaitProblem::evaluate(const VectorXd& x) const {
       g.max_torque_ratio = std::max(g.max_torque_ratio, std::abs(pk.u[j]) / lim);
       e.inequalities[c++] = pk.u[j] / lim - 1.0;
       e.inequalities[c++] = -pk.u[j] / lim - 1.0;
+    }
+    // Clear of the fall criterion.
+    measure_body(pk, g);
+    for (int end : body_ends_) e.inequalities[c++] = -pk.ends[2 * static_cast<std::size_t>(end) + 1] / kCentimetre;
+    if (trunk_ >= 0) {
+      const double* E = pk.ends.data() + 4 * trunk_;
+      const double tilt = std::atan2(E[0] - E[2], E[1] - E[3]);
+      e.inequalities[c++] = (min_hip_ - E[3]) / kCentimetre;
+      e.inequalities[c++] = (tilt - options_.max_trunk_tilt) / options_.max_trunk_tilt;
+      e.inequalities[c++] = (-tilt - options_.max_trunk_tilt) / options_.max_trunk_tilt;
     }
   }
   // Touchdown: where and how the foot lands, and the impact.
@@ -323,6 +374,32 @@ void GaitProblem::gradients(const VectorXd& x, VectorXd& objective_gradient, Mat
   }
 }
 
+GaitMargins GaitProblem::empty_margins() {
+  GaitMargins g;
+  g.min_clearance_m = g.min_normal_force_n = g.min_swing_height_m = std::numeric_limits<double>::infinity();
+  g.min_body_height_m = g.min_hip_height_m = std::numeric_limits<double>::infinity();
+  return g;
+}
+
+void GaitProblem::accumulate(const VectorXd& q, const VectorXd& qd, const VectorXd& qdd, double s,
+                             GaitMargins& g) const {
+  Point p;
+  p.q = q, p.qd = qd, p.qdd = qdd;
+  complete_point(p);
+  measure_body(p, g);
+  for (int j = 0; j < n_; ++j) {
+    g.peak_torque_nm = std::max(g.peak_torque_nm, std::abs(p.u[j]));
+    const double lim = limits_[static_cast<std::size_t>(j)];
+    if (lim > 0) g.max_torque_ratio = std::max(g.max_torque_ratio, std::abs(p.u[j]) / lim);
+  }
+  g.min_normal_force_n = std::min(g.min_normal_force_n, p.reaction.force.y());
+  g.max_friction_ratio = std::max(g.max_friction_ratio, p.reaction.friction_ratio);
+  if (s > 0 && s < 1) {
+    g.min_clearance_m = std::min(g.min_clearance_m, p.foot.y() - 4.0 * options_.clearance * s * (1.0 - s));
+    g.min_swing_height_m = std::min(g.min_swing_height_m, p.foot.y());
+  }
+}
+
 GaitMargins GaitProblem::measure(const gait::Gait& gait) const {
   const Variant& v = *variant_;
   std::vector<int> index(static_cast<std::size_t>(n_));
@@ -332,8 +409,7 @@ GaitMargins GaitProblem::measure(const gait::Gait& gait) const {
                           " joints, the phase " + std::to_string(n_) + " coordinates");
   const int N = options_.samples;
   const double T = gait.duration(), h = T / N;
-  GaitMargins g;
-  g.min_clearance_m = g.min_normal_force_n = g.min_swing_height_m = std::numeric_limits<double>::infinity();
+  GaitMargins g = empty_margins();
   double integral = 0;
   Point p;
   p.q.resize(n_), p.qd.resize(n_), p.qdd.resize(n_);
@@ -343,23 +419,13 @@ GaitMargins GaitProblem::measure(const gait::Gait& gait) const {
       const gait::JointPath& path = gait.path(index[static_cast<std::size_t>(i)]);
       p.q[i] = path.position(t), p.qd[i] = path.velocity(t), p.qdd[i] = path.acceleration(t);
     }
+    accumulate(p.q, p.qd, p.qdd, static_cast<double>(k) / N, g);
     complete_point(p);
     double integrand = 0;
-    for (int j = 0; j < n_; ++j) {
+    for (int j = 0; j < n_; ++j)
       integrand += options_.objective == GaitObjective::torque ? p.u[j] * p.u[j] : smooth_positive(p.u[j] * p.qd[j]);
-      g.peak_torque_nm = std::max(g.peak_torque_nm, std::abs(p.u[j]));
-      const double lim = limits_[static_cast<std::size_t>(j)];
-      if (lim > 0) g.max_torque_ratio = std::max(g.max_torque_ratio, std::abs(p.u[j]) / lim);
-    }
     const double simpson = (k == 0 || k == N) ? 1.0 : (k % 2 == 1 ? 4.0 : 2.0);
     integral += simpson * integrand * h / 3.0;
-    g.min_normal_force_n = std::min(g.min_normal_force_n, p.reaction.force.y());
-    g.max_friction_ratio = std::max(g.max_friction_ratio, p.reaction.friction_ratio);
-    if (k > 0 && k < N) {
-      const double s = static_cast<double>(k) / N;
-      g.min_clearance_m = std::min(g.min_clearance_m, p.foot.y() - 4.0 * options_.clearance * s * (1.0 - s));
-      g.min_swing_height_m = std::min(g.min_swing_height_m, p.foot.y());
-    }
     if (k == N) {
       g.landing_velocity_m_s = p.foot_velocity.y();
       g.touchdown_error_m = (p.foot - Eigen::Vector2d(options_.step_length, 0.0)).norm();

@@ -34,7 +34,10 @@
 //              |F_t| ≤ μ F_n at every sample; |u_j| ≤ the joint's limit where it has one; the swing
 //              foot comes down at the end at least at a landing speed; the impact's impulse pushes
 //              (F_n ≥ 0) within the friction cone; the old stance foot leaves the ground after it
-//              (its vertical velocity ≥ 0, as the impact map assumes).
+//              (its vertical velocity ≥ 0, as the impact map assumes); the biped stays clear of the
+//              walk's fall criterion: every link end but the feet above the ground, the trunk's
+//              lower end (the hip) above half its standing height and its tilt within
+//              max_trunk_tilt (runtime/simulate/simulate.h's defaults).
 //
 // Gradients are central finite differences of the whole evaluation (objective and every
 // constraint in one pass per perturbation), steps h_i = ε^(1/3) max(1, |x_i|) (ε the machine
@@ -76,6 +79,7 @@ struct GaitDesignOptions {
   std::optional<double> min_normal_force;
   double clearance = 0.02;             ///< c, m (≥ 0): the profile's peak at mid-step
   double landing_speed = 0.05;         ///< the swing foot's least downward speed at touchdown, m/s (≥ 0)
+  double max_trunk_tilt = 1.0;         ///< the trunk's tilt from vertical, rad, in (0, π/2] (the fall criterion's)
   int samples = 40;                    ///< N, even, in [4, 2000]
   int starts = 4;                      ///< multi-start points (the first is the deterministic guess), ≥ 1
   unsigned long long seed = 1;         ///< the other starts' perturbations
@@ -105,6 +109,9 @@ struct GaitMargins {
   Eigen::Vector2d impulse = Eigen::Vector2d::Zero();  ///< the impact's impulse on the landing foot, N·s
   double liftoff_velocity_m_s = 0;                    ///< the old stance foot's vertical velocity after the impact
   double min_swing_height_m = 0;                      ///< the swing foot's least height at the interior samples, m
+  double min_body_height_m = 0;                       ///< the least height of a link end but the feet, m (inf: none)
+  double min_hip_height_m = 0;                        ///< the trunk's lower end's least height, m (inf: no trunk)
+  double max_trunk_tilt_rad = 0;                      ///< the trunk's largest |tilt| from vertical, rad (0: no trunk)
   double cost = 0;                                    ///< the objective
 };
 
@@ -156,6 +163,13 @@ class GaitProblem {
   GaitMargins measure(const gait::Gait& gait) const;
   /// measure(gait).cost.
   double cost_of(const gait::Gait& gait) const { return measure(gait).cost; }
+  /// Margins to accumulate into: every minimum +inf, every maximum 0.
+  static GaitMargins empty_margins();
+  /// Accumulates into `g` what the state (q, q̇) with accelerations q̈ (the phase's coordinates)
+  /// at phase s = t/T in [0, 1] achieves: the stance reaction, the torques (inverse dynamics), the
+  /// body's heights and the trunk's tilt, and for 0 < s < 1 the swing foot's height and clearance.
+  void accumulate(const Eigen::VectorXd& q, const Eigen::VectorXd& qd, const Eigen::VectorXd& qdd, double s,
+                  GaitMargins& g) const;
 
   /// The first start: end pose with the swing foot at (L, 0) (damped least squares from the home
   /// pose), a mid pose with the swing foot lifted at mid-step, and the end velocity of a straight
@@ -166,6 +180,7 @@ class GaitProblem {
 
  private:
   struct Point;
+  void measure_body(const Point& p, GaitMargins& g) const;
   void evaluate_point(const Eigen::MatrixXd& alpha, double t, Point& out) const;
   void complete_point(Point& p) const;  // u, the swing foot and the reaction from p.q, p.qd, p.qdd
   Eigen::VectorXd solve_pose(const Eigen::Vector2d& foot, const Eigen::VectorXd& from) const;
@@ -178,6 +193,9 @@ class GaitProblem {
   double mass_ = 0, gravity_ = 0, min_normal_ = 0;
   double cost_scale_ = 1;
   int num_inequalities_ = 0;
+  std::vector<int> body_ends_;  // link ends (2 l + 0 upper, 2 l + 1 lower) kept above the ground
+  int trunk_ = -1;              // the trunk link, −1 for none
+  double min_hip_ = 0;          // half the trunk's lower end's standing height, m
 };
 
 }  // namespace bipedlqr::gait_design

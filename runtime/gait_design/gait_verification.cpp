@@ -6,6 +6,7 @@
 #include <map>
 
 #include "runtime/common/error.h"
+#include "runtime/common/format.h"
 #include "runtime/simulate/integrator.h"
 #include "runtime/walk/ground_contact.h"
 #include "runtime/walk/impact.h"
@@ -15,28 +16,19 @@ namespace bipedlqr::gait_design {
 using Eigen::VectorXd;
 
 OpenLoopCheck replay_open_loop(const GaitDesignOptions& options, const gait::GaitConditions& conditions, int samples) {
-  validate(options);
   if (samples < 4) throw InvalidArgument("replay_open_loop: samples " + std::to_string(samples) + " < 4");
+  const GaitProblem problem(options);
   const Model& model = find_model(options.model);
-  const Variant& v = find_variant(model, options.phase);
+  const Variant& v = problem.variant();
   const int n = v.num_q;
   const double T = options.duration;
   const std::vector<std::string> coords(v.coordinate_names, v.coordinate_names + n);
   const gait::Gait g(gait::reorder(conditions, coords), T);
-  const double gravity = gravity_acceleration(v);
-  const std::map<std::string, double> table_limits = model_torque_limits(model);
-  std::vector<double> limits(static_cast<std::size_t>(n), 0.0);
-  for (int j = 0; j < n; ++j) {
-    if (options.torque_limit) {
-      limits[static_cast<std::size_t>(j)] = *options.torque_limit;
-    } else if (const auto it = table_limits.find(coords[static_cast<std::size_t>(j)]); it != table_limits.end()) {
-      limits[static_cast<std::size_t>(j)] = it->second;
-    }
-  }
   // The feed-forward torque at time t: the inverse dynamics of the gait.
+  VectorXd gq(n), gqd(n), gqdd(n);
   auto feedforward = [&](double t, double* u) {
-    const VectorXd q = g.position(t), qd = g.velocity(t), qdd = g.acceleration(t);
-    v.inverse_dynamics(q.data(), qd.data(), qdd.data(), nullptr, u);
+    g.evaluate(t, gq, gqd, gqdd);
+    v.inverse_dynamics(gq.data(), gqd.data(), gqdd.data(), nullptr, u);
   };
   OdeSystem sys;
   sys.n = 2 * n;
@@ -53,20 +45,18 @@ OpenLoopCheck replay_open_loop(const GaitDesignOptions& options, const gait::Gai
   OpenLoopCheck r;
   r.samples = samples + 1;
   GaitMargins& m = r.margins;
-  m.min_clearance_m = std::numeric_limits<double>::infinity();
-  m.min_normal_force_n = std::numeric_limits<double>::infinity();
+  m = GaitProblem::empty_margins();
   VectorXd x(2 * n);
   x << g.position(0), g.velocity(0);
   const VectorXd x0 = x;
-  std::vector<double> points(2 * static_cast<std::size_t>(v.num_points)), J(2 * static_cast<std::size_t>(n));
-  std::vector<double> qdd(static_cast<std::size_t>(n));
+  VectorXd qdd(n);
   for (int k = 0; k <= samples; ++k) {
     const double t = T * k / samples;
     if (k > 0) {
       const IntegrateResult ir =
           integrate(sys, T * (k - 1) / samples, t, x.data(), io, [](double, const double*) { return true; });
       if (!ir.ok) {
-        r.message = "the open-loop run stopped at t = " + std::to_string(ir.t) + " s: " + ir.message;
+        r.message = "the open-loop run stopped at t = " + format_number(ir.t) + " s: " + ir.message;
         return r;
       }
     }
@@ -75,29 +65,16 @@ OpenLoopCheck replay_open_loop(const GaitDesignOptions& options, const gait::Gai
     r.max_deviation = std::max(r.max_deviation, (x - ref).cwiseAbs().maxCoeff());
     feedforward(t, u.data());
     v.forward_dynamics(x.data(), x.data() + n, u.data(), nullptr, qdd.data());
-    const StanceReaction F = stance_reaction(v, x.data(), x.data() + n, qdd.data(), nullptr, gravity);
-    m.min_normal_force_n = std::min(m.min_normal_force_n, F.force.y());
-    m.max_friction_ratio = std::max(m.max_friction_ratio, F.friction_ratio);
-    for (int j = 0; j < n; ++j) {
-      const double a = std::abs(u[static_cast<std::size_t>(j)]);
-      m.peak_torque_nm = std::max(m.peak_torque_nm, a);
-      if (limits[static_cast<std::size_t>(j)] > 0)
-        m.max_torque_ratio = std::max(m.max_torque_ratio, a / limits[static_cast<std::size_t>(j)]);
-    }
-    v.joint_positions(x.data(), nullptr, points.data());
-    const double height = points.back(), s = t / T;
-    if (k > 0 && k < samples)
-      m.min_clearance_m = std::min(m.min_clearance_m, height - 4.0 * options.clearance * s * (1.0 - s));
-    if (k == samples) {
-      m.touchdown_error_m =
-          (Eigen::Vector2d(points[points.size() - 2], height) - Eigen::Vector2d(options.step_length, 0.0)).norm();
-      v.swing_foot_jacobian(x.data(), nullptr, J.data());
-      double vy = 0;
-      for (int i = 0; i < n; ++i) vy += J[static_cast<std::size_t>(n + i)] * x[n + i];
-      m.landing_velocity_m_s = vy;
-    }
+    problem.accumulate(x.head(n), x.tail(n), qdd, static_cast<double>(k) / samples, m);
   }
-  // Through the impact: the run's end, mapped and mirrored, against the gait's start.
+  // The landing, and through the impact: the run's end, mapped and mirrored, against the gait's start.
+  std::vector<double> points(2 * static_cast<std::size_t>(v.num_points)), J(2 * static_cast<std::size_t>(n));
+  v.joint_positions(x.data(), nullptr, points.data());
+  m.touchdown_error_m =
+      (Eigen::Vector2d(points[points.size() - 2], points.back()) - Eigen::Vector2d(options.step_length, 0.0)).norm();
+  v.swing_foot_jacobian(x.data(), nullptr, J.data());
+  m.landing_velocity_m_s = 0;
+  for (int i = 0; i < n; ++i) m.landing_velocity_m_s += J[static_cast<std::size_t>(n + i)] * x[n + i];
   const ImpactResult impact = impact_map(v, x.head(n), x.tail(n));
   m.impulse = impact.impulse;
   m.liftoff_velocity_m_s = impact.qd_e_plus[n + 1];
@@ -105,12 +82,39 @@ OpenLoopCheck replay_open_loop(const GaitDesignOptions& options, const gait::Gai
   for (int i = 0; i < n; ++i) {
     const std::string mirrored = gait::mirror_joint_name(other.coordinate_names[i]);
     const auto j = static_cast<Eigen::Index>(std::find(coords.begin(), coords.end(), mirrored) - coords.begin());
-    if (j >= n) throw InvalidArgument("replay_open_loop: the phases' coordinates do not mirror each other");
     m.periodicity_error =
         std::max({m.periodicity_error, std::abs(x0[j] - impact.q_plus[i]), std::abs(x0[n + j] - impact.qd_plus[i])});
   }
   r.completed = true;
   return r;
+}
+
+std::string check_failures(const GaitDesignOptions& o, const GaitProblem& problem, const OpenLoopCheck& c) {
+  if (!c.completed) return c.message;
+  const GaitMargins& m = c.margins;
+  const double rel = kCheckTolerance;
+  const double min_normal = o.min_normal_force ? *o.min_normal_force : 0.1 * problem.weight();
+  std::string f;
+  auto fail = [&](bool bad, const std::string& what) {
+    if (bad) f += (f.empty() ? "" : "; ") + what;
+  };
+  fail(!(c.max_deviation <= 1e-3), "the run leaves the gait by " + format_number(c.max_deviation, 3) + " (rad, rad/s)");
+  fail(!(m.min_clearance_m >= -1e-3),
+       "the swing foot dips " + format_number(-1e3 * m.min_clearance_m, 3) + " mm below the clearance profile");
+  fail(!(m.min_normal_force_n >= min_normal * (1 - rel) - 1e-9),
+       "the normal force falls to " + format_number(m.min_normal_force_n, 4) + " N");
+  fail(!(m.max_friction_ratio <= o.friction * (1 + rel)),
+       "the friction ratio reaches " + format_number(m.max_friction_ratio, 4));
+  fail(!(m.max_torque_ratio <= 1 + rel),
+       "a torque reaches " + format_number(100 * m.max_torque_ratio, 4) + " % of its limit");
+  fail(!(m.min_body_height_m >= -1e-3),
+       "a link end goes " + format_number(-1e3 * m.min_body_height_m, 3) + " mm below the ground");
+  fail(!(m.max_trunk_tilt_rad <= o.max_trunk_tilt * (1 + rel)),
+       "the trunk tilts " + format_number(m.max_trunk_tilt_rad, 4) + " rad");
+  fail(!(m.periodicity_error <= 1e-3),
+       "the mirrored post-impact state misses the start by " + format_number(m.periodicity_error, 3));
+  fail(!(m.landing_velocity_m_s < 0), "the swing foot does not come down at touchdown");
+  return f;
 }
 
 }  // namespace bipedlqr::gait_design

@@ -28,6 +28,14 @@ struct OpenLoopCheck {
 OpenLoopCheck replay_open_loop(const GaitDesignOptions& options, const gait::GaitConditions& conditions,
                                int samples = 400);
 
+/// The re-simulation's verdict on the options' constraints: "" when the run completed, followed the
+/// gait to 1e-3 (rad, rad/s) and kept every margin — within 1 mm for heights, within
+/// kCheckTolerance (relative) for forces, ratios and the tilt — else what it breaks, "; "-joined.
+/// A design grid too coarse for the gait's motion is what this catches: the optimizer holds the
+/// constraints at its instants only.
+inline constexpr double kCheckTolerance = 1e-3;
+std::string check_failures(const GaitDesignOptions& options, const GaitProblem& problem, const OpenLoopCheck& check);
+
 /// The Poincaré analysis options of a designed gait's closed-loop check: integrator tolerances
 /// rtol 1e-8, atol 1e-10 and a finite-difference step of 1e-4 (rounding ~1e-8/1e-4 in the
 /// Jacobian). A designed gait's walk switches controllers every Δ and tracks a moving polynomial

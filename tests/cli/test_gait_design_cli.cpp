@@ -30,9 +30,29 @@ TEST_CASE("gait design --json --out: the documented keys, a gait file the other 
   const std::string out = work("designed.toml");
   fs::remove(out);
   const json j = run_json("gait design --starts 2 --verify-steps 3 --json --out " + out);
-  cli_test::has_keys(j, {"feasible", "cost", "objective", "min_clearance_m", "min_normal_force_n", "max_friction_ratio",
-                         "max_torque_ratio", "periodicity_error", "out", "thesis_gait_cost", "open_loop", "walk",
-                         "poincare", "floquet_multipliers", "bezier_rad", "starts"});
+  cli_test::has_keys(j, {"feasible",
+                         "cost",
+                         "objective",
+                         "min_clearance_m",
+                         "min_normal_force_n",
+                         "max_friction_ratio",
+                         "max_torque_ratio",
+                         "periodicity_error",
+                         "out",
+                         "thesis_gait_cost",
+                         "open_loop",
+                         "walk",
+                         "poincare",
+                         "floquet_multipliers",
+                         "bezier_rad",
+                         "starts_run",
+                         "constraints_hold",
+                         "infeasible_reason",
+                         "closed_loop_ok",
+                         "torque_limit_nm",
+                         "samples",
+                         "seed",
+                         "gamma"});
   REQUIRE(j["feasible"] == true);
   CHECK(j["objective"] == "torque");
   CHECK(j["out"] == out);
@@ -56,6 +76,10 @@ TEST_CASE("gait design --json --out: the documented keys, a gait file the other 
   CHECK(run_json("tune --scenario gait=" + out + ",feedforward=true --tune gamma --max-evals 3 --quiet --json")
             .contains("objective_best"));
   CHECK(run("tune --scenario gait=" + out + ",ssp=0.9 --tune gamma --max-evals 3 --quiet").status == 2);
+  // The file says which model it was designed for: another model's commands refuse it.
+  const cli_test::Run other = run_all("simulate --model leines2010-anatomical --gait " + out);
+  CHECK(other.status == 2);
+  CHECK(other.out.find("designed for model leines2010") != std::string::npos);
   // A designed gait fixes t_f: another --ssp is refused, naming it.
   const cli_test::Run bad = run_all("simulate --gait " + out + " --ssp 0.9");
   CHECK(bad.status == 2);
@@ -76,6 +100,22 @@ TEST_CASE("gait design: an infeasible request is reported with its violation, ex
   const cli_test::Run weak = run_all("gait design --torque-limit 1 --starts 1 --max-evaluations 60");
   CHECK(weak.status == 3);
   CHECK(weak.out.find("INFEASIBLE") != std::string::npos);
+}
+
+TEST_CASE("gait design: a grid too coarse for the gait is caught by the re-simulation: infeasible, exit 3") {
+  // At 5 instants the optimizer holds a 20 N·m limit; between them the re-simulated torques break it.
+  const cli_test::Run r = run_all("gait design --samples 4 --torque-limit 20 --starts 1 --verify-steps 0 --json");
+  CHECK(r.status == 3);
+  CHECK(r.out.find("re-simulation breaks them") != std::string::npos);
+}
+
+TEST_CASE("--gait: a device or a missing file is refused, never read forever") {
+  for (const char* path : {"/dev/zero", "/nonexistent/gait.toml"}) {
+    CAPTURE(path);
+    const cli_test::Run r = run_all(std::string("simulate --gait ") + path);
+    CHECK(r.status == 2);
+    CHECK(r.out.find(path) != std::string::npos);
+  }
 }
 
 TEST_CASE("gait design: bad input is refused naming the option (exit 2)") {

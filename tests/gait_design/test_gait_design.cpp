@@ -77,6 +77,22 @@ TEST_CASE("gait_design: an open-loop re-simulation follows the gait and keeps ev
   CHECK(c.margins.max_torque_ratio < 1 + 1e-3);
   CHECK(c.margins.landing_velocity_m_s < -o.landing_speed * (1 - 1e-3));
   CHECK(c.margins.touchdown_error_m < 1e-4);
+  // Clear of the walk's fall criterion: the body above the ground, the trunk within its tilt.
+  CHECK(c.margins.min_body_height_m > 0);
+  CHECK(c.margins.max_trunk_tilt_rad < o.max_trunk_tilt);
+  CHECK(check_failures(o, GaitProblem(o), c).empty());
+  CHECK(r.verification_failures.empty());
+}
+
+TEST_CASE("gait_design: a grid too coarse for the gait: the constraints hold at its instants, the check refuses it") {
+  GaitDesignOptions o = default_options();
+  o.samples = 4;
+  o.torque_limit = 20.0;
+  o.starts = 1;
+  const GaitDesignResult r = design_gait(o);
+  REQUIRE(r.constraints_hold);
+  CHECK_FALSE(r.feasible);
+  CHECK(r.verification_failures.find("torque") != std::string::npos);
 }
 
 TEST_CASE("gait_design: the designed gait costs less than the thesis' gait under the same objective") {
