@@ -11,6 +11,7 @@
 #include <nlopt.h>
 
 #include "runtime/common/error.h"
+#include "runtime/gait_design/limping_gait.h"
 
 namespace bipedlqr::gait_design {
 
@@ -56,9 +57,10 @@ const char* describe(nlopt_result r) {
 
 // One evaluation with its gradients, cached for the x NLopt asks about: SLSQP asks the objective
 // and both constraint sets at the same point, one after the other.
+template <class Problem>
 class Evaluator {
  public:
-  explicit Evaluator(const GaitProblem& problem) : problem_(problem) {}
+  explicit Evaluator(const Problem& problem) : problem_(problem) {}
 
   const GaitProblem::Evaluation& at(const double* x, bool with_gradients) {
     const int n = problem_.num_variables();
@@ -89,7 +91,7 @@ class Evaluator {
   const MatrixXd& equality_jacobian() const { return J_eq_; }
 
  private:
-  const GaitProblem& problem_;
+  const Problem& problem_;
   VectorXd x_, grad_;
   MatrixXd J_ineq_, J_eq_;
   GaitProblem::Evaluation value_;
@@ -97,8 +99,9 @@ class Evaluator {
   int evaluations_ = 0;
 };
 
+template <class Problem>
 double objective(unsigned n, const double* x, double* grad, void* data) {
-  auto& e = *static_cast<Evaluator*>(data);
+  auto& e = *static_cast<Evaluator<Problem>*>(data);
   const GaitProblem::Evaluation& v = e.at(x, grad != nullptr);
   if (e.failed()) {
     if (grad) std::fill(grad, grad + n, 0.0);
@@ -108,8 +111,9 @@ double objective(unsigned n, const double* x, double* grad, void* data) {
   return v.objective;
 }
 
+template <class Problem>
 void constraints(bool equality, unsigned m, double* result, unsigned n, const double* x, double* grad, void* data) {
-  auto& e = *static_cast<Evaluator*>(data);
+  auto& e = *static_cast<Evaluator<Problem>*>(data);
   const GaitProblem::Evaluation& v = e.at(x, grad != nullptr);
   if (e.failed()) {
     std::fill(result, result + m, 1e10);
@@ -123,38 +127,36 @@ void constraints(bool equality, unsigned m, double* result, unsigned n, const do
         equality ? e.equality_jacobian() : e.inequality_jacobian();
 }
 
+template <class Problem>
 void inequality_constraints(unsigned m, double* r, unsigned n, const double* x, double* g, void* d) {
-  constraints(false, m, r, n, x, g, d);
+  constraints<Problem>(false, m, r, n, x, g, d);
 }
+template <class Problem>
 void equality_constraints(unsigned m, double* r, unsigned n, const double* x, double* g, void* d) {
-  constraints(true, m, r, n, x, g, d);
+  constraints<Problem>(true, m, r, n, x, g, d);
 }
 
-}  // namespace
-
-GaitDesignResult design_gait(const GaitDesignOptions& options) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const GaitProblem problem(options);
-  GaitDesignResult result;
-  result.options = options;
+// SLSQP from every start; the best x, the starts' records into result.
+template <class Problem>
+VectorXd optimize(const Problem& problem, const GaitDesignOptions& options, GaitDesignResult& result) {
   const int nx = problem.num_variables();
   std::mt19937_64 rng(options.seed);
   VectorXd best_x;
   double best_cost = std::numeric_limits<double>::infinity(), best_violation = std::numeric_limits<double>::infinity();
   for (int s = 0; s < options.starts; ++s) {
     VectorXd x = s == 0 ? problem.initial_guess() : problem.perturbed_guess(rng, 0.05 * s);
-    Evaluator evaluator(problem);
+    Evaluator<Problem> evaluator(problem);
     NloptPtr opt(nlopt_create(NLOPT_LD_SLSQP, static_cast<unsigned>(nx)));
     if (!opt) throw InvalidArgument("gait design: NLopt could not create SLSQP");
-    nlopt_set_min_objective(opt.get(), objective, &evaluator);
+    nlopt_set_min_objective(opt.get(), objective<Problem>, &evaluator);
     const std::vector<double> tol_in(static_cast<std::size_t>(problem.num_inequalities()),
                                      0.1 * options.constraint_tolerance);
     const std::vector<double> tol_eq(static_cast<std::size_t>(problem.num_equalities()),
                                      0.1 * options.constraint_tolerance);
     nlopt_add_inequality_mconstraint(opt.get(), static_cast<unsigned>(problem.num_inequalities()),
-                                     inequality_constraints, &evaluator, tol_in.data());
-    nlopt_add_equality_mconstraint(opt.get(), static_cast<unsigned>(problem.num_equalities()), equality_constraints,
-                                   &evaluator, tol_eq.data());
+                                     inequality_constraints<Problem>, &evaluator, tol_in.data());
+    nlopt_add_equality_mconstraint(opt.get(), static_cast<unsigned>(problem.num_equalities()),
+                                   equality_constraints<Problem>, &evaluator, tol_eq.data());
     nlopt_set_maxeval(opt.get(), options.max_evaluations);
     nlopt_set_ftol_rel(opt.get(), 1e-12);
     nlopt_set_xtol_rel(opt.get(), 1e-12);
@@ -186,6 +188,36 @@ GaitDesignResult design_gait(const GaitDesignOptions& options) {
     result.starts.push_back(st);
   }
   if (best_x.size() == 0) throw NoSolution("gait design: no start could be evaluated");
+  return best_x;
+}
+
+}  // namespace
+
+GaitDesignResult design_gait(const GaitDesignOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  GaitDesignResult result;
+  result.options = options;
+  if (!options.free_joint.empty()) {
+    const LimpingGaitProblem problem(options);
+    const VectorXd x = optimize(problem, options, result);
+    const GaitProblem::Evaluation e = problem.evaluate(x);
+    double fit_a = 0, fit_b = 0;
+    result.conditions = problem.conditions(x, 0, &fit_a);
+    result.next_conditions = problem.conditions(x, 1, &fit_b);
+    result.passive_fit_error = std::max(fit_a, fit_b);
+    result.margins = e.margins;
+    result.max_violation = e.max_violation();
+    result.constraints_hold = result.max_violation <= options.constraint_tolerance;
+    if (result.constraints_hold) {
+      result.verification = replay_limping(problem, x);
+      result.verification_failures = check_failures(options, problem.phase(0), result.verification);
+    }
+    result.feasible = result.constraints_hold && result.verification_failures.empty();
+    result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return result;
+  }
+  const GaitProblem problem(options);
+  const VectorXd best_x = optimize(problem, options, result);
   const GaitProblem::Evaluation e = problem.evaluate(best_x);
   result.conditions = problem.conditions(best_x);
   result.margins = e.margins;

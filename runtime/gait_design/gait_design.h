@@ -10,6 +10,7 @@
 // when the re-simulation keeps every constraint too.
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include "runtime/gait/gait.h"
@@ -38,8 +39,12 @@ struct GaitDesignResult {
   OpenLoopCheck verification;         ///< run when constraints_hold
   std::string verification_failures;  ///< check_failures of it; "" when it passed or was not run
   gait::GaitConditions conditions;    ///< the phase's Bézier gait (duration options.duration)
-  GaitMargins margins;                ///< on the problem's grid
-  double max_violation = 0;           ///< scaled (gait_problem.h)
+  /// A limping gait's (options.free_joint) other phase: its own gait, not the mirror; unset otherwise.
+  std::optional<gait::GaitConditions> next_conditions;
+  /// A limping gait: the passive rows' least-squares fit's largest miss of the zero dynamics, rad.
+  double passive_fit_error = 0;
+  GaitMargins margins;       ///< on the problem's grid
+  double max_violation = 0;  ///< scaled (gait_problem.h)
   int best_start = 0;
   std::vector<GaitDesignStart> starts;
   int evaluations = 0;  ///< over every start

@@ -95,6 +95,15 @@ void validate(const GaitDesignOptions& o) {
               v.touchdown_phase && v.touchdown_relabel,
           "--model", std::string(m.name) + "'s variant " + v.name + " lacks the walking kernels");
   const Variant& other = find_variant(m, v.touchdown_phase);
+  if (!o.free_joint.empty()) {
+    for (const Variant* ph : {&v, &other}) {
+      const std::vector<std::string> coords(ph->coordinate_names, ph->coordinate_names + ph->num_q);
+      require(std::find(coords.begin(), coords.end(), o.free_joint) != coords.end(), "--free",
+              "'" + o.free_joint + "' is not a coordinate of " + ph->name +
+                  " (a joint of both support phases: not a stance ankle)");
+      find_variant(m, std::string(ph->name) + "_free_" + o.free_joint);  // the walk's plant; throws naming it
+    }
+  }
   require(other.num_q == v.num_q, "--phase", std::string(v.name) + " and " + other.name + " differ in size");
   for (int i = 0; i < other.num_q; ++i) {
     const std::string mirrored = gait::mirror_joint_name(other.coordinate_names[i]);
@@ -222,16 +231,6 @@ gait::GaitConditions GaitProblem::conditions(const VectorXd& x) const {
                                  options_.duration);
 }
 
-void GaitProblem::evaluate_point(const MatrixXd& alpha, double t, Point& p) const {
-  p.q.resize(n_), p.qd.resize(n_), p.qdd.resize(n_);
-  for (int j = 0; j < n_; ++j) {
-    const VectorXd a = alpha.row(j).transpose();
-    const gait::BezierPath path = gait::make_bezier_path(a.data(), static_cast<int>(a.size()), options_.duration);
-    p.q[j] = path.position(t), p.qd[j] = path.velocity(t), p.qdd[j] = path.acceleration(t);
-  }
-  complete_point(p);
-}
-
 void GaitProblem::complete_point(Point& p) const {
   const Variant& v = *variant_;
   p.u.resize(n_);
@@ -259,119 +258,116 @@ void GaitProblem::measure_body(const Point& p, GaitMargins& g) const {
   g.max_trunk_tilt_rad = std::max(g.max_trunk_tilt_rad, std::abs(std::atan2(E[0] - E[2], E[1] - E[3])));
 }
 
-GaitProblem::Evaluation GaitProblem::evaluate(const VectorXd& x) const {
-  const MatrixXd alpha = coefficients(x);
+double GaitProblem::phase_constraints(const MatrixXd& Q, const MatrixXd& QD, const MatrixXd& QDD, double* out,
+                                      GaitMargins& g, ImpactResult* impact_out, Eigen::Vector2d* landing) const {
   const int N = options_.samples;
-  const double T = options_.duration, h = T / N, w = weight();
-  const double mu = options_.friction;
-  Evaluation e;
-  e.inequalities.resize(num_inequalities_);
-  e.equalities.resize(2);
-  GaitMargins& g = e.margins;
-  g.min_clearance_m = std::numeric_limits<double>::infinity();
-  g.min_normal_force_n = std::numeric_limits<double>::infinity();
-  g.min_swing_height_m = std::numeric_limits<double>::infinity();
-  g.min_body_height_m = g.min_hip_height_m = std::numeric_limits<double>::infinity();
+  if (Q.rows() != N + 1 || Q.cols() != n_ || QD.rows() != N + 1 || QD.cols() != n_ || QDD.rows() != N + 1 ||
+      QDD.cols() != n_)
+    throw InvalidArgument("GaitProblem::phase_constraints: the motion must be " + std::to_string(N + 1) + "×" +
+                          std::to_string(n_));
+  const double h = options_.duration / N, w = weight(), mu = options_.friction;
+  g = empty_margins();
   int c = 0;
   double integral = 0;
-  std::vector<Point> points(static_cast<std::size_t>(N + 1));
+  Point pk;
   for (int k = 0; k <= N; ++k) {
-    Point& pk = points[static_cast<std::size_t>(k)];
-    evaluate_point(alpha, k * h, pk);
+    pk.q = Q.row(k).transpose(), pk.qd = QD.row(k).transpose(), pk.qdd = QDD.row(k).transpose();
+    complete_point(pk);
     double integrand = 0;
-    for (int j = 0; j < n_; ++j) {
-      if (options_.objective == GaitObjective::torque) {
-        integrand += pk.u[j] * pk.u[j];
-      } else {
-        integrand += smooth_positive(pk.u[j] * pk.qd[j]);
-      }
-    }
+    for (int j = 0; j < n_; ++j)
+      integrand +=
+          options_.objective == GaitObjective::torque ? pk.u[j] * pk.u[j] : smooth_positive(pk.u[j] * pk.qd[j]);
     const double simpson = (k == 0 || k == N) ? 1.0 : (k % 2 == 1 ? 4.0 : 2.0);
     integral += simpson * integrand * h / 3.0;
-  }
-  g.cost = options_.objective == GaitObjective::cot ? integral / (w * options_.step_length) : integral;
-  e.objective = g.cost / cost_scale_;
-  // The clearance profile at the interior samples.
-  for (int k = 1; k < N; ++k) {
-    const double s = static_cast<double>(k) / N;
-    const double above = points[static_cast<std::size_t>(k)].foot.y() - 4.0 * options_.clearance * s * (1.0 - s);
-    g.min_clearance_m = std::min(g.min_clearance_m, above);
-    g.min_swing_height_m = std::min(g.min_swing_height_m, points[static_cast<std::size_t>(k)].foot.y());
-    e.inequalities[c++] = -above / kCentimetre;
-  }
-  // The stance foot holds; the torques stay within the limits.
-  for (int k = 0; k <= N; ++k) {
-    const Point& pk = points[static_cast<std::size_t>(k)];
+    // The clearance profile at the interior samples.
+    if (k > 0 && k < N) {
+      const double s = static_cast<double>(k) / N;
+      const double above = pk.foot.y() - 4.0 * options_.clearance * s * (1.0 - s);
+      g.min_clearance_m = std::min(g.min_clearance_m, above);
+      g.min_swing_height_m = std::min(g.min_swing_height_m, pk.foot.y());
+      out[c++] = -above / kCentimetre;
+    }
+    // The stance foot holds; the torques stay within the limits.
     const Eigen::Vector2d F = pk.reaction.force;
     g.min_normal_force_n = std::min(g.min_normal_force_n, F.y());
     g.max_friction_ratio = std::max(g.max_friction_ratio, pk.reaction.friction_ratio);
-    e.inequalities[c++] = (min_normal_ - F.y()) / w;
-    e.inequalities[c++] = (F.x() - mu * F.y()) / w;
-    e.inequalities[c++] = (-F.x() - mu * F.y()) / w;
+    out[c++] = (min_normal_ - F.y()) / w;
+    out[c++] = (F.x() - mu * F.y()) / w;
+    out[c++] = (-F.x() - mu * F.y()) / w;
     for (int j = 0; j < n_; ++j) {
       g.peak_torque_nm = std::max(g.peak_torque_nm, std::abs(pk.u[j]));
       const double lim = limits_[static_cast<std::size_t>(j)];
       if (lim <= 0) continue;
       g.max_torque_ratio = std::max(g.max_torque_ratio, std::abs(pk.u[j]) / lim);
-      e.inequalities[c++] = pk.u[j] / lim - 1.0;
-      e.inequalities[c++] = -pk.u[j] / lim - 1.0;
+      out[c++] = pk.u[j] / lim - 1.0;
+      out[c++] = -pk.u[j] / lim - 1.0;
     }
     // Clear of the fall criterion.
     measure_body(pk, g);
-    for (int end : body_ends_) e.inequalities[c++] = -pk.ends[2 * static_cast<std::size_t>(end) + 1] / kCentimetre;
+    for (int e : body_ends_) out[c++] = -pk.ends[2 * static_cast<std::size_t>(e) + 1] / kCentimetre;
     if (trunk_ >= 0) {
       const double* E = pk.ends.data() + 4 * trunk_;
       const double tilt = std::atan2(E[0] - E[2], E[1] - E[3]);
-      e.inequalities[c++] = (min_hip_ - E[3]) / kCentimetre;
-      e.inequalities[c++] = (tilt - options_.max_trunk_tilt) / options_.max_trunk_tilt;
-      e.inequalities[c++] = (-tilt - options_.max_trunk_tilt) / options_.max_trunk_tilt;
+      out[c++] = (min_hip_ - E[3]) / kCentimetre;
+      out[c++] = (tilt - options_.max_trunk_tilt) / options_.max_trunk_tilt;
+      out[c++] = (-tilt - options_.max_trunk_tilt) / options_.max_trunk_tilt;
     }
   }
-  // Touchdown: where and how the foot lands, and the impact.
-  const Point& end = points.back();
-  g.landing_velocity_m_s = end.foot_velocity.y();
-  e.inequalities[c++] = (end.foot_velocity.y() + options_.landing_speed) / kSpeedScale;
-  const ImpactResult impact = impact_map(*variant_, end.q, end.qd);
+  g.cost = options_.objective == GaitObjective::cot ? integral / (w * options_.step_length) : integral;
+  // Touchdown (pk is the last instant): where and how the foot lands, and the impact.
+  g.landing_velocity_m_s = pk.foot_velocity.y();
+  out[c++] = (pk.foot_velocity.y() + options_.landing_speed) / kSpeedScale;
+  const ImpactResult impact = impact_map(*variant_, pk.q, pk.qd);
   g.impulse = impact.impulse;
   g.liftoff_velocity_m_s = impact.qd_e_plus[n_ + 1];
   const double impulse_scale = mass_ * 1.0;
-  e.inequalities[c++] = -impact.impulse.y() / impulse_scale;
-  e.inequalities[c++] = (impact.impulse.x() - mu * impact.impulse.y()) / impulse_scale;
-  e.inequalities[c++] = (-impact.impulse.x() - mu * impact.impulse.y()) / impulse_scale;
-  e.inequalities[c++] = -g.liftoff_velocity_m_s / kSpeedScale;
-  if (c != num_inequalities_) throw InvalidArgument("GaitProblem::evaluate: constraint count mismatch");
-  e.equalities[0] = (end.foot.x() - options_.step_length) / kCentimetre;
-  e.equalities[1] = end.foot.y() / kCentimetre;
-  g.touchdown_error_m = (end.foot - Eigen::Vector2d(options_.step_length, 0.0)).norm();
+  out[c++] = -impact.impulse.y() / impulse_scale;
+  out[c++] = (impact.impulse.x() - mu * impact.impulse.y()) / impulse_scale;
+  out[c++] = (-impact.impulse.x() - mu * impact.impulse.y()) / impulse_scale;
+  out[c++] = -g.liftoff_velocity_m_s / kSpeedScale;
+  if (c != num_inequalities_) throw InvalidArgument("GaitProblem::phase_constraints: constraint count mismatch");
+  g.touchdown_error_m = (pk.foot - Eigen::Vector2d(options_.step_length, 0.0)).norm();
+  if (landing) *landing = pk.foot;
+  if (impact_out) *impact_out = impact;
+  return g.cost;
+}
+
+GaitProblem::Evaluation GaitProblem::evaluate(const VectorXd& x) const {
+  const MatrixXd alpha = coefficients(x);
+  const int N = options_.samples;
+  const double h = options_.duration / N;
+  MatrixXd Q(N + 1, n_), QD(N + 1, n_), QDD(N + 1, n_);
+  std::vector<gait::BezierPath> paths;
+  for (int j = 0; j < n_; ++j) {
+    const VectorXd a = alpha.row(j).transpose();
+    paths.push_back(gait::make_bezier_path(a.data(), static_cast<int>(a.size()), options_.duration));
+  }
+  for (int k = 0; k <= N; ++k)
+    for (int j = 0; j < n_; ++j) {
+      const gait::BezierPath& p = paths[static_cast<std::size_t>(j)];
+      Q(k, j) = p.position(k * h), QD(k, j) = p.velocity(k * h), QDD(k, j) = p.acceleration(k * h);
+    }
+  Evaluation e;
+  e.inequalities.resize(num_inequalities_);
+  e.equalities.resize(2);
+  ImpactResult impact;
+  Eigen::Vector2d landing;
+  phase_constraints(Q, QD, QDD, e.inequalities.data(), e.margins, &impact, &landing);
+  e.objective = e.margins.cost / cost_scale_;
+  e.equalities[0] = (landing.x() - options_.step_length) / kCentimetre;
+  e.equalities[1] = landing.y() / kCentimetre;
   // The start against the mirrored post-impact state (zero up to rounding by construction).
-  const Point& start = points.front();
   for (int i = 0; i < n_; ++i) {
     const int j = mirror_of_[static_cast<std::size_t>(i)];
-    g.periodicity_error = std::max(
-        {g.periodicity_error, std::abs(start.q[j] - impact.q_plus[i]), std::abs(start.qd[j] - impact.qd_plus[i])});
+    e.margins.periodicity_error = std::max(
+        {e.margins.periodicity_error, std::abs(Q(0, j) - impact.q_plus[i]), std::abs(QD(0, j) - impact.qd_plus[i])});
   }
   return e;
 }
 
 void GaitProblem::gradients(const VectorXd& x, VectorXd& objective_gradient, MatrixXd& inequality_jacobian,
                             MatrixXd& equality_jacobian, double step) const {
-  const int nx = num_variables();
-  objective_gradient.resize(nx);
-  inequality_jacobian.resize(num_inequalities_, nx);
-  equality_jacobian.resize(2, nx);
-  VectorXd xp = x;
-  for (int i = 0; i < nx; ++i) {
-    const double hi = step * std::max(1.0, std::abs(x[i]));
-    xp[i] = x[i] + hi;
-    const Evaluation plus = evaluate(xp);
-    xp[i] = x[i] - hi;
-    const Evaluation minus = evaluate(xp);
-    xp[i] = x[i];
-    const double d = (x[i] + hi) - (x[i] - hi);  // the step actually taken, after rounding
-    objective_gradient[i] = (plus.objective - minus.objective) / d;
-    inequality_jacobian.col(i) = (plus.inequalities - minus.inequalities) / d;
-    equality_jacobian.col(i) = (plus.equalities - minus.equalities) / d;
-  }
+  central_differences(*this, x, objective_gradient, inequality_jacobian, equality_jacobian, step);
 }
 
 GaitMargins GaitProblem::empty_margins() {

@@ -45,6 +45,8 @@
 // difference in tests/gait_design.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <optional>
 #include <random>
 #include <string>
@@ -55,6 +57,7 @@
 
 #include "runtime/gait/gait.h"
 #include "runtime/model/model_registry.h"
+#include "runtime/walk/impact.h"
 
 namespace bipedlqr::gait_design {
 
@@ -85,6 +88,9 @@ struct GaitDesignOptions {
   unsigned long long seed = 1;         ///< the other starts' perturbations
   int max_evaluations = 600;           ///< per start (one evaluation = objective, constraints, gradients)
   double constraint_tolerance = 1e-8;  ///< in the scaled units above; feasible: every violation ≤ it
+  /// A joint whose actuator has failed free: a limping gait over two steps whose passive joint
+  /// follows its zero dynamics (limping_gait.h); empty: the fully actuated gait of one mirrored step.
+  std::string free_joint;
 };
 
 /// Throws InvalidArgument naming the option for a value outside its range (above), an unknown
@@ -152,6 +158,15 @@ class GaitProblem {
                  Eigen::MatrixXd& equality_jacobian, double step = kDefaultStep) const;
   static const double kDefaultStep;
 
+  /// The phase's share of a design along a motion made elsewhere (evaluate's Bézier motion, or a
+  /// limping design's zero dynamics): Q, QD, QDD the N + 1 instants' q, q̇, q̈ (rows, the phase's
+  /// coordinates). Writes num_inequalities() values (the layout evaluate uses) into `out`, the
+  /// margins into `g` (periodicity left 0), the swing foot at the last instant into *landing and the
+  /// impact there into *impact (each unless null); returns the cost (physical units). Throws
+  /// InvalidArgument on wrong sizes; what impact_map throws.
+  double phase_constraints(const Eigen::MatrixXd& Q, const Eigen::MatrixXd& QD, const Eigen::MatrixXd& QDD, double* out,
+                           GaitMargins& g, ImpactResult* impact, Eigen::Vector2d* landing) const;
+
   /// The objective's physical value is objective · cost_scale().
   double cost_scale() const { return cost_scale_; }
   /// What any gait of this phase achieves over its own duration, sampled as the problem samples
@@ -181,7 +196,6 @@ class GaitProblem {
  private:
   struct Point;
   void measure_body(const Point& p, GaitMargins& g) const;
-  void evaluate_point(const Eigen::MatrixXd& alpha, double t, Point& out) const;
   void complete_point(Point& p) const;  // u, the swing foot and the reaction from p.q, p.qd, p.qdd
   Eigen::VectorXd solve_pose(const Eigen::Vector2d& foot, const Eigen::VectorXd& from) const;
 
@@ -197,5 +211,30 @@ class GaitProblem {
   int trunk_ = -1;              // the trunk link, −1 for none
   double min_hip_ = 0;          // half the trunk's lower end's standing height, m
 };
+
+/// Central differences of problem.evaluate at x with relative step `step` (h_i = step·max(1, |x_i|)):
+/// the objective's gradient and the constraints' Jacobians (rows: constraints, columns: x), one
+/// pass of evaluate per perturbation. Problem: GaitProblem or LimpingGaitProblem.
+template <class Problem>
+void central_differences(const Problem& problem, const Eigen::VectorXd& x, Eigen::VectorXd& objective_gradient,
+                         Eigen::MatrixXd& inequality_jacobian, Eigen::MatrixXd& equality_jacobian, double step) {
+  const auto nx = x.size();
+  objective_gradient.resize(nx);
+  inequality_jacobian.resize(problem.num_inequalities(), nx);
+  equality_jacobian.resize(problem.num_equalities(), nx);
+  Eigen::VectorXd xp = x;
+  for (Eigen::Index i = 0; i < nx; ++i) {
+    const double hi = step * std::max(1.0, std::abs(x[i]));
+    xp[i] = x[i] + hi;
+    const GaitProblem::Evaluation plus = problem.evaluate(xp);
+    xp[i] = x[i] - hi;
+    const GaitProblem::Evaluation minus = problem.evaluate(xp);
+    xp[i] = x[i];
+    const double d = (x[i] + hi) - (x[i] - hi);  // the step actually taken, after rounding
+    objective_gradient[i] = (plus.objective - minus.objective) / d;
+    inequality_jacobian.col(i) = (plus.inequalities - minus.inequalities) / d;
+    equality_jacobian.col(i) = (plus.equalities - minus.equalities) / d;
+  }
+}
 
 }  // namespace bipedlqr::gait_design

@@ -7,6 +7,7 @@
 
 #include "runtime/common/error.h"
 #include "runtime/common/format.h"
+#include "runtime/gait_design/limping_gait.h"
 #include "runtime/simulate/integrator.h"
 #include "runtime/walk/ground_contact.h"
 #include "runtime/walk/impact.h"
@@ -84,6 +85,109 @@ OpenLoopCheck replay_open_loop(const GaitDesignOptions& options, const gait::Gai
     const auto j = static_cast<Eigen::Index>(std::find(coords.begin(), coords.end(), mirrored) - coords.begin());
     m.periodicity_error =
         std::max({m.periodicity_error, std::abs(x0[j] - impact.q_plus[i]), std::abs(x0[n + j] - impact.qd_plus[i])});
+  }
+  r.completed = true;
+  return r;
+}
+
+OpenLoopCheck replay_limping(const LimpingGaitProblem& problem, const VectorXd& x, int refine) {
+  const GaitDesignOptions& o = problem.options();
+  const LimpingGaitProblem::Motion mo = problem.motion(x);
+  const Model& model = find_model(o.model);
+  const int N = o.samples, M = o.degree;
+  const double T = o.duration;
+  OpenLoopCheck r;
+  r.samples = 2 * (N * refine + 1);
+  GaitMargins& m = r.margins;
+  m = GaitProblem::empty_margins();
+  VectorXd start_a;
+  for (int k = 0; k < 2; ++k) {
+    const GaitProblem& ph = problem.phase(k);
+    const Variant& full = ph.variant();
+    const Variant& fv = find_variant(model, std::string(full.name) + "_free_" + o.free_joint);
+    const int n = full.num_q, p = problem.passive_index(k);
+    std::vector<gait::BezierPath> paths(static_cast<std::size_t>(n));
+    for (int j = 0; j < n; ++j) {
+      if (j == p) continue;
+      const VectorXd a = mo.alpha[static_cast<std::size_t>(k)].row(j).transpose();
+      paths[static_cast<std::size_t>(j)] = gait::make_bezier_path(a.data(), M + 1, T);
+    }
+    // The torques that realize the actuated motion at the run's passive state.
+    VectorXd q(n), qd(n), qdd(n), tau(n), b(n);
+    Eigen::MatrixXd D(n, n);
+    std::vector<double> u(static_cast<std::size_t>(fv.num_u));
+    auto drive = [&](double t, const double* xs) {
+      for (int j = 0; j < n; ++j) {
+        if (j == p) continue;
+        const gait::BezierPath& path = paths[static_cast<std::size_t>(j)];
+        q[j] = path.position(t), qd[j] = path.velocity(t), qdd[j] = path.acceleration(t);
+      }
+      q[p] = xs[p], qd[p] = xs[n + p];
+      full.mass_matrix(q.data(), nullptr, D.data());
+      full.bias(q.data(), qd.data(), nullptr, b.data());
+      double sum = b[p];
+      for (int j = 0; j < n; ++j)
+        if (j != p) sum += D(p, j) * qdd[j];
+      qdd[p] = -sum / D(p, p);
+      full.inverse_dynamics(q.data(), qd.data(), qdd.data(), nullptr, tau.data());
+      for (int i = 0; i < fv.num_u; ++i) u[static_cast<std::size_t>(i)] = tau[fv.input_coordinates[i]];
+    };
+    OdeSystem sys;
+    sys.n = 2 * n;
+    sys.rhs = [&](double t, const double* xs, double* dx) {
+      drive(t, xs);
+      std::copy(xs + n, xs + 2 * n, dx);
+      fv.forward_dynamics(xs, xs + n, u.data(), nullptr, dx + n);
+    };
+    IntegratorOptions io;
+    io.kind = IntegratorKind::dopri5;
+    io.rtol = 1e-11;
+    io.atol = 1e-13;
+    VectorXd xs(2 * n);
+    xs << mo.q[static_cast<std::size_t>(k)].row(0).transpose(), mo.qd[static_cast<std::size_t>(k)].row(0).transpose();
+    if (k == 0) start_a = xs;
+    const int fine = N * refine;
+    VectorXd acc(n);
+    for (int i = 0; i <= fine; ++i) {
+      const double t = T * i / fine;
+      if (i > 0) {
+        const IntegrateResult ir =
+            integrate(sys, T * (i - 1) / fine, t, xs.data(), io, [](double, const double*) { return true; });
+        if (!ir.ok) {
+          r.message = std::string(full.name) + ": the re-simulation stopped at t = " + format_number(ir.t) +
+                      " s: " + ir.message;
+          return r;
+        }
+      }
+      if (i % refine == 0) {
+        const int row = i / refine;
+        VectorXd design(2 * n);
+        design << mo.q[static_cast<std::size_t>(k)].row(row).transpose(),
+            mo.qd[static_cast<std::size_t>(k)].row(row).transpose();
+        r.max_deviation = std::max(r.max_deviation, (xs - design).cwiseAbs().maxCoeff());
+      }
+      drive(t, xs.data());
+      fv.forward_dynamics(xs.data(), xs.data() + n, u.data(), nullptr, acc.data());
+      ph.accumulate(xs.head(n), xs.tail(n), acc, static_cast<double>(i) / fine, m);
+    }
+    const ImpactResult impact = impact_map(full, xs.head(n), xs.tail(n));
+    // The landing: the slower (less downward) of the two, the larger miss of (L, 0).
+    std::vector<double> J(2 * static_cast<std::size_t>(n)), P(2 * static_cast<std::size_t>(full.num_points));
+    full.swing_foot_jacobian(xs.data(), nullptr, J.data());
+    full.joint_positions(xs.data(), nullptr, P.data());
+    double vy = 0;
+    for (int j = 0; j < n; ++j) vy += J[static_cast<std::size_t>(n + j)] * xs[n + j];
+    m.landing_velocity_m_s = k == 0 ? vy : std::max(m.landing_velocity_m_s, vy);
+    m.touchdown_error_m = std::max(
+        m.touchdown_error_m, (Eigen::Vector2d(P[P.size() - 2], P.back()) - Eigen::Vector2d(o.step_length, 0)).norm());
+    m.impulse = impact.impulse;
+    m.liftoff_velocity_m_s =
+        k == 0 ? impact.qd_e_plus[n + 1] : std::min(m.liftoff_velocity_m_s, impact.qd_e_plus[n + 1]);
+    if (k == 1) {
+      for (int i = 0; i < n; ++i)
+        m.periodicity_error = std::max({m.periodicity_error, std::abs(start_a[i] - impact.q_plus[i]),
+                                        std::abs(start_a[n + i] - impact.qd_plus[i])});
+    }
   }
   r.completed = true;
   return r;

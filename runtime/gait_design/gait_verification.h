@@ -28,6 +28,17 @@ struct OpenLoopCheck {
 OpenLoopCheck replay_open_loop(const GaitDesignOptions& options, const gait::GaitConditions& conditions,
                                int samples = 400);
 
+/// A limping gait's re-simulation (limping_gait.h), each step from the design's own start: the free
+/// variant of the phase (the failed joint passive, its own generated dynamics) integrated by dopri5
+/// (rtol 1e-11), driven by the torques that realize the actuated joints' Bézier motion at the run's
+/// own passive state (inverse dynamics with the passive joint's acceleration from the free model):
+/// the passive joint is then left to its dynamics, and its run is compared with the design's
+/// RK4 zero dynamics at the instants (max_deviation over every coordinate and both steps). The
+/// margins are measured along both runs; periodicity compares the impact at the second run's end
+/// with the first's start. `x` is the design's variables.
+class LimpingGaitProblem;
+OpenLoopCheck replay_limping(const LimpingGaitProblem& problem, const Eigen::VectorXd& x, int refine = 10);
+
 /// The re-simulation's verdict on the options' constraints: "" when the run completed, followed the
 /// gait to 1e-3 (rad, rad/s) and kept every margin — within 1 mm for heights, within
 /// kCheckTolerance (relative) for forces, ratios and the tilt — else what it breaks, "; "-joined.

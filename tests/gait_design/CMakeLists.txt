@@ -1,3 +1,3 @@
-add_executable(test_gait_design test_gait_problem.cpp test_gait_design.cpp)
+add_executable(test_gait_design test_gait_problem.cpp test_gait_design.cpp test_limping_gait.cpp)
 target_link_libraries(test_gait_design PRIVATE bipedlqr_doctest_main bipedlqr_gait_design bipedlqr_walk bipedlqr_preset)
 add_test(NAME gait_design COMMAND test_gait_design)
