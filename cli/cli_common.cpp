@@ -339,6 +339,21 @@ gait::GaitConditions gait_conditions_for(const Model& model, const std::string& 
   }
 }
 
+std::optional<gait::GaitConditions> next_gait_conditions_for(const Model& model, const std::string& phase,
+                                                             const std::string& gait_file) {
+  if (gait_file.empty()) return std::nullopt;
+  const Variant& v = find_variant(model, phase);
+  if (!v.touchdown_phase) return std::nullopt;
+  try {
+    const gait::GaitFile f = gait::read_gait_file(gait_file);
+    if (!f.next) return std::nullopt;
+    const Variant& next = find_variant(model, v.touchdown_phase);
+    return gait::gait_for_phase(f, next.name, {next.coordinate_names, next.coordinate_names + next.num_q});
+  } catch (const InvalidArgument& e) {
+    throw InvalidArgument(std::string("--gait: ") + e.what());
+  }
+}
+
 std::string ssp_for_gait(const gait::GaitConditions& gait, const std::string& ssp, bool ssp_given) {
   if (!gait.is_bezier()) return ssp;
   if (!ssp_given) return format_number(gait.duration, 17);

@@ -10,6 +10,7 @@
 #include <complex>
 #include <functional>
 #include <limits>
+#include <optional>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -147,6 +148,11 @@ void resolve_model_source(std::string& model, const std::string& model_file, con
 /// joint names only (a model with others is told to give --gait). Throws InvalidArgument naming
 /// --gait and the file, or IoError when the file cannot be read.
 gait::GaitConditions gait_conditions_for(const Model& model, const std::string& phase, const std::string& gait_file);
+/// A gait file's other step when it has one ([next]: a limping gait of two different steps), in
+/// the coordinates of `phase`'s touchdown phase; unset for the thesis' gait and for a file whose
+/// other step is the mirror. Throws InvalidArgument as gait_conditions_for.
+std::optional<gait::GaitConditions> next_gait_conditions_for(const Model& model, const std::string& phase,
+                                                             const std::string& gait_file);
 /// The --ssp text for a gait: a designed (Bézier) gait fixes t_f, so the duration it was designed
 /// for is the default and another --ssp given on the command line is refused; a cubic gait takes
 /// `ssp` as it is. Throws InvalidArgument naming --ssp.

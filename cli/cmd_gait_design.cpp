@@ -31,7 +31,7 @@ struct GaitDesignArgs {
   std::string step_length = "0.4", duration, speed, degree = "5", objective = "torque";
   std::string torque_limit, friction = "0.6", min_normal_force, clearance = "0.02", landing_speed = "0.05";
   std::string samples = "40", starts = "4", seed = "1", max_evaluations = "600";
-  std::string out, gamma = default_text(thesis::kGamma), verify_steps = "10", max_trunk_tilt = "1";
+  std::string out, gamma = default_text(thesis::kGamma), verify_steps = "10", max_trunk_tilt = "1", free_joint;
   bool json_out = false;
 };
 
@@ -58,6 +58,7 @@ GaitDesignOptions make_options(const GaitDesignArgs& a) {
   o.clearance = parse_number(a.clearance, "--clearance", kNonNegative);
   o.landing_speed = parse_number(a.landing_speed, "--landing-speed", kNonNegative);
   o.max_trunk_tilt = parse_number(a.max_trunk_tilt, "--max-trunk-tilt", kPositive);
+  o.free_joint = a.free_joint;
   o.samples = static_cast<int>(parse_number(a.samples, "--samples", {4, 2000, false, true}));
   o.starts = static_cast<int>(parse_number(a.starts, "--starts", {1, 1000, false, true}));
   o.seed = static_cast<unsigned long long>(parse_number(a.seed, "--seed", {0, 1e15, false, true}));
@@ -82,6 +83,14 @@ WalkSpec verification_walk(const GaitDesignResult& r, double gamma, int steps) {
   s.schedule.clear();
   for (int k = 0; k < intervals; ++k) s.schedule.push_back(k * s.step);
   s.feedforward = true;
+  if (!o.free_joint.empty()) {
+    // The limping walk: the joint free from the start, the reduced controller of each phase's free
+    // variant, each step its own gait.
+    s.faults = {{0.0, FaultKind::free, o.free_joint, {}}};
+    s.controller_variant = o.phase + "_free_" + o.free_joint;
+    s.reduced = true;
+    s.next_gait = r.next_conditions;
+  }
   WalkSpec w;
   w.step = s;
   w.steps = steps;
@@ -107,9 +116,14 @@ gait::GaitFile gait_file_of(const GaitDesignResult& r, std::optional<double> the
   gait::GaitFile f;
   f.phase = o.phase;
   f.conditions = r.conditions;
+  if (r.next_conditions) {
+    f.next_phase = find_variant(find_model(o.model), o.phase).touchdown_phase;
+    f.next = r.next_conditions;
+  }
   gait::GaitDesignRecord d;
   d.model = o.model;
   d.objective = gait_design::to_string(o.objective);
+  d.free_joint = o.free_joint;
   d.feasible = r.feasible;
   const GaitMargins& m = r.margins;
   d.figures = {{"cost", m.cost},
@@ -134,6 +148,7 @@ gait::GaitFile gait_file_of(const GaitDesignResult& r, std::optional<double> the
                {"starts", o.starts},
                {"evaluations", r.evaluations}};
   if (o.torque_limit) d.figures.emplace_back("torque_limit_nm", *o.torque_limit);
+  if (r.next_conditions) d.figures.emplace_back("passive_fit_error_rad", r.passive_fit_error);
   if (o.min_normal_force) d.figures.emplace_back("normal_force_margin_n", *o.min_normal_force);
   if (thesis_cost) d.figures.emplace_back("thesis_gait_cost", *thesis_cost);
   f.design = d;
@@ -179,6 +194,9 @@ Command add_gait_design_command(CLI::App& gait) {
   add_number_option(c, "--max-trunk-tilt", a->max_trunk_tilt,
                     "the trunk's largest tilt from vertical, rad (0 … π/2; the walk's fall criterion is 1)")
       ->capture_default_str();
+  c->add_option("--free", a->free_joint,
+                "a joint whose actuator has failed free: a limping gait of two steps, the joint following its zero "
+                "dynamics (a joint of both phases)");
   add_number_option(c, "--samples", a->samples, "N: constraint and quadrature instants per step, even (4 … 2000)")
       ->capture_default_str();
   add_number_option(c, "--starts", a->starts, "multi-start points (1 … 1000)")->capture_default_str();
@@ -204,10 +222,10 @@ Command add_gait_design_command(CLI::App& gait) {
             std::any_of(problem.torque_limits().begin(), problem.torque_limits().end(), [](double l) { return l > 0; });
         // The thesis' gait under the same objective, where the model walks it.
         std::optional<double> thesis_cost;
-        try {
-          thesis_cost =
-              problem.cost_of(gait::Gait(thesis::gait_conditions(find_model(o.model), o.phase), thesis::kSspDuration));
-        } catch (const InvalidArgument&) {}
+        if (o.free_joint.empty()) try {
+            thesis_cost = problem.cost_of(
+                gait::Gait(thesis::gait_conditions(find_model(o.model), o.phase), thesis::kSspDuration));
+          } catch (const InvalidArgument&) {}
         std::optional<gait_design::OpenLoopCheck> replay;
         if (r.constraints_hold) replay = r.verification;
         std::optional<WalkResult> walk;
@@ -271,7 +289,11 @@ Command add_gait_design_command(CLI::App& gait) {
                  {"wall_time_s", r.wall_time_s},
                  {"out", r.feasible && !a->out.empty() ? json(a->out) : json()},
                  {"joint_names", r.conditions.joint_names},
-                 {"bezier_rad", to_json(r.conditions.bezier)}};
+                 {"bezier_rad", to_json(r.conditions.bezier)},
+                 {"free_joint", o.free_joint.empty() ? json() : json(o.free_joint)},
+                 {"passive_fit_error_rad", r.next_conditions ? json(r.passive_fit_error) : json()},
+                 {"next_joint_names", r.next_conditions ? json(r.next_conditions->joint_names) : json()},
+                 {"next_bezier_rad", r.next_conditions ? to_json(r.next_conditions->bezier) : json()}};
           j.update(margins_json(r.margins));
           json start_list = json::array();
           for (const auto& s : r.starts)
@@ -299,6 +321,11 @@ Command add_gait_design_command(CLI::App& gait) {
                       o.model.c_str(), o.phase.c_str(), format_number(o.step_length).c_str(),
                       format_number(o.duration).c_str(), format_number(o.step_length / o.duration, 4).c_str(), o.degree,
                       gait_design::to_string(o.objective));
+          if (!o.free_joint.empty())
+            std::printf(
+                "limping: %s free, a cycle of two steps (the cost is both's), its motion the zero dynamics; "
+                "fitted to degree %d within %s rad\n",
+                o.free_joint.c_str(), gait::kMaxBezierDegree, format_number(r.passive_fit_error, 3).c_str());
           std::printf("%s after %d evaluations over %d start%s (best: start %d) in %s s: cost %s%s\n",
                       r.feasible ? "feasible" : "INFEASIBLE", r.evaluations, o.starts, o.starts == 1 ? "" : "s",
                       r.best_start, format_number(r.wall_time_s, 3).c_str(), format_number(r.margins.cost, 6).c_str(),

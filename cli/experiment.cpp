@@ -90,6 +90,7 @@ ExperimentSpec make_spec(const ExperimentArgs& a) {
   const Variant& v = find_variant(m, a.variant);
   s.phase = v.phase;
   s.gait = gait_conditions_for(m, s.phase, a.gait_file);
+  s.next_gait = next_gait_conditions_for(m, s.phase, a.gait_file);
   const gait::StepGrid grid = parse_ssp_and_step(ssp_for_gait(s.gait, a.ssp, a.ssp_given), a.step);
   s.ssp = grid.duration;
   s.step = parse_number(a.step, "--step");

@@ -21,6 +21,9 @@ struct ExperimentSpec {
   std::string phase = "right_ssp";
   /// The phase's gait: conditions naming every coordinate of the phase (required).
   gait::GaitConditions gait;
+  /// The touchdown phase's gait in a walk when it is not the mirror of `gait`: a limping gait's
+  /// other step (a gait file's [next]); unset: the mirror.
+  std::optional<gait::GaitConditions> next_gait;
   std::string controller_variant;  ///< variant the controller is designed on; default: the phase
   bool reduced = false;            ///< reduced under-actuated design (free controller_variant)
   double gamma = 1;                ///< R = γ·diag(r_by_input)

@@ -60,6 +60,11 @@ json spec_json(const ExperimentSpec& s) {
     j["gait"]["bezier_rad"] = report::json_matrix(s.gait.bezier);
     j["gait"]["duration_s"] = json_number(s.gait.duration);
   }
+  j["next_gait"] = nullptr;
+  if (s.next_gait)
+    j["next_gait"] = json{{"joint_names", s.next_gait->joint_names},
+                          {"kind", s.next_gait->is_bezier() ? "bezier" : "cubic"},
+                          {"bezier_rad", report::json_matrix(s.next_gait->bezier)}};
   return j;
 }
 

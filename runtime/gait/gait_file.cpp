@@ -45,6 +45,7 @@ double number(const std::string& source, const toml::table& t, long table_line, 
 }
 
 const char* const kDesignNumbers[] = {"cost",
+                                      "passive_fit_error_rad",
                                       "torque_limit_nm",
                                       "landing_speed_m_s",
                                       "max_trunk_tilt_rad",
@@ -74,9 +75,9 @@ GaitDesignRecord parse_design(const std::string& source, const toml::node& node)
   GaitDesignRecord r;
   for (const auto& [k, v] : *node.as_table()) {
     const std::string key(k.str()), where = "design." + key;
-    if (key == "model" || key == "objective") {
+    if (key == "model" || key == "objective" || key == "free_joint") {
       if (!v.is_string()) fail(source, line_of(v), where, "must be a string");
-      (key == "model" ? r.model : r.objective) = v.as_string()->get();
+      (key == "model" ? r.model : key == "objective" ? r.objective : r.free_joint) = v.as_string()->get();
     } else if (key == "feasible") {
       if (!v.is_boolean()) fail(source, line_of(v), where, "must be true or false");
       r.feasible = v.as_boolean()->get();
@@ -97,31 +98,17 @@ std::string exact(double v) { return format_number(v, 17); }
 
 }  // namespace
 
-GaitFile parse_gait_file(const std::string& text, const std::string& source) {
-  if (const auto p = toml_shape_problem(text, kGaitLimits, "a gait file")) fail(source, p->line, p->field, p->problem);
-  toml::table root;
-  try {
-    root = toml::parse(text, source);
-  } catch (const toml::parse_error& e) {
-    fail(source, static_cast<long>(e.source().begin.line), "toml", std::string(e.description()));
-  }
-  GaitFile f;
-  f.source = source;
-  for (const auto& [k, v] : root)
-    if (k.str() != "phase" && k.str() != "joint" && k.str() != "duration_s" && k.str() != "design")
-      fail(source, line_of(v), std::string(k.str()),
-           "unknown key (a gait file has phase, duration_s, [[joint]] tables and a [design] table)");
-  const toml::node* phase = root.get("phase");
-  if (!phase) fail(source, 1, "phase", "missing (the support phase the conditions describe, e.g. \"right_ssp\")");
-  if (!phase->is_string() || phase->as_string()->get().empty())
-    fail(source, line_of(*phase), "phase", "must be a non-empty string");
-  f.phase = phase->as_string()->get();
-  const toml::node* joints = root.get("joint");
+// The [[joint]] tables of `table` (the file's, or its [next]'s: `prefix` "next."), with the file's
+// duration_s for a Bézier gait.
+GaitConditions parse_joints(const std::string& source, const toml::table& table, long table_line,
+                            const std::string& prefix, const toml::node* duration) {
+  const toml::node* joints = table.get("joint");
   if (!joints || !joints->is_array_of_tables() || joints->as_array()->empty())
-    fail(source, joints ? line_of(*joints) : 1, "joint", "at least one [[joint]] table is required");
+    fail(source, joints ? line_of(*joints) : table_line, prefix + "joint",
+         "at least one [[" + prefix + "joint]] table is required");
   const toml::array& list = *joints->as_array();
   const auto count = static_cast<Eigen::Index>(list.size());
-  GaitConditions& c = f.conditions;
+  GaitConditions c;
   c.q0.resize(count);
   c.qf.resize(count);
   c.qd0.resize(count);
@@ -134,7 +121,7 @@ GaitFile parse_gait_file(const std::string& text, const std::string& source) {
   for (Eigen::Index i = 0; i < count; ++i) {
     const toml::table& t = *list[static_cast<std::size_t>(i)].as_table();
     const long line = line_of(t);
-    const std::string where = "joint[" + std::to_string(i) + "]";
+    const std::string where = prefix + "joint[" + std::to_string(i) + "]";
     for (const auto& [k, v] : t) {
       const std::string key(k.str());
       if (key != "name" && key != "q0_rad" && key != "qf_rad" && key != "qd0_rad_s" && key != "qdf_rad_s" &&
@@ -187,7 +174,6 @@ GaitFile parse_gait_file(const std::string& text, const std::string& source) {
     c.qd0[i] = number(source, t, line, where, "qd0_rad_s", false);
     c.qdf[i] = number(source, t, line, where, "qdf_rad_s", false);
   }
-  const toml::node* duration = root.get("duration_s");
   if (bezier) {
     if (!duration)
       fail(source, line_of(*first_bezier), "duration_s",
@@ -200,10 +186,50 @@ GaitFile parse_gait_file(const std::string& text, const std::string& source) {
     for (Eigen::Index i = 0; i < count; ++i)
       for (Eigen::Index k = 0; k < b.cols(); ++k)
         b(i, k) = alphas[static_cast<std::size_t>(i)][static_cast<std::size_t>(k)];
-    f.conditions = bezier_conditions(c.joint_names, std::move(b), *T);
+    return bezier_conditions(c.joint_names, std::move(b), *T);
   } else if (duration) {
     fail(source, line_of(*duration), "duration_s",
          "applies to a Bezier gait (bezier_rad); boundary conditions fit any t_f (--ssp)");
+  }
+  return c;
+}
+
+GaitFile parse_gait_file(const std::string& text, const std::string& source) {
+  if (const auto p = toml_shape_problem(text, kGaitLimits, "a gait file")) fail(source, p->line, p->field, p->problem);
+  toml::table root;
+  try {
+    root = toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    fail(source, static_cast<long>(e.source().begin.line), "toml", std::string(e.description()));
+  }
+  GaitFile f;
+  f.source = source;
+  for (const auto& [k, v] : root)
+    if (k.str() != "phase" && k.str() != "joint" && k.str() != "duration_s" && k.str() != "design" && k.str() != "next")
+      fail(source, line_of(v), std::string(k.str()),
+           "unknown key (a gait file has phase, duration_s, [[joint]] tables, a [next] and a [design] table)");
+  const toml::node* phase = root.get("phase");
+  if (!phase) fail(source, 1, "phase", "missing (the support phase the conditions describe, e.g. \"right_ssp\")");
+  if (!phase->is_string() || phase->as_string()->get().empty())
+    fail(source, line_of(*phase), "phase", "must be a non-empty string");
+  f.phase = phase->as_string()->get();
+  const toml::node* duration = root.get("duration_s");
+  f.conditions = parse_joints(source, root, 1, "", duration);
+  if (const toml::node* next = root.get("next")) {
+    if (!next->is_table()) fail(source, line_of(*next), "next", "must be a table ([next])");
+    const toml::table& t = *next->as_table();
+    for (const auto& [k, v] : t)
+      if (k.str() != "phase" && k.str() != "joint")
+        fail(source, line_of(v), "next." + std::string(k.str()), "unknown key (phase and [[next.joint]] tables)");
+    const toml::node* np = t.get("phase");
+    if (!np || !np->is_string() || np->as_string()->get().empty() || np->as_string()->get() == f.phase)
+      fail(source, np ? line_of(*np) : line_of(t), "next.phase",
+           "the other support phase's name is required (not " + f.phase + ")");
+    f.next_phase = np->as_string()->get();
+    f.next = parse_joints(source, t, line_of(t), "next.", duration);
+    if (f.next->is_bezier() != f.conditions.is_bezier() ||
+        (f.next->is_bezier() && f.next->bezier.cols() != f.conditions.bezier.cols()))
+      fail(source, line_of(t), "next.joint", "the next step's gait must be of the first's kind and degree");
   }
   if (const toml::node* d = root.get("design")) f.design = parse_design(source, *d);
   return f;
@@ -230,6 +256,11 @@ GaitConditions gait_for_phase(const GaitFile& file, const std::string& phase,
   GaitConditions c;
   if (phase == file.phase) {
     c = file.conditions;
+  } else if (file.next && phase == file.next_phase) {
+    c = *file.next;
+  } else if (file.next) {
+    throw InvalidArgument(file.source + ": the gait describes " + file.phase + " and " + file.next_phase + ", not " +
+                          phase);
   } else if (mirror_joint_name(file.phase) == phase) {
     c = mirror(file.conditions);
   } else {
@@ -270,10 +301,28 @@ std::string gait_file_text(const GaitFile& file, const std::string& header) {
         << "\nqdf_rad_s = " << exact(c.qdf[i]) << "\n";
     }
   }
+  if (file.next) {
+    validate_gait_conditions(*file.next, "gait_file_text (next)");
+    o << "\n[next]\nphase = \"" << file.next_phase << "\"\n";
+    const GaitConditions& n = *file.next;
+    for (std::size_t j = 0; j < n.joint_names.size(); ++j) {
+      const auto i = static_cast<Eigen::Index>(j);
+      o << "\n[[next.joint]]\nname = \"" << n.joint_names[j] << "\"\n";
+      if (n.is_bezier()) {
+        o << "bezier_rad = [";
+        for (Eigen::Index k = 0; k < n.bezier.cols(); ++k) o << (k ? ", " : "") << exact(n.bezier(i, k));
+        o << "]\n";
+      } else {
+        o << "q0_rad = " << exact(n.q0[i]) << "\nqf_rad = " << exact(n.qf[i]) << "\nqd0_rad_s = " << exact(n.qd0[i])
+          << "\nqdf_rad_s = " << exact(n.qdf[i]) << "\n";
+      }
+    }
+  }
   if (file.design) {
     const GaitDesignRecord& d = *file.design;
-    o << "\n[design]\nmodel = \"" << d.model << "\"\nobjective = \"" << d.objective
-      << "\"\nfeasible = " << (d.feasible ? "true" : "false") << "\n";
+    o << "\n[design]\nmodel = \"" << d.model << "\"\nobjective = \"" << d.objective << "\"\n";
+    if (!d.free_joint.empty()) o << "free_joint = \"" << d.free_joint << "\"\n";
+    o << "feasible = " << (d.feasible ? "true" : "false") << "\n";
     for (const auto& [key, value] : d.figures) {
       if (!std::isfinite(value)) throw InvalidArgument("gait_file_text: design." + key + " is not finite");
       o << key << " = " << exact(value) << "\n";

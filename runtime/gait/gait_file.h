@@ -45,6 +45,7 @@ namespace bipedlqr::gait {
 struct GaitDesignRecord {
   std::string model;
   std::string objective;
+  std::string free_joint;  ///< a limping gait's failed joint ("" for none)
   bool feasible = false;
   std::vector<std::pair<std::string, double>> figures;  ///< in the file's order
 };
@@ -54,6 +55,11 @@ struct GaitFile {
   std::string phase;   ///< the support phase the conditions describe, e.g. "right_ssp"
   GaitConditions conditions;
   std::optional<GaitDesignRecord> design;  ///< a designed gait's [design] table
+  /// A gait of two different steps (a limping gait, `gait design --free`): the other phase's own
+  /// conditions, its [next] table (phase, [[next.joint]]: the same keys, kind and degree, the file's
+  /// duration_s), walked instead of the mirror.
+  std::string next_phase;
+  std::optional<GaitConditions> next;
 };
 
 /// Reads a gait file's text. Throws InvalidArgument "<source>:<line>: <key>: <problem>".
@@ -62,9 +68,9 @@ GaitFile parse_gait_file(const std::string& text, const std::string& source);
 GaitFile read_gait_file(const std::string& path);
 
 /// The conditions for `phase` in the order `coordinates` (the phase's coordinate names): the
-/// file's own when `phase` is the file's, their mirror when it is the mirrored phase (left_ssp for
-/// right_ssp). Throws InvalidArgument naming the file when the phase is neither, or when the joints
-/// are not exactly the coordinates (the missing and the extra names).
+/// file's own when `phase` is the file's, its [next] when it is that one's, their mirror when it is
+/// the mirrored phase (left_ssp for right_ssp) and the file has no [next]. Throws InvalidArgument naming the file when
+/// the phase is neither, or when the joints are not exactly the coordinates (the missing and the extra names).
 GaitConditions gait_for_phase(const GaitFile& file, const std::string& phase,
                               const std::vector<std::string>& coordinates);
 

@@ -49,7 +49,9 @@ PoincareResult analyze_poincare(const WalkSpec& spec, const VectorXd& x_start, c
     throw InvalidArgument("analyze_poincare: the start state needs " + std::to_string(nx) + " finite values");
 
   PoincareResult res;
-  bool mirrored = b.num_q == n;
+  // One step is the map only when the next step is this one mirrored: not with a gait of two
+  // different steps (a limping gait) or a failed joint (stance in one phase, swing in the other).
+  bool mirrored = b.num_q == n && !spec.step.next_gait && spec.step.faults.empty();
   for (int i = 0; mirrored && i < n; ++i)
     mirrored = gait::mirror_joint_name(a.coordinate_names[i]) == b.coordinate_names[i];
   res.map_steps = mirrored ? 1 : 2;

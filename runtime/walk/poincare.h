@@ -5,7 +5,8 @@
 // Feedback Control of Dynamic Bipedal Robot Locomotion, 2007, ch. 4).
 //
 // When the two support phases' coordinates mirror each other (right ↔ left in every name, as the
-// thesis' walker's do) P maps one step to the next with the state compared coordinate by
+// thesis' walker's do) and the next step is this one mirrored (no failed joint, no limping gait of
+// two different steps) P maps one step to the next with the state compared coordinate by
 // coordinate; otherwise P covers two steps, right to right. P is taken on the whole state: the
 // states it reaches lie on the touchdown surface (an event touchdown) and DP maps every direction
 // into that surface's tangent, so one multiplier is zero by construction beside the 2n − 1 of the

@@ -94,15 +94,15 @@ Walker::Walker(WalkSpec spec) : spec_(std::move(spec)) {
                               "stay failed through the walk");
     }
   gaits_.emplace_back(s.gait, s.ssp);
-  gaits_.emplace_back(gait::mirror(s.gait), s.ssp);
+  gaits_.emplace_back(s.next_gait ? *s.next_gait : gait::mirror(s.gait), s.ssp);
   for (int p = 0; p < 2; ++p) {
     const Variant& v = find_variant(m, phases_[static_cast<std::size_t>(p)]);
     for (int i = 0; i < v.num_q; ++i)
       if (std::find(gaits_[static_cast<std::size_t>(p)].joint_names().begin(),
                     gaits_[static_cast<std::size_t>(p)].joint_names().end(),
                     v.coordinate_names[i]) == gaits_[static_cast<std::size_t>(p)].joint_names().end())
-        throw InvalidArgument("walk: the " + std::string(p == 0 ? "" : "mirrored ") + "gait of " + v.name +
-                              " has no joint '" + v.coordinate_names[i] + "'");
+        throw InvalidArgument("walk: the " + std::string(p == 0 || s.next_gait ? "" : "mirrored ") + "gait of " +
+                              v.name + " has no joint '" + v.coordinate_names[i] + "'");
     const std::string cv = s.controller_variant.empty() ? s.phase : s.controller_variant;
     controller_variant_.push_back(variant_in_phase(cv, phases_[0], phases_[static_cast<std::size_t>(p)]));
     find_variant(m, controller_variant_.back());  // throws naming the model's variants

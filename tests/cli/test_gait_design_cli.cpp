@@ -102,6 +102,31 @@ TEST_CASE("gait design: an infeasible request is reported with its violation, ex
   CHECK(weak.out.find("INFEASIBLE") != std::string::npos);
 }
 
+TEST_CASE("gait design --free: a limping gait of two steps, its file walked with the joint free") {
+  const std::string out = work("limping.toml");
+  fs::remove(out);
+  const json j = run_json(
+      "gait design --free left_knee --torque-limit 60 --samples 20 --starts 1 --verify-steps 2 "
+      "--json --out " +
+      out);
+  REQUIRE(j["feasible"] == true);
+  CHECK(j["free_joint"] == "left_knee");
+  CHECK(j["next_joint_names"][0] == "left_knee");
+  CHECK(j["passive_fit_error_rad"].get<double>() < 1e-3);
+  CHECK(j["thesis_gait_cost"].is_null());  // two steps: not the thesis' one
+  std::ifstream in(out);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  CHECK(text.find("[next]") != std::string::npos);
+  CHECK(text.find("free_joint = \"left_knee\"") != std::string::npos);
+  // Walked with the joint free, each step its own gait (the left SSP's is the file's [next]).
+  const json w =
+      run_json("walk --steps 2 --json --variant right_ssp_free_left_knee --controller reduced --gait " + out);
+  REQUIRE(w["steps"].size() >= 1);
+  const json sim = run_json("simulate --json --gait " + out);
+  CHECK(sim["inputs"]["next_gait"]["kind"] == "bezier");
+  CHECK(sim["inputs"]["next_gait"]["joint_names"][0] == "left_knee");
+}
+
 TEST_CASE("gait design: a grid too coarse for the gait is caught by the re-simulation: infeasible, exit 3") {
   // At 5 instants the optimizer holds a 20 N·m limit; between them the re-simulated torques break it.
   const cli_test::Run r = run_all("gait design --samples 4 --torque-limit 20 --starts 1 --verify-steps 0 --json");

@@ -110,6 +110,40 @@ TEST_CASE("A Bézier gait file round-trips: the same numbers and the same trajec
   CHECK_FALSE(cb.design);
 }
 
+TEST_CASE("A gait of two different steps ([next]) round-trips and gives each phase its own conditions") {
+  GaitFile f = designed_file();
+  f.next_phase = "left_ssp";
+  GaitConditions next = f.conditions;
+  next.joint_names = {"left_knee", "left_hip", "right_hip", "left_ankle", "right_knee"};
+  next.bezier *= 0.5;
+  f.next = bezier_conditions(next.joint_names, next.bezier, 0.7);
+  f.design->free_joint = "left_knee";
+  const GaitFile back = parse_gait_file(gait_file_text(f), "two.toml");
+  REQUIRE(back.next);
+  CHECK(back.next_phase == "left_ssp");
+  CHECK(back.next->bezier == f.next->bezier);
+  CHECK(back.design->free_joint == "left_knee");
+  // The left SSP walks the [next], not the mirror; a third phase is refused.
+  const std::vector<std::string> left = {"left_knee", "left_hip", "right_hip", "left_ankle", "right_knee"};
+  CHECK(gait_for_phase(back, "left_ssp", left).bezier == f.next->bezier);
+  CHECK(gait_for_phase(back, "right_ssp", kRight).bezier == f.conditions.bezier);
+  CHECK_THROWS_WITH_AS(gait_for_phase(back, "middle_ssp", left), doctest::Contains("not middle_ssp"), InvalidArgument);
+  // [next] must name the other phase, with the same kind and degree.
+  const std::string head =
+      "phase = \"right_ssp\"\nduration_s = 0.8\n[[joint]]\nname = \"a\"\nbezier_rad = [0.1, 0.2]\n";
+  CHECK_THROWS_WITH_AS(
+      parse_gait_file(head + "[next]\nphase = \"right_ssp\"\n[[next.joint]]\nname = \"a\"\nbezier_rad = [0.1, 0.2]\n",
+                      "g.toml"),
+      doctest::Contains("next.phase"), InvalidArgument);
+  CHECK_THROWS_WITH_AS(
+      parse_gait_file(
+          head + "[next]\nphase = \"left_ssp\"\n[[next.joint]]\nname = \"a\"\nbezier_rad = [0.1, 0.2, 0.3]\n",
+          "g.toml"),
+      doctest::Contains("next.joint"), InvalidArgument);
+  CHECK_THROWS_WITH_AS(parse_gait_file(head + "[next]\nphase = \"left_ssp\"\nbogus = 1\n", "g.toml"),
+                       doctest::Contains("g.toml:8: next.bogus"), InvalidArgument);
+}
+
 TEST_CASE("A malformed Bézier gait file is refused naming file, line and key") {
   auto refused = [](const std::string& text, const char* where) {
     CAPTURE(text);
