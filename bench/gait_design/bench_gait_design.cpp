@@ -3,7 +3,9 @@
 //   - one evaluation of the objective with every constraint (41 samples of inverse dynamics, the
 //     stance reaction and the swing foot, and the impact map), and its evaluations per second;
 //   - the central-difference gradients (2 × variables evaluations) beside one evaluation: the ratio
-//     an analytic gradient would have to beat (the problem has no analytic one, see gait_problem.h).
+//     an analytic gradient would have to beat (the problem has no analytic one, see gait_problem.h);
+//   - a limping gait (the left knee free, 20 samples, one start) and one of its evaluations, beside
+//     the fully actuated one's.
 // Median wall time of repeated runs; prints figures and ratios, asserts nothing.
 //
 //   bench_gait_design [--quick]
@@ -15,6 +17,7 @@
 #include <vector>
 
 #include "runtime/gait_design/gait_design.h"
+#include "runtime/gait_design/limping_gait.h"
 
 namespace {
 
@@ -69,5 +72,25 @@ int main(int argc, char** argv) {
               grad / eval, problem.num_variables());
   std::printf("design time per evaluation with gradients: %.3f ms (%d evaluations)\n", 1e3 * design / r.evaluations,
               r.evaluations);
+
+  GaitDesignOptions limp = o;
+  limp.free_joint = "left_knee";
+  limp.torque_limit = 60.0;
+  limp.samples = 20;
+  limp.starts = 1;
+  GaitDesignResult rl;
+  const double limping = median_time([&] { rl = design_gait(limp); }, quick ? 1 : 3);
+  const LimpingGaitProblem lp(limp);
+  const Eigen::VectorXd xl = lp.initial_guess();
+  const double leval = median_time(
+                           [&] {
+                             for (int i = 0; i < evals / 10; ++i) (void)lp.evaluate(xl);
+                           },
+                           repeats) /
+                       (evals / 10);
+  std::printf(
+      "limping gait, left knee free (one start, 20 samples): %.3f s, %d evaluations, %s; one evaluation "
+      "(%d variables, two steps of RK4 zero dynamics) %.1f µs, %.1f× the fully actuated one's\n",
+      limping, rl.evaluations, rl.feasible ? "feasible" : "INFEASIBLE", lp.num_variables(), 1e6 * leval, leval / eval);
   return 0;
 }
