@@ -15,6 +15,7 @@
 #include <functional>
 #include <vector>
 
+#include "bench/bench_timing.h"
 #include "runtime/preset/thesis.h"
 #include "runtime/walk/ground_contact.h"
 #include "runtime/walk/walk.h"
@@ -22,18 +23,8 @@
 namespace {
 
 using namespace bipedlqr;
-using Clock = std::chrono::steady_clock;
 
-double median_time(const std::function<void()>& f, int repeats) {
-  std::vector<double> t;
-  for (int i = 0; i < repeats; ++i) {
-    const auto a = Clock::now();
-    f();
-    t.push_back(std::chrono::duration<double>(Clock::now() - a).count());
-  }
-  std::sort(t.begin(), t.end());
-  return t[t.size() / 2];
-}
+using bench::median_time;
 
 double deepest(const Variant& v, const metrics::Trajectory& tr) {
   double d = 0;

@@ -16,6 +16,7 @@
 #include <functional>
 #include <vector>
 
+#include "bench/bench_timing.h"
 #include "runtime/preset/thesis.h"
 #include "runtime/walk/impact.h"
 #include "runtime/walk/poincare.h"
@@ -24,18 +25,8 @@
 namespace {
 
 using namespace bipedlqr;
-using Clock = std::chrono::steady_clock;
 
-double median_time(const std::function<void()>& f, int repeats) {
-  std::vector<double> t;
-  for (int i = 0; i < repeats; ++i) {
-    const auto a = Clock::now();
-    f();
-    t.push_back(std::chrono::duration<double>(Clock::now() - a).count());
-  }
-  std::sort(t.begin(), t.end());
-  return t[t.size() / 2];
-}
+using bench::median_time;
 
 }  // namespace
 

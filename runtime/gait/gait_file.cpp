@@ -289,34 +289,26 @@ std::string gait_file_text(const GaitFile& file, const std::string& header) {
   for (std::string line; std::getline(lines, line);) o << "# " << line << "\n";
   o << "phase = \"" << file.phase << "\"\n";
   if (c.is_bezier()) o << "duration_s = " << exact(c.duration) << "\n";
-  for (std::size_t j = 0; j < c.joint_names.size(); ++j) {
-    const auto i = static_cast<Eigen::Index>(j);
-    o << "\n[[joint]]\nname = \"" << c.joint_names[j] << "\"\n";
-    if (c.is_bezier()) {
-      o << "bezier_rad = [";
-      for (Eigen::Index k = 0; k < c.bezier.cols(); ++k) o << (k ? ", " : "") << exact(c.bezier(i, k));
-      o << "]\n";
-    } else {
-      o << "q0_rad = " << exact(c.q0[i]) << "\nqf_rad = " << exact(c.qf[i]) << "\nqd0_rad_s = " << exact(c.qd0[i])
-        << "\nqdf_rad_s = " << exact(c.qdf[i]) << "\n";
+  // The [[joint]] tables of one step's conditions ("joint", or "next.joint" for the [next] step).
+  auto write_joints = [&](const GaitConditions& g, const char* table) {
+    for (std::size_t j = 0; j < g.joint_names.size(); ++j) {
+      const auto i = static_cast<Eigen::Index>(j);
+      o << "\n[[" << table << "]]\nname = \"" << g.joint_names[j] << "\"\n";
+      if (g.is_bezier()) {
+        o << "bezier_rad = [";
+        for (Eigen::Index k = 0; k < g.bezier.cols(); ++k) o << (k ? ", " : "") << exact(g.bezier(i, k));
+        o << "]\n";
+      } else {
+        o << "q0_rad = " << exact(g.q0[i]) << "\nqf_rad = " << exact(g.qf[i]) << "\nqd0_rad_s = " << exact(g.qd0[i])
+          << "\nqdf_rad_s = " << exact(g.qdf[i]) << "\n";
+      }
     }
-  }
+  };
+  write_joints(c, "joint");
   if (file.next) {
     validate_gait_conditions(*file.next, "gait_file_text (next)");
     o << "\n[next]\nphase = \"" << file.next_phase << "\"\n";
-    const GaitConditions& n = *file.next;
-    for (std::size_t j = 0; j < n.joint_names.size(); ++j) {
-      const auto i = static_cast<Eigen::Index>(j);
-      o << "\n[[next.joint]]\nname = \"" << n.joint_names[j] << "\"\n";
-      if (n.is_bezier()) {
-        o << "bezier_rad = [";
-        for (Eigen::Index k = 0; k < n.bezier.cols(); ++k) o << (k ? ", " : "") << exact(n.bezier(i, k));
-        o << "]\n";
-      } else {
-        o << "q0_rad = " << exact(n.q0[i]) << "\nqf_rad = " << exact(n.qf[i]) << "\nqd0_rad_s = " << exact(n.qd0[i])
-          << "\nqdf_rad_s = " << exact(n.qdf[i]) << "\n";
-      }
-    }
+    write_joints(*file.next, "next.joint");
   }
   if (file.design) {
     const GaitDesignRecord& d = *file.design;

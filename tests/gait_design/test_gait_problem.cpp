@@ -9,11 +9,13 @@
 #include "runtime/gait/gait.h"
 #include "runtime/gait_design/gait_problem.h"
 #include "runtime/walk/impact.h"
+#include "tests/gait_design/difference_check.h"
 
 using namespace bipedlqr;
 using namespace bipedlqr::gait_design;
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
+using gait_design_test::relative_difference;
 
 namespace {
 
@@ -22,14 +24,6 @@ GaitDesignOptions default_options() {
   o.model = "leines2010";
   o.torque_limit = 150.0;
   return o;
-}
-
-// max |a − b| / max(1, |b|) over the entries.
-double relative_difference(const MatrixXd& a, const MatrixXd& b) {
-  double d = 0;
-  for (Eigen::Index i = 0; i < a.size(); ++i)
-    d = std::max(d, std::abs(a.data()[i] - b.data()[i]) / std::max(1.0, std::abs(b.data()[i])));
-  return d;
 }
 
 }  // namespace

@@ -10,11 +10,13 @@
 #include "runtime/common/error.h"
 #include "runtime/gait_design/gait_design.h"
 #include "runtime/gait_design/limping_gait.h"
+#include "tests/gait_design/difference_check.h"
 
 using namespace bipedlqr;
 using namespace bipedlqr::gait_design;
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
+using gait_design_test::relative_difference;
 
 namespace {
 
@@ -26,13 +28,6 @@ GaitDesignOptions limping_options() {
   o.samples = 20;
   o.starts = 1;
   return o;
-}
-
-double relative_difference(const MatrixXd& a, const MatrixXd& b) {
-  double d = 0;
-  for (Eigen::Index i = 0; i < a.size(); ++i)
-    d = std::max(d, std::abs(a.data()[i] - b.data()[i]) / std::max(1.0, std::abs(b.data()[i])));
-  return d;
 }
 
 }  // namespace
