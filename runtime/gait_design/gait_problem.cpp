@@ -382,6 +382,10 @@ void GaitProblem::accumulate(const VectorXd& q, const VectorXd& qd, const Vector
   Point p;
   p.q = q, p.qd = qd, p.qdd = qdd;
   complete_point(p);
+  accumulate_point(p, s, g);
+}
+
+void GaitProblem::accumulate_point(const Point& p, double s, GaitMargins& g) const {
   measure_body(p, g);
   for (int j = 0; j < n_; ++j) {
     g.peak_torque_nm = std::max(g.peak_torque_nm, std::abs(p.u[j]));
@@ -415,8 +419,8 @@ GaitMargins GaitProblem::measure(const gait::Gait& gait) const {
       const gait::JointPath& path = gait.path(index[static_cast<std::size_t>(i)]);
       p.q[i] = path.position(t), p.qd[i] = path.velocity(t), p.qdd[i] = path.acceleration(t);
     }
-    accumulate(p.q, p.qd, p.qdd, static_cast<double>(k) / N, g);
     complete_point(p);
+    accumulate_point(p, static_cast<double>(k) / N, g);
     double integrand = 0;
     for (int j = 0; j < n_; ++j)
       integrand += options_.objective == GaitObjective::torque ? p.u[j] * p.u[j] : smooth_positive(p.u[j] * p.qd[j]);

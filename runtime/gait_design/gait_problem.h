@@ -196,6 +196,7 @@ class GaitProblem {
  private:
   struct Point;
   void measure_body(const Point& p, GaitMargins& g) const;
+  void accumulate_point(const Point& p, double s, GaitMargins& g) const;  // accumulate on a completed point
   void complete_point(Point& p) const;  // u, the swing foot and the reaction from p.q, p.qd, p.qdd
   Eigen::VectorXd solve_pose(const Eigen::Vector2d& foot, const Eigen::VectorXd& from) const;
 

@@ -117,18 +117,7 @@ OpenLoopCheck replay_limping(const LimpingGaitProblem& problem, const VectorXd& 
     Eigen::MatrixXd D(n, n);
     std::vector<double> u(static_cast<std::size_t>(fv.num_u));
     auto drive = [&](double t, const double* xs) {
-      for (int j = 0; j < n; ++j) {
-        if (j == p) continue;
-        const gait::BezierPath& path = paths[static_cast<std::size_t>(j)];
-        q[j] = path.position(t), qd[j] = path.velocity(t), qdd[j] = path.acceleration(t);
-      }
-      q[p] = xs[p], qd[p] = xs[n + p];
-      full.mass_matrix(q.data(), nullptr, D.data());
-      full.bias(q.data(), qd.data(), nullptr, b.data());
-      double sum = b[p];
-      for (int j = 0; j < n; ++j)
-        if (j != p) sum += D(p, j) * qdd[j];
-      qdd[p] = -sum / D(p, p);
+      zero_dynamics_state(full, paths, p, t, xs[p], xs[n + p], q, qd, qdd, D, b);
       full.inverse_dynamics(q.data(), qd.data(), qdd.data(), nullptr, tau.data());
       for (int i = 0; i < fv.num_u; ++i) u[static_cast<std::size_t>(i)] = tau[fv.input_coordinates[i]];
     };

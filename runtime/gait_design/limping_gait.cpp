@@ -42,6 +42,24 @@ VectorXd elevate(VectorXd a, int to) {
 
 }  // namespace
 
+void zero_dynamics_state(const Variant& v, const std::vector<gait::BezierPath>& paths, int p, double t, double qp,
+                         double qdp, VectorXd& q, VectorXd& qd, VectorXd& qdd, MatrixXd& D, VectorXd& b) {
+  const int n = v.num_q;
+  for (int j = 0; j < n; ++j) {
+    if (j == p) continue;
+    const gait::BezierPath& path = paths[static_cast<std::size_t>(j)];
+    q[j] = path.position(t), qd[j] = path.velocity(t), qdd[j] = path.acceleration(t);
+  }
+  q[p] = qp, qd[p] = qdp;
+  // The kernels write D row-major; it is symmetric.
+  v.mass_matrix(q.data(), nullptr, D.data());
+  v.bias(q.data(), qd.data(), nullptr, b.data());
+  double s = b[p];
+  for (int j = 0; j < n; ++j)
+    if (j != p) s += D(p, j) * qdd[j];
+  qdd[p] = -s / D(p, p);
+}
+
 LimpingGaitProblem::LimpingGaitProblem(GaitDesignOptions options) : options_(std::move(options)) {
   if (options_.free_joint.empty()) throw InvalidArgument("gait design: a limping gait needs --free <joint>");
   validate(options_);
@@ -77,19 +95,7 @@ void LimpingGaitProblem::integrate(int k, const MatrixXd& alpha, double qp0, dou
   MatrixXd D(n_, n_);
   // The state at t with the passive joint at (qp, qdp); returns q̈_p by the zero dynamics.
   auto state = [&](double t, double qp, double qdp) {
-    for (int j = 0; j < n_; ++j) {
-      if (j == p) continue;
-      const gait::BezierPath& path = paths[static_cast<std::size_t>(j)];
-      q[j] = path.position(t), qd[j] = path.velocity(t), qdd[j] = path.acceleration(t);
-    }
-    q[p] = qp, qd[p] = qdp;
-    // The kernels write D row-major; it is symmetric.
-    v.mass_matrix(q.data(), nullptr, D.data());
-    v.bias(q.data(), qd.data(), nullptr, b.data());
-    double s = b[p];
-    for (int j = 0; j < n_; ++j)
-      if (j != p) s += D(p, j) * qdd[j];
-    qdd[p] = -s / D(p, p);
+    zero_dynamics_state(v, paths, p, t, qp, qdp, q, qd, qdd, D, b);
     return qdd[p];
   };
   Q.resize(N + 1, n_), QD.resize(N + 1, n_), QDD.resize(N + 1, n_);

@@ -40,6 +40,14 @@
 
 namespace bipedlqr::gait_design {
 
+/// The state at time t of a step whose actuated coordinates follow `paths` (one per coordinate;
+/// the passive one's entry unused) and whose passive coordinate p is at (qp, qdp): q, q̇ and q̈ into
+/// q, qd, qdd (num_q each), q̈_p by the zero dynamics above. D (num_q × num_q) and b (num_q) are
+/// scratch. Does not allocate.
+void zero_dynamics_state(const Variant& v, const std::vector<gait::BezierPath>& paths, int p, double t, double qp,
+                         double qdp, Eigen::VectorXd& q, Eigen::VectorXd& qd, Eigen::VectorXd& qdd, Eigen::MatrixXd& D,
+                         Eigen::VectorXd& b);
+
 class LimpingGaitProblem {
  public:
   static constexpr int kSubsteps = 4;  ///< RK4 steps per sampling interval
