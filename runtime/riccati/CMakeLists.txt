@@ -1,5 +1,6 @@
 # bipedlqr_riccati: CARE by Schur methods (Hamiltonian, extended pencil), Newton–Kleinman
-# refinement, Lyapunov solver, long-double residual, and the LQR API.
+# refinement, Lyapunov solver, long-double residual, the LQR API and the coupled Riccati equations of
+# a Markov jump linear system.
 # The CARE solver is one file per mechanism (runtime/riccati/care_solver_impl.h lists them).
 add_library(bipedlqr_riccati STATIC
   care.cpp
@@ -10,6 +11,7 @@ add_library(bipedlqr_riccati STATIC
   care_refine.cpp
   care_spectrum.cpp
   care_residual.cpp
+  coupled_care.cpp
   lqr.cpp
   lyapunov.cpp)
 target_link_libraries(bipedlqr_riccati PUBLIC bipedlqr_common PRIVATE LAPACKE::LAPACKE)

@@ -27,6 +27,7 @@ add_executable(test_riccati
   care_residual_test.cpp
   care_test.cpp
   carex_test.cpp
+  coupled_care_test.cpp
   lqr_test.cpp
   lyapunov_test.cpp)
 target_link_libraries(test_riccati PRIVATE
