@@ -14,7 +14,8 @@
 namespace bipedlqr {
 
 namespace {
-constexpr EnumName<FaultKind> kFaultKindNames[] = {{FaultKind::free, "free"}, {FaultKind::locked, "locked"}};
+constexpr EnumName<FaultKind> kFaultKindNames[] = {
+    {FaultKind::free, "free"}, {FaultKind::locked, "locked"}, {FaultKind::repair, "repair"}};
 
 constexpr EnumName<OnFailure> kOnFailureNames[] = {{OnFailure::stop, "stop"}, {OnFailure::continue_to_end, "continue"}};
 constexpr EnumName<FailureKind> kFailureKindNames[] = {{FailureKind::none, "none"},
@@ -103,49 +104,85 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
     return -1;
   };
 
-  // Controllers.
+  // Controllers: the schedule's, and those a supervisor switches to (built on first use).
   if (schedule.empty()) throw InvalidArgument("simulate: the controller schedule is empty");
   if (schedule.front().start != 0.0) throw InvalidArgument("simulate: the first controller must start at t = 0");
-  std::vector<Gain> gains;
-  for (size_t s = 0; s < schedule.size(); ++s) {
-    const ControllerDesign& d = schedule[s].design;
-    const std::string where = "simulate: controller " + std::to_string(s) + " (" + d.label + ")";
-    if (s > 0 && !(schedule[s].start > schedule[s - 1].start))
-      throw InvalidArgument("simulate: the schedule's start times must increase (entry " + std::to_string(s) + ")");
-    if (schedule[s].start < 0 || schedule[s].start > o.duration)
-      throw InvalidArgument(where + ": start " + std::to_string(schedule[s].start) + " s outside the SSP");
-    if (d.K.rows() != static_cast<long>(d.input_names.size()) || d.K.cols() != static_cast<long>(d.state_names.size()))
-      throw InvalidArgument(where + ": K is " + std::to_string(d.K.rows()) + "×" + std::to_string(d.K.cols()) +
-                            " but it names " + std::to_string(d.input_names.size()) + " inputs and " +
-                            std::to_string(d.state_names.size()) + " states");
-    if (d.u_star.size() != 0 && d.u_star.size() != d.K.rows())
-      throw InvalidArgument(where + ": u_star has the wrong size");
-    if (!d.K.allFinite()) throw InvalidArgument(where + ": K is not finite");
-    Gain g;
-    g.d = &d;
-    g.rows = static_cast<int>(d.K.rows()), g.cols = static_cast<int>(d.K.cols());
-    for (int i = 0; i < g.rows; ++i)
-      for (int c = 0; c < g.cols; ++c) g.K.push_back(d.K(i, c));
-    for (const std::string& sname : d.state_names) {
-      bool vel = sname.rfind("qd:", 0) == 0;
-      int c = coord_index(sname.substr(vel ? 3 : 2));
-      if (c < 0 || !(vel || sname.rfind("q:", 0) == 0))
-        throw InvalidArgument(where + ": unknown state '" + sname + "'");
-      g.state.push_back(vel ? n + c : c);
+  auto build_gains = [&](const std::vector<ScheduledController>& sch, const std::string& whose) {
+    std::vector<Gain> out;
+    if (sch.size() != schedule.size())
+      throw InvalidArgument("simulate: " + whose + " has " + std::to_string(sch.size()) +
+                            " entries, the run's schedule " + std::to_string(schedule.size()));
+    for (size_t s = 0; s < sch.size(); ++s) {
+      const ControllerDesign& d = sch[s].design;
+      const std::string where = "simulate: " + whose + " entry " + std::to_string(s) + " (" + d.label + ")";
+      if (s > 0 && !(sch[s].start > sch[s - 1].start))
+        throw InvalidArgument("simulate: the schedule's start times must increase (entry " + std::to_string(s) + ")");
+      if (sch[s].start < 0 || sch[s].start > o.duration)
+        throw InvalidArgument(where + ": start " + std::to_string(sch[s].start) + " s outside the SSP");
+      if (&sch != &schedule && sch[s].start != schedule[s].start)
+        throw InvalidArgument(where + ": starts at " + format_number(sch[s].start) + " s, the run's entry at " +
+                              format_number(schedule[s].start) + " s");
+      if (d.K.rows() != static_cast<long>(d.input_names.size()) ||
+          d.K.cols() != static_cast<long>(d.state_names.size()))
+        throw InvalidArgument(where + ": K is " + std::to_string(d.K.rows()) + "×" + std::to_string(d.K.cols()) +
+                              " but it names " + std::to_string(d.input_names.size()) + " inputs and " +
+                              std::to_string(d.state_names.size()) + " states");
+      if (d.u_star.size() != 0 && d.u_star.size() != d.K.rows())
+        throw InvalidArgument(where + ": u_star has the wrong size");
+      if (!d.K.allFinite()) throw InvalidArgument(where + ": K is not finite");
+      Gain g;
+      g.d = &d;
+      g.rows = static_cast<int>(d.K.rows()), g.cols = static_cast<int>(d.K.cols());
+      for (int i = 0; i < g.rows; ++i)
+        for (int c = 0; c < g.cols; ++c) g.K.push_back(d.K(i, c));
+      for (const std::string& sname : d.state_names) {
+        bool vel = sname.rfind("qd:", 0) == 0;
+        int c = coord_index(sname.substr(vel ? 3 : 2));
+        if (c < 0 || !(vel || sname.rfind("q:", 0) == 0))
+          throw InvalidArgument(where + ": unknown state '" + sname + "'");
+        g.state.push_back(vel ? n + c : c);
+      }
+      for (const std::string& j : d.input_names) {
+        int c = coord_index(j);
+        if (c < 0) throw InvalidArgument(where + ": unknown input joint '" + j + "'");
+        g.input.push_back(c);
+      }
+      out.push_back(g);
     }
-    for (const std::string& j : d.input_names) {
-      int c = coord_index(j);
-      if (c < 0) throw InvalidArgument(where + ": unknown input joint '" + j + "'");
-      g.input.push_back(c);
+    return out;
+  };
+  std::vector<std::pair<const std::vector<ScheduledController>*, std::vector<Gain>>> gain_sets;
+  gain_sets.emplace_back(&schedule, build_gains(schedule, "the schedule"));
+  std::size_t active_set = 0;
+
+  // Faults: in time order, one failed joint at a time, a repair only of the failed joint.
+  {
+    int failed = -1;
+    double last = 0;
+    for (const FaultEvent& f : faults) {
+      if (coord_index(f.joint) < 0)
+        throw InvalidArgument("simulate: fault joint '" + f.joint + "' is not a joint of " + phase);
+      if (!(f.time >= 0 && f.time <= o.duration)) throw InvalidArgument("simulate: fault time outside the SSP");
+      if (f.time < last) throw InvalidArgument("simulate: the faults must be in time order");
+      last = f.time;
+      const int j = coord_index(f.joint);
+      if (f.kind == FaultKind::repair) {
+        if (failed != j)
+          throw InvalidArgument("simulate: the repair of " + f.joint + " at " + format_number(f.time) +
+                                " s finds no failed " + f.joint);
+        failed = -1;
+      } else {
+        if (failed >= 0)
+          throw InvalidArgument("simulate: " + f.joint + " fails at " + format_number(f.time) + " s while " +
+                                std::string(full.coordinate_names[failed]) +
+                                " has failed: the model's variants have one passive joint");
+        failed = j;
+      }
     }
-    gains.push_back(g);
   }
-  if (faults.size() > 1) throw InvalidArgument("simulate: at most one fault event per run");
-  for (const FaultEvent& f : faults) {
-    if (coord_index(f.joint) < 0)
-      throw InvalidArgument("simulate: fault joint '" + f.joint + "' is not a joint of " + phase);
-    if (!(f.time >= 0 && f.time <= o.duration)) throw InvalidArgument("simulate: fault time outside the SSP");
-  }
+  if (o.supervisor && !(o.supervisor->period() > 0 && std::isfinite(o.supervisor->period())))
+    throw InvalidArgument("simulate: the supervisor's period must be finite and > 0 (got " +
+                          format_number(o.supervisor->period()) + ")");
 
   // A run that ends at touchdown watches the swing foot from t_min on, and may go on past t_f.
   const bool watch_touchdown = o.touchdown.has_value();
@@ -177,6 +214,17 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
   }
   for (const auto& s : schedule) cuts.push_back(s.start);
   for (const auto& f : faults) cuts.push_back(f.time);
+  // The supervisor's samples (a sample within 1e-12 s of a cut falls on it).
+  std::vector<double> ticks;
+  if (o.supervisor) {
+    const double period = o.supervisor->period();
+    for (long k = 0; static_cast<double>(k) * period < t_end - 1e-12; ++k)
+      ticks.push_back(static_cast<double>(k) * period);
+    if (ticks.size() > 10'000'000)
+      throw InvalidArgument("simulate: the supervisor's period " + format_number(period) +
+                            " s gives more than 10⁷ samples");
+    cuts.insert(cuts.end(), ticks.begin(), ticks.end());
+  }
   std::sort(cuts.begin(), cuts.end());
   std::vector<double> b;
   for (double c : cuts)
@@ -233,7 +281,10 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
   VectorXd r_phase(nx), r_gait(2 * gait.num_joints()), tau(n);
 
   Plant plant = make_plant(model, full, phase, -1, 0);
-  const Gain* gain = &gains.front();
+  const Gain* gain = &gain_sets.front().second.front();
+  // Bumpless transfer: the command's step at the last switch, decaying from bump_start.
+  VectorXd bump = VectorXd::Zero(n);
+  double bump_start = 0, bump_tau = 0;
   double stretch_start = 0;
 
   // The interpolated reference, evaluated in place in the phase's order: the arithmetic of
@@ -282,9 +333,11 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
     if (static_cast<int>(saturated.size()) != gain->rows || o.torque_limit) saturated.assign(gain->rows, 0);
     const double* K = gain->K.data();
     const int* st = gain->state.data();
+    const double fade = bump_tau > 0 ? std::exp(-(t - bump_start) / bump_tau) : 0.0;
     for (int i = 0; i < gain->rows; ++i, K += gain->cols) {
       double u = ff ? d.u_star[i] : 0.0;
       for (int c = 0; c < gain->cols; ++c) u += K[c] * (r_phase[st[c]] - x[st[c]]);
+      if (fade > 0) u += fade * bump[gain->input[i]];
       if (o.torque_limit && std::abs(u) >= *o.torque_limit)
         u = std::clamp(u, -*o.torque_limit, *o.torque_limit), saturated[i] = 1;
       tau[gain->input[i]] += u;
@@ -306,6 +359,7 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
     const std::size_t at = rows.size();
     rows.insert(rows.end(), n, 0.0);
     for (int k : plant.input) rows[at + k] = tau[k];
+    res.plant_of_sample.push_back(static_cast<int>(res.plant_variants.size()) - 1);
   };
   // The first failure is the one reported; a later one only ends a continued run.
   auto fail = [&](double t, FailureKind kind, const std::string& why) {
@@ -361,42 +415,105 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
   double prev_t = 0, prev_h = 0;
   std::vector<double> prev_x;
 
+  // The plant's truth: the failed joint (its motor dead or seized) and the braked joint. A joint is
+  // held by a locked variant when it is seized or braked, else a dead motor's joint swings free.
+  int failed = -1, braked = -1;
+  FaultKind failed_kind = FaultKind::free;
+  std::optional<double> lock_at;  // a locked fault's given angle
+  const std::vector<std::string> coordinate_names(full.coordinate_names, full.coordinate_names + n);
+  auto update_plant = [&](double t) {
+    (void)t;
+    const int held = failed >= 0 && failed_kind == FaultKind::locked ? failed : braked;
+    if (held >= 0) {
+      if (plant.locked == held) return;
+      // Impulsive lock: keep (D q̇)_r of the other coordinates, q̇_j → 0.
+      const int j = held;
+      MatrixXd D(n, n);
+      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> Dr(n, n);
+      full.mass_matrix(xf.data(), nullptr, Dr.data());
+      D = Dr;
+      VectorXd p = D * xf.tail(n);
+      std::vector<int> keep;
+      for (int i = 0; i < n; ++i)
+        if (i != j) keep.push_back(i);
+      MatrixXd Drr(n - 1, n - 1);
+      VectorXd pr(n - 1);
+      for (int a = 0; a < n - 1; ++a) {
+        pr[a] = p[keep[a]];
+        for (int c = 0; c < n - 1; ++c) Drr(a, c) = D(keep[a], keep[c]);
+      }
+      VectorXd v = Drr.ldlt().solve(pr);
+      for (int a = 0; a < n - 1; ++a) xf[n + keep[a]] = v[a];
+      xf[n + j] = 0.0;
+      if (held == failed && lock_at) xf[j] = *lock_at, lock_at.reset();
+      plant = make_plant(model, full, phase + "_locked_" + coordinate_names[static_cast<std::size_t>(j)], j, xf[j]);
+    } else if (failed >= 0) {
+      plant = make_plant(model, full, phase + "_free_" + coordinate_names[static_cast<std::size_t>(failed)], -1, 0);
+    } else {
+      plant = make_plant(model, full, phase, -1, 0);
+    }
+  };
+
   control(0.0, xf.data());
   record(0.0, xf.data());
   std::vector<double> xp;
   bool stop = false, halted = false, touched = false;
+  std::size_t next_tick = 0;
   for (size_t s = 0; s + 1 < b.size() && !stop; ++s) {
     const double t0 = b[s], t1 = b[s + 1];
     stretch_start = t0;
-    // Switches at t0.
+    // Switches at t0: the active schedule's entry, the faults, the supervisor's sample.
+    const std::vector<Gain>& active = gain_sets[active_set].second;
     for (size_t g = 0; g < schedule.size(); ++g)
-      if (schedule[g].start <= t0 + 1e-12) gain = &gains[g];
+      if (schedule[g].start <= t0 + 1e-12) gain = &active[g];
     for (const FaultEvent& f : faults) {
-      if (std::abs(f.time - t0) > 1e-12 || plant.v != &full) continue;
+      if (std::abs(f.time - t0) > 1e-12) continue;
       const int j = coord_index(f.joint);
-      if (f.kind == FaultKind::free) {
-        plant = make_plant(model, full, phase + "_free_" + f.joint, -1, 0);
+      if (f.kind == FaultKind::repair) {
+        failed = -1, braked = -1;
       } else {
-        // Impulsive lock: keep (D q̇)_r of the other coordinates, q̇_j → 0.
-        MatrixXd D(n, n);
-        Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> Dr(n, n);
-        full.mass_matrix(xf.data(), nullptr, Dr.data());
-        D = Dr;
-        VectorXd p = D * xf.tail(n);
-        std::vector<int> keep;
-        for (int i = 0; i < n; ++i)
-          if (i != j) keep.push_back(i);
-        MatrixXd Drr(n - 1, n - 1);
-        VectorXd pr(n - 1);
-        for (int a = 0; a < n - 1; ++a) {
-          pr[a] = p[keep[a]];
-          for (int c = 0; c < n - 1; ++c) Drr(a, c) = D(keep[a], keep[c]);
+        failed = j, failed_kind = f.kind;
+        if (f.kind == FaultKind::locked && f.lock_angle) lock_at = *f.lock_angle;
+      }
+      update_plant(t0);
+      res.plant_events.push_back({t0, std::string(to_string(f.kind)) + ":" + f.joint});
+    }
+    while (next_tick < ticks.size() && ticks[next_tick] < t0 - 1e-12) ++next_tick;
+    if (next_tick < ticks.size() && std::abs(ticks[next_tick] - t0) <= 1e-12) {
+      ++next_tick;
+      control(t0, xf.data());
+      const VectorXd command = tau;
+      SupervisorView view;
+      view.time = t0, view.x = &xf, view.command = &command, view.coordinates = &coordinate_names;
+      const SupervisorAction act = o.supervisor->sample(view);
+      if (!act.brake.empty()) {
+        const int j = coord_index(act.brake);
+        const bool can = j >= 0 && plant.locked < 0 && (failed < 0 || failed == j);
+        if (can) braked = j, update_plant(t0);
+        res.plant_events.push_back({t0, std::string(can ? "" : "ignored ") + "brake:" + act.brake});
+      }
+      if (!act.release.empty()) {
+        const int j = coord_index(act.release);
+        const bool can = j >= 0 && braked == j;
+        if (can) braked = -1, update_plant(t0);
+        res.plant_events.push_back({t0, std::string(can ? "" : "ignored ") + "release:" + act.release});
+      }
+      if (act.schedule) {
+        std::size_t k = 0;
+        while (k < gain_sets.size() && gain_sets[k].first != act.schedule) ++k;
+        if (k == gain_sets.size())
+          gain_sets.emplace_back(act.schedule,
+                                 build_gains(*act.schedule, "the supervisor's schedule " + std::to_string(k)));
+        if (k != active_set) {
+          active_set = k, ++res.controller_switches;
+          control(t0, xf.data());
+          const VectorXd before = tau;
+          for (size_t g = 0; g < schedule.size(); ++g)
+            if (schedule[g].start <= t0 + 1e-12) gain = &gain_sets[k].second[g];
+          bump_tau = 0;
+          control(t0, xf.data());
+          bump_start = t0, bump_tau = act.bumpless_time, bump = before - tau;
         }
-        VectorXd v = Drr.ldlt().solve(pr);
-        for (int a = 0; a < n - 1; ++a) xf[n + keep[a]] = v[a];
-        xf[n + j] = 0.0;
-        if (f.lock_angle) xf[j] = *f.lock_angle;
-        plant = make_plant(model, full, phase + "_locked_" + f.joint, j, xf[j]);
       }
     }
     if (res.plant_variants.empty() || res.plant_variants.back() != plant.v->name)
@@ -457,6 +574,7 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
         if (dfdt) {
           const double* Kr = gain->K.data() + static_cast<size_t>(i) * gain->cols;
           for (int c = 0; c < gain->cols; ++c) du_dt += Kr[c] * rdot[gain->state[c]];
+          if (bump_tau > 0) du_dt -= std::exp(-(t - bump_start) / bump_tau) / bump_tau * bump[gain->input[i]];
         }
         for (int row = np; row < nxp; ++row) {  // rows 0…np−1 of B are ∂q̇/∂u = 0
           const double b = B[static_cast<size_t>(row) * mp + k];
@@ -569,6 +687,7 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
          "the swing foot did not touch down between " + format_number(t_min, 6) + " s and " + format_number(t_end, 6) +
              " s (t_f = " + format_number(o.duration) + " s)");
   res.completed = res.failure_kind == FailureKind::none;
+  for (int& p : res.plant_of_sample) p = std::max(p, 0);  // t = 0 is recorded before the first stretch
 
   // The trajectory.
   const int T = static_cast<int>(rows.size() / row_len);

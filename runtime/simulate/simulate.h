@@ -21,6 +21,7 @@
 #include "runtime/model/model_registry.h"
 #include "runtime/simulate/ground_model.h"
 #include "runtime/simulate/integrator.h"
+#include "runtime/simulate/supervisor.h"
 
 namespace bipedlqr {
 
@@ -39,15 +40,16 @@ struct ScheduledController {
   ControllerDesign design;
 };
 
-enum class FaultKind { free, locked };
-/// "free", "locked".
+enum class FaultKind { free, locked, repair };
+/// "free", "locked", "repair".
 const char* to_string(FaultKind kind);
 /// The inverse of to_string; throws InvalidArgument naming `what` (e.g. the option) otherwise.
 FaultKind parse_fault_kind(std::string_view name, std::string_view what = "fault kind");
 
 /// At `time` the actuator of `joint` fails: it swings free (type II) or locks (type I, at
 /// `lock_angle`, default its angle at that time; the lock is an impulse on that joint alone, so the
-/// other coordinates' generalized momentum is kept).
+/// other coordinates' generalized momentum is kept); or it is repaired (its motor drives it again,
+/// a seized joint let go at rest and a brake released).
 struct FaultEvent {
   double time = 0;
   FaultKind kind = FaultKind::free;
@@ -151,6 +153,16 @@ struct SimulationOptions {
   /// integrators' Jacobian includes the contact's. rk4 and dopri5 work too, but a point pressed hard
   /// into the ground makes the contact stiff for them (see ground_model.h: steps of 1e-4 s or less).
   std::optional<CompliantGround> ground;
+  /// Sampled every supervisor->period() s from t = 0 (runtime/simulate/supervisor.h); not owned.
+  Supervisor* supervisor = nullptr;
+};
+
+/// What changed the plant during a run, in order: "free:<joint>", "locked:<joint>",
+/// "repair:<joint>" (the faults), "brake:<joint>", "release:<joint>" (the supervisor's), and
+/// "ignored brake:<joint>" / "ignored release:<joint>" where the plant could not.
+struct PlantEvent {
+  double time = 0;  ///< s
+  std::string what;
 };
 
 struct SimulationResult {
@@ -167,6 +179,9 @@ struct SimulationResult {
   /// (zero on a joint whose actuator has failed, whatever the controller commands).
   metrics::Trajectory trajectory;
   std::vector<std::string> plant_variants;  ///< the plant's variant in each stretch, in order
+  std::vector<int> plant_of_sample;         ///< per trajectory sample: its index in plant_variants
+  std::vector<PlantEvent> plant_events;
+  int controller_switches = 0;  ///< schedules the supervisor switched to
   /// Set when SimulationOptions::touchdown ended the run (completed is then true). The trajectory's
   /// last sample is the touchdown; it may lie before or after t_f.
   std::optional<TouchdownState> touchdown;
@@ -177,8 +192,10 @@ struct SimulationResult {
 /// Runs one support phase of `model`. The gait must name the phase's joints. Throws
 /// InvalidArgument for bad input: Δ or t_f ≤ 0 or not finite, Δ not dividing t_f, a bad fall criterion, an empty or
 /// out-of-order schedule (the first entry must start at 0), a gain whose size or names do not fit, an unknown fault
-/// joint, more than one fault, a bad x0, max_run_steps < 1, a touchdown min_fraction outside (0, 1) or a
-/// max_overrun outside [0, kMaxTouchdownOverrun], a compliant ground whose parameters are not all finite and > 0.
+/// joint, faults out of time order, a fault while another joint has failed (the model's variants have one passive
+/// joint), a repair of a joint that has not failed, a supervisor's period ≤ 0 or a schedule of other start times, a bad
+/// x0, max_run_steps < 1, a touchdown min_fraction outside (0, 1) or a max_overrun outside [0, kMaxTouchdownOverrun], a
+/// compliant ground whose parameters are not all finite and > 0.
 SimulationResult simulate(const Model& model, const std::string& phase, const gait::Gait& gait,
                           const std::vector<ScheduledController>& schedule, const std::vector<FaultEvent>& faults,
                           const SimulationOptions& options);

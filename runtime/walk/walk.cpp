@@ -145,12 +145,7 @@ VectorXd Walker::reference_start(int k) const {
 
 WalkStep Walker::run_step(int k, const std::optional<VectorXd>& x0, double start_time) {
   const ExperimentSpec& s = spec_.step;
-  const Model& m = find_model(s.model);
-  const std::string& ph = phase(k);
-  const Variant& full = find_variant(m, ph);
-  const int n = full.num_q;
-  const gait::Gait& g = gaits_[static_cast<std::size_t>(k % 2)];
-
+  const Variant& full = find_variant(find_model(s.model), phase(k));
   std::vector<FaultEvent> faults;
   if (k >= spec_.fault_step)
     for (FaultEvent f : s.faults) {
@@ -159,41 +154,61 @@ WalkStep Walker::run_step(int k, const std::optional<VectorXd>& x0, double start
         // transition left it at.
         f.time = 0;
         if (f.kind == FaultKind::locked && x0)
-          for (int i = 0; i < n; ++i)
+          for (int i = 0; i < full.num_q; ++i)
             if (f.joint == full.coordinate_names[i]) f.lock_angle = (*x0)[i];
       }
       faults.push_back(f);
     }
+  return run_step(k, x0, start_time, faults, nullptr, nullptr);
+}
+
+WalkStep Walker::run_step(int k, const std::optional<VectorXd>& x0, double start_time,
+                          const std::vector<FaultEvent>& faults, const std::vector<ScheduledController>* schedule,
+                          Supervisor* supervisor) {
+  const ExperimentSpec& s = spec_.step;
+  const Model& m = find_model(s.model);
+  const std::string& ph = phase(k);
+  const Variant& full = find_variant(m, ph);
+  const int n = full.num_q;
+  const gait::Gait& g = gaits_[static_cast<std::size_t>(k % 2)];
+
   SimulationOptions so = simulation_options(s);
   so.on_failure = OnFailure::stop;  // a step that fails ends the walk
   so.x0 = x0;
+  so.supervisor = supervisor;
   if (spec_.touchdown == TouchdownMode::event)
     so.touchdown = TouchdownEvent{spec_.min_step_fraction, spec_.max_overrun};
 
   WalkStep st;
   st.phase = ph;
   st.start_time = start_time;
-  st.run = simulate(m, ph, g, controllers(k), faults, so);
+  st.run = simulate(m, ph, g, schedule ? *schedule : controllers(k), faults, so);
   // The ground reaction and the swing side's depth at every sample; q̈ from the full model with
   // the torques the plant received (zero on a failed joint: a free variant's dynamics), or once a
   // joint is locked from the locked variant's (that joint's q̈ = 0: the lock's torque is internal).
   std::vector<double> u(static_cast<std::size_t>(full.num_u)), qdd(static_cast<std::size_t>(n));
   const double gravity = gravity_acceleration(full);
-  const Variant* locked = nullptr;
-  double locked_from = 0;
-  int locked_joint = -1;
-  for (const FaultEvent& f : faults)
-    if (f.kind == FaultKind::locked) {
-      locked = &find_variant(m, ph + "_locked_" + f.joint), locked_from = f.time;
+  // Each sample's plant (SimulationResult::plant_of_sample): a locked variant, its joint, and its
+  // coordinates in the phase's.
+  struct LockedPlant {
+    const Variant* v = nullptr;
+    int joint = -1;
+    std::vector<int> coord;
+  };
+  std::vector<LockedPlant> plants;
+  for (const std::string& name : st.run.plant_variants) {
+    LockedPlant lp;
+    const Variant& v = find_variant(m, name);
+    if (v.kind == VariantKind::locked) {
+      lp.v = &v;
       for (int i = 0; i < n; ++i)
-        if (f.joint == full.coordinate_names[i]) locked_joint = i;
+        if (std::string(v.passive_names[0]) == full.coordinate_names[i]) lp.joint = i;
+      for (int c = 0; c < v.num_q; ++c)
+        for (int i = 0; i < n; ++i)
+          if (std::string(v.coordinate_names[c]) == full.coordinate_names[i]) lp.coord.push_back(i);
     }
-  // The locked variant's coordinates in the phase's.
-  std::vector<int> locked_coord;
-  if (locked)
-    for (int c = 0; c < locked->num_q; ++c)
-      for (int i = 0; i < n; ++i)
-        if (std::string(locked->coordinate_names[c]) == full.coordinate_names[i]) locked_coord.push_back(i);
+    plants.push_back(std::move(lp));
+  }
   std::vector<double> ql, qdl, ul, qddl, xl, ac(static_cast<std::size_t>(n));
   // On a compliant ground q̈ includes its contact's accelerations, and the force it puts on the
   // other points is the stance foot's less: F = m (J_c q̈ + J̇_c q̇) + m g ŷ − Σ F_p.
@@ -209,7 +224,11 @@ WalkStep Walker::run_step(int k, const std::optional<VectorXd>& x0, double start
     const VectorXd x = tr.state.row(r).transpose();
     if (!x.allFinite()) break;
     Eigen::Vector2d others = Eigen::Vector2d::Zero();  // the ground's force on the other points
-    if (locked && tr.time[r] >= locked_from - 1e-12 && std::abs(x[n + locked_joint]) == 0.0) {
+    const LockedPlant& lp = plants[static_cast<std::size_t>(st.run.plant_of_sample[static_cast<std::size_t>(r)])];
+    if (lp.v) {
+      const Variant* locked = lp.v;
+      const std::vector<int>& locked_coord = lp.coord;
+      const int locked_joint = lp.joint;
       ql.clear(), qdl.clear(), ul.clear();
       for (int i : locked_coord) ql.push_back(x[i]), qdl.push_back(x[n + i]);
       for (int a = 0; a < locked->num_u; ++a)

@@ -159,6 +159,16 @@ class Walker {
   /// Step k (its phase, faults and controller) from x0 (its phase's coordinates; default the
   /// reference's start at rest), starting at walk time `start_time`.
   WalkStep run_step(int k, const std::optional<Eigen::VectorXd>& x0, double start_time = 0);
+  /// Step k with the given faults (step times), controller schedule (default: the step's
+  /// designs, controllers(k)) and supervisor instead of the spec's faults (runtime/fault builds the
+  /// fault-tolerant walk on it). The schedule and supervisor must outlive the call.
+  WalkStep run_step(int k, const std::optional<Eigen::VectorXd>& x0, double start_time,
+                    const std::vector<FaultEvent>& faults, const std::vector<ScheduledController>* schedule,
+                    Supervisor* supervisor);
+  /// The gait of step k's phase.
+  const gait::Gait& gait(int k) const { return gaits_[static_cast<std::size_t>(k % 2)]; }
+  /// The controllers designed for step k's phase (solved on first use).
+  const std::vector<ScheduledController>& controllers(int k);
   /// The start state of step k + 1 from the end state x_end of step k (its phase's coordinates):
   /// the impact map, relabelled, or with DoubleSupportMode::reset the next step's reference start.
   /// The plant at the step's end is figures->run's last variant when given, else the spec's faulted
@@ -172,7 +182,6 @@ class Walker {
   int designs() const { return designs_; }
 
  private:
-  const std::vector<ScheduledController>& controllers(int k);
   WalkSpec spec_;
   std::vector<std::string> phases_;                            // [0]: the first phase, [1]: the other
   std::vector<gait::Gait> gaits_;                              // per phase

@@ -1,3 +1,4 @@
-add_executable(test_simulate test_simulate.cpp test_touchdown_event.cpp test_ground_model.cpp)
+add_executable(test_simulate test_simulate.cpp test_touchdown_event.cpp test_ground_model.cpp
+  test_supervised_run.cpp)
 target_link_libraries(test_simulate PRIVATE bipedlqr_doctest_main bipedlqr_preset bipedlqr_simulate bipedlqr_linearize bipedlqr_riccati)
 add_test(NAME simulate COMMAND test_simulate)
