@@ -15,7 +15,8 @@ install(EXPORT bipedlqrTargets NAMESPACE bipedlqr:: DESTINATION "${BIPEDLQR_INST
 # Eigen), bipedlqr::model (the registry of the compiled models, with their kernels
 # bipedlqr::kernels_<model>) and bipedlqr::runtime, all of them. In a separate export file that
 # bipedlqrConfig.cmake includes only when the runtime's dependencies are found.
-set(_runtime_stages riccati gait metrics plot linearize simulate walk report control experiment preset tune gait_design)
+set(_runtime_stages riccati gait metrics plot linearize simulate walk report control experiment preset tune gait_design
+  fault)
 set(_runtime_targets bipedlqr_common bipedlqr_model bipedlqr_model_loader bipedlqr_runtime)
 foreach(stage IN LISTS _runtime_stages)
   list(APPEND _runtime_targets bipedlqr_${stage})

@@ -3,7 +3,8 @@ include(doctest)
 add_library(bipedlqr_doctest_main STATIC doctest_main.cpp)
 target_link_libraries(bipedlqr_doctest_main PUBLIC doctest::doctest)
 
-foreach(stage common generator riccati gait linearize simulate walk report control experiment tune gait_design cli)
+foreach(stage common generator riccati gait linearize simulate walk report control experiment tune gait_design fault
+    cli)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${stage}/CMakeLists.txt")
     add_subdirectory(${stage})
   endif()

@@ -162,7 +162,11 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
     for (const FaultEvent& f : faults) {
       if (coord_index(f.joint) < 0)
         throw InvalidArgument("simulate: fault joint '" + f.joint + "' is not a joint of " + phase);
-      if (!(f.time >= 0 && f.time <= o.duration)) throw InvalidArgument("simulate: fault time outside the SSP");
+      // A run that ends at touchdown may outlast t_f: up to t_f · (1 + max_overrun).
+      const double last_time = o.duration * (1 + (o.touchdown ? o.touchdown->max_overrun : 0.0));
+      if (!(f.time >= 0 && f.time <= last_time))
+        throw InvalidArgument("simulate: the fault time " + format_number(f.time) + " s lies outside the run (0 … " +
+                              format_number(last_time) + " s)");
       if (f.time < last) throw InvalidArgument("simulate: the faults must be in time order");
       last = f.time;
       const int j = coord_index(f.joint);
