@@ -57,7 +57,6 @@ tune::Scenario parse_scenario(const std::string& text, int index, const std::str
                                                     {"gait", &a.gait_file},
                                                     {"step", &a.step},
                                                     {"controller", &a.controller},
-                                                    {"fault", &a.fault},
                                                     {"reference", &a.reference},
                                                     {"operating-torque", &a.torque},
                                                     {"integrator", &a.integrator},
@@ -81,6 +80,8 @@ tune::Scenario parse_scenario(const std::string& text, int index, const std::str
     } else if (k == "feedforward") {
       if (v != "true" && v != "false") throw InvalidArgument(where + ": feedforward is true or false");
       a.feedforward = v == "true";
+    } else if (k == "fault") {
+      a.faults.push_back(v);  // repeatable, like --fault
     } else if (k == "weight") {
       weight = v;
     } else if (keys.count(k)) {
@@ -89,7 +90,7 @@ tune::Scenario parse_scenario(const std::string& text, int index, const std::str
       if (k == "ssp") a.ssp_given = true;
       if (k == "reference") a.reference_given = true;
     } else {
-      std::string known = "at, feedforward, weight";
+      std::string known = "at, fault, feedforward, weight";
       for (const auto& entry : keys) known += ", " + entry.first;
       throw InvalidArgument(where + ": unknown key '" + k + "' (keys: " + known + ")");
     }

@@ -8,8 +8,10 @@
 
 #include "cli/cli_common.h"
 #include "cli/experiment.h"
+#include "cli/walk_args.h"
 #include "runtime/common/error.h"
 #include "runtime/common/format.h"
+#include "runtime/fault/fault_walk_json.h"
 #include "runtime/report/output_set.h"
 #include "runtime/report/run_plots.h"
 #include "runtime/walk/walk_figures.h"
@@ -18,44 +20,6 @@
 namespace bipedlqr::cli {
 
 namespace {
-
-struct WalkArgs : ExperimentArgs {
-  int steps = 10;
-  int fault_step = 1;
-  std::string touchdown = "event", dsp = "impact", friction, min_step_fraction = "0.5", max_overrun = "0.5";
-  std::string csv, svg;
-  bool json_out = false, poincare = false;
-};
-
-WalkSpec make_walk_spec(WalkArgs a) {
-  if (a.gait_file == "thesis") a.gait_file.clear();
-  if (a.on_failure != "stop")
-    throw InvalidArgument("--on-failure: a walk ends at its first failure (only 'stop' applies)");
-  WalkSpec w;
-  w.step = make_spec(a);
-  if (find_variant(find_model(w.step.model), a.variant).kind != VariantKind::full && a.fault_step != 1)
-    throw InvalidArgument("--fault-step: a passive variant is passive from the first step; use --fault");
-  w.steps = a.steps;
-  w.fault_step = a.fault_step - 1;
-  if (a.fault_step != 1 && a.fault.empty())
-    throw InvalidArgument("--fault-step: there is no --fault to place in step " + std::to_string(a.fault_step));
-  if (a.fault_step != 1 && w.step.reduced)
-    throw InvalidArgument(
-        "--fault-step: --controller reduced leaves the joint's motor idle from the first step (its "
-        "design has no input there), so the fault cannot wait for step " +
-        std::to_string(a.fault_step) + "; switching controllers at the fault is not built yet");
-  if (a.fault_step > a.steps)
-    throw InvalidArgument("--fault-step: step " + std::to_string(a.fault_step) + " is beyond the walk's " +
-                          std::to_string(a.steps) + " steps");
-  w.touchdown = parse_touchdown_mode(a.touchdown, "--touchdown");
-  w.dsp = parse_double_support_mode(a.dsp, "--dsp");
-  if (!a.friction.empty()) w.friction = parse_number(a.friction, "--friction", kPositive);
-  w.min_step_fraction = parse_number(a.min_step_fraction, "--min-step-fraction", {0, 1, true});
-  if (!(w.min_step_fraction < 1))
-    throw InvalidArgument("--min-step-fraction: must be below 1 (got " + a.min_step_fraction + ")");
-  w.max_overrun = parse_number(a.max_overrun, "--max-overrun", {0, kMaxTouchdownOverrun});
-  return w;
-}
 
 // "1 step", "3 steps".
 std::string count(int n, const std::string& noun) { return std::to_string(n) + " " + noun + (n == 1 ? "" : "s"); }
@@ -108,6 +72,27 @@ void print_walk(const WalkResult& w, const std::optional<PoincareResult>& p) {
                         : (p->fixed_point_found ? "the periodic walk is not stable" : "no periodic walk"));
 }
 
+void print_fault_walk(const FaultWalkSpec& s, const FaultWalkResult& r) {
+  std::printf("fault tolerance: strategy %s, detection %s", to_string(s.strategy),
+              s.detection.kind == DetectionKind::delay ? ("delay " + format_number(s.detection.delay) + " s").c_str()
+                                                       : "by the momentum observer");
+  if (s.detection.noise_q > 0 || s.detection.noise_qd > 0)
+    std::printf(", sensor noise %s rad, %s rad/s", format_number(s.detection.noise_q, 3).c_str(),
+                format_number(s.detection.noise_qd, 3).c_str());
+  std::printf("\n");
+  for (const PlantEvent& e : r.plant_events) std::printf("  %9.4f s  plant: %s\n", e.time, e.what.c_str());
+  for (const DetectedFault& d : r.detections)
+    std::printf("  %9.4f s  detected: %s:%s\n", d.time, to_string(d.kind), d.joint.c_str());
+  for (const ModeChange& m : r.modes) std::printf("  %9.4f s  mode %s (%s)\n", m.time, m.mode.c_str(), m.cause.c_str());
+  if (r.detection_latency)
+    std::printf("detection latency %.1f ms, %s; ", *r.detection_latency * 1e3,
+                r.detected_correctly ? "classified correctly" : "misclassified");
+  else if (r.fault_time)
+    std::printf("the fault was not detected; ");
+  std::printf("false alarms %d\n", r.false_alarms);
+  for (const std::string& f : r.faults_not_reached) std::printf("not reached: %s\n", f.c_str());
+}
+
 }  // namespace
 
 Command add_walk_command(CLI::App& root) {
@@ -115,25 +100,12 @@ Command add_walk_command(CLI::App& root) {
   CLI::App* c = root.add_subcommand(
       "walk", "many steps: right and left SSPs with the touchdown between them; --poincare: is the walk stable?");
   add_experiment_options(c, *a);
-  add_number_option(c, "--steps", a->steps, "steps to walk (1 … 1000)", {1, 1000})->capture_default_str();
-  c->add_option("--touchdown", a->touchdown,
-                "event (the swing foot's height crosses zero downwards) | time (the thesis' switch at t_f)")
-      ->capture_default_str();
-  c->add_option("--dsp", a->dsp,
-                "impact (the rigid plastic impact map) | reset (the thesis: each step starts on its reference)")
-      ->capture_default_str();
-  add_number_option(c, "--friction", a->friction,
-                    "friction coefficient μ of the stance foot: a step whose |F_t|/F_n exceeds it slips (default: no "
-                    "slip check; the ratio is reported)");
-  add_number_option(c, "--min-step-fraction", a->min_step_fraction,
-                    "touchdown counts from this fraction of t_f on, in (0, 1) (scuffing before it is ignored)")
-      ->capture_default_str();
-  add_number_option(c, "--max-overrun", a->max_overrun,
-                    "a step may last up to t_f·(1 + this) waiting for touchdown (event), 0 … 10")
-      ->capture_default_str();
+  add_walk_options(c, *a, 10);
   add_number_option(c, "--fault-step", a->fault_step,
-                    "the step (from 1) in which --fault happens; later steps keep the failed joint", {1, 1000})
-      ->capture_default_str();
+                    "the step (from 1) in which a --fault given as <kind>:<joint>@<t> happens, t s into it (default: "
+                    "t is the walk's time)",
+                    {1, 1000});
+  add_fault_tolerance_options(c, a->fault_tolerance, true);
   c->add_flag("--poincare", a->poincare,
               "find the fixed point of the step-to-step map (Newton) and print its Floquet multipliers");
   c->add_option("--csv", a->csv, "write the walk's trajectory as CSV to this file");
@@ -146,6 +118,26 @@ Command add_walk_command(CLI::App& root) {
         if (!a->svg.empty()) check_output_directory(a->svg, "--svg");
         if (!a->gait_file.empty() && a->gait_file != "thesis") check_input_file(a->gait_file, "--gait");
         resolve_model_source(a->model, a->model_file, a->model_lib);
+        if (is_fault_walk(*a)) {
+          if (a->poincare)
+            throw InvalidArgument(
+                "--poincare: the step-to-step map of a supervised walk with faults is not built; "
+                "run --poincare on the walk without --fault and --strategy");
+          const FaultWalkSpec fspec = make_fault_walk_spec(*a);
+          const FaultWalkResult r = run_fault_walk(fspec);
+          const Model& model = find_model(fspec.walk.step.model);
+          if (!a->csv.empty()) write_file(a->csv, walk_csv(model, r.walk));
+          if (!a->svg.empty()) {
+            report::OutputSet svgs(a->svg);
+            write_walk_figures(model, r.walk, svgs);
+            svgs.commit();
+          }
+          if (a->json_out)
+            std::cout << fault_walk_json(fspec, r).dump(2) << "\n";
+          else
+            print_walk(r.walk, std::nullopt), print_fault_walk(fspec, r);
+          return 0;
+        }
         const WalkSpec spec = make_walk_spec(*a);
         Walker walker(spec);
         const WalkResult w = walker.walk();

@@ -38,7 +38,9 @@ void add_experiment_options(CLI::App* c, ExperimentArgs& a, bool with_gamma) {
   add_list_option(c, "--schedule", a.schedule,
                   "comma-separated linearization times, s, from 0, increasing; each controller acts from its time")
       ->capture_default_str();
-  c->add_option("--fault", a.fault, "free:<joint>@<t> or locked:<joint>@<t>: the joint's actuator fails at t s");
+  c->add_option("--fault", a.faults,
+                "free:<joint>@<t>, locked:<joint>@<t> or repair:<joint>@<t>: the joint's actuator fails (or is "
+                "repaired) at t s; repeatable, in time order, one failed joint at a time");
   c->add_flag("--feedforward", a.feedforward, "add the operating torque u* to K(r − x)");
   add_number_option(c, "--torque-limit", a.torque_limit, "actuator saturation |u| ≤ limit, N·m (default: none)");
   c->add_option("--integrator", a.integrator, "rodas | bdf | dopri5 | rk4")->capture_default_str();
@@ -72,7 +74,7 @@ namespace {
 FaultEvent parse_fault(const std::string& text, const gait::StepGrid& grid) {
   const auto colon = text.find(':'), at = text.find('@');
   if (colon == std::string::npos || at == std::string::npos || at < colon)
-    throw InvalidArgument("--fault: '" + text + "' is not free:<joint>@<t> or locked:<joint>@<t>");
+    throw InvalidArgument("--fault: '" + text + "' is not free:<joint>@<t>, locked:<joint>@<t> or repair:<joint>@<t>");
   FaultEvent f;
   f.kind = parse_fault_kind(text.substr(0, colon), "--fault");
   f.joint = text.substr(colon + 1, at - colon - 1);
@@ -138,10 +140,8 @@ ExperimentSpec make_spec(const ExperimentArgs& a) {
     s.faults.push_back({0.0, v.kind == VariantKind::free ? FaultKind::free : FaultKind::locked, joint, {}});
     if (v.kind == VariantKind::locked) s.controller_variant = a.variant;  // a 4-DOF design for the locked plant
   }
-  if (!a.fault.empty()) {
-    if (!s.faults.empty()) throw InvalidArgument("--fault: the variant already has a passive joint");
-    s.faults.push_back(parse_fault(a.fault, grid));
-  }
+  if (!a.faults.empty() && !s.faults.empty()) throw InvalidArgument("--fault: the variant already has a passive joint");
+  for (const std::string& f : a.faults) s.faults.push_back(parse_fault(f, grid));
   if (!a.dt.empty()) {
     if (s.integrator.kind != IntegratorKind::rk4)
       throw InvalidArgument("--dt: the fixed step applies to --integrator rk4 only (the others adapt their step)");

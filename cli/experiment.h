@@ -22,7 +22,8 @@ namespace bipedlqr::cli {
 /// (runtime/preset/thesis.h) with the physical operating torque.
 struct ExperimentArgs {
   std::string model = thesis::kModel, variant = "right_ssp", reference = "interpolated", torque = "inverse-dynamics";
-  std::string controller = "full", schedule = "0", fault, integrator = "rodas", on_failure = "stop";
+  std::string controller = "full", schedule = "0", integrator = "rodas", on_failure = "stop";
+  std::vector<std::string> faults;  ///< --fault, repeatable, in time order
   std::string gamma = default_text(thesis::kGamma), ssp = default_text(thesis::kSspDuration),
               step = default_text(thesis::kStep);
   std::string torque_limit, dt, min_hip_height;

@@ -39,3 +39,11 @@ add_dependencies(test_gait_design_cli bipedlqr)
 target_compile_definitions(test_gait_design_cli PRIVATE BIPEDLQR_EXE="$<TARGET_FILE:bipedlqr>"
   WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/work-gait-design")
 add_test(NAME cli.gait_design COMMAND test_gait_design_cli)
+
+# bipedlqr walk --fault --strategy and bipedlqr faults.
+add_executable(test_faults_cli test_faults_cli.cpp)
+target_link_libraries(test_faults_cli PRIVATE bipedlqr_doctest_main bipedlqr_common nlohmann_json::nlohmann_json)
+add_dependencies(test_faults_cli bipedlqr)
+target_compile_definitions(test_faults_cli PRIVATE BIPEDLQR_EXE="$<TARGET_FILE:bipedlqr>"
+  WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/work-faults")
+add_test(NAME cli.faults COMMAND test_faults_cli)

@@ -1,0 +1,129 @@
+// bipedlqr faults: the fault study (runtime/fault/fault_study.h) — seeded random fault scenarios in
+// a walk, each walked with every strategy, summarized per strategy and per (joint, type), with a
+// heat map per strategy.
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+#include "cli/cli_common.h"
+#include "cli/walk_args.h"
+#include "runtime/common/error.h"
+#include "runtime/common/format.h"
+#include "runtime/fault/fault_study.h"
+#include "runtime/report/output_set.h"
+
+namespace bipedlqr::cli {
+
+namespace {
+
+struct FaultsArgs : WalkArgs {
+  int scenarios = 100, threads = 0, time_bins = 8;
+  unsigned long seed = 1;
+  std::string strategies = "none,switch,mjls,switch+brakes,mjls+brakes";
+};
+
+void print_study(const FaultStudyResult& r) {
+  const nlohmann::json j = fault_study_json(r);
+  std::printf("fault study of %s: %d scenarios (seed %llu), %d steps each, faults on %zu joints, %s\n",
+              r.options.walk.walk.step.model.c_str(), j["scenarios"].get<int>(),
+              static_cast<unsigned long long>(r.options.seed), r.options.walk.walk.steps, r.joints.size(),
+              r.threads == 1 ? "1 thread" : (std::to_string(r.threads) + " threads").c_str());
+  std::printf("%-14s %8s %9s %11s %11s %10s %10s %9s %11s %6s\n", "strategy", "walks ok", "steps ok", "mean PI pos",
+              "worst PI", "mean td(m)", "peak τ(N·m)", "detected", "latency(ms)", "false");
+  for (const auto& s : j["strategies"])
+    std::printf("%-14s %8d %9d %11s %11s %10s %10s %5d/%-3d %11s %6d\n", s["name"].get<std::string>().c_str(),
+                s["walks_completed"].get<int>(), s["steps_completed"].get<int>(),
+                format_number(s["mean_pi_position"].get<double>(), 5).c_str(),
+                format_number(s["worst_pi_position"].get<double>(), 5).c_str(),
+                format_number(s["mean_touchdown_error_m"].get<double>(), 3).c_str(),
+                format_number(s["peak_torque_nm"].get<double>(), 4).c_str(), s["faults_detected"].get<int>(),
+                s["faults_reached"].get<int>(),
+                s["mean_detection_latency_s"].is_null()
+                    ? "–"
+                    : format_number(1e3 * s["mean_detection_latency_s"].get<double>(), 3).c_str(),
+                s["false_alarms"].get<int>());
+  std::printf("walks completed by fault (of scenarios with that fault):\n%-20s", "fault");
+  for (const auto& s : j["strategies"]) std::printf(" %14s", s["name"].get<std::string>().c_str());
+  std::printf("\n");
+  const auto& first = j["strategies"][0]["by_fault"];
+  for (std::size_t b = 0; b < first.size(); ++b) {
+    std::printf("%-20s", (first[b]["joint"].get<std::string>() + " " + first[b]["kind"].get<std::string>()).c_str());
+    for (const auto& s : j["strategies"])
+      std::printf(" %14s", (std::to_string(s["by_fault"][b]["walks_completed"].get<int>()) + "/" +
+                            std::to_string(s["by_fault"][b]["walks"].get<int>()))
+                               .c_str());
+    std::printf("\n");
+  }
+  for (const MjlsReport& m : r.mjls)
+    std::printf("MJLS %s at t = %s s%s: %zu modes, %d sweeps, largest coupled residual %.2e\n", m.phase.c_str(),
+                format_number(m.at).c_str(), m.brakes ? " (with brakes)" : "", m.modes.size(), m.iterations,
+                m.max_residual);
+  const double busy = r.design_s + r.simulate_s + r.detect_s;
+  std::printf(
+      "%.2f s (%.0f scenarios/s, %zu walks); of the walks' time: design %.1f %%, simulation %.1f %%, "
+      "detection %.1f %%\n",
+      r.wall_s, static_cast<double>(r.scenarios.size()) / r.wall_s, r.scenarios.size() * r.options.strategies.size(),
+      busy > 0 ? 100 * r.design_s / busy : 0.0, busy > 0 ? 100 * r.simulate_s / busy : 0.0,
+      busy > 0 ? 100 * r.detect_s / busy : 0.0);
+}
+
+}  // namespace
+
+Command add_faults_command(CLI::App& root) {
+  auto a = std::make_shared<FaultsArgs>();
+  CLI::App* c = root.add_subcommand(
+      "faults",
+      "fault study: seeded random faults in a walk, each walked with every strategy (detection, switching, "
+      "MJLS, brakes)");
+  add_number_option(c, "--scenarios", a->scenarios, "scenarios to draw (1 … 10⁷)", {1, 1e7})->capture_default_str();
+  c->add_option("--seed", a->seed, "seed of the scenarios")->capture_default_str();
+  c->add_option("--strategies", a->strategies, "comma-separated: none, switch, mjls, switch+brakes, mjls+brakes")
+      ->capture_default_str();
+  add_number_option(c, "--threads", a->threads, "worker threads (0: every core)", {0, 256})->capture_default_str();
+  add_number_option(c, "--time-bins", a->time_bins, "columns of the heat maps (1 … 100)", {1, 100})
+      ->capture_default_str();
+  add_experiment_options(c, *a);
+  add_walk_options(c, *a, 4);
+  add_fault_tolerance_options(c, a->fault_tolerance, false);
+  c->add_option("--svg", a->svg, "write a heat map per strategy (walks completed by joint × fault time) here");
+  c->add_flag("--json", a->json_out, "print JSON (no timings: the same for every thread count)");
+  return {c, [a] {
+            if (!a->svg.empty()) check_output_directory(a->svg, "--svg");
+            if (!a->gait_file.empty() && a->gait_file != "thesis") check_input_file(a->gait_file, "--gait");
+            if (!a->faults.empty())
+              throw InvalidArgument("--fault: the study draws its own faults (walk one with `bipedlqr walk --fault`)");
+            resolve_model_source(a->model, a->model_file, a->model_lib);
+            FaultStudyOptions o;
+            o.scenarios = a->scenarios;
+            o.seed = a->seed;
+            o.threads = a->threads;
+            o.time_bins = a->time_bins;
+            o.strategies.clear();
+            for (const std::string& name : split(a->strategies, ','))
+              o.strategies.push_back(parse_fault_strategy(name, "--strategies"));
+            for (std::size_t i = 0; i < o.strategies.size(); ++i)
+              for (std::size_t k = 0; k < i; ++k)
+                if (o.strategies[i] == o.strategies[k])
+                  throw InvalidArgument(std::string("--strategies: ") + to_string(o.strategies[i]) + " twice");
+            o.walk.walk = make_walk_spec(*a, true);
+            apply_fault_tolerance(a->fault_tolerance, o.walk);
+            const FaultStudyResult r = run_fault_study(o);
+            if (!a->svg.empty()) {
+              report::OutputSet svgs(a->svg);
+              for (std::size_t s = 0; s < o.strategies.size(); ++s) {
+                std::string name = to_string(o.strategies[s]);
+                for (char& ch : name)
+                  if (ch == '+') ch = '-';
+                svgs.write("success_" + name + ".svg", fault_heat_map_svg(r, s));
+              }
+              svgs.commit();
+            }
+            if (a->json_out)
+              std::cout << fault_study_json(r).dump(2) << "\n";
+            else
+              print_study(r);
+            return 0;
+          }};
+}
+
+}  // namespace bipedlqr::cli

@@ -1,0 +1,109 @@
+// Fault-tolerant walking from the command line: `walk --fault … --strategy …` and the `faults` study,
+// their documented JSON, determinism across threads, the heat maps, and bad input (exit 2).
+#include <doctest/doctest.h>
+
+#include <filesystem>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "tests/cli/cli_run.h"
+
+using cli_test::run;
+using cli_test::run_all;
+using cli_test::run_json;
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+TEST_CASE("walk --fault --strategy: the fault tolerance's JSON; several faults and a repair") {
+  const json j = run_json(
+      "walk --steps 3 --fault free:left_hip@0.2 --fault repair:left_hip@0.5 --fault locked:right_hip@step:2:0.3 "
+      "--strategy switch --detect delay:0.02 --json");
+  REQUIRE(j.contains("fault_tolerance"));
+  const json& f = j["fault_tolerance"];
+  cli_test::has_keys(f, {"strategy", "detection", "faults", "plant_events", "modes", "detections", "fault_time_s",
+                         "detection_latency_s", "detected_correctly", "false_alarms", "faults_not_reached"});
+  CHECK(f["strategy"] == "switch");
+  CHECK(f["detection"]["kind"] == "delay");
+  REQUIRE(f["faults"].size() == 3);
+  CHECK(f["faults"][2] == "locked:right_hip@step:2:0.3");
+  REQUIRE(f["plant_events"].size() >= 2);
+  CHECK(f["plant_events"][0]["event"] == "free:left_hip");
+  CHECK(f["plant_events"][1]["event"] == "repair:left_hip");
+  CHECK(f["detection_latency_s"].get<double>() == doctest::Approx(0.02));
+  CHECK(f["modes"][0]["mode"] == "free:left_hip");
+  CHECK(f["modes"][1]["mode"] == "full");
+  // The walk's own document is all there.
+  cli_test::has_keys(j, {"status", "steps_completed", "steps", "designs"});
+}
+
+TEST_CASE("walk --fault: the observer detects it; the text report says so") {
+  const auto r = run("walk --steps 2 --fault free:left_knee@0.5 --strategy switch+brakes --noise-qd 0.001");
+  REQUIRE(r.status == 0);
+  CHECK(r.out.find("strategy switch+brakes, detection by the momentum observer") != std::string::npos);
+  CHECK(r.out.find("detected: free:left_knee") != std::string::npos);
+  CHECK(r.out.find("mode locked:left_knee (brake)") != std::string::npos);
+  CHECK(r.out.find("classified correctly") != std::string::npos);
+}
+
+TEST_CASE("faults --json: the documented keys, the same bytes with one and two threads") {
+  const std::string args = "faults --scenarios 50 --seed 3 --steps 2 --json";
+  const auto one = run(args + " --threads 1"), two = run(args + " --threads 2");
+  REQUIRE(one.status == 0);
+  REQUIRE(two.status == 0);
+  CHECK(one.out == two.out);
+  const json j = json::parse(one.out);
+  CHECK(j["scenarios"] == 50);
+  CHECK(j["seed"] == 3);
+  REQUIRE(j["strategies"].size() == 5);
+  const char* names[] = {"none", "switch", "mjls", "switch+brakes", "mjls+brakes"};
+  for (std::size_t s = 0; s < 5; ++s) {
+    const json& e = j["strategies"][s];
+    CHECK(e["name"] == names[s]);
+    cli_test::has_keys(e, {"walks_completed", "steps_completed", "mean_pi_position", "worst_pi_position",
+                           "mean_detection_latency_s", "by_fault", "false_alarms", "peak_torque_nm"});
+    CHECK(e["by_fault"].size() == 8);  // four joints, two types
+  }
+  REQUIRE(j["mjls"].size() == 4);  // both phases, with and without brakes
+  for (const json& m : j["mjls"]) CHECK(m["max_residual"].get<double>() <= 1e-9);
+  CHECK(j["scenario_list"].size() == 50);
+}
+
+TEST_CASE("faults --svg: a heat map per strategy, only after the study ran") {
+  const fs::path dir = fs::path(WORK_DIR) / "heat";
+  fs::remove_all(dir);
+  const auto r = run("faults --scenarios 6 --seed 1 --steps 1 --strategies none,mjls --svg " + dir.string());
+  REQUIRE(r.status == 0);
+  CHECK(fs::exists(dir / "success_none.svg"));
+  CHECK(fs::exists(dir / "success_mjls.svg"));
+  CHECK(!fs::exists(dir / "success_switch.svg"));
+  CHECK(r.out.find("scenarios/s") != std::string::npos);
+}
+
+TEST_CASE("fault walks and studies: bad input exits 2 with the reason") {
+  const std::pair<const char*, const char*> cases[] = {
+      {"walk --steps 2 --fault free:nose@0.3", "not a joint that can fail"},
+      {"walk --steps 2 --fault free:right_ankle@0.3", "not a joint that can fail"},
+      {"walk --steps 2 --fault free:left_knee@9", "lasts at most"},
+      {"walk --steps 2 --fault free:left_knee@step:3:0.1", "2 steps"},
+      {"walk --steps 2 --fault repair:left_knee@0.3", "has not failed"},
+      {"walk --steps 2 --fault free:left_knee@0.3 --fault free:right_hip@0.6", "repair it first"},
+      {"walk --steps 2 --fault free:left_knee@0.3 --strategy sometimes", "sometimes"},
+      {"walk --steps 2 --fault free:left_knee@0.3 --detect delay:-1", "delay"},
+      {"walk --steps 2 --fault free:left_knee@0.3 --dwell 0.0001", "dwell"},
+      {"walk --steps 2 --fault free:left_knee@0.3 --strategy switch --poincare", "--poincare"},
+      {"faults --scenarios 0", "--scenarios"},
+      {"faults --scenarios -3", "--scenarios"},
+      {"faults --scenarios 5 --strategies none,bogus", "bogus"},
+      {"faults --scenarios 5 --strategies none,none", "twice"},
+      {"faults --scenarios 5 --fault free:left_knee@0.3", "draws its own faults"},
+      {"faults --scenarios 5 --threads -1", "--threads"},
+  };
+  for (const auto& c : cases) {
+    const std::string args = c.first;
+    CAPTURE(args);
+    const auto r = run_all(args);
+    CHECK(r.status == 2);
+    CHECK(r.out.find(c.second) != std::string::npos);
+  }
+}
