@@ -119,14 +119,13 @@ double MomentumObserver::mass_row_norm(int j) const {
   return std::sqrt(s);
 }
 
-Eigen::VectorXd NoisySensor::measure(const Eigen::VectorXd& x) {
-  Eigen::VectorXd y = x;
+void NoisySensor::measure(const Eigen::VectorXd& x, Eigen::VectorXd& y) {
+  y = x;
   const Eigen::Index n = x.size() / 2;
   if (sq_ > 0)
     for (Eigen::Index i = 0; i < n; ++i) y[i] += sq_ * normal_(rng_);
   if (sqd_ > 0)
     for (Eigen::Index i = n; i < 2 * n; ++i) y[i] += sqd_ * normal_(rng_);
-  return y;
 }
 
 void ResidualDecision::reset() {

@@ -83,8 +83,8 @@ class MomentumObserver {
 class NoisySensor {
  public:
   NoisySensor(double noise_q, double noise_qd, std::uint64_t seed) : sq_(noise_q), sqd_(noise_qd), rng_(seed) {}
-  /// x (2n) as measured.
-  Eigen::VectorXd measure(const Eigen::VectorXd& x);
+  /// x (2n) as measured, into y (resized).
+  void measure(const Eigen::VectorXd& x, Eigen::VectorXd& y);
 
  private:
   double sq_, sqd_;

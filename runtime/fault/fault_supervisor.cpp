@@ -99,6 +99,10 @@ void FaultSupervisor::begin_step(int k, double start, const std::vector<TrueFaul
   observer_.emplace(*phase_, detection_.observer_gain);
   decision_.reset();
   swing_ = swing_joints(m, *phase_, walker_.reference_start(k).head(phase_->num_q));
+  watch_mask_.assign(static_cast<std::size_t>(phase_->num_q), 0);
+  for (int i = 0; i < phase_->num_q; ++i)
+    watch_mask_[static_cast<std::size_t>(i)] =
+        std::find(watchable_.begin(), watchable_.end(), phase_->coordinate_names[i]) != watchable_.end();
   rebrake_ = false, observing_ = false, blank_until_ = detection_.blank;
   if (braked_) {
     int j = -1;
@@ -124,7 +128,8 @@ SupervisorAction FaultSupervisor::sample(const SupervisorView& v) {
   SupervisorAction act;
   const double t = v.time, tw = start_ + t;
   const int n = phase_->num_q;
-  const Eigen::VectorXd y = sensor_.measure(*v.x);
+  sensor_.measure(*v.x, y_);
+  const Eigen::VectorXd& y = y_;
   if (rebrake_) act.brake = mode_.joint, rebrake_ = false;
   // The observer restarts after a blanking time from an impact or a brake's impulse.
   if (!observing_ && t >= blank_until_ - 1e-12) {
@@ -137,15 +142,14 @@ SupervisorAction FaultSupervisor::sample(const SupervisorView& v) {
   }
   std::optional<DetectedFault> found;
   if (detection_.kind == DetectionKind::observer) {
-    std::vector<char> watched(static_cast<std::size_t>(n), 0);
-    for (int i = 0; i < n; ++i)
-      watched[static_cast<std::size_t>(i)] =
-          std::find(watchable_.begin(), watchable_.end(), phase_->coordinate_names[i]) != watchable_.end();
+    std::vector<char>& watched = watched_;
+    watched = watch_mask_;
     for (int i = 0; i < n; ++i)
       if (declared_joint_ == phase_->coordinate_names[i]) watched[static_cast<std::size_t>(i)] = 0;
     if (!declared_joint_.empty()) std::fill(watched.begin(), watched.end(), 0);  // one fault at a time
     if (!observing_) std::fill(watched.begin(), watched.end(), 0);
-    std::vector<double> thresholds(static_cast<std::size_t>(n));
+    std::vector<double>& thresholds = thresholds_;
+    thresholds.resize(static_cast<std::size_t>(n));
     for (int i = 0; i < n; ++i)
       thresholds[static_cast<std::size_t>(i)] =
           detection_.threshold +
@@ -182,7 +186,7 @@ SupervisorAction FaultSupervisor::sample(const SupervisorView& v) {
     if (j >= 0) {
       const gait::Gait& g = walker_.gait(step_);
       const double tf = g.duration();
-      const double ref = g.position(std::clamp(t, 0.0, tf))[g.joint_index(mode_.joint)];
+      const double ref = g.path(g.joint_index(mode_.joint)).position(std::clamp(t, 0.0, tf));
       if (!braked_ && mode_.kind == ModeKind::free && std::abs(y[j] - ref) < brakes_.lock_window &&
           (!swing_[static_cast<std::size_t>(j)] || t < (1 - brakes_.touchdown_guard) * tf)) {
         act.brake = mode_.joint;

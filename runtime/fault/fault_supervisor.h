@@ -76,6 +76,8 @@ class FaultSupervisor : public Supervisor {
   const std::vector<ScheduledController>& schedule() const { return *schedule_; }
 
   double period() const override { return detection_.period; }
+  bool record_samples() const override { return record_samples_; }
+  void set_record_samples(bool on) { record_samples_ = on; }
   SupervisorAction sample(const SupervisorView& view) override;
 
   const std::vector<ModeChange>& modes() const { return modes_; }
@@ -114,6 +116,10 @@ class FaultSupervisor : public Supervisor {
   std::vector<ModeChange> modes_;
   std::vector<DetectedFault> detections_;
   double seconds_ = 0;
+  bool record_samples_ = false;
+  Eigen::VectorXd y_;                       // the measured state
+  std::vector<char> watched_, watch_mask_;  // watch_mask_: the phase's coordinates that can fail
+  std::vector<double> thresholds_;
 };
 
 }  // namespace bipedlqr

@@ -40,6 +40,7 @@ FaultWalkResult run_fault_walk(const FaultWalkSpec& spec, Walker& walker, ModeCo
   const double design0 = controllers.design_seconds();
   FaultSupervisor sup(spec.strategy, spec.detection, spec.brakes, spec.bumpless_time, controllers, walker,
                       failable_joints(walker));
+  sup.set_record_samples(spec.record_samples);
   const Model& m = find_model(ws.step.model);
 
   FaultWalkResult res;

@@ -28,6 +28,7 @@ struct FaultWalkSpec {
   MjlsOptions mjls;
   double bumpless_time = 0.05;  ///< s (SupervisorAction::bumpless_time)
   double lock_bucket = 0.05;    ///< rad (ModeControllers)
+  bool record_samples = false;  ///< the supervisor's samples as trajectory rows (Supervisor::record_samples)
 };
 
 struct FaultWalkResult {

@@ -218,7 +218,9 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
   }
   for (const auto& s : schedule) cuts.push_back(s.start);
   for (const auto& f : faults) cuts.push_back(f.time);
-  // The supervisor's samples (a sample within 1e-12 s of a cut falls on it).
+  // The supervisor's samples. They do not cut the run: a sample inside an accepted step sees the
+  // step's cubic Hermite interpolant, and only a sample that acts (a switch, a brake) ends the
+  // stretch there — the step is integrated afresh up to it — so that the integrator keeps its steps.
   std::vector<double> ticks;
   if (o.supervisor) {
     const double period = o.supervisor->period();
@@ -227,7 +229,6 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
     if (ticks.size() > 10'000'000)
       throw InvalidArgument("simulate: the supervisor's period " + format_number(period) +
                             " s gives more than 10⁷ samples");
-    cuts.insert(cuts.end(), ticks.begin(), ticks.end());
   }
   std::sort(cuts.begin(), cuts.end());
   std::vector<double> b;
@@ -463,8 +464,53 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
   std::vector<double> xp;
   bool stop = false, halted = false, touched = false;
   std::size_t next_tick = 0;
-  for (size_t s = 0; s + 1 < b.size() && !stop; ++s) {
-    const double t0 = b[s], t1 = b[s + 1];
+  VectorXd sample_command(n), sample_state(nx);
+  // The supervisor's sample at (t, x) (the phase state); an action that asks for nothing is none.
+  auto sample_supervisor = [&](double t, const double* x) -> std::optional<SupervisorAction> {
+    control(t, x);
+    sample_command = tau, sample_state = Eigen::Map<const VectorXd>(x, nx);
+    SupervisorView view;
+    view.time = t, view.x = &sample_state, view.command = &sample_command, view.coordinates = &coordinate_names;
+    SupervisorAction act = o.supervisor->sample(view);
+    if (act.brake.empty() && act.release.empty() && !act.schedule) return std::nullopt;
+    return act;
+  };
+  auto apply_action = [&](const SupervisorAction& act, double t0) {
+    if (!act.brake.empty()) {
+      const int j = coord_index(act.brake);
+      const bool can = j >= 0 && plant.locked < 0 && (failed < 0 || failed == j);
+      if (can) braked = j, update_plant(t0);
+      res.plant_events.push_back({t0, std::string(can ? "" : "ignored ") + "brake:" + act.brake});
+    }
+    if (!act.release.empty()) {
+      const int j = coord_index(act.release);
+      const bool can = j >= 0 && braked == j;
+      if (can) braked = -1, update_plant(t0);
+      res.plant_events.push_back({t0, std::string(can ? "" : "ignored ") + "release:" + act.release});
+    }
+    if (act.schedule) {
+      std::size_t k = 0;
+      while (k < gain_sets.size() && gain_sets[k].first != act.schedule) ++k;
+      if (k == gain_sets.size())
+        gain_sets.emplace_back(act.schedule,
+                               build_gains(*act.schedule, "the supervisor's schedule " + std::to_string(k)));
+      if (k != active_set) {
+        active_set = k, ++res.controller_switches;
+        control(t0, xf.data());
+        const VectorXd before = tau;
+        for (size_t g = 0; g < schedule.size(); ++g)
+          if (schedule[g].start <= t0 + 1e-12) gain = &gain_sets[k].second[g];
+        bump_tau = 0;
+        control(t0, xf.data());
+        bump_start = t0, bump_tau = act.bumpless_time, bump = before - tau;
+      }
+    }
+  };
+  // The stretch [t0, t1] runs from the last boundary (or a sample that acted) to the next boundary.
+  double t_from = 0;
+  std::optional<SupervisorAction> acted;  // a sample's action inside the last stretch, applied at t_from
+  for (size_t s = 0; s + 1 < b.size() && !stop;) {
+    const double t0 = t_from, t1 = b[s + 1];
     stretch_start = t0;
     // Switches at t0: the active schedule's entry, the faults, the supervisor's sample.
     const std::vector<Gain>& active = gain_sets[active_set].second;
@@ -482,44 +528,12 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
       update_plant(t0);
       res.plant_events.push_back({t0, std::string(to_string(f.kind)) + ":" + f.joint});
     }
-    while (next_tick < ticks.size() && ticks[next_tick] < t0 - 1e-12) ++next_tick;
-    if (next_tick < ticks.size() && std::abs(ticks[next_tick] - t0) <= 1e-12) {
+    while (!acted && next_tick < ticks.size() && ticks[next_tick] < t0 - 1e-12) ++next_tick;
+    if (!acted && next_tick < ticks.size() && std::abs(ticks[next_tick] - t0) <= 1e-12) {
       ++next_tick;
-      control(t0, xf.data());
-      const VectorXd command = tau;
-      SupervisorView view;
-      view.time = t0, view.x = &xf, view.command = &command, view.coordinates = &coordinate_names;
-      const SupervisorAction act = o.supervisor->sample(view);
-      if (!act.brake.empty()) {
-        const int j = coord_index(act.brake);
-        const bool can = j >= 0 && plant.locked < 0 && (failed < 0 || failed == j);
-        if (can) braked = j, update_plant(t0);
-        res.plant_events.push_back({t0, std::string(can ? "" : "ignored ") + "brake:" + act.brake});
-      }
-      if (!act.release.empty()) {
-        const int j = coord_index(act.release);
-        const bool can = j >= 0 && braked == j;
-        if (can) braked = -1, update_plant(t0);
-        res.plant_events.push_back({t0, std::string(can ? "" : "ignored ") + "release:" + act.release});
-      }
-      if (act.schedule) {
-        std::size_t k = 0;
-        while (k < gain_sets.size() && gain_sets[k].first != act.schedule) ++k;
-        if (k == gain_sets.size())
-          gain_sets.emplace_back(act.schedule,
-                                 build_gains(*act.schedule, "the supervisor's schedule " + std::to_string(k)));
-        if (k != active_set) {
-          active_set = k, ++res.controller_switches;
-          control(t0, xf.data());
-          const VectorXd before = tau;
-          for (size_t g = 0; g < schedule.size(); ++g)
-            if (schedule[g].start <= t0 + 1e-12) gain = &gain_sets[k].second[g];
-          bump_tau = 0;
-          control(t0, xf.data());
-          bump_start = t0, bump_tau = act.bumpless_time, bump = before - tau;
-        }
-      }
+      acted = sample_supervisor(t0, xf.data());
     }
+    if (acted) apply_action(*acted, t0), acted.reset();
     if (res.plant_variants.empty() || res.plant_variants.back() != plant.v->name)
       res.plant_variants.push_back(plant.v->name);
     const int np = plant.v->num_q, mp = plant.v->num_u;
@@ -599,6 +613,10 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
       expand(xp.data());
       prev_t = t0, prev_h = swing_height(), prev_x = xp;
     }
+    // The last accepted step's end, for the samples inside the next one.
+    double last_t = t0;
+    std::vector<double> last_x = xp, fa(2 * np), fb(2 * np), xs(2 * np), xk;
+    double acted_at = 0;
     IntegrateResult ir = integrate(sys, t0, t1, xp.data(), stretch, [&](double t, const double* x) {
       expand(x);
       if (watch_touchdown) {
@@ -606,6 +624,27 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
         if (prev_t >= t_min - 1e-12 && prev_h > 0 && h <= 0) return touched = true, false;
         prev_t = t, prev_h = h, prev_x.assign(x, x + 2 * np);
       }
+      // The supervisor's samples in (last_t, t], short of the stretch's end (sampled at the next
+      // stretch's start, after its events), each recorded on the step's cubic Hermite interpolant.
+      bool rhs_done = false;
+      while (next_tick < ticks.size() && ticks[next_tick] <= t + 1e-12 && ticks[next_tick] < t1 - 1e-12) {
+        const double tk = ticks[next_tick++];
+        if (tk <= last_t + 1e-12) continue;
+        if (!rhs_done) sys.rhs(last_t, last_x.data(), fa.data()), sys.rhs(t, x, fb.data()), rhs_done = true;
+        const double hs = t - last_t, th = (tk - last_t) / hs, t2 = th * th, t3 = t2 * th;
+        const double h00 = 2 * t3 - 3 * t2 + 1, h10 = t3 - 2 * t2 + th, h01 = -2 * t3 + 3 * t2, h11 = t3 - t2;
+        for (int k = 0; k < 2 * np; ++k)
+          xs[static_cast<std::size_t>(k)] = h00 * last_x[static_cast<std::size_t>(k)] +
+                                            h10 * hs * fa[static_cast<std::size_t>(k)] + h01 * x[k] +
+                                            h11 * hs * fb[static_cast<std::size_t>(k)];
+        expand(xs.data());
+        xk = xfull;
+        acted = sample_supervisor(tk, xk.data());
+        if (acted) return acted_at = tk, false;  // integrated afresh to tk below
+        if (o.supervisor->record_samples()) control(tk, xk.data()), record(tk, xk.data());
+        expand(x);
+      }
+      last_t = t, last_x.assign(x, x + 2 * np);
       control(t, xfull.data());
       record(t, xfull.data());
       halted = must_stop(t, xfull.data());
@@ -613,6 +652,21 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
     });
     res.steps += ir.steps;
     res.rhs_calls += ir.rhs_calls;
+    if (acted) {
+      // A sample acted inside the last step: the run goes on from there, integrated afresh.
+      xp = last_x;
+      if (acted_at > last_t) {
+        const IntegrateResult pr =
+            integrate(sys, last_t, acted_at, xp.data(), stretch, [](double, const double*) { return true; });
+        res.steps += pr.steps;
+        res.rhs_calls += pr.rhs_calls;
+        if (!pr.ok) fail(pr.t, FailureKind::integrator, pr.message), stop = true;
+      }
+      expand(xp.data());
+      control(acted_at, xfull.data());
+      record(acted_at, xfull.data());
+      halted = must_stop(acted_at, xfull.data());
+    }
     if (touched) {
       // The crossing lies in (prev_t, ir.t]: its root on the step's cubic Hermite interpolant, then
       // Newton on the event time with the integrator's own state at each trial time.
@@ -685,6 +739,10 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
     if (!ir.ok || halted) stop = true;
     expand(xp.data());
     for (int i = 0; i < nx; ++i) xf[i] = xfull[i];
+    if (acted)
+      t_from = acted_at;
+    else
+      t_from = t1, ++s;
   }
   if (watch_touchdown && !res.touchdown && res.failure_kind == FailureKind::none)
     fail(t_end, FailureKind::no_touchdown,

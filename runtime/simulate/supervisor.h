@@ -45,6 +45,9 @@ class Supervisor {
   /// The sampling period, s (> 0). Samples fall at k·period of the run's time, from 0.
   virtual double period() const = 0;
   virtual SupervisorAction sample(const SupervisorView& view) = 0;
+  /// Whether the run records each sample as a trajectory row (the accepted step's cubic Hermite
+  /// interpolant there; a sample that acts is a row of the integrator's own state in any case).
+  virtual bool record_samples() const { return false; }
 };
 
 }  // namespace bipedlqr

@@ -147,6 +147,7 @@ TEST_CASE("brakes: a free hip is locked when it passes its reference and release
   FaultWalkSpec s = testing::fault_walk_spec(1);
   s.strategy = FaultStrategy::switching_brakes;
   s.faults = {parse_walk_fault("free:left_hip@0.3")};
+  s.record_samples = true;  // the state the supervisor saw, at every sample
   const FaultWalkResult r = run_fault_walk(s);
   const ModeChange* detected = find_mode(r, "detected free:left_hip");
   const ModeChange* brake = find_mode(r, "brake");

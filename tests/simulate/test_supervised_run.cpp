@@ -37,6 +37,7 @@ class ScriptedSupervisor : public Supervisor {
   const std::vector<ScheduledController>* other = nullptr;
   std::vector<double> times;
   double period() const override { return 0.01; }
+  bool record_samples() const override { return true; }
   SupervisorAction sample(const SupervisorView& v) override {
     times.push_back(v.time);
     SupervisorAction a;
