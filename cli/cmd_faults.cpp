@@ -76,7 +76,7 @@ Command add_faults_command(CLI::App& root) {
       "fault study: seeded random faults in a walk, each walked with every strategy (detection, switching, "
       "MJLS, brakes)");
   add_number_option(c, "--scenarios", a->scenarios, "scenarios to draw (1 … 10⁷)", {1, 1e7})->capture_default_str();
-  c->add_option("--seed", a->seed, "seed of the scenarios")->capture_default_str();
+  add_number_option(c, "--seed", a->seed, "seed of the scenarios", kNonNegative)->capture_default_str();
   c->add_option("--strategies", a->strategies, "comma-separated: none, switch, mjls, switch+brakes, mjls+brakes")
       ->capture_default_str();
   add_number_option(c, "--threads", a->threads, "worker threads (0: every core)", {0, 256})->capture_default_str();

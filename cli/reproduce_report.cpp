@@ -6,6 +6,7 @@
 
 #include "cli/cli_common.h"
 #include "cli/experiment.h"
+#include "runtime/fault/fault_study.h"
 #include "runtime/preset/thesis.h"
 #include "runtime/walk/walk_figures.h"
 #include "runtime/walk/walk_json.h"
@@ -403,7 +404,58 @@ ReproduceReport render_reproduce(const ThesisStudy& st) {
                               {"gaits", rows}};
   }
 
-  M.h2("12. Plots");
+  if (st.fault_tolerance) {
+    const ThesisStudy::FaultTolerance& ft = *st.fault_tolerance;
+    const FaultStudyResult& th = ft.thesis_gait;
+    M.h2("12. Beyond the thesis: fault-tolerant walking");
+    M.p("`bipedlqr faults --scenarios " + std::to_string(th.scenarios.size()) + " --seed " +
+        std::to_string(th.options.seed) + " --steps " + std::to_string(th.options.walk.walk.steps) +
+        "`: each scenario a joint of both phases failing free or locked at a random time in the walk, detected by "
+        "the momentum observer (75 %, sensor noise σ_q̇ of 0, 10⁻³ or 10⁻² rad/s) or told after a delay of 5–50 "
+        "ms (25 %), walked with every strategy: none (the controller keeps running), switch (the mode's LQR: "
+        "reduced for a free joint, the locked variant's at the lock angle), mjls (the Markov-jump gains from the "
+        "coupled Riccati equations), and either with brakes. A walk is completed when every step touched down and "
+        "no check failed (the friction ratio is reported, not enforced).");
+    auto table = [&](const FaultStudyResult& r, const std::string& label) {
+      const json j = fault_study_json(r);
+      M.out() << label << ":\n\n| strategy | walks completed | steps completed | mean PI position | worst PI "
+              << "position | faults detected | mean latency (ms) | false alarms |\n|---|---:|---:|---:|---:|---:|---:|"
+              << "---:|\n";
+      for (const json& s : j["strategies"])
+        M.out() << "| " << s["name"].get<std::string>() << " | " << s["walks_completed"].get<int>() << "/"
+                << s["walks"].get<int>() << " | " << s["steps_completed"].get<int>() << " | "
+                << sci(s["mean_pi_position"].get<double>()) << " | " << sci(s["worst_pi_position"].get<double>())
+                << " | " << s["faults_detected"].get<int>() << "/" << s["faults_reached"].get<int>() << " | "
+                << (s["mean_detection_latency_s"].is_null()
+                        ? std::string("–")
+                        : fmt("%.1f", 1e3 * s["mean_detection_latency_s"].get<double>()))
+                << " | " << s["false_alarms"].get<int>() << " |\n";
+      M.out() << "\n";
+      json k = j;
+      k.erase("scenario_list");
+      return k;
+    };
+    J["fault_tolerance"]["thesis_gait"] = table(th, "The thesis' gait (" + std::to_string(th.options.walk.walk.steps) +
+                                                        " steps, the walk of section 10 with the impact map)");
+    for (std::size_t s = 0; s < th.options.strategies.size(); ++s) {
+      std::string name = to_string(th.options.strategies[s]);
+      for (char& c : name)
+        if (c == '+') c = '-';
+      out.files.push_back({"faults_" + name + ".svg", fault_heat_map_svg(th, s)});
+      if (ft.designed_gait)
+        out.files.push_back({"faults_designed_" + name + ".svg", fault_heat_map_svg(*ft.designed_gait, s)});
+    }
+    if (ft.designed_gait)
+      J["fault_tolerance"]["designed_gait"] = table(
+          *ft.designed_gait, "Section 11's designed gait (its polynomial reference, feed-forward), the same faults");
+    for (const MjlsReport& m : th.mjls)
+      M.out() << "- MJLS gains of " << m.phase << (m.brakes ? " with brakes" : "") << ": " << m.modes.size()
+              << " modes, " << m.iterations << " sweeps, largest coupled residual " << sci(m.max_residual) << "\n";
+    M.out() << "\nHeat maps (walks completed by failed joint and type × fault time): `faults_<strategy>.svg`"
+            << (ft.designed_gait ? ", and `faults_designed_<strategy>.svg` for the designed gait" : "") << ".\n";
+  }
+
+  M.h2("13. Plots");
   auto add_sticks = [&](const ExperimentResult& r, const std::string& stem, const std::string& title) {
     auto [sequence, pose] = stick_svgs(r, title);
     out.files.push_back({stem + "_sequence.svg", sequence});

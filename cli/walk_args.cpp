@@ -39,7 +39,7 @@ void add_fault_tolerance_options(CLI::App* c, FaultToleranceArgs& a, bool per_wa
         ->capture_default_str();
     add_number_option(c, "--noise-q", a.noise_q, "sensor noise on every q, rad (standard deviation; default 0)");
     add_number_option(c, "--noise-qd", a.noise_qd, "sensor noise on every q̇, rad/s (default 0)");
-    c->add_option("--noise-seed", a.noise_seed, "seed of the sensor noise")->capture_default_str();
+    add_number_option(c, "--noise-seed", a.noise_seed, "seed of the sensor noise", kNonNegative)->capture_default_str();
   }
   add_number_option(c, "--detect-period", a.detect_period,
                     "sampling period of the sensors and the supervisor, s (default " + format_number(d.period) + ")");

@@ -1,2 +1,2 @@
 add_library(bipedlqr_preset STATIC thesis.cpp thesis_study.cpp)
-target_link_libraries(bipedlqr_preset PUBLIC bipedlqr_experiment bipedlqr_walk bipedlqr_gait_design)
+target_link_libraries(bipedlqr_preset PUBLIC bipedlqr_experiment bipedlqr_walk bipedlqr_gait_design bipedlqr_fault)

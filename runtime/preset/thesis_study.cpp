@@ -203,6 +203,25 @@ ThesisStudy run_thesis_study(const StudyOptions& o) {
     st.designed_gait = std::move(dg);
   });
 
+  section(o, "12. beyond the thesis: fault-tolerant walking", [&] {
+    FaultStudyOptions f;
+    f.scenarios = o.quick ? 10 : kFaultScenarios;
+    f.seed = kFaultSeed;
+    f.walk.walk.step = experiment(st.model);
+    f.walk.walk.step.torque = OperatingTorque::inverse_dynamics;
+    f.walk.walk.steps = o.quick ? 2 : kFaultSteps;
+    ThesisStudy::FaultTolerance ft{run_fault_study(f), std::nullopt};
+    if (!o.quick && st.designed_gait && st.designed_gait->design.feasible) {
+      ExperimentSpec& s = f.walk.walk.step;
+      s.gait = st.designed_gait->design.conditions;
+      s.ssp = st.designed_gait->design.options.duration;
+      s.reference = gait::ReferenceMode::polynomial;
+      s.feedforward = true;
+      ft.designed_gait = run_fault_study(f);
+    }
+    st.fault_tolerance = std::move(ft);
+  });
+
   st.wall_time_s = std::chrono::duration<double>(Clock::now() - t0).count();
   return st;
 }

@@ -11,6 +11,7 @@
 
 #include "runtime/control/lqr_design.h"
 #include "runtime/experiment/experiment.h"
+#include "runtime/fault/fault_study.h"
 #include "runtime/gait/gait_samples.h"
 #include "runtime/gait_design/gait_design.h"
 #include "runtime/walk/poincare.h"
@@ -85,11 +86,24 @@ struct ThesisStudy {
     GaitRow thesis, designed;
   };
   std::optional<DesignedGait> designed_gait;
+  /// 12. Beyond the thesis: fault-tolerant walking. The fault study (`bipedlqr faults`) of
+  /// kFaultScenarios seeded scenarios of kFaultSteps steps with every strategy, on the walk `bipedlqr
+  /// walk` makes by default (the thesis' gait, γ = 1e-7, the physical operating torque) and on section
+  /// 11's designed gait (its polynomial reference, feed-forward), when the design is feasible; the same
+  /// seed, so the same faults on both (quick: 10 scenarios of 2 steps, the thesis' gait only).
+  struct FaultTolerance {
+    FaultStudyResult thesis_gait;
+    std::optional<FaultStudyResult> designed_gait;
+  };
+  std::optional<FaultTolerance> fault_tolerance;
   double wall_time_s = 0;
 };
 
 /// The steps of section 10's walks.
 inline constexpr int kWalkSteps = 10;
+/// Section 12's study: scenarios, steps per walk, seed.
+inline constexpr int kFaultScenarios = 200, kFaultSteps = 4;
+inline constexpr unsigned kFaultSeed = 1;
 
 struct StudyOptions {
   /// A reduced set (two γ, one t_f, two joints) for tests.

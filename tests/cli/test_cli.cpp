@@ -299,8 +299,8 @@ TEST_CASE("every numeric option of every command refuses '' and nan at once, nam
   // UINT and FLOAT would skip the check.
   const std::regex option_type(R"(\s(--[a-z][a-z-]*) (NUMBER|INTEGER|LIST|INT|UINT|FLOAT|TEXT)\b)");
   int checked = 0;
-  for (const std::string command :
-       {"gait", "linearize", "lqr", "care", "simulate", "sweep", "tune", "reproduce", "variants", "summary"}) {
+  for (const std::string command : {"gait", "linearize", "lqr", "care", "simulate", "sweep", "tune", "reproduce",
+                                    "variants", "summary", "walk", "faults"}) {
     const Run help = run(command + " --help");
     REQUIRE(help.status == 0);
     for (auto m = std::sregex_iterator(help.out.begin(), help.out.end(), option_type); m != std::sregex_iterator();
@@ -400,15 +400,21 @@ TEST_CASE("reproduce --quick writes every file it promises; SVGs parse") {
   Run r = run("reproduce --quick --out " + out.string());
   REQUIRE(r.status == 0);
   CHECK(r.out.find("# bipedlqr reproduce") != std::string::npos);
-  for (const char* f : {"report.md", "reproduce.json", "errors_full_gamma1e-07.svg", "errors_full_gamma1e-07.csv",
-                        "errors_free_left_knee_gamma1e-07.svg", "stick_full_gamma1e-07_sequence.svg",
-                        "stick_full_gamma1e-07_final_pose.svg", "pose_gamma1e-07_final_pose.svg",
-                        "walk_gait_thesis_strip.svg", "walk_gait_designed_strip.svg"})
+  for (const char* f :
+       {"report.md", "reproduce.json", "errors_full_gamma1e-07.svg", "errors_full_gamma1e-07.csv",
+        "errors_free_left_knee_gamma1e-07.svg", "stick_full_gamma1e-07_sequence.svg",
+        "stick_full_gamma1e-07_final_pose.svg", "pose_gamma1e-07_final_pose.svg", "walk_gait_thesis_strip.svg",
+        "walk_gait_designed_strip.svg", "faults_none.svg", "faults_mjls-brakes.svg"})
     CHECK_MESSAGE(fs::exists(out / f), "missing " << f);
   json j = json::parse(std::ifstream(out / "reproduce.json"));
   has_keys(j, {"model", "quick", "gait", "gains", "gamma_sweep_full", "second_controller", "under_actuated",
                "locked_left_knee", "physical", "single_joint_faults", "left_sweep", "walking", "designed_gait",
-               "wall_time_s"});
+               "fault_tolerance", "wall_time_s"});
+  // Section 12: the fault study's strategies, as `faults --json` has them.
+  const json& ft = j["fault_tolerance"]["thesis_gait"];
+  REQUIRE(ft["strategies"].size() == 5);
+  CHECK(ft["strategies"][4]["name"] == "mjls+brakes");
+  CHECK(ft["scenarios"] == 10);
   // Section 11: the designed gait beside the thesis', measured the same way; it costs less and walks on.
   const json& dg = j["designed_gait"];
   REQUIRE(dg["feasible"] == true);
