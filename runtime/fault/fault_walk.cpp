@@ -38,6 +38,7 @@ FaultWalkResult run_fault_walk(const FaultWalkSpec& spec, Walker& walker, ModeCo
   check_detection_options(spec.detection, "fault walk");
   check_brake_options(spec.brakes, "fault walk");
   const double design0 = controllers.design_seconds();
+  const std::size_t reports0 = controllers.mjls_reports().size();
   FaultSupervisor sup(spec.strategy, spec.detection, spec.brakes, spec.bumpless_time, controllers, walker,
                       failable_joints(walker));
   sup.set_record_samples(spec.record_samples);
@@ -163,6 +164,8 @@ FaultWalkResult run_fault_walk(const FaultWalkSpec& spec, Walker& walker, ModeCo
     }
   }
   res.design_s = controllers.design_seconds() - design0;
+  res.mjls.assign(controllers.mjls_reports().begin() + static_cast<std::ptrdiff_t>(reports0),
+                  controllers.mjls_reports().end());
   res.detect_s = sup.seconds();
   w.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return res;

@@ -47,6 +47,8 @@ struct FaultWalkResult {
   /// largest torque any joint received (N·m).
   double mean_pi_position = 0, worst_touchdown_error = 0, peak_torque = 0;
   double design_s = 0, simulate_s = 0, detect_s = 0;  ///< wall time
+  /// The MJLS solves this walk made (sweeps, the largest coupled residual); none when they were cached.
+  std::vector<MjlsReport> mjls;
 };
 
 /// The joints that can fail in `walker`'s walk: coordinates of both phases.

@@ -38,6 +38,14 @@ json fault_walk_json(const FaultWalkSpec& s, const FaultWalkResult& r) {
   f["mean_pi_position"] = r.mean_pi_position;
   f["worst_touchdown_error_m"] = r.worst_touchdown_error;
   f["peak_torque_nm"] = r.peak_torque;
+  f["mjls"] = json::array();
+  for (const MjlsReport& m : r.mjls)
+    f["mjls"].push_back({{"phase", m.phase},
+                         {"at_s", m.at},
+                         {"brakes", m.brakes},
+                         {"modes", m.modes},
+                         {"iterations", m.iterations},
+                         {"max_residual", m.max_residual}});
   j["fault_tolerance"] = f;
   return j;
 }

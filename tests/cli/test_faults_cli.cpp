@@ -3,6 +3,8 @@
 #include <doctest/doctest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -44,6 +46,14 @@ TEST_CASE("walk --fault: the observer detects it; the text report says so") {
   CHECK(r.out.find("detected: free:left_knee") != std::string::npos);
   CHECK(r.out.find("mode locked:left_knee (brake)") != std::string::npos);
   CHECK(r.out.find("classified correctly") != std::string::npos);
+  // With the MJLS gains the walk's JSON reports each phase's coupled Riccati solve.
+  const json m = run_json("walk --steps 2 --fault free:left_knee@0.5 --strategy mjls+brakes --json");
+  REQUIRE(m["fault_tolerance"]["mjls"].size() == 2);
+  for (const json& e : m["fault_tolerance"]["mjls"]) {
+    CHECK(e["brakes"] == true);
+    CHECK(e["modes"].size() == 9);
+    CHECK(e["max_residual"].get<double>() <= 1e-9);
+  }
 }
 
 TEST_CASE("faults --json: the documented keys, the same bytes with one and two threads") {
@@ -78,6 +88,42 @@ TEST_CASE("faults --svg: a heat map per strategy, only after the study ran") {
   CHECK(fs::exists(dir / "success_mjls.svg"));
   CHECK(!fs::exists(dir / "success_switch.svg"));
   CHECK(r.out.find("scenarios/s") != std::string::npos);
+}
+
+TEST_CASE("faults --gait: a gait file, and a gait of two steps whose [next] is walked") {
+  // The thesis' Table 4 with its [next] step: the mirror (the walk a file without [next] makes), and
+  // a step whose right hip lands at 0.60 rad instead of 0.6632.
+  auto next_step = [](const std::string& right_hip_qf) {
+    std::string t = "\n[next]\nphase = \"left_ssp\"\n";
+    const char* joints[][3] = {{"right_knee", "-0.6632", "-0.6632"},
+                               {"left_knee", "0.6632", "0.6632"},
+                               {"left_hip", "-0.6632", "0.0"},
+                               {"right_hip", "0.0", ""},
+                               {"left_ankle", "0.0", "-0.6632"}};
+    for (const auto& j : joints) {
+      const std::string name = j[0], qf = *j[2] ? j[2] : right_hip_qf;
+      const std::string rate = name == "right_knee" || name == "left_ankle" ? "-0.03" : "0.03";
+      t += "\n[[next.joint]]\nname = \"" + name + "\"\nq0_rad = " + j[1] + "\nqf_rad = " + qf +
+           "\nqd0_rad_s = " + rate + "\nqdf_rad_s = " + rate + "\n";
+    }
+    return t;
+  };
+  const std::string table4 = std::string(GAIT_DATA_DIR) + "/table4.toml";
+  std::ifstream in(table4);
+  const std::string base((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string mirror = cli_test::write_temp("mirror.toml", base + next_step("0.6632"));
+  const std::string limp = cli_test::write_temp("limp.toml", base + next_step("0.60"));
+  const std::string args = "faults --scenarios 4 --steps 2 --strategies none,switch --json";
+  const auto plain = run(args), with_file = run(args + " --gait " + table4),
+             with_mirror = run(args + " --gait " + mirror), with_limp = run(args + " --gait " + limp);
+  REQUIRE(plain.status == 0);
+  CHECK(with_file.out == plain.out);
+  CHECK(with_mirror.out == plain.out);
+  REQUIRE(with_limp.status == 0);
+  CHECK(with_limp.out != plain.out);
+  const auto missing = run_all("faults --scenarios 4 --gait " + std::string(WORK_DIR) + "/no-such-gait.toml");
+  CHECK(missing.status == 2);
+  CHECK(missing.out.find("--gait") != std::string::npos);
 }
 
 TEST_CASE("fault walks and studies: bad input exits 2 with the reason") {
