@@ -22,6 +22,10 @@ struct FaultsArgs : WalkArgs {
   std::string strategies = "none,switch,mjls,switch+brakes,mjls+brakes";
 };
 
+std::string number_or_dash(const nlohmann::json& v, int digits) {
+  return v.is_null() ? "–" : format_number(v.get<double>(), digits);
+}
+
 void print_study(const FaultStudyResult& r) {
   const nlohmann::json j = fault_study_json(r);
   std::printf("fault study of %s: %d scenarios (seed %llu), %d steps each, faults on %zu joints, %s\n",
@@ -33,11 +37,9 @@ void print_study(const FaultStudyResult& r) {
   for (const auto& s : j["strategies"])
     std::printf("%-14s %8d %9d %11s %11s %10s %10s %5d/%-3d %11s %6d\n", s["name"].get<std::string>().c_str(),
                 s["walks_completed"].get<int>(), s["steps_completed"].get<int>(),
-                format_number(s["mean_pi_position"].get<double>(), 5).c_str(),
-                format_number(s["worst_pi_position"].get<double>(), 5).c_str(),
-                format_number(s["mean_touchdown_error_m"].get<double>(), 3).c_str(),
-                format_number(s["peak_torque_nm"].get<double>(), 4).c_str(), s["faults_detected"].get<int>(),
-                s["faults_reached"].get<int>(),
+                number_or_dash(s["mean_pi_position"], 5).c_str(), number_or_dash(s["worst_pi_position"], 5).c_str(),
+                number_or_dash(s["mean_touchdown_error_m"], 3).c_str(), number_or_dash(s["peak_torque_nm"], 4).c_str(),
+                s["faults_detected"].get<int>(), s["faults_reached"].get<int>(),
                 s["mean_detection_latency_s"].is_null()
                     ? "–"
                     : format_number(1e3 * s["mean_detection_latency_s"].get<double>(), 3).c_str(),
@@ -75,7 +77,7 @@ Command add_faults_command(CLI::App& root) {
       "faults",
       "fault study: seeded random faults in a walk, each walked with every strategy (detection, switching, "
       "MJLS, brakes)");
-  add_number_option(c, "--scenarios", a->scenarios, "scenarios to draw (1 … 10⁷)", {1, 1e7})->capture_default_str();
+  add_number_option(c, "--scenarios", a->scenarios, "scenarios to draw (1 … 10⁶)", {1, 1e6})->capture_default_str();
   add_number_option(c, "--seed", a->seed, "seed of the scenarios", kNonNegative)->capture_default_str();
   c->add_option("--strategies", a->strategies, "comma-separated: none, switch, mjls, switch+brakes, mjls+brakes")
       ->capture_default_str();
@@ -83,6 +85,7 @@ Command add_faults_command(CLI::App& root) {
   add_number_option(c, "--time-bins", a->time_bins, "columns of the heat maps (1 … 100)", {1, 100})
       ->capture_default_str();
   add_experiment_options(c, *a);
+  c->remove_option(c->get_option("--fault"));  // the study draws its own
   add_walk_options(c, *a, 4);
   add_fault_tolerance_options(c, a->fault_tolerance, false);
   c->add_option("--svg", a->svg, "write a heat map per strategy (walks completed by joint × fault time) here");
@@ -90,9 +93,8 @@ Command add_faults_command(CLI::App& root) {
   return {c, [a] {
             if (!a->svg.empty()) check_output_directory(a->svg, "--svg");
             if (!a->gait_file.empty() && a->gait_file != "thesis") check_input_file(a->gait_file, "--gait");
-            if (!a->faults.empty())
-              throw InvalidArgument("--fault: the study draws its own faults (walk one with `bipedlqr walk --fault`)");
             resolve_model_source(a->model, a->model_file, a->model_lib);
+            check_fault_walk_start(*a);
             FaultStudyOptions o;
             o.scenarios = a->scenarios;
             o.seed = a->seed;

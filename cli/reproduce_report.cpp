@@ -424,8 +424,9 @@ ReproduceReport render_reproduce(const ThesisStudy& st) {
       for (const json& s : j["strategies"])
         M.out() << "| " << s["name"].get<std::string>() << " | " << s["walks_completed"].get<int>() << "/"
                 << s["walks"].get<int>() << " | " << s["steps_completed"].get<int>() << " | "
-                << sci(s["mean_pi_position"].get<double>()) << " | " << sci(s["worst_pi_position"].get<double>())
-                << " | " << s["faults_detected"].get<int>() << "/" << s["faults_reached"].get<int>() << " | "
+                << (s["mean_pi_position"].is_null() ? "–" : sci(s["mean_pi_position"].get<double>())) << " | "
+                << (s["worst_pi_position"].is_null() ? "–" : sci(s["worst_pi_position"].get<double>())) << " | "
+                << s["faults_detected"].get<int>() << "/" << s["faults_reached"].get<int>() << " | "
                 << (s["mean_detection_latency_s"].is_null()
                         ? std::string("–")
                         : fmt("%.1f", 1e3 * s["mean_detection_latency_s"].get<double>()))

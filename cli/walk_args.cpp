@@ -88,6 +88,11 @@ WalkSpec make_walk_spec(WalkArgs a, bool without_faults) {
   if (a.on_failure != "stop")
     throw InvalidArgument("--on-failure: a walk ends at its first failure (only 'stop' applies)");
   if (without_faults) a.faults.clear();
+  for (const std::string& f : a.faults)
+    if (f.find("@step:") != std::string::npos)
+      throw InvalidArgument("--fault '" + f +
+                            "': @step:<k>:<t> is a fault walk's, which --controller reduced and a "
+                            "passive --variant leave (their joint is passive from the first step); use --fault-step K");
   WalkSpec w;
   w.step = make_spec(a);
   w.steps = a.steps;
@@ -147,7 +152,20 @@ void apply_fault_tolerance(const FaultToleranceArgs& a, FaultWalkSpec& s) {
   check_detection_options(d, "--detect-period, --dwell, --observer-gain");
 }
 
+void check_fault_walk_start(const WalkArgs& a) {
+  const Variant& v = find_variant(find_model(a.model), a.variant);
+  if (v.kind != VariantKind::full)
+    throw InvalidArgument("--variant: a fault walk starts on a support phase's full model (" + std::string(v.phase) +
+                          "), its faults given by --fault; " + a.variant +
+                          " makes the joint passive from the first step, a walk without --strategy");
+  if (a.controller != "full")
+    throw InvalidArgument("--controller " + a.controller +
+                          ": a fault walk's controllers are the strategy's (switch designs the reduced controller of a "
+                          "free joint when the fault is detected); drop --controller");
+}
+
 FaultWalkSpec make_fault_walk_spec(const WalkArgs& a) {
+  check_fault_walk_start(a);
   FaultWalkSpec s;
   s.walk = make_walk_spec(a, true);
   const FaultToleranceArgs& ft = a.fault_tolerance;
@@ -162,7 +180,10 @@ FaultWalkSpec make_fault_walk_spec(const WalkArgs& a) {
                           std::to_string(a.steps) + " steps");
   for (const std::string& text : a.faults) {
     WalkFault f = parse_walk_fault(text, "--fault");
-    if (a.fault_step > 0 && f.step < 0) f.step = a.fault_step - 1;
+    if (a.fault_step > 0 && f.step >= 0)
+      throw InvalidArgument("--fault-step: applies to a fault given with a bare time, not to '" + text +
+                            "', which names its step");
+    if (a.fault_step > 0) f.step = a.fault_step - 1;
     s.faults.push_back(f);
   }
   {

@@ -47,6 +47,9 @@ bool is_fault_walk(const WalkArgs& args);
 /// The fault-tolerant walk: the walk, its --fault list (walk times, or step times with
 /// --fault-step), the strategy, detection, brakes and MJLS settings.
 FaultWalkSpec make_fault_walk_spec(const WalkArgs& args);
+/// Refuses what a fault walk (or study) cannot start from: a passive --variant or --controller
+/// reduced (their joint is passive from the first step; the strategy chooses the controllers).
+void check_fault_walk_start(const WalkArgs& args);
 /// The settings every fault walk of a study shares (no faults, strategy or noise).
 void apply_fault_tolerance(const FaultToleranceArgs& args, FaultWalkSpec& spec);
 

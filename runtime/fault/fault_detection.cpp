@@ -35,7 +35,10 @@ void check_detection_options(const DetectionOptions& o, std::string_view who) {
   non_negative(o.noise_margin, "detection's noise margin");
   non_negative(o.noise_q, "noise on q");
   non_negative(o.noise_qd, "noise on q̇");
-  if (o.period > 0.1) throw InvalidArgument(w + ": the sampling period must be at most 0.1 s");
+  if (o.period > 0.1 || o.period < 1e-5)
+    throw InvalidArgument(w + ": the sampling period must lie in [1e-5, 0.1] s (got " + format_number(o.period) + ")");
+  if (o.dwell > 10 || o.delay > 10 || o.blank > 10)
+    throw InvalidArgument(w + ": the dwell, the delay and the blanking time must be at most 10 s");
   if (o.observer_gain * o.period >= 1)
     throw InvalidArgument(w + ": the observer gain " + format_number(o.observer_gain) + " /s times the period " +
                           format_number(o.period) + " s must be below 1 (the sampled observer is unstable otherwise)");
@@ -138,7 +141,7 @@ std::optional<FaultDeclaration> ResidualDecision::update(double time, const Eige
                                                          const std::vector<double>& thresholds) {
   const auto n = static_cast<std::size_t>(r.size());
   if (count_.size() != n) count_.assign(n, 0), rate_max_.assign(n, 0.0);
-  const int needed = std::max(1, static_cast<int>(std::lround(o_.dwell / o_.period)));
+  const long needed = std::max(1L, std::lround(o_.dwell / o_.period));  // ≤ 10⁶: the options' bounds
   std::optional<FaultDeclaration> out;
   double largest = 0;
   for (std::size_t j = 0; j < n; ++j) {

@@ -33,15 +33,15 @@ const char* to_string(DetectionKind kind);
 
 struct DetectionOptions {
   DetectionKind kind = DetectionKind::observer;
-  double delay = 0.02;        ///< s, DetectionKind::delay: from the fault to its declaration, ≥ 0
-  double period = 1e-3;       ///< s, the sensors' and the supervisor's sampling period, > 0
+  double delay = 0.02;        ///< s, DetectionKind::delay: from the fault to its declaration, in [0, 10]
+  double period = 1e-3;       ///< s, the sensors' and the supervisor's sampling period, in [1e-5, 0.1]
   double observer_gain = 20;  ///< K_O, 1/s, > 0 (K_O·period < 1)
   /// N·m: |r_j| above threshold + noise_margin·σ_r,j counts towards a fault on joint j, > 0. σ_r,j =
   /// K_O·noise_qd·‖D_j‖₂ is the residual's noise that the velocity noise makes through the momentum
   /// p = D q̇ (the position noise's, through D, C and g, is two orders smaller here: measured).
   double threshold = 2;
   double noise_margin = 5;  ///< ≥ 0
-  double dwell = 0.02;      ///< s: for this long without a break, ≥ period
+  double dwell = 0.02;      ///< s: for this long without a break, in [period, 10]
   double lock_rate = 0.05;  ///< rad/s: measured |q̇_j| below it all through the dwell classifies "locked", > 0
   /// s: after an impact (a step's start) and after a brake's lock or release the observer restarts
   /// this long later (the post-impact transient's torques change faster than the samples resolve), ≥ 0
@@ -115,7 +115,7 @@ class ResidualDecision {
 
  private:
   DetectionOptions o_;
-  std::vector<int> count_;
+  std::vector<long> count_;
   std::vector<double> rate_max_;
 };
 

@@ -12,6 +12,9 @@ namespace {
 
 double parse_time(std::string_view text, const std::string& where) {
   const std::string s(text);
+  // Plain decimal digits (stod would also read leading blanks, a sign, hexadecimal and "inf").
+  if (s.find_first_not_of("0123456789.eE-") != std::string::npos || (!s.empty() && s[0] == '-'))
+    throw InvalidArgument(where + ": the time '" + s + "' is not a number of seconds ≥ 0");
   std::size_t used = 0;
   double t = 0;
   try {
@@ -50,7 +53,8 @@ WalkFault parse_walk_fault(std::string_view text, std::string_view what) {
     } catch (const std::exception&) {
       used = 0;
     }
-    if (k.empty() || used != k.size() || step < 1 || step > 1'000'000)
+    if (k.empty() || k.find_first_not_of("0123456789") != std::string::npos || used != k.size() || step < 1 ||
+        step > 1'000'000)
       throw InvalidArgument(where + ": the step '" + k + "' is not a step number from 1");
     f.step = static_cast<int>(step - 1);
     f.time = parse_time(when.substr(c + 1), where);

@@ -65,8 +65,8 @@ ScenarioOutcome outcome_of(const FaultWalkResult& r) {
 
 FaultStudyResult run_fault_study(const FaultStudyOptions& o) {
   const auto wall0 = std::chrono::steady_clock::now();
-  if (o.scenarios < 1 || o.scenarios > 10'000'000)
-    throw InvalidArgument("faults: the number of scenarios must lie in [1, 10⁷] (got " + std::to_string(o.scenarios) +
+  if (o.scenarios < 1 || o.scenarios > 1'000'000)
+    throw InvalidArgument("faults: the number of scenarios must lie in [1, 10⁶] (got " + std::to_string(o.scenarios) +
                           ")");
   if (o.strategies.empty()) throw InvalidArgument("faults: no strategy to run");
   if (o.threads < 0 || o.threads > 256)
@@ -148,14 +148,17 @@ namespace {
 
 struct Tally {
   int walks = 0, completed = 0, steps = 0, detected = 0, correct = 0, false_alarms = 0, reached = 0;
+  int with_pi = 0, with_td = 0;
   double pi_sum = 0, pi_worst = 0, td_sum = 0, td_worst = 0, peak = 0, latency_sum = 0;
   void add(const ScenarioOutcome& o) {
     ++walks;
     completed += o.completed;
     steps += o.steps;
     reached += o.fault_reached;
-    pi_sum += o.mean_pi_position, pi_worst = std::max(pi_worst, o.mean_pi_position);
-    td_sum += o.worst_touchdown_error, td_worst = std::max(td_worst, o.worst_touchdown_error);
+    if (o.mean_pi_position)
+      ++with_pi, pi_sum += *o.mean_pi_position, pi_worst = std::max(pi_worst, *o.mean_pi_position);
+    if (o.worst_touchdown_error)
+      ++with_td, td_sum += *o.worst_touchdown_error, td_worst = std::max(td_worst, *o.worst_touchdown_error);
     peak = std::max(peak, o.peak_torque);
     false_alarms += o.false_alarms;
     if (o.detection_latency) ++detected, latency_sum += *o.detection_latency, correct += o.detected_correctly;
@@ -166,11 +169,14 @@ struct Tally {
     j["walks_completed"] = completed;
     j["steps_completed"] = steps;
     j["faults_reached"] = reached;
-    j["mean_pi_position"] = walks ? pi_sum / walks : 0.0;
-    j["worst_pi_position"] = pi_worst;
-    j["mean_touchdown_error_m"] = walks ? td_sum / walks : 0.0;
-    j["worst_touchdown_error_m"] = td_worst;
-    j["peak_torque_nm"] = peak;
+    // Means over the walks that have the figure; null where none has (a group without walks, walks
+    // that ended before Δ or before any touchdown).
+    auto or_null = [](int n, double v) { return n ? json(v) : json(nullptr); };
+    j["mean_pi_position"] = or_null(with_pi, with_pi ? pi_sum / with_pi : 0);
+    j["worst_pi_position"] = or_null(with_pi, pi_worst);
+    j["mean_touchdown_error_m"] = or_null(with_td, with_td ? td_sum / with_td : 0);
+    j["worst_touchdown_error_m"] = or_null(with_td, td_worst);
+    j["peak_torque_nm"] = or_null(walks, peak);
     j["faults_detected"] = detected;
     j["detections_classified_correctly"] = correct;
     j["mean_detection_latency_s"] = detected ? json(latency_sum / detected) : json(nullptr);
@@ -234,7 +240,7 @@ json fault_study_json(const FaultStudyResult& r) {
       e["results"][to_string(o.strategies[s])] = {
           {"completed", out.completed},
           {"steps_completed", out.steps},
-          {"mean_pi_position", out.mean_pi_position},
+          {"mean_pi_position", out.mean_pi_position ? json(*out.mean_pi_position) : json(nullptr)},
           {"detection_latency_s", out.detection_latency ? json(*out.detection_latency) : json(nullptr)},
           {"failure", out.failure}};
     }

@@ -16,7 +16,7 @@
 namespace bipedlqr {
 
 struct FaultStudyOptions {
-  int scenarios = 100;  ///< ≥ 1
+  int scenarios = 100;  ///< in [1, 10⁶]
   std::uint64_t seed = 1;
   std::vector<FaultStrategy> strategies{FaultStrategy::none, FaultStrategy::switching, FaultStrategy::mjls,
                                         FaultStrategy::switching_brakes, FaultStrategy::mjls_brakes};
@@ -42,7 +42,8 @@ struct ScenarioOutcome {
   bool completed = false;
   int steps = 0;
   std::string failure;
-  double mean_pi_position = 0, worst_touchdown_error = 0, peak_torque = 0;
+  std::optional<double> mean_pi_position, worst_touchdown_error;  ///< as FaultWalkResult's
+  double peak_torque = 0;
   std::optional<double> detection_latency;
   bool detected_correctly = false, fault_reached = false;
   int false_alarms = 0;

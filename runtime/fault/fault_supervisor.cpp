@@ -123,6 +123,12 @@ void FaultSupervisor::begin_step(int k, double start, const std::vector<TrueFaul
     schedule_ = schedule_for(mode_);
 }
 
+void FaultSupervisor::discard_after(double t) {
+  auto later = [t](const auto& e) { return e.time > t + 1e-12; };
+  modes_.erase(std::remove_if(modes_.begin(), modes_.end(), later), modes_.end());
+  detections_.erase(std::remove_if(detections_.begin(), detections_.end(), later), detections_.end());
+}
+
 SupervisorAction FaultSupervisor::sample(const SupervisorView& v) {
   const auto t0 = std::chrono::steady_clock::now();
   SupervisorAction act;

@@ -84,6 +84,8 @@ class FaultSupervisor : public Supervisor {
   const std::vector<DetectedFault>& detections() const { return detections_; }
   double seconds() const { return seconds_; }  ///< wall time in sample(): sensing, observer, policy
   const FaultMode& mode() const { return mode_; }
+  /// Forgets the mode changes and detections after walk time t (the walk ended there).
+  void discard_after(double t);
   bool braked() const { return braked_; }
 
  private:

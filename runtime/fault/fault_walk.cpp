@@ -119,9 +119,11 @@ FaultWalkResult run_fault_walk(const FaultWalkSpec& spec, Walker& walker, ModeCo
       w.failed_step = k;
     }
     if (st.pi) pi_sum += st.pi->position, ++pi_count;
-    res.worst_touchdown_error = std::max(res.worst_touchdown_error, st.touchdown_error);
+    if (st.touched_down)
+      res.worst_touchdown_error = std::max(res.worst_touchdown_error.value_or(0.0), st.touchdown_error);
     if (st.peak_torque.size()) res.peak_torque = std::max(res.peak_torque, st.peak_torque.maxCoeff());
     if (w.failure_kind != WalkFailure::none) {
+      sup.discard_after(t + st.duration);  // the supervisor ran on with the pinned model past the failure
       w.steps.push_back(std::move(st));
       break;
     }
@@ -137,7 +139,7 @@ FaultWalkResult run_fault_walk(const FaultWalkSpec& spec, Walker& walker, ModeCo
   w.designs = walker.designs() + controllers.designs();
   res.modes = sup.modes();
   res.detections = sup.detections();
-  res.mean_pi_position = pi_count ? pi_sum / pi_count : 0;
+  if (pi_count) res.mean_pi_position = pi_sum / pi_count;
   // Latency and false alarms against the plant's faults.
   std::vector<PlantEvent> faults;
   for (const PlantEvent& e : res.plant_events)

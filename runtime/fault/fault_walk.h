@@ -43,9 +43,11 @@ struct FaultWalkResult {
   /// Declarations with no fault present (or before the first one), or naming a healthy joint.
   int false_alarms = 0;
   std::vector<std::string> faults_not_reached;  ///< faults the walk ended (or stepped past) before
-  /// Over the steps: the mean position PI (eq. 35) per step, the worst touchdown error (m), the
-  /// largest torque any joint received (N·m).
-  double mean_pi_position = 0, worst_touchdown_error = 0, peak_torque = 0;
+  /// Over the steps: the mean position PI (eq. 35) of the steps that reached Δ (unset: none did),
+  /// the worst touchdown error of the steps that touched down (m; unset: none did), the largest
+  /// torque any joint received (N·m).
+  std::optional<double> mean_pi_position, worst_touchdown_error;
+  double peak_torque = 0;
   double design_s = 0, simulate_s = 0, detect_s = 0;  ///< wall time
   /// The MJLS solves this walk made (sweeps, the largest coupled residual); none when they were cached.
   std::vector<MjlsReport> mjls;

@@ -35,8 +35,8 @@ json fault_walk_json(const FaultWalkSpec& s, const FaultWalkResult& r) {
   f["detected_correctly"] = r.detected_correctly;
   f["false_alarms"] = r.false_alarms;
   f["faults_not_reached"] = r.faults_not_reached;
-  f["mean_pi_position"] = r.mean_pi_position;
-  f["worst_touchdown_error_m"] = r.worst_touchdown_error;
+  f["mean_pi_position"] = r.mean_pi_position ? json(*r.mean_pi_position) : json(nullptr);
+  f["worst_touchdown_error_m"] = r.worst_touchdown_error ? json(*r.worst_touchdown_error) : json(nullptr);
   f["peak_torque_nm"] = r.peak_torque;
   f["mjls"] = json::array();
   for (const MjlsReport& m : r.mjls)

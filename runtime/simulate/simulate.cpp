@@ -224,11 +224,11 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
   std::vector<double> ticks;
   if (o.supervisor) {
     const double period = o.supervisor->period();
+    if (t_end / period > 1e7)
+      throw InvalidArgument("simulate: the supervisor's period " + format_number(period) +
+                            " s gives more than 10⁷ samples over the run");
     for (long k = 0; static_cast<double>(k) * period < t_end - 1e-12; ++k)
       ticks.push_back(static_cast<double>(k) * period);
-    if (ticks.size() > 10'000'000)
-      throw InvalidArgument("simulate: the supervisor's period " + format_number(period) +
-                            " s gives more than 10⁷ samples");
   }
   std::sort(cuts.begin(), cuts.end());
   std::vector<double> b;

@@ -274,6 +274,16 @@ WalkStep Walker::run_step(int k, const std::optional<VectorXd>& x0, double start
     trj.state.conservativeResize(cut + 1, Eigen::NoChange);
     trj.reference.conservativeResize(cut + 1, Eigen::NoChange);
     trj.torque.conservativeResize(cut + 1, Eigen::NoChange);
+    // The plant's history ends there too: what the pinned model went through later did not happen.
+    {
+      const double end = trj.time[cut];
+      std::vector<int>& of = st.run.plant_of_sample;
+      of.resize(static_cast<std::size_t>(cut) + 1);
+      st.run.plant_variants.resize(static_cast<std::size_t>(of.back()) + 1);
+      std::vector<PlantEvent>& ev = st.run.plant_events;
+      ev.erase(std::remove_if(ev.begin(), ev.end(), [&](const PlantEvent& e) { return e.time > end + 1e-12; }),
+               ev.end());
+    }
   }
   if (cut >= 0) {
     const double t = trj.time[cut];

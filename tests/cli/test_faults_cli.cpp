@@ -79,6 +79,17 @@ TEST_CASE("faults --json: the documented keys, the same bytes with one and two t
   CHECK(j["scenario_list"].size() == 50);
 }
 
+TEST_CASE("faults --json: a figure no walk has is null, not zero") {
+  // RK4 at its default step is unstable on the γ = 1e-7 loop: every walk ends before Δ, with no PI.
+  const json j = run_json("faults --scenarios 3 --steps 1 --strategies none --integrator rk4 --json");
+  const json& s = j["strategies"][0];
+  CHECK(s["walks_completed"] == 0);
+  CHECK(s["mean_pi_position"].is_null());
+  CHECK(s["worst_pi_position"].is_null());
+  for (const json& b : s["by_fault"])
+    if (b["walks"] == 0) CHECK(b["peak_torque_nm"].is_null());
+}
+
 TEST_CASE("faults --svg: a heat map per strategy, only after the study ran") {
   const fs::path dir = fs::path(WORK_DIR) / "heat";
   fs::remove_all(dir);
@@ -142,8 +153,16 @@ TEST_CASE("fault walks and studies: bad input exits 2 with the reason") {
       {"faults --scenarios -3", "--scenarios"},
       {"faults --scenarios 5 --strategies none,bogus", "bogus"},
       {"faults --scenarios 5 --strategies none,none", "twice"},
-      {"faults --scenarios 5 --fault free:left_knee@0.3", "draws its own faults"},
       {"faults --scenarios 5 --threads -1", "--threads"},
+      {"faults --scenarios 5 --fault free:left_knee@0.3", "--fault"},
+      {"faults --scenarios 5 --variant right_ssp_free_right_knee", "full model"},
+      {"faults --scenarios 5 --controller reduced", "drop --controller"},
+      {"walk --steps 2 --fault free:right_knee@0.5 --strategy switch --controller reduced", "drop --controller"},
+      {"walk --steps 2 --controller reduced --fault free:right_knee@step:2:0.3", "--fault-step K"},
+      {"walk --steps 2 --fault free:right_knee@step:1:0.3 --fault-step 2", "names its step"},
+      {"walk --steps 2 --fault free:left_knee@0.3 --detect-period 1e-9", "sampling period"},
+      {"walk --steps 2 --fault free:left_knee@0.3 --dwell 1e9", "at most 10 s"},
+      {"faults --scenarios 2000000", "--scenarios"},
   };
   for (const auto& c : cases) {
     const std::string args = c.first;

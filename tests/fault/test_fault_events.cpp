@@ -34,7 +34,8 @@ TEST_CASE("walk faults: both forms, their text, and malformed ones") {
   CHECK(parse_walk_fault("repair:left_knee@2").kind == FaultKind::repair);
   for (const char* bad :
        {"free:left_knee", "left_knee@1", "broken:left_knee@1", "free:@1", "free:left_knee@-1", "free:left_knee@x",
-        "free:left_knee@step:0:0.1", "free:left_knee@step:2", "free:left_knee@inf"})
+        "free:left_knee@step:0:0.1", "free:left_knee@step:2", "free:left_knee@inf", "free:left_knee@ 0.5",
+        "free:left_knee@+0.5", "free:left_knee@0x1p-1", "free:left_knee@step:+1:0.1"})
     CHECK_THROWS_AS(parse_walk_fault(bad), InvalidArgument);
 }
 

@@ -247,3 +247,23 @@ TEST_CASE("fault walk: bad input is refused with its reason") {
   s.walk.step.faults = {{0.1, FaultKind::free, "left_knee", {}}};
   CHECK_THROWS_AS(run_fault_walk(s), InvalidArgument);
 }
+
+TEST_CASE("fault walk: nothing is reported after the walk ends (a foot that lifts cuts the step)") {
+  FaultWalkSpec s = testing::fault_walk_spec(2);
+  s.strategy = FaultStrategy::switching;
+  s.faults = {parse_walk_fault("free:right_knee@0.5"), parse_walk_fault("repair:right_knee@0.6"),
+              parse_walk_fault("locked:left_hip@0.7")};
+  const FaultWalkResult r = run_fault_walk(s);
+  REQUIRE(!r.walk.completed);
+  double end = 0;
+  for (const WalkStep& st : r.walk.steps) end = st.start_time + st.duration;
+  CAPTURE(end);
+  for (const PlantEvent& e : r.plant_events) CHECK(e.time <= end + 1e-12);
+  for (const DetectedFault& d : r.detections) CHECK(d.time <= end + 1e-12);
+  for (const ModeChange& m : r.modes) CHECK(m.time <= end + 1e-12);
+  // The step's trajectory, its plants and its events end together.
+  const WalkStep& last = r.walk.steps.back();
+  CHECK(last.run.plant_of_sample.size() == static_cast<std::size_t>(last.run.trajectory.num_samples()));
+  CHECK(last.run.plant_variants.size() == static_cast<std::size_t>(last.run.plant_of_sample.back() + 1));
+  if (end < 0.6) CHECK(r.faults_not_reached.size() == 2);
+}
