@@ -112,12 +112,8 @@ Command add_faults_command(CLI::App& root) {
             const FaultStudyResult r = run_fault_study(o);
             if (!a->svg.empty()) {
               report::OutputSet svgs(a->svg);
-              for (std::size_t s = 0; s < o.strategies.size(); ++s) {
-                std::string name = to_string(o.strategies[s]);
-                for (char& ch : name)
-                  if (ch == '+') ch = '-';
-                svgs.write("success_" + name + ".svg", fault_heat_map_svg(r, s));
-              }
+              for (std::size_t s = 0; s < o.strategies.size(); ++s)
+                svgs.write("success_" + file_stem(o.strategies[s]) + ".svg", fault_heat_map_svg(r, s));
               svgs.commit();
             }
             if (a->json_out)

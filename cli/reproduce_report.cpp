@@ -439,9 +439,7 @@ ReproduceReport render_reproduce(const ThesisStudy& st) {
     J["fault_tolerance"]["thesis_gait"] = table(th, "The thesis' gait (" + std::to_string(th.options.walk.walk.steps) +
                                                         " steps, the walk of section 10 with the impact map)");
     for (std::size_t s = 0; s < th.options.strategies.size(); ++s) {
-      std::string name = to_string(th.options.strategies[s]);
-      for (char& c : name)
-        if (c == '+') c = '-';
+      const std::string name = file_stem(th.options.strategies[s]);
       out.files.push_back({"faults_" + name + ".svg", fault_heat_map_svg(th, s)});
       if (ft.designed_gait)
         out.files.push_back({"faults_designed_" + name + ".svg", fault_heat_map_svg(*ft.designed_gait, s)});

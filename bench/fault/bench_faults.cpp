@@ -11,6 +11,7 @@
 //   bench_faults [--quick]   (--quick: 100 scenarios, fewer repeats)
 #include <cstdio>
 #include <cstring>
+#include <functional>
 
 #include "bench/bench_timing.h"
 #include "runtime/control/lqr_design.h"
@@ -76,26 +77,30 @@ int main(int argc, char** argv) {
   const gait::Gait g(s.gait, s.ssp);
   const Model& m = find_model(s.model);
   const double own = median_time([&] { design_lqr(m, "right_ssp", g, design_options(s, 0.0)); }, repeats * 4);
-  const double free_lqr = median_time(
-      [&] {
-        Walker w(fw.walk);
-        ModeControllers c(w, failable_joints(w), fw.lock_bucket, fw.mjls);
+  // The time of designing with a fresh cache (a new walker's and controllers').
+  auto fresh_design = [&](const std::function<void(ModeControllers&)>& design, int n) {
+    return median_time(
+        [&] {
+          Walker w(fw.walk);
+          ModeControllers c(w, failable_joints(w), fw.lock_bucket, fw.mjls);
+          design(c);
+        },
+        n);
+  };
+  const double free_lqr = fresh_design(
+      [](ModeControllers& c) {
         c.lqr(0, FaultMode{ModeKind::free, "left_knee", 0});
       },
       repeats * 4);
-  const double locked_lqr = median_time(
-      [&] {
-        Walker w(fw.walk);
-        ModeControllers c(w, failable_joints(w), fw.lock_bucket, fw.mjls);
+  const double locked_lqr = fresh_design(
+      [](ModeControllers& c) {
         c.lqr(0, FaultMode{ModeKind::locked, "left_knee", 0.3});
       },
       repeats * 4);
   for (bool brakes : {false, true}) {
     int sweeps = 0;
-    const double mjls = median_time(
-        [&] {
-          Walker w(fw.walk);
-          ModeControllers c(w, failable_joints(w), fw.lock_bucket, fw.mjls);
+    const double mjls = fresh_design(
+        [&](ModeControllers& c) {
           c.mjls(0, FaultMode{}, brakes);
           sweeps = c.mjls_reports().front().iterations;
         },

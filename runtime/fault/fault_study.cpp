@@ -10,6 +10,7 @@
 
 #include "runtime/common/error.h"
 #include "runtime/common/format.h"
+#include "runtime/fault/fault_walk_json.h"
 #include "runtime/plot/heat_map.h"
 
 namespace bipedlqr {
@@ -220,13 +221,7 @@ json fault_study_json(const FaultStudyResult& r) {
     j["strategies"].push_back(e);
   }
   j["mjls"] = json::array();
-  for (const MjlsReport& m : r.mjls)
-    j["mjls"].push_back({{"phase", m.phase},
-                         {"at_s", m.at},
-                         {"brakes", m.brakes},
-                         {"modes", m.modes},
-                         {"iterations", m.iterations},
-                         {"max_residual", m.max_residual}});
+  for (const MjlsReport& m : r.mjls) j["mjls"].push_back(mjls_report_json(m));
   j["scenario_list"] = json::array();
   for (std::size_t i = 0; i < r.scenarios.size(); ++i) {
     const FaultScenario& sc = r.scenarios[i];

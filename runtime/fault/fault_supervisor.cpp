@@ -42,6 +42,11 @@ std::vector<char> swing_joints(const Model& m, const Variant& v, const Eigen::Ve
 }  // namespace
 
 const char* to_string(FaultStrategy s) { return enum_to_string(kStrategyNames, s); }
+std::string file_stem(FaultStrategy s) {
+  std::string name = to_string(s);
+  std::replace(name.begin(), name.end(), '+', '-');
+  return name;
+}
 FaultStrategy parse_fault_strategy(std::string_view name, std::string_view what) {
   return parse_enum(kStrategyNames, name, what);
 }

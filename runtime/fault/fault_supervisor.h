@@ -27,6 +27,8 @@ enum class FaultStrategy {
 const char* to_string(FaultStrategy strategy);
 /// The inverse of to_string; throws InvalidArgument naming `what` otherwise.
 FaultStrategy parse_fault_strategy(std::string_view name, std::string_view what = "strategy");
+/// The name in a file name: "switch-brakes" for "switch+brakes".
+std::string file_stem(FaultStrategy strategy);
 inline bool uses_brakes(FaultStrategy s) {
   return s == FaultStrategy::switching_brakes || s == FaultStrategy::mjls_brakes;
 }

@@ -89,9 +89,7 @@ FaultWalkResult run_fault_walk(const FaultWalkSpec& spec, Walker& walker, ModeCo
     // Which faults the plant saw: the carried ones, then the offered ones in order.
     std::size_t applied = 0;
     for (const PlantEvent& e : st.run.plant_events) {
-      const bool fault =
-          e.what.rfind("free:", 0) == 0 || e.what.rfind("locked:", 0) == 0 || e.what.rfind("repair:", 0) == 0;
-      if (!fault) {
+      if (!e.is_fault()) {
         res.plant_events.push_back({t + e.time, e.what});
         continue;
       }
@@ -143,8 +141,7 @@ FaultWalkResult run_fault_walk(const FaultWalkSpec& spec, Walker& walker, ModeCo
   // Latency and false alarms against the plant's faults.
   std::vector<PlantEvent> faults;
   for (const PlantEvent& e : res.plant_events)
-    if (e.what.rfind("free:", 0) == 0 || e.what.rfind("locked:", 0) == 0 || e.what.rfind("repair:", 0) == 0)
-      faults.push_back(e);
+    if (e.is_fault()) faults.push_back(e);
   for (const DetectedFault& d : res.detections) {
     // The plant's failed joint at the detection.
     std::string joint, kind;

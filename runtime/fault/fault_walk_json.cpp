@@ -6,6 +6,12 @@ namespace bipedlqr {
 
 using nlohmann::json;
 
+json mjls_report_json(const MjlsReport& m) {
+  return {{"phase", m.phase},           {"at_s", m.at},
+          {"brakes", m.brakes},         {"modes", m.modes},
+          {"iterations", m.iterations}, {"max_residual", m.max_residual}};
+}
+
 json fault_walk_json(const FaultWalkSpec& s, const FaultWalkResult& r) {
   json j = walk_json(r.walk);
   json f;
@@ -39,13 +45,7 @@ json fault_walk_json(const FaultWalkSpec& s, const FaultWalkResult& r) {
   f["worst_touchdown_error_m"] = r.worst_touchdown_error ? json(*r.worst_touchdown_error) : json(nullptr);
   f["peak_torque_nm"] = r.peak_torque;
   f["mjls"] = json::array();
-  for (const MjlsReport& m : r.mjls)
-    f["mjls"].push_back({{"phase", m.phase},
-                         {"at_s", m.at},
-                         {"brakes", m.brakes},
-                         {"modes", m.modes},
-                         {"iterations", m.iterations},
-                         {"max_residual", m.max_residual}});
+  for (const MjlsReport& m : r.mjls) f["mjls"].push_back(mjls_report_json(m));
   j["fault_tolerance"] = f;
   return j;
 }

@@ -15,5 +15,7 @@ namespace bipedlqr {
 /// faults_not_reached, mean_pi_position, worst_touchdown_error_m, peak_torque_nm, mjls [{phase, at_s,
 /// brakes, modes, iterations, max_residual}] (the coupled Riccati solves of an MJLS strategy).
 nlohmann::json fault_walk_json(const FaultWalkSpec& spec, const FaultWalkResult& result);
+/// One coupled Riccati solve: phase, at_s, brakes, modes, iterations, max_residual.
+nlohmann::json mjls_report_json(const MjlsReport& report);
 
 }  // namespace bipedlqr

@@ -163,6 +163,10 @@ struct SimulationOptions {
 struct PlantEvent {
   double time = 0;  ///< s
   std::string what;
+  /// A fault's event ("free:", "locked:", "repair:"), not the supervisor's.
+  bool is_fault() const {
+    return what.rfind("free:", 0) == 0 || what.rfind("locked:", 0) == 0 || what.rfind("repair:", 0) == 0;
+  }
 };
 
 struct SimulationResult {
