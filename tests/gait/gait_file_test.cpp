@@ -61,7 +61,7 @@ TEST_CASE("The template parses, names the coordinates and holds zeros") {
   CHECK(f.conditions.qdf.isZero());
 }
 
-TEST_CASE("Velocities default to 0; a malformed gait file is refused naming file, line and key") {
+TEST_CASE("Velocities default to 0, and a malformed gait file is refused naming file, line and key") {
   const GaitFile f = parse_gait_file("phase = \"right_ssp\"\n" + kJoint, "g.toml");
   CHECK(f.conditions.qd0[0] == 0);
   CHECK(f.conditions.q0[0] == doctest::Approx(0.1));

@@ -216,7 +216,7 @@ TEST_CASE("A walk strip: poses at even instants or intervals, a footprint per st
   testing::check_renders(svg, "walk_strip");
 }
 
-TEST_CASE("Link sides from the names or given; a lone frame is a strip but not an animation") {
+TEST_CASE("Link sides from the names or given, and a lone frame is a strip but not an animation") {
   WalkFigureInput in = testing::synthetic_walk();
   in.link_sides = {"", "left", "left", "right", "right"};  // swapped: the footprints swap colours
   std::string svg = walk_strip_svg(in);

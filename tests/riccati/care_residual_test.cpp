@@ -152,7 +152,7 @@ TEST_CASE("nres_floor: the rounding floor's estimate agrees with the measured fl
   }
 }
 
-TEST_CASE("nres_floor: closed form of the model on a 1x1 equation; zeros, NaN and sizes") {
+TEST_CASE("nres_floor: closed form of the model on a 1x1 equation, zeros, NaN and sizes") {
   // n = 1: Res moves by 2·ac·δp, var δp = ulp(p)²/12, so the floor is 2|ac|·ulp(p)/√12 / denominator.
   const double p = 3.0, ac = -1.5, denominator = 7.0;
   const double ulp = std::ldexp(1.0, -51);  // 3 = 1.5·2¹
