@@ -1,5 +1,5 @@
 # bipedlqr: the command line.
-add_executable(bipedlqr main.cpp cli_common.cpp care_input.cpp cmd_design.cpp cmd_care.cpp cmd_reproduce.cpp
+add_executable(bipedlqr main.cpp cli_common.cpp care_input.cpp cmd_design.cpp cmd_care.cpp cmd_dare.cpp cmd_reproduce.cpp
   cmd_simulate.cpp cmd_tune.cpp cmd_walk.cpp cmd_faults.cpp cmd_gait_design.cpp experiment.cpp walk_args.cpp
   reproduce_report.cpp)
 target_include_directories(bipedlqr PRIVATE "${PROJECT_SOURCE_DIR}")

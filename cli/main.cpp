@@ -21,6 +21,7 @@ Command add_gait_command(CLI::App& root);
 Command add_linearize_command(CLI::App& root);
 Command add_lqr_command(CLI::App& root);
 Command add_care_command(CLI::App& root);
+Command add_dare_command(CLI::App& root);
 Command add_reproduce_command(CLI::App& root);
 Command add_simulate_command(CLI::App& root);
 Command add_sweep_command(CLI::App& root);
@@ -72,11 +73,11 @@ int main(int argc, char** argv) {
   CLI::App* summary = app.add_subcommand("summary", "summary of every compiled model: variants, sizes, op counts");
   summary->add_flag("--json", as_json, "print JSON");
 
-  std::vector<cli::Command> commands{cli::add_gait_command(app),      cli::add_linearize_command(app),
-                                     cli::add_lqr_command(app),       cli::add_care_command(app),
-                                     cli::add_simulate_command(app),  cli::add_sweep_command(app),
-                                     cli::add_reproduce_command(app), cli::add_tune_command(app),
-                                     cli::add_walk_command(app),      cli::add_faults_command(app)};
+  std::vector<cli::Command> commands{
+      cli::add_gait_command(app),  cli::add_linearize_command(app), cli::add_lqr_command(app),
+      cli::add_care_command(app),  cli::add_dare_command(app),      cli::add_simulate_command(app),
+      cli::add_sweep_command(app), cli::add_reproduce_command(app), cli::add_tune_command(app),
+      cli::add_walk_command(app),  cli::add_faults_command(app)};
 
   // `gait design` before `gait`: the parent command counts as given with its subcommand.
   commands.insert(commands.begin(), cli::add_gait_design_command(*commands.front().app));

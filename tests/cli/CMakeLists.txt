@@ -47,3 +47,12 @@ add_dependencies(test_faults_cli bipedlqr)
 target_compile_definitions(test_faults_cli PRIVATE BIPEDLQR_EXE="$<TARGET_FILE:bipedlqr>"
   WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/work-faults" GAIT_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/gait/data")
 add_test(NAME cli.faults COMMAND test_faults_cli)
+
+# bipedlqr dare, against the library's solve_dare.
+add_executable(test_dare_cli test_dare_cli.cpp)
+target_link_libraries(test_dare_cli PRIVATE bipedlqr_doctest_main bipedlqr_riccati nlohmann_json::nlohmann_json)
+add_dependencies(test_dare_cli bipedlqr)
+target_compile_definitions(test_dare_cli PRIVATE BIPEDLQR_EXE="$<TARGET_FILE:bipedlqr>"
+  WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/work-dare")
+add_test(NAME cli.dare COMMAND test_dare_cli)
+set_tests_properties(cli.dare PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")

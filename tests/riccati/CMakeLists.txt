@@ -28,6 +28,7 @@ add_executable(test_riccati
   care_test.cpp
   carex_test.cpp
   coupled_care_test.cpp
+  dare_test.cpp
   lqr_test.cpp
   lyapunov_test.cpp)
 target_link_libraries(test_riccati PRIVATE
