@@ -43,6 +43,7 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(LAPACKE REQUIRED)
 find_package(NLopt REQUIRED)
+find_package(SuiteSparseLDL REQUIRED)
 
 include(BipedlqrGenerate)
 # The install layout (cmake/BipedlqrInstall.cmake); the runtime's headers go to include/bipedlqr.

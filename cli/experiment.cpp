@@ -33,8 +33,18 @@ void add_experiment_options(CLI::App* c, ExperimentArgs& a, bool with_gamma) {
                 "inverse-dynamics (physical) | gravity | zero | thesis (the thesis' sign-flipped torque its "
                 "published gains use)")
       ->capture_default_str();
-  c->add_option("--controller", a.controller, "full (designed on the full-order model) | reduced (free variants)")
+  c->add_option("--controller", a.controller,
+                "full (LQR on the full-order model) | reduced (free variants) | tvlqr (time-varying LQR along the "
+                "SSP, a gain every --period)")
       ->capture_default_str();
+  add_number_option(c, "--period", a.period,
+                    "--controller tvlqr: the control period h, s (dividing the SSP; the gains are held over it)")
+      ->capture_default_str()
+      ->each([&a](const std::string&) { a.period_given = true; });
+  c->add_option("--terminal", a.terminal,
+                "--controller tvlqr: the horizon's terminal weight, dare (the last knot's DARE solution) | zero")
+      ->capture_default_str()
+      ->each([&a](const std::string&) { a.terminal_given = true; });
   add_list_option(c, "--schedule", a.schedule,
                   "comma-separated linearization times, s, from 0, increasing; each controller acts from its time")
       ->capture_default_str();
@@ -160,9 +170,27 @@ ExperimentSpec make_spec(const ExperimentArgs& a) {
       throw InvalidArgument("--controller reduced needs a free joint (a free variant or --fault free:<joint>@<t>)");
     s.controller_variant = s.phase + "_free_" + s.faults[0].joint;
     s.reduced = true;
+  } else if (a.controller == "tvlqr") {
+    s.controller_kind = ControllerKind::tvlqr;
+    if (s.schedule.size() != 1)
+      throw InvalidArgument("--schedule: --controller tvlqr has a gain every --period; it takes no schedule");
+    if (s.torque == OperatingTorque::thesis)
+      throw InvalidArgument(
+          "--operating-torque thesis: exists only at the step instants kΔ; --controller tvlqr "
+          "needs the torque at every --period (use inverse-dynamics, gravity or zero)");
+    if (v.kind == VariantKind::free)
+      throw InvalidArgument(
+          "--controller tvlqr: designs on the full-order model; a free variant's passive joint "
+          "is not actuated (give the full phase and a --fault, or --controller reduced)");
   } else if (a.controller != "full") {
-    throw InvalidArgument("--controller: '" + a.controller + "' is not one of full, reduced");
+    throw InvalidArgument("--controller: '" + a.controller + "' is not one of full, reduced, tvlqr");
   }
+  if (a.controller != "tvlqr" && (a.period_given || a.terminal_given))
+    throw InvalidArgument(std::string(a.period_given ? "--period" : "--terminal") +
+                          ": applies to --controller tvlqr (the controller is " + a.controller + ")");
+  s.control_period = parse_number(a.period, "--period", kPositive);
+  s.terminal = tvlqr::parse_terminal_weight(a.terminal, "--terminal");
+  if (s.controller_kind == ControllerKind::tvlqr) tvlqr::periods_in(s.ssp, s.control_period, "--period");
   return s;
 }
 

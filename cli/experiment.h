@@ -29,9 +29,11 @@ struct ExperimentArgs {
   std::string torque_limit, dt, min_hip_height;
   std::string fall_detection = "on";
   std::string ground = "rigid", ground_stiffness, ground_damping, ground_friction;
-  std::string model_file, model_lib;  ///< --model-file, --model-lib (resolve_model_source)
-  std::string gait_file;              ///< --gait; empty: the thesis' Table 4
+  std::string model_file, model_lib;                ///< --model-file, --model-lib (resolve_model_source)
+  std::string gait_file;                            ///< --gait; empty: the thesis' Table 4
+  std::string period = "0.001", terminal = "dare";  ///< --controller tvlqr's
   bool feedforward = false;
+  bool period_given = false, terminal_given = false;
   bool ssp_given = false, reference_given = false;  ///< given on the command line (a designed gait's defaults)
 };
 

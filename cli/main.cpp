@@ -22,6 +22,7 @@ Command add_linearize_command(CLI::App& root);
 Command add_lqr_command(CLI::App& root);
 Command add_care_command(CLI::App& root);
 Command add_dare_command(CLI::App& root);
+Command add_tvlqr_command(CLI::App& root);
 Command add_reproduce_command(CLI::App& root);
 Command add_simulate_command(CLI::App& root);
 Command add_sweep_command(CLI::App& root);
@@ -77,7 +78,7 @@ int main(int argc, char** argv) {
       cli::add_gait_command(app),  cli::add_linearize_command(app), cli::add_lqr_command(app),
       cli::add_care_command(app),  cli::add_dare_command(app),      cli::add_simulate_command(app),
       cli::add_sweep_command(app), cli::add_reproduce_command(app), cli::add_tune_command(app),
-      cli::add_walk_command(app),  cli::add_faults_command(app)};
+      cli::add_walk_command(app),  cli::add_faults_command(app),    cli::add_tvlqr_command(app)};
 
   // `gait design` before `gait`: the parent command counts as given with its subcommand.
   commands.insert(commands.begin(), cli::add_gait_design_command(*commands.front().app));

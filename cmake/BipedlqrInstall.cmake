@@ -1,7 +1,7 @@
 # cmake --install: the two programs, the CMake package (bipedlqrConfig.cmake, its version file, the
 # exported bipedlqr::bipedgen and BipedlqrGenerate.cmake), the C++ runtime (its static libraries, the
 # compiled-in models' kernels, the headers, exported as bipedlqr::runtime and one target per stage,
-# with a copy of FindLAPACKE.cmake for their dependencies) and the licence; cpack -G DEB packs the same.
+# with copies of FindLAPACKE.cmake and FindSuiteSparseLDL.cmake for their dependencies) and the licence; cpack -G DEB packs the same.
 # BIPEDLQR_INSTALL_INCLUDEDIR comes from the top CMakeLists.txt.
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -16,7 +16,7 @@ install(EXPORT bipedlqrTargets NAMESPACE bipedlqr:: DESTINATION "${BIPEDLQR_INST
 # bipedlqr::kernels_<model>) and bipedlqr::runtime, all of them. In a separate export file that
 # bipedlqrConfig.cmake includes only when the runtime's dependencies are found.
 set(_runtime_stages riccati gait metrics plot linearize simulate walk report control experiment preset tune gait_design
-  fault)
+  fault tvlqr)
 set(_runtime_targets bipedlqr_common bipedlqr_model bipedlqr_model_loader bipedlqr_runtime)
 foreach(stage IN LISTS _runtime_stages)
   list(APPEND _runtime_targets bipedlqr_${stage})
@@ -64,7 +64,7 @@ install(FILES "${PROJECT_BINARY_DIR}/bipedlqrConfig.cmake" "${PROJECT_BINARY_DIR
   "${PROJECT_SOURCE_DIR}/cmake/BipedlqrGenerate.cmake" DESTINATION "${BIPEDLQR_INSTALL_CMAKEDIR}")
 # In a directory of its own: the config file puts it on CMAKE_MODULE_PATH only while it looks for
 # the runtime's dependencies, so that the user's own find_package(LAPACKE) is not redirected.
-install(FILES "${PROJECT_SOURCE_DIR}/cmake/FindLAPACKE.cmake" DESTINATION "${BIPEDLQR_INSTALL_CMAKEDIR}/modules")
+install(FILES "${PROJECT_SOURCE_DIR}/cmake/FindLAPACKE.cmake" "${PROJECT_SOURCE_DIR}/cmake/FindSuiteSparseLDL.cmake" DESTINATION "${BIPEDLQR_INSTALL_CMAKEDIR}/modules")
 install(FILES "${PROJECT_SOURCE_DIR}/LICENSE" "${PROJECT_SOURCE_DIR}/README.md"
   DESTINATION "${CMAKE_INSTALL_DOCDIR}")
 

@@ -27,7 +27,7 @@ target_compile_definitions(bipedlqr_model_loader PRIVATE
 
 # Each stage is its own subdirectory with its own library target.
 foreach(stage riccati gait metrics plot linearize simulate walk report control experiment preset tune gait_design
-    fault)
+    fault tvlqr)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${stage}/CMakeLists.txt")
     add_subdirectory(${stage})
   endif()
@@ -37,4 +37,4 @@ endforeach()
 add_library(bipedlqr_runtime INTERFACE)
 target_link_libraries(bipedlqr_runtime INTERFACE bipedlqr_riccati bipedlqr_gait bipedlqr_metrics bipedlqr_plot
   bipedlqr_linearize bipedlqr_simulate bipedlqr_walk bipedlqr_report bipedlqr_control bipedlqr_experiment bipedlqr_preset
-  bipedlqr_tune bipedlqr_gait_design bipedlqr_fault bipedlqr_model_loader)
+  bipedlqr_tune bipedlqr_gait_design bipedlqr_fault bipedlqr_tvlqr bipedlqr_model_loader)

@@ -4,7 +4,7 @@ add_library(bipedlqr_doctest_main STATIC doctest_main.cpp)
 target_link_libraries(bipedlqr_doctest_main PUBLIC doctest::doctest)
 
 foreach(stage common generator riccati gait linearize simulate walk report control experiment tune gait_design fault
-    cli)
+    tvlqr cli)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${stage}/CMakeLists.txt")
     add_subdirectory(${stage})
   endif()

@@ -36,6 +36,13 @@ struct LqrDesign {
   ControllerDesign controller;
 };
 
+/// The weights of a design on `linear`: Q = diag(q_diag) or I with q_by_state, R = diag(r_diag) or
+/// γ·I with r_by_input (see LqrDesignOptions). Throws InvalidArgument as design_lqr does for them.
+struct LqrWeights {
+  Eigen::MatrixXd Q, R;
+};
+LqrWeights lqr_weights(const LinearModel& linear, const LqrDesignOptions& options);
+
 /// Designs the controller. Throws InvalidArgument on bad options (γ ≤ 0, wrong diagonal sizes,
 /// non-positive or non-finite weights, --reduced on a variant that is not free) and NoSolution when the CARE has
 /// no stabilizing solution (the message names the cause).

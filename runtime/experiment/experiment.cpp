@@ -3,10 +3,17 @@
 #include <algorithm>
 #include <cmath>
 
+#include "runtime/common/enum_names.h"
 #include "runtime/common/error.h"
 #include "runtime/common/format.h"
 
 namespace bipedlqr {
+namespace {
+constexpr EnumName<ControllerKind> kControllerKindNames[] = {{ControllerKind::lqr, "lqr"},
+                                                             {ControllerKind::tvlqr, "tvlqr"}};
+}  // namespace
+
+const char* to_string(ControllerKind kind) { return enum_to_string(kControllerKindNames, kind); }
 
 LqrDesignOptions design_options(const ExperimentSpec& s, double at) {
   LqrDesignOptions o;
@@ -43,7 +50,28 @@ ExperimentResult run_experiment(const ExperimentSpec& s) {
   gait::Gait g(s.gait, s.ssp);
   const std::string cv = s.controller_variant.empty() ? s.phase : s.controller_variant;
   std::vector<ScheduledController> schedule;
+  if (s.controller_kind == ControllerKind::tvlqr) {
+    if (s.reduced)
+      throw InvalidArgument("run_experiment: a TV-LQR is designed on the full-order model, not the reduced one");
+    if (s.schedule.size() != 1 || s.schedule.front() != 0)
+      throw InvalidArgument(
+          "run_experiment: a TV-LQR has a gain every control period; it takes no schedule of LQR designs");
+    tvlqr::TvlqrOptions o;
+    o.period = s.control_period;
+    o.weights = design_options(s, 0);
+    o.terminal = s.terminal;
+    const gait::Reference reference(g, s.step, s.reference);
+    try {
+      out.tvlqr = tvlqr::design_tvlqr(m, cv, reference, o);
+    } catch (const NoSolution& e) {
+      throw NoSolution("designing the TV-LQR for " + cv + " of " + s.model + ", gamma = " + format_number(s.gamma) +
+                       ": " + e.what());
+    }
+    schedule = out.tvlqr->schedule;
+    out.cpu_per_control_step_s = out.tvlqr->design_time_s / static_cast<double>(schedule.size());
+  }
   for (double t : s.schedule) {
+    if (s.controller_kind != ControllerKind::lqr) break;
     const LqrDesignOptions o = design_options(s, t);
     try {
       out.designs.push_back(design_lqr(m, cv, g, o));

@@ -11,8 +11,17 @@
 #include "runtime/control/lqr_design.h"
 #include "runtime/report/run_summary.h"
 #include "runtime/simulate/simulate.h"
+#include "runtime/tvlqr/tvlqr_design.h"
 
 namespace bipedlqr {
+
+/// How the run's controller is made.
+enum class ControllerKind {
+  lqr,    ///< infinite-horizon LQR designs at the schedule's times, each acting until the next (default)
+  tvlqr,  ///< the finite-horizon time-varying LQR along the SSP, a gain every control period (runtime/tvlqr)
+};
+/// "lqr", "tvlqr".
+const char* to_string(ControllerKind kind);
 
 /// Everything a run depends on; nothing defaults to the thesis (runtime/preset/thesis.h has its
 /// settings: thesis::experiment()).
@@ -26,7 +35,12 @@ struct ExperimentSpec {
   std::optional<gait::GaitConditions> next_gait;
   std::string controller_variant;  ///< variant the controller is designed on; default: the phase
   bool reduced = false;            ///< reduced under-actuated design (free controller_variant)
-  double gamma = 1;                ///< R = γ·diag(r_by_input)
+  ControllerKind controller_kind = ControllerKind::lqr;
+  /// TV-LQR: the control period h, s (dividing ssp; the gains are held over each period) and the
+  /// terminal weight of its horizon, the SSP.
+  double control_period = 1e-3;
+  tvlqr::TerminalWeight terminal = tvlqr::TerminalWeight::dare;
+  double gamma = 1;  ///< R = γ·diag(r_by_input)
   /// Q_ii by state name ("q:<joint>", "qd:<joint>") and R_jj/γ by input (joint) name; a name not
   /// listed weighs 1 (the thesis' Q = I, R = γI).
   std::map<std::string, double> q_by_state, r_by_input;
@@ -50,7 +64,11 @@ struct ExperimentSpec {
 struct ExperimentResult {
   ExperimentSpec spec;
   SimulationResult sim;
-  std::vector<LqrDesign> designs;  ///< one per schedule entry
+  std::vector<LqrDesign> designs;           ///< one per schedule entry (LQR)
+  std::optional<tvlqr::TvlqrDesign> tvlqr;  ///< the TV-LQR design (ControllerKind::tvlqr)
+  /// TV-LQR: the controller's CPU time per control step, s — its design (linearization,
+  /// discretization, recursion) over the run's control steps; applying a gain online is a product.
+  std::optional<double> cpu_per_control_step_s;
   /// report::score_run over the step instants reached (score.metrics is empty when the run failed
   /// before Δ), the `*_actuated` PI over the joints no fault touches; report::summary_json(sim,
   /// score) is the run's JSON summary.

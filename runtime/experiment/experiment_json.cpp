@@ -1,5 +1,7 @@
 #include "runtime/experiment/experiment_json.h"
 
+#include <algorithm>
+
 #include "runtime/report/json_values.h"
 #include "runtime/report/run_summary.h"
 
@@ -17,7 +19,11 @@ json spec_json(const ExperimentSpec& s) {
   json j = json::object();
   j["model"] = s.model;
   j["phase"] = s.phase;
-  j["controller"] = s.reduced ? "reduced" : "full";
+  j["controller"] = s.controller_kind == ControllerKind::tvlqr ? "tvlqr" : s.reduced ? "reduced" : "full";
+  if (s.controller_kind == ControllerKind::tvlqr) {
+    j["control_period_s"] = json_number(s.control_period);
+    j["terminal_weight"] = tvlqr::to_string(s.terminal);
+  }
   j["controller_variant"] = s.controller_variant.empty() ? s.phase : s.controller_variant;
   j["gamma"] = json_number(s.gamma);
   json q = json::object(), r = json::object();
@@ -80,6 +86,19 @@ json ground_json(const std::optional<CompliantGround>& g) {
 json experiment_json(const ExperimentResult& r) {
   json j = report::summary_json(r.sim, r.score);
   j["inputs"] = spec_json(r.spec);
+  if (r.tvlqr) {
+    j["cpu_per_control_step_s"] = json_number(*r.cpu_per_control_step_s);
+    const tvlqr::TvlqrDesign& d = *r.tvlqr;
+    double peak_gain = 0, peak_feedforward = 0;
+    for (const Eigen::MatrixXd& K : d.policy.K) peak_gain = std::max(peak_gain, K.cwiseAbs().maxCoeff());
+    for (const Eigen::VectorXd& k : d.policy.feedforward)
+      peak_feedforward = std::max(peak_feedforward, k.cwiseAbs().maxCoeff());
+    j["tvlqr"] = json{{"knots", d.policy.K.size()},
+                      {"design_time_s", json_number(d.design_time_s)},
+                      {"max_abs_gain", json_number(peak_gain)},
+                      {"max_abs_feedforward_nm", json_number(peak_feedforward)},
+                      {"terminal_nres", d.terminal ? json_number(d.terminal->nres) : json(nullptr)}};
+  }
   return j;
 }
 

@@ -9,7 +9,8 @@
 namespace bipedlqr {
 
 /// The spec, every field with its unit in the key (lower-case enum values; non-finite → null):
-///   model, phase, controller ("full" | "reduced"), controller_variant (the variant designed on),
+///   model, phase, controller ("full" | "reduced" | "tvlqr"; with "tvlqr" also control_period_s and
+///   terminal_weight ("dare" | "zero")), controller_variant (the variant designed on),
 ///   gamma, q_by_state, r_by_input (weights by name; absent names weigh 1), ssp_s, step_s,
 ///   operating_torque, reference, schedule_s [linearization times], faults [{kind, joint, time_s,
 ///   lock_angle_rad (null: its angle then)}], feedforward, torque_limit_nm (null: none),
@@ -22,7 +23,9 @@ nlohmann::json spec_json(const ExperimentSpec& spec);
 /// damping_n_s_m, friction, slip_velocity_m_s}.
 nlohmann::json ground_json(const std::optional<CompliantGround>& ground);
 
-/// report::summary_json of the run (README, "bipedlqr simulate") with "inputs": spec_json(spec).
+/// report::summary_json of the run (README, "bipedlqr simulate") with "inputs": spec_json(spec); a
+/// TV-LQR run adds cpu_per_control_step_s and "tvlqr": {knots, design_time_s, max_abs_gain,
+/// max_abs_feedforward_nm, terminal_nres}.
 nlohmann::json experiment_json(const ExperimentResult& result);
 
 }  // namespace bipedlqr

@@ -48,6 +48,14 @@ target_compile_definitions(test_faults_cli PRIVATE BIPEDLQR_EXE="$<TARGET_FILE:b
   WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/work-faults" GAIT_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/gait/data")
 add_test(NAME cli.faults COMMAND test_faults_cli)
 
+# bipedlqr tvlqr and simulate --controller tvlqr.
+add_executable(test_tvlqr_cli test_tvlqr_cli.cpp)
+target_link_libraries(test_tvlqr_cli PRIVATE bipedlqr_doctest_main bipedlqr_common nlohmann_json::nlohmann_json)
+add_dependencies(test_tvlqr_cli bipedlqr)
+target_compile_definitions(test_tvlqr_cli PRIVATE BIPEDLQR_EXE="$<TARGET_FILE:bipedlqr>"
+  WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/work-tvlqr" GAIT_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/gait/data")
+add_test(NAME cli.tvlqr COMMAND test_tvlqr_cli)
+
 # bipedlqr dare, against the library's solve_dare.
 add_executable(test_dare_cli test_dare_cli.cpp)
 target_link_libraries(test_dare_cli PRIVATE bipedlqr_doctest_main bipedlqr_riccati nlohmann_json::nlohmann_json)

@@ -300,7 +300,7 @@ TEST_CASE("every numeric option of every command refuses '' and nan at once, nam
   const std::regex option_type(R"(\s(--[a-z][a-z-]*) (NUMBER|INTEGER|LIST|INT|UINT|FLOAT|TEXT)\b)");
   int checked = 0;
   for (const std::string command : {"gait", "linearize", "lqr", "care", "dare", "simulate", "sweep", "tune",
-                                    "reproduce", "variants", "summary", "walk", "faults"}) {
+                                    "reproduce", "variants", "summary", "walk", "faults", "tvlqr"}) {
     const Run help = run(command + " --help");
     REQUIRE(help.status == 0);
     for (auto m = std::sregex_iterator(help.out.begin(), help.out.end(), option_type); m != std::sregex_iterator();

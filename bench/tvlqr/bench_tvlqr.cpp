@@ -1,0 +1,114 @@
+// The tracking problem two ways at growing horizons, and the TV-LQR design on the biped.
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <random>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "bench/bench_timing.h"
+#include "runtime/preset/thesis.h"
+#include "runtime/tvlqr/kkt_solver.h"
+#include "runtime/tvlqr/tracking_problem.h"
+#include "runtime/tvlqr/tvlqr_design.h"
+
+using namespace bipedlqr;
+using namespace bipedlqr::tvlqr;
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+namespace {
+
+TrackingProblem random_problem(Eigen::Index N, Eigen::Index n, Eigen::Index m) {
+  std::mt19937 rng(1);
+  std::normal_distribution<double> normal(0, 1);
+  auto random = [&](Eigen::Index r, Eigen::Index c, double s) {
+    MatrixXd M(r, c);
+    for (Eigen::Index j = 0; j < c; ++j)
+      for (Eigen::Index i = 0; i < r; ++i) M(i, j) = s * normal(rng);
+    return M;
+  };
+  TrackingProblem p;
+  p.stages.reserve(static_cast<size_t>(N));
+  for (Eigen::Index k = 0; k < N; ++k)
+    p.stages.push_back({MatrixXd::Identity(n, n) + random(n, n, 0.01), random(n, m, 0.01), random(n, 1, 1e-3)});
+  p.Q = MatrixXd::Identity(n, n) * 1e-3;
+  p.R = MatrixXd::Identity(m, m) * 1e-10;
+  p.P_final = MatrixXd::Identity(n, n);
+  return p;
+}
+
+// Least-squares slope of log t against log N.
+double exponent(const std::vector<double>& N, const std::vector<double>& t) {
+  double mx = 0, my = 0;
+  for (size_t i = 0; i < N.size(); ++i) mx += std::log(N[i]) / N.size(), my += std::log(t[i]) / N.size();
+  double sxy = 0, sxx = 0;
+  for (size_t i = 0; i < N.size(); ++i) {
+    sxy += (std::log(N[i]) - mx) * (std::log(t[i]) - my);
+    sxx += (std::log(N[i]) - mx) * (std::log(N[i]) - mx);
+  }
+  return sxy / sxx;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
+  const Eigen::Index n = 10, m = 5;
+  std::vector<double> sizes = quick ? std::vector<double>{1e2, 1e3, 1e4} : std::vector<double>{1e3, 1e4, 1e5};
+  std::vector<double> t_setup, t_factor, t_solve, t_kkt, t_rec;
+  std::printf("Tracking problem, %ld states, %ld inputs (wall time, median of repeats):\n", static_cast<long>(n),
+              static_cast<long>(m));
+  std::printf("%8s %12s %12s %12s %12s %12s %14s %10s %10s\n", "N", "setup_ms", "factor_ms", "solve_ms", "kkt_ms",
+              "recursion_ms", "L_entries", "kkt/rec", "agree");
+  for (double size : sizes) {
+    const auto N = static_cast<Eigen::Index>(size);
+    const TrackingProblem pr = random_problem(N, n, m);
+    const int repeats = N >= 100000 ? 3 : N >= 10000 ? 5 : 15;
+    std::unique_ptr<KktSolver> kkt;
+    const double setup = bench::median_time([&] { kkt = std::make_unique<KktSolver>(N, n, m); }, repeats);
+    const double factor = bench::median_time([&] { kkt->factorize(pr); }, repeats);
+    VectorXd du, dx;
+    const VectorXd x0 = VectorXd::Constant(n, 0.1);
+    const double solve = bench::median_time([&] { kkt->solve(x0, nullptr, du, dx); }, repeats);
+    TrackingPolicy pol;
+    const double rec = bench::median_time([&] { pol = solve_riccati_recursion(pr); }, repeats);
+    const TrackingTrajectory r = roll_out(pr, pol, x0);
+    double diff = 0, norm = 0;
+    for (Eigen::Index k = 0; k < N; ++k) {
+      diff += (du.segment(k * m, m) - r.du[static_cast<size_t>(k)]).squaredNorm();
+      norm += r.du[static_cast<size_t>(k)].squaredNorm();
+    }
+    const double kkt_total = setup + factor + solve;
+    t_setup.push_back(setup), t_factor.push_back(factor), t_solve.push_back(solve), t_kkt.push_back(kkt_total),
+        t_rec.push_back(rec);
+    std::printf("%8ld %12.3f %12.3f %12.3f %12.3f %12.3f %14ld %10.2f %10.1e\n", static_cast<long>(N), setup * 1e3,
+                factor * 1e3, solve * 1e3, kkt_total * 1e3, rec * 1e3, kkt->factor_nonzeros(), kkt_total / rec,
+                std::sqrt(diff / norm));
+  }
+  std::printf(
+      "Fitted exponent of N (t ∝ N^e over the three sizes): KKT setup %.3f, factorization %.3f, solve %.3f, "
+      "whole KKT %.3f; recursion %.3f (target: 1, linear).\n",
+      exponent(sizes, t_setup), exponent(sizes, t_factor), exponent(sizes, t_solve), exponent(sizes, t_kkt),
+      exponent(sizes, t_rec));
+  std::printf(
+      "Re-solve with new data (the symbolic analysis reused): factorization + solve = %.2f× the recursion at "
+      "N = %.0f.\n",
+      (t_factor.back() + t_solve.back()) / t_rec.back(), sizes.back());
+
+  // The design along the biped's SSP (0.9 s) at 1 kHz: linearization, discretization, DARE, recursion.
+  const Model& model = find_model("leines2010");
+  const gait::Reference ref(thesis::gait(model, "right_ssp"), 0.1, gait::ReferenceMode::polynomial);
+  TvlqrOptions o;
+  o.weights.gamma = 1e-7;
+  TvlqrDesign d;
+  const double design = bench::median_time([&] { d = design_tvlqr(model, "right_ssp", ref, o); }, quick ? 3 : 11);
+  const double rec = bench::median_time([&] { solve_riccati_recursion(d.problem); }, quick ? 3 : 11);
+  std::printf(
+      "TV-LQR design on the biped (900 knots at 1 kHz): %.2f ms (%.1f µs per knot), of which the recursion "
+      "%.2f ms (%.0f%%).\n",
+      design * 1e3, design / 900 * 1e6, rec * 1e3, 100 * rec / design);
+  return 0;
+}

@@ -1,0 +1,87 @@
+// Time-varying LQR from the command line: `bipedlqr tvlqr`, `simulate --controller tvlqr`, their
+// JSON, a gait file, and bad input (exit 2).
+#include <doctest/doctest.h>
+
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "tests/cli/cli_run.h"
+
+using cli_test::run;
+using cli_test::run_all;
+using cli_test::run_json;
+using nlohmann::json;
+
+TEST_CASE("tvlqr --json: the knots, the gains' summary, the predicted cost; the KKT system agrees with the recursion") {
+  const json j = run_json("tvlqr --gamma 1e-7 --json");
+  cli_test::has_keys(j, {"model", "variant", "period_s", "horizon_s", "knots", "terminal_weight", "terminal_nres",
+                         "predicted_cost", "max_abs_gain", "max_abs_feedforward_nm", "max_defect", "gains",
+                         "kkt_vs_recursion", "state_names", "input_names"});
+  CHECK(j["knots"] == 900);
+  CHECK(j["period_s"].get<double>() == doctest::Approx(1e-3));
+  CHECK(j["terminal_weight"] == "dare");
+  CHECK(j["terminal_nres"].get<double>() < 1e-10);
+  CHECK(j["predicted_cost"].get<double>() >= 0);
+  REQUIRE(j["gains"].size() == 10);  // every Δ = 0.1 s of the 0.9 s SSP, and the last knot
+  CHECK(j["gains"][0]["K"].size() == 5);
+  CHECK(j["gains"][0]["K"][0].size() == 10);
+  const json& c = j["kkt_vs_recursion"];
+  CHECK(c["first_gain_rel_diff"].get<double>() < 1e-8);
+  CHECK(c["feedforward_rel_diff"].get<double>() < 1e-8);
+  CHECK(c["trajectory_rel_diff"].get<double>() < 1e-8);
+  CHECK(c["kkt_relative_residual"].get<double>() < 1e-12);
+  // A shorter horizon and a coarser period: fewer knots, and without the terminal weight another cost.
+  const json short_zero = run_json("tvlqr --gamma 1e-7 --period 0.01 --horizon 0.5 --terminal zero --json");
+  CHECK(short_zero["knots"] == 50);
+  CHECK(short_zero["terminal_nres"].is_null());
+  // The text report names the check.
+  const auto text = run("tvlqr --period 0.01");
+  REQUIRE(text.status == 0);
+  CHECK(text.out.find("as one sparse KKT system") != std::string::npos);
+}
+
+TEST_CASE(
+    "simulate --controller tvlqr --json: the run's keys plus cpu_per_control_step_s; with feed-forward it tracks "
+    "better than the t = 0 LQR") {
+  const json lqr = run_json("simulate --gamma 1e-7 --feedforward --reference polynomial --json");
+  const json tv = run_json("simulate --gamma 1e-7 --feedforward --reference polynomial --controller tvlqr --json");
+  for (const auto& item : lqr.items()) CHECK_MESSAGE(tv.contains(item.key()), "missing key " << item.key());
+  REQUIRE(tv.contains("cpu_per_control_step_s"));
+  CHECK(tv["cpu_per_control_step_s"].get<double>() > 0);
+  CHECK_FALSE(lqr.contains("cpu_per_control_step_s"));
+  CHECK(tv["inputs"]["controller"] == "tvlqr");
+  CHECK(tv["inputs"]["control_period_s"].get<double>() == doctest::Approx(1e-3));
+  CHECK(tv["tvlqr"]["knots"] == 900);
+  REQUIRE(tv["status"] == "completed");
+  CHECK(tv["pi_position"].get<double>() < lqr["pi_position"].get<double>());
+  // The thesis' Table 4 as a gait file gives the same design.
+  const json from_file =
+      run_json("simulate --gamma 1e-7 --feedforward --reference polynomial --controller tvlqr --gait " +
+               std::string(GAIT_DATA_DIR) + "/table4.toml --json");
+  CHECK(from_file["pi_position"] == tv["pi_position"]);
+}
+
+TEST_CASE("TV-LQR: bad input exits 2 with the reason") {
+  const std::pair<const char*, const char*> cases[] = {
+      {"tvlqr --period 0.007", "does not divide"},
+      {"tvlqr --period 0", "--period"},
+      {"tvlqr --period -0.001", "--period"},
+      {"tvlqr --horizon 2", "--horizon"},
+      {"tvlqr --operating-torque thesis", "step instants"},
+      {"tvlqr --terminal forever", "--terminal"},
+      {"tvlqr --variant right_ssp_free_left_knee", "full-order"},
+      {"simulate --controller tvlqr --period 0.007", "does not divide"},
+      {"simulate --controller tvlqr --schedule 0,0.3", "--schedule"},
+      {"simulate --period 0.01", "applies to --controller tvlqr"},
+      {"simulate --controller tvlqr --operating-torque thesis", "step instants"},
+      {"simulate --controller mystery", "--controller"},
+  };
+  for (const auto& item : cases) {
+    const std::string args = item.first, reason = item.second;
+    const auto r = run_all(args);
+    CAPTURE(args);
+    CHECK(r.status == 2);
+    CHECK(r.out.find(reason) != std::string::npos);
+  }
+}
