@@ -56,19 +56,18 @@ json parse_input(const std::string& text, const std::string& where) {
   }
 }
 
-void check_keys(const json& j, const std::string& where) {
+void check_keys(const json& j, const std::string& where, const std::string& command) {
   if (!j.is_object()) {
     throw InvalidArgument(where + ": expected a JSON object with the keys " + accepted_keys() + " (N optional)");
   }
   for (const auto& item : j.items()) {
     const std::string& key = item.key();
-    // A descriptor system E ẋ = Ax + Bu needs E in every step of the solver (pencil, residual,
-    // refinement); ignoring E would return the solution of another equation.
+    // A descriptor system (E ẋ = Ax + Bu, E x_{k+1} = Ax_k + Bu_k) needs E in every step of the solver (pencil,
+    // residual, refinement); ignoring E would return the solution of another equation.
     if (key == "E") {
-      throw InvalidArgument(where +
-                            ": 'E' (a descriptor system E x' = Ax + Bu) is not supported: care solves the "
-                            "standard CARE (E = I); for a well-conditioned E pass E^-1 A and E^-1 B (the gain K "
-                            "is the same, P = E^-T X E^-1)");
+      throw InvalidArgument(where + ": 'E' (a descriptor system) is not supported: " + command +
+                            " solves the standard equation (E = I); for a well-conditioned E pass E^-1 A and "
+                            "E^-1 B (the gain K is the same, P = E^-T X E^-1)");
     }
     bool known = false;
     for (const char* k : kAcceptedKeys) known = known || key == k;
@@ -82,12 +81,21 @@ Eigen::MatrixXd matrix_from_json(const json& j, const std::string& key) {
   if (!j.contains(key)) throw InvalidArgument("missing key '" + key + "'");
   const json& m = j.at(key);
   if (!m.is_array() || m.empty()) throw InvalidArgument("'" + key + "' must be a non-empty list of rows");
-  const size_t cols = m.at(0).is_array() ? m.at(0).size() : 0;
+  // A row that is not a list ("R": [1]) is a matrix given as a vector; an empty row ("A": [[]]) a
+  // matrix without columns, which no solver takes.
+  for (size_t i = 0; i < m.size(); ++i) {
+    if (!m[i].is_array()) {
+      throw InvalidArgument("'" + key + "' must be a list of rows (lists of numbers): row " + std::to_string(i) +
+                            " is not a list" + (m[i].is_number() ? " (write [[1]] for a 1x1 matrix)" : ""));
+    }
+  }
+  const size_t cols = m.at(0).size();
+  if (cols == 0) throw InvalidArgument("'" + key + "' is empty: row 0 has no numbers");
   Eigen::MatrixXd M(m.size(), cols);
   for (size_t i = 0; i < m.size(); ++i) {
-    if (!m[i].is_array() || m[i].size() != cols)
-      throw InvalidArgument("'" + key + "' row " + std::to_string(i) + " must be a list of " + std::to_string(cols) +
-                            " numbers");
+    if (m[i].size() != cols)
+      throw InvalidArgument("'" + key + "' row " + std::to_string(i) + " has " + std::to_string(m[i].size()) +
+                            (m[i].size() == 1 ? " number" : " numbers") + ", row 0 has " + std::to_string(cols));
     for (size_t k = 0; k < cols; ++k) {
       if (!m[i][k].is_number())
         throw InvalidArgument("'" + key + "'[" + std::to_string(i) + "][" + std::to_string(k) + "] is not a number");
@@ -97,9 +105,9 @@ Eigen::MatrixXd matrix_from_json(const json& j, const std::string& key) {
   return M;
 }
 
-CareInput parse_care_input(const std::string& text, const std::string& where) {
+CareInput parse_care_input(const std::string& text, const std::string& where, const std::string& command) {
   const json j = parse_input(text, where);
-  check_keys(j, where);
+  check_keys(j, where, command);
   CareInput in;
   in.has_n = j.contains("N");
   try {

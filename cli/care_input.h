@@ -18,13 +18,16 @@ struct CareInput {
   bool has_n = false;
 };
 
-/// Parses the text of a `care --input` file; `where` ("--input FILE") begins every message.
+/// Parses the text of a `care --input` (or `dare --input`) file; `where` ("--input FILE") begins
+/// every message, and `command` ("care", "dare") is the one the refusal of "E" names.
 /// Throws InvalidArgument (exit 2) and nothing else: not JSON, a duplicate key in any object, a
 /// number beyond the range of double, not an object, an unknown key, "E", a missing or malformed
-/// matrix. Sizes, symmetry and finiteness are the solver's to check.
-CareInput parse_care_input(const std::string& text, const std::string& where);
+/// matrix (a row that is not a list, an empty row, rows of different lengths). Sizes, symmetry and
+/// finiteness are the solver's to check.
+CareInput parse_care_input(const std::string& text, const std::string& where, const std::string& command = "care");
 
-/// The matrix under `key`: a non-empty list of equally long lists of numbers. Throws InvalidArgument.
+/// The matrix under `key`: a non-empty list of equally long, non-empty lists of numbers. Throws
+/// InvalidArgument.
 Eigen::MatrixXd matrix_from_json(const json& j, const std::string& key);
 
 }  // namespace bipedlqr::cli

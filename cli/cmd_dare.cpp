@@ -48,8 +48,13 @@ int run_dare(const DareArgs& a) {
   const bool from_stdin = a.input == "-";
   const std::string where = "--input " + (from_stdin ? std::string("- (standard input)") : a.input);
   const std::string text = read_input(a.input, "--input");  // "-": standard input
-  const CareInput in = parse_care_input(text, where);
+  const CareInput in = parse_care_input(text, where, "dare");
   const Eigen::MatrixXd &A = in.A, &B = in.B, &Q = in.Q, &R = in.R, &N = in.N;
+  // The parser refuses empty matrices; the solver's own size message would name neither the input
+  // nor the key.
+  if (A.size() == 0 || B.size() == 0) {
+    throw InvalidArgument(where + ": " + (A.size() == 0 ? "'A'" : "'B'") + " is empty");
+  }
 
   DareSolver solver(A.rows(), B.cols(), o);
   try {

@@ -59,6 +59,7 @@ constexpr EnumName<DareStatus> kDareStatusNames[] = {
     {DareStatus::unit_circle_eigenvalues, "unit_circle_eigenvalues"},
     {DareStatus::singular_u11, "singular_u11"},
     {DareStatus::schur_failed, "schur_failed"},
+    {DareStatus::badly_scaled, "badly_scaled"},
     {DareStatus::not_stabilizing, "not_stabilizing"}};
 
 }  // namespace
@@ -118,6 +119,8 @@ DareSolver::Impl::Impl(Eigen::Index n_, Eigen::Index m_, const DareOptions& opti
   Ac.resize(n, n);
   C.resize(n, n);
   X.resize(n, n);
+  Acl.resize(n, n);
+  AclC.resize(n, n);
 
   // Workspace queries; one array serves every LAPACK call.
   int lwork = std::max<int>({1, to_int(4 * n), to_int(3 * m), to_int(4 * n2 + 16)});
@@ -219,37 +222,54 @@ void DareSolver::Impl::compute(const Eigen::Ref<const Eigen::MatrixXd>& A, const
 
   if (!solve_pencil(A, B, N)) {
     diagnose(A, B);
+    blame_scaling(A, B);
     return;
   }
 
   // Res is the right-hand side of the first refinement step.
   result.nres = result.nres_direct =
-      residual.evaluate(A, B, Qs, Rs, N, result.P, options.refine ? &Res : nullptr, &result.K);
+      residual.evaluate(A, B, Qs, Rs, N, result.P, options.refine ? &Res : nullptr, &result.K, &Acl);
   if (options.refine) refine(A, B, Qs, N);
 
   // The reported eigenvalues and the stability test are those of the returned A − BK itself.
+  // A refusal that a missing stabilizability or the scales of the data explain is named so.
+  const auto explain = [&] {
+    diagnose(A, B);
+    blame_scaling(A, B);
+  };
   if (!closed_loop_current) {
-    if (!result.K.allFinite()) {
+    if (!result.K.allFinite() || !Acl.allFinite()) {
       refuse(DareStatus::not_stabilizing, "R + B^T P B is singular at the computed P: no gain");
-      diagnose(A, B);
+      explain();
       return;
     }
-    closed_loop(A, B);
+    closed_loop();
     if (!stein.factor(Ac)) {
       refuse(DareStatus::schur_failed, "the Schur form of the closed loop A - BK did not converge");
-      diagnose(A, B);
+      explain();
       return;
     }
   }
   result.closed_loop_eigenvalues = stein.eigenvalues();
+  // On the circle to within its tolerance is not stable: a mode on it that no feedback reaches
+  // (A a rotation, B = 0) gives a defective pencil eigenvalue that rounding splits by √ε, and P
+  // grows without bound (6e7 direct, 2e15 refined) around a closed loop of modulus 1.
   const double radius = stein.spectral_radius();
-  if (!(radius < 1)) {
+  if (!(radius < 1 - options.unit_circle_tolerance)) {
     refuse(DareStatus::not_stabilizing,
-           "the computed solution does not stabilize: the spectral radius of A - BK is %.6g", radius);
-    diagnose(A, B);
+           "the computed solution does not stabilize: the spectral radius of A - BK is %.17g (at least 1 - %.3g)",
+           radius, options.unit_circle_tolerance);
+    explain();
     return;
   }
   result.accurate = result.nres <= options.nres_tolerance;
+  if (!result.accurate) {
+    std::snprintf(buffer, sizeof buffer, "the solution's nres %.3g exceeds the tolerance %.3g", result.nres,
+                  options.nres_tolerance);
+    result.message.assign(buffer);
+    blame_scaling(A, B);
+    if (result.status == DareStatus::success) result.message.clear();
+  }
 }
 
 DareSolver::DareSolver(Eigen::Index n, Eigen::Index m, const DareOptions& options) {
@@ -330,7 +350,7 @@ double dare_relative_residual(const Eigen::Ref<const Eigen::MatrixXd>& A, const 
                           size_string(P) + ")");
   }
   dare_internal::DareResidual residual(n, m);
-  return residual.evaluate(A, B, Q, R, has_n ? &N : nullptr, P, nullptr, nullptr);
+  return residual.evaluate(A, B, Q, R, has_n ? &N : nullptr, P, nullptr, nullptr, nullptr);
 }
 
 }  // namespace bipedlqr

@@ -28,7 +28,12 @@ enum class DareStatus {
   singular_u11,
   /// The QZ iteration did not converge, or the generalized Schur form could not be reordered.
   schur_failed,
-  /// A solution was computed but A − BK is not Schur stable (max |λ| ≥ 1).
+  /// Finite data whose scales lie too far apart for double precision: ‖A‖₁ more than 1e12 above
+  /// max(1, √(‖Q̄‖₁ tr BR⁻¹Bᵀ)), Q̄ = Q − NR⁻¹Nᵀ, and the method refused (the message gives the norms
+  /// and, in brackets, the method's refusal) or its solution is inaccurate (nres above
+  /// DareOptions::nres_tolerance). The scalar a = 1e16, b = q = r = 1 is refused so.
+  badly_scaled,
+  /// A solution was computed but A − BK is not Schur stable: max |λ| ≥ 1 − unit_circle_tolerance.
   not_stabilizing,
 };
 
@@ -78,9 +83,14 @@ struct DareResult {
   Eigen::MatrixXd K;
   /// Eigenvalues of the returned A − BK (n), from its complex Schur form.
   Eigen::VectorXcd closed_loop_eigenvalues;
-  /// Relative residual of P, computed in long double:
-  ///     nres = ‖Res‖_F / (‖Q‖_F + ‖AᵀPA‖_F + ‖P‖_F + ‖(AᵀPB + N)(R + BᵀPB)⁻¹(BᵀPA + Nᵀ)‖_F),
-  ///     Res  = AᵀPA − P − (AᵀPB + N)(R + BᵀPB)⁻¹(BᵀPA + Nᵀ) + Q.
+  /// Relative residual of P, computed in long double in the closed-loop form, whose terms are of
+  /// the size of P (that of AᵀPA − P − (AᵀPB + N)K + Q cancels its first and third terms: for
+  /// A = 1e15, B = Q = R = 1 they are 1e60 against P = 1e30, and a P 6% off had nres 5e-20):
+  ///     nres = ‖Res‖_F / (‖Q‖_F + ‖AcᵀPAc‖_F + ‖P‖_F + ‖KᵀRK‖_F + 2‖NK‖_F),
+  ///     Res  = AcᵀPAc − P + Q − NK − KᵀNᵀ + KᵀRK  (= AᵀPA − P − (AᵀPB + N)K + Q),
+  /// K = (R + BᵀPB)⁻¹(BᵀPA + Nᵀ) and Ac = A − BK formed as (I + BR⁻¹BᵀP)⁻¹(A − BR⁻¹Nᵀ), which
+  /// does not cancel. Near the solution ‖P − P*‖ ≈ ‖Stein⁻¹(Res)‖, so nres bounds the relative
+  /// error of P times the Stein equation's condition.
   double nres = 0;
   /// nres of the direct (unrefined) solution.
   double nres_direct = 0;
@@ -130,7 +140,8 @@ struct DareResult {
 /// thrown; P, K and the eigenvalues are then NaN. solve_dare() turns those into NoSolution. A
 /// refusal that a missing stabilizability explains (singular Z₁₁, eigenvalues on the circle, a
 /// non-stabilizing result) is diagnosed by the PBH test, rank [A − λI, B] < n for an eigenvalue
-/// |λ| ≥ 1 of A, and reported as not_stabilizable, naming the mode.
+/// |λ| ≥ 1 of A (with A − λI and B each scaled to norm 1), and reported as not_stabilizable,
+/// naming the mode; one that the scales of the data explain is reported as badly_scaled.
 ///
 /// Workspace (pencil, QZ, LU, the long-double residual) is sized in the constructor; compute()
 /// is not promised to be allocation-free (the complex Schur forms of A − BK are Eigen's), and a

@@ -12,7 +12,6 @@
 namespace bipedlqr {
 
 using dare_internal::kEps;
-using riccati_internal::gemm;
 using riccati_internal::symmetrize;
 
 namespace dare_internal {
@@ -63,10 +62,8 @@ bool SteinSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Matri
 
 }  // namespace dare_internal
 
-void DareSolver::Impl::closed_loop(const Eigen::Ref<const Eigen::MatrixXd>& A,
-                                   const Eigen::Ref<const Eigen::MatrixXd>& B) {
-  Ac = A;
-  gemm(false, false, -1.0, B, result.K, 1.0, Ac);
+void DareSolver::Impl::closed_loop() {
+  Ac = Acl;
   if (!scaled) return;
   for (Eigen::Index j = 0; j < n; ++j) {
     for (Eigen::Index i = 0; i < n; ++i) Ac(i, j) *= d(j) * dinv(i);
@@ -83,7 +80,7 @@ void DareSolver::Impl::refine(const Eigen::Ref<const Eigen::MatrixXd>& A, const 
   // x = Dx̃: D⁻¹AcD and DCD, X = D⁻¹X̃D⁻¹.
   for (int step = 0; step < options.max_refinement_steps; ++step) {
     if (!(result.nres > options.refinement_target) || !result.K.allFinite()) break;
-    closed_loop(A, B);
+    closed_loop();
     if (!stein.factor(Ac)) break;
     closed_loop_current = true;
     // From a non-stabilizing P the iteration does not converge to the stabilizing root.
@@ -101,10 +98,11 @@ void DareSolver::Impl::refine(const Eigen::Ref<const Eigen::MatrixXd>& A, const 
       }
     }
     symmetrize(PC);
-    const double nres = residual.evaluate(A, B, Qsym, Rs, N, PC, &ResC, &KC);
+    const double nres = residual.evaluate(A, B, Qsym, Rs, N, PC, &ResC, &KC, &AclC);
     if (!(nres < result.nres)) break;  // rejected
     result.P.swap(PC);
     result.K.swap(KC);
+    Acl.swap(AclC);
     Res.swap(ResC);
     result.nres = nres;
     closed_loop_current = false;
@@ -123,7 +121,11 @@ void DareSolver::Impl::diagnose(const Eigen::Ref<const Eigen::MatrixXd>& A,
       result.status != DareStatus::unit_circle_eigenvalues) {
     return;
   }
-  const double scale = std::max(A.norm() + B.norm(), std::numeric_limits<double>::min());
+  // rank [A − λI, B] = rank [(A − λI)/‖A‖, B/‖B‖]: each block scaled to norm 1, so that a B small
+  // against A (A = 1e16, B = 1) is not taken for a zero one; B = 0 leaves the block zero.
+  const double a_scale = std::max(A.norm(), std::numeric_limits<double>::min());
+  const double b_norm = B.norm();
+  const double b_scale = b_norm > 0 ? 1 / b_norm : 0.0;
   Eigen::EigenSolver<Eigen::MatrixXd> eig(A, false);
   if (eig.info() != Eigen::Success) return;
   Eigen::MatrixXcd M(n, n + m);
@@ -132,19 +134,53 @@ void DareSolver::Impl::diagnose(const Eigen::Ref<const Eigen::MatrixXd>& A,
     if (std::abs(lambda) < 1 - 1e-8) continue;
     M.leftCols(n) = A.cast<std::complex<double>>();
     M.leftCols(n).diagonal().array() -= lambda;
-    M.rightCols(m) = B.cast<std::complex<double>>();
+    M.leftCols(n) /= a_scale;
+    M.rightCols(m) = (b_scale * B).cast<std::complex<double>>();
     Eigen::JacobiSVD<Eigen::MatrixXcd> svd(M);
     const double sigma = svd.singularValues()(n - 1);
-    if (sigma <= 1e-10 * scale) {
+    if (sigma <= 1e-10) {
       const std::string previous = result.message;
       refuse(DareStatus::not_stabilizable,
              "(A, B) is not stabilizable: the mode %.6g%+.6gi of A (modulus %.6g) is uncontrollable "
-             "(PBH: sigma_min[A - lambda I, B] = %.3g relative to %.3g)",
-             lambda.real(), lambda.imag(), std::abs(lambda), sigma / scale, 1e-10);
+             "(PBH: sigma_min[(A - lambda I)/||A||_F, B/||B||_F] = %.3g <= %.3g)",
+             lambda.real(), lambda.imag(), std::abs(lambda), sigma, 1e-10);
       result.message += " [" + previous + "]";
       return;
     }
   }
+}
+
+}  // namespace bipedlqr
+
+namespace bipedlqr {
+
+// After a refusal of the method, or an inaccurate solution, on data whose scales lie too far
+// apart for double precision: the scales are the cause and the method's refusal (kept in
+// brackets) its symptom. The pencil holds A against the identity and the coupling √(‖Q̄‖₁ tr G),
+// G = BR⁻¹Bᵀ; an ‖A‖₁ more than 1e12 above both leaves the closed-loop modes (of size 1/‖A‖ when
+// the cost is O(1)) below the rounding of A: the scalar a = 1e15 (B = Q = R = 1) has its direct
+// solution 6% off, a ≥ 1e16 a singular Z₁₁. A small A is not: its modes at 0 are a singular A's.
+void DareSolver::Impl::blame_scaling(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                     const Eigen::Ref<const Eigen::MatrixXd>& B) {
+  const DareStatus s = result.status;
+  if (s != DareStatus::singular_u11 && s != DareStatus::unit_circle_eigenvalues && s != DareStatus::schur_failed &&
+      s != DareStatus::not_stabilizing && s != DareStatus::success) {
+    return;
+  }
+  const double a_norm = A.cwiseAbs().colwise().sum().maxCoeff();
+  const double q_norm = Qbar.cwiseAbs().colwise().sum().maxCoeff();
+  Eigen::MatrixXd BL = B;  // BL⁻ᵀ: tr G = ‖BL⁻ᵀ‖_F²
+  riccati_internal::right_solve_lower_transposed(L, BL);
+  const double g_trace = BL.squaredNorm();
+  const double coupling = std::sqrt(q_norm) * std::sqrt(g_trace);
+  const double reference = std::max(1.0, std::isfinite(coupling) ? coupling : 0.0);
+  if (!(a_norm > 1e12 * reference)) return;
+  const std::string symptom = result.message;
+  refuse(DareStatus::badly_scaled,
+         "the data are too badly scaled for double precision: ||A||_1 = %.3g against max(1, sqrt(||Q||_1 "
+         "trace(B R^-1 B^T))) = %.3g (||Q||_1 = %.3g, trace(B R^-1 B^T) = %.3g; at most 1e12 apart)",
+         a_norm, reference, q_norm, g_trace);
+  result.message += " [" + symptom + "]";
 }
 
 }  // namespace bipedlqr

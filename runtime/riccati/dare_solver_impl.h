@@ -28,19 +28,20 @@ constexpr double kEps = std::numeric_limits<double>::epsilon();
 class DareResidual {
  public:
   DareResidual(Eigen::Index n, Eigen::Index m);
-  // nres of P; N may be null (N = 0). Optionally writes Res rounded to double (n×n) and
-  // K = (R + BᵀPB)⁻¹(BᵀPA + Nᵀ) rounded to double (m×n), both of those sizes already. Returns
-  // +inf if R + BᵀPB is singular in the elimination, NaN if P is not finite.
+  // nres of P; N may be null (N = 0). Optionally writes Res rounded to double (n×n),
+  // K = (R + BᵀPB)⁻¹(BᵀPA + Nᵀ) rounded to double (m×n) and the closed loop Ac = A − BK, formed
+  // without cancellation as (I + BR⁻¹BᵀP)⁻¹(A − BR⁻¹Nᵀ), rounded to double (n×n), all of those
+  // sizes already. Returns +inf if R + BᵀPB is singular in the elimination, NaN if P is not finite.
   double evaluate(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B,
                   const Eigen::Ref<const Eigen::MatrixXd>& Q, const Eigen::Ref<const Eigen::MatrixXd>& R,
                   const Eigen::Ref<const Eigen::MatrixXd>* N, const Eigen::Ref<const Eigen::MatrixXd>& P,
-                  Eigen::MatrixXd* residual, Eigen::MatrixXd* K);
+                  Eigen::MatrixXd* residual, Eigen::MatrixXd* K, Eigen::MatrixXd* Ac);
 
  private:
   using MatrixXld = Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>;
   Eigen::Index n_, m_;
-  MatrixXld A_, B_, P_, AtP_, APA_, PB_, W_, S_, F_, WF_;
-  Eigen::PartialPivLU<MatrixXld> lu_;
+  MatrixXld A_, B_, P_, AtP_, APA_, PB_, W_, S_, F_, WF_, Ac_, T_, BRi_;
+  Eigen::PartialPivLU<MatrixXld> lu_, lu_r_, lu_n_;
 };
 
 // The Stein equation AᵀXA − X + C = 0 (A real n×n, C = Cᵀ) by Bartels–Stewart on the complex
@@ -86,9 +87,12 @@ struct DareSolver::Impl {
   bool recover_p();
   void refine(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B,
               const Eigen::Ref<const Eigen::MatrixXd>& Q, const Eigen::Ref<const Eigen::MatrixXd>* N);
-  // Ac = D⁻¹(A − BK)D, the closed loop in the balanced coordinates.
-  void closed_loop(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B);
+  // Ac = D⁻¹(A − BK)D, the closed loop in the balanced coordinates, from Acl.
+  void closed_loop();
   void diagnose(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B);
+  // Turns a refusal of the method, or an inaccurate result, into badly_scaled when ‖A‖₁ lies more
+  // than 1e12 above max(1, √(‖Q̄‖₁ tr BR⁻¹Bᵀ)) (dare_refine.cpp).
+  void blame_scaling(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B);
 
   Eigen::Index n, m;
   DareOptions options;
@@ -117,7 +121,8 @@ struct DareSolver::Impl {
   // Residual, refinement, and the closed loop.
   dare_internal::DareResidual residual;
   dare_internal::SteinSolver stein;
-  Eigen::MatrixXd Res, ResC, PC, KC, Ac, C, X;
+  // Acl (AclC) is A − BK of result.P (of PC), without cancellation (DareResidual::evaluate).
+  Eigen::MatrixXd Res, ResC, PC, KC, Acl, AclC, Ac, C, X;
   // stein holds the Schur form of the current (returned) A − BK.
   bool closed_loop_current = false;
   char buffer[512];

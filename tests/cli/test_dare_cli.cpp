@@ -109,6 +109,25 @@ TEST_CASE("dare: a refusal exits 3 with the reason") {
   const std::string s =
       write_temp("dare-r.json", R"({"A": [[1,0.1],[0,1]], "B": [[0],[1]], "Q": [[1,0],[0,1]], "R": [[0]]})");
   CHECK(run("dare --input " + s).status == 3);
+  // A rotation that B = 0 cannot reach: its closed loop has modulus 1.
+  const std::string rot =
+      write_temp("dare-rotation.json", R"({"A": [[0,1],[-1,0]], "B": [[0],[0]], "Q": [[1,0],[0,1]], "R": [[1]]})");
+  for (const char* flags : {"", "--no-refine "}) {
+    const Run t = run_all(std::string("dare ") + flags + "--input " + rot);
+    CHECK(t.status == 3);
+    CHECK_MESSAGE(t.out.find("not stabilizable: the mode 0+1i of A (modulus 1)") != std::string::npos, t.out);
+  }
+  // A = 1e16 against B = Q = R = 1: beyond double, said so (it was called not stabilizable).
+  const std::string big = write_temp("dare-big.json", R"({"A": [[1e16]], "B": [[1]], "Q": [[1]], "R": [[1]]})");
+  const Run b = run_all("dare --input " + big);
+  CHECK(b.status == 3);
+  CHECK_MESSAGE(b.out.find("too badly scaled for double precision: ||A||_1 = 1e+16") != std::string::npos, b.out);
+  CHECK(b.out.find("not stabilizable") == std::string::npos);
+  // A = 1e15: the closed form (a² + √(a⁴ + 4))/2 to 1e-10 (it was 6% off at nres 5e-20).
+  const json j = run_json("dare --json --input " +
+                          write_temp("dare-1e15.json", R"({"A": [[1e15]], "B": [[1]], "Q": [[1]], "R": [[1]]})"));
+  CHECK(j["status"] == "success");
+  CHECK(std::abs(j["P"][0][0].get<double>() / (0.5 * (1e30 + std::sqrt(1e60 + 4))) - 1) <= 1e-10);
 }
 
 TEST_CASE("dare: bad input exits 2 naming the key, the option or the place") {
@@ -124,6 +143,13 @@ TEST_CASE("dare: bad input exits 2 naming the key, the option or the place") {
        "B is 3x1, expected 2x1"},
       {"dare-asym.json", R"({"A": [[1,0.1],[0,1]], "B": [[0],[1]], "Q": [[1,0.5],[0,1]], "R": [[1]]})",
        "Q is not symmetric"},
+      {"dare-vector.json", R"({"A": [[1]], "B": [[1]], "Q": [[1]], "R": [1]})",
+       "'R' must be a list of rows (lists of numbers): row 0 is not a list"},
+      {"dare-empty.json", R"({"A": [[]], "B": [[1]], "Q": [[1]], "R": [[1]]})", "'A' is empty"},
+      {"dare-ragged.json", R"({"A": [[1,0],[0]], "B": [[0],[1]], "Q": [[1,0],[0,1]], "R": [[1]]})",
+       "'A' row 1 has 1 number, row 0 has 2"},
+      {"dare-e.json", R"({"A": [[1]], "B": [[1]], "Q": [[1]], "R": [[1]], "E": [[1]]})",
+       "'E' (a descriptor system) is not supported: dare solves the standard equation (E = I)"},
   };
   for (const Bad& b : cases) {
     CAPTURE(b.name);

@@ -122,13 +122,58 @@ TEST_CASE("DARE closed form: scalar system") {
       // Without cancellation for c < 0.
       const double p = c > 0 ? (c + root) / (2 * b * b) : 2 * q * r / (root - c);
       const DareResult res = solve_dare(scalar(a), scalar(b), scalar(q), scalar(r));
-      check_solution(scalar(a), scalar(b), scalar(q), scalar(r), scalar(0), res, 1e-15);
+      check_solution(scalar(a), scalar(b), scalar(q), scalar(r), scalar(0), res, 4e-15);
       CHECK(res.P(0, 0) == doctest::Approx(p).epsilon(1e-13));
       CHECK(res.K(0, 0) == doctest::Approx(a * b * p / (r + b * b * p)).epsilon(1e-12));
       CHECK(res.closed_loop_eigenvalues(0).real() == doctest::Approx(a * r / (r + b * b * p)).epsilon(1e-10));
       CHECK(std::abs(res.closed_loop_eigenvalues(0).imag()) <= 1e-300);
     }
   }
+}
+
+TEST_CASE("DARE closed form: a large A against B = Q = R = 1 is solved to the closed form or refused as badly_scaled") {
+  // p = (a² + √(a⁴ + 4))/2, closed loop a/(1 + p) ≈ 1/a. The old residual form AᵀPA − P − … had
+  // nres 5e-20 at a P 6% off (a = 1e15), and a ≥ 1e16 was called not stabilizable.
+  for (const double a : {1e8, 1e10, 1e12, 1e14, 1e15, -1e15}) {
+    CAPTURE(a);
+    const double p = (a * a + std::sqrt(a * a * a * a + 4)) / 2;
+    const DareResult res = solve_dare(scalar(a), scalar(1), scalar(1), scalar(1));
+    check_solution(scalar(a), scalar(1), scalar(1), scalar(1), scalar(0), res, 1e-15);
+    CHECK(std::abs(res.P(0, 0) / p - 1) <= 1e-10);
+    DareOptions direct;
+    direct.refine = false;
+    DareSolver s(1, 1, direct);
+    s.compute(scalar(a), scalar(1), scalar(1), scalar(1));
+    INFO(s.result().message);
+    // Unrefined: correct, or flagged by its nres (now of the size of P's error), or refused.
+    if (s.info() == DareStatus::success) {
+      CHECK((s.result().accurate ? std::abs(s.result().P(0, 0) / p - 1) <= 1e-7 : s.result().nres > 1e-8));
+    } else {
+      CHECK(s.info() == DareStatus::badly_scaled);
+    }
+  }
+  for (const double a : {1e16, 1e20, -1e18}) {
+    CAPTURE(a);
+    for (const bool refine : {true, false}) {
+      DareOptions o;
+      o.refine = refine;
+      DareSolver s(1, 1, o);
+      s.compute(scalar(a), scalar(1), scalar(1), scalar(1));
+      INFO(s.result().message);
+      CHECK(s.info() == DareStatus::badly_scaled);
+      CHECK(contains(s.result().message, "too badly scaled for double precision: ||A||_1 = "));
+      CHECK_FALSE(contains(s.result().message, "not stabilizable"));
+      CHECK(std::isnan(s.result().P(0, 0)));
+    }
+  }
+  // A truly uncontrollable mode beside a large one is still named.
+  DareSolver s(2, 1);
+  s.compute(Eigen::Vector2d(1e16, 2).asDiagonal().toDenseMatrix(), (MatrixXd(2, 1) << 1, 0).finished(),
+            MatrixXd::Identity(2, 2), scalar(1));
+  INFO(s.result().message);
+  CHECK(s.info() == DareStatus::not_stabilizable);
+  CHECK(contains(s.result().message, "the mode 2+0i of A"));
+  CHECK(std::string(to_string(DareStatus::badly_scaled)) == "badly_scaled");
 }
 
 // The CAREX systems (SLICOT BB01AD, tests/data/carex) sampled with a zero-order hold at the period
@@ -289,6 +334,21 @@ TEST_CASE("DARE refusals are reported and not thrown with NaN results and solve_
     const MatrixXd B = (MatrixXd(2, 1) << 0, 1).finished();
     DareSolver s(2, 1);
     s.compute(A, B, I2, scalar(1));
+    refused(s, DareStatus::not_stabilizable, "(A, B) is not stabilizable");
+  }
+  SUBCASE("an uncontrollable rotation on the unit circle (B = 0)") {
+    // The pencil's eigenvalues ±i are defective, rounding splits them by √ε, and the closed loop
+    // A itself has modulus 1 (to 2e-16): it was returned with P = 2e15 I (6e7 I unrefined).
+    const MatrixXd A = (MatrixXd(2, 2) << 0, 1, -1, 0).finished();
+    for (const bool refine : {true, false}) {
+      DareOptions o;
+      o.refine = refine;
+      DareSolver s(2, 1, o);
+      s.compute(A, MatrixXd::Zero(2, 1), I2, scalar(1));
+      refused(s, DareStatus::not_stabilizable, "the mode 0+1i of A (modulus 1) is uncontrollable");
+    }
+    DareSolver s(1, 1);
+    s.compute(scalar(1), scalar(0), scalar(1), scalar(1));
     refused(s, DareStatus::not_stabilizable, "(A, B) is not stabilizable");
   }
   SUBCASE("an unobserved mode on the unit circle") {
