@@ -28,6 +28,15 @@ void print_summary(const ExperimentResult& r) {
               format_number(r.spec.gamma, 6).c_str(), format_number(r.spec.ssp).c_str(), to_string(r.spec.torque),
               r.spec.ground ? ", compliant ground" : "", outcome(r).c_str());
   std::printf(" (%ld steps, %.2f ms)\n", r.sim.steps, r.sim.wall_time_s * 1e3);
+  std::printf("controller: %s\n", controller_text(r).c_str());
+  if (r.mpc)
+    std::printf(
+        "MPC: %ld solves, %.1f iterations each (at most %d; %ld not converged), KKT residual ≤ %s, "
+        "complementarity ≤ %s, |u| ≤ %s N·m; CPU per control step %s s\n",
+        r.mpc->solves, static_cast<double>(r.mpc->iterations) / static_cast<double>(std::max(1L, r.mpc->solves)),
+        r.mpc->max_iterations, r.mpc->unconverged, format_number(r.mpc->max_stationarity, 2).c_str(),
+        format_number(r.mpc->max_complementarity, 2).c_str(), format_number(r.mpc->max_abs_command, 6).c_str(),
+        format_number(*r.cpu_per_control_step_s, 3).c_str());
   if (!r.sim.completed) std::printf("failure: %s\n", r.sim.failure.c_str());
   if (!r.score.metrics) return;
   const auto& m = *r.score.metrics;

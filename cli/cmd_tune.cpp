@@ -97,6 +97,9 @@ tune::Scenario parse_scenario(const std::string& text, int index, const std::str
   }
   try {
     s.spec = make_spec(a);
+    if (s.spec.controller_kind != ControllerKind::lqr)
+      throw InvalidArgument("controller=" + a.controller +
+                            " is not tuned (tune tunes the LQR's weights: controller=full or reduced)");
     if (!weight.empty()) s.weight = parse_number(weight, "weight", kPositive);
   } catch (const InvalidArgument& e) {
     throw InvalidArgument(where + ": " + e.what());

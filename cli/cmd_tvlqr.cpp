@@ -26,6 +26,17 @@ struct TvlqrArgs {
   bool json_out = false, ssp_given = false, reference_given = false;
 };
 
+// The two solutions disagree beyond 1e-8: a problem at the edge of double precision (a γ of 1e-20,
+// no terminal weight). Both are printed; this says which to distrust.
+void warn_disagreement(const tvlqr::KktCheck& c) {
+  std::fprintf(stderr,
+               "bipedlqr: warning: the KKT system and the recursion differ by more than 1e-8 (first gain %s, "
+               "feed-forward %s, trajectory %s): the problem is at the edge of double precision; the recursion's "
+               "gains are the ones used\n",
+               format_number(c.first_gain, 2).c_str(), format_number(c.feedforward, 2).c_str(),
+               format_number(c.trajectory, 2).c_str());
+}
+
 int run(const TvlqrArgs& a) {
   const Model& m = find_model(a.model);
   const Variant& v = find_variant(m, a.variant);
@@ -35,7 +46,10 @@ int run(const TvlqrArgs& a) {
   if (conditions.is_bezier() && !a.reference_given) reference = gait::ReferenceMode::polynomial;
   tvlqr::TvlqrOptions o;
   o.period = parse_number(a.period, "--period", kPositive);
-  if (!a.horizon.empty()) o.horizon = parse_gait_time(a.horizon, "--horizon", grid);
+  if (!a.horizon.empty()) {
+    o.horizon = parse_gait_time(a.horizon, "--horizon", grid);
+    if (!(*o.horizon > 0)) throw InvalidArgument("--horizon: must be positive (got " + a.horizon + " s)");
+  }
   tvlqr::periods_in(o.horizon.value_or(grid.duration), o.period, "--period");
   o.terminal = tvlqr::parse_terminal_weight(a.terminal, "--terminal");
   o.weights.gamma = parse_number(a.gamma, "--gamma", kWeight);
@@ -83,7 +97,11 @@ int run(const TvlqrArgs& a) {
            {"max_defect", report::json_number(worst_defect)},
            {"design_time_s", report::json_number(d.design_time_s)},
            {"state_names", d.state_names},
-           {"input_names", d.input_names}};
+           {"input_names", d.input_names},
+           {"ssp_s", report::json_number(grid.duration)},
+           {"step_s", report::json_number(grid.step)},
+           {"gait_file", a.gait_file.empty() ? json(nullptr) : json(a.gait_file)},
+           {"gait_kind", conditions.is_bezier() ? "bezier" : "cubic"}};
     json summary = json::array();
     for (long k : rows) {
       const auto ku = static_cast<size_t>(k);
@@ -94,7 +112,8 @@ int run(const TvlqrArgs& a) {
                              {"K", to_json(d.policy.K[ku])}});
     }
     j["gains"] = summary;
-    j["kkt_vs_recursion"] = json{{"first_gain_rel_diff", report::json_number(check.first_gain)},
+    j["kkt_vs_recursion"] = json{{"agree", check.agree},
+                                 {"first_gain_rel_diff", report::json_number(check.first_gain)},
                                  {"feedforward_rel_diff", report::json_number(check.feedforward)},
                                  {"trajectory_rel_diff", report::json_number(check.trajectory)},
                                  {"kkt_relative_residual", report::json_number(check.kkt_residual)},
@@ -104,6 +123,7 @@ int run(const TvlqrArgs& a) {
                                  {"kkt_factorize_s", report::json_number(check.kkt_factorize_s)},
                                  {"kkt_solve_s", report::json_number(check.kkt_solve_s)}};
     std::cout << j.dump(2) << "\n";
+    if (!check.agree) warn_disagreement(check);
     return 0;
   }
   std::printf(
@@ -137,6 +157,7 @@ int run(const TvlqrArgs& a) {
       format_number(check.feedforward, 2).c_str(), format_number(check.trajectory, 2).c_str(),
       format_number(check.kkt_residual, 2).c_str(), check.recursion_s * 1e3, check.kkt_factorize_s * 1e3,
       check.kkt_solve_s * 1e3);
+  if (!check.agree) warn_disagreement(check);
   return 0;
 }
 

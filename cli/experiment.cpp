@@ -35,16 +35,23 @@ void add_experiment_options(CLI::App* c, ExperimentArgs& a, bool with_gamma) {
       ->capture_default_str();
   c->add_option("--controller", a.controller,
                 "full (LQR on the full-order model) | reduced (free variants) | tvlqr (time-varying LQR along the "
-                "SSP, a gain every --period)")
+                "SSP, a gain every --period) | mpc (receding-horizon MPC under --torque-limit, on tvlqr's model)")
       ->capture_default_str();
   add_number_option(c, "--period", a.period,
-                    "--controller tvlqr: the control period h, s (dividing the SSP; the gains are held over it)")
+                    "--controller tvlqr|mpc: the control period h, s (dividing the SSP; gains and inputs are held "
+                    "over it)")
       ->capture_default_str()
       ->each([&a](const std::string&) { a.period_given = true; });
   c->add_option("--terminal", a.terminal,
                 "--controller tvlqr: the horizon's terminal weight, dare (the last knot's DARE solution) | zero")
       ->capture_default_str()
       ->each([&a](const std::string&) { a.terminal_given = true; });
+  add_number_option(c, "--horizon", a.horizon,
+                    "--controller mpc: the horizon, s (a whole number of --period; shrinks at the SSP's end)")
+      ->capture_default_str()
+      ->each([&a](const std::string&) { a.horizon_given = true; });
+  add_number_option(c, "--resolve-period", a.resolve_period,
+                    "--controller mpc: the time between solves, s (a whole number of --period; default --period)");
   add_list_option(c, "--schedule", a.schedule,
                   "comma-separated linearization times, s, from 0, increasing; each controller acts from its time")
       ->capture_default_str();
@@ -182,16 +189,51 @@ ExperimentSpec make_spec(const ExperimentArgs& a) {
       throw InvalidArgument(
           "--controller tvlqr: designs on the full-order model; a free variant's passive joint "
           "is not actuated (give the full phase and a --fault, or --controller reduced)");
-  } else if (a.controller != "full") {
-    throw InvalidArgument("--controller: '" + a.controller + "' is not one of full, reduced, tvlqr");
+  } else if (a.controller != "full" && a.controller != "mpc") {
+    throw InvalidArgument("--controller: '" + a.controller + "' is not one of full, reduced, tvlqr, mpc");
   }
-  if (a.controller != "tvlqr" && (a.period_given || a.terminal_given))
+  if (a.controller == "mpc") {
+    s.controller_kind = ControllerKind::mpc;
+    if (s.schedule.size() != 1)
+      throw InvalidArgument("--schedule: --controller mpc solves every --resolve-period; it takes no schedule");
+    if (s.torque == OperatingTorque::thesis)
+      throw InvalidArgument(
+          "--operating-torque thesis: exists only at the step instants kΔ; --controller mpc "
+          "needs the torque at every --period (use inverse-dynamics, gravity or zero)");
+    if (v.kind != VariantKind::full)
+      throw InvalidArgument(
+          "--controller mpc: reads the phase's full state; give the phase as --variant (and a "
+          "--fault for a passive joint)");
+    s.mpc_horizon = parse_number(a.horizon, "--horizon", kPositive);
+    if (!a.resolve_period.empty()) s.mpc_resolve_period = parse_number(a.resolve_period, "--resolve-period", kPositive);
+  } else if (a.horizon_given || !a.resolve_period.empty()) {
+    throw InvalidArgument(std::string(a.horizon_given ? "--horizon" : "--resolve-period") +
+                          ": applies to --controller mpc (the controller is " + a.controller + ")");
+  }
+  if (a.controller != "tvlqr" && a.controller != "mpc" && (a.period_given || a.terminal_given))
     throw InvalidArgument(std::string(a.period_given ? "--period" : "--terminal") +
-                          ": applies to --controller tvlqr (the controller is " + a.controller + ")");
+                          ": applies to --controller tvlqr or mpc (the controller is " + a.controller + ")");
   s.control_period = parse_number(a.period, "--period", kPositive);
   s.terminal = tvlqr::parse_terminal_weight(a.terminal, "--terminal");
-  if (s.controller_kind == ControllerKind::tvlqr) tvlqr::periods_in(s.ssp, s.control_period, "--period");
+  if (s.controller_kind != ControllerKind::lqr) tvlqr::periods_in(s.ssp, s.control_period, "--period");
   return s;
+}
+
+std::string controller_text(const ExperimentResult& r) {
+  const ExperimentSpec& s = r.spec;
+  const std::string variant = s.controller_variant.empty() ? s.phase : s.controller_variant;
+  std::string label;
+  if (s.controller_kind == ControllerKind::lqr) {
+    label = report::controller_label(s.reduced, variant, s.gamma, s.schedule);
+  } else {
+    label = std::string(to_string(s.controller_kind)) + " (" + variant + "), γ = " + format_number(s.gamma, 4) +
+            ", h = " + format_number(s.control_period, 4) + " s, terminal " + tvlqr::to_string(s.terminal);
+    if (s.controller_kind == ControllerKind::mpc)
+      label += ", horizon " + format_number(s.mpc_horizon, 4) + " s" +
+               (s.torque_limit ? ", |u| ≤ " + format_number(*s.torque_limit, 4) + " N·m" : ", no torque limit");
+  }
+  if (!s.q_by_state.empty() || !s.r_by_input.empty()) label += ", weighted Q/R";
+  return label;
 }
 
 namespace {
@@ -199,10 +241,7 @@ report::PlotOptions plot_options(const ExperimentResult& r, const std::string& t
   report::PlotOptions o;
   o.title = title;
   o.faults = r.spec.faults;
-  o.controller = report::controller_label(r.spec.reduced,
-                                          r.spec.controller_variant.empty() ? r.spec.phase : r.spec.controller_variant,
-                                          r.spec.gamma, r.spec.schedule);
-  if (!r.spec.q_by_state.empty() || !r.spec.r_by_input.empty()) o.controller += ", weighted Q/R";
+  o.controller = controller_text(r);
   return o;
 }
 }  // namespace

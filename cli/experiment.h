@@ -31,9 +31,10 @@ struct ExperimentArgs {
   std::string ground = "rigid", ground_stiffness, ground_damping, ground_friction;
   std::string model_file, model_lib;                ///< --model-file, --model-lib (resolve_model_source)
   std::string gait_file;                            ///< --gait; empty: the thesis' Table 4
-  std::string period = "0.001", terminal = "dare";  ///< --controller tvlqr's
+  std::string period = "0.001", terminal = "dare";  ///< --controller tvlqr's and mpc's
+  std::string horizon = "0.2", resolve_period;      ///< --controller mpc's
   bool feedforward = false;
-  bool period_given = false, terminal_given = false;
+  bool period_given = false, terminal_given = false, horizon_given = false;
   bool ssp_given = false, reference_given = false;  ///< given on the command line (a designed gait's defaults)
 };
 
@@ -48,6 +49,9 @@ void add_experiment_options(CLI::App* command, ExperimentArgs& args, bool with_g
 /// backward differences are). Throws InvalidArgument naming the option that is wrong.
 ExperimentSpec make_spec(const ExperimentArgs& args);
 
+/// The controller of a run in words: kind, design variant, γ (and a schedule's gains, a TV-LQR's or
+/// MPC's period, horizon and limit), for the text report and the figures' subtitles.
+std::string controller_text(const ExperimentResult& r);
 /// The trajectory as CSV: time, q:<joint>…, qd:<joint>…, r:<joint>…, rd:<joint>…, u:<joint>….
 std::string trajectory_csv(const ExperimentResult& r);
 /// Per-joint position and velocity errors over time (thesis Fig. 23–25): report::render_joint_errors.

@@ -50,6 +50,23 @@ std::string swing_foot_cell(const ExperimentResult& r) {
   return r.score.swing_foot_error_m ? fmt("%.4f", *r.score.swing_foot_error_m) : "–";
 }
 
+// The time a run's torque spends above `limit` and at it (within 1e-9 relative: a saturated run
+// clipped there, or an MPC holding its constraint), s: the trapezoid-free sum of the sample
+// intervals that start there.
+std::pair<double, double> time_above_and_at(const ExperimentResult& r, double limit) {
+  const metrics::Trajectory& tr = r.sim.trajectory;
+  double above = 0, at = 0;
+  for (Eigen::Index i = 0; i + 1 < tr.time.size(); ++i) {
+    const double dt = tr.time(i + 1) - tr.time(i);
+    const double peak = tr.torque.cols() ? tr.torque.row(i).cwiseAbs().maxCoeff() : 0.0;
+    if (peak > limit * (1 + 1e-9))
+      above += dt;
+    else if (peak >= limit * (1 - 1e-9))
+      at += dt;
+  }
+  return {above, at};
+}
+
 json run_json(const StudyRun& r) {
   json o = summary_json(r.run);
   if (!r.label.empty()) o["label"] = r.label;
@@ -454,7 +471,41 @@ ReproduceReport render_reproduce(const ThesisStudy& st) {
             << (ft.designed_gait ? ", and `faults_designed_<strategy>.svg` for the designed gait" : "") << ".\n";
   }
 
-  M.h2("13. Plots");
+  if (st.controllers) {
+    const ThesisStudy::ControllerComparison& c = *st.controllers;
+    M.h2("13. Beyond the thesis: time-varying LQR and MPC");
+    M.p("The thesis' SSP on its gait's polynomial reference (the gait's own velocities), γ = 1e-7, the physical "
+        "operating torque: the LQR designed at t = 0 and the one redesigned every 0.1 s (the thesis' best, section "
+        "4), both with feed-forward; the finite-horizon TV-LQR along the SSP (a gain every " +
+        fmt("%.0f", 1e3 * c.runs[2].run.spec.control_period) +
+        " ms, the DARE as terminal weight) with and without its feed-forward; the t = 0 LQR and the TV-LQR saturated "
+        "at |u| ≤ " +
+        fmt("%.0f", c.torque_limit) + " N·m; and the MPC under the same limit (horizon " +
+        fmt("%.0f", 1e3 * c.runs.back().run.spec.mpc_horizon) +
+        " ms, re-solved every period, interior point on the sparse KKT system). CPU per control step: the "
+        "TV-LQR's design, and the MPC's solves, over the control steps (an LQR's design is once per run). A walk's "
+        "steps are LQR designs: TV-LQR and MPC over a 10-step walk are not built yet.");
+    M.out() << "| controller | outcome | PI position | PI velocity | peak |u| (N·m) | time |u| > "
+            << fmt("%.0f", c.torque_limit)
+            << " (s) | time at the limit (s) | CPU per control step (s) |\n|---|---|---:|---:|---:|---:|---:|---:|\n";
+    json rows = json::array();
+    for (const StudyRun& r : c.runs) {
+      const auto [above, at] = time_above_and_at(r.run, c.torque_limit);
+      const double peak = r.run.score.peak_abs_torque.size() ? r.run.score.peak_abs_torque.maxCoeff() : 0.0;
+      M.out() << "| " << r.label << " | " << outcome(r) << " | " << pi_cell(r, true) << " | " << pi_cell(r, false)
+              << " | " << fmt("%.1f", peak) << " | " << fmt("%.3f", above) << " | " << fmt("%.3f", at) << " | "
+              << (r.run.cpu_per_control_step_s ? sci(*r.run.cpu_per_control_step_s) : "–") << " |\n";
+      json o = run_json(r);
+      o["time_above_limit_s"] = above;
+      o["time_at_limit_s"] = at;
+      o["cpu_per_control_step_s"] = r.run.cpu_per_control_step_s ? json(*r.run.cpu_per_control_step_s) : json(nullptr);
+      rows.push_back(o);
+    }
+    M.out() << "\n";
+    J["controllers"] = json{{"torque_limit_nm", c.torque_limit}, {"runs", rows}};
+  }
+
+  M.h2("14. Plots");
   auto add_sticks = [&](const ExperimentResult& r, const std::string& stem, const std::string& title) {
     auto [sequence, pose] = stick_svgs(r, title);
     out.files.push_back({stem + "_sequence.svg", sequence});

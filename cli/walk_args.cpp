@@ -95,6 +95,10 @@ WalkSpec make_walk_spec(WalkArgs a, bool without_faults) {
                             "passive --variant leave (their joint is passive from the first step); use --fault-step K");
   WalkSpec w;
   w.step = make_spec(a);
+  if (w.step.controller_kind != ControllerKind::lqr)
+    throw InvalidArgument("--controller " + a.controller +
+                          ": a walk's controllers are LQR designs per step (full or reduced); the TV-LQR and the MPC "
+                          "run on one SSP (simulate, sweep)");
   w.steps = a.steps;
   if (!without_faults) {
     const int fault_step = a.fault_step ? a.fault_step : 1;

@@ -9,7 +9,9 @@
 #include <Eigen/Dense>
 
 #include "bench/bench_timing.h"
+#include "runtime/experiment/experiment.h"
 #include "runtime/preset/thesis.h"
+#include "runtime/tvlqr/box_qp.h"
 #include "runtime/tvlqr/kkt_solver.h"
 #include "runtime/tvlqr/tracking_problem.h"
 #include "runtime/tvlqr/tvlqr_design.h"
@@ -110,5 +112,66 @@ int main(int argc, char** argv) {
       "TV-LQR design on the biped (900 knots at 1 kHz): %.2f ms (%.1f µs per knot), of which the recursion "
       "%.2f ms (%.0f%%).\n",
       design * 1e3, design / 900 * 1e6, rec * 1e3, 100 * rec / design);
+  // One MPC step on the biped: horizon 0.2 s at 1 kHz (200 knots), |u| ≤ 300 N·m, along a whole SSP
+  // (warm-started, the horizon shrinking at the end), and one interior-point solve beside the same
+  // Newton systems solved densely (Eigen's LDLT of the full KKT matrix).
+  ExperimentSpec spec = thesis::experiment();
+  spec.torque = OperatingTorque::inverse_dynamics;
+  spec.gamma = 1e-7;
+  spec.reference = gait::ReferenceMode::polynomial;
+  spec.controller_kind = ControllerKind::mpc;
+  spec.torque_limit = 300;
+  spec.mpc_horizon = quick ? 0.05 : 0.2;
+  const ExperimentResult run = run_experiment(spec);
+  const tvlqr::MpcStats& ms = *run.mpc;
+  std::printf(
+      "MPC along the SSP (horizon %.0f ms at 1 kHz, |u| <= 300 N·m): %ld solves, %.1f iterations each (max %d, "
+      "%ld not converged), %.3f ms per solve (target <= 1 ms at 200 ms), %s; PI %.4g.\n",
+      spec.mpc_horizon * 1e3, ms.solves, static_cast<double>(ms.iterations) / static_cast<double>(ms.solves),
+      ms.max_iterations, ms.unconverged, ms.solve_time_s / static_cast<double>(ms.solves) * 1e3,
+      run.sim.completed ? "completed" : "failed", run.score.metrics ? run.score.metrics->all.position : 0.0);
+  const auto H = static_cast<Eigen::Index>(std::lround(spec.mpc_horizon / 1e-3));
+  TrackingProblem window;
+  window.Q = d.problem.Q;
+  window.R = d.problem.R;
+  window.stages.assign(d.problem.stages.begin(), d.problem.stages.begin() + H);
+  window.P_final = d.policy.P[static_cast<size_t>(H)];
+  Eigen::VectorXd lower(H * m), upper(H * m);
+  for (Eigen::Index k = 0; k < H; ++k) {
+    lower.segment(k * m, m) = (-300 - d.u_star[static_cast<size_t>(k)].array()).matrix();
+    upper.segment(k * m, m) = (300 - d.u_star[static_cast<size_t>(k)].array()).matrix();
+  }
+  const VectorXd dx0 = VectorXd::Constant(n, 0.02);
+  tvlqr::BoxQpSolver qp(H, n, m);
+  int iterations = 0;
+  const double ipm = bench::median_time(
+      [&] { iterations = qp.solve(window, dx0, lower, upper, &d.policy.p[static_cast<size_t>(H)]).iterations; },
+      quick ? 3 : 11);
+  KktSolver kkt(H, n, m);
+  const VectorXd W = VectorXd::Constant(H * m, 1e-6);
+  const double sparse_step = bench::median_time(
+      [&] {
+        kkt.factorize(window, &W);
+        VectorXd du, dx;
+        kkt.solve(dx0, nullptr, du, dx, 1);
+        kkt.solve(dx0, nullptr, du, dx, 1);
+      },
+      quick ? 3 : 11);
+  const MatrixXd dense = kkt.dense_matrix();
+  const VectorXd rhs = kkt.last_rhs();
+  VectorXd z;
+  const double dense_step = bench::median_time(
+      [&] {
+        Eigen::LDLT<MatrixXd> ldlt(dense);
+        z = ldlt.solve(rhs);
+        z = ldlt.solve(rhs);
+      },
+      1);
+  std::printf(
+      "One interior-point solve from dx_0 = 0.02 (%ld knots, %ld unknowns): %.3f ms, %d iterations. One Newton "
+      "step (factorization + 2 solves): sparse LDL %.3f ms, dense Eigen LDLT %.1f ms, dense/sparse %.0fx; the "
+      "dense QP would take about %.0f ms.\n",
+      static_cast<long>(H), static_cast<long>(kkt.size()), ipm * 1e3, iterations, sparse_step * 1e3, dense_step * 1e3,
+      dense_step / sparse_step, dense_step * iterations * 1e3);
   return 0;
 }

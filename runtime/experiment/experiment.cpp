@@ -9,8 +9,8 @@
 
 namespace bipedlqr {
 namespace {
-constexpr EnumName<ControllerKind> kControllerKindNames[] = {{ControllerKind::lqr, "lqr"},
-                                                             {ControllerKind::tvlqr, "tvlqr"}};
+constexpr EnumName<ControllerKind> kControllerKindNames[] = {
+    {ControllerKind::lqr, "lqr"}, {ControllerKind::tvlqr, "tvlqr"}, {ControllerKind::mpc, "mpc"}};
 }  // namespace
 
 const char* to_string(ControllerKind kind) { return enum_to_string(kControllerKindNames, kind); }
@@ -50,7 +50,8 @@ ExperimentResult run_experiment(const ExperimentSpec& s) {
   gait::Gait g(s.gait, s.ssp);
   const std::string cv = s.controller_variant.empty() ? s.phase : s.controller_variant;
   std::vector<ScheduledController> schedule;
-  if (s.controller_kind == ControllerKind::tvlqr) {
+  std::optional<tvlqr::MpcController> mpc;
+  if (s.controller_kind != ControllerKind::lqr) {
     if (s.reduced)
       throw InvalidArgument("run_experiment: a TV-LQR is designed on the full-order model, not the reduced one");
     if (s.schedule.size() != 1 || s.schedule.front() != 0)
@@ -67,8 +68,17 @@ ExperimentResult run_experiment(const ExperimentSpec& s) {
       throw NoSolution("designing the TV-LQR for " + cv + " of " + s.model + ", gamma = " + format_number(s.gamma) +
                        ": " + e.what());
     }
-    schedule = out.tvlqr->schedule;
-    out.cpu_per_control_step_s = out.tvlqr->design_time_s / static_cast<double>(schedule.size());
+    if (s.controller_kind == ControllerKind::tvlqr) {
+      schedule = out.tvlqr->schedule;
+      out.cpu_per_control_step_s = out.tvlqr->design_time_s / static_cast<double>(schedule.size());
+    } else {
+      tvlqr::MpcOptions mo;
+      mo.horizon = s.mpc_horizon;
+      mo.resolve_period = s.mpc_resolve_period;
+      mo.torque_limit = s.torque_limit;
+      mpc.emplace(*out.tvlqr, mo);
+      schedule = mpc->initial_schedule(out.tvlqr->x_star.front());
+    }
   }
   for (double t : s.schedule) {
     if (s.controller_kind != ControllerKind::lqr) break;
@@ -81,7 +91,20 @@ ExperimentResult run_experiment(const ExperimentSpec& s) {
     }
     schedule.push_back({t, out.designs.back().controller});
   }
-  out.sim = simulate(m, s.phase, g, schedule, s.faults, simulation_options(s));
+  SimulationOptions so = simulation_options(s);
+  if (mpc) {
+    if (s.controller_kind == ControllerKind::mpc && s.phase != cv)
+      throw InvalidArgument("run_experiment: the MPC reads the phase's state: design it on the phase (" + s.phase +
+                            "), not " + cv);
+    so.supervisor = &*mpc;
+    so.feedforward = true;  // the MPC's command is its whole input
+  }
+  out.sim = simulate(m, s.phase, g, schedule, s.faults, so);
+  if (mpc) {
+    out.mpc = mpc->stats();
+    out.cpu_per_control_step_s =
+        (out.tvlqr->design_time_s + out.mpc->solve_time_s) / static_cast<double>(std::max(1L, out.mpc->control_steps));
+  }
   if (out.sim.failure_kind == FailureKind::integrator && s.integrator.kind == IntegratorKind::rk4) {
     // RK4's stability region reaches 2.785 along the negative real axis.
     double fastest = 0;

@@ -11,6 +11,7 @@
 #include "runtime/control/lqr_design.h"
 #include "runtime/report/run_summary.h"
 #include "runtime/simulate/simulate.h"
+#include "runtime/tvlqr/mpc_controller.h"
 #include "runtime/tvlqr/tvlqr_design.h"
 
 namespace bipedlqr {
@@ -19,8 +20,9 @@ namespace bipedlqr {
 enum class ControllerKind {
   lqr,    ///< infinite-horizon LQR designs at the schedule's times, each acting until the next (default)
   tvlqr,  ///< the finite-horizon time-varying LQR along the SSP, a gain every control period (runtime/tvlqr)
+  mpc,    ///< receding-horizon MPC on the TV-LQR's discrete model under the torque limit (runtime/tvlqr)
 };
-/// "lqr", "tvlqr".
+/// "lqr", "tvlqr", "mpc".
 const char* to_string(ControllerKind kind);
 
 /// Everything a run depends on; nothing defaults to the thesis (runtime/preset/thesis.h has its
@@ -40,6 +42,10 @@ struct ExperimentSpec {
   /// terminal weight of its horizon, the SSP.
   double control_period = 1e-3;
   tvlqr::TerminalWeight terminal = tvlqr::TerminalWeight::dare;
+  /// MPC: the horizon and the re-solve period (unset: every control period), s; its box is
+  /// torque_limit (unset: none). Its command is its whole input (feed-forward included).
+  double mpc_horizon = 0.2;
+  std::optional<double> mpc_resolve_period;
   double gamma = 1;  ///< R = γ·diag(r_by_input)
   /// Q_ii by state name ("q:<joint>", "qd:<joint>") and R_jj/γ by input (joint) name; a name not
   /// listed weighs 1 (the thesis' Q = I, R = γI).
@@ -65,9 +71,11 @@ struct ExperimentResult {
   ExperimentSpec spec;
   SimulationResult sim;
   std::vector<LqrDesign> designs;           ///< one per schedule entry (LQR)
-  std::optional<tvlqr::TvlqrDesign> tvlqr;  ///< the TV-LQR design (ControllerKind::tvlqr)
-  /// TV-LQR: the controller's CPU time per control step, s — its design (linearization,
-  /// discretization, recursion) over the run's control steps; applying a gain online is a product.
+  std::optional<tvlqr::TvlqrDesign> tvlqr;  ///< the TV-LQR design (ControllerKind::tvlqr and mpc)
+  std::optional<tvlqr::MpcStats> mpc;       ///< what the MPC did (ControllerKind::mpc)
+  /// TV-LQR and MPC: the controller's CPU time per control step, s — the TV-LQR's design
+  /// (linearization, discretization, recursion) and the MPC's solves over the run's control steps
+  /// (applying a TV-LQR gain online is one product).
   std::optional<double> cpu_per_control_step_s;
   /// report::score_run over the step instants reached (score.metrics is empty when the run failed
   /// before Δ), the `*_actuated` PI over the joints no fault touches; report::summary_json(sim,

@@ -19,10 +19,16 @@ json spec_json(const ExperimentSpec& s) {
   json j = json::object();
   j["model"] = s.model;
   j["phase"] = s.phase;
-  j["controller"] = s.controller_kind == ControllerKind::tvlqr ? "tvlqr" : s.reduced ? "reduced" : "full";
-  if (s.controller_kind == ControllerKind::tvlqr) {
+  j["controller"] = s.controller_kind != ControllerKind::lqr ? to_string(s.controller_kind)
+                    : s.reduced                              ? "reduced"
+                                                             : "full";
+  if (s.controller_kind != ControllerKind::lqr) {
     j["control_period_s"] = json_number(s.control_period);
     j["terminal_weight"] = tvlqr::to_string(s.terminal);
+  }
+  if (s.controller_kind == ControllerKind::mpc) {
+    j["mpc_horizon_s"] = json_number(s.mpc_horizon);
+    j["mpc_resolve_period_s"] = json_number(s.mpc_resolve_period.value_or(s.control_period));
   }
   j["controller_variant"] = s.controller_variant.empty() ? s.phase : s.controller_variant;
   j["gamma"] = json_number(s.gamma);
@@ -98,6 +104,19 @@ json experiment_json(const ExperimentResult& r) {
                       {"max_abs_gain", json_number(peak_gain)},
                       {"max_abs_feedforward_nm", json_number(peak_feedforward)},
                       {"terminal_nres", d.terminal ? json_number(d.terminal->nres) : json(nullptr)}};
+  }
+  if (r.mpc) {
+    const tvlqr::MpcStats& m = *r.mpc;
+    j["mpc"] = json{{"solves", m.solves},
+                    {"iterations_mean",
+                     json_number(static_cast<double>(m.iterations) / static_cast<double>(std::max(1L, m.solves)))},
+                    {"iterations_max", m.max_iterations},
+                    {"unconverged", m.unconverged},
+                    {"max_stationarity", json_number(m.max_stationarity)},
+                    {"max_complementarity", json_number(m.max_complementarity)},
+                    {"max_abs_command_nm", json_number(m.max_abs_command)},
+                    {"solve_time_s", json_number(m.solve_time_s)},
+                    {"control_steps", m.control_steps}};
   }
   return j;
 }

@@ -222,6 +222,39 @@ ThesisStudy run_thesis_study(const StudyOptions& o) {
     st.fault_tolerance = std::move(ft);
   });
 
+  section(o, "13. beyond the thesis: time-varying LQR and MPC", [&] {
+    ThesisStudy::ControllerComparison c;
+    c.torque_limit = kControllerTorqueLimit;
+    ExperimentSpec s = experiment(st.model);
+    s.torque = OperatingTorque::inverse_dynamics;
+    s.reference = gait::ReferenceMode::polynomial;
+    s.gamma = kGamma;
+    s.control_period = o.quick ? 0.01 : 1e-3;
+    s.mpc_horizon = o.quick ? 0.1 : kMpcHorizon;
+    auto add = [&](const std::string& label, ExperimentSpec spec) { c.runs.push_back(study_run(spec, label)); };
+    s.feedforward = true;
+    add("LQR at t = 0", s);
+    ExperimentSpec every = s;
+    every.schedule.clear();
+    for (int k = 0; k < 9; ++k) every.schedule.push_back(0.1 * k);
+    add("LQR every 0.1 s", every);
+    ExperimentSpec tv = s;
+    tv.controller_kind = ControllerKind::tvlqr;
+    add("TV-LQR", tv);
+    tv.feedforward = false;
+    add("TV-LQR without feed-forward", tv);
+    tv.feedforward = true;
+    ExperimentSpec limited = s;
+    limited.torque_limit = c.torque_limit;
+    add("LQR at t = 0, saturated", limited);
+    tv.torque_limit = c.torque_limit;
+    add("TV-LQR, saturated", tv);
+    ExperimentSpec mpc = tv;
+    mpc.controller_kind = ControllerKind::mpc;
+    add("MPC", mpc);
+    st.controllers = std::move(c);
+  });
+
   st.wall_time_s = std::chrono::duration<double>(Clock::now() - t0).count();
   return st;
 }

@@ -96,9 +96,21 @@ struct ThesisStudy {
     std::optional<FaultStudyResult> designed_gait;
   };
   std::optional<FaultTolerance> fault_tolerance;
+  /// 13. Beyond the thesis: time-varying LQR and MPC. On the thesis' SSP (its gait's polynomial
+  /// reference, γ = 1e-7, the physical operating torque): the LQR of t = 0 and the one of every 0.1 s
+  /// (the thesis' best), both with feed-forward; the TV-LQR (1 kHz) with and without its feed-forward;
+  /// the t = 0 LQR and the TV-LQR saturated at kControllerTorqueLimit; the MPC under the same limit
+  /// (horizon kMpcHorizon at 1 kHz; quick: 10 ms periods). Each row a run, labelled.
+  struct ControllerComparison {
+    double torque_limit = 0;
+    std::vector<StudyRun> runs;
+  };
+  std::optional<ControllerComparison> controllers;
   double wall_time_s = 0;
 };
 
+/// Section 13's torque limit (N·m: below the unlimited LQR's peak of about 720 N·m) and MPC horizon (s).
+inline constexpr double kControllerTorqueLimit = 300, kMpcHorizon = 0.05;
 /// The steps of section 10's walks.
 inline constexpr int kWalkSteps = 10;
 /// Section 12's study: scenarios, steps per walk, seed.

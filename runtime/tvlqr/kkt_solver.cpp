@@ -132,7 +132,7 @@ void KktSolver::factorize(const TrackingProblem& pr, const Eigen::VectorXd* w) {
   const double scale = std::max(pr.Q.cwiseAbs().maxCoeff(), pr.P_final.cwiseAbs().maxCoeff());
   const bool definite =
       terminal.info() == Eigen::Success && terminal.matrixLLT().diagonal().cwiseAbs2().minCoeff() > 1e-8 * scale;
-  terminal_shift_ = definite ? 0.0 : 1e-8 * scale;
+  terminal_shift_ = definite ? 0.0 : 1e-12 * scale;
   size_t e = 0;
   for_each_entry(*this, n_, m_, &pr, w, terminal_shift_,
                  [&](Eigen::Index, Eigen::Index, double v) { Ax_[static_cast<size_t>(slot_[e++])] = v; });
@@ -162,8 +162,9 @@ void KktSolver::factorize(const TrackingProblem& pr, const Eigen::VectorXd* w) {
   factorized_ = true;
 }
 
-void KktSolver::fill_rhs(const Eigen::VectorXd& dx0, const Eigen::VectorXd* r) {
+void KktSolver::fill_rhs(const Eigen::VectorXd& dx0, const Eigen::VectorXd* r, const Eigen::VectorXd* p) {
   b_.setZero();
+  if (p) b_.segment(state_index(N_), n_) = -*p;
   for (Eigen::Index k = 0; k < N_; ++k) {
     if (r) b_.segment(input_index(k), m_) = -r->segment(k * m_, m_);
     b_.segment(multiplier_index(k + 1), n_) = last_->stages[static_cast<size_t>(k)].c;
@@ -182,6 +183,15 @@ void KktSolver::multiply(const Eigen::VectorXd& z, Eigen::VectorXd& y) const {
   if (terminal_shift_ != 0) y.segment(state_index(N_), n_) -= terminal_shift_ * z.segment(state_index(N_), n_);
 }
 
+Eigen::MatrixXd KktSolver::dense_matrix() const {
+  Eigen::MatrixXd K = Eigen::MatrixXd::Zero(dim_, dim_);
+  for (Eigen::Index j = 0; j < dim_; ++j)
+    for (int p = Ap_[static_cast<size_t>(j)]; p < Ap_[static_cast<size_t>(j) + 1]; ++p)
+      K(Ai_[static_cast<size_t>(p)], j) = Ax_[static_cast<size_t>(p)];
+  if (terminal_shift_ != 0) K.diagonal().segment(state_index(N_), n_).array() -= terminal_shift_;
+  return K;
+}
+
 void KktSolver::ldl_solve(Eigen::VectorXd& x) const {
   const int dim = static_cast<int>(dim_);
   // LDL's solves take non-const pointers but do not write through L or D.
@@ -196,12 +206,19 @@ void KktSolver::ldl_solve(Eigen::VectorXd& x) const {
 
 void KktSolver::solve(const Eigen::VectorXd& dx0, const Eigen::VectorXd* r, Eigen::VectorXd& du, Eigen::VectorXd& dx,
                       int refinement_steps) {
+  solve(dx0, r, nullptr, du, dx, nullptr, refinement_steps);
+}
+
+void KktSolver::solve(const Eigen::VectorXd& dx0, const Eigen::VectorXd* r, const Eigen::VectorXd* p,
+                      Eigen::VectorXd& du, Eigen::VectorXd& dx, Eigen::VectorXd* nu, int refinement_steps) {
   if (!factorized_) throw InvalidArgument("KktSolver::solve: factorize() first");
   if (dx0.size() != n_ || !dx0.allFinite())
     throw InvalidArgument("KktSolver::solve: the initial deviation needs " + std::to_string(n_) + " finite entries");
   if (r && (r->size() != N_ * m_ || !r->allFinite()))
     throw InvalidArgument("KktSolver::solve: the linear input terms need N·m finite entries");
-  fill_rhs(dx0, r);
+  if (p && (p->size() != n_ || !p->allFinite()))
+    throw InvalidArgument("KktSolver::solve: the terminal linear term needs " + std::to_string(n_) + " finite entries");
+  fill_rhs(dx0, r, p);
   z_ = b_;
   ldl_solve(z_);
   // With a shifted factorization the refinement is an iteration that converges linearly (the
@@ -219,11 +236,14 @@ void KktSolver::solve(const Eigen::VectorXd& dx0, const Eigen::VectorXd* r, Eige
   }
   multiply(z_, r_);
   r_ = b_ - r_;
-  residual_ = r_.lpNorm<Eigen::Infinity>() / (norm_k_ * z_.lpNorm<Eigen::Infinity>() + b_.lpNorm<Eigen::Infinity>());
+  const double residual = r_.lpNorm<Eigen::Infinity>();
+  residual_ = residual == 0 ? 0.0 : residual / (norm_k_ * z_.lpNorm<Eigen::Infinity>() + b_.lpNorm<Eigen::Infinity>());
   du.resize(N_ * m_);
   dx.resize((N_ + 1) * n_);
+  if (nu) nu->resize((N_ + 1) * n_);
   for (Eigen::Index k = 0; k <= N_; ++k) {
     dx.segment(k * n_, n_) = z_.segment(state_index(k), n_);
+    if (nu) nu->segment(k * n_, n_) = z_.segment(multiplier_index(k), n_);
     if (k < N_) du.segment(k * m_, m_) = z_.segment(input_index(k), m_);
   }
 }
@@ -255,21 +275,27 @@ KktCheck check_against_recursion(const TrackingProblem& pr, const TrackingPolicy
     c.kkt_residual = std::max(c.kkt_residual, kkt.relative_residual());
     K0.col(i) = -(du.head(m) - du0.head(m));
   }
-  auto relative = [](double diff, double ref) { return diff / std::max(ref, 1e-300); };
-  c.first_gain = relative((K0 - policy.K.front()).norm(), policy.K.front().norm());
+  auto relative = [](double diff, double a, double b) {
+    const double scale = std::max(a, b);
+    return diff == 0 ? 0.0 : scale > 0 ? diff / scale : std::numeric_limits<double>::infinity();
+  };
+  c.first_gain = relative((K0 - policy.K.front()).norm(), policy.K.front().norm(), K0.norm());
   const TrackingTrajectory r = roll_out(pr, policy, Eigen::VectorXd::Zero(n));
-  double ff_diff = 0, ff_norm = 0, traj_diff = 0, traj_norm = 0;
+  double ff_diff = 0, ff_norm = 0, ff_kkt = 0, traj_diff = 0, traj_norm = 0, traj_kkt = 0;
   for (Eigen::Index k = 0; k < N; ++k) {
     const auto ku = static_cast<size_t>(k);
     const Eigen::VectorXd ff = -(du0.segment(k * m, m) + policy.K[ku] * dx0.segment(k * n, n));
     ff_diff += (ff - policy.feedforward[ku]).squaredNorm();
     ff_norm += policy.feedforward[ku].squaredNorm();
+    ff_kkt += ff.squaredNorm();
     traj_diff +=
         (du0.segment(k * m, m) - r.du[ku]).squaredNorm() + (dx0.segment((k + 1) * n, n) - r.dx[ku + 1]).squaredNorm();
     traj_norm += r.du[ku].squaredNorm() + r.dx[ku + 1].squaredNorm();
+    traj_kkt += du0.segment(k * m, m).squaredNorm() + dx0.segment((k + 1) * n, n).squaredNorm();
   }
-  c.feedforward = relative(std::sqrt(ff_diff), std::sqrt(ff_norm));
-  c.trajectory = relative(std::sqrt(traj_diff), std::sqrt(traj_norm));
+  c.feedforward = relative(std::sqrt(ff_diff), std::sqrt(ff_norm), std::sqrt(ff_kkt));
+  c.trajectory = relative(std::sqrt(traj_diff), std::sqrt(traj_norm), std::sqrt(traj_kkt));
+  c.agree = c.first_gain <= 1e-8 && c.feedforward <= 1e-8 && c.trajectory <= 1e-8 && c.kkt_residual <= 1e-12;
   c.kkt_unknowns = static_cast<long>(kkt.size());
   c.kkt_factor_nonzeros = kkt.factor_nonzeros();
   return c;

@@ -46,6 +46,11 @@ class KktSolver {
   /// refinement steps against the factorized matrix (each one a sparse product and a solve).
   void solve(const Eigen::VectorXd& dx0, const Eigen::VectorXd* input_linear, Eigen::VectorXd& du, Eigen::VectorXd& dx,
              int refinement_steps = 2);
+  /// As above, with a linear terminal term p_Nᵀδx_N added to the objective (terminal_linear: n
+  /// entries, or null) — a cost to go V(δx) = δxᵀPδx + 2pᵀδx taken as terminal cost has P_N = P and
+  /// this p — and the multipliers ν_0 … ν_N ((N+1)·n, stage-major) written when `multipliers` is set.
+  void solve(const Eigen::VectorXd& dx0, const Eigen::VectorXd* input_linear, const Eigen::VectorXd* terminal_linear,
+             Eigen::VectorXd& du, Eigen::VectorXd& dx, Eigen::VectorXd* multipliers, int refinement_steps = 2);
 
   /// ‖b − Kz‖∞ / (‖K‖∞‖z‖∞ + ‖b‖∞) of the last solve: the relative residual of the KKT system.
   double relative_residual() const { return residual_; }
@@ -55,13 +60,20 @@ class KktSolver {
   long factor_nonzeros() const { return static_cast<long>(Li_.size()); }
   Eigen::Index horizon() const { return N_; }
 
+  /// The last factorized matrix, dense (size()² doubles): for benchmarks and tests that compare with
+  /// a dense solve.
+  Eigen::MatrixXd dense_matrix() const;
+  /// The right-hand side of the last solve.
+  const Eigen::VectorXd& last_rhs() const { return b_; }
+
   /// Where an unknown sits (rows of the KKT system).
   Eigen::Index state_index(Eigen::Index k) const;
   Eigen::Index input_index(Eigen::Index k) const;
   Eigen::Index multiplier_index(Eigen::Index k) const;
 
  private:
-  void fill_rhs(const Eigen::VectorXd& dx0, const Eigen::VectorXd* input_linear);
+  void fill_rhs(const Eigen::VectorXd& dx0, const Eigen::VectorXd* input_linear,
+                const Eigen::VectorXd* terminal_linear);
   void multiply(const Eigen::VectorXd& z, Eigen::VectorXd& y) const;
   void ldl_solve(Eigen::VectorXd& x) const;
 
@@ -83,9 +95,11 @@ namespace bipedlqr::tvlqr {
 /// The tracking problem solved both ways and compared: the KKT system's first gain (from the n unit
 /// responses at knot 0), its feed-forward at every knot (from the response to δx_0 = 0, k_k =
 /// −(δu_k + K_k δx_k) with the recursion's K_k) and its trajectory from δx_0 = 0, against the
-/// recursion's; each a relative difference (‖·‖ of the difference over ‖·‖ of the recursion's).
+/// recursion's; each a relative difference (‖·‖ of the difference over the larger ‖·‖ of the two;
+/// 0 when both are zero).
 struct KktCheck {
   double first_gain = 0, feedforward = 0, trajectory = 0;
+  bool agree = false;                           ///< all three ≤ 1e-8 and the residual ≤ 1e-12
   double kkt_residual = 0;                      ///< the worst relative residual of the n + 1 solves
   double recursion_s = 0;                       ///< wall time of the recursion
   double kkt_factorize_s = 0, kkt_solve_s = 0;  ///< one numeric factorization, one solve (with refinement)

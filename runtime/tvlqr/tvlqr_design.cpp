@@ -26,9 +26,15 @@ TerminalWeight parse_terminal_weight(const std::string& name, const std::string&
 long periods_in(double duration, double h, const std::string& caller) {
   if (!(h > 0) || !std::isfinite(h))
     throw InvalidArgument(caller + ": the control period must be finite and positive (got " + format_number(h) + " s)");
+  if (!(duration > 0) || !std::isfinite(duration))
+    throw InvalidArgument(caller + ": the horizon must be finite and positive (got " + format_number(duration) + " s)");
   const double ratio = duration / h;
   const double count = std::round(ratio);
-  if (!(count >= 1) || std::abs(ratio - count) > 1e-9 * count || count > 1e8)
+  if (ratio > static_cast<double>(kMaxKnots) + 0.5)
+    throw InvalidArgument(caller + ": the control period " + format_number(h) + " s gives " + format_number(ratio, 3) +
+                          " knots over " + format_number(duration) + " s, more than " + std::to_string(kMaxKnots) +
+                          " (each holds its discrete model, gain and cost to go: about 20 kB)");
+  if (!(count >= 1) || std::abs(ratio - count) > 1e-9 * count)
     throw InvalidArgument(caller + ": the control period " + format_number(h) + " s does not divide the horizon " +
                           format_number(duration) + " s");
   return static_cast<long>(count);
@@ -102,7 +108,12 @@ TvlqrDesign design_tvlqr(const Model& model, const std::string& variant, const g
   }
   const DiscreteStage& final_stage = d.problem.stages.back();
   if (o.terminal == TerminalWeight::dare) {
-    d.terminal = solve_dare(final_stage.A, final_stage.B, d.problem.Q, d.problem.R, o.dare);
+    try {
+      d.terminal = solve_dare(final_stage.A, final_stage.B, d.problem.Q, d.problem.R, o.dare);
+    } catch (const NoSolution& e) {
+      throw NoSolution(fn + ": the terminal weight, the DARE of the last knot's model: " + e.what() +
+                       " (--terminal zero designs without it)");
+    }
     d.problem.P_final = d.terminal->P;
   } else {
     d.problem.P_final = Eigen::MatrixXd::Zero(nx, nx);

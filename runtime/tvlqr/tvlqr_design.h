@@ -71,8 +71,12 @@ struct TvlqrDesign {
 TvlqrDesign design_tvlqr(const Model& model, const std::string& variant, const gait::Reference& reference,
                          const TvlqrOptions& options);
 
-/// The number of periods h in `duration`, if h divides it to 1e-9 relative; throws InvalidArgument
-/// (the message begins with `caller` and names both) otherwise, or for h ≤ 0 or non-finite.
+/// The most knots a design holds (about 20 kB each: 2 GB).
+inline constexpr long kMaxKnots = 100'000;
+
+/// The number of periods h in `duration`, if h divides it to 1e-9 relative and gives at most
+/// kMaxKnots; throws InvalidArgument (the message begins with `caller` and names both) otherwise, or
+/// for h or the duration ≤ 0 or non-finite.
 long periods_in(double duration, double h, const std::string& caller);
 
 }  // namespace bipedlqr::tvlqr

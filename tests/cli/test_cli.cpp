@@ -409,7 +409,16 @@ TEST_CASE("reproduce --quick writes every file it promises; SVGs parse") {
   json j = json::parse(std::ifstream(out / "reproduce.json"));
   has_keys(j, {"model", "quick", "gait", "gains", "gamma_sweep_full", "second_controller", "under_actuated",
                "locked_left_knee", "physical", "single_joint_faults", "left_sweep", "walking", "designed_gait",
-               "fault_tolerance", "wall_time_s"});
+               "fault_tolerance", "controllers", "wall_time_s"});
+  // Section 13: the controllers under one torque limit; the MPC never exceeds it, the unlimited
+  // LQR does, and the TV-LQR with feed-forward tracks closer than the t = 0 LQR.
+  const json& cs = j["controllers"];
+  REQUIRE(cs["runs"].size() == 7);
+  CHECK(cs["runs"][6]["label"] == "MPC");
+  CHECK(cs["runs"][6]["time_above_limit_s"].get<double>() == 0);
+  CHECK(cs["runs"][0]["time_above_limit_s"].get<double>() > 0);
+  CHECK(cs["runs"][6]["cpu_per_control_step_s"].get<double>() > 0);
+  CHECK(cs["runs"][2]["pi_position"].get<double>() < cs["runs"][0]["pi_position"].get<double>());
   // Section 12: the fault study's strategies, as `faults --json` has them.
   const json& ft = j["fault_tolerance"]["thesis_gait"];
   REQUIRE(ft["strategies"].size() == 5);

@@ -31,6 +31,8 @@ TEST_CASE("tvlqr --json: the knots, the gains' summary, the predicted cost; the 
   CHECK(c["feedforward_rel_diff"].get<double>() < 1e-8);
   CHECK(c["trajectory_rel_diff"].get<double>() < 1e-8);
   CHECK(c["kkt_relative_residual"].get<double>() < 1e-12);
+  CHECK(c["agree"] == true);
+  cli_test::has_keys(j, {"ssp_s", "step_s", "gait_file", "gait_kind"});
   // A shorter horizon and a coarser period: fewer knots, and without the terminal weight another cost.
   const json short_zero = run_json("tvlqr --gamma 1e-7 --period 0.01 --horizon 0.5 --terminal zero --json");
   CHECK(short_zero["knots"] == 50);
@@ -76,6 +78,16 @@ TEST_CASE("TV-LQR: bad input exits 2 with the reason") {
       {"simulate --period 0.01", "applies to --controller tvlqr"},
       {"simulate --controller tvlqr --operating-torque thesis", "step instants"},
       {"simulate --controller mystery", "--controller"},
+      {"tvlqr --period 1e-9", "more than 100000"},
+      {"tvlqr --horizon 0", "--horizon"},
+      {"simulate --controller mpc --period 0.01 --horizon 0.015 --torque-limit 300", "horizon"},
+      {"simulate --controller mpc --period 0.01 --horizon 0.1 --resolve-period 0.2", "longer than the horizon"},
+      {"simulate --controller mpc --torque-limit 0", "--torque-limit"},
+      {"simulate --horizon 0.1", "applies to --controller mpc"},
+      {"simulate --controller mpc --variant right_ssp_free_left_knee", "full state"},
+      {"walk --controller tvlqr --steps 2", "one SSP"},
+      {"walk --controller mpc --steps 2", "one SSP"},
+      {"tune --scenario controller=tvlqr --max-evals 1", "not tuned"},
   };
   for (const auto& item : cases) {
     const std::string args = item.first, reason = item.second;
@@ -84,4 +96,42 @@ TEST_CASE("TV-LQR: bad input exits 2 with the reason") {
     CHECK(r.status == 2);
     CHECK(r.out.find(reason) != std::string::npos);
   }
+}
+
+TEST_CASE("simulate --controller mpc: within the torque limit, every solve converged, its figures in the JSON") {
+  const std::string common = "simulate --gamma 1e-7 --reference polynomial --period 0.01 --torque-limit 300 --json";
+  const json lqr = run_json("simulate --gamma 1e-7 --reference polynomial --feedforward --json");
+  const json mpc = run_json(common + " --controller mpc --horizon 0.1");
+  for (const auto& item : lqr.items()) CHECK_MESSAGE(mpc.contains(item.key()), "missing key " << item.key());
+  REQUIRE(mpc.contains("mpc"));
+  cli_test::has_keys(mpc["mpc"], {"solves", "iterations_mean", "iterations_max", "unconverged", "max_stationarity",
+                                  "max_complementarity", "max_abs_command_nm", "solve_time_s", "control_steps"});
+  CHECK(mpc["mpc"]["solves"] == 90);
+  CHECK(mpc["mpc"]["unconverged"] == 0);
+  CHECK(mpc["inputs"]["controller"] == "mpc");
+  CHECK(mpc["inputs"]["mpc_horizon_s"].get<double>() == doctest::Approx(0.1));
+  CHECK(mpc["cpu_per_control_step_s"].get<double>() > 0);
+  double lqr_peak = 0, mpc_peak = 0;
+  for (const auto& item : lqr["peak_torque_nm"].items()) lqr_peak = std::max(lqr_peak, item.value().get<double>());
+  for (const auto& item : mpc["peak_torque_nm"].items()) mpc_peak = std::max(mpc_peak, item.value().get<double>());
+  CHECK(lqr_peak > 300);
+  CHECK(mpc_peak <= 300 * (1 + 1e-12));
+  // Re-solving every second period: half the solves.
+  const json every_other = run_json(common + " --controller mpc --horizon 0.1 --resolve-period 0.02");
+  CHECK(every_other["mpc"]["solves"] == 45);
+  // The text report names the controller and the MPC's figures.
+  const auto text =
+      run("simulate --gamma 1e-7 --reference polynomial --period 0.01 --torque-limit 300 --controller mpc "
+          "--horizon 0.1");
+  REQUIRE(text.status == 0);
+  CHECK(text.out.find("controller: mpc (right_ssp)") != std::string::npos);
+  CHECK(text.out.find("MPC: 90 solves") != std::string::npos);
+}
+
+TEST_CASE("tvlqr: a disagreement between the KKT system and the recursion is flagged, not hidden") {
+  const auto r = run_all("tvlqr --gamma 1e-20 --terminal zero --json");
+  REQUIRE(r.status == 0);
+  const std::string json_text = r.out.substr(r.out.find('{'));
+  CHECK(json_text.find("\"agree\": false") != std::string::npos);
+  CHECK(r.out.find("warning: the KKT system and the recursion differ") != std::string::npos);
 }

@@ -1,0 +1,76 @@
+// The tracking problem with box constraints on the inputs, l_k ≤ δu_k ≤ h_k (an actuator's torque
+// limit), solved by a primal-dual interior-point method whose every Newton system is the sparse
+// KKT system of kkt_solver.h with the barrier's diagonal added to the R blocks.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "runtime/tvlqr/kkt_solver.h"
+#include "runtime/tvlqr/tracking_problem.h"
+
+namespace bipedlqr::tvlqr {
+
+struct BoxQpOptions {
+  /// Converged when the relative complementarity (the duality gap Σ sᵢλᵢ over the cost's scale) is
+  /// at most `tolerance` and the relative stationarity residual at most `stationarity_tolerance`.
+  /// The slacks are the inputs' distances to their bounds, computed from the inputs: near a bound
+  /// they lose digits to cancellation, which puts a floor of about 1e-8 under the stationarity.
+  double tolerance = 1e-9;
+  double stationarity_tolerance = 1e-7;
+  int max_iterations = 60;
+  /// The fraction of the way to the boundary a step may go (keeps the iterates strictly inside).
+  double step_fraction = 0.995;
+};
+
+/// The solution and how it was reached.
+struct BoxQpResult {
+  Eigen::VectorXd du;                                    ///< N·m, stage-major, strictly inside the box
+  Eigen::VectorXd dx;                                    ///< (N+1)·n: the discrete model's states under du
+  Eigen::VectorXd lower_multipliers, upper_multipliers;  ///< N·m, ≥ 0
+  int iterations = 0;
+  bool converged = false;
+  /// ‖R δu − Bᵀν − λ_l + λ_h‖∞ (and the state rows) over the largest of its terms: the KKT residual.
+  double stationarity = 0;
+  /// Σ (s_l λ_l + s_h λ_h) over (|cost| + the smallest positive scale): the relative duality gap.
+  double complementarity = 0;
+  double max_slack_product = 0;  ///< max_i sᵢλᵢ
+  double cost = 0;               ///< the tracking cost of du from δx_0 (trajectory_cost)
+};
+
+/// A primal-dual interior-point method (Mehrotra's predictor–corrector, as in Wright, "Primal-dual
+/// interior-point methods", SIAM 1997, ch. 10; Rao, Wright & Rawlings, JOTA 99(3), 1998, for the
+/// structure of MPC's Newton systems). Chosen over an active-set method because its Newton systems
+/// keep one sparsity pattern — the barrier only adds λ/s to the diagonal of the R blocks — so the
+/// KKT factorization's symbolic analysis is done once per horizon, and because the iterates stay
+/// strictly inside the box: every input it ever returns respects the limits exactly. Its cost is one
+/// numeric factorization and two solves per iteration; it does not warm-start as well as an active
+/// set (a warm start here only sets the first inputs).
+/// The iterates satisfy the dynamics exactly (each is the solution of a KKT system with them as
+/// constraints), so the only residuals are stationarity and complementarity.
+class BoxQpSolver {
+ public:
+  /// For horizon N, n states, m inputs (the KKT solver's symbolic analysis). Throws as KktSolver.
+  BoxQpSolver(Eigen::Index horizon, Eigen::Index num_states, Eigen::Index num_inputs,
+              const BoxQpOptions& options = BoxQpOptions());
+
+  /// Solves from δx_0 = dx0 with the box lower ≤ δu ≤ upper (N·m each, stage-major) and the linear
+  /// terminal term p_N (n, or null: see KktSolver::solve). warm_du (N·m, or null): a first guess for
+  /// the inputs, moved inside the box. Throws InvalidArgument for sizes, non-finite data or an empty
+  /// box (an entry with lower ≥ upper: no input satisfies it), NoSolution as KktSolver::factorize.
+  /// A run out of iterations returns converged = false with the figures it reached.
+  const BoxQpResult& solve(const TrackingProblem& problem, const Eigen::VectorXd& dx0, const Eigen::VectorXd& lower,
+                           const Eigen::VectorXd& upper, const Eigen::VectorXd* terminal_linear = nullptr,
+                           const Eigen::VectorXd* warm_du = nullptr);
+
+  const BoxQpResult& result() const { return result_; }
+  Eigen::Index horizon() const { return kkt_.horizon(); }
+
+ private:
+  KktSolver kkt_;
+  BoxQpOptions options_;
+  Eigen::Index n_, m_;
+  BoxQpResult result_;
+  Eigen::VectorXd W_, r_, du_, dx_, nu_, du_aff_, dx_aff_, nu_aff_, ds_l_, dl_l_, ds_h_, dl_h_;
+};
+
+}  // namespace bipedlqr::tvlqr
