@@ -95,10 +95,10 @@ WalkSpec make_walk_spec(WalkArgs a, bool without_faults) {
                             "passive --variant leave (their joint is passive from the first step); use --fault-step K");
   WalkSpec w;
   w.step = make_spec(a);
-  if (w.step.controller_kind != ControllerKind::lqr)
+  if (w.step.controller_kind != ControllerKind::lqr && !w.step.faults.empty())
     throw InvalidArgument("--controller " + a.controller +
-                          ": a walk's controllers are LQR designs per step (full or reduced); the TV-LQR and the MPC "
-                          "run on one SSP (simulate, sweep)");
+                          ": a walk with a failed joint runs LQR designs (full, reduced, or a fault walk's strategy); "
+                          "the TV-LQR and the MPC are designed for the healthy biped");
   w.steps = a.steps;
   if (!without_faults) {
     const int fault_step = a.fault_step ? a.fault_step : 1;

@@ -33,7 +33,7 @@ SimulationOptions simulation_options(const ExperimentSpec& s) {
   so.duration = s.ssp;
   so.step = s.step;
   so.reference = s.reference;
-  so.feedforward = s.feedforward;
+  so.feedforward = s.feedforward || s.controller_kind == ControllerKind::mpc;  // the MPC's command is its whole input
   so.torque_limit = s.torque_limit;
   so.integrator = s.integrator;
   so.detect_falls = s.detect_falls;
@@ -97,7 +97,6 @@ ExperimentResult run_experiment(const ExperimentSpec& s) {
       throw InvalidArgument("run_experiment: the MPC reads the phase's state: design it on the phase (" + s.phase +
                             "), not " + cv);
     so.supervisor = &*mpc;
-    so.feedforward = true;  // the MPC's command is its whole input
   }
   out.sim = simulate(m, s.phase, g, schedule, s.faults, so);
   if (mpc) {

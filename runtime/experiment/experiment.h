@@ -87,7 +87,8 @@ struct ExperimentResult {
 /// the reduced design, the operating torque, Δ and the lock angle of the spec.
 LqrDesignOptions design_options(const ExperimentSpec& spec, double at);
 /// The simulation options of the spec's run: t_f, Δ, the reference, feed-forward, torque limit,
-/// integrator, fall criterion, on-failure action and ground (x0, touchdown: unset).
+/// integrator, fall criterion, on-failure action and ground (x0, touchdown: unset); feed-forward is on
+/// for the MPC, whose command (u*, K = 0) is its whole input.
 SimulationOptions simulation_options(const ExperimentSpec& spec);
 
 /// Runs the experiment. Throws InvalidArgument for a bad spec (unknown model or variant, a gait

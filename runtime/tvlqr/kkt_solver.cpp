@@ -218,6 +218,7 @@ void KktSolver::solve(const Eigen::VectorXd& dx0, const Eigen::VectorXd* r, cons
     throw InvalidArgument("KktSolver::solve: the linear input terms need N·m finite entries");
   if (p && (p->size() != n_ || !p->allFinite()))
     throw InvalidArgument("KktSolver::solve: the terminal linear term needs " + std::to_string(n_) + " finite entries");
+  if (!p && last_->p_final.size()) p = &last_->p_final;
   fill_rhs(dx0, r, p);
   z_ = b_;
   ldl_solve(z_);

@@ -14,7 +14,7 @@
 namespace bipedlqr::tvlqr {
 
 /// The KKT system of
-///   minimize ½ Σ_{k<N} (δx_kᵀ Q δx_k + δu_kᵀ (R + W_k) δu_k) + ½ δx_Nᵀ P_N δx_N + Σ_{k<N} r_kᵀ δu_k
+///   minimize ½ Σ_{k<N} (δx_kᵀ Q δx_k + δu_kᵀ (R + W_k) δu_k) + ½ δx_Nᵀ P_N δx_N + p_Nᵀδx_N + Σ_{k<N} r_kᵀ δu_k
 ///   subject to δx_{k+1} = A_k δx_k + B_k δu_k + c_k,  δx_0 = x̄,
 /// (W_k ≥ 0 diagonal, r_k: what an interior-point method adds; zero for the plain tracking problem,
 /// whose minimizer this is) with multipliers ν_0 (the initial condition) and ν_{k+1} (the dynamics):
@@ -47,8 +47,8 @@ class KktSolver {
   void solve(const Eigen::VectorXd& dx0, const Eigen::VectorXd* input_linear, Eigen::VectorXd& du, Eigen::VectorXd& dx,
              int refinement_steps = 2);
   /// As above, with a linear terminal term p_Nᵀδx_N added to the objective (terminal_linear: n
-  /// entries, or null) — a cost to go V(δx) = δxᵀPδx + 2pᵀδx taken as terminal cost has P_N = P and
-  /// this p — and the multipliers ν_0 … ν_N ((N+1)·n, stage-major) written when `multipliers` is set.
+  /// entries, or null: the problem's p_final, if any) — a cost to go V(δx) = δxᵀPδx + 2pᵀδx taken as terminal cost has
+  /// P_N = P and this p — and the multipliers ν_0 … ν_N ((N+1)·n, stage-major) written when `multipliers` is set.
   void solve(const Eigen::VectorXd& dx0, const Eigen::VectorXd* input_linear, const Eigen::VectorXd* terminal_linear,
              Eigen::VectorXd& du, Eigen::VectorXd& dx, Eigen::VectorXd* multipliers, int refinement_steps = 2);
 

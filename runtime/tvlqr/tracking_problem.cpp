@@ -37,7 +37,9 @@ void check_problem(const TrackingProblem& pr, const char* caller) {
   if (m < 1 || pr.R.cols() != m) throw InvalidArgument(where(caller) + "R must be square and non-empty");
   if (pr.P_final.rows() != n || pr.P_final.cols() != n)
     throw InvalidArgument(where(caller) + "the terminal weight must be " + std::to_string(n) + "×" + std::to_string(n));
-  if (!pr.Q.allFinite() || !pr.R.allFinite() || !pr.P_final.allFinite())
+  if (pr.p_final.size() != 0 && pr.p_final.size() != n)
+    throw InvalidArgument(where(caller) + "the terminal linear term needs " + std::to_string(n) + " entries (or none)");
+  if (!pr.Q.allFinite() || !pr.R.allFinite() || !pr.P_final.allFinite() || !pr.p_final.allFinite())
     throw InvalidArgument(where(caller) + "Q, R and the terminal weight must be finite");
   check_symmetric(pr.Q, "Q", caller);
   check_symmetric(pr.R, "R", caller);
@@ -76,7 +78,7 @@ TrackingPolicy solve_riccati_recursion(const TrackingProblem& pr) {
   out.p.resize(static_cast<size_t>(N + 1));
   out.s.resize(static_cast<size_t>(N + 1));
   out.P.back() = pr.P_final;
-  out.p.back() = Eigen::VectorXd::Zero(n);
+  out.p.back() = pr.p_final.size() ? pr.p_final : Eigen::VectorXd::Zero(n);
   out.s.back() = 0;
   Eigen::MatrixXd PB(n, m), S(m, m), Acl(n, n);
   Eigen::VectorXd w(n), e(n);
@@ -137,7 +139,7 @@ double trajectory_cost(const TrackingProblem& pr, const Eigen::VectorXd& dx0, co
     cost += x.dot(pr.Q * x) + du[k].dot(pr.R * du[k]);
     x = pr.stages[k].A * x + pr.stages[k].B * du[k] + pr.stages[k].c;
   }
-  return cost + x.dot(pr.P_final * x);
+  return cost + x.dot(pr.P_final * x) + (pr.p_final.size() ? 2 * pr.p_final.dot(x) : 0.0);
 }
 
 }  // namespace bipedlqr::tvlqr

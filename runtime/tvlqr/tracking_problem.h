@@ -16,13 +16,15 @@ struct DiscreteStage {
   Eigen::VectorXd c;  ///< n: what the reference itself misses by in one period (zero on a trajectory)
 };
 
-/// minimize  Σ_{k<N} (δx_kᵀ Q δx_k + δu_kᵀ R δu_k) + δx_Nᵀ P_N δx_N
+/// minimize  Σ_{k<N} (δx_kᵀ Q δx_k + δu_kᵀ R δu_k) + δx_Nᵀ P_N δx_N + 2 p_Nᵀ δx_N
 /// subject to δx_{k+1} = A_k δx_k + B_k δu_k + c_k,  δx_0 given.
 struct TrackingProblem {
   std::vector<DiscreteStage> stages;  ///< N ≥ 1
   Eigen::MatrixXd Q;                  ///< n×n symmetric positive semidefinite
   Eigen::MatrixXd R;                  ///< m×m symmetric positive definite
   Eigen::MatrixXd P_final;            ///< n×n symmetric positive semidefinite: the terminal weight
+  /// n, or empty (zero): a linear terminal term 2 p_Nᵀδx_N (a cost to go taken as terminal cost).
+  Eigen::VectorXd p_final;
 
   Eigen::Index num_states() const { return Q.rows(); }
   Eigen::Index num_inputs() const { return R.rows(); }
@@ -48,7 +50,7 @@ struct TrackingPolicy {
   double predicted_cost(const Eigen::VectorXd& dx0) const;
 };
 
-/// The backward Riccati recursion from P_N = P_final, p_N = 0, s_N = 0:
+/// The backward Riccati recursion from P_N = P_final, p_N = p_final (or 0), s_N = 0:
 ///   S = R + BᵀP'B,  K = S⁻¹BᵀP'A,  k = S⁻¹Bᵀ(P'c + p'),
 ///   P = Q + Aᵀ P' (A − BK)  (symmetrized),  p = Kᵀ R k + (A − BK)ᵀ (P'(c − Bk) + p'),
 ///   s = s' + kᵀRk + (c − Bk)ᵀP'(c − Bk) + 2p'ᵀ(c − Bk).

@@ -23,6 +23,51 @@ TerminalWeight parse_terminal_weight(const std::string& name, const std::string&
   return parse_enum(kTerminalNames, name, what);
 }
 
+void fill_schedule(TvlqrDesign& d, const std::string& variant) {
+  d.schedule.clear();
+  for (size_t k = 0; k < d.policy.K.size(); ++k)
+    d.schedule.push_back(ScheduledController{
+        d.times[k], ControllerDesign{d.policy.K[k], d.state_names, d.input_names, d.u_star[k] - d.policy.feedforward[k],
+                                     variant + " TV-LQR @ t=" + format_number(d.times[k])}});
+}
+
+int close_cycle(std::vector<TvlqrDesign*>& designs, const std::vector<std::string>& variants,
+                const std::vector<Eigen::MatrixXd>& jumps, const std::vector<Eigen::VectorXd>& offsets,
+                double tolerance, int max_sweeps) {
+  const size_t count = designs.size();
+  if (count == 0 || variants.size() != count || jumps.size() != count || offsets.size() != count)
+    throw InvalidArgument("close_cycle: one variant, jump and offset per design needed");
+  for (size_t i = 0; i < count; ++i) {
+    const Eigen::Index from = designs[i]->problem.num_states(), to = designs[(i + 1) % count]->problem.num_states();
+    if (jumps[i].rows() != to || jumps[i].cols() != from || offsets[i].size() != to)
+      throw InvalidArgument("close_cycle: the transition after design " + std::to_string(i) + " must be " +
+                            std::to_string(to) + "×" + std::to_string(from));
+  }
+  double change = 0;
+  for (int sweep = 1; sweep <= max_sweeps; ++sweep) {
+    change = 0;
+    // Backwards around the cycle: each design's terminal cost from the next one's cost to go.
+    for (size_t r = 0; r < count; ++r) {
+      const size_t i = count - 1 - r;
+      TvlqrDesign& d = *designs[i];
+      const TvlqrDesign& next = *designs[(i + 1) % count];
+      const Eigen::MatrixXd& J = jumps[i];
+      Eigen::MatrixXd P = J.transpose() * next.policy.P.front() * J;
+      d.problem.P_final = 0.5 * (P + P.transpose());
+      d.problem.p_final = J.transpose() * (next.policy.P.front() * offsets[i] + next.policy.p.front());
+      const Eigen::MatrixXd before = d.policy.P.front();
+      d.policy = solve_riccati_recursion(d.problem);
+      change = std::max(change, (d.policy.P.front() - before).norm() / std::max(before.norm(), 1e-300));
+    }
+    if (change <= tolerance) {
+      for (size_t i = 0; i < count; ++i) fill_schedule(*designs[i], variants[i]);
+      return sweep;
+    }
+  }
+  throw NoSolution("close_cycle: the periodic cost to go did not converge in " + std::to_string(max_sweeps) +
+                   " sweeps (last relative change " + format_number(change, 3) + ")");
+}
+
 long periods_in(double duration, double h, const std::string& caller) {
   if (!(h > 0) || !std::isfinite(h))
     throw InvalidArgument(caller + ": the control period must be finite and positive (got " + format_number(h) + " s)");

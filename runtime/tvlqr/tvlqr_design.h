@@ -71,6 +71,21 @@ struct TvlqrDesign {
 TvlqrDesign design_tvlqr(const Model& model, const std::string& variant, const gait::Reference& reference,
                          const TvlqrOptions& options);
 
+/// The design's schedule from its policy (what design_tvlqr fills; again after the policy changed).
+void fill_schedule(TvlqrDesign& design, const std::string& variant);
+
+/// A periodic walk: the designs of its steps in order (a cycle: the last step is followed by the
+/// first), joined at each touchdown by the linearized transition δx⁺ = J_i δx⁻ + c_i from the end of
+/// design i to the start of design i + 1. Each design's terminal cost becomes the next one's cost to
+/// go carried back through the transition, P_N = J_iᵀ P_0' J_i, p_N = J_iᵀ (P_0' c_i + p_0'), and the
+/// recursions are repeated until the cost to go at every step's start changes by less than
+/// `tolerance` (relative) — the periodic solution of the cycle's Riccati recursion, started from each
+/// design's own terminal weight. Returns the sweeps taken; throws NoSolution if `max_sweeps` do not
+/// converge (the message gives the last change), InvalidArgument for sizes that do not chain.
+int close_cycle(std::vector<TvlqrDesign*>& designs, const std::vector<std::string>& variants,
+                const std::vector<Eigen::MatrixXd>& jumps, const std::vector<Eigen::VectorXd>& offsets,
+                double tolerance = 1e-10, int max_sweeps = 200);
+
 /// The most knots a design holds (about 20 kB each: 2 GB).
 inline constexpr long kMaxKnots = 100'000;
 

@@ -110,7 +110,51 @@ Walker::Walker(WalkSpec spec) : spec_(std::move(spec)) {
   controllers_.resize(2);
 }
 
+const tvlqr::TvlqrDesign& Walker::tvlqr_design(int k) {
+  if (tvlqr_.empty()) {
+    const ExperimentSpec& s = spec_.step;
+    const Model& m = find_model(s.model);
+    tvlqr::TvlqrOptions o;
+    o.period = s.control_period;
+    o.weights = design_options(s, 0);
+    o.terminal = s.terminal;
+    std::vector<tvlqr::TvlqrDesign> designs;
+    for (int p = 0; p < 2; ++p) {
+      const gait::Reference ref(gaits_[static_cast<std::size_t>(p)], s.step, s.reference);
+      try {
+        designs.push_back(tvlqr::design_tvlqr(m, controller_variant_[static_cast<std::size_t>(p)], ref, o));
+      } catch (const NoSolution& e) {
+        throw NoSolution("walk: designing the TV-LQR of " + controller_variant_[static_cast<std::size_t>(p)] + ": " +
+                         e.what());
+      }
+      ++designs_;
+    }
+    // The transitions linearized about each reference's end, by central differences.
+    std::vector<Eigen::MatrixXd> jumps;
+    std::vector<VectorXd> offsets;
+    for (int p = 0; p < 2; ++p) {
+      const VectorXd& x_end = designs[static_cast<std::size_t>(p)].x_star.back();
+      const VectorXd next0 = transition(p, x_end);
+      Eigen::MatrixXd J(next0.size(), x_end.size());
+      for (Eigen::Index i = 0; i < x_end.size(); ++i) {
+        const double h = 1e-6 * std::max(1.0, std::abs(x_end(i)));
+        VectorXd a = x_end, b = x_end;
+        a(i) += h;
+        b(i) -= h;
+        J.col(i) = (transition(p, a) - transition(p, b)) / (2 * h);
+      }
+      jumps.push_back(J);
+      offsets.push_back(next0 - designs[static_cast<std::size_t>((p + 1) % 2)].x_star.front());
+    }
+    std::vector<tvlqr::TvlqrDesign*> cycle{&designs[0], &designs[1]};
+    cycle_sweeps_ = tvlqr::close_cycle(cycle, controller_variant_, jumps, offsets);
+    tvlqr_ = std::move(designs);
+  }
+  return tvlqr_[static_cast<std::size_t>(k % 2)];
+}
+
 const std::vector<ScheduledController>& Walker::controllers(int k) {
+  if (spec_.step.controller_kind != ControllerKind::lqr) return tvlqr_design(k).schedule;
   auto& cached = controllers_[static_cast<std::size_t>(k % 2)];
   if (!cached.empty()) return cached;
   const ExperimentSpec& s = spec_.step;
@@ -159,6 +203,27 @@ WalkStep Walker::run_step(int k, const std::optional<VectorXd>& x0, double start
       }
       faults.push_back(f);
     }
+  if (s.controller_kind == ControllerKind::mpc) {
+    tvlqr::MpcOptions mo;
+    mo.horizon = s.mpc_horizon;
+    mo.resolve_period = s.mpc_resolve_period;
+    mo.torque_limit = s.torque_limit;
+    tvlqr::MpcController mpc(tvlqr_design(k), mo);
+    const std::vector<ScheduledController> first = mpc.initial_schedule(x0 ? *x0 : reference_start(k));
+    WalkStep st = run_step(k, x0, start_time, faults, &first, &mpc);
+    const tvlqr::MpcStats& m = mpc.stats();
+    tvlqr::MpcStats& sum = mpc_stats_ ? *mpc_stats_ : mpc_stats_.emplace();
+    sum.solves += m.solves;
+    sum.iterations += m.iterations;
+    sum.max_iterations = std::max(sum.max_iterations, m.max_iterations);
+    sum.unconverged += m.unconverged;
+    sum.max_stationarity = std::max(sum.max_stationarity, m.max_stationarity);
+    sum.max_complementarity = std::max(sum.max_complementarity, m.max_complementarity);
+    sum.max_abs_command = std::max(sum.max_abs_command, m.max_abs_command);
+    sum.solve_time_s += m.solve_time_s;
+    sum.control_steps += m.control_steps;
+    return st;
+  }
   return run_step(k, x0, start_time, faults, nullptr, nullptr);
 }
 
@@ -458,6 +523,8 @@ WalkResult Walker::walk() {
   }
   res.completed = res.failure_kind == WalkFailure::none;
   res.designs = designs_;
+  res.cycle_sweeps = cycle_sweeps_;
+  res.mpc = mpc_stats_;
   res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return res;
 }

@@ -134,6 +134,10 @@ struct WalkResult {
   int failed_step = -1;  ///< 0-based index of the step that failed, −1
   std::vector<WalkStep> steps;
   int designs = 0;  ///< controller designs solved (one per phase and schedule time)
+  /// TV-LQR and MPC walks: the sweeps that made the two phases' designs periodic through the
+  /// impact (tvlqr::close_cycle), and the MPC's solves over the whole walk.
+  int cycle_sweeps = 0;
+  std::optional<tvlqr::MpcStats> mpc;
   double wall_time_s = 0;
 };
 
@@ -180,6 +184,13 @@ class Walker {
   /// reference the gait's own velocity — a designed gait starts moving).
   Eigen::VectorXd reference_start(int k) const;
   int designs() const { return designs_; }
+  /// TV-LQR and MPC walks (ControllerKind::tvlqr, mpc): the TV-LQR of step k's phase, designed once
+  /// for both phases along their gaits at the spec's control period and joined at each touchdown by
+  /// the transition linearized by central differences about the reference's end (the impact map and
+  /// relabelling; constant with DoubleSupportMode::reset), so that each step's terminal cost is the
+  /// next step's cost to go (tvlqr::close_cycle: the walk's periodic TV-LQR).
+  const tvlqr::TvlqrDesign& tvlqr_design(int k);
+  int cycle_sweeps() const { return cycle_sweeps_; }
 
  private:
   WalkSpec spec_;
@@ -188,6 +199,9 @@ class Walker {
   std::vector<std::string> controller_variant_;                // per phase
   std::vector<std::vector<ScheduledController>> controllers_;  // per phase, empty until designed
   int designs_ = 0;
+  std::vector<tvlqr::TvlqrDesign> tvlqr_;  // per phase, empty until designed
+  int cycle_sweeps_ = 0;
+  std::optional<tvlqr::MpcStats> mpc_stats_;  // summed over the steps of an MPC walk
 };
 
 }  // namespace bipedlqr

@@ -81,6 +81,16 @@ json walk_json(const WalkResult& w) {
   j["steps"] = steps;
   j["hip_progress_m"] = json_number(progress);
   j["designs"] = w.designs;
+  if (s.step.controller_kind != ControllerKind::lqr) j["cycle_sweeps"] = w.cycle_sweeps;
+  if (w.mpc)
+    j["mpc"] = json{{"solves", w.mpc->solves},
+                    {"iterations_max", w.mpc->max_iterations},
+                    {"unconverged", w.mpc->unconverged},
+                    {"max_stationarity", json_number(w.mpc->max_stationarity)},
+                    {"max_complementarity", json_number(w.mpc->max_complementarity)},
+                    {"max_abs_command_nm", json_number(w.mpc->max_abs_command)},
+                    {"cpu_per_control_step_s",
+                     json_number(w.mpc->solve_time_s / static_cast<double>(std::max(1L, w.mpc->control_steps)))}};
   j["wall_time_s"] = json_number(w.wall_time_s);
   return j;
 }

@@ -2,6 +2,7 @@
 // JSON, a gait file, and bad input (exit 2).
 #include <doctest/doctest.h>
 
+#include <filesystem>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -85,8 +86,7 @@ TEST_CASE("TV-LQR: bad input exits 2 with the reason") {
       {"simulate --controller mpc --torque-limit 0", "--torque-limit"},
       {"simulate --horizon 0.1", "applies to --controller mpc"},
       {"simulate --controller mpc --variant right_ssp_free_left_knee", "full state"},
-      {"walk --controller tvlqr --steps 2", "one SSP"},
-      {"walk --controller mpc --steps 2", "one SSP"},
+      {"walk --controller tvlqr --steps 2 --fault free:left_knee@0.3", "healthy biped"},
       {"tune --scenario controller=tvlqr --max-evals 1", "not tuned"},
   };
   for (const auto& item : cases) {
@@ -134,4 +134,32 @@ TEST_CASE("tvlqr: a disagreement between the KKT system and the recursion is fla
   const std::string json_text = r.out.substr(r.out.find('{'));
   CHECK(json_text.find("\"agree\": false") != std::string::npos);
   CHECK(r.out.find("warning: the KKT system and the recursion differ") != std::string::npos);
+}
+
+TEST_CASE("walk --controller tvlqr|mpc: the two phases' designs joined through the impact walk a designed gait") {
+  const std::string gait = std::string(WORK_DIR) + "/designed.toml";
+  std::filesystem::create_directories(WORK_DIR);
+  REQUIRE(run("gait design --starts 1 --verify-steps 2 --out " + gait).status == 0);
+  const std::string common = "walk --steps 6 --gamma 1e-7 --gait " + gait + " --json";
+  const json lqr = run_json(common + " --feedforward");
+  const json tv = run_json(common + " --feedforward --controller tvlqr --period 0.01");
+  REQUIRE(lqr["status"] == "completed");
+  REQUIRE(tv["status"] == "completed");
+  CHECK(tv["cycle_sweeps"].get<int>() >= 2);
+  CHECK(tv["designs"] == 2);
+  // The periodic TV-LQR tracks every step closer than the LQR (a design every 0.1 s of each step).
+  for (std::size_t k = 1; k < 6; ++k)
+    CHECK(tv["steps"][k]["pi_position"].get<double>() < lqr["steps"][k]["pi_position"].get<double>());
+  // The MPC under a limit below the gait's own peak torque walks it and never exceeds the limit.
+  const json mpc = run_json("walk --steps 3 --gamma 1e-7 --gait " + gait +
+                            " --json --controller mpc --period 0.01 --horizon 0.1 --torque-limit 12");
+  REQUIRE(mpc["status"] == "completed");
+  REQUIRE(mpc.contains("mpc"));
+  CHECK(mpc["mpc"]["solves"].get<int>() >= 3 * 70);
+  CHECK(mpc["mpc"]["max_abs_command_nm"].get<double>() <= 12 * (1 + 1e-12));
+  for (const auto& step : mpc["steps"])
+    for (const auto& item : step["peak_torque_nm"].items()) CHECK(item.value().get<double>() <= 12 * (1 + 1e-12));
+  // A failed joint is not the TV-LQR's.
+  const auto refused = run_all("walk --steps 2 --controller tvlqr --fault free:left_knee@0.3");
+  CHECK(refused.status == 2);
 }

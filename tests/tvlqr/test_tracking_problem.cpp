@@ -11,6 +11,7 @@
 #include "runtime/riccati/dare.h"
 #include "runtime/tvlqr/kkt_solver.h"
 #include "runtime/tvlqr/tracking_problem.h"
+#include "runtime/tvlqr/tvlqr_design.h"
 
 using namespace bipedlqr;
 using namespace bipedlqr::tvlqr;
@@ -220,4 +221,38 @@ TEST_CASE("no terminal weight: the KKT system's shifted factorization, refined, 
   // Asked for no refinement, the shifted solve still iterates until converged.
   kkt.solve(x0, nullptr, du, dx, 0);
   CHECK(kkt.relative_residual() < 1e-14);
+}
+
+TEST_CASE("close_cycle: two time-invariant steps joined by the identity converge to the DARE's cost to go") {
+  std::mt19937 rng(9);
+  const Eigen::Index n = 3, m = 2, N = 20;
+  const MatrixXd A = MatrixXd::Identity(n, n) * 1.04 + random_matrix(rng, n, n, 0.1);
+  const MatrixXd B = random_matrix(rng, n, m, 0.5);
+  auto design = [&] {
+    TvlqrDesign d;
+    for (Eigen::Index k = 0; k < N; ++k) d.problem.stages.push_back({A, B, VectorXd::Zero(n)});
+    d.problem.Q = MatrixXd::Identity(n, n);
+    d.problem.R = 0.3 * MatrixXd::Identity(m, m);
+    d.problem.P_final = MatrixXd::Zero(n, n);
+    d.policy = solve_riccati_recursion(d.problem);
+    for (Eigen::Index k = 0; k <= N; ++k) d.times.push_back(0.01 * static_cast<double>(k));
+    d.u_star.assign(N, VectorXd::Zero(m));
+    d.state_names = {"a", "b", "c"};
+    d.input_names = {"u", "v"};
+    return d;
+  };
+  TvlqrDesign first = design(), second = design();
+  std::vector<TvlqrDesign*> cycle{&first, &second};
+  const int sweeps = close_cycle(cycle, {"x", "y"}, {MatrixXd::Identity(n, n), MatrixXd::Identity(n, n)},
+                                 {VectorXd::Zero(n), VectorXd::Zero(n)});
+  CHECK(sweeps > 1);
+  const DareResult dare = solve_dare(A, B, first.problem.Q, first.problem.R);
+  CHECK(relative(first.policy.P.front(), dare.P) < 1e-8);
+  CHECK(relative(second.policy.K.back(), dare.K) < 1e-8);  // the last gain too: the cycle never ends
+  REQUIRE(first.schedule.size() == static_cast<size_t>(N));
+  CHECK(first.schedule.back().design.K.isApprox(first.policy.K.back()));
+  // A jump of the wrong size is refused.
+  CHECK_THROWS_AS(close_cycle(cycle, {"x", "y"}, {MatrixXd::Identity(n, n), MatrixXd::Identity(2, 3)},
+                              {VectorXd::Zero(n), VectorXd::Zero(n)}),
+                  InvalidArgument);
 }
