@@ -9,46 +9,27 @@
 #include "runtime/common/enum_names.h"
 #include "runtime/common/error.h"
 #include "runtime/riccati/dare_solver_impl.h"
+#include "runtime/riccati/input_checks.h"
 
 namespace bipedlqr {
 
 using dare_internal::kEps;
 using riccati_internal::query_size;
+using riccati_internal::size_string;
 using riccati_internal::to_int;
 
 namespace {
-
-double max_abs(const Eigen::Ref<const Eigen::MatrixXd>& X) { return X.size() == 0 ? 0.0 : X.cwiseAbs().maxCoeff(); }
 
 double norm1(const Eigen::Ref<const Eigen::MatrixXd>& X) {
   return X.size() == 0 ? 0.0 : X.cwiseAbs().colwise().sum().maxCoeff();
 }
 
-std::string size_string(const Eigen::Ref<const Eigen::MatrixXd>& X) {
-  return std::to_string(X.rows()) + "x" + std::to_string(X.cols());
-}
-
+// The caller errors, named for this solver.
 void check_input(const char* name, const Eigen::Ref<const Eigen::MatrixXd>& X, Eigen::Index rows, Eigen::Index cols) {
-  if (X.rows() != rows || X.cols() != cols) {
-    throw InvalidArgument("DareSolver::compute: " + std::string(name) + " is " + size_string(X) + ", expected " +
-                          std::to_string(rows) + "x" + std::to_string(cols));
-  }
-  if (!X.allFinite()) {
-    throw InvalidArgument("DareSolver::compute: " + std::string(name) + " has a non-finite entry");
-  }
+  riccati_internal::check_input("DareSolver::compute", name, X, rows, cols);
 }
-
 void check_symmetric(const char* name, const Eigen::Ref<const Eigen::MatrixXd>& X) {
-  double asym = 0;
-  for (Eigen::Index j = 0; j < X.cols(); ++j) {
-    for (Eigen::Index i = 0; i < j; ++i) asym = std::max(asym, std::abs(X(i, j) - X(j, i)));
-  }
-  if (asym > 1e-10 * max_abs(X)) {
-    char buf[160];
-    std::snprintf(buf, sizeof buf, "DareSolver::compute: %s is not symmetric (max |%s - %sT| = %.3g)", name, name, name,
-                  asym);
-    throw InvalidArgument(buf);
-  }
+  riccati_internal::check_symmetric("DareSolver::compute", name, X);
 }
 
 constexpr EnumName<DareStatus> kDareStatusNames[] = {
