@@ -31,10 +31,11 @@ void print_summary(const ExperimentResult& r) {
   std::printf("controller: %s\n", controller_text(r).c_str());
   if (r.mpc)
     std::printf(
-        "MPC: %ld solves, %.1f iterations each (at most %d; %ld not converged), KKT residual ≤ %s, "
-        "complementarity ≤ %s, |u| ≤ %s N·m; CPU per control step %s s\n",
-        r.mpc->solves, static_cast<double>(r.mpc->iterations) / static_cast<double>(std::max(1L, r.mpc->solves)),
-        r.mpc->max_iterations, r.mpc->unconverged, format_number(r.mpc->max_stationarity, 2).c_str(),
+        "MPC: %ld solves (%ld with the TV-LQR's inputs inside the limit), %.1f interior-point iterations "
+        "each (at most %d; %ld not converged), KKT residual ≤ %s, complementarity ≤ %s, |u| ≤ %s N·m; CPU per "
+        "control step %s s\n",
+        r.mpc->solves, r.mpc->unconstrained_solves, r.mpc->iterations_per_constrained_solve(), r.mpc->max_iterations,
+        r.mpc->unconverged, format_number(r.mpc->max_stationarity, 2).c_str(),
         format_number(r.mpc->max_complementarity, 2).c_str(), format_number(r.mpc->max_abs_command, 6).c_str(),
         format_number(*r.cpu_per_control_step_s, 3).c_str());
   if (!r.sim.completed) std::printf("failure: %s\n", r.sim.failure.c_str());

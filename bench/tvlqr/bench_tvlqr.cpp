@@ -13,6 +13,7 @@
 #include "runtime/preset/thesis.h"
 #include "runtime/tvlqr/box_qp.h"
 #include "runtime/tvlqr/kkt_solver.h"
+#include "runtime/tvlqr/riccati_kkt.h"
 #include "runtime/tvlqr/tracking_problem.h"
 #include "runtime/tvlqr/tvlqr_design.h"
 
@@ -125,11 +126,13 @@ int main(int argc, char** argv) {
   const ExperimentResult run = run_experiment(spec);
   const tvlqr::MpcStats& ms = *run.mpc;
   std::printf(
-      "MPC along the SSP (horizon %.0f ms at 1 kHz, |u| <= 300 N·m): %ld solves, %.1f iterations each (max %d, "
-      "%ld not converged), %.3f ms per solve (target <= 1 ms at 200 ms), %s; PI %.4g.\n",
-      spec.mpc_horizon * 1e3, ms.solves, static_cast<double>(ms.iterations) / static_cast<double>(ms.solves),
+      "MPC along the SSP (horizon %.0f ms at 1 kHz, |u| <= 300 N·m): %ld solves, %ld of them the TV-LQR's inputs "
+      "(inside the limit: no interior point), the others %.1f iterations each (max %d, %ld not converged); "
+      "%.3f ms per solve on average, %.3f ms the longest (target <= 1 ms at 200 ms), %s; PI %.4g.\n",
+      spec.mpc_horizon * 1e3, ms.solves, ms.unconstrained_solves, ms.iterations_per_constrained_solve(),
       ms.max_iterations, ms.unconverged, ms.solve_time_s / static_cast<double>(ms.solves) * 1e3,
-      run.sim.completed ? "completed" : "failed", run.score.metrics ? run.score.metrics->all.position : 0.0);
+      ms.max_solve_time_s * 1e3, run.sim.completed ? "completed" : "failed",
+      run.score.metrics ? run.score.metrics->all.position : 0.0);
   const auto H = static_cast<Eigen::Index>(std::lround(spec.mpc_horizon / 1e-3));
   TrackingProblem window;
   window.Q = d.problem.Q;
@@ -142,21 +145,42 @@ int main(int argc, char** argv) {
     upper.segment(k * m, m) = (300 - d.u_star[static_cast<size_t>(k)].array()).matrix();
   }
   const VectorXd dx0 = VectorXd::Constant(n, 0.02);
-  tvlqr::BoxQpSolver qp(H, n, m);
-  int iterations = 0;
+  // The same interior-point solve with each Newton solver, and one Newton step by each and densely.
+  tvlqr::BoxQpOptions sparse_options;
+  sparse_options.newton = tvlqr::NewtonSolver::sparse_ldl;
+  tvlqr::BoxQpSolver qp(H, n, m), qp_sparse(H, n, m, sparse_options);
+  int iterations = 0, iterations_sparse = 0;
+  long active = 0;
+  const VectorXd* p_h = &d.policy.p[static_cast<size_t>(H)];
   const double ipm = bench::median_time(
-      [&] { iterations = qp.solve(window, dx0, lower, upper, &d.policy.p[static_cast<size_t>(H)]).iterations; },
+      [&] {
+        const tvlqr::BoxQpResult& r = qp.solve(window, dx0, lower, upper, p_h);
+        iterations = r.iterations;
+        active = ((r.du - lower).array() < 1e-6 * (upper - lower).array()).count() +
+                 ((upper - r.du).array() < 1e-6 * (upper - lower).array()).count();
+      },
       quick ? 3 : 11);
-  KktSolver kkt(H, n, m);
+  const double ipm_sparse = bench::median_time(
+      [&] { iterations_sparse = qp_sparse.solve(window, dx0, lower, upper, p_h).iterations; }, quick ? 3 : 11);
   const VectorXd W = VectorXd::Constant(H * m, 1e-6);
+  tvlqr::RiccatiKktSolver riccati(H, n, m);
+  const double riccati_step = bench::median_time(
+      [&] {
+        riccati.factorize(window, &W);
+        VectorXd du, dx, nu;
+        riccati.solve(dx0, nullptr, p_h, du, dx, &nu);
+        riccati.solve(dx0, nullptr, p_h, du, dx, &nu);
+      },
+      quick ? 5 : 21);
+  KktSolver kkt(H, n, m);
   const double sparse_step = bench::median_time(
       [&] {
         kkt.factorize(window, &W);
-        VectorXd du, dx;
-        kkt.solve(dx0, nullptr, du, dx, 1);
-        kkt.solve(dx0, nullptr, du, dx, 1);
+        VectorXd du, dx, nu;
+        kkt.solve(dx0, nullptr, p_h, du, dx, &nu, 1);
+        kkt.solve(dx0, nullptr, p_h, du, dx, &nu, 1);
       },
-      quick ? 3 : 11);
+      quick ? 5 : 21);
   const MatrixXd dense = kkt.dense_matrix();
   const VectorXd rhs = kkt.last_rhs();
   VectorXd z;
@@ -168,10 +192,12 @@ int main(int argc, char** argv) {
       },
       1);
   std::printf(
-      "One interior-point solve from dx_0 = 0.02 (%ld knots, %ld unknowns): %.3f ms, %d iterations. One Newton "
-      "step (factorization + 2 solves): sparse LDL %.3f ms, dense Eigen LDLT %.1f ms, dense/sparse %.0fx; the "
-      "dense QP would take about %.0f ms.\n",
-      static_cast<long>(H), static_cast<long>(kkt.size()), ipm * 1e3, iterations, sparse_step * 1e3, dense_step * 1e3,
-      dense_step / sparse_step, dense_step * iterations * 1e3);
+      "One interior-point solve from dx_0 = 0.02 (%ld knots, %ld unknowns, %ld bounds active): %.3f ms in %d "
+      "iterations with the Riccati Newton steps, %.3f ms in %d with the sparse LDL (sparse/Riccati %.2fx).\n"
+      "One Newton step (factorization + 2 solves): Riccati blocks %.3f ms, sparse LDL %.3f ms, dense Eigen LDLT "
+      "%.1f ms; sparse/Riccati %.2fx, dense/Riccati %.0fx; the dense QP would take about %.0f ms.\n",
+      static_cast<long>(H), static_cast<long>(kkt.size()), active, ipm * 1e3, iterations, ipm_sparse * 1e3,
+      iterations_sparse, ipm_sparse / ipm, riccati_step * 1e3, sparse_step * 1e3, dense_step * 1e3,
+      sparse_step / riccati_step, dense_step / riccati_step, dense_step * iterations * 1e3);
   return 0;
 }

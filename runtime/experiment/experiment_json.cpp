@@ -108,14 +108,15 @@ json experiment_json(const ExperimentResult& r) {
   if (r.mpc) {
     const tvlqr::MpcStats& m = *r.mpc;
     j["mpc"] = json{{"solves", m.solves},
-                    {"iterations_mean",
-                     json_number(static_cast<double>(m.iterations) / static_cast<double>(std::max(1L, m.solves)))},
+                    {"unconstrained_solves", m.unconstrained_solves},
+                    {"iterations_mean", json_number(m.iterations_per_constrained_solve())},
                     {"iterations_max", m.max_iterations},
                     {"unconverged", m.unconverged},
                     {"max_stationarity", json_number(m.max_stationarity)},
                     {"max_complementarity", json_number(m.max_complementarity)},
                     {"max_abs_command_nm", json_number(m.max_abs_command)},
                     {"solve_time_s", json_number(m.solve_time_s)},
+                    {"max_solve_time_s", json_number(m.max_solve_time_s)},
                     {"control_steps", m.control_steps}};
   }
   return j;

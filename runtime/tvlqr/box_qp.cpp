@@ -25,18 +25,38 @@ double max_step(const Eigen::VectorXd& v, const Eigen::VectorXd& dv) {
 
 BoxQpSolver::BoxQpSolver(Eigen::Index horizon, Eigen::Index num_states, Eigen::Index num_inputs,
                          const BoxQpOptions& options)
-    : kkt_(horizon, num_states, num_inputs), options_(options), n_(num_states), m_(num_inputs) {
+    : options_(options), N_(horizon), n_(num_states), m_(num_inputs) {
   if (!(options.tolerance > 0) || !(options.stationarity_tolerance > 0) || !(options.max_iterations >= 1) ||
       !(options.step_fraction > 0) || !(options.step_fraction < 1))
     throw InvalidArgument("BoxQpSolver: tolerance > 0, max_iterations ≥ 1 and step_fraction in (0, 1) needed");
+  if (options.newton == NewtonSolver::sparse_ldl)
+    sparse_.emplace(horizon, num_states, num_inputs);
+  else
+    riccati_.emplace(horizon, num_states, num_inputs);
+}
+
+void BoxQpSolver::factorize(const TrackingProblem& pr) {
+  if (sparse_)
+    sparse_->factorize(pr, &W_);
+  else
+    riccati_->factorize(pr, &W_);
+}
+
+void BoxQpSolver::solve_newton(const Eigen::VectorXd& dx0, const Eigen::VectorXd* p_final, Eigen::VectorXd& du,
+                               Eigen::VectorXd& dx, Eigen::VectorXd& nu) {
+  if (sparse_)
+    sparse_->solve(dx0, &r_, p_final, du, dx, &nu, 1);
+  else
+    riccati_->solve(dx0, &r_, p_final, du, dx, &nu);
 }
 
 const BoxQpResult& BoxQpSolver::solve(const TrackingProblem& pr, const Eigen::VectorXd& dx0,
                                       const Eigen::VectorXd& lower, const Eigen::VectorXd& upper,
                                       const Eigen::VectorXd* p_final, const Eigen::VectorXd* warm) {
-  const Eigen::Index N = kkt_.horizon(), M = N * m_;
+  const Eigen::Index N = N_, M = N * m_;
   if (pr.horizon() != N || pr.num_states() != n_ || pr.num_inputs() != m_)
     throw InvalidArgument("BoxQpSolver::solve: the problem's horizon, states or inputs are not the solver's");
+  check_problem(pr, "BoxQpSolver::solve");
   if (lower.size() != M || upper.size() != M || !lower.allFinite() || !upper.allFinite())
     throw InvalidArgument("BoxQpSolver::solve: the box needs N·m = " + std::to_string(M) +
                           " finite lower and upper bounds");
@@ -73,38 +93,46 @@ const BoxQpResult& BoxQpSolver::solve(const TrackingProblem& pr, const Eigen::Ve
   // reference the model follows, would otherwise never count as converged).
   const double gap_floor = 1e-12 * r_scale * width.squaredNorm();
 
+  Eigen::VectorXd row(n_), qx(n_), anu(n_), ru(m_), bnu(m_), urow(m_);  // measure()'s, allocated once
   auto measure = [&] {
     const Eigen::VectorXd s_l = du_ - lower, s_h = upper - du_;
     double worst = 0, scale = 0;
     for (Eigen::Index k = 0; k <= N; ++k) {
       const auto ku = static_cast<size_t>(k);
-      Eigen::VectorXd row = nu_.segment(k * n_, n_);
+      row = nu_.segment(k * n_, n_);
       scale = std::max(scale, row.lpNorm<Eigen::Infinity>());
       if (k < N) {
-        const Eigen::VectorXd qx = pr.Q * dx_.segment(k * n_, n_);
-        const Eigen::VectorXd anu = pr.stages[ku].A.transpose() * nu_.segment((k + 1) * n_, n_);
+        qx.noalias() = pr.Q * dx_.segment(k * n_, n_);
+        anu.noalias() = pr.stages[ku].A.transpose() * nu_.segment((k + 1) * n_, n_);
         row += qx - anu;
         scale = std::max({scale, qx.lpNorm<Eigen::Infinity>(), anu.lpNorm<Eigen::Infinity>()});
-        const Eigen::VectorXd ru = pr.R * du_.segment(k * m_, m_);
-        const Eigen::VectorXd bnu = pr.stages[ku].B.transpose() * nu_.segment((k + 1) * n_, n_);
-        const Eigen::VectorXd urow = ru - bnu - lam_l.segment(k * m_, m_) + lam_h.segment(k * m_, m_);
+        ru.noalias() = pr.R * du_.segment(k * m_, m_);
+        bnu.noalias() = pr.stages[ku].B.transpose() * nu_.segment((k + 1) * n_, n_);
+        urow = ru - bnu - lam_l.segment(k * m_, m_) + lam_h.segment(k * m_, m_);
         worst = std::max(worst, urow.lpNorm<Eigen::Infinity>());
         scale = std::max({scale, ru.lpNorm<Eigen::Infinity>(), bnu.lpNorm<Eigen::Infinity>(),
                           lam_l.segment(k * m_, m_).lpNorm<Eigen::Infinity>(),
                           lam_h.segment(k * m_, m_).lpNorm<Eigen::Infinity>()});
       } else {
-        const Eigen::VectorXd px = pr.P_final * dx_.segment(k * n_, n_);
-        row += px;
+        qx.noalias() = pr.P_final * dx_.segment(k * n_, n_);
+        row += qx;
         if (p_final) row += *p_final;
-        scale = std::max(scale, px.lpNorm<Eigen::Infinity>());
+        scale = std::max(scale, qx.lpNorm<Eigen::Infinity>());
       }
       worst = std::max(worst, row.lpNorm<Eigen::Infinity>());
     }
     res.stationarity = worst / std::max(scale, std::numeric_limits<double>::min());
     const double gap = s_l.dot(lam_l) + s_h.dot(lam_h);
-    std::vector<Eigen::VectorXd> du(static_cast<size_t>(N));
-    for (Eigen::Index k = 0; k < N; ++k) du[static_cast<size_t>(k)] = du_.segment(k * m_, m_);
-    res.cost = trajectory_cost(pr, dx0, du);
+    // The cost from the iterate's own states (they satisfy the dynamics: every iterate is a convex
+    // combination of solutions of them).
+    res.cost = 0;
+    for (Eigen::Index k = 0; k < N; ++k) {
+      qx.noalias() = pr.Q * dx_.segment(k * n_, n_);
+      ru.noalias() = pr.R * du_.segment(k * m_, m_);
+      res.cost += dx_.segment(k * n_, n_).dot(qx) + du_.segment(k * m_, m_).dot(ru);
+    }
+    res.cost +=
+        dx_.tail(n_).dot(pr.P_final * dx_.tail(n_)) + (pr.p_final.size() ? 2 * pr.p_final.dot(dx_.tail(n_)) : 0.0);
     double half = 0.5 * res.cost;
     if (p_final) half += p_final->dot(dx_.tail(n_));
     res.complementarity = gap / std::max(std::abs(half), gap_floor);
@@ -118,10 +146,10 @@ const BoxQpResult& BoxQpSolver::solve(const TrackingProblem& pr, const Eigen::Ve
     if (!(s_l.minCoeff() > 0) || !(s_h.minCoeff() > 0)) break;
     const double mu = (s_l.dot(lam_l) + s_h.dot(lam_h)) / static_cast<double>(2 * M);
     W_ = lam_l.cwiseQuotient(s_l) + lam_h.cwiseQuotient(s_h);
-    kkt_.factorize(pr, &W_);
+    factorize(pr);
     // Predictor (affine scaling): complementarity driven to zero.
     r_ = -W_.cwiseProduct(du_);
-    kkt_.solve(dx0, &r_, p_final, du_aff_, dx_aff_, &nu_aff_, 1);
+    solve_newton(dx0, p_final, du_aff_, dx_aff_, nu_aff_);
     const Eigen::VectorXd d_aff = du_aff_ - du_;
     ds_l_ = d_aff;
     ds_h_ = -d_aff;
@@ -137,7 +165,7 @@ const BoxQpResult& BoxQpSolver::solve(const TrackingProblem& pr, const Eigen::Ve
     const Eigen::VectorXd target_h = Eigen::VectorXd::Constant(M, sigma * mu) - ds_h_.cwiseProduct(dl_h_);
     r_ = -W_.cwiseProduct(du_) - target_l.cwiseQuotient(s_l) + target_h.cwiseQuotient(s_h);
     Eigen::VectorXd du_new, dx_new, nu_new;
-    kkt_.solve(dx0, &r_, p_final, du_new, dx_new, &nu_new, 1);
+    solve_newton(dx0, p_final, du_new, dx_new, nu_new);
     const Eigen::VectorXd d = du_new - du_;
     const Eigen::VectorXd dlam_l = (target_l - s_l.cwiseProduct(lam_l) - lam_l.cwiseProduct(d)).cwiseQuotient(s_l);
     const Eigen::VectorXd dlam_h = (target_h - s_h.cwiseProduct(lam_h) + lam_h.cwiseProduct(d)).cwiseQuotient(s_h);

@@ -3,12 +3,21 @@
 // KKT system of kkt_solver.h with the barrier's diagonal added to the R blocks.
 #pragma once
 
+#include <optional>
+
 #include <Eigen/Core>
 
 #include "runtime/tvlqr/kkt_solver.h"
+#include "runtime/tvlqr/riccati_kkt.h"
 #include "runtime/tvlqr/tracking_problem.h"
 
 namespace bipedlqr::tvlqr {
+
+/// How each Newton system is solved: both factorize the same KKT matrix in the same backward order;
+/// riccati by its dense n×n and m×m blocks (riccati_kkt.h), sparse_ldl by SuiteSparse's LDL with
+/// the symbolic analysis reused (kkt_solver.h). riccati is the faster at every size measured
+/// (bench_tvlqr prints both).
+enum class NewtonSolver { riccati, sparse_ldl };
 
 struct BoxQpOptions {
   /// Converged when the relative complementarity (the duality gap Σ sᵢλᵢ over the cost's scale) is
@@ -20,6 +29,7 @@ struct BoxQpOptions {
   int max_iterations = 60;
   /// The fraction of the way to the boundary a step may go (keeps the iterates strictly inside).
   double step_fraction = 0.995;
+  NewtonSolver newton = NewtonSolver::riccati;
 };
 
 /// The solution and how it was reached.
@@ -63,12 +73,17 @@ class BoxQpSolver {
                            const Eigen::VectorXd* warm_du = nullptr);
 
   const BoxQpResult& result() const { return result_; }
-  Eigen::Index horizon() const { return kkt_.horizon(); }
+  Eigen::Index horizon() const { return N_; }
 
  private:
-  KktSolver kkt_;
+  void factorize(const TrackingProblem& problem);
+  void solve_newton(const Eigen::VectorXd& dx0, const Eigen::VectorXd* terminal_linear, Eigen::VectorXd& du,
+                    Eigen::VectorXd& dx, Eigen::VectorXd& nu);
+
+  std::optional<KktSolver> sparse_;
+  std::optional<RiccatiKktSolver> riccati_;
   BoxQpOptions options_;
-  Eigen::Index n_, m_;
+  Eigen::Index N_, n_, m_;
   BoxQpResult result_;
   Eigen::VectorXd W_, r_, du_, dx_, nu_, du_aff_, dx_aff_, nu_aff_, ds_l_, dl_l_, ds_h_, dl_h_;
 };

@@ -1,5 +1,6 @@
 #include "runtime/tvlqr/mpc_controller.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <string>
@@ -8,6 +9,25 @@
 #include "runtime/common/format.h"
 
 namespace bipedlqr::tvlqr {
+
+double MpcStats::iterations_per_constrained_solve() const {
+  const long ipm = solves - unconstrained_solves;
+  return ipm > 0 ? static_cast<double>(iterations) / static_cast<double>(ipm) : 0.0;
+}
+
+void MpcStats::accumulate(const MpcStats& o) {
+  solves += o.solves;
+  unconstrained_solves += o.unconstrained_solves;
+  iterations += o.iterations;
+  max_iterations = std::max(max_iterations, o.max_iterations);
+  unconverged += o.unconverged;
+  max_stationarity = std::max(max_stationarity, o.max_stationarity);
+  max_complementarity = std::max(max_complementarity, o.max_complementarity);
+  max_abs_command = std::max(max_abs_command, o.max_abs_command);
+  solve_time_s += o.solve_time_s;
+  max_solve_time_s = std::max(max_solve_time_s, o.max_solve_time_s);
+  control_steps += o.control_steps;
+}
 
 MpcController::MpcController(const TvlqrDesign& d, const MpcOptions& o) : design_(d), options_(o) {
   if (d.times.size() < 2) throw InvalidArgument("MpcController: the design has no knots");
@@ -30,11 +50,51 @@ MpcController::MpcController(const TvlqrDesign& d, const MpcOptions& o) : design
                           format_number(*o.torque_limit) + " N·m): |u| ≤ it is an empty box otherwise");
 }
 
+// The design's policy over the window is the window problem's unconstrained solution (its terminal
+// cost is the design's cost to go, so the recursion over the window repeats the design's); rolled
+// out from δx_0 it costs O(H(n² + nm)), against the interior point's several factorizations.
+bool MpcController::unconstrained_fits(long knot, long H, const Eigen::VectorXd& dx0) {
+  const Eigen::Index m = design_.problem.num_inputs();
+  const double limit = *options_.torque_limit;
+  plan_.resize(H * m);
+  Eigen::VectorXd dx = dx0;
+  for (long k = 0; k < H; ++k) {
+    const auto kk = static_cast<size_t>(knot + k);
+    auto du = plan_.segment(k * m, m);
+    du.noalias() = -design_.policy.K[kk] * dx;
+    du -= design_.policy.feedforward[kk];
+    if (((design_.u_star[kk] + du).cwiseAbs().array() > limit).any()) return false;
+    const DiscreteStage& st = design_.problem.stages[kk];
+    Eigen::VectorXd next = st.c;
+    next.noalias() += st.A * dx;
+    next.noalias() += st.B * du;
+    dx.swap(next);
+  }
+  return true;
+}
+
 void MpcController::solve_at(long knot, const Eigen::VectorXd& x) {
   const auto start = std::chrono::steady_clock::now();
+  auto finish = [&] {
+    const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    stats_.solve_time_s += t;
+    stats_.max_solve_time_s = std::max(stats_.max_solve_time_s, t);
+  };
   const auto N = static_cast<long>(design_.problem.stages.size());
   const long H = std::min(horizon_knots_, N - knot);
   const Eigen::Index n = design_.problem.num_states(), m = design_.problem.num_inputs();
+  const Eigen::VectorXd dx0 = x - design_.x_star[static_cast<size_t>(knot)];
+  if (options_.torque_limit) {
+    const Eigen::VectorXd last_plan = plan_;
+    if (unconstrained_fits(knot, H, dx0)) {
+      ++stats_.solves;
+      ++stats_.unconstrained_solves;
+      solved_at_ = knot;
+      finish();
+      return;
+    }
+    plan_ = last_plan;  // the warm start below shifts it
+  }
   TrackingProblem window;
   window.Q = design_.problem.Q;
   window.R = design_.problem.R;
@@ -57,7 +117,6 @@ void MpcController::solve_at(long knot, const Eigen::VectorXd& x) {
     for (long k = 0; k < H; ++k) warm.segment(k * m, m) = plan_.segment(std::min(k + shift, old - 1) * m, m);
     warm_ptr = &warm;
   }
-  const Eigen::VectorXd dx0 = x - design_.x_star[static_cast<size_t>(knot)];
   ++stats_.solves;
   solved_at_ = knot;
   if (!options_.torque_limit) {
@@ -70,7 +129,7 @@ void MpcController::solve_at(long knot, const Eigen::VectorXd& x) {
     ++stats_.iterations;
     stats_.max_iterations = std::max(stats_.max_iterations, 1);
     stats_.max_stationarity = std::max(stats_.max_stationarity, kkt->relative_residual());
-    stats_.solve_time_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    finish();
     return;
   }
   auto& solver = solvers_[H];
@@ -82,7 +141,7 @@ void MpcController::solve_at(long knot, const Eigen::VectorXd& x) {
   if (!r.converged) ++stats_.unconverged;
   stats_.max_stationarity = std::max(stats_.max_stationarity, r.stationarity);
   stats_.max_complementarity = std::max(stats_.max_complementarity, r.complementarity);
-  stats_.solve_time_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  finish();
 }
 
 const std::vector<ScheduledController>& MpcController::hold(long knot) {

@@ -32,14 +32,25 @@ struct MpcOptions {
 
 /// What the MPC did over a run.
 struct MpcStats {
-  long solves = 0, iterations = 0;
+  long solves = 0;
+  /// Solves whose unconstrained optimum — the TV-LQR's own inputs over the horizon, rolled out from
+  /// the measured state — lay inside the box: that is then the constrained optimum too (the QP is
+  /// convex), and no interior-point iteration runs.
+  long unconstrained_solves = 0;
+  long iterations = 0;  ///< interior-point iterations, summed over the other solves
   int max_iterations = 0;
   long unconverged = 0;            ///< solves that ran out of iterations
-  double max_stationarity = 0;     ///< the worst relative KKT residual of any solve
-  double max_complementarity = 0;  ///< the worst relative duality gap of any solve
+  double max_stationarity = 0;     ///< the worst relative KKT residual of any interior-point solve
+  double max_complementarity = 0;  ///< the worst relative duality gap of any interior-point solve
   double max_abs_command = 0;      ///< N·m, the largest |u| it commanded
   double solve_time_s = 0;         ///< wall clock of the solves (problem set-up included)
+  double max_solve_time_s = 0;     ///< the longest solve
   long control_steps = 0;          ///< the inputs it applied (one per control period)
+
+  /// Interior-point iterations per solve that ran them (0 when none did).
+  double iterations_per_constrained_solve() const;
+  /// Adds another run's figures (sums and maxima): the walk sums its steps'.
+  void accumulate(const MpcStats& other);
 };
 
 /// The MPC of a TV-LQR design (which must outlive it): the design's discrete stages A_k, B_k, c_k,
@@ -61,6 +72,7 @@ class MpcController : public Supervisor {
 
  private:
   void solve_at(long knot, const Eigen::VectorXd& x);
+  bool unconstrained_fits(long knot, long horizon, const Eigen::VectorXd& dx0);
   const std::vector<ScheduledController>& hold(long knot);
 
   const TvlqrDesign& design_;

@@ -213,15 +213,7 @@ WalkStep Walker::run_step(int k, const std::optional<VectorXd>& x0, double start
     WalkStep st = run_step(k, x0, start_time, faults, &first, &mpc);
     const tvlqr::MpcStats& m = mpc.stats();
     tvlqr::MpcStats& sum = mpc_stats_ ? *mpc_stats_ : mpc_stats_.emplace();
-    sum.solves += m.solves;
-    sum.iterations += m.iterations;
-    sum.max_iterations = std::max(sum.max_iterations, m.max_iterations);
-    sum.unconverged += m.unconverged;
-    sum.max_stationarity = std::max(sum.max_stationarity, m.max_stationarity);
-    sum.max_complementarity = std::max(sum.max_complementarity, m.max_complementarity);
-    sum.max_abs_command = std::max(sum.max_abs_command, m.max_abs_command);
-    sum.solve_time_s += m.solve_time_s;
-    sum.control_steps += m.control_steps;
+    sum.accumulate(m);
     return st;
   }
   return run_step(k, x0, start_time, faults, nullptr, nullptr);

@@ -84,11 +84,14 @@ json walk_json(const WalkResult& w) {
   if (s.step.controller_kind != ControllerKind::lqr) j["cycle_sweeps"] = w.cycle_sweeps;
   if (w.mpc)
     j["mpc"] = json{{"solves", w.mpc->solves},
+                    {"unconstrained_solves", w.mpc->unconstrained_solves},
+                    {"iterations_mean", json_number(w.mpc->iterations_per_constrained_solve())},
                     {"iterations_max", w.mpc->max_iterations},
                     {"unconverged", w.mpc->unconverged},
                     {"max_stationarity", json_number(w.mpc->max_stationarity)},
                     {"max_complementarity", json_number(w.mpc->max_complementarity)},
                     {"max_abs_command_nm", json_number(w.mpc->max_abs_command)},
+                    {"max_solve_time_s", json_number(w.mpc->max_solve_time_s)},
                     {"cpu_per_control_step_s",
                      json_number(w.mpc->solve_time_s / static_cast<double>(std::max(1L, w.mpc->control_steps)))}};
   j["wall_time_s"] = json_number(w.wall_time_s);

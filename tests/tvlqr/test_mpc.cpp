@@ -86,6 +86,31 @@ TEST_CASE("under a torque limit the LQR's command exceeds, the MPC never does an
   CHECK(r.score.metrics->all.position < clipped.score.metrics->all.position);
 }
 
+TEST_CASE("a limit that never binds: every solve is the TV-LQR's inputs, no interior point, the same run") {
+  ExperimentSpec free_spec = spec(ControllerKind::mpc);
+  const ExperimentResult free = run_experiment(free_spec);  // no limit: one KKT solve each
+  ExperimentSpec loose = free_spec;
+  loose.torque_limit = 1e6;
+  const ExperimentResult r = run_experiment(loose);
+  REQUIRE(r.mpc);
+  REQUIRE(free.mpc);
+  CHECK(r.mpc->solves == free.mpc->solves);
+  CHECK(r.mpc->unconstrained_solves == r.mpc->solves);
+  CHECK(r.mpc->iterations == 0);
+  CHECK(r.mpc->max_abs_command == doctest::Approx(free.mpc->max_abs_command).epsilon(1e-8));
+  REQUIRE(r.score.metrics);
+  CHECK(r.score.metrics->all.position == doctest::Approx(free.score.metrics->all.position).epsilon(1e-8));
+  // Under the binding limit of the test above, some solves run the interior point.
+  ExperimentSpec tight = free_spec;
+  tight.torque_limit = 300;
+  const ExperimentResult t = run_experiment(tight);
+  REQUIRE(t.mpc);
+  CHECK(t.mpc->unconstrained_solves < t.mpc->solves);
+  CHECK(t.mpc->iterations > 0);
+  CHECK(t.mpc->max_solve_time_s > 0);
+  CHECK(t.mpc->max_solve_time_s <= t.mpc->solve_time_s);
+}
+
 TEST_CASE("the MPC refuses a horizon or re-solve period that is not whole periods, and an empty box") {
   const TvlqrDesign d = coarse_design();
   MpcOptions o;
