@@ -127,12 +127,13 @@ int main(int argc, char** argv) {
   const tvlqr::MpcStats& ms = *run.mpc;
   std::printf(
       "MPC along the SSP (horizon %.0f ms at 1 kHz, |u| <= 300 N·m): %ld solves, %ld of them the TV-LQR's inputs "
-      "(inside the limit: no interior point), the others %.1f iterations each (max %d, %ld not converged); "
+      "(inside the limit: no QP), %ld settled by the active set, the others by the interior point; %.1f "
+      "iterations per QP (max %d, %ld not converged); "
       "%.3f ms per solve on average, %.3f ms the longest (target <= 1 ms at 200 ms), %s; PI %.4g.\n",
-      spec.mpc_horizon * 1e3, ms.solves, ms.unconstrained_solves, ms.iterations_per_constrained_solve(),
-      ms.max_iterations, ms.unconverged, ms.solve_time_s / static_cast<double>(ms.solves) * 1e3,
-      ms.max_solve_time_s * 1e3, run.sim.completed ? "completed" : "failed",
-      run.score.metrics ? run.score.metrics->all.position : 0.0);
+      spec.mpc_horizon * 1e3, ms.solves, ms.unconstrained_solves, ms.active_set_solves,
+      ms.iterations_per_constrained_solve(), ms.max_iterations, ms.unconverged,
+      ms.solve_time_s / static_cast<double>(ms.solves) * 1e3, ms.max_solve_time_s * 1e3,
+      run.sim.completed ? "completed" : "failed", run.score.metrics ? run.score.metrics->all.position : 0.0);
   const auto H = static_cast<Eigen::Index>(std::lround(spec.mpc_horizon / 1e-3));
   TrackingProblem window;
   window.Q = d.problem.Q;
@@ -145,13 +146,24 @@ int main(int argc, char** argv) {
     upper.segment(k * m, m) = (300 - d.u_star[static_cast<size_t>(k)].array()).matrix();
   }
   const VectorXd dx0 = VectorXd::Constant(n, 0.02);
-  // The same interior-point solve with each Newton solver, and one Newton step by each and densely.
-  tvlqr::BoxQpOptions sparse_options;
+  // The same QP by the active set (the default, cold: no warm start), and by the interior point with
+  // each Newton solver; then one Newton step by each and densely.
+  tvlqr::BoxQpOptions ipm_options, sparse_options;
+  ipm_options.active_set_iterations = 0;
+  sparse_options.active_set_iterations = 0;
   sparse_options.newton = tvlqr::NewtonSolver::sparse_ldl;
-  tvlqr::BoxQpSolver qp(H, n, m), qp_sparse(H, n, m, sparse_options);
-  int iterations = 0, iterations_sparse = 0;
+  tvlqr::BoxQpSolver active_set(H, n, m), qp(H, n, m, ipm_options), qp_sparse(H, n, m, sparse_options);
+  int iterations = 0, iterations_sparse = 0, iterations_active = 0;
   long active = 0;
+  bool settled = false;
   const VectorXd* p_h = &d.policy.p[static_cast<size_t>(H)];
+  const double t_active = bench::median_time(
+      [&] {
+        const tvlqr::BoxQpResult& r = active_set.solve(window, dx0, lower, upper, p_h);
+        iterations_active = r.active_set_iterations;
+        settled = r.active_set;
+      },
+      quick ? 3 : 11);
   const double ipm = bench::median_time(
       [&] {
         const tvlqr::BoxQpResult& r = qp.solve(window, dx0, lower, upper, p_h);
@@ -162,6 +174,12 @@ int main(int argc, char** argv) {
       quick ? 3 : 11);
   const double ipm_sparse = bench::median_time(
       [&] { iterations_sparse = qp_sparse.solve(window, dx0, lower, upper, p_h).iterations; }, quick ? 3 : 11);
+  std::printf(
+      "One QP from dx_0 = 0.02, cold (%ld knots, %ld bounds active at the optimum): active set %.3f ms in %d "
+      "iterations (%s); interior point %.3f ms in %d iterations with the Riccati Newton steps, %.3f ms in %d with "
+      "the sparse LDL (sparse/Riccati %.2fx).\n",
+      static_cast<long>(H), active, t_active * 1e3, iterations_active, settled ? "settled" : "fell back", ipm * 1e3,
+      iterations, ipm_sparse * 1e3, iterations_sparse, ipm_sparse / ipm);
   const VectorXd W = VectorXd::Constant(H * m, 1e-6);
   tvlqr::RiccatiKktSolver riccati(H, n, m);
   const double riccati_step = bench::median_time(
@@ -192,12 +210,10 @@ int main(int argc, char** argv) {
       },
       1);
   std::printf(
-      "One interior-point solve from dx_0 = 0.02 (%ld knots, %ld unknowns, %ld bounds active): %.3f ms in %d "
-      "iterations with the Riccati Newton steps, %.3f ms in %d with the sparse LDL (sparse/Riccati %.2fx).\n"
-      "One Newton step (factorization + 2 solves): Riccati blocks %.3f ms, sparse LDL %.3f ms, dense Eigen LDLT "
-      "%.1f ms; sparse/Riccati %.2fx, dense/Riccati %.0fx; the dense QP would take about %.0f ms.\n",
-      static_cast<long>(H), static_cast<long>(kkt.size()), active, ipm * 1e3, iterations, ipm_sparse * 1e3,
-      iterations_sparse, ipm_sparse / ipm, riccati_step * 1e3, sparse_step * 1e3, dense_step * 1e3,
+      "One Newton step (factorization + 2 solves, %ld unknowns): Riccati blocks %.3f ms, sparse LDL %.3f ms, dense "
+      "Eigen LDLT %.1f ms; sparse/Riccati %.2fx, dense/Riccati %.0fx; the dense interior point would take about "
+      "%.0f ms.\n",
+      static_cast<long>(kkt.size()), riccati_step * 1e3, sparse_step * 1e3, dense_step * 1e3,
       sparse_step / riccati_step, dense_step / riccati_step, dense_step * iterations * 1e3);
   return 0;
 }

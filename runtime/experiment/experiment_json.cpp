@@ -109,6 +109,7 @@ json experiment_json(const ExperimentResult& r) {
     const tvlqr::MpcStats& m = *r.mpc;
     j["mpc"] = json{{"solves", m.solves},
                     {"unconstrained_solves", m.unconstrained_solves},
+                    {"active_set_solves", m.active_set_solves},
                     {"iterations_mean", json_number(m.iterations_per_constrained_solve())},
                     {"iterations_max", m.max_iterations},
                     {"unconverged", m.unconverged},

@@ -73,26 +73,12 @@ const BoxQpResult& BoxQpSolver::solve(const TrackingProblem& pr, const Eigen::Ve
   BoxQpResult& res = result_;
   res = BoxQpResult();
   const Eigen::VectorXd width = upper - lower;
-  // The first inputs: the warm start (or zero) moved a twentieth of the box inside it; the states
-  // follow from the dynamics, so every iterate satisfies them.
-  du_ = warm ? *warm : Eigen::VectorXd::Zero(M);
-  du_ = du_.cwiseMax(lower + 0.05 * width).cwiseMin(upper - 0.05 * width);
-  dx_.resize((N + 1) * n_);
-  dx_.head(n_) = dx0;
-  for (Eigen::Index k = 0; k < N; ++k) {
-    const DiscreteStage& st = pr.stages[static_cast<size_t>(k)];
-    dx_.segment((k + 1) * n_, n_) = st.A * dx_.segment(k * n_, n_) + st.B * du_.segment(k * m_, m_) + st.c;
-  }
-  nu_ = Eigen::VectorXd::Zero((N + 1) * n_);
   const double r_scale = pr.R.cwiseAbs().maxCoeff();
   Eigen::VectorXd& lam_l = res.lower_multipliers;
   Eigen::VectorXd& lam_h = res.upper_multipliers;
-  lam_l = r_scale * width;
-  lam_h = lam_l;
   // The gap's floor: the cost of inputs a millionth of the box's width (a zero cost, δx_0 = 0 on a
   // reference the model follows, would otherwise never count as converged).
   const double gap_floor = 1e-12 * r_scale * width.squaredNorm();
-
   Eigen::VectorXd row(n_), qx(n_), anu(n_), ru(m_), bnu(m_), urow(m_);  // measure()'s, allocated once
   auto measure = [&] {
     const Eigen::VectorXd s_l = du_ - lower, s_h = upper - du_;
@@ -138,6 +124,86 @@ const BoxQpResult& BoxQpSolver::solve(const TrackingProblem& pr, const Eigen::Ve
     res.complementarity = gap / std::max(std::abs(half), gap_floor);
     res.max_slack_product = std::max(s_l.cwiseProduct(lam_l).maxCoeff(), s_h.cwiseProduct(lam_h).maxCoeff());
   };
+
+  if (riccati_ && options_.active_set_iterations > 0) {
+    // The active set first: each iteration one equality-constrained solve (the inputs of the working
+    // set fixed at their bounds, the others free), then the free inputs that leave the box join it
+    // and the fixed ones whose multiplier has the wrong sign leave it (a primal-dual active-set
+    // step, Hintermüller, Ito & Kunisch, SIAM J. Optim. 13(3), 2002). When the set repeats, every
+    // KKT condition holds: the point is the optimum, its inputs on or inside the box exactly.
+    fixed_.assign(static_cast<size_t>(M), 0);
+    side_.assign(static_cast<size_t>(M), 0);
+    values_.setZero(M);
+    if (warm)
+      for (Eigen::Index i = 0; i < M; ++i) {
+        const double tol = 1e-9 * width(i);
+        side_[static_cast<size_t>(i)] = (*warm)(i) >= upper(i) - tol ? 1 : (*warm)(i) <= lower(i) + tol ? -1 : 0;
+      }
+    lam_l.setZero(M);
+    lam_h.setZero(M);
+    for (int it = 0; it < options_.active_set_iterations; ++it) {
+      for (Eigen::Index i = 0; i < M; ++i) {
+        const auto iu = static_cast<size_t>(i);
+        fixed_[iu] = side_[iu] != 0;
+        values_(i) = side_[iu] > 0 ? upper(i) : side_[iu] < 0 ? lower(i) : 0.0;
+      }
+      riccati_->factorize(pr, fixed_);
+      riccati_->solve_fixed(dx0, values_, p_final, du_, dx_, &nu_);
+      res.active_set_iterations = it + 1;
+      bool settled = true;
+      for (Eigen::Index k = 0; k < N; ++k) {
+        ru.noalias() = pr.R * du_.segment(k * m_, m_);
+        bnu.noalias() = pr.stages[static_cast<size_t>(k)].B.transpose() * nu_.segment((k + 1) * n_, n_);
+        for (Eigen::Index j = 0; j < m_; ++j) {
+          const Eigen::Index i = k * m_ + j;
+          const auto iu = static_cast<size_t>(i);
+          // λ_h − λ_l = −(Rδu − Bᵀν'): positive at an upper bound, negative at a lower one.
+          const double mult = bnu(j) - ru(j);
+          const double mult_tol = 1e-10 * (std::abs(ru(j)) + std::abs(bnu(j))) + 1e-300;
+          const double tol = 1e-12 * width(i);
+          signed char next = 0;
+          if (side_[iu] > 0)
+            next = mult >= -mult_tol ? 1 : 0;
+          else if (side_[iu] < 0)
+            next = mult <= mult_tol ? -1 : 0;
+          else
+            next = du_(i) > upper(i) + tol ? 1 : du_(i) < lower(i) - tol ? -1 : 0;
+          if (next != side_[iu]) settled = false;
+          side_[iu] = next;
+          lam_h(i) = side_[iu] > 0 ? std::max(mult, 0.0) : 0.0;
+          lam_l(i) = side_[iu] < 0 ? std::max(-mult, 0.0) : 0.0;
+        }
+      }
+      if (!settled) continue;
+      du_ = du_.cwiseMax(lower).cwiseMin(upper);  // the free inputs are inside to 1e-12 of the width
+      measure();
+      res.active_set = true;
+      res.converged = res.stationarity <= options_.stationarity_tolerance;
+      if (res.converged) {
+        res.du = du_;
+        res.dx = dx_;
+        return res;
+      }
+      break;
+    }
+    const int tried = res.iterations;
+    res = BoxQpResult();  // not settled: the interior point from the warm start
+    res.active_set_iterations = tried;
+  }
+
+  // The first inputs: the warm start (or zero) moved a twentieth of the box inside it; the states
+  // follow from the dynamics, so every iterate satisfies them.
+  du_ = warm ? *warm : Eigen::VectorXd::Zero(M);
+  du_ = du_.cwiseMax(lower + 0.05 * width).cwiseMin(upper - 0.05 * width);
+  dx_.resize((N + 1) * n_);
+  dx_.head(n_) = dx0;
+  for (Eigen::Index k = 0; k < N; ++k) {
+    const DiscreteStage& st = pr.stages[static_cast<size_t>(k)];
+    dx_.segment((k + 1) * n_, n_) = st.A * dx_.segment(k * n_, n_) + st.B * du_.segment(k * m_, m_) + st.c;
+  }
+  nu_ = Eigen::VectorXd::Zero((N + 1) * n_);
+  lam_l = r_scale * width;
+  lam_h = lam_l;
 
   for (int it = 0; it < options_.max_iterations; ++it) {
     const Eigen::VectorXd s_l = du_ - lower, s_h = upper - du_;

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <optional>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -30,6 +31,9 @@ struct BoxQpOptions {
   /// The fraction of the way to the boundary a step may go (keeps the iterates strictly inside).
   double step_fraction = 0.995;
   NewtonSolver newton = NewtonSolver::riccati;
+  /// With the riccati Newton solver: at most this many active-set iterations first (0: none), from
+  /// the warm start's bounds; the interior point runs only when the set has not settled by then.
+  int active_set_iterations = 8;
 };
 
 /// The solution and how it was reached.
@@ -37,7 +41,9 @@ struct BoxQpResult {
   Eigen::VectorXd du;                                    ///< N·m, stage-major, strictly inside the box
   Eigen::VectorXd dx;                                    ///< (N+1)·n: the discrete model's states under du
   Eigen::VectorXd lower_multipliers, upper_multipliers;  ///< N·m, ≥ 0
-  int iterations = 0;
+  int iterations = 0;                                    ///< interior-point iterations
+  int active_set_iterations = 0;                         ///< active-set iterations (each one factorization and solve)
+  bool active_set = false;  ///< solved by the active set: inputs on or inside the box exactly
   bool converged = false;
   /// ‖R δu − Bᵀν − λ_l + λ_h‖∞ (and the state rows) over the largest of its terms: the KKT residual.
   double stationarity = 0;
@@ -85,7 +91,9 @@ class BoxQpSolver {
   BoxQpOptions options_;
   Eigen::Index N_, n_, m_;
   BoxQpResult result_;
-  Eigen::VectorXd W_, r_, du_, dx_, nu_, du_aff_, dx_aff_, nu_aff_, ds_l_, dl_l_, ds_h_, dl_h_;
+  std::vector<unsigned char> fixed_;
+  std::vector<signed char> side_;  // the active set: −1 at the lower bound, +1 at the upper, 0 free
+  Eigen::VectorXd values_, W_, r_, du_, dx_, nu_, du_aff_, dx_aff_, nu_aff_, ds_l_, dl_l_, ds_h_, dl_h_;
 };
 
 }  // namespace bipedlqr::tvlqr

@@ -18,6 +18,7 @@ double MpcStats::iterations_per_constrained_solve() const {
 void MpcStats::accumulate(const MpcStats& o) {
   solves += o.solves;
   unconstrained_solves += o.unconstrained_solves;
+  active_set_solves += o.active_set_solves;
   iterations += o.iterations;
   max_iterations = std::max(max_iterations, o.max_iterations);
   unconverged += o.unconverged;
@@ -136,8 +137,9 @@ void MpcController::solve_at(long knot, const Eigen::VectorXd& x) {
   if (!solver) solver = std::make_unique<BoxQpSolver>(H, n, m, options_.qp);
   const BoxQpResult& r = solver->solve(window, dx0, lower, upper, &p_final, warm_ptr);
   plan_ = r.du;
-  stats_.iterations += r.iterations;
-  stats_.max_iterations = std::max(stats_.max_iterations, r.iterations);
+  stats_.iterations += r.iterations + r.active_set_iterations;
+  stats_.max_iterations = std::max(stats_.max_iterations, r.iterations + r.active_set_iterations);
+  if (r.active_set) ++stats_.active_set_solves;
   if (!r.converged) ++stats_.unconverged;
   stats_.max_stationarity = std::max(stats_.max_stationarity, r.stationarity);
   stats_.max_complementarity = std::max(stats_.max_complementarity, r.complementarity);

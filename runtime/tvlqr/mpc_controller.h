@@ -37,7 +37,9 @@ struct MpcStats {
   /// the measured state — lay inside the box: that is then the constrained optimum too (the QP is
   /// convex), and no interior-point iteration runs.
   long unconstrained_solves = 0;
-  long iterations = 0;  ///< interior-point iterations, summed over the other solves
+  /// Solves the active set settled (box_qp.h), without an interior point.
+  long active_set_solves = 0;
+  long iterations = 0;  ///< active-set and interior-point iterations, summed over the other solves
   int max_iterations = 0;
   long unconverged = 0;            ///< solves that ran out of iterations
   double max_stationarity = 0;     ///< the worst relative KKT residual of any interior-point solve
@@ -47,7 +49,7 @@ struct MpcStats {
   double max_solve_time_s = 0;     ///< the longest solve
   long control_steps = 0;          ///< the inputs it applied (one per control period)
 
-  /// Interior-point iterations per solve that ran them (0 when none did).
+  /// Iterations (factorizations) per solve that ran the QP solver (0 when none did).
   double iterations_per_constrained_solve() const;
   /// Adds another run's figures (sums and maxima): the walk sums its steps'.
   void accumulate(const MpcStats& other);

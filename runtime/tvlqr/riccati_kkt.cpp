@@ -46,11 +46,24 @@ void RiccatiKktSolver::factorize(const TrackingProblem& pr, const Eigen::VectorX
     throw InvalidArgument(
         "RiccatiKktSolver::factorize: the problem's or the input weights' sizes are not the solver's");
   last_ = nullptr;
+  fixed_ = nullptr;
   if (w)
     w_.assign(w->data(), w->data() + w->size());
   else
     w_.clear();
   dispatch(n_, m_, [&](auto nx, auto nu) { factorize_impl<decltype(nx)::value, decltype(nu)::value>(pr, w); });
+  last_ = &pr;
+}
+
+void RiccatiKktSolver::factorize(const TrackingProblem& pr, const std::vector<unsigned char>& fixed) {
+  if (static_cast<Eigen::Index>(fixed.size()) != N_ * m_)
+    throw InvalidArgument("RiccatiKktSolver::factorize: the fixed inputs need N·m flags");
+  if (pr.horizon() != N_ || pr.num_states() != n_ || pr.num_inputs() != m_ || pr.P_final.rows() != n_)
+    throw InvalidArgument("RiccatiKktSolver::factorize: the problem's sizes are not the solver's");
+  last_ = nullptr;
+  w_.clear();
+  fixed_ = &fixed;
+  dispatch(n_, m_, [&](auto nx, auto nu) { factorize_impl<decltype(nx)::value, decltype(nu)::value>(pr, nullptr); });
   last_ = &pr;
 }
 
@@ -78,6 +91,16 @@ void RiccatiKktSolver::factorize_impl(const TrackingProblem& pr, const Eigen::Ve
     S = R;
     S.noalias() += B.transpose() * PB;
     if (w) S.diagonal() += w->segment(k * m, m);
+    // A fixed input is no unknown: its row and column of S become the identity's, its row of G zero,
+    // so that its gain is zero and S⁻¹ leaves the free inputs' block alone.
+    const unsigned char* fixed = fixed_ ? fixed_->data() + k * m : nullptr;
+    if (fixed)
+      for (Eigen::Index i = 0; i < m; ++i)
+        if (fixed[i]) {
+          S.row(i).setZero();
+          S.col(i).setZero();
+          S(i, i) = 1;
+        }
     llt.compute(S);
     const auto& L = llt.matrixLLT();
     bool definite = llt.info() == Eigen::Success;
@@ -88,6 +111,9 @@ void RiccatiKktSolver::factorize_impl(const TrackingProblem& pr, const Eigen::Ve
     Block<NU, NU>(L_.data() + k * m * m, m, m) = L;
     PA.noalias() = Pn * A;
     G.noalias() = PB.transpose() * A;
+    if (fixed)
+      for (Eigen::Index i = 0; i < m; ++i)
+        if (fixed[i]) G.row(i).setZero();
     Block<NU, NX> K(K_.data() + k * m * n, m, n);
     K = llt.solve(G);
     P = Q;
@@ -99,6 +125,22 @@ void RiccatiKktSolver::factorize_impl(const TrackingProblem& pr, const Eigen::Ve
 
 void RiccatiKktSolver::solve(const Eigen::VectorXd& dx0, const Eigen::VectorXd* r, const Eigen::VectorXd* p_final,
                              Eigen::VectorXd& du, Eigen::VectorXd& dx, Eigen::VectorXd* nu, int refinement_steps) {
+  if (last_ && fixed_)
+    throw InvalidArgument("RiccatiKktSolver::solve: the factorization has fixed inputs: solve_fixed");
+  solve_any(dx0, r, nullptr, p_final, du, dx, nu, refinement_steps);
+}
+
+void RiccatiKktSolver::solve_fixed(const Eigen::VectorXd& dx0, const Eigen::VectorXd& values,
+                                   const Eigen::VectorXd* p_final, Eigen::VectorXd& du, Eigen::VectorXd& dx,
+                                   Eigen::VectorXd* nu, int refinement_steps) {
+  if (last_ && !fixed_) throw InvalidArgument("RiccatiKktSolver::solve_fixed: the factorization fixed no input");
+  if (values.size() != N_ * m_) throw InvalidArgument("RiccatiKktSolver::solve_fixed: the values need N·m entries");
+  solve_any(dx0, nullptr, &values, p_final, du, dx, nu, refinement_steps);
+}
+
+void RiccatiKktSolver::solve_any(const Eigen::VectorXd& dx0, const Eigen::VectorXd* r, const Eigen::VectorXd* values,
+                                 const Eigen::VectorXd* p_final, Eigen::VectorXd& du, Eigen::VectorXd& dx,
+                                 Eigen::VectorXd* nu, int refinement_steps) {
   if (!last_) throw InvalidArgument("RiccatiKktSolver::solve: factorize first");
   if (dx0.size() != n_ || (r && r->size() != N_ * m_) || (p_final && p_final->size() != n_))
     throw InvalidArgument("RiccatiKktSolver::solve: δx_0 needs n, r N·m and p_N n entries");
@@ -109,13 +151,14 @@ void RiccatiKktSolver::solve(const Eigen::VectorXd& dx0, const Eigen::VectorXd* 
     terminal_ = pr.p_final;
   else
     terminal_.setZero(n_);
+  if (values) zero_.setZero(N_ * m_);
   Eigen::VectorXd& multipliers = nu ? *nu : nu_;
   dispatch(n_, m_, [&](auto nx, auto nu_size) {
     constexpr int NX = decltype(nx)::value, NU = decltype(nu_size)::value;
-    solve_impl<NX, NU>(dx0, nullptr, r, terminal_, nullptr, du, dx, multipliers);
+    solve_impl<NX, NU>(dx0, nullptr, r, terminal_, nullptr, values, du, dx, multipliers);
     for (int step = 0; step < refinement_steps; ++step) {
       residual_impl<NX, NU>(dx0, r, du, dx, multipliers);
-      solve_impl<NX, NU>(e0_, &ex_, &eu_, ex_.tail(n_), &ed_, ddu_, ddx_, dnu_);
+      solve_impl<NX, NU>(e0_, &ex_, &eu_, ex_.tail(n_), &ed_, values ? &zero_ : nullptr, ddu_, ddx_, dnu_);
       du += ddu_;
       dx += ddx_;
       multipliers += dnu_;
@@ -151,6 +194,9 @@ void RiccatiKktSolver::residual_impl(const Eigen::VectorXd& dx0, const Eigen::Ve
       eu += (Eigen::Map<const Eigen::Matrix<double, NU, 1>>(w_.data() + k * m, m).array() * u.array()).matrix();
     if (r) eu += r->segment(k * m, m);
     eu.noalias() -= B.transpose() * vn;
+    if (fixed_)
+      for (Eigen::Index i = 0; i < m; ++i)
+        if ((*fixed_)[static_cast<size_t>(k * m + i)]) eu(i) = 0;  // the bound's multiplier takes it
     Block<NX, 1> ex(ex_.data() + k * n, n);
     ex = v;
     ex.noalias() += Q * x;
@@ -168,7 +214,8 @@ void RiccatiKktSolver::residual_impl(const Eigen::VectorXd& dx0, const Eigen::Ve
 template <int NX, int NU>
 void RiccatiKktSolver::solve_impl(const Eigen::VectorXd& dx0, const Eigen::VectorXd* q, const Eigen::VectorXd* r,
                                   const Eigen::Ref<const Eigen::VectorXd>& p_terminal, const Eigen::VectorXd* c,
-                                  Eigen::VectorXd& du, Eigen::VectorXd& dx, Eigen::VectorXd& nu) {
+                                  const Eigen::VectorXd* values, Eigen::VectorXd& du, Eigen::VectorXd& dx,
+                                  Eigen::VectorXd& nu) {
   using VecX = Eigen::Matrix<double, NX, 1>;
   using VecU = Eigen::Matrix<double, NU, 1>;
   const TrackingProblem& pr = *last_;
@@ -178,8 +225,8 @@ void RiccatiKktSolver::solve_impl(const Eigen::VectorXd& dx0, const Eigen::Vecto
   };
   Block<NX, 1>(p_.data() + N_ * n, n) = p_terminal;
   if (q) Block<NX, 1>(p_.data() + N_ * n, n) += q->segment(N_ * n, n);
-  VecX wk(n);
-  VecU h(m);
+  VecX wk(n), ox(n);
+  VecU h(m), ux(m);
   for (Eigen::Index k = N_ - 1; k >= 0; --k) {
     const DiscreteStage& st = pr.stages[static_cast<size_t>(k)];
     const ConstBlock<NX, NX> A(st.A.data(), n, n);
@@ -187,10 +234,23 @@ void RiccatiKktSolver::solve_impl(const Eigen::VectorXd& dx0, const Eigen::Vecto
     const ConstBlock<NX, NX> Pn(P_.data() + (k + 1) * n * n, n, n);
     const ConstBlock<NU, NX> K(K_.data() + k * m * n, m, n);
     const ConstBlock<NU, NU> L(L_.data() + k * m * m, m, m);
+    const unsigned char* fixed = values ? fixed_->data() + k * m : nullptr;
+    // The fixed inputs' part: Bₓuₓ joins the offset, R's coupling R_fₓuₓ the free inputs' linear term.
+    ox = offset(k);
+    ux.setZero();
+    if (fixed)
+      for (Eigen::Index i = 0; i < m; ++i)
+        if (fixed[i]) ux(i) = (*values)(k * m + i);
+    if (fixed) ox.noalias() += B * ux;
     wk = ConstBlock<NX, 1>(p_.data() + (k + 1) * n, n);
-    wk.noalias() += Pn * offset(k);
+    wk.noalias() += Pn * ox;
     h.noalias() = B.transpose() * wk;
     if (r) h += r->segment(k * m, m);
+    if (fixed) {
+      h.noalias() += ConstBlock<NU, NU>(pr.R.data(), m, m) * ux;
+      for (Eigen::Index i = 0; i < m; ++i)
+        if (fixed[i]) h(i) = -ux(i);  // S's identity row: k_i = −u_i, so δu_i = −0·δx − k_i = u_i
+    }
     Block<NX, 1> pk(p_.data() + k * n, n);
     pk.noalias() = A.transpose() * wk;
     pk.noalias() -= K.transpose() * h;

@@ -33,6 +33,10 @@ class RiccatiKktSolver {
   /// does not repeat it. Throws NoSolution when an S_k is not positive definite (naming the knot).
   /// The problem must outlive the solves that follow.
   void factorize(const TrackingProblem& problem, const Eigen::VectorXd* input_weights = nullptr);
+  /// As above with some inputs fixed (fixed_inputs: N·m flags, stage-major; nonzero = fixed): they
+  /// are not unknowns but given values (solve_fixed's), the other inputs optimal given them — an
+  /// active set's equality-constrained problem. The flags must outlive the solves that follow.
+  void factorize(const TrackingProblem& problem, const std::vector<unsigned char>& fixed_inputs);
 
   /// Solves for δx_0 = dx0 with the linear input terms r (N·m or null: zero) and the linear terminal
   /// term p_N (n, or null: the problem's p_final, if any), writing du (N·m), dx ((N+1)·n) and, when
@@ -43,26 +47,38 @@ class RiccatiKktSolver {
   void solve(const Eigen::VectorXd& dx0, const Eigen::VectorXd* input_linear, const Eigen::VectorXd* terminal_linear,
              Eigen::VectorXd& du, Eigen::VectorXd& dx, Eigen::VectorXd* multipliers, int refinement_steps = 1);
 
+  /// The solve after factorize(problem, fixed_inputs): the fixed inputs take fixed_values' entries
+  /// (N·m; the others are ignored). ν as in solve(); the fixed inputs' rows of the stationarity
+  /// condition are left unsatisfied (their residual is the bound's multiplier).
+  void solve_fixed(const Eigen::VectorXd& dx0, const Eigen::VectorXd& fixed_values,
+                   const Eigen::VectorXd* terminal_linear, Eigen::VectorXd& du, Eigen::VectorXd& dx,
+                   Eigen::VectorXd* multipliers, int refinement_steps = 1);
+
   Eigen::Index horizon() const { return N_; }
 
  private:
   template <int NX, int NU>
   void factorize_impl(const TrackingProblem& problem, const Eigen::VectorXd* input_weights);
+  void solve_any(const Eigen::VectorXd& dx0, const Eigen::VectorXd* input_linear, const Eigen::VectorXd* fixed_values,
+                 const Eigen::VectorXd* terminal_linear, Eigen::VectorXd& du, Eigen::VectorXd& dx,
+                 Eigen::VectorXd* multipliers, int refinement_steps);
   template <int NX, int NU>
   void solve_impl(const Eigen::VectorXd& dx0, const Eigen::VectorXd* state_linear, const Eigen::VectorXd* input_linear,
                   const Eigen::Ref<const Eigen::VectorXd>& terminal_linear, const Eigen::VectorXd* offsets,
-                  Eigen::VectorXd& du, Eigen::VectorXd& dx, Eigen::VectorXd& multipliers);
+                  const Eigen::VectorXd* fixed_values, Eigen::VectorXd& du, Eigen::VectorXd& dx,
+                  Eigen::VectorXd& multipliers);
   template <int NX, int NU>
   void residual_impl(const Eigen::VectorXd& dx0, const Eigen::VectorXd* input_linear, const Eigen::VectorXd& du,
                      const Eigen::VectorXd& dx, const Eigen::VectorXd& multipliers);
 
   Eigen::Index N_, n_, m_;
   const TrackingProblem* last_ = nullptr;
+  const std::vector<unsigned char>* fixed_ = nullptr;  // the last factorization's fixed inputs, or none
   // Per knot, column-major blocks: P_k (n×n, N + 1 of them), K_k (m×n), the Cholesky factor L_k of
   // S_k (m×m, lower), and the solve's p_k (n) and k_k (m).
   std::vector<double> P_, K_, L_, p_, kff_, w_;
   // The solve's terminal term and the refinement's residuals and corrections.
-  Eigen::VectorXd terminal_, nu_, e0_, ex_, eu_, ed_, ddu_, ddx_, dnu_;
+  Eigen::VectorXd terminal_, nu_, e0_, ex_, eu_, ed_, ddu_, ddx_, dnu_, zero_;
 };
 
 }  // namespace bipedlqr::tvlqr

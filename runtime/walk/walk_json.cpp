@@ -85,6 +85,7 @@ json walk_json(const WalkResult& w) {
   if (w.mpc)
     j["mpc"] = json{{"solves", w.mpc->solves},
                     {"unconstrained_solves", w.mpc->unconstrained_solves},
+                    {"active_set_solves", w.mpc->active_set_solves},
                     {"iterations_mean", json_number(w.mpc->iterations_per_constrained_solve())},
                     {"iterations_max", w.mpc->max_iterations},
                     {"unconverged", w.mpc->unconverged},

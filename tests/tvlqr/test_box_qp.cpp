@@ -71,30 +71,46 @@ TEST_CASE("a box that binds: inside it, KKT residual and complementarity below t
   for (const VectorXd& u : free.du) peak = std::max(peak, u.cwiseAbs().maxCoeff());
   const double limit = 0.4 * peak;  // the unconstrained inputs exceed it
   const VectorXd lower = VectorXd::Constant(N * m, -limit), upper = VectorXd::Constant(N * m, limit);
-  BoxQpSolver qp(N, n, m);
-  const BoxQpResult& s = qp.solve(pr, x0, lower, upper);
-  CAPTURE(s.iterations);
-  CAPTURE(s.stationarity);
-  CAPTURE(s.complementarity);
-  REQUIRE(s.converged);
-  CHECK(s.stationarity <= BoxQpOptions().stationarity_tolerance);
-  CHECK(s.complementarity <= BoxQpOptions().tolerance);
-  CHECK((s.du.array() < limit).all());
-  CHECK((s.du.array() > -limit).all());
-  CHECK((s.lower_multipliers.array() >= 0).all());
-  CHECK((s.upper_multipliers.array() >= 0).all());
-  // Some inputs sit on the limit (within the tolerance's reach), the constraint is active.
-  CHECK(s.du.cwiseAbs().maxCoeff() > limit * (1 - 1e-6));
-  // The clipped unconstrained inputs are feasible and cost more; so does any feasible perturbation.
-  std::vector<VectorXd> clipped = free.du;
-  for (VectorXd& u : clipped) u = u.cwiseMax(-limit).cwiseMin(limit);
-  CHECK(s.cost < trajectory_cost(pr, x0, clipped));
-  std::mt19937 rng(1);
-  std::uniform_real_distribution<double> uniform(-1, 1);
-  for (int trial = 0; trial < 50; ++trial) {
-    VectorXd du = s.du;
-    for (Eigen::Index i = 0; i < du.size(); ++i) du(i) = std::clamp(du(i) + 1e-3 * limit * uniform(rng), -limit, limit);
-    CHECK(trajectory_cost(pr, x0, split(du, N, m)) >= s.cost * (1 - 1e-12));
+  // The active set (the default: its inputs on or inside the box) and the interior point alone (its
+  // iterates strictly inside): both optimal.
+  BoxQpOptions ipm_only;
+  ipm_only.active_set_iterations = 0;
+  for (const BoxQpOptions& options : {BoxQpOptions(), ipm_only}) {
+    const bool active = options.active_set_iterations > 0;
+    CAPTURE(active);
+    BoxQpSolver qp(N, n, m, options);
+    const BoxQpResult& s = qp.solve(pr, x0, lower, upper);
+    CAPTURE(s.iterations);
+    CAPTURE(s.stationarity);
+    CAPTURE(s.complementarity);
+    REQUIRE(s.converged);
+    CHECK(s.active_set == active);
+    CHECK(s.stationarity <= BoxQpOptions().stationarity_tolerance);
+    CHECK(s.complementarity <= BoxQpOptions().tolerance);
+    if (active) {
+      CHECK((s.du.array() <= limit).all());
+      CHECK((s.du.array() >= -limit).all());
+      CHECK(s.du.cwiseAbs().maxCoeff() == limit);  // on the bound exactly
+    } else {
+      CHECK((s.du.array() < limit).all());
+      CHECK((s.du.array() > -limit).all());
+    }
+    CHECK((s.lower_multipliers.array() >= 0).all());
+    CHECK((s.upper_multipliers.array() >= 0).all());
+    // Some inputs sit on the limit (within the tolerance's reach), the constraint is active.
+    CHECK(s.du.cwiseAbs().maxCoeff() > limit * (1 - 1e-6));
+    // The clipped unconstrained inputs are feasible and cost more; so does any feasible perturbation.
+    std::vector<VectorXd> clipped = free.du;
+    for (VectorXd& u : clipped) u = u.cwiseMax(-limit).cwiseMin(limit);
+    CHECK(s.cost < trajectory_cost(pr, x0, clipped));
+    std::mt19937 rng(1);
+    std::uniform_real_distribution<double> uniform(-1, 1);
+    for (int trial = 0; trial < 50; ++trial) {
+      VectorXd du = s.du;
+      for (Eigen::Index i = 0; i < du.size(); ++i)
+        du(i) = std::clamp(du(i) + 1e-3 * limit * uniform(rng), -limit, limit);
+      CHECK(trajectory_cost(pr, x0, split(du, N, m)) >= s.cost * (1 - 1e-12));
+    }
   }
 }
 

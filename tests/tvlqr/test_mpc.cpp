@@ -107,6 +107,7 @@ TEST_CASE("a limit that never binds: every solve is the TV-LQR's inputs, no inte
   REQUIRE(t.mpc);
   CHECK(t.mpc->unconstrained_solves < t.mpc->solves);
   CHECK(t.mpc->iterations > 0);
+  CHECK(t.mpc->active_set_solves > 0);
   CHECK(t.mpc->max_solve_time_s > 0);
   CHECK(t.mpc->max_solve_time_s <= t.mpc->solve_time_s);
 }

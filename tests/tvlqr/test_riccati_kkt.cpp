@@ -88,6 +88,49 @@ TEST_CASE("the block-Riccati solve is the sparse LDL's solve of the same KKT sys
   }
 }
 
+TEST_CASE("fixed inputs: at their optimal values nothing changes; elsewhere the free inputs are optimal given them") {
+  for (const Eigen::Index m : {Eigen::Index{5}, Eigen::Index{3}}) {
+    CAPTURE(m);
+    const Eigen::Index N = 30, n = 10;
+    const TrackingProblem pr = random_problem(9, N, n, m, false);
+    const VectorXd dx0 = VectorXd::LinSpaced(n, 0.4, -0.1);
+    RiccatiKktSolver s(N, n, m);
+    s.factorize(pr);
+    VectorXd du, dx, nu;
+    s.solve(dx0, nullptr, nullptr, du, dx, &nu);
+    std::vector<unsigned char> fixed(static_cast<size_t>(N * m), 0);
+    for (size_t i = 0; i < fixed.size(); i += 3) fixed[i] = 1;
+    s.factorize(pr, fixed);
+    VectorXd du_f, dx_f, nu_f;
+    s.solve_fixed(dx0, du, nullptr, du_f, dx_f, &nu_f);
+    CHECK(relative(du, du_f) < 1e-12);
+    CHECK(relative(nu, nu_f) < 1e-11);
+    // Fixed somewhere else: they take those values, the dynamics hold, and the free inputs' and the
+    // states' stationarity rows vanish.
+    VectorXd values = du + VectorXd::Constant(N * m, 0.3);
+    s.solve_fixed(dx0, values, nullptr, du_f, dx_f, &nu_f);
+    double worst = 0, scale = 0;
+    for (Eigen::Index k = 0; k < N; ++k) {
+      const DiscreteStage& st = pr.stages[static_cast<size_t>(k)];
+      const VectorXd u = du_f.segment(k * m, m), x = dx_f.segment(k * n, n);
+      const VectorXd urow = pr.R * u - st.B.transpose() * nu_f.segment((k + 1) * n, n);
+      const VectorXd xrow = pr.Q * x + nu_f.segment(k * n, n) - st.A.transpose() * nu_f.segment((k + 1) * n, n);
+      const VectorXd dyn = dx_f.segment((k + 1) * n, n) - st.A * x - st.B * u - st.c;
+      for (Eigen::Index j = 0; j < m; ++j) {
+        if (fixed[static_cast<size_t>(k * m + j)])
+          CHECK(u(j) == values(k * m + j));
+        else
+          worst = std::max(worst, std::abs(urow(j)));
+      }
+      worst = std::max({worst, xrow.cwiseAbs().maxCoeff(), dyn.cwiseAbs().maxCoeff()});
+      scale = std::max(scale, nu_f.segment(k * n, n).cwiseAbs().maxCoeff());
+    }
+    CHECK(worst <= 1e-12 * scale);
+    // A plain solve on a factorization with fixed inputs (and the reverse) is refused.
+    CHECK_THROWS_AS(s.solve(dx0, nullptr, nullptr, du_f, dx_f, nullptr), InvalidArgument);
+  }
+}
+
 TEST_CASE("the box QP reaches the same solution with either Newton solver") {
   const Eigen::Index N = 50, n = 10, m = 5;
   TrackingProblem pr = random_problem(3, N, n, m, false);
@@ -98,9 +141,10 @@ TEST_CASE("the box QP reaches the same solution with either Newton solver") {
   for (const VectorXd& u : free.du) peak = std::max(peak, u.cwiseAbs().maxCoeff());
   const double limit = 0.5 * peak;  // the unconstrained inputs exceed it
   const VectorXd lower = VectorXd::Constant(N * m, -limit), upper = VectorXd::Constant(N * m, limit);
-  BoxQpOptions sparse_options;
+  BoxQpOptions sparse_options, riccati_options;
   sparse_options.newton = NewtonSolver::sparse_ldl;
-  BoxQpSolver riccati(N, n, m), sparse(N, n, m, sparse_options);
+  riccati_options.active_set_iterations = 0;  // the interior point on both
+  BoxQpSolver riccati(N, n, m, riccati_options), sparse(N, n, m, sparse_options);
   const BoxQpResult a = riccati.solve(pr, x0, lower, upper);
   const BoxQpResult b = sparse.solve(pr, x0, lower, upper);
   CAPTURE(a.stationarity);
@@ -110,6 +154,16 @@ TEST_CASE("the box QP reaches the same solution with either Newton solver") {
   CHECK(a.du.cwiseAbs().maxCoeff() > limit * (1 - 1e-6));  // the box binds
   CHECK(relative(a.du, b.du) < 1e-6);
   CHECK(a.cost == doctest::Approx(b.cost).epsilon(1e-8));
+  // The active set (the default) settles on the same optimum, on the bounds exactly.
+  BoxQpSolver active(N, n, m);
+  const BoxQpResult c = active.solve(pr, x0, lower, upper);
+  CAPTURE(c.active_set_iterations);
+  REQUIRE(c.converged);
+  CHECK(c.active_set);
+  CHECK(c.iterations == 0);
+  CHECK(relative(c.du, a.du) < 1e-6);
+  CHECK(c.cost <= a.cost * (1 + 1e-12));
+  CHECK(c.du.cwiseAbs().maxCoeff() == doctest::Approx(limit).epsilon(1e-15));
 }
 
 TEST_CASE("the block-Riccati solver refuses wrong sizes and a solve before a factorization") {
