@@ -1,5 +1,6 @@
 #include "cli/reproduce_report.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -8,6 +9,7 @@
 #include "cli/experiment.h"
 #include "runtime/fault/fault_study.h"
 #include "runtime/preset/thesis.h"
+#include "runtime/report/json_values.h"
 #include "runtime/walk/walk_figures.h"
 #include "runtime/walk/walk_json.h"
 
@@ -53,8 +55,7 @@ std::string swing_foot_cell(const ExperimentResult& r) {
 // The time a run's torque spends above `limit` and at it (within 1e-9 relative: a saturated run
 // clipped there, or an MPC holding its constraint), s: the trapezoid-free sum of the sample
 // intervals that start there.
-std::pair<double, double> time_above_and_at(const ExperimentResult& r, double limit) {
-  const metrics::Trajectory& tr = r.sim.trajectory;
+std::pair<double, double> time_above_and_at(const metrics::Trajectory& tr, double limit) {
   double above = 0, at = 0;
   for (Eigen::Index i = 0; i + 1 < tr.time.size(); ++i) {
     const double dt = tr.time(i + 1) - tr.time(i);
@@ -65,6 +66,30 @@ std::pair<double, double> time_above_and_at(const ExperimentResult& r, double li
       at += dt;
   }
   return {above, at};
+}
+std::pair<double, double> time_above_and_at(const ExperimentResult& r, double limit) {
+  return time_above_and_at(r.sim.trajectory, limit);
+}
+
+// A walk of section 13: the figures its table and JSON give, over every step it ran (a failed
+// step's up to its failure).
+struct WalkFigures {
+  double pi_position_mean = NAN, pi_velocity_mean = NAN, pi_position_total = NAN;  // over the steps with a PI
+  double peak = 0, above = 0, at = 0;
+};
+WalkFigures walk_figures(const WalkResult& w, double limit) {
+  WalkFigures f;
+  int scored = 0;
+  double position = 0, velocity = 0;
+  for (const WalkStep& s : w.steps) {
+    if (s.pi) ++scored, position += s.pi->position, velocity += s.pi->velocity;
+    if (s.peak_torque.size()) f.peak = std::max(f.peak, s.peak_torque.maxCoeff());
+    const auto [above, at] = time_above_and_at(s.run.trajectory, limit);
+    f.above += above, f.at += at;
+  }
+  if (scored > 0)
+    f.pi_position_total = position, f.pi_position_mean = position / scored, f.pi_velocity_mean = velocity / scored;
+  return f;
 }
 
 json run_json(const StudyRun& r) {
@@ -483,8 +508,7 @@ ReproduceReport render_reproduce(const ThesisStudy& st) {
         fmt("%.0f", c.torque_limit) + " N·m; and the MPC under the same limit (horizon " +
         fmt("%.0f", 1e3 * c.runs.back().run.spec.mpc_horizon) +
         " ms, re-solved every period, interior point on the sparse KKT system). CPU per control step: the "
-        "TV-LQR's design, and the MPC's solves, over the control steps (an LQR's design is once per run). A walk's "
-        "steps are LQR designs: TV-LQR and MPC over a 10-step walk are not built yet.");
+        "TV-LQR's design, and the MPC's solves, over the control steps (an LQR's design is once per run).");
     M.out() << "| controller | outcome | PI position | PI velocity | peak |u| (N·m) | time |u| > "
             << fmt("%.0f", c.torque_limit)
             << " (s) | time at the limit (s) | CPU per control step (s) |\n|---|---|---:|---:|---:|---:|---:|---:|\n";
@@ -502,7 +526,72 @@ ReproduceReport render_reproduce(const ThesisStudy& st) {
       rows.push_back(o);
     }
     M.out() << "\n";
-    J["controllers"] = json{{"torque_limit_nm", c.torque_limit}, {"runs", rows}};
+    json walks = json::array();
+    if (!c.walks.empty()) {
+      const ThesisStudy::ControllerWalk& w0 = c.walks.front();
+      const WalkSpec& ws = w0.runs.front().walk.spec;
+      M.p("The same controllers walked " + std::to_string(ws.steps) +
+          " steps (event touchdown, the impact map; the TV-LQR of both phases periodic through it, `walk "
+          "--controller tvlqr`) on section 11's designed gait (its polynomial reference) under |u| ≤ " +
+          fmt("%.0f", thesis::kWalkTorqueLimit) +
+          " N·m, below the peak its own torque needs, and on the thesis' gait (the SSP's reference) under the SSP's " +
+          fmt("%.0f", thesis::kControllerTorqueLimit) + " N·m. The TV-LQR and the MPC at " +
+          fmt("%.0f", 1e3 * thesis::kWalkControlPeriod) + " ms periods (the MPC's horizon " +
+          fmt("%.0f", 1e3 * thesis::kWalkMpcHorizon) +
+          " ms), not 1 ms: that would be ten times the MPC's solves. PI per step: the mean of the steps' "
+          "eq. (35) (a failed step's up to its failure). CPU per control step: the two phases' TV-LQR designs and "
+          "the cycle's closing, and the MPC's solves, over the walk's control steps.");
+    }
+    for (const ThesisStudy::ControllerWalk& cw : c.walks) {
+      M.out() << "On the " << cw.gait << ", |u| ≤ " << fmt("%.0f", cw.torque_limit)
+              << " N·m:\n\n| controller | steps completed | PI position per step | PI velocity per step | peak |u| "
+                 "(N·m) | time |u| > "
+              << fmt("%.0f", cw.torque_limit)
+              << " (s) | time at the limit (s) | CPU per control step (s) |\n|---|---|---:|---:|---:|---:|---:|---:|\n";
+      json wrows = json::array();
+      std::vector<std::string> notes;
+      for (const ThesisStudy::ControllerWalkRow& r : cw.runs) {
+        const WalkResult& w = r.walk;
+        const WalkFigures f = walk_figures(w, cw.torque_limit);
+        const std::string done = std::to_string(w.steps_completed) + " of " + std::to_string(w.spec.steps) +
+                                 (w.completed ? "" : ", then " + std::string(to_string(w.failure_kind)));
+        M.out() << "| " << r.label << " | " << done << " | " << sci(f.pi_position_mean) << " | "
+                << sci(f.pi_velocity_mean) << " | " << fmt("%.1f", f.peak) << " | " << fmt("%.3f", f.above) << " | "
+                << fmt("%.3f", f.at) << " | " << (r.cpu_per_control_step_s ? sci(*r.cpu_per_control_step_s) : "–")
+                << " |\n";
+        if (!w.completed) notes.push_back(r.label + ": " + w.failure);
+        if (w.mpc)
+          notes.push_back(r.label + ": " + std::to_string(w.mpc->solves) + " solves, " +
+                          std::to_string(w.mpc->unconverged) + " stopped short of the tolerance (worst KKT residual " +
+                          sci(w.mpc->max_stationarity) + ", duality gap " + sci(w.mpc->max_complementarity) +
+                          "), largest |u| " + fmt("%.3f", w.mpc->max_abs_command) + " N·m");
+        json o{{"label", r.label},
+               {"status", w.completed ? "completed" : "failed"},
+               {"steps_completed", w.steps_completed},
+               {"failure", w.completed ? json(nullptr) : json(w.failure)},
+               {"failure_kind", w.completed ? json(nullptr) : json(to_string(w.failure_kind))},
+               {"pi_position_mean", report::json_number(f.pi_position_mean)},
+               {"pi_velocity_mean", report::json_number(f.pi_velocity_mean)},
+               {"pi_position_total", report::json_number(f.pi_position_total)},
+               {"peak_abs_torque_nm", report::json_number(f.peak)},
+               {"time_above_limit_s", f.above},
+               {"time_at_limit_s", f.at},
+               {"cpu_per_control_step_s", r.cpu_per_control_step_s ? json(*r.cpu_per_control_step_s) : json(nullptr)},
+               {"walk", walk_json(w)}};
+        wrows.push_back(o);
+      }
+      M.out() << "\n";
+      for (const std::string& n : notes) M.out() << "- " << n << "\n";
+      if (!notes.empty()) M.out() << "\n";
+      const WalkSpec& ws = cw.runs.front().walk.spec;
+      walks.push_back(json{{"gait", cw.gait},
+                           {"torque_limit_nm", cw.torque_limit},
+                           {"steps_requested", ws.steps},
+                           {"control_period_s", ws.step.control_period},
+                           {"mpc_horizon_s", ws.step.mpc_horizon},
+                           {"runs", wrows}});
+    }
+    J["controllers"] = json{{"torque_limit_nm", c.torque_limit}, {"runs", rows}, {"walks", walks}};
   }
 
   M.h2("14. Plots");

@@ -1,5 +1,6 @@
 #include "runtime/preset/thesis_study.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -27,6 +28,72 @@ void section(const StudyOptions& o, const std::string& name, const std::function
   const auto t = Clock::now();
   body();
   if (o.on_section) o.on_section(name, std::chrono::duration<double>(Clock::now() - t).count());
+}
+
+// Section 13's controllers' common spec: the thesis' SSP on its gait's polynomial reference, γ = 1e-7,
+// the physical operating torque with feed-forward.
+ExperimentSpec controller_spec(const std::string& model) {
+  ExperimentSpec s = experiment(model);
+  s.torque = OperatingTorque::inverse_dynamics;
+  s.reference = gait::ReferenceMode::polynomial;
+  s.gamma = kGamma;
+  s.feedforward = true;
+  return s;
+}
+
+// Section 13's controllers walked `steps` steps from `s` (the first step: its gait, t_f, reference)
+// under `limit`.
+ThesisStudy::ControllerWalk controller_walk(const std::string& gait, ExperimentSpec s, double limit, int steps) {
+  ThesisStudy::ControllerWalk c{gait, limit, {}};
+  s.control_period = kWalkControlPeriod;
+  s.mpc_horizon = kWalkMpcHorizon;
+  auto add = [&](const std::string& label, const ExperimentSpec& spec) {
+    WalkSpec w;
+    w.step = spec;
+    w.steps = steps;
+    Walker walker(w);
+    // The periodic TV-LQR is designed once, on first use: timed apart so that its cost can be
+    // spread over the control steps as the SSP's design is.
+    double design_s = 0;
+    if (spec.controller_kind != ControllerKind::lqr) {
+      const auto t = Clock::now();
+      walker.tvlqr_design(0);
+      design_s = std::chrono::duration<double>(Clock::now() - t).count();
+    }
+    ThesisStudy::ControllerWalkRow r{label, walker.walk(), std::nullopt};
+    if (spec.controller_kind != ControllerKind::lqr) {
+      long control_steps = 0;
+      double solves_s = 0;
+      if (r.walk.mpc) {
+        control_steps = r.walk.mpc->control_steps, solves_s = r.walk.mpc->solve_time_s;
+      } else {
+        for (const WalkStep& st : r.walk.steps)
+          control_steps += static_cast<long>(std::ceil(st.duration / spec.control_period - 1e-9));
+      }
+      r.cpu_per_control_step_s = (design_s + solves_s) / static_cast<double>(std::max(1L, control_steps));
+    }
+    c.runs.push_back(std::move(r));
+  };
+  add("LQR at t = 0", s);
+  ExperimentSpec every = s;
+  every.schedule.clear();
+  for (int k = 0; k * s.step < s.ssp - 1e-9; ++k) every.schedule.push_back(k * s.step);
+  add("LQR every " + format_number(s.step, 6) + " s", every);
+  ExperimentSpec tv = s;
+  tv.controller_kind = ControllerKind::tvlqr;
+  add("TV-LQR", tv);
+  tv.feedforward = false;
+  add("TV-LQR without feed-forward", tv);
+  tv.feedforward = true;
+  ExperimentSpec limited = s;
+  limited.torque_limit = limit;
+  add("LQR at t = 0, saturated", limited);
+  tv.torque_limit = limit;
+  add("TV-LQR, saturated", tv);
+  ExperimentSpec mpc = tv;
+  mpc.controller_kind = ControllerKind::mpc;
+  add("MPC", mpc);
+  return c;
 }
 
 }  // namespace
@@ -225,14 +292,10 @@ ThesisStudy run_thesis_study(const StudyOptions& o) {
   section(o, "13. beyond the thesis: time-varying LQR and MPC", [&] {
     ThesisStudy::ControllerComparison c;
     c.torque_limit = kControllerTorqueLimit;
-    ExperimentSpec s = experiment(st.model);
-    s.torque = OperatingTorque::inverse_dynamics;
-    s.reference = gait::ReferenceMode::polynomial;
-    s.gamma = kGamma;
+    ExperimentSpec s = controller_spec(st.model);
     s.control_period = o.quick ? 0.01 : 1e-3;
     s.mpc_horizon = o.quick ? 0.1 : kMpcHorizon;
     auto add = [&](const std::string& label, ExperimentSpec spec) { c.runs.push_back(study_run(spec, label)); };
-    s.feedforward = true;
     add("LQR at t = 0", s);
     ExperimentSpec every = s;
     every.schedule.clear();
@@ -253,6 +316,18 @@ ThesisStudy run_thesis_study(const StudyOptions& o) {
     mpc.controller_kind = ControllerKind::mpc;
     add("MPC", mpc);
     st.controllers = std::move(c);
+  });
+
+  section(o, "13. beyond the thesis: TV-LQR and MPC walking", [&] {
+    const int steps = o.quick ? kQuickControllerWalkSteps : kWalkSteps;
+    ExperimentSpec s = controller_spec(st.model);
+    if (st.designed_gait && st.designed_gait->design.feasible) {
+      ExperimentSpec d = s;
+      d.gait = st.designed_gait->design.conditions;
+      d.ssp = st.designed_gait->design.options.duration;
+      st.controllers->walks.push_back(controller_walk("designed gait", d, kWalkTorqueLimit, steps));
+    }
+    st.controllers->walks.push_back(controller_walk("thesis gait", s, kControllerTorqueLimit, steps));
   });
 
   st.wall_time_s = std::chrono::duration<double>(Clock::now() - t0).count();

@@ -101,9 +101,28 @@ struct ThesisStudy {
   /// (the thesis' best), both with feed-forward; the TV-LQR (1 kHz) with and without its feed-forward;
   /// the t = 0 LQR and the TV-LQR saturated at kControllerTorqueLimit; the MPC under the same limit
   /// (horizon kMpcHorizon at 1 kHz; quick: 10 ms periods). Each row a run, labelled.
+  /// The walks: the same controllers walked kWalkSteps steps (quick: kQuickControllerWalkSteps;
+  /// event touchdown, the impact map, the TV-LQR periodic through it: Walker::tvlqr_design) on
+  /// section 11's designed gait (its polynomial reference; when the design is feasible) under
+  /// kWalkTorqueLimit, and on the thesis' gait (the SSP's reference) under kControllerTorqueLimit;
+  /// the TV-LQR and the MPC at kWalkControlPeriod, the MPC's horizon kWalkMpcHorizon. A walk that
+  /// fails is a row with its failure.
+  struct ControllerWalkRow {
+    std::string label;
+    WalkResult walk;
+    /// TV-LQR and MPC: the two phases' designs and the cycle's closing, and the MPC's solves, over
+    /// the walk's control steps (an LQR's designs are once per phase and schedule time: none).
+    std::optional<double> cpu_per_control_step_s;
+  };
+  struct ControllerWalk {
+    std::string gait;
+    double torque_limit = 0;  ///< N·m
+    std::vector<ControllerWalkRow> runs;
+  };
   struct ControllerComparison {
     double torque_limit = 0;
     std::vector<StudyRun> runs;
+    std::vector<ControllerWalk> walks;  ///< the designed gait's (if feasible), then the thesis'
   };
   std::optional<ControllerComparison> controllers;
   double wall_time_s = 0;
@@ -111,6 +130,17 @@ struct ThesisStudy {
 
 /// Section 13's torque limit (N·m: below the unlimited LQR's peak of about 720 N·m) and MPC horizon (s).
 inline constexpr double kControllerTorqueLimit = 300, kMpcHorizon = 0.05;
+/// Section 13's walks on the designed gait: the torque limit, N·m — below the peak of about 18 N·m
+/// that its inverse-dynamics torque and the TV-LQR need, so that it binds, yet enough for the MPC to
+/// walk on. The SSP's 300 N·m is far above what this gait needs: it would bind only on the t = 0
+/// LQR's answer to the impacts.
+inline constexpr double kWalkTorqueLimit = 12;
+/// Section 13's walks: the TV-LQR's and MPC's control period and the MPC's horizon, s. 10 ms, not
+/// the SSP's 1 ms: here the MPC walked the designed gait's 10 steps at 1 ms (50 ms horizon) in about
+/// 18 s of CPU, at 10 ms (100 ms) in about 0.5 s.
+inline constexpr double kWalkControlPeriod = 0.01, kWalkMpcHorizon = 0.1;
+/// The steps of section 13's walks in quick mode.
+inline constexpr int kQuickControllerWalkSteps = 2;
 /// The steps of section 10's walks.
 inline constexpr int kWalkSteps = 10;
 /// Section 12's study: scenarios, steps per walk, seed.

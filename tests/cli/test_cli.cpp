@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "runtime/preset/thesis.h"
+#include "runtime/preset/thesis_study.h"
 #include "tests/cli/cli_run.h"
 
 using nlohmann::json;
@@ -419,6 +420,45 @@ TEST_CASE("reproduce --quick writes every file it promises; SVGs parse") {
   CHECK(cs["runs"][0]["time_above_limit_s"].get<double>() > 0);
   CHECK(cs["runs"][6]["cpu_per_control_step_s"].get<double>() > 0);
   CHECK(cs["runs"][2]["pi_position"].get<double>() < cs["runs"][0]["pi_position"].get<double>());
+  // The same controllers walked, in the same order, on the designed gait under its own limit and
+  // on the thesis' gait: a row for every controller whatever its walk did, a failure named.
+  CHECK(r.out.find("On the designed gait, |u| ≤ 12 N·m:") != std::string::npos);
+  REQUIRE(cs["walks"].size() == 2);
+  CHECK(cs["walks"][0]["gait"] == "designed gait");
+  CHECK(cs["walks"][1]["gait"] == "thesis gait");
+  CHECK(cs["walks"][0]["torque_limit_nm"].get<double>() == bipedlqr::thesis::kWalkTorqueLimit);
+  CHECK(cs["walks"][1]["torque_limit_nm"].get<double>() == cs["torque_limit_nm"].get<double>());
+  for (const json& w : cs["walks"]) {
+    CAPTURE(w["gait"]);
+    CHECK(w["steps_requested"] == bipedlqr::thesis::kQuickControllerWalkSteps);
+    REQUIRE(w["runs"].size() == cs["runs"].size());
+    for (std::size_t i = 0; i < w["runs"].size(); ++i) {
+      const json& row = w["runs"][i];
+      CHECK(row["label"] == cs["runs"][i]["label"]);
+      has_keys(row, {"status", "steps_completed", "failure", "pi_position_mean", "pi_position_total",
+                     "peak_abs_torque_nm", "time_above_limit_s", "time_at_limit_s", "cpu_per_control_step_s", "walk"});
+      CHECK(row["steps_completed"].get<int>() <= w["steps_requested"].get<int>());
+      CHECK((row["status"] == "completed") == row["failure"].is_null());
+    }
+    // The MPC holds the limit through every step; the saturated LQR clips at it.
+    const double limit = w["torque_limit_nm"].get<double>();
+    const json& mpc = w["runs"][6];
+    CHECK(mpc["label"] == "MPC");
+    CHECK(mpc["peak_abs_torque_nm"].get<double>() <= limit * (1 + 1e-9));
+    CHECK(mpc["walk"]["mpc"]["max_abs_command_nm"].get<double>() <= limit * (1 + 1e-9));
+    CHECK(mpc["time_above_limit_s"].get<double>() == 0);
+    CHECK(mpc["cpu_per_control_step_s"].get<double>() > 0);
+    CHECK(w["runs"][4]["peak_abs_torque_nm"].get<double>() <= limit * (1 + 1e-9));
+    CHECK(w["runs"][0]["cpu_per_control_step_s"].is_null());
+  }
+  // On the designed gait the limit binds (the unsaturated t = 0 LQR exceeds it), the MPC walks under
+  // it, and the periodic TV-LQR tracks closer than the t = 0 LQR.
+  const json& dw = cs["walks"][0]["runs"];
+  CHECK(dw[0]["peak_abs_torque_nm"].get<double>() > bipedlqr::thesis::kWalkTorqueLimit);
+  CHECK(dw[0]["time_above_limit_s"].get<double>() > 0);
+  CHECK(dw[6]["status"] == "completed");
+  CHECK(dw[2]["status"] == "completed");
+  CHECK(dw[2]["pi_position_mean"].get<double>() < dw[0]["pi_position_mean"].get<double>());
   // Section 12: the fault study's strategies, as `faults --json` has them.
   const json& ft = j["fault_tolerance"]["thesis_gait"];
   REQUIRE(ft["strategies"].size() == 5);
