@@ -43,6 +43,14 @@ SimulationOptions simulation_options(const ExperimentSpec& s) {
   return so;
 }
 
+tvlqr::MpcOptions mpc_options(const ExperimentSpec& s) {
+  tvlqr::MpcOptions o;
+  o.horizon = s.mpc_horizon;
+  o.resolve_period = s.mpc_resolve_period;
+  o.torque_limit = s.torque_limit;
+  return o;
+}
+
 ExperimentResult run_experiment(const ExperimentSpec& s) {
   ExperimentResult out;
   out.spec = s;
@@ -72,11 +80,7 @@ ExperimentResult run_experiment(const ExperimentSpec& s) {
       schedule = out.tvlqr->schedule;
       out.cpu_per_control_step_s = out.tvlqr->design_time_s / static_cast<double>(schedule.size());
     } else {
-      tvlqr::MpcOptions mo;
-      mo.horizon = s.mpc_horizon;
-      mo.resolve_period = s.mpc_resolve_period;
-      mo.torque_limit = s.torque_limit;
-      mpc.emplace(*out.tvlqr, mo);
+      mpc.emplace(*out.tvlqr, mpc_options(s));
       schedule = mpc->initial_schedule(out.tvlqr->x_star.front());
     }
   }

@@ -91,6 +91,9 @@ LqrDesignOptions design_options(const ExperimentSpec& spec, double at);
 /// for the MPC, whose command (u*, K = 0) is its whole input.
 SimulationOptions simulation_options(const ExperimentSpec& spec);
 
+/// The MPC's options of the spec: its horizon, re-solve period and torque limit (the box).
+tvlqr::MpcOptions mpc_options(const ExperimentSpec& spec);
+
 /// Runs the experiment. Throws InvalidArgument for a bad spec (unknown model or variant, a gait
 /// that does not fit the phase, bad weights, sizes, t_f or Δ) and NoSolution when a controller has no stabilizing
 /// solution (the message names the design, its time and γ). A run that falls is a result (sim.completed = false), not

@@ -1,5 +1,6 @@
 #include "runtime/tvlqr/mpc_controller.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <string>
@@ -8,6 +9,19 @@
 #include "runtime/common/format.h"
 
 namespace bipedlqr::tvlqr {
+
+MpcStats& MpcStats::operator+=(const MpcStats& o) {
+  solves += o.solves;
+  iterations += o.iterations;
+  max_iterations = std::max(max_iterations, o.max_iterations);
+  unconverged += o.unconverged;
+  max_stationarity = std::max(max_stationarity, o.max_stationarity);
+  max_complementarity = std::max(max_complementarity, o.max_complementarity);
+  max_abs_command = std::max(max_abs_command, o.max_abs_command);
+  solve_time_s += o.solve_time_s;
+  control_steps += o.control_steps;
+  return *this;
+}
 
 MpcController::MpcController(const TvlqrDesign& d, const MpcOptions& o) : design_(d), options_(o) {
   if (d.times.size() < 2) throw InvalidArgument("MpcController: the design has no knots");

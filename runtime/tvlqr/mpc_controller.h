@@ -40,6 +40,8 @@ struct MpcStats {
   double max_abs_command = 0;      ///< N·m, the largest |u| it commanded
   double solve_time_s = 0;         ///< wall clock of the solves (problem set-up included)
   long control_steps = 0;          ///< the inputs it applied (one per control period)
+  /// The figures of two runs together (a walk's steps): counts and times add, worsts are the worse.
+  MpcStats& operator+=(const MpcStats& other);
 };
 
 /// The MPC of a TV-LQR design (which must outlive it): the design's discrete stages A_k, B_k, c_k,

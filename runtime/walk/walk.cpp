@@ -204,24 +204,10 @@ WalkStep Walker::run_step(int k, const std::optional<VectorXd>& x0, double start
       faults.push_back(f);
     }
   if (s.controller_kind == ControllerKind::mpc) {
-    tvlqr::MpcOptions mo;
-    mo.horizon = s.mpc_horizon;
-    mo.resolve_period = s.mpc_resolve_period;
-    mo.torque_limit = s.torque_limit;
-    tvlqr::MpcController mpc(tvlqr_design(k), mo);
+    tvlqr::MpcController mpc(tvlqr_design(k), mpc_options(s));
     const std::vector<ScheduledController> first = mpc.initial_schedule(x0 ? *x0 : reference_start(k));
     WalkStep st = run_step(k, x0, start_time, faults, &first, &mpc);
-    const tvlqr::MpcStats& m = mpc.stats();
-    tvlqr::MpcStats& sum = mpc_stats_ ? *mpc_stats_ : mpc_stats_.emplace();
-    sum.solves += m.solves;
-    sum.iterations += m.iterations;
-    sum.max_iterations = std::max(sum.max_iterations, m.max_iterations);
-    sum.unconverged += m.unconverged;
-    sum.max_stationarity = std::max(sum.max_stationarity, m.max_stationarity);
-    sum.max_complementarity = std::max(sum.max_complementarity, m.max_complementarity);
-    sum.max_abs_command = std::max(sum.max_abs_command, m.max_abs_command);
-    sum.solve_time_s += m.solve_time_s;
-    sum.control_steps += m.control_steps;
+    (mpc_stats_ ? *mpc_stats_ : mpc_stats_.emplace()) += mpc.stats();
     return st;
   }
   return run_step(k, x0, start_time, faults, nullptr, nullptr);
