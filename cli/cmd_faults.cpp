@@ -28,10 +28,12 @@ std::string number_or_dash(const nlohmann::json& v, int digits) {
 
 void print_study(const FaultStudyResult& r) {
   const nlohmann::json j = fault_study_json(r);
-  std::printf("fault study of %s: %d scenarios (seed %llu), %d steps each, faults on %zu joints, %s\n",
-              r.options.walk.walk.step.model.c_str(), j["scenarios"].get<int>(),
-              static_cast<unsigned long long>(r.options.seed), r.options.walk.walk.steps, r.joints.size(),
-              r.threads == 1 ? "1 thread" : (std::to_string(r.threads) + " threads").c_str());
+  std::printf(
+      "fault study of %s: %d scenarios (seed %llu), %d steps each, faults on %zu joints, nominal controller %s, %s\n",
+      r.options.walk.walk.step.model.c_str(), j["scenarios"].get<int>(),
+      static_cast<unsigned long long>(r.options.seed), r.options.walk.walk.steps, r.joints.size(),
+      to_string(r.options.walk.walk.step.controller_kind),
+      r.threads == 1 ? "1 thread" : (std::to_string(r.threads) + " threads").c_str());
   std::printf("%-14s %8s %9s %11s %11s %10s %10s %9s %11s %6s\n", "strategy", "walks ok", "steps ok", "mean PI pos",
               "worst PI", "mean td(m)", "peak τ(N·m)", "detected", "latency(ms)", "false");
   for (const auto& s : j["strategies"])

@@ -79,11 +79,12 @@ void print_fault_walk(const FaultWalkSpec& s, const FaultWalkResult& r) {
   if (s.detection.noise_q > 0 || s.detection.noise_qd > 0)
     std::printf(", sensor noise %s rad, %s rad/s", format_number(s.detection.noise_q, 3).c_str(),
                 format_number(s.detection.noise_qd, 3).c_str());
-  std::printf("\n");
+  std::printf(", nominal controller %s\n", to_string(s.walk.step.controller_kind));
   for (const PlantEvent& e : r.plant_events) std::printf("  %9.4f s  plant: %s\n", e.time, e.what.c_str());
   for (const DetectedFault& d : r.detections)
     std::printf("  %9.4f s  detected: %s:%s\n", d.time, to_string(d.kind), d.joint.c_str());
-  for (const ModeChange& m : r.modes) std::printf("  %9.4f s  mode %s (%s)\n", m.time, m.mode.c_str(), m.cause.c_str());
+  for (const ModeChange& m : r.modes)
+    std::printf("  %9.4f s  mode %s (%s): %s\n", m.time, m.mode.c_str(), m.cause.c_str(), m.controller.c_str());
   if (r.detection_latency)
     std::printf("detection latency %.1f ms, %s; ", *r.detection_latency * 1e3,
                 r.detected_correctly ? "classified correctly" : "misclassified");
@@ -91,6 +92,9 @@ void print_fault_walk(const FaultWalkSpec& s, const FaultWalkResult& r) {
     std::printf("the fault was not detected; ");
   std::printf("false alarms %d\n", r.false_alarms);
   for (const std::string& f : r.faults_not_reached) std::printf("not reached: %s\n", f.c_str());
+  if (const auto& m = r.walk.mpc)
+    std::printf("MPC: %ld solves while in control, %ld unconverged, largest |u| %s N·m\n", m->solves, m->unconverged,
+                format_number(m->max_abs_command, 4).c_str());
 }
 
 }  // namespace

@@ -96,9 +96,10 @@ WalkSpec make_walk_spec(WalkArgs a, bool without_faults) {
   WalkSpec w;
   w.step = make_spec(a);
   if (w.step.controller_kind != ControllerKind::lqr && !w.step.faults.empty())
-    throw InvalidArgument("--controller " + a.controller +
-                          ": a walk with a failed joint runs LQR designs (full, reduced, or a fault walk's strategy); "
-                          "the TV-LQR and the MPC are designed for the healthy biped");
+    throw InvalidArgument("--controller " + a.controller + ": a walk whose joint is passive from the first step (" +
+                          a.variant +
+                          ") runs LQR designs; the TV-LQR and the MPC are the healthy biped's, the nominal controller "
+                          "of a fault walk: give the full phase and --fault");
   w.steps = a.steps;
   if (!without_faults) {
     const int fault_step = a.fault_step ? a.fault_step : 1;
@@ -128,7 +129,7 @@ WalkSpec make_walk_spec(WalkArgs a, bool without_faults) {
 
 bool is_fault_walk(const WalkArgs& a) {
   if (!a.fault_tolerance.strategy.empty()) return true;
-  if (a.faults.empty() || a.controller != "full") return false;
+  if (a.faults.empty() || a.controller == "reduced") return false;
   return find_variant(find_model(a.model), a.variant).kind == VariantKind::full;
 }
 
@@ -162,10 +163,11 @@ void check_fault_walk_start(const WalkArgs& a) {
     throw InvalidArgument("--variant: a fault walk starts on a support phase's full model (" + std::string(v.phase) +
                           "), its faults given by --fault; " + a.variant +
                           " makes the joint passive from the first step, a walk without --strategy");
-  if (a.controller != "full")
-    throw InvalidArgument("--controller " + a.controller +
-                          ": a fault walk's controllers are the strategy's (switch designs the reduced controller of a "
-                          "free joint when the fault is detected); drop --controller");
+  if (a.controller == "reduced")
+    throw InvalidArgument(
+        "--controller reduced: a fault walk's controllers after a detection are the strategy's "
+        "(switch designs the reduced controller of a free joint when the fault is detected); drop "
+        "--controller, or give the nominal controller before it: full, tvlqr or mpc");
 }
 
 FaultWalkSpec make_fault_walk_spec(const WalkArgs& a) {

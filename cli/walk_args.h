@@ -42,13 +42,14 @@ void add_fault_tolerance_options(CLI::App* command, FaultToleranceArgs& args, bo
 /// the option.
 WalkSpec make_walk_spec(WalkArgs args, bool without_faults = false);
 /// Whether the walk runs as a fault-tolerant walk: --strategy given, or --fault on the full variant
-/// with the full controller.
+/// with the full, TV-LQR or MPC controller (the nominal one, before a detection).
 bool is_fault_walk(const WalkArgs& args);
 /// The fault-tolerant walk: the walk, its --fault list (walk times, or step times with
 /// --fault-step), the strategy, detection, brakes and MJLS settings.
 FaultWalkSpec make_fault_walk_spec(const WalkArgs& args);
 /// Refuses what a fault walk (or study) cannot start from: a passive --variant or --controller
-/// reduced (their joint is passive from the first step; the strategy chooses the controllers).
+/// reduced (their joint is passive from the first step; the strategy chooses the controllers). Its
+/// nominal controller may be full (LQR), tvlqr or mpc.
 void check_fault_walk_start(const WalkArgs& args);
 /// The settings every fault walk of a study shares (no faults, strategy or noise).
 void apply_fault_tolerance(const FaultToleranceArgs& args, FaultWalkSpec& spec);

@@ -15,10 +15,7 @@ namespace {
 json optional_number(const std::optional<double>& v) { return v ? json_number(*v) : json(nullptr); }
 }  // namespace
 
-json spec_json(const ExperimentSpec& s) {
-  json j = json::object();
-  j["model"] = s.model;
-  j["phase"] = s.phase;
+void add_controller_json(json& j, const ExperimentSpec& s) {
   j["controller"] = s.controller_kind != ControllerKind::lqr ? to_string(s.controller_kind)
                     : s.reduced                              ? "reduced"
                                                              : "full";
@@ -30,6 +27,13 @@ json spec_json(const ExperimentSpec& s) {
     j["mpc_horizon_s"] = json_number(s.mpc_horizon);
     j["mpc_resolve_period_s"] = json_number(s.mpc_resolve_period.value_or(s.control_period));
   }
+}
+
+json spec_json(const ExperimentSpec& s) {
+  json j = json::object();
+  j["model"] = s.model;
+  j["phase"] = s.phase;
+  add_controller_json(j, s);
   j["controller_variant"] = s.controller_variant.empty() ? s.phase : s.controller_variant;
   j["gamma"] = json_number(s.gamma);
   json q = json::object(), r = json::object();

@@ -10,6 +10,8 @@
 
 #include "runtime/common/error.h"
 #include "runtime/common/format.h"
+#include "runtime/experiment/experiment_json.h"
+#include "runtime/fault/composed_supervisor.h"
 #include "runtime/fault/fault_walk_json.h"
 #include "runtime/plot/heat_map.h"
 
@@ -83,6 +85,8 @@ FaultStudyResult run_fault_study(const FaultStudyOptions& o) {
     ModeControllers mc(walker, res.joints, o.walk.lock_bucket, o.walk.mjls);
     check_detection_options(o.walk.detection, "faults");
     check_brake_options(o.walk.brakes, "faults");
+    if (o.walk.walk.step.controller_kind == ControllerKind::mpc)
+      ComposedSupervisor::check_periods(o.walk.walk.step.control_period, o.walk.detection.period);
     for (FaultStrategy s : o.strategies)
       for (int k = 0; k < std::min(2, o.walk.walk.steps); ++k) {
         if (uses_mjls(s))
@@ -195,6 +199,7 @@ json fault_study_json(const FaultStudyResult& r) {
   j["seed"] = o.seed;
   j["steps"] = o.walk.walk.steps;
   j["model"] = o.walk.walk.step.model;
+  add_controller_json(j, o.walk.walk.step);  // the nominal controller, before a detection
   j["joints"] = r.joints;
   j["strategies"] = json::array();
   for (std::size_t s = 0; s < o.strategies.size(); ++s) {

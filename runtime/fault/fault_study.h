@@ -1,8 +1,9 @@
 // The fault study: seeded random fault scenarios in a walk (joint, type, time, detection settings,
 // noise), each walked with every strategy (no reaction, per-mode LQR with switching, MJLS gains with
 // switching, either with brakes), and summarized per strategy and per (joint, type). Scenarios run
-// on worker threads, each with its own walker and design cache; the results depend only on the
-// seed, never on the thread count.
+// on worker threads, each with its own walker and design cache (a TV-LQR or MPC walk's TV-LQR
+// too: designed once per thread, deterministically, and read by that thread only); the results
+// depend only on the seed, never on the thread count.
 #pragma once
 
 #include <cstdint>
@@ -64,8 +65,9 @@ struct FaultStudyResult {
 /// designs for the fault-free walk have no stabilizing solution.
 FaultStudyResult run_fault_study(const FaultStudyOptions& options);
 
-/// The study as JSON: scenarios, seed, steps, strategies (per strategy: name, walks_completed,
-/// steps_completed, mean and worst position PI, touchdown errors, peak torque, detections, mean
+/// The study as JSON: scenarios, seed, steps, model, the nominal controller (controller, and the
+/// TV-LQR's and MPC's settings: experiment_json.h's add_controller_json), joints, strategies (per strategy: name,
+/// walks_completed, steps_completed, mean and worst position PI, touchdown errors, peak torque, detections, mean
 /// detection latency, false alarms, by_fault: per joint and type), mjls, scenario_list. No timings:
 /// identical for every thread count.
 nlohmann::json fault_study_json(const FaultStudyResult& result);

@@ -83,15 +83,30 @@ FaultSupervisor::FaultSupervisor(FaultStrategy strategy, const DetectionOptions&
                           format_number(bumpless_) + ")");
 }
 
+bool FaultSupervisor::nominal_acts(const FaultMode& m) const {
+  if (strategy_ == FaultStrategy::none) return true;
+  if (m.kind != ModeKind::full) return false;
+  // An LQR walk's MJLS strategy runs the full mode's MJLS gain; a TV-LQR or an MPC stays itself.
+  return walker_.spec().step.controller_kind != ControllerKind::lqr || !uses_mjls(strategy_);
+}
+
+std::string FaultSupervisor::controller_name(const FaultMode& m) const {
+  if (nominal_acts(m)) return std::string("nominal ") + to_string(walker_.spec().step.controller_kind);
+  return to_string(m) + (uses_mjls(strategy_) ? " MJLS" : " LQR");
+}
+
 const std::vector<ScheduledController>* FaultSupervisor::schedule_for(const FaultMode& m) {
+  if (nominal_acts(m))
+    return walker_.spec().step.controller_kind == ControllerKind::mpc ? nullptr : &controllers_.lqr(step_, FaultMode{});
   if (uses_mjls(strategy_)) return &controllers_.mjls(step_, m, uses_brakes(strategy_));
   return &controllers_.lqr(step_, m);
 }
 
 void FaultSupervisor::set_mode(const FaultMode& m, double walk_time, const std::string& cause, SupervisorAction& act) {
   mode_ = m;
-  modes_.push_back({walk_time, to_string(m), cause});
+  modes_.push_back({walk_time, to_string(m), cause, controller_name(m)});
   if (strategy_ == FaultStrategy::none) return;
+  // A null schedule (back to the MPC) asks for nothing here: the composed supervisor hands over.
   const std::vector<ScheduledController>* s = schedule_for(m);
   if (s != schedule_) act.schedule = s, act.bumpless_time = bumpless_;
   schedule_ = s;
@@ -117,15 +132,12 @@ void FaultSupervisor::begin_step(int k, double start, const std::vector<TrueFaul
       // Its leg lifts off: the brake lets go.
       braked_ = false;
       mode_ = {ModeKind::free, mode_.joint, 0};
-      modes_.push_back({start, to_string(mode_), "lift-off"});
+      modes_.push_back({start, to_string(mode_), "lift-off", controller_name(mode_)});
     } else {
       rebrake_ = true;  // the plant starts each step with its motor state; the brake is re-applied at t = 0
     }
   }
-  if (strategy_ == FaultStrategy::none)
-    schedule_ = &controllers_.lqr(k, FaultMode{});
-  else
-    schedule_ = schedule_for(mode_);
+  schedule_ = schedule_for(mode_);
 }
 
 void FaultSupervisor::discard_after(double t) {

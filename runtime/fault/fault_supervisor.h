@@ -49,6 +49,9 @@ struct ModeChange {
   double time = 0;    ///< s, walk time
   std::string mode;   ///< to_string(FaultMode)
   std::string cause;  ///< "detected free:<joint>", "brake", "release", "lift-off", "repair", …
+  /// The controller that acts from then on: "nominal lqr|tvlqr|mpc" (the walk's own), or the mode's
+  /// "<mode> LQR" or "<mode> MJLS".
+  std::string controller;
 };
 
 /// A fault the detector declared.
@@ -65,6 +68,11 @@ struct TrueFault {
   std::string joint;
 };
 
+/// The controller of each believed mode: without a reaction (`none`) always the walk's own
+/// (nominal) controller; otherwise the mode's per-mode LQR or MJLS gains, except that in full mode
+/// a TV-LQR or MPC walk's nominal controller acts (before a detection and after a repair) where an
+/// LQR walk's MJLS strategy runs the full mode's MJLS gain. The nominal is the walk's LQR or TV-LQR
+/// schedule, or the MPC, which samples beside this supervisor (composed_supervisor.h).
 class FaultSupervisor : public Supervisor {
  public:
   /// `watched`: the joints the detector watches (those that can fail in the walk).
@@ -74,8 +82,13 @@ class FaultSupervisor : public Supervisor {
   /// Before step k (walk time `start`): the phase's observer, a brake whose joint now lifts off
   /// released. `truth`: the faults' walk times known so far (delay detection reads them).
   void begin_step(int k, double start, const std::vector<TrueFault>& truth);
-  /// The controller schedule step k starts with (the believed mode's in its phase).
-  const std::vector<ScheduledController>& schedule() const { return *schedule_; }
+  /// The controller schedule step k starts with (the believed mode's in its phase), or null where
+  /// the nominal controller is itself a supervisor (the MPC) and in control: its own schedule.
+  const std::vector<ScheduledController>* schedule() const { return schedule_; }
+  /// Whether the walk's nominal controller acts (the full mode of a TV-LQR or MPC walk, or no
+  /// reaction) through the nominal supervisor, the MPC (runtime/fault/composed_supervisor.h).
+  bool nominal_in_control() const { return schedule_ == nullptr; }
+  double bumpless_time() const { return bumpless_; }
 
   double period() const override { return detection_.period; }
   bool record_samples() const override { return record_samples_; }
@@ -91,6 +104,8 @@ class FaultSupervisor : public Supervisor {
   bool braked() const { return braked_; }
 
  private:
+  bool nominal_acts(const FaultMode& mode) const;  // in that mode the walk's own controller acts
+  std::string controller_name(const FaultMode& mode) const;
   const std::vector<ScheduledController>* schedule_for(const FaultMode& mode);
   void set_mode(const FaultMode& mode, double walk_time, const std::string& cause, SupervisorAction& act);
 

@@ -6,6 +6,7 @@
 
 #include "runtime/common/error.h"
 #include "runtime/common/format.h"
+#include "runtime/fault/composed_supervisor.h"
 
 namespace bipedlqr {
 
@@ -37,6 +38,8 @@ FaultWalkResult run_fault_walk(const FaultWalkSpec& spec, Walker& walker, ModeCo
   check_walk_faults(spec.faults, failable_joints(walker), ws.steps, ws.step.ssp, ws.max_overrun);
   check_detection_options(spec.detection, "fault walk");
   check_brake_options(spec.brakes, "fault walk");
+  if (ws.step.controller_kind == ControllerKind::mpc)
+    ComposedSupervisor::check_periods(ws.step.control_period, spec.detection.period);
   const double design0 = controllers.design_seconds();
   const std::size_t reports0 = controllers.mjls_reports().size();
   FaultSupervisor sup(spec.strategy, spec.detection, spec.brakes, spec.bumpless_time, controllers, walker,
@@ -79,10 +82,28 @@ FaultWalkResult run_fault_walk(const FaultWalkSpec& spec, Walker& walker, ModeCo
       truth.push_back({t + st, f.kind, f.joint});
       ++offered;
     }
+    if (ws.step.controller_kind != ControllerKind::lqr) {
+      // The walk's periodic TV-LQR (the MPC's model), designed once per walker: a design's time.
+      const auto design_start = std::chrono::steady_clock::now();
+      walker.tvlqr_design(k);
+      res.design_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - design_start).count();
+    }
     sup.begin_step(k, t, truth);
     const auto sim0 = std::chrono::steady_clock::now();
     const double detect0 = sup.seconds();
-    WalkStep st = walker.run_step(k, x0, t, faults, &sup.schedule(), &sup);
+    // The nominal controller: the walk's LQR or TV-LQR schedule (the supervisor's), or the MPC
+    // sampled beside the supervisor, its first solve the step's schedule while it is in control.
+    const std::vector<ScheduledController>* schedule = sup.schedule();
+    Supervisor* supervisor = &sup;
+    std::optional<tvlqr::MpcController> mpc;
+    std::optional<ComposedSupervisor> composed;
+    if (ws.step.controller_kind == ControllerKind::mpc) {
+      mpc.emplace(walker.tvlqr_design(k), mpc_options(ws.step));
+      if (!schedule) schedule = &mpc->initial_schedule(x0 ? *x0 : walker.reference_start(k));
+      supervisor = &composed.emplace(*mpc, sup);
+    }
+    WalkStep st = walker.run_step(k, x0, t, faults, schedule, supervisor);
+    if (mpc) (w.mpc ? *w.mpc : w.mpc.emplace()) += mpc->stats();
     res.simulate_s +=
         std::chrono::duration<double>(std::chrono::steady_clock::now() - sim0).count() - (sup.seconds() - detect0);
     st.stance_foot = foot;
@@ -135,6 +156,7 @@ FaultWalkResult run_fault_walk(const FaultWalkSpec& spec, Walker& walker, ModeCo
   for (const WalkFault& f : pending) res.faults_not_reached.push_back(to_string(f));
   w.completed = w.failure_kind == WalkFailure::none;
   w.designs = walker.designs() + controllers.designs();
+  w.cycle_sweeps = walker.cycle_sweeps();
   res.modes = sup.modes();
   res.detections = sup.detections();
   if (pi_count) res.mean_pi_position = pi_sum / pi_count;
@@ -162,7 +184,7 @@ FaultWalkResult run_fault_walk(const FaultWalkSpec& spec, Walker& walker, ModeCo
       res.detected_correctly = kind == to_string(d.kind);
     }
   }
-  res.design_s = controllers.design_seconds() - design0;
+  res.design_s += controllers.design_seconds() - design0;
   res.mjls.assign(controllers.mjls_reports().begin() + static_cast<std::ptrdiff_t>(reports0),
                   controllers.mjls_reports().end());
   res.detect_s = sup.seconds();

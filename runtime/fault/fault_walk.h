@@ -1,6 +1,9 @@
 // A fault-tolerant walk: a walk of many steps (runtime/walk/walk.h) with faults at any time in it,
 // several faults and repairs, and a supervisor (runtime/fault/fault_supervisor.h) that detects them
-// from the sensors and switches the controller and the brakes.
+// from the sensors and switches the controller and the brakes. Before a detection the walk's own
+// (nominal) controller acts — its LQR designs, its periodic TV-LQR, or its MPC (step.controller_kind),
+// the MPC sampled beside the supervisor (runtime/fault/composed_supervisor.h) — and without a
+// reaction (FaultStrategy::none) it keeps acting, on the healthy model's designs, after one.
 //
 // Assumptions beyond the walk's: the controller acts on the plant's state as the thesis' does (the
 // sensor noise corrupts what the detector sees); the model's variants have one passive joint, so one
@@ -51,6 +54,8 @@ struct FaultWalkResult {
   double design_s = 0, simulate_s = 0, detect_s = 0;  ///< wall time
   /// The MJLS solves this walk made (sweeps, the largest coupled residual); none when they were cached.
   std::vector<MjlsReport> mjls;
+  // walk.mpc: an MPC walk's solves while the MPC was in control; walk.cycle_sweeps: the TV-LQR's.
+  // design_s includes the walk's TV-LQR design where this walk made it (once per walker).
 };
 
 /// The joints that can fail in `walker`'s walk: coordinates of both phases.
@@ -58,7 +63,8 @@ std::vector<std::string> failable_joints(const Walker& walker);
 
 /// Runs the walk. `controllers` (optional, for reuse across walks of one spec's walker settings)
 /// must belong to `walker`. Throws InvalidArgument for a bad spec (the faults, the detection, brake
-/// and MJLS options, what Walker checks) and NoSolution when a design has no stabilizing solution.
+/// and MJLS options, what Walker checks, an MPC's control period and a detection period of which
+/// neither is a whole multiple of the other) and NoSolution when a design has no stabilizing solution.
 FaultWalkResult run_fault_walk(const FaultWalkSpec& spec, Walker& walker, ModeControllers& controllers);
 /// The same with its own walker and controllers.
 FaultWalkResult run_fault_walk(const FaultWalkSpec& spec);

@@ -32,7 +32,8 @@ json fault_walk_json(const FaultWalkSpec& s, const FaultWalkResult& r) {
   f["plant_events"] = json::array();
   for (const PlantEvent& e : r.plant_events) f["plant_events"].push_back({{"time_s", e.time}, {"event", e.what}});
   f["modes"] = json::array();
-  for (const ModeChange& m : r.modes) f["modes"].push_back({{"time_s", m.time}, {"mode", m.mode}, {"cause", m.cause}});
+  for (const ModeChange& m : r.modes)
+    f["modes"].push_back({{"time_s", m.time}, {"mode", m.mode}, {"cause", m.cause}, {"controller", m.controller}});
   f["detections"] = json::array();
   for (const DetectedFault& x : r.detections)
     f["detections"].push_back({{"time_s", x.time}, {"joint", x.joint}, {"kind", to_string(x.kind)}});

@@ -71,7 +71,7 @@ const std::vector<ScheduledController>& ModeControllers::lqr(int k, const FaultM
   const std::string key = "lqr " + phase + " " + to_string(mode) +
                           (mode.kind == ModeKind::locked ? " " + format_number(lock, 17) : std::string());
   auto it = cache_.find(key);
-  if (it != cache_.end()) return it->second;
+  if (it != cache_.end()) return on_run_times(k, key, it->second);
   const auto t0 = std::chrono::steady_clock::now();
   const ExperimentSpec& s = walker_.spec().step;
   const Model& m = find_model(s.model);
@@ -84,15 +84,36 @@ const std::vector<ScheduledController>& ModeControllers::lqr(int k, const FaultM
     sch.push_back({t, std::move(d.controller)});
     ++designs_;
   }
+  drop_unasked_feedforward(sch);
   seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return cache_.emplace(key, std::move(sch)).first->second;
+  return on_run_times(k, key, cache_.emplace(key, std::move(sch)).first->second);
+}
+
+void ModeControllers::drop_unasked_feedforward(std::vector<ScheduledController>& sch) const {
+  const ExperimentSpec& s = walker_.spec().step;
+  if (s.controller_kind != ControllerKind::mpc || s.feedforward) return;
+  for (ScheduledController& c : sch) c.design.u_star.resize(0);
+}
+
+const std::vector<ScheduledController>& ModeControllers::on_run_times(int k, const std::string& key,
+                                                                      const std::vector<ScheduledController>& sch) {
+  if (walker_.spec().step.controller_kind != ControllerKind::tvlqr) return sch;
+  auto it = on_knots_.find(key);
+  if (it != on_knots_.end()) return it->second;
+  std::vector<ScheduledController> out;
+  std::size_t e = 0;
+  for (const ScheduledController& knot : walker_.controllers(k)) {
+    while (e + 1 < sch.size() && sch[e + 1].start <= knot.start + 1e-12) ++e;
+    out.push_back({knot.start, sch[e].design});
+  }
+  return on_knots_.emplace(key, std::move(out)).first->second;
 }
 
 const std::vector<ScheduledController>& ModeControllers::mjls(int k, const FaultMode& mode, bool brakes) {
   const std::string& phase = walker_.phase(k);
   const std::string prefix = std::string("mjls") + (brakes ? "+brakes " : " ") + phase + " ";
   auto it = cache_.find(prefix + to_string(mode));
-  if (it != cache_.end()) return it->second;
+  if (it != cache_.end()) return on_run_times(k, it->first, it->second);
   const auto t0 = std::chrono::steady_clock::now();
   const ExperimentSpec& s = walker_.spec().step;
   const Model& m = find_model(s.model);
@@ -183,11 +204,14 @@ const std::vector<ScheduledController>& ModeControllers::mjls(int k, const Fault
     reports_.push_back(std::move(rep));
   }
   seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  for (std::size_t i = 0; i < modes.size(); ++i) cache_[prefix + to_string(modes[i])] = std::move(per_mode[i]);
+  for (std::size_t i = 0; i < modes.size(); ++i) {
+    drop_unasked_feedforward(per_mode[i]);
+    cache_[prefix + to_string(modes[i])] = std::move(per_mode[i]);
+  }
   it = cache_.find(prefix + to_string(FaultMode{mode.kind, mode.joint, 0}));
   if (it == cache_.end())
     throw InvalidArgument("fault controllers: " + to_string(mode) + " is not a mode of this walk's joints");
-  return it->second;
+  return on_run_times(k, it->first, it->second);
 }
 
 }  // namespace bipedlqr

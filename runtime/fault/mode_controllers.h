@@ -63,10 +63,17 @@ class ModeControllers {
   /// multiple of lock_bucket (rad, > 0).
   ModeControllers(Walker& walker, std::vector<std::string> joints, double lock_bucket, MjlsOptions mjls);
 
-  /// Step k's phase: the per-mode LQR schedule (the walk's own controllers for full).
+  /// Step k's phase: the per-mode LQR schedule (the walk's own controllers for full: its LQR
+  /// designs, or its TV-LQR).
   const std::vector<ScheduledController>& lqr(int k, const FaultMode& mode);
   /// Step k's phase: the MJLS gains of `mode` (rates with or without brakes).
   const std::vector<ScheduledController>& mjls(int k, const FaultMode& mode, bool brakes);
+  // The schedules both return fit the runs of the walk's nominal controller: in a TV-LQR walk,
+  // whose runs have a schedule entry at every knot (and a supervisor's schedule must have the run's
+  // start times), every knot holds the design of the step spec's schedule active there; in an MPC
+  // walk, which simulate runs with feed-forward on (the MPC's command includes its u*), a design
+  // keeps its u* only with the spec's own feed-forward, as it would in an LQR walk.
+
   /// The lock angle a locked design uses for a joint locked at `angle`.
   double bucket(double angle) const;
 
@@ -79,7 +86,12 @@ class ModeControllers {
   std::vector<std::string> joints_;
   double bucket_;
   MjlsOptions mjls_;
-  std::map<std::string, std::vector<ScheduledController>> cache_;
+  // A design's schedule at the step spec's schedule times, and at the nominal's run's times.
+  const std::vector<ScheduledController>& on_run_times(int k, const std::string& key,
+                                                       const std::vector<ScheduledController>& schedule);
+  void drop_unasked_feedforward(std::vector<ScheduledController>& schedule) const;
+
+  std::map<std::string, std::vector<ScheduledController>> cache_, on_knots_;
   std::vector<MjlsReport> reports_;
   int designs_ = 0;
   double seconds_ = 0;

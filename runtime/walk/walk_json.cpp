@@ -56,6 +56,7 @@ json walk_json(const WalkResult& w) {
   j["model"] = s.step.model;
   j["first_phase"] = s.step.phase;
   j["steps_requested"] = s.steps;
+  add_controller_json(j, s.step);
   j["gamma"] = json_number(s.step.gamma);
   j["ssp_s"] = json_number(s.step.ssp);
   j["step_s"] = json_number(s.step.step);

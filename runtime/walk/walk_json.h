@@ -17,7 +17,8 @@ namespace bipedlqr {
 /// integrator_steps, failure and failure_kind (null, or why the step ends the walk). `transitioned`: the step was
 /// followed by a transition (its impact figures are set).
 nlohmann::json walk_step_json(const WalkStep& step, bool transitioned);
-/// The walk: its inputs (model, first_phase, steps_requested, gamma, ssp_s, step_s, touchdown, dsp,
+/// The walk: its inputs (model, first_phase, steps_requested, the controller's keys of
+/// experiment_json.h's add_controller_json, gamma, ssp_s, step_s, touchdown, dsp,
 /// min_step_fraction, max_overrun, friction, fault_step, ground: experiment_json.h's ground_json), status ("completed"
 /// | "failed"), steps_completed, failure (null or the cause), failure_kind (null or "fall", "integrator",
 /// "no-touchdown", "foot-lift", "foot-slip", "backward-step"), failed_step (1-based, null), steps [...],

@@ -1,5 +1,6 @@
 // Fault-tolerant walking from the command line: `walk --fault … --strategy …` and the `faults` study,
-// their documented JSON, determinism across threads, the heat maps, and bad input (exit 2).
+// their documented JSON, determinism across threads, the heat maps, the TV-LQR and the MPC as the
+// nominal controller, and bad input (exit 2).
 #include <doctest/doctest.h>
 
 #include <filesystem>
@@ -137,6 +138,46 @@ TEST_CASE("faults --gait: a gait file, and a gait of two steps whose [next] is w
   CHECK(missing.out.find("--gait") != std::string::npos);
 }
 
+TEST_CASE("walk and faults --controller tvlqr|mpc: the nominal controller until the detection, named in the JSON") {
+  // A fault walk with the TV-LQR: the detection switches to the per-mode controller, and says so.
+  const std::string walk = "walk --steps 2 --controller tvlqr --period 0.01 --feedforward --fault free:left_knee@0.3";
+  const json w = run_json(walk + " --strategy switch --json");
+  CHECK(w["controller"] == "tvlqr");
+  CHECK(w["control_period_s"].get<double>() == doctest::Approx(0.01));
+  const json& f = w["fault_tolerance"];
+  REQUIRE(f["modes"].size() >= 1);
+  CHECK(f["modes"][0]["cause"] == "detected free:left_knee");
+  CHECK(f["modes"][0]["controller"] == "free:left_knee LQR");
+  CHECK(f["detected_correctly"] == true);
+  const auto text = run(walk + " --strategy switch");
+  REQUIRE(text.status == 0);
+  CHECK(text.out.find("nominal controller tvlqr") != std::string::npos);
+  CHECK(text.out.find("mode free:left_knee (detected free:left_knee): free:left_knee LQR") != std::string::npos);
+  // Without a reaction the TV-LQR keeps acting after the detection.
+  const json none = run_json(walk + " --strategy none --json");
+  REQUIRE(none["fault_tolerance"]["modes"].size() >= 1);
+  CHECK(none["fault_tolerance"]["modes"][0]["controller"] == "nominal tvlqr");
+  // The study: the nominal controller in its JSON, the same bytes with one and two threads.
+  const std::string study =
+      "faults --controller tvlqr --period 0.01 --feedforward --scenarios 6 --seed 2 --steps 2 "
+      "--strategies none,switch,mjls --json";
+  const auto one = run(study + " --threads 1"), two = run(study + " --threads 2");
+  REQUIRE(one.status == 0);
+  REQUIRE(two.status == 0);
+  CHECK(one.out == two.out);
+  const json j = json::parse(one.out);
+  CHECK(j["controller"] == "tvlqr");
+  CHECK(j["control_period_s"].get<double>() == doctest::Approx(0.01));
+  // The MPC's options are the walk's.
+  const json mpc = run_json(
+      "faults --controller mpc --period 0.01 --horizon 0.1 --resolve-period 0.02 --torque-limit 300 --scenarios 2 "
+      "--steps 1 --strategies none,switch --json");
+  CHECK(mpc["controller"] == "mpc");
+  CHECK(mpc["mpc_horizon_s"].get<double>() == doctest::Approx(0.1));
+  CHECK(mpc["mpc_resolve_period_s"].get<double>() == doctest::Approx(0.02));
+  CHECK(mpc["scenario_list"].size() == 2);
+}
+
 TEST_CASE("fault walks and studies: bad input exits 2 with the reason") {
   const std::pair<const char*, const char*> cases[] = {
       {"walk --steps 2 --fault free:nose@0.3", "not a joint that can fail"},
@@ -163,6 +204,15 @@ TEST_CASE("fault walks and studies: bad input exits 2 with the reason") {
       {"walk --steps 2 --fault free:left_knee@0.3 --detect-period 1e-9", "sampling period"},
       {"walk --steps 2 --fault free:left_knee@0.3 --dwell 1e9", "at most 10 s"},
       {"faults --scenarios 2000000", "--scenarios"},
+      {"walk --steps 2 --controller tvlqr --fault free:left_knee@0.3 --strategy switch --poincare", "--poincare"},
+      {"walk --steps 2 --controller tvlqr --variant right_ssp_locked_left_knee --strategy switch", "full model"},
+      {"faults --scenarios 2 --controller reduced", "drop --controller"},
+      {"faults --scenarios 2 --controller tvlqr --period 0.007", "does not divide"},
+      {"faults --scenarios 2 --controller tvlqr --schedule 0,0.3", "--schedule"},
+      {"faults --scenarios 2 --horizon 0.1", "applies to --controller mpc"},
+      {"faults --scenarios 2 --controller mpc --torque-limit 0", "--torque-limit"},
+      {"faults --scenarios 2 --controller mpc --period 0.0015 --horizon 0.15", "whole multiple"},
+      {"walk --steps 2 --controller mpc --period 0.0015 --horizon 0.15 --fault free:left_knee@0.3", "whole multiple"},
   };
   for (const auto& c : cases) {
     const std::string args = c.first;

@@ -86,7 +86,7 @@ TEST_CASE("TV-LQR: bad input exits 2 with the reason") {
       {"simulate --controller mpc --torque-limit 0", "--torque-limit"},
       {"simulate --horizon 0.1", "applies to --controller mpc"},
       {"simulate --controller mpc --variant right_ssp_free_left_knee", "full state"},
-      {"walk --controller tvlqr --steps 2 --fault free:left_knee@0.3", "healthy biped"},
+      {"walk --controller tvlqr --steps 2 --variant right_ssp_locked_left_knee", "passive from the first step"},
       {"tune --scenario controller=tvlqr --max-evals 1", "not tuned"},
   };
   for (const auto& item : cases) {
@@ -159,7 +159,8 @@ TEST_CASE("walk --controller tvlqr|mpc: the two phases' designs joined through t
   CHECK(mpc["mpc"]["max_abs_command_nm"].get<double>() <= 12 * (1 + 1e-12));
   for (const auto& step : mpc["steps"])
     for (const auto& item : step["peak_torque_nm"].items()) CHECK(item.value().get<double>() <= 12 * (1 + 1e-12));
-  // A failed joint is not the TV-LQR's.
-  const auto refused = run_all("walk --steps 2 --controller tvlqr --fault free:left_knee@0.3");
+  // A joint passive from the first step is not the TV-LQR's (a fault walk's --fault is:
+  // tests/cli/test_faults_cli.cpp).
+  const auto refused = run_all("walk --steps 2 --controller tvlqr --variant right_ssp_locked_left_knee");
   CHECK(refused.status == 2);
 }
