@@ -15,7 +15,7 @@ double MpcStats::iterations_per_constrained_solve() const {
   return ipm > 0 ? static_cast<double>(iterations) / static_cast<double>(ipm) : 0.0;
 }
 
-void MpcStats::accumulate(const MpcStats& o) {
+MpcStats& MpcStats::operator+=(const MpcStats& o) {
   solves += o.solves;
   unconstrained_solves += o.unconstrained_solves;
   active_set_solves += o.active_set_solves;
@@ -28,6 +28,7 @@ void MpcStats::accumulate(const MpcStats& o) {
   solve_time_s += o.solve_time_s;
   max_solve_time_s = std::max(max_solve_time_s, o.max_solve_time_s);
   control_steps += o.control_steps;
+  return *this;
 }
 
 MpcController::MpcController(const TvlqrDesign& d, const MpcOptions& o) : design_(d), options_(o) {

@@ -51,8 +51,8 @@ struct MpcStats {
 
   /// Iterations (factorizations) per solve that ran the QP solver (0 when none did).
   double iterations_per_constrained_solve() const;
-  /// Adds another run's figures (sums and maxima): the walk sums its steps'.
-  void accumulate(const MpcStats& other);
+  /// The figures of two runs together (a walk's steps): counts and times add, worsts are the worse.
+  MpcStats& operator+=(const MpcStats& other);
 };
 
 /// The MPC of a TV-LQR design (which must outlive it): the design's discrete stages A_k, B_k, c_k,
