@@ -507,7 +507,8 @@ ReproduceReport render_reproduce(const ThesisStudy& st) {
         "at |u| ≤ " +
         fmt("%.0f", c.torque_limit) + " N·m; and the MPC under the same limit (horizon " +
         fmt("%.0f", 1e3 * c.runs.back().run.spec.mpc_horizon) +
-        " ms, re-solved every period, interior point on the sparse KKT system). CPU per control step: the "
+        " ms, re-solved every period, its QP by an active set on the block-Riccati factorization, an interior point "
+        "where the set does not settle). CPU per control step: the "
         "TV-LQR's design, and the MPC's solves, over the control steps (an LQR's design is once per run).");
     M.out() << "| controller | outcome | PI position | PI velocity | peak |u| (N·m) | time |u| > "
             << fmt("%.0f", c.torque_limit)
@@ -536,9 +537,10 @@ ReproduceReport render_reproduce(const ThesisStudy& st) {
           fmt("%.0f", thesis::kWalkTorqueLimit) +
           " N·m, below the peak its own torque needs, and on the thesis' gait (the SSP's reference) under the SSP's " +
           fmt("%.0f", thesis::kControllerTorqueLimit) + " N·m. The TV-LQR and the MPC at " +
-          fmt("%.0f", 1e3 * thesis::kWalkControlPeriod) + " ms periods (the MPC's horizon " +
-          fmt("%.0f", 1e3 * thesis::kWalkMpcHorizon) +
-          " ms), not 1 ms: that would be ten times the MPC's solves. PI per step: the mean of the steps' "
+          fmt("%.0f", 1e3 * w0.control_period) + " ms periods (the MPC's horizon " +
+          fmt("%.0f", 1e3 * thesis::kWalkMpcHorizon) + " ms" +
+          (w0.control_period > thesis::kWalkControlPeriod ? "; quick mode: the full study's are 1 ms" : "") +
+          "). PI per step: the mean of the steps' "
           "eq. (35) (a failed step's up to its failure). CPU per control step: the two phases' TV-LQR designs and "
           "the cycle's closing, and the MPC's solves, over the walk's control steps.");
     }

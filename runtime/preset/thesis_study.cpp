@@ -43,9 +43,10 @@ ExperimentSpec controller_spec(const std::string& model) {
 
 // Section 13's controllers walked `steps` steps from `s` (the first step: its gait, t_f, reference)
 // under `limit`.
-ThesisStudy::ControllerWalk controller_walk(const std::string& gait, ExperimentSpec s, double limit, int steps) {
-  ThesisStudy::ControllerWalk c{gait, limit, {}};
-  s.control_period = kWalkControlPeriod;
+ThesisStudy::ControllerWalk controller_walk(const std::string& gait, ExperimentSpec s, double limit, int steps,
+                                            double period) {
+  ThesisStudy::ControllerWalk c{gait, limit, period, {}};
+  s.control_period = period;
   s.mpc_horizon = kWalkMpcHorizon;
   auto add = [&](const std::string& label, const ExperimentSpec& spec) {
     WalkSpec w;
@@ -320,14 +321,15 @@ ThesisStudy run_thesis_study(const StudyOptions& o) {
 
   section(o, "13. beyond the thesis: TV-LQR and MPC walking", [&] {
     const int steps = o.quick ? kQuickControllerWalkSteps : kWalkSteps;
+    const double period = o.quick ? kQuickWalkControlPeriod : kWalkControlPeriod;
     ExperimentSpec s = controller_spec(st.model);
     if (st.designed_gait && st.designed_gait->design.feasible) {
       ExperimentSpec d = s;
       d.gait = st.designed_gait->design.conditions;
       d.ssp = st.designed_gait->design.options.duration;
-      st.controllers->walks.push_back(controller_walk("designed gait", d, kWalkTorqueLimit, steps));
+      st.controllers->walks.push_back(controller_walk("designed gait", d, kWalkTorqueLimit, steps, period));
     }
-    st.controllers->walks.push_back(controller_walk("thesis gait", s, kControllerTorqueLimit, steps));
+    st.controllers->walks.push_back(controller_walk("thesis gait", s, kControllerTorqueLimit, steps, period));
   });
 
   st.wall_time_s = std::chrono::duration<double>(Clock::now() - t0).count();

@@ -116,7 +116,8 @@ struct ThesisStudy {
   };
   struct ControllerWalk {
     std::string gait;
-    double torque_limit = 0;  ///< N·m
+    double torque_limit = 0;    ///< N·m
+    double control_period = 0;  ///< s, the TV-LQR's and the MPC's
     std::vector<ControllerWalkRow> runs;
   };
   struct ControllerComparison {
@@ -135,10 +136,9 @@ inline constexpr double kControllerTorqueLimit = 300, kMpcHorizon = 0.05;
 /// walk on. The SSP's 300 N·m is far above what this gait needs: it would bind only on the t = 0
 /// LQR's answer to the impacts.
 inline constexpr double kWalkTorqueLimit = 12;
-/// Section 13's walks: the TV-LQR's and MPC's control period and the MPC's horizon, s. 10 ms, not
-/// the SSP's 1 ms: here the MPC walked the designed gait's 10 steps at 1 ms (50 ms horizon) in about
-/// 18 s of CPU, at 10 ms (100 ms) in about 0.5 s.
-inline constexpr double kWalkControlPeriod = 0.01, kWalkMpcHorizon = 0.1;
+/// Section 13's walks: the TV-LQR's and MPC's control period (the SSP's 1 ms; quick mode 10 ms, a
+/// tenth of the MPC's solves) and the MPC's horizon, s.
+inline constexpr double kWalkControlPeriod = 0.001, kQuickWalkControlPeriod = 0.01, kWalkMpcHorizon = 0.1;
 /// The steps of section 13's walks in quick mode.
 inline constexpr int kQuickControllerWalkSteps = 2;
 /// The steps of section 10's walks.
