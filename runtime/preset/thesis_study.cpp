@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "runtime/common/format.h"
 #include "runtime/gait_design/gait_verification.h"
@@ -41,6 +44,33 @@ ExperimentSpec controller_spec(const std::string& model) {
   return s;
 }
 
+// Section 13's controllers, labelled, from `s` (the t = 0 LQR with feed-forward): the LQR redesigned
+// every Δ (the thesis' best), the TV-LQR with and without feed-forward, the t = 0 LQR and the TV-LQR
+// saturated at `limit`, the MPC under it.
+std::vector<std::pair<std::string, ExperimentSpec>> compared_controllers(const ExperimentSpec& s, double limit) {
+  std::vector<std::pair<std::string, ExperimentSpec>> out;
+  out.emplace_back("LQR at t = 0", s);
+  ExperimentSpec every = s;
+  every.schedule.clear();
+  for (int k = 0; k * s.step < s.ssp - 1e-9; ++k) every.schedule.push_back(k * s.step);
+  out.emplace_back("LQR every " + format_number(s.step, 6) + " s", every);
+  ExperimentSpec tv = s;
+  tv.controller_kind = ControllerKind::tvlqr;
+  out.emplace_back("TV-LQR", tv);
+  tv.feedforward = false;
+  out.emplace_back("TV-LQR without feed-forward", tv);
+  tv.feedforward = true;
+  ExperimentSpec limited = s;
+  limited.torque_limit = limit;
+  out.emplace_back("LQR at t = 0, saturated", limited);
+  tv.torque_limit = limit;
+  out.emplace_back("TV-LQR, saturated", tv);
+  ExperimentSpec mpc = tv;
+  mpc.controller_kind = ControllerKind::mpc;
+  out.emplace_back("MPC", mpc);
+  return out;
+}
+
 // Section 13's controllers walked `steps` steps from `s` (the first step: its gait, t_f, reference)
 // under `limit`.
 ThesisStudy::ControllerWalk controller_walk(const std::string& gait, ExperimentSpec s, double limit, int steps,
@@ -75,25 +105,7 @@ ThesisStudy::ControllerWalk controller_walk(const std::string& gait, ExperimentS
     }
     c.runs.push_back(std::move(r));
   };
-  add("LQR at t = 0", s);
-  ExperimentSpec every = s;
-  every.schedule.clear();
-  for (int k = 0; k * s.step < s.ssp - 1e-9; ++k) every.schedule.push_back(k * s.step);
-  add("LQR every " + format_number(s.step, 6) + " s", every);
-  ExperimentSpec tv = s;
-  tv.controller_kind = ControllerKind::tvlqr;
-  add("TV-LQR", tv);
-  tv.feedforward = false;
-  add("TV-LQR without feed-forward", tv);
-  tv.feedforward = true;
-  ExperimentSpec limited = s;
-  limited.torque_limit = limit;
-  add("LQR at t = 0, saturated", limited);
-  tv.torque_limit = limit;
-  add("TV-LQR, saturated", tv);
-  ExperimentSpec mpc = tv;
-  mpc.controller_kind = ControllerKind::mpc;
-  add("MPC", mpc);
+  for (const auto& [label, spec] : compared_controllers(s, limit)) add(label, spec);
   return c;
 }
 
@@ -297,25 +309,7 @@ ThesisStudy run_thesis_study(const StudyOptions& o) {
     s.control_period = o.quick ? 0.01 : 1e-3;
     s.mpc_horizon = o.quick ? 0.1 : kMpcHorizon;
     auto add = [&](const std::string& label, ExperimentSpec spec) { c.runs.push_back(study_run(spec, label)); };
-    add("LQR at t = 0", s);
-    ExperimentSpec every = s;
-    every.schedule.clear();
-    for (int k = 0; k < 9; ++k) every.schedule.push_back(0.1 * k);
-    add("LQR every 0.1 s", every);
-    ExperimentSpec tv = s;
-    tv.controller_kind = ControllerKind::tvlqr;
-    add("TV-LQR", tv);
-    tv.feedforward = false;
-    add("TV-LQR without feed-forward", tv);
-    tv.feedforward = true;
-    ExperimentSpec limited = s;
-    limited.torque_limit = c.torque_limit;
-    add("LQR at t = 0, saturated", limited);
-    tv.torque_limit = c.torque_limit;
-    add("TV-LQR, saturated", tv);
-    ExperimentSpec mpc = tv;
-    mpc.controller_kind = ControllerKind::mpc;
-    add("MPC", mpc);
+    for (const auto& [label, spec] : compared_controllers(s, c.torque_limit)) add(label, spec);
     st.controllers = std::move(c);
   });
 

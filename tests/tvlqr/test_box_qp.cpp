@@ -10,6 +10,7 @@
 #include "runtime/common/error.h"
 #include "runtime/tvlqr/box_qp.h"
 #include "runtime/tvlqr/tracking_problem.h"
+#include "tests/tvlqr/gaussian_matrices.h"
 
 using namespace bipedlqr;
 using namespace bipedlqr::tvlqr;
@@ -19,14 +20,7 @@ using Eigen::VectorXd;
 namespace {
 
 TrackingProblem problem(unsigned seed, Eigen::Index N, Eigen::Index n, Eigen::Index m) {
-  std::mt19937 rng(seed);
-  std::normal_distribution<double> normal(0, 1);
-  auto random = [&](Eigen::Index r, Eigen::Index c, double s) {
-    MatrixXd M(r, c);
-    for (Eigen::Index j = 0; j < c; ++j)
-      for (Eigen::Index i = 0; i < r; ++i) M(i, j) = s * normal(rng);
-    return M;
-  };
+  test::GaussianMatrices random(seed);
   TrackingProblem p;
   for (Eigen::Index k = 0; k < N; ++k)
     p.stages.push_back({MatrixXd::Identity(n, n) * 1.03 + random(n, n, 0.1), random(n, m, 0.4), random(n, 1, 0.05)});

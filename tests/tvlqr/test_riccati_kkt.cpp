@@ -12,6 +12,7 @@
 #include "runtime/tvlqr/box_qp.h"
 #include "runtime/tvlqr/kkt_solver.h"
 #include "runtime/tvlqr/riccati_kkt.h"
+#include "tests/tvlqr/gaussian_matrices.h"
 
 using namespace bipedlqr;
 using namespace bipedlqr::tvlqr;
@@ -21,14 +22,7 @@ using Eigen::VectorXd;
 namespace {
 
 TrackingProblem random_problem(unsigned seed, Eigen::Index N, Eigen::Index n, Eigen::Index m, bool zero_terminal) {
-  std::mt19937 rng(seed);
-  std::normal_distribution<double> normal(0, 1);
-  auto random = [&](Eigen::Index r, Eigen::Index c, double s) {
-    MatrixXd M(r, c);
-    for (Eigen::Index j = 0; j < c; ++j)
-      for (Eigen::Index i = 0; i < r; ++i) M(i, j) = s * normal(rng);
-    return M;
-  };
+  test::GaussianMatrices random(seed);
   TrackingProblem p;
   for (Eigen::Index k = 0; k < N; ++k)
     p.stages.push_back({MatrixXd::Identity(n, n) + random(n, n, 0.1), random(n, m, 0.3), random(n, 1, 0.05)});
