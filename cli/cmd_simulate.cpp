@@ -31,11 +31,12 @@ void print_summary(const ExperimentResult& r) {
   std::printf("controller: %s\n", controller_text(r).c_str());
   if (r.mpc)
     std::printf(
-        "MPC: %ld solves (%ld with the TV-LQR's inputs inside the limit), %.1f interior-point iterations "
-        "each (at most %d; %ld not converged), KKT residual ≤ %s, complementarity ≤ %s, |u| ≤ %s N·m; CPU per "
+        "MPC: %ld solves (%ld with the TV-LQR's inputs inside the limit, %ld settled by the active set), %.1f "
+        "QP iterations each (at most %d; %ld not converged), KKT residual ≤ %s, complementarity ≤ %s, |u| ≤ %s N·m; "
+        "CPU per "
         "control step %s s\n",
-        r.mpc->solves, r.mpc->unconstrained_solves, r.mpc->iterations_per_constrained_solve(), r.mpc->max_iterations,
-        r.mpc->unconverged, format_number(r.mpc->max_stationarity, 2).c_str(),
+        r.mpc->solves, r.mpc->unconstrained_solves, r.mpc->active_set_solves, r.mpc->iterations_per_constrained_solve(),
+        r.mpc->max_iterations, r.mpc->unconverged, format_number(r.mpc->max_stationarity, 2).c_str(),
         format_number(r.mpc->max_complementarity, 2).c_str(), format_number(r.mpc->max_abs_command, 6).c_str(),
         format_number(*r.cpu_per_control_step_s, 3).c_str());
   if (!r.sim.completed) std::printf("failure: %s\n", r.sim.failure.c_str());

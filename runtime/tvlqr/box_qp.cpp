@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <limits>
 #include <string>
 
@@ -19,6 +17,12 @@ double max_step(const Eigen::VectorXd& v, const Eigen::VectorXd& dv) {
   for (Eigen::Index i = 0; i < v.size(); ++i)
     if (dv(i) < 0) alpha = std::min(alpha, -v(i) / dv(i));
   return alpha;
+}
+
+// A few rounding errors of the bounds' magnitude: a box much narrower than its offset (|u*| ≫ the
+// width) cannot be resolved more finely than that.
+double bound_ulps(double lower, double upper) {
+  return 8 * std::numeric_limits<double>::epsilon() * std::max(std::abs(lower), std::abs(upper));
 }
 
 }  // namespace
@@ -70,6 +74,13 @@ const BoxQpResult& BoxQpSolver::solve(const TrackingProblem& pr, const Eigen::Ve
   if (dx0.size() != n_ || !dx0.allFinite())
     throw InvalidArgument("BoxQpSolver::solve: the initial deviation needs " + std::to_string(n_) + " finite entries");
 
+  if (p_final && (p_final->size() != n_ || !p_final->allFinite()))
+    throw InvalidArgument("BoxQpSolver::solve: the terminal linear term needs " + std::to_string(n_) +
+                          " finite entries");
+  // One terminal linear term for the solves, the residual and the cost: the caller's, else the
+  // problem's own.
+  if (!p_final && pr.p_final.size()) p_final = &pr.p_final;
+
   BoxQpResult& res = result_;
   res = BoxQpResult();
   const Eigen::VectorXd width = upper - lower;
@@ -117,10 +128,8 @@ const BoxQpResult& BoxQpSolver::solve(const TrackingProblem& pr, const Eigen::Ve
       ru.noalias() = pr.R * du_.segment(k * m_, m_);
       res.cost += dx_.segment(k * n_, n_).dot(qx) + du_.segment(k * m_, m_).dot(ru);
     }
-    res.cost +=
-        dx_.tail(n_).dot(pr.P_final * dx_.tail(n_)) + (pr.p_final.size() ? 2 * pr.p_final.dot(dx_.tail(n_)) : 0.0);
-    double half = 0.5 * res.cost;
-    if (p_final) half += p_final->dot(dx_.tail(n_));
+    res.cost += dx_.tail(n_).dot(pr.P_final * dx_.tail(n_)) + (p_final ? 2 * p_final->dot(dx_.tail(n_)) : 0.0);
+    const double half = 0.5 * res.cost;
     res.complementarity = gap / std::max(std::abs(half), gap_floor);
     res.max_slack_product = std::max(s_l.cwiseProduct(lam_l).maxCoeff(), s_h.cwiseProduct(lam_h).maxCoeff());
   };
@@ -136,7 +145,7 @@ const BoxQpResult& BoxQpSolver::solve(const TrackingProblem& pr, const Eigen::Ve
     values_.setZero(M);
     if (warm)
       for (Eigen::Index i = 0; i < M; ++i) {
-        const double tol = 1e-9 * width(i);
+        const double tol = std::max(1e-9 * width(i), bound_ulps(lower(i), upper(i)));
         side_[static_cast<size_t>(i)] = (*warm)(i) >= upper(i) - tol ? 1 : (*warm)(i) <= lower(i) + tol ? -1 : 0;
       }
     lam_l.setZero(M);
@@ -160,7 +169,7 @@ const BoxQpResult& BoxQpSolver::solve(const TrackingProblem& pr, const Eigen::Ve
           // λ_h − λ_l = −(Rδu − Bᵀν'): positive at an upper bound, negative at a lower one.
           const double mult = bnu(j) - ru(j);
           const double mult_tol = 1e-10 * (std::abs(ru(j)) + std::abs(bnu(j))) + 1e-300;
-          const double tol = 1e-12 * width(i);
+          const double tol = std::max(1e-12 * width(i), bound_ulps(lower(i), upper(i)));
           signed char next = 0;
           if (side_[iu] > 0)
             next = mult >= -mult_tol ? 1 : 0;
@@ -186,7 +195,7 @@ const BoxQpResult& BoxQpSolver::solve(const TrackingProblem& pr, const Eigen::Ve
       }
       break;
     }
-    const int tried = res.iterations;
+    const int tried = res.active_set_iterations;
     res = BoxQpResult();  // not settled: the interior point from the warm start
     res.active_set_iterations = tried;
   }
@@ -245,9 +254,6 @@ const BoxQpResult& BoxQpSolver::solve(const TrackingProblem& pr, const Eigen::Ve
     lam_h += step_d * dlam_h;
     res.iterations = it + 1;
     measure();
-    if (std::getenv("BOXQP_DEBUG"))
-      std::fprintf(stderr, "it %d mu %g sigma %g ap %g ad %g stat %g comp %g minS %g\n", it, mu, sigma, step_p, step_d,
-                   res.stationarity, res.complementarity, std::min((du_ - lower).minCoeff(), (upper - du_).minCoeff()));
     if (res.stationarity <= options_.stationarity_tolerance && res.complementarity <= options_.tolerance) {
       res.converged = true;
       break;

@@ -1,6 +1,7 @@
 // The tracking problem with box constraints on the inputs, l_k ≤ δu_k ≤ h_k (an actuator's torque
-// limit), solved by a primal-dual interior-point method whose every Newton system is the sparse
-// KKT system of kkt_solver.h with the barrier's diagonal added to the R blocks.
+// limit), solved by a primal-dual active set and, where that does not settle, a primal-dual
+// interior-point method; every system either solves is the KKT system of kkt_solver.h (with the
+// working set's inputs fixed, or the barrier's diagonal added to the R blocks).
 #pragma once
 
 #include <optional>
@@ -32,13 +33,15 @@ struct BoxQpOptions {
   double step_fraction = 0.995;
   NewtonSolver newton = NewtonSolver::riccati;
   /// With the riccati Newton solver: at most this many active-set iterations first (0: none), from
-  /// the warm start's bounds; the interior point runs only when the set has not settled by then.
+  /// the warm start's bounds; the interior point runs when the set has not settled by then, or has
+  /// settled on a point whose KKT residual is above stationarity_tolerance.
   int active_set_iterations = 8;
 };
 
 /// The solution and how it was reached.
 struct BoxQpResult {
-  Eigen::VectorXd du;                                    ///< N·m, stage-major, strictly inside the box
+  /// N·m, stage-major: on or inside the box (active set), strictly inside it (interior point).
+  Eigen::VectorXd du;
   Eigen::VectorXd dx;                                    ///< (N+1)·n: the discrete model's states under du
   Eigen::VectorXd lower_multipliers, upper_multipliers;  ///< N·m, ≥ 0
   int iterations = 0;                                    ///< interior-point iterations
@@ -50,19 +53,24 @@ struct BoxQpResult {
   /// Σ (s_l λ_l + s_h λ_h) over (|cost| + the smallest positive scale): the relative duality gap.
   double complementarity = 0;
   double max_slack_product = 0;  ///< max_i sᵢλᵢ
-  double cost = 0;               ///< the tracking cost of du from δx_0 (trajectory_cost)
+  /// The objective at du from δx_0: trajectory_cost with the terminal linear term the solve used.
+  double cost = 0;
 };
 
-/// A primal-dual interior-point method (Mehrotra's predictor–corrector, as in Wright, "Primal-dual
-/// interior-point methods", SIAM 1997, ch. 10; Rao, Wright & Rawlings, JOTA 99(3), 1998, for the
-/// structure of MPC's Newton systems). Chosen over an active-set method because its Newton systems
-/// keep one sparsity pattern — the barrier only adds λ/s to the diagonal of the R blocks — so the
-/// KKT factorization's symbolic analysis is done once per horizon, and because the iterates stay
-/// strictly inside the box: every input it ever returns respects the limits exactly. Its cost is one
-/// numeric factorization and two solves per iteration; it does not warm-start as well as an active
-/// set (a warm start here only sets the first inputs).
-/// The iterates satisfy the dynamics exactly (each is the solution of a KKT system with them as
-/// constraints), so the only residuals are stationarity and complementarity.
+/// Two methods on one KKT structure, both factorizing by riccati_kkt.h (or SuiteSparse's LDL, for
+/// the interior point, under NewtonSolver::sparse_ldl):
+/// - a primal-dual active set (Hintermüller, Ito & Kunisch, SIAM J. Optim. 13(3), 2002): each
+///   iteration fixes the working set's inputs at their bounds and solves for the others; free inputs
+///   outside the box join the set, fixed ones whose multiplier has the wrong sign leave it. Warm-
+///   started from the inputs a receding horizon's last plan left on their bounds, it settles in a
+///   few iterations when the set changes little; settled, every KKT condition holds exactly.
+/// - where it does not settle, a primal-dual interior-point method (Mehrotra's predictor–corrector,
+///   Wright, "Primal-dual interior-point methods", SIAM 1997, ch. 10; Rao, Wright & Rawlings, JOTA
+///   99(3), 1998, for MPC's Newton systems): one factorization and two solves per iteration, iterates
+///   strictly inside the box, robust where the active set cycles; its warm start only sets the
+///   first inputs.
+/// Every point either returns satisfies the dynamics (each is the solution of a KKT system with them
+/// as constraints), so the only residuals are stationarity and complementarity.
 class BoxQpSolver {
  public:
   /// For horizon N, n states, m inputs (the KKT solver's symbolic analysis). Throws as KktSolver.

@@ -40,11 +40,17 @@ MpcController::MpcController(const TvlqrDesign& d, const MpcOptions& o) : design
     if (!(seconds > 0) || !std::isfinite(seconds) || count < 1 || std::abs(ratio - count) > 1e-9 * count)
       throw InvalidArgument(std::string("MpcController: the ") + what + " " + format_number(seconds) +
                             " s is not a positive whole number of control periods (" + format_number(period_) + " s)");
+    // More periods than a design has knots would overflow nothing the MPC can use: the horizon shrinks
+    // to the design's end anyway, and a longer one only costs.
+    if (count > static_cast<double>(kMaxKnots))
+      throw InvalidArgument(std::string("MpcController: the ") + what + " " + format_number(seconds) +
+                            " s is more than " + std::to_string(kMaxKnots) + " control periods (" +
+                            format_number(period_) + " s)");
     return static_cast<long>(count);
   };
   horizon_knots_ = knots(o.horizon, "horizon");
   if (o.resolve_period) resolve_every_ = knots(*o.resolve_period, "re-solve period");
-  if (resolve_every_ > horizon_knots_)
+  if (o.resolve_period && resolve_every_ > horizon_knots_)
     throw InvalidArgument("MpcController: the re-solve period " + format_number(*o.resolve_period) +
                           " s is longer than the horizon " + format_number(o.horizon) + " s");
   if (o.torque_limit && !(*o.torque_limit > 0 && std::isfinite(*o.torque_limit)))
@@ -169,7 +175,10 @@ SupervisorAction MpcController::sample(const SupervisorView& view) {
   const long knot = std::lround(view.time / period_);
   if (knot == 0 || knot >= N || std::abs(view.time - static_cast<double>(knot) * period_) > 1e-9 * period_)
     return act;  // t = 0 is the initial schedule's; past the last knot the last input is held
-  if (knot - solved_at_ >= resolve_every_) solve_at(knot, *view.x);
+  // No plan yet (a step that began with another controller in charge: a fault walk hands the run
+  // back after a repair), a plan run out, or its re-solve time: solve.
+  const long planned = solved_at_ < 0 ? 0 : static_cast<long>(plan_.size() / design_.problem.num_inputs());
+  if (solved_at_ < 0 || knot - solved_at_ >= std::min(resolve_every_, planned)) solve_at(knot, *view.x);
   act.schedule = &hold(knot);
   return act;
 }

@@ -42,8 +42,8 @@ struct MpcStats {
   long iterations = 0;  ///< active-set and interior-point iterations, summed over the other solves
   int max_iterations = 0;
   long unconverged = 0;            ///< solves that ran out of iterations
-  double max_stationarity = 0;     ///< the worst relative KKT residual of any interior-point solve
-  double max_complementarity = 0;  ///< the worst relative duality gap of any interior-point solve
+  double max_stationarity = 0;     ///< the worst relative KKT residual of any QP (or plain KKT) solve
+  double max_complementarity = 0;  ///< the worst relative duality gap of any QP solve
   double max_abs_command = 0;      ///< N·m, the largest |u| it commanded
   double solve_time_s = 0;         ///< wall clock of the solves (problem set-up included)
   double max_solve_time_s = 0;     ///< the longest solve

@@ -41,6 +41,7 @@ RiccatiKktSolver::RiccatiKktSolver(Eigen::Index horizon, Eigen::Index num_states
 }
 
 void RiccatiKktSolver::factorize(const TrackingProblem& pr, const Eigen::VectorXd* w) {
+  last_ = nullptr;  // a refused or failed factorization leaves nothing to solve with
   if (pr.horizon() != N_ || pr.num_states() != n_ || pr.num_inputs() != m_ || pr.P_final.rows() != n_ ||
       (w && w->size() != N_ * m_))
     throw InvalidArgument(
@@ -56,6 +57,7 @@ void RiccatiKktSolver::factorize(const TrackingProblem& pr, const Eigen::VectorX
 }
 
 void RiccatiKktSolver::factorize(const TrackingProblem& pr, const std::vector<unsigned char>& fixed) {
+  last_ = nullptr;
   if (static_cast<Eigen::Index>(fixed.size()) != N_ * m_)
     throw InvalidArgument("RiccatiKktSolver::factorize: the fixed inputs need N·m flags");
   if (pr.horizon() != N_ || pr.num_states() != n_ || pr.num_inputs() != m_ || pr.P_final.rows() != n_)
@@ -152,13 +154,15 @@ void RiccatiKktSolver::solve_any(const Eigen::VectorXd& dx0, const Eigen::Vector
   else
     terminal_.setZero(n_);
   if (values) zero_.setZero(N_ * m_);
+  zero_terminal_.setZero(n_);
   Eigen::VectorXd& multipliers = nu ? *nu : nu_;
   dispatch(n_, m_, [&](auto nx, auto nu_size) {
     constexpr int NX = decltype(nx)::value, NU = decltype(nu_size)::value;
     solve_impl<NX, NU>(dx0, nullptr, r, terminal_, nullptr, values, du, dx, multipliers);
     for (int step = 0; step < refinement_steps; ++step) {
       residual_impl<NX, NU>(dx0, r, du, dx, multipliers);
-      solve_impl<NX, NU>(e0_, &ex_, &eu_, ex_.tail(n_), &ed_, values ? &zero_ : nullptr, ddu_, ddx_, dnu_);
+      // The terminal row's residual is ex_'s tail, taken as its state term: no terminal term besides.
+      solve_impl<NX, NU>(e0_, &ex_, &eu_, zero_terminal_, &ed_, values ? &zero_ : nullptr, ddu_, ddx_, dnu_);
       du += ddu_;
       dx += ddx_;
       multipliers += dnu_;

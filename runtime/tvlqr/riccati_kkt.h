@@ -20,7 +20,9 @@ namespace bipedlqr::tvlqr {
 ///   P_k = Q + A_kᵀP_{k+1}A_k − K_kᵀS_kK_k,  P_N = P_final;
 /// then per right-hand side p_k = A_kᵀw_k − K_kᵀh_k with w_k = P_{k+1}c_k + p_{k+1},
 /// h_k = B_kᵀw_k + r_k, k_k = S_k⁻¹h_k; forward δu_k = −K_kδx_k − k_k; multipliers ν_k = −(P_kδx_k + p_k).
-/// O(N(n³ + m³)) per factorization, O(N(n² + nm)) per solve, its storage allocated at construction.
+/// O(N(n³ + m³)) per factorization, O(N(n² + nm)) per solve; the factors' storage is allocated at
+/// construction, the refinement's vectors at the first solve (the fixed sizes' kernels allocate
+/// nothing else; other sizes' allocate their small temporaries per call).
 /// Unlike the sparse LDLᵀ it needs no non-singular P_k (a zero terminal weight is fine).
 class RiccatiKktSolver {
  public:
@@ -78,7 +80,7 @@ class RiccatiKktSolver {
   // S_k (m×m, lower), and the solve's p_k (n) and k_k (m).
   std::vector<double> P_, K_, L_, p_, kff_, w_;
   // The solve's terminal term and the refinement's residuals and corrections.
-  Eigen::VectorXd terminal_, nu_, e0_, ex_, eu_, ed_, ddu_, ddx_, dnu_, zero_;
+  Eigen::VectorXd terminal_, zero_terminal_, nu_, e0_, ex_, eu_, ed_, ddu_, ddx_, dnu_, zero_;
 };
 
 }  // namespace bipedlqr::tvlqr

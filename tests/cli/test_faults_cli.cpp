@@ -178,6 +178,19 @@ TEST_CASE("walk and faults --controller tvlqr|mpc: the nominal controller until 
   CHECK(mpc["scenario_list"].size() == 2);
 }
 
+TEST_CASE("walk --controller mpc: a step that begins under the per-mode controller is handed back after a repair") {
+  // Step 2 starts in the fault's mode (the MPC never made a plan for it); the repair hands the run
+  // back to the MPC between its re-solve times: it solves at once (it used to read an empty plan).
+  const json w = run_json(
+      "walk --fault free:left_knee@0.5 --fault repair:left_knee@step:2:0.01 --detect delay:0.005 --strategy switch "
+      "--controller mpc --steps 2 --period 0.01 --resolve-period 0.1 --json");
+  const json& modes = w["fault_tolerance"]["modes"];
+  REQUIRE(modes.size() >= 2);
+  CHECK(modes.back()["controller"] == "nominal mpc");
+  REQUIRE(w.contains("mpc"));
+  CHECK(w["mpc"]["solves"].get<long>() > 0);
+}
+
 TEST_CASE("fault walks and studies: bad input exits 2 with the reason") {
   const std::pair<const char*, const char*> cases[] = {
       {"walk --steps 2 --fault free:nose@0.3", "not a joint that can fail"},

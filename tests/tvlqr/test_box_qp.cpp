@@ -108,6 +108,33 @@ TEST_CASE("a box that binds: inside it, KKT residual and complementarity below t
   }
 }
 
+TEST_CASE("the problem's own terminal term is the caller's; an active set cut short hands over and is counted") {
+  const Eigen::Index N = 40, n = 4, m = 2;
+  TrackingProblem pr = problem(5, N, n, m);
+  const VectorXd x0 = VectorXd::Constant(n, 2.0);
+  const VectorXd p = VectorXd::LinSpaced(n, -3, 2);
+  const VectorXd lower = VectorXd::Constant(N * m, -0.5), upper = VectorXd::Constant(N * m, 0.5);
+  BoxQpSolver qp(N, n, m);
+  const BoxQpResult given = qp.solve(pr, x0, lower, upper, &p);
+  pr.p_final = p;
+  const BoxQpResult own = qp.solve(pr, x0, lower, upper);
+  REQUIRE(given.converged);
+  REQUIRE(own.converged);  // its residual used to leave the problem's p_N out and never converge
+  CHECK((given.du - own.du).norm() <= 1e-12 * given.du.norm());
+  CHECK(own.cost == doctest::Approx(given.cost).epsilon(1e-12));
+  // One active-set iteration is not enough from a cold start: the interior point finishes, and the
+  // active set's iteration is still counted.
+  BoxQpOptions short_set;
+  short_set.active_set_iterations = 1;
+  BoxQpSolver cut(N, n, m, short_set);
+  const BoxQpResult r = cut.solve(pr, x0, lower, upper);
+  REQUIRE(r.converged);
+  CHECK_FALSE(r.active_set);
+  CHECK(r.active_set_iterations == 1);
+  CHECK(r.iterations > 0);
+  CHECK((r.du - own.du).norm() <= 1e-5 * own.du.norm());
+}
+
 TEST_CASE("an empty box and bad sizes are refused with the reason") {
   const Eigen::Index N = 5, n = 3, m = 2;
   const TrackingProblem pr = problem(2, N, n, m);

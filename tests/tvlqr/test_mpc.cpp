@@ -120,7 +120,12 @@ TEST_CASE("the MPC refuses a horizon or re-solve period that is not whole period
   o.horizon = 0.1;
   o.resolve_period = 0.2;
   CHECK_THROWS_WITH_AS(MpcController(d, o), doctest::Contains("longer than the horizon"), InvalidArgument);
+  o.resolve_period = 1e17;  // more periods than a design can have knots (it used to overflow)
+  CHECK_THROWS_WITH_AS(MpcController(d, o), doctest::Contains("more than 100000 control periods"), InvalidArgument);
   o.resolve_period.reset();
+  o.horizon = 1e300;
+  CHECK_THROWS_WITH_AS(MpcController(d, o), doctest::Contains("more than 100000 control periods"), InvalidArgument);
+  o.horizon = 0.1;
   for (double limit : {0.0, -5.0, std::nan("")}) {
     o.torque_limit = limit;
     CHECK_THROWS_WITH_AS(MpcController(d, o), doctest::Contains("empty box"), InvalidArgument);
