@@ -15,6 +15,32 @@ option(BIPEDLQR_BUILD_TESTS "Build the doctest suites" ON)
 option(BIPEDLQR_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(BIPEDLQR_FUZZ "Build only the libFuzzer harnesses of fuzz/ (clang; scripts/fuzz.sh, build-fuzz/)" OFF)
 
+# The Python module (python/): on by default where Python's headers and pybind11 are found (Debian's
+# python3-dev and pybind11-dev; scripts/setup-deps.sh --test installs them). Choose the interpreter
+# with -DPython_EXECUTABLE=...; the module is built for that one.
+if(NOT BIPEDLQR_FUZZ)
+  find_package(Python 3.8 COMPONENTS Interpreter Development.Module QUIET)
+  if(Python_FOUND)
+    find_package(pybind11 2.6 CONFIG QUIET)
+  endif()
+endif()
+if(Python_FOUND AND pybind11_FOUND)
+  set(_bipedlqr_python_default ON)
+else()
+  set(_bipedlqr_python_default OFF)
+endif()
+option(BIPEDLQR_PYTHON "Build the Python module (python/; needs Python's headers and pybind11)" ${_bipedlqr_python_default})
+if(BIPEDLQR_PYTHON AND NOT (Python_FOUND AND pybind11_FOUND))
+  message(FATAL_ERROR "BIPEDLQR_PYTHON needs Python 3.8+ with its headers and pybind11 (Debian: python3-dev "
+                      "pybind11-dev), or -DBIPEDLQR_PYTHON=OFF")
+endif()
+if(BIPEDLQR_PYTHON)
+  # The module is a shared object that links the static runtime: every library is position
+  # independent, without the interposition that -fPIC would otherwise assume (no inlining loss).
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  add_compile_options(-fno-semantic-interposition)
+endif()
+
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 
 add_compile_options(-Wall -Wextra)
@@ -88,6 +114,9 @@ ${_model_entries}
 
 add_subdirectory(runtime)
 add_subdirectory(cli)
+if(BIPEDLQR_PYTHON)
+  add_subdirectory(python)
+endif()
 include(BipedlqrInstall)
 
 if(BIPEDLQR_BUILD_TESTS)

@@ -22,7 +22,7 @@ fi
 tidy=$(command -v run-clang-tidy || command -v run-clang-tidy-14)
 log=$(mktemp)
 trap 'rm -f "$log"' EXIT
-if ! "$tidy" -p "$build" -j "$(nproc)" -quiet "^$here/(cli|runtime|generator|tests|bench|fuzz)/" >"$log" 2>&1 ||
+if ! "$tidy" -p "$build" -j "$(nproc)" -quiet "^$here/(cli|runtime|generator|tests|bench|fuzz|python)/" >"$log" 2>&1 ||
   grep -q 'error:' "$log"; then
   sed 's/\x1b\[[0-9;]*m//g' "$log" | grep -A3 'error:' | head -200 >&2
   echo "check-style: violations of the naming conventions (.clang-tidy); see above" >&2

@@ -8,10 +8,12 @@ packages=(
   libeigen3-dev liblapacke-dev libopenblas-dev
   libsuitesparse-dev libnlopt-cxx-dev libsundials-dev
   libtomlplusplus-dev libcli11-dev nlohmann-json3-dev doctest-dev
+  python3-dev pybind11-dev python3-numpy
 )
 # The test suite's tools (scripts/test.sh installs them): rsvg-convert renders every SVG the plot
-# tests write; headless Chromium plays the walk animation (SMIL). Installed with --test.
-test_packages=(librsvg2-bin chromium)
+# tests write; headless Chromium plays the walk animation (SMIL); pytest runs the Python module's
+# tests (python/tests), pandas its to_pandas. Installed with --test.
+test_packages=(librsvg2-bin chromium python3-pytest python3-pandas)
 # Benchmark peers only (bench/): SLICOT, SymPy and SciPy. Installed with --bench.
 bench_packages=(libslicot-dev libbenchmark-dev python3-sympy python3-scipy)
 # The style check (scripts/check-style.sh) only: clang-format and clang-tidy. Installed with --lint.

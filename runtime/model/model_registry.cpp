@@ -33,6 +33,11 @@ void register_model(const Model& model) {
   loaded.push_back(&model);
 }
 
+std::vector<const Model*> registered_models() {
+  const std::lock_guard<std::mutex> lock(registered_mutex);
+  return registered();
+}
+
 const Model& find_model(const std::string& name) {
   std::string known;
   {

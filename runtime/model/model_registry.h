@@ -17,6 +17,8 @@ using generated::VariantKind;
 
 /// Every compiled model, the default (leines2010) first.
 const std::vector<const Model*>& models();
+/// Every model register_model made known, in the order they were first registered. Thread-safe.
+std::vector<const Model*> registered_models();
 /// Makes `model` (which must outlive every use, e.g. a loaded library's) known to find_model, ahead
 /// of a compiled model of the same name: a table loaded from a file is the one the user asked for.
 /// A second model of the same name replaces the first. Thread-safe.

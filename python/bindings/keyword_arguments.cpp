@@ -1,0 +1,111 @@
+#include "python/bindings/keyword_arguments.h"
+
+#include <algorithm>
+
+#include "cli/cli_common.h"
+#include "runtime/common/error.h"
+
+namespace py = pybind11;
+
+namespace bipedlqr::python {
+
+namespace {
+
+std::string option_name(std::string keyword) {
+  std::replace(keyword.begin(), keyword.end(), '_', '-');
+  return "--" + keyword;
+}
+
+std::string keyword_name(const CLI::Option& option) {
+  std::string name = option.get_name(false, true);  // "--a-b"
+  name.erase(0, name.find_first_not_of('-'));
+  std::replace(name.begin(), name.end(), '-', '_');
+  return name;
+}
+
+std::string known_keywords(const CLI::App& command) {
+  std::string list;
+  for (const CLI::Option* o : command.get_options())
+    if (!o->get_lnames().empty()) list += (list.empty() ? "" : ", ") + keyword_name(*o);
+  return list;
+}
+
+// One value as the command line's text.
+std::string value_text(const py::handle& value, const std::string& where) {
+  if (py::isinstance<py::bool_>(value))
+    throw InvalidArgument(where + ": True/False is not a value of this option (give a number or text)");
+  if (py::isinstance<py::str>(value)) return value.cast<std::string>();
+  if (py::isinstance<py::int_>(value)) return py::str(value).cast<std::string>();
+  if (py::isinstance<py::float_>(value) || py::hasattr(value, "__float__")) {
+    double x = 0;
+    try {
+      x = py::reinterpret_borrow<py::object>(value).cast<double>();
+    } catch (const py::error_already_set&) {
+      throw InvalidArgument(where + ": " + py::repr(value).cast<std::string>() + " is not a number");
+    }
+    return cli::default_text(x);  // the shortest text that reads back as x; "nan", "inf" are refused by the option
+  }
+  throw InvalidArgument(where + ": " + py::repr(value).cast<std::string>() + " (of type " +
+                        py::str(py::type::handle_of(value).attr("__name__")).cast<std::string>() +
+                        ") is not a number or text");
+}
+
+}  // namespace
+
+void parse_keywords(CLI::App& command, const py::kwargs& kwargs, const std::string& function) {
+  std::vector<std::string> argv;
+  for (const auto& [key, value] : kwargs) {
+    const std::string keyword = key.cast<std::string>();
+    const std::string where = function + "(" + keyword + "=...)";
+    const CLI::Option* option =
+        keyword.find('-') == std::string::npos ? command.get_option_no_throw(option_name(keyword)) : nullptr;
+    if (option == nullptr)
+      throw InvalidArgument(function + ": unknown keyword '" + keyword + "' (known: " + known_keywords(command) + ")");
+    if (value.is_none()) continue;
+    const std::string name = option_name(keyword);
+    if (option->get_expected_max() == 0) {  // a flag
+      if (!py::isinstance<py::bool_>(value))
+        throw InvalidArgument(where + ": a flag takes True or False, not " + py::repr(value).cast<std::string>());
+      if (value.cast<bool>()) argv.push_back(name);
+      continue;
+    }
+    if (py::isinstance<py::list>(value) || py::isinstance<py::tuple>(value) ||
+        (py::hasattr(value, "__array__") && py::hasattr(value, "tolist") && !py::hasattr(value, "__float__"))) {
+      const py::list items = py::hasattr(value, "tolist") ? py::list(value.attr("tolist")())
+                                                          : py::list(py::reinterpret_borrow<py::object>(value));
+      if (items.empty()) throw InvalidArgument(where + ": an empty list is not a value");
+      if (option->get_items_expected_max() > 1) {
+        for (const py::handle item : items) argv.push_back(name), argv.push_back(value_text(item, where));
+      } else {
+        std::string joined;
+        for (const py::handle item : items) joined += (joined.empty() ? "" : ",") + value_text(item, where);
+        argv.push_back(name), argv.push_back(joined);
+      }
+      continue;
+    }
+    argv.push_back(name);
+    argv.push_back(value_text(value, where));
+  }
+  cli::refuse_empty_values(command);
+  std::reverse(argv.begin(), argv.end());  // CLI11 reads a vector from its back
+  try {
+    command.parse(argv);
+  } catch (const CLI::ParseError& e) {
+    std::string message = e.what();
+    throw InvalidArgument(function + ": " + message);
+  }
+}
+
+std::string keyword_help(const CLI::App& command) {
+  std::string text;
+  for (const CLI::Option* o : command.get_options()) {
+    if (o->get_lnames().empty()) continue;
+    text += "    " + keyword_name(*o);
+    const std::string d = o->get_default_str();
+    if (!d.empty()) text += " (default " + d + ")";
+    text += ": " + o->get_description() + "\n";
+  }
+  return text;
+}
+
+}  // namespace bipedlqr::python

@@ -1,0 +1,100 @@
+"""bipedlqr: LQR control of a planar biped that keeps walking when a joint actuator fails.
+
+The model registry and a variant's generated kernels (models, load, Model, Variant), the Riccati
+solvers (care, solve_continuous_are, lqr), and the command line's studies with its options as
+keywords (gait, linearize, design_lqr, simulate, sweep, tune, walk, faults): keyword a_b is option
+--a-b of `bipedlqr <command>`, with the same defaults and checks.
+
+Errors: ValueError for bad input (the message names the keyword), bipedlqr.NoSolution (a
+RuntimeError) when no stabilizing solution exists, OSError when a file cannot be read or written.
+Long calls (simulate, sweep, tune, walk, faults) run without the GIL.
+"""
+
+import numpy as _np
+
+from . import _core
+from ._core import (  # noqa: F401  (the public names)
+    CareSolution,
+    Gait,
+    LinearModel,
+    LqrDesign,
+    Model,
+    NoSolution,
+    Simulation,
+    Variant,
+    care,
+    design_lqr,
+    gait,
+    linearize,
+    load,
+    lqr,
+    models,
+    simulate,
+    sweep,
+)
+
+__all__ = [
+    "CareSolution", "Gait", "LinearModel", "LqrDesign", "Model", "NoSolution", "Simulation", "Variant",
+    "care", "design_lqr", "faults", "gait", "linearize", "load", "lqr", "models", "simulate",
+    "solve_continuous_are", "sweep", "sweep_table", "tune", "walk",
+]
+
+
+def solve_continuous_are(a, b, q, r, e=None, s=None, balanced=True):
+    """Drop-in for scipy.linalg.solve_continuous_are: the stabilizing solution X (n, n) of
+
+        AᵀX + XA − (XB + S) R⁻¹ (BᵀX + Sᵀ) + Q = 0.
+
+    Same argument order and defaults as SciPy; e must be None or the identity (the generalized
+    equation EᵀXA + AᵀXE − … is not solved); as SciPy, Q need not be positive semidefinite. Raises ValueError on bad input and bipedlqr.NoSolution
+    (where SciPy raises LinAlgError) when no stabilizing solution exists. care() returns the
+    solution with its diagnostics (nres, K, closed-loop eigenvalues, method).
+    """
+    a, b, q, r = (_np.atleast_2d(_np.asarray(m, dtype=float)) for m in (a, b, q, r))
+    if e is not None:
+        e = _np.atleast_2d(_np.asarray(e, dtype=float))
+        if e.shape != a.shape or not _np.array_equal(e, _np.eye(a.shape[0])):
+            raise ValueError("solve_continuous_are: only e = None (or the identity) is supported, "
+                             "not a generalized E")
+    if s is not None:
+        s = _np.atleast_2d(_np.asarray(s, dtype=float))
+    return care(a, b, q, r, s, balanced=balanced, allow_indefinite_q=True).P
+
+
+def _frame(columns, data, index_name="t"):
+    try:
+        import pandas as pd
+    except ImportError as error:  # pandas is optional
+        raise ImportError("to_pandas needs pandas (Debian: python3-pandas); the arrays themselves "
+                          "need nothing") from error
+    frame = pd.DataFrame(_np.asarray(data), columns=columns)
+    return frame
+
+
+def _simulation_to_pandas(self):
+    """The trajectory as a pandas DataFrame: time, q:<joint>…, qd:<joint>…, r:<joint>…, rd:<joint>…,
+    u:<joint>… (the columns of `bipedlqr simulate --csv`). Needs pandas."""
+    joints = self.joint_names
+    columns = (["time"] + ["q:" + j for j in joints] + ["qd:" + j for j in joints]
+               + ["r:" + j for j in joints] + ["rd:" + j for j in joints]
+               + ["u:" + j for j in self.input_names])
+    data = _np.column_stack([self.t, self.x, self.reference, self.u])
+    return _frame(columns, data)
+
+
+Simulation.to_pandas = _simulation_to_pandas
+
+
+def sweep_table(runs):
+    """One row per run of sweep(): gamma, completed, and the four performance indices (NaN where a
+    run failed before Δ), as a dict of NumPy arrays, or a pandas DataFrame when pandas is importable."""
+    keys = ["position", "velocity", "position_actuated", "velocity_actuated"]
+    table = {"gamma": _np.array([run.gamma for run in runs]),
+             "completed": _np.array([run.completed for run in runs])}
+    for key in keys:
+        table["pi_" + key] = _np.array([run.pi[key] if run.pi is not None else _np.nan for run in runs])
+    try:
+        import pandas as pd
+    except ImportError:
+        return table
+    return pd.DataFrame(table)
