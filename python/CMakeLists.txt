@@ -35,5 +35,6 @@ if(NOT _site_name)
 endif()
 set(BIPEDLQR_PYTHON_INSTALL_DIR "lib/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/${_site_name}" CACHE STRING
   "Where the Python package bipedlqr is installed, under the prefix")
-install(TARGETS bipedlqr_python LIBRARY DESTINATION "${BIPEDLQR_PYTHON_INSTALL_DIR}/bipedlqr")
-install(FILES ${_package_files} DESTINATION "${BIPEDLQR_PYTHON_INSTALL_DIR}/bipedlqr")
+# Its own component: `cmake --install build --component python` installs the package alone.
+install(TARGETS bipedlqr_python LIBRARY DESTINATION "${BIPEDLQR_PYTHON_INSTALL_DIR}/bipedlqr" COMPONENT python)
+install(FILES ${_package_files} DESTINATION "${BIPEDLQR_PYTHON_INSTALL_DIR}/bipedlqr" COMPONENT python)

@@ -347,9 +347,11 @@ void bind_experiment(py::module_& m) {
         parse_keywords(o.app, kwargs, "sweep");
         resolve_model(a.model, a.model_file, a.model_lib, a.gait_file);
         std::vector<ExperimentSpec> specs;
-        for (double g : gammas) {
+        for (std::size_t i = 0; i < gammas.size(); ++i) {
           cli::ExperimentArgs b = a;
-          b.gamma = cli::default_text(g);
+          b.gamma = cli::default_text(gammas[i]);
+          const std::string error = cli::number_error(b.gamma, cli::kWeight);
+          if (!error.empty()) throw InvalidArgument("sweep: gammas[" + std::to_string(i) + "]: " + error);
           specs.push_back(cli::make_spec(b));  // every γ checked before the first run
         }
         py::list runs;

@@ -73,8 +73,9 @@ KernelInputs kernel_inputs(const Variant& v, const std::string& kernel,
     if (!a || a.ndim() != 1 || a.shape(0) != v.num_p)
       throw InvalidArgument(where + ": p must be a 1-D array of " + std::to_string(v.num_p) + " values");
     in.params.assign(a.data(), a.data() + v.num_p);
-  } else if (!p.is_none() && py::len(p) != 0) {
-    throw InvalidArgument(where + ": the variant takes no parameters p");
+  } else if (!p.is_none()) {
+    const InputArray a = InputArray::ensure(p);
+    if (!a || a.size() != 0) throw InvalidArgument(where + ": the variant takes no parameters p");
   }
   return in;
 }

@@ -114,6 +114,8 @@ def test_bad_keywords_raise_value_error():
         bipedlqr.simulate(variant="right_ssp_free_nothing")
     with pytest.raises(ValueError, match="--ssp"):
         bipedlqr.sweep([1, 2], ssp=100)
+    with pytest.raises(ValueError, match=r"sweep: gammas\[1\]: .*1e-30"):
+        bipedlqr.sweep([1, 1e-30])
     with pytest.raises(ValueError, match="gammas is empty"):
         bipedlqr.sweep([])
     with pytest.raises(ValueError, match="--gait: /no-such/gait.toml does not exist"):
@@ -158,3 +160,16 @@ def test_simulate_releases_the_gil():
     t.join()
     # Holding the GIL the call would leave this loop a handful of turns; released, it spins on.
     assert ticks > 10000
+
+
+def test_the_example_sweep_is_reproduce_s(cli):
+    """examples/gamma_sweep.py's keywords (the thesis' operating torque and fall criterion) give
+    the runs of `bipedlqr reproduce`'s γ sweep (section 3; --quick: γ = 1e-6, 1e-7 at t_f = 0.9 s)."""
+    rows = cli("reproduce", "--quick")["gamma_sweep_full"]
+    gammas = [row["inputs"]["gamma"] for row in rows]
+    assert gammas == [1e-6, 1e-7]
+    runs = bipedlqr.sweep(gammas, ssp=0.9, operating_torque="thesis", min_hip_height=0.4)
+    for run, row in zip(runs, rows):
+        assert_json_close(run.json["inputs"], row["inputs"])
+        for key in ("pi_position", "pi_velocity", "pi_position_actuated", "pi_velocity_actuated"):
+            assert run.json[key] == pytest.approx(row[key], rel=1e-12)
