@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 import bipedlqr
+from conftest import REPOSITORY
 
 
 @pytest.fixture(scope="module")
@@ -150,3 +151,24 @@ def test_reduced_model_of_a_free_variant(model):
     a = free.num_u
     assert Dbar.shape == (a, a) and bbar.shape == (a,) and dDbar.shape == (a, a, a)
     assert np.allclose(Dbar, Dbar.T, atol=1e-12) and np.all(np.linalg.eigvalsh(Dbar) > 0)
+
+
+def test_a_link_table_of_ones_own(tmp_path, monkeypatch):
+    """load(model_file=...) builds the table into a cached model library (the command line's
+    --model-file) and registers it: its kernels equal the compiled model's of the same table."""
+    compiled = bipedlqr.load(model="five-link-walker").variant("right_ssp")
+    table = (REPOSITORY / "models" / "five-link-walker.toml").read_text()
+    assert 'name = "five-link-walker"' in table
+    path = tmp_path / "py-walker.toml"
+    path.write_text(table.replace('name = "five-link-walker"', 'name = "py-walker"', 1))
+    monkeypatch.setenv("BIPEDLQR_CACHE_DIR", str(tmp_path / "cache"))
+    model = bipedlqr.load(model_file=str(path))
+    assert model.name == "py-walker" and "py-walker" in bipedlqr.models()
+    assert bipedlqr.load(model="py-walker").name == "py-walker"
+    ours = model.variant("right_ssp")
+    q, qd, u = random_state(ours, seed=11)
+    assert np.array_equal(ours.forward_dynamics(q, qd, u), compiled.forward_dynamics(q, qd, u))
+    assert np.array_equal(ours.mass_matrix(q), compiled.mass_matrix(q))
+    assert any((tmp_path / "cache").rglob("model.so"))
+    with pytest.raises(ValueError, match="--model-file"):
+        bipedlqr.load(model_file=str(tmp_path / "missing.toml"))
