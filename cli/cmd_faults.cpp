@@ -6,8 +6,7 @@
 #include <memory>
 
 #include "cli/cli_common.h"
-#include "cli/walk_args.h"
-#include "runtime/common/error.h"
+#include "cli/faults_args.h"
 #include "runtime/common/format.h"
 #include "runtime/fault/fault_study.h"
 #include "runtime/report/output_set.h"
@@ -15,12 +14,6 @@
 namespace bipedlqr::cli {
 
 namespace {
-
-struct FaultsArgs : WalkArgs {
-  int scenarios = 100, threads = 0, time_bins = 8;
-  unsigned long seed = 1;
-  std::string strategies = "none,switch,mjls,switch+brakes,mjls+brakes";
-};
 
 std::string number_or_dash(const nlohmann::json& v, int digits) {
   return v.is_null() ? "–" : format_number(v.get<double>(), digits);
@@ -79,38 +72,14 @@ Command add_faults_command(CLI::App& root) {
       "faults",
       "fault study: seeded random faults in a walk, each walked with every strategy (detection, switching, "
       "MJLS, brakes)");
-  add_number_option(c, "--scenarios", a->scenarios, "scenarios to draw (1 … 10⁶)", {1, 1e6})->capture_default_str();
-  add_number_option(c, "--seed", a->seed, "seed of the scenarios", kNonNegative)->capture_default_str();
-  c->add_option("--strategies", a->strategies, "comma-separated: none, switch, mjls, switch+brakes, mjls+brakes")
-      ->capture_default_str();
-  add_number_option(c, "--threads", a->threads, "worker threads (0: every core)", {0, 256})->capture_default_str();
-  add_number_option(c, "--time-bins", a->time_bins, "columns of the heat maps (1 … 100)", {1, 100})
-      ->capture_default_str();
-  add_experiment_options(c, *a);
-  c->remove_option(c->get_option("--fault"));  // the study draws its own
-  add_walk_options(c, *a, 4);
-  add_fault_tolerance_options(c, a->fault_tolerance, false);
+  add_faults_options(c, *a);
   c->add_option("--svg", a->svg, "write a heat map per strategy (walks completed by joint × fault time) here");
   c->add_flag("--json", a->json_out, "print JSON (no timings: the same for every thread count)");
   return {c, [a] {
             if (!a->svg.empty()) check_output_directory(a->svg, "--svg");
             if (!a->gait_file.empty() && a->gait_file != "thesis") check_input_file(a->gait_file, "--gait");
             resolve_model_source(a->model, a->model_file, a->model_lib);
-            check_fault_walk_start(*a);
-            FaultStudyOptions o;
-            o.scenarios = a->scenarios;
-            o.seed = a->seed;
-            o.threads = a->threads;
-            o.time_bins = a->time_bins;
-            o.strategies.clear();
-            for (const std::string& name : split(a->strategies, ','))
-              o.strategies.push_back(parse_fault_strategy(name, "--strategies"));
-            for (std::size_t i = 0; i < o.strategies.size(); ++i)
-              for (std::size_t k = 0; k < i; ++k)
-                if (o.strategies[i] == o.strategies[k])
-                  throw InvalidArgument(std::string("--strategies: ") + to_string(o.strategies[i]) + " twice");
-            o.walk.walk = make_walk_spec(*a, true);
-            apply_fault_tolerance(a->fault_tolerance, o.walk);
+            const FaultStudyOptions o = make_fault_study_options(*a);
             const FaultStudyResult r = run_fault_study(o);
             if (!a->svg.empty()) {
               report::OutputSet svgs(a->svg);

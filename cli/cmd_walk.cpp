@@ -7,15 +7,11 @@
 #include <memory>
 
 #include "cli/cli_common.h"
-#include "cli/experiment.h"
 #include "cli/walk_args.h"
-#include "runtime/common/error.h"
 #include "runtime/common/format.h"
-#include "runtime/fault/fault_walk_json.h"
 #include "runtime/report/output_set.h"
 #include "runtime/report/run_plots.h"
 #include "runtime/walk/walk_figures.h"
-#include "runtime/walk/walk_json.h"
 
 namespace bipedlqr::cli {
 
@@ -103,78 +99,33 @@ Command add_walk_command(CLI::App& root) {
   auto a = std::make_shared<WalkArgs>();
   CLI::App* c = root.add_subcommand(
       "walk", "many steps: right and left SSPs with the touchdown between them; --poincare: is the walk stable?");
-  add_experiment_options(c, *a);
-  add_walk_options(c, *a, 10);
-  add_number_option(c, "--fault-step", a->fault_step,
-                    "the step (from 1) in which a --fault given as <kind>:<joint>@<t> happens, t s into it (default: "
-                    "t is the walk's time)",
-                    {1, 1000});
-  add_fault_tolerance_options(c, a->fault_tolerance, true);
-  c->add_flag("--poincare", a->poincare,
-              "find the fixed point of the step-to-step map (Newton) and print its Floquet multipliers");
+  add_walk_command_options(c, *a);
   c->add_option("--csv", a->csv, "write the walk's trajectory as CSV to this file");
   c->add_option("--svg", a->svg,
                 "write the stick-figure strip, the animated walk and per-step error plots into this directory");
   c->add_flag("--json", a->json_out, "print JSON");
-  return {
-      c, [a] {
-        if (!a->csv.empty()) check_output_file(a->csv, "--csv");
-        if (!a->svg.empty()) check_output_directory(a->svg, "--svg");
-        if (!a->gait_file.empty() && a->gait_file != "thesis") check_input_file(a->gait_file, "--gait");
-        resolve_model_source(a->model, a->model_file, a->model_lib);
-        if (is_fault_walk(*a)) {
-          if (a->poincare)
-            throw InvalidArgument(
-                "--poincare: the step-to-step map of a supervised walk with faults is not built; "
-                "run --poincare on the walk without --fault and --strategy");
-          const FaultWalkSpec fspec = make_fault_walk_spec(*a);
-          const FaultWalkResult r = run_fault_walk(fspec);
-          const Model& model = find_model(fspec.walk.step.model);
-          if (!a->csv.empty()) write_file(a->csv, walk_csv(model, r.walk));
-          if (!a->svg.empty()) {
-            report::OutputSet svgs(a->svg);
-            write_walk_figures(model, r.walk, svgs);
-            svgs.commit();
-          }
-          if (a->json_out)
-            std::cout << fault_walk_json(fspec, r).dump(2) << "\n";
-          else
-            print_walk(r.walk, std::nullopt), print_fault_walk(fspec, r);
-          return 0;
-        }
-        const WalkSpec spec = make_walk_spec(*a);
-        Walker walker(spec);
-        const WalkResult w = walker.walk();
-        std::optional<PoincareResult> p;
-        if (a->poincare) {
-          if (w.steps.empty() || !w.steps.front().touched_down || w.steps.front().failure_kind != WalkFailure::none) {
-            p.emplace();
-            p->residual = std::nan("");
-            p->message = "not run: the walk's first step did not make a step (" + w.failure +
-                         "), so there is no pre-impact state to start the search from";
-          } else {
-            const metrics::Trajectory& tr = w.steps.front().run.trajectory;
-            p = analyze_poincare(spec, tr.state.row(tr.num_samples() - 1).transpose());
-          }
-        }
-        const Model& model = find_model(spec.step.model);
-        if (!a->csv.empty()) write_file(a->csv, walk_csv(model, w));
-        if (!a->svg.empty()) {
-          report::OutputSet svgs(a->svg);
-          write_walk_figures(model, w, svgs);
-          svgs.commit();
-        }
-        if (a->json_out) {
-          nlohmann::json j = walk_json(w);
-          if (p)
-            j["poincare"] = poincare_json(*p), j["fixed_point_found"] = p->fixed_point_found,
-            j["floquet_multipliers"] = j["poincare"]["floquet_multipliers"];
-          std::cout << j.dump(2) << "\n";
-        } else {
-          print_walk(w, p);
-        }
-        return 0;
-      }};
+  return {c, [a] {
+            if (!a->csv.empty()) check_output_file(a->csv, "--csv");
+            if (!a->svg.empty()) check_output_directory(a->svg, "--svg");
+            if (!a->gait_file.empty() && a->gait_file != "thesis") check_input_file(a->gait_file, "--gait");
+            resolve_model_source(a->model, a->model_file, a->model_lib);
+            const WalkRun run = run_walk(*a);
+            const WalkResult& w = run.walk();
+            const Model& model = find_model(w.spec.step.model);
+            if (!a->csv.empty()) write_file(a->csv, walk_csv(model, w));
+            if (!a->svg.empty()) {
+              report::OutputSet svgs(a->svg);
+              write_walk_figures(model, w, svgs);
+              svgs.commit();
+            }
+            if (a->json_out)
+              std::cout << walk_run_json(run).dump(2) << "\n";
+            else if (run.fault)
+              print_walk(w, std::nullopt), print_fault_walk(*run.fault_spec, *run.fault);
+            else
+              print_walk(w, run.poincare);
+            return 0;
+          }};
 }
 
 }  // namespace bipedlqr::cli

@@ -1,7 +1,11 @@
 #include "cli/walk_args.h"
 
+#include <cmath>
+
 #include "runtime/common/error.h"
 #include "runtime/common/format.h"
+#include "runtime/fault/fault_walk_json.h"
+#include "runtime/walk/walk_json.h"
 
 namespace bipedlqr::cli {
 
@@ -201,6 +205,57 @@ FaultWalkSpec make_fault_walk_spec(const WalkArgs& a) {
     }
   }
   return s;
+}
+
+void add_walk_command_options(CLI::App* c, WalkArgs& a) {
+  add_experiment_options(c, a);
+  add_walk_options(c, a, 10);
+  add_number_option(c, "--fault-step", a.fault_step,
+                    "the step (from 1) in which a --fault given as <kind>:<joint>@<t> happens, t s into it (default: "
+                    "t is the walk's time)",
+                    {1, 1000});
+  add_fault_tolerance_options(c, a.fault_tolerance, true);
+  c->add_flag("--poincare", a.poincare,
+              "find the fixed point of the step-to-step map (Newton) and print its Floquet multipliers");
+}
+
+WalkRun run_walk(const WalkArgs& a) {
+  WalkRun run;
+  if (is_fault_walk(a)) {
+    if (a.poincare)
+      throw InvalidArgument(
+          "--poincare: the step-to-step map of a supervised walk with faults is not built; "
+          "run --poincare on the walk without --fault and --strategy");
+    run.fault_spec = make_fault_walk_spec(a);
+    run.fault = run_fault_walk(*run.fault_spec);
+    return run;
+  }
+  const WalkSpec spec = make_walk_spec(a);
+  Walker walker(spec);
+  run.plain = walker.walk();
+  const WalkResult& w = run.plain;
+  if (a.poincare) {
+    std::optional<PoincareResult>& p = run.poincare;
+    if (w.steps.empty() || !w.steps.front().touched_down || w.steps.front().failure_kind != WalkFailure::none) {
+      p.emplace();
+      p->residual = std::nan("");
+      p->message = "not run: the walk's first step did not make a step (" + w.failure +
+                   "), so there is no pre-impact state to start the search from";
+    } else {
+      const metrics::Trajectory& tr = w.steps.front().run.trajectory;
+      p = analyze_poincare(spec, tr.state.row(tr.num_samples() - 1).transpose());
+    }
+  }
+  return run;
+}
+
+nlohmann::json walk_run_json(const WalkRun& run) {
+  if (run.fault) return fault_walk_json(*run.fault_spec, *run.fault);
+  nlohmann::json j = walk_json(run.plain);
+  if (const auto& p = run.poincare)
+    j["poincare"] = poincare_json(*p), j["fixed_point_found"] = p->fixed_point_found,
+    j["floquet_multipliers"] = j["poincare"]["floquet_multipliers"];
+  return j;
 }
 
 }  // namespace bipedlqr::cli

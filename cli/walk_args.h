@@ -1,13 +1,17 @@
 // A walk's options as `walk` and `faults` name them, and the fault-tolerance options they share
-// (detection, brakes, the switch, the MJLS rates).
+// (detection, brakes, the switch, the MJLS rates); the walk `walk` runs and the JSON it prints, for
+// the command and the Python module (python/).
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include "cli/experiment.h"
 #include "runtime/fault/fault_walk.h"
+#include "runtime/walk/poincare.h"
 #include "runtime/walk/walk.h"
 
 namespace bipedlqr::cli {
@@ -53,5 +57,26 @@ FaultWalkSpec make_fault_walk_spec(const WalkArgs& args);
 void check_fault_walk_start(const WalkArgs& args);
 /// The settings every fault walk of a study shares (no faults, strategy or noise).
 void apply_fault_tolerance(const FaultToleranceArgs& args, FaultWalkSpec& spec);
+
+/// The options of `walk` but its outputs: the experiment's, the walk's, --fault-step, the fault
+/// tolerance's and --poincare (the command adds --csv, --svg and --json).
+void add_walk_command_options(CLI::App* command, WalkArgs& args);
+
+/// A walk as `walk` runs it: a fault-tolerant walk (is_fault_walk), or a walk and, with --poincare,
+/// the analysis of its step-to-step map.
+struct WalkRun {
+  std::optional<FaultWalkSpec> fault_spec;  ///< set for a fault walk
+  std::optional<FaultWalkResult> fault;     ///< set for a fault walk; its walk is fault->walk
+  WalkResult plain;                         ///< the walk otherwise
+  std::optional<PoincareResult> poincare;   ///< --poincare (a walk without fault tolerance)
+  const WalkResult& walk() const { return fault ? fault->walk : plain; }
+};
+/// Runs the walk the options describe; the model must be loaded (resolve_model_source). Throws
+/// InvalidArgument naming the option (--poincare on a fault walk among them) and NoSolution when a
+/// design has no stabilizing solution. A walk that fails is a result, not an error.
+WalkRun run_walk(const WalkArgs& args);
+/// What `walk --json` prints: fault_walk_json for a fault walk, else walk_json with, after
+/// --poincare, "poincare" (poincare_json) and its fixed_point_found and floquet_multipliers.
+nlohmann::json walk_run_json(const WalkRun& run);
 
 }  // namespace bipedlqr::cli

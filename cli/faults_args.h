@@ -1,0 +1,31 @@
+// The options of `faults` as the command and the Python module (python/) read them, and the fault
+// study (runtime/fault/fault_study.h) they describe.
+#pragma once
+
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "cli/walk_args.h"
+#include "runtime/fault/fault_study.h"
+
+namespace bipedlqr::cli {
+
+/// The study's options: a walk's (without --fault: the study draws its own) and its own.
+struct FaultsArgs : WalkArgs {
+  int scenarios = 100, threads = 0, time_bins = 8;
+  unsigned long seed = 1;
+  std::string strategies = "none,switch,mjls,switch+brakes,mjls+brakes";
+};
+
+/// The options of `faults` but its outputs: --scenarios, --seed, --strategies, --threads,
+/// --time-bins, the experiment's but --fault, the walk's (4 steps by default) and the fault
+/// tolerance's shared by every walk (the command adds --svg and --json).
+void add_faults_options(CLI::App* command, FaultsArgs& args);
+
+/// The study the options describe; the model must be loaded (resolve_model_source). Throws
+/// InvalidArgument naming the option: a start no fault walk takes (check_fault_walk_start), an
+/// unknown or repeated strategy, a bad walk.
+FaultStudyOptions make_fault_study_options(const FaultsArgs& args);
+
+}  // namespace bipedlqr::cli
