@@ -21,12 +21,6 @@ namespace bipedlqr::python {
 
 namespace {
 
-// A command's option set for keyword parsing: a bare CLI11 app without --help.
-struct OptionSet {
-  CLI::App app;
-  OptionSet() { app.set_help_flag(); }
-};
-
 struct GaitResult {
   std::string model, phase;
   gait::GaitSamples samples;
@@ -48,39 +42,10 @@ struct Simulation {
   ExperimentResult result;
 };
 
-// Loads --model-file / --model-lib (a build may take minutes: without the GIL) after checking a
-// --gait file, as the commands do.
-void resolve_model(std::string& model, const std::string& model_file, const std::string& model_lib,
-                   const std::string& gait_file) {
-  if (!gait_file.empty()) cli::check_input_file(gait_file, "--gait");
-  py::gil_scoped_release release;
-  cli::resolve_model_source(model, model_file, model_lib);
-}
-
 ExperimentResult run_simulation(cli::ExperimentArgs& a) {
   resolve_model(a.model, a.model_file, a.model_lib, a.gait_file);
   py::gil_scoped_release release;
   return run_experiment(cli::make_spec(a));
-}
-
-const std::string kKeywordNote =
-    "\n\nKeywords are the command line's options (`bipedlqr {command} --help`): keyword a_b is option --a-b, "
-    "with the same defaults and checks; a float is passed exactly, a list as the option's comma-separated or "
-    "repeated values, True sets a flag. ValueError names a keyword that is wrong; bipedlqr.NoSolution says "
-    "why a design has no stabilizing solution.\n\nKeywords:\n";
-
-std::string docstring(const std::string& head, const std::string& command, const CLI::App& options) {
-  std::string note = kKeywordNote;
-  note.replace(note.find("{command}"), 9, command);
-  return head + note + keyword_help(options);
-}
-
-template <class Args, class AddOptions>
-std::string help_of(const std::string& head, const std::string& command, AddOptions add) {
-  OptionSet o;
-  Args a;
-  add(o.app, a);
-  return docstring(head, command, o.app);
 }
 
 py::object simulation_json(const ExperimentResult& r) { return json_to_python(cli::summary_json(r).dump()); }

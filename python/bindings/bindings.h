@@ -35,4 +35,9 @@ pybind11::object json_to_python(const std::string& json_text);
 /// Raises KeyboardInterrupt (pybind11::error_already_set) if Ctrl-C was pressed; takes the GIL.
 void check_interrupt();
 
+/// Checks a --gait file, then loads --model-file / --model-lib as the commands do; the load (a build
+/// may take minutes) runs without the GIL. Call with the GIL held.
+void resolve_model(std::string& model, const std::string& model_file, const std::string& model_lib,
+                   const std::string& gait_file);
+
 }  // namespace bipedlqr::python

@@ -23,6 +23,12 @@ std::string keyword_name(const CLI::Option& option) {
   return name;
 }
 
+const std::string kKeywordNote =
+    "\n\nKeywords are the command line's options (`bipedlqr {command} --help`): keyword a_b is option --a-b, "
+    "with the same defaults and checks; a float is passed exactly, a list as the option's comma-separated or "
+    "repeated values, True sets a flag. ValueError names a keyword that is wrong; bipedlqr.NoSolution says "
+    "why a design has no stabilizing solution.\n\nKeywords:\n";
+
 std::string known_keywords(const CLI::App& command) {
   std::string list;
   for (const CLI::Option* o : command.get_options())
@@ -106,6 +112,12 @@ std::string keyword_help(const CLI::App& command) {
     text += ": " + o->get_description() + "\n";
   }
   return text;
+}
+
+std::string keyword_docstring(const std::string& head, const std::string& command, const CLI::App& options) {
+  std::string note = kKeywordNote;
+  note.replace(note.find("{command}"), 9, command);
+  return head + note + keyword_help(options);
 }
 
 }  // namespace bipedlqr::python

@@ -22,4 +22,23 @@ void parse_keywords(CLI::App& command, const pybind11::kwargs& kwargs, const std
 /// The keywords `command` accepts, as a docstring's list: "name: help" lines, one per option.
 std::string keyword_help(const CLI::App& command);
 
+/// A command's option set for keyword parsing: a bare CLI11 app without --help.
+struct OptionSet {
+  CLI::App app;
+  OptionSet() { app.set_help_flag(); }
+};
+
+/// A function's docstring: `head`, how its keywords are `bipedlqr <command>`'s options, and the
+/// keywords `options` accepts.
+std::string keyword_docstring(const std::string& head, const std::string& command, const CLI::App& options);
+
+/// keyword_docstring for the options `add(app, args)` adds to a fresh option set.
+template <class Args, class AddOptions>
+std::string help_of(const std::string& head, const std::string& command, AddOptions add) {
+  OptionSet o;
+  Args a;
+  add(o.app, a);
+  return keyword_docstring(head, command, o.app);
+}
+
 }  // namespace bipedlqr::python

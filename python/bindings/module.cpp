@@ -6,6 +6,7 @@
 #include <pybind11/pybind11.h>
 #include <CLI/CLI.hpp>
 
+#include "cli/cli_common.h"
 #include "python/bindings/bindings.h"
 #include "runtime/common/error.h"
 
@@ -61,6 +62,13 @@ py::object json_to_python(const std::string& json_text) { return py::module_::im
 void check_interrupt() {
   py::gil_scoped_acquire gil;
   if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+}
+
+void resolve_model(std::string& model, const std::string& model_file, const std::string& model_lib,
+                   const std::string& gait_file) {
+  if (!gait_file.empty()) cli::check_input_file(gait_file, "--gait");
+  py::gil_scoped_release release;
+  cli::resolve_model_source(model, model_file, model_lib);
 }
 
 }  // namespace bipedlqr::python
