@@ -15,15 +15,19 @@ import numpy as _np
 from . import _core
 from ._core import (  # noqa: F401  (the public names)
     CareSolution,
+    FaultStudy,
     Gait,
     LinearModel,
     LqrDesign,
     Model,
     NoSolution,
     Simulation,
+    TuneResult,
     Variant,
+    Walk,
     care,
     design_lqr,
+    faults,
     gait,
     linearize,
     load,
@@ -31,10 +35,13 @@ from ._core import (  # noqa: F401  (the public names)
     models,
     simulate,
     sweep,
+    tune,
+    walk,
 )
 
 __all__ = [
-    "CareSolution", "Gait", "LinearModel", "LqrDesign", "Model", "NoSolution", "Simulation", "Variant",
+    "CareSolution", "FaultStudy", "Gait", "LinearModel", "LqrDesign", "Model", "NoSolution", "Simulation",
+    "TuneResult", "Variant", "Walk",
     "care", "design_lqr", "faults", "gait", "linearize", "load", "lqr", "models", "simulate",
     "solve_continuous_are", "sweep", "sweep_table", "tune", "walk",
 ]
@@ -83,6 +90,23 @@ def _simulation_to_pandas(self):
 
 
 Simulation.to_pandas = _simulation_to_pandas
+
+
+def _walk_to_pandas(self):
+    """The walk as a pandas DataFrame with the columns of `bipedlqr walk --csv` (Walk.columns):
+    time_s, step, phase, stance_foot_x_m, then q<k>, qd<k>, r<k>, rd<k>, u<k> per coordinate. Needs
+    pandas."""
+    columns = self.columns
+    frame = _frame(columns[4:], _np.column_stack([self.x, self.reference, self.u]))
+    phases = _np.asarray(self.phases, dtype=object)
+    frame.insert(0, columns[0], self.t)
+    frame.insert(1, columns[1], self.step)
+    frame.insert(2, columns[2], phases[self.step - 1] if len(phases) else _np.array([], dtype=object))
+    frame.insert(3, columns[3], self.stance_foot_x)
+    return frame
+
+
+Walk.to_pandas = _walk_to_pandas
 
 
 def sweep_table(runs):
