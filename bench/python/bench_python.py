@@ -5,22 +5,27 @@ call, and care against scipy.linalg.solve_continuous_are, measured in one run.
 Run from a Release build that has the module (BIPEDLQR_PYTHON) and the C++ peer:
 
   cmake --build build -j2 --target bipedlqr_python bench_python_peer
-  PYTHONPATH=build/python /usr/bin/python3 bench/python/bench_python.py [--quick] [--peer PATH]
+  PYTHONPATH=build/python /usr/bin/python3 bench/python/bench_python.py [--quick] [--peer PATH] [--cpu N]
 
   --quick      fewer repetitions (a smoke run; the figures are noisier)
   --peer PATH  the C++ peer (default: bench/python/bench_python_peer in the build tree the module
                was imported from)
+  --cpu N      the CPU this script and the peer are pinned to (default: the one it starts on), so
+               that both sides run on the same one (a VM's CPUs may differ in speed)
 
 What it prints (every time is this thread's CPU time, time.thread_time, as the peer's: the machine
 may be shared; the median over repetitions; prints figures, asserts nothing):
   1. The call overhead, Python − C++ and Python / C++: Variant.forward_dynamics of the default
      model's right_ssp on the peer's q, qd, u (one sample per call, and per sample of a batch of
      10⁴), against the peer's direct call through the same function pointer; bipedlqr.simulate()
-     with defaults against the peer's make_spec(ExperimentArgs{}) + run_experiment.
+     with defaults against the peer's make_spec(ExperimentArgs{}) + run_experiment. In rounds (7;
+     --quick 2), each the peer's run then the Python side's, so that a changing load falls on both
+     alike: medians over the rounds, the ratio the median of the per-round ratios, and its range.
   2. The biped's CARE (bipedlqr.linearize() with defaults, Q = I, R = γI at γ = 1, 1e-7, 1e-10):
      bipedlqr.care and the drop-in bipedlqr.solve_continuous_are against SciPy's, timed in
      interleaved rounds in this process (ratio: the median of the per-round ratios), beside the
-     peer's C++ solve_care; nres of every solution by nres() below, and CareSolution.nres.
+     peer's C++ solve_care (the median over the rounds' peer runs); nres of every solution by
+     nres() below, and CareSolution.nres.
   3. The same comparison on the CAREX collection (tests/data/carex) through the drop-in (which, as
      SciPy, does not check that Q is semidefinite), and a summary line.
 A time ratio is ours / SciPy's: below 1 we are faster. OPENBLAS_NUM_THREADS is set to 1 here (the
@@ -45,7 +50,6 @@ import scipy.linalg  # noqa: E402
 import bipedlqr  # noqa: E402
 
 REPOSITORY = pathlib.Path(__file__).resolve().parents[2]
-GAMMAS = (1.0, 1e-7, 1e-10)
 
 
 def nres(A, B, Q, R, P):
@@ -113,49 +117,71 @@ def find_peer(given):
     return pathlib.Path(bipedlqr.__file__).resolve().parents[2] / "bench" / "python" / "bench_python_peer"
 
 
-def overhead(python, cpp, unit, scale):
-    return f"{python * scale:10.3f} {cpp * scale:10.3f} {(python - cpp) * scale:10.3f} {python / cpp:8.2f}   [{unit}]"
+def pin(cpu):
+    """Pins this process (and so the peer it starts) to `cpu`, by default the CPU it runs on."""
+    if cpu is None:
+        with open("/proc/self/stat") as f:
+            cpu = int(f.read().rsplit(")", 1)[1].split()[36])  # field 39, processor
+    os.sched_setaffinity(0, {cpu})
+    return cpu
 
 
-def call_overhead(peer, quick):
-    fd = peer["forward_dynamics"]
-    variant = bipedlqr.load().variant(fd["variant"])
-    q, qd, u = (np.array(fd[k], dtype=float) for k in ("q", "qd", "u"))
-    agree = np.array_equal(variant.forward_dynamics(q, qd, u), np.array(fd["qdd"]))
-    calls, repeats = (20000, 5) if quick else (200000, 15)
-    f = variant.forward_dynamics
+def run_peer(path, quick):
+    done = subprocess.run([str(path)] + (["--quick"] if quick else []), capture_output=True, text=True, check=True)
+    return json.loads(done.stdout)
 
-    def calls_of_f():
-        for _ in range(calls):
-            f(q, qd, u)
 
-    def empty_loop():
-        for _ in range(calls):
-            pass
+def call_overhead(peer_path, quick):
+    """Rounds of the peer's run then the same work through the module, so that a changing load on
+    a shared machine falls on both sides alike. Returns the peers' runs."""
+    rounds, calls, repeats = (2, 20000, 3) if quick else (7, 50000, 5)
+    peers, rows = [], []
+    for _ in range(rounds):
+        peer = run_peer(peer_path, quick)
+        peers.append(peer)
+        fd = peer["forward_dynamics"]
+        f = bipedlqr.load().variant(fd["variant"]).forward_dynamics
+        q, qd, u = (np.array(fd[k], dtype=float) for k in ("q", "qd", "u"))
+        batch = tuple(np.tile(x, (10000, 1)) for x in (q, qd, u))
 
-    single = median_time(calls_of_f, repeats) / calls
-    empty = median_time(empty_loop, repeats) / calls
-    count = 10000
-    Qb, QDb, Ub = (np.tile(x, (count, 1)) for x in (q, qd, u))
-    batch = median_time(lambda: f(Qb, QDb, Ub), repeats * 3) / count
-    sim = peer["simulate"]
-    runs = 3 if quick else 15
-    simulate = median_time(bipedlqr.simulate, runs)
+        def calls_of_f():
+            for _ in range(calls):
+                f(q, qd, u)
+
+        def empty_loop():
+            for _ in range(calls):
+                pass
+
+        rows.append({"single": (median_time(calls_of_f, repeats) / calls, fd["ns"] * 1e-9),
+                     "batch": (median_time(lambda: f(*batch), 3 * repeats) / 10000, fd["ns"] * 1e-9),
+                     "simulate": (median_time(bipedlqr.simulate, repeats), peer["simulate"]["us"] * 1e-6),
+                     "empty": median_time(empty_loop, repeats) / calls})
+    fd, sim = peers[0]["forward_dynamics"], peers[0]["simulate"]
+    agree = all(np.array_equal(f(q, qd, u), np.array(p["forward_dynamics"]["qdd"])) for p in peers)
     s = bipedlqr.simulate()
 
-    print("Call overhead: Python − C++                      Python        C++   overhead    ratio")
-    cpp = fd["ns"] * 1e-9
-    print(f"  forward_dynamics, one sample per call       {overhead(single, cpp, 'ns', 1e9)}")
-    print(f"  forward_dynamics, per sample of a 10⁴ batch {overhead(batch, cpp, 'ns', 1e9)}")
-    print(f"  simulate(), defaults                        {overhead(simulate, sim['us'] * 1e-6, 'µs', 1e6)}")
-    print(f"  ({fd['variant']}, {calls} calls × median of {repeats}; the Python loop alone costs "
-          f"{empty * 1e9:.1f} ns a call; qdd {'equals' if agree else 'DIFFERS FROM'} the peer's. "
-          f"simulate: γ = {sim['gamma']:g}, {sim['samples']} samples, completed {sim['completed']}; "
-          f"Python: {s.x.shape[0]} samples, completed {s.completed}; median of {runs}.)")
+    print(f"Call overhead: Python − C++ (medians over {rounds} rounds)   Python        C++   overhead    ratio"
+          "  (ratio's range)")
+    for key, label, unit, scale in (("single", "forward_dynamics, one sample per call", "ns", 1e9),
+                                    ("batch", "forward_dynamics, per sample of a 10⁴ batch", "ns", 1e9),
+                                    ("simulate", "simulate(), defaults", "µs", 1e6)):
+        python = statistics.median(r[key][0] for r in rows)
+        cpp = statistics.median(r[key][1] for r in rows)
+        ratios = [r[key][0] / r[key][1] for r in rows]
+        print(f"  {label:46} {python * scale:10.3f} {cpp * scale:10.3f} {(python - cpp) * scale:10.3f}"
+              f" {statistics.median(ratios):8.2f}  ({min(ratios):.2f}–{max(ratios):.2f})  [{unit}]")
+    print(f"  ({fd['variant']}; a round: the peer ({fd['calls']} calls × median of {fd['repeats']}; "
+          f"{sim['repeats']} simulates), then {calls} calls × median of {repeats}, a batch × median of "
+          f"{3 * repeats}, {repeats} simulates. The Python loop alone costs "
+          f"{statistics.median(r['empty'] for r in rows) * 1e9:.1f} ns a call; qdd "
+          f"{'equals' if agree else 'DIFFERS FROM'} the peer's. simulate: γ = {sim['gamma']:g}, "
+          f"{sim['samples']} samples, completed {sim['completed']}; Python: {s.x.shape[0]} samples, "
+          f"completed {s.completed}.)")
     print()
+    return peers
 
 
-def biped_care(peer, quick):
+def biped_care(peers, quick):
     lin = bipedlqr.linearize()
     A, B = np.array(lin.A), np.array(lin.B)
     n, m = B.shape
@@ -165,8 +191,9 @@ def biped_care(peer, quick):
           "µs per solve, ratios against SciPy")
     print("       γ     C++   care  drop-in  SciPy  care/SciPy drop-in/SciPy   nres care  CareSolution.nres"
           "  nres SciPy")
-    for c in peer["care"]:
+    for k, c in enumerate(peers[0]["care"]):
         gamma = c["gamma"]
+        cpp = statistics.median(p["care"][k]["us"] for p in peers)
         if not (math.isclose(c["a_norm"], np.linalg.norm(A), rel_tol=1e-14)
                 and math.isclose(c["b_norm"], np.linalg.norm(B), rel_tol=1e-14)):
             print(f"  warning: γ = {gamma:g}: the peer's A, B are not these (‖A‖, ‖B‖ differ)")
@@ -176,7 +203,7 @@ def biped_care(peer, quick):
         (t_care, t_drop, t_scipy), (r_care, r_drop) = interleaved(
             [lambda: bipedlqr.care(A, B, Q, R), lambda: bipedlqr.solve_continuous_are(A, B, Q, R),
              lambda: scipy.linalg.solve_continuous_are(A, B, Q, R)], budget, rounds)
-        print(f"  {gamma:6g} {c['us']:7.1f} {t_care * 1e6:6.1f} {t_drop * 1e6:8.1f} {t_scipy * 1e6:6.1f}"
+        print(f"  {gamma:6g} {cpp:7.1f} {t_care * 1e6:6.1f} {t_drop * 1e6:8.1f} {t_scipy * 1e6:6.1f}"
               f" {r_care:11.3f} {r_drop:14.3f} {nres(A, B, Q, R, ours.P):11.2e} {ours.nres:18.2e}"
               f" {nres(A, B, Q, R, theirs):10.2e}")
     print()
@@ -232,22 +259,21 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--quick", action="store_true", help="fewer repetitions")
     parser.add_argument("--peer", help="the C++ peer bench_python_peer (default: in the module's build tree)")
+    parser.add_argument("--cpu", type=int, help="the CPU both sides are pinned to (default: the current one)")
     args = parser.parse_args()
+    cpu = pin(args.cpu)
     peer_path = find_peer(args.peer)
     if not peer_path.exists():
         sys.exit(f"bench_python: the C++ peer is not built at {peer_path} (cmake --build <build> --target "
                  "bench_python_peer, or --peer PATH)")
-    done = subprocess.run([str(peer_path)] + (["--quick"] if args.quick else []), capture_output=True, text=True,
-                          check=True)
-    peer = json.loads(done.stdout)
     print(f"bench_python: {bipedlqr.__file__}, peer {peer_path}; Python {sys.version.split()[0]}, "
-          f"NumPy {np.__version__}, SciPy {scipy.__version__}; OPENBLAS_NUM_THREADS=1"
+          f"NumPy {np.__version__}, SciPy {scipy.__version__}; OPENBLAS_NUM_THREADS=1, pinned to CPU {cpu}"
           f"{'; --quick' if args.quick else ''}")
-    if "warning" in peer:
-        print(f"peer: {peer['warning']}")
     print()
-    call_overhead(peer, args.quick)
-    biped_care(peer, args.quick)
+    peers = call_overhead(peer_path, args.quick)
+    if "warning" in peers[0]:
+        print(f"peer: {peers[0]['warning']}\n")
+    biped_care(peers, args.quick)
     carex(args.quick)
 
 
