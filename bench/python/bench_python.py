@@ -143,6 +143,8 @@ def call_overhead(peer_path, quick):
         f = bipedlqr.load().variant(fd["variant"]).forward_dynamics
         q, qd, u = (np.array(fd[k], dtype=float) for k in ("q", "qd", "u"))
         batch = tuple(np.tile(x, (10000, 1)) for x in (q, qd, u))
+        if not rows:  # warm-up, as the peer's (a process's first simulate costs about four later ones)
+            f(q, qd, u), f(*batch), bipedlqr.simulate()
 
         def calls_of_f():
             for _ in range(calls):

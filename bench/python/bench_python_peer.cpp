@@ -8,7 +8,7 @@
 //   care              solve_care (default options, as bipedlqr.care) on the biped linearized as
 //                     `bipedlqr linearize` does by default, Q = I, R = γI: µs per solve and nres.
 // Times are this thread's CPU time (the machine is shared; the script times its side the same way):
-// the median over repetitions. Prints figures; asserts nothing.
+// the median over repetitions after a warm-up run. Prints figures; asserts nothing.
 //
 //   bench_python_peer [--quick]
 #include <algorithm>
@@ -41,8 +41,10 @@ double thread_cpu_s() {
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
-// The median over `repeats` runs of f's thread CPU time, s.
+// The median over `repeats` runs of f's thread CPU time, s, after one untimed run (a process's
+// first simulate costs about four later ones).
 double median_time(const std::function<void()>& f, int repeats) {
+  f();
   std::vector<double> t;
   for (int i = 0; i < repeats; ++i) {
     const double a = thread_cpu_s();
@@ -81,7 +83,7 @@ json time_forward_dynamics(bool quick) {
 json time_simulate(bool quick) {
   const cli::ExperimentArgs args;
   ExperimentResult r;
-  const int repeats = quick ? 3 : 15;
+  const int repeats = quick ? 5 : 15;
   const double s = median_time([&] { r = run_experiment(cli::make_spec(args)); }, repeats);
   return {{"gamma", r.spec.gamma},
           {"completed", r.sim.completed},
