@@ -167,6 +167,34 @@ bool CareSolver::Impl::refuse(CareStatus status, const char* format, ...) {
   return false;
 }
 
+bool CareSolver::Impl::attempt(CareMethod method, const Eigen::Ref<const Eigen::MatrixXd>& A,
+                               const Eigen::Ref<const Eigen::MatrixXd>& B, const Eigen::Ref<const Eigen::MatrixXd>* N) {
+  result.method = method;
+  result.status = CareStatus::success;  // a second attempt starts afresh
+  result.message.clear();
+  result.refinement_steps = 0;
+  const bool solved = method == CareMethod::pencil ? solve_pencil(A, B, N) : solve_hamiltonian();
+  if (!solved) return false;
+  const Eigen::Ref<const Eigen::MatrixXd>& Nr = has_n ? *N : Eigen::Ref<const Eigen::MatrixXd>(Nzero);
+  // Res is the right-hand side of the first refinement step.
+  result.nres = result.nres_direct =
+      residual.evaluate(A, B, Qs, Rs, Nr, result.P, options.refine ? &Res : nullptr, &result.K);
+  nres_denominator = residual.denominator();
+  closed_loop_current = false;
+  if (options.refine) refine(A, B, Nr);
+  if (!closed_loop_current) check_closed_loop(A, B);
+
+  double abscissa = -std::numeric_limits<double>::infinity();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    abscissa = std::max(abscissa, result.closed_loop_eigenvalues(i).real());
+  }
+  if (!(abscissa < 0)) {
+    return refuse(CareStatus::not_stabilizing, "the computed solution does not stabilize: max Re eig(A - BK) = %.3g",
+                  abscissa);
+  }
+  return true;
+}
+
 void CareSolver::Impl::compute(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B,
                                const Eigen::Ref<const Eigen::MatrixXd>& Q, const Eigen::Ref<const Eigen::MatrixXd>& R,
                                const Eigen::Ref<const Eigen::MatrixXd>* N) {
@@ -245,30 +273,23 @@ void CareSolver::Impl::compute(const Eigen::Ref<const Eigen::MatrixXd>& A, const
   if (method == CareMethod::automatic) {
     method = rcond_r < options.auto_pencil_rcond ? CareMethod::pencil : CareMethod::hamiltonian;
   }
-  result.method = method;
-  const bool ok = method == CareMethod::pencil ? solve_pencil(A, B, N) : solve_hamiltonian();
+  bool ok = attempt(method, A, B, N);
+  // Automatic: a refusal of the Hamiltonian that is not the data's (R and Q were checked above) is
+  // tried again on the pencil, which works on the unreduced data and balances it as a whole: on
+  // data scaled over many orders of magnitude it can find the stabilizing solution where the
+  // Hamiltonian's rounding does not. When both refuse, the Hamiltonian's reason is reported.
+  if (!ok && options.method == CareMethod::automatic && method == CareMethod::hamiltonian &&
+      result.status != CareStatus::badly_scaled) {
+    const CareStatus first_status = result.status;
+    const std::string first_message = result.message;  // a refusal may allocate
+    ok = attempt(CareMethod::pencil, A, B, N);
+    if (!ok) {
+      result.status = first_status;
+      result.message = first_message;
+      result.method = CareMethod::hamiltonian;
+    }
+  }
   if (!ok) {
-    diagnose(A, B);
-    blame_scaling();
-    return;
-  }
-
-  const Eigen::Ref<const Eigen::MatrixXd>& Nr = has_n ? *N : Eigen::Ref<const Eigen::MatrixXd>(Nzero);
-  // Res is the right-hand side of the first refinement step.
-  result.nres = result.nres_direct =
-      residual.evaluate(A, B, Qs, Rs, Nr, result.P, options.refine ? &Res : nullptr, &result.K);
-  nres_denominator = residual.denominator();
-  closed_loop_current = false;
-  if (options.refine) refine(A, B, Nr);
-  if (!closed_loop_current) check_closed_loop(A, B);
-
-  double abscissa = -std::numeric_limits<double>::infinity();
-  for (Eigen::Index i = 0; i < n; ++i) {
-    abscissa = std::max(abscissa, result.closed_loop_eigenvalues(i).real());
-  }
-  if (!(abscissa < 0)) {
-    refuse(CareStatus::not_stabilizing, "the computed solution does not stabilize: max Re eig(A - BK) = %.3g",
-           abscissa);
     diagnose(A, B);
     blame_scaling();
     return;

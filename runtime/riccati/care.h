@@ -17,6 +17,10 @@ enum class CareMethod {
   /// below CareOptions::auto_pencil_rcond (1e-8). R = γI has condition 1 for every γ: a small γ
   /// unbalances the Hamiltonian, which balancing and scaling repair (measured on the biped and
   /// its stand-in down to γ = 1e-14: the balanced Hamiltonian is as accurate as the pencil).
+  /// A refusal of the Hamiltonian (but for data beyond double's range) is retried on the pencil,
+  /// whose solution is then returned (CareResult::method says which): on data scaled over many
+  /// orders of magnitude the pencil can find the stabilizing solution where the Hamiltonian's
+  /// rounding does not.
   automatic,
   /// Laub's method on the 2n×2n Hamiltonian (LAPACK dgees), like SLICOT SB02MD.
   hamiltonian,

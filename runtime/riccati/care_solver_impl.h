@@ -73,6 +73,9 @@ struct CareSolver::Impl {
                const Eigen::Ref<const Eigen::MatrixXd>* N);
 
   bool refuse(CareStatus status, const char* format, ...);
+  /// One method from the direct solution to a stabilizing, refined P; false with the refusal set.
+  bool attempt(CareMethod method, const Eigen::Ref<const Eigen::MatrixXd>& A,
+               const Eigen::Ref<const Eigen::MatrixXd>& B, const Eigen::Ref<const Eigen::MatrixXd>* N);
   bool solve_hamiltonian();
   bool solve_pencil(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B,
                     const Eigen::Ref<const Eigen::MatrixXd>* N);

@@ -197,7 +197,12 @@ TEST_CASE("care --axis-tolerance: CAREX 2.8 with eps = 1e-8 is solved only with 
   CHECK(j["axis_tolerance"].get<double>() == 1e-17);
   CHECK(j["nres"].get<double>() <= 1e-14);
   for (const auto& e : j["closed_loop_eigenvalues"]) CHECK(e[0].get<double>() < 0);
-  CHECK(run("care --json --axis-tolerance 1e-17 --input " + f).status == 3);  // auto: the Hamiltonian
+  CHECK(run("care --json --method hamiltonian --axis-tolerance 1e-17 --input " + f).status == 3);
+  // auto: the Hamiltonian refuses, the pencil it falls back on solves.
+  const json a = run_json("care --json --axis-tolerance 1e-17 --input " + f);
+  CHECK(a["status"] == "success");
+  CHECK(a["method"] == "pencil");
+  CHECK(a["nres"].get<double>() <= 1e-14);
 }
 
 TEST_CASE("care: CAREX 4.4 is returned as inaccurate, with its rounding floor and a warning") {
