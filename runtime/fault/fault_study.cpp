@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <limits>
 #include <mutex>
 #include <thread>
 
@@ -75,6 +76,11 @@ FaultStudyResult run_fault_study(const FaultStudyOptions& o) {
   if (o.threads < 0 || o.threads > 256)
     throw InvalidArgument("faults: threads must lie in [0, 256] (got " + std::to_string(o.threads) + ")");
   if (o.time_bins < 1 || o.time_bins > 100) throw InvalidArgument("faults: time bins must lie in [1, 100]");
+  const int begin = o.range_begin, end = o.range_end == 0 ? o.scenarios : o.range_end;
+  if (begin < 0 || end > o.scenarios || begin >= end)
+    throw InvalidArgument("faults: the range of scenarios [" + std::to_string(begin) + ", " + std::to_string(end) +
+                          ") is empty or outside [0, " + std::to_string(o.scenarios) + ")");
+  const int count = end - begin;
   FaultStudyResult res;
   res.options = o;
   // The fault-free designs, once, in this thread: they check the walk and report the MJLS solves.
@@ -96,21 +102,21 @@ FaultStudyResult run_fault_study(const FaultStudyOptions& o) {
       }
     res.mjls = mc.mjls_reports();
   }
-  for (int i = 0; i < o.scenarios; ++i)
+  for (int i = begin; i < end; ++i)
     res.scenarios.push_back(draw(i, o.seed, res.joints, o.walk.walk.steps, o.walk.walk.step.ssp));
   res.outcomes.assign(res.scenarios.size(), std::vector<ScenarioOutcome>(o.strategies.size()));
 
   const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
-  res.threads = std::min(o.threads > 0 ? o.threads : static_cast<int>(hw), o.scenarios);
+  res.threads = std::min(o.threads > 0 ? o.threads : static_cast<int>(hw), count);
   std::atomic<int> next{0};
   std::mutex mutex;
   std::exception_ptr error;
-  int error_index = o.scenarios;
+  int error_index = count;
   auto worker = [&] {
     Walker walker(o.walk.walk);
     ModeControllers mc(walker, res.joints, o.walk.lock_bucket, o.walk.mjls);
     double design = 0, sim = 0, detect = 0;
-    for (int i = next++; i < o.scenarios; i = next++) {
+    for (int i = next++; i < count; i = next++) {
       const FaultScenario& sc = res.scenarios[static_cast<std::size_t>(i)];
       try {
         for (std::size_t s = 0; s < o.strategies.size(); ++s) {
@@ -134,7 +140,7 @@ FaultStudyResult run_fault_study(const FaultStudyOptions& o) {
       } catch (...) {
         const std::lock_guard<std::mutex> lock(mutex);
         if (i < error_index) error = std::current_exception(), error_index = i;
-        next = o.scenarios;
+        next = count;
       }
     }
     const std::lock_guard<std::mutex> lock(mutex);
@@ -247,6 +253,229 @@ json fault_study_json(const FaultStudyResult& r) {
     j["scenario_list"].push_back(e);
   }
   return j;
+}
+
+std::pair<int, int> fault_study_shard_range(int scenarios, int i, int n) {
+  if (n < 1 || i < 1 || i > n || n > scenarios)
+    throw InvalidArgument("faults: shard " + std::to_string(i) + "/" + std::to_string(n) + " of " +
+                          std::to_string(scenarios) + " scenarios: needs 1 ≤ i ≤ N ≤ the scenarios");
+  // In 64 bits: i·S reaches 10¹² for 10⁶ scenarios in as many shards.
+  const auto at = [&](int k) { return static_cast<int>(static_cast<long long>(k) * scenarios / n); };
+  return {at(i - 1), at(i)};
+}
+
+json fault_study_inputs_json(const FaultStudyOptions& o) {
+  const FaultWalkSpec& f = o.walk;
+  const WalkSpec& w = f.walk;
+  json j;
+  j["scenarios"] = o.scenarios;
+  j["seed"] = o.seed;
+  j["strategies"] = json::array();
+  for (FaultStrategy s : o.strategies) j["strategies"].push_back(to_string(s));
+  j["time_bins"] = o.time_bins;
+  j["experiment"] = spec_json(w.step);
+  j["walk"] = {{"steps", w.steps},
+               {"fault_step", w.fault_step},
+               {"touchdown", to_string(w.touchdown)},
+               {"dsp", to_string(w.dsp)},
+               {"min_step_fraction", w.min_step_fraction},
+               {"max_overrun", w.max_overrun},
+               {"friction", w.friction ? json(*w.friction) : json(nullptr)}};
+  const DetectionOptions& d = f.detection;
+  j["detection"] = {{"period_s", d.period},        {"observer_gain", d.observer_gain},
+                    {"threshold_nm", d.threshold}, {"noise_margin", d.noise_margin},
+                    {"dwell_s", d.dwell},          {"lock_rate", d.lock_rate},
+                    {"blank_s", d.blank}};
+  j["brakes"] = {{"lock_window_rad", f.brakes.lock_window},
+                 {"release_error_rad", f.brakes.release_error},
+                 {"touchdown_guard", f.brakes.touchdown_guard}};
+  j["mjls"] = {{"fault_rate", f.mjls.fault_rate},       {"brake_rate", f.mjls.brake_rate},
+               {"release_rate", f.mjls.release_rate},   {"fictitious_decay", f.mjls.fictitious_decay},
+               {"tolerance", f.mjls.coupled.tolerance}, {"max_iterations", f.mjls.coupled.max_iterations}};
+  j["bumpless_s"] = f.bumpless_time;
+  j["lock_bucket_rad"] = f.lock_bucket;
+  return j;
+}
+
+namespace {
+
+// A double as JSON that parses back to the same bits: nlohmann writes the shortest text that
+// round-trips, but null for a non-finite value, so those are named.
+json exact(double v) {
+  if (std::isfinite(v)) return v;
+  return std::isnan(v) ? "nan" : v > 0 ? "inf" : "-inf";
+}
+json exact(const std::optional<double>& v) { return v ? exact(*v) : json(nullptr); }
+double exact_double(const json& v) {
+  if (v.is_string()) {
+    const std::string t = v.get<std::string>();
+    if (t == "nan") return std::numeric_limits<double>::quiet_NaN();
+    if (t == "inf" || t == "-inf") return (t == "inf" ? 1 : -1) * std::numeric_limits<double>::infinity();
+    throw InvalidArgument("not a number: \"" + t + "\"");
+  }
+  return v.get<double>();
+}
+std::optional<double> exact_optional(const json& v) {
+  return v.is_null() ? std::nullopt : std::optional<double>(exact_double(v));
+}
+
+ControllerKind parse_controller(const std::string& name, bool& reduced) {
+  reduced = name == "reduced";
+  if (name == "full" || reduced) return ControllerKind::lqr;
+  for (ControllerKind k : {ControllerKind::tvlqr, ControllerKind::mpc})
+    if (name == to_string(k)) return k;
+  throw InvalidArgument("unknown controller \"" + name + "\"");
+}
+
+}  // namespace
+
+json fault_study_part_json(const FaultStudyResult& r) {
+  const FaultStudyOptions& o = r.options;
+  json j;
+  j["inputs"] = fault_study_inputs_json(o);
+  const int begin = r.scenarios.empty() ? o.range_begin : r.scenarios.front().index;
+  j["range"] = {begin, begin + static_cast<int>(r.scenarios.size())};
+  j["joints"] = r.joints;
+  j["mjls"] = json::array();
+  for (const MjlsReport& m : r.mjls) {
+    json e = mjls_report_json(m);
+    e["at_s"] = exact(m.at), e["max_residual"] = exact(m.max_residual);
+    j["mjls"].push_back(e);
+  }
+  j["outcomes"] = json::array();
+  for (std::size_t i = 0; i < r.scenarios.size(); ++i) {
+    json results = json::array();
+    for (const ScenarioOutcome& out : r.outcomes[i])
+      results.push_back({{"completed", out.completed},
+                         {"steps", out.steps},
+                         {"failure", out.failure},
+                         {"mean_pi_position", exact(out.mean_pi_position)},
+                         {"worst_touchdown_error_m", exact(out.worst_touchdown_error)},
+                         {"peak_torque_nm", exact(out.peak_torque)},
+                         {"detection_latency_s", exact(out.detection_latency)},
+                         {"detected_correctly", out.detected_correctly},
+                         {"fault_reached", out.fault_reached},
+                         {"false_alarms", out.false_alarms}});
+    j["outcomes"].push_back(
+        {{"index", r.scenarios[i].index}, {"fault", to_string(r.scenarios[i].fault)}, {"results", results}});
+  }
+  j["timings"] = {{"wall_s", r.wall_s},
+                  {"design_s", r.design_s},
+                  {"simulate_s", r.simulate_s},
+                  {"detect_s", r.detect_s},
+                  {"threads", r.threads}};
+  return j;
+}
+
+FaultStudyResult fault_study_from_parts(const std::vector<json>& parts) {
+  if (parts.empty()) throw InvalidArgument("merge: no part to merge");
+  auto part_name = [](std::size_t k) { return "merge: part " + std::to_string(k + 1); };
+  // The parts in the order of their ranges; a gap or an overlap shows between neighbours.
+  std::vector<std::pair<int, std::size_t>> order;
+  for (std::size_t k = 0; k < parts.size(); ++k) {
+    const json& p = parts[k];
+    for (const char* key : {"inputs", "range", "joints", "mjls", "outcomes"})
+      if (!p.is_object() || !p.contains(key))
+        throw InvalidArgument(part_name(k) + ": not a part of a fault study (no " + key + ")");
+    for (const char* key : {"inputs", "joints", "mjls"})
+      if (p.at(key) != parts[0].at(key)) throw InvalidArgument(part_name(k) + ": its " + key + " differ from part 1's");
+    if (!p.at("range").is_array() || p.at("range").size() != 2 || !p.at("range")[0].is_number_integer() ||
+        !p.at("range")[1].is_number_integer())
+      throw InvalidArgument(part_name(k) + ": its range is not [begin, end)");
+    order.emplace_back(p.at("range")[0].get<int>(), k);
+  }
+  std::sort(order.begin(), order.end());
+
+  FaultStudyResult res;
+  FaultStudyOptions& o = res.options;
+  try {
+    const json& in = parts[0]["inputs"];
+    o.scenarios = in.at("scenarios").get<int>();
+    o.seed = in.at("seed").get<std::uint64_t>();
+    o.strategies.clear();
+    for (const json& s : in.at("strategies")) o.strategies.push_back(parse_fault_strategy(s.get<std::string>()));
+    o.time_bins = in.at("time_bins").get<int>();
+    o.walk.walk.steps = in.at("walk").at("steps").get<int>();
+    const json& e = in.at("experiment");
+    ExperimentSpec& step = o.walk.walk.step;
+    step.model = e.at("model").get<std::string>();
+    step.ssp = e.at("ssp_s").get<double>();
+    step.controller_kind = parse_controller(e.at("controller").get<std::string>(), step.reduced);
+    if (step.controller_kind != ControllerKind::lqr) {
+      step.control_period = e.at("control_period_s").get<double>();
+      step.terminal = tvlqr::parse_terminal_weight(e.at("terminal_weight").get<std::string>());
+    }
+    if (step.controller_kind == ControllerKind::mpc) {
+      step.mpc_horizon = e.at("mpc_horizon_s").get<double>();
+      step.mpc_resolve_period = e.at("mpc_resolve_period_s").get<double>();
+    }
+    res.joints = parts[0].at("joints").get<std::vector<std::string>>();
+    for (const json& m : parts[0].at("mjls"))
+      res.mjls.push_back({m.at("phase").get<std::string>(), exact_double(m.at("at_s")), m.at("brakes").get<bool>(),
+                          m.at("modes").get<std::vector<std::string>>(), m.at("iterations").get<int>(),
+                          exact_double(m.at("max_residual"))});
+  } catch (const json::exception& e) {
+    throw InvalidArgument(part_name(0) + ": malformed inputs (" + e.what() + ")");
+  }
+  if (res.joints.empty()) throw InvalidArgument(part_name(0) + ": no joints");
+
+  int expected = 0;
+  for (const auto& [begin, k] : order) {
+    const json& p = parts[k];
+    try {
+      const int end = p.at("range").at(1).get<int>();
+      if (begin != expected)
+        throw InvalidArgument(
+            part_name(k) + ": its scenarios [" + std::to_string(begin) + ", " + std::to_string(end) + ") " +
+            (begin > expected ? "leave [" : "overlap [") + std::to_string(std::min(begin, expected)) + ", " +
+            std::to_string(std::max(begin, expected)) + ") " + (begin > expected ? "to no part" : "of another part"));
+      if (end <= begin || end > o.scenarios || p.at("outcomes").size() != static_cast<std::size_t>(end - begin))
+        throw InvalidArgument(part_name(k) + ": its range and its outcomes do not agree");
+      for (const json& sc : p.at("outcomes")) {
+        const int index = sc.at("index").get<int>();
+        if (index != expected) throw InvalidArgument(part_name(k) + ": its outcomes are not in the range's order");
+        res.scenarios.push_back(draw(index, o.seed, res.joints, o.walk.walk.steps, o.walk.walk.step.ssp));
+        if (to_string(res.scenarios.back().fault) != sc.at("fault").get<std::string>())
+          throw InvalidArgument(part_name(k) + ": scenario " + std::to_string(index) + "'s fault is " +
+                                sc.at("fault").get<std::string>() + ", the seed draws " +
+                                to_string(res.scenarios.back().fault));
+        const json& results = sc.at("results");
+        if (results.size() != o.strategies.size())
+          throw InvalidArgument(part_name(k) + ": scenario " + std::to_string(index) + " has " +
+                                std::to_string(results.size()) + " results for " + std::to_string(o.strategies.size()) +
+                                " strategies");
+        std::vector<ScenarioOutcome> outs;
+        for (const json& x : results) {
+          ScenarioOutcome out;
+          out.completed = x.at("completed").get<bool>();
+          out.steps = x.at("steps").get<int>();
+          out.failure = x.at("failure").get<std::string>();
+          out.mean_pi_position = exact_optional(x.at("mean_pi_position"));
+          out.worst_touchdown_error = exact_optional(x.at("worst_touchdown_error_m"));
+          out.peak_torque = exact_double(x.at("peak_torque_nm"));
+          out.detection_latency = exact_optional(x.at("detection_latency_s"));
+          out.detected_correctly = x.at("detected_correctly").get<bool>();
+          out.fault_reached = x.at("fault_reached").get<bool>();
+          out.false_alarms = x.at("false_alarms").get<int>();
+          outs.push_back(out);
+        }
+        res.outcomes.push_back(std::move(outs));
+        ++expected;
+      }
+      if (const auto t = p.find("timings"); t != p.end()) {
+        res.wall_s += t->value("wall_s", 0.0), res.design_s += t->value("design_s", 0.0);
+        res.simulate_s += t->value("simulate_s", 0.0), res.detect_s += t->value("detect_s", 0.0);
+        res.threads = std::max(res.threads, t->value("threads", 1));
+      }
+    } catch (const json::exception& e) {
+      throw InvalidArgument(part_name(k) + ": malformed (" + e.what() + ")");
+    }
+  }
+  if (expected != o.scenarios)
+    throw InvalidArgument("merge: the parts end at scenario " + std::to_string(expected) + " of " +
+                          std::to_string(o.scenarios) + ": scenarios [" + std::to_string(expected) + ", " +
+                          std::to_string(o.scenarios) + ") are in no part");
+  return res;
 }
 
 std::string fault_heat_map_svg(const FaultStudyResult& r, std::size_t s) {

@@ -3,11 +3,14 @@
 // switching, either with brakes), and summarized per strategy and per (joint, type). Scenarios run
 // on worker threads, each with its own walker and design cache (a TV-LQR or MPC walk's TV-LQR
 // too: designed once per thread, deterministically, and read by that thread only); the results
-// depend only on the seed, never on the thread count.
+// depend only on the seed, never on the thread count. A study can walk a range of its scenarios
+// only (a shard, walked by another process or machine) and be rebuilt from the parts' raw results,
+// exactly: scenario k is drawn from the seed and k alone.
 #pragma once
 
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -27,6 +30,9 @@ struct FaultStudyOptions {
   /// noise and seed are the scenario's.
   FaultWalkSpec walk;
   int time_bins = 8;  ///< columns of the heat maps (fault time in the walk), ≥ 1
+  /// The scenarios walked: [range_begin, range_end) of the study's `scenarios`, 0-based; range_end
+  /// 0: to the last. A range walks exactly the scenarios the whole study walks there.
+  int range_begin = 0, range_end = 0;
 };
 
 /// One scenario: its fault and its detection settings.
@@ -53,7 +59,7 @@ struct ScenarioOutcome {
 struct FaultStudyResult {
   FaultStudyOptions options;
   std::vector<std::string> joints;
-  std::vector<FaultScenario> scenarios;
+  std::vector<FaultScenario> scenarios;                ///< those of the range (index: in the whole study)
   std::vector<std::vector<ScenarioOutcome>> outcomes;  ///< [scenario][strategy]
   std::vector<MjlsReport> mjls;                        ///< the MJLS designs' iterations and residuals
   double design_s = 0, simulate_s = 0, detect_s = 0, wall_s = 0;
@@ -61,8 +67,8 @@ struct FaultStudyResult {
 };
 
 /// Draws the scenarios (deterministic in the seed) and walks them. Throws InvalidArgument for bad
-/// options (scenarios < 1, no strategy, threads < 0, a bad walk) and NoSolution when a strategy's
-/// designs for the fault-free walk have no stabilizing solution.
+/// options (scenarios < 1, no strategy, threads < 0, an empty range or one outside [0, scenarios), a bad
+/// walk) and NoSolution when a strategy's designs for the fault-free walk have no stabilizing solution.
 FaultStudyResult run_fault_study(const FaultStudyOptions& options);
 
 /// The study as JSON: scenarios, seed, steps, model, the nominal controller (controller, and the
@@ -71,6 +77,38 @@ FaultStudyResult run_fault_study(const FaultStudyOptions& options);
 /// detection latency, false alarms, by_fault: per joint and type), mjls, scenario_list. No timings:
 /// identical for every thread count.
 nlohmann::json fault_study_json(const FaultStudyResult& result);
+
+/// Shard i of n, 1-based: the contiguous block [⌊(i−1)·S/n⌋, ⌊i·S/n⌋) of S scenarios (the shards tile
+/// the study, in order, each of ⌊S/n⌋ or ⌈S/n⌉). Throws InvalidArgument unless 1 ≤ i ≤ n ≤ S.
+std::pair<int, int> fault_study_shard_range(int scenarios, int i, int n);
+
+/// Every option that affects the results, normalized (the same for every spelling of the command):
+/// scenarios, seed, strategies, time_bins, experiment (experiment_json.h's spec_json of the first
+/// step), walk {steps, fault_step, touchdown, dsp, min_step_fraction, max_overrun, friction},
+/// detection {period_s, observer_gain, threshold_nm, noise_margin, dwell_s, lock_rate, blank_s}, brakes
+/// {lock_window_rad, release_error_rad, touchdown_guard}, mjls {fault_rate, brake_rate, release_rate,
+/// fictitious_decay, tolerance, max_iterations}, bumpless_s, lock_bucket_rad. Not the threads nor the
+/// range.
+nlohmann::json fault_study_inputs_json(const FaultStudyOptions& options);
+
+/// The raw results of a study or of a range of it, enough to rebuild it: inputs
+/// (fault_study_inputs_json), range [begin, end), joints, mjls (fault_walk_json.h's
+/// mjls_report_json), outcomes [{index, fault (its text), results [per strategy, in the inputs'
+/// order: completed, steps, failure, mean_pi_position, worst_touchdown_error_m, peak_torque_nm,
+/// detection_latency_s, detected_correctly, fault_reached, false_alarms]}] and timings {wall_s,
+/// design_s, simulate_s, detect_s, threads}. Numbers are JSON doubles (they parse back to the same
+/// double), null where unset, "nan", "inf" or "-inf" where not finite.
+nlohmann::json fault_study_part_json(const FaultStudyResult& result);
+
+/// The whole study from its parts (fault_study_part_json, in any order; extra keys are ignored):
+/// their result is the one run_fault_study gives for the same options, to the bit, so that
+/// fault_study_json and fault_heat_map_svg give the same text. Its options hold what those two read
+/// (scenarios, seed, strategies, time bins, model, steps, t_f, the nominal controller); the
+/// scenarios are drawn again from the seed (and must name the parts' faults); the timings are the
+/// parts' summed, threads their largest. Throws InvalidArgument ("part k", 1-based in the given order)
+/// if the parts' inputs, joints or MJLS reports differ, a part is malformed, or their ranges do not
+/// tile [0, scenarios) (a gap or an overlap).
+FaultStudyResult fault_study_from_parts(const std::vector<nlohmann::json>& parts);
 
 /// The heat map (SVG) of strategy s: walks completed by joint × fault time.
 std::string fault_heat_map_svg(const FaultStudyResult& result, std::size_t strategy);
