@@ -7,6 +7,8 @@ target_include_directories(bipedlqr_cli PUBLIC "${PROJECT_SOURCE_DIR}")
 target_link_libraries(bipedlqr_cli PUBLIC bipedlqr_model_loader bipedlqr_experiment bipedlqr_preset bipedlqr_tune
   bipedlqr_gait_design bipedlqr_walk bipedlqr_fault bipedlqr_tvlqr bipedlqr_plot bipedlqr_report CLI11::CLI11
   nlohmann_json::nlohmann_json)
+# The version a shard file records (cmd_faults.cpp).
+target_compile_definitions(bipedlqr_cli PRIVATE BIPEDLQR_VERSION="${PROJECT_VERSION}")
 add_executable(bipedlqr main.cpp)
 target_compile_definitions(bipedlqr PRIVATE BIPEDLQR_VERSION="${PROJECT_VERSION}")
 target_link_libraries(bipedlqr PRIVATE bipedlqr_cli)

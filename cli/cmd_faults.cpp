@@ -1,14 +1,22 @@
 // bipedlqr faults: the fault study (runtime/fault/fault_study.h) — seeded random fault scenarios in
 // a walk, each walked with every strategy, summarized per strategy and per (joint, type), with a
-// heat map per strategy.
+// heat map per strategy. `faults --shard i/N --shard-out FILE` walks a block of the scenarios only
+// and writes its raw results; `merge FILE…` rebuilds the whole study from them.
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
+#include <map>
 #include <memory>
+#include <string>
+#include <tuple>
+#include <vector>
 
 #include "cli/cli_common.h"
 #include "cli/faults_args.h"
+#include "runtime/common/error.h"
 #include "runtime/common/format.h"
 #include "runtime/fault/fault_study.h"
+#include "runtime/model/model_registry.h"
 #include "runtime/report/output_set.h"
 
 namespace bipedlqr::cli {
@@ -19,14 +27,14 @@ std::string number_or_dash(const nlohmann::json& v, int digits) {
   return v.is_null() ? "–" : format_number(v.get<double>(), digits);
 }
 
-void print_study(const FaultStudyResult& r) {
+/// `how`: where the study ran ("2 threads", "3 shards").
+void print_study(const FaultStudyResult& r, const std::string& how) {
   const nlohmann::json j = fault_study_json(r);
   std::printf(
       "fault study of %s: %d scenarios (seed %llu), %d steps each, faults on %zu joints, nominal controller %s, %s\n",
       r.options.walk.walk.step.model.c_str(), j["scenarios"].get<int>(),
       static_cast<unsigned long long>(r.options.seed), r.options.walk.walk.steps, r.joints.size(),
-      to_string(r.options.walk.walk.step.controller_kind),
-      r.threads == 1 ? "1 thread" : (std::to_string(r.threads) + " threads").c_str());
+      to_string(r.options.walk.walk.step.controller_kind), how.c_str());
   std::printf("%-14s %8s %9s %11s %11s %10s %10s %9s %11s %6s\n", "strategy", "walks ok", "steps ok", "mean PI pos",
               "worst PI", "mean td(m)", "peak τ(N·m)", "detected", "latency(ms)", "false");
   for (const auto& s : j["strategies"])
@@ -64,6 +72,100 @@ void print_study(const FaultStudyResult& r) {
       busy > 0 ? 100 * r.detect_s / busy : 0.0);
 }
 
+// The outputs of a whole study, the same for `faults` and `merge`.
+void write_study(const FaultStudyResult& r, bool as_json, const std::string& svg, const std::string& how) {
+  if (!svg.empty()) {
+    report::OutputSet svgs(svg);
+    for (std::size_t s = 0; s < r.options.strategies.size(); ++s)
+      svgs.write("success_" + file_stem(r.options.strategies[s]) + ".svg", fault_heat_map_svg(r, s));
+    svgs.commit();
+  }
+  if (as_json)
+    std::cout << fault_study_json(r).dump(2) << "\n";
+  else
+    print_study(r, how);
+}
+
+constexpr const char* kShardFormat = "bipedlqr faults shard";
+constexpr int kShardFormatVersion = 1;
+
+// The first key path where two JSON values differ ("" when equal), for a refusal that names it.
+std::string first_difference(const nlohmann::json& a, const nlohmann::json& b, const std::string& path) {
+  if (a.is_object() && b.is_object()) {
+    for (auto it = a.begin(); it != a.end(); ++it) {
+      const std::string key = path.empty() ? it.key() : path + "." + it.key();
+      if (!b.contains(it.key())) return key;
+      if (std::string d = first_difference(*it, b[it.key()], key); !d.empty()) return d;
+    }
+    for (auto it = b.begin(); it != b.end(); ++it)
+      if (!a.contains(it.key())) return path.empty() ? it.key() : path + "." + it.key();
+    return "";
+  }
+  if (a.is_array() && b.is_array() && a.size() == b.size()) {
+    for (std::size_t i = 0; i < a.size(); ++i)
+      if (std::string d = first_difference(a[i], b[i], path + "[" + std::to_string(i) + "]"); !d.empty()) return d;
+    return "";
+  }
+  return a == b ? "" : path;
+}
+
+std::string brief(const nlohmann::json& v) {
+  std::string t = v.dump();
+  return t.size() > 60 ? t.substr(0, 57) + "..." : t;
+}
+
+// The value at a path of first_difference ("inputs.walk.steps", "inputs.strategies[1]"); null if absent.
+nlohmann::json value_at(const nlohmann::json& root, const std::string& path) {
+  const nlohmann::json* v = &root;
+  std::size_t at = path.find_first_of(".[");  // past the root's own name
+  while (at != std::string::npos && at < path.size()) {
+    if (path[at] == '.') {
+      const std::size_t next = path.find_first_of(".[", at + 1);
+      const std::string key = path.substr(at + 1, next == std::string::npos ? std::string::npos : next - at - 1);
+      if (!v->is_object() || !v->contains(key)) return nullptr;
+      v = &(*v)[key], at = next;
+    } else {
+      const std::size_t close = path.find(']', at);
+      const std::size_t i = std::stoul(path.substr(at + 1, close - at - 1));
+      if (!v->is_array() || i >= v->size()) return nullptr;
+      v = &(*v)[i], at = path.find_first_of(".[", close);
+    }
+  }
+  return *v;
+}
+
+struct Shard {
+  std::string path;
+  int index = 0, count = 0;
+  nlohmann::json doc;
+};
+
+// Reads a shard file; refuses one that is not a shard of this format, naming the file.
+Shard read_shard(const std::string& path) {
+  Shard s{path, 0, 0, {}};
+  const std::string text = read_input(path, "merge");
+  const auto refuse = [&](const std::string& why) { return InvalidArgument("merge: " + path + ": " + why); };
+  try {
+    s.doc = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception&) {
+    throw refuse("not a shard file (not JSON; `bipedlqr faults --shard i/N --shard-out FILE` writes them)");
+  }
+  if (!s.doc.is_object() || s.doc.value("format", "") != kShardFormat)
+    throw refuse("not a shard file (no \"format\": \"" + std::string(kShardFormat) +
+                 "\"; `bipedlqr faults --shard i/N --shard-out FILE` writes them)");
+  if (s.doc.value("format_version", 0) != kShardFormatVersion)
+    throw refuse("shard format version " + brief(s.doc.value("format_version", nlohmann::json())) +
+                 ", this bipedlqr reads version " + std::to_string(kShardFormatVersion));
+  const nlohmann::json& sh = s.doc.value("shard", nlohmann::json());
+  if (!sh.is_object() || !sh.value("index", nlohmann::json()).is_number_integer() ||
+      !sh.value("count", nlohmann::json()).is_number_integer() || !s.doc.contains("inputs"))
+    throw refuse("a shard file without its shard {index, count} or inputs");
+  s.index = sh["index"].get<int>(), s.count = sh["count"].get<int>();
+  if (s.count < 1 || s.index < 1 || s.index > s.count)
+    throw refuse("shard " + std::to_string(s.index) + "/" + std::to_string(s.count) + " names no shard");
+  return s;
+}
+
 }  // namespace
 
 Command add_faults_command(CLI::App& root) {
@@ -75,22 +177,93 @@ Command add_faults_command(CLI::App& root) {
   add_faults_options(c, *a);
   c->add_option("--svg", a->svg, "write a heat map per strategy (walks completed by joint × fault time) here");
   c->add_flag("--json", a->json_out, "print JSON (no timings: the same for every thread count)");
+  c->add_option("--shard", a->shard,
+                "walk only shard i of N (1-based): a contiguous block of the scenarios, written to --shard-out");
+  c->add_option("--shard-out", a->shard_out, "write the shard's raw results here (JSON) for `bipedlqr merge`");
   return {c, [a] {
+            const bool sharded = !a->shard.empty() || !a->shard_out.empty();
+            if (sharded) {
+              if (a->shard_out.empty()) throw InvalidArgument("--shard: give --shard-out FILE for its results");
+              if (a->json_out || !a->svg.empty())
+                throw InvalidArgument(std::string(a->json_out ? "--json" : "--svg") +
+                                      ": a shard has part of the study; `bipedlqr merge` of the shard files "
+                                      "prints it (--json) and draws its heat maps (--svg)");
+              check_output_file(a->shard_out, "--shard-out");
+            }
+            const auto [index, count] = a->shard.empty() ? std::pair{1, 1} : parse_shard(a->shard, a->scenarios);
             if (!a->svg.empty()) check_output_directory(a->svg, "--svg");
             if (!a->gait_file.empty() && a->gait_file != "thesis") check_input_file(a->gait_file, "--gait");
             resolve_model_source(a->model, a->model_file, a->model_lib);
-            const FaultStudyOptions o = make_fault_study_options(*a);
+            FaultStudyOptions o = make_fault_study_options(*a);
+            std::tie(o.range_begin, o.range_end) = fault_study_shard_range(o.scenarios, index, count);
             const FaultStudyResult r = run_fault_study(o);
-            if (!a->svg.empty()) {
-              report::OutputSet svgs(a->svg);
-              for (std::size_t s = 0; s < o.strategies.size(); ++s)
-                svgs.write("success_" + file_stem(o.strategies[s]) + ".svg", fault_heat_map_svg(r, s));
-              svgs.commit();
+            if (!sharded) {
+              write_study(r, a->json_out, a->svg, r.threads == 1 ? "1 thread" : std::to_string(r.threads) + " threads");
+              return 0;
             }
-            if (a->json_out)
-              std::cout << fault_study_json(r).dump(2) << "\n";
-            else
-              print_study(r);
+            nlohmann::json doc = fault_study_part_json(r);
+            doc["format"] = kShardFormat;
+            doc["format_version"] = kShardFormatVersion;
+            doc["shard"] = {
+                {"index", index}, {"count", count}, {"scenario_begin", o.range_begin}, {"scenario_end", o.range_end}};
+            // Provenance beyond the options: the build, and the model's content (a --model-file's).
+            doc["inputs"]["bipedlqr_version"] = BIPEDLQR_VERSION;
+            doc["inputs"]["model_hash"] = find_model(o.walk.walk.step.model).content_hash;
+            write_file(a->shard_out, doc.dump(1) + "\n");
+            std::printf("shard %d/%d: scenarios %d–%d of %d (%zu walks, %.2f s) written to %s\n", index, count,
+                        o.range_begin, o.range_end - 1, o.scenarios, r.scenarios.size() * o.strategies.size(), r.wall_s,
+                        a->shard_out.c_str());
+            return 0;
+          }};
+}
+
+Command add_merge_command(CLI::App& root) {
+  struct MergeArgs {
+    std::vector<std::string> files;
+    std::string svg;
+    bool json_out = false;
+  };
+  auto a = std::make_shared<MergeArgs>();
+  CLI::App* c = root.add_subcommand(
+      "merge", "combine the shard files of `faults --shard i/N --shard-out FILE` into the whole fault study");
+  c->add_option("files", a->files, "the shard files, every i of one N, in any order")->required();
+  c->add_option("--svg", a->svg, "write a heat map per strategy (walks completed by joint × fault time) here");
+  c->add_flag("--json", a->json_out, "print JSON: the bytes `faults --json` prints for the same options");
+  return {c, [a] {
+            if (!a->svg.empty()) check_output_directory(a->svg, "--svg");
+            std::vector<Shard> shards;
+            for (const std::string& f : a->files) shards.push_back(read_shard(f));
+            const Shard& first = shards.front();
+            std::map<int, const Shard*> by_index;
+            for (const Shard& s : shards) {
+              if (s.count != first.count)
+                throw InvalidArgument("merge: " + s.path + ": shard " + std::to_string(s.index) + "/" +
+                                      std::to_string(s.count) + ", but " + first.path + " is shard " +
+                                      std::to_string(first.index) + "/" + std::to_string(first.count) +
+                                      ": shards of different N");
+              if (const std::string d = first_difference(first.doc["inputs"], s.doc["inputs"], "inputs"); !d.empty())
+                throw InvalidArgument("merge: " + s.path + ": not a shard of the same study as " + first.path + ": " +
+                                      d + " differs (" + brief(value_at(first.doc["inputs"], d)) + " against " +
+                                      brief(value_at(s.doc["inputs"], d)) + ")");
+              const auto [it, fresh] = by_index.emplace(s.index, &s);
+              if (!fresh)
+                throw InvalidArgument("merge: shard " + std::to_string(s.index) + "/" + std::to_string(s.count) +
+                                      " given twice: " + it->second->path + " and " + s.path);
+            }
+            std::string missing;
+            int n_missing = 0;
+            for (int i = 1; i <= first.count; ++i)
+              if (!by_index.count(i)) missing += (n_missing++ ? ", " : "") + std::to_string(i);
+            if (n_missing)
+              throw InvalidArgument("merge: shard" + std::string(n_missing > 1 ? "s " : " ") + missing + " of " +
+                                    std::to_string(first.count) + " missing (" + std::to_string(shards.size()) +
+                                    " given)");
+            std::vector<nlohmann::json> parts;
+            for (const auto& [i, s] : by_index) parts.push_back(s->doc);
+            const FaultStudyResult r = fault_study_from_parts(parts);
+            write_study(
+                r, a->json_out, a->svg,
+                std::to_string(first.count) + (first.count == 1 ? " shard" : " shards") + ", times summed over them");
             return 0;
           }};
 }

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 
 #include <CLI/CLI.hpp>
 
@@ -16,6 +17,7 @@ struct FaultsArgs : WalkArgs {
   int scenarios = 100, threads = 0, time_bins = 8;
   unsigned long seed = 1;
   std::string strategies = "none,switch,mjls,switch+brakes,mjls+brakes";
+  std::string shard, shard_out;  ///< the command's --shard i/N and --shard-out FILE
 };
 
 /// The options of `faults` but its outputs: --scenarios, --seed, --strategies, --threads,
@@ -27,5 +29,8 @@ void add_faults_options(CLI::App* command, FaultsArgs& args);
 /// InvalidArgument naming the option: a start no fault walk takes (check_fault_walk_start), an
 /// unknown or repeated strategy, a bad walk.
 FaultStudyOptions make_fault_study_options(const FaultsArgs& args);
+
+/// `--shard i/N` as (i, N): 1-based, 1 ≤ i ≤ N ≤ scenarios. Throws InvalidArgument naming --shard.
+std::pair<int, int> parse_shard(const std::string& text, int scenarios);
 
 }  // namespace bipedlqr::cli

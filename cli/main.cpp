@@ -29,6 +29,7 @@ Command add_sweep_command(CLI::App& root);
 Command add_tune_command(CLI::App& root);
 Command add_walk_command(CLI::App& root);
 Command add_faults_command(CLI::App& root);
+Command add_merge_command(CLI::App& root);
 Command add_gait_design_command(CLI::App& gait);
 }  // namespace bipedlqr::cli
 
@@ -78,7 +79,8 @@ int main(int argc, char** argv) {
       cli::add_gait_command(app),  cli::add_linearize_command(app), cli::add_lqr_command(app),
       cli::add_care_command(app),  cli::add_dare_command(app),      cli::add_simulate_command(app),
       cli::add_sweep_command(app), cli::add_reproduce_command(app), cli::add_tune_command(app),
-      cli::add_walk_command(app),  cli::add_faults_command(app),    cli::add_tvlqr_command(app)};
+      cli::add_walk_command(app),  cli::add_faults_command(app),    cli::add_tvlqr_command(app),
+      cli::add_merge_command(app)};
 
   // `gait design` before `gait`: the parent command counts as given with its subcommand.
   commands.insert(commands.begin(), cli::add_gait_design_command(*commands.front().app));
