@@ -48,6 +48,14 @@ target_compile_definitions(test_faults_cli PRIVATE BIPEDLQR_EXE="$<TARGET_FILE:b
   WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/work-faults" GAIT_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/gait/data")
 add_test(NAME cli.faults COMMAND test_faults_cli)
 
+# faults --shard and merge.
+add_executable(test_faults_shard_cli test_faults_shard_cli.cpp)
+target_link_libraries(test_faults_shard_cli PRIVATE bipedlqr_doctest_main bipedlqr_common nlohmann_json::nlohmann_json)
+add_dependencies(test_faults_shard_cli bipedlqr)
+target_compile_definitions(test_faults_shard_cli PRIVATE BIPEDLQR_EXE="$<TARGET_FILE:bipedlqr>"
+  WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/work-faults-shard")
+add_test(NAME cli.faults_shard COMMAND test_faults_shard_cli)
+
 # bipedlqr tvlqr and simulate --controller tvlqr.
 add_executable(test_tvlqr_cli test_tvlqr_cli.cpp)
 target_link_libraries(test_tvlqr_cli PRIVATE bipedlqr_doctest_main bipedlqr_common nlohmann_json::nlohmann_json)

@@ -1,8 +1,12 @@
 // The fault study (runtime/fault/fault_study.h): deterministic whatever the threads, its tallies,
-// the heat map, bad options.
+// the heat map, bad options; shards of it rebuilt into the whole.
 #include "runtime/fault/fault_study.h"
 
 #include <doctest/doctest.h>
+
+#include <tuple>
+#include <utility>
+#include <vector>
 
 #include "runtime/common/error.h"
 #include "tests/fault/fault_test_setup.h"
@@ -58,4 +62,51 @@ TEST_CASE("fault study: bad options") {
   o = small_study(1);
   o.threads = -1;
   CHECK_THROWS_AS(run_fault_study(o), InvalidArgument);
+}
+
+TEST_CASE("fault study: shards walk the whole study's scenarios and rebuild it to the bit") {
+  // The shards tile the scenarios in order, ⌊S/n⌋ or ⌈S/n⌉ each.
+  CHECK(fault_study_shard_range(10, 1, 3) == std::pair{0, 3});
+  CHECK(fault_study_shard_range(10, 2, 3) == std::pair{3, 6});
+  CHECK(fault_study_shard_range(10, 3, 3) == std::pair{6, 10});
+  CHECK(fault_study_shard_range(1'000'000, 1'000'000, 1'000'000) == std::pair{999'999, 1'000'000});
+  CHECK_THROWS_AS(fault_study_shard_range(10, 0, 3), InvalidArgument);
+  CHECK_THROWS_AS(fault_study_shard_range(10, 4, 3), InvalidArgument);
+  CHECK_THROWS_AS(fault_study_shard_range(2, 1, 3), InvalidArgument);
+
+  const FaultStudyResult whole = run_fault_study(small_study(2));
+  std::vector<nlohmann::json> parts;
+  for (int i : {3, 1, 2}) {  // in any order
+    FaultStudyOptions o = small_study(1);
+    std::tie(o.range_begin, o.range_end) = fault_study_shard_range(o.scenarios, i, 3);
+    const FaultStudyResult part = run_fault_study(o);
+    REQUIRE(part.scenarios.size() == static_cast<std::size_t>(o.range_end - o.range_begin));
+    CHECK(part.scenarios.front().index == o.range_begin);  // scenario k of a shard is scenario k of the study
+    // Through text, as a shard file carries it.
+    parts.push_back(nlohmann::json::parse(fault_study_part_json(part).dump()));
+  }
+  const FaultStudyResult merged = fault_study_from_parts(parts);
+  CHECK(fault_study_json(merged).dump() == fault_study_json(whole).dump());
+  CHECK(fault_heat_map_svg(merged, 1) == fault_heat_map_svg(whole, 1));
+  // The whole study's part is the study.
+  CHECK(fault_study_json(fault_study_from_parts({fault_study_part_json(whole)})).dump() ==
+        fault_study_json(whole).dump());
+
+  // A gap, an overlap, another study's part.
+  CHECK_THROWS_WITH_AS(fault_study_from_parts({parts[0], parts[1]}), doctest::Contains("leave [3, 6) to no part"),
+                       InvalidArgument);
+  CHECK_THROWS_WITH_AS(fault_study_from_parts({parts[1], parts[2]}), doctest::Contains("[6, 10) are in no part"),
+                       InvalidArgument);
+  CHECK_THROWS_WITH_AS(fault_study_from_parts({parts[0], parts[1], parts[2], parts[2]}), doctest::Contains("overlap"),
+                       InvalidArgument);
+  FaultStudyOptions other = small_study(1);
+  other.seed = 8, other.range_end = 3;
+  CHECK_THROWS_WITH_AS(fault_study_from_parts({parts[1], parts[2], fault_study_part_json(run_fault_study(other))}),
+                       doctest::Contains("inputs differ"), InvalidArgument);
+  // An empty range, or one past the scenarios.
+  FaultStudyOptions bad = small_study(1);
+  bad.range_begin = 4, bad.range_end = 4;
+  CHECK_THROWS_AS(run_fault_study(bad), InvalidArgument);
+  bad.range_begin = 0, bad.range_end = 11;
+  CHECK_THROWS_AS(run_fault_study(bad), InvalidArgument);
 }
