@@ -83,6 +83,20 @@ TEST_CASE("faults --shard: three shards merge, in any order, into the bytes of f
   }
 }
 
+TEST_CASE("merge: the nominal controller's settings are rebuilt from the shards' inputs (TV-LQR, MPC)") {
+  const std::string studies[] = {
+      "faults --controller tvlqr --period 0.01 --feedforward --scenarios 3 --seed 2 --steps 1 --strategies none,mjls",
+      "faults --controller mpc --period 0.01 --horizon 0.1 --resolve-period 0.02 --torque-limit 300 --scenarios 2 "
+      "--steps 1 --strategies none,switch"};
+  for (const std::string& study : studies) {
+    CAPTURE(study);
+    const auto whole = run(study + " --json");
+    REQUIRE(whole.status == 0);
+    const std::string a = write_shard(study, 1, 2, "c1.json"), b = write_shard(study, 2, 2, "c2.json");
+    CHECK(run("merge " + b + " " + a + " --json").out == whole.out);
+  }
+}
+
 TEST_CASE("merge: missing, repeated and foreign shards are refused, naming the file and the reason") {
   const std::string a = write_shard(kStudy, 1, 3, "r1.json"), b = write_shard(kStudy, 2, 3, "r2.json"),
                     c = write_shard(kStudy, 3, 3, "r3.json");
