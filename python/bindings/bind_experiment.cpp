@@ -273,7 +273,8 @@ void bind_experiment(py::module_& m) {
             for (const LqrDesign& d : s.result.designs) gains.append(to_numpy(d.care.K));
             return gains;
           },
-          "the LQR gains of the schedule, (m, 2n) each (LQR controllers)")
+          "the LQR gains of the schedule, one (num_u, num_x) array per design: (5, 10) full, (4, 8) a reduced "
+          "design; empty for the TV-LQR and the MPC")
       .def_property_readonly("plant_variants", [](const Simulation& s) { return s.result.sim.plant_variants; })
       .def_property_readonly(
           "json", [](const Simulation& s) { return simulation_json(s.result); },
@@ -320,21 +321,28 @@ void bind_experiment(py::module_& m) {
           specs.push_back(cli::make_spec(b));  // every γ checked before the first run
         }
         py::list runs;
-        for (const ExperimentSpec& spec : specs) {
-          check_interrupt();
-          ExperimentResult r;
-          {
-            py::gil_scoped_release release;
-            r = run_experiment(spec);
+        try {
+          for (const ExperimentSpec& spec : specs) {
+            check_interrupt();
+            ExperimentResult r;
+            {
+              py::gil_scoped_release release;
+              r = run_experiment(spec);
+            }
+            runs.append(py::cast(Simulation{std::move(r)}));
           }
-          runs.append(py::cast(Simulation{std::move(r)}));
+        } catch (py::error_already_set& e) {
+          // Ctrl-C: the runs done so far travel with the KeyboardInterrupt, as tune's best point.
+          if (e.matches(PyExc_KeyboardInterrupt)) e.value().attr("result") = runs;
+          throw;
         }
         return runs;
       },
       py::arg("gammas"),
       help_of<cli::ExperimentArgs>(
           "sweep(gammas, **keywords) -> list of Simulation: one run per γ (R = γI), every other option as "
-          "simulate's (thesis Fig. 19, 27); Ctrl-C between runs raises KeyboardInterrupt.",
+          "simulate's (thesis Fig. 19, 27); Ctrl-C between runs raises KeyboardInterrupt, whose `result` is the list "
+          "of the runs done.",
           "sweep", [](CLI::App& app, cli::ExperimentArgs& a) { cli::add_experiment_options(&app, a, false); })
           .c_str());
 }

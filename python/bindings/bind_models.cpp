@@ -23,6 +23,22 @@ namespace {
 
 using InputArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
+// A complex array (or a list of complex numbers) would be cast to its real part with a mere
+// warning: refused instead.
+bool is_complex(const py::handle& value) {
+  if (py::isinstance<py::array>(value)) return py::reinterpret_borrow<py::array>(value).dtype().kind() == 'c';
+  if (PyComplex_Check(value.ptr())) return true;
+  if (!py::isinstance<py::list>(value) && !py::isinstance<py::tuple>(value)) return false;
+  const py::array a = py::module_::import("numpy").attr("asarray")(value);
+  return a.dtype().kind() == 'c';
+}
+
+std::string shape_text(const py::array& a) {
+  std::string shape = "(";
+  for (py::ssize_t d = 0; d < a.ndim(); ++d) shape += (d ? ", " : "") + std::to_string(a.shape(d));
+  return shape + (a.ndim() == 1 ? ",)" : ")");
+}
+
 // A kernel's array arguments checked against their per-sample sizes: all one sample (1-D) or all a
 // batch of the same count (2-D, count × size).
 struct KernelInputs {
@@ -39,6 +55,7 @@ KernelInputs kernel_inputs(const Variant& v, const std::string& kernel,
   const std::string where = std::string(v.name) + "." + kernel;
   for (const auto& [name, value, size] : args) {
     if (value.is_none()) throw InvalidArgument(where + ": " + name + " is required");
+    if (is_complex(value)) throw InvalidArgument(where + ": " + name + " is complex; the kernels take real arrays");
     InputArray a;
     try {
       a = InputArray::ensure(value);
@@ -49,15 +66,14 @@ KernelInputs kernel_inputs(const Variant& v, const std::string& kernel,
     } else if (a.ndim() == 2 && a.shape(1) == size) {
       count = a.shape(0);
     } else {
-      std::string shape;
-      for (py::ssize_t d = 0; d < a.ndim(); ++d) shape += (d ? ", " : "") + std::to_string(a.shape(d));
-      throw InvalidArgument(where + ": " + name + " has shape (" + shape + "), not (" + std::to_string(size) +
+      throw InvalidArgument(where + ": " + name + " has shape " + shape_text(a) + ", not (" + std::to_string(size) +
                             ",) or (count, " + std::to_string(size) + ")");
     }
     if (in.arrays.empty())
       in.batch = count;
     else if (in.batch != count)
-      throw InvalidArgument(where + ": " + name + " is " + (count ? "a batch" : "one sample") + " but " +
+      throw InvalidArgument(where + ": " + name + " is " +
+                            (count ? "a batch of " + std::to_string(*count) : std::string("one sample")) + " but " +
                             std::get<0>(args.front()) + " is " +
                             (in.batch ? "a batch of " + std::to_string(*in.batch) : std::string("one sample")));
     in.arrays.push_back(std::move(a));
@@ -67,11 +83,16 @@ KernelInputs kernel_inputs(const Variant& v, const std::string& kernel,
     if (p.is_none()) {
       std::string names;
       for (int i = 0; i < v.num_p; ++i) names += (i ? ", " : "") + std::string(v.param_names[i]);
-      throw InvalidArgument(where + ": the variant takes " + std::to_string(v.num_p) + " parameters p (" + names + ")");
+      throw InvalidArgument(where + ": the variant takes " + std::to_string(v.num_p) + " parameter(s) p (" + names +
+                            ")");
     }
+    if (is_complex(p)) throw InvalidArgument(where + ": p is complex");
     const InputArray a = InputArray::ensure(p);
-    if (!a || a.ndim() != 1 || a.shape(0) != v.num_p)
-      throw InvalidArgument(where + ": p must be a 1-D array of " + std::to_string(v.num_p) + " values");
+    // One parameter (a lock angle) may be given as a number.
+    const bool fits = a && ((a.ndim() == 1 && a.shape(0) == v.num_p) || (a.ndim() == 0 && v.num_p == 1));
+    if (!fits)
+      throw InvalidArgument(where + ": p must be a 1-D array of " + std::to_string(v.num_p) + " value(s)" +
+                            (v.num_p == 1 ? " or a number" : ""));
     in.params.assign(a.data(), a.data() + v.num_p);
   } else if (!p.is_none()) {
     const InputArray a = InputArray::ensure(p);

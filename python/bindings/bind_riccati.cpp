@@ -6,6 +6,7 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
+#include "cli/cli_common.h"
 #include "python/bindings/bindings.h"
 #include "runtime/common/error.h"
 #include "runtime/riccati/care.h"
@@ -28,10 +29,19 @@ CareOptions care_options(const std::string& method, bool balance, bool refine, b
   o.allow_indefinite_q = allow_indefinite_q;
   if (axis_tolerance) {
     if (!(*axis_tolerance > 0) || !(*axis_tolerance < 1))
-      throw InvalidArgument("care: axis_tolerance must lie in (0, 1), not " + std::to_string(*axis_tolerance));
+      throw InvalidArgument("care: axis_tolerance must lie in (0, 1), not " + cli::default_text(*axis_tolerance));
     o.imaginary_axis_tolerance = *axis_tolerance;
   }
   return o;
+}
+
+// The C++ function a message starts with, replaced by the Python one the user called.
+std::string renamed(std::string message, const char* name) {
+  for (const char* prefix : {"CareSolver::compute", "solve_care"}) {
+    const std::string p = prefix;
+    if (message.rfind(p, 0) == 0) return message.replace(0, p.size(), name);
+  }
+  return message;
 }
 
 CareResult solve(const Matrix& A, const Matrix& B, const Matrix& Q, const Matrix& R,
@@ -41,13 +51,9 @@ CareResult solve(const Matrix& A, const Matrix& B, const Matrix& Q, const Matrix
     if (N) return solve_care(A, B, Q, R, *N, o);
     return solve_care(A, B, Q, R, o);
   } catch (const NoSolution& e) {
-    std::string message = e.what();
-    if (message.rfind("solve_care", 0) == 0) message.replace(0, 10, name);
-    throw NoSolution(message);
+    throw NoSolution(renamed(e.what(), name));
   } catch (const InvalidArgument& e) {
-    std::string message = e.what();
-    if (message.rfind("solve_care", 0) == 0) message.replace(0, 10, name);
-    throw InvalidArgument(message);
+    throw InvalidArgument(renamed(e.what(), name));
   }
 }
 

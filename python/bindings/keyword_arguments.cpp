@@ -1,5 +1,7 @@
 #include "python/bindings/keyword_arguments.h"
 
+#include <pybind11/numpy.h>
+
 #include <algorithm>
 
 #include "cli/cli_common.h"
@@ -36,9 +38,22 @@ std::string known_keywords(const CLI::App& command) {
   return list;
 }
 
+// Python's bool and NumPy's (what a comparison in a notebook gives).
+bool is_bool(const py::handle& value) {
+  if (py::isinstance<py::bool_>(value)) return true;
+  const py::handle type = py::type::handle_of(value);
+  return py::str(type.attr("__module__")).cast<std::string>() == "numpy" &&
+         py::str(type.attr("__name__")).cast<std::string>() == "bool_";
+}
+
+// A NumPy array of one or more dimensions (a 0-d array is a scalar).
+bool is_array(const py::handle& value) {
+  return py::isinstance<py::array>(value) && py::reinterpret_borrow<py::array>(value).ndim() > 0;
+}
+
 // One value as the command line's text.
 std::string value_text(const py::handle& value, const std::string& where) {
-  if (py::isinstance<py::bool_>(value))
+  if (is_bool(value))
     throw InvalidArgument(where + ": True/False is not a value of this option (give a number or text)");
   if (py::isinstance<py::str>(value)) return value.cast<std::string>();
   if (py::isinstance<py::int_>(value)) return py::str(value).cast<std::string>();
@@ -47,6 +62,8 @@ std::string value_text(const py::handle& value, const std::string& where) {
     try {
       x = py::reinterpret_borrow<py::object>(value).cast<double>();
     } catch (const py::error_already_set&) {
+      throw InvalidArgument(where + ": " + py::repr(value).cast<std::string>() + " is not a number");
+    } catch (const py::cast_error&) {
       throw InvalidArgument(where + ": " + py::repr(value).cast<std::string>() + " is not a number");
     }
     return cli::default_text(x);  // the shortest text that reads back as x; "nan", "inf" are refused by the option
@@ -70,13 +87,12 @@ void parse_keywords(CLI::App& command, const py::kwargs& kwargs, const std::stri
     if (value.is_none()) continue;
     const std::string name = option_name(keyword);
     if (option->get_expected_max() == 0) {  // a flag
-      if (!py::isinstance<py::bool_>(value))
+      if (!is_bool(value))
         throw InvalidArgument(where + ": a flag takes True or False, not " + py::repr(value).cast<std::string>());
-      if (value.cast<bool>()) argv.push_back(name);
+      if (PyObject_IsTrue(value.ptr()) == 1) argv.push_back(name);
       continue;
     }
-    if (py::isinstance<py::list>(value) || py::isinstance<py::tuple>(value) ||
-        (py::hasattr(value, "__array__") && py::hasattr(value, "tolist") && !py::hasattr(value, "__float__"))) {
+    if (py::isinstance<py::list>(value) || py::isinstance<py::tuple>(value) || is_array(value)) {
       const py::list items = py::hasattr(value, "tolist") ? py::list(value.attr("tolist")())
                                                           : py::list(py::reinterpret_borrow<py::object>(value));
       if (items.empty()) throw InvalidArgument(where + ": an empty list is not a value");

@@ -5,8 +5,9 @@ solvers (care, solve_continuous_are, lqr), and the command line's studies with i
 keywords (gait, linearize, design_lqr, simulate, sweep, tune, walk, faults): keyword a_b is option
 --a-b of `bipedlqr <command>`, with the same defaults and checks.
 
-Errors: ValueError for bad input (the message names the keyword), bipedlqr.NoSolution (a
-RuntimeError) when no stabilizing solution exists, OSError when a file cannot be read or written.
+Errors: ValueError for bad input (the message names the keyword; a missing or malformed input
+file is bad input too), bipedlqr.NoSolution (a RuntimeError) when no stabilizing solution exists,
+TypeError for an argument of the wrong type (a string where a matrix is due).
 Long calls (simulate, sweep, tune, walk, faults) run without the GIL.
 """
 
@@ -25,13 +26,11 @@ from ._core import (  # noqa: F401  (the public names)
     TuneResult,
     Variant,
     Walk,
-    care,
     design_lqr,
     faults,
     gait,
     linearize,
     load,
-    lqr,
     models,
     simulate,
     sweep,
@@ -47,6 +46,40 @@ __all__ = [
 ]
 
 
+def _real_matrices(function, **matrices):
+    """The matrices as NumPy arrays of at least two dimensions (a scalar is 1×1, as SciPy reads
+    it), their memory order and float64 kept for a copy-free pass; complex or non-numeric data
+    refused (it would be cast to its real part)."""
+    arrays = []
+    for name, m in matrices.items():
+        if m is None:
+            arrays.append(None)
+            continue
+        a = _np.asarray(m)
+        if _np.iscomplexobj(a):
+            raise ValueError(f"{function}: {name} is complex; only real equations are solved")
+        if a.dtype.kind not in "biuf":
+            raise ValueError(f"{function}: {name} is not an array of numbers (dtype {a.dtype})")
+        arrays.append(_np.atleast_2d(a))
+    return arrays
+
+
+def care(A, B, Q, R, N=None, *, method="auto", balanced=True, refine=True, allow_indefinite_q=False,
+         axis_tolerance=None):
+    A, B, Q, R, N = _real_matrices("care", A=A, B=B, Q=Q, R=R, N=N)
+    return _core.care(A, B, Q, R, N, method=method, balanced=balanced, refine=refine,
+                      allow_indefinite_q=allow_indefinite_q, axis_tolerance=axis_tolerance)
+
+
+def lqr(A, B, Q, R, N=None, *, method="auto"):
+    A, B, Q, R, N = _real_matrices("lqr", A=A, B=B, Q=Q, R=R, N=N)
+    return _core.lqr(A, B, Q, R, N, method=method)
+
+
+care.__doc__ = _core.care.__doc__.split("\n", 2)[2] if _core.care.__doc__.startswith("care(") else _core.care.__doc__
+lqr.__doc__ = _core.lqr.__doc__.split("\n", 2)[2] if _core.lqr.__doc__.startswith("lqr(") else _core.lqr.__doc__
+
+
 def solve_continuous_are(a, b, q, r, e=None, s=None, balanced=True):
     """Drop-in for scipy.linalg.solve_continuous_are: the stabilizing solution X (n, n) of
 
@@ -57,18 +90,14 @@ def solve_continuous_are(a, b, q, r, e=None, s=None, balanced=True):
     (where SciPy raises LinAlgError) when no stabilizing solution exists. care() returns the
     solution with its diagnostics (nres, K, closed-loop eigenvalues, method).
     """
-    a, b, q, r = (_np.atleast_2d(_np.asarray(m, dtype=float)) for m in (a, b, q, r))
-    if e is not None:
-        e = _np.atleast_2d(_np.asarray(e, dtype=float))
-        if e.shape != a.shape or not _np.array_equal(e, _np.eye(a.shape[0])):
-            raise ValueError("solve_continuous_are: only e = None (or the identity) is supported, "
-                             "not a generalized E")
-    if s is not None:
-        s = _np.atleast_2d(_np.asarray(s, dtype=float))
+    a, b, q, r, e, s = _real_matrices("solve_continuous_are", a=a, b=b, q=q, r=r, e=e, s=s)
+    if e is not None and (e.shape != a.shape or not _np.array_equal(e, _np.eye(a.shape[0]))):
+        raise ValueError("solve_continuous_are: only e = None (or the identity) is supported, "
+                         "not a generalized E")
     return care(a, b, q, r, s, balanced=balanced, allow_indefinite_q=True).P
 
 
-def _frame(columns, data, index_name="t"):
+def _frame(columns, data):
     try:
         import pandas as pd
     except ImportError as error:  # pandas is optional

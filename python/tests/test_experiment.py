@@ -97,6 +97,34 @@ def test_design_functions_agree_with_the_command_line(cli):
     assert_json_close(g.json, cli("gait", "--phase", "left", "--step", "0.05"))
 
 
+def test_numpy_values_are_keywords_as_lists_and_numbers_are(cli):
+    as_list = bipedlqr.design_lqr(q_diag=[1.0] * 10, gamma=1e-7)
+    as_array = bipedlqr.design_lqr(q_diag=np.ones(10), gamma=np.float64(1e-7))
+    assert np.array_equal(as_list.K, as_array.K)
+    a = bipedlqr.simulate(schedule=np.linspace(0, 0.6, 3), fault=np.array(["free:left_knee@0.3"]),
+                          feedforward=np.bool_(True))
+    b = bipedlqr.simulate(schedule=[0, 0.3, 0.6], fault=["free:left_knee@0.3"], feedforward=True)
+    assert np.array_equal(a.x, b.x)
+    with pytest.raises(ValueError, match="True/False is not a value"):
+        bipedlqr.simulate(gamma=np.bool_(True))
+    with pytest.raises(ValueError, match="is not a number"):
+        bipedlqr.simulate(gamma=type("Bad", (), {"__float__": lambda self: 1 / 0})())
+
+
+def test_ctrl_c_in_a_sweep_keeps_the_runs_done():
+    import _thread
+
+    timer = threading.Timer(0.6, _thread.interrupt_main)
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt) as caught:
+            bipedlqr.sweep([1e-7] * 40, integrator="rk4", dt=1e-5)  # 90 000 steps a run
+    finally:
+        timer.cancel()
+    done = caught.value.result
+    assert 0 < len(done) < 40 and all(r.completed for r in done)
+
+
 def test_bad_keywords_raise_value_error():
     with pytest.raises(ValueError, match="unknown keyword 'gama'.*gamma"):
         bipedlqr.simulate(gama=1)
@@ -129,12 +157,13 @@ def test_no_stabilizing_design_raises_no_solution():
 
 
 def test_two_threads_give_the_sequential_results():
-    gammas = [1e-2, 1e-6]
-    sequential = [bipedlqr.simulate(gamma=g, integrator="rk4", dt=1e-4) for g in gammas]
+    gammas = [1e-5, 1e-8]
+    sequential = [bipedlqr.simulate(gamma=g, fault=["free:left_knee@0.3"]) for g in gammas]
+    assert all(len(r.t) > 100 for r in sequential)
     results = [None, None]
 
     def worker(i):
-        results[i] = bipedlqr.simulate(gamma=gammas[i], integrator="rk4", dt=1e-4)
+        results[i] = bipedlqr.simulate(gamma=gammas[i], fault=["free:left_knee@0.3"])
 
     threads = [threading.Thread(target=worker, args=(i,)) for i in range(2)]
     for t in threads:

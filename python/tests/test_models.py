@@ -124,21 +124,27 @@ def test_layouts_and_dtypes_give_the_same_answer(full):
 
 def test_bad_arrays_raise_value_error(full, model):
     q, qd, u = random_state(full)
-    with pytest.raises(ValueError, match=r"q has shape \(4\), not \(5,\)"):
+    with pytest.raises(ValueError, match=r"q has shape \(4,\), not \(5,\)"):
         full.mass_matrix(q[:4])
     with pytest.raises(ValueError, match="u has shape"):
         full.forward_dynamics(q, qd, u[:2])
-    with pytest.raises(ValueError, match="is a batch"):
+    with pytest.raises(ValueError, match="qd is a batch of 3 but q is one sample"):
         full.coriolis_matrix(q, np.tile(qd, (3, 1)))
+    with pytest.raises(ValueError, match="q is complex"):
+        full.gravity(q + 1j)
+    with pytest.raises(ValueError, match="u is complex"):
+        full.forward_dynamics(q, qd, [1j] * 5)
     with pytest.raises(ValueError, match="not an array of numbers"):
         full.gravity(["a"] * 5)
     with pytest.raises(ValueError, match="takes no parameters"):
         full.gravity(q, p=[1.0])
     locked = next(v for v in model.variants if v.kind == "locked")
     assert locked.num_p >= 1
-    with pytest.raises(ValueError, match="takes 1 parameters"):
+    with pytest.raises(ValueError, match=r"takes 1 parameter\(s\)"):
         locked.gravity(np.zeros(locked.num_q))
     assert locked.gravity(np.zeros(locked.num_q), p=[0.1]).shape == (locked.num_q,)
+    # One parameter, the lock angle, may be a number.
+    assert np.array_equal(locked.gravity(np.zeros(locked.num_q), p=0.1), locked.gravity(np.zeros(locked.num_q), p=[0.1]))
     with pytest.raises(ValueError, match="only free variants"):
         full.reduced_model(q, qd)
 

@@ -144,3 +144,41 @@ def test_carex_at_least_as_accurate_as_scipy(carex_cases):
         assert ours_nres <= max(4 * theirs_nres, 1e-14), (case["name"], ours_nres, theirs_nres)
         compared += 1
     assert compared >= 25
+
+
+def test_complex_and_non_numeric_data_are_refused():
+    A = np.array([[0, 1 + 1j], [0, 0]])
+    B = np.array([[0.0], [1.0]])
+    with pytest.raises(ValueError, match="solve_continuous_are: a is complex"):
+        bipedlqr.solve_continuous_are(A, B, np.eye(2), np.eye(1))
+    with pytest.raises(ValueError, match="A is complex"):
+        bipedlqr.care(A, B, np.eye(2), np.eye(1))
+    with pytest.raises(ValueError, match="Q is complex"):
+        bipedlqr.lqr(A.real, B, np.eye(2) * (1 + 0j), np.eye(1))
+    with pytest.raises(ValueError, match="not an array of numbers"):
+        bipedlqr.care(np.array([["a"]]), B[:1], np.eye(1), np.eye(1))
+    # Scalars are 1×1, as SciPy reads them, for care too.
+    assert bipedlqr.care(1.0, 1.0, 1.0, 1.0).P[0, 0] == pytest.approx(1 + np.sqrt(2))
+
+
+def test_messages_name_the_python_function():
+    A, B, Q, R = random_system()
+    bad = Q.copy()
+    bad[0, 1] += 1
+    with pytest.raises(ValueError, match="^care: Q is not symmetric"):
+        bipedlqr.care(A, B, bad, R)
+    with pytest.raises(ValueError, match="axis_tolerance must lie in \\(0, 1\\), not -1e-20"):
+        bipedlqr.care(A, B, Q, R, axis_tolerance=-1e-20)
+
+
+def test_automatic_falls_back_on_the_pencil():
+    """Data scaled over ten orders of magnitude: the Hamiltonian's solution does not stabilize,
+    the pencil's (and SciPy's QZ) does; 'auto' retries on the pencil."""
+    rng = np.random.default_rng(397)
+    A, B, Q, R = random_system(n=8, m=1, seed=397)
+    D = np.diag(np.logspace(-4.5, 5.8, 8))
+    As, Bs, Qs = D @ A @ np.linalg.inv(D), D @ B, np.linalg.inv(D) @ Q @ np.linalg.inv(D)
+    del rng
+    s = bipedlqr.care(As, Bs, Qs, R)
+    assert np.all(s.closed_loop_eigenvalues.real < 0)
+    assert residual(As, Bs, Qs, R, s.P) < 1e-8
