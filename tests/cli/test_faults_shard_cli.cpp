@@ -116,7 +116,9 @@ TEST_CASE("merge: missing, repeated and foreign shards are refused, naming the f
       {other_json, {other_json, "not a shard file"}},
       {a + " " + shard_path("no-such-shard.json"), {"no-such-shard.json", "cannot read"}},
   };
-  for (const auto& [files, reasons] : cases) {
+  for (const auto& c : cases) {
+    const std::string& files = c.first;  // CAPTURE cannot name a structured binding
+    const auto& reasons = c.second;
     CAPTURE(files);
     const auto r = run_all("merge " + files + " --json");
     CHECK(r.status == 2);
@@ -138,7 +140,9 @@ TEST_CASE("faults --shard: bad values and combinations exit 2 with the reason") 
       {"--shard 1/3 --json" + out, "merge"},
       {"--shard 1/3 --svg " + shard_path("svgs") + out, "merge"},
   };
-  for (const auto& [args, reason] : cases) {
+  for (const auto& c : cases) {
+    const std::string& args = c.first;  // CAPTURE cannot name a structured binding
+    const char* reason = c.second;
     CAPTURE(args);
     const auto r = run_all(kStudy + " " + args);
     CHECK(r.status == 2);
