@@ -5,6 +5,7 @@ import json
 import os
 import pathlib
 import subprocess
+import threading
 
 import pytest
 
@@ -60,3 +61,19 @@ def assert_json_close(python, cli, path="", rtol=1e-12, skip=("wall_time_s",)):
         assert abs(python - cli) <= rtol * max(1.0, abs(cli)), f"{path}: {python} vs {cli}"
     else:
         assert python == cli, f"{path}: {python!r} vs {cli!r}"
+
+
+def in_threads(function, arguments):
+    """function(argument) for every argument, each on a thread of its own, all at once: the
+    results in the arguments' order."""
+    results = [None] * len(arguments)
+
+    def worker(i):
+        results[i] = function(arguments[i])
+
+    threads = [threading.Thread(target=worker, args=(i,)) for i in range(len(arguments))]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    return results

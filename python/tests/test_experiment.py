@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import bipedlqr
-from conftest import _cli_path, assert_json_close
+from conftest import _cli_path, assert_json_close, in_threads
 
 
 def test_simulate_agrees_with_the_command_line(cli):
@@ -160,16 +160,7 @@ def test_two_threads_give_the_sequential_results():
     gammas = [1e-5, 1e-8]
     sequential = [bipedlqr.simulate(gamma=g, fault=["free:left_knee@0.3"]) for g in gammas]
     assert all(len(r.t) > 100 for r in sequential)
-    results = [None, None]
-
-    def worker(i):
-        results[i] = bipedlqr.simulate(gamma=gammas[i], fault=["free:left_knee@0.3"])
-
-    threads = [threading.Thread(target=worker, args=(i,)) for i in range(2)]
-    for t in threads:
-        t.start()
-    for t in threads:
-        t.join()
+    results = in_threads(lambda g: bipedlqr.simulate(gamma=g, fault=["free:left_knee@0.3"]), gammas)
     for ours, theirs in zip(results, sequential):
         assert np.array_equal(ours.x, theirs.x) and np.array_equal(ours.u, theirs.u)
 

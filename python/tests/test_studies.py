@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import bipedlqr
-from conftest import _cli_path, assert_json_close
+from conftest import _cli_path, assert_json_close, in_threads
 
 # The keys that time the run: they differ from run to run, nothing else does.
 TIMINGS = ("wall_time_s",)
@@ -238,16 +238,7 @@ def test_bad_keywords_raise_value_error():
 def test_two_threads_walk_as_sequential_walks():
     gammas = [1e-5, 1e-7]
     sequential = [bipedlqr.walk(steps=2, gamma=g) for g in gammas]
-    results = [None, None]
-
-    def worker(i):
-        results[i] = bipedlqr.walk(steps=2, gamma=gammas[i])
-
-    threads = [threading.Thread(target=worker, args=(i,)) for i in range(2)]
-    for t in threads:
-        t.start()
-    for t in threads:
-        t.join()
+    results = in_threads(lambda g: bipedlqr.walk(steps=2, gamma=g), gammas)
     for ours, theirs in zip(results, sequential):
         assert np.array_equal(ours.t, theirs.t) and np.array_equal(ours.x, theirs.x)
         assert np.array_equal(ours.u, theirs.u)
