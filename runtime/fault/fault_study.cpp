@@ -67,7 +67,9 @@ ScenarioOutcome outcome_of(const FaultWalkResult& r) {
 
 }  // namespace
 
-FaultStudyResult run_fault_study(const FaultStudyOptions& o) {
+FaultStudyResult run_fault_study(const FaultStudyOptions& o) { return run_fault_study(o, FaultStudyProgress{}); }
+
+FaultStudyResult run_fault_study(const FaultStudyOptions& o, const FaultStudyProgress& progress) {
   const auto wall0 = std::chrono::steady_clock::now();
   if (o.scenarios < 1 || o.scenarios > 1'000'000)
     throw InvalidArgument("faults: the number of scenarios must lie in [1, 10⁶] (got " + std::to_string(o.scenarios) +
@@ -105,18 +107,64 @@ FaultStudyResult run_fault_study(const FaultStudyOptions& o) {
   for (int i = begin; i < end; ++i)
     res.scenarios.push_back(draw(i, o.seed, res.joints, o.walk.walk.steps, o.walk.walk.step.ssp));
   res.outcomes.assign(res.scenarios.size(), std::vector<ScenarioOutcome>(o.strategies.size()));
+  if (progress.chunk < 0) throw InvalidArgument("faults: a chunk of scenarios must be ≥ 1 (or 0: none)");
+  int resumed = 0;
+  if (const FaultStudyResult* done = progress.resume) {
+    if (done->joints != res.joints || done->outcomes.size() != done->scenarios.size() ||
+        done->scenarios.size() > res.scenarios.size())
+      throw InvalidArgument("faults: the scenarios to resume are not of this study (joints or counts differ)");
+    for (std::size_t i = 0; i < done->scenarios.size(); ++i) {
+      if (done->scenarios[i].index != res.scenarios[i].index ||
+          to_string(done->scenarios[i].fault) != to_string(res.scenarios[i].fault) ||
+          done->outcomes[i].size() != o.strategies.size())
+        throw InvalidArgument("faults: the scenarios to resume are not the first of the range (scenario " +
+                              std::to_string(done->scenarios[i].index) + ")");
+      res.outcomes[i] = done->outcomes[i];
+    }
+    resumed = static_cast<int>(done->scenarios.size());
+    res.design_s = done->design_s, res.simulate_s = done->simulate_s, res.detect_s = done->detect_s;
+  }
+  res.resumed = resumed;
 
   const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
-  res.threads = std::min(o.threads > 0 ? o.threads : static_cast<int>(hw), count);
-  std::atomic<int> next{0};
+  res.threads = std::max(1, std::min(o.threads > 0 ? o.threads : static_cast<int>(hw), count - resumed));
+  // Scenarios are taken in index order; `frontier` is the end of the prefix all done, and a chunk is
+  // reported once the frontier passes its end, so the chunks are the same whatever the threads.
+  std::atomic<int> next{resumed};
   std::mutex mutex;
   std::exception_ptr error;
   int error_index = count;
+  std::vector<char> finished(static_cast<std::size_t>(count), 0);
+  std::fill(finished.begin(), finished.begin() + resumed, 1);
+  int frontier = resumed, reported = resumed, stopped_at = -1;
+  const auto partial = [&](int done) {
+    FaultStudyResult p;
+    p.options = res.options, p.joints = res.joints, p.mjls = res.mjls, p.threads = res.threads;
+    p.scenarios.assign(res.scenarios.begin(), res.scenarios.begin() + done);
+    p.outcomes.assign(res.outcomes.begin(), res.outcomes.begin() + done);
+    p.design_s = res.design_s, p.simulate_s = res.simulate_s, p.detect_s = res.detect_s;
+    p.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count() +
+               (progress.resume ? progress.resume->wall_s : 0.0);
+    p.resumed = resumed;
+    return p;
+  };
+  // Under the lock: marks scenario i done and reports the chunks it completes.
+  const auto mark_done = [&](int i) {
+    finished[static_cast<std::size_t>(i)] = 1;
+    ++res.walked;
+    while (frontier < count && finished[static_cast<std::size_t>(frontier)]) ++frontier;
+    if (progress.chunk == 0 || !progress.on_chunk) return;
+    while (stopped_at < 0 && reported < count && frontier >= std::min(reported + progress.chunk, count)) {
+      reported = std::min(reported + progress.chunk, count);
+      if (!progress.on_chunk(partial(reported))) stopped_at = reported, next = count;
+    }
+  };
+  const auto stop_asked = [&] { return progress.stop && progress.stop->load(); };
   auto worker = [&] {
     Walker walker(o.walk.walk);
     ModeControllers mc(walker, res.joints, o.walk.lock_bucket, o.walk.mjls);
     double design = 0, sim = 0, detect = 0;
-    for (int i = next++; i < count; i = next++) {
+    for (int i = stop_asked() ? count : next++; i < count; i = stop_asked() ? count : next++) {
       const FaultScenario& sc = res.scenarios[static_cast<std::size_t>(i)];
       try {
         for (std::size_t s = 0; s < o.strategies.size(); ++s) {
@@ -137,6 +185,11 @@ FaultStudyResult run_fault_study(const FaultStudyOptions& o) {
             out.failure = std::string("no controller: ") + e.what();
           }
         }
+        const std::lock_guard<std::mutex> lock(mutex);
+        // The walks' times so far, for a checkpoint's; this thread's are added once, at its end.
+        res.design_s += design, res.simulate_s += sim, res.detect_s += detect;
+        design = sim = detect = 0;
+        mark_done(i);
       } catch (...) {
         const std::lock_guard<std::mutex> lock(mutex);
         if (i < error_index) error = std::current_exception(), error_index = i;
@@ -151,7 +204,15 @@ FaultStudyResult run_fault_study(const FaultStudyOptions& o) {
   worker();
   for (std::thread& t : pool) t.join();
   if (error) std::rethrow_exception(error);
+  if ((stopped_at >= 0 && stopped_at < count) || frontier < count) {
+    // Stopped: the prefix done (a scenario done beyond a gap is dropped: it is walked again on resumption).
+    const int done = stopped_at >= 0 ? std::min(stopped_at, frontier) : frontier;
+    res.stopped = true;
+    res.scenarios.resize(static_cast<std::size_t>(done));
+    res.outcomes.resize(static_cast<std::size_t>(done));
+  }
   res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  if (progress.resume) res.wall_s += progress.resume->wall_s;
   return res;
 }
 
@@ -327,6 +388,26 @@ ControllerKind parse_controller(const std::string& name, bool& reduced) {
   throw InvalidArgument("unknown controller \"" + name + "\"");
 }
 
+// A scenario's results, per strategy, as fault_study_part_json writes them.
+std::vector<ScenarioOutcome> outcomes_of_json(const json& results) {
+  std::vector<ScenarioOutcome> outs;
+  for (const json& x : results) {
+    ScenarioOutcome out;
+    out.completed = x.at("completed").get<bool>();
+    out.steps = x.at("steps").get<int>();
+    out.failure = x.at("failure").get<std::string>();
+    out.mean_pi_position = exact_optional(x.at("mean_pi_position"));
+    out.worst_touchdown_error = exact_optional(x.at("worst_touchdown_error_m"));
+    out.peak_torque = exact_double(x.at("peak_torque_nm"));
+    out.detection_latency = exact_optional(x.at("detection_latency_s"));
+    out.detected_correctly = x.at("detected_correctly").get<bool>();
+    out.fault_reached = x.at("fault_reached").get<bool>();
+    out.false_alarms = x.at("false_alarms").get<int>();
+    outs.push_back(out);
+  }
+  return outs;
+}
+
 }  // namespace
 
 json fault_study_part_json(const FaultStudyResult& r) {
@@ -444,22 +525,7 @@ FaultStudyResult fault_study_from_parts(const std::vector<json>& parts) {
           throw InvalidArgument(part_name(k) + ": scenario " + std::to_string(index) + " has " +
                                 std::to_string(results.size()) + " results for " + std::to_string(o.strategies.size()) +
                                 " strategies");
-        std::vector<ScenarioOutcome> outs;
-        for (const json& x : results) {
-          ScenarioOutcome out;
-          out.completed = x.at("completed").get<bool>();
-          out.steps = x.at("steps").get<int>();
-          out.failure = x.at("failure").get<std::string>();
-          out.mean_pi_position = exact_optional(x.at("mean_pi_position"));
-          out.worst_touchdown_error = exact_optional(x.at("worst_touchdown_error_m"));
-          out.peak_torque = exact_double(x.at("peak_torque_nm"));
-          out.detection_latency = exact_optional(x.at("detection_latency_s"));
-          out.detected_correctly = x.at("detected_correctly").get<bool>();
-          out.fault_reached = x.at("fault_reached").get<bool>();
-          out.false_alarms = x.at("false_alarms").get<int>();
-          outs.push_back(out);
-        }
-        res.outcomes.push_back(std::move(outs));
+        res.outcomes.push_back(outcomes_of_json(results));
         ++expected;
       }
       if (const auto t = p.find("timings"); t != p.end()) {
@@ -475,6 +541,49 @@ FaultStudyResult fault_study_from_parts(const std::vector<json>& parts) {
     throw InvalidArgument("merge: the parts end at scenario " + std::to_string(expected) + " of " +
                           std::to_string(o.scenarios) + ": scenarios [" + std::to_string(expected) + ", " +
                           std::to_string(o.scenarios) + ") are in no part");
+  return res;
+}
+
+FaultStudyResult fault_study_resume_part(const json& p, const FaultStudyOptions& o, const std::string& what) {
+  const auto refuse = [&](const std::string& why) { return InvalidArgument(what + ": " + why); };
+  for (const char* key : {"inputs", "range", "joints", "outcomes"})
+    if (!p.is_object() || !p.contains(key)) throw refuse(std::string("not a part of a fault study (no ") + key + ")");
+  const json inputs = fault_study_inputs_json(o);
+  for (auto it = inputs.begin(); it != inputs.end(); ++it)
+    if (!p.at("inputs").is_object() || p.at("inputs").value(it.key(), json()) != *it)
+      throw refuse("its inputs." + it.key() + " differ from this study's");
+  const int begin = o.range_begin, end = o.range_end == 0 ? o.scenarios : o.range_end;
+  FaultStudyResult res;
+  res.options = o;
+  try {
+    const int from = p.at("range").at(0).get<int>(), to = p.at("range").at(1).get<int>();
+    if (from != begin || to < from || to > end)
+      throw refuse("its scenarios [" + std::to_string(from) + ", " + std::to_string(to) +
+                   ") are not the first of this study's [" + std::to_string(begin) + ", " + std::to_string(end) + ")");
+    if (p.at("outcomes").size() != static_cast<std::size_t>(to - from))
+      throw refuse("its range and its outcomes do not agree");
+    res.joints = p.at("joints").get<std::vector<std::string>>();
+    if (res.joints.empty()) throw refuse("no joints");
+    int expected = from;
+    for (const json& sc : p.at("outcomes")) {
+      const int index = sc.at("index").get<int>();
+      if (index != expected++) throw refuse("its outcomes are not in the range's order");
+      res.scenarios.push_back(draw(index, o.seed, res.joints, o.walk.walk.steps, o.walk.walk.step.ssp));
+      if (to_string(res.scenarios.back().fault) != sc.at("fault").get<std::string>())
+        throw refuse("scenario " + std::to_string(index) + "'s fault is " + sc.at("fault").get<std::string>() +
+                     ", the seed draws " + to_string(res.scenarios.back().fault));
+      if (sc.at("results").size() != o.strategies.size())
+        throw refuse("scenario " + std::to_string(index) + " has " + std::to_string(sc.at("results").size()) +
+                     " results for " + std::to_string(o.strategies.size()) + " strategies");
+      res.outcomes.push_back(outcomes_of_json(sc.at("results")));
+    }
+    if (const auto t = p.find("timings"); t != p.end() && t->is_object()) {
+      res.wall_s = t->value("wall_s", 0.0), res.design_s = t->value("design_s", 0.0);
+      res.simulate_s = t->value("simulate_s", 0.0), res.detect_s = t->value("detect_s", 0.0);
+    }
+  } catch (const json::exception& e) {
+    throw refuse(std::string("malformed (") + e.what() + ")");
+  }
   return res;
 }
 

@@ -8,7 +8,9 @@
 // exactly: scenario k is drawn from the seed and k alone.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -64,12 +66,34 @@ struct FaultStudyResult {
   std::vector<MjlsReport> mjls;                        ///< the MJLS designs' iterations and residuals
   double design_s = 0, simulate_s = 0, detect_s = 0, wall_s = 0;
   int threads = 1;
+  /// Stopped (FaultStudyProgress): `scenarios` and `outcomes` hold only the range's first ones, done.
+  bool stopped = false;
+  int resumed = 0;  ///< of `scenarios`, those taken from FaultStudyProgress::resume
+  int walked = 0;   ///< scenarios walked by this run (none resumed; a stopped run's beyond its prefix too)
+};
+
+/// Checkpoints and resumption: the range's scenarios in chunks of `chunk`, counted from the first
+/// scenario not resumed, and a call of `on_chunk` after each, in order, with what is done so far.
+/// The results are those of a run without it, to the bit, whatever the chunks and the threads.
+struct FaultStudyProgress {
+  int chunk = 0;  ///< scenarios per chunk, ≥ 1 (0: no chunks, on_chunk unused)
+  /// Called with the range's first scenarios, all done, after each chunk (under the study's lock:
+  /// the workers wait). Returning false stops the study there: its result holds exactly those.
+  std::function<bool(const FaultStudyResult& done)> on_chunk;
+  /// The range's first scenarios done by an earlier run (fault_study_resume_part): not walked again.
+  const FaultStudyResult* resume = nullptr;
+  /// Set (a signal handler): no scenario is started any more; the result holds the range's first
+  /// scenarios that were done, a prefix that need not end at a chunk.
+  const std::atomic<bool>* stop = nullptr;
 };
 
 /// Draws the scenarios (deterministic in the seed) and walks them. Throws InvalidArgument for bad
 /// options (scenarios < 1, no strategy, threads < 0, an empty range or one outside [0, scenarios), a bad
 /// walk) and NoSolution when a strategy's designs for the fault-free walk have no stabilizing solution.
 FaultStudyResult run_fault_study(const FaultStudyOptions& options);
+/// With checkpoints (on_chunk), resumption and stopping; throws InvalidArgument as well for a chunk
+/// < 0 or a `resume` that is not the first scenarios of the range (other joints, other indices).
+FaultStudyResult run_fault_study(const FaultStudyOptions& options, const FaultStudyProgress& progress);
 
 /// The study as JSON: scenarios, seed, steps, model, the nominal controller (controller, and the
 /// TV-LQR's and MPC's settings: experiment_json.h's add_controller_json), joints, strategies (per strategy: name,
@@ -109,6 +133,13 @@ nlohmann::json fault_study_part_json(const FaultStudyResult& result);
 /// if the parts' inputs, joints or MJLS reports differ, a part is malformed, or their ranges do not
 /// tile [0, scenarios) (a gap or an overlap).
 FaultStudyResult fault_study_from_parts(const std::vector<nlohmann::json>& parts);
+
+/// The first scenarios of the options' range, done, from a part (fault_study_part_json) of that
+/// study, for FaultStudyProgress::resume: its range must begin at the options' range_begin and end
+/// within the range, its inputs hold fault_study_inputs_json(options) (extra keys are ignored), its
+/// faults are those the seed draws. Throws InvalidArgument, prefixed by `what`, naming what differs.
+FaultStudyResult fault_study_resume_part(const nlohmann::json& part, const FaultStudyOptions& options,
+                                         const std::string& what);
 
 /// The heat map (SVG) of strategy s: walks completed by joint × fault time.
 std::string fault_heat_map_svg(const FaultStudyResult& result, std::size_t strategy);
