@@ -3,7 +3,10 @@
 // heat map per strategy. `faults --shard i/N --shard-out FILE` walks a block of the scenarios only
 // and writes its raw results; `merge FILE…` rebuilds the whole study from them.
 #include <algorithm>
+#include <atomic>
+#include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -134,6 +137,64 @@ nlohmann::json value_at(const nlohmann::json& root, const std::string& path) {
   return *v;
 }
 
+constexpr const char* kCheckpointFormat = "bipedlqr faults checkpoint";
+constexpr int kCheckpointFormatVersion = 1;
+
+// Provenance beyond the options, in a shard's and a checkpoint's inputs: the build, and the
+// model's content (a --model-file's).
+nlohmann::json provenance_inputs(const FaultStudyOptions& o) {
+  nlohmann::json in = fault_study_inputs_json(o);
+  in["bipedlqr_version"] = BIPEDLQR_VERSION;
+  in["model_hash"] = find_model(o.walk.walk.step.model).content_hash;
+  return in;
+}
+
+// The checkpoint of a run's range [begin, end): a part (fault_study_part_json) of the scenarios done.
+std::string checkpoint_text(const FaultStudyResult& done, int begin, int end) {
+  nlohmann::json doc = fault_study_part_json(done);
+  doc["format"] = kCheckpointFormat;
+  doc["format_version"] = kCheckpointFormatVersion;
+  doc["inputs"] = provenance_inputs(done.options);
+  doc["study_range"] = {begin, end};
+  return doc.dump(1) + "\n";
+}
+
+// The scenarios done that a checkpoint holds, for --resume: refuses, naming the file, one that is not
+// a checkpoint, or of other inputs (naming the key) or another range (--shard).
+FaultStudyResult read_checkpoint(const std::string& path, const FaultStudyOptions& o, int begin, int end) {
+  const std::string text = read_input(path, "--checkpoint");
+  const auto refuse = [&](const std::string& why) { return InvalidArgument("--resume: " + path + ": " + why); };
+  nlohmann::json doc;
+  try {
+    doc = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception&) {
+    throw refuse("not a checkpoint file (not JSON; `bipedlqr faults --checkpoint FILE` writes them)");
+  }
+  if (!doc.is_object() || doc.value("format", "") != kCheckpointFormat)
+    throw refuse("not a checkpoint file (no \"format\": \"" + std::string(kCheckpointFormat) +
+                 "\"; `bipedlqr faults --checkpoint FILE` writes them)");
+  if (doc.value("format_version", 0) != kCheckpointFormatVersion)
+    throw refuse("checkpoint format version " + brief(doc.value("format_version", nlohmann::json())) +
+                 ", this bipedlqr reads version " + std::to_string(kCheckpointFormatVersion));
+  const nlohmann::json mine = provenance_inputs(o);
+  if (const std::string d = first_difference(doc.value("inputs", nlohmann::json()), mine, "inputs"); !d.empty())
+    throw refuse("a checkpoint of another study: " + d + " differs (" +
+                 brief(value_at(doc.value("inputs", nlohmann::json()), d)) + " in the file, " +
+                 brief(value_at(mine, d)) + " in this command)");
+  if (doc.value("study_range", nlohmann::json()) != nlohmann::json{begin, end})
+    throw refuse("a checkpoint of scenarios " + brief(doc.value("study_range", nlohmann::json())) +
+                 ", this command walks [" + std::to_string(begin) + ", " + std::to_string(end) + ") (--shard)");
+  return fault_study_resume_part(doc, o, "--resume: " + path);
+}
+
+std::atomic<bool> g_interrupted{false};
+
+extern "C" void on_stop_signal(int) {
+  g_interrupted.store(true);
+  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C ends the process
+  std::signal(SIGTERM, SIG_DFL);
+}
+
 struct Shard {
   std::string path;
   int index = 0, count = 0;
@@ -166,6 +227,58 @@ Shard read_shard(const std::string& path) {
   return s;
 }
 
+// The study, with --checkpoint, --resume and --stop-after-chunks: a stopped run (those or Ctrl-C,
+// SIGTERM) has written the scenarios done to the checkpoint and said so on stderr.
+FaultStudyResult run_study(const FaultsArgs& a, const FaultStudyOptions& o) {
+  if (a.checkpoint.empty()) return run_fault_study(o);
+  const int begin = o.range_begin, end = o.range_end == 0 ? o.scenarios : o.range_end;
+  FaultStudyResult done;
+  FaultStudyProgress progress;
+  if (a.resume) {
+    if (std::filesystem::exists(a.checkpoint)) {
+      done = read_checkpoint(a.checkpoint, o, begin, end);
+      progress.resume = &done;
+    } else {
+      std::fprintf(stderr, "faults: no checkpoint %s yet: starting afresh\n", a.checkpoint.c_str());
+    }
+  }
+  const int resumed = static_cast<int>(done.scenarios.size());
+  std::fprintf(stderr, "faults: %d of %d scenarios resumed from %s, %d to run now\n", resumed, end - begin,
+               a.checkpoint.c_str(), end - begin - resumed);
+  // Chunks of the whole range (not of what is left), so that a resumed run checkpoints as often.
+  progress.chunk = a.checkpoint_every > 0 ? a.checkpoint_every : std::max(1, (end - begin + 19) / 20);
+  int chunks = 0;
+  progress.on_chunk = [&](const FaultStudyResult& d) {
+    write_file(a.checkpoint, checkpoint_text(d, begin, end));
+    return a.stop_after_chunks == 0 || ++chunks < a.stop_after_chunks;
+  };
+  g_interrupted = false;
+  progress.stop = &g_interrupted;
+  const auto previous_int = std::signal(SIGINT, on_stop_signal);
+  const auto previous_term = std::signal(SIGTERM, on_stop_signal);
+  const auto restore = [&] { std::signal(SIGINT, previous_int), std::signal(SIGTERM, previous_term); };
+  FaultStudyResult r;
+  try {
+    r = run_fault_study(o, progress);
+    // A signal stops at the prefix done, which may pass the last chunk: written too. Restored only
+    // after: a Ctrl-C while the checkpoint is written must not cut it short (it is atomic anyway).
+    if (r.stopped) write_file(a.checkpoint, checkpoint_text(r, begin, end));
+  } catch (...) {
+    restore();
+    throw;
+  }
+  restore();
+  // Counted by the study as it walks: what tests read to see that the resumed scenarios were not walked again.
+  std::fprintf(stderr, "faults: %d scenarios walked by this run\n", r.walked);
+  if (r.stopped)
+    std::fprintf(stderr,
+                 "faults: %s; %zu of the scenarios [%d, %d) are done and in %s: the same command with --resume "
+                 "walks the rest\n",
+                 g_interrupted ? "interrupted" : ("stopped after " + std::to_string(chunks) + " chunks").c_str(),
+                 r.scenarios.size(), begin, end, a.checkpoint.c_str());
+  return r;
+}
+
 }  // namespace
 
 Command add_faults_command(CLI::App& root) {
@@ -180,6 +293,15 @@ Command add_faults_command(CLI::App& root) {
   c->add_option("--shard", a->shard,
                 "walk only shard i of N (1-based): a contiguous block of the scenarios, written to --shard-out");
   c->add_option("--shard-out", a->shard_out, "write the shard's raw results here (JSON) for `bipedlqr merge`");
+  c->add_option("--checkpoint", a->checkpoint,
+                "rewrite this file (atomically) with the scenarios done after every chunk of them, for --resume");
+  add_number_option(c, "--checkpoint-every", a->checkpoint_every,
+                    "scenarios per chunk of --checkpoint (0: a twentieth of those walked, at least 1)", {0, 1e6});
+  c->add_flag("--resume", a->resume,
+              "walk only the scenarios the --checkpoint file does not hold (none there yet: start afresh)");
+  // For tests and demonstrations: a deterministic interruption, as Ctrl-C after that chunk.
+  add_number_option(c, "--stop-after-chunks", a->stop_after_chunks,
+                    "stop (exit 130) once N chunks of this run are in the --checkpoint file", {0, 1e6});
   return {c, [a] {
             const bool sharded = !a->shard.empty() || !a->shard_out.empty();
             if (sharded) {
@@ -190,13 +312,20 @@ Command add_faults_command(CLI::App& root) {
                                       "prints it (--json) and draws its heat maps (--svg)");
               check_output_file(a->shard_out, "--shard-out");
             }
+            if (a->checkpoint.empty() && (a->resume || a->checkpoint_every || a->stop_after_chunks))
+              throw InvalidArgument(std::string(a->resume             ? "--resume"
+                                                : a->checkpoint_every ? "--checkpoint-every"
+                                                                      : "--stop-after-chunks") +
+                                    ": give --checkpoint FILE");
+            if (!a->checkpoint.empty()) check_output_file(a->checkpoint, "--checkpoint");
             const auto [index, count] = a->shard.empty() ? std::pair{1, 1} : parse_shard(a->shard, a->scenarios);
             if (!a->svg.empty()) check_output_directory(a->svg, "--svg");
             if (!a->gait_file.empty() && a->gait_file != "thesis") check_input_file(a->gait_file, "--gait");
             resolve_model_source(a->model, a->model_file, a->model_lib);
             FaultStudyOptions o = make_fault_study_options(*a);
             std::tie(o.range_begin, o.range_end) = fault_study_shard_range(o.scenarios, index, count);
-            const FaultStudyResult r = run_fault_study(o);
+            const FaultStudyResult r = run_study(*a, o);
+            if (r.stopped) return kExitInterrupted;
             if (!sharded) {
               write_study(r, a->json_out, a->svg, r.threads == 1 ? "1 thread" : std::to_string(r.threads) + " threads");
               return 0;
@@ -207,8 +336,7 @@ Command add_faults_command(CLI::App& root) {
             doc["shard"] = {
                 {"index", index}, {"count", count}, {"scenario_begin", o.range_begin}, {"scenario_end", o.range_end}};
             // Provenance beyond the options: the build, and the model's content (a --model-file's).
-            doc["inputs"]["bipedlqr_version"] = BIPEDLQR_VERSION;
-            doc["inputs"]["model_hash"] = find_model(o.walk.walk.step.model).content_hash;
+            doc["inputs"] = provenance_inputs(o);
             write_file(a->shard_out, doc.dump(1) + "\n");
             std::printf("shard %d/%d: scenarios %d–%d of %d (%zu walks, %.2f s) written to %s\n", index, count,
                         o.range_begin, o.range_end - 1, o.scenarios, r.scenarios.size() * o.strategies.size(), r.wall_s,

@@ -18,6 +18,11 @@ struct FaultsArgs : WalkArgs {
   unsigned long seed = 1;
   std::string strategies = "none,switch,mjls,switch+brakes,mjls+brakes";
   std::string shard, shard_out;  ///< the command's --shard i/N and --shard-out FILE
+  /// The command's --checkpoint FILE, --checkpoint-every K (scenarios per chunk; 0: a twentieth of
+  /// the scenarios walked, at least 1), --resume and --stop-after-chunks N (0: never).
+  std::string checkpoint;
+  int checkpoint_every = 0, stop_after_chunks = 0;
+  bool resume = false;
 };
 
 /// The options of `faults` but its outputs: --scenarios, --seed, --strategies, --threads,

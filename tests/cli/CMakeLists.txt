@@ -72,3 +72,11 @@ target_compile_definitions(test_dare_cli PRIVATE BIPEDLQR_EXE="$<TARGET_FILE:bip
   WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/work-dare")
 add_test(NAME cli.dare COMMAND test_dare_cli)
 set_tests_properties(cli.dare PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
+
+# faults --checkpoint and --resume.
+add_executable(test_faults_resume_cli test_faults_resume_cli.cpp)
+target_link_libraries(test_faults_resume_cli PRIVATE bipedlqr_doctest_main bipedlqr_common nlohmann_json::nlohmann_json)
+add_dependencies(test_faults_resume_cli bipedlqr)
+target_compile_definitions(test_faults_resume_cli PRIVATE BIPEDLQR_EXE="$<TARGET_FILE:bipedlqr>"
+  WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/work-faults-resume")
+add_test(NAME cli.faults_resume COMMAND test_faults_resume_cli)
