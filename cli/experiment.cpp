@@ -122,7 +122,7 @@ ExperimentSpec make_spec(const ExperimentArgs& a) {
   if (a.fall_detection != "on" && a.fall_detection != "off")
     throw InvalidArgument("--fall-detection: '" + a.fall_detection + "' is not one of on, off");
   s.detect_falls = a.fall_detection == "on";
-  if (!a.min_hip_height.empty()) s.min_hip_height = parse_number(a.min_hip_height, "--min-hip-height");
+  if (!a.min_hip_height.empty()) s.min_hip_height = parse_number(a.min_hip_height, "--min-hip-height", kPositive);
   s.feedforward = a.feedforward;
   const GroundKind ground = parse_ground_kind(a.ground, "--ground");
   if (ground == GroundKind::compliant) {

@@ -1,6 +1,8 @@
 #include "cli/walk_args.h"
 
 #include <cmath>
+#include <string>
+#include <utility>
 
 #include "runtime/common/error.h"
 #include "runtime/common/format.h"
@@ -219,6 +221,41 @@ void add_walk_command_options(CLI::App* c, WalkArgs& a) {
               "find the fixed point of the step-to-step map (Newton) and print its Floquet multipliers");
 }
 
+namespace {
+
+// A walk without faults tolerates nothing: an option of the fault tolerance given to it would
+// change nothing, so it is refused rather than ignored.
+void refuse_fault_tolerance_options(const FaultToleranceArgs& ft) {
+  const std::pair<const char*, const std::string*> options[] = {
+      {"--noise-q", &ft.noise_q},
+      {"--noise-qd", &ft.noise_qd},
+      {"--detect-period", &ft.detect_period},
+      {"--threshold", &ft.threshold},
+      {"--noise-margin", &ft.noise_margin},
+      {"--dwell", &ft.dwell},
+      {"--observer-gain", &ft.observer_gain},
+      {"--lock-rate", &ft.lock_rate},
+      {"--blank", &ft.blank},
+      {"--brake-window", &ft.brake_window},
+      {"--brake-release", &ft.brake_release},
+      {"--brake-guard", &ft.brake_guard},
+      {"--bumpless", &ft.bumpless},
+      {"--lock-bucket", &ft.lock_bucket},
+      {"--mjls-fault-rate", &ft.mjls_fault_rate},
+      {"--mjls-brake-rate", &ft.mjls_brake_rate},
+      {"--mjls-release-rate", &ft.mjls_release_rate},
+  };
+  for (const auto& option : options)
+    if (!option.second->empty())
+      throw InvalidArgument(std::string(option.first) +
+                            ": only a fault-tolerant walk reads it (--strategy, or --fault on the full variant "
+                            "with the full, tvlqr or mpc controller)");
+  if (ft.detect != "observer")
+    throw InvalidArgument("--detect: only a fault-tolerant walk reads it (--strategy, or --fault on the full variant)");
+}
+
+}  // namespace
+
 WalkRun run_walk(const WalkArgs& a) {
   WalkRun run;
   if (is_fault_walk(a)) {
@@ -230,6 +267,7 @@ WalkRun run_walk(const WalkArgs& a) {
     run.fault = run_fault_walk(*run.fault_spec);
     return run;
   }
+  refuse_fault_tolerance_options(a.fault_tolerance);
   const WalkSpec spec = make_walk_spec(a);
   Walker walker(spec);
   run.plain = walker.walk();

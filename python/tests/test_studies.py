@@ -255,3 +255,10 @@ def test_the_studies_are_exported():
         names = [line.split()[0].rstrip(":") for line in keywords if line.strip()]
         assert "steps" in names or "max_evals" in names
         assert not {"json", "csv", "svg", "out", "history", "quiet"} & set(names)
+
+
+def test_a_walk_without_fault_tolerance_refuses_its_options():
+    with pytest.raises(ValueError, match="--noise-q: only a fault-tolerant walk reads it"):
+        bipedlqr.walk(steps=1, noise_q=0.01)
+    with pytest.raises(ValueError, match="--min-hip-height"):
+        bipedlqr.simulate(min_hip_height=-5)

@@ -130,10 +130,23 @@ TEST_CASE("walk: bad input exits 2 naming the option") {
                            "--on-failure continue",
                            "--ground bouncy",
                            "--ground compliant --ground-stiffness -1",
-                           "--ground-friction 0.8"}) {
+                           "--ground-friction 0.8",
+                           "--noise-q 0.01",
+                           "--steps 1 --threshold 2",
+                           "--steps 1 --detect oracle",
+                           "--variant right_ssp_free_left_knee --fault free:left_knee@0.3 --brake-window 0.1",
+                           "--min-hip-height -5"}) {
     const cli_test::Run r = run_all(std::string("walk ") + args);
     INFO(args, ": ", r.out);
     CHECK(r.status == 2);
     CHECK(r.out.find("Error") == std::string::npos);  // not a CLI11 or an uncaught exception's banner
   }
+}
+
+TEST_CASE("walk: an option of the fault tolerance on a walk without it is refused, not ignored") {
+  const cli_test::Run r = run_all("walk --steps 1 --noise-q 0.01");
+  CHECK(r.status == 2);
+  CHECK(r.out.find("--noise-q: only a fault-tolerant walk reads it") != std::string::npos);
+  // With a strategy the same option is read.
+  CHECK(run_all("walk --steps 1 --noise-q 0.01 --strategy switch").status == 0);
 }
