@@ -223,7 +223,7 @@ inline void peer_forward_dynamics(const double* q, const double* qd, const doubl
                               u[4], qdd);
 }
 
-void BM_sympy_mass_forcing(benchmark::State& st) {
+void bm_sympy_mass_forcing(benchmark::State& st) {
   const States& s = bench_states();
   double M[n * n], F[n];
   unsigned i = 0;
@@ -236,7 +236,7 @@ void BM_sympy_mass_forcing(benchmark::State& st) {
   }
 }
 
-void BM_sympy_mass_forcing_solve(benchmark::State& st) {
+void bm_sympy_mass_forcing_solve(benchmark::State& st) {
   const States& s = bench_states();
   double M[n * n], F[n], qdd[n];
   unsigned i = 0;
@@ -249,7 +249,7 @@ void BM_sympy_mass_forcing_solve(benchmark::State& st) {
   }
 }
 // The same straight-line LDLᵀ, but as a separate call on the M and F that sympy_peer_mass_forcing stored.
-void BM_sympy_mass_forcing_ldlt_call(benchmark::State& st) {
+void bm_sympy_mass_forcing_ldlt_call(benchmark::State& st) {
   const States& s = bench_states();
   double M[n * n], F[n], qdd[n];
   unsigned i = 0;
@@ -262,7 +262,7 @@ void BM_sympy_mass_forcing_ldlt_call(benchmark::State& st) {
   }
 }
 
-void BM_sympy_forward_dynamics_same_solve(benchmark::State& st) {
+void bm_sympy_forward_dynamics_same_solve(benchmark::State& st) {
   const States& s = bench_states();
   double qdd[n];
   unsigned i = 0;
@@ -308,10 +308,10 @@ void register_benchmarks() {
   reg("right_ssp_free_left_knee/forward_dynamics<double>", bm_forward_dynamics_free_left_knee);
   reg("right_ssp_locked_left_knee/forward_dynamics<double>", bm_forward_dynamics_locked_left_knee);
 #ifdef BIPEDLQR_BENCH_HAVE_SYMPY_PEER
-  reg(kPeerMF, BM_sympy_mass_forcing);
-  reg(kPeerMFS, BM_sympy_mass_forcing_solve);
-  reg(kPeerMFL, BM_sympy_mass_forcing_ldlt_call);
-  reg(kPeerFd, BM_sympy_forward_dynamics_same_solve);
+  reg(kPeerMF, bm_sympy_mass_forcing);
+  reg(kPeerMFS, bm_sympy_mass_forcing_solve);
+  reg(kPeerMFL, bm_sympy_mass_forcing_ldlt_call);
+  reg(kPeerFd, bm_sympy_forward_dynamics_same_solve);
 #endif
 }
 
