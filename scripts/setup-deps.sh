@@ -12,8 +12,9 @@ packages=(
 )
 # The test suite's tools (scripts/test.sh installs them): rsvg-convert renders every SVG the plot
 # tests write; headless Chromium plays the walk animation (SMIL); pytest runs the Python module's
-# tests (python/tests), pandas its to_pandas. Installed with --test.
-test_packages=(librsvg2-bin chromium python3-pytest python3-pandas)
+# tests (python/tests), pandas its to_pandas, SciPy the peer its care is checked against (the drop-in
+# for solve_continuous_are, CAREX). Installed with --test.
+test_packages=(librsvg2-bin chromium python3-pytest python3-pandas python3-scipy)
 # Benchmark peers only (bench/): SLICOT, SymPy and SciPy. Installed with --bench.
 bench_packages=(libslicot-dev libbenchmark-dev python3-sympy python3-scipy)
 # The style check (scripts/check-style.sh) only: clang-format and clang-tidy. Installed with --lint.
