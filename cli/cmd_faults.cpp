@@ -140,6 +140,35 @@ nlohmann::json value_at(const nlohmann::json& root, const std::string& path) {
 constexpr const char* kCheckpointFormat = "bipedlqr faults checkpoint";
 constexpr int kCheckpointFormatVersion = 1;
 
+// The file kinds the study writes for itself: a shard and a checkpoint, each a JSON object with its
+// "format" and "format_version".
+struct FileFormat {
+  const char* kind;    ///< "shard", "checkpoint"
+  const char* format;  ///< the "format" value
+  int version;
+  const char* writer;  ///< the command line that writes such files, for the refusal
+};
+
+// The document of `text` when it is a file of `f`; otherwise throws refuse(why): not JSON, no such
+// "format", another "format_version".
+template <class Refuse>
+nlohmann::json read_format_document(const std::string& text, const FileFormat& f, const Refuse& refuse) {
+  const std::string not_one = std::string("not a ") + f.kind + " file (";
+  const std::string written = std::string("`") + f.writer + "` writes them)";
+  nlohmann::json doc;
+  try {
+    doc = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception&) {
+    throw refuse(not_one + "not JSON; " + written);
+  }
+  if (!doc.is_object() || doc.value("format", "") != f.format)
+    throw refuse(not_one + "no \"format\": \"" + f.format + "\"; " + written);
+  if (doc.value("format_version", 0) != f.version)
+    throw refuse(std::string(f.kind) + " format version " + brief(doc.value("format_version", nlohmann::json())) +
+                 ", this bipedlqr reads version " + std::to_string(f.version));
+  return doc;
+}
+
 // Provenance beyond the options, in a shard's and a checkpoint's inputs: the build, and the
 // model's content (a --model-file's).
 nlohmann::json provenance_inputs(const FaultStudyOptions& o) {
@@ -162,20 +191,10 @@ std::string checkpoint_text(const FaultStudyResult& done, int begin, int end) {
 // The scenarios done that a checkpoint holds, for --resume: refuses, naming the file, one that is not
 // a checkpoint, or of other inputs (naming the key) or another range (--shard).
 FaultStudyResult read_checkpoint(const std::string& path, const FaultStudyOptions& o, int begin, int end) {
-  const std::string text = read_input(path, "--checkpoint");
   const auto refuse = [&](const std::string& why) { return InvalidArgument("--resume: " + path + ": " + why); };
-  nlohmann::json doc;
-  try {
-    doc = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception&) {
-    throw refuse("not a checkpoint file (not JSON; `bipedlqr faults --checkpoint FILE` writes them)");
-  }
-  if (!doc.is_object() || doc.value("format", "") != kCheckpointFormat)
-    throw refuse("not a checkpoint file (no \"format\": \"" + std::string(kCheckpointFormat) +
-                 "\"; `bipedlqr faults --checkpoint FILE` writes them)");
-  if (doc.value("format_version", 0) != kCheckpointFormatVersion)
-    throw refuse("checkpoint format version " + brief(doc.value("format_version", nlohmann::json())) +
-                 ", this bipedlqr reads version " + std::to_string(kCheckpointFormatVersion));
+  const nlohmann::json doc = read_format_document(
+      read_input(path, "--checkpoint"),
+      {"checkpoint", kCheckpointFormat, kCheckpointFormatVersion, "bipedlqr faults --checkpoint FILE"}, refuse);
   const nlohmann::json mine = provenance_inputs(o);
   if (const std::string d = first_difference(doc.value("inputs", nlohmann::json()), mine, "inputs"); !d.empty())
     throw refuse("a checkpoint of another study: " + d + " differs (" +
@@ -204,19 +223,10 @@ struct Shard {
 // Reads a shard file; refuses one that is not a shard of this format, naming the file.
 Shard read_shard(const std::string& path) {
   Shard s{path, 0, 0, {}};
-  const std::string text = read_input(path, "merge");
   const auto refuse = [&](const std::string& why) { return InvalidArgument("merge: " + path + ": " + why); };
-  try {
-    s.doc = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception&) {
-    throw refuse("not a shard file (not JSON; `bipedlqr faults --shard i/N --shard-out FILE` writes them)");
-  }
-  if (!s.doc.is_object() || s.doc.value("format", "") != kShardFormat)
-    throw refuse("not a shard file (no \"format\": \"" + std::string(kShardFormat) +
-                 "\"; `bipedlqr faults --shard i/N --shard-out FILE` writes them)");
-  if (s.doc.value("format_version", 0) != kShardFormatVersion)
-    throw refuse("shard format version " + brief(s.doc.value("format_version", nlohmann::json())) +
-                 ", this bipedlqr reads version " + std::to_string(kShardFormatVersion));
+  s.doc = read_format_document(
+      read_input(path, "merge"),
+      {"shard", kShardFormat, kShardFormatVersion, "bipedlqr faults --shard i/N --shard-out FILE"}, refuse);
   const nlohmann::json& sh = s.doc.value("shard", nlohmann::json());
   if (!sh.is_object() || !sh.value("index", nlohmann::json()).is_number_integer() ||
       !sh.value("count", nlohmann::json()).is_number_integer() || !s.doc.contains("inputs"))
