@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <initializer_list>
+#include <iterator>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -45,6 +46,18 @@ inline nlohmann::json run_json(const std::string& args) {
 
 inline void has_keys(const nlohmann::json& j, std::initializer_list<const char*> keys) {
   for (const char* k : keys) CHECK_MESSAGE(j.contains(k), "missing key " << k);
+}
+
+/// WORK_DIR/<name> (WORK_DIR made if missing).
+inline std::string work_path(const std::string& name) {
+  std::filesystem::create_directories(WORK_DIR);
+  return (std::filesystem::path(WORK_DIR) / name).string();
+}
+
+/// A whole file's text ("" when it cannot be read).
+inline std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
 inline std::string write_temp(const std::string& name, const std::string& content) {

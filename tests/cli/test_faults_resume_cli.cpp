@@ -5,16 +5,16 @@
 #include <doctest/doctest.h>
 
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
 #include "tests/cli/cli_run.h"
 
+using cli_test::read_text;
 using cli_test::run;
 using cli_test::run_all;
+using cli_test::work_path;
 using nlohmann::json;
 namespace fs = std::filesystem;
 
@@ -22,16 +22,6 @@ namespace {
 
 // Small, as the shard tests: 7 scenarios of 2 steps with every strategy.
 const std::string kStudy = "faults --scenarios 7 --seed 5 --steps 2";
-
-std::string work_path(const std::string& name) {
-  fs::create_directories(WORK_DIR);
-  return (fs::path(WORK_DIR) / name).string();
-}
-
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
 
 // stdout and stderr apart: the JSON on stdout, the counts on stderr.
 struct Split {

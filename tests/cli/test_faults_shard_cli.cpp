@@ -4,8 +4,6 @@
 #include <doctest/doctest.h>
 
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <string>
 #include <utility>
 #include <vector>
@@ -14,8 +12,10 @@
 
 #include "tests/cli/cli_run.h"
 
+using cli_test::read_text;
 using cli_test::run;
 using cli_test::run_all;
+using cli_test::work_path;
 using nlohmann::json;
 namespace fs = std::filesystem;
 
@@ -24,19 +24,9 @@ namespace {
 // Small: 7 scenarios of 2 steps with every strategy (the MJLS reports included), in 0.3 s.
 const std::string kStudy = "faults --scenarios 7 --seed 5 --steps 2";
 
-std::string shard_path(const std::string& name) {
-  fs::create_directories(WORK_DIR);
-  return (fs::path(WORK_DIR) / name).string();
-}
-
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
 // Writes shard i/n of `study` to WORK_DIR/<name> and returns its path.
 std::string write_shard(const std::string& study, int i, int n, const std::string& name) {
-  const std::string path = shard_path(name);
+  const std::string path = work_path(name);
   fs::remove(path);
   const auto r = run(study + " --shard " + std::to_string(i) + "/" + std::to_string(n) + " --shard-out " + path);
   REQUIRE_MESSAGE(r.status == 0, "shard " << i << "/" << n << " exited " << r.status);
@@ -114,7 +104,7 @@ TEST_CASE("merge: missing, repeated and foreign shards are refused, naming the f
       {a + " " + of4 + " " + c, {of4, "different N"}},
       {a + " " + not_json, {not_json, "not a shard file"}},
       {other_json, {other_json, "not a shard file"}},
-      {a + " " + shard_path("no-such-shard.json"), {"no-such-shard.json", "cannot read"}},
+      {a + " " + work_path("no-such-shard.json"), {"no-such-shard.json", "cannot read"}},
   };
   for (const auto& c : cases) {
     const std::string& files = c.first;  // CAPTURE cannot name a structured binding
@@ -127,7 +117,7 @@ TEST_CASE("merge: missing, repeated and foreign shards are refused, naming the f
 }
 
 TEST_CASE("faults --shard: bad values and combinations exit 2 with the reason") {
-  const std::string out = " --shard-out " + shard_path("bad.json");
+  const std::string out = " --shard-out " + work_path("bad.json");
   const std::pair<std::string, const char*> cases[] = {
       {"--shard 0/3" + out, "i runs from 1 to N"},
       {"--shard 4/3" + out, "i runs from 1 to N"},
@@ -138,7 +128,7 @@ TEST_CASE("faults --shard: bad values and combinations exit 2 with the reason") 
       {"--shard 1/8" + out, "more shards than the 7 scenarios"},
       {"--shard 1/3", "--shard-out"},
       {"--shard 1/3 --json" + out, "merge"},
-      {"--shard 1/3 --svg " + shard_path("svgs") + out, "merge"},
+      {"--shard 1/3 --svg " + work_path("svgs") + out, "merge"},
   };
   for (const auto& c : cases) {
     const std::string& args = c.first;  // CAPTURE cannot name a structured binding
@@ -148,5 +138,5 @@ TEST_CASE("faults --shard: bad values and combinations exit 2 with the reason") 
     CHECK(r.status == 2);
     CHECK(r.out.find(reason) != std::string::npos);
   }
-  CHECK(!fs::exists(shard_path("bad.json")));
+  CHECK(!fs::exists(work_path("bad.json")));
 }
