@@ -71,6 +71,18 @@ find_package(LAPACKE REQUIRED)
 find_package(NLopt REQUIRED)
 find_package(SuiteSparseLDL REQUIRED)
 
+# Studies over MPI (`faults|sweep|tune --mpi`): on by default where MPI is found (Debian's
+# libopenmpi-dev and openmpi-bin; scripts/setup-deps.sh installs them).
+# Only MPI's C interface is used (from C++: MPI_CXX without the deprecated C++ bindings).
+if(NOT BIPEDLQR_FUZZ)
+  set(MPI_CXX_SKIP_MPICXX ON)
+  find_package(MPI COMPONENTS CXX QUIET)
+endif()
+option(BIPEDLQR_MPI "Build --mpi for faults, sweep and tune (needs MPI: libopenmpi-dev)" ${MPI_CXX_FOUND})
+if(BIPEDLQR_MPI AND NOT MPI_CXX_FOUND)
+  message(FATAL_ERROR "BIPEDLQR_MPI needs MPI (Debian: libopenmpi-dev openmpi-bin), or -DBIPEDLQR_MPI=OFF")
+endif()
+
 include(BipedlqrGenerate)
 # The install layout (cmake/BipedlqrInstall.cmake); the runtime's headers go to include/bipedlqr.
 include(GNUInstallDirs)

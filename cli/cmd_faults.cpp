@@ -16,6 +16,7 @@
 
 #include "cli/cli_common.h"
 #include "cli/faults_args.h"
+#include "cli/mpi_study.h"
 #include "runtime/common/error.h"
 #include "runtime/common/format.h"
 #include "runtime/fault/fault_study.h"
@@ -179,11 +180,11 @@ nlohmann::json provenance_inputs(const FaultStudyOptions& o) {
 }
 
 // The checkpoint of a run's range [begin, end): a part (fault_study_part_json) of the scenarios done.
-std::string checkpoint_text(const FaultStudyResult& done, int begin, int end) {
-  nlohmann::json doc = fault_study_part_json(done);
+std::string checkpoint_text(nlohmann::json part, const FaultStudyOptions& o, int begin, int end) {
+  nlohmann::json doc = std::move(part);
   doc["format"] = kCheckpointFormat;
   doc["format_version"] = kCheckpointFormatVersion;
-  doc["inputs"] = provenance_inputs(done.options);
+  doc["inputs"] = provenance_inputs(o);
   doc["study_range"] = {begin, end};
   return doc.dump(1) + "\n";
 }
@@ -259,7 +260,7 @@ FaultStudyResult run_study(const FaultsArgs& a, const FaultStudyOptions& o) {
   progress.chunk = a.checkpoint_every > 0 ? a.checkpoint_every : std::max(1, (end - begin + 19) / 20);
   int chunks = 0;
   progress.on_chunk = [&](const FaultStudyResult& d) {
-    write_file(a.checkpoint, checkpoint_text(d, begin, end));
+    write_file(a.checkpoint, checkpoint_text(fault_study_part_json(d), o, begin, end));
     return a.stop_after_chunks == 0 || ++chunks < a.stop_after_chunks;
   };
   g_interrupted = false;
@@ -272,7 +273,7 @@ FaultStudyResult run_study(const FaultsArgs& a, const FaultStudyOptions& o) {
     r = run_fault_study(o, progress);
     // A signal stops at the prefix done, which may pass the last chunk: written too. Restored only
     // after: a Ctrl-C while the checkpoint is written must not cut it short (it is atomic anyway).
-    if (r.stopped) write_file(a.checkpoint, checkpoint_text(r, begin, end));
+    if (r.stopped) write_file(a.checkpoint, checkpoint_text(fault_study_part_json(r), o, begin, end));
   } catch (...) {
     restore();
     throw;
@@ -289,6 +290,178 @@ FaultStudyResult run_study(const FaultsArgs& a, const FaultStudyOptions& o) {
   return r;
 }
 
+// The study a command line asks for, checked: its options (the shard's range set) and shard.
+struct StudyPlan {
+  FaultStudyOptions options;
+  int shard_index = 1, shard_count = 1;
+};
+
+// `check_outputs`: the output paths too (under MPI only rank 0 writes, and checks them).
+StudyPlan plan_study(const FaultsArgs& a, bool check_outputs) {
+  const bool sharded = !a.shard.empty() || !a.shard_out.empty();
+  if (sharded) {
+    if (a.shard_out.empty()) throw InvalidArgument("--shard: give --shard-out FILE for its results");
+    if (a.json_out || !a.svg.empty())
+      throw InvalidArgument(std::string(a.json_out ? "--json" : "--svg") +
+                            ": a shard has part of the study; `bipedlqr merge` of the shard files "
+                            "prints it (--json) and draws its heat maps (--svg)");
+    if (check_outputs) check_output_file(a.shard_out, "--shard-out");
+  }
+  if (a.checkpoint.empty() && (a.resume || a.checkpoint_every || a.stop_after_chunks))
+    throw InvalidArgument(std::string(a.resume             ? "--resume"
+                                      : a.checkpoint_every ? "--checkpoint-every"
+                                                           : "--stop-after-chunks") +
+                          ": give --checkpoint FILE");
+  if (!a.checkpoint.empty() && check_outputs) check_output_file(a.checkpoint, "--checkpoint");
+  StudyPlan plan;
+  std::tie(plan.shard_index, plan.shard_count) = a.shard.empty() ? std::pair{1, 1} : parse_shard(a.shard, a.scenarios);
+  if (!a.svg.empty() && check_outputs) check_output_directory(a.svg, "--svg");
+  if (!a.gait_file.empty() && a.gait_file != "thesis") check_input_file(a.gait_file, "--gait");
+  FaultsArgs resolved = a;
+  resolve_model_source(resolved.model, resolved.model_file, resolved.model_lib);
+  plan.options = make_fault_study_options(resolved);
+  std::tie(plan.options.range_begin, plan.options.range_end) =
+      fault_study_shard_range(plan.options.scenarios, plan.shard_index, plan.shard_count);
+  return plan;
+}
+
+// The shard file of a run (`part`: its scenarios, fault_study_part_json) and its line on stdout.
+void write_shard(const FaultsArgs& a, const StudyPlan& plan, nlohmann::json part, double wall_s) {
+  const FaultStudyOptions& o = plan.options;
+  nlohmann::json doc = std::move(part);
+  const std::size_t walks = doc["outcomes"].size() * o.strategies.size();
+  doc["format"] = kShardFormat;
+  doc["format_version"] = kShardFormatVersion;
+  doc["shard"] = {{"index", plan.shard_index},
+                  {"count", plan.shard_count},
+                  {"scenario_begin", o.range_begin},
+                  {"scenario_end", o.range_end}};
+  // Provenance beyond the options: the build, and the model's content (a --model-file's).
+  doc["inputs"] = provenance_inputs(o);
+  write_file(a.shard_out, doc.dump(1) + "\n");
+  std::printf("shard %d/%d: scenarios %d–%d of %d (%zu walks, %.2f s) written to %s\n", plan.shard_index,
+              plan.shard_count, o.range_begin, o.range_end - 1, o.scenarios, walks, wall_s, a.shard_out.c_str());
+}
+
+// `faults --mpi`: the study as one rank of an MPI job. Rank 0 hands out chunks of the range (of what
+// a checkpoint does not hold), walks chunks itself meanwhile, and rebuilds the study from the
+// chunks' parts in order: the bytes one process prints, whatever the ranks and threads.
+int run_faults_mpi(const FaultsArgs& a) {
+  require_mpi_build("faults");
+#if BIPEDLQR_WITH_MPI
+  distributed::MpiSession session;
+  errors_left_to_root() = !session.root();
+  StudyPlan plan;
+  session.agree([&] {
+    plan = plan_study(a, session.root());
+    if (a.mpi_lose_rank >= session.size())
+      throw InvalidArgument("--mpi-test-lose-rank: no rank " + std::to_string(a.mpi_lose_rank) + " in a job of " +
+                            std::to_string(session.size()));
+  });
+  FaultStudyOptions& o = plan.options;
+  o.threads = rank_threads(a.threads, session);
+  const int begin = o.range_begin, end = o.range_end == 0 ? o.scenarios : o.range_end;
+
+  // Every rank: a chunk's part, designed once per rank (the workspace).
+  FaultStudyWorkspace workspace;
+  int ran = 0;
+  distributed::FarmOptions farm;
+  farm.run = [&](int b, int e) {
+    if (a.mpi_lose_rank > 0 && a.mpi_lose_rank == session.rank() && ++ran == 2) std::raise(SIGKILL);
+    FaultStudyOptions chunk = o;
+    chunk.range_begin = b, chunk.range_end = e;
+    FaultStudyProgress reuse;
+    reuse.workspace = &workspace;
+    if (session.root()) reuse.stop = &g_interrupted;
+    const FaultStudyResult r = run_fault_study(chunk, reuse);
+    return r.stopped ? std::string() : fault_study_part_json(r).dump();  // a stopped chunk is dropped
+  };
+
+  // Rank 0: what a checkpoint holds, then the chunks' parts in order.
+  std::vector<nlohmann::json> parts;
+  int resumed = 0;
+  if (session.root() && a.resume) {
+    if (std::filesystem::exists(a.checkpoint)) {
+      resumed = static_cast<int>(read_checkpoint(a.checkpoint, o, begin, end).scenarios.size());
+      if (resumed > 0) {
+        // The file itself (checked above) is the first part: it holds the MJLS reports.
+        nlohmann::json part = nlohmann::json::parse(read_input(a.checkpoint, "--checkpoint"));
+        for (const char* key : {"format", "format_version", "study_range"}) part.erase(key);
+        part["inputs"] = fault_study_inputs_json(o);
+        parts.push_back(std::move(part));
+      }
+    } else {
+      std::fprintf(stderr, "faults: no checkpoint %s yet: starting afresh\n", a.checkpoint.c_str());
+    }
+  }
+  if (session.root() && !a.checkpoint.empty())
+    std::fprintf(stderr, "faults: %d of %d scenarios resumed from %s, %d to run now\n", resumed, end - begin,
+                 a.checkpoint.c_str(), end - begin - resumed);
+  const int left = end - begin - resumed;
+  farm.begin = begin + resumed, farm.end = end;
+  // A checkpoint's chunks, as without MPI; otherwise about eight chunks per rank (a slow rank
+  // takes fewer), at most 100 scenarios each.
+  farm.chunk = a.checkpoint_every > 0  ? a.checkpoint_every
+               : !a.checkpoint.empty() ? std::max(1, (end - begin + 19) / 20)
+                                       : std::clamp(left / (8 * session.size()), 1, 100);
+  int chunks_done = 0, walked = 0;
+  farm.on_result = [&](int, int b, int e, std::string&& text) {
+    parts.push_back(nlohmann::json::parse(text));
+    walked += e - b;
+    if (!a.checkpoint.empty()) write_file(a.checkpoint, checkpoint_text(fault_study_join_parts(parts), o, begin, end));
+    return a.stop_after_chunks == 0 || ++chunks_done < a.stop_after_chunks;
+  };
+  farm.progress = farm_progress_printer("faults", "scenarios", session.size());
+  g_interrupted = false;
+  farm.stop = &g_interrupted;
+  // Rank 0 keeps the work done when the job is ended (Ctrl-C, or mpirun ending it after a lost rank);
+  // the other ranks end as the signal says.
+  const auto previous_int = session.root() ? std::signal(SIGINT, on_stop_signal) : SIG_DFL;
+  const auto previous_term = session.root() ? std::signal(SIGTERM, on_stop_signal) : SIG_DFL;
+  distributed::FarmReport report;
+  if (left > 0) {
+    report = distributed::run_farm(session, farm);
+  } else if (!session.root()) {
+    return 0;
+  }
+  if (!session.root()) return 0;
+  std::signal(SIGINT, previous_int), std::signal(SIGTERM, previous_term);
+  print_farm_report("faults", report);
+  // Every chunk that came back, kept or not (a stop drops those past it): what tests count.
+  std::fprintf(stderr, "faults: %ld scenarios walked by this run\n", report.items_returned);
+  if (report.stopped) {
+    const int done = resumed + walked;
+    std::string running;
+    for (const auto& [chunk, rank] : report.unfinished)
+      running += (running.empty() ? "" : ", ") + std::string("chunk ") + std::to_string(chunk) + " on rank " +
+                 std::to_string(rank);
+    std::fprintf(stderr, "faults: %s; %d of the scenarios [%d, %d) are done%s%s\n",
+                 report.interrupted ? "interrupted (a signal: mpirun sends one to every rank when it ends a job, "
+                                      "also after it lost a rank — its message names that rank)"
+                                    : ("stopped after " + std::to_string(chunks_done) + " chunks").c_str(),
+                 done, begin, end,
+                 a.checkpoint.empty()
+                     ? ", and lost: no --checkpoint FILE keeps them"
+                     : (" and in " + a.checkpoint + ": the same command with --resume walks the rest").c_str(),
+                 running.empty() ? "" : ("; unfinished: " + running).c_str());
+    if (report.interrupted) session.abandon();  // the other ranks are not waited for
+    return kExitInterrupted;
+  }
+  if (!a.shard_out.empty()) {
+    write_shard(a, plan, fault_study_join_parts(parts), report.wall_s);
+    return 0;
+  }
+  FaultStudyResult r = fault_study_from_parts(parts);
+  r.wall_s = report.wall_s, r.threads = o.threads;
+  write_study(r, a.json_out, a.svg,
+              std::to_string(session.size()) + " MPI ranks × " + std::to_string(o.threads) +
+                  (o.threads == 1 ? " thread" : " threads"));
+  return 0;
+#else
+  (void)a;
+  return 2;
+#endif
+}
 }  // namespace
 
 Command add_faults_command(CLI::App& root) {
@@ -312,45 +485,22 @@ Command add_faults_command(CLI::App& root) {
   // For tests and demonstrations: a deterministic interruption, as Ctrl-C after that chunk.
   add_number_option(c, "--stop-after-chunks", a->stop_after_chunks,
                     "stop (exit 130) once N chunks of this run are in the --checkpoint file", {0, 1e6});
+  add_mpi_flag(c, a->mpi);
+  add_number_option(c, "--mpi-test-lose-rank", a->mpi_lose_rank,
+                    "for tests: rank R dies (SIGKILL) as it ends its second chunk, as a lost node does", {1, 1e6})
+      ->group("");
   return {c, [a] {
-            const bool sharded = !a->shard.empty() || !a->shard_out.empty();
-            if (sharded) {
-              if (a->shard_out.empty()) throw InvalidArgument("--shard: give --shard-out FILE for its results");
-              if (a->json_out || !a->svg.empty())
-                throw InvalidArgument(std::string(a->json_out ? "--json" : "--svg") +
-                                      ": a shard has part of the study; `bipedlqr merge` of the shard files "
-                                      "prints it (--json) and draws its heat maps (--svg)");
-              check_output_file(a->shard_out, "--shard-out");
-            }
-            if (a->checkpoint.empty() && (a->resume || a->checkpoint_every || a->stop_after_chunks))
-              throw InvalidArgument(std::string(a->resume             ? "--resume"
-                                                : a->checkpoint_every ? "--checkpoint-every"
-                                                                      : "--stop-after-chunks") +
-                                    ": give --checkpoint FILE");
-            if (!a->checkpoint.empty()) check_output_file(a->checkpoint, "--checkpoint");
-            const auto [index, count] = a->shard.empty() ? std::pair{1, 1} : parse_shard(a->shard, a->scenarios);
-            if (!a->svg.empty()) check_output_directory(a->svg, "--svg");
-            if (!a->gait_file.empty() && a->gait_file != "thesis") check_input_file(a->gait_file, "--gait");
-            resolve_model_source(a->model, a->model_file, a->model_lib);
-            FaultStudyOptions o = make_fault_study_options(*a);
-            std::tie(o.range_begin, o.range_end) = fault_study_shard_range(o.scenarios, index, count);
+            if (a->mpi) return run_faults_mpi(*a);
+            if (a->mpi_lose_rank) throw InvalidArgument("--mpi-test-lose-rank: only with --mpi");
+            const StudyPlan plan = plan_study(*a, true);
+            const FaultStudyOptions& o = plan.options;
             const FaultStudyResult r = run_study(*a, o);
             if (r.stopped) return kExitInterrupted;
-            if (!sharded) {
+            if (a->shard_out.empty()) {
               write_study(r, a->json_out, a->svg, r.threads == 1 ? "1 thread" : std::to_string(r.threads) + " threads");
               return 0;
             }
-            nlohmann::json doc = fault_study_part_json(r);
-            doc["format"] = kShardFormat;
-            doc["format_version"] = kShardFormatVersion;
-            doc["shard"] = {
-                {"index", index}, {"count", count}, {"scenario_begin", o.range_begin}, {"scenario_end", o.range_end}};
-            // Provenance beyond the options: the build, and the model's content (a --model-file's).
-            doc["inputs"] = provenance_inputs(o);
-            write_file(a->shard_out, doc.dump(1) + "\n");
-            std::printf("shard %d/%d: scenarios %d–%d of %d (%zu walks, %.2f s) written to %s\n", index, count,
-                        o.range_begin, o.range_end - 1, o.scenarios, r.scenarios.size() * o.strategies.size(), r.wall_s,
-                        a->shard_out.c_str());
+            write_shard(*a, plan, fault_study_part_json(r), r.wall_s);
             return 0;
           }};
 }

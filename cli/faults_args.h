@@ -23,6 +23,8 @@ struct FaultsArgs : WalkArgs {
   std::string checkpoint;
   int checkpoint_every = 0, stop_after_chunks = 0;
   bool resume = false;
+  bool mpi = false;       ///< --mpi: one rank of an MPI job (cli/mpi_study.h)
+  int mpi_lose_rank = 0;  ///< --mpi-test-lose-rank R (0: none), a test's lost rank
 };
 
 /// The options of `faults` but its outputs: --scenarios, --seed, --strategies, --threads,

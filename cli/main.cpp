@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/cli_common.h"
+#include "cli/mpi_study.h"
 #include "runtime/common/error.h"
 #include "runtime/model/model_registry.h"
 #include "runtime/preset/thesis.h"
@@ -59,6 +60,12 @@ void print_variants(const Model& m) {
   }
 }
 
+// The error on stderr, once per job: an MPI rank other than 0 leaves it to rank 0 (--mpi).
+int report_error(const std::exception& e, int status) {
+  if (!cli::errors_left_to_root()) std::cerr << "bipedlqr: " << e.what() << "\n";
+  return status;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -86,6 +93,7 @@ int main(int argc, char** argv) {
   commands.insert(commands.begin(), cli::add_gait_design_command(*commands.front().app));
 
   cli::refuse_empty_values(app);
+  cli::leave_errors_to_root_of_launcher(argc, argv);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -95,8 +103,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::cerr << "bipedlqr: " << e.what() << "\n";
-    return 2;
+    return report_error(e, 2);
   }
 
   try {
@@ -128,17 +135,13 @@ int main(int argc, char** argv) {
       if (as_json) std::cout << all.dump(2) << "\n";
     }
   } catch (const InvalidArgument& e) {
-    std::cerr << "bipedlqr: " << e.what() << "\n";
-    return 2;
+    return report_error(e, 2);
   } catch (const IoError& e) {
-    std::cerr << "bipedlqr: " << e.what() << "\n";
-    return 2;
+    return report_error(e, 2);
   } catch (const NoSolution& e) {
-    std::cerr << "bipedlqr: " << e.what() << "\n";
-    return 3;
+    return report_error(e, 3);
   } catch (const std::exception& e) {
-    std::cerr << "bipedlqr: " << e.what() << "\n";
-    return 1;
+    return report_error(e, 1);
   }
   return 0;
 }

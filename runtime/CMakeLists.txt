@@ -33,6 +33,10 @@ foreach(stage riccati gait metrics plot linearize simulate walk report control e
   endif()
 endforeach()
 
+if(BIPEDLQR_MPI)
+  add_subdirectory(distributed)
+endif()
+
 # Every stage in one target (installed as bipedlqr::runtime).
 add_library(bipedlqr_runtime INTERFACE)
 target_link_libraries(bipedlqr_runtime INTERFACE bipedlqr_riccati bipedlqr_gait bipedlqr_metrics bipedlqr_plot

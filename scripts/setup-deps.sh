@@ -9,6 +9,7 @@ packages=(
   libsuitesparse-dev libnlopt-cxx-dev libsundials-dev
   libtomlplusplus-dev libcli11-dev nlohmann-json3-dev doctest-dev
   python3-dev pybind11-dev python3-numpy
+  libopenmpi-dev openmpi-bin
 )
 # The test suite's tools (scripts/test.sh installs them): rsvg-convert renders every SVG the plot
 # tests write; headless Chromium plays the walk animation (SMIL); pytest runs the Python module's

@@ -67,6 +67,20 @@ ScenarioOutcome outcome_of(const FaultWalkResult& r) {
 
 }  // namespace
 
+struct FaultStudyWorkspace::Impl {
+  struct Thread {
+    std::unique_ptr<Walker> walker;
+    std::unique_ptr<ModeControllers> controllers;  // designs for `walker`
+  };
+  std::string inputs;  // fault_study_inputs_json of the options designed for; empty: none yet
+  std::vector<std::string> joints;
+  std::vector<MjlsReport> mjls;
+  std::vector<std::unique_ptr<Thread>> threads;
+};
+
+FaultStudyWorkspace::FaultStudyWorkspace() : impl(std::make_unique<Impl>()) {}
+FaultStudyWorkspace::~FaultStudyWorkspace() = default;
+
 FaultStudyResult run_fault_study(const FaultStudyOptions& o) { return run_fault_study(o, FaultStudyProgress{}); }
 
 FaultStudyResult run_fault_study(const FaultStudyOptions& o, const FaultStudyProgress& progress) {
@@ -85,12 +99,17 @@ FaultStudyResult run_fault_study(const FaultStudyOptions& o, const FaultStudyPro
   const int count = end - begin;
   FaultStudyResult res;
   res.options = o;
-  // The fault-free designs, once, in this thread: they check the walk and report the MJLS solves.
-  {
+  // The fault-free designs, once, in this thread (or once per workspace): they check the walk and
+  // report the MJLS solves.
+  FaultStudyWorkspace local;
+  FaultStudyWorkspace::Impl& ws = *(progress.workspace ? progress.workspace : &local)->impl;
+  const std::string inputs = fault_study_inputs_json(o).dump();
+  if (ws.inputs != inputs) {
+    ws.inputs.clear(), ws.threads.clear();
     Walker walker(o.walk.walk);
-    res.joints = failable_joints(walker);
-    if (res.joints.empty()) throw InvalidArgument("faults: no joint of the walk is a joint of both phases");
-    ModeControllers mc(walker, res.joints, o.walk.lock_bucket, o.walk.mjls);
+    ws.joints = failable_joints(walker);
+    if (ws.joints.empty()) throw InvalidArgument("faults: no joint of the walk is a joint of both phases");
+    ModeControllers mc(walker, ws.joints, o.walk.lock_bucket, o.walk.mjls);
     check_detection_options(o.walk.detection, "faults");
     check_brake_options(o.walk.brakes, "faults");
     if (o.walk.walk.step.controller_kind == ControllerKind::mpc)
@@ -102,8 +121,11 @@ FaultStudyResult run_fault_study(const FaultStudyOptions& o, const FaultStudyPro
         else
           mc.lqr(k, FaultMode{});
       }
-    res.mjls = mc.mjls_reports();
+    ws.mjls = mc.mjls_reports();
+    ws.inputs = inputs;
   }
+  res.joints = ws.joints;
+  res.mjls = ws.mjls;
   for (int i = begin; i < end; ++i)
     res.scenarios.push_back(draw(i, o.seed, res.joints, o.walk.walk.steps, o.walk.walk.step.ssp));
   res.outcomes.assign(res.scenarios.size(), std::vector<ScenarioOutcome>(o.strategies.size()));
@@ -160,9 +182,15 @@ FaultStudyResult run_fault_study(const FaultStudyOptions& o, const FaultStudyPro
     }
   };
   const auto stop_asked = [&] { return progress.stop && progress.stop->load(); };
-  auto worker = [&] {
-    Walker walker(o.walk.walk);
-    ModeControllers mc(walker, res.joints, o.walk.lock_bucket, o.walk.mjls);
+  while (ws.threads.size() < static_cast<std::size_t>(res.threads)) {
+    auto slot = std::make_unique<FaultStudyWorkspace::Impl::Thread>();
+    slot->walker = std::make_unique<Walker>(o.walk.walk);
+    slot->controllers = std::make_unique<ModeControllers>(*slot->walker, res.joints, o.walk.lock_bucket, o.walk.mjls);
+    ws.threads.push_back(std::move(slot));
+  }
+  auto worker = [&](int t) {
+    Walker& walker = *ws.threads[static_cast<std::size_t>(t)]->walker;
+    ModeControllers& mc = *ws.threads[static_cast<std::size_t>(t)]->controllers;
     double design = 0, sim = 0, detect = 0;
     for (int i = stop_asked() ? count : next++; i < count; i = stop_asked() ? count : next++) {
       const FaultScenario& sc = res.scenarios[static_cast<std::size_t>(i)];
@@ -200,8 +228,8 @@ FaultStudyResult run_fault_study(const FaultStudyOptions& o, const FaultStudyPro
     res.design_s += design, res.simulate_s += sim, res.detect_s += detect;
   };
   std::vector<std::thread> pool;
-  for (int t = 1; t < res.threads; ++t) pool.emplace_back(worker);
-  worker();
+  for (int t = 1; t < res.threads; ++t) pool.emplace_back(worker, t);
+  worker(0);
   for (std::thread& t : pool) t.join();
   if (error) std::rethrow_exception(error);
   if ((stopped_at >= 0 && stopped_at < count) || frontier < count) {
@@ -542,6 +570,34 @@ FaultStudyResult fault_study_from_parts(const std::vector<json>& parts) {
                           std::to_string(o.scenarios) + ": scenarios [" + std::to_string(expected) + ", " +
                           std::to_string(o.scenarios) + ") are in no part");
   return res;
+}
+
+json fault_study_join_parts(const std::vector<json>& parts) {
+  if (parts.empty()) throw InvalidArgument("faults: no part to join");
+  json whole = parts.front();
+  try {
+    for (std::size_t k = 1; k < parts.size(); ++k) {
+      const json& p = parts[k];
+      const std::string name = "faults: part " + std::to_string(k + 1);
+      for (const char* key : {"inputs", "joints", "mjls"})
+        if (p.value(key, json()) != whole.value(key, json()))
+          throw InvalidArgument(name + "'s " + key + " differ from part 1's");
+      const int from = p.at("range").at(0).get<int>(), end = whole.at("range").at(1).get<int>();
+      if (from != end)
+        throw InvalidArgument(name + " begins at scenario " + std::to_string(from) + ", the parts before it end at " +
+                              std::to_string(end));
+      for (const json& o : p.at("outcomes")) whole["outcomes"].push_back(o);
+      whole["range"][1] = p.at("range").at(1);
+      json& t = whole["timings"];
+      const json& pt = p.at("timings");
+      for (const char* key : {"wall_s", "design_s", "simulate_s", "detect_s"})
+        t[key] = t.value(key, 0.0) + pt.value(key, 0.0);
+      t["threads"] = std::max(t.value("threads", 1), pt.value("threads", 1));
+    }
+  } catch (const json::exception& e) {
+    throw InvalidArgument(std::string("faults: a malformed part (") + e.what() + ")");
+  }
+  return whole;
 }
 
 FaultStudyResult fault_study_resume_part(const json& p, const FaultStudyOptions& o, const std::string& what) {

@@ -11,6 +11,7 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -72,6 +73,20 @@ struct FaultStudyResult {
   int walked = 0;   ///< scenarios walked by this run (none resumed; a stopped run's beyond its prefix too)
 };
 
+/// What a study keeps from one call to the next with the same options, so that a process walking
+/// the chunks of a distributed study one after the other designs once: the fault-free designs and
+/// every thread's walker and design cache (which change no result: they are deterministic). A call
+/// with other options starts it afresh. One call at a time.
+class FaultStudyWorkspace {
+ public:
+  FaultStudyWorkspace();
+  ~FaultStudyWorkspace();
+  FaultStudyWorkspace(const FaultStudyWorkspace&) = delete;
+  FaultStudyWorkspace& operator=(const FaultStudyWorkspace&) = delete;
+  struct Impl;
+  std::unique_ptr<Impl> impl;
+};
+
 /// Checkpoints and resumption: the range's scenarios in chunks of `chunk`, counted from the first
 /// scenario not resumed, and a call of `on_chunk` after each, in order, with what is done so far.
 /// The results are those of a run without it, to the bit, whatever the chunks and the threads.
@@ -85,6 +100,8 @@ struct FaultStudyProgress {
   /// Set (a signal handler): no scenario is started any more; the result holds the range's first
   /// scenarios that were done, a prefix that need not end at a chunk.
   const std::atomic<bool>* stop = nullptr;
+  /// Reused between calls (FaultStudyWorkspace); none: everything is designed for this call.
+  FaultStudyWorkspace* workspace = nullptr;
 };
 
 /// Draws the scenarios (deterministic in the seed) and walks them. Throws InvalidArgument for bad
@@ -133,6 +150,12 @@ nlohmann::json fault_study_part_json(const FaultStudyResult& result);
 /// if the parts' inputs, joints or MJLS reports differ, a part is malformed, or their ranges do not
 /// tile [0, scenarios) (a gap or an overlap).
 FaultStudyResult fault_study_from_parts(const std::vector<nlohmann::json>& parts);
+
+/// Parts (fault_study_part_json) of one study whose ranges follow one another, in that order, as
+/// one part of their whole range: their outcomes in order, timings summed (threads: the largest).
+/// Throws InvalidArgument ("part k", 1-based) when there is none, their inputs, joints or MJLS
+/// reports differ, or a part does not begin where the one before it ends.
+nlohmann::json fault_study_join_parts(const std::vector<nlohmann::json>& parts);
 
 /// The first scenarios of the options' range, done, from a part (fault_study_part_json) of that
 /// study, for FaultStudyProgress::resume: its range must begin at the options' range_begin and end

@@ -80,3 +80,17 @@ add_dependencies(test_faults_resume_cli bipedlqr)
 target_compile_definitions(test_faults_resume_cli PRIVATE BIPEDLQR_EXE="$<TARGET_FILE:bipedlqr>"
   WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/work-faults-resume")
 add_test(NAME cli.faults_resume COMMAND test_faults_resume_cli)
+
+# faults, sweep and tune --mpi under mpirun, on loopback and shared memory only (the container's
+# Open MPI needs its single-copy mechanism off).
+if(BIPEDLQR_MPI)
+  add_executable(test_mpi_cli test_mpi_cli.cpp)
+  target_link_libraries(test_mpi_cli PRIVATE bipedlqr_doctest_main bipedlqr_common nlohmann_json::nlohmann_json)
+  add_dependencies(test_mpi_cli bipedlqr)
+  target_compile_definitions(test_mpi_cli PRIVATE BIPEDLQR_EXE="$<TARGET_FILE:bipedlqr>" MPIEXEC="${MPIEXEC_EXECUTABLE}"
+    WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/work-mpi")
+  add_test(NAME cli.mpi COMMAND test_mpi_cli)
+  set_tests_properties(cli.mpi PROPERTIES ENVIRONMENT
+    "OMPI_MCA_btl=self,vader,tcp;OMPI_MCA_btl_tcp_if_include=lo;OMPI_MCA_oob_tcp_if_include=lo;OMPI_MCA_btl_vader_single_copy_mechanism=none;OMPI_MCA_rmaps_base_oversubscribe=1;OPENBLAS_NUM_THREADS=1"
+    TIMEOUT 600)
+endif()

@@ -60,6 +60,20 @@ inline std::string read_text(const std::string& path) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
+/// stdout and stderr apart (stderr through a file in WORK_DIR).
+struct Split {
+  int status;
+  std::string out, err;
+};
+inline Split run_split_shell(const std::string& cmd) {
+  const std::string err = work_path("stderr.txt");
+  const Run r = run_shell(cmd + " 2>" + err);
+  return {r.status, r.out, read_text(err)};
+}
+inline Split run_split(const std::string& args) { return run_split_shell(std::string(BIPEDLQR_EXE) + " " + args); }
+
+inline bool has(const std::string& text, const std::string& what) { return text.find(what) != std::string::npos; }
+
 inline std::string write_temp(const std::string& name, const std::string& content) {
   std::filesystem::path dir = std::filesystem::path(WORK_DIR);
   std::filesystem::create_directories(dir);

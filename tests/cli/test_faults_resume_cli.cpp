@@ -11,9 +11,11 @@
 
 #include "tests/cli/cli_run.h"
 
+using cli_test::has;
 using cli_test::read_text;
 using cli_test::run;
 using cli_test::run_all;
+using cli_test::run_split;
 using cli_test::work_path;
 using nlohmann::json;
 namespace fs = std::filesystem;
@@ -22,19 +24,6 @@ namespace {
 
 // Small, as the shard tests: 7 scenarios of 2 steps with every strategy.
 const std::string kStudy = "faults --scenarios 7 --seed 5 --steps 2";
-
-// stdout and stderr apart: the JSON on stdout, the counts on stderr.
-struct Split {
-  int status;
-  std::string out, err;
-};
-Split run_split(const std::string& args) {
-  const std::string err = work_path("stderr.txt");
-  const auto r = cli_test::run_shell(std::string(BIPEDLQR_EXE) + " " + args + " 2>" + err);
-  return {r.status, r.out, read_text(err)};
-}
-
-bool has(const std::string& text, const std::string& what) { return text.find(what) != std::string::npos; }
 
 }  // namespace
 

@@ -110,3 +110,45 @@ TEST_CASE("fault study: shards walk the whole study's scenarios and rebuild it t
   bad.range_begin = 0, bad.range_end = 11;
   CHECK_THROWS_AS(run_fault_study(bad), InvalidArgument);
 }
+
+TEST_CASE("fault study: a workspace reused over the chunks of a study changes no result") {
+  const FaultStudyResult whole = run_fault_study(small_study(1));
+  FaultStudyWorkspace workspace;
+  FaultStudyProgress reuse;
+  reuse.workspace = &workspace;
+  std::vector<nlohmann::json> parts;
+  // Chunks out of order, on 2 threads then 1, through the same workspace: its designs are those of
+  // the first call.
+  for (const auto& [b, e, threads] : {std::tuple{6, 10, 2}, std::tuple{0, 3, 1}, std::tuple{3, 6, 2}}) {
+    FaultStudyOptions o = small_study(threads);
+    o.range_begin = b, o.range_end = e;
+    parts.push_back(fault_study_part_json(run_fault_study(o, reuse)));
+  }
+  CHECK(fault_study_json(fault_study_from_parts(parts)).dump() == fault_study_json(whole).dump());
+  // Other options in the same workspace: designed afresh (another seed, the same walk).
+  FaultStudyOptions other = small_study(1);
+  other.seed = 8;
+  CHECK(fault_study_json(run_fault_study(other, reuse)).dump() == fault_study_json(run_fault_study(other)).dump());
+}
+
+TEST_CASE("fault study: parts that follow one another join into the part of their range") {
+  std::vector<nlohmann::json> parts;
+  for (const auto& [b, e] : {std::pair{0, 3}, std::pair{3, 4}, std::pair{4, 10}}) {
+    FaultStudyOptions o = small_study(1);
+    o.range_begin = b, o.range_end = e;
+    parts.push_back(fault_study_part_json(run_fault_study(o)));
+  }
+  const nlohmann::json joined = fault_study_join_parts(parts);
+  CHECK(joined["range"] == nlohmann::json{0, 10});
+  CHECK(joined["outcomes"].size() == 10);
+  CHECK(fault_study_json(fault_study_from_parts({joined})).dump() ==
+        fault_study_json(run_fault_study(small_study(1))).dump());
+  CHECK(fault_study_join_parts({parts[1], parts[2]})["range"] == nlohmann::json{3, 10});
+  CHECK_THROWS_WITH_AS(fault_study_join_parts({parts[0], parts[2]}),
+                       doctest::Contains("part 2 begins at scenario 4, the parts before it end at 3"), InvalidArgument);
+  nlohmann::json other = parts[1];
+  other["joints"] = nlohmann::json::array({"hip"});
+  CHECK_THROWS_WITH_AS(fault_study_join_parts({parts[0], other}), doctest::Contains("part 2's joints differ"),
+                       InvalidArgument);
+  CHECK_THROWS_AS(fault_study_join_parts({}), InvalidArgument);
+}

@@ -1,0 +1,264 @@
+#include "runtime/distributed/work_farm.h"
+
+#include <mpi.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdint>
+#include <cstring>
+#include <exception>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <stdexcept>
+#include <thread>
+
+#include "runtime/common/error.h"
+#include "runtime/distributed/error_transport.h"
+
+namespace bipedlqr::distributed {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// The messages' tags (0 is MpiSession::agree's).
+constexpr int kReady = 1, kResult = 2, kError = 3, kWork = 4, kStop = 5;
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// Waiting by probing and sleeping, not in a blocking call: Open MPI's blocking calls spin on a core,
+// which the rank's own threads (and rank 0's chunk) need. The sleep grows while nothing comes.
+class Backoff {
+ public:
+  void reset() { sleep_us_ = 20; }
+  void wait() {
+    std::this_thread::sleep_for(std::chrono::microseconds(sleep_us_));
+    sleep_us_ = std::min(sleep_us_ * 2, 2000);
+  }
+
+ private:
+  int sleep_us_ = 20;
+};
+
+// A message's bytes: a chunk number, then the payload.
+std::string with_chunk(std::int64_t chunk, const std::string& payload) {
+  std::string bytes(sizeof chunk, '\0');
+  std::memcpy(bytes.data(), &chunk, sizeof chunk);
+  return bytes + payload;
+}
+
+std::int64_t chunk_of(const std::string& bytes) {
+  std::int64_t c = -1;
+  if (bytes.size() >= sizeof c) std::memcpy(&c, bytes.data(), sizeof c);
+  return c;
+}
+
+std::string receive(const MPI_Status& status) {
+  int n = 0;
+  MPI_Get_count(&status, MPI_CHAR, &n);
+  std::string bytes(static_cast<std::size_t>(n), '\0');
+  MPI_Recv(bytes.data(), n, MPI_CHAR, status.MPI_SOURCE, status.MPI_TAG, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+  return bytes;
+}
+
+void send(const std::string& bytes, int to, int tag) {
+  MPI_Send(bytes.data(), static_cast<int>(bytes.size()), MPI_CHAR, to, tag, MPI_COMM_WORLD);
+}
+
+void run_worker(const FarmOptions& o) {
+  send("", 0, kReady);
+  Backoff backoff;
+  for (;;) {
+    int flag = 0;
+    MPI_Status status;
+    MPI_Iprobe(0, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &status);
+    if (!flag) {
+      backoff.wait();
+      continue;
+    }
+    backoff.reset();
+    const std::string bytes = receive(status);
+    if (status.MPI_TAG == kStop) return;
+    std::int64_t work[3] = {0, 0, 0};
+    std::memcpy(work, bytes.data(), std::min(bytes.size(), sizeof work));
+    try {
+      send(with_chunk(work[0], o.run(static_cast<int>(work[1]), static_cast<int>(work[2]))), 0, kResult);
+    } catch (...) {
+      send(with_chunk(work[0], encode_error(std::current_exception())), 0, kError);
+    }
+  }
+}
+
+// Rank 0's own chunk, on a thread of its own.
+struct LocalChunk {
+  std::thread thread;
+  int chunk = -1;
+  std::mutex mu;
+  bool done = false;
+  std::string text;
+  std::exception_ptr error;
+
+  bool busy() const { return chunk >= 0; }
+  void start(const FarmOptions& o, int c, int b, int e) {
+    chunk = c, done = false, text.clear(), error = nullptr;
+    thread = std::thread([this, &o, b, e] {
+      std::string t;
+      std::exception_ptr err;
+      try {
+        t = o.run(b, e);
+      } catch (...) {
+        err = std::current_exception();
+      }
+      const std::lock_guard<std::mutex> lock(mu);
+      text = std::move(t), error = err, done = true;
+    });
+  }
+  bool finished() {
+    const std::lock_guard<std::mutex> lock(mu);
+    return done;
+  }
+  void join() {
+    if (thread.joinable()) thread.join();
+  }
+};
+
+}  // namespace
+
+FarmReport run_farm(const MpiSession& session, const FarmOptions& o) {
+  if (o.begin >= o.end || o.chunk < 1 || !o.run) throw InvalidArgument("run_farm: no items, a chunk < 1 or no run");
+  FarmReport report;
+  if (!session.root()) {
+    run_worker(o);
+    return report;
+  }
+  const Clock::time_point t0 = Clock::now();
+  const int items = o.end - o.begin;
+  const int chunks = (items + o.chunk - 1) / o.chunk;
+  report.chunks = chunks;
+  report.chunks_by_rank.assign(static_cast<std::size_t>(session.size()), 0);
+  const auto range_of = [&](int c) {
+    const int b = o.begin + c * o.chunk;
+    return std::pair{b, std::min(b + o.chunk, o.end)};
+  };
+  int next = 0, delivered = 0;
+  int running_remote = 0;                              // chunks handed to other ranks and not yet back
+  std::map<int, std::string> waiting;                  // results that came before an earlier chunk's
+  std::optional<std::pair<int, std::string>> failure;  // the lowest chunk that failed, its error
+  bool stopping = false;
+  std::vector<int> stopped_ranks;  // told to stop
+  std::map<int, int> running_on;   // chunk → the rank it was handed to, until it is back
+  LocalChunk local;
+  Backoff backoff;
+
+  const auto timed = [&](auto&& f) {
+    const Clock::time_point c0 = Clock::now();
+    f();
+    report.communication_s += seconds_since(c0);
+  };
+  const auto fail = [&](int c, std::string bytes) {
+    if (!failure || c < failure->first) failure = {c, std::move(bytes)};
+    stopping = true;
+  };
+  const auto hand_out = [&](int to) {
+    if (stopping || next >= chunks) {
+      timed([&] { send("", to, kStop); });
+      stopped_ranks.push_back(to);
+      return;
+    }
+    const auto [b, e] = range_of(next);
+    const std::int64_t work[3] = {next, b, e};
+    std::string bytes(sizeof work, '\0');
+    std::memcpy(bytes.data(), work, sizeof work);
+    timed([&] { send(bytes, to, kWork); });
+    running_on[next] = to;
+    ++next, ++running_remote;
+    ++report.chunks_by_rank[static_cast<std::size_t>(to)];
+  };
+  const auto deliver = [&] {
+    // Not once a stop is asked: rank 0's own chunk may then have ended early, with part of its items.
+    const auto stop_asked = [&] { return o.stop && o.stop->load(); };
+    for (auto it = waiting.find(delivered); it != waiting.end() && !stopping && !stop_asked();
+         it = waiting.find(delivered)) {
+      const auto [b, e] = range_of(delivered);
+      const Clock::time_point d0 = Clock::now();
+      bool more = true;
+      try {
+        more = !o.on_result || o.on_result(delivered, b, e, std::move(it->second));
+      } catch (...) {
+        // Rank 0's own error (a checkpoint that cannot be written): the farm winds down as for a chunk's.
+        fail(delivered, encode_error(std::current_exception()));
+        more = true;
+      }
+      report.delivery_s += seconds_since(d0);
+      waiting.erase(it);
+      ++delivered;
+      if (o.progress) {
+        FarmProgress p;
+        p.chunks_done = delivered, p.chunks = chunks;
+        p.items_done = range_of(delivered - 1).second - o.begin, p.items = items;
+        p.elapsed_s = seconds_since(t0);
+        o.progress(p);
+      }
+      if (!more) stopping = true, report.stopped = true;
+    }
+  };
+
+  for (;;) {
+    if (o.stop && o.stop->load() && !report.interrupted) stopping = report.stopped = report.interrupted = true;
+    if (local.busy() && local.finished()) {
+      local.join();
+      running_on.erase(local.chunk);
+      report.items_returned += range_of(local.chunk).second - range_of(local.chunk).first;
+      if (local.error)
+        fail(local.chunk, encode_error(local.error));
+      else
+        waiting.emplace(local.chunk, std::move(local.text));
+      local.chunk = -1;
+      deliver();
+    }
+    if (!local.busy() && !stopping && next < chunks) {
+      const auto [b, e] = range_of(next);
+      local.start(o, next, b, e);
+      running_on[next] = 0;
+      ++next;
+      ++report.chunks_by_rank[0];
+    }
+    int flag = 0;
+    MPI_Status status;
+    timed([&] { MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &status); });
+    if (flag) {
+      backoff.reset();
+      std::string bytes;
+      timed([&] { bytes = receive(status); });
+      const int from = status.MPI_SOURCE;
+      if (status.MPI_TAG == kResult || status.MPI_TAG == kError) {
+        const int c = static_cast<int>(chunk_of(bytes));
+        running_on.erase(c);
+        if (status.MPI_TAG == kResult) report.items_returned += range_of(c).second - range_of(c).first;
+      }
+      if (status.MPI_TAG == kResult) {
+        --running_remote;
+        report.bytes_received += bytes.size();
+        waiting.emplace(static_cast<int>(chunk_of(bytes)), bytes.substr(sizeof(std::int64_t)));
+        deliver();
+      } else if (status.MPI_TAG == kError) {
+        --running_remote;
+        fail(static_cast<int>(chunk_of(bytes)), bytes.substr(sizeof(std::int64_t)));
+      }
+      hand_out(from);
+      continue;
+    }
+    const bool all_told = static_cast<int>(stopped_ranks.size()) == session.size() - 1;
+    if (report.interrupted && !local.busy()) break;  // the others are not waited for
+    if (!local.busy() && running_remote == 0 && all_told && (stopping || delivered == chunks)) break;
+    backoff.wait();
+  }
+  report.chunks_done = delivered;
+  report.unfinished.assign(running_on.begin(), running_on.end());
+  report.wall_s = seconds_since(t0);
+  if (failure) throw_encoded(failure->second, "");
+  return report;
+}
+
+}  // namespace bipedlqr::distributed

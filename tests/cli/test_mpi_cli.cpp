@@ -1,0 +1,123 @@
+// `faults|sweep|tune --mpi` under mpirun on this machine (loopback and shared memory only): the
+// bytes one process prints, for 2 and 3 ranks (3 oversubscribed on 2 cores); a study stopped under
+// MPI and resumed; a lost rank, which fails the run with what was done kept in the checkpoint; an
+// error reported once. MPIEXEC comes from CMake; as root, Open MPI needs --allow-run-as-root.
+#include <unistd.h>
+
+#include <doctest/doctest.h>
+
+#include <filesystem>
+#include <string>
+
+#include "tests/cli/cli_run.h"
+
+using cli_test::has;
+using cli_test::read_text;
+using cli_test::run_split;
+using cli_test::run_split_shell;
+using cli_test::work_path;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string mpirun(int ranks) {
+  return std::string(MPIEXEC) + (geteuid() == 0 ? " --allow-run-as-root" : "") + " --oversubscribe -np " +
+         std::to_string(ranks) + " " + BIPEDLQR_EXE + " ";
+}
+
+cli_test::Split run_mpi(int ranks, const std::string& args) { return run_split_shell(mpirun(ranks) + args); }
+
+const std::string kStudy = "faults --scenarios 9 --seed 3 --steps 2";
+
+}  // namespace
+
+TEST_CASE("faults --mpi: the bytes of one process on 2 and 3 ranks, whatever the threads") {
+  const auto one = run_split(kStudy + " --json --threads 2");
+  REQUIRE(one.status == 0);
+  for (const auto& job : {std::pair{2, "1"}, std::pair{3, "1"}, std::pair{2, "2"}}) {
+    const int ranks = job.first;
+    const std::string threads = job.second;
+    CAPTURE(ranks);
+    const auto r = run_mpi(ranks, kStudy + " --json --mpi --threads " + threads);
+    REQUIRE_MESSAGE(r.status == 0, r.err);
+    CHECK(r.out == one.out);
+    // Rank 0's summary: every rank was handed chunks.
+    CHECK(has(r.err, std::to_string(ranks) + " ranks, chunks run by rank"));
+    CHECK(has(r.err, "9 scenarios walked by this run"));
+  }
+  // The text report names the job.
+  const auto text = run_mpi(2, kStudy + " --mpi");
+  REQUIRE(text.status == 0);
+  CHECK(has(text.out, "2 MPI ranks"));
+  // A shard walked over MPI is the shard one process writes.
+  const std::string shard_mpi = work_path("mpi-shard.json"), shard_one = work_path("one-shard.json");
+  REQUIRE(run_mpi(3, kStudy + " --mpi --shard 2/3 --shard-out " + shard_mpi).status == 0);
+  REQUIRE(run_split(kStudy + " --shard 2/3 --shard-out " + shard_one).status == 0);
+  const auto strip_timings = [](const std::string& path) {
+    nlohmann::json j = nlohmann::json::parse(read_text(path));
+    j.erase("timings");
+    return j.dump();
+  };
+  CHECK(strip_timings(shard_mpi) == strip_timings(shard_one));
+}
+
+TEST_CASE("faults --mpi: stopped after chunks, resumed on other ranks, equals an uninterrupted run") {
+  const auto whole = run_split(kStudy + " --json");
+  REQUIRE(whole.status == 0);
+  const std::string ck = work_path("mpi-checkpoint.json");
+  fs::remove(ck);
+  const auto stopped =
+      run_mpi(2, kStudy + " --json --mpi --checkpoint " + ck + " --checkpoint-every 2 --stop-after-chunks 2");
+  CHECK(stopped.status == 130);
+  CHECK(stopped.out.empty());  // never a partial study on stdout
+  CHECK(has(stopped.err, "stopped after 2 chunks; 4 of the scenarios [0, 9) are done"));
+  REQUIRE(fs::exists(ck));
+  CHECK(nlohmann::json::parse(read_text(ck))["outcomes"].size() == 4);
+  // Resumed on 3 ranks: only the 5 scenarios left are walked.
+  const auto resumed = run_mpi(3, kStudy + " --json --mpi --resume --checkpoint " + ck + " --checkpoint-every 2");
+  REQUIRE_MESSAGE(resumed.status == 0, resumed.err);
+  CHECK(resumed.out == whole.out);
+  CHECK(has(resumed.err, "4 of 9 scenarios resumed"));
+  CHECK(has(resumed.err, "5 scenarios walked by this run"));
+  // A checkpoint written under MPI resumes without it, and the other way round.
+  fs::remove(ck);
+  REQUIRE(run_split(kStudy + " --checkpoint " + ck + " --checkpoint-every 3 --stop-after-chunks 1").status == 130);
+  const auto mixed = run_mpi(2, kStudy + " --json --mpi --resume --checkpoint " + ck + " --checkpoint-every 3");
+  REQUIRE(mixed.status == 0);
+  CHECK(mixed.out == whole.out);
+  CHECK(has(mixed.err, "6 scenarios walked by this run"));
+}
+
+TEST_CASE("faults --mpi: a lost rank fails the run, naming it; the chunks done are kept and resumed") {
+  const auto whole = run_split(kStudy + " --json");
+  REQUIRE(whole.status == 0);
+  const std::string ck = work_path("mpi-lost-checkpoint.json");
+  fs::remove(ck);
+  const auto lost =
+      run_mpi(3, kStudy + " --json --mpi --mpi-test-lose-rank 1 --checkpoint " + ck + " --checkpoint-every 1");
+  CHECK(lost.status != 0);
+  CHECK(lost.out.empty());         // never a silently partial result
+  CHECK(has(lost.err, "rank 1"));  // mpirun's message names the lost rank
+  CHECK(has(lost.err, "interrupted"));
+  REQUIRE(fs::exists(ck));
+  const std::size_t kept = nlohmann::json::parse(read_text(ck))["outcomes"].size();
+  CHECK(kept < 9);
+  const auto resumed = run_split(kStudy + " --json --resume --checkpoint " + ck + " --checkpoint-every 1");
+  REQUIRE(resumed.status == 0);
+  CHECK(resumed.out == whole.out);
+  CHECK(has(resumed.err, std::to_string(9 - kept) + " scenarios walked by this run"));
+}
+
+TEST_CASE("--mpi: an error is reported once, by rank 0, with the exit status of one process") {
+  const auto bad = run_mpi(2, "faults --scenarios 0 --mpi --json");
+  CHECK(bad.status == 2);
+  CHECK(bad.out.empty());
+  const std::string needle = "bipedlqr: ";
+  std::size_t count = 0;
+  for (std::size_t at = bad.err.find(needle); at != std::string::npos; at = bad.err.find(needle, at + 1)) ++count;
+  CHECK(count == 1);
+  const auto no_rank = run_mpi(2, kStudy + " --mpi --mpi-test-lose-rank 4");
+  CHECK(no_rank.status == 2);
+  CHECK(has(no_rank.err, "no rank 4 in a job of 2"));
+  CHECK(run_split(kStudy + " --mpi-test-lose-rank 1").status == 2);  // only with --mpi
+}
