@@ -364,10 +364,9 @@ int run_faults_mpi(const FaultsArgs& a) {
 
   // Every rank: a chunk's part, designed once per rank (the workspace).
   FaultStudyWorkspace workspace;
-  int ran = 0;
   distributed::FarmOptions farm;
   farm.run = [&](int b, int e) {
-    if (a.mpi_lose_rank > 0 && a.mpi_lose_rank == session.rank() && ++ran == 2) std::raise(SIGKILL);
+    if (a.mpi_lose_rank > 0 && a.mpi_lose_rank == session.rank()) std::raise(SIGKILL);
     FaultStudyOptions chunk = o;
     chunk.range_begin = b, chunk.range_end = e;
     FaultStudyProgress reuse;
@@ -487,7 +486,7 @@ Command add_faults_command(CLI::App& root) {
                     "stop (exit 130) once N chunks of this run are in the --checkpoint file", {0, 1e6});
   add_mpi_flag(c, a->mpi);
   add_number_option(c, "--mpi-test-lose-rank", a->mpi_lose_rank,
-                    "for tests: rank R dies (SIGKILL) as it ends its second chunk, as a lost node does", {1, 1e6})
+                    "for tests: rank R dies (SIGKILL) as it starts its first chunk, as a lost node does", {1, 1e6})
       ->group("");
   return {c, [a] {
             if (a->mpi) return run_faults_mpi(*a);

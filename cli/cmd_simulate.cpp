@@ -2,9 +2,13 @@
 #include <cstdio>
 #include <iostream>
 #include <optional>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "cli/cli_common.h"
 #include "cli/experiment.h"
+#include "cli/mpi_study.h"
 #include "runtime/common/error.h"
 #include "runtime/common/format.h"
 #include "runtime/report/output_set.h"
@@ -62,6 +66,42 @@ std::string gamma_stem(double gamma) {
   return b;
 }
 
+// One γ of a sweep, run: what the command prints and writes for it, as text (so that a rank of an MPI
+// job can send it to rank 0, which writes it).
+struct GammaRun {
+  json summary;                                                           ///< summary_json
+  std::string row;                                                        ///< the line of the text table
+  std::vector<std::pair<std::string, std::string>> csv_files, svg_files;  ///< (name in the set, contents)
+};
+
+GammaRun run_gamma(const ExperimentSpec& spec, const SimArgs& a) {
+  const ExperimentResult r = run_experiment(spec);
+  GammaRun g;
+  const std::string stem = gamma_stem(spec.gamma);
+  if (!a.csv.empty()) g.csv_files.emplace_back(stem + ".csv", trajectory_csv(r));
+  if (!a.svg.empty()) g.svg_files = run_svg_files(r, stem + "/", a.variant);
+  g.summary = summary_json(r);
+  char row[256];
+  if (r.score.metrics)
+    std::snprintf(row, sizeof row, "%-10.3g %-32s %12.5g %12.5g %12.5g %12.5g", spec.gamma, outcome(r).c_str(),
+                  r.score.metrics->all.position, r.score.metrics->all.velocity, r.score.metrics->subset.position,
+                  r.score.metrics->subset.velocity);
+  else
+    std::snprintf(row, sizeof row, "%-10.3g %-32s", spec.gamma, outcome(r).c_str());
+  g.row = row;
+  return g;
+}
+
+json gamma_run_json(const GammaRun& g) {
+  return {{"summary", g.summary}, {"row", g.row}, {"csv", g.csv_files}, {"svg", g.svg_files}};
+}
+
+GammaRun gamma_run_of_json(const json& j) {
+  return {j.at("summary"), j.at("row").get<std::string>(),
+          j.at("csv").get<std::vector<std::pair<std::string, std::string>>>(),
+          j.at("svg").get<std::vector<std::pair<std::string, std::string>>>()};
+}
+
 }  // namespace
 
 Command add_simulate_command(CLI::App& root) {
@@ -94,6 +134,7 @@ Command add_simulate_command(CLI::App& root) {
 
 Command add_sweep_command(CLI::App& root) {
   auto a = std::make_shared<SimArgs>();
+  auto mpi = std::make_shared<bool>(false);
   CLI::App* c =
       root.add_subcommand("sweep", "one closed-loop run per γ, with every option of simulate (thesis Fig. 19, 27)");
   add_list_option(c, "--gammas", a->gammas, "comma-separated γ values (R = γ I), each 1e-20 … 1e20")->required();
@@ -101,40 +142,77 @@ Command add_sweep_command(CLI::App& root) {
   c->add_option("--csv", a->csv, "write each run's trajectory into this directory, as gamma-<γ>.csv");
   c->add_option("--svg", a->svg, "write each run's figures into this directory, under gamma-<γ>/");
   c->add_flag("--json", a->json_out, "print JSON");
-  return {c, [a] {
-            const std::vector<double> gammas = parse_list(a->gammas, "--gammas", kWeight);
-            if (!a->csv.empty()) check_output_directory(a->csv, "--csv");
-            if (!a->svg.empty()) check_output_directory(a->svg, "--svg");
-            if (!a->gait_file.empty()) check_input_file(a->gait_file, "--gait");  // before a model build
-            resolve_model_source(a->model, a->model_file, a->model_lib);
+  add_mpi_flag(c, *mpi);
+  return {c, [a, mpi] {
+            if (*mpi) require_mpi_build("sweep");
+#if BIPEDLQR_WITH_MPI
+            std::optional<distributed::MpiSession> session;
+            if (*mpi) session.emplace();
+            const bool root = !session || session->root();
+            errors_left_to_root() = !root;
+#else
+            const bool root = true;
+#endif
             std::vector<ExperimentSpec> specs;
-            for (double g : gammas) {
-              SimArgs b = *a;
-              b.gamma = format_number(g, 17);
-              specs.push_back(make_spec(b));
-            }
+            // Under MPI only rank 0 writes, and checks the output paths.
+            const auto prepare = [&] {
+              const std::vector<double> gammas = parse_list(a->gammas, "--gammas", kWeight);
+              if (!a->csv.empty() && root) check_output_directory(a->csv, "--csv");
+              if (!a->svg.empty() && root) check_output_directory(a->svg, "--svg");
+              if (!a->gait_file.empty()) check_input_file(a->gait_file, "--gait");  // before a model build
+              resolve_model_source(a->model, a->model_file, a->model_lib);
+              for (double g : gammas) {
+                SimArgs b = *a;
+                b.gamma = format_number(g, 17);
+                specs.push_back(make_spec(b));
+              }
+            };
+#if BIPEDLQR_WITH_MPI
+            if (session)
+              session->agree(prepare);
+            else
+              prepare();
+#else
+            prepare();
+#endif
             // Each directory is one set, put in place once every run has written its files into it.
             std::optional<report::OutputSet> csvs, svgs;
-            if (!a->csv.empty()) csvs.emplace(a->csv);
-            if (!a->svg.empty()) svgs.emplace(a->svg);
+            if (!a->csv.empty() && root) csvs.emplace(a->csv);
+            if (!a->svg.empty() && root) svgs.emplace(a->svg);
             json rows = json::array();
-            if (!a->json_out)
+            if (!a->json_out && root)
               std::printf("%-10s %-32s %12s %12s %12s %12s\n", "gamma", "outcome", "PI pos", "PI vel", "PI pos act",
                           "PI vel act");
-            for (const ExperimentSpec& spec : specs) {
-              const ExperimentResult r = run_experiment(spec);
-              const std::string stem = gamma_stem(spec.gamma);
-              if (csvs) csvs->write(stem + ".csv", trajectory_csv(r));
-              if (svgs) write_run_svgs(r, *svgs, stem + "/", a->variant);
-              rows.push_back(summary_json(r));
-              if (a->json_out) continue;
-              if (r.score.metrics)
-                std::printf("%-10.3g %-32s %12.5g %12.5g %12.5g %12.5g\n", spec.gamma, outcome(r).c_str(),
-                            r.score.metrics->all.position, r.score.metrics->all.velocity,
-                            r.score.metrics->subset.position, r.score.metrics->subset.velocity);
-              else
-                std::printf("%-10.3g %-32s\n", spec.gamma, outcome(r).c_str());
+            // The runs in γ order, whichever rank ran them.
+            const auto take = [&](const GammaRun& g) {
+              for (const auto& [name, text] : g.csv_files) csvs->write(name, text);
+              for (const auto& [name, text] : g.svg_files) svgs->write(name, text);
+              rows.push_back(g.summary);
+              if (!a->json_out) std::printf("%s\n", g.row.c_str());
+            };
+            if (!*mpi)
+              for (const ExperimentSpec& spec : specs) take(run_gamma(spec, *a));
+#if BIPEDLQR_WITH_MPI
+            if (session) {
+              // One γ per chunk: a run takes long enough that handing them out one by one costs nothing.
+              distributed::FarmOptions farm;
+              farm.begin = 0, farm.end = static_cast<int>(specs.size()), farm.chunk = 1;
+              farm.run = [&](int b, int e) {
+                json runs = json::array();
+                for (int i = b; i < e; ++i)
+                  runs.push_back(gamma_run_json(run_gamma(specs[static_cast<std::size_t>(i)], *a)));
+                return runs.dump();
+              };
+              farm.on_result = [&](int, int, int, std::string&& text) {
+                for (const json& g : json::parse(text)) take(gamma_run_of_json(g));
+                return true;
+              };
+              farm.progress = farm_progress_printer("sweep", "γ values", session->size());
+              const distributed::FarmReport report = distributed::run_farm(*session, farm);
+              if (!root) return 0;
+              print_farm_report("sweep", report);
             }
+#endif
             if (csvs) csvs->commit();
             if (svgs) svgs->commit();
             if (a->json_out) std::cout << json{{"rows", rows}}.dump(2) << "\n";

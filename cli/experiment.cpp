@@ -259,12 +259,17 @@ std::pair<std::string, std::string> stick_svgs(const ExperimentResult& r, const 
           report::render_final_pose(m, r.spec.phase, r.sim, o)};
 }
 
+std::vector<std::pair<std::string, std::string>> run_svg_files(const ExperimentResult& r, const std::string& prefix,
+                                                               const std::string& title) {
+  auto [sequence, pose] = stick_svgs(r, title);
+  return {{prefix + "errors.svg", error_plot_svg(r, title)},
+          {prefix + "stick_sequence.svg", std::move(sequence)},
+          {prefix + "final_pose.svg", std::move(pose)}};
+}
+
 void write_run_svgs(const ExperimentResult& r, report::OutputSet& set, const std::string& prefix,
                     const std::string& title) {
-  set.write(prefix + "errors.svg", error_plot_svg(r, title));
-  auto [sequence, pose] = stick_svgs(r, title);
-  set.write(prefix + "stick_sequence.svg", sequence);
-  set.write(prefix + "final_pose.svg", pose);
+  for (const auto& [name, text] : run_svg_files(r, prefix, title)) set.write(name, text);
 }
 
 nlohmann::json summary_json(const ExperimentResult& r) { return experiment_json(r); }

@@ -59,6 +59,10 @@ std::string error_plot_svg(const ExperimentResult& r, const std::string& title);
 /// The stick figure of the SSP as overlaid frames every Δ (Fig. 8, 36), and the final pose beside
 /// the ideal one (Fig. 20–22): report::render_stick_sequence and render_final_pose.
 std::pair<std::string, std::string> stick_svgs(const ExperimentResult& r, const std::string& title);
+/// The three figures of a run as (name, SVG) under `prefix`: errors.svg, stick_sequence.svg,
+/// final_pose.svg.
+std::vector<std::pair<std::string, std::string>> run_svg_files(const ExperimentResult& r, const std::string& prefix,
+                                                               const std::string& title);
 /// The three figures of a run written into `set` under `prefix` ("" or "gamma-1e-07/"):
 /// errors.svg, stick_sequence.svg, final_pose.svg. Throws IoError naming the path.
 void write_run_svgs(const ExperimentResult& r, report::OutputSet& set, const std::string& prefix,

@@ -60,9 +60,12 @@ void print_variants(const Model& m) {
   }
 }
 
-// The error on stderr, once per job: an MPI rank other than 0 leaves it to rank 0 (--mpi).
+// The error on stderr, once per job: an MPI rank other than 0 leaves it and the exit status to rank 0
+// (--mpi), which has the same error — a rank that failed first would have mpirun end rank 0 before
+// it said why.
 int report_error(const std::exception& e, int status) {
-  if (!cli::errors_left_to_root()) std::cerr << "bipedlqr: " << e.what() << "\n";
+  if (cli::errors_left_to_root()) return 0;
+  std::cerr << "bipedlqr: " << e.what() << "\n";
   return status;
 }
 

@@ -4,7 +4,10 @@ add_library(bipedlqr_doctest_main STATIC doctest_main.cpp)
 target_link_libraries(bipedlqr_doctest_main PUBLIC doctest::doctest)
 
 foreach(stage common generator riccati gait linearize simulate walk report control experiment tune gait_design fault
-    tvlqr cli)
+    tvlqr cli distributed)
+  if(stage STREQUAL "distributed" AND NOT BIPEDLQR_MPI)
+    continue()
+  endif()
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${stage}/CMakeLists.txt")
     add_subdirectory(${stage})
   endif()

@@ -10,6 +10,7 @@
 #include <map>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <stdexcept>
 #include <thread>
 
@@ -54,38 +55,48 @@ std::int64_t chunk_of(const std::string& bytes) {
   return c;
 }
 
-std::string receive(const MPI_Status& status) {
+// A farm's own communicator: a rank that has finished one farm and asks for work in the next must not
+// be answered by rank 0 still finishing the first.
+struct FarmComm {
+  MPI_Comm comm = MPI_COMM_NULL;
+  FarmComm() { MPI_Comm_dup(MPI_COMM_WORLD, &comm); }
+  ~FarmComm() { MPI_Comm_free(&comm); }
+  FarmComm(const FarmComm&) = delete;
+  FarmComm& operator=(const FarmComm&) = delete;
+};
+
+std::string receive(MPI_Comm comm, const MPI_Status& status) {
   int n = 0;
   MPI_Get_count(&status, MPI_CHAR, &n);
   std::string bytes(static_cast<std::size_t>(n), '\0');
-  MPI_Recv(bytes.data(), n, MPI_CHAR, status.MPI_SOURCE, status.MPI_TAG, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+  MPI_Recv(bytes.data(), n, MPI_CHAR, status.MPI_SOURCE, status.MPI_TAG, comm, MPI_STATUS_IGNORE);
   return bytes;
 }
 
-void send(const std::string& bytes, int to, int tag) {
-  MPI_Send(bytes.data(), static_cast<int>(bytes.size()), MPI_CHAR, to, tag, MPI_COMM_WORLD);
+void send(MPI_Comm comm, const std::string& bytes, int to, int tag) {
+  MPI_Send(bytes.data(), static_cast<int>(bytes.size()), MPI_CHAR, to, tag, comm);
 }
 
-void run_worker(const FarmOptions& o) {
-  send("", 0, kReady);
+void run_worker(MPI_Comm comm, const FarmOptions& o) {
+  send(comm, "", 0, kReady);
   Backoff backoff;
   for (;;) {
     int flag = 0;
     MPI_Status status;
-    MPI_Iprobe(0, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &status);
+    MPI_Iprobe(0, MPI_ANY_TAG, comm, &flag, &status);
     if (!flag) {
       backoff.wait();
       continue;
     }
     backoff.reset();
-    const std::string bytes = receive(status);
+    const std::string bytes = receive(comm, status);
     if (status.MPI_TAG == kStop) return;
     std::int64_t work[3] = {0, 0, 0};
     std::memcpy(work, bytes.data(), std::min(bytes.size(), sizeof work));
     try {
-      send(with_chunk(work[0], o.run(static_cast<int>(work[1]), static_cast<int>(work[2]))), 0, kResult);
+      send(comm, with_chunk(work[0], o.run(static_cast<int>(work[1]), static_cast<int>(work[2]))), 0, kResult);
     } catch (...) {
-      send(with_chunk(work[0], encode_error(std::current_exception())), 0, kError);
+      send(comm, with_chunk(work[0], encode_error(std::current_exception())), 0, kError);
     }
   }
 }
@@ -128,8 +139,10 @@ struct LocalChunk {
 FarmReport run_farm(const MpiSession& session, const FarmOptions& o) {
   if (o.begin >= o.end || o.chunk < 1 || !o.run) throw InvalidArgument("run_farm: no items, a chunk < 1 or no run");
   FarmReport report;
+  const FarmComm farm_comm;
+  const MPI_Comm comm = farm_comm.comm;
   if (!session.root()) {
-    run_worker(o);
+    run_worker(comm, o);
     return report;
   }
   const Clock::time_point t0 = Clock::now();
@@ -146,8 +159,8 @@ FarmReport run_farm(const MpiSession& session, const FarmOptions& o) {
   std::map<int, std::string> waiting;                  // results that came before an earlier chunk's
   std::optional<std::pair<int, std::string>> failure;  // the lowest chunk that failed, its error
   bool stopping = false;
-  std::vector<int> stopped_ranks;  // told to stop
-  std::map<int, int> running_on;   // chunk → the rank it was handed to, until it is back
+  std::set<int> stopped_ranks;    // told to stop
+  std::map<int, int> running_on;  // chunk → the rank it was handed to, until it is back
   LocalChunk local;
   Backoff backoff;
 
@@ -162,15 +175,15 @@ FarmReport run_farm(const MpiSession& session, const FarmOptions& o) {
   };
   const auto hand_out = [&](int to) {
     if (stopping || next >= chunks) {
-      timed([&] { send("", to, kStop); });
-      stopped_ranks.push_back(to);
+      timed([&] { send(comm, "", to, kStop); });
+      stopped_ranks.insert(to);
       return;
     }
     const auto [b, e] = range_of(next);
     const std::int64_t work[3] = {next, b, e};
     std::string bytes(sizeof work, '\0');
     std::memcpy(bytes.data(), work, sizeof work);
-    timed([&] { send(bytes, to, kWork); });
+    timed([&] { send(comm, bytes, to, kWork); });
     running_on[next] = to;
     ++next, ++running_remote;
     ++report.chunks_by_rank[static_cast<std::size_t>(to)];
@@ -226,11 +239,11 @@ FarmReport run_farm(const MpiSession& session, const FarmOptions& o) {
     }
     int flag = 0;
     MPI_Status status;
-    timed([&] { MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &status); });
+    timed([&] { MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, comm, &flag, &status); });
     if (flag) {
       backoff.reset();
       std::string bytes;
-      timed([&] { bytes = receive(status); });
+      timed([&] { bytes = receive(comm, status); });
       const int from = status.MPI_SOURCE;
       if (status.MPI_TAG == kResult || status.MPI_TAG == kError) {
         const int c = static_cast<int>(chunk_of(bytes));

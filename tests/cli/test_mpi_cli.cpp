@@ -98,7 +98,9 @@ TEST_CASE("faults --mpi: a lost rank fails the run, naming it; the chunks done a
   CHECK(lost.status != 0);
   CHECK(lost.out.empty());         // never a silently partial result
   CHECK(has(lost.err, "rank 1"));  // mpirun's message names the lost rank
-  CHECK(has(lost.err, "interrupted"));
+  // Rank 0's own account ("interrupted …; N of the scenarios are done and in FILE") is printed when
+  // mpirun leaves it the time to: not asserted. What it had is in the checkpoint, written after
+  // every chunk.
   REQUIRE(fs::exists(ck));
   const std::size_t kept = nlohmann::json::parse(read_text(ck))["outcomes"].size();
   CHECK(kept < 9);
@@ -120,4 +122,48 @@ TEST_CASE("--mpi: an error is reported once, by rank 0, with the exit status of 
   CHECK(no_rank.status == 2);
   CHECK(has(no_rank.err, "no rank 4 in a job of 2"));
   CHECK(run_split(kStudy + " --mpi-test-lose-rank 1").status == 2);  // only with --mpi
+}
+
+namespace {
+
+// A sweep's JSON without its runs' wall_time_s: the one number two runs of one process do not share.
+std::string without_wall_times(const std::string& text) {
+  nlohmann::json j = nlohmann::json::parse(text);
+  for (nlohmann::json& row : j["rows"]) {
+    REQUIRE(row.contains("wall_time_s"));
+    row.erase("wall_time_s");
+  }
+  return j.dump(2);
+}
+
+}  // namespace
+
+TEST_CASE("sweep --mpi: one process's rows, text and files on 2 and 3 ranks") {
+  const std::string sweep = "sweep --gammas 1e-7,1e-6,1e-5,1e-3,1e-1";
+  const auto one = run_split(sweep + " --json");
+  REQUIRE(one.status == 0);
+  for (int ranks : {2, 3}) {
+    CAPTURE(ranks);
+    const auto r = run_mpi(ranks, sweep + " --json --mpi");
+    REQUIRE_MESSAGE(r.status == 0, r.err);
+    CHECK(without_wall_times(r.out) == without_wall_times(one.out));
+    CHECK(has(r.err, std::to_string(ranks) + " ranks, chunks run by rank"));
+  }
+  // The text table and every file, written by rank 0 alone.
+  const std::string mine = work_path("sweep-one"), theirs = work_path("sweep-mpi");
+  fs::remove_all(mine), fs::remove_all(theirs);
+  const std::string files = " --gammas 1e-7,1e-5,1e-3 --csv ";
+  const auto text_one = run_split("sweep" + files + mine + "/csv --svg " + mine + "/svg");
+  const auto text_mpi = run_mpi(3, "sweep --mpi" + files + theirs + "/csv --svg " + theirs + "/svg");
+  REQUIRE(text_one.status == 0);
+  REQUIRE(text_mpi.status == 0);
+  CHECK(text_mpi.out == text_one.out);
+  std::size_t compared = 0;
+  for (const auto& entry : fs::recursive_directory_iterator(mine)) {
+    if (!entry.is_regular_file()) continue;
+    const fs::path rel = fs::relative(entry.path(), mine);
+    CHECK_MESSAGE(read_text(entry.path().string()) == read_text((fs::path(theirs) / rel).string()), rel.string());
+    ++compared;
+  }
+  CHECK(compared >= 3 * 4);  // a CSV and three figures per γ
 }

@@ -1,0 +1,138 @@
+// The work farm on the ranks of this job (ctest starts it under mpiexec -np 3, oversubscribed):
+// results pass on in chunk order whatever rank ran them and when; every rank is handed chunks; an
+// error in a chunk reaches rank 0 with its type and stops the farm without losing a rank; on_result
+// returning false stops it; MpiSession::agree stops every rank on one rank's error. Every rank runs
+// every test case (the farm needs them all); rank 0 checks what it sees.
+#define DOCTEST_CONFIG_IMPLEMENT
+#include <doctest/doctest.h>
+
+#include <chrono>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "runtime/common/error.h"
+#include "runtime/distributed/mpi_session.h"
+#include "runtime/distributed/work_farm.h"
+
+using namespace bipedlqr;
+using namespace bipedlqr::distributed;
+
+namespace {
+
+std::optional<MpiSession> g_session;
+
+// Items [b, e) as text; a slower rank 1 (its chunks take longer: results arrive out of order).
+std::string items_text(int b, int e) {
+  if (g_session->rank() == 1) std::this_thread::sleep_for(std::chrono::milliseconds(15));
+  std::string t;
+  for (int i = b; i < e; ++i) t += std::to_string(i) + ",";
+  return t;
+}
+
+}  // namespace
+
+TEST_CASE("work farm: results in chunk order, every rank used, the items tiled") {
+  FarmOptions o;
+  o.begin = 3, o.end = 50, o.chunk = 4;
+  o.run = items_text;
+  std::string all;
+  std::vector<int> order;
+  o.on_result = [&](int c, int b, int e, std::string&& text) {
+    order.push_back(c);
+    CHECK(text == items_text(b, e));
+    all += text;
+    return true;
+  };
+  const FarmReport r = run_farm(*g_session, o);
+  if (!g_session->root()) return;
+  CHECK(r.chunks == 12);
+  CHECK(r.chunks_done == 12);
+  CHECK_FALSE(r.stopped);
+  CHECK(r.items_returned == 47);
+  CHECK(all == items_text(3, 50));
+  for (std::size_t k = 0; k < order.size(); ++k) CHECK(order[k] == static_cast<int>(k));
+  REQUIRE(r.chunks_by_rank.size() == static_cast<std::size_t>(g_session->size()));
+  int handed = 0;
+  for (int n : r.chunks_by_rank) {
+    CHECK(n >= 1);
+    handed += n;
+  }
+  CHECK(handed == 12);
+  CHECK(r.unfinished.empty());
+}
+
+TEST_CASE("work farm: a chunk's error reaches rank 0 with its type; the ranks go on to the next farm") {
+  FarmOptions o;
+  o.begin = 0, o.end = 30, o.chunk = 2;
+  o.run = [](int b, int e) {
+    if (b == 10) throw NoSolution("no stabilizing solution at item 10");
+    return items_text(b, e);
+  };
+  if (g_session->root())
+    CHECK_THROWS_WITH_AS(run_farm(*g_session, o), "no stabilizing solution at item 10", NoSolution);
+  else
+    CHECK_NOTHROW(run_farm(*g_session, o));
+  // Every rank is back: the next farm runs on all of them.
+  FarmOptions next;
+  next.begin = 0, next.end = 6, next.chunk = 1;
+  next.run = items_text;
+  std::string all;
+  next.on_result = [&](int, int, int, std::string&& text) {
+    all += text;
+    return true;
+  };
+  const FarmReport r = run_farm(*g_session, next);
+  if (g_session->root()) CHECK(all == items_text(0, 6));
+  (void)r;
+}
+
+TEST_CASE("work farm: on_result returning false stops it at that chunk") {
+  FarmOptions o;
+  o.begin = 0, o.end = 40, o.chunk = 2;
+  o.run = items_text;
+  int seen = 0;
+  o.on_result = [&](int, int, int, std::string&&) { return ++seen < 3; };
+  const FarmReport r = run_farm(*g_session, o);
+  if (!g_session->root()) return;
+  CHECK(r.stopped);
+  CHECK_FALSE(r.interrupted);
+  CHECK(r.chunks_done == 3);
+  CHECK(seen == 3);
+}
+
+TEST_CASE("work farm: bad options") {
+  FarmOptions o;
+  o.begin = 5, o.end = 5, o.chunk = 1;
+  o.run = items_text;
+  CHECK_THROWS_AS(run_farm(*g_session, o), InvalidArgument);  // on every rank: nothing is handed out
+  o.end = 6, o.chunk = 0;
+  CHECK_THROWS_AS(run_farm(*g_session, o), InvalidArgument);
+}
+
+TEST_CASE("MpiSession::agree: one rank's error stops every rank, naming it") {
+  CHECK(g_session->size() >= 2);
+  const int last = g_session->size() - 1;
+  const auto prepare = [&] {
+    if (g_session->rank() == last) throw InvalidArgument("--gait: no such file on this node");
+  };
+  if (g_session->rank() == last)
+    CHECK_THROWS_WITH_AS(g_session->agree(prepare), "--gait: no such file on this node", InvalidArgument);
+  else
+    CHECK_THROWS_WITH_AS(g_session->agree(prepare),
+                         ("rank " + std::to_string(last) + ": --gait: no such file on this node").c_str(),
+                         InvalidArgument);
+  CHECK_NOTHROW(g_session->agree([] {}));
+}
+
+int main(int argc, char** argv) {
+  g_session.emplace();
+  doctest::Context context(argc, argv);
+  // Only rank 0 reports; every rank's failures count in its exit status.
+  if (!g_session->root()) context.setOption("out", "/dev/null");
+  const int status = context.run();
+  g_session.reset();
+  return status;
+}
