@@ -15,6 +15,7 @@
 #include "runtime/fault/composed_supervisor.h"
 #include "runtime/fault/fault_walk_json.h"
 #include "runtime/plot/heat_map.h"
+#include "runtime/report/json_values.h"
 
 namespace bipedlqr {
 
@@ -360,26 +361,6 @@ json fault_study_inputs_json(const FaultStudyOptions& o) {
 
 namespace {
 
-// A double as JSON that parses back to the same bits: nlohmann writes the shortest text that
-// round-trips, but null for a non-finite value, so those are named.
-json exact(double v) {
-  if (std::isfinite(v)) return v;
-  return std::isnan(v) ? "nan" : v > 0 ? "inf" : "-inf";
-}
-json exact(const std::optional<double>& v) { return v ? exact(*v) : json(nullptr); }
-double exact_double(const json& v) {
-  if (v.is_string()) {
-    const std::string t = v.get<std::string>();
-    if (t == "nan") return std::numeric_limits<double>::quiet_NaN();
-    if (t == "inf" || t == "-inf") return (t == "inf" ? 1 : -1) * std::numeric_limits<double>::infinity();
-    throw InvalidArgument("not a number: \"" + t + "\"");
-  }
-  return v.get<double>();
-}
-std::optional<double> exact_optional(const json& v) {
-  return v.is_null() ? std::nullopt : std::optional<double>(exact_double(v));
-}
-
 ControllerKind parse_controller(const std::string& name, bool& reduced) {
   reduced = name == "reduced";
   if (name == "full" || reduced) return ControllerKind::lqr;
@@ -396,10 +377,10 @@ std::vector<ScenarioOutcome> outcomes_of_json(const json& results) {
     out.completed = x.at("completed").get<bool>();
     out.steps = x.at("steps").get<int>();
     out.failure = x.at("failure").get<std::string>();
-    out.mean_pi_position = exact_optional(x.at("mean_pi_position"));
-    out.worst_touchdown_error = exact_optional(x.at("worst_touchdown_error_m"));
-    out.peak_torque = exact_double(x.at("peak_torque_nm"));
-    out.detection_latency = exact_optional(x.at("detection_latency_s"));
+    out.mean_pi_position = report::exact_optional(x.at("mean_pi_position"));
+    out.worst_touchdown_error = report::exact_optional(x.at("worst_touchdown_error_m"));
+    out.peak_torque = report::exact_double(x.at("peak_torque_nm"));
+    out.detection_latency = report::exact_optional(x.at("detection_latency_s"));
     out.detected_correctly = x.at("detected_correctly").get<bool>();
     out.fault_reached = x.at("fault_reached").get<bool>();
     out.false_alarms = x.at("false_alarms").get<int>();
@@ -420,7 +401,7 @@ json fault_study_part_json(const FaultStudyResult& r) {
   j["mjls"] = json::array();
   for (const MjlsReport& m : r.mjls) {
     json e = mjls_report_json(m);
-    e["at_s"] = exact(m.at), e["max_residual"] = exact(m.max_residual);
+    e["at_s"] = report::json_exact(m.at), e["max_residual"] = report::json_exact(m.max_residual);
     j["mjls"].push_back(e);
   }
   j["outcomes"] = json::array();
@@ -430,10 +411,10 @@ json fault_study_part_json(const FaultStudyResult& r) {
       results.push_back({{"completed", out.completed},
                          {"steps", out.steps},
                          {"failure", out.failure},
-                         {"mean_pi_position", exact(out.mean_pi_position)},
-                         {"worst_touchdown_error_m", exact(out.worst_touchdown_error)},
-                         {"peak_torque_nm", exact(out.peak_torque)},
-                         {"detection_latency_s", exact(out.detection_latency)},
+                         {"mean_pi_position", report::json_exact(out.mean_pi_position)},
+                         {"worst_touchdown_error_m", report::json_exact(out.worst_touchdown_error)},
+                         {"peak_torque_nm", report::json_exact(out.peak_torque)},
+                         {"detection_latency_s", report::json_exact(out.detection_latency)},
                          {"detected_correctly", out.detected_correctly},
                          {"fault_reached", out.fault_reached},
                          {"false_alarms", out.false_alarms}});
@@ -492,9 +473,9 @@ FaultStudyResult fault_study_from_parts(const std::vector<json>& parts) {
     }
     res.joints = parts[0].at("joints").get<std::vector<std::string>>();
     for (const json& m : parts[0].at("mjls"))
-      res.mjls.push_back({m.at("phase").get<std::string>(), exact_double(m.at("at_s")), m.at("brakes").get<bool>(),
-                          m.at("modes").get<std::vector<std::string>>(), m.at("iterations").get<int>(),
-                          exact_double(m.at("max_residual"))});
+      res.mjls.push_back({m.at("phase").get<std::string>(), report::exact_double(m.at("at_s")),
+                          m.at("brakes").get<bool>(), m.at("modes").get<std::vector<std::string>>(),
+                          m.at("iterations").get<int>(), report::exact_double(m.at("max_residual"))});
   } catch (const json::exception& e) {
     throw InvalidArgument(part_name(0) + ": malformed inputs (" + e.what() + ")");
   }
