@@ -9,11 +9,13 @@
 
 namespace bipedlqr::tune {
 
-double Evaluation::max_violation() const {
+double max_violation(const std::vector<double>& constraints) {
   double v = 0;
   for (double c : constraints) v = std::max(v, std::isnan(c) ? std::numeric_limits<double>::infinity() : c);
   return v;
 }
+
+double Evaluation::max_violation() const { return tune::max_violation(constraints); }
 
 bool Evaluation::penalized() const {
   return std::any_of(scenarios.begin(), scenarios.end(), [](const ScenarioOutcome& s) { return s.penalized; });

@@ -73,6 +73,9 @@ struct Evaluation {
   bool penalized() const;
 };
 
+/// max(0, constraints…), NaN counting as infinite: Evaluation::max_violation of these constraints.
+double max_violation(const std::vector<double>& constraints);
+
 /// Evaluates the weights. Deterministic: the same weights give bit-identical results. Throws
 /// InvalidArgument for a scenario that cannot run (bad spec); a fall or a CARE refusal is scored.
 Evaluation evaluate(const std::vector<Scenario>& scenarios, const Weights& weights, const ObjectiveOptions& options);

@@ -12,7 +12,7 @@ namespace bipedlqr::tune {
 
 /// Keys (part of the CLI's interface; non-finite numbers are null):
 ///   objective_start, objective_best   the objective at the start point and at the best point
-///   evaluations                        objective evaluations, the start's and the final re-evaluation included
+///   evaluations                        objective evaluations, the start point's included (the history's rows)
 ///   result, message                    NLopt's result name (of the start that found the best) and its meaning
 ///   algorithm                          what ran, e.g. "LN_BOBYQA", "AUGLAG(LN_BOBYQA)"
 ///   feasible                           the best point satisfies every constraint

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <iterator>
 #include <limits>
 #include <memory>
 #include <mutex>
@@ -86,8 +87,8 @@ nlopt_algorithm parse_algorithm(const std::string& name, const char* what) {
   return static_cast<nlopt_algorithm>(a);
 }
 
-// The running best over every start: feasible beats infeasible, then the objective (feasible) or
-// the violation (infeasible) decides.
+// A running best: feasible beats infeasible, then the objective (feasible) or the violation
+// (infeasible) decides; a tie keeps the earlier point.
 struct Best {
   bool valid = false, feasible = false;
   double objective = std::numeric_limits<double>::infinity(), violation = std::numeric_limits<double>::infinity();
@@ -102,34 +103,22 @@ struct Best {
   }
 };
 
-struct Shared {
-  const std::vector<Scenario>* scenarios;
-  const WeightSpace* space;
-  const ObjectiveOptions* objective;
-  const TuneOptions* options;
-  Clock::time_point t0;
+}  // namespace
+
+// What TuneOptions::progress reports: every evaluation of the starts run on a plan, in arrival order.
+struct PlanTally {
   std::mutex mu;
-  long evaluations = 0;
+  long evaluations = 1;  // the start point's
   long budget = 0;
   Best best;
-  Evaluation best_evaluation;  // the whole evaluation at best.x
-  std::atomic<int> next_start{0};
-  // The start point's evaluation (made before the optimizers run): start 0's first evaluation.
-  const std::vector<double>* start_x = nullptr;
-  const Evaluation* start_evaluation = nullptr;
-
-  // Keeps e (at x) if it beats the best over every start; the caller holds mu when starts run.
-  void offer(bool feasible, double violation, const std::vector<double>& x, const Evaluation& e) {
-    if (!best.improves(feasible, e.objective, violation)) return;
-    best.take(feasible, e.objective, violation, x);
-    best_evaluation = e;
-  }
 };
+
+namespace {
 
 enum class StopCause { none, budget, time, user, error };
 
 struct StartRun {
-  Shared* shared = nullptr;
+  const TunePlan* plan = nullptr;
   int index = 0;
   nlopt_opt handle = nullptr;  // the outermost optimizer (force_stop reaches its children)
   long evals = 0;
@@ -138,6 +127,7 @@ struct StartRun {
   bool has_last = false;
   std::vector<HistoryEntry> history;
   Best best;
+  Evaluation best_evaluation;  // the whole evaluation at best.x
   StopCause stop = StopCause::none;
   std::exception_ptr error;
 
@@ -145,8 +135,8 @@ struct StartRun {
   const Evaluation* at(const double* x, unsigned n) {
     if (has_last && std::equal(x, x + n, last_x.begin())) return &last;
     if (stop != StopCause::none) return nullptr;
-    const TuneOptions& o = *shared->options;
-    const double elapsed = std::chrono::duration<double>(Clock::now() - shared->t0).count();
+    const TuneOptions& o = *plan->options;
+    const double elapsed = std::chrono::duration<double>(Clock::now() - plan->t0).count();
     StopCause cause = StopCause::none;
     if (o.stop && o.stop->load())
       cause = StopCause::user;
@@ -161,7 +151,7 @@ struct StartRun {
     }
     try {
       last_x.assign(x, x + n);
-      last = evaluate(*shared->scenarios, shared->space->weights_at(last_x), *shared->objective);
+      last = evaluate(*plan->scenarios, plan->space->weights_at(last_x), *plan->objective);
       has_last = true;
     } catch (...) {
       error = std::current_exception();
@@ -171,17 +161,18 @@ struct StartRun {
       return nullptr;
     }
     const auto [feasible, viol] = record_last();
-    std::lock_guard<std::mutex> lock(shared->mu);
-    ++shared->evaluations;
-    shared->offer(feasible, viol, last_x, last);
+    PlanTally& tally = *plan->tally;
+    std::lock_guard<std::mutex> lock(tally.mu);
+    ++tally.evaluations;
+    if (tally.best.improves(feasible, last.objective, viol)) tally.best.take(feasible, last.objective, viol, last_x);
     if (o.progress) {
       Progress p;
-      p.evaluations = shared->evaluations;
-      p.budget = shared->budget;
-      p.best_objective = shared->best.objective;
-      p.best_feasible = shared->best.feasible;
-      p.best_gamma = shared->space->weights_at(shared->best.x).gamma;
-      p.elapsed_s = std::chrono::duration<double>(Clock::now() - shared->t0).count();
+      p.evaluations = tally.evaluations;
+      p.budget = tally.budget;
+      p.best_objective = tally.best.objective;
+      p.best_feasible = tally.best.feasible;
+      p.best_gamma = plan->space->weights_at(tally.best.x).gamma;
+      p.elapsed_s = std::chrono::duration<double>(Clock::now() - plan->t0).count();
       o.progress(p);
     }
     return &last;
@@ -191,9 +182,12 @@ struct StartRun {
   std::pair<bool, double> record_last() {
     ++evals;
     const double viol = last.max_violation();
-    const bool feasible = viol <= shared->options->constraint_tolerance;
+    const bool feasible = viol <= plan->options->constraint_tolerance;
     history.push_back({index, evals, last_x, last.objective, last.constraints, feasible, last.penalized()});
-    if (best.improves(feasible, last.objective, viol)) best.take(feasible, last.objective, viol, last_x);
+    if (best.improves(feasible, last.objective, viol)) {
+      best.take(feasible, last.objective, viol, last_x);
+      best_evaluation = last;
+    }
     return {feasible, viol};
   }
 };
@@ -263,30 +257,72 @@ Chain build_chain(unsigned n, unsigned m, const std::vector<double>& lb, const s
   return c;
 }
 
-StartOutcome run_start(Shared& sh, int index, const std::vector<double>& x0, std::vector<HistoryEntry>& history,
-                       std::string& label, std::exception_ptr& error) {
-  const TuneOptions& t = *sh.options;
+void check_plan(const TunePlan& plan, const char* what) {
+  if (!plan.scenarios || !plan.space || !plan.objective || !plan.options || !plan.tally)
+    throw InvalidArgument(std::string("tune: ") + what + ": the plan is not one of plan_tuning");
+}
+
+}  // namespace
+
+TunePlan plan_tuning(const std::vector<Scenario>& scenarios, const WeightSpace& space,
+                     const ObjectiveOptions& objective, const TuneOptions& t) {
+  check_objective(scenarios, objective);
+  if (t.max_evals <= 0) throw InvalidArgument("tune: the evaluation budget must be positive");
+  if (t.starts < 1) throw InvalidArgument("tune: at least one start is needed");
+  if (t.threads < 0) throw InvalidArgument("tune: the thread count must not be negative");
+  if (!(t.max_time >= 0) || !(t.ftol_rel >= 0) || !(t.xtol_rel >= 0) || !(t.constraint_tolerance >= 0))
+    throw InvalidArgument("tune: max time and tolerances must be non-negative");
+  const nlopt_algorithm a = parse_algorithm(t.algorithm, "algorithm");
+  if (needs_local(a)) parse_algorithm(t.local_algorithm, "local algorithm");
+
+  TunePlan plan;
+  plan.t0 = Clock::now();
+  plan.scenarios = &scenarios, plan.space = &space, plan.objective = &objective, plan.options = &t;
+  plan.x0.push_back(space.start());
+  plan.start = evaluate(scenarios, space.weights_at(plan.x0[0]), objective);
+  std::mt19937_64 rng(t.seed);
+  const std::vector<double> lb = space.lower(), ub = space.upper();
+  for (int s = 1; s < t.starts; ++s) {
+    std::vector<double> x(lb.size());
+    for (std::size_t i = 0; i < x.size(); ++i) x[i] = std::uniform_real_distribution<double>(lb[i], ub[i])(rng);
+    plan.x0.push_back(x);
+  }
+  plan.tally = std::make_shared<PlanTally>();
+  plan.tally->budget = static_cast<long>(t.starts) * t.max_evals;
+  const double viol = plan.start.max_violation();
+  plan.tally->best.take(viol <= t.constraint_tolerance, plan.start.objective, viol, plan.x0[0]);
+  return plan;
+}
+
+StartResult run_tuning_start(const TunePlan& plan, int index) {
+  check_plan(plan, "run_tuning_start");
+  if (index < 0 || index >= static_cast<int>(plan.x0.size()))
+    throw InvalidArgument("tune: start " + std::to_string(index) + " is not one of the plan's 0 to " +
+                          std::to_string(static_cast<int>(plan.x0.size()) - 1));
+  const TuneOptions& t = *plan.options;
+  const std::vector<double>& x0 = plan.x0[index];
   const unsigned n = static_cast<unsigned>(x0.size());
   StartRun run;
-  run.shared = &sh;
+  run.plan = &plan;
   run.index = index;
-  if (index == 0 && sh.start_evaluation) {
+  if (index == 0) {
     // Start 0 begins at the start point, already evaluated: its first entry, not evaluated again
     // when the optimizer asks for it.
-    run.last_x = *sh.start_x;
-    run.last = *sh.start_evaluation;
+    run.last_x = x0;
+    run.last = plan.start;
     run.has_last = true;
     run.record_last();
   }
-  const unsigned m = static_cast<unsigned>(sh.objective->torque_limits.size() + (sh.objective->min_damping ? 1 : 0));
+  const ObjectiveOptions& objective = *plan.objective;
+  const unsigned m = static_cast<unsigned>(objective.torque_limits.size() + (objective.min_damping ? 1 : 0));
   const std::vector<double> ctol(m, t.constraint_tolerance);
-  Chain chain = build_chain(n, m, sh.space->lower(), sh.space->upper(), t, &run, ctol);
+  Chain chain = build_chain(n, m, plan.space->lower(), plan.space->upper(), t, &run, ctol);
   run.handle = chain.outer.get();
-  label = chain.label;
   nlopt_srand(t.seed + static_cast<unsigned long>(index));
   std::vector<double> x = x0;
   double f = 0;
   int code = nlopt_optimize(chain.outer.get(), x.data(), &f);
+  if (run.error) std::rethrow_exception(run.error);
   switch (run.stop) {
     case StopCause::budget:
       code = NLOPT_MAXEVAL_REACHED;
@@ -300,8 +336,10 @@ StartOutcome run_start(Shared& sh, int index, const std::vector<double>& x0, std
     default:
       break;
   }
-  if (run.error) error = run.error;
-  StartOutcome out;
+  StartResult res;
+  res.start = index;
+  res.algorithm = chain.label;
+  StartOutcome& out = res.outcome;
   out.x_start = x0;
   out.x_best = run.best.valid ? run.best.x : x0;
   out.objective_best = run.best.valid ? run.best.objective : std::numeric_limits<double>::quiet_NaN();
@@ -311,60 +349,93 @@ StartOutcome run_start(Shared& sh, int index, const std::vector<double>& x0, std
   const char* name = nlopt_result_to_string(static_cast<nlopt_result>(code));
   out.result = name ? name : std::to_string(code);
   out.message = describe_nlopt_result(code);
-  history = std::move(run.history);
-  return out;
+  res.history = std::move(run.history);
+  if (run.best.valid) res.best = std::move(run.best_evaluation);
+  res.stopped = t.stop && t.stop->load();
+  return res;
 }
 
-}  // namespace
+TuneResult assemble_tuning(const TunePlan& plan, std::vector<StartResult> results) {
+  check_plan(plan, "assemble_tuning");
+  const TuneOptions& t = *plan.options;
+  const WeightSpace& space = *plan.space;
+  const int starts = static_cast<int>(plan.x0.size());
+  if (static_cast<int>(results.size()) != starts)
+    throw InvalidArgument("tune: " + std::to_string(results.size()) + " start results for a run of " +
+                          std::to_string(starts) + " starts");
+  for (int s = 0; s < starts; ++s) {
+    if (results[s].start != s)
+      throw InvalidArgument("tune: start result " + std::to_string(s) + " is start " +
+                            std::to_string(results[s].start) + "'s (the results go in start order)");
+    for (const HistoryEntry& h : results[s].history)
+      if (h.start != s)
+        throw InvalidArgument("tune: start " + std::to_string(s) + "'s history holds an evaluation of start " +
+                              std::to_string(h.start));
+  }
+
+  TuneResult r;
+  for (const WeightParameter& p : space.parameters()) r.parameter_names.push_back(p.name);
+  r.x_start = plan.x0[0];
+  r.weights_start = space.weights_at(r.x_start);
+  r.start = plan.start;
+  r.objective_start = r.start.objective;
+  r.constraint_names = r.start.constraint_names;
+  r.algorithm = results[0].algorithm;
+
+  // The best: the start point, then every start's evaluations in order (start 0's first is the
+  // start point again, which changes nothing). The start point counts as start 0's.
+  Best best;
+  const double viol = r.start.max_violation();
+  best.take(viol <= t.constraint_tolerance, r.start.objective, viol, r.x_start);
+  int best_start = 0;
+  for (int s = 0; s < starts; ++s)
+    for (const HistoryEntry& h : results[s].history) {
+      const double v = max_violation(h.constraints);
+      if (best.improves(h.feasible, h.objective, v)) {
+        best.take(h.feasible, h.objective, v, h.x);
+        best_start = s;
+      }
+    }
+
+  bool all_invalid = true;
+  for (const StartResult& sr : results) {
+    all_invalid &= sr.outcome.nlopt_code == NLOPT_INVALID_ARGS;
+    r.stopped |= sr.stopped;
+  }
+  if (all_invalid) throw InvalidArgument("tune: " + r.algorithm + ": " + describe_nlopt_result(NLOPT_INVALID_ARGS));
+
+  StartResult& holder = results[best_start];
+  r.x_best = best.x;
+  r.result = holder.outcome.result;
+  r.message = holder.outcome.message;
+  r.weights_best = space.weights_at(r.x_best);
+  // The start's own best is the run's best whenever the objective is never NaN (evaluate's is not).
+  if (holder.best && holder.outcome.x_best == r.x_best)
+    r.best = std::move(*holder.best);
+  else
+    r.best = evaluate(*plan.scenarios, r.weights_best, *plan.objective);
+  r.objective_best = r.best.objective;
+  r.feasible = r.best.max_violation() <= t.constraint_tolerance;
+  for (StartResult& sr : results) {
+    r.starts.push_back(std::move(sr.outcome));
+    r.history.insert(r.history.end(), std::make_move_iterator(sr.history.begin()),
+                     std::make_move_iterator(sr.history.end()));
+  }
+  r.evaluations = static_cast<long>(r.history.size());
+  r.wall_time_s = std::chrono::duration<double>(Clock::now() - plan.t0).count();
+  return r;
+}
 
 TuneResult tune_weights(const std::vector<Scenario>& scenarios, const WeightSpace& space,
                         const ObjectiveOptions& objective, const TuneOptions& t) {
-  check_objective(scenarios, objective);
-  if (t.max_evals <= 0) throw InvalidArgument("tune: the evaluation budget must be positive");
-  if (t.starts < 1) throw InvalidArgument("tune: at least one start is needed");
-  if (t.threads < 0) throw InvalidArgument("tune: the thread count must not be negative");
-  if (!(t.max_time >= 0) || !(t.ftol_rel >= 0) || !(t.xtol_rel >= 0) || !(t.constraint_tolerance >= 0))
-    throw InvalidArgument("tune: max time and tolerances must be non-negative");
-  const nlopt_algorithm a = parse_algorithm(t.algorithm, "algorithm");
-  if (needs_local(a)) parse_algorithm(t.local_algorithm, "local algorithm");
-
-  const Clock::time_point t0 = Clock::now();
-  TuneResult r;
-  for (const WeightParameter& p : space.parameters()) r.parameter_names.push_back(p.name);
-  r.x_start = space.start();
-  r.weights_start = space.weights_at(r.x_start);
-  // The start point, in this thread: a scenario that cannot run fails here with its own message.
-  r.start = evaluate(scenarios, r.weights_start, objective);
-  r.objective_start = r.start.objective;
-  r.constraint_names = r.start.constraint_names;
-
-  std::vector<std::vector<double>> x0s{r.x_start};
-  std::mt19937_64 rng(t.seed);
-  const std::vector<double> lb = space.lower(), ub = space.upper();
-  for (int s = 1; s < t.starts; ++s) {
-    std::vector<double> x(lb.size());
-    for (std::size_t i = 0; i < x.size(); ++i) x[i] = std::uniform_real_distribution<double>(lb[i], ub[i])(rng);
-    x0s.push_back(x);
-  }
-
-  Shared sh;
-  sh.scenarios = &scenarios, sh.space = &space, sh.objective = &objective, sh.options = &t, sh.t0 = t0;
-  sh.evaluations = 1;
-  sh.budget = static_cast<long>(t.starts) * t.max_evals;
-  sh.start_x = &r.x_start;
-  sh.start_evaluation = &r.start;
-  {
-    const double viol = r.start.max_violation();
-    sh.offer(viol <= t.constraint_tolerance, viol, r.x_start, r.start);
-  }
-  std::vector<StartOutcome> outcomes(t.starts);
-  std::vector<std::vector<HistoryEntry>> histories(t.starts);
-  std::vector<std::string> labels(t.starts);
+  const TunePlan plan = plan_tuning(scenarios, space, objective, t);
+  std::vector<StartResult> results(t.starts);
   std::vector<std::exception_ptr> errors(t.starts);
+  std::atomic<int> next_start{0};
   auto worker = [&] {
-    for (int s = sh.next_start++; s < t.starts; s = sh.next_start++) {
+    for (int s = next_start++; s < t.starts; s = next_start++) {
       try {
-        outcomes[s] = run_start(sh, s, x0s[s], histories[s], labels[s], errors[s]);
+        results[s] = run_tuning_start(plan, s);
       } catch (...) {
         errors[s] = std::current_exception();
       }
@@ -381,32 +452,7 @@ TuneResult tune_weights(const std::vector<Scenario>& scenarios, const WeightSpac
   }
   for (const std::exception_ptr& e : errors)
     if (e) std::rethrow_exception(e);
-
-  r.algorithm = labels[0];
-  r.starts = outcomes;
-  r.evaluations = sh.evaluations;
-  for (auto& h : histories) r.history.insert(r.history.end(), h.begin(), h.end());
-  r.x_best = sh.best.x;
-  // The start that holds the best point names the result; the start point itself counts as start 0.
-  int best_start = 0;
-  for (int s = 0; s < t.starts; ++s)
-    if (outcomes[s].x_best == r.x_best) {
-      best_start = s;
-      break;
-    }
-  r.result = outcomes[best_start].result;
-  r.message = outcomes[best_start].message;
-  r.stopped = t.stop && t.stop->load();
-  bool all_invalid = true;
-  for (const StartOutcome& o : outcomes) all_invalid &= o.nlopt_code == NLOPT_INVALID_ARGS;
-  if (all_invalid) throw InvalidArgument("tune: " + r.algorithm + ": " + describe_nlopt_result(NLOPT_INVALID_ARGS));
-
-  r.weights_best = space.weights_at(r.x_best);
-  r.best = std::move(sh.best_evaluation);
-  r.objective_best = r.best.objective;
-  r.feasible = r.best.max_violation() <= t.constraint_tolerance;
-  r.wall_time_s = std::chrono::duration<double>(Clock::now() - t0).count();
-  return r;
+  return assemble_tuning(plan, std::move(results));
 }
 
 }  // namespace bipedlqr::tune

@@ -1,10 +1,15 @@
 // NLopt tuning of the LQR weights against the performance index (thesis sections 3.3.2 and 4.1
 // tuned one γ by hand): minimize the objective of objective.h over a WeightSpace, under the
-// torque (and damping) constraints, from one or several starts on threads.
+// torque (and damping) constraints, from one or several starts on threads. tune_weights is
+// plan_tuning, run_tuning_start for every start, assemble_tuning: the starts may also run apart
+// (other threads or processes, any order) and be assembled into the same result.
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <functional>
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -85,12 +90,71 @@ struct TuneResult {
   bool stopped = false;  ///< stopped by TuneOptions::stop
 };
 
-/// Runs the tuning. Throws InvalidArgument for an unknown algorithm (the message lists NLopt's
-/// names), a local algorithm where one is needed that is not derivative-free, bad options
-/// (max_evals ≤ 0, starts < 1, negative tolerances or time), bad scenarios or objective options
-/// (check_objective), or a scenario that cannot run at the start point. Never prints.
+/// Runs the tuning: plan_tuning, the starts on TuneOptions::threads threads (run_tuning_start),
+/// assemble_tuning. The result is the same for any thread count but for wall_time_s (and, when
+/// stopped or timed out, for where each start stopped). Throws what plan_tuning throws, the first
+/// (by start) error of a start, or what assemble_tuning throws. Never prints.
 TuneResult tune_weights(const std::vector<Scenario>& scenarios, const WeightSpace& space,
                         const ObjectiveOptions& objective, const TuneOptions& options);
+
+/// One start of a tuning run, run alone (run_tuning_start): what assemble_tuning needs of it.
+struct StartResult {
+  int start = 0;  ///< its index, 0 … starts − 1
+  StartOutcome outcome;
+  /// Its evaluations in order (HistoryEntry::start = start, evaluation 1, 2, …); start 0's first is
+  /// the start point, TunePlan::start.
+  std::vector<HistoryEntry> history;
+  std::string algorithm;  ///< what ran, e.g. "AUGLAG(LN_BOBYQA)"
+  /// The whole evaluation at outcome.x_best; none when the start evaluated nothing (stopped first).
+  std::optional<Evaluation> best;
+  bool stopped = false;  ///< TuneOptions::stop was set when the start ended
+};
+
+struct PlanTally;  // the progress of the starts run on a plan (tuner.cpp)
+
+/// A tuning run before its starts (plan_tuning). It points at plan_tuning's arguments, which must
+/// outlive it and every run_tuning_start and assemble_tuning on it. Copies share the progress tally.
+struct TunePlan {
+  const std::vector<Scenario>* scenarios = nullptr;
+  const WeightSpace* space = nullptr;
+  const ObjectiveOptions* objective = nullptr;
+  const TuneOptions* options = nullptr;
+  /// Each start's first point, log₁₀ (options->starts of them, space->size() values each): x0[0] is
+  /// the space's start, the others are drawn uniformly in the bounds by mt19937_64(options->seed).
+  std::vector<std::vector<double>> x0;
+  Evaluation start;  ///< at x0[0]
+  /// When plan_tuning began: TuneOptions::max_time and TuneResult::wall_time_s count from it.
+  std::chrono::steady_clock::time_point t0;
+  std::shared_ptr<PlanTally> tally;  ///< what TuneOptions::progress reports (internal)
+};
+
+/// Validates the run and evaluates the start point (in this thread: a scenario that cannot run
+/// fails here with its own message). Throws InvalidArgument for an unknown algorithm (the message
+/// lists NLopt's names), a local algorithm where one is needed that is not derivative-free, bad
+/// options (max_evals ≤ 0, starts < 1, threads < 0, negative tolerances or time), bad scenarios or
+/// objective options (check_objective), or a scenario that cannot run at the start point.
+TunePlan plan_tuning(const std::vector<Scenario>& scenarios, const WeightSpace& space,
+                     const ObjectiveOptions& objective, const TuneOptions& options);
+
+/// Runs start `start` (0 ≤ start < options->starts) from plan.x0[start]: its own NLopt chain,
+/// nlopt_srand(seed + start), at most max_evals evaluations (start 0's first is the start point,
+/// not evaluated again), TuneOptions::stop and max_time obeyed. Deterministic unless stopped or
+/// timed out. Safe on several threads with one plan: TuneOptions::progress is called under the
+/// plan's lock and counts the start point and every evaluation of the starts run on the plan (in
+/// this process). Throws InvalidArgument for a start out of range or a plan not made by
+/// plan_tuning, and rethrows what an evaluation threw.
+StartResult run_tuning_start(const TunePlan& plan, int start);
+
+/// The run's result from its starts' results, one per start in start order (run on this plan or on
+/// one of the same problem, in any process and order). The best point is the best of the start
+/// point, then every start's history in start order and evaluation order, ties going to the earlier
+/// (feasible beats infeasible, then the lower objective; among infeasible ones the lower violation,
+/// then the lower objective): what one thread's running best gives. TuneResult::best is the start's
+/// StartResult::best (or, if that is not at x_best, a fresh evaluation, deterministic and not
+/// counted). wall_time_s counts from plan.t0; stopped if some start was. Throws InvalidArgument if
+/// the results are not one per start in start order, a history entry names another start, or every
+/// start's NLopt refused the problem.
+TuneResult assemble_tuning(const TunePlan& plan, std::vector<StartResult> results_by_start);
 
 /// What an nlopt_result means for a tuning run, one sentence.
 std::string describe_nlopt_result(int code);

@@ -5,12 +5,16 @@
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
+#include <functional>
+#include <iterator>
 #include <limits>
 #include <map>
 #include <string>
 
 #include "runtime/common/error.h"
 #include "runtime/preset/thesis.h"
+#include "runtime/tune/start_result_json.h"
 #include "runtime/tune/tune_report.h"
 #include "runtime/tune/tuner.h"
 #include "tests/gait/svg_render_check.h"
@@ -448,4 +452,261 @@ TEST_CASE("convergence plot: an interrupted run says so and squares the last eva
   CHECK(count(svg, "stroke=\"#111111\" fill=\"none\" stroke-width=\"1.80\"") == 4);
   plot::testing::check_renders(svg, "convergence_interrupted");
   CHECK(count(convergence_svg(made_up_history(true, false), "made-up run"), "stroke-width=\"1.80\"") == 0);
+}
+
+// The starts run apart: plan_tuning, run_tuning_start, assemble_tuning and a start's JSON.
+namespace {
+
+// The smallest tuning problem of these tests: the right SSP over γ and one shared Q weight per kind.
+WeightSpace shared_q_space() {
+  WeightSpaceOptions wo = from_thesis();
+  wo.q = QGrouping::shared;
+  return WeightSpace(right_ssp_joints(), right_ssp_joints(), wo);
+}
+
+TuneOptions three_starts(const std::string& algorithm) {
+  TuneOptions to;
+  to.algorithm = algorithm;
+  to.max_evals = 12;
+  to.starts = 3;
+  to.threads = 1;
+  to.seed = 5;
+  return to;
+}
+
+// Every byte of a result but its wall time: the JSON document and the history's CSV.
+std::string result_bytes(TuneResult r) {
+  r.wall_time_s = 0;
+  return result_json(r).dump() + "\n" + history_csv(r);
+}
+
+// Each start on a plan of its own (as another process would make it), the last start first.
+std::vector<StartResult> run_apart(const std::vector<Scenario>& scenarios, const WeightSpace& space,
+                                   const ObjectiveOptions& objective, const TuneOptions& to) {
+  std::vector<StartResult> results(to.starts);
+  for (int s = to.starts - 1; s >= 0; --s)
+    results[s] = run_tuning_start(plan_tuning(scenarios, space, objective, to), s);
+  return results;
+}
+
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+}  // namespace
+
+TEST_CASE("tune starts: run apart in reverse order and assembled, they give tune_weights' result to the byte") {
+  const std::vector<Scenario> scenarios = default_scenarios();
+  const WeightSpace space = shared_q_space();
+  const ObjectiveOptions objective;
+  for (const std::string algorithm : {"LN_BOBYQA", "GN_CRS2_LM"}) {
+    CAPTURE(algorithm);
+    const TuneOptions to = three_starts(algorithm);
+    const TuneResult whole = tune_weights(scenarios, space, objective, to);
+    REQUIRE(whole.starts.size() == 3);
+    for (const StartOutcome& s : whole.starts) CHECK(s.evaluations > 1);
+    // The best is the first evaluation of the least objective (every point is feasible here).
+    const HistoryEntry* first_least = &whole.history.front();
+    for (const HistoryEntry& h : whole.history)
+      if (h.objective < first_least->objective) first_least = &h;
+    CHECK(whole.x_best == first_least->x);
+    CHECK(whole.result == whole.starts[first_least->start].result);
+
+    const TunePlan plan = plan_tuning(scenarios, space, objective, to);
+    const TuneResult apart = assemble_tuning(plan, run_apart(scenarios, space, objective, to));
+    CHECK(result_bytes(apart) == result_bytes(whole));
+    CHECK(apart.evaluations == static_cast<long>(apart.history.size()));
+    CHECK(apart.best.objective == apart.objective_best);
+  }
+}
+
+TEST_CASE("tune starts: each start's JSON reads back to the bit, and the assembled result is the same bytes") {
+  const std::vector<Scenario> scenarios = default_scenarios();
+  const WeightSpace space = shared_q_space();
+  const ObjectiveOptions objective;
+  const TuneOptions to = three_starts("LN_BOBYQA");
+  const TunePlan plan = plan_tuning(scenarios, space, objective, to);
+  const std::vector<StartResult> results = run_apart(scenarios, space, objective, to);
+  std::vector<StartResult> read;
+  for (const StartResult& r : results) {
+    const std::string text = start_result_json(r).dump();
+    read.push_back(start_result_from_json(nlohmann::json::parse(text), plan));
+    CHECK(start_result_json(read.back()).dump() == text);
+    REQUIRE(read.back().best);
+    CHECK(read.back().best->scenarios[0].K == r.best->scenarios[0].K);
+  }
+  CHECK(result_bytes(assemble_tuning(plan, read)) == result_bytes(assemble_tuning(plan, results)));
+
+  // A start stopped before its first evaluation: no best, a NaN objective.
+  std::atomic<bool> stop{true};
+  TuneOptions stopped = to;
+  stopped.stop = &stop;
+  const StartResult none = run_tuning_start(plan_tuning(scenarios, space, objective, stopped), 1);
+  REQUIRE(none.history.empty());
+  CHECK(none.stopped);
+  CHECK(none.outcome.result == "FORCED_STOP");
+  const nlohmann::json j = start_result_json(none);
+  CHECK(j["outcome"]["objective_best"] == "nan");
+  CHECK(j["best"].is_null());
+  const StartResult none_read = start_result_from_json(nlohmann::json::parse(j.dump()), plan);
+  CHECK(std::isnan(none_read.outcome.objective_best));
+  CHECK_FALSE(none_read.best);
+  CHECK(none_read.stopped);
+
+  // Numbers JSON has no text for, and those at the ends of double's range, keep their bits.
+  StartResult odd = results[2];
+  const double values[] = {std::numeric_limits<double>::quiet_NaN(),
+                           std::numeric_limits<double>::infinity(),
+                           -std::numeric_limits<double>::infinity(),
+                           std::numeric_limits<double>::max(),
+                           std::numeric_limits<double>::denorm_min(),
+                           -0.0,
+                           0.1};
+  odd.history.resize(1);
+  odd.history[0].constraints.assign(std::begin(values), std::end(values));
+  odd.best->constraints = odd.history[0].constraints;
+  odd.outcome.objective_best = std::numeric_limits<double>::quiet_NaN();
+  const nlohmann::json oj = start_result_json(odd);
+  CHECK(oj["history"][0]["constraints"][1] == "inf");
+  CHECK(oj["history"][0]["constraints"][2] == "-inf");
+  // The plan's run has no constraints: read back on one with seven of them.
+  TunePlan seven = plan;
+  seven.start.constraints.resize(7);
+  const StartResult odd_read = start_result_from_json(nlohmann::json::parse(oj.dump()), seven);
+  REQUIRE(odd_read.history[0].constraints.size() == 7);
+  for (std::size_t i = 0; i < 7; ++i) {
+    CAPTURE(i);
+    CHECK(same_bits(odd_read.history[0].constraints[i], values[i]));
+    CHECK(same_bits(odd_read.best->constraints[i], values[i]));
+  }
+  CHECK(std::isnan(odd_read.outcome.objective_best));
+}
+
+TEST_CASE("tune starts: malformed JSON, or a start of another run, is refused naming the key") {
+  const std::vector<Scenario> scenarios = default_scenarios();
+  const WeightSpace space = shared_q_space();
+  const ObjectiveOptions objective;
+  TuneOptions to = three_starts("LN_BOBYQA");
+  to.max_evals = 3;
+  const TunePlan plan = plan_tuning(scenarios, space, objective, to);
+  const nlohmann::json good = start_result_json(run_tuning_start(plan, 1));
+  CHECK_NOTHROW(start_result_from_json(good, plan));
+  auto refused = [&](const std::function<void(nlohmann::json&)>& spoil) {
+    nlohmann::json j = good;
+    spoil(j);
+    std::string message;
+    try {
+      start_result_from_json(j, plan);
+    } catch (const InvalidArgument& e) {
+      message = e.what();
+    }
+    return message;
+  };
+  CHECK(refused([](nlohmann::json& j) { j["outcome"].erase("x_best"); }) ==
+        "tune: start result: 'outcome.x_best' is missing");
+  CHECK(refused([](nlohmann::json& j) { j["history"][1]["objective"] = "fast"; }) ==
+        "tune: start result: 'history[1].objective' is not a number (nor \"nan\", \"inf\", \"-inf\")");
+  CHECK(refused([](nlohmann::json& j) { j["best"]["scenarios"][0]["K"][2][1] = nullptr; }) ==
+        "tune: start result: 'best.scenarios[0].K[2][1]' is not a number (nor \"nan\", \"inf\", \"-inf\")");
+  CHECK(refused([](nlohmann::json& j) { j["best"]["scenarios"][0]["K"][3].erase(0); }) ==
+        "tune: start result: 'best.scenarios[0].K[3]' has 9 values, not 10");
+  CHECK(refused([](nlohmann::json& j) { j["stopped"] = 0; }) == "tune: start result: 'stopped' is not true or false");
+  CHECK(refused([](nlohmann::json& j) { j["history"] = nlohmann::json::object(); }) ==
+        "tune: start result: 'history' is not a list");
+  CHECK(refused([](nlohmann::json& j) { j["history"][0]["x"].erase(0); }) ==
+        "tune: start result: 'history[0].x' has 2 values, not 3");
+  CHECK(refused([](nlohmann::json& j) { j["start"] = 3; }) ==
+        "tune: start result: 'start' is 3, not one of the run's starts 0 to 2");
+  CHECK(contains(refused([](nlohmann::json& j) { j["start"] = 2; }),
+                 "'outcome.x_start' is not the run's first point of start 2 (a result of another run"));
+  CHECK(refused([](nlohmann::json& j) { j = nlohmann::json::array(); }) ==
+        "tune: start result: the document is not an object");
+
+  // assemble_tuning takes one result per start, in start order.
+  std::vector<StartResult> results;
+  for (int s = 0; s < 3; ++s) results.push_back(run_tuning_start(plan, s));
+  std::vector<StartResult> two(results.begin(), results.begin() + 2);
+  CHECK_THROWS_WITH_AS(assemble_tuning(plan, two), "tune: 2 start results for a run of 3 starts", InvalidArgument);
+  std::vector<StartResult> swapped = results;
+  std::swap(swapped[1], swapped[2]);
+  CHECK_THROWS_WITH_AS(assemble_tuning(plan, swapped),
+                       "tune: start result 1 is start 2's (the results go in start order)", InvalidArgument);
+  CHECK_THROWS_WITH_AS(run_tuning_start(plan, 3), "tune: start 3 is not one of the plan's 0 to 2", InvalidArgument);
+}
+
+TEST_CASE("tune starts: the best is the start point's or the first best in start order, ties to the earlier start") {
+  // Made-up starts on a real plan whose start point is infeasible (the thesis' γ needs more than 300 N·m).
+  const std::vector<Scenario> scenarios = default_scenarios();
+  const WeightSpace space = shared_q_space();
+  ObjectiveOptions objective;
+  objective.torque_limits["right_ankle"] = 300;
+  const TuneOptions to = three_starts("LN_COBYLA");
+  const TunePlan plan = plan_tuning(scenarios, space, objective, to);
+  REQUIRE(plan.start.max_violation() > 0.01);
+  // (objective, constraint) per evaluation; `own` is the start's best (its outcome and Evaluation).
+  auto made_up = [&](int start, const std::vector<std::pair<double, double>>& points, std::size_t own) {
+    StartResult r;
+    r.start = start;
+    r.outcome.x_start = plan.x0[start];
+    r.outcome.result = "start " + std::to_string(start);
+    for (const auto& [f, c] : points) {
+      const long k = static_cast<long>(r.history.size()) + 1;
+      const std::vector<double> x = {-7.0 + start, static_cast<double>(k), 0};
+      r.history.push_back({start, k, x, f, {c}, c <= to.constraint_tolerance, false});
+    }
+    r.outcome.x_best = r.history[own].x;
+    r.best = Evaluation{};
+    r.best->objective = r.history[own].objective;
+    r.best->constraints = r.history[own].constraints;
+    r.best->constraint_names = plan.start.constraint_names;
+    return r;
+  };
+  auto assembled = [&](std::vector<StartResult> results, int start, long evaluation) {
+    const TuneResult r = assemble_tuning(plan, std::move(results));
+    CHECK(r.result == "start " + std::to_string(start));
+    CHECK(r.x_best == std::vector<double>{-7.0 + start, static_cast<double>(evaluation), 0});
+    return r;
+  };
+  // An exact tie between starts 1 and 2: start 1's.
+  TuneResult r = assembled(
+      {made_up(0, {{200, -1}}, 0), made_up(1, {{300, -1}, {50, -1}}, 1), made_up(2, {{50, -1}, {50, -1}}, 0)}, 1, 2);
+  CHECK(r.objective_best == 50);
+  CHECK(r.feasible);
+  // A feasible point beats every infeasible one, whatever their objectives.
+  r = assembled({made_up(0, {{200, 0.5}}, 0), made_up(1, {{10, 1e-3}}, 0), made_up(2, {{60, -1}, {70, -1}}, 0)}, 2, 1);
+  CHECK(r.feasible);
+  // None feasible: the least violation, then the least objective; the same tie goes to start 1.
+  r = assembled({made_up(0, {{100, 2e-3}}, 0), made_up(1, {{500, 1e-3}, {300, 1e-3}}, 1),
+                 made_up(2, {{300, 1e-3}, {200, 1.5e-3}}, 0)},
+                1, 2);
+  CHECK_FALSE(r.feasible);
+  CHECK(r.objective_best == 300);
+  // Nothing beats the start point (x0[0] = {-7, 0, 0}; start 0's entry only ties it): start 0's, and
+  // its evaluation made afresh (start 0's own best is elsewhere), the same as the plan's.
+  r = assembled({made_up(0, {{plan.start.objective, plan.start.constraints[0]}}, 0),
+                 made_up(1, {{1, plan.start.constraints[0] + 0.01}}, 0), made_up(2, {{1, 2}}, 0)},
+                0, 0);
+  CHECK(r.objective_best == plan.start.objective);
+  REQUIRE(r.best.scenarios.size() == 1);
+  CHECK(r.best.scenarios[0].K == plan.start.scenarios[0].K);
+}
+
+TEST_CASE("tune starts: two threads give one thread's result to the byte, progress counting every start") {
+  const std::vector<Scenario> scenarios = default_scenarios();
+  const WeightSpace space = shared_q_space();
+  const ObjectiveOptions objective;
+  for (const std::string algorithm : {"LN_BOBYQA", "GN_CRS2_LM"}) {
+    CAPTURE(algorithm);
+    TuneOptions to = three_starts(algorithm);
+    const TuneResult one = tune_weights(scenarios, space, objective, to);
+    to.threads = 2;
+    long calls = 0, last = 0;
+    to.progress = [&](const Progress& p) {
+      ++calls;
+      last = p.evaluations;
+      CHECK(p.budget == 3 * to.max_evals);
+    };
+    const TuneResult two = tune_weights(scenarios, space, objective, to);
+    CHECK(result_bytes(two) == result_bytes(one));
+    CHECK(last == two.evaluations);
+    CHECK(calls == two.evaluations - 1);  // every evaluation but the start point's, made before the starts
+  }
 }
