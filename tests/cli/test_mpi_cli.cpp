@@ -167,3 +167,38 @@ TEST_CASE("sweep --mpi: one process's rows, text and files on 2 and 3 ranks") {
   }
   CHECK(compared >= 3 * 4);  // a CSV and three figures per γ
 }
+
+namespace {
+
+// tune's JSON without its wall time: the one number two runs of one process do not share.
+std::string without_wall_time(const std::string& text) {
+  nlohmann::json j = nlohmann::json::parse(text);
+  REQUIRE(j.contains("wall_time_s"));
+  j.erase("wall_time_s");
+  return j.dump(2);
+}
+
+}  // namespace
+
+TEST_CASE("tune --mpi: the starts on 2 and 3 ranks give one process's best point and history") {
+  for (const std::string algorithm : {"LN_BOBYQA", "GN_CRS2_LM"}) {
+    CAPTURE(algorithm);
+    const std::string tune = "tune --quiet --json --starts 5 --max-evals 12 --threads 1 --algorithm " + algorithm;
+    const std::string history_one = work_path("history-one.csv"), history_mpi = work_path("history-mpi.csv");
+    const auto one = run_split(tune + " --history " + history_one);
+    REQUIRE(one.status == 0);
+    for (int ranks : {2, 3}) {
+      CAPTURE(ranks);
+      const auto r = run_mpi(ranks, tune + " --mpi --history " + history_mpi);
+      REQUIRE_MESSAGE(r.status == 0, r.err);
+      CHECK(without_wall_time(r.out) == without_wall_time(one.out));
+      CHECK(read_text(history_mpi) == read_text(history_one));
+    }
+  }
+  // Without --quiet rank 0 reports the starts done and what each rank ran.
+  const auto loud = run_mpi(2, "tune --starts 4 --max-evals 8 --threads 1 --mpi");
+  REQUIRE(loud.status == 0);
+  CHECK(has(loud.err, "tune: 4/4 chunks, 4/4 starts"));
+  CHECK(has(loud.err, "2 ranks, chunks run by rank"));
+  CHECK(has(loud.out, "best weights"));
+}
