@@ -4,6 +4,7 @@
 // and writes its raw results; `merge FILE…` rebuilds the whole study from them.
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -450,7 +451,10 @@ int run_faults_mpi(const FaultsArgs& a) {
     write_shard(a, plan, fault_study_join_parts(parts), report.wall_s);
     return 0;
   }
+  const auto merge0 = std::chrono::steady_clock::now();
   FaultStudyResult r = fault_study_from_parts(parts);
+  std::fprintf(stderr, "faults: the study rebuilt from %zu parts in %.3f s\n", parts.size(),
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - merge0).count());
   r.wall_s = report.wall_s, r.threads = o.threads;
   write_study(r, a.json_out, a.svg,
               std::to_string(session.size()) + " MPI ranks × " + std::to_string(o.threads) +
