@@ -8,7 +8,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
-#include <map>
 #include <memory>
 #include <string>
 #include <tuple>
@@ -17,6 +16,7 @@
 #include "cli/cli_common.h"
 #include "cli/faults_args.h"
 #include "cli/mpi_study.h"
+#include "cli/shard_files.h"
 #include "runtime/common/error.h"
 #include "runtime/common/format.h"
 #include "runtime/fault/fault_study.h"
@@ -90,85 +90,8 @@ void write_study(const FaultStudyResult& r, bool as_json, const std::string& svg
     print_study(r, how);
 }
 
-constexpr const char* kShardFormat = "bipedlqr faults shard";
-constexpr int kShardFormatVersion = 1;
-
-// The first key path where two JSON values differ ("" when equal), for a refusal that names it.
-std::string first_difference(const nlohmann::json& a, const nlohmann::json& b, const std::string& path) {
-  if (a.is_object() && b.is_object()) {
-    for (auto it = a.begin(); it != a.end(); ++it) {
-      const std::string key = path.empty() ? it.key() : path + "." + it.key();
-      if (!b.contains(it.key())) return key;
-      if (std::string d = first_difference(*it, b[it.key()], key); !d.empty()) return d;
-    }
-    for (auto it = b.begin(); it != b.end(); ++it)
-      if (!a.contains(it.key())) return path.empty() ? it.key() : path + "." + it.key();
-    return "";
-  }
-  if (a.is_array() && b.is_array() && a.size() == b.size()) {
-    for (std::size_t i = 0; i < a.size(); ++i)
-      if (std::string d = first_difference(a[i], b[i], path + "[" + std::to_string(i) + "]"); !d.empty()) return d;
-    return "";
-  }
-  return a == b ? "" : path;
-}
-
-std::string brief(const nlohmann::json& v) {
-  std::string t = v.dump();
-  return t.size() > 60 ? t.substr(0, 57) + "..." : t;
-}
-
-// The value at a path of first_difference ("inputs.walk.steps", "inputs.strategies[1]"); null if absent.
-nlohmann::json value_at(const nlohmann::json& root, const std::string& path) {
-  const nlohmann::json* v = &root;
-  std::size_t at = path.find_first_of(".[");  // past the root's own name
-  while (at != std::string::npos && at < path.size()) {
-    if (path[at] == '.') {
-      const std::size_t next = path.find_first_of(".[", at + 1);
-      const std::string key = path.substr(at + 1, next == std::string::npos ? std::string::npos : next - at - 1);
-      if (!v->is_object() || !v->contains(key)) return nullptr;
-      v = &(*v)[key], at = next;
-    } else {
-      const std::size_t close = path.find(']', at);
-      const std::size_t i = std::stoul(path.substr(at + 1, close - at - 1));
-      if (!v->is_array() || i >= v->size()) return nullptr;
-      v = &(*v)[i], at = path.find_first_of(".[", close);
-    }
-  }
-  return *v;
-}
-
 constexpr const char* kCheckpointFormat = "bipedlqr faults checkpoint";
 constexpr int kCheckpointFormatVersion = 1;
-
-// The file kinds the study writes for itself: a shard and a checkpoint, each a JSON object with its
-// "format" and "format_version".
-struct FileFormat {
-  const char* kind;    ///< "shard", "checkpoint"
-  const char* format;  ///< the "format" value
-  int version;
-  const char* writer;  ///< the command line that writes such files, for the refusal
-};
-
-// The document of `text` when it is a file of `f`; otherwise throws refuse(why): not JSON, no such
-// "format", another "format_version".
-template <class Refuse>
-nlohmann::json read_format_document(const std::string& text, const FileFormat& f, const Refuse& refuse) {
-  const std::string not_one = std::string("not a ") + f.kind + " file (";
-  const std::string written = std::string("`") + f.writer + "` writes them)";
-  nlohmann::json doc;
-  try {
-    doc = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception&) {
-    throw refuse(not_one + "not JSON; " + written);
-  }
-  if (!doc.is_object() || doc.value("format", "") != f.format)
-    throw refuse(not_one + "no \"format\": \"" + f.format + "\"; " + written);
-  if (doc.value("format_version", 0) != f.version)
-    throw refuse(std::string(f.kind) + " format version " + brief(doc.value("format_version", nlohmann::json())) +
-                 ", this bipedlqr reads version " + std::to_string(f.version));
-  return doc;
-}
 
 // Provenance beyond the options, in a shard's and a checkpoint's inputs: the build, and the
 // model's content (a --model-file's).
@@ -195,7 +118,7 @@ FaultStudyResult read_checkpoint(const std::string& path, const FaultStudyOption
   const auto refuse = [&](const std::string& why) { return InvalidArgument("--resume: " + path + ": " + why); };
   const nlohmann::json doc = read_format_document(
       read_input(path, "--checkpoint"),
-      {"checkpoint", kCheckpointFormat, kCheckpointFormatVersion, "bipedlqr faults --checkpoint FILE"}, refuse);
+      {{"checkpoint", kCheckpointFormat, kCheckpointFormatVersion, "bipedlqr faults --checkpoint FILE"}}, refuse);
   const nlohmann::json mine = provenance_inputs(o);
   if (const std::string d = first_difference(doc.value("inputs", nlohmann::json()), mine, "inputs"); !d.empty())
     throw refuse("a checkpoint of another study: " + d + " differs (" +
@@ -213,29 +136,6 @@ extern "C" void on_stop_signal(int) {
   g_interrupted.store(true);
   std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C ends the process
   std::signal(SIGTERM, SIG_DFL);
-}
-
-struct Shard {
-  std::string path;
-  int index = 0, count = 0;
-  nlohmann::json doc;
-};
-
-// Reads a shard file; refuses one that is not a shard of this format, naming the file.
-Shard read_shard(const std::string& path) {
-  Shard s{path, 0, 0, {}};
-  const auto refuse = [&](const std::string& why) { return InvalidArgument("merge: " + path + ": " + why); };
-  s.doc = read_format_document(
-      read_input(path, "merge"),
-      {"shard", kShardFormat, kShardFormatVersion, "bipedlqr faults --shard i/N --shard-out FILE"}, refuse);
-  const nlohmann::json& sh = s.doc.value("shard", nlohmann::json());
-  if (!sh.is_object() || !sh.value("index", nlohmann::json()).is_number_integer() ||
-      !sh.value("count", nlohmann::json()).is_number_integer() || !s.doc.contains("inputs"))
-    throw refuse("a shard file without its shard {index, count} or inputs");
-  s.index = sh["index"].get<int>(), s.count = sh["count"].get<int>();
-  if (s.count < 1 || s.index < 1 || s.index > s.count)
-    throw refuse("shard " + std::to_string(s.index) + "/" + std::to_string(s.count) + " names no shard");
-  return s;
 }
 
 // The study, with --checkpoint, --resume and --stop-after-chunks: a stopped run (those or Ctrl-C,
@@ -314,7 +214,8 @@ StudyPlan plan_study(const FaultsArgs& a, bool check_outputs) {
                           ": give --checkpoint FILE");
   if (!a.checkpoint.empty() && check_outputs) check_output_file(a.checkpoint, "--checkpoint");
   StudyPlan plan;
-  std::tie(plan.shard_index, plan.shard_count) = a.shard.empty() ? std::pair{1, 1} : parse_shard(a.shard, a.scenarios);
+  std::tie(plan.shard_index, plan.shard_count) =
+      a.shard.empty() ? std::pair{1, 1} : parse_shard(a.shard, a.scenarios, "scenarios (--scenarios)");
   if (!a.svg.empty() && check_outputs) check_output_directory(a.svg, "--svg");
   if (!a.gait_file.empty() && a.gait_file != "thesis") check_input_file(a.gait_file, "--gait");
   FaultsArgs resolved = a;
@@ -330,14 +231,9 @@ void write_shard(const FaultsArgs& a, const StudyPlan& plan, nlohmann::json part
   const FaultStudyOptions& o = plan.options;
   nlohmann::json doc = std::move(part);
   const std::size_t walks = doc["outcomes"].size() * o.strategies.size();
-  doc["format"] = kShardFormat;
-  doc["format_version"] = kShardFormatVersion;
-  doc["shard"] = {{"index", plan.shard_index},
-                  {"count", plan.shard_count},
-                  {"scenario_begin", o.range_begin},
-                  {"scenario_end", o.range_end}};
   // Provenance beyond the options: the build, and the model's content (a --model-file's).
-  doc["inputs"] = provenance_inputs(o);
+  doc.update(shard_document(ShardKind::faults, plan.shard_index, plan.shard_count, o.range_begin, o.range_end,
+                            provenance_inputs(o), "scenario_begin", "scenario_end"));
   write_file(a.shard_out, doc.dump(1) + "\n");
   std::printf("shard %d/%d: scenarios %d–%d of %d (%zu walks, %.2f s) written to %s\n", plan.shard_index,
               plan.shard_count, o.range_begin, o.range_end - 1, o.scenarios, walks, wall_s, a.shard_out.c_str());
@@ -504,55 +400,13 @@ Command add_faults_command(CLI::App& root) {
           }};
 }
 
-Command add_merge_command(CLI::App& root) {
-  struct MergeArgs {
-    std::vector<std::string> files;
-    std::string svg;
-    bool json_out = false;
-  };
-  auto a = std::make_shared<MergeArgs>();
-  CLI::App* c = root.add_subcommand(
-      "merge", "combine the shard files of `faults --shard i/N --shard-out FILE` into the whole fault study");
-  c->add_option("files", a->files, "the shard files, every i of one N, in any order")->required();
-  c->add_option("--svg", a->svg, "write a heat map per strategy (walks completed by joint × fault time) here");
-  c->add_flag("--json", a->json_out, "print JSON: the bytes `faults --json` prints for the same options");
-  return {c, [a] {
-            if (!a->svg.empty()) check_output_directory(a->svg, "--svg");
-            std::vector<Shard> shards;
-            for (const std::string& f : a->files) shards.push_back(read_shard(f));
-            const Shard& first = shards.front();
-            std::map<int, const Shard*> by_index;
-            for (const Shard& s : shards) {
-              if (s.count != first.count)
-                throw InvalidArgument("merge: " + s.path + ": shard " + std::to_string(s.index) + "/" +
-                                      std::to_string(s.count) + ", but " + first.path + " is shard " +
-                                      std::to_string(first.index) + "/" + std::to_string(first.count) +
-                                      ": shards of different N");
-              if (const std::string d = first_difference(first.doc["inputs"], s.doc["inputs"], "inputs"); !d.empty())
-                throw InvalidArgument("merge: " + s.path + ": not a shard of the same study as " + first.path + ": " +
-                                      d + " differs (" + brief(value_at(first.doc["inputs"], d)) + " against " +
-                                      brief(value_at(s.doc["inputs"], d)) + ")");
-              const auto [it, fresh] = by_index.emplace(s.index, &s);
-              if (!fresh)
-                throw InvalidArgument("merge: shard " + std::to_string(s.index) + "/" + std::to_string(s.count) +
-                                      " given twice: " + it->second->path + " and " + s.path);
-            }
-            std::string missing;
-            int n_missing = 0;
-            for (int i = 1; i <= first.count; ++i)
-              if (!by_index.count(i)) missing += (n_missing++ ? ", " : "") + std::to_string(i);
-            if (n_missing)
-              throw InvalidArgument("merge: shard" + std::string(n_missing > 1 ? "s " : " ") + missing + " of " +
-                                    std::to_string(first.count) + " missing (" + std::to_string(shards.size()) +
-                                    " given)");
-            std::vector<nlohmann::json> parts;
-            for (const auto& [i, s] : by_index) parts.push_back(s->doc);
-            const FaultStudyResult r = fault_study_from_parts(parts);
-            write_study(
-                r, a->json_out, a->svg,
-                std::to_string(first.count) + (first.count == 1 ? " shard" : " shards") + ", times summed over them");
-            return 0;
-          }};
+void merge_fault_shards(const std::vector<const ShardFile*>& shards, const MergeOutputs& out) {
+  std::vector<nlohmann::json> parts;
+  for (const ShardFile* s : shards) parts.push_back(s->doc);
+  const FaultStudyResult r = fault_study_from_parts(parts);
+  const int n = static_cast<int>(shards.size());
+  write_study(r, out.json_out, out.svg,
+              std::to_string(n) + (n == 1 ? " shard" : " shards") + ", times summed over them");
 }
 
 }  // namespace bipedlqr::cli

@@ -38,20 +38,4 @@ FaultStudyOptions make_fault_study_options(const FaultsArgs& a) {
   return o;
 }
 
-std::pair<int, int> parse_shard(const std::string& text, int scenarios) {
-  const auto bad = [&](const std::string& why) { return InvalidArgument("--shard: '" + text + "' " + why); };
-  const std::size_t slash = text.find('/');
-  if (slash == std::string::npos) throw bad("is not i/N (shard i of N, 1-based, e.g. 2/8)");
-  auto integer = [&](const std::string& part) {
-    if (part.empty() || part.size() > 9 || part.find_first_not_of("0123456789") != std::string::npos)
-      throw bad("is not i/N with whole numbers i and N (e.g. 2/8)");
-    return std::stoi(part);
-  };
-  const int i = integer(text.substr(0, slash)), n = integer(text.substr(slash + 1));
-  if (n < 1) throw bad("has no shard: N must be at least 1");
-  if (i < 1 || i > n) throw bad("names no shard: i runs from 1 to N");
-  if (n > scenarios) throw bad("has more shards than the " + std::to_string(scenarios) + " scenarios (--scenarios)");
-  return {i, n};
-}
-
 }  // namespace bipedlqr::cli

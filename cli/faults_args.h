@@ -3,7 +3,6 @@
 #pragma once
 
 #include <string>
-#include <utility>
 
 #include <CLI/CLI.hpp>
 
@@ -36,8 +35,5 @@ void add_faults_options(CLI::App* command, FaultsArgs& args);
 /// InvalidArgument naming the option: a start no fault walk takes (check_fault_walk_start), an
 /// unknown or repeated strategy, a bad walk.
 FaultStudyOptions make_fault_study_options(const FaultsArgs& args);
-
-/// `--shard i/N` as (i, N): 1-based, 1 ≤ i ≤ N ≤ scenarios. Throws InvalidArgument naming --shard.
-std::pair<int, int> parse_shard(const std::string& text, int scenarios);
 
 }  // namespace bipedlqr::cli

@@ -11,6 +11,7 @@
 
 #include "runtime/common/error.h"
 #include "runtime/common/format.h"
+#include "runtime/common/shard_range.h"
 #include "runtime/experiment/experiment_json.h"
 #include "runtime/fault/composed_supervisor.h"
 #include "runtime/fault/fault_walk_json.h"
@@ -346,12 +347,7 @@ json fault_study_json(const FaultStudyResult& r) {
 }
 
 std::pair<int, int> fault_study_shard_range(int scenarios, int i, int n) {
-  if (n < 1 || i < 1 || i > n || n > scenarios)
-    throw InvalidArgument("faults: shard " + std::to_string(i) + "/" + std::to_string(n) + " of " +
-                          std::to_string(scenarios) + " scenarios: needs 1 ≤ i ≤ N ≤ the scenarios");
-  // In 64 bits: i·S reaches 10¹² for 10⁶ scenarios in as many shards.
-  const auto at = [&](int k) { return static_cast<int>(static_cast<long long>(k) * scenarios / n); };
-  return {at(i - 1), at(i)};
+  return shard_range(scenarios, i, n, "scenarios");
 }
 
 json fault_study_inputs_json(const FaultStudyOptions& o) {

@@ -120,7 +120,8 @@ FaultStudyResult run_fault_study(const FaultStudyOptions& options, const FaultSt
 nlohmann::json fault_study_json(const FaultStudyResult& result);
 
 /// Shard i of n, 1-based: the contiguous block [⌊(i−1)·S/n⌋, ⌊i·S/n⌋) of S scenarios (the shards tile
-/// the study, in order, each of ⌊S/n⌋ or ⌈S/n⌉). Throws InvalidArgument unless 1 ≤ i ≤ n ≤ S.
+/// the study, in order, each of ⌊S/n⌋ or ⌈S/n⌉): shard_range (runtime/common/shard_range.h). Throws
+/// InvalidArgument unless 1 ≤ i ≤ n ≤ S.
 std::pair<int, int> fault_study_shard_range(int scenarios, int i, int n);
 
 /// Every option that affects the results, normalized (the same for every spelling of the command):
