@@ -1,4 +1,7 @@
 // bipedlqr simulate | sweep: one closed-loop run of a variant, or one run per γ with the same options.
+// `sweep --shard i/N --shard-out FILE` runs a block of the γ values only and writes its runs; `merge
+// FILE…` prints and writes the whole sweep from them.
+#include <chrono>
 #include <cstdio>
 #include <iostream>
 #include <optional>
@@ -9,8 +12,12 @@
 #include "cli/cli_common.h"
 #include "cli/experiment.h"
 #include "cli/mpi_study.h"
+#include "cli/shard_files.h"
 #include "runtime/common/error.h"
 #include "runtime/common/format.h"
+#include "runtime/common/shard_range.h"
+#include "runtime/experiment/experiment_json.h"
+#include "runtime/model/model_registry.h"
 #include "runtime/report/output_set.h"
 
 namespace bipedlqr::cli {
@@ -19,6 +26,7 @@ namespace {
 
 struct SimArgs : ExperimentArgs {
   std::string csv, svg, gammas;
+  std::string shard, shard_out;  ///< sweep's --shard i/N and --shard-out FILE
   bool json_out = false;
 };
 
@@ -74,12 +82,13 @@ struct GammaRun {
   std::vector<std::pair<std::string, std::string>> csv_files, svg_files;  ///< (name in the set, contents)
 };
 
-GammaRun run_gamma(const ExperimentSpec& spec, const SimArgs& a) {
+// `title`: the figures' (the --variant given); `csv`, `svg`: whether to make the files.
+GammaRun run_gamma(const ExperimentSpec& spec, const std::string& title, bool csv, bool svg) {
   const ExperimentResult r = run_experiment(spec);
   GammaRun g;
   const std::string stem = gamma_stem(spec.gamma);
-  if (!a.csv.empty()) g.csv_files.emplace_back(stem + ".csv", trajectory_csv(r));
-  if (!a.svg.empty()) g.svg_files = run_svg_files(r, stem + "/", a.variant);
+  if (csv) g.csv_files.emplace_back(stem + ".csv", trajectory_csv(r));
+  if (svg) g.svg_files = run_svg_files(r, stem + "/", title);
   g.summary = summary_json(r);
   char row[256];
   if (r.score.metrics)
@@ -100,6 +109,71 @@ GammaRun gamma_run_of_json(const json& j) {
   return {j.at("summary"), j.at("row").get<std::string>(),
           j.at("csv").get<std::vector<std::pair<std::string, std::string>>>(),
           j.at("svg").get<std::vector<std::pair<std::string, std::string>>>()};
+}
+
+// What sweep prints and writes, the runs taken in γ order: the same for sweep (one process or MPI's
+// rank 0) and merge. Each directory is one set, put in place once every run has written into it.
+class SweepReport {
+ public:
+  SweepReport(bool json_out, const std::string& csv, const std::string& svg) : json_out_(json_out) {
+    if (!csv.empty()) csvs_.emplace(csv);
+    if (!svg.empty()) svgs_.emplace(svg);
+    if (!json_out_)
+      std::printf("%-10s %-32s %12s %12s %12s %12s\n", "gamma", "outcome", "PI pos", "PI vel", "PI pos act",
+                  "PI vel act");
+  }
+  void take(const GammaRun& g) {
+    if (csvs_)
+      for (const auto& [name, text] : g.csv_files) csvs_->write(name, text);
+    if (svgs_)
+      for (const auto& [name, text] : g.svg_files) svgs_->write(name, text);
+    rows_.push_back(g.summary);
+    if (!json_out_) std::printf("%s\n", g.row.c_str());
+  }
+  void finish() {
+    if (csvs_) csvs_->commit();
+    if (svgs_) svgs_->commit();
+    if (json_out_) std::cout << json{{"rows", rows_}}.dump(2) << "\n";
+  }
+
+ private:
+  bool json_out_;
+  std::optional<report::OutputSet> csvs_, svgs_;
+  json rows_ = json::array();
+};
+
+// Every option that affects a sweep's runs, normalized: the spec every run shares but its γ
+// (spec_json, as simulate --json's inputs), the γ values as the runs use them, the figures' title
+// (the --variant given), the build and the model's content (a --model-file's).
+json sweep_inputs(const std::vector<ExperimentSpec>& specs, const std::string& title) {
+  json experiment = spec_json(specs.front());
+  experiment.erase("gamma");
+  json gammas = json::array();
+  for (const ExperimentSpec& s : specs) gammas.push_back(s.gamma);
+  return {{"experiment", std::move(experiment)},
+          {"gammas", std::move(gammas)},
+          {"figure_title", title},
+          {"bipedlqr_version", BIPEDLQR_VERSION},
+          {"model_hash", find_model(specs.front().model).content_hash}};
+}
+
+// `sweep --shard i/N --shard-out FILE`: the runs of the shard's block of γ values, with their
+// trajectories and figures (merge writes them), in a shard file.
+int run_sweep_shard(const SimArgs& a, const std::vector<ExperimentSpec>& specs) {
+  const int n_gammas = static_cast<int>(specs.size());
+  const auto [index, count] = a.shard.empty() ? std::pair{1, 1} : parse_shard(a.shard, n_gammas, "γ values (--gammas)");
+  const auto [begin, end] = shard_range(n_gammas, index, count, "γ values");
+  const auto t0 = std::chrono::steady_clock::now();
+  json runs = json::array();
+  for (int k = begin; k < end; ++k)
+    runs.push_back(gamma_run_json(run_gamma(specs[static_cast<std::size_t>(k)], a.variant, true, true)));
+  json doc = shard_document(ShardKind::sweep, index, count, begin, end, sweep_inputs(specs, a.variant));
+  doc["runs"] = std::move(runs);
+  write_file(a.shard_out, doc.dump(1) + "\n");
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("shard %d/%d: γ values %d–%d of %d (%.2f s) written to %s\n", index, count, begin, end - 1, n_gammas,
+              wall_s, a.shard_out.c_str());
+  return 0;
 }
 
 }  // namespace
@@ -142,8 +216,24 @@ Command add_sweep_command(CLI::App& root) {
   c->add_option("--csv", a->csv, "write each run's trajectory into this directory, as gamma-<γ>.csv");
   c->add_option("--svg", a->svg, "write each run's figures into this directory, under gamma-<γ>/");
   c->add_flag("--json", a->json_out, "print JSON");
+  c->add_option("--shard", a->shard,
+                "run only shard i of N (1-based): a contiguous block of the γ values, written to --shard-out");
+  c->add_option("--shard-out", a->shard_out,
+                "write the shard's runs (rows, trajectories, figures) here (JSON) for `bipedlqr merge`");
   add_mpi_flag(c, *mpi);
   return {c, [a, mpi] {
+            const bool sharded = !a->shard.empty() || !a->shard_out.empty();
+            if (sharded) {
+              if (a->shard_out.empty()) throw InvalidArgument("--shard: give --shard-out FILE for its runs");
+              if (a->json_out || !a->csv.empty() || !a->svg.empty())
+                throw InvalidArgument(std::string(a->json_out       ? "--json"
+                                                  : !a->csv.empty() ? "--csv"
+                                                                    : "--svg") +
+                                      ": a shard holds its runs' rows, trajectories and figures: `bipedlqr merge` of "
+                                      "the shard files prints the sweep (--json) and writes its files (--csv DIR, "
+                                      "--svg DIR)");
+              if (*mpi) throw InvalidArgument("--shard: not with --mpi (run the shards as processes of their own)");
+            }
             if (*mpi) require_mpi_build("sweep");
 #if BIPEDLQR_WITH_MPI
             std::optional<distributed::MpiSession> session;
@@ -157,6 +247,8 @@ Command add_sweep_command(CLI::App& root) {
             // Under MPI only rank 0 writes, and checks the output paths.
             const auto prepare = [&] {
               const std::vector<double> gammas = parse_list(a->gammas, "--gammas", kWeight);
+              if (!a->shard.empty()) parse_shard(a->shard, static_cast<int>(gammas.size()), "γ values (--gammas)");
+              if (!a->shard_out.empty()) check_output_file(a->shard_out, "--shard-out");
               if (!a->csv.empty() && root) check_output_directory(a->csv, "--csv");
               if (!a->svg.empty() && root) check_output_directory(a->svg, "--svg");
               if (!a->gait_file.empty()) check_input_file(a->gait_file, "--gait");  // before a model build
@@ -175,23 +267,12 @@ Command add_sweep_command(CLI::App& root) {
 #else
             prepare();
 #endif
-            // Each directory is one set, put in place once every run has written its files into it.
-            std::optional<report::OutputSet> csvs, svgs;
-            if (!a->csv.empty() && root) csvs.emplace(a->csv);
-            if (!a->svg.empty() && root) svgs.emplace(a->svg);
-            json rows = json::array();
-            if (!a->json_out && root)
-              std::printf("%-10s %-32s %12s %12s %12s %12s\n", "gamma", "outcome", "PI pos", "PI vel", "PI pos act",
-                          "PI vel act");
-            // The runs in γ order, whichever rank ran them.
-            const auto take = [&](const GammaRun& g) {
-              for (const auto& [name, text] : g.csv_files) csvs->write(name, text);
-              for (const auto& [name, text] : g.svg_files) svgs->write(name, text);
-              rows.push_back(g.summary);
-              if (!a->json_out) std::printf("%s\n", g.row.c_str());
-            };
+            if (sharded) return run_sweep_shard(*a, specs);
+            std::optional<SweepReport> report;
+            if (root) report.emplace(a->json_out, a->csv, a->svg);
+            const bool csv = !a->csv.empty(), svg = !a->svg.empty();
             if (!*mpi)
-              for (const ExperimentSpec& spec : specs) take(run_gamma(spec, *a));
+              for (const ExperimentSpec& spec : specs) report->take(run_gamma(spec, a->variant, csv, svg));
 #if BIPEDLQR_WITH_MPI
             if (session) {
               // One γ per chunk: a run takes long enough that handing them out one by one costs nothing.
@@ -200,24 +281,41 @@ Command add_sweep_command(CLI::App& root) {
               farm.run = [&](int b, int e) {
                 json runs = json::array();
                 for (int i = b; i < e; ++i)
-                  runs.push_back(gamma_run_json(run_gamma(specs[static_cast<std::size_t>(i)], *a)));
+                  runs.push_back(gamma_run_json(run_gamma(specs[static_cast<std::size_t>(i)], a->variant, csv, svg)));
                 return runs.dump();
               };
+              // The runs in γ order, whichever rank ran them.
               farm.on_result = [&](int, int, int, std::string&& text) {
-                for (const json& g : json::parse(text)) take(gamma_run_of_json(g));
+                for (const json& g : json::parse(text)) report->take(gamma_run_of_json(g));
                 return true;
               };
               farm.progress = farm_progress_printer("sweep", "γ values", session->size());
-              const distributed::FarmReport report = distributed::run_farm(*session, farm);
+              const distributed::FarmReport farmed = distributed::run_farm(*session, farm);
               if (!root) return 0;
-              print_farm_report("sweep", report);
+              print_farm_report("sweep", farmed);
             }
 #endif
-            if (csvs) csvs->commit();
-            if (svgs) svgs->commit();
-            if (a->json_out) std::cout << json{{"rows", rows}}.dump(2) << "\n";
+            report->finish();
             return 0;
           }};
+}
+
+void merge_sweep_shards(const std::vector<const ShardFile*>& shards, const MergeOutputs& out) {
+  const json& gammas = shards.front()->doc["inputs"].value("gammas", json());
+  if (!gammas.is_array() || gammas.empty())
+    throw InvalidArgument("merge: " + shards.front()->path + ": a sweep shard without its inputs.gammas");
+  std::vector<GammaRun> runs;
+  for (const ShardFile* s : shards) {
+    const json& items = shard_items(*s, static_cast<int>(gammas.size()), "runs", "γ values");
+    for (std::size_t k = 0; k < items.size(); ++k) try {
+        runs.push_back(gamma_run_of_json(items[k]));
+      } catch (const json::exception& e) {
+        throw InvalidArgument("merge: " + s->path + ": runs[" + std::to_string(k) + "]: " + e.what());
+      }
+  }
+  SweepReport report(out.json_out, out.csv, out.svg);
+  for (const GammaRun& g : runs) report.take(g);
+  report.finish();
 }
 
 }  // namespace bipedlqr::cli

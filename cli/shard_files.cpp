@@ -3,6 +3,7 @@
 #include <map>
 
 #include "cli/cli_common.h"
+#include "runtime/common/shard_range.h"
 
 namespace bipedlqr::cli {
 
@@ -15,6 +16,8 @@ std::string one_of(const std::vector<std::string>& items) {
     text += (k == 0 ? "" : k + 1 == items.size() ? " or " : ", ") + items[k];
   return text;
 }
+
+const char* kind_name(ShardKind kind) { return kind == ShardKind::faults ? "faults" : "sweep"; }
 
 }  // namespace
 
@@ -107,14 +110,15 @@ std::pair<int, int> parse_shard(const std::string& text, int count, const std::s
 
 const FileFormat& shard_format(ShardKind kind) {
   static const FileFormat formats[] = {
-      {"shard", "bipedlqr faults shard", 1, "bipedlqr faults --shard i/N --shard-out FILE"}};
+      {"shard", "bipedlqr faults shard", 1, "bipedlqr faults --shard i/N --shard-out FILE"},
+      {"shard", "bipedlqr sweep shard", 1, "bipedlqr sweep --shard i/N --shard-out FILE"}};
   return formats[static_cast<int>(kind)];
 }
 
 ShardFile read_shard_file(const std::string& path) {
   ShardFile s{path, ShardKind::faults, 0, 0, {}};
   const auto refuse = [&](const std::string& why) { return InvalidArgument("merge: " + path + ": " + why); };
-  const std::vector<FileFormat> formats = {shard_format(ShardKind::faults)};
+  const std::vector<FileFormat> formats = {shard_format(ShardKind::faults), shard_format(ShardKind::sweep)};
   std::size_t which = 0;
   s.doc = read_format_document(read_input(path, "merge"), formats, refuse, &which);
   s.kind = static_cast<ShardKind>(which);
@@ -130,9 +134,12 @@ ShardFile read_shard_file(const std::string& path) {
 
 std::vector<const ShardFile*> order_shards(const std::vector<ShardFile>& shards) {
   const ShardFile& first = shards.front();
-  const char* what = "study";
+  const char* what = first.kind == ShardKind::faults ? "study" : "sweep";
   std::map<int, const ShardFile*> by_index;
   for (const ShardFile& s : shards) {
+    if (s.kind != first.kind)
+      throw InvalidArgument("merge: " + s.path + ": a " + kind_name(s.kind) + " shard, but " + first.path + " is a " +
+                            kind_name(first.kind) + " shard: merge takes the shards of one command");
     if (s.count != first.count)
       throw InvalidArgument("merge: " + s.path + ": shard " + std::to_string(s.index) + "/" + std::to_string(s.count) +
                             ", but " + first.path + " is shard " + std::to_string(first.index) + "/" +
@@ -156,6 +163,20 @@ std::vector<const ShardFile*> order_shards(const std::vector<ShardFile>& shards)
   std::vector<const ShardFile*> ordered;
   for (const auto& entry : by_index) ordered.push_back(entry.second);
   return ordered;
+}
+
+const nlohmann::json& shard_items(const ShardFile& s, int total, const char* key, const std::string& items) {
+  const auto [begin, end] = shard_range(total, s.index, s.count, items);
+  const nlohmann::json& sh = s.doc["shard"];
+  static const nlohmann::json none;
+  const nlohmann::json& list = s.doc.contains(key) ? s.doc.at(key) : none;
+  if (sh.value("begin", nlohmann::json()) != begin || sh.value("end", nlohmann::json()) != end || !list.is_array() ||
+      list.size() != static_cast<std::size_t>(end - begin))
+    throw InvalidArgument("merge: " + s.path + ": shard " + std::to_string(s.index) + "/" + std::to_string(s.count) +
+                          " of " + std::to_string(total) + " " + items + " holds [" + std::to_string(begin) + ", " +
+                          std::to_string(end) + "), not this file's shard " + brief(sh) + " with " +
+                          (list.is_array() ? std::to_string(list.size()) : std::string("no")) + " \"" + key + "\"");
+  return list;
 }
 
 nlohmann::json shard_document(ShardKind kind, int index, int count, int begin, int end, nlohmann::json inputs,

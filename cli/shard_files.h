@@ -1,8 +1,8 @@
 // The files the study commands write for other processes and read back: a JSON object with its
-// "format" and "format_version" — the shards of `faults --shard i/N --shard-out FILE` and the
+// "format" and "format_version" — the shards of `faults|sweep --shard i/N --shard-out FILE` and the
 // checkpoints of `faults --checkpoint` — and what `bipedlqr merge` does with any kind of shard:
-// reading them, the checks of a set (one N, one run's inputs, every i once) and the refusals that
-// name the key two runs differ in.
+// reading them, the checks of a set (one command's, one N, one run's inputs, every i once) and the
+// refusals that name the key two runs differ in.
 #pragma once
 
 #include <functional>
@@ -44,8 +44,8 @@ std::string brief(const nlohmann::json& value);
 /// refusal ("scenarios (--scenarios)"). Throws InvalidArgument naming --shard.
 std::pair<int, int> parse_shard(const std::string& text, int count, const std::string& items);
 
-/// The kinds of shard file.
-enum class ShardKind { faults };
+/// The kinds of shard file: the command that writes them.
+enum class ShardKind { faults, sweep };
 
 /// The file format of a kind's shards ("bipedlqr faults shard", version 1).
 const FileFormat& shard_format(ShardKind kind);
@@ -63,24 +63,31 @@ struct ShardFile {
 /// inputs.
 ShardFile read_shard_file(const std::string& path);
 
-/// The shards of one run in index order, checked: every file of one kind, of one N and of the same
-/// inputs (naming the first differing key and both values), no i twice, none missing. Throws
+/// The shards of one run in index order, checked: every file of one kind (the first's), of one N and
+/// of the same inputs (naming the first differing key and both values), no i twice, none missing. Throws
 /// InvalidArgument naming the files.
 std::vector<const ShardFile*> order_shards(const std::vector<ShardFile>& shards);
+
+/// A shard's items (doc[key]: a sweep's "runs"), checked to be the block of `total` items (`items`
+/// names them: "γ values") that shard_range gives its index and count, as doc.shard.begin and end
+/// say. Throws InvalidArgument naming the file.
+const nlohmann::json& shard_items(const ShardFile& shard, int total, const char* key, const std::string& items);
 
 /// The shard's header: format, format_version, shard {index, count, begin, end} (`begin_key`,
 /// `end_key`: faults' "scenario_begin", "scenario_end"), inputs.
 nlohmann::json shard_document(ShardKind kind, int index, int count, int begin, int end, nlohmann::json inputs,
                               const char* begin_key = "begin", const char* end_key = "end");
 
-/// What `merge` writes and prints besides the report (the options each kind takes: faults --svg DIR).
+/// What `merge` writes and prints besides the report (the options each kind takes: faults --svg DIR;
+/// sweep --csv DIR, --svg DIR).
 struct MergeOutputs {
   bool json_out = false;
-  std::string svg;
+  std::string svg, csv;
 };
 
 /// Each command's merge, from the shards of order_shards: prints (and writes) what the command
-/// run unsharded prints (and writes). In cmd_faults.cpp.
+/// run unsharded prints (and writes). In cmd_faults.cpp and cmd_simulate.cpp.
 void merge_fault_shards(const std::vector<const ShardFile*>& shards, const MergeOutputs& out);
+void merge_sweep_shards(const std::vector<const ShardFile*>& shards, const MergeOutputs& out);
 
 }  // namespace bipedlqr::cli

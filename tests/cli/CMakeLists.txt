@@ -56,6 +56,15 @@ target_compile_definitions(test_faults_shard_cli PRIVATE BIPEDLQR_EXE="$<TARGET_
   WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/work-faults-shard")
 add_test(NAME cli.faults_shard COMMAND test_faults_shard_cli)
 
+# sweep and tune --shard, and merge of their shards.
+add_executable(test_sweep_tune_shard_cli test_sweep_tune_shard_cli.cpp)
+target_link_libraries(test_sweep_tune_shard_cli PRIVATE bipedlqr_doctest_main bipedlqr_common
+  nlohmann_json::nlohmann_json)
+add_dependencies(test_sweep_tune_shard_cli bipedlqr)
+target_compile_definitions(test_sweep_tune_shard_cli PRIVATE BIPEDLQR_EXE="$<TARGET_FILE:bipedlqr>"
+  WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/work-sweep-tune-shard")
+add_test(NAME cli.sweep_tune_shard COMMAND test_sweep_tune_shard_cli)
+
 # bipedlqr tvlqr and simulate --controller tvlqr.
 add_executable(test_tvlqr_cli test_tvlqr_cli.cpp)
 target_link_libraries(test_tvlqr_cli PRIVATE bipedlqr_doctest_main bipedlqr_common nlohmann_json::nlohmann_json)

@@ -1,0 +1,148 @@
+// `sweep --shard i/N --shard-out FILE` and `merge FILE…`: the shards of a sweep merge, in any order,
+// into what the unsharded sweep prints (--json but for the runs' own wall times, the text table) and
+// writes (--csv, --svg); missing, repeated and foreign shards, a mix of kinds and bad --shard values
+// are refused with the reason (exit 2).
+#include <doctest/doctest.h>
+
+#include <filesystem>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "tests/cli/cli_run.h"
+
+using cli_test::read_text;
+using cli_test::run;
+using cli_test::run_all;
+using cli_test::work_path;
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+// Five γ in three shards of 1, 2 and 2; two of them fall.
+const std::string kSweep = "sweep --gammas 1e-7,1e-6,1e-5,1e-3,1e-1";
+
+// Writes shard i/n of `command` to WORK_DIR/<name> and returns its path.
+std::string write_shard(const std::string& command, int i, int n, const std::string& name) {
+  const std::string path = work_path(name);
+  fs::remove(path);
+  const auto r = run(command + " --shard " + std::to_string(i) + "/" + std::to_string(n) + " --shard-out " + path);
+  REQUIRE_MESSAGE(r.status == 0, command << ": shard " << i << "/" << n << " exited " << r.status);
+  REQUIRE(fs::exists(path));
+  return path;
+}
+
+// A sweep's JSON without its runs' wall_time_s: the one number two runs of one process do not share.
+std::string without_wall_times(const std::string& text) {
+  json j = json::parse(text);
+  for (json& row : j["rows"]) {
+    REQUIRE(row.contains("wall_time_s"));
+    row.erase("wall_time_s");
+  }
+  return j.dump(2);
+}
+
+// Every file under `mine` has the same bytes under `theirs` (and there are `at_least` of them).
+void same_files(const fs::path& mine, const fs::path& theirs, std::size_t at_least) {
+  std::size_t compared = 0;
+  for (const auto& entry : fs::recursive_directory_iterator(mine)) {
+    if (!entry.is_regular_file() || entry.path().filename() == ".bipedlqr-output") continue;
+    const fs::path rel = fs::relative(entry.path(), mine);
+    CHECK_MESSAGE(read_text(entry.path().string()) == read_text((theirs / rel).string()), rel.string());
+    ++compared;
+  }
+  CHECK(compared >= at_least);
+}
+
+// Runs `args` and checks it exits 2 with every one of `reasons` in its output.
+void refused(const std::string& args, const std::vector<std::string>& reasons) {
+  CAPTURE(args);
+  const auto r = run_all(args);
+  CHECK(r.status == 2);
+  for (const std::string& reason : reasons) CHECK_MESSAGE(r.out.find(reason) != std::string::npos, reason);
+}
+
+}  // namespace
+
+TEST_CASE("sweep --shard: three shards merge, in any order, into the sweep's JSON, table and files") {
+  const auto whole = run(kSweep + " --json");
+  REQUIRE(whole.status == 0);
+  const std::string a = write_shard(kSweep, 1, 3, "sa.json"), b = write_shard(kSweep, 2, 3, "sb.json"),
+                    c = write_shard(kSweep, 3, 3, "sc.json");
+  for (const std::string& files : {a + " " + b + " " + c, c + " " + a + " " + b, b + " " + c + " " + a}) {
+    CAPTURE(files);
+    const auto merged = run("merge " + files + " --json");
+    REQUIRE(merged.status == 0);
+    CHECK(without_wall_times(merged.out) == without_wall_times(whole.out));
+  }
+  // The shard: its block of the 5 γ (⌊(i−1)·5/3⌋ …), its inputs, its runs with their files.
+  const json s = json::parse(read_text(b));
+  CHECK(s["format"] == "bipedlqr sweep shard");
+  CHECK(s["format_version"] == 1);
+  CHECK(s["shard"] == json{{"index", 2}, {"count", 3}, {"begin", 1}, {"end", 3}});
+  CHECK(s["inputs"]["gammas"] == json{1e-7, 1e-6, 1e-5, 1e-3, 1e-1});
+  CHECK(s["inputs"]["experiment"]["model"] == "leines2010");
+  CHECK(!s["inputs"]["experiment"].contains("gamma"));
+  CHECK(s["inputs"].contains("bipedlqr_version"));
+  CHECK(s["inputs"].contains("model_hash"));
+  REQUIRE(s["runs"].size() == 2);
+  CHECK(s["runs"][0]["summary"]["inputs"]["gamma"] == 1e-6);
+  // The text table and every file of the unsharded sweep.
+  const auto text = run(kSweep);
+  REQUIRE(text.status == 0);
+  CHECK(run("merge " + c + " " + b + " " + a).out == text.out);
+  const fs::path mine = work_path("sweep-whole"), theirs = work_path("sweep-merged");
+  fs::remove_all(mine), fs::remove_all(theirs);
+  REQUIRE(run(kSweep + " --csv " + (mine / "csv").string() + " --svg " + (mine / "svg").string()).status == 0);
+  const auto files = run("merge " + b + " " + a + " " + c + " --csv " + (theirs / "csv").string() + " --svg " +
+                         (theirs / "svg").string());
+  REQUIRE(files.status == 0);
+  CHECK(files.out == text.out);
+  same_files(mine, theirs, 5 * 4);  // a CSV and three figures per γ
+}
+
+TEST_CASE("merge of sweep shards: missing, repeated, foreign and mixed shards are refused") {
+  const std::string a = write_shard(kSweep, 1, 3, "r1.json"), b = write_shard(kSweep, 2, 3, "r2.json"),
+                    c = write_shard(kSweep, 3, 3, "r3.json");
+  const std::string other_gamma = write_shard("sweep --gammas 1e-7,1e-6,1e-4,1e-3,1e-1", 2, 3, "other-gamma.json");
+  const std::string rk4 = write_shard(kSweep + " --integrator rk4", 3, 3, "rk4.json");
+  const std::string of2 = write_shard(kSweep, 2, 2, "of2.json");
+  const std::string faults = write_shard("faults --scenarios 3 --steps 1 --strategies none", 2, 3, "faults.json");
+  refused("merge " + a + " " + c + " --json", {"shard 2 of 3 missing"});
+  refused("merge " + b + " --json", {"shards 1, 3 of 3 missing"});
+  refused("merge " + a + " " + b + " " + c + " " + c, {"shard 3/3 given twice", c});
+  refused("merge " + a + " " + other_gamma + " " + c,
+          {other_gamma, "not a shard of the same sweep", "inputs.gammas[2] differs", "1e-05 against 0.0001"});
+  refused("merge " + a + " " + b + " " + rk4, {rk4, "inputs.experiment.integrator.kind differs"});
+  refused("merge " + a + " " + of2 + " " + c, {of2, "different N"});
+  refused("merge " + a + " " + faults + " " + c, {faults, "a faults shard", a, "a sweep shard"});
+  refused("merge " + faults + " " + b, {b, "a sweep shard", faults, "a faults shard"});
+  refused("merge " + a + " " + b + " " + c + " --history " + work_path("h.csv"), {"--history"});
+}
+
+TEST_CASE("sweep --shard: bad values and combinations exit 2 with the reason") {
+  const std::string out = " --shard-out " + work_path("bad.json");
+  fs::remove(work_path("bad.json"));
+  const std::pair<std::string, const char*> cases[] = {
+      {"--shard 0/3" + out, "i runs from 1 to N"},
+      {"--shard 4/3" + out, "i runs from 1 to N"},
+      {"--shard 1/6" + out, "more shards than the 5 γ values"},
+      {"--shard 2" + out, "is not i/N"},
+      {"--shard 1/3", "--shard-out"},
+      {"--shard 1/3 --json" + out, "merge"},
+      {"--shard 1/3 --csv " + work_path("csvs") + out, "merge"},
+      {"--shard 1/3 --svg " + work_path("svgs") + out, "merge"},
+  };
+  for (const auto& c : cases) {
+    const std::string& args = c.first;  // CAPTURE cannot name a structured binding
+    const char* reason = c.second;
+    CAPTURE(args);
+    const auto r = run_all(kSweep + " " + args);
+    CHECK(r.status == 2);
+    CHECK(r.out.find(reason) != std::string::npos);
+  }
+  CHECK(!fs::exists(work_path("bad.json")));
+}
