@@ -1,13 +1,18 @@
 // bipedlqr tune: NLopt search of the LQR weights (γ, Q, R) against the performance index over a
-// list of scenarios, under torque (and damping) constraints.
+// list of scenarios, under torque (and damping) constraints. `tune --shard i/N --shard-out FILE`
+// runs a block of the starts only and writes their results; `merge FILE…` assembles the run.
 #include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <exception>
+#include <functional>
 #include <iostream>
+#include <map>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <thread>
@@ -15,7 +20,11 @@
 
 #include "cli/cli_common.h"
 #include "cli/mpi_study.h"
+#include "cli/shard_files.h"
 #include "cli/tune_args.h"
+#include "runtime/common/error.h"
+#include "runtime/common/shard_range.h"
+#include "runtime/model/model_registry.h"
 #include "runtime/report/output_set.h"
 #include "runtime/tune/start_result_json.h"
 #include "runtime/tune/tune_report.h"
@@ -94,6 +103,35 @@ void write_outputs(const TuneArgs& args, const TuneProblem& problem, const tune:
     print_result(r);
 }
 
+// Starts [begin, end) of a plan on `threads` threads (at least 1), in start order; `on_done` (may be
+// empty) is called under a lock as each ends. Rethrows the first error (by start) of a start.
+std::vector<tune::StartResult> run_starts(const tune::TunePlan& plan, int begin, int end, int threads,
+                                          const std::function<void(const tune::StartResult&)>& on_done = {}) {
+  std::vector<tune::StartResult> done(static_cast<std::size_t>(end - begin));
+  std::vector<std::exception_ptr> errors(done.size());
+  std::vector<std::thread> pool;
+  std::atomic<int> next{begin};
+  std::mutex mu;
+  const auto worker = [&] {
+    for (int s = next++; s < end; s = next++) try {
+        tune::StartResult& r = done[static_cast<std::size_t>(s - begin)];
+        r = tune::run_tuning_start(plan, s);
+        if (on_done) {
+          const std::lock_guard<std::mutex> lock(mu);
+          on_done(r);
+        }
+      } catch (...) {
+        errors[static_cast<std::size_t>(s - begin)] = std::current_exception();
+      }
+  };
+  for (int t = 1; t < std::min(threads, end - begin); ++t) pool.emplace_back(worker);
+  worker();
+  for (std::thread& t : pool) t.join();
+  for (const std::exception_ptr& e : errors)
+    if (e) std::rethrow_exception(e);
+  return done;
+}
+
 // `tune --mpi`: the starts handed out to the ranks (each runs its chunk of starts on its threads),
 // assembled on rank 0 in start order: the result of one process. NLopt's population algorithms ask
 // for their points one at a time (no batch of a generation to hand out): a start is the unit.
@@ -122,25 +160,8 @@ int run_tune_mpi(const TuneArgs& args) {
   // As many starts as a rank has threads, or fewer, so that every rank gets some.
   farm.chunk = std::max(1, std::min(threads, starts / session.size()));
   farm.run = [&](int b, int e) {
-    std::vector<tune::StartResult> done(static_cast<std::size_t>(e - b));
-    std::vector<std::exception_ptr> errors(done.size());
-    std::vector<std::thread> pool;
-    std::atomic<int> next{b};
-    const auto worker = [&] {
-      for (int s = next++; s < e; s = next++) try {
-          done[static_cast<std::size_t>(s - b)] = tune::run_tuning_start(plan, s);
-        } catch (...) {
-          errors[static_cast<std::size_t>(s - b)] = std::current_exception();
-        }
-    };
-    for (int t = 1; t < std::min(threads, e - b); ++t) pool.emplace_back(worker);
-    worker();
-    for (std::thread& t : pool) t.join();
     nlohmann::json out = nlohmann::json::array();
-    for (std::size_t k = 0; k < done.size(); ++k) {
-      if (errors[k]) std::rethrow_exception(errors[k]);
-      out.push_back(tune::start_result_json(done[k]));
-    }
+    for (const tune::StartResult& r : run_starts(plan, b, e, threads)) out.push_back(tune::start_result_json(r));
     return out.dump();
   };
   std::vector<tune::StartResult> results;
@@ -175,6 +196,68 @@ int run_tune_mpi(const TuneArgs& args) {
 #endif
 }
 
+// Every option that affects the result, normalized, in a shard: tune_json's "inputs" but the
+// threads, the build and the content of every model the scenarios run (a --model-file's).
+nlohmann::json tune_shard_inputs(const TuneArgs& a, const TuneProblem& problem) {
+  nlohmann::json in = tune_inputs_json(a, problem);
+  in.erase("threads");
+  in["bipedlqr_version"] = BIPEDLQR_VERSION;
+  std::map<std::string, std::string> hashes;
+  for (const tune::Scenario& s : problem.scenarios) hashes[s.spec.model] = find_model(s.spec.model).content_hash;
+  in["model_hashes"] = hashes;
+  return in;
+}
+
+// `tune --shard i/N --shard-out FILE`: the shard's block of the starts on the threads, their
+// results (start_result_json) in a shard file with the options as given (`options`:
+// tune_options_json, for merge to rebuild the problem). Ctrl-C writes nothing: merge needs every start.
+int run_tune_shard(const TuneArgs& a, const nlohmann::json& options, TuneProblem& problem) {
+  const int starts = problem.options.starts;
+  const auto [index, count] = a.shard.empty() ? std::pair{1, 1} : parse_shard(a.shard, starts, "starts (--starts)");
+  const auto [begin, end] = shard_range(starts, index, count, "starts");
+  g_interrupted = false;
+  problem.options.stop = &g_interrupted;
+  const auto previous = std::signal(SIGINT, on_sigint);
+  std::vector<tune::StartResult> done;
+  tune::TunePlan plan;
+  try {
+    plan = tune::plan_tuning(problem.scenarios, problem.space, problem.objective, problem.options);
+    const int hardware = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    int finished = 0;
+    const int shard_index = index;  // not the structured binding: captured below
+    const int n = end - begin;
+    done = run_starts(plan, begin, end, a.threads > 0 ? a.threads : std::min(n, hardware),
+                      [&](const tune::StartResult& r) {
+                        if (!a.quiet)
+                          std::fprintf(stderr, "tune: shard %d: start %d done (%d of %d), %zu evaluations\n",
+                                       shard_index, r.start, ++finished, n, r.history.size());
+                      });
+  } catch (...) {
+    std::signal(SIGINT, previous);
+    throw;
+  }
+  std::signal(SIGINT, previous);
+  if (g_interrupted) {
+    std::fprintf(stderr, "tune: interrupted; no shard written (merge needs every start)\n");
+    return kExitInterrupted;
+  }
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - plan.t0).count();
+  nlohmann::json results = nlohmann::json::array();
+  long evaluations = 0;
+  for (const tune::StartResult& r : done) {
+    results.push_back(tune::start_result_json(r));
+    evaluations += static_cast<long>(r.history.size());
+  }
+  nlohmann::json doc = shard_document(ShardKind::tune, index, count, begin, end, tune_shard_inputs(a, problem));
+  doc["options"] = options;
+  doc["starts"] = std::move(results);
+  doc["wall_time_s"] = wall_s;
+  write_file(a.shard_out, doc.dump(1) + "\n");
+  std::printf("shard %d/%d: starts %d–%d of %d (%ld evaluations, %.2f s) written to %s\n", index, count, begin, end - 1,
+              starts, evaluations, wall_s, a.shard_out.c_str());
+  return 0;
+}
+
 }  // namespace
 
 Command add_tune_command(CLI::App& root) {
@@ -188,15 +271,36 @@ Command add_tune_command(CLI::App& root) {
   c->add_option("--history", a->history, "write every evaluation as CSV");
   c->add_option("--svg", a->svg, "write the convergence plot");
   c->add_option("--out", a->out, "write tune.json, history.csv and convergence.svg into this directory");
+  c->add_option("--shard", a->shard,
+                "run only shard i of N (1-based): a contiguous block of the starts, written to --shard-out");
+  c->add_option("--shard-out", a->shard_out, "write the shard's start results here (JSON) for `bipedlqr merge`");
   auto mpi = std::make_shared<bool>(false);
   add_mpi_flag(c, *mpi);
   return {c, [a, mpi] {
+            const bool sharded = !a->shard.empty() || !a->shard_out.empty();
+            if (sharded) {
+              if (a->shard_out.empty()) throw InvalidArgument("--shard: give --shard-out FILE for its results");
+              const char* output = a->json_out           ? "--json"
+                                   : !a->history.empty() ? "--history"
+                                   : !a->svg.empty()     ? "--svg"
+                                   : !a->out.empty()     ? "--out"
+                                                         : nullptr;
+              if (output)
+                throw InvalidArgument(std::string(output) +
+                                      ": a shard has some of the starts: `bipedlqr merge` of the shard files prints "
+                                      "the result (--json) and writes --history, --svg and --out");
+              if (*mpi) throw InvalidArgument("--shard: not with --mpi (run the shards as processes of their own)");
+              if (!a->shard.empty()) parse_shard(a->shard, a->starts, "starts (--starts)");
+              check_output_file(a->shard_out, "--shard-out");
+            }
             if (*mpi) return run_tune_mpi(*a);
             if (!a->out.empty()) check_output_directory(a->out, "--out");
             if (!a->history.empty()) check_output_file(a->history, "--history");
             if (!a->svg.empty()) check_output_file(a->svg, "--svg");
+            const nlohmann::json options = tune_options_json(*a);  // as given, before the model is loaded
             resolve_model_source(a->model, a->model_file, a->model_lib);
             TuneProblem problem = make_tune_problem(*a);
+            if (sharded) return run_tune_shard(*a, options, problem);
             tune::TuneOptions& to = problem.options;
             const bool tty = isatty(STDERR_FILENO);
             if (!a->quiet) {
@@ -233,6 +337,43 @@ Command add_tune_command(CLI::App& root) {
             std::signal(SIGINT, previous);
             return r.stopped ? kExitInterrupted : 0;
           }};
+}
+
+void merge_tune_shards(const std::vector<const ShardFile*>& shards, const MergeOutputs& out) {
+  // The problem rebuilt from the first shard's options (the shards' inputs are alike: order_shards).
+  const ShardFile& first = *shards.front();
+  const auto refuse = [&](const std::string& why) { return InvalidArgument("merge: " + first.path + ": " + why); };
+  if (!first.doc.contains("options")) throw refuse("a tune shard without its options");
+  TuneArgs a;
+  try {
+    a = tune_args_of_json(first.doc["options"]);
+  } catch (const InvalidArgument& e) {
+    throw refuse(e.what());
+  }
+  a.json_out = out.json_out, a.history = out.history, a.svg = out.svg, a.out = out.out, a.quiet = true;
+  resolve_model_source(a.model, a.model_file, a.model_lib);
+  TuneProblem problem = make_tune_problem(a);
+  const nlohmann::json here = tune_shard_inputs(a, problem);
+  if (const std::string d = first_difference(first.doc["inputs"], here, "inputs"); !d.empty())
+    throw refuse("its options give another tuning run here: " + d + " differs (" +
+                 brief(value_at(first.doc["inputs"], d)) + " in the shards, " + brief(value_at(here, d)) +
+                 " here; its --scenario gait files and --model-file are read again)");
+  const tune::TunePlan plan = tune::plan_tuning(problem.scenarios, problem.space, problem.objective, problem.options);
+  std::vector<tune::StartResult> results;
+  double wall_s = 0;
+  for (const ShardFile* s : shards) {
+    const nlohmann::json& items = shard_items(*s, problem.options.starts, "starts", "starts");
+    for (std::size_t k = 0; k < items.size(); ++k) try {
+        results.push_back(tune::start_result_from_json(items[k], plan));
+      } catch (const InvalidArgument& e) {
+        throw InvalidArgument("merge: " + s->path + ": starts[" + std::to_string(k) + "]: " + e.what());
+      }
+    wall_s += s->doc.value("wall_time_s", 0.0);
+  }
+  tune::TuneResult r = tune::assemble_tuning(plan, std::move(results));
+  r.wall_time_s = wall_s;  // the shards' times summed
+  write_outputs(a, problem, r);
+  std::cout.flush();
 }
 
 }  // namespace bipedlqr::cli

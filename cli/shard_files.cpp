@@ -17,7 +17,17 @@ std::string one_of(const std::vector<std::string>& items) {
   return text;
 }
 
-const char* kind_name(ShardKind kind) { return kind == ShardKind::faults ? "faults" : "sweep"; }
+const char* kind_name(ShardKind kind) {
+  switch (kind) {
+    case ShardKind::faults:
+      return "faults";
+    case ShardKind::sweep:
+      return "sweep";
+    case ShardKind::tune:
+      return "tune";
+  }
+  return "";
+}
 
 }  // namespace
 
@@ -111,14 +121,16 @@ std::pair<int, int> parse_shard(const std::string& text, int count, const std::s
 const FileFormat& shard_format(ShardKind kind) {
   static const FileFormat formats[] = {
       {"shard", "bipedlqr faults shard", 1, "bipedlqr faults --shard i/N --shard-out FILE"},
-      {"shard", "bipedlqr sweep shard", 1, "bipedlqr sweep --shard i/N --shard-out FILE"}};
+      {"shard", "bipedlqr sweep shard", 1, "bipedlqr sweep --shard i/N --shard-out FILE"},
+      {"shard", "bipedlqr tune shard", 1, "bipedlqr tune --shard i/N --shard-out FILE"}};
   return formats[static_cast<int>(kind)];
 }
 
 ShardFile read_shard_file(const std::string& path) {
   ShardFile s{path, ShardKind::faults, 0, 0, {}};
   const auto refuse = [&](const std::string& why) { return InvalidArgument("merge: " + path + ": " + why); };
-  const std::vector<FileFormat> formats = {shard_format(ShardKind::faults), shard_format(ShardKind::sweep)};
+  const std::vector<FileFormat> formats = {shard_format(ShardKind::faults), shard_format(ShardKind::sweep),
+                                           shard_format(ShardKind::tune)};
   std::size_t which = 0;
   s.doc = read_format_document(read_input(path, "merge"), formats, refuse, &which);
   s.kind = static_cast<ShardKind>(which);
@@ -134,7 +146,9 @@ ShardFile read_shard_file(const std::string& path) {
 
 std::vector<const ShardFile*> order_shards(const std::vector<ShardFile>& shards) {
   const ShardFile& first = shards.front();
-  const char* what = first.kind == ShardKind::faults ? "study" : "sweep";
+  const char* what = first.kind == ShardKind::faults  ? "study"
+                     : first.kind == ShardKind::sweep ? "sweep"
+                                                      : "tuning run";
   std::map<int, const ShardFile*> by_index;
   for (const ShardFile& s : shards) {
     if (s.kind != first.kind)

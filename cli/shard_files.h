@@ -1,8 +1,8 @@
 // The files the study commands write for other processes and read back: a JSON object with its
-// "format" and "format_version" — the shards of `faults|sweep --shard i/N --shard-out FILE` and the
-// checkpoints of `faults --checkpoint` — and what `bipedlqr merge` does with any kind of shard:
-// reading them, the checks of a set (one command's, one N, one run's inputs, every i once) and the
-// refusals that name the key two runs differ in.
+// "format" and "format_version" — the shards of `faults|sweep|tune --shard i/N --shard-out FILE`
+// and the checkpoints of `faults --checkpoint` — and what `bipedlqr merge` does with any kind of
+// shard: reading them, the checks of a set (one command's, one N, one run's inputs, every i once)
+// and the refusals that name the key two runs differ in.
 #pragma once
 
 #include <functional>
@@ -45,7 +45,7 @@ std::string brief(const nlohmann::json& value);
 std::pair<int, int> parse_shard(const std::string& text, int count, const std::string& items);
 
 /// The kinds of shard file: the command that writes them.
-enum class ShardKind { faults, sweep };
+enum class ShardKind { faults, sweep, tune };
 
 /// The file format of a kind's shards ("bipedlqr faults shard", version 1).
 const FileFormat& shard_format(ShardKind kind);
@@ -68,8 +68,8 @@ ShardFile read_shard_file(const std::string& path);
 /// InvalidArgument naming the files.
 std::vector<const ShardFile*> order_shards(const std::vector<ShardFile>& shards);
 
-/// A shard's items (doc[key]: a sweep's "runs"), checked to be the block of `total` items (`items`
-/// names them: "γ values") that shard_range gives its index and count, as doc.shard.begin and end
+/// A shard's items (doc[key]: a sweep's "runs", a tuning run's "starts"), checked to be the block of `total` items
+/// (`items` names them: "γ values", "starts") that shard_range gives its index and count, as doc.shard.begin and end
 /// say. Throws InvalidArgument naming the file.
 const nlohmann::json& shard_items(const ShardFile& shard, int total, const char* key, const std::string& items);
 
@@ -79,15 +79,16 @@ nlohmann::json shard_document(ShardKind kind, int index, int count, int begin, i
                               const char* begin_key = "begin", const char* end_key = "end");
 
 /// What `merge` writes and prints besides the report (the options each kind takes: faults --svg DIR;
-/// sweep --csv DIR, --svg DIR).
+/// sweep --csv DIR, --svg DIR; tune --history FILE, --svg FILE, --out DIR).
 struct MergeOutputs {
   bool json_out = false;
-  std::string svg, csv;
+  std::string svg, csv, history, out;
 };
 
 /// Each command's merge, from the shards of order_shards: prints (and writes) what the command
-/// run unsharded prints (and writes). In cmd_faults.cpp and cmd_simulate.cpp.
+/// run unsharded prints (and writes). In cmd_faults.cpp, cmd_simulate.cpp and cmd_tune.cpp.
 void merge_fault_shards(const std::vector<const ShardFile*>& shards, const MergeOutputs& out);
 void merge_sweep_shards(const std::vector<const ShardFile*>& shards, const MergeOutputs& out);
+void merge_tune_shards(const std::vector<const ShardFile*>& shards, const MergeOutputs& out);
 
 }  // namespace bipedlqr::cli

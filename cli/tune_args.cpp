@@ -110,16 +110,19 @@ std::map<std::string, double> parse_torque_limits(const std::string& text, const
   return limits;
 }
 
-// The inputs the result came from: what was asked and what it resolved to.
-nlohmann::json inputs_json(const TuneArgs& a, const tune::WeightSpace& space, const tune::ObjectiveOptions& oo,
-                           const tune::TuneOptions& to, const std::vector<tune::Scenario>& scenarios) {
+}  // namespace
+
+nlohmann::json tune_inputs_json(const TuneArgs& a, const TuneProblem& p) {
+  const tune::WeightSpace& space = p.space;
+  const tune::ObjectiveOptions& oo = p.objective;
+  const tune::TuneOptions& to = p.options;
   nlohmann::json bounds = nlohmann::json::object();
   for (const tune::WeightParameter& p : space.parameters())
     bounds[p.name] = {{"lower", p.lower}, {"upper", p.upper}, {"start", p.start}};
   nlohmann::json limits = nlohmann::json::object();
   for (const auto& [joint, limit] : oo.torque_limits) limits[joint] = limit;
   nlohmann::json scenario_list = nlohmann::json::array();
-  for (const tune::Scenario& s : scenarios)
+  for (const tune::Scenario& s : p.scenarios)
     scenario_list.push_back({{"label", s.label}, {"weight", s.weight}, {"spec", spec_json(s.spec)}});
   return {{"algorithm_requested", a.algorithm},
           {"algorithm", to.algorithm},
@@ -142,7 +145,49 @@ nlohmann::json inputs_json(const TuneArgs& a, const tune::WeightSpace& space, co
           {"scenarios", scenario_list}};
 }
 
-}  // namespace
+nlohmann::json tune_options_json(const TuneArgs& a) {
+  return {{"scenario", a.scenarios},
+          {"model", a.model},
+          {"model_file", a.model_file},
+          {"model_lib", a.model_lib},
+          {"algorithm", a.algorithm},
+          {"local_algorithm", a.local_algorithm},
+          {"tune", a.tune},
+          {"q_grouping", a.q_grouping},
+          {"bounds", a.bounds},
+          {"start", a.starts_at},
+          {"max_evals", a.max_evals},
+          {"max_time", a.max_time},
+          {"ftol_rel", a.ftol_rel},
+          {"xtol_rel", a.xtol_rel},
+          {"torque_limit", a.torque_limit},
+          {"min_damping", a.min_damping},
+          {"velocity_weight", a.velocity_weight},
+          {"failure_penalty", a.failure_penalty},
+          {"pi", a.pi},
+          {"seed", a.seed},
+          {"starts", a.starts},
+          {"threads", a.threads}};
+}
+
+TuneArgs tune_args_of_json(const nlohmann::json& j) {
+  TuneArgs a;
+  const auto get = [&](const char* key, auto& field) {
+    try {
+      j.at(key).get_to(field);
+    } catch (const nlohmann::json::exception&) {
+      throw InvalidArgument(std::string("options.") + key + ": " + (j.contains(key) ? "of the wrong type" : "missing"));
+    }
+  };
+  get("scenario", a.scenarios), get("model", a.model), get("model_file", a.model_file);
+  get("model_lib", a.model_lib), get("algorithm", a.algorithm), get("local_algorithm", a.local_algorithm);
+  get("tune", a.tune), get("q_grouping", a.q_grouping), get("bounds", a.bounds), get("start", a.starts_at);
+  get("max_evals", a.max_evals), get("max_time", a.max_time), get("ftol_rel", a.ftol_rel);
+  get("xtol_rel", a.xtol_rel), get("torque_limit", a.torque_limit), get("min_damping", a.min_damping);
+  get("velocity_weight", a.velocity_weight), get("failure_penalty", a.failure_penalty), get("pi", a.pi);
+  get("seed", a.seed), get("starts", a.starts), get("threads", a.threads);
+  return a;
+}
 
 void add_tune_options(CLI::App* c, TuneArgs& a) {
   c->add_option("--scenario", a.scenarios,
@@ -269,7 +314,7 @@ TuneProblem make_tune_problem(const TuneArgs& a) {
 
 nlohmann::json tune_json(const TuneArgs& args, const TuneProblem& p, const tune::TuneResult& result) {
   nlohmann::json doc = tune::result_json(result);
-  doc["inputs"] = inputs_json(args, p.space, p.objective, p.options, p.scenarios);
+  doc["inputs"] = tune_inputs_json(args, p);
   return doc;
 }
 

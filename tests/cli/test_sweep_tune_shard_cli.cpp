@@ -1,7 +1,8 @@
-// `sweep --shard i/N --shard-out FILE` and `merge FILE…`: the shards of a sweep merge, in any order,
-// into what the unsharded sweep prints (--json but for the runs' own wall times, the text table) and
-// writes (--csv, --svg); missing, repeated and foreign shards, a mix of kinds and bad --shard values
-// are refused with the reason (exit 2).
+// `sweep|tune --shard i/N --shard-out FILE` and `merge FILE…`: the shards of a sweep or a tuning run
+// merge, in any order, into what the unsharded command prints (--json but for the wall times, the
+// text report) and writes (sweep's --csv and --svg, tune's --history, --svg and --out); missing,
+// repeated and foreign shards, a mix of kinds and bad --shard values are refused with the reason
+// (exit 2).
 #include <doctest/doctest.h>
 
 #include <filesystem>
@@ -44,6 +45,17 @@ std::string without_wall_times(const std::string& text) {
   }
   return j.dump(2);
 }
+
+// tune's JSON without its wall time (the shards' summed, in a merge).
+std::string without_wall_time(const std::string& text) {
+  json j = json::parse(text);
+  REQUIRE(j.contains("wall_time_s"));
+  j.erase("wall_time_s");
+  return j.dump(2);
+}
+
+// Five starts of 12 evaluations in three shards of 1, 2 and 2 starts (0.1 s each).
+const std::string kTuneOptions = "tune --quiet --starts 5 --max-evals 12", kTune = kTuneOptions + " --threads 1";
 
 // Every file under `mine` has the same bytes under `theirs` (and there are `at_least` of them).
 void same_files(const fs::path& mine, const fs::path& theirs, std::size_t at_least) {
@@ -120,7 +132,8 @@ TEST_CASE("merge of sweep shards: missing, repeated, foreign and mixed shards ar
   refused("merge " + a + " " + of2 + " " + c, {of2, "different N"});
   refused("merge " + a + " " + faults + " " + c, {faults, "a faults shard", a, "a sweep shard"});
   refused("merge " + faults + " " + b, {b, "a sweep shard", faults, "a faults shard"});
-  refused("merge " + a + " " + b + " " + c + " --history " + work_path("h.csv"), {"--history"});
+  refused("merge " + a + " " + b + " " + c + " --history " + work_path("h.csv"),
+          {"--history", "not an output of sweep shards"});
 }
 
 TEST_CASE("sweep --shard: bad values and combinations exit 2 with the reason") {
@@ -145,4 +158,91 @@ TEST_CASE("sweep --shard: bad values and combinations exit 2 with the reason") {
     CHECK(r.out.find(reason) != std::string::npos);
   }
   CHECK(!fs::exists(work_path("bad.json")));
+}
+
+TEST_CASE("tune --shard: three shards merge, in any order, into tune's JSON, report, history and plot") {
+  const std::string history = work_path("history-whole.csv"), svg = work_path("convergence-whole.svg");
+  const auto whole = run(kTune + " --json --history " + history + " --svg " + svg);
+  REQUIRE(whole.status == 0);
+  const std::string a = write_shard(kTune, 1, 3, "ta.json"), b = write_shard(kTune, 2, 3, "tb.json"),
+                    c = write_shard(kTuneOptions + " --threads 2", 3, 3, "tc.json");
+  for (const std::string& files : {a + " " + b + " " + c, c + " " + a + " " + b, b + " " + c + " " + a}) {
+    CAPTURE(files);
+    const std::string merged_history = work_path("history-merged.csv"), merged_svg = work_path("convergence.svg");
+    fs::remove(merged_history), fs::remove(merged_svg);
+    const auto merged = run("merge " + files + " --json --history " + merged_history + " --svg " + merged_svg);
+    REQUIRE(merged.status == 0);
+    CHECK(without_wall_time(merged.out) == without_wall_time(whole.out));
+    CHECK(read_text(merged_history) == read_text(history));
+    CHECK(read_text(merged_svg) == read_text(svg));
+  }
+  // The shard: its block of the 5 starts, its inputs (no threads: shard 3 ran on 2), its options as
+  // given, the starts.
+  const json s = json::parse(read_text(b));
+  CHECK(s["format"] == "bipedlqr tune shard");
+  CHECK(s["shard"] == json{{"index", 2}, {"count", 3}, {"begin", 1}, {"end", 3}});
+  CHECK(s["inputs"]["max_evals"] == 12);
+  CHECK(!s["inputs"].contains("threads"));
+  CHECK(s["inputs"]["model_hashes"].contains("leines2010"));
+  CHECK(s["options"]["starts"] == 5);
+  REQUIRE(s["starts"].size() == 2);
+  CHECK(s["starts"][0]["start"] == 1);
+  // The text report (but its time, the shards' summed) and --out's files.
+  const auto text = run(kTune);
+  REQUIRE(text.status == 0);
+  const auto merged_text = run("merge " + c + " " + b + " " + a);
+  REQUIRE(merged_text.status == 0);
+  const auto from_second_line = [](const std::string& t) { return t.substr(t.find('\n')); };
+  CHECK(from_second_line(merged_text.out) == from_second_line(text.out));
+  CHECK(merged_text.out.find("60 evaluations in") != std::string::npos);
+  const fs::path out = work_path("tune-merged");
+  fs::remove_all(out);
+  REQUIRE(run("merge " + a + " " + b + " " + c + " --out " + out.string()).status == 0);
+  CHECK(read_text((out / "history.csv").string()) == read_text(history));
+  CHECK(without_wall_time(read_text((out / "tune.json").string())) == without_wall_time(whole.out));
+}
+
+TEST_CASE("merge of tune shards: missing, repeated, foreign and mixed shards are refused") {
+  const std::string a = write_shard(kTune, 1, 3, "u1.json"), b = write_shard(kTune, 2, 3, "u2.json"),
+                    c = write_shard(kTune, 3, 3, "u3.json");
+  const std::string evals = write_shard("tune --quiet --starts 5 --max-evals 13 --threads 1", 2, 3, "evals.json");
+  const std::string of4 = write_shard(kTune, 2, 4, "of4.json");
+  const std::string sweep = write_shard(kSweep, 2, 3, "sweep.json");
+  refused("merge " + c + " " + a, {"shard 2 of 3 missing"});
+  refused("merge " + a + " " + b + " " + a + " " + c, {"shard 1/3 given twice", a});
+  refused("merge " + a + " " + evals + " " + c,
+          {evals, "not a shard of the same tuning run", "inputs.max_evals differs (12 against 13)"});
+  refused("merge " + a + " " + of4 + " " + c, {of4, "different N"});
+  refused("merge " + a + " " + sweep + " " + c, {sweep, "a sweep shard", a, "a tune shard"});
+  refused("merge " + a + " " + b + " " + c + " --csv " + work_path("csvs"), {"--csv", "not an output of tune shards"});
+  // Shards of another build: merge rebuilds the problem here and finds other inputs.
+  std::string files;
+  for (const std::string& path : {a, b, c}) {
+    json doc = json::parse(read_text(path));
+    doc["inputs"]["bipedlqr_version"] = "0.0.1";
+    files += " " + cli_test::write_temp("old-" + fs::path(path).filename().string(), doc.dump());
+  }
+  refused("merge" + files, {"another tuning run here", "inputs.bipedlqr_version differs", "\"0.0.1\" in the shards"});
+}
+
+TEST_CASE("tune --shard: bad values and combinations exit 2 with the reason") {
+  const std::string out = " --shard-out " + work_path("bad-tune.json");
+  fs::remove(work_path("bad-tune.json"));
+  const std::pair<std::string, const char*> cases[] = {
+      {"--shard 4/3" + out, "i runs from 1 to N"},
+      {"--shard 1/6" + out, "more shards than the 5 starts"},
+      {"--shard 1/3", "--shard-out"},
+      {"--shard 1/3 --json" + out, "merge"},
+      {"--shard 1/3 --history " + work_path("h.csv") + out, "merge"},
+      {"--shard 1/3 --out " + work_path("dir") + out, "merge"},
+  };
+  for (const auto& c : cases) {
+    const std::string& args = c.first;  // CAPTURE cannot name a structured binding
+    const char* reason = c.second;
+    CAPTURE(args);
+    const auto r = run_all(kTune + " " + args);
+    CHECK(r.status == 2);
+    CHECK(r.out.find(reason) != std::string::npos);
+  }
+  CHECK(!fs::exists(work_path("bad-tune.json")));
 }
