@@ -186,7 +186,9 @@ FaultStudyResult run_study(const FaultsArgs& a, const FaultStudyOptions& o) {
     std::fprintf(stderr,
                  "faults: %s; %zu of the scenarios [%d, %d) are done and in %s: the same command with --resume "
                  "walks the rest\n",
-                 g_interrupted ? "interrupted" : ("stopped after " + std::to_string(chunks) + " chunks").c_str(),
+                 g_interrupted
+                     ? "interrupted"
+                     : ("stopped after " + std::to_string(chunks) + (chunks == 1 ? " chunk" : " chunks")).c_str(),
                  r.scenarios.size(), begin, end, a.checkpoint.c_str());
   return r;
 }
@@ -273,23 +275,25 @@ int run_faults_mpi(const FaultsArgs& a) {
     return r.stopped ? std::string() : fault_study_part_json(r).dump();  // a stopped chunk is dropped
   };
 
-  // Rank 0: what a checkpoint holds, then the chunks' parts in order.
+  // Rank 0: what a checkpoint holds (read under agree: a refused file stops every rank), then the
+  // chunks' parts in order.
   std::vector<nlohmann::json> parts;
   int resumed = 0;
-  if (session.root() && a.resume) {
-    if (std::filesystem::exists(a.checkpoint)) {
-      resumed = static_cast<int>(read_checkpoint(a.checkpoint, o, begin, end).scenarios.size());
-      if (resumed > 0) {
-        // The file itself (checked above) is the first part: it holds the MJLS reports.
-        nlohmann::json part = nlohmann::json::parse(read_input(a.checkpoint, "--checkpoint"));
-        for (const char* key : {"format", "format_version", "study_range"}) part.erase(key);
-        part["inputs"] = fault_study_inputs_json(o);
-        parts.push_back(std::move(part));
-      }
-    } else {
+  session.agree([&] {
+    if (!session.root() || !a.resume) return;
+    if (!std::filesystem::exists(a.checkpoint)) {
       std::fprintf(stderr, "faults: no checkpoint %s yet: starting afresh\n", a.checkpoint.c_str());
+      return;
     }
-  }
+    resumed = static_cast<int>(read_checkpoint(a.checkpoint, o, begin, end).scenarios.size());
+    if (resumed > 0) {
+      // The file itself (checked above) is the first part: it holds the MJLS reports.
+      nlohmann::json part = nlohmann::json::parse(read_input(a.checkpoint, "--checkpoint"));
+      for (const char* key : {"format", "format_version", "study_range"}) part.erase(key);
+      part["inputs"] = fault_study_inputs_json(o);
+      parts.push_back(std::move(part));
+    }
+  });
   if (session.root() && !a.checkpoint.empty())
     std::fprintf(stderr, "faults: %d of %d scenarios resumed from %s, %d to run now\n", resumed, end - begin,
                  a.checkpoint.c_str(), end - begin - resumed);
@@ -310,18 +314,11 @@ int run_faults_mpi(const FaultsArgs& a) {
   farm.progress = farm_progress_printer("faults", "scenarios", session.size());
   g_interrupted = false;
   farm.stop = &g_interrupted;
-  // Rank 0 keeps the work done when the job is ended (Ctrl-C, or mpirun ending it after a lost rank);
-  // the other ranks end as the signal says.
-  const auto previous_int = session.root() ? std::signal(SIGINT, on_stop_signal) : SIG_DFL;
-  const auto previous_term = session.root() ? std::signal(SIGTERM, on_stop_signal) : SIG_DFL;
-  distributed::FarmReport report;
-  if (left > 0) {
-    report = distributed::run_farm(session, farm);
-  } else if (!session.root()) {
-    return 0;
-  }
+  // When the job is ended (Ctrl-C on mpirun, or mpirun ending it after a lost rank), rank 0 stops and
+  // says what is done (InterruptGuard); the farm has no chunk when a checkpoint holds them all.
+  const InterruptGuard guard(session.root(), on_stop_signal);
+  const distributed::FarmReport report = distributed::run_farm(session, farm);
   if (!session.root()) return 0;
-  std::signal(SIGINT, previous_int), std::signal(SIGTERM, previous_term);
   print_farm_report("faults", report);
   // Every chunk that came back, kept or not (a stop drops those past it): what tests count.
   std::fprintf(stderr, "faults: %ld scenarios walked by this run\n", report.items_returned);
@@ -331,15 +328,16 @@ int run_faults_mpi(const FaultsArgs& a) {
     for (const auto& [chunk, rank] : report.unfinished)
       running += (running.empty() ? "" : ", ") + std::string("chunk ") + std::to_string(chunk) + " on rank " +
                  std::to_string(rank);
-    std::fprintf(stderr, "faults: %s; %d of the scenarios [%d, %d) are done%s%s\n",
-                 report.interrupted ? "interrupted (a signal: mpirun sends one to every rank when it ends a job, "
-                                      "also after it lost a rank — its message names that rank)"
-                                    : ("stopped after " + std::to_string(chunks_done) + " chunks").c_str(),
-                 done, begin, end,
-                 a.checkpoint.empty()
-                     ? ", and lost: no --checkpoint FILE keeps them"
-                     : (" and in " + a.checkpoint + ": the same command with --resume walks the rest").c_str(),
-                 running.empty() ? "" : ("; unfinished: " + running).c_str());
+    std::fprintf(
+        stderr, "faults: %s; %d of the scenarios [%d, %d) are done%s%s\n",
+        report.interrupted
+            ? "interrupted (a signal: mpirun sends one to every rank when it ends a job, "
+              "also after it lost a rank — its message names that rank)"
+            : ("stopped after " + std::to_string(chunks_done) + (chunks_done == 1 ? " chunk" : " chunks")).c_str(),
+        done, begin, end,
+        a.checkpoint.empty() ? ", and lost: no --checkpoint FILE keeps them"
+                             : (" and in " + a.checkpoint + ": the same command with --resume walks the rest").c_str(),
+        running.empty() ? "" : ("; unfinished: " + running).c_str());
     if (report.interrupted) session.abandon();  // the other ranks are not waited for
     return kExitInterrupted;
   }
@@ -387,7 +385,7 @@ Command add_faults_command(CLI::App& root) {
   add_mpi_flag(c, a->mpi);
   add_number_option(c, "--mpi-test-lose-rank", a->mpi_lose_rank,
                     "for tests: rank R dies (SIGKILL) as it starts its first chunk, as a lost node does", {1, 1e6})
-      ->group("");
+      ->group("Testing");
   return {c, [a] {
             if (a->mpi) return run_faults_mpi(*a);
             if (a->mpi_lose_rank) throw InvalidArgument("--mpi-test-lose-rank: only with --mpi");

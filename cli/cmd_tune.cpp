@@ -173,10 +173,10 @@ int run_tune_mpi(const TuneArgs& args) {
   if (!a.quiet) farm.progress = farm_progress_printer("tune", "starts", session.size());
   g_interrupted = false;
   farm.stop = &g_interrupted;
-  const auto previous = session.root() ? std::signal(SIGINT, on_sigint) : SIG_DFL;
+  problem->options.stop = &g_interrupted;  // rank 0's own starts end on the stop too
+  const InterruptGuard guard(session.root(), on_sigint);
   const distributed::FarmReport report = distributed::run_farm(session, farm);
   if (!session.root()) return 0;
-  std::signal(SIGINT, previous);
   if (!a.quiet) print_farm_report("tune", report);
   if (report.interrupted) {
     // Not the best point so far, as without MPI: the other ranks' starts are not waited for, and a

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
@@ -28,6 +29,15 @@ void require_mpi_build(const std::string& command) {
 #endif
 }
 
+InterruptGuard::InterruptGuard(bool root, void (*handler)(int))
+    : previous_int_(std::signal(SIGINT, root ? handler : SIG_IGN)),
+      previous_term_(std::signal(SIGTERM, root ? handler : SIG_IGN)) {}
+
+InterruptGuard::~InterruptGuard() {
+  std::signal(SIGINT, previous_int_);
+  std::signal(SIGTERM, previous_term_);
+}
+
 bool& errors_left_to_root() {
   static bool left = false;
   return left;
@@ -35,7 +45,7 @@ bool& errors_left_to_root() {
 
 void leave_errors_to_root_of_launcher(int argc, const char* const* argv) {
   bool mpi = false;
-  for (int i = 1; i < argc; ++i) mpi |= std::string(argv[i]) == "--mpi";
+  for (int i = 1; i < argc; ++i) mpi |= std::string(argv[i]) == "--mpi" || std::string(argv[i]).rfind("--mpi=", 0) == 0;
   if (!mpi) return;
   // Open MPI's, PMIx's, MPICH's and Slurm's names for the rank.
   for (const char* name : {"OMPI_COMM_WORLD_RANK", "PMIX_RANK", "PMI_RANK", "SLURM_PROCID"})

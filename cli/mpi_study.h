@@ -39,6 +39,22 @@ void print_farm_report(const std::string& command, const distributed::FarmReport
 
 #endif
 
+/// The signals of an MPI run, for its life: rank 0 takes SIGINT and SIGTERM with `handler` (it
+/// stops and says what is done); the other ranks ignore them — mpirun sends SIGTERM to every rank
+/// when it ends a job (Ctrl-C, a lost rank) and SIGKILL a moment later (Open MPI 4.1: 1 s), so a rank
+/// that died at once would have rank 0 killed before it spoke. Restores the previous handlers.
+class InterruptGuard {
+ public:
+  InterruptGuard(bool root, void (*handler)(int));
+  ~InterruptGuard();
+  InterruptGuard(const InterruptGuard&) = delete;
+  InterruptGuard& operator=(const InterruptGuard&) = delete;
+
+ private:
+  void (*previous_int_)(int);
+  void (*previous_term_)(int);
+};
+
 /// Set on a rank other than 0: it prints no error, rank 0 reports it once (cli/main.cpp asks).
 bool& errors_left_to_root();
 /// Sets errors_left_to_root() before the command line is parsed (its errors too) when it has --mpi

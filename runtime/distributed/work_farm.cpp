@@ -137,7 +137,7 @@ struct LocalChunk {
 }  // namespace
 
 FarmReport run_farm(const MpiSession& session, const FarmOptions& o) {
-  if (o.begin >= o.end || o.chunk < 1 || !o.run) throw InvalidArgument("run_farm: no items, a chunk < 1 or no run");
+  if (o.begin > o.end || o.chunk < 1 || !o.run) throw InvalidArgument("run_farm: begin > end, a chunk < 1 or no run");
   FarmReport report;
   const FarmComm farm_comm;
   const MPI_Comm comm = farm_comm.comm;
@@ -158,7 +158,8 @@ FarmReport run_farm(const MpiSession& session, const FarmOptions& o) {
   int running_remote = 0;                              // chunks handed to other ranks and not yet back
   std::map<int, std::string> waiting;                  // results that came before an earlier chunk's
   std::optional<std::pair<int, std::string>> failure;  // the lowest chunk that failed, its error
-  bool stopping = false;
+  bool stopping = false;                               // no chunk is handed out any more
+  bool ended = false;             // on_result asked to stop (or threw): no result is passed on any more
   std::set<int> stopped_ranks;    // told to stop
   std::map<int, int> running_on;  // chunk → the rank it was handed to, until it is back
   LocalChunk local;
@@ -188,10 +189,9 @@ FarmReport run_farm(const MpiSession& session, const FarmOptions& o) {
     ++next, ++running_remote;
     ++report.chunks_by_rank[static_cast<std::size_t>(to)];
   };
+  // In chunk order; after a failure, the chunks before the failed one still (as one process would).
   const auto deliver = [&] {
-    // Not once a stop is asked: rank 0's own chunk may then have ended early, with part of its items.
-    const auto stop_asked = [&] { return o.stop && o.stop->load(); };
-    for (auto it = waiting.find(delivered); it != waiting.end() && !stopping && !stop_asked();
+    for (auto it = waiting.find(delivered); it != waiting.end() && !ended && (!failure || delivered < failure->first);
          it = waiting.find(delivered)) {
       const auto [b, e] = range_of(delivered);
       const Clock::time_point d0 = Clock::now();
@@ -201,7 +201,7 @@ FarmReport run_farm(const MpiSession& session, const FarmOptions& o) {
       } catch (...) {
         // Rank 0's own error (a checkpoint that cannot be written): the farm winds down as for a chunk's.
         fail(delivered, encode_error(std::current_exception()));
-        more = true;
+        ended = true;
       }
       report.delivery_s += seconds_since(d0);
       waiting.erase(it);
@@ -213,7 +213,7 @@ FarmReport run_farm(const MpiSession& session, const FarmOptions& o) {
         p.elapsed_s = seconds_since(t0);
         o.progress(p);
       }
-      if (!more) stopping = true, report.stopped = true;
+      if (!more && delivered < chunks) ended = stopping = report.stopped = true;
     }
   };
 
@@ -222,11 +222,12 @@ FarmReport run_farm(const MpiSession& session, const FarmOptions& o) {
     if (local.busy() && local.finished()) {
       local.join();
       running_on.erase(local.chunk);
-      report.items_returned += range_of(local.chunk).second - range_of(local.chunk).first;
-      if (local.error)
+      if (local.error) {
         fail(local.chunk, encode_error(local.error));
-      else
+      } else if (!(o.stop && o.stop->load())) {
+        report.items_returned += range_of(local.chunk).second - range_of(local.chunk).first;
         waiting.emplace(local.chunk, std::move(local.text));
+      }  // else dropped: rank 0's own chunk may have ended early on the stop, with part of its items
       local.chunk = -1;
       deliver();
     }

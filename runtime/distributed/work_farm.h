@@ -26,20 +26,23 @@ struct FarmProgress {
 };
 
 struct FarmOptions {
-  int begin = 0, end = 0;  ///< the items, [begin, end), begin < end
+  int begin = 0, end = 0;  ///< the items, [begin, end), begin ≤ end (none: the ranks are told at once)
   int chunk = 1;           ///< items per chunk, ≥ 1 (the last one may be shorter)
   /// Runs items [b, e) on any rank (on rank 0 in another thread than the session's); its text is
   /// what on_result receives. May throw: the error reaches rank 0, which stops handing out, waits for
-  /// the chunks still running and throws it (the lowest chunk's, its type kept).
+  /// the chunks still running, passes on those before the failed one and throws it (the lowest
+  /// failed chunk's, its type kept).
   std::function<std::string(int b, int e)> run;
   /// Rank 0 only, in chunk order: chunk c's items [b, e) and run's text. Returning false stops the
-  /// farm there (as a finished study does: the other ranks' chunks are waited for and dropped).
+  /// farm there (the other ranks' chunks are waited for and dropped; after the last chunk it is no
+  /// stop). An exception stops it as a chunk's error does.
   std::function<bool(int c, int b, int e, std::string&& text)> on_result;
   /// Rank 0 only, after every chunk passed on.
   std::function<void(const FarmProgress&)> progress;
   /// Rank 0 only: once set (a signal handler), no chunk is handed out any more and run_farm returns
-  /// as soon as rank 0's own chunk has ended (run should watch the same flag), without waiting for
-  /// the other ranks: this is how a job that mpirun tears down ends.
+  /// as soon as rank 0's own chunk has ended (run should watch the same flag; that chunk's result is
+  /// dropped), without waiting for the other ranks; what they returned before is passed on. This
+  /// is how a job that mpirun tears down ends.
   const std::atomic<bool>* stop = nullptr;
 };
 

@@ -20,9 +20,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// Bounded: a hang fails the test case instead of the whole suite's time.
 std::string mpirun(int ranks) {
-  return std::string(MPIEXEC) + (geteuid() == 0 ? " --allow-run-as-root" : "") + " --oversubscribe -np " +
-         std::to_string(ranks) + " " + BIPEDLQR_EXE + " ";
+  return std::string("timeout -k 5 120 ") + MPIEXEC + (geteuid() == 0 ? " --allow-run-as-root" : "") +
+         " --oversubscribe -np " + std::to_string(ranks) + " " + BIPEDLQR_EXE + " ";
 }
 
 cli_test::Split run_mpi(int ranks, const std::string& args) { return run_split_shell(mpirun(ranks) + args); }
@@ -86,6 +87,33 @@ TEST_CASE("faults --mpi: stopped after chunks, resumed on other ranks, equals an
   REQUIRE(mixed.status == 0);
   CHECK(mixed.out == whole.out);
   CHECK(has(mixed.err, "6 scenarios walked by this run"));
+}
+
+TEST_CASE("faults --mpi: a checkpoint refused, one that holds every scenario, a stop at the last chunk") {
+  const auto whole = run_split(kStudy + " --json");
+  REQUIRE(whole.status == 0);
+  const std::string ck = work_path("mpi-edge-checkpoint.json");
+  fs::remove(ck);
+  REQUIRE(run_split(kStudy + " --checkpoint " + ck + " --checkpoint-every 3").status == 0);  // all 9 in it
+  // Another study's checkpoint: refused once, by rank 0, on every rank (no rank left waiting).
+  const auto refused = run_mpi(2, kStudy + " --time-bins 4 --json --mpi --resume --checkpoint " + ck);
+  CHECK(refused.status == 2);
+  CHECK(refused.out.empty());
+  CHECK(has(refused.err, "inputs.time_bins differs"));
+  // Nothing left to walk: the study, at once, on every rank count.
+  for (int ranks : {1, 3}) {
+    CAPTURE(ranks);
+    const auto done = run_mpi(ranks, kStudy + " --json --mpi --resume --checkpoint-every 3 --checkpoint " + ck);
+    REQUIRE_MESSAGE(done.status == 0, done.err);
+    CHECK(done.out == whole.out);
+    CHECK(has(done.err, "0 scenarios walked by this run"));
+  }
+  // --stop-after-chunks at the last chunk: the run is done, not stopped.
+  fs::remove(ck);
+  const auto last =
+      run_mpi(2, kStudy + " --json --mpi --checkpoint " + ck + " --checkpoint-every 3 --stop-after-chunks 3");
+  CHECK(last.status == 0);
+  CHECK(last.out == whole.out);
 }
 
 TEST_CASE("faults --mpi: a lost rank fails the run, naming it; the chunks done are kept and resumed") {
@@ -166,6 +194,16 @@ TEST_CASE("sweep --mpi: one process's rows, text and files on 2 and 3 ranks") {
     ++compared;
   }
   CHECK(compared >= 3 * 4);  // a CSV and three figures per γ
+  // A γ that fails: the rows before it, then the refusal, as one process prints them.
+  const std::string failing = "sweep --gammas 1e-7,1e-5,1e-3,1e20";
+  const auto failed_one = run_split(failing);
+  CHECK(failed_one.status == 3);
+  for (int ranks : {2, 3}) {
+    CAPTURE(ranks);
+    const auto failed = run_mpi(ranks, failing + " --mpi");
+    CHECK(failed.status == failed_one.status);
+    CHECK(failed.out == failed_one.out);
+  }
 }
 
 namespace {

@@ -71,10 +71,17 @@ TEST_CASE("work farm: a chunk's error reaches rank 0 with its type; the ranks go
     if (b == 10) throw NoSolution("no stabilizing solution at item 10");
     return items_text(b, e);
   };
-  if (g_session->root())
+  std::string before;
+  o.on_result = [&](int, int, int, std::string&& text) {
+    before += text;
+    return true;
+  };
+  if (g_session->root()) {
     CHECK_THROWS_WITH_AS(run_farm(*g_session, o), "no stabilizing solution at item 10", NoSolution);
-  else
+    CHECK(before == items_text(0, 10));  // the chunks before the failed one, as one process passes them on
+  } else {
     CHECK_NOTHROW(run_farm(*g_session, o));
+  }
   // Every rank is back: the next farm runs on all of them.
   FarmOptions next;
   next.begin = 0, next.end = 6, next.chunk = 1;
@@ -96,17 +103,32 @@ TEST_CASE("work farm: on_result returning false stops it at that chunk") {
   int seen = 0;
   o.on_result = [&](int, int, int, std::string&&) { return ++seen < 3; };
   const FarmReport r = run_farm(*g_session, o);
-  if (!g_session->root()) return;
-  CHECK(r.stopped);
-  CHECK_FALSE(r.interrupted);
-  CHECK(r.chunks_done == 3);
-  CHECK(seen == 3);
+  if (g_session->root()) {
+    CHECK(r.stopped);
+    CHECK_FALSE(r.interrupted);
+    CHECK(r.chunks_done == 3);
+    CHECK(seen == 3);
+  }
+  // Asking to stop at the last chunk is no stop.
+  o.begin = 0, o.end = 6, o.chunk = 2, seen = 0;
+  const FarmReport last = run_farm(*g_session, o);
+  if (g_session->root()) {
+    CHECK(seen == 3);
+    CHECK_FALSE(last.stopped);
+    CHECK(last.chunks_done == 3);
+  }
 }
 
-TEST_CASE("work farm: bad options") {
+TEST_CASE("work farm: no items, and bad options") {
   FarmOptions o;
   o.begin = 5, o.end = 5, o.chunk = 1;
   o.run = items_text;
+  int seen = 0;
+  o.on_result = [&](int, int, int, std::string&&) { return ++seen > 0; };
+  const FarmReport r = run_farm(*g_session, o);  // every rank told at once
+  CHECK(seen == 0);
+  if (g_session->root()) CHECK(r.chunks == 0);
+  o.end = 4;
   CHECK_THROWS_AS(run_farm(*g_session, o), InvalidArgument);  // on every rank: nothing is handed out
   o.end = 6, o.chunk = 0;
   CHECK_THROWS_AS(run_farm(*g_session, o), InvalidArgument);
