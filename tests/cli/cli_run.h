@@ -13,6 +13,7 @@
 #include <initializer_list>
 #include <iterator>
 #include <string>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 
@@ -73,6 +74,18 @@ inline Split run_split_shell(const std::string& cmd) {
 inline Split run_split(const std::string& args) { return run_split_shell(std::string(BIPEDLQR_EXE) + " " + args); }
 
 inline bool has(const std::string& text, const std::string& what) { return text.find(what) != std::string::npos; }
+
+/// Each `command arguments` of `cases` exits 2 with its reason in the output (stdout and stderr).
+inline void check_refusals(const std::string& command,
+                           std::initializer_list<std::pair<std::string, const char*>> cases) {
+  for (const auto& c : cases) {
+    const std::string args = command + " " + c.first;
+    CAPTURE(args);
+    const Run r = run_all(args);
+    CHECK(r.status == 2);
+    CHECK_MESSAGE(r.out.find(c.second) != std::string::npos, "expected: " << c.second);
+  }
+}
 
 inline std::string write_temp(const std::string& name, const std::string& content) {
   std::filesystem::path dir = std::filesystem::path(WORK_DIR);

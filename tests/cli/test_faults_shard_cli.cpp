@@ -118,25 +118,17 @@ TEST_CASE("merge: missing, repeated and foreign shards are refused, naming the f
 
 TEST_CASE("faults --shard: bad values and combinations exit 2 with the reason") {
   const std::string out = " --shard-out " + work_path("bad.json");
-  const std::pair<std::string, const char*> cases[] = {
-      {"--shard 0/3" + out, "i runs from 1 to N"},
-      {"--shard 4/3" + out, "i runs from 1 to N"},
-      {"--shard 1/0" + out, "N must be at least 1"},
-      {"--shard x" + out, "is not i/N"},
-      {"--shard 1/x" + out, "whole numbers"},
-      {"--shard -1/3" + out, "whole numbers"},
-      {"--shard 1/8" + out, "more shards than the 7 scenarios"},
-      {"--shard 1/3", "--shard-out"},
-      {"--shard 1/3 --json" + out, "merge"},
-      {"--shard 1/3 --svg " + work_path("svgs") + out, "merge"},
-  };
-  for (const auto& c : cases) {
-    const std::string& args = c.first;  // CAPTURE cannot name a structured binding
-    const char* reason = c.second;
-    CAPTURE(args);
-    const auto r = run_all(kStudy + " " + args);
-    CHECK(r.status == 2);
-    CHECK(r.out.find(reason) != std::string::npos);
-  }
+  cli_test::check_refusals(kStudy, {
+                                       {"--shard 0/3" + out, "i runs from 1 to N"},
+                                       {"--shard 4/3" + out, "i runs from 1 to N"},
+                                       {"--shard 1/0" + out, "N must be at least 1"},
+                                       {"--shard x" + out, "is not i/N"},
+                                       {"--shard 1/x" + out, "whole numbers"},
+                                       {"--shard -1/3" + out, "whole numbers"},
+                                       {"--shard 1/8" + out, "more shards than the 7 scenarios"},
+                                       {"--shard 1/3", "--shard-out"},
+                                       {"--shard 1/3 --json" + out, "merge"},
+                                       {"--shard 1/3 --svg " + work_path("svgs") + out, "merge"},
+                                   });
   CHECK(!fs::exists(work_path("bad.json")));
 }

@@ -139,24 +139,16 @@ TEST_CASE("merge of sweep shards: missing, repeated, foreign and mixed shards ar
 TEST_CASE("sweep --shard: bad values and combinations exit 2 with the reason") {
   const std::string out = " --shard-out " + work_path("bad.json");
   fs::remove(work_path("bad.json"));
-  const std::pair<std::string, const char*> cases[] = {
-      {"--shard 0/3" + out, "i runs from 1 to N"},
-      {"--shard 4/3" + out, "i runs from 1 to N"},
-      {"--shard 1/6" + out, "more shards than the 5 γ values"},
-      {"--shard 2" + out, "is not i/N"},
-      {"--shard 1/3", "--shard-out"},
-      {"--shard 1/3 --json" + out, "merge"},
-      {"--shard 1/3 --csv " + work_path("csvs") + out, "merge"},
-      {"--shard 1/3 --svg " + work_path("svgs") + out, "merge"},
-  };
-  for (const auto& c : cases) {
-    const std::string& args = c.first;  // CAPTURE cannot name a structured binding
-    const char* reason = c.second;
-    CAPTURE(args);
-    const auto r = run_all(kSweep + " " + args);
-    CHECK(r.status == 2);
-    CHECK(r.out.find(reason) != std::string::npos);
-  }
+  cli_test::check_refusals(kSweep, {
+                                       {"--shard 0/3" + out, "i runs from 1 to N"},
+                                       {"--shard 4/3" + out, "i runs from 1 to N"},
+                                       {"--shard 1/6" + out, "more shards than the 5 γ values"},
+                                       {"--shard 2" + out, "is not i/N"},
+                                       {"--shard 1/3", "--shard-out"},
+                                       {"--shard 1/3 --json" + out, "merge"},
+                                       {"--shard 1/3 --csv " + work_path("csvs") + out, "merge"},
+                                       {"--shard 1/3 --svg " + work_path("svgs") + out, "merge"},
+                                   });
   CHECK(!fs::exists(work_path("bad.json")));
 }
 
@@ -228,21 +220,13 @@ TEST_CASE("merge of tune shards: missing, repeated, foreign and mixed shards are
 TEST_CASE("tune --shard: bad values and combinations exit 2 with the reason") {
   const std::string out = " --shard-out " + work_path("bad-tune.json");
   fs::remove(work_path("bad-tune.json"));
-  const std::pair<std::string, const char*> cases[] = {
-      {"--shard 4/3" + out, "i runs from 1 to N"},
-      {"--shard 1/6" + out, "more shards than the 5 starts"},
-      {"--shard 1/3", "--shard-out"},
-      {"--shard 1/3 --json" + out, "merge"},
-      {"--shard 1/3 --history " + work_path("h.csv") + out, "merge"},
-      {"--shard 1/3 --out " + work_path("dir") + out, "merge"},
-  };
-  for (const auto& c : cases) {
-    const std::string& args = c.first;  // CAPTURE cannot name a structured binding
-    const char* reason = c.second;
-    CAPTURE(args);
-    const auto r = run_all(kTune + " " + args);
-    CHECK(r.status == 2);
-    CHECK(r.out.find(reason) != std::string::npos);
-  }
+  cli_test::check_refusals(kTune, {
+                                      {"--shard 4/3" + out, "i runs from 1 to N"},
+                                      {"--shard 1/6" + out, "more shards than the 5 starts"},
+                                      {"--shard 1/3", "--shard-out"},
+                                      {"--shard 1/3 --json" + out, "merge"},
+                                      {"--shard 1/3 --history " + work_path("h.csv") + out, "merge"},
+                                      {"--shard 1/3 --out " + work_path("dir") + out, "merge"},
+                                  });
   CHECK(!fs::exists(work_path("bad-tune.json")));
 }
