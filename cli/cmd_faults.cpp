@@ -115,9 +115,14 @@ std::string checkpoint_text(nlohmann::json part, const FaultStudyOptions& o, int
 
 // The scenarios done that a checkpoint holds, for --resume: refuses, naming the file, one that is not
 // a checkpoint, or of other inputs (naming the key) or another range (--shard).
-FaultStudyResult read_checkpoint(const std::string& path, const FaultStudyOptions& o, int begin, int end) {
+struct Checkpoint {
+  nlohmann::json document;  ///< the file, checked
+  FaultStudyResult done;    ///< the scenarios it holds
+};
+
+Checkpoint read_checkpoint(const std::string& path, const FaultStudyOptions& o, int begin, int end) {
   const auto refuse = [&](const std::string& why) { return InvalidArgument("--resume: " + path + ": " + why); };
-  const nlohmann::json doc = read_format_document(
+  nlohmann::json doc = read_format_document(
       read_input(path, "--checkpoint"),
       {{"checkpoint", kCheckpointFormat, kCheckpointFormatVersion, "bipedlqr faults --checkpoint FILE"}}, refuse);
   const nlohmann::json mine = provenance_inputs(o);
@@ -128,7 +133,8 @@ FaultStudyResult read_checkpoint(const std::string& path, const FaultStudyOption
   if (doc.value("study_range", nlohmann::json()) != nlohmann::json{begin, end})
     throw refuse("a checkpoint of scenarios " + brief(doc.value("study_range", nlohmann::json())) +
                  ", this command walks [" + std::to_string(begin) + ", " + std::to_string(end) + ") (--shard)");
-  return fault_study_resume_part(doc, o, "--resume: " + path);
+  FaultStudyResult done = fault_study_resume_part(doc, o, "--resume: " + path);
+  return {std::move(doc), std::move(done)};
 }
 
 std::atomic<bool> g_interrupted{false};
@@ -148,7 +154,7 @@ FaultStudyResult run_study(const FaultsArgs& a, const FaultStudyOptions& o) {
   FaultStudyProgress progress;
   if (a.resume) {
     if (std::filesystem::exists(a.checkpoint)) {
-      done = read_checkpoint(a.checkpoint, o, begin, end);
+      done = read_checkpoint(a.checkpoint, o, begin, end).done;
       progress.resume = &done;
     } else {
       std::fprintf(stderr, "faults: no checkpoint %s yet: starting afresh\n", a.checkpoint.c_str());
@@ -166,20 +172,12 @@ FaultStudyResult run_study(const FaultsArgs& a, const FaultStudyOptions& o) {
   };
   g_interrupted = false;
   progress.stop = &g_interrupted;
-  const auto previous_int = std::signal(SIGINT, on_stop_signal);
-  const auto previous_term = std::signal(SIGTERM, on_stop_signal);
-  const auto restore = [&] { std::signal(SIGINT, previous_int), std::signal(SIGTERM, previous_term); };
-  FaultStudyResult r;
-  try {
-    r = run_fault_study(o, progress);
-    // A signal stops at the prefix done, which may pass the last chunk: written too. Restored only
-    // after: a Ctrl-C while the checkpoint is written must not cut it short (it is atomic anyway).
-    if (r.stopped) write_file(a.checkpoint, checkpoint_text(fault_study_part_json(r), o, begin, end));
-  } catch (...) {
-    restore();
-    throw;
-  }
-  restore();
+  // Restored when the run returns: a Ctrl-C while the checkpoint is written must not cut it short
+  // (it is atomic anyway).
+  const InterruptGuard guard(true, on_stop_signal);
+  const FaultStudyResult r = run_fault_study(o, progress);
+  // A signal stops at the prefix done, which may pass the last chunk: written too.
+  if (r.stopped) write_file(a.checkpoint, checkpoint_text(fault_study_part_json(r), o, begin, end));
   // Counted by the study as it walks: what tests read to see that the resumed scenarios were not walked again.
   std::fprintf(stderr, "faults: %d scenarios walked by this run\n", r.walked);
   if (r.stopped)
@@ -285,10 +283,11 @@ int run_faults_mpi(const FaultsArgs& a) {
       std::fprintf(stderr, "faults: no checkpoint %s yet: starting afresh\n", a.checkpoint.c_str());
       return;
     }
-    resumed = static_cast<int>(read_checkpoint(a.checkpoint, o, begin, end).scenarios.size());
+    Checkpoint checkpoint = read_checkpoint(a.checkpoint, o, begin, end);
+    resumed = static_cast<int>(checkpoint.done.scenarios.size());
     if (resumed > 0) {
-      // The file itself (checked above) is the first part: it holds the MJLS reports.
-      nlohmann::json part = nlohmann::json::parse(read_input(a.checkpoint, "--checkpoint"));
+      // The file itself is the first part: it holds the MJLS reports.
+      nlohmann::json part = std::move(checkpoint.document);
       for (const char* key : {"format", "format_version", "study_range"}) part.erase(key);
       part["inputs"] = fault_study_inputs_json(o);
       parts.push_back(std::move(part));

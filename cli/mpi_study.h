@@ -39,8 +39,9 @@ void print_farm_report(const std::string& command, const distributed::FarmReport
 
 #endif
 
-/// The signals of an MPI run, for its life: rank 0 takes SIGINT and SIGTERM with `handler` (it
-/// stops and says what is done); the other ranks ignore them — mpirun sends SIGTERM to every rank
+/// The signals of a run that keeps what it did when stopped, for the guard's life: SIGINT and SIGTERM
+/// go to `handler` (it stops and says what is done) in one process or rank 0 of a job (`root`); the
+/// other ranks of a job ignore them — mpirun sends SIGTERM to every rank
 /// when it ends a job (Ctrl-C, a lost rank) and SIGKILL a moment later (Open MPI 4.1: 1 s), so a rank
 /// that died at once would have rank 0 killed before it spoke. Restores the previous handlers.
 class InterruptGuard {
