@@ -87,6 +87,34 @@ inline void check_refusals(const std::string& command,
   }
 }
 
+/// Runs `command --shard i/n --shard-out WORK_DIR/<name>` (it must succeed) and returns the path.
+inline std::string write_shard(const std::string& command, int i, int n, const std::string& name) {
+  const std::string path = work_path(name);
+  std::filesystem::remove(path);
+  const Run r = run(command + " --shard " + std::to_string(i) + "/" + std::to_string(n) + " --shard-out " + path);
+  REQUIRE_MESSAGE(r.status == 0, command << ": shard " << i << "/" << n << " exited " << r.status);
+  REQUIRE(std::filesystem::exists(path));
+  return path;
+}
+
+/// A sweep's JSON without its runs' wall_time_s: the one number two runs of one process do not share.
+inline std::string without_wall_times(const std::string& text) {
+  nlohmann::json j = nlohmann::json::parse(text);
+  for (nlohmann::json& row : j["rows"]) {
+    REQUIRE(row.contains("wall_time_s"));
+    row.erase("wall_time_s");
+  }
+  return j.dump(2);
+}
+
+/// tune's JSON without its wall time (a timing; in a merge, the shards' summed).
+inline std::string without_wall_time(const std::string& text) {
+  nlohmann::json j = nlohmann::json::parse(text);
+  REQUIRE(j.contains("wall_time_s"));
+  j.erase("wall_time_s");
+  return j.dump(2);
+}
+
 inline std::string write_temp(const std::string& name, const std::string& content) {
   std::filesystem::path dir = std::filesystem::path(WORK_DIR);
   std::filesystem::create_directories(dir);

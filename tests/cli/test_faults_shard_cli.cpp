@@ -16,6 +16,7 @@ using cli_test::read_text;
 using cli_test::run;
 using cli_test::run_all;
 using cli_test::work_path;
+using cli_test::write_shard;
 using nlohmann::json;
 namespace fs = std::filesystem;
 
@@ -23,16 +24,6 @@ namespace {
 
 // Small: 7 scenarios of 2 steps with every strategy (the MJLS reports included), in 0.3 s.
 const std::string kStudy = "faults --scenarios 7 --seed 5 --steps 2";
-
-// Writes shard i/n of `study` to WORK_DIR/<name> and returns its path.
-std::string write_shard(const std::string& study, int i, int n, const std::string& name) {
-  const std::string path = work_path(name);
-  fs::remove(path);
-  const auto r = run(study + " --shard " + std::to_string(i) + "/" + std::to_string(n) + " --shard-out " + path);
-  REQUIRE_MESSAGE(r.status == 0, "shard " << i << "/" << n << " exited " << r.status);
-  REQUIRE(fs::exists(path));
-  return path;
-}
 
 }  // namespace
 

@@ -15,6 +15,8 @@ using cli_test::has;
 using cli_test::read_text;
 using cli_test::run_split;
 using cli_test::run_split_shell;
+using cli_test::without_wall_time;
+using cli_test::without_wall_times;
 using cli_test::work_path;
 namespace fs = std::filesystem;
 
@@ -152,20 +154,6 @@ TEST_CASE("--mpi: an error is reported once, by rank 0, with the exit status of 
   CHECK(run_split(kStudy + " --mpi-test-lose-rank 1").status == 2);  // only with --mpi
 }
 
-namespace {
-
-// A sweep's JSON without its runs' wall_time_s: the one number two runs of one process do not share.
-std::string without_wall_times(const std::string& text) {
-  nlohmann::json j = nlohmann::json::parse(text);
-  for (nlohmann::json& row : j["rows"]) {
-    REQUIRE(row.contains("wall_time_s"));
-    row.erase("wall_time_s");
-  }
-  return j.dump(2);
-}
-
-}  // namespace
-
 TEST_CASE("sweep --mpi: one process's rows, text and files on 2 and 3 ranks") {
   const std::string sweep = "sweep --gammas 1e-7,1e-6,1e-5,1e-3,1e-1";
   const auto one = run_split(sweep + " --json");
@@ -205,18 +193,6 @@ TEST_CASE("sweep --mpi: one process's rows, text and files on 2 and 3 ranks") {
     CHECK(failed.out == failed_one.out);
   }
 }
-
-namespace {
-
-// tune's JSON without its wall time: the one number two runs of one process do not share.
-std::string without_wall_time(const std::string& text) {
-  nlohmann::json j = nlohmann::json::parse(text);
-  REQUIRE(j.contains("wall_time_s"));
-  j.erase("wall_time_s");
-  return j.dump(2);
-}
-
-}  // namespace
 
 TEST_CASE("tune --mpi: the starts on 2 and 3 ranks give one process's best point and history") {
   for (const std::string algorithm : {"LN_BOBYQA", "GN_CRS2_LM"}) {

@@ -17,7 +17,10 @@
 using cli_test::read_text;
 using cli_test::run;
 using cli_test::run_all;
+using cli_test::without_wall_time;
+using cli_test::without_wall_times;
 using cli_test::work_path;
+using cli_test::write_shard;
 using nlohmann::json;
 namespace fs = std::filesystem;
 
@@ -25,34 +28,6 @@ namespace {
 
 // Five γ in three shards of 1, 2 and 2; two of them fall.
 const std::string kSweep = "sweep --gammas 1e-7,1e-6,1e-5,1e-3,1e-1";
-
-// Writes shard i/n of `command` to WORK_DIR/<name> and returns its path.
-std::string write_shard(const std::string& command, int i, int n, const std::string& name) {
-  const std::string path = work_path(name);
-  fs::remove(path);
-  const auto r = run(command + " --shard " + std::to_string(i) + "/" + std::to_string(n) + " --shard-out " + path);
-  REQUIRE_MESSAGE(r.status == 0, command << ": shard " << i << "/" << n << " exited " << r.status);
-  REQUIRE(fs::exists(path));
-  return path;
-}
-
-// A sweep's JSON without its runs' wall_time_s: the one number two runs of one process do not share.
-std::string without_wall_times(const std::string& text) {
-  json j = json::parse(text);
-  for (json& row : j["rows"]) {
-    REQUIRE(row.contains("wall_time_s"));
-    row.erase("wall_time_s");
-  }
-  return j.dump(2);
-}
-
-// tune's JSON without its wall time (the shards' summed, in a merge).
-std::string without_wall_time(const std::string& text) {
-  json j = json::parse(text);
-  REQUIRE(j.contains("wall_time_s"));
-  j.erase("wall_time_s");
-  return j.dump(2);
-}
 
 // Five starts of 12 evaluations in three shards of 1, 2 and 2 starts (0.1 s each).
 const std::string kTuneOptions = "tune --quiet --starts 5 --max-evals 12", kTune = kTuneOptions + " --threads 1";
