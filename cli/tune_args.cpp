@@ -8,6 +8,7 @@
 #include "cli/experiment.h"
 #include "runtime/common/error.h"
 #include "runtime/experiment/experiment_json.h"
+#include "runtime/tune/differential_evolution.h"
 #include "runtime/tune/tune_report.h"
 
 namespace bipedlqr::cli {
@@ -124,25 +125,32 @@ nlohmann::json tune_inputs_json(const TuneArgs& a, const TuneProblem& p) {
   nlohmann::json scenario_list = nlohmann::json::array();
   for (const tune::Scenario& s : p.scenarios)
     scenario_list.push_back({{"label", s.label}, {"weight", s.weight}, {"spec", spec_json(s.spec)}});
-  return {{"algorithm_requested", a.algorithm},
-          {"algorithm", to.algorithm},
-          {"local_algorithm", to.local_algorithm},
-          {"tune", a.tune},
-          {"q_grouping", a.q_grouping},
-          {"parameters_log10", bounds},
-          {"max_evals", to.max_evals},
-          {"max_time_s", to.max_time},
-          {"ftol_rel", to.ftol_rel},
-          {"xtol_rel", to.xtol_rel},
-          {"seed", to.seed},
-          {"starts", to.starts},
-          {"threads", to.threads},
-          {"velocity_weight", oo.velocity_weight},
-          {"failure_penalty", oo.failure_penalty},
-          {"pi", oo.actuated_only ? "actuated" : "all"},
-          {"torque_limits_nm", limits},
-          {"min_damping", oo.min_damping ? nlohmann::json(*oo.min_damping) : nlohmann::json(nullptr)},
-          {"scenarios", scenario_list}};
+  nlohmann::json in = {{"algorithm_requested", a.algorithm},
+                       {"algorithm", to.algorithm},
+                       {"local_algorithm", to.local_algorithm},
+                       {"tune", a.tune},
+                       {"q_grouping", a.q_grouping},
+                       {"parameters_log10", bounds},
+                       {"max_evals", to.max_evals},
+                       {"max_time_s", to.max_time},
+                       {"ftol_rel", to.ftol_rel},
+                       {"xtol_rel", to.xtol_rel},
+                       {"seed", to.seed},
+                       {"starts", to.starts},
+                       {"threads", to.threads},
+                       {"velocity_weight", oo.velocity_weight},
+                       {"failure_penalty", oo.failure_penalty},
+                       {"pi", oo.actuated_only ? "actuated" : "all"},
+                       {"torque_limits_nm", limits},
+                       {"min_damping", oo.min_damping ? nlohmann::json(*oo.min_damping) : nlohmann::json(nullptr)},
+                       {"scenarios", scenario_list}};
+  if (tune::evaluates_in_generations(to)) {
+    tune::DifferentialEvolutionOptions de;
+    de.population = to.population;
+    in["population"] = tune::differential_evolution_population(de, space.size());
+    in["mutation"] = to.mutation, in["crossover"] = to.crossover;
+  }
+  return in;
 }
 
 nlohmann::json tune_options_json(const TuneArgs& a) {
@@ -167,7 +175,10 @@ nlohmann::json tune_options_json(const TuneArgs& a) {
           {"pi", a.pi},
           {"seed", a.seed},
           {"starts", a.starts},
-          {"threads", a.threads}};
+          {"threads", a.threads},
+          {"population", a.population},
+          {"mutation", a.mutation},
+          {"crossover", a.crossover}};
 }
 
 TuneArgs tune_args_of_json(const nlohmann::json& j) {
@@ -186,6 +197,7 @@ TuneArgs tune_args_of_json(const nlohmann::json& j) {
   get("xtol_rel", a.xtol_rel), get("torque_limit", a.torque_limit), get("min_damping", a.min_damping);
   get("velocity_weight", a.velocity_weight), get("failure_penalty", a.failure_penalty), get("pi", a.pi);
   get("seed", a.seed), get("starts", a.starts), get("threads", a.threads);
+  get("population", a.population), get("mutation", a.mutation), get("crossover", a.crossover);
   return a;
 }
 
@@ -199,7 +211,8 @@ void add_tune_options(CLI::App* c, TuneArgs& a) {
   add_model_options(c, a.model, a.model_file, a.model_lib);
   c->add_option("--algorithm", a.algorithm,
                 "NLopt algorithm (LN_BOBYQA, LN_SBPLX, LN_NELDERMEAD, LN_COBYLA, "
-                "GN_DIRECT_L, GN_CRS2_LM, GN_ISRES, G_MLSL_LDS, …); auto: LN_BOBYQA, "
+                "GN_DIRECT_L, GN_CRS2_LM, GN_ISRES, G_MLSL_LDS, …), or DE (bipedlqr's differential evolution: "
+                "each generation evaluated at once, over the threads or the --mpi ranks); auto: LN_BOBYQA, "
                 "or LN_COBYLA under constraints")
       ->capture_default_str();
   c->add_option("--local-algorithm", a.local_algorithm, "the local algorithm of G_MLSL_LDS / AUGLAG")
@@ -230,7 +243,15 @@ void add_tune_options(CLI::App* c, TuneArgs& a) {
       ->capture_default_str();
   add_number_option(c, "--starts", a.starts, "starts (the first at --start, the others random in the bounds)", {1})
       ->capture_default_str();
-  add_number_option(c, "--threads", a.threads, "threads for the starts (0: one per core)", kNonNegative)
+  add_number_option(c, "--threads", a.threads,
+                    "threads for the starts, or for DE's evaluations of a generation (0: one per core)", kNonNegative)
+      ->capture_default_str();
+  add_number_option(c, "--population", a.population, "DE: the population, ≥ 4 (0: 10 × the parameters, at least 5)",
+                    kNonNegative)
+      ->capture_default_str();
+  add_number_option(c, "--mutation", a.mutation, "DE: the mutation factor F, in (0, 2]", {0, 2, true})
+      ->capture_default_str();
+  add_number_option(c, "--crossover", a.crossover, "DE: the crossover probability CR, in [0, 1]", {0, 1})
       ->capture_default_str();
 }
 
@@ -309,6 +330,7 @@ TuneProblem make_tune_problem(const TuneArgs& a) {
   to.max_evals = a.max_evals, to.max_time = a.max_time;
   to.ftol_rel = a.ftol_rel, to.xtol_rel = a.xtol_rel;
   to.seed = a.seed, to.starts = a.starts, to.threads = a.threads;
+  to.population = a.population, to.mutation = a.mutation, to.crossover = a.crossover;
   return {std::move(scenarios), std::move(space), std::move(oo), std::move(to)};
 }
 

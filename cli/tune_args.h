@@ -20,7 +20,8 @@ struct TuneArgs {
   std::string algorithm = "auto", local_algorithm = "LN_BOBYQA", tune = "gamma,q", q_grouping = "per-joint";
   std::string torque_limit, pi = "all", history, svg, out;
   std::string shard, shard_out;  ///< the command's --shard i/N and --shard-out FILE
-  int max_evals = 500, starts = 1, threads = 0, progress_every = 25;
+  int max_evals = 500, starts = 1, threads = 0, progress_every = 25, population = 0;
+  double mutation = 0.5, crossover = 0.9;  ///< DE's F and CR
   double max_time = 0, ftol_rel = 1e-6, xtol_rel = 1e-4, min_damping = 0, velocity_weight = 1, failure_penalty = 1e6;
   unsigned long seed = 1;
   bool json_out = false, quiet = false;
@@ -50,13 +51,15 @@ TuneProblem make_tune_problem(const TuneArgs& args);
 nlohmann::json tune_json(const TuneArgs& args, const TuneProblem& problem, const tune::TuneResult& result);
 /// tune_json's "inputs": algorithm_requested, algorithm, local_algorithm, tune, q_grouping,
 /// parameters_log10, max_evals, max_time_s, ftol_rel, xtol_rel, seed, starts, threads,
-/// velocity_weight, failure_penalty, pi, torque_limits_nm, min_damping, scenarios.
+/// velocity_weight, failure_penalty, pi, torque_limits_nm, min_damping, scenarios; for DE also
+/// population (the one used), mutation, crossover.
 nlohmann::json tune_inputs_json(const TuneArgs& args, const TuneProblem& problem);
 
 /// The options make_tune_problem reads (and --model-file, --model-lib), as given: scenario, model,
 /// model_file, model_lib, algorithm, local_algorithm, tune, q_grouping, bounds, start, max_evals,
 /// max_time, ftol_rel, xtol_rel, torque_limit, min_damping, velocity_weight, failure_penalty, pi,
-/// seed, starts, threads (the numbers exact). What a shard file keeps to rebuild the problem.
+/// seed, starts, threads, population, mutation, crossover (the numbers exact). What a shard file keeps to rebuild the
+/// problem.
 nlohmann::json tune_options_json(const TuneArgs& args);
 /// The TuneArgs of tune_options_json (the others at their defaults). Throws InvalidArgument naming
 /// the key missing or of the wrong type.

@@ -135,6 +135,19 @@ def test_tune_under_a_constraint_agrees_with_the_command_line(cli):
     assert r.history["constraints"].shape[1] == len(r.constraints) > 0
 
 
+def test_tune_with_differential_evolution_agrees_with_the_command_line(cli):
+    r = bipedlqr.tune(tune="gamma,q", q_grouping="shared", algorithm="DE", population=5, max_evals=15,
+                      mutation=0.7, crossover=0.5, seed=3, threads=2)
+    expected = cli("tune", "--tune", "gamma,q", "--q-grouping", "shared", "--algorithm", "DE", "--population", "5",
+                   "--max-evals", "15", "--mutation", "0.7", "--crossover", "0.5", "--seed", "3", "--threads", "2",
+                   "--quiet")
+    assert_json_close(r.json, expected, skip=TIMINGS)
+    assert r.algorithm.startswith("DE/rand/1/bin (population 5, F 0.7, CR 0.5)")
+    assert len(r.history["objective"]) == 15 and r.objective <= r.history["objective"][0]
+    with pytest.raises(ValueError, match="at least 4"):
+        bipedlqr.tune(algorithm="DE", population=3, max_evals=4)
+
+
 def test_progress_is_called_with_increasing_evaluations():
     events, callers = [], set()
 

@@ -27,33 +27,6 @@ json rows(const Eigen::MatrixXd& M) {
   return a;
 }
 
-json evaluation_json(const Evaluation& e) {
-  json scenarios = json::array();
-  for (const ScenarioOutcome& s : e.scenarios) {
-    json peaks = json::object();
-    for (const auto& [joint, u] : s.peak_torque) peaks[joint] = report::json_exact(u);
-    scenarios.push_back({{"label", s.label},
-                         {"status", s.status},
-                         {"failure", s.failure},
-                         {"failed_at", report::json_exact(s.failed_at)},
-                         {"pi_position", report::json_exact(s.pi_position)},
-                         {"pi_velocity", report::json_exact(s.pi_velocity)},
-                         {"term", report::json_exact(s.term)},
-                         {"peak_torque", peaks},
-                         {"min_damping", report::json_exact(s.min_damping)},
-                         {"K", rows(s.K)},
-                         {"state_names", s.state_names},
-                         {"input_names", s.input_names},
-                         {"q_diag", numbers(s.q_diag)},
-                         {"r_diag", numbers(s.r_diag)},
-                         {"penalized", s.penalized}});
-  }
-  return {{"objective", report::json_exact(e.objective)},
-          {"constraints", numbers(e.constraints)},
-          {"constraint_names", e.constraint_names},
-          {"scenarios", scenarios}};
-}
-
 [[noreturn]] void malformed(const std::string& key, const std::string& what) {
   throw InvalidArgument("tune: start result: " + (key.empty() ? std::string("the document") : "'" + key + "'") + " " +
                         what);
@@ -169,6 +142,38 @@ Evaluation evaluation_of(const Node& n, std::size_t constraints) {
 }
 
 }  // namespace
+
+json evaluation_json(const Evaluation& e) {
+  json scenarios = json::array();
+  for (const ScenarioOutcome& s : e.scenarios) {
+    json peaks = json::object();
+    for (const auto& [joint, u] : s.peak_torque) peaks[joint] = report::json_exact(u);
+    scenarios.push_back({{"label", s.label},
+                         {"status", s.status},
+                         {"failure", s.failure},
+                         {"failed_at", report::json_exact(s.failed_at)},
+                         {"pi_position", report::json_exact(s.pi_position)},
+                         {"pi_velocity", report::json_exact(s.pi_velocity)},
+                         {"term", report::json_exact(s.term)},
+                         {"peak_torque", peaks},
+                         {"min_damping", report::json_exact(s.min_damping)},
+                         {"K", rows(s.K)},
+                         {"state_names", s.state_names},
+                         {"input_names", s.input_names},
+                         {"q_diag", numbers(s.q_diag)},
+                         {"r_diag", numbers(s.r_diag)},
+                         {"penalized", s.penalized}});
+  }
+  return {{"objective", report::json_exact(e.objective)},
+          {"constraints", numbers(e.constraints)},
+          {"constraint_names", e.constraint_names},
+          {"scenarios", scenarios}};
+}
+
+Evaluation evaluation_from_json(const json& j, const TunePlan& plan) {
+  if (!plan.space) throw InvalidArgument("tune: evaluation_from_json: the plan is not one of plan_tuning");
+  return evaluation_of(Node(j, ""), plan.start.constraints.size());
+}
 
 json start_result_json(const StartResult& r) {
   const StartOutcome& o = r.outcome;

@@ -1,5 +1,6 @@
 // One start of a tuning run as JSON, for starts run apart (on other processes) and assembled by
-// assemble_tuning: written and read back to the bit.
+// assemble_tuning, and one evaluation, for a generation evaluated apart: written and read back to
+// the bit.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -23,5 +24,11 @@ nlohmann::json start_result_json(const StartResult& result);
 /// a result of another run: its start not one of the plan's, its x_start not the plan's x0, or
 /// points or constraints of other sizes than the plan's.
 StartResult start_result_from_json(const nlohmann::json& json, const TunePlan& plan);
+
+/// One Evaluation, as start_result_json's "best".
+nlohmann::json evaluation_json(const Evaluation& evaluation);
+/// The Evaluation evaluation_json wrote. Throws InvalidArgument naming the key, or for constraints
+/// of another count than the plan's.
+Evaluation evaluation_from_json(const nlohmann::json& json, const TunePlan& plan);
 
 }  // namespace bipedlqr::tune

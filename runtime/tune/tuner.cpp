@@ -5,16 +5,20 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <exception>
 #include <iterator>
 #include <limits>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <random>
 #include <thread>
 #include <utility>
 
 #include "runtime/common/error.h"
+#include "runtime/tune/differential_evolution.h"
 
 namespace bipedlqr::tune {
 
@@ -54,6 +58,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// bipedlqr's own algorithm beside NLopt's (differential_evolution.h).
+constexpr const char* kDifferentialEvolution = "DE";
+
 struct NloptDeleter {
   void operator()(nlopt_opt o) const { nlopt_destroy(o); }
 };
@@ -70,7 +77,7 @@ std::string known_algorithms() {
     if (n && (n[1] == 'N' || needs_local(static_cast<nlopt_algorithm>(a))))
       s += (s.empty() ? "" : ", ") + std::string(n);
   }
-  return s;
+  return s + "; and bipedlqr's " + kDifferentialEvolution;
 }
 
 // Derivative-free algorithms only: the objective is a simulation without gradients.
@@ -160,6 +167,14 @@ struct StartRun {
       nlopt_force_stop(handle);
       return nullptr;
     }
+    count_last();
+    return &last;
+  }
+
+  // Counts the evaluation held in last / last_x: this start's history and best, the plan's tally
+  // and progress.
+  void count_last() {
+    const TuneOptions& o = *plan->options;
     const auto [feasible, viol] = record_last();
     PlanTally& tally = *plan->tally;
     std::lock_guard<std::mutex> lock(tally.mu);
@@ -175,10 +190,9 @@ struct StartRun {
       p.elapsed_s = std::chrono::duration<double>(Clock::now() - plan->t0).count();
       o.progress(p);
     }
-    return &last;
   }
 
-  // Counts the evaluation held in last / last_x: this start's history and best.
+  // Records the evaluation held in last / last_x in this start's history and best.
   std::pair<bool, double> record_last() {
     ++evals;
     const double viol = last.max_violation();
@@ -262,7 +276,138 @@ void check_plan(const TunePlan& plan, const char* what) {
     throw InvalidArgument(std::string("tune: ") + what + ": the plan is not one of plan_tuning");
 }
 
+// Start s's DE: its seed mixes the run's seed and s (splitmix64), so that no start's draws repeat
+// another's or those of the plan's start points (mt19937_64(seed)).
+DifferentialEvolutionOptions differential_evolution_options(const TuneOptions& t, int start) {
+  DifferentialEvolutionOptions de;
+  de.population = t.population, de.mutation = t.mutation, de.crossover = t.crossover;
+  de.max_evals = t.max_evals, de.ftol_rel = t.ftol_rel, de.xtol_rel = t.xtol_rel;
+  std::uint64_t z = t.seed + 0x9E3779B97F4A7C15ull * (static_cast<std::uint64_t>(start) + 1);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  de.seed = z ^ (z >> 31);
+  return de;
+}
+
+std::string differential_evolution_label(const TuneOptions& t, std::size_t dimension) {
+  char b[96];
+  std::snprintf(b, sizeof b, "DE/rand/1/bin (population %d, F %g, CR %g)",
+                differential_evolution_population(differential_evolution_options(t, 0), dimension), t.mutation,
+                t.crossover);
+  return b;
+}
+
+// The StartResult of a start that ended with `code`.
+StartResult finish_start(StartRun& run, const std::vector<double>& x0, int code, std::string label) {
+  const TuneOptions& t = *run.plan->options;
+  StartResult res;
+  res.start = run.index;
+  res.algorithm = std::move(label);
+  StartOutcome& out = res.outcome;
+  out.x_start = x0;
+  out.x_best = run.best.valid ? run.best.x : x0;
+  out.objective_best = run.best.valid ? run.best.objective : std::numeric_limits<double>::quiet_NaN();
+  out.feasible = run.best.feasible;
+  out.evaluations = run.evals;
+  out.nlopt_code = code;
+  const char* name = nlopt_result_to_string(static_cast<nlopt_result>(code));
+  out.result = name ? name : std::to_string(code);
+  out.message = describe_nlopt_result(code);
+  res.history = std::move(run.history);
+  if (run.best.valid) res.best = std::move(run.best_evaluation);
+  res.stopped = t.stop && t.stop->load();
+  return res;
+}
+
+// A DE start: a generation at a time through `evaluate`, every evaluation counted in order.
+StartResult run_generations(const TunePlan& plan, int index, const BatchEvaluator& evaluate) {
+  const TuneOptions& t = *plan.options;
+  const std::vector<double>& x0 = plan.x0[index];
+  StartRun run;
+  run.plan = &plan;
+  run.index = index;
+  const auto score_of = [&t](const Evaluation& e) {
+    const double v = e.max_violation();
+    return PointScore{e.objective, v, v <= t.constraint_tolerance};
+  };
+  std::optional<PointScore> first_score;
+  if (index == 0) {  // the start point, already evaluated: start 0's first entry
+    run.last_x = x0;
+    run.last = plan.start;
+    run.record_last();
+    first_score = score_of(plan.start);
+  }
+  StopCause cause = StopCause::none;
+  const auto should_stop = [&] {
+    if (t.stop && t.stop->load())
+      cause = StopCause::user;
+    else if (t.max_time > 0 && std::chrono::duration<double>(Clock::now() - plan.t0).count() >= t.max_time)
+      cause = StopCause::time;
+    return cause != StopCause::none;
+  };
+  const auto score = [&](const std::vector<std::vector<double>>& points) {
+    std::vector<Evaluation> got = evaluate ? evaluate(points) : evaluate_batch(plan, points, t.threads);
+    if (got.size() > points.size())
+      throw InvalidArgument("tune: the batch evaluator returned " + std::to_string(got.size()) + " evaluations for " +
+                            std::to_string(points.size()) + " points");
+    if (got.size() < points.size()) cause = StopCause::user;
+    std::vector<PointScore> scores;
+    for (std::size_t k = 0; k < got.size(); ++k) {
+      run.last_x = points[k];
+      run.last = std::move(got[k]);
+      run.count_last();
+      scores.push_back(score_of(run.last));
+    }
+    return scores;
+  };
+  const DifferentialEvolutionEnd end =
+      differential_evolution(plan.space->lower(), plan.space->upper(), x0, first_score,
+                             differential_evolution_options(t, index), score, should_stop);
+  int code = NLOPT_MAXEVAL_REACHED;
+  if (end == DifferentialEvolutionEnd::ftol) code = NLOPT_FTOL_REACHED;
+  if (end == DifferentialEvolutionEnd::xtol) code = NLOPT_XTOL_REACHED;
+  if (end == DifferentialEvolutionEnd::stopped)
+    code = cause == StopCause::time ? NLOPT_MAXTIME_REACHED : NLOPT_FORCED_STOP;
+  return finish_start(run, x0, code, differential_evolution_label(t, x0.size()));
+}
+
 }  // namespace
+
+bool evaluates_in_generations(const TuneOptions& options) { return options.algorithm == kDifferentialEvolution; }
+
+std::vector<Evaluation> evaluate_batch(const TunePlan& plan, const std::vector<std::vector<double>>& points,
+                                       int threads) {
+  check_plan(plan, "evaluate_batch");
+  const TuneOptions& t = *plan.options;
+  const int n = static_cast<int>(points.size());
+  std::vector<std::optional<Evaluation>> done(points.size());
+  std::vector<std::exception_ptr> errors(points.size());
+  std::atomic<int> next{0};
+  std::atomic<bool> failed{false};
+  // Points are taken in order, so every point before a failed one has been evaluated (or failed):
+  // the lowest error is the same for any thread count.
+  const auto worker = [&] {
+    for (int k = next++; k < n && !failed && !(t.stop && t.stop->load()); k = next++) try {
+        done[k] = evaluate(*plan.scenarios, plan.space->weights_at(points[k]), *plan.objective);
+      } catch (...) {
+        errors[k] = std::current_exception();
+        failed = true;
+      }
+  };
+  const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  std::vector<std::thread> pool;
+  for (int i = 1; i < std::min(n, threads > 0 ? threads : hw); ++i) pool.emplace_back(worker);
+  worker();
+  for (std::thread& th : pool) th.join();
+  for (const std::exception_ptr& e : errors)
+    if (e) std::rethrow_exception(e);
+  std::vector<Evaluation> out;  // the prefix evaluated (all of them unless stopped)
+  for (std::optional<Evaluation>& e : done) {
+    if (!e) break;
+    out.push_back(std::move(*e));
+  }
+  return out;
+}
 
 TunePlan plan_tuning(const std::vector<Scenario>& scenarios, const WeightSpace& space,
                      const ObjectiveOptions& objective, const TuneOptions& t) {
@@ -272,8 +417,12 @@ TunePlan plan_tuning(const std::vector<Scenario>& scenarios, const WeightSpace& 
   if (t.threads < 0) throw InvalidArgument("tune: the thread count must not be negative");
   if (!(t.max_time >= 0) || !(t.ftol_rel >= 0) || !(t.xtol_rel >= 0) || !(t.constraint_tolerance >= 0))
     throw InvalidArgument("tune: max time and tolerances must be non-negative");
-  const nlopt_algorithm a = parse_algorithm(t.algorithm, "algorithm");
-  if (needs_local(a)) parse_algorithm(t.local_algorithm, "local algorithm");
+  if (evaluates_in_generations(t)) {
+    differential_evolution_population(differential_evolution_options(t, 0), space.size());
+  } else {
+    const nlopt_algorithm a = parse_algorithm(t.algorithm, "algorithm");
+    if (needs_local(a)) parse_algorithm(t.local_algorithm, "local algorithm");
+  }
 
   TunePlan plan;
   plan.t0 = Clock::now();
@@ -294,12 +443,13 @@ TunePlan plan_tuning(const std::vector<Scenario>& scenarios, const WeightSpace& 
   return plan;
 }
 
-StartResult run_tuning_start(const TunePlan& plan, int index) {
+StartResult run_tuning_start(const TunePlan& plan, int index, const BatchEvaluator& evaluate) {
   check_plan(plan, "run_tuning_start");
   if (index < 0 || index >= static_cast<int>(plan.x0.size()))
     throw InvalidArgument("tune: start " + std::to_string(index) + " is not one of the plan's 0 to " +
                           std::to_string(static_cast<int>(plan.x0.size()) - 1));
   const TuneOptions& t = *plan.options;
+  if (evaluates_in_generations(t)) return run_generations(plan, index, evaluate);
   const std::vector<double>& x0 = plan.x0[index];
   const unsigned n = static_cast<unsigned>(x0.size());
   StartRun run;
@@ -336,23 +486,7 @@ StartResult run_tuning_start(const TunePlan& plan, int index) {
     default:
       break;
   }
-  StartResult res;
-  res.start = index;
-  res.algorithm = chain.label;
-  StartOutcome& out = res.outcome;
-  out.x_start = x0;
-  out.x_best = run.best.valid ? run.best.x : x0;
-  out.objective_best = run.best.valid ? run.best.objective : std::numeric_limits<double>::quiet_NaN();
-  out.feasible = run.best.feasible;
-  out.evaluations = run.evals;
-  out.nlopt_code = code;
-  const char* name = nlopt_result_to_string(static_cast<nlopt_result>(code));
-  out.result = name ? name : std::to_string(code);
-  out.message = describe_nlopt_result(code);
-  res.history = std::move(run.history);
-  if (run.best.valid) res.best = std::move(run.best_evaluation);
-  res.stopped = t.stop && t.stop->load();
-  return res;
+  return finish_start(run, x0, code, chain.label);
 }
 
 TuneResult assemble_tuning(const TunePlan& plan, std::vector<StartResult> results) {
@@ -442,7 +576,8 @@ TuneResult tune_weights(const std::vector<Scenario>& scenarios, const WeightSpac
     }
   };
   const int hw = std::max(1u, std::thread::hardware_concurrency());
-  const int threads = std::min(t.starts, t.threads > 0 ? t.threads : hw);
+  // DE's threads evaluate the generations of one start at a time.
+  const int threads = evaluates_in_generations(t) ? 1 : std::min(t.starts, t.threads > 0 ? t.threads : hw);
   if (threads <= 1) {
     worker();
   } else {

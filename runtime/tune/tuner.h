@@ -22,6 +22,9 @@ struct TuneOptions {
   /// NLopt's name without the prefix: LN_BOBYQA, LN_SBPLX, LN_NELDERMEAD, LN_COBYLA, GN_DIRECT_L,
   /// GN_CRS2_LM, GN_ISRES, G_MLSL_LDS, … . Constraints go to the algorithm itself when it supports
   /// them (LN_COBYLA, GN_ISRES, GN_ORIG_DIRECT…), otherwise through an AUGLAG wrapper around it.
+  /// Or "DE": bipedlqr's own differential evolution (differential_evolution.h), which evaluates a
+  /// generation at a time — on the threads, or through a BatchEvaluator on other processes — and
+  /// takes the constraints by Deb's feasibility rules.
   std::string algorithm = "LN_BOBYQA";
   /// The local algorithm of G_MLSL / G_MLSL_LDS (derivative-free: LN_*).
   std::string local_algorithm = "LN_BOBYQA";
@@ -32,8 +35,14 @@ struct TuneOptions {
   /// Seeds NLopt's random algorithms (nlopt_srand(seed + start) in the start's thread) and the
   /// start points: start 0 is the WeightSpace's start, starts 1… are drawn uniformly in the bounds.
   unsigned long seed = 1;
-  int starts = 1;   ///< ≥ 1
-  int threads = 0;  ///< 0: min(starts, hardware threads)
+  int starts = 1;  ///< ≥ 1
+  /// 0: min(starts, hardware threads) for NLopt's starts; DE runs its starts one after another and
+  /// evaluates each generation on this many threads (0: the hardware's).
+  int threads = 0;
+  /// DE only: the population (0: 10 × the parameters, at least 5; else ≥ 4), the mutation factor F
+  /// ∈ (0, 2] and the crossover probability CR ∈ [0, 1]. Start s draws from a seed made of seed and s.
+  int population = 0;
+  double mutation = 0.5, crossover = 0.9;
   /// A point is feasible when every constraint ≤ this (relative: 1e-3 = 0.1 % over a torque limit).
   double constraint_tolerance = 1e-6;
   /// Called under a lock after every evaluation; keep it cheap.
@@ -66,7 +75,7 @@ struct StartOutcome {
   double objective_best = 0;
   bool feasible = false;
   long evaluations = 0;
-  int nlopt_code = 0;   ///< nlopt_result
+  int nlopt_code = 0;   ///< nlopt_result (DE's ends are given NLopt's codes of the same meaning)
   std::string result;   ///< NLopt's name of it: "MAXEVAL_REACHED", "ROUNDOFF_LIMITED", …
   std::string message;  ///< what it means for this run
 };
@@ -130,20 +139,34 @@ struct TunePlan {
 
 /// Validates the run and evaluates the start point (in this thread: a scenario that cannot run
 /// fails here with its own message). Throws InvalidArgument for an unknown algorithm (the message
-/// lists NLopt's names), a local algorithm where one is needed that is not derivative-free, bad
-/// options (max_evals ≤ 0, starts < 1, threads < 0, negative tolerances or time), bad scenarios or
+/// lists NLopt's names and DE), DE options out of range, a local algorithm where one is needed that is not
+/// derivative-free, bad options (max_evals ≤ 0, starts < 1, threads < 0, negative tolerances or time), bad scenarios or
 /// objective options (check_objective), or a scenario that cannot run at the start point.
 TunePlan plan_tuning(const std::vector<Scenario>& scenarios, const WeightSpace& space,
                      const ObjectiveOptions& objective, const TuneOptions& options);
 
+/// Evaluates points (log₁₀, the space's size each) and returns their evaluations in order; fewer
+/// (those of a prefix) when TuneOptions::stop is set. Throws what an evaluation throws.
+using BatchEvaluator = std::function<std::vector<Evaluation>(const std::vector<std::vector<double>>& points)>;
+
+/// The algorithm evaluates a generation at a time (DE): run_tuning_start takes a BatchEvaluator.
+bool evaluates_in_generations(const TuneOptions& options);
+
+/// The plan's BatchEvaluator in this process: the points on `threads` threads (0: the hardware's),
+/// each taking the next point; the first error (by point) is rethrown once all have ended.
+std::vector<Evaluation> evaluate_batch(const TunePlan& plan, const std::vector<std::vector<double>>& points,
+                                       int threads);
+
 /// Runs start `start` (0 ≤ start < options->starts) from plan.x0[start]: its own NLopt chain,
-/// nlopt_srand(seed + start), at most max_evals evaluations (start 0's first is the start point,
-/// not evaluated again), TuneOptions::stop and max_time obeyed. Deterministic unless stopped or
-/// timed out. Safe on several threads with one plan: TuneOptions::progress is called under the
-/// plan's lock and counts the start point and every evaluation of the starts run on the plan (in
-/// this process). Throws InvalidArgument for a start out of range or a plan not made by
-/// plan_tuning, and rethrows what an evaluation threw.
-StartResult run_tuning_start(const TunePlan& plan, int start);
+/// nlopt_srand(seed + start), or DE from a population whose member 0 is x0[start]; at most
+/// max_evals evaluations (start 0's first is the start point, not evaluated again),
+/// TuneOptions::stop and max_time obeyed (DE: between generations). Deterministic unless stopped or
+/// timed out. DE evaluates each generation with `evaluate` (empty: evaluate_batch on
+/// options->threads threads); the NLopt algorithms ignore it. Safe on several threads with one
+/// plan: TuneOptions::progress is called under the plan's lock and counts the start point and every
+/// evaluation of the starts run on the plan (in this process). Throws InvalidArgument for a start
+/// out of range or a plan not made by plan_tuning, and rethrows what an evaluation threw.
+StartResult run_tuning_start(const TunePlan& plan, int start, const BatchEvaluator& evaluate = {});
 
 /// The run's result from its starts' results, one per start in start order (run on this plan or on
 /// one of the same problem, in any process and order). The best point is the best of the start

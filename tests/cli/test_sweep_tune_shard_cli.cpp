@@ -169,6 +169,23 @@ TEST_CASE("tune --shard: three shards merge, in any order, into tune's JSON, rep
   CHECK(without_wall_time(read_text((out / "tune.json").string())) == without_wall_time(whole.out));
 }
 
+TEST_CASE("tune --shard with DE: the shards' starts, each a whole DE run, merge into the unsharded result") {
+  const std::string de = "tune --quiet --algorithm DE --population 5 --starts 3 --max-evals 12 --threads 1";
+  const auto whole = run(de + " --json");
+  REQUIRE(whole.status == 0);
+  const std::string a = write_shard(de, 1, 2, "de-a.json"), b = write_shard(de, 2, 2, "de-b.json");
+  const auto merged = run("merge " + b + " " + a + " --json");
+  REQUIRE(merged.status == 0);
+  CHECK(without_wall_time(merged.out) == without_wall_time(whole.out));
+  const json doc = json::parse(whole.out);
+  CHECK(doc["evaluations"] == 36);
+  CHECK(doc["inputs"]["population"] == 5);
+  // The DE options are the shards' too: another population is another run.
+  const std::string other =
+      write_shard("tune --quiet --algorithm DE --population 6 --starts 3 --max-evals 12", 2, 2, "de-other.json");
+  refused("merge " + a + " " + other, {"population"});
+}
+
 TEST_CASE("merge of tune shards: missing, repeated, foreign and mixed shards are refused") {
   const std::string a = write_shard(kTune, 1, 3, "u1.json"), b = write_shard(kTune, 2, 3, "u2.json"),
                     c = write_shard(kTune, 3, 3, "u3.json");

@@ -1,4 +1,4 @@
-add_executable(test_tune test_tune.cpp test_differential_evolution.cpp)
+add_executable(test_tune test_tune.cpp test_differential_evolution.cpp test_tune_generations.cpp)
 target_link_libraries(test_tune PRIVATE bipedlqr_doctest_main bipedlqr_tune bipedlqr_preset)
 # The convergence plot is rendered with rsvg-convert (Debian librsvg2-bin), found here; if it is
 # missing the test still builds and fails saying so. The SVG and PNG files are kept for inspection.

@@ -18,31 +18,13 @@
 #include "runtime/tune/tune_report.h"
 #include "runtime/tune/tuner.h"
 #include "tests/gait/svg_render_check.h"
+#include "tests/tune/tune_fixtures.h"
 
 using namespace bipedlqr;
 using namespace bipedlqr::tune;
+using namespace bipedlqr::tune_test;
 
 namespace {
-
-std::vector<std::string> right_ssp_joints() {
-  const Variant& v = find_variant(find_model("leines2010"), "right_ssp");
-  return {v.coordinate_names, v.coordinate_names + v.num_q};
-}
-
-std::vector<Scenario> default_scenarios() {
-  Scenario s;
-  s.label = "right_ssp 0.9 s";
-  s.spec = thesis::experiment();  // leines2010, right SSP, t_f = 0.9 s, Δ = 0.1 s, thesis torque
-  return {s};
-}
-
-// The library has no default γ: the tests start from the thesis' (log₁₀ 10⁻⁷ = −7), the rest at
-// the search space's defaults.
-WeightSpaceOptions from_thesis() {
-  WeightSpaceOptions o;
-  o.gamma_start = std::log10(thesis::kGamma);
-  return o;
-}
 
 bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
@@ -457,13 +439,6 @@ TEST_CASE("convergence plot: an interrupted run says so and squares the last eva
 // The starts run apart: plan_tuning, run_tuning_start, assemble_tuning and a start's JSON.
 namespace {
 
-// The smallest tuning problem of these tests: the right SSP over γ and one shared Q weight per kind.
-WeightSpace shared_q_space() {
-  WeightSpaceOptions wo = from_thesis();
-  wo.q = QGrouping::shared;
-  return WeightSpace(right_ssp_joints(), right_ssp_joints(), wo);
-}
-
 TuneOptions three_starts(const std::string& algorithm) {
   TuneOptions to;
   to.algorithm = algorithm;
@@ -471,13 +446,8 @@ TuneOptions three_starts(const std::string& algorithm) {
   to.starts = 3;
   to.threads = 1;
   to.seed = 5;
+  to.population = 5;  // DE's: 5 + 5 + 2 evaluations per start (NLopt's algorithms ignore it)
   return to;
-}
-
-// Every byte of a result but its wall time: the JSON document and the history's CSV.
-std::string result_bytes(TuneResult r) {
-  r.wall_time_s = 0;
-  return result_json(r).dump() + "\n" + history_csv(r);
 }
 
 // Each start on a plan of its own (as another process would make it), the last start first.
@@ -497,7 +467,7 @@ TEST_CASE("tune starts: run apart in reverse order and assembled, they give tune
   const std::vector<Scenario> scenarios = default_scenarios();
   const WeightSpace space = shared_q_space();
   const ObjectiveOptions objective;
-  for (const std::string algorithm : {"LN_BOBYQA", "GN_CRS2_LM"}) {
+  for (const std::string algorithm : {"LN_BOBYQA", "GN_CRS2_LM", "DE"}) {
     CAPTURE(algorithm);
     const TuneOptions to = three_starts(algorithm);
     const TuneResult whole = tune_weights(scenarios, space, objective, to);
