@@ -7,13 +7,17 @@
 #include <atomic>
 #include <chrono>
 #include <csignal>
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <exception>
 #include <functional>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -29,6 +33,10 @@
 #include "runtime/tune/start_result_json.h"
 #include "runtime/tune/tune_report.h"
 #include "runtime/tune/tuner.h"
+
+#if BIPEDLQR_WITH_MPI
+#include "runtime/distributed/farm_rounds.h"
+#endif
 
 namespace bipedlqr::cli {
 
@@ -82,6 +90,19 @@ void print_result(const tune::TuneResult& r) {
   }
 }
 
+// The progress line on stderr every `every` evaluations (and at the last), redrawn on a terminal.
+std::function<void(const tune::Progress&)> progress_printer(long every, bool tty) {
+  return [every, tty](const tune::Progress& p) {
+    if (p.evaluations % every != 0 && p.evaluations != p.budget) return;
+    const int width = 20;
+    const int filled = p.budget > 0 ? static_cast<int>(width * std::min(1.0, double(p.evaluations) / p.budget)) : 0;
+    std::fprintf(stderr, "%stune: %5ld/%ld evaluations [%s%s] best %.6g%s, gamma %.3g, %.1f s%s", tty ? "\r" : "",
+                 p.evaluations, p.budget, std::string(filled, '#').c_str(), std::string(width - filled, '.').c_str(),
+                 p.best_objective, p.best_feasible ? "" : " (infeasible)", p.best_gamma, p.elapsed_s, tty ? "" : "\n");
+    std::fflush(stderr);
+  };
+}
+
 // What a run writes and prints: --out, --history, --svg, then the JSON or the text report.
 void write_outputs(const TuneArgs& args, const TuneProblem& problem, const tune::TuneResult& r) {
   const TuneArgs* a = &args;
@@ -124,7 +145,9 @@ std::vector<tune::StartResult> run_starts(const tune::TunePlan& plan, int begin,
         errors[static_cast<std::size_t>(s - begin)] = std::current_exception();
       }
   };
-  for (int t = 1; t < std::min(threads, end - begin); ++t) pool.emplace_back(worker);
+  // DE's starts one after another: its threads evaluate each start's generations.
+  const int outer = tune::evaluates_in_generations(*plan.options) ? 1 : threads;
+  for (int t = 1; t < std::min(outer, end - begin); ++t) pool.emplace_back(worker);
   worker();
   for (std::thread& t : pool) t.join();
   for (const std::exception_ptr& e : errors)
@@ -132,9 +155,99 @@ std::vector<tune::StartResult> run_starts(const tune::TunePlan& plan, int begin,
   return done;
 }
 
+#if BIPEDLQR_WITH_MPI
+// A generation's points as bytes, the same bits on every rank: count, dimension, the doubles.
+std::string points_bytes(const std::vector<std::vector<double>>& points) {
+  const std::int64_t size[2] = {static_cast<std::int64_t>(points.size()),
+                                points.empty() ? 0 : static_cast<std::int64_t>(points[0].size())};
+  std::string bytes(reinterpret_cast<const char*>(size), sizeof size);
+  for (const std::vector<double>& x : points) bytes.append(reinterpret_cast<const char*>(x.data()), x.size() * 8);
+  return bytes;
+}
+
+std::vector<std::vector<double>> points_of_bytes(const std::string& bytes) {
+  std::int64_t size[2] = {0, 0};
+  if (bytes.size() >= sizeof size) std::memcpy(size, bytes.data(), sizeof size);
+  if (size[0] < 0 || size[1] < 0 || bytes.size() != sizeof size + static_cast<std::size_t>(size[0] * size[1]) * 8)
+    throw std::runtime_error("tune --mpi: a generation's points arrived damaged");
+  std::vector<std::vector<double>> points(static_cast<std::size_t>(size[0]),
+                                          std::vector<double>(static_cast<std::size_t>(size[1])));
+  const char* p = bytes.data() + sizeof size;
+  for (std::vector<double>& x : points) {
+    std::memcpy(x.data(), p, x.size() * 8);
+    p += x.size() * 8;
+  }
+  return points;
+}
+
+// Points [b, e) evaluated on the threads, as the exact JSON of their evaluations.
+std::string evaluations_text(const tune::TunePlan& plan, const std::vector<std::vector<double>>& points, int b, int e,
+                             int threads) {
+  const std::vector<std::vector<double>> part(points.begin() + b, points.begin() + e);
+  nlohmann::json out = nlohmann::json::array();
+  for (const tune::Evaluation& ev : tune::evaluate_batch(plan, part, threads)) out.push_back(tune::evaluation_json(ev));
+  return out.dump();
+}
+
+// `tune --mpi` with DE: rank 0 runs the starts one after another and hands each generation's points
+// out to the ranks (farm_rounds: chunks of a rank's threads); the other ranks only evaluate. The
+// evaluations come back to the bit and in point order, so the run is the one of a single process.
+int run_tune_generations_mpi(distributed::MpiSession& session, const TuneArgs& a, TuneProblem& problem,
+                             const tune::TunePlan& plan, int threads) {
+  if (!session.root()) {
+    distributed::serve_farm_rounds(session, [&](const std::string& input) {
+      auto points = std::make_shared<const std::vector<std::vector<double>>>(points_of_bytes(input));
+      return [&plan, points, threads](int b, int e) { return evaluations_text(plan, *points, b, e, threads); };
+    });
+    return 0;
+  }
+  distributed::FarmReport total;
+  total.chunks_by_rank.assign(static_cast<std::size_t>(session.size()), 0);
+  bool interrupted = false;
+  const tune::BatchEvaluator evaluate = [&](const std::vector<std::vector<double>>& points) {
+    std::vector<tune::Evaluation> out;
+    if (interrupted) return out;
+    const int n = static_cast<int>(points.size());
+    distributed::FarmOptions farm;
+    farm.begin = 0, farm.end = n;
+    farm.chunk = std::max(1, std::min(threads, n / session.size()));
+    farm.run = [&](int b, int e) { return evaluations_text(plan, points, b, e, threads); };
+    farm.on_result = [&](int, int, int, std::string&& text) {
+      for (const nlohmann::json& j : nlohmann::json::parse(text)) out.push_back(tune::evaluation_from_json(j, plan));
+      return true;
+    };
+    farm.stop = &g_interrupted;
+    const distributed::FarmReport r = distributed::run_farm_round(session, points_bytes(points), farm);
+    for (std::size_t k = 0; k < r.chunks_by_rank.size(); ++k) total.chunks_by_rank[k] += r.chunks_by_rank[k];
+    total.chunks += r.chunks, total.chunks_done += r.chunks_done, total.wall_s += r.wall_s;
+    total.communication_s += r.communication_s, total.delivery_s += r.delivery_s;
+    total.bytes_received += r.bytes_received;
+    interrupted = r.interrupted;
+    return out;
+  };
+  std::vector<tune::StartResult> results;
+  try {
+    for (int s = 0; s < problem.options.starts; ++s) results.push_back(tune::run_tuning_start(plan, s, evaluate));
+  } catch (...) {
+    if (!interrupted) distributed::end_farm_rounds(session);
+    throw;
+  }
+  if (!interrupted) distributed::end_farm_rounds(session);
+  if (!a.quiet && isatty(STDERR_FILENO)) std::fprintf(stderr, "\n");
+  if (!a.quiet) print_farm_report("tune", total);
+  const tune::TuneResult r = tune::assemble_tuning(plan, std::move(results));
+  if (r.stopped) std::fprintf(stderr, "tune: interrupted; reporting the best point so far\n");
+  write_outputs(a, problem, r);
+  std::cout.flush();
+  if (interrupted) session.abandon();  // the other ranks are still in the interrupted round
+  return r.stopped ? kExitInterrupted : 0;
+}
+#endif
+
 // `tune --mpi`: the starts handed out to the ranks (each runs its chunk of starts on its threads),
 // assembled on rank 0 in start order: the result of one process. NLopt's population algorithms ask
-// for their points one at a time (no batch of a generation to hand out): a start is the unit.
+// for their points one at a time (no batch of a generation to hand out): for them a start is the
+// unit; DE's generations are handed out themselves (run_tune_generations_mpi).
 int run_tune_mpi(const TuneArgs& args) {
   require_mpi_build("tune");
 #if BIPEDLQR_WITH_MPI
@@ -154,6 +267,14 @@ int run_tune_mpi(const TuneArgs& args) {
     plan = tune::plan_tuning(problem->scenarios, problem->space, problem->objective, problem->options);
   });
   const int threads = rank_threads(a.threads, session);
+  g_interrupted = false;
+  problem->options.stop = &g_interrupted;  // rank 0's own evaluations end on the stop too
+  const InterruptGuard guard(session.root(), on_sigint);
+  if (tune::evaluates_in_generations(problem->options)) {
+    if (session.root() && !a.quiet)
+      problem->options.progress = progress_printer(a.progress_every, isatty(STDERR_FILENO));
+    return run_tune_generations_mpi(session, a, *problem, plan, threads);
+  }
   const int starts = problem->options.starts;
   distributed::FarmOptions farm;
   farm.begin = 0, farm.end = starts;
@@ -171,10 +292,7 @@ int run_tune_mpi(const TuneArgs& args) {
     return true;
   };
   if (!a.quiet) farm.progress = farm_progress_printer("tune", "starts", session.size());
-  g_interrupted = false;
   farm.stop = &g_interrupted;
-  problem->options.stop = &g_interrupted;  // rank 0's own starts end on the stop too
-  const InterruptGuard guard(session.root(), on_sigint);
   const distributed::FarmReport report = distributed::run_farm(session, farm);
   if (!session.root()) return 0;
   if (!a.quiet) print_farm_report("tune", report);
@@ -303,20 +421,7 @@ Command add_tune_command(CLI::App& root) {
             if (sharded) return run_tune_shard(*a, options, problem);
             tune::TuneOptions& to = problem.options;
             const bool tty = isatty(STDERR_FILENO);
-            if (!a->quiet) {
-              const long every = a->progress_every;
-              to.progress = [every, tty](const tune::Progress& p) {
-                if (p.evaluations % every != 0 && p.evaluations != p.budget) return;
-                const int width = 20;
-                const int filled =
-                    p.budget > 0 ? static_cast<int>(width * std::min(1.0, double(p.evaluations) / p.budget)) : 0;
-                std::fprintf(stderr, "%stune: %5ld/%ld evaluations [%s%s] best %.6g%s, gamma %.3g, %.1f s%s",
-                             tty ? "\r" : "", p.evaluations, p.budget, std::string(filled, '#').c_str(),
-                             std::string(width - filled, '.').c_str(), p.best_objective,
-                             p.best_feasible ? "" : " (infeasible)", p.best_gamma, p.elapsed_s, tty ? "" : "\n");
-                std::fflush(stderr);
-              };
-            }
+            if (!a->quiet) to.progress = progress_printer(a->progress_every, tty);
             to.stop = &g_interrupted;
             g_interrupted = false;
             auto previous = std::signal(SIGINT, on_sigint);

@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "runtime/common/error.h"
+#include "runtime/distributed/backoff.h"
 #include "runtime/distributed/error_transport.h"
 
 namespace bipedlqr::distributed {
@@ -27,20 +28,6 @@ using Clock = std::chrono::steady_clock;
 constexpr int kReady = 1, kResult = 2, kError = 3, kWork = 4, kStop = 5;
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
-
-// Waiting by probing and sleeping, not in a blocking call: Open MPI's blocking calls spin on a core,
-// which the rank's own threads (and rank 0's chunk) need. The sleep grows while nothing comes.
-class Backoff {
- public:
-  void reset() { sleep_us_ = 20; }
-  void wait() {
-    std::this_thread::sleep_for(std::chrono::microseconds(sleep_us_));
-    sleep_us_ = std::min(sleep_us_ * 2, 2000);
-  }
-
- private:
-  int sleep_us_ = 20;
-};
 
 // A message's bytes: a chunk number, then the payload.
 std::string with_chunk(std::int64_t chunk, const std::string& payload) {

@@ -216,3 +216,33 @@ TEST_CASE("tune --mpi: the starts on 2 and 3 ranks give one process's best point
   CHECK(has(loud.err, "2 ranks, chunks run by rank"));
   CHECK(has(loud.out, "best weights"));
 }
+
+TEST_CASE("tune --mpi with DE: each generation over 2 and 3 ranks gives one process's best point and history") {
+  // One start: what the ranks share is its generations, not starts.
+  const std::string tune = "tune --json --algorithm DE --population 6 --max-evals 20 --seed 4";
+  const std::string history_one = work_path("de-history-one.csv"), history_mpi = work_path("de-history-mpi.csv");
+  const auto one = run_split(tune + " --quiet --threads 1 --history " + history_one);
+  REQUIRE(one.status == 0);
+  CHECK(has(one.out, "DE/rand/1/bin (population 6"));
+  for (int ranks : {2, 3}) {
+    CAPTURE(ranks);
+    const auto r = run_mpi(ranks, tune + " --threads 1 --mpi --history " + history_mpi);
+    REQUIRE_MESSAGE(r.status == 0, r.err);
+    CHECK(without_wall_time(r.out) == without_wall_time(one.out));
+    CHECK(read_text(history_mpi) == read_text(history_one));
+    // Every rank evaluated some of the generations' points.
+    const std::string key = "chunks run by rank: ";
+    const auto at = r.err.find(key);
+    REQUIRE_MESSAGE(at != std::string::npos, r.err);
+    std::string counts = r.err.substr(at + key.size());
+    counts = counts.substr(0, counts.find(';'));
+    CAPTURE(counts);
+    int listed = 0;
+    for (std::size_t b = 0; b < counts.size();) {
+      const std::size_t e = std::min(counts.find(',', b), counts.size());
+      CHECK(std::stoi(counts.substr(b, e - b)) >= 1);
+      ++listed, b = e + 2;
+    }
+    CHECK(listed == ranks);
+  }
+}

@@ -1,12 +1,14 @@
 // The work farm on the ranks of this job (ctest starts it under mpiexec -np 3, oversubscribed):
 // results pass on in chunk order whatever rank ran them and when; every rank is handed chunks; an
 // error in a chunk reaches rank 0 with its type and stops the farm without losing a rank; on_result
-// returning false stops it; MpiSession::agree stops every rank on one rank's error. Every rank runs
+// returning false stops it; MpiSession::agree stops every rank on one rank's error; farm rounds
+// carry rank 0's input of each round to every rank, survive a failed round and end on rank 0's word. Every rank runs
 // every test case (the farm needs them all); rank 0 checks what it sees.
 #define DOCTEST_CONFIG_IMPLEMENT
 #include <doctest/doctest.h>
 
 #include <chrono>
+#include <functional>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -14,6 +16,7 @@
 #include <vector>
 
 #include "runtime/common/error.h"
+#include "runtime/distributed/farm_rounds.h"
 #include "runtime/distributed/mpi_session.h"
 #include "runtime/distributed/work_farm.h"
 
@@ -147,6 +150,49 @@ TEST_CASE("MpiSession::agree: one rank's error stops every rank, naming it") {
                          ("rank " + std::to_string(last) + ": --gait: no such file on this node").c_str(),
                          InvalidArgument);
   CHECK_NOTHROW(g_session->agree([] {}));
+}
+
+TEST_CASE("farm rounds: each round's input reaches every rank; a failed round leaves them serving; the end") {
+  const auto text_of = [](const std::string& input, int b, int e) { return input + ":" + items_text(b, e); };
+  if (!g_session->root()) {
+    serve_farm_rounds(*g_session, [&](const std::string& input) {
+      if (input == "refused") throw InvalidArgument("this rank refuses the input '" + input + "'");
+      return std::function<std::string(int, int)>([input, text_of](int b, int e) { return text_of(input, b, e); });
+    });
+    CHECK_THROWS_AS(run_farm_round(*g_session, "x", FarmOptions{}), InvalidArgument);  // rank 0's call
+    return;
+  }
+  CHECK_THROWS_AS(serve_farm_rounds(*g_session, {}), InvalidArgument);  // the other ranks' call
+  const auto round = [&](const std::string& input, bool slow_here) {
+    FarmOptions o;
+    o.begin = 0, o.end = static_cast<int>(input.size()), o.chunk = 1;
+    // Rank 0's own chunks slowed down: the other ranks surely get some.
+    o.run = [&, input, slow_here](int b, int e) {
+      if (slow_here) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      return text_of(input, b, e);
+    };
+    std::string all;
+    o.on_result = [&](int, int b, int e, std::string&& text) {
+      CHECK(text == text_of(input, b, e));  // the other ranks ran it from this round's input
+      all += text;
+      return true;
+    };
+    const FarmReport r = run_farm_round(*g_session, input, o);
+    std::string expected;
+    for (int i = 0; i < o.end; ++i) expected += text_of(input, i, i + 1);
+    CHECK(all == expected);
+    return r;
+  };
+  for (const std::string input : {"first", "the second round", "3"}) {
+    CAPTURE(input);
+    const FarmReport r = round(input, input.size() > 10);
+    CHECK(r.chunks_done == static_cast<int>(input.size()));
+    if (input.size() > 10)
+      for (int n : r.chunks_by_rank) CHECK(n >= 1);
+  }
+  CHECK_THROWS_WITH_AS(round("refused", true), "this rank refuses the input 'refused'", InvalidArgument);
+  round("after the failed one", true);  // every rank still serves
+  end_farm_rounds(*g_session);
 }
 
 int main(int argc, char** argv) {
