@@ -100,11 +100,11 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
+    return cli::errors_left_to_root() ? 0 : app.exit(e);  // under mpirun, rank 0's help only
   } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
+    return cli::errors_left_to_root() ? 0 : app.exit(e);
   } catch (const CLI::CallForVersion& e) {
-    return app.exit(e);
+    return cli::errors_left_to_root() ? 0 : app.exit(e);
   } catch (const CLI::ParseError& e) {
     return report_error(e, 2);
   }

@@ -197,7 +197,10 @@ TuneArgs tune_args_of_json(const nlohmann::json& j) {
   get("xtol_rel", a.xtol_rel), get("torque_limit", a.torque_limit), get("min_damping", a.min_damping);
   get("velocity_weight", a.velocity_weight), get("failure_penalty", a.failure_penalty), get("pi", a.pi);
   get("seed", a.seed), get("starts", a.starts), get("threads", a.threads);
-  get("population", a.population), get("mutation", a.mutation), get("crossover", a.crossover);
+  // DE's options came later: a shard written before them ran at their defaults.
+  for (const auto& [key, field] : {std::pair{"mutation", &a.mutation}, std::pair{"crossover", &a.crossover}})
+    if (j.contains(key)) get(key, *field);
+  if (j.contains("population")) get("population", a.population);
   return a;
 }
 

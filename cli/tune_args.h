@@ -61,8 +61,9 @@ nlohmann::json tune_inputs_json(const TuneArgs& args, const TuneProblem& problem
 /// seed, starts, threads, population, mutation, crossover (the numbers exact). What a shard file keeps to rebuild the
 /// problem.
 nlohmann::json tune_options_json(const TuneArgs& args);
-/// The TuneArgs of tune_options_json (the others at their defaults). Throws InvalidArgument naming
-/// the key missing or of the wrong type.
+/// The TuneArgs of tune_options_json (the others at their defaults; population, mutation and
+/// crossover may be missing: defaults too). Throws InvalidArgument naming the key missing or of the
+/// wrong type.
 TuneArgs tune_args_of_json(const nlohmann::json& options);
 
 }  // namespace bipedlqr::cli

@@ -16,8 +16,9 @@ namespace {
 // A round's header: {1, begin, end, chunk}, or {0, …} for the end of the rounds.
 constexpr std::size_t kHeader = 4 * sizeof(std::int64_t);
 
+// Short sleeps: the ranks wait here between generations, which follow each other closely.
 void wait_for(MPI_Request& request) {
-  Backoff backoff;
+  Backoff backoff(250);
   for (int done = 0;;) {
     MPI_Test(&request, &done, MPI_STATUS_IGNORE);
     if (done) return;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <condition_variable>
 #include <cstdint>
 #include <cstring>
 #include <exception>
@@ -88,11 +89,13 @@ void run_worker(MPI_Comm comm, const FarmOptions& o) {
   }
 }
 
-// Rank 0's own chunk, on a thread of its own.
+// Rank 0's own chunk, on a thread of its own; its end wakes rank 0's waiting at once (a chunk of one
+// short item would otherwise wait out a whole sleep).
 struct LocalChunk {
   std::thread thread;
   int chunk = -1;
   std::mutex mu;
+  std::condition_variable ended;
   bool done = false;
   std::string text;
   std::exception_ptr error;
@@ -108,13 +111,26 @@ struct LocalChunk {
       } catch (...) {
         err = std::current_exception();
       }
-      const std::lock_guard<std::mutex> lock(mu);
-      text = std::move(t), error = err, done = true;
+      {
+        const std::lock_guard<std::mutex> lock(mu);
+        text = std::move(t), error = err, done = true;
+      }
+      ended.notify_one();
     });
   }
   bool finished() {
     const std::lock_guard<std::mutex> lock(mu);
     return done;
+  }
+  /// Sleeps for `d`, or less if the chunk under way ends meanwhile.
+  void wait(std::chrono::microseconds d) {
+    std::unique_lock<std::mutex> lock(mu);
+    if (busy()) {
+      ended.wait_for(lock, d, [this] { return done; });
+    } else {
+      lock.unlock();
+      std::this_thread::sleep_for(d);
+    }
   }
   void join() {
     if (thread.joinable()) thread.join();
@@ -150,7 +166,9 @@ FarmReport run_farm(const MpiSession& session, const FarmOptions& o) {
   std::set<int> stopped_ranks;    // told to stop
   std::map<int, int> running_on;  // chunk → the rank it was handed to, until it is back
   LocalChunk local;
-  Backoff backoff;
+  // Short sleeps: a result waiting unnoticed holds up its rank's next chunk (a generation's points
+  // take milliseconds each).
+  Backoff backoff(250);
 
   const auto timed = [&](auto&& f) {
     const Clock::time_point c0 = Clock::now();
@@ -253,7 +271,7 @@ FarmReport run_farm(const MpiSession& session, const FarmOptions& o) {
     const bool all_told = static_cast<int>(stopped_ranks.size()) == session.size() - 1;
     if (report.interrupted && !local.busy()) break;  // the others are not waited for
     if (!local.busy() && running_remote == 0 && all_told && (stopping || delivered == chunks)) break;
-    backoff.wait();
+    local.wait(backoff.next());
   }
   report.chunks_done = delivered;
   report.unfinished.assign(running_on.begin(), running_on.end());

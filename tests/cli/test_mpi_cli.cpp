@@ -140,7 +140,7 @@ TEST_CASE("faults --mpi: a lost rank fails the run, naming it; the chunks done a
   CHECK(has(resumed.err, std::to_string(9 - kept) + " scenarios walked by this run"));
 }
 
-TEST_CASE("--mpi: an error is reported once, by rank 0, with the exit status of one process") {
+TEST_CASE("--mpi: an error (and --help) is printed once, by rank 0, with the exit status of one process") {
   const auto bad = run_mpi(2, "faults --scenarios 0 --mpi --json");
   CHECK(bad.status == 2);
   CHECK(bad.out.empty());
@@ -152,6 +152,13 @@ TEST_CASE("--mpi: an error is reported once, by rank 0, with the exit status of 
   CHECK(no_rank.status == 2);
   CHECK(has(no_rank.err, "no rank 4 in a job of 2"));
   CHECK(run_split(kStudy + " --mpi-test-lose-rank 1").status == 2);  // only with --mpi
+  // --help too: rank 0's only.
+  const auto help = run_mpi(3, "tune --mpi --help");
+  CHECK(help.status == 0);
+  std::size_t usages = 0;
+  for (std::size_t at = help.out.find("Usage:"); at != std::string::npos; at = help.out.find("Usage:", at + 1))
+    ++usages;
+  CHECK(usages == 1);
 }
 
 TEST_CASE("sweep --mpi: one process's rows, text and files on 2 and 3 ranks") {
