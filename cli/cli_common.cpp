@@ -15,6 +15,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "cli/mpi_study.h"
 #include "runtime/common/error.h"
 #include "runtime/common/format.h"
 #include "runtime/gait/gait_file.h"
@@ -284,7 +285,9 @@ void add_model_options(CLI::App* c, std::string& model, std::string& model_file,
 void resolve_model_source(std::string& model, const std::string& model_file, const std::string& model_lib) {
   if (!model_file.empty()) {
     ModelBuildOptions o;
-    o.progress = [](const std::string& line) { std::cerr << "bipedlqr: " << line << "\n"; };
+    o.progress = [](const std::string& line) {
+      if (!errors_left_to_root()) std::cerr << "bipedlqr: " << line << "\n";  // under mpirun: rank 0's notes only
+    };
     try {
       const ModelLibraryBuild b = build_model_library(model_file, o);
       try {
