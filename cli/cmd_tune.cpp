@@ -203,7 +203,15 @@ int run_tune_generations_mpi(distributed::MpiSession& session, const TuneArgs& a
   }
   distributed::FarmReport total;
   total.chunks_by_rank.assign(static_cast<std::size_t>(session.size()), 0);
-  bool interrupted = false;
+  bool interrupted = false;  // a round ended on the stop: the other ranks are still in it
+  // However rank 0 leaves after that (an output it cannot write), MPI_Finalize would wait for them.
+  struct AbandonIfInterrupted {
+    distributed::MpiSession& session;
+    const bool& interrupted;
+    ~AbandonIfInterrupted() {
+      if (interrupted) session.abandon();
+    }
+  } const abandon_if_interrupted{session, interrupted};
   const tune::BatchEvaluator evaluate = [&](const std::vector<std::vector<double>>& points) {
     std::vector<tune::Evaluation> out;
     if (interrupted) return out;
@@ -235,11 +243,19 @@ int run_tune_generations_mpi(distributed::MpiSession& session, const TuneArgs& a
   if (!interrupted) distributed::end_farm_rounds(session);
   if (!a.quiet && isatty(STDERR_FILENO)) std::fprintf(stderr, "\n");
   if (!a.quiet) print_farm_report("tune", total);
-  const tune::TuneResult r = tune::assemble_tuning(plan, std::move(results));
-  if (r.stopped) std::fprintf(stderr, "tune: interrupted; reporting the best point so far\n");
+  tune::TuneResult r = tune::assemble_tuning(plan, std::move(results));
+  if (r.stopped) {
+    // A signal: Ctrl-C, or mpirun ending the job, as it does when a rank is lost.
+    const std::string why =
+        "stopped by a signal (Ctrl-C, or mpirun ending the job, as when a rank is lost); the best point so far is "
+        "reported";
+    for (tune::StartOutcome& o : r.starts)
+      if (o.result == "FORCED_STOP") o.message = why;
+    if (r.result == "FORCED_STOP") r.message = why;
+    std::fprintf(stderr, "tune: %s\n", why.c_str());
+  }
   write_outputs(a, problem, r);
   std::cout.flush();
-  if (interrupted) session.abandon();  // the other ranks are still in the interrupted round
   return r.stopped ? kExitInterrupted : 0;
 }
 #endif

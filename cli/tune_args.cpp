@@ -7,6 +7,7 @@
 #include "cli/cli_common.h"
 #include "cli/experiment.h"
 #include "runtime/common/error.h"
+#include "runtime/common/format.h"
 #include "runtime/experiment/experiment_json.h"
 #include "runtime/tune/differential_evolution.h"
 #include "runtime/tune/tune_report.h"
@@ -295,6 +296,19 @@ TuneProblem make_tune_problem(const TuneArgs& a) {
       throw InvalidArgument("--q-grouping: '" + a.q_grouping + "' is not per-joint or shared");
   }
   tune::WeightSpace space(joints, actuators, wo);
+  // The starts --start gives, by parameter: a parameter given one may take bounds that exclude its
+  // old start (--bounds gamma=-20:-13 --start gamma=-15), its start moved inside them first.
+  std::map<std::string, double> new_starts;
+  for (const std::string& s : a.starts_at) {
+    const auto eq = s.find('=');
+    if (eq == std::string::npos) throw InvalidArgument("--start: '" + s + "' is not <parameter>=<value>");
+    const double start = parse_number(s.substr(eq + 1), "--start " + s);
+    try {
+      for (std::size_t i : space.parameters_matching(s.substr(0, eq))) new_starts[space.parameters()[i].name] = start;
+    } catch (const InvalidArgument& e) {
+      throw InvalidArgument("--start " + s + ": " + e.what());
+    }
+  }
   for (const std::string& b : a.bounds) {
     const auto eq = b.find('='), colon = b.find(':', eq == std::string::npos ? 0 : eq);
     if (eq == std::string::npos || colon == std::string::npos)
@@ -302,6 +316,17 @@ TuneProblem make_tune_problem(const TuneArgs& a) {
     const double lower = parse_number(b.substr(eq + 1, colon - eq - 1), "--bounds " + b);
     const double upper = parse_number(b.substr(colon + 1), "--bounds " + b);
     try {
+      for (std::size_t i : space.parameters_matching(b.substr(0, eq))) {
+        const tune::WeightParameter p = space.parameters()[i];
+        const bool valid = lower < upper && lower >= -tune::kMaxLog10Weight && upper <= tune::kMaxLog10Weight;
+        if (!valid || (p.start >= lower && p.start <= upper)) continue;  // set_bounds says what is wrong
+        if (!new_starts.count(p.name))
+          throw InvalidArgument("parameter " + p.name + ": its start " + format_number(p.start, 6) +
+                                " lies outside the bounds: give --start " + p.name + "=<value> with them");
+        // Through the union of the old and new bounds, which holds the old start and the new bounds.
+        space.set_bounds(p.name, std::min(p.lower, lower), std::max(p.upper, upper));
+        space.set_start(p.name, std::clamp(new_starts[p.name], lower, upper));
+      }
       space.set_bounds(b.substr(0, eq), lower, upper);
     } catch (const InvalidArgument& e) {
       throw InvalidArgument("--bounds " + b + ": " + e.what());
@@ -334,6 +359,13 @@ TuneProblem make_tune_problem(const TuneArgs& a) {
   to.ftol_rel = a.ftol_rel, to.xtol_rel = a.xtol_rel;
   to.seed = a.seed, to.starts = a.starts, to.threads = a.threads;
   to.population = a.population, to.mutation = a.mutation, to.crossover = a.crossover;
+  const TuneArgs defaults;
+  const char* stray = a.population != defaults.population ? "--population"
+                      : a.mutation != defaults.mutation   ? "--mutation"
+                      : a.crossover != defaults.crossover ? "--crossover"
+                                                          : nullptr;
+  if (stray && !tune::evaluates_in_generations(to))
+    throw InvalidArgument(std::string(stray) + ": an option of --algorithm DE (not of " + to.algorithm + ")");
   return {std::move(scenarios), std::move(space), std::move(oo), std::move(to)};
 }
 

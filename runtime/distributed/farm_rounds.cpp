@@ -5,6 +5,8 @@
 #include <cstdint>
 #include <cstring>
 #include <exception>
+#include <limits>
+#include <string>
 
 #include "runtime/common/error.h"
 #include "runtime/distributed/backoff.h"
@@ -28,6 +30,9 @@ void wait_for(MPI_Request& request) {
 
 // MPI_COMM_WORLD's broadcast from rank 0 of a size, then the bytes, each waited for without spinning.
 void broadcast(std::string& bytes) {
+  if (bytes.size() > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+    throw InvalidArgument("farm rounds: an input of " + std::to_string(bytes.size()) +
+                          " bytes is more than one MPI message holds");
   std::int64_t n = static_cast<std::int64_t>(bytes.size());
   MPI_Request request;
   MPI_Ibcast(&n, 1, MPI_INT64_T, 0, MPI_COMM_WORLD, &request);

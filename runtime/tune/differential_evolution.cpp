@@ -77,7 +77,16 @@ int differential_evolution_population(const DifferentialEvolutionOptions& option
     throw InvalidArgument("differential evolution: the mutation factor F must be in (0, 2]");
   if (!(options.crossover >= 0 && options.crossover <= 1))
     throw InvalidArgument("differential evolution: the crossover probability CR must be in [0, 1]");
-  return options.population > 0 ? options.population : std::max(5, 10 * static_cast<int>(dimension));
+  if (options.population > kMaxPopulation)
+    throw InvalidArgument("differential evolution: the population must be at most " + std::to_string(kMaxPopulation) +
+                          "; it is " + std::to_string(options.population));
+  if (options.population > options.max_evals)
+    throw InvalidArgument("differential evolution: the population (" + std::to_string(options.population) +
+                          ") is larger than the evaluation budget (" + std::to_string(options.max_evals) +
+                          "): not one generation would be evaluated; raise the budget or lower the population");
+  if (options.population > 0) return options.population;
+  const long fits = std::max<long>(4, std::min<long>(options.max_evals, kMaxPopulation));
+  return static_cast<int>(std::min<long>(fits, std::max<long>(5, 10 * static_cast<long>(dimension))));
 }
 
 DifferentialEvolutionEnd differential_evolution(const std::vector<double>& lower, const std::vector<double>& upper,

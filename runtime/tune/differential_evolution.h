@@ -23,8 +23,13 @@ struct PointScore {
 /// Deb's rules: a is strictly better than b (a tie is not).
 bool better_by_feasibility(const PointScore& a, const PointScore& b);
 
+/// The largest population (the members and their trials are held in memory).
+inline constexpr int kMaxPopulation = 100000;
+
 struct DifferentialEvolutionOptions {
-  int population = 0;      ///< members, ≥ 4 (rand/1 needs three others); 0: 10 × the dimension, at least 5
+  /// Members: 4 (rand/1 needs three others) … min(max_evals, kMaxPopulation). 0: 10 × the dimension,
+  /// at least 5, but no more than the budget (nor fewer than 4).
+  int population = 0;
   double mutation = 0.5;   ///< F: the mutant is x_r1 + F (x_r2 − x_r3), in (0, 2]
   double crossover = 0.9;  ///< CR: the probability that a coordinate comes from the mutant, [0, 1]
   long max_evals = 1000;   ///< scores in all, the first member's given one included, ≥ 1
@@ -68,7 +73,8 @@ DifferentialEvolutionEnd differential_evolution(const std::vector<double>& lower
                                                 const std::function<bool()>& should_stop = {});
 
 /// The population differential_evolution uses for these options and this dimension (population,
-/// or its default). Throws InvalidArgument for a population, mutation or crossover out of range.
+/// or its default). Throws InvalidArgument for a population, mutation or crossover out of range (a
+/// population above the budget included).
 int differential_evolution_population(const DifferentialEvolutionOptions& options, std::size_t dimension);
 
 }  // namespace bipedlqr::tune

@@ -39,8 +39,9 @@ struct TuneOptions {
   /// 0: min(starts, hardware threads) for NLopt's starts; DE runs its starts one after another and
   /// evaluates each generation on this many threads (0: the hardware's).
   int threads = 0;
-  /// DE only: the population (0: 10 × the parameters, at least 5; else ≥ 4), the mutation factor F
-  /// ∈ (0, 2] and the crossover probability CR ∈ [0, 1]. Start s draws from a seed made of seed and s.
+  /// DE only: the population (differential_evolution.h: 4 … min(max_evals, kMaxPopulation); 0: 10 × the
+  /// parameters, at least 5, at most the budget), the mutation factor F ∈ (0, 2] and the crossover
+  /// probability CR ∈ [0, 1]. Start s draws from a seed made of seed and s.
   int population = 0;
   double mutation = 0.5, crossover = 0.9;
   /// A point is feasible when every constraint ≤ this (relative: 1e-3 = 0.1 % over a torque limit).

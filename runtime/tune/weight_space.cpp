@@ -49,7 +49,7 @@ WeightSpace::WeightSpace(const std::vector<std::string>& joints, const std::vect
   for (const WeightParameter& p : parameters_) check(p);
 }
 
-std::vector<std::size_t> WeightSpace::matching(const std::string& key) const {
+std::vector<std::size_t> WeightSpace::parameters_matching(const std::string& key) const {
   std::vector<std::size_t> idx;
   for (std::size_t i = 0; i < parameters_.size(); ++i) {
     const std::string& n = parameters_[i].name;
@@ -66,7 +66,7 @@ std::vector<std::size_t> WeightSpace::matching(const std::string& key) const {
 }
 
 void WeightSpace::set_bounds(const std::string& key, double lower, double upper) {
-  for (std::size_t i : matching(key)) {
+  for (std::size_t i : parameters_matching(key)) {
     WeightParameter p = parameters_[i];
     p.lower = lower, p.upper = upper;
     check(p);
@@ -75,7 +75,7 @@ void WeightSpace::set_bounds(const std::string& key, double lower, double upper)
 }
 
 void WeightSpace::set_start(const std::string& key, double start) {
-  for (std::size_t i : matching(key)) {
+  for (std::size_t i : parameters_matching(key)) {
     WeightParameter p = parameters_[i];
     p.start = start;
     check(p);

@@ -71,6 +71,9 @@ class WeightSpace {
   void set_start(const std::string& key, double start);
 
   const std::vector<WeightParameter>& parameters() const { return parameters_; }
+  /// The indices of the parameters a key names (one parameter, "q:right_knee", or a group: "gamma",
+  /// "q", "qd", "r"). Throws InvalidArgument naming `key` and the tuned parameters when it names none.
+  std::vector<std::size_t> parameters_matching(const std::string& key) const;
   std::size_t size() const { return parameters_.size(); }
   std::vector<double> lower() const;
   std::vector<double> upper() const;
@@ -79,7 +82,6 @@ class WeightSpace {
   Weights weights_at(const std::vector<double>& x) const;
 
  private:
-  std::vector<std::size_t> matching(const std::string& key) const;
   void check(const WeightParameter& p) const;
 
   std::vector<std::string> joints_;

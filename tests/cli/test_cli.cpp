@@ -522,6 +522,16 @@ TEST_CASE("tune: documented JSON, the three output files, bad arguments exit 2")
   CHECK(run("tune --algorithm LN_NOSUCH").status == 2);
   CHECK(run("tune --bounds gamma=1:0").status == 2);
   CHECK(run("tune --start gamma=5").status == 2);
+  // Bounds that exclude the default start take a --start inside them; without one, the reason.
+  json far = run_json("tune --tune gamma --bounds gamma=-20:-13 --start gamma=-15 --max-evals 3 --quiet --json");
+  CHECK(far["inputs"]["parameters_log10"]["gamma"] == json{{"lower", -20}, {"upper", -13}, {"start", -15}});
+  const auto no_start = run_all("tune --bounds gamma=-6:0");
+  CHECK(no_start.status == 2);
+  CHECK(no_start.out.find("its start -7 lies outside the bounds: give --start gamma=<value>") != std::string::npos);
+  // DE's options belong to DE.
+  const auto stray = run_all("tune --population 8 --max-evals 3");
+  CHECK(stray.status == 2);
+  CHECK(stray.out.find("--population: an option of --algorithm DE") != std::string::npos);
   CHECK(run("tune --scenario variant=no_such_variant").status == 2);
   CHECK(run("tune --scenario bogus=1").status == 2);
   CHECK(run("tune --torque-limit -5").status == 2);

@@ -99,13 +99,21 @@ TEST_CASE("differential evolution: a given first score counts, the budget is spe
   CHECK(rec.batches[1].size() == 10);
   CHECK(rec.batches[2].size() == 10);
   CHECK(rec.batches[3].size() == 7);  // 1 + 9 + 10 + 10 + 7 = 37
-  // A budget below one generation scores part of the first and ends there.
-  Recorder small;
-  small.f = sphere;
-  o.max_evals = 4;
+  // The default population shrinks to a small budget (10 × 2 = 20 members for a budget of 7), not
+  // below 4: then the budget scores part of the first generation and ends there.
+  Recorder small, smaller;
+  small.f = smaller.f = sphere;
+  o.population = 0, o.max_evals = 7;
+  CHECK(differential_evolution_population(o, 2) == 7);
   CHECK(differential_evolution(lower, upper, first, std::nullopt, o, small.scorer()) ==
         DifferentialEvolutionEnd::budget);
-  CHECK(small.scored() == 4);
+  CHECK(small.scored() == 7);
+  REQUIRE(small.batches.size() == 1);
+  o.max_evals = 2;
+  CHECK(differential_evolution_population(o, 2) == 4);
+  CHECK(differential_evolution(lower, upper, first, std::nullopt, o, smaller.scorer()) ==
+        DifferentialEvolutionEnd::budget);
+  CHECK(smaller.scored() == 2);
 }
 
 TEST_CASE("differential evolution: a constraint by feasibility, from an infeasible start") {
@@ -184,6 +192,10 @@ TEST_CASE("differential evolution: bad bounds, a first point outside them or opt
   DifferentialEvolutionOptions o = ok;
   o.population = 3;
   refuses({0}, {1}, {0.5}, o, "at least 4");
+  o = ok, o.population = 2000, o.max_evals = 1000;
+  refuses({0}, {1}, {0.5}, o, "larger than the evaluation budget");
+  o = ok, o.population = kMaxPopulation + 1, o.max_evals = 1L << 40;
+  refuses({0}, {1}, {0.5}, o, "at most 100000");
   o = ok, o.mutation = 0;
   refuses({0}, {1}, {0.5}, o, "mutation factor");
   o = ok, o.crossover = 1.5;
