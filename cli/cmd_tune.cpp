@@ -190,7 +190,7 @@ std::string evaluations_text(const tune::TunePlan& plan, const std::vector<std::
 }
 
 // `tune --mpi` with DE: rank 0 runs the starts one after another and hands each generation's points
-// out to the ranks (farm_rounds: chunks of a rank's threads); the other ranks only evaluate. The
+// out to the ranks (farm_rounds: about four chunks per rank); the other ranks only evaluate. The
 // evaluations come back to the bit and in point order, so the run is the one of a single process.
 int run_tune_generations_mpi(distributed::MpiSession& session, const TuneArgs& a, TuneProblem& problem,
                              const tune::TunePlan& plan, int threads) {
@@ -218,7 +218,11 @@ int run_tune_generations_mpi(distributed::MpiSession& session, const TuneArgs& a
     const int n = static_cast<int>(points.size());
     distributed::FarmOptions farm;
     farm.begin = 0, farm.end = n;
-    farm.chunk = std::max(1, std::min(threads, n / session.size()));
+    // About four chunks per rank and generation, each a multiple of the rank's threads: few enough
+    // that a chunk's fixed cost (messages, a thread, the JSON) is small beside its evaluations, enough
+    // that a slow rank takes fewer.
+    const int quarter = (n + 4 * session.size() - 1) / (4 * session.size());
+    farm.chunk = threads * std::max(1, (quarter + threads - 1) / threads);
     farm.run = [&](int b, int e) { return evaluations_text(plan, points, b, e, threads); };
     farm.on_result = [&](int, int, int, std::string&& text) {
       for (const nlohmann::json& j : nlohmann::json::parse(text)) out.push_back(tune::evaluation_from_json(j, plan));

@@ -72,15 +72,20 @@ def main():
         print("%-30s %9.3f %16s %12.1f %8.2f %10.2f %8s %10s %s" % (
             r["label"], r["wall"], "(%.3f–%.3f)" % (r["lo"], r["hi"]), r["rate"], speedup, eff, mpi, taking,
             "same" if r["same"] else "DIFFERS"))
-    # Per generation: the time beyond perfect division of the 1-thread work over the ranks, less the
-    # start-up the -np 1 run shows (mpirun, MPI_Init, the start point's evaluation).
-    t1 = base["wall"] / E
-    startup = max(0.0, rows[2]["wall"] - base["wall"])
+    # Per generation, against the peer that uses the same 2 cores (one process, 2 threads): the time
+    # beyond it, less the job's start-up (mpirun, MPI_Init on every rank), measured alone with a run
+    # of one generation of 4 points.
+    tiny = ["--population", "4", "--max-evals", "4", "--scenario", args.scenario, "--json", "--quiet"]
+    start_mpi = median_run(mpirun() + ["-np", "2", args.exe, "tune", "--algorithm", "DE", "--mpi", "--threads", "1"]
+                           + tiny, env, args.repeats)[0]
+    start_one = median_run([args.exe, "tune", "--algorithm", "DE", "--threads", "2"] + tiny, env, args.repeats)[0]
+    startup = start_mpi - start_one
+    peer = rows[1]
     for r in rows[3:]:
-        ideal = E * t1 / min(r["workers"], cores)
-        lost = max(0.0, r["wall"] - startup - ideal)
-        print("%s: %.1f ms lost per generation beyond start-up (%.2f s) and the ideal %.2f s" % (
-            r["label"], 1000 * lost / generations, startup, ideal))
+        lost = r["wall"] - startup - peer["wall"]
+        print("%s: %.2f of the 2-thread process's speed; %.1f ms lost per generation beyond the job's start-up "
+              "(%.2f s)" % (r["label"], peer["wall"] / r["wall"], 1000 * lost / generations, startup))
+    t1 = base["wall"] / E
     print("per evaluation: %.4f s on one core" % t1)
 
 
