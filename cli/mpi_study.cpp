@@ -1,5 +1,7 @@
 #include "cli/mpi_study.h"
 
+#include <sched.h>
+
 #include <algorithm>
 #include <chrono>
 #include <csignal>
@@ -56,10 +58,33 @@ void leave_errors_to_root_of_launcher(int argc, const char* const* argv) {
 }
 
 #if BIPEDLQR_WITH_MPI
+namespace {
+
+// The cores this process may run on: mpirun binds ranks (Open MPI 4.1: each to a core for up to two
+// ranks, to a socket beyond, none when oversubscribed), and threads beyond them share those cores.
+int usable_cores(int hardware) {
+#ifdef __linux__
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) == 0) return std::max(1, std::min(hardware, CPU_COUNT(&set)));
+#endif
+  return hardware;
+}
+
+}  // namespace
+
 int rank_threads(int given, const distributed::MpiSession& session) {
-  if (given > 0) return given;
-  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  return std::max(1, cores / std::max(1, session.ranks_on_node()));
+  const int hardware = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int usable = usable_cores(hardware);
+  if (given > 0) {
+    if (given > usable && session.root())
+      std::fprintf(stderr,
+                   "bipedlqr: note: --threads %d, but rank 0 may run on %d core%s only (mpirun binds ranks: `mpirun "
+                   "--bind-to none`, or `--map-by slot:pe=%d`, gives each rank more)\n",
+                   given, usable, usable == 1 ? "" : "s", given);
+    return given;
+  }
+  return std::max(1, std::min(usable, hardware / std::max(1, session.ranks_on_node())));
 }
 
 std::function<void(const distributed::FarmProgress&)> farm_progress_printer(const std::string& command,

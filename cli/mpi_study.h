@@ -22,8 +22,9 @@ void add_mpi_flag(CLI::App* command, bool& mpi);
 void require_mpi_build(const std::string& command);
 
 #if BIPEDLQR_WITH_MPI
-/// The threads of one rank: `given` when > 0, else the node's cores shared by the job's ranks on
-/// that node (at least 1).
+/// The threads of one rank: `given` when > 0 (rank 0 notes on stderr when that is more than the cores
+/// it may run on: mpirun binds ranks to cores), else the node's cores shared by the job's ranks on
+/// that node, but no more than the cores the rank is bound to (at least 1).
 int rank_threads(int given, const distributed::MpiSession& session);
 
 /// Rank 0's progress for the whole job, on stderr: chunks and items done, items per second and
