@@ -281,7 +281,26 @@ SimulationResult simulate(const Model& model, const std::string& phase, const ga
 
   SimulationResult res;
   res.duration = o.duration, res.step = o.step;
-  std::vector<double> rows;  // time, x (2n), r (2n), τ (n)
+  // The samples' rows — time, x (2n), r (2n), τ (n) — in a buffer each thread keeps from one run to
+  // the next: a fresh one per run, grown sample by sample, spent a fifth of a 10⁴-step run on page
+  // faults and copies. A nested run (none today) gets its own; a buffer above 64 MB is let go.
+  thread_local std::vector<double> kept_rows;
+  thread_local bool kept_rows_in_use = false;
+  std::vector<double> own_rows;
+  struct RowsLease {
+    std::vector<double>& rows;
+    bool kept;
+    ~RowsLease() {
+      if (!kept) return;
+      rows.clear();
+      if (rows.capacity() > (std::size_t{64} << 20) / sizeof(double)) std::vector<double>().swap(rows);
+      kept_rows_in_use = false;
+    }
+  };
+  const RowsLease lease{kept_rows_in_use ? own_rows : kept_rows, !kept_rows_in_use};
+  kept_rows_in_use = true;
+  std::vector<double>& rows = lease.rows;
+  rows.clear();
   const int row_len = 1 + 2 * nx + n;
   VectorXd r_phase(nx), r_gait(2 * gait.num_joints()), tau(n);
 
