@@ -5,6 +5,10 @@
 #include <iostream>
 #include <string>
 
+#if defined(__GLIBC__)  // <cstdio> says
+#include <malloc.h>
+#endif
+
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
@@ -72,6 +76,14 @@ int report_error(const std::exception& e, int status) {
 }  // namespace
 
 int main(int argc, char** argv) {
+#if defined(__GLIBC__)
+  // glibc hands a large freed block back to the kernel at once (mmap above 128 kB, trimming the
+  // heap's top) on the main thread's heap: a simulation's buffers, freed and taken again every run,
+  // were page-faulted in anew each time — up to 40 % of a fine-step study on one thread (an MPI
+  // worker's evaluations run there). The command keeps up to 64 MB of them.
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 64 << 20);
+#endif
   CLI::App app{"bipedlqr: LQR control of a planar biped that keeps walking when a joint actuator fails"};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("bipedlqr ") + BIPEDLQR_VERSION);
