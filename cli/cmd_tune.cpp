@@ -204,14 +204,18 @@ int run_tune_generations_mpi(distributed::MpiSession& session, const TuneArgs& a
   distributed::FarmReport total;
   total.chunks_by_rank.assign(static_cast<std::size_t>(session.size()), 0);
   bool interrupted = false;  // a round ended on the stop: the other ranks are still in it
-  // However rank 0 leaves after that (an output it cannot write), MPI_Finalize would wait for them.
-  struct AbandonIfInterrupted {
+  // However rank 0 leaves (an error, an output it cannot write): the other ranks are told there are
+  // no more rounds, or — still in an interrupted one — left to mpirun (MPI_Finalize would wait for them).
+  struct EndRounds {
     distributed::MpiSession& session;
     const bool& interrupted;
-    ~AbandonIfInterrupted() {
-      if (interrupted) session.abandon();
+    ~EndRounds() {
+      if (interrupted)
+        session.abandon();
+      else
+        distributed::end_farm_rounds(session);
     }
-  } const abandon_if_interrupted{session, interrupted};
+  } const end_rounds{session, interrupted};
   const tune::BatchEvaluator evaluate = [&](const std::vector<std::vector<double>>& points) {
     std::vector<tune::Evaluation> out;
     if (interrupted) return out;
@@ -238,13 +242,7 @@ int run_tune_generations_mpi(distributed::MpiSession& session, const TuneArgs& a
     return out;
   };
   std::vector<tune::StartResult> results;
-  try {
-    for (int s = 0; s < problem.options.starts; ++s) results.push_back(tune::run_tuning_start(plan, s, evaluate));
-  } catch (...) {
-    if (!interrupted) distributed::end_farm_rounds(session);
-    throw;
-  }
-  if (!interrupted) distributed::end_farm_rounds(session);
+  for (int s = 0; s < problem.options.starts; ++s) results.push_back(tune::run_tuning_start(plan, s, evaluate));
   if (!a.quiet && isatty(STDERR_FILENO)) std::fprintf(stderr, "\n");
   if (!a.quiet) print_farm_report("tune", total);
   tune::TuneResult r = tune::assemble_tuning(plan, std::move(results));

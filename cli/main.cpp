@@ -111,11 +111,7 @@ int main(int argc, char** argv) {
   cli::leave_errors_to_root_of_launcher(argc, argv);
   try {
     app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return cli::errors_left_to_root() ? 0 : app.exit(e);  // under mpirun, rank 0's help only
-  } catch (const CLI::CallForAllHelp& e) {
-    return cli::errors_left_to_root() ? 0 : app.exit(e);
-  } catch (const CLI::CallForVersion& e) {
+  } catch (const CLI::Success& e) {  // --help, --help-all, --version: under mpirun, rank 0's only
     return cli::errors_left_to_root() ? 0 : app.exit(e);
   } catch (const CLI::ParseError& e) {
     return report_error(e, 2);
